@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.22)
+project(losae VERSION 0.1.0 LANGUAGES CXX)
+
+option(LOSAE_BUILD_TESTS "Build the unit, integration and end-to-end tests" ON)
+option(LOSAE_BUILD_BENCHMARKS "Build the Google Benchmark suites" OFF)
+option(LOSAE_WERROR "Treat warnings in project code as errors" ON)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(LOSAE_CCACHE ccache)
+if(LOSAE_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${LOSAE_CCACHE}")
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_package(absl CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(prometheus-cpp CONFIG REQUIRED)
+find_package(CURL REQUIRED)
+
+# Version and commit baked into the build-info metric.
+execute_process(COMMAND git rev-parse --short HEAD
+                WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}"
+                OUTPUT_VARIABLE LOSAE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT LOSAE_GIT_COMMIT)
+  set(LOSAE_GIT_COMMIT "unknown")
+endif()
+
+include(cmake/losae.cmake)
+
+if(LOSAE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest CONFIG REQUIRED)
+endif()
+if(LOSAE_BUILD_BENCHMARKS)
+  find_package(benchmark CONFIG REQUIRED)
+endif()
+
+add_subdirectory(proto)
+add_subdirectory(common)
+add_subdirectory(services)
+add_subdirectory(tools)
+if(LOSAE_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,45 @@
+# Helpers shared by every CMakeLists of the project.
+
+# Warnings for project code only; generated proto code is compiled without them.
+function(losae_project_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  if(LOSAE_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+# losae_library(NAME name SOURCES ... [DEPS ...] [PRIVATE_DEPS ...])
+# Defines losae_<name> with alias losae::<name>; headers are included by full path from the root.
+function(losae_library)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(losae_${ARG_NAME} ${ARG_SOURCES})
+  add_library(losae::${ARG_NAME} ALIAS losae_${ARG_NAME})
+  target_include_directories(losae_${ARG_NAME} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(losae_${ARG_NAME} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  losae_project_warnings(losae_${ARG_NAME})
+endfunction()
+
+# losae_executable(NAME name SOURCES ... [DEPS ...])
+function(losae_executable)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_include_directories(${ARG_NAME} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS})
+  losae_project_warnings(${ARG_NAME})
+endfunction()
+
+# losae_test(NAME name SOURCES ... DEPS ... LABEL unit|integration|e2e [TIMEOUT s])
+function(losae_test)
+  cmake_parse_arguments(ARG "" "NAME;LABEL;TIMEOUT" "SOURCES;DEPS" ${ARGN})
+  if(NOT ARG_LABEL MATCHES "^(unit|integration|e2e)$")
+    message(FATAL_ERROR "losae_test(${ARG_NAME}): LABEL must be unit, integration or e2e")
+  endif()
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
+  losae_executable(NAME ${ARG_NAME} SOURCES ${ARG_SOURCES}
+                   DEPS ${ARG_DEPS} GTest::gmock GTest::gtest_main)
+  add_test(NAME ${ARG_NAME} COMMAND ${ARG_NAME})
+  set_tests_properties(${ARG_NAME} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
+    ENVIRONMENT "LOSAE_SOURCE_DIR=${PROJECT_SOURCE_DIR};LOSAE_BINARY_DIR=${PROJECT_BINARY_DIR}")
+endfunction()

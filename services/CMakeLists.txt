@@ -1,0 +1,1 @@
+# One folder per service: a pure core library, a thin gRPC adapter, main.cc.

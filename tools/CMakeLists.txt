@@ -1,0 +1,2 @@
+add_subdirectory(losae)
+add_subdirectory(health_probe)

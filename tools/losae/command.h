@@ -1,0 +1,17 @@
+// A subcommand group of the losae CLI: receives the arguments after its name, returns the exit code.
+#ifndef LOSAE_TOOLS_LOSAE_COMMAND_H_
+#define LOSAE_TOOLS_LOSAE_COMMAND_H_
+
+#include <string>
+#include <vector>
+
+namespace losae::cli {
+
+using CommandArgs = std::vector<std::string>;
+
+// `losae world check FILE [--json]`.
+int RunWorldCommand(const CommandArgs& args);
+
+}  // namespace losae::cli
+
+#endif  // LOSAE_TOOLS_LOSAE_COMMAND_H_

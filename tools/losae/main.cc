@@ -1,0 +1,46 @@
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "tools/losae/command.h"
+
+namespace {
+
+struct Group {
+  const char* name;
+  const char* summary;
+  std::function<int(const losae::cli::CommandArgs&)> run;
+};
+
+const std::vector<Group>& Groups() {
+  static const auto* groups = new std::vector<Group>{
+      {"world", "check FILE [--json]   validate a world file and print its figures",
+       losae::cli::RunWorldCommand},
+  };
+  return *groups;
+}
+
+void PrintUsage(std::FILE* out) {
+  std::fputs("usage: losae <command> [args]\n\ncommands:\n", out);
+  for (const Group& group : Groups()) std::fprintf(out, "  %s %s\n", group.name, group.summary);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0 ||
+      std::strcmp(argv[1], "help") == 0) {
+    PrintUsage(argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  for (const Group& group : Groups()) {
+    if (std::strcmp(argv[1], group.name) == 0) {
+      return group.run(losae::cli::CommandArgs(argv + 2, argv + argc));
+    }
+  }
+  std::fprintf(stderr, "losae: unknown command \"%s\"\n", argv[1]);
+  PrintUsage(stderr);
+  return 2;
+}
