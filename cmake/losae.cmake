@@ -43,3 +43,38 @@ function(losae_test)
   set_tests_properties(${ARG_NAME} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
     ENVIRONMENT "LOSAE_SOURCE_DIR=${PROJECT_SOURCE_DIR};LOSAE_BINARY_DIR=${PROJECT_BINARY_DIR}")
 endfunction()
+
+# Generated proto code goes to one tree, included as a system directory (no warnings from it).
+set(LOSAE_PROTO_OUT "${PROJECT_BINARY_DIR}/proto/gen")
+file(MAKE_DIRECTORY "${LOSAE_PROTO_OUT}")
+find_program(LOSAE_GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
+set(LOSAE_GRPC_PROTO_DIR "/usr/share/grpc-proto" CACHE PATH "Directory of Debian's grpc-proto package")
+
+# losae_generate_protos(OUT_SRCS var ROOT dir FILES paths/relative/to/ROOT.proto ...)
+# Imports resolve against ROOT, the project's proto/ and grpc-proto.
+function(losae_generate_protos)
+  cmake_parse_arguments(ARG "" "OUT_SRCS;ROOT" "FILES" ${ARGN})
+  set(srcs)
+  foreach(rel ${ARG_FILES})
+    string(REGEX REPLACE "\\.proto$" "" stem "${rel}")
+    set(outs "${LOSAE_PROTO_OUT}/${stem}.pb.cc" "${LOSAE_PROTO_OUT}/${stem}.pb.h"
+             "${LOSAE_PROTO_OUT}/${stem}.grpc.pb.cc" "${LOSAE_PROTO_OUT}/${stem}.grpc.pb.h")
+    set(paths --proto_path=${ARG_ROOT})
+    foreach(dir "${PROJECT_SOURCE_DIR}/proto" "${LOSAE_GRPC_PROTO_DIR}" ${Protobuf_INCLUDE_DIRS})
+      if(NOT dir STREQUAL ARG_ROOT)
+        list(APPEND paths --proto_path=${dir})
+      endif()
+    endforeach()
+    add_custom_command(
+      OUTPUT ${outs}
+      COMMAND protobuf::protoc ${paths}
+        --cpp_out=${LOSAE_PROTO_OUT} --grpc_out=${LOSAE_PROTO_OUT}
+        --plugin=protoc-gen-grpc=${LOSAE_GRPC_CPP_PLUGIN}
+        ${ARG_ROOT}/${rel}
+      DEPENDS ${ARG_ROOT}/${rel} protobuf::protoc
+      COMMENT "protoc ${rel}"
+      VERBATIM)
+    list(APPEND srcs "${LOSAE_PROTO_OUT}/${stem}.pb.cc" "${LOSAE_PROTO_OUT}/${stem}.grpc.pb.cc")
+  endforeach()
+  set(${ARG_OUT_SRCS} ${srcs} PARENT_SCOPE)
+endfunction()

@@ -1,35 +1,6 @@
 # Generated code for the project's schema lives in one target, losae::proto, that only adapters and
 # clients link. Generated sources are compiled without the project's warning flags.
 
-set(LOSAE_PROTO_OUT "${CMAKE_CURRENT_BINARY_DIR}/gen")
-file(MAKE_DIRECTORY "${LOSAE_PROTO_OUT}")
-find_program(LOSAE_GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
-set(LOSAE_GRPC_PROTO_DIR "/usr/share/grpc-proto" CACHE PATH "Directory of Debian's grpc-proto package")
-
-# losae_generate_protos(OUT_SRCS var ROOT dir FILES relative/paths.proto ...)
-function(losae_generate_protos)
-  cmake_parse_arguments(ARG "" "OUT_SRCS;ROOT" "FILES" ${ARGN})
-  set(srcs)
-  foreach(rel ${ARG_FILES})
-    string(REGEX REPLACE "\\.proto$" "" stem "${rel}")
-    set(outs "${LOSAE_PROTO_OUT}/${stem}.pb.cc" "${LOSAE_PROTO_OUT}/${stem}.pb.h"
-             "${LOSAE_PROTO_OUT}/${stem}.grpc.pb.cc" "${LOSAE_PROTO_OUT}/${stem}.grpc.pb.h")
-    add_custom_command(
-      OUTPUT ${outs}
-      COMMAND protobuf::protoc
-        --proto_path=${CMAKE_CURRENT_SOURCE_DIR} --proto_path=${LOSAE_GRPC_PROTO_DIR}
-        --proto_path=${Protobuf_INCLUDE_DIRS}
-        --cpp_out=${LOSAE_PROTO_OUT} --grpc_out=${LOSAE_PROTO_OUT}
-        --plugin=protoc-gen-grpc=${LOSAE_GRPC_CPP_PLUGIN}
-        ${ARG_ROOT}/${rel}
-      DEPENDS ${ARG_ROOT}/${rel} protobuf::protoc
-      COMMENT "protoc ${rel}"
-      VERBATIM)
-    list(APPEND srcs "${LOSAE_PROTO_OUT}/${stem}.pb.cc" "${LOSAE_PROTO_OUT}/${stem}.grpc.pb.cc")
-  endforeach()
-  set(${ARG_OUT_SRCS} ${srcs} PARENT_SCOPE)
-endfunction()
-
 file(GLOB_RECURSE LOSAE_OWN_PROTOS RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}"
      CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.proto")
 losae_generate_protos(OUT_SRCS own_srcs ROOT "${CMAKE_CURRENT_SOURCE_DIR}" FILES ${LOSAE_OWN_PROTOS})

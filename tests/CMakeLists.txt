@@ -1,2 +1,4 @@
+add_subdirectory(testing)
 add_subdirectory(common)
 add_subdirectory(integration)
+add_subdirectory(tools)

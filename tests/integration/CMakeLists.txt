@@ -1,0 +1,17 @@
+# A small service used only to exercise the shared server runtime over real gRPC.
+losae_generate_protos(OUT_SRCS echo_srcs ROOT "${CMAKE_CURRENT_SOURCE_DIR}/proto"
+                      FILES losae/testing/echo.proto)
+add_library(losae_testing_echo_proto ${echo_srcs})
+target_include_directories(losae_testing_echo_proto SYSTEM PUBLIC "${LOSAE_PROTO_OUT}")
+target_link_libraries(losae_testing_echo_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+
+losae_executable(NAME losae-runtime-test-server SOURCES runtime_test_server.cc
+                 DEPS losae::runtime losae_testing_echo_proto)
+
+losae_test(NAME runtime_integration_test SOURCES runtime_test.cc LABEL integration TIMEOUT 120
+           DEPS losae::test_support losae::reflection_client_proto losae_testing_echo_proto
+                losae::proto protobuf::libprotobuf)
+target_compile_definitions(runtime_integration_test PRIVATE
+  LOSAE_RUNTIME_TEST_SERVER="$<TARGET_FILE:losae-runtime-test-server>"
+  LOSAE_HEALTH_PROBE="$<TARGET_FILE:losae-health-probe>")
+add_dependencies(runtime_integration_test losae-runtime-test-server losae-health-probe)

@@ -1,0 +1,227 @@
+// Starts a real server built on the shared runtime and checks what every LOSAE server promises:
+// health, reflection, /metrics in Prometheus format, graceful shutdown on SIGTERM.
+#include <signal.h>
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "google/protobuf/descriptor.h"
+#include "google/protobuf/descriptor.pb.h"
+#include "google/protobuf/descriptor_database.h"
+#include "gmock/gmock.h"
+#include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
+#include "grpcpp/client_context.h"
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
+#include "gtest/gtest.h"
+#include "losae/testing/echo.grpc.pb.h"
+#include "tests/testing/http_get.h"
+#include "tests/testing/subprocess.h"
+
+namespace losae {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::IsSupersetOf;
+
+struct RunningServer {
+  testing::ChildProcess process;
+  int port;
+  int metrics_port;
+  std::string address() const { return absl::StrCat("127.0.0.1:", port); }
+};
+
+RunningServer StartServer(const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> argv = {LOSAE_RUNTIME_TEST_SERVER, "--port=0", "--metrics_port=0"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  absl::StatusOr<testing::ChildProcess> process = testing::ChildProcess::Start(argv);
+  EXPECT_TRUE(process.ok()) << process.status();
+  absl::StatusOr<std::string> line = process->WaitForLine(
+      [](const std::string& l) { return absl::StrContains(l, "\"msg\":\"listening\""); },
+      absl::Seconds(20));
+  EXPECT_TRUE(line.ok()) << line.status();
+  const int port = static_cast<int>(testing::JsonLogInt(*line, "port").value_or(0));
+  const int metrics_port = static_cast<int>(testing::JsonLogInt(*line, "metrics_port").value_or(0));
+  EXPECT_GT(port, 0) << *line;
+  EXPECT_GT(metrics_port, 0) << *line;
+  return RunningServer{*std::move(process), port, metrics_port};
+}
+
+int Probe(const RunningServer& server, const std::string& service = "") {
+  std::vector<std::string> argv = {LOSAE_HEALTH_PROBE, "--addr", server.address()};
+  if (!service.empty()) argv.insert(argv.end(), {"--service", service});
+  return testing::RunCommand(argv).exit_code;
+}
+
+std::unique_ptr<losae::testing::Echo::Stub> EchoStub(const RunningServer& server) {
+  return losae::testing::Echo::NewStub(
+      grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials()));
+}
+
+grpc::Status CallEcho(losae::testing::Echo::Stub& stub, const std::string& text) {
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+  losae::testing::EchoRequest request;
+  request.set_text(text);
+  losae::testing::EchoResponse response;
+  return stub.Echo(&context, request, &response);
+}
+
+TEST(RuntimeIntegrationTest, HealthProbeReportsServingForServerAndService) {
+  RunningServer server = StartServer();
+  EXPECT_EQ(Probe(server), 0);
+  EXPECT_EQ(Probe(server, "losae.testing.Echo"), 0);
+  EXPECT_NE(Probe(server, "no.such.Service"), 0);
+}
+
+TEST(RuntimeIntegrationTest, ReflectionListsAndDescribesEveryService) {
+  RunningServer server = StartServer();
+  auto stub = grpc::reflection::v1alpha::ServerReflection::NewStub(
+      grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+  auto stream = stub->ServerReflectionInfo(&context);
+
+  grpc::reflection::v1alpha::ServerReflectionRequest list;
+  list.set_list_services("*");
+  ASSERT_TRUE(stream->Write(list));
+  grpc::reflection::v1alpha::ServerReflectionResponse listed;
+  ASSERT_TRUE(stream->Read(&listed));
+  std::vector<std::string> names;
+  for (const auto& service : listed.list_services_response().service()) {
+    names.push_back(service.name());
+  }
+  EXPECT_THAT(names, IsSupersetOf({"losae.testing.Echo", "grpc.health.v1.Health",
+                                   "grpc.reflection.v1alpha.ServerReflection"}));
+
+  // Describe each one as grpcurl does: the file containing the symbol, plus its dependencies.
+  google::protobuf::SimpleDescriptorDatabase database;
+  std::set<std::string> added_files;
+  for (const std::string& name : names) {
+    grpc::reflection::v1alpha::ServerReflectionRequest describe;
+    describe.set_file_containing_symbol(name);
+    ASSERT_TRUE(stream->Write(describe));
+    grpc::reflection::v1alpha::ServerReflectionResponse described;
+    ASSERT_TRUE(stream->Read(&described));
+    ASSERT_FALSE(described.has_error_response())
+        << name << ": " << described.error_response().error_message();
+    for (const std::string& bytes : described.file_descriptor_response().file_descriptor_proto()) {
+      google::protobuf::FileDescriptorProto file;
+      ASSERT_TRUE(file.ParseFromString(bytes));
+      if (added_files.insert(file.name()).second) database.Add(file);
+    }
+  }
+  stream->WritesDone();
+  google::protobuf::DescriptorPool pool(&database);
+  for (const std::string& name : names) {
+    const google::protobuf::ServiceDescriptor* service = pool.FindServiceByName(name);
+    ASSERT_NE(service, nullptr) << "cannot describe " << name;
+    EXPECT_GT(service->method_count(), 0) << name;
+  }
+  const auto* health = pool.FindServiceByName("grpc.health.v1.Health");
+  ASSERT_NE(health, nullptr);
+  EXPECT_NE(health->FindMethodByName("Check"), nullptr);
+}
+
+TEST(RuntimeIntegrationTest, MetricsCountCallsByCodeAndPassPromtool) {
+  RunningServer server = StartServer();
+  auto stub = EchoStub(server);
+  ASSERT_TRUE(CallEcho(*stub, "hello").ok());
+  grpc::Status invalid = CallEcho(*stub, "");
+  EXPECT_EQ(invalid.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(invalid.error_message(), HasSubstr("text must not be empty"));
+
+  absl::StatusOr<std::string> metrics =
+      testing::HttpGet(absl::StrCat("http://127.0.0.1:", server.metrics_port, "/metrics"));
+  ASSERT_TRUE(metrics.ok()) << metrics.status();
+  EXPECT_THAT(*metrics, HasSubstr("grpc_server_handled_total{grpc_code=\"OK\",grpc_method=\"Echo\","
+                                  "grpc_service=\"losae.testing.Echo\",grpc_type=\"unary\"} 1"));
+  EXPECT_THAT(*metrics,
+              HasSubstr("grpc_server_handled_total{grpc_code=\"InvalidArgument\",grpc_method="
+                        "\"Echo\",grpc_service=\"losae.testing.Echo\",grpc_type=\"unary\"} 1"));
+  EXPECT_THAT(*metrics, HasSubstr("grpc_server_started_total{grpc_method=\"Echo\","
+                                  "grpc_service=\"losae.testing.Echo\",grpc_type=\"unary\"} 2"));
+  EXPECT_THAT(*metrics, HasSubstr("grpc_server_handling_seconds_bucket{grpc_method=\"Echo\","
+                                  "grpc_service=\"losae.testing.Echo\",grpc_type=\"unary\","
+                                  "le=\"600\"} 2"));
+  EXPECT_THAT(*metrics, HasSubstr("process_resident_memory_bytes"));
+  EXPECT_THAT(*metrics, HasSubstr("losae_build_info{"));
+
+  const std::string path = absl::StrCat(::testing::TempDir(), "/metrics.txt");
+  std::ofstream(path) << *metrics;
+  testing::CommandResult check =
+      testing::RunCommand({"/bin/sh", "-c", absl::StrCat("promtool check metrics < ", path)});
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+}
+
+TEST(RuntimeIntegrationTest, SigtermLetsInFlightCallsFinishAndExitsZero) {
+  RunningServer server = StartServer({"--shutdown_grace=5s"});
+  auto stub = EchoStub(server);
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(20)));
+  losae::testing::CountRequest request;
+  request.set_count(10);
+  request.set_interval_ms(100);
+  auto reader = stub->Count(&context, request);
+  losae::testing::CountResponse value;
+  ASSERT_TRUE(reader->Read(&value));  // the call is in flight
+
+  const absl::Time signalled = absl::Now();
+  server.process.Signal(SIGTERM);
+  int received = 1;
+  while (reader->Read(&value)) ++received;
+  EXPECT_TRUE(reader->Finish().ok());
+  EXPECT_EQ(received, 10);
+
+  std::optional<int> code = server.process.WaitExit(absl::Seconds(8));
+  ASSERT_TRUE(code.has_value()) << "still running 8 s after SIGTERM";
+  EXPECT_EQ(*code, 0) << server.process.Output();
+  EXPECT_LT(absl::Now() - signalled, absl::Seconds(7));
+  EXPECT_THAT(server.process.Output(), HasSubstr("\"msg\":\"shutting down\""));
+  EXPECT_NE(Probe(server), 0);
+}
+
+TEST(RuntimeIntegrationTest, SigtermCancelsCallsThatOutliveTheGrace) {
+  RunningServer server = StartServer({"--shutdown_grace=500ms"});
+  auto stub = EchoStub(server);
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(30)));
+  losae::testing::CountRequest request;
+  request.set_count(1000);
+  request.set_interval_ms(50);
+  auto reader = stub->Count(&context, request);
+  losae::testing::CountResponse value;
+  ASSERT_TRUE(reader->Read(&value));
+
+  const absl::Time signalled = absl::Now();
+  server.process.Signal(SIGTERM);
+  while (reader->Read(&value)) {
+  }
+  EXPECT_FALSE(reader->Finish().ok());
+  std::optional<int> code = server.process.WaitExit(absl::Seconds(5));
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 0);
+  EXPECT_LT(absl::Now() - signalled, absl::Seconds(4));
+}
+
+TEST(RuntimeIntegrationTest, InvalidFlagsExitWithUsageError) {
+  testing::CommandResult bad = testing::RunCommand({LOSAE_RUNTIME_TEST_SERVER, "--port=abc"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.output, HasSubstr("--port"));
+  testing::CommandResult help = testing::RunCommand({LOSAE_RUNTIME_TEST_SERVER, "--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_THAT(help.output, HasSubstr("LOSAE_METRICS_PORT"));
+  testing::CommandResult range = testing::RunCommand({LOSAE_RUNTIME_TEST_SERVER, "--port=70000"});
+  EXPECT_EQ(range.exit_code, 2);
+  EXPECT_THAT(range.output, HasSubstr("outside 0..65535"));
+}
+
+}  // namespace
+}  // namespace losae
