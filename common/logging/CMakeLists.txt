@@ -1,3 +1,3 @@
 losae_library(NAME logging SOURCES log.cc
-              DEPS absl::strings absl::time absl::synchronization
+              DEPS absl::status absl::statusor absl::strings absl::time
               PRIVATE_DEPS nlohmann_json::nlohmann_json)

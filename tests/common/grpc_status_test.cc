@@ -1,0 +1,38 @@
+#include "common/runtime/grpc_status.h"
+
+#include "gtest/gtest.h"
+
+namespace losae::runtime {
+namespace {
+
+TEST(GrpcStatusTest, EveryCodeMapsBothWaysWithItsMessage) {
+  for (int code = 0; code <= 16; ++code) {
+    absl::Status status(static_cast<absl::StatusCode>(code), code == 0 ? "" : "why");
+    grpc::Status converted = ToGrpcStatus(status);
+    EXPECT_EQ(static_cast<int>(converted.error_code()), code);
+    if (code != 0) {
+      EXPECT_EQ(converted.error_message(), "why");
+    }
+    EXPECT_EQ(FromGrpcStatus(converted), status);
+  }
+}
+
+TEST(GrpcStatusTest, OperationIsNamedInRemoteErrors) {
+  absl::Status status = FromGrpcStatus(
+      grpc::Status(grpc::StatusCode::UNAVAILABLE, "connection refused"), "planning.PlanSearch");
+  EXPECT_EQ(status.code(), absl::StatusCode::kUnavailable);
+  EXPECT_EQ(status.message(), "planning.PlanSearch: connection refused");
+  EXPECT_TRUE(FromGrpcStatus(grpc::Status::OK, "x").ok());
+}
+
+TEST(GrpcStatusTest, CodeNamesFollowGoGrpcPrometheus) {
+  EXPECT_EQ(GrpcCodeName(grpc::StatusCode::OK), "OK");
+  EXPECT_EQ(GrpcCodeName(grpc::StatusCode::CANCELLED), "Canceled");
+  EXPECT_EQ(GrpcCodeName(grpc::StatusCode::INVALID_ARGUMENT), "InvalidArgument");
+  EXPECT_EQ(GrpcCodeName(grpc::StatusCode::UNAVAILABLE), "Unavailable");
+  EXPECT_EQ(GrpcCodeName(grpc::StatusCode::FAILED_PRECONDITION), "FailedPrecondition");
+  EXPECT_EQ(GrpcCodeName(grpc::StatusCode::UNAUTHENTICATED), "Unauthenticated");
+}
+
+}  // namespace
+}  // namespace losae::runtime
