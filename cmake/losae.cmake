@@ -39,9 +39,10 @@ function(losae_test)
   endif()
   losae_executable(NAME ${ARG_NAME} SOURCES ${ARG_SOURCES}
                    DEPS ${ARG_DEPS} GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${ARG_NAME} PRIVATE LOSAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             LOSAE_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_test(NAME ${ARG_NAME} COMMAND ${ARG_NAME})
-  set_tests_properties(${ARG_NAME} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
-    ENVIRONMENT "LOSAE_SOURCE_DIR=${PROJECT_SOURCE_DIR};LOSAE_BINARY_DIR=${PROJECT_BINARY_DIR}")
+  set_tests_properties(${ARG_NAME} PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT})
 endfunction()
 
 # Generated proto code goes to one tree, included as a system directory (no warnings from it).

@@ -1,6 +1,5 @@
 #include "common/world/world.h"
 
-#include <cstdlib>
 #include <functional>
 #include <set>
 #include <string>
@@ -213,7 +212,7 @@ TEST(WorldTest, MissingFileIsNotFound) {
 class ShippedWorldTest : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ShippedWorldTest, LoadsAndMeetsTheBrief) {
-  const std::string path = std::string(std::getenv("LOSAE_SOURCE_DIR")) + "/tools/worlds/" +
+  const std::string path = std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/" +
                            GetParam();
   absl::StatusOr<World> world = LoadWorldFile(path);
   ASSERT_TRUE(world.ok()) << world.status();
@@ -230,7 +229,7 @@ INSTANTIATE_TEST_SUITE_P(Worlds, ShippedWorldTest,
 
 TEST(ShippedWorldTest, CampusFarmMatchesThePaper) {
   const std::string path =
-      std::string(std::getenv("LOSAE_SOURCE_DIR")) + "/tools/worlds/campus_farm.json";
+      std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json";
   absl::StatusOr<World> world = LoadWorldFile(path);
   ASSERT_TRUE(world.ok()) << world.status();
   EXPECT_GE(world->waypoints.size(), 20u);
@@ -262,7 +261,7 @@ TEST(ShippedWorldTest, CampusFarmMatchesThePaper) {
 
 TEST(ShippedWorldTest, SecondFarmIsLargerAndDifferent) {
   const std::string path =
-      std::string(std::getenv("LOSAE_SOURCE_DIR")) + "/tools/worlds/valley_market_garden.json";
+      std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/valley_market_garden.json";
   absl::StatusOr<World> world = LoadWorldFile(path);
   ASSERT_TRUE(world.ok()) << world.status();
   EXPECT_GE(world->waypoints.size(), 40u);

@@ -1,0 +1,71 @@
+// The losae CLI and the health probe as an operator runs them.
+#include <fstream>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "nlohmann/json.hpp"
+#include "tests/testing/subprocess.h"
+
+namespace losae {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::MatchesRegex;
+
+const std::string kCampus = std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json";
+
+TEST(WorldCheckTest, PrintsTheFiguresOfAValidWorld) {
+  testing::CommandResult result = testing::RunCommand({LOSAE_CLI, "world", "check", kCampus});
+  EXPECT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_THAT(result.output, HasSubstr("valid world \"campus-farm\""));
+  EXPECT_THAT(result.output, MatchesRegex("(.|\n)*waypoints +30\n(.|\n)*"));
+  EXPECT_THAT(result.output, MatchesRegex("(.|\n)*trials +15\n(.|\n)*"));
+  EXPECT_THAT(result.output, HasSubstr("geodesic diameter"));
+}
+
+TEST(WorldCheckTest, JsonOutputHasEveryCount) {
+  testing::CommandResult result =
+      testing::RunCommand({LOSAE_CLI, "world", "check", kCampus, "--json"});
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  nlohmann::json out = nlohmann::json::parse(result.output);
+  EXPECT_EQ(out["valid"], true);
+  EXPECT_EQ(out["waypoints"], 30);
+  EXPECT_EQ(out["trials"], 15);
+  EXPECT_EQ(out["rooms"], 5);
+  for (const char* key : {"edges", "objects", "waypoints_with_objects", "geodesic_diameter_m"}) {
+    EXPECT_TRUE(out.contains(key)) << key;
+  }
+  EXPECT_GT(out["geodesic_diameter_m"].get<double>(), 10.0);
+}
+
+TEST(WorldCheckTest, AnEdgeToAnUnknownWaypointFailsNamingTheEdge) {
+  nlohmann::json world = nlohmann::json::parse(std::ifstream(kCampus));
+  world["edges"].push_back({{"from", "ts1"}, {"to", "w99"}});
+  const size_t index = world["edges"].size() - 1;
+  const std::string path = absl::StrCat(::testing::TempDir(), "/bad_world.json");
+  std::ofstream(path) << world.dump(2);
+
+  testing::CommandResult result = testing::RunCommand({LOSAE_CLI, "world", "check", path});
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_THAT(result.output,
+              HasSubstr(absl::StrCat("edges[", index, "] (ts1 - w99): unknown waypoint \"w99\"")));
+}
+
+TEST(WorldCheckTest, UsageErrorsExitTwo) {
+  EXPECT_EQ(testing::RunCommand({LOSAE_CLI, "world", "check"}).exit_code, 2);
+  EXPECT_EQ(testing::RunCommand({LOSAE_CLI, "world", "frobnicate"}).exit_code, 2);
+  EXPECT_EQ(testing::RunCommand({LOSAE_CLI, "nope"}).exit_code, 2);
+  EXPECT_EQ(testing::RunCommand({LOSAE_CLI, "world", "check", "/missing.json"}).exit_code, 1);
+}
+
+TEST(HealthProbeTest, FailsWhenNothingListens) {
+  testing::CommandResult result = testing::RunCommand(
+      {LOSAE_HEALTH_PROBE, "--addr", "127.0.0.1:1", "--timeout", "300ms"});
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_EQ(testing::RunCommand({LOSAE_HEALTH_PROBE}).exit_code, 2);
+}
+
+}  // namespace
+}  // namespace losae
