@@ -1,1 +1,2 @@
 # One folder per service: a pure core library, a thin gRPC adapter, main.cc.
+add_subdirectory(planning)

@@ -1,0 +1,122 @@
+// Search-order planning on the waypoint graph (paper eq. 2 and 3, the baselines, and the expected
+// search distance). Pure: no gRPC or proto types.
+#ifndef LOSAE_SERVICES_PLANNING_CORE_PLANNER_H_
+#define LOSAE_SERVICES_PLANNING_CORE_PLANNER_H_
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "common/world/graph.h"
+#include "services/planning/core/solver.h"
+
+namespace losae::planning {
+
+struct ObjectScore {
+  std::string label;
+  std::string waypoint_id;
+  // p(target | this object); need not be normalised.
+  double probability = 0;
+};
+
+struct RoomProbability {
+  std::string name;
+  double probability = 0;
+};
+
+struct PlanParams {
+  // λ of eq. 3.
+  double score_weight = 1.0;
+  // Give-up rule: stop once the visited stops hold this much probability.
+  double stop_mass = 0.95;
+  // Heuristic budget; 0 = the planner's default.
+  int time_budget_ms = 0;
+  uint64_t seed = 1;
+
+  absl::Status Validate() const;
+};
+
+// Limits that keep any request bounded in time and memory.
+struct PlannerConfig {
+  int max_waypoints = 100000;
+  int max_stops = 2000;
+  // (stops + 1) Dijkstra runs over the graph: bound their total size.
+  double max_dijkstra_work = 4e8;
+  SolverOptions solver;
+
+  absl::Status Validate() const;
+};
+
+struct PlanQuery {
+  std::string start_waypoint_id;
+  std::vector<ObjectScore> objects;
+  // losae | expected_distance | hottest_object | hottest_waypoint | room_search
+  std::string objective = "losae";
+  // auto | exact | heuristic | permutation (ignored by the ordering rules)
+  std::string solver = "auto";
+  PlanParams params;
+  // room_search only.
+  std::vector<RoomProbability> rooms;
+  std::vector<std::pair<std::string, double>> similarity;
+};
+
+struct PlannedStop {
+  std::string waypoint_id;
+  // Normalised s(w) (eq. 2).
+  double score = 0;
+  double cumulative_probability = 0;
+  double leg_distance = 0;
+  double cumulative_distance = 0;
+  // From the previous stop (or the start) to this stop, both included.
+  std::vector<std::string> route;
+  // Labels seen at this stop, most probable first.
+  std::vector<std::string> labels;
+};
+
+struct Plan {
+  std::vector<PlannedStop> stops;
+  // eq. 3 cost and expected search distance of this order, whatever the objective.
+  double cost = 0;
+  double expected_distance = 0;
+  // First index into stops whose cumulative probability reaches stop_mass; -1 with no stops.
+  int give_up_index = -1;
+  std::string objective;
+  std::string solver_used;
+  bool optimal = false;
+  double solve_seconds = 0;
+  // Stops that cannot be reached from the start: listed, left out of the plan.
+  std::vector<std::string> unreachable_waypoint_ids;
+};
+
+// The graph's waypoints with their rooms (for room_search), validated once and reusable.
+struct PlanningGraph {
+  world::WaypointGraph graph;
+  std::vector<std::string> room_of;  // indexed by node; "" = no room
+};
+
+absl::StatusOr<PlanningGraph> MakePlanningGraph(std::vector<world::GraphNodeSpec> waypoints,
+                                                const std::vector<world::GraphEdgeSpec>& edges,
+                                                std::vector<std::string> rooms,
+                                                const PlannerConfig& config);
+
+class Planner {
+ public:
+  explicit Planner(PlannerConfig config = {}) : config_(std::move(config)) {}
+  const PlannerConfig& config() const { return config_; }
+
+  // INVALID_ARGUMENT names the bad field: unknown start/object waypoint, bad probability, all-zero
+  // scores, unknown objective or solver, too large a problem.
+  absl::StatusOr<Plan> PlanSearch(const PlanningGraph& graph, const PlanQuery& query) const;
+
+ private:
+  PlannerConfig config_;
+};
+
+std::vector<std::string> ObjectiveNames();
+
+}  // namespace losae::planning
+
+#endif  // LOSAE_SERVICES_PLANNING_CORE_PLANNER_H_

@@ -1,0 +1,263 @@
+#include "services/planning/core/planner.h"
+
+#include <cmath>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace losae::planning {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+// S is the start. S-A 2, A-B 2, S-C 3, C-D 4. Geodesics: S→A 2, S→B 4, S→C 3, S→D 7, A-C 5,
+// A-D 9, B-C 7, B-D 11. Rooms: A, B in "shed"; C, D in "yard".
+PlanningGraph HandGraph() {
+  auto graph = MakePlanningGraph(
+      {{"S", 0, 0}, {"A", 2, 0}, {"B", 4, 0}, {"C", 0, 3}, {"D", 0, 7}},
+      {{"S", "A", 2.0}, {"A", "B", 2.0}, {"S", "C", 3.0}, {"C", "D", 4.0}},
+      {"", "shed", "shed", "yard", "yard"}, PlannerConfig{});
+  EXPECT_TRUE(graph.ok()) << graph.status();
+  return *std::move(graph);
+}
+
+// s(A) = 0.1, s(B) = 0.25 + 0.15 = 0.4, s(C) = 0.2, s(D) = 0.3.
+PlanQuery HandQuery(const std::string& objective) {
+  PlanQuery query;
+  query.start_waypoint_id = "S";
+  query.objective = objective;
+  query.objects = {{"rake", "A", 0.1},
+                   {"hammer", "B", 0.25},
+                   {"nail box", "B", 0.15},
+                   {"water tap", "C", 0.2},
+                   {"shovel", "D", 0.3}};
+  query.rooms = {{"shed", 0.3}, {"yard", 0.7}};
+  query.similarity = {{"A", 0.9}, {"B", 0.5}, {"C", 0.2}, {"D", 0.8}};
+  return query;
+}
+
+std::vector<std::string> Order(const Plan& plan) {
+  std::vector<std::string> ids;
+  for (const PlannedStop& stop : plan.stops) ids.push_back(stop.waypoint_id);
+  return ids;
+}
+
+Plan MustPlan(const PlanningGraph& graph, const PlanQuery& query) {
+  absl::StatusOr<Plan> plan = Planner().PlanSearch(graph, query);
+  EXPECT_TRUE(plan.ok()) << plan.status();
+  return plan.ok() ? *plan : Plan{};
+}
+
+TEST(PlannerHandExampleTest, LosaeMinimisesEquationThree) {
+  // Hamiltonian paths of length 15 are A,B,C,D and B,A,C,D; the score term prefers B first:
+  // C(B,A,C,D) = 15 − (0.4/1 + 0.1/2 + 0.2/3 + 0.3/4) = 14.408333…
+  Plan plan = MustPlan(HandGraph(), HandQuery("losae"));
+  EXPECT_THAT(Order(plan), ElementsAre("B", "A", "C", "D"));
+  EXPECT_NEAR(plan.cost, 15.0 - (0.4 + 0.05 + 0.2 / 3 + 0.075), 1e-12);
+  EXPECT_NEAR(plan.expected_distance, 0.4 * 4 + 0.1 * 6 + 0.2 * 11 + 0.3 * 15, 1e-12);
+  EXPECT_TRUE(plan.optimal);
+  EXPECT_EQ(plan.solver_used, "exact");
+  EXPECT_EQ(plan.objective, "losae");
+}
+
+TEST(PlannerHandExampleTest, ExpectedDistanceMinimisesTheExpectedWalk) {
+  // A,B,C,D reaches its stops after 2, 4, 11, 15 m: 0.1·2 + 0.4·4 + 0.2·11 + 0.3·15 = 8.5;
+  // B,A,C,D gives 8.9, C,D,A,B 11.5, A,B,D,C 10.1.
+  Plan plan = MustPlan(HandGraph(), HandQuery("expected_distance"));
+  EXPECT_THAT(Order(plan), ElementsAre("A", "B", "C", "D"));
+  EXPECT_NEAR(plan.expected_distance, 8.5, 1e-12);
+  EXPECT_NEAR(plan.cost, 15.0 - (0.1 + 0.4 / 2 + 0.2 / 3 + 0.3 / 4), 1e-12);
+}
+
+TEST(PlannerHandExampleTest, HottestObjectFollowsObjectProbabilities) {
+  // shovel 0.3 (D), hammer 0.25 (B), water tap 0.2 (C), nail box 0.15 (B, seen), rake 0.1 (A).
+  Plan plan = MustPlan(HandGraph(), HandQuery("hottest_object"));
+  EXPECT_THAT(Order(plan), ElementsAre("D", "B", "C", "A"));
+  EXPECT_FALSE(plan.optimal);
+  EXPECT_EQ(plan.solver_used, "rule");
+}
+
+TEST(PlannerHandExampleTest, HottestWaypointFollowsWaypointScores) {
+  Plan plan = MustPlan(HandGraph(), HandQuery("hottest_waypoint"));
+  EXPECT_THAT(Order(plan), ElementsAre("B", "D", "C", "A"));
+}
+
+TEST(PlannerHandExampleTest, RoomSearchOrdersRoomsByEquationThreeThenBySimilarity) {
+  // shed: A (0.9) then B (0.5), exit B; yard: D (0.8) then C (0.2), exit C.
+  // shed→yard: 2 + 7 − (0.3 + 0.7/2) = 8.35; yard→shed: 3 + 5 − (0.7 + 0.3/2) = 7.15.
+  Plan plan = MustPlan(HandGraph(), HandQuery("room_search"));
+  EXPECT_THAT(Order(plan), ElementsAre("D", "C", "A", "B"));
+  ASSERT_EQ(plan.stops.size(), 4u);
+  EXPECT_DOUBLE_EQ(plan.stops[0].leg_distance, 7.0);
+  EXPECT_DOUBLE_EQ(plan.stops[1].leg_distance, 4.0);
+  EXPECT_DOUBLE_EQ(plan.stops[2].leg_distance, 5.0);
+  EXPECT_DOUBLE_EQ(plan.stops[3].cumulative_distance, 18.0);
+  EXPECT_THAT(plan.stops[2].route, ElementsAre("C", "S", "A"));
+}
+
+TEST(PlannerHandExampleTest, StopsCarryRoutesLabelsAndCumulativeFigures) {
+  Plan plan = MustPlan(HandGraph(), HandQuery("losae"));
+  ASSERT_EQ(plan.stops.size(), 4u);
+  const PlannedStop& b = plan.stops[0];
+  EXPECT_DOUBLE_EQ(b.score, 0.4);
+  EXPECT_THAT(b.route, ElementsAre("S", "A", "B"));
+  EXPECT_THAT(b.labels, ElementsAre("hammer", "nail box"));
+  EXPECT_DOUBLE_EQ(b.leg_distance, 4.0);
+  const PlannedStop& c = plan.stops[2];
+  EXPECT_THAT(c.route, ElementsAre("A", "S", "C"));
+  EXPECT_DOUBLE_EQ(c.cumulative_distance, 11.0);
+  EXPECT_NEAR(c.cumulative_probability, 0.7, 1e-12);
+  EXPECT_NEAR(plan.stops[3].cumulative_probability, 1.0, 1e-12);
+  // 0.95 is first reached at the last stop.
+  EXPECT_EQ(plan.give_up_index, 3);
+  PlanQuery lower = HandQuery("losae");
+  lower.params.stop_mass = 0.5;
+  EXPECT_EQ(MustPlan(HandGraph(), lower).give_up_index, 1);  // 0.4 + 0.1
+}
+
+TEST(PlannerEdgeCaseTest, StartOnAStop) {
+  PlanQuery query = HandQuery("losae");
+  query.start_waypoint_id = "B";
+  Plan plan = MustPlan(HandGraph(), query);
+  ASSERT_FALSE(plan.stops.empty());
+  EXPECT_EQ(plan.stops[0].waypoint_id, "B");
+  EXPECT_DOUBLE_EQ(plan.stops[0].leg_distance, 0.0);
+  EXPECT_THAT(plan.stops[0].route, ElementsAre("B"));
+}
+
+TEST(PlannerEdgeCaseTest, OneStop) {
+  PlanQuery query = HandQuery("expected_distance");
+  query.objects = {{"shovel", "D", 0.8}};
+  Plan plan = MustPlan(HandGraph(), query);
+  ASSERT_EQ(plan.stops.size(), 1u);
+  EXPECT_DOUBLE_EQ(plan.stops[0].score, 1.0);  // normalised
+  EXPECT_EQ(plan.give_up_index, 0);
+  EXPECT_DOUBLE_EQ(plan.expected_distance, 7.0);
+  EXPECT_DOUBLE_EQ(plan.cost, 7.0 - 1.0);
+  EXPECT_THAT(plan.stops[0].route, ElementsAre("S", "C", "D"));
+}
+
+TEST(PlannerEdgeCaseTest, NoPositiveScoreIsRejected) {
+  PlanQuery query = HandQuery("losae");
+  for (ObjectScore& o : query.objects) o.probability = 0;
+  absl::StatusOr<Plan> plan = Planner().PlanSearch(HandGraph(), query);
+  EXPECT_EQ(plan.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(plan.status().message()), HasSubstr("all object probabilities are zero"));
+  query.objects.clear();
+  EXPECT_EQ(Planner().PlanSearch(HandGraph(), query).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(PlannerEdgeCaseTest, DisconnectedStopsAreListedAndLeftOut) {
+  auto graph = MakePlanningGraph({{"S", 0, 0}, {"A", 1, 0}, {"island", 9, 9}, {"far", 10, 9}},
+                                 {{"S", "A", std::nullopt}, {"island", "far", std::nullopt}}, {},
+                                 PlannerConfig{});
+  ASSERT_TRUE(graph.ok());
+  PlanQuery query;
+  query.start_waypoint_id = "S";
+  query.objects = {{"hammer", "A", 0.2}, {"shovel", "island", 0.5}, {"rake", "far", 0.3}};
+  Plan plan = MustPlan(*graph, query);
+  EXPECT_THAT(Order(plan), ElementsAre("A"));
+  EXPECT_DOUBLE_EQ(plan.stops[0].score, 1.0);  // normalised over what can be reached
+  EXPECT_THAT(plan.unreachable_waypoint_ids, ElementsAre("far", "island"));
+  // Nothing reachable: an empty plan that says why.
+  query.objects = {{"shovel", "island", 0.5}};
+  Plan none = MustPlan(*graph, query);
+  EXPECT_TRUE(none.stops.empty());
+  EXPECT_THAT(none.unreachable_waypoint_ids, ElementsAre("island"));
+  EXPECT_EQ(none.give_up_index, -1);
+}
+
+TEST(PlannerEdgeCaseTest, EqualScoresAreBrokenByWaypointId) {
+  // A mirror image: m1 and m2 are equally far and equally likely.
+  auto graph = MakePlanningGraph({{"S", 0, 0}, {"m2", 0, 1}, {"m1", 0, -1}},
+                                 {{"S", "m2", std::nullopt}, {"S", "m1", std::nullopt}}, {},
+                                 PlannerConfig{});
+  ASSERT_TRUE(graph.ok());
+  PlanQuery query;
+  query.start_waypoint_id = "S";
+  query.objects = {{"x", "m2", 0.5}, {"y", "m1", 0.5}};
+  for (const char* objective : {"losae", "expected_distance", "hottest_object",
+                                "hottest_waypoint"}) {
+    for (const char* solver : {"exact", "permutation", "heuristic"}) {
+      query.objective = objective;
+      query.solver = solver;
+      EXPECT_THAT(Order(MustPlan(*graph, query)), ElementsAre("m1", "m2"))
+          << objective << " " << solver;
+    }
+  }
+}
+
+TEST(PlannerValidationTest, BadInputNamesTheProblem) {
+  const PlanningGraph graph = HandGraph();
+  auto expect = [&](PlanQuery query, const std::string& message) {
+    absl::StatusOr<Plan> plan = Planner().PlanSearch(graph, query);
+    EXPECT_EQ(plan.status().code(), absl::StatusCode::kInvalidArgument) << message;
+    EXPECT_THAT(std::string(plan.status().message()), HasSubstr(message));
+  };
+  PlanQuery query = HandQuery("losae");
+  query.start_waypoint_id = "Z";
+  expect(query, "start_waypoint_id \"Z\": unknown waypoint");
+  query = HandQuery("losae");
+  query.objects[1].waypoint_id = "Q";
+  expect(query, "objects[1] (\"hammer\"): unknown waypoint \"Q\"");
+  for (double bad : {-0.1, std::nan(""), static_cast<double>(INFINITY)}) {
+    query = HandQuery("losae");
+    query.objects[2].probability = bad;
+    expect(query, "objects[2] (\"nail box\"): probability must be finite and non-negative");
+  }
+  query = HandQuery("shortest");
+  expect(query, "unknown objective \"shortest\"");
+  query = HandQuery("losae");
+  query.solver = "magic";
+  expect(query, "unknown solver \"magic\"");
+  query = HandQuery("room_search");
+  query.rooms.clear();
+  expect(query, "needs room probabilities");
+  query = HandQuery("room_search");
+  query.rooms.push_back({"kitchen", 0.1});
+  expect(query, "rooms[2] (\"kitchen\"): no waypoint is in this room");
+  query = HandQuery("losae");
+  query.params.stop_mass = 1.5;
+  expect(query, "params.stop_mass");
+  query = HandQuery("losae");
+  query.params.score_weight = -1;
+  expect(query, "params.score_weight");
+}
+
+TEST(PlannerValidationTest, GraphErrorsAndLimits) {
+  auto duplicate = MakePlanningGraph({{"a", 0, 0}, {"a", 1, 1}}, {}, {}, PlannerConfig{});
+  EXPECT_THAT(std::string(duplicate.status().message()), HasSubstr("duplicate waypoint id"));
+  auto negative = MakePlanningGraph({{"a", 0, 0}, {"b", 1, 1}}, {{"a", "b", -3.0}}, {},
+                                    PlannerConfig{});
+  EXPECT_THAT(std::string(negative.status().message()), HasSubstr("negative length"));
+  PlannerConfig small;
+  small.max_waypoints = 2;
+  auto big = MakePlanningGraph({{"a", 0, 0}, {"b", 1, 1}, {"c", 2, 2}}, {}, {}, small);
+  EXPECT_THAT(std::string(big.status().message()), HasSubstr("the limit is 2"));
+}
+
+TEST(PlannerValidationTest, PermutationRefusesMoreThanElevenStops) {
+  std::vector<world::GraphNodeSpec> nodes = {{"S", 0, 0}};
+  std::vector<world::GraphEdgeSpec> edges;
+  PlanQuery query;
+  query.start_waypoint_id = "S";
+  query.solver = "permutation";
+  for (int i = 0; i < 12; ++i) {
+    const std::string id = "w" + std::to_string(10 + i);
+    nodes.push_back({id, static_cast<double>(i + 1), 0});
+    edges.push_back({i == 0 ? "S" : "w" + std::to_string(9 + i), id, std::nullopt});
+    query.objects.push_back({"obj", id, 1.0});
+  }
+  auto graph = MakePlanningGraph(nodes, edges, {}, PlannerConfig{});
+  ASSERT_TRUE(graph.ok());
+  absl::StatusOr<Plan> plan = Planner().PlanSearch(*graph, query);
+  EXPECT_EQ(plan.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(plan.status().message()), HasSubstr("refuses 12 stops (limit 11)"));
+  query.solver = "exact";
+  EXPECT_TRUE(Planner().PlanSearch(*graph, query).ok());
+}
+
+}  // namespace
+}  // namespace losae::planning
