@@ -15,3 +15,9 @@ target_compile_definitions(runtime_integration_test PRIVATE
   LOSAE_RUNTIME_TEST_SERVER="$<TARGET_FILE:losae-runtime-test-server>"
   LOSAE_HEALTH_PROBE="$<TARGET_FILE:losae-health-probe>")
 add_dependencies(runtime_integration_test losae-runtime-test-server losae-health-probe)
+
+losae_test(NAME planning_service_test SOURCES planning_service_test.cc LABEL integration
+           DEPS losae::test_support losae::proto)
+target_compile_definitions(planning_service_test PRIVATE
+  LOSAE_PLANNING="$<TARGET_FILE:losae-planning>" LOSAE_HEALTH_PROBE="$<TARGET_FILE:losae-health-probe>")
+add_dependencies(planning_service_test losae-planning losae-health-probe)

@@ -31,27 +31,13 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::IsSupersetOf;
 
-struct RunningServer {
-  testing::ChildProcess process;
-  int port;
-  int metrics_port;
-  std::string address() const { return absl::StrCat("127.0.0.1:", port); }
-};
+using RunningServer = testing::RunningService;
 
 RunningServer StartServer(const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> argv = {LOSAE_RUNTIME_TEST_SERVER, "--port=0", "--metrics_port=0"};
-  argv.insert(argv.end(), extra.begin(), extra.end());
-  absl::StatusOr<testing::ChildProcess> process = testing::ChildProcess::Start(argv);
-  EXPECT_TRUE(process.ok()) << process.status();
-  absl::StatusOr<std::string> line = process->WaitForLine(
-      [](const std::string& l) { return absl::StrContains(l, "\"msg\":\"listening\""); },
-      absl::Seconds(20));
-  EXPECT_TRUE(line.ok()) << line.status();
-  const int port = static_cast<int>(testing::JsonLogInt(*line, "port").value_or(0));
-  const int metrics_port = static_cast<int>(testing::JsonLogInt(*line, "metrics_port").value_or(0));
-  EXPECT_GT(port, 0) << *line;
-  EXPECT_GT(metrics_port, 0) << *line;
-  return RunningServer{*std::move(process), port, metrics_port};
+  absl::StatusOr<RunningServer> server = testing::StartService(LOSAE_RUNTIME_TEST_SERVER, extra);
+  EXPECT_TRUE(server.ok()) << server.status();
+  EXPECT_GT(server->metrics_port, 0);
+  return *std::move(server);
 }
 
 int Probe(const RunningServer& server, const std::string& service = "") {

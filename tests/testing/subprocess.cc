@@ -151,4 +151,26 @@ std::optional<long long> JsonLogInt(const std::string& line, const std::string& 
   return it->get<long long>();
 }
 
+std::string RunningService::address() const { return absl::StrCat("127.0.0.1:", port); }
+
+absl::StatusOr<RunningService> StartService(const std::string& binary,
+                                            const std::vector<std::string>& extra_args,
+                                            absl::Duration timeout) {
+  std::vector<std::string> argv = {binary, "--port=0", "--metrics_port=0"};
+  argv.insert(argv.end(), extra_args.begin(), extra_args.end());
+  absl::StatusOr<ChildProcess> process = ChildProcess::Start(argv);
+  if (!process.ok()) return process.status();
+  absl::StatusOr<std::string> line = process->WaitForLine(
+      [](const std::string& l) { return l.find("\"msg\":\"listening\"") != std::string::npos; },
+      timeout);
+  if (!line.ok()) return line.status();
+  RunningService service{*std::move(process), 0, 0};
+  service.port = static_cast<int>(JsonLogInt(*line, "port").value_or(0));
+  service.metrics_port = static_cast<int>(JsonLogInt(*line, "metrics_port").value_or(0));
+  if (service.port <= 0) {
+    return absl::InternalError(absl::StrCat("no port in the listening line: ", *line));
+  }
+  return service;
+}
+
 }  // namespace losae::testing

@@ -61,6 +61,18 @@ CommandResult RunCommand(const std::vector<std::string>& argv,
 // A field of the first JSON log line whose "msg" equals `msg`, e.g. the port of "listening".
 std::optional<long long> JsonLogInt(const std::string& line, const std::string& key);
 
+// A LOSAE server binary started on free ports (--port=0 --metrics_port=0), ready once it logged
+// "listening".
+struct RunningService {
+  ChildProcess process;
+  int port = 0;
+  int metrics_port = 0;
+  std::string address() const;
+};
+absl::StatusOr<RunningService> StartService(const std::string& binary,
+                                            const std::vector<std::string>& extra_args = {},
+                                            absl::Duration timeout = absl::Seconds(20));
+
 }  // namespace losae::testing
 
 #endif  // LOSAE_TESTS_TESTING_SUBPROCESS_H_

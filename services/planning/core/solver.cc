@@ -153,7 +153,7 @@ class HeuristicSolver final : public Solver {
  private:
   // Leg evaluations per millisecond of budget: a conservative rate for one core of this class of
   // machine, so that the work budget, not the clock, normally ends the search.
-  static constexpr double kLegsPerMillisecond = 60000;
+  static constexpr double kLegsPerMillisecond = 120000;
 
   class Search {
    public:
