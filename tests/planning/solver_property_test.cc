@@ -8,70 +8,15 @@
 
 #include "gtest/gtest.h"
 #include "services/planning/core/planner.h"
+#include "services/planning/testing/random_farm.h"
 
 namespace losae::planning {
 namespace {
 
-struct RandomFarm {
-  PlanningGraph graph;
-  PlanQuery query;
-  // Floyd–Warshall distances: independent of the planner's Dijkstra.
-  std::vector<std::vector<double>> distance;
-};
+using testing::RandomFarm;
 
-// Waypoints scattered over a field, joined to their nearest neighbours (a connected, sparse,
-// farm-like graph), some edges longer than the straight line; objects on `stops` of them.
 RandomFarm MakeFarm(std::mt19937_64& rng, int waypoints, int stops) {
-  std::uniform_real_distribution<double> coord(0, 40);
-  std::vector<world::GraphNodeSpec> nodes;
-  for (int i = 0; i < waypoints; ++i) {
-    nodes.push_back({"w" + std::to_string(100 + i), coord(rng), coord(rng)});
-  }
-  std::vector<world::GraphEdgeSpec> edges;
-  std::vector<std::vector<double>> d(static_cast<size_t>(waypoints),
-                                     std::vector<double>(static_cast<size_t>(waypoints), INFINITY));
-  auto join = [&](int a, int b, double length) {
-    if (a == b || d[a][b] < INFINITY) return;
-    edges.push_back({nodes[a].id, nodes[b].id, length});
-    d[a][b] = d[b][a] = length;
-  };
-  std::uniform_real_distribution<double> detour(1.0, 1.4);
-  for (int i = 1; i < waypoints; ++i) {
-    // Tree edge to the nearest earlier waypoint keeps it connected.
-    int nearest = 0;
-    for (int j = 1; j < i; ++j) {
-      if (std::hypot(nodes[i].x - nodes[j].x, nodes[i].y - nodes[j].y) <
-          std::hypot(nodes[i].x - nodes[nearest].x, nodes[i].y - nodes[nearest].y)) {
-        nearest = j;
-      }
-    }
-    join(i, nearest, std::hypot(nodes[i].x - nodes[nearest].x, nodes[i].y - nodes[nearest].y) *
-                         detour(rng));
-  }
-  std::uniform_int_distribution<int> any(0, waypoints - 1);
-  for (int extra = 0; extra < waypoints / 2; ++extra) {
-    const int a = any(rng), b = any(rng);
-    join(a, b, std::hypot(nodes[a].x - nodes[b].x, nodes[a].y - nodes[b].y) * detour(rng));
-  }
-  for (int i = 0; i < waypoints; ++i) d[i][i] = 0;
-  for (int k = 0; k < waypoints; ++k)
-    for (int i = 0; i < waypoints; ++i)
-      for (int j = 0; j < waypoints; ++j) d[i][j] = std::min(d[i][j], d[i][k] + d[k][j]);
-
-  RandomFarm farm{*MakePlanningGraph(nodes, edges, {}, PlannerConfig{}), {}, d};
-  std::vector<int> order(static_cast<size_t>(waypoints));
-  for (int i = 0; i < waypoints; ++i) order[i] = i;
-  std::shuffle(order.begin(), order.end(), rng);
-  farm.query.start_waypoint_id = nodes[order[0]].id;
-  std::exponential_distribution<double> probability(1.0);
-  for (int s = 0; s < stops; ++s) {
-    const int node = order[static_cast<size_t>(1 + s)];
-    std::uniform_int_distribution<int> count(1, 3);
-    for (int o = count(rng); o > 0; --o) {
-      farm.query.objects.push_back({"obj" + std::to_string(o), nodes[node].id, probability(rng)});
-    }
-  }
-  return farm;
+  return testing::MakeRandomFarm(rng, waypoints, stops);
 }
 
 Plan MustPlan(const RandomFarm& farm, const std::string& objective, const std::string& solver) {
@@ -193,6 +138,25 @@ TEST(SolverPropertyTest, HeuristicIsDeterministicForASeed) {
     EXPECT_EQ(first.stops[i].waypoint_id, second.stops[i].waypoint_id);
   }
   EXPECT_EQ(first.expected_distance, second.expected_distance);
+}
+
+TEST(SolverPropertyTest, GeneratorInstanceMatchesThePlannersOwnCosts) {
+  std::mt19937_64 rng(17);
+  for (int trial = 0; trial < 20; ++trial) {
+    RandomFarm farm = MakeFarm(rng, 20, 7);
+    Plan plan = MustPlan(farm, "losae", "exact");
+    // Map the plan back to instance indices (stops in id order) and price it independently.
+    std::vector<std::string> ids;
+    for (const ObjectScore& o : farm.query.objects) ids.push_back(o.waypoint_id);
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    std::vector<int> order;
+    for (const PlannedStop& stop : plan.stops) {
+      order.push_back(static_cast<int>(std::find(ids.begin(), ids.end(), stop.waypoint_id) -
+                                       ids.begin()));
+    }
+    EXPECT_NEAR(EvaluateOrder(farm.instance, LosaeObjective(1.0), order), plan.cost, 1e-9);
+  }
 }
 
 TEST(SolverPropertyTest, AutoSwitchesToHeuristicAboveTheExactLimit) {

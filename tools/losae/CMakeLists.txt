@@ -2,4 +2,8 @@
 losae_library(NAME cli_world SOURCES world_command.cc
               DEPS losae::world losae::config absl::status absl::strings
               PRIVATE_DEPS nlohmann_json::nlohmann_json)
-losae_executable(NAME losae SOURCES main.cc DEPS losae::cli_world)
+losae_library(NAME cli_plan SOURCES plan_command.cc
+              DEPS losae::world losae::config losae::planning_service losae::grpc_status
+                   losae::proto gRPC::grpc++ absl::strings absl::time
+              PRIVATE_DEPS nlohmann_json::nlohmann_json)
+losae_executable(NAME losae SOURCES main.cc DEPS losae::cli_world losae::cli_plan)

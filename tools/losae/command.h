@@ -11,6 +11,8 @@ using CommandArgs = std::vector<std::string>;
 
 // `losae world check FILE [--json]`.
 int RunWorldCommand(const CommandArgs& args);
+// `losae plan --world FILE --scores FILE.json --start ID ...`.
+int RunPlanCommand(const CommandArgs& args);
 
 }  // namespace losae::cli
 

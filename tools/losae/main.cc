@@ -18,6 +18,8 @@ const std::vector<Group>& Groups() {
   static const auto* groups = new std::vector<Group>{
       {"world", "check FILE [--json]   validate a world file and print its figures",
        losae::cli::RunWorldCommand},
+      {"plan", "--world F --scores F --start ID   plan a search route (table or --json)",
+       losae::cli::RunPlanCommand},
   };
   return *groups;
 }

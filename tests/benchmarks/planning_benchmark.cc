@@ -1,0 +1,150 @@
+// Planning benchmark (tools/bench.sh planning): Google Benchmark timings of the solvers on random
+// farm-like instances with fixed seeds, then a summary of the issue's targets: exact vs permutation
+// speed-up and cost agreement, exact at 16 and 20 stops (time, memory), heuristic quality.
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <random>
+#include <vector>
+
+#include "benchmark/benchmark.h"
+#include "services/planning/core/solver.h"
+#include "services/planning/testing/random_farm.h"
+
+namespace losae::planning {
+namespace {
+
+constexpr uint64_t kSeed = 20261213;
+
+const Instance& InstanceWithStops(int stops) {
+  static auto* cache = new std::map<int, Instance>();
+  auto it = cache->find(stops);
+  if (it != cache->end()) return it->second;
+  std::mt19937_64 rng(kSeed + static_cast<uint64_t>(stops));
+  Instance instance = testing::MakeRandomFarm(rng, std::max(2 * stops, stops + 10), stops).instance;
+  return cache->emplace(stops, std::move(instance)).first->second;
+}
+
+SolverOptions Options() {
+  SolverOptions options;
+  options.time_budget_ms = 150;
+  return options;
+}
+
+void Solve(benchmark::State& state, const char* solver_name, const RouteObjective& objective) {
+  const Instance& instance = InstanceWithStops(static_cast<int>(state.range(0)));
+  std::unique_ptr<Solver> solver = *MakeSolver(solver_name);
+  const SolverOptions options = Options();
+  for (auto _ : state) {
+    absl::StatusOr<Solution> solution = solver->Solve(instance, objective, options);
+    if (!solution.ok()) {
+      state.SkipWithError(std::string(solution.status().message()).c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(solution->cost);
+  }
+}
+
+const LosaeObjective kLosae(1.0);
+const ExpectedDistanceObjective kExpected;
+
+void BM_Permutation(benchmark::State& state) { Solve(state, "permutation", kLosae); }
+void BM_Exact(benchmark::State& state) { Solve(state, "exact", kLosae); }
+void BM_ExactExpectedDistance(benchmark::State& state) { Solve(state, "exact", kExpected); }
+void BM_Heuristic(benchmark::State& state) { Solve(state, "heuristic", kLosae); }
+
+BENCHMARK(BM_Permutation)->DenseRange(8, 10)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Exact)->DenseRange(8, 10)->Arg(12)->Arg(16)->Arg(20)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExactExpectedDistance)->Arg(16)->Arg(20)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Heuristic)->Arg(20)->Arg(50)->Arg(100)->Arg(200)->Arg(500)
+    ->Unit(benchmark::kMillisecond);
+
+// Median wall time of `repeat` runs.
+template <typename F>
+double MedianSeconds(int repeat, F run) {
+  std::vector<double> times;
+  for (int i = 0; i < repeat; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    run();
+    times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::sort(times.begin(), times.end());
+  return times[times.size() / 2];
+}
+
+double SolveCost(const char* solver, const Instance& instance, const RouteObjective& objective,
+                 const SolverOptions& options = Options()) {
+  return (*MakeSolver(solver))->Solve(instance, objective, options)->cost;
+}
+
+void PrintSummary() {
+  std::printf("\n== Targets (issue: planning service)\n");
+  std::printf("exact vs permutation (losae objective, same instance):\n");
+  for (int n = 8; n <= 10; ++n) {
+    const Instance& instance = InstanceWithStops(n);
+    const double permutation = MedianSeconds(3, [&] { SolveCost("permutation", instance, kLosae); });
+    const double exact = MedianSeconds(101, [&] { SolveCost("exact", instance, kLosae); });
+    const double difference = std::abs(SolveCost("permutation", instance, kLosae) -
+                                       SolveCost("exact", instance, kLosae));
+    std::printf("  n=%2d  permutation %9.3f ms  exact %8.4f ms  speed-up %8.0fx  |cost diff| %.1e\n",
+                n, permutation * 1e3, exact * 1e3, permutation / exact, difference);
+  }
+  for (int n : {12, 16, 20}) {
+    const Instance& instance = InstanceWithStops(n);
+    const double exact = MedianSeconds(n == 20 ? 3 : 11, [&] { SolveCost("exact", instance, kLosae); });
+    std::printf("  exact n=%2d  %9.2f ms  table %6.1f MiB\n", n, exact * 1e3,
+                static_cast<double>(ExactSolverBytes(n)) / (1 << 20));
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  std::printf("  peak resident memory of this process so far: %.1f MiB\n",
+              static_cast<double>(usage.ru_maxrss) / 1024);
+
+  std::printf("heuristic quality:\n");
+  for (const RouteObjective* objective : {static_cast<const RouteObjective*>(&kLosae),
+                                          static_cast<const RouteObjective*>(&kExpected)}) {
+    std::mt19937_64 rng(kSeed);
+    int within = 0;
+    double worst = 0;
+    const int trials = 100;
+    for (int t = 0; t < trials; ++t) {
+      const Instance instance = testing::MakeRandomFarm(rng, 30, 14).instance;
+      const double exact = SolveCost("exact", instance, *objective);
+      const double heuristic = SolveCost("heuristic", instance, *objective);
+      // Gap relative to the optimum's magnitude (eq. 3 costs can be near zero or negative).
+      const double gap = (heuristic - exact) / std::max(1e-9, std::abs(exact));
+      worst = std::max(worst, gap);
+      if (gap <= 0.01 + 1e-12) ++within;
+    }
+    std::printf("  %-17s n=14: within 1%% of exact on %d/%d instances (worst gap %.3f%%)\n",
+                std::string(objective->name()).c_str(), within, trials, worst * 100);
+  }
+  const Instance& twenty = InstanceWithStops(20);
+  const double exact20 = SolveCost("exact", twenty, kLosae);
+  const double heuristic20 = SolveCost("heuristic", twenty, kLosae);
+  std::printf("  losae n=20: heuristic %.4f vs exact %.4f (gap %.3f%%)\n", heuristic20, exact20,
+              100 * (heuristic20 - exact20) / std::abs(exact20));
+  for (int n : {200, 500}) {
+    const Instance& instance = InstanceWithStops(n);
+    const double seconds = MedianSeconds(5, [&] { SolveCost("heuristic", instance, kLosae); });
+    std::printf("  heuristic n=%d: %.1f ms (budget %d ms)\n", n, seconds * 1e3,
+                Options().time_budget_ms);
+  }
+}
+
+}  // namespace
+}  // namespace losae::planning
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  losae::planning::PrintSummary();
+  return 0;
+}
