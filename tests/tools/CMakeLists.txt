@@ -1,5 +1,6 @@
 losae_test(NAME losae_cli_test SOURCES losae_cli_test.cc LABEL integration
            DEPS losae::test_support nlohmann_json::nlohmann_json)
 target_compile_definitions(losae_cli_test PRIVATE LOSAE_CLI="$<TARGET_FILE:losae>"
-                           LOSAE_HEALTH_PROBE="$<TARGET_FILE:losae-health-probe>")
-add_dependencies(losae_cli_test losae losae-health-probe)
+                           LOSAE_HEALTH_PROBE="$<TARGET_FILE:losae-health-probe>"
+                           LOSAE_PLANNING="$<TARGET_FILE:losae-planning>")
+add_dependencies(losae_cli_test losae losae-health-probe losae-planning)

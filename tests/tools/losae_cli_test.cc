@@ -60,6 +60,49 @@ TEST(WorldCheckTest, UsageErrorsExitTwo) {
   EXPECT_EQ(testing::RunCommand({LOSAE_CLI, "world", "check", "/missing.json"}).exit_code, 1);
 }
 
+TEST(PlanCommandTest, PlansInProcessAndOverGrpcAlike) {
+  const std::string scores = absl::StrCat(::testing::TempDir(), "/scores.json");
+  std::ofstream(scores) << R"({"scores": {"hammer": 0.5, "tool table": 0.3, "water tap": 0.2}})";
+  testing::CommandResult local = testing::RunCommand(
+      {LOSAE_CLI, "plan", "--world", kCampus, "--scores", scores, "--start", "hs4", "--json"});
+  ASSERT_EQ(local.exit_code, 0) << local.output;
+  nlohmann::json plan = nlohmann::json::parse(local.output);
+  ASSERT_EQ(plan["stops"].size(), 2u);  // ts2 (hammer, tool table) and ws1 (water tap)
+  EXPECT_EQ(plan["objective"], "losae");
+  EXPECT_EQ(plan["optimal"], true);
+
+  absl::StatusOr<testing::RunningService> planning = testing::StartService(LOSAE_PLANNING);
+  ASSERT_TRUE(planning.ok()) << planning.status();
+  testing::CommandResult remote =
+      testing::RunCommand({LOSAE_CLI, "plan", "--world", kCampus, "--scores", scores, "--start",
+                           "hs4", "--json", "--addr", planning->address()});
+  ASSERT_EQ(remote.exit_code, 0) << remote.output;
+  nlohmann::json remote_plan = nlohmann::json::parse(remote.output);
+  EXPECT_EQ(remote_plan["stops"], plan["stops"]);
+  EXPECT_EQ(remote_plan["cost"], plan["cost"]);
+
+  testing::CommandResult table = testing::RunCommand(
+      {LOSAE_CLI, "plan", "--world", kCampus, "--scores", scores, "--start", "hs4"});
+  EXPECT_EQ(table.exit_code, 0);
+  EXPECT_THAT(table.output, HasSubstr("give up after this stop"));
+  EXPECT_THAT(table.output, HasSubstr("hammer, tool table"));
+}
+
+TEST(PlanCommandTest, ErrorsAreReported) {
+  testing::CommandResult bad_start = testing::RunCommand(
+      {LOSAE_CLI, "plan", "--world", kCampus, "--uniform", "--start", "nowhere"});
+  EXPECT_EQ(bad_start.exit_code, 1);
+  EXPECT_THAT(bad_start.output, HasSubstr("start_waypoint_id \"nowhere\": unknown waypoint"));
+  testing::CommandResult no_scores =
+      testing::RunCommand({LOSAE_CLI, "plan", "--world", kCampus, "--start", "hs4"});
+  EXPECT_EQ(no_scores.exit_code, 2);
+  testing::CommandResult down = testing::RunCommand(
+      {LOSAE_CLI, "plan", "--world", kCampus, "--uniform", "--start", "hs4", "--addr",
+       "127.0.0.1:1", "--timeout", "500ms"});
+  EXPECT_EQ(down.exit_code, 1);
+  EXPECT_THAT(down.output, HasSubstr("PlanSearch at 127.0.0.1:1"));
+}
+
 TEST(HealthProbeTest, FailsWhenNothingListens) {
   testing::CommandResult result = testing::RunCommand(
       {LOSAE_HEALTH_PROBE, "--addr", "127.0.0.1:1", "--timeout", "300ms"});
