@@ -1,2 +1,3 @@
 # One folder per service: a pure core library, a thin gRPC adapter, main.cc.
 add_subdirectory(planning)
+add_subdirectory(reasoning)

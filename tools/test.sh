@@ -15,4 +15,5 @@ cmake -S . -B "$build_dir" -G Ninja \
   -DCMAKE_BUILD_TYPE="${LOSAE_BUILD_TYPE:-RelWithDebInfo}" \
   -DLOSAE_BUILD_TESTS=ON
 cmake --build "$build_dir" -j "$jobs"
+tools/prepare-data.sh "$build_dir"
 ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" "$@"

@@ -1,0 +1,28 @@
+// How labels are read: lower-case words, the last one the head noun, the others its modifiers
+// ("water hose nozzle" → head "nozzle", modifiers "water", "hose").
+#ifndef LOSAE_SERVICES_REASONING_CORE_LABEL_TEXT_H_
+#define LOSAE_SERVICES_REASONING_CORE_LABEL_TEXT_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+
+namespace losae::reasoning {
+
+inline constexpr size_t kMaxLabelLength = 200;
+
+struct LabelWords {
+  std::vector<std::string> words;  // lower-case, letters and digits only
+  std::string head() const { return words.empty() ? "" : words.back(); }
+};
+
+LabelWords SplitLabel(absl::string_view label);
+
+// A label must be non-empty, at most 200 bytes, valid UTF-8 and free of control characters.
+absl::Status ValidateLabel(absl::string_view label, absl::string_view field);
+
+}  // namespace losae::reasoning
+
+#endif  // LOSAE_SERVICES_REASONING_CORE_LABEL_TEXT_H_

@@ -1,0 +1,54 @@
+// Read-only WordNet 3.0 nouns from Debian's wordnet-base (/usr/share/wordnet): lemma lookup with
+// simple morphology, hypernyms, glosses, and Wu-Palmer similarity.
+#ifndef LOSAE_SERVICES_REASONING_CORE_WORDNET_H_
+#define LOSAE_SERVICES_REASONING_CORE_WORDNET_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+
+namespace losae::reasoning {
+
+struct Synset {
+  uint32_t offset = 0;
+  std::vector<std::string> words;
+  std::vector<uint32_t> hypernyms;  // @ and @i
+  std::vector<uint32_t> related;    // meronyms and holonyms (#m #s #p %m %s %p)
+  std::string gloss;
+};
+
+class WordNet {
+ public:
+  static absl::StatusOr<std::unique_ptr<WordNet>> Open(const std::string& dir = "/usr/share/wordnet");
+  ~WordNet();
+  WordNet(const WordNet&) = delete;
+  WordNet& operator=(const WordNet&) = delete;
+
+  // Noun senses, most frequent first, of a lemma ("water_tap"), trying plural → singular forms.
+  std::vector<uint32_t> Senses(absl::string_view lemma) const;
+  Synset Read(uint32_t offset) const;
+
+  // Wu-Palmer similarity of the best pair among the first `max_senses` senses of each, in [0, 1].
+  double WuPalmer(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b,
+                  size_t max_senses = 3) const;
+
+ private:
+  WordNet() = default;
+  // Ancestors of a synset through hypernyms, with their distance from it (itself at 0).
+  absl::flat_hash_map<uint32_t, int> Ancestors(uint32_t offset) const;
+  int Depth(uint32_t offset) const;
+
+  absl::flat_hash_map<std::string, std::vector<uint32_t>> index_;
+  absl::flat_hash_map<std::string, std::string> exceptions_;  // "feet" → "foot"
+  const char* data_ = nullptr;
+  size_t data_size_ = 0;
+};
+
+}  // namespace losae::reasoning
+
+#endif  // LOSAE_SERVICES_REASONING_CORE_WORDNET_H_
