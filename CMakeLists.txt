@@ -25,6 +25,7 @@ find_package(absl CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(prometheus-cpp CONFIG REQUIRED)
 find_package(CURL REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 # Version and commit baked into the build-info metric.
 execute_process(COMMAND git rev-parse --short HEAD

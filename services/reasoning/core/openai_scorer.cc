@@ -1,0 +1,332 @@
+#include "services/reasoning/core/openai_scorer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <functional>
+#include <thread>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
+#include "absl/strings/strip.h"
+#include "nlohmann/json.hpp"
+#include "services/reasoning/core/embeddings.h"
+
+namespace losae::reasoning {
+namespace {
+
+using Json = nlohmann::json;
+
+std::string Quote(absl::string_view label) {
+  return Json(std::string(label)).dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+}  // namespace
+
+absl::Status OpenAiConfig::Validate() const {
+  if (base_url.empty()) return absl::InvalidArgumentError("llm_base_url must be set");
+  if (model.empty()) return absl::InvalidArgumentError("llm_model must be set");
+  if (user_template.find("{seen}") == std::string::npos ||
+      user_template.find("{target}") == std::string::npos) {
+    return absl::InvalidArgumentError("the user prompt template needs {seen} and {target}");
+  }
+  if (room_template.find("{room}") == std::string::npos ||
+      room_template.find("{target}") == std::string::npos) {
+    return absl::InvalidArgumentError("the room prompt template needs {room} and {target}");
+  }
+  if (max_tokens < 1 || max_tokens > 4096) {
+    return absl::InvalidArgumentError("llm_max_tokens must be within 1..4096");
+  }
+  if (max_in_flight < 1 || max_in_flight > 256) {
+    return absl::InvalidArgumentError("llm_max_in_flight must be within 1..256");
+  }
+  return absl::OkStatus();
+}
+
+std::string OpenAiConfig::TemplateHash() const {
+  // FNV-1a over the prompts and generation settings: stable across builds and machines.
+  uint64_t hash = 1469598103934665603ULL;
+  for (const std::string& part : {system_prompt, user_template, room_system_prompt, room_template,
+                                  std::to_string(max_tokens), std::to_string(seed)}) {
+    for (unsigned char c : part) {
+      hash ^= c;
+      hash *= 1099511628211ULL;
+    }
+    hash ^= 0xff;
+    hash *= 1099511628211ULL;
+  }
+  char text[17];
+  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(hash));
+  return text;
+}
+
+absl::StatusOr<ChatAnswer> ParseChatResponse(absl::string_view body) {
+  Json root = Json::parse(body.begin(), body.end(), nullptr, false);
+  if (root.is_discarded()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("malformed JSON from the LLM endpoint (", body.size(), " bytes)"));
+  }
+  if (!root.is_object() || !root.contains("choices") || !root["choices"].is_array() ||
+      root["choices"].empty() || !root["choices"][0].is_object()) {
+    return absl::InvalidArgumentError("LLM response has no choices");
+  }
+  const Json& choice = root["choices"][0];
+  ChatAnswer answer;
+  if (choice.contains("message") && choice["message"].is_object() &&
+      choice["message"].contains("content") && choice["message"]["content"].is_string()) {
+    answer.answer = choice["message"]["content"].get<std::string>();
+  }
+  if (!choice.contains("logprobs") || !choice["logprobs"].is_object() ||
+      !choice["logprobs"].contains("content") || !choice["logprobs"]["content"].is_array()) {
+    return absl::InvalidArgumentError(
+        "LLM response has no logprobs (is logprobs supported by this endpoint and model?)");
+  }
+  const Json& tokens = choice["logprobs"]["content"];
+  if (tokens.empty()) return absl::InvalidArgumentError("LLM response has an empty logprobs list");
+  double sum = 0;
+  for (const Json& token : tokens) {
+    if (!token.is_object() || !token.contains("logprob") || !token["logprob"].is_number()) {
+      return absl::InvalidArgumentError("LLM response has a token without a numeric logprob");
+    }
+    const double logprob = token["logprob"].get<double>();
+    if (!std::isfinite(logprob) || logprob > 1e-9) {
+      return absl::InvalidArgumentError("LLM response has a logprob that is not <= 0");
+    }
+    sum += logprob;
+  }
+  answer.token_count = static_cast<int>(tokens.size());
+  answer.mean_logprob = sum / static_cast<double>(tokens.size());  // eq. 1
+  if (root.contains("usage") && root["usage"].is_object()) {
+    const Json& usage = root["usage"];
+    if (usage.contains("prompt_tokens") && usage["prompt_tokens"].is_number_integer()) {
+      answer.prompt_tokens = usage["prompt_tokens"].get<int>();
+    }
+  }
+  return answer;
+}
+
+absl::StatusOr<double> ParseProbability(absl::string_view answer) {
+  for (size_t i = 0; i < answer.size(); ++i) {
+    const char c = answer[i];
+    if (!absl::ascii_isdigit(static_cast<unsigned char>(c)) &&
+        !(c == '.' && i + 1 < answer.size() &&
+          absl::ascii_isdigit(static_cast<unsigned char>(answer[i + 1])))) {
+      continue;
+    }
+    size_t end = i;
+    while (end < answer.size() &&
+           (absl::ascii_isdigit(static_cast<unsigned char>(answer[end])) || answer[end] == '.')) {
+      ++end;
+    }
+    double value = 0;
+    std::string number(answer.substr(i, end - i));
+    if (number.front() == '.') number.insert(number.begin(), '0');
+    if (!absl::SimpleAtod(number, &value)) continue;
+    const bool percent = end < answer.size() && answer[end] == '%';
+    if (percent || value > 1) value /= 100;
+    if (value < 0 || value > 1) {
+      return absl::InvalidArgumentError(absl::StrCat("probability out of range in \"", answer, "\""));
+    }
+    return value;
+  }
+  return absl::InvalidArgumentError(absl::StrCat("no number in the answer \"", answer, "\""));
+}
+
+std::string Redact(std::string text, const std::string& secret) {
+  if (secret.size() < 4) return text;
+  return absl::StrReplaceAll(text, {{secret, "[redacted]"}});
+}
+
+void ParallelFor(size_t n, int max_in_flight, const std::function<void(size_t)>& fn) {
+  const size_t workers = std::min(n, static_cast<size_t>(std::max(1, max_in_flight)));
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i = next++; i < n; i = next++) fn(i);
+  };
+  std::vector<std::thread> threads;
+  for (size_t w = 1; w < workers; ++w) threads.emplace_back(work);
+  if (workers > 0) work();
+  for (std::thread& t : threads) t.join();
+}
+
+OpenAiScorer::OpenAiScorer(OpenAiConfig config, std::shared_ptr<HttpTransport> transport,
+                           LlmObserver* observer)
+    : config_(std::move(config)),
+      transport_(std::move(transport)),
+      observer_(observer != nullptr ? observer : &NoLlmObserver()) {
+  while (!config_.base_url.empty() && config_.base_url.back() == '/') config_.base_url.pop_back();
+}
+
+std::string OpenAiScorer::UserPrompt(absl::string_view target, absl::string_view seen) const {
+  return absl::StrReplaceAll(config_.user_template,
+                             {{"{seen}", Quote(seen)}, {"{target}", Quote(target)}});
+}
+
+std::string OpenAiScorer::ChatRequestBody(const std::string& system,
+                                          const std::string& user) const {
+  Json body = {{"model", config_.model},
+               {"messages",
+                Json::array({{{"role", "system"}, {"content", system}},
+                             {{"role", "user"}, {"content", user}}})},
+               {"temperature", 0},
+               {"logprobs", true},
+               {"max_tokens", config_.max_tokens},
+               {"seed", config_.seed},
+               {"n", 1}};
+  return body.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+absl::StatusOr<HttpResponse> OpenAiScorer::PostJson(const std::string& path,
+                                                    const std::string& body, absl::Time deadline) {
+  HttpRequest request;
+  request.url = absl::StrCat(config_.base_url, path);
+  request.headers = {{"Content-Type", "application/json"}};
+  if (!config_.api_key.empty()) {
+    request.headers.emplace_back("Authorization", absl::StrCat("Bearer ", config_.api_key));
+  }
+  request.body = body;
+  request.deadline = deadline;
+  absl::StatusOr<HttpResponse> response = transport_->Post(request);
+  if (!response.ok()) {
+    return absl::Status(response.status().code(),
+                        Redact(std::string(response.status().message()), config_.api_key));
+  }
+  return response;
+}
+
+std::string OpenAiScorer::HttpError(const HttpResponse& response) const {
+  std::string detail;
+  Json body = Json::parse(response.body, nullptr, false);
+  if (!body.is_discarded() && body.is_object() && body.contains("error")) {
+    const Json& error = body["error"];
+    if (error.is_object() && error.contains("message") && error["message"].is_string()) {
+      detail = error["message"].get<std::string>();
+    } else if (error.is_string()) {
+      detail = error.get<std::string>();
+    }
+  }
+  if (detail.size() > 300) detail.resize(300);
+  return Redact(absl::StrCat("HTTP ", response.status, detail.empty() ? "" : ": ", detail),
+                config_.api_key);
+}
+
+absl::StatusOr<ChatAnswer> OpenAiScorer::Ask(const std::string& system, const std::string& user,
+                                             absl::Time deadline) {
+  absl::StatusOr<HttpResponse> response =
+      PostJson("/chat/completions", ChatRequestBody(system, user), deadline);
+  if (!response.ok()) return response.status();
+  if (response->status != 200) {
+    const absl::StatusCode code =
+        response->status == 401 || response->status == 403 ? absl::StatusCode::kPermissionDenied
+        : response->status == 429                            ? absl::StatusCode::kResourceExhausted
+        : response->status >= 500                            ? absl::StatusCode::kUnavailable
+                                                             : absl::StatusCode::kFailedPrecondition;
+    return absl::Status(code, HttpError(*response));
+  }
+  absl::StatusOr<ChatAnswer> answer = ParseChatResponse(response->body);
+  if (!answer.ok()) {
+    observer_->Request("bad_response", 0);
+    return answer.status();
+  }
+  answer->answer = Redact(answer->answer, config_.api_key);
+  observer_->Tokens(answer->prompt_tokens, answer->token_count);
+  return answer;
+}
+
+absl::StatusOr<ScoreResult> OpenAiScorer::ScoreObjects(absl::string_view target,
+                                                       const std::vector<std::string>& labels,
+                                                       absl::Time deadline) {
+  ScoreResult result;
+  result.backend = std::string(name());
+  result.model = config_.model;
+  result.scores.resize(labels.size());
+  ParallelFor(labels.size(), config_.max_in_flight, [&](size_t i) {
+    LabelScore& score = result.scores[i];
+    score.label = labels[i];
+    absl::StatusOr<ChatAnswer> answer =
+        Ask(config_.system_prompt, UserPrompt(target, labels[i]), deadline);
+    if (!answer.ok()) {
+      score.error = std::string(answer.status().message());
+      return;
+    }
+    score.answer = answer->answer;
+    score.mean_logprob = answer->mean_logprob;
+    score.token_count = answer->token_count;
+  });
+  if (absl::Status status = NormalizeScores(result.scores); !status.ok()) return status;
+  return result;
+}
+
+absl::StatusOr<ScoreResult> OpenAiScorer::ScoreRooms(absl::string_view target,
+                                                     const std::vector<std::string>& rooms,
+                                                     absl::Time deadline) {
+  ScoreResult result;
+  result.backend = std::string(name());
+  result.model = config_.model;
+  result.scores.resize(rooms.size());
+  ParallelFor(rooms.size(), config_.max_in_flight, [&](size_t i) {
+    LabelScore& score = result.scores[i];
+    score.label = rooms[i];
+    const std::string user = absl::StrReplaceAll(
+        config_.room_template, {{"{room}", Quote(rooms[i])}, {"{target}", Quote(target)}});
+    absl::StatusOr<ChatAnswer> answer = Ask(config_.room_system_prompt, user, deadline);
+    if (!answer.ok()) {
+      score.error = std::string(answer.status().message());
+      return;
+    }
+    score.answer = answer->answer;
+    score.token_count = answer->token_count;
+    absl::StatusOr<double> p = ParseProbability(answer->answer);
+    if (!p.ok()) {
+      score.error = std::string(p.status().message());
+      return;
+    }
+    // A stated probability of 0 still leaves the room searchable last.
+    score.mean_logprob = std::log(std::max(*p, 1e-6));
+  });
+  if (absl::Status status = NormalizeScores(result.scores); !status.ok()) return status;
+  return result;
+}
+
+absl::StatusOr<SimilarityResult> OpenAiScorer::Similarity(absl::string_view target,
+                                                          const std::vector<std::string>& labels,
+                                                          absl::Time deadline) {
+  if (config_.embeddings_model.empty()) {
+    return absl::UnimplementedError("no embeddings model configured (llm_embeddings_model)");
+  }
+  Json input = Json::array({std::string(target)});
+  for (const std::string& label : labels) input.push_back(label);
+  Json body = {{"model", config_.embeddings_model}, {"input", input}};
+  absl::StatusOr<HttpResponse> response =
+      PostJson("/embeddings", body.dump(-1, ' ', false, Json::error_handler_t::replace), deadline);
+  if (!response.ok()) return response.status();
+  if (response->status != 200) return absl::UnavailableError(HttpError(*response));
+  Json root = Json::parse(response->body, nullptr, false);
+  if (root.is_discarded() || !root.contains("data") || !root["data"].is_array() ||
+      root["data"].size() != labels.size() + 1) {
+    return absl::UnavailableError("malformed embeddings response");
+  }
+  std::vector<std::vector<float>> vectors;
+  for (const Json& item : root["data"]) {
+    if (!item.is_object() || !item.contains("embedding") || !item["embedding"].is_array()) {
+      return absl::UnavailableError("malformed embeddings response");
+    }
+    std::vector<float> v;
+    for (const Json& x : item["embedding"]) {
+      if (!x.is_number()) return absl::UnavailableError("malformed embeddings response");
+      v.push_back(x.get<float>());
+    }
+    vectors.push_back(std::move(v));
+  }
+  SimilarityResult result;
+  result.backend = std::string(name());
+  result.model = config_.embeddings_model;
+  for (size_t i = 0; i < labels.size(); ++i) {
+    result.similarities.push_back({labels[i], Cosine(vectors[0], vectors[i + 1])});
+  }
+  return result;
+}
+
+}  // namespace losae::reasoning
