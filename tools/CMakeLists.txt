@@ -1,2 +1,3 @@
 add_subdirectory(losae)
 add_subdirectory(health_probe)
+add_subdirectory(fake_llm)

@@ -6,4 +6,8 @@ losae_library(NAME cli_plan SOURCES plan_command.cc
               DEPS losae::world losae::config losae::planning_service losae::grpc_status
                    losae::proto gRPC::grpc++ absl::strings absl::time
               PRIVATE_DEPS nlohmann_json::nlohmann_json)
-losae_executable(NAME losae SOURCES main.cc DEPS losae::cli_world losae::cli_plan)
+losae_library(NAME cli_score SOURCES score_command.cc
+              DEPS losae::world losae::config losae::reasoning_core losae::grpc_status
+                   losae::proto gRPC::grpc++ absl::strings absl::time
+              PRIVATE_DEPS nlohmann_json::nlohmann_json)
+losae_executable(NAME losae SOURCES main.cc DEPS losae::cli_world losae::cli_plan losae::cli_score)

@@ -13,6 +13,8 @@ using CommandArgs = std::vector<std::string>;
 int RunWorldCommand(const CommandArgs& args);
 // `losae plan --world FILE --scores FILE.json --start ID ...`.
 int RunPlanCommand(const CommandArgs& args);
+// `losae score --target T --seen "a,b"` and `losae score --world FILE --trials`.
+int RunScoreCommand(const CommandArgs& args);
 
 }  // namespace losae::cli
 

@@ -20,6 +20,8 @@ const std::vector<Group>& Groups() {
        losae::cli::RunWorldCommand},
       {"plan", "--world F --scores F --start ID   plan a search route (table or --json)",
        losae::cli::RunPlanCommand},
+      {"score", "--target T --seen \"a,b\" | --world F --trials   p(target | seen) as a table",
+       losae::cli::RunScoreCommand},
   };
   return *groups;
 }

@@ -55,9 +55,10 @@ class OfflineScorer final : public Scorer {
   double Relatedness(absl::string_view a, absl::string_view b) const;
   // Cosine of the two labels' vectors.
   double EmbeddingSimilarity(absl::string_view a, absl::string_view b) const;
+  // A label's vector (head noun and modifiers); empty when no word is known.
+  std::vector<float> LabelVector(absl::string_view label) const;
 
  private:
-  std::vector<float> LabelVector(absl::string_view label) const;
   std::vector<uint32_t> LabelSenses(absl::string_view label) const;
   std::vector<std::string> GlossWords(const std::vector<uint32_t>& senses) const;
   absl::StatusOr<ScoreResult> Distribution(absl::string_view target,

@@ -1,0 +1,112 @@
+#include "services/reasoning/service/reasoning_service.h"
+
+#include <algorithm>
+
+#include "absl/time/clock.h"
+#include "common/logging/log.h"
+#include "common/runtime/grpc_status.h"
+#include "grpcpp/server_context.h"
+#include "services/reasoning/core/request_validation.h"
+
+namespace losae::reasoning {
+namespace {
+
+std::vector<std::string> Labels(const google::protobuf::RepeatedPtrField<std::string>& labels) {
+  return std::vector<std::string>(labels.begin(), labels.end());
+}
+
+void FillScores(const ScoreResult& result, google::protobuf::RepeatedPtrField<v1::ScoredObject>* out) {
+  for (const LabelScore& s : result.scores) {
+    v1::ScoredObject* score = out->Add();
+    score->set_label(s.label);
+    score->set_probability(s.probability);
+    score->set_mean_logprob(s.mean_logprob);
+    score->set_answer(s.answer);
+    score->set_cached(s.cached);
+    score->set_token_count(s.token_count);
+    score->set_error(s.error);
+  }
+}
+
+}  // namespace
+
+absl::Time ReasoningServiceImpl::Deadline(const grpc::ServerContext& context) const {
+  const absl::Time client = absl::FromChrono(context.deadline());
+  // A little is kept back to send the answer before the caller gives up.
+  const absl::Time own = absl::Now() + default_deadline_;
+  return std::min(own, client - absl::Milliseconds(50));
+}
+
+grpc::Status ReasoningServiceImpl::ScoreObjects(grpc::ServerContext* context,
+                                                const v1::ScoreObjectsRequest* request,
+                                                v1::ScoreObjectsResponse* response) {
+  absl::StatusOr<std::vector<std::string>> labels =
+      ValidateQuery(request->target_label(), Labels(request->seen_labels()), "seen_labels");
+  if (!labels.ok()) return runtime::ToGrpcStatus(labels.status());
+  absl::StatusOr<Scorer*> scorer = scorers_.Get(request->backend());
+  if (!scorer.ok()) return runtime::ToGrpcStatus(scorer.status());
+  absl::StatusOr<ScoreResult> result =
+      (*scorer)->ScoreObjects(request->target_label(), *labels, Deadline(*context));
+  if (!result.ok()) return runtime::ToGrpcStatus(result.status());
+  FillScores(*result, response->mutable_scores());
+  response->set_backend_used(result->backend);
+  response->set_model(result->model);
+  response->set_degraded(result->degraded);
+  response->set_degraded_reason(result->degraded_reason);
+  if (result->degraded) {
+    log::Warning("degraded answer", {{"backend", result->backend},
+                                     {"reason", result->degraded_reason}});
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status ReasoningServiceImpl::ScoreRooms(grpc::ServerContext* context,
+                                              const v1::ScoreRoomsRequest* request,
+                                              v1::ScoreRoomsResponse* response) {
+  absl::StatusOr<std::vector<std::string>> rooms =
+      ValidateQuery(request->target_label(), Labels(request->room_names()), "room_names");
+  if (!rooms.ok()) return runtime::ToGrpcStatus(rooms.status());
+  absl::StatusOr<Scorer*> scorer = scorers_.Get(request->backend());
+  if (!scorer.ok()) return runtime::ToGrpcStatus(scorer.status());
+  absl::StatusOr<ScoreResult> result =
+      (*scorer)->ScoreRooms(request->target_label(), *rooms, Deadline(*context));
+  if (!result.ok()) return runtime::ToGrpcStatus(result.status());
+  for (const LabelScore& s : result->scores) {
+    v1::RoomScore* room = response->add_scores();
+    room->set_room(s.label);
+    room->set_probability(s.probability);
+    room->set_answer(s.answer);
+    room->set_cached(s.cached);
+    room->set_error(s.error);
+  }
+  response->set_backend_used(result->backend);
+  response->set_model(result->model);
+  response->set_degraded(result->degraded);
+  response->set_degraded_reason(result->degraded_reason);
+  return grpc::Status::OK;
+}
+
+grpc::Status ReasoningServiceImpl::Similarity(grpc::ServerContext* context,
+                                              const v1::SimilarityRequest* request,
+                                              v1::SimilarityResponse* response) {
+  absl::StatusOr<std::vector<std::string>> labels =
+      ValidateQuery(request->target_label(), Labels(request->labels()), "labels");
+  if (!labels.ok()) return runtime::ToGrpcStatus(labels.status());
+  absl::StatusOr<Scorer*> scorer = scorers_.Get(request->backend());
+  if (!scorer.ok()) return runtime::ToGrpcStatus(scorer.status());
+  absl::StatusOr<SimilarityResult> result =
+      (*scorer)->Similarity(request->target_label(), *labels, Deadline(*context));
+  if (!result.ok()) return runtime::ToGrpcStatus(result.status());
+  for (const LabelSimilarity& s : result->similarities) {
+    v1::LabelSimilarity* out = response->add_similarities();
+    out->set_label(s.label);
+    out->set_similarity(s.similarity);
+  }
+  response->set_backend_used(result->backend);
+  response->set_model(result->model);
+  response->set_degraded(result->degraded);
+  response->set_degraded_reason(result->degraded_reason);
+  return grpc::Status::OK;
+}
+
+}  // namespace losae::reasoning

@@ -1,0 +1,32 @@
+// Thin gRPC adapter of the reasoning backends.
+#ifndef LOSAE_SERVICES_REASONING_SERVICE_REASONING_SERVICE_H_
+#define LOSAE_SERVICES_REASONING_SERVICE_REASONING_SERVICE_H_
+
+#include "absl/time/time.h"
+#include "losae/v1/reasoning.grpc.pb.h"
+#include "services/reasoning/core/scorer_factory.h"
+
+namespace losae::reasoning {
+
+class ReasoningServiceImpl final : public v1::ReasoningService::Service {
+ public:
+  ReasoningServiceImpl(ScorerSet scorers, absl::Duration default_deadline)
+      : scorers_(std::move(scorers)), default_deadline_(default_deadline) {}
+
+  grpc::Status ScoreObjects(grpc::ServerContext* context, const v1::ScoreObjectsRequest* request,
+                            v1::ScoreObjectsResponse* response) override;
+  grpc::Status ScoreRooms(grpc::ServerContext* context, const v1::ScoreRoomsRequest* request,
+                          v1::ScoreRoomsResponse* response) override;
+  grpc::Status Similarity(grpc::ServerContext* context, const v1::SimilarityRequest* request,
+                          v1::SimilarityResponse* response) override;
+
+ private:
+  absl::Time Deadline(const grpc::ServerContext& context) const;
+
+  ScorerSet scorers_;
+  absl::Duration default_deadline_;
+};
+
+}  // namespace losae::reasoning
+
+#endif  // LOSAE_SERVICES_REASONING_SERVICE_REASONING_SERVICE_H_
