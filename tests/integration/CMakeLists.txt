@@ -21,3 +21,9 @@ losae_test(NAME planning_service_test SOURCES planning_service_test.cc LABEL int
 target_compile_definitions(planning_service_test PRIVATE
   LOSAE_PLANNING="$<TARGET_FILE:losae-planning>" LOSAE_HEALTH_PROBE="$<TARGET_FILE:losae-health-probe>")
 add_dependencies(planning_service_test losae-planning losae-health-probe)
+
+losae_test(NAME reasoning_service_test SOURCES reasoning_service_test.cc LABEL integration
+           TIMEOUT 240 DEPS losae::test_support losae::proto nlohmann_json::nlohmann_json)
+target_compile_definitions(reasoning_service_test PRIVATE
+  LOSAE_REASONING="$<TARGET_FILE:losae-reasoning>" LOSAE_FAKE_LLM="$<TARGET_FILE:losae-fake-llm>")
+add_dependencies(reasoning_service_test losae-reasoning losae-fake-llm)

@@ -138,7 +138,12 @@ int Chat(mg_connection* conn, State& state) {
                       absl::StrCat("Retry-After: ", faults.retry_after, "\r\n"));
   }
   if (fault == "500") return ErrorReply(conn, 500, "internal error (fake)");
-  if (fault == "401") return ErrorReply(conn, 401, "invalid API key (fake)");
+  if (fault == "401") {
+    // As OpenAI does, the message quotes the key it got: clients must not pass it on.
+    const char* auth = mg_get_header(conn, "Authorization");
+    return ErrorReply(conn, 401, absl::StrCat("Incorrect API key provided: ",
+                                              auth == nullptr ? "(none)" : auth));
+  }
 
   Json request = Json::parse(body, nullptr, false);
   if (request.is_discarded() || !request.contains("messages") || !request["messages"].is_array()) {

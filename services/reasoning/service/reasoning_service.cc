@@ -31,10 +31,12 @@ void FillScores(const ScoreResult& result, google::protobuf::RepeatedPtrField<v1
 }  // namespace
 
 absl::Time ReasoningServiceImpl::Deadline(const grpc::ServerContext& context) const {
+  const absl::Time now = absl::Now();
+  const absl::Time own = now + default_deadline_;
   const absl::Time client = absl::FromChrono(context.deadline());
-  // A little is kept back to send the answer before the caller gives up.
-  const absl::Time own = absl::Now() + default_deadline_;
-  return std::min(own, client - absl::Milliseconds(50));
+  // Part of the caller's time is kept back for the offline fallback and the answer itself.
+  const absl::Duration reserve = std::max(absl::Milliseconds(250), (client - now) / 10);
+  return std::min(own, client - reserve);
 }
 
 grpc::Status ReasoningServiceImpl::ScoreObjects(grpc::ServerContext* context,
