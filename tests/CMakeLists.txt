@@ -1,5 +1,6 @@
+# Process and HTTP helpers, shared by the tests and the benchmarks.
+add_subdirectory(testing)
 if(LOSAE_BUILD_TESTS)
-  add_subdirectory(testing)
   add_subdirectory(common)
   add_subdirectory(integration)
   add_subdirectory(tools)

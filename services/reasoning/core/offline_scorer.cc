@@ -119,24 +119,47 @@ std::vector<std::string> OfflineScorer::GlossWords(const std::vector<uint32_t>& 
   return out;
 }
 
+std::shared_ptr<const OfflineScorer::Features> OfflineScorer::FeaturesOf(
+    absl::string_view label) const {
+  {
+    std::lock_guard<std::mutex> lock(features_mu_);
+    auto it = features_.find(label);
+    if (it != features_.end()) return it->second;
+  }
+  auto features = std::make_shared<Features>();
+  features->vector = LabelVector(label);
+  if (wordnet_ != nullptr) {
+    const std::vector<uint32_t> senses = LabelSenses(label);
+    for (size_t i = 0; i < std::min<size_t>(senses.size(), 3); ++i) {
+      features->ancestors.push_back(wordnet_->Ancestors(senses[i]));
+    }
+    features->gloss = GlossWords(senses);
+  }
+  std::lock_guard<std::mutex> lock(features_mu_);
+  // Bounded: labels come from requests, and a farm has far fewer than this.
+  if (features_.size() >= 50000) features_.clear();
+  features_.emplace(std::string(label), features);
+  return features;
+}
+
 double OfflineScorer::EmbeddingSimilarity(absl::string_view a, absl::string_view b) const {
-  return Cosine(LabelVector(a), LabelVector(b));
+  return Cosine(FeaturesOf(a)->vector, FeaturesOf(b)->vector);
 }
 
 double OfflineScorer::Relatedness(absl::string_view a, absl::string_view b) const {
-  double score = config_.embedding_weight * EmbeddingSimilarity(a, b);
+  return Relatedness(*FeaturesOf(a), *FeaturesOf(b));
+}
+
+double OfflineScorer::Relatedness(const Features& a, const Features& b) const {
+  double score = config_.embedding_weight * Cosine(a.vector, b.vector);
   if (wordnet_ != nullptr) {
-    const std::vector<uint32_t> senses_a = LabelSenses(a);
-    const std::vector<uint32_t> senses_b = LabelSenses(b);
-    score += config_.taxonomy_weight * wordnet_->WuPalmer(senses_a, senses_b);
-    const std::vector<std::string> gloss_a = GlossWords(senses_a);
-    const std::vector<std::string> gloss_b = GlossWords(senses_b);
-    if (!gloss_a.empty() && !gloss_b.empty()) {
+    score += config_.taxonomy_weight * wordnet_->WuPalmer(a.ancestors, b.ancestors);
+    if (!a.gloss.empty() && !b.gloss.empty()) {
       std::vector<std::string> shared;
-      std::set_intersection(gloss_a.begin(), gloss_a.end(), gloss_b.begin(), gloss_b.end(),
+      std::set_intersection(a.gloss.begin(), a.gloss.end(), b.gloss.begin(), b.gloss.end(),
                             std::back_inserter(shared));
       score += config_.gloss_weight * static_cast<double>(shared.size()) /
-               std::sqrt(static_cast<double>(gloss_a.size() * gloss_b.size()));
+               std::sqrt(static_cast<double>(a.gloss.size() * b.gloss.size()));
     }
   }
   return score;

@@ -4,9 +4,11 @@
 #define LOSAE_SERVICES_REASONING_CORE_OFFLINE_SCORER_H_
 
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
+#include "absl/container/flat_hash_map.h"
 #include "absl/status/statusor.h"
 #include "services/reasoning/core/embeddings.h"
 #include "services/reasoning/core/scorer.h"
@@ -61,12 +63,23 @@ class OfflineScorer final : public Scorer {
  private:
   std::vector<uint32_t> LabelSenses(absl::string_view label) const;
   std::vector<std::string> GlossWords(const std::vector<uint32_t>& senses) const;
+
+  // What a label contributes to every comparison, computed once per label and kept.
+  struct Features {
+    std::vector<float> vector;
+    std::vector<WordNet::AncestorMap> ancestors;  // of its first senses
+    std::vector<std::string> gloss;               // sorted, stemmed content words
+  };
+  std::shared_ptr<const Features> FeaturesOf(absl::string_view label) const;
+  double Relatedness(const Features& a, const Features& b) const;
   absl::StatusOr<ScoreResult> Distribution(absl::string_view target,
                                            const std::vector<std::string>& labels) const;
 
   std::shared_ptr<const Embeddings> embeddings_;
   std::shared_ptr<const WordNet> wordnet_;
   OfflineScorerConfig config_;
+  mutable std::mutex features_mu_;
+  mutable absl::flat_hash_map<std::string, std::shared_ptr<const Features>> features_;
 };
 
 }  // namespace losae::reasoning

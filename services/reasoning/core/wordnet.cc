@@ -136,21 +136,34 @@ absl::flat_hash_map<uint32_t, int> WordNet::Ancestors(uint32_t offset) const {
 }
 
 int WordNet::Depth(uint32_t offset) const {
+  {
+    std::lock_guard<std::mutex> lock(depth_mu_);
+    auto it = depth_.find(offset);
+    if (it != depth_.end()) return it->second;
+  }
   // Distance to the root (a synset without hypernyms), counted in nodes.
   int depth = 0;
   for (const auto& [ancestor, d] : Ancestors(offset)) {
     if (Read(ancestor).hypernyms.empty()) depth = std::max(depth, d);
   }
+  std::lock_guard<std::mutex> lock(depth_mu_);
+  depth_[offset] = depth + 1;
   return depth + 1;
 }
 
 double WordNet::WuPalmer(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b,
                          size_t max_senses) const {
+  std::vector<AncestorMap> up_a, up_b;
+  for (size_t i = 0; i < std::min(a.size(), max_senses); ++i) up_a.push_back(Ancestors(a[i]));
+  for (size_t j = 0; j < std::min(b.size(), max_senses); ++j) up_b.push_back(Ancestors(b[j]));
+  return WuPalmer(up_a, up_b);
+}
+
+double WordNet::WuPalmer(const std::vector<AncestorMap>& a,
+                         const std::vector<AncestorMap>& b) const {
   double best = 0;
-  for (size_t i = 0; i < std::min(a.size(), max_senses); ++i) {
-    const auto up_a = Ancestors(a[i]);
-    for (size_t j = 0; j < std::min(b.size(), max_senses); ++j) {
-      const auto up_b = Ancestors(b[j]);
+  for (const AncestorMap& up_a : a) {
+    for (const AncestorMap& up_b : b) {
       // The lowest common subsumer: the shared ancestor closest to both.
       int best_sum = -1;
       uint32_t lcs = 0;

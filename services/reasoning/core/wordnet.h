@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -33,15 +34,22 @@ class WordNet {
   std::vector<uint32_t> Senses(absl::string_view lemma) const;
   Synset Read(uint32_t offset) const;
 
-  // Wu-Palmer similarity of the best pair among the first `max_senses` senses of each, in [0, 1].
+  // Ancestors of a synset through hypernyms, with their distance from it (itself at 0).
+  using AncestorMap = absl::flat_hash_map<uint32_t, int>;
+  AncestorMap Ancestors(uint32_t offset) const;
+
+  // Wu-Palmer similarity of the best pair of senses, in [0, 1], from their ancestor maps.
+  double WuPalmer(const std::vector<AncestorMap>& a, const std::vector<AncestorMap>& b) const;
+  // The same from senses (the first `max_senses` of each).
   double WuPalmer(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b,
                   size_t max_senses = 3) const;
 
  private:
   WordNet() = default;
-  // Ancestors of a synset through hypernyms, with their distance from it (itself at 0).
-  absl::flat_hash_map<uint32_t, int> Ancestors(uint32_t offset) const;
   int Depth(uint32_t offset) const;
+
+  mutable std::mutex depth_mu_;
+  mutable absl::flat_hash_map<uint32_t, int> depth_;
 
   absl::flat_hash_map<std::string, std::vector<uint32_t>> index_;
   absl::flat_hash_map<std::string, std::string> exceptions_;  // "feet" → "foot"

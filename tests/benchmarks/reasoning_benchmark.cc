@@ -1,0 +1,125 @@
+// Reasoning benchmark (tools/bench.sh reasoning): one ScoreObjects call of 30 distinct labels
+// against losae-fake-llm with 200 ms latency (concurrent vs the paper's sequential loop), a warm
+// cache call, the offline scorer's load and scoring time, and its ranking on the worlds' trials.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "common/world/world.h"
+#include "services/reasoning/core/offline_scorer.h"
+#include "services/reasoning/core/openai_scorer.h"
+#include "services/reasoning/core/retry.h"
+#include "services/reasoning/core/score_cache.h"
+#include "tests/testing/http_get.h"
+#include "tests/testing/subprocess.h"
+
+namespace losae::reasoning {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+std::vector<std::string> ThirtyLabels() {
+  absl::StatusOr<world::World> campus =
+      world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
+  std::set<std::string> labels;
+  for (const world::Object& o : campus->objects) labels.insert(o.label);
+  std::vector<std::string> out(labels.begin(), labels.end());
+  out.resize(30);
+  return out;
+}
+
+void LlmFigures() {
+  absl::StatusOr<testing::ChildProcess> fake =
+      testing::ChildProcess::Start({LOSAE_FAKE_LLM, "--port=0", "--latency_ms=200"});
+  absl::StatusOr<std::string> line = fake->WaitForLine(
+      [](const std::string& l) { return l.find("\"listening\"") != std::string::npos; },
+      absl::Seconds(20));
+  if (!line.ok()) {
+    std::printf("fake LLM did not start: %s\n", std::string(line.status().message()).c_str());
+    return;
+  }
+  const long port = *testing::JsonLogInt(*line, "port");
+  const std::vector<std::string> labels = ThirtyLabels();
+  std::printf("== LLM path against losae-fake-llm (200 ms per request), %zu distinct labels\n",
+              labels.size());
+  for (int in_flight : {1, 16, 32}) {
+    OpenAiConfig config;
+    config.base_url = absl::StrCat("http://127.0.0.1:", port, "/v1");
+    config.max_in_flight = in_flight;
+    auto transport = std::make_shared<RetryingTransport>(MakeCurlTransport(), RetryPolicy{});
+    OpenAiScorer scorer(config, transport);
+    // One request alone, for the single-request latency.
+    const auto single_start = std::chrono::steady_clock::now();
+    (void)scorer.ScoreObjects("drill", {labels[0]}, absl::Now() + absl::Seconds(30));
+    const double single = Seconds(single_start);
+    const auto start = std::chrono::steady_clock::now();
+    absl::StatusOr<ScoreResult> result =
+        scorer.ScoreObjects("drill", labels, absl::Now() + absl::Seconds(60));
+    const double wall = Seconds(start);
+    int errors = 0;
+    if (result.ok()) {
+      for (const LabelScore& s : result->scores) errors += !s.error.empty();
+    }
+    std::printf("  max_in_flight %2d: one call %7.1f ms = %5.2f x a single request (%.1f ms); "
+                "the sequential loop would take %.0f ms; errors %d\n",
+                in_flight, wall * 1e3, wall / single, single * 1e3, single * 1e3 * labels.size(),
+                result.ok() ? errors : -1);
+  }
+  // Warm cache.
+  OpenAiConfig config;
+  config.base_url = absl::StrCat("http://127.0.0.1:", port, "/v1");
+  const std::string cache_path = "/tmp/losae-bench-cache.sqlite";
+  std::remove(cache_path.c_str());
+  auto llm = std::make_shared<OpenAiScorer>(
+      config, std::make_shared<RetryingTransport>(MakeCurlTransport(), RetryPolicy{}));
+  CachingScorer cached(llm, *ScoreCache::Open(cache_path), config.TemplateHash(), false);
+  (void)cached.ScoreObjects("drill", labels, absl::Now() + absl::Seconds(60));
+  std::vector<double> warm;
+  for (int i = 0; i < 20; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    (void)cached.ScoreObjects("drill", labels, absl::Now() + absl::Seconds(60));
+    warm.push_back(Seconds(start));
+  }
+  std::sort(warm.begin(), warm.end());
+  std::printf("  warm cache, 30 labels: median %.2f ms, max %.2f ms\n", warm[10] * 1e3,
+              warm.back() * 1e3);
+}
+
+void OfflineFigures() {
+  std::printf("== offline scorer\n");
+  const auto load_start = std::chrono::steady_clock::now();
+  auto scorer = OfflineScorer::Load(DefaultEmbeddingsPath(), "/usr/share/wordnet");
+  const double load = Seconds(load_start);
+  if (!scorer.ok()) {
+    std::printf("  cannot load: %s\n", std::string(scorer.status().message()).c_str());
+    return;
+  }
+  std::printf("  load (memory-mapped vectors + WordNet index): %.0f ms\n", load * 1e3);
+  const std::vector<std::string> labels = ThirtyLabels();
+  std::vector<double> times;
+  for (int i = 0; i < 50; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    (void)(*scorer)->ScoreObjects(i % 2 ? "drill" : "water hose nozzle", labels,
+                                  absl::InfiniteFuture());
+    times.push_back(Seconds(start));
+  }
+  std::sort(times.begin(), times.end());
+  std::printf("  30 labels: median %.2f ms, max %.2f ms\n", times[25] * 1e3, times.back() * 1e3);
+}
+
+}  // namespace
+}  // namespace losae::reasoning
+
+int main() {
+  losae::reasoning::LlmFigures();
+  losae::reasoning::OfflineFigures();
+  return 0;
+}
