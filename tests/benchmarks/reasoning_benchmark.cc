@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <set>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "common/world/world.h"
+#include "nlohmann/json.hpp"
 #include "services/reasoning/core/offline_scorer.h"
 #include "services/reasoning/core/openai_scorer.h"
 #include "services/reasoning/core/retry.h"
@@ -115,11 +117,43 @@ void OfflineFigures() {
   std::printf("  30 labels: median %.2f ms, max %.2f ms\n", times[25] * 1e3, times.back() * 1e3);
 }
 
+// Top-1 / top-3 on the development set (never the trials) for a scorer configuration.
+void DevSet(const char* name, OfflineScorerConfig config) {
+  std::ifstream in(std::string(LOSAE_SOURCE_DIR) +
+                   "/services/reasoning/testing/dev_relations.json");
+  nlohmann::json dev = nlohmann::json::parse(in);
+  std::vector<std::string> seen = dev["seen"].get<std::vector<std::string>>();
+  auto scorer = OfflineScorer::Load(DefaultEmbeddingsPath(), "/usr/share/wordnet", config);
+  int top1 = 0, top3 = 0, n = 0;
+  for (const auto& item : dev["items"]) {
+    const std::vector<std::string> near = item["near"].get<std::vector<std::string>>();
+    absl::StatusOr<ScoreResult> result = (*scorer)->ScoreObjects(
+        item["target"].get<std::string>(), seen, absl::InfiniteFuture());
+    std::vector<LabelScore> sorted = result->scores;
+    std::sort(sorted.begin(), sorted.end(),
+              [](const LabelScore& a, const LabelScore& b) { return a.probability > b.probability; });
+    auto is_near = [&](const LabelScore& s) {
+      return std::find(near.begin(), near.end(), s.label) != near.end();
+    };
+    ++n;
+    top1 += is_near(sorted[0]);
+    top3 += is_near(sorted[0]) || is_near(sorted[1]) || is_near(sorted[2]);
+  }
+  std::printf("  dev set, %-28s top-1 %2d/%d, top-3 %2d/%d\n", name, top1, n, top3, n);
+}
+
 }  // namespace
 }  // namespace losae::reasoning
 
 int main() {
   losae::reasoning::LlmFigures();
   losae::reasoning::OfflineFigures();
+  std::printf("== offline scorer settings on the development set\n");
+  losae::reasoning::OfflineScorerConfig plain;
+  plain.hubness_weight = 0;
+  losae::reasoning::DevSet("without hubness correction", plain);
+  losae::reasoning::OfflineScorerConfig csls;
+  csls.hubness_weight = 0.5;
+  losae::reasoning::DevSet("CSLS (0.5, k = 10)", csls);
   return 0;
 }

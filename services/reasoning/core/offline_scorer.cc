@@ -1,6 +1,7 @@
 #include "services/reasoning/core/offline_scorer.h"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <set>
 
@@ -170,11 +171,38 @@ absl::StatusOr<ScoreResult> OfflineScorer::Distribution(absl::string_view target
   ScoreResult result;
   result.backend = std::string(name());
   result.model = model();
-  for (const std::string& label : labels) {
+  const std::shared_ptr<const Features> target_features = FeaturesOf(target);
+  std::vector<std::shared_ptr<const Features>> seen;
+  for (const std::string& label : labels) seen.push_back(FeaturesOf(label));
+  std::vector<double> hubness(labels.size(), 0.0);
+  if (config_.hubness_weight > 0 && labels.size() > 1) {
+    std::vector<std::vector<double>> r(labels.size(), std::vector<double>(labels.size(), 0.0));
+    for (size_t i = 0; i < labels.size(); ++i) {
+      for (size_t j = i + 1; j < labels.size(); ++j) {
+        r[i][j] = r[j][i] = Relatedness(*seen[i], *seen[j]);
+      }
+    }
+    const size_t k = std::min<size_t>(static_cast<size_t>(std::max(1, config_.hubness_neighbours)),
+                                      labels.size() - 1);
+    for (size_t i = 0; i < labels.size(); ++i) {
+      std::vector<double> others;
+      for (size_t j = 0; j < labels.size(); ++j) {
+        if (j != i) others.push_back(r[i][j]);
+      }
+      std::partial_sort(others.begin(), others.begin() + static_cast<long>(k), others.end(),
+                        std::greater<double>());
+      double sum = 0;
+      for (size_t m = 0; m < k; ++m) sum += others[m];
+      hubness[i] = sum / static_cast<double>(k);
+    }
+  }
+  for (size_t i = 0; i < labels.size(); ++i) {
     LabelScore score;
-    score.label = label;
-    score.mean_logprob = Relatedness(target, label) / config_.temperature;
-    score.answer = label;
+    score.label = labels[i];
+    const double relatedness = Relatedness(*target_features, *seen[i]) -
+                               config_.hubness_weight * hubness[i];
+    score.mean_logprob = relatedness / config_.temperature;
+    score.answer = labels[i];
     result.scores.push_back(std::move(score));
   }
   if (absl::Status status = NormalizeScores(result.scores); !status.ok()) return status;

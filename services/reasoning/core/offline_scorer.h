@@ -28,6 +28,13 @@ struct OfflineScorerConfig {
   double head_weight = 0.65;
   // probability ∝ exp(relatedness / temperature).
   double temperature = 0.1;
+  // Hubness correction (CSLS, Conneau et al. 2018): a seen label related to everything (a
+  // "shovel" on a farm) is discounted by this times its mean relatedness to its k nearest other
+  // seen labels. 0 turns it off; 0.5 and k = 10 are CSLS's published constants. It is on because
+  // it raised top-3 on the development set (services/reasoning/testing/dev_relations.json, 15 →
+  // 18 of 24), the only data settings are chosen on; see tools/bench.sh reasoning.
+  double hubness_weight = 0.5;
+  int hubness_neighbours = 10;
 
   absl::Status Validate() const;
 };
