@@ -251,5 +251,30 @@ TEST_F(ReasoningServiceTest, RoomsAndSimilarityAnswer) {
   EXPECT_FALSE(similar.degraded());
 }
 
+TEST_F(ReasoningServiceTest, SimilarityUsesTheEmbeddingsEndpointWhenConfigured) {
+  StartReasoning(absl::StrCat("http://127.0.0.1:", fake_port_, "/v1"),
+                 {"--llm_embeddings_model=fake-embedding"});
+  v1::SimilarityRequest request;
+  request.set_target_label("drill");
+  request.add_labels("screwdriver");
+  request.add_labels("colander");
+  v1::SimilarityResponse response;
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+  ASSERT_TRUE(stub_->Similarity(&context, request, &response).ok());
+  EXPECT_EQ(response.backend_used(), "openai");
+  EXPECT_EQ(response.model(), "fake-embedding");
+  ASSERT_EQ(response.similarities_size(), 2);
+  EXPECT_GT(response.similarities(0).similarity(), response.similarities(1).similarity());
+
+  Control(R"({"fault": "500"})");
+  v1::SimilarityResponse degraded;
+  grpc::ClientContext context2;
+  context2.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+  ASSERT_TRUE(stub_->Similarity(&context2, request, &degraded).ok());
+  EXPECT_TRUE(degraded.degraded());
+  EXPECT_EQ(degraded.backend_used(), "offline");
+}
+
 }  // namespace
 }  // namespace losae

@@ -103,6 +103,42 @@ TEST(PlanCommandTest, ErrorsAreReported) {
   EXPECT_THAT(down.output, HasSubstr("PlanSearch at 127.0.0.1:1"));
 }
 
+TEST(ScoreCommandTest, PrintsASortedDistributionOffline) {
+  testing::CommandResult result = testing::RunCommand(
+      {LOSAE_CLI, "score", "--target", "sprinkler", "--seen", "garden hose, chisel,paint can"});
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_THAT(result.output, HasSubstr("p(sprinkler | seen object), backend offline"));
+  // Sorted: the garden hose comes first.
+  EXPECT_LT(result.output.find("garden hose"), result.output.find("chisel"));
+  testing::CommandResult json = testing::RunCommand(
+      {LOSAE_CLI, "score", "--target", "sprinkler", "--seen", "garden hose,chisel", "--json"});
+  ASSERT_EQ(json.exit_code, 0) << json.output;
+  nlohmann::json parsed = nlohmann::json::parse(json.output);
+  EXPECT_NEAR(parsed["scores"]["garden hose"].get<double>() + parsed["scores"]["chisel"].get<double>(),
+              1.0, 1e-9);
+}
+
+TEST(ScoreCommandTest, RanksTheTrialsOfAWorld) {
+  testing::CommandResult result =
+      testing::RunCommand({LOSAE_CLI, "score", "--world", kCampus, "--trials", "--json"});
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  nlohmann::json parsed = nlohmann::json::parse(result.output);
+  EXPECT_EQ(parsed["count"], 15);
+  EXPECT_EQ(parsed["trials"].size(), 15u);
+  EXPECT_EQ(parsed["trials"][0]["next_to"], "hammer");  // nails were placed by the hammer
+  EXPECT_GE(parsed["top3"].get<int>(), parsed["top1"].get<int>());
+}
+
+TEST(ScoreCommandTest, BadLabelsAreRejected) {
+  testing::CommandResult result =
+      testing::RunCommand({LOSAE_CLI, "score", "--target", "", "--seen", "hammer"});
+  EXPECT_NE(result.exit_code, 0);
+  testing::CommandResult control =
+      testing::RunCommand({LOSAE_CLI, "score", "--target", "dr\x01ill", "--seen", "hammer"});
+  EXPECT_EQ(control.exit_code, 1);
+  EXPECT_THAT(control.output, HasSubstr("control character"));
+}
+
 TEST(HealthProbeTest, FailsWhenNothingListens) {
   testing::CommandResult result = testing::RunCommand(
       {LOSAE_HEALTH_PROBE, "--addr", "127.0.0.1:1", "--timeout", "300ms"});
