@@ -103,6 +103,7 @@ for i, stop in enumerate(plan["stops"]):
         break
 else:
     print(f"   -> the {target} is at {where}, which holds no seen object: the route never stops there")
-PYdone
+PY
+done
 echo
 echo "logs and outputs: $run_dir/"
