@@ -28,7 +28,27 @@ void FillScores(const ScoreResult& result, google::protobuf::RepeatedPtrField<v1
   }
 }
 
+// backend_used, model, degraded and degraded_reason are the same on every response.
+template <typename Result, typename Response>
+void SetProvenance(const Result& result, Response* response) {
+  response->set_backend_used(result.backend);
+  response->set_model(result.model);
+  response->set_degraded(result.degraded);
+  response->set_degraded_reason(result.degraded_reason);
+}
+
 }  // namespace
+
+absl::StatusOr<ReasoningServiceImpl::Query> ReasoningServiceImpl::Prepare(
+    const grpc::ServerContext& context, const std::string& target,
+    const google::protobuf::RepeatedPtrField<std::string>& labels, absl::string_view field,
+    const std::string& backend) const {
+  absl::StatusOr<std::vector<std::string>> distinct = ValidateQuery(target, Labels(labels), field);
+  if (!distinct.ok()) return distinct.status();
+  absl::StatusOr<Scorer*> scorer = scorers_.Get(backend);
+  if (!scorer.ok()) return scorer.status();
+  return Query{*scorer, *std::move(distinct), Deadline(context)};
+}
 
 absl::Time ReasoningServiceImpl::Deadline(const grpc::ServerContext& context) const {
   const absl::Time now = absl::Now();
@@ -42,19 +62,14 @@ absl::Time ReasoningServiceImpl::Deadline(const grpc::ServerContext& context) co
 grpc::Status ReasoningServiceImpl::ScoreObjects(grpc::ServerContext* context,
                                                 const v1::ScoreObjectsRequest* request,
                                                 v1::ScoreObjectsResponse* response) {
-  absl::StatusOr<std::vector<std::string>> labels =
-      ValidateQuery(request->target_label(), Labels(request->seen_labels()), "seen_labels");
-  if (!labels.ok()) return runtime::ToGrpcStatus(labels.status());
-  absl::StatusOr<Scorer*> scorer = scorers_.Get(request->backend());
-  if (!scorer.ok()) return runtime::ToGrpcStatus(scorer.status());
+  absl::StatusOr<Query> query = Prepare(*context, request->target_label(),
+                                        request->seen_labels(), "seen_labels", request->backend());
+  if (!query.ok()) return runtime::ToGrpcStatus(query.status());
   absl::StatusOr<ScoreResult> result =
-      (*scorer)->ScoreObjects(request->target_label(), *labels, Deadline(*context));
+      query->scorer->ScoreObjects(request->target_label(), query->labels, query->deadline);
   if (!result.ok()) return runtime::ToGrpcStatus(result.status());
   FillScores(*result, response->mutable_scores());
-  response->set_backend_used(result->backend);
-  response->set_model(result->model);
-  response->set_degraded(result->degraded);
-  response->set_degraded_reason(result->degraded_reason);
+  SetProvenance(*result, response);
   if (result->degraded) {
     log::Warning("degraded answer", {{"backend", result->backend},
                                      {"reason", result->degraded_reason}});
@@ -65,13 +80,11 @@ grpc::Status ReasoningServiceImpl::ScoreObjects(grpc::ServerContext* context,
 grpc::Status ReasoningServiceImpl::ScoreRooms(grpc::ServerContext* context,
                                               const v1::ScoreRoomsRequest* request,
                                               v1::ScoreRoomsResponse* response) {
-  absl::StatusOr<std::vector<std::string>> rooms =
-      ValidateQuery(request->target_label(), Labels(request->room_names()), "room_names");
-  if (!rooms.ok()) return runtime::ToGrpcStatus(rooms.status());
-  absl::StatusOr<Scorer*> scorer = scorers_.Get(request->backend());
-  if (!scorer.ok()) return runtime::ToGrpcStatus(scorer.status());
+  absl::StatusOr<Query> query = Prepare(*context, request->target_label(), request->room_names(),
+                                        "room_names", request->backend());
+  if (!query.ok()) return runtime::ToGrpcStatus(query.status());
   absl::StatusOr<ScoreResult> result =
-      (*scorer)->ScoreRooms(request->target_label(), *rooms, Deadline(*context));
+      query->scorer->ScoreRooms(request->target_label(), query->labels, query->deadline);
   if (!result.ok()) return runtime::ToGrpcStatus(result.status());
   for (const LabelScore& s : result->scores) {
     v1::RoomScore* room = response->add_scores();
@@ -81,33 +94,25 @@ grpc::Status ReasoningServiceImpl::ScoreRooms(grpc::ServerContext* context,
     room->set_cached(s.cached);
     room->set_error(s.error);
   }
-  response->set_backend_used(result->backend);
-  response->set_model(result->model);
-  response->set_degraded(result->degraded);
-  response->set_degraded_reason(result->degraded_reason);
+  SetProvenance(*result, response);
   return grpc::Status::OK;
 }
 
 grpc::Status ReasoningServiceImpl::Similarity(grpc::ServerContext* context,
                                               const v1::SimilarityRequest* request,
                                               v1::SimilarityResponse* response) {
-  absl::StatusOr<std::vector<std::string>> labels =
-      ValidateQuery(request->target_label(), Labels(request->labels()), "labels");
-  if (!labels.ok()) return runtime::ToGrpcStatus(labels.status());
-  absl::StatusOr<Scorer*> scorer = scorers_.Get(request->backend());
-  if (!scorer.ok()) return runtime::ToGrpcStatus(scorer.status());
+  absl::StatusOr<Query> query = Prepare(*context, request->target_label(), request->labels(),
+                                        "labels", request->backend());
+  if (!query.ok()) return runtime::ToGrpcStatus(query.status());
   absl::StatusOr<SimilarityResult> result =
-      (*scorer)->Similarity(request->target_label(), *labels, Deadline(*context));
+      query->scorer->Similarity(request->target_label(), query->labels, query->deadline);
   if (!result.ok()) return runtime::ToGrpcStatus(result.status());
   for (const LabelSimilarity& s : result->similarities) {
     v1::LabelSimilarity* out = response->add_similarities();
     out->set_label(s.label);
     out->set_similarity(s.similarity);
   }
-  response->set_backend_used(result->backend);
-  response->set_model(result->model);
-  response->set_degraded(result->degraded);
-  response->set_degraded_reason(result->degraded_reason);
+  SetProvenance(*result, response);
   return grpc::Status::OK;
 }
 

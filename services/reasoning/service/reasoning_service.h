@@ -21,6 +21,15 @@ class ReasoningServiceImpl final : public v1::ReasoningService::Service {
                           v1::SimilarityResponse* response) override;
 
  private:
+  // A validated request: its backend, its distinct labels, and the time it must end by.
+  struct Query {
+    Scorer* scorer;
+    std::vector<std::string> labels;
+    absl::Time deadline;
+  };
+  absl::StatusOr<Query> Prepare(const grpc::ServerContext& context, const std::string& target,
+                                const google::protobuf::RepeatedPtrField<std::string>& labels,
+                                absl::string_view field, const std::string& backend) const;
   absl::Time Deadline(const grpc::ServerContext& context) const;
 
   ScorerSet scorers_;
