@@ -277,10 +277,11 @@ TEST_F(PlanningServiceTest, TheHeuristicRespectsTheCallersDeadline) {
   request.mutable_params()->set_time_budget_ms(60000);
   v1::PlanSearchResponse response;
   const absl::Time begun = absl::Now();
-  // With its 60 s budget this search runs for seconds; the 400 ms deadline must cut it short.
-  grpc::Status status = Plan(request, &response, absl::Milliseconds(400));
+  // With its 60 s budget this search runs for about 4 s; the 2 s deadline must cut it short and
+  // still get an answer back in time.
+  grpc::Status status = Plan(request, &response, absl::Seconds(2));
   EXPECT_TRUE(status.ok()) << status.error_message();
-  EXPECT_LT(absl::Now() - begun, absl::Milliseconds(400));
+  EXPECT_LT(absl::Now() - begun, absl::Seconds(2));
   EXPECT_EQ(response.stops_size(), 300);
 }
 

@@ -198,7 +198,7 @@ class HeuristicSolver final : public Solver {
    private:
     bool Exhausted() {
       if (work_ >= work_budget_) return true;
-      if (++clock_checks_ % 256 == 0 && std::chrono::steady_clock::now() >= deadline_) {
+      if (++clock_checks_ % 64 == 0 && std::chrono::steady_clock::now() >= deadline_) {
         work_budget_ = work_;  // out of time: stop everywhere from now on
         return true;
       }
