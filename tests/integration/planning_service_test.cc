@@ -277,8 +277,8 @@ TEST_F(PlanningServiceTest, TheHeuristicRespectsTheCallersDeadline) {
   request.mutable_params()->set_time_budget_ms(60000);
   v1::PlanSearchResponse response;
   const absl::Time begun = absl::Now();
-  // With its 60 s budget this search runs for about 4 s; the 2 s deadline must cut it short and
-  // still get an answer back in time.
+  // Asked for a 60 s budget, the heuristic would search for seconds; the service caps the budget by
+  // the caller's 2 s deadline, so the answer arrives in time.
   grpc::Status status = Plan(request, &response, absl::Seconds(2));
   EXPECT_TRUE(status.ok()) << status.error_message();
   EXPECT_LT(absl::Now() - begun, absl::Seconds(2));
