@@ -1,3 +1,4 @@
 # One folder per service: a pure core library, a thin gRPC adapter, main.cc.
 add_subdirectory(planning)
 add_subdirectory(reasoning)
+add_subdirectory(spot_sim)

@@ -12,6 +12,7 @@ packages=(
   libcurl4-openssl-dev
   libsqlite3-dev
   libeigen3-dev
+  libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   wordnet-base
   python3

@@ -2,3 +2,6 @@ losae_test(NAME spot_proto_facts_test SOURCES spot_proto_facts_test.cc LABEL uni
            DEPS losae::proto protobuf::libprotobuf nlohmann_json::nlohmann_json)
 losae_test(NAME spot_wire_compat_test SOURCES wire_compat_test.cc LABEL unit
            DEPS losae::proto protobuf::libprotobuf)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc aruco imgcodecs)
+losae_test(NAME renderer_test SOURCES renderer_test.cc LABEL unit
+           DEPS losae::sim_render opencv_aruco opencv_imgcodecs)
