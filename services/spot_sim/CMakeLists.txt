@@ -1,1 +1,2 @@
 add_subdirectory(render)
+add_subdirectory(core)

@@ -5,3 +5,5 @@ losae_test(NAME spot_wire_compat_test SOURCES wire_compat_test.cc LABEL unit
 find_package(OpenCV REQUIRED COMPONENTS core imgproc aruco imgcodecs)
 losae_test(NAME renderer_test SOURCES renderer_test.cc LABEL unit
            DEPS losae::sim_render opencv_aruco opencv_imgcodecs)
+losae_test(NAME sim_robot_test SOURCES sim_robot_test.cc LABEL unit
+           DEPS losae::sim_core losae::world opencv_aruco opencv_imgproc)

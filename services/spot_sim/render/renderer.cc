@@ -151,6 +151,22 @@ Point3d CameraPose::ToMap(const Point3d& camera) const {
           position.z + x.z * camera.x + y.z * camera.y + z.z * camera.z};
 }
 
+int RayCastBox(const std::vector<SceneBox>& boxes, const PinholeCamera& camera,
+               const CameraPose& pose, double u, double v, double* distance) {
+  const Point3d ray_camera = {(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0};
+  const Point3d dir = Sub(pose.ToMap(ray_camera), pose.position);
+  Hit hit;
+  int index = -1;
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    const double before = hit.t;
+    IntersectBox(boxes[i], pose.position, dir, &hit);
+    if (hit.t < before) index = static_cast<int>(i);
+  }
+  if (dir.z < -1e-9 && -pose.position.z / dir.z < hit.t) index = -1;  // the ground is nearer
+  if (distance != nullptr) *distance = index < 0 ? 0 : hit.t * std::sqrt(Dot(dir, dir));
+  return index;
+}
+
 bool Project(const PinholeCamera& camera, const CameraPose& pose, const Point3d& map, double* u,
              double* v) {
   const Point3d c = pose.ToCamera(map);

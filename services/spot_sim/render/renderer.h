@@ -69,6 +69,10 @@ struct RenderOptions {
 RenderedView Render(const std::vector<SceneBox>& boxes, const PinholeCamera& camera,
                     const CameraPose& pose, const RenderOptions& options = {});
 
+// The box the ray through pixel (u, v) hits first: its index and distance along the ray, or -1.
+int RayCastBox(const std::vector<SceneBox>& boxes, const PinholeCamera& camera,
+               const CameraPose& pose, double u, double v, double* distance);
+
 // Pixel of a map point (nullopt-like: returns false when behind the camera).
 bool Project(const PinholeCamera& camera, const CameraPose& pose, const Point3d& map, double* u,
              double* v);

@@ -1,0 +1,590 @@
+#include "services/spot_sim/core/sim_robot.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/time/clock.h"
+
+namespace losae::sim {
+namespace {
+
+double Hypot(const Point3d& a, const Point3d& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+std::vector<SimObject> ObjectsOf(const world::World& world) {
+  std::vector<SimObject> objects;
+  for (const world::Object& o : world.objects) {
+    objects.push_back({o.label, o.waypoint, {o.x, o.y, o.z}, o.marker_id.value_or(-1)});
+  }
+  return objects;
+}
+
+}  // namespace
+
+absl::Status SimConfig::Validate() const {
+  if (!(walk_speed_mps > 0)) return absl::InvalidArgumentError("walk speed must be positive");
+  if (!(time_scale >= 0) || !std::isfinite(time_scale)) {
+    return absl::InvalidArgumentError("time_scale must be >= 0 (0 = instant, 1 = real time)");
+  }
+  if (grasp_success_rate < 0 || grasp_success_rate > 1) {
+    return absl::InvalidArgumentError("grasp_success_rate must be within [0, 1]");
+  }
+  if (username.empty()) return absl::InvalidArgumentError("username must not be empty");
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::unique_ptr<SimRobot>> SimRobot::Create(world::World world, SimConfig config) {
+  if (absl::Status status = config.Validate(); !status.ok()) return status;
+  std::unique_ptr<SimRobot> robot(new SimRobot());
+  robot->config_ = std::move(config);
+  absl::Status status = robot->Reset(std::move(world), robot->config_.seed, "");
+  if (!status.ok()) return status;
+  return robot;
+}
+
+absl::Status SimRobot::Reset(std::optional<world::World> world, uint64_t seed,
+                             const std::string& start) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (world.has_value()) {
+    if (absl::Status status = world::ValidateWorld(*world); !status.ok()) return status;
+    absl::StatusOr<world::WaypointGraph> graph = world::BuildGraph(*world);
+    if (!graph.ok()) return graph.status();
+    world_ = *std::move(world);
+    graph_ = std::make_unique<world::WaypointGraph>(*std::move(graph));
+  }
+  const std::string at = start.empty() ? world_.waypoints.front().id : start;
+  std::optional<int> node = graph_->IndexOf(at);
+  if (!node.has_value()) {
+    return absl::InvalidArgumentError(absl::StrCat("unknown start waypoint \"", at, "\""));
+  }
+  rng_.seed(seed);
+  objects_ = ObjectsOf(world_);
+  body_ = {graph_->x(*node), graph_->y(*node), 0};
+  waypoint_ = at;
+  odometer_ = 0;
+  motors_on_ = standing_ = false;
+  held_object_.clear();
+  motion_.reset();
+  finished_motions_.clear();
+  grasps_.clear();
+  lease_.reset();
+  faults_ = SimFaults{};
+  hand_in_body_ = {0.55, 0, 0.55};
+  hand_yaw_ = 0;
+  hand_pitch_ = 0.35;
+  return absl::OkStatus();
+}
+
+absl::Status SimRobot::PlaceObject(SimObject object) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (object.label.empty()) return absl::InvalidArgumentError("label must not be empty");
+  if (!object.waypoint_id.empty() && !graph_->IndexOf(object.waypoint_id).has_value()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("unknown waypoint \"", object.waypoint_id, "\""));
+  }
+  if (!std::isfinite(object.position.x) || !std::isfinite(object.position.y) ||
+      !std::isfinite(object.position.z)) {
+    return absl::InvalidArgumentError("position must be finite");
+  }
+  if (object.marker_id < -1 || object.marker_id > world::kMaxMarkerId) {
+    return absl::InvalidArgumentError("marker_id must be within 0..249 (or -1 for none)");
+  }
+  objects_.push_back(std::move(object));
+  return absl::OkStatus();
+}
+
+int SimRobot::RemoveObject(const std::string& label) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const size_t before = objects_.size();
+  objects_.erase(std::remove_if(objects_.begin(), objects_.end(),
+                                [&](const SimObject& o) { return o.label == label; }),
+                 objects_.end());
+  int removed = static_cast<int>(before - objects_.size());
+  if (held_object_ == label) {
+    held_object_.clear();
+    ++removed;
+  }
+  return removed;
+}
+
+void SimRobot::SetFaults(const SimFaults& faults, std::optional<double> grasp_success_rate) {
+  std::lock_guard<std::mutex> lock(mu_);
+  faults_ = faults;
+  if (grasp_success_rate.has_value()) config_.grasp_success_rate = *grasp_success_rate;
+  if (faults.estop) {
+    motors_on_ = standing_ = false;
+    if (motion_.has_value()) {
+      AdvanceLocked(absl::Now());
+      if (motion_.has_value() && motion_->status == MotionStatus::kInProgress) {
+        motion_->status = MotionStatus::kFailed;
+        motion_->failure = "estopped";
+      }
+    }
+  }
+}
+
+SimFaults SimRobot::faults() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return faults_;
+}
+
+GroundTruth SimRobot::Truth() {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  GroundTruth truth;
+  truth.body = body_;
+  truth.waypoint_id = waypoint_.empty() ? NearestWaypointLocked() : waypoint_;
+  truth.odometer_m = odometer_;
+  truth.held_object = held_object_;
+  truth.objects = objects_;
+  truth.motors_on = motors_on_;
+  truth.standing = standing_;
+  return truth;
+}
+
+absl::StatusOr<std::string> SimRobot::Login(const std::string& username,
+                                            const std::string& password) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (username != config_.username || password != config_.password) {
+    return absl::UnauthenticatedError("invalid username or password");
+  }
+  const std::string token = absl::StrFormat("sim-%016x%016x", rng_(), rng_());
+  tokens_[token] = absl::Now() + config_.token_lifetime;
+  return token;
+}
+
+absl::StatusOr<std::string> SimRobot::Refresh(const std::string& token) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = tokens_.find(token);
+    if (it == tokens_.end() || it->second < absl::Now()) {
+      return absl::UnauthenticatedError("invalid or expired token");
+    }
+  }
+  return Login(config_.username, config_.password);
+}
+
+bool SimRobot::TokenValid(const std::string& token) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = tokens_.find(token);
+  return it != tokens_.end() && it->second >= absl::Now();
+}
+
+absl::StatusOr<SimLease> SimRobot::AcquireLease(const std::string& resource,
+                                                const std::string& client, bool take) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (resource != "body") {
+    return absl::InvalidArgumentError(absl::StrCat("unknown lease resource \"", resource, "\""));
+  }
+  const absl::Time now = absl::Now();
+  if (lease_.has_value() && now - lease_retained_ > config_.lease_timeout) lease_.reset();
+  if (lease_.has_value() && !take && lease_->owner != client) {
+    return absl::AlreadyExistsError(absl::StrCat("the body lease is held by ", lease_->owner));
+  }
+  SimLease lease;
+  lease.resource = resource;
+  if (lease_.has_value() && take) {
+    lease.epoch = lease_->epoch;
+    lease.sequence = {lease_->sequence.front() + 1};
+  } else {
+    lease.epoch = absl::StrCat("sim-epoch-", ++lease_epoch_counter_);
+    lease.sequence = {1};
+  }
+  lease.owner = client;
+  lease_ = lease;
+  lease_retained_ = now;
+  return lease;
+}
+
+LeaseCheck SimRobot::CheckLease(const SimLease& lease) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (lease.resource != "body" || lease.sequence.empty()) return LeaseCheck::kInvalid;
+  const absl::Time now = absl::Now();
+  if (lease_.has_value() && now - lease_retained_ > config_.lease_timeout) lease_.reset();
+  if (!lease_.has_value()) return LeaseCheck::kRevoked;
+  if (lease.epoch != lease_->epoch) return LeaseCheck::kWrongEpoch;
+  if (lease.sequence.front() < lease_->sequence.front()) return LeaseCheck::kOlder;
+  lease_retained_ = now;  // using the lease keeps it fresh
+  return LeaseCheck::kOk;
+}
+
+LeaseCheck SimRobot::RetainLease(const SimLease& lease) { return CheckLease(lease); }
+
+LeaseCheck SimRobot::ReturnLease(const SimLease& lease) {
+  const LeaseCheck check = CheckLease(lease);
+  if (check == LeaseCheck::kOk) {
+    std::lock_guard<std::mutex> lock(mu_);
+    lease_.reset();
+  }
+  return check;
+}
+
+std::optional<SimLease> SimRobot::current_lease() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return lease_;
+}
+
+void SimRobot::RevokeLease() {
+  std::lock_guard<std::mutex> lock(mu_);
+  lease_.reset();
+}
+
+absl::Status SimRobot::PowerOn() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (faults_.estop) return absl::FailedPreconditionError("estopped: motors cannot power on");
+  motors_on_ = true;
+  return absl::OkStatus();
+}
+
+absl::Status SimRobot::PowerOff() {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  if (motion_.has_value() && motion_->status == MotionStatus::kInProgress) {
+    motion_->status = MotionStatus::kFailed;
+    motion_->failure = "powered off";
+  }
+  motors_on_ = standing_ = false;
+  return absl::OkStatus();
+}
+
+absl::Status SimRobot::Stand() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (faults_.estop) return absl::FailedPreconditionError("estopped");
+  if (!motors_on_) return absl::FailedPreconditionError("motors are off: power on first");
+  standing_ = true;
+  return absl::OkStatus();
+}
+
+bool SimRobot::Bernoulli(double p) {
+  return p > 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < p;
+}
+
+void SimRobot::StartMotionLocked(Motion motion) {
+  AdvanceLocked(absl::Now());
+  if (motion_.has_value()) {
+    if (motion_->status == MotionStatus::kInProgress) {
+      motion_->status = MotionStatus::kFailed;
+      motion_->failure = "overridden by a newer command";
+    }
+    finished_motions_[motion_->id] = *motion_;
+  }
+  motion_ = std::move(motion);
+  AdvanceLocked(absl::Now());
+}
+
+absl::StatusOr<uint32_t> SimRobot::NavigateTo(const std::string& waypoint_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (faults_.estop) return absl::FailedPreconditionError("estopped");
+  if (!motors_on_ || !standing_) {
+    return absl::FailedPreconditionError("the robot must be powered on and standing");
+  }
+  std::optional<int> goal = graph_->IndexOf(waypoint_id);
+  if (!goal.has_value()) {
+    return absl::NotFoundError(absl::StrCat("unknown waypoint \"", waypoint_id, "\""));
+  }
+  AdvanceLocked(absl::Now());
+  Motion motion;
+  motion.id = next_command_++;
+  motion.navigation = true;
+  motion.start_odometer = odometer_;
+  motion.started = absl::Now();
+  // Off the graph, the robot first walks back to its nearest waypoint.
+  const std::string from = waypoint_.empty() ? NearestWaypointLocked() : waypoint_;
+  const int from_node = *graph_->IndexOf(from);
+  const Point3d here = {body_.x, body_.y, 0};
+  motion.path.push_back(here);
+  std::vector<double> cumulative = {0};
+  if (waypoint_.empty()) {
+    motion.path.push_back({graph_->x(from_node), graph_->y(from_node), 0});
+    cumulative.push_back(Hypot(here, motion.path.back()));
+  }
+  world::ShortestPaths paths = graph_->From(from_node);
+  if (!paths.Reachable(*goal)) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("no path from \"", from, "\" to \"", waypoint_id, "\""));
+  }
+  const std::vector<int> route = paths.RouteTo(*goal);
+  motion.waypoints = graph_->RouteIds(route);
+  for (size_t i = 1; i < route.size(); ++i) {
+    motion.path.push_back({graph_->x(route[i]), graph_->y(route[i]), 0});
+    // The edge's own length (which may exceed the straight line), as the odometer counts it.
+    cumulative.push_back(cumulative.back() +
+                         (paths.distance[static_cast<size_t>(route[i])] -
+                          paths.distance[static_cast<size_t>(route[i - 1])]));
+  }
+  motion.length = cumulative.back();
+  motion.final_yaw = body_.yaw;
+  if (motion.path.size() >= 2) {
+    const Point3d& a = motion.path[motion.path.size() - 2];
+    const Point3d& b = motion.path.back();
+    if (Hypot(a, b) > 1e-9) motion.final_yaw = std::atan2(b.y - a.y, b.x - a.x);
+  }
+  if (Bernoulli(faults_.navigation_failure_rate)) {
+    motion.fail_at = std::uniform_real_distribution<double>(0.2, 0.8)(rng_);
+  }
+  // Store the cumulative lengths in z of the path points (unused otherwise).
+  for (size_t i = 0; i < motion.path.size(); ++i) motion.path[i].z = cumulative[i];
+  const uint32_t id = motion.id;
+  StartMotionLocked(std::move(motion));
+  return id;
+}
+
+absl::StatusOr<uint32_t> SimRobot::WalkTo(BodyPose goal) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (faults_.estop) return absl::FailedPreconditionError("estopped");
+  if (!motors_on_ || !standing_) {
+    return absl::FailedPreconditionError("the robot must be powered on and standing");
+  }
+  if (!std::isfinite(goal.x) || !std::isfinite(goal.y) || !std::isfinite(goal.yaw)) {
+    return absl::InvalidArgumentError("the goal pose must be finite");
+  }
+  AdvanceLocked(absl::Now());
+  Motion motion;
+  motion.id = next_command_++;
+  motion.navigation = false;
+  motion.start_odometer = odometer_;
+  motion.started = absl::Now();
+  const Point3d here = {body_.x, body_.y, 0};
+  const Point3d there = {goal.x, goal.y, 0};
+  motion.length = Hypot(here, there);
+  motion.path = {{here.x, here.y, 0}, {there.x, there.y, motion.length}};
+  motion.final_yaw = goal.yaw;
+  const uint32_t id = motion.id;
+  StartMotionLocked(std::move(motion));
+  return id;
+}
+
+void SimRobot::AdvanceLocked(absl::Time now) {
+  if (!motion_.has_value() || motion_->status != MotionStatus::kInProgress) return;
+  Motion& m = *motion_;
+  double travelled = m.length;
+  if (config_.time_scale > 0) {
+    travelled = std::min(m.length, config_.walk_speed_mps *
+                                       absl::ToDoubleSeconds(now - m.started) / config_.time_scale);
+  }
+  bool failed = false;
+  if (m.fail_at >= 0 && travelled >= m.fail_at * m.length) {
+    travelled = m.fail_at * m.length;
+    failed = true;
+  }
+  // Position along the path at `travelled` (cumulative lengths are in the points' z).
+  size_t segment = 1;
+  while (segment + 1 < m.path.size() && m.path[segment].z < travelled) ++segment;
+  if (m.path.size() >= 2) {
+    const Point3d& a = m.path[segment - 1];
+    const Point3d& b = m.path[segment];
+    const double span = b.z - a.z;
+    const double f = span > 1e-12 ? std::clamp((travelled - a.z) / span, 0.0, 1.0) : 1.0;
+    body_.x = a.x + f * (b.x - a.x);
+    body_.y = a.y + f * (b.y - a.y);
+    if (Hypot(a, b) > 1e-9) body_.yaw = std::atan2(b.y - a.y, b.x - a.x);
+  }
+  odometer_ = m.start_odometer + travelled;
+  waypoint_.clear();
+  if (failed) {
+    m.status = MotionStatus::kFailed;
+    m.failure = "stuck";
+  } else if (travelled >= m.length - 1e-12) {
+    m.status = MotionStatus::kReached;
+    body_.yaw = m.final_yaw;
+    if (m.navigation && !m.waypoints.empty()) waypoint_ = m.waypoints.back();
+    if (m.path.size() >= 1) {
+      body_.x = m.path.back().x;
+      body_.y = m.path.back().y;
+    }
+  }
+}
+
+MotionFeedback SimRobot::FeedbackLocked(uint32_t id, bool navigation) {
+  AdvanceLocked(absl::Now());
+  MotionFeedback feedback;
+  const Motion* m = nullptr;
+  if (motion_.has_value() && motion_->id == id) {
+    m = &*motion_;
+  } else if (auto it = finished_motions_.find(id); it != finished_motions_.end()) {
+    m = &it->second;
+  }
+  if (m == nullptr || m->navigation != navigation) {
+    feedback.status = MotionStatus::kFailed;
+    feedback.failure = "unknown command";
+    return feedback;
+  }
+  feedback.status = m->status;
+  feedback.failure = m->failure;
+  feedback.remaining_m = m->status == MotionStatus::kReached
+                             ? 0
+                             : std::max(0.0, m->length - (odometer_ - m->start_odometer));
+  if (m->status == MotionStatus::kInProgress) feedback.remaining_route = m->waypoints;
+  return feedback;
+}
+
+MotionFeedback SimRobot::NavigationFeedback(uint32_t command_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  return FeedbackLocked(command_id, true);
+}
+
+MotionFeedback SimRobot::WalkFeedback(uint32_t command_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  return FeedbackLocked(command_id, false);
+}
+
+absl::Status SimRobot::SetHandPose(Point3d hand_in_body, double yaw, double pitch) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!motors_on_) return absl::FailedPreconditionError("motors are off: power on first");
+  if (!std::isfinite(hand_in_body.x) || !std::isfinite(hand_in_body.y) ||
+      !std::isfinite(hand_in_body.z) || !std::isfinite(yaw) || !std::isfinite(pitch)) {
+    return absl::InvalidArgumentError("the hand pose must be finite");
+  }
+  if (std::hypot(hand_in_body.x, hand_in_body.y) > 1.2 || hand_in_body.z < 0.05 ||
+      hand_in_body.z > 1.6) {
+    return absl::InvalidArgumentError("the hand pose is out of the arm's reach");
+  }
+  hand_in_body_ = hand_in_body;
+  hand_yaw_ = yaw;
+  hand_pitch_ = pitch;
+  return absl::OkStatus();
+}
+
+absl::Status SimRobot::PointCameraAt(Point3d target) {
+  Point3d hand;
+  double body_yaw = 0;
+  CameraPose from;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    AdvanceLocked(absl::Now());
+    hand = hand_in_body_;
+    body_yaw = body_.yaw;
+    from = CameraPoseLocked();
+  }
+  const double dx = target.x - from.position.x, dy = target.y - from.position.y;
+  const double yaw = std::atan2(dy, dx) - body_yaw;
+  const double pitch = std::atan2(from.position.z - target.z, std::hypot(dx, dy));
+  return SetHandPose(hand, yaw, pitch);
+}
+
+absl::Status SimRobot::Stow() {
+  std::lock_guard<std::mutex> lock(mu_);
+  hand_in_body_ = {0.55, 0, 0.55};
+  hand_yaw_ = 0;
+  hand_pitch_ = 0.35;
+  return absl::OkStatus();
+}
+
+absl::Status SimRobot::Ready() { return SetHandPose({0.75, 0, 0.75}, 0, 0.3); }
+
+CameraPose SimRobot::CameraPoseLocked() const {
+  const double c = std::cos(body_.yaw), s = std::sin(body_.yaw);
+  const Point3d position = {body_.x + c * hand_in_body_.x - s * hand_in_body_.y,
+                            body_.y + s * hand_in_body_.x + c * hand_in_body_.y, hand_in_body_.z};
+  return CameraPose::FromYawPitch(position, body_.yaw + hand_yaw_, hand_pitch_);
+}
+
+std::vector<SceneBox> SimRobot::SceneLocked() const {
+  std::vector<SceneBox> boxes;
+  for (const SimObject& o : objects_) {
+    boxes.push_back({o.label, o.position, config_.object_size_m, o.marker_id});
+  }
+  return boxes;
+}
+
+absl::StatusOr<Capture> SimRobot::CaptureHand() {
+  std::vector<SceneBox> boxes;
+  Capture capture;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    AdvanceLocked(absl::Now());
+    if (Bernoulli(faults_.image_error_rate)) {
+      return absl::UnavailableError("image capture failed (injected fault)");
+    }
+    boxes = SceneLocked();
+    capture.camera = config_.camera;
+    capture.camera_pose = CameraPoseLocked();
+    capture.time = absl::Now();
+  }
+  capture.view = Render(boxes, capture.camera, capture.camera_pose);
+  return capture;
+}
+
+absl::StatusOr<uint32_t> SimRobot::PickAtPixel(const Capture& capture, double u, double v) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!motors_on_) return absl::FailedPreconditionError("motors are off: power on first");
+  if (!std::isfinite(u) || !std::isfinite(v) || u < 0 || v < 0 || u >= capture.camera.width ||
+      v >= capture.camera.height) {
+    return absl::InvalidArgumentError("the pixel is outside the image");
+  }
+  AdvanceLocked(absl::Now());
+  const uint32_t id = next_command_++;
+  Grasp& grasp = grasps_[id];
+  const std::vector<SceneBox> boxes = SceneLocked();
+  double distance = 0;
+  const int hit = RayCastBox(boxes, capture.camera, capture.camera_pose, u, v, &distance);
+  if (hit < 0) {
+    grasp.failure = "no object at that pixel";
+    return id;
+  }
+  const SimObject& object = objects_[static_cast<size_t>(hit)];
+  if (std::hypot(object.position.x - body_.x, object.position.y - body_.y) > config_.grasp_reach_m) {
+    grasp.failure = absl::StrCat(object.label, " is out of reach");
+    return id;
+  }
+  if (!held_object_.empty()) {
+    grasp.failure = absl::StrCat("already holding ", held_object_);
+    return id;
+  }
+  if (!Bernoulli(config_.grasp_success_rate) && config_.grasp_success_rate < 1) {
+    grasp.failure = "the grasp slipped";
+    return id;
+  }
+  held_object_ = object.label;
+  objects_.erase(objects_.begin() + hit);
+  grasp.status = MotionStatus::kReached;
+  return id;
+}
+
+MotionFeedback SimRobot::PickFeedback(uint32_t command_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  MotionFeedback feedback;
+  auto it = grasps_.find(command_id);
+  if (it == grasps_.end()) {
+    feedback.status = MotionStatus::kFailed;
+    feedback.failure = "unknown command";
+    return feedback;
+  }
+  feedback.status = it->second.status;
+  feedback.failure = it->second.failure;
+  return feedback;
+}
+
+BodyPose SimRobot::body() {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  return body_;
+}
+
+CameraPose SimRobot::camera_pose() {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  return CameraPoseLocked();
+}
+
+std::string SimRobot::current_waypoint() {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  return waypoint_.empty() ? NearestWaypointLocked() : waypoint_;
+}
+
+std::string SimRobot::NearestWaypointLocked() const {
+  int best = 0;
+  double best_distance = 1e300;
+  for (int node = 0; node < graph_->size(); ++node) {
+    const double d = std::hypot(graph_->x(node) - body_.x, graph_->y(node) - body_.y);
+    if (d < best_distance) {
+      best_distance = d;
+      best = node;
+    }
+  }
+  return graph_->id(best);
+}
+
+}  // namespace losae::sim

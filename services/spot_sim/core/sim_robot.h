@@ -1,0 +1,212 @@
+// The simulated Spot: a robot on a world file's waypoint graph with power, stance, lease and auth
+// state, GraphNav-style navigation along geodesic routes at a walking speed (scaled in time: 0 is
+// instant), SE2 walks off the graph, an arm that points the hand camera, grasping at a pixel, an
+// odometer, and fault injection. Pure: the gRPC services in services/spot_sim/service only convert.
+#ifndef LOSAE_SERVICES_SPOT_SIM_CORE_SIM_ROBOT_H_
+#define LOSAE_SERVICES_SPOT_SIM_CORE_SIM_ROBOT_H_
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "common/world/world.h"
+#include "services/spot_sim/render/renderer.h"
+
+namespace losae::sim {
+
+struct SimConfig {
+  double walk_speed_mps = 1.0;
+  // Seconds of simulated motion per second of wall time are 1 / time_scale; 0 = instant.
+  double time_scale = 0.0;
+  uint64_t seed = 1;
+  std::string username = "user";
+  std::string password = "password";
+  absl::Duration token_lifetime = absl::Hours(12);
+  // A lease not retained for this long goes stale and is revoked.
+  absl::Duration lease_timeout = absl::Seconds(10);
+  double grasp_success_rate = 1.0;
+  // Objects farther than this from the body cannot be grasped.
+  double grasp_reach_m = 1.2;
+  double object_size_m = 0.3;
+  PinholeCamera camera;
+
+  absl::Status Validate() const;
+};
+
+struct SimFaults {
+  double navigation_failure_rate = 0;
+  double image_error_rate = 0;
+  int added_latency_ms = 0;
+  bool estop = false;
+};
+
+struct SimObject {
+  std::string label;
+  std::string waypoint_id;
+  Point3d position;  // bottom centre, map frame
+  int marker_id = -1;
+};
+
+struct BodyPose {
+  double x = 0;
+  double y = 0;
+  double yaw = 0;
+};
+
+enum class MotionStatus { kInProgress, kReached, kFailed };
+
+struct MotionFeedback {
+  MotionStatus status = MotionStatus::kInProgress;
+  double remaining_m = 0;
+  std::string failure;  // "stuck", "lost", ...
+  std::vector<std::string> remaining_route;
+};
+
+struct SimLease {
+  std::string resource;
+  std::string epoch;
+  std::vector<uint32_t> sequence;
+  std::string owner;
+};
+
+enum class LeaseCheck { kOk, kInvalid, kOlder, kRevoked, kWrongEpoch, kUnmanaged };
+
+struct Capture {
+  RenderedView view;
+  PinholeCamera camera;
+  CameraPose camera_pose;  // map frame
+  absl::Time time;
+};
+
+struct GroundTruth {
+  BodyPose body;
+  std::string waypoint_id;  // the waypoint the robot is at or nearest to
+  double odometer_m = 0;
+  std::string held_object;
+  std::vector<SimObject> objects;
+  bool motors_on = false;
+  bool standing = false;
+};
+
+class SimRobot {
+ public:
+  static absl::StatusOr<std::unique_ptr<SimRobot>> Create(world::World world, SimConfig config);
+
+  // Reloads a world (or the current one) and puts the robot at `start` (default: first waypoint).
+  absl::Status Reset(std::optional<world::World> world, uint64_t seed, const std::string& start);
+  absl::Status PlaceObject(SimObject object);
+  int RemoveObject(const std::string& label);
+  void SetFaults(const SimFaults& faults, std::optional<double> grasp_success_rate);
+  SimFaults faults() const;
+  GroundTruth Truth();
+  const world::World& world() const { return world_; }
+
+  // Auth: a token for valid credentials, or re-minted from a valid token.
+  absl::StatusOr<std::string> Login(const std::string& username, const std::string& password);
+  absl::StatusOr<std::string> Refresh(const std::string& token);
+  bool TokenValid(const std::string& token);
+
+  // Leases on "body".
+  absl::StatusOr<SimLease> AcquireLease(const std::string& resource, const std::string& client,
+                                        bool take);
+  LeaseCheck CheckLease(const SimLease& lease);
+  LeaseCheck RetainLease(const SimLease& lease);
+  LeaseCheck ReturnLease(const SimLease& lease);
+  std::optional<SimLease> current_lease();
+  void RevokeLease();
+
+  // Power and stance. FAILED_PRECONDITION when estopped or not powered.
+  absl::Status PowerOn();
+  absl::Status PowerOff();
+  absl::Status Stand();
+
+  // Navigation along the geodesic route to a waypoint; returns a command id.
+  absl::StatusOr<uint32_t> NavigateTo(const std::string& waypoint_id);
+  MotionFeedback NavigationFeedback(uint32_t command_id);
+  // Walk in a straight line to a pose in the map (odom) frame.
+  absl::StatusOr<uint32_t> WalkTo(BodyPose goal);
+  MotionFeedback WalkFeedback(uint32_t command_id);
+
+  // The hand (camera) pose relative to the body: position in the body frame, and where the camera
+  // looks (yaw relative to the body heading, pitch down).
+  absl::Status SetHandPose(Point3d hand_in_body, double yaw, double pitch);
+  // Keeps the hand where it is and turns the camera to look at a map point.
+  absl::Status PointCameraAt(Point3d target);
+  absl::Status Stow();
+  absl::Status Ready();
+
+  absl::StatusOr<Capture> CaptureHand();
+  // Grasps what the pixel of `capture` shows: the nearest object within reach on that ray.
+  absl::StatusOr<uint32_t> PickAtPixel(const Capture& capture, double u, double v);
+  // kReached (holding it) or kFailed with the reason.
+  MotionFeedback PickFeedback(uint32_t command_id);
+
+  BodyPose body();
+  CameraPose camera_pose();
+  std::string current_waypoint();
+
+ private:
+  struct Motion {
+    uint32_t id = 0;
+    std::vector<Point3d> path;  // polyline in the map, z unused
+    std::vector<std::string> waypoints;  // for navigation: the route's waypoints
+    double length = 0;
+    double start_odometer = 0;
+    absl::Time started;
+    double fail_at = -1;  // fraction of the path where it gets stuck, < 0 = never
+    double final_yaw = 0;
+    bool navigation = true;
+    MotionStatus status = MotionStatus::kInProgress;
+    std::string failure;
+  };
+  struct Grasp {
+    MotionStatus status = MotionStatus::kFailed;
+    std::string failure;
+  };
+
+  SimRobot() = default;
+  void AdvanceLocked(absl::Time now);
+  void StartMotionLocked(Motion motion);
+  MotionFeedback FeedbackLocked(uint32_t id, bool navigation);
+  std::vector<SceneBox> SceneLocked() const;
+  CameraPose CameraPoseLocked() const;
+  std::string NearestWaypointLocked() const;
+  bool Bernoulli(double p);
+
+  mutable std::mutex mu_;
+  world::World world_;
+  std::unique_ptr<world::WaypointGraph> graph_;
+  SimConfig config_;
+  SimFaults faults_;
+  std::mt19937_64 rng_;
+  std::vector<SimObject> objects_;
+  BodyPose body_;
+  std::string waypoint_;  // empty while off the graph
+  double odometer_ = 0;
+  bool motors_on_ = false;
+  bool standing_ = false;
+  Point3d hand_in_body_ = {0.55, 0, 0.55};
+  double hand_yaw_ = 0;
+  double hand_pitch_ = 0.35;
+  std::string held_object_;
+  std::map<std::string, absl::Time> tokens_;
+  std::optional<SimLease> lease_;
+  absl::Time lease_retained_;
+  uint64_t lease_epoch_counter_ = 0;
+  uint32_t next_command_ = 1;
+  std::optional<Motion> motion_;
+  std::map<uint32_t, Motion> finished_motions_;
+  std::map<uint32_t, Grasp> grasps_;
+};
+
+}  // namespace losae::sim
+
+#endif  // LOSAE_SERVICES_SPOT_SIM_CORE_SIM_ROBOT_H_

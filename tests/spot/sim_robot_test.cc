@@ -1,0 +1,198 @@
+#include "services/spot_sim/core/sim_robot.h"
+
+#include <cmath>
+#include <thread>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "opencv2/aruco.hpp"
+#include "opencv2/imgproc.hpp"
+
+namespace losae::sim {
+namespace {
+
+using ::testing::Contains;
+using ::testing::HasSubstr;
+
+std::unique_ptr<SimRobot> Campus(SimConfig config = {}) {
+  auto world = world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
+  EXPECT_TRUE(world.ok()) << world.status();
+  auto robot = SimRobot::Create(*world, config);
+  EXPECT_TRUE(robot.ok()) << robot.status();
+  return *std::move(robot);
+}
+
+double Geodesic(const SimRobot& robot, const std::string& from, const std::string& to) {
+  auto graph = world::BuildGraph(robot.world());
+  return graph->From(*graph->IndexOf(from)).distance[static_cast<size_t>(*graph->IndexOf(to))];
+}
+
+TEST(SimRobotTest, NavigationWalksTheGeodesicAndTheOdometerCountsIt) {
+  auto robot = Campus();
+  ASSERT_TRUE(robot->Reset(std::nullopt, 1, "hs4").ok());
+  EXPECT_EQ(robot->NavigateTo("ts2").status().code(), absl::StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(robot->PowerOn().ok());
+  ASSERT_TRUE(robot->Stand().ok());
+  absl::StatusOr<uint32_t> id = robot->NavigateTo("ts2");
+  ASSERT_TRUE(id.ok());
+  MotionFeedback feedback = robot->NavigationFeedback(*id);
+  EXPECT_EQ(feedback.status, MotionStatus::kReached);  // time scale 0: instant
+  GroundTruth truth = robot->Truth();
+  EXPECT_EQ(truth.waypoint_id, "ts2");
+  EXPECT_NEAR(truth.odometer_m, Geodesic(*robot, "hs4", "ts2"), 1e-9);
+  // ws3-wa3 has an overridden length: the odometer counts the edge, not the straight line.
+  ASSERT_TRUE(robot->NavigateTo("ws3").ok());
+  const double before = robot->Truth().odometer_m;
+  ASSERT_TRUE(robot->NavigateTo("wa3").ok());
+  EXPECT_NEAR(robot->Truth().odometer_m - before, Geodesic(*robot, "ws3", "wa3"), 1e-9);
+  EXPECT_EQ(robot->NavigateTo("nowhere").status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST(SimRobotTest, RealTimeNavigationIsInProgressUntilItArrives) {
+  SimConfig config;
+  config.time_scale = 0.01;  // 100x faster than real time
+  config.walk_speed_mps = 1.0;
+  auto robot = Campus(config);
+  ASSERT_TRUE(robot->Reset(std::nullopt, 1, "ts1").ok());
+  ASSERT_TRUE(robot->PowerOn().ok() && robot->Stand().ok());
+  absl::StatusOr<uint32_t> id = robot->NavigateTo("ts3");  // about 8 m: 80 ms at 100x
+  ASSERT_TRUE(id.ok());
+  EXPECT_EQ(robot->NavigationFeedback(*id).status, MotionStatus::kInProgress);
+  EXPECT_GT(robot->NavigationFeedback(*id).remaining_m, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(robot->NavigationFeedback(*id).status, MotionStatus::kReached);
+  EXPECT_EQ(robot->current_waypoint(), "ts3");
+}
+
+TEST(SimRobotTest, WalkingOffTheGraphCountsTheStraightLine) {
+  auto robot = Campus();
+  ASSERT_TRUE(robot->Reset(std::nullopt, 1, "ts2").ok());
+  ASSERT_TRUE(robot->PowerOn().ok() && robot->Stand().ok());
+  const BodyPose start = robot->body();
+  absl::StatusOr<uint32_t> walk = robot->WalkTo({start.x + 0.6, start.y + 0.8, 0.5});
+  ASSERT_TRUE(walk.ok());
+  EXPECT_EQ(robot->WalkFeedback(*walk).status, MotionStatus::kReached);
+  EXPECT_NEAR(robot->Truth().odometer_m, 1.0, 1e-9);
+  EXPECT_NEAR(robot->body().yaw, 0.5, 1e-12);
+  // Back on the graph through the nearest waypoint.
+  ASSERT_TRUE(robot->NavigateTo("ts2").ok());
+  EXPECT_NEAR(robot->Truth().odometer_m, 2.0, 1e-9);
+}
+
+TEST(SimRobotTest, TheHandCameraSeesTheObjectsAtAWaypointAndTheirMarkersDecode) {
+  auto robot = Campus();
+  ASSERT_TRUE(robot->Reset(std::nullopt, 1, "ts2").ok());
+  ASSERT_TRUE(robot->PowerOn().ok());
+  // The hammer stands at (6.4, 28.4, 0.8): raise the hand and look at it.
+  ASSERT_TRUE(robot->SetHandPose({0.2, -0.3, 1.3}, 0, 0).ok());
+  ASSERT_TRUE(robot->PointCameraAt({6.4, 28.4, 0.95}).ok());
+  absl::StatusOr<Capture> capture = robot->CaptureHand();
+  ASSERT_TRUE(capture.ok());
+  cv::Mat gray;
+  cv::cvtColor(capture->view.rgb, gray, cv::COLOR_RGB2GRAY);
+  std::vector<int> ids;
+  std::vector<std::vector<cv::Point2f>> corners;
+  cv::aruco::detectMarkers(gray, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_250),
+                           corners, ids);
+  int hammer_marker = -1;
+  for (const world::Object& o : robot->world().objects) {
+    if (o.label == "hammer") hammer_marker = *o.marker_id;
+  }
+  EXPECT_THAT(ids, Contains(hammer_marker));
+}
+
+TEST(SimRobotTest, GraspingAtThePixelOfAnObjectHoldsIt) {
+  auto robot = Campus();
+  ASSERT_TRUE(robot->Reset(std::nullopt, 1, "ts2").ok());
+  ASSERT_TRUE(robot->PowerOn().ok());
+  ASSERT_TRUE(robot->SetHandPose({0.2, -0.3, 1.3}, 0, 0).ok());
+  ASSERT_TRUE(robot->PointCameraAt({6.4, 28.4, 0.95}).ok());
+  absl::StatusOr<Capture> capture = robot->CaptureHand();
+  ASSERT_TRUE(capture.ok());
+  double u = 0, v = 0;
+  ASSERT_TRUE(Project(capture->camera, capture->camera_pose, {6.4, 28.4, 0.95}, &u, &v));
+  absl::StatusOr<uint32_t> pick = robot->PickAtPixel(*capture, u, v);
+  ASSERT_TRUE(pick.ok());
+  MotionFeedback grasp = robot->PickFeedback(*pick);
+  EXPECT_EQ(grasp.status, MotionStatus::kReached) << grasp.failure;
+  EXPECT_EQ(robot->Truth().held_object, "hammer");
+  // A pixel of sky holds nothing.
+  absl::StatusOr<uint32_t> miss = robot->PickAtPixel(*capture, 320, 2);
+  ASSERT_TRUE(miss.ok());
+  EXPECT_EQ(robot->PickFeedback(*miss).status, MotionStatus::kFailed);
+  EXPECT_EQ(robot->PickAtPixel(*capture, -1, 5).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(SimRobotTest, AuthAndLeases) {
+  auto robot = Campus();
+  EXPECT_EQ(robot->Login("user", "wrong").status().code(), absl::StatusCode::kUnauthenticated);
+  absl::StatusOr<std::string> token = robot->Login("user", "password");
+  ASSERT_TRUE(token.ok());
+  EXPECT_TRUE(robot->TokenValid(*token));
+  EXPECT_FALSE(robot->TokenValid("forged"));
+  EXPECT_TRUE(robot->Refresh(*token).ok());
+
+  absl::StatusOr<SimLease> lease = robot->AcquireLease("body", "client-a", false);
+  ASSERT_TRUE(lease.ok());
+  EXPECT_EQ(robot->CheckLease(*lease), LeaseCheck::kOk);
+  EXPECT_EQ(robot->AcquireLease("body", "client-b", false).status().code(),
+            absl::StatusCode::kAlreadyExists);
+  absl::StatusOr<SimLease> taken = robot->AcquireLease("body", "client-b", true);
+  ASSERT_TRUE(taken.ok());
+  EXPECT_EQ(robot->CheckLease(*lease), LeaseCheck::kOlder);
+  EXPECT_EQ(robot->CheckLease(*taken), LeaseCheck::kOk);
+  SimLease forged = *taken;
+  forged.epoch = "other";
+  EXPECT_EQ(robot->CheckLease(forged), LeaseCheck::kWrongEpoch);
+  EXPECT_EQ(robot->ReturnLease(*taken), LeaseCheck::kOk);
+  EXPECT_EQ(robot->CheckLease(*taken), LeaseCheck::kRevoked);
+  EXPECT_EQ(robot->AcquireLease("arm", "x", false).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(SimRobotTest, ALeaseNotRetainedGoesStale) {
+  SimConfig config;
+  config.lease_timeout = absl::Milliseconds(50);
+  auto robot = Campus(config);
+  absl::StatusOr<SimLease> lease = robot->AcquireLease("body", "a", false);
+  ASSERT_TRUE(lease.ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(120));
+  EXPECT_EQ(robot->CheckLease(*lease), LeaseCheck::kRevoked);
+}
+
+TEST(SimRobotTest, InjectedFaultsSurfaceAsStatuses) {
+  auto robot = Campus();
+  ASSERT_TRUE(robot->Reset(std::nullopt, 1, "ts1").ok());
+  ASSERT_TRUE(robot->PowerOn().ok() && robot->Stand().ok());
+  SimFaults faults;
+  faults.navigation_failure_rate = 1.0;
+  faults.image_error_rate = 1.0;
+  robot->SetFaults(faults, std::nullopt);
+  absl::StatusOr<uint32_t> id = robot->NavigateTo("hs4");
+  ASSERT_TRUE(id.ok());
+  MotionFeedback feedback = robot->NavigationFeedback(*id);
+  EXPECT_EQ(feedback.status, MotionStatus::kFailed);
+  EXPECT_EQ(feedback.failure, "stuck");
+  EXPECT_GT(robot->Truth().odometer_m, 0);
+  EXPECT_NE(robot->current_waypoint(), "hs4");
+  EXPECT_EQ(robot->CaptureHand().status().code(), absl::StatusCode::kUnavailable);
+  faults = SimFaults{};
+  faults.estop = true;
+  robot->SetFaults(faults, std::nullopt);
+  EXPECT_EQ(robot->PowerOn().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(robot->NavigateTo("hs4").status().code(), absl::StatusCode::kFailedPrecondition);
+}
+
+TEST(SimRobotTest, PlacedObjectsAreSeenAndRemovable) {
+  auto robot = Campus();
+  ASSERT_TRUE(robot->PlaceObject({"nails", "ts2", {6.2, 28.6, 0.8}, 200}).ok());
+  EXPECT_EQ(robot->PlaceObject({"bad", "nowhere", {0, 0, 0}, 1}).code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(robot->Truth().objects.back().label, "nails");
+  EXPECT_EQ(robot->RemoveObject("nails"), 1);
+  EXPECT_EQ(robot->RemoveObject("nails"), 0);
+}
+
+}  // namespace
+}  // namespace losae::sim
