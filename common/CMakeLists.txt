@@ -1,4 +1,5 @@
 add_subdirectory(logging)
 add_subdirectory(config)
 add_subdirectory(world)
+add_subdirectory(geometry)
 add_subdirectory(runtime)

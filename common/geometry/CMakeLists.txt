@@ -1,0 +1,1 @@
+losae_library(NAME geometry SOURCES se3.cc)

@@ -1,0 +1,65 @@
+// losae-spot-sim: the Spot API subset over a simulated farm (port 50060, metrics 9110).
+#include <fstream>
+
+#include "common/config/flags.h"
+#include "common/logging/log.h"
+#include "common/runtime/server.h"
+#include "services/spot_sim/service/sim_services.h"
+
+int main(int argc, char** argv) {
+  losae::runtime::BlockShutdownSignals();
+  losae::runtime::ServerOptions options =
+      losae::runtime::DefaultServerOptions("spot-sim", 50060, 9110);
+  losae::sim::SimConfig config;
+  std::string world_path = "tools/worlds/campus_farm.json";
+  std::string start;
+  std::string password_file;
+  losae::config::FlagSet flags("losae-spot-sim", "Serves the Spot API over a simulated farm.");
+  losae::runtime::AddServerFlags(flags, &options);
+  flags.AddString("world", &world_path, "world file (DESIGN §4)");
+  flags.AddString("start", &start, "start waypoint (default: the world's first)");
+  flags.AddDouble("time_scale", &config.time_scale,
+                  "0 = instant motion (tests), 1 = real time, 0.1 = ten times faster");
+  flags.AddDouble("walk_speed", &config.walk_speed_mps, "walking speed in m/s");
+  flags.AddUint64("seed", &config.seed, "seed of the fault and grasp randomness");
+  flags.AddString("username", &config.username, "the robot user name");
+  flags.AddSecret("password", &config.password, "the robot password (prefer --password_file)");
+  flags.AddString("password_file", &password_file, "file holding the robot password");
+  flags.AddDuration("lease_timeout", &config.lease_timeout,
+                    "a lease not retained for this long is revoked");
+  flags.AddDouble("grasp_success_rate", &config.grasp_success_rate, "chance that a grasp holds");
+  losae::config::ParseOrExit(flags, argc, argv);
+  if (absl::Status status = losae::runtime::ConfigureProcess(options); !status.ok()) {
+    losae::log::Error("invalid configuration", {{"error", status}});
+    return 2;
+  }
+  if (!password_file.empty()) {
+    std::ifstream in(password_file);
+    if (!in || !std::getline(in, config.password)) {
+      losae::log::Error("cannot read the password file", {{"path", password_file}});
+      return 2;
+    }
+  }
+  absl::StatusOr<losae::world::World> world = losae::world::LoadWorldFile(world_path);
+  if (!world.ok()) {
+    losae::log::Error("invalid world", {{"error", world.status()}});
+    return 2;
+  }
+  absl::StatusOr<std::unique_ptr<losae::sim::SimRobot>> robot =
+      losae::sim::SimRobot::Create(*std::move(world), config);
+  if (!robot.ok()) {
+    losae::log::Error("cannot start the simulation", {{"error", robot.status()}});
+    return 2;
+  }
+  if (!start.empty()) {
+    if (absl::Status status = (*robot)->Reset(std::nullopt, config.seed, start); !status.ok()) {
+      losae::log::Error("invalid start", {{"error", status}});
+      return 2;
+    }
+  }
+  losae::log::Info("simulating", {{"world", (*robot)->world().name},
+                                  {"waypoint", (*robot)->current_waypoint()},
+                                  {"time_scale", config.time_scale}});
+  losae::sim::SimServices services(robot->get());
+  return losae::runtime::RunServer(options, services.Registrations());
+}

@@ -1,0 +1,1092 @@
+#include "services/spot_sim/service/sim_services.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "bosdyn/api/auth.grpc.pb.h"
+#include "bosdyn/api/directory.grpc.pb.h"
+#include "bosdyn/api/estop.grpc.pb.h"
+#include "bosdyn/api/graph_nav/graph_nav.grpc.pb.h"
+#include "bosdyn/api/image.grpc.pb.h"
+#include "bosdyn/api/lease.grpc.pb.h"
+#include "bosdyn/api/manipulation_api.grpc.pb.h"
+#include "bosdyn/api/power.grpc.pb.h"
+#include "bosdyn/api/robot_command.grpc.pb.h"
+#include "bosdyn/api/robot_id.grpc.pb.h"
+#include "bosdyn/api/robot_state.grpc.pb.h"
+#include "bosdyn/api/time_sync.grpc.pb.h"
+#include "common/geometry/se3.h"
+#include "common/runtime/grpc_status.h"
+#include "google/protobuf/util/time_util.h"
+#include "grpcpp/server_context.h"
+#include "losae/v1/sim_control.grpc.pb.h"
+#include "opencv2/imgcodecs.hpp"
+#include "opencv2/imgproc.hpp"
+
+namespace losae::sim {
+
+namespace api = bosdyn::api;
+namespace gn = bosdyn::api::graph_nav;
+using geometry::Se3;
+using google::protobuf::Timestamp;
+using google::protobuf::util::TimeUtil;
+
+const std::vector<DirectoryEntry>& SimDirectory() {
+  static const auto* entries = new std::vector<DirectoryEntry>{
+      {"auth", "bosdyn.api.AuthService", "auth.spot.robot"},
+      {"directory", "bosdyn.api.DirectoryService", "api.spot.robot"},
+      {"robot-id", "bosdyn.api.RobotIdService", "id.spot.robot"},
+      {"time-sync", "bosdyn.api.TimeSyncService", "time-sync.spot.robot"},
+      {"lease", "bosdyn.api.LeaseService", "api.spot.robot"},
+      {"estop", "bosdyn.api.EstopService", "estop.spot.robot"},
+      {"power", "bosdyn.api.PowerService", "power.spot.robot"},
+      {"robot-state", "bosdyn.api.RobotStateService", "robot-state.spot.robot"},
+      {"image", "bosdyn.api.ImageService", "api.spot.robot"},
+      {"robot-command", "bosdyn.api.RobotCommandService", "command.spot.robot"},
+      {"manipulation", "bosdyn.api.ManipulationApiService", "manipulation.spot.robot"},
+      {"graph-nav-service", "bosdyn.api.graph_nav.GraphNavService", "graph-nav.spot.robot"},
+  };
+  return *entries;
+}
+
+namespace {
+
+constexpr char kColorSource[] = "hand_color_image";
+constexpr char kDepthSource[] = "hand_depth_in_hand_color_frame";
+constexpr char kSensorFrame[] = "hand_color_image_sensor";
+
+// State the services share besides the robot.
+struct Shared {
+  explicit Shared(SimRobot* r) : robot(r) {}
+  SimRobot* robot;
+  std::mutex mu;
+  std::optional<Capture> last_capture;
+  std::map<std::string, int> time_sync_samples;
+  std::atomic<int> clocks{0};
+  std::atomic<uint32_t> power_commands{0};
+  // robot_command_id → what it was and, for walks, the motion id.
+  struct Command {
+    enum Kind { kStand, kWalk, kArmCartesian, kArmNamed, kGripper, kPowerOff, kStop } kind;
+    uint32_t motion = 0;
+  };
+  std::map<uint32_t, Command> commands;
+  std::atomic<uint32_t> next_command{1};
+};
+
+Timestamp Now() { return TimeUtil::NanosecondsToTimestamp(absl::ToUnixNanos(absl::Now())); }
+
+template <typename Request, typename Response>
+void Header(const Request& request, Response* response, const Timestamp& received) {
+  api::ResponseHeader* header = response->mutable_header();
+  *header->mutable_request_header() = request.header();
+  *header->mutable_request_received_timestamp() = received;
+  *header->mutable_response_timestamp() = Now();
+  header->mutable_error()->set_code(api::CommonError::CODE_OK);
+}
+
+void Latency(SimRobot* robot) {
+  const int ms = robot->faults().added_latency_ms;
+  if (ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+}
+
+// Every service but auth and robot-id wants "authorization: Bearer <token>".
+grpc::Status CheckToken(const grpc::ServerContext* context, SimRobot* robot) {
+  const auto& metadata = context->client_metadata();
+  auto it = metadata.find("authorization");
+  if (it == metadata.end()) {
+    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
+                        "missing authorization metadata (call AuthService.GetAuthToken first)");
+  }
+  const std::string value(it->second.data(), it->second.size());
+  if (!absl::StartsWith(value, "Bearer ") || !robot->TokenValid(value.substr(7))) {
+    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "invalid or expired token");
+  }
+  return grpc::Status::OK;
+}
+
+SimLease FromProto(const api::Lease& lease) {
+  SimLease out;
+  out.resource = lease.resource();
+  out.epoch = lease.epoch();
+  out.sequence.assign(lease.sequence().begin(), lease.sequence().end());
+  return out;
+}
+
+void ToProto(const SimLease& lease, api::Lease* out) {
+  out->set_resource(lease.resource);
+  out->set_epoch(lease.epoch);
+  for (uint32_t s : lease.sequence) out->add_sequence(s);
+  out->add_client_names(lease.owner);
+}
+
+api::LeaseUseResult::Status LeaseStatus(LeaseCheck check) {
+  switch (check) {
+    case LeaseCheck::kOk:
+      return api::LeaseUseResult::STATUS_OK;
+    case LeaseCheck::kInvalid:
+      return api::LeaseUseResult::STATUS_INVALID_LEASE;
+    case LeaseCheck::kOlder:
+      return api::LeaseUseResult::STATUS_OLDER;
+    case LeaseCheck::kRevoked:
+      return api::LeaseUseResult::STATUS_REVOKED;
+    case LeaseCheck::kWrongEpoch:
+      return api::LeaseUseResult::STATUS_WRONG_EPOCH;
+    case LeaseCheck::kUnmanaged:
+      return api::LeaseUseResult::STATUS_UNMANAGED;
+  }
+  return api::LeaseUseResult::STATUS_UNKNOWN;
+}
+
+// Checks the lease of a command and fills its LeaseUseResult; true when the command may run.
+bool UseLease(SimRobot* robot, const api::Lease& lease, api::LeaseUseResult* result) {
+  const LeaseCheck check = robot->CheckLease(FromProto(lease));
+  result->set_status(LeaseStatus(check));
+  *result->mutable_attempted_lease() = lease;
+  if (std::optional<SimLease> current = robot->current_lease()) {
+    ToProto(*current, result->mutable_latest_known_lease());
+  }
+  return check == LeaseCheck::kOk;
+}
+
+void SetPose(const Se3& pose, api::SE3Pose* out) {
+  out->mutable_position()->set_x(pose.t.x);
+  out->mutable_position()->set_y(pose.t.y);
+  out->mutable_position()->set_z(pose.t.z);
+  out->mutable_rotation()->set_w(pose.q.w);
+  out->mutable_rotation()->set_x(pose.q.x);
+  out->mutable_rotation()->set_y(pose.q.y);
+  out->mutable_rotation()->set_z(pose.q.z);
+}
+
+Se3 GetPose(const api::SE3Pose& pose) {
+  geometry::Quat q = {pose.rotation().w(), pose.rotation().x(), pose.rotation().y(),
+                      pose.rotation().z()};
+  if (q.w == 0 && q.x == 0 && q.y == 0 && q.z == 0) q.w = 1;  // an unset rotation is identity
+  return {{pose.position().x(), pose.position().y(), pose.position().z()}, geometry::Normalized(q)};
+}
+
+Se3 CameraToSe3(const CameraPose& pose) {
+  return Se3::FromMatrix({pose.position.x, pose.position.y, pose.position.z}, pose.rotation);
+}
+
+void AddEdge(api::FrameTreeSnapshot* tree, const std::string& child, const std::string& parent,
+             const Se3& parent_tform_child) {
+  api::FrameTreeSnapshot::ParentEdge& edge = (*tree->mutable_child_to_parent_edge_map())[child];
+  edge.set_parent_frame_name(parent);
+  SetPose(parent_tform_child, edge.mutable_parent_tform_child());
+}
+
+// body is the root, as on the robot; the map frame is served as "odom" and "vision".
+void FrameTree(SimRobot* robot, const CameraPose* camera, api::FrameTreeSnapshot* tree) {
+  const BodyPose body = robot->body();
+  const Se3 odom_T_body = Se3::FromYaw(body.x, body.y, 0, body.yaw);
+  const Se3 body_T_odom = odom_T_body.Inverse();
+  AddEdge(tree, "body", "", Se3{});
+  AddEdge(tree, "odom", "body", body_T_odom);
+  AddEdge(tree, "vision", "body", body_T_odom);
+  const Se3 odom_T_camera = CameraToSe3(camera != nullptr ? *camera : robot->camera_pose());
+  AddEdge(tree, kSensorFrame, "body", body_T_odom * odom_T_camera);
+}
+
+class AuthServiceImpl final : public api::AuthService::Service {
+ public:
+  explicit AuthServiceImpl(Shared* shared) : s_(shared) {}
+  grpc::Status GetAuthToken(grpc::ServerContext*, const api::GetAuthTokenRequest* request,
+                            api::GetAuthTokenResponse* response) override {
+    const Timestamp received = Now();
+    Latency(s_->robot);
+    absl::StatusOr<std::string> token = request->token().empty()
+                                            ? s_->robot->Login(request->username(), request->password())
+                                            : s_->robot->Refresh(request->token());
+    if (token.ok()) {
+      response->set_status(api::GetAuthTokenResponse::STATUS_OK);
+      response->set_token(*token);
+    } else {
+      response->set_status(request->token().empty() ? api::GetAuthTokenResponse::STATUS_INVALID_LOGIN
+                                                    : api::GetAuthTokenResponse::STATUS_INVALID_TOKEN);
+    }
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+
+ private:
+  Shared* s_;
+};
+
+class RobotIdServiceImpl final : public api::RobotIdService::Service {
+ public:
+  explicit RobotIdServiceImpl(Shared* shared) : s_(shared) {}
+  grpc::Status GetRobotId(grpc::ServerContext*, const api::RobotIdRequest* request,
+                          api::RobotIdResponse* response) override {
+    const Timestamp received = Now();
+    api::RobotId* id = response->mutable_robot_id();
+    id->set_serial_number("LOSAE-SIM-0001");
+    id->set_species("spot");
+    id->set_version("losae-spot-sim");
+    id->set_nickname(s_->robot->world().name);
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+
+ private:
+  Shared* s_;
+};
+
+class DirectoryServiceImpl final : public api::DirectoryService::Service {
+ public:
+  explicit DirectoryServiceImpl(Shared* shared) : s_(shared) {}
+  grpc::Status ListServiceEntries(grpc::ServerContext* context,
+                                  const api::ListServiceEntriesRequest* request,
+                                  api::ListServiceEntriesResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    for (const DirectoryEntry& entry : SimDirectory()) {
+      api::ServiceEntry* out = response->add_service_entries();
+      out->set_name(entry.name);
+      out->set_type(entry.type);
+      out->set_authority(entry.authority);
+      out->set_user_token_required(std::string(entry.name) != "auth" &&
+                                   std::string(entry.name) != "robot-id");
+      *out->mutable_last_update() = received;
+    }
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+
+ private:
+  Shared* s_;
+};
+
+class TimeSyncServiceImpl final : public api::TimeSyncService::Service {
+ public:
+  explicit TimeSyncServiceImpl(Shared* shared) : s_(shared) {}
+  grpc::Status TimeSyncUpdate(grpc::ServerContext* context,
+                              const api::TimeSyncUpdateRequest* request,
+                              api::TimeSyncUpdateResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    std::string clock = request->clock_identifier();
+    if (clock.empty()) clock = absl::StrCat("sim-clock-", ++s_->clocks);
+    int samples = 0;
+    {
+      std::lock_guard<std::mutex> lock(s_->mu);
+      samples = request->has_previous_round_trip() ? ++s_->time_sync_samples[clock]
+                                                   : s_->time_sync_samples[clock];
+    }
+    response->set_clock_identifier(clock);
+    api::TimeSyncState* state = response->mutable_state();
+    if (request->has_previous_round_trip()) {
+      const auto& rt = request->previous_round_trip();
+      const auto rtt = (rt.client_rx() - rt.client_tx()) - (rt.server_tx() - rt.server_rx());
+      *response->mutable_previous_estimate()->mutable_round_trip_time() = rtt;
+      *response->mutable_previous_estimate()->mutable_clock_skew() = TimeUtil::SecondsToDuration(0);
+    }
+    // Like the robot, a few round trips are needed before the estimate is trusted.
+    if (samples >= 3) {
+      state->set_status(api::TimeSyncState::STATUS_OK);
+      *state->mutable_best_estimate() = response->previous_estimate();
+      *state->mutable_measurement_time() = received;
+    } else {
+      state->set_status(api::TimeSyncState::STATUS_MORE_SAMPLES_NEEDED);
+    }
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+
+ private:
+  Shared* s_;
+};
+
+class LeaseServiceImpl final : public api::LeaseService::Service {
+ public:
+  explicit LeaseServiceImpl(Shared* shared) : s_(shared) {}
+  grpc::Status AcquireLease(grpc::ServerContext* context, const api::AcquireLeaseRequest* request,
+                            api::AcquireLeaseResponse* response) override {
+    return Acquire(context, *request, response, false);
+  }
+  grpc::Status TakeLease(grpc::ServerContext* context, const api::TakeLeaseRequest* request,
+                         api::TakeLeaseResponse* response) override {
+    return Acquire(context, *request, response, true);
+  }
+  grpc::Status ReturnLease(grpc::ServerContext* context, const api::ReturnLeaseRequest* request,
+                           api::ReturnLeaseResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    const LeaseCheck check = s_->robot->ReturnLease(FromProto(request->lease()));
+    response->set_status(check == LeaseCheck::kOk ? api::ReturnLeaseResponse::STATUS_OK
+                         : check == LeaseCheck::kInvalid
+                             ? api::ReturnLeaseResponse::STATUS_INVALID_RESOURCE
+                             : api::ReturnLeaseResponse::STATUS_NOT_ACTIVE_LEASE);
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+  grpc::Status RetainLease(grpc::ServerContext* context, const api::RetainLeaseRequest* request,
+                           api::RetainLeaseResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    UseLease(s_->robot, request->lease(), response->mutable_lease_use_result());
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+
+ private:
+  template <typename Request, typename Response>
+  grpc::Status Acquire(grpc::ServerContext* context, const Request& request, Response* response,
+                       bool take) {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    const std::string client =
+        request.header().client_name().empty() ? context->peer() : request.header().client_name();
+    absl::StatusOr<SimLease> lease = s_->robot->AcquireLease(request.resource(), client, take);
+    if (lease.ok()) {
+      response->set_status(Response::STATUS_OK);
+      ToProto(*lease, response->mutable_lease());
+      response->mutable_lease_owner()->set_client_name(client);
+    } else if (lease.status().code() == absl::StatusCode::kInvalidArgument) {
+      response->set_status(Response::STATUS_INVALID_RESOURCE);
+    } else {
+      if constexpr (std::is_same_v<Response, api::AcquireLeaseResponse>) {
+        response->set_status(api::AcquireLeaseResponse::STATUS_RESOURCE_ALREADY_CLAIMED);
+      }
+      if (std::optional<SimLease> current = s_->robot->current_lease()) {
+        response->mutable_lease_owner()->set_client_name(current->owner);
+      }
+    }
+    Header(request, response, received);
+    return grpc::Status::OK;
+  }
+  Shared* s_;
+};
+
+class EstopServiceImpl final : public api::EstopService::Service {
+ public:
+  explicit EstopServiceImpl(Shared* shared) : s_(shared) {}
+  grpc::Status GetEstopSystemStatus(grpc::ServerContext* context,
+                                    const api::GetEstopSystemStatusRequest* request,
+                                    api::GetEstopSystemStatusResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    const bool estopped = s_->robot->faults().estop;
+    response->mutable_status()->set_stop_level(estopped ? api::ESTOP_LEVEL_CUT
+                                                        : api::ESTOP_LEVEL_NONE);
+    response->mutable_status()->set_stop_level_details(estopped ? "estop pressed (injected)" : "");
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+
+ private:
+  Shared* s_;
+};
+
+class PowerServiceImpl final : public api::PowerService::Service {
+ public:
+  explicit PowerServiceImpl(Shared* shared) : s_(shared) {}
+  grpc::Status PowerCommand(grpc::ServerContext* context, const api::PowerCommandRequest* request,
+                            api::PowerCommandResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    Latency(s_->robot);
+    Header(*request, response, received);
+    if (!UseLease(s_->robot, request->lease(), response->mutable_lease_use_result())) {
+      return grpc::Status::OK;
+    }
+    absl::Status status;
+    switch (request->request()) {
+      case api::PowerCommandRequest::REQUEST_ON_MOTORS:
+        status = s_->robot->PowerOn();
+        break;
+      case api::PowerCommandRequest::REQUEST_OFF_MOTORS:
+        status = s_->robot->PowerOff();
+        break;
+      default:
+        response->set_status(api::STATUS_INTERNAL_ERROR);
+        return grpc::Status::OK;
+    }
+    response->set_status(status.ok() ? api::STATUS_SUCCESS : api::STATUS_ESTOPPED);
+    response->set_power_command_id(++s_->power_commands);
+    return grpc::Status::OK;
+  }
+  grpc::Status PowerCommandFeedback(grpc::ServerContext* context,
+                                    const api::PowerCommandFeedbackRequest* request,
+                                    api::PowerCommandFeedbackResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    response->set_status(request->power_command_id() > 0 &&
+                                 request->power_command_id() <= s_->power_commands
+                             ? api::STATUS_SUCCESS
+                             : api::STATUS_UNKNOWN);
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+
+ private:
+  Shared* s_;
+};
+
+class RobotStateServiceImpl final : public api::RobotStateService::Service {
+ public:
+  explicit RobotStateServiceImpl(Shared* shared) : s_(shared) {}
+  grpc::Status GetRobotState(grpc::ServerContext* context, const api::RobotStateRequest* request,
+                             api::RobotStateResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    const GroundTruth truth = s_->robot->Truth();
+    api::RobotState* state = response->mutable_robot_state();
+    *state->mutable_power_state()->mutable_timestamp() = received;
+    state->mutable_power_state()->set_motor_power_state(
+        truth.motors_on ? api::PowerState::MOTOR_POWER_STATE_ON
+                        : api::PowerState::MOTOR_POWER_STATE_OFF);
+    *state->mutable_kinematic_state()->mutable_acquisition_timestamp() = received;
+    FrameTree(s_->robot, nullptr, state->mutable_kinematic_state()->mutable_transforms_snapshot());
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+
+ private:
+  Shared* s_;
+};
+
+void DescribeSource(const PinholeCamera& camera, bool depth, api::ImageSource* source) {
+  source->set_name(depth ? kDepthSource : kColorSource);
+  source->set_cols(camera.width);
+  source->set_rows(camera.height);
+  source->set_depth_scale(depth ? 1000.0 : 0.0);
+  auto* intrinsics = source->mutable_pinhole()->mutable_intrinsics();
+  intrinsics->mutable_focal_length()->set_x(camera.fx);
+  intrinsics->mutable_focal_length()->set_y(camera.fy);
+  intrinsics->mutable_principal_point()->set_x(camera.cx);
+  intrinsics->mutable_principal_point()->set_y(camera.cy);
+  source->set_image_type(depth ? api::ImageSource::IMAGE_TYPE_DEPTH
+                               : api::ImageSource::IMAGE_TYPE_VISUAL);
+  source->add_pixel_formats(depth ? api::Image::PIXEL_FORMAT_DEPTH_U16
+                                  : api::Image::PIXEL_FORMAT_RGB_U8);
+  source->add_image_formats(api::Image::FORMAT_RAW);
+  if (!depth) source->add_image_formats(api::Image::FORMAT_JPEG);
+}
+
+class ImageServiceImpl final : public api::ImageService::Service {
+ public:
+  explicit ImageServiceImpl(Shared* shared) : s_(shared) {}
+  grpc::Status ListImageSources(grpc::ServerContext* context,
+                                const api::ListImageSourcesRequest* request,
+                                api::ListImageSourcesResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    const PinholeCamera camera;
+    DescribeSource(camera, false, response->add_image_sources());
+    DescribeSource(camera, true, response->add_image_sources());
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+
+  grpc::Status GetImage(grpc::ServerContext* context, const api::GetImageRequest* request,
+                        api::GetImageResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    Latency(s_->robot);
+    if (request->image_requests_size() == 0 || request->image_requests_size() > 8) {
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "ask for 1 to 8 image sources");
+    }
+    // One capture for all sources, so colour and depth stay aligned.
+    absl::StatusOr<Capture> capture = s_->robot->CaptureHand();
+    for (const api::ImageRequest& wanted : request->image_requests()) {
+      api::ImageResponse* out = response->add_image_responses();
+      const bool depth = wanted.image_source_name() == kDepthSource;
+      if (!depth && wanted.image_source_name() != kColorSource) {
+        out->set_status(api::ImageResponse::STATUS_UNKNOWN_CAMERA);
+        continue;
+      }
+      if (!capture.ok()) {
+        out->set_status(api::ImageResponse::STATUS_IMAGE_DATA_ERROR);
+        continue;
+      }
+      DescribeSource(capture->camera, depth, out->mutable_source());
+      api::ImageCapture* shot = out->mutable_shot();
+      shot->set_frame_name_image_sensor(kSensorFrame);
+      *shot->mutable_acquisition_time() = received;
+      FrameTree(s_->robot, &capture->camera_pose, shot->mutable_transforms_snapshot());
+      api::Image* image = shot->mutable_image();
+      image->set_cols(capture->camera.width);
+      image->set_rows(capture->camera.height);
+      if (depth) {
+        image->set_format(api::Image::FORMAT_RAW);
+        image->set_pixel_format(api::Image::PIXEL_FORMAT_DEPTH_U16);
+        const cv::Mat& d = capture->view.depth_mm;
+        image->set_data(std::string(reinterpret_cast<const char*>(d.data), d.total() * 2));
+      } else if (wanted.image_format() == api::Image::FORMAT_JPEG) {
+        std::vector<uint8_t> jpeg;
+        cv::Mat bgr;
+        cv::cvtColor(capture->view.rgb, bgr, cv::COLOR_RGB2BGR);
+        const int quality = wanted.quality_percent() > 0
+                                ? static_cast<int>(std::clamp(wanted.quality_percent(), 1.0, 100.0))
+                                : 90;
+        cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, quality});
+        image->set_format(api::Image::FORMAT_JPEG);
+        image->set_pixel_format(api::Image::PIXEL_FORMAT_RGB_U8);
+        image->set_data(std::string(jpeg.begin(), jpeg.end()));
+      } else {
+        image->set_format(api::Image::FORMAT_RAW);
+        image->set_pixel_format(api::Image::PIXEL_FORMAT_RGB_U8);
+        const cv::Mat& rgb = capture->view.rgb;
+        image->set_data(std::string(reinterpret_cast<const char*>(rgb.data), rgb.total() * 3));
+      }
+      out->set_status(api::ImageResponse::STATUS_OK);
+    }
+    if (capture.ok()) {
+      std::lock_guard<std::mutex> lock(s_->mu);
+      s_->last_capture = *capture;
+    }
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+
+ private:
+  Shared* s_;
+};
+
+class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
+ public:
+  explicit RobotCommandServiceImpl(Shared* shared) : s_(shared) {}
+
+  grpc::Status RobotCommand(grpc::ServerContext* context, const api::RobotCommandRequest* request,
+                            api::RobotCommandResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    Latency(s_->robot);
+    Header(*request, response, received);
+    if (!UseLease(s_->robot, request->lease(), response->mutable_lease_use_result())) {
+      response->set_status(api::RobotCommandResponse::STATUS_UNKNOWN);
+      response->set_message("the command needs the current body lease");
+      return grpc::Status::OK;
+    }
+    absl::StatusOr<Shared::Command> command = Execute(request->command());
+    if (!command.ok()) {
+      response->set_status(command.status().code() == absl::StatusCode::kFailedPrecondition
+                               ? api::RobotCommandResponse::STATUS_NOT_POWERED_ON
+                               : command.status().code() == absl::StatusCode::kUnimplemented
+                                     ? api::RobotCommandResponse::STATUS_UNSUPPORTED
+                                     : api::RobotCommandResponse::STATUS_INVALID_REQUEST);
+      response->set_message(std::string(command.status().message()));
+      return grpc::Status::OK;
+    }
+    const uint32_t id = s_->next_command++;
+    {
+      std::lock_guard<std::mutex> lock(s_->mu);
+      s_->commands[id] = *command;
+    }
+    response->set_status(api::RobotCommandResponse::STATUS_OK);
+    response->set_robot_command_id(id);
+    return grpc::Status::OK;
+  }
+
+  grpc::Status RobotCommandFeedback(grpc::ServerContext* context,
+                                    const api::RobotCommandFeedbackRequest* request,
+                                    api::RobotCommandFeedbackResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    Header(*request, response, received);
+    Shared::Command command;
+    {
+      std::lock_guard<std::mutex> lock(s_->mu);
+      auto it = s_->commands.find(request->robot_command_id());
+      if (it == s_->commands.end()) {
+        return grpc::Status(grpc::StatusCode::NOT_FOUND,
+                            absl::StrCat("unknown robot_command_id ", request->robot_command_id()));
+      }
+      command = it->second;
+    }
+    api::RobotCommandFeedback* feedback = response->mutable_feedback();
+    auto* sync = feedback->mutable_synchronized_feedback();
+    switch (command.kind) {
+      case Shared::Command::kStand:
+        sync->mutable_mobility_command_feedback()->mutable_stand_feedback()->set_status(
+            api::StandCommand::Feedback::STATUS_IS_STANDING);
+        sync->mutable_mobility_command_feedback()->set_status(
+            api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
+        break;
+      case Shared::Command::kWalk: {
+        const MotionFeedback walk = s_->robot->WalkFeedback(command.motion);
+        auto* mobility = sync->mutable_mobility_command_feedback();
+        mobility->mutable_se2_trajectory_feedback()->set_status(
+            walk.status == MotionStatus::kReached ? api::SE2TrajectoryCommand::Feedback::STATUS_AT_GOAL
+                                                  : api::SE2TrajectoryCommand::Feedback::STATUS_GOING_TO_GOAL);
+        mobility->set_status(walk.status == MotionStatus::kFailed
+                                 ? api::RobotCommandFeedbackStatus::STATUS_COMMAND_OVERRIDDEN
+                                 : api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
+        break;
+      }
+      case Shared::Command::kArmCartesian:
+        sync->mutable_arm_command_feedback()->mutable_arm_cartesian_feedback()->set_status(
+            api::ArmCartesianCommand::Feedback::STATUS_TRAJECTORY_COMPLETE);
+        sync->mutable_arm_command_feedback()->set_status(
+            api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
+        break;
+      case Shared::Command::kArmNamed:
+        sync->mutable_arm_command_feedback()->mutable_named_arm_position_feedback()->set_status(
+            api::NamedArmPositionsCommand::Feedback::STATUS_COMPLETE);
+        sync->mutable_arm_command_feedback()->set_status(
+            api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
+        break;
+      case Shared::Command::kGripper:
+        sync->mutable_gripper_command_feedback()->mutable_claw_gripper_feedback()->set_status(
+            api::ClawGripperCommand::Feedback::STATUS_AT_GOAL);
+        sync->mutable_gripper_command_feedback()->set_status(
+            api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
+        break;
+      case Shared::Command::kPowerOff:
+        feedback->mutable_full_body_feedback()->mutable_safe_power_off_feedback()->set_status(
+            api::SafePowerOffCommand::Feedback::STATUS_POWERED_OFF);
+        feedback->mutable_full_body_feedback()->set_status(
+            api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
+        break;
+      case Shared::Command::kStop:
+        feedback->mutable_full_body_feedback()->mutable_stop_feedback();
+        feedback->mutable_full_body_feedback()->set_status(
+            api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
+        break;
+    }
+    return grpc::Status::OK;
+  }
+
+ private:
+  absl::StatusOr<Shared::Command> Execute(const api::RobotCommand& command) {
+    SimRobot* robot = s_->robot;
+    if (command.has_full_body_command()) {
+      const auto& full = command.full_body_command();
+      if (full.has_safe_power_off_request()) {
+        if (absl::Status s = robot->PowerOff(); !s.ok()) return s;
+        return Shared::Command{Shared::Command::kPowerOff};
+      }
+      if (full.has_stop_request()) {
+        const BodyPose here = robot->body();
+        absl::StatusOr<uint32_t> walk = robot->WalkTo(here);  // a zero-length walk stops motion
+        if (!walk.ok()) return walk.status();
+        return Shared::Command{Shared::Command::kStop};
+      }
+      return absl::UnimplementedError("only stop and safe power off are simulated");
+    }
+    if (!command.has_synchronized_command()) return absl::InvalidArgumentError("empty command");
+    const auto& sync = command.synchronized_command();
+    std::optional<Shared::Command> result;
+    if (sync.has_mobility_command()) {
+      const auto& mobility = sync.mobility_command();
+      if (mobility.has_stand_request()) {
+        if (absl::Status s = robot->Stand(); !s.ok()) return s;
+        result = Shared::Command{Shared::Command::kStand};
+      } else if (mobility.has_se2_trajectory_request()) {
+        const auto& trajectory = mobility.se2_trajectory_request().trajectory();
+        const std::string& frame = mobility.se2_trajectory_request().se2_frame_name();
+        if (frame != "odom" && frame != "vision") {
+          return absl::InvalidArgumentError(
+              absl::StrCat("se2_frame_name must be odom or vision, not \"", frame, "\""));
+        }
+        if (trajectory.points_size() == 0) return absl::InvalidArgumentError("empty trajectory");
+        const api::SE2Pose& goal = trajectory.points(trajectory.points_size() - 1).pose();
+        absl::StatusOr<uint32_t> walk =
+            robot->WalkTo({goal.position().x(), goal.position().y(), goal.angle()});
+        if (!walk.ok()) return walk.status();
+        result = Shared::Command{Shared::Command::kWalk, *walk};
+      } else if (mobility.has_stop_request()) {
+        absl::StatusOr<uint32_t> walk = robot->WalkTo(robot->body());
+        if (!walk.ok()) return walk.status();
+        result = Shared::Command{Shared::Command::kStop};
+      } else {
+        return absl::UnimplementedError("this mobility command is not simulated");
+      }
+    }
+    if (sync.has_arm_command()) {
+      const auto& arm = sync.arm_command();
+      if (arm.has_named_arm_position_command()) {
+        const auto position = arm.named_arm_position_command().position();
+        absl::Status s = position == api::NamedArmPositionsCommand::POSITIONS_STOW ? robot->Stow()
+                         : position == api::NamedArmPositionsCommand::POSITIONS_READY
+                             ? robot->Ready()
+                             : absl::UnimplementedError("only stow and ready are simulated");
+        if (!s.ok()) return s;
+        result = Shared::Command{Shared::Command::kArmNamed};
+      } else if (arm.has_arm_cartesian_command()) {
+        absl::Status s = ArmCartesian(arm.arm_cartesian_command());
+        if (!s.ok()) return s;
+        result = Shared::Command{Shared::Command::kArmCartesian};
+      } else {
+        return absl::UnimplementedError("this arm command is not simulated");
+      }
+    }
+    if (sync.has_gripper_command()) {
+      if (!result.has_value()) result = Shared::Command{Shared::Command::kGripper};
+    }
+    if (!result.has_value()) return absl::InvalidArgumentError("empty synchronized command");
+    return *result;
+  }
+
+  // The last trajectory point: the hand (camera, looking along the tool's x axis) in the body
+  // frame (root "body") or the map (root "odom"/"vision").
+  absl::Status ArmCartesian(const api::ArmCartesianCommand::Request& request) {
+    const auto& trajectory = request.pose_trajectory_in_task();
+    if (trajectory.points_size() == 0) return absl::InvalidArgumentError("empty arm trajectory");
+    Se3 root_T_task = request.has_root_tform_task() ? GetPose(request.root_tform_task()) : Se3{};
+    Se3 root_T_hand = root_T_task * GetPose(trajectory.points(trajectory.points_size() - 1).pose());
+    const std::string& root = request.root_frame_name();
+    Se3 body_T_hand = root_T_hand;
+    if (root == "odom" || root == "vision") {
+      const BodyPose body = s_->robot->body();
+      body_T_hand = Se3::FromYaw(body.x, body.y, 0, body.yaw).Inverse() * root_T_hand;
+    } else if (root != "body" && !root.empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("root_frame_name must be body, odom or vision, not \"", root, "\""));
+    }
+    const geometry::Vec3 forward = {body_T_hand.Matrix()[0], body_T_hand.Matrix()[3],
+                                    body_T_hand.Matrix()[6]};
+    const double yaw = std::atan2(forward.y, forward.x);
+    const double pitch = std::atan2(-forward.z, std::hypot(forward.x, forward.y));
+    return s_->robot->SetHandPose({body_T_hand.t.x, body_T_hand.t.y, body_T_hand.t.z}, yaw, pitch);
+  }
+
+  Shared* s_;
+};
+
+class ManipulationServiceImpl final : public api::ManipulationApiService::Service {
+ public:
+  explicit ManipulationServiceImpl(Shared* shared) : s_(shared) {}
+  grpc::Status ManipulationApi(grpc::ServerContext* context,
+                               const api::ManipulationApiRequest* request,
+                               api::ManipulationApiResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    Header(*request, response, received);
+    if (!UseLease(s_->robot, request->lease(), response->mutable_lease_use_result())) {
+      return grpc::Status::OK;
+    }
+    if (!request->has_pick_object_in_image()) {
+      return grpc::Status(grpc::StatusCode::UNIMPLEMENTED,
+                          "only pick_object_in_image is simulated");
+    }
+    std::optional<Capture> capture;
+    {
+      std::lock_guard<std::mutex> lock(s_->mu);
+      capture = s_->last_capture;
+    }
+    if (!capture.has_value()) {
+      return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                          "no image captured yet: call ImageService.GetImage first");
+    }
+    const auto& pixel = request->pick_object_in_image().pixel_xy();
+    absl::StatusOr<uint32_t> id = s_->robot->PickAtPixel(*capture, pixel.x(), pixel.y());
+    if (!id.ok()) return runtime::ToGrpcStatus(id.status());
+    response->set_manipulation_cmd_id(static_cast<int32_t>(*id));
+    return grpc::Status::OK;
+  }
+  grpc::Status ManipulationApiFeedback(grpc::ServerContext* context,
+                                       const api::ManipulationApiFeedbackRequest* request,
+                                       api::ManipulationApiFeedbackResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    const MotionFeedback grasp =
+        s_->robot->PickFeedback(static_cast<uint32_t>(request->manipulation_cmd_id()));
+    response->set_manipulation_cmd_id(request->manipulation_cmd_id());
+    response->set_current_state(grasp.status == MotionStatus::kReached
+                                    ? api::MANIP_STATE_GRASP_SUCCEEDED
+                                    : api::MANIP_STATE_GRASP_FAILED);
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+
+ private:
+  Shared* s_;
+};
+
+class GraphNavServiceImpl final : public gn::GraphNavService::Service {
+ public:
+  explicit GraphNavServiceImpl(Shared* shared) : s_(shared) {}
+
+  grpc::Status SetLocalization(grpc::ServerContext* context,
+                               const gn::SetLocalizationRequest* request,
+                               gn::SetLocalizationResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    Header(*request, response, received);
+    const std::string& guess = request->initial_guess().waypoint_id();
+    bool known = guess.empty();
+    for (const world::Waypoint& w : s_->robot->world().waypoints) known |= w.id == guess;
+    if (!known) {
+      response->set_status(gn::SetLocalizationResponse::STATUS_UNKNOWN_WAYPOINT);
+      response->set_error_report(absl::StrCat("unknown waypoint \"", guess, "\""));
+      return grpc::Status::OK;
+    }
+    // The simulator knows where the robot is: it localizes to the truth.
+    Localize(response->mutable_localization());
+    response->set_status(gn::SetLocalizationResponse::STATUS_OK);
+    return grpc::Status::OK;
+  }
+
+  grpc::Status GetLocalizationState(grpc::ServerContext* context,
+                                    const gn::GetLocalizationStateRequest* request,
+                                    gn::GetLocalizationStateResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    Localize(response->mutable_localization());
+    FrameTree(s_->robot, nullptr, response->mutable_robot_kinematics()->mutable_transforms_snapshot());
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+
+  grpc::Status NavigateTo(grpc::ServerContext* context, const gn::NavigateToRequest* request,
+                          gn::NavigateToResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    Latency(s_->robot);
+    Header(*request, response, received);
+    bool leased = false;
+    for (const api::Lease& lease : request->leases()) {
+      leased |= UseLease(s_->robot, lease, response->add_lease_use_results());
+    }
+    if (!leased) {
+      response->set_status(gn::NavigateToResponse::STATUS_UNKNOWN);
+      return grpc::Status::OK;
+    }
+    if (request->command_id() != 0) {
+      // Continuing a command: the robot keeps going; nothing else in the request matters.
+      response->set_status(gn::NavigateToResponse::STATUS_OK);
+      response->set_command_id(request->command_id());
+      return grpc::Status::OK;
+    }
+    absl::StatusOr<uint32_t> id = s_->robot->NavigateTo(request->destination_waypoint_id());
+    if (!id.ok()) {
+      response->set_status(
+          id.status().code() == absl::StatusCode::kNotFound
+              ? gn::NavigateToResponse::STATUS_UNKNOWN_WAYPOINT
+              : absl::StrContains(id.status().message(), "no path") ? gn::NavigateToResponse::STATUS_NO_PATH
+                                                                    : gn::NavigateToResponse::STATUS_ROBOT_IMPAIRED);
+      if (id.status().code() == absl::StatusCode::kNotFound) {
+        response->add_error_waypoint_ids(request->destination_waypoint_id());
+      }
+      return grpc::Status::OK;
+    }
+    response->set_status(gn::NavigateToResponse::STATUS_OK);
+    response->set_command_id(*id);
+    return grpc::Status::OK;
+  }
+
+  grpc::Status NavigationFeedback(grpc::ServerContext* context,
+                                  const gn::NavigationFeedbackRequest* request,
+                                  gn::NavigationFeedbackResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    const MotionFeedback feedback = s_->robot->NavigationFeedback(request->command_id());
+    response->set_command_id(request->command_id());
+    response->set_remaining_route_length(feedback.remaining_m);
+    for (const std::string& w : feedback.remaining_route) {
+      response->mutable_remaining_route()->add_waypoint_id(w);
+    }
+    switch (feedback.status) {
+      case MotionStatus::kInProgress:
+        response->set_status(gn::NavigationFeedbackResponse::STATUS_FOLLOWING_ROUTE);
+        break;
+      case MotionStatus::kReached:
+        response->set_status(gn::NavigationFeedbackResponse::STATUS_REACHED_GOAL);
+        break;
+      case MotionStatus::kFailed:
+        response->set_status(feedback.failure == "stuck"
+                                 ? gn::NavigationFeedbackResponse::STATUS_STUCK
+                             : feedback.failure == "unknown command"
+                                 ? gn::NavigationFeedbackResponse::STATUS_UNKNOWN
+                             : feedback.failure == "overridden by a newer command"
+                                 ? gn::NavigationFeedbackResponse::STATUS_COMMAND_OVERRIDDEN
+                                 : gn::NavigationFeedbackResponse::STATUS_ROBOT_IMPAIRED);
+        break;
+    }
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+
+  grpc::Status DownloadGraph(grpc::ServerContext* context, const gn::DownloadGraphRequest* request,
+                             gn::DownloadGraphResponse* response) override {
+    const Timestamp received = Now();
+    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    const world::World& world = s_->robot->world();
+    std::map<std::string, Se3> ko_T_waypoint;
+    for (const world::Waypoint& w : world.waypoints) {
+      gn::Waypoint* out = response->mutable_graph()->add_waypoints();
+      out->set_id(w.id);
+      out->mutable_annotations()->set_name(w.room.empty() ? w.id : absl::StrCat(w.id, " (", w.room, ")"));
+      ko_T_waypoint[w.id] = Se3::FromYaw(w.x, w.y, 0, 0);
+      SetPose(ko_T_waypoint[w.id].Inverse(), out->mutable_waypoint_tform_ko());
+    }
+    for (const world::Edge& e : world.edges) {
+      gn::Edge* out = response->mutable_graph()->add_edges();
+      out->mutable_id()->set_from_waypoint(e.from);
+      out->mutable_id()->set_to_waypoint(e.to);
+      SetPose(ko_T_waypoint[e.from].Inverse() * ko_T_waypoint[e.to], out->mutable_from_tform_to());
+      if (e.length.has_value()) out->mutable_annotations()->mutable_cost()->set_value(*e.length);
+    }
+    Header(*request, response, received);
+    return grpc::Status::OK;
+  }
+
+ private:
+  void Localize(gn::Localization* localization) {
+    const std::string waypoint = s_->robot->current_waypoint();
+    localization->set_waypoint_id(waypoint);
+    const BodyPose body = s_->robot->body();
+    for (const world::Waypoint& w : s_->robot->world().waypoints) {
+      if (w.id != waypoint) continue;
+      SetPose(Se3::FromYaw(w.x, w.y, 0, 0).Inverse() * Se3::FromYaw(body.x, body.y, 0, body.yaw),
+              localization->mutable_waypoint_tform_body());
+    }
+    *localization->mutable_timestamp() = Now();
+  }
+  Shared* s_;
+};
+
+class SimControlImpl final : public v1::SimControl::Service {
+ public:
+  explicit SimControlImpl(Shared* shared) : s_(shared) {}
+  grpc::Status Reset(grpc::ServerContext*, const v1::ResetRequest* request,
+                     v1::ResetResponse* response) override {
+    std::optional<world::World> world;
+    if (!request->world_json().empty()) {
+      absl::StatusOr<world::World> parsed = world::ParseWorld(request->world_json());
+      if (!parsed.ok()) return runtime::ToGrpcStatus(parsed.status());
+      world = *std::move(parsed);
+    }
+    absl::Status status = s_->robot->Reset(std::move(world), request->seed(),
+                                           request->start_waypoint_id());
+    if (!status.ok()) return runtime::ToGrpcStatus(status);
+    {
+      std::lock_guard<std::mutex> lock(s_->mu);
+      s_->last_capture.reset();
+    }
+    response->set_world_name(s_->robot->world().name);
+    response->set_waypoint_count(static_cast<int>(s_->robot->world().waypoints.size()));
+    response->set_object_count(static_cast<int>(s_->robot->Truth().objects.size()));
+    return grpc::Status::OK;
+  }
+  grpc::Status PlaceObject(grpc::ServerContext*, const v1::PlaceObjectRequest* request,
+                           v1::PlaceObjectResponse*) override {
+    return runtime::ToGrpcStatus(s_->robot->PlaceObject(
+        {request->label(), request->waypoint_id(),
+         {request->position().x(), request->position().y(), request->position().z()},
+         request->marker_id()}));
+  }
+  grpc::Status RemoveObject(grpc::ServerContext*, const v1::RemoveObjectRequest* request,
+                            v1::RemoveObjectResponse* response) override {
+    response->set_removed(s_->robot->RemoveObject(request->label()));
+    return grpc::Status::OK;
+  }
+  grpc::Status SetFaults(grpc::ServerContext*, const v1::SetFaultsRequest* request,
+                         v1::SetFaultsResponse*) override {
+    for (double rate : {request->navigation_failure_rate(), request->image_error_rate()}) {
+      if (!(rate >= 0 && rate <= 1)) {
+        return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "rates must be within [0, 1]");
+      }
+    }
+    if (request->added_latency_ms() < 0 || request->added_latency_ms() > 60000) {
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          "added_latency_ms must be within 0..60000");
+    }
+    if (request->has_grasp_success_rate() &&
+        !(request->grasp_success_rate() >= 0 && request->grasp_success_rate() <= 1)) {
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          "grasp_success_rate must be within [0, 1]");
+    }
+    SimFaults faults;
+    faults.navigation_failure_rate = request->navigation_failure_rate();
+    faults.image_error_rate = request->image_error_rate();
+    faults.added_latency_ms = request->added_latency_ms();
+    faults.estop = request->estop();
+    s_->robot->SetFaults(faults, request->has_grasp_success_rate()
+                                     ? std::optional<double>(request->grasp_success_rate())
+                                     : std::nullopt);
+    if (request->revoke_lease()) s_->robot->RevokeLease();
+    return grpc::Status::OK;
+  }
+  grpc::Status GetGroundTruth(grpc::ServerContext*, const v1::GetGroundTruthRequest*,
+                              v1::GetGroundTruthResponse* response) override {
+    const GroundTruth truth = s_->robot->Truth();
+    auto* pose = response->mutable_robot_pose();
+    pose->set_frame("map");
+    pose->mutable_position()->set_x(truth.body.x);
+    pose->mutable_position()->set_y(truth.body.y);
+    pose->mutable_rotation()->set_w(std::cos(truth.body.yaw / 2));
+    pose->mutable_rotation()->set_z(std::sin(truth.body.yaw / 2));
+    response->set_robot_waypoint_id(truth.waypoint_id);
+    response->set_odometer(truth.odometer_m);
+    response->set_held_object(truth.held_object);
+    for (const SimObject& o : truth.objects) {
+      v1::SimObject* out = response->add_objects();
+      out->set_label(o.label);
+      out->set_waypoint_id(o.waypoint_id);
+      out->mutable_position()->set_x(o.position.x);
+      out->mutable_position()->set_y(o.position.y);
+      out->mutable_position()->set_z(o.position.z);
+      out->set_marker_id(o.marker_id);
+    }
+    return grpc::Status::OK;
+  }
+
+ private:
+  Shared* s_;
+};
+
+}  // namespace
+
+struct SimServices::Impl {
+  explicit Impl(SimRobot* robot)
+      : shared(robot),
+        auth(&shared),
+        robot_id(&shared),
+        directory(&shared),
+        time_sync(&shared),
+        lease(&shared),
+        estop(&shared),
+        power(&shared),
+        robot_state(&shared),
+        image(&shared),
+        robot_command(&shared),
+        manipulation(&shared),
+        graph_nav(&shared),
+        sim_control(&shared) {}
+  Shared shared;
+  AuthServiceImpl auth;
+  RobotIdServiceImpl robot_id;
+  DirectoryServiceImpl directory;
+  TimeSyncServiceImpl time_sync;
+  LeaseServiceImpl lease;
+  EstopServiceImpl estop;
+  PowerServiceImpl power;
+  RobotStateServiceImpl robot_state;
+  ImageServiceImpl image;
+  RobotCommandServiceImpl robot_command;
+  ManipulationServiceImpl manipulation;
+  GraphNavServiceImpl graph_nav;
+  SimControlImpl sim_control;
+};
+
+SimServices::SimServices(SimRobot* robot) : impl_(std::make_unique<Impl>(robot)) {}
+SimServices::~SimServices() = default;
+
+std::vector<runtime::ServiceRegistration> SimServices::Registrations() {
+  using runtime::ServiceOf;
+  return {ServiceOf<api::AuthService>(&impl_->auth),
+          ServiceOf<api::RobotIdService>(&impl_->robot_id),
+          ServiceOf<api::DirectoryService>(&impl_->directory),
+          ServiceOf<api::TimeSyncService>(&impl_->time_sync),
+          ServiceOf<api::LeaseService>(&impl_->lease),
+          ServiceOf<api::EstopService>(&impl_->estop),
+          ServiceOf<api::PowerService>(&impl_->power),
+          ServiceOf<api::RobotStateService>(&impl_->robot_state),
+          ServiceOf<api::ImageService>(&impl_->image),
+          ServiceOf<api::RobotCommandService>(&impl_->robot_command),
+          ServiceOf<api::ManipulationApiService>(&impl_->manipulation),
+          ServiceOf<gn::GraphNavService>(&impl_->graph_nav),
+          ServiceOf<v1::SimControl>(&impl_->sim_control)};
+}
+
+}  // namespace losae::sim
