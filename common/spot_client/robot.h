@@ -1,0 +1,102 @@
+// The robot as the orchestrator sees it: connect, power on and stand, navigate to a waypoint, walk
+// to a pose, point the hand camera, capture RGB-D, grasp at a pixel, stow, power off. Results are
+// absl::Status; no gRPC or proto types here. MakeGrpcRobot talks Boston Dynamics' Spot API to a real
+// robot or to losae-spot-sim.
+#ifndef LOSAE_COMMON_SPOT_CLIENT_ROBOT_H_
+#define LOSAE_COMMON_SPOT_CLIENT_ROBOT_H_
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "common/geometry/se3.h"
+
+namespace losae::spot {
+
+struct RobotConfig {
+  // HOST:PORT; a real Spot listens on 443.
+  std::string address = "127.0.0.1:50060";
+  // TLS with this root CA (Boston Dynamics' robot.pem, or the simulator's CA); plaintext otherwise.
+  bool tls = false;
+  std::string root_ca_path;
+  // Never logged.
+  std::string username;
+  std::string password;
+  std::string client_name = "losae";
+  absl::Duration rpc_timeout = absl::Seconds(10);
+  absl::Duration navigate_timeout = absl::Minutes(10);
+  absl::Duration command_timeout = absl::Seconds(30);
+  absl::Duration lease_retain_period = absl::Seconds(2);
+  absl::Duration token_refresh_period = absl::Hours(1);
+  absl::Duration poll_period = absl::Milliseconds(100);
+
+  absl::Status Validate() const;
+};
+
+// Fills username/password from LOSAE_ROBOT_USERNAME / LOSAE_ROBOT_PASSWORD, or the password from a
+// file (first line) when `password_file` is set.
+absl::Status LoadRobotCredentials(const std::string& password_file, RobotConfig* config);
+
+struct Pose2 {
+  double x = 0;
+  double y = 0;
+  double yaw = 0;
+};
+
+struct RobotStatus {
+  bool motors_on = false;
+  bool estopped = false;
+  std::string waypoint_id;  // where GraphNav localizes the robot
+  Pose2 odom_pose;          // body in the odom frame
+  // Empty while the lease is held; otherwise why it was lost.
+  std::string lease_problem;
+};
+
+struct NavigationProgress {
+  double remaining_m = 0;
+  std::vector<std::string> remaining_route;
+};
+
+struct CameraImage {
+  int width = 0;
+  int height = 0;
+  std::vector<uint8_t> rgb;        // width * height * 3, RGB order
+  std::vector<uint16_t> depth_mm;  // width * height, 0 = no reading
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  // Camera (OpenCV axes: x right, y down, z forward) in the odom frame.
+  geometry::Se3 odom_T_camera;
+  absl::Time time;
+};
+
+class Robot {
+ public:
+  virtual ~Robot() = default;
+  // Auth, directory, time sync, lease (kept alive in the background), localization.
+  virtual absl::Status Connect() = 0;
+  virtual absl::Status PowerOnAndStand() = 0;
+  virtual absl::Status NavigateTo(const std::string& waypoint_id,
+                                  const std::function<void(const NavigationProgress&)>& progress) = 0;
+  // Straight to a pose in the odom frame (e.g. within reach of an object).
+  virtual absl::Status WalkTo(const Pose2& goal) = 0;
+  virtual absl::StatusOr<RobotStatus> Status() = 0;
+  // The hand pose in the body frame; the camera looks along the hand's x axis.
+  virtual absl::Status SetHandPose(const geometry::Se3& body_T_hand) = 0;
+  virtual absl::StatusOr<CameraImage> Capture() = 0;
+  // Grasps what pixel (u, v) of the latest capture shows.
+  virtual absl::Status GraspAtPixel(double u, double v) = 0;
+  virtual absl::Status Stow() = 0;
+  virtual absl::Status PowerOff() = 0;
+  // Returns the lease and stops the background work.
+  virtual absl::Status Disconnect() = 0;
+};
+
+std::unique_ptr<Robot> MakeGrpcRobot(RobotConfig config);
+
+}  // namespace losae::spot
+
+#endif  // LOSAE_COMMON_SPOT_CLIENT_ROBOT_H_

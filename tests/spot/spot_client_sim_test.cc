@@ -1,0 +1,205 @@
+// The real spot_client against the real losae-spot-sim over gRPC, through the whole sequence of
+// SPOT_API.md §17, and the failures a robot can answer with.
+#include <cmath>
+#include <fstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "bosdyn/api/directory.grpc.pb.h"
+#include "bosdyn/api/robot_command.grpc.pb.h"
+#include "common/spot_client/robot.h"
+#include "common/world/world.h"
+#include "gmock/gmock.h"
+#include "grpcpp/client_context.h"
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
+#include "gtest/gtest.h"
+#include "losae/v1/sim_control.grpc.pb.h"
+#include "opencv2/aruco.hpp"
+#include "opencv2/imgproc.hpp"
+#include "tests/testing/subprocess.h"
+
+namespace losae::spot {
+namespace {
+
+using ::testing::Contains;
+using ::testing::HasSubstr;
+
+const std::string kWorld = std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json";
+
+class SpotClientSimTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string password_file = absl::StrCat(::testing::TempDir(), "/sim_password");
+    std::ofstream(password_file) << "s3cret-robot-pass\n";
+    absl::StatusOr<testing::RunningService> sim = testing::StartService(
+        LOSAE_SPOT_SIM, {"--world=" + kWorld, "--start=hs4", "--username=operator",
+                         "--password_file=" + password_file});
+    ASSERT_TRUE(sim.ok()) << sim.status();
+    sim_.emplace(*std::move(sim));
+    control_ = v1::SimControl::NewStub(
+        grpc::CreateChannel(sim_->address(), grpc::InsecureChannelCredentials()));
+  }
+
+  RobotConfig Config(const std::string& password = "s3cret-robot-pass") {
+    RobotConfig config;
+    config.address = sim_->address();
+    config.username = "operator";
+    config.password = password;
+    config.client_name = "spot-client-test";
+    config.poll_period = absl::Milliseconds(10);
+    return config;
+  }
+
+  v1::GetGroundTruthResponse Truth() {
+    grpc::ClientContext context;
+    v1::GetGroundTruthResponse truth;
+    EXPECT_TRUE(control_->GetGroundTruth(&context, {}, &truth).ok());
+    return truth;
+  }
+
+  void SetFaults(const v1::SetFaultsRequest& faults) {
+    grpc::ClientContext context;
+    v1::SetFaultsResponse response;
+    ASSERT_TRUE(control_->SetFaults(&context, faults, &response).ok());
+  }
+
+  std::optional<testing::RunningService> sim_;
+  std::unique_ptr<v1::SimControl::Stub> control_;
+};
+
+// The hand pose (in the body frame) that looks from `hand` at `target` (both in the body frame).
+geometry::Se3 LookFrom(geometry::Vec3 hand, geometry::Vec3 target) {
+  geometry::Vec3 x = {target.x - hand.x, target.y - hand.y, target.z - hand.z};
+  const double n = std::sqrt(x.x * x.x + x.y * x.y + x.z * x.z);
+  x = {x.x / n, x.y / n, x.z / n};
+  geometry::Vec3 y = {-x.y, x.x, 0};  // up × x
+  const double m = std::hypot(y.x, y.y);
+  y = {y.x / m, y.y / m, 0};
+  const geometry::Vec3 z = {x.y * y.z - x.z * y.y, x.z * y.x - x.x * y.z, x.x * y.y - x.y * y.x};
+  return geometry::Se3::FromMatrix(hand, {x.x, y.x, z.x, x.y, y.y, z.y, x.z, y.z, z.z});
+}
+
+TEST_F(SpotClientSimTest, TheWholeSequenceFromLoginToPowerOff) {
+  std::unique_ptr<Robot> robot = MakeGrpcRobot(Config());
+  ASSERT_TRUE(robot->Connect().ok());  // auth → directory → time sync → lease → localization
+  ASSERT_TRUE(robot->PowerOnAndStand().ok());
+  std::vector<double> remaining;
+  ASSERT_TRUE(robot->NavigateTo("ts2", [&](const NavigationProgress& p) {
+                     remaining.push_back(p.remaining_m);
+                   }).ok());
+  EXPECT_FALSE(remaining.empty());
+  auto world = world::LoadWorldFile(kWorld);
+  auto graph = world::BuildGraph(*world);
+  const double geodesic =
+      graph->From(*graph->IndexOf("hs4")).distance[static_cast<size_t>(*graph->IndexOf("ts2"))];
+  v1::GetGroundTruthResponse truth = Truth();
+  EXPECT_EQ(truth.robot_waypoint_id(), "ts2");
+  EXPECT_NEAR(truth.odometer(), geodesic, 1e-9);
+  absl::StatusOr<RobotStatus> status = robot->Status();
+  ASSERT_TRUE(status.ok()) << status.status();
+  EXPECT_TRUE(status->motors_on);
+  EXPECT_EQ(status->waypoint_id, "ts2");
+  EXPECT_TRUE(status->lease_problem.empty());
+
+  // Point the hand camera at the hammer at ts2 and capture.
+  const world::Object* hammer = nullptr;
+  for (const world::Object& o : world->objects) {
+    if (o.label == "hammer") hammer = &o;
+  }
+  ASSERT_NE(hammer, nullptr);
+  const geometry::Se3 odom_T_body =
+      geometry::Se3::FromYaw(status->odom_pose.x, status->odom_pose.y, 0, status->odom_pose.yaw);
+  const geometry::Vec3 target = odom_T_body.Inverse().Apply({hammer->x, hammer->y, hammer->z + 0.15});
+  ASSERT_TRUE(robot->SetHandPose(LookFrom({0.2, 0.0, 1.3}, target)).ok());
+  absl::StatusOr<CameraImage> image = robot->Capture();
+  ASSERT_TRUE(image.ok()) << image.status();
+  ASSERT_EQ(image->width, 640);
+  ASSERT_EQ(image->rgb.size(), 640u * 480u * 3u);
+  ASSERT_EQ(image->depth_mm.size(), 640u * 480u);
+  cv::Mat rgb(image->height, image->width, CV_8UC3, image->rgb.data());
+  cv::Mat gray;
+  cv::cvtColor(rgb, gray, cv::COLOR_RGB2GRAY);
+  std::vector<int> ids;
+  std::vector<std::vector<cv::Point2f>> corners;
+  cv::aruco::detectMarkers(gray, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_250),
+                           corners, ids);
+  EXPECT_THAT(ids, Contains(*hammer->marker_id));
+
+  // The hammer's pixel from the camera pose the robot reported, then grasp it.
+  const geometry::Vec3 in_camera =
+      image->odom_T_camera.Inverse().Apply({hammer->x, hammer->y, hammer->z + 0.15});
+  ASSERT_GT(in_camera.z, 0);
+  const double u = image->fx * in_camera.x / in_camera.z + image->cx;
+  const double v = image->fy * in_camera.y / in_camera.z + image->cy;
+  EXPECT_GE(u, 0);
+  EXPECT_LT(u, 640);
+  ASSERT_TRUE(robot->GraspAtPixel(u, v).ok());
+  EXPECT_EQ(Truth().held_object(), "hammer");
+  ASSERT_TRUE(robot->Stow().ok());
+  ASSERT_TRUE(robot->PowerOff().ok());
+  EXPECT_TRUE(robot->Disconnect().ok());  // returns the lease
+  // The lease is free again: another client can take the robot.
+  std::unique_ptr<Robot> next = MakeGrpcRobot(Config());
+  EXPECT_TRUE(next->Connect().ok());
+  EXPECT_TRUE(next->Disconnect().ok());
+}
+
+TEST_F(SpotClientSimTest, AWrongPasswordIsAClearAuthenticationError) {
+  std::unique_ptr<Robot> robot = MakeGrpcRobot(Config("wrong"));
+  absl::Status status = robot->Connect();
+  EXPECT_EQ(status.code(), absl::StatusCode::kUnauthenticated);
+  EXPECT_THAT(std::string(status.message()), HasSubstr("STATUS_INVALID_LOGIN"));
+  EXPECT_THAT(std::string(status.message()), ::testing::Not(HasSubstr("wrong")));
+  EXPECT_THAT(sim_->process.Output(), ::testing::Not(HasSubstr("s3cret-robot-pass")));
+}
+
+TEST_F(SpotClientSimTest, CallsWithoutATokenAreUnauthenticated) {
+  grpc::ChannelArguments args;
+  args.SetString(GRPC_ARG_DEFAULT_AUTHORITY, "api.spot.robot");
+  auto stub = bosdyn::api::DirectoryService::NewStub(
+      grpc::CreateCustomChannel(sim_->address(), grpc::InsecureChannelCredentials(), args));
+  grpc::ClientContext context;
+  bosdyn::api::ListServiceEntriesResponse response;
+  grpc::Status status = stub->ListServiceEntries(&context, {}, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED);
+}
+
+TEST_F(SpotClientSimTest, ACommandWithoutTheLeaseIsRejected) {
+  std::unique_ptr<Robot> robot = MakeGrpcRobot(Config());
+  ASSERT_TRUE(robot->Connect().ok());
+  // Another client takes the lease over: this one's commands are refused, and it says so.
+  v1::SetFaultsRequest revoke;
+  revoke.set_revoke_lease(true);
+  SetFaults(revoke);
+  absl::Status status = robot->PowerOnAndStand();
+  EXPECT_EQ(status.code(), absl::StatusCode::kAborted);
+  EXPECT_THAT(std::string(status.message()), HasSubstr("lease"));
+  absl::StatusOr<RobotStatus> robot_status = robot->Status();
+  ASSERT_TRUE(robot_status.ok());
+  EXPECT_FALSE(robot_status->lease_problem.empty());
+}
+
+TEST_F(SpotClientSimTest, InjectedFaultsSurfaceAsStatuses) {
+  std::unique_ptr<Robot> robot = MakeGrpcRobot(Config());
+  ASSERT_TRUE(robot->Connect().ok());
+  ASSERT_TRUE(robot->PowerOnAndStand().ok());
+  v1::SetFaultsRequest faults;
+  faults.set_navigation_failure_rate(1.0);
+  faults.set_image_error_rate(1.0);
+  SetFaults(faults);
+  absl::Status navigation = robot->NavigateTo("ts2", nullptr);
+  EXPECT_EQ(navigation.code(), absl::StatusCode::kAborted);
+  EXPECT_THAT(std::string(navigation.message()), HasSubstr("STATUS_STUCK"));
+  absl::StatusOr<CameraImage> image = robot->Capture();
+  EXPECT_EQ(image.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_EQ(robot->NavigateTo("no-such-waypoint", nullptr).code(), absl::StatusCode::kNotFound);
+  v1::SetFaultsRequest estop;
+  estop.set_estop(true);
+  SetFaults(estop);
+  EXPECT_EQ(robot->PowerOnAndStand().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_TRUE(robot->Disconnect().ok());
+}
+
+}  // namespace
+}  // namespace losae::spot
