@@ -25,6 +25,12 @@ absl::Status ServerOptions::Validate() const {
   if (max_message_bytes < 1024) {
     return absl::InvalidArgumentError("--max_message_bytes must be at least 1024");
   }
+  if (tls_cert.empty() != tls_key.empty()) {
+    return absl::InvalidArgumentError("--tls_cert and --tls_key go together");
+  }
+  if (!tls_client_ca.empty() && tls_cert.empty()) {
+    return absl::InvalidArgumentError("--tls_client_ca needs --tls_cert and --tls_key");
+  }
   if (keepalive_time <= absl::ZeroDuration() || keepalive_timeout <= absl::ZeroDuration()) {
     return absl::InvalidArgumentError("keepalive durations must be positive");
   }
@@ -49,6 +55,10 @@ void AddServerFlags(config::FlagSet& flags, ServerOptions* options) {
                     "time in-flight calls get after SIGTERM/SIGINT");
   flags.AddInt("max_message_bytes", &options->max_message_bytes,
                "largest gRPC message accepted or sent");
+  flags.AddString("tls_cert", &options->tls_cert, "PEM certificate chain: serve TLS (empty: plaintext)");
+  flags.AddString("tls_key", &options->tls_key, "PEM private key of --tls_cert");
+  flags.AddString("tls_client_ca", &options->tls_client_ca,
+                  "PEM CA that client certificates must chain to (mutual TLS)");
 }
 
 }  // namespace losae::runtime

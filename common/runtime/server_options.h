@@ -25,6 +25,11 @@ struct ServerOptions {
   int max_message_bytes = 64 * 1024 * 1024;
   absl::Duration keepalive_time = absl::Seconds(30);
   absl::Duration keepalive_timeout = absl::Seconds(10);
+  // TLS: PEM files of the server's certificate chain and key; with a client CA, clients must
+  // present a certificate it signed (mutual TLS). Empty: plaintext.
+  std::string tls_cert;
+  std::string tls_key;
+  std::string tls_client_ca;
 
   absl::Status Validate() const;
 };

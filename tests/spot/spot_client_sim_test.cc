@@ -201,5 +201,35 @@ TEST_F(SpotClientSimTest, InjectedFaultsSurfaceAsStatuses) {
   EXPECT_TRUE(robot->Disconnect().ok());
 }
 
+TEST(SpotClientTlsTest, TheSameClientWorksOverTlsWithTheGeneratedCertificates) {
+  const std::string dir = absl::StrCat(::testing::TempDir(), "/sim-certs");
+  testing::CommandResult made = testing::RunCommand(
+      {"/bin/bash", std::string(LOSAE_SOURCE_DIR) + "/tools/make-sim-certs.sh", dir});
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  absl::StatusOr<testing::RunningService> sim = testing::StartService(
+      LOSAE_SPOT_SIM, {"--world=" + kWorld, "--start=hs4", "--username=operator",
+                       "--password=pw", "--tls_cert=" + dir + "/server.pem",
+                       "--tls_key=" + dir + "/server.key"});
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  EXPECT_THAT(sim->process.Output(), HasSubstr("\"tls\":true"));
+  RobotConfig config;
+  config.address = sim->address();
+  config.username = "operator";
+  config.password = "pw";
+  config.tls = true;
+  config.root_ca_path = dir + "/ca.pem";
+  config.poll_period = absl::Milliseconds(10);
+  std::unique_ptr<Robot> robot = MakeGrpcRobot(config);
+  ASSERT_TRUE(robot->Connect().ok());
+  ASSERT_TRUE(robot->PowerOnAndStand().ok());
+  EXPECT_TRUE(robot->NavigateTo("hs2", nullptr).ok());
+  EXPECT_TRUE(robot->Disconnect().ok());
+  // Plaintext to a TLS server does not get through.
+  RobotConfig plain = config;
+  plain.tls = false;
+  plain.rpc_timeout = absl::Seconds(2);
+  EXPECT_FALSE(MakeGrpcRobot(plain)->Connect().ok());
+}
+
 }  // namespace
 }  // namespace losae::spot
