@@ -2,5 +2,6 @@ losae_test(NAME losae_cli_test SOURCES losae_cli_test.cc LABEL integration
            DEPS losae::test_support nlohmann_json::nlohmann_json)
 target_compile_definitions(losae_cli_test PRIVATE LOSAE_CLI="$<TARGET_FILE:losae>"
                            LOSAE_HEALTH_PROBE="$<TARGET_FILE:losae-health-probe>"
-                           LOSAE_PLANNING="$<TARGET_FILE:losae-planning>")
-add_dependencies(losae_cli_test losae losae-health-probe losae-planning)
+                           LOSAE_PLANNING="$<TARGET_FILE:losae-planning>"
+                           LOSAE_SPOT_SIM="$<TARGET_FILE:losae-spot-sim>")
+add_dependencies(losae_cli_test losae losae-health-probe losae-planning losae-spot-sim)

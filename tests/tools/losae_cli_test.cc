@@ -139,6 +139,40 @@ TEST(ScoreCommandTest, BadLabelsAreRejected) {
   EXPECT_THAT(control.output, HasSubstr("control character"));
 }
 
+TEST(RobotCommandTest, StatusNavigateAndCaptureAgainstTheSimulator) {
+  absl::StatusOr<testing::RunningService> sim = testing::StartService(
+      LOSAE_SPOT_SIM, {"--world=" + kCampus, "--start=hs4", "--username=op", "--password=pw"});
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  const std::string password_file = absl::StrCat(::testing::TempDir(), "/robot_password");
+  std::ofstream(password_file) << "pw\n";
+  auto robot = [&](std::vector<std::string> args) {
+    std::vector<std::string> argv = {LOSAE_CLI, "robot"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    argv.insert(argv.end(), {"--addr", sim->address(), "--robot_username", "op",
+                             "--robot_password_file", password_file});
+    return testing::RunCommand(argv);
+  };
+  testing::CommandResult status = robot({"status"});
+  ASSERT_EQ(status.exit_code, 0) << status.output;
+  EXPECT_THAT(status.output, HasSubstr("waypoint    hs4"));
+  testing::CommandResult navigate = robot({"navigate", "ts2"});
+  ASSERT_EQ(navigate.exit_code, 0) << navigate.output;
+  EXPECT_THAT(navigate.output, HasSubstr("reached ts2"));
+  const std::string out = ::testing::TempDir();
+  testing::CommandResult capture = robot({"capture", "--out", out});
+  ASSERT_EQ(capture.exit_code, 0) << capture.output;
+  EXPECT_TRUE(std::ifstream(out + "/color.png").good());
+  nlohmann::json camera = nlohmann::json::parse(std::ifstream(out + "/camera.json"));
+  EXPECT_EQ(camera["width"], 640);
+  testing::CommandResult unknown = robot({"navigate", "nowhere"});
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_THAT(unknown.output, HasSubstr("STATUS_UNKNOWN_WAYPOINT"));
+  testing::CommandResult wrong = testing::RunCommand(
+      {LOSAE_CLI, "robot", "status", "--addr", sim->address(), "--robot_username", "op"});
+  EXPECT_EQ(wrong.exit_code, 1);
+  EXPECT_THAT(wrong.output, HasSubstr("authentication failed"));
+}
+
 TEST(HealthProbeTest, FailsWhenNothingListens) {
   testing::CommandResult result = testing::RunCommand(
       {LOSAE_HEALTH_PROBE, "--addr", "127.0.0.1:1", "--timeout", "300ms"});

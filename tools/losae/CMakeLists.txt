@@ -10,4 +10,10 @@ losae_library(NAME cli_score SOURCES score_command.cc
               DEPS losae::world losae::config losae::reasoning_core losae::grpc_status
                    losae::proto gRPC::grpc++ absl::strings absl::time
               PRIVATE_DEPS nlohmann_json::nlohmann_json)
-losae_executable(NAME losae SOURCES main.cc DEPS losae::cli_world losae::cli_plan losae::cli_score)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+losae_library(NAME cli_robot SOURCES robot_command.cc
+              DEPS losae::spot_client losae::config
+              PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
+target_include_directories(losae_cli_robot SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+losae_executable(NAME losae SOURCES main.cc
+                 DEPS losae::cli_world losae::cli_plan losae::cli_score losae::cli_robot)

@@ -15,6 +15,8 @@ int RunWorldCommand(const CommandArgs& args);
 int RunPlanCommand(const CommandArgs& args);
 // `losae score --target T --seen "a,b"` and `losae score --world FILE --trials`.
 int RunScoreCommand(const CommandArgs& args);
+// `losae robot status|navigate WAYPOINT|capture --out DIR`.
+int RunRobotCommand(const CommandArgs& args);
 
 }  // namespace losae::cli
 

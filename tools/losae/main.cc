@@ -22,6 +22,8 @@ const std::vector<Group>& Groups() {
        losae::cli::RunPlanCommand},
       {"score", "--target T --seen \"a,b\" | --world F --trials   p(target | seen) as a table",
        losae::cli::RunScoreCommand},
+      {"robot", "status | navigate WAYPOINT | capture --out DIR   check a robot or the simulator",
+       losae::cli::RunRobotCommand},
   };
   return *groups;
 }
