@@ -2,6 +2,7 @@
 // keep-alive, request headers filled and response headers checked, deadlines on every call
 // (SPOT_API.md §17).
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
 #include <cstdlib>
 #include <cstring>
@@ -282,6 +283,30 @@ class GrpcRobot final : public Robot {
     status.estopped = !CheckEstop().ok();
     status.lease_problem = std::string(LeaseProblem().message());
     return status;
+  }
+
+  absl::StatusOr<RobotMap> DownloadMap() override {
+    gn::DownloadGraphRequest request;
+    gn::DownloadGraphResponse response;
+    if (absl::Status s = Call("graph-nav-service", request, &response,
+                              &gn::GraphNavService::Stub::DownloadGraph, "DownloadGraph");
+        !s.ok()) {
+      return s;
+    }
+    RobotMap map;
+    for (const gn::Waypoint& w : response.graph().waypoints()) {
+      const Se3 ko_T_waypoint = FromProto(w.waypoint_tform_ko()).Inverse();
+      map.waypoints.push_back({w.id(), w.annotations().name(), ko_T_waypoint.t.x, ko_T_waypoint.t.y});
+    }
+    for (const gn::Edge& e : response.graph().edges()) {
+      const auto& offset = e.from_tform_to().position();
+      const double length = e.annotations().has_cost()
+                                ? e.annotations().cost().value()
+                                : std::sqrt(offset.x() * offset.x() + offset.y() * offset.y() +
+                                            offset.z() * offset.z());
+      map.edges.push_back({e.id().from_waypoint(), e.id().to_waypoint(), length});
+    }
+    return map;
   }
 
   absl::Status SetHandPose(const Se3& body_T_hand) override {

@@ -73,6 +73,24 @@ struct CameraImage {
   absl::Time time;
 };
 
+// The robot's GraphNav map: waypoints with their positions in the recording's odometry frame, and
+// undirected edges with their length (the edge's cost annotation when set, else its pose offset).
+struct RobotMap {
+  struct Waypoint {
+    std::string id;
+    std::string name;
+    double x = 0;
+    double y = 0;
+  };
+  struct Edge {
+    std::string from;
+    std::string to;
+    double length = 0;
+  };
+  std::vector<Waypoint> waypoints;
+  std::vector<Edge> edges;
+};
+
 class Robot {
  public:
   virtual ~Robot() = default;
@@ -84,6 +102,7 @@ class Robot {
   // Straight to a pose in the odom frame (e.g. within reach of an object).
   virtual absl::Status WalkTo(const Pose2& goal) = 0;
   virtual absl::StatusOr<RobotStatus> Status() = 0;
+  virtual absl::StatusOr<RobotMap> DownloadMap() = 0;
   // The hand pose in the body frame; the camera looks along the hand's x axis.
   virtual absl::Status SetHandPose(const geometry::Se3& body_T_hand) = 0;
   virtual absl::StatusOr<CameraImage> Capture() = 0;

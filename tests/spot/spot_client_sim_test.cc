@@ -96,6 +96,17 @@ TEST_F(SpotClientSimTest, TheWholeSequenceFromLoginToPowerOff) {
   v1::GetGroundTruthResponse truth = Truth();
   EXPECT_EQ(truth.robot_waypoint_id(), "ts2");
   EXPECT_NEAR(truth.odometer(), geodesic, 1e-9);
+  absl::StatusOr<RobotMap> map = robot->DownloadMap();
+  ASSERT_TRUE(map.ok()) << map.status();
+  ASSERT_EQ(map->waypoints.size(), world->waypoints.size());
+  ASSERT_EQ(map->edges.size(), world->edges.size());
+  EXPECT_NEAR(map->waypoints[3].x, world->waypoints[3].x, 1e-9);
+  for (size_t i = 0; i < map->edges.size(); ++i) {  // lengths, overrides included, come through
+    const auto& e = world->edges[i];
+    const int a = *graph->IndexOf(e.from), b = *graph->IndexOf(e.to);
+    const double expected = e.length.value_or(std::hypot(graph->x(a) - graph->x(b), graph->y(a) - graph->y(b)));
+    EXPECT_NEAR(map->edges[i].length, expected, 1e-9) << e.from << "-" << e.to;
+  }
   absl::StatusOr<RobotStatus> status = robot->Status();
   ASSERT_TRUE(status.ok()) << status.status();
   EXPECT_TRUE(status->motors_on);
@@ -135,7 +146,11 @@ TEST_F(SpotClientSimTest, TheWholeSequenceFromLoginToPowerOff) {
   EXPECT_GE(u, 0);
   EXPECT_LT(u, 640);
   ASSERT_TRUE(robot->GraspAtPixel(u, v).ok());
-  EXPECT_EQ(Truth().held_object(), "hammer");
+  v1::GetGroundTruthResponse holding = Truth();
+  EXPECT_EQ(holding.held_object(), "hammer");
+  ASSERT_GT(holding.objects_size(), 0);
+  EXPECT_EQ(holding.objects(holding.objects_size() - 1).label(), "hammer");  // now with the robot
+  EXPECT_NEAR(holding.objects(holding.objects_size() - 1).position().z(), 0.5, 1e-9);
   ASSERT_TRUE(robot->Stow().ok());
   ASSERT_TRUE(robot->PowerOff().ok());
   EXPECT_TRUE(robot->Disconnect().ok());  // returns the lease

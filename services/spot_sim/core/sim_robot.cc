@@ -138,6 +138,13 @@ GroundTruth SimRobot::Truth() {
   truth.odometer_m = odometer_;
   truth.held_object = held_object_;
   truth.objects = objects_;
+  if (!held_object_.empty()) {
+    // What the gripper holds travels with the robot, in front of the body at hand height.
+    truth.objects.push_back({held_object_, truth.waypoint_id,
+                             {body_.x + 0.6 * std::cos(body_.yaw), body_.y + 0.6 * std::sin(body_.yaw),
+                              0.5},
+                             -1});
+  }
   truth.motors_on = motors_on_;
   truth.standing = standing_;
   return truth;
