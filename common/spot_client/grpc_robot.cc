@@ -28,6 +28,7 @@
 #include "bosdyn/api/time_sync.grpc.pb.h"
 #include "common/logging/log.h"
 #include "common/runtime/grpc_status.h"
+#include "common/spot_client/pose_proto.h"
 #include "common/spot_client/robot.h"
 #include "google/protobuf/util/time_util.h"
 #include "grpcpp/client_context.h"
@@ -80,23 +81,6 @@ namespace {
 constexpr char kColorSource[] = "hand_color_image";
 constexpr char kDepthSource[] = "hand_depth_in_hand_color_frame";
 
-Se3 FromProto(const api::SE3Pose& pose) {
-  geometry::Quat q = {pose.rotation().w(), pose.rotation().x(), pose.rotation().y(),
-                      pose.rotation().z()};
-  if (q.w == 0 && q.x == 0 && q.y == 0 && q.z == 0) q.w = 1;
-  return {{pose.position().x(), pose.position().y(), pose.position().z()}, geometry::Normalized(q)};
-}
-
-void ToProto(const Se3& pose, api::SE3Pose* out) {
-  out->mutable_position()->set_x(pose.t.x);
-  out->mutable_position()->set_y(pose.t.y);
-  out->mutable_position()->set_z(pose.t.z);
-  out->mutable_rotation()->set_w(pose.q.w);
-  out->mutable_rotation()->set_x(pose.q.x);
-  out->mutable_rotation()->set_y(pose.q.y);
-  out->mutable_rotation()->set_z(pose.q.z);
-}
-
 // a_T_b from a frame tree snapshot (frames linked to their parents up to the root).
 absl::StatusOr<Se3> Transform(const api::FrameTreeSnapshot& tree, const std::string& a,
                               const std::string& b) {
@@ -109,7 +93,7 @@ absl::StatusOr<Se3> Transform(const api::FrameTreeSnapshot& tree, const std::str
         return absl::NotFoundError(absl::StrCat("frame \"", current, "\" is not in the snapshot"));
       }
       if (it->second.parent_frame_name().empty()) return root_T_frame;
-      root_T_frame = FromProto(it->second.parent_tform_child()) * root_T_frame;
+      root_T_frame = PoseFromProto(it->second.parent_tform_child()) * root_T_frame;
       current = it->second.parent_frame_name();
     }
     return absl::DataLossError("frame tree has a cycle");
@@ -295,7 +279,7 @@ class GrpcRobot final : public Robot {
     }
     RobotMap map;
     for (const gn::Waypoint& w : response.graph().waypoints()) {
-      const Se3 ko_T_waypoint = FromProto(w.waypoint_tform_ko()).Inverse();
+      const Se3 ko_T_waypoint = PoseFromProto(w.waypoint_tform_ko()).Inverse();
       map.waypoints.push_back({w.id(), w.annotations().name(), ko_T_waypoint.t.x, ko_T_waypoint.t.y});
     }
     for (const gn::Edge& e : response.graph().edges()) {
@@ -315,7 +299,7 @@ class GrpcRobot final : public Robot {
                           ->mutable_arm_cartesian_command();
     cartesian->set_root_frame_name("body");
     auto* point = cartesian->mutable_pose_trajectory_in_task()->add_points();
-    ToProto(body_T_hand, point->mutable_pose());
+    PoseToProto(body_T_hand, point->mutable_pose());
     *point->mutable_time_since_reference() = TimeUtil::MillisecondsToDuration(1000);
     return Command(command, [](const api::RobotCommandFeedback& f) {
       return f.synchronized_feedback().arm_command_feedback().arm_cartesian_feedback().status() ==

@@ -23,6 +23,7 @@
 #include "bosdyn/api/robot_state.grpc.pb.h"
 #include "bosdyn/api/time_sync.grpc.pb.h"
 #include "common/geometry/se3.h"
+#include "common/spot_client/pose_proto.h"
 #include "common/runtime/grpc_status.h"
 #include "google/protobuf/util/time_util.h"
 #include "grpcpp/server_context.h"
@@ -155,23 +156,6 @@ bool UseLease(SimRobot* robot, const api::Lease& lease, api::LeaseUseResult* res
   return check == LeaseCheck::kOk;
 }
 
-void SetPose(const Se3& pose, api::SE3Pose* out) {
-  out->mutable_position()->set_x(pose.t.x);
-  out->mutable_position()->set_y(pose.t.y);
-  out->mutable_position()->set_z(pose.t.z);
-  out->mutable_rotation()->set_w(pose.q.w);
-  out->mutable_rotation()->set_x(pose.q.x);
-  out->mutable_rotation()->set_y(pose.q.y);
-  out->mutable_rotation()->set_z(pose.q.z);
-}
-
-Se3 GetPose(const api::SE3Pose& pose) {
-  geometry::Quat q = {pose.rotation().w(), pose.rotation().x(), pose.rotation().y(),
-                      pose.rotation().z()};
-  if (q.w == 0 && q.x == 0 && q.y == 0 && q.z == 0) q.w = 1;  // an unset rotation is identity
-  return {{pose.position().x(), pose.position().y(), pose.position().z()}, geometry::Normalized(q)};
-}
-
 Se3 CameraToSe3(const CameraPose& pose) {
   return Se3::FromMatrix({pose.position.x, pose.position.y, pose.position.z}, pose.rotation);
 }
@@ -180,7 +164,7 @@ void AddEdge(api::FrameTreeSnapshot* tree, const std::string& child, const std::
              const Se3& parent_tform_child) {
   api::FrameTreeSnapshot::ParentEdge& edge = (*tree->mutable_child_to_parent_edge_map())[child];
   edge.set_parent_frame_name(parent);
-  SetPose(parent_tform_child, edge.mutable_parent_tform_child());
+  spot::PoseToProto(parent_tform_child, edge.mutable_parent_tform_child());
 }
 
 // body is the root, as on the robot; the map frame is served as "odom" and "vision".
@@ -731,8 +715,8 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
   absl::Status ArmCartesian(const api::ArmCartesianCommand::Request& request) {
     const auto& trajectory = request.pose_trajectory_in_task();
     if (trajectory.points_size() == 0) return absl::InvalidArgumentError("empty arm trajectory");
-    Se3 root_T_task = request.has_root_tform_task() ? GetPose(request.root_tform_task()) : Se3{};
-    Se3 root_T_hand = root_T_task * GetPose(trajectory.points(trajectory.points_size() - 1).pose());
+    Se3 root_T_task = request.has_root_tform_task() ? spot::PoseFromProto(request.root_tform_task()) : Se3{};
+    Se3 root_T_hand = root_T_task * spot::PoseFromProto(trajectory.points(trajectory.points_size() - 1).pose());
     const std::string& root = request.root_frame_name();
     Se3 body_T_hand = root_T_hand;
     if (root == "odom" || root == "vision") {
@@ -917,13 +901,13 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
       out->set_id(w.id);
       out->mutable_annotations()->set_name(w.room.empty() ? w.id : absl::StrCat(w.id, " (", w.room, ")"));
       ko_T_waypoint[w.id] = Se3::FromYaw(w.x, w.y, 0, 0);
-      SetPose(ko_T_waypoint[w.id].Inverse(), out->mutable_waypoint_tform_ko());
+      spot::PoseToProto(ko_T_waypoint[w.id].Inverse(), out->mutable_waypoint_tform_ko());
     }
     for (const world::Edge& e : world.edges) {
       gn::Edge* out = response->mutable_graph()->add_edges();
       out->mutable_id()->set_from_waypoint(e.from);
       out->mutable_id()->set_to_waypoint(e.to);
-      SetPose(ko_T_waypoint[e.from].Inverse() * ko_T_waypoint[e.to], out->mutable_from_tform_to());
+      spot::PoseToProto(ko_T_waypoint[e.from].Inverse() * ko_T_waypoint[e.to], out->mutable_from_tform_to());
       if (e.length.has_value()) out->mutable_annotations()->mutable_cost()->set_value(*e.length);
     }
     Header(*request, response, received);
@@ -937,7 +921,7 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
     const BodyPose body = s_->robot->body();
     for (const world::Waypoint& w : s_->robot->world().waypoints) {
       if (w.id != waypoint) continue;
-      SetPose(Se3::FromYaw(w.x, w.y, 0, 0).Inverse() * Se3::FromYaw(body.x, body.y, 0, body.yaw),
+      spot::PoseToProto(Se3::FromYaw(w.x, w.y, 0, 0).Inverse() * Se3::FromYaw(body.x, body.y, 0, body.yaw),
               localization->mutable_waypoint_tform_body());
     }
     *localization->mutable_timestamp() = Now();
