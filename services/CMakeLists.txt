@@ -2,3 +2,4 @@
 add_subdirectory(planning)
 add_subdirectory(reasoning)
 add_subdirectory(spot_sim)
+add_subdirectory(perception)

@@ -436,4 +436,20 @@ absl::StatusOr<WorldSummary> SummarizeWorld(const World& world) {
   return summary;
 }
 
+std::map<int, std::string> MarkerLabels(const World& world) {
+  std::map<int, std::string> labels;
+  for (const Object& o : world.objects) {
+    if (o.marker_id.has_value()) labels.emplace(*o.marker_id, o.label);
+  }
+  std::set<std::string> targets;
+  int next = kMaxMarkerId;
+  for (const Trial& t : world.trials) {
+    if (!targets.insert(t.target).second) continue;
+    while (next >= 0 && labels.count(next) > 0) --next;
+    if (next < 0) break;
+    labels.emplace(next, t.target);
+  }
+  return labels;
+}
+
 }  // namespace losae::world

@@ -35,7 +35,8 @@ struct SimConfig {
   double grasp_success_rate = 1.0;
   // Objects farther than this from the body cannot be grasped.
   double grasp_reach_m = 1.2;
-  double object_size_m = 0.3;
+  // Tool-sized, so the 175 mm gripper can close across it.
+  double object_size_m = 0.15;
   PinholeCamera camera;
 
   absl::Status Validate() const;

@@ -1,0 +1,224 @@
+#include "services/perception/service/perception_service.h"
+
+#include <cmath>
+#include <set>
+
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "common/runtime/grpc_status.h"
+#include "services/perception/core/image_io.h"
+
+namespace losae::perception {
+namespace {
+
+absl::StatusOr<ImageFormat> FormatFromProto(v1::ImageFormat format) {
+  switch (format) {
+    case v1::IMAGE_FORMAT_JPEG:
+      return ImageFormat::kJpeg;
+    case v1::IMAGE_FORMAT_PNG:
+      return ImageFormat::kPng;
+    case v1::IMAGE_FORMAT_RAW_RGB_U8:
+      return ImageFormat::kRawRgb;
+    default:
+      return absl::InvalidArgumentError("image.format must be JPEG, PNG or RAW_RGB_U8");
+  }
+}
+
+absl::StatusOr<geometry::Se3> PoseFromProto(const v1::Pose& pose) {
+  const v1::Point3& p = pose.position();
+  const v1::Quaternion& q = pose.rotation();
+  for (double v : {p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w()}) {
+    if (!std::isfinite(v)) return absl::InvalidArgumentError("camera_pose: non-finite value");
+  }
+  const double norm = std::sqrt(q.w() * q.w() + q.x() * q.x() + q.y() * q.y() + q.z() * q.z());
+  if (norm < 1e-9) return absl::InvalidArgumentError("camera_pose: the rotation quaternion is zero");
+  return geometry::Se3{{p.x(), p.y(), p.z()}, geometry::Normalized({q.w(), q.x(), q.y(), q.z()})};
+}
+
+void PointToProto(const geometry::Vec3& p, v1::Point3* out) {
+  out->set_x(p.x);
+  out->set_y(p.y);
+  out->set_z(p.z);
+}
+
+void PoseToProto(const geometry::Se3& pose, const char* frame, v1::Pose* out) {
+  PointToProto(pose.t, out->mutable_position());
+  out->mutable_rotation()->set_w(pose.q.w);
+  out->mutable_rotation()->set_x(pose.q.x);
+  out->mutable_rotation()->set_y(pose.q.y);
+  out->mutable_rotation()->set_z(pose.q.z);
+  out->set_frame(frame);
+}
+
+Box BoxFromProto(const v1::BoundingBox& box) { return {box.x_min(), box.y_min(), box.x_max(), box.y_max()}; }
+
+void BoxToProto(const Box& box, v1::BoundingBox* out) {
+  out->set_x_min(box.x_min);
+  out->set_y_min(box.y_min);
+  out->set_x_max(box.x_max);
+  out->set_y_max(box.y_max);
+}
+
+}  // namespace
+
+absl::Status PerceptionConfig::Validate() const {
+  if (absl::Status s = localization.Validate(); !s.ok()) return s;
+  if (absl::Status s = segmentation.Validate(); !s.ok()) return s;
+  return gripper.Validate();
+}
+
+absl::StatusOr<DecodedView> DecodeView(const v1::Image& image, const v1::DepthImage* depth,
+                                       const v1::CameraIntrinsics* intrinsics,
+                                       const v1::Pose* camera_pose) {
+  absl::StatusOr<ImageFormat> format = FormatFromProto(image.format());
+  if (!format.ok()) return format.status();
+  DecodedView view;
+  absl::StatusOr<cv::Mat> rgb = DecodeImage(image.data(), *format, image.rows(), image.cols());
+  if (!rgb.ok()) return rgb.status();
+  view.rgb = *std::move(rgb);
+  const bool has_depth = depth != nullptr && !depth->data().empty();
+  if (!has_depth) {
+    if (camera_pose != nullptr) {
+      absl::StatusOr<geometry::Se3> pose = PoseFromProto(*camera_pose);
+      if (!pose.ok()) return pose.status();
+    }
+    return view;
+  }
+  if (intrinsics == nullptr) return absl::InvalidArgumentError("depth was given without intrinsics");
+  absl::StatusOr<DepthImage> decoded_depth =
+      DecodeDepth(depth->data(), depth->rows(), depth->cols(), depth->depth_scale());
+  if (!decoded_depth.ok()) return decoded_depth.status();
+  if (decoded_depth->values.size() != view.rgb.size()) {
+    return absl::InvalidArgumentError(absl::StrCat("depth is ", depth->cols(), "×", depth->rows(),
+                                                   " but the image is ", view.rgb.cols, "×",
+                                                   view.rgb.rows, "; they must be aligned"));
+  }
+  CameraView camera;
+  camera.depth = *std::move(decoded_depth);
+  camera.intrinsics = {intrinsics->fx(), intrinsics->fy(), intrinsics->cx(), intrinsics->cy()};
+  if (absl::Status s = camera.intrinsics.Validate(); !s.ok()) return s;
+  if ((intrinsics->width() != 0 && intrinsics->width() != view.rgb.cols) ||
+      (intrinsics->height() != 0 && intrinsics->height() != view.rgb.rows)) {
+    return absl::InvalidArgumentError(absl::StrCat("intrinsics are for ", intrinsics->width(), "×",
+                                                   intrinsics->height(), " but the image is ",
+                                                   view.rgb.cols, "×", view.rgb.rows));
+  }
+  if (camera_pose != nullptr) {
+    absl::StatusOr<geometry::Se3> pose = PoseFromProto(*camera_pose);
+    if (!pose.ok()) return pose.status();
+    camera.map_T_camera = *pose;
+  }
+  view.camera = std::move(camera);
+  return view;
+}
+
+absl::Status PerceptionServiceImpl::DoDetect(const v1::DetectRequest& request,
+                                             v1::DetectResponse* response) const {
+  double min_confidence = detector_->default_min_confidence();
+  if (request.has_min_confidence()) {
+    min_confidence = request.min_confidence();
+    if (!(min_confidence >= 0 && min_confidence <= 1)) {
+      return absl::InvalidArgumentError(absl::StrCat("min_confidence must be in [0, 1], got ", min_confidence));
+    }
+  }
+  absl::StatusOr<DecodedView> view =
+      DecodeView(request.image(), request.has_depth() ? &request.depth() : nullptr,
+                 request.has_intrinsics() ? &request.intrinsics() : nullptr,
+                 request.has_camera_pose() ? &request.camera_pose() : nullptr);
+  if (!view.ok()) return view.status();
+  const absl::Time start = absl::Now();
+  absl::StatusOr<std::vector<Detection>> detections = detector_->Detect(view->rgb, min_confidence);
+  if (!detections.ok()) return detections.status();
+  const std::set<std::string> wanted(request.labels().begin(), request.labels().end());
+  for (const Detection& d : *detections) {
+    if (!wanted.empty() && wanted.count(d.label) == 0) continue;
+    v1::Detection* out = response->add_detections();
+    out->set_label(d.label);
+    out->set_confidence(d.confidence);
+    BoxToProto(d.box, out->mutable_box());
+    out->set_marker_id(d.marker_id);
+    if (!view->camera.has_value()) continue;
+    // A detection without depth readings in its box stays, only without a position.
+    absl::StatusOr<Localization> where = Localize(d.box, *view->camera, config_.localization);
+    if (!where.ok()) continue;
+    out->set_has_position(true);
+    PointToProto(where->camera, out->mutable_position_camera());
+    if (where->map.has_value()) PointToProto(*where->map, out->mutable_position_map());
+  }
+  response->set_detector(detector_->name());
+  response->set_inference_seconds(absl::ToDoubleSeconds(absl::Now() - start));
+  return absl::OkStatus();
+}
+
+absl::Status PerceptionServiceImpl::DoSegmentAndGrasp(const v1::SegmentAndGraspRequest& request,
+                                                      v1::SegmentAndGraspResponse* response) const {
+  if (!request.has_depth() || request.depth().data().empty()) {
+    return absl::InvalidArgumentError("SegmentAndGrasp needs the aligned depth image");
+  }
+  if (!request.has_intrinsics()) return absl::InvalidArgumentError("SegmentAndGrasp needs the intrinsics");
+  if (!request.has_box()) return absl::InvalidArgumentError("SegmentAndGrasp needs the object's box");
+  absl::StatusOr<DecodedView> view = DecodeView(
+      request.image(), &request.depth(), &request.intrinsics(),
+      request.has_camera_pose() ? &request.camera_pose() : nullptr);
+  if (!view.ok()) return view.status();
+  const Box box = BoxFromProto(request.box());
+  if (absl::Status s = box.ValidateIn(view->rgb.cols, view->rgb.rows); !s.ok()) return s;
+  const CameraView& camera = *view->camera;
+  absl::StatusOr<Segmentation> segmentation = Segment(view->rgb, box, camera, config_.segmentation);
+  if (!segmentation.ok()) {
+    if (segmentation.status().code() != absl::StatusCode::kNotFound) return segmentation.status();
+    response->set_grasp_found(false);
+    response->set_rejection_reason(std::string(segmentation.status().message()));
+    return absl::OkStatus();
+  }
+  response->set_mask_png(EncodePng(segmentation->mask));
+  response->set_point_count(static_cast<int>(segmentation->points_camera.size()));
+  PointToProto(segmentation->centroid_camera, response->mutable_centroid_camera());
+  // Gravity in the camera frame: from the pose when known, else the camera held level (y down).
+  geometry::Vec3 up = {0, -1, 0};
+  if (camera.map_T_camera.has_value()) {
+    PointToProto(camera.map_T_camera->Apply(segmentation->centroid_camera), response->mutable_centroid_map());
+    const geometry::Se3 camera_R_map = {{0, 0, 0}, camera.map_T_camera->Inverse().q};
+    up = camera_R_map.Apply({0, 0, 1});
+  }
+  const GraspResult grasp = ProposeGrasp(segmentation->points_camera, up,
+                                         segmentation->centroid_camera, config_.gripper);
+  response->set_grasp_found(grasp.found);
+  if (!grasp.found) {
+    response->set_rejection_reason(grasp.rejection_reason);
+    return absl::OkStatus();
+  }
+  v1::Grasp* out = response->mutable_grasp();
+  const geometry::Se3 camera_T_grasp = GraspPose(grasp);
+  PoseToProto(camera_T_grasp, "camera", out->mutable_pose_camera());
+  if (camera.map_T_camera.has_value()) {
+    PoseToProto(*camera.map_T_camera * camera_T_grasp, "map", out->mutable_pose_map());
+  }
+  out->set_width(grasp.best.width);
+  out->set_quality(grasp.best.quality);
+  out->set_approach(grasp.best.approach);
+  const cv::Point2d pixel = GraspPixel(grasp.centre, camera.intrinsics, segmentation->mask);
+  out->set_pixel_x(pixel.x);
+  out->set_pixel_y(pixel.y);
+  return absl::OkStatus();
+}
+
+grpc::Status PerceptionServiceImpl::Detect(grpc::ServerContext*, const v1::DetectRequest* request,
+                                           v1::DetectResponse* response) {
+  return runtime::ToGrpcStatus(DoDetect(*request, response));
+}
+
+grpc::Status PerceptionServiceImpl::SegmentAndGrasp(grpc::ServerContext*,
+                                                    const v1::SegmentAndGraspRequest* request,
+                                                    v1::SegmentAndGraspResponse* response) {
+  return runtime::ToGrpcStatus(DoSegmentAndGrasp(*request, response));
+}
+
+grpc::Status PerceptionServiceImpl::ListLabels(grpc::ServerContext*, const v1::ListLabelsRequest*,
+                                               v1::ListLabelsResponse* response) {
+  for (const std::string& label : detector_->Labels()) response->add_labels(label);
+  response->set_detector(detector_->name());
+  return grpc::Status::OK;
+}
+
+}  // namespace losae::perception

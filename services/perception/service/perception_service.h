@@ -1,0 +1,58 @@
+// Thin gRPC adapter of the perception core: proto ↔ core conversion and nothing else.
+#ifndef LOSAE_SERVICES_PERCEPTION_SERVICE_PERCEPTION_SERVICE_H_
+#define LOSAE_SERVICES_PERCEPTION_SERVICE_PERCEPTION_SERVICE_H_
+
+#include <memory>
+
+#include "absl/status/statusor.h"
+#include "losae/v1/perception.grpc.pb.h"
+#include "services/perception/core/detector.h"
+#include "services/perception/core/grasp.h"
+#include "services/perception/core/localization.h"
+#include "services/perception/core/segmentation.h"
+
+namespace losae::perception {
+
+struct PerceptionConfig {
+  LocalizationConfig localization;
+  SegmentationConfig segmentation;
+  GripperConfig gripper;
+
+  absl::Status Validate() const;
+};
+
+// The request's pixels and camera, decoded and checked.
+struct DecodedView {
+  cv::Mat rgb;
+  std::optional<CameraView> camera;  // when depth and intrinsics were given
+};
+absl::StatusOr<DecodedView> DecodeView(const v1::Image& image, const v1::DepthImage* depth,
+                                       const v1::CameraIntrinsics* intrinsics,
+                                       const v1::Pose* camera_pose);
+
+class PerceptionServiceImpl final : public v1::PerceptionService::Service {
+ public:
+  PerceptionServiceImpl(std::unique_ptr<Detector> detector, const PerceptionConfig& config)
+      : detector_(std::move(detector)), config_(config) {}
+
+  grpc::Status Detect(grpc::ServerContext* context, const v1::DetectRequest* request,
+                      v1::DetectResponse* response) override;
+  grpc::Status SegmentAndGrasp(grpc::ServerContext* context,
+                               const v1::SegmentAndGraspRequest* request,
+                               v1::SegmentAndGraspResponse* response) override;
+  grpc::Status ListLabels(grpc::ServerContext* context, const v1::ListLabelsRequest* request,
+                          v1::ListLabelsResponse* response) override;
+
+  // The same, without gRPC: the CLI runs them in-process.
+  absl::Status DoDetect(const v1::DetectRequest& request, v1::DetectResponse* response) const;
+  absl::Status DoSegmentAndGrasp(const v1::SegmentAndGraspRequest& request,
+                                 v1::SegmentAndGraspResponse* response) const;
+
+ private:
+  std::unique_ptr<Detector> detector_;
+  PerceptionConfig config_;
+};
+
+}  // namespace losae::perception
+
+#endif  // LOSAE_SERVICES_PERCEPTION_SERVICE_PERCEPTION_SERVICE_H_
