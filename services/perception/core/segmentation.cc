@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <map>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "opencv2/imgproc.hpp"
@@ -18,6 +21,9 @@ absl::Status SegmentationConfig::Validate() const {
   }
   if (grabcut_max_pixels < 64 * 64) return absl::InvalidArgumentError("segmentation: grabcut_max_pixels too small");
   if (max_points < 1) return absl::InvalidArgumentError("segmentation: max_points must be positive");
+  if (!(support_band_m >= 0 && support_band_m < 0.5)) {
+    return absl::InvalidArgumentError("segmentation: support_band_m must be in [0, 0.5)");
+  }
   return absl::OkStatus();
 }
 
@@ -33,9 +39,49 @@ absl::StatusOr<Segmentation> Segment(const cv::Mat& rgb, const Box& box, const C
   if (!seed.ok()) return seed.status();
   const double tolerance = config.depth.depth_tolerance_m;
   const cv::Rect inside = box.PixelRect(rgb.cols, rgb.rows);
-  const cv::Rect roi = box.Expanded(config.context_margin, rgb.cols, rgb.rows).PixelRect(rgb.cols, rgb.rows);
+  // Small (distant) objects need a wider margin for the background to have enough samples.
+  const double margin = std::max(config.context_margin,
+                                 config.min_context_px / std::max(1.0, std::min(box.width(), box.height())));
+  const cv::Rect roi = box.Expanded(margin, rgb.cols, rgb.rows).PixelRect(rgb.cols, rgb.rows);
 
-  // Depth labels in the region: near the seed = the object's depth; far off = surely not it.
+  // Seeds from depth: at the object's depth is probably the object (in the box's middle, surely);
+  // far off its depth is surely not. What depth cannot tell apart is the object and the surface it
+  // stands on: with the camera pose, that surface is found by height and excluded, and the rest at
+  // the object's depth is taken as the object; without it, colour has to decide.
+  const double shrink = (1 - config.depth.inner_fraction) / 2;
+  const cv::Rect core = Box{box.x_min + box.width() * shrink, box.y_min + box.height() * shrink,
+                            box.x_max - box.width() * shrink, box.y_max - box.height() * shrink}
+                            .PixelRect(rgb.cols, rgb.rows);
+  cv::Mat height;  // CV_32F map-frame height of each region pixel with depth; NaN without
+  std::optional<double> support;
+  if (view.map_T_camera.has_value()) {
+    height = cv::Mat(roi.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+    std::map<long, int> outside_heights;  // centimetre bins of the pixels around the box
+    std::vector<double> object_heights;
+    for (int r = 0; r < roi.height; ++r) {
+      const auto* d = view.depth.values.ptr<uint16_t>(roi.y + r);
+      for (int c = 0; c < roi.width; ++c) {
+        if (d[roi.x + c] == 0) continue;
+        const double z = d[roi.x + c] / view.depth.scale;
+        const double h = view.map_T_camera->Apply(view.intrinsics.BackProject(roi.x + c + 0.5, roi.y + r + 0.5, z)).z;
+        height.at<float>(r, c) = static_cast<float>(h);
+        if (!inside.contains({roi.x + c, roi.y + r})) {
+          ++outside_heights[std::lround(h * 100)];
+        } else if (std::abs(z - *seed) <= tolerance) {
+          object_heights.push_back(h);
+        }
+      }
+    }
+    if (!object_heights.empty() && !outside_heights.empty()) {
+      std::nth_element(object_heights.begin(), object_heights.begin() + static_cast<std::ptrdiff_t>(object_heights.size() / 2), object_heights.end());
+      const double object_median = object_heights[object_heights.size() / 2];
+      auto best = outside_heights.end();
+      for (auto it = outside_heights.begin(); it != outside_heights.end(); ++it) {
+        if (it->first / 100.0 < object_median - 0.03 && (best == outside_heights.end() || it->second > best->second)) best = it;
+      }
+      if (best != outside_heights.end()) support = best->first / 100.0;
+    }
+  }
   cv::Mat depth_match(roi.size(), CV_8UC1, cv::Scalar(0));
   cv::Mat seeds(roi.size(), CV_8UC1, cv::Scalar(cv::GC_BGD));
   int probable = 0;
@@ -43,21 +89,26 @@ absl::StatusOr<Segmentation> Segment(const cv::Mat& rgb, const Box& box, const C
     const auto* d = view.depth.values.ptr<uint16_t>(roi.y + r);
     for (int c = 0; c < roi.width; ++c) {
       const int col = roi.x + c, row = roi.y + r;
-      const bool in_box = inside.contains({col, row});
       const uint16_t raw = d[col];
       uint8_t label;
       if (raw == 0) {
         label = cv::GC_PR_BGD;  // a hole: let colour decide
       } else {
         const double off = std::abs(raw / view.depth.scale - *seed);
+        const bool on_support =
+            support.has_value() && std::abs(height.at<float>(r, c) - *support) < config.support_band_m;
         if (off <= tolerance) {
           depth_match.at<uint8_t>(r, c) = 255;
-          label = in_box ? cv::GC_PR_FGD : cv::GC_PR_BGD;
+          if (on_support) {
+            label = cv::GC_PR_BGD;  // the ground, or the object's foot: colour decides
+          } else {
+            label = support.has_value() || core.contains({col, row}) ? cv::GC_FGD : cv::GC_PR_FGD;
+            if (inside.contains({col, row})) ++probable;
+          }
         } else {
           label = off <= 2 * tolerance ? cv::GC_PR_BGD : cv::GC_BGD;
         }
       }
-      if (label == cv::GC_PR_FGD) ++probable;
       seeds.at<uint8_t>(r, c) = label;
     }
   }

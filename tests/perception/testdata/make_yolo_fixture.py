@@ -51,10 +51,12 @@ def build(with_reshape):
     nodes = [
         helper.make_node("GlobalAveragePool", ["images"], ["pooled"]),
         helper.make_node("Flatten", ["pooled"], ["flat"], axis=1),
-        helper.make_node("Gemm", ["flat", "weights", "bias"], ["scores" if with_reshape else "output0"]),
+        # transB as PyTorch exports linear layers: the weights are [outputs, inputs].
+        helper.make_node("Gemm", ["flat", "weights", "bias"], ["scores" if with_reshape else "output0"],
+                         transB=1),
     ]
     initializers = [
-        numpy_helper.from_array(weights.reshape(3, rows * n), "weights"),
+        numpy_helper.from_array(weights.reshape(3, rows * n).T.copy(), "weights"),
         numpy_helper.from_array(bias.reshape(rows * n), "bias"),
     ]
     if with_reshape:
