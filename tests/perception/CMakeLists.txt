@@ -7,3 +7,5 @@ add_test(NAME yolo_fixture_reproducible
 set_tests_properties(yolo_fixture_reproducible PROPERTIES LABELS unit TIMEOUT 60)
 losae_test(NAME grasp_test SOURCES grasp_test.cc
            DEPS losae::perception_core losae::perception_scenes LABEL unit)
+losae_test(NAME localization_test SOURCES localization_test.cc
+           DEPS losae::perception_core losae::perception_scenes LABEL unit)

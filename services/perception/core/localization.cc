@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -52,6 +53,13 @@ absl::Status LocalizationConfig::Validate() const {
     return absl::InvalidArgumentError("localisation: need 0 <= min_depth_m < max_depth_m");
   }
   if (min_points < 1) return absl::InvalidArgumentError("localisation: min_points must be at least 1");
+  if (!(inlier_radius_m > 0)) return absl::InvalidArgumentError("localisation: inlier_radius_m must be positive");
+  if (!(support_band_m >= 0 && support_band_m < 0.5)) {
+    return absl::InvalidArgumentError("localisation: support_band_m must be in [0, 0.5)");
+  }
+  if (!(support_context >= 0 && support_context <= 2)) {
+    return absl::InvalidArgumentError("localisation: support_context must be in [0, 2]");
+  }
   return absl::OkStatus();
 }
 
@@ -91,6 +99,51 @@ absl::StatusOr<double> SeedDepth(const Box& box, const DepthImage& depth, const 
   return Median(&cluster);
 }
 
+double PixelHeight(const CameraView& view, int row, int col) {
+  const double z = view.depth.MetresAt(row, col);
+  return view.map_T_camera->Apply(view.intrinsics.BackProject(col + 0.5, row + 0.5, z)).z;
+}
+
+std::optional<double> SupportHeight(const Box& box, const CameraView& view, double seed_depth,
+                                    const LocalizationConfig& config, double context_fraction) {
+  if (!view.map_T_camera.has_value()) return std::nullopt;
+  const int cols = view.depth.values.cols, rows = view.depth.values.rows;
+  const cv::Rect inside = box.PixelRect(cols, rows);
+  // The object's own height from the box's middle, where the seed depth came from: the rim of a
+  // loose box is often the very ground we are looking for.
+  const double shrink = (1 - config.inner_fraction) / 2;
+  const cv::Rect middle = Box{box.x_min + box.width() * shrink, box.y_min + box.height() * shrink,
+                              box.x_max - box.width() * shrink, box.y_max - box.height() * shrink}
+                              .PixelRect(cols, rows);
+  const cv::Rect region = box.Expanded(context_fraction, cols, rows).PixelRect(cols, rows);
+  std::map<long, int> around;  // centimetre bins
+  std::vector<double> object;
+  for (int r = region.y; r < region.y + region.height; ++r) {
+    const auto* d = view.depth.values.ptr<uint16_t>(r);
+    for (int c = region.x; c < region.x + region.width; ++c) {
+      if (d[c] == 0) continue;
+      const double h = PixelHeight(view, r, c);
+      if (!inside.contains({c, r})) {
+        ++around[std::lround(h * 100)];
+      } else if (middle.contains({c, r}) &&
+                 std::abs(d[c] / view.depth.scale - seed_depth) <= config.depth_tolerance_m) {
+        object.push_back(h);
+      }
+    }
+  }
+  if (object.empty()) return std::nullopt;
+  const double object_median = Median(&object);
+  std::optional<double> support;
+  int support_count = 0;
+  for (const auto& [bin, count] : around) {
+    if (bin / 100.0 < object_median - 0.03 && count > support_count) {
+      support = bin / 100.0;
+      support_count = count;
+    }
+  }
+  return support;
+}
+
 absl::StatusOr<Localization> Localize(const Box& box, const CameraView& view,
                                       const LocalizationConfig& config, const cv::Mat& mask) {
   if (absl::Status s = config.Validate(); !s.ok()) return s;
@@ -98,6 +151,8 @@ absl::StatusOr<Localization> Localize(const Box& box, const CameraView& view,
   absl::StatusOr<double> seed = SeedDepth(box, view.depth, mask, config);
   if (!seed.ok()) return seed.status();
   const cv::Rect rect = box.PixelRect(view.depth.values.cols, view.depth.values.rows);
+  const std::optional<double> support =
+      SupportHeight(box, view, *seed, config, config.support_context);
   std::vector<double> xs, ys, zs;
   for (int r = rect.y; r < rect.y + rect.height; ++r) {
     const auto* d = view.depth.values.ptr<uint16_t>(r);
@@ -106,6 +161,9 @@ absl::StatusOr<Localization> Localize(const Box& box, const CameraView& view,
       if (d[c] == 0 || (m != nullptr && m[c] == 0)) continue;
       const double z = d[c] / view.depth.scale;
       if (std::abs(z - *seed) > config.depth_tolerance_m) continue;
+      if (support.has_value() && std::abs(PixelHeight(view, r, c) - *support) < config.support_band_m) {
+        continue;  // the ground (or table) around the object's foot
+      }
       const geometry::Vec3 p = view.intrinsics.BackProject(c + 0.5, r + 0.5, z);
       xs.push_back(p.x);
       ys.push_back(p.y);
@@ -119,7 +177,20 @@ absl::StatusOr<Localization> Localize(const Box& box, const CameraView& view,
   Localization out;
   out.points = static_cast<int>(xs.size());
   out.seed_depth_m = *seed;
-  out.camera = {Median(&xs), Median(&ys), Median(&zs)};
+  // The per-axis median is robust but biased on a visible surface that bends (the front and top
+  // of a box); the mean of the points near it is not.
+  std::vector<double> mx = xs, my = ys, mz = zs;
+  const geometry::Vec3 median = {Median(&mx), Median(&my), Median(&mz)};
+  geometry::Vec3 sum;
+  int inliers = 0;
+  const double r2 = config.inlier_radius_m * config.inlier_radius_m;
+  for (size_t i = 0; i < xs.size(); ++i) {
+    const double dx = xs[i] - median.x, dy = ys[i] - median.y, dz = zs[i] - median.z;
+    if (dx * dx + dy * dy + dz * dz > r2) continue;
+    sum = {sum.x + xs[i], sum.y + ys[i], sum.z + zs[i]};
+    ++inliers;
+  }
+  out.camera = inliers > 0 ? geometry::Vec3{sum.x / inliers, sum.y / inliers, sum.z / inliers} : median;
   if (view.map_T_camera.has_value()) out.map = view.map_T_camera->Apply(out.camera);
   return out;
 }

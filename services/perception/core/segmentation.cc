@@ -21,9 +21,6 @@ absl::Status SegmentationConfig::Validate() const {
   }
   if (grabcut_max_pixels < 64 * 64) return absl::InvalidArgumentError("segmentation: grabcut_max_pixels too small");
   if (max_points < 1) return absl::InvalidArgumentError("segmentation: max_points must be positive");
-  if (!(support_band_m >= 0 && support_band_m < 0.5)) {
-    return absl::InvalidArgumentError("segmentation: support_band_m must be in [0, 0.5)");
-  }
   return absl::OkStatus();
 }
 
@@ -52,36 +49,7 @@ absl::StatusOr<Segmentation> Segment(const cv::Mat& rgb, const Box& box, const C
   const cv::Rect core = Box{box.x_min + box.width() * shrink, box.y_min + box.height() * shrink,
                             box.x_max - box.width() * shrink, box.y_max - box.height() * shrink}
                             .PixelRect(rgb.cols, rgb.rows);
-  cv::Mat height;  // CV_32F map-frame height of each region pixel with depth; NaN without
-  std::optional<double> support;
-  if (view.map_T_camera.has_value()) {
-    height = cv::Mat(roi.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
-    std::map<long, int> outside_heights;  // centimetre bins of the pixels around the box
-    std::vector<double> object_heights;
-    for (int r = 0; r < roi.height; ++r) {
-      const auto* d = view.depth.values.ptr<uint16_t>(roi.y + r);
-      for (int c = 0; c < roi.width; ++c) {
-        if (d[roi.x + c] == 0) continue;
-        const double z = d[roi.x + c] / view.depth.scale;
-        const double h = view.map_T_camera->Apply(view.intrinsics.BackProject(roi.x + c + 0.5, roi.y + r + 0.5, z)).z;
-        height.at<float>(r, c) = static_cast<float>(h);
-        if (!inside.contains({roi.x + c, roi.y + r})) {
-          ++outside_heights[std::lround(h * 100)];
-        } else if (std::abs(z - *seed) <= tolerance) {
-          object_heights.push_back(h);
-        }
-      }
-    }
-    if (!object_heights.empty() && !outside_heights.empty()) {
-      std::nth_element(object_heights.begin(), object_heights.begin() + static_cast<std::ptrdiff_t>(object_heights.size() / 2), object_heights.end());
-      const double object_median = object_heights[object_heights.size() / 2];
-      auto best = outside_heights.end();
-      for (auto it = outside_heights.begin(); it != outside_heights.end(); ++it) {
-        if (it->first / 100.0 < object_median - 0.03 && (best == outside_heights.end() || it->second > best->second)) best = it;
-      }
-      if (best != outside_heights.end()) support = best->first / 100.0;
-    }
-  }
+  const std::optional<double> support = SupportHeight(box, view, *seed, config.depth, margin);
   cv::Mat depth_match(roi.size(), CV_8UC1, cv::Scalar(0));
   cv::Mat seeds(roi.size(), CV_8UC1, cv::Scalar(cv::GC_BGD));
   int probable = 0;
@@ -96,7 +64,7 @@ absl::StatusOr<Segmentation> Segment(const cv::Mat& rgb, const Box& box, const C
       } else {
         const double off = std::abs(raw / view.depth.scale - *seed);
         const bool on_support =
-            support.has_value() && std::abs(height.at<float>(r, c) - *support) < config.support_band_m;
+            support.has_value() && std::abs(PixelHeight(view, row, col) - *support) < config.depth.support_band_m;
         if (off <= tolerance) {
           depth_match.at<uint8_t>(r, c) = 255;
           if (on_support) {

@@ -22,8 +22,6 @@ struct SegmentationConfig {
   // ... and by at least this many pixels.
   double min_context_px = 24;
   int grabcut_iterations = 3;
-  // With the camera pose: pixels this close to the support surface's height are not the object.
-  double support_band_m = 0.02;
   // GrabCut runs on at most this many pixels (the region is scaled down, the mask back up).
   int grabcut_max_pixels = 160 * 160;
   // At most this many points are returned (a regular subsample of the mask).
