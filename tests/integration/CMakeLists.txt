@@ -27,3 +27,10 @@ losae_test(NAME reasoning_service_test SOURCES reasoning_service_test.cc LABEL i
 target_compile_definitions(reasoning_service_test PRIVATE
   LOSAE_REASONING="$<TARGET_FILE:losae-reasoning>" LOSAE_FAKE_LLM="$<TARGET_FILE:losae-fake-llm>")
 add_dependencies(reasoning_service_test losae-reasoning losae-fake-llm)
+
+losae_test(NAME perception_service_test SOURCES perception_service_test.cc LABEL integration
+           DEPS losae::test_support losae::proto losae::perception_core losae::perception_scenes
+                opencv_imgcodecs)
+target_compile_definitions(perception_service_test PRIVATE
+  LOSAE_PERCEPTION="$<TARGET_FILE:losae-perception>")
+add_dependencies(perception_service_test losae-perception)

@@ -103,14 +103,20 @@ GraspResult ProposeGrasp(const std::vector<geometry::Vec3>& points_in, const geo
       {"side", view_h, up, config.side_factor},
   };
   const double usable = config.max_opening_m - 2 * config.clearance_m;
+  // The narrowest axis thick enough to hold, and the thickest of those too thin, for the reason.
   double narrowest = std::numeric_limits<double>::infinity();
+  double thickest_thin = 0;
   for (const Option& option : options) {
     GraspCandidate c;
     c.approach = option.approach;
     c.approach_dir = FromEigen(option.approach_dir);
     c.closing_dir = FromEigen(option.closing);
     c.width = Width(points, option.closing, config.trim_percentile);
-    narrowest = std::min(narrowest, c.width);
+    if (c.width >= config.min_width_m) {
+      narrowest = std::min(narrowest, c.width);
+    } else {
+      thickest_thin = std::max(thickest_thin, c.width);
+    }
     c.feasible = c.width >= config.min_width_m && c.width <= usable;
     c.quality = c.feasible ? (1 - c.width / config.max_opening_m) * option.factor : 0;
     result.candidates.push_back(c);
@@ -120,13 +126,13 @@ GraspResult ProposeGrasp(const std::vector<geometry::Vec3>& points_in, const geo
     }
   }
   if (!result.found) {
-    if (narrowest > usable) {
+    if (std::isfinite(narrowest)) {
       result.rejection_reason = absl::StrFormat(
           "too wide: %.3f m across its narrowest graspable axis; the gripper takes %.3f m "
           "(%.3f m opening less clearance)", narrowest, usable, config.max_opening_m);
     } else {
       result.rejection_reason =
-          absl::StrFormat("too thin: %.4f m across; the gripper needs at least %.4f m", narrowest,
+          absl::StrFormat("too thin: %.4f m across; the gripper needs at least %.4f m", thickest_thin,
                           config.min_width_m);
     }
   }
