@@ -164,6 +164,23 @@ TEST(RobotCommandTest, StatusNavigateAndCaptureAgainstTheSimulator) {
   EXPECT_TRUE(std::ifstream(out + "/color.png").good());
   nlohmann::json camera = nlohmann::json::parse(std::ifstream(out + "/camera.json"));
   EXPECT_EQ(camera["width"], 640);
+  // What the robot saw, through `losae detect` with the world as the label map: from ts2 the
+  // watering can at ts1, (1.5, 26.3), about 4.5 m away.
+  testing::CommandResult detect = testing::RunCommand(
+      {LOSAE_CLI, "detect", out + "/color.png", "--depth", out + "/depth_mm.png", "--camera",
+       out + "/camera.json", "--label_map", kCampus, "--out", out + "/annotated.png"});
+  ASSERT_EQ(detect.exit_code, 0) << detect.output;
+  EXPECT_THAT(detect.output, HasSubstr("watering can"));
+  EXPECT_THAT(detect.output, HasSubstr("1.5"));
+  EXPECT_THAT(detect.output, HasSubstr("26.3"));
+  EXPECT_THAT(detect.output, HasSubstr("by aruco"));
+  EXPECT_TRUE(std::ifstream(out + "/annotated.png").good());
+  testing::CommandResult no_image = testing::RunCommand({LOSAE_CLI, "detect"});
+  EXPECT_EQ(no_image.exit_code, 2);
+  testing::CommandResult missing = testing::RunCommand(
+      {LOSAE_CLI, "detect", out + "/nothing.png", "--label_map", kCampus});
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_THAT(missing.output, HasSubstr("cannot open"));
   testing::CommandResult unknown = robot({"navigate", "nowhere"});
   EXPECT_EQ(unknown.exit_code, 1);
   EXPECT_THAT(unknown.output, HasSubstr("STATUS_UNKNOWN_WAYPOINT"));

@@ -15,5 +15,10 @@ losae_library(NAME cli_robot SOURCES robot_command.cc
               DEPS losae::spot_client losae::config
               PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
 target_include_directories(losae_cli_robot SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+losae_library(NAME cli_detect SOURCES detect_command.cc
+              DEPS losae::perception_service losae::config
+              PRIVATE_DEPS losae::grpc_status nlohmann_json::nlohmann_json opencv_imgcodecs
+                           opencv_imgproc absl::str_format)
 losae_executable(NAME losae SOURCES main.cc
-                 DEPS losae::cli_world losae::cli_plan losae::cli_score losae::cli_robot)
+                 DEPS losae::cli_world losae::cli_plan losae::cli_score losae::cli_robot
+                      losae::cli_detect)

@@ -17,6 +17,8 @@ int RunPlanCommand(const CommandArgs& args);
 int RunScoreCommand(const CommandArgs& args);
 // `losae robot status|navigate WAYPOINT|capture --out DIR`.
 int RunRobotCommand(const CommandArgs& args);
+// `losae detect IMAGE [--depth D --intrinsics fx,fy,cx,cy | --camera F] [--out annotated.png]`.
+int RunDetectCommand(const CommandArgs& args);
 
 }  // namespace losae::cli
 

@@ -24,6 +24,8 @@ const std::vector<Group>& Groups() {
        losae::cli::RunScoreCommand},
       {"robot", "status | navigate WAYPOINT | capture --out DIR   check a robot or the simulator",
        losae::cli::RunRobotCommand},
+      {"detect", "IMAGE [--depth D --camera F] [--out F]   detect and locate objects in an image",
+       losae::cli::RunDetectCommand},
   };
   return *groups;
 }
