@@ -7,3 +7,6 @@ losae_executable(NAME reasoning_benchmark SOURCES reasoning_benchmark.cc
 target_compile_definitions(reasoning_benchmark PRIVATE
   LOSAE_FAKE_LLM="$<TARGET_FILE:losae-fake-llm>" LOSAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(reasoning_benchmark losae-fake-llm)
+losae_executable(NAME perception_benchmark SOURCES perception_benchmark.cc
+                 DEPS losae::perception_service losae::perception_scenes benchmark::benchmark)
+target_compile_definitions(perception_benchmark PRIVATE LOSAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
