@@ -114,7 +114,27 @@ void OfflineFigures() {
     times.push_back(Seconds(start));
   }
   std::sort(times.begin(), times.end());
-  std::printf("  30 labels: median %.2f ms, max %.2f ms\n", times[25] * 1e3, times.back() * 1e3);
+  std::printf("  30 labels, two targets alternating: median %.2f ms, max %.2f ms (the first call)\n",
+              times[25] * 1e3, times.back() * 1e3);
+  // A new target each call, as each FindObject brings: nothing of it is memoised yet.
+  std::vector<std::string> targets;
+  for (const char* world : {"/tools/worlds/campus_farm.json", "/tools/worlds/valley_market_garden.json"}) {
+    const absl::StatusOr<world::World> farm = world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + world);
+    if (!farm.ok()) continue;
+    for (const world::Trial& t : farm->trials) {
+      if (std::find(targets.begin(), targets.end(), t.target) == targets.end()) targets.push_back(t.target);
+    }
+  }
+  std::vector<double> fresh;
+  for (const std::string& target : targets) {
+    const auto start = std::chrono::steady_clock::now();
+    (void)(*scorer)->ScoreObjects(target, labels, absl::InfiniteFuture());
+    fresh.push_back(Seconds(start));
+  }
+  std::sort(fresh.begin(), fresh.end());
+  std::printf("  30 labels, %zu distinct new targets: median %.2f ms, p90 %.2f ms, max %.2f ms\n",
+              fresh.size(), fresh[fresh.size() / 2] * 1e3, fresh[fresh.size() * 9 / 10] * 1e3,
+              fresh.back() * 1e3);
 }
 
 // Top-1 / top-3 on the development set (never the trials) for a scorer configuration.

@@ -34,7 +34,8 @@ absl::StatusOr<std::unique_ptr<Embeddings>> Embeddings::Open(const std::string& 
     close(fd);
     return absl::DataLossError(absl::StrCat(path, ": too short to be a word-vector file"));
   }
-  void* map = mmap(nullptr, static_cast<size_t>(info.st_size), PROT_READ, MAP_SHARED, fd, 0);
+  // Populated now, so the first query after load does not pay for page faults.
+  void* map = mmap(nullptr, static_cast<size_t>(info.st_size), PROT_READ, MAP_SHARED | MAP_POPULATE, fd, 0);
   close(fd);
   if (map == MAP_FAILED) return absl::InternalError(absl::StrCat("mmap ", path, " failed"));
   std::unique_ptr<Embeddings> e(new Embeddings());

@@ -51,7 +51,8 @@ absl::StatusOr<std::unique_ptr<WordNet>> WordNet::Open(const std::string& dir) {
   if (fd < 0) return absl::NotFoundError(absl::StrCat("cannot open ", data_path));
   struct stat info {};
   fstat(fd, &info);
-  void* map = mmap(nullptr, static_cast<size_t>(info.st_size), PROT_READ, MAP_SHARED, fd, 0);
+  // Populated now, so the first query after load does not pay for page faults.
+  void* map = mmap(nullptr, static_cast<size_t>(info.st_size), PROT_READ, MAP_SHARED | MAP_POPULATE, fd, 0);
   close(fd);
   if (map == MAP_FAILED) return absl::InternalError(absl::StrCat("mmap ", data_path, " failed"));
   wn->data_ = static_cast<const char*>(map);
