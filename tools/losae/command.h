@@ -19,6 +19,10 @@ int RunScoreCommand(const CommandArgs& args);
 int RunRobotCommand(const CommandArgs& args);
 // `losae detect IMAGE [--depth D --intrinsics fx,fy,cx,cy | --camera F] [--out annotated.png]`.
 int RunDetectCommand(const CommandArgs& args);
+// `losae explore|find|episodes|episode|objects|forget|cancel` against losae-orchestrator.
+int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args);
+// `losae sim place --world F --trial N | truth` against losae-spot-sim.
+int RunSimCommand(const CommandArgs& args);
 
 }  // namespace losae::cli
 

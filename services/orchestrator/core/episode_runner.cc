@@ -1,0 +1,415 @@
+#include "services/orchestrator/core/episode_runner.h"
+
+#include <cmath>
+#include <set>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/time/clock.h"
+#include "google/protobuf/util/time_util.h"
+
+namespace losae::orchestrator {
+namespace {
+
+using google::protobuf::util::TimeUtil;
+
+bool IsEstop(const absl::Status& s) { return absl::StrContains(s.message(), "estop"); }
+bool IsLeaseLoss(const absl::Status& s) { return absl::StrContains(s.message(), "lease"); }
+
+}  // namespace
+
+std::vector<std::string> MethodNames() {
+  return {"losae", "expected_distance", "room_search", "hottest_object", "hottest_waypoint"};
+}
+
+absl::Status EpisodeConfig::Validate() const {
+  if (!(min_confidence >= 0 && min_confidence <= 1)) return absl::InvalidArgumentError("min_confidence must be in [0, 1]");
+  if (!(stop_mass > 0 && stop_mass <= 1)) return absl::InvalidArgumentError("stop_mass must be in (0, 1]");
+  if (!(miss_rate >= 0 && miss_rate < 1)) return absl::InvalidArgumentError("miss_rate must be in [0, 1)");
+  if (!(approach_standoff_m > 0 && approach_standoff_m < 0.5)) {
+    return absl::InvalidArgumentError("approach_standoff_m must be in (0, 0.5): the target counts as reached within 0.5 m");
+  }
+  if (!(found_prior_weight >= 0 && found_prior_weight < 1)) return absl::InvalidArgumentError("found_prior_weight must be in [0, 1)");
+  if (found_prior_half_life <= absl::ZeroDuration()) return absl::InvalidArgumentError("found_prior_half_life must be positive");
+  return absl::OkStatus();
+}
+
+void EpisodeRunner::Emit(v1::EpisodeState state, const std::string& message,
+                         const std::function<void(v1::EpisodeEvent*)>& details) {
+  v1::EpisodeEvent* event = episode_.add_events();
+  event->set_episode_id(episode_.id());
+  event->set_state(state);
+  event->set_message(message);
+  *event->mutable_time() = TimeUtil::GetCurrentTime();
+  event->set_progress(std::min(1.0, progress_));
+  event->set_distance_walked(Walked());
+  event->set_stop_index(stop_index_);
+  event->set_stop_count(stop_count_);
+  if (details) details(event);
+  episode_.set_state(state);
+  episode_.set_distance_walked(Walked());
+  publish_(episode_);
+}
+
+v1::Episode EpisodeRunner::Finish(v1::EpisodeState state, const std::string& message, const std::string& reason) {
+  (void)deps_.robot->Stow();
+  *episode_.mutable_finished() = TimeUtil::GetCurrentTime();
+  episode_.set_failure_reason(reason);
+  Emit(state, message, [&](v1::EpisodeEvent* e) { e->set_failure_reason(reason); });
+  return episode_;
+}
+
+bool EpisodeRunner::Reason(const std::vector<MemoryObject>& objects) {
+  const std::string& target = episode_.request().target_label();
+  std::vector<std::string> labels;
+  std::map<std::string, int> instances_of;
+  for (const MemoryObject& o : objects) {
+    if (instances_of[o.label]++ == 0) labels.push_back(o.label);
+  }
+  Emit(v1::EPISODE_STATE_REASONING, absl::StrCat("asking where a ", target, " would be, among ", labels.size(),
+                                                 " kinds of remembered objects"));
+  v1::ScoreObjectsRequest request;
+  request.set_target_label(target);
+  for (const std::string& l : labels) request.add_seen_labels(l);
+  absl::StatusOr<v1::ScoreObjectsResponse> scores = deps_.reasoning->ScoreObjects(request);
+  std::map<std::string, v1::ScoredObject> by_label;
+  if (scores.ok()) {
+    for (const v1::ScoredObject& s : scores->scores()) by_label[s.label()] = s;
+    if (scores->degraded()) {
+      episode_.set_degraded(true);
+      episode_.set_degraded_reason(scores->degraded_reason());
+    }
+  } else if (scores.status().code() == absl::StatusCode::kInvalidArgument) {
+    return false;  // the caller reports it
+  } else {
+    // No reasoning: every kind of object equally likely, i.e. planning by distance alone.
+    episode_.set_degraded(true);
+    episode_.set_degraded_reason(absl::StrCat("reasoning unavailable (", scores.status().message(),
+                                              "); uniform probabilities"));
+    for (const std::string& l : labels) {
+      v1::ScoredObject s;
+      s.set_label(l);
+      s.set_probability(1.0 / static_cast<double>(labels.size()));
+      by_label[l] = s;
+    }
+  }
+  double prior = 0;
+  absl::StatusOr<std::optional<FoundRecord>> last = deps_.memory->LastFound(target);
+  if (last.ok() && last->has_value()) {
+    const double age = absl::ToDoubleSeconds(absl::Now() - (*last)->time);
+    prior = config_.found_prior_weight * std::pow(0.5, age / absl::ToDoubleSeconds(config_.found_prior_half_life));
+  }
+  instances_.clear();
+  for (const MemoryObject& o : objects) {
+    const double p = by_label.count(o.label) ? by_label[o.label].probability() : 0.0;
+    instances_.push_back({o, (1 - prior) * p / instances_of[o.label]});
+  }
+  if (prior > 1e-3) {
+    MemoryObject where;
+    where.label = absl::StrCat(target, " (where last found)");
+    where.waypoint_id = (*last)->waypoint_id;
+    where.position = (*last)->position;
+    instances_.push_back({where, prior});
+  }
+  episode_.clear_distribution();
+  for (const Instance& inst : instances_) {
+    v1::ScoredObject* out = episode_.add_distribution();
+    if (inst.object.id > 0 && by_label.count(inst.object.label)) *out = by_label[inst.object.label];
+    out->set_label(inst.object.label);
+    out->set_probability(inst.probability);
+    out->set_waypoint_id(inst.object.waypoint_id);
+    if (inst.object.id > 0) out->set_object_id(absl::StrCat("o", inst.object.id));
+  }
+  std::vector<std::pair<double, std::string>> top;
+  for (const auto& [label, s] : by_label) top.push_back({s.probability(), label});
+  std::sort(top.rbegin(), top.rend());
+  std::vector<std::string> best;
+  for (size_t i = 0; i < top.size() && i < 3; ++i) best.push_back(absl::StrFormat("%s %.2f", top[i].second, top[i].first));
+  Emit(v1::EPISODE_STATE_REASONING,
+       absl::StrCat("most likely near: ", absl::StrJoin(best, ", "), prior > 1e-3 ? absl::StrFormat(
+           "; last found at %s (weight %.2f)", (*last)->waypoint_id, prior) : "",
+                    episode_.degraded() ? " [degraded]" : ""),
+       [&](v1::EpisodeEvent* e) { *e->mutable_distribution() = episode_.distribution(); });
+  return true;
+}
+
+bool EpisodeRunner::Plan(const std::string& from, const std::map<std::string, double>& belief) {
+  const v1::FindObjectRequest& req = episode_.request();
+  v1::PlanSearchRequest request;
+  *request.mutable_graph() = deps_.robot->graph_proto();
+  request.set_start_waypoint_id(from);
+  request.set_objective(req.method());
+  request.set_solver(req.solver().empty() ? "auto" : req.solver());
+  // The planner orders every stop; the give-up rule is applied here as stops are visited.
+  request.mutable_params()->set_stop_mass(1.0);
+  std::map<std::string, double> original;
+  for (const Instance& inst : instances_) original[inst.object.waypoint_id] += inst.probability;
+  std::set<std::string> labels;
+  for (const Instance& inst : instances_) {
+    auto b = belief.find(inst.object.waypoint_id);
+    if (b == belief.end() || original[inst.object.waypoint_id] <= 0) continue;
+    v1::ScoredObject* o = request.add_objects();
+    o->set_label(inst.object.label);
+    o->set_waypoint_id(inst.object.waypoint_id);
+    o->set_probability(inst.probability * b->second / original[inst.object.waypoint_id]);
+    labels.insert(inst.object.label);
+  }
+  if (req.method() == "room_search") {
+    v1::ScoreRoomsRequest rooms;
+    rooms.set_target_label(req.target_label());
+    for (const auto& [room, members] : deps_.robot->rooms()) rooms.add_room_names(room);
+    absl::StatusOr<v1::ScoreRoomsResponse> room_scores = deps_.reasoning->ScoreRooms(rooms);
+    v1::SimilarityRequest similarity;
+    similarity.set_target_label(req.target_label());
+    for (const std::string& l : labels) similarity.add_labels(l);
+    absl::StatusOr<v1::SimilarityResponse> similar = deps_.reasoning->Similarity(similarity);
+    if (!room_scores.ok() || !similar.ok()) {
+      episode_.set_degraded(true);
+      episode_.set_degraded_reason("room search without reasoning: rooms and similarities unavailable");
+    }
+    if (room_scores.ok()) {
+      for (const v1::RoomScore& r : room_scores->scores()) {
+        v1::RoomProbability* out = request.add_rooms();
+        out->set_name(r.room());
+        out->set_probability(r.probability());
+      }
+    }
+    std::map<std::string, double> by_label;
+    if (similar.ok()) {
+      for (const v1::LabelSimilarity& s : similar->similarities()) by_label[s.label()] = s.similarity();
+    }
+    std::map<std::string, double> by_waypoint;
+    for (const v1::ScoredObject& o : request.objects()) {
+      by_waypoint[o.waypoint_id()] = std::max(by_waypoint[o.waypoint_id()], by_label[o.label()]);
+    }
+    for (const auto& [w, s] : by_waypoint) {
+      v1::WaypointSimilarity* out = request.add_similarity();
+      out->set_waypoint_id(w);
+      out->set_similarity(s);
+    }
+  }
+  absl::StatusOr<v1::PlanSearchResponse> plan = deps_.planning->PlanSearch(request);
+  if (!plan.ok()) {
+    Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("planning failed: ", plan.status().message()),
+           absl::StrCat("planning failed: ", plan.status().message()));
+    return false;
+  }
+  plan_ = *std::move(plan);
+  *episode_.add_plans() = plan_;
+  stop_count_ = stop_index_ + plan_.stops_size();
+  std::vector<std::string> route;
+  for (const v1::PlannedStop& s : plan_.stops()) route.push_back(s.waypoint_id());
+  Emit(v1::EPISODE_STATE_PLANNING,
+       absl::StrFormat("%s plan from %s: %d stops (%s), %.1f m in all", req.method(), from, plan_.stops_size(),
+                       absl::StrJoin(route, " → "),
+                       plan_.stops_size() > 0 ? plan_.stops(plan_.stops_size() - 1).cumulative_distance() : 0.0),
+       [&](v1::EpisodeEvent* e) { *e->mutable_plan() = plan_; });
+  return true;
+}
+
+std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, v1::StopResult* result,
+                                                 v1::DetectRequest* capture_out) {
+  const v1::FindObjectRequest& req = episode_.request();
+  const double min_confidence = req.has_min_confidence() ? req.min_confidence() : config_.min_confidence;
+  for (const Instance& inst : instances_) {
+    if (inst.object.waypoint_id != waypoint) continue;
+    for (double offset : config_.scan_yaw_offsets) {
+      if (cancelled_.load()) return std::nullopt;
+      if (absl::Status s = deps_.robot->LookAt(inst.object.position, offset); !s.ok()) continue;
+      absl::StatusOr<v1::DetectRequest> capture = deps_.robot->Capture();
+      if (!capture.ok()) {
+        result->set_skip_reason(absl::StrCat("a capture failed: ", capture.status().message()));
+        continue;
+      }
+      capture->set_min_confidence(min_confidence);
+      capture->add_labels(req.target_label());
+      absl::StatusOr<v1::DetectResponse> detected = deps_.perception->Detect(*capture);
+      if (!detected.ok()) {
+        result->set_skip_reason(absl::StrCat("detection failed: ", detected.status().message()));
+        continue;
+      }
+      for (const v1::Detection& d : detected->detections()) {
+        *result->add_detections() = d;
+        if (d.has_position()) {
+          *capture_out = *std::move(capture);
+          return d;
+        }
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+v1::Episode EpisodeRunner::Run(v1::Episode episode) {
+  episode_ = std::move(episode);
+  start_distance_ = deps_.robot->distance_walked();
+  v1::FindObjectRequest& req = *episode_.mutable_request();
+  if (req.method().empty()) req.set_method("losae");
+  const double stop_mass = req.has_stop_mass() ? req.stop_mass() : config_.stop_mass;
+  const std::string& target = req.target_label();
+
+  absl::StatusOr<std::string> start = deps_.robot->CurrentWaypoint();
+  if (!start.ok()) return Finish(v1::EPISODE_STATE_FAILED, "the robot cannot say where it is", std::string(start.status().message()));
+  episode_.set_start_waypoint_id(*start);
+  absl::StatusOr<std::vector<MemoryObject>> objects = deps_.memory->List();
+  if (!objects.ok() || objects->empty()) {
+    return Finish(v1::EPISODE_STATE_FAILED, "the object memory is empty: explore first", "empty memory");
+  }
+  if (!Reason(*objects)) {
+    return Finish(v1::EPISODE_STATE_FAILED, "reasoning refused the request", "reasoning refused the request");
+  }
+  std::map<std::string, double> original;  // waypoint → its share of the probability
+  for (const Instance& inst : instances_) original[inst.object.waypoint_id] += inst.probability;
+  std::map<std::string, double> belief = original;
+  if (!Plan(*start, belief)) return episode_;
+
+  std::set<std::string> visited;
+  std::optional<v1::Detection> found;
+  v1::DetectRequest found_view;
+  std::string found_waypoint;
+  int next = 0;
+  while (next < plan_.stops_size()) {
+    const v1::PlannedStop stop = plan_.stops(next++);
+    const std::string& waypoint = stop.waypoint_id();
+    if (visited.count(waypoint)) continue;
+    if (cancelled_.load()) return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
+    ++stop_index_;
+    const absl::Time stop_started = absl::Now();
+    v1::StopResult result;
+    result.set_index(stop_index_);
+    result.set_waypoint_id(waypoint);
+    result.set_probability(original[waypoint]);
+    Emit(v1::EPISODE_STATE_NAVIGATING, absl::StrFormat("to stop %d of %d: %s (p = %.2f)", stop_index_, stop_count_,
+                                                       waypoint, original[waypoint]));
+    absl::Status moved = deps_.robot->NavigateTo(waypoint);
+    if (!moved.ok() && IsLeaseLoss(moved)) {
+      // Take the lease again once; a robot someone else has taken over is not ours to drive.
+      if (absl::Status again = deps_.robot->robot().Connect(); again.ok()) moved = deps_.robot->NavigateTo(waypoint);
+      if (!moved.ok()) {
+        return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("lease lost: ", moved.message()),
+                      absl::StrCat("lease lost: ", moved.message()));
+      }
+    }
+    if (!moved.ok()) {
+      if (IsEstop(moved)) {
+        return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("estop: ", moved.message()), "estop");
+      }
+      result.set_skipped(true);
+      result.set_skip_reason(absl::StrCat("navigation failed twice: ", moved.message()));
+      result.set_distance_walked(Walked());
+      result.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started));
+      *episode_.add_stops() = result;
+      Emit(v1::EPISODE_STATE_NAVIGATING, absl::StrCat("skipped ", waypoint, ": ", result.skip_reason()),
+           [&](v1::EpisodeEvent* e) { *e->mutable_stop() = result; });
+      continue;
+    }
+    Emit(v1::EPISODE_STATE_SCANNING, absl::StrCat("looking for the ", target, " at ", waypoint));
+    found = Scan(waypoint, &result, &found_view);
+    visited.insert(waypoint);
+    progress_ += original[waypoint];
+    result.set_found(found.has_value());
+    result.set_distance_walked(Walked());
+    result.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started));
+    *episode_.add_stops() = result;
+    Emit(v1::EPISODE_STATE_SCANNING,
+         found.has_value() ? absl::StrFormat("found the %s at %s (confidence %.2f)", target, waypoint, found->confidence())
+                           : absl::StrCat("no ", target, " at ", waypoint),
+         [&](v1::EpisodeEvent* e) {
+           *e->mutable_stop() = result;
+           *e->mutable_detections() = result.detections();
+         });
+    if (found.has_value()) {
+      found_waypoint = waypoint;
+      break;
+    }
+    if (progress_ >= stop_mass - 1e-12) {
+      return Finish(v1::EPISODE_STATE_NOT_FOUND,
+                    absl::StrFormat("not found: the stops searched held %.0f%% of the probability (give up at %.0f%%)",
+                                    100 * progress_, 100 * stop_mass));
+    }
+    if (req.replan() && next < plan_.stops_size()) {
+      // The target was not where we looked: that stop keeps only the chance the detector missed it.
+      belief[waypoint] *= config_.miss_rate;
+      std::map<std::string, double> remaining;
+      double total = 0;
+      for (const auto& [w, b] : belief) {
+        if (!visited.count(w)) total += b;
+      }
+      for (const auto& [w, b] : belief) {
+        if (!visited.count(w) && total > 0) remaining[w] = b / total;
+      }
+      if (remaining.empty()) break;
+      if (!Plan(waypoint, remaining)) return episode_;
+      next = 0;
+    }
+  }
+  if (!found.has_value()) {
+    if (cancelled_.load()) return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
+    return Finish(v1::EPISODE_STATE_NOT_FOUND, absl::StrCat("not found: every stop was searched (", stop_index_, " stops)"));
+  }
+
+  const geometry::Vec3 position = {found->position_map().x(), found->position_map().y(), found->position_map().z()};
+  episode_.set_found(true);
+  episode_.set_found_waypoint_id(found_waypoint);
+  *episode_.mutable_found_position() = found->position_map();
+  (void)deps_.memory->RecordFound({target, found_waypoint, position, absl::Now()});
+  std::string outcome = absl::StrFormat("found the %s at %s", target, found_waypoint);
+
+  if (!req.has_approach() || req.approach()) {
+    if (cancelled_.load()) return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
+    Emit(v1::EPISODE_STATE_APPROACHING, absl::StrFormat("walking up to the %s at (%.2f, %.2f)", target, position.x, position.y));
+    if (absl::Status s = deps_.robot->WalkNear(position, config_.approach_standoff_m); !s.ok()) {
+      if (IsEstop(s)) return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("estop: ", s.message()), "estop");
+      return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat(outcome, ", but could not walk up to it: ", s.message()),
+                    absl::StrCat("approach failed: ", s.message()));
+    }
+    if (!req.has_grasp() || req.grasp()) {
+      if (cancelled_.load()) return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
+      Emit(v1::EPISODE_STATE_GRASPING, absl::StrCat("grasping the ", target));
+      std::string grasp_note;
+      absl::StatusOr<v1::DetectRequest> view = deps_.robot->LookAt(position, 0, /*close=*/true).ok() ? deps_.robot->Capture()
+                                                                                  : absl::StatusOr<v1::DetectRequest>(found_view);
+      absl::StatusOr<v1::DetectResponse> again = view.ok() ? [&] {
+        v1::DetectRequest r = *view;
+        r.add_labels(target);
+        r.set_min_confidence(0.5);  // close up and maybe skewed: the target is known to be here
+        return deps_.perception->Detect(r);
+      }() : absl::StatusOr<v1::DetectResponse>(view.status());
+      if (again.ok() && again->detections_size() > 0) {
+        v1::SegmentAndGraspRequest g;
+        *g.mutable_image() = view->image();
+        *g.mutable_depth() = view->depth();
+        *g.mutable_intrinsics() = view->intrinsics();
+        *g.mutable_camera_pose() = view->camera_pose();
+        *g.mutable_box() = again->detections(0).box();
+        absl::StatusOr<v1::SegmentAndGraspResponse> grasp = deps_.perception->SegmentAndGrasp(g);
+        if (grasp.ok() && grasp->grasp_found()) {
+          absl::Status picked = deps_.robot->Grasp(grasp->grasp().pixel_x(), grasp->grasp().pixel_y());
+          episode_.set_grasped(picked.ok());
+          grasp_note = picked.ok() ? "grasped" : absl::StrCat("the grasp failed: ", picked.message());
+        } else {
+          grasp_note = absl::StrCat("no grasp: ", grasp.ok() ? grasp->rejection_reason() : std::string(grasp.status().message()));
+        }
+      } else {
+        grasp_note = "no grasp: the target was not seen close up";
+      }
+      // A failed grasp does not fail the search (as in the paper): the target was found.
+      Emit(v1::EPISODE_STATE_GRASPING, grasp_note);
+      outcome = absl::StrCat(outcome, "; ", grasp_note);
+    }
+  }
+  if (!req.has_return_to_start() || req.return_to_start()) {
+    if (cancelled_.load()) return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
+    Emit(v1::EPISODE_STATE_RETURNING, absl::StrCat("returning to ", episode_.start_waypoint_id()));
+    if (absl::Status s = deps_.robot->NavigateTo(episode_.start_waypoint_id()); !s.ok()) {
+      return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat(outcome, ", but could not return: ", s.message()),
+                    absl::StrCat("return failed: ", s.message()));
+    }
+  }
+  progress_ = 1.0;
+  return Finish(v1::EPISODE_STATE_SUCCEEDED, absl::StrFormat("%s; %.1f m walked", outcome, Walked()));
+}
+
+}  // namespace losae::orchestrator

@@ -1,0 +1,104 @@
+#include "services/orchestrator/core/episode_store.h"
+
+#include <mutex>
+
+#include "absl/strings/str_cat.h"
+#include "google/protobuf/util/time_util.h"
+
+namespace losae::orchestrator {
+namespace {
+
+constexpr char kSchema[] = R"sql(
+CREATE TABLE IF NOT EXISTS episodes (
+  id TEXT PRIMARY KEY, state INTEGER NOT NULL, target TEXT, method TEXT, started REAL, record BLOB NOT NULL);
+CREATE INDEX IF NOT EXISTS episodes_started ON episodes(started);
+)sql";
+
+}  // namespace
+
+bool IsTerminal(v1::EpisodeState state) {
+  return state == v1::EPISODE_STATE_SUCCEEDED || state == v1::EPISODE_STATE_NOT_FOUND ||
+         state == v1::EPISODE_STATE_FAILED || state == v1::EPISODE_STATE_CANCELLED;
+}
+
+absl::StatusOr<std::unique_ptr<EpisodeStore>> EpisodeStore::Open(const std::string& path) {
+  absl::StatusOr<std::unique_ptr<sqlite::Database>> db = sqlite::Database::Open(path, kSchema);
+  if (!db.ok()) return db.status();
+  return std::unique_ptr<EpisodeStore>(new EpisodeStore(*std::move(db)));
+}
+
+absl::Status EpisodeStore::Save(const v1::Episode& episode) {
+  std::string bytes;
+  if (!episode.SerializeToString(&bytes)) return absl::InternalError("cannot serialise the episode");
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  absl::StatusOr<sqlite::Statement> upsert = db_->Prepare(
+      "INSERT INTO episodes (id, state, target, method, started, record) VALUES (?, ?, ?, ?, ?, ?) "
+      "ON CONFLICT(id) DO UPDATE SET state = excluded.state, record = excluded.record");
+  if (!upsert.ok()) return upsert.status();
+  upsert->Bind(1, episode.id()).Bind(2, static_cast<int64_t>(episode.state()))
+      .Bind(3, episode.request().target_label()).Bind(4, episode.request().method())
+      .Bind(5, static_cast<double>(google::protobuf::util::TimeUtil::TimestampToMicroseconds(episode.started())) / 1e6)
+      .BindBlob(6, bytes);
+  return upsert->Run();
+}
+
+absl::StatusOr<v1::Episode> EpisodeStore::Get(const std::string& id) {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  absl::StatusOr<sqlite::Statement> select = db_->Prepare("SELECT record FROM episodes WHERE id = ?");
+  if (!select.ok()) return select.status();
+  select->Bind(1, id);
+  if (!select->Step()) {
+    if (!select->status().ok()) return select->status();
+    return absl::NotFoundError(absl::StrCat("no episode \"", id, "\""));
+  }
+  v1::Episode episode;
+  if (!episode.ParseFromString(select->Text(0))) return absl::DataLossError(absl::StrCat("episode ", id, " is corrupt"));
+  return episode;
+}
+
+absl::StatusOr<std::vector<v1::Episode>> EpisodeStore::List(int limit, v1::EpisodeState state) {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  absl::StatusOr<sqlite::Statement> select = db_->Prepare(
+      "SELECT record FROM episodes WHERE (?1 = 0 OR state = ?1) ORDER BY started DESC, id DESC LIMIT ?2");
+  if (!select.ok()) return select.status();
+  select->Bind(1, static_cast<int64_t>(state)).Bind(2, static_cast<int64_t>(limit));
+  std::vector<v1::Episode> out;
+  while (select->Step()) {
+    v1::Episode episode;
+    if (!episode.ParseFromString(select->Text(0))) continue;
+    episode.clear_events();
+    out.push_back(std::move(episode));
+  }
+  if (!select->status().ok()) return select->status();
+  return out;
+}
+
+absl::StatusOr<int> EpisodeStore::MarkInterrupted() {
+  std::vector<v1::Episode> running;
+  {
+    std::lock_guard<std::mutex> lock(db_->mutex());
+    absl::StatusOr<sqlite::Statement> select =
+        db_->Prepare("SELECT record FROM episodes WHERE state NOT IN (8, 9, 10, 11)");
+    if (!select.ok()) return select.status();
+    while (select->Step()) {
+      v1::Episode episode;
+      if (episode.ParseFromString(select->Text(0))) running.push_back(std::move(episode));
+    }
+    if (!select->status().ok()) return select->status();
+  }
+  for (v1::Episode& episode : running) {
+    episode.set_state(v1::EPISODE_STATE_FAILED);
+    episode.set_failure_reason("interrupted");
+    *episode.mutable_finished() = google::protobuf::util::TimeUtil::GetCurrentTime();
+    v1::EpisodeEvent* event = episode.add_events();
+    event->set_episode_id(episode.id());
+    event->set_state(v1::EPISODE_STATE_FAILED);
+    event->set_message("interrupted: the orchestrator restarted while this episode ran");
+    event->set_failure_reason("interrupted");
+    *event->mutable_time() = episode.finished();
+    if (absl::Status s = Save(episode); !s.ok()) return s;
+  }
+  return static_cast<int>(running.size());
+}
+
+}  // namespace losae::orchestrator

@@ -1,0 +1,112 @@
+#include <chrono>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "common/runtime/grpc_status.h"
+#include "grpcpp/client_context.h"
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
+#include "losae/v1/perception.grpc.pb.h"
+#include "losae/v1/planning.grpc.pb.h"
+#include "losae/v1/reasoning.grpc.pb.h"
+#include "services/orchestrator/core/clients.h"
+
+namespace losae::orchestrator {
+namespace {
+
+// One call with a deadline, retried on UNAVAILABLE (the service restarting, the network dropping)
+// with doubling backoff; other errors are the answer.
+template <typename Response, typename Request, typename Method>
+absl::StatusOr<Response> Call(const ClientConfig& config, const char* name, const Request& request, Method method) {
+  absl::Duration backoff = config.first_backoff;
+  grpc::Status status;
+  for (int attempt = 1; attempt <= config.attempts; ++attempt) {
+    grpc::ClientContext context;
+    context.set_deadline(absl::ToChronoTime(absl::Now() + config.deadline));
+    Response response;
+    status = method(&context, request, &response);
+    if (status.ok()) return response;
+    if (status.error_code() != grpc::StatusCode::UNAVAILABLE) break;
+    if (attempt < config.attempts) {
+      absl::SleepFor(backoff);
+      backoff = backoff * 2;
+    }
+  }
+  return runtime::FromGrpcStatus(status, absl::StrCat(name, " at ", config.address));
+}
+
+std::shared_ptr<grpc::Channel> Channel(const ClientConfig& config) {
+  return grpc::CreateChannel(config.address, grpc::InsecureChannelCredentials());
+}
+
+class GrpcReasoning final : public ReasoningClient {
+ public:
+  explicit GrpcReasoning(const ClientConfig& config) : config_(config), stub_(v1::ReasoningService::NewStub(Channel(config))) {}
+  absl::StatusOr<v1::ScoreObjectsResponse> ScoreObjects(const v1::ScoreObjectsRequest& r) override {
+    return Call<v1::ScoreObjectsResponse>(config_, "reasoning.ScoreObjects", r, [&](auto* c, const auto& q, auto* a) {
+      return stub_->ScoreObjects(c, q, a);
+    });
+  }
+  absl::StatusOr<v1::ScoreRoomsResponse> ScoreRooms(const v1::ScoreRoomsRequest& r) override {
+    return Call<v1::ScoreRoomsResponse>(config_, "reasoning.ScoreRooms", r, [&](auto* c, const auto& q, auto* a) {
+      return stub_->ScoreRooms(c, q, a);
+    });
+  }
+  absl::StatusOr<v1::SimilarityResponse> Similarity(const v1::SimilarityRequest& r) override {
+    return Call<v1::SimilarityResponse>(config_, "reasoning.Similarity", r, [&](auto* c, const auto& q, auto* a) {
+      return stub_->Similarity(c, q, a);
+    });
+  }
+
+ private:
+  ClientConfig config_;
+  std::unique_ptr<v1::ReasoningService::Stub> stub_;
+};
+
+class GrpcPlanning final : public PlanningClient {
+ public:
+  explicit GrpcPlanning(const ClientConfig& config) : config_(config), stub_(v1::PlanningService::NewStub(Channel(config))) {}
+  absl::StatusOr<v1::PlanSearchResponse> PlanSearch(const v1::PlanSearchRequest& r) override {
+    return Call<v1::PlanSearchResponse>(config_, "planning.PlanSearch", r, [&](auto* c, const auto& q, auto* a) {
+      return stub_->PlanSearch(c, q, a);
+    });
+  }
+
+ private:
+  ClientConfig config_;
+  std::unique_ptr<v1::PlanningService::Stub> stub_;
+};
+
+class GrpcPerception final : public PerceptionClient {
+ public:
+  explicit GrpcPerception(const ClientConfig& config) : config_(config), stub_(v1::PerceptionService::NewStub(Channel(config))) {}
+  absl::StatusOr<v1::DetectResponse> Detect(const v1::DetectRequest& r) override {
+    return Call<v1::DetectResponse>(config_, "perception.Detect", r, [&](auto* c, const auto& q, auto* a) {
+      return stub_->Detect(c, q, a);
+    });
+  }
+  absl::StatusOr<v1::SegmentAndGraspResponse> SegmentAndGrasp(const v1::SegmentAndGraspRequest& r) override {
+    return Call<v1::SegmentAndGraspResponse>(config_, "perception.SegmentAndGrasp", r, [&](auto* c, const auto& q, auto* a) {
+      return stub_->SegmentAndGrasp(c, q, a);
+    });
+  }
+
+ private:
+  ClientConfig config_;
+  std::unique_ptr<v1::PerceptionService::Stub> stub_;
+};
+
+}  // namespace
+
+std::unique_ptr<ReasoningClient> MakeGrpcReasoningClient(const ClientConfig& config) {
+  return std::make_unique<GrpcReasoning>(config);
+}
+std::unique_ptr<PlanningClient> MakeGrpcPlanningClient(const ClientConfig& config) {
+  return std::make_unique<GrpcPlanning>(config);
+}
+std::unique_ptr<PerceptionClient> MakeGrpcPerceptionClient(const ClientConfig& config) {
+  return std::make_unique<GrpcPerception>(config);
+}
+
+}  // namespace losae::orchestrator

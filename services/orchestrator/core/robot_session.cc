@@ -1,0 +1,236 @@
+#include "services/orchestrator/core/robot_session.h"
+
+#include <cmath>
+#include <algorithm>
+#include <limits>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+
+namespace losae::orchestrator {
+namespace {
+
+double Hypot2(const geometry::Vec3& a, const geometry::Vec3& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<RobotSession>> RobotSession::Start(std::unique_ptr<spot::Robot> robot,
+                                                                  const RobotSessionConfig& config) {
+  std::unique_ptr<RobotSession> session(new RobotSession(std::move(robot), config));
+  if (absl::Status s = session->robot_->Connect(); !s.ok()) return s;
+  if (absl::Status s = session->LoadMap(); !s.ok()) return s;
+  if (absl::Status s = session->robot_->PowerOnAndStand(); !s.ok()) return s;
+  return session;
+}
+
+absl::Status RobotSession::LoadMap() {
+  absl::StatusOr<spot::RobotMap> map = robot_->DownloadMap();
+  if (!map.ok()) return map.status();
+  std::vector<world::GraphNodeSpec> nodes;
+  std::vector<world::GraphEdgeSpec> edges;
+  graph_proto_.Clear();
+  rooms_.clear();
+  for (const spot::RobotMap::Waypoint& w : map->waypoints) {
+    nodes.push_back({w.id, w.x, w.y});
+    v1::Waypoint* out = graph_proto_.add_waypoints();
+    out->set_id(w.id);
+    out->set_x(w.x);
+    out->set_y(w.y);
+    // "w12 (tool storage)": the room in parentheses, as the map's recording named it.
+    const size_t open = w.name.find(" (");
+    if (open != std::string::npos && !w.name.empty() && w.name.back() == ')') {
+      const std::string room = w.name.substr(open + 2, w.name.size() - open - 3);
+      out->set_room(room);
+      rooms_[room].push_back(w.id);
+    }
+  }
+  for (const spot::RobotMap::Edge& e : map->edges) {
+    edges.push_back({e.from, e.to, e.length});
+    v1::Edge* out = graph_proto_.add_edges();
+    out->set_from(e.from);
+    out->set_to(e.to);
+    out->set_length(e.length);
+  }
+  absl::StatusOr<world::WaypointGraph> graph = world::WaypointGraph::Create(std::move(nodes), edges);
+  if (!graph.ok()) return absl::FailedPreconditionError(absl::StrCat("the robot's map: ", graph.status().message()));
+  graph_ = *std::move(graph);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<spot::RobotStatus> RobotSession::Status() { return robot_->Status(); }
+
+absl::StatusOr<geometry::Vec3> RobotSession::Position() {
+  absl::StatusOr<spot::RobotStatus> status = robot_->Status();
+  if (!status.ok()) return status.status();
+  return geometry::Vec3{status->odom_pose.x, status->odom_pose.y, 0};
+}
+
+absl::StatusOr<std::string> RobotSession::CurrentWaypoint() {
+  absl::StatusOr<geometry::Vec3> here = Position();
+  if (!here.ok()) return here.status();
+  int best = 0;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (int node = 0; node < graph_->size(); ++node) {
+    const double d = std::hypot(graph_->x(node) - here->x, graph_->y(node) - here->y);
+    if (d < best_distance) {
+      best_distance = d;
+      best = node;
+    }
+  }
+  return graph_->id(best);
+}
+
+RobotSession::Path RobotSession::PlannedPath(const geometry::Vec3& here, int goal) const {
+  Path path;
+  int from = 0;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int node = 0; node < graph_->size(); ++node) {
+    const double d = std::hypot(graph_->x(node) - here.x, graph_->y(node) - here.y);
+    if (d < nearest) {
+      nearest = d;
+      from = node;
+    }
+  }
+  path.points.push_back(here);
+  path.cumulative.push_back(0);
+  if (nearest > 1e-3) {
+    path.points.push_back({graph_->x(from), graph_->y(from), 0});
+    path.cumulative.push_back(nearest);
+  }
+  const world::ShortestPaths paths = graph_->From(from);
+  const std::vector<int> route = paths.RouteTo(goal);
+  for (size_t i = 1; i < route.size(); ++i) {
+    path.points.push_back({graph_->x(route[i]), graph_->y(route[i]), 0});
+    path.cumulative.push_back(path.cumulative.back() + paths.distance[static_cast<size_t>(route[i])] -
+                              paths.distance[static_cast<size_t>(route[i - 1])]);
+  }
+  return path;
+}
+
+// How far along the path the robot got: the arc length at the path point nearest to where it ended.
+double RobotSession::Walked(const Path& path, const geometry::Vec3& end) {
+  if (path.points.size() < 2) return 0;
+  double best_distance = std::numeric_limits<double>::infinity(), best_arc = 0;
+  for (size_t i = 1; i < path.points.size(); ++i) {
+    const geometry::Vec3& a = path.points[i - 1];
+    const geometry::Vec3& b = path.points[i];
+    const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+    const double t = len2 > 0 ? std::clamp(((end.x - a.x) * dx + (end.y - a.y) * dy) / len2, 0.0, 1.0) : 1.0;
+    const geometry::Vec3 p = {a.x + t * dx, a.y + t * dy, 0};
+    const double d = Hypot2(p, end);
+    if (d < best_distance - 1e-9) {
+      best_distance = d;
+      best_arc = path.cumulative[i - 1] + t * (path.cumulative[i] - path.cumulative[i - 1]);
+    }
+  }
+  return best_arc;
+}
+
+absl::Status RobotSession::NavigateTo(const std::string& waypoint_id) {
+  const std::optional<int> goal = graph_->IndexOf(waypoint_id);
+  if (!goal.has_value()) return absl::NotFoundError(absl::StrCat("waypoint \"", waypoint_id, "\" is not on the robot's map"));
+  absl::Status last;
+  for (int attempt = 1; attempt <= config_.navigation_attempts; ++attempt) {
+    absl::StatusOr<geometry::Vec3> here = Position();
+    if (!here.ok()) return here.status();
+    const Path path = PlannedPath(*here, *goal);
+    last = robot_->NavigateTo(waypoint_id, [](const spot::NavigationProgress&) {});
+    absl::StatusOr<geometry::Vec3> end = Position();
+    if (end.ok()) distance_walked_ += last.ok() ? path.cumulative.back() : Walked(path, *end);
+    if (last.ok()) return last;
+    // Not worth a second try: the robot cannot move at all.
+    if (absl::StrContains(last.message(), "estop") || absl::StrContains(last.message(), "lease")) return last;
+  }
+  return last;
+}
+
+absl::Status RobotSession::WalkNear(const geometry::Vec3& target, double standoff_m) {
+  absl::StatusOr<geometry::Vec3> here = Position();
+  if (!here.ok()) return here.status();
+  const double d = Hypot2(*here, target);
+  const double yaw = std::atan2(target.y - here->y, target.x - here->x);
+  if (d <= standoff_m) return absl::OkStatus();
+  const spot::Pose2 goal = {target.x - standoff_m * std::cos(yaw), target.y - standoff_m * std::sin(yaw), yaw};
+  absl::Status status = robot_->WalkTo(goal);
+  absl::StatusOr<geometry::Vec3> end = Position();
+  if (end.ok()) distance_walked_ += std::min(Hypot2(*here, *end), d);  // a straight walk
+  return status;
+}
+
+absl::Status RobotSession::TurnTo(double yaw) {
+  absl::StatusOr<spot::RobotStatus> status = robot_->Status();
+  if (!status.ok()) return status.status();
+  return robot_->WalkTo({status->odom_pose.x, status->odom_pose.y, yaw});
+}
+
+absl::Status RobotSession::SetHand(const geometry::Vec3& hand, double yaw_in_body, double pitch) {
+  const double cy = std::cos(yaw_in_body), sy = std::sin(yaw_in_body);
+  const double cp = std::cos(pitch), sp = std::sin(pitch);
+  // Hand x forward along the view (pitched down by `pitch`), y to its left, z = x × y.
+  const geometry::Vec3 x = {cp * cy, cp * sy, -sp};
+  const geometry::Vec3 y = {-sy, cy, 0};
+  const geometry::Vec3 z = {x.y * y.z - x.z * y.y, x.z * y.x - x.x * y.z, x.x * y.y - x.y * y.x};
+  return robot_->SetHandPose(geometry::Se3::FromMatrix(hand, {x.x, y.x, z.x, x.y, y.y, z.y, x.z, y.z, z.z}));
+}
+
+absl::Status RobotSession::LookAlong(double body_yaw, double pitch) {
+  return SetHand(config_.hand_in_body, body_yaw, pitch);
+}
+
+absl::Status RobotSession::LookAt(const geometry::Vec3& target, double yaw_offset, bool close) {
+  const geometry::Vec3& in_body = close ? config_.close_hand_in_body : config_.hand_in_body;
+  absl::StatusOr<spot::RobotStatus> status = robot_->Status();
+  if (!status.ok()) return status.status();
+  const spot::Pose2& body = status->odom_pose;
+  const double c = std::cos(body.yaw), s = std::sin(body.yaw);
+  const geometry::Vec3 hand = {body.x + c * in_body.x - s * in_body.y, body.y + s * in_body.x + c * in_body.y,
+                               config_.body_height_m + in_body.z};
+  const double dx = target.x - hand.x, dy = target.y - hand.y, dz = target.z - hand.z;
+  const double yaw = std::atan2(dy, dx) - body.yaw + yaw_offset;
+  const double pitch = std::atan2(-dz, std::hypot(dx, dy));
+  return SetHand(in_body, std::remainder(yaw, 2 * M_PI), pitch);
+}
+
+absl::StatusOr<v1::DetectRequest> RobotSession::Capture() {
+  absl::StatusOr<spot::CameraImage> image = robot_->Capture();
+  if (!image.ok()) return image.status();
+  v1::DetectRequest request;
+  request.mutable_image()->set_format(v1::IMAGE_FORMAT_RAW_RGB_U8);
+  request.mutable_image()->set_rows(image->height);
+  request.mutable_image()->set_cols(image->width);
+  request.mutable_image()->set_data(std::string(image->rgb.begin(), image->rgb.end()));
+  std::string depth(image->depth_mm.size() * 2, '\0');
+  for (size_t i = 0; i < image->depth_mm.size(); ++i) {
+    depth[2 * i] = static_cast<char>(image->depth_mm[i] & 0xff);
+    depth[2 * i + 1] = static_cast<char>(image->depth_mm[i] >> 8);
+  }
+  request.mutable_depth()->set_data(std::move(depth));
+  request.mutable_depth()->set_rows(image->height);
+  request.mutable_depth()->set_cols(image->width);
+  request.mutable_depth()->set_depth_scale(1000);
+  v1::CameraIntrinsics* k = request.mutable_intrinsics();
+  k->set_fx(image->fx);
+  k->set_fy(image->fy);
+  k->set_cx(image->cx);
+  k->set_cy(image->cy);
+  k->set_width(image->width);
+  k->set_height(image->height);
+  // The odom frame stands for the map frame: true of the simulator; a real robot would anchor odom
+  // to GraphNav's seed frame first.
+  const geometry::Se3& pose = image->odom_T_camera;
+  v1::Pose* p = request.mutable_camera_pose();
+  p->mutable_position()->set_x(pose.t.x);
+  p->mutable_position()->set_y(pose.t.y);
+  p->mutable_position()->set_z(pose.t.z);
+  p->mutable_rotation()->set_w(pose.q.w);
+  p->mutable_rotation()->set_x(pose.q.x);
+  p->mutable_rotation()->set_y(pose.q.y);
+  p->mutable_rotation()->set_z(pose.q.z);
+  p->set_frame("map");
+  return request;
+}
+
+absl::Status RobotSession::Grasp(double u, double v) { return robot_->GraspAtPixel(u, v); }
+absl::Status RobotSession::Stow() { return robot_->Stow(); }
+
+}  // namespace losae::orchestrator

@@ -1,0 +1,91 @@
+// The robot as the orchestrator drives it: its GraphNav map as a waypoint graph (with rooms from the
+// waypoint names), navigation retried once, walking up to a point, pointing the hand camera at a
+// map point, capturing — and the distance walked, computed from the routes the robot takes (GraphNav
+// follows the map's edges; off the graph it first walks straight to the nearest waypoint).
+#ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_ROBOT_SESSION_H_
+#define LOSAE_SERVICES_ORCHESTRATOR_CORE_ROBOT_SESSION_H_
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "common/geometry/se3.h"
+#include "common/spot_client/robot.h"
+#include "common/world/graph.h"
+#include "losae/v1/perception.pb.h"
+#include "losae/v1/types.pb.h"
+
+namespace losae::orchestrator {
+
+struct RobotSessionConfig {
+  // Where the hand camera is held, in the body frame (x forward, z up from the body origin), and
+  // the body origin's height above the map frame's ground (0 in the simulator).
+  geometry::Vec3 hand_in_body = {0.2, 0, 0.7};
+  // Close up (after walking to an object) the hand is drawn back so the camera sees it whole.
+  geometry::Vec3 close_hand_in_body = {0.0, 0, 0.8};
+  double body_height_m = 0;
+  int navigation_attempts = 2;  // a failed navigation is retried once
+};
+
+class RobotSession {
+ public:
+  // Connects, downloads the map and powers on.
+  static absl::StatusOr<std::unique_ptr<RobotSession>> Start(std::unique_ptr<spot::Robot> robot,
+                                                             const RobotSessionConfig& config);
+
+  const world::WaypointGraph& graph() const { return *graph_; }
+  const v1::WaypointGraph& graph_proto() const { return graph_proto_; }
+  // Room name → waypoints, from names like "w12 (tool storage)".
+  const std::map<std::string, std::vector<std::string>>& rooms() const { return rooms_; }
+  double distance_walked() const { return distance_walked_; }
+
+  absl::StatusOr<spot::RobotStatus> Status();
+  // The waypoint the robot stands at, or the nearest one.
+  absl::StatusOr<std::string> CurrentWaypoint();
+  absl::StatusOr<geometry::Vec3> Position();
+
+  // NavigateTo with retries; the distance of every attempt is counted.
+  absl::Status NavigateTo(const std::string& waypoint_id);
+  // Walks straight to `standoff_m` short of `target` (map frame), facing it.
+  absl::Status WalkNear(const geometry::Vec3& target, double standoff_m);
+  // Turns the body in place to a map-frame heading.
+  absl::Status TurnTo(double yaw);
+  // Points the hand camera from where the robot stands at `target`, turned by `yaw_offset`; `close`
+  // holds the hand back for an object within reach.
+  absl::Status LookAt(const geometry::Vec3& target, double yaw_offset = 0, bool close = false);
+  // Points the hand camera along body-relative yaw (radians, left positive) and pitch (down positive).
+  absl::Status LookAlong(double body_yaw, double pitch);
+  // A capture as a perception request (raw RGB, depth, intrinsics, camera pose).
+  absl::StatusOr<v1::DetectRequest> Capture();
+  absl::Status Grasp(double u, double v);
+  absl::Status Stow();
+
+  spot::Robot& robot() { return *robot_; }
+
+ private:
+  RobotSession(std::unique_ptr<spot::Robot> robot, const RobotSessionConfig& config)
+      : robot_(std::move(robot)), config_(config) {}
+  absl::Status LoadMap();
+  // The path GraphNav walks from `here` to the goal, with cumulative lengths.
+  struct Path {
+    std::vector<geometry::Vec3> points;
+    std::vector<double> cumulative;
+  };
+  Path PlannedPath(const geometry::Vec3& here, int goal) const;
+  static double Walked(const Path& path, const geometry::Vec3& end);
+  absl::Status SetHand(const geometry::Vec3& hand, double yaw_in_body, double pitch);
+
+  std::unique_ptr<spot::Robot> robot_;
+  RobotSessionConfig config_;
+  std::optional<world::WaypointGraph> graph_;
+  v1::WaypointGraph graph_proto_;
+  std::map<std::string, std::vector<std::string>> rooms_;
+  double distance_walked_ = 0;
+};
+
+}  // namespace losae::orchestrator
+
+#endif  // LOSAE_SERVICES_ORCHESTRATOR_CORE_ROBOT_SESSION_H_

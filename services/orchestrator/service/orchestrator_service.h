@@ -1,0 +1,106 @@
+// The SearchOrchestrator API: one robot activity at a time (an exploration or an episode), episodes
+// on their own thread so a client that goes away does not stop the robot, watchers re-attaching to
+// the event log, the object memory and the episode store behind it.
+#ifndef LOSAE_SERVICES_ORCHESTRATOR_SERVICE_ORCHESTRATOR_SERVICE_H_
+#define LOSAE_SERVICES_ORCHESTRATOR_SERVICE_ORCHESTRATOR_SERVICE_H_
+
+#include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "losae/v1/orchestrator.grpc.pb.h"
+#include "prometheus/counter.h"
+#include "prometheus/family.h"
+#include "prometheus/gauge.h"
+#include "prometheus/histogram.h"
+#include "prometheus/registry.h"
+#include "services/orchestrator/core/clients.h"
+#include "services/orchestrator/core/episode_runner.h"
+#include "services/orchestrator/core/episode_store.h"
+#include "services/orchestrator/core/explorer.h"
+#include "services/orchestrator/core/object_memory.h"
+#include "services/orchestrator/core/robot_session.h"
+
+namespace losae::orchestrator {
+
+struct OrchestratorDeps {
+  std::function<std::unique_ptr<spot::Robot>()> make_robot;
+  std::unique_ptr<ReasoningClient> reasoning;
+  std::unique_ptr<PlanningClient> planning;
+  std::unique_ptr<PerceptionClient> perception;
+  std::unique_ptr<ObjectMemory> memory;
+  std::unique_ptr<EpisodeStore> store;
+};
+
+struct OrchestratorConfig {
+  RobotSessionConfig robot;
+  ExploreConfig explore;
+  EpisodeConfig episode;
+  // A FindObject episode is cancelled once it has run this long.
+  absl::Duration episode_deadline = absl::Minutes(30);
+
+  absl::Status Validate() const;
+};
+
+class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
+ public:
+  OrchestratorServiceImpl(OrchestratorDeps deps, OrchestratorConfig config, prometheus::Registry& registry);
+  // Cancels a running episode and waits for its thread.
+  ~OrchestratorServiceImpl() override;
+
+  grpc::Status Explore(grpc::ServerContext* context, const v1::ExploreRequest* request,
+                       grpc::ServerWriter<v1::ExploreEvent>* writer) override;
+  grpc::Status FindObject(grpc::ServerContext* context, const v1::FindObjectRequest* request,
+                          grpc::ServerWriter<v1::EpisodeEvent>* writer) override;
+  grpc::Status WatchEpisode(grpc::ServerContext* context, const v1::WatchEpisodeRequest* request,
+                            grpc::ServerWriter<v1::EpisodeEvent>* writer) override;
+  grpc::Status GetEpisode(grpc::ServerContext* context, const v1::GetEpisodeRequest* request,
+                          v1::Episode* response) override;
+  grpc::Status ListEpisodes(grpc::ServerContext* context, const v1::ListEpisodesRequest* request,
+                            v1::ListEpisodesResponse* response) override;
+  grpc::Status CancelEpisode(grpc::ServerContext* context, const v1::CancelEpisodeRequest* request,
+                             v1::CancelEpisodeResponse* response) override;
+  grpc::Status ListObjects(grpc::ServerContext* context, const v1::ListObjectsRequest* request,
+                           v1::ListObjectsResponse* response) override;
+  grpc::Status ForgetObjects(grpc::ServerContext* context, const v1::ForgetObjectsRequest* request,
+                             v1::ForgetObjectsResponse* response) override;
+
+ private:
+  struct Active {
+    std::mutex mu;
+    std::condition_variable changed;
+    v1::Episode snapshot;
+    bool done = false;
+    std::atomic<bool> cancel{false};
+    std::thread thread;
+  };
+  // The robot, connected on first use (and again after a failure).
+  absl::StatusOr<RobotSession*> Robot();
+  // Streams an active episode's events from the first until it ends or the client leaves.
+  grpc::Status Follow(grpc::ServerContext* context, const std::shared_ptr<Active>& active,
+                      grpc::ServerWriter<v1::EpisodeEvent>* writer);
+  void Publish(const std::shared_ptr<Active>& active, const v1::Episode& episode);
+  void Record(const v1::Episode& episode);
+  std::shared_ptr<Active> Current();
+
+  OrchestratorDeps deps_;
+  OrchestratorConfig config_;
+  std::mutex mu_;  // guards robot_, active_, exploring_
+  std::unique_ptr<RobotSession> robot_;
+  std::shared_ptr<Active> active_;
+  bool exploring_ = false;
+
+  prometheus::Family<prometheus::Counter>& episodes_;
+  prometheus::Family<prometheus::Histogram>& duration_;
+  prometheus::Family<prometheus::Histogram>& distance_;
+  prometheus::Histogram& stops_;
+  prometheus::Family<prometheus::Gauge>& state_;
+};
+
+}  // namespace losae::orchestrator
+
+#endif  // LOSAE_SERVICES_ORCHESTRATOR_SERVICE_ORCHESTRATOR_SERVICE_H_

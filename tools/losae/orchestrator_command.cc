@@ -1,0 +1,369 @@
+// losae explore | find TARGET | episodes | episode ID [--plot F] | objects | forget | cancel ID,
+// against losae-orchestrator; and losae sim place|truth against losae-spot-sim.
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "absl/time/clock.h"
+#include "common/config/flags.h"
+#include "common/runtime/grpc_status.h"
+#include "common/world/world.h"
+#include "google/protobuf/util/json_util.h"
+#include "google/protobuf/util/time_util.h"
+#include "grpcpp/client_context.h"
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
+#include "losae/v1/orchestrator.grpc.pb.h"
+#include "losae/v1/sim_control.grpc.pb.h"
+#include "tools/losae/command.h"
+#include "tools/losae/episode_plot.h"
+
+namespace losae::cli {
+namespace {
+
+using google::protobuf::util::TimeUtil;
+
+int Fail(const std::string& what, const absl::Status& status) {
+  std::fprintf(stderr, "losae %s: %s\n", what.c_str(), std::string(status.message()).c_str());
+  return 1;
+}
+
+std::string Json(const google::protobuf::Message& message) {
+  std::string text;
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.preserve_proto_field_names = true;
+  (void)google::protobuf::util::MessageToJsonString(message, &text, options);
+  return text;
+}
+
+std::string StateName(v1::EpisodeState state) {
+  std::string name = v1::EpisodeState_Name(state);
+  return name.substr(std::string("EPISODE_STATE_").size());
+}
+
+std::unique_ptr<v1::SearchOrchestrator::Stub> Orchestrator(const std::string& addr) {
+  return v1::SearchOrchestrator::NewStub(grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
+}
+
+void PrintSummary(const v1::Episode& e) {
+  std::printf("episode     %s\n", e.id().c_str());
+  std::printf("target      %s (method %s%s)\n", e.request().target_label().c_str(), e.request().method().c_str(),
+              e.request().replan() ? ", replan" : "");
+  std::printf("outcome     %s%s%s\n", StateName(e.state()).c_str(), e.failure_reason().empty() ? "" : ": ",
+              e.failure_reason().c_str());
+  if (e.degraded()) std::printf("degraded    %s\n", e.degraded_reason().c_str());
+  std::printf("start       %s\n", e.start_waypoint_id().c_str());
+  if (e.found()) {
+    std::printf("found at    %s (%.2f, %.2f, %.2f)%s\n", e.found_waypoint_id().c_str(), e.found_position().x(),
+                e.found_position().y(), e.found_position().z(), e.grasped() ? ", grasped" : "");
+  }
+  std::printf("walked      %.1f m, %d stops\n", e.distance_walked(), e.stops_size());
+  if (e.has_finished()) {
+    std::printf("duration    %.1f s\n",
+                static_cast<double>(TimeUtil::DurationToMilliseconds(e.finished() - e.started())) / 1000);
+  }
+  for (const v1::StopResult& s : e.stops()) {
+    std::printf("  stop %2d  %-8s p=%.3f  %-9s %6.1f m%s%s\n", s.index(), s.waypoint_id().c_str(), s.probability(),
+                s.found() ? "FOUND" : s.skipped() ? "skipped" : "empty", s.distance_walked(),
+                s.skip_reason().empty() ? "" : "  ", s.skip_reason().c_str());
+  }
+}
+
+int Explore(const std::string& addr, const std::string& waypoints, bool json) {
+  auto stub = Orchestrator(addr);
+  grpc::ClientContext context;
+  v1::ExploreRequest request;
+  for (absl::string_view w : absl::StrSplit(waypoints, ',', absl::SkipEmpty())) request.add_waypoint_ids(std::string(w));
+  auto reader = stub->Explore(&context, request);
+  v1::ExploreEvent event;
+  while (reader->Read(&event)) {
+    if (json) {
+      std::printf("%s\n", Json(event).c_str());
+    } else {
+      std::fprintf(stderr, "\r  waypoint %d/%d %-8s objects %3d  walked %6.1f m   ", event.waypoint_index(),
+                   event.waypoint_count(), event.waypoint_id().c_str(), event.objects_so_far(), event.distance_walked());
+      if (event.done()) std::printf("\n%s\n", event.message().c_str());
+    }
+  }
+  const grpc::Status status = reader->Finish();
+  if (!status.ok()) return Fail("explore", runtime::FromGrpcStatus(status, "Explore"));
+  return 0;
+}
+
+// Follows an episode's events with a live progress line; returns the last event's state.
+v1::EpisodeState Follow(grpc::ClientReader<v1::EpisodeEvent>* reader, bool json, std::string* id) {
+  v1::EpisodeEvent event;
+  v1::EpisodeState state = v1::EPISODE_STATE_UNSPECIFIED;
+  while (reader->Read(&event)) {
+    *id = event.episode_id();
+    state = event.state();
+    if (json) {
+      std::printf("%s\n", Json(event).c_str());
+      continue;
+    }
+    std::fprintf(stderr, "\r\033[K  %-11s stop %d/%d  %3.0f%% of the probability  %6.1f m  %s", StateName(state).c_str(),
+                 event.stop_index(), event.stop_count(), 100 * event.progress(), event.distance_walked(),
+                 event.message().substr(0, 70).c_str());
+    if (state == v1::EPISODE_STATE_PLANNING || state >= v1::EPISODE_STATE_APPROACHING) std::fputs("\n", stderr);
+  }
+  if (!json) std::fputs("\n", stderr);
+  return state;
+}
+
+int Find(const std::string& addr, const v1::FindObjectRequest& request, bool json) {
+  auto stub = Orchestrator(addr);
+  grpc::ClientContext context;
+  auto reader = stub->FindObject(&context, request);
+  std::string id;
+  const v1::EpisodeState state = Follow(reader.get(), json, &id);
+  const grpc::Status status = reader->Finish();
+  if (!status.ok()) return Fail("find", runtime::FromGrpcStatus(status, "FindObject"));
+  if (!json) {
+    grpc::ClientContext get_context;
+    v1::GetEpisodeRequest get;
+    get.set_episode_id(id);
+    v1::Episode episode;
+    if (stub->GetEpisode(&get_context, get, &episode).ok()) PrintSummary(episode);
+  }
+  return state == v1::EPISODE_STATE_SUCCEEDED ? 0 : 3;
+}
+
+int Episodes(const std::string& addr, int limit, bool json) {
+  auto stub = Orchestrator(addr);
+  grpc::ClientContext context;
+  v1::ListEpisodesRequest request;
+  request.set_limit(limit);
+  v1::ListEpisodesResponse response;
+  const grpc::Status status = stub->ListEpisodes(&context, request, &response);
+  if (!status.ok()) return Fail("episodes", runtime::FromGrpcStatus(status, "ListEpisodes"));
+  if (json) {
+    std::printf("%s\n", Json(response).c_str());
+    return 0;
+  }
+  std::printf("%-24s %-20s %-18s %-10s %8s %6s\n", "episode", "target", "method", "outcome", "walked", "stops");
+  for (const v1::Episode& e : response.episodes()) {
+    std::printf("%-24s %-20s %-18s %-10s %6.1f m %6d\n", e.id().c_str(), e.request().target_label().c_str(),
+                absl::StrCat(e.request().method(), e.request().replan() ? "+replan" : "").c_str(),
+                StateName(e.state()).c_str(), e.distance_walked(), e.stops_size());
+  }
+  return 0;
+}
+
+int Episode(const std::string& addr, const std::string& id, const std::string& plot, const std::string& world_path,
+            bool json, bool watch) {
+  auto stub = Orchestrator(addr);
+  if (watch) {
+    grpc::ClientContext context;
+    v1::WatchEpisodeRequest request;
+    request.set_episode_id(id);
+    auto reader = stub->WatchEpisode(&context, request);
+    std::string seen;
+    Follow(reader.get(), json, &seen);
+    const grpc::Status status = reader->Finish();
+    if (!status.ok()) return Fail("episode", runtime::FromGrpcStatus(status, "WatchEpisode"));
+  }
+  grpc::ClientContext context;
+  v1::GetEpisodeRequest request;
+  request.set_episode_id(id);
+  v1::Episode episode;
+  const grpc::Status status = stub->GetEpisode(&context, request, &episode);
+  if (!status.ok()) return Fail("episode", runtime::FromGrpcStatus(status, "GetEpisode"));
+  if (json) {
+    std::printf("%s\n", Json(episode).c_str());
+  } else {
+    PrintSummary(episode);
+  }
+  if (!plot.empty()) {
+    grpc::ClientContext objects_context;
+    v1::ListObjectsResponse objects;
+    (void)stub->ListObjects(&objects_context, {}, &objects);
+    absl::StatusOr<world::World> world;
+    if (!world_path.empty()) {
+      world = world::LoadWorldFile(world_path);
+      if (!world.ok()) return Fail("episode", world.status());
+    }
+    if (absl::Status s = PlotEpisode(episode, objects, world.ok() ? &*world : nullptr, plot); !s.ok()) {
+      return Fail("episode", s);
+    }
+    std::fprintf(stderr, "wrote %s\n", plot.c_str());
+  }
+  return 0;
+}
+
+int Objects(const std::string& addr, const std::string& label, const std::string& waypoint, bool json) {
+  auto stub = Orchestrator(addr);
+  grpc::ClientContext context;
+  v1::ListObjectsRequest request;
+  request.set_label(label);
+  request.set_waypoint_id(waypoint);
+  v1::ListObjectsResponse response;
+  const grpc::Status status = stub->ListObjects(&context, request, &response);
+  if (!status.ok()) return Fail("objects", runtime::FromGrpcStatus(status, "ListObjects"));
+  if (json) {
+    std::printf("%s\n", Json(response).c_str());
+    return 0;
+  }
+  std::printf("%-6s %-22s %-8s %-24s %5s %5s\n", "id", "label", "waypoint", "position (m)", "conf", "seen");
+  for (const v1::SeenObject& o : response.objects()) {
+    std::printf("%-6s %-22s %-8s %6.2f %6.2f %6.2f     %5.2f %5d\n", o.id().c_str(), o.label().c_str(),
+                o.waypoint_id().c_str(), o.position().x(), o.position().y(), o.position().z(), o.confidence(),
+                o.sightings());
+  }
+  std::printf("%d objects\n", response.objects_size());
+  return 0;
+}
+
+int Cancel(const std::string& addr, const std::string& id) {
+  auto stub = Orchestrator(addr);
+  grpc::ClientContext context;
+  v1::CancelEpisodeRequest request;
+  request.set_episode_id(id);
+  v1::CancelEpisodeResponse response;
+  const grpc::Status status = stub->CancelEpisode(&context, request, &response);
+  if (!status.ok()) return Fail("cancel", runtime::FromGrpcStatus(status, "CancelEpisode"));
+  std::printf("%s: %s\n", id.c_str(), StateName(response.state()).c_str());
+  return 0;
+}
+
+int Forget(const std::string& addr, const std::vector<std::string>& ids, bool all) {
+  auto stub = Orchestrator(addr);
+  grpc::ClientContext context;
+  v1::ForgetObjectsRequest request;
+  for (const std::string& id : ids) request.add_object_ids(id);
+  request.set_all(all);
+  v1::ForgetObjectsResponse response;
+  const grpc::Status status = stub->ForgetObjects(&context, request, &response);
+  if (!status.ok()) return Fail("forget", runtime::FromGrpcStatus(status, "ForgetObjects"));
+  std::printf("forgot %d objects\n", response.removed());
+  return 0;
+}
+
+}  // namespace
+
+int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
+  std::string addr = "127.0.0.1:50051", method, solver, plot, world, label, waypoint;
+  bool replan = false, no_grasp = false, no_approach = false, no_return = false, json = false, watch = false,
+       all = false;
+  double min_confidence = -1, stop_mass = -1;
+  int limit = 20;
+  config::FlagSet flags(absl::StrCat("losae ", verb), "Talk to losae-orchestrator.");
+  flags.AddString("addr", &addr, "losae-orchestrator");
+  flags.AddString("method", &method, "find: losae | expected_distance | room_search | hottest_object | hottest_waypoint");
+  flags.AddString("solver", &solver, "find: auto | exact | heuristic");
+  flags.AddBool("replan", &replan, "find: re-plan after each empty stop");
+  flags.AddBool("no_grasp", &no_grasp, "find: do not grasp the target");
+  flags.AddBool("no_approach", &no_approach, "find: do not walk up to the target");
+  flags.AddBool("no_return", &no_return, "find: stay where the target was found");
+  flags.AddDouble("min_confidence", &min_confidence, "find: detection threshold");
+  flags.AddDouble("stop_mass", &stop_mass, "find: give up once the visited stops hold this probability");
+  flags.AddString("plot", &plot, "episode: draw the farm, route, path and find into this PNG");
+  flags.AddString("world", &world, "episode --plot: the world file, for rooms and edges");
+  flags.AddBool("watch", &watch, "episode: follow a running episode's events first");
+  flags.AddString("label", &label, "objects: only this label");
+  flags.AddString("waypoint", &waypoint, "objects: only at this waypoint; explore: only these (comma-separated)");
+  flags.AddBool("all", &all, "forget: the whole memory");
+  flags.AddInt("limit", &limit, "episodes: how many, newest first");
+  flags.AddBool("json", &json, "print JSON");
+  absl::StatusOr<std::vector<std::string>> positional =
+      flags.Parse(args, [](const std::string&) { return std::optional<std::string>(); });
+  if (flags.help_requested()) {
+    std::fputs(flags.Help().c_str(), stdout);
+    return 0;
+  }
+  if (!positional.ok()) {
+    std::fprintf(stderr, "losae %s: %s\n", verb.c_str(), std::string(positional.status().message()).c_str());
+    return 2;
+  }
+  const size_t n = positional->size();
+  auto usage = [&](const char* text) {
+    std::fprintf(stderr, "usage: losae %s\n", text);
+    return 2;
+  };
+  if (verb == "explore") return n == 0 ? Explore(addr, waypoint, json) : usage("explore [--waypoint W1,W2] [--addr A]");
+  if (verb == "find") {
+    if (n != 1) return usage("find TARGET [--method M] [--replan] [--no_grasp] [--json]");
+    v1::FindObjectRequest request;
+    request.set_target_label((*positional)[0]);
+    request.set_method(method);
+    request.set_solver(solver);
+    request.set_replan(replan);
+    if (no_grasp) request.set_grasp(false);
+    if (no_approach) request.set_approach(false);
+    if (no_return) request.set_return_to_start(false);
+    if (min_confidence >= 0) request.set_min_confidence(min_confidence);
+    if (stop_mass >= 0) request.set_stop_mass(stop_mass);
+    return Find(addr, request, json);
+  }
+  if (verb == "episodes") return n == 0 ? Episodes(addr, limit, json) : usage("episodes [--limit N]");
+  if (verb == "episode") {
+    return n == 1 ? Episode(addr, (*positional)[0], plot, world, json, watch)
+                  : usage("episode ID [--watch] [--plot out.png --world F] [--json]");
+  }
+  if (verb == "objects") return n == 0 ? Objects(addr, label, waypoint, json) : usage("objects [--label L] [--waypoint W]");
+  if (verb == "cancel") return n == 1 ? Cancel(addr, (*positional)[0]) : usage("cancel ID");
+  if (verb == "forget") {
+    return (n > 0) != all ? Forget(addr, *positional, all) : usage("forget ID... | forget --all");
+  }
+  return usage("explore | find | episodes | episode | objects | forget | cancel");
+}
+
+int RunSimCommand(const CommandArgs& args) {
+  std::string addr = "127.0.0.1:50060", world_path;
+  int trial = 0;
+  config::FlagSet flags("losae sim place --world F --trial N | truth", "Control losae-spot-sim for a demo or a test.");
+  flags.AddString("addr", &addr, "losae-spot-sim");
+  flags.AddString("world", &world_path, "place: the world file whose trial to stage");
+  flags.AddInt("trial", &trial, "place: the trial's index");
+  absl::StatusOr<std::vector<std::string>> positional =
+      flags.Parse(args, [](const std::string&) { return std::optional<std::string>(); });
+  if (flags.help_requested()) {
+    std::fputs(flags.Help().c_str(), stdout);
+    return 0;
+  }
+  if (!positional.ok() || positional->size() != 1 || ((*positional)[0] != "place" && (*positional)[0] != "truth")) {
+    std::fputs("usage: losae sim place --world F --trial N | losae sim truth  [--addr A]\n", stderr);
+    return 2;
+  }
+  auto stub = v1::SimControl::NewStub(grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
+  if ((*positional)[0] == "truth") {
+    grpc::ClientContext context;
+    v1::GetGroundTruthResponse truth;
+    const grpc::Status status = stub->GetGroundTruth(&context, {}, &truth);
+    if (!status.ok()) return Fail("sim truth", runtime::FromGrpcStatus(status, "GetGroundTruth"));
+    std::printf("%s\n", Json(truth).c_str());
+    return 0;
+  }
+  absl::StatusOr<world::World> world = world::LoadWorldFile(world_path);
+  if (!world.ok()) return Fail("sim place", world.status());
+  if (trial < 0 || trial >= static_cast<int>(world->trials.size())) {
+    return Fail("sim place", absl::InvalidArgumentError(absl::StrCat("the world has ", world->trials.size(), " trials")));
+  }
+  const world::Trial& t = world->trials[static_cast<size_t>(trial)];
+  int marker = -1;
+  for (const auto& [id, label] : world::MarkerLabels(*world)) {
+    if (label == t.target) marker = id;
+  }
+  v1::PlaceObjectRequest request;
+  request.set_label(t.target);
+  request.set_waypoint_id(t.target_waypoint);
+  request.mutable_position()->set_x(t.target_xyz[0]);
+  request.mutable_position()->set_y(t.target_xyz[1]);
+  request.mutable_position()->set_z(t.target_xyz[2]);
+  request.set_marker_id(marker);
+  grpc::ClientContext context;
+  v1::PlaceObjectResponse response;
+  const grpc::Status status = stub->PlaceObject(&context, request, &response);
+  if (!status.ok()) return Fail("sim place", runtime::FromGrpcStatus(status, "PlaceObject"));
+  std::printf("placed %s (marker %d) at (%.2f, %.2f, %.2f) near %s; the robot starts at %s\n", t.target.c_str(), marker,
+              t.target_xyz[0], t.target_xyz[1], t.target_xyz[2], t.target_waypoint.c_str(), t.start.c_str());
+  return 0;
+}
+
+}  // namespace losae::cli

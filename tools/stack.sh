@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# The local stack: the five services as processes on loopback (ports of DESIGN §2), logs, data and
+# pids in a run folder; the simulated Spot as the robot.
+#   tools/stack.sh up [--world FILE] [--run-dir DIR]   start and wait for every health check
+#   tools/stack.sh down | status | logs [SERVICE]
+# Also LOSAE_WORLD, LOSAE_RUN_DIR, LOSAE_BUILD_DIR. With OPENAI_API_KEY set, reasoning uses the LLM
+# (the key is passed through the environment, never written to the run folder).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+command="${1:-status}"
+shift || true
+world="${LOSAE_WORLD:-tools/worlds/campus_farm.json}"
+run_dir="${LOSAE_RUN_DIR:-run/stack}"
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --world) world="$2"; shift 2 ;;
+    --run-dir) run_dir="$2"; shift 2 ;;
+    *) if [ "$command" = logs ]; then break; fi; echo "stack.sh: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+build="${LOSAE_BUILD_DIR:-build}"
+probe="$build/tools/health_probe/losae-health-probe"
+services=(spot-sim planning reasoning perception orchestrator)
+declare -A port=([spot-sim]=50060 [planning]=50054 [reasoning]=50053 [perception]=50052 [orchestrator]=50051)
+declare -A metrics=([spot-sim]=9160 [planning]=9104 [reasoning]=9103 [perception]=9102 [orchestrator]=9101)
+declare -A health=([spot-sim]="" [planning]=losae.v1.PlanningService [reasoning]=losae.v1.ReasoningService
+                   [perception]=losae.v1.PerceptionService [orchestrator]=losae.v1.SearchOrchestrator)
+
+is_running() { [ -f "$run_dir/$1.pid" ] && kill -0 "$(cat "$run_dir/$1.pid")" 2>/dev/null; }
+
+start() {  # name binary args...
+  local name="$1"; shift
+  if is_running "$name"; then echo "  $name already running (pid $(cat "$run_dir/$name.pid"))"; return; fi
+  "$@" --port "${port[$name]}" --metrics_port "${metrics[$name]}" >"$run_dir/$name.log" 2>&1 &
+  echo $! >"$run_dir/$name.pid"
+}
+
+wait_healthy() {
+  local name="$1"
+  for _ in $(seq 1 300); do
+    if "$probe" --addr "127.0.0.1:${port[$name]}" ${health[$name]:+--service "${health[$name]}"} >/dev/null 2>&1; then
+      echo "  $name serving on 127.0.0.1:${port[$name]} (metrics :${metrics[$name]})"
+      return 0
+    fi
+    if ! is_running "$name"; then break; fi
+    sleep 0.1
+  done
+  echo "stack.sh: $name did not become healthy; its log ($run_dir/$name.log) ends:" >&2
+  tail -n 5 "$run_dir/$name.log" >&2
+  exit 1
+}
+
+case "$command" in
+  up)
+    mkdir -p "$run_dir"
+    if [ ! -x "$build/services/orchestrator/losae-orchestrator" ]; then
+      echo "stack.sh: build first (cmake --build $build)" >&2; exit 1
+    fi
+    # The simulator's robot account: a fresh password each run, kept in the run folder (mode 600).
+    if [ ! -s "$run_dir/robot-password" ]; then
+      (umask 077; head -c 18 /dev/urandom | base64 >"$run_dir/robot-password")
+    fi
+    echo "stack: $world, run folder $run_dir"
+    start spot-sim "$build/services/spot_sim/losae-spot-sim" --world "$world" --username losae \
+      --password_file "$run_dir/robot-password"
+    start planning "$build/services/planning/losae-planning"
+    start reasoning "$build/services/reasoning/losae-reasoning" --cache_path "$run_dir/reasoning-cache.sqlite"
+    start perception "$build/services/perception/losae-perception" --label_map "$world"
+    for name in spot-sim planning reasoning perception; do wait_healthy "$name"; done
+    start orchestrator "$build/services/orchestrator/losae-orchestrator" --db "$run_dir/orchestrator.db" \
+      --robot_username losae --robot_password_file "$run_dir/robot-password"
+    wait_healthy orchestrator
+    ;;
+  down)
+    for name in "${services[@]}"; do
+      if is_running "$name"; then kill -TERM "$(cat "$run_dir/$name.pid")" 2>/dev/null || true; fi
+    done
+    for name in "${services[@]}"; do
+      for _ in $(seq 1 150); do is_running "$name" || break; sleep 0.1; done
+      if is_running "$name"; then kill -KILL "$(cat "$run_dir/$name.pid")" 2>/dev/null || true; fi
+      rm -f "$run_dir/$name.pid"
+    done
+    echo "stack: down"
+    ;;
+  status)
+    code=0
+    for name in "${services[@]}"; do
+      if is_running "$name" && "$probe" --addr "127.0.0.1:${port[$name]}" >/dev/null 2>&1; then
+        echo "  $name  SERVING  127.0.0.1:${port[$name]}  pid $(cat "$run_dir/$name.pid")"
+      else
+        echo "  $name  DOWN"; code=1
+      fi
+    done
+    exit $code
+    ;;
+  logs)
+    if [ $# -gt 0 ]; then tail -n 50 "$run_dir/$1.log"; else tail -n 10 "$run_dir"/*.log; fi
+    ;;
+  *) echo "usage: tools/stack.sh up [--world FILE] [--run-dir DIR] | down | status | logs [SERVICE]" >&2; exit 2 ;;
+esac
