@@ -213,11 +213,11 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, v1
                                                  v1::DetectRequest* capture_out) {
   const v1::FindObjectRequest& req = episode_.request();
   const double min_confidence = req.has_min_confidence() ? req.min_confidence() : config_.min_confidence;
-  for (const Instance& inst : instances_) {
-    if (inst.object.waypoint_id != waypoint) continue;
+  // One look at `object` (and around it): the target's detection with a position, if any.
+  auto look = [&](const geometry::Vec3& object) -> std::optional<v1::Detection> {
     for (double offset : config_.scan_yaw_offsets) {
       if (cancelled_.load()) return std::nullopt;
-      if (absl::Status s = deps_.robot->LookAt(inst.object.position, offset); !s.ok()) continue;
+      if (absl::Status s = deps_.robot->LookAt(object, offset); !s.ok()) continue;
       absl::StatusOr<v1::DetectRequest> capture = deps_.robot->Capture();
       if (!capture.ok()) {
         result->set_skip_reason(absl::StrCat("a capture failed: ", capture.status().message()));
@@ -237,6 +237,28 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, v1
           return d;
         }
       }
+    }
+    return std::nullopt;
+  };
+  std::vector<geometry::Vec3> here;
+  for (const Instance& inst : instances_) {
+    if (inst.object.waypoint_id == waypoint) here.push_back(inst.object.position);
+  }
+  for (const geometry::Vec3& object : here) {
+    if (std::optional<v1::Detection> d = look(object)) return d;
+  }
+  // Not in sight from the waypoint: the remembered object itself may hide it. Look again from the
+  // side, a step off the line of sight.
+  for (const geometry::Vec3& object : here) {
+    absl::StatusOr<geometry::Vec3> from = deps_.robot->Position();
+    if (!from.ok() || cancelled_.load()) break;
+    const double away = std::atan2(from->y - object.y, from->x - object.x);
+    for (double side : {config_.side_view_angle, -config_.side_view_angle}) {
+      const double a = away + side;
+      const geometry::Vec3 viewpoint = {object.x + config_.side_view_distance_m * std::cos(a),
+                                        object.y + config_.side_view_distance_m * std::sin(a), 0};
+      if (!deps_.robot->WalkNear(viewpoint, 0.0).ok()) continue;
+      if (std::optional<v1::Detection> d = look(object)) return d;
     }
   }
   return std::nullopt;
@@ -270,10 +292,13 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
   v1::DetectRequest found_view;
   std::string found_waypoint;
   int next = 0;
-  while (next < plan_.stops_size()) {
+  // Re-planning may send the robot back to a stop it searched (what the detector might have missed
+  // there); this bounds the episode all the same.
+  const int max_stops = 3 * static_cast<int>(original.size()) + 1;
+  while (next < plan_.stops_size() && stop_index_ < max_stops) {
     const v1::PlannedStop stop = plan_.stops(next++);
-    const std::string& waypoint = stop.waypoint_id();
-    if (visited.count(waypoint)) continue;
+    const std::string waypoint = stop.waypoint_id();
+    if (!req.replan() && visited.count(waypoint)) continue;
     if (cancelled_.load()) return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
     ++stop_index_;
     const absl::Time stop_started = absl::Now();
@@ -307,8 +332,7 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
     }
     Emit(v1::EPISODE_STATE_SCANNING, absl::StrCat("looking for the ", target, " at ", waypoint));
     found = Scan(waypoint, &result, &found_view);
-    visited.insert(waypoint);
-    progress_ += original[waypoint];
+    if (visited.insert(waypoint).second) progress_ += original[waypoint];
     result.set_found(found.has_value());
     result.set_distance_walked(Walked());
     result.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started));
@@ -329,16 +353,15 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
                     absl::StrFormat("not found: the stops searched held %.0f%% of the probability (give up at %.0f%%)",
                                     100 * progress_, 100 * stop_mass));
     }
-    if (req.replan() && next < plan_.stops_size()) {
-      // The target was not where we looked: that stop keeps only the chance the detector missed it.
+    if (req.replan()) {
+      // The target was not seen here: this stop keeps only the chance that the detector missed it,
+      // the belief is renormalised, and the rest is planned again from here.
       belief[waypoint] *= config_.miss_rate;
-      std::map<std::string, double> remaining;
       double total = 0;
+      for (const auto& [w, b] : belief) total += b;
+      std::map<std::string, double> remaining;
       for (const auto& [w, b] : belief) {
-        if (!visited.count(w)) total += b;
-      }
-      for (const auto& [w, b] : belief) {
-        if (!visited.count(w) && total > 0) remaining[w] = b / total;
+        if (w != waypoint && b > 1e-9 && total > 0) remaining[w] = b / total;
       }
       if (remaining.empty()) break;
       if (!Plan(waypoint, remaining)) return episode_;

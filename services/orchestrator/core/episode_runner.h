@@ -31,6 +31,10 @@ struct EpisodeConfig {
   absl::Duration found_prior_half_life = absl::Hours(24);
   // Extra camera yaws around each remembered object at a stop.
   std::vector<double> scan_yaw_offsets = {0.0, -0.4, 0.4};
+  // When the target is not in sight from the waypoint: views from either side of the remembered
+  // object, this far from it and this far round (radians) from the waypoint's line of sight.
+  double side_view_distance_m = 0.9;
+  double side_view_angle = 1.1;
 
   absl::Status Validate() const;
 };

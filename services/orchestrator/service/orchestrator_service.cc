@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/strip.h"
 #include "absl/time/clock.h"
 #include "common/logging/log.h"
 #include "common/runtime/grpc_status.h"
@@ -39,6 +40,9 @@ const char* StateLabel(v1::EpisodeState state) {
 
 absl::Status ValidateFind(const v1::FindObjectRequest& r) {
   if (absl::Status s = reasoning::ValidateLabel(r.target_label(), "target_label"); !s.ok()) return s;
+  if (absl::StripAsciiWhitespace(r.target_label()).empty()) {
+    return absl::InvalidArgumentError("target_label: only white space");
+  }
   if (!r.method().empty()) {
     const std::vector<std::string> methods = MethodNames();
     if (std::find(methods.begin(), methods.end(), r.method()) == methods.end()) {

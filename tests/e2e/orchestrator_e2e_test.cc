@@ -1,0 +1,377 @@
+// The whole stack on loopback — losae-spot-sim (time scale 0) on the tiny farm, planning,
+// reasoning (offline), perception (aruco, the world as label map) and the orchestrator — driven
+// through the SearchOrchestrator API as the tablet would.
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "gmock/gmock.h"
+#include "grpcpp/client_context.h"
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
+#include "gtest/gtest.h"
+#include "losae/v1/orchestrator.grpc.pb.h"
+#include "losae/v1/sim_control.grpc.pb.h"
+#include "tests/testing/subprocess.h"
+
+namespace losae {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::string kWorld = LOSAE_SOURCE_DIR "/tools/worlds/tiny.json";
+
+class StackTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(::testing::TempDir() + "/e2e-" + std::to_string(getpid()));
+    std::system(("mkdir -p " + *dir_).c_str());
+    std::ofstream(*dir_ + "/robot-password") << "e2e-secret\n";
+    sim_ = Start(LOSAE_SPOT_SIM, {"--world=" + kWorld, "--start=d", "--username=op",
+                                  "--password_file=" + *dir_ + "/robot-password"});
+    planning_ = Start(LOSAE_PLANNING, {});
+    reasoning_ = Start(LOSAE_REASONING, {});
+    perception_ = Start(LOSAE_PERCEPTION, {"--label_map=" + kWorld});
+    StartOrchestrator();
+    sim_stub_ = v1::SimControl::NewStub(grpc::CreateChannel(sim_->address(), grpc::InsecureChannelCredentials())).release();
+  }
+  static void TearDownTestSuite() {
+    delete orchestrator_;
+    delete perception_;
+    delete reasoning_;
+    delete planning_;
+    delete sim_;
+    delete sim_stub_;
+    delete stub_;
+  }
+
+  static testing::RunningService* Start(const std::string& binary, const std::vector<std::string>& args) {
+    absl::StatusOr<testing::RunningService> service = testing::StartService(binary, args, absl::Seconds(60));
+    EXPECT_TRUE(service.ok()) << binary << ": " << service.status();
+    return service.ok() ? new testing::RunningService(*std::move(service)) : nullptr;
+  }
+  static void StartOrchestrator() {
+    delete stub_;
+    stub_ = nullptr;
+    orchestrator_ = Start(LOSAE_ORCHESTRATOR,
+                          {"--robot_addr=" + sim_->address(), "--robot_username=op",
+                           "--robot_password_file=" + *dir_ + "/robot-password",
+                           "--reasoning_addr=" + reasoning_->address(), "--planning_addr=" + planning_->address(),
+                           "--perception_addr=" + perception_->address(), "--db=" + *dir_ + "/orchestrator.db",
+                           "--episode_deadline=60s"});
+    ASSERT_NE(orchestrator_, nullptr);
+    stub_ = v1::SearchOrchestrator::NewStub(
+                grpc::CreateChannel(orchestrator_->address(), grpc::InsecureChannelCredentials()))
+                .release();
+  }
+
+  static std::unique_ptr<grpc::ClientContext> Context(absl::Duration deadline = absl::Seconds(120)) {
+    auto context = std::make_unique<grpc::ClientContext>();
+    context->set_deadline(absl::ToChronoTime(absl::Now() + deadline));
+    return context;
+  }
+
+  static grpc::Status Explore(std::vector<v1::ExploreEvent>* events = nullptr) {
+    auto context = Context();
+    auto reader = stub_->Explore(context.get(), {});
+    v1::ExploreEvent event;
+    while (reader->Read(&event)) {
+      if (events != nullptr) events->push_back(event);
+    }
+    return reader->Finish();
+  }
+
+  struct Run {
+    grpc::Status status;
+    std::vector<v1::EpisodeEvent> events;
+    v1::Episode episode;
+  };
+  static Run Find(v1::FindObjectRequest request) {
+    Run run;
+    auto context = Context();
+    auto reader = stub_->FindObject(context.get(), request);
+    v1::EpisodeEvent event;
+    while (reader->Read(&event)) run.events.push_back(event);
+    run.status = reader->Finish();
+    if (!run.events.empty()) run.episode = GetEpisode(run.events.back().episode_id());
+    return run;
+  }
+  static v1::Episode GetEpisode(const std::string& id) {
+    auto context = Context();
+    v1::GetEpisodeRequest request;
+    request.set_episode_id(id);
+    v1::Episode episode;
+    EXPECT_TRUE(stub_->GetEpisode(context.get(), request, &episode).ok());
+    return episode;
+  }
+  static v1::GetGroundTruthResponse Truth() {
+    auto context = Context();
+    v1::GetGroundTruthResponse truth;
+    EXPECT_TRUE(sim_stub_->GetGroundTruth(context.get(), {}, &truth).ok());
+    return truth;
+  }
+  static void Place(const std::string& label, double x, double y, double z, const std::string& waypoint, int marker) {
+    auto context = Context();
+    v1::PlaceObjectRequest request;
+    request.set_label(label);
+    request.mutable_position()->set_x(x);
+    request.mutable_position()->set_y(y);
+    request.mutable_position()->set_z(z);
+    request.set_waypoint_id(waypoint);
+    request.set_marker_id(marker);
+    v1::PlaceObjectResponse response;
+    ASSERT_TRUE(sim_stub_->PlaceObject(context.get(), request, &response).ok());
+  }
+  static void Remove(const std::string& label) {
+    auto context = Context();
+    v1::RemoveObjectRequest request;
+    request.set_label(label);
+    v1::RemoveObjectResponse response;
+    ASSERT_TRUE(sim_stub_->RemoveObject(context.get(), request, &response).ok());
+  }
+  static void SetFaults(double navigation_failure_rate, int latency_ms) {
+    auto context = Context();
+    v1::SetFaultsRequest request;
+    request.set_navigation_failure_rate(navigation_failure_rate);
+    request.set_added_latency_ms(latency_ms);
+    v1::SetFaultsResponse response;
+    ASSERT_TRUE(sim_stub_->SetFaults(context.get(), request, &response).ok());
+  }
+  static v1::FindObjectRequest Quick(const std::string& target, const std::string& method = "") {
+    v1::FindObjectRequest request;
+    request.set_target_label(target);
+    request.set_method(method);
+    request.set_approach(false);
+    request.set_grasp(false);
+    request.set_return_to_start(false);
+    return request;
+  }
+
+  static std::string* dir_;
+  static testing::RunningService *sim_, *planning_, *reasoning_, *perception_, *orchestrator_;
+  static v1::SearchOrchestrator::Stub* stub_;
+  static v1::SimControl::Stub* sim_stub_;
+};
+
+std::string* StackTest::dir_ = nullptr;
+testing::RunningService* StackTest::sim_ = nullptr;
+testing::RunningService* StackTest::planning_ = nullptr;
+testing::RunningService* StackTest::reasoning_ = nullptr;
+testing::RunningService* StackTest::perception_ = nullptr;
+testing::RunningService* StackTest::orchestrator_ = nullptr;
+v1::SearchOrchestrator::Stub* StackTest::stub_ = nullptr;
+v1::SimControl::Stub* StackTest::sim_stub_ = nullptr;
+
+// The tests build on each other in this order: empty memory, exploration, searches, faults.
+TEST_F(StackTest, A_SearchingBeforeExploringAsksToExploreFirst) {
+  const Run run = Find(Quick("nails"));
+  EXPECT_EQ(run.status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_THAT(run.status.error_message(), HasSubstr("explore first"));
+}
+
+TEST_F(StackTest, B_ExploreRemembersEveryObjectOnce) {
+  std::vector<v1::ExploreEvent> events;
+  const grpc::Status status = Explore(&events);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_FALSE(events.empty());
+  EXPECT_TRUE(events.back().done());
+  EXPECT_EQ(events.front().waypoint_count(), 5);
+  auto context = Context();
+  v1::ListObjectsResponse memory;
+  ASSERT_TRUE(stub_->ListObjects(context.get(), {}, &memory).ok());
+  const v1::GetGroundTruthResponse truth = Truth();
+  ASSERT_EQ(memory.objects_size(), truth.objects_size());
+  for (const v1::SimObject& placed : truth.objects()) {
+    bool matched = false;
+    for (const v1::SeenObject& seen : memory.objects()) {
+      if (seen.label() != placed.label() || seen.waypoint_id() != placed.waypoint_id()) continue;
+      // A box 15 cm on a side, positioned at the middle of its bottom: compare with its centre.
+      const double d = std::sqrt(std::pow(seen.position().x() - placed.position().x(), 2) +
+                                 std::pow(seen.position().y() - placed.position().y(), 2) +
+                                 std::pow(seen.position().z() - placed.position().z() - 0.075, 2));
+      if (d < 0.10) matched = true;
+    }
+    EXPECT_TRUE(matched) << placed.label() << " at " << placed.waypoint_id();
+  }
+  // Exploring again finds the same objects: no duplicates.
+  ASSERT_TRUE(Explore().ok());
+  v1::ListObjectsResponse again;
+  auto context2 = Context();
+  ASSERT_TRUE(stub_->ListObjects(context2.get(), {}, &again).ok());
+  EXPECT_EQ(again.objects_size(), memory.objects_size());
+  auto context3 = Context();
+  v1::ListObjectsRequest hammers;
+  hammers.set_label("hammer");
+  v1::ListObjectsResponse filtered;
+  ASSERT_TRUE(stub_->ListObjects(context3.get(), hammers, &filtered).ok());
+  EXPECT_EQ(filtered.objects_size(), 2);  // two instances, kept apart
+}
+
+TEST_F(StackTest, C_FindObjectSucceedsThroughEveryState) {
+  // The tiny world's first trial: nails near the hammer at b (marker from the world's label map).
+  Place("nails", 4.6, 0.7, 0.8, "b", 249);
+  const double odometer_before = Truth().odometer();
+  v1::FindObjectRequest request;
+  request.set_target_label("nails");
+  const Run run = Find(request);
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  ASSERT_FALSE(run.events.empty());
+  EXPECT_EQ(run.events.back().state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
+  // Every state, in order (navigating and scanning may alternate).
+  const std::vector<v1::EpisodeState> order = {
+      v1::EPISODE_STATE_REASONING, v1::EPISODE_STATE_PLANNING,  v1::EPISODE_STATE_NAVIGATING,
+      v1::EPISODE_STATE_SCANNING,  v1::EPISODE_STATE_APPROACHING, v1::EPISODE_STATE_GRASPING,
+      v1::EPISODE_STATE_RETURNING, v1::EPISODE_STATE_SUCCEEDED};
+  size_t k = 0;
+  for (const v1::EpisodeEvent& e : run.events) {
+    if (k < order.size() && e.state() == order[k]) ++k;
+    EXPECT_EQ(e.episode_id(), run.events.front().episode_id());
+  }
+  EXPECT_EQ(k, order.size());
+  const v1::Episode& episode = run.episode;
+  EXPECT_TRUE(episode.found());
+  EXPECT_TRUE(episode.grasped());
+  // Within 0.5 m of the target: it is in the robot's gripper.
+  const v1::GetGroundTruthResponse truth = Truth();
+  EXPECT_EQ(truth.held_object(), "nails");
+  EXPECT_EQ(truth.robot_waypoint_id(), episode.start_waypoint_id());
+  EXPECT_NEAR(episode.distance_walked(), truth.odometer() - odometer_before, 1e-6);
+  EXPECT_GT(episode.distribution_size(), 0);
+  EXPECT_GT(episode.plans_size(), 0);
+
+  // The record survives a restart of the orchestrator, unchanged.
+  orchestrator_->process.Signal(SIGTERM);
+  ASSERT_TRUE(orchestrator_->process.WaitExit(absl::Seconds(20)).has_value());
+  delete orchestrator_;
+  StartOrchestrator();
+  const v1::Episode reread = GetEpisode(episode.id());
+  EXPECT_EQ(reread.SerializeAsString(), episode.SerializeAsString());
+  auto context = Context();
+  v1::ListEpisodesResponse list;
+  ASSERT_TRUE(stub_->ListEpisodes(context.get(), {}, &list).ok());
+  ASSERT_GE(list.episodes_size(), 1);
+  EXPECT_EQ(list.episodes(0).id(), episode.id());
+  // A second search for it weighs where it was found.
+  Remove("nails");
+}
+
+TEST_F(StackTest, D_EveryMethodRuns) {
+  Place("bucket", 4.4, 3.8, 0.0, "c", 248);
+  for (const char* method : {"losae", "expected_distance", "room_search", "hottest_object", "hottest_waypoint"}) {
+    const Run run = Find(Quick("bucket", method));
+    ASSERT_TRUE(run.status.ok()) << method << ": " << run.status.error_message();
+    EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << method << ": " << run.events.back().message();
+    EXPECT_EQ(run.episode.request().method(), method);
+    EXPECT_EQ(run.episode.plans(0).objective(), method);
+  }
+}
+
+TEST_F(StackTest, E_ReplanningChangesTheRouteAfterAnEmptyStop) {
+  // Scripted: the bucket is nowhere, so every stop is empty. With re-planning, after each empty stop
+  // its probability falls to the miss rate and the rest is planned again from there — which brings
+  // back stops already searched (what the detector might have missed), so the route changes.
+  Remove("bucket");
+  v1::FindObjectRequest request = Quick("bucket", "losae");
+  request.set_replan(true);
+  const Run run = Find(request);
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_NOT_FOUND);
+  ASSERT_GE(run.episode.plans_size(), 2);
+  bool changed = false;
+  for (int p = 1; p < run.episode.plans_size(); ++p) {
+    const v1::PlanSearchResponse& before = run.episode.plans(p - 1);
+    std::vector<std::string> rest, replanned;
+    for (int i = 1; i < before.stops_size(); ++i) rest.push_back(before.stops(i).waypoint_id());
+    for (const v1::PlannedStop& s : run.episode.plans(p).stops()) replanned.push_back(s.waypoint_id());
+    changed = changed || rest != replanned;
+  }
+  EXPECT_TRUE(changed);
+  // Without re-planning: one plan, every stop once, the same end.
+  request.set_replan(false);
+  const Run plain = Find(request);
+  EXPECT_EQ(plain.episode.plans_size(), 1);
+  EXPECT_EQ(plain.episode.state(), v1::EPISODE_STATE_NOT_FOUND);
+  EXPECT_EQ(plain.episode.stops_size(), plain.episode.plans(0).stops_size());
+}
+
+TEST_F(StackTest, F_CancelAndOneEpisodeAtATime) {
+  Place("bucket", 4.4, 3.8, 0.0, "c", 248);
+  SetFaults(0, 150);  // every robot call slowed: the episode takes seconds
+  auto context = Context();
+  auto reader = stub_->FindObject(context.get(), Quick("bucket"));
+  v1::EpisodeEvent first;
+  ASSERT_TRUE(reader->Read(&first));
+  // A second search while this one runs.
+  const Run second = Find(Quick("bucket"));
+  EXPECT_EQ(second.status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_THAT(second.status.error_message(), HasSubstr(first.episode_id()));
+  auto cancel_context = Context();
+  v1::CancelEpisodeRequest cancel;
+  cancel.set_episode_id(first.episode_id());
+  v1::CancelEpisodeResponse cancelled;
+  ASSERT_TRUE(stub_->CancelEpisode(cancel_context.get(), cancel, &cancelled).ok());
+  EXPECT_EQ(cancelled.state(), v1::EPISODE_STATE_CANCELLED);
+  v1::EpisodeEvent event;
+  while (reader->Read(&event)) {
+  }
+  EXPECT_TRUE(reader->Finish().ok());
+  EXPECT_EQ(event.state(), v1::EPISODE_STATE_CANCELLED);
+  SetFaults(0, 0);
+  // Stopped: the robot does not move any more.
+  const v1::GetGroundTruthResponse a = Truth();
+  absl::SleepFor(absl::Milliseconds(300));
+  const v1::GetGroundTruthResponse b = Truth();
+  EXPECT_EQ(a.odometer(), b.odometer());
+  // Watching a finished episode replays it.
+  auto watch_context = Context();
+  v1::WatchEpisodeRequest watch;
+  watch.set_episode_id(first.episode_id());
+  auto watcher = stub_->WatchEpisode(watch_context.get(), watch);
+  int replayed = 0;
+  while (watcher->Read(&event)) ++replayed;
+  EXPECT_TRUE(watcher->Finish().ok());
+  EXPECT_GT(replayed, 1);
+  EXPECT_EQ(event.state(), v1::EPISODE_STATE_CANCELLED);
+}
+
+TEST_F(StackTest, G_NavigationFaultsStillEndTheEpisode) {
+  SetFaults(0.3, 0);
+  const absl::Time start = absl::Now();
+  const Run run = Find(Quick("bucket"));
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  EXPECT_TRUE(run.episode.state() >= v1::EPISODE_STATE_SUCCEEDED) << v1::EpisodeState_Name(run.episode.state());
+  EXPECT_LT(absl::Now() - start, absl::Seconds(60));
+  SetFaults(0, 0);
+}
+
+TEST_F(StackTest, H_BadTargetsAreInvalid) {
+  for (const std::string& bad : {std::string(""), std::string("   "), std::string("nails\x01"), std::string(300, 'x')}) {
+    const Run run = Find(Quick(bad));
+    EXPECT_EQ(run.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << "\"" << bad << "\"";
+  }
+  v1::FindObjectRequest request = Quick("bucket", "astar");
+  EXPECT_EQ(Find(request).status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  auto context = Context();
+  v1::GetEpisodeRequest get;
+  get.set_episode_id("ep-nope");
+  v1::Episode episode;
+  EXPECT_EQ(stub_->GetEpisode(context.get(), get, &episode).error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+TEST_F(StackTest, I_WithoutReasoningTheSearchGoesOnDegraded) {
+  reasoning_->process.Signal(SIGKILL);
+  ASSERT_TRUE(reasoning_->process.WaitExit(absl::Seconds(10)).has_value());
+  const Run run = Find(Quick("bucket"));
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
+  EXPECT_TRUE(run.episode.degraded());
+  EXPECT_THAT(run.episode.degraded_reason(), HasSubstr("reasoning unavailable"));
+}
+
+}  // namespace
+}  // namespace losae
