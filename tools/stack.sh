@@ -23,7 +23,7 @@ build="${LOSAE_BUILD_DIR:-build}"
 probe="$build/tools/health_probe/losae-health-probe"
 services=(spot-sim planning reasoning perception orchestrator)
 declare -A port=([spot-sim]=50060 [planning]=50054 [reasoning]=50053 [perception]=50052 [orchestrator]=50051)
-declare -A metrics=([spot-sim]=9160 [planning]=9104 [reasoning]=9103 [perception]=9102 [orchestrator]=9101)
+declare -A metrics=([spot-sim]=9110 [planning]=9104 [reasoning]=9103 [perception]=9102 [orchestrator]=9101)
 declare -A health=([spot-sim]="" [planning]=losae.v1.PlanningService [reasoning]=losae.v1.ReasoningService
                    [perception]=losae.v1.PerceptionService [orchestrator]=losae.v1.SearchOrchestrator)
 
