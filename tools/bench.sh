@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Benchmarks: tools/bench.sh planning|reasoning|perception [benchmark flags]. Builds Release with benchmarks into
+# Benchmarks: tools/bench.sh planning|reasoning|perception|orchestrator [flags]. Builds Release with benchmarks into
 # build-bench/ and runs the chosen suite.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -10,7 +10,8 @@ case "$suite" in
   planning) target=planning_benchmark ;;
   reasoning) target=reasoning_benchmark ;;
   perception) target=perception_benchmark ;;
-  *) echo "bench.sh: unknown suite \"$suite\" (available: planning, reasoning, perception)" >&2; exit 2 ;;
+  orchestrator) target=orchestrator_benchmark ;;
+  *) echo "bench.sh: unknown suite \"$suite\" (available: planning, reasoning, perception, orchestrator)" >&2; exit 2 ;;
 esac
 tools/setup-deps.sh >/dev/null
 build_dir="${LOSAE_BENCH_BUILD_DIR:-build-bench}"

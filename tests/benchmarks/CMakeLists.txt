@@ -10,3 +10,11 @@ add_dependencies(reasoning_benchmark losae-fake-llm)
 losae_executable(NAME perception_benchmark SOURCES perception_benchmark.cc
                  DEPS losae::perception_service losae::perception_scenes benchmark::benchmark)
 target_compile_definitions(perception_benchmark PRIVATE LOSAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+losae_executable(NAME orchestrator_benchmark SOURCES orchestrator_benchmark.cc
+                 DEPS losae::test_support losae::proto gRPC::grpc++)
+target_compile_definitions(orchestrator_benchmark PRIVATE LOSAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  LOSAE_SPOT_SIM="$<TARGET_FILE:losae-spot-sim>" LOSAE_PLANNING="$<TARGET_FILE:losae-planning>"
+  LOSAE_REASONING="$<TARGET_FILE:losae-reasoning>" LOSAE_PERCEPTION="$<TARGET_FILE:losae-perception>"
+  LOSAE_ORCHESTRATOR="$<TARGET_FILE:losae-orchestrator>")
+add_dependencies(orchestrator_benchmark losae-spot-sim losae-planning losae-reasoning losae-perception
+                 losae-orchestrator)

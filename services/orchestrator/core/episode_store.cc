@@ -24,21 +24,28 @@ bool IsTerminal(v1::EpisodeState state) {
 absl::StatusOr<std::unique_ptr<EpisodeStore>> EpisodeStore::Open(const std::string& path) {
   absl::StatusOr<std::unique_ptr<sqlite::Database>> db = sqlite::Database::Open(path, kSchema);
   if (!db.ok()) return db.status();
+  // Lists read a summary (the record without its events); files from before it get the column.
+  (void)(*db)->Exec("ALTER TABLE episodes ADD COLUMN summary BLOB;");
   return std::unique_ptr<EpisodeStore>(new EpisodeStore(*std::move(db)));
 }
 
 absl::Status EpisodeStore::Save(const v1::Episode& episode) {
-  std::string bytes;
-  if (!episode.SerializeToString(&bytes)) return absl::InternalError("cannot serialise the episode");
+  std::string bytes, summary_bytes;
+  v1::Episode summary = episode;
+  summary.clear_events();
+  if (!episode.SerializeToString(&bytes) || !summary.SerializeToString(&summary_bytes)) {
+    return absl::InternalError("cannot serialise the episode");
+  }
   std::lock_guard<std::mutex> lock(db_->mutex());
   absl::StatusOr<sqlite::Statement> upsert = db_->Prepare(
-      "INSERT INTO episodes (id, state, target, method, started, record) VALUES (?, ?, ?, ?, ?, ?) "
-      "ON CONFLICT(id) DO UPDATE SET state = excluded.state, record = excluded.record");
+      "INSERT INTO episodes (id, state, target, method, started, record, summary) VALUES (?, ?, ?, ?, ?, ?, ?) "
+      "ON CONFLICT(id) DO UPDATE SET state = excluded.state, record = excluded.record, summary = excluded.summary");
   if (!upsert.ok()) return upsert.status();
   upsert->Bind(1, episode.id()).Bind(2, static_cast<int64_t>(episode.state()))
       .Bind(3, episode.request().target_label()).Bind(4, episode.request().method())
       .Bind(5, static_cast<double>(google::protobuf::util::TimeUtil::TimestampToMicroseconds(episode.started())) / 1e6)
-      .BindBlob(6, bytes);
+      .BindBlob(6, bytes)
+      .BindBlob(7, summary_bytes);
   return upsert->Run();
 }
 
@@ -59,7 +66,7 @@ absl::StatusOr<v1::Episode> EpisodeStore::Get(const std::string& id) {
 absl::StatusOr<std::vector<v1::Episode>> EpisodeStore::List(int limit, v1::EpisodeState state) {
   std::lock_guard<std::mutex> lock(db_->mutex());
   absl::StatusOr<sqlite::Statement> select = db_->Prepare(
-      "SELECT record FROM episodes WHERE (?1 = 0 OR state = ?1) ORDER BY started DESC, id DESC LIMIT ?2");
+      "SELECT coalesce(summary, record) FROM episodes WHERE (?1 = 0 OR state = ?1) ORDER BY started DESC, id DESC LIMIT ?2");
   if (!select.ok()) return select.status();
   select->Bind(1, static_cast<int64_t>(state)).Bind(2, static_cast<int64_t>(limit));
   std::vector<v1::Episode> out;
