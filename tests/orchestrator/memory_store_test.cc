@@ -1,0 +1,123 @@
+// The orchestrator's SQLite state: the object memory (merging, instances, filters, forgetting,
+// where targets were found) and the episode store (upsert, lists without events, restarts).
+#include <cstdio>
+#include <string>
+
+#include "absl/time/clock.h"
+#include "google/protobuf/util/time_util.h"
+#include "gtest/gtest.h"
+#include "services/orchestrator/core/episode_store.h"
+#include "services/orchestrator/core/object_memory.h"
+
+namespace losae::orchestrator {
+namespace {
+
+std::string TempDb(const char* name) {
+  const std::string path = ::testing::TempDir() + "/" + name + "-" + std::to_string(getpid()) + ".db";
+  std::remove(path.c_str());
+  return path;
+}
+
+Sighting At(const std::string& label, const std::string& waypoint, double x, double y, double camera_distance,
+            double confidence = 0.9) {
+  Sighting s;
+  s.label = label;
+  s.waypoint_id = waypoint;
+  s.position = {x, y, 0.5};
+  s.confidence = confidence;
+  s.camera_pose = {{x - camera_distance, y, 0.7}, {1, 0, 0, 0}};
+  s.time = absl::Now();
+  return s;
+}
+
+TEST(ObjectMemoryTest, SightingsOfOneObjectMergeAndInstancesStayApart) {
+  const std::string path = TempDb("memory");
+  {
+    auto memory = *ObjectMemory::Open(path);
+    auto first = memory->Record(At("hammer", "w2", 1.0, 2.0, 3.0), 0.4);
+    ASSERT_TRUE(first.ok());
+    EXPECT_TRUE(first->second);
+    // The same hammer seen again, closer, from another waypoint, 10 cm off: one entry, the mean
+    // position, the closer view's waypoint, the best confidence.
+    auto again = memory->Record(At("hammer", "w3", 1.1, 2.0, 1.0, 0.95), 0.4);
+    ASSERT_TRUE(again.ok());
+    EXPECT_FALSE(again->second);
+    EXPECT_EQ(again->first.id, first->first.id);
+    EXPECT_NEAR(again->first.position.x, 1.05, 1e-9);
+    EXPECT_EQ(again->first.waypoint_id, "w3");
+    EXPECT_EQ(again->first.sightings, 2);
+    EXPECT_DOUBLE_EQ(again->first.confidence, 0.95);
+    // A farther view does not take the waypoint back.
+    auto far = memory->Record(At("hammer", "w9", 1.05, 2.0, 5.0), 0.4);
+    EXPECT_EQ(far->first.waypoint_id, "w3");
+    // Another hammer 3 m away, and a bucket where the hammer is: separate entries.
+    EXPECT_TRUE(memory->Record(At("hammer", "w5", 4.0, 2.0, 1.0), 0.4)->second);
+    EXPECT_TRUE(memory->Record(At("bucket", "w3", 1.05, 2.0, 1.0), 0.4)->second);
+    EXPECT_EQ(memory->List()->size(), 3u);
+    EXPECT_EQ(memory->List("hammer")->size(), 2u);
+    EXPECT_EQ(memory->List("", "w3")->size(), 2u);
+    EXPECT_EQ(memory->List("hammer", "w5")->size(), 1u);
+    ASSERT_TRUE(memory->RecordFound({"nails", "w3", {1.2, 2.1, 0.8}, absl::Now() - absl::Hours(1)}).ok());
+    ASSERT_TRUE(memory->RecordFound({"nails", "w5", {4.1, 2.1, 0.8}, absl::Now()}).ok());
+  }
+  // Reopened: everything is still there.
+  auto memory = *ObjectMemory::Open(path);
+  ASSERT_EQ(memory->List()->size(), 3u);
+  auto last = memory->LastFound("nails");
+  ASSERT_TRUE(last.ok() && last->has_value());
+  EXPECT_EQ((*last)->waypoint_id, "w5");
+  EXPECT_FALSE(memory->LastFound("drill")->has_value());
+  const int64_t bucket = memory->List("bucket")->front().id;
+  EXPECT_EQ(*memory->Forget({bucket, 999}), 1);
+  EXPECT_EQ(memory->List()->size(), 2u);
+  EXPECT_EQ(*memory->Clear(), 2);
+  EXPECT_TRUE(memory->List()->empty());
+  EXPECT_FALSE(memory->LastFound("nails")->has_value());
+}
+
+v1::Episode MakeEpisode(const std::string& id, v1::EpisodeState state, int seconds_ago) {
+  v1::Episode e;
+  e.set_id(id);
+  e.mutable_request()->set_target_label("nails");
+  e.mutable_request()->set_method("losae");
+  e.set_state(state);
+  *e.mutable_started() = google::protobuf::util::TimeUtil::SecondsToTimestamp(
+      absl::ToUnixSeconds(absl::Now()) - seconds_ago);
+  v1::EpisodeEvent* event = e.add_events();
+  event->set_episode_id(id);
+  event->set_state(state);
+  return e;
+}
+
+TEST(EpisodeStoreTest, SavesListsAndMarksInterruptedEpisodes) {
+  const std::string path = TempDb("episodes");
+  {
+    auto store = *EpisodeStore::Open(path);
+    ASSERT_TRUE(store->Save(MakeEpisode("ep-1", v1::EPISODE_STATE_SUCCEEDED, 30)).ok());
+    ASSERT_TRUE(store->Save(MakeEpisode("ep-2", v1::EPISODE_STATE_NAVIGATING, 10)).ok());
+    v1::Episode updated = MakeEpisode("ep-2", v1::EPISODE_STATE_SCANNING, 10);
+    updated.add_events()->set_state(v1::EPISODE_STATE_SCANNING);
+    ASSERT_TRUE(store->Save(updated).ok());  // an upsert, not a second row
+    auto list = store->List(10, v1::EPISODE_STATE_UNSPECIFIED);
+    ASSERT_TRUE(list.ok());
+    ASSERT_EQ(list->size(), 2u);
+    EXPECT_EQ((*list)[0].id(), "ep-2");  // newest first
+    EXPECT_EQ((*list)[0].events_size(), 0);  // summaries
+    EXPECT_EQ(store->Get("ep-2")->events_size(), 2);
+    EXPECT_EQ(store->List(10, v1::EPISODE_STATE_SUCCEEDED)->size(), 1u);
+    EXPECT_EQ(store->List(1, v1::EPISODE_STATE_UNSPECIFIED)->size(), 1u);
+    EXPECT_EQ(store->Get("ep-3").status().code(), absl::StatusCode::kNotFound);
+  }
+  // A new process: the episode that was running is over, and says why.
+  auto store = *EpisodeStore::Open(path);
+  EXPECT_EQ(*store->MarkInterrupted(), 1);
+  const v1::Episode interrupted = *store->Get("ep-2");
+  EXPECT_EQ(interrupted.state(), v1::EPISODE_STATE_FAILED);
+  EXPECT_EQ(interrupted.failure_reason(), "interrupted");
+  EXPECT_EQ(interrupted.events(interrupted.events_size() - 1).state(), v1::EPISODE_STATE_FAILED);
+  EXPECT_EQ(store->Get("ep-1")->state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_EQ(*store->MarkInterrupted(), 0);
+}
+
+}  // namespace
+}  // namespace losae::orchestrator
