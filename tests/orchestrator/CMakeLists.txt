@@ -1,2 +1,4 @@
 losae_test(NAME orchestrator_memory_store_test SOURCES memory_store_test.cc
            DEPS losae::orchestrator_core LABEL unit)
+losae_test(NAME orchestrator_episode_runner_test SOURCES episode_runner_test.cc
+           DEPS losae::orchestrator_core LABEL unit)

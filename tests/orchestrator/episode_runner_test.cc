@@ -1,0 +1,297 @@
+// The FindObject state machine against fakes of the robot and the services (the object memory is
+// the real SQLite one): success, skipped stops, estop, lease loss, degraded reasoning, the give-up
+// rule, the last-found prior and cancellation.
+#include "services/orchestrator/core/episode_runner.h"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "absl/time/clock.h"
+#include "gtest/gtest.h"
+
+namespace losae::orchestrator {
+namespace {
+
+// A line of four waypoints, 5 m apart: w0 — w1 — w2 — w3.
+class FakeRobot final : public spot::Robot {
+ public:
+  absl::Status Connect() override {
+    ++connects;
+    lease_lost = false;
+    return absl::OkStatus();
+  }
+  absl::Status PowerOnAndStand() override { return absl::OkStatus(); }
+  absl::Status NavigateTo(const std::string& id, const std::function<void(const spot::NavigationProgress&)>&) override {
+    if (estop) return absl::FailedPreconditionError("robot is estopped");
+    if (lease_lost) return absl::FailedPreconditionError("the body lease was revoked");
+    if (fail_navigation_to.count(id) && fail_navigation_to[id]-- > 0) return absl::AbortedError("path blocked");
+    pose = {5.0 * (id[1] - '0'), 0, 0};
+    return absl::OkStatus();
+  }
+  absl::Status WalkTo(const spot::Pose2& goal) override {
+    pose = goal;
+    return absl::OkStatus();
+  }
+  absl::StatusOr<spot::RobotStatus> Status() override {
+    spot::RobotStatus s;
+    s.motors_on = true;
+    s.odom_pose = pose;
+    return s;
+  }
+  absl::StatusOr<spot::RobotMap> DownloadMap() override {
+    spot::RobotMap map;
+    for (int i = 0; i < 4; ++i) map.waypoints.push_back({"w" + std::to_string(i), "", 5.0 * i, 0});
+    for (int i = 0; i < 3; ++i) map.edges.push_back({"w" + std::to_string(i), "w" + std::to_string(i + 1), 5.0});
+    return map;
+  }
+  absl::Status SetHandPose(const geometry::Se3&) override { return absl::OkStatus(); }
+  absl::StatusOr<spot::CameraImage> Capture() override {
+    spot::CameraImage image;
+    image.width = image.height = 2;
+    image.rgb.assign(12, 0);
+    image.depth_mm.assign(4, 0);
+    image.fx = image.fy = 1;
+    return image;
+  }
+  absl::Status GraspAtPixel(double, double) override {
+    ++grasps;
+    return absl::OkStatus();
+  }
+  absl::Status Stow() override { return absl::OkStatus(); }
+  absl::Status PowerOff() override { return absl::OkStatus(); }
+  absl::Status Disconnect() override { return absl::OkStatus(); }
+
+  spot::Pose2 pose;
+  bool estop = false;
+  bool lease_lost = false;
+  std::map<std::string, int> fail_navigation_to;
+  int connects = 0;
+  int grasps = 0;
+};
+
+class FakeReasoning final : public ReasoningClient {
+ public:
+  absl::StatusOr<v1::ScoreObjectsResponse> ScoreObjects(const v1::ScoreObjectsRequest& r) override {
+    if (down) return absl::UnavailableError("reasoning: connection refused");
+    v1::ScoreObjectsResponse response;
+    for (const std::string& label : r.seen_labels()) {
+      v1::ScoredObject* s = response.add_scores();
+      s->set_label(label);
+      s->set_probability(scores.count(label) ? scores[label] : 0.0);
+    }
+    return response;
+  }
+  absl::StatusOr<v1::ScoreRoomsResponse> ScoreRooms(const v1::ScoreRoomsRequest&) override { return v1::ScoreRoomsResponse(); }
+  absl::StatusOr<v1::SimilarityResponse> Similarity(const v1::SimilarityRequest&) override { return v1::SimilarityResponse(); }
+  std::map<std::string, double> scores;
+  bool down = false;
+};
+
+// Stops in descending probability, as hottest_waypoint would.
+class FakePlanning final : public PlanningClient {
+ public:
+  absl::StatusOr<v1::PlanSearchResponse> PlanSearch(const v1::PlanSearchRequest& r) override {
+    ++calls;
+    std::map<std::string, double> mass;
+    for (const v1::ScoredObject& o : r.objects()) mass[o.waypoint_id()] += o.probability();
+    std::vector<std::pair<double, std::string>> order;
+    for (const auto& [w, m] : mass) order.push_back({-m, w});
+    std::sort(order.begin(), order.end());
+    v1::PlanSearchResponse plan;
+    plan.set_objective(r.objective());
+    for (const auto& [m, w] : order) plan.add_stops()->set_waypoint_id(w);
+    return plan;
+  }
+  int calls = 0;
+};
+
+// Sees the target when the robot stands at its waypoint.
+class FakePerception final : public PerceptionClient {
+ public:
+  explicit FakePerception(FakeRobot* robot) : robot_(robot) {}
+  absl::StatusOr<v1::DetectResponse> Detect(const v1::DetectRequest& r) override {
+    v1::DetectResponse response;
+    if (!target_waypoint.empty() && std::abs(robot_->pose.x - 5.0 * (target_waypoint[1] - '0')) < 2.0) {
+      v1::Detection* d = response.add_detections();
+      d->set_label(r.labels(0));
+      d->set_confidence(0.95);
+      d->set_has_position(true);
+      d->mutable_position_map()->set_x(5.0 * (target_waypoint[1] - '0') + 0.8);
+      d->mutable_position_map()->set_y(0.3);
+      d->mutable_box()->set_x_max(1);
+      d->mutable_box()->set_y_max(1);
+    }
+    return response;
+  }
+  absl::StatusOr<v1::SegmentAndGraspResponse> SegmentAndGrasp(const v1::SegmentAndGraspRequest&) override {
+    v1::SegmentAndGraspResponse response;
+    response.set_grasp_found(true);
+    response.mutable_grasp()->set_pixel_x(1);
+    return response;
+  }
+  std::string target_waypoint;
+
+ private:
+  FakeRobot* robot_;
+};
+
+class EpisodeRunnerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string path = ::testing::TempDir() + "/runner-" + std::to_string(getpid()) + ".db";
+    std::remove(path.c_str());
+    memory_ = *ObjectMemory::Open(path);
+    auto robot = std::make_unique<FakeRobot>();
+    robot_ = robot.get();
+    session_ = *RobotSession::Start(std::move(robot), {});
+    perception_ = std::make_unique<FakePerception>(robot_);
+    // Remembered: a hammer at w1, a bucket at w2, a hose at w3; the robot stands at w0.
+    for (auto [label, w] : std::vector<std::pair<const char*, const char*>>{{"hammer", "w1"}, {"bucket", "w2"}, {"hose", "w3"}}) {
+      Sighting s;
+      s.label = label;
+      s.waypoint_id = w;
+      s.position = {5.0 * (w[1] - '0') + 0.8, 0.3, 0.5};
+      s.time = absl::Now();
+      ASSERT_TRUE(memory_->Record(s, 0.4).ok());
+    }
+    reasoning_.scores = {{"hammer", 0.6}, {"bucket", 0.3}, {"hose", 0.1}};
+  }
+
+  v1::Episode Run(v1::FindObjectRequest request, EpisodeConfig config = {}) {
+    v1::Episode episode;
+    episode.set_id("ep-test");
+    *episode.mutable_request() = request;
+    states_.clear();
+    EpisodeRunner runner({session_.get(), &reasoning_, &planning_, perception_.get(), memory_.get()}, config,
+                         [&](const v1::Episode& e) { states_.push_back(e.events(e.events_size() - 1).state()); },
+                         cancelled_);
+    return runner.Run(episode);
+  }
+  static v1::FindObjectRequest Request(const std::string& target = "nails") {
+    v1::FindObjectRequest r;
+    r.set_target_label(target);
+    return r;
+  }
+
+  std::unique_ptr<ObjectMemory> memory_;
+  FakeRobot* robot_ = nullptr;
+  std::unique_ptr<RobotSession> session_;
+  FakeReasoning reasoning_;
+  FakePlanning planning_;
+  std::unique_ptr<FakePerception> perception_;
+  std::atomic<bool> cancelled_{false};
+  std::vector<v1::EpisodeState> states_;
+};
+
+TEST_F(EpisodeRunnerTest, FindsGraspsReturnsAndRemembersWhere) {
+  perception_->target_waypoint = "w2";
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.events(e.events_size() - 1).message();
+  EXPECT_TRUE(e.found());
+  EXPECT_TRUE(e.grasped());
+  EXPECT_EQ(e.found_waypoint_id(), "w2");
+  ASSERT_EQ(e.stops_size(), 2);  // w1 (most likely, empty), then w2
+  EXPECT_EQ(e.stops(0).waypoint_id(), "w1");
+  EXPECT_FALSE(e.stops(0).found());
+  EXPECT_TRUE(e.stops(1).found());
+  EXPECT_EQ(robot_->grasps, 1);
+  EXPECT_EQ(states_.back(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_NEAR(robot_->pose.x, 0, 1e-9) << "back at w0";
+  // The hammer's 0.6 is shared by its one instance; the distribution sums to 1.
+  double total = 0;
+  for (const v1::ScoredObject& s : e.distribution()) total += s.probability();
+  EXPECT_NEAR(total, 1.0, 1e-9);
+  // The next search for nails weighs where they were found.
+  perception_->target_waypoint = "";
+  const v1::Episode next = Run(Request());
+  bool prior = false;
+  for (const v1::ScoredObject& s : next.distribution()) {
+    if (absl::StrContains(s.label(), "where last found")) {
+      prior = true;
+      EXPECT_EQ(s.waypoint_id(), "w2");
+      EXPECT_NEAR(s.probability(), 0.6, 0.01);
+    }
+  }
+  EXPECT_TRUE(prior);
+  EXPECT_EQ(next.stops(0).waypoint_id(), "w2") << "where it was last found comes first";
+}
+
+TEST_F(EpisodeRunnerTest, AStopThatCannotBeReachedIsSkippedAndRecorded) {
+  perception_->target_waypoint = "w2";
+  robot_->fail_navigation_to["w1"] = 2;  // the retry fails too
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
+  ASSERT_GE(e.stops_size(), 2);
+  EXPECT_TRUE(e.stops(0).skipped());
+  EXPECT_TRUE(absl::StrContains(e.stops(0).skip_reason(), "path blocked"));
+  // One failure only: the retry gets there.
+  robot_->fail_navigation_to["w1"] = 1;
+  perception_->target_waypoint = "w1";
+  EXPECT_EQ(Run(Request("drill")).stops(0).skipped(), false);
+}
+
+TEST_F(EpisodeRunnerTest, AnEstopFailsTheEpisodeAtOnce) {
+  robot_->estop = true;
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_FAILED);
+  EXPECT_EQ(e.failure_reason(), "estop");
+  EXPECT_EQ(e.stops_size(), 0);
+}
+
+TEST_F(EpisodeRunnerTest, ALostLeaseIsTakenAgainOnce) {
+  perception_->target_waypoint = "w1";
+  robot_->lease_lost = true;
+  const int before = robot_->connects;
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_EQ(robot_->connects, before + 1);
+}
+
+TEST_F(EpisodeRunnerTest, WithoutReasoningTheSearchGoesOnOnUniformProbabilities) {
+  reasoning_.down = true;
+  perception_->target_waypoint = "w3";
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_TRUE(e.degraded());
+  for (const v1::ScoredObject& s : e.distribution()) EXPECT_NEAR(s.probability(), 1.0 / 3, 1e-9);
+}
+
+TEST_F(EpisodeRunnerTest, GivesUpOnceTheSearchedStopsHoldTheStopMass) {
+  v1::FindObjectRequest r = Request();
+  r.set_stop_mass(0.85);
+  const v1::Episode e = Run(r);
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_NOT_FOUND);
+  EXPECT_EQ(e.stops_size(), 2);  // 0.6 + 0.3 ≥ 0.85: the hose's stop is never visited
+  // With re-planning each empty stop triggers a new plan.
+  r.set_replan(true);
+  const int calls = planning_.calls;
+  const v1::Episode replanned = Run(r);
+  EXPECT_EQ(replanned.state(), v1::EPISODE_STATE_NOT_FOUND);
+  EXPECT_GT(planning_.calls - calls, 1);
+  EXPECT_GT(replanned.plans_size(), 1);
+}
+
+TEST_F(EpisodeRunnerTest, ACancelledEpisodeStopsBeforeTheNextStop) {
+  cancelled_ = true;
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_CANCELLED);
+  EXPECT_EQ(e.stops_size(), 0);
+  EXPECT_EQ(states_.back(), v1::EPISODE_STATE_CANCELLED);
+}
+
+TEST(EpisodeConfigTest, Validates) {
+  EpisodeConfig config;
+  EXPECT_TRUE(config.Validate().ok());
+  config.approach_standoff_m = 0.6;
+  EXPECT_FALSE(config.Validate().ok());
+  config = {};
+  config.stop_mass = 0;
+  EXPECT_FALSE(config.Validate().ok());
+}
+
+}  // namespace
+}  // namespace losae::orchestrator
