@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   flags.AddDouble("min_confidence", &config.episode.min_confidence, "detection threshold during a search");
   flags.AddDouble("stop_mass", &config.episode.stop_mass, "give up once the visited stops hold this probability");
   flags.AddDouble("miss_rate", &config.episode.miss_rate, "re-planning: the detector's miss rate");
+  flags.AddDouble("found_prior_weight", &config.episode.found_prior_weight,
+                  "weight of where a target was last found (0: ignore; evaluations use 0)");
   flags.AddDuration("found_half_life", &config.episode.found_prior_half_life,
                     "how fast the memory of where a target was found fades");
   flags.AddDuration("episode_deadline", &config.episode_deadline, "an episode is cancelled after this long");

@@ -106,8 +106,16 @@ std::shared_ptr<OrchestratorServiceImpl::Active> OrchestratorServiceImpl::Curren
 }
 
 absl::StatusOr<RobotSession*> OrchestratorServiceImpl::Robot() {
-  // Called with mu_ held.
-  if (robot_ != nullptr) return robot_.get();
+  // Called with mu_ held. A robot that lost its lease or power (restarted, reset, taken over)
+  // since the last activity is taken again from the start.
+  if (robot_ != nullptr) {
+    absl::StatusOr<spot::RobotStatus> status = robot_->Status();
+    if (status.ok() && status->motors_on && status->lease_problem.empty()) return robot_.get();
+    log::Warning("the robot changed hands since the last activity; taking it again",
+                 {{"reason", status.ok() ? (status->motors_on ? status->lease_problem : std::string("motors off"))
+                                         : std::string(status.status().message())}});
+    robot_.reset();
+  }
   absl::StatusOr<std::unique_ptr<RobotSession>> session = RobotSession::Start(deps_.make_robot(), config_.robot);
   if (!session.ok()) {
     return absl::UnavailableError(absl::StrCat("cannot take the robot: ", session.status().message()));

@@ -1,0 +1,423 @@
+// losae-eval: the paper's Table 1 (sim: SR, SPL) and Table 2 (offline: path efficiency) on any
+// farm, every trial from K starts, every method, reproducibly. See tools/eval/evaluation.h.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/time/clock.h"
+#include "common/config/flags.h"
+#include "common/world/world.h"
+#include "grpcpp/client_context.h"
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
+#include "losae/v1/orchestrator.grpc.pb.h"
+#include "losae/v1/reasoning.grpc.pb.h"
+#include "losae/v1/sim_control.grpc.pb.h"
+#include "services/reasoning/core/embeddings.h"
+#include "services/reasoning/core/offline_scorer.h"
+#include "tools/eval/evaluation.h"
+
+namespace losae::eval {
+namespace {
+
+struct Flags {
+  std::vector<std::string> worlds;
+  std::string mode = "offline";
+  std::string methods = "losae,room_search,hottest_object,hottest_waypoint,expected_distance,losae+replan,expected_distance+replan";
+  int starts = 10;
+  uint64_t seed = 1;
+  std::string backend = "offline";
+  std::string out = "eval-out";
+  int jobs = 2;
+  double miss_rate = 0;
+  double stop_mass = 0.95;
+  int plan_budget_ms = 10;
+  std::string reasoning_addr = "127.0.0.1:50053";
+  std::string orchestrator_addr = "127.0.0.1:50051";
+  std::string sim_addr = "127.0.0.1:50060";
+  std::string wordnet = "/usr/share/wordnet";
+};
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Memoised per query: every start and method of a trial asks the same questions.
+class CachedReasoner {
+ public:
+  using Fn = std::function<absl::StatusOr<std::map<std::string, double>>(const std::string&, const std::vector<std::string>&)>;
+  Fn Wrap(const std::string& kind, Fn fn) {
+    return [this, kind, fn](const std::string& target, const std::vector<std::string>& labels)
+               -> absl::StatusOr<std::map<std::string, double>> {
+      const std::string key = absl::StrCat(kind, "|", target, "|", absl::StrJoin(labels, "|"));
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        auto it = cache_.find(key);
+        if (it != cache_.end()) return it->second;
+      }
+      absl::StatusOr<std::map<std::string, double>> result = fn(target, labels);
+      if (result.ok()) {
+        std::lock_guard<std::mutex> lock(mu_);
+        cache_[key] = *result;
+      }
+      return result;
+    };
+  }
+
+ private:
+  std::mutex mu_;
+  std::map<std::string, std::map<std::string, double>> cache_;
+};
+
+absl::StatusOr<Reasoner> MakeReasoner(const Flags& f, CachedReasoner& cache,
+                                      std::shared_ptr<reasoning::OfflineScorer>* offline) {
+  Reasoner r;
+  if (f.backend == "offline") {
+    absl::StatusOr<std::unique_ptr<reasoning::OfflineScorer>> scorer =
+        reasoning::OfflineScorer::Load(reasoning::DefaultEmbeddingsPath(), f.wordnet);
+    if (!scorer.ok()) return scorer.status();
+    *offline = std::move(*scorer);
+    reasoning::OfflineScorer* s = offline->get();
+    auto as_map = [](const absl::StatusOr<reasoning::ScoreResult>& result) -> absl::StatusOr<std::map<std::string, double>> {
+      if (!result.ok()) return result.status();
+      std::map<std::string, double> out;
+      for (const reasoning::LabelScore& l : result->scores) out[l.label] = l.probability;
+      return out;
+    };
+    r.score_objects = cache.Wrap("objects", [s, as_map](const std::string& t, const std::vector<std::string>& l) {
+      return as_map(s->ScoreObjects(t, l, absl::InfiniteFuture()));
+    });
+    r.score_rooms = cache.Wrap("rooms", [s, as_map](const std::string& t, const std::vector<std::string>& l) {
+      return as_map(s->ScoreRooms(t, l, absl::InfiniteFuture()));
+    });
+    r.similarity = cache.Wrap("similarity", [s](const std::string& t, const std::vector<std::string>& l)
+                                                -> absl::StatusOr<std::map<std::string, double>> {
+      absl::StatusOr<reasoning::SimilarityResult> result = s->Similarity(t, l, absl::InfiniteFuture());
+      if (!result.ok()) return result.status();
+      std::map<std::string, double> out;
+      for (const reasoning::LabelSimilarity& x : result->similarities) out[x.label] = x.similarity;
+      return out;
+    });
+    return r;
+  }
+  if (f.backend != "openai" && f.backend != "cache" && f.backend != "fake") {
+    return absl::InvalidArgumentError(absl::StrCat("unknown backend \"", f.backend, "\" (offline, openai, cache, fake)"));
+  }
+  // Through a running losae-reasoning; "fake" is its openai backend pointed at losae-fake-llm.
+  std::shared_ptr<v1::ReasoningService::Stub> stub =
+      v1::ReasoningService::NewStub(grpc::CreateChannel(f.reasoning_addr, grpc::InsecureChannelCredentials()));
+  const std::string backend = f.backend == "fake" ? "openai" : f.backend;
+  auto call = [stub, backend, addr = f.reasoning_addr](const std::string& kind) {
+    return [stub, backend, addr, kind](const std::string& t, const std::vector<std::string>& labels)
+               -> absl::StatusOr<std::map<std::string, double>> {
+      grpc::ClientContext context;
+      context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+      std::map<std::string, double> out;
+      grpc::Status status;
+      if (kind == "objects") {
+        v1::ScoreObjectsRequest request;
+        request.set_target_label(t);
+        request.set_backend(backend);
+        for (const std::string& l : labels) request.add_seen_labels(l);
+        v1::ScoreObjectsResponse response;
+        status = stub->ScoreObjects(&context, request, &response);
+        for (const v1::ScoredObject& s : response.scores()) out[s.label()] = s.probability();
+      } else if (kind == "rooms") {
+        v1::ScoreRoomsRequest request;
+        request.set_target_label(t);
+        request.set_backend(backend);
+        for (const std::string& l : labels) request.add_room_names(l);
+        v1::ScoreRoomsResponse response;
+        status = stub->ScoreRooms(&context, request, &response);
+        for (const v1::RoomScore& s : response.scores()) out[s.room()] = s.probability();
+      } else {
+        v1::SimilarityRequest request;
+        request.set_target_label(t);
+        request.set_backend(backend);
+        for (const std::string& l : labels) request.add_labels(l);
+        v1::SimilarityResponse response;
+        status = stub->Similarity(&context, request, &response);
+        for (const v1::LabelSimilarity& s : response.similarities()) out[s.label()] = s.similarity();
+      }
+      if (!status.ok()) return absl::UnavailableError(absl::StrCat("reasoning at ", addr, ": ", status.error_message()));
+      return out;
+    };
+  };
+  r.score_objects = cache.Wrap("objects", call("objects"));
+  r.score_rooms = cache.Wrap("rooms", call("rooms"));
+  r.similarity = cache.Wrap("similarity", call("similarity"));
+  return r;
+}
+
+class Progress {
+ public:
+  explicit Progress(size_t total) : total_(total), start_(absl::Now()) {}
+  void Done() {
+    const size_t done = ++done_;
+    std::lock_guard<std::mutex> lock(mu_);
+    const double elapsed = absl::ToDoubleSeconds(absl::Now() - start_);
+    if (done != total_ && elapsed - last_ < 0.2) return;
+    last_ = elapsed;
+    const double eta = done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(total_ - done) : 0;
+    const int bar = static_cast<int>(30.0 * static_cast<double>(done) / static_cast<double>(total_));
+    std::fprintf(stderr, "\r  [%s%s] %zu/%zu episodes  %.1f s elapsed, ETA %.1f s ", std::string(bar, '#').c_str(),
+                 std::string(30 - bar, '.').c_str(), done, total_, elapsed, eta);
+    if (done == total_) std::fputs("\n", stderr);
+  }
+
+ private:
+  const size_t total_;
+  const absl::Time start_;
+  std::atomic<size_t> done_{0};
+  std::mutex mu_;
+  double last_ = -1;
+};
+
+struct Task {
+  const world::World* world;
+  int trial;
+  std::string start;
+  Method method;
+};
+
+absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& tasks, Reasoner& reasoner, const Flags& f) {
+  std::vector<EpisodeResult> results(tasks.size());
+  std::vector<absl::Status> errors(tasks.size());
+  Progress progress(tasks.size());
+  std::atomic<size_t> next{0};
+  std::vector<std::thread> workers;
+  OfflineOptions options;
+  options.miss_rate = f.miss_rate;
+  options.stop_mass = f.stop_mass;
+  options.seed = f.seed;
+  options.plan_budget_ms = f.plan_budget_ms;
+  for (int j = 0; j < std::max(1, f.jobs); ++j) {
+    workers.emplace_back([&] {
+      for (size_t i = next++; i < tasks.size(); i = next++) {
+        absl::StatusOr<EpisodeResult> r =
+            RunOfflineEpisode(*tasks[i].world, tasks[i].trial, tasks[i].start, tasks[i].method, reasoner, options);
+        if (r.ok()) results[i] = *std::move(r);
+        else errors[i] = r.status();
+        progress.Done();
+      }
+    });
+  }
+  for (std::thread& w : workers) w.join();
+  for (const absl::Status& s : errors) {
+    if (!s.ok()) return s;
+  }
+  return results;
+}
+
+absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks, const std::vector<world::World>& worlds,
+                                                  const std::vector<std::string>& world_paths, const Flags& f) {
+  auto orchestrator = v1::SearchOrchestrator::NewStub(grpc::CreateChannel(f.orchestrator_addr, grpc::InsecureChannelCredentials()));
+  auto sim = v1::SimControl::NewStub(grpc::CreateChannel(f.sim_addr, grpc::InsecureChannelCredentials()));
+  std::vector<EpisodeResult> results;
+  Progress progress(tasks.size());
+  const world::World* current = nullptr;
+  for (const Task& task : tasks) {
+    const world::World& w = *task.world;
+    const world::Trial& t = w.trials[static_cast<size_t>(task.trial)];
+    if (current != task.world) {
+      // A new farm: load it into the simulator, forget the last one, explore this one.
+      current = task.world;
+      const size_t index = static_cast<size_t>(task.world - worlds.data());
+      grpc::ClientContext reset_context;
+      v1::ResetRequest reset;
+      reset.set_world_json(ReadFile(world_paths[index]));
+      reset.set_seed(f.seed);
+      v1::ResetResponse reset_response;
+      grpc::Status status = sim->Reset(&reset_context, reset, &reset_response);
+      if (!status.ok()) return absl::UnavailableError(absl::StrCat("sim Reset: ", status.error_message()));
+      grpc::ClientContext forget_context;
+      v1::ForgetObjectsRequest forget;
+      forget.set_all(true);
+      v1::ForgetObjectsResponse forgot;
+      status = orchestrator->ForgetObjects(&forget_context, forget, &forgot);
+      if (!status.ok()) return absl::UnavailableError(absl::StrCat("orchestrator: ", status.error_message()));
+      grpc::ClientContext explore_context;
+      auto reader = orchestrator->Explore(&explore_context, {});
+      v1::ExploreEvent event;
+      while (reader->Read(&event)) {
+        std::fprintf(stderr, "\r  exploring %s: waypoint %d/%d, %d objects   ", w.name.c_str(), event.waypoint_index(),
+                     event.waypoint_count(), event.objects_so_far());
+      }
+      std::fputs("\n", stderr);
+      status = reader->Finish();
+      if (!status.ok()) return absl::UnavailableError(absl::StrCat("Explore: ", status.error_message()));
+    }
+    grpc::ClientContext reset_context;
+    v1::ResetRequest reset;  // the same farm again, the robot at the start, the target placed anew
+    reset.set_seed(f.seed);
+    reset.set_start_waypoint_id(task.start);
+    v1::ResetResponse reset_response;
+    grpc::Status status = sim->Reset(&reset_context, reset, &reset_response);
+    if (!status.ok()) return absl::UnavailableError(absl::StrCat("sim Reset: ", status.error_message()));
+    int marker = -1;
+    for (const auto& [id, label] : world::MarkerLabels(w)) {
+      if (label == t.target) marker = id;
+    }
+    grpc::ClientContext place_context;
+    v1::PlaceObjectRequest place;
+    place.set_label(t.target);
+    place.set_waypoint_id(t.target_waypoint);
+    place.mutable_position()->set_x(t.target_xyz[0]);
+    place.mutable_position()->set_y(t.target_xyz[1]);
+    place.mutable_position()->set_z(t.target_xyz[2]);
+    place.set_marker_id(marker);
+    v1::PlaceObjectResponse placed;
+    status = sim->PlaceObject(&place_context, place, &placed);
+    if (!status.ok()) return absl::UnavailableError(absl::StrCat("sim PlaceObject: ", status.error_message()));
+
+    v1::FindObjectRequest find;
+    find.set_target_label(t.target);
+    find.set_method(task.method.objective);
+    find.set_replan(task.method.replan);
+    find.set_stop_mass(f.stop_mass);
+    find.set_grasp(false);
+    find.set_return_to_start(false);
+    grpc::ClientContext find_context;
+    auto reader = orchestrator->FindObject(&find_context, find);
+    v1::EpisodeEvent event;
+    std::string id;
+    while (reader->Read(&event)) id = event.episode_id();
+    status = reader->Finish();
+    if (!status.ok()) return absl::UnavailableError(absl::StrCat("FindObject: ", status.error_message()));
+    grpc::ClientContext get_context;
+    v1::GetEpisodeRequest get;
+    get.set_episode_id(id);
+    v1::Episode episode;
+    (void)orchestrator->GetEpisode(&get_context, get, &episode);
+    grpc::ClientContext truth_context;
+    v1::GetGroundTruthResponse truth;
+    status = sim->GetGroundTruth(&truth_context, {}, &truth);
+    if (!status.ok()) return absl::UnavailableError(absl::StrCat("sim GetGroundTruth: ", status.error_message()));
+
+    absl::StatusOr<world::WaypointGraph> graph = world::BuildGraph(w);
+    const int from = *graph->IndexOf(task.start), goal = *graph->IndexOf(t.target_waypoint);
+    const double to_waypoint = graph->From(from).distance[static_cast<size_t>(goal)];
+    const double last_leg = std::hypot(t.target_xyz[0] - graph->x(goal), t.target_xyz[1] - graph->y(goal));
+    EpisodeResult r{w.name, task.trial, task.start, t.target, task.method.name()};
+    const double dx = truth.robot_pose().position().x() - t.target_xyz[0];
+    const double dy = truth.robot_pose().position().y() - t.target_xyz[1];
+    r.found = episode.state() == v1::EPISODE_STATE_SUCCEEDED && std::hypot(dx, dy) <= 0.5;
+    r.distance_m = truth.odometer();
+    r.shortest_m = to_waypoint + last_leg;
+    r.spl = r.found ? r.shortest_m / std::max(r.distance_m, r.shortest_m) : 0;
+    r.pe = r.spl;
+    r.stops_visited = episode.stops_size();
+    results.push_back(r);
+    progress.Done();
+  }
+  return results;
+}
+
+}  // namespace
+}  // namespace losae::eval
+
+int main(int argc, char** argv) {
+  using namespace losae::eval;
+  Flags f;
+  losae::config::FlagSet flags("losae-eval", "Evaluates search methods on world files: Table 1 (sim) and Table 2 (offline).");
+  flags.AddStringList("world", &f.worlds, "a world file (repeatable)");
+  flags.AddString("mode", &f.mode, "offline (plans walked on the graph) | sim (episodes on losae-spot-sim)");
+  flags.AddString("methods", &f.methods, "comma-separated; each optionally +replan");
+  flags.AddInt("starts-per-trial", &f.starts, "starts per trial: its own, then seeded random ones");
+  flags.AddUint64("seed", &f.seed, "seed of the random starts and detector misses");
+  flags.AddString("backend", &f.backend, "offline (in-process) | openai | cache | fake (through --reasoning-addr)");
+  flags.AddString("out", &f.out, "output directory");
+  flags.AddInt("jobs", &f.jobs, "offline: episodes in parallel");
+  flags.AddDouble("miss-rate", &f.miss_rate, "offline: the detector misses the target with this probability");
+  flags.AddDouble("stop-mass", &f.stop_mass, "give up once the searched stops hold this probability");
+  flags.AddInt("plan-budget-ms", &f.plan_budget_ms, "offline: heuristic planning budget per plan");
+  flags.AddString("reasoning-addr", &f.reasoning_addr, "losae-reasoning, for the openai, cache and fake backends");
+  flags.AddString("orchestrator-addr", &f.orchestrator_addr, "sim: losae-orchestrator");
+  flags.AddString("sim-addr", &f.sim_addr, "sim: losae-spot-sim");
+  flags.AddString("wordnet", &f.wordnet, "offline: WordNet directory");
+  losae::config::ParseOrExit(flags, argc, argv);
+  if (f.worlds.empty()) {
+    std::fputs("losae-eval: give at least one --world FILE\n", stderr);
+    return 2;
+  }
+  if (f.mode != "offline" && f.mode != "sim") {
+    std::fprintf(stderr, "losae-eval: --mode must be offline or sim, not \"%s\"\n", f.mode.c_str());
+    return 2;
+  }
+  absl::StatusOr<std::vector<Method>> methods = ParseMethods(f.methods);
+  if (!methods.ok()) {
+    std::fprintf(stderr, "losae-eval: %s\n", std::string(methods.status().message()).c_str());
+    return 2;
+  }
+  if (f.starts < 1 || f.jobs < 1 || !(f.miss_rate >= 0 && f.miss_rate < 1) || !(f.stop_mass > 0 && f.stop_mass <= 1)) {
+    std::fputs("losae-eval: need --starts-per-trial ≥ 1, --jobs ≥ 1, --miss-rate in [0, 1), --stop-mass in (0, 1]\n", stderr);
+    return 2;
+  }
+  // Every world is checked before any episode runs.
+  std::vector<losae::world::World> worlds;
+  for (const std::string& path : f.worlds) {
+    absl::StatusOr<losae::world::World> w = losae::world::LoadWorldFile(path);
+    if (!w.ok()) {
+      std::fprintf(stderr, "losae-eval: %s: %s\n", path.c_str(), std::string(w.status().message()).c_str());
+      return 2;
+    }
+    if (w->trials.empty()) {
+      std::fprintf(stderr, "losae-eval: %s has no trials\n", path.c_str());
+      return 2;
+    }
+    worlds.push_back(*std::move(w));
+  }
+  std::vector<Task> tasks;
+  for (const losae::world::World& w : worlds) {
+    for (int t = 0; t < static_cast<int>(w.trials.size()); ++t) {
+      for (const std::string& start : TrialStarts(w, t, f.starts, f.seed)) {
+        for (const Method& m : *methods) tasks.push_back({&w, t, start, m});
+      }
+    }
+  }
+  Outputs outputs{f.mode, f.backend, {}, *methods, {}};
+  for (const losae::world::World& w : worlds) outputs.worlds.push_back(w.name);
+  std::fprintf(stderr, "losae-eval: %zu episodes (%zu worlds, %zu methods, %d starts per trial), %s mode, %s reasoning\n",
+               tasks.size(), worlds.size(), methods->size(), f.starts, f.mode.c_str(), f.backend.c_str());
+  absl::StatusOr<std::vector<EpisodeResult>> results;
+  if (f.mode == "offline") {
+    CachedReasoner cache;
+    std::shared_ptr<losae::reasoning::OfflineScorer> offline;
+    absl::StatusOr<Reasoner> reasoner = MakeReasoner(f, cache, &offline);
+    if (!reasoner.ok()) {
+      std::fprintf(stderr, "losae-eval: %s\n", std::string(reasoner.status().message()).c_str());
+      return 1;
+    }
+    results = RunOffline(tasks, *reasoner, f);
+  } else {
+    results = RunSim(tasks, worlds, f.worlds, f);
+  }
+  if (!results.ok()) {
+    std::fprintf(stderr, "losae-eval: %s\n", std::string(results.status().message()).c_str());
+    return 1;
+  }
+  outputs.episodes = *std::move(results);
+  std::system(("mkdir -p '" + f.out + "'").c_str());
+  std::ofstream(f.out + "/results.json") << ResultsJson(outputs);
+  const std::string report = ReportMarkdown(outputs);
+  std::ofstream(f.out + "/report.md") << report;
+  if (absl::Status s = WritePlots(outputs, f.out); !s.ok()) {
+    std::fprintf(stderr, "losae-eval: %s\n", std::string(s.message()).c_str());
+    return 1;
+  }
+  std::fputs(report.c_str(), stdout);
+  std::fprintf(stderr, "wrote %s/results.json, report.md, pe.png, spl.png, per_trial.png\n", f.out.c_str());
+  return 0;
+}
