@@ -165,19 +165,25 @@ double WordNet::WuPalmer(const std::vector<AncestorMap>& a,
   double best = 0;
   for (const AncestorMap& up_a : a) {
     for (const AncestorMap& up_b : b) {
-      // The lowest common subsumer: the shared ancestor closest to both.
+      // The lowest common subsumer: the shared ancestor closest to both; among equally close ones
+      // the deepest, then the lowest offset — never the hash map's (per-process) iteration order.
       int best_sum = -1;
+      int lcs_depth = 0;
       uint32_t lcs = 0;
       for (const auto& [ancestor, da] : up_a) {
         auto it = up_b.find(ancestor);
         if (it == up_b.end()) continue;
-        if (best_sum < 0 || da + it->second < best_sum) {
-          best_sum = da + it->second;
+        const int sum = da + it->second;
+        if (best_sum >= 0 && sum > best_sum) continue;
+        const int depth = Depth(ancestor);
+        if (best_sum < 0 || sum < best_sum || depth > lcs_depth || (depth == lcs_depth && ancestor < lcs)) {
+          best_sum = sum;
           lcs = ancestor;
+          lcs_depth = depth;
         }
       }
       if (best_sum < 0) continue;
-      const double depth = Depth(lcs);
+      const double depth = lcs_depth;
       best = std::max(best, 2 * depth / (best_sum + 2 * depth));
     }
   }

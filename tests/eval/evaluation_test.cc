@@ -1,0 +1,150 @@
+// The harness on a hand-built farm where path efficiency is worked out by hand, its determinism,
+// and its refusal of a broken world before any episode runs.
+#include "tools/eval/evaluation.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/testing/subprocess.h"
+
+namespace losae::eval {
+namespace {
+
+using ::testing::HasSubstr;
+
+// S(0,0) — A(2,0) — B(4,0), S — C(0,3). A hammer at A, a bucket at B, a hose at C; the nails are at B.
+world::World HandWorld() {
+  absl::StatusOr<world::World> w = world::ParseWorld(R"({
+    "name": "hand",
+    "waypoints": [{"id": "S", "x": 0, "y": 0}, {"id": "A", "x": 2, "y": 0},
+                  {"id": "B", "x": 4, "y": 0}, {"id": "C", "x": 0, "y": 3}],
+    "edges": [{"from": "S", "to": "A"}, {"from": "A", "to": "B"}, {"from": "S", "to": "C"}],
+    "objects": [{"label": "hammer", "waypoint": "A", "x": 2, "y": 1, "z": 0},
+                {"label": "bucket", "waypoint": "B", "x": 4, "y": 1, "z": 0},
+                {"label": "hose", "waypoint": "C", "x": 0, "y": 4, "z": 0}],
+    "trials": [{"target": "nails", "target_waypoint": "B", "target_xyz": [4.2, 0.5, 0], "start": "S"}]
+  })");
+  EXPECT_TRUE(w.ok()) << w.status();
+  return *w;
+}
+
+Reasoner Fixed(std::map<std::string, double> scores) {
+  Reasoner r;
+  r.score_objects = [scores](const std::string&, const std::vector<std::string>&) {
+    return absl::StatusOr<std::map<std::string, double>>(scores);
+  };
+  r.score_rooms = r.score_objects;
+  r.similarity = r.score_objects;
+  return r;
+}
+
+TEST(EvaluationTest, PathEfficiencyMatchesTheHandComputation) {
+  const world::World w = HandWorld();
+  // p: hose 0.5, hammer 0.3, bucket 0.2. Hottest object: C (3 m), A (3 + 2 = 8 m), B (10 m): found
+  // at B after 10 m; the shortest path S→B is 4 m, so PE = SPL = 0.4 after 3 stops.
+  Reasoner r = Fixed({{"hose", 0.5}, {"hammer", 0.3}, {"bucket", 0.2}});
+  absl::StatusOr<EpisodeResult> e = RunOfflineEpisode(w, 0, "S", {"hottest_object", false}, r, {});
+  ASSERT_TRUE(e.ok()) << e.status();
+  EXPECT_TRUE(e->found);
+  EXPECT_DOUBLE_EQ(e->shortest_m, 4.0);
+  EXPECT_DOUBLE_EQ(e->distance_m, 10.0);
+  EXPECT_DOUBLE_EQ(e->pe, 0.4);
+  EXPECT_DOUBLE_EQ(e->spl, 0.4);
+  EXPECT_EQ(e->stops_visited, 3);
+  // Expected distance: C,A,B costs 0.5·3 + 0.3·8 + 0.2·10 = 5.9, the least of the orders: the same.
+  EXPECT_DOUBLE_EQ(RunOfflineEpisode(w, 0, "S", {"expected_distance", false}, r, {})->pe, 0.4);
+  // Giving up at 0.75: C and A hold 0.8 before B is reached — not found, PE 0.
+  OfflineOptions early;
+  early.stop_mass = 0.75;
+  absl::StatusOr<EpisodeResult> gave_up = RunOfflineEpisode(w, 0, "S", {"hottest_object", false}, r, early);
+  EXPECT_FALSE(gave_up->found);
+  EXPECT_DOUBLE_EQ(gave_up->pe, 0.0);
+  EXPECT_EQ(gave_up->stops_visited, 2);
+  // The bucket most likely: straight to B, PE 1.
+  Reasoner right = Fixed({{"hose", 0.1}, {"hammer", 0.2}, {"bucket", 0.7}});
+  EXPECT_DOUBLE_EQ(RunOfflineEpisode(w, 0, "S", {"hottest_object", false}, right, {})->pe, 1.0);
+  // Starting on the target's waypoint: eq. 3 searches it first, at no distance — PE 1; the hottest
+  // object walks away to the hose first, and any walk from a start of p_s = 0 has PE 0.
+  EXPECT_DOUBLE_EQ(RunOfflineEpisode(w, 0, "B", {"losae", false}, r, {})->pe, 1.0);
+  EXPECT_DOUBLE_EQ(RunOfflineEpisode(w, 0, "B", {"hottest_object", false}, r, {})->pe, 0.0);
+  // A detector that always misses never finds it.
+  OfflineOptions blind;
+  blind.miss_rate = 0.999999;
+  EXPECT_FALSE(RunOfflineEpisode(w, 0, "S", {"losae", false}, r, blind)->found);
+}
+
+TEST(EvaluationTest, SummariesAndMethods) {
+  std::vector<EpisodeResult> episodes = {{"w", 0, "S", "n", "losae", true, 10, 4, 0.4, 0.4, 3},
+                                         {"w", 0, "A", "n", "losae", false, 8, 2, 0, 0, 2}};
+  const auto s = Summarize(episodes, {{"losae", false}});
+  EXPECT_EQ(s.at("losae").episodes, 2);
+  EXPECT_DOUBLE_EQ(s.at("losae").sr, 0.5);
+  EXPECT_DOUBLE_EQ(s.at("losae").pe_mean, 0.2);
+  EXPECT_NEAR(s.at("losae").pe_std, std::sqrt(0.08), 1e-12);
+  EXPECT_DOUBLE_EQ(s.at("losae").mean_stops, 2.5);
+  EXPECT_EQ(ParseMethods("losae,expected_distance+replan")->at(1).name(), "expected_distance+replan");
+  EXPECT_FALSE(ParseMethods("losae,astar").ok());
+  EXPECT_FALSE(ParseMethods("").ok());
+}
+
+TEST(EvaluationTest, StartsAreSeeded) {
+  absl::StatusOr<world::World> campus = world::LoadWorldFile(LOSAE_SOURCE_DIR "/tools/worlds/campus_farm.json");
+  ASSERT_TRUE(campus.ok());
+  const std::vector<std::string> a = TrialStarts(*campus, 0, 10, 7), b = TrialStarts(*campus, 0, 10, 7),
+                                 c = TrialStarts(*campus, 0, 10, 8);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  EXPECT_EQ(a[0], campus->trials[0].start);  // the trial's own start first
+  EXPECT_EQ(c[0], campus->trials[0].start);
+}
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(EvalCommandTest, SameSeedSameBytesAndBrokenWorldsRefusedFirst) {
+  const std::string dir = ::testing::TempDir() + "/eval-" + std::to_string(getpid());
+  auto run = [&](const std::string& out, const std::string& seed) {
+    return testing::RunCommand({LOSAE_EVAL, "--world", LOSAE_SOURCE_DIR "/tools/worlds/tiny.json", "--world",
+                                LOSAE_SOURCE_DIR "/tools/worlds/campus_farm.json", "--starts-per-trial", "3",
+                                "--seed", seed, "--out", out},
+                               absl::Seconds(120));
+  };
+  const testing::CommandResult first = run(dir + "/a", "5");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_THAT(first.output, HasSubstr("Table 2"));
+  const testing::CommandResult again = run(dir + "/b", "5");
+  ASSERT_EQ(again.exit_code, 0);
+  EXPECT_EQ(Read(dir + "/a/results.json"), Read(dir + "/b/results.json"));
+  const testing::CommandResult other = run(dir + "/c", "6");
+  ASSERT_EQ(other.exit_code, 0);
+  EXPECT_NE(Read(dir + "/a/results.json"), Read(dir + "/c/results.json"));
+  for (const char* file : {"report.md", "pe.png", "spl.png", "per_trial.png"}) {
+    EXPECT_TRUE(std::ifstream(dir + "/a/" + file).good()) << file;
+  }
+  const std::string json = Read(dir + "/a/results.json");
+  for (const char* key : {"\"mode\"", "\"backend\"", "\"worlds\"", "\"methods\"", "\"episodes\"", "\"sr\"", "\"spl\"",
+                          "\"pe_mean\"", "\"pe_std\"", "\"mean_distance_m\"", "\"mean_stops\"", "\"shortest_m\"",
+                          "\"stops_visited\""}) {
+    EXPECT_THAT(json, HasSubstr(key));
+  }
+  // A world with an edge to nowhere: refused with the foundation's message, nothing run or written.
+  const std::string broken = dir + "/broken.json";
+  std::string text = Read(LOSAE_SOURCE_DIR "/tools/worlds/tiny.json");
+  text.replace(text.find("\"edges\": ["), 10, "\"edges\": [{\"from\": \"a\", \"to\": \"nowhere\"}, ");
+  std::ofstream(broken) << text;
+  const testing::CommandResult refused = testing::RunCommand(
+      {LOSAE_EVAL, "--world", LOSAE_SOURCE_DIR "/tools/worlds/tiny.json", "--world", broken, "--out", dir + "/d"});
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_THAT(refused.output, HasSubstr("nowhere"));
+  EXPECT_THAT(refused.output, ::testing::Not(HasSubstr("episodes (")));
+  EXPECT_FALSE(std::ifstream(dir + "/d/results.json").good());
+}
+
+}  // namespace
+}  // namespace losae::eval
