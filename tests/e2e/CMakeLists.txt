@@ -3,6 +3,6 @@ losae_test(NAME orchestrator_e2e_test SOURCES orchestrator_e2e_test.cc LABEL e2e
 target_compile_definitions(orchestrator_e2e_test PRIVATE
   LOSAE_SPOT_SIM="$<TARGET_FILE:losae-spot-sim>" LOSAE_PLANNING="$<TARGET_FILE:losae-planning>"
   LOSAE_REASONING="$<TARGET_FILE:losae-reasoning>" LOSAE_PERCEPTION="$<TARGET_FILE:losae-perception>"
-  LOSAE_ORCHESTRATOR="$<TARGET_FILE:losae-orchestrator>")
+  LOSAE_ORCHESTRATOR="$<TARGET_FILE:losae-orchestrator>" LOSAE_EVAL="$<TARGET_FILE:losae-eval>")
 add_dependencies(orchestrator_e2e_test losae-spot-sim losae-planning losae-reasoning losae-perception
-                 losae-orchestrator)
+                 losae-orchestrator losae-eval)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -63,7 +64,7 @@ class StackTest : public ::testing::Test {
                            "--robot_password_file=" + *dir_ + "/robot-password",
                            "--reasoning_addr=" + reasoning_->address(), "--planning_addr=" + planning_->address(),
                            "--perception_addr=" + perception_->address(), "--db=" + *dir_ + "/orchestrator.db",
-                           "--episode_deadline=60s"});
+                           "--episode_deadline=60s", "--found_prior_weight=0"});
     ASSERT_NE(orchestrator_, nullptr);
     stub_ = v1::SearchOrchestrator::NewStub(
                 grpc::CreateChannel(orchestrator_->address(), grpc::InsecureChannelCredentials()))
@@ -256,7 +257,6 @@ TEST_F(StackTest, C_FindObjectSucceedsThroughEveryState) {
   ASSERT_TRUE(stub_->ListEpisodes(context.get(), {}, &list).ok());
   ASSERT_GE(list.episodes_size(), 1);
   EXPECT_EQ(list.episodes(0).id(), episode.id());
-  // A second search for it weighs where it was found.
   Remove("nails");
 }
 
@@ -278,6 +278,7 @@ TEST_F(StackTest, E_ReplanningChangesTheRouteAfterAnEmptyStop) {
   Remove("bucket");
   v1::FindObjectRequest request = Quick("bucket", "losae");
   request.set_replan(true);
+  request.set_stop_mass(1.0);  // search every stop before giving up
   const Run run = Find(request);
   ASSERT_TRUE(run.status.ok()) << run.status.error_message();
   EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_NOT_FOUND);
@@ -371,6 +372,46 @@ TEST_F(StackTest, I_WithoutReasoningTheSearchGoesOnDegraded) {
   EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
   EXPECT_TRUE(run.episode.degraded());
   EXPECT_THAT(run.episode.degraded_reason(), HasSubstr("reasoning unavailable"));
+}
+
+double Field(const std::string& json, const std::string& method, const std::string& key) {
+  // results.json's "methods": {NAME: {..., KEY: value}}; the harness writes it, the test reads it.
+  const size_t at = json.find("\"" + method + "\": {");
+  const size_t k = json.find("\"" + key + "\": ", at);
+  return std::stod(json.substr(k + key.size() + 4));
+}
+
+TEST_F(StackTest, J_SimEvaluationAgreesWithOfflinePathEfficiency) {
+  reasoning_ = Start(LOSAE_REASONING, {"--port=" + std::to_string(reasoning_->port)});  // killed in I
+  ASSERT_NE(reasoning_, nullptr);
+  const std::string out = *dir_ + "/eval";
+  const std::vector<std::string> common = {"--world", kWorld, "--methods", "losae,expected_distance",
+                                           "--starts-per-trial", "2", "--seed", "3"};
+  std::vector<std::string> sim = {LOSAE_EVAL, "--mode", "sim", "--out", out + "/sim",
+                                  "--orchestrator-addr", orchestrator_->address(), "--sim-addr", sim_->address()};
+  sim.insert(sim.end(), common.begin(), common.end());
+  const testing::CommandResult sim_run = testing::RunCommand(sim, absl::Seconds(300));
+  ASSERT_EQ(sim_run.exit_code, 0) << sim_run.output;
+  std::vector<std::string> offline = {LOSAE_EVAL, "--mode", "offline", "--out", out + "/offline"};
+  offline.insert(offline.end(), common.begin(), common.end());
+  const testing::CommandResult offline_run = testing::RunCommand(offline, absl::Seconds(120));
+  ASSERT_EQ(offline_run.exit_code, 0) << offline_run.output;
+  auto read = [](const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  const std::string sim_json = read(out + "/sim/results.json"), offline_json = read(out + "/offline/results.json");
+  for (const char* method : {"losae", "expected_distance"}) {
+    const double sr = Field(sim_json, method, "sr"), spl = Field(sim_json, method, "spl");
+    const double pe = Field(offline_json, method, "pe_mean");
+    // The same trials and starts: the robot finds what the plan finds. SPL counts the last leg to
+    // the target and the walk up to it, which PE does not, and the robot may spot the target from
+    // a stop before the target's own: agreement within 0.35.
+    EXPECT_GE(sr, 0.75) << method << "\n" << sim_run.output;
+    EXPECT_NEAR(spl, pe, 0.35) << method << "\n" << sim_run.output;
+  }
 }
 
 }  // namespace
