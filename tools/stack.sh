@@ -39,9 +39,14 @@ start() {  # name binary args...
 wait_healthy() {
   local name="$1"
   for _ in $(seq 1 300); do
-    if "$probe" --addr "127.0.0.1:${port[$name]}" ${health[$name]:+--service "${health[$name]}"} >/dev/null 2>&1; then
-      echo "  $name serving on 127.0.0.1:${port[$name]} (metrics :${metrics[$name]})"
-      return 0
+    if is_running "$name" &&
+       "$probe" --addr "127.0.0.1:${port[$name]}" ${health[$name]:+--service "${health[$name]}"} >/dev/null 2>&1; then
+      # Ours, not another stack's on the same port: ours would have exited, unable to bind.
+      sleep 0.2
+      if is_running "$name"; then
+        echo "  $name serving on 127.0.0.1:${port[$name]} (metrics :${metrics[$name]})"
+        return 0
+      fi
     fi
     if ! is_running "$name"; then break; fi
     sleep 0.1

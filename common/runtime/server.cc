@@ -101,6 +101,8 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, ToMillis(options.keepalive_time));
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, ToMillis(options.keepalive_timeout));
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  // A second instance on the same port is an operator's mistake to report, not to load-balance.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   // Clients (the Spot SDK among them) ping every few seconds; do not count that as abuse.
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 1000);
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 0);
@@ -134,6 +136,10 @@ int Server::metrics_port() const { return metrics_ == nullptr ? -1 : metrics_->p
 void Server::Shutdown(absl::Duration grace) {
   if (shut_down_) return;
   shut_down_ = true;
+  if (server_ == nullptr) {  // Start failed before the gRPC server was built
+    metrics_.reset();
+    return;
+  }
   if (grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService()) {
     // Every entry NOT_SERVING, and watchers are told before the listener closes.
     health->Shutdown();
