@@ -141,6 +141,8 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
   planning::PlannerConfig planner_config;
   // Exact above 16 stops costs seconds per plan (2^n states); hundreds of episodes want the heuristic.
   planner_config.solver.exact_max_stops = options.exact_max_stops;
+  // Reproducible on a loaded machine too: only the work budget ends the heuristic.
+  planner_config.solver.stop_at_deadline = false;
   const planning::Planner planner(planner_config);
   absl::StatusOr<planning::PlanningGraph> graph = planning::MakePlanningGraph(nodes, edges, rooms, planner.config());
   if (!graph.ok()) return graph.status();

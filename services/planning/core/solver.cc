@@ -165,6 +165,7 @@ class HeuristicSolver final : public Solver {
           deadline_(std::chrono::steady_clock::now() +
                     std::chrono::milliseconds(options.time_budget_ms)),
           work_budget_(kLegsPerMillisecond * options.time_budget_ms),
+          stop_at_deadline_(options.stop_at_deadline),
           rng_(options.seed) {}
 
     std::vector<int> Run() {
@@ -198,7 +199,7 @@ class HeuristicSolver final : public Solver {
    private:
     bool Exhausted() {
       if (work_ >= work_budget_) return true;
-      if (++clock_checks_ % 64 == 0 && std::chrono::steady_clock::now() >= deadline_) {
+      if (stop_at_deadline_ && ++clock_checks_ % 64 == 0 && std::chrono::steady_clock::now() >= deadline_) {
         work_budget_ = work_;  // out of time: stop everywhere from now on
         return true;
       }
@@ -397,6 +398,7 @@ class HeuristicSolver final : public Solver {
     const SolverOptions& options_;
     std::chrono::steady_clock::time_point deadline_;
     double work_budget_;
+    bool stop_at_deadline_;
     double work_ = 0;
     std::mt19937_64 rng_;
     int clock_checks_ = 0;
