@@ -8,8 +8,8 @@
 #include <cstring>
 #include <fstream>
 #include <map>
-#include <optional>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -59,14 +59,16 @@ absl::Status RobotConfig::Validate() const {
 }
 
 absl::Status LoadRobotCredentials(const std::string& password_file, RobotConfig* config) {
-  if (const char* user = std::getenv("LOSAE_ROBOT_USERNAME"); user != nullptr && config->username.empty()) {
+  if (const char* user = std::getenv("LOSAE_ROBOT_USERNAME");
+      user != nullptr && config->username.empty()) {
     config->username = user;
   }
   if (!password_file.empty()) {
     std::ifstream in(password_file);
     std::string line;
     if (!in || !std::getline(in, line)) {
-      return absl::NotFoundError(absl::StrCat("cannot read the robot password file ", password_file));
+      return absl::NotFoundError(
+          absl::StrCat("cannot read the robot password file ", password_file));
     }
     config->password = std::string(absl::StripAsciiWhitespace(line));
   } else if (const char* password = std::getenv("LOSAE_ROBOT_PASSWORD");
@@ -131,8 +133,8 @@ class GrpcRobot final : public Robot {
     *power.mutable_lease() = Lease();
     power.set_request(api::PowerCommandRequest::REQUEST_ON_MOTORS);
     api::PowerCommandResponse powered;
-    if (absl::Status status = Call("power", power, &powered, &api::PowerService::Stub::PowerCommand,
-                                   "PowerCommand");
+    if (absl::Status status =
+            Call("power", power, &powered, &api::PowerService::Stub::PowerCommand, "PowerCommand");
         !status.ok()) {
       return status;
     }
@@ -141,8 +143,8 @@ class GrpcRobot final : public Robot {
       return absl::FailedPreconditionError("the robot is estopped: cannot power on");
     }
     if (powered.status() != api::STATUS_SUCCESS && powered.status() != api::STATUS_IN_PROGRESS) {
-      return absl::InternalError(absl::StrCat("power on failed: ",
-                                              api::PowerCommandStatus_Name(powered.status())));
+      return absl::InternalError(
+          absl::StrCat("power on failed: ", api::PowerCommandStatus_Name(powered.status())));
     }
     absl::Status on = PollUntil(
         [&]() -> absl::StatusOr<bool> {
@@ -189,7 +191,8 @@ class GrpcRobot final : public Robot {
           const std::string name = gn::NavigateToResponse::Status_Name(response.status());
           return response.status() == gn::NavigateToResponse::STATUS_UNKNOWN_WAYPOINT
                      ? absl::NotFoundError(absl::StrCat("NavigateTo ", waypoint_id, ": ", name))
-                     : absl::FailedPreconditionError(absl::StrCat("NavigateTo ", waypoint_id, ": ", name));
+                     : absl::FailedPreconditionError(
+                           absl::StrCat("NavigateTo ", waypoint_id, ": ", name));
         }
         command_id = response.command_id();
         next_send = absl::Now() + absl::Milliseconds(500);
@@ -197,9 +200,9 @@ class GrpcRobot final : public Robot {
       gn::NavigationFeedbackRequest request;
       request.set_command_id(command_id);
       gn::NavigationFeedbackResponse feedback;
-      if (absl::Status status = Call("graph-nav-service", request, &feedback,
-                                     &gn::GraphNavService::Stub::NavigationFeedback,
-                                     "NavigationFeedback");
+      if (absl::Status status =
+              Call("graph-nav-service", request, &feedback,
+                   &gn::GraphNavService::Stub::NavigationFeedback, "NavigationFeedback");
           !status.ok()) {
         return status;
       }
@@ -217,8 +220,8 @@ class GrpcRobot final : public Robot {
           break;
         default:
           return absl::AbortedError(absl::StrCat(
-              "navigation to ", waypoint_id, " failed: ",
-              gn::NavigationFeedbackResponse::Status_Name(feedback.status())));
+              "navigation to ", waypoint_id,
+              " failed: ", gn::NavigationFeedbackResponse::Status_Name(feedback.status())));
       }
       absl::SleepFor(config_.poll_period);
     }
@@ -227,7 +230,8 @@ class GrpcRobot final : public Robot {
 
   absl::Status WalkTo(const Pose2& goal) override {
     api::RobotCommand command;
-    auto* se2 = command.mutable_synchronized_command()->mutable_mobility_command()
+    auto* se2 = command.mutable_synchronized_command()
+                    ->mutable_mobility_command()
                     ->mutable_se2_trajectory_request();
     se2->set_se2_frame_name("odom");
     *se2->mutable_end_time() = RobotTime(absl::Now() + config_.command_timeout);
@@ -236,7 +240,9 @@ class GrpcRobot final : public Robot {
     point->mutable_pose()->mutable_position()->set_y(goal.y);
     point->mutable_pose()->set_angle(goal.yaw);
     return Command(command, [](const api::RobotCommandFeedback& f) {
-      return f.synchronized_feedback().mobility_command_feedback().se2_trajectory_feedback()
+      return f.synchronized_feedback()
+                 .mobility_command_feedback()
+                 .se2_trajectory_feedback()
                  .status() == api::SE2TrajectoryCommand::Feedback::STATUS_AT_GOAL;
     });
   }
@@ -254,12 +260,13 @@ class GrpcRobot final : public Robot {
                        api::PowerState::MOTOR_POWER_STATE_ON;
     absl::StatusOr<Se3> odom_T_body =
         Transform(state.robot_state().kinematic_state().transforms_snapshot(), "odom", "body");
-    if (odom_T_body.ok()) status.odom_pose = {odom_T_body->t.x, odom_T_body->t.y, odom_T_body->Yaw()};
+    if (odom_T_body.ok())
+      status.odom_pose = {odom_T_body->t.x, odom_T_body->t.y, odom_T_body->Yaw()};
     gn::GetLocalizationStateRequest localization_request;
     gn::GetLocalizationStateResponse localization;
-    if (absl::Status s = Call("graph-nav-service", localization_request, &localization,
-                              &gn::GraphNavService::Stub::GetLocalizationState,
-                              "GetLocalizationState");
+    if (absl::Status s =
+            Call("graph-nav-service", localization_request, &localization,
+                 &gn::GraphNavService::Stub::GetLocalizationState, "GetLocalizationState");
         !s.ok()) {
       return s;
     }
@@ -280,7 +287,8 @@ class GrpcRobot final : public Robot {
     RobotMap map;
     for (const gn::Waypoint& w : response.graph().waypoints()) {
       const Se3 ko_T_waypoint = PoseFromProto(w.waypoint_tform_ko()).Inverse();
-      map.waypoints.push_back({w.id(), w.annotations().name(), ko_T_waypoint.t.x, ko_T_waypoint.t.y});
+      map.waypoints.push_back(
+          {w.id(), w.annotations().name(), ko_T_waypoint.t.x, ko_T_waypoint.t.y});
     }
     for (const gn::Edge& e : response.graph().edges()) {
       const auto& offset = e.from_tform_to().position();
@@ -295,7 +303,8 @@ class GrpcRobot final : public Robot {
 
   absl::Status SetHandPose(const Se3& body_T_hand) override {
     api::RobotCommand command;
-    auto* cartesian = command.mutable_synchronized_command()->mutable_arm_command()
+    auto* cartesian = command.mutable_synchronized_command()
+                          ->mutable_arm_command()
                           ->mutable_arm_cartesian_command();
     cartesian->set_root_frame_name("body");
     auto* point = cartesian->mutable_pose_trajectory_in_task()->add_points();
@@ -318,8 +327,8 @@ class GrpcRobot final : public Robot {
                                    : api::Image::PIXEL_FORMAT_RGB_U8);
     }
     api::GetImageResponse response;
-    if (absl::Status s = Call("image", request, &response, &api::ImageService::Stub::GetImage,
-                              "GetImage");
+    if (absl::Status s =
+            Call("image", request, &response, &api::ImageService::Stub::GetImage, "GetImage");
         !s.ok()) {
       return s;
     }
@@ -354,7 +363,8 @@ class GrpcRobot final : public Robot {
             Transform(r.shot().transforms_snapshot(), "odom", r.shot().frame_name_image_sensor());
         if (!odom_T_camera.ok()) return odom_T_camera.status();
         image.odom_T_camera = *odom_T_camera;
-        image.time = absl::FromUnixNanos(TimeUtil::TimestampToNanoseconds(r.shot().acquisition_time()));
+        image.time =
+            absl::FromUnixNanos(TimeUtil::TimestampToNanoseconds(r.shot().acquisition_time()));
         std::lock_guard<std::mutex> lock(mu_);
         last_color_ = r;
       }
@@ -378,9 +388,9 @@ class GrpcRobot final : public Robot {
       *pick->mutable_camera_model() = last_color_->source().pinhole();
     }
     api::ManipulationApiResponse response;
-    if (absl::Status s = Call("manipulation", request, &response,
-                              &api::ManipulationApiService::Stub::ManipulationApi,
-                              "ManipulationApi");
+    if (absl::Status s =
+            Call("manipulation", request, &response,
+                 &api::ManipulationApiService::Stub::ManipulationApi, "ManipulationApi");
         !s.ok()) {
       return s;
     }
@@ -416,11 +426,14 @@ class GrpcRobot final : public Robot {
 
   absl::Status Stow() override {
     api::RobotCommand command;
-    command.mutable_synchronized_command()->mutable_arm_command()
-        ->mutable_named_arm_position_command()->set_position(
-            api::NamedArmPositionsCommand::POSITIONS_STOW);
+    command.mutable_synchronized_command()
+        ->mutable_arm_command()
+        ->mutable_named_arm_position_command()
+        ->set_position(api::NamedArmPositionsCommand::POSITIONS_STOW);
     return Command(command, [](const api::RobotCommandFeedback& f) {
-      return f.synchronized_feedback().arm_command_feedback().named_arm_position_feedback()
+      return f.synchronized_feedback()
+                 .arm_command_feedback()
+                 .named_arm_position_feedback()
                  .status() == api::NamedArmPositionsCommand::Feedback::STATUS_COMPLETE;
     });
   }
@@ -440,13 +453,13 @@ class GrpcRobot final : public Robot {
     api::ReturnLeaseRequest request;
     *request.mutable_lease() = Lease();
     api::ReturnLeaseResponse response;
-    absl::Status status = Call("lease", request, &response, &api::LeaseService::Stub::ReturnLease,
-                               "ReturnLease");
+    absl::Status status =
+        Call("lease", request, &response, &api::LeaseService::Stub::ReturnLease, "ReturnLease");
     has_lease_ = false;
     if (!status.ok()) return status;
     if (response.status() != api::ReturnLeaseResponse::STATUS_OK) {
-      return absl::FailedPreconditionError(absl::StrCat(
-          "ReturnLease: ", api::ReturnLeaseResponse::Status_Name(response.status())));
+      return absl::FailedPreconditionError(
+          absl::StrCat("ReturnLease: ", api::ReturnLeaseResponse::Status_Name(response.status())));
     }
     return absl::OkStatus();
   }
@@ -534,15 +547,17 @@ class GrpcRobot final : public Robot {
       request.set_password(config_.password);
     }
     api::GetAuthTokenResponse response;
-    absl::Status status = CallWith<api::GetAuthTokenRequest, api::GetAuthTokenResponse,
-                                   api::AuthService::Stub>(
-        "auth", request, &response, &api::AuthService::Stub::GetAuthToken, "GetAuthToken", false);
+    absl::Status status =
+        CallWith<api::GetAuthTokenRequest, api::GetAuthTokenResponse, api::AuthService::Stub>(
+            "auth", request, &response, &api::AuthService::Stub::GetAuthToken, "GetAuthToken",
+            false);
     if (!status.ok()) return status;
     if (response.status() != api::GetAuthTokenResponse::STATUS_OK) {
       // The credentials themselves never appear in the message.
-      return absl::UnauthenticatedError(absl::StrCat(
-          "robot authentication failed: ", api::GetAuthTokenResponse::Status_Name(response.status()),
-          refresh ? "" : absl::StrCat(" (user \"", config_.username, "\")")));
+      return absl::UnauthenticatedError(
+          absl::StrCat("robot authentication failed: ",
+                       api::GetAuthTokenResponse::Status_Name(response.status()),
+                       refresh ? "" : absl::StrCat(" (user \"", config_.username, "\")")));
     }
     std::lock_guard<std::mutex> lock(mu_);
     token_ = response.token();
@@ -552,9 +567,9 @@ class GrpcRobot final : public Robot {
   absl::Status SyncDirectory() {
     api::ListServiceEntriesRequest request;
     api::ListServiceEntriesResponse response;
-    absl::Status status = Call("directory", request, &response,
-                               &api::DirectoryService::Stub::ListServiceEntries,
-                               "ListServiceEntries");
+    absl::Status status =
+        Call("directory", request, &response, &api::DirectoryService::Stub::ListServiceEntries,
+             "ListServiceEntries");
     if (!status.ok()) return status;
     std::lock_guard<std::mutex> lock(mu_);
     for (const api::ServiceEntry& entry : response.service_entries()) {
@@ -600,8 +615,8 @@ class GrpcRobot final : public Robot {
     api::AcquireLeaseRequest request;
     request.set_resource("body");
     api::AcquireLeaseResponse response;
-    absl::Status status = Call("lease", request, &response, &api::LeaseService::Stub::AcquireLease,
-                               "AcquireLease");
+    absl::Status status =
+        Call("lease", request, &response, &api::LeaseService::Stub::AcquireLease, "AcquireLease");
     if (!status.ok()) return status;
     if (response.status() != api::AcquireLeaseResponse::STATUS_OK) {
       return absl::FailedPreconditionError(absl::StrCat(
@@ -642,13 +657,14 @@ class GrpcRobot final : public Robot {
   absl::Status CheckEstop() {
     api::GetEstopSystemStatusRequest request;
     api::GetEstopSystemStatusResponse response;
-    absl::Status status = Call("estop", request, &response,
-                               &api::EstopService::Stub::GetEstopSystemStatus,
-                               "GetEstopSystemStatus");
+    absl::Status status =
+        Call("estop", request, &response, &api::EstopService::Stub::GetEstopSystemStatus,
+             "GetEstopSystemStatus");
     if (!status.ok()) return status;
     if (response.status().stop_level() != api::ESTOP_LEVEL_NONE) {
-      return absl::FailedPreconditionError(absl::StrCat(
-          "the robot is estopped (", api::EstopStopLevel_Name(response.status().stop_level()), ")"));
+      return absl::FailedPreconditionError(
+          absl::StrCat("the robot is estopped (",
+                       api::EstopStopLevel_Name(response.status().stop_level()), ")"));
     }
     return absl::OkStatus();
   }
@@ -656,9 +672,9 @@ class GrpcRobot final : public Robot {
   absl::Status Localize() {
     gn::GetLocalizationStateRequest state_request;
     gn::GetLocalizationStateResponse state;
-    absl::Status status = Call("graph-nav-service", state_request, &state,
-                               &gn::GraphNavService::Stub::GetLocalizationState,
-                               "GetLocalizationState");
+    absl::Status status =
+        Call("graph-nav-service", state_request, &state,
+             &gn::GraphNavService::Stub::GetLocalizationState, "GetLocalizationState");
     if (!status.ok()) return status;
     if (!state.localization().waypoint_id().empty()) return absl::OkStatus();
     gn::SetLocalizationRequest request;
@@ -688,27 +704,26 @@ class GrpcRobot final : public Robot {
     if (!status.ok()) return status;
     if (absl::Status lease = LeaseResult(response.lease_use_result()); !lease.ok()) return lease;
     if (response.status() != api::RobotCommandResponse::STATUS_OK) {
-      return absl::FailedPreconditionError(
-          absl::StrCat("RobotCommand rejected: ",
-                       api::RobotCommandResponse::Status_Name(response.status()),
-                       response.message().empty() ? "" : absl::StrCat(" (", response.message(), ")")));
+      return absl::FailedPreconditionError(absl::StrCat(
+          "RobotCommand rejected: ", api::RobotCommandResponse::Status_Name(response.status()),
+          response.message().empty() ? "" : absl::StrCat(" (", response.message(), ")")));
     }
     return PollUntil(
         [&]() -> absl::StatusOr<bool> {
           api::RobotCommandFeedbackRequest feedback_request;
           feedback_request.set_robot_command_id(response.robot_command_id());
           api::RobotCommandFeedbackResponse feedback;
-          absl::Status s = Call("robot-command", feedback_request, &feedback,
-                                &api::RobotCommandService::Stub::RobotCommandFeedback,
-                                "RobotCommandFeedback");
+          absl::Status s =
+              Call("robot-command", feedback_request, &feedback,
+                   &api::RobotCommandService::Stub::RobotCommandFeedback, "RobotCommandFeedback");
           if (!s.ok()) return s;
           return done(feedback.feedback());
         },
         config_.command_timeout, "robot command");
   }
 
-  absl::Status PollUntil(const std::function<absl::StatusOr<bool>()>& check,
-                         absl::Duration timeout, const char* what) {
+  absl::Status PollUntil(const std::function<absl::StatusOr<bool>()>& check, absl::Duration timeout,
+                         const char* what) {
     const absl::Time deadline = absl::Now() + timeout;
     while (absl::Now() < deadline) {
       absl::StatusOr<bool> done = check();
@@ -732,8 +747,8 @@ class GrpcRobot final : public Robot {
         api::RetainLeaseRequest request;
         *request.mutable_lease() = Lease();
         api::RetainLeaseResponse response;
-        absl::Status status = Call("lease", request, &response,
-                                   &api::LeaseService::Stub::RetainLease, "RetainLease");
+        absl::Status status =
+            Call("lease", request, &response, &api::LeaseService::Stub::RetainLease, "RetainLease");
         if (status.ok()) {
           (void)LeaseResult(response.lease_use_result());
         } else {

@@ -39,7 +39,8 @@ bool Statement::Step() {
   const int rc = sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
   if (rc != SQLITE_DONE) {
-    status_ = absl::UnavailableError(absl::StrCat("sqlite: ", sqlite3_errmsg(db_), " in \"", sql_.substr(0, 60), "\""));
+    status_ = absl::UnavailableError(
+        absl::StrCat("sqlite: ", sqlite3_errmsg(db_), " in \"", sql_.substr(0, 60), "\""));
   }
   return false;
 }
@@ -53,16 +54,21 @@ absl::Status Statement::Run() {
 std::string Statement::Text(int column) const {
   const auto* p = sqlite3_column_blob(stmt_, column);
   const int n = sqlite3_column_bytes(stmt_, column);
-  return p == nullptr ? std::string() : std::string(static_cast<const char*>(p), static_cast<size_t>(n));
+  return p == nullptr ? std::string()
+                      : std::string(static_cast<const char*>(p), static_cast<size_t>(n));
 }
 
 int64_t Statement::Int(int column) const { return sqlite3_column_int64(stmt_, column); }
 double Statement::Double(int column) const { return sqlite3_column_double(stmt_, column); }
-bool Statement::IsNull(int column) const { return sqlite3_column_type(stmt_, column) == SQLITE_NULL; }
+bool Statement::IsNull(int column) const {
+  return sqlite3_column_type(stmt_, column) == SQLITE_NULL;
+}
 
-absl::StatusOr<std::unique_ptr<Database>> Database::Open(const std::string& path, absl::string_view schema) {
+absl::StatusOr<std::unique_ptr<Database>> Database::Open(const std::string& path,
+                                                         absl::string_view schema) {
   sqlite3* db = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+  if (sqlite3_open_v2(path.c_str(), &db,
+                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                       nullptr) != SQLITE_OK) {
     const std::string message = db != nullptr ? sqlite3_errmsg(db) : "out of memory";
     sqlite3_close(db);
@@ -70,7 +76,9 @@ absl::StatusOr<std::unique_ptr<Database>> Database::Open(const std::string& path
   }
   sqlite3_busy_timeout(db, 5000);
   std::unique_ptr<Database> database(new Database(db));
-  if (absl::Status s = database->Exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"); !s.ok()) return s;
+  if (absl::Status s = database->Exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
+      !s.ok())
+    return s;
   if (absl::Status s = database->Exec(schema); !s.ok()) {
     return absl::Status(s.code(), absl::StrCat(path, ": ", s.message()));
   }
@@ -81,8 +89,10 @@ Database::~Database() { sqlite3_close(db_); }
 
 absl::StatusOr<Statement> Database::Prepare(absl::string_view sql) {
   sqlite3_stmt* stmt = nullptr;
-  if (sqlite3_prepare_v2(db_, sql.data(), static_cast<int>(sql.size()), &stmt, nullptr) != SQLITE_OK) {
-    return absl::InternalError(absl::StrCat("sqlite: ", sqlite3_errmsg(db_), " preparing \"", sql.substr(0, 60), "\""));
+  if (sqlite3_prepare_v2(db_, sql.data(), static_cast<int>(sql.size()), &stmt, nullptr) !=
+      SQLITE_OK) {
+    return absl::InternalError(
+        absl::StrCat("sqlite: ", sqlite3_errmsg(db_), " preparing \"", sql.substr(0, 60), "\""));
   }
   return Statement(db_, stmt, std::string(sql));
 }

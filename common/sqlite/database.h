@@ -40,7 +40,8 @@ class Statement {
 
  private:
   friend class Database;
-  Statement(sqlite3* db, sqlite3_stmt* stmt, std::string sql) : db_(db), stmt_(stmt), sql_(std::move(sql)) {}
+  Statement(sqlite3* db, sqlite3_stmt* stmt, std::string sql)
+      : db_(db), stmt_(stmt), sql_(std::move(sql)) {}
   sqlite3* db_;
   sqlite3_stmt* stmt_;
   std::string sql_;
@@ -50,7 +51,8 @@ class Statement {
 class Database {
  public:
   // Creates the file (and runs `schema`, idempotent SQL) when needed; ":memory:" for tests.
-  static absl::StatusOr<std::unique_ptr<Database>> Open(const std::string& path, absl::string_view schema);
+  static absl::StatusOr<std::unique_ptr<Database>> Open(const std::string& path,
+                                                        absl::string_view schema);
   ~Database();
 
   absl::StatusOr<Statement> Prepare(absl::string_view sql);

@@ -1,4 +1,3 @@
-#include "absl/strings/string_view.h"
 #include "common/world/world.h"
 
 #include <cmath>
@@ -8,6 +7,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
 #include "nlohmann/json.hpp"
 
 namespace losae::world {
@@ -302,14 +302,13 @@ absl::Status ValidateWorld(const World& world) {
     }
     std::optional<int> start = graph->IndexOf(t.start);
     if (!start.has_value()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(where, ": unknown start waypoint ", Quoted(t.start),
-                       " (a waypoint id or \"random\")"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          where, ": unknown start waypoint ", Quoted(t.start), " (a waypoint id or \"random\")"));
     }
     if (!from_target.Reachable(*start)) {
-      return absl::InvalidArgumentError(absl::StrCat(where, ": target_waypoint ",
-                                                     Quoted(t.target_waypoint),
-                                                     " is unreachable from start ", Quoted(t.start)));
+      return absl::InvalidArgumentError(
+          absl::StrCat(where, ": target_waypoint ", Quoted(t.target_waypoint),
+                       " is unreachable from start ", Quoted(t.start)));
     }
   }
   return absl::OkStatus();
@@ -351,8 +350,7 @@ absl::StatusOr<World> LoadWorldFile(const std::string& path) {
   buffer << in.rdbuf();
   absl::StatusOr<World> world = ParseWorld(buffer.str());
   if (!world.ok()) {
-    return absl::Status(world.status().code(),
-                        absl::StrCat(path, ": ", world.status().message()));
+    return absl::Status(world.status().code(), absl::StrCat(path, ": ", world.status().message()));
   }
   return world;
 }

@@ -13,8 +13,9 @@ int main(int argc, char** argv) {
   losae::perception::DetectorConfig detector_config;
   losae::perception::PerceptionConfig config;
   double min_confidence = 0.8;
-  losae::config::FlagSet flags("losae-perception",
-                               "Finds objects in camera images, locates them in 3-D and proposes grasps.");
+  losae::config::FlagSet flags(
+      "losae-perception",
+      "Finds objects in camera images, locates them in 3-D and proposes grasps.");
   losae::runtime::AddServerFlags(flags, &options);
   flags.AddString("detector", &detector_config.detector, "aruco | yolo");
   flags.AddString("label_map", &detector_config.label_map_path,
@@ -22,7 +23,8 @@ int main(int argc, char** argv) {
   flags.AddString("model", &detector_config.yolo.model_path, "yolo: YOLOv8 ONNX model");
   flags.AddString("class_names", &detector_config.yolo.class_names_path,
                   "yolo: class names, one per line in the model's order");
-  flags.AddInt("input_size", &detector_config.yolo.input_size, "yolo: the model's square input side");
+  flags.AddInt("input_size", &detector_config.yolo.input_size,
+               "yolo: the model's square input side");
   flags.AddDouble("min_confidence", &min_confidence,
                   "default detection threshold (the paper's 0.8)");
   flags.AddDouble("gripper_max_opening", &config.gripper.max_opening_m, "metres the gripper opens");

@@ -8,7 +8,7 @@ target_compile_definitions(reasoning_benchmark PRIVATE
   LOSAE_FAKE_LLM="$<TARGET_FILE:losae-fake-llm>" LOSAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(reasoning_benchmark losae-fake-llm)
 losae_executable(NAME perception_benchmark SOURCES perception_benchmark.cc
-                 DEPS losae::perception_service losae::perception_scenes benchmark::benchmark)
+                 DEPS losae::perception_service losae::perception_scenes losae::pose_v1 benchmark::benchmark)
 target_compile_definitions(perception_benchmark PRIVATE LOSAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 losae_executable(NAME orchestrator_benchmark SOURCES orchestrator_benchmark.cc
                  DEPS losae::test_support losae::proto gRPC::grpc++)

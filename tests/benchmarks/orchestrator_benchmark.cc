@@ -1,7 +1,8 @@
 // Orchestrator load benchmark (tools/bench.sh orchestrator): the whole stack on loopback (the tiny
 // farm, the simulator slowed to 20 ms a call so an episode lasts seconds); one FindObject episode
 // runs while 200 concurrent clients read GetEpisode / ListObjects / ListEpisodes. Reports the read
-// latencies (p50, p99, max), errors, and whether the episode ended as the same episode without load.
+// latencies (p50, p99, max), errors, and whether the episode ended as the same episode without
+// load.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -28,9 +29,11 @@ constexpr int kClients = 200;
 constexpr int kCallsPerClient = 60;
 
 testing::RunningService Start(const std::string& binary, const std::vector<std::string>& args) {
-  absl::StatusOr<testing::RunningService> s = testing::StartService(binary, args, absl::Seconds(60));
+  absl::StatusOr<testing::RunningService> s =
+      testing::StartService(binary, args, absl::Seconds(60));
   if (!s.ok()) {
-    std::fprintf(stderr, "cannot start %s: %s\n", binary.c_str(), std::string(s.status().message()).c_str());
+    std::fprintf(stderr, "cannot start %s: %s\n", binary.c_str(),
+                 std::string(s.status().message()).c_str());
     std::exit(1);
   }
   return *std::move(s);
@@ -64,17 +67,22 @@ int Main() {
   const std::string dir = "/tmp/losae-orchestrator-bench-" + std::to_string(getpid());
   std::system(("mkdir -p " + dir).c_str());
   std::ofstream(dir + "/password") << "bench\n";
-  testing::RunningService sim = Start(LOSAE_SPOT_SIM, {"--world=" + world, "--start=d", "--username=op",
-                                                       "--password_file=" + dir + "/password"});
+  testing::RunningService sim = Start(
+      LOSAE_SPOT_SIM,
+      {"--world=" + world, "--start=d", "--username=op", "--password_file=" + dir + "/password"});
   testing::RunningService planning = Start(LOSAE_PLANNING, {});
   testing::RunningService reasoning = Start(LOSAE_REASONING, {});
   testing::RunningService perception = Start(LOSAE_PERCEPTION, {"--label_map=" + world});
-  testing::RunningService orchestrator = Start(
-      LOSAE_ORCHESTRATOR, {"--robot_addr=" + sim.address(), "--robot_username=op", "--robot_password_file=" + dir + "/password",
-                           "--reasoning_addr=" + reasoning.address(), "--planning_addr=" + planning.address(),
-                           "--perception_addr=" + perception.address(), "--db=" + dir + "/orchestrator.db"});
-  auto stub = v1::SearchOrchestrator::NewStub(grpc::CreateChannel(orchestrator.address(), grpc::InsecureChannelCredentials()));
-  auto sim_stub = v1::SimControl::NewStub(grpc::CreateChannel(sim.address(), grpc::InsecureChannelCredentials()));
+  testing::RunningService orchestrator =
+      Start(LOSAE_ORCHESTRATOR,
+            {"--robot_addr=" + sim.address(), "--robot_username=op",
+             "--robot_password_file=" + dir + "/password",
+             "--reasoning_addr=" + reasoning.address(), "--planning_addr=" + planning.address(),
+             "--perception_addr=" + perception.address(), "--db=" + dir + "/orchestrator.db"});
+  auto stub = v1::SearchOrchestrator::NewStub(
+      grpc::CreateChannel(orchestrator.address(), grpc::InsecureChannelCredentials()));
+  auto sim_stub = v1::SimControl::NewStub(
+      grpc::CreateChannel(sim.address(), grpc::InsecureChannelCredentials()));
   {
     grpc::ClientContext context;
     auto reader = stub->Explore(&context, {});
@@ -103,7 +111,8 @@ int Main() {
   (void)RunEpisode(*stub);
   const auto quiet_start = std::chrono::steady_clock::now();
   const v1::Episode quiet = RunEpisode(*stub);
-  const double quiet_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - quiet_start).count();
+  const double quiet_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - quiet_start).count();
 
   for (const int think_ms : {0, 100}) {
     {
@@ -126,7 +135,8 @@ int Main() {
     for (int i = 0; i < 8; ++i) {
       grpc::ChannelArguments args;
       args.SetInt("grpc.channel_id", i);  // distinct channels, not one shared subchannel
-      channels.push_back(grpc::CreateCustomChannel(orchestrator.address(), grpc::InsecureChannelCredentials(), args));
+      channels.push_back(grpc::CreateCustomChannel(orchestrator.address(),
+                                                   grpc::InsecureChannelCredentials(), args));
     }
     std::mutex mu;
     std::vector<double> latencies;
@@ -135,10 +145,13 @@ int Main() {
     const auto load_start = std::chrono::steady_clock::now();
     for (int c = 0; c < kClients; ++c) {
       clients.emplace_back([&, c] {
-        auto client = v1::SearchOrchestrator::NewStub(channels[static_cast<size_t>(c) % channels.size()]);
+        auto client =
+            v1::SearchOrchestrator::NewStub(channels[static_cast<size_t>(c) % channels.size()]);
         std::vector<double> mine;
         for (int i = 0; i < kCallsPerClient; ++i) {
-          if (think_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(think_ms / 2 + (c * 7 + i * 13) % think_ms));
+          if (think_ms > 0)
+            std::this_thread::sleep_for(
+                std::chrono::milliseconds(think_ms / 2 + (c * 7 + i * 13) % think_ms));
           grpc::ClientContext context;
           context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
           const auto t0 = std::chrono::steady_clock::now();
@@ -163,7 +176,8 @@ int Main() {
               status = client->ListEpisodes(&context, r, &l);
             }
           }
-          mine.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+          mine.push_back(
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
           if (!status.ok()) ++errors;
         }
         std::lock_guard<std::mutex> lock(mu);
@@ -171,17 +185,26 @@ int Main() {
       });
     }
     for (std::thread& t : clients) t.join();
-    const double load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count();
+    const double load_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count();
     const bool overlapped = !finished.load();
     episode.join();
     std::sort(latencies.begin(), latencies.end());
-    auto at = [&](double q) { return latencies[static_cast<size_t>(q * static_cast<double>(latencies.size() - 1))] * 1e3; };
-    std::printf("orchestrator under load, %s: %d clients x %d reads (GetEpisode / ListObjects / ListEpisodes) in %.1f s "
-                "(%.0f reads/s)\n",
-                think_ms == 0 ? "closed loop (no pause between reads)" : "each client reading every 50-150 ms",
-                kClients, kCallsPerClient, load_seconds, static_cast<double>(latencies.size()) / load_seconds);
-    std::printf("  errors %d, latency p50 %.1f ms, p99 %.1f ms, max %.1f ms (target p99 < 50 ms, no errors)\n",
-                errors.load(), at(0.5), at(0.99), at(1.0));
+    auto at = [&](double q) {
+      return latencies[static_cast<size_t>(q * static_cast<double>(latencies.size() - 1))] * 1e3;
+    };
+    std::printf(
+        "orchestrator under load, %s: %d clients x %d reads (GetEpisode / ListObjects / "
+        "ListEpisodes) in %.1f s "
+        "(%.0f reads/s)\n",
+        think_ms == 0 ? "closed loop (no pause between reads)"
+                      : "each client reading every 50-150 ms",
+        kClients, kCallsPerClient, load_seconds,
+        static_cast<double>(latencies.size()) / load_seconds);
+    std::printf(
+        "  errors %d, latency p50 %.1f ms, p99 %.1f ms, max %.1f ms (target p99 < 50 ms, no "
+        "errors)\n",
+        errors.load(), at(0.5), at(0.99), at(1.0));
     std::vector<std::string> quiet_stops, loaded_stops;
     for (const v1::StopResult& st : quiet.stops()) quiet_stops.push_back(st.waypoint_id());
     for (const v1::StopResult& st : loaded.stops()) loaded_stops.push_back(st.waypoint_id());
@@ -189,11 +212,13 @@ int Main() {
     // so the walks may differ by as much: the comparison allows 5 cm.
     const bool same = quiet.state() == loaded.state() && quiet_stops == loaded_stops &&
                       std::abs(quiet.distance_walked() - loaded.distance_walked()) < 0.05;
-    std::printf("  the reads %s the episode; without load %s, %.2f m, stops %s; under load %s, %.2f m, stops %s -> %s\n",
-                overlapped ? "all ran during" : "outlasted", v1::EpisodeState_Name(quiet.state()).c_str(),
-                quiet.distance_walked(), absl::StrJoin(quiet_stops, ",").c_str(),
-                v1::EpisodeState_Name(loaded.state()).c_str(), loaded.distance_walked(),
-                absl::StrJoin(loaded_stops, ",").c_str(), same ? "unaffected" : "DIFFERENT");
+    std::printf(
+        "  the reads %s the episode; without load %s, %.2f m, stops %s; under load %s, %.2f m, "
+        "stops %s -> %s\n",
+        overlapped ? "all ran during" : "outlasted", v1::EpisodeState_Name(quiet.state()).c_str(),
+        quiet.distance_walked(), absl::StrJoin(quiet_stops, ",").c_str(),
+        v1::EpisodeState_Name(loaded.state()).c_str(), loaded.distance_walked(),
+        absl::StrJoin(loaded_stops, ",").c_str(), same ? "unaffected" : "DIFFERENT");
   }
   (void)quiet_seconds;
   std::system(("rm -rf " + dir).c_str());

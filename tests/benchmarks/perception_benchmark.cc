@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "benchmark/benchmark.h"
+#include "common/geometry/pose_v1.h"
 #include "opencv2/core/utility.hpp"
 #include "services/perception/core/aruco_detector.h"
 #include "services/perception/core/image_io.h"
@@ -26,9 +27,10 @@ const LabelMap kLabels = {{3, "hammer"}, {7, "bucket"}, {11, "drill"}};
 // Three tools on the ground, 1.5–3 m from the camera, with realistic depth noise and holes.
 const pt::Scene& FarmScene() {
   static const pt::Scene* scene = [] {
-    auto* s = new pt::Scene(pt::RenderScene(
-        {{"hammer", {0, 0, 0}, 0.15, 3}, {"bucket", {-0.8, 0.5, 0}, 0.15, 7}, {"drill", {0.6, -0.4, 0}, 0.15, 11}},
-        pt::CameraFacing({0, 0, 0}, 0.15, 2.0, 0.3, 0.9)));
+    auto* s = new pt::Scene(pt::RenderScene({{"hammer", {0, 0, 0}, 0.15, 3},
+                                             {"bucket", {-0.8, 0.5, 0}, 0.15, 7},
+                                             {"drill", {0.6, -0.4, 0}, 0.15, 11}},
+                                            pt::CameraFacing({0, 0, 0}, 0.15, 2.0, 0.3, 0.9)));
     pt::CorruptDepth(&s->view.depth_mm, 0.05, 0.002, 0.002, 1);
     return s;
   }();
@@ -36,7 +38,8 @@ const pt::Scene& FarmScene() {
 }
 
 double Distance(const geometry::Vec3& a, const geometry::Vec3& b) {
-  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z));
+  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
+                   (a.z - b.z) * (a.z - b.z));
 }
 
 void ReportLocalisationError() {
@@ -47,8 +50,9 @@ void ReportLocalisationError() {
   int views = 0, found = 0;
   for (int i = 0; i < 200; ++i) {
     const sim::Point3d base = {2.0, 1.0, i % 4 == 0 ? 0.8 : 0.0};
-    pt::Scene scene = pt::RenderScene({{"bucket", base, 0.15, 5}},
-                                      pt::CameraFacing(base, 0.15, range(rng), azimuth(rng), height(rng) + base.z));
+    pt::Scene scene = pt::RenderScene(
+        {{"bucket", base, 0.15, 5}},
+        pt::CameraFacing(base, 0.15, range(rng), azimuth(rng), height(rng) + base.z));
     pt::CorruptDepth(&scene.view.depth_mm, 0.05, 0.002, 0.002, static_cast<uint64_t>(i));
     ++views;
     absl::StatusOr<std::vector<Detection>> detections = detector->Detect(scene.view.rgb, 0.8);
@@ -62,13 +66,21 @@ void ReportLocalisationError() {
   }
   std::sort(errors.begin(), errors.end());
   std::sort(centre_errors.begin(), centre_errors.end());
-  auto at = [](const std::vector<double>& v, double q) { return v.empty() ? NAN : v[static_cast<size_t>(q * (v.size() - 1))]; };
-  std::printf("localisation, %d views at 1-3 m, 5%% depth holes, sigma 2 mm + 0.2%%: detected %d, located %zu\n",
-              views, found, errors.size());
-  std::printf("  error to the visible surface under the box: median %.1f mm, p90 %.1f mm, max %.1f mm (target median < 30 mm)\n",
-              at(errors, 0.5) * 1000, at(errors, 0.9) * 1000, at(errors, 1.0) * 1000);
-  std::printf("  distance to the 15 cm box's centre (for reference, a surface point is up to 75 mm off it): median %.1f mm\n",
-              at(centre_errors, 0.5) * 1000);
+  auto at = [](const std::vector<double>& v, double q) {
+    return v.empty() ? NAN : v[static_cast<size_t>(q * (v.size() - 1))];
+  };
+  std::printf(
+      "localisation, %d views at 1-3 m, 5%% depth holes, sigma 2 mm + 0.2%%: detected %d, located "
+      "%zu\n",
+      views, found, errors.size());
+  std::printf(
+      "  error to the visible surface under the box: median %.1f mm, p90 %.1f mm, max %.1f mm "
+      "(target median < 30 mm)\n",
+      at(errors, 0.5) * 1000, at(errors, 0.9) * 1000, at(errors, 1.0) * 1000);
+  std::printf(
+      "  distance to the 15 cm box's centre (for reference, a surface point is up to 75 mm off "
+      "it): median %.1f mm\n",
+      at(centre_errors, 0.5) * 1000);
 }
 
 void BM_ArucoDetect640x480OneCore(benchmark::State& state) {
@@ -82,7 +94,8 @@ void BM_ArucoDetect640x480OneCore(benchmark::State& state) {
     benchmark::DoNotOptimize(found);
   }
   state.counters["detections"] = static_cast<double>(detections);
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   cv::setNumThreads(-1);
 }
 BENCHMARK(BM_ArucoDetect640x480OneCore)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -124,14 +137,7 @@ void BM_SegmentAndGrasp640x480(benchmark::State& state) {
   request.mutable_intrinsics()->set_fy(scene.camera.fy);
   request.mutable_intrinsics()->set_cx(scene.camera.cx);
   request.mutable_intrinsics()->set_cy(scene.camera.cy);
-  const geometry::Se3 pose = pt::ToSe3(scene.pose);
-  request.mutable_camera_pose()->mutable_position()->set_x(pose.t.x);
-  request.mutable_camera_pose()->mutable_position()->set_y(pose.t.y);
-  request.mutable_camera_pose()->mutable_position()->set_z(pose.t.z);
-  request.mutable_camera_pose()->mutable_rotation()->set_w(pose.q.w);
-  request.mutable_camera_pose()->mutable_rotation()->set_x(pose.q.x);
-  request.mutable_camera_pose()->mutable_rotation()->set_y(pose.q.y);
-  request.mutable_camera_pose()->mutable_rotation()->set_z(pose.q.z);
+  geometry::PoseToV1(pt::ToSe3(scene.pose), "map", request.mutable_camera_pose());
   const Box& box = detections.front().box;
   request.mutable_box()->set_x_min(box.x_min);
   request.mutable_box()->set_y_min(box.y_min);

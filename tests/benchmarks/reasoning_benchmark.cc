@@ -70,10 +70,11 @@ void LlmFigures() {
     if (result.ok()) {
       for (const LabelScore& s : result->scores) errors += !s.error.empty();
     }
-    std::printf("  max_in_flight %2d: one call %7.1f ms = %5.2f x a single request (%.1f ms); "
-                "the sequential loop would take %.0f ms; errors %d\n",
-                in_flight, wall * 1e3, wall / single, single * 1e3, single * 1e3 * labels.size(),
-                result.ok() ? errors : -1);
+    std::printf(
+        "  max_in_flight %2d: one call %7.1f ms = %5.2f x a single request (%.1f ms); "
+        "the sequential loop would take %.0f ms; errors %d\n",
+        in_flight, wall * 1e3, wall / single, single * 1e3, single * 1e3 * labels.size(),
+        result.ok() ? errors : -1);
   }
   // Warm cache.
   OpenAiConfig config;
@@ -114,15 +115,19 @@ void OfflineFigures() {
     times.push_back(Seconds(start));
   }
   std::sort(times.begin(), times.end());
-  std::printf("  30 labels, two targets alternating: median %.2f ms, max %.2f ms (the first call)\n",
-              times[25] * 1e3, times.back() * 1e3);
+  std::printf(
+      "  30 labels, two targets alternating: median %.2f ms, max %.2f ms (the first call)\n",
+      times[25] * 1e3, times.back() * 1e3);
   // A new target each call, as each FindObject brings: nothing of it is memoised yet.
   std::vector<std::string> targets;
-  for (const char* world : {"/tools/worlds/campus_farm.json", "/tools/worlds/valley_market_garden.json"}) {
-    const absl::StatusOr<world::World> farm = world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + world);
+  for (const char* world :
+       {"/tools/worlds/campus_farm.json", "/tools/worlds/valley_market_garden.json"}) {
+    const absl::StatusOr<world::World> farm =
+        world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + world);
     if (!farm.ok()) continue;
     for (const world::Trial& t : farm->trials) {
-      if (std::find(targets.begin(), targets.end(), t.target) == targets.end()) targets.push_back(t.target);
+      if (std::find(targets.begin(), targets.end(), t.target) == targets.end())
+        targets.push_back(t.target);
     }
   }
   std::vector<double> fresh;
@@ -147,11 +152,12 @@ void DevSet(const char* name, OfflineScorerConfig config) {
   int top1 = 0, top3 = 0, n = 0;
   for (const auto& item : dev["items"]) {
     const std::vector<std::string> near = item["near"].get<std::vector<std::string>>();
-    absl::StatusOr<ScoreResult> result = (*scorer)->ScoreObjects(
-        item["target"].get<std::string>(), seen, absl::InfiniteFuture());
+    absl::StatusOr<ScoreResult> result =
+        (*scorer)->ScoreObjects(item["target"].get<std::string>(), seen, absl::InfiniteFuture());
     std::vector<LabelScore> sorted = result->scores;
-    std::sort(sorted.begin(), sorted.end(),
-              [](const LabelScore& a, const LabelScore& b) { return a.probability > b.probability; });
+    std::sort(sorted.begin(), sorted.end(), [](const LabelScore& a, const LabelScore& b) {
+      return a.probability > b.probability;
+    });
     auto is_near = [&](const LabelScore& s) {
       return std::find(near.begin(), near.end(), s.label) != near.end();
     };

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -39,7 +39,9 @@ class StackTest : public ::testing::Test {
     reasoning_ = Start(LOSAE_REASONING, {});
     perception_ = Start(LOSAE_PERCEPTION, {"--label_map=" + kWorld});
     StartOrchestrator();
-    sim_stub_ = v1::SimControl::NewStub(grpc::CreateChannel(sim_->address(), grpc::InsecureChannelCredentials())).release();
+    sim_stub_ = v1::SimControl::NewStub(
+                    grpc::CreateChannel(sim_->address(), grpc::InsecureChannelCredentials()))
+                    .release();
   }
   static void TearDownTestSuite() {
     delete orchestrator_;
@@ -51,27 +53,31 @@ class StackTest : public ::testing::Test {
     delete stub_;
   }
 
-  static testing::RunningService* Start(const std::string& binary, const std::vector<std::string>& args) {
-    absl::StatusOr<testing::RunningService> service = testing::StartService(binary, args, absl::Seconds(60));
+  static testing::RunningService* Start(const std::string& binary,
+                                        const std::vector<std::string>& args) {
+    absl::StatusOr<testing::RunningService> service =
+        testing::StartService(binary, args, absl::Seconds(60));
     EXPECT_TRUE(service.ok()) << binary << ": " << service.status();
     return service.ok() ? new testing::RunningService(*std::move(service)) : nullptr;
   }
   static void StartOrchestrator() {
     delete stub_;
     stub_ = nullptr;
-    orchestrator_ = Start(LOSAE_ORCHESTRATOR,
-                          {"--robot_addr=" + sim_->address(), "--robot_username=op",
-                           "--robot_password_file=" + *dir_ + "/robot-password",
-                           "--reasoning_addr=" + reasoning_->address(), "--planning_addr=" + planning_->address(),
-                           "--perception_addr=" + perception_->address(), "--db=" + *dir_ + "/orchestrator.db",
-                           "--episode_deadline=60s", "--found_prior_weight=0"});
+    orchestrator_ = Start(
+        LOSAE_ORCHESTRATOR,
+        {"--robot_addr=" + sim_->address(), "--robot_username=op",
+         "--robot_password_file=" + *dir_ + "/robot-password",
+         "--reasoning_addr=" + reasoning_->address(), "--planning_addr=" + planning_->address(),
+         "--perception_addr=" + perception_->address(), "--db=" + *dir_ + "/orchestrator.db",
+         "--episode_deadline=60s", "--found_prior_weight=0"});
     ASSERT_NE(orchestrator_, nullptr);
     stub_ = v1::SearchOrchestrator::NewStub(
                 grpc::CreateChannel(orchestrator_->address(), grpc::InsecureChannelCredentials()))
                 .release();
   }
 
-  static std::unique_ptr<grpc::ClientContext> Context(absl::Duration deadline = absl::Seconds(120)) {
+  static std::unique_ptr<grpc::ClientContext> Context(
+      absl::Duration deadline = absl::Seconds(120)) {
     auto context = std::make_unique<grpc::ClientContext>();
     context->set_deadline(absl::ToChronoTime(absl::Now() + deadline));
     return context;
@@ -116,7 +122,8 @@ class StackTest : public ::testing::Test {
     EXPECT_TRUE(sim_stub_->GetGroundTruth(context.get(), {}, &truth).ok());
     return truth;
   }
-  static void Place(const std::string& label, double x, double y, double z, const std::string& waypoint, int marker) {
+  static void Place(const std::string& label, double x, double y, double z,
+                    const std::string& waypoint, int marker) {
     auto context = Context();
     v1::PlaceObjectRequest request;
     request.set_label(label);
@@ -225,7 +232,7 @@ TEST_F(StackTest, C_FindObjectSucceedsThroughEveryState) {
   EXPECT_EQ(run.events.back().state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
   // Every state, in order (navigating and scanning may alternate).
   const std::vector<v1::EpisodeState> order = {
-      v1::EPISODE_STATE_REASONING, v1::EPISODE_STATE_PLANNING,  v1::EPISODE_STATE_NAVIGATING,
+      v1::EPISODE_STATE_REASONING, v1::EPISODE_STATE_PLANNING,    v1::EPISODE_STATE_NAVIGATING,
       v1::EPISODE_STATE_SCANNING,  v1::EPISODE_STATE_APPROACHING, v1::EPISODE_STATE_GRASPING,
       v1::EPISODE_STATE_RETURNING, v1::EPISODE_STATE_SUCCEEDED};
   size_t k = 0;
@@ -262,19 +269,21 @@ TEST_F(StackTest, C_FindObjectSucceedsThroughEveryState) {
 
 TEST_F(StackTest, D_EveryMethodRuns) {
   Place("bucket", 4.4, 3.8, 0.0, "c", 248);
-  for (const char* method : {"losae", "expected_distance", "room_search", "hottest_object", "hottest_waypoint"}) {
+  for (const char* method :
+       {"losae", "expected_distance", "room_search", "hottest_object", "hottest_waypoint"}) {
     const Run run = Find(Quick("bucket", method));
     ASSERT_TRUE(run.status.ok()) << method << ": " << run.status.error_message();
-    EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << method << ": " << run.events.back().message();
+    EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_SUCCEEDED)
+        << method << ": " << run.events.back().message();
     EXPECT_EQ(run.episode.request().method(), method);
     EXPECT_EQ(run.episode.plans(0).objective(), method);
   }
 }
 
 TEST_F(StackTest, E_ReplanningChangesTheRouteAfterAnEmptyStop) {
-  // Scripted: the bucket is nowhere, so every stop is empty. With re-planning, after each empty stop
-  // its probability falls to the miss rate and the rest is planned again from there — which brings
-  // back stops already searched (what the detector might have missed), so the route changes.
+  // Scripted: the bucket is nowhere, so every stop is empty. With re-planning, after each empty
+  // stop its probability falls to the miss rate and the rest is planned again from there — which
+  // brings back stops already searched (what the detector might have missed), so the route changes.
   Remove("bucket");
   v1::FindObjectRequest request = Quick("bucket", "losae");
   request.set_replan(true);
@@ -288,7 +297,8 @@ TEST_F(StackTest, E_ReplanningChangesTheRouteAfterAnEmptyStop) {
     const v1::PlanSearchResponse& before = run.episode.plans(p - 1);
     std::vector<std::string> rest, replanned;
     for (int i = 1; i < before.stops_size(); ++i) rest.push_back(before.stops(i).waypoint_id());
-    for (const v1::PlannedStop& s : run.episode.plans(p).stops()) replanned.push_back(s.waypoint_id());
+    for (const v1::PlannedStop& s : run.episode.plans(p).stops())
+      replanned.push_back(s.waypoint_id());
     changed = changed || rest != replanned;
   }
   EXPECT_TRUE(changed);
@@ -345,13 +355,15 @@ TEST_F(StackTest, G_NavigationFaultsStillEndTheEpisode) {
   const absl::Time start = absl::Now();
   const Run run = Find(Quick("bucket"));
   ASSERT_TRUE(run.status.ok()) << run.status.error_message();
-  EXPECT_TRUE(run.episode.state() >= v1::EPISODE_STATE_SUCCEEDED) << v1::EpisodeState_Name(run.episode.state());
+  EXPECT_TRUE(run.episode.state() >= v1::EPISODE_STATE_SUCCEEDED)
+      << v1::EpisodeState_Name(run.episode.state());
   EXPECT_LT(absl::Now() - start, absl::Seconds(60));
   SetFaults(0, 0);
 }
 
 TEST_F(StackTest, H_BadTargetsAreInvalid) {
-  for (const std::string& bad : {std::string(""), std::string("   "), std::string("nails\x01"), std::string(300, 'x')}) {
+  for (const std::string& bad :
+       {std::string(""), std::string("   "), std::string("nails\x01"), std::string(300, 'x')}) {
     const Run run = Find(Quick(bad));
     EXPECT_EQ(run.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << "\"" << bad << "\"";
   }
@@ -361,7 +373,8 @@ TEST_F(StackTest, H_BadTargetsAreInvalid) {
   v1::GetEpisodeRequest get;
   get.set_episode_id("ep-nope");
   v1::Episode episode;
-  EXPECT_EQ(stub_->GetEpisode(context.get(), get, &episode).error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(stub_->GetEpisode(context.get(), get, &episode).error_code(),
+            grpc::StatusCode::NOT_FOUND);
 }
 
 TEST_F(StackTest, I_WithoutReasoningTheSearchGoesOnDegraded) {
@@ -382,13 +395,22 @@ double Field(const std::string& json, const std::string& method, const std::stri
 }
 
 TEST_F(StackTest, J_SimEvaluationAgreesWithOfflinePathEfficiency) {
-  reasoning_ = Start(LOSAE_REASONING, {"--port=" + std::to_string(reasoning_->port)});  // killed in I
+  reasoning_ =
+      Start(LOSAE_REASONING, {"--port=" + std::to_string(reasoning_->port)});  // killed in I
   ASSERT_NE(reasoning_, nullptr);
   const std::string out = *dir_ + "/eval";
-  const std::vector<std::string> common = {"--world", kWorld, "--methods", "losae,expected_distance",
-                                           "--starts-per-trial", "2", "--seed", "3"};
-  std::vector<std::string> sim = {LOSAE_EVAL, "--mode", "sim", "--out", out + "/sim",
-                                  "--orchestrator-addr", orchestrator_->address(), "--sim-addr", sim_->address()};
+  const std::vector<std::string> common = {
+      "--world", kWorld,   "--methods", "losae,expected_distance", "--starts-per-trial",
+      "2",       "--seed", "3"};
+  std::vector<std::string> sim = {LOSAE_EVAL,
+                                  "--mode",
+                                  "sim",
+                                  "--out",
+                                  out + "/sim",
+                                  "--orchestrator-addr",
+                                  orchestrator_->address(),
+                                  "--sim-addr",
+                                  sim_->address()};
   sim.insert(sim.end(), common.begin(), common.end());
   const testing::CommandResult sim_run = testing::RunCommand(sim, absl::Seconds(300));
   ASSERT_EQ(sim_run.exit_code, 0) << sim_run.output;
@@ -402,7 +424,8 @@ TEST_F(StackTest, J_SimEvaluationAgreesWithOfflinePathEfficiency) {
     s << in.rdbuf();
     return s.str();
   };
-  const std::string sim_json = read(out + "/sim/results.json"), offline_json = read(out + "/offline/results.json");
+  const std::string sim_json = read(out + "/sim/results.json"),
+                    offline_json = read(out + "/offline/results.json");
   for (const char* method : {"losae", "expected_distance"}) {
     const double sr = Field(sim_json, method, "sr"), spl = Field(sim_json, method, "spl");
     const double pe = Field(offline_json, method, "pe_mean");

@@ -14,7 +14,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// S(0,0) — A(2,0) — B(4,0), S — C(0,3). A hammer at A, a bucket at B, a hose at C; the nails are at B.
+// S(0,0) — A(2,0) — B(4,0), S — C(0,3). A hammer at A, a bucket at B, a hose at C; the nails are at
+// B.
 world::World HandWorld() {
   absl::StatusOr<world::World> w = world::ParseWorld(R"({
     "name": "hand",
@@ -58,7 +59,8 @@ TEST(EvaluationTest, PathEfficiencyMatchesTheHandComputation) {
   // Giving up at 0.75: C and A hold 0.8 before B is reached — not found, PE 0.
   OfflineOptions early;
   early.stop_mass = 0.75;
-  absl::StatusOr<EpisodeResult> gave_up = RunOfflineEpisode(w, 0, "S", {"hottest_object", false}, r, early);
+  absl::StatusOr<EpisodeResult> gave_up =
+      RunOfflineEpisode(w, 0, "S", {"hottest_object", false}, r, early);
   EXPECT_FALSE(gave_up->found);
   EXPECT_DOUBLE_EQ(gave_up->pe, 0.0);
   EXPECT_EQ(gave_up->stops_visited, 2);
@@ -84,15 +86,18 @@ TEST(EvaluationTest, SummariesAndMethods) {
   EXPECT_DOUBLE_EQ(s.at("losae").pe_mean, 0.2);
   EXPECT_NEAR(s.at("losae").pe_std, std::sqrt(0.08), 1e-12);
   EXPECT_DOUBLE_EQ(s.at("losae").mean_stops, 2.5);
-  EXPECT_EQ(ParseMethods("losae,expected_distance+replan")->at(1).name(), "expected_distance+replan");
+  EXPECT_EQ(ParseMethods("losae,expected_distance+replan")->at(1).name(),
+            "expected_distance+replan");
   EXPECT_FALSE(ParseMethods("losae,astar").ok());
   EXPECT_FALSE(ParseMethods("").ok());
 }
 
 TEST(EvaluationTest, StartsAreSeeded) {
-  absl::StatusOr<world::World> campus = world::LoadWorldFile(LOSAE_SOURCE_DIR "/tools/worlds/campus_farm.json");
+  absl::StatusOr<world::World> campus =
+      world::LoadWorldFile(LOSAE_SOURCE_DIR "/tools/worlds/campus_farm.json");
   ASSERT_TRUE(campus.ok());
-  const std::vector<std::string> a = TrialStarts(*campus, 0, 10, 7), b = TrialStarts(*campus, 0, 10, 7),
+  const std::vector<std::string> a = TrialStarts(*campus, 0, 10, 7),
+                                 b = TrialStarts(*campus, 0, 10, 7),
                                  c = TrialStarts(*campus, 0, 10, 8);
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);
@@ -110,9 +115,9 @@ std::string Read(const std::string& path) {
 TEST(EvalCommandTest, SameSeedSameBytesAndBrokenWorldsRefusedFirst) {
   const std::string dir = ::testing::TempDir() + "/eval-" + std::to_string(getpid());
   auto run = [&](const std::string& out, const std::string& seed) {
-    return testing::RunCommand({LOSAE_EVAL, "--world", LOSAE_SOURCE_DIR "/tools/worlds/tiny.json", "--world",
-                                LOSAE_SOURCE_DIR "/tools/worlds/campus_farm.json", "--starts-per-trial", "3",
-                                "--seed", seed, "--out", out},
+    return testing::RunCommand({LOSAE_EVAL, "--world", LOSAE_SOURCE_DIR "/tools/worlds/tiny.json",
+                                "--world", LOSAE_SOURCE_DIR "/tools/worlds/campus_farm.json",
+                                "--starts-per-trial", "3", "--seed", seed, "--out", out},
                                absl::Seconds(120));
   };
   const testing::CommandResult first = run(dir + "/a", "5");
@@ -128,18 +133,20 @@ TEST(EvalCommandTest, SameSeedSameBytesAndBrokenWorldsRefusedFirst) {
     EXPECT_TRUE(std::ifstream(dir + "/a/" + file).good()) << file;
   }
   const std::string json = Read(dir + "/a/results.json");
-  for (const char* key : {"\"mode\"", "\"backend\"", "\"worlds\"", "\"methods\"", "\"episodes\"", "\"sr\"", "\"spl\"",
-                          "\"pe_mean\"", "\"pe_std\"", "\"mean_distance_m\"", "\"mean_stops\"", "\"shortest_m\"",
-                          "\"stops_visited\""}) {
+  for (const char* key : {"\"mode\"", "\"backend\"", "\"worlds\"", "\"methods\"", "\"episodes\"",
+                          "\"sr\"", "\"spl\"", "\"pe_mean\"", "\"pe_std\"", "\"mean_distance_m\"",
+                          "\"mean_stops\"", "\"shortest_m\"", "\"stops_visited\""}) {
     EXPECT_THAT(json, HasSubstr(key));
   }
   // A world with an edge to nowhere: refused with the foundation's message, nothing run or written.
   const std::string broken = dir + "/broken.json";
   std::string text = Read(LOSAE_SOURCE_DIR "/tools/worlds/tiny.json");
-  text.replace(text.find("\"edges\": ["), 10, "\"edges\": [{\"from\": \"a\", \"to\": \"nowhere\"}, ");
+  text.replace(text.find("\"edges\": ["), 10,
+               "\"edges\": [{\"from\": \"a\", \"to\": \"nowhere\"}, ");
   std::ofstream(broken) << text;
-  const testing::CommandResult refused = testing::RunCommand(
-      {LOSAE_EVAL, "--world", LOSAE_SOURCE_DIR "/tools/worlds/tiny.json", "--world", broken, "--out", dir + "/d"});
+  const testing::CommandResult refused =
+      testing::RunCommand({LOSAE_EVAL, "--world", LOSAE_SOURCE_DIR "/tools/worlds/tiny.json",
+                           "--world", broken, "--out", dir + "/d"});
   EXPECT_EQ(refused.exit_code, 2);
   EXPECT_THAT(refused.output, HasSubstr("nowhere"));
   EXPECT_THAT(refused.output, ::testing::Not(HasSubstr("episodes (")));

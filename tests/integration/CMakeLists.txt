@@ -29,7 +29,7 @@ target_compile_definitions(reasoning_service_test PRIVATE
 add_dependencies(reasoning_service_test losae-reasoning losae-fake-llm)
 
 losae_test(NAME perception_service_test SOURCES perception_service_test.cc LABEL integration
-           DEPS losae::test_support losae::proto losae::perception_core losae::perception_scenes
+           DEPS losae::test_support losae::proto losae::pose_v1 losae::perception_core losae::perception_scenes
                 opencv_imgcodecs)
 target_compile_definitions(perception_service_test PRIVATE
   LOSAE_PERCEPTION="$<TARGET_FILE:losae-perception>")

@@ -1,5 +1,5 @@
-// The real losae-perception over gRPC: rendered scenes through Detect and SegmentAndGrasp, every bad
-// input of the API, random and truncated bytes, and the yolo backend on its fixture.
+// The real losae-perception over gRPC: rendered scenes through Detect and SegmentAndGrasp, every
+// bad input of the API, random and truncated bytes, and the yolo backend on its fixture.
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "common/geometry/pose_v1.h"
 #include "gmock/gmock.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
@@ -67,9 +68,11 @@ class PerceptionServiceTest : public ::testing::Test {
     image->set_rows(scene.view.rgb.rows);
     image->set_cols(scene.view.rgb.cols);
     if (format == v1::IMAGE_FORMAT_PNG) image->set_data(perception::EncodePng(scene.view.rgb));
-    if (format == v1::IMAGE_FORMAT_JPEG) image->set_data(perception::EncodeJpeg(scene.view.rgb, 95));
+    if (format == v1::IMAGE_FORMAT_JPEG)
+      image->set_data(perception::EncodeJpeg(scene.view.rgb, 95));
     if (format == v1::IMAGE_FORMAT_RAW_RGB_U8) {
-      image->set_data(std::string(reinterpret_cast<const char*>(scene.view.rgb.data), scene.view.rgb.total() * 3));
+      image->set_data(std::string(reinterpret_cast<const char*>(scene.view.rgb.data),
+                                  scene.view.rgb.total() * 3));
     }
   }
 
@@ -86,15 +89,7 @@ class PerceptionServiceTest : public ::testing::Test {
     k->set_cy(scene.camera.cy);
     k->set_width(scene.camera.width);
     k->set_height(scene.camera.height);
-    const geometry::Se3 pose = pt::ToSe3(scene.pose);
-    v1::Pose* p = request->mutable_camera_pose();
-    p->mutable_position()->set_x(pose.t.x);
-    p->mutable_position()->set_y(pose.t.y);
-    p->mutable_position()->set_z(pose.t.z);
-    p->mutable_rotation()->set_w(pose.q.w);
-    p->mutable_rotation()->set_x(pose.q.x);
-    p->mutable_rotation()->set_y(pose.q.y);
-    p->mutable_rotation()->set_z(pose.q.z);
+    geometry::PoseToV1(pt::ToSe3(scene.pose), "map", request->mutable_camera_pose());
   }
 
   static v1::DetectRequest HammerRequest(v1::ImageFormat format = v1::IMAGE_FORMAT_PNG) {
@@ -108,7 +103,8 @@ class PerceptionServiceTest : public ::testing::Test {
   static void ExpectInvalid(const v1::DetectRequest& request, const std::string& why) {
     v1::DetectResponse response;
     const grpc::Status status = Detect(request, &response);
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << why << ": " << status.error_message();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+        << why << ": " << status.error_message();
     EXPECT_THAT(status.error_message(), HasSubstr(why));
   }
 
@@ -129,7 +125,8 @@ TEST_F(PerceptionServiceTest, ListLabels) {
 
 TEST_F(PerceptionServiceTest, DetectsAndLocatesInEveryImageFormat) {
   const pt::Scene scene = HammerScene();
-  for (v1::ImageFormat format : {v1::IMAGE_FORMAT_PNG, v1::IMAGE_FORMAT_JPEG, v1::IMAGE_FORMAT_RAW_RGB_U8}) {
+  for (v1::ImageFormat format :
+       {v1::IMAGE_FORMAT_PNG, v1::IMAGE_FORMAT_JPEG, v1::IMAGE_FORMAT_RAW_RGB_U8}) {
     v1::DetectResponse response;
     const grpc::Status status = Detect(HammerRequest(format), &response);
     ASSERT_TRUE(status.ok()) << status.error_message();
@@ -191,8 +188,8 @@ TEST_F(PerceptionServiceTest, SegmentAndGraspTheHammer) {
   ASSERT_TRUE(status.ok()) << status.error_message();
   ASSERT_TRUE(response.grasp_found()) << response.rejection_reason();
   EXPECT_GT(response.point_count(), 500);
-  const cv::Mat mask = cv::imdecode(cv::Mat(1, static_cast<int>(response.mask_png().size()), CV_8UC1,
-                                            const_cast<char*>(response.mask_png().data())),
+  const cv::Mat mask = cv::imdecode(cv::Mat(1, static_cast<int>(response.mask_png().size()),
+                                            CV_8UC1, const_cast<char*>(response.mask_png().data())),
                                     cv::IMREAD_GRAYSCALE);
   ASSERT_EQ(mask.size(), scene.view.rgb.size());
   const pt::SceneTruth truth = scene.Truth(0);
@@ -203,7 +200,8 @@ TEST_F(PerceptionServiceTest, SegmentAndGraspTheHammer) {
   EXPECT_GT(response.grasp().quality(), 0);
   EXPECT_THAT(response.grasp().approach(), ::testing::AnyOf("top", "side"));
   EXPECT_EQ(response.grasp().pose_map().frame(), "map");
-  const int px = static_cast<int>(response.grasp().pixel_x()), py = static_cast<int>(response.grasp().pixel_y());
+  const int px = static_cast<int>(response.grasp().pixel_x()),
+            py = static_cast<int>(response.grasp().pixel_y());
   EXPECT_NE(truth.mask.at<uint8_t>(py, px), 0) << "the pick pixel is on the hammer";
   // The grasp is on the hammer, in the map frame.
   EXPECT_NEAR(response.grasp().pose_map().position().x(), 0.0, 0.1);
@@ -315,7 +313,8 @@ TEST_F(PerceptionServiceTest, RandomAndTruncatedBytesAreInvalidNeverACrash) {
     if (kind == 0) {  // random bytes, any length, any format
       data.assign(std::uniform_int_distribution<size_t>(0, 4096)(rng), '\0');
       for (char& c : data) c = static_cast<char>(rng());
-      const v1::ImageFormat formats[] = {v1::IMAGE_FORMAT_PNG, v1::IMAGE_FORMAT_JPEG, v1::IMAGE_FORMAT_RAW_RGB_U8};
+      const v1::ImageFormat formats[] = {v1::IMAGE_FORMAT_PNG, v1::IMAGE_FORMAT_JPEG,
+                                         v1::IMAGE_FORMAT_RAW_RGB_U8};
       request.mutable_image()->set_format(formats[rng() % 3]);
     } else if (kind == 1) {  // truncated
       data.resize(std::uniform_int_distribution<size_t>(0, data.size() - 1)(rng));
@@ -330,7 +329,8 @@ TEST_F(PerceptionServiceTest, RandomAndTruncatedBytesAreInvalidNeverACrash) {
           << status.error_code() << " " << status.error_message();
       accepted += status.ok();
     } else {
-      EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << "case " << i << ": " << status.error_message();
+      EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+          << "case " << i << ": " << status.error_message();
       invalid += status.error_code() == grpc::StatusCode::INVALID_ARGUMENT;
     }
   }

@@ -25,10 +25,12 @@ class FakeRobot final : public spot::Robot {
     return absl::OkStatus();
   }
   absl::Status PowerOnAndStand() override { return absl::OkStatus(); }
-  absl::Status NavigateTo(const std::string& id, const std::function<void(const spot::NavigationProgress&)>&) override {
+  absl::Status NavigateTo(const std::string& id,
+                          const std::function<void(const spot::NavigationProgress&)>&) override {
     if (estop) return absl::FailedPreconditionError("robot is estopped");
     if (lease_lost) return absl::FailedPreconditionError("the body lease was revoked");
-    if (fail_navigation_to.count(id) && fail_navigation_to[id]-- > 0) return absl::AbortedError("path blocked");
+    if (fail_navigation_to.count(id) && fail_navigation_to[id]-- > 0)
+      return absl::AbortedError("path blocked");
     pose = {5.0 * (id[1] - '0'), 0, 0};
     return absl::OkStatus();
   }
@@ -45,7 +47,8 @@ class FakeRobot final : public spot::Robot {
   absl::StatusOr<spot::RobotMap> DownloadMap() override {
     spot::RobotMap map;
     for (int i = 0; i < 4; ++i) map.waypoints.push_back({"w" + std::to_string(i), "", 5.0 * i, 0});
-    for (int i = 0; i < 3; ++i) map.edges.push_back({"w" + std::to_string(i), "w" + std::to_string(i + 1), 5.0});
+    for (int i = 0; i < 3; ++i)
+      map.edges.push_back({"w" + std::to_string(i), "w" + std::to_string(i + 1), 5.0});
     return map;
   }
   absl::Status SetHandPose(const geometry::Se3&) override { return absl::OkStatus(); }
@@ -85,8 +88,12 @@ class FakeReasoning final : public ReasoningClient {
     }
     return response;
   }
-  absl::StatusOr<v1::ScoreRoomsResponse> ScoreRooms(const v1::ScoreRoomsRequest&) override { return v1::ScoreRoomsResponse(); }
-  absl::StatusOr<v1::SimilarityResponse> Similarity(const v1::SimilarityRequest&) override { return v1::SimilarityResponse(); }
+  absl::StatusOr<v1::ScoreRoomsResponse> ScoreRooms(const v1::ScoreRoomsRequest&) override {
+    return v1::ScoreRoomsResponse();
+  }
+  absl::StatusOr<v1::SimilarityResponse> Similarity(const v1::SimilarityRequest&) override {
+    return v1::SimilarityResponse();
+  }
   std::map<std::string, double> scores;
   bool down = false;
 };
@@ -115,7 +122,8 @@ class FakePerception final : public PerceptionClient {
   explicit FakePerception(FakeRobot* robot) : robot_(robot) {}
   absl::StatusOr<v1::DetectResponse> Detect(const v1::DetectRequest& r) override {
     v1::DetectResponse response;
-    if (!target_waypoint.empty() && std::abs(robot_->pose.x - 5.0 * (target_waypoint[1] - '0')) < 2.0) {
+    if (!target_waypoint.empty() &&
+        std::abs(robot_->pose.x - 5.0 * (target_waypoint[1] - '0')) < 2.0) {
       v1::Detection* d = response.add_detections();
       d->set_label(r.labels(0));
       d->set_confidence(0.95);
@@ -127,7 +135,8 @@ class FakePerception final : public PerceptionClient {
     }
     return response;
   }
-  absl::StatusOr<v1::SegmentAndGraspResponse> SegmentAndGrasp(const v1::SegmentAndGraspRequest&) override {
+  absl::StatusOr<v1::SegmentAndGraspResponse> SegmentAndGrasp(
+      const v1::SegmentAndGraspRequest&) override {
     v1::SegmentAndGraspResponse response;
     response.set_grasp_found(true);
     response.mutable_grasp()->set_pixel_x(1);
@@ -150,7 +159,8 @@ class EpisodeRunnerTest : public ::testing::Test {
     session_ = *RobotSession::Start(std::move(robot), {});
     perception_ = std::make_unique<FakePerception>(robot_);
     // Remembered: a hammer at w1, a bucket at w2, a hose at w3; the robot stands at w0.
-    for (auto [label, w] : std::vector<std::pair<const char*, const char*>>{{"hammer", "w1"}, {"bucket", "w2"}, {"hose", "w3"}}) {
+    for (auto [label, w] : std::vector<std::pair<const char*, const char*>>{
+             {"hammer", "w1"}, {"bucket", "w2"}, {"hose", "w3"}}) {
       Sighting s;
       s.label = label;
       s.waypoint_id = w;
@@ -166,9 +176,10 @@ class EpisodeRunnerTest : public ::testing::Test {
     episode.set_id("ep-test");
     *episode.mutable_request() = request;
     states_.clear();
-    EpisodeRunner runner({session_.get(), &reasoning_, &planning_, perception_.get(), memory_.get()}, config,
-                         [&](const v1::Episode& e) { states_.push_back(e.events(e.events_size() - 1).state()); },
-                         cancelled_);
+    EpisodeRunner runner(
+        {session_.get(), &reasoning_, &planning_, perception_.get(), memory_.get()}, config,
+        [&](const v1::Episode& e) { states_.push_back(e.events(e.events_size() - 1).state()); },
+        cancelled_);
     return runner.Run(episode);
   }
   static v1::FindObjectRequest Request(const std::string& target = "nails") {

@@ -13,13 +13,14 @@ namespace losae::orchestrator {
 namespace {
 
 std::string TempDb(const char* name) {
-  const std::string path = ::testing::TempDir() + "/" + name + "-" + std::to_string(getpid()) + ".db";
+  const std::string path =
+      ::testing::TempDir() + "/" + name + "-" + std::to_string(getpid()) + ".db";
   std::remove(path.c_str());
   return path;
 }
 
-Sighting At(const std::string& label, const std::string& waypoint, double x, double y, double camera_distance,
-            double confidence = 0.9) {
+Sighting At(const std::string& label, const std::string& waypoint, double x, double y,
+            double camera_distance, double confidence = 0.9) {
   Sighting s;
   s.label = label;
   s.waypoint_id = waypoint;
@@ -57,7 +58,8 @@ TEST(ObjectMemoryTest, SightingsOfOneObjectMergeAndInstancesStayApart) {
     EXPECT_EQ(memory->List("hammer")->size(), 2u);
     EXPECT_EQ(memory->List("", "w3")->size(), 2u);
     EXPECT_EQ(memory->List("hammer", "w5")->size(), 1u);
-    ASSERT_TRUE(memory->RecordFound({"nails", "w3", {1.2, 2.1, 0.8}, absl::Now() - absl::Hours(1)}).ok());
+    ASSERT_TRUE(
+        memory->RecordFound({"nails", "w3", {1.2, 2.1, 0.8}, absl::Now() - absl::Hours(1)}).ok());
     ASSERT_TRUE(memory->RecordFound({"nails", "w5", {4.1, 2.1, 0.8}, absl::Now()}).ok());
   }
   // Reopened: everything is still there.
@@ -101,7 +103,7 @@ TEST(EpisodeStoreTest, SavesListsAndMarksInterruptedEpisodes) {
     auto list = store->List(10, v1::EPISODE_STATE_UNSPECIFIED);
     ASSERT_TRUE(list.ok());
     ASSERT_EQ(list->size(), 2u);
-    EXPECT_EQ((*list)[0].id(), "ep-2");  // newest first
+    EXPECT_EQ((*list)[0].id(), "ep-2");      // newest first
     EXPECT_EQ((*list)[0].events_size(), 0);  // summaries
     EXPECT_EQ(store->Get("ep-2")->events_size(), 2);
     EXPECT_EQ(store->List(10, v1::EPISODE_STATE_SUCCEEDED)->size(), 1u);

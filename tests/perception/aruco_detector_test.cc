@@ -18,7 +18,8 @@ using testing::Scene;
 
 constexpr double kSize = 0.15;
 
-std::unique_ptr<ArucoDetector> MakeDetector(LabelMap labels = {{3, "hammer"}, {7, "bucket"}, {11, "drill"}}) {
+std::unique_ptr<ArucoDetector> MakeDetector(LabelMap labels = {
+                                                {3, "hammer"}, {7, "bucket"}, {11, "drill"}}) {
   absl::StatusOr<std::unique_ptr<ArucoDetector>> detector = ArucoDetector::Create(labels, {});
   EXPECT_TRUE(detector.ok()) << detector.status();
   return *std::move(detector);
@@ -32,7 +33,8 @@ TEST(ArucoDetectorTest, FindsEveryUnoccludedObjectAtOneToThreeMetresWithItsLabel
   for (int i = 0; i < 40; ++i) {
     const sim::Point3d base = {0, 0, i % 3 == 0 ? 0.8 : 0.0};  // on a shelf or on the ground
     const double r = range(rng), a = azimuth(rng), h = height(rng);
-    const Scene scene = RenderScene({{"hammer", base, kSize, 3}}, CameraFacing(base, kSize, r, a, h + base.z));
+    const Scene scene =
+        RenderScene({{"hammer", base, kSize, 3}}, CameraFacing(base, kSize, r, a, h + base.z));
     absl::StatusOr<std::vector<Detection>> found = detector->Detect(scene.view.rgb, 0.8);
     ASSERT_TRUE(found.ok()) << found.status();
     ASSERT_EQ(found->size(), 1u) << "range " << r << " azimuth " << a << " height " << h;
@@ -44,7 +46,8 @@ TEST(ArucoDetectorTest, FindsEveryUnoccludedObjectAtOneToThreeMetresWithItsLabel
     const testing::SceneTruth truth = scene.Truth(0);
     const Box& box = (*found)[0].box;
     const Box overlap = {std::max(box.x_min, truth.box.x_min), std::max(box.y_min, truth.box.y_min),
-                         std::min(box.x_max, truth.box.x_max), std::min(box.y_max, truth.box.y_max)};
+                         std::min(box.x_max, truth.box.x_max),
+                         std::min(box.y_max, truth.box.y_max)};
     EXPECT_GT(overlap.area() / box.area(), 0.95);
     ++views;
   }
@@ -68,7 +71,8 @@ TEST(ArucoDetectorTest, SeveralObjectsAndTwoInstancesOfOneLabel) {
   }
   EXPECT_EQ(hammers, 2);
   EXPECT_EQ(buckets, 1);
-  for (size_t i = 1; i < found->size(); ++i) EXPECT_GE((*found)[i - 1].confidence, (*found)[i].confidence);
+  for (size_t i = 1; i < found->size(); ++i)
+    EXPECT_GE((*found)[i - 1].confidence, (*found)[i].confidence);
 }
 
 TEST(ArucoDetectorTest, AMostlyOccludedMarkerIsMissedOrScoredBelowThreshold) {
@@ -77,8 +81,10 @@ TEST(ArucoDetectorTest, AMostlyOccludedMarkerIsMissedOrScoredBelowThreshold) {
   const sim::Point3d drill = {2.0, 0, 0};
   const sim::CameraPose pose = sim::CameraPose::LookAt({0, 0, kSize / 2}, {2.0, 0, kSize / 2});
   for (double shift : {0.0, 0.015, 0.03}) {
-    const Scene scene = RenderScene({{"drill", drill, kSize, 11}, {"crate", {1.2, 0.035 + shift, 0}, 0.1, -1}}, pose);
-    absl::StatusOr<std::vector<ArucoDetector::Marker>> markers = detector->FindMarkers(scene.view.rgb);
+    const Scene scene = RenderScene(
+        {{"drill", drill, kSize, 11}, {"crate", {1.2, 0.035 + shift, 0}, 0.1, -1}}, pose);
+    absl::StatusOr<std::vector<ArucoDetector::Marker>> markers =
+        detector->FindMarkers(scene.view.rgb);
     ASSERT_TRUE(markers.ok());
     for (const auto& m : *markers) {
       EXPECT_LT(m.quality.confidence(), 0.8) << "shift " << shift;
@@ -105,10 +111,12 @@ TEST(ArucoDetectorTest, SkewedAndDistantMarkersScoreLower) {
   // A marker only on a wall-like slab: one face, seen from ever steeper angles.
   auto detector = MakeDetector();
   const sim::Point3d base = {0, 0, 0};
-  const auto face_on = RenderScene({{"hammer", base, kSize, 3}}, CameraFacing(base, kSize, 1.2, 0, kSize / 2));
+  const auto face_on =
+      RenderScene({{"hammer", base, kSize, 3}}, CameraFacing(base, kSize, 1.2, 0, kSize / 2));
   const auto skewed = RenderScene({{"hammer", base, kSize, 3}},
                                   CameraFacing(base, kSize, 1.2, 70 * M_PI / 180, kSize / 2));
-  const auto far = RenderScene({{"hammer", base, kSize, 3}}, CameraFacing(base, kSize, 7.0, 0, kSize / 2));
+  const auto far =
+      RenderScene({{"hammer", base, kSize, 3}}, CameraFacing(base, kSize, 7.0, 0, kSize / 2));
   const double c_face = BestConfidence(*detector, face_on);
   const double c_skew = BestConfidence(*detector, skewed);
   const double c_far = BestConfidence(*detector, far);

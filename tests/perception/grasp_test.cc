@@ -96,13 +96,13 @@ TEST(SegmentAndGraspTest, RenderedToolBoxIsSegmentedAndGraspable) {
   const sim::Point3d base = {0, 0, 0};
   const sim::SceneBox tool = {"hammer", base, 0.15, 3};
   for (double range : {1.0, 2.0, 3.0}) {
-    const testing::Scene scene =
-        testing::RenderScene({tool, {"post", {0.5, 0.6, 0}, 0.4, -1}},
-                             CameraFacing(base, 0.15, range, 0.4, 0.9));
+    const testing::Scene scene = testing::RenderScene({tool, {"post", {0.5, 0.6, 0}, 0.4, -1}},
+                                                      CameraFacing(base, 0.15, range, 0.4, 0.9));
     const testing::SceneTruth truth = scene.Truth(0);
     // A detector's box covers only the marker: shrink the true box to its middle 70 %.
-    const Box box = {truth.box.x_min + 0.15 * truth.box.width(), truth.box.y_min + 0.15 * truth.box.height(),
-                     truth.box.x_max - 0.15 * truth.box.width(), truth.box.y_max - 0.15 * truth.box.height()};
+    const Box box = {
+        truth.box.x_min + 0.15 * truth.box.width(), truth.box.y_min + 0.15 * truth.box.height(),
+        truth.box.x_max - 0.15 * truth.box.width(), truth.box.y_max - 0.15 * truth.box.height()};
     const CameraView view = scene.Camera();
     absl::StatusOr<Segmentation> seg = Segment(scene.view.rgb, box, view, {});
     ASSERT_TRUE(seg.ok()) << seg.status();
@@ -116,12 +116,14 @@ TEST(SegmentAndGraspTest, RenderedToolBoxIsSegmentedAndGraspable) {
     ASSERT_TRUE(by_colour.ok());
     const double colour_iou = static_cast<double>(cv::countNonZero(by_colour->mask & truth.mask)) /
                               cv::countNonZero(by_colour->mask | truth.mask);
-    printf("range %.0f: IoU with the pose %.3f, without %.3f\n", range, static_cast<double>(both) / either, colour_iou);
+    printf("range %.0f: IoU with the pose %.3f, without %.3f\n", range,
+           static_cast<double>(both) / either, colour_iou);
     EXPECT_GT(colour_iou, 0.5);
     const Vec3 up = view.map_T_camera->Inverse().Apply({0, 0, 1});
     const Vec3 origin = view.map_T_camera->Inverse().Apply({0, 0, 0});
-    const GraspResult grasp = ProposeGrasp(seg->points_camera, {up.x - origin.x, up.y - origin.y, up.z - origin.z},
-                                           seg->centroid_camera, {});
+    const GraspResult grasp =
+        ProposeGrasp(seg->points_camera, {up.x - origin.x, up.y - origin.y, up.z - origin.z},
+                     seg->centroid_camera, {});
     ASSERT_TRUE(grasp.found) << grasp.rejection_reason;
     EXPECT_LE(grasp.best.width, 0.165);
     const cv::Point2d pixel = GraspPixel(grasp.centre, view.intrinsics, seg->mask);

@@ -12,7 +12,8 @@ namespace losae::perception {
 namespace {
 
 double Distance(const geometry::Vec3& a, const geometry::Vec3& b) {
-  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z));
+  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
+                   (a.z - b.z) * (a.z - b.z));
 }
 
 TEST(LocalizationTest, DetectedObjectsAreLocatedWithinThreeCentimetresAtOneToThreeMetres) {
@@ -23,7 +24,8 @@ TEST(LocalizationTest, DetectedObjectsAreLocatedWithinThreeCentimetresAtOneToThr
   for (int i = 0; i < 30; ++i) {
     const sim::Point3d base = {1.0, -2.0, i % 4 == 0 ? 0.8 : 0.0};
     testing::Scene scene = testing::RenderScene(
-        {{"bucket", base, 0.15, 5}}, testing::CameraFacing(base, 0.15, range(rng), azimuth(rng), height(rng) + base.z));
+        {{"bucket", base, 0.15, 5}},
+        testing::CameraFacing(base, 0.15, range(rng), azimuth(rng), height(rng) + base.z));
     testing::CorruptDepth(&scene.view.depth_mm, 0.05, 0.002, 0.002, static_cast<uint64_t>(i));
     absl::StatusOr<std::vector<Detection>> found = detector->Detect(scene.view.rgb, 0.8);
     ASSERT_TRUE(found.ok());
@@ -60,12 +62,16 @@ TEST(LocalizationTest, ClearErrorsForBadInput) {
   view.intrinsics = {500, 500, 320, 240};
   view.depth.values = cv::Mat(480, 640, CV_16UC1, cv::Scalar(0));
   EXPECT_EQ(Localize({10, 10, 50, 50}, view, {}).status().code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(Localize({-5, 10, 50, 50}, view, {}).status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(Localize({10, 10, 5, 50}, view, {}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(Localize({-5, 10, 50, 50}, view, {}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(Localize({10, 10, 5, 50}, view, {}).status().code(),
+            absl::StatusCode::kInvalidArgument);
   view.intrinsics.fx = 0;
-  EXPECT_EQ(Localize({10, 10, 50, 50}, view, {}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(Localize({10, 10, 50, 50}, view, {}).status().code(),
+            absl::StatusCode::kInvalidArgument);
   view.intrinsics.fx = std::nan("");
-  EXPECT_EQ(Localize({10, 10, 50, 50}, view, {}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(Localize({10, 10, 50, 50}, view, {}).status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 }  // namespace

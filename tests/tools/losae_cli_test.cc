@@ -96,9 +96,9 @@ TEST(PlanCommandTest, ErrorsAreReported) {
   testing::CommandResult no_scores =
       testing::RunCommand({LOSAE_CLI, "plan", "--world", kCampus, "--start", "hs4"});
   EXPECT_EQ(no_scores.exit_code, 2);
-  testing::CommandResult down = testing::RunCommand(
-      {LOSAE_CLI, "plan", "--world", kCampus, "--uniform", "--start", "hs4", "--addr",
-       "127.0.0.1:1", "--timeout", "500ms"});
+  testing::CommandResult down =
+      testing::RunCommand({LOSAE_CLI, "plan", "--world", kCampus, "--uniform", "--start", "hs4",
+                           "--addr", "127.0.0.1:1", "--timeout", "500ms"});
   EXPECT_EQ(down.exit_code, 1);
   EXPECT_THAT(down.output, HasSubstr("PlanSearch at 127.0.0.1:1"));
 }
@@ -114,8 +114,9 @@ TEST(ScoreCommandTest, PrintsASortedDistributionOffline) {
       {LOSAE_CLI, "score", "--target", "sprinkler", "--seen", "garden hose,chisel", "--json"});
   ASSERT_EQ(json.exit_code, 0) << json.output;
   nlohmann::json parsed = nlohmann::json::parse(json.output);
-  EXPECT_NEAR(parsed["scores"]["garden hose"].get<double>() + parsed["scores"]["chisel"].get<double>(),
-              1.0, 1e-9);
+  EXPECT_NEAR(
+      parsed["scores"]["garden hose"].get<double>() + parsed["scores"]["chisel"].get<double>(), 1.0,
+      1e-9);
 }
 
 TEST(ScoreCommandTest, RanksTheTrialsOfAWorld) {
@@ -177,8 +178,8 @@ TEST(RobotCommandTest, StatusNavigateAndCaptureAgainstTheSimulator) {
   EXPECT_TRUE(std::ifstream(out + "/annotated.png").good());
   testing::CommandResult no_image = testing::RunCommand({LOSAE_CLI, "detect"});
   EXPECT_EQ(no_image.exit_code, 2);
-  testing::CommandResult missing = testing::RunCommand(
-      {LOSAE_CLI, "detect", out + "/nothing.png", "--label_map", kCampus});
+  testing::CommandResult missing =
+      testing::RunCommand({LOSAE_CLI, "detect", out + "/nothing.png", "--label_map", kCampus});
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_THAT(missing.output, HasSubstr("cannot open"));
   testing::CommandResult unknown = robot({"navigate", "nowhere"});
@@ -191,8 +192,8 @@ TEST(RobotCommandTest, StatusNavigateAndCaptureAgainstTheSimulator) {
 }
 
 TEST(HealthProbeTest, FailsWhenNothingListens) {
-  testing::CommandResult result = testing::RunCommand(
-      {LOSAE_HEALTH_PROBE, "--addr", "127.0.0.1:1", "--timeout", "300ms"});
+  testing::CommandResult result =
+      testing::RunCommand({LOSAE_HEALTH_PROBE, "--addr", "127.0.0.1:1", "--timeout", "300ms"});
   EXPECT_EQ(result.exit_code, 1);
   EXPECT_EQ(testing::RunCommand({LOSAE_HEALTH_PROBE}).exit_code, 2);
 }

@@ -20,8 +20,8 @@ namespace losae::eval {
 namespace {
 
 const std::vector<std::string>& Objectives() {
-  static const std::vector<std::string> names = {"losae", "expected_distance", "room_search", "hottest_object",
-                                                 "hottest_waypoint"};
+  static const std::vector<std::string> names = {"losae", "expected_distance", "room_search",
+                                                 "hottest_object", "hottest_waypoint"};
   return names;
 }
 
@@ -63,8 +63,9 @@ absl::StatusOr<std::vector<Method>> ParseMethods(const std::string& list) {
       name.resize(name.size() - std::string("+replan").size());
     }
     if (std::find(Objectives().begin(), Objectives().end(), name) == Objectives().end()) {
-      return absl::InvalidArgumentError(absl::StrCat("unknown method \"", part, "\" (known: ",
-                                                     absl::StrJoin(Objectives(), ", "), ", each optionally +replan)"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("unknown method \"", part, "\" (known: ", absl::StrJoin(Objectives(), ", "),
+                       ", each optionally +replan)"));
     }
     m.objective = name;
     methods.push_back(m);
@@ -113,9 +114,9 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
   return out;
 }
 
-absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int trial, const std::string& start,
-                                                const Method& method, Reasoner& reasoner,
-                                                const OfflineOptions& options) {
+absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int trial,
+                                                const std::string& start, const Method& method,
+                                                Reasoner& reasoner, const OfflineOptions& options) {
   const world::Trial& t = world.trials[static_cast<size_t>(trial)];
   EpisodeResult result{world.name, trial, start, t.target, method.name()};
   std::vector<std::string> labels;
@@ -139,15 +140,20 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
   }
   for (const world::Edge& e : world.edges) edges.push_back({e.from, e.to, e.length});
   planning::PlannerConfig planner_config;
-  // Exact above 16 stops costs seconds per plan (2^n states); hundreds of episodes want the heuristic.
+  // Exact above 16 stops costs seconds per plan (2^n states); hundreds of episodes want the
+  // heuristic.
   planner_config.solver.exact_max_stops = options.exact_max_stops;
   // Reproducible on a loaded machine too: only the work budget ends the heuristic.
   planner_config.solver.stop_at_deadline = false;
   const planning::Planner planner(planner_config);
-  absl::StatusOr<planning::PlanningGraph> graph = planning::MakePlanningGraph(nodes, edges, rooms, planner.config());
+  absl::StatusOr<planning::PlanningGraph> graph =
+      planning::MakePlanningGraph(nodes, edges, rooms, planner.config());
   if (!graph.ok()) return graph.status();
-  const std::optional<int> from = graph->graph.IndexOf(start), goal = graph->graph.IndexOf(t.target_waypoint);
-  if (!from || !goal) return absl::InvalidArgumentError(absl::StrCat("trial ", trial, ": unknown start or target waypoint"));
+  const std::optional<int> from = graph->graph.IndexOf(start),
+                           goal = graph->graph.IndexOf(t.target_waypoint);
+  if (!from || !goal)
+    return absl::InvalidArgumentError(
+        absl::StrCat("trial ", trial, ": unknown start or target waypoint"));
   result.shortest_m = graph->graph.From(*from).distance[static_cast<size_t>(*goal)];
 
   planning::PlanQuery query;
@@ -169,14 +175,19 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
     if (!similar.ok()) return similar.status();
     for (const auto& [room, prob] : *room_p) query.rooms.push_back({room, prob});
     std::map<std::string, double> best;
-    for (const world::Object& o : world.objects) best[o.waypoint] = std::max(best[o.waypoint], similar->count(o.label) ? similar->at(o.label) : 0.0);
+    for (const world::Object& o : world.objects)
+      best[o.waypoint] =
+          std::max(best[o.waypoint], similar->count(o.label) ? similar->at(o.label) : 0.0);
     for (const auto& [w, s] : best) query.similarity.push_back({w, s});
   }
   double total = 0;
   for (const auto& [w, m] : mass) total += m;
-  if (total <= 0) return absl::FailedPreconditionError(absl::StrCat("trial ", trial, ": every seen object scored 0"));
+  if (total <= 0)
+    return absl::FailedPreconditionError(
+        absl::StrCat("trial ", trial, ": every seen object scored 0"));
 
-  std::mt19937_64 miss_rng(Mix(options.seed ^ Hash(absl::StrCat(world.name, "/", trial, "/", start, "/", method.name()))));
+  std::mt19937_64 miss_rng(Mix(
+      options.seed ^ Hash(absl::StrCat(world.name, "/", trial, "/", start, "/", method.name()))));
   std::uniform_real_distribution<double> unit(0, 1);
   std::map<std::string, double> belief;
   for (const auto& [w, m] : mass) belief[w] = m / total;
@@ -194,7 +205,9 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
       for (const world::Object& o : world.objects) {
         if (o.waypoint == here || belief[o.waypoint] <= 1e-12) continue;
         const double share = (p->count(o.label) ? p->at(o.label) : 0.0) / count[o.label];
-        query.objects.push_back({o.label, o.waypoint, mass[o.waypoint] > 0 ? share * belief[o.waypoint] / (mass[o.waypoint] / total) : 0});
+        query.objects.push_back(
+            {o.label, o.waypoint,
+             mass[o.waypoint] > 0 ? share * belief[o.waypoint] / (mass[o.waypoint] / total) : 0});
       }
       if (query.objects.empty()) break;
     }
@@ -238,16 +251,26 @@ std::string ResultsJson(const Outputs& o) {
   root["worlds"] = o.worlds;
   nlohmann::ordered_json methods = nlohmann::ordered_json::object();
   for (const auto& [name, s] : Summarize(o.episodes, o.methods)) {
-    methods[name] = {{"episodes", s.episodes}, {"sr", s.sr}, {"spl", s.spl}, {"pe_mean", s.pe_mean},
-                     {"pe_std", s.pe_std}, {"mean_distance_m", s.mean_distance_m}, {"mean_stops", s.mean_stops},
-                     {"sr_ci95", s.sr_ci}, {"spl_ci95", s.spl_ci}, {"pe_ci95", s.pe_ci}};
+    methods[name] = {
+        {"episodes", s.episodes},     {"sr", s.sr},         {"spl", s.spl},
+        {"pe_mean", s.pe_mean},       {"pe_std", s.pe_std}, {"mean_distance_m", s.mean_distance_m},
+        {"mean_stops", s.mean_stops}, {"sr_ci95", s.sr_ci}, {"spl_ci95", s.spl_ci},
+        {"pe_ci95", s.pe_ci}};
   }
   root["methods"] = methods;
   nlohmann::ordered_json episodes = nlohmann::ordered_json::array();
   for (const EpisodeResult& e : o.episodes) {
-    episodes.push_back({{"world", e.world}, {"trial", e.trial}, {"start", e.start}, {"target", e.target},
-                        {"method", e.method}, {"found", e.found}, {"distance_m", e.distance_m},
-                        {"shortest_m", e.shortest_m}, {"pe", e.pe}, {"spl", e.spl}, {"stops_visited", e.stops_visited}});
+    episodes.push_back({{"world", e.world},
+                        {"trial", e.trial},
+                        {"start", e.start},
+                        {"target", e.target},
+                        {"method", e.method},
+                        {"found", e.found},
+                        {"distance_m", e.distance_m},
+                        {"shortest_m", e.shortest_m},
+                        {"pe", e.pe},
+                        {"spl", e.spl},
+                        {"stops_visited", e.stops_visited}});
   }
   root["episodes"] = episodes;
   return root.dump(2) + "\n";
@@ -256,86 +279,108 @@ std::string ResultsJson(const Outputs& o) {
 std::string ReportMarkdown(const Outputs& o) {
   const std::map<std::string, MethodSummary> s = Summarize(o.episodes, o.methods);
   // The paper's published figures (15 trials on one farm).
-  const std::map<std::string, std::string> paper_t1 = {{"losae", "0.80 / 0.67"}, {"room_search", "0.73 / 0.51"}};
-  const std::map<std::string, std::string> paper_t2 = {{"losae", "0.84 (0.27)"}, {"room_search", "0.72 (0.33)"},
-                                                       {"hottest_object", "0.21 (0.32)"}, {"hottest_waypoint", "0.19 (0.41)"}};
-  std::string md = absl::StrCat("# Evaluation — ", o.mode, " mode, ", o.backend, " reasoning\n\nWorlds: ",
-                                absl::StrJoin(o.worlds, ", "), "; ", o.episodes.size(), " episodes. Figures are means over "
-                                "episodes with a 95 % confidence interval (±).\n\n");
+  const std::map<std::string, std::string> paper_t1 = {{"losae", "0.80 / 0.67"},
+                                                       {"room_search", "0.73 / 0.51"}};
+  const std::map<std::string, std::string> paper_t2 = {{"losae", "0.84 (0.27)"},
+                                                       {"room_search", "0.72 (0.33)"},
+                                                       {"hottest_object", "0.21 (0.32)"},
+                                                       {"hottest_waypoint", "0.19 (0.41)"}};
+  std::string md =
+      absl::StrCat("# Evaluation — ", o.mode, " mode, ", o.backend,
+                   " reasoning\n\nWorlds: ", absl::StrJoin(o.worlds, ", "), "; ", o.episodes.size(),
+                   " episodes. Figures are means over "
+                   "episodes with a 95 % confidence interval (±).\n\n");
   absl::StrAppend(&md, "## Table 1 — success rate and SPL on the (simulated) robot\n\n");
   if (o.mode != "sim") {
-    absl::StrAppend(&md, "Offline mode walks plans on the graph; run `--mode sim` for Table 1.\n\n");
+    absl::StrAppend(&md,
+                    "Offline mode walks plans on the graph; run `--mode sim` for Table 1.\n\n");
   } else {
-    absl::StrAppend(&md, "| method | episodes | SR | SPL | paper (SR / SPL) |\n|---|---|---|---|---|\n");
+    absl::StrAppend(&md,
+                    "| method | episodes | SR | SPL | paper (SR / SPL) |\n|---|---|---|---|---|\n");
     for (const Method& m : o.methods) {
       const MethodSummary& x = s.at(m.name());
-      absl::StrAppend(&md, absl::StrFormat("| %s | %d | %.2f ± %.2f | %.2f ± %.2f | %s |\n", m.name(), x.episodes, x.sr,
-                                           x.sr_ci, x.spl, x.spl_ci,
-                                           !m.replan && paper_t1.count(m.objective) ? paper_t1.at(m.objective) : "—"));
+      absl::StrAppend(
+          &md, absl::StrFormat(
+                   "| %s | %d | %.2f ± %.2f | %.2f ± %.2f | %s |\n", m.name(), x.episodes, x.sr,
+                   x.sr_ci, x.spl, x.spl_ci,
+                   !m.replan && paper_t1.count(m.objective) ? paper_t1.at(m.objective) : "—"));
     }
     absl::StrAppend(&md, "\n");
   }
-  absl::StrAppend(&md, "## Table 2 — path efficiency\n\n| method | episodes | PE mean (std) | 95 % CI | found | mean distance | mean stops | paper PE |\n|---|---|---|---|---|---|---|---|\n");
+  absl::StrAppend(
+      &md,
+      "## Table 2 — path efficiency\n\n| method | episodes | PE mean (std) | 95 % CI | found | "
+      "mean distance | mean stops | paper PE |\n|---|---|---|---|---|---|---|---|\n");
   for (const Method& m : o.methods) {
     const MethodSummary& x = s.at(m.name());
-    absl::StrAppend(&md, absl::StrFormat("| %s | %d | %.2f (%.2f) | ± %.2f | %.0f %% | %.1f m | %.1f | %s |\n", m.name(),
-                                         x.episodes, x.pe_mean, x.pe_std, x.pe_ci, 100 * x.sr, x.mean_distance_m,
-                                         x.mean_stops,
-                                         !m.replan && paper_t2.count(m.objective) ? paper_t2.at(m.objective) : "—"));
+    absl::StrAppend(
+        &md,
+        absl::StrFormat("| %s | %d | %.2f (%.2f) | ± %.2f | %.0f %% | %.1f m | %.1f | %s |\n",
+                        m.name(), x.episodes, x.pe_mean, x.pe_std, x.pe_ci, 100 * x.sr,
+                        x.mean_distance_m, x.mean_stops,
+                        !m.replan && paper_t2.count(m.objective) ? paper_t2.at(m.objective) : "—"));
   }
   // The paper's ordering: LOSAE > Room Search > Hottest Object, Hottest Waypoint.
   auto pe = [&](const char* name) { return s.count(name) ? s.at(name).pe_mean : NAN; };
   absl::StrAppend(&md, "\n## The paper's ordering\n\n");
-  if (s.count("losae") && s.count("room_search") && s.count("hottest_object") && s.count("hottest_waypoint")) {
+  if (s.count("losae") && s.count("room_search") && s.count("hottest_object") &&
+      s.count("hottest_waypoint")) {
     const bool first = pe("losae") > pe("room_search");
     const bool second = pe("room_search") > std::max(pe("hottest_object"), pe("hottest_waypoint"));
-    absl::StrAppend(&md, absl::StrFormat("LOSAE > Room Search: %s (%.2f vs %.2f). Room Search > both Hottest baselines: %s "
-                                         "(%.2f vs %.2f, %.2f).\n",
-                                         first ? "holds" : "does not hold", pe("losae"), pe("room_search"),
-                                         second ? "holds" : "does not hold", pe("room_search"), pe("hottest_object"),
-                                         pe("hottest_waypoint")));
+    absl::StrAppend(
+        &md, absl::StrFormat(
+                 "LOSAE > Room Search: %s (%.2f vs %.2f). Room Search > both Hottest baselines: %s "
+                 "(%.2f vs %.2f, %.2f).\n",
+                 first ? "holds" : "does not hold", pe("losae"), pe("room_search"),
+                 second ? "holds" : "does not hold", pe("room_search"), pe("hottest_object"),
+                 pe("hottest_waypoint")));
   } else {
     absl::StrAppend(&md, "Not every method of the paper was run.\n");
   }
   if (s.count("expected_distance") && s.count("losae")) {
-    absl::StrAppend(&md, absl::StrFormat("\n`expected_distance` %.2f vs `losae` %.2f.\n", pe("expected_distance"), pe("losae")));
+    absl::StrAppend(&md, absl::StrFormat("\n`expected_distance` %.2f vs `losae` %.2f.\n",
+                                         pe("expected_distance"), pe("losae")));
   }
   for (const Method& m : o.methods) {
     if (!m.replan || !s.count(m.objective)) continue;
-    absl::StrAppend(&md, absl::StrFormat("`%s` %.2f vs `%s` %.2f.\n", m.name(), s.at(m.name()).pe_mean, m.objective,
-                                         s.at(m.objective).pe_mean));
+    absl::StrAppend(&md,
+                    absl::StrFormat("`%s` %.2f vs `%s` %.2f.\n", m.name(), s.at(m.name()).pe_mean,
+                                    m.objective, s.at(m.objective).pe_mean));
   }
   return md;
 }
 
 namespace {
 
-void BarChart(const std::string& path, const std::string& title, const std::vector<std::string>& names,
-              const std::vector<double>& values, const std::vector<double>& errors) {
+void BarChart(const std::string& path, const std::string& title,
+              const std::vector<std::string>& names, const std::vector<double>& values,
+              const std::vector<double>& errors) {
   const int width = 120 + 110 * static_cast<int>(names.size()), height = 420, base = 340, top = 60;
   cv::Mat image(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
-  cv::putText(image, title, cv::Point(20, 30), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+  cv::putText(image, title, cv::Point(20, 30), cv::FONT_HERSHEY_SIMPLEX, 0.7,
+              cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
   cv::line(image, cv::Point(60, base), cv::Point(width - 20, base), cv::Scalar(0, 0, 0), 1);
   for (int k = 0; k <= 4; ++k) {
     const int y = base - (base - top) * k / 4;
     cv::line(image, cv::Point(55, y), cv::Point(width - 20, y), cv::Scalar(225, 225, 225), 1);
-    cv::putText(image, absl::StrFormat("%.2f", k / 4.0), cv::Point(15, y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
+    cv::putText(image, absl::StrFormat("%.2f", k / 4.0), cv::Point(15, y + 4),
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
   }
   for (size_t i = 0; i < names.size(); ++i) {
     const int x = 80 + 110 * static_cast<int>(i);
     const int y = base - static_cast<int>((base - top) * std::clamp(values[i], 0.0, 1.0));
-    cv::rectangle(image, cv::Point(x, y), cv::Point(x + 70, base), cv::Scalar(200, 140, 60), cv::FILLED);
+    cv::rectangle(image, cv::Point(x, y), cv::Point(x + 70, base), cv::Scalar(200, 140, 60),
+                  cv::FILLED);
     const int e = static_cast<int>((base - top) * errors[i]);
     cv::line(image, cv::Point(x + 35, y - e), cv::Point(x + 35, y + e), cv::Scalar(0, 0, 0), 2);
     cv::line(image, cv::Point(x + 25, y - e), cv::Point(x + 45, y - e), cv::Scalar(0, 0, 0), 2);
     cv::line(image, cv::Point(x + 25, y + e), cv::Point(x + 45, y + e), cv::Scalar(0, 0, 0), 2);
-    cv::putText(image, absl::StrFormat("%.2f", values[i]), cv::Point(x + 15, y - e - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+    cv::putText(image, absl::StrFormat("%.2f", values[i]), cv::Point(x + 15, y - e - 8),
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
     std::string label = names[i];
     if (label.size() > 16) label = label.substr(0, 16);
-    cv::putText(image, label, cv::Point(x - 5, base + 20 + 16 * static_cast<int>(i % 2)), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+    cv::putText(image, label, cv::Point(x - 5, base + 20 + 16 * static_cast<int>(i % 2)),
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
   }
   cv::imwrite(path, image);
 }
@@ -358,34 +403,44 @@ absl::Status WritePlots(const Outputs& o, const std::string& dir) {
   // Per trial: each method's mean PE over the starts, one line per method.
   std::vector<std::pair<std::string, int>> trials;
   for (const EpisodeResult& e : o.episodes) {
-    if (std::find(trials.begin(), trials.end(), std::make_pair(e.world, e.trial)) == trials.end()) trials.push_back({e.world, e.trial});
+    if (std::find(trials.begin(), trials.end(), std::make_pair(e.world, e.trial)) == trials.end())
+      trials.push_back({e.world, e.trial});
   }
   const int width = 120 + 40 * static_cast<int>(trials.size()), height = 440, base = 360, top = 50;
   cv::Mat image(height, std::max(width, 600), CV_8UC3, cv::Scalar(255, 255, 255));
-  cv::putText(image, "Mean PE per trial and method", cv::Point(20, 30), cv::FONT_HERSHEY_SIMPLEX, 0.7,
-              cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
-  const std::vector<cv::Scalar> colours = {{200, 120, 40}, {40, 160, 40}, {40, 40, 200}, {160, 40, 160}, {0, 160, 200},
-                                           {120, 120, 120}, {0, 90, 160}, {160, 120, 0}};
+  cv::putText(image, "Mean PE per trial and method", cv::Point(20, 30), cv::FONT_HERSHEY_SIMPLEX,
+              0.7, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+  const std::vector<cv::Scalar> colours = {{200, 120, 40}, {40, 160, 40}, {40, 40, 200},
+                                           {160, 40, 160}, {0, 160, 200}, {120, 120, 120},
+                                           {0, 90, 160},   {160, 120, 0}};
   for (size_t m = 0; m < o.methods.size(); ++m) {
     std::vector<cv::Point> line;
     for (size_t t = 0; t < trials.size(); ++t) {
       std::vector<double> v;
       for (const EpisodeResult& e : o.episodes) {
-        if (e.method == o.methods[m].name() && e.world == trials[t].first && e.trial == trials[t].second) v.push_back(e.pe);
+        if (e.method == o.methods[m].name() && e.world == trials[t].first &&
+            e.trial == trials[t].second)
+          v.push_back(e.pe);
       }
-      line.push_back(cv::Point(80 + 40 * static_cast<int>(t), base - static_cast<int>((base - top) * Mean(v))));
+      line.push_back(cv::Point(80 + 40 * static_cast<int>(t),
+                               base - static_cast<int>((base - top) * Mean(v))));
     }
     cv::polylines(image, line, false, colours[m % colours.size()], 2, cv::LINE_AA);
-    for (const cv::Point& p : line) cv::circle(image, p, 3, colours[m % colours.size()], cv::FILLED);
-    cv::putText(image, o.methods[m].name(), cv::Point(20 + 150 * static_cast<int>(m % 4), height - 40 + 18 * static_cast<int>(m / 4)),
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, colours[m % colours.size()], 1, cv::LINE_AA);
+    for (const cv::Point& p : line)
+      cv::circle(image, p, 3, colours[m % colours.size()], cv::FILLED);
+    cv::putText(
+        image, o.methods[m].name(),
+        cv::Point(20 + 150 * static_cast<int>(m % 4), height - 40 + 18 * static_cast<int>(m / 4)),
+        cv::FONT_HERSHEY_SIMPLEX, 0.45, colours[m % colours.size()], 1, cv::LINE_AA);
   }
   cv::line(image, cv::Point(60, base), cv::Point(image.cols - 20, base), cv::Scalar(0, 0, 0), 1);
   for (size_t t = 0; t < trials.size(); ++t) {
-    cv::putText(image, std::to_string(trials[t].second), cv::Point(75 + 40 * static_cast<int>(t), base + 18),
-                cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+    cv::putText(image, std::to_string(trials[t].second),
+                cv::Point(75 + 40 * static_cast<int>(t), base + 18), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   }
-  if (!cv::imwrite(dir + "/per_trial.png", image)) return absl::UnavailableError(absl::StrCat("cannot write into ", dir));
+  if (!cv::imwrite(dir + "/per_trial.png", image))
+    return absl::UnavailableError(absl::StrCat("cannot write into ", dir));
   return absl::OkStatus();
 }
 

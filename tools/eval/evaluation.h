@@ -17,7 +17,8 @@
 namespace losae::eval {
 
 struct Method {
-  std::string objective;  // losae | expected_distance | room_search | hottest_object | hottest_waypoint
+  std::string
+      objective;  // losae | expected_distance | room_search | hottest_object | hottest_waypoint
   bool replan = false;
   std::string name() const { return replan ? objective + "+replan" : objective; }
 };
@@ -55,7 +56,8 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
 
 // p(target | label), p(target in room), similarity(target, label): what reasoning gives.
 struct Reasoner {
-  std::function<absl::StatusOr<std::map<std::string, double>>(const std::string&, const std::vector<std::string>&)>
+  std::function<absl::StatusOr<std::map<std::string, double>>(const std::string&,
+                                                              const std::vector<std::string>&)>
       score_objects, score_rooms, similarity;
 };
 
@@ -73,9 +75,9 @@ struct OfflineOptions {
 
 // One offline episode: the plan for `method` from `start`, walked stop by stop until the target's
 // waypoint is searched (and the detector does not miss it) or the give-up rule ends the search.
-absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int trial, const std::string& start,
-                                                const Method& method, Reasoner& reasoner,
-                                                const OfflineOptions& options);
+absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int trial,
+                                                const std::string& start, const Method& method,
+                                                Reasoner& reasoner, const OfflineOptions& options);
 
 struct Outputs {
   std::string mode;

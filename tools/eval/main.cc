@@ -32,7 +32,9 @@ namespace {
 struct Flags {
   std::vector<std::string> worlds;
   std::string mode = "offline";
-  std::string methods = "losae,room_search,hottest_object,hottest_waypoint,expected_distance,losae+replan,expected_distance+replan";
+  std::string methods =
+      "losae,room_search,hottest_object,hottest_waypoint,expected_distance,losae+replan,expected_"
+      "distance+replan";
   int starts = 10;
   uint64_t seed = 1;
   std::string backend = "offline";
@@ -57,7 +59,8 @@ std::string ReadFile(const std::string& path) {
 // Memoised per query: every start and method of a trial asks the same questions.
 class CachedReasoner {
  public:
-  using Fn = std::function<absl::StatusOr<std::map<std::string, double>>(const std::string&, const std::vector<std::string>&)>;
+  using Fn = std::function<absl::StatusOr<std::map<std::string, double>>(
+      const std::string&, const std::vector<std::string>&)>;
   Fn Wrap(const std::string& kind, Fn fn) {
     return [this, kind, fn](const std::string& target, const std::vector<std::string>& labels)
                -> absl::StatusOr<std::map<std::string, double>> {
@@ -90,34 +93,42 @@ absl::StatusOr<Reasoner> MakeReasoner(const Flags& f, CachedReasoner& cache,
     if (!scorer.ok()) return scorer.status();
     *offline = std::move(*scorer);
     reasoning::OfflineScorer* s = offline->get();
-    auto as_map = [](const absl::StatusOr<reasoning::ScoreResult>& result) -> absl::StatusOr<std::map<std::string, double>> {
+    auto as_map = [](const absl::StatusOr<reasoning::ScoreResult>& result)
+        -> absl::StatusOr<std::map<std::string, double>> {
       if (!result.ok()) return result.status();
       std::map<std::string, double> out;
       for (const reasoning::LabelScore& l : result->scores) out[l.label] = l.probability;
       return out;
     };
-    r.score_objects = cache.Wrap("objects", [s, as_map](const std::string& t, const std::vector<std::string>& l) {
-      return as_map(s->ScoreObjects(t, l, absl::InfiniteFuture()));
-    });
-    r.score_rooms = cache.Wrap("rooms", [s, as_map](const std::string& t, const std::vector<std::string>& l) {
-      return as_map(s->ScoreRooms(t, l, absl::InfiniteFuture()));
-    });
-    r.similarity = cache.Wrap("similarity", [s](const std::string& t, const std::vector<std::string>& l)
-                                                -> absl::StatusOr<std::map<std::string, double>> {
-      absl::StatusOr<reasoning::SimilarityResult> result = s->Similarity(t, l, absl::InfiniteFuture());
-      if (!result.ok()) return result.status();
-      std::map<std::string, double> out;
-      for (const reasoning::LabelSimilarity& x : result->similarities) out[x.label] = x.similarity;
-      return out;
-    });
+    r.score_objects =
+        cache.Wrap("objects", [s, as_map](const std::string& t, const std::vector<std::string>& l) {
+          return as_map(s->ScoreObjects(t, l, absl::InfiniteFuture()));
+        });
+    r.score_rooms =
+        cache.Wrap("rooms", [s, as_map](const std::string& t, const std::vector<std::string>& l) {
+          return as_map(s->ScoreRooms(t, l, absl::InfiniteFuture()));
+        });
+    r.similarity = cache.Wrap(
+        "similarity",
+        [s](const std::string& t,
+            const std::vector<std::string>& l) -> absl::StatusOr<std::map<std::string, double>> {
+          absl::StatusOr<reasoning::SimilarityResult> result =
+              s->Similarity(t, l, absl::InfiniteFuture());
+          if (!result.ok()) return result.status();
+          std::map<std::string, double> out;
+          for (const reasoning::LabelSimilarity& x : result->similarities)
+            out[x.label] = x.similarity;
+          return out;
+        });
     return r;
   }
   if (f.backend != "openai" && f.backend != "cache" && f.backend != "fake") {
-    return absl::InvalidArgumentError(absl::StrCat("unknown backend \"", f.backend, "\" (offline, openai, cache, fake)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("unknown backend \"", f.backend, "\" (offline, openai, cache, fake)"));
   }
   // Through a running losae-reasoning; "fake" is its openai backend pointed at losae-fake-llm.
-  std::shared_ptr<v1::ReasoningService::Stub> stub =
-      v1::ReasoningService::NewStub(grpc::CreateChannel(f.reasoning_addr, grpc::InsecureChannelCredentials()));
+  std::shared_ptr<v1::ReasoningService::Stub> stub = v1::ReasoningService::NewStub(
+      grpc::CreateChannel(f.reasoning_addr, grpc::InsecureChannelCredentials()));
   const std::string backend = f.backend == "fake" ? "openai" : f.backend;
   auto call = [stub, backend, addr = f.reasoning_addr](const std::string& kind) {
     return [stub, backend, addr, kind](const std::string& t, const std::vector<std::string>& labels)
@@ -149,9 +160,12 @@ absl::StatusOr<Reasoner> MakeReasoner(const Flags& f, CachedReasoner& cache,
         for (const std::string& l : labels) request.add_labels(l);
         v1::SimilarityResponse response;
         status = stub->Similarity(&context, request, &response);
-        for (const v1::LabelSimilarity& s : response.similarities()) out[s.label()] = s.similarity();
+        for (const v1::LabelSimilarity& s : response.similarities())
+          out[s.label()] = s.similarity();
       }
-      if (!status.ok()) return absl::UnavailableError(absl::StrCat("reasoning at ", addr, ": ", status.error_message()));
+      if (!status.ok())
+        return absl::UnavailableError(
+            absl::StrCat("reasoning at ", addr, ": ", status.error_message()));
       return out;
     };
   };
@@ -170,10 +184,13 @@ class Progress {
     const double elapsed = absl::ToDoubleSeconds(absl::Now() - start_);
     if (done != total_ && elapsed - last_ < 0.2) return;
     last_ = elapsed;
-    const double eta = done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(total_ - done) : 0;
-    const int bar = static_cast<int>(30.0 * static_cast<double>(done) / static_cast<double>(total_));
-    std::fprintf(stderr, "\r  [%s%s] %zu/%zu episodes  %.1f s elapsed, ETA %.1f s ", std::string(bar, '#').c_str(),
-                 std::string(30 - bar, '.').c_str(), done, total_, elapsed, eta);
+    const double eta =
+        done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(total_ - done) : 0;
+    const int bar =
+        static_cast<int>(30.0 * static_cast<double>(done) / static_cast<double>(total_));
+    std::fprintf(stderr, "\r  [%s%s] %zu/%zu episodes  %.1f s elapsed, ETA %.1f s ",
+                 std::string(bar, '#').c_str(), std::string(30 - bar, '.').c_str(), done, total_,
+                 elapsed, eta);
     if (done == total_) std::fputs("\n", stderr);
   }
 
@@ -192,7 +209,8 @@ struct Task {
   Method method;
 };
 
-absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& tasks, Reasoner& reasoner, const Flags& f) {
+absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& tasks,
+                                                      Reasoner& reasoner, const Flags& f) {
   std::vector<EpisodeResult> results(tasks.size());
   std::vector<absl::Status> errors(tasks.size());
   Progress progress(tasks.size());
@@ -206,10 +224,12 @@ absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& t
   for (int j = 0; j < std::max(1, f.jobs); ++j) {
     workers.emplace_back([&] {
       for (size_t i = next++; i < tasks.size(); i = next++) {
-        absl::StatusOr<EpisodeResult> r =
-            RunOfflineEpisode(*tasks[i].world, tasks[i].trial, tasks[i].start, tasks[i].method, reasoner, options);
-        if (r.ok()) results[i] = *std::move(r);
-        else errors[i] = r.status();
+        absl::StatusOr<EpisodeResult> r = RunOfflineEpisode(
+            *tasks[i].world, tasks[i].trial, tasks[i].start, tasks[i].method, reasoner, options);
+        if (r.ok())
+          results[i] = *std::move(r);
+        else
+          errors[i] = r.status();
         progress.Done();
       }
     });
@@ -221,10 +241,14 @@ absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& t
   return results;
 }
 
-absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks, const std::vector<world::World>& worlds,
-                                                  const std::vector<std::string>& world_paths, const Flags& f) {
-  auto orchestrator = v1::SearchOrchestrator::NewStub(grpc::CreateChannel(f.orchestrator_addr, grpc::InsecureChannelCredentials()));
-  auto sim = v1::SimControl::NewStub(grpc::CreateChannel(f.sim_addr, grpc::InsecureChannelCredentials()));
+absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks,
+                                                  const std::vector<world::World>& worlds,
+                                                  const std::vector<std::string>& world_paths,
+                                                  const Flags& f) {
+  auto orchestrator = v1::SearchOrchestrator::NewStub(
+      grpc::CreateChannel(f.orchestrator_addr, grpc::InsecureChannelCredentials()));
+  auto sim =
+      v1::SimControl::NewStub(grpc::CreateChannel(f.sim_addr, grpc::InsecureChannelCredentials()));
   std::vector<EpisodeResult> results;
   Progress progress(tasks.size());
   const world::World* current = nullptr;
@@ -241,23 +265,26 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       reset.set_seed(f.seed);
       v1::ResetResponse reset_response;
       grpc::Status status = sim->Reset(&reset_context, reset, &reset_response);
-      if (!status.ok()) return absl::UnavailableError(absl::StrCat("sim Reset: ", status.error_message()));
+      if (!status.ok())
+        return absl::UnavailableError(absl::StrCat("sim Reset: ", status.error_message()));
       grpc::ClientContext forget_context;
       v1::ForgetObjectsRequest forget;
       forget.set_all(true);
       v1::ForgetObjectsResponse forgot;
       status = orchestrator->ForgetObjects(&forget_context, forget, &forgot);
-      if (!status.ok()) return absl::UnavailableError(absl::StrCat("orchestrator: ", status.error_message()));
+      if (!status.ok())
+        return absl::UnavailableError(absl::StrCat("orchestrator: ", status.error_message()));
       grpc::ClientContext explore_context;
       auto reader = orchestrator->Explore(&explore_context, {});
       v1::ExploreEvent event;
       while (reader->Read(&event)) {
-        std::fprintf(stderr, "\r  exploring %s: waypoint %d/%d, %d objects   ", w.name.c_str(), event.waypoint_index(),
-                     event.waypoint_count(), event.objects_so_far());
+        std::fprintf(stderr, "\r  exploring %s: waypoint %d/%d, %d objects   ", w.name.c_str(),
+                     event.waypoint_index(), event.waypoint_count(), event.objects_so_far());
       }
       std::fputs("\n", stderr);
       status = reader->Finish();
-      if (!status.ok()) return absl::UnavailableError(absl::StrCat("Explore: ", status.error_message()));
+      if (!status.ok())
+        return absl::UnavailableError(absl::StrCat("Explore: ", status.error_message()));
     }
     grpc::ClientContext reset_context;
     v1::ResetRequest reset;  // the same farm again, the robot at the start, the target placed anew
@@ -265,7 +292,8 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     reset.set_start_waypoint_id(task.start);
     v1::ResetResponse reset_response;
     grpc::Status status = sim->Reset(&reset_context, reset, &reset_response);
-    if (!status.ok()) return absl::UnavailableError(absl::StrCat("sim Reset: ", status.error_message()));
+    if (!status.ok())
+      return absl::UnavailableError(absl::StrCat("sim Reset: ", status.error_message()));
     int marker = -1;
     for (const auto& [id, label] : world::MarkerLabels(w)) {
       if (label == t.target) marker = id;
@@ -280,7 +308,8 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     place.set_marker_id(marker);
     v1::PlaceObjectResponse placed;
     status = sim->PlaceObject(&place_context, place, &placed);
-    if (!status.ok()) return absl::UnavailableError(absl::StrCat("sim PlaceObject: ", status.error_message()));
+    if (!status.ok())
+      return absl::UnavailableError(absl::StrCat("sim PlaceObject: ", status.error_message()));
 
     v1::FindObjectRequest find;
     find.set_target_label(t.target);
@@ -295,7 +324,8 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     std::string id;
     while (reader->Read(&event)) id = event.episode_id();
     status = reader->Finish();
-    if (!status.ok()) return absl::UnavailableError(absl::StrCat("FindObject: ", status.error_message()));
+    if (!status.ok())
+      return absl::UnavailableError(absl::StrCat("FindObject: ", status.error_message()));
     grpc::ClientContext get_context;
     v1::GetEpisodeRequest get;
     get.set_episode_id(id);
@@ -304,12 +334,14 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     grpc::ClientContext truth_context;
     v1::GetGroundTruthResponse truth;
     status = sim->GetGroundTruth(&truth_context, {}, &truth);
-    if (!status.ok()) return absl::UnavailableError(absl::StrCat("sim GetGroundTruth: ", status.error_message()));
+    if (!status.ok())
+      return absl::UnavailableError(absl::StrCat("sim GetGroundTruth: ", status.error_message()));
 
     absl::StatusOr<world::WaypointGraph> graph = world::BuildGraph(w);
     const int from = *graph->IndexOf(task.start), goal = *graph->IndexOf(t.target_waypoint);
     const double to_waypoint = graph->From(from).distance[static_cast<size_t>(goal)];
-    const double last_leg = std::hypot(t.target_xyz[0] - graph->x(goal), t.target_xyz[1] - graph->y(goal));
+    const double last_leg =
+        std::hypot(t.target_xyz[0] - graph->x(goal), t.target_xyz[1] - graph->y(goal));
     EpisodeResult r{w.name, task.trial, task.start, t.target, task.method.name()};
     const double dx = truth.robot_pose().position().x() - t.target_xyz[0];
     const double dy = truth.robot_pose().position().y() - t.target_xyz[1];
@@ -331,19 +363,26 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
 int main(int argc, char** argv) {
   using namespace losae::eval;
   Flags f;
-  losae::config::FlagSet flags("losae-eval", "Evaluates search methods on world files: Table 1 (sim) and Table 2 (offline).");
+  losae::config::FlagSet flags(
+      "losae-eval",
+      "Evaluates search methods on world files: Table 1 (sim) and Table 2 (offline).");
   flags.AddStringList("world", &f.worlds, "a world file (repeatable)");
-  flags.AddString("mode", &f.mode, "offline (plans walked on the graph) | sim (episodes on losae-spot-sim)");
+  flags.AddString("mode", &f.mode,
+                  "offline (plans walked on the graph) | sim (episodes on losae-spot-sim)");
   flags.AddString("methods", &f.methods, "comma-separated; each optionally +replan");
   flags.AddInt("starts-per-trial", &f.starts, "starts per trial: its own, then seeded random ones");
   flags.AddUint64("seed", &f.seed, "seed of the random starts and detector misses");
-  flags.AddString("backend", &f.backend, "offline (in-process) | openai | cache | fake (through --reasoning-addr)");
+  flags.AddString("backend", &f.backend,
+                  "offline (in-process) | openai | cache | fake (through --reasoning-addr)");
   flags.AddString("out", &f.out, "output directory");
   flags.AddInt("jobs", &f.jobs, "offline: episodes in parallel");
-  flags.AddDouble("miss-rate", &f.miss_rate, "offline: the detector misses the target with this probability");
-  flags.AddDouble("stop-mass", &f.stop_mass, "give up once the searched stops hold this probability");
+  flags.AddDouble("miss-rate", &f.miss_rate,
+                  "offline: the detector misses the target with this probability");
+  flags.AddDouble("stop-mass", &f.stop_mass,
+                  "give up once the searched stops hold this probability");
   flags.AddInt("plan-budget-ms", &f.plan_budget_ms, "offline: heuristic planning budget per plan");
-  flags.AddString("reasoning-addr", &f.reasoning_addr, "losae-reasoning, for the openai, cache and fake backends");
+  flags.AddString("reasoning-addr", &f.reasoning_addr,
+                  "losae-reasoning, for the openai, cache and fake backends");
   flags.AddString("orchestrator-addr", &f.orchestrator_addr, "sim: losae-orchestrator");
   flags.AddString("sim-addr", &f.sim_addr, "sim: losae-spot-sim");
   flags.AddString("wordnet", &f.wordnet, "offline: WordNet directory");
@@ -361,8 +400,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "losae-eval: %s\n", std::string(methods.status().message()).c_str());
     return 2;
   }
-  if (f.starts < 1 || f.jobs < 1 || !(f.miss_rate >= 0 && f.miss_rate < 1) || !(f.stop_mass > 0 && f.stop_mass <= 1)) {
-    std::fputs("losae-eval: need --starts-per-trial ≥ 1, --jobs ≥ 1, --miss-rate in [0, 1), --stop-mass in (0, 1]\n", stderr);
+  if (f.starts < 1 || f.jobs < 1 || !(f.miss_rate >= 0 && f.miss_rate < 1) ||
+      !(f.stop_mass > 0 && f.stop_mass <= 1)) {
+    std::fputs(
+        "losae-eval: need --starts-per-trial ≥ 1, --jobs ≥ 1, --miss-rate in [0, 1), --stop-mass "
+        "in (0, 1]\n",
+        stderr);
     return 2;
   }
   // Every world is checked before any episode runs.
@@ -370,7 +413,8 @@ int main(int argc, char** argv) {
   for (const std::string& path : f.worlds) {
     absl::StatusOr<losae::world::World> w = losae::world::LoadWorldFile(path);
     if (!w.ok()) {
-      std::fprintf(stderr, "losae-eval: %s: %s\n", path.c_str(), std::string(w.status().message()).c_str());
+      std::fprintf(stderr, "losae-eval: %s: %s\n", path.c_str(),
+                   std::string(w.status().message()).c_str());
       return 2;
     }
     if (w->trials.empty()) {
@@ -389,8 +433,11 @@ int main(int argc, char** argv) {
   }
   Outputs outputs{f.mode, f.backend, {}, *methods, {}};
   for (const losae::world::World& w : worlds) outputs.worlds.push_back(w.name);
-  std::fprintf(stderr, "losae-eval: %zu episodes (%zu worlds, %zu methods, %d starts per trial), %s mode, %s reasoning\n",
-               tasks.size(), worlds.size(), methods->size(), f.starts, f.mode.c_str(), f.backend.c_str());
+  std::fprintf(stderr,
+               "losae-eval: %zu episodes (%zu worlds, %zu methods, %d starts per trial), %s mode, "
+               "%s reasoning\n",
+               tasks.size(), worlds.size(), methods->size(), f.starts, f.mode.c_str(),
+               f.backend.c_str());
   absl::StatusOr<std::vector<EpisodeResult>> results;
   if (f.mode == "offline") {
     CachedReasoner cache;
@@ -418,6 +465,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::fputs(report.c_str(), stdout);
-  std::fprintf(stderr, "wrote %s/results.json, report.md, pe.png, spl.png, per_trial.png\n", f.out.c_str());
+  std::fprintf(stderr, "wrote %s/results.json, report.md, pe.png, spl.png, per_trial.png\n",
+               f.out.c_str());
   return 0;
 }

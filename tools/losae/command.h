@@ -1,4 +1,5 @@
-// A subcommand group of the losae CLI: receives the arguments after its name, returns the exit code.
+// A subcommand group of the losae CLI: receives the arguments after its name, returns the exit
+// code.
 #ifndef LOSAE_TOOLS_LOSAE_COMMAND_H_
 #define LOSAE_TOOLS_LOSAE_COMMAND_H_
 

@@ -14,9 +14,9 @@
 #include "absl/strings/str_split.h"
 #include "common/config/flags.h"
 #include "common/runtime/grpc_status.h"
+#include "google/protobuf/util/json_util.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
-#include "google/protobuf/util/json_util.h"
 #include "grpcpp/security/credentials.h"
 #include "losae/v1/perception.grpc.pb.h"
 #include "nlohmann/json.hpp"
@@ -47,7 +47,8 @@ absl::StatusOr<std::string> ReadFile(const std::string& path) {
 // as raw RGB.
 absl::Status FillImage(const std::string& path, v1::Image* image) {
   const std::string lower = absl::AsciiStrToLower(path);
-  if (absl::EndsWith(lower, ".png") || absl::EndsWith(lower, ".jpg") || absl::EndsWith(lower, ".jpeg")) {
+  if (absl::EndsWith(lower, ".png") || absl::EndsWith(lower, ".jpg") ||
+      absl::EndsWith(lower, ".jpeg")) {
     absl::StatusOr<std::string> bytes = ReadFile(path);
     if (!bytes.ok()) return bytes.status();
     image->set_data(*std::move(bytes));
@@ -55,7 +56,8 @@ absl::Status FillImage(const std::string& path, v1::Image* image) {
     return absl::OkStatus();
   }
   cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
-  if (bgr.empty()) return absl::InvalidArgumentError(absl::StrCat("cannot read ", path, " as an image"));
+  if (bgr.empty())
+    return absl::InvalidArgumentError(absl::StrCat("cannot read ", path, " as an image"));
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
   image->set_data(std::string(reinterpret_cast<const char*>(rgb.data), rgb.total() * 3));
@@ -68,7 +70,8 @@ absl::Status FillImage(const std::string& path, v1::Image* image) {
 absl::Status FillDepth(const std::string& path, double scale, v1::DepthImage* depth) {
   cv::Mat values = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (values.empty() || values.type() != CV_16UC1) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": expected a 16-bit single-channel depth PNG"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": expected a 16-bit single-channel depth PNG"));
   }
   depth->set_data(perception::EncodeDepth(values));
   depth->set_rows(values.rows);
@@ -83,7 +86,8 @@ absl::Status ParseIntrinsics(const std::string& text, v1::CameraIntrinsics* out)
   if (parts.size() != 4) return absl::InvalidArgumentError("--intrinsics wants fx,fy,cx,cy");
   for (int i = 0; i < 4; ++i) {
     if (!absl::SimpleAtod(parts[static_cast<size_t>(i)], &v[i])) {
-      return absl::InvalidArgumentError(absl::StrCat("--intrinsics: \"", parts[static_cast<size_t>(i)], "\" is not a number"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("--intrinsics: \"", parts[static_cast<size_t>(i)], "\" is not a number"));
     }
   }
   out->set_fx(v[0]);
@@ -106,7 +110,8 @@ absl::Status ReadCameraFile(const std::string& path, v1::DetectRequest* request)
     k->set_cy(camera.at("cy").get<double>());
     k->set_width(camera.value("width", 0));
     k->set_height(camera.value("height", 0));
-    if (request->has_depth()) request->mutable_depth()->set_depth_scale(camera.value("depth_scale", 1000.0));
+    if (request->has_depth())
+      request->mutable_depth()->set_depth_scale(camera.value("depth_scale", 1000.0));
     if (camera.contains("odom_T_camera")) {
       const auto& pose = camera.at("odom_T_camera");
       const auto& t = pose.at("position");
@@ -133,7 +138,8 @@ absl::Status Annotate(const std::string& image_path, const v1::DetectResponse& r
   if (image.empty()) return absl::InvalidArgumentError(absl::StrCat("cannot read ", image_path));
   for (const v1::Detection& d : response.detections()) {
     const cv::Point top_left(static_cast<int>(d.box().x_min()), static_cast<int>(d.box().y_min()));
-    const cv::Point bottom_right(static_cast<int>(d.box().x_max()), static_cast<int>(d.box().y_max()));
+    const cv::Point bottom_right(static_cast<int>(d.box().x_max()),
+                                 static_cast<int>(d.box().y_max()));
     cv::rectangle(image, top_left, bottom_right, cv::Scalar(0, 220, 0), 2);
     const std::string text = absl::StrFormat("%s %.2f", d.label(), d.confidence());
     cv::putText(image, text, top_left + cv::Point(0, -4), cv::FONT_HERSHEY_SIMPLEX, 0.5,
@@ -141,7 +147,8 @@ absl::Status Annotate(const std::string& image_path, const v1::DetectResponse& r
     cv::putText(image, text, top_left + cv::Point(0, -4), cv::FONT_HERSHEY_SIMPLEX, 0.5,
                 cv::Scalar(0, 255, 0), 1);
   }
-  if (!cv::imwrite(out_path, image)) return absl::UnavailableError(absl::StrCat("cannot write ", out_path));
+  if (!cv::imwrite(out_path, image))
+    return absl::UnavailableError(absl::StrCat("cannot write ", out_path));
   return absl::OkStatus();
 }
 
@@ -152,19 +159,23 @@ int RunDetectCommand(const CommandArgs& args) {
   std::string depth_path, intrinsics, camera_path, out_path, addr, labels;
   double depth_scale = 1000, min_confidence = -1;
   bool json = false;
-  config::FlagSet flags("losae detect IMAGE", "Detect (and with depth, locate) objects in an image.");
+  config::FlagSet flags("losae detect IMAGE",
+                        "Detect (and with depth, locate) objects in an image.");
   flags.AddString("depth", &depth_path, "aligned 16-bit depth PNG");
   flags.AddDouble("depth_scale", &depth_scale, "depth values per metre");
   flags.AddString("intrinsics", &intrinsics, "fx,fy,cx,cy of the camera");
-  flags.AddString("camera", &camera_path, "camera.json from `losae robot capture` (intrinsics and pose)");
+  flags.AddString("camera", &camera_path,
+                  "camera.json from `losae robot capture` (intrinsics and pose)");
   flags.AddString("out", &out_path, "write the image with boxes and labels here");
   flags.AddString("labels", &labels, "only these labels, comma-separated");
   flags.AddDouble("min_confidence", &min_confidence, "threshold (default: the detector's, 0.8)");
   flags.AddString("addr", &addr, "a running losae-perception (default: detect in-process)");
   flags.AddString("detector", &detector_config.detector, "in-process: aruco | yolo");
-  flags.AddString("label_map", &detector_config.label_map_path, "in-process aruco: label map or world file");
+  flags.AddString("label_map", &detector_config.label_map_path,
+                  "in-process aruco: label map or world file");
   flags.AddString("model", &detector_config.yolo.model_path, "in-process yolo: ONNX model");
-  flags.AddString("class_names", &detector_config.yolo.class_names_path, "in-process yolo: class names");
+  flags.AddString("class_names", &detector_config.yolo.class_names_path,
+                  "in-process yolo: class names");
   flags.AddBool("json", &json, "print the response as JSON");
   absl::StatusOr<std::vector<std::string>> positional =
       flags.Parse(args, [](const std::string&) { return std::optional<std::string>(); });
@@ -173,7 +184,9 @@ int RunDetectCommand(const CommandArgs& args) {
     return 0;
   }
   if (!positional.ok() || positional->size() != 1) {
-    std::fprintf(stderr, "%susage: losae detect IMAGE [--depth D.png --intrinsics fx,fy,cx,cy | --camera F] [--out F]\n",
+    std::fprintf(stderr,
+                 "%susage: losae detect IMAGE [--depth D.png --intrinsics fx,fy,cx,cy | --camera "
+                 "F] [--out F]\n",
                  positional.ok() ? "" : absl::StrCat(positional.status().message(), "\n").c_str());
     return 2;
   }
@@ -181,12 +194,14 @@ int RunDetectCommand(const CommandArgs& args) {
   v1::DetectRequest request;
   if (absl::Status s = FillImage(image_path, request.mutable_image()); !s.ok()) return Fail(s);
   if (!depth_path.empty()) {
-    if (absl::Status s = FillDepth(depth_path, depth_scale, request.mutable_depth()); !s.ok()) return Fail(s);
+    if (absl::Status s = FillDepth(depth_path, depth_scale, request.mutable_depth()); !s.ok())
+      return Fail(s);
   }
   if (!camera_path.empty()) {
     if (absl::Status s = ReadCameraFile(camera_path, &request); !s.ok()) return Fail(s);
   } else if (!intrinsics.empty()) {
-    if (absl::Status s = ParseIntrinsics(intrinsics, request.mutable_intrinsics()); !s.ok()) return Fail(s);
+    if (absl::Status s = ParseIntrinsics(intrinsics, request.mutable_intrinsics()); !s.ok())
+      return Fail(s);
   }
   if (min_confidence >= 0) request.set_min_confidence(min_confidence);
   for (absl::string_view label : absl::StrSplit(labels, ',', absl::SkipEmpty())) {
@@ -195,13 +210,16 @@ int RunDetectCommand(const CommandArgs& args) {
 
   v1::DetectResponse response;
   if (!addr.empty()) {
-    auto stub = v1::PerceptionService::NewStub(grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
+    auto stub = v1::PerceptionService::NewStub(
+        grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
     const grpc::Status status = stub->Detect(&context, request, &response);
-    if (!status.ok()) return Fail(runtime::FromGrpcStatus(status, absl::StrCat("Detect at ", addr)));
+    if (!status.ok())
+      return Fail(runtime::FromGrpcStatus(status, absl::StrCat("Detect at ", addr)));
   } else {
-    absl::StatusOr<std::unique_ptr<perception::Detector>> detector = perception::CreateDetector(detector_config);
+    absl::StatusOr<std::unique_ptr<perception::Detector>> detector =
+        perception::CreateDetector(detector_config);
     if (!detector.ok()) return Fail(detector.status());
     const perception::PerceptionServiceImpl service(*std::move(detector), {});
     if (absl::Status s = service.DoDetect(request, &response); !s.ok()) return Fail(s);
@@ -215,7 +233,8 @@ int RunDetectCommand(const CommandArgs& args) {
     (void)google::protobuf::util::MessageToJsonString(response, &text, options);
     std::fputs(text.c_str(), stdout);
   } else {
-    std::printf("%-22s %6s  %-27s %s\n", "label", "conf", "box (x0 y0 x1 y1)", "position (map, else camera)");
+    std::printf("%-22s %6s  %-27s %s\n", "label", "conf", "box (x0 y0 x1 y1)",
+                "position (map, else camera)");
     for (const v1::Detection& d : response.detections()) {
       std::string where = "-";
       if (d.has_position()) {
@@ -223,10 +242,11 @@ int RunDetectCommand(const CommandArgs& args) {
         where = absl::StrFormat("%.2f %.2f %.2f m", p.x(), p.y(), p.z());
       }
       std::printf("%-22s %6.3f  %5.0f %5.0f %5.0f %5.0f    %s\n", d.label().c_str(), d.confidence(),
-                  d.box().x_min(), d.box().y_min(), d.box().x_max(), d.box().y_max(), where.c_str());
+                  d.box().x_min(), d.box().y_min(), d.box().x_max(), d.box().y_max(),
+                  where.c_str());
     }
-    std::printf("%d detection(s) by %s in %.1f ms\n", response.detections_size(), response.detector().c_str(),
-                response.inference_seconds() * 1000);
+    std::printf("%d detection(s) by %s in %.1f ms\n", response.detections_size(),
+                response.detector().c_str(), response.inference_seconds() * 1000);
   }
   if (!out_path.empty()) {
     if (absl::Status s = Annotate(image_path, response, out_path); !s.ok()) return Fail(s);

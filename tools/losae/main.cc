@@ -25,19 +25,33 @@ const std::vector<Group>& Groups() {
       {"robot", "status | navigate WAYPOINT | capture --out DIR   check a robot or the simulator",
        losae::cli::RunRobotCommand},
       {"explore", "   map every waypoint's objects (the orchestrator drives the robot)",
-       [](const losae::cli::CommandArgs& a) { return losae::cli::RunOrchestratorCommand("explore", a); }},
+       [](const losae::cli::CommandArgs& a) {
+         return losae::cli::RunOrchestratorCommand("explore", a);
+       }},
       {"find", "TARGET [--method M --replan --no_grasp --json]   run a search episode, live",
-       [](const losae::cli::CommandArgs& a) { return losae::cli::RunOrchestratorCommand("find", a); }},
+       [](const losae::cli::CommandArgs& a) {
+         return losae::cli::RunOrchestratorCommand("find", a);
+       }},
       {"episodes", "   the latest episodes",
-       [](const losae::cli::CommandArgs& a) { return losae::cli::RunOrchestratorCommand("episodes", a); }},
+       [](const losae::cli::CommandArgs& a) {
+         return losae::cli::RunOrchestratorCommand("episodes", a);
+       }},
       {"episode", "ID [--watch] [--plot F --world W]   one episode, its picture",
-       [](const losae::cli::CommandArgs& a) { return losae::cli::RunOrchestratorCommand("episode", a); }},
+       [](const losae::cli::CommandArgs& a) {
+         return losae::cli::RunOrchestratorCommand("episode", a);
+       }},
       {"objects", "[--label L --waypoint W]   the object memory",
-       [](const losae::cli::CommandArgs& a) { return losae::cli::RunOrchestratorCommand("objects", a); }},
+       [](const losae::cli::CommandArgs& a) {
+         return losae::cli::RunOrchestratorCommand("objects", a);
+       }},
       {"forget", "ID... | --all   remove objects from the memory",
-       [](const losae::cli::CommandArgs& a) { return losae::cli::RunOrchestratorCommand("forget", a); }},
+       [](const losae::cli::CommandArgs& a) {
+         return losae::cli::RunOrchestratorCommand("forget", a);
+       }},
       {"cancel", "ID   stop a running episode",
-       [](const losae::cli::CommandArgs& a) { return losae::cli::RunOrchestratorCommand("cancel", a); }},
+       [](const losae::cli::CommandArgs& a) {
+         return losae::cli::RunOrchestratorCommand("cancel", a);
+       }},
       {"sim", "place --world F --trial N | truth   stage a trial in losae-spot-sim",
        losae::cli::RunSimCommand},
       {"detect", "IMAGE [--depth D --camera F] [--out F]   detect and locate objects in an image",

@@ -49,30 +49,36 @@ std::string StateName(v1::EpisodeState state) {
 }
 
 std::unique_ptr<v1::SearchOrchestrator::Stub> Orchestrator(const std::string& addr) {
-  return v1::SearchOrchestrator::NewStub(grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
+  return v1::SearchOrchestrator::NewStub(
+      grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
 }
 
 void PrintSummary(const v1::Episode& e) {
   std::printf("episode     %s\n", e.id().c_str());
-  std::printf("target      %s (method %s%s)\n", e.request().target_label().c_str(), e.request().method().c_str(),
-              e.request().replan() ? ", replan" : "");
-  std::printf("outcome     %s%s%s\n", StateName(e.state()).c_str(), e.failure_reason().empty() ? "" : ": ",
-              e.failure_reason().c_str());
+  std::printf("target      %s (method %s%s)\n", e.request().target_label().c_str(),
+              e.request().method().c_str(), e.request().replan() ? ", replan" : "");
+  std::printf("outcome     %s%s%s\n", StateName(e.state()).c_str(),
+              e.failure_reason().empty() ? "" : ": ", e.failure_reason().c_str());
   if (e.degraded()) std::printf("degraded    %s\n", e.degraded_reason().c_str());
   std::printf("start       %s\n", e.start_waypoint_id().c_str());
   if (e.found()) {
-    std::printf("found at    %s (%.2f, %.2f, %.2f)%s\n", e.found_waypoint_id().c_str(), e.found_position().x(),
-                e.found_position().y(), e.found_position().z(), e.grasped() ? ", grasped" : "");
+    std::printf("found at    %s (%.2f, %.2f, %.2f)%s\n", e.found_waypoint_id().c_str(),
+                e.found_position().x(), e.found_position().y(), e.found_position().z(),
+                e.grasped() ? ", grasped" : "");
   }
   std::printf("walked      %.1f m, %d stops\n", e.distance_walked(), e.stops_size());
   if (e.has_finished()) {
-    std::printf("duration    %.1f s\n",
-                static_cast<double>(TimeUtil::DurationToMilliseconds(e.finished() - e.started())) / 1000);
+    std::printf(
+        "duration    %.1f s\n",
+        static_cast<double>(TimeUtil::DurationToMilliseconds(e.finished() - e.started())) / 1000);
   }
   for (const v1::StopResult& s : e.stops()) {
-    std::printf("  stop %2d  %-8s p=%.3f  %-9s %6.1f m%s%s\n", s.index(), s.waypoint_id().c_str(), s.probability(),
-                s.found() ? "FOUND" : s.skipped() ? "skipped" : "empty", s.distance_walked(),
-                s.skip_reason().empty() ? "" : "  ", s.skip_reason().c_str());
+    std::printf("  stop %2d  %-8s p=%.3f  %-9s %6.1f m%s%s\n", s.index(), s.waypoint_id().c_str(),
+                s.probability(),
+                s.found()     ? "FOUND"
+                : s.skipped() ? "skipped"
+                              : "empty",
+                s.distance_walked(), s.skip_reason().empty() ? "" : "  ", s.skip_reason().c_str());
   }
 }
 
@@ -80,15 +86,17 @@ int Explore(const std::string& addr, const std::string& waypoints, bool json) {
   auto stub = Orchestrator(addr);
   grpc::ClientContext context;
   v1::ExploreRequest request;
-  for (absl::string_view w : absl::StrSplit(waypoints, ',', absl::SkipEmpty())) request.add_waypoint_ids(std::string(w));
+  for (absl::string_view w : absl::StrSplit(waypoints, ',', absl::SkipEmpty()))
+    request.add_waypoint_ids(std::string(w));
   auto reader = stub->Explore(&context, request);
   v1::ExploreEvent event;
   while (reader->Read(&event)) {
     if (json) {
       std::printf("%s\n", Json(event).c_str());
     } else {
-      std::fprintf(stderr, "\r  waypoint %d/%d %-8s objects %3d  walked %6.1f m   ", event.waypoint_index(),
-                   event.waypoint_count(), event.waypoint_id().c_str(), event.objects_so_far(), event.distance_walked());
+      std::fprintf(stderr, "\r  waypoint %d/%d %-8s objects %3d  walked %6.1f m   ",
+                   event.waypoint_index(), event.waypoint_count(), event.waypoint_id().c_str(),
+                   event.objects_so_far(), event.distance_walked());
       if (event.done()) std::printf("\n%s\n", event.message().c_str());
     }
   }
@@ -108,10 +116,12 @@ v1::EpisodeState Follow(grpc::ClientReader<v1::EpisodeEvent>* reader, bool json,
       std::printf("%s\n", Json(event).c_str());
       continue;
     }
-    std::fprintf(stderr, "\r\033[K  %-11s stop %d/%d  %3.0f%% of the probability  %6.1f m  %s", StateName(state).c_str(),
-                 event.stop_index(), event.stop_count(), 100 * event.progress(), event.distance_walked(),
+    std::fprintf(stderr, "\r\033[K  %-11s stop %d/%d  %3.0f%% of the probability  %6.1f m  %s",
+                 StateName(state).c_str(), event.stop_index(), event.stop_count(),
+                 100 * event.progress(), event.distance_walked(),
                  event.message().substr(0, 70).c_str());
-    if (state == v1::EPISODE_STATE_PLANNING || state >= v1::EPISODE_STATE_APPROACHING) std::fputs("\n", stderr);
+    if (state == v1::EPISODE_STATE_PLANNING || state >= v1::EPISODE_STATE_APPROACHING)
+      std::fputs("\n", stderr);
   }
   if (!json) std::fputs("\n", stderr);
   return state;
@@ -147,17 +157,19 @@ int Episodes(const std::string& addr, int limit, bool json) {
     std::printf("%s\n", Json(response).c_str());
     return 0;
   }
-  std::printf("%-24s %-20s %-18s %-10s %8s %6s\n", "episode", "target", "method", "outcome", "walked", "stops");
+  std::printf("%-24s %-20s %-18s %-10s %8s %6s\n", "episode", "target", "method", "outcome",
+              "walked", "stops");
   for (const v1::Episode& e : response.episodes()) {
-    std::printf("%-24s %-20s %-18s %-10s %6.1f m %6d\n", e.id().c_str(), e.request().target_label().c_str(),
+    std::printf("%-24s %-20s %-18s %-10s %6.1f m %6d\n", e.id().c_str(),
+                e.request().target_label().c_str(),
                 absl::StrCat(e.request().method(), e.request().replan() ? "+replan" : "").c_str(),
                 StateName(e.state()).c_str(), e.distance_walked(), e.stops_size());
   }
   return 0;
 }
 
-int Episode(const std::string& addr, const std::string& id, const std::string& plot, const std::string& world_path,
-            bool json, bool watch) {
+int Episode(const std::string& addr, const std::string& id, const std::string& plot,
+            const std::string& world_path, bool json, bool watch) {
   auto stub = Orchestrator(addr);
   if (watch) {
     grpc::ClientContext context;
@@ -189,7 +201,8 @@ int Episode(const std::string& addr, const std::string& id, const std::string& p
       world = world::LoadWorldFile(world_path);
       if (!world.ok()) return Fail("episode", world.status());
     }
-    if (absl::Status s = PlotEpisode(episode, objects, world.ok() ? &*world : nullptr, plot); !s.ok()) {
+    if (absl::Status s = PlotEpisode(episode, objects, world.ok() ? &*world : nullptr, plot);
+        !s.ok()) {
       return Fail("episode", s);
     }
     std::fprintf(stderr, "wrote %s\n", plot.c_str());
@@ -197,7 +210,8 @@ int Episode(const std::string& addr, const std::string& id, const std::string& p
   return 0;
 }
 
-int Objects(const std::string& addr, const std::string& label, const std::string& waypoint, bool json) {
+int Objects(const std::string& addr, const std::string& label, const std::string& waypoint,
+            bool json) {
   auto stub = Orchestrator(addr);
   grpc::ClientContext context;
   v1::ListObjectsRequest request;
@@ -210,11 +224,12 @@ int Objects(const std::string& addr, const std::string& label, const std::string
     std::printf("%s\n", Json(response).c_str());
     return 0;
   }
-  std::printf("%-6s %-22s %-8s %-24s %5s %5s\n", "id", "label", "waypoint", "position (m)", "conf", "seen");
+  std::printf("%-6s %-22s %-8s %-24s %5s %5s\n", "id", "label", "waypoint", "position (m)", "conf",
+              "seen");
   for (const v1::SeenObject& o : response.objects()) {
-    std::printf("%-6s %-22s %-8s %6.2f %6.2f %6.2f     %5.2f %5d\n", o.id().c_str(), o.label().c_str(),
-                o.waypoint_id().c_str(), o.position().x(), o.position().y(), o.position().z(), o.confidence(),
-                o.sightings());
+    std::printf("%-6s %-22s %-8s %6.2f %6.2f %6.2f     %5.2f %5d\n", o.id().c_str(),
+                o.label().c_str(), o.waypoint_id().c_str(), o.position().x(), o.position().y(),
+                o.position().z(), o.confidence(), o.sightings());
   }
   std::printf("%d objects\n", response.objects_size());
   return 0;
@@ -249,25 +264,29 @@ int Forget(const std::string& addr, const std::vector<std::string>& ids, bool al
 
 int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
   std::string addr = "127.0.0.1:50051", method, solver, plot, world, label, waypoint;
-  bool replan = false, no_grasp = false, no_approach = false, no_return = false, json = false, watch = false,
-       all = false;
+  bool replan = false, no_grasp = false, no_approach = false, no_return = false, json = false,
+       watch = false, all = false;
   double min_confidence = -1, stop_mass = -1;
   int limit = 20;
   config::FlagSet flags(absl::StrCat("losae ", verb), "Talk to losae-orchestrator.");
   flags.AddString("addr", &addr, "losae-orchestrator");
-  flags.AddString("method", &method, "find: losae | expected_distance | room_search | hottest_object | hottest_waypoint");
+  flags.AddString(
+      "method", &method,
+      "find: losae | expected_distance | room_search | hottest_object | hottest_waypoint");
   flags.AddString("solver", &solver, "find: auto | exact | heuristic");
   flags.AddBool("replan", &replan, "find: re-plan after each empty stop");
   flags.AddBool("no_grasp", &no_grasp, "find: do not grasp the target");
   flags.AddBool("no_approach", &no_approach, "find: do not walk up to the target");
   flags.AddBool("no_return", &no_return, "find: stay where the target was found");
   flags.AddDouble("min_confidence", &min_confidence, "find: detection threshold");
-  flags.AddDouble("stop_mass", &stop_mass, "find: give up once the visited stops hold this probability");
+  flags.AddDouble("stop_mass", &stop_mass,
+                  "find: give up once the visited stops hold this probability");
   flags.AddString("plot", &plot, "episode: draw the farm, route, path and find into this PNG");
   flags.AddString("world", &world, "episode --plot: the world file, for rooms and edges");
   flags.AddBool("watch", &watch, "episode: follow a running episode's events first");
   flags.AddString("label", &label, "objects: only this label");
-  flags.AddString("waypoint", &waypoint, "objects: only at this waypoint; explore: only these (comma-separated)");
+  flags.AddString("waypoint", &waypoint,
+                  "objects: only at this waypoint; explore: only these (comma-separated)");
   flags.AddBool("all", &all, "forget: the whole memory");
   flags.AddInt("limit", &limit, "episodes: how many, newest first");
   flags.AddBool("json", &json, "print JSON");
@@ -278,7 +297,8 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
     return 0;
   }
   if (!positional.ok()) {
-    std::fprintf(stderr, "losae %s: %s\n", verb.c_str(), std::string(positional.status().message()).c_str());
+    std::fprintf(stderr, "losae %s: %s\n", verb.c_str(),
+                 std::string(positional.status().message()).c_str());
     return 2;
   }
   const size_t n = positional->size();
@@ -286,7 +306,8 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
     std::fprintf(stderr, "usage: losae %s\n", text);
     return 2;
   };
-  if (verb == "explore") return n == 0 ? Explore(addr, waypoint, json) : usage("explore [--waypoint W1,W2] [--addr A]");
+  if (verb == "explore")
+    return n == 0 ? Explore(addr, waypoint, json) : usage("explore [--waypoint W1,W2] [--addr A]");
   if (verb == "find") {
     if (n != 1) return usage("find TARGET [--method M] [--replan] [--no_grasp] [--json]");
     v1::FindObjectRequest request;
@@ -301,12 +322,15 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
     if (stop_mass >= 0) request.set_stop_mass(stop_mass);
     return Find(addr, request, json);
   }
-  if (verb == "episodes") return n == 0 ? Episodes(addr, limit, json) : usage("episodes [--limit N]");
+  if (verb == "episodes")
+    return n == 0 ? Episodes(addr, limit, json) : usage("episodes [--limit N]");
   if (verb == "episode") {
     return n == 1 ? Episode(addr, (*positional)[0], plot, world, json, watch)
                   : usage("episode ID [--watch] [--plot out.png --world F] [--json]");
   }
-  if (verb == "objects") return n == 0 ? Objects(addr, label, waypoint, json) : usage("objects [--label L] [--waypoint W]");
+  if (verb == "objects")
+    return n == 0 ? Objects(addr, label, waypoint, json)
+                  : usage("objects [--label L] [--waypoint W]");
   if (verb == "cancel") return n == 1 ? Cancel(addr, (*positional)[0]) : usage("cancel ID");
   if (verb == "forget") {
     return (n > 0) != all ? Forget(addr, *positional, all) : usage("forget ID... | forget --all");
@@ -317,7 +341,8 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
 int RunSimCommand(const CommandArgs& args) {
   std::string addr = "127.0.0.1:50060", world_path;
   int trial = 0;
-  config::FlagSet flags("losae sim place --world F --trial N | truth", "Control losae-spot-sim for a demo or a test.");
+  config::FlagSet flags("losae sim place --world F --trial N | truth",
+                        "Control losae-spot-sim for a demo or a test.");
   flags.AddString("addr", &addr, "losae-spot-sim");
   flags.AddString("world", &world_path, "place: the world file whose trial to stage");
   flags.AddInt("trial", &trial, "place: the trial's index");
@@ -327,11 +352,14 @@ int RunSimCommand(const CommandArgs& args) {
     std::fputs(flags.Help().c_str(), stdout);
     return 0;
   }
-  if (!positional.ok() || positional->size() != 1 || ((*positional)[0] != "place" && (*positional)[0] != "truth")) {
-    std::fputs("usage: losae sim place --world F --trial N | losae sim truth  [--addr A]\n", stderr);
+  if (!positional.ok() || positional->size() != 1 ||
+      ((*positional)[0] != "place" && (*positional)[0] != "truth")) {
+    std::fputs("usage: losae sim place --world F --trial N | losae sim truth  [--addr A]\n",
+               stderr);
     return 2;
   }
-  auto stub = v1::SimControl::NewStub(grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
+  auto stub =
+      v1::SimControl::NewStub(grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
   if ((*positional)[0] == "truth") {
     grpc::ClientContext context;
     v1::GetGroundTruthResponse truth;
@@ -343,7 +371,8 @@ int RunSimCommand(const CommandArgs& args) {
   absl::StatusOr<world::World> world = world::LoadWorldFile(world_path);
   if (!world.ok()) return Fail("sim place", world.status());
   if (trial < 0 || trial >= static_cast<int>(world->trials.size())) {
-    return Fail("sim place", absl::InvalidArgumentError(absl::StrCat("the world has ", world->trials.size(), " trials")));
+    return Fail("sim place", absl::InvalidArgumentError(
+                                 absl::StrCat("the world has ", world->trials.size(), " trials")));
   }
   const world::Trial& t = world->trials[static_cast<size_t>(trial)];
   int marker = -1;
@@ -361,8 +390,9 @@ int RunSimCommand(const CommandArgs& args) {
   v1::PlaceObjectResponse response;
   const grpc::Status status = stub->PlaceObject(&context, request, &response);
   if (!status.ok()) return Fail("sim place", runtime::FromGrpcStatus(status, "PlaceObject"));
-  std::printf("placed %s (marker %d) at (%.2f, %.2f, %.2f) near %s; the robot starts at %s\n", t.target.c_str(), marker,
-              t.target_xyz[0], t.target_xyz[1], t.target_xyz[2], t.target_waypoint.c_str(), t.start.c_str());
+  std::printf("placed %s (marker %d) at (%.2f, %.2f, %.2f) near %s; the robot starts at %s\n",
+              t.target.c_str(), marker, t.target_xyz[0], t.target_xyz[1], t.target_xyz[2],
+              t.target_waypoint.c_str(), t.start.c_str());
   return 0;
 }
 

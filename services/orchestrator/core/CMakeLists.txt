@@ -3,4 +3,4 @@ losae_library(NAME orchestrator_core
                       episode_runner.cc
               DEPS losae::sqlite losae::spot_client losae::world losae::geometry losae::proto
                    absl::status absl::statusor absl::time
-              PRIVATE_DEPS losae::grpc_status gRPC::grpc++ absl::strings absl::str_format)
+              PRIVATE_DEPS losae::grpc_status losae::pose_v1 gRPC::grpc++ absl::strings absl::str_format)

@@ -18,22 +18,27 @@ namespace losae::orchestrator {
 class ReasoningClient {
  public:
   virtual ~ReasoningClient() = default;
-  virtual absl::StatusOr<v1::ScoreObjectsResponse> ScoreObjects(const v1::ScoreObjectsRequest& request) = 0;
-  virtual absl::StatusOr<v1::ScoreRoomsResponse> ScoreRooms(const v1::ScoreRoomsRequest& request) = 0;
-  virtual absl::StatusOr<v1::SimilarityResponse> Similarity(const v1::SimilarityRequest& request) = 0;
+  virtual absl::StatusOr<v1::ScoreObjectsResponse> ScoreObjects(
+      const v1::ScoreObjectsRequest& request) = 0;
+  virtual absl::StatusOr<v1::ScoreRoomsResponse> ScoreRooms(
+      const v1::ScoreRoomsRequest& request) = 0;
+  virtual absl::StatusOr<v1::SimilarityResponse> Similarity(
+      const v1::SimilarityRequest& request) = 0;
 };
 
 class PlanningClient {
  public:
   virtual ~PlanningClient() = default;
-  virtual absl::StatusOr<v1::PlanSearchResponse> PlanSearch(const v1::PlanSearchRequest& request) = 0;
+  virtual absl::StatusOr<v1::PlanSearchResponse> PlanSearch(
+      const v1::PlanSearchRequest& request) = 0;
 };
 
 class PerceptionClient {
  public:
   virtual ~PerceptionClient() = default;
   virtual absl::StatusOr<v1::DetectResponse> Detect(const v1::DetectRequest& request) = 0;
-  virtual absl::StatusOr<v1::SegmentAndGraspResponse> SegmentAndGrasp(const v1::SegmentAndGraspRequest& request) = 0;
+  virtual absl::StatusOr<v1::SegmentAndGraspResponse> SegmentAndGrasp(
+      const v1::SegmentAndGraspRequest& request) = 0;
 };
 
 struct ClientConfig {

@@ -25,14 +25,20 @@ std::vector<std::string> MethodNames() {
 }
 
 absl::Status EpisodeConfig::Validate() const {
-  if (!(min_confidence >= 0 && min_confidence <= 1)) return absl::InvalidArgumentError("min_confidence must be in [0, 1]");
-  if (!(stop_mass > 0 && stop_mass <= 1)) return absl::InvalidArgumentError("stop_mass must be in (0, 1]");
-  if (!(miss_rate >= 0 && miss_rate < 1)) return absl::InvalidArgumentError("miss_rate must be in [0, 1)");
+  if (!(min_confidence >= 0 && min_confidence <= 1))
+    return absl::InvalidArgumentError("min_confidence must be in [0, 1]");
+  if (!(stop_mass > 0 && stop_mass <= 1))
+    return absl::InvalidArgumentError("stop_mass must be in (0, 1]");
+  if (!(miss_rate >= 0 && miss_rate < 1))
+    return absl::InvalidArgumentError("miss_rate must be in [0, 1)");
   if (!(approach_standoff_m > 0 && approach_standoff_m < 0.5)) {
-    return absl::InvalidArgumentError("approach_standoff_m must be in (0, 0.5): the target counts as reached within 0.5 m");
+    return absl::InvalidArgumentError(
+        "approach_standoff_m must be in (0, 0.5): the target counts as reached within 0.5 m");
   }
-  if (!(found_prior_weight >= 0 && found_prior_weight < 1)) return absl::InvalidArgumentError("found_prior_weight must be in [0, 1)");
-  if (found_prior_half_life <= absl::ZeroDuration()) return absl::InvalidArgumentError("found_prior_half_life must be positive");
+  if (!(found_prior_weight >= 0 && found_prior_weight < 1))
+    return absl::InvalidArgumentError("found_prior_weight must be in [0, 1)");
+  if (found_prior_half_life <= absl::ZeroDuration())
+    return absl::InvalidArgumentError("found_prior_half_life must be positive");
   return absl::OkStatus();
 }
 
@@ -53,7 +59,8 @@ void EpisodeRunner::Emit(v1::EpisodeState state, const std::string& message,
   publish_(episode_);
 }
 
-v1::Episode EpisodeRunner::Finish(v1::EpisodeState state, const std::string& message, const std::string& reason) {
+v1::Episode EpisodeRunner::Finish(v1::EpisodeState state, const std::string& message,
+                                  const std::string& reason) {
   (void)deps_.robot->Stow();
   *episode_.mutable_finished() = TimeUtil::GetCurrentTime();
   episode_.set_failure_reason(reason);
@@ -68,8 +75,8 @@ bool EpisodeRunner::Reason(const std::vector<MemoryObject>& objects) {
   for (const MemoryObject& o : objects) {
     if (instances_of[o.label]++ == 0) labels.push_back(o.label);
   }
-  Emit(v1::EPISODE_STATE_REASONING, absl::StrCat("asking where a ", target, " would be, among ", labels.size(),
-                                                 " kinds of remembered objects"));
+  Emit(v1::EPISODE_STATE_REASONING, absl::StrCat("asking where a ", target, " would be, among ",
+                                                 labels.size(), " kinds of remembered objects"));
   v1::ScoreObjectsRequest request;
   request.set_target_label(target);
   for (const std::string& l : labels) request.add_seen_labels(l);
@@ -98,8 +105,8 @@ bool EpisodeRunner::Reason(const std::vector<MemoryObject>& objects) {
   double prior = 0;
   absl::StatusOr<std::optional<FoundRecord>> last = deps_.memory->LastFound(target);
   if (last.ok() && last->has_value()) {
-    const double age = absl::ToDoubleSeconds(absl::Now() - (*last)->time);
-    prior = config_.found_prior_weight * std::pow(0.5, age / absl::ToDoubleSeconds(config_.found_prior_half_life));
+    const double half_lives = (absl::Now() - (*last)->time) / config_.found_prior_half_life;
+    prior = config_.found_prior_weight * std::pow(0.5, half_lives);
   }
   instances_.clear();
   for (const MemoryObject& o : objects) {
@@ -126,10 +133,13 @@ bool EpisodeRunner::Reason(const std::vector<MemoryObject>& objects) {
   for (const auto& [label, s] : by_label) top.push_back({s.probability(), label});
   std::sort(top.rbegin(), top.rend());
   std::vector<std::string> best;
-  for (size_t i = 0; i < top.size() && i < 3; ++i) best.push_back(absl::StrFormat("%s %.2f", top[i].second, top[i].first));
+  for (size_t i = 0; i < top.size() && i < 3; ++i)
+    best.push_back(absl::StrFormat("%s %.2f", top[i].second, top[i].first));
   Emit(v1::EPISODE_STATE_REASONING,
-       absl::StrCat("most likely near: ", absl::StrJoin(best, ", "), prior > 1e-3 ? absl::StrFormat(
-           "; last found at %s (weight %.2f)", (*last)->waypoint_id, prior) : "",
+       absl::StrCat("most likely near: ", absl::StrJoin(best, ", "),
+                    prior > 1e-3 ? absl::StrFormat("; last found at %s (weight %.2f)",
+                                                   (*last)->waypoint_id, prior)
+                                 : "",
                     episode_.degraded() ? " [degraded]" : ""),
        [&](v1::EpisodeEvent* e) { *e->mutable_distribution() = episode_.distribution(); });
   return true;
@@ -167,7 +177,8 @@ bool EpisodeRunner::Plan(const std::string& from, const std::map<std::string, do
     absl::StatusOr<v1::SimilarityResponse> similar = deps_.reasoning->Similarity(similarity);
     if (!room_scores.ok() || !similar.ok()) {
       episode_.set_degraded(true);
-      episode_.set_degraded_reason("room search without reasoning: rooms and similarities unavailable");
+      episode_.set_degraded_reason(
+          "room search without reasoning: rooms and similarities unavailable");
     }
     if (room_scores.ok()) {
       for (const v1::RoomScore& r : room_scores->scores()) {
@@ -178,7 +189,8 @@ bool EpisodeRunner::Plan(const std::string& from, const std::map<std::string, do
     }
     std::map<std::string, double> by_label;
     if (similar.ok()) {
-      for (const v1::LabelSimilarity& s : similar->similarities()) by_label[s.label()] = s.similarity();
+      for (const v1::LabelSimilarity& s : similar->similarities())
+        by_label[s.label()] = s.similarity();
     }
     std::map<std::string, double> by_waypoint;
     for (const v1::ScoredObject& o : request.objects()) {
@@ -201,18 +213,22 @@ bool EpisodeRunner::Plan(const std::string& from, const std::map<std::string, do
   stop_count_ = stop_index_ + plan_.stops_size();
   std::vector<std::string> route;
   for (const v1::PlannedStop& s : plan_.stops()) route.push_back(s.waypoint_id());
-  Emit(v1::EPISODE_STATE_PLANNING,
-       absl::StrFormat("%s plan from %s: %d stops (%s), %.1f m in all", req.method(), from, plan_.stops_size(),
-                       absl::StrJoin(route, " → "),
-                       plan_.stops_size() > 0 ? plan_.stops(plan_.stops_size() - 1).cumulative_distance() : 0.0),
-       [&](v1::EpisodeEvent* e) { *e->mutable_plan() = plan_; });
+  Emit(
+      v1::EPISODE_STATE_PLANNING,
+      absl::StrFormat(
+          "%s plan from %s: %d stops (%s), %.1f m in all", req.method(), from, plan_.stops_size(),
+          absl::StrJoin(route, " → "),
+          plan_.stops_size() > 0 ? plan_.stops(plan_.stops_size() - 1).cumulative_distance() : 0.0),
+      [&](v1::EpisodeEvent* e) { *e->mutable_plan() = plan_; });
   return true;
 }
 
-std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, v1::StopResult* result,
+std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint,
+                                                 v1::StopResult* result,
                                                  v1::DetectRequest* capture_out) {
   const v1::FindObjectRequest& req = episode_.request();
-  const double min_confidence = req.has_min_confidence() ? req.min_confidence() : config_.min_confidence;
+  const double min_confidence =
+      req.has_min_confidence() ? req.min_confidence() : config_.min_confidence;
   // One look at `object` (and around it): the target's detection with a position, if any.
   auto look = [&](const geometry::Vec3& object) -> std::optional<v1::Detection> {
     for (double offset : config_.scan_yaw_offsets) {
@@ -273,14 +289,18 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
   const std::string& target = req.target_label();
 
   absl::StatusOr<std::string> start = deps_.robot->CurrentWaypoint();
-  if (!start.ok()) return Finish(v1::EPISODE_STATE_FAILED, "the robot cannot say where it is", std::string(start.status().message()));
+  if (!start.ok())
+    return Finish(v1::EPISODE_STATE_FAILED, "the robot cannot say where it is",
+                  std::string(start.status().message()));
   episode_.set_start_waypoint_id(*start);
   absl::StatusOr<std::vector<MemoryObject>> objects = deps_.memory->List();
   if (!objects.ok() || objects->empty()) {
-    return Finish(v1::EPISODE_STATE_FAILED, "the object memory is empty: explore first", "empty memory");
+    return Finish(v1::EPISODE_STATE_FAILED, "the object memory is empty: explore first",
+                  "empty memory");
   }
   if (!Reason(*objects)) {
-    return Finish(v1::EPISODE_STATE_FAILED, "reasoning refused the request", "reasoning refused the request");
+    return Finish(v1::EPISODE_STATE_FAILED, "reasoning refused the request",
+                  "reasoning refused the request");
   }
   std::map<std::string, double> original;  // waypoint → its share of the probability
   for (const Instance& inst : instances_) original[inst.object.waypoint_id] += inst.probability;
@@ -299,19 +319,27 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
     const v1::PlannedStop stop = plan_.stops(next++);
     const std::string waypoint = stop.waypoint_id();
     if (!req.replan() && visited.count(waypoint)) continue;
-    if (cancelled_.load()) return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
+    if (cancelled_.load())
+      return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
     ++stop_index_;
     const absl::Time stop_started = absl::Now();
     v1::StopResult result;
+    // The odometer and the clock when the stop is over, skipped or searched.
+    auto close_stop = [&] {
+      result.set_distance_walked(Walked());
+      result.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started));
+    };
     result.set_index(stop_index_);
     result.set_waypoint_id(waypoint);
     result.set_probability(original[waypoint]);
-    Emit(v1::EPISODE_STATE_NAVIGATING, absl::StrFormat("to stop %d of %d: %s (p = %.2f)", stop_index_, stop_count_,
-                                                       waypoint, original[waypoint]));
+    Emit(v1::EPISODE_STATE_NAVIGATING,
+         absl::StrFormat("to stop %d of %d: %s (p = %.2f)", stop_index_, stop_count_, waypoint,
+                         original[waypoint]));
     absl::Status moved = deps_.robot->NavigateTo(waypoint);
     if (!moved.ok() && IsLeaseLoss(moved)) {
       // Take the lease again once; a robot someone else has taken over is not ours to drive.
-      if (absl::Status again = deps_.robot->robot().Connect(); again.ok()) moved = deps_.robot->NavigateTo(waypoint);
+      if (absl::Status again = deps_.robot->robot().Connect(); again.ok())
+        moved = deps_.robot->NavigateTo(waypoint);
       if (!moved.ok()) {
         return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("lease lost: ", moved.message()),
                       absl::StrCat("lease lost: ", moved.message()));
@@ -323,10 +351,10 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
       }
       result.set_skipped(true);
       result.set_skip_reason(absl::StrCat("navigation failed twice: ", moved.message()));
-      result.set_distance_walked(Walked());
-      result.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started));
+      close_stop();
       *episode_.add_stops() = result;
-      Emit(v1::EPISODE_STATE_NAVIGATING, absl::StrCat("skipped ", waypoint, ": ", result.skip_reason()),
+      Emit(v1::EPISODE_STATE_NAVIGATING,
+           absl::StrCat("skipped ", waypoint, ": ", result.skip_reason()),
            [&](v1::EpisodeEvent* e) { *e->mutable_stop() = result; });
       continue;
     }
@@ -334,11 +362,11 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
     found = Scan(waypoint, &result, &found_view);
     if (visited.insert(waypoint).second) progress_ += original[waypoint];
     result.set_found(found.has_value());
-    result.set_distance_walked(Walked());
-    result.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started));
+    close_stop();
     *episode_.add_stops() = result;
     Emit(v1::EPISODE_STATE_SCANNING,
-         found.has_value() ? absl::StrFormat("found the %s at %s (confidence %.2f)", target, waypoint, found->confidence())
+         found.has_value() ? absl::StrFormat("found the %s at %s (confidence %.2f)", target,
+                                             waypoint, found->confidence())
                            : absl::StrCat("no ", target, " at ", waypoint),
          [&](v1::EpisodeEvent* e) {
            *e->mutable_stop() = result;
@@ -349,9 +377,11 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
       break;
     }
     if (progress_ >= stop_mass - 1e-12) {
-      return Finish(v1::EPISODE_STATE_NOT_FOUND,
-                    absl::StrFormat("not found: the stops searched held %.0f%% of the probability (give up at %.0f%%)",
-                                    100 * progress_, 100 * stop_mass));
+      return Finish(
+          v1::EPISODE_STATE_NOT_FOUND,
+          absl::StrFormat(
+              "not found: the stops searched held %.0f%% of the probability (give up at %.0f%%)",
+              100 * progress_, 100 * stop_mass));
     }
     if (req.replan()) {
       // The target was not seen here: this stop keeps only the chance that the detector missed it,
@@ -369,11 +399,14 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
     }
   }
   if (!found.has_value()) {
-    if (cancelled_.load()) return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
-    return Finish(v1::EPISODE_STATE_NOT_FOUND, absl::StrCat("not found: every stop was searched (", stop_index_, " stops)"));
+    if (cancelled_.load())
+      return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
+    return Finish(v1::EPISODE_STATE_NOT_FOUND,
+                  absl::StrCat("not found: every stop was searched (", stop_index_, " stops)"));
   }
 
-  const geometry::Vec3 position = {found->position_map().x(), found->position_map().y(), found->position_map().z()};
+  const geometry::Vec3 position = {found->position_map().x(), found->position_map().y(),
+                                   found->position_map().z()};
   episode_.set_found(true);
   episode_.set_found_waypoint_id(found_waypoint);
   *episode_.mutable_found_position() = found->position_map();
@@ -381,19 +414,25 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
   std::string outcome = absl::StrFormat("found the %s at %s", target, found_waypoint);
 
   if (!req.has_approach() || req.approach()) {
-    if (cancelled_.load()) return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
-    Emit(v1::EPISODE_STATE_APPROACHING, absl::StrFormat("walking up to the %s at (%.2f, %.2f)", target, position.x, position.y));
+    if (cancelled_.load())
+      return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
+    Emit(v1::EPISODE_STATE_APPROACHING,
+         absl::StrFormat("walking up to the %s at (%.2f, %.2f)", target, position.x, position.y));
     if (absl::Status s = deps_.robot->WalkNear(position, config_.approach_standoff_m); !s.ok()) {
-      if (IsEstop(s)) return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("estop: ", s.message()), "estop");
-      return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat(outcome, ", but could not walk up to it: ", s.message()),
+      if (IsEstop(s))
+        return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("estop: ", s.message()), "estop");
+      return Finish(v1::EPISODE_STATE_FAILED,
+                    absl::StrCat(outcome, ", but could not walk up to it: ", s.message()),
                     absl::StrCat("approach failed: ", s.message()));
     }
     if (!req.has_grasp() || req.grasp()) {
-      if (cancelled_.load()) return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
+      if (cancelled_.load())
+        return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
       Emit(v1::EPISODE_STATE_GRASPING, absl::StrCat("grasping the ", target));
       std::string grasp_note;
-      absl::StatusOr<v1::DetectRequest> view = deps_.robot->LookAt(position, 0, /*close=*/true).ok() ? deps_.robot->Capture()
-                                                                                  : absl::StatusOr<v1::DetectRequest>(found_view);
+      absl::StatusOr<v1::DetectRequest> view = deps_.robot->LookAt(position, 0, /*close=*/true).ok()
+                                                   ? deps_.robot->Capture()
+                                                   : absl::StatusOr<v1::DetectRequest>(found_view);
       absl::StatusOr<v1::DetectResponse> again = view.ok() ? [&] {
         v1::DetectRequest r = *view;
         r.add_labels(target);
@@ -409,11 +448,15 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
         *g.mutable_box() = again->detections(0).box();
         absl::StatusOr<v1::SegmentAndGraspResponse> grasp = deps_.perception->SegmentAndGrasp(g);
         if (grasp.ok() && grasp->grasp_found()) {
-          absl::Status picked = deps_.robot->Grasp(grasp->grasp().pixel_x(), grasp->grasp().pixel_y());
+          absl::Status picked =
+              deps_.robot->Grasp(grasp->grasp().pixel_x(), grasp->grasp().pixel_y());
           episode_.set_grasped(picked.ok());
-          grasp_note = picked.ok() ? "grasped" : absl::StrCat("the grasp failed: ", picked.message());
+          grasp_note =
+              picked.ok() ? "grasped" : absl::StrCat("the grasp failed: ", picked.message());
         } else {
-          grasp_note = absl::StrCat("no grasp: ", grasp.ok() ? grasp->rejection_reason() : std::string(grasp.status().message()));
+          grasp_note =
+              absl::StrCat("no grasp: ", grasp.ok() ? grasp->rejection_reason()
+                                                    : std::string(grasp.status().message()));
         }
       } else {
         grasp_note = "no grasp: the target was not seen close up";
@@ -424,15 +467,18 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
     }
   }
   if (!req.has_return_to_start() || req.return_to_start()) {
-    if (cancelled_.load()) return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
+    if (cancelled_.load())
+      return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
     Emit(v1::EPISODE_STATE_RETURNING, absl::StrCat("returning to ", episode_.start_waypoint_id()));
     if (absl::Status s = deps_.robot->NavigateTo(episode_.start_waypoint_id()); !s.ok()) {
-      return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat(outcome, ", but could not return: ", s.message()),
+      return Finish(v1::EPISODE_STATE_FAILED,
+                    absl::StrCat(outcome, ", but could not return: ", s.message()),
                     absl::StrCat("return failed: ", s.message()));
     }
   }
   progress_ = 1.0;
-  return Finish(v1::EPISODE_STATE_SUCCEEDED, absl::StrFormat("%s; %.1f m walked", outcome, Walked()));
+  return Finish(v1::EPISODE_STATE_SUCCEEDED,
+                absl::StrFormat("%s; %.1f m walked", outcome, Walked()));
 }
 
 }  // namespace losae::orchestrator

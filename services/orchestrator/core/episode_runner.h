@@ -56,7 +56,10 @@ class EpisodeRunner {
   // watchers. `cancelled` is polled between steps.
   EpisodeRunner(EpisodeDeps deps, EpisodeConfig config,
                 std::function<void(const v1::Episode&)> publish, const std::atomic<bool>& cancelled)
-      : deps_(deps), config_(std::move(config)), publish_(std::move(publish)), cancelled_(cancelled) {}
+      : deps_(deps),
+        config_(std::move(config)),
+        publish_(std::move(publish)),
+        cancelled_(cancelled) {}
 
   // `episode` has its id, request and start time; returns it finished.
   v1::Episode Run(v1::Episode episode);
@@ -68,7 +71,8 @@ class EpisodeRunner {
   };
   void Emit(v1::EpisodeState state, const std::string& message,
             const std::function<void(v1::EpisodeEvent*)>& details = nullptr);
-  v1::Episode Finish(v1::EpisodeState state, const std::string& message, const std::string& reason = "");
+  v1::Episode Finish(v1::EpisodeState state, const std::string& message,
+                     const std::string& reason = "");
   bool Reason(const std::vector<MemoryObject>& objects);
   bool Plan(const std::string& from, const std::map<std::string, double>& mass);
   // Scans a stop for the target; returns the detection (with a map position) when seen.

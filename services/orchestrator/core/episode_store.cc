@@ -38,12 +38,18 @@ absl::Status EpisodeStore::Save(const v1::Episode& episode) {
   }
   std::lock_guard<std::mutex> lock(db_->mutex());
   absl::StatusOr<sqlite::Statement> upsert = db_->Prepare(
-      "INSERT INTO episodes (id, state, target, method, started, record, summary) VALUES (?, ?, ?, ?, ?, ?, ?) "
-      "ON CONFLICT(id) DO UPDATE SET state = excluded.state, record = excluded.record, summary = excluded.summary");
+      "INSERT INTO episodes (id, state, target, method, started, record, summary) VALUES (?, ?, ?, "
+      "?, ?, ?, ?) "
+      "ON CONFLICT(id) DO UPDATE SET state = excluded.state, record = excluded.record, summary = "
+      "excluded.summary");
   if (!upsert.ok()) return upsert.status();
-  upsert->Bind(1, episode.id()).Bind(2, static_cast<int64_t>(episode.state()))
-      .Bind(3, episode.request().target_label()).Bind(4, episode.request().method())
-      .Bind(5, static_cast<double>(google::protobuf::util::TimeUtil::TimestampToMicroseconds(episode.started())) / 1e6)
+  upsert->Bind(1, episode.id())
+      .Bind(2, static_cast<int64_t>(episode.state()))
+      .Bind(3, episode.request().target_label())
+      .Bind(4, episode.request().method())
+      .Bind(5, static_cast<double>(
+                   google::protobuf::util::TimeUtil::TimestampToMicroseconds(episode.started())) /
+                   1e6)
       .BindBlob(6, bytes)
       .BindBlob(7, summary_bytes);
   return upsert->Run();
@@ -51,7 +57,8 @@ absl::Status EpisodeStore::Save(const v1::Episode& episode) {
 
 absl::StatusOr<v1::Episode> EpisodeStore::Get(const std::string& id) {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> select = db_->Prepare("SELECT record FROM episodes WHERE id = ?");
+  absl::StatusOr<sqlite::Statement> select =
+      db_->Prepare("SELECT record FROM episodes WHERE id = ?");
   if (!select.ok()) return select.status();
   select->Bind(1, id);
   if (!select->Step()) {
@@ -59,14 +66,16 @@ absl::StatusOr<v1::Episode> EpisodeStore::Get(const std::string& id) {
     return absl::NotFoundError(absl::StrCat("no episode \"", id, "\""));
   }
   v1::Episode episode;
-  if (!episode.ParseFromString(select->Text(0))) return absl::DataLossError(absl::StrCat("episode ", id, " is corrupt"));
+  if (!episode.ParseFromString(select->Text(0)))
+    return absl::DataLossError(absl::StrCat("episode ", id, " is corrupt"));
   return episode;
 }
 
 absl::StatusOr<std::vector<v1::Episode>> EpisodeStore::List(int limit, v1::EpisodeState state) {
   std::lock_guard<std::mutex> lock(db_->mutex());
   absl::StatusOr<sqlite::Statement> select = db_->Prepare(
-      "SELECT coalesce(summary, record) FROM episodes WHERE (?1 = 0 OR state = ?1) ORDER BY started DESC, id DESC LIMIT ?2");
+      "SELECT coalesce(summary, record) FROM episodes WHERE (?1 = 0 OR state = ?1) ORDER BY "
+      "started DESC, id DESC LIMIT ?2");
   if (!select.ok()) return select.status();
   select->Bind(1, static_cast<int64_t>(state)).Bind(2, static_cast<int64_t>(limit));
   std::vector<v1::Episode> out;

@@ -6,6 +6,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "common/geometry/pose_v1.h"
 #include "google/protobuf/util/time_util.h"
 
 namespace losae::orchestrator {
@@ -13,19 +14,17 @@ namespace {
 
 using google::protobuf::util::TimeUtil;
 
-geometry::Se3 PoseFromProto(const v1::Pose& p) {
-  return {{p.position().x(), p.position().y(), p.position().z()},
-          {p.rotation().w(), p.rotation().x(), p.rotation().y(), p.rotation().z()}};
-}
-
 }  // namespace
 
 absl::Status ExploreConfig::Validate() const {
-  if (!(sweep_degrees >= 0 && sweep_degrees <= 360)) return absl::InvalidArgumentError("sweep_degrees must be in [0, 360]");
-  if (sweep_steps < 1 || sweep_steps > 36) return absl::InvalidArgumentError("sweep_steps must be in 1..36");
+  if (!(sweep_degrees >= 0 && sweep_degrees <= 360))
+    return absl::InvalidArgumentError("sweep_degrees must be in [0, 360]");
+  if (sweep_steps < 1 || sweep_steps > 36)
+    return absl::InvalidArgumentError("sweep_steps must be in 1..36");
   if (headings < 1 || headings > 8) return absl::InvalidArgumentError("headings must be in 1..8");
   if (pitches.empty()) return absl::InvalidArgumentError("at least one camera pitch is needed");
-  if (!(min_confidence >= 0 && min_confidence <= 1)) return absl::InvalidArgumentError("min_confidence must be in [0, 1]");
+  if (!(min_confidence >= 0 && min_confidence <= 1))
+    return absl::InvalidArgumentError("min_confidence must be in [0, 1]");
   if (!(merge_radius_m > 0)) return absl::InvalidArgumentError("merge_radius_m must be positive");
   return absl::OkStatus();
 }
@@ -35,19 +34,9 @@ v1::SeenObject ToSeenObject(const MemoryObject& o) {
   out.set_id(absl::StrCat("o", o.id));
   out.set_label(o.label);
   out.set_waypoint_id(o.waypoint_id);
-  out.mutable_position()->set_x(o.position.x);
-  out.mutable_position()->set_y(o.position.y);
-  out.mutable_position()->set_z(o.position.z);
+  geometry::PointToV1(o.position, out.mutable_position());
   out.set_confidence(o.confidence);
-  v1::Pose* pose = out.mutable_camera_pose();
-  pose->mutable_position()->set_x(o.camera_pose.t.x);
-  pose->mutable_position()->set_y(o.camera_pose.t.y);
-  pose->mutable_position()->set_z(o.camera_pose.t.z);
-  pose->mutable_rotation()->set_w(o.camera_pose.q.w);
-  pose->mutable_rotation()->set_x(o.camera_pose.q.x);
-  pose->mutable_rotation()->set_y(o.camera_pose.q.y);
-  pose->mutable_rotation()->set_z(o.camera_pose.q.z);
-  pose->set_frame("map");
+  geometry::PoseToV1(o.camera_pose, "map", out.mutable_camera_pose());
   *out.mutable_first_seen() = TimeUtil::MicrosecondsToTimestamp(absl::ToUnixMicros(o.first_seen));
   *out.mutable_last_seen() = TimeUtil::MicrosecondsToTimestamp(absl::ToUnixMicros(o.last_seen));
   out.set_sightings(o.sightings);
@@ -61,11 +50,13 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
   if (absl::Status s = config.Validate(); !s.ok()) return s;
   std::vector<std::string> waypoints = waypoints_in;
   if (waypoints.empty()) {
-    for (int node = 0; node < robot.graph().size(); ++node) waypoints.push_back(robot.graph().id(node));
+    for (int node = 0; node < robot.graph().size(); ++node)
+      waypoints.push_back(robot.graph().id(node));
   }
   for (const std::string& w : waypoints) {
     if (!robot.graph().IndexOf(w).has_value()) {
-      return absl::InvalidArgumentError(absl::StrCat("waypoint \"", w, "\" is not on the robot's map"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("waypoint \"", w, "\" is not on the robot's map"));
     }
   }
   absl::StatusOr<std::string> start = robot.CurrentWaypoint();
@@ -88,7 +79,8 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
   if (!plan.ok()) return plan.status();
   std::vector<std::string> order;
   for (const v1::PlannedStop& stop : plan->stops()) order.push_back(stop.waypoint_id());
-  for (const std::string& w : plan->unreachable_waypoint_ids()) order.push_back(w);  // reported as failures
+  for (const std::string& w : plan->unreachable_waypoint_ids())
+    order.push_back(w);  // reported as failures
 
   const double start_distance = robot.distance_walked();
   std::set<int64_t> seen_ids;
@@ -103,7 +95,8 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
     event.set_waypoint_id(waypoint);
     if (absl::Status s = robot.NavigateTo(waypoint); !s.ok()) {
       if (absl::StrContains(s.message(), "estop")) return s;
-      event.set_message(absl::StrCat("could not reach ", waypoint, ": ", s.message(), " (skipped)"));
+      event.set_message(
+          absl::StrCat("could not reach ", waypoint, ": ", s.message(), " (skipped)"));
       event.set_distance_walked(robot.distance_walked() - start_distance);
       progress(event);
       continue;
@@ -114,13 +107,15 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
     int detections = 0;
     for (int h = 0; h < config.headings; ++h) {
       if (config.headings > 1) {
-        if (absl::Status s = robot.TurnTo(base_yaw + 2 * M_PI * h / config.headings); !s.ok()) return s;
+        if (absl::Status s = robot.TurnTo(base_yaw + 2 * M_PI * h / config.headings); !s.ok())
+          return s;
       }
       for (double pitch : config.pitches) {
         for (int step = 0; step < config.sweep_steps; ++step) {
           if (cancelled.load()) return absl::CancelledError("exploration cancelled");
           const double half = config.sweep_degrees * M_PI / 360;
-          const double yaw = config.sweep_steps == 1 ? 0 : half - 2 * half * step / (config.sweep_steps - 1);
+          const double yaw =
+              config.sweep_steps == 1 ? 0 : half - 2 * half * step / (config.sweep_steps - 1);
           if (absl::Status s = robot.LookAlong(yaw, pitch); !s.ok()) return s;
           absl::StatusOr<v1::DetectRequest> capture = robot.Capture();
           if (!capture.ok()) {
@@ -133,9 +128,14 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
           for (const v1::Detection& d : found->detections()) {
             if (!d.has_position()) continue;
             ++detections;
-            Sighting sighting{d.label(), waypoint, {d.position_map().x(), d.position_map().y(), d.position_map().z()},
-                              d.confidence(), PoseFromProto(capture->camera_pose()), absl::Now()};
-            absl::StatusOr<std::pair<MemoryObject, bool>> recorded = memory.Record(sighting, config.merge_radius_m);
+            Sighting sighting{d.label(),
+                              waypoint,
+                              {d.position_map().x(), d.position_map().y(), d.position_map().z()},
+                              d.confidence(),
+                              geometry::PoseFromV1(capture->camera_pose()),
+                              absl::Now()};
+            absl::StatusOr<std::pair<MemoryObject, bool>> recorded =
+                memory.Record(sighting, config.merge_radius_m);
             if (!recorded.ok()) return recorded.status();
             if (recorded->second) *event.add_new_objects() = ToSeenObject(recorded->first);
             seen_ids.insert(recorded->first.id);
@@ -147,8 +147,9 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
     event.set_objects_so_far(now.ok() ? static_cast<int>(now->size()) : 0);
     event.set_distance_walked(robot.distance_walked() - start_distance);
     if (event.message().empty()) {
-      event.set_message(absl::StrCat("waypoint ", k + 1, " of ", order.size(), " (", waypoint, "): ", detections,
-                                     " detections, ", event.new_objects_size(), " new objects"));
+      event.set_message(absl::StrCat("waypoint ", k + 1, " of ", order.size(), " (", waypoint,
+                                     "): ", detections, " detections, ", event.new_objects_size(),
+                                     " new objects"));
     }
     progress(event);
   }
@@ -160,7 +161,8 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
   absl::StatusOr<std::vector<MemoryObject>> after = memory.List();
   done.set_objects_so_far(after.ok() ? static_cast<int>(after->size()) : 0);
   done.set_distance_walked(robot.distance_walked() - start_distance);
-  done.set_message(absl::StrCat("explored ", order.size(), " waypoints: ", seen_ids.size(), " objects seen, ",
+  done.set_message(absl::StrCat("explored ", order.size(), " waypoints: ", seen_ids.size(),
+                                " objects seen, ",
                                 done.objects_so_far() - static_cast<int>(known_before), " new"));
   progress(done);
   return absl::OkStatus();

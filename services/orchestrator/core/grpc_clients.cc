@@ -18,7 +18,8 @@ namespace {
 // One call with a deadline, retried on UNAVAILABLE (the service restarting, the network dropping)
 // with doubling backoff; other errors are the answer.
 template <typename Response, typename Request, typename Method>
-absl::StatusOr<Response> Call(const ClientConfig& config, const char* name, const Request& request, Method method) {
+absl::StatusOr<Response> Call(const ClientConfig& config, const char* name, const Request& request,
+                              Method method) {
   absl::Duration backoff = config.first_backoff;
   grpc::Status status;
   for (int attempt = 1; attempt <= config.attempts; ++attempt) {
@@ -42,21 +43,22 @@ std::shared_ptr<grpc::Channel> Channel(const ClientConfig& config) {
 
 class GrpcReasoning final : public ReasoningClient {
  public:
-  explicit GrpcReasoning(const ClientConfig& config) : config_(config), stub_(v1::ReasoningService::NewStub(Channel(config))) {}
+  explicit GrpcReasoning(const ClientConfig& config)
+      : config_(config), stub_(v1::ReasoningService::NewStub(Channel(config))) {}
   absl::StatusOr<v1::ScoreObjectsResponse> ScoreObjects(const v1::ScoreObjectsRequest& r) override {
-    return Call<v1::ScoreObjectsResponse>(config_, "reasoning.ScoreObjects", r, [&](auto* c, const auto& q, auto* a) {
-      return stub_->ScoreObjects(c, q, a);
-    });
+    return Call<v1::ScoreObjectsResponse>(
+        config_, "reasoning.ScoreObjects", r,
+        [&](auto* c, const auto& q, auto* a) { return stub_->ScoreObjects(c, q, a); });
   }
   absl::StatusOr<v1::ScoreRoomsResponse> ScoreRooms(const v1::ScoreRoomsRequest& r) override {
-    return Call<v1::ScoreRoomsResponse>(config_, "reasoning.ScoreRooms", r, [&](auto* c, const auto& q, auto* a) {
-      return stub_->ScoreRooms(c, q, a);
-    });
+    return Call<v1::ScoreRoomsResponse>(
+        config_, "reasoning.ScoreRooms", r,
+        [&](auto* c, const auto& q, auto* a) { return stub_->ScoreRooms(c, q, a); });
   }
   absl::StatusOr<v1::SimilarityResponse> Similarity(const v1::SimilarityRequest& r) override {
-    return Call<v1::SimilarityResponse>(config_, "reasoning.Similarity", r, [&](auto* c, const auto& q, auto* a) {
-      return stub_->Similarity(c, q, a);
-    });
+    return Call<v1::SimilarityResponse>(
+        config_, "reasoning.Similarity", r,
+        [&](auto* c, const auto& q, auto* a) { return stub_->Similarity(c, q, a); });
   }
 
  private:
@@ -66,11 +68,12 @@ class GrpcReasoning final : public ReasoningClient {
 
 class GrpcPlanning final : public PlanningClient {
  public:
-  explicit GrpcPlanning(const ClientConfig& config) : config_(config), stub_(v1::PlanningService::NewStub(Channel(config))) {}
+  explicit GrpcPlanning(const ClientConfig& config)
+      : config_(config), stub_(v1::PlanningService::NewStub(Channel(config))) {}
   absl::StatusOr<v1::PlanSearchResponse> PlanSearch(const v1::PlanSearchRequest& r) override {
-    return Call<v1::PlanSearchResponse>(config_, "planning.PlanSearch", r, [&](auto* c, const auto& q, auto* a) {
-      return stub_->PlanSearch(c, q, a);
-    });
+    return Call<v1::PlanSearchResponse>(
+        config_, "planning.PlanSearch", r,
+        [&](auto* c, const auto& q, auto* a) { return stub_->PlanSearch(c, q, a); });
   }
 
  private:
@@ -80,16 +83,18 @@ class GrpcPlanning final : public PlanningClient {
 
 class GrpcPerception final : public PerceptionClient {
  public:
-  explicit GrpcPerception(const ClientConfig& config) : config_(config), stub_(v1::PerceptionService::NewStub(Channel(config))) {}
+  explicit GrpcPerception(const ClientConfig& config)
+      : config_(config), stub_(v1::PerceptionService::NewStub(Channel(config))) {}
   absl::StatusOr<v1::DetectResponse> Detect(const v1::DetectRequest& r) override {
-    return Call<v1::DetectResponse>(config_, "perception.Detect", r, [&](auto* c, const auto& q, auto* a) {
-      return stub_->Detect(c, q, a);
-    });
+    return Call<v1::DetectResponse>(
+        config_, "perception.Detect", r,
+        [&](auto* c, const auto& q, auto* a) { return stub_->Detect(c, q, a); });
   }
-  absl::StatusOr<v1::SegmentAndGraspResponse> SegmentAndGrasp(const v1::SegmentAndGraspRequest& r) override {
-    return Call<v1::SegmentAndGraspResponse>(config_, "perception.SegmentAndGrasp", r, [&](auto* c, const auto& q, auto* a) {
-      return stub_->SegmentAndGrasp(c, q, a);
-    });
+  absl::StatusOr<v1::SegmentAndGraspResponse> SegmentAndGrasp(
+      const v1::SegmentAndGraspRequest& r) override {
+    return Call<v1::SegmentAndGraspResponse>(
+        config_, "perception.SegmentAndGrasp", r,
+        [&](auto* c, const auto& q, auto* a) { return stub_->SegmentAndGrasp(c, q, a); });
   }
 
  private:

@@ -23,7 +23,8 @@ CREATE INDEX IF NOT EXISTS found_label ON found(label, time);
 )sql";
 
 constexpr char kColumns[] =
-    "id, label, waypoint, x, y, z, confidence, cam_x, cam_y, cam_z, cam_qw, cam_qx, cam_qy, cam_qz, "
+    "id, label, waypoint, x, y, z, confidence, cam_x, cam_y, cam_z, cam_qw, cam_qx, cam_qy, "
+    "cam_qz, "
     "first_seen, last_seen, sightings";
 
 double Seconds(absl::Time t) { return absl::ToDoubleSeconds(t - absl::UnixEpoch()); }
@@ -45,7 +46,8 @@ MemoryObject ReadObject(const sqlite::Statement& row) {
 }
 
 double Distance(const geometry::Vec3& a, const geometry::Vec3& b) {
-  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z));
+  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
+                   (a.z - b.z) * (a.z - b.z));
 }
 
 }  // namespace
@@ -56,23 +58,28 @@ absl::StatusOr<std::unique_ptr<ObjectMemory>> ObjectMemory::Open(const std::stri
   return std::unique_ptr<ObjectMemory>(new ObjectMemory(*std::move(db)));
 }
 
-absl::StatusOr<std::pair<MemoryObject, bool>> ObjectMemory::Record(const Sighting& s, double merge_radius_m) {
+absl::StatusOr<std::pair<MemoryObject, bool>> ObjectMemory::Record(const Sighting& s,
+                                                                   double merge_radius_m) {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> same = db_->Prepare(absl::StrCat("SELECT ", kColumns, " FROM objects WHERE label = ?"));
+  absl::StatusOr<sqlite::Statement> same =
+      db_->Prepare(absl::StrCat("SELECT ", kColumns, " FROM objects WHERE label = ?"));
   if (!same.ok()) return same.status();
   same->Bind(1, s.label);
   std::optional<MemoryObject> nearest;
   while (same->Step()) {
     MemoryObject o = ReadObject(*same);
     const double d = Distance(o.position, s.position);
-    if (d <= merge_radius_m && (!nearest.has_value() || d < Distance(nearest->position, s.position))) nearest = o;
+    if (d <= merge_radius_m &&
+        (!nearest.has_value() || d < Distance(nearest->position, s.position)))
+      nearest = o;
   }
   if (!same->status().ok()) return same->status();
   const double t = Seconds(s.time);
   if (nearest.has_value()) {
     MemoryObject o = *nearest;
     const double n = o.sightings;
-    o.position = {(o.position.x * n + s.position.x) / (n + 1), (o.position.y * n + s.position.y) / (n + 1),
+    o.position = {(o.position.x * n + s.position.x) / (n + 1),
+                  (o.position.y * n + s.position.y) / (n + 1),
                   (o.position.z * n + s.position.z) / (n + 1)};
     // The closest view is the one to return to: its waypoint is where the object is, and its camera
     // pose the one to point again.
@@ -87,35 +94,61 @@ absl::StatusOr<std::pair<MemoryObject, bool>> ObjectMemory::Record(const Sightin
     o.last_seen = s.time;
     o.sightings += 1;
     absl::StatusOr<sqlite::Statement> update = db_->Prepare(
-        "UPDATE objects SET waypoint=?, x=?, y=?, z=?, confidence=?, cam_x=?, cam_y=?, cam_z=?, cam_qw=?, "
+        "UPDATE objects SET waypoint=?, x=?, y=?, z=?, confidence=?, cam_x=?, cam_y=?, cam_z=?, "
+        "cam_qw=?, "
         "cam_qx=?, cam_qy=?, cam_qz=?, last_seen=?, sightings=? WHERE id=?");
     if (!update.ok()) return update.status();
-    update->Bind(1, o.waypoint_id).Bind(2, o.position.x).Bind(3, o.position.y).Bind(4, o.position.z)
-        .Bind(5, o.confidence).Bind(6, o.camera_pose.t.x).Bind(7, o.camera_pose.t.y).Bind(8, o.camera_pose.t.z)
-        .Bind(9, o.camera_pose.q.w).Bind(10, o.camera_pose.q.x).Bind(11, o.camera_pose.q.y)
-        .Bind(12, o.camera_pose.q.z).Bind(13, t).Bind(14, static_cast<int64_t>(o.sightings)).Bind(15, o.id);
+    update->Bind(1, o.waypoint_id)
+        .Bind(2, o.position.x)
+        .Bind(3, o.position.y)
+        .Bind(4, o.position.z)
+        .Bind(5, o.confidence)
+        .Bind(6, o.camera_pose.t.x)
+        .Bind(7, o.camera_pose.t.y)
+        .Bind(8, o.camera_pose.t.z)
+        .Bind(9, o.camera_pose.q.w)
+        .Bind(10, o.camera_pose.q.x)
+        .Bind(11, o.camera_pose.q.y)
+        .Bind(12, o.camera_pose.q.z)
+        .Bind(13, t)
+        .Bind(14, static_cast<int64_t>(o.sightings))
+        .Bind(15, o.id);
     if (absl::Status st = update->Run(); !st.ok()) return st;
     return std::make_pair(o, false);
   }
   absl::StatusOr<sqlite::Statement> insert = db_->Prepare(
-      "INSERT INTO objects (label, waypoint, x, y, z, confidence, cam_x, cam_y, cam_z, cam_qw, cam_qx, cam_qy, "
-      "cam_qz, first_seen, last_seen, sightings) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 1)");
+      "INSERT INTO objects (label, waypoint, x, y, z, confidence, cam_x, cam_y, cam_z, cam_qw, "
+      "cam_qx, cam_qy, "
+      "cam_qz, first_seen, last_seen, sightings) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+      "?, 1)");
   if (!insert.ok()) return insert.status();
-  insert->Bind(1, s.label).Bind(2, s.waypoint_id).Bind(3, s.position.x).Bind(4, s.position.y)
-      .Bind(5, s.position.z).Bind(6, s.confidence).Bind(7, s.camera_pose.t.x).Bind(8, s.camera_pose.t.y)
-      .Bind(9, s.camera_pose.t.z).Bind(10, s.camera_pose.q.w).Bind(11, s.camera_pose.q.x)
-      .Bind(12, s.camera_pose.q.y).Bind(13, s.camera_pose.q.z).Bind(14, t).Bind(15, t);
+  insert->Bind(1, s.label)
+      .Bind(2, s.waypoint_id)
+      .Bind(3, s.position.x)
+      .Bind(4, s.position.y)
+      .Bind(5, s.position.z)
+      .Bind(6, s.confidence)
+      .Bind(7, s.camera_pose.t.x)
+      .Bind(8, s.camera_pose.t.y)
+      .Bind(9, s.camera_pose.t.z)
+      .Bind(10, s.camera_pose.q.w)
+      .Bind(11, s.camera_pose.q.x)
+      .Bind(12, s.camera_pose.q.y)
+      .Bind(13, s.camera_pose.q.z)
+      .Bind(14, t)
+      .Bind(15, t);
   if (absl::Status st = insert->Run(); !st.ok()) return st;
-  MemoryObject o{db_->LastInsertId(), s.label, s.waypoint_id, s.position, s.confidence, s.camera_pose,
-                 s.time, s.time, 1};
+  MemoryObject o{db_->LastInsertId(), s.label, s.waypoint_id, s.position, s.confidence,
+                 s.camera_pose,       s.time,  s.time,        1};
   return std::make_pair(o, true);
 }
 
 absl::StatusOr<std::vector<MemoryObject>> ObjectMemory::List(const std::string& label,
-                                                            const std::string& waypoint_id) {
+                                                             const std::string& waypoint_id) {
   std::lock_guard<std::mutex> lock(db_->mutex());
   absl::StatusOr<sqlite::Statement> select = db_->Prepare(absl::StrCat(
-      "SELECT ", kColumns, " FROM objects WHERE (?1 = '' OR label = ?1) AND (?2 = '' OR waypoint = ?2) ORDER BY id"));
+      "SELECT ", kColumns,
+      " FROM objects WHERE (?1 = '' OR label = ?1) AND (?2 = '' OR waypoint = ?2) ORDER BY id"));
   if (!select.ok()) return select.status();
   select->Bind(1, label).Bind(2, waypoint_id);
   std::vector<MemoryObject> out;
@@ -150,20 +183,27 @@ absl::Status ObjectMemory::RecordFound(const FoundRecord& f) {
   absl::StatusOr<sqlite::Statement> insert =
       db_->Prepare("INSERT INTO found (label, waypoint, x, y, z, time) VALUES (?, ?, ?, ?, ?, ?)");
   if (!insert.ok()) return insert.status();
-  insert->Bind(1, f.label).Bind(2, f.waypoint_id).Bind(3, f.position.x).Bind(4, f.position.y)
-      .Bind(5, f.position.z).Bind(6, Seconds(f.time));
+  insert->Bind(1, f.label)
+      .Bind(2, f.waypoint_id)
+      .Bind(3, f.position.x)
+      .Bind(4, f.position.y)
+      .Bind(5, f.position.z)
+      .Bind(6, Seconds(f.time));
   return insert->Run();
 }
 
 absl::StatusOr<std::optional<FoundRecord>> ObjectMemory::LastFound(const std::string& label) {
   std::lock_guard<std::mutex> lock(db_->mutex());
   absl::StatusOr<sqlite::Statement> select = db_->Prepare(
-      "SELECT label, waypoint, x, y, z, time FROM found WHERE label = ? ORDER BY time DESC LIMIT 1");
+      "SELECT label, waypoint, x, y, z, time FROM found WHERE label = ? ORDER BY time DESC LIMIT "
+      "1");
   if (!select.ok()) return select.status();
   select->Bind(1, label);
   std::optional<FoundRecord> out;
   if (select->Step()) {
-    out = FoundRecord{select->Text(0), select->Text(1), {select->Double(2), select->Double(3), select->Double(4)},
+    out = FoundRecord{select->Text(0),
+                      select->Text(1),
+                      {select->Double(2), select->Double(3), select->Double(4)},
                       FromSeconds(select->Double(5))};
   }
   if (!select->status().ok()) return select->status();

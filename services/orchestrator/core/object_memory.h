@@ -1,5 +1,6 @@
 // What the robot has seen and where, in SQLite (WAL), so it survives restarts: one entry per object
-// instance (sightings of one label within a radius merge), and where searched-for targets were found.
+// instance (sightings of one label within a radius merge), and where searched-for targets were
+// found.
 #ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_OBJECT_MEMORY_H_
 #define LOSAE_SERVICES_ORCHESTRATOR_CORE_OBJECT_MEMORY_H_
 
@@ -19,10 +20,10 @@ namespace losae::orchestrator {
 struct MemoryObject {
   int64_t id = 0;
   std::string label;
-  std::string waypoint_id;       // where the closest view was taken
-  geometry::Vec3 position;       // map frame, the mean of the sightings
-  double confidence = 0;         // the best sighting's
-  geometry::Se3 camera_pose;     // map_T_camera of the closest view
+  std::string waypoint_id;    // where the closest view was taken
+  geometry::Vec3 position;    // map frame, the mean of the sightings
+  double confidence = 0;      // the best sighting's
+  geometry::Se3 camera_pose;  // map_T_camera of the closest view
   absl::Time first_seen;
   absl::Time last_seen;
   int sightings = 0;
@@ -50,7 +51,8 @@ class ObjectMemory {
 
   // Merges into the entry of the same label within `merge_radius_m` (the position becomes the mean
   // of its sightings), else adds an entry. Returns the entry and whether it is new.
-  absl::StatusOr<std::pair<MemoryObject, bool>> Record(const Sighting& sighting, double merge_radius_m);
+  absl::StatusOr<std::pair<MemoryObject, bool>> Record(const Sighting& sighting,
+                                                       double merge_radius_m);
   // Filters are exact matches; empty = any.
   absl::StatusOr<std::vector<MemoryObject>> List(const std::string& label = "",
                                                  const std::string& waypoint_id = "");

@@ -1,21 +1,24 @@
 #include "services/orchestrator/core/robot_session.h"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "common/geometry/pose_v1.h"
 
 namespace losae::orchestrator {
 namespace {
 
-double Hypot2(const geometry::Vec3& a, const geometry::Vec3& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+double Hypot2(const geometry::Vec3& a, const geometry::Vec3& b) {
+  return std::hypot(a.x - b.x, a.y - b.y);
+}
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<RobotSession>> RobotSession::Start(std::unique_ptr<spot::Robot> robot,
-                                                                  const RobotSessionConfig& config) {
+absl::StatusOr<std::unique_ptr<RobotSession>> RobotSession::Start(
+    std::unique_ptr<spot::Robot> robot, const RobotSessionConfig& config) {
   std::unique_ptr<RobotSession> session(new RobotSession(std::move(robot), config));
   if (absl::Status s = session->robot_->Connect(); !s.ok()) return s;
   if (absl::Status s = session->LoadMap(); !s.ok()) return s;
@@ -51,8 +54,11 @@ absl::Status RobotSession::LoadMap() {
     out->set_to(e.to);
     out->set_length(e.length);
   }
-  absl::StatusOr<world::WaypointGraph> graph = world::WaypointGraph::Create(std::move(nodes), edges);
-  if (!graph.ok()) return absl::FailedPreconditionError(absl::StrCat("the robot's map: ", graph.status().message()));
+  absl::StatusOr<world::WaypointGraph> graph =
+      world::WaypointGraph::Create(std::move(nodes), edges);
+  if (!graph.ok())
+    return absl::FailedPreconditionError(
+        absl::StrCat("the robot's map: ", graph.status().message()));
   graph_ = *std::move(graph);
   return absl::OkStatus();
 }
@@ -101,7 +107,8 @@ RobotSession::Path RobotSession::PlannedPath(const geometry::Vec3& here, int goa
   const std::vector<int> route = paths.RouteTo(goal);
   for (size_t i = 1; i < route.size(); ++i) {
     path.points.push_back({graph_->x(route[i]), graph_->y(route[i]), 0});
-    path.cumulative.push_back(path.cumulative.back() + paths.distance[static_cast<size_t>(route[i])] -
+    path.cumulative.push_back(path.cumulative.back() +
+                              paths.distance[static_cast<size_t>(route[i])] -
                               paths.distance[static_cast<size_t>(route[i - 1])]);
   }
   return path;
@@ -115,7 +122,8 @@ double RobotSession::Walked(const Path& path, const geometry::Vec3& end) {
     const geometry::Vec3& a = path.points[i - 1];
     const geometry::Vec3& b = path.points[i];
     const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
-    const double t = len2 > 0 ? std::clamp(((end.x - a.x) * dx + (end.y - a.y) * dy) / len2, 0.0, 1.0) : 1.0;
+    const double t =
+        len2 > 0 ? std::clamp(((end.x - a.x) * dx + (end.y - a.y) * dy) / len2, 0.0, 1.0) : 1.0;
     const geometry::Vec3 p = {a.x + t * dx, a.y + t * dy, 0};
     const double d = Hypot2(p, end);
     if (d < best_distance - 1e-9) {
@@ -128,7 +136,9 @@ double RobotSession::Walked(const Path& path, const geometry::Vec3& end) {
 
 absl::Status RobotSession::NavigateTo(const std::string& waypoint_id) {
   const std::optional<int> goal = graph_->IndexOf(waypoint_id);
-  if (!goal.has_value()) return absl::NotFoundError(absl::StrCat("waypoint \"", waypoint_id, "\" is not on the robot's map"));
+  if (!goal.has_value())
+    return absl::NotFoundError(
+        absl::StrCat("waypoint \"", waypoint_id, "\" is not on the robot's map"));
   absl::Status last;
   for (int attempt = 1; attempt <= config_.navigation_attempts; ++attempt) {
     absl::StatusOr<geometry::Vec3> here = Position();
@@ -139,7 +149,8 @@ absl::Status RobotSession::NavigateTo(const std::string& waypoint_id) {
     if (end.ok()) distance_walked_ += last.ok() ? path.cumulative.back() : Walked(path, *end);
     if (last.ok()) return last;
     // Not worth a second try: the robot cannot move at all.
-    if (absl::StrContains(last.message(), "estop") || absl::StrContains(last.message(), "lease")) return last;
+    if (absl::StrContains(last.message(), "estop") || absl::StrContains(last.message(), "lease"))
+      return last;
   }
   return last;
 }
@@ -150,7 +161,8 @@ absl::Status RobotSession::WalkNear(const geometry::Vec3& target, double standof
   const double d = Hypot2(*here, target);
   const double yaw = std::atan2(target.y - here->y, target.x - here->x);
   if (d <= standoff_m) return absl::OkStatus();
-  const spot::Pose2 goal = {target.x - standoff_m * std::cos(yaw), target.y - standoff_m * std::sin(yaw), yaw};
+  const spot::Pose2 goal = {target.x - standoff_m * std::cos(yaw),
+                            target.y - standoff_m * std::sin(yaw), yaw};
   absl::Status status = robot_->WalkTo(goal);
   absl::StatusOr<geometry::Vec3> end = Position();
   if (end.ok()) distance_walked_ += std::min(Hypot2(*here, *end), d);  // a straight walk
@@ -170,7 +182,8 @@ absl::Status RobotSession::SetHand(const geometry::Vec3& hand, double yaw_in_bod
   const geometry::Vec3 x = {cp * cy, cp * sy, -sp};
   const geometry::Vec3 y = {-sy, cy, 0};
   const geometry::Vec3 z = {x.y * y.z - x.z * y.y, x.z * y.x - x.x * y.z, x.x * y.y - x.y * y.x};
-  return robot_->SetHandPose(geometry::Se3::FromMatrix(hand, {x.x, y.x, z.x, x.y, y.y, z.y, x.z, y.z, z.z}));
+  return robot_->SetHandPose(
+      geometry::Se3::FromMatrix(hand, {x.x, y.x, z.x, x.y, y.y, z.y, x.z, y.z, z.z}));
 }
 
 absl::Status RobotSession::LookAlong(double body_yaw, double pitch) {
@@ -183,7 +196,8 @@ absl::Status RobotSession::LookAt(const geometry::Vec3& target, double yaw_offse
   if (!status.ok()) return status.status();
   const spot::Pose2& body = status->odom_pose;
   const double c = std::cos(body.yaw), s = std::sin(body.yaw);
-  const geometry::Vec3 hand = {body.x + c * in_body.x - s * in_body.y, body.y + s * in_body.x + c * in_body.y,
+  const geometry::Vec3 hand = {body.x + c * in_body.x - s * in_body.y,
+                               body.y + s * in_body.x + c * in_body.y,
                                config_.body_height_m + in_body.z};
   const double dx = target.x - hand.x, dy = target.y - hand.y, dz = target.z - hand.z;
   const double yaw = std::atan2(dy, dx) - body.yaw + yaw_offset;
@@ -217,16 +231,7 @@ absl::StatusOr<v1::DetectRequest> RobotSession::Capture() {
   k->set_height(image->height);
   // The odom frame stands for the map frame: true of the simulator; a real robot would anchor odom
   // to GraphNav's seed frame first.
-  const geometry::Se3& pose = image->odom_T_camera;
-  v1::Pose* p = request.mutable_camera_pose();
-  p->mutable_position()->set_x(pose.t.x);
-  p->mutable_position()->set_y(pose.t.y);
-  p->mutable_position()->set_z(pose.t.z);
-  p->mutable_rotation()->set_w(pose.q.w);
-  p->mutable_rotation()->set_x(pose.q.x);
-  p->mutable_rotation()->set_y(pose.q.y);
-  p->mutable_rotation()->set_z(pose.q.z);
-  p->set_frame("map");
+  geometry::PoseToV1(image->odom_T_camera, "map", request.mutable_camera_pose());
   return request;
 }
 

@@ -1,7 +1,8 @@
-// The robot as the orchestrator drives it: its GraphNav map as a waypoint graph (with rooms from the
-// waypoint names), navigation retried once, walking up to a point, pointing the hand camera at a
-// map point, capturing — and the distance walked, computed from the routes the robot takes (GraphNav
-// follows the map's edges; off the graph it first walks straight to the nearest waypoint).
+// The robot as the orchestrator drives it: its GraphNav map as a waypoint graph (with rooms from
+// the waypoint names), navigation retried once, walking up to a point, pointing the hand camera at
+// a map point, capturing — and the distance walked, computed from the routes the robot takes
+// (GraphNav follows the map's edges; off the graph it first walks straight to the nearest
+// waypoint).
 #ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_ROBOT_SESSION_H_
 #define LOSAE_SERVICES_ORCHESTRATOR_CORE_ROBOT_SESSION_H_
 
@@ -56,7 +57,8 @@ class RobotSession {
   // Points the hand camera from where the robot stands at `target`, turned by `yaw_offset`; `close`
   // holds the hand back for an object within reach.
   absl::Status LookAt(const geometry::Vec3& target, double yaw_offset = 0, bool close = false);
-  // Points the hand camera along body-relative yaw (radians, left positive) and pitch (down positive).
+  // Points the hand camera along body-relative yaw (radians, left positive) and pitch (down
+  // positive).
   absl::Status LookAlong(double body_yaw, double pitch);
   // A capture as a perception request (raw RGB, depth, intrinsics, camera pose).
   absl::StatusOr<v1::DetectRequest> Capture();

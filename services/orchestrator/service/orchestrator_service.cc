@@ -24,30 +24,37 @@ std::string NewEpisodeId() {
   static std::mt19937_64 rng(std::random_device{}());
   static std::mutex mu;
   std::lock_guard<std::mutex> lock(mu);
-  return absl::StrFormat("ep-%s-%04x", absl::FormatTime("%Y%m%d-%H%M%S", absl::Now(), absl::UTCTimeZone()),
+  return absl::StrFormat("ep-%s-%04x",
+                         absl::FormatTime("%Y%m%d-%H%M%S", absl::Now(), absl::UTCTimeZone()),
                          static_cast<unsigned>(rng() & 0xffff));
 }
 
 const char* StateLabel(v1::EpisodeState state) {
   switch (state) {
-    case v1::EPISODE_STATE_SUCCEEDED: return "succeeded";
-    case v1::EPISODE_STATE_NOT_FOUND: return "not_found";
-    case v1::EPISODE_STATE_FAILED: return "failed";
-    case v1::EPISODE_STATE_CANCELLED: return "cancelled";
-    default: return "running";
+    case v1::EPISODE_STATE_SUCCEEDED:
+      return "succeeded";
+    case v1::EPISODE_STATE_NOT_FOUND:
+      return "not_found";
+    case v1::EPISODE_STATE_FAILED:
+      return "failed";
+    case v1::EPISODE_STATE_CANCELLED:
+      return "cancelled";
+    default:
+      return "running";
   }
 }
 
 absl::Status ValidateFind(const v1::FindObjectRequest& r) {
-  if (absl::Status s = reasoning::ValidateLabel(r.target_label(), "target_label"); !s.ok()) return s;
+  if (absl::Status s = reasoning::ValidateLabel(r.target_label(), "target_label"); !s.ok())
+    return s;
   if (absl::StripAsciiWhitespace(r.target_label()).empty()) {
     return absl::InvalidArgumentError("target_label: only white space");
   }
   if (!r.method().empty()) {
     const std::vector<std::string> methods = MethodNames();
     if (std::find(methods.begin(), methods.end(), r.method()) == methods.end()) {
-      return absl::InvalidArgumentError(absl::StrCat("unknown method \"", r.method(), "\" (known: ",
-                                                     absl::StrJoin(methods, ", "), ")"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "unknown method \"", r.method(), "\" (known: ", absl::StrJoin(methods, ", "), ")"));
     }
   }
   if (r.has_min_confidence() && !(r.min_confidence() >= 0 && r.min_confidence() <= 1)) {
@@ -56,9 +63,10 @@ absl::Status ValidateFind(const v1::FindObjectRequest& r) {
   if (r.has_stop_mass() && !(r.stop_mass() > 0 && r.stop_mass() <= 1)) {
     return absl::InvalidArgumentError("stop_mass must be in (0, 1]");
   }
-  if (!r.solver().empty() && r.solver() != "auto" && r.solver() != "exact" && r.solver() != "heuristic" &&
-      r.solver() != "permutation") {
-    return absl::InvalidArgumentError(absl::StrCat("unknown solver \"", r.solver(), "\" (auto, exact, heuristic, permutation)"));
+  if (!r.solver().empty() && r.solver() != "auto" && r.solver() != "exact" &&
+      r.solver() != "heuristic" && r.solver() != "permutation") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("unknown solver \"", r.solver(), "\" (auto, exact, heuristic, permutation)"));
   }
   return absl::OkStatus();
 }
@@ -68,7 +76,8 @@ absl::Status ValidateFind(const v1::FindObjectRequest& r) {
 absl::Status OrchestratorConfig::Validate() const {
   if (absl::Status s = explore.Validate(); !s.ok()) return s;
   if (absl::Status s = episode.Validate(); !s.ok()) return s;
-  if (episode_deadline <= absl::ZeroDuration()) return absl::InvalidArgumentError("episode_deadline must be positive");
+  if (episode_deadline <= absl::ZeroDuration())
+    return absl::InvalidArgumentError("episode_deadline must be positive");
   return absl::OkStatus();
 }
 
@@ -76,16 +85,27 @@ OrchestratorServiceImpl::OrchestratorServiceImpl(OrchestratorDeps deps, Orchestr
                                                  prometheus::Registry& registry)
     : deps_(std::move(deps)),
       config_(std::move(config)),
-      episodes_(prometheus::BuildCounter().Name("losae_episodes_total")
-                    .Help("FindObject episodes by method and outcome").Register(registry)),
-      duration_(prometheus::BuildHistogram().Name("losae_episode_duration_seconds")
-                    .Help("FindObject episode duration by method").Register(registry)),
-      distance_(prometheus::BuildHistogram().Name("losae_episode_distance_meters")
-                    .Help("Distance walked per FindObject episode by method").Register(registry)),
-      stops_(prometheus::BuildHistogram().Name("losae_episode_stops").Help("Stops visited per episode")
-                 .Register(registry).Add({}, prometheus::Histogram::BucketBoundaries{1, 2, 3, 5, 8, 13, 21, 34})),
-      state_(prometheus::BuildGauge().Name("losae_episode_state")
-                 .Help("1 for the state the current episode is in (idle when none runs)").Register(registry)) {
+      episodes_(prometheus::BuildCounter()
+                    .Name("losae_episodes_total")
+                    .Help("FindObject episodes by method and outcome")
+                    .Register(registry)),
+      duration_(prometheus::BuildHistogram()
+                    .Name("losae_episode_duration_seconds")
+                    .Help("FindObject episode duration by method")
+                    .Register(registry)),
+      distance_(prometheus::BuildHistogram()
+                    .Name("losae_episode_distance_meters")
+                    .Help("Distance walked per FindObject episode by method")
+                    .Register(registry)),
+      stops_(prometheus::BuildHistogram()
+                 .Name("losae_episode_stops")
+                 .Help("Stops visited per episode")
+                 .Register(registry)
+                 .Add({}, prometheus::Histogram::BucketBoundaries{1, 2, 3, 5, 8, 13, 21, 34})),
+      state_(prometheus::BuildGauge()
+                 .Name("losae_episode_state")
+                 .Help("1 for the state the current episode is in (idle when none runs)")
+                 .Register(registry)) {
   for (int s = v1::EPISODE_STATE_REASONING; s <= v1::EPISODE_STATE_CANCELLED; ++s) {
     state_.Add({{"state", v1::EpisodeState_Name(static_cast<v1::EpisodeState>(s))}}).Set(0);
   }
@@ -112,35 +132,47 @@ absl::StatusOr<RobotSession*> OrchestratorServiceImpl::Robot() {
     absl::StatusOr<spot::RobotStatus> status = robot_->Status();
     if (status.ok() && status->motors_on && status->lease_problem.empty()) return robot_.get();
     log::Warning("the robot changed hands since the last activity; taking it again",
-                 {{"reason", status.ok() ? (status->motors_on ? status->lease_problem : std::string("motors off"))
+                 {{"reason", status.ok() ? (status->motors_on ? status->lease_problem
+                                                              : std::string("motors off"))
                                          : std::string(status.status().message())}});
     robot_.reset();
   }
-  absl::StatusOr<std::unique_ptr<RobotSession>> session = RobotSession::Start(deps_.make_robot(), config_.robot);
+  absl::StatusOr<std::unique_ptr<RobotSession>> session =
+      RobotSession::Start(deps_.make_robot(), config_.robot);
   if (!session.ok()) {
-    return absl::UnavailableError(absl::StrCat("cannot take the robot: ", session.status().message()));
+    return absl::UnavailableError(
+        absl::StrCat("cannot take the robot: ", session.status().message()));
   }
   robot_ = *std::move(session);
   return robot_.get();
 }
 
 void OrchestratorServiceImpl::Record(const v1::Episode& episode) {
-  const std::string method = episode.request().method().empty() ? "losae" : episode.request().method();
+  const std::string method =
+      episode.request().method().empty() ? "losae" : episode.request().method();
   episodes_.Add({{"method", method}, {"outcome", StateLabel(episode.state())}}).Increment();
-  const double seconds = static_cast<double>(TimeUtil::DurationToMilliseconds(episode.finished() - episode.started())) / 1000;
-  duration_.Add({{"method", method}}, prometheus::Histogram::BucketBoundaries{1, 5, 15, 30, 60, 120, 300, 600, 1800})
+  const double seconds = static_cast<double>(TimeUtil::DurationToMilliseconds(episode.finished() -
+                                                                              episode.started())) /
+                         1000;
+  duration_
+      .Add({{"method", method}},
+           prometheus::Histogram::BucketBoundaries{1, 5, 15, 30, 60, 120, 300, 600, 1800})
       .Observe(seconds);
-  distance_.Add({{"method", method}}, prometheus::Histogram::BucketBoundaries{5, 10, 25, 50, 100, 200, 400, 800})
+  distance_
+      .Add({{"method", method}},
+           prometheus::Histogram::BucketBoundaries{5, 10, 25, 50, 100, 200, 400, 800})
       .Observe(episode.distance_walked());
   stops_.Observe(episode.stops_size());
 }
 
-void OrchestratorServiceImpl::Publish(const std::shared_ptr<Active>& active, const v1::Episode& episode) {
+void OrchestratorServiceImpl::Publish(const std::shared_ptr<Active>& active,
+                                      const v1::Episode& episode) {
   if (absl::Status s = deps_.store->Save(episode); !s.ok()) {
     log::Error("cannot save the episode", {{"episode", episode.id()}, {"error", s}});
   }
   for (int s = v1::EPISODE_STATE_REASONING; s <= v1::EPISODE_STATE_CANCELLED; ++s) {
-    state_.Add({{"state", v1::EpisodeState_Name(static_cast<v1::EpisodeState>(s))}}).Set(s == episode.state() ? 1 : 0);
+    state_.Add({{"state", v1::EpisodeState_Name(static_cast<v1::EpisodeState>(s))}})
+        .Set(s == episode.state() ? 1 : 0);
   }
   state_.Add({{"state", "IDLE"}}).Set(IsTerminal(episode.state()) ? 1 : 0);
   std::lock_guard<std::mutex> lock(active->mu);
@@ -149,7 +181,8 @@ void OrchestratorServiceImpl::Publish(const std::shared_ptr<Active>& active, con
   active->changed.notify_all();
 }
 
-grpc::Status OrchestratorServiceImpl::Explore(grpc::ServerContext* context, const v1::ExploreRequest* request,
+grpc::Status OrchestratorServiceImpl::Explore(grpc::ServerContext* context,
+                                              const v1::ExploreRequest* request,
                                               grpc::ServerWriter<v1::ExploreEvent>* writer) {
   ExploreConfig config = config_.explore;
   if (request->sweep_degrees() != 0) config.sweep_degrees = request->sweep_degrees();
@@ -159,17 +192,21 @@ grpc::Status OrchestratorServiceImpl::Explore(grpc::ServerContext* context, cons
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (active_ != nullptr && !active_->done) {
-      return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
-                          absl::StrCat("episode ", active_->snapshot.id(), " is running; explore when it ends"));
+      return grpc::Status(
+          grpc::StatusCode::FAILED_PRECONDITION,
+          absl::StrCat("episode ", active_->snapshot.id(), " is running; explore when it ends"));
     }
-    if (exploring_) return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, "an exploration is already running");
+    if (exploring_)
+      return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                          "an exploration is already running");
     absl::StatusOr<RobotSession*> session = Robot();
     if (!session.ok()) return ToGrpcStatus(session.status());
     robot = *session;
     exploring_ = true;
   }
   std::atomic<bool> cancelled{false};
-  const std::vector<std::string> waypoints(request->waypoint_ids().begin(), request->waypoint_ids().end());
+  const std::vector<std::string> waypoints(request->waypoint_ids().begin(),
+                                           request->waypoint_ids().end());
   absl::Status status = orchestrator::Explore(
       *robot, *deps_.planning, *deps_.perception, *deps_.memory, waypoints, config,
       [&](const v1::ExploreEvent& event) {
@@ -179,14 +216,16 @@ grpc::Status OrchestratorServiceImpl::Explore(grpc::ServerContext* context, cons
   {
     std::lock_guard<std::mutex> lock(mu_);
     exploring_ = false;
-    if (!status.ok() && status.code() != absl::StatusCode::kCancelled && status.code() != absl::StatusCode::kInvalidArgument) {
+    if (!status.ok() && status.code() != absl::StatusCode::kCancelled &&
+        status.code() != absl::StatusCode::kInvalidArgument) {
       robot_.reset();  // reconnect next time
     }
   }
   return ToGrpcStatus(status);
 }
 
-grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context, const v1::FindObjectRequest* request,
+grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
+                                                 const v1::FindObjectRequest* request,
                                                  grpc::ServerWriter<v1::EpisodeEvent>* writer) {
   if (absl::Status s = ValidateFind(*request); !s.ok()) return ToGrpcStatus(s);
   absl::StatusOr<std::vector<MemoryObject>> objects = deps_.memory->List();
@@ -200,11 +239,14 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context, c
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (active_ != nullptr && !active_->done) {
-      return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
-                          absl::StrCat("episode ", active_->snapshot.id(), " is running on this robot (", 
-                                       active_->snapshot.request().target_label(), "); one at a time"));
+      return grpc::Status(
+          grpc::StatusCode::FAILED_PRECONDITION,
+          absl::StrCat("episode ", active_->snapshot.id(), " is running on this robot (",
+                       active_->snapshot.request().target_label(), "); one at a time"));
     }
-    if (exploring_) return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, "the robot is exploring; search when it is done");
+    if (exploring_)
+      return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                          "the robot is exploring; search when it is done");
     absl::StatusOr<RobotSession*> session = Robot();
     if (!session.ok()) return ToGrpcStatus(session.status());
     robot = *session;
@@ -218,29 +260,36 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context, c
     active->snapshot = episode;
     if (absl::Status s = deps_.store->Save(episode); !s.ok()) return ToGrpcStatus(s);
     active_ = active;
-    log::Info("episode started", {{"episode", episode.id()}, {"target", request->target_label()},
+    log::Info("episode started", {{"episode", episode.id()},
+                                  {"target", request->target_label()},
                                   {"method", episode.request().method()}});
     active->thread = std::thread([this, active, robot, episode] {
-      EpisodeRunner runner({robot, deps_.reasoning.get(), deps_.planning.get(), deps_.perception.get(), deps_.memory.get()},
-                           config_.episode, [this, active](const v1::Episode& e) { Publish(active, e); }, active->cancel);
+      EpisodeRunner runner(
+          {robot, deps_.reasoning.get(), deps_.planning.get(), deps_.perception.get(),
+           deps_.memory.get()},
+          config_.episode, [this, active](const v1::Episode& e) { Publish(active, e); },
+          active->cancel);
       // The deadline: a watchdog cancels an episode that runs too long.
       std::thread watchdog([this, active] {
         std::unique_lock<std::mutex> lock(active->mu);
-        if (!active->changed.wait_for(lock, absl::ToChronoMilliseconds(config_.episode_deadline), [&] { return active->done; })) {
+        if (!active->changed.wait_for(lock, absl::ToChronoMilliseconds(config_.episode_deadline),
+                                      [&] { return active->done; })) {
           active->cancel = true;
         }
       });
       const v1::Episode finished = runner.Run(episode);
       watchdog.join();
       Record(finished);
-      log::Info("episode finished", {{"episode", finished.id()}, {"state", v1::EpisodeState_Name(finished.state())},
+      log::Info("episode finished", {{"episode", finished.id()},
+                                     {"state", v1::EpisodeState_Name(finished.state())},
                                      {"distance_m", finished.distance_walked()}});
     });
   }
   return Follow(context, active, writer);
 }
 
-grpc::Status OrchestratorServiceImpl::Follow(grpc::ServerContext* context, const std::shared_ptr<Active>& active,
+grpc::Status OrchestratorServiceImpl::Follow(grpc::ServerContext* context,
+                                             const std::shared_ptr<Active>& active,
                                              grpc::ServerWriter<v1::EpisodeEvent>* writer) {
   int sent = 0;
   while (true) {
@@ -251,22 +300,27 @@ grpc::Status OrchestratorServiceImpl::Follow(grpc::ServerContext* context, const
       active->changed.wait_for(lock, std::chrono::milliseconds(200), [&] {
         return active->snapshot.events_size() > sent || active->done;
       });
-      for (int i = sent; i < active->snapshot.events_size(); ++i) batch.push_back(active->snapshot.events(i));
+      for (int i = sent; i < active->snapshot.events_size(); ++i)
+        batch.push_back(active->snapshot.events(i));
       sent = active->snapshot.events_size();
       done = active->done;
     }
     for (const v1::EpisodeEvent& event : batch) {
       // The client left: the episode goes on without it (a tablet on flaky Wi-Fi re-attaches).
-      if (!writer->Write(event)) return grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
+      if (!writer->Write(event))
+        return grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
     }
     if (done) return grpc::Status::OK;
-    if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
+    if (context->IsCancelled())
+      return grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
   }
 }
 
-grpc::Status OrchestratorServiceImpl::WatchEpisode(grpc::ServerContext* context, const v1::WatchEpisodeRequest* request,
+grpc::Status OrchestratorServiceImpl::WatchEpisode(grpc::ServerContext* context,
+                                                   const v1::WatchEpisodeRequest* request,
                                                    grpc::ServerWriter<v1::EpisodeEvent>* writer) {
-  if (request->episode_id().empty()) return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
+  if (request->episode_id().empty())
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
   std::shared_ptr<Active> active = Current();
   if (active != nullptr) {
     std::lock_guard<std::mutex> lock(active->mu);
@@ -281,9 +335,11 @@ grpc::Status OrchestratorServiceImpl::WatchEpisode(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
-grpc::Status OrchestratorServiceImpl::GetEpisode(grpc::ServerContext*, const v1::GetEpisodeRequest* request,
+grpc::Status OrchestratorServiceImpl::GetEpisode(grpc::ServerContext*,
+                                                 const v1::GetEpisodeRequest* request,
                                                  v1::Episode* response) {
-  if (request->episode_id().empty()) return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
+  if (request->episode_id().empty())
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
   std::shared_ptr<Active> active = Current();
   if (active != nullptr) {
     std::lock_guard<std::mutex> lock(active->mu);
@@ -298,9 +354,11 @@ grpc::Status OrchestratorServiceImpl::GetEpisode(grpc::ServerContext*, const v1:
   return grpc::Status::OK;
 }
 
-grpc::Status OrchestratorServiceImpl::ListEpisodes(grpc::ServerContext*, const v1::ListEpisodesRequest* request,
+grpc::Status OrchestratorServiceImpl::ListEpisodes(grpc::ServerContext*,
+                                                   const v1::ListEpisodesRequest* request,
                                                    v1::ListEpisodesResponse* response) {
-  if (request->limit() < 0) return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "limit must not be negative");
+  if (request->limit() < 0)
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "limit must not be negative");
   const int limit = request->limit() == 0 ? 50 : std::min(request->limit(), 1000);
   absl::StatusOr<std::vector<v1::Episode>> episodes = deps_.store->List(limit, request->state());
   if (!episodes.ok()) return ToGrpcStatus(episodes.status());
@@ -308,9 +366,11 @@ grpc::Status OrchestratorServiceImpl::ListEpisodes(grpc::ServerContext*, const v
   return grpc::Status::OK;
 }
 
-grpc::Status OrchestratorServiceImpl::CancelEpisode(grpc::ServerContext*, const v1::CancelEpisodeRequest* request,
+grpc::Status OrchestratorServiceImpl::CancelEpisode(grpc::ServerContext*,
+                                                    const v1::CancelEpisodeRequest* request,
                                                     v1::CancelEpisodeResponse* response) {
-  if (request->episode_id().empty()) return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
+  if (request->episode_id().empty())
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
   std::shared_ptr<Active> active = Current();
   if (active != nullptr) {
     std::unique_lock<std::mutex> lock(active->mu);
@@ -328,15 +388,18 @@ grpc::Status OrchestratorServiceImpl::CancelEpisode(grpc::ServerContext*, const 
   return grpc::Status::OK;
 }
 
-grpc::Status OrchestratorServiceImpl::ListObjects(grpc::ServerContext*, const v1::ListObjectsRequest* request,
+grpc::Status OrchestratorServiceImpl::ListObjects(grpc::ServerContext*,
+                                                  const v1::ListObjectsRequest* request,
                                                   v1::ListObjectsResponse* response) {
-  absl::StatusOr<std::vector<MemoryObject>> objects = deps_.memory->List(request->label(), request->waypoint_id());
+  absl::StatusOr<std::vector<MemoryObject>> objects =
+      deps_.memory->List(request->label(), request->waypoint_id());
   if (!objects.ok()) return ToGrpcStatus(objects.status());
   for (const MemoryObject& o : *objects) *response->add_objects() = ToSeenObject(o);
   return grpc::Status::OK;
 }
 
-grpc::Status OrchestratorServiceImpl::ForgetObjects(grpc::ServerContext*, const v1::ForgetObjectsRequest* request,
+grpc::Status OrchestratorServiceImpl::ForgetObjects(grpc::ServerContext*,
+                                                    const v1::ForgetObjectsRequest* request,
                                                     v1::ForgetObjectsResponse* response) {
   if (request->all()) {
     absl::StatusOr<int> removed = deps_.memory->Clear();
@@ -345,13 +408,15 @@ grpc::Status OrchestratorServiceImpl::ForgetObjects(grpc::ServerContext*, const 
     return grpc::Status::OK;
   }
   if (request->object_ids().empty()) {
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "name object_ids to forget, or set all");
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                        "name object_ids to forget, or set all");
   }
   std::vector<int64_t> ids;
   for (const std::string& id : request->object_ids()) {
     int64_t n = 0;
     if (id.size() < 2 || id[0] != 'o' || !absl::SimpleAtoi(id.substr(1), &n)) {
-      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, absl::StrCat("\"", id, "\" is not an object id (like o12)"));
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          absl::StrCat("\"", id, "\" is not an object id (like o12)"));
     }
     ids.push_back(n);
   }

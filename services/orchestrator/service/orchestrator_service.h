@@ -48,7 +48,8 @@ struct OrchestratorConfig {
 
 class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
  public:
-  OrchestratorServiceImpl(OrchestratorDeps deps, OrchestratorConfig config, prometheus::Registry& registry);
+  OrchestratorServiceImpl(OrchestratorDeps deps, OrchestratorConfig config,
+                          prometheus::Registry& registry);
   // Cancels a running episode and waits for its thread.
   ~OrchestratorServiceImpl() override;
 

@@ -67,8 +67,8 @@ struct ArucoDetector::Impl {
     cv::Mat warped;
     cv::warpPerspective(gray, warped, cv::getPerspectiveTransform(corners, canonical),
                         cv::Size(static_cast<int>(side), static_cast<int>(side)), cv::INTER_LINEAR);
-    const cv::Mat codeword =
-        cv::aruco::Dictionary::getBitsFromByteList(dictionary->bytesList.rowRange(id, id + 1), bits);
+    const cv::Mat codeword = cv::aruco::Dictionary::getBitsFromByteList(
+        dictionary->bytesList.rowRange(id, id + 1), bits);
     std::vector<double> value(static_cast<size_t>(cells * cells));
     std::vector<bool> white(value.size(), false);
     double white_sum = 0, black_sum = 0;
@@ -77,8 +77,9 @@ struct ArucoDetector::Impl {
       for (int c = 0; c < cells; ++c) {
         // The middle quarter of the cell only: at a few pixels per cell its edges blur into the
         // neighbours.
-        const cv::Rect centre(c * kCellPixels + 3 * kCellPixels / 8, r * kCellPixels + 3 * kCellPixels / 8,
-                              kCellPixels / 4, kCellPixels / 4);
+        const cv::Rect centre(c * kCellPixels + 3 * kCellPixels / 8,
+                              r * kCellPixels + 3 * kCellPixels / 8, kCellPixels / 4,
+                              kCellPixels / 4);
         const size_t k = static_cast<size_t>(r * cells + c);
         value[k] = cv::mean(warped(centre))[0];
         const bool border = r == 0 || c == 0 || r == cells - 1 || c == cells - 1;
@@ -94,7 +95,8 @@ struct ArucoDetector::Impl {
     if (contrast > 8) {
       const double threshold = (white_mean + black_mean) / 2;
       for (size_t k = 0; k < value.size(); ++k) {
-        const double margin = (white[k] ? value[k] - threshold : threshold - value[k]) / (contrast / 2);
+        const double margin =
+            (white[k] ? value[k] - threshold : threshold - value[k]) / (contrast / 2);
         if (margin < 0) ++q.cell_errors;
         margin_sum += std::clamp(margin, 0.0, 1.0);
       }
@@ -131,8 +133,8 @@ absl::StatusOr<std::unique_ptr<ArucoDetector>> ArucoDetector::Create(LabelMap la
   detector->impl_->parameters = cv::aruco::DetectorParameters::create();
   for (const auto& [id, label] : detector->labels_) {
     if (id < 0 || id >= detector->impl_->dictionary->bytesList.rows) {
-      return absl::InvalidArgumentError(absl::StrCat("aruco: marker id ", id,
-                                                     " is not in DICT_4X4_250"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("aruco: marker id ", id, " is not in DICT_4X4_250"));
     }
   }
   return detector;
@@ -173,8 +175,8 @@ absl::StatusOr<std::vector<Detection>> ArucoDetector::Detect(const cv::Mat& rgb,
   for (const Marker& m : *markers) {
     auto label = labels_.find(m.id);
     if (label == labels_.end()) continue;  // not one of ours
-    detections.push_back({label->second, m.quality.confidence(),
-                          BoundingBox(m.corners, rgb.cols, rgb.rows), m.id});
+    detections.push_back(
+        {label->second, m.quality.confidence(), BoundingBox(m.corners, rgb.cols, rgb.rows), m.id});
   }
   // Until nothing changes: the faces of one tagged box may only touch through a third.
   for (bool merged = config_.merge_adjacent; merged;) {
@@ -192,9 +194,10 @@ absl::StatusOr<std::vector<Detection>> ArucoDetector::Detect(const cv::Mat& rgb,
       }
     }
   }
-  detections.erase(std::remove_if(detections.begin(), detections.end(),
-                                  [&](const Detection& d) { return d.confidence < min_confidence; }),
-                   detections.end());
+  detections.erase(
+      std::remove_if(detections.begin(), detections.end(),
+                     [&](const Detection& d) { return d.confidence < min_confidence; }),
+      detections.end());
   std::sort(detections.begin(), detections.end(),
             [](const Detection& a, const Detection& b) { return a.confidence > b.confidence; });
   return detections;

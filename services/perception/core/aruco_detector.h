@@ -1,7 +1,7 @@
-// ArUco (DICT_4X4_250) markers as object detections: a tagged tool is found without a trained model.
-// The confidence is measured on each marker — how cleanly its cells read against the dictionary
-// codeword, how square it appears and how many pixels it spans — so partial, occluded, skewed or
-// tiny markers score lower than a clean, face-on one.
+// ArUco (DICT_4X4_250) markers as object detections: a tagged tool is found without a trained
+// model. The confidence is measured on each marker — how cleanly its cells read against the
+// dictionary codeword, how square it appears and how many pixels it spans — so partial, occluded,
+// skewed or tiny markers score lower than a clean, face-on one.
 #ifndef LOSAE_SERVICES_PERCEPTION_CORE_ARUCO_DETECTOR_H_
 #define LOSAE_SERVICES_PERCEPTION_CORE_ARUCO_DETECTOR_H_
 
@@ -19,7 +19,8 @@ struct ArucoConfig {
   double min_confidence = 0.8;
   // Markers spanning at least this many pixels a side get full size credit; smaller ones less.
   double full_confidence_side_px = 16;
-  // Markers of one id whose boxes touch (the top and a side of one tagged box) become one detection.
+  // Markers of one id whose boxes touch (the top and a side of one tagged box) become one
+  // detection.
   bool merge_adjacent = true;
 
   absl::Status Validate() const;

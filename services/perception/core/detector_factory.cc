@@ -10,13 +10,14 @@ std::vector<std::string> DetectorNames() { return {"aruco", "yolo"}; }
 absl::Status DetectorConfig::Validate() const {
   if (detector == "aruco") {
     if (label_map_path.empty()) {
-      return absl::InvalidArgumentError("the aruco detector needs --label_map (a label map or world file)");
+      return absl::InvalidArgumentError(
+          "the aruco detector needs --label_map (a label map or world file)");
     }
     return aruco.Validate();
   }
   if (detector == "yolo") return yolo.Validate();
-  return absl::InvalidArgumentError(absl::StrCat("unknown detector \"", detector, "\" (known: ",
-                                                 absl::StrJoin(DetectorNames(), ", "), ")"));
+  return absl::InvalidArgumentError(absl::StrCat(
+      "unknown detector \"", detector, "\" (known: ", absl::StrJoin(DetectorNames(), ", "), ")"));
 }
 
 absl::StatusOr<std::unique_ptr<Detector>> CreateDetector(const DetectorConfig& config) {

@@ -38,7 +38,8 @@ absl::Status GripperConfig::Validate() const {
     return absl::InvalidArgumentError("gripper: max_opening_m must be in (0, 1) metres");
   }
   if (!(clearance_m >= 0 && 2 * clearance_m < max_opening_m)) {
-    return absl::InvalidArgumentError("gripper: clearance_m must be non-negative and leave an opening");
+    return absl::InvalidArgumentError(
+        "gripper: clearance_m must be non-negative and leave an opening");
   }
   if (!(min_width_m >= 0 && min_width_m < max_opening_m)) {
     return absl::InvalidArgumentError("gripper: min_width_m must be in [0, max_opening_m)");
@@ -47,7 +48,8 @@ absl::Status GripperConfig::Validate() const {
   if (!(trim_percentile >= 0 && trim_percentile < 25)) {
     return absl::InvalidArgumentError("gripper: trim_percentile must be in [0, 25)");
   }
-  if (!(side_factor > 0 && side_factor <= 1)) return absl::InvalidArgumentError("gripper: side_factor must be in (0, 1]");
+  if (!(side_factor > 0 && side_factor <= 1))
+    return absl::InvalidArgumentError("gripper: side_factor must be in (0, 1]");
   return absl::OkStatus();
 }
 
@@ -55,8 +57,8 @@ GraspResult ProposeGrasp(const std::vector<geometry::Vec3>& points_in, const geo
                          const geometry::Vec3& view_in, const GripperConfig& config) {
   GraspResult result;
   if (static_cast<int>(points_in.size()) < config.min_points) {
-    result.rejection_reason = absl::StrCat("only ", points_in.size(), " points on the object (need ",
-                                           config.min_points, ")");
+    result.rejection_reason = absl::StrCat("only ", points_in.size(),
+                                           " points on the object (need ", config.min_points, ")");
     return result;
   }
   std::vector<Vector3d> points;
@@ -129,11 +131,12 @@ GraspResult ProposeGrasp(const std::vector<geometry::Vec3>& points_in, const geo
     if (std::isfinite(narrowest)) {
       result.rejection_reason = absl::StrFormat(
           "too wide: %.3f m across its narrowest graspable axis; the gripper takes %.3f m "
-          "(%.3f m opening less clearance)", narrowest, usable, config.max_opening_m);
+          "(%.3f m opening less clearance)",
+          narrowest, usable, config.max_opening_m);
     } else {
       result.rejection_reason =
-          absl::StrFormat("too thin: %.4f m across; the gripper needs at least %.4f m", thickest_thin,
-                          config.min_width_m);
+          absl::StrFormat("too thin: %.4f m across; the gripper needs at least %.4f m",
+                          thickest_thin, config.min_width_m);
     }
   }
   return result;
@@ -143,8 +146,8 @@ geometry::Se3 GraspPose(const GraspResult& grasp) {
   const Vector3d x = ToEigen(grasp.best.approach_dir).normalized();
   const Vector3d y = ToEigen(grasp.best.closing_dir).normalized();
   const Vector3d z = x.cross(y);
-  return geometry::Se3::FromMatrix(grasp.centre, {x.x(), y.x(), z.x(), x.y(), y.y(), z.y(), x.z(),
-                                                  y.z(), z.z()});
+  return geometry::Se3::FromMatrix(grasp.centre,
+                                   {x.x(), y.x(), z.x(), x.y(), y.y(), z.y(), x.z(), y.z(), z.z()});
 }
 
 cv::Point2d GraspPixel(const geometry::Vec3& centre_camera, const Intrinsics& intrinsics,
@@ -153,7 +156,8 @@ cv::Point2d GraspPixel(const geometry::Vec3& centre_camera, const Intrinsics& in
   if (!intrinsics.Project(centre_camera, &u, &v)) return {-1, -1};
   if (mask.empty()) return {u, v};
   const int col = static_cast<int>(std::floor(u)), row = static_cast<int>(std::floor(v));
-  if (row >= 0 && col >= 0 && row < mask.rows && col < mask.cols && mask.at<uint8_t>(row, col) != 0) {
+  if (row >= 0 && col >= 0 && row < mask.rows && col < mask.cols &&
+      mask.at<uint8_t>(row, col) != 0) {
     return {u, v};
   }
   double best = std::numeric_limits<double>::infinity();

@@ -25,7 +25,8 @@ struct GripperConfig {
   // Thinner than this is not something the jaws can hold reliably.
   double min_width_m = 0.003;
   int min_points = 50;
-  // Width of an axis: the range between these percentiles of the points along it (outliers trimmed).
+  // Width of an axis: the range between these percentiles of the points along it (outliers
+  // trimmed).
   double trim_percentile = 2.0;
   // Quality factor of side grasps relative to top grasps.
   double side_factor = 0.85;
@@ -34,7 +35,7 @@ struct GripperConfig {
 };
 
 struct GraspCandidate {
-  std::string approach;       // "top" or "side"
+  std::string approach;         // "top" or "side"
   geometry::Vec3 approach_dir;  // unit; the direction the gripper moves in
   geometry::Vec3 closing_dir;   // unit; the jaws close along it
   double width = 0;
@@ -50,8 +51,8 @@ struct GraspResult {
   std::vector<GraspCandidate> candidates;  // all four, for the caller's logs
 };
 
-// Points in any frame; `up` points against gravity and `view` from the camera to the object, both in
-// that frame.
+// Points in any frame; `up` points against gravity and `view` from the camera to the object, both
+// in that frame.
 GraspResult ProposeGrasp(const std::vector<geometry::Vec3>& points, const geometry::Vec3& up,
                          const geometry::Vec3& view, const GripperConfig& config);
 

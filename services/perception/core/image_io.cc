@@ -23,8 +23,8 @@ uint32_t BigEndian32(const unsigned char* p) {
 
 absl::Status CheckSide(const char* what, int64_t cols, int64_t rows) {
   if (cols <= 0 || rows <= 0) {
-    return absl::InvalidArgumentError(absl::StrCat(what, ": image size ", cols, "×", rows,
-                                                   " is empty or negative"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, ": image size ", cols, "×", rows, " is empty or negative"));
   }
   if (cols > kMaxImageSide || rows > kMaxImageSide) {
     return absl::InvalidArgumentError(absl::StrCat(what, ": image is ", cols, "×", rows,
@@ -37,9 +37,11 @@ absl::Status CheckSide(const char* what, int64_t cols, int64_t rows) {
 // PNG: the signature, IHDR's size, and the IEND chunk last (a truncated file has none).
 absl::StatusOr<Size2> PngSize(absl::string_view data) {
   static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  static constexpr unsigned char kEnd[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
+  static constexpr unsigned char kEnd[12] = {0,   0,   0,    0,    'I',  'E',
+                                             'N', 'D', 0xae, 0x42, 0x60, 0x82};
   const auto* p = reinterpret_cast<const unsigned char*>(data.data());
-  if (data.size() < 33 || std::memcmp(p, kSignature, 8) != 0 || std::memcmp(p + 12, "IHDR", 4) != 0) {
+  if (data.size() < 33 || std::memcmp(p, kSignature, 8) != 0 ||
+      std::memcmp(p + 12, "IHDR", 4) != 0) {
     return absl::InvalidArgumentError("image: not PNG data (no PNG signature and header)");
   }
   if (std::memcmp(p + data.size() - 12, kEnd, 12) != 0) {
@@ -78,8 +80,8 @@ absl::StatusOr<Size2> JpegSize(absl::string_view data) {
     if (length < 2 || i + 2 + length > n) {
       return absl::InvalidArgumentError("image: corrupt JPEG segment length");
     }
-    const bool frame = marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 && marker != 0xc8 &&
-                       marker != 0xcc;
+    const bool frame =
+        marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 && marker != 0xc8 && marker != 0xcc;
     if (frame) {
       if (length < 8) return absl::InvalidArgumentError("image: corrupt JPEG frame header");
       const int rows = (p[i + 5] << 8) | p[i + 6];
@@ -95,9 +97,8 @@ absl::StatusOr<Size2> JpegSize(absl::string_view data) {
 
 absl::Status CheckDeclaredSize(const Size2& actual, int rows, int cols) {
   if ((rows != 0 && rows != actual.rows) || (cols != 0 && cols != actual.cols)) {
-    return absl::InvalidArgumentError(absl::StrCat("image: declared ", cols, "×", rows,
-                                                   " but the data is ", actual.cols, "×",
-                                                   actual.rows));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "image: declared ", cols, "×", rows, " but the data is ", actual.cols, "×", actual.rows));
   }
   return absl::OkStatus();
 }
@@ -111,9 +112,8 @@ absl::StatusOr<cv::Mat> DecodeImage(absl::string_view data, ImageFormat format, 
     if (absl::Status s = CheckSide("raw RGB", cols, rows); !s.ok()) return s;
     const size_t expected = static_cast<size_t>(rows) * static_cast<size_t>(cols) * 3;
     if (data.size() != expected) {
-      return absl::InvalidArgumentError(absl::StrCat("image: raw RGB of ", cols, "×", rows,
-                                                     " needs ", expected, " bytes, got ",
-                                                     data.size()));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "image: raw RGB of ", cols, "×", rows, " needs ", expected, " bytes, got ", data.size()));
     }
     cv::Mat rgb(rows, cols, CV_8UC3);
     std::memcpy(rgb.data, data.data(), expected);
@@ -124,15 +124,15 @@ absl::StatusOr<cv::Mat> DecodeImage(absl::string_view data, ImageFormat format, 
   if (absl::Status s = CheckDeclaredSize(*size, rows, cols); !s.ok()) return s;
   cv::Mat decoded;
   try {
-    const cv::Mat buffer(1, static_cast<int>(data.size()), CV_8UC1,
-                         const_cast<char*>(data.data()));
+    const cv::Mat buffer(1, static_cast<int>(data.size()), CV_8UC1, const_cast<char*>(data.data()));
     decoded = cv::imdecode(buffer, cv::IMREAD_COLOR);
   } catch (const cv::Exception& e) {
     return absl::InvalidArgumentError(absl::StrCat("image: cannot decode: ", e.what()));
   }
   if (decoded.empty() || decoded.cols != size->cols || decoded.rows != size->rows) {
-    return absl::InvalidArgumentError(
-        format == ImageFormat::kPng ? "image: cannot decode the PNG data" : "image: cannot decode the JPEG data");
+    return absl::InvalidArgumentError(format == ImageFormat::kPng
+                                          ? "image: cannot decode the PNG data"
+                                          : "image: cannot decode the JPEG data");
   }
   cv::Mat rgb;
   cv::cvtColor(decoded, rgb, cv::COLOR_BGR2RGB);

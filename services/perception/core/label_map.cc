@@ -19,19 +19,20 @@ absl::StatusOr<LabelMap> ParseLabelMap(absl::string_view json_text) {
   if (root.contains("waypoints")) {
     absl::StatusOr<world::World> world = world::ParseWorld(json_text);
     if (!world.ok()) {
-      return absl::InvalidArgumentError(absl::StrCat("label map (a world file): ", world.status().message()));
+      return absl::InvalidArgumentError(
+          absl::StrCat("label map (a world file): ", world.status().message()));
     }
     return world::MarkerLabels(*world);
   }
   const nlohmann::json& markers = root.contains("markers") ? root["markers"] : root;
-  if (!markers.is_object()) return absl::InvalidArgumentError("label map: \"markers\" is not an object");
+  if (!markers.is_object())
+    return absl::InvalidArgumentError("label map: \"markers\" is not an object");
   LabelMap labels;
   for (auto it = markers.begin(); it != markers.end(); ++it) {
     int id = -1;
     if (!absl::SimpleAtoi(it.key(), &id) || id < 0 || id > world::kMaxMarkerId) {
-      return absl::InvalidArgumentError(absl::StrCat("label map: \"", it.key(),
-                                                     "\" is not a marker id in 0..",
-                                                     world::kMaxMarkerId));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "label map: \"", it.key(), "\" is not a marker id in 0..", world::kMaxMarkerId));
     }
     if (!it->is_string() || it->get<std::string>().empty()) {
       return absl::InvalidArgumentError(
@@ -50,7 +51,8 @@ absl::StatusOr<LabelMap> LoadLabelMapFile(const std::string& path) {
   text << in.rdbuf();
   absl::StatusOr<LabelMap> labels = ParseLabelMap(text.str());
   if (!labels.ok()) {
-    return absl::Status(labels.status().code(), absl::StrCat(path, ": ", labels.status().message()));
+    return absl::Status(labels.status().code(),
+                        absl::StrCat(path, ": ", labels.status().message()));
   }
   return labels;
 }

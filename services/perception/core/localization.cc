@@ -48,12 +48,15 @@ absl::Status LocalizationConfig::Validate() const {
   if (!(inner_fraction > 0 && inner_fraction <= 1)) {
     return absl::InvalidArgumentError("localisation: inner_fraction must be in (0, 1]");
   }
-  if (!(depth_tolerance_m > 0)) return absl::InvalidArgumentError("localisation: depth_tolerance_m must be positive");
+  if (!(depth_tolerance_m > 0))
+    return absl::InvalidArgumentError("localisation: depth_tolerance_m must be positive");
   if (!(min_depth_m >= 0 && max_depth_m > min_depth_m)) {
     return absl::InvalidArgumentError("localisation: need 0 <= min_depth_m < max_depth_m");
   }
-  if (min_points < 1) return absl::InvalidArgumentError("localisation: min_points must be at least 1");
-  if (!(inlier_radius_m > 0)) return absl::InvalidArgumentError("localisation: inlier_radius_m must be positive");
+  if (min_points < 1)
+    return absl::InvalidArgumentError("localisation: min_points must be at least 1");
+  if (!(inlier_radius_m > 0))
+    return absl::InvalidArgumentError("localisation: inlier_radius_m must be positive");
   if (!(support_band_m >= 0 && support_band_m < 0.5)) {
     return absl::InvalidArgumentError("localisation: support_band_m must be in [0, 0.5)");
   }
@@ -85,7 +88,8 @@ absl::StatusOr<double> SeedDepth(const Box& box, const DepthImage& depth, const 
   size_t best = 0;
   int best_count = -1;
   for (size_t i = 0; i < bins; ++i) {
-    const int count = histogram[i] + (i > 0 ? histogram[i - 1] : 0) + (i + 1 < bins ? histogram[i + 1] : 0);
+    const int count =
+        histogram[i] + (i > 0 ? histogram[i - 1] : 0) + (i + 1 < bins ? histogram[i + 1] : 0);
     if (count > best_count) {
       best_count = count;
       best = i;
@@ -161,7 +165,8 @@ absl::StatusOr<Localization> Localize(const Box& box, const CameraView& view,
       if (d[c] == 0 || (m != nullptr && m[c] == 0)) continue;
       const double z = d[c] / view.depth.scale;
       if (std::abs(z - *seed) > config.depth_tolerance_m) continue;
-      if (support.has_value() && std::abs(PixelHeight(view, r, c) - *support) < config.support_band_m) {
+      if (support.has_value() &&
+          std::abs(PixelHeight(view, r, c) - *support) < config.support_band_m) {
         continue;  // the ground (or table) around the object's foot
       }
       const geometry::Vec3 p = view.intrinsics.BackProject(c + 0.5, r + 0.5, z);
@@ -171,7 +176,8 @@ absl::StatusOr<Localization> Localize(const Box& box, const CameraView& view,
     }
   }
   if (static_cast<int>(xs.size()) < config.min_points) {
-    return absl::NotFoundError(absl::StrCat("only ", xs.size(), " foreground depth readings in the box (need ",
+    return absl::NotFoundError(absl::StrCat("only ", xs.size(),
+                                            " foreground depth readings in the box (need ",
                                             config.min_points, ")"));
   }
   Localization out;
@@ -190,7 +196,8 @@ absl::StatusOr<Localization> Localize(const Box& box, const CameraView& view,
     sum = {sum.x + xs[i], sum.y + ys[i], sum.z + zs[i]};
     ++inliers;
   }
-  out.camera = inliers > 0 ? geometry::Vec3{sum.x / inliers, sum.y / inliers, sum.z / inliers} : median;
+  out.camera =
+      inliers > 0 ? geometry::Vec3{sum.x / inliers, sum.y / inliers, sum.z / inliers} : median;
   if (view.map_T_camera.has_value()) out.map = view.map_T_camera->Apply(out.camera);
   return out;
 }

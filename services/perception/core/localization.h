@@ -39,7 +39,8 @@ absl::StatusOr<double> SeedDepth(const Box& box, const DepthImage& depth, const 
 
 // The map-frame height of the surface (ground, table) under the object: the most common height,
 // in centimetre bins, of the pixels around the box that lie at least 3 cm below the median height
-// of the box's middle. nullopt without a camera pose, or when nothing around the box lies below the object.
+// of the box's middle. nullopt without a camera pose, or when nothing around the box lies below the
+// object.
 std::optional<double> SupportHeight(const Box& box, const CameraView& view, double seed_depth,
                                     const LocalizationConfig& config, double context_fraction);
 // The map-frame height of a pixel's depth reading (needs the camera pose).

@@ -19,8 +19,10 @@ absl::Status SegmentationConfig::Validate() const {
   if (grabcut_iterations < 0 || grabcut_iterations > 20) {
     return absl::InvalidArgumentError("segmentation: grabcut_iterations must be in 0..20");
   }
-  if (grabcut_max_pixels < 64 * 64) return absl::InvalidArgumentError("segmentation: grabcut_max_pixels too small");
-  if (max_points < 1) return absl::InvalidArgumentError("segmentation: max_points must be positive");
+  if (grabcut_max_pixels < 64 * 64)
+    return absl::InvalidArgumentError("segmentation: grabcut_max_pixels too small");
+  if (max_points < 1)
+    return absl::InvalidArgumentError("segmentation: max_points must be positive");
   return absl::OkStatus();
 }
 
@@ -28,17 +30,20 @@ absl::StatusOr<Segmentation> Segment(const cv::Mat& rgb, const Box& box, const C
                                      const SegmentationConfig& config) {
   if (absl::Status s = config.Validate(); !s.ok()) return s;
   if (absl::Status s = view.intrinsics.Validate(); !s.ok()) return s;
-  if (rgb.empty() || rgb.type() != CV_8UC3) return absl::InvalidArgumentError("segmentation: expected an RGB image");
+  if (rgb.empty() || rgb.type() != CV_8UC3)
+    return absl::InvalidArgumentError("segmentation: expected an RGB image");
   if (view.depth.empty() || view.depth.values.size() != rgb.size()) {
-    return absl::InvalidArgumentError("segmentation: the depth image must be aligned with the image");
+    return absl::InvalidArgumentError(
+        "segmentation: the depth image must be aligned with the image");
   }
   absl::StatusOr<double> seed = SeedDepth(box, view.depth, cv::Mat(), config.depth);
   if (!seed.ok()) return seed.status();
   const double tolerance = config.depth.depth_tolerance_m;
   const cv::Rect inside = box.PixelRect(rgb.cols, rgb.rows);
   // Small (distant) objects need a wider margin for the background to have enough samples.
-  const double margin = std::max(config.context_margin,
-                                 config.min_context_px / std::max(1.0, std::min(box.width(), box.height())));
+  const double margin =
+      std::max(config.context_margin,
+               config.min_context_px / std::max(1.0, std::min(box.width(), box.height())));
   const cv::Rect roi = box.Expanded(margin, rgb.cols, rgb.rows).PixelRect(rgb.cols, rgb.rows);
 
   // Seeds from depth: at the object's depth is probably the object (in the box's middle, surely);
@@ -64,7 +69,8 @@ absl::StatusOr<Segmentation> Segment(const cv::Mat& rgb, const Box& box, const C
       } else {
         const double off = std::abs(raw / view.depth.scale - *seed);
         const bool on_support =
-            support.has_value() && std::abs(PixelHeight(view, row, col) - *support) < config.depth.support_band_m;
+            support.has_value() &&
+            std::abs(PixelHeight(view, row, col) - *support) < config.depth.support_band_m;
         if (off <= tolerance) {
           depth_match.at<uint8_t>(r, c) = 255;
           if (on_support) {
@@ -85,7 +91,8 @@ absl::StatusOr<Segmentation> Segment(const cv::Mat& rgb, const Box& box, const C
   Segmentation out;
   cv::Mat foreground;  // in the region
   try {
-    const double shrink = std::min(1.0, std::sqrt(static_cast<double>(config.grabcut_max_pixels) / roi.area()));
+    const double shrink =
+        std::min(1.0, std::sqrt(static_cast<double>(config.grabcut_max_pixels) / roi.area()));
     cv::Mat small_rgb, small_seeds;
     cv::resize(rgb(roi), small_rgb, cv::Size(), shrink, shrink, cv::INTER_AREA);
     cv::resize(seeds, small_seeds, small_rgb.size(), 0, 0, cv::INTER_NEAREST);
@@ -113,7 +120,8 @@ absl::StatusOr<Segmentation> Segment(const cv::Mat& rgb, const Box& box, const C
   if (!out.refined_by_grabcut) {
     foreground = cv::Mat(roi.size(), CV_8UC1, cv::Scalar(0));
     depth_match(cv::Rect(inside.x - roi.x, inside.y - roi.y, inside.width, inside.height))
-        .copyTo(foreground(cv::Rect(inside.x - roi.x, inside.y - roi.y, inside.width, inside.height)));
+        .copyTo(
+            foreground(cv::Rect(inside.x - roi.x, inside.y - roi.y, inside.width, inside.height)));
   }
   // Colour may not carry the object past a depth edge, and a hole is not a 3-D point.
   foreground &= depth_match;
@@ -128,7 +136,8 @@ absl::StatusOr<Segmentation> Segment(const cv::Mat& rgb, const Box& box, const C
       if (label[c] > 0) ++in_box_area[static_cast<size_t>(label[c])];
     }
   }
-  const int keep = static_cast<int>(std::max_element(in_box_area.begin(), in_box_area.end()) - in_box_area.begin());
+  const int keep = static_cast<int>(std::max_element(in_box_area.begin(), in_box_area.end()) -
+                                    in_box_area.begin());
   if (keep == 0 || in_box_area[static_cast<size_t>(keep)] == 0) {
     return absl::NotFoundError("segmentation found no object pixels in the box");
   }
@@ -145,7 +154,8 @@ absl::StatusOr<Segmentation> Segment(const cv::Mat& rgb, const Box& box, const C
     const auto* d = view.depth.values.ptr<uint16_t>(r);
     for (int c = roi.x; c < roi.x + roi.width; c += stride) {
       if (m[c] == 0) continue;
-      const geometry::Vec3 p = view.intrinsics.BackProject(c + 0.5, r + 0.5, d[c] / view.depth.scale);
+      const geometry::Vec3 p =
+          view.intrinsics.BackProject(c + 0.5, r + 0.5, d[c] / view.depth.scale);
       out.points_camera.push_back(p);
       sum = {sum.x + p.x, sum.y + p.y, sum.z + p.z};
     }

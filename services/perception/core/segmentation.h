@@ -1,6 +1,7 @@
 // The target's pixels inside (and around) its box: depth separates the foreground cluster from what
 // lies in front of or behind it, and GrabCut, seeded from that, refines the outline by colour where
-// depth cannot tell (the ground the object stands on). The paper used Fast-SAM; no weights ship here.
+// depth cannot tell (the ground the object stands on). The paper used Fast-SAM; no weights ship
+// here.
 #ifndef LOSAE_SERVICES_PERCEPTION_CORE_SEGMENTATION_H_
 #define LOSAE_SERVICES_PERCEPTION_CORE_SEGMENTATION_H_
 

@@ -34,8 +34,8 @@ absl::Status Box::ValidateIn(int cols, int rows) const {
     if (!std::isfinite(v)) return absl::InvalidArgumentError("box: non-finite coordinate");
   }
   if (x_max <= x_min || y_max <= y_min) {
-    return absl::InvalidArgumentError(absl::StrCat("box: empty (x ", x_min, "..", x_max, ", y ",
-                                                   y_min, "..", y_max, ")"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("box: empty (x ", x_min, "..", x_max, ", y ", y_min, "..", y_max, ")"));
   }
   if (x_min < 0 || y_min < 0 || x_max > cols || y_max > rows) {
     return absl::InvalidArgumentError(absl::StrCat("box (x ", x_min, "..", x_max, ", y ", y_min,

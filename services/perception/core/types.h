@@ -62,9 +62,7 @@ struct DepthImage {
 
   bool empty() const { return values.empty(); }
   // Metres at a pixel, 0 when there is no reading.
-  double MetresAt(int row, int col) const {
-    return values.at<uint16_t>(row, col) / scale;
-  }
+  double MetresAt(int row, int col) const { return values.at<uint16_t>(row, col) / scale; }
 };
 
 // The camera's view: intrinsics, aligned depth, and optionally its pose in the map frame.

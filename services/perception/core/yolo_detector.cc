@@ -25,7 +25,8 @@ absl::StatusOr<std::vector<std::string>> ReadClassNames(const std::string& path)
     const std::string name(absl::StripAsciiWhitespace(line));
     if (!name.empty()) names.push_back(name);
   }
-  if (names.empty()) return absl::InvalidArgumentError(absl::StrCat("yolo: ", path, " names no classes"));
+  if (names.empty())
+    return absl::InvalidArgumentError(absl::StrCat("yolo: ", path, " names no classes"));
   return names;
 }
 
@@ -38,20 +39,23 @@ std::string ShapeString(const cv::Mat& m) {
 
 absl::Status YoloConfig::Validate() const {
   if (model_path.empty()) return absl::InvalidArgumentError("yolo: --model is required");
-  if (class_names_path.empty()) return absl::InvalidArgumentError("yolo: --class_names is required");
+  if (class_names_path.empty())
+    return absl::InvalidArgumentError("yolo: --class_names is required");
   if (input_size < 32 || input_size > 2048 || input_size % 32 != 0) {
     return absl::InvalidArgumentError("yolo: input_size must be a multiple of 32 in 32..2048");
   }
   if (!(min_confidence >= 0 && min_confidence <= 1)) {
     return absl::InvalidArgumentError("yolo: min_confidence must be in [0, 1]");
   }
-  if (!(nms_iou > 0 && nms_iou <= 1)) return absl::InvalidArgumentError("yolo: nms_iou must be in (0, 1]");
+  if (!(nms_iou > 0 && nms_iou <= 1))
+    return absl::InvalidArgumentError("yolo: nms_iou must be in (0, 1]");
   return absl::OkStatus();
 }
 
 Letterbox ComputeLetterbox(int cols, int rows, int input_size) {
   Letterbox lb;
-  lb.scale = std::min(static_cast<double>(input_size) / cols, static_cast<double>(input_size) / rows);
+  lb.scale =
+      std::min(static_cast<double>(input_size) / cols, static_cast<double>(input_size) / rows);
   const int new_cols = static_cast<int>(std::lround(cols * lb.scale));
   const int new_rows = static_cast<int>(std::lround(rows * lb.scale));
   // As Ultralytics pads: centred, the odd pixel at the bottom and right.
@@ -93,11 +97,12 @@ absl::StatusOr<std::unique_ptr<YoloDetector>> YoloDetector::Create(const YoloCon
   try {
     detector->impl_->net = cv::dnn::readNetFromONNX(config.model_path);
   } catch (const cv::Exception& e) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("yolo: ", config.model_path, " is not a model OpenCV DNN can load: ", e.what()));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "yolo: ", config.model_path, " is not a model OpenCV DNN can load: ", e.what()));
   }
   if (detector->impl_->net.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat("yolo: ", config.model_path, " holds no network"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("yolo: ", config.model_path, " holds no network"));
   }
   detector->impl_->net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
   detector->impl_->net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
@@ -105,15 +110,15 @@ absl::StatusOr<std::unique_ptr<YoloDetector>> YoloDetector::Create(const YoloCon
       cv::Mat(config.input_size, config.input_size, CV_8UC3, cv::Scalar(114, 114, 114)), 1 / 255.0);
   absl::StatusOr<cv::Mat> out = detector->impl_->Forward(probe);
   if (!out.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("yolo: ", config.model_path, " does not run on a 1×3×",
-                                                   config.input_size, "×", config.input_size,
-                                                   " input: ", out.status().message()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("yolo: ", config.model_path, " does not run on a 1×3×", config.input_size, "×",
+                     config.input_size, " input: ", out.status().message()));
   }
   const int expected_rows = 4 + static_cast<int>(detector->class_names_.size());
   if (out->dims != 3 || out->size[0] != 1) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "yolo: ", config.model_path, " outputs ", ShapeString(*out),
-        "; a YOLOv8 detection model outputs [1, 4 + classes, candidates]"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("yolo: ", config.model_path, " outputs ", ShapeString(*out),
+                     "; a YOLOv8 detection model outputs [1, 4 + classes, candidates]"));
   }
   if (out->size[1] != expected_rows) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -130,7 +135,8 @@ std::vector<std::string> YoloDetector::Labels() const {
 
 absl::StatusOr<std::vector<Detection>> YoloDetector::Detect(const cv::Mat& rgb,
                                                             double min_confidence) const {
-  if (rgb.empty() || rgb.type() != CV_8UC3) return absl::InvalidArgumentError("yolo: expected an RGB image");
+  if (rgb.empty() || rgb.type() != CV_8UC3)
+    return absl::InvalidArgumentError("yolo: expected an RGB image");
   const int size = config_.input_size;
   const Letterbox lb = ComputeLetterbox(rgb.cols, rgb.rows, size);
   cv::Mat input(size, size, CV_8UC3, cv::Scalar(114, 114, 114));
@@ -138,7 +144,8 @@ absl::StatusOr<std::vector<Detection>> YoloDetector::Detect(const cv::Mat& rgb,
   const int new_cols = static_cast<int>(std::lround(rgb.cols * lb.scale));
   const int new_rows = static_cast<int>(std::lround(rgb.rows * lb.scale));
   cv::resize(rgb, resized, cv::Size(new_cols, new_rows), 0, 0, cv::INTER_LINEAR);
-  resized.copyTo(input(cv::Rect(static_cast<int>(lb.pad_x), static_cast<int>(lb.pad_y), new_cols, new_rows)));
+  resized.copyTo(
+      input(cv::Rect(static_cast<int>(lb.pad_x), static_cast<int>(lb.pad_y), new_cols, new_rows)));
   // The image is already RGB, the order YOLOv8 was trained on: no channel swap.
   absl::StatusOr<cv::Mat> out = impl_->Forward(cv::dnn::blobFromImage(input, 1 / 255.0));
   if (!out.ok()) return out.status();

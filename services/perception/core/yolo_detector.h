@@ -24,7 +24,8 @@ struct YoloConfig {
   absl::Status Validate() const;
 };
 
-// Where the original image sits in the letterboxed input: input = original * scale + (pad_x, pad_y).
+// Where the original image sits in the letterboxed input: input = original * scale + (pad_x,
+// pad_y).
 struct Letterbox {
   double scale = 1;
   double pad_x = 0;

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "common/geometry/pose_v1.h"
 #include "common/runtime/grpc_status.h"
 #include "services/perception/core/image_io.h"
 
@@ -31,26 +32,14 @@ absl::StatusOr<geometry::Se3> PoseFromProto(const v1::Pose& pose) {
     if (!std::isfinite(v)) return absl::InvalidArgumentError("camera_pose: non-finite value");
   }
   const double norm = std::sqrt(q.w() * q.w() + q.x() * q.x() + q.y() * q.y() + q.z() * q.z());
-  if (norm < 1e-9) return absl::InvalidArgumentError("camera_pose: the rotation quaternion is zero");
-  return geometry::Se3{{p.x(), p.y(), p.z()}, geometry::Normalized({q.w(), q.x(), q.y(), q.z()})};
+  if (norm < 1e-9)
+    return absl::InvalidArgumentError("camera_pose: the rotation quaternion is zero");
+  return geometry::PoseFromV1(pose);
 }
 
-void PointToProto(const geometry::Vec3& p, v1::Point3* out) {
-  out->set_x(p.x);
-  out->set_y(p.y);
-  out->set_z(p.z);
+Box BoxFromProto(const v1::BoundingBox& box) {
+  return {box.x_min(), box.y_min(), box.x_max(), box.y_max()};
 }
-
-void PoseToProto(const geometry::Se3& pose, const char* frame, v1::Pose* out) {
-  PointToProto(pose.t, out->mutable_position());
-  out->mutable_rotation()->set_w(pose.q.w);
-  out->mutable_rotation()->set_x(pose.q.x);
-  out->mutable_rotation()->set_y(pose.q.y);
-  out->mutable_rotation()->set_z(pose.q.z);
-  out->set_frame(frame);
-}
-
-Box BoxFromProto(const v1::BoundingBox& box) { return {box.x_min(), box.y_min(), box.x_max(), box.y_max()}; }
 
 void BoxToProto(const Box& box, v1::BoundingBox* out) {
   out->set_x_min(box.x_min);
@@ -84,7 +73,8 @@ absl::StatusOr<DecodedView> DecodeView(const v1::Image& image, const v1::DepthIm
     }
     return view;
   }
-  if (intrinsics == nullptr) return absl::InvalidArgumentError("depth was given without intrinsics");
+  if (intrinsics == nullptr)
+    return absl::InvalidArgumentError("depth was given without intrinsics");
   absl::StatusOr<DepthImage> decoded_depth =
       DecodeDepth(depth->data(), depth->rows(), depth->cols(), depth->depth_scale());
   if (!decoded_depth.ok()) return decoded_depth.status();
@@ -118,7 +108,8 @@ absl::Status PerceptionServiceImpl::DoDetect(const v1::DetectRequest& request,
   if (request.has_min_confidence()) {
     min_confidence = request.min_confidence();
     if (!(min_confidence >= 0 && min_confidence <= 1)) {
-      return absl::InvalidArgumentError(absl::StrCat("min_confidence must be in [0, 1], got ", min_confidence));
+      return absl::InvalidArgumentError(
+          absl::StrCat("min_confidence must be in [0, 1], got ", min_confidence));
     }
   }
   absl::StatusOr<DecodedView> view =
@@ -142,8 +133,8 @@ absl::Status PerceptionServiceImpl::DoDetect(const v1::DetectRequest& request,
     absl::StatusOr<Localization> where = Localize(d.box, *view->camera, config_.localization);
     if (!where.ok()) continue;
     out->set_has_position(true);
-    PointToProto(where->camera, out->mutable_position_camera());
-    if (where->map.has_value()) PointToProto(*where->map, out->mutable_position_map());
+    geometry::PointToV1(where->camera, out->mutable_position_camera());
+    if (where->map.has_value()) geometry::PointToV1(*where->map, out->mutable_position_map());
   }
   response->set_detector(detector_->name());
   response->set_inference_seconds(absl::ToDoubleSeconds(absl::Now() - start));
@@ -155,11 +146,13 @@ absl::Status PerceptionServiceImpl::DoSegmentAndGrasp(const v1::SegmentAndGraspR
   if (!request.has_depth() || request.depth().data().empty()) {
     return absl::InvalidArgumentError("SegmentAndGrasp needs the aligned depth image");
   }
-  if (!request.has_intrinsics()) return absl::InvalidArgumentError("SegmentAndGrasp needs the intrinsics");
-  if (!request.has_box()) return absl::InvalidArgumentError("SegmentAndGrasp needs the object's box");
-  absl::StatusOr<DecodedView> view = DecodeView(
-      request.image(), &request.depth(), &request.intrinsics(),
-      request.has_camera_pose() ? &request.camera_pose() : nullptr);
+  if (!request.has_intrinsics())
+    return absl::InvalidArgumentError("SegmentAndGrasp needs the intrinsics");
+  if (!request.has_box())
+    return absl::InvalidArgumentError("SegmentAndGrasp needs the object's box");
+  absl::StatusOr<DecodedView> view =
+      DecodeView(request.image(), &request.depth(), &request.intrinsics(),
+                 request.has_camera_pose() ? &request.camera_pose() : nullptr);
   if (!view.ok()) return view.status();
   const Box box = BoxFromProto(request.box());
   if (absl::Status s = box.ValidateIn(view->rgb.cols, view->rgb.rows); !s.ok()) return s;
@@ -173,16 +166,17 @@ absl::Status PerceptionServiceImpl::DoSegmentAndGrasp(const v1::SegmentAndGraspR
   }
   response->set_mask_png(EncodePng(segmentation->mask));
   response->set_point_count(static_cast<int>(segmentation->points_camera.size()));
-  PointToProto(segmentation->centroid_camera, response->mutable_centroid_camera());
+  geometry::PointToV1(segmentation->centroid_camera, response->mutable_centroid_camera());
   // Gravity in the camera frame: from the pose when known, else the camera held level (y down).
   geometry::Vec3 up = {0, -1, 0};
   if (camera.map_T_camera.has_value()) {
-    PointToProto(camera.map_T_camera->Apply(segmentation->centroid_camera), response->mutable_centroid_map());
+    geometry::PointToV1(camera.map_T_camera->Apply(segmentation->centroid_camera),
+                        response->mutable_centroid_map());
     const geometry::Se3 camera_R_map = {{0, 0, 0}, camera.map_T_camera->Inverse().q};
     up = camera_R_map.Apply({0, 0, 1});
   }
-  const GraspResult grasp = ProposeGrasp(segmentation->points_camera, up,
-                                         segmentation->centroid_camera, config_.gripper);
+  const GraspResult grasp =
+      ProposeGrasp(segmentation->points_camera, up, segmentation->centroid_camera, config_.gripper);
   response->set_grasp_found(grasp.found);
   if (!grasp.found) {
     response->set_rejection_reason(grasp.rejection_reason);
@@ -190,9 +184,9 @@ absl::Status PerceptionServiceImpl::DoSegmentAndGrasp(const v1::SegmentAndGraspR
   }
   v1::Grasp* out = response->mutable_grasp();
   const geometry::Se3 camera_T_grasp = GraspPose(grasp);
-  PoseToProto(camera_T_grasp, "camera", out->mutable_pose_camera());
+  geometry::PoseToV1(camera_T_grasp, "camera", out->mutable_pose_camera());
   if (camera.map_T_camera.has_value()) {
-    PoseToProto(*camera.map_T_camera * camera_T_grasp, "map", out->mutable_pose_map());
+    geometry::PoseToV1(*camera.map_T_camera * camera_T_grasp, "map", out->mutable_pose_map());
   }
   out->set_width(grasp.best.width);
   out->set_quality(grasp.best.quality);

@@ -5,7 +5,8 @@
 namespace losae::perception::testing {
 
 geometry::Se3 ToSe3(const sim::CameraPose& pose) {
-  return geometry::Se3::FromMatrix({pose.position.x, pose.position.y, pose.position.z}, pose.rotation);
+  return geometry::Se3::FromMatrix({pose.position.x, pose.position.y, pose.position.z},
+                                   pose.rotation);
 }
 
 CameraView Scene::Camera() const {
@@ -82,7 +83,8 @@ void CorruptDepth(cv::Mat* depth_mm, double hole_fraction, double sigma_base_m,
 sim::CameraPose CameraFacing(const sim::Point3d& base, double size, double range, double azimuth,
                              double height) {
   const sim::Point3d centre = {base.x, base.y, base.z + size / 2};
-  const double horizontal = std::sqrt(std::max(0.01, range * range - (height - centre.z) * (height - centre.z)));
+  const double horizontal =
+      std::sqrt(std::max(0.01, range * range - (height - centre.z) * (height - centre.z)));
   const sim::Point3d eye = {centre.x + horizontal * std::cos(azimuth),
                             centre.y + horizontal * std::sin(azimuth), height};
   return sim::CameraPose::LookAt(eye, centre);

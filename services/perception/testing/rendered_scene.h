@@ -16,9 +16,9 @@ namespace losae::perception::testing {
 
 struct SceneTruth {
   int box_index = -1;
-  cv::Mat mask;                      // the object's visible pixels
-  Box box;                           // their bounding box
-  geometry::Vec3 surface_camera;     // centroid of the visible surface, camera frame
+  cv::Mat mask;                   // the object's visible pixels
+  Box box;                        // their bounding box
+  geometry::Vec3 surface_camera;  // centroid of the visible surface, camera frame
   geometry::Vec3 surface_map;
   int visible_pixels = 0;
 };

@@ -37,10 +37,10 @@ class PermutationSolver final : public Solver {
   absl::StatusOr<Solution> Solve(const Instance& instance, const RouteObjective& objective,
                                  const SolverOptions& options) const override {
     if (instance.n > options.permutation_max_stops) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "solver \"permutation\" refuses ", instance.n, " stops (limit ",
-          options.permutation_max_stops, "): it scores all n! orders (",
-          instance.n, "! is too many); use \"exact\" or \"heuristic\""));
+      return absl::InvalidArgumentError(
+          absl::StrCat("solver \"permutation\" refuses ", instance.n, " stops (limit ",
+                       options.permutation_max_stops, "): it scores all n! orders (", instance.n,
+                       "! is too many); use \"exact\" or \"heuristic\""));
     }
     std::vector<int> order(static_cast<size_t>(instance.n));
     std::iota(order.begin(), order.end(), 0);
@@ -69,14 +69,14 @@ class ExactSolver final : public Solver {
                                  const SolverOptions& options) const override {
     const int n = instance.n;
     if (n > options.exact_max_stops) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("solver \"exact\" refuses ", n, " stops (limit ", options.exact_max_stops,
-                       "); use \"heuristic\" or \"auto\""));
+      return absl::InvalidArgumentError(absl::StrCat("solver \"exact\" refuses ", n,
+                                                     " stops (limit ", options.exact_max_stops,
+                                                     "); use \"heuristic\" or \"auto\""));
     }
     if (n > 30 || ExactSolverBytes(n) > options.exact_max_memory_bytes) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "solver \"exact\" would need ", ExactSolverBytes(n) >> 20, " MiB for ", n,
-          " stops (limit ", options.exact_max_memory_bytes >> 20, " MiB)"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("solver \"exact\" would need ", ExactSolverBytes(n) >> 20, " MiB for ", n,
+                       " stops (limit ", options.exact_max_memory_bytes >> 20, " MiB)"));
     }
     if (n == 0) return Finish(instance, objective, {}, true, name());
 
@@ -100,8 +100,8 @@ class ExactSolver final : public Solver {
         const int k = __builtin_ctzll(missing);
         const LegTerms terms =
             objective.Terms(instance.score[static_cast<size_t>(k)], visited, mass[set]);
-        const double rest = to_go[(set | (size_t{1} << k)) * width + static_cast<size_t>(k)] +
-                            terms.constant;
+        const double rest =
+            to_go[(set | (size_t{1} << k)) * width + static_cast<size_t>(k)] + terms.constant;
         for (size_t members = set; members != 0; members &= members - 1) {
           const int j = __builtin_ctzll(members);
           const double candidate = rest + terms.distance_weight * instance.Distance(j, k);
@@ -115,10 +115,9 @@ class ExactSolver final : public Solver {
     int current = -1;
     double best = kInfinity;
     for (int k = 0; k < n; ++k) {
-      const double candidate =
-          objective.LegCost(instance.start_distance[static_cast<size_t>(k)],
-                            instance.score[static_cast<size_t>(k)], 0, 0.0) +
-          to_go[(size_t{1} << k) * width + static_cast<size_t>(k)];
+      const double candidate = objective.LegCost(instance.start_distance[static_cast<size_t>(k)],
+                                                 instance.score[static_cast<size_t>(k)], 0, 0.0) +
+                               to_go[(size_t{1} << k) * width + static_cast<size_t>(k)];
       if (candidate < best - kTieTolerance) {
         best = candidate;
         current = k;
@@ -157,8 +156,7 @@ class HeuristicSolver final : public Solver {
 
   class Search {
    public:
-    Search(const Instance& instance, const RouteObjective& objective,
-           const SolverOptions& options)
+    Search(const Instance& instance, const RouteObjective& objective, const SolverOptions& options)
         : instance_(instance),
           objective_(objective),
           options_(options),
@@ -199,7 +197,8 @@ class HeuristicSolver final : public Solver {
    private:
     bool Exhausted() {
       if (work_ >= work_budget_) return true;
-      if (stop_at_deadline_ && ++clock_checks_ % 64 == 0 && std::chrono::steady_clock::now() >= deadline_) {
+      if (stop_at_deadline_ && ++clock_checks_ % 64 == 0 &&
+          std::chrono::steady_clock::now() >= deadline_) {
         work_budget_ = work_;  // out of time: stop everywhere from now on
         return true;
       }

@@ -24,8 +24,9 @@ struct SolverOptions {
   // Hard cap on the heuristic; its rounds are otherwise bounded by count, so that a seed gives the
   // same answer whenever the cap is not reached.
   int time_budget_ms = 150;
-  // The wall clock also ends the heuristic at the budget (a latency guarantee for the service). Off,
-  // only the work budget does: the same plan however loaded the machine (evaluations need that).
+  // The wall clock also ends the heuristic at the budget (a latency guarantee for the service).
+  // Off, only the work budget does: the same plan however loaded the machine (evaluations need
+  // that).
   bool stop_at_deadline = true;
   uint64_t seed = 1;
   // Perturbation rounds of the heuristic without improvement before it stops.

@@ -35,7 +35,8 @@ absl::StatusOr<std::unique_ptr<Embeddings>> Embeddings::Open(const std::string& 
     return absl::DataLossError(absl::StrCat(path, ": too short to be a word-vector file"));
   }
   // Populated now, so the first query after load does not pay for page faults.
-  void* map = mmap(nullptr, static_cast<size_t>(info.st_size), PROT_READ, MAP_SHARED | MAP_POPULATE, fd, 0);
+  void* map =
+      mmap(nullptr, static_cast<size_t>(info.st_size), PROT_READ, MAP_SHARED | MAP_POPULATE, fd, 0);
   close(fd);
   if (map == MAP_FAILED) return absl::InternalError(absl::StrCat("mmap ", path, " failed"));
   std::unique_ptr<Embeddings> e(new Embeddings());
@@ -128,8 +129,8 @@ absl::Status WriteEmbeddings(const std::string& path,
   for (size_t pad = written; pad < Align4(written); ++pad) out.put('\0');
   for (const auto& [word, vector] : words) {
     if (vector.size() != dim) {
-      return absl::InvalidArgumentError(absl::StrCat("vector of \"", word, "\" has ",
-                                                     vector.size(), " dimensions, not ", dim));
+      return absl::InvalidArgumentError(
+          absl::StrCat("vector of \"", word, "\" has ", vector.size(), " dimensions, not ", dim));
     }
     double norm = 0;
     for (float x : vector) norm += static_cast<double>(x) * x;

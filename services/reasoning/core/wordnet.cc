@@ -6,8 +6,8 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <fstream>
 #include <sstream>
@@ -52,7 +52,8 @@ absl::StatusOr<std::unique_ptr<WordNet>> WordNet::Open(const std::string& dir) {
   struct stat info {};
   fstat(fd, &info);
   // Populated now, so the first query after load does not pay for page faults.
-  void* map = mmap(nullptr, static_cast<size_t>(info.st_size), PROT_READ, MAP_SHARED | MAP_POPULATE, fd, 0);
+  void* map =
+      mmap(nullptr, static_cast<size_t>(info.st_size), PROT_READ, MAP_SHARED | MAP_POPULATE, fd, 0);
   close(fd);
   if (map == MAP_FAILED) return absl::InternalError(absl::StrCat("mmap ", data_path, " failed"));
   wn->data_ = static_cast<const char*>(map);
@@ -75,8 +76,12 @@ std::vector<uint32_t> WordNet::Senses(absl::string_view lemma) const {
   }
   // Regular plurals, the detachment rules of WordNet's morphy for nouns.
   for (auto [suffix, replacement] : {std::pair<const char*, const char*>{"ies", "y"},
-                                     {"ches", "ch"}, {"shes", "sh"}, {"ses", "s"}, {"xes", "x"},
-                                     {"zes", "z"}, {"s", ""}}) {
+                                     {"ches", "ch"},
+                                     {"shes", "sh"},
+                                     {"ses", "s"},
+                                     {"xes", "x"},
+                                     {"zes", "z"},
+                                     {"s", ""}}) {
     const absl::string_view s(suffix);
     if (key.size() > s.size() + 1 && absl::string_view(key).substr(key.size() - s.size()) == s) {
       found = index_.find(absl::StrCat(key.substr(0, key.size() - s.size()), replacement));
@@ -95,8 +100,7 @@ Synset WordNet::Read(uint32_t offset) const {
   const absl::string_view line(begin, end == nullptr ? data_size_ - offset : end - begin);
   const size_t bar = line.find(" | ");
   if (bar != absl::string_view::npos) synset.gloss = std::string(line.substr(bar + 3));
-  std::vector<absl::string_view> f =
-      absl::StrSplit(line.substr(0, bar), ' ', absl::SkipEmpty());
+  std::vector<absl::string_view> f = absl::StrSplit(line.substr(0, bar), ' ', absl::SkipEmpty());
   // offset lex_filenum ss_type w_cnt(hex) [word lex_id]... p_cnt [ptr offset pos st]...
   if (f.size() < 4) return synset;
   int words = 0;
@@ -176,7 +180,8 @@ double WordNet::WuPalmer(const std::vector<AncestorMap>& a,
         const int sum = da + it->second;
         if (best_sum >= 0 && sum > best_sum) continue;
         const int depth = Depth(ancestor);
-        if (best_sum < 0 || sum < best_sum || depth > lcs_depth || (depth == lcs_depth && ancestor < lcs)) {
+        if (best_sum < 0 || sum < best_sum || depth > lcs_depth ||
+            (depth == lcs_depth && ancestor < lcs)) {
           best_sum = sum;
           lcs = ancestor;
           lcs_depth = depth;

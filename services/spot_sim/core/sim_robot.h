@@ -157,7 +157,7 @@ class SimRobot {
  private:
   struct Motion {
     uint32_t id = 0;
-    std::vector<Point3d> path;  // polyline in the map, z unused
+    std::vector<Point3d> path;           // polyline in the map, z unused
     std::vector<std::string> waypoints;  // for navigation: the route's waypoints
     double length = 0;
     double start_odometer = 0;

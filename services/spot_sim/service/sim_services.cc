@@ -23,8 +23,8 @@
 #include "bosdyn/api/robot_state.grpc.pb.h"
 #include "bosdyn/api/time_sync.grpc.pb.h"
 #include "common/geometry/se3.h"
-#include "common/spot_client/pose_proto.h"
 #include "common/runtime/grpc_status.h"
+#include "common/spot_client/pose_proto.h"
 #include "google/protobuf/util/time_util.h"
 #include "grpcpp/server_context.h"
 #include "losae/v1/sim_control.grpc.pb.h"
@@ -186,15 +186,16 @@ class AuthServiceImpl final : public api::AuthService::Service {
                             api::GetAuthTokenResponse* response) override {
     const Timestamp received = Now();
     Latency(s_->robot);
-    absl::StatusOr<std::string> token = request->token().empty()
-                                            ? s_->robot->Login(request->username(), request->password())
-                                            : s_->robot->Refresh(request->token());
+    absl::StatusOr<std::string> token =
+        request->token().empty() ? s_->robot->Login(request->username(), request->password())
+                                 : s_->robot->Refresh(request->token());
     if (token.ok()) {
       response->set_status(api::GetAuthTokenResponse::STATUS_OK);
       response->set_token(*token);
     } else {
-      response->set_status(request->token().empty() ? api::GetAuthTokenResponse::STATUS_INVALID_LOGIN
-                                                    : api::GetAuthTokenResponse::STATUS_INVALID_TOKEN);
+      response->set_status(request->token().empty()
+                               ? api::GetAuthTokenResponse::STATUS_INVALID_LOGIN
+                               : api::GetAuthTokenResponse::STATUS_INVALID_TOKEN);
     }
     Header(*request, response, received);
     return grpc::Status::OK;
@@ -554,9 +555,9 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
     if (!command.ok()) {
       response->set_status(command.status().code() == absl::StatusCode::kFailedPrecondition
                                ? api::RobotCommandResponse::STATUS_NOT_POWERED_ON
-                               : command.status().code() == absl::StatusCode::kUnimplemented
-                                     ? api::RobotCommandResponse::STATUS_UNSUPPORTED
-                                     : api::RobotCommandResponse::STATUS_INVALID_REQUEST);
+                           : command.status().code() == absl::StatusCode::kUnimplemented
+                               ? api::RobotCommandResponse::STATUS_UNSUPPORTED
+                               : api::RobotCommandResponse::STATUS_INVALID_REQUEST);
       response->set_message(std::string(command.status().message()));
       return grpc::Status::OK;
     }
@@ -599,8 +600,9 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
         const MotionFeedback walk = s_->robot->WalkFeedback(command.motion);
         auto* mobility = sync->mutable_mobility_command_feedback();
         mobility->mutable_se2_trajectory_feedback()->set_status(
-            walk.status == MotionStatus::kReached ? api::SE2TrajectoryCommand::Feedback::STATUS_AT_GOAL
-                                                  : api::SE2TrajectoryCommand::Feedback::STATUS_GOING_TO_GOAL);
+            walk.status == MotionStatus::kReached
+                ? api::SE2TrajectoryCommand::Feedback::STATUS_AT_GOAL
+                : api::SE2TrajectoryCommand::Feedback::STATUS_GOING_TO_GOAL);
         mobility->set_status(walk.status == MotionStatus::kFailed
                                  ? api::RobotCommandFeedbackStatus::STATUS_COMMAND_OVERRIDDEN
                                  : api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
@@ -715,8 +717,10 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
   absl::Status ArmCartesian(const api::ArmCartesianCommand::Request& request) {
     const auto& trajectory = request.pose_trajectory_in_task();
     if (trajectory.points_size() == 0) return absl::InvalidArgumentError("empty arm trajectory");
-    Se3 root_T_task = request.has_root_tform_task() ? spot::PoseFromProto(request.root_tform_task()) : Se3{};
-    Se3 root_T_hand = root_T_task * spot::PoseFromProto(trajectory.points(trajectory.points_size() - 1).pose());
+    Se3 root_T_task =
+        request.has_root_tform_task() ? spot::PoseFromProto(request.root_tform_task()) : Se3{};
+    Se3 root_T_hand =
+        root_T_task * spot::PoseFromProto(trajectory.points(trajectory.points_size() - 1).pose());
     const std::string& root = request.root_frame_name();
     Se3 body_T_hand = root_T_hand;
     if (root == "odom" || root == "vision") {
@@ -816,7 +820,8 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
     const Timestamp received = Now();
     if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
     Localize(response->mutable_localization());
-    FrameTree(s_->robot, nullptr, response->mutable_robot_kinematics()->mutable_transforms_snapshot());
+    FrameTree(s_->robot, nullptr,
+              response->mutable_robot_kinematics()->mutable_transforms_snapshot());
     Header(*request, response, received);
     return grpc::Status::OK;
   }
@@ -843,11 +848,11 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
     }
     absl::StatusOr<uint32_t> id = s_->robot->NavigateTo(request->destination_waypoint_id());
     if (!id.ok()) {
-      response->set_status(
-          id.status().code() == absl::StatusCode::kNotFound
-              ? gn::NavigateToResponse::STATUS_UNKNOWN_WAYPOINT
-              : absl::StrContains(id.status().message(), "no path") ? gn::NavigateToResponse::STATUS_NO_PATH
-                                                                    : gn::NavigateToResponse::STATUS_ROBOT_IMPAIRED);
+      response->set_status(id.status().code() == absl::StatusCode::kNotFound
+                               ? gn::NavigateToResponse::STATUS_UNKNOWN_WAYPOINT
+                           : absl::StrContains(id.status().message(), "no path")
+                               ? gn::NavigateToResponse::STATUS_NO_PATH
+                               : gn::NavigateToResponse::STATUS_ROBOT_IMPAIRED);
       if (id.status().code() == absl::StatusCode::kNotFound) {
         response->add_error_waypoint_ids(request->destination_waypoint_id());
       }
@@ -877,13 +882,12 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
         response->set_status(gn::NavigationFeedbackResponse::STATUS_REACHED_GOAL);
         break;
       case MotionStatus::kFailed:
-        response->set_status(feedback.failure == "stuck"
-                                 ? gn::NavigationFeedbackResponse::STATUS_STUCK
-                             : feedback.failure == "unknown command"
-                                 ? gn::NavigationFeedbackResponse::STATUS_UNKNOWN
-                             : feedback.failure == "overridden by a newer command"
-                                 ? gn::NavigationFeedbackResponse::STATUS_COMMAND_OVERRIDDEN
-                                 : gn::NavigationFeedbackResponse::STATUS_ROBOT_IMPAIRED);
+        response->set_status(
+            feedback.failure == "stuck"             ? gn::NavigationFeedbackResponse::STATUS_STUCK
+            : feedback.failure == "unknown command" ? gn::NavigationFeedbackResponse::STATUS_UNKNOWN
+            : feedback.failure == "overridden by a newer command"
+                ? gn::NavigationFeedbackResponse::STATUS_COMMAND_OVERRIDDEN
+                : gn::NavigationFeedbackResponse::STATUS_ROBOT_IMPAIRED);
         break;
     }
     Header(*request, response, received);
@@ -899,7 +903,8 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
     for (const world::Waypoint& w : world.waypoints) {
       gn::Waypoint* out = response->mutable_graph()->add_waypoints();
       out->set_id(w.id);
-      out->mutable_annotations()->set_name(w.room.empty() ? w.id : absl::StrCat(w.id, " (", w.room, ")"));
+      out->mutable_annotations()->set_name(w.room.empty() ? w.id
+                                                          : absl::StrCat(w.id, " (", w.room, ")"));
       ko_T_waypoint[w.id] = Se3::FromYaw(w.x, w.y, 0, 0);
       spot::PoseToProto(ko_T_waypoint[w.id].Inverse(), out->mutable_waypoint_tform_ko());
     }
@@ -907,7 +912,8 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
       gn::Edge* out = response->mutable_graph()->add_edges();
       out->mutable_id()->set_from_waypoint(e.from);
       out->mutable_id()->set_to_waypoint(e.to);
-      spot::PoseToProto(ko_T_waypoint[e.from].Inverse() * ko_T_waypoint[e.to], out->mutable_from_tform_to());
+      spot::PoseToProto(ko_T_waypoint[e.from].Inverse() * ko_T_waypoint[e.to],
+                        out->mutable_from_tform_to());
       if (e.length.has_value()) out->mutable_annotations()->mutable_cost()->set_value(*e.length);
     }
     Header(*request, response, received);
@@ -921,8 +927,9 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
     const BodyPose body = s_->robot->body();
     for (const world::Waypoint& w : s_->robot->world().waypoints) {
       if (w.id != waypoint) continue;
-      spot::PoseToProto(Se3::FromYaw(w.x, w.y, 0, 0).Inverse() * Se3::FromYaw(body.x, body.y, 0, body.yaw),
-              localization->mutable_waypoint_tform_body());
+      spot::PoseToProto(
+          Se3::FromYaw(w.x, w.y, 0, 0).Inverse() * Se3::FromYaw(body.x, body.y, 0, body.yaw),
+          localization->mutable_waypoint_tform_body());
     }
     *localization->mutable_timestamp() = Now();
   }
@@ -940,8 +947,8 @@ class SimControlImpl final : public v1::SimControl::Service {
       if (!parsed.ok()) return runtime::ToGrpcStatus(parsed.status());
       world = *std::move(parsed);
     }
-    absl::Status status = s_->robot->Reset(std::move(world), request->seed(),
-                                           request->start_waypoint_id());
+    absl::Status status =
+        s_->robot->Reset(std::move(world), request->seed(), request->start_waypoint_id());
     if (!status.ok()) return runtime::ToGrpcStatus(status);
     {
       std::lock_guard<std::mutex> lock(s_->mu);
@@ -955,7 +962,8 @@ class SimControlImpl final : public v1::SimControl::Service {
   grpc::Status PlaceObject(grpc::ServerContext*, const v1::PlaceObjectRequest* request,
                            v1::PlaceObjectResponse*) override {
     return runtime::ToGrpcStatus(s_->robot->PlaceObject(
-        {request->label(), request->waypoint_id(),
+        {request->label(),
+         request->waypoint_id(),
          {request->position().x(), request->position().y(), request->position().z()},
          request->marker_id()}));
   }
