@@ -3,7 +3,7 @@
 # pids in a run folder; the simulated Spot as the robot.
 #   tools/stack.sh up [--world FILE] [--run-dir DIR]   start and wait for every health check
 #   tools/stack.sh down | status | logs [SERVICE]
-# Also LOSAE_WORLD, LOSAE_RUN_DIR, LOSAE_BUILD_DIR. With OPENAI_API_KEY set, reasoning uses the LLM
+# Also LOSAE_WORLD, LOSAE_RUN_DIR, LOSAE_BUILD_DIR, LOSAE_ORCHESTRATOR_FLAGS (extra flags). With OPENAI_API_KEY set, reasoning uses the LLM
 # (the key is passed through the environment, never written to the run folder).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -74,7 +74,7 @@ case "$command" in
     start perception "$build/services/perception/losae-perception" --label_map "$world"
     for name in spot-sim planning reasoning perception; do wait_healthy "$name"; done
     start orchestrator "$build/services/orchestrator/losae-orchestrator" --db "$run_dir/orchestrator.db" \
-      --robot_username losae --robot_password_file "$run_dir/robot-password"
+      --robot_username losae --robot_password_file "$run_dir/robot-password" ${LOSAE_ORCHESTRATOR_FLAGS:-}
     wait_healthy orchestrator
     ;;
   down)

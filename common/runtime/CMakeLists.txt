@@ -11,3 +11,12 @@ losae_library(NAME runtime SOURCES server.cc server_options.cc
               DEPS losae::config losae::logging losae::metrics losae::grpc_status losae::proto
                    gRPC::grpc++ absl::status absl::statusor absl::strings absl::time
               PRIVATE_DEPS gRPC::grpc++_reflection)
+
+# Client side of the same: plaintext, TLS or mutual TLS, and the orchestrator's bearer token.
+losae_library(NAME channel SOURCES channel.cc
+              DEPS losae::config gRPC::grpc++ absl::status absl::statusor absl::strings)
+
+# Bearer tokens and per-client rate limits in front of an API.
+losae_library(NAME access_gate SOURCES access_gate.cc
+              DEPS losae::config losae::security absl::statusor
+              PRIVATE_DEPS losae::logging gRPC::grpc++ prometheus-cpp::core absl::strings absl::time)

@@ -1,5 +1,6 @@
 #include "common/runtime/server.h"
 
+#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 
@@ -73,15 +74,38 @@ absl::Status ConfigureProcess(const ServerOptions& options) {
   return absl::OkStatus();
 }
 
+namespace {
+
+// Camera frames are megabyte messages, several per second through each service. With glibc's
+// defaults each one is a fresh mmap (or heap growth that is trimmed right after), so every frame
+// page-faults its buffers in again — measured: that, not the work, dominated a simulated search.
+// Keeping freed memory in the heap makes a frame's buffers reuse the last frame's pages.
+void KeepFrameBuffersInHeap() {
+#ifdef __GLIBC__
+  static const bool done = [] {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    mallopt(M_TOP_PAD, 16 << 20);
+    return true;
+  }();
+  (void)done;
+#endif
+}
+
+}  // namespace
+
 absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options,
                                                       std::vector<ServiceRegistration> services) {
   if (absl::Status status = options.Validate(); !status.ok()) return status;
+  KeepFrameBuffersInHeap();
   // Reflection describes services from protobuf's generated pool; gRPC's own health service is
   // built on upb, so the project's compiled health.proto must be linked in and registered.
   (void)grpc::health::v1::HealthCheckRequest::descriptor();
 
   grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  // The plugin registers itself for every server built after this in the process; a service runs
+  // one server per process, so the flag is per service.
+  if (options.reflection) grpc::reflection::InitProtoReflectionServerBuilderPlugin();
 
   std::unique_ptr<Server> server(new Server());
   if (options.metrics_port >= 0) {

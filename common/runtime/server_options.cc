@@ -59,6 +59,8 @@ void AddServerFlags(config::FlagSet& flags, ServerOptions* options) {
   flags.AddString("tls_key", &options->tls_key, "PEM private key of --tls_cert");
   flags.AddString("tls_client_ca", &options->tls_client_ca,
                   "PEM CA that client certificates must chain to (mutual TLS)");
+  flags.AddBool("reflection", &options->reflection,
+                "serve gRPC reflection (grpcurl without .proto files)");
 }
 
 }  // namespace losae::runtime

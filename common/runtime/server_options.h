@@ -30,6 +30,8 @@ struct ServerOptions {
   std::string tls_cert;
   std::string tls_key;
   std::string tls_client_ca;
+  // gRPC server reflection (grpcurl lists and describes the services without .proto files).
+  bool reflection = true;
 
   absl::Status Validate() const;
 };

@@ -14,8 +14,12 @@ int main(int argc, char** argv) {
   losae::spot::RobotConfig robot;
   robot.client_name = "losae-orchestrator";
   std::string password_file;
-  orch::ClientConfig reasoning{"127.0.0.1:50053"}, planning{"127.0.0.1:50054"},
-      perception{"127.0.0.1:50052"};
+  orch::ClientConfig reasoning, planning, perception;
+  reasoning.channel.address = "127.0.0.1:50053";
+  planning.channel.address = "127.0.0.1:50054";
+  perception.channel.address = "127.0.0.1:50052";
+  losae::runtime::ChannelOptions service_tls;  // the same CA and client certificate for all three
+  losae::runtime::AccessConfig access;
   std::string db_path = "orchestrator.db";
   orch::OrchestratorConfig config;
   losae::config::FlagSet flags(
@@ -29,9 +33,11 @@ int main(int argc, char** argv) {
   flags.AddString("robot_username", &robot.username, "robot user (default $LOSAE_ROBOT_USERNAME)");
   flags.AddString("robot_password_file", &password_file,
                   "file with the robot password (default $LOSAE_ROBOT_PASSWORD)");
-  flags.AddString("reasoning_addr", &reasoning.address, "losae-reasoning");
-  flags.AddString("planning_addr", &planning.address, "losae-planning");
-  flags.AddString("perception_addr", &perception.address, "losae-perception");
+  flags.AddString("reasoning_addr", &reasoning.channel.address, "losae-reasoning");
+  flags.AddString("planning_addr", &planning.channel.address, "losae-planning");
+  flags.AddString("perception_addr", &perception.channel.address, "losae-perception");
+  losae::runtime::AddChannelFlags(flags, "service_", &service_tls);
+  losae::runtime::AddAccessFlags(flags, &access);
   flags.AddString("db", &db_path, "SQLite file of the object memory and the episodes");
   flags.AddDouble("min_confidence", &config.episode.min_confidence,
                   "detection threshold during a search");
@@ -44,6 +50,10 @@ int main(int argc, char** argv) {
                     "how fast the memory of where a target was found fades");
   flags.AddDuration("episode_deadline", &config.episode_deadline,
                     "an episode is cancelled after this long");
+  flags.AddInt("plan_budget_ms", &config.episode.plan_budget_ms,
+               "heuristic planning budget per (re-)plan (0: the planning service's default)");
+  flags.AddDouble("side_view_distance_m", &config.episode.side_view_distance_m,
+                  "scan: side views this far from a remembered object (0: none)");
   flags.AddInt("sweep_steps", &config.explore.sweep_steps,
                "exploration: camera positions per 120° sweep");
   flags.AddInt("headings", &config.explore.headings, "exploration: body headings per waypoint");
@@ -69,12 +79,35 @@ int main(int argc, char** argv) {
     losae::log::Warning("episodes interrupted by the last shutdown marked FAILED",
                         {{"count", *interrupted}});
   }
+  for (orch::ClientConfig* client : {&reasoning, &planning, &perception}) {
+    client->channel.tls_ca = service_tls.tls_ca;
+    client->channel.tls_cert = service_tls.tls_cert;
+    client->channel.tls_key = service_tls.tls_key;
+  }
+  auto reasoning_client = orch::MakeGrpcReasoningClient(reasoning);
+  auto planning_client = orch::MakeGrpcPlanningClient(planning);
+  auto perception_client = orch::MakeGrpcPerceptionClient(perception);
+  for (const absl::Status& s :
+       {reasoning_client.status(), planning_client.status(), perception_client.status()}) {
+    if (!s.ok()) {
+      losae::log::Error("cannot set up the service clients", {{"error", s}});
+      return 2;
+    }
+  }
+  absl::StatusOr<std::unique_ptr<losae::runtime::AccessGate>> gate =
+      losae::runtime::AccessGate::Create(access, *losae::runtime::MetricsRegistry(),
+                                         "losae.v1.SearchOrchestrator");
+  if (!gate.ok()) {
+    losae::log::Error("access control", {{"error", gate.status()}});
+    return 2;
+  }
   orch::OrchestratorDeps deps{[robot] { return losae::spot::MakeGrpcRobot(robot); },
-                              orch::MakeGrpcReasoningClient(reasoning),
-                              orch::MakeGrpcPlanningClient(planning),
-                              orch::MakeGrpcPerceptionClient(perception),
+                              *std::move(reasoning_client),
+                              *std::move(planning_client),
+                              *std::move(perception_client),
                               *std::move(memory),
-                              *std::move(store)};
+                              *std::move(store),
+                              *std::move(gate)};
   orch::OrchestratorServiceImpl service(std::move(deps), config,
                                         *losae::runtime::MetricsRegistry());
   return losae::runtime::RunServer(

@@ -78,7 +78,8 @@ int Main() {
             {"--robot_addr=" + sim.address(), "--robot_username=op",
              "--robot_password_file=" + dir + "/password",
              "--reasoning_addr=" + reasoning.address(), "--planning_addr=" + planning.address(),
-             "--perception_addr=" + perception.address(), "--db=" + dir + "/orchestrator.db"});
+             "--perception_addr=" + perception.address(), "--db=" + dir + "/orchestrator.db",
+             "--rate_limit=false"});
   auto stub = v1::SearchOrchestrator::NewStub(
       grpc::CreateChannel(orchestrator.address(), grpc::InsecureChannelCredentials()));
   auto sim_stub = v1::SimControl::NewStub(

@@ -58,6 +58,7 @@ class FakeRobot final : public spot::Robot {
     image.rgb.assign(12, 0);
     image.depth_mm.assign(4, 0);
     image.fx = image.fy = 1;
+    image.odom_T_camera = geometry::Se3::FromYaw(pose.x, pose.y, 0.5, pose.yaw);
     return image;
   }
   absl::Status GraspAtPixel(double, double) override {
@@ -116,14 +117,14 @@ class FakePlanning final : public PlanningClient {
   int calls = 0;
 };
 
-// Sees the target when the robot stands at its waypoint.
+// Sees the target in a frame taken at its waypoint (from where the camera was, as perception
+// would: detection runs while the robot already moves on).
 class FakePerception final : public PerceptionClient {
  public:
-  explicit FakePerception(FakeRobot* robot) : robot_(robot) {}
   absl::StatusOr<v1::DetectResponse> Detect(const v1::DetectRequest& r) override {
     v1::DetectResponse response;
     if (!target_waypoint.empty() &&
-        std::abs(robot_->pose.x - 5.0 * (target_waypoint[1] - '0')) < 2.0) {
+        std::abs(r.camera_pose().position().x() - 5.0 * (target_waypoint[1] - '0')) < 2.0) {
       v1::Detection* d = response.add_detections();
       d->set_label(r.labels(0));
       d->set_confidence(0.95);
@@ -143,9 +144,6 @@ class FakePerception final : public PerceptionClient {
     return response;
   }
   std::string target_waypoint;
-
- private:
-  FakeRobot* robot_;
 };
 
 class EpisodeRunnerTest : public ::testing::Test {
@@ -157,7 +155,7 @@ class EpisodeRunnerTest : public ::testing::Test {
     auto robot = std::make_unique<FakeRobot>();
     robot_ = robot.get();
     session_ = *RobotSession::Start(std::move(robot), {});
-    perception_ = std::make_unique<FakePerception>(robot_);
+    perception_ = std::make_unique<FakePerception>();
     // Remembered: a hammer at w1, a bucket at w2, a hose at w3; the robot stands at w0.
     for (auto [label, w] : std::vector<std::pair<const char*, const char*>>{
              {"hammer", "w1"}, {"bucket", "w2"}, {"hose", "w3"}}) {

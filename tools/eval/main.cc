@@ -14,6 +14,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
+#include "common/runtime/channel.h"
 #include "common/config/flags.h"
 #include "common/world/world.h"
 #include "grpcpp/client_context.h"
@@ -44,7 +45,11 @@ struct Flags {
   double stop_mass = 0.95;
   int plan_budget_ms = 10;
   std::string reasoning_addr = "127.0.0.1:50053";
-  std::string orchestrator_addr = "127.0.0.1:50051";
+  losae::runtime::ChannelOptions orchestrator = [] {
+    losae::runtime::ChannelOptions o;
+    o.address = "127.0.0.1:50051";
+    return o;
+  }();
   std::string sim_addr = "127.0.0.1:50060";
   std::string wordnet = "/usr/share/wordnet";
 };
@@ -245,8 +250,10 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
                                                   const std::vector<world::World>& worlds,
                                                   const std::vector<std::string>& world_paths,
                                                   const Flags& f) {
-  auto orchestrator = v1::SearchOrchestrator::NewStub(
-      grpc::CreateChannel(f.orchestrator_addr, grpc::InsecureChannelCredentials()));
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> orchestrator_channel =
+      losae::runtime::MakeChannel(f.orchestrator);
+  if (!orchestrator_channel.ok()) return orchestrator_channel.status();
+  auto orchestrator = v1::SearchOrchestrator::NewStub(*orchestrator_channel);
   auto sim =
       v1::SimControl::NewStub(grpc::CreateChannel(f.sim_addr, grpc::InsecureChannelCredentials()));
   std::vector<EpisodeResult> results;
@@ -383,7 +390,8 @@ int main(int argc, char** argv) {
   flags.AddInt("plan-budget-ms", &f.plan_budget_ms, "offline: heuristic planning budget per plan");
   flags.AddString("reasoning-addr", &f.reasoning_addr,
                   "losae-reasoning, for the openai, cache and fake backends");
-  flags.AddString("orchestrator-addr", &f.orchestrator_addr, "sim: losae-orchestrator");
+  flags.AddString("orchestrator-addr", &f.orchestrator.address, "sim: losae-orchestrator");
+  losae::runtime::AddChannelFlags(flags, "orchestrator_", &f.orchestrator, /*with_token=*/true);
   flags.AddString("sim-addr", &f.sim_addr, "sim: losae-spot-sim");
   flags.AddString("wordnet", &f.wordnet, "offline: WordNet directory");
   losae::config::ParseOrExit(flags, argc, argv);

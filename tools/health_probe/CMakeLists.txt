@@ -1,2 +1,2 @@
 losae_executable(NAME losae-health-probe SOURCES main.cc
-                 DEPS losae::config losae::proto gRPC::grpc++ absl::strings absl::time)
+                 DEPS losae::config losae::channel losae::proto gRPC::grpc++ absl::strings absl::time)

@@ -7,11 +7,12 @@
 #include "common/config/flags.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/client_context.h"
-#include "grpcpp/create_channel.h"
-#include "grpcpp/security/credentials.h"
+#include "common/runtime/channel.h"
+#include "grpcpp/channel.h"
 
 int main(int argc, char** argv) {
-  std::string addr;
+  losae::runtime::ChannelOptions channel_options;
+  std::string& addr = channel_options.address;
   std::string service;
   absl::Duration timeout = absl::Seconds(2);
   losae::config::FlagSet flags("losae-health-probe",
@@ -19,14 +20,21 @@ int main(int argc, char** argv) {
   flags.AddString("addr", &addr, "HOST:PORT of the server");
   flags.AddString("service", &service, "service name to check (empty = the whole server)");
   flags.AddDuration("timeout", &timeout, "deadline of the check");
+  // In a container these read the service's own LOSAE_TLS_CERT/LOSAE_TLS_KEY, so the probe passes
+  // a mutual-TLS check with the service's certificate.
+  losae::runtime::AddChannelFlags(flags, "", &channel_options);
   losae::config::ParseOrExit(flags, argc, argv);
   if (addr.empty()) {
     std::fputs("losae-health-probe: --addr HOST:PORT is required\n", stderr);
     return 2;
   }
 
-  auto channel = grpc::CreateChannel(addr, grpc::InsecureChannelCredentials());
-  auto stub = grpc::health::v1::Health::NewStub(channel);
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = losae::runtime::MakeChannel(channel_options);
+  if (!channel.ok()) {
+    std::fprintf(stderr, "losae-health-probe: %s\n", std::string(channel.status().message()).c_str());
+    return 2;
+  }
+  auto stub = grpc::health::v1::Health::NewStub(*channel);
   grpc::ClientContext context;
   context.set_deadline(absl::ToChronoTime(absl::Now() + timeout));
   grpc::health::v1::HealthCheckRequest request;

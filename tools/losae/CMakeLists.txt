@@ -21,7 +21,7 @@ losae_library(NAME cli_detect SOURCES detect_command.cc
                            opencv_imgproc absl::str_format)
 losae_library(NAME cli_orchestrator SOURCES orchestrator_command.cc episode_plot.cc
               DEPS losae::config losae::world losae::proto gRPC::grpc++
-              PRIVATE_DEPS losae::grpc_status opencv_imgcodecs opencv_imgproc absl::str_format)
+              PRIVATE_DEPS losae::channel losae::grpc_status opencv_imgcodecs opencv_imgproc absl::str_format)
 losae_executable(NAME losae SOURCES main.cc
                  DEPS losae::cli_world losae::cli_plan losae::cli_score losae::cli_robot
                       losae::cli_detect losae::cli_orchestrator)

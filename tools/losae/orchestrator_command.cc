@@ -17,6 +17,8 @@
 #include "google/protobuf/util/json_util.h"
 #include "google/protobuf/util/time_util.h"
 #include "grpcpp/client_context.h"
+#include "common/runtime/channel.h"
+#include "grpcpp/channel.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
 #include "losae/v1/orchestrator.grpc.pb.h"
@@ -48,9 +50,10 @@ std::string StateName(v1::EpisodeState state) {
   return name.substr(std::string("EPISODE_STATE_").size());
 }
 
-std::unique_ptr<v1::SearchOrchestrator::Stub> Orchestrator(const std::string& addr) {
-  return v1::SearchOrchestrator::NewStub(
-      grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
+using ChannelPtr = std::shared_ptr<grpc::Channel>;
+
+std::unique_ptr<v1::SearchOrchestrator::Stub> Orchestrator(const ChannelPtr& channel) {
+  return v1::SearchOrchestrator::NewStub(channel);
 }
 
 void PrintSummary(const v1::Episode& e) {
@@ -82,7 +85,7 @@ void PrintSummary(const v1::Episode& e) {
   }
 }
 
-int Explore(const std::string& addr, const std::string& waypoints, bool json) {
+int Explore(const ChannelPtr& addr, const std::string& waypoints, bool json) {
   auto stub = Orchestrator(addr);
   grpc::ClientContext context;
   v1::ExploreRequest request;
@@ -127,7 +130,7 @@ v1::EpisodeState Follow(grpc::ClientReader<v1::EpisodeEvent>* reader, bool json,
   return state;
 }
 
-int Find(const std::string& addr, const v1::FindObjectRequest& request, bool json) {
+int Find(const ChannelPtr& addr, const v1::FindObjectRequest& request, bool json) {
   auto stub = Orchestrator(addr);
   grpc::ClientContext context;
   auto reader = stub->FindObject(&context, request);
@@ -145,7 +148,7 @@ int Find(const std::string& addr, const v1::FindObjectRequest& request, bool jso
   return state == v1::EPISODE_STATE_SUCCEEDED ? 0 : 3;
 }
 
-int Episodes(const std::string& addr, int limit, bool json) {
+int Episodes(const ChannelPtr& addr, int limit, bool json) {
   auto stub = Orchestrator(addr);
   grpc::ClientContext context;
   v1::ListEpisodesRequest request;
@@ -168,7 +171,7 @@ int Episodes(const std::string& addr, int limit, bool json) {
   return 0;
 }
 
-int Episode(const std::string& addr, const std::string& id, const std::string& plot,
+int Episode(const ChannelPtr& addr, const std::string& id, const std::string& plot,
             const std::string& world_path, bool json, bool watch) {
   auto stub = Orchestrator(addr);
   if (watch) {
@@ -210,7 +213,7 @@ int Episode(const std::string& addr, const std::string& id, const std::string& p
   return 0;
 }
 
-int Objects(const std::string& addr, const std::string& label, const std::string& waypoint,
+int Objects(const ChannelPtr& addr, const std::string& label, const std::string& waypoint,
             bool json) {
   auto stub = Orchestrator(addr);
   grpc::ClientContext context;
@@ -235,7 +238,7 @@ int Objects(const std::string& addr, const std::string& label, const std::string
   return 0;
 }
 
-int Cancel(const std::string& addr, const std::string& id) {
+int Cancel(const ChannelPtr& addr, const std::string& id) {
   auto stub = Orchestrator(addr);
   grpc::ClientContext context;
   v1::CancelEpisodeRequest request;
@@ -247,7 +250,7 @@ int Cancel(const std::string& addr, const std::string& id) {
   return 0;
 }
 
-int Forget(const std::string& addr, const std::vector<std::string>& ids, bool all) {
+int Forget(const ChannelPtr& addr, const std::vector<std::string>& ids, bool all) {
   auto stub = Orchestrator(addr);
   grpc::ClientContext context;
   v1::ForgetObjectsRequest request;
@@ -263,13 +266,17 @@ int Forget(const std::string& addr, const std::vector<std::string>& ids, bool al
 }  // namespace
 
 int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
-  std::string addr = "127.0.0.1:50051", method, solver, plot, world, label, waypoint;
+  runtime::ChannelOptions server;
+  server.address = "127.0.0.1:50051";
+  std::string& addr_flag = server.address;
+  std::string method, solver, plot, world, label, waypoint;
   bool replan = false, no_grasp = false, no_approach = false, no_return = false, json = false,
        watch = false, all = false;
   double min_confidence = -1, stop_mass = -1;
   int limit = 20;
   config::FlagSet flags(absl::StrCat("losae ", verb), "Talk to losae-orchestrator.");
-  flags.AddString("addr", &addr, "losae-orchestrator");
+  flags.AddString("addr", &addr_flag, "losae-orchestrator");
+  runtime::AddChannelFlags(flags, "", &server, /*with_token=*/true);
   flags.AddString(
       "method", &method,
       "find: losae | expected_distance | room_search | hottest_object | hottest_waypoint");
@@ -306,8 +313,10 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
     std::fprintf(stderr, "usage: losae %s\n", text);
     return 2;
   };
+  absl::StatusOr<ChannelPtr> addr = runtime::MakeChannel(server);
+  if (!addr.ok()) return Fail(absl::StrCat("losae ", verb), addr.status());
   if (verb == "explore")
-    return n == 0 ? Explore(addr, waypoint, json) : usage("explore [--waypoint W1,W2] [--addr A]");
+    return n == 0 ? Explore(*addr, waypoint, json) : usage("explore [--waypoint W1,W2] [--addr A]");
   if (verb == "find") {
     if (n != 1) return usage("find TARGET [--method M] [--replan] [--no_grasp] [--json]");
     v1::FindObjectRequest request;
@@ -320,20 +329,20 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
     if (no_return) request.set_return_to_start(false);
     if (min_confidence >= 0) request.set_min_confidence(min_confidence);
     if (stop_mass >= 0) request.set_stop_mass(stop_mass);
-    return Find(addr, request, json);
+    return Find(*addr, request, json);
   }
   if (verb == "episodes")
-    return n == 0 ? Episodes(addr, limit, json) : usage("episodes [--limit N]");
+    return n == 0 ? Episodes(*addr, limit, json) : usage("episodes [--limit N]");
   if (verb == "episode") {
-    return n == 1 ? Episode(addr, (*positional)[0], plot, world, json, watch)
+    return n == 1 ? Episode(*addr, (*positional)[0], plot, world, json, watch)
                   : usage("episode ID [--watch] [--plot out.png --world F] [--json]");
   }
   if (verb == "objects")
-    return n == 0 ? Objects(addr, label, waypoint, json)
+    return n == 0 ? Objects(*addr, label, waypoint, json)
                   : usage("objects [--label L] [--waypoint W]");
-  if (verb == "cancel") return n == 1 ? Cancel(addr, (*positional)[0]) : usage("cancel ID");
+  if (verb == "cancel") return n == 1 ? Cancel(*addr, (*positional)[0]) : usage("cancel ID");
   if (verb == "forget") {
-    return (n > 0) != all ? Forget(addr, *positional, all) : usage("forget ID... | forget --all");
+    return (n > 0) != all ? Forget(*addr, *positional, all) : usage("forget ID... | forget --all");
   }
   return usage("explore | find | episodes | episode | objects | forget | cancel");
 }

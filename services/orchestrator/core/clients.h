@@ -9,6 +9,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "common/runtime/channel.h"
 #include "losae/v1/perception.pb.h"
 #include "losae/v1/planning.pb.h"
 #include "losae/v1/reasoning.pb.h"
@@ -42,15 +43,15 @@ class PerceptionClient {
 };
 
 struct ClientConfig {
-  std::string address;
+  runtime::ChannelOptions channel;  // address and TLS
   absl::Duration deadline = absl::Seconds(20);
   int attempts = 3;  // on UNAVAILABLE
   absl::Duration first_backoff = absl::Milliseconds(200);
 };
 
-std::unique_ptr<ReasoningClient> MakeGrpcReasoningClient(const ClientConfig& config);
-std::unique_ptr<PlanningClient> MakeGrpcPlanningClient(const ClientConfig& config);
-std::unique_ptr<PerceptionClient> MakeGrpcPerceptionClient(const ClientConfig& config);
+absl::StatusOr<std::unique_ptr<ReasoningClient>> MakeGrpcReasoningClient(const ClientConfig& config);
+absl::StatusOr<std::unique_ptr<PlanningClient>> MakeGrpcPlanningClient(const ClientConfig& config);
+absl::StatusOr<std::unique_ptr<PerceptionClient>> MakeGrpcPerceptionClient(const ClientConfig& config);
 
 }  // namespace losae::orchestrator
 

@@ -1,6 +1,8 @@
 #include "services/orchestrator/core/episode_runner.h"
 
 #include <cmath>
+#include <future>
+#include <memory>
 #include <set>
 
 #include "absl/strings/match.h"
@@ -37,6 +39,9 @@ absl::Status EpisodeConfig::Validate() const {
   }
   if (!(found_prior_weight >= 0 && found_prior_weight < 1))
     return absl::InvalidArgumentError("found_prior_weight must be in [0, 1)");
+  if (plan_budget_ms < 0) return absl::InvalidArgumentError("plan_budget_ms must be >= 0");
+  if (!(side_view_distance_m >= 0))
+    return absl::InvalidArgumentError("side_view_distance_m must be >= 0 (0: no side views)");
   if (found_prior_half_life <= absl::ZeroDuration())
     return absl::InvalidArgumentError("found_prior_half_life must be positive");
   return absl::OkStatus();
@@ -154,6 +159,7 @@ bool EpisodeRunner::Plan(const std::string& from, const std::map<std::string, do
   request.set_solver(req.solver().empty() ? "auto" : req.solver());
   // The planner orders every stop; the give-up rule is applied here as stops are visited.
   request.mutable_params()->set_stop_mass(1.0);
+  request.mutable_params()->set_time_budget_ms(config_.plan_budget_ms);
   std::map<std::string, double> original;
   for (const Instance& inst : instances_) original[inst.object.waypoint_id] += inst.probability;
   std::set<std::string> labels;
@@ -223,16 +229,72 @@ bool EpisodeRunner::Plan(const std::string& from, const std::map<std::string, do
   return true;
 }
 
+namespace {
+
+// Keeps one detection in flight while the robot aims and captures the next frame: the capture
+// (robot) and the detection (perception) of consecutive frames overlap instead of taking turns.
+class DetectionPipeline {
+ public:
+  DetectionPipeline(PerceptionClient* perception, v1::StopResult* result)
+      : perception_(perception), result_(result) {}
+  DetectionPipeline(const DetectionPipeline&) = delete;
+  DetectionPipeline& operator=(const DetectionPipeline&) = delete;
+  ~DetectionPipeline() {
+    if (pending_.valid()) pending_.wait();
+  }
+
+  // Starts detecting `capture`; returns the previous frame's target detection, if it had one (the
+  // new frame is then left unread).
+  std::optional<v1::Detection> Submit(v1::DetectRequest capture, v1::DetectRequest* found_view) {
+    std::optional<v1::Detection> previous = Drain(found_view);
+    if (previous) return previous;
+    pending_capture_ = std::make_unique<v1::DetectRequest>(std::move(capture));
+    pending_ = std::async(std::launch::async,
+                          [perception = perception_, request = pending_capture_.get()] {
+                            return perception->Detect(*request);
+                          });
+    return std::nullopt;
+  }
+
+  // Waits for the frame in flight: its target detection with a position, if any.
+  std::optional<v1::Detection> Drain(v1::DetectRequest* found_view) {
+    if (!pending_.valid()) return std::nullopt;
+    absl::StatusOr<v1::DetectResponse> detected = pending_.get();
+    if (!detected.ok()) {
+      result_->set_skip_reason(absl::StrCat("detection failed: ", detected.status().message()));
+      return std::nullopt;
+    }
+    for (const v1::Detection& d : detected->detections()) {
+      *result_->add_detections() = d;
+      if (d.has_position()) {
+        *found_view = std::move(*pending_capture_);
+        return d;
+      }
+    }
+    return std::nullopt;
+  }
+
+ private:
+  PerceptionClient* perception_;
+  v1::StopResult* result_;
+  std::unique_ptr<v1::DetectRequest> pending_capture_;
+  std::future<absl::StatusOr<v1::DetectResponse>> pending_;
+};
+
+}  // namespace
+
 std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint,
                                                  v1::StopResult* result,
                                                  v1::DetectRequest* capture_out) {
   const v1::FindObjectRequest& req = episode_.request();
   const double min_confidence =
       req.has_min_confidence() ? req.min_confidence() : config_.min_confidence;
-  // One look at `object` (and around it): the target's detection with a position, if any.
+  DetectionPipeline pipeline(deps_.perception, result);
+  // Looks at `object` (and around it); returns the target's detection with a position once one of
+  // the frames so far shows it. The last frame may still be in flight.
   auto look = [&](const geometry::Vec3& object) -> std::optional<v1::Detection> {
     for (double offset : config_.scan_yaw_offsets) {
-      if (cancelled_.load()) return std::nullopt;
+      if (cancelled_.load()) return pipeline.Drain(capture_out);
       if (absl::Status s = deps_.robot->LookAt(object, offset); !s.ok()) continue;
       absl::StatusOr<v1::DetectRequest> capture = deps_.robot->Capture();
       if (!capture.ok()) {
@@ -241,17 +303,8 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint,
       }
       capture->set_min_confidence(min_confidence);
       capture->add_labels(req.target_label());
-      absl::StatusOr<v1::DetectResponse> detected = deps_.perception->Detect(*capture);
-      if (!detected.ok()) {
-        result->set_skip_reason(absl::StrCat("detection failed: ", detected.status().message()));
-        continue;
-      }
-      for (const v1::Detection& d : detected->detections()) {
-        *result->add_detections() = d;
-        if (d.has_position()) {
-          *capture_out = *std::move(capture);
-          return d;
-        }
+      if (std::optional<v1::Detection> d = pipeline.Submit(*std::move(capture), capture_out)) {
+        return d;
       }
     }
     return std::nullopt;
@@ -263,6 +316,8 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint,
   for (const geometry::Vec3& object : here) {
     if (std::optional<v1::Detection> d = look(object)) return d;
   }
+  // Every frame is read before the robot walks anywhere: the target may be in the last one.
+  if (std::optional<v1::Detection> d = pipeline.Drain(capture_out)) return d;
   // Not in sight from the waypoint: the remembered object itself may hide it. Look again from the
   // side, a step off the line of sight.
   for (const geometry::Vec3& object : here) {
@@ -275,6 +330,7 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint,
                                         object.y + config_.side_view_distance_m * std::sin(a), 0};
       if (!deps_.robot->WalkNear(viewpoint, 0.0).ok()) continue;
       if (std::optional<v1::Detection> d = look(object)) return d;
+      if (std::optional<v1::Detection> d = pipeline.Drain(capture_out)) return d;
     }
   }
   return std::nullopt;

@@ -28,6 +28,8 @@ struct EpisodeConfig {
   double approach_standoff_m = 0.4;
   // Where a target was last found weighs in with this share, halving every half-life.
   double found_prior_weight = 0.6;
+  // The heuristic planner's budget for each plan and re-plan; 0: the planning service's default.
+  int plan_budget_ms = 0;
   absl::Duration found_prior_half_life = absl::Hours(24);
   // Extra camera yaws around each remembered object at a stop.
   std::vector<double> scan_yaw_offsets = {0.0, -0.4, 0.4};

@@ -3,10 +3,10 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "common/runtime/channel.h"
 #include "common/runtime/grpc_status.h"
 #include "grpcpp/client_context.h"
-#include "grpcpp/create_channel.h"
-#include "grpcpp/security/credentials.h"
+#include "grpcpp/channel.h"
 #include "losae/v1/perception.grpc.pb.h"
 #include "losae/v1/planning.grpc.pb.h"
 #include "losae/v1/reasoning.grpc.pb.h"
@@ -34,17 +34,13 @@ absl::StatusOr<Response> Call(const ClientConfig& config, const char* name, cons
       backoff = backoff * 2;
     }
   }
-  return runtime::FromGrpcStatus(status, absl::StrCat(name, " at ", config.address));
-}
-
-std::shared_ptr<grpc::Channel> Channel(const ClientConfig& config) {
-  return grpc::CreateChannel(config.address, grpc::InsecureChannelCredentials());
+  return runtime::FromGrpcStatus(status, absl::StrCat(name, " at ", config.channel.address));
 }
 
 class GrpcReasoning final : public ReasoningClient {
  public:
-  explicit GrpcReasoning(const ClientConfig& config)
-      : config_(config), stub_(v1::ReasoningService::NewStub(Channel(config))) {}
+  GrpcReasoning(const ClientConfig& config, std::shared_ptr<grpc::Channel> channel)
+      : config_(config), stub_(v1::ReasoningService::NewStub(std::move(channel))) {}
   absl::StatusOr<v1::ScoreObjectsResponse> ScoreObjects(const v1::ScoreObjectsRequest& r) override {
     return Call<v1::ScoreObjectsResponse>(
         config_, "reasoning.ScoreObjects", r,
@@ -68,8 +64,8 @@ class GrpcReasoning final : public ReasoningClient {
 
 class GrpcPlanning final : public PlanningClient {
  public:
-  explicit GrpcPlanning(const ClientConfig& config)
-      : config_(config), stub_(v1::PlanningService::NewStub(Channel(config))) {}
+  GrpcPlanning(const ClientConfig& config, std::shared_ptr<grpc::Channel> channel)
+      : config_(config), stub_(v1::PlanningService::NewStub(std::move(channel))) {}
   absl::StatusOr<v1::PlanSearchResponse> PlanSearch(const v1::PlanSearchRequest& r) override {
     return Call<v1::PlanSearchResponse>(
         config_, "planning.PlanSearch", r,
@@ -83,8 +79,8 @@ class GrpcPlanning final : public PlanningClient {
 
 class GrpcPerception final : public PerceptionClient {
  public:
-  explicit GrpcPerception(const ClientConfig& config)
-      : config_(config), stub_(v1::PerceptionService::NewStub(Channel(config))) {}
+  GrpcPerception(const ClientConfig& config, std::shared_ptr<grpc::Channel> channel)
+      : config_(config), stub_(v1::PerceptionService::NewStub(std::move(channel))) {}
   absl::StatusOr<v1::DetectResponse> Detect(const v1::DetectRequest& r) override {
     return Call<v1::DetectResponse>(
         config_, "perception.Detect", r,
@@ -104,14 +100,20 @@ class GrpcPerception final : public PerceptionClient {
 
 }  // namespace
 
-std::unique_ptr<ReasoningClient> MakeGrpcReasoningClient(const ClientConfig& config) {
-  return std::make_unique<GrpcReasoning>(config);
+absl::StatusOr<std::unique_ptr<ReasoningClient>> MakeGrpcReasoningClient(const ClientConfig& config) {
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = runtime::MakeChannel(config.channel);
+  if (!channel.ok()) return channel.status();
+  return std::make_unique<GrpcReasoning>(config, *std::move(channel));
 }
-std::unique_ptr<PlanningClient> MakeGrpcPlanningClient(const ClientConfig& config) {
-  return std::make_unique<GrpcPlanning>(config);
+absl::StatusOr<std::unique_ptr<PlanningClient>> MakeGrpcPlanningClient(const ClientConfig& config) {
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = runtime::MakeChannel(config.channel);
+  if (!channel.ok()) return channel.status();
+  return std::make_unique<GrpcPlanning>(config, *std::move(channel));
 }
-std::unique_ptr<PerceptionClient> MakeGrpcPerceptionClient(const ClientConfig& config) {
-  return std::make_unique<GrpcPerception>(config);
+absl::StatusOr<std::unique_ptr<PerceptionClient>> MakeGrpcPerceptionClient(const ClientConfig& config) {
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = runtime::MakeChannel(config.channel);
+  if (!channel.ok()) return channel.status();
+  return std::make_unique<GrpcPerception>(config, *std::move(channel));
 }
 
 }  // namespace losae::orchestrator

@@ -181,9 +181,14 @@ void OrchestratorServiceImpl::Publish(const std::shared_ptr<Active>& active,
   active->changed.notify_all();
 }
 
+grpc::Status OrchestratorServiceImpl::Admit(const grpc::ServerContext& context) {
+  return deps_.gate ? deps_.gate->Admit(context) : grpc::Status::OK;
+}
+
 grpc::Status OrchestratorServiceImpl::Explore(grpc::ServerContext* context,
                                               const v1::ExploreRequest* request,
                                               grpc::ServerWriter<v1::ExploreEvent>* writer) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   ExploreConfig config = config_.explore;
   if (request->sweep_degrees() != 0) config.sweep_degrees = request->sweep_degrees();
   if (request->sweep_steps() != 0) config.sweep_steps = request->sweep_steps();
@@ -227,6 +232,7 @@ grpc::Status OrchestratorServiceImpl::Explore(grpc::ServerContext* context,
 grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
                                                  const v1::FindObjectRequest* request,
                                                  grpc::ServerWriter<v1::EpisodeEvent>* writer) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (absl::Status s = ValidateFind(*request); !s.ok()) return ToGrpcStatus(s);
   absl::StatusOr<std::vector<MemoryObject>> objects = deps_.memory->List();
   if (!objects.ok()) return ToGrpcStatus(objects.status());
@@ -319,6 +325,7 @@ grpc::Status OrchestratorServiceImpl::Follow(grpc::ServerContext* context,
 grpc::Status OrchestratorServiceImpl::WatchEpisode(grpc::ServerContext* context,
                                                    const v1::WatchEpisodeRequest* request,
                                                    grpc::ServerWriter<v1::EpisodeEvent>* writer) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (request->episode_id().empty())
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
   std::shared_ptr<Active> active = Current();
@@ -335,9 +342,10 @@ grpc::Status OrchestratorServiceImpl::WatchEpisode(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
-grpc::Status OrchestratorServiceImpl::GetEpisode(grpc::ServerContext*,
+grpc::Status OrchestratorServiceImpl::GetEpisode(grpc::ServerContext* context,
                                                  const v1::GetEpisodeRequest* request,
                                                  v1::Episode* response) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (request->episode_id().empty())
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
   std::shared_ptr<Active> active = Current();
@@ -354,9 +362,10 @@ grpc::Status OrchestratorServiceImpl::GetEpisode(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-grpc::Status OrchestratorServiceImpl::ListEpisodes(grpc::ServerContext*,
+grpc::Status OrchestratorServiceImpl::ListEpisodes(grpc::ServerContext* context,
                                                    const v1::ListEpisodesRequest* request,
                                                    v1::ListEpisodesResponse* response) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (request->limit() < 0)
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "limit must not be negative");
   const int limit = request->limit() == 0 ? 50 : std::min(request->limit(), 1000);
@@ -366,9 +375,10 @@ grpc::Status OrchestratorServiceImpl::ListEpisodes(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-grpc::Status OrchestratorServiceImpl::CancelEpisode(grpc::ServerContext*,
+grpc::Status OrchestratorServiceImpl::CancelEpisode(grpc::ServerContext* context,
                                                     const v1::CancelEpisodeRequest* request,
                                                     v1::CancelEpisodeResponse* response) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (request->episode_id().empty())
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
   std::shared_ptr<Active> active = Current();
@@ -388,9 +398,10 @@ grpc::Status OrchestratorServiceImpl::CancelEpisode(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-grpc::Status OrchestratorServiceImpl::ListObjects(grpc::ServerContext*,
+grpc::Status OrchestratorServiceImpl::ListObjects(grpc::ServerContext* context,
                                                   const v1::ListObjectsRequest* request,
                                                   v1::ListObjectsResponse* response) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   absl::StatusOr<std::vector<MemoryObject>> objects =
       deps_.memory->List(request->label(), request->waypoint_id());
   if (!objects.ok()) return ToGrpcStatus(objects.status());
@@ -398,9 +409,10 @@ grpc::Status OrchestratorServiceImpl::ListObjects(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-grpc::Status OrchestratorServiceImpl::ForgetObjects(grpc::ServerContext*,
+grpc::Status OrchestratorServiceImpl::ForgetObjects(grpc::ServerContext* context,
                                                     const v1::ForgetObjectsRequest* request,
                                                     v1::ForgetObjectsResponse* response) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (request->all()) {
     absl::StatusOr<int> removed = deps_.memory->Clear();
     if (!removed.ok()) return ToGrpcStatus(removed.status());

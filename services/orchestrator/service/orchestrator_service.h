@@ -12,6 +12,7 @@
 #include <string>
 #include <thread>
 
+#include "common/runtime/access_gate.h"
 #include "losae/v1/orchestrator.grpc.pb.h"
 #include "prometheus/counter.h"
 #include "prometheus/family.h"
@@ -34,6 +35,8 @@ struct OrchestratorDeps {
   std::unique_ptr<PerceptionClient> perception;
   std::unique_ptr<ObjectMemory> memory;
   std::unique_ptr<EpisodeStore> store;
+  // Tokens and rate limits in front of every method; null: open (tests, a trusted network).
+  std::unique_ptr<runtime::AccessGate> gate;
 };
 
 struct OrchestratorConfig {
@@ -80,6 +83,7 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
     std::thread thread;
   };
   // The robot, connected on first use (and again after a failure).
+  grpc::Status Admit(const grpc::ServerContext& context);
   absl::StatusOr<RobotSession*> Robot();
   // Streams an active episode's events from the first until it ends or the client leaves.
   grpc::Status Follow(grpc::ServerContext* context, const std::shared_ptr<Active>& active,

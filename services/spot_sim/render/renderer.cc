@@ -192,9 +192,51 @@ RenderedView Render(const std::vector<SceneBox>& boxes, const PinholeCamera& cam
       visible.push_back(&box);
     }
   }
+  // A pixel's ray can only hit a box whose projected corners surround the pixel's centre, so each
+  // pixel tests the few boxes whose screen rectangle holds it, not every box in front.
+  struct ScreenRect {
+    int col0, col1, row0, row1;
+    const SceneBox* box;
+  };
+  std::vector<ScreenRect> rects;
+  for (const SceneBox* box : visible) {
+    ScreenRect r = {0, camera.width - 1, 0, camera.height - 1, box};
+    const double h = box->size / 2;
+    double u_min = std::numeric_limits<double>::infinity(), u_max = -u_min;
+    double v_min = u_min, v_max = -u_min;
+    bool behind = false;
+    for (int corner = 0; corner < 8 && !behind; ++corner) {
+      const Point3d map = {box->base.x + ((corner & 1) ? h : -h),
+                           box->base.y + ((corner & 2) ? h : -h),
+                           box->base.z + ((corner & 4) ? box->size : 0.0)};
+      double u = 0, v = 0;
+      if (!Project(camera, pose, map, &u, &v)) {
+        behind = true;  // a corner behind the camera: the box may cover any part of the image
+        break;
+      }
+      u_min = std::min(u_min, u);
+      u_max = std::max(u_max, u);
+      v_min = std::min(v_min, v);
+      v_max = std::max(v_max, v);
+    }
+    if (!behind) {
+      // Pixel centres are at col + 0.5; one pixel of margin for rounding at the silhouette.
+      r.col0 = std::max(r.col0, static_cast<int>(std::floor(u_min - 0.5)) - 1);
+      r.col1 = std::min(r.col1, static_cast<int>(std::ceil(u_max - 0.5)) + 1);
+      r.row0 = std::max(r.row0, static_cast<int>(std::floor(v_min - 0.5)) - 1);
+      r.row1 = std::min(r.row1, static_cast<int>(std::ceil(v_max - 0.5)) + 1);
+      if (r.col0 > r.col1 || r.row0 > r.row1) continue;
+    }
+    rects.push_back(r);
+  }
+  std::vector<const ScreenRect*> in_row;
   for (int row = 0; row < camera.height; ++row) {
     auto* rgb = view.rgb.ptr<cv::Vec3b>(row);
     auto* depth = view.depth_mm.ptr<uint16_t>(row);
+    in_row.clear();
+    for (const ScreenRect& r : rects) {
+      if (row >= r.row0 && row <= r.row1) in_row.push_back(&r);
+    }
     for (int col = 0; col < camera.width; ++col) {
       const Point3d ray_camera = {(col + 0.5 - camera.cx) / camera.fx,
                                   (row + 0.5 - camera.cy) / camera.fy, 1.0};
@@ -207,7 +249,9 @@ RenderedView Render(const std::vector<SceneBox>& boxes, const PinholeCamera& cam
           hit.ground = true;
         }
       }
-      for (const SceneBox* box : visible) IntersectBox(*box, pose.position, dir, &hit);
+      for (const ScreenRect* r : in_row) {
+        if (col >= r->col0 && col <= r->col1) IntersectBox(*r->box, pose.position, dir, &hit);
+      }
       // Depth along the optical axis; the ray's camera z component is 1 per unit of t.
       const double z_metres = hit.t * Dot(dir, forward);
       if (!std::isfinite(hit.t) || z_metres > options.max_range_m) {

@@ -1,0 +1,97 @@
+#include "common/runtime/access_gate.h"
+
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "common/logging/log.h"
+#include "grpcpp/server_context.h"
+#include "grpcpp/support/status.h"
+#include "prometheus/counter.h"
+#include "prometheus/family.h"
+#include "prometheus/registry.h"
+
+namespace losae::runtime {
+namespace {
+
+// "ipv4:127.0.0.1:54321" → "ipv4:127.0.0.1": one client whatever connection it calls on.
+std::string PeerHost(const std::string& peer) {
+  const size_t colon = peer.rfind(':');
+  const size_t first = peer.find(':');
+  if (colon == std::string::npos || colon == first) return peer;
+  return peer.substr(0, colon);
+}
+
+}  // namespace
+
+absl::Status AccessConfig::Validate() const {
+  if (rate_limit) return limits.Validate();
+  return absl::OkStatus();
+}
+
+void AddAccessFlags(config::FlagSet& flags, AccessConfig* config) {
+  flags.AddString("auth_tokens_file", &config->tokens_file,
+                  "file of bearer tokens (\"name:token\" per line) the API requires (empty: open)");
+  flags.AddBool("rate_limit", &config->rate_limit, "limit each client's request rate");
+  flags.AddDouble("rate_limit_rps", &config->limits.requests_per_second,
+                  "requests per second each client may make on average");
+  flags.AddDouble("rate_limit_burst", &config->limits.burst,
+                  "requests a client may make at once above the average");
+}
+
+absl::StatusOr<std::unique_ptr<AccessGate>> AccessGate::Create(const AccessConfig& config,
+                                                               prometheus::Registry& registry,
+                                                               const std::string& api) {
+  if (absl::Status s = config.Validate(); !s.ok()) return s;
+  std::optional<security::TokenAuthenticator> tokens;
+  if (!config.tokens_file.empty()) {
+    absl::StatusOr<security::TokenAuthenticator> loaded =
+        security::TokenAuthenticator::FromFile(config.tokens_file);
+    if (!loaded.ok()) return loaded.status();
+    tokens = *std::move(loaded);
+  }
+  std::unique_ptr<security::RateLimiter> limiter;
+  if (config.rate_limit) limiter = std::make_unique<security::RateLimiter>(config.limits);
+  auto& rejected = prometheus::BuildCounter()
+                       .Name("losae_requests_rejected_total")
+                       .Help("Calls refused before they ran, by reason")
+                       .Register(registry);
+  return std::unique_ptr<AccessGate>(
+      new AccessGate(std::move(tokens), std::move(limiter), rejected, api));
+}
+
+AccessGate::AccessGate(std::optional<security::TokenAuthenticator> tokens,
+                       std::unique_ptr<security::RateLimiter> limiter,
+                       prometheus::Family<prometheus::Counter>& rejected, std::string api)
+    : tokens_(std::move(tokens)), limiter_(std::move(limiter)), rejected_(rejected),
+      api_(std::move(api)) {
+  // Created up front so dashboards and alerts see the series at 0.
+  rejected_.Add({{"api", api_}, {"reason", "unauthenticated"}});
+  rejected_.Add({{"api", api_}, {"reason", "rate_limited"}});
+}
+
+grpc::Status AccessGate::Admit(const grpc::ServerContext& context) {
+  std::string client = PeerHost(context.peer());
+  if (tokens_) {
+    std::string authorization;
+    const auto& metadata = context.client_metadata();
+    if (auto it = metadata.find("authorization"); it != metadata.end()) {
+      authorization.assign(it->second.data(), it->second.size());
+    }
+    absl::StatusOr<std::string> name = tokens_->Authenticate(authorization);
+    if (!name.ok()) {
+      rejected_.Add({{"api", api_}, {"reason", "unauthenticated"}}).Increment();
+      log::Warning("call refused", {{"api", api_}, {"peer", context.peer()},
+                                    {"reason", std::string(name.status().message())}});
+      return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, std::string(name.status().message()));
+    }
+    client = *std::move(name);
+  }
+  if (limiter_ && !limiter_->Allow(client, absl::Now())) {
+    rejected_.Add({{"api", api_}, {"reason", "rate_limited"}}).Increment();
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        absl::StrCat("rate limit: client ", client, " is over its request rate; ",
+                                     "retry later"));
+  }
+  return grpc::Status::OK;
+}
+
+}  // namespace losae::runtime

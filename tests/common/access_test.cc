@@ -1,0 +1,129 @@
+#include "common/security/access.h"
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "absl/time/time.h"
+#include "gtest/gtest.h"
+
+namespace losae::security {
+namespace {
+
+TEST(ConstantTimeEquals, ComparesWholeStrings) {
+  EXPECT_TRUE(ConstantTimeEquals("", ""));
+  EXPECT_TRUE(ConstantTimeEquals("abcdef", "abcdef"));
+  EXPECT_FALSE(ConstantTimeEquals("abcdef", "abcdeg"));
+  EXPECT_FALSE(ConstantTimeEquals("abcdef", "abcde"));    // a prefix is not a match
+  EXPECT_FALSE(ConstantTimeEquals("abcde", "abcdef"));
+  EXPECT_FALSE(ConstantTimeEquals(std::string("ab\0c", 4), "ab"));
+}
+
+constexpr char kTokens[] =
+    "# ops tokens\n"
+    "tablet: 0123456789abcdef0123\n"
+    "\n"
+    "ops-script:fedcba9876543210fedc\n"
+    "   plainplainplainplain   \n";
+
+TEST(TokenAuthenticator, NamesTheClientOfAValidToken) {
+  absl::StatusOr<TokenAuthenticator> auth = TokenAuthenticator::FromText(kTokens);
+  ASSERT_TRUE(auth.ok()) << auth.status();
+  EXPECT_EQ(auth->size(), 3u);
+  EXPECT_EQ(*auth->Authenticate("Bearer 0123456789abcdef0123"), "tablet");
+  EXPECT_EQ(*auth->Authenticate("bearer fedcba9876543210fedc"), "ops-script");
+  EXPECT_EQ(*auth->Authenticate("Bearer plainplainplainplain"), "token-3");
+}
+
+TEST(TokenAuthenticator, RefusesWithoutEchoingTheToken) {
+  TokenAuthenticator auth = *TokenAuthenticator::FromText(kTokens);
+  for (const char* header : {"", "Bearer ", "Basic 0123456789abcdef0123", "0123456789abcdef0123",
+                             "Bearer 0123456789abcdef012", "Bearer 0123456789abcdef01234",
+                             "Bearer wrong-token-wrong-token"}) {
+    absl::StatusOr<std::string> name = auth.Authenticate(header);
+    ASSERT_FALSE(name.ok()) << header;
+    EXPECT_EQ(name.status().code(), absl::StatusCode::kUnauthenticated) << header;
+    EXPECT_EQ(name.status().message().find("0123456789"), absl::string_view::npos);
+    EXPECT_EQ(name.status().message().find("wrong-token"), absl::string_view::npos);
+  }
+  EXPECT_NE(auth.Authenticate("").status().message().find("authorization"), absl::string_view::npos);
+}
+
+TEST(TokenAuthenticator, RejectsABadFileNamingTheLine) {
+  auto error = [](const char* text) {
+    absl::StatusOr<TokenAuthenticator> auth = TokenAuthenticator::FromText(text);
+    EXPECT_FALSE(auth.ok()) << text;
+    EXPECT_EQ(auth.status().code(), absl::StatusCode::kInvalidArgument);
+    return std::string(auth.status().message());
+  };
+  EXPECT_EQ(error("# only a comment\n"), "no tokens");
+  EXPECT_NE(error("a: short\n").find("line 1 (a): a token needs at least 16 characters"),
+            std::string::npos);
+  EXPECT_NE(error("a: 0123456789abcdef\na: fedcba9876543210\n").find("line 2: client name a"),
+            std::string::npos);
+  EXPECT_NE(error(": 0123456789abcdef\n").find("empty client name"), std::string::npos);
+  // The short token itself is not in the message.
+  EXPECT_EQ(error("a: short\n").find("short\n"), std::string::npos);
+}
+
+TEST(TokenAuthenticator, ReadsAFile) {
+  const std::string path = ::testing::TempDir() + "/tokens-" + std::to_string(getpid());
+  std::ofstream(path) << kTokens;
+  absl::StatusOr<TokenAuthenticator> auth = TokenAuthenticator::FromFile(path);
+  ASSERT_TRUE(auth.ok()) << auth.status();
+  EXPECT_EQ(auth->size(), 3u);
+  std::remove(path.c_str());
+  absl::StatusOr<TokenAuthenticator> missing = TokenAuthenticator::FromFile(path);
+  EXPECT_EQ(missing.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_NE(missing.status().message().find(path), absl::string_view::npos);
+}
+
+TEST(RateLimiter, AllowsTheBurstThenTheRate) {
+  RateLimitConfig config;
+  config.requests_per_second = 2;
+  config.burst = 3;
+  RateLimiter limiter(config);
+  const absl::Time t0 = absl::FromUnixSeconds(1000);
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(limiter.Allow("a", t0)) << i;
+  EXPECT_FALSE(limiter.Allow("a", t0));
+  EXPECT_FALSE(limiter.Allow("a", t0 + absl::Milliseconds(400)));  // 0.8 of a token
+  EXPECT_TRUE(limiter.Allow("a", t0 + absl::Milliseconds(500)));
+  EXPECT_FALSE(limiter.Allow("a", t0 + absl::Milliseconds(500)));
+  // Another client has its own bucket.
+  EXPECT_TRUE(limiter.Allow("b", t0 + absl::Milliseconds(500)));
+  // Refill stops at the burst.
+  const absl::Time later = t0 + absl::Seconds(60);
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(limiter.Allow("a", later)) << i;
+  EXPECT_FALSE(limiter.Allow("a", later));
+  // A clock that steps back does not mint tokens.
+  EXPECT_FALSE(limiter.Allow("a", later - absl::Seconds(30)));
+}
+
+TEST(RateLimiter, ForgetsIdleClientsButNotBusyOnes) {
+  RateLimitConfig config;
+  config.requests_per_second = 1;
+  config.burst = 1;
+  config.max_clients = 2;
+  RateLimiter limiter(config);
+  const absl::Time t0 = absl::FromUnixSeconds(1000);
+  EXPECT_TRUE(limiter.Allow("a", t0));
+  EXPECT_TRUE(limiter.Allow("b", t0));
+  // Both buckets are empty: a third client is refused rather than resetting someone's limit.
+  EXPECT_FALSE(limiter.Allow("c", t0));
+  EXPECT_FALSE(limiter.Allow("a", t0));
+  // Once they have refilled, they are forgotten and make room.
+  EXPECT_TRUE(limiter.Allow("c", t0 + absl::Seconds(2)));
+}
+
+TEST(RateLimitConfig, Validates) {
+  RateLimitConfig config;
+  EXPECT_TRUE(config.Validate().ok());
+  config.requests_per_second = 0;
+  EXPECT_FALSE(config.Validate().ok());
+  config.requests_per_second = 1;
+  config.burst = 0.5;
+  EXPECT_FALSE(config.Validate().ok());
+}
+
+}  // namespace
+}  // namespace losae::security
