@@ -50,10 +50,11 @@ if [ "$suite" = eval ]; then
     --reasoning-addr 127.0.0.1:50153 --out "$out/offline-fake" "$@" 2>/dev/null
   kill $fake $reasoning 2>/dev/null || true
   echo "== sim: campus farm, every trial once, 7 methods, through the orchestrator and losae-spot-sim"
-  # The planner's budget as offline (losae-eval's --plan-budget-ms default), so the two modes plan
-  # alike; the found-prior off, so episodes do not learn from the trials before them.
+  # The planner as offline (losae-eval: exact up to 16 stops, else the heuristic for 10 ms), so the
+  # two modes plan alike; the found-prior off, so episodes do not learn from the trials before them.
+  # (Every flag reads LOSAE_<NAME>: these reach losae-planning and losae-orchestrator.)
   export LOSAE_BUILD_DIR="$build_dir" LOSAE_RUN_DIR="$out/stack" LOSAE_FOUND_PRIOR_WEIGHT=0 \
-    LOSAE_ORCHESTRATOR_FLAGS="--plan_budget_ms 10"
+    LOSAE_EXACT_MAX_STOPS=16 LOSAE_PLAN_BUDGET_MS=10
   tools/stack.sh down >/dev/null 2>&1 || true
   tools/stack.sh up --world tools/worlds/campus_farm.json >/dev/null
   started=$(date +%s.%N)

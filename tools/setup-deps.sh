@@ -15,7 +15,7 @@ packages=(
   libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   wordnet-base
-  python3 python3-onnx
+  python3 python3-onnx python3-yaml docker-compose
 )
 
 missing=()

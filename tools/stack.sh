@@ -3,7 +3,10 @@
 # pids in a run folder; the simulated Spot as the robot.
 #   tools/stack.sh up [--world FILE] [--run-dir DIR]   start and wait for every health check
 #   tools/stack.sh down | status | logs [SERVICE]
-# Also LOSAE_WORLD, LOSAE_RUN_DIR, LOSAE_BUILD_DIR, LOSAE_ORCHESTRATOR_FLAGS (extra flags). With OPENAI_API_KEY set, reasoning uses the LLM
+# Also LOSAE_WORLD, LOSAE_RUN_DIR, LOSAE_BUILD_DIR, LOSAE_ORCHESTRATOR_FLAGS (extra flags), and
+# LOSAE_STACK_TLS_DIR: a tools/make-dev-certs.sh folder — the four LOSAE services then serve TLS and
+# require client certificates (mutual TLS, the orchestrator's clients included); the simulator
+# stands for the robot and stays as it is. LOSAE_AUTH_TOKENS_FILE reaches the orchestrator as is. With OPENAI_API_KEY set, reasoning uses the LLM
 # (the key is passed through the environment, never written to the run folder).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -24,8 +27,23 @@ probe="$build/tools/health_probe/losae-health-probe"
 services=(spot-sim planning reasoning perception orchestrator)
 declare -A port=([spot-sim]=50060 [planning]=50054 [reasoning]=50053 [perception]=50052 [orchestrator]=50051)
 declare -A metrics=([spot-sim]=9110 [planning]=9104 [reasoning]=9103 [perception]=9102 [orchestrator]=9101)
+# LOSAE_STACK_PORT_OFFSET moves every port (tests run a second stack beside a developer's).
+offset="${LOSAE_STACK_PORT_OFFSET:-0}"
+for name in "${!port[@]}"; do
+  port[$name]=$((port[$name] + offset)); metrics[$name]=$((metrics[$name] + offset))
+done
 declare -A health=([spot-sim]="" [planning]=losae.v1.PlanningService [reasoning]=losae.v1.ReasoningService
                    [perception]=losae.v1.PerceptionService [orchestrator]=losae.v1.SearchOrchestrator)
+
+tls_dir="${LOSAE_STACK_TLS_DIR:-}"
+server_tls=() client_tls=() service_tls=()
+if [ -n "$tls_dir" ]; then
+  server_tls=(--tls_cert "$tls_dir/server.pem" --tls_key "$tls_dir/server.key" --tls_client_ca "$tls_dir/ca.pem")
+  client_tls=(--tls_ca "$tls_dir/ca.pem" --tls_cert "$tls_dir/client.pem" --tls_key "$tls_dir/client.key")
+  service_tls=(--service_tls_ca "$tls_dir/ca.pem" --service_tls_cert "$tls_dir/server.pem"
+               --service_tls_key "$tls_dir/server.key")
+fi
+probe_tls() { [ "$1" = spot-sim ] || echo "${client_tls[@]}"; }
 
 is_running() { [ -f "$run_dir/$1.pid" ] && kill -0 "$(cat "$run_dir/$1.pid")" 2>/dev/null; }
 
@@ -40,7 +58,8 @@ wait_healthy() {
   local name="$1"
   for _ in $(seq 1 300); do
     if is_running "$name" &&
-       "$probe" --addr "127.0.0.1:${port[$name]}" ${health[$name]:+--service "${health[$name]}"} >/dev/null 2>&1; then
+       "$probe" --addr "127.0.0.1:${port[$name]}" ${health[$name]:+--service "${health[$name]}"} \
+         $(probe_tls "$name") >/dev/null 2>&1; then
       # Ours, not another stack's on the same port: ours would have exited, unable to bind.
       sleep 0.2
       if is_running "$name"; then
@@ -69,12 +88,16 @@ case "$command" in
     echo "stack: $world, run folder $run_dir"
     start spot-sim "$build/services/spot_sim/losae-spot-sim" --world "$world" --username losae \
       --password_file "$run_dir/robot-password"
-    start planning "$build/services/planning/losae-planning"
-    start reasoning "$build/services/reasoning/losae-reasoning" --cache_path "$run_dir/reasoning-cache.sqlite"
-    start perception "$build/services/perception/losae-perception" --label_map "$world"
+    start planning "$build/services/planning/losae-planning" "${server_tls[@]}"
+    start reasoning "$build/services/reasoning/losae-reasoning" --cache_path "$run_dir/reasoning-cache.sqlite" \
+      "${server_tls[@]}"
+    start perception "$build/services/perception/losae-perception" --label_map "$world" "${server_tls[@]}"
     for name in spot-sim planning reasoning perception; do wait_healthy "$name"; done
     start orchestrator "$build/services/orchestrator/losae-orchestrator" --db "$run_dir/orchestrator.db" \
-      --robot_username losae --robot_password_file "$run_dir/robot-password" ${LOSAE_ORCHESTRATOR_FLAGS:-}
+      --robot_addr "127.0.0.1:${port[spot-sim]}" --reasoning_addr "127.0.0.1:${port[reasoning]}" \
+      --planning_addr "127.0.0.1:${port[planning]}" --perception_addr "127.0.0.1:${port[perception]}" \
+      --robot_username losae --robot_password_file "$run_dir/robot-password" "${server_tls[@]}" \
+      "${service_tls[@]}" ${LOSAE_ORCHESTRATOR_FLAGS:-}
     wait_healthy orchestrator
     ;;
   down)
@@ -91,7 +114,7 @@ case "$command" in
   status)
     code=0
     for name in "${services[@]}"; do
-      if is_running "$name" && "$probe" --addr "127.0.0.1:${port[$name]}" >/dev/null 2>&1; then
+      if is_running "$name" && "$probe" --addr "127.0.0.1:${port[$name]}" $(probe_tls "$name") >/dev/null 2>&1; then
         echo "  $name  SERVING  127.0.0.1:${port[$name]}  pid $(cat "$run_dir/$name.pid")"
       else
         echo "  $name  DOWN"; code=1

@@ -19,8 +19,9 @@ namespace losae::config {
 
 EnvLookup ProcessEnvironment() {
   return [](const std::string& name) -> std::optional<std::string> {
+    // Empty counts as unset: docker-compose's "${VAR:-}" passes optional settings through as "".
     const char* value = std::getenv(name.c_str());
-    if (value == nullptr) return std::nullopt;
+    if (value == nullptr || *value == '\0') return std::nullopt;
     return std::string(value);
   };
 }

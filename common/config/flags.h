@@ -1,5 +1,6 @@
 // Command-line flags bound to the fields of a configuration struct. Every flag --name also reads the
 // environment variable LOSAE_NAME (upper case, '-' → '_'); precedence: flag > environment > default.
+// An empty variable counts as unset.
 #ifndef LOSAE_COMMON_CONFIG_FLAGS_H_
 #define LOSAE_COMMON_CONFIG_FLAGS_H_
 

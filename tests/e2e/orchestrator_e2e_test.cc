@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -283,9 +284,10 @@ TEST_F(StackTest, D_EveryMethodRuns) {
 TEST_F(StackTest, E_ReplanningChangesTheRouteAfterAnEmptyStop) {
   // Scripted: the bucket is nowhere, so every stop is empty. With re-planning, after each empty
   // stop its probability falls to the miss rate and the rest is planned again from there — which
-  // brings back stops already searched (what the detector might have missed), so the route changes.
+  // for expected_distance brings back stops already searched (what the detector might have
+  // missed), so the route changes.
   Remove("bucket");
-  v1::FindObjectRequest request = Quick("bucket", "losae");
+  v1::FindObjectRequest request = Quick("bucket", "expected_distance");
   request.set_replan(true);
   request.set_stop_mass(1.0);  // search every stop before giving up
   const Run run = Find(request);
@@ -302,6 +304,20 @@ TEST_F(StackTest, E_ReplanningChangesTheRouteAfterAnEmptyStop) {
     changed = changed || rest != replanned;
   }
   EXPECT_TRUE(changed);
+  // eq. 3 visits every planned stop whatever its probability: its re-plans hold only stops not yet
+  // searched (no walking back to a neighbour searched a moment ago), so each stop is searched once.
+  v1::FindObjectRequest eq3 = Quick("bucket", "losae");
+  eq3.set_replan(true);
+  eq3.set_stop_mass(1.0);
+  const Run losae = Find(eq3);
+  ASSERT_TRUE(losae.status.ok()) << losae.status.error_message();
+  EXPECT_EQ(losae.episode.state(), v1::EPISODE_STATE_NOT_FOUND);
+  EXPECT_GE(losae.episode.plans_size(), 2);
+  std::set<std::string> searched;
+  for (const v1::StopResult& stop : losae.episode.stops()) {
+    EXPECT_TRUE(searched.insert(stop.waypoint_id()).second) << stop.waypoint_id() << " twice";
+  }
+  EXPECT_EQ(searched.size(), static_cast<size_t>(losae.episode.plans(0).stops_size()));
   // Without re-planning: one plan, every stop once, the same end.
   request.set_replan(false);
   const Run plain = Find(request);

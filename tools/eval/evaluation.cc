@@ -202,8 +202,16 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
     if (!first_plan) {
       // Re-planning: what is left of the belief, from where the robot stands.
       query.objects.clear();
+      // As the orchestrator (EpisodeRunner): objectives that visit every planned stop whatever its
+      // probability search a stop again only once every stop has been searched.
+      bool unsearched_left = false;
+      for (const auto& [w, b] : belief) {
+        if (w != here && b > 1e-12 && !searched.count(w)) unsearched_left = true;
+      }
+      const bool keep_revisits = method.objective == "expected_distance" || !unsearched_left;
       for (const world::Object& o : world.objects) {
         if (o.waypoint == here || belief[o.waypoint] <= 1e-12) continue;
+        if (!keep_revisits && searched.count(o.waypoint)) continue;
         const double share = (p->count(o.label) ? p->at(o.label) : 0.0) / count[o.label];
         query.objects.push_back(
             {o.label, o.waypoint,

@@ -32,7 +32,9 @@ namespace {
 using google::protobuf::util::TimeUtil;
 
 int Fail(const std::string& what, const absl::Status& status) {
-  std::fprintf(stderr, "losae %s: %s\n", what.c_str(), std::string(status.message()).c_str());
+  // The code too: scripts tell "retry later" (RESOURCE_EXHAUSTED) from "fix your token".
+  std::fprintf(stderr, "losae %s: %s (%s)\n", what.c_str(), std::string(status.message()).c_str(),
+               absl::StatusCodeToString(status.code()).c_str());
   return 1;
 }
 

@@ -22,6 +22,8 @@ bool IsLeaseLoss(const absl::Status& s) { return absl::StrContains(s.message(), 
 
 }  // namespace
 
+bool ObjectiveWeighsRevisits(const std::string& method) { return method == "expected_distance"; }
+
 std::vector<std::string> MethodNames() {
   return {"losae", "expected_distance", "room_search", "hottest_object", "hottest_waypoint"};
 }
@@ -448,6 +450,18 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
       std::map<std::string, double> remaining;
       for (const auto& [w, b] : belief) {
         if (w != waypoint && b > 1e-9 && total > 0) remaining[w] = b / total;
+      }
+      // eq. 3 and the ordering baselines visit every stop of a plan whatever its probability, so
+      // a searched stop holding only the miss chance would be walked back to whenever it is near
+      // (measured: losae+replan went back and forth between neighbours for 70 stops). Those
+      // objectives search again only once every stop has been searched; expected_distance weighs
+      // a stop by its probability and keeps revisits in the plan.
+      if (!ObjectiveWeighsRevisits(req.method())) {
+        std::map<std::string, double> unsearched;
+        for (const auto& [w, b] : remaining) {
+          if (!visited.count(w)) unsearched[w] = b;
+        }
+        if (!unsearched.empty()) remaining = std::move(unsearched);
       }
       if (remaining.empty()) break;
       if (!Plan(waypoint, remaining)) return episode_;

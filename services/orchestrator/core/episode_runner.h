@@ -43,6 +43,10 @@ struct EpisodeConfig {
 
 std::vector<std::string> MethodNames();
 
+// Whether the method's objective weighs each stop by its probability (so a re-plan may mix
+// searched stops, with what the detector might have missed there, into unsearched ones).
+bool ObjectiveWeighsRevisits(const std::string& method);
+
 // What the runner needs from the outside; not owned.
 struct EpisodeDeps {
   RobotSession* robot;

@@ -29,6 +29,13 @@ std::string NewEpisodeId() {
                          static_cast<unsigned>(rng() & 0xffff));
 }
 
+prometheus::Histogram::BucketBoundaries DurationBuckets() {
+  return {1, 5, 15, 30, 60, 120, 300, 600, 1800};
+}
+prometheus::Histogram::BucketBoundaries DistanceBuckets() {
+  return {5, 10, 25, 50, 100, 200, 400, 800};
+}
+
 const char* StateLabel(v1::EpisodeState state) {
   switch (state) {
     case v1::EPISODE_STATE_SUCCEEDED:
@@ -110,6 +117,15 @@ OrchestratorServiceImpl::OrchestratorServiceImpl(OrchestratorDeps deps, Orchestr
     state_.Add({{"state", v1::EpisodeState_Name(static_cast<v1::EpisodeState>(s))}}).Set(0);
   }
   state_.Add({{"state", "IDLE"}}).Set(1);
+  // Every method's series exist from the start, so dashboards and alerts read 0, not "no data".
+  for (const std::string& method : MethodNames()) {
+    for (v1::EpisodeState end : {v1::EPISODE_STATE_SUCCEEDED, v1::EPISODE_STATE_NOT_FOUND,
+                                 v1::EPISODE_STATE_FAILED, v1::EPISODE_STATE_CANCELLED}) {
+      episodes_.Add({{"method", method}, {"outcome", StateLabel(end)}});
+    }
+    duration_.Add({{"method", method}}, DurationBuckets());
+    distance_.Add({{"method", method}}, DistanceBuckets());
+  }
 }
 
 OrchestratorServiceImpl::~OrchestratorServiceImpl() {
@@ -154,14 +170,8 @@ void OrchestratorServiceImpl::Record(const v1::Episode& episode) {
   const double seconds = static_cast<double>(TimeUtil::DurationToMilliseconds(episode.finished() -
                                                                               episode.started())) /
                          1000;
-  duration_
-      .Add({{"method", method}},
-           prometheus::Histogram::BucketBoundaries{1, 5, 15, 30, 60, 120, 300, 600, 1800})
-      .Observe(seconds);
-  distance_
-      .Add({{"method", method}},
-           prometheus::Histogram::BucketBoundaries{5, 10, 25, 50, 100, 200, 400, 800})
-      .Observe(episode.distance_walked());
+  duration_.Add({{"method", method}}, DurationBuckets()).Observe(seconds);
+  distance_.Add({{"method", method}}, DistanceBuckets()).Observe(episode.distance_walked());
   stops_.Observe(episode.stops_size());
 }
 

@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# The local stack with TLS, mutual TLS, bearer tokens and a rate limit, as ops would run it:
+# the CLI with the right certificate and token works; without a client certificate it is refused;
+# without a token the orchestrator says UNAUTHENTICATED; a client over its rate gets
+# RESOURCE_EXHAUSTED while another is unaffected; every metric the dashboards and alert rules
+# query is exported by the running services.
+#   secure_stack_test.sh ROOT BUILD_DIR
+set -euo pipefail
+root="$1" build="$2"
+cd "$root"
+work="$(mktemp -d)"
+export LOSAE_BUILD_DIR="$build" LOSAE_RUN_DIR="$work/stack" LOSAE_STACK_PORT_OFFSET=1300
+export LOSAE_WORLD=tools/worlds/tiny.json
+cleanup() { tools/stack.sh down >/dev/null 2>&1 || true; rm -rf "$work"; }
+trap cleanup EXIT
+cli="$build/tools/losae/losae"
+addr="127.0.0.1:$((50051 + LOSAE_STACK_PORT_OFFSET))"
+failures=0
+pass() { echo "ok    $1"; }
+fail() { echo "FAIL  $1"; failures=$((failures + 1)); }
+
+tools/make-dev-certs.sh "$work/certs" >/dev/null
+token_a="tablet-$(head -c 18 /dev/urandom | base64 | tr -d '/+=')"
+token_b="ops-$(head -c 18 /dev/urandom | base64 | tr -d '/+=')"
+printf '# test tokens\ntablet:%s\nops:%s\n' "$token_a" "$token_b" >"$work/tokens"
+echo "$token_a" >"$work/token-a"
+echo "$token_b" >"$work/token-b"
+echo "not-a-valid-token-at-all" >"$work/token-wrong"
+export LOSAE_STACK_TLS_DIR="$work/certs" LOSAE_AUTH_TOKENS_FILE="$work/tokens"
+# A small limit so the test can go over it: a burst of 4, then one call every 5 s.
+export LOSAE_ORCHESTRATOR_FLAGS="--rate_limit_rps 0.2 --rate_limit_burst 4"
+tools/stack.sh up >/dev/null
+
+tls=(--tls_ca "$work/certs/ca.pem" --tls_cert "$work/certs/client.pem" --tls_key "$work/certs/client.key")
+run() { "$cli" "$@" >"$work/out" 2>&1; }
+
+# 1. The right certificate and token.
+if run objects --addr "$addr" "${tls[@]}" --token_file "$work/token-a"; then pass "CLI with certificate and token"
+else fail "CLI with certificate and token: $(cat "$work/out")"; fi
+# 2. TLS but no client certificate: the handshake is refused.
+if run objects --addr "$addr" --tls_ca "$work/certs/ca.pem" --token_file "$work/token-b"; then
+  fail "a client without a certificate was served"
+elif grep -q "UNAVAILABLE" "$work/out"; then pass "no client certificate → refused ($(tail -n 1 "$work/out" | cut -c1-100))"
+else fail "no client certificate: unexpected error $(cat "$work/out")"; fi
+# 3. Plaintext to a TLS server: refused.
+if run objects --addr "$addr" --token_file "$work/token-b"; then fail "a plaintext client was served"
+else pass "plaintext client → refused"; fi
+# 4. Certificate, no token / a wrong token: UNAUTHENTICATED, and the token is not echoed.
+if run objects --addr "$addr" "${tls[@]}"; then fail "a client without a token was served"
+elif grep -q "UNAUTHENTICATED" "$work/out"; then pass "no token → UNAUTHENTICATED"
+else fail "no token: $(cat "$work/out")"; fi
+if run objects --addr "$addr" "${tls[@]}" --token_file "$work/token-wrong"; then fail "a wrong token was accepted"
+elif grep -q "UNAUTHENTICATED" "$work/out" && ! grep -q "not-a-valid-token" "$work/out"; then
+  pass "wrong token → UNAUTHENTICATED (token not echoed)"
+else fail "wrong token: $(cat "$work/out")"; fi
+# 5. Health stays open to any client with a certificate, token or not.
+if "$build/tools/health_probe/losae-health-probe" --addr "$addr" --service losae.v1.SearchOrchestrator \
+     "${tls[@]}" >/dev/null 2>&1; then pass "health check needs no token"
+else fail "health check without a token failed"; fi
+# 6. Rate limit: client "tablet" (one call used above) goes over its burst; "ops" is unaffected.
+limited=0
+for _ in 1 2 3 4 5 6; do
+  if ! run episodes --addr "$addr" "${tls[@]}" --token_file "$work/token-a" --limit 1; then
+    grep -q "RESOURCE_EXHAUSTED" "$work/out" && limited=$((limited + 1))
+  fi
+done
+if [ "$limited" -ge 1 ]; then pass "tablet over its rate → RESOURCE_EXHAUSTED ($limited of 6 calls)"
+else fail "tablet made 7 calls in a burst of 4 without RESOURCE_EXHAUSTED"; fi
+if run episodes --addr "$addr" "${tls[@]}" --token_file "$work/token-b" --limit 1; then
+  pass "ops unaffected by tablet's limit"
+else fail "ops was refused: $(cat "$work/out")"; fi
+# 7. The rejections are counted on /metrics.
+metrics="http://127.0.0.1:$((9101 + LOSAE_STACK_PORT_OFFSET))/metrics"
+if curl -sf "$metrics" | grep -Eq 'losae_requests_rejected_total\{api="losae.v1.SearchOrchestrator",reason="rate_limited"\} [1-9]'; then
+  pass "rejections counted in losae_requests_rejected_total"
+else fail "losae_requests_rejected_total did not count the rate-limited calls"; fi
+# 8. No secret in any log.
+if grep -rqF -e "$token_a" -e "$token_b" "$work/stack"/*.log || grep -rqF "$(cat "$work/stack/robot-password")" "$work/stack"/*.log; then
+  fail "a token or the robot password appears in a service log"
+else pass "no token or password in the logs"; fi
+# 9. Every metric the dashboards and alert rules query is exported by the running stack.
+urls=()
+for m in 9101 9102 9103 9104 9110; do urls+=("http://127.0.0.1:$((m + LOSAE_STACK_PORT_OFFSET))/metrics"); done
+if /usr/bin/python3 tests/deploy/check_deploy.py metrics "$root" "${urls[@]}" >"$work/out" 2>&1; then
+  pass "dashboard and alert metrics exported: $(grep checked "$work/out")"
+else fail "metric names: $(cat "$work/out")"; fi
+
+if [ "$failures" -gt 0 ]; then echo "$failures check(s) failed"; tools/stack.sh logs orchestrator || true; exit 1; fi
+echo "all checks passed"

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# grpcurl against a running stack, one example per RPC ops scripts use. Server reflection
+# describes every service, so no .proto files are needed.
+#   tools/ops/grpcurl-examples.sh health|list|describe|objects|find TARGET|watch ID|cancel ID|episodes
+# Environment: LOSAE_ADDR (default 127.0.0.1:50051); with TLS LOSAE_OPS_CA, LOSAE_OPS_CERT,
+# LOSAE_OPS_KEY; with tokens LOSAE_OPS_TOKEN_FILE (the token is read from the file, not a flag,
+# so it stays out of `ps` — grpcurl still gets it as an argument; prefer the losae CLI on
+# shared machines).
+set -euo pipefail
+command -v grpcurl >/dev/null || { echo "grpcurl is not installed (https://github.com/fullstorydev/grpcurl)" >&2; exit 2; }
+addr="${LOSAE_ADDR:-127.0.0.1:50051}"
+opts=()
+if [ -n "${LOSAE_OPS_CA:-}" ]; then
+  opts+=(-cacert "$LOSAE_OPS_CA")
+  [ -n "${LOSAE_OPS_CERT:-}" ] && opts+=(-cert "$LOSAE_OPS_CERT" -key "$LOSAE_OPS_KEY")
+else
+  opts+=(-plaintext)
+fi
+if [ -n "${LOSAE_OPS_TOKEN_FILE:-}" ]; then
+  opts+=(-H "authorization: Bearer $(tr -d '[:space:]' <"$LOSAE_OPS_TOKEN_FILE")")
+fi
+api=losae.v1.SearchOrchestrator
+case "${1:-}" in
+  health)   grpcurl "${opts[@]}" -d '{"service": "losae.v1.SearchOrchestrator"}' "$addr" grpc.health.v1.Health/Check ;;
+  list)     grpcurl "${opts[@]}" "$addr" list ;;
+  describe) grpcurl "${opts[@]}" "$addr" describe "$api" ;;
+  objects)  grpcurl "${opts[@]}" -d '{}' "$addr" "$api/ListObjects" ;;
+  episodes) grpcurl "${opts[@]}" -d '{"limit": 10}' "$addr" "$api/ListEpisodes" ;;
+  find)     grpcurl "${opts[@]}" -d "{\"target_label\": \"${2:?target}\", \"method\": \"losae\"}" "$addr" "$api/FindObject" ;;
+  watch)    grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/WatchEpisode" ;;
+  cancel)   grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/CancelEpisode" ;;
+  *) sed -n 2,9p "$0" >&2; exit 2 ;;
+esac
