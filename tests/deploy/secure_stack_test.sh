@@ -53,19 +53,36 @@ if run objects --addr "$addr" "${tls[@]}" --token_file "$work/token-wrong"; then
 elif grep -q "UNAUTHENTICATED" "$work/out" && ! grep -q "not-a-valid-token" "$work/out"; then
   pass "wrong token → UNAUTHENTICATED (token not echoed)"
 else fail "wrong token: $(cat "$work/out")"; fi
+# A search end to end: the orchestrator reaches perception, reasoning and planning over mutual TLS.
+sim="127.0.0.1:$((50060 + LOSAE_STACK_PORT_OFFSET))"
+if run explore --addr "$addr" "${tls[@]}" --token_file "$work/token-b" &&
+   "$cli" sim place --world "$LOSAE_WORLD" --trial 0 --addr "$sim" >/dev/null 2>&1 &&
+   run find nails --no_grasp --no_return --addr "$addr" "${tls[@]}" --token_file "$work/token-b" &&
+   grep -q "SUCCEEDED" "$work/out"; then
+  pass "explore and find through mutual TLS between the services"
+else fail "explore/find over TLS: $(tail -n 3 "$work/out")"; fi
+# The CLI's direct calls to the other services speak (mutual) TLS too.
+reasoning="127.0.0.1:$((50053 + LOSAE_STACK_PORT_OFFSET))"
+if run score --target drill --seen "hammer,shovel" --addr "$reasoning" "${tls[@]}"; then
+  pass "losae score to reasoning over mutual TLS"
+else fail "losae score over mutual TLS: $(cat "$work/out")"; fi
+if run score --target drill --seen "hammer,shovel" --addr "$reasoning" --tls_ca "$work/certs/ca.pem"; then
+  fail "reasoning served a client without a certificate"
+else pass "reasoning refuses a client without a certificate"; fi
 # 5. Health stays open to any client with a certificate, token or not.
 if "$build/tools/health_probe/losae-health-probe" --addr "$addr" --service losae.v1.SearchOrchestrator \
      "${tls[@]}" >/dev/null 2>&1; then pass "health check needs no token"
 else fail "health check without a token failed"; fi
-# 6. Rate limit: client "tablet" (one call used above) goes over its burst; "ops" is unaffected.
+# 6. Rate limit: client "tablet" (one call used above) goes over its burst; "ops" (two used) is
+#    unaffected.
 limited=0
-for _ in 1 2 3 4 5 6; do
+for _ in 1 2 3 4 5 6 7 8; do
   if ! run episodes --addr "$addr" "${tls[@]}" --token_file "$work/token-a" --limit 1; then
     grep -q "RESOURCE_EXHAUSTED" "$work/out" && limited=$((limited + 1))
   fi
 done
-if [ "$limited" -ge 1 ]; then pass "tablet over its rate → RESOURCE_EXHAUSTED ($limited of 6 calls)"
-else fail "tablet made 7 calls in a burst of 4 without RESOURCE_EXHAUSTED"; fi
+if [ "$limited" -ge 1 ]; then pass "tablet over its rate → RESOURCE_EXHAUSTED ($limited of 8 calls)"
+else fail "tablet made 8 calls in a burst of 4 without RESOURCE_EXHAUSTED"; fi
 if run episodes --addr "$addr" "${tls[@]}" --token_file "$work/token-b" --limit 1; then
   pass "ops unaffected by tablet's limit"
 else fail "ops was refused: $(cat "$work/out")"; fi

@@ -3,11 +3,11 @@ losae_library(NAME cli_world SOURCES world_command.cc
               DEPS losae::world losae::config absl::status absl::strings
               PRIVATE_DEPS nlohmann_json::nlohmann_json)
 losae_library(NAME cli_plan SOURCES plan_command.cc
-              DEPS losae::world losae::config losae::planning_service losae::grpc_status
+              DEPS losae::channel losae::world losae::config losae::planning_service losae::grpc_status
                    losae::proto gRPC::grpc++ absl::strings absl::time
               PRIVATE_DEPS nlohmann_json::nlohmann_json)
 losae_library(NAME cli_score SOURCES score_command.cc
-              DEPS losae::world losae::config losae::reasoning_core losae::grpc_status
+              DEPS losae::channel losae::world losae::config losae::reasoning_core losae::grpc_status
                    losae::proto gRPC::grpc++ absl::strings absl::time
               PRIVATE_DEPS nlohmann_json::nlohmann_json)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -16,7 +16,7 @@ losae_library(NAME cli_robot SOURCES robot_command.cc
               PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
 target_include_directories(losae_cli_robot SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 losae_library(NAME cli_detect SOURCES detect_command.cc
-              DEPS losae::perception_service losae::config
+              DEPS losae::channel losae::perception_service losae::config
               PRIVATE_DEPS losae::grpc_status nlohmann_json::nlohmann_json opencv_imgcodecs
                            opencv_imgproc absl::str_format)
 losae_library(NAME cli_orchestrator SOURCES orchestrator_command.cc episode_plot.cc

@@ -16,8 +16,8 @@
 #include "common/runtime/grpc_status.h"
 #include "google/protobuf/util/json_util.h"
 #include "grpcpp/client_context.h"
-#include "grpcpp/create_channel.h"
-#include "grpcpp/security/credentials.h"
+#include "common/runtime/channel.h"
+#include "grpcpp/channel.h"
 #include "losae/v1/perception.grpc.pb.h"
 #include "nlohmann/json.hpp"
 #include "opencv2/imgcodecs.hpp"
@@ -156,7 +156,9 @@ absl::Status Annotate(const std::string& image_path, const v1::DetectResponse& r
 
 int RunDetectCommand(const CommandArgs& args) {
   perception::DetectorConfig detector_config;
-  std::string depth_path, intrinsics, camera_path, out_path, addr, labels;
+  std::string depth_path, intrinsics, camera_path, out_path, labels;
+  runtime::ChannelOptions server;
+  std::string& addr = server.address;
   double depth_scale = 1000, min_confidence = -1;
   bool json = false;
   config::FlagSet flags("losae detect IMAGE",
@@ -170,6 +172,7 @@ int RunDetectCommand(const CommandArgs& args) {
   flags.AddString("labels", &labels, "only these labels, comma-separated");
   flags.AddDouble("min_confidence", &min_confidence, "threshold (default: the detector's, 0.8)");
   flags.AddString("addr", &addr, "a running losae-perception (default: detect in-process)");
+  runtime::AddChannelFlags(flags, "", &server);
   flags.AddString("detector", &detector_config.detector, "in-process: aruco | yolo");
   flags.AddString("label_map", &detector_config.label_map_path,
                   "in-process aruco: label map or world file");
@@ -210,8 +213,9 @@ int RunDetectCommand(const CommandArgs& args) {
 
   v1::DetectResponse response;
   if (!addr.empty()) {
-    auto stub = v1::PerceptionService::NewStub(
-        grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
+    absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = runtime::MakeChannel(server);
+    if (!channel.ok()) return Fail(channel.status());
+    auto stub = v1::PerceptionService::NewStub(*channel);
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
     const grpc::Status status = stub->Detect(&context, request, &response);

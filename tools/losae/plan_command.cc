@@ -13,8 +13,8 @@
 #include "common/world/world.h"
 #include "google/protobuf/util/json_util.h"
 #include "grpcpp/client_context.h"
-#include "grpcpp/create_channel.h"
-#include "grpcpp/security/credentials.h"
+#include "common/runtime/channel.h"
+#include "grpcpp/channel.h"
 #include "losae/v1/planning.grpc.pb.h"
 #include "nlohmann/json.hpp"
 #include "services/planning/service/planning_service.h"
@@ -145,11 +145,13 @@ absl::StatusOr<v1::PlanSearchResponse> PlanInProcess(const v1::PlanSearchRequest
   return response;
 }
 
-absl::StatusOr<v1::PlanSearchResponse> PlanRemote(const std::string& addr,
+absl::StatusOr<v1::PlanSearchResponse> PlanRemote(const runtime::ChannelOptions& server,
                                                   const v1::PlanSearchRequest& request,
                                                   absl::Duration timeout) {
-  auto stub = v1::PlanningService::NewStub(
-      grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
+  const std::string& addr = server.address;
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = runtime::MakeChannel(server);
+  if (!channel.ok()) return channel.status();
+  auto stub = v1::PlanningService::NewStub(*channel);
   grpc::ClientContext context;
   context.set_deadline(absl::ToChronoTime(absl::Now() + timeout));
   v1::PlanSearchResponse response;
@@ -184,7 +186,9 @@ void PrintTable(const v1::PlanSearchResponse& plan) {
 }  // namespace
 
 int RunPlanCommand(const CommandArgs& args) {
-  std::string world_path, scores_path, start, addr;
+  std::string world_path, scores_path, start;
+  runtime::ChannelOptions server;
+  std::string& addr = server.address;
   std::string objective = "losae", solver = "auto";
   bool as_json = false;
   bool uniform = false;
@@ -200,6 +204,7 @@ int RunPlanCommand(const CommandArgs& args) {
                   "losae | expected_distance | hottest_object | hottest_waypoint | room_search");
   flags.AddString("solver", &solver, "auto | exact | heuristic | permutation");
   flags.AddString("addr", &addr, "losae-planning HOST:PORT (empty = plan in this process)");
+  runtime::AddChannelFlags(flags, "", &server);
   flags.AddDuration("timeout", &timeout, "deadline of the remote call");
   flags.AddBool("json", &as_json, "print the PlanSearchResponse as JSON");
   flags.AddBool("uniform", &uniform,
@@ -237,7 +242,7 @@ int RunPlanCommand(const CommandArgs& args) {
   request.set_objective(objective);
   request.set_solver(solver);
   absl::StatusOr<v1::PlanSearchResponse> plan =
-      addr.empty() ? PlanInProcess(request) : PlanRemote(addr, request, timeout);
+      addr.empty() ? PlanInProcess(request) : PlanRemote(server, request, timeout);
   if (!plan.ok()) {
     std::fprintf(stderr, "losae plan: %s\n", std::string(plan.status().message()).c_str());
     return 1;

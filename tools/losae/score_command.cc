@@ -17,8 +17,8 @@
 #include "common/runtime/grpc_status.h"
 #include "common/world/world.h"
 #include "grpcpp/client_context.h"
-#include "grpcpp/create_channel.h"
-#include "grpcpp/security/credentials.h"
+#include "common/runtime/channel.h"
+#include "grpcpp/channel.h"
 #include "losae/v1/reasoning.grpc.pb.h"
 #include "nlohmann/json.hpp"
 #include "services/reasoning/core/offline_scorer.h"
@@ -44,9 +44,9 @@ class ScoreSource {
 
 class RemoteSource final : public ScoreSource {
  public:
-  RemoteSource(const std::string& addr, std::string backend, absl::Duration timeout)
-      : stub_(v1::ReasoningService::NewStub(
-            grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()))),
+  RemoteSource(const std::string& addr, std::shared_ptr<grpc::Channel> channel,
+               std::string backend, absl::Duration timeout)
+      : stub_(v1::ReasoningService::NewStub(std::move(channel))),
         addr_(addr),
         backend_(std::move(backend)),
         timeout_(timeout) {}
@@ -191,7 +191,9 @@ int Trials(ScoreSource& source, const std::string& world_path, bool as_json) {
 }  // namespace
 
 int RunScoreCommand(const CommandArgs& args) {
-  std::string target, seen_list, backend, addr, world_path;
+  std::string target, seen_list, backend, world_path;
+  runtime::ChannelOptions server;
+  std::string& addr = server.address;
   std::string embeddings, wordnet_dir = "/usr/share/wordnet";
   bool trials = false, as_json = false;
   absl::Duration timeout = absl::Seconds(60);
@@ -201,6 +203,7 @@ int RunScoreCommand(const CommandArgs& args) {
   flags.AddString("backend", &backend, "offline | openai | cache (remote only; default: the "
                                        "service's)");
   flags.AddString("addr", &addr, "losae-reasoning HOST:PORT (empty: offline scorer in-process)");
+  runtime::AddChannelFlags(flags, "", &server);
   flags.AddString("world", &world_path, "with --trials: score every trial of this world");
   flags.AddBool("trials", &trials, "rank, per trial, the object the target was placed next to");
   flags.AddBool("json", &as_json, "JSON output");
@@ -221,7 +224,12 @@ int RunScoreCommand(const CommandArgs& args) {
   }
   std::unique_ptr<ScoreSource> source;
   if (!addr.empty()) {
-    source = std::make_unique<RemoteSource>(addr, backend, timeout);
+    absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = runtime::MakeChannel(server);
+    if (!channel.ok()) {
+      std::fprintf(stderr, "losae score: %s\n", std::string(channel.status().message()).c_str());
+      return 2;
+    }
+    source = std::make_unique<RemoteSource>(addr, *std::move(channel), backend, timeout);
   } else {
     if (!backend.empty() && backend != "offline") {
       std::fputs("losae score: only the offline backend runs in-process; use --addr\n", stderr);
