@@ -116,6 +116,25 @@ TEST(RuntimeIntegrationTest, ReflectionListsAndDescribesEveryService) {
   EXPECT_NE(health->FindMethodByName("Check"), nullptr);
 }
 
+TEST(RuntimeIntegrationTest, ReflectionCanBeTurnedOff) {
+  RunningServer server = StartServer({"--reflection=false"});
+  auto stub = grpc::reflection::v1alpha::ServerReflection::NewStub(
+      grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+  auto stream = stub->ServerReflectionInfo(&context);
+  grpc::reflection::v1alpha::ServerReflectionRequest list;
+  list.set_list_services("*");
+  stream->Write(list);
+  grpc::reflection::v1alpha::ServerReflectionResponse listed;
+  EXPECT_FALSE(stream->Read(&listed));
+  EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::UNIMPLEMENTED);
+  // The service itself and its health check are unaffected.
+  auto echo = EchoStub(server);
+  EXPECT_TRUE(CallEcho(*echo, "hi").ok());
+  EXPECT_EQ(Probe(server), 0);
+}
+
 TEST(RuntimeIntegrationTest, MetricsCountCallsByCodeAndPassPromtool) {
   RunningServer server = StartServer();
   auto stub = EchoStub(server);
