@@ -3,14 +3,16 @@
 # certificate, for TLS and mutual TLS between the services, the CLI and ops scripts.
 #   tools/make-dev-certs.sh OUT_DIR  → OUT_DIR/{ca.pem,ca.key,server.pem,server.key,client.pem,client.key}
 # The server certificate names every address a service is reached by: localhost and 127.0.0.1
-# (the local stack), the docker-compose service names and the Kubernetes Service names.
+# (the local stack), the docker-compose service names and the Kubernetes Service names, plus any in
+# LOSAE_CERT_NAMES (space-separated, e.g. "losae-orchestrator-robot-2 farm-gw.local").
 # Not for production: the CA key sits next to the certificates.
 set -euo pipefail
 out="${1:?usage: tools/make-dev-certs.sh OUT_DIR}"
 mkdir -p "$out"
 cd "$out"
 names=(orchestrator reasoning planning perception spot-sim
-       losae-orchestrator losae-reasoning losae-planning losae-perception losae-spot-sim)
+       losae-orchestrator losae-reasoning losae-planning losae-perception losae-spot-sim
+       losae-orchestrator-robot-1 ${LOSAE_CERT_NAMES:-})
 san="DNS:localhost,IP:127.0.0.1"
 for n in "${names[@]}"; do san="$san,DNS:$n"; done
 

@@ -27,7 +27,6 @@ spec:
             - {name: LOSAE_TLS_CLIENT_CA, value: /etc/losae/tls/ca.crt}
             - {name: LOSAE_TLS_CA, value: /etc/losae/tls/ca.crt}
             - {name: LOSAE_CACHE_PATH, value: /var/cache/losae/reasoning-cache.sqlite}
-            - {name: LOSAE_LLM_BASE_URL, value: "https://api.openai.com/v1"}
             - name: OPENAI_API_KEY
               valueFrom: {secretKeyRef: {name: losae-llm, key: api-key, optional: true}}
           resources:
