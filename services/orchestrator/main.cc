@@ -54,6 +54,8 @@ int main(int argc, char** argv) {
                "heuristic planning budget per (re-)plan (0: the planning service's default)");
   flags.AddDouble("side_view_distance_m", &config.episode.side_view_distance_m,
                   "scan: side views this far from a remembered object (0: none)");
+  flags.AddString("side_views", &config.episode.side_views,
+                  "when to look from beside remembered objects: second_pass | every_stop | never");
   flags.AddInt("sweep_steps", &config.explore.sweep_steps,
                "exploration: camera positions per 120° sweep");
   flags.AddInt("headings", &config.explore.headings, "exploration: body headings per waypoint");

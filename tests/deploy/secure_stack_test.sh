@@ -9,7 +9,9 @@ set -euo pipefail
 root="$1" build="$2"
 cd "$root"
 work="$(mktemp -d)"
-export LOSAE_BUILD_DIR="$build" LOSAE_RUN_DIR="$work/stack" LOSAE_STACK_PORT_OFFSET=1300
+# Ports 61051… and 20101…: outside Linux's ephemeral range (32768–60999), so no other test's
+# connection or port-0 server can be sitting on them.
+export LOSAE_BUILD_DIR="$build" LOSAE_RUN_DIR="$work/stack" LOSAE_STACK_PORT_OFFSET=11000
 export LOSAE_WORLD=tools/worlds/tiny.json
 cleanup() { tools/stack.sh down >/dev/null 2>&1 || true; rm -rf "$work"; }
 trap cleanup EXIT

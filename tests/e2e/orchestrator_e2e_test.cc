@@ -289,6 +289,7 @@ TEST_F(StackTest, E_ReplanningChangesTheRouteAfterAnEmptyStop) {
   Remove("bucket");
   v1::FindObjectRequest request = Quick("bucket", "expected_distance");
   request.set_replan(true);
+  request.set_side_views("every_stop");  // re-planning only: no second pass over the stops
   request.set_stop_mass(1.0);  // search every stop before giving up
   const Run run = Find(request);
   ASSERT_TRUE(run.status.ok()) << run.status.error_message();
@@ -309,6 +310,7 @@ TEST_F(StackTest, E_ReplanningChangesTheRouteAfterAnEmptyStop) {
   v1::FindObjectRequest eq3 = Quick("bucket", "losae");
   eq3.set_replan(true);
   eq3.set_stop_mass(1.0);
+  eq3.set_side_views("every_stop");
   const Run losae = Find(eq3);
   ASSERT_TRUE(losae.status.ok()) << losae.status.error_message();
   EXPECT_EQ(losae.episode.state(), v1::EPISODE_STATE_NOT_FOUND);
@@ -418,6 +420,9 @@ TEST_F(StackTest, J_SimEvaluationAgreesWithOfflinePathEfficiency) {
   const std::vector<std::string> common = {
       "--world", kWorld,   "--methods", "losae,expected_distance", "--starts-per-trial",
       "2",       "--seed", "3"};
+  // Offline a stop is searched completely when the robot first reaches it; in sim so it is with
+  // the side views taken there at once (the default second pass trades that for cheaper first
+  // looks, see the episode runner's tests).
   std::vector<std::string> sim = {LOSAE_EVAL,
                                   "--mode",
                                   "sim",
@@ -428,6 +433,7 @@ TEST_F(StackTest, J_SimEvaluationAgreesWithOfflinePathEfficiency) {
                                   "--sim-addr",
                                   sim_->address()};
   sim.insert(sim.end(), common.begin(), common.end());
+  sim.insert(sim.end(), {"--side-views", "every_stop"});
   const testing::CommandResult sim_run = testing::RunCommand(sim, absl::Seconds(300));
   ASSERT_EQ(sim_run.exit_code, 0) << sim_run.output;
   std::vector<std::string> offline = {LOSAE_EVAL, "--mode", "offline", "--out", out + "/offline"};

@@ -123,8 +123,11 @@ class FakePerception final : public PerceptionClient {
  public:
   absl::StatusOr<v1::DetectResponse> Detect(const v1::DetectRequest& r) override {
     v1::DetectResponse response;
-    if (!target_waypoint.empty() &&
-        std::abs(r.camera_pose().position().x() - 5.0 * (target_waypoint[1] - '0')) < 2.0) {
+    const double dx = r.camera_pose().position().x() - 5.0 * (target_waypoint[1] - '0');
+    const double dy = r.camera_pose().position().y();
+    // Hidden: behind the remembered object, out of sight from the waypoint itself.
+    const bool in_sight = !hidden_from_waypoint || std::hypot(dx, dy) > 0.4;
+    if (!target_waypoint.empty() && std::abs(dx) < 2.0 && in_sight) {
       v1::Detection* d = response.add_detections();
       d->set_label(r.labels(0));
       d->set_confidence(0.95);
@@ -144,6 +147,7 @@ class FakePerception final : public PerceptionClient {
     return response;
   }
   std::string target_waypoint;
+  bool hidden_from_waypoint = false;
 };
 
 class EpisodeRunnerTest : public ::testing::Test {
@@ -274,7 +278,10 @@ TEST_F(EpisodeRunnerTest, GivesUpOnceTheSearchedStopsHoldTheStopMass) {
   r.set_stop_mass(0.85);
   const v1::Episode e = Run(r);
   EXPECT_EQ(e.state(), v1::EPISODE_STATE_NOT_FOUND);
-  EXPECT_EQ(e.stops_size(), 2);  // 0.6 + 0.3 ≥ 0.85: the hose's stop is never visited
+  // 0.6 + 0.3 ≥ 0.85: the hose's stop is never visited, in the first pass nor in the second (the
+  // same two stops again, for side views).
+  ASSERT_EQ(e.stops_size(), 4);
+  for (const v1::StopResult& stop : e.stops()) EXPECT_NE(stop.waypoint_id(), "w3");
   // With re-planning each empty stop triggers a new plan.
   r.set_replan(true);
   const int calls = planning_.calls;
@@ -282,6 +289,45 @@ TEST_F(EpisodeRunnerTest, GivesUpOnceTheSearchedStopsHoldTheStopMass) {
   EXPECT_EQ(replanned.state(), v1::EPISODE_STATE_NOT_FOUND);
   EXPECT_GT(planning_.calls - calls, 1);
   EXPECT_GT(replanned.plans_size(), 1);
+}
+
+TEST_F(EpisodeRunnerTest, SideViewsWaitForASecondPassOverTheStopsSearchedInVain) {
+  perception_->target_waypoint = "w3";  // the least likely stop, the target behind its hose
+  perception_->hidden_from_waypoint = true;
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
+  // First pass: w1, w2, w3 from their waypoints, all empty; the second pass plans the same three
+  // again (the fake planner orders by probability) and finds it at w3 from the side.
+  ASSERT_EQ(e.stops_size(), 6);
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(e.stops(i).found()) << i;
+  EXPECT_EQ(e.stops(5).waypoint_id(), "w3");
+  EXPECT_TRUE(e.stops(5).found());
+  EXPECT_EQ(e.plans_size(), 2);
+  EXPECT_EQ(e.found_waypoint_id(), "w3");
+
+  // Where it was just found must not steer the runs below.
+  EpisodeConfig no_prior;
+  no_prior.found_prior_weight = 0;
+  // At every stop: found at the first visit of w3, after the side views of w1 and w2.
+  EpisodeConfig every_stop = no_prior;
+  every_stop.side_views = "every_stop";
+  const v1::Episode eager = Run(Request(), every_stop);
+  EXPECT_EQ(eager.state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_EQ(eager.stops_size(), 3);
+
+  // Never: the hidden target is not found.
+  EpisodeConfig never = no_prior;
+  never.side_views = "never";
+  const v1::Episode blind = Run(Request(), never);
+  EXPECT_EQ(blind.state(), v1::EPISODE_STATE_NOT_FOUND);
+  EXPECT_EQ(blind.stops_size(), 3);
+
+  // A target in plain sight is found in the first pass, without a single side view.
+  perception_->hidden_from_waypoint = false;
+  const v1::Episode plain = Run(Request(), no_prior);
+  EXPECT_EQ(plain.state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_EQ(plain.stops_size(), 3);
+  EXPECT_EQ(plain.plans_size(), 1);
 }
 
 TEST_F(EpisodeRunnerTest, ACancelledEpisodeStopsBeforeTheNextStop) {
@@ -296,6 +342,9 @@ TEST(EpisodeConfigTest, Validates) {
   EpisodeConfig config;
   EXPECT_TRUE(config.Validate().ok());
   config.approach_standoff_m = 0.6;
+  EXPECT_FALSE(config.Validate().ok());
+  config = {};
+  config.side_views = "sometimes";
   EXPECT_FALSE(config.Validate().ok());
   config = {};
   config.stop_mass = 0;

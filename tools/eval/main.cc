@@ -50,6 +50,7 @@ struct Flags {
     o.address = "127.0.0.1:50051";
     return o;
   }();
+  std::string side_views;
   std::string sim_addr = "127.0.0.1:50060";
   std::string wordnet = "/usr/share/wordnet";
 };
@@ -325,6 +326,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     find.set_stop_mass(f.stop_mass);
     find.set_grasp(false);
     find.set_return_to_start(false);
+    find.set_side_views(f.side_views);
     grpc::ClientContext find_context;
     auto reader = orchestrator->FindObject(&find_context, find);
     v1::EpisodeEvent event;
@@ -393,6 +395,8 @@ int main(int argc, char** argv) {
   flags.AddString("orchestrator-addr", &f.orchestrator.address, "sim: losae-orchestrator");
   losae::runtime::AddChannelFlags(flags, "orchestrator_", &f.orchestrator, /*with_token=*/true);
   flags.AddString("sim-addr", &f.sim_addr, "sim: losae-spot-sim");
+  flags.AddString("side-views", &f.side_views,
+                  "sim: second_pass | every_stop | never (default: the orchestrator's)");
   flags.AddString("wordnet", &f.wordnet, "offline: WordNet directory");
   losae::config::ParseOrExit(flags, argc, argv);
   if (f.worlds.empty()) {

@@ -24,6 +24,10 @@ bool IsLeaseLoss(const absl::Status& s) { return absl::StrContains(s.message(), 
 
 bool ObjectiveWeighsRevisits(const std::string& method) { return method == "expected_distance"; }
 
+bool IsSideViewPolicy(const std::string& policy) {
+  return policy == "second_pass" || policy == "every_stop" || policy == "never";
+}
+
 std::vector<std::string> MethodNames() {
   return {"losae", "expected_distance", "room_search", "hottest_object", "hottest_waypoint"};
 }
@@ -44,6 +48,10 @@ absl::Status EpisodeConfig::Validate() const {
   if (plan_budget_ms < 0) return absl::InvalidArgumentError("plan_budget_ms must be >= 0");
   if (!(side_view_distance_m >= 0))
     return absl::InvalidArgumentError("side_view_distance_m must be >= 0 (0: no side views)");
+  if (!IsSideViewPolicy(side_views)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "side_views must be second_pass, every_stop or never, not \"", side_views, "\""));
+  }
   if (found_prior_half_life <= absl::ZeroDuration())
     return absl::InvalidArgumentError("found_prior_half_life must be positive");
   return absl::OkStatus();
@@ -285,7 +293,7 @@ class DetectionPipeline {
 
 }  // namespace
 
-std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint,
+std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, ScanMode mode,
                                                  v1::StopResult* result,
                                                  v1::DetectRequest* capture_out) {
   const v1::FindObjectRequest& req = episode_.request();
@@ -315,11 +323,14 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint,
   for (const Instance& inst : instances_) {
     if (inst.object.waypoint_id == waypoint) here.push_back(inst.object.position);
   }
-  for (const geometry::Vec3& object : here) {
-    if (std::optional<v1::Detection> d = look(object)) return d;
+  if (mode.from_waypoint) {
+    for (const geometry::Vec3& object : here) {
+      if (std::optional<v1::Detection> d = look(object)) return d;
+    }
+    // Every frame is read before the robot walks anywhere: the target may be in the last one.
+    if (std::optional<v1::Detection> d = pipeline.Drain(capture_out)) return d;
   }
-  // Every frame is read before the robot walks anywhere: the target may be in the last one.
-  if (std::optional<v1::Detection> d = pipeline.Drain(capture_out)) return d;
+  if (!mode.side_views || config_.side_view_distance_m <= 0) return std::nullopt;
   // Not in sight from the waypoint: the remembered object itself may hide it. Look again from the
   // side, a step off the line of sight.
   for (const geometry::Vec3& object : here) {
@@ -370,9 +381,19 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
   v1::DetectRequest found_view;
   std::string found_waypoint;
   int next = 0;
+  // Side views cost a walk round every remembered object (metres per stop), so by default every
+  // stop is first searched from its waypoint and the side views wait for a second pass over the
+  // stops searched in vain: a target in plain sight is found at the first pass's price.
+  const std::string& side_views = req.side_views().empty() ? config_.side_views : req.side_views();
+  ScanMode mode;
+  mode.side_views = side_views == "every_stop";
+  bool second_pass_left = side_views == "second_pass" && config_.side_view_distance_m > 0;
+  bool gave_up = false;
+  std::string here = *start;
   // Re-planning may send the robot back to a stop it searched (what the detector might have missed
-  // there); this bounds the episode all the same.
-  const int max_stops = 3 * static_cast<int>(original.size()) + 1;
+  // there), and the second pass visits stops again; this bounds the episode all the same.
+  const int max_stops = 4 * static_cast<int>(original.size()) + 1;
+  for (;;) {
   while (next < plan_.stops_size() && stop_index_ < max_stops) {
     const v1::PlannedStop stop = plan_.stops(next++);
     const std::string waypoint = stop.waypoint_id();
@@ -416,8 +437,11 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
            [&](v1::EpisodeEvent* e) { *e->mutable_stop() = result; });
       continue;
     }
-    Emit(v1::EPISODE_STATE_SCANNING, absl::StrCat("looking for the ", target, " at ", waypoint));
-    found = Scan(waypoint, &result, &found_view);
+    here = waypoint;
+    Emit(v1::EPISODE_STATE_SCANNING,
+         absl::StrCat("looking for the ", target, " at ", waypoint,
+                      mode.from_waypoint ? "" : " from beside the remembered objects"));
+    found = Scan(waypoint, mode, &result, &found_view);
     if (visited.insert(waypoint).second) progress_ += original[waypoint];
     result.set_found(found.has_value());
     close_stop();
@@ -435,11 +459,8 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
       break;
     }
     if (progress_ >= stop_mass - 1e-12) {
-      return Finish(
-          v1::EPISODE_STATE_NOT_FOUND,
-          absl::StrFormat(
-              "not found: the stops searched held %.0f%% of the probability (give up at %.0f%%)",
-              100 * progress_, 100 * stop_mass));
+      gave_up = true;
+      break;
     }
     if (req.replan()) {
       // The target was not seen here: this stop keeps only the chance that the detector missed it,
@@ -468,9 +489,42 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
       next = 0;
     }
   }
+  if (found.has_value() || cancelled_.load() || !second_pass_left || stop_index_ >= max_stops) {
+    break;
+  }
+  // The second pass: the stops searched in vain, again, with side views only (their waypoint
+  // looks are done), planned from here with their first probabilities; the give-up rule anew.
+  second_pass_left = false;
+  mode.from_waypoint = false;
+  mode.side_views = true;
+  std::map<std::string, double> again;
+  for (const std::string& w : visited) again[w] = original[w];
+  double again_total = 0;
+  for (const auto& [w, p] : again) again_total += p;
+  if (again.empty() || again_total <= 0) break;
+  for (auto& [w, p] : again) p /= again_total;
+  progress_ = 0;
+  gave_up = false;
+  visited.clear();
+  belief = again;
+  original = again;
+  Emit(v1::EPISODE_STATE_PLANNING,
+       absl::StrFormat("not seen from the waypoints: searching %d stops again from beside the "
+                       "remembered objects",
+                       static_cast<int>(again.size())));
+  if (!Plan(here, again)) return episode_;
+  next = 0;
+  }
   if (!found.has_value()) {
     if (cancelled_.load())
       return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
+    if (gave_up) {
+      return Finish(
+          v1::EPISODE_STATE_NOT_FOUND,
+          absl::StrFormat(
+              "not found: the stops searched held %.0f%% of the probability (give up at %.0f%%)",
+              100 * progress_, 100 * stop_mass));
+    }
     return Finish(v1::EPISODE_STATE_NOT_FOUND,
                   absl::StrCat("not found: every stop was searched (", stop_index_, " stops)"));
   }

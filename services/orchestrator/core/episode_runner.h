@@ -37,6 +37,10 @@ struct EpisodeConfig {
   // object, this far from it and this far round (radians) from the waypoint's line of sight.
   double side_view_distance_m = 0.9;
   double side_view_angle = 1.1;
+  // When the side views are taken: "second_pass" (every stop is first searched from its waypoint;
+  // only if the target was not seen anywhere are the searched stops visited again for side views),
+  // "every_stop" (right after the waypoint's looks at each stop) or "never".
+  std::string side_views = "second_pass";
 
   absl::Status Validate() const;
 };
@@ -46,6 +50,9 @@ std::vector<std::string> MethodNames();
 // Whether the method's objective weighs each stop by its probability (so a re-plan may mix
 // searched stops, with what the detector might have missed there, into unsearched ones).
 bool ObjectiveWeighsRevisits(const std::string& method);
+
+// second_pass | every_stop | never (EpisodeConfig::side_views).
+bool IsSideViewPolicy(const std::string& policy);
 
 // What the runner needs from the outside; not owned.
 struct EpisodeDeps {
@@ -82,8 +89,12 @@ class EpisodeRunner {
   bool Reason(const std::vector<MemoryObject>& objects);
   bool Plan(const std::string& from, const std::map<std::string, double>& mass);
   // Scans a stop for the target; returns the detection (with a map position) when seen.
-  std::optional<v1::Detection> Scan(const std::string& waypoint, v1::StopResult* result,
-                                    v1::DetectRequest* capture);
+  struct ScanMode {
+    bool from_waypoint = true;  // look at the remembered objects from where the robot stands
+    bool side_views = false;    // and from beside them
+  };
+  std::optional<v1::Detection> Scan(const std::string& waypoint, ScanMode mode,
+                                    v1::StopResult* result, v1::DetectRequest* capture);
   double Walked() const { return deps_.robot->distance_walked() - start_distance_; }
 
   EpisodeDeps deps_;
