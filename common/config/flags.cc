@@ -1,4 +1,3 @@
-#include "absl/strings/string_view.h"
 #include "common/config/flags.h"
 
 #include <cerrno>
@@ -13,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "absl/strings/string_view.h"
 #include "absl/strings/strip.h"
 
 namespace losae::config {
@@ -98,7 +98,8 @@ FlagSet::Flag* FlagSet::Find(absl::string_view name) {
 
 absl::Status FlagSet::Apply(Flag& flag, absl::string_view value, absl::string_view origin) {
   auto bad = [&](absl::string_view why) {
-    const std::string shown = flag.kind == Kind::kSecret ? "(secret)" : absl::StrCat("\"", value, "\"");
+    const std::string shown =
+        flag.kind == Kind::kSecret ? "(secret)" : absl::StrCat("\"", value, "\"");
     return absl::InvalidArgumentError(
         absl::StrCat("invalid value ", shown, " for --", flag.name, " (from ", origin, "): ", why));
   };

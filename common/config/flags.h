@@ -1,6 +1,6 @@
-// Command-line flags bound to the fields of a configuration struct. Every flag --name also reads the
-// environment variable LOSAE_NAME (upper case, '-' → '_'); precedence: flag > environment > default.
-// An empty variable counts as unset.
+// Command-line flags bound to the fields of a configuration struct. Every flag --name also reads
+// the environment variable LOSAE_NAME (upper case, '-' → '_'); precedence: flag > environment >
+// default. An empty variable counts as unset.
 #ifndef LOSAE_COMMON_CONFIG_FLAGS_H_
 #define LOSAE_COMMON_CONFIG_FLAGS_H_
 
@@ -8,10 +8,10 @@
 #include <functional>
 #include <optional>
 #include <string>
-#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 
 namespace losae::config {

@@ -61,7 +61,9 @@ absl::StatusOr<std::unique_ptr<AccessGate>> AccessGate::Create(const AccessConfi
 AccessGate::AccessGate(std::optional<security::TokenAuthenticator> tokens,
                        std::unique_ptr<security::RateLimiter> limiter,
                        prometheus::Family<prometheus::Counter>& rejected, std::string api)
-    : tokens_(std::move(tokens)), limiter_(std::move(limiter)), rejected_(rejected),
+    : tokens_(std::move(tokens)),
+      limiter_(std::move(limiter)),
+      rejected_(rejected),
       api_(std::move(api)) {
   // Created up front so dashboards and alerts see the series at 0.
   rejected_.Add({{"api", api_}, {"reason", "unauthenticated"}});
@@ -79,7 +81,8 @@ grpc::Status AccessGate::Admit(const grpc::ServerContext& context) {
     absl::StatusOr<std::string> name = tokens_->Authenticate(authorization);
     if (!name.ok()) {
       rejected_.Add({{"api", api_}, {"reason", "unauthenticated"}}).Increment();
-      log::Warning("call refused", {{"api", api_}, {"peer", context.peer()},
+      log::Warning("call refused", {{"api", api_},
+                                    {"peer", context.peer()},
                                     {"reason", std::string(name.status().message())}});
       return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, std::string(name.status().message()));
     }
@@ -87,9 +90,9 @@ grpc::Status AccessGate::Admit(const grpc::ServerContext& context) {
   }
   if (limiter_ && !limiter_->Allow(client, absl::Now())) {
     rejected_.Add({{"api", api_}, {"reason", "rate_limited"}}).Increment();
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        absl::StrCat("rate limit: client ", client, " is over its request rate; ",
-                                     "retry later"));
+    return grpc::Status(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        absl::StrCat("rate limit: client ", client, " is over its request rate; ", "retry later"));
   }
   return grpc::Status::OK;
 }

@@ -40,8 +40,8 @@ void AddAccessFlags(config::FlagSet& flags, AccessConfig* config);
 class AccessGate {
  public:
   static absl::StatusOr<std::unique_ptr<AccessGate>> Create(const AccessConfig& config,
-                                                           prometheus::Registry& registry,
-                                                           const std::string& api);
+                                                            prometheus::Registry& registry,
+                                                            const std::string& api);
   // OK, UNAUTHENTICATED (no or a wrong token) or RESOURCE_EXHAUSTED (over the caller's rate).
   // Clients are told apart by their token's name, or without tokens by their host.
   grpc::Status Admit(const grpc::ServerContext& context);

@@ -55,7 +55,8 @@ absl::Status ChannelOptions::Validate() const {
     return absl::InvalidArgumentError("a client certificate needs its key (tls_cert with tls_key)");
   }
   if (!tls_cert.empty() && tls_ca.empty()) {
-    return absl::InvalidArgumentError("a client certificate needs TLS: give the server's CA (tls_ca)");
+    return absl::InvalidArgumentError(
+        "a client certificate needs TLS: give the server's CA (tls_ca)");
   }
   if (max_message_bytes <= 0) return absl::InvalidArgumentError("max_message_bytes must be > 0");
   return absl::OkStatus();
@@ -89,7 +90,8 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const ChannelOptions&
   if (!token.ok()) return token.status();
   const std::string trimmed(absl::StripAsciiWhitespace(*token));
   if (trimmed.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat("the token file ", options.token_file, " is empty"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("the token file ", options.token_file, " is empty"));
   }
   std::vector<std::unique_ptr<grpc::experimental::ClientInterceptorFactoryInterface>> interceptors;
   interceptors.push_back(std::make_unique<BearerTokenFactory>(trimmed));

@@ -33,8 +33,8 @@ struct ChannelOptions {
 
 absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const ChannelOptions& options);
 
-// --<prefix>tls_ca, --<prefix>tls_cert, --<prefix>tls_key and, with `with_token`, --<prefix>token_file
-// (the address stays the caller's flag).
+// --<prefix>tls_ca, --<prefix>tls_cert, --<prefix>tls_key and, with `with_token`,
+// --<prefix>token_file (the address stays the caller's flag).
 void AddChannelFlags(config::FlagSet& flags, const std::string& prefix, ChannelOptions* options,
                      bool with_token = false);
 

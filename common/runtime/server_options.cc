@@ -55,7 +55,8 @@ void AddServerFlags(config::FlagSet& flags, ServerOptions* options) {
                     "time in-flight calls get after SIGTERM/SIGINT");
   flags.AddInt("max_message_bytes", &options->max_message_bytes,
                "largest gRPC message accepted or sent");
-  flags.AddString("tls_cert", &options->tls_cert, "PEM certificate chain: serve TLS (empty: plaintext)");
+  flags.AddString("tls_cert", &options->tls_cert,
+                  "PEM certificate chain: serve TLS (empty: plaintext)");
   flags.AddString("tls_key", &options->tls_key, "PEM private key of --tls_cert");
   flags.AddString("tls_client_ca", &options->tls_client_ca,
                   "PEM CA that client certificates must chain to (mutual TLS)");

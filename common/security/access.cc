@@ -31,7 +31,8 @@ absl::StatusOr<TokenAuthenticator> TokenAuthenticator::FromFile(const std::strin
   text << in.rdbuf();
   absl::StatusOr<TokenAuthenticator> auth = FromText(text.str());
   if (!auth.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("tokens file ", path, ": ", auth.status().message()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("tokens file ", path, ": ", auth.status().message()));
   }
   return auth;
 }
@@ -56,8 +57,8 @@ absl::StatusOr<TokenAuthenticator> TokenAuthenticator::FromText(absl::string_vie
       return absl::InvalidArgumentError(absl::StrCat("line ", line_number, ": empty client name"));
     }
     if (client.token.size() < 16) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "line ", line_number, " (", client.name, "): a token needs at least 16 characters"));
+      return absl::InvalidArgumentError(absl::StrCat("line ", line_number, " (", client.name,
+                                                     "): a token needs at least 16 characters"));
     }
     for (const Client& other : auth.clients_) {
       if (other.name == client.name) {
@@ -71,7 +72,8 @@ absl::StatusOr<TokenAuthenticator> TokenAuthenticator::FromText(absl::string_vie
   return auth;
 }
 
-absl::StatusOr<std::string> TokenAuthenticator::Authenticate(absl::string_view authorization) const {
+absl::StatusOr<std::string> TokenAuthenticator::Authenticate(
+    absl::string_view authorization) const {
   if (authorization.empty()) {
     return absl::UnauthenticatedError("missing \"authorization: Bearer <token>\" metadata");
   }
@@ -91,7 +93,8 @@ absl::StatusOr<std::string> TokenAuthenticator::Authenticate(absl::string_view a
 }
 
 absl::Status RateLimitConfig::Validate() const {
-  if (!(requests_per_second > 0)) return absl::InvalidArgumentError("rate limit: requests_per_second must be > 0");
+  if (!(requests_per_second > 0))
+    return absl::InvalidArgumentError("rate limit: requests_per_second must be > 0");
   if (!(burst >= 1)) return absl::InvalidArgumentError("rate limit: burst must be >= 1");
   if (max_clients < 1) return absl::InvalidArgumentError("rate limit: max_clients must be >= 1");
   return absl::OkStatus();
@@ -104,8 +107,8 @@ bool RateLimiter::Allow(const std::string& client, absl::Time now) {
     if (buckets_.size() >= config_.max_clients) {
       // Forget the buckets that have refilled: they would allow exactly what a new one does.
       for (auto b = buckets_.begin(); b != buckets_.end();) {
-        const double refilled =
-            b->second.tokens + absl::ToDoubleSeconds(now - b->second.updated) * config_.requests_per_second;
+        const double refilled = b->second.tokens + absl::ToDoubleSeconds(now - b->second.updated) *
+                                                       config_.requests_per_second;
         b = refilled >= config_.burst ? buckets_.erase(b) : std::next(b);
       }
       if (buckets_.size() >= config_.max_clients) return false;  // a flood of distinct clients

@@ -73,13 +73,12 @@ int Main() {
   testing::RunningService planning = Start(LOSAE_PLANNING, {});
   testing::RunningService reasoning = Start(LOSAE_REASONING, {});
   testing::RunningService perception = Start(LOSAE_PERCEPTION, {"--label_map=" + world});
-  testing::RunningService orchestrator =
-      Start(LOSAE_ORCHESTRATOR,
-            {"--robot_addr=" + sim.address(), "--robot_username=op",
-             "--robot_password_file=" + dir + "/password",
-             "--reasoning_addr=" + reasoning.address(), "--planning_addr=" + planning.address(),
-             "--perception_addr=" + perception.address(), "--db=" + dir + "/orchestrator.db",
-             "--rate_limit=false"});
+  testing::RunningService orchestrator = Start(
+      LOSAE_ORCHESTRATOR,
+      {"--robot_addr=" + sim.address(), "--robot_username=op",
+       "--robot_password_file=" + dir + "/password", "--reasoning_addr=" + reasoning.address(),
+       "--planning_addr=" + planning.address(), "--perception_addr=" + perception.address(),
+       "--db=" + dir + "/orchestrator.db", "--rate_limit=false"});
   auto stub = v1::SearchOrchestrator::NewStub(
       grpc::CreateChannel(orchestrator.address(), grpc::InsecureChannelCredentials()));
   auto sim_stub = v1::SimControl::NewStub(

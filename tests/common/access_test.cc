@@ -14,7 +14,7 @@ TEST(ConstantTimeEquals, ComparesWholeStrings) {
   EXPECT_TRUE(ConstantTimeEquals("", ""));
   EXPECT_TRUE(ConstantTimeEquals("abcdef", "abcdef"));
   EXPECT_FALSE(ConstantTimeEquals("abcdef", "abcdeg"));
-  EXPECT_FALSE(ConstantTimeEquals("abcdef", "abcde"));    // a prefix is not a match
+  EXPECT_FALSE(ConstantTimeEquals("abcdef", "abcde"));  // a prefix is not a match
   EXPECT_FALSE(ConstantTimeEquals("abcde", "abcdef"));
   EXPECT_FALSE(ConstantTimeEquals(std::string("ab\0c", 4), "ab"));
 }
@@ -46,7 +46,8 @@ TEST(TokenAuthenticator, RefusesWithoutEchoingTheToken) {
     EXPECT_EQ(name.status().message().find("0123456789"), absl::string_view::npos);
     EXPECT_EQ(name.status().message().find("wrong-token"), absl::string_view::npos);
   }
-  EXPECT_NE(auth.Authenticate("").status().message().find("authorization"), absl::string_view::npos);
+  EXPECT_NE(auth.Authenticate("").status().message().find("authorization"),
+            absl::string_view::npos);
 }
 
 TEST(TokenAuthenticator, RejectsABadFileNamingTheLine) {

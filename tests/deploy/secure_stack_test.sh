@@ -90,7 +90,9 @@ if run episodes --addr "$addr" "${tls[@]}" --token_file "$work/token-b" --limit 
 else fail "ops was refused: $(cat "$work/out")"; fi
 # 7. The rejections are counted on /metrics.
 metrics="http://127.0.0.1:$((9101 + LOSAE_STACK_PORT_OFFSET))/metrics"
-if curl -sf "$metrics" | grep -Eq 'losae_requests_rejected_total\{api="losae.v1.SearchOrchestrator",reason="rate_limited"\} [1-9]'; then
+# (Scraped into a file first: with pipefail, grep -q quitting early would fail curl's side.)
+curl -sf "$metrics" >"$work/metrics" || true
+if grep -Eq 'losae_requests_rejected_total\{api="losae.v1.SearchOrchestrator",reason="rate_limited"\} [1-9]' "$work/metrics"; then
   pass "rejections counted in losae_requests_rejected_total"
 else fail "losae_requests_rejected_total did not count the rate-limited calls"; fi
 # 8. No secret in any log.

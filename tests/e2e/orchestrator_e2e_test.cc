@@ -5,8 +5,8 @@
 #include <fstream>
 #include <map>
 #include <memory>
-#include <sstream>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -290,7 +290,7 @@ TEST_F(StackTest, E_ReplanningChangesTheRouteAfterAnEmptyStop) {
   v1::FindObjectRequest request = Quick("bucket", "expected_distance");
   request.set_replan(true);
   request.set_side_views("every_stop");  // re-planning only: no second pass over the stops
-  request.set_stop_mass(1.0);  // search every stop before giving up
+  request.set_stop_mass(1.0);            // search every stop before giving up
   const Run run = Find(request);
   ASSERT_TRUE(run.status.ok()) << run.status.error_message();
   EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_NOT_FOUND);

@@ -5,10 +5,10 @@
 
 #include "absl/time/time.h"
 #include "common/config/flags.h"
-#include "grpc/health/v1/health.grpc.pb.h"
-#include "grpcpp/client_context.h"
 #include "common/runtime/channel.h"
+#include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/channel.h"
+#include "grpcpp/client_context.h"
 
 int main(int argc, char** argv) {
   losae::runtime::ChannelOptions channel_options;
@@ -29,9 +29,11 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = losae::runtime::MakeChannel(channel_options);
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel =
+      losae::runtime::MakeChannel(channel_options);
   if (!channel.ok()) {
-    std::fprintf(stderr, "losae-health-probe: %s\n", std::string(channel.status().message()).c_str());
+    std::fprintf(stderr, "losae-health-probe: %s\n",
+                 std::string(channel.status().message()).c_str());
     return 2;
   }
   auto stub = grpc::health::v1::Health::NewStub(*channel);

@@ -9,12 +9,12 @@
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
 #include "common/config/flags.h"
+#include "common/runtime/channel.h"
 #include "common/runtime/grpc_status.h"
 #include "common/world/world.h"
 #include "google/protobuf/util/json_util.h"
-#include "grpcpp/client_context.h"
-#include "common/runtime/channel.h"
 #include "grpcpp/channel.h"
+#include "grpcpp/client_context.h"
 #include "losae/v1/planning.grpc.pb.h"
 #include "nlohmann/json.hpp"
 #include "services/planning/service/planning_service.h"
@@ -161,11 +161,11 @@ absl::StatusOr<v1::PlanSearchResponse> PlanRemote(const runtime::ChannelOptions&
 }
 
 void PrintTable(const v1::PlanSearchResponse& plan) {
-  std::printf("plan: objective %s, solver %s%s, %d stops, eq.3 cost %.3f, expected distance %.2f m, "
-              "%.2f ms\n",
-              plan.objective().c_str(), plan.solver_used().c_str(),
-              plan.optimal() ? " (optimal)" : "", plan.stops_size(), plan.cost(),
-              plan.expected_distance(), plan.solve_seconds() * 1000);
+  std::printf(
+      "plan: objective %s, solver %s%s, %d stops, eq.3 cost %.3f, expected distance %.2f m, "
+      "%.2f ms\n",
+      plan.objective().c_str(), plan.solver_used().c_str(), plan.optimal() ? " (optimal)" : "",
+      plan.stops_size(), plan.cost(), plan.expected_distance(), plan.solve_seconds() * 1000);
   std::printf("  %3s  %-10s %7s %7s %8s %8s  %s\n", "#", "waypoint", "score", "cum.p", "leg m",
               "total m", "labels  [route]");
   for (int i = 0; i < plan.stops_size(); ++i) {
@@ -217,8 +217,9 @@ int RunPlanCommand(const CommandArgs& args) {
   }
   if (!positional.ok() || !positional->empty() || world_path.empty() ||
       (scores_path.empty() == !uniform) || start.empty()) {
-    std::fprintf(stderr, "losae plan: %s\nusage: losae plan --world FILE --scores FILE.json "
-                         "--start ID [--objective O] [--solver S] [--addr HOST:PORT] [--json]\n",
+    std::fprintf(stderr,
+                 "losae plan: %s\nusage: losae plan --world FILE --scores FILE.json "
+                 "--start ID [--objective O] [--solver S] [--addr HOST:PORT] [--json]\n",
                  positional.ok() ? "--world, --start and one of --scores or --uniform are required"
                                  : std::string(positional.status().message()).c_str());
     return 2;

@@ -14,11 +14,11 @@
 #include "absl/strings/strip.h"
 #include "absl/time/clock.h"
 #include "common/config/flags.h"
+#include "common/runtime/channel.h"
 #include "common/runtime/grpc_status.h"
 #include "common/world/world.h"
-#include "grpcpp/client_context.h"
-#include "common/runtime/channel.h"
 #include "grpcpp/channel.h"
+#include "grpcpp/client_context.h"
 #include "losae/v1/reasoning.grpc.pb.h"
 #include "nlohmann/json.hpp"
 #include "services/reasoning/core/offline_scorer.h"
@@ -44,8 +44,8 @@ class ScoreSource {
 
 class RemoteSource final : public ScoreSource {
  public:
-  RemoteSource(const std::string& addr, std::shared_ptr<grpc::Channel> channel,
-               std::string backend, absl::Duration timeout)
+  RemoteSource(const std::string& addr, std::shared_ptr<grpc::Channel> channel, std::string backend,
+               absl::Duration timeout)
       : stub_(v1::ReasoningService::NewStub(std::move(channel))),
         addr_(addr),
         backend_(std::move(backend)),
@@ -60,9 +60,11 @@ class RemoteSource final : public ScoreSource {
     context.set_deadline(absl::ToChronoTime(absl::Now() + timeout_));
     v1::ScoreObjectsResponse response;
     grpc::Status status = stub_->ScoreObjects(&context, request, &response);
-    if (!status.ok()) return runtime::FromGrpcStatus(status, absl::StrCat("ScoreObjects at ", addr_));
+    if (!status.ok())
+      return runtime::FromGrpcStatus(status, absl::StrCat("ScoreObjects at ", addr_));
     Scored out;
-    for (const v1::ScoredObject& s : response.scores()) out.scores.emplace_back(s.label(), s.probability());
+    for (const v1::ScoredObject& s : response.scores())
+      out.scores.emplace_back(s.label(), s.probability());
     out.backend = response.backend_used();
     out.degraded = response.degraded();
     out.degraded_reason = response.degraded_reason();
@@ -89,7 +91,8 @@ class OfflineSource final : public ScoreSource {
         scorer_->ScoreObjects(target, *labels, absl::InfiniteFuture());
     if (!result.ok()) return result.status();
     Scored out;
-    for (const reasoning::LabelScore& s : result->scores) out.scores.emplace_back(s.label, s.probability);
+    for (const reasoning::LabelScore& s : result->scores)
+      out.scores.emplace_back(s.label, s.probability);
     out.backend = result->backend;
     return out;
   }
@@ -101,9 +104,9 @@ class OfflineSource final : public ScoreSource {
 void PrintDistribution(const std::string& target, Scored scored) {
   std::sort(scored.scores.begin(), scored.scores.end(),
             [](const auto& a, const auto& b) { return a.second > b.second; });
-  std::printf("p(%s | seen object), backend %s%s\n", target.c_str(), scored.backend.c_str(),
-              scored.degraded ? absl::StrCat(" (degraded: ", scored.degraded_reason, ")").c_str()
-                              : "");
+  std::printf(
+      "p(%s | seen object), backend %s%s\n", target.c_str(), scored.backend.c_str(),
+      scored.degraded ? absl::StrCat(" (degraded: ", scored.degraded_reason, ")").c_str() : "");
   size_t width = 0;
   for (const auto& [label, p] : scored.scores) width = std::max(width, label.size());
   for (const auto& [label, p] : scored.scores) {
@@ -119,8 +122,8 @@ std::string NextTo(const world::World& world, const world::Trial& trial) {
   double best_distance = INFINITY;
   for (const world::Object& o : world.objects) {
     if (o.waypoint != trial.target_waypoint) continue;
-    const double d = std::hypot(o.x - trial.target_xyz[0], o.y - trial.target_xyz[1],
-                                o.z - trial.target_xyz[2]);
+    const double d =
+        std::hypot(o.x - trial.target_xyz[0], o.y - trial.target_xyz[1], o.z - trial.target_xyz[2]);
     if (d < best_distance) {
       best_distance = d;
       best = o.label;
@@ -166,8 +169,8 @@ int Trials(ScoreSource& source, const std::string& world_path, bool as_json) {
     for (size_t i = 0; i < std::min<size_t>(3, scored->scores.size()); ++i) {
       first3.push_back(scored->scores[i].first);
     }
-    rows.push_back({{"target", trial.target}, {"next_to", next_to}, {"rank", rank},
-                    {"top3", first3}});
+    rows.push_back(
+        {{"target", trial.target}, {"next_to", next_to}, {"rank", rank}, {"top3", first3}});
     if (!as_json) {
       std::printf("%-20s %-18s %5d  %s\n", trial.target.c_str(), next_to.c_str(), rank,
                   absl::StrJoin(first3, ", ").c_str());
@@ -175,15 +178,20 @@ int Trials(ScoreSource& source, const std::string& world_path, bool as_json) {
   }
   const double n = static_cast<double>(seen.size());
   if (as_json) {
-    std::puts(nlohmann::json{{"world", world->name}, {"trials", rows}, {"labels", seen.size()},
-                             {"top1", top1}, {"top3", top3}, {"count", counted}}
+    std::puts(nlohmann::json{{"world", world->name},
+                             {"trials", rows},
+                             {"labels", seen.size()},
+                             {"top1", top1},
+                             {"top3", top3},
+                             {"count", counted}}
                   .dump(2)
                   .c_str());
   } else {
-    std::printf("%s: %zu seen labels; next-to object ranked first in %d/%d trials, in the top 3 "
-                "in %d/%d (random: %.1f and %.1f of %d)\n",
-                world->name.c_str(), seen.size(), top1, counted, top3, counted, counted / n,
-                3 * counted / n, counted);
+    std::printf(
+        "%s: %zu seen labels; next-to object ranked first in %d/%d trials, in the top 3 "
+        "in %d/%d (random: %.1f and %.1f of %d)\n",
+        world->name.c_str(), seen.size(), top1, counted, top3, counted, counted / n,
+        3 * counted / n, counted);
   }
   return 0;
 }
@@ -200,8 +208,9 @@ int RunScoreCommand(const CommandArgs& args) {
   config::FlagSet flags("losae score", "Print p(target | seen object) as a sorted table.");
   flags.AddString("target", &target, "the object to find");
   flags.AddString("seen", &seen_list, "comma-separated seen labels");
-  flags.AddString("backend", &backend, "offline | openai | cache (remote only; default: the "
-                                       "service's)");
+  flags.AddString("backend", &backend,
+                  "offline | openai | cache (remote only; default: the "
+                  "service's)");
   flags.AddString("addr", &addr, "losae-reasoning HOST:PORT (empty: offline scorer in-process)");
   runtime::AddChannelFlags(flags, "", &server);
   flags.AddString("world", &world_path, "with --trials: score every trial of this world");
@@ -218,8 +227,9 @@ int RunScoreCommand(const CommandArgs& args) {
   }
   const bool query = !target.empty() && !seen_list.empty();
   if (!positional.ok() || !positional->empty() || (query == (trials && !world_path.empty()))) {
-    std::fprintf(stderr, "usage: losae score --target T --seen \"a,b,c\" [--backend B] [--addr A]\n"
-                         "       losae score --world FILE --trials [--addr A]\n");
+    std::fprintf(stderr,
+                 "usage: losae score --target T --seen \"a,b,c\" [--backend B] [--addr A]\n"
+                 "       losae score --world FILE --trials [--addr A]\n");
     return 2;
   }
   std::unique_ptr<ScoreSource> source;
@@ -254,8 +264,10 @@ int RunScoreCommand(const CommandArgs& args) {
     return 1;
   }
   if (as_json) {
-    nlohmann::json out = {{"target", target}, {"backend", scored->backend},
-                          {"degraded", scored->degraded}, {"scores", nlohmann::json::object()}};
+    nlohmann::json out = {{"target", target},
+                          {"backend", scored->backend},
+                          {"degraded", scored->degraded},
+                          {"scores", nlohmann::json::object()}};
     for (const auto& [label, p] : scored->scores) out["scores"][label] = p;
     std::puts(out.dump(2).c_str());
     return 0;

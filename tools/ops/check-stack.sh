@@ -35,7 +35,7 @@ done
 # The simulator (plain gRPC health; a real robot has no such endpoint).
 check "spot-sim health" "$probe" --addr "$host:50060"
 for m in 9101 9102 9103 9104 9110; do
-  check "metrics :$m" bash -c "curl -sf http://$host:$m/metrics | grep -q '^grpc_server_started_total'"
+  check "metrics :$m" bash -c "curl -sf http://$host:$m/metrics | grep -c '^grpc_server_started_total' >/dev/null"
 done
 token=()
 [ -n "$token_file" ] && token=(--token_file "$token_file")

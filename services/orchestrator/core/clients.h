@@ -49,9 +49,11 @@ struct ClientConfig {
   absl::Duration first_backoff = absl::Milliseconds(200);
 };
 
-absl::StatusOr<std::unique_ptr<ReasoningClient>> MakeGrpcReasoningClient(const ClientConfig& config);
+absl::StatusOr<std::unique_ptr<ReasoningClient>> MakeGrpcReasoningClient(
+    const ClientConfig& config);
 absl::StatusOr<std::unique_ptr<PlanningClient>> MakeGrpcPlanningClient(const ClientConfig& config);
-absl::StatusOr<std::unique_ptr<PerceptionClient>> MakeGrpcPerceptionClient(const ClientConfig& config);
+absl::StatusOr<std::unique_ptr<PerceptionClient>> MakeGrpcPerceptionClient(
+    const ClientConfig& config);
 
 }  // namespace losae::orchestrator
 

@@ -394,126 +394,127 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
   // there), and the second pass visits stops again; this bounds the episode all the same.
   const int max_stops = 4 * static_cast<int>(original.size()) + 1;
   for (;;) {
-  while (next < plan_.stops_size() && stop_index_ < max_stops) {
-    const v1::PlannedStop stop = plan_.stops(next++);
-    const std::string waypoint = stop.waypoint_id();
-    if (!req.replan() && visited.count(waypoint)) continue;
-    if (cancelled_.load())
-      return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
-    ++stop_index_;
-    const absl::Time stop_started = absl::Now();
-    v1::StopResult result;
-    // The odometer and the clock when the stop is over, skipped or searched.
-    auto close_stop = [&] {
-      result.set_distance_walked(Walked());
-      result.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started));
-    };
-    result.set_index(stop_index_);
-    result.set_waypoint_id(waypoint);
-    result.set_probability(original[waypoint]);
-    Emit(v1::EPISODE_STATE_NAVIGATING,
-         absl::StrFormat("to stop %d of %d: %s (p = %.2f)", stop_index_, stop_count_, waypoint,
-                         original[waypoint]));
-    absl::Status moved = deps_.robot->NavigateTo(waypoint);
-    if (!moved.ok() && IsLeaseLoss(moved)) {
-      // Take the lease again once; a robot someone else has taken over is not ours to drive.
-      if (absl::Status again = deps_.robot->robot().Connect(); again.ok())
-        moved = deps_.robot->NavigateTo(waypoint);
+    while (next < plan_.stops_size() && stop_index_ < max_stops) {
+      const v1::PlannedStop stop = plan_.stops(next++);
+      const std::string waypoint = stop.waypoint_id();
+      if (!req.replan() && visited.count(waypoint)) continue;
+      if (cancelled_.load())
+        return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
+      ++stop_index_;
+      const absl::Time stop_started = absl::Now();
+      v1::StopResult result;
+      // The odometer and the clock when the stop is over, skipped or searched.
+      auto close_stop = [&] {
+        result.set_distance_walked(Walked());
+        result.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started));
+      };
+      result.set_index(stop_index_);
+      result.set_waypoint_id(waypoint);
+      result.set_probability(original[waypoint]);
+      Emit(v1::EPISODE_STATE_NAVIGATING,
+           absl::StrFormat("to stop %d of %d: %s (p = %.2f)", stop_index_, stop_count_, waypoint,
+                           original[waypoint]));
+      absl::Status moved = deps_.robot->NavigateTo(waypoint);
+      if (!moved.ok() && IsLeaseLoss(moved)) {
+        // Take the lease again once; a robot someone else has taken over is not ours to drive.
+        if (absl::Status again = deps_.robot->robot().Connect(); again.ok())
+          moved = deps_.robot->NavigateTo(waypoint);
+        if (!moved.ok()) {
+          return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("lease lost: ", moved.message()),
+                        absl::StrCat("lease lost: ", moved.message()));
+        }
+      }
       if (!moved.ok()) {
-        return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("lease lost: ", moved.message()),
-                      absl::StrCat("lease lost: ", moved.message()));
+        if (IsEstop(moved)) {
+          return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("estop: ", moved.message()),
+                        "estop");
+        }
+        result.set_skipped(true);
+        result.set_skip_reason(absl::StrCat("navigation failed twice: ", moved.message()));
+        close_stop();
+        *episode_.add_stops() = result;
+        Emit(v1::EPISODE_STATE_NAVIGATING,
+             absl::StrCat("skipped ", waypoint, ": ", result.skip_reason()),
+             [&](v1::EpisodeEvent* e) { *e->mutable_stop() = result; });
+        continue;
       }
-    }
-    if (!moved.ok()) {
-      if (IsEstop(moved)) {
-        return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("estop: ", moved.message()), "estop");
-      }
-      result.set_skipped(true);
-      result.set_skip_reason(absl::StrCat("navigation failed twice: ", moved.message()));
+      here = waypoint;
+      Emit(v1::EPISODE_STATE_SCANNING,
+           absl::StrCat("looking for the ", target, " at ", waypoint,
+                        mode.from_waypoint ? "" : " from beside the remembered objects"));
+      found = Scan(waypoint, mode, &result, &found_view);
+      if (visited.insert(waypoint).second) progress_ += original[waypoint];
+      result.set_found(found.has_value());
       close_stop();
       *episode_.add_stops() = result;
-      Emit(v1::EPISODE_STATE_NAVIGATING,
-           absl::StrCat("skipped ", waypoint, ": ", result.skip_reason()),
-           [&](v1::EpisodeEvent* e) { *e->mutable_stop() = result; });
-      continue;
-    }
-    here = waypoint;
-    Emit(v1::EPISODE_STATE_SCANNING,
-         absl::StrCat("looking for the ", target, " at ", waypoint,
-                      mode.from_waypoint ? "" : " from beside the remembered objects"));
-    found = Scan(waypoint, mode, &result, &found_view);
-    if (visited.insert(waypoint).second) progress_ += original[waypoint];
-    result.set_found(found.has_value());
-    close_stop();
-    *episode_.add_stops() = result;
-    Emit(v1::EPISODE_STATE_SCANNING,
-         found.has_value() ? absl::StrFormat("found the %s at %s (confidence %.2f)", target,
-                                             waypoint, found->confidence())
-                           : absl::StrCat("no ", target, " at ", waypoint),
-         [&](v1::EpisodeEvent* e) {
-           *e->mutable_stop() = result;
-           *e->mutable_detections() = result.detections();
-         });
-    if (found.has_value()) {
-      found_waypoint = waypoint;
-      break;
-    }
-    if (progress_ >= stop_mass - 1e-12) {
-      gave_up = true;
-      break;
-    }
-    if (req.replan()) {
-      // The target was not seen here: this stop keeps only the chance that the detector missed it,
-      // the belief is renormalised, and the rest is planned again from here.
-      belief[waypoint] *= config_.miss_rate;
-      double total = 0;
-      for (const auto& [w, b] : belief) total += b;
-      std::map<std::string, double> remaining;
-      for (const auto& [w, b] : belief) {
-        if (w != waypoint && b > 1e-9 && total > 0) remaining[w] = b / total;
+      Emit(v1::EPISODE_STATE_SCANNING,
+           found.has_value() ? absl::StrFormat("found the %s at %s (confidence %.2f)", target,
+                                               waypoint, found->confidence())
+                             : absl::StrCat("no ", target, " at ", waypoint),
+           [&](v1::EpisodeEvent* e) {
+             *e->mutable_stop() = result;
+             *e->mutable_detections() = result.detections();
+           });
+      if (found.has_value()) {
+        found_waypoint = waypoint;
+        break;
       }
-      // eq. 3 and the ordering baselines visit every stop of a plan whatever its probability, so
-      // a searched stop holding only the miss chance would be walked back to whenever it is near
-      // (measured: losae+replan went back and forth between neighbours for 70 stops). Those
-      // objectives search again only once every stop has been searched; expected_distance weighs
-      // a stop by its probability and keeps revisits in the plan.
-      if (!ObjectiveWeighsRevisits(req.method())) {
-        std::map<std::string, double> unsearched;
-        for (const auto& [w, b] : remaining) {
-          if (!visited.count(w)) unsearched[w] = b;
+      if (progress_ >= stop_mass - 1e-12) {
+        gave_up = true;
+        break;
+      }
+      if (req.replan()) {
+        // The target was not seen here: this stop keeps only the chance that the detector missed
+        // it, the belief is renormalised, and the rest is planned again from here.
+        belief[waypoint] *= config_.miss_rate;
+        double total = 0;
+        for (const auto& [w, b] : belief) total += b;
+        std::map<std::string, double> remaining;
+        for (const auto& [w, b] : belief) {
+          if (w != waypoint && b > 1e-9 && total > 0) remaining[w] = b / total;
         }
-        if (!unsearched.empty()) remaining = std::move(unsearched);
+        // eq. 3 and the ordering baselines visit every stop of a plan whatever its probability, so
+        // a searched stop holding only the miss chance would be walked back to whenever it is near
+        // (measured: losae+replan went back and forth between neighbours for 70 stops). Those
+        // objectives search again only once every stop has been searched; expected_distance weighs
+        // a stop by its probability and keeps revisits in the plan.
+        if (!ObjectiveWeighsRevisits(req.method())) {
+          std::map<std::string, double> unsearched;
+          for (const auto& [w, b] : remaining) {
+            if (!visited.count(w)) unsearched[w] = b;
+          }
+          if (!unsearched.empty()) remaining = std::move(unsearched);
+        }
+        if (remaining.empty()) break;
+        if (!Plan(waypoint, remaining)) return episode_;
+        next = 0;
       }
-      if (remaining.empty()) break;
-      if (!Plan(waypoint, remaining)) return episode_;
-      next = 0;
     }
-  }
-  if (found.has_value() || cancelled_.load() || !second_pass_left || stop_index_ >= max_stops) {
-    break;
-  }
-  // The second pass: the stops searched in vain, again, with side views only (their waypoint
-  // looks are done), planned from here with their first probabilities; the give-up rule anew.
-  second_pass_left = false;
-  mode.from_waypoint = false;
-  mode.side_views = true;
-  std::map<std::string, double> again;
-  for (const std::string& w : visited) again[w] = original[w];
-  double again_total = 0;
-  for (const auto& [w, p] : again) again_total += p;
-  if (again.empty() || again_total <= 0) break;
-  for (auto& [w, p] : again) p /= again_total;
-  progress_ = 0;
-  gave_up = false;
-  visited.clear();
-  belief = again;
-  original = again;
-  Emit(v1::EPISODE_STATE_PLANNING,
-       absl::StrFormat("not seen from the waypoints: searching %d stops again from beside the "
-                       "remembered objects",
-                       static_cast<int>(again.size())));
-  if (!Plan(here, again)) return episode_;
-  next = 0;
+    if (found.has_value() || cancelled_.load() || !second_pass_left || stop_index_ >= max_stops) {
+      break;
+    }
+    // The second pass: the stops searched in vain, again, with side views only (their waypoint
+    // looks are done), planned from here with their first probabilities; the give-up rule anew.
+    second_pass_left = false;
+    mode.from_waypoint = false;
+    mode.side_views = true;
+    std::map<std::string, double> again;
+    for (const std::string& w : visited) again[w] = original[w];
+    double again_total = 0;
+    for (const auto& [w, p] : again) again_total += p;
+    if (again.empty() || again_total <= 0) break;
+    for (auto& [w, p] : again) p /= again_total;
+    progress_ = 0;
+    gave_up = false;
+    visited.clear();
+    belief = again;
+    original = again;
+    Emit(v1::EPISODE_STATE_PLANNING,
+         absl::StrFormat("not seen from the waypoints: searching %d stops again from beside the "
+                         "remembered objects",
+                         static_cast<int>(again.size())));
+    if (!Plan(here, again)) return episode_;
+    next = 0;
   }
   if (!found.has_value()) {
     if (cancelled_.load())

@@ -5,8 +5,8 @@
 #include "absl/time/clock.h"
 #include "common/runtime/channel.h"
 #include "common/runtime/grpc_status.h"
-#include "grpcpp/client_context.h"
 #include "grpcpp/channel.h"
+#include "grpcpp/client_context.h"
 #include "losae/v1/perception.grpc.pb.h"
 #include "losae/v1/planning.grpc.pb.h"
 #include "losae/v1/reasoning.grpc.pb.h"
@@ -100,7 +100,8 @@ class GrpcPerception final : public PerceptionClient {
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<ReasoningClient>> MakeGrpcReasoningClient(const ClientConfig& config) {
+absl::StatusOr<std::unique_ptr<ReasoningClient>> MakeGrpcReasoningClient(
+    const ClientConfig& config) {
   absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = runtime::MakeChannel(config.channel);
   if (!channel.ok()) return channel.status();
   return std::make_unique<GrpcReasoning>(config, *std::move(channel));
@@ -110,7 +111,8 @@ absl::StatusOr<std::unique_ptr<PlanningClient>> MakeGrpcPlanningClient(const Cli
   if (!channel.ok()) return channel.status();
   return std::make_unique<GrpcPlanning>(config, *std::move(channel));
 }
-absl::StatusOr<std::unique_ptr<PerceptionClient>> MakeGrpcPerceptionClient(const ClientConfig& config) {
+absl::StatusOr<std::unique_ptr<PerceptionClient>> MakeGrpcPerceptionClient(
+    const ClientConfig& config) {
   absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = runtime::MakeChannel(config.channel);
   if (!channel.ok()) return channel.status();
   return std::make_unique<GrpcPerception>(config, *std::move(channel));

@@ -76,8 +76,8 @@ absl::Status ValidateFind(const v1::FindObjectRequest& r) {
         absl::StrCat("unknown solver \"", r.solver(), "\" (auto, exact, heuristic, permutation)"));
   }
   if (!r.side_views().empty() && !IsSideViewPolicy(r.side_views())) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "unknown side_views \"", r.side_views(), "\" (second_pass, every_stop, never)"));
+    return absl::InvalidArgumentError(absl::StrCat("unknown side_views \"", r.side_views(),
+                                                   "\" (second_pass, every_stop, never)"));
   }
   return absl::OkStatus();
 }

@@ -264,7 +264,8 @@ RenderedView Render(const std::vector<SceneBox>& boxes, const PinholeCamera& cam
         const double gx = pose.position.x + hit.t * dir.x;
         const double gy = pose.position.y + hit.t * dir.y;
         // Soil with a faint 1 m checker, so the ground has texture but no marker-like corners.
-        const bool alt = (static_cast<long>(std::floor(gx)) + static_cast<long>(std::floor(gy))) % 2;
+        const bool alt =
+            (static_cast<long>(std::floor(gx)) + static_cast<long>(std::floor(gy))) % 2;
         rgb[col] = alt ? cv::Vec3b(118, 104, 80) : cv::Vec3b(108, 96, 74);
       } else {
         const uint8_t s = static_cast<uint8_t>(std::clamp(hit.shade * hit.light, 0.0, 255.0));
