@@ -100,6 +100,12 @@ absl::Status RateLimitConfig::Validate() const {
   return absl::OkStatus();
 }
 
+double RateLimiter::TokensAt(const Bucket& bucket, absl::Time now) const {
+  // A clock that steps back mints nothing.
+  const double elapsed = std::max(0.0, absl::ToDoubleSeconds(now - bucket.updated));
+  return std::min(config_.burst, bucket.tokens + elapsed * config_.requests_per_second);
+}
+
 bool RateLimiter::Allow(const std::string& client, absl::Time now) {
   std::lock_guard<std::mutex> lock(mu_);
   auto it = buckets_.find(client);
@@ -107,17 +113,14 @@ bool RateLimiter::Allow(const std::string& client, absl::Time now) {
     if (buckets_.size() >= config_.max_clients) {
       // Forget the buckets that have refilled: they would allow exactly what a new one does.
       for (auto b = buckets_.begin(); b != buckets_.end();) {
-        const double refilled = b->second.tokens + absl::ToDoubleSeconds(now - b->second.updated) *
-                                                       config_.requests_per_second;
-        b = refilled >= config_.burst ? buckets_.erase(b) : std::next(b);
+        b = TokensAt(b->second, now) >= config_.burst ? buckets_.erase(b) : std::next(b);
       }
       if (buckets_.size() >= config_.max_clients) return false;  // a flood of distinct clients
     }
     it = buckets_.emplace(client, Bucket{config_.burst, now}).first;
   }
   Bucket& bucket = it->second;
-  const double elapsed = std::max(0.0, absl::ToDoubleSeconds(now - bucket.updated));
-  bucket.tokens = std::min(config_.burst, bucket.tokens + elapsed * config_.requests_per_second);
+  bucket.tokens = TokensAt(bucket, now);
   bucket.updated = std::max(bucket.updated, now);
   if (bucket.tokens < 1) return false;
   bucket.tokens -= 1;

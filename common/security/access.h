@@ -60,6 +60,9 @@ class RateLimiter {
     double tokens;
     absl::Time updated;
   };
+  // What `bucket` holds at `now`: refilled at the configured rate, never above the burst.
+  double TokensAt(const Bucket& bucket, absl::Time now) const;
+
   RateLimitConfig config_;
   std::mutex mu_;
   std::map<std::string, Bucket> buckets_;

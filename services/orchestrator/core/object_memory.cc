@@ -28,7 +28,27 @@ constexpr char kColumns[] =
     "first_seen, last_seen, sightings";
 
 double Seconds(absl::Time t) { return absl::ToDoubleSeconds(t - absl::UnixEpoch()); }
+
 absl::Time FromSeconds(double s) { return absl::UnixEpoch() + absl::Seconds(s); }
+
+// Binds waypoint, x, y, z, confidence, cam_x … cam_qz (where a sighting puts an object) from
+// parameter `first` on; returns the index after them.
+int BindPlace(sqlite::Statement& statement, int first, const std::string& waypoint,
+              const geometry::Vec3& position, double confidence, const geometry::Se3& camera) {
+  statement.Bind(first, waypoint)
+      .Bind(first + 1, position.x)
+      .Bind(first + 2, position.y)
+      .Bind(first + 3, position.z)
+      .Bind(first + 4, confidence)
+      .Bind(first + 5, camera.t.x)
+      .Bind(first + 6, camera.t.y)
+      .Bind(first + 7, camera.t.z)
+      .Bind(first + 8, camera.q.w)
+      .Bind(first + 9, camera.q.x)
+      .Bind(first + 10, camera.q.y)
+      .Bind(first + 11, camera.q.z);
+  return first + 12;
+}
 
 MemoryObject ReadObject(const sqlite::Statement& row) {
   MemoryObject o;
@@ -95,48 +115,21 @@ absl::StatusOr<std::pair<MemoryObject, bool>> ObjectMemory::Record(const Sightin
     o.sightings += 1;
     absl::StatusOr<sqlite::Statement> update = db_->Prepare(
         "UPDATE objects SET waypoint=?, x=?, y=?, z=?, confidence=?, cam_x=?, cam_y=?, cam_z=?, "
-        "cam_qw=?, "
-        "cam_qx=?, cam_qy=?, cam_qz=?, last_seen=?, sightings=? WHERE id=?");
+        "cam_qw=?, cam_qx=?, cam_qy=?, cam_qz=?, last_seen=?, sightings=? WHERE id=?");
     if (!update.ok()) return update.status();
-    update->Bind(1, o.waypoint_id)
-        .Bind(2, o.position.x)
-        .Bind(3, o.position.y)
-        .Bind(4, o.position.z)
-        .Bind(5, o.confidence)
-        .Bind(6, o.camera_pose.t.x)
-        .Bind(7, o.camera_pose.t.y)
-        .Bind(8, o.camera_pose.t.z)
-        .Bind(9, o.camera_pose.q.w)
-        .Bind(10, o.camera_pose.q.x)
-        .Bind(11, o.camera_pose.q.y)
-        .Bind(12, o.camera_pose.q.z)
-        .Bind(13, t)
-        .Bind(14, static_cast<int64_t>(o.sightings))
-        .Bind(15, o.id);
+    const int next = BindPlace(*update, 1, o.waypoint_id, o.position, o.confidence, o.camera_pose);
+    update->Bind(next, t).Bind(next + 1, static_cast<int64_t>(o.sightings)).Bind(next + 2, o.id);
     if (absl::Status st = update->Run(); !st.ok()) return st;
     return std::make_pair(o, false);
   }
   absl::StatusOr<sqlite::Statement> insert = db_->Prepare(
       "INSERT INTO objects (label, waypoint, x, y, z, confidence, cam_x, cam_y, cam_z, cam_qw, "
-      "cam_qx, cam_qy, "
-      "cam_qz, first_seen, last_seen, sightings) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-      "?, 1)");
+      "cam_qx, cam_qy, cam_qz, first_seen, last_seen, sightings) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 1)");
   if (!insert.ok()) return insert.status();
-  insert->Bind(1, s.label)
-      .Bind(2, s.waypoint_id)
-      .Bind(3, s.position.x)
-      .Bind(4, s.position.y)
-      .Bind(5, s.position.z)
-      .Bind(6, s.confidence)
-      .Bind(7, s.camera_pose.t.x)
-      .Bind(8, s.camera_pose.t.y)
-      .Bind(9, s.camera_pose.t.z)
-      .Bind(10, s.camera_pose.q.w)
-      .Bind(11, s.camera_pose.q.x)
-      .Bind(12, s.camera_pose.q.y)
-      .Bind(13, s.camera_pose.q.z)
-      .Bind(14, t)
-      .Bind(15, t);
+  insert->Bind(1, s.label);
+  const int next = BindPlace(*insert, 2, s.waypoint_id, s.position, s.confidence, s.camera_pose);
+  insert->Bind(next, t).Bind(next + 1, t);
   if (absl::Status st = insert->Run(); !st.ok()) return st;
   MemoryObject o{db_->LastInsertId(), s.label, s.waypoint_id, s.position, s.confidence,
                  s.camera_pose,       s.time,  s.time,        1};

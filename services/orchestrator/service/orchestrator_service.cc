@@ -145,6 +145,14 @@ std::shared_ptr<OrchestratorServiceImpl::Active> OrchestratorServiceImpl::Curren
   return active_;
 }
 
+std::shared_ptr<OrchestratorServiceImpl::Active> OrchestratorServiceImpl::Running(
+    const std::string& episode_id) {
+  std::shared_ptr<Active> active = Current();
+  if (active == nullptr) return nullptr;
+  std::lock_guard<std::mutex> lock(active->mu);
+  return active->snapshot.id() == episode_id ? active : nullptr;
+}
+
 absl::StatusOr<RobotSession*> OrchestratorServiceImpl::Robot() {
   // Called with mu_ held. A robot that lost its lease or power (restarted, reset, taken over)
   // since the last activity is taken again from the start.
@@ -342,12 +350,8 @@ grpc::Status OrchestratorServiceImpl::WatchEpisode(grpc::ServerContext* context,
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (request->episode_id().empty())
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
-  std::shared_ptr<Active> active = Current();
-  if (active != nullptr) {
-    std::lock_guard<std::mutex> lock(active->mu);
-    if (active->snapshot.id() != request->episode_id()) active = nullptr;
-  }
-  if (active != nullptr) return Follow(context, active, writer);
+  if (std::shared_ptr<Active> active = Running(request->episode_id()))
+    return Follow(context, active, writer);
   absl::StatusOr<v1::Episode> episode = deps_.store->Get(request->episode_id());
   if (!episode.ok()) return ToGrpcStatus(episode.status());
   for (const v1::EpisodeEvent& event : episode->events()) {
@@ -362,13 +366,10 @@ grpc::Status OrchestratorServiceImpl::GetEpisode(grpc::ServerContext* context,
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (request->episode_id().empty())
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
-  std::shared_ptr<Active> active = Current();
-  if (active != nullptr) {
+  if (std::shared_ptr<Active> active = Running(request->episode_id())) {
     std::lock_guard<std::mutex> lock(active->mu);
-    if (active->snapshot.id() == request->episode_id()) {
-      *response = active->snapshot;
-      return grpc::Status::OK;
-    }
+    *response = active->snapshot;
+    return grpc::Status::OK;
   }
   absl::StatusOr<v1::Episode> episode = deps_.store->Get(request->episode_id());
   if (!episode.ok()) return ToGrpcStatus(episode.status());
@@ -395,16 +396,13 @@ grpc::Status OrchestratorServiceImpl::CancelEpisode(grpc::ServerContext* context
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (request->episode_id().empty())
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
-  std::shared_ptr<Active> active = Current();
-  if (active != nullptr) {
+  if (std::shared_ptr<Active> active = Running(request->episode_id())) {
     std::unique_lock<std::mutex> lock(active->mu);
-    if (active->snapshot.id() == request->episode_id()) {
-      active->cancel = true;
-      // The robot stops at the end of the motion under way; wait for the episode to say so.
-      active->changed.wait_for(lock, std::chrono::seconds(60), [&] { return active->done; });
-      response->set_state(active->snapshot.state());
-      return grpc::Status::OK;
-    }
+    active->cancel = true;
+    // The robot stops at the end of the motion under way; wait for the episode to say so.
+    active->changed.wait_for(lock, std::chrono::seconds(60), [&] { return active->done; });
+    response->set_state(active->snapshot.state());
+    return grpc::Status::OK;
   }
   absl::StatusOr<v1::Episode> episode = deps_.store->Get(request->episode_id());
   if (!episode.ok()) return ToGrpcStatus(episode.status());

@@ -91,6 +91,8 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
   void Publish(const std::shared_ptr<Active>& active, const v1::Episode& episode);
   void Record(const v1::Episode& episode);
   std::shared_ptr<Active> Current();
+  // The episode in progress if it is `episode_id`, else null (the store has it, or nobody does).
+  std::shared_ptr<Active> Running(const std::string& episode_id);
 
   OrchestratorDeps deps_;
   OrchestratorConfig config_;
