@@ -6,9 +6,18 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/statusor.h"
+#include "common/config/flags.h"
+
 namespace losae::cli {
 
 using CommandArgs = std::vector<std::string>;
+
+// A subcommand's flags from `args` alone (LOSAE_* variables configure the servers, not the CLI);
+// the positional arguments, or the parse error. After --help it prints the help and sets `*help`:
+// the command then returns 0.
+absl::StatusOr<std::vector<std::string>> ParseCommandFlags(config::FlagSet& flags,
+                                                           const CommandArgs& args, bool* help);
 
 // `losae world check FILE [--json]`.
 int RunWorldCommand(const CommandArgs& args);

@@ -180,12 +180,9 @@ int RunDetectCommand(const CommandArgs& args) {
   flags.AddString("class_names", &detector_config.yolo.class_names_path,
                   "in-process yolo: class names");
   flags.AddBool("json", &json, "print the response as JSON");
-  absl::StatusOr<std::vector<std::string>> positional =
-      flags.Parse(args, [](const std::string&) { return std::optional<std::string>(); });
-  if (flags.help_requested()) {
-    std::fputs(flags.Help().c_str(), stdout);
-    return 0;
-  }
+  bool help = false;
+  absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
+  if (help) return 0;
   if (!positional.ok() || positional->size() != 1) {
     std::fprintf(stderr,
                  "%susage: losae detect IMAGE [--depth D.png --intrinsics fx,fy,cx,cy | --camera "

@@ -299,12 +299,9 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
   flags.AddBool("all", &all, "forget: the whole memory");
   flags.AddInt("limit", &limit, "episodes: how many, newest first");
   flags.AddBool("json", &json, "print JSON");
-  absl::StatusOr<std::vector<std::string>> positional =
-      flags.Parse(args, [](const std::string&) { return std::optional<std::string>(); });
-  if (flags.help_requested()) {
-    std::fputs(flags.Help().c_str(), stdout);
-    return 0;
-  }
+  bool help = false;
+  absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
+  if (help) return 0;
   if (!positional.ok()) {
     std::fprintf(stderr, "losae %s: %s\n", verb.c_str(),
                  std::string(positional.status().message()).c_str());
@@ -357,12 +354,9 @@ int RunSimCommand(const CommandArgs& args) {
   flags.AddString("addr", &addr, "losae-spot-sim");
   flags.AddString("world", &world_path, "place: the world file whose trial to stage");
   flags.AddInt("trial", &trial, "place: the trial's index");
-  absl::StatusOr<std::vector<std::string>> positional =
-      flags.Parse(args, [](const std::string&) { return std::optional<std::string>(); });
-  if (flags.help_requested()) {
-    std::fputs(flags.Help().c_str(), stdout);
-    return 0;
-  }
+  bool help = false;
+  absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
+  if (help) return 0;
   if (!positional.ok() || positional->size() != 1 ||
       ((*positional)[0] != "place" && (*positional)[0] != "truth")) {
     std::fputs("usage: losae sim place --world F --trial N | losae sim truth  [--addr A]\n",

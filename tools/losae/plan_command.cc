@@ -209,12 +209,9 @@ int RunPlanCommand(const CommandArgs& args) {
   flags.AddBool("json", &as_json, "print the PlanSearchResponse as JSON");
   flags.AddBool("uniform", &uniform,
                 "no scores file: every seen label equally likely (pure distance planning)");
-  absl::StatusOr<std::vector<std::string>> positional =
-      flags.Parse(args, [](const std::string&) { return std::optional<std::string>(); });
-  if (flags.help_requested()) {
-    std::fputs(flags.Help().c_str(), stdout);
-    return 0;
-  }
+  bool help = false;
+  absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
+  if (help) return 0;
   if (!positional.ok() || !positional->empty() || world_path.empty() ||
       (scores_path.empty() == !uniform) || start.empty()) {
     std::fprintf(stderr,

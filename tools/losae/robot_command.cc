@@ -29,7 +29,8 @@ int Status(spot::Robot& robot) {
   std::printf("waypoint    %s\n", status->waypoint_id.c_str());
   std::printf("odom pose   x %.2f m, y %.2f m, yaw %.1f deg\n", status->odom_pose.x,
               status->odom_pose.y, status->odom_pose.yaw * 180 / M_PI);
-  std::printf("lease       %s\n", status->lease_problem.empty() ? "held" : status->lease_problem.c_str());
+  std::printf("lease       %s\n",
+              status->lease_problem.empty() ? "held" : status->lease_problem.c_str());
   return 0;
 }
 
@@ -58,12 +59,16 @@ int Capture(spot::Robot& robot, const std::string& out_dir) {
     return Fail("capture", absl::UnavailableError(absl::StrCat("cannot write into ", out_dir)));
   }
   const auto& pose = image->odom_T_camera;
-  nlohmann::json camera = {
-      {"width", image->width}, {"height", image->height},
-      {"fx", image->fx}, {"fy", image->fy}, {"cx", image->cx}, {"cy", image->cy},
-      {"depth_scale", 1000.0},
-      {"odom_T_camera", {{"position", {pose.t.x, pose.t.y, pose.t.z}},
-                          {"rotation_wxyz", {pose.q.w, pose.q.x, pose.q.y, pose.q.z}}}}};
+  nlohmann::json camera = {{"width", image->width},
+                           {"height", image->height},
+                           {"fx", image->fx},
+                           {"fy", image->fy},
+                           {"cx", image->cx},
+                           {"cy", image->cy},
+                           {"depth_scale", 1000.0},
+                           {"odom_T_camera",
+                            {{"position", {pose.t.x, pose.t.y, pose.t.z}},
+                             {"rotation_wxyz", {pose.q.w, pose.q.x, pose.q.y, pose.q.z}}}}};
   std::ofstream(out_dir + "/camera.json") << camera.dump(2) << "\n";
   std::printf("wrote %s, %s and %s/camera.json (%dx%d)\n", color_path.c_str(), depth_path.c_str(),
               out_dir.c_str(), image->width, image->height);
@@ -86,12 +91,9 @@ int RunRobotCommand(const CommandArgs& args) {
   flags.AddString("robot_password_file", &password_file,
                   "file holding the password (default $LOSAE_ROBOT_PASSWORD)");
   flags.AddString("out", &out_dir, "capture: output directory");
-  absl::StatusOr<std::vector<std::string>> positional =
-      flags.Parse(args, [](const std::string&) { return std::optional<std::string>(); });
-  if (flags.help_requested()) {
-    std::fputs(flags.Help().c_str(), stdout);
-    return 0;
-  }
+  bool help = false;
+  absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
+  if (help) return 0;
   const std::string usage =
       "usage: losae robot status | navigate WAYPOINT | capture --out DIR  [--addr HOST:PORT]\n";
   if (!positional.ok() || positional->empty()) {

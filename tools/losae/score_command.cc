@@ -219,12 +219,9 @@ int RunScoreCommand(const CommandArgs& args) {
   flags.AddDuration("timeout", &timeout, "deadline of each remote call");
   flags.AddString("embeddings", &embeddings, "word vectors for the in-process scorer");
   flags.AddString("wordnet_dir", &wordnet_dir, "WordNet for the in-process scorer");
-  absl::StatusOr<std::vector<std::string>> positional =
-      flags.Parse(args, [](const std::string&) { return std::optional<std::string>(); });
-  if (flags.help_requested()) {
-    std::fputs(flags.Help().c_str(), stdout);
-    return 0;
-  }
+  bool help = false;
+  absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
+  if (help) return 0;
   const bool query = !target.empty() && !seen_list.empty();
   if (!positional.ok() || !positional->empty() || (query == (trials && !world_path.empty()))) {
     std::fprintf(stderr,

@@ -13,13 +13,9 @@ int WorldCheck(const CommandArgs& args) {
   bool as_json = false;
   config::FlagSet flags("losae world check FILE", "Validate a world file and print its figures.");
   flags.AddBool("json", &as_json, "print the figures as one JSON object");
-  // CLI flags are not read from the environment: LOSAE_* variables configure the servers.
-  absl::StatusOr<std::vector<std::string>> positional =
-      flags.Parse(args, [](const std::string&) { return std::optional<std::string>(); });
-  if (flags.help_requested()) {
-    std::fputs(flags.Help().c_str(), stdout);
-    return 0;
-  }
+  bool help = false;
+  absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
+  if (help) return 0;
   if (!positional.ok()) {
     std::fprintf(stderr, "losae world check: %s\n",
                  std::string(positional.status().message()).c_str());
@@ -33,12 +29,11 @@ int WorldCheck(const CommandArgs& args) {
   absl::StatusOr<world::World> loaded = world::LoadWorldFile(path);
   if (!loaded.ok()) {
     if (as_json) {
-      nlohmann::json error = {{"file", path}, {"valid", false},
-                              {"error", std::string(loaded.status().message())}};
+      nlohmann::json error = {
+          {"file", path}, {"valid", false}, {"error", std::string(loaded.status().message())}};
       std::puts(error.dump(2).c_str());
     }
-    std::fprintf(stderr, "losae world check: %s\n",
-                 std::string(loaded.status().message()).c_str());
+    std::fprintf(stderr, "losae world check: %s\n", std::string(loaded.status().message()).c_str());
     return 1;
   }
   absl::StatusOr<world::WorldSummary> summary = world::SummarizeWorld(*loaded);
