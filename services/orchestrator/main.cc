@@ -43,7 +43,14 @@ int main(int argc, char** argv) {
                   "detection threshold during a search");
   flags.AddDouble("stop_mass", &config.episode.stop_mass,
                   "give up once the visited stops hold this probability");
-  flags.AddDouble("miss_rate", &config.episode.miss_rate, "re-planning: the detector's miss rate");
+  flags.AddDouble("miss_rate", &config.episode.miss_rate,
+                  "the detector's miss rate (the default search plans with it; re-planning)");
+  flags.AddDouble("walk_speed_mps", &config.episode.walk_speed_mps,
+                  "the default search's time model: walking speed");
+  flags.AddDouble("scan_seconds_per_stop", &config.episode.scan_seconds_per_stop,
+                  "the default search's time model: a stop's scan, fixed part");
+  flags.AddDouble("scan_seconds_per_object", &config.episode.scan_seconds_per_object,
+                  "the default search's time model: a stop's scan, per remembered object");
   flags.AddDouble("found_prior_weight", &config.episode.found_prior_weight,
                   "weight of where a target was last found (0: ignore; evaluations use 0)");
   flags.AddDuration("found_half_life", &config.episode.found_prior_half_life,

@@ -31,6 +31,12 @@ world::World HandWorld() {
   return *w;
 }
 
+Method Named(const std::string& name) {
+  absl::StatusOr<std::vector<Method>> methods = ParseMethods(name);
+  EXPECT_TRUE(methods.ok()) << methods.status();
+  return methods->at(0);
+}
+
 Reasoner Fixed(std::map<std::string, double> scores) {
   Reasoner r;
   r.score_objects = [scores](const std::string&, const std::vector<std::string>&) {
@@ -46,7 +52,7 @@ TEST(EvaluationTest, PathEfficiencyMatchesTheHandComputation) {
   // p: hose 0.5, hammer 0.3, bucket 0.2. Hottest object: C (3 m), A (3 + 2 = 8 m), B (10 m): found
   // at B after 10 m; the shortest path S→B is 4 m, so PE = SPL = 0.4 after 3 stops.
   Reasoner r = Fixed({{"hose", 0.5}, {"hammer", 0.3}, {"bucket", 0.2}});
-  absl::StatusOr<EpisodeResult> e = RunOfflineEpisode(w, 0, "S", {"hottest_object", false}, r, {});
+  absl::StatusOr<EpisodeResult> e = RunOfflineEpisode(w, 0, "S", Named("hottest_object"), r, {});
   ASSERT_TRUE(e.ok()) << e.status();
   EXPECT_TRUE(e->found);
   EXPECT_DOUBLE_EQ(e->shortest_m, 4.0);
@@ -55,32 +61,48 @@ TEST(EvaluationTest, PathEfficiencyMatchesTheHandComputation) {
   EXPECT_DOUBLE_EQ(e->spl, 0.4);
   EXPECT_EQ(e->stops_visited, 3);
   // Expected distance: C,A,B costs 0.5·3 + 0.3·8 + 0.2·10 = 5.9, the least of the orders: the same.
-  EXPECT_DOUBLE_EQ(RunOfflineEpisode(w, 0, "S", {"expected_distance", false}, r, {})->pe, 0.4);
+  EXPECT_DOUBLE_EQ(RunOfflineEpisode(w, 0, "S", Named("expected_distance"), r, {})->pe, 0.4);
   // Giving up at 0.75: C and A hold 0.8 before B is reached — not found, PE 0.
   OfflineOptions early;
   early.stop_mass = 0.75;
+  early.side_views = "never";
   absl::StatusOr<EpisodeResult> gave_up =
-      RunOfflineEpisode(w, 0, "S", {"hottest_object", false}, r, early);
+      RunOfflineEpisode(w, 0, "S", Named("hottest_object"), r, early);
   EXPECT_FALSE(gave_up->found);
   EXPECT_DOUBLE_EQ(gave_up->pe, 0.0);
   EXPECT_EQ(gave_up->stops_visited, 2);
+  // With the orchestrator's second pass, C and A are searched again from beside their objects
+  // (the hottest first: back to C, then A) before the search ends.
+  early.side_views = "second_pass";
+  absl::StatusOr<EpisodeResult> second =
+      RunOfflineEpisode(w, 0, "S", Named("hottest_object"), r, early);
+  EXPECT_FALSE(second->found);
+  EXPECT_EQ(second->stops_visited, 4);
+  EXPECT_DOUBLE_EQ(second->distance_m, 3 + 5 + 5 + 5);
+  EXPECT_EQ(second->first_plan, (std::vector<std::string>{"C", "A", "B"}));
   // The bucket most likely: straight to B, PE 1.
   Reasoner right = Fixed({{"hose", 0.1}, {"hammer", 0.2}, {"bucket", 0.7}});
-  EXPECT_DOUBLE_EQ(RunOfflineEpisode(w, 0, "S", {"hottest_object", false}, right, {})->pe, 1.0);
+  EXPECT_DOUBLE_EQ(RunOfflineEpisode(w, 0, "S", Named("hottest_object"), right, {})->pe, 1.0);
   // Starting on the target's waypoint: eq. 3 searches it first, at no distance — PE 1; the hottest
   // object walks away to the hose first, and any walk from a start of p_s = 0 has PE 0.
-  EXPECT_DOUBLE_EQ(RunOfflineEpisode(w, 0, "B", {"losae", false}, r, {})->pe, 1.0);
-  EXPECT_DOUBLE_EQ(RunOfflineEpisode(w, 0, "B", {"hottest_object", false}, r, {})->pe, 0.0);
+  EXPECT_DOUBLE_EQ(RunOfflineEpisode(w, 0, "B", Named("losae"), r, {})->pe, 1.0);
+  EXPECT_DOUBLE_EQ(RunOfflineEpisode(w, 0, "B", Named("hottest_object"), r, {})->pe, 0.0);
+  // The references: the oracle walks straight to B whatever reasoning says; uniform plans the
+  // default search with every stop equally likely (A and B on the way out before C).
+  EXPECT_DOUBLE_EQ(RunOfflineEpisode(w, 0, "S", Named("oracle"), r, {})->pe, 1.0);
+  absl::StatusOr<EpisodeResult> uniform = RunOfflineEpisode(w, 0, "S", Named("uniform"), r, {});
+  EXPECT_EQ(uniform->first_plan, (std::vector<std::string>{"A", "B", "C"}));
+  EXPECT_DOUBLE_EQ(uniform->pe, 1.0);
   // A detector that always misses never finds it.
   OfflineOptions blind;
   blind.miss_rate = 0.999999;
-  EXPECT_FALSE(RunOfflineEpisode(w, 0, "S", {"losae", false}, r, blind)->found);
+  EXPECT_FALSE(RunOfflineEpisode(w, 0, "S", Named("losae"), r, blind)->found);
 }
 
 TEST(EvaluationTest, SummariesAndMethods) {
   std::vector<EpisodeResult> episodes = {{"w", 0, "S", "n", "losae", true, 10, 4, 0.4, 0.4, 3},
                                          {"w", 0, "A", "n", "losae", false, 8, 2, 0, 0, 2}};
-  const auto s = Summarize(episodes, {{"losae", false}});
+  const auto s = Summarize(episodes, {Named("losae")});
   EXPECT_EQ(s.at("losae").episodes, 2);
   EXPECT_DOUBLE_EQ(s.at("losae").sr, 0.5);
   EXPECT_DOUBLE_EQ(s.at("losae").pe_mean, 0.2);
@@ -89,6 +111,9 @@ TEST(EvaluationTest, SummariesAndMethods) {
   EXPECT_EQ(ParseMethods("losae,expected_distance+replan")->at(1).name(),
             "expected_distance+replan");
   EXPECT_FALSE(ParseMethods("losae,astar").ok());
+  EXPECT_EQ(ParseMethods("default")->at(0).objective, "expected_time");
+  EXPECT_EQ(ParseMethods("uniform")->at(0).belief, Belief::kUniform);
+  EXPECT_EQ(ParseMethods("oracle+replan")->at(0).belief, Belief::kOracle);
   EXPECT_FALSE(ParseMethods("").ok());
 }
 

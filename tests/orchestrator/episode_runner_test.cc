@@ -105,13 +105,21 @@ class FakePlanning final : public PlanningClient {
   absl::StatusOr<v1::PlanSearchResponse> PlanSearch(const v1::PlanSearchRequest& r) override {
     ++calls;
     std::map<std::string, double> mass;
-    for (const v1::ScoredObject& o : r.objects()) mass[o.waypoint_id()] += o.probability();
+    double total = 0;
+    for (const v1::ScoredObject& o : r.objects()) {
+      mass[o.waypoint_id()] += o.probability();
+      total += o.probability();
+    }
     std::vector<std::pair<double, std::string>> order;
     for (const auto& [w, m] : mass) order.push_back({-m, w});
     std::sort(order.begin(), order.end());
     v1::PlanSearchResponse plan;
     plan.set_objective(r.objective());
-    for (const auto& [m, w] : order) plan.add_stops()->set_waypoint_id(w);
+    for (const auto& [m, w] : order) {
+      v1::PlannedStop* stop = plan.add_stops();
+      stop->set_waypoint_id(w);
+      stop->set_score(-m / total);  // normalised s(w), as the planning service gives it
+    }
     return plan;
   }
   int calls = 0;

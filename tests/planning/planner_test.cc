@@ -70,16 +70,60 @@ TEST(PlannerHandExampleTest, ExpectedDistanceMinimisesTheExpectedWalk) {
   EXPECT_NEAR(plan.cost, 15.0 - (0.1 + 0.4 / 2 + 0.2 / 3 + 0.3 / 4), 1e-12);
 }
 
-TEST(PlannerHandExampleTest, HottestObjectFollowsObjectProbabilities) {
-  // shovel 0.3 (D), hammer 0.25 (B), water tap 0.2 (C), nail box 0.15 (B, seen), rake 0.1 (A).
+TEST(PlannerHandExampleTest, ExpectedTimeWeighsScansAndMisses) {
+  // Scans: 4 s + 6 s per object (B holds two: 16 s, the others 10 s); walking 1 m/s; a miss rate
+  // of 0.1 leaves 1 − 0.9·(mass searched) of each later leg to pay. B,C,D,A costs
+  // 20 + 0.64·(7 + 10) + 0.46·(4 + 10) + 0.19·(9 + 10) = 40.93 s, the least of the 24 orders
+  // (B,A,C,D 41.11, B,D,C,A 41.47); expected_distance's A,B,C,D costs 42.91 s.
+  Plan plan = MustPlan(HandGraph(), HandQuery("expected_time"));
+  EXPECT_THAT(Order(plan), ElementsAre("B", "C", "D", "A"));
+  EXPECT_NEAR(plan.expected_seconds, 40.93, 1e-9);
+  EXPECT_TRUE(plan.optimal);
+  EXPECT_NEAR(MustPlan(HandGraph(), HandQuery("expected_distance")).expected_seconds, 42.91, 1e-9);
+  // The default objective is expected_time.
+  PlanQuery unnamed = HandQuery("");
+  EXPECT_EQ(MustPlan(HandGraph(), unnamed).objective, "expected_time");
+  // Without scans or misses it is the expected walk in seconds: expected_distance's order.
+  PlanQuery walk_only = HandQuery("expected_time");
+  walk_only.params.scan_seconds_per_stop = walk_only.params.scan_seconds_per_object = 0;
+  walk_only.params.miss_rate = 0;
+  walk_only.params.walk_speed_mps = 2;
+  Plan walk = MustPlan(HandGraph(), walk_only);
+  EXPECT_THAT(Order(walk), ElementsAre("A", "B", "C", "D"));
+  EXPECT_NEAR(walk.expected_seconds, 8.5 / 2, 1e-12);
+  for (auto bad : {&PlanParams::walk_speed_mps, &PlanParams::miss_rate,
+                   &PlanParams::scan_seconds_per_object}) {
+    PlanQuery query = HandQuery("expected_time");
+    query.params.*bad = bad == &PlanParams::walk_speed_mps ? 0.0 : -1.0;
+    EXPECT_EQ(Planner().PlanSearch(HandGraph(), query).status().code(),
+              absl::StatusCode::kInvalidArgument);
+  }
+}
+
+TEST(PlannerHandExampleTest, HottestObjectSearchesAroundTheMostLikelyObject) {
+  // The paper's baseline: the shovel (0.3, at D) first, then every stop by its distance from D:
+  // C 4, A 9, B 11.
   Plan plan = MustPlan(HandGraph(), HandQuery("hottest_object"));
-  EXPECT_THAT(Order(plan), ElementsAre("D", "B", "C", "A"));
+  EXPECT_THAT(Order(plan), ElementsAre("D", "C", "A", "B"));
   EXPECT_FALSE(plan.optimal);
   EXPECT_EQ(plan.solver_used, "rule");
 }
 
-TEST(PlannerHandExampleTest, HottestWaypointFollowsWaypointScores) {
-  Plan plan = MustPlan(HandGraph(), HandQuery("hottest_waypoint"));
+TEST(PlannerHandExampleTest, HottestWaypointSearchesAroundTheMostLikelyWaypoint) {
+  // s(B) = 0.4 is the highest; then from B: A 2, C 7, D 11.
+  EXPECT_THAT(Order(MustPlan(HandGraph(), HandQuery("hottest_waypoint"))),
+              ElementsAre("B", "A", "C", "D"));
+}
+
+TEST(PlannerHandExampleTest, ObjectOrderFollowsObjectProbabilities) {
+  // shovel 0.3 (D), hammer 0.25 (B), water tap 0.2 (C), nail box 0.15 (B, seen), rake 0.1 (A).
+  Plan plan = MustPlan(HandGraph(), HandQuery("object_order"));
+  EXPECT_THAT(Order(plan), ElementsAre("D", "B", "C", "A"));
+  EXPECT_EQ(plan.solver_used, "rule");
+}
+
+TEST(PlannerHandExampleTest, WaypointOrderFollowsWaypointScores) {
+  Plan plan = MustPlan(HandGraph(), HandQuery("waypoint_order"));
   EXPECT_THAT(Order(plan), ElementsAre("B", "D", "C", "A"));
 }
 
@@ -94,6 +138,10 @@ TEST(PlannerHandExampleTest, RoomSearchOrdersRoomsByEquationThreeThenBySimilarit
   EXPECT_DOUBLE_EQ(plan.stops[2].leg_distance, 5.0);
   EXPECT_DOUBLE_EQ(plan.stops[3].cumulative_distance, 18.0);
   EXPECT_THAT(plan.stops[2].route, ElementsAre("C", "S", "A"));
+  // Room Search believes its rooms: yard 0.7 shared by D and C, shed 0.3 by A and B.
+  EXPECT_DOUBLE_EQ(plan.stops[0].score, 0.35);
+  EXPECT_DOUBLE_EQ(plan.stops[2].score, 0.15);
+  EXPECT_DOUBLE_EQ(plan.stops[1].cumulative_probability, 0.7);
 }
 
 TEST(PlannerHandExampleTest, StopsCarryRoutesLabelsAndCumulativeFigures) {

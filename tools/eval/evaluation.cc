@@ -14,16 +14,12 @@
 #include "nlohmann/json.hpp"
 #include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
+#include "common/search/search_policy.h"
 #include "services/planning/core/planner.h"
+#include "services/planning/core/stop_planner.h"
 
 namespace losae::eval {
 namespace {
-
-const std::vector<std::string>& Objectives() {
-  static const std::vector<std::string> names = {"losae", "expected_distance", "room_search",
-                                                 "hottest_object", "hottest_waypoint"};
-  return names;
-}
 
 // splitmix64: a seed per (seed, world, trial) that does not depend on the order episodes run in.
 uint64_t Mix(uint64_t x) {
@@ -54,20 +50,27 @@ double StdDev(const std::vector<double>& v) {
 }  // namespace
 
 absl::StatusOr<std::vector<Method>> ParseMethods(const std::string& list) {
+  const std::vector<std::string> objectives = planning::ObjectiveNames();
   std::vector<Method> methods;
   for (absl::string_view part : absl::StrSplit(list, ',', absl::SkipWhitespace())) {
     Method m;
+    m.label = std::string(part);
     std::string name(part);
     if (absl::EndsWith(name, "+replan")) {
       m.replan = true;
       name.resize(name.size() - std::string("+replan").size());
     }
-    if (std::find(Objectives().begin(), Objectives().end(), name) == Objectives().end()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("unknown method \"", part, "\" (known: ", absl::StrJoin(Objectives(), ", "),
-                       ", each optionally +replan)"));
-    }
     m.objective = name;
+    if (name == "default" || name == "uniform" || name == "oracle") {
+      m.objective = planning::kDefaultObjective;
+      m.belief = name == "uniform"  ? Belief::kUniform
+                 : name == "oracle" ? Belief::kOracle
+                                    : Belief::kReasoning;
+    } else if (std::find(objectives.begin(), objectives.end(), name) == objectives.end()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "unknown method \"", part, "\" (known: default, uniform, oracle, ",
+          absl::StrJoin(objectives, ", "), ", each optionally +replan)"));
+    }
     methods.push_back(m);
   }
   if (methods.empty()) return absl::InvalidArgumentError("--methods names no method");
@@ -88,9 +91,10 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
                                                const std::vector<Method>& methods) {
   std::map<std::string, MethodSummary> out;
   for (const Method& m : methods) {
-    std::vector<double> found, spl, pe, distance, stops;
+    std::vector<double> found, spl, pe, distance, stops, first_pass;
     for (const EpisodeResult& e : episodes) {
       if (e.method != m.name()) continue;
+      if (e.target_stop_searched) first_pass.push_back(e.seen_on_first_visit ? 1 : 0);
       found.push_back(e.found ? 1 : 0);
       spl.push_back(e.spl);
       pe.push_back(e.pe);
@@ -109,10 +113,22 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
     s.pe_ci = 1.96 * s.pe_std / std::sqrt(n);
     s.mean_distance_m = Mean(distance);
     s.mean_stops = Mean(stops);
+    if (!first_pass.empty()) s.first_pass_detection_rate = Mean(first_pass);
     out[m.name()] = s;
   }
   return out;
 }
+
+namespace {
+
+// The offline detector: the target is seen when the robot searches its waypoint, unless it misses.
+bool SeesTarget(const search::Visit& visit, const world::Trial& trial, double miss_rate,
+                std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0, 1);
+  return visit.waypoint_id == trial.target_waypoint && !(unit(rng) < miss_rate);
+}
+
+}  // namespace
 
 absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int trial,
                                                 const std::string& start, const Method& method,
@@ -158,14 +174,28 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
 
   planning::PlanQuery query;
   query.objective = method.objective;
-  query.params.stop_mass = 1.0;  // the full order; the give-up rule is applied while walking
   query.params.time_budget_ms = options.plan_budget_ms;
-  std::map<std::string, double> mass;  // waypoint → its share
+  query.params.miss_rate = options.assumed_miss_rate;
+  std::vector<search::Candidate> candidates;
+  std::set<std::string> stops;
+  for (const world::Object& o : world.objects) stops.insert(o.waypoint);
   for (const world::Object& o : world.objects) {
-    const double share = (p->count(o.label) ? p->at(o.label) : 0.0) / count[o.label];
-    query.objects.push_back({o.label, o.waypoint, share});
-    mass[o.waypoint] += share;
+    double share = (p->count(o.label) ? p->at(o.label) : 0.0) / count[o.label];
+    if (method.belief == Belief::kUniform) {
+      share = 1.0 / static_cast<double>(stops.size());
+    } else if (method.belief == Belief::kOracle) {
+      share = o.waypoint == t.target_waypoint ? 1.0 : 0.0;
+    }
+    candidates.push_back({o.label, o.waypoint, share});
   }
+  if (method.belief == Belief::kUniform) {
+    // Every stop equally likely: a stop's share goes to its objects alike.
+    std::map<std::string, int> at;
+    for (const search::Candidate& c : candidates) ++at[c.waypoint_id];
+    for (search::Candidate& c : candidates) c.probability /= at[c.waypoint_id];
+  }
+  if (method.belief == Belief::kOracle && !stops.count(t.target_waypoint))
+    candidates.push_back({t.target, t.target_waypoint, 1.0});
   if (method.objective == "room_search") {
     std::vector<std::string> names;
     for (const auto& [room, members] : world::RoomMembership(world)) names.push_back(room);
@@ -180,72 +210,45 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
           std::max(best[o.waypoint], similar->count(o.label) ? similar->at(o.label) : 0.0);
     for (const auto& [w, s] : best) query.similarity.push_back({w, s});
   }
-  double total = 0;
-  for (const auto& [w, m] : mass) total += m;
-  if (total <= 0)
-    return absl::FailedPreconditionError(
-        absl::StrCat("trial ", trial, ": every seen object scored 0"));
+
+  search::SearchConfig config;
+  config.stop_mass = options.stop_mass;
+  config.replan = method.replan;
+  config.miss_rate = options.assumed_miss_rate;
+  config.revisit_searched = planning::WeighsStopsByProbability(method.objective);
+  absl::StatusOr<search::SideViews> side_views = search::ParseSideViews(options.side_views);
+  if (!side_views.ok()) return side_views.status();
+  config.side_views = *side_views;
+  planning::InProcessStopPlanner stop_planner(&planner, &*graph, query);
+  search::SearchPolicy policy(config, std::move(candidates), &stop_planner);
+  if (absl::Status begun = policy.Begin(start); !begun.ok()) {
+    return absl::Status(begun.code(), absl::StrCat("trial ", trial, ": ", begun.message()));
+  }
+  for (const search::OrderedStop& stop : policy.plan()) result.first_plan.push_back(stop.waypoint_id);
 
   std::mt19937_64 miss_rng(Mix(
       options.seed ^ Hash(absl::StrCat(world.name, "/", trial, "/", start, "/", method.name()))));
-  std::uniform_real_distribution<double> unit(0, 1);
-  std::map<std::string, double> belief;
-  for (const auto& [w, m] : mass) belief[w] = m / total;
-  std::set<std::string> searched;
-  double consumed = 0, walked = 0;
-  std::string here = start;
-  const int max_stops = 3 * static_cast<int>(mass.size()) + 1;
-  bool replanning = true, first_plan = true;
-  while (replanning && result.stops_visited < max_stops) {
-    replanning = false;
-    query.start_waypoint_id = here;
-    if (!first_plan) {
-      // Re-planning: what is left of the belief, from where the robot stands.
-      query.objects.clear();
-      // As the orchestrator (EpisodeRunner): objectives that visit every planned stop whatever its
-      // probability search a stop again only once every stop has been searched.
-      bool unsearched_left = false;
-      for (const auto& [w, b] : belief) {
-        if (w != here && b > 1e-12 && !searched.count(w)) unsearched_left = true;
-      }
-      const bool keep_revisits = method.objective == "expected_distance" || !unsearched_left;
-      for (const world::Object& o : world.objects) {
-        if (o.waypoint == here || belief[o.waypoint] <= 1e-12) continue;
-        if (!keep_revisits && searched.count(o.waypoint)) continue;
-        const double share = (p->count(o.label) ? p->at(o.label) : 0.0) / count[o.label];
-        query.objects.push_back(
-            {o.label, o.waypoint,
-             mass[o.waypoint] > 0 ? share * belief[o.waypoint] / (mass[o.waypoint] / total) : 0});
-      }
-      if (query.objects.empty()) break;
+  double walked = 0;
+  int here = *from;
+  std::string here_id = start;
+  for (;;) {
+    absl::StatusOr<std::optional<search::Visit>> visit = policy.Next(here_id);
+    if (!visit.ok()) return visit.status();
+    if (!visit->has_value()) break;
+    const int to = *graph->graph.IndexOf((*visit)->waypoint_id);
+    walked += graph->graph.From(here).distance[static_cast<size_t>(to)];
+    here = to;
+    here_id = (*visit)->waypoint_id;
+    result.stops_visited = (*visit)->index;
+    if (SeesTarget(**visit, t, options.miss_rate, miss_rng)) {
+      result.found = true;
+      break;
     }
-    first_plan = false;
-    absl::StatusOr<planning::Plan> plan = planner.PlanSearch(*graph, query);
-    if (!plan.ok()) return plan.status();
-    for (const planning::PlannedStop& stop : plan->stops) {
-      walked += stop.leg_distance;
-      here = stop.waypoint_id;
-      ++result.stops_visited;
-      if (searched.insert(stop.waypoint_id).second) consumed += mass[stop.waypoint_id] / total;
-      if (stop.waypoint_id == t.target_waypoint && !(unit(miss_rng) < options.miss_rate)) {
-        result.found = true;
-        break;
-      }
-      if (consumed >= options.stop_mass - 1e-12) break;
-      if (method.replan) {
-        belief[stop.waypoint_id] *= options.miss_rate;
-        double sum = 0;
-        for (const auto& [w, b] : belief) sum += b;
-        for (auto& [w, b] : belief) b = sum > 0 ? b / sum : 0;
-        replanning = true;
-        break;
-      }
-    }
-    if (result.found || consumed >= options.stop_mass - 1e-12) break;
+    if (absl::Status s = policy.SearchedInVain(**visit); !s.ok()) return s;
   }
   result.distance_m = walked;
   if (result.found) {
-    result.pe = walked <= 1e-12 ? 1.0 : result.shortest_m / walked;
+    result.pe = walked <= 1e-12 ? 1.0 : std::min(1.0, result.shortest_m / walked);
     result.spl = result.shortest_m / std::max(walked, result.shortest_m);
     if (walked <= 1e-12) result.spl = 1.0;
   }
@@ -257,6 +260,7 @@ std::string ResultsJson(const Outputs& o) {
   root["mode"] = o.mode;
   root["backend"] = o.backend;
   root["worlds"] = o.worlds;
+  if (o.mode == "sim") root["found_prior"] = o.found_prior;
   nlohmann::ordered_json methods = nlohmann::ordered_json::object();
   for (const auto& [name, s] : Summarize(o.episodes, o.methods)) {
     methods[name] = {
@@ -264,6 +268,8 @@ std::string ResultsJson(const Outputs& o) {
         {"pe_mean", s.pe_mean},       {"pe_std", s.pe_std}, {"mean_distance_m", s.mean_distance_m},
         {"mean_stops", s.mean_stops}, {"sr_ci95", s.sr_ci}, {"spl_ci95", s.spl_ci},
         {"pe_ci95", s.pe_ci}};
+    if (s.first_pass_detection_rate >= 0)
+      methods[name]["first_pass_detection_rate"] = s.first_pass_detection_rate;
   }
   root["methods"] = methods;
   nlohmann::ordered_json episodes = nlohmann::ordered_json::array();
@@ -278,7 +284,12 @@ std::string ResultsJson(const Outputs& o) {
                         {"shortest_m", e.shortest_m},
                         {"pe", e.pe},
                         {"spl", e.spl},
-                        {"stops_visited", e.stops_visited}});
+                        {"stops_visited", e.stops_visited},
+                        {"first_plan", e.first_plan}});
+    if (o.mode == "sim") {
+      episodes.back()["target_stop_searched"] = e.target_stop_searched;
+      episodes.back()["seen_on_first_visit"] = e.seen_on_first_visit;
+    }
   }
   root["episodes"] = episodes;
   return root.dump(2) + "\n";
@@ -298,20 +309,33 @@ std::string ReportMarkdown(const Outputs& o) {
                    " reasoning\n\nWorlds: ", absl::StrJoin(o.worlds, ", "), "; ", o.episodes.size(),
                    " episodes. Figures are means over "
                    "episodes with a 95 % confidence interval (±).\n\n");
+  if (o.mode == "sim") {
+    absl::StrAppend(&md, o.found_prior
+                             ? "The found prior was on (--found-prior): an episode may learn where "
+                               "the target lay from the episodes before it.\n\n"
+                             : "The found prior was off: no episode learns from the ones before "
+                               "it.\n\n");
+  }
   absl::StrAppend(&md, "## Table 1 — success rate and SPL on the (simulated) robot\n\n");
   if (o.mode != "sim") {
     absl::StrAppend(&md,
                     "Offline mode walks plans on the graph; run `--mode sim` for Table 1.\n\n");
   } else {
     absl::StrAppend(&md,
-                    "| method | episodes | SR | SPL | paper (SR / SPL) |\n|---|---|---|---|---|\n");
+                    "| method | episodes | SR | SPL | PE | first-pass detection | paper (SR / SPL) "
+                    "|\n|---|---|---|---|---|---|---|\n");
     for (const Method& m : o.methods) {
       const MethodSummary& x = s.at(m.name());
       absl::StrAppend(
-          &md, absl::StrFormat(
-                   "| %s | %d | %.2f ± %.2f | %.2f ± %.2f | %s |\n", m.name(), x.episodes, x.sr,
-                   x.sr_ci, x.spl, x.spl_ci,
-                   !m.replan && paper_t1.count(m.objective) ? paper_t1.at(m.objective) : "—"));
+          &md,
+          absl::StrFormat("| %s | %d | %.2f ± %.2f | %.2f ± %.2f | %.2f ± %.2f | %s | %s |\n",
+                          m.name(), x.episodes, x.sr, x.sr_ci, x.spl, x.spl_ci, x.pe_mean,
+                          x.pe_ci,
+                          x.first_pass_detection_rate >= 0
+                              ? absl::StrFormat("%.2f", x.first_pass_detection_rate)
+                              : "—",
+                          !m.replan && paper_t1.count(m.objective) ? paper_t1.at(m.objective)
+                                                                   : "—"));
     }
     absl::StrAppend(&md, "\n");
   }
@@ -327,6 +351,23 @@ std::string ReportMarkdown(const Outputs& o) {
                         m.name(), x.episodes, x.pe_mean, x.pe_std, x.pe_ci, 100 * x.sr,
                         x.mean_distance_m, x.mean_stops,
                         !m.replan && paper_t2.count(m.objective) ? paper_t2.at(m.objective) : "—"));
+  }
+  // Each method between the two references: no semantics (uniform) and perfect semantics (oracle).
+  if (s.count("uniform") || s.count("oracle")) {
+    absl::StrAppend(&md,
+                    "\n## Beside the references\n\n| method | PE | − uniform | share of the way "
+                    "from uniform to oracle |\n|---|---|---|---|\n");
+    const double uniform = s.count("uniform") ? s.at("uniform").pe_mean : NAN;
+    const double oracle = s.count("oracle") ? s.at("oracle").pe_mean : NAN;
+    for (const Method& m : o.methods) {
+      const double pe = s.at(m.name()).pe_mean;
+      absl::StrAppend(
+          &md, absl::StrFormat("| %s | %.2f | %+.2f | %s |\n", m.name(), pe, pe - uniform,
+                               std::isfinite(oracle - uniform) && oracle - uniform > 1e-9
+                                   ? absl::StrFormat("%.0f %%", 100 * (pe - uniform) /
+                                                                    (oracle - uniform))
+                                   : "—"));
+    }
   }
   // The paper's ordering: LOSAE > Room Search > Hottest Object, Hottest Waypoint.
   auto pe = [&](const char* name) { return s.count(name) ? s.at(name).pe_mean : NAN; };

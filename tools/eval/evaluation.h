@@ -16,13 +16,20 @@
 
 namespace losae::eval {
 
+// What a method believes before the search: reasoning's probabilities, or one of the two references
+// that share the default's planner and give-up rule — `uniform` (every stop equally likely: a tour
+// with no semantics) and `oracle` (all mass on the target's waypoint: PE 1 by construction).
+enum class Belief { kReasoning, kUniform, kOracle };
+
 struct Method {
-  std::string
-      objective;  // losae | expected_distance | room_search | hottest_object | hottest_waypoint
+  std::string label;      // as named: "default", "uniform", "losae+replan", ...
+  std::string objective;  // a planning objective (planning::ObjectiveNames())
   bool replan = false;
-  std::string name() const { return replan ? objective + "+replan" : objective; }
+  Belief belief = Belief::kReasoning;
+  const std::string& name() const { return label; }
 };
-// "losae,expected_distance+replan" → methods; INVALID_ARGUMENT naming an unknown one.
+// "default,uniform,losae+replan" → methods; INVALID_ARGUMENT naming an unknown one. `default` is
+// the product's default search (planning::kDefaultObjective).
 absl::StatusOr<std::vector<Method>> ParseMethods(const std::string& list);
 
 // The trial's own start (unless "random"), then seeded random waypoints until there are k; the same
@@ -41,6 +48,12 @@ struct EpisodeResult {
   double pe = 0;
   double spl = 0;
   int stops_visited = 0;
+  // The stops of the first plan, in order (offline and sim plan alike: the same policy).
+  std::vector<std::string> first_plan = {};
+  // Whether the target's waypoint was searched, and whether the target was seen there on the
+  // first visit (first_pass_detection_rate); sim mode fills both.
+  bool target_stop_searched = false;
+  bool seen_on_first_visit = false;
 };
 
 struct MethodSummary {
@@ -50,6 +63,9 @@ struct MethodSummary {
   double pe_mean = 0, pe_std = 0, pe_ci = 0;
   double mean_distance_m = 0;
   double mean_stops = 0;
+  // Of the episodes whose target stop was searched, the share seen there on the first visit; -1
+  // when no episode tells.
+  double first_pass_detection_rate = -1;
 };
 std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>& episodes,
                                                const std::vector<Method>& methods);
@@ -63,9 +79,13 @@ struct Reasoner {
 
 struct OfflineOptions {
   double stop_mass = 0.95;
-  // The detector misses the target at its stop with this probability (seeded per episode);
-  // re-planning keeps this share of an empty stop's probability.
+  // The detector misses the target at its stop with this probability (seeded per episode).
   double miss_rate = 0.0;
+  // What the search assumes of the detector: the planner's time model and the belief update of an
+  // empty stop (the orchestrator's --miss_rate).
+  double assumed_miss_rate = 0.1;
+  // When the second pass looks from beside the remembered objects (the orchestrator's default).
+  std::string side_views = "second_pass";
   uint64_t seed = 1;
   // The heuristic solver's budget per plan (problems too large for the exact solver).
   int plan_budget_ms = 10;
@@ -73,8 +93,9 @@ struct OfflineOptions {
   int exact_max_stops = 16;
 };
 
-// One offline episode: the plan for `method` from `start`, walked stop by stop until the target's
-// waypoint is searched (and the detector does not miss it) or the give-up rule ends the search.
+// One offline episode: the search policy of the orchestrator (common/search) with the planner in
+// process, walked on the graph stop by stop until the target's waypoint is searched (and the
+// detector does not miss it) or the give-up rule ends the search.
 absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int trial,
                                                 const std::string& start, const Method& method,
                                                 Reasoner& reasoner, const OfflineOptions& options);
@@ -82,6 +103,8 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
 struct Outputs {
   std::string mode;
   std::string backend;
+  // Sim mode: whether where a target was last found weighed in (off unless --found-prior).
+  bool found_prior = false;
   std::vector<std::string> worlds;
   std::vector<Method> methods;
   std::vector<EpisodeResult> episodes;  // in a fixed order

@@ -34,8 +34,8 @@ struct Flags {
   std::vector<std::string> worlds;
   std::string mode = "offline";
   std::string methods =
-      "losae,room_search,hottest_object,hottest_waypoint,expected_distance,losae+replan,expected_"
-      "distance+replan";
+      "default,uniform,oracle,losae,expected_distance,room_search,hottest_object,hottest_waypoint,"
+      "object_order,waypoint_order,default+replan,losae+replan";
   int starts = 10;
   uint64_t seed = 1;
   std::string backend = "offline";
@@ -51,6 +51,7 @@ struct Flags {
     return o;
   }();
   std::string side_views;
+  bool found_prior = false;
   std::string sim_addr = "127.0.0.1:50060";
   std::string wordnet = "/usr/share/wordnet";
 };
@@ -327,6 +328,8 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     find.set_grasp(false);
     find.set_return_to_start(false);
     find.set_side_views(f.side_views);
+    // Off unless asked for: with it, later episodes would learn the answer from earlier ones.
+    find.set_use_found_prior(f.found_prior);
     grpc::ClientContext find_context;
     auto reader = orchestrator->FindObject(&find_context, find);
     v1::EpisodeEvent event;
@@ -358,8 +361,18 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     r.distance_m = truth.odometer();
     r.shortest_m = to_waypoint + last_leg;
     r.spl = r.found ? r.shortest_m / std::max(r.distance_m, r.shortest_m) : 0;
-    r.pe = r.spl;
+    r.pe = r.found ? std::min(1.0, r.shortest_m / std::max(r.distance_m, 1e-9)) : 0;
     r.stops_visited = episode.stops_size();
+    if (episode.plans_size() > 0) {
+      for (const v1::PlannedStop& stop : episode.plans(0).stops())
+        r.first_plan.push_back(stop.waypoint_id());
+    }
+    for (const v1::StopResult& stop : episode.stops()) {
+      if (stop.skipped() || stop.waypoint_id() != t.target_waypoint) continue;
+      r.target_stop_searched = true;
+      r.seen_on_first_visit = stop.found();
+      break;
+    }
     results.push_back(r);
     progress.Done();
   }
@@ -397,6 +410,8 @@ int main(int argc, char** argv) {
   flags.AddString("sim-addr", &f.sim_addr, "sim: losae-spot-sim");
   flags.AddString("side-views", &f.side_views,
                   "sim: second_pass | every_stop | never (default: the orchestrator's)");
+  flags.AddBool("found-prior", &f.found_prior,
+                "sim: let where a target was last found weigh in (off: episodes stay independent)");
   flags.AddString("wordnet", &f.wordnet, "offline: WordNet directory");
   losae::config::ParseOrExit(flags, argc, argv);
   if (f.worlds.empty()) {
@@ -407,10 +422,25 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "losae-eval: --mode must be offline or sim, not \"%s\"\n", f.mode.c_str());
     return 2;
   }
+  if (f.mode == "sim" && f.methods == Flags().methods) {
+    // The references need the trial's answer (oracle) or bypass reasoning (uniform): offline only.
+    f.methods = "default,losae,expected_distance,room_search,hottest_object,hottest_waypoint";
+  }
   absl::StatusOr<std::vector<Method>> methods = ParseMethods(f.methods);
   if (!methods.ok()) {
     std::fprintf(stderr, "losae-eval: %s\n", std::string(methods.status().message()).c_str());
     return 2;
+  }
+  if (f.mode == "sim") {
+    for (const Method& m : *methods) {
+      if (m.belief != Belief::kReasoning) {
+        std::fprintf(stderr,
+                     "losae-eval: method \"%s\" is an offline reference (it needs the trial's "
+                     "answer); leave it out of --mode sim\n",
+                     m.name().c_str());
+        return 2;
+      }
+    }
   }
   if (f.starts < 1 || f.jobs < 1 || !(f.miss_rate >= 0 && f.miss_rate < 1) ||
       !(f.stop_mass > 0 && f.stop_mass <= 1)) {
@@ -443,7 +473,7 @@ int main(int argc, char** argv) {
       }
     }
   }
-  Outputs outputs{f.mode, f.backend, {}, *methods, {}};
+  Outputs outputs{f.mode, f.backend, f.found_prior, {}, *methods, {}};
   for (const losae::world::World& w : worlds) outputs.worlds.push_back(w.name);
   std::fprintf(stderr,
                "losae-eval: %zu episodes (%zu worlds, %zu methods, %d starts per trial), %s mode, "

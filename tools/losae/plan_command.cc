@@ -163,9 +163,10 @@ absl::StatusOr<v1::PlanSearchResponse> PlanRemote(const runtime::ChannelOptions&
 void PrintTable(const v1::PlanSearchResponse& plan) {
   std::printf(
       "plan: objective %s, solver %s%s, %d stops, eq.3 cost %.3f, expected distance %.2f m, "
-      "%.2f ms\n",
+      "expected time %.0f s, %.2f ms\n",
       plan.objective().c_str(), plan.solver_used().c_str(), plan.optimal() ? " (optimal)" : "",
-      plan.stops_size(), plan.cost(), plan.expected_distance(), plan.solve_seconds() * 1000);
+      plan.stops_size(), plan.cost(), plan.expected_distance(), plan.expected_seconds(),
+      plan.solve_seconds() * 1000);
   std::printf("  %3s  %-10s %7s %7s %8s %8s  %s\n", "#", "waypoint", "score", "cum.p", "leg m",
               "total m", "labels  [route]");
   for (int i = 0; i < plan.stops_size(); ++i) {
@@ -189,7 +190,7 @@ int RunPlanCommand(const CommandArgs& args) {
   std::string world_path, scores_path, start;
   runtime::ChannelOptions server;
   std::string& addr = server.address;
-  std::string objective = "losae", solver = "auto";
+  std::string objective = planning::kDefaultObjective, solver = "auto";
   bool as_json = false;
   bool uniform = false;
   absl::Duration timeout = absl::Seconds(30);
@@ -201,7 +202,8 @@ int RunPlanCommand(const CommandArgs& args) {
                   "\"similarity\": ...}");
   flags.AddString("start", &start, "start waypoint id");
   flags.AddString("objective", &objective,
-                  "losae | expected_distance | hottest_object | hottest_waypoint | room_search");
+                  absl::StrCat(absl::StrJoin(planning::ObjectiveNames(), " | "), " (default ",
+                               planning::kDefaultObjective, ": the least expected time to find)"));
   flags.AddString("solver", &solver, "auto | exact | heuristic | permutation");
   flags.AddString("addr", &addr, "losae-planning HOST:PORT (empty = plan in this process)");
   runtime::AddChannelFlags(flags, "", &server);

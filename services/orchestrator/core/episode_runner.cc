@@ -11,6 +11,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
 #include "google/protobuf/util/time_util.h"
+#include "services/planning/core/planner.h"
 
 namespace losae::orchestrator {
 namespace {
@@ -22,15 +23,9 @@ bool IsLeaseLoss(const absl::Status& s) { return absl::StrContains(s.message(), 
 
 }  // namespace
 
-bool ObjectiveWeighsRevisits(const std::string& method) { return method == "expected_distance"; }
+bool IsSideViewPolicy(const std::string& policy) { return search::ParseSideViews(policy).ok(); }
 
-bool IsSideViewPolicy(const std::string& policy) {
-  return policy == "second_pass" || policy == "every_stop" || policy == "never";
-}
-
-std::vector<std::string> MethodNames() {
-  return {"losae", "expected_distance", "room_search", "hottest_object", "hottest_waypoint"};
-}
+std::vector<std::string> MethodNames() { return planning::ObjectiveNames(); }
 
 absl::Status EpisodeConfig::Validate() const {
   if (!(min_confidence >= 0 && min_confidence <= 1))
@@ -46,6 +41,10 @@ absl::Status EpisodeConfig::Validate() const {
   if (!(found_prior_weight >= 0 && found_prior_weight < 1))
     return absl::InvalidArgumentError("found_prior_weight must be in [0, 1)");
   if (plan_budget_ms < 0) return absl::InvalidArgumentError("plan_budget_ms must be >= 0");
+  if (!(walk_speed_mps > 0) || !(scan_seconds_per_stop >= 0) || !(scan_seconds_per_object >= 0)) {
+    return absl::InvalidArgumentError(
+        "walk_speed_mps must be > 0, scan_seconds_per_stop and scan_seconds_per_object >= 0");
+  }
   if (!(side_view_distance_m >= 0))
     return absl::InvalidArgumentError("side_view_distance_m must be >= 0 (0: no side views)");
   if (!IsSideViewPolicy(side_views)) {
@@ -74,17 +73,30 @@ void EpisodeRunner::Emit(v1::EpisodeState state, const std::string& message,
   publish_(episode_);
 }
 
-v1::Episode EpisodeRunner::Finish(v1::EpisodeState state, const std::string& message,
-                                  const std::string& reason) {
+EpisodeRunner::Step EpisodeRunner::Finish(v1::EpisodeState state, const std::string& message,
+                                           const std::string& reason) {
   (void)deps_.robot->Stow();
   *episode_.mutable_finished() = TimeUtil::GetCurrentTime();
   episode_.set_failure_reason(reason);
   Emit(state, message, [&](v1::EpisodeEvent* e) { e->set_failure_reason(reason); });
-  return episode_;
+  return Step::kDone;
 }
 
-bool EpisodeRunner::Reason(const std::vector<MemoryObject>& objects) {
-  const std::string& target = episode_.request().target_label();
+EpisodeRunner::Step EpisodeRunner::Reason() {
+  absl::StatusOr<std::string> start = deps_.robot->CurrentWaypoint();
+  if (!start.ok()) {
+    return Finish(v1::EPISODE_STATE_FAILED, "the robot cannot say where it is",
+                  std::string(start.status().message()));
+  }
+  here_ = *start;
+  episode_.set_start_waypoint_id(*start);
+  absl::StatusOr<std::vector<MemoryObject>> remembered = deps_.memory->List();
+  if (!remembered.ok() || remembered->empty()) {
+    return Finish(v1::EPISODE_STATE_FAILED, "the object memory is empty: explore first",
+                  "empty memory");
+  }
+  const std::vector<MemoryObject>& objects = *remembered;
+  const std::string& target = Target();
   std::vector<std::string> labels;
   std::map<std::string, int> instances_of;
   for (const MemoryObject& o : objects) {
@@ -104,7 +116,7 @@ bool EpisodeRunner::Reason(const std::vector<MemoryObject>& objects) {
       episode_.set_degraded_reason(scores->degraded_reason());
     }
   } else if (scores.status().code() == absl::StatusCode::kInvalidArgument) {
-    return false;  // the caller reports it
+    return Failed(absl::StrCat("reasoning refused the request: ", scores.status().message()));
   } else {
     // No reasoning: every kind of object equally likely, i.e. planning by distance alone.
     episode_.set_degraded(true);
@@ -119,7 +131,9 @@ bool EpisodeRunner::Reason(const std::vector<MemoryObject>& objects) {
   }
   double prior = 0;
   absl::StatusOr<std::optional<FoundRecord>> last = deps_.memory->LastFound(target);
-  if (last.ok() && last->has_value()) {
+  const bool use_prior =
+      !episode_.request().has_use_found_prior() || episode_.request().use_found_prior();
+  if (use_prior && last.ok() && last->has_value()) {
     const double half_lives = (absl::Now() - (*last)->time) / config_.found_prior_half_life;
     prior = config_.found_prior_weight * std::pow(0.5, half_lives);
   }
@@ -157,86 +171,7 @@ bool EpisodeRunner::Reason(const std::vector<MemoryObject>& objects) {
                                  : "",
                     episode_.degraded() ? " [degraded]" : ""),
        [&](v1::EpisodeEvent* e) { *e->mutable_distribution() = episode_.distribution(); });
-  return true;
-}
-
-bool EpisodeRunner::Plan(const std::string& from, const std::map<std::string, double>& belief) {
-  const v1::FindObjectRequest& req = episode_.request();
-  v1::PlanSearchRequest request;
-  *request.mutable_graph() = deps_.robot->graph_proto();
-  request.set_start_waypoint_id(from);
-  request.set_objective(req.method());
-  request.set_solver(req.solver().empty() ? "auto" : req.solver());
-  // The planner orders every stop; the give-up rule is applied here as stops are visited.
-  request.mutable_params()->set_stop_mass(1.0);
-  request.mutable_params()->set_time_budget_ms(config_.plan_budget_ms);
-  std::map<std::string, double> original;
-  for (const Instance& inst : instances_) original[inst.object.waypoint_id] += inst.probability;
-  std::set<std::string> labels;
-  for (const Instance& inst : instances_) {
-    auto b = belief.find(inst.object.waypoint_id);
-    if (b == belief.end() || original[inst.object.waypoint_id] <= 0) continue;
-    v1::ScoredObject* o = request.add_objects();
-    o->set_label(inst.object.label);
-    o->set_waypoint_id(inst.object.waypoint_id);
-    o->set_probability(inst.probability * b->second / original[inst.object.waypoint_id]);
-    labels.insert(inst.object.label);
-  }
-  if (req.method() == "room_search") {
-    v1::ScoreRoomsRequest rooms;
-    rooms.set_target_label(req.target_label());
-    for (const auto& [room, members] : deps_.robot->rooms()) rooms.add_room_names(room);
-    absl::StatusOr<v1::ScoreRoomsResponse> room_scores = deps_.reasoning->ScoreRooms(rooms);
-    v1::SimilarityRequest similarity;
-    similarity.set_target_label(req.target_label());
-    for (const std::string& l : labels) similarity.add_labels(l);
-    absl::StatusOr<v1::SimilarityResponse> similar = deps_.reasoning->Similarity(similarity);
-    if (!room_scores.ok() || !similar.ok()) {
-      episode_.set_degraded(true);
-      episode_.set_degraded_reason(
-          "room search without reasoning: rooms and similarities unavailable");
-    }
-    if (room_scores.ok()) {
-      for (const v1::RoomScore& r : room_scores->scores()) {
-        v1::RoomProbability* out = request.add_rooms();
-        out->set_name(r.room());
-        out->set_probability(r.probability());
-      }
-    }
-    std::map<std::string, double> by_label;
-    if (similar.ok()) {
-      for (const v1::LabelSimilarity& s : similar->similarities())
-        by_label[s.label()] = s.similarity();
-    }
-    std::map<std::string, double> by_waypoint;
-    for (const v1::ScoredObject& o : request.objects()) {
-      by_waypoint[o.waypoint_id()] = std::max(by_waypoint[o.waypoint_id()], by_label[o.label()]);
-    }
-    for (const auto& [w, s] : by_waypoint) {
-      v1::WaypointSimilarity* out = request.add_similarity();
-      out->set_waypoint_id(w);
-      out->set_similarity(s);
-    }
-  }
-  absl::StatusOr<v1::PlanSearchResponse> plan = deps_.planning->PlanSearch(request);
-  if (!plan.ok()) {
-    Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("planning failed: ", plan.status().message()),
-           absl::StrCat("planning failed: ", plan.status().message()));
-    return false;
-  }
-  plan_ = *std::move(plan);
-  *episode_.add_plans() = plan_;
-  stop_count_ = stop_index_ + plan_.stops_size();
-  std::vector<std::string> route;
-  for (const v1::PlannedStop& s : plan_.stops()) route.push_back(s.waypoint_id());
-  Emit(
-      v1::EPISODE_STATE_PLANNING,
-      absl::StrFormat(
-          "%s plan from %s: %d stops (%s), %.1f m in all", req.method(), from, plan_.stops_size(),
-          absl::StrJoin(route, " → "),
-          plan_.stops_size() > 0 ? plan_.stops(plan_.stops_size() - 1).cumulative_distance() : 0.0),
-      [&](v1::EpisodeEvent* e) { *e->mutable_plan() = plan_; });
-  return true;
+  return Step::kPlan;
 }
 
 namespace {
@@ -349,261 +284,320 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
   return std::nullopt;
 }
 
-v1::Episode EpisodeRunner::Run(v1::Episode episode) {
-  episode_ = std::move(episode);
-  start_distance_ = deps_.robot->distance_walked();
-  v1::FindObjectRequest& req = *episode_.mutable_request();
-  if (req.method().empty()) req.set_method("losae");
-  const double stop_mass = req.has_stop_mass() ? req.stop_mass() : config_.stop_mass;
-  const std::string& target = req.target_label();
+absl::StatusOr<std::vector<search::OrderedStop>> EpisodeRunner::ServicePlanner::Plan(
+    const search::PlanInput& input) {
+  return runner_->PlanWithService(input);
+}
 
-  absl::StatusOr<std::string> start = deps_.robot->CurrentWaypoint();
-  if (!start.ok())
-    return Finish(v1::EPISODE_STATE_FAILED, "the robot cannot say where it is",
-                  std::string(start.status().message()));
-  episode_.set_start_waypoint_id(*start);
-  absl::StatusOr<std::vector<MemoryObject>> objects = deps_.memory->List();
-  if (!objects.ok() || objects->empty()) {
-    return Finish(v1::EPISODE_STATE_FAILED, "the object memory is empty: explore first",
-                  "empty memory");
-  }
-  if (!Reason(*objects)) {
-    return Finish(v1::EPISODE_STATE_FAILED, "reasoning refused the request",
-                  "reasoning refused the request");
-  }
-  std::map<std::string, double> original;  // waypoint → its share of the probability
-  for (const Instance& inst : instances_) original[inst.object.waypoint_id] += inst.probability;
-  std::map<std::string, double> belief = original;
-  if (!Plan(*start, belief)) return episode_;
-
-  std::set<std::string> visited;
-  std::optional<v1::Detection> found;
-  v1::DetectRequest found_view;
-  std::string found_waypoint;
-  int next = 0;
-  // Side views cost a walk round every remembered object (metres per stop), so by default every
-  // stop is first searched from its waypoint and the side views wait for a second pass over the
-  // stops searched in vain: a target in plain sight is found at the first pass's price.
-  const std::string& side_views = req.side_views().empty() ? config_.side_views : req.side_views();
-  ScanMode mode;
-  mode.side_views = side_views == "every_stop";
-  bool second_pass_left = side_views == "second_pass" && config_.side_view_distance_m > 0;
-  bool gave_up = false;
-  std::string here = *start;
-  // Re-planning may send the robot back to a stop it searched (what the detector might have missed
-  // there), and the second pass visits stops again; this bounds the episode all the same.
-  const int max_stops = 4 * static_cast<int>(original.size()) + 1;
-  for (;;) {
-    while (next < plan_.stops_size() && stop_index_ < max_stops) {
-      const v1::PlannedStop stop = plan_.stops(next++);
-      const std::string waypoint = stop.waypoint_id();
-      if (!req.replan() && visited.count(waypoint)) continue;
-      if (cancelled_.load())
-        return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
-      ++stop_index_;
-      const absl::Time stop_started = absl::Now();
-      v1::StopResult result;
-      // The odometer and the clock when the stop is over, skipped or searched.
-      auto close_stop = [&] {
-        result.set_distance_walked(Walked());
-        result.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started));
-      };
-      result.set_index(stop_index_);
-      result.set_waypoint_id(waypoint);
-      result.set_probability(original[waypoint]);
-      Emit(v1::EPISODE_STATE_NAVIGATING,
-           absl::StrFormat("to stop %d of %d: %s (p = %.2f)", stop_index_, stop_count_, waypoint,
-                           original[waypoint]));
-      absl::Status moved = deps_.robot->NavigateTo(waypoint);
-      if (!moved.ok() && IsLeaseLoss(moved)) {
-        // Take the lease again once; a robot someone else has taken over is not ours to drive.
-        if (absl::Status again = deps_.robot->robot().Connect(); again.ok())
-          moved = deps_.robot->NavigateTo(waypoint);
-        if (!moved.ok()) {
-          return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("lease lost: ", moved.message()),
-                        absl::StrCat("lease lost: ", moved.message()));
-        }
-      }
-      if (!moved.ok()) {
-        if (IsEstop(moved)) {
-          return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("estop: ", moved.message()),
-                        "estop");
-        }
-        result.set_skipped(true);
-        result.set_skip_reason(absl::StrCat("navigation failed twice: ", moved.message()));
-        close_stop();
-        *episode_.add_stops() = result;
-        Emit(v1::EPISODE_STATE_NAVIGATING,
-             absl::StrCat("skipped ", waypoint, ": ", result.skip_reason()),
-             [&](v1::EpisodeEvent* e) { *e->mutable_stop() = result; });
-        continue;
-      }
-      here = waypoint;
-      Emit(v1::EPISODE_STATE_SCANNING,
-           absl::StrCat("looking for the ", target, " at ", waypoint,
-                        mode.from_waypoint ? "" : " from beside the remembered objects"));
-      found = Scan(waypoint, mode, &result, &found_view);
-      if (visited.insert(waypoint).second) progress_ += original[waypoint];
-      result.set_found(found.has_value());
-      close_stop();
-      *episode_.add_stops() = result;
-      Emit(v1::EPISODE_STATE_SCANNING,
-           found.has_value() ? absl::StrFormat("found the %s at %s (confidence %.2f)", target,
-                                               waypoint, found->confidence())
-                             : absl::StrCat("no ", target, " at ", waypoint),
-           [&](v1::EpisodeEvent* e) {
-             *e->mutable_stop() = result;
-             *e->mutable_detections() = result.detections();
-           });
-      if (found.has_value()) {
-        found_waypoint = waypoint;
-        break;
-      }
-      if (progress_ >= stop_mass - 1e-12) {
-        gave_up = true;
-        break;
-      }
-      if (req.replan()) {
-        // The target was not seen here: this stop keeps only the chance that the detector missed
-        // it, the belief is renormalised, and the rest is planned again from here.
-        belief[waypoint] *= config_.miss_rate;
-        double total = 0;
-        for (const auto& [w, b] : belief) total += b;
-        std::map<std::string, double> remaining;
-        for (const auto& [w, b] : belief) {
-          if (w != waypoint && b > 1e-9 && total > 0) remaining[w] = b / total;
-        }
-        // eq. 3 and the ordering baselines visit every stop of a plan whatever its probability, so
-        // a searched stop holding only the miss chance would be walked back to whenever it is near
-        // (measured: losae+replan went back and forth between neighbours for 70 stops). Those
-        // objectives search again only once every stop has been searched; expected_distance weighs
-        // a stop by its probability and keeps revisits in the plan.
-        if (!ObjectiveWeighsRevisits(req.method())) {
-          std::map<std::string, double> unsearched;
-          for (const auto& [w, b] : remaining) {
-            if (!visited.count(w)) unsearched[w] = b;
-          }
-          if (!unsearched.empty()) remaining = std::move(unsearched);
-        }
-        if (remaining.empty()) break;
-        if (!Plan(waypoint, remaining)) return episode_;
-        next = 0;
+void EpisodeRunner::AddRoomSearchInputs(v1::PlanSearchRequest* request) {
+  if (!room_inputs_.has_value()) {
+    room_inputs_.emplace();
+    v1::ScoreRoomsRequest rooms;
+    rooms.set_target_label(Target());
+    for (const auto& [room, members] : deps_.robot->rooms()) rooms.add_room_names(room);
+    absl::StatusOr<v1::ScoreRoomsResponse> room_scores = deps_.reasoning->ScoreRooms(rooms);
+    v1::SimilarityRequest similarity;
+    similarity.set_target_label(Target());
+    std::set<std::string> labels;
+    for (const Instance& inst : instances_) labels.insert(inst.object.label);
+    for (const std::string& l : labels) similarity.add_labels(l);
+    absl::StatusOr<v1::SimilarityResponse> similar = deps_.reasoning->Similarity(similarity);
+    if (!room_scores.ok() || !similar.ok()) {
+      episode_.set_degraded(true);
+      episode_.set_degraded_reason(
+          "room search without reasoning: rooms and similarities unavailable");
+    }
+    if (room_scores.ok()) {
+      for (const v1::RoomScore& r : room_scores->scores()) {
+        v1::RoomProbability* out = room_inputs_->add_rooms();
+        out->set_name(r.room());
+        out->set_probability(r.probability());
       }
     }
-    if (found.has_value() || cancelled_.load() || !second_pass_left || stop_index_ >= max_stops) {
-      break;
+    std::map<std::string, double> by_label;
+    if (similar.ok()) {
+      for (const v1::LabelSimilarity& s : similar->similarities())
+        by_label[s.label()] = s.similarity();
     }
-    // The second pass: the stops searched in vain, again, with side views only (their waypoint
-    // looks are done), planned from here with their first probabilities; the give-up rule anew.
-    second_pass_left = false;
-    mode.from_waypoint = false;
-    mode.side_views = true;
-    std::map<std::string, double> again;
-    for (const std::string& w : visited) again[w] = original[w];
-    double again_total = 0;
-    for (const auto& [w, p] : again) again_total += p;
-    if (again.empty() || again_total <= 0) break;
-    for (auto& [w, p] : again) p /= again_total;
-    progress_ = 0;
-    gave_up = false;
-    visited.clear();
-    belief = again;
-    original = again;
-    Emit(v1::EPISODE_STATE_PLANNING,
-         absl::StrFormat("not seen from the waypoints: searching %d stops again from beside the "
-                         "remembered objects",
-                         static_cast<int>(again.size())));
-    if (!Plan(here, again)) return episode_;
-    next = 0;
+    std::map<std::string, double> by_waypoint;
+    for (const Instance& inst : instances_) {
+      double& best = by_waypoint[inst.object.waypoint_id];
+      best = std::max(best, by_label[inst.object.label]);
+    }
+    for (const auto& [w, s] : by_waypoint) {
+      v1::WaypointSimilarity* out = room_inputs_->add_similarity();
+      out->set_waypoint_id(w);
+      out->set_similarity(s);
+    }
   }
-  if (!found.has_value()) {
-    if (cancelled_.load())
-      return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
-    if (gave_up) {
+  *request->mutable_rooms() = room_inputs_->rooms();
+  *request->mutable_similarity() = room_inputs_->similarity();
+}
+
+absl::StatusOr<std::vector<search::OrderedStop>> EpisodeRunner::PlanWithService(
+    const search::PlanInput& input) {
+  const v1::FindObjectRequest& req = episode_.request();
+  v1::PlanSearchRequest request;
+  *request.mutable_graph() = deps_.robot->graph_proto();
+  request.set_start_waypoint_id(input.start_waypoint_id);
+  request.set_objective(req.method());
+  request.set_solver(req.solver().empty() ? "auto" : req.solver());
+  // The planner orders every stop; the policy applies the give-up rule as stops are searched.
+  v1::PlanParams& params = *request.mutable_params();
+  params.set_stop_mass(1.0);
+  params.set_time_budget_ms(config_.plan_budget_ms);
+  params.set_miss_rate(config_.miss_rate);
+  params.set_walk_speed_mps(config_.walk_speed_mps);
+  params.set_scan_seconds_per_stop(config_.scan_seconds_per_stop);
+  params.set_scan_seconds_per_object(config_.scan_seconds_per_object);
+  for (const search::Candidate& c : input.objects) {
+    v1::ScoredObject* o = request.add_objects();
+    o->set_label(c.label);
+    o->set_waypoint_id(c.waypoint_id);
+    o->set_probability(c.probability);
+  }
+  if (req.method() == "room_search") AddRoomSearchInputs(&request);
+  absl::StatusOr<v1::PlanSearchResponse> plan = deps_.planning->PlanSearch(request);
+  if (!plan.ok()) return plan.status();
+  *episode_.add_plans() = *plan;
+  stop_count_ = stop_index_ + plan->stops_size();
+  std::vector<std::string> route;
+  std::vector<search::OrderedStop> stops;
+  for (const v1::PlannedStop& s : plan->stops()) {
+    route.push_back(s.waypoint_id());
+    stops.push_back({s.waypoint_id(), s.score()});
+  }
+  Emit(v1::EPISODE_STATE_PLANNING,
+       absl::StrFormat(
+           "%s plan from %s: %d stops (%s), %.1f m in all, about %.0f s to find", req.method(),
+           input.start_waypoint_id, plan->stops_size(), absl::StrJoin(route, " → "),
+           plan->stops_size() > 0 ? plan->stops(plan->stops_size() - 1).cumulative_distance() : 0.0,
+           plan->expected_seconds()),
+       [&](v1::EpisodeEvent* e) { *e->mutable_plan() = *plan; });
+  return stops;
+}
+
+EpisodeRunner::Step EpisodeRunner::Plan() {
+  const v1::FindObjectRequest& req = episode_.request();
+  search::SearchConfig search;
+  search.stop_mass = req.has_stop_mass() ? req.stop_mass() : config_.stop_mass;
+  search.replan = req.replan();
+  search.miss_rate = config_.miss_rate;
+  search.revisit_searched = planning::WeighsStopsByProbability(req.method());
+  absl::StatusOr<search::SideViews> side_views = search::ParseSideViews(
+      req.side_views().empty() ? config_.side_views : req.side_views());
+  search.side_views = side_views.ok() ? *side_views : search::SideViews::kSecondPass;
+  if (config_.side_view_distance_m <= 0 && search.side_views != search::SideViews::kNever)
+    search.side_views = search::SideViews::kNever;
+  std::vector<search::Candidate> candidates;
+  for (const Instance& inst : instances_)
+    candidates.push_back({inst.object.label, inst.object.waypoint_id, inst.probability});
+  policy_ = std::make_unique<search::SearchPolicy>(search, std::move(candidates), &planner_);
+  if (absl::Status begun = policy_->Begin(here_); !begun.ok())
+    return Failed(absl::StrCat("planning failed: ", begun.message()));
+  return Step::kNavigate;
+}
+
+EpisodeRunner::Step EpisodeRunner::NotFound() {
+  switch (policy_->ending()) {
+    case search::Ending::kGaveUp:
       return Finish(
           v1::EPISODE_STATE_NOT_FOUND,
           absl::StrFormat(
               "not found: the stops searched held %.0f%% of the probability (give up at %.0f%%)",
-              100 * progress_, 100 * stop_mass));
-    }
-    return Finish(v1::EPISODE_STATE_NOT_FOUND,
-                  absl::StrCat("not found: every stop was searched (", stop_index_, " stops)"));
+              100 * policy_->progress(),
+              100 * (episode_.request().has_stop_mass() ? episode_.request().stop_mass()
+                                                        : config_.stop_mass)));
+    case search::Ending::kStopLimit:
+      return Finish(v1::EPISODE_STATE_NOT_FOUND,
+                    absl::StrCat("not found: the search reached its limit of ",
+                                 policy_->max_stops(), " stops"));
+    default:
+      return Finish(v1::EPISODE_STATE_NOT_FOUND,
+                    skipped_ > 0
+                        ? absl::StrCat("not found: every reachable stop was searched (",
+                                       stop_index_, " stops, ", skipped_, " could not be reached)")
+                        : absl::StrCat("not found: every stop was searched (", stop_index_,
+                                       " stops)"));
   }
+}
 
-  const geometry::Vec3 position = {found->position_map().x(), found->position_map().y(),
-                                   found->position_map().z()};
+EpisodeRunner::Step EpisodeRunner::Navigate() {
+  absl::StatusOr<std::optional<search::Visit>> next = policy_->Next(here_);
+  if (!next.ok()) return Failed(absl::StrCat("planning failed: ", next.status().message()));
+  if (!next->has_value()) return NotFound();
+  if (next->value().second_pass && next->value().index > 1 && !visit_.second_pass) {
+    Emit(v1::EPISODE_STATE_PLANNING,
+         "not seen from the waypoints: searching the stops again from beside the remembered "
+         "objects");
+  }
+  visit_ = **next;
+  stop_index_ = visit_.index;
+  progress_ = policy_->progress();
+  stop_started_ = absl::Now();
+  stop_ = v1::StopResult();
+  stop_.set_index(stop_index_);
+  stop_.set_waypoint_id(visit_.waypoint_id);
+  stop_.set_probability(visit_.probability);
+  Emit(v1::EPISODE_STATE_NAVIGATING,
+       absl::StrFormat("to stop %d of %d: %s (p = %.2f)", stop_index_, stop_count_,
+                       visit_.waypoint_id, visit_.probability));
+  absl::Status moved = deps_.robot->NavigateTo(visit_.waypoint_id);
+  if (!moved.ok() && IsLeaseLoss(moved)) {
+    // Take the lease again once; a robot someone else has taken over is not ours to drive.
+    if (absl::Status again = deps_.robot->robot().Connect(); again.ok())
+      moved = deps_.robot->NavigateTo(visit_.waypoint_id);
+    if (!moved.ok()) return Failed(absl::StrCat("lease lost: ", moved.message()));
+  }
+  if (!moved.ok()) {
+    if (IsEstop(moved))
+      return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("estop: ", moved.message()), "estop");
+    ++skipped_;
+    stop_.set_skipped(true);
+    stop_.set_skip_reason(absl::StrCat("navigation failed twice: ", moved.message()));
+    stop_.set_distance_walked(Walked());
+    stop_.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started_));
+    *episode_.add_stops() = stop_;
+    Emit(v1::EPISODE_STATE_NAVIGATING,
+         absl::StrCat("skipped ", visit_.waypoint_id, ": ", stop_.skip_reason()),
+         [&](v1::EpisodeEvent* e) { *e->mutable_stop() = stop_; });
+    return Step::kNavigate;
+  }
+  here_ = visit_.waypoint_id;
+  return Step::kScan;
+}
+
+EpisodeRunner::Step EpisodeRunner::ScanStop() {
+  Emit(v1::EPISODE_STATE_SCANNING,
+       absl::StrCat("looking for the ", Target(), " at ", visit_.waypoint_id,
+                    visit_.from_waypoint ? "" : " from beside the remembered objects"));
+  found_ = Scan(visit_.waypoint_id, {visit_.from_waypoint, visit_.side_views}, &stop_,
+                &found_view_);
+  stop_.set_found(found_.has_value());
+  stop_.set_distance_walked(Walked());
+  stop_.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started_));
+  *episode_.add_stops() = stop_;
+  if (!found_.has_value()) {
+    if (absl::Status s = policy_->SearchedInVain(visit_); !s.ok())
+      return Failed(absl::StrCat("planning failed: ", s.message()));
+  }
+  progress_ = policy_->progress();
+  Emit(v1::EPISODE_STATE_SCANNING,
+       found_.has_value() ? absl::StrFormat("found the %s at %s (confidence %.2f)", Target(),
+                                            visit_.waypoint_id, found_->confidence())
+                          : absl::StrCat("no ", Target(), " at ", visit_.waypoint_id),
+       [&](v1::EpisodeEvent* e) {
+         *e->mutable_stop() = stop_;
+         *e->mutable_detections() = stop_.detections();
+       });
+  if (!found_.has_value()) return Step::kNavigate;
+
+  found_waypoint_ = visit_.waypoint_id;
+  found_position_ = {found_->position_map().x(), found_->position_map().y(),
+                     found_->position_map().z()};
   episode_.set_found(true);
-  episode_.set_found_waypoint_id(found_waypoint);
-  *episode_.mutable_found_position() = found->position_map();
-  (void)deps_.memory->RecordFound({target, found_waypoint, position, absl::Now()});
-  std::string outcome = absl::StrFormat("found the %s at %s", target, found_waypoint);
+  episode_.set_found_waypoint_id(found_waypoint_);
+  *episode_.mutable_found_position() = found_->position_map();
+  (void)deps_.memory->RecordFound({Target(), found_waypoint_, found_position_, absl::Now()});
+  outcome_ = absl::StrFormat("found the %s at %s", Target(), found_waypoint_);
+  if (Wanted(&v1::FindObjectRequest::has_approach, &v1::FindObjectRequest::approach))
+    return Step::kApproach;
+  return Step::kReturn;
+}
 
-  if (!req.has_approach() || req.approach()) {
-    if (cancelled_.load())
-      return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
-    Emit(v1::EPISODE_STATE_APPROACHING,
-         absl::StrFormat("walking up to the %s at (%.2f, %.2f)", target, position.x, position.y));
-    if (absl::Status s = deps_.robot->WalkNear(position, config_.approach_standoff_m); !s.ok()) {
-      if (IsEstop(s))
-        return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("estop: ", s.message()), "estop");
-      return Finish(v1::EPISODE_STATE_FAILED,
-                    absl::StrCat(outcome, ", but could not walk up to it: ", s.message()),
-                    absl::StrCat("approach failed: ", s.message()));
-    }
-    if (!req.has_grasp() || req.grasp()) {
-      if (cancelled_.load())
-        return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
-      Emit(v1::EPISODE_STATE_GRASPING, absl::StrCat("grasping the ", target));
-      std::string grasp_note;
-      absl::StatusOr<v1::DetectRequest> view = deps_.robot->LookAt(position, 0, /*close=*/true).ok()
-                                                   ? deps_.robot->Capture()
-                                                   : absl::StatusOr<v1::DetectRequest>(found_view);
-      absl::StatusOr<v1::DetectResponse> again = view.ok() ? [&] {
-        v1::DetectRequest r = *view;
-        r.add_labels(target);
-        r.set_min_confidence(0.5);  // close up and maybe skewed: the target is known to be here
-        return deps_.perception->Detect(r);
-      }() : absl::StatusOr<v1::DetectResponse>(view.status());
-      if (again.ok() && again->detections_size() > 0) {
-        v1::SegmentAndGraspRequest g;
-        *g.mutable_image() = view->image();
-        *g.mutable_depth() = view->depth();
-        *g.mutable_intrinsics() = view->intrinsics();
-        *g.mutable_camera_pose() = view->camera_pose();
-        *g.mutable_box() = again->detections(0).box();
-        absl::StatusOr<v1::SegmentAndGraspResponse> grasp = deps_.perception->SegmentAndGrasp(g);
-        if (grasp.ok() && grasp->grasp_found()) {
-          absl::Status picked =
-              deps_.robot->Grasp(grasp->grasp().pixel_x(), grasp->grasp().pixel_y());
-          episode_.set_grasped(picked.ok());
-          grasp_note =
-              picked.ok() ? "grasped" : absl::StrCat("the grasp failed: ", picked.message());
-        } else {
-          grasp_note =
-              absl::StrCat("no grasp: ", grasp.ok() ? grasp->rejection_reason()
-                                                    : std::string(grasp.status().message()));
-        }
-      } else {
-        grasp_note = "no grasp: the target was not seen close up";
-      }
-      // A failed grasp does not fail the search (as in the paper): the target was found.
-      Emit(v1::EPISODE_STATE_GRASPING, grasp_note);
-      outcome = absl::StrCat(outcome, "; ", grasp_note);
-    }
+EpisodeRunner::Step EpisodeRunner::Approach() {
+  Emit(v1::EPISODE_STATE_APPROACHING, absl::StrFormat("walking up to the %s at (%.2f, %.2f)",
+                                                      Target(), found_position_.x,
+                                                      found_position_.y));
+  if (absl::Status s = deps_.robot->WalkNear(found_position_, config_.approach_standoff_m);
+      !s.ok()) {
+    if (IsEstop(s))
+      return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("estop: ", s.message()), "estop");
+    return Finish(v1::EPISODE_STATE_FAILED,
+                  absl::StrCat(outcome_, ", but could not walk up to it: ", s.message()),
+                  absl::StrCat("approach failed: ", s.message()));
   }
-  if (!req.has_return_to_start() || req.return_to_start()) {
-    if (cancelled_.load())
-      return Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
+  if (Wanted(&v1::FindObjectRequest::has_grasp, &v1::FindObjectRequest::grasp))
+    return Step::kGrasp;
+  return Step::kReturn;
+}
+
+EpisodeRunner::Step EpisodeRunner::GraspTarget() {
+  Emit(v1::EPISODE_STATE_GRASPING, absl::StrCat("grasping the ", Target()));
+  std::string grasp_note;
+  absl::StatusOr<v1::DetectRequest> view =
+      deps_.robot->LookAt(found_position_, 0, /*close=*/true).ok()
+          ? deps_.robot->Capture()
+          : absl::StatusOr<v1::DetectRequest>(found_view_);
+  absl::StatusOr<v1::DetectResponse> again = view.ok() ? [&] {
+    v1::DetectRequest r = *view;
+    r.add_labels(Target());
+    r.set_min_confidence(0.5);  // close up and maybe skewed: the target is known to be here
+    return deps_.perception->Detect(r);
+  }() : absl::StatusOr<v1::DetectResponse>(view.status());
+  if (again.ok() && again->detections_size() > 0) {
+    v1::SegmentAndGraspRequest g;
+    *g.mutable_image() = view->image();
+    *g.mutable_depth() = view->depth();
+    *g.mutable_intrinsics() = view->intrinsics();
+    *g.mutable_camera_pose() = view->camera_pose();
+    *g.mutable_box() = again->detections(0).box();
+    absl::StatusOr<v1::SegmentAndGraspResponse> grasp = deps_.perception->SegmentAndGrasp(g);
+    if (grasp.ok() && grasp->grasp_found()) {
+      absl::Status picked = deps_.robot->Grasp(grasp->grasp().pixel_x(), grasp->grasp().pixel_y());
+      episode_.set_grasped(picked.ok());
+      grasp_note = picked.ok() ? "grasped" : absl::StrCat("the grasp failed: ", picked.message());
+    } else {
+      grasp_note = absl::StrCat("no grasp: ", grasp.ok() ? grasp->rejection_reason()
+                                                         : std::string(grasp.status().message()));
+    }
+  } else {
+    grasp_note = "no grasp: the target was not seen close up";
+  }
+  // A failed grasp does not fail the search (as in the paper): the target was found.
+  Emit(v1::EPISODE_STATE_GRASPING, grasp_note);
+  outcome_ = absl::StrCat(outcome_, "; ", grasp_note);
+  return Step::kReturn;
+}
+
+EpisodeRunner::Step EpisodeRunner::ReturnToStart() {
+  if (Wanted(&v1::FindObjectRequest::has_return_to_start,
+             &v1::FindObjectRequest::return_to_start)) {
     Emit(v1::EPISODE_STATE_RETURNING, absl::StrCat("returning to ", episode_.start_waypoint_id()));
     if (absl::Status s = deps_.robot->NavigateTo(episode_.start_waypoint_id()); !s.ok()) {
       return Finish(v1::EPISODE_STATE_FAILED,
-                    absl::StrCat(outcome, ", but could not return: ", s.message()),
+                    absl::StrCat(outcome_, ", but could not return: ", s.message()),
                     absl::StrCat("return failed: ", s.message()));
     }
   }
   progress_ = 1.0;
   return Finish(v1::EPISODE_STATE_SUCCEEDED,
-                absl::StrFormat("%s; %.1f m walked", outcome, Walked()));
+                absl::StrFormat("%s; %.1f m walked", outcome_, Walked()));
+}
+
+v1::Episode EpisodeRunner::Run(v1::Episode episode) {
+  episode_ = std::move(episode);
+  start_distance_ = deps_.robot->distance_walked();
+  v1::FindObjectRequest& req = *episode_.mutable_request();
+  if (req.method().empty()) req.set_method(planning::kDefaultObjective);
+  Step step = Step::kReason;
+  while (step != Step::kDone) {
+    if (cancelled_.load()) {
+      Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
+      break;
+    }
+    switch (step) {
+      case Step::kReason: step = Reason(); break;
+      case Step::kPlan: step = Plan(); break;
+      case Step::kNavigate: step = Navigate(); break;
+      case Step::kScan: step = ScanStop(); break;
+      case Step::kApproach: step = Approach(); break;
+      case Step::kGrasp: step = GraspTarget(); break;
+      case Step::kReturn: step = ReturnToStart(); break;
+      case Step::kDone: break;
+    }
+  }
+  return episode_;
 }
 
 }  // namespace losae::orchestrator

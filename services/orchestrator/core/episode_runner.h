@@ -1,17 +1,22 @@
-// One FindObject episode as an explicit state machine:
+// One FindObject episode as an explicit state machine, one handler per state returning the next:
 // REASONING → PLANNING → NAVIGATING ⇄ SCANNING → APPROACHING → GRASPING → RETURNING, ending in
-// SUCCEEDED, NOT_FOUND (the give-up rule), FAILED (with the reason) or CANCELLED. Every step is an
-// event on the episode record, which is saved as it grows.
+// SUCCEEDED, NOT_FOUND (the give-up rule), FAILED (with the reason) or CANCELLED. Which stop comes
+// next, what an empty stop does and when to give up is the search policy's (common/search), the
+// same one the offline evaluator walks; the runner only does the robot-facing steps. Every step is
+// an event on the episode record, which is saved as it grows.
 #ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_EPISODE_RUNNER_H_
 #define LOSAE_SERVICES_ORCHESTRATOR_CORE_EPISODE_RUNNER_H_
 
 #include <atomic>
 #include <functional>
 #include <map>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/time/time.h"
+#include "common/search/search_policy.h"
 #include "losae/v1/orchestrator.pb.h"
 #include "services/orchestrator/core/clients.h"
 #include "services/orchestrator/core/object_memory.h"
@@ -22,8 +27,13 @@ namespace losae::orchestrator {
 struct EpisodeConfig {
   double min_confidence = 0.8;  // the paper's threshold
   double stop_mass = 0.95;
-  // Re-planning: an empty stop keeps this share of its probability (the detector's miss rate).
+  // The detector's miss rate: an empty stop keeps this share of its probability on a re-plan, and
+  // the default search plans with it.
   double miss_rate = 0.1;
+  // The default search's time model (planning's PlanParams): walking speed and a stop's scan.
+  double walk_speed_mps = 1.0;
+  double scan_seconds_per_stop = 4.0;
+  double scan_seconds_per_object = 6.0;
   // The robot ends this far from the target when it walks up to it (within the paper's ε = 0.5 m).
   double approach_standoff_m = 0.4;
   // Where a target was last found weighs in with this share, halving every half-life.
@@ -45,11 +55,8 @@ struct EpisodeConfig {
   absl::Status Validate() const;
 };
 
+// The search methods FindObject accepts: the planning objectives (planning::ObjectiveNames()).
 std::vector<std::string> MethodNames();
-
-// Whether the method's objective weighs each stop by its probability (so a re-plan may mix
-// searched stops, with what the detector might have missed there, into unsearched ones).
-bool ObjectiveWeighsRevisits(const std::string& method);
 
 // second_pass | every_stop | never (EpisodeConfig::side_views).
 bool IsSideViewPolicy(const std::string& policy);
@@ -78,24 +85,52 @@ class EpisodeRunner {
   v1::Episode Run(v1::Episode episode);
 
  private:
+  enum class Step { kReason, kPlan, kNavigate, kScan, kApproach, kGrasp, kReturn, kDone };
   struct Instance {
     MemoryObject object;
     double probability = 0;
   };
-  void Emit(v1::EpisodeState state, const std::string& message,
-            const std::function<void(v1::EpisodeEvent*)>& details = nullptr);
-  v1::Episode Finish(v1::EpisodeState state, const std::string& message,
-                     const std::string& reason = "");
-  bool Reason(const std::vector<MemoryObject>& objects);
-  bool Plan(const std::string& from, const std::map<std::string, double>& mass);
-  // Scans a stop for the target; returns the detection (with a map position) when seen.
+  // The search policy plans through the planning service; every plan is kept on the episode.
+  class ServicePlanner final : public search::StopPlanner {
+   public:
+    explicit ServicePlanner(EpisodeRunner* runner) : runner_(runner) {}
+    absl::StatusOr<std::vector<search::OrderedStop>> Plan(const search::PlanInput& input) override;
+
+   private:
+    EpisodeRunner* runner_;
+  };
   struct ScanMode {
     bool from_waypoint = true;  // look at the remembered objects from where the robot stands
     bool side_views = false;    // and from beside them
   };
+
+  // The state handlers.
+  Step Reason();
+  Step Plan();
+  Step Navigate();
+  Step ScanStop();
+  Step Approach();
+  Step GraspTarget();
+  Step ReturnToStart();
+  // Ends the episode (stows the arm, stamps the end) and returns kDone.
+  Step Finish(v1::EpisodeState state, const std::string& message, const std::string& reason = "");
+  Step Failed(const std::string& message) { return Finish(v1::EPISODE_STATE_FAILED, message, message); }
+  Step NotFound();
+
+  void Emit(v1::EpisodeState state, const std::string& message,
+            const std::function<void(v1::EpisodeEvent*)>& details = nullptr);
+  absl::StatusOr<std::vector<search::OrderedStop>> PlanWithService(const search::PlanInput& input);
+  // Room Search's inputs (room probabilities, similarity per waypoint), asked for once.
+  void AddRoomSearchInputs(v1::PlanSearchRequest* request);
+  // Scans a stop for the target; returns the detection (with a map position) when seen.
   std::optional<v1::Detection> Scan(const std::string& waypoint, ScanMode mode,
                                     v1::StopResult* result, v1::DetectRequest* capture);
   double Walked() const { return deps_.robot->distance_walked() - start_distance_; }
+  const std::string& Target() const { return episode_.request().target_label(); }
+  bool Wanted(bool (v1::FindObjectRequest::*has)() const,
+              bool (v1::FindObjectRequest::*value)() const) const {
+    return !(episode_.request().*has)() || (episode_.request().*value)();
+  }
 
   EpisodeDeps deps_;
   EpisodeConfig config_;
@@ -103,11 +138,24 @@ class EpisodeRunner {
   const std::atomic<bool>& cancelled_;
   v1::Episode episode_;
   std::vector<Instance> instances_;
-  v1::PlanSearchResponse plan_;
+  ServicePlanner planner_{this};
+  std::unique_ptr<search::SearchPolicy> policy_;
+  std::optional<v1::PlanSearchRequest> room_inputs_;
   double start_distance_ = 0;
   double progress_ = 0;
   int stop_index_ = 0;
   int stop_count_ = 0;
+  int skipped_ = 0;
+  std::string here_;
+  // The stop being searched, and what was found.
+  search::Visit visit_;
+  v1::StopResult stop_;
+  absl::Time stop_started_;
+  std::optional<v1::Detection> found_;
+  v1::DetectRequest found_view_;
+  std::string found_waypoint_;
+  geometry::Vec3 found_position_{};
+  std::string outcome_;
 };
 
 }  // namespace losae::orchestrator

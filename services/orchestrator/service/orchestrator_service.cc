@@ -12,6 +12,7 @@
 #include "common/logging/log.h"
 #include "common/runtime/grpc_status.h"
 #include "google/protobuf/util/time_util.h"
+#include "services/planning/core/planner.h"
 #include "services/reasoning/core/label_text.h"
 
 namespace losae::orchestrator {
@@ -177,7 +178,7 @@ absl::StatusOr<RobotSession*> OrchestratorServiceImpl::Robot() {
 
 void OrchestratorServiceImpl::Record(const v1::Episode& episode) {
   const std::string method =
-      episode.request().method().empty() ? "losae" : episode.request().method();
+      episode.request().method().empty() ? planning::kDefaultObjective : episode.request().method();
   episodes_.Add({{"method", method}, {"outcome", StateLabel(episode.state())}}).Increment();
   const double seconds = static_cast<double>(TimeUtil::DurationToMilliseconds(episode.finished() -
                                                                               episode.started())) /
@@ -282,7 +283,8 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
     v1::Episode episode;
     episode.set_id(NewEpisodeId());
     *episode.mutable_request() = *request;
-    if (episode.request().method().empty()) episode.mutable_request()->set_method("losae");
+    if (episode.request().method().empty())
+      episode.mutable_request()->set_method(planning::kDefaultObjective);
     *episode.mutable_started() = TimeUtil::GetCurrentTime();
     episode.set_state(v1::EPISODE_STATE_REASONING);
     active->snapshot = episode;

@@ -1,2 +1,3 @@
-losae_library(NAME planning_core SOURCES instance.cc solver.cc objective.cc planner.cc
-              DEPS losae::graph absl::status absl::statusor absl::strings absl::flat_hash_map)
+losae_library(NAME planning_core SOURCES instance.cc solver.cc objective.cc planner.cc stop_planner.cc
+              DEPS losae::graph losae::search_policy absl::status absl::statusor absl::strings
+                   absl::flat_hash_map)

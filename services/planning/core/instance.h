@@ -68,6 +68,26 @@ class ExpectedDistanceObjective final : public RouteObjective {
   }
 };
 
+// Σ_k P(found at stop k) · (time until stop k's scan ends), on an instance whose legs are seconds
+// (TimedInstance): a leg is paid while the target is not yet found, and a visit to a stop holding
+// it finds it with probability 1 − miss_rate.
+class ExpectedTimeObjective final : public RouteObjective {
+ public:
+  explicit ExpectedTimeObjective(double miss_rate) : detect_rate_(1.0 - miss_rate) {}
+  absl::string_view name() const override { return "expected_time"; }
+  LegTerms Terms(double stop_score, int prefix_count, double prefix_mass) const override {
+    const double remaining = 1.0 - detect_rate_ * prefix_mass;
+    return {remaining > 0 ? remaining : 0.0, 0.0};
+  }
+
+ private:
+  double detect_rate_;
+};
+
+// The instance in seconds: a leg to stop j takes its distance / speed plus j's scan.
+Instance TimedInstance(const Instance& distances, const std::vector<double>& scan_seconds,
+                       double speed_mps);
+
 // The cost of visiting the stops in `order` (each stop once; a prefix of all stops is allowed).
 double EvaluateOrder(const Instance& instance, const RouteObjective& objective,
                      const std::vector<int>& order);

@@ -21,18 +21,78 @@ class RouteObjectiveOrdering final : public Objective {
     absl::StatusOr<Solution> solution =
         context.solver.Solve(context.instance, *route_, context.solver_options);
     if (!solution.ok()) return solution.status();
-    return Ordering{std::move(solution->order), solution->optimal, std::move(solution->solver)};
+    return Ordering{std::move(solution->order), solution->optimal, std::move(solution->solver), {}};
   }
 
  private:
   std::unique_ptr<RouteObjective> route_;
 };
 
-// Ablation: objects in descending probability, ignoring distance; a waypoint is visited when its
-// first object comes up. Ties by waypoint id, then label.
+// The default: expected time until found, solved on the instance in seconds.
+class ExpectedTimeOrdering final : public Objective {
+ public:
+  explicit ExpectedTimeOrdering(const PlanParams& params) : params_(params) {}
+  absl::string_view name() const override { return "expected_time"; }
+  absl::StatusOr<Ordering> Order(const OrderContext& context) const override {
+    const Instance timed =
+        TimedInstance(context.instance, context.scan_seconds, params_.walk_speed_mps);
+    absl::StatusOr<Solution> solution = context.solver.Solve(
+        timed, ExpectedTimeObjective(params_.miss_rate), context.solver_options);
+    if (!solution.ok()) return solution.status();
+    return Ordering{std::move(solution->order), solution->optimal, std::move(solution->solver), {}};
+  }
+
+ private:
+  PlanParams params_;
+};
+
+// The paper's Hottest Object and Hottest Waypoint: go to the one most likely place and search
+// around it — the hottest stop first, then every other stop by its distance from there (nearest
+// first, ties by waypoint id).
+std::vector<int> AroundStop(const OrderContext& context, int hottest) {
+  std::vector<int> order(static_cast<size_t>(context.instance.n));
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    if (a == hottest || b == hottest) return a == hottest && b != hottest;
+    return context.instance.Distance(hottest, a) < context.instance.Distance(hottest, b);
+  });
+  return order;
+}
+
 class HottestObjectOrdering final : public Objective {
  public:
   absl::string_view name() const override { return "hottest_object"; }
+  absl::StatusOr<Ordering> Order(const OrderContext& context) const override {
+    int hottest = 0;
+    double best = -1;
+    for (size_t s = 0; s < context.stops.size(); ++s) {
+      for (const auto& [probability, label] : context.stops[s].objects) {
+        if (probability > best) {  // stops are in id order: ties go to the lower id
+          best = probability;
+          hottest = static_cast<int>(s);
+        }
+      }
+    }
+    return Ordering{AroundStop(context, hottest), false, "rule", {}};
+  }
+};
+
+class HottestWaypointOrdering final : public Objective {
+ public:
+  absl::string_view name() const override { return "hottest_waypoint"; }
+  absl::StatusOr<Ordering> Order(const OrderContext& context) const override {
+    const std::vector<double>& score = context.instance.score;
+    const int hottest =
+        static_cast<int>(std::max_element(score.begin(), score.end()) - score.begin());
+    return Ordering{AroundStop(context, hottest), false, "rule", {}};
+  }
+};
+
+// Ablation: objects in descending probability, ignoring distance; a waypoint is visited when its
+// first object comes up. Ties by waypoint id, then label.
+class ObjectOrderOrdering final : public Objective {
+ public:
+  absl::string_view name() const override { return "object_order"; }
   absl::StatusOr<Ordering> Order(const OrderContext& context) const override {
     struct Entry {
       double probability;
@@ -63,9 +123,9 @@ class HottestObjectOrdering final : public Objective {
 };
 
 // Ablation: waypoints in descending s(w), ignoring distance. Ties by waypoint id.
-class HottestWaypointOrdering final : public Objective {
+class WaypointOrderOrdering final : public Objective {
  public:
-  absl::string_view name() const override { return "hottest_waypoint"; }
+  absl::string_view name() const override { return "waypoint_order"; }
   absl::StatusOr<Ordering> Order(const OrderContext& context) const override {
     Ordering ordering;
     ordering.order.resize(static_cast<size_t>(context.instance.n));
@@ -163,9 +223,14 @@ class RoomSearchOrdering final : public Objective {
                                        room_order.status().message()));
     }
     Ordering ordering;
+    ordering.belief.assign(context.stops.size(), 0.0);
     for (int room : room_order->order) {
       const std::vector<int>& stops = inside[static_cast<size_t>(room)];
       ordering.order.insert(ordering.order.end(), stops.begin(), stops.end());
+      for (int stop : stops) {
+        ordering.belief[static_cast<size_t>(stop)] =
+            rooms.score[static_cast<size_t>(room)] / static_cast<double>(stops.size());
+      }
     }
     ordering.order.insert(ordering.order.end(), roomless.begin(), roomless.end());
     ordering.solver_used = room_order->solver;
@@ -182,6 +247,10 @@ struct ObjectiveEntry {
 };
 
 constexpr ObjectiveEntry kObjectives[] = {
+    {"expected_time",
+     [](const PlanParams& params) -> std::unique_ptr<Objective> {
+       return std::make_unique<ExpectedTimeOrdering>(params);
+     }},
     {"losae",
      [](const PlanParams& params) -> std::unique_ptr<Objective> {
        return std::make_unique<RouteObjectiveOrdering>(
@@ -200,6 +269,14 @@ constexpr ObjectiveEntry kObjectives[] = {
      [](const PlanParams&) -> std::unique_ptr<Objective> {
        return std::make_unique<HottestWaypointOrdering>();
      }},
+    {"object_order",
+     [](const PlanParams&) -> std::unique_ptr<Objective> {
+       return std::make_unique<ObjectOrderOrdering>();
+     }},
+    {"waypoint_order",
+     [](const PlanParams&) -> std::unique_ptr<Objective> {
+       return std::make_unique<WaypointOrderOrdering>();
+     }},
     {"room_search",
      [](const PlanParams& params) -> std::unique_ptr<Objective> {
        return std::make_unique<RoomSearchOrdering>(params.score_weight);
@@ -207,6 +284,10 @@ constexpr ObjectiveEntry kObjectives[] = {
 };
 
 }  // namespace
+
+bool WeighsStopsByProbability(absl::string_view objective) {
+  return objective == "expected_time" || objective == "expected_distance";
+}
 
 std::vector<std::string> ObjectiveNames() {
   std::vector<std::string> names;
@@ -216,7 +297,7 @@ std::vector<std::string> ObjectiveNames() {
 
 absl::StatusOr<std::unique_ptr<Objective>> MakeObjective(absl::string_view name,
                                                          const PlanParams& params) {
-  if (name.empty()) name = "losae";
+  if (name.empty()) name = kDefaultObjective;
   for (const ObjectiveEntry& entry : kObjectives) {
     if (name == entry.name) return entry.make(params);
   }

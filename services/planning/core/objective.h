@@ -1,5 +1,5 @@
-// Objectives chosen by name. Route objectives (losae, expected_distance) hand their leg prices to a
-// solver; ordering rules (the paper's baselines) define the order directly.
+// Objectives chosen by name. Route objectives (losae, expected_distance, expected_time) hand their
+// leg prices to a solver; ordering rules (the paper's baselines) define the order directly.
 #ifndef LOSAE_SERVICES_PLANNING_CORE_OBJECTIVE_H_
 #define LOSAE_SERVICES_PLANNING_CORE_OBJECTIVE_H_
 
@@ -36,12 +36,17 @@ struct OrderContext {
   const std::vector<world::ShortestPaths>& from_stop;
   const Solver& solver;
   const SolverOptions& solver_options;
+  // Seconds each stop's scan takes (PlanParams' time model).
+  const std::vector<double>& scan_seconds;
 };
 
 struct Ordering {
   std::vector<int> order;
   bool optimal = false;
   std::string solver_used;
+  // The objective's own belief per stop, when it is not the object probabilities' s(w) (Room
+  // Search believes its room probabilities); empty otherwise. The give-up rule follows it.
+  std::vector<double> belief;
 };
 
 class Objective {

@@ -33,6 +33,21 @@ absl::Status PlanParams::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("params.time_budget_ms must be within 0..60000, got ", time_budget_ms));
   }
+  if (!std::isfinite(walk_speed_mps) || walk_speed_mps <= 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("params.walk_speed_mps must be finite and > 0, got ", walk_speed_mps));
+  }
+  if (!std::isfinite(scan_seconds_per_stop) || scan_seconds_per_stop < 0 ||
+      !std::isfinite(scan_seconds_per_object) || scan_seconds_per_object < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("params.scan_seconds_per_stop and scan_seconds_per_object must be finite "
+                     "and >= 0, got ",
+                     scan_seconds_per_stop, " and ", scan_seconds_per_object));
+  }
+  if (!std::isfinite(miss_rate) || miss_rate < 0 || miss_rate >= 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("params.miss_rate must be within [0, 1), got ", miss_rate));
+  }
   return absl::OkStatus();
 }
 
@@ -192,6 +207,12 @@ absl::StatusOr<Plan> Planner::PlanSearch(const PlanningGraph& planning_graph,
     stops[static_cast<size_t>(it->second)].objects.push_back(
         {object.probability / total, object.label});
   }
+  std::vector<double> scan_seconds(static_cast<size_t>(n), query.params.scan_seconds_per_stop);
+  for (const ObjectScore& object : query.objects) {
+    auto it = stop_of_node.find(*graph.IndexOf(object.waypoint_id));
+    if (it != stop_of_node.end())
+      scan_seconds[static_cast<size_t>(it->second)] += query.params.scan_seconds_per_object;
+  }
   std::vector<world::ShortestPaths> from_stop;
   from_stop.reserve(static_cast<size_t>(n));
   for (int node : reachable) from_stop.push_back(graph.From(node));
@@ -206,8 +227,8 @@ absl::StatusOr<Plan> Planner::PlanSearch(const PlanningGraph& planning_graph,
   SolverOptions solver_options = config_.solver;
   if (query.params.time_budget_ms > 0) solver_options.time_budget_ms = query.params.time_budget_ms;
   solver_options.seed = query.params.seed;
-  OrderContext context{instance,  stops,          query,   graph, planning_graph.room_of,
-                       from_start, from_stop, **solver, solver_options};
+  OrderContext context{instance,   stops,     query,    graph,          planning_graph.room_of,
+                       from_start, from_stop, **solver, solver_options, scan_seconds};
   absl::StatusOr<Ordering> ordering = (*objective)->Order(context);
   if (!ordering.ok()) return ordering.status();
   plan.solver_used = ordering->solver_used;
@@ -215,6 +236,9 @@ absl::StatusOr<Plan> Planner::PlanSearch(const PlanningGraph& planning_graph,
 
   plan.cost = EvaluateOrder(instance, LosaeObjective(query.params.score_weight), ordering->order);
   plan.expected_distance = EvaluateOrder(instance, ExpectedDistanceObjective(), ordering->order);
+  plan.expected_seconds =
+      EvaluateOrder(TimedInstance(instance, scan_seconds, query.params.walk_speed_mps),
+                    ExpectedTimeObjective(query.params.miss_rate), ordering->order);
   double cumulative_probability = 0;
   double cumulative_distance = 0;
   const world::ShortestPaths* previous = &from_start;
@@ -222,7 +246,8 @@ absl::StatusOr<Plan> Planner::PlanSearch(const PlanningGraph& planning_graph,
     const StopInfo& info = stops[static_cast<size_t>(s)];
     PlannedStop stop;
     stop.waypoint_id = info.waypoint_id;
-    stop.score = instance.score[static_cast<size_t>(s)];
+    stop.score = ordering->belief.empty() ? instance.score[static_cast<size_t>(s)]
+                                          : ordering->belief[static_cast<size_t>(s)];
     cumulative_probability += stop.score;
     stop.cumulative_probability = std::min(1.0, cumulative_probability);
     stop.leg_distance = previous->distance[static_cast<size_t>(info.node)];

@@ -10,10 +10,15 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "common/world/graph.h"
 #include "services/planning/core/solver.h"
 
 namespace losae::planning {
+
+// The product's default search: the order that minimises the expected time until the target is
+// found (walk + scan, the detector's misses). Chosen by measurement (README, "Planning").
+inline constexpr char kDefaultObjective[] = "expected_time";
 
 struct ObjectScore {
   std::string label;
@@ -35,6 +40,14 @@ struct PlanParams {
   // Heuristic budget; 0 = the planner's default.
   int time_budget_ms = 0;
   uint64_t seed = 1;
+  // The time model of expected_time (and of every plan's expected_seconds): a stop costs its walk
+  // at walk_speed_mps plus its scan, scan_seconds_per_stop + scan_seconds_per_object per remembered
+  // object there; the detector misses a present target with probability miss_rate. Spot walks
+  // about 1 m/s on a farm track; aiming the arm camera at an object from three yaws takes ~6 s.
+  double walk_speed_mps = 1.0;
+  double scan_seconds_per_stop = 4.0;
+  double scan_seconds_per_object = 6.0;
+  double miss_rate = 0.1;
 
   absl::Status Validate() const;
 };
@@ -53,8 +66,8 @@ struct PlannerConfig {
 struct PlanQuery {
   std::string start_waypoint_id;
   std::vector<ObjectScore> objects;
-  // losae | expected_distance | hottest_object | hottest_waypoint | room_search
-  std::string objective = "losae";
+  // kDefaultObjective when empty; ObjectiveNames() lists them all.
+  std::string objective = kDefaultObjective;
   // auto | exact | heuristic | permutation (ignored by the ordering rules)
   std::string solver = "auto";
   PlanParams params;
@@ -65,7 +78,7 @@ struct PlanQuery {
 
 struct PlannedStop {
   std::string waypoint_id;
-  // Normalised s(w) (eq. 2).
+  // Normalised s(w) (eq. 2); for room_search, its room's probability shared by the room's stops.
   double score = 0;
   double cumulative_probability = 0;
   double leg_distance = 0;
@@ -81,6 +94,9 @@ struct Plan {
   // eq. 3 cost and expected search distance of this order, whatever the objective.
   double cost = 0;
   double expected_distance = 0;
+  // Expected seconds until the target is found under the time model of PlanParams (a target the
+  // stops do not hold counts as found after the last one), whatever the objective.
+  double expected_seconds = 0;
   // First index into stops whose cumulative probability reaches stop_mass; -1 with no stops.
   int give_up_index = -1;
   std::string objective;
@@ -116,6 +132,11 @@ class Planner {
 };
 
 std::vector<std::string> ObjectiveNames();
+
+// Whether the objective prices each stop by its probability (expected_time, expected_distance), so
+// a plan may send the robot back to a stop searched in vain when what the detector may have missed
+// there outweighs the walk; the others visit every planned stop whatever its probability.
+bool WeighsStopsByProbability(absl::string_view objective);
 
 }  // namespace losae::planning
 

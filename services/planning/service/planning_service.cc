@@ -40,13 +40,19 @@ absl::StatusOr<PlanningInput> FromProto(const v1::PlanSearchRequest& request,
   for (const v1::ScoredObject& o : request.objects()) {
     query.objects.push_back({o.label(), o.waypoint_id(), o.probability()});
   }
-  query.objective = request.objective().empty() ? "losae" : request.objective();
+  query.objective = request.objective().empty() ? kDefaultObjective : request.objective();
   query.solver = request.solver().empty() ? "auto" : request.solver();
   const v1::PlanParams& params = request.params();
   if (params.has_score_weight()) query.params.score_weight = params.score_weight();
   if (params.has_stop_mass()) query.params.stop_mass = params.stop_mass();
   query.params.time_budget_ms = params.time_budget_ms();
   if (params.seed() != 0) query.params.seed = params.seed();
+  if (params.has_walk_speed_mps()) query.params.walk_speed_mps = params.walk_speed_mps();
+  if (params.has_scan_seconds_per_stop())
+    query.params.scan_seconds_per_stop = params.scan_seconds_per_stop();
+  if (params.has_scan_seconds_per_object())
+    query.params.scan_seconds_per_object = params.scan_seconds_per_object();
+  if (params.has_miss_rate()) query.params.miss_rate = params.miss_rate();
   for (const v1::RoomProbability& room : request.rooms()) {
     query.rooms.push_back({room.name(), room.probability()});
   }
@@ -69,6 +75,7 @@ void ToProto(const Plan& plan, v1::PlanSearchResponse* response) {
   }
   response->set_cost(plan.cost);
   response->set_expected_distance(plan.expected_distance);
+  response->set_expected_seconds(plan.expected_seconds);
   response->set_give_up_index(plan.give_up_index);
   response->set_solver_used(plan.solver_used);
   response->set_optimal(plan.optimal);
