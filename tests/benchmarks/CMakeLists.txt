@@ -1,6 +1,8 @@
 # Performance targets are checked here (tools/bench.sh), not in timed tests.
 losae_executable(NAME planning_benchmark SOURCES planning_benchmark.cc
-                 DEPS losae::planning_core losae::planning_testing benchmark::benchmark)
+                 DEPS losae::planning_core losae::planning_testing losae::eval_core losae::world
+                      benchmark::benchmark)
+target_compile_definitions(planning_benchmark PRIVATE LOSAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 losae_executable(NAME reasoning_benchmark SOURCES reasoning_benchmark.cc
                  DEPS losae::reasoning_core losae::world losae::test_support benchmark::benchmark
                       nlohmann_json::nlohmann_json)

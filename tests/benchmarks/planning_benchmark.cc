@@ -12,9 +12,13 @@
 #include <random>
 #include <vector>
 
+#include <filesystem>
+
 #include "benchmark/benchmark.h"
+#include "common/world/world.h"
 #include "services/planning/core/solver.h"
 #include "services/planning/testing/random_farm.h"
+#include "tools/eval/evaluation.h"
 
 namespace losae::planning {
 namespace {
@@ -137,6 +141,72 @@ void PrintSummary() {
   }
 }
 
+// Does an objective follow its probabilities? Reasoning is replaced by a distribution of known
+// quality: the label of the object each target really sits next to gets a share q of the mass, the
+// other labels share the rest evenly. Every trial of the generated farms (tools/worlds/generated,
+// shapes unlike the hand-designed farms) from 5 starts, walked by the offline evaluator (the
+// orchestrator's search policy).
+void PrintProbabilitySweep() {
+  std::vector<std::string> paths;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(LOSAE_SOURCE_DIR "/tools/worlds/generated")) {
+    if (entry.path().extension() == ".json") paths.push_back(entry.path().string());
+  }
+  std::sort(paths.begin(), paths.end());
+  std::vector<world::World> worlds;
+  for (const std::string& path : paths) {
+    absl::StatusOr<world::World> w = world::LoadWorldFile(path);
+    if (w.ok()) worlds.push_back(*std::move(w));
+  }
+  std::printf("\n== PE against probability quality (q-sweep): %zu generated farms, 5 starts per "
+              "trial\n",
+              worlds.size());
+  absl::StatusOr<std::vector<eval::Method>> methods = eval::ParseMethods(
+      "default,losae,expected_distance,hottest_object,hottest_waypoint,room_search,uniform");
+  const std::vector<double> qs = {0.1, 0.3, 0.6, 0.9};
+  std::printf("  %-18s", "objective");
+  for (double q : qs) std::printf("  q=%.1f", q);
+  std::printf("\n");
+  for (const eval::Method& method : *methods) {
+    if (method.objective == "room_search") continue;  // the generated farms have no rooms
+    std::printf("  %-18s", method.name().c_str());
+    for (double q : qs) {
+      double pe = 0;
+      int episodes = 0;
+      for (const world::World& w : worlds) {
+        for (int t = 0; t < static_cast<int>(w.trials.size()); ++t) {
+          const world::Trial& trial = w.trials[static_cast<size_t>(t)];
+          const world::Object* nearest = nullptr;
+          double best = 1e18;
+          for (const world::Object& o : w.objects) {
+            const double d = std::hypot(o.x - trial.target_xyz[0], o.y - trial.target_xyz[1]);
+            if (d < best) best = d, nearest = &o;
+          }
+          eval::Reasoner reasoner;
+          reasoner.score_objects = [&](const std::string&, const std::vector<std::string>& labels)
+              -> absl::StatusOr<std::map<std::string, double>> {
+            std::map<std::string, double> p;
+            for (const std::string& l : labels)
+              p[l] = l == nearest->label ? q : (1 - q) / static_cast<double>(labels.size() - 1);
+            return p;
+          };
+          for (const std::string& start : eval::TrialStarts(w, t, 5, 1)) {
+            absl::StatusOr<eval::EpisodeResult> e =
+                eval::RunOfflineEpisode(w, t, start, method, reasoner, eval::OfflineOptions{});
+            if (!e.ok()) continue;
+            pe += e->pe;
+            ++episodes;
+          }
+        }
+      }
+      std::printf("  %5.3f", episodes > 0 ? pe / episodes : 0.0);
+    }
+    std::printf("\n");
+  }
+  std::printf("  (target: default at q=0.6 >= 0.93; an objective that uses probabilities rises "
+              "with q)\n");
+}
+
 }  // namespace
 }  // namespace losae::planning
 
@@ -146,5 +216,6 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   losae::planning::PrintSummary();
+  losae::planning::PrintProbabilitySweep();
   return 0;
 }

@@ -102,6 +102,24 @@ TEST_F(PlanningServiceTest, HealthIsServingForThePlanningService) {
 TEST_F(PlanningServiceTest, PlansTheHandExampleWithEveryObjective) {
   v1::PlanSearchRequest request = HandRequest();
   v1::PlanSearchResponse response;
+  // No objective: the default, expected_time (4 s + 6 s per object of scan, 1 m/s, miss rate 0.1).
+  request.clear_objective();
+  ASSERT_TRUE(Plan(request, &response).ok());
+  EXPECT_EQ(response.objective(), "expected_time");
+  EXPECT_THAT(Order(response), ElementsAre("B", "C", "D", "A"));
+  EXPECT_NEAR(response.expected_seconds(), 40.93, 1e-9);
+  request.mutable_params()->set_scan_seconds_per_stop(0);
+  request.mutable_params()->set_scan_seconds_per_object(0);
+  request.mutable_params()->set_miss_rate(0);
+  response.Clear();
+  ASSERT_TRUE(Plan(request, &response).ok());
+  EXPECT_THAT(Order(response), ElementsAre("A", "B", "C", "D"));  // the expected walk alone
+  request.mutable_params()->set_walk_speed_mps(-1);
+  EXPECT_EQ(Plan(request, &response).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  request.mutable_params()->Clear();
+
+  request.set_objective("losae");
+  response.Clear();
   ASSERT_TRUE(Plan(request, &response).ok());
   EXPECT_THAT(Order(response), ElementsAre("B", "A", "C", "D"));
   EXPECT_NEAR(response.cost(), 15.0 - (0.4 + 0.05 + 0.2 / 3 + 0.075), 1e-12);
@@ -138,8 +156,16 @@ TEST_F(PlanningServiceTest, PlansTheHandExampleWithEveryObjective) {
   request.set_objective("hottest_object");
   response.Clear();
   ASSERT_TRUE(Plan(request, &response).ok());
-  EXPECT_THAT(Order(response), ElementsAre("D", "B", "C", "A"));
+  EXPECT_THAT(Order(response), ElementsAre("D", "C", "A", "B"));
   request.set_objective("hottest_waypoint");
+  response.Clear();
+  ASSERT_TRUE(Plan(request, &response).ok());
+  EXPECT_THAT(Order(response), ElementsAre("B", "A", "C", "D"));
+  request.set_objective("object_order");
+  response.Clear();
+  ASSERT_TRUE(Plan(request, &response).ok());
+  EXPECT_THAT(Order(response), ElementsAre("D", "B", "C", "A"));
+  request.set_objective("waypoint_order");
   response.Clear();
   ASSERT_TRUE(Plan(request, &response).ok());
   EXPECT_THAT(Order(response), ElementsAre("B", "D", "C", "A"));
