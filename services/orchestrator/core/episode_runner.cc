@@ -238,18 +238,24 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
   // Looks at `object` (and around it); returns the target's detection with a position once one of
   // the frames so far shows it. The last frame may still be in flight.
   auto look = [&](const geometry::Vec3& object) -> std::optional<v1::Detection> {
-    for (double offset : config_.scan_yaw_offsets) {
-      if (cancelled_.load()) return pipeline.Drain(capture_out);
-      if (absl::Status s = deps_.robot->LookAt(object, offset); !s.ok()) continue;
-      absl::StatusOr<v1::DetectRequest> capture = deps_.robot->Capture();
-      if (!capture.ok()) {
-        result->set_skip_reason(absl::StrCat("a capture failed: ", capture.status().message()));
-        continue;
-      }
-      capture->set_min_confidence(min_confidence);
-      capture->add_labels(req.target_label());
-      if (std::optional<v1::Detection> d = pipeline.Submit(*std::move(capture), capture_out)) {
-        return d;
+    // What is left by a raised object (on a table, a shelf, a tub's rim) may as well lie on the
+    // ground beneath it, below the view aimed at the object: look there too.
+    std::vector<geometry::Vec3> aims = {object};
+    if (object.z >= config_.scan_ground_below_m) aims.push_back({object.x, object.y, 0});
+    for (const geometry::Vec3& aim : aims) {
+      for (double offset : config_.scan_yaw_offsets) {
+        if (cancelled_.load()) return pipeline.Drain(capture_out);
+        if (absl::Status s = deps_.robot->LookAt(aim, offset); !s.ok()) continue;
+        absl::StatusOr<v1::DetectRequest> capture = deps_.robot->Capture();
+        if (!capture.ok()) {
+          result->set_skip_reason(absl::StrCat("a capture failed: ", capture.status().message()));
+          continue;
+        }
+        capture->set_min_confidence(min_confidence);
+        capture->add_labels(req.target_label());
+        if (std::optional<v1::Detection> d = pipeline.Submit(*std::move(capture), capture_out)) {
+          return d;
+        }
       }
     }
     return std::nullopt;
