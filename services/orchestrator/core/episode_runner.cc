@@ -41,6 +41,8 @@ absl::Status EpisodeConfig::Validate() const {
   if (!(found_prior_weight >= 0 && found_prior_weight < 1))
     return absl::InvalidArgumentError("found_prior_weight must be in [0, 1)");
   if (plan_budget_ms < 0) return absl::InvalidArgumentError("plan_budget_ms must be >= 0");
+  if (scan_aim_heights_m.empty() || scan_yaw_offsets.empty())
+    return absl::InvalidArgumentError("scan_aim_heights_m and scan_yaw_offsets must not be empty");
   if (!(walk_speed_mps > 0) || !(scan_seconds_per_stop >= 0) || !(scan_seconds_per_object >= 0)) {
     return absl::InvalidArgumentError(
         "walk_speed_mps must be > 0, scan_seconds_per_stop and scan_seconds_per_object >= 0");
@@ -238,10 +240,14 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
   // Looks at `object` (and around it); returns the target's detection with a position once one of
   // the frames so far shows it. The last frame may still be in flight.
   auto look = [&](const geometry::Vec3& object) -> std::optional<v1::Detection> {
-    // What is left by a raised object (on a table, a shelf, a tub's rim) may as well lie on the
-    // ground beneath it, below the view aimed at the object: look there too.
+    // What is left by an object may lie on the ground beside it or on the table above it, and one
+    // view of the hand camera (±23° vertically) does not hold both from a metre away: an object
+    // low enough is looked at at each of the heights things are put at; a higher one at itself.
     std::vector<geometry::Vec3> aims = {object};
-    if (object.z >= config_.scan_ground_below_m) aims.push_back({object.x, object.y, 0});
+    if (object.z <= config_.scan_aim_heights_m.back()) {
+      aims.clear();
+      for (double z : config_.scan_aim_heights_m) aims.push_back({object.x, object.y, z});
+    }
     for (const geometry::Vec3& aim : aims) {
       for (double offset : config_.scan_yaw_offsets) {
         if (cancelled_.load()) return pipeline.Drain(capture_out);

@@ -43,9 +43,11 @@ struct EpisodeConfig {
   absl::Duration found_prior_half_life = absl::Hours(24);
   // Extra camera yaws around each remembered object at a stop.
   std::vector<double> scan_yaw_offsets = {0.0, -0.4, 0.4};
-  // An object this high or higher is looked at a second time at the ground beneath it (measured in
-  // the simulator: a bucket by a tub on a stand fell below the view aimed at the tub).
-  double scan_ground_below_m = 0.3;
+  // The heights things are put at (the ground, a table), ascending: a remembered object no higher
+  // than the last is looked at at each (measured in the simulator: a bucket on the ground by a tub
+  // on a stand, and bags on a table by a crate on the ground, fell outside a view aimed at the
+  // remembered object).
+  std::vector<double> scan_aim_heights_m = {0.2, 0.9};
   // When the target is not in sight from the waypoint: views from either side of the remembered
   // object, this far from it and this far round (radians) from the waypoint's line of sight.
   double side_view_distance_m = 0.9;
