@@ -3,7 +3,7 @@
 # Spot on the farm), explore the farm, stage one of its trials, and find the target — reasoning,
 # planning, walking, looking, walking up, grasping, bringing it back — then print the episode and
 # draw it. Offline reasoning by default; with OPENAI_API_KEY set, the LLM.
-#   LOSAE_WORLD (tools/worlds/campus_farm.json), LOSAE_DEMO_TRIAL (0), LOSAE_DEMO_METHOD (losae),
+#   LOSAE_WORLD (tools/worlds/campus_farm.json), LOSAE_DEMO_TRIAL (0), LOSAE_DEMO_METHOD (empty: the default search),
 #   LOSAE_RUN_DIR (run/demo)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -18,7 +18,7 @@ tools/prepare-data.sh "$build_dir"
 
 world="${LOSAE_WORLD:-tools/worlds/campus_farm.json}"
 trial="${LOSAE_DEMO_TRIAL:-0}"
-method="${LOSAE_DEMO_METHOD:-losae}"
+method="${LOSAE_DEMO_METHOD:-}"
 run_dir="${LOSAE_RUN_DIR:-run/demo}"
 losae="$build_dir/tools/losae/losae"
 export LOSAE_RUN_DIR="$run_dir" LOSAE_BUILD_DIR="$build_dir"
@@ -46,8 +46,8 @@ echo "$placed"
 target="$(echo "$placed" | sed -E 's/^placed (.*) \(marker.*/\1/')"
 
 echo
-echo "== FindObject \"$target\" ($method)"
-"$losae" find "$target" --method "$method" | tee "$run_dir/episode.txt"
+echo "== FindObject \"$target\" (${method:-the default search})"
+"$losae" find "$target" ${method:+--method "$method"} | tee "$run_dir/episode.txt"
 episode="$(awk '/^episode /{print $2; exit}' "$run_dir/episode.txt")"
 "$losae" episode "$episode" --plot "$run_dir/episode.png" --world "$world" >/dev/null
 echo

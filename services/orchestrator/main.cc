@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
                   "scan: side views this far from a remembered object (0: none)");
   flags.AddString("side_views", &config.episode.side_views,
                   "when to look from beside remembered objects: second_pass | every_stop | never");
-  flags.AddDouble("scan_hand_height_m", &config.robot.hand_in_body.z,
+  flags.AddDouble("scan_hand_height_m", &config.robot.scan_hand_in_body.z,
                   "scan: the hand camera's height above the body origin (high sees over the "
                   "remembered objects)");
   flags.AddInt("sweep_steps", &config.explore.sweep_steps,

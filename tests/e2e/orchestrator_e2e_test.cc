@@ -270,8 +270,9 @@ TEST_F(StackTest, C_FindObjectSucceedsThroughEveryState) {
 
 TEST_F(StackTest, D_EveryMethodRuns) {
   Place("bucket", 4.4, 3.8, 0.0, "c", 248);
-  for (const char* method :
-       {"losae", "expected_distance", "room_search", "hottest_object", "hottest_waypoint"}) {
+  for (const char* method : {"expected_time", "losae", "expected_distance", "room_search",
+                             "hottest_object", "hottest_waypoint", "object_order",
+                             "waypoint_order"}) {
     const Run run = Find(Quick("bucket", method));
     ASSERT_TRUE(run.status.ok()) << method << ": " << run.status.error_message();
     EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_SUCCEEDED)
@@ -409,6 +410,7 @@ double Field(const std::string& json, const std::string& method, const std::stri
   // results.json's "methods": {NAME: {..., KEY: value}}; the harness writes it, the test reads it.
   const size_t at = json.find("\"" + method + "\": {");
   const size_t k = json.find("\"" + key + "\": ", at);
+  if (at == std::string::npos || k == std::string::npos) return NAN;
   return std::stod(json.substr(k + key.size() + 4));
 }
 
@@ -418,7 +420,7 @@ TEST_F(StackTest, J_SimEvaluationAgreesWithOfflinePathEfficiency) {
   ASSERT_NE(reasoning_, nullptr);
   const std::string out = *dir_ + "/eval";
   const std::vector<std::string> common = {
-      "--world", kWorld,   "--methods", "losae,expected_distance", "--starts-per-trial",
+      "--world", kWorld,   "--methods", "default,losae,expected_distance", "--starts-per-trial",
       "2",       "--seed", "3"};
   // Offline a stop is searched completely when the robot first reaches it; in sim so it is with
   // the side views taken there at once (the default second pass trades that for cheaper first
@@ -448,7 +450,11 @@ TEST_F(StackTest, J_SimEvaluationAgreesWithOfflinePathEfficiency) {
   };
   const std::string sim_json = read(out + "/sim/results.json"),
                     offline_json = read(out + "/offline/results.json");
-  for (const char* method : {"losae", "expected_distance"}) {
+  for (const char* method : {"default", "losae", "expected_distance"}) {
+    // One search policy: each sim episode's first plan is its offline twin's, stop for stop, and
+    // the robot walks no more than 3× what the twin walks.
+    EXPECT_DOUBLE_EQ(Field(sim_json, method, "first_plans_agree_with_offline"), 1.0) << method;
+    EXPECT_LE(Field(sim_json, method, "worst_sim_offline_distance_ratio"), 3.0) << method;
     const double sr = Field(sim_json, method, "sr"), spl = Field(sim_json, method, "spl");
     const double pe = Field(offline_json, method, "pe_mean");
     // The same trials and starts: the robot finds what the plan finds. SPL counts the last leg to

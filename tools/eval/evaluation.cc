@@ -91,10 +91,15 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
                                                const std::vector<Method>& methods) {
   std::map<std::string, MethodSummary> out;
   for (const Method& m : methods) {
-    std::vector<double> found, spl, pe, distance, stops, first_pass;
+    std::vector<double> found, spl, pe, distance, stops, first_pass, agree;
+    double worst_ratio = -1;
     for (const EpisodeResult& e : episodes) {
       if (e.method != m.name()) continue;
       if (e.target_stop_searched) first_pass.push_back(e.seen_on_first_visit ? 1 : 0);
+      if (e.offline_distance_m >= 0) {
+        worst_ratio = std::max(worst_ratio, e.distance_m / std::max(1.0, e.offline_distance_m));
+        agree.push_back(e.first_plan == e.offline_first_plan ? 1 : 0);
+      }
       found.push_back(e.found ? 1 : 0);
       spl.push_back(e.spl);
       pe.push_back(e.pe);
@@ -114,6 +119,8 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
     s.mean_distance_m = Mean(distance);
     s.mean_stops = Mean(stops);
     if (!first_pass.empty()) s.first_pass_detection_rate = Mean(first_pass);
+    s.worst_sim_offline_ratio = worst_ratio;
+    if (!agree.empty()) s.first_plans_agree = Mean(agree);
     out[m.name()] = s;
   }
   return out;
@@ -270,6 +277,10 @@ std::string ResultsJson(const Outputs& o) {
         {"pe_ci95", s.pe_ci}};
     if (s.first_pass_detection_rate >= 0)
       methods[name]["first_pass_detection_rate"] = s.first_pass_detection_rate;
+    if (s.worst_sim_offline_ratio >= 0) {
+      methods[name]["worst_sim_offline_distance_ratio"] = s.worst_sim_offline_ratio;
+      methods[name]["first_plans_agree_with_offline"] = s.first_plans_agree;
+    }
   }
   root["methods"] = methods;
   nlohmann::ordered_json episodes = nlohmann::ordered_json::array();
@@ -289,6 +300,8 @@ std::string ResultsJson(const Outputs& o) {
     if (o.mode == "sim") {
       episodes.back()["target_stop_searched"] = e.target_stop_searched;
       episodes.back()["seen_on_first_visit"] = e.seen_on_first_visit;
+      episodes.back()["offline_distance_m"] = e.offline_distance_m;
+      episodes.back()["offline_first_plan"] = e.offline_first_plan;
     }
   }
   root["episodes"] = episodes;
@@ -322,17 +335,25 @@ std::string ReportMarkdown(const Outputs& o) {
                     "Offline mode walks plans on the graph; run `--mode sim` for Table 1.\n\n");
   } else {
     absl::StrAppend(&md,
-                    "| method | episodes | SR | SPL | PE | first-pass detection | paper (SR / SPL) "
-                    "|\n|---|---|---|---|---|---|---|\n");
+                    "| method | episodes | SR | SPL | PE | first-pass detection | worst sim / "
+                    "offline distance | first plan as offline | paper (SR / SPL) "
+                    "|\n|---|---|---|---|---|---|---|---|---|\n");
     for (const Method& m : o.methods) {
       const MethodSummary& x = s.at(m.name());
       absl::StrAppend(
           &md,
-          absl::StrFormat("| %s | %d | %.2f ± %.2f | %.2f ± %.2f | %.2f ± %.2f | %s | %s |\n",
+          absl::StrFormat("| %s | %d | %.2f ± %.2f | %.2f ± %.2f | %.2f ± %.2f | %s | %s | %s | "
+                          "%s |\n",
                           m.name(), x.episodes, x.sr, x.sr_ci, x.spl, x.spl_ci, x.pe_mean,
                           x.pe_ci,
                           x.first_pass_detection_rate >= 0
                               ? absl::StrFormat("%.2f", x.first_pass_detection_rate)
+                              : "—",
+                          x.worst_sim_offline_ratio >= 0
+                              ? absl::StrFormat("%.2f", x.worst_sim_offline_ratio)
+                              : "—",
+                          x.first_plans_agree >= 0
+                              ? absl::StrFormat("%.0f %%", 100 * x.first_plans_agree)
                               : "—",
                           !m.replan && paper_t1.count(m.objective) ? paper_t1.at(m.objective)
                                                                    : "—"));

@@ -54,6 +54,10 @@ struct EpisodeResult {
   // first visit (first_pass_detection_rate); sim mode fills both.
   bool target_stop_searched = false;
   bool seen_on_first_visit = false;
+  // Sim mode: the same episode walked offline (the same policy, the detector model instead of the
+  // rendered robot); distance -1 when it could not be run.
+  double offline_distance_m = -1;
+  std::vector<std::string> offline_first_plan = {};
 };
 
 struct MethodSummary {
@@ -66,6 +70,10 @@ struct MethodSummary {
   // Of the episodes whose target stop was searched, the share seen there on the first visit; -1
   // when no episode tells.
   double first_pass_detection_rate = -1;
+  // Sim mode, against each episode's offline twin: the largest ratio of the distance walked (the
+  // offline distance counted as at least 1 m) and the share whose first plans are the same.
+  double worst_sim_offline_ratio = -1;
+  double first_plans_agree = -1;
 };
 std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>& episodes,
                                                const std::vector<Method>& methods);

@@ -251,7 +251,11 @@ absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& t
 absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks,
                                                   const std::vector<world::World>& worlds,
                                                   const std::vector<std::string>& world_paths,
-                                                  const Flags& f) {
+                                                  const Flags& f, Reasoner& reasoner) {
+  OfflineOptions twin_options;  // each episode's offline twin: the same policy on the graph
+  twin_options.stop_mass = f.stop_mass;
+  twin_options.plan_budget_ms = f.plan_budget_ms;
+  if (!f.side_views.empty()) twin_options.side_views = f.side_views;
   absl::StatusOr<std::shared_ptr<grpc::Channel>> orchestrator_channel =
       losae::runtime::MakeChannel(f.orchestrator);
   if (!orchestrator_channel.ok()) return orchestrator_channel.status();
@@ -373,6 +377,12 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       r.seen_on_first_visit = stop.found();
       break;
     }
+    absl::StatusOr<EpisodeResult> twin =
+        RunOfflineEpisode(w, task.trial, task.start, task.method, reasoner, twin_options);
+    if (twin.ok()) {
+      r.offline_distance_m = twin->distance_m;
+      r.offline_first_plan = twin->first_plan;
+    }
     results.push_back(r);
     progress.Done();
   }
@@ -481,17 +491,17 @@ int main(int argc, char** argv) {
                tasks.size(), worlds.size(), methods->size(), f.starts, f.mode.c_str(),
                f.backend.c_str());
   absl::StatusOr<std::vector<EpisodeResult>> results;
+  CachedReasoner cache;
+  std::shared_ptr<losae::reasoning::OfflineScorer> offline;
+  absl::StatusOr<Reasoner> reasoner = MakeReasoner(f, cache, &offline);
+  if (!reasoner.ok()) {
+    std::fprintf(stderr, "losae-eval: %s\n", std::string(reasoner.status().message()).c_str());
+    return 1;
+  }
   if (f.mode == "offline") {
-    CachedReasoner cache;
-    std::shared_ptr<losae::reasoning::OfflineScorer> offline;
-    absl::StatusOr<Reasoner> reasoner = MakeReasoner(f, cache, &offline);
-    if (!reasoner.ok()) {
-      std::fprintf(stderr, "losae-eval: %s\n", std::string(reasoner.status().message()).c_str());
-      return 1;
-    }
     results = RunOffline(tasks, *reasoner, f);
   } else {
-    results = RunSim(tasks, worlds, f.worlds, f);
+    results = RunSim(tasks, worlds, f.worlds, f, *reasoner);
   }
   if (!results.ok()) {
     std::fprintf(stderr, "losae-eval: %s\n", std::string(results.status().message()).c_str());

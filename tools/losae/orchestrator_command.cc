@@ -350,7 +350,8 @@ int RunSimCommand(const CommandArgs& args) {
   std::string addr = "127.0.0.1:50060", world_path;
   int trial = 0;
   config::FlagSet flags("losae sim place --world F --trial N | truth",
-                        "Control losae-spot-sim for a demo or a test.");
+                        "Control losae-spot-sim for a demo or a test: place stages a trial (the "
+                        "robot to its start, the target where the trial puts it).");
   flags.AddString("addr", &addr, "losae-spot-sim");
   flags.AddString("world", &world_path, "place: the world file whose trial to stage");
   flags.AddInt("trial", &trial, "place: the trial's index");
@@ -380,6 +381,17 @@ int RunSimCommand(const CommandArgs& args) {
                                  absl::StrCat("the world has ", world->trials.size(), " trials")));
   }
   const world::Trial& t = world->trials[static_cast<size_t>(trial)];
+  // The robot to the trial's start first: Reset reloads the farm (without earlier placements) with
+  // the robot standing there. A "random" start leaves it where it is.
+  if (!t.random_start()) {
+    grpc::ClientContext reset_context;
+    v1::ResetRequest reset;
+    reset.set_start_waypoint_id(t.start);
+    v1::ResetResponse reset_response;
+    const grpc::Status reset_status = stub->Reset(&reset_context, reset, &reset_response);
+    if (!reset_status.ok())
+      return Fail("sim place", runtime::FromGrpcStatus(reset_status, "Reset"));
+  }
   int marker = -1;
   for (const auto& [id, label] : world::MarkerLabels(*world)) {
     if (label == t.target) marker = id;
@@ -395,9 +407,11 @@ int RunSimCommand(const CommandArgs& args) {
   v1::PlaceObjectResponse response;
   const grpc::Status status = stub->PlaceObject(&context, request, &response);
   if (!status.ok()) return Fail("sim place", runtime::FromGrpcStatus(status, "PlaceObject"));
-  std::printf("placed %s (marker %d) at (%.2f, %.2f, %.2f) near %s; the robot starts at %s\n",
-              t.target.c_str(), marker, t.target_xyz[0], t.target_xyz[1], t.target_xyz[2],
-              t.target_waypoint.c_str(), t.start.c_str());
+  std::printf("placed %s (marker %d) at (%.2f, %.2f, %.2f) near %s; %s\n", t.target.c_str(),
+              marker, t.target_xyz[0], t.target_xyz[1], t.target_xyz[2],
+              t.target_waypoint.c_str(),
+              t.random_start() ? "the robot stays where it is (the trial's start is random)"
+                               : absl::StrCat("the robot moved to the start, ", t.start).c_str());
   return 0;
 }
 

@@ -537,16 +537,22 @@ EpisodeRunner::Step EpisodeRunner::Approach() {
 EpisodeRunner::Step EpisodeRunner::GraspTarget() {
   Emit(v1::EPISODE_STATE_GRASPING, absl::StrCat("grasping the ", Target()));
   std::string grasp_note;
-  absl::StatusOr<v1::DetectRequest> view =
-      deps_.robot->LookAt(found_position_, 0, /*close=*/true).ok()
-          ? deps_.robot->Capture()
-          : absl::StatusOr<v1::DetectRequest>(found_view_);
-  absl::StatusOr<v1::DetectResponse> again = view.ok() ? [&] {
-    v1::DetectRequest r = *view;
-    r.add_labels(Target());
-    r.set_min_confidence(0.5);  // close up and maybe skewed: the target is known to be here
-    return deps_.perception->Detect(r);
-  }() : absl::StatusOr<v1::DetectResponse>(view.status());
+  // Close up, with the hand drawn back; then from above (the detection's position may be on the
+  // top face, which the drawn-back hand sees edge-on).
+  absl::StatusOr<v1::DetectRequest> view = absl::UnavailableError("no view");
+  absl::StatusOr<v1::DetectResponse> again = absl::UnavailableError("no view");
+  for (bool close : {true, false}) {
+    view = deps_.robot->LookAt(found_position_, 0, close).ok()
+               ? deps_.robot->Capture()
+               : absl::StatusOr<v1::DetectRequest>(found_view_);
+    again = view.ok() ? [&] {
+      v1::DetectRequest r = *view;
+      r.add_labels(Target());
+      r.set_min_confidence(0.5);  // close up and maybe skewed: the target is known to be here
+      return deps_.perception->Detect(r);
+    }() : absl::StatusOr<v1::DetectResponse>(view.status());
+    if (again.ok() && again->detections_size() > 0) break;
+  }
   if (again.ok() && again->detections_size() > 0) {
     v1::SegmentAndGraspRequest g;
     *g.mutable_image() = view->image();

@@ -191,7 +191,7 @@ absl::Status RobotSession::LookAlong(double body_yaw, double pitch) {
 }
 
 absl::Status RobotSession::LookAt(const geometry::Vec3& target, double yaw_offset, bool close) {
-  const geometry::Vec3& in_body = close ? config_.close_hand_in_body : config_.hand_in_body;
+  const geometry::Vec3& in_body = close ? config_.close_hand_in_body : config_.scan_hand_in_body;
   absl::StatusOr<spot::RobotStatus> status = robot_->Status();
   if (!status.ok()) return status.status();
   const spot::Pose2& body = status->odom_pose;
