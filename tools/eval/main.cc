@@ -265,6 +265,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
   std::vector<EpisodeResult> results;
   Progress progress(tasks.size());
   const world::World* current = nullptr;
+  world::World remembered;  // the current farm with the objects its exploration remembered
   for (const Task& task : tasks) {
     const world::World& w = *task.world;
     const world::Trial& t = w.trials[static_cast<size_t>(task.trial)];
@@ -298,6 +299,19 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       status = reader->Finish();
       if (!status.ok())
         return absl::UnavailableError(absl::StrCat("Explore: ", status.error_message()));
+      // The offline twins search what the robot remembers, as the orchestrator does: they then
+      // differ from the sim episodes only in how a stop is observed.
+      grpc::ClientContext list_context;
+      v1::ListObjectsResponse remembered_objects;
+      status = orchestrator->ListObjects(&list_context, {}, &remembered_objects);
+      if (!status.ok())
+        return absl::UnavailableError(absl::StrCat("ListObjects: ", status.error_message()));
+      remembered = w;
+      remembered.objects.clear();
+      for (const v1::SeenObject& o : remembered_objects.objects()) {
+        remembered.objects.push_back({o.label(), o.waypoint_id(), o.position().x(),
+                                      o.position().y(), o.position().z(), std::nullopt});
+      }
     }
     grpc::ClientContext reset_context;
     v1::ResetRequest reset;  // the same farm again, the robot at the start, the target placed anew
@@ -378,7 +392,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       break;
     }
     absl::StatusOr<EpisodeResult> twin =
-        RunOfflineEpisode(w, task.trial, task.start, task.method, reasoner, twin_options);
+        RunOfflineEpisode(remembered, task.trial, task.start, task.method, reasoner, twin_options);
     if (twin.ok()) {
       r.offline_distance_m = twin->distance_m;
       r.offline_first_plan = twin->first_plan;
@@ -445,8 +459,8 @@ int main(int argc, char** argv) {
     for (const Method& m : *methods) {
       if (m.belief != Belief::kReasoning) {
         std::fprintf(stderr,
-                     "losae-eval: method \"%s\" is an offline reference (it needs the trial's "
-                     "answer); leave it out of --mode sim\n",
+                     "losae-eval: method \"%s\" is an offline reference (oracle needs the "
+                     "trial's answer, uniform bypasses reasoning); leave it out of --mode sim\n",
                      m.name().c_str());
         return 2;
       }
