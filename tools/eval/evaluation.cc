@@ -91,7 +91,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
                                                const std::vector<Method>& methods) {
   std::map<std::string, MethodSummary> out;
   for (const Method& m : methods) {
-    std::vector<double> found, spl, pe, distance, stops, first_pass, agree;
+    std::vector<double> found, spl, pe, distance, stops, first_pass, agree, seconds;
     double worst_ratio = -1;
     for (const EpisodeResult& e : episodes) {
       if (e.method != m.name()) continue;
@@ -104,6 +104,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
       spl.push_back(e.spl);
       pe.push_back(e.pe);
       distance.push_back(e.distance_m);
+      seconds.push_back(e.seconds);
       stops.push_back(e.stops_visited);
     }
     MethodSummary s;
@@ -118,6 +119,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
     s.pe_ci = 1.96 * s.pe_std / std::sqrt(n);
     s.mean_distance_m = Mean(distance);
     s.mean_stops = Mean(stops);
+    s.mean_seconds = Mean(seconds);
     if (!first_pass.empty()) s.first_pass_detection_rate = Mean(first_pass);
     s.worst_sim_offline_ratio = worst_ratio;
     if (!agree.empty()) s.first_plans_agree = Mean(agree);
@@ -235,6 +237,9 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
 
   std::mt19937_64 miss_rng(Mix(
       options.seed ^ Hash(absl::StrCat(world.name, "/", trial, "/", start, "/", method.name()))));
+  const planning::PlanParams time_model = query.params;
+  std::map<std::string, int> objects_at;
+  for (const world::Object& o : world.objects) ++objects_at[o.waypoint];
   double walked = 0;
   int here = *from;
   std::string here_id = start;
@@ -247,6 +252,8 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
     here = to;
     here_id = (*visit)->waypoint_id;
     result.stops_visited = (*visit)->index;
+    result.seconds += time_model.scan_seconds_per_stop +
+                      time_model.scan_seconds_per_object * objects_at[(*visit)->waypoint_id];
     if (SeesTarget(**visit, t, options.miss_rate, miss_rng)) {
       result.found = true;
       break;
@@ -254,6 +261,7 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
     if (absl::Status s = policy.SearchedInVain(**visit); !s.ok()) return s;
   }
   result.distance_m = walked;
+  result.seconds += walked / time_model.walk_speed_mps;
   if (result.found) {
     result.pe = walked <= 1e-12 ? 1.0 : std::min(1.0, result.shortest_m / walked);
     result.spl = result.shortest_m / std::max(walked, result.shortest_m);
@@ -275,6 +283,7 @@ std::string ResultsJson(const Outputs& o) {
         {"pe_mean", s.pe_mean},       {"pe_std", s.pe_std}, {"mean_distance_m", s.mean_distance_m},
         {"mean_stops", s.mean_stops}, {"sr_ci95", s.sr_ci}, {"spl_ci95", s.spl_ci},
         {"pe_ci95", s.pe_ci}};
+    if (o.mode == "offline") methods[name]["mean_seconds"] = s.mean_seconds;
     if (s.first_pass_detection_rate >= 0)
       methods[name]["first_pass_detection_rate"] = s.first_pass_detection_rate;
     if (s.worst_sim_offline_ratio >= 0) {
@@ -363,14 +372,15 @@ std::string ReportMarkdown(const Outputs& o) {
   absl::StrAppend(
       &md,
       "## Table 2 — path efficiency\n\n| method | episodes | PE mean (std) | 95 % CI | found | "
-      "mean distance | mean stops | paper PE |\n|---|---|---|---|---|---|---|---|\n");
+      "mean distance | mean stops | mean time | paper PE |\n|---|---|---|---|---|---|---|---|---|\n");
   for (const Method& m : o.methods) {
     const MethodSummary& x = s.at(m.name());
     absl::StrAppend(
         &md,
-        absl::StrFormat("| %s | %d | %.2f (%.2f) | ± %.2f | %.0f %% | %.1f m | %.1f | %s |\n",
+        absl::StrFormat("| %s | %d | %.2f (%.2f) | ± %.2f | %.0f %% | %.1f m | %.1f | %s | %s |\n",
                         m.name(), x.episodes, x.pe_mean, x.pe_std, x.pe_ci, 100 * x.sr,
                         x.mean_distance_m, x.mean_stops,
+                        o.mode == "offline" ? absl::StrFormat("%.0f s", x.mean_seconds) : "—",
                         !m.replan && paper_t2.count(m.objective) ? paper_t2.at(m.objective) : "—"));
   }
   // Each method between the two references: no semantics (uniform) and perfect semantics (oracle).

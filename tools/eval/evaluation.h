@@ -48,6 +48,9 @@ struct EpisodeResult {
   double pe = 0;
   double spl = 0;
   int stops_visited = 0;
+  // Offline: the time the search took under the planner's time model (walking at its speed, each
+  // stop's scan); the figure the default search minimises in expectation.
+  double seconds = 0;
   // The stops of the first plan, in order (offline and sim plan alike: the same policy).
   std::vector<std::string> first_plan = {};
   // Whether the target's waypoint was searched, and whether the target was seen there on the
@@ -67,6 +70,7 @@ struct MethodSummary {
   double pe_mean = 0, pe_std = 0, pe_ci = 0;
   double mean_distance_m = 0;
   double mean_stops = 0;
+  double mean_seconds = 0;
   // Of the episodes whose target stop was searched, the share seen there on the first visit; -1
   // when no episode tells.
   double first_pass_detection_rate = -1;
