@@ -22,20 +22,47 @@ cmake --build "$build_dir" -j "${LOSAE_JOBS:-2}" --target "$target" losae-embedd
 tools/prepare-data.sh "$build_dir"
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
 if [ "$suite" = eval ]; then
-  # The default evaluation: offline on both farms with the offline scorer and with the fake LLM,
-  # then 105 episodes on the simulated robot (campus farm: 15 trials × 7 methods).
+  # The default evaluation: offline on the project's farms and on the generated ones with the
+  # offline scorer, the project's with the fake LLM; then on the simulated robot: the campus farm
+  # (every method), the valley and the generated farms (the default).
   cmake --build "$build_dir" -j "${LOSAE_JOBS:-2}" --target losae-fake-llm losae-reasoning losae-planning \
     losae-perception losae-spot-sim losae-orchestrator losae-health-probe losae >/dev/null
   worlds=(--world tools/worlds/campus_farm.json --world tools/worlds/valley_market_garden.json)
+  generated=()
+  for f in tools/worlds/generated/*.json; do generated+=(--world "$f"); done
   out="${LOSAE_EVAL_OUT:-run/eval}"
   mkdir -p "$out"
-  echo "== offline, offline scorer: campus farm (15 trials × 10 starts × 7 methods)"
+  summary() {  # the default's figures beside the references, from a results.json
+    python3 - "$1" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))["methods"]
+d = m["default"]
+line = f"   default: PE {d['pe_mean']:.2f}, SR {d['sr']:.2f}, SPL {d['spl']:.2f}"
+if "uniform" in m:
+    line += f"; uniform PE {m['uniform']['pe_mean']:.2f} (default − uniform {d['pe_mean'] - m['uniform']['pe_mean']:+.2f})"
+if "mean_seconds" in d:
+    line += f"; mean time {d['mean_seconds']:.0f} s"
+if "first_pass_detection_rate" in d:
+    line += f"; first-pass detection {d['first_pass_detection_rate']:.2f}"
+if "worst_sim_offline_distance_ratio" in d:
+    line += (f"; worst sim/offline distance {d['worst_sim_offline_distance_ratio']:.2f}, first plans"
+             f" as offline {100 * d['first_plans_agree_with_offline']:.0f} %")
+print(line)
+PY
+  }
+  echo "== offline, offline scorer: campus farm (15 trials × 10 starts × every method)"
   started=$(date +%s.%N)
   "$build_dir/tools/eval/losae-eval" --world tools/worlds/campus_farm.json \
     --out "$out/offline-campus" "$@" >/dev/null 2>"$out/offline-campus.log" || { cat "$out/offline-campus.log"; exit 1; }
   echo "   $(awk -v a="$started" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b - a}') s for $(head -n 1 "$out/offline-campus.log" | sed -E 's/.*: ([0-9]+) episodes.*/\1/') episodes (target < 60 s)"
-  echo "== offline, offline scorer: both farms"
-  "$build_dir/tools/eval/losae-eval" "${worlds[@]}" --out "$out/offline" "$@" 2>/dev/null
+  echo "== offline, offline scorer: the project's farms (targets: default PE >= 0.70, >= 0.15 above uniform)"
+  "$build_dir/tools/eval/losae-eval" "${worlds[@]}" --out "$out/offline" "$@" 2>/dev/null | sed -n '/Table 2/,$p'
+  summary "$out/offline/results.json"
+  echo "== offline, offline scorer: $(( ${#generated[@]} / 2 )) generated farms of other shapes (tools/worlds/generated)"
+  "$build_dir/tools/eval/losae-eval" "${generated[@]}" \
+    --methods default,uniform,oracle,losae,expected_distance,hottest_object,hottest_waypoint,object_order,waypoint_order \
+    --out "$out/offline-generated" "$@" 2>/dev/null | sed -n '/Table 2/,$p'
+  summary "$out/offline-generated/results.json"
   echo "== offline, the fake LLM (losae-fake-llm's log-probabilities through losae-reasoning)"
   "$build_dir/tools/fake_llm/losae-fake-llm" --port 18181 >"$out/fake-llm.log" 2>&1 &
   fake=$!
@@ -49,19 +76,34 @@ if [ "$suite" = eval ]; then
   "$build_dir/tools/eval/losae-eval" "${worlds[@]}" --backend fake \
     --reasoning-addr 127.0.0.1:50153 --out "$out/offline-fake" "$@" 2>/dev/null
   kill $fake $reasoning 2>/dev/null || true
-  echo "== sim: campus farm, every trial once, 7 methods, through the orchestrator and losae-spot-sim"
-  # The planner as offline (losae-eval: exact up to 16 stops, else the heuristic for 10 ms), so the
-  # two modes plan alike; the found-prior off, so episodes do not learn from the trials before them.
-  # (Every flag reads LOSAE_<NAME>: these reach losae-planning and losae-orchestrator.)
-  export LOSAE_BUILD_DIR="$build_dir" LOSAE_RUN_DIR="$out/stack" LOSAE_FOUND_PRIOR_WEIGHT=0 \
-    LOSAE_EXACT_MAX_STOPS=16 LOSAE_PLAN_BUDGET_MS=10
-  tools/stack.sh down >/dev/null 2>&1 || true
-  tools/stack.sh up --world tools/worlds/campus_farm.json >/dev/null
-  started=$(date +%s.%N)
-  "$build_dir/tools/eval/losae-eval" --world tools/worlds/campus_farm.json --mode sim \
-    --starts-per-trial 1 --out "$out/sim" "$@" 2>"$out/sim.log" || { tail -n 5 "$out/sim.log"; tools/stack.sh down; exit 1; }
-  echo "   $(awk -v a="$started" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b - a}') s for 105 episodes (target: 100 in < 10 min)"
-  tools/stack.sh down >/dev/null
+  # Sim: through the orchestrator and losae-spot-sim, one stack per farm (perception's label map is
+  # the farm's). The planner as offline (exact up to 16 stops, else the heuristic for 10 ms), so the
+  # two modes plan alike; losae-eval turns the found prior off per episode.
+  export LOSAE_BUILD_DIR="$build_dir" LOSAE_RUN_DIR="$out/stack" LOSAE_EXACT_MAX_STOPS=16 LOSAE_PLAN_BUDGET_MS=10
+  sim_eval() {  # world, out name, losae-eval flags...
+    local world="$1" name="$2"
+    shift 2
+    tools/stack.sh down >/dev/null 2>&1 || true
+    rm -rf "$LOSAE_RUN_DIR"
+    tools/stack.sh up --world "$world" >/dev/null
+    local started
+    started=$(date +%s.%N)
+    "$build_dir/tools/eval/losae-eval" --world "$world" --mode sim --out "$out/$name" "$@" \
+      2>"$out/$name.log" | sed -n '/Table 1/,/Table 2/p' | head -n -1 || { tail -n 5 "$out/$name.log"; tools/stack.sh down; exit 1; }
+    echo "   $(awk -v a="$started" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b - a}') s (target: 100 episodes in < 10 min)"
+    summary "$out/$name/results.json"
+    tools/stack.sh down >/dev/null
+  }
+  echo "== sim: campus farm, every trial once, every method (targets: default SR >= 0.95, SPL >= 0.65, first-pass detection >= 0.98)"
+  sim_eval tools/worlds/campus_farm.json sim --starts-per-trial 1 "$@"
+  echo "== sim: campus farm, the default from 3 starts per trial"
+  sim_eval tools/worlds/campus_farm.json sim-campus-default --methods default --starts-per-trial 3 "$@"
+  echo "== sim: valley market garden, the default from 2 starts per trial"
+  sim_eval tools/worlds/valley_market_garden.json sim-valley --methods default --starts-per-trial 2 "$@"
+  for f in tools/worlds/generated/*_1.json; do
+    echo "== sim: $(basename "$f" .json), the default from 2 starts per trial"
+    sim_eval "$f" "sim-$(basename "$f" .json)" --methods default --starts-per-trial 2 "$@"
+  done
   exit 0
 fi
 "$build_dir/tests/benchmarks/$target" "$@"

@@ -26,7 +26,7 @@ case "${1:-}" in
   describe) grpcurl "${opts[@]}" "$addr" describe "$api" ;;
   objects)  grpcurl "${opts[@]}" -d '{}' "$addr" "$api/ListObjects" ;;
   episodes) grpcurl "${opts[@]}" -d '{"limit": 10}' "$addr" "$api/ListEpisodes" ;;
-  find)     grpcurl "${opts[@]}" -d "{\"target_label\": \"${2:?target}\", \"method\": \"losae\"}" "$addr" "$api/FindObject" ;;
+  find)     grpcurl "${opts[@]}" -d "{\"target_label\": \"${2:?target}\"}" "$addr" "$api/FindObject" ;;
   watch)    grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/WatchEpisode" ;;
   cancel)   grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/CancelEpisode" ;;
   *) sed -n 2,9p "$0" >&2; exit 2 ;;
