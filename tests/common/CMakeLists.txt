@@ -7,3 +7,4 @@ losae_test(NAME log_test SOURCES log_test.cc DEPS losae::logging nlohmann_json::
 losae_test(NAME grpc_status_test SOURCES grpc_status_test.cc DEPS losae::grpc_status LABEL unit)
 losae_test(NAME server_options_test SOURCES server_options_test.cc DEPS losae::runtime LABEL unit)
 losae_test(NAME access_test SOURCES access_test.cc DEPS losae::security LABEL unit)
+losae_test(NAME search_policy_test SOURCES search_policy_test.cc DEPS losae::search_policy LABEL unit)
