@@ -153,22 +153,19 @@ TEST_F(PlanningServiceTest, PlansTheHandExampleWithEveryObjective) {
   ASSERT_TRUE(Plan(request, &response).ok());
   EXPECT_THAT(Order(response), ElementsAre("D", "C", "A", "B"));
 
-  request.set_objective("hottest_object");
-  response.Clear();
-  ASSERT_TRUE(Plan(request, &response).ok());
-  EXPECT_THAT(Order(response), ElementsAre("D", "C", "A", "B"));
-  request.set_objective("hottest_waypoint");
-  response.Clear();
-  ASSERT_TRUE(Plan(request, &response).ok());
-  EXPECT_THAT(Order(response), ElementsAre("B", "A", "C", "D"));
-  request.set_objective("object_order");
-  response.Clear();
-  ASSERT_TRUE(Plan(request, &response).ok());
-  EXPECT_THAT(Order(response), ElementsAre("D", "B", "C", "A"));
-  request.set_objective("waypoint_order");
-  response.Clear();
-  ASSERT_TRUE(Plan(request, &response).ok());
-  EXPECT_THAT(Order(response), ElementsAre("B", "D", "C", "A"));
+  // The paper's baselines search around the most likely object or waypoint; the orderings follow
+  // the probabilities alone.
+  const std::vector<std::pair<std::string, std::vector<std::string>>> rules = {
+      {"hottest_object", {"D", "C", "A", "B"}},
+      {"hottest_waypoint", {"B", "A", "C", "D"}},
+      {"object_order", {"D", "B", "C", "A"}},
+      {"waypoint_order", {"B", "D", "C", "A"}}};
+  for (const auto& [objective, order] : rules) {
+    request.set_objective(objective);
+    response.Clear();
+    ASSERT_TRUE(Plan(request, &response).ok()) << objective;
+    EXPECT_EQ(Order(response), order) << objective;
+  }
 }
 
 TEST_F(PlanningServiceTest, ParamsAndUnreachableStopsComeBack) {
