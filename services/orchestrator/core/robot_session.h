@@ -25,10 +25,12 @@ struct RobotSessionConfig {
   // Where the hand camera is held, in the body frame (x forward, z up from the body origin), and
   // the body origin's height above the map frame's ground (0 in the simulator): while exploring,
   geometry::Vec3 hand_in_body = {0.2, 0, 0.7};
-  // and while looking at remembered objects during a search — high, so that it looks down over a
-  // remembered object at what lies behind it (measured in the simulator: at 0.7 m a present target
-  // was seen on the first visit of its stop in 10 of 15 campus trials, at 1.3 m in 14 of 15).
-  geometry::Vec3 scan_hand_in_body = {0.2, 0, 1.3};
+  // and while looking at remembered objects during a search — high, about as high as Spot's arm
+  // lifts the gripper, so that it looks down over a remembered object at what lies behind it
+  // (measured in the simulator: at 0.7 m a present target was seen on the first visit of its stop
+  // in 10 of 15 campus trials, at 1.3 m in 14 of 15; at 1.5 m the one hidden right behind a drill
+  // on an orchard farm too).
+  geometry::Vec3 scan_hand_in_body = {0.2, 0, 1.5};
   // Close up (after walking to an object) the hand is drawn back so the camera sees it whole.
   geometry::Vec3 close_hand_in_body = {0.0, 0, 0.8};
   double body_height_m = 0;
