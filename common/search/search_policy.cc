@@ -36,8 +36,7 @@ absl::Status SearchPolicy::Begin(const std::string& start_waypoint_id) {
     return absl::FailedPreconditionError(
         "no remembered object has a positive probability: nothing to search");
   }
-  absl::StatusOr<std::vector<OrderedStop>> plan =
-      planner_->Plan({start_waypoint_id, candidates_});
+  absl::StatusOr<std::vector<OrderedStop>> plan = planner_->Plan({start_waypoint_id, candidates_});
   if (!plan.ok()) return plan.status();
   if (plan->empty()) {
     return absl::FailedPreconditionError(
@@ -127,8 +126,8 @@ absl::Status SearchPolicy::SearchedInVain(const Visit& visit) {
   }
   // eq. 3 and the ordering rules visit every planned stop whatever its probability, so a searched
   // stop holding only the miss chance would be walked back to whenever it is near (measured:
-  // losae+replan went back and forth between neighbours for 70 stops). Those objectives search again
-  // only once every stop has been searched.
+  // losae+replan went back and forth between neighbours for 70 stops). Those objectives search
+  // again only once every stop has been searched.
   if (!config_.revisit_searched && !unsearched.empty()) remaining = std::move(unsearched);
   if (remaining.empty()) {
     plan_.clear();

@@ -1,7 +1,7 @@
-// The search policy of an episode, shared by the orchestrator (which observes a stop with the robot)
-// and the offline evaluator (which observes it with a detector model): the belief over the stops,
-// the next stop, what a stop searched in vain does to the belief, re-planning, the give-up rule, the
-// bound on stops and the second pass with side views. Pure: no gRPC, no proto, no clock.
+// The search policy of an episode, shared by the orchestrator (which observes a stop with the
+// robot) and the offline evaluator (which observes it with a detector model): the belief over the
+// stops, the next stop, what a stop searched in vain does to the belief, re-planning, the give-up
+// rule, the bound on stops and the second pass with side views. Pure: no gRPC, no proto, no clock.
 #ifndef LOSAE_COMMON_SEARCH_SEARCH_POLICY_H_
 #define LOSAE_COMMON_SEARCH_SEARCH_POLICY_H_
 
@@ -68,18 +68,18 @@ struct SearchConfig {
 // Where the robot goes next and how it looks there.
 struct Visit {
   std::string waypoint_id;
-  int index = 0;               // 1-based, over the whole episode
-  double probability = 0;      // the stop's first belief
-  bool from_waypoint = true;   // look at the remembered objects from the waypoint
-  bool side_views = false;     // and from beside them
+  int index = 0;              // 1-based, over the whole episode
+  double probability = 0;     // the stop's first belief
+  bool from_waypoint = true;  // look at the remembered objects from the waypoint
+  bool side_views = false;    // and from beside them
   bool second_pass = false;
 };
 
 enum class Ending {
   kSearching,
-  kGaveUp,      // the stops searched hold stop_mass of the belief
-  kExhausted,   // every planned stop was searched
-  kStopLimit,   // max_stops_per_stop reached
+  kGaveUp,     // the stops searched hold stop_mass of the belief
+  kExhausted,  // every planned stop was searched
+  kStopLimit,  // max_stops_per_stop reached
 };
 
 class SearchPolicy {

@@ -7,12 +7,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <map>
-#include <string>
-#include <random>
-#include <vector>
-
 #include <filesystem>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
 
 #include "benchmark/benchmark.h"
 #include "common/world/world.h"
@@ -65,7 +64,12 @@ void BM_Heuristic(benchmark::State& state) { Solve(state, "heuristic", kLosae); 
 BENCHMARK(BM_Permutation)->DenseRange(8, 10)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Exact)->DenseRange(8, 10)->Arg(12)->Arg(16)->Arg(20)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExactExpectedDistance)->Arg(16)->Arg(20)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Heuristic)->Arg(20)->Arg(50)->Arg(100)->Arg(200)->Arg(500)
+BENCHMARK(BM_Heuristic)
+    ->Arg(20)
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(200)
+    ->Arg(500)
     ->Unit(benchmark::kMillisecond);
 
 // Median wall time of `repeat` runs.
@@ -75,7 +79,8 @@ double MedianSeconds(int repeat, F run) {
   for (int i = 0; i < repeat; ++i) {
     const auto start = std::chrono::steady_clock::now();
     run();
-    times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    times.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   std::sort(times.begin(), times.end());
   return times[times.size() / 2];
@@ -91,16 +96,19 @@ void PrintSummary() {
   std::printf("exact vs permutation (losae objective, same instance):\n");
   for (int n = 8; n <= 10; ++n) {
     const Instance& instance = InstanceWithStops(n);
-    const double permutation = MedianSeconds(3, [&] { SolveCost("permutation", instance, kLosae); });
+    const double permutation =
+        MedianSeconds(3, [&] { SolveCost("permutation", instance, kLosae); });
     const double exact = MedianSeconds(101, [&] { SolveCost("exact", instance, kLosae); });
-    const double difference = std::abs(SolveCost("permutation", instance, kLosae) -
-                                       SolveCost("exact", instance, kLosae));
-    std::printf("  n=%2d  permutation %9.3f ms  exact %8.4f ms  speed-up %8.0fx  |cost diff| %.1e\n",
-                n, permutation * 1e3, exact * 1e3, permutation / exact, difference);
+    const double difference =
+        std::abs(SolveCost("permutation", instance, kLosae) - SolveCost("exact", instance, kLosae));
+    std::printf(
+        "  n=%2d  permutation %9.3f ms  exact %8.4f ms  speed-up %8.0fx  |cost diff| %.1e\n", n,
+        permutation * 1e3, exact * 1e3, permutation / exact, difference);
   }
   for (int n : {12, 16, 20}) {
     const Instance& instance = InstanceWithStops(n);
-    const double exact = MedianSeconds(n == 20 ? 3 : 11, [&] { SolveCost("exact", instance, kLosae); });
+    const double exact =
+        MedianSeconds(n == 20 ? 3 : 11, [&] { SolveCost("exact", instance, kLosae); });
     std::printf("  exact n=%2d  %9.2f ms  table %6.1f MiB\n", n, exact * 1e3,
                 static_cast<double>(ExactSolverBytes(n)) / (1 << 20));
   }
@@ -158,9 +166,10 @@ void PrintProbabilitySweep() {
     absl::StatusOr<world::World> w = world::LoadWorldFile(path);
     if (w.ok()) worlds.push_back(*std::move(w));
   }
-  std::printf("\n== PE against probability quality (q-sweep): %zu generated farms, 5 starts per "
-              "trial\n",
-              worlds.size());
+  std::printf(
+      "\n== PE against probability quality (q-sweep): %zu generated farms, 5 starts per "
+      "trial\n",
+      worlds.size());
   absl::StatusOr<std::vector<eval::Method>> methods = eval::ParseMethods(
       "default,losae,expected_distance,hottest_object,hottest_waypoint,room_search,uniform");
   const std::vector<double> qs = {0.1, 0.3, 0.6, 0.9};
@@ -203,8 +212,9 @@ void PrintProbabilitySweep() {
     }
     std::printf("\n");
   }
-  std::printf("  (target: default at q=0.6 >= 0.93; an objective that uses probabilities rises "
-              "with q)\n");
+  std::printf(
+      "  (target: default at q=0.6 >= 0.93; an objective that uses probabilities rises "
+      "with q)\n");
 }
 
 }  // namespace

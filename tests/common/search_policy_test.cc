@@ -29,7 +29,8 @@ class ByProbability final : public StopPlanner {
       total += c.probability;
     }
     std::vector<OrderedStop> stops;
-    for (const auto& [w, m] : mass) stops.push_back({w, own_belief.count(w) ? own_belief[w] : m / total});
+    for (const auto& [w, m] : mass)
+      stops.push_back({w, own_belief.count(w) ? own_belief[w] : m / total});
     std::stable_sort(stops.begin(), stops.end(),
                      [](const OrderedStop& a, const OrderedStop& b) { return a.score > b.score; });
     return stops;

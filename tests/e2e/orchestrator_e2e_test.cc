@@ -270,9 +270,9 @@ TEST_F(StackTest, C_FindObjectSucceedsThroughEveryState) {
 
 TEST_F(StackTest, D_EveryMethodRuns) {
   Place("bucket", 4.4, 3.8, 0.0, "c", 248);
-  for (const char* method : {"expected_time", "losae", "expected_distance", "room_search",
-                             "hottest_object", "hottest_waypoint", "object_order",
-                             "waypoint_order"}) {
+  for (const char* method :
+       {"expected_time", "losae", "expected_distance", "room_search", "hottest_object",
+        "hottest_waypoint", "object_order", "waypoint_order"}) {
     const Run run = Find(Quick("bucket", method));
     ASSERT_TRUE(run.status.ok()) << method << ": " << run.status.error_message();
     EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_SUCCEEDED)

@@ -44,9 +44,12 @@ class PlanningServiceTest : public ::testing::Test {
   // The planner's hand example: S-A 2, A-B 2, S-C 3, C-D 4.
   static v1::PlanSearchRequest HandRequest() {
     v1::PlanSearchRequest request;
-    for (auto [id, x, y, room] : std::vector<std::tuple<const char*, double, double, const char*>>{
-             {"S", 0, 0, ""}, {"A", 2, 0, "shed"}, {"B", 4, 0, "shed"}, {"C", 0, 3, "yard"},
-             {"D", 0, 7, "yard"}}) {
+    for (auto [id, x, y, room] :
+         std::vector<std::tuple<const char*, double, double, const char*>>{{"S", 0, 0, ""},
+                                                                           {"A", 2, 0, "shed"},
+                                                                           {"B", 4, 0, "shed"},
+                                                                           {"C", 0, 3, "yard"},
+                                                                           {"D", 0, 7, "yard"}}) {
       v1::Waypoint* w = request.mutable_graph()->add_waypoints();
       w->set_id(id);
       w->set_x(x);
@@ -61,9 +64,12 @@ class PlanningServiceTest : public ::testing::Test {
       e->set_length(length);
     }
     request.set_start_waypoint_id("S");
-    for (auto [label, waypoint, p] : std::vector<std::tuple<const char*, const char*, double>>{
-             {"rake", "A", 0.1}, {"hammer", "B", 0.25}, {"nail box", "B", 0.15},
-             {"water tap", "C", 0.2}, {"shovel", "D", 0.3}}) {
+    for (auto [label, waypoint, p] :
+         std::vector<std::tuple<const char*, const char*, double>>{{"rake", "A", 0.1},
+                                                                   {"hammer", "B", 0.25},
+                                                                   {"nail box", "B", 0.15},
+                                                                   {"water tap", "C", 0.2},
+                                                                   {"shovel", "D", 0.3}}) {
       v1::ScoredObject* o = request.add_objects();
       o->set_label(label);
       o->set_waypoint_id(waypoint);
@@ -232,8 +238,8 @@ TEST_F(PlanningServiceTest, RandomGarbageNeverCrashesTheServer) {
   std::mt19937_64 rng(1234);
   std::uniform_int_distribution<int> small(0, 12);
   std::uniform_real_distribution<double> value(-5, 50);
-  const std::vector<std::string> names = {"losae", "expected_distance", "room_search",
-                                          "hottest_object", "hottest_waypoint", "?"};
+  const std::vector<std::string> names = {"losae",          "expected_distance", "room_search",
+                                          "hottest_object", "hottest_waypoint",  "?"};
   const std::vector<std::string> solvers = {"auto", "exact", "heuristic", "permutation", ""};
   for (int round = 0; round < 300; ++round) {
     v1::PlanSearchRequest request;

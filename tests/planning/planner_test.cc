@@ -14,10 +14,10 @@ using ::testing::HasSubstr;
 // S is the start. S-A 2, A-B 2, S-C 3, C-D 4. Geodesics: S→A 2, S→B 4, S→C 3, S→D 7, A-C 5,
 // A-D 9, B-C 7, B-D 11. Rooms: A, B in "shed"; C, D in "yard".
 PlanningGraph HandGraph() {
-  auto graph = MakePlanningGraph(
-      {{"S", 0, 0}, {"A", 2, 0}, {"B", 4, 0}, {"C", 0, 3}, {"D", 0, 7}},
-      {{"S", "A", 2.0}, {"A", "B", 2.0}, {"S", "C", 3.0}, {"C", "D", 4.0}},
-      {"", "shed", "shed", "yard", "yard"}, PlannerConfig{});
+  auto graph =
+      MakePlanningGraph({{"S", 0, 0}, {"A", 2, 0}, {"B", 4, 0}, {"C", 0, 3}, {"D", 0, 7}},
+                        {{"S", "A", 2.0}, {"A", "B", 2.0}, {"S", "C", 3.0}, {"C", "D", 4.0}},
+                        {"", "shed", "shed", "yard", "yard"}, PlannerConfig{});
   EXPECT_TRUE(graph.ok()) << graph.status();
   return *std::move(graph);
 }
@@ -226,8 +226,8 @@ TEST(PlannerEdgeCaseTest, EqualScoresAreBrokenByWaypointId) {
   PlanQuery query;
   query.start_waypoint_id = "S";
   query.objects = {{"x", "m2", 0.5}, {"y", "m1", 0.5}};
-  for (const char* objective : {"losae", "expected_distance", "hottest_object",
-                                "hottest_waypoint"}) {
+  for (const char* objective :
+       {"losae", "expected_distance", "hottest_object", "hottest_waypoint"}) {
     for (const char* solver : {"exact", "permutation", "heuristic"}) {
       query.objective = objective;
       query.solver = solver;
@@ -277,8 +277,8 @@ TEST(PlannerValidationTest, BadInputNamesTheProblem) {
 TEST(PlannerValidationTest, GraphErrorsAndLimits) {
   auto duplicate = MakePlanningGraph({{"a", 0, 0}, {"a", 1, 1}}, {}, {}, PlannerConfig{});
   EXPECT_THAT(std::string(duplicate.status().message()), HasSubstr("duplicate waypoint id"));
-  auto negative = MakePlanningGraph({{"a", 0, 0}, {"b", 1, 1}}, {{"a", "b", -3.0}}, {},
-                                    PlannerConfig{});
+  auto negative =
+      MakePlanningGraph({{"a", 0, 0}, {"b", 1, 1}}, {{"a", "b", -3.0}}, {}, PlannerConfig{});
   EXPECT_THAT(std::string(negative.status().message()), HasSubstr("negative length"));
   PlannerConfig small;
   small.max_waypoints = 2;

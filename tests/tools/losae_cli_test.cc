@@ -67,7 +67,7 @@ TEST(PlanCommandTest, PlansInProcessAndOverGrpcAlike) {
       {LOSAE_CLI, "plan", "--world", kCampus, "--scores", scores, "--start", "hs4", "--json"});
   ASSERT_EQ(local.exit_code, 0) << local.output;
   nlohmann::json plan = nlohmann::json::parse(local.output);
-  ASSERT_EQ(plan["stops"].size(), 2u);  // ts2 (hammer, tool table) and ws1 (water tap)
+  ASSERT_EQ(plan["stops"].size(), 2u);            // ts2 (hammer, tool table) and ws1 (water tap)
   EXPECT_EQ(plan["objective"], "expected_time");  // the default
   EXPECT_EQ(plan["optimal"], true);
 

@@ -11,10 +11,10 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "common/search/search_policy.h"
 #include "nlohmann/json.hpp"
 #include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
-#include "common/search/search_policy.h"
 #include "services/planning/core/planner.h"
 #include "services/planning/core/stop_planner.h"
 
@@ -67,9 +67,9 @@ absl::StatusOr<std::vector<Method>> ParseMethods(const std::string& list) {
                  : name == "oracle" ? Belief::kOracle
                                     : Belief::kReasoning;
     } else if (std::find(objectives.begin(), objectives.end(), name) == objectives.end()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "unknown method \"", part, "\" (known: default, uniform, oracle, ",
-          absl::StrJoin(objectives, ", "), ", each optionally +replan)"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("unknown method \"", part, "\" (known: default, uniform, oracle, ",
+                       absl::StrJoin(objectives, ", "), ", each optionally +replan)"));
     }
     methods.push_back(m);
   }
@@ -233,7 +233,8 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
   if (absl::Status begun = policy.Begin(start); !begun.ok()) {
     return absl::Status(begun.code(), absl::StrCat("trial ", trial, ": ", begun.message()));
   }
-  for (const search::OrderedStop& stop : policy.plan()) result.first_plan.push_back(stop.waypoint_id);
+  for (const search::OrderedStop& stop : policy.plan())
+    result.first_plan.push_back(stop.waypoint_id);
 
   std::mt19937_64 miss_rng(Mix(
       options.seed ^ Hash(absl::StrCat(world.name, "/", trial, "/", start, "/", method.name()))));
@@ -351,28 +352,26 @@ std::string ReportMarkdown(const Outputs& o) {
       const MethodSummary& x = s.at(m.name());
       absl::StrAppend(
           &md,
-          absl::StrFormat("| %s | %d | %.2f ± %.2f | %.2f ± %.2f | %.2f ± %.2f | %s | %s | %s | "
-                          "%s |\n",
-                          m.name(), x.episodes, x.sr, x.sr_ci, x.spl, x.spl_ci, x.pe_mean,
-                          x.pe_ci,
-                          x.first_pass_detection_rate >= 0
-                              ? absl::StrFormat("%.2f", x.first_pass_detection_rate)
-                              : "—",
-                          x.worst_sim_offline_ratio >= 0
-                              ? absl::StrFormat("%.2f", x.worst_sim_offline_ratio)
-                              : "—",
-                          x.first_plans_agree >= 0
-                              ? absl::StrFormat("%.0f %%", 100 * x.first_plans_agree)
-                              : "—",
-                          !m.replan && paper_t1.count(m.objective) ? paper_t1.at(m.objective)
-                                                                   : "—"));
+          absl::StrFormat(
+              "| %s | %d | %.2f ± %.2f | %.2f ± %.2f | %.2f ± %.2f | %s | %s | %s | "
+              "%s |\n",
+              m.name(), x.episodes, x.sr, x.sr_ci, x.spl, x.spl_ci, x.pe_mean, x.pe_ci,
+              x.first_pass_detection_rate >= 0
+                  ? absl::StrFormat("%.2f", x.first_pass_detection_rate)
+                  : "—",
+              x.worst_sim_offline_ratio >= 0 ? absl::StrFormat("%.2f", x.worst_sim_offline_ratio)
+                                             : "—",
+              x.first_plans_agree >= 0 ? absl::StrFormat("%.0f %%", 100 * x.first_plans_agree)
+                                       : "—",
+              !m.replan && paper_t1.count(m.objective) ? paper_t1.at(m.objective) : "—"));
     }
     absl::StrAppend(&md, "\n");
   }
   absl::StrAppend(
       &md,
       "## Table 2 — path efficiency\n\n| method | episodes | PE mean (std) | 95 % CI | found | "
-      "mean distance | mean stops | mean time | paper PE |\n|---|---|---|---|---|---|---|---|---|\n");
+      "mean distance | mean stops | mean time | paper PE "
+      "|\n|---|---|---|---|---|---|---|---|---|\n");
   for (const Method& m : o.methods) {
     const MethodSummary& x = s.at(m.name());
     absl::StrAppend(
@@ -393,11 +392,11 @@ std::string ReportMarkdown(const Outputs& o) {
     for (const Method& m : o.methods) {
       const double pe = s.at(m.name()).pe_mean;
       absl::StrAppend(
-          &md, absl::StrFormat("| %s | %.2f | %+.2f | %s |\n", m.name(), pe, pe - uniform,
-                               std::isfinite(oracle - uniform) && oracle - uniform > 1e-9
-                                   ? absl::StrFormat("%.0f %%", 100 * (pe - uniform) /
-                                                                    (oracle - uniform))
-                                   : "—"));
+          &md, absl::StrFormat(
+                   "| %s | %.2f | %+.2f | %s |\n", m.name(), pe, pe - uniform,
+                   std::isfinite(oracle - uniform) && oracle - uniform > 1e-9
+                       ? absl::StrFormat("%.0f %%", 100 * (pe - uniform) / (oracle - uniform))
+                       : "—"));
     }
   }
   // The paper's ordering: LOSAE > Room Search > Hottest Object, Hottest Waypoint.

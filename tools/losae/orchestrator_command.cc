@@ -407,9 +407,8 @@ int RunSimCommand(const CommandArgs& args) {
   v1::PlaceObjectResponse response;
   const grpc::Status status = stub->PlaceObject(&context, request, &response);
   if (!status.ok()) return Fail("sim place", runtime::FromGrpcStatus(status, "PlaceObject"));
-  std::printf("placed %s (marker %d) at (%.2f, %.2f, %.2f) near %s; %s\n", t.target.c_str(),
-              marker, t.target_xyz[0], t.target_xyz[1], t.target_xyz[2],
-              t.target_waypoint.c_str(),
+  std::printf("placed %s (marker %d) at (%.2f, %.2f, %.2f) near %s; %s\n", t.target.c_str(), marker,
+              t.target_xyz[0], t.target_xyz[1], t.target_xyz[2], t.target_waypoint.c_str(),
               t.random_start() ? "the robot stays where it is (the trial's start is random)"
                                : absl::StrCat("the robot moved to the start, ", t.start).c_str());
   return 0;

@@ -76,7 +76,7 @@ void EpisodeRunner::Emit(v1::EpisodeState state, const std::string& message,
 }
 
 EpisodeRunner::Step EpisodeRunner::Finish(v1::EpisodeState state, const std::string& message,
-                                           const std::string& reason) {
+                                          const std::string& reason) {
   (void)deps_.robot->Stow();
   *episode_.mutable_finished() = TimeUtil::GetCurrentTime();
   episode_.set_failure_reason(reason);
@@ -396,8 +396,8 @@ EpisodeRunner::Step EpisodeRunner::Plan() {
   search.replan = req.replan();
   search.miss_rate = config_.miss_rate;
   search.revisit_searched = planning::WeighsStopsByProbability(req.method());
-  absl::StatusOr<search::SideViews> side_views = search::ParseSideViews(
-      req.side_views().empty() ? config_.side_views : req.side_views());
+  absl::StatusOr<search::SideViews> side_views =
+      search::ParseSideViews(req.side_views().empty() ? config_.side_views : req.side_views());
   search.side_views = side_views.ok() ? *side_views : search::SideViews::kSecondPass;
   if (config_.side_view_distance_m <= 0 && search.side_views != search::SideViews::kNever)
     search.side_views = search::SideViews::kNever;
@@ -425,12 +425,12 @@ EpisodeRunner::Step EpisodeRunner::NotFound() {
                     absl::StrCat("not found: the search reached its limit of ",
                                  policy_->max_stops(), " stops"));
     default:
-      return Finish(v1::EPISODE_STATE_NOT_FOUND,
-                    skipped_ > 0
-                        ? absl::StrCat("not found: every reachable stop was searched (",
-                                       stop_index_, " stops, ", skipped_, " could not be reached)")
-                        : absl::StrCat("not found: every stop was searched (", stop_index_,
-                                       " stops)"));
+      return Finish(
+          v1::EPISODE_STATE_NOT_FOUND,
+          skipped_ > 0
+              ? absl::StrCat("not found: every reachable stop was searched (", stop_index_,
+                             " stops, ", skipped_, " could not be reached)")
+              : absl::StrCat("not found: every stop was searched (", stop_index_, " stops)"));
   }
 }
 
@@ -483,8 +483,8 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   Emit(v1::EPISODE_STATE_SCANNING,
        absl::StrCat("looking for the ", Target(), " at ", visit_.waypoint_id,
                     visit_.from_waypoint ? "" : " from beside the remembered objects"));
-  found_ = Scan(visit_.waypoint_id, {visit_.from_waypoint, visit_.side_views}, &stop_,
-                &found_view_);
+  found_ =
+      Scan(visit_.waypoint_id, {visit_.from_waypoint, visit_.side_views}, &stop_, &found_view_);
   stop_.set_found(found_.has_value());
   stop_.set_distance_walked(Walked());
   stop_.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started_));
@@ -518,9 +518,9 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
 }
 
 EpisodeRunner::Step EpisodeRunner::Approach() {
-  Emit(v1::EPISODE_STATE_APPROACHING, absl::StrFormat("walking up to the %s at (%.2f, %.2f)",
-                                                      Target(), found_position_.x,
-                                                      found_position_.y));
+  Emit(v1::EPISODE_STATE_APPROACHING,
+       absl::StrFormat("walking up to the %s at (%.2f, %.2f)", Target(), found_position_.x,
+                       found_position_.y));
   if (absl::Status s = deps_.robot->WalkNear(found_position_, config_.approach_standoff_m);
       !s.ok()) {
     if (IsEstop(s))
@@ -529,8 +529,7 @@ EpisodeRunner::Step EpisodeRunner::Approach() {
                   absl::StrCat(outcome_, ", but could not walk up to it: ", s.message()),
                   absl::StrCat("approach failed: ", s.message()));
   }
-  if (Wanted(&v1::FindObjectRequest::has_grasp, &v1::FindObjectRequest::grasp))
-    return Step::kGrasp;
+  if (Wanted(&v1::FindObjectRequest::has_grasp, &v1::FindObjectRequest::grasp)) return Step::kGrasp;
   return Step::kReturn;
 }
 
@@ -605,14 +604,29 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
       break;
     }
     switch (step) {
-      case Step::kReason: step = Reason(); break;
-      case Step::kPlan: step = Plan(); break;
-      case Step::kNavigate: step = Navigate(); break;
-      case Step::kScan: step = ScanStop(); break;
-      case Step::kApproach: step = Approach(); break;
-      case Step::kGrasp: step = GraspTarget(); break;
-      case Step::kReturn: step = ReturnToStart(); break;
-      case Step::kDone: break;
+      case Step::kReason:
+        step = Reason();
+        break;
+      case Step::kPlan:
+        step = Plan();
+        break;
+      case Step::kNavigate:
+        step = Navigate();
+        break;
+      case Step::kScan:
+        step = ScanStop();
+        break;
+      case Step::kApproach:
+        step = Approach();
+        break;
+      case Step::kGrasp:
+        step = GraspTarget();
+        break;
+      case Step::kReturn:
+        step = ReturnToStart();
+        break;
+      case Step::kDone:
+        break;
     }
   }
   return episode_;

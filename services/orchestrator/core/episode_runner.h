@@ -119,7 +119,9 @@ class EpisodeRunner {
   Step ReturnToStart();
   // Ends the episode (stows the arm, stamps the end) and returns kDone.
   Step Finish(v1::EpisodeState state, const std::string& message, const std::string& reason = "");
-  Step Failed(const std::string& message) { return Finish(v1::EPISODE_STATE_FAILED, message, message); }
+  Step Failed(const std::string& message) {
+    return Finish(v1::EPISODE_STATE_FAILED, message, message);
+  }
   Step NotFound();
 
   void Emit(v1::EpisodeState state, const std::string& message,

@@ -23,10 +23,11 @@ struct Instance {
   }
 };
 
-// An objective whose cost is a sum over the legs of the route. A leg of length d reaching a stop costs
-// distance_weight · d + constant, both from the stop's score and the prefix before it (how many stops,
-// how much probability). The paper's eq. 3 and the expected search distance both have this form,
-// which is what makes the subset DP exact: the prefix enters only through the visited set.
+// An objective whose cost is a sum over the legs of the route. A leg of length d reaching a stop
+// costs distance_weight · d + constant, both from the stop's score and the prefix before it (how
+// many stops, how much probability). The paper's eq. 3 and the expected search distance both have
+// this form, which is what makes the subset DP exact: the prefix enters only through the visited
+// set.
 struct LegTerms {
   double distance_weight;
   double constant;

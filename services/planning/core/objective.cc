@@ -184,7 +184,8 @@ class RoomSearchOrdering final : public Objective {
     const int m = static_cast<int>(names.size());
     std::vector<std::vector<int>> room_nodes(static_cast<size_t>(m));
     for (int node = 0; node < context.graph.size(); ++node) {
-      auto it = std::lower_bound(names.begin(), names.end(), context.room_of[static_cast<size_t>(node)]);
+      auto it =
+          std::lower_bound(names.begin(), names.end(), context.room_of[static_cast<size_t>(node)]);
       if (it != names.end() && *it == context.room_of[static_cast<size_t>(node)]) {
         room_nodes[static_cast<size_t>(it - names.begin())].push_back(node);
       }
@@ -218,9 +219,9 @@ class RoomSearchOrdering final : public Objective {
     absl::StatusOr<Solution> room_order =
         context.solver.Solve(rooms, room_cost, context.solver_options);
     if (!room_order.ok()) {
-      return absl::Status(room_order.status().code(),
-                          absl::StrCat("room_search over ", m, " rooms: ",
-                                       room_order.status().message()));
+      return absl::Status(
+          room_order.status().code(),
+          absl::StrCat("room_search over ", m, " rooms: ", room_order.status().message()));
     }
     Ordering ordering;
     ordering.belief.assign(context.stops.size(), 0.0);

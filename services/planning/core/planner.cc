@@ -63,9 +63,8 @@ absl::StatusOr<PlanningGraph> MakePlanningGraph(std::vector<world::GraphNodeSpec
                                                 std::vector<std::string> rooms,
                                                 const PlannerConfig& config) {
   if (waypoints.size() > static_cast<size_t>(config.max_waypoints)) {
-    return absl::InvalidArgumentError(absl::StrCat("graph has ", waypoints.size(),
-                                                   " waypoints; the limit is ",
-                                                   config.max_waypoints));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "graph has ", waypoints.size(), " waypoints; the limit is ", config.max_waypoints));
   }
   if (waypoints.empty()) return absl::InvalidArgumentError("graph has no waypoints");
   rooms.resize(waypoints.size());
@@ -84,8 +83,8 @@ absl::StatusOr<Plan> Planner::PlanSearch(const PlanningGraph& planning_graph,
   if (absl::Status status = query.params.Validate(); !status.ok()) return status;
   std::optional<int> start = graph.IndexOf(query.start_waypoint_id);
   if (!start.has_value()) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "start_waypoint_id ", Quoted(query.start_waypoint_id), ": unknown waypoint"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("start_waypoint_id ", Quoted(query.start_waypoint_id), ": unknown waypoint"));
   }
   absl::StatusOr<std::unique_ptr<Objective>> objective =
       MakeObjective(query.objective, query.params);
@@ -121,16 +120,15 @@ absl::StatusOr<Plan> Planner::PlanSearch(const PlanningGraph& planning_graph,
     return absl::InvalidArgumentError("the sum of the object probabilities overflows");
   }
   if (stop_nodes.size() > static_cast<size_t>(config_.max_stops)) {
-    return absl::InvalidArgumentError(absl::StrCat(stop_nodes.size(),
-                                                   " waypoints hold objects; the limit is ",
-                                                   config_.max_stops));
+    return absl::InvalidArgumentError(absl::StrCat(
+        stop_nodes.size(), " waypoints hold objects; the limit is ", config_.max_stops));
   }
   const double work = static_cast<double>(stop_nodes.size() + 1) *
                       static_cast<double>(graph.size() + graph.edge_count());
   if (work > config_.max_dijkstra_work) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        stop_nodes.size(), " stops on a graph of ", graph.size(),
-        " waypoints is too large a problem for one request"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(stop_nodes.size(), " stops on a graph of ", graph.size(),
+                     " waypoints is too large a problem for one request"));
   }
   // Ties are broken by waypoint id: stops are indexed in id order.
   std::sort(stop_nodes.begin(), stop_nodes.end(),
@@ -220,7 +218,8 @@ absl::StatusOr<Plan> Planner::PlanSearch(const PlanningGraph& planning_graph,
   for (int a = 0; a < n; ++a) {
     for (int b = 0; b < n; ++b) {
       instance.dist[static_cast<size_t>(a * n + b)] =
-          from_stop[static_cast<size_t>(a)].distance[static_cast<size_t>(reachable[static_cast<size_t>(b)])];
+          from_stop[static_cast<size_t>(a)]
+              .distance[static_cast<size_t>(reachable[static_cast<size_t>(b)])];
     }
   }
 

@@ -13,9 +13,8 @@ absl::StatusOr<PlanningInput> FromProto(const v1::PlanSearchRequest& request,
                                         const PlannerConfig& config) {
   const auto& waypoints = request.graph().waypoints();
   if (waypoints.size() > config.max_waypoints) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("graph has ", waypoints.size(), " waypoints; the limit is ",
-                     config.max_waypoints));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "graph has ", waypoints.size(), " waypoints; the limit is ", config.max_waypoints));
   }
   std::vector<world::GraphNodeSpec> nodes;
   std::vector<std::string> rooms;
@@ -28,8 +27,8 @@ absl::StatusOr<PlanningInput> FromProto(const v1::PlanSearchRequest& request,
   std::vector<world::GraphEdgeSpec> edges;
   edges.reserve(static_cast<size_t>(request.graph().edges_size()));
   for (const v1::Edge& e : request.graph().edges()) {
-    edges.push_back({e.from(), e.to(), e.has_length() ? std::optional<double>(e.length())
-                                                      : std::nullopt});
+    edges.push_back(
+        {e.from(), e.to(), e.has_length() ? std::optional<double>(e.length()) : std::nullopt});
   }
   absl::StatusOr<PlanningGraph> graph =
       MakePlanningGraph(std::move(nodes), edges, std::move(rooms), config);
