@@ -133,7 +133,9 @@ def farm(name, shape, seed):
         place = place_names[(k + rng.randrange(len(place_names))) % len(place_names)]
         for wid in area:
             for label in rng.sample(PLACES[place], rng.randint(1, 3)):
-                dx, dy = rng.uniform(-1.6, 1.6), rng.uniform(-1.6, 1.6)
+                # Beside the path, not under the robot: 0.8-2.0 m from where it stands.
+                angle, reach = rng.uniform(0, 2 * math.pi), rng.uniform(0.8, 2.0)
+                dx, dy = reach * math.cos(angle), reach * math.sin(angle)
                 z = round(rng.choice([0.0, 0.0, 0.4, 0.8]), 2)
                 objects.append((label, wid, round(dx, 2), round(dy, 2), z))
                 anchors.append((label, wid, dx, dy, z))
@@ -144,10 +146,13 @@ def farm(name, shape, seed):
     trials = []
     for target, anchor in candidates[:8]:
         label, wid, dx, dy, z = rng.choice([a for a in anchors if a[0] == anchor])
-        angle = rng.uniform(0, 2 * math.pi)
-        near = rng.uniform(0.3, 0.6)
-        trials.append((target, wid, round(dx + near * math.cos(angle), 2),
-                       round(dy + near * math.sin(angle), 2), z, rng.choice(ids)))
+        while True:  # next to its object, and as that one not under the robot
+            angle = rng.uniform(0, 2 * math.pi)
+            near = rng.uniform(0.3, 0.6)
+            tx, ty = dx + near * math.cos(angle), dy + near * math.sin(angle)
+            if math.hypot(tx, ty) >= 0.6:
+                break
+        trials.append((target, wid, round(tx, 2), round(ty, 2), z, rng.choice(ids)))
     return world(name, waypoints, edges, objects, trials)
 
 
