@@ -4,7 +4,6 @@
 #include <cmath>
 #include <mutex>
 #include <random>
-#include <set>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -185,25 +184,20 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
   query.objective = method.objective;
   query.params.time_budget_ms = options.plan_budget_ms;
   query.params.miss_rate = options.assumed_miss_rate;
+  std::map<std::string, int> objects_at;  // the stops and how many objects each holds
+  for (const world::Object& o : world.objects) ++objects_at[o.waypoint];
   std::vector<search::Candidate> candidates;
-  std::set<std::string> stops;
-  for (const world::Object& o : world.objects) stops.insert(o.waypoint);
   for (const world::Object& o : world.objects) {
     double share = (p->count(o.label) ? p->at(o.label) : 0.0) / count[o.label];
     if (method.belief == Belief::kUniform) {
-      share = 1.0 / static_cast<double>(stops.size());
+      // Every stop equally likely, its share split among its objects.
+      share = 1.0 / static_cast<double>(objects_at.size() * objects_at[o.waypoint]);
     } else if (method.belief == Belief::kOracle) {
       share = o.waypoint == t.target_waypoint ? 1.0 : 0.0;
     }
     candidates.push_back({o.label, o.waypoint, share});
   }
-  if (method.belief == Belief::kUniform) {
-    // Every stop equally likely: a stop's share goes to its objects alike.
-    std::map<std::string, int> at;
-    for (const search::Candidate& c : candidates) ++at[c.waypoint_id];
-    for (search::Candidate& c : candidates) c.probability /= at[c.waypoint_id];
-  }
-  if (method.belief == Belief::kOracle && !stops.count(t.target_waypoint))
+  if (method.belief == Belief::kOracle && !objects_at.count(t.target_waypoint))
     candidates.push_back({t.target, t.target_waypoint, 1.0});
   if (method.objective == "room_search") {
     std::vector<std::string> names;
@@ -238,9 +232,6 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
 
   std::mt19937_64 miss_rng(Mix(
       options.seed ^ Hash(absl::StrCat(world.name, "/", trial, "/", start, "/", method.name()))));
-  const planning::PlanParams time_model = query.params;
-  std::map<std::string, int> objects_at;
-  for (const world::Object& o : world.objects) ++objects_at[o.waypoint];
   double walked = 0;
   int here = *from;
   std::string here_id = start;
@@ -253,8 +244,7 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
     here = to;
     here_id = (*visit)->waypoint_id;
     result.stops_visited = (*visit)->index;
-    result.seconds += time_model.scan_seconds_per_stop +
-                      time_model.scan_seconds_per_object * objects_at[(*visit)->waypoint_id];
+    result.seconds += query.params.ScanSeconds(objects_at[(*visit)->waypoint_id]);
     if (SeesTarget(**visit, t, options.miss_rate, miss_rng)) {
       result.found = true;
       break;
@@ -262,7 +252,7 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
     if (absl::Status s = policy.SearchedInVain(**visit); !s.ok()) return s;
   }
   result.distance_m = walked;
-  result.seconds += walked / time_model.walk_speed_mps;
+  result.seconds += walked / query.params.walk_speed_mps;
   if (result.found) {
     result.pe = walked <= 1e-12 ? 1.0 : std::min(1.0, result.shortest_m / walked);
     result.spl = result.shortest_m / std::max(walked, result.shortest_m);

@@ -438,7 +438,7 @@ EpisodeRunner::Step EpisodeRunner::Navigate() {
   absl::StatusOr<std::optional<search::Visit>> next = policy_->Next(here_);
   if (!next.ok()) return Failed(absl::StrCat("planning failed: ", next.status().message()));
   if (!next->has_value()) return NotFound();
-  if (next->value().second_pass && next->value().index > 1 && !visit_.second_pass) {
+  if ((*next)->second_pass && !visit_.second_pass) {
     Emit(v1::EPISODE_STATE_PLANNING,
          "not seen from the waypoints: searching the stops again from beside the remembered "
          "objects");
@@ -467,9 +467,7 @@ EpisodeRunner::Step EpisodeRunner::Navigate() {
     ++skipped_;
     stop_.set_skipped(true);
     stop_.set_skip_reason(absl::StrCat("navigation failed twice: ", moved.message()));
-    stop_.set_distance_walked(Walked());
-    stop_.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started_));
-    *episode_.add_stops() = stop_;
+    CloseStop();
     Emit(v1::EPISODE_STATE_NAVIGATING,
          absl::StrCat("skipped ", visit_.waypoint_id, ": ", stop_.skip_reason()),
          [&](v1::EpisodeEvent* e) { *e->mutable_stop() = stop_; });
@@ -479,6 +477,12 @@ EpisodeRunner::Step EpisodeRunner::Navigate() {
   return Step::kScan;
 }
 
+void EpisodeRunner::CloseStop() {
+  stop_.set_distance_walked(Walked());
+  stop_.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started_));
+  *episode_.add_stops() = stop_;
+}
+
 EpisodeRunner::Step EpisodeRunner::ScanStop() {
   Emit(v1::EPISODE_STATE_SCANNING,
        absl::StrCat("looking for the ", Target(), " at ", visit_.waypoint_id,
@@ -486,9 +490,7 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   found_ =
       Scan(visit_.waypoint_id, {visit_.from_waypoint, visit_.side_views}, &stop_, &found_view_);
   stop_.set_found(found_.has_value());
-  stop_.set_distance_walked(Walked());
-  stop_.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_started_));
-  *episode_.add_stops() = stop_;
+  CloseStop();
   if (!found_.has_value()) {
     if (absl::Status s = policy_->SearchedInVain(visit_); !s.ok())
       return Failed(absl::StrCat("planning failed: ", s.message()));

@@ -123,6 +123,8 @@ class EpisodeRunner {
     return Finish(v1::EPISODE_STATE_FAILED, message, message);
   }
   Step NotFound();
+  // The stop is over (searched or skipped): its odometer and clock, and onto the episode.
+  void CloseStop();
 
   void Emit(v1::EpisodeState state, const std::string& message,
             const std::function<void(v1::EpisodeEvent*)>& details = nullptr);

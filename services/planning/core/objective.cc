@@ -11,17 +11,19 @@
 namespace losae::planning {
 namespace {
 
-// losae and expected_distance: the solver finds the order.
+absl::StatusOr<Ordering> ToOrdering(absl::StatusOr<Solution> solution) {
+  if (!solution.ok()) return solution.status();
+  return Ordering{std::move(solution->order), solution->optimal, std::move(solution->solver), {}};
+}
+
+// losae and expected_distance: the solver finds the order on the instance as it is.
 class RouteObjectiveOrdering final : public Objective {
  public:
   explicit RouteObjectiveOrdering(std::unique_ptr<RouteObjective> route)
       : route_(std::move(route)) {}
   absl::string_view name() const override { return route_->name(); }
   absl::StatusOr<Ordering> Order(const OrderContext& context) const override {
-    absl::StatusOr<Solution> solution =
-        context.solver.Solve(context.instance, *route_, context.solver_options);
-    if (!solution.ok()) return solution.status();
-    return Ordering{std::move(solution->order), solution->optimal, std::move(solution->solver), {}};
+    return ToOrdering(context.solver.Solve(context.instance, *route_, context.solver_options));
   }
 
  private:
@@ -36,10 +38,8 @@ class ExpectedTimeOrdering final : public Objective {
   absl::StatusOr<Ordering> Order(const OrderContext& context) const override {
     const Instance timed =
         TimedInstance(context.instance, context.scan_seconds, params_.walk_speed_mps);
-    absl::StatusOr<Solution> solution = context.solver.Solve(
-        timed, ExpectedTimeObjective(params_.miss_rate), context.solver_options);
-    if (!solution.ok()) return solution.status();
-    return Ordering{std::move(solution->order), solution->optimal, std::move(solution->solver), {}};
+    return ToOrdering(context.solver.Solve(timed, ExpectedTimeObjective(params_.miss_rate),
+                                           context.solver_options));
   }
 
  private:

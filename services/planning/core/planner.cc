@@ -205,12 +205,13 @@ absl::StatusOr<Plan> Planner::PlanSearch(const PlanningGraph& planning_graph,
     stops[static_cast<size_t>(it->second)].objects.push_back(
         {object.probability / total, object.label});
   }
-  std::vector<double> scan_seconds(static_cast<size_t>(n), query.params.scan_seconds_per_stop);
+  std::vector<int> objects_at(static_cast<size_t>(n), 0);
   for (const ObjectScore& object : query.objects) {
     auto it = stop_of_node.find(*graph.IndexOf(object.waypoint_id));
-    if (it != stop_of_node.end())
-      scan_seconds[static_cast<size_t>(it->second)] += query.params.scan_seconds_per_object;
+    if (it != stop_of_node.end()) ++objects_at[static_cast<size_t>(it->second)];
   }
+  std::vector<double> scan_seconds;
+  for (int objects : objects_at) scan_seconds.push_back(query.params.ScanSeconds(objects));
   std::vector<world::ShortestPaths> from_stop;
   from_stop.reserve(static_cast<size_t>(n));
   for (int node : reachable) from_stop.push_back(graph.From(node));

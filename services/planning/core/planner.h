@@ -50,6 +50,10 @@ struct PlanParams {
   double miss_rate = 0.1;
 
   absl::Status Validate() const;
+  // A stop's scan under this time model, with `objects` remembered there.
+  double ScanSeconds(int objects) const {
+    return scan_seconds_per_stop + scan_seconds_per_object * objects;
+  }
 };
 
 // Limits that keep any request bounded in time and memory.
