@@ -1,6 +1,6 @@
 // The robot as the orchestrator sees it: connect, power on and stand, navigate to a waypoint, walk
 // to a pose, point the hand camera, capture RGB-D, grasp at a pixel, stow, power off. Results are
-// absl::Status; no gRPC or proto types here. MakeGrpcRobot talks Boston Dynamics' Spot API to a real
+// absl::Status carrying a RobotError kind (robot_error.h); no gRPC or proto types here. MakeGrpcRobot talks Boston Dynamics' Spot API to a real
 // robot or to losae-spot-sim.
 #ifndef LOSAE_COMMON_SPOT_CLIENT_ROBOT_H_
 #define LOSAE_COMMON_SPOT_CLIENT_ROBOT_H_
@@ -15,6 +15,7 @@
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "common/geometry/se3.h"
+#include "common/spot_client/robot_error.h"
 
 namespace losae::spot {
 
@@ -94,8 +95,11 @@ struct RobotMap {
 class Robot {
  public:
   virtual ~Robot() = default;
-  // Auth, directory, time sync, lease (kept alive in the background), localization.
+  // Auth, directory, time sync, lease (kept alive in the background), localization. May be called
+  // again to start the session over.
   virtual absl::Status Connect() = 0;
+  // Takes the body lease again after it was lost (refused while another client holds it).
+  virtual absl::Status Reacquire() = 0;
   virtual absl::Status PowerOnAndStand() = 0;
   virtual absl::Status NavigateTo(const std::string& waypoint_id,
                                   const std::function<void(const NavigationProgress&)>& progress) = 0;

@@ -24,11 +24,18 @@ class FakeRobot final : public spot::Robot {
     lease_lost = false;
     return absl::OkStatus();
   }
+  absl::Status Reacquire() override {
+    ++reacquires;
+    if (lease_held_elsewhere) return spot::MakeRobotError(spot::RobotError::kLeaseLost, "held");
+    lease_lost = false;
+    return absl::OkStatus();
+  }
   absl::Status PowerOnAndStand() override { return absl::OkStatus(); }
   absl::Status NavigateTo(const std::string& id,
                           const std::function<void(const spot::NavigationProgress&)>&) override {
-    if (estop) return absl::FailedPreconditionError("robot is estopped");
-    if (lease_lost) return absl::FailedPreconditionError("the body lease was revoked");
+    // As the real client reports them: by kind, in words that name neither.
+    if (estop) return spot::MakeRobotError(spot::RobotError::kEstopped, "motors cut");
+    if (lease_lost) return spot::MakeRobotError(spot::RobotError::kLeaseLost, "STATUS_REVOKED");
     if (fail_navigation_to.count(id) && fail_navigation_to[id]-- > 0)
       return absl::AbortedError("path blocked");
     pose = {5.0 * (id[1] - '0'), 0, 0};
@@ -72,8 +79,10 @@ class FakeRobot final : public spot::Robot {
   spot::Pose2 pose;
   bool estop = false;
   bool lease_lost = false;
+  bool lease_held_elsewhere = false;
   std::map<std::string, int> fail_navigation_to;
   int connects = 0;
+  int reacquires = 0;
   int grasps = 0;
 };
 
@@ -259,17 +268,26 @@ TEST_F(EpisodeRunnerTest, AnEstopFailsTheEpisodeAtOnce) {
   robot_->estop = true;
   const v1::Episode e = Run(Request());
   EXPECT_EQ(e.state(), v1::EPISODE_STATE_FAILED);
-  EXPECT_EQ(e.failure_reason(), "estop");
+  EXPECT_EQ(e.failure_reason(), "estopped");
   EXPECT_EQ(e.stops_size(), 0);
 }
 
 TEST_F(EpisodeRunnerTest, ALostLeaseIsTakenAgainOnce) {
   perception_->target_waypoint = "w1";
   robot_->lease_lost = true;
-  const int before = robot_->connects;
   const v1::Episode e = Run(Request());
   EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
-  EXPECT_EQ(robot_->connects, before + 1);
+  EXPECT_EQ(robot_->reacquires, 1);
+}
+
+TEST_F(EpisodeRunnerTest, ALeaseSomeoneElseHoldsFailsTheEpisodeWithThatReason) {
+  robot_->lease_lost = true;
+  robot_->lease_held_elsewhere = true;
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_FAILED);
+  EXPECT_EQ(e.failure_reason(), "lease lost");
+  EXPECT_EQ(robot_->reacquires, 1);
+  EXPECT_EQ(e.stops_size(), 0);
 }
 
 TEST_F(EpisodeRunnerTest, WithoutReasoningTheSearchGoesOnOnUniformProbabilities) {

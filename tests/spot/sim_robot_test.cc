@@ -147,6 +147,12 @@ TEST(SimRobotTest, AuthAndLeases) {
   EXPECT_EQ(robot->CheckLease(forged), LeaseCheck::kWrongEpoch);
   EXPECT_EQ(robot->ReturnLease(*taken), LeaseCheck::kOk);
   EXPECT_EQ(robot->CheckLease(*taken), LeaseCheck::kRevoked);
+  // One epoch for the lease service's lifetime; a lease acquired again is newer than every old one.
+  absl::StatusOr<SimLease> again = robot->AcquireLease("body", "client-a", false);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->epoch, lease->epoch);
+  EXPECT_GT(again->sequence.front(), taken->sequence.front());
+  EXPECT_EQ(robot->CheckLease(*taken), LeaseCheck::kOlder);
   EXPECT_EQ(robot->AcquireLease("arm", "x", false).status().code(),
             absl::StatusCode::kInvalidArgument);
 }

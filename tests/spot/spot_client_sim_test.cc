@@ -216,6 +216,70 @@ TEST_F(SpotClientSimTest, InjectedFaultsSurfaceAsStatuses) {
   EXPECT_TRUE(robot->Disconnect().ok());
 }
 
+TEST_F(SpotClientSimTest, ErrorsCarryTheirKindAsTheRobotReportsIt) {
+  std::unique_ptr<Robot> robot = MakeGrpcRobot(Config());
+  ASSERT_TRUE(robot->Connect().ok());
+  ASSERT_TRUE(robot->PowerOnAndStand().ok());
+  v1::SetFaultsRequest faults;
+  faults.set_navigation_failure_rate(1.0);
+  faults.set_image_error_rate(1.0);
+  SetFaults(faults);
+  EXPECT_EQ(RobotErrorOf(robot->NavigateTo("ts2", nullptr)), RobotError::kStuck);
+  EXPECT_EQ(RobotErrorOf(robot->Capture().status()), RobotError::kUnavailable);
+  EXPECT_EQ(RobotErrorOf(robot->NavigateTo("no-such-waypoint", nullptr)), RobotError::kNoRoute);
+  // The robot answers an estop with ROBOT_IMPAIRED or NOT_POWERED_ON; the client asks the estop
+  // service why, and says "estopped".
+  v1::SetFaultsRequest estop;
+  estop.set_estop(true);
+  SetFaults(estop);
+  const absl::Status navigation = robot->NavigateTo("ts2", nullptr);
+  EXPECT_EQ(RobotErrorOf(navigation), RobotError::kEstopped) << navigation;
+  EXPECT_THAT(std::string(navigation.message()), HasSubstr("ESTOP_LEVEL_CUT"));
+  EXPECT_EQ(RobotErrorOf(robot->WalkTo({0, 0, 0})), RobotError::kEstopped);
+  EXPECT_EQ(RobotErrorOf(robot->PowerOnAndStand()), RobotError::kEstopped);
+  absl::StatusOr<RobotStatus> status = robot->Status();
+  ASSERT_TRUE(status.ok());
+  EXPECT_TRUE(status->estopped);
+}
+
+TEST_F(SpotClientSimTest, ALostLeaseIsTakenAgainAndConnectingTwiceIsSafe) {
+  std::unique_ptr<Robot> robot = MakeGrpcRobot(Config());
+  ASSERT_TRUE(robot->Connect().ok());
+  ASSERT_TRUE(robot->PowerOnAndStand().ok());
+  v1::SetFaultsRequest revoke;
+  revoke.set_revoke_lease(true);
+  SetFaults(revoke);
+  EXPECT_EQ(RobotErrorOf(robot->NavigateTo("ts2", nullptr)), RobotError::kLeaseLost);
+  ASSERT_TRUE(robot->Reacquire().ok());
+  absl::StatusOr<RobotStatus> status = robot->Status();
+  ASSERT_TRUE(status.ok());
+  EXPECT_TRUE(status->lease_problem.empty()) << status->lease_problem;
+  EXPECT_TRUE(robot->NavigateTo("ts2", nullptr).ok());
+  // A second Connect starts the session over (it used to abort the process: the keep-alive thread
+  // was assigned while still running).
+  SetFaults(revoke);
+  ASSERT_TRUE(robot->Connect().ok());
+  EXPECT_TRUE(robot->NavigateTo("hs4", nullptr).ok());
+  EXPECT_TRUE(robot->Disconnect().ok());
+}
+
+TEST_F(SpotClientSimTest, ALeaseAnotherClientHoldsIsNotTaken) {
+  std::unique_ptr<Robot> robot = MakeGrpcRobot(Config());
+  ASSERT_TRUE(robot->Connect().ok());
+  v1::SetFaultsRequest revoke;
+  revoke.set_revoke_lease(true);
+  SetFaults(revoke);
+  RobotConfig other_config = Config();
+  other_config.client_name = "tablet-teleop";
+  std::unique_ptr<Robot> other = MakeGrpcRobot(other_config);
+  ASSERT_TRUE(other->Connect().ok());
+  const absl::Status again = robot->Reacquire();
+  EXPECT_EQ(RobotErrorOf(again), RobotError::kLeaseLost);
+  EXPECT_THAT(std::string(again.message()), HasSubstr("STATUS_RESOURCE_ALREADY_CLAIMED"));
+  EXPECT_THAT(std::string(again.message()), HasSubstr("tablet-teleop"));
+  EXPECT_TRUE(other->Disconnect().ok());
+}
+
 TEST(SpotClientTlsTest, TheSameClientWorksOverTlsWithTheGeneratedCertificates) {
   const std::string dir = absl::StrCat(::testing::TempDir(), "/sim-certs");
   testing::CommandResult made = testing::RunCommand(

@@ -5,11 +5,11 @@
 #include <memory>
 #include <set>
 
-#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
+#include "common/spot_client/robot_error.h"
 #include "google/protobuf/util/time_util.h"
 #include "services/planning/core/planner.h"
 
@@ -18,8 +18,21 @@ namespace {
 
 using google::protobuf::util::TimeUtil;
 
-bool IsEstop(const absl::Status& s) { return absl::StrContains(s.message(), "estop"); }
-bool IsLeaseLoss(const absl::Status& s) { return absl::StrContains(s.message(), "lease"); }
+// The failure reason of an episode the robot cannot go on with, or nullopt when it can.
+std::optional<std::string> RobotStopReason(const absl::Status& s) {
+  const std::optional<spot::RobotError> kind = spot::RobotErrorOf(s);
+  if (!kind.has_value() || !spot::StopsAllMotion(*kind)) return std::nullopt;
+  switch (*kind) {
+    case spot::RobotError::kEstopped:
+      return "estopped";
+    case spot::RobotError::kLeaseLost:
+      return "lease lost";
+    case spot::RobotError::kNotPowered:
+      return "motors off";
+    default:
+      return std::string(spot::RobotErrorName(*kind));
+  }
+}
 
 }  // namespace
 
@@ -82,6 +95,12 @@ EpisodeRunner::Step EpisodeRunner::Finish(v1::EpisodeState state, const std::str
   episode_.set_failure_reason(reason);
   Emit(state, message, [&](v1::EpisodeEvent* e) { e->set_failure_reason(reason); });
   return Step::kDone;
+}
+
+std::optional<EpisodeRunner::Step> EpisodeRunner::EndIfRobotStopped(const absl::Status& status) {
+  std::optional<std::string> reason = RobotStopReason(status);
+  if (!reason.has_value()) return std::nullopt;
+  return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat(*reason, ": ", status.message()), *reason);
 }
 
 EpisodeRunner::Step EpisodeRunner::Reason() {
@@ -251,7 +270,13 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
     for (const geometry::Vec3& aim : aims) {
       for (double offset : config_.scan_yaw_offsets) {
         if (cancelled_.load()) return pipeline.Drain(capture_out);
-        if (absl::Status s = deps_.robot->LookAt(aim, offset); !s.ok()) continue;
+        if (absl::Status s = deps_.robot->LookAt(aim, offset); !s.ok()) {
+          if (RobotStopReason(s).has_value()) {
+            robot_stopped_ = s;
+            return pipeline.Drain(capture_out);
+          }
+          continue;
+        }
         absl::StatusOr<v1::DetectRequest> capture = deps_.robot->Capture();
         if (!capture.ok()) {
           result->set_skip_reason(absl::StrCat("a capture failed: ", capture.status().message()));
@@ -288,7 +313,13 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
       const double a = away + side;
       const geometry::Vec3 viewpoint = {object.x + config_.side_view_distance_m * std::cos(a),
                                         object.y + config_.side_view_distance_m * std::sin(a), 0};
-      if (!deps_.robot->WalkNear(viewpoint, 0.0).ok()) continue;
+      if (absl::Status s = deps_.robot->WalkNear(viewpoint, 0.0); !s.ok()) {
+        if (RobotStopReason(s).has_value()) {
+          robot_stopped_ = s;
+          return std::nullopt;
+        }
+        continue;
+      }
       if (std::optional<v1::Detection> d = look(object)) return d;
       if (std::optional<v1::Detection> d = pipeline.Drain(capture_out)) return d;
     }
@@ -455,15 +486,8 @@ EpisodeRunner::Step EpisodeRunner::Navigate() {
        absl::StrFormat("to stop %d of %d: %s (p = %.2f)", stop_index_, stop_count_,
                        visit_.waypoint_id, visit_.probability));
   absl::Status moved = deps_.robot->NavigateTo(visit_.waypoint_id);
-  if (!moved.ok() && IsLeaseLoss(moved)) {
-    // Take the lease again once; a robot someone else has taken over is not ours to drive.
-    if (absl::Status again = deps_.robot->robot().Connect(); again.ok())
-      moved = deps_.robot->NavigateTo(visit_.waypoint_id);
-    if (!moved.ok()) return Failed(absl::StrCat("lease lost: ", moved.message()));
-  }
   if (!moved.ok()) {
-    if (IsEstop(moved))
-      return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("estop: ", moved.message()), "estop");
+    if (std::optional<Step> end = EndIfRobotStopped(moved)) return *end;
     ++skipped_;
     stop_.set_skipped(true);
     stop_.set_skip_reason(absl::StrCat("navigation failed twice: ", moved.message()));
@@ -490,6 +514,13 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   found_ =
       Scan(visit_.waypoint_id, {visit_.from_waypoint, visit_.side_views}, &stop_, &found_view_);
   stop_.set_found(found_.has_value());
+  if (!found_.has_value() && !robot_stopped_.ok()) {
+    // Not searched: the robot stopped looking.
+    stop_.set_skipped(true);
+    stop_.set_skip_reason(std::string(robot_stopped_.message()));
+    CloseStop();
+    return *EndIfRobotStopped(robot_stopped_);
+  }
   CloseStop();
   if (!found_.has_value()) {
     if (absl::Status s = policy_->SearchedInVain(visit_); !s.ok())
@@ -525,8 +556,7 @@ EpisodeRunner::Step EpisodeRunner::Approach() {
                        found_position_.y));
   if (absl::Status s = deps_.robot->WalkNear(found_position_, config_.approach_standoff_m);
       !s.ok()) {
-    if (IsEstop(s))
-      return Finish(v1::EPISODE_STATE_FAILED, absl::StrCat("estop: ", s.message()), "estop");
+    if (std::optional<Step> end = EndIfRobotStopped(s)) return *end;
     return Finish(v1::EPISODE_STATE_FAILED,
                   absl::StrCat(outcome_, ", but could not walk up to it: ", s.message()),
                   absl::StrCat("approach failed: ", s.message()));
@@ -564,6 +594,7 @@ EpisodeRunner::Step EpisodeRunner::GraspTarget() {
     absl::StatusOr<v1::SegmentAndGraspResponse> grasp = deps_.perception->SegmentAndGrasp(g);
     if (grasp.ok() && grasp->grasp_found()) {
       absl::Status picked = deps_.robot->Grasp(grasp->grasp().pixel_x(), grasp->grasp().pixel_y());
+      if (std::optional<Step> end = EndIfRobotStopped(picked)) return *end;
       episode_.set_grasped(picked.ok());
       grasp_note = picked.ok() ? "grasped" : absl::StrCat("the grasp failed: ", picked.message());
     } else {
@@ -584,6 +615,7 @@ EpisodeRunner::Step EpisodeRunner::ReturnToStart() {
              &v1::FindObjectRequest::return_to_start)) {
     Emit(v1::EPISODE_STATE_RETURNING, absl::StrCat("returning to ", episode_.start_waypoint_id()));
     if (absl::Status s = deps_.robot->NavigateTo(episode_.start_waypoint_id()); !s.ok()) {
+      if (std::optional<Step> end = EndIfRobotStopped(s)) return *end;
       return Finish(v1::EPISODE_STATE_FAILED,
                     absl::StrCat(outcome_, ", but could not return: ", s.message()),
                     absl::StrCat("return failed: ", s.message()));
@@ -597,6 +629,7 @@ EpisodeRunner::Step EpisodeRunner::ReturnToStart() {
 v1::Episode EpisodeRunner::Run(v1::Episode episode) {
   episode_ = std::move(episode);
   start_distance_ = deps_.robot->distance_walked();
+  deps_.robot->AllowLeaseRetakes(1);
   v1::FindObjectRequest& req = *episode_.mutable_request();
   if (req.method().empty()) req.set_method(planning::kDefaultObjective);
   Step step = Step::kReason;

@@ -123,6 +123,9 @@ class EpisodeRunner {
     return Finish(v1::EPISODE_STATE_FAILED, message, message);
   }
   Step NotFound();
+  // FAILED when the robot cannot move any more (estopped, lease lost for good, motors off), with
+  // that as the reason; nullopt for a failure the search can go on after.
+  std::optional<Step> EndIfRobotStopped(const absl::Status& status);
   // The stop is over (searched or skipped): its odometer and clock, and onto the episode.
   void CloseStop();
 
@@ -162,6 +165,8 @@ class EpisodeRunner {
   absl::Time stop_started_;
   std::optional<v1::Detection> found_;
   v1::DetectRequest found_view_;
+  // Set when a look at a stop failed because the robot cannot move any more.
+  absl::Status robot_stopped_;
   std::string found_waypoint_;
   geometry::Vec3 found_position_{};
   std::string outcome_;

@@ -3,10 +3,10 @@
 #include <cmath>
 #include <set>
 
-#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "common/geometry/pose_v1.h"
+#include "common/spot_client/robot_error.h"
 #include "google/protobuf/util/time_util.h"
 
 namespace losae::orchestrator {
@@ -94,7 +94,7 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
     event.set_waypoint_count(static_cast<int>(order.size()));
     event.set_waypoint_id(waypoint);
     if (absl::Status s = robot.NavigateTo(waypoint); !s.ok()) {
-      if (absl::StrContains(s.message(), "estop")) return s;
+      if (spot::StopsAllMotion(*spot::RobotErrorOf(s))) return s;
       event.set_message(
           absl::StrCat("could not reach ", waypoint, ": ", s.message(), " (skipped)"));
       event.set_distance_walked(robot.distance_walked() - start_distance);

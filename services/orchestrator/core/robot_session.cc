@@ -4,9 +4,10 @@
 #include <cmath>
 #include <limits>
 
-#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "common/geometry/pose_v1.h"
+#include "common/logging/log.h"
+#include "common/spot_client/robot_error.h"
 
 namespace losae::orchestrator {
 namespace {
@@ -144,13 +145,13 @@ absl::Status RobotSession::NavigateTo(const std::string& waypoint_id) {
     absl::StatusOr<geometry::Vec3> here = Position();
     if (!here.ok()) return here.status();
     const Path path = PlannedPath(*here, *goal);
-    last = robot_->NavigateTo(waypoint_id, [](const spot::NavigationProgress&) {});
+    last = Moving(
+        [&] { return robot_->NavigateTo(waypoint_id, [](const spot::NavigationProgress&) {}); });
     absl::StatusOr<geometry::Vec3> end = Position();
     if (end.ok()) distance_walked_ += last.ok() ? path.cumulative.back() : Walked(path, *end);
     if (last.ok()) return last;
     // Not worth a second try: the robot cannot move at all.
-    if (absl::StrContains(last.message(), "estop") || absl::StrContains(last.message(), "lease"))
-      return last;
+    if (spot::StopsAllMotion(*spot::RobotErrorOf(last))) return last;
   }
   return last;
 }
@@ -163,7 +164,7 @@ absl::Status RobotSession::WalkNear(const geometry::Vec3& target, double standof
   if (d <= standoff_m) return absl::OkStatus();
   const spot::Pose2 goal = {target.x - standoff_m * std::cos(yaw),
                             target.y - standoff_m * std::sin(yaw), yaw};
-  absl::Status status = robot_->WalkTo(goal);
+  absl::Status status = Moving([&] { return robot_->WalkTo(goal); });
   absl::StatusOr<geometry::Vec3> end = Position();
   if (end.ok()) distance_walked_ += std::min(Hypot2(*here, *end), d);  // a straight walk
   return status;
@@ -172,7 +173,8 @@ absl::Status RobotSession::WalkNear(const geometry::Vec3& target, double standof
 absl::Status RobotSession::TurnTo(double yaw) {
   absl::StatusOr<spot::RobotStatus> status = robot_->Status();
   if (!status.ok()) return status.status();
-  return robot_->WalkTo({status->odom_pose.x, status->odom_pose.y, yaw});
+  const spot::Pose2 goal = {status->odom_pose.x, status->odom_pose.y, yaw};
+  return Moving([&] { return robot_->WalkTo(goal); });
 }
 
 absl::Status RobotSession::SetHand(const geometry::Vec3& hand, double yaw_in_body, double pitch) {
@@ -182,8 +184,9 @@ absl::Status RobotSession::SetHand(const geometry::Vec3& hand, double yaw_in_bod
   const geometry::Vec3 x = {cp * cy, cp * sy, -sp};
   const geometry::Vec3 y = {-sy, cy, 0};
   const geometry::Vec3 z = {x.y * y.z - x.z * y.y, x.z * y.x - x.x * y.z, x.x * y.y - x.y * y.x};
-  return robot_->SetHandPose(
-      geometry::Se3::FromMatrix(hand, {x.x, y.x, z.x, x.y, y.y, z.y, x.z, y.z, z.z}));
+  const geometry::Se3 body_T_hand =
+      geometry::Se3::FromMatrix(hand, {x.x, y.x, z.x, x.y, y.y, z.y, x.z, y.z, z.z});
+  return Moving([&] { return robot_->SetHandPose(body_T_hand); });
 }
 
 absl::Status RobotSession::LookAlong(double body_yaw, double pitch) {
@@ -235,7 +238,31 @@ absl::StatusOr<v1::DetectRequest> RobotSession::Capture() {
   return request;
 }
 
-absl::Status RobotSession::Grasp(double u, double v) { return robot_->GraspAtPixel(u, v); }
-absl::Status RobotSession::Stow() { return robot_->Stow(); }
+absl::Status RobotSession::Grasp(double u, double v) {
+  return Moving([&] { return robot_->GraspAtPixel(u, v); });
+}
+
+absl::Status RobotSession::Stow() {
+  return Moving([&] { return robot_->Stow(); });
+}
+
+absl::Status RobotSession::Moving(const std::function<absl::Status()>& motion) {
+  absl::Status status = motion();
+  if (!spot::IsRobotError(status, spot::RobotError::kLeaseLost) || lease_retakes_left_ <= 0)
+    return status;
+  --lease_retakes_left_;
+  log::Warning("the body lease was lost; taking it again", {{"error", status}});
+  if (absl::Status taken = robot_->Reacquire(); !taken.ok()) {
+    return spot::MakeRobotError(spot::RobotError::kLeaseLost,
+                                absl::StrCat(status.message(), "; taking it again failed: ",
+                                             taken.message()));
+  }
+  absl::StatusOr<spot::RobotStatus> now = robot_->Status();
+  if (!now.ok()) return now.status();
+  if (!now->motors_on) {
+    if (absl::Status stood = robot_->PowerOnAndStand(); !stood.ok()) return stood;
+  }
+  return motion();
+}
 
 }  // namespace losae::orchestrator

@@ -6,6 +6,7 @@
 #ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_ROBOT_SESSION_H_
 #define LOSAE_SERVICES_ORCHESTRATOR_CORE_ROBOT_SESSION_H_
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -71,6 +72,11 @@ class RobotSession {
   absl::Status Grasp(double u, double v);
   absl::Status Stow();
 
+  // The next motions may take a lost lease back this many times in all (the orchestrator allows
+  // one per episode): the lease is acquired again, the robot stood up if it lost power, and the
+  // motion repeated. A lease someone else holds is not taken.
+  void AllowLeaseRetakes(int times) { lease_retakes_left_ = times; }
+
   spot::Robot& robot() { return *robot_; }
 
  private:
@@ -85,6 +91,7 @@ class RobotSession {
   Path PlannedPath(const geometry::Vec3& here, int goal) const;
   static double Walked(const Path& path, const geometry::Vec3& end);
   absl::Status SetHand(const geometry::Vec3& hand, double yaw_in_body, double pitch);
+  absl::Status Moving(const std::function<absl::Status()>& motion);
 
   std::unique_ptr<spot::Robot> robot_;
   RobotSessionConfig config_;
@@ -92,6 +99,7 @@ class RobotSession {
   v1::WaypointGraph graph_proto_;
   std::map<std::string, std::vector<std::string>> rooms_;
   double distance_walked_ = 0;
+  int lease_retakes_left_ = 0;
 };
 
 }  // namespace losae::orchestrator

@@ -37,6 +37,7 @@ absl::Status SimConfig::Validate() const {
 absl::StatusOr<std::unique_ptr<SimRobot>> SimRobot::Create(world::World world, SimConfig config) {
   if (absl::Status status = config.Validate(); !status.ok()) return status;
   std::unique_ptr<SimRobot> robot(new SimRobot());
+  robot->lease_epoch_ = absl::StrCat("sim-epoch-", absl::ToUnixMicros(absl::Now()));
   robot->config_ = std::move(config);
   absl::Status status = robot->Reset(std::move(world), robot->config_.seed, "");
   if (!status.ok()) return status;
@@ -186,18 +187,15 @@ absl::StatusOr<SimLease> SimRobot::AcquireLease(const std::string& resource,
   }
   const absl::Time now = absl::Now();
   if (lease_.has_value() && now - lease_retained_ > config_.lease_timeout) lease_.reset();
+  // As the robot's lease service: an active lease held by another client is refused (TakeLease
+  // takes it anyway); one epoch for the service's lifetime, every new lease a higher sequence.
   if (lease_.has_value() && !take && lease_->owner != client) {
     return absl::AlreadyExistsError(absl::StrCat("the body lease is held by ", lease_->owner));
   }
   SimLease lease;
   lease.resource = resource;
-  if (lease_.has_value() && take) {
-    lease.epoch = lease_->epoch;
-    lease.sequence = {lease_->sequence.front() + 1};
-  } else {
-    lease.epoch = absl::StrCat("sim-epoch-", ++lease_epoch_counter_);
-    lease.sequence = {1};
-  }
+  lease.epoch = lease_epoch_;
+  lease.sequence = {++lease_sequence_};
   lease.owner = client;
   lease_ = lease;
   lease_retained_ = now;

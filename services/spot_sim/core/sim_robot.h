@@ -201,7 +201,9 @@ class SimRobot {
   std::map<std::string, absl::Time> tokens_;
   std::optional<SimLease> lease_;
   absl::Time lease_retained_;
-  uint64_t lease_epoch_counter_ = 0;
+  // One epoch per simulator process, like a lease service per boot.
+  std::string lease_epoch_;
+  uint32_t lease_sequence_ = 0;
   uint32_t next_command_ = 1;
   std::optional<Motion> motion_;
   std::map<uint32_t, Motion> finished_motions_;

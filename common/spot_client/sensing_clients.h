@@ -1,0 +1,54 @@
+// The Spot clients that only read and take no lease: image (the hand camera's RGB-D), robot state
+// (power, odometry) and estop status. Internal to common/spot_client.
+#ifndef LOSAE_COMMON_SPOT_CLIENT_SENSING_CLIENTS_H_
+#define LOSAE_COMMON_SPOT_CLIENT_SENSING_CLIENTS_H_
+
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "bosdyn/api/image.pb.h"
+#include "common/spot_client/robot.h"
+#include "common/spot_client/spot_connection.h"
+
+namespace losae::spot {
+
+class ImageClient {
+ public:
+  explicit ImageClient(SpotConnection* connection) : connection_(connection) {}
+  struct HandCapture {
+    CameraImage image;
+    bosdyn::api::ImageResponse color;  // as the robot sent it, for a grasp at one of its pixels
+  };
+  absl::StatusOr<HandCapture> CaptureHand();
+
+ private:
+  SpotConnection* connection_;
+};
+
+class RobotStateClient {
+ public:
+  explicit RobotStateClient(SpotConnection* connection) : connection_(connection) {}
+  struct State {
+    bool motors_on = false;
+    Pose2 odom_pose;
+  };
+  absl::StatusOr<State> Get();
+
+ private:
+  SpotConnection* connection_;
+};
+
+class EstopClient {
+ public:
+  explicit EstopClient(SpotConnection* connection) : connection_(connection) {}
+  // OK when no estop is engaged; a kEstopped error naming the stop level otherwise.
+  absl::Status CheckNotStopped();
+
+ private:
+  SpotConnection* connection_;
+};
+
+}  // namespace losae::spot
+
+#endif  // LOSAE_COMMON_SPOT_CLIENT_SENSING_CLIENTS_H_
