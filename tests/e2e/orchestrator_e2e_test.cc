@@ -161,6 +161,29 @@ class StackTest : public ::testing::Test {
     return request;
   }
 
+  // Runs a search and injects `fault` once the robot is on its way to the first stop.
+  static Run FindWithFaultOnTheWay(const v1::FindObjectRequest& request,
+                                       const v1::SetFaultsRequest& fault) {
+    Run run;
+    auto context = Context();
+    auto reader = stub_->FindObject(context.get(), request);
+    v1::EpisodeEvent event;
+    bool injected = false;
+    while (reader->Read(&event)) {
+      run.events.push_back(event);
+      if (!injected && event.state() == v1::EPISODE_STATE_NAVIGATING) {
+        auto fault_context = Context();
+        v1::SetFaultsResponse response;
+        EXPECT_TRUE(sim_stub_->SetFaults(fault_context.get(), fault, &response).ok());
+        injected = true;
+      }
+    }
+    run.status = reader->Finish();
+    EXPECT_TRUE(injected);
+    if (!run.events.empty()) run.episode = GetEpisode(run.events.back().episode_id());
+    return run;
+  }
+
   static std::string* dir_;
   static testing::RunningService *sim_, *planning_, *reasoning_, *perception_, *orchestrator_;
   static v1::SearchOrchestrator::Stub* stub_;
@@ -378,6 +401,37 @@ TEST_F(StackTest, G_NavigationFaultsStillEndTheEpisode) {
       << v1::EpisodeState_Name(run.episode.state());
   EXPECT_LT(absl::Now() - start, absl::Seconds(60));
   SetFaults(0, 0);
+}
+
+TEST_F(StackTest, G1_ALeaseLostMidEpisodeIsTakenAgainAndTheSearchFinishes) {
+  v1::SetFaultsRequest revoke;
+  revoke.set_revoke_lease(true);
+  revoke.set_added_latency_ms(20);  // the fault lands while the robot walks
+  const Run run = FindWithFaultOnTheWay(Quick("bucket"), revoke);
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
+  EXPECT_TRUE(run.episode.found());
+  // The orchestrator took the lease again, and is alive (it used to abort here, exit code 134).
+  EXPECT_THAT(orchestrator_->process.Output(), HasSubstr("taking it again"));
+  EXPECT_FALSE(orchestrator_->process.WaitExit(absl::Milliseconds(1)).has_value());
+  SetFaults(0, 0);
+}
+
+TEST_F(StackTest, G2_AnEstopMidEpisodeFailsItAsEstopped) {
+  v1::SetFaultsRequest estop;
+  estop.set_estop(true);
+  estop.set_added_latency_ms(20);
+  const Run run = FindWithFaultOnTheWay(Quick("bucket"), estop);
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_FAILED) << run.events.back().message();
+  EXPECT_EQ(run.episode.failure_reason(), "estopped");
+  EXPECT_THAT(run.events.back().message(), HasSubstr("ESTOP_LEVEL_CUT"));
+  for (const v1::StopResult& stop : run.episode.stops()) EXPECT_FALSE(stop.found());
+  // Released: the next search powers the robot on again and finds the bucket.
+  SetFaults(0, 0);
+  const Run after = Find(Quick("bucket"));
+  ASSERT_TRUE(after.status.ok()) << after.status.error_message();
+  EXPECT_EQ(after.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << after.events.back().message();
 }
 
 TEST_F(StackTest, H_BadTargetsAreInvalid) {
