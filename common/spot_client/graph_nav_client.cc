@@ -67,7 +67,7 @@ absl::Status GraphNavClient::NavigateTo(
                         absl::StrCat("navigation to ", waypoint_id, " timed out"));
 }
 
-absl::StatusOr<std::string> GraphNavClient::LocalizedWaypoint() {
+absl::StatusOr<GraphNavClient::Localization> GraphNavClient::GetLocalization() {
   gn::GetLocalizationStateResponse state;
   if (absl::Status status = connection_->Call(
           "graph-nav-service", &gn::GraphNavService::Stub::GetLocalizationState,
@@ -75,15 +75,25 @@ absl::StatusOr<std::string> GraphNavClient::LocalizedWaypoint() {
       !status.ok()) {
     return status;
   }
-  return state.localization().waypoint_id();
+  Localization localization;
+  localization.waypoint_id = state.localization().waypoint_id();
+  if (state.localization().has_seed_tform_body())
+    localization.seed_T_body = PoseFromProto(state.localization().seed_tform_body());
+  if (absl::StatusOr<Se3> odom_T_body = FrameTreeTransform(
+          state.robot_kinematics().transforms_snapshot(), "odom", "body");
+      odom_T_body.ok()) {
+    localization.odom_T_body = *odom_T_body;
+  }
+  return localization;
 }
 
-absl::Status GraphNavClient::EnsureLocalized() {
-  absl::StatusOr<std::string> here = LocalizedWaypoint();
+absl::Status GraphNavClient::EnsureLocalized(const Se3& odom_T_body) {
+  absl::StatusOr<Localization> here = GetLocalization();
   if (!here.ok()) return here.status();
-  if (!here->empty()) return absl::OkStatus();
+  if (!here->waypoint_id.empty()) return absl::OkStatus();
   gn::SetLocalizationRequest request;
   request.set_fiducial_init(gn::SetLocalizationRequest::FIDUCIAL_INIT_NEAREST);
+  PoseToProto(odom_T_body, request.mutable_ko_tform_body());
   gn::SetLocalizationResponse response;
   if (absl::Status status =
           connection_->Call("graph-nav-service", &gn::GraphNavService::Stub::SetLocalization,
@@ -91,7 +101,11 @@ absl::Status GraphNavClient::EnsureLocalized() {
       !status.ok()) {
     return status;
   }
-  return FromSetLocalization(response.status());
+  absl::Status status = FromSetLocalization(response.status());
+  if (!status.ok() && !response.error_report().empty())
+    return MakeRobotError(*RobotErrorOf(status),
+                          absl::StrCat(status.message(), ": ", response.error_report()));
+  return status;
 }
 
 absl::StatusOr<RobotMap> GraphNavClient::DownloadMap() {

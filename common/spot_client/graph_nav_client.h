@@ -4,10 +4,12 @@
 #define LOSAE_COMMON_SPOT_CLIENT_GRAPH_NAV_CLIENT_H_
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "common/geometry/se3.h"
 #include "common/spot_client/robot.h"
 #include "common/spot_client/session_clients.h"
 #include "common/spot_client/spot_connection.h"
@@ -21,10 +23,16 @@ class GraphNavClient {
 
   absl::Status NavigateTo(const std::string& waypoint_id,
                           const std::function<void(const NavigationProgress&)>& progress);
-  // The waypoint GraphNav localizes the robot at; empty when it is not localized.
-  absl::StatusOr<std::string> LocalizedWaypoint();
-  // Localizes at the nearest fiducial unless GraphNav already knows where the robot is.
-  absl::Status EnsureLocalized();
+  struct Localization {
+    std::string waypoint_id;  // empty when not localized
+    std::optional<geometry::Se3> seed_T_body;
+    // Odometry at the same instant (robot_kinematics), so the two frames can be related.
+    std::optional<geometry::Se3> odom_T_body;
+  };
+  absl::StatusOr<Localization> GetLocalization();
+  // Localizes at the nearest fiducial, tied to odometry's `odom_T_body` of now, unless GraphNav
+  // already knows where the robot is.
+  absl::Status EnsureLocalized(const geometry::Se3& odom_T_body);
   absl::StatusOr<RobotMap> DownloadMap();
 
  private:

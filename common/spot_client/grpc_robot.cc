@@ -90,7 +90,10 @@ class GrpcRobot final : public Robot {
     if (absl::Status status = lease_->Acquire(); !status.ok()) return status;
     auth_->StartRefreshing();
     time_->StartResyncing();
-    return graph_nav_->EnsureLocalized();
+    absl::StatusOr<RobotStateClient::State> state = state_->Get();
+    if (!state.ok()) return state.status();
+    const Pose2& odom = state->odom_pose;
+    return graph_nav_->EnsureLocalized(Se3::FromYaw(odom.x, odom.y, 0, odom.yaw));
   }
 
   absl::Status Reacquire() override {
@@ -134,12 +137,21 @@ class GrpcRobot final : public Robot {
     if (absl::Status status = Connected(); !status.ok()) return status;
     absl::StatusOr<RobotStateClient::State> state = state_->Get();
     if (!state.ok()) return state.status();
-    absl::StatusOr<std::string> waypoint = graph_nav_->LocalizedWaypoint();
-    if (!waypoint.ok()) return waypoint.status();
+    absl::StatusOr<GraphNavClient::Localization> localization = graph_nav_->GetLocalization();
+    if (!localization.ok()) return localization.status();
     RobotStatus status;
     status.motors_on = state->motors_on;
     status.odom_pose = state->odom_pose;
-    status.waypoint_id = *waypoint;
+    status.waypoint_id = localization->waypoint_id;
+    status.localized = !localization->waypoint_id.empty() && localization->seed_T_body.has_value();
+    if (localization->seed_T_body.has_value()) {
+      const Se3& seed_T_body = *localization->seed_T_body;
+      status.map_pose = {seed_T_body.t.x, seed_T_body.t.y, seed_T_body.Yaw()};
+    }
+    if (localization->odom_T_body.has_value()) {
+      const Se3& odom_T_body = *localization->odom_T_body;
+      status.odom_pose = {odom_T_body.t.x, odom_T_body.t.y, odom_T_body.Yaw()};
+    }
     status.estopped = IsRobotError(estop_->CheckNotStopped(), RobotError::kEstopped);
     status.lease_problem = std::string(lease_->Problem().message());
     return status;

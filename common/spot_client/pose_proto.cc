@@ -1,5 +1,7 @@
 #include "common/spot_client/pose_proto.h"
 
+#include "absl/strings/str_cat.h"
+
 namespace losae::spot {
 
 geometry::Se3 PoseFromProto(const bosdyn::api::SE3Pose& pose) {
@@ -17,6 +19,29 @@ void PoseToProto(const geometry::Se3& pose, bosdyn::api::SE3Pose* out) {
   out->mutable_rotation()->set_x(pose.q.x);
   out->mutable_rotation()->set_y(pose.q.y);
   out->mutable_rotation()->set_z(pose.q.z);
+}
+
+absl::StatusOr<geometry::Se3> FrameTreeTransform(const bosdyn::api::FrameTreeSnapshot& tree,
+                                                 const std::string& a, const std::string& b) {
+  auto to_root = [&](const std::string& frame) -> absl::StatusOr<geometry::Se3> {
+    geometry::Se3 root_T_frame;
+    std::string current = frame;
+    for (int depth = 0; depth < 64; ++depth) {
+      auto it = tree.child_to_parent_edge_map().find(current);
+      if (it == tree.child_to_parent_edge_map().end()) {
+        return absl::NotFoundError(absl::StrCat("frame \"", current, "\" is not in the snapshot"));
+      }
+      if (it->second.parent_frame_name().empty()) return root_T_frame;
+      root_T_frame = PoseFromProto(it->second.parent_tform_child()) * root_T_frame;
+      current = it->second.parent_frame_name();
+    }
+    return absl::DataLossError("frame tree has a cycle");
+  };
+  absl::StatusOr<geometry::Se3> root_T_a = to_root(a);
+  if (!root_T_a.ok()) return root_T_a.status();
+  absl::StatusOr<geometry::Se3> root_T_b = to_root(b);
+  if (!root_T_b.ok()) return root_T_b.status();
+  return root_T_a->Inverse() * *root_T_b;
 }
 
 }  // namespace losae::spot

@@ -52,8 +52,13 @@ struct Pose2 {
 struct RobotStatus {
   bool motors_on = false;
   bool estopped = false;
-  std::string waypoint_id;  // where GraphNav localizes the robot
-  Pose2 odom_pose;          // body in the odom frame
+  // Where GraphNav localizes the robot on its map: the nearest waypoint, and the body in the map's
+  // seed frame. GraphNav localizes against the map, so this does not drift; odometry does, and its
+  // frame starts wherever the robot booted.
+  bool localized = false;
+  std::string waypoint_id;
+  Pose2 map_pose;
+  Pose2 odom_pose;  // body in the odom frame, at the same time
   // Empty while the lease is held; otherwise why it was lost.
   std::string lease_problem;
 };
@@ -95,15 +100,16 @@ struct RobotMap {
 class Robot {
  public:
   virtual ~Robot() = default;
-  // Auth, directory, time sync, lease (kept alive in the background), localization. May be called
-  // again to start the session over.
+  // Auth, directory, time sync, lease (kept alive in the background), and localization at the
+  // nearest fiducial unless GraphNav is localized already. May be called again to start over.
   virtual absl::Status Connect() = 0;
   // Takes the body lease again after it was lost (refused while another client holds it).
   virtual absl::Status Reacquire() = 0;
   virtual absl::Status PowerOnAndStand() = 0;
   virtual absl::Status NavigateTo(const std::string& waypoint_id,
                                   const std::function<void(const NavigationProgress&)>& progress) = 0;
-  // Straight to a pose in the odom frame (e.g. within reach of an object).
+  // Straight to a pose in the odom frame (e.g. within reach of an object): convert from the map
+  // with a Status() taken just before, as odometry drifts.
   virtual absl::Status WalkTo(const Pose2& goal) = 0;
   virtual absl::StatusOr<RobotStatus> Status() = 0;
   virtual absl::StatusOr<RobotMap> DownloadMap() = 0;

@@ -18,30 +18,6 @@ namespace {
 constexpr char kColorSource[] = "hand_color_image";
 constexpr char kDepthSource[] = "hand_depth_in_hand_color_frame";
 
-// a_T_b from a frame tree snapshot (frames linked to their parents up to the root).
-absl::StatusOr<Se3> Transform(const api::FrameTreeSnapshot& tree, const std::string& a,
-                              const std::string& b) {
-  auto to_root = [&](const std::string& frame) -> absl::StatusOr<Se3> {
-    Se3 root_T_frame;
-    std::string current = frame;
-    for (int depth = 0; depth < 64; ++depth) {
-      auto it = tree.child_to_parent_edge_map().find(current);
-      if (it == tree.child_to_parent_edge_map().end()) {
-        return absl::NotFoundError(absl::StrCat("frame \"", current, "\" is not in the snapshot"));
-      }
-      if (it->second.parent_frame_name().empty()) return root_T_frame;
-      root_T_frame = PoseFromProto(it->second.parent_tform_child()) * root_T_frame;
-      current = it->second.parent_frame_name();
-    }
-    return absl::DataLossError("frame tree has a cycle");
-  };
-  absl::StatusOr<Se3> root_T_a = to_root(a);
-  if (!root_T_a.ok()) return root_T_a.status();
-  absl::StatusOr<Se3> root_T_b = to_root(b);
-  if (!root_T_b.ok()) return root_T_b.status();
-  return root_T_a->Inverse() * *root_T_b;
-}
-
 }  // namespace
 
 absl::StatusOr<ImageClient::HandCapture> ImageClient::CaptureHand() {
@@ -90,7 +66,7 @@ absl::StatusOr<ImageClient::HandCapture> ImageClient::CaptureHand() {
       image.cx = intrinsics.principal_point().x();
       image.cy = intrinsics.principal_point().y();
       absl::StatusOr<Se3> odom_T_camera =
-          Transform(r.shot().transforms_snapshot(), "odom", r.shot().frame_name_image_sensor());
+          FrameTreeTransform(r.shot().transforms_snapshot(), "odom", r.shot().frame_name_image_sensor());
       if (!odom_T_camera.ok()) return odom_T_camera.status();
       image.odom_T_camera = *odom_T_camera;
       image.time =
@@ -113,7 +89,7 @@ absl::StatusOr<RobotStateClient::State> RobotStateClient::Get() {
   state.motors_on = response.robot_state().power_state().motor_power_state() ==
                     api::PowerState::MOTOR_POWER_STATE_ON;
   absl::StatusOr<Se3> odom_T_body =
-      Transform(response.robot_state().kinematic_state().transforms_snapshot(), "odom", "body");
+      FrameTreeTransform(response.robot_state().kinematic_state().transforms_snapshot(), "odom", "body");
   if (odom_T_body.ok()) state.odom_pose = {odom_T_body->t.x, odom_T_body->t.y, odom_T_body->Yaw()};
   return state;
 }

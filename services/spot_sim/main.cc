@@ -28,7 +28,24 @@ int main(int argc, char** argv) {
   flags.AddDuration("lease_timeout", &config.lease_timeout,
                     "a lease not retained for this long is revoked");
   flags.AddDouble("grasp_success_rate", &config.grasp_success_rate, "chance that a grasp holds");
+  std::string odometry_origin = "random";
+  flags.AddDouble("odometry_drift", &config.odometry_drift,
+                  "odometry's error as a fraction of the distance walked (0 = exact)");
+  flags.AddDouble("odometry_yaw_drift_deg_per_m", &config.odometry_yaw_drift_deg_per_m,
+                  "odometry's heading error per metre walked");
+  flags.AddString("odometry_origin", &odometry_origin,
+                  "random: odometry's frame starts anywhere in the map at boot (as on a robot); "
+                  "zero: at the map's origin");
+  flags.AddDouble("fiducial_range_m", &config.fiducial_range_m,
+                  "GraphNav localizes at a fiducial (an object's marker or the boot dock) this close");
   losae::config::ParseOrExit(flags, argc, argv);
+  if (odometry_origin != "random" && odometry_origin != "zero") {
+    losae::log::Error("invalid configuration",
+                      {{"error", "--odometry_origin must be random or zero, not \"" +
+                                     odometry_origin + "\""}});
+    return 2;
+  }
+  config.random_odometry_origin = odometry_origin == "random";
   if (absl::Status status = losae::runtime::ConfigureProcess(options); !status.ok()) {
     losae::log::Error("invalid configuration", {{"error", status}});
     return 2;
@@ -46,16 +63,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   absl::StatusOr<std::unique_ptr<losae::sim::SimRobot>> robot =
-      losae::sim::SimRobot::Create(*std::move(world), config);
+      losae::sim::SimRobot::Create(*std::move(world), config, start);
   if (!robot.ok()) {
     losae::log::Error("cannot start the simulation", {{"error", robot.status()}});
     return 2;
-  }
-  if (!start.empty()) {
-    if (absl::Status status = (*robot)->Reset(std::nullopt, config.seed, start); !status.ok()) {
-      losae::log::Error("invalid start", {{"error", status}});
-      return 2;
-    }
   }
   losae::log::Info("simulating", {{"world", (*robot)->world().name},
                                   {"waypoint", (*robot)->current_waypoint()},

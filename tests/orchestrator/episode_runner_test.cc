@@ -48,6 +48,8 @@ class FakeRobot final : public spot::Robot {
   absl::StatusOr<spot::RobotStatus> Status() override {
     spot::RobotStatus s;
     s.motors_on = true;
+    s.localized = true;
+    s.map_pose = pose;
     s.odom_pose = pose;
     return s;
   }

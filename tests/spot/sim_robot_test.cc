@@ -14,17 +14,81 @@ namespace {
 using ::testing::Contains;
 using ::testing::HasSubstr;
 
+// Booted at its dock (the first waypoint) and localized there, as a search starts.
 std::unique_ptr<SimRobot> Campus(SimConfig config = {}) {
   auto world = world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
   EXPECT_TRUE(world.ok()) << world.status();
   auto robot = SimRobot::Create(*world, config);
   EXPECT_TRUE(robot.ok()) << robot.status();
+  EXPECT_TRUE((*robot)->LocalizeAtFiducial().ok());
   return *std::move(robot);
 }
 
 double Geodesic(const SimRobot& robot, const std::string& from, const std::string& to) {
   auto graph = world::BuildGraph(robot.world());
   return graph->From(*graph->IndexOf(from)).distance[static_cast<size_t>(*graph->IndexOf(to))];
+}
+
+TEST(SimRobotTest, OdometryStartsAnywhereAndDriftsAsTheRobotWalks) {
+  SimConfig config;
+  config.odometry_drift = 0.02;
+  config.odometry_yaw_drift_deg_per_m = 0.5;
+  std::unique_ptr<SimRobot> robot = Campus(config);
+  ASSERT_TRUE(robot->PowerOn().ok());
+  ASSERT_TRUE(robot->Stand().ok());
+  const BodyPose map0 = robot->body(), odom0 = robot->odom_body();
+  // A random origin: odometry's coordinates are not the map's.
+  EXPECT_GT(std::hypot(map0.x - odom0.x, map0.y - odom0.y), 0.5);
+  ASSERT_TRUE(robot->NavigateTo("ts2").ok());
+  const BodyPose map1 = robot->body(), odom1 = robot->odom_body();
+  // Odometry overestimates the distance by the drift, and its heading error grows with it: the
+  // transform between the two frames is no longer what it was at boot.
+  const double walked = std::hypot(map1.x - map0.x, map1.y - map0.y);
+  const double seen = std::hypot(odom1.x - odom0.x, odom1.y - odom0.y);
+  EXPECT_GT(seen, walked * 1.001);
+  const BodyPose boot_odom_of_map1 = robot->OdomFromMap(map1);
+  EXPECT_NEAR(boot_odom_of_map1.x, odom1.x, 1e-9);
+  const double frame_yaw_then = std::remainder(odom0.yaw - map0.yaw, 2 * M_PI);
+  const double frame_yaw_now = std::remainder(odom1.yaw - map1.yaw, 2 * M_PI);
+  EXPECT_GT(std::abs(frame_yaw_now - frame_yaw_then), 1e-3);
+  // Odometry's goal is where the robot walks: the round trip through the frames is exact.
+  const BodyPose back = robot->MapFromOdom(robot->OdomFromMap({3, 4, 0.5}));
+  EXPECT_NEAR(back.x, 3, 1e-9);
+  EXPECT_NEAR(back.y, 4, 1e-9);
+}
+
+TEST(SimRobotTest, GraphNavNeedsLocalizingFirstAndAfterAReboot) {
+  auto world = world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
+  auto robot = *SimRobot::Create(*world, SimConfig{}, "ts2");
+  ASSERT_TRUE(robot->PowerOn().ok());
+  ASSERT_TRUE(robot->Stand().ok());
+  EXPECT_FALSE(robot->localized());
+  EXPECT_THAT(std::string(robot->NavigateTo("hs4").status().message()), HasSubstr("not localized"));
+  // The dock at ts2, where it booted, is a fiducial in view.
+  ASSERT_TRUE(robot->LocalizeAtFiducial().ok());
+  ASSERT_TRUE(robot->NavigateTo("hs4").ok());
+  const BodyPose odom_before = robot->odom_body();
+  robot->Reboot();
+  EXPECT_FALSE(robot->localized());
+  EXPECT_FALSE(robot->Truth().motors_on);
+  const BodyPose odom_after = robot->odom_body();
+  EXPECT_GT(std::hypot(odom_after.x - odom_before.x, odom_after.y - odom_before.y), 0.5);
+  // A guess far from the truth is refused; the waypoint it stands at is accepted.
+  EXPECT_FALSE(robot->LocalizeNear("ts2", 1.0).ok());
+  EXPECT_TRUE(robot->LocalizeNear("hs4", 1.0).ok());
+}
+
+TEST(SimRobotTest, AFiducialOutOfRangeCannotLocalize) {
+  SimConfig config;
+  config.fiducial_range_m = 0.1;
+  auto world = world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
+  auto robot = *SimRobot::Create(*world, config, "ts2");
+  ASSERT_TRUE(robot->LocalizeAtFiducial().ok());  // standing on the dock
+  ASSERT_TRUE(robot->PowerOn().ok());
+  ASSERT_TRUE(robot->Stand().ok());
+  ASSERT_TRUE(robot->NavigateTo("hs4").ok());
+  robot->Reboot();
+  EXPECT_THAT(std::string(robot->LocalizeAtFiducial().message()), HasSubstr("no fiducial in view"));
 }
 
 TEST(SimRobotTest, NavigationWalksTheGeodesicAndTheOdometerCountsIt) {

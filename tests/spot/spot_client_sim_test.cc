@@ -119,9 +119,17 @@ TEST_F(SpotClientSimTest, TheWholeSequenceFromLoginToPowerOff) {
     if (o.label == "hammer") hammer = &o;
   }
   ASSERT_NE(hammer, nullptr);
+  // Odometry is not the map (it starts at a random pose and drifts): GraphNav's localization of the
+  // same instant relates the two.
+  ASSERT_TRUE(status->localized);
+  const geometry::Se3 map_T_body =
+      geometry::Se3::FromYaw(status->map_pose.x, status->map_pose.y, 0, status->map_pose.yaw);
   const geometry::Se3 odom_T_body =
       geometry::Se3::FromYaw(status->odom_pose.x, status->odom_pose.y, 0, status->odom_pose.yaw);
-  const geometry::Vec3 target = odom_T_body.Inverse().Apply({hammer->x, hammer->y, hammer->z + 0.15});
+  EXPECT_GT(std::hypot(map_T_body.t.x - odom_T_body.t.x, map_T_body.t.y - odom_T_body.t.y), 0.1);
+  const geometry::Se3 odom_T_map = odom_T_body * map_T_body.Inverse();
+  const geometry::Vec3 hammer_in_map = {hammer->x, hammer->y, hammer->z + 0.15};
+  const geometry::Vec3 target = map_T_body.Inverse().Apply(hammer_in_map);
   ASSERT_TRUE(robot->SetHandPose(LookFrom({0.2, 0.0, 1.3}, target)).ok());
   absl::StatusOr<CameraImage> image = robot->Capture();
   ASSERT_TRUE(image.ok()) << image.status();
@@ -139,7 +147,7 @@ TEST_F(SpotClientSimTest, TheWholeSequenceFromLoginToPowerOff) {
 
   // The hammer's pixel from the camera pose the robot reported, then grasp it.
   const geometry::Vec3 in_camera =
-      image->odom_T_camera.Inverse().Apply({hammer->x, hammer->y, hammer->z + 0.15});
+      image->odom_T_camera.Inverse().Apply(odom_T_map.Apply(hammer_in_map));
   ASSERT_GT(in_camera.z, 0);
   const double u = image->fx * in_camera.x / in_camera.z + image->cx;
   const double v = image->fy * in_camera.y / in_camera.z + image->cy;

@@ -97,7 +97,8 @@ absl::Status ParseIntrinsics(const std::string& text, v1::CameraIntrinsics* out)
   return absl::OkStatus();
 }
 
-// camera.json as `losae robot capture` writes it: intrinsics, depth scale and odom_T_camera.
+// camera.json as `losae robot capture` writes it: intrinsics, depth scale, and the camera pose in the
+// map (map_T_camera, when the robot was localized) or else in odometry (odom_T_camera).
 absl::Status ReadCameraFile(const std::string& path, v1::DetectRequest* request) {
   absl::StatusOr<std::string> text = ReadFile(path);
   if (!text.ok()) return text.status();
@@ -112,8 +113,9 @@ absl::Status ReadCameraFile(const std::string& path, v1::DetectRequest* request)
     k->set_height(camera.value("height", 0));
     if (request->has_depth())
       request->mutable_depth()->set_depth_scale(camera.value("depth_scale", 1000.0));
-    if (camera.contains("odom_T_camera")) {
-      const auto& pose = camera.at("odom_T_camera");
+    const char* frame = camera.contains("map_T_camera") ? "map" : "odom";
+    if (camera.contains(absl::StrCat(frame, "_T_camera"))) {
+      const auto& pose = camera.at(absl::StrCat(frame, "_T_camera"));
       const auto& t = pose.at("position");
       const auto& q = pose.at("rotation_wxyz");
       v1::Pose* p = request->mutable_camera_pose();
@@ -124,7 +126,7 @@ absl::Status ReadCameraFile(const std::string& path, v1::DetectRequest* request)
       p->mutable_rotation()->set_x(q.at(1).get<double>());
       p->mutable_rotation()->set_y(q.at(2).get<double>());
       p->mutable_rotation()->set_z(q.at(3).get<double>());
-      p->set_frame("odom");
+      p->set_frame(frame);
     }
   } catch (const nlohmann::json::exception& e) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": not a camera file (", e.what(), ")"));

@@ -26,7 +26,11 @@ int Status(spot::Robot& robot) {
   if (!status.ok()) return Fail("status", status.status());
   std::printf("motors      %s\n", status->motors_on ? "on" : "off");
   std::printf("estop       %s\n", status->estopped ? "STOPPED" : "clear");
-  std::printf("waypoint    %s\n", status->waypoint_id.c_str());
+  std::printf("waypoint    %s\n", status->localized ? status->waypoint_id.c_str() : "(not localized)");
+  if (status->localized) {
+    std::printf("map pose    x %.2f m, y %.2f m, yaw %.1f deg\n", status->map_pose.x,
+                status->map_pose.y, status->map_pose.yaw * 180 / M_PI);
+  }
   std::printf("odom pose   x %.2f m, y %.2f m, yaw %.1f deg\n", status->odom_pose.x,
               status->odom_pose.y, status->odom_pose.yaw * 180 / M_PI);
   std::printf("lease       %s\n",
@@ -58,7 +62,10 @@ int Capture(spot::Robot& robot, const std::string& out_dir) {
   if (!cv::imwrite(color_path, bgr) || !cv::imwrite(depth_path, depth)) {
     return Fail("capture", absl::UnavailableError(absl::StrCat("cannot write into ", out_dir)));
   }
-  const auto& pose = image->odom_T_camera;
+  auto pose_json = [](const geometry::Se3& pose) {
+    return nlohmann::json{{"position", {pose.t.x, pose.t.y, pose.t.z}},
+                          {"rotation_wxyz", {pose.q.w, pose.q.x, pose.q.y, pose.q.z}}};
+  };
   nlohmann::json camera = {{"width", image->width},
                            {"height", image->height},
                            {"fx", image->fx},
@@ -66,9 +73,17 @@ int Capture(spot::Robot& robot, const std::string& out_dir) {
                            {"cx", image->cx},
                            {"cy", image->cy},
                            {"depth_scale", 1000.0},
-                           {"odom_T_camera",
-                            {{"position", {pose.t.x, pose.t.y, pose.t.z}},
-                             {"rotation_wxyz", {pose.q.w, pose.q.x, pose.q.y, pose.q.z}}}}};
+                           {"odom_T_camera", pose_json(image->odom_T_camera)}};
+  // Odometry drifts and starts wherever the robot booted; GraphNav's localization relates it to
+  // the map, so that what the camera sees has a map position.
+  absl::StatusOr<spot::RobotStatus> status = robot.Status();
+  if (status.ok() && status->localized) {
+    const geometry::Se3 map_T_odom =
+        geometry::Se3::FromYaw(status->map_pose.x, status->map_pose.y, 0, status->map_pose.yaw) *
+        geometry::Se3::FromYaw(status->odom_pose.x, status->odom_pose.y, 0, status->odom_pose.yaw)
+            .Inverse();
+    camera["map_T_camera"] = pose_json(map_T_odom * image->odom_T_camera);
+  }
   std::ofstream(out_dir + "/camera.json") << camera.dump(2) << "\n";
   std::printf("wrote %s, %s and %s/camera.json (%dx%d)\n", color_path.c_str(), depth_path.c_str(),
               out_dir.c_str(), image->width, image->height);

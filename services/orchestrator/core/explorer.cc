@@ -103,7 +103,7 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
     }
     absl::StatusOr<spot::RobotStatus> status = robot.Status();
     if (!status.ok()) return status.status();
-    const double base_yaw = status->odom_pose.yaw;
+    const double base_yaw = status->map_pose.yaw;
     int detections = 0;
     for (int h = 0; h < config.headings; ++h) {
       if (config.headings > 1) {

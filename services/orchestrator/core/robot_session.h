@@ -51,13 +51,16 @@ class RobotSession {
   double distance_walked() const { return distance_walked_; }
 
   absl::StatusOr<spot::RobotStatus> Status();
-  // The waypoint the robot stands at, or the nearest one.
+  // The waypoint GraphNav localizes the robot at (the one it stands at, or the nearest).
   absl::StatusOr<std::string> CurrentWaypoint();
+  // Where the robot is in the map frame (GraphNav's seed frame), z = 0.
   absl::StatusOr<geometry::Vec3> Position();
 
   // NavigateTo with retries; the distance of every attempt is counted.
   absl::Status NavigateTo(const std::string& waypoint_id);
-  // Walks straight to `standoff_m` short of `target` (map frame), facing it.
+  // Walks straight to `standoff_m` short of `target` (map frame), facing it. Every motion and view
+  // is planned in the map and sent in odometry's frame through one fresh localization: odometry
+  // drifts and starts wherever the robot booted, the map does not.
   absl::Status WalkNear(const geometry::Vec3& target, double standoff_m);
   // Turns the body in place to a map-frame heading.
   absl::Status TurnTo(double yaw);
@@ -92,6 +95,14 @@ class RobotSession {
   static double Walked(const Path& path, const geometry::Vec3& end);
   absl::Status SetHand(const geometry::Vec3& hand, double yaw_in_body, double pitch);
   absl::Status Moving(const std::function<absl::Status()>& motion);
+  // The body in the map and in odometry at one instant; kNotLocalized when GraphNav is lost.
+  struct Fix {
+    spot::Pose2 map;
+    spot::Pose2 odom;
+    std::string waypoint_id;
+  };
+  absl::StatusOr<Fix> Locate();
+  absl::Status WalkToMapPose(const Fix& fix, const spot::Pose2& goal_in_map);
 
   std::unique_ptr<spot::Robot> robot_;
   RobotSessionConfig config_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -11,6 +12,17 @@ namespace losae::sim {
 namespace {
 
 double Hypot(const Point3d& a, const Point3d& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+// a ∘ b of planar poses (b given in a's frame), and the inverse.
+BodyPose Compose(const BodyPose& a, const BodyPose& b) {
+  const double c = std::cos(a.yaw), s = std::sin(a.yaw);
+  return {a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, std::remainder(a.yaw + b.yaw, 2 * M_PI)};
+}
+
+BodyPose Inverse(const BodyPose& a) {
+  const double c = std::cos(a.yaw), s = std::sin(a.yaw);
+  return {-c * a.x - s * a.y, s * a.x - c * a.y, -a.yaw};
+}
 
 std::vector<SimObject> ObjectsOf(const world::World& world) {
   std::vector<SimObject> objects;
@@ -31,15 +43,21 @@ absl::Status SimConfig::Validate() const {
     return absl::InvalidArgumentError("grasp_success_rate must be within [0, 1]");
   }
   if (username.empty()) return absl::InvalidArgumentError("username must not be empty");
+  if (odometry_drift < 0 || odometry_drift > 0.5 || std::abs(odometry_yaw_drift_deg_per_m) > 45) {
+    return absl::InvalidArgumentError(
+        "odometry_drift must be within [0, 0.5] and odometry_yaw_drift_deg_per_m within ±45");
+  }
+  if (fiducial_range_m < 0) return absl::InvalidArgumentError("fiducial_range_m must be >= 0");
   return absl::OkStatus();
 }
 
-absl::StatusOr<std::unique_ptr<SimRobot>> SimRobot::Create(world::World world, SimConfig config) {
+absl::StatusOr<std::unique_ptr<SimRobot>> SimRobot::Create(world::World world, SimConfig config,
+                                                          const std::string& start) {
   if (absl::Status status = config.Validate(); !status.ok()) return status;
   std::unique_ptr<SimRobot> robot(new SimRobot());
   robot->lease_epoch_ = absl::StrCat("sim-epoch-", absl::ToUnixMicros(absl::Now()));
   robot->config_ = std::move(config);
-  absl::Status status = robot->Reset(std::move(world), robot->config_.seed, "");
+  absl::Status status = robot->Reset(std::move(world), robot->config_.seed, start);
   if (!status.ok()) return status;
   return robot;
 }
@@ -61,7 +79,15 @@ absl::Status SimRobot::Reset(std::optional<world::World> world, uint64_t seed,
   }
   rng_.seed(seed);
   objects_ = ObjectsOf(world_);
+  // Staging a trial carries the robot to its start while GraphNav keeps track: odometry's frame
+  // stays where it was and the robot stays localized. A new world is a new boot there.
+  const BodyPose map_T_odom = Compose(body_, Inverse(odom_body_));
   body_ = {graph_->x(*node), graph_->y(*node), 0};
+  odom_body_ = Compose(Inverse(map_T_odom), body_);
+  if (world.has_value()) {
+    dock_waypoint_ = at;
+    BootOdometryLocked(seed);
+  }
   waypoint_ = at;
   odometer_ = 0;
   motors_on_ = standing_ = false;
@@ -75,6 +101,30 @@ absl::Status SimRobot::Reset(std::optional<world::World> world, uint64_t seed,
   hand_yaw_ = 0;
   hand_pitch_ = 0.35;
   return absl::OkStatus();
+}
+
+void SimRobot::BootOdometryLocked(uint64_t seed) {
+  localized_ = false;
+  if (!config_.random_odometry_origin) {
+    odom_body_ = body_;
+    return;
+  }
+  // Odometry starts at the body, in a frame anywhere in (and turned anyhow against) the map.
+  std::mt19937_64 rng(seed ^ 0x6f646f6dULL ^ static_cast<uint64_t>(++boots_));
+  std::uniform_real_distribution<double> offset(-50, 50), angle(-M_PI, M_PI);
+  const BodyPose map_T_odom = {offset(rng), offset(rng), angle(rng)};
+  odom_body_ = Compose(Inverse(map_T_odom), body_);
+}
+
+void SimRobot::MoveBodyLocked(const BodyPose& next) {
+  // The true step, in the body frame before it; odometry sees it scaled and turned a little.
+  const BodyPose step = Compose(Inverse(body_), next);
+  const double length = std::hypot(step.x, step.y);
+  const double scale = 1 + config_.odometry_drift;
+  const BodyPose seen = {step.x * scale, step.y * scale,
+                         step.yaw + length * config_.odometry_yaw_drift_deg_per_m * M_PI / 180};
+  odom_body_ = Compose(odom_body_, seen);
+  body_ = next;
 }
 
 absl::Status SimRobot::PlaceObject(SimObject object) {
@@ -281,6 +331,7 @@ void SimRobot::StartMotionLocked(Motion motion) {
 absl::StatusOr<uint32_t> SimRobot::NavigateTo(const std::string& waypoint_id) {
   std::lock_guard<std::mutex> lock(mu_);
   if (faults_.estop) return absl::FailedPreconditionError("estopped");
+  if (!localized_) return absl::FailedPreconditionError("not localized to the map");
   if (!motors_on_ || !standing_) {
     return absl::FailedPreconditionError("the robot must be powered on and standing");
   }
@@ -374,16 +425,25 @@ void SimRobot::AdvanceLocked(absl::Time now) {
     failed = true;
   }
   // Position along the path at `travelled` (cumulative lengths are in the points' z).
+  // Each segment walked so far is integrated on its own, so odometry sees the corners.
   size_t segment = 1;
-  while (segment + 1 < m.path.size() && m.path[segment].z < travelled) ++segment;
+  while (segment + 1 < m.path.size() && m.path[segment].z < travelled) {
+    if (m.path[segment].z > m.odometry_travelled) {
+      const Point3d& a = m.path[segment - 1];
+      const Point3d& b = m.path[segment];
+      MoveBodyLocked({b.x, b.y, Hypot(a, b) > 1e-9 ? std::atan2(b.y - a.y, b.x - a.x) : body_.yaw});
+      m.odometry_travelled = b.z;
+    }
+    ++segment;
+  }
   if (m.path.size() >= 2) {
     const Point3d& a = m.path[segment - 1];
     const Point3d& b = m.path[segment];
     const double span = b.z - a.z;
     const double f = span > 1e-12 ? std::clamp((travelled - a.z) / span, 0.0, 1.0) : 1.0;
-    body_.x = a.x + f * (b.x - a.x);
-    body_.y = a.y + f * (b.y - a.y);
-    if (Hypot(a, b) > 1e-9) body_.yaw = std::atan2(b.y - a.y, b.x - a.x);
+    MoveBodyLocked({a.x + f * (b.x - a.x), a.y + f * (b.y - a.y),
+                    Hypot(a, b) > 1e-9 ? std::atan2(b.y - a.y, b.x - a.x) : body_.yaw});
+    m.odometry_travelled = travelled;
   }
   odometer_ = m.start_odometer + travelled;
   waypoint_.clear();
@@ -392,12 +452,9 @@ void SimRobot::AdvanceLocked(absl::Time now) {
     m.failure = "stuck";
   } else if (travelled >= m.length - 1e-12) {
     m.status = MotionStatus::kReached;
-    body_.yaw = m.final_yaw;
     if (m.navigation && !m.waypoints.empty()) waypoint_ = m.waypoints.back();
-    if (m.path.size() >= 1) {
-      body_.x = m.path.back().x;
-      body_.y = m.path.back().y;
-    }
+    MoveBodyLocked({m.path.empty() ? body_.x : m.path.back().x,
+                    m.path.empty() ? body_.y : m.path.back().y, m.final_yaw});
   }
 }
 
@@ -559,6 +616,75 @@ MotionFeedback SimRobot::PickFeedback(uint32_t command_id) {
   feedback.status = it->second.status;
   feedback.failure = it->second.failure;
   return feedback;
+}
+
+BodyPose SimRobot::odom_body() {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  return odom_body_;
+}
+
+BodyPose SimRobot::MapFromOdom(const BodyPose& in_odom) {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  return Compose(Compose(body_, Inverse(odom_body_)), in_odom);
+}
+
+BodyPose SimRobot::OdomFromMap(const BodyPose& in_map) {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  return Compose(Compose(odom_body_, Inverse(body_)), in_map);
+}
+
+bool SimRobot::localized() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return localized_;
+}
+
+absl::Status SimRobot::LocalizeAtFiducial() {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const SimObject& object : objects_) {
+    if (object.marker_id >= 0)
+      nearest = std::min(nearest, std::hypot(object.position.x - body_.x,
+                                             object.position.y - body_.y));
+  }
+  if (std::optional<int> dock = graph_->IndexOf(dock_waypoint_)) {
+    nearest = std::min(nearest, std::hypot(graph_->x(*dock) - body_.x, graph_->y(*dock) - body_.y));
+  }
+  if (nearest > config_.fiducial_range_m) {
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "no fiducial in view: the nearest is %.1f m away (range %.1f m)", nearest,
+        config_.fiducial_range_m));
+  }
+  localized_ = true;
+  return absl::OkStatus();
+}
+
+absl::Status SimRobot::LocalizeNear(const std::string& waypoint_id, double max_distance_m) {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  std::optional<int> node = graph_->IndexOf(waypoint_id);
+  if (!node.has_value())
+    return absl::NotFoundError(absl::StrCat("unknown waypoint \"", waypoint_id, "\""));
+  const double d = std::hypot(graph_->x(*node) - body_.x, graph_->y(*node) - body_.y);
+  if (d > max_distance_m) {
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "the robot is not near %s: %.1f m from it (max %.1f m)", waypoint_id, d, max_distance_m));
+  }
+  localized_ = true;
+  return absl::OkStatus();
+}
+
+void SimRobot::Reboot() {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  motion_.reset();
+  motors_on_ = standing_ = false;
+  lease_.reset();
+  tokens_.clear();
+  BootOdometryLocked(config_.seed);
 }
 
 BodyPose SimRobot::body() {

@@ -38,6 +38,15 @@ struct SimConfig {
   // Tool-sized, so the 175 mm gripper can close across it.
   double object_size_m = 0.15;
   PinholeCamera camera;
+  // Odometry as a real robot's: it drifts as the robot walks (a fraction of the distance, and a
+  // heading error per metre), and its frame starts wherever the robot boots — at a random pose in
+  // the map unless `random_odometry_origin` is false.
+  double odometry_drift = 0.01;
+  double odometry_yaw_drift_deg_per_m = 0.2;
+  bool random_odometry_origin = true;
+  // GraphNav localizes at a fiducial this close: an object's ArUco marker, or the dock at the
+  // waypoint the robot boots at.
+  double fiducial_range_m = 6.0;
 
   absl::Status Validate() const;
 };
@@ -99,7 +108,9 @@ struct GroundTruth {
 
 class SimRobot {
  public:
-  static absl::StatusOr<std::unique_ptr<SimRobot>> Create(world::World world, SimConfig config);
+  // Boots at `start` (default: the world's first waypoint), where its dock fiducial is.
+  static absl::StatusOr<std::unique_ptr<SimRobot>> Create(world::World world, SimConfig config,
+                                                          const std::string& start = "");
 
   // Reloads a world (or the current one) and puts the robot at `start` (default: first waypoint).
   absl::Status Reset(std::optional<world::World> world, uint64_t seed, const std::string& start);
@@ -132,7 +143,7 @@ class SimRobot {
   // Navigation along the geodesic route to a waypoint; returns a command id.
   absl::StatusOr<uint32_t> NavigateTo(const std::string& waypoint_id);
   MotionFeedback NavigationFeedback(uint32_t command_id);
-  // Walk in a straight line to a pose in the map (odom) frame.
+  // Walk in a straight line to a pose in the map frame (the services convert from odom).
   absl::StatusOr<uint32_t> WalkTo(BodyPose goal);
   MotionFeedback WalkFeedback(uint32_t command_id);
 
@@ -154,6 +165,19 @@ class SimRobot {
   CameraPose camera_pose();
   std::string current_waypoint();
 
+  // The body as odometry has it, in the odom frame; and odom → map, which drifts.
+  BodyPose odom_body();
+  BodyPose MapFromOdom(const BodyPose& in_odom);
+  BodyPose OdomFromMap(const BodyPose& in_map);
+  // GraphNav's localization: lost at boot; found at a fiducial in range, or from a waypoint guess
+  // within `max_distance_m` of the truth. FAILED_PRECONDITION saying why otherwise.
+  bool localized();
+  absl::Status LocalizeAtFiducial();
+  absl::Status LocalizeNear(const std::string& waypoint_id, double max_distance_m);
+  // A reboot where the robot stands: a new odom origin, localization lost, motors off, lease and
+  // tokens gone.
+  void Reboot();
+
  private:
   struct Motion {
     uint32_t id = 0;
@@ -161,6 +185,7 @@ class SimRobot {
     std::vector<std::string> waypoints;  // for navigation: the route's waypoints
     double length = 0;
     double start_odometer = 0;
+    double odometry_travelled = 0;  // how much of the path odometry has integrated
     absl::Time started;
     double fail_at = -1;  // fraction of the path where it gets stuck, < 0 = never
     double final_yaw = 0;
@@ -175,6 +200,9 @@ class SimRobot {
 
   SimRobot() = default;
   void AdvanceLocked(absl::Time now);
+  // Moves the body and integrates the move into odometry, with its drift.
+  void MoveBodyLocked(const BodyPose& next);
+  void BootOdometryLocked(uint64_t seed);
   void StartMotionLocked(Motion motion);
   MotionFeedback FeedbackLocked(uint32_t id, bool navigation);
   std::vector<SceneBox> SceneLocked() const;
@@ -190,6 +218,10 @@ class SimRobot {
   std::mt19937_64 rng_;
   std::vector<SimObject> objects_;
   BodyPose body_;
+  BodyPose odom_body_;
+  bool localized_ = false;
+  uint64_t boots_ = 0;
+  std::string dock_waypoint_;
   std::string waypoint_;  // empty while off the graph
   double odometer_ = 0;
   bool motors_on_ = false;

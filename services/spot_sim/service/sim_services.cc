@@ -167,16 +167,17 @@ void AddEdge(api::FrameTreeSnapshot* tree, const std::string& child, const std::
   spot::PoseToProto(parent_tform_child, edge.mutable_parent_tform_child());
 }
 
-// body is the root, as on the robot; the map frame is served as "odom" and "vision".
+Se3 ToSe3(const BodyPose& pose) { return Se3::FromYaw(pose.x, pose.y, 0, pose.yaw); }
+
+// body is the root, as on the robot; "odom" and "vision" are odometry's frame, which drifts from the
+// map and starts wherever the robot booted.
 void FrameTree(SimRobot* robot, const CameraPose* camera, api::FrameTreeSnapshot* tree) {
-  const BodyPose body = robot->body();
-  const Se3 odom_T_body = Se3::FromYaw(body.x, body.y, 0, body.yaw);
-  const Se3 body_T_odom = odom_T_body.Inverse();
+  const Se3 body_T_odom = ToSe3(robot->odom_body()).Inverse();
   AddEdge(tree, "body", "", Se3{});
   AddEdge(tree, "odom", "body", body_T_odom);
   AddEdge(tree, "vision", "body", body_T_odom);
-  const Se3 odom_T_camera = CameraToSe3(camera != nullptr ? *camera : robot->camera_pose());
-  AddEdge(tree, kSensorFrame, "body", body_T_odom * odom_T_camera);
+  const Se3 map_T_camera = CameraToSe3(camera != nullptr ? *camera : robot->camera_pose());
+  AddEdge(tree, kSensorFrame, "body", ToSe3(robot->body()).Inverse() * map_T_camera);
 }
 
 class AuthServiceImpl final : public api::AuthService::Service {
@@ -675,8 +676,9 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
         }
         if (trajectory.points_size() == 0) return absl::InvalidArgumentError("empty trajectory");
         const api::SE2Pose& goal = trajectory.points(trajectory.points_size() - 1).pose();
-        absl::StatusOr<uint32_t> walk =
-            robot->WalkTo({goal.position().x(), goal.position().y(), goal.angle()});
+        // The goal is where odometry says; the robot walks there in the world.
+        absl::StatusOr<uint32_t> walk = robot->WalkTo(
+            robot->MapFromOdom({goal.position().x(), goal.position().y(), goal.angle()}));
         if (!walk.ok()) return walk.status();
         result = Shared::Command{Shared::Command::kWalk, *walk};
       } else if (mobility.has_stop_request()) {
@@ -724,8 +726,7 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
     const std::string& root = request.root_frame_name();
     Se3 body_T_hand = root_T_hand;
     if (root == "odom" || root == "vision") {
-      const BodyPose body = s_->robot->body();
-      body_T_hand = Se3::FromYaw(body.x, body.y, 0, body.yaw).Inverse() * root_T_hand;
+      body_T_hand = ToSe3(s_->robot->odom_body()).Inverse() * root_T_hand;
     } else if (root != "body" && !root.empty()) {
       return absl::InvalidArgumentError(
           absl::StrCat("root_frame_name must be body, odom or vision, not \"", root, "\""));
@@ -800,15 +801,44 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
     const Timestamp received = Now();
     if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
     Header(*request, response, received);
-    const std::string& guess = request->initial_guess().waypoint_id();
-    bool known = guess.empty();
-    for (const world::Waypoint& w : s_->robot->world().waypoints) known |= w.id == guess;
-    if (!known) {
-      response->set_status(gn::SetLocalizationResponse::STATUS_UNKNOWN_WAYPOINT);
-      response->set_error_report(absl::StrCat("unknown waypoint \"", guess, "\""));
-      return grpc::Status::OK;
+    absl::Status localized;
+    switch (request->fiducial_init()) {
+      case gn::SetLocalizationRequest::FIDUCIAL_INIT_NEAREST:
+      case gn::SetLocalizationRequest::FIDUCIAL_INIT_NEAREST_AT_TARGET:
+      case gn::SetLocalizationRequest::FIDUCIAL_INIT_SPECIFIC:
+        // GraphNav ties the fiducial's pose to odometry's at the same instant.
+        if (!request->has_ko_tform_body()) {
+          response->set_status(gn::SetLocalizationResponse::STATUS_FAILED);
+          response->set_error_report("ko_tform_body (odom_tform_body now) is required");
+          return grpc::Status::OK;
+        }
+        localized = s_->robot->LocalizeAtFiducial();
+        if (!localized.ok()) {
+          response->set_status(gn::SetLocalizationResponse::STATUS_NO_MATCHING_FIDUCIAL);
+          response->set_error_report(std::string(localized.message()));
+          return grpc::Status::OK;
+        }
+        break;
+      case gn::SetLocalizationRequest::FIDUCIAL_INIT_NO_FIDUCIAL: {
+        const std::string& guess = request->initial_guess().waypoint_id();
+        localized = s_->robot->LocalizeNear(
+            guess, request->max_distance() > 0 ? request->max_distance() : 1.0);
+        if (!localized.ok()) {
+          response->set_status(localized.code() == absl::StatusCode::kNotFound
+                                   ? gn::SetLocalizationResponse::STATUS_UNKNOWN_WAYPOINT
+                                   : gn::SetLocalizationResponse::STATUS_FAILED);
+          response->set_error_report(std::string(localized.message()));
+          return grpc::Status::OK;
+        }
+        break;
+      }
+      default:
+        // "FIDUCIAL_INIT_UNKNOWN is a programming error" (SPOT_API.md).
+        response->mutable_header()->mutable_error()->set_code(
+            api::CommonError::CODE_INVALID_REQUEST);
+        response->mutable_header()->mutable_error()->set_message("fiducial_init must be set");
+        return grpc::Status::OK;
     }
-    // The simulator knows where the robot is: it localizes to the truth.
     Localize(response->mutable_localization());
     response->set_status(gn::SetLocalizationResponse::STATUS_OK);
     return grpc::Status::OK;
@@ -844,6 +874,10 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
       // Continuing a command: the robot keeps going; nothing else in the request matters.
       response->set_status(gn::NavigateToResponse::STATUS_OK);
       response->set_command_id(request->command_id());
+      return grpc::Status::OK;
+    }
+    if (!s_->robot->localized()) {
+      response->set_status(gn::NavigateToResponse::STATUS_NOT_LOCALIZED_TO_MAP);
       return grpc::Status::OK;
     }
     absl::StatusOr<uint32_t> id = s_->robot->NavigateTo(request->destination_waypoint_id());
@@ -921,17 +955,20 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
   }
 
  private:
+  // Where GraphNav places the robot on the map: empty until it is localized. GraphNav localizes
+  // against the map itself, so (unlike odometry) it does not drift.
   void Localize(gn::Localization* localization) {
+    *localization->mutable_timestamp() = Now();
+    if (!s_->robot->localized()) return;
     const std::string waypoint = s_->robot->current_waypoint();
     localization->set_waypoint_id(waypoint);
-    const BodyPose body = s_->robot->body();
+    const Se3 seed_T_body = ToSe3(s_->robot->body());
+    spot::PoseToProto(seed_T_body, localization->mutable_seed_tform_body());
     for (const world::Waypoint& w : s_->robot->world().waypoints) {
       if (w.id != waypoint) continue;
-      spot::PoseToProto(
-          Se3::FromYaw(w.x, w.y, 0, 0).Inverse() * Se3::FromYaw(body.x, body.y, 0, body.yaw),
-          localization->mutable_waypoint_tform_body());
+      spot::PoseToProto(Se3::FromYaw(w.x, w.y, 0, 0).Inverse() * seed_T_body,
+                        localization->mutable_waypoint_tform_body());
     }
-    *localization->mutable_timestamp() = Now();
   }
   Shared* s_;
 };
@@ -1020,6 +1057,11 @@ class SimControlImpl final : public v1::SimControl::Service {
       out->mutable_position()->set_z(o.position.z);
       out->set_marker_id(o.marker_id);
     }
+    return grpc::Status::OK;
+  }
+  grpc::Status Reboot(grpc::ServerContext*, const v1::RebootRequest*,
+                      v1::RebootResponse*) override {
+    s_->robot->Reboot();
     return grpc::Status::OK;
   }
 
