@@ -519,5 +519,38 @@ TEST_F(StackTest, J_SimEvaluationAgreesWithOfflinePathEfficiency) {
   }
 }
 
+TEST_F(StackTest, K_AfterARebootTheRememberedObjectsStillLeadToTheTarget) {
+  auto reset_context = Context();
+  v1::ResetRequest reset;
+  reset.set_start_waypoint_id("d");
+  v1::ResetResponse reset_response;
+  ASSERT_TRUE(sim_stub_->Reset(reset_context.get(), reset, &reset_response).ok());
+  Place("nails", 4.6, 0.7, 0.8, "b", 249);
+  auto list_context = Context();
+  v1::ListObjectsResponse before;
+  ASSERT_TRUE(stub_->ListObjects(list_context.get(), {}, &before).ok());
+  // A reboot where it stands (at its dock): odometry starts over in a new frame, GraphNav has lost
+  // the robot, the lease and the tokens are gone. Nothing is explored again.
+  auto reboot_context = Context();
+  v1::RebootResponse rebooted;
+  ASSERT_TRUE(sim_stub_->Reboot(reboot_context.get(), {}, &rebooted).ok());
+  const Run run = Find(Quick("nails"));
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
+  EXPECT_EQ(run.episode.found_waypoint_id(), "b");
+  EXPECT_NEAR(run.episode.found_position().x(), 4.6, 0.25);
+  EXPECT_NEAR(run.episode.found_position().y(), 0.7, 0.25);
+  // The memory is in the map frame: what was remembered before the reboot is where it was.
+  auto after_context = Context();
+  v1::ListObjectsResponse after;
+  ASSERT_TRUE(stub_->ListObjects(after_context.get(), {}, &after).ok());
+  for (const v1::SeenObject& old : before.objects()) {
+    for (const v1::SeenObject& now : after.objects()) {
+      if (now.id() != old.id()) continue;
+      EXPECT_NEAR(now.position().x(), old.position().x(), 1e-9) << now.label();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace losae
