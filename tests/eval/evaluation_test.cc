@@ -117,6 +117,23 @@ TEST(EvaluationTest, SummariesAndMethods) {
   EXPECT_FALSE(ParseMethods("").ok());
 }
 
+TEST(EvaluationTest, MemoryAccuracyMatchesEachPlacedObjectToItsNearestNamesake) {
+  const std::vector<world::Object> placed = {{"hammer", "a", 0, 0, 0, std::nullopt},
+                                             {"hammer", "b", 10, 0, 0, std::nullopt},
+                                             {"shovel", "a", 0, 5, 0, std::nullopt},
+                                             {"hose", "b", 3, 3, 0, std::nullopt}};
+  const std::vector<world::Object> remembered = {{"hammer", "a", 0.1, 0, 0, std::nullopt},
+                                                 {"hammer", "b", 10, 0.3, 0, std::nullopt},
+                                                 {"shovel", "a", 0, 5.2, 0, std::nullopt},
+                                                 {"hose", "b", 3, 5, 0, std::nullopt}};
+  const MemoryAccuracy m = MeasureMemory("farm", placed, remembered);
+  EXPECT_EQ(m.placed, 4);
+  EXPECT_EQ(m.remembered, 4);
+  EXPECT_EQ(m.matched, 3);  // the hose was remembered 2 m off: not matched
+  EXPECT_NEAR(m.median_error_m, 0.2, 1e-9);
+  EXPECT_NEAR(m.p90_error_m, 0.3, 1e-9);
+}
+
 TEST(EvaluationTest, StartsAreSeeded) {
   absl::StatusOr<world::World> campus =
       world::LoadWorldFile(LOSAE_SOURCE_DIR "/tools/worlds/campus_farm.json");

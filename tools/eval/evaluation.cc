@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <random>
 
@@ -261,6 +262,31 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
   return result;
 }
 
+MemoryAccuracy MeasureMemory(const std::string& world, const std::vector<world::Object>& placed,
+                             const std::vector<world::Object>& remembered) {
+  MemoryAccuracy m;
+  m.world = world;
+  m.placed = static_cast<int>(placed.size());
+  m.remembered = static_cast<int>(remembered.size());
+  std::vector<double> errors;
+  for (const world::Object& p : placed) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const world::Object& r : remembered) {
+      if (r.label == p.label) best = std::min(best, std::hypot(r.x - p.x, r.y - p.y));
+    }
+    if (best <= 1.0) {
+      ++m.matched;
+      errors.push_back(best);
+    }
+  }
+  std::sort(errors.begin(), errors.end());
+  if (!errors.empty()) {
+    m.median_error_m = errors[errors.size() / 2];
+    m.p90_error_m = errors[std::min(errors.size() - 1, errors.size() * 9 / 10)];
+  }
+  return m;
+}
+
 std::string ResultsJson(const Outputs& o) {
   nlohmann::ordered_json root;
   root["mode"] = o.mode;
@@ -283,6 +309,18 @@ std::string ResultsJson(const Outputs& o) {
     }
   }
   root["methods"] = methods;
+  if (!o.memory.empty()) {
+    nlohmann::ordered_json memory = nlohmann::ordered_json::array();
+    for (const MemoryAccuracy& m : o.memory) {
+      memory.push_back({{"world", m.world},
+                        {"placed", m.placed},
+                        {"remembered", m.remembered},
+                        {"matched", m.matched},
+                        {"median_error_m", m.median_error_m},
+                        {"p90_error_m", m.p90_error_m}});
+    }
+    root["memory"] = memory;
+  }
   nlohmann::ordered_json episodes = nlohmann::ordered_json::array();
   for (const EpisodeResult& e : o.episodes) {
     episodes.push_back({{"world", e.world},
@@ -415,6 +453,18 @@ std::string ReportMarkdown(const Outputs& o) {
     absl::StrAppend(&md,
                     absl::StrFormat("`%s` %.2f vs `%s` %.2f.\n", m.name(), s.at(m.name()).pe_mean,
                                     m.objective, s.at(m.objective).pe_mean));
+  }
+  if (!o.memory.empty()) {
+    absl::StrAppend(&md,
+                    "\n## What exploration remembered\n\nEach placed object against the nearest "
+                    "remembered one of its label (horizontal distance, in the map frame).\n\n"
+                    "| farm | placed | remembered | matched within 1 m | median error | 90th "
+                    "percentile |\n|---|---|---|---|---|---|\n");
+    for (const MemoryAccuracy& m : o.memory) {
+      absl::StrAppend(&md, absl::StrFormat("| %s | %d | %d | %d | %.3f m | %.3f m |\n", m.world,
+                                           m.placed, m.remembered, m.matched, m.median_error_m,
+                                           m.p90_error_m));
+    }
   }
   return md;
 }

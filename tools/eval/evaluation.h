@@ -112,6 +112,19 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
                                                 const std::string& start, const Method& method,
                                                 Reasoner& reasoner, const OfflineOptions& options);
 
+// Sim mode: how well exploration remembered a farm. Each placed object is matched to the nearest
+// remembered object of its label; the error is the horizontal distance between the two.
+struct MemoryAccuracy {
+  std::string world;
+  int placed = 0;
+  int remembered = 0;
+  int matched = 0;  // placed objects with a remembered one of their label within 1 m
+  double median_error_m = 0;
+  double p90_error_m = 0;
+};
+MemoryAccuracy MeasureMemory(const std::string& world, const std::vector<world::Object>& placed,
+                             const std::vector<world::Object>& remembered);
+
 struct Outputs {
   std::string mode;
   std::string backend;
@@ -120,6 +133,7 @@ struct Outputs {
   std::vector<std::string> worlds;
   std::vector<Method> methods;
   std::vector<EpisodeResult> episodes;  // in a fixed order
+  std::vector<MemoryAccuracy> memory;   // sim mode, one per farm
 };
 std::string ResultsJson(const Outputs& outputs);
 std::string ReportMarkdown(const Outputs& outputs);

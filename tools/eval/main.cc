@@ -251,7 +251,8 @@ absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& t
 absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks,
                                                   const std::vector<world::World>& worlds,
                                                   const std::vector<std::string>& world_paths,
-                                                  const Flags& f, Reasoner& reasoner) {
+                                                  const Flags& f, Reasoner& reasoner,
+                                                  std::vector<MemoryAccuracy>* memory) {
   OfflineOptions twin_options;  // each episode's offline twin: the same policy on the graph
   twin_options.stop_mass = f.stop_mass;
   twin_options.plan_budget_ms = f.plan_budget_ms;
@@ -312,6 +313,10 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
         remembered.objects.push_back({o.label(), o.waypoint_id(), o.position().x(),
                                       o.position().y(), o.position().z(), std::nullopt});
       }
+      memory->push_back(MeasureMemory(w.name, w.objects, remembered.objects));
+      const MemoryAccuracy& m = memory->back();
+      std::fprintf(stderr, "  remembered %d of %d objects, median error %.3f m\n", m.matched,
+                   m.placed, m.median_error_m);
     }
     grpc::ClientContext reset_context;
     v1::ResetRequest reset;  // the same farm again, the robot at the start, the target placed anew
@@ -497,7 +502,7 @@ int main(int argc, char** argv) {
       }
     }
   }
-  Outputs outputs{f.mode, f.backend, f.found_prior, {}, *methods, {}};
+  Outputs outputs{f.mode, f.backend, f.found_prior, {}, *methods, {}, {}};
   for (const losae::world::World& w : worlds) outputs.worlds.push_back(w.name);
   std::fprintf(stderr,
                "losae-eval: %zu episodes (%zu worlds, %zu methods, %d starts per trial), %s mode, "
@@ -515,7 +520,7 @@ int main(int argc, char** argv) {
   if (f.mode == "offline") {
     results = RunOffline(tasks, *reasoner, f);
   } else {
-    results = RunSim(tasks, worlds, f.worlds, f, *reasoner);
+    results = RunSim(tasks, worlds, f.worlds, f, *reasoner, &outputs.memory);
   }
   if (!results.ok()) {
     std::fprintf(stderr, "losae-eval: %s\n", std::string(results.status().message()).c_str());
