@@ -111,16 +111,34 @@ absl::Status RobotCommandClient::MoveHand(const geometry::Se3& body_T_hand) {
   });
 }
 
-absl::Status RobotCommandClient::Stow() {
+absl::Status RobotCommandClient::NamedArmPosition(api::NamedArmPositionsCommand::Positions position,
+                                                  const char* what) {
   api::RobotCommand command;
   command.mutable_synchronized_command()
       ->mutable_arm_command()
       ->mutable_named_arm_position_command()
-      ->set_position(api::NamedArmPositionsCommand::POSITIONS_STOW);
-  return Run(command, "stow", [](const api::RobotCommandFeedback& f) {
-    return f.synchronized_feedback().arm_command_feedback().named_arm_position_feedback().status() ==
-           api::NamedArmPositionsCommand::Feedback::STATUS_COMPLETE;
+      ->set_position(position);
+  bool stalled = false;
+  absl::Status status = Run(command, what, [&](const api::RobotCommandFeedback& f) {
+    const auto named =
+        f.synchronized_feedback().arm_command_feedback().named_arm_position_feedback().status();
+    stalled = named == api::NamedArmPositionsCommand::Feedback::STATUS_STALLED_HOLDING_ITEM;
+    return stalled || named == api::NamedArmPositionsCommand::Feedback::STATUS_COMPLETE;
   });
+  if (status.ok() && stalled) {
+    return MakeRobotError(RobotError::kRejected,
+                          absl::StrCat(what, ": STATUS_STALLED_HOLDING_ITEM (the gripper holds "
+                                             "something: carry it instead)"));
+  }
+  return status;
+}
+
+absl::Status RobotCommandClient::Stow() {
+  return NamedArmPosition(api::NamedArmPositionsCommand::POSITIONS_STOW, "stow");
+}
+
+absl::Status RobotCommandClient::Carry() {
+  return NamedArmPosition(api::NamedArmPositionsCommand::POSITIONS_CARRY, "carry");
 }
 
 absl::Status RobotCommandClient::SafePowerOff() {
@@ -141,6 +159,11 @@ absl::Status ManipulationClient::PickAtPixel(double u, double v, const api::Imag
   *pick->mutable_transforms_snapshot_for_camera() = image.shot().transforms_snapshot();
   pick->set_frame_name_image_sensor(image.shot().frame_name_image_sensor());
   *pick->mutable_camera_model() = image.source().pinhole();
+  // As BD's fetch tutorial: the grasp may move along the object's surface (normal constraint),
+  // palm-to-fingertip mid-way for tool handles.
+  api::GraspParams* params = pick->mutable_grasp_params();
+  params->set_grasp_palm_to_fingertip(0.5F);
+  params->set_position_constraint(api::GRASP_POSITION_CONSTRAINT_NORMAL);
   api::ManipulationApiResponse response;
   if (absl::Status status =
           connection_->Call("manipulation", &api::ManipulationApiService::Stub::ManipulationApi,

@@ -36,6 +36,7 @@ class RobotCommandClient {
   absl::Status WalkTo(const Pose2& goal_in_odom);
   absl::Status MoveHand(const geometry::Se3& body_T_hand);
   absl::Status Stow();
+  absl::Status Carry();
   absl::Status SafePowerOff();
 
  private:
@@ -43,6 +44,8 @@ class RobotCommandClient {
   // command timeout.
   absl::Status Run(const bosdyn::api::RobotCommand& command, const char* what,
                    const std::function<bool(const bosdyn::api::RobotCommandFeedback&)>& done);
+  absl::Status NamedArmPosition(bosdyn::api::NamedArmPositionsCommand::Positions position,
+                                const char* what);
 
   SpotConnection* connection_;
   LeaseClient* lease_;

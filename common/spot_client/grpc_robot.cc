@@ -142,6 +142,8 @@ class GrpcRobot final : public Robot {
     RobotStatus status;
     status.motors_on = state->motors_on;
     status.odom_pose = state->odom_pose;
+    status.holding_item = state->holding_item;
+    status.arm_stowed = state->arm_stowed;
     status.waypoint_id = localization->waypoint_id;
     status.localized = !localization->waypoint_id.empty() && localization->seed_T_body.has_value();
     if (localization->seed_T_body.has_value()) {
@@ -192,6 +194,11 @@ class GrpcRobot final : public Robot {
   absl::Status Stow() override {
     if (absl::Status status = Connected(); !status.ok()) return status;
     return WithEstopCause(command_->Stow());
+  }
+
+  absl::Status Carry() override {
+    if (absl::Status status = Connected(); !status.ok()) return status;
+    return WithEstopCause(command_->Carry());
   }
 
   absl::Status PowerOff() override {

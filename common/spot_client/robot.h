@@ -59,6 +59,9 @@ struct RobotStatus {
   std::string waypoint_id;
   Pose2 map_pose;
   Pose2 odom_pose;  // body in the odom frame, at the same time
+  // The arm (ManipulatorState): whether the gripper holds something, and whether it is stowed.
+  bool holding_item = false;
+  bool arm_stowed = true;
   // Empty while the lease is held; otherwise why it was lost.
   std::string lease_problem;
 };
@@ -118,7 +121,10 @@ class Robot {
   virtual absl::StatusOr<CameraImage> Capture() = 0;
   // Grasps what pixel (u, v) of the latest capture shows.
   virtual absl::Status GraspAtPixel(double u, double v) = 0;
+  // Stowing is refused (kRejected) while the gripper holds something; carry it instead.
   virtual absl::Status Stow() = 0;
+  // The arm low in front of the body, as the robot walks with what it holds.
+  virtual absl::Status Carry() = 0;
   virtual absl::Status PowerOff() = 0;
   // Returns the lease and stops the background work.
   virtual absl::Status Disconnect() = 0;

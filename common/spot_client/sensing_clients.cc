@@ -91,6 +91,9 @@ absl::StatusOr<RobotStateClient::State> RobotStateClient::Get() {
   absl::StatusOr<Se3> odom_T_body =
       FrameTreeTransform(response.robot_state().kinematic_state().transforms_snapshot(), "odom", "body");
   if (odom_T_body.ok()) state.odom_pose = {odom_T_body->t.x, odom_T_body->t.y, odom_T_body->Yaw()};
+  const api::ManipulatorState& arm = response.robot_state().manipulator_state();
+  state.holding_item = arm.is_gripper_holding_item();
+  state.arm_stowed = arm.stow_state() != api::ManipulatorState::STOWSTATE_DEPLOYED;
   return state;
 }
 

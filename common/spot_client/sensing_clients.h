@@ -32,6 +32,8 @@ class RobotStateClient {
   struct State {
     bool motors_on = false;
     Pose2 odom_pose;
+    bool holding_item = false;
+    bool arm_stowed = true;
   };
   absl::StatusOr<State> Get();
 

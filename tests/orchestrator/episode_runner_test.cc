@@ -75,6 +75,7 @@ class FakeRobot final : public spot::Robot {
     return absl::OkStatus();
   }
   absl::Status Stow() override { return absl::OkStatus(); }
+  absl::Status Carry() override { return absl::OkStatus(); }
   absl::Status PowerOff() override { return absl::OkStatus(); }
   absl::Status Disconnect() override { return absl::OkStatus(); }
 

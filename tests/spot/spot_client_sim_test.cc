@@ -159,7 +159,15 @@ TEST_F(SpotClientSimTest, TheWholeSequenceFromLoginToPowerOff) {
   ASSERT_GT(holding.objects_size(), 0);
   EXPECT_EQ(holding.objects(holding.objects_size() - 1).label(), "hammer");  // now with the robot
   EXPECT_NEAR(holding.objects(holding.objects_size() - 1).position().z(), 0.5, 1e-9);
-  ASSERT_TRUE(robot->Stow().ok());
+  // Holding it: the arm state says so, a stow is refused (it would drop it), carrying works.
+  absl::StatusOr<RobotStatus> holding_status = robot->Status();
+  ASSERT_TRUE(holding_status.ok());
+  EXPECT_TRUE(holding_status->holding_item);
+  EXPECT_FALSE(holding_status->arm_stowed);
+  const absl::Status stow = robot->Stow();
+  EXPECT_EQ(RobotErrorOf(stow), RobotError::kRejected) << stow;
+  EXPECT_THAT(std::string(stow.message()), HasSubstr("STALLED_HOLDING_ITEM"));
+  ASSERT_TRUE(robot->Carry().ok());
   ASSERT_TRUE(robot->PowerOff().ok());
   EXPECT_TRUE(robot->Disconnect().ok());  // returns the lease
   // The lease is free again: another client can take the robot.

@@ -248,6 +248,9 @@ absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& t
   return results;
 }
 
+constexpr double kBodyHalfLengthM = 0.55;  // Spot is 1.1 m long
+constexpr double kSuccessRadiusM = 0.5;
+
 absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks,
                                                   const std::vector<world::World>& worlds,
                                                   const std::vector<std::string>& world_paths,
@@ -380,7 +383,10 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     EpisodeResult r{w.name, task.trial, task.start, t.target, task.method.name()};
     const double dx = truth.robot_pose().position().x() - t.target_xyz[0];
     const double dy = truth.robot_pose().position().y() - t.target_xyz[1];
-    r.found = episode.state() == v1::EPISODE_STATE_SUCCEEDED && std::hypot(dx, dy) <= 0.5;
+    // The paper's ε = 0.5 m, from the front of the robot (where the arm grasps from): the body
+    // centre is half a body length behind it.
+    r.found = episode.state() == v1::EPISODE_STATE_SUCCEEDED &&
+              std::hypot(dx, dy) - kBodyHalfLengthM <= kSuccessRadiusM;
     r.distance_m = truth.odometer();
     r.shortest_m = to_waypoint + last_leg;
     r.spl = r.found ? r.shortest_m / std::max(r.distance_m, r.shortest_m) : 0;

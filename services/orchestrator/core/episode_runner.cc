@@ -554,7 +554,7 @@ EpisodeRunner::Step EpisodeRunner::Approach() {
   Emit(v1::EPISODE_STATE_APPROACHING,
        absl::StrFormat("walking up to the %s at (%.2f, %.2f)", Target(), found_position_.x,
                        found_position_.y));
-  if (absl::Status s = deps_.robot->WalkNear(found_position_, config_.approach_standoff_m);
+  if (absl::Status s = deps_.robot->WalkUpTo(found_position_, config_.approach_standoff_m);
       !s.ok()) {
     if (std::optional<Step> end = EndIfRobotStopped(s)) return *end;
     return Finish(v1::EPISODE_STATE_FAILED,

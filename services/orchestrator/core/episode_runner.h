@@ -34,7 +34,8 @@ struct EpisodeConfig {
   double walk_speed_mps = 1.0;
   double scan_seconds_per_stop = 4.0;
   double scan_seconds_per_object = 6.0;
-  // The robot ends this far from the target when it walks up to it (within the paper's ε = 0.5 m).
+  // The front of the robot ends this far from the target when it walks up to it (within the
+  // paper's ε = 0.5 m, close enough to grasp; the body centre is half a body length farther).
   double approach_standoff_m = 0.4;
   // Where a target was last found weighs in with this share, halving every half-life.
   double found_prior_weight = 0.6;

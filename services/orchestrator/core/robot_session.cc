@@ -160,6 +160,7 @@ absl::Status RobotSession::NavigateTo(const std::string& waypoint_id) {
   if (!goal.has_value())
     return absl::NotFoundError(
         absl::StrCat("waypoint \"", waypoint_id, "\" is not on the robot's map"));
+  if (absl::Status ready = PrepareToWalk(); !ready.ok()) return ready;
   absl::Status last;
   for (int attempt = 1; attempt <= config_.navigation_attempts; ++attempt) {
     absl::StatusOr<geometry::Vec3> here = Position();
@@ -183,6 +184,7 @@ absl::Status RobotSession::WalkNear(const geometry::Vec3& target, double standof
   const double d = Hypot2(here, target);
   const double yaw = std::atan2(target.y - here.y, target.x - here.x);
   if (d <= standoff_m) return absl::OkStatus();
+  if (absl::Status ready = PrepareToWalk(); !ready.ok()) return ready;
   const spot::Pose2 goal = {target.x - standoff_m * std::cos(yaw),
                             target.y - standoff_m * std::sin(yaw), yaw};
   absl::Status status = WalkToMapPose(*fix, goal);
@@ -263,11 +265,24 @@ absl::StatusOr<v1::DetectRequest> RobotSession::Capture() {
 }
 
 absl::Status RobotSession::Grasp(double u, double v) {
-  return Moving([&] { return robot_->GraspAtPixel(u, v); });
+  if (absl::Status picked = Moving([&] { return robot_->GraspAtPixel(u, v); }); !picked.ok())
+    return picked;
+  return Moving([&] { return robot_->Carry(); });
 }
 
 absl::Status RobotSession::Stow() {
+  absl::StatusOr<spot::RobotStatus> status = robot_->Status();
+  if (!status.ok()) return status.status();
+  if (status->holding_item) return Moving([&] { return robot_->Carry(); });
   return Moving([&] { return robot_->Stow(); });
+}
+
+absl::Status RobotSession::PrepareToWalk() {
+  absl::StatusOr<spot::RobotStatus> status = robot_->Status();
+  if (!status.ok()) return status.status();
+  if (status->holding_item) return Moving([&] { return robot_->Carry(); });
+  if (!status->arm_stowed) return Moving([&] { return robot_->Stow(); });
+  return absl::OkStatus();
 }
 
 absl::Status RobotSession::Moving(const std::function<absl::Status()>& motion) {

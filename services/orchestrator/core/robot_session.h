@@ -35,6 +35,8 @@ struct RobotSessionConfig {
   // Close up (after walking to an object) the hand is drawn back so the camera sees it whole.
   geometry::Vec3 close_hand_in_body = {0.0, 0, 0.8};
   double body_height_m = 0;
+  // From the body origin to the front of the body (Spot is 1.1 m long): margins are kept from here.
+  double body_half_length_m = 0.55;
   int navigation_attempts = 2;  // a failed navigation is retried once
 };
 
@@ -62,6 +64,11 @@ class RobotSession {
   // is planned in the map and sent in odometry's frame through one fresh localization: odometry
   // drifts and starts wherever the robot booted, the map does not.
   absl::Status WalkNear(const geometry::Vec3& target, double standoff_m);
+  // Walks up to `target` until the front of the body is `margin_m` from it, facing it.
+  absl::Status WalkUpTo(const geometry::Vec3& target, double margin_m) {
+    return WalkNear(target, config_.body_half_length_m + margin_m);
+  }
+  double body_half_length_m() const { return config_.body_half_length_m; }
   // Turns the body in place to a map-frame heading.
   absl::Status TurnTo(double yaw);
   // Points the hand camera from where the robot stands at `target`, turned by `yaw_offset`; `close`
@@ -72,7 +79,9 @@ class RobotSession {
   absl::Status LookAlong(double body_yaw, double pitch);
   // A capture as a perception request (raw RGB, depth, intrinsics, camera pose).
   absl::StatusOr<v1::DetectRequest> Capture();
+  // Grasps, and on success takes the carry posture.
   absl::Status Grasp(double u, double v);
+  // Puts the arm away: stowed, or carried in front while the gripper holds something.
   absl::Status Stow();
 
   // The next motions may take a lost lease back this many times in all (the orchestrator allows
@@ -95,6 +104,8 @@ class RobotSession {
   static double Walked(const Path& path, const geometry::Vec3& end);
   absl::Status SetHand(const geometry::Vec3& hand, double yaw_in_body, double pitch);
   absl::Status Moving(const std::function<absl::Status()>& motion);
+  // As BD's fetch: the arm is stowed (or carrying) before the robot walks.
+  absl::Status PrepareToWalk();
   // The body in the map and in odometry at one instant; kNotLocalized when GraphNav is lost.
   struct Fix {
     spot::Pose2 map;

@@ -92,6 +92,7 @@ absl::Status SimRobot::Reset(std::optional<world::World> world, uint64_t seed,
   odometer_ = 0;
   motors_on_ = standing_ = false;
   held_object_.clear();
+  arm_stowed_ = true;
   motion_.reset();
   finished_motions_.clear();
   grasps_.clear();
@@ -198,6 +199,7 @@ GroundTruth SimRobot::Truth() {
   }
   truth.motors_on = motors_on_;
   truth.standing = standing_;
+  truth.arm_stowed = arm_stowed_;
   return truth;
 }
 
@@ -505,6 +507,7 @@ absl::Status SimRobot::SetHandPose(Point3d hand_in_body, double yaw, double pitc
   hand_in_body_ = hand_in_body;
   hand_yaw_ = yaw;
   hand_pitch_ = pitch;
+  arm_stowed_ = false;
   return absl::OkStatus();
 }
 
@@ -527,13 +530,20 @@ absl::Status SimRobot::PointCameraAt(Point3d target) {
 
 absl::Status SimRobot::Stow() {
   std::lock_guard<std::mutex> lock(mu_);
+  if (!held_object_.empty()) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("the gripper holds the ", held_object_, ": carry it instead of stowing"));
+  }
   hand_in_body_ = {0.55, 0, 0.55};
   hand_yaw_ = 0;
   hand_pitch_ = 0.35;
+  arm_stowed_ = true;
   return absl::OkStatus();
 }
 
 absl::Status SimRobot::Ready() { return SetHandPose({0.75, 0, 0.75}, 0, 0.3); }
+
+absl::Status SimRobot::Carry() { return SetHandPose({0.6, 0, 0.45}, 0, 0.6); }
 
 CameraPose SimRobot::CameraPoseLocked() const {
   const double c = std::cos(body_.yaw), s = std::sin(body_.yaw);

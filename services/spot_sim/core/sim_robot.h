@@ -104,6 +104,7 @@ struct GroundTruth {
   std::vector<SimObject> objects;
   bool motors_on = false;
   bool standing = false;
+  bool arm_stowed = true;
 };
 
 class SimRobot {
@@ -152,8 +153,11 @@ class SimRobot {
   absl::Status SetHandPose(Point3d hand_in_body, double yaw, double pitch);
   // Keeps the hand where it is and turns the camera to look at a map point.
   absl::Status PointCameraAt(Point3d target);
+  // Stow refuses (FAILED_PRECONDITION) while the gripper holds something: the robot would drop it
+  // on its back. Carry holds the hand low in front, with or without an item.
   absl::Status Stow();
   absl::Status Ready();
+  absl::Status Carry();
 
   absl::StatusOr<Capture> CaptureHand();
   // Grasps what the pixel of `capture` shows: the nearest object within reach on that ray.
@@ -229,6 +233,7 @@ class SimRobot {
   Point3d hand_in_body_ = {0.55, 0, 0.55};
   double hand_yaw_ = 0;
   double hand_pitch_ = 0.35;
+  bool arm_stowed_ = true;
   std::string held_object_;
   std::map<std::string, absl::Time> tokens_;
   std::optional<SimLease> lease_;

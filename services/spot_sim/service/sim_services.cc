@@ -74,7 +74,16 @@ struct Shared {
   std::atomic<uint32_t> power_commands{0};
   // robot_command_id → what it was and, for walks, the motion id.
   struct Command {
-    enum Kind { kStand, kWalk, kArmCartesian, kArmNamed, kGripper, kPowerOff, kStop } kind;
+    enum Kind {
+      kStand,
+      kWalk,
+      kArmCartesian,
+      kArmNamed,
+      kArmStalledHolding,
+      kGripper,
+      kPowerOff,
+      kStop
+    } kind;
     uint32_t motion = 0;
   };
   std::map<uint32_t, Command> commands;
@@ -431,6 +440,15 @@ class RobotStateServiceImpl final : public api::RobotStateService::Service {
                         : api::PowerState::MOTOR_POWER_STATE_OFF);
     *state->mutable_kinematic_state()->mutable_acquisition_timestamp() = received;
     FrameTree(s_->robot, nullptr, state->mutable_kinematic_state()->mutable_transforms_snapshot());
+    api::ManipulatorState* arm = state->mutable_manipulator_state();
+    const bool holding = !truth.held_object.empty();
+    arm->set_is_gripper_holding_item(holding);
+    arm->set_stow_state(truth.arm_stowed ? api::ManipulatorState::STOWSTATE_STOWED
+                                         : api::ManipulatorState::STOWSTATE_DEPLOYED);
+    arm->set_gripper_open_percentage(holding ? 35 : 0);
+    // A tool held in the gripper can be carried in front, not stowed on the back.
+    arm->set_carry_state(holding ? api::ManipulatorState::CARRY_STATE_CARRIABLE
+                                 : api::ManipulatorState::CARRY_STATE_UNKNOWN);
     Header(*request, response, received);
     return grpc::Status::OK;
   }
@@ -621,6 +639,13 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
         sync->mutable_arm_command_feedback()->set_status(
             api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
         break;
+      case Shared::Command::kArmStalledHolding:
+        // As the robot: a stow while holding runs as an arm stop and stalls.
+        sync->mutable_arm_command_feedback()->mutable_named_arm_position_feedback()->set_status(
+            api::NamedArmPositionsCommand::Feedback::STATUS_STALLED_HOLDING_ITEM);
+        sync->mutable_arm_command_feedback()->set_status(
+            api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
+        break;
       case Shared::Command::kGripper:
         sync->mutable_gripper_command_feedback()->mutable_claw_gripper_feedback()->set_status(
             api::ClawGripperCommand::Feedback::STATUS_AT_GOAL);
@@ -693,12 +718,19 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
       const auto& arm = sync.arm_command();
       if (arm.has_named_arm_position_command()) {
         const auto position = arm.named_arm_position_command().position();
-        absl::Status s = position == api::NamedArmPositionsCommand::POSITIONS_STOW ? robot->Stow()
-                         : position == api::NamedArmPositionsCommand::POSITIONS_READY
-                             ? robot->Ready()
-                             : absl::UnimplementedError("only stow and ready are simulated");
-        if (!s.ok()) return s;
-        result = Shared::Command{Shared::Command::kArmNamed};
+        if (position == api::NamedArmPositionsCommand::POSITIONS_STOW &&
+            !robot->Truth().held_object.empty()) {
+          result = Shared::Command{Shared::Command::kArmStalledHolding};
+        } else {
+          absl::Status s = position == api::NamedArmPositionsCommand::POSITIONS_STOW ? robot->Stow()
+                           : position == api::NamedArmPositionsCommand::POSITIONS_READY
+                               ? robot->Ready()
+                           : position == api::NamedArmPositionsCommand::POSITIONS_CARRY
+                               ? robot->Carry()
+                               : absl::InvalidArgumentError("unknown named arm position");
+          if (!s.ok()) return s;
+          result = Shared::Command{Shared::Command::kArmNamed};
+        }
       } else if (arm.has_arm_cartesian_command()) {
         absl::Status s = ArmCartesian(arm.arm_cartesian_command());
         if (!s.ok()) return s;
