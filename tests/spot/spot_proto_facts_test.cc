@@ -144,4 +144,32 @@ TEST(SpotProtoFactsTest, EveryDeclaredFieldEnumValueAndRpcMatchesThePublishedApi
               files.size());
 }
 
+// The published API's oneofs (tests/spot/testdata/spot_api_oneofs.json, from SPOT_API.md): a
+// declared member must be in its oneof, and nothing else in one — BD's SDK reads the oneof case
+// (a response that fills two members of one is read as neither, e.g. STATUS_UNKNOWN).
+void CheckOneofs(const Descriptor* m, const Json& members, int* checked) {
+  for (int i = 0; i < m->field_count(); ++i) {
+    const FieldDescriptor* f = m->field(i);
+    std::string expected;
+    for (const Json& member : members) {
+      if (member[0] == m->full_name() && member[1] == f->name()) expected = member[2];
+    }
+    const auto* oneof = f->real_containing_oneof();
+    EXPECT_EQ(oneof == nullptr ? "" : oneof->name(), expected) << f->full_name();
+    ++*checked;
+  }
+  for (int i = 0; i < m->nested_type_count(); ++i) CheckOneofs(m->nested_type(i), members, checked);
+}
+
+TEST(SpotProtoFactsTest, TheRealOneofsAreDeclared) {
+  std::ifstream in(std::string(LOSAE_SOURCE_DIR) + "/tests/spot/testdata/spot_api_oneofs.json");
+  const Json members = Json::parse(in)["oneofs"];
+  int checked = 0;
+  for (const FileDescriptor* file : OurFiles()) {
+    for (int i = 0; i < file->message_type_count(); ++i)
+      CheckOneofs(file->message_type(i), members, &checked);
+  }
+  EXPECT_GT(checked, 200);
+}
+
 }  // namespace

@@ -607,17 +607,19 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
       command = it->second;
     }
     api::RobotCommandFeedback* feedback = response->mutable_feedback();
-    auto* sync = feedback->mutable_synchronized_feedback();
+    // Full-body and synchronized feedback are one oneof, as on the robot: only the command's own is
+    // filled.
+    auto sync = [feedback] { return feedback->mutable_synchronized_feedback(); };
     switch (command.kind) {
       case Shared::Command::kStand:
-        sync->mutable_mobility_command_feedback()->mutable_stand_feedback()->set_status(
+        sync()->mutable_mobility_command_feedback()->mutable_stand_feedback()->set_status(
             api::StandCommand::Feedback::STATUS_IS_STANDING);
-        sync->mutable_mobility_command_feedback()->set_status(
+        sync()->mutable_mobility_command_feedback()->set_status(
             api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
         break;
       case Shared::Command::kWalk: {
         const MotionFeedback walk = s_->robot->WalkFeedback(command.motion);
-        auto* mobility = sync->mutable_mobility_command_feedback();
+        auto* mobility = sync()->mutable_mobility_command_feedback();
         mobility->mutable_se2_trajectory_feedback()->set_status(
             walk.status == MotionStatus::kReached
                 ? api::SE2TrajectoryCommand::Feedback::STATUS_AT_GOAL
@@ -628,28 +630,28 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
         break;
       }
       case Shared::Command::kArmCartesian:
-        sync->mutable_arm_command_feedback()->mutable_arm_cartesian_feedback()->set_status(
+        sync()->mutable_arm_command_feedback()->mutable_arm_cartesian_feedback()->set_status(
             api::ArmCartesianCommand::Feedback::STATUS_TRAJECTORY_COMPLETE);
-        sync->mutable_arm_command_feedback()->set_status(
+        sync()->mutable_arm_command_feedback()->set_status(
             api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
         break;
       case Shared::Command::kArmNamed:
-        sync->mutable_arm_command_feedback()->mutable_named_arm_position_feedback()->set_status(
+        sync()->mutable_arm_command_feedback()->mutable_named_arm_position_feedback()->set_status(
             api::NamedArmPositionsCommand::Feedback::STATUS_COMPLETE);
-        sync->mutable_arm_command_feedback()->set_status(
+        sync()->mutable_arm_command_feedback()->set_status(
             api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
         break;
       case Shared::Command::kArmStalledHolding:
         // As the robot: a stow while holding runs as an arm stop and stalls.
-        sync->mutable_arm_command_feedback()->mutable_named_arm_position_feedback()->set_status(
+        sync()->mutable_arm_command_feedback()->mutable_named_arm_position_feedback()->set_status(
             api::NamedArmPositionsCommand::Feedback::STATUS_STALLED_HOLDING_ITEM);
-        sync->mutable_arm_command_feedback()->set_status(
+        sync()->mutable_arm_command_feedback()->set_status(
             api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
         break;
       case Shared::Command::kGripper:
-        sync->mutable_gripper_command_feedback()->mutable_claw_gripper_feedback()->set_status(
+        sync()->mutable_gripper_command_feedback()->mutable_claw_gripper_feedback()->set_status(
             api::ClawGripperCommand::Feedback::STATUS_AT_GOAL);
-        sync->mutable_gripper_command_feedback()->set_status(
+        sync()->mutable_gripper_command_feedback()->set_status(
             api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
         break;
       case Shared::Command::kPowerOff:
