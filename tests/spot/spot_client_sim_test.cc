@@ -5,7 +5,12 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "bosdyn/api/auth.grpc.pb.h"
 #include "bosdyn/api/directory.grpc.pb.h"
+#include "bosdyn/api/graph_nav/graph_nav.grpc.pb.h"
+#include "bosdyn/api/lease.grpc.pb.h"
+#include "bosdyn/api/time_sync.grpc.pb.h"
+#include "google/protobuf/util/time_util.h"
 #include "bosdyn/api/robot_command.grpc.pb.h"
 #include "common/spot_client/robot.h"
 #include "common/world/world.h"
@@ -294,6 +299,146 @@ TEST_F(SpotClientSimTest, ALeaseAnotherClientHoldsIsNotTaken) {
   EXPECT_THAT(std::string(again.message()), HasSubstr("STATUS_RESOURCE_ALREADY_CLAIMED"));
   EXPECT_THAT(std::string(again.message()), HasSubstr("tablet-teleop"));
   EXPECT_TRUE(other->Disconnect().ok());
+}
+
+// A client as bare as BD's examples: a token, a synced clock (or not), the body lease, and
+// NavigateTo requests written by hand.
+class RawGraphNav {
+ public:
+  explicit RawGraphNav(const std::string& address) {
+    channel_ = grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+    auto auth = bosdyn::api::AuthService::NewStub(channel_);
+    grpc::ClientContext auth_context;
+    bosdyn::api::GetAuthTokenRequest login;
+    login.set_username("operator");
+    login.set_password("s3cret-robot-pass");
+    bosdyn::api::GetAuthTokenResponse token;
+    EXPECT_TRUE(auth->GetAuthToken(&auth_context, login, &token).ok());
+    token_ = token.token();
+    auto leases = bosdyn::api::LeaseService::NewStub(channel_);
+    auto lease_context = Context();
+    bosdyn::api::AcquireLeaseRequest acquire;
+    acquire.set_resource("body");
+    acquire.mutable_header()->set_client_name("raw");
+    bosdyn::api::AcquireLeaseResponse acquired;
+    EXPECT_TRUE(leases->AcquireLease(lease_context.get(), acquire, &acquired).ok());
+    lease_ = acquired.lease();
+    graph_nav_ = bosdyn::api::graph_nav::GraphNavService::NewStub(channel_);
+  }
+  std::unique_ptr<grpc::ClientContext> Context() {
+    auto context = std::make_unique<grpc::ClientContext>();
+    context->AddMetadata("authorization", "Bearer " + token_);
+    return context;
+  }
+  std::string SyncClock() {
+    auto time_sync = bosdyn::api::TimeSyncService::NewStub(channel_);
+    bosdyn::api::TimeSyncUpdateRequest request;
+    bosdyn::api::TimeSyncUpdateResponse response;
+    for (int round = 0; round < 5; ++round) {
+      auto context = Context();
+      EXPECT_TRUE(time_sync->TimeSyncUpdate(context.get(), request, &response).ok());
+      request.set_clock_identifier(response.clock_identifier());
+      request.mutable_previous_round_trip();
+    }
+    return response.clock_identifier();
+  }
+  bosdyn::api::graph_nav::NavigateToResponse NavigateTo(const std::string& waypoint,
+                                                        const std::string& clock,
+                                                        absl::Duration end_in,
+                                                        uint32_t command_id = 0) {
+    bosdyn::api::graph_nav::NavigateToRequest request;
+    *request.add_leases() = lease_;
+    request.set_destination_waypoint_id(waypoint);
+    request.set_clock_identifier(clock);
+    request.set_command_id(command_id);
+    *request.mutable_end_time() = google::protobuf::util::TimeUtil::NanosecondsToTimestamp(
+        absl::ToUnixNanos(absl::Now() + end_in));
+    bosdyn::api::graph_nav::NavigateToResponse response;
+    auto context = Context();
+    EXPECT_TRUE(graph_nav_->NavigateTo(context.get(), request, &response).ok());
+    return response;
+  }
+  bosdyn::api::graph_nav::NavigationFeedbackResponse Feedback(uint32_t command_id) {
+    bosdyn::api::graph_nav::NavigationFeedbackRequest request;
+    request.set_command_id(command_id);
+    bosdyn::api::graph_nav::NavigationFeedbackResponse response;
+    auto context = Context();
+    EXPECT_TRUE(graph_nav_->NavigationFeedback(context.get(), request, &response).ok());
+    return response;
+  }
+  void Localize() {
+    bosdyn::api::graph_nav::SetLocalizationRequest request;
+    request.set_fiducial_init(bosdyn::api::graph_nav::SetLocalizationRequest::FIDUCIAL_INIT_NEAREST);
+    request.mutable_ko_tform_body();
+    bosdyn::api::graph_nav::SetLocalizationResponse response;
+    auto context = Context();
+    EXPECT_TRUE(graph_nav_->SetLocalization(context.get(), request, &response).ok());
+    EXPECT_EQ(response.status(), bosdyn::api::graph_nav::SetLocalizationResponse::STATUS_OK)
+        << response.error_report();
+  }
+
+ private:
+  std::shared_ptr<grpc::Channel> channel_;
+  std::string token_;
+  bosdyn::api::Lease lease_;
+  std::unique_ptr<bosdyn::api::graph_nav::GraphNavService::Stub> graph_nav_;
+};
+
+TEST_F(SpotClientSimTest, NavigateToChecksTheClockAndTheEndTimeAsTheRobotDoes) {
+  {  // power on and stand through the real client, then hand the lease over
+    std::unique_ptr<Robot> robot = MakeGrpcRobot(Config());
+    ASSERT_TRUE(robot->Connect().ok());
+    ASSERT_TRUE(robot->PowerOnAndStand().ok());
+    ASSERT_TRUE(robot->Disconnect().ok());
+  }
+  RawGraphNav raw(sim_->address());
+  namespace gn = bosdyn::api::graph_nav;
+  EXPECT_EQ(raw.NavigateTo("ts2", "", absl::Seconds(2)).status(),
+            gn::NavigateToResponse::STATUS_NO_TIMESYNC);
+  EXPECT_EQ(raw.NavigateTo("ts2", "a-clock-never-synced", absl::Seconds(2)).status(),
+            gn::NavigateToResponse::STATUS_NO_TIMESYNC);
+  const std::string clock = raw.SyncClock();
+  EXPECT_EQ(raw.NavigateTo("ts2", clock, -absl::Seconds(1)).status(),
+            gn::NavigateToResponse::STATUS_EXPIRED);
+  EXPECT_EQ(raw.NavigateTo("ts2", clock, absl::Seconds(2)).status(),
+            gn::NavigateToResponse::STATUS_OK);
+}
+
+TEST(SpotClientSimRealTimeTest, ANavigationNotRenewedStopsAtItsEndTime) {
+  const std::string password_file = absl::StrCat(::testing::TempDir(), "/sim_password_rt");
+  std::ofstream(password_file) << "s3cret-robot-pass\n";
+  absl::StatusOr<testing::RunningService> sim = testing::StartService(
+      LOSAE_SPOT_SIM, {"--world=" + kWorld, "--start=hs4", "--username=operator",
+                       "--password_file=" + password_file, "--time_scale=1"});
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  {
+    RobotConfig config;
+    config.address = sim->address();
+    config.username = "operator";
+    config.password = "s3cret-robot-pass";
+    std::unique_ptr<Robot> robot = MakeGrpcRobot(config);
+    ASSERT_TRUE(robot->Connect().ok());
+    ASSERT_TRUE(robot->PowerOnAndStand().ok());
+    ASSERT_TRUE(robot->Disconnect().ok());
+  }
+  RawGraphNav raw(sim->address());
+  namespace gn = bosdyn::api::graph_nav;
+  const std::string clock = raw.SyncClock();
+  // Margins of 0.5 s or more, for a loaded machine; the walk itself takes many seconds.
+  const gn::NavigateToResponse started = raw.NavigateTo("ts2", clock, absl::Milliseconds(1500));
+  ASSERT_EQ(started.status(), gn::NavigateToResponse::STATUS_OK);
+  EXPECT_EQ(raw.Feedback(started.command_id()).status(),
+            gn::NavigationFeedbackResponse::STATUS_FOLLOWING_ROUTE);
+  // Renewed once, then the client goes quiet: the robot stops at the renewed end time.
+  absl::SleepFor(absl::Milliseconds(300));
+  ASSERT_EQ(raw.NavigateTo("ts2", clock, absl::Milliseconds(1500), started.command_id()).status(),
+            gn::NavigateToResponse::STATUS_OK);
+  absl::SleepFor(absl::Milliseconds(1000));
+  EXPECT_EQ(raw.Feedback(started.command_id()).status(),
+            gn::NavigationFeedbackResponse::STATUS_FOLLOWING_ROUTE);
+  absl::SleepFor(absl::Milliseconds(1000));
+  EXPECT_EQ(raw.Feedback(started.command_id()).status(),
+            gn::NavigationFeedbackResponse::STATUS_COMMAND_TIMED_OUT);
 }
 
 TEST(SpotClientTlsTest, TheSameClientWorksOverTlsWithTheGeneratedCertificates) {

@@ -628,6 +628,16 @@ MotionFeedback SimRobot::PickFeedback(uint32_t command_id) {
   return feedback;
 }
 
+void SimRobot::ExpireMotion(uint32_t command_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  if (motion_.has_value() && motion_->id == command_id &&
+      motion_->status == MotionStatus::kInProgress) {
+    motion_->status = MotionStatus::kFailed;
+    motion_->failure = "command timed out";
+  }
+}
+
 BodyPose SimRobot::odom_body() {
   std::lock_guard<std::mutex> lock(mu_);
   AdvanceLocked(absl::Now());

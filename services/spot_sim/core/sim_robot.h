@@ -144,6 +144,8 @@ class SimRobot {
   // Navigation along the geodesic route to a waypoint; returns a command id.
   absl::StatusOr<uint32_t> NavigateTo(const std::string& waypoint_id);
   MotionFeedback NavigationFeedback(uint32_t command_id);
+  // The command's end time passed without a renewal: the robot stops where it is.
+  void ExpireMotion(uint32_t command_id);
   // Walk in a straight line to a pose in the map frame (the services convert from odom).
   absl::StatusOr<uint32_t> WalkTo(BodyPose goal);
   MotionFeedback WalkFeedback(uint32_t command_id);

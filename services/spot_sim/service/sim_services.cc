@@ -88,7 +88,25 @@ struct Shared {
   };
   std::map<uint32_t, Command> commands;
   std::atomic<uint32_t> next_command{1};
+  // GraphNav command id → the end time of its latest renewal.
+  std::map<uint32_t, Timestamp> navigation_end_times;
 };
+
+// A command's end time is on the robot's clock: a client that never synced its clock (or names a
+// clock the robot does not know) is refused, and an end time already past has expired.
+enum class CommandTime { kOk, kNoTimeSync, kExpired };
+CommandTime CheckCommandTime(Shared* s, const std::string& clock, const Timestamp& end_time) {
+  {
+    std::lock_guard<std::mutex> lock(s->mu);
+    auto it = s->time_sync_samples.find(clock);
+    if (clock.empty() || it == s->time_sync_samples.end() || it->second < 3)
+      return CommandTime::kNoTimeSync;
+  }
+  const bool set = end_time.seconds() != 0 || end_time.nanos() != 0;
+  if (set && end_time <= TimeUtil::NanosecondsToTimestamp(absl::ToUnixNanos(absl::Now())))
+    return CommandTime::kExpired;
+  return CommandTime::kOk;
+}
 
 Timestamp Now() { return TimeUtil::NanosecondsToTimestamp(absl::ToUnixNanos(absl::Now())); }
 
@@ -570,6 +588,20 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
       response->set_message("the command needs the current body lease");
       return grpc::Status::OK;
     }
+    const auto& mobility = request->command().synchronized_command().mobility_command();
+    if (mobility.has_se2_trajectory_request()) {
+      switch (CheckCommandTime(s_, request->clock_identifier(),
+                               mobility.se2_trajectory_request().end_time())) {
+        case CommandTime::kNoTimeSync:
+          response->set_status(api::RobotCommandResponse::STATUS_NO_TIMESYNC);
+          return grpc::Status::OK;
+        case CommandTime::kExpired:
+          response->set_status(api::RobotCommandResponse::STATUS_EXPIRED);
+          return grpc::Status::OK;
+        case CommandTime::kOk:
+          break;
+      }
+    }
     absl::StatusOr<Shared::Command> command = Execute(request->command());
     if (!command.ok()) {
       response->set_status(command.status().code() == absl::StatusCode::kFailedPrecondition
@@ -904,10 +936,22 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
       response->set_status(gn::NavigateToResponse::STATUS_UNKNOWN);
       return grpc::Status::OK;
     }
+    switch (CheckCommandTime(s_, request->clock_identifier(), request->end_time())) {
+      case CommandTime::kNoTimeSync:
+        response->set_status(gn::NavigateToResponse::STATUS_NO_TIMESYNC);
+        return grpc::Status::OK;
+      case CommandTime::kExpired:
+        response->set_status(gn::NavigateToResponse::STATUS_EXPIRED);
+        return grpc::Status::OK;
+      case CommandTime::kOk:
+        break;
+    }
     if (request->command_id() != 0) {
-      // Continuing a command: the robot keeps going; nothing else in the request matters.
+      // Continuing a command: the robot keeps going until the renewed end time.
       response->set_status(gn::NavigateToResponse::STATUS_OK);
       response->set_command_id(request->command_id());
+      std::lock_guard<std::mutex> lock(s_->mu);
+      s_->navigation_end_times[request->command_id()] = request->end_time();
       return grpc::Status::OK;
     }
     if (!s_->robot->localized()) {
@@ -928,6 +972,8 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
     }
     response->set_status(gn::NavigateToResponse::STATUS_OK);
     response->set_command_id(*id);
+    std::lock_guard<std::mutex> lock(s_->mu);
+    s_->navigation_end_times[*id] = request->end_time();
     return grpc::Status::OK;
   }
 
@@ -936,6 +982,15 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
                                   gn::NavigationFeedbackResponse* response) override {
     const Timestamp received = Now();
     if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    bool expired = false;
+    {
+      std::lock_guard<std::mutex> lock(s_->mu);
+      auto it = s_->navigation_end_times.find(request->command_id());
+      expired = it != s_->navigation_end_times.end() &&
+                (it->second.seconds() != 0 || it->second.nanos() != 0) && it->second < received;
+    }
+    // Not renewed in time: the robot stops, as a real one does when its client goes quiet.
+    if (expired) s_->robot->ExpireMotion(request->command_id());
     const MotionFeedback feedback = s_->robot->NavigationFeedback(request->command_id());
     response->set_command_id(request->command_id());
     response->set_remaining_route_length(feedback.remaining_m);
@@ -953,6 +1008,8 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
         response->set_status(
             feedback.failure == "stuck"             ? gn::NavigationFeedbackResponse::STATUS_STUCK
             : feedback.failure == "unknown command" ? gn::NavigationFeedbackResponse::STATUS_UNKNOWN
+            : feedback.failure == "command timed out"
+                ? gn::NavigationFeedbackResponse::STATUS_COMMAND_TIMED_OUT
             : feedback.failure == "overridden by a newer command"
                 ? gn::NavigationFeedbackResponse::STATUS_COMMAND_OVERRIDDEN
                 : gn::NavigationFeedbackResponse::STATUS_ROBOT_IMPAIRED);
