@@ -76,6 +76,7 @@ struct CameraImage {
   int height = 0;
   std::vector<uint8_t> rgb;        // width * height * 3, RGB order
   std::vector<uint16_t> depth_mm;  // width * height, 0 = no reading
+  double depth_scale = 1000;       // depth units per metre (ImageSource.depth_scale)
   double fx = 0, fy = 0, cx = 0, cy = 0;
   // Camera (OpenCV axes: x right, y down, z forward) in the odom frame.
   geometry::Se3 odom_T_camera;

@@ -52,6 +52,7 @@ absl::StatusOr<ImageClient::HandCapture> ImageClient::CaptureHand() {
         return absl::DataLossError("depth image has an unexpected size or format");
       }
       image.depth_mm.resize(pixels);
+      if (r.source().depth_scale() > 0) image.depth_scale = r.source().depth_scale();
       std::memcpy(image.depth_mm.data(), data.data().data(), pixels * 2);
     } else {
       if (data.format() != api::Image::FORMAT_RAW || data.data().size() != pixels * 3) {

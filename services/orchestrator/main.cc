@@ -63,6 +63,10 @@ int main(int argc, char** argv) {
                   "scan: side views this far from a remembered object (0: none)");
   flags.AddString("side_views", &config.episode.side_views,
                   "when to look from beside remembered objects: second_pass | every_stop | never");
+  flags.AddBool("robot_return_lease_on_exit", &config.robot.return_lease_on_exit,
+                "on shutdown, return the body lease so that another client may take the robot");
+  flags.AddBool("robot_power_off_on_exit", &config.robot.power_off_on_exit,
+                "on shutdown, stow the arm, sit down and cut motor power first");
   flags.AddDouble("scan_hand_height_m", &config.robot.scan_hand_in_body.z,
                   "scan: the hand camera's height above the body origin (high sees over the "
                   "remembered objects)");

@@ -17,6 +17,8 @@
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
 #include "gtest/gtest.h"
+#include "bosdyn/api/auth.grpc.pb.h"
+#include "bosdyn/api/lease.grpc.pb.h"
 #include "losae/v1/orchestrator.grpc.pb.h"
 #include "losae/v1/sim_control.grpc.pb.h"
 #include "tests/testing/subprocess.h"
@@ -550,6 +552,32 @@ TEST_F(StackTest, K_AfterARebootTheRememberedObjectsStillLeadToTheTarget) {
       EXPECT_NEAR(now.position().x(), old.position().x(), 1e-9) << now.label();
     }
   }
+}
+
+TEST_F(StackTest, L_ShuttingDownReturnsTheLease) {
+  orchestrator_->process.Signal(SIGTERM);
+  ASSERT_TRUE(orchestrator_->process.WaitExit(absl::Seconds(30)).has_value());
+  // Another client (a tablet's teleop, say) can take the robot at once, without waiting for the
+  // lease to go stale.
+  auto channel = grpc::CreateChannel(sim_->address(), grpc::InsecureChannelCredentials());
+  grpc::ClientContext auth_context;
+  bosdyn::api::GetAuthTokenRequest login;
+  login.set_username("op");
+  login.set_password("e2e-secret");
+  bosdyn::api::GetAuthTokenResponse token;
+  ASSERT_TRUE(
+      bosdyn::api::AuthService::NewStub(channel)->GetAuthToken(&auth_context, login, &token).ok());
+  grpc::ClientContext lease_context;
+  lease_context.AddMetadata("authorization", "Bearer " + token.token());
+  bosdyn::api::AcquireLeaseRequest acquire;
+  acquire.set_resource("body");
+  acquire.mutable_header()->set_client_name("tablet-teleop");
+  bosdyn::api::AcquireLeaseResponse acquired;
+  ASSERT_TRUE(bosdyn::api::LeaseService::NewStub(channel)
+                  ->AcquireLease(&lease_context, acquire, &acquired)
+                  .ok());
+  EXPECT_EQ(acquired.status(), bosdyn::api::AcquireLeaseResponse::STATUS_OK)
+      << acquired.lease_owner().client_name();
 }
 
 }  // namespace

@@ -404,19 +404,54 @@ TEST_F(SpotClientSimTest, NavigateToChecksTheClockAndTheEndTimeAsTheRobotDoes) {
             gn::NavigateToResponse::STATUS_OK);
 }
 
-TEST(SpotClientSimRealTimeTest, ANavigationNotRenewedStopsAtItsEndTime) {
-  const std::string password_file = absl::StrCat(::testing::TempDir(), "/sim_password_rt");
+// A simulator of its own, with `flags` beside the usual ones, and a client config for it.
+testing::RunningService StartSim(const std::vector<std::string>& flags) {
+  const std::string password_file = absl::StrCat(::testing::TempDir(), "/sim_password_own");
   std::ofstream(password_file) << "s3cret-robot-pass\n";
-  absl::StatusOr<testing::RunningService> sim = testing::StartService(
-      LOSAE_SPOT_SIM, {"--world=" + kWorld, "--start=hs4", "--username=operator",
-                       "--password_file=" + password_file, "--time_scale=1"});
-  ASSERT_TRUE(sim.ok()) << sim.status();
+  std::vector<std::string> args = {"--world=" + kWorld, "--start=hs4", "--username=operator",
+                                   "--password_file=" + password_file};
+  args.insert(args.end(), flags.begin(), flags.end());
+  absl::StatusOr<testing::RunningService> sim = testing::StartService(LOSAE_SPOT_SIM, args);
+  EXPECT_TRUE(sim.ok()) << sim.status();
+  return *std::move(sim);
+}
+
+RobotConfig ConfigFor(const testing::RunningService& sim) {
+  RobotConfig config;
+  config.address = sim.address();
+  config.username = "operator";
+  config.password = "s3cret-robot-pass";
+  config.poll_period = absl::Milliseconds(10);
+  return config;
+}
+
+TEST(SpotClientSimOwnTest, WithoutAFiducialInViewTheRobotIsNotLocalized) {
+  testing::RunningService sim = StartSim({"--fiducial_range_m=0.5"});
+  std::unique_ptr<Robot> robot = MakeGrpcRobot(ConfigFor(sim));
+  ASSERT_TRUE(robot->Connect().ok());  // at its dock
+  ASSERT_TRUE(robot->PowerOnAndStand().ok());
+  ASSERT_TRUE(robot->NavigateTo("ts2", nullptr).ok());
+  auto control = v1::SimControl::NewStub(
+      grpc::CreateChannel(sim.address(), grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  v1::RebootResponse rebooted;
+  ASSERT_TRUE(control->Reboot(&context, {}, &rebooted).ok());
+  // Rebooted at ts2, where no marker is within 0.5 m: GraphNav cannot localize, and says why.
+  const absl::Status connected = robot->Connect();
+  EXPECT_EQ(RobotErrorOf(connected), RobotError::kNotLocalized) << connected;
+  EXPECT_THAT(std::string(connected.message()), HasSubstr("no fiducial in view"));
+  absl::StatusOr<RobotStatus> status = robot->Status();
+  ASSERT_TRUE(status.ok());
+  EXPECT_FALSE(status->localized);
+  ASSERT_TRUE(robot->PowerOnAndStand().ok());
+  EXPECT_EQ(RobotErrorOf(robot->NavigateTo("hs4", nullptr)), RobotError::kNotLocalized);
+}
+
+TEST(SpotClientSimOwnTest, ANavigationNotRenewedStopsAtItsEndTime) {
+  testing::RunningService owned = StartSim({"--time_scale=1"});
+  testing::RunningService* sim = &owned;
   {
-    RobotConfig config;
-    config.address = sim->address();
-    config.username = "operator";
-    config.password = "s3cret-robot-pass";
-    std::unique_ptr<Robot> robot = MakeGrpcRobot(config);
+    std::unique_ptr<Robot> robot = MakeGrpcRobot(ConfigFor(*sim));
     ASSERT_TRUE(robot->Connect().ok());
     ASSERT_TRUE(robot->PowerOnAndStand().ok());
     ASSERT_TRUE(robot->Disconnect().ok());

@@ -72,7 +72,7 @@ int Capture(spot::Robot& robot, const std::string& out_dir) {
                            {"fy", image->fy},
                            {"cx", image->cx},
                            {"cy", image->cy},
-                           {"depth_scale", 1000.0},
+                           {"depth_scale", image->depth_scale},
                            {"odom_T_camera", pose_json(image->odom_T_camera)}};
   // Odometry drifts and starts wherever the robot booted; GraphNav's localization relates it to
   // the map, so that what the camera sees has a map position.

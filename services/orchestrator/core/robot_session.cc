@@ -27,6 +27,18 @@ absl::StatusOr<std::unique_ptr<RobotSession>> RobotSession::Start(
   return session;
 }
 
+RobotSession::~RobotSession() {
+  if (config_.power_off_on_exit) {
+    (void)Stow();
+    if (absl::Status off = robot_->PowerOff(); !off.ok())
+      log::Warning("could not power the robot off", {{"error", off}});
+  }
+  if (config_.return_lease_on_exit) {
+    if (absl::Status returned = robot_->Disconnect(); !returned.ok())
+      log::Info("the lease was not returned", {{"error", returned}});
+  }
+}
+
 absl::Status RobotSession::LoadMap() {
   absl::StatusOr<spot::RobotMap> map = robot_->DownloadMap();
   if (!map.ok()) return map.status();
@@ -252,7 +264,7 @@ absl::StatusOr<v1::DetectRequest> RobotSession::Capture() {
   request.mutable_depth()->set_data(std::move(depth));
   request.mutable_depth()->set_rows(image->height);
   request.mutable_depth()->set_cols(image->width);
-  request.mutable_depth()->set_depth_scale(1000);
+  request.mutable_depth()->set_depth_scale(image->depth_scale);
   v1::CameraIntrinsics* k = request.mutable_intrinsics();
   k->set_fx(image->fx);
   k->set_fy(image->fy);

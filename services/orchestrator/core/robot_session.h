@@ -38,6 +38,10 @@ struct RobotSessionConfig {
   // From the body origin to the front of the body (Spot is 1.1 m long): margins are kept from here.
   double body_half_length_m = 0.55;
   int navigation_attempts = 2;  // a failed navigation is retried once
+  // When the session ends (the orchestrator shuts down or takes the robot anew): return the lease,
+  // and before that power off (stow, sit, cut motor power) if asked.
+  bool return_lease_on_exit = true;
+  bool power_off_on_exit = false;
 };
 
 class RobotSession {
@@ -45,6 +49,8 @@ class RobotSession {
   // Connects, downloads the map and powers on.
   static absl::StatusOr<std::unique_ptr<RobotSession>> Start(std::unique_ptr<spot::Robot> robot,
                                                              const RobotSessionConfig& config);
+  // Powers off and returns the lease, as configured.
+  ~RobotSession();
 
   const world::WaypointGraph& graph() const { return *graph_; }
   const v1::WaypointGraph& graph_proto() const { return graph_proto_; }
