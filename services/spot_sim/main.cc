@@ -29,6 +29,10 @@ int main(int argc, char** argv) {
                     "a lease not retained for this long is revoked");
   flags.AddDouble("grasp_success_rate", &config.grasp_success_rate, "chance that a grasp holds");
   std::string odometry_origin = "random";
+  bool check_authority = true;
+  flags.AddBool("check_authority", &check_authority,
+                "refuse calls whose :authority is not their service's, as the robot's proxy does "
+                "(grpcurl: -authority graph-nav.spot.robot)");
   flags.AddDouble("odometry_drift", &config.odometry_drift,
                   "odometry's error as a fraction of the distance walked (0 = exact)");
   flags.AddDouble("odometry_yaw_drift_deg_per_m", &config.odometry_yaw_drift_deg_per_m,
@@ -71,6 +75,6 @@ int main(int argc, char** argv) {
   losae::log::Info("simulating", {{"world", (*robot)->world().name},
                                   {"waypoint", (*robot)->current_waypoint()},
                                   {"time_scale", config.time_scale}});
-  losae::sim::SimServices services(robot->get());
+  losae::sim::SimServices services(robot->get(), check_authority);
   return losae::runtime::RunServer(options, services.Registrations());
 }

@@ -559,21 +559,27 @@ TEST_F(StackTest, L_ShuttingDownReturnsTheLease) {
   ASSERT_TRUE(orchestrator_->process.WaitExit(absl::Seconds(30)).has_value());
   // Another client (a tablet's teleop, say) can take the robot at once, without waiting for the
   // lease to go stale.
-  auto channel = grpc::CreateChannel(sim_->address(), grpc::InsecureChannelCredentials());
+  auto channel_to = [&](const std::string& authority) {  // the robot routes by :authority
+    grpc::ChannelArguments args;
+    args.SetString(GRPC_ARG_DEFAULT_AUTHORITY, authority);
+    return grpc::CreateCustomChannel(sim_->address(), grpc::InsecureChannelCredentials(), args);
+  };
   grpc::ClientContext auth_context;
   bosdyn::api::GetAuthTokenRequest login;
   login.set_username("op");
   login.set_password("e2e-secret");
   bosdyn::api::GetAuthTokenResponse token;
   ASSERT_TRUE(
-      bosdyn::api::AuthService::NewStub(channel)->GetAuthToken(&auth_context, login, &token).ok());
+      bosdyn::api::AuthService::NewStub(channel_to("auth.spot.robot"))
+          ->GetAuthToken(&auth_context, login, &token)
+          .ok());
   grpc::ClientContext lease_context;
   lease_context.AddMetadata("authorization", "Bearer " + token.token());
   bosdyn::api::AcquireLeaseRequest acquire;
   acquire.set_resource("body");
   acquire.mutable_header()->set_client_name("tablet-teleop");
   bosdyn::api::AcquireLeaseResponse acquired;
-  ASSERT_TRUE(bosdyn::api::LeaseService::NewStub(channel)
+  ASSERT_TRUE(bosdyn::api::LeaseService::NewStub(channel_to("api.spot.robot"))
                   ->AcquireLease(&lease_context, acquire, &acquired)
                   .ok());
   EXPECT_EQ(acquired.status(), bosdyn::api::AcquireLeaseResponse::STATUS_OK)

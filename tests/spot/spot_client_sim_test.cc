@@ -201,6 +201,18 @@ TEST_F(SpotClientSimTest, CallsWithoutATokenAreUnauthenticated) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED);
 }
 
+TEST_F(SpotClientSimTest, ACallToTheWrongAuthorityIsNotRouted) {
+  grpc::ChannelArguments args;
+  args.SetString(GRPC_ARG_DEFAULT_AUTHORITY, "graph-nav.spot.robot");
+  auto stub = bosdyn::api::DirectoryService::NewStub(
+      grpc::CreateCustomChannel(sim_->address(), grpc::InsecureChannelCredentials(), args));
+  grpc::ClientContext context;
+  bosdyn::api::ListServiceEntriesResponse response;
+  grpc::Status status = stub->ListServiceEntries(&context, {}, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNIMPLEMENTED);
+  EXPECT_THAT(status.error_message(), HasSubstr("api.spot.robot"));
+}
+
 TEST_F(SpotClientSimTest, ACommandWithoutTheLeaseIsRejected) {
   std::unique_ptr<Robot> robot = MakeGrpcRobot(Config());
   ASSERT_TRUE(robot->Connect().ok());
@@ -305,9 +317,8 @@ TEST_F(SpotClientSimTest, ALeaseAnotherClientHoldsIsNotTaken) {
 // NavigateTo requests written by hand.
 class RawGraphNav {
  public:
-  explicit RawGraphNav(const std::string& address) {
-    channel_ = grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
-    auto auth = bosdyn::api::AuthService::NewStub(channel_);
+  explicit RawGraphNav(const std::string& address) : address_(address) {
+    auto auth = bosdyn::api::AuthService::NewStub(Channel("auth.spot.robot"));
     grpc::ClientContext auth_context;
     bosdyn::api::GetAuthTokenRequest login;
     login.set_username("operator");
@@ -315,7 +326,7 @@ class RawGraphNav {
     bosdyn::api::GetAuthTokenResponse token;
     EXPECT_TRUE(auth->GetAuthToken(&auth_context, login, &token).ok());
     token_ = token.token();
-    auto leases = bosdyn::api::LeaseService::NewStub(channel_);
+    auto leases = bosdyn::api::LeaseService::NewStub(Channel("api.spot.robot"));
     auto lease_context = Context();
     bosdyn::api::AcquireLeaseRequest acquire;
     acquire.set_resource("body");
@@ -323,7 +334,13 @@ class RawGraphNav {
     bosdyn::api::AcquireLeaseResponse acquired;
     EXPECT_TRUE(leases->AcquireLease(lease_context.get(), acquire, &acquired).ok());
     lease_ = acquired.lease();
-    graph_nav_ = bosdyn::api::graph_nav::GraphNavService::NewStub(channel_);
+    graph_nav_ = bosdyn::api::graph_nav::GraphNavService::NewStub(Channel("graph-nav.spot.robot"));
+  }
+  // The robot routes by :authority: each service on its own.
+  std::shared_ptr<grpc::Channel> Channel(const std::string& authority) {
+    grpc::ChannelArguments args;
+    args.SetString(GRPC_ARG_DEFAULT_AUTHORITY, authority);
+    return grpc::CreateCustomChannel(address_, grpc::InsecureChannelCredentials(), args);
   }
   std::unique_ptr<grpc::ClientContext> Context() {
     auto context = std::make_unique<grpc::ClientContext>();
@@ -331,7 +348,7 @@ class RawGraphNav {
     return context;
   }
   std::string SyncClock() {
-    auto time_sync = bosdyn::api::TimeSyncService::NewStub(channel_);
+    auto time_sync = bosdyn::api::TimeSyncService::NewStub(Channel("time-sync.spot.robot"));
     bosdyn::api::TimeSyncUpdateRequest request;
     bosdyn::api::TimeSyncUpdateResponse response;
     for (int round = 0; round < 5; ++round) {
@@ -378,7 +395,7 @@ class RawGraphNav {
   }
 
  private:
-  std::shared_ptr<grpc::Channel> channel_;
+  std::string address_;
   std::string token_;
   bosdyn::api::Lease lease_;
   std::unique_ptr<bosdyn::api::graph_nav::GraphNavService::Stub> graph_nav_;

@@ -65,8 +65,9 @@ constexpr char kSensorFrame[] = "hand_color_image_sensor";
 
 // State the services share besides the robot.
 struct Shared {
-  explicit Shared(SimRobot* r) : robot(r) {}
+  Shared(SimRobot* r, bool authority) : robot(r), check_authority(authority) {}
   SimRobot* robot;
+  const bool check_authority;
   std::mutex mu;
   std::optional<Capture> last_capture;
   std::map<std::string, int> time_sync_samples;
@@ -124,8 +125,25 @@ void Latency(SimRobot* robot) {
   if (ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(ms));
 }
 
-// Every service but auth and robot-id wants "authorization: Bearer <token>".
-grpc::Status CheckToken(const grpc::ServerContext* context, SimRobot* robot) {
+// Every call passes here first, as through the robot's API proxy: it routes by :authority, so a
+// call must name its service's (SPOT_API.md §1.1); and every service but auth and robot-id wants
+// "authorization: Bearer <token>".
+grpc::Status Admit(const grpc::ServerContext* context, Shared* s, absl::string_view service,
+                   bool needs_token = true) {
+  if (s->check_authority) {
+    const grpc::string_ref got = context->ExperimentalGetAuthority();
+    for (const DirectoryEntry& entry : SimDirectory()) {
+      if (entry.name != service) continue;
+      if (absl::string_view(got.data(), got.size()) != entry.authority) {
+        return grpc::Status(grpc::StatusCode::UNIMPLEMENTED,
+                            absl::StrCat("no ", service, " service at :authority \"",
+                                         absl::string_view(got.data(), got.size()),
+                                         "\": it is served at ", entry.authority));
+      }
+    }
+  }
+  if (!needs_token) return grpc::Status::OK;
+  SimRobot* robot = s->robot;
   const auto& metadata = context->client_metadata();
   auto it = metadata.find("authorization");
   if (it == metadata.end()) {
@@ -210,9 +228,11 @@ void FrameTree(SimRobot* robot, const CameraPose* camera, api::FrameTreeSnapshot
 class AuthServiceImpl final : public api::AuthService::Service {
  public:
   explicit AuthServiceImpl(Shared* shared) : s_(shared) {}
-  grpc::Status GetAuthToken(grpc::ServerContext*, const api::GetAuthTokenRequest* request,
+  grpc::Status GetAuthToken(grpc::ServerContext* context, const api::GetAuthTokenRequest* request,
                             api::GetAuthTokenResponse* response) override {
     const Timestamp received = Now();
+    if (grpc::Status admitted = Admit(context, s_, "auth", false); !admitted.ok())
+      return admitted;
     Latency(s_->robot);
     absl::StatusOr<std::string> token =
         request->token().empty() ? s_->robot->Login(request->username(), request->password())
@@ -236,9 +256,11 @@ class AuthServiceImpl final : public api::AuthService::Service {
 class RobotIdServiceImpl final : public api::RobotIdService::Service {
  public:
   explicit RobotIdServiceImpl(Shared* shared) : s_(shared) {}
-  grpc::Status GetRobotId(grpc::ServerContext*, const api::RobotIdRequest* request,
+  grpc::Status GetRobotId(grpc::ServerContext* context, const api::RobotIdRequest* request,
                           api::RobotIdResponse* response) override {
     const Timestamp received = Now();
+    if (grpc::Status admitted = Admit(context, s_, "robot-id", false); !admitted.ok())
+      return admitted;
     api::RobotId* id = response->mutable_robot_id();
     id->set_serial_number("LOSAE-SIM-0001");
     id->set_species("spot");
@@ -259,7 +281,7 @@ class DirectoryServiceImpl final : public api::DirectoryService::Service {
                                   const api::ListServiceEntriesRequest* request,
                                   api::ListServiceEntriesResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "directory"); !auth.ok()) return auth;
     for (const DirectoryEntry& entry : SimDirectory()) {
       api::ServiceEntry* out = response->add_service_entries();
       out->set_name(entry.name);
@@ -284,7 +306,7 @@ class TimeSyncServiceImpl final : public api::TimeSyncService::Service {
                               const api::TimeSyncUpdateRequest* request,
                               api::TimeSyncUpdateResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "time-sync"); !auth.ok()) return auth;
     std::string clock = request->clock_identifier();
     if (clock.empty()) clock = absl::StrCat("sim-clock-", ++s_->clocks);
     int samples = 0;
@@ -331,7 +353,7 @@ class LeaseServiceImpl final : public api::LeaseService::Service {
   grpc::Status ReturnLease(grpc::ServerContext* context, const api::ReturnLeaseRequest* request,
                            api::ReturnLeaseResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "lease"); !auth.ok()) return auth;
     const LeaseCheck check = s_->robot->ReturnLease(FromProto(request->lease()));
     response->set_status(check == LeaseCheck::kOk ? api::ReturnLeaseResponse::STATUS_OK
                          : check == LeaseCheck::kInvalid
@@ -343,7 +365,7 @@ class LeaseServiceImpl final : public api::LeaseService::Service {
   grpc::Status RetainLease(grpc::ServerContext* context, const api::RetainLeaseRequest* request,
                            api::RetainLeaseResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "lease"); !auth.ok()) return auth;
     UseLease(s_->robot, request->lease(), response->mutable_lease_use_result());
     Header(*request, response, received);
     return grpc::Status::OK;
@@ -354,7 +376,7 @@ class LeaseServiceImpl final : public api::LeaseService::Service {
   grpc::Status Acquire(grpc::ServerContext* context, const Request& request, Response* response,
                        bool take) {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "lease"); !auth.ok()) return auth;
     const std::string client =
         request.header().client_name().empty() ? context->peer() : request.header().client_name();
     absl::StatusOr<SimLease> lease = s_->robot->AcquireLease(request.resource(), client, take);
@@ -385,7 +407,7 @@ class EstopServiceImpl final : public api::EstopService::Service {
                                     const api::GetEstopSystemStatusRequest* request,
                                     api::GetEstopSystemStatusResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "estop"); !auth.ok()) return auth;
     const bool estopped = s_->robot->faults().estop;
     response->mutable_status()->set_stop_level(estopped ? api::ESTOP_LEVEL_CUT
                                                         : api::ESTOP_LEVEL_NONE);
@@ -404,7 +426,7 @@ class PowerServiceImpl final : public api::PowerService::Service {
   grpc::Status PowerCommand(grpc::ServerContext* context, const api::PowerCommandRequest* request,
                             api::PowerCommandResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "power"); !auth.ok()) return auth;
     Latency(s_->robot);
     Header(*request, response, received);
     if (!UseLease(s_->robot, request->lease(), response->mutable_lease_use_result())) {
@@ -430,7 +452,7 @@ class PowerServiceImpl final : public api::PowerService::Service {
                                     const api::PowerCommandFeedbackRequest* request,
                                     api::PowerCommandFeedbackResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "power"); !auth.ok()) return auth;
     response->set_status(request->power_command_id() > 0 &&
                                  request->power_command_id() <= s_->power_commands
                              ? api::STATUS_SUCCESS
@@ -449,7 +471,7 @@ class RobotStateServiceImpl final : public api::RobotStateService::Service {
   grpc::Status GetRobotState(grpc::ServerContext* context, const api::RobotStateRequest* request,
                              api::RobotStateResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "robot-state"); !auth.ok()) return auth;
     const GroundTruth truth = s_->robot->Truth();
     api::RobotState* state = response->mutable_robot_state();
     *state->mutable_power_state()->mutable_timestamp() = received;
@@ -500,7 +522,7 @@ class ImageServiceImpl final : public api::ImageService::Service {
                                 const api::ListImageSourcesRequest* request,
                                 api::ListImageSourcesResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "image"); !auth.ok()) return auth;
     const PinholeCamera camera;
     DescribeSource(camera, false, response->add_image_sources());
     DescribeSource(camera, true, response->add_image_sources());
@@ -511,7 +533,7 @@ class ImageServiceImpl final : public api::ImageService::Service {
   grpc::Status GetImage(grpc::ServerContext* context, const api::GetImageRequest* request,
                         api::GetImageResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "image"); !auth.ok()) return auth;
     Latency(s_->robot);
     if (request->image_requests_size() == 0 || request->image_requests_size() > 8) {
       return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "ask for 1 to 8 image sources");
@@ -580,7 +602,7 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
   grpc::Status RobotCommand(grpc::ServerContext* context, const api::RobotCommandRequest* request,
                             api::RobotCommandResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "robot-command"); !auth.ok()) return auth;
     Latency(s_->robot);
     Header(*request, response, received);
     if (!UseLease(s_->robot, request->lease(), response->mutable_lease_use_result())) {
@@ -626,7 +648,7 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
                                     const api::RobotCommandFeedbackRequest* request,
                                     api::RobotCommandFeedbackResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "robot-command"); !auth.ok()) return auth;
     Header(*request, response, received);
     Shared::Command command;
     {
@@ -814,7 +836,7 @@ class ManipulationServiceImpl final : public api::ManipulationApiService::Servic
                                const api::ManipulationApiRequest* request,
                                api::ManipulationApiResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "manipulation"); !auth.ok()) return auth;
     Header(*request, response, received);
     if (!UseLease(s_->robot, request->lease(), response->mutable_lease_use_result())) {
       return grpc::Status::OK;
@@ -842,7 +864,7 @@ class ManipulationServiceImpl final : public api::ManipulationApiService::Servic
                                        const api::ManipulationApiFeedbackRequest* request,
                                        api::ManipulationApiFeedbackResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "manipulation"); !auth.ok()) return auth;
     const MotionFeedback grasp =
         s_->robot->PickFeedback(static_cast<uint32_t>(request->manipulation_cmd_id()));
     response->set_manipulation_cmd_id(request->manipulation_cmd_id());
@@ -865,7 +887,7 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
                                const gn::SetLocalizationRequest* request,
                                gn::SetLocalizationResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "graph-nav-service"); !auth.ok()) return auth;
     Header(*request, response, received);
     absl::Status localized;
     switch (request->fiducial_init()) {
@@ -914,7 +936,7 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
                                     const gn::GetLocalizationStateRequest* request,
                                     gn::GetLocalizationStateResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "graph-nav-service"); !auth.ok()) return auth;
     Localize(response->mutable_localization());
     FrameTree(s_->robot, nullptr,
               response->mutable_robot_kinematics()->mutable_transforms_snapshot());
@@ -925,7 +947,7 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
   grpc::Status NavigateTo(grpc::ServerContext* context, const gn::NavigateToRequest* request,
                           gn::NavigateToResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "graph-nav-service"); !auth.ok()) return auth;
     Latency(s_->robot);
     Header(*request, response, received);
     bool leased = false;
@@ -981,7 +1003,7 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
                                   const gn::NavigationFeedbackRequest* request,
                                   gn::NavigationFeedbackResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "graph-nav-service"); !auth.ok()) return auth;
     bool expired = false;
     {
       std::lock_guard<std::mutex> lock(s_->mu);
@@ -1022,7 +1044,7 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
   grpc::Status DownloadGraph(grpc::ServerContext* context, const gn::DownloadGraphRequest* request,
                              gn::DownloadGraphResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status auth = CheckToken(context, s_->robot); !auth.ok()) return auth;
+    if (grpc::Status auth = Admit(context, s_, "graph-nav-service"); !auth.ok()) return auth;
     const world::World& world = s_->robot->world();
     std::map<std::string, Se3> ko_T_waypoint;
     for (const world::Waypoint& w : world.waypoints) {
@@ -1163,8 +1185,8 @@ class SimControlImpl final : public v1::SimControl::Service {
 }  // namespace
 
 struct SimServices::Impl {
-  explicit Impl(SimRobot* robot)
-      : shared(robot),
+  Impl(SimRobot* robot, bool check_authority)
+      : shared(robot, check_authority),
         auth(&shared),
         robot_id(&shared),
         directory(&shared),
@@ -1194,7 +1216,8 @@ struct SimServices::Impl {
   SimControlImpl sim_control;
 };
 
-SimServices::SimServices(SimRobot* robot) : impl_(std::make_unique<Impl>(robot)) {}
+SimServices::SimServices(SimRobot* robot, bool check_authority)
+    : impl_(std::make_unique<Impl>(robot, check_authority)) {}
 SimServices::~SimServices() = default;
 
 std::vector<runtime::ServiceRegistration> SimServices::Registrations() {
