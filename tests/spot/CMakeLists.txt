@@ -9,6 +9,6 @@ losae_test(NAME sim_robot_test SOURCES sim_robot_test.cc LABEL unit
            DEPS losae::sim_core losae::world opencv_aruco opencv_imgproc)
 losae_test(NAME spot_client_sim_test SOURCES spot_client_sim_test.cc LABEL integration TIMEOUT 180
            DEPS losae::spot_client losae::test_support losae::proto losae::world opencv_aruco
-                opencv_imgproc)
+                opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(spot_client_sim_test PRIVATE LOSAE_SPOT_SIM="$<TARGET_FILE:losae-spot-sim>")
 add_dependencies(spot_client_sim_test losae-spot-sim)

@@ -8,6 +8,7 @@
 #include "bosdyn/api/auth.grpc.pb.h"
 #include "bosdyn/api/directory.grpc.pb.h"
 #include "bosdyn/api/graph_nav/graph_nav.grpc.pb.h"
+#include "bosdyn/api/image.grpc.pb.h"
 #include "bosdyn/api/lease.grpc.pb.h"
 #include "bosdyn/api/time_sync.grpc.pb.h"
 #include "google/protobuf/util/time_util.h"
@@ -21,6 +22,7 @@
 #include "gtest/gtest.h"
 #include "losae/v1/sim_control.grpc.pb.h"
 #include "opencv2/aruco.hpp"
+#include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
 #include "tests/testing/subprocess.h"
 
@@ -315,9 +317,9 @@ TEST_F(SpotClientSimTest, ALeaseAnotherClientHoldsIsNotTaken) {
 
 // A client as bare as BD's examples: a token, a synced clock (or not), the body lease, and
 // NavigateTo requests written by hand.
-class RawGraphNav {
+class RawSpotClient {
  public:
-  explicit RawGraphNav(const std::string& address) : address_(address) {
+  explicit RawSpotClient(const std::string& address) : address_(address) {
     auto auth = bosdyn::api::AuthService::NewStub(Channel("auth.spot.robot"));
     grpc::ClientContext auth_context;
     bosdyn::api::GetAuthTokenRequest login;
@@ -401,6 +403,35 @@ class RawGraphNav {
   std::unique_ptr<bosdyn::api::graph_nav::GraphNavService::Stub> graph_nav_;
 };
 
+TEST_F(SpotClientSimTest, ImagesComeInTheFormatAskedFor) {
+  RawSpotClient raw(sim_->address());
+  auto images = bosdyn::api::ImageService::NewStub(raw.Channel("api.spot.robot"));
+  namespace api = bosdyn::api;
+  api::GetImageRequest request;
+  request.add_image_requests()->set_image_source_name("hand_color_image");  // no format: JPEG
+  api::ImageRequest* grey = request.add_image_requests();
+  grey->set_image_source_name("hand_color_image");
+  grey->set_image_format(api::Image::FORMAT_RAW);
+  grey->set_pixel_format(api::Image::PIXEL_FORMAT_GREYSCALE_U8);
+  api::ImageRequest* rle = request.add_image_requests();
+  rle->set_image_source_name("hand_color_image");
+  rle->set_image_format(api::Image::FORMAT_RLE);
+  api::GetImageResponse response;
+  auto context = raw.Context();
+  ASSERT_TRUE(images->GetImage(context.get(), request, &response).ok());
+  ASSERT_EQ(response.image_responses_size(), 3);
+  const api::Image& jpeg = response.image_responses(0).shot().image();
+  EXPECT_EQ(jpeg.format(), api::Image::FORMAT_JPEG);
+  const cv::Mat decoded = cv::imdecode(
+      std::vector<uint8_t>(jpeg.data().begin(), jpeg.data().end()), cv::IMREAD_COLOR);
+  EXPECT_EQ(decoded.cols, 640);
+  const api::Image& grey_image = response.image_responses(1).shot().image();
+  EXPECT_EQ(grey_image.pixel_format(), api::Image::PIXEL_FORMAT_GREYSCALE_U8);
+  EXPECT_EQ(grey_image.data().size(), 640u * 480u);
+  EXPECT_EQ(response.image_responses(2).status(),
+            api::ImageResponse::STATUS_UNSUPPORTED_IMAGE_FORMAT_REQUESTED);
+}
+
 TEST_F(SpotClientSimTest, NavigateToChecksTheClockAndTheEndTimeAsTheRobotDoes) {
   {  // power on and stand through the real client, then hand the lease over
     std::unique_ptr<Robot> robot = MakeGrpcRobot(Config());
@@ -408,7 +439,7 @@ TEST_F(SpotClientSimTest, NavigateToChecksTheClockAndTheEndTimeAsTheRobotDoes) {
     ASSERT_TRUE(robot->PowerOnAndStand().ok());
     ASSERT_TRUE(robot->Disconnect().ok());
   }
-  RawGraphNav raw(sim_->address());
+  RawSpotClient raw(sim_->address());
   namespace gn = bosdyn::api::graph_nav;
   EXPECT_EQ(raw.NavigateTo("ts2", "", absl::Seconds(2)).status(),
             gn::NavigateToResponse::STATUS_NO_TIMESYNC);
@@ -473,7 +504,7 @@ TEST(SpotClientSimOwnTest, ANavigationNotRenewedStopsAtItsEndTime) {
     ASSERT_TRUE(robot->PowerOnAndStand().ok());
     ASSERT_TRUE(robot->Disconnect().ok());
   }
-  RawGraphNav raw(sim->address());
+  RawSpotClient raw(sim->address());
   namespace gn = bosdyn::api::graph_nav;
   const std::string clock = raw.SyncClock();
   // Margins of 0.5 s or more, for a loaded machine; the walk itself takes many seconds.

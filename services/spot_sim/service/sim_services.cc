@@ -564,22 +564,44 @@ class ImageServiceImpl final : public api::ImageService::Service {
         image->set_pixel_format(api::Image::PIXEL_FORMAT_DEPTH_U16);
         const cv::Mat& d = capture->view.depth_mm;
         image->set_data(std::string(reinterpret_cast<const char*>(d.data), d.total() * 2));
-      } else if (wanted.image_format() == api::Image::FORMAT_JPEG) {
-        std::vector<uint8_t> jpeg;
-        cv::Mat bgr;
-        cv::cvtColor(capture->view.rgb, bgr, cv::COLOR_RGB2BGR);
-        const int quality = wanted.quality_percent() > 0
-                                ? static_cast<int>(std::clamp(wanted.quality_percent(), 1.0, 100.0))
-                                : 90;
-        cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, quality});
-        image->set_format(api::Image::FORMAT_JPEG);
-        image->set_pixel_format(api::Image::PIXEL_FORMAT_RGB_U8);
-        image->set_data(std::string(jpeg.begin(), jpeg.end()));
       } else {
-        image->set_format(api::Image::FORMAT_RAW);
-        image->set_pixel_format(api::Image::PIXEL_FORMAT_RGB_U8);
-        const cv::Mat& rgb = capture->view.rgb;
-        image->set_data(std::string(reinterpret_cast<const char*>(rgb.data), rgb.total() * 3));
+        // As the robot: a visual source without a format is served as JPEG, and the pixel
+        // format asked for (RGB unless greyscale) is honoured.
+        const api::Image::Format format = wanted.image_format() == api::Image::FORMAT_UNKNOWN
+                                              ? api::Image::FORMAT_JPEG
+                                              : wanted.image_format();
+        if (format != api::Image::FORMAT_JPEG && format != api::Image::FORMAT_RAW) {
+          out->set_status(api::ImageResponse::STATUS_UNSUPPORTED_IMAGE_FORMAT_REQUESTED);
+          continue;
+        }
+        const bool grey = wanted.pixel_format() == api::Image::PIXEL_FORMAT_GREYSCALE_U8;
+        if (!grey && wanted.pixel_format() != api::Image::PIXEL_FORMAT_UNKNOWN &&
+            wanted.pixel_format() != api::Image::PIXEL_FORMAT_RGB_U8) {
+          out->set_status(api::ImageResponse::STATUS_UNSUPPORTED_PIXEL_FORMAT_REQUESTED);
+          continue;
+        }
+        cv::Mat pixels;
+        if (grey) {
+          cv::cvtColor(capture->view.rgb, pixels, cv::COLOR_RGB2GRAY);
+        } else {
+          pixels = capture->view.rgb;
+        }
+        image->set_format(format);
+        image->set_pixel_format(grey ? api::Image::PIXEL_FORMAT_GREYSCALE_U8
+                                     : api::Image::PIXEL_FORMAT_RGB_U8);
+        if (format == api::Image::FORMAT_JPEG) {
+          std::vector<uint8_t> jpeg;
+          cv::Mat encoded = pixels;
+          if (!grey) cv::cvtColor(pixels, encoded, cv::COLOR_RGB2BGR);
+          const int quality = wanted.quality_percent() > 0
+                                  ? static_cast<int>(std::clamp(wanted.quality_percent(), 1.0, 100.0))
+                                  : 90;
+          cv::imencode(".jpg", encoded, jpeg, {cv::IMWRITE_JPEG_QUALITY, quality});
+          image->set_data(std::string(jpeg.begin(), jpeg.end()));
+        } else {
+          image->set_data(std::string(reinterpret_cast<const char*>(pixels.data),
+                                      pixels.total() * pixels.elemSize()));
+        }
       }
       out->set_status(api::ImageResponse::STATUS_OK);
     }
