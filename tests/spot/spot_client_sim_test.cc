@@ -9,6 +9,7 @@
 #include "bosdyn/api/directory.grpc.pb.h"
 #include "bosdyn/api/graph_nav/graph_nav.grpc.pb.h"
 #include "bosdyn/api/image.grpc.pb.h"
+#include "bosdyn/api/manipulation_api.grpc.pb.h"
 #include "bosdyn/api/lease.grpc.pb.h"
 #include "bosdyn/api/time_sync.grpc.pb.h"
 #include "google/protobuf/util/time_util.h"
@@ -344,6 +345,7 @@ class RawSpotClient {
     args.SetString(GRPC_ARG_DEFAULT_AUTHORITY, authority);
     return grpc::CreateCustomChannel(address_, grpc::InsecureChannelCredentials(), args);
   }
+  const bosdyn::api::Lease& lease() const { return lease_; }
   std::unique_ptr<grpc::ClientContext> Context() {
     auto context = std::make_unique<grpc::ClientContext>();
     context->AddMetadata("authorization", "Bearer " + token_);
@@ -430,6 +432,21 @@ TEST_F(SpotClientSimTest, ImagesComeInTheFormatAskedFor) {
   EXPECT_EQ(grey_image.data().size(), 640u * 480u);
   EXPECT_EQ(response.image_responses(2).status(),
             api::ImageResponse::STATUS_UNSUPPORTED_IMAGE_FORMAT_REQUESTED);
+}
+
+TEST_F(SpotClientSimTest, APickIsAimedWithTheRequestsOwnCameraAndSnapshot) {
+  RawSpotClient raw(sim_->address());
+  auto manipulation =
+      bosdyn::api::ManipulationApiService::NewStub(raw.Channel("manipulation.spot.robot"));
+  bosdyn::api::ManipulationApiRequest request;
+  *request.mutable_lease() = raw.lease();
+  request.mutable_pick_object_in_image()->mutable_pixel_xy()->set_x(320);
+  request.mutable_pick_object_in_image()->mutable_pixel_xy()->set_y(240);
+  bosdyn::api::ManipulationApiResponse response;
+  auto context = raw.Context();
+  const grpc::Status status = manipulation->ManipulationApi(context.get(), request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("transforms_snapshot_for_camera"));
 }
 
 TEST_F(SpotClientSimTest, NavigateToChecksTheClockAndTheEndTimeAsTheRobotDoes) {

@@ -121,6 +121,8 @@ class SimRobot {
   SimFaults faults() const;
   GroundTruth Truth();
   const world::World& world() const { return world_; }
+  // The hand camera's model (its resolution and intrinsics).
+  const PinholeCamera& hand_camera() const { return config_.camera; }
 
   // Auth: a token for valid credentials, or re-minted from a valid token.
   absl::StatusOr<std::string> Login(const std::string& username, const std::string& password);

@@ -69,7 +69,6 @@ struct Shared {
   SimRobot* robot;
   const bool check_authority;
   std::mutex mu;
-  std::optional<Capture> last_capture;
   std::map<std::string, int> time_sync_samples;
   std::atomic<int> clocks{0};
   std::atomic<uint32_t> power_commands{0};
@@ -605,10 +604,6 @@ class ImageServiceImpl final : public api::ImageService::Service {
       }
       out->set_status(api::ImageResponse::STATUS_OK);
     }
-    if (capture.ok()) {
-      std::lock_guard<std::mutex> lock(s_->mu);
-      s_->last_capture = *capture;
-    }
     Header(*request, response, received);
     return grpc::Status::OK;
   }
@@ -867,18 +862,30 @@ class ManipulationServiceImpl final : public api::ManipulationApiService::Servic
       return grpc::Status(grpc::StatusCode::UNIMPLEMENTED,
                           "only pick_object_in_image is simulated");
     }
-    std::optional<Capture> capture;
-    {
-      std::lock_guard<std::mutex> lock(s_->mu);
-      capture = s_->last_capture;
+    // As the robot: the ray is the request's — its camera model, and the camera's pose in the
+    // snapshot sent along (in odometry, which the robot relates to where it stands now).
+    const api::PickObjectInImage& pick = request->pick_object_in_image();
+    absl::StatusOr<Se3> odom_T_camera = spot::FrameTreeTransform(
+        pick.transforms_snapshot_for_camera(), "odom", pick.frame_name_image_sensor());
+    if (!odom_T_camera.ok() || !pick.camera_model().has_intrinsics()) {
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          "pick_object_in_image needs camera_model and a "
+                          "transforms_snapshot_for_camera relating odom to "
+                          "frame_name_image_sensor");
     }
-    if (!capture.has_value()) {
-      return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
-                          "no image captured yet: call ImageService.GetImage first");
-    }
-    const auto& pixel = request->pick_object_in_image().pixel_xy();
-    absl::StatusOr<uint32_t> id = s_->robot->PickAtPixel(*capture, pixel.x(), pixel.y());
-    if (!id.ok()) return runtime::ToGrpcStatus(id.status());
+    const Se3 map_T_odom = ToSe3(s_->robot->body()) * ToSe3(s_->robot->odom_body()).Inverse();
+    const Se3 map_T_camera = map_T_odom * *odom_T_camera;
+    Capture ray;
+    ray.camera = s_->robot->hand_camera();  // its resolution; the intrinsics are the request's
+    const auto& intrinsics = pick.camera_model().intrinsics();
+    ray.camera.fx = intrinsics.focal_length().x();
+    ray.camera.fy = intrinsics.focal_length().y();
+    ray.camera.cx = intrinsics.principal_point().x();
+    ray.camera.cy = intrinsics.principal_point().y();
+    ray.camera_pose.position = {map_T_camera.t.x, map_T_camera.t.y, map_T_camera.t.z};
+    ray.camera_pose.rotation = map_T_camera.Matrix();
+    absl::StatusOr<uint32_t> id =
+        s_->robot->PickAtPixel(ray, pick.pixel_xy().x(), pick.pixel_xy().y());    if (!id.ok()) return runtime::ToGrpcStatus(id.status());
     response->set_manipulation_cmd_id(static_cast<int32_t>(*id));
     return grpc::Status::OK;
   }
@@ -1122,10 +1129,6 @@ class SimControlImpl final : public v1::SimControl::Service {
     absl::Status status =
         s_->robot->Reset(std::move(world), request->seed(), request->start_waypoint_id());
     if (!status.ok()) return runtime::ToGrpcStatus(status);
-    {
-      std::lock_guard<std::mutex> lock(s_->mu);
-      s_->last_capture.reset();
-    }
     response->set_world_name(s_->robot->world().name);
     response->set_waypoint_count(static_cast<int>(s_->robot->world().waypoints.size()));
     response->set_object_count(static_cast<int>(s_->robot->Truth().objects.size()));
