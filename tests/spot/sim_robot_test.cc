@@ -190,34 +190,34 @@ TEST(SimRobotTest, GraspingAtThePixelOfAnObjectHoldsIt) {
 
 TEST(SimRobotTest, AuthAndLeases) {
   auto robot = Campus();
-  EXPECT_EQ(robot->Login("user", "wrong").status().code(), absl::StatusCode::kUnauthenticated);
-  absl::StatusOr<std::string> token = robot->Login("user", "password");
+  EXPECT_EQ(robot->access().Login("user", "wrong").status().code(), absl::StatusCode::kUnauthenticated);
+  absl::StatusOr<std::string> token = robot->access().Login("user", "password");
   ASSERT_TRUE(token.ok());
-  EXPECT_TRUE(robot->TokenValid(*token));
-  EXPECT_FALSE(robot->TokenValid("forged"));
-  EXPECT_TRUE(robot->Refresh(*token).ok());
+  EXPECT_TRUE(robot->access().TokenValid(*token));
+  EXPECT_FALSE(robot->access().TokenValid("forged"));
+  EXPECT_TRUE(robot->access().Refresh(*token).ok());
 
-  absl::StatusOr<SimLease> lease = robot->AcquireLease("body", "client-a", false);
+  absl::StatusOr<SimLease> lease = robot->access().AcquireLease("body", "client-a", false);
   ASSERT_TRUE(lease.ok());
-  EXPECT_EQ(robot->CheckLease(*lease), LeaseCheck::kOk);
-  EXPECT_EQ(robot->AcquireLease("body", "client-b", false).status().code(),
+  EXPECT_EQ(robot->access().CheckLease(*lease), LeaseCheck::kOk);
+  EXPECT_EQ(robot->access().AcquireLease("body", "client-b", false).status().code(),
             absl::StatusCode::kAlreadyExists);
-  absl::StatusOr<SimLease> taken = robot->AcquireLease("body", "client-b", true);
+  absl::StatusOr<SimLease> taken = robot->access().AcquireLease("body", "client-b", true);
   ASSERT_TRUE(taken.ok());
-  EXPECT_EQ(robot->CheckLease(*lease), LeaseCheck::kOlder);
-  EXPECT_EQ(robot->CheckLease(*taken), LeaseCheck::kOk);
+  EXPECT_EQ(robot->access().CheckLease(*lease), LeaseCheck::kOlder);
+  EXPECT_EQ(robot->access().CheckLease(*taken), LeaseCheck::kOk);
   SimLease forged = *taken;
   forged.epoch = "other";
-  EXPECT_EQ(robot->CheckLease(forged), LeaseCheck::kWrongEpoch);
-  EXPECT_EQ(robot->ReturnLease(*taken), LeaseCheck::kOk);
-  EXPECT_EQ(robot->CheckLease(*taken), LeaseCheck::kRevoked);
+  EXPECT_EQ(robot->access().CheckLease(forged), LeaseCheck::kWrongEpoch);
+  EXPECT_EQ(robot->access().ReturnLease(*taken), LeaseCheck::kOk);
+  EXPECT_EQ(robot->access().CheckLease(*taken), LeaseCheck::kRevoked);
   // One epoch for the lease service's lifetime; a lease acquired again is newer than every old one.
-  absl::StatusOr<SimLease> again = robot->AcquireLease("body", "client-a", false);
+  absl::StatusOr<SimLease> again = robot->access().AcquireLease("body", "client-a", false);
   ASSERT_TRUE(again.ok());
   EXPECT_EQ(again->epoch, lease->epoch);
   EXPECT_GT(again->sequence.front(), taken->sequence.front());
-  EXPECT_EQ(robot->CheckLease(*taken), LeaseCheck::kOlder);
-  EXPECT_EQ(robot->AcquireLease("arm", "x", false).status().code(),
+  EXPECT_EQ(robot->access().CheckLease(*taken), LeaseCheck::kOlder);
+  EXPECT_EQ(robot->access().AcquireLease("arm", "x", false).status().code(),
             absl::StatusCode::kInvalidArgument);
 }
 
@@ -225,10 +225,10 @@ TEST(SimRobotTest, ALeaseNotRetainedGoesStale) {
   SimConfig config;
   config.lease_timeout = absl::Milliseconds(50);
   auto robot = Campus(config);
-  absl::StatusOr<SimLease> lease = robot->AcquireLease("body", "a", false);
+  absl::StatusOr<SimLease> lease = robot->access().AcquireLease("body", "a", false);
   ASSERT_TRUE(lease.ok());
   std::this_thread::sleep_for(std::chrono::milliseconds(120));
-  EXPECT_EQ(robot->CheckLease(*lease), LeaseCheck::kRevoked);
+  EXPECT_EQ(robot->access().CheckLease(*lease), LeaseCheck::kRevoked);
 }
 
 TEST(SimRobotTest, InjectedFaultsSurfaceAsStatuses) {

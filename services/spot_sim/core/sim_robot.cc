@@ -55,8 +55,11 @@ absl::StatusOr<std::unique_ptr<SimRobot>> SimRobot::Create(world::World world, S
                                                           const std::string& start) {
   if (absl::Status status = config.Validate(); !status.ok()) return status;
   std::unique_ptr<SimRobot> robot(new SimRobot());
-  robot->lease_epoch_ = absl::StrCat("sim-epoch-", absl::ToUnixMicros(absl::Now()));
   robot->config_ = std::move(config);
+  robot->access_ = std::make_unique<SimAccess>(
+      SimAccessConfig{robot->config_.username, robot->config_.password,
+                      robot->config_.token_lifetime, robot->config_.lease_timeout,
+                      robot->config_.seed});
   absl::Status status = robot->Reset(std::move(world), robot->config_.seed, start);
   if (!status.ok()) return status;
   return robot;
@@ -96,7 +99,7 @@ absl::Status SimRobot::Reset(std::optional<world::World> world, uint64_t seed,
   motion_.reset();
   finished_motions_.clear();
   grasps_.clear();
-  lease_.reset();
+  if (access_ != nullptr) access_->RevokeLease();
   faults_ = SimFaults{};
   hand_in_body_ = {0.55, 0, 0.55};
   hand_yaw_ = 0;
@@ -201,90 +204,6 @@ GroundTruth SimRobot::Truth() {
   truth.standing = standing_;
   truth.arm_stowed = arm_stowed_;
   return truth;
-}
-
-absl::StatusOr<std::string> SimRobot::Login(const std::string& username,
-                                            const std::string& password) {
-  std::lock_guard<std::mutex> lock(mu_);
-  if (username != config_.username || password != config_.password) {
-    return absl::UnauthenticatedError("invalid username or password");
-  }
-  const std::string token = absl::StrFormat("sim-%016x%016x", rng_(), rng_());
-  tokens_[token] = absl::Now() + config_.token_lifetime;
-  return token;
-}
-
-absl::StatusOr<std::string> SimRobot::Refresh(const std::string& token) {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    auto it = tokens_.find(token);
-    if (it == tokens_.end() || it->second < absl::Now()) {
-      return absl::UnauthenticatedError("invalid or expired token");
-    }
-  }
-  return Login(config_.username, config_.password);
-}
-
-bool SimRobot::TokenValid(const std::string& token) {
-  std::lock_guard<std::mutex> lock(mu_);
-  auto it = tokens_.find(token);
-  return it != tokens_.end() && it->second >= absl::Now();
-}
-
-absl::StatusOr<SimLease> SimRobot::AcquireLease(const std::string& resource,
-                                                const std::string& client, bool take) {
-  std::lock_guard<std::mutex> lock(mu_);
-  if (resource != "body") {
-    return absl::InvalidArgumentError(absl::StrCat("unknown lease resource \"", resource, "\""));
-  }
-  const absl::Time now = absl::Now();
-  if (lease_.has_value() && now - lease_retained_ > config_.lease_timeout) lease_.reset();
-  // As the robot's lease service: an active lease held by another client is refused (TakeLease
-  // takes it anyway); one epoch for the service's lifetime, every new lease a higher sequence.
-  if (lease_.has_value() && !take && lease_->owner != client) {
-    return absl::AlreadyExistsError(absl::StrCat("the body lease is held by ", lease_->owner));
-  }
-  SimLease lease;
-  lease.resource = resource;
-  lease.epoch = lease_epoch_;
-  lease.sequence = {++lease_sequence_};
-  lease.owner = client;
-  lease_ = lease;
-  lease_retained_ = now;
-  return lease;
-}
-
-LeaseCheck SimRobot::CheckLease(const SimLease& lease) {
-  std::lock_guard<std::mutex> lock(mu_);
-  if (lease.resource != "body" || lease.sequence.empty()) return LeaseCheck::kInvalid;
-  const absl::Time now = absl::Now();
-  if (lease_.has_value() && now - lease_retained_ > config_.lease_timeout) lease_.reset();
-  if (!lease_.has_value()) return LeaseCheck::kRevoked;
-  if (lease.epoch != lease_->epoch) return LeaseCheck::kWrongEpoch;
-  if (lease.sequence.front() < lease_->sequence.front()) return LeaseCheck::kOlder;
-  lease_retained_ = now;  // using the lease keeps it fresh
-  return LeaseCheck::kOk;
-}
-
-LeaseCheck SimRobot::RetainLease(const SimLease& lease) { return CheckLease(lease); }
-
-LeaseCheck SimRobot::ReturnLease(const SimLease& lease) {
-  const LeaseCheck check = CheckLease(lease);
-  if (check == LeaseCheck::kOk) {
-    std::lock_guard<std::mutex> lock(mu_);
-    lease_.reset();
-  }
-  return check;
-}
-
-std::optional<SimLease> SimRobot::current_lease() {
-  std::lock_guard<std::mutex> lock(mu_);
-  return lease_;
-}
-
-void SimRobot::RevokeLease() {
-  std::lock_guard<std::mutex> lock(mu_);
-  lease_.reset();
 }
 
 absl::Status SimRobot::PowerOn() {
@@ -702,8 +621,7 @@ void SimRobot::Reboot() {
   AdvanceLocked(absl::Now());
   motion_.reset();
   motors_on_ = standing_ = false;
-  lease_.reset();
-  tokens_.clear();
+  access_->Forget();
   BootOdometryLocked(config_.seed);
 }
 

@@ -18,6 +18,7 @@
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "common/world/world.h"
+#include "services/spot_sim/core/sim_access.h"
 #include "services/spot_sim/render/renderer.h"
 
 namespace losae::sim {
@@ -80,15 +81,6 @@ struct MotionFeedback {
   std::vector<std::string> remaining_route;
 };
 
-struct SimLease {
-  std::string resource;
-  std::string epoch;
-  std::vector<uint32_t> sequence;
-  std::string owner;
-};
-
-enum class LeaseCheck { kOk, kInvalid, kOlder, kRevoked, kWrongEpoch, kUnmanaged };
-
 struct Capture {
   RenderedView view;
   PinholeCamera camera;
@@ -124,19 +116,8 @@ class SimRobot {
   // The hand camera's model (its resolution and intrinsics).
   const PinholeCamera& hand_camera() const { return config_.camera; }
 
-  // Auth: a token for valid credentials, or re-minted from a valid token.
-  absl::StatusOr<std::string> Login(const std::string& username, const std::string& password);
-  absl::StatusOr<std::string> Refresh(const std::string& token);
-  bool TokenValid(const std::string& token);
-
-  // Leases on "body".
-  absl::StatusOr<SimLease> AcquireLease(const std::string& resource, const std::string& client,
-                                        bool take);
-  LeaseCheck CheckLease(const SimLease& lease);
-  LeaseCheck RetainLease(const SimLease& lease);
-  LeaseCheck ReturnLease(const SimLease& lease);
-  std::optional<SimLease> current_lease();
-  void RevokeLease();
+  // Tokens and the body lease: the robot's auth and lease services.
+  SimAccess& access() { return *access_; }
 
   // Power and stance. FAILED_PRECONDITION when estopped or not powered.
   absl::Status PowerOn();
@@ -239,12 +220,7 @@ class SimRobot {
   double hand_pitch_ = 0.35;
   bool arm_stowed_ = true;
   std::string held_object_;
-  std::map<std::string, absl::Time> tokens_;
-  std::optional<SimLease> lease_;
-  absl::Time lease_retained_;
-  // One epoch per simulator process, like a lease service per boot.
-  std::string lease_epoch_;
-  uint32_t lease_sequence_ = 0;
+  std::unique_ptr<SimAccess> access_;
   uint32_t next_command_ = 1;
   std::optional<Motion> motion_;
   std::map<uint32_t, Motion> finished_motions_;

@@ -150,7 +150,7 @@ grpc::Status Admit(const grpc::ServerContext* context, Shared* s, absl::string_v
                         "missing authorization metadata (call AuthService.GetAuthToken first)");
   }
   const std::string value(it->second.data(), it->second.size());
-  if (!absl::StartsWith(value, "Bearer ") || !robot->TokenValid(value.substr(7))) {
+  if (!absl::StartsWith(value, "Bearer ") || !robot->access().TokenValid(value.substr(7))) {
     return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "invalid or expired token");
   }
   return grpc::Status::OK;
@@ -191,10 +191,10 @@ api::LeaseUseResult::Status LeaseStatus(LeaseCheck check) {
 
 // Checks the lease of a command and fills its LeaseUseResult; true when the command may run.
 bool UseLease(SimRobot* robot, const api::Lease& lease, api::LeaseUseResult* result) {
-  const LeaseCheck check = robot->CheckLease(FromProto(lease));
+  const LeaseCheck check = robot->access().CheckLease(FromProto(lease));
   result->set_status(LeaseStatus(check));
   *result->mutable_attempted_lease() = lease;
-  if (std::optional<SimLease> current = robot->current_lease()) {
+  if (std::optional<SimLease> current = robot->access().current_lease()) {
     ToProto(*current, result->mutable_latest_known_lease());
   }
   return check == LeaseCheck::kOk;
@@ -234,8 +234,8 @@ class AuthServiceImpl final : public api::AuthService::Service {
       return admitted;
     Latency(s_->robot);
     absl::StatusOr<std::string> token =
-        request->token().empty() ? s_->robot->Login(request->username(), request->password())
-                                 : s_->robot->Refresh(request->token());
+        request->token().empty() ? s_->robot->access().Login(request->username(), request->password())
+                                 : s_->robot->access().Refresh(request->token());
     if (token.ok()) {
       response->set_status(api::GetAuthTokenResponse::STATUS_OK);
       response->set_token(*token);
@@ -353,7 +353,7 @@ class LeaseServiceImpl final : public api::LeaseService::Service {
                            api::ReturnLeaseResponse* response) override {
     const Timestamp received = Now();
     if (grpc::Status auth = Admit(context, s_, "lease"); !auth.ok()) return auth;
-    const LeaseCheck check = s_->robot->ReturnLease(FromProto(request->lease()));
+    const LeaseCheck check = s_->robot->access().ReturnLease(FromProto(request->lease()));
     response->set_status(check == LeaseCheck::kOk ? api::ReturnLeaseResponse::STATUS_OK
                          : check == LeaseCheck::kInvalid
                              ? api::ReturnLeaseResponse::STATUS_INVALID_RESOURCE
@@ -378,7 +378,7 @@ class LeaseServiceImpl final : public api::LeaseService::Service {
     if (grpc::Status auth = Admit(context, s_, "lease"); !auth.ok()) return auth;
     const std::string client =
         request.header().client_name().empty() ? context->peer() : request.header().client_name();
-    absl::StatusOr<SimLease> lease = s_->robot->AcquireLease(request.resource(), client, take);
+    absl::StatusOr<SimLease> lease = s_->robot->access().AcquireLease(request.resource(), client, take);
     if (lease.ok()) {
       response->set_status(Response::STATUS_OK);
       ToProto(*lease, response->mutable_lease());
@@ -389,7 +389,7 @@ class LeaseServiceImpl final : public api::LeaseService::Service {
       if constexpr (std::is_same_v<Response, api::AcquireLeaseResponse>) {
         response->set_status(api::AcquireLeaseResponse::STATUS_RESOURCE_ALREADY_CLAIMED);
       }
-      if (std::optional<SimLease> current = s_->robot->current_lease()) {
+      if (std::optional<SimLease> current = s_->robot->access().current_lease()) {
         response->mutable_lease_owner()->set_client_name(current->owner);
       }
     }
@@ -1171,7 +1171,7 @@ class SimControlImpl final : public v1::SimControl::Service {
     s_->robot->SetFaults(faults, request->has_grasp_success_rate()
                                      ? std::optional<double>(request->grasp_success_rate())
                                      : std::nullopt);
-    if (request->revoke_lease()) s_->robot->RevokeLease();
+    if (request->revoke_lease()) s_->robot->access().RevokeLease();
     return grpc::Status::OK;
   }
   grpc::Status GetGroundTruth(grpc::ServerContext*, const v1::GetGroundTruthRequest*,
