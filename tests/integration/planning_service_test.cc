@@ -191,6 +191,15 @@ TEST_F(PlanningServiceTest, ParamsAndUnreachableStopsComeBack) {
   EXPECT_EQ(response.stops_size(), 4);
 }
 
+TEST_F(PlanningServiceTest, ACallWithoutADeadlineIsPlanned) {
+  // As grpcurl sends it unless given -max-time: the budget used to narrow to a negative int.
+  grpc::ClientContext context;
+  v1::PlanSearchResponse response;
+  const grpc::Status status = stub_->PlanSearch(&context, HandRequest(), &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_GT(response.stops_size(), 0);
+}
+
 TEST_F(PlanningServiceTest, BadInputGetsInvalidArgumentNamingTheProblem) {
   v1::PlanSearchRequest request = HandRequest();
   request.set_start_waypoint_id("nowhere");
@@ -199,6 +208,11 @@ TEST_F(PlanningServiceTest, BadInputGetsInvalidArgumentNamingTheProblem) {
   request = HandRequest();
   request.mutable_objects(0)->set_waypoint_id("W9");
   ExpectInvalid(request, "objects[0] (\"rake\"): unknown waypoint \"W9\"");
+
+  // A negative budget is refused, not replaced by the default.
+  request = HandRequest();
+  request.mutable_params()->set_time_budget_ms(-5);
+  ExpectInvalid(request, "time_budget_ms must be within 0..60000, got -5");
 
   for (double bad : {-0.5, std::nan(""), static_cast<double>(INFINITY)}) {
     request = HandRequest();

@@ -307,5 +307,21 @@ TEST(PlannerValidationTest, PermutationRefusesMoreThanElevenStops) {
   EXPECT_TRUE(Planner().PlanSearch(*graph, query).ok());
 }
 
+TEST(BudgetWithinDeadlineTest, SaturatesWithoutADeadlineAndOnAnyDate) {
+  using Clock = std::chrono::system_clock;
+  // grpcurl sends no deadline: the server sees time_point::max(). On any date (here, 2027-01-05
+  // and 2100) the budget asked for is kept, never a narrowed negative number.
+  for (const Clock::time_point now :
+       {Clock::time_point(std::chrono::seconds(1799107200)),
+        Clock::time_point(std::chrono::seconds(4102444800)), Clock::now()}) {
+    EXPECT_EQ(BudgetWithinDeadlineMs(0, 150, Clock::time_point::max(), now), 150);
+    EXPECT_EQ(BudgetWithinDeadlineMs(60000, 150, Clock::time_point::max(), now), 60000);
+  }
+  const Clock::time_point now = Clock::now();
+  EXPECT_EQ(BudgetWithinDeadlineMs(500, 150, now + std::chrono::milliseconds(100), now), 80);
+  EXPECT_EQ(BudgetWithinDeadlineMs(0, 150, now - std::chrono::seconds(1), now), 1);
+  EXPECT_EQ(BudgetWithinDeadlineMs(-5, 150, now + std::chrono::seconds(10), now), -5);
+}
+
 }  // namespace
 }  // namespace losae::planning

@@ -274,4 +274,16 @@ absl::StatusOr<Plan> Planner::PlanSearch(const PlanningGraph& planning_graph,
   return plan;
 }
 
+int BudgetWithinDeadlineMs(int requested_ms, int default_ms,
+                           std::chrono::system_clock::time_point deadline,
+                           std::chrono::system_clock::time_point now) {
+  const int asked = requested_ms == 0 ? default_ms : requested_ms;
+  if (asked < 0) return asked;
+  if (deadline <= now) return 1;
+  // In 64-bit milliseconds, compared before narrowing: a far deadline leaves more than any budget
+  // (time_point::max() is about 9e15 ms away; 8 times that still fits).
+  const int64_t left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now).count();
+  return static_cast<int>(std::min<int64_t>(asked, std::max<int64_t>(1, left * 8 / 10)));
+}
+
 }  // namespace losae::planning

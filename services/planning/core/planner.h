@@ -3,6 +3,7 @@
 #ifndef LOSAE_SERVICES_PLANNING_CORE_PLANNER_H_
 #define LOSAE_SERVICES_PLANNING_CORE_PLANNER_H_
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -141,6 +142,14 @@ std::vector<std::string> ObjectiveNames();
 // a plan may send the robot back to a stop searched in vain when what the detector may have missed
 // there outweighs the walk; the others visit every planned stop whatever its probability.
 bool WeighsStopsByProbability(absl::string_view objective);
+
+// The heuristic's budget for a call: the one asked for (0 = `default_ms`), cut to 80 % of the time
+// left before the caller's deadline (at least 1 ms). Saturates: a call without a deadline
+// (time_point::max()) keeps the budget asked for. A negative request stays negative, for
+// validation to refuse.
+int BudgetWithinDeadlineMs(int requested_ms, int default_ms,
+                           std::chrono::system_clock::time_point deadline,
+                           std::chrono::system_clock::time_point now);
 
 }  // namespace losae::planning
 

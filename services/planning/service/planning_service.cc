@@ -91,12 +91,9 @@ grpc::Status PlanningServiceImpl::PlanSearch(grpc::ServerContext* context,
   absl::StatusOr<PlanningInput> input = FromProto(*request, planner_.config());
   if (!input.ok()) return runtime::ToGrpcStatus(input.status());
   // The heuristic must finish inside the caller's deadline, leaving time to answer.
-  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-      context->deadline() - std::chrono::system_clock::now());
-  const int deadline_budget = static_cast<int>(std::max<int64_t>(1, left.count() * 8 / 10));
   int& budget = input->query.params.time_budget_ms;
-  const int configured = budget > 0 ? budget : planner_.config().solver.time_budget_ms;
-  budget = std::min(configured, deadline_budget);
+  budget = BudgetWithinDeadlineMs(budget, planner_.config().solver.time_budget_ms,
+                                  context->deadline(), std::chrono::system_clock::now());
 
   absl::StatusOr<Plan> plan = planner_.PlanSearch(input->graph, input->query);
   if (!plan.ok()) return runtime::ToGrpcStatus(plan.status());
