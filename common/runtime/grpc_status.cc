@@ -15,9 +15,17 @@ bool KnownCode(int code) { return code >= 0 && code <= 16; }
 grpc::Status ToGrpcStatus(const absl::Status& status) {
   if (status.ok()) return grpc::Status::OK;
   const int code = static_cast<int>(status.code());
+  // The message travels in a trailer: a long one (a megabyte id quoted back, say) would overflow
+  // the client's metadata limit and arrive as RESOURCE_EXHAUSTED instead of the real error.
+  std::string message(status.message());
+  if (message.size() > kMaxErrorMessageBytes) {
+    size_t cut = kMaxErrorMessageBytes;
+    while (cut > 0 && (static_cast<unsigned char>(message[cut]) & 0xC0) == 0x80) --cut;
+    message = absl::StrCat(message.substr(0, cut), "… (", message.size(), " bytes, cut)");
+  }
   return grpc::Status(
       KnownCode(code) ? static_cast<grpc::StatusCode>(code) : grpc::StatusCode::UNKNOWN,
-      std::string(status.message()));
+      std::move(message));
 }
 
 absl::Status FromGrpcStatus(const grpc::Status& status) {

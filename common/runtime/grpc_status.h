@@ -9,6 +9,8 @@
 
 namespace losae::runtime {
 
+// Messages longer than kMaxErrorMessageBytes are cut (on a UTF-8 boundary), saying so.
+constexpr size_t kMaxErrorMessageBytes = 1024;
 grpc::Status ToGrpcStatus(const absl::Status& status);
 absl::Status FromGrpcStatus(const grpc::Status& status);
 // The same, with the remote operation named in the message ("planning.PlanSearch: ...").

@@ -17,6 +17,22 @@ TEST(GrpcStatusTest, EveryCodeMapsBothWaysWithItsMessage) {
   }
 }
 
+TEST(GrpcStatusTest, ALongMessageIsCutOnACharacterBoundary) {
+  // A megabyte id quoted back would overflow the client's metadata limit.
+  const std::string id(1 << 20, 'x');
+  const grpc::Status status = ToGrpcStatus(absl::NotFoundError("no episode \"" + id + "\""));
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_LT(status.error_message().size(), 1100u);
+  EXPECT_NE(status.error_message().find("bytes, cut"), std::string::npos);
+  // Not in the middle of a multi-byte character.
+  std::string text;
+  for (int i = 0; i < 1000; ++i) text += "\xC3\xA9";  // é
+  const std::string cut = ToGrpcStatus(absl::InternalError(text)).error_message();
+  EXPECT_EQ(cut.substr(0, 1024).size() % 2, 0u);
+  EXPECT_EQ(cut.find("\xC3\xE2"), std::string::npos);
+  EXPECT_EQ(ToGrpcStatus(absl::InternalError("short")).error_message(), "short");
+}
+
 TEST(GrpcStatusTest, OperationIsNamedInRemoteErrors) {
   absl::Status status = FromGrpcStatus(
       grpc::Status(grpc::StatusCode::UNAVAILABLE, "connection refused"), "planning.PlanSearch");

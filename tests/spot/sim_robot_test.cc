@@ -260,8 +260,16 @@ TEST(SimRobotTest, PlacedObjectsAreSeenAndRemovable) {
   EXPECT_EQ(robot->PlaceObject({"bad", "nowhere", {0, 0, 0}, 1}).code(),
             absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(robot->Truth().objects.back().label, "nails");
-  EXPECT_EQ(robot->RemoveObject("nails"), 1);
-  EXPECT_EQ(robot->RemoveObject("nails"), 0);
+  EXPECT_EQ(*robot->RemoveObject("nails"), 1);
+  EXPECT_EQ(*robot->RemoveObject("nails"), 0);
+  EXPECT_EQ(robot->RemoveObject("").status().code(), absl::StatusCode::kInvalidArgument);
+  // A marker names one label, and an object lies on the farm.
+  ASSERT_TRUE(robot->PlaceObject({"nails", "ts2", {6.2, 28.6, 0.8}, 200}).ok());
+  EXPECT_TRUE(robot->PlaceObject({"nails", "ts2", {6.0, 28.6, 0.8}, 200}).ok());
+  EXPECT_THAT(std::string(robot->PlaceObject({"bucket", "ts2", {6.2, 28.0, 0}, 200}).message()),
+              HasSubstr("already names \"nails\""));
+  EXPECT_THAT(std::string(robot->PlaceObject({"bucket", "", {1e12, 0, 0}, 201}).message()),
+              HasSubstr("from the nearest waypoint"));
 }
 
 }  // namespace

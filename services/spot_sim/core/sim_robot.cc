@@ -11,6 +11,8 @@
 namespace losae::sim {
 namespace {
 
+constexpr double kMaxObjectDistanceM = 100;
+
 double Hypot(const Point3d& a, const Point3d& b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
 // a ∘ b of planar poses (b given in a's frame), and the inverse.
@@ -145,11 +147,31 @@ absl::Status SimRobot::PlaceObject(SimObject object) {
   if (object.marker_id < -1 || object.marker_id > world::kMaxMarkerId) {
     return absl::InvalidArgumentError("marker_id must be within 0..249 (or -1 for none)");
   }
+  // As in a world file: a marker names one label (perception reads the label from it).
+  for (const SimObject& other : objects_) {
+    if (object.marker_id >= 0 && other.marker_id == object.marker_id &&
+        other.label != object.label) {
+      return absl::InvalidArgumentError(absl::StrCat("marker_id ", object.marker_id,
+                                                     " already names \"", other.label, "\""));
+    }
+  }
+  // On the farm: within reach of the map (the camera renders nothing farther anyway).
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int node = 0; node < graph_->size(); ++node) {
+    nearest = std::min(nearest, std::hypot(graph_->x(node) - object.position.x,
+                                           graph_->y(node) - object.position.y));
+  }
+  if (nearest > kMaxObjectDistanceM || std::abs(object.position.z) > kMaxObjectDistanceM) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "position (%.6g, %.6g, %.6g) is %.6g m from the nearest waypoint (at most %.0f m)",
+        object.position.x, object.position.y, object.position.z, nearest, kMaxObjectDistanceM));
+  }
   objects_.push_back(std::move(object));
   return absl::OkStatus();
 }
 
-int SimRobot::RemoveObject(const std::string& label) {
+absl::StatusOr<int> SimRobot::RemoveObject(const std::string& label) {
+  if (label.empty()) return absl::InvalidArgumentError("label must not be empty");
   std::lock_guard<std::mutex> lock(mu_);
   const size_t before = objects_.size();
   objects_.erase(std::remove_if(objects_.begin(), objects_.end(),

@@ -108,7 +108,8 @@ class SimRobot {
   // Reloads a world (or the current one) and puts the robot at `start` (default: first waypoint).
   absl::Status Reset(std::optional<world::World> world, uint64_t seed, const std::string& start);
   absl::Status PlaceObject(SimObject object);
-  int RemoveObject(const std::string& label);
+  // How many were removed (the one held too); INVALID_ARGUMENT for an empty label.
+  absl::StatusOr<int> RemoveObject(const std::string& label);
   void SetFaults(const SimFaults& faults, std::optional<double> grasp_success_rate);
   SimFaults faults() const;
   GroundTruth Truth();

@@ -1144,7 +1144,9 @@ class SimControlImpl final : public v1::SimControl::Service {
   }
   grpc::Status RemoveObject(grpc::ServerContext*, const v1::RemoveObjectRequest* request,
                             v1::RemoveObjectResponse* response) override {
-    response->set_removed(s_->robot->RemoveObject(request->label()));
+    absl::StatusOr<int> removed = s_->robot->RemoveObject(request->label());
+    if (!removed.ok()) return runtime::ToGrpcStatus(removed.status());
+    response->set_removed(*removed);
     return grpc::Status::OK;
   }
   grpc::Status SetFaults(grpc::ServerContext*, const v1::SetFaultsRequest* request,
