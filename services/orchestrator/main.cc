@@ -67,6 +67,14 @@ int main(int argc, char** argv) {
                 "on shutdown, return the body lease so that another client may take the robot");
   flags.AddBool("robot_power_off_on_exit", &config.robot.power_off_on_exit,
                 "on shutdown, stow the arm, sit down and cut motor power first");
+  flags.AddDouble("explore_hand_height_m", &config.robot.hand_in_body.z,
+                  "exploration: the hand camera's height above the body origin");
+  flags.AddDouble("close_hand_height_m", &config.robot.close_hand_in_body.z,
+                  "grasping: the hand camera's height above the body origin, close up");
+  flags.AddDouble("body_height_m", &config.robot.body_height_m,
+                  "the body origin's height above the map's ground (0 in the simulator)");
+  flags.AddDouble("body_half_length_m", &config.robot.body_half_length_m,
+                  "from the body origin to the front of the body (margins are kept from there)");
   flags.AddDouble("scan_hand_height_m", &config.robot.scan_hand_in_body.z,
                   "scan: the hand camera's height above the body origin (high sees over the "
                   "remembered objects)");

@@ -27,6 +27,25 @@ absl::StatusOr<std::unique_ptr<RobotSession>> RobotSession::Start(
   return session;
 }
 
+absl::Status RobotSessionConfig::Validate() const {
+  using NamedHand = std::pair<const char*, const geometry::Vec3&>;
+  for (const auto& [name, hand] : {NamedHand{"explore", hand_in_body},
+                                   NamedHand{"scan", scan_hand_in_body},
+                                   NamedHand{"close", close_hand_in_body}}) {
+    if (!(hand.z >= 0.05 && hand.z <= 1.6)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          name, " hand height must be within 0.05..1.6 m above the body origin, got ", hand.z));
+    }
+  }
+  if (!(body_height_m >= 0 && body_height_m <= 1.5))
+    return absl::InvalidArgumentError("body_height_m must be within 0..1.5");
+  if (!(body_half_length_m >= 0 && body_half_length_m <= 1.5))
+    return absl::InvalidArgumentError("body_half_length_m must be within 0..1.5");
+  if (navigation_attempts < 1)
+    return absl::InvalidArgumentError("navigation_attempts must be at least 1");
+  return absl::OkStatus();
+}
+
 RobotSession::~RobotSession() {
   if (config_.power_off_on_exit) {
     (void)Stow();

@@ -42,6 +42,8 @@ struct RobotSessionConfig {
   // and before that power off (stow, sit, cut motor power) if asked.
   bool return_lease_on_exit = true;
   bool power_off_on_exit = false;
+
+  absl::Status Validate() const;
 };
 
 class RobotSession {

@@ -86,6 +86,7 @@ absl::Status ValidateFind(const v1::FindObjectRequest& r) {
 }  // namespace
 
 absl::Status OrchestratorConfig::Validate() const {
+  if (absl::Status s = robot.Validate(); !s.ok()) return s;
   if (absl::Status s = explore.Validate(); !s.ok()) return s;
   if (absl::Status s = episode.Validate(); !s.ok()) return s;
   if (episode_deadline <= absl::ZeroDuration())
