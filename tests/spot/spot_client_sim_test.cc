@@ -193,25 +193,24 @@ TEST_F(SpotClientSimTest, AWrongPasswordIsAClearAuthenticationError) {
   EXPECT_THAT(sim_->process.Output(), ::testing::Not(HasSubstr("s3cret-robot-pass")));
 }
 
-TEST_F(SpotClientSimTest, CallsWithoutATokenAreUnauthenticated) {
+// ListServiceEntries without a token, on a channel to `authority`.
+grpc::Status ListServicesAt(const std::string& address, const std::string& authority) {
   grpc::ChannelArguments args;
-  args.SetString(GRPC_ARG_DEFAULT_AUTHORITY, "api.spot.robot");
+  args.SetString(GRPC_ARG_DEFAULT_AUTHORITY, authority);
   auto stub = bosdyn::api::DirectoryService::NewStub(
-      grpc::CreateCustomChannel(sim_->address(), grpc::InsecureChannelCredentials(), args));
+      grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args));
   grpc::ClientContext context;
   bosdyn::api::ListServiceEntriesResponse response;
-  grpc::Status status = stub->ListServiceEntries(&context, {}, &response);
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  return stub->ListServiceEntries(&context, {}, &response);
+}
+
+TEST_F(SpotClientSimTest, CallsWithoutATokenAreUnauthenticated) {
+  EXPECT_EQ(ListServicesAt(sim_->address(), "api.spot.robot").error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
 }
 
 TEST_F(SpotClientSimTest, ACallToTheWrongAuthorityIsNotRouted) {
-  grpc::ChannelArguments args;
-  args.SetString(GRPC_ARG_DEFAULT_AUTHORITY, "graph-nav.spot.robot");
-  auto stub = bosdyn::api::DirectoryService::NewStub(
-      grpc::CreateCustomChannel(sim_->address(), grpc::InsecureChannelCredentials(), args));
-  grpc::ClientContext context;
-  bosdyn::api::ListServiceEntriesResponse response;
-  grpc::Status status = stub->ListServiceEntries(&context, {}, &response);
+  const grpc::Status status = ListServicesAt(sim_->address(), "graph-nav.spot.robot");
   EXPECT_EQ(status.error_code(), grpc::StatusCode::UNIMPLEMENTED);
   EXPECT_THAT(status.error_message(), HasSubstr("api.spot.robot"));
 }

@@ -108,6 +108,15 @@ CommandTime CheckCommandTime(Shared* s, const std::string& clock, const Timestam
   return CommandTime::kOk;
 }
 
+// Sets the response's STATUS_NO_TIMESYNC or STATUS_EXPIRED (both command responses have them);
+// false when the command may run.
+template <typename Response>
+bool RefusedForTime(CommandTime time, Response* response) {
+  if (time == CommandTime::kNoTimeSync) response->set_status(Response::STATUS_NO_TIMESYNC);
+  if (time == CommandTime::kExpired) response->set_status(Response::STATUS_EXPIRED);
+  return time != CommandTime::kOk;
+}
+
 Timestamp Now() { return TimeUtil::NanosecondsToTimestamp(absl::ToUnixNanos(absl::Now())); }
 
 template <typename Request, typename Response>
@@ -628,18 +637,11 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
       return grpc::Status::OK;
     }
     const auto& mobility = request->command().synchronized_command().mobility_command();
-    if (mobility.has_se2_trajectory_request()) {
-      switch (CheckCommandTime(s_, request->clock_identifier(),
-                               mobility.se2_trajectory_request().end_time())) {
-        case CommandTime::kNoTimeSync:
-          response->set_status(api::RobotCommandResponse::STATUS_NO_TIMESYNC);
-          return grpc::Status::OK;
-        case CommandTime::kExpired:
-          response->set_status(api::RobotCommandResponse::STATUS_EXPIRED);
-          return grpc::Status::OK;
-        case CommandTime::kOk:
-          break;
-      }
+    if (mobility.has_se2_trajectory_request() &&
+        RefusedForTime(CheckCommandTime(s_, request->clock_identifier(),
+                                        mobility.se2_trajectory_request().end_time()),
+                       response)) {
+      return grpc::Status::OK;
     }
     absl::StatusOr<Shared::Command> command = Execute(request->command());
     if (!command.ok()) {
@@ -987,15 +989,9 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
       response->set_status(gn::NavigateToResponse::STATUS_UNKNOWN);
       return grpc::Status::OK;
     }
-    switch (CheckCommandTime(s_, request->clock_identifier(), request->end_time())) {
-      case CommandTime::kNoTimeSync:
-        response->set_status(gn::NavigateToResponse::STATUS_NO_TIMESYNC);
-        return grpc::Status::OK;
-      case CommandTime::kExpired:
-        response->set_status(gn::NavigateToResponse::STATUS_EXPIRED);
-        return grpc::Status::OK;
-      case CommandTime::kOk:
-        break;
+    if (RefusedForTime(CheckCommandTime(s_, request->clock_identifier(), request->end_time()),
+                       response)) {
+      return grpc::Status::OK;
     }
     if (request->command_id() != 0) {
       // Continuing a command: the robot keeps going until the renewed end time.
