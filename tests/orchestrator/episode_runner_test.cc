@@ -39,6 +39,7 @@ class FakeRobot final : public spot::Robot {
     if (fail_navigation_to.count(id) && fail_navigation_to[id]-- > 0)
       return absl::AbortedError("path blocked");
     pose = {5.0 * (id[1] - '0'), 0, 0};
+    if (id == lose_localization_at) lost = true;
     return absl::OkStatus();
   }
   absl::Status WalkTo(const spot::Pose2& goal) override {
@@ -48,7 +49,7 @@ class FakeRobot final : public spot::Robot {
   absl::StatusOr<spot::RobotStatus> Status() override {
     spot::RobotStatus s;
     s.motors_on = true;
-    s.localized = true;
+    s.localized = !lost;
     s.map_pose = pose;
     s.odom_pose = pose;
     return s;
@@ -83,6 +84,8 @@ class FakeRobot final : public spot::Robot {
   bool estop = false;
   bool lease_lost = false;
   bool lease_held_elsewhere = false;
+  std::string lose_localization_at;  // GraphNav loses the robot on arriving here
+  bool lost = false;
   std::map<std::string, int> fail_navigation_to;
   int connects = 0;
   int reacquires = 0;
@@ -291,6 +294,16 @@ TEST_F(EpisodeRunnerTest, ALeaseSomeoneElseHoldsFailsTheEpisodeWithThatReason) {
   EXPECT_EQ(e.failure_reason(), "lease lost");
   EXPECT_EQ(robot_->reacquires, 1);
   EXPECT_EQ(e.stops_size(), 0);
+}
+
+TEST_F(EpisodeRunnerTest, LosingLocalizationFailsTheEpisodeWithoutCountingTheStopSearched) {
+  perception_->target_waypoint = "w3";
+  robot_->lose_localization_at = "w1";
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_FAILED);
+  EXPECT_EQ(e.failure_reason(), "not localized");
+  ASSERT_GT(e.stops_size(), 0);
+  EXPECT_TRUE(e.stops(e.stops_size() - 1).skipped());
 }
 
 TEST_F(EpisodeRunnerTest, WithoutReasoningTheSearchGoesOnOnUniformProbabilities) {

@@ -18,10 +18,12 @@ namespace {
 
 using google::protobuf::util::TimeUtil;
 
-// The failure reason of an episode the robot cannot go on with, or nullopt when it can.
+// The failure reason of an episode the robot cannot go on with, or nullopt when it can: it cannot
+// move, or GraphNav no longer knows where it is (no stop can be reached or looked at).
 std::optional<std::string> RobotStopReason(const absl::Status& s) {
   const std::optional<spot::RobotError> kind = spot::RobotErrorOf(s);
-  if (!kind.has_value() || !spot::StopsAllMotion(*kind)) return std::nullopt;
+  if (!kind.has_value()) return std::nullopt;
+  if (!spot::StopsAllMotion(*kind) && *kind != spot::RobotError::kNotLocalized) return std::nullopt;
   switch (*kind) {
     case spot::RobotError::kEstopped:
       return "estopped";
@@ -29,6 +31,8 @@ std::optional<std::string> RobotStopReason(const absl::Status& s) {
       return "lease lost";
     case spot::RobotError::kNotPowered:
       return "motors off";
+    case spot::RobotError::kNotLocalized:
+      return "not localized";
     default:
       return std::string(spot::RobotErrorName(*kind));
   }
