@@ -145,6 +145,7 @@ class FakePlanning final : public PlanningClient {
 class FakePerception final : public PerceptionClient {
  public:
   absl::StatusOr<v1::DetectResponse> Detect(const v1::DetectRequest& r) override {
+    if (down) return absl::UnavailableError("perception at 127.0.0.1:50052: down");
     v1::DetectResponse response;
     const double dx = r.camera_pose().position().x() - 5.0 * (target_waypoint[1] - '0');
     const double dy = r.camera_pose().position().y();
@@ -169,6 +170,7 @@ class FakePerception final : public PerceptionClient {
     response.mutable_grasp()->set_pixel_x(1);
     return response;
   }
+  bool down = false;  // every Detect fails, as with the service killed
   std::string target_waypoint;
   bool hidden_from_waypoint = false;
 };
@@ -294,6 +296,20 @@ TEST_F(EpisodeRunnerTest, ALeaseSomeoneElseHoldsFailsTheEpisodeWithThatReason) {
   EXPECT_EQ(e.failure_reason(), "lease lost");
   EXPECT_EQ(robot_->reacquires, 1);
   EXPECT_EQ(e.stops_size(), 0);
+}
+
+TEST_F(EpisodeRunnerTest, PerceptionDownFailsTheEpisodeInsteadOfSearchingBlind) {
+  perception_->target_waypoint = "w3";
+  perception_->down = true;
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_FAILED);
+  EXPECT_EQ(e.failure_reason(), "perception unavailable");
+  EXPECT_TRUE(e.degraded());
+  ASSERT_EQ(e.stops_size(), 2);  // two stops in a row unanswered
+  for (const v1::StopResult& stop : e.stops()) {
+    EXPECT_TRUE(stop.skipped());
+    EXPECT_TRUE(absl::StrContains(stop.skip_reason(), "perception unavailable")) << stop.skip_reason();
+  }
 }
 
 TEST_F(EpisodeRunnerTest, LosingLocalizationFailsTheEpisodeWithoutCountingTheStopSearched) {

@@ -51,6 +51,8 @@ absl::Status EpisodeConfig::Validate() const {
     return absl::InvalidArgumentError("stop_mass must be in (0, 1]");
   if (!(miss_rate >= 0 && miss_rate < 1))
     return absl::InvalidArgumentError("miss_rate must be in [0, 1)");
+  if (perception_outage_stops < 1)
+    return absl::InvalidArgumentError("perception_outage_stops must be at least 1");
   if (!(approach_standoff_m > 0 && approach_standoff_m < 0.5)) {
     return absl::InvalidArgumentError(
         "approach_standoff_m must be in (0, 0.5): the target counts as reached within 0.5 m");
@@ -212,6 +214,8 @@ class DetectionPipeline {
   ~DetectionPipeline() {
     if (pending_.valid()) pending_.wait();
   }
+  // Whether frames were sent and perception answered none of them.
+  bool Unanswered() const { return failed_ > 0 && answered_ == 0; }
 
   // Starts detecting `capture`; returns the previous frame's target detection, if it had one (the
   // new frame is then left unread).
@@ -231,9 +235,11 @@ class DetectionPipeline {
     if (!pending_.valid()) return std::nullopt;
     absl::StatusOr<v1::DetectResponse> detected = pending_.get();
     if (!detected.ok()) {
+      ++failed_;
       result_->set_skip_reason(absl::StrCat("detection failed: ", detected.status().message()));
       return std::nullopt;
     }
+    ++answered_;
     for (const v1::Detection& d : detected->detections()) {
       *result_->add_detections() = d;
       if (d.has_position()) {
@@ -247,6 +253,7 @@ class DetectionPipeline {
  private:
   PerceptionClient* perception_;
   v1::StopResult* result_;
+  int answered_ = 0, failed_ = 0;
   std::unique_ptr<v1::DetectRequest> pending_capture_;
   std::future<absl::StatusOr<v1::DetectResponse>> pending_;
 };
@@ -260,6 +267,12 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
   const double min_confidence =
       req.has_min_confidence() ? req.min_confidence() : config_.min_confidence;
   DetectionPipeline pipeline(deps_.perception, result);
+  // However the scan ends: whether perception answered none of its frames.
+  struct RecordUnanswered {
+    const DetectionPipeline& pipeline;
+    bool& unanswered;
+    ~RecordUnanswered() { unanswered = pipeline.Unanswered(); }
+  } record{pipeline, perception_unanswered_};
   // Looks at `object` (and around it); returns the target's detection with a position once one of
   // the frames so far shows it. The last frame may still be in flight.
   auto look = [&](const geometry::Vec3& object) -> std::optional<v1::Detection> {
@@ -525,6 +538,27 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
     CloseStop();
     return *EndIfRobotStopped(robot_stopped_);
   }
+  if (!found_.has_value() && perception_unanswered_) {
+    // Not searched either: the camera looked, but nothing read what it saw.
+    stop_.set_skipped(true);
+    stop_.set_skip_reason(absl::StrCat("perception unavailable (", stop_.skip_reason(), ")"));
+    CloseStop();
+    episode_.set_degraded(true);
+    episode_.set_degraded_reason(
+        absl::StrCat("perception unavailable: ", visit_.waypoint_id, " was not searched"));
+    if (++perception_outages_ >= config_.perception_outage_stops) {
+      return Finish(v1::EPISODE_STATE_FAILED,
+                    absl::StrFormat("perception unavailable at %d stops in a row: %s",
+                                    perception_outages_, stop_.skip_reason()),
+                    "perception unavailable");
+    }
+    Emit(v1::EPISODE_STATE_SCANNING,
+         absl::StrCat("could not look for the ", Target(), " at ", visit_.waypoint_id, ": ",
+                      stop_.skip_reason(), "; the stop does not count as searched"),
+         [&](v1::EpisodeEvent* e) { *e->mutable_stop() = stop_; });
+    return Step::kNavigate;
+  }
+  perception_outages_ = 0;
   CloseStop();
   if (!found_.has_value()) {
     if (absl::Status s = policy_->SearchedInVain(visit_); !s.ok())

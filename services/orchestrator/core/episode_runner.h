@@ -34,6 +34,9 @@ struct EpisodeConfig {
   double walk_speed_mps = 1.0;
   double scan_seconds_per_stop = 4.0;
   double scan_seconds_per_object = 6.0;
+  // Perception answering no frame at this many stops in a row fails the episode (each such stop
+  // is skipped, not counted as searched, and the episode marked degraded).
+  int perception_outage_stops = 2;
   // The front of the robot ends this far from the target when it walks up to it (within the
   // paper's ε = 0.5 m, close enough to grasp; the body centre is half a body length farther).
   double approach_standoff_m = 0.4;
@@ -168,6 +171,9 @@ class EpisodeRunner {
   v1::DetectRequest found_view_;
   // Set when a look at a stop failed because the robot cannot move any more.
   absl::Status robot_stopped_;
+  // Whether the last scan's frames all went unanswered, and at how many stops in a row.
+  bool perception_unanswered_ = false;
+  int perception_outages_ = 0;
   std::string found_waypoint_;
   geometry::Vec3 found_position_{};
   std::string outcome_;
