@@ -28,6 +28,12 @@ int main(int argc, char** argv) {
   flags.AddDouble("min_confidence", &min_confidence,
                   "default detection threshold (the paper's 0.8)");
   flags.AddDouble("gripper_max_opening", &config.gripper.max_opening_m, "metres the gripper opens");
+  flags.AddInt("max_image_pixels", &config.max_image_pixels,
+               "images of more pixels are refused before decoding (default 4096 × 4096)");
+  flags.AddInt("max_concurrent_requests", &config.max_concurrent_requests,
+               "requests decoding or detecting at once; more wait, then RESOURCE_EXHAUSTED");
+  flags.AddDuration("overload_wait", &config.overload_wait,
+                    "how long a request waits for a free slot before RESOURCE_EXHAUSTED");
   flags.AddDouble("depth_tolerance", &config.localization.depth_tolerance_m,
                   "metres around the object's depth that still belong to it");
   losae::config::ParseOrExit(flags, argc, argv);

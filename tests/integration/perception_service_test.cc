@@ -2,8 +2,10 @@
 // bad input of the API, random and truncated bytes, and the yolo backend on its fixture.
 #include <cmath>
 #include <fstream>
+#include <mutex>
 #include <random>
 #include <string>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
@@ -340,6 +342,56 @@ TEST_F(PerceptionServiceTest, RandomAndTruncatedBytesAreInvalidNeverACrash) {
   ASSERT_TRUE(Detect(HammerRequest(), &response).ok());
   EXPECT_EQ(response.detections_size(), 2);
   EXPECT_FALSE(server_->process.WaitExit(absl::ZeroDuration()).has_value());
+}
+
+TEST_F(PerceptionServiceTest, AnImageOfTooManyPixelsIsRefusedBeforeDecoding) {
+  // 8192 × 8192 of one colour: a small PNG that would cost seconds and hundreds of MB to decode.
+  const cv::Mat flat(8192, 8192, CV_8UC3, cv::Scalar(40, 90, 40));
+  v1::DetectRequest request;
+  request.mutable_image()->set_format(v1::IMAGE_FORMAT_PNG);
+  request.mutable_image()->set_data(perception::EncodePng(flat));
+  v1::DetectResponse response;
+  const absl::Time start = absl::Now();
+  const grpc::Status status = Detect(request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("max_image_pixels"));
+  EXPECT_LT(absl::Now() - start, absl::Seconds(2));
+}
+
+TEST(PerceptionOverloadTest, RequestsBeyondTheConcurrencyBoundAreResourceExhausted) {
+  const std::string path = ::testing::TempDir() + "/perception_labels_overload.json";
+  std::ofstream(path) << kLabelMap;
+  absl::StatusOr<testing::RunningService> server = testing::StartService(
+      LOSAE_PERCEPTION,
+      {"--label_map=" + path, "--max_concurrent_requests=1", "--overload_wait=0s"});
+  ASSERT_TRUE(server.ok()) << server.status();
+  auto stub = v1::PerceptionService::NewStub(
+      grpc::CreateChannel(server->address(), grpc::InsecureChannelCredentials()));
+  // Large (but allowed) images keep the one slot busy for a while.
+  const cv::Mat busy(4096, 4096, CV_8UC3, cv::Scalar(40, 90, 40));
+  v1::DetectRequest request;
+  request.mutable_image()->set_format(v1::IMAGE_FORMAT_PNG);
+  request.mutable_image()->set_data(perception::EncodePng(busy));
+  std::vector<std::thread> callers;
+  std::mutex mu;
+  std::vector<grpc::StatusCode> codes;
+  for (int i = 0; i < 4; ++i) {
+    callers.emplace_back([&] {
+      grpc::ClientContext context;
+      context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(30)));
+      v1::DetectResponse response;
+      const grpc::Status status = stub->Detect(&context, request, &response);
+      std::lock_guard<std::mutex> lock(mu);
+      codes.push_back(status.error_code());
+    });
+  }
+  for (std::thread& t : callers) t.join();
+  const auto count = [&](grpc::StatusCode code) {
+    return std::count(codes.begin(), codes.end(), code);
+  };
+  EXPECT_GE(count(grpc::StatusCode::OK), 1);
+  EXPECT_GE(count(grpc::StatusCode::RESOURCE_EXHAUSTED), 1);
+  EXPECT_EQ(count(grpc::StatusCode::OK) + count(grpc::StatusCode::RESOURCE_EXHAUSTED), 4);
 }
 
 TEST(PerceptionYoloServiceTest, ServesTheFixtureAndRefusesAWrongModelAtStartup) {

@@ -105,11 +105,21 @@ absl::Status CheckDeclaredSize(const Size2& actual, int rows, int cols) {
 
 }  // namespace
 
+absl::Status CheckPixels(const char* what, int64_t cols, int64_t rows, int64_t max_pixels) {
+  if (cols * rows > max_pixels) {
+    return absl::InvalidArgumentError(absl::StrCat(what, ": image is ", cols, "×", rows, " = ",
+                                                   cols * rows, " pixels; at most ", max_pixels,
+                                                   " are accepted (--max_image_pixels)"));
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<cv::Mat> DecodeImage(absl::string_view data, ImageFormat format, int rows,
-                                    int cols) {
+                                    int cols, int64_t max_pixels) {
   if (data.empty()) return absl::InvalidArgumentError("image: no data");
   if (format == ImageFormat::kRawRgb) {
     if (absl::Status s = CheckSide("raw RGB", cols, rows); !s.ok()) return s;
+    if (absl::Status s = CheckPixels("raw RGB", cols, rows, max_pixels); !s.ok()) return s;
     const size_t expected = static_cast<size_t>(rows) * static_cast<size_t>(cols) * 3;
     if (data.size() != expected) {
       return absl::InvalidArgumentError(absl::StrCat(
@@ -122,6 +132,11 @@ absl::StatusOr<cv::Mat> DecodeImage(absl::string_view data, ImageFormat format, 
   absl::StatusOr<Size2> size = format == ImageFormat::kPng ? PngSize(data) : JpegSize(data);
   if (!size.ok()) return size.status();
   if (absl::Status s = CheckDeclaredSize(*size, rows, cols); !s.ok()) return s;
+  if (absl::Status s = CheckPixels(format == ImageFormat::kPng ? "PNG" : "JPEG", size->cols,
+                                   size->rows, max_pixels);
+      !s.ok()) {
+    return s;
+  }
   cv::Mat decoded;
   try {
     const cv::Mat buffer(1, static_cast<int>(data.size()), CV_8UC1, const_cast<char*>(data.data()));

@@ -4,6 +4,7 @@
 #ifndef LOSAE_SERVICES_PERCEPTION_CORE_IMAGE_IO_H_
 #define LOSAE_SERVICES_PERCEPTION_CORE_IMAGE_IO_H_
 
+#include <cstdint>
 #include <string>
 
 #include "absl/status/statusor.h"
@@ -16,10 +17,15 @@ namespace losae::perception {
 enum class ImageFormat { kJpeg, kPng, kRawRgb };
 
 constexpr int kMaxImageSide = 8192;
+// What decoding may allocate, in pixels (a small PNG can declare 8192 × 8192: 5.6 s of CPU and
+// 200 MB to decode). Callers pass their own cap; this is the default.
+constexpr int64_t kDefaultMaxImagePixels = 4096LL * 4096LL;
 
 // An RGB image (CV_8UC3). `rows` and `cols` are required for raw data; for JPEG and PNG they are
-// optional (0) and, when given, must match the encoded size.
-absl::StatusOr<cv::Mat> DecodeImage(absl::string_view data, ImageFormat format, int rows, int cols);
+// optional (0) and, when given, must match the encoded size. An image of more than `max_pixels`
+// is refused from its header, before anything is decoded.
+absl::StatusOr<cv::Mat> DecodeImage(absl::string_view data, ImageFormat format, int rows, int cols,
+                                    int64_t max_pixels = kDefaultMaxImagePixels);
 
 // Little-endian uint16 depth of rows × cols; `scale` values per metre (0 means 1000).
 absl::StatusOr<DepthImage> DecodeDepth(absl::string_view data, int rows, int cols, double scale);

@@ -51,6 +51,14 @@ void BoxToProto(const Box& box, v1::BoundingBox* out) {
 }  // namespace
 
 absl::Status PerceptionConfig::Validate() const {
+  if (max_image_pixels < 1 || max_image_pixels > int64_t{kMaxImageSide} * kMaxImageSide) {
+    return absl::InvalidArgumentError(absl::StrCat("max_image_pixels must be within 1..",
+                                                   int64_t{kMaxImageSide} * kMaxImageSide));
+  }
+  if (max_concurrent_requests < 1)
+    return absl::InvalidArgumentError("max_concurrent_requests must be at least 1");
+  if (overload_wait < absl::ZeroDuration())
+    return absl::InvalidArgumentError("overload_wait must not be negative");
   if (absl::Status s = localization.Validate(); !s.ok()) return s;
   if (absl::Status s = segmentation.Validate(); !s.ok()) return s;
   return gripper.Validate();
@@ -58,11 +66,12 @@ absl::Status PerceptionConfig::Validate() const {
 
 absl::StatusOr<DecodedView> DecodeView(const v1::Image& image, const v1::DepthImage* depth,
                                        const v1::CameraIntrinsics* intrinsics,
-                                       const v1::Pose* camera_pose) {
+                                       const v1::Pose* camera_pose, int64_t max_pixels) {
   absl::StatusOr<ImageFormat> format = FormatFromProto(image.format());
   if (!format.ok()) return format.status();
   DecodedView view;
-  absl::StatusOr<cv::Mat> rgb = DecodeImage(image.data(), *format, image.rows(), image.cols());
+  absl::StatusOr<cv::Mat> rgb =
+      DecodeImage(image.data(), *format, image.rows(), image.cols(), max_pixels);
   if (!rgb.ok()) return rgb.status();
   view.rgb = *std::move(rgb);
   const bool has_depth = depth != nullptr && !depth->data().empty();
@@ -115,7 +124,8 @@ absl::Status PerceptionServiceImpl::DoDetect(const v1::DetectRequest& request,
   absl::StatusOr<DecodedView> view =
       DecodeView(request.image(), request.has_depth() ? &request.depth() : nullptr,
                  request.has_intrinsics() ? &request.intrinsics() : nullptr,
-                 request.has_camera_pose() ? &request.camera_pose() : nullptr);
+                 request.has_camera_pose() ? &request.camera_pose() : nullptr,
+                 config_.max_image_pixels);
   if (!view.ok()) return view.status();
   const absl::Time start = absl::Now();
   absl::StatusOr<std::vector<Detection>> detections = detector_->Detect(view->rgb, min_confidence);
@@ -152,7 +162,8 @@ absl::Status PerceptionServiceImpl::DoSegmentAndGrasp(const v1::SegmentAndGraspR
     return absl::InvalidArgumentError("SegmentAndGrasp needs the object's box");
   absl::StatusOr<DecodedView> view =
       DecodeView(request.image(), &request.depth(), &request.intrinsics(),
-                 request.has_camera_pose() ? &request.camera_pose() : nullptr);
+                 request.has_camera_pose() ? &request.camera_pose() : nullptr,
+                 config_.max_image_pixels);
   if (!view.ok()) return view.status();
   const Box box = BoxFromProto(request.box());
   if (absl::Status s = box.ValidateIn(view->rgb.cols, view->rgb.rows); !s.ok()) return s;
@@ -197,14 +208,45 @@ absl::Status PerceptionServiceImpl::DoSegmentAndGrasp(const v1::SegmentAndGraspR
   return absl::OkStatus();
 }
 
+absl::Status PerceptionServiceImpl::TakeSlot() {
+  std::unique_lock<std::mutex> lock(slots_mu_);
+  if (!slot_freed_.wait_for(lock, absl::ToChronoMilliseconds(config_.overload_wait),
+                            [&] { return busy_ < config_.max_concurrent_requests; })) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("perception is busy: ", busy_, " requests in flight (at most ",
+                     config_.max_concurrent_requests,
+                     ", --max_concurrent_requests); retry shortly"));
+  }
+  ++busy_;
+  return absl::OkStatus();
+}
+
+void PerceptionServiceImpl::ReleaseSlot() {
+  {
+    std::lock_guard<std::mutex> lock(slots_mu_);
+    --busy_;
+  }
+  slot_freed_.notify_one();
+}
+
 grpc::Status PerceptionServiceImpl::Detect(grpc::ServerContext*, const v1::DetectRequest* request,
                                            v1::DetectResponse* response) {
+  if (absl::Status busy = TakeSlot(); !busy.ok()) return runtime::ToGrpcStatus(busy);
+  struct Release {
+    PerceptionServiceImpl* service;
+    ~Release() { service->ReleaseSlot(); }
+  } release{this};
   return runtime::ToGrpcStatus(DoDetect(*request, response));
 }
 
 grpc::Status PerceptionServiceImpl::SegmentAndGrasp(grpc::ServerContext*,
                                                     const v1::SegmentAndGraspRequest* request,
                                                     v1::SegmentAndGraspResponse* response) {
+  if (absl::Status busy = TakeSlot(); !busy.ok()) return runtime::ToGrpcStatus(busy);
+  struct Release {
+    PerceptionServiceImpl* service;
+    ~Release() { service->ReleaseSlot(); }
+  } release{this};
   return runtime::ToGrpcStatus(DoSegmentAndGrasp(*request, response));
 }
 

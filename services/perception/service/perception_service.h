@@ -2,12 +2,17 @@
 #ifndef LOSAE_SERVICES_PERCEPTION_SERVICE_PERCEPTION_SERVICE_H_
 #define LOSAE_SERVICES_PERCEPTION_SERVICE_PERCEPTION_SERVICE_H_
 
+#include <condition_variable>
+#include <cstdint>
 #include <memory>
+#include <mutex>
 
 #include "absl/status/statusor.h"
+#include "absl/time/time.h"
 #include "losae/v1/perception.grpc.pb.h"
 #include "services/perception/core/detector.h"
 #include "services/perception/core/grasp.h"
+#include "services/perception/core/image_io.h"
 #include "services/perception/core/localization.h"
 #include "services/perception/core/segmentation.h"
 
@@ -17,6 +22,11 @@ struct PerceptionConfig {
   LocalizationConfig localization;
   SegmentationConfig segmentation;
   GripperConfig gripper;
+  // Bounds on what one caller can make the service spend: pixels decoded per image, and requests
+  // decoding or detecting at once (more wait up to `overload_wait`, then RESOURCE_EXHAUSTED).
+  int max_image_pixels = static_cast<int>(kDefaultMaxImagePixels);
+  int max_concurrent_requests = 2;
+  absl::Duration overload_wait = absl::Seconds(2);
 
   absl::Status Validate() const;
 };
@@ -28,7 +38,7 @@ struct DecodedView {
 };
 absl::StatusOr<DecodedView> DecodeView(const v1::Image& image, const v1::DepthImage* depth,
                                        const v1::CameraIntrinsics* intrinsics,
-                                       const v1::Pose* camera_pose);
+                                       const v1::Pose* camera_pose, int64_t max_pixels);
 
 class PerceptionServiceImpl final : public v1::PerceptionService::Service {
  public:
@@ -49,8 +59,16 @@ class PerceptionServiceImpl final : public v1::PerceptionService::Service {
                                  v1::SegmentAndGraspResponse* response) const;
 
  private:
+  // Takes one of the request slots, waiting up to overload_wait; RESOURCE_EXHAUSTED when none
+  // frees up. ReleaseSlot gives it back.
+  absl::Status TakeSlot();
+  void ReleaseSlot();
+
   std::unique_ptr<Detector> detector_;
   PerceptionConfig config_;
+  std::mutex slots_mu_;
+  std::condition_variable slot_freed_;
+  int busy_ = 0;
 };
 
 }  // namespace losae::perception
