@@ -23,8 +23,14 @@ std::string PeerHost(const std::string& peer) {
 }  // namespace
 
 absl::Status AccessConfig::Validate() const {
+  if (absl::Status s = auth_failures.Validate(); !s.ok())
+    return absl::InvalidArgumentError(absl::StrCat("auth failure limit: ", s.message()));
   if (rate_limit) return limits.Validate();
   return absl::OkStatus();
+}
+
+bool ServeReflection(const AccessConfig& access, bool reflection) {
+  return reflection && (access.tokens_file.empty() || access.reflection_without_token);
 }
 
 void AddAccessFlags(config::FlagSet& flags, AccessConfig* config) {
@@ -35,6 +41,12 @@ void AddAccessFlags(config::FlagSet& flags, AccessConfig* config) {
                   "requests per second each client may make on average");
   flags.AddDouble("rate_limit_burst", &config->limits.burst,
                   "requests a client may make at once above the average");
+  flags.AddDouble("auth_failures_per_second", &config->auth_failures.requests_per_second,
+                  "failed authentications a host may make per second after its burst");
+  flags.AddDouble("auth_failure_burst", &config->auth_failures.burst,
+                  "failed authentications a host may make at once");
+  flags.AddBool("reflection_without_token", &config->reflection_without_token,
+                "serve gRPC reflection to anyone even when tokens are required");
 }
 
 absl::StatusOr<std::unique_ptr<AccessGate>> AccessGate::Create(const AccessConfig& config,
@@ -50,29 +62,41 @@ absl::StatusOr<std::unique_ptr<AccessGate>> AccessGate::Create(const AccessConfi
   }
   std::unique_ptr<security::RateLimiter> limiter;
   if (config.rate_limit) limiter = std::make_unique<security::RateLimiter>(config.limits);
+  auto auth_failures = std::make_unique<security::RateLimiter>(config.auth_failures);
   auto& rejected = prometheus::BuildCounter()
                        .Name("losae_requests_rejected_total")
                        .Help("Calls refused before they ran, by reason")
                        .Register(registry);
   return std::unique_ptr<AccessGate>(
-      new AccessGate(std::move(tokens), std::move(limiter), rejected, api));
+      new AccessGate(std::move(tokens), std::move(limiter), std::move(auth_failures), rejected,
+                     api));
 }
 
 AccessGate::AccessGate(std::optional<security::TokenAuthenticator> tokens,
                        std::unique_ptr<security::RateLimiter> limiter,
+                       std::unique_ptr<security::RateLimiter> auth_failures,
                        prometheus::Family<prometheus::Counter>& rejected, std::string api)
     : tokens_(std::move(tokens)),
       limiter_(std::move(limiter)),
+      auth_failures_(std::move(auth_failures)),
       rejected_(rejected),
       api_(std::move(api)) {
   // Created up front so dashboards and alerts see the series at 0.
   rejected_.Add({{"api", api_}, {"reason", "unauthenticated"}});
   rejected_.Add({{"api", api_}, {"reason", "rate_limited"}});
+  rejected_.Add({{"api", api_}, {"reason", "auth_throttled"}});
 }
 
 grpc::Status AccessGate::Admit(const grpc::ServerContext& context) {
   std::string client = PeerHost(context.peer());
   if (tokens_) {
+    const absl::Time now = absl::Now();
+    if (!auth_failures_->HasCapacity(client, now)) {
+      rejected_.Add({{"api", api_}, {"reason", "auth_throttled"}}).Increment();
+      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                          absl::StrCat("too many failed authentications from ", client,
+                                       "; retry in a few seconds"));
+    }
     std::string authorization;
     const auto& metadata = context.client_metadata();
     if (auto it = metadata.find("authorization"); it != metadata.end()) {
@@ -80,6 +104,7 @@ grpc::Status AccessGate::Admit(const grpc::ServerContext& context) {
     }
     absl::StatusOr<std::string> name = tokens_->Authenticate(authorization);
     if (!name.ok()) {
+      (void)auth_failures_->Allow(client, now);
       rejected_.Add({{"api", api_}, {"reason", "unauthenticated"}}).Increment();
       log::Warning("call refused", {{"api", api_},
                                     {"peer", context.peer()},

@@ -30,28 +30,41 @@ struct AccessConfig {
   std::string tokens_file;
   bool rate_limit = true;
   security::RateLimitConfig limits;
+  // Failed authentications per host: a burst, then this rate. A host over it is refused
+  // (RESOURCE_EXHAUSTED) before its token is even checked, so tokens cannot be guessed quickly.
+  security::RateLimitConfig auth_failures = {1, 10};
+  // gRPC reflection cannot check tokens: with tokens configured it is served only if asked for.
+  bool reflection_without_token = false;
 
   absl::Status Validate() const;
 };
 
-// --auth_tokens_file, --rate_limit, --rate_limit_rps, --rate_limit_burst.
+// --auth_tokens_file, --rate_limit, --rate_limit_rps, --rate_limit_burst,
+// --auth_failures_per_second, --auth_failure_burst, --reflection_without_token.
 void AddAccessFlags(config::FlagSet& flags, AccessConfig* config);
+
+// Whether to serve reflection: as `reflection` asks, unless tokens are required and reflection
+// without a token was not allowed.
+bool ServeReflection(const AccessConfig& access, bool reflection);
 
 class AccessGate {
  public:
   static absl::StatusOr<std::unique_ptr<AccessGate>> Create(const AccessConfig& config,
                                                             prometheus::Registry& registry,
                                                             const std::string& api);
-  // OK, UNAUTHENTICATED (no or a wrong token) or RESOURCE_EXHAUSTED (over the caller's rate).
+  // OK, UNAUTHENTICATED (no or a wrong token) or RESOURCE_EXHAUSTED (over the caller's rate, or
+  // too many failed authentications from its host).
   // Clients are told apart by their token's name, or without tokens by their host.
   grpc::Status Admit(const grpc::ServerContext& context);
 
  private:
   AccessGate(std::optional<security::TokenAuthenticator> tokens,
              std::unique_ptr<security::RateLimiter> limiter,
+             std::unique_ptr<security::RateLimiter> auth_failures,
              prometheus::Family<prometheus::Counter>& rejected, std::string api);
   std::optional<security::TokenAuthenticator> tokens_;
   std::unique_ptr<security::RateLimiter> limiter_;
+  std::unique_ptr<security::RateLimiter> auth_failures_;
   prometheus::Family<prometheus::Counter>& rejected_;
   std::string api_;
 };

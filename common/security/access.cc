@@ -127,4 +127,10 @@ bool RateLimiter::Allow(const std::string& client, absl::Time now) {
   return true;
 }
 
+bool RateLimiter::HasCapacity(const std::string& client, absl::Time now) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = buckets_.find(client);
+  return it == buckets_.end() || TokensAt(it->second, now) >= 1;
+}
+
 }  // namespace losae::security

@@ -54,6 +54,8 @@ class RateLimiter {
   explicit RateLimiter(RateLimitConfig config) : config_(config) {}
   // Takes one token from `client`'s bucket; false when it is empty (the call must be refused).
   bool Allow(const std::string& client, absl::Time now);
+  // Whether `client`'s bucket holds a token now, without taking it.
+  bool HasCapacity(const std::string& client, absl::Time now);
 
  private:
   struct Bucket {

@@ -134,6 +134,7 @@ int main(int argc, char** argv) {
                               *std::move(gate)};
   orch::OrchestratorServiceImpl service(std::move(deps), config,
                                         *losae::runtime::MetricsRegistry());
+  options.reflection = losae::runtime::ServeReflection(access, options.reflection);
   return losae::runtime::RunServer(
       options, {losae::runtime::ServiceOf<losae::v1::SearchOrchestrator>(&service)});
 }

@@ -6,7 +6,7 @@ target_include_directories(losae_testing_echo_proto SYSTEM PUBLIC "${LOSAE_PROTO
 target_link_libraries(losae_testing_echo_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
 losae_executable(NAME losae-runtime-test-server SOURCES runtime_test_server.cc
-                 DEPS losae::runtime losae_testing_echo_proto)
+                 DEPS losae::runtime losae::access_gate losae_testing_echo_proto)
 
 losae_test(NAME runtime_integration_test SOURCES runtime_test.cc LABEL integration TIMEOUT 120
            DEPS losae::test_support losae::reflection_client_proto losae_testing_echo_proto

@@ -116,8 +116,8 @@ TEST(RuntimeIntegrationTest, ReflectionListsAndDescribesEveryService) {
   EXPECT_NE(health->FindMethodByName("Check"), nullptr);
 }
 
-TEST(RuntimeIntegrationTest, ReflectionCanBeTurnedOff) {
-  RunningServer server = StartServer({"--reflection=false"});
+// Lists the services over reflection, without a token: OK, or why not.
+grpc::StatusCode ListByReflection(const RunningServer& server) {
   auto stub = grpc::reflection::v1alpha::ServerReflection::NewStub(
       grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials()));
   grpc::ClientContext context;
@@ -127,8 +127,58 @@ TEST(RuntimeIntegrationTest, ReflectionCanBeTurnedOff) {
   list.set_list_services("*");
   stream->Write(list);
   grpc::reflection::v1alpha::ServerReflectionResponse listed;
-  EXPECT_FALSE(stream->Read(&listed));
-  EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::UNIMPLEMENTED);
+  const bool answered = stream->Read(&listed);
+  stream->WritesDone();
+  const grpc::StatusCode code = stream->Finish().error_code();
+  return answered ? grpc::StatusCode::OK : code;
+}
+
+std::string TokensFile() {
+  const std::string path = ::testing::TempDir() + "/runtime-tokens";
+  std::ofstream(path) << "tablet:a-long-enough-test-token-0123456789\n";
+  return path;
+}
+
+grpc::Status CallEchoWithToken(losae::testing::Echo::Stub& stub, const std::string& token) {
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+  context.AddMetadata("authorization", "Bearer " + token);
+  losae::testing::EchoRequest request;
+  request.set_text("hi");
+  losae::testing::EchoResponse response;
+  return stub.Echo(&context, request, &response);
+}
+
+TEST(RuntimeIntegrationTest, WithTokensReflectionIsClosedUnlessAllowed) {
+  RunningServer closed = StartServer({"--auth_tokens_file=" + TokensFile()});
+  EXPECT_EQ(ListByReflection(closed), grpc::StatusCode::UNIMPLEMENTED);
+  RunningServer open = StartServer({"--auth_tokens_file=" + TokensFile(),
+                                    "--reflection_without_token"});
+  EXPECT_EQ(ListByReflection(open), grpc::StatusCode::OK);
+}
+
+TEST(RuntimeIntegrationTest, FailedAuthenticationsAreThrottledPerHost) {
+  RunningServer server = StartServer({"--auth_tokens_file=" + TokensFile(),
+                                      "--auth_failure_burst=3", "--auth_failures_per_second=1"});
+  auto echo = EchoStub(server);
+  const std::string right = "a-long-enough-test-token-0123456789";
+  EXPECT_TRUE(CallEchoWithToken(*echo, right).ok());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(CallEchoWithToken(*echo, "guess-" + std::to_string(i)).error_code(),
+              grpc::StatusCode::UNAUTHENTICATED);
+  }
+  // Over the burst: refused before the token is looked at, the right one too, for a while.
+  const grpc::Status throttled = CallEchoWithToken(*echo, "guess-3");
+  EXPECT_EQ(throttled.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(throttled.error_message(), HasSubstr("failed authentications"));
+  EXPECT_EQ(CallEchoWithToken(*echo, right).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  absl::SleepFor(absl::Milliseconds(1500));
+  EXPECT_TRUE(CallEchoWithToken(*echo, right).ok());
+}
+
+TEST(RuntimeIntegrationTest, ReflectionCanBeTurnedOff) {
+  RunningServer server = StartServer({"--reflection=false"});
+  EXPECT_EQ(ListByReflection(server), grpc::StatusCode::UNIMPLEMENTED);
   // The service itself and its health check are unaffected.
   auto echo = EchoStub(server);
   EXPECT_TRUE(CallEcho(*echo, "hi").ok());

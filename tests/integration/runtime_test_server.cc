@@ -4,15 +4,22 @@
 
 #include "absl/status/status.h"
 #include "common/config/flags.h"
+#include "common/runtime/access_gate.h"
 #include "common/runtime/grpc_status.h"
+#include "common/runtime/metrics.h"
 #include "common/runtime/server.h"
 #include "losae/testing/echo.grpc.pb.h"
 
 namespace {
 
 class EchoService final : public losae::testing::Echo::Service {
-  grpc::Status Echo(grpc::ServerContext*, const losae::testing::EchoRequest* request,
+ public:
+  explicit EchoService(losae::runtime::AccessGate* gate) : gate_(gate) {}
+
+ private:
+  grpc::Status Echo(grpc::ServerContext* context, const losae::testing::EchoRequest* request,
                     losae::testing::EchoResponse* response) override {
+    if (grpc::Status admitted = gate_->Admit(*context); !admitted.ok()) return admitted;
     if (request->text().empty()) {
       return losae::runtime::ToGrpcStatus(absl::InvalidArgumentError("text must not be empty"));
     }
@@ -31,6 +38,8 @@ class EchoService final : public losae::testing::Echo::Service {
     }
     return grpc::Status::OK;
   }
+
+  losae::runtime::AccessGate* gate_;
 };
 
 }  // namespace
@@ -41,8 +50,15 @@ int main(int argc, char** argv) {
       losae::runtime::DefaultServerOptions("runtime-test", 0, 0);
   losae::config::FlagSet flags("losae-runtime-test-server", "Echo service on the shared runtime.");
   losae::runtime::AddServerFlags(flags, &options);
+  losae::runtime::AccessConfig access;
+  losae::runtime::AddAccessFlags(flags, &access);
   losae::config::ParseOrExit(flags, argc, argv);
-  EchoService service;
+  absl::StatusOr<std::unique_ptr<losae::runtime::AccessGate>> gate =
+      losae::runtime::AccessGate::Create(access, *losae::runtime::MetricsRegistry(),
+                                         "losae.testing.Echo");
+  if (!gate.ok()) return 2;
+  EchoService service(gate->get());
+  options.reflection = losae::runtime::ServeReflection(access, options.reflection);
   return losae::runtime::RunServer(
       options, {losae::runtime::ServiceOf<losae::testing::Echo>(&service)});
 }
