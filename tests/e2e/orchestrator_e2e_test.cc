@@ -66,6 +66,8 @@ class StackTest : public ::testing::Test {
   static void StartOrchestrator() {
     delete stub_;
     stub_ = nullptr;
+    delete orchestrator_;  // a stopped or killed one
+    orchestrator_ = nullptr;
     orchestrator_ = Start(
         LOSAE_ORCHESTRATOR,
         {"--robot_addr=" + sim_->address(), "--robot_username=op",
@@ -281,7 +283,6 @@ TEST_F(StackTest, C_FindObjectSucceedsThroughEveryState) {
   // The record survives a restart of the orchestrator, unchanged.
   orchestrator_->process.Signal(SIGTERM);
   ASSERT_TRUE(orchestrator_->process.WaitExit(absl::Seconds(20)).has_value());
-  delete orchestrator_;
   StartOrchestrator();
   const v1::Episode reread = GetEpisode(episode.id());
   EXPECT_EQ(reread.SerializeAsString(), episode.SerializeAsString());
@@ -584,6 +585,114 @@ TEST_F(StackTest, L_ShuttingDownReturnsTheLease) {
                   .ok());
   EXPECT_EQ(acquired.status(), bosdyn::api::AcquireLeaseResponse::STATUS_OK)
       << acquired.lease_owner().client_name();
+  // And gives it back, for the tests after this one.
+  grpc::ClientContext return_context;
+  return_context.AddMetadata("authorization", "Bearer " + token.token());
+  bosdyn::api::ReturnLeaseRequest give_back;
+  *give_back.mutable_lease() = acquired.lease();
+  bosdyn::api::ReturnLeaseResponse returned;
+  ASSERT_TRUE(bosdyn::api::LeaseService::NewStub(channel_to("api.spot.robot"))
+                  ->ReturnLease(&return_context, give_back, &returned)
+                  .ok());
+  EXPECT_EQ(returned.status(), bosdyn::api::ReturnLeaseResponse::STATUS_OK);
+}
+
+// Chaos: a service killed (kill -9) once the robot is on its way, then started again on its port.
+// Each asserts the episode's end and reason, that nothing else died, and that the next search
+// works. The orchestrator stopped in L is started again first (its memory is in its database).
+TEST_F(StackTest, M_ChaosPlanningKilledMidEpisodeFailsWithTheReason) {
+  StartOrchestrator();
+  Remove("bucket");  // absent: the search must replan after its first empty stop
+  SetFaults(0, 20);
+  auto context = Context();
+  auto reader = stub_->FindObject(context.get(), Quick("bucket"));
+  v1::EpisodeEvent event;
+  bool killed = false;
+  while (reader->Read(&event)) {
+    if (!killed && event.state() == v1::EPISODE_STATE_NAVIGATING) {
+      planning_->process.Signal(SIGKILL);
+      killed = true;
+    }
+  }
+  const grpc::Status finished = reader->Finish();
+  ASSERT_TRUE(finished.ok()) << finished.error_message();
+  ASSERT_TRUE(killed);
+  const v1::Episode episode = GetEpisode(event.episode_id());
+  EXPECT_EQ(episode.state(), v1::EPISODE_STATE_FAILED) << event.message();
+  EXPECT_THAT(episode.failure_reason(), HasSubstr("planning failed"));
+  EXPECT_FALSE(orchestrator_->process.WaitExit(absl::Milliseconds(1)).has_value());
+  SetFaults(0, 0);
+  ASSERT_TRUE(planning_->process.WaitExit(absl::Seconds(10)).has_value());
+  planning_ = Start(LOSAE_PLANNING, {"--port=" + std::to_string(planning_->port)});
+  ASSERT_NE(planning_, nullptr);
+  Place("nails", 4.6, 0.7, 0.8, "b", 249);
+  const Run next = Find(Quick("nails"));
+  EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
+}
+
+TEST_F(StackTest, N_ChaosPerceptionKilledMidEpisodeFailsPerceptionUnavailable) {
+  SetFaults(0, 20);
+  auto context = Context();
+  auto reader = stub_->FindObject(context.get(), Quick("bucket"));
+  v1::EpisodeEvent event;
+  bool killed = false;
+  while (reader->Read(&event)) {
+    if (!killed && event.state() == v1::EPISODE_STATE_NAVIGATING) {
+      perception_->process.Signal(SIGKILL);
+      killed = true;
+    }
+  }
+  const grpc::Status finished = reader->Finish();
+  ASSERT_TRUE(finished.ok()) << finished.error_message();
+  ASSERT_TRUE(killed);
+  const v1::Episode episode = GetEpisode(event.episode_id());
+  // Not a blind walk over the whole farm to NOT_FOUND: the stops looked at were not searched.
+  EXPECT_EQ(episode.state(), v1::EPISODE_STATE_FAILED) << event.message();
+  EXPECT_EQ(episode.failure_reason(), "perception unavailable");
+  EXPECT_TRUE(episode.degraded());
+  for (const v1::StopResult& stop : episode.stops()) EXPECT_TRUE(stop.skipped());
+  EXPECT_FALSE(orchestrator_->process.WaitExit(absl::Milliseconds(1)).has_value());
+  SetFaults(0, 0);
+  ASSERT_TRUE(perception_->process.WaitExit(absl::Seconds(10)).has_value());
+  perception_ = Start(LOSAE_PERCEPTION, {"--port=" + std::to_string(perception_->port),
+                                         "--label_map=" + kWorld});
+  ASSERT_NE(perception_, nullptr);
+  // The channel reconnects within seconds of perception's return: the next search finds.
+  const Run next = Find(Quick("nails"));
+  EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
+}
+
+TEST_F(StackTest, O_ChaosOrchestratorKilledMidEpisodeLeavesItInterruptedAndTheMemoryIntact) {
+  auto list_context = Context();
+  v1::ListObjectsResponse before;
+  ASSERT_TRUE(stub_->ListObjects(list_context.get(), {}, &before).ok());
+  SetFaults(0, 20);
+  std::string episode_id;
+  {
+    auto context = Context();
+    auto reader = stub_->FindObject(context.get(), Quick("bucket"));
+    v1::EpisodeEvent event;
+    while (reader->Read(&event)) {
+      episode_id = event.episode_id();
+      if (event.state() == v1::EPISODE_STATE_NAVIGATING) {
+        orchestrator_->process.Signal(SIGKILL);
+        break;
+      }
+    }
+    context->TryCancel();
+  }
+  ASSERT_TRUE(orchestrator_->process.WaitExit(absl::Seconds(10)).has_value());
+  SetFaults(0, 0);
+  StartOrchestrator();
+  const v1::Episode interrupted = GetEpisode(episode_id);
+  EXPECT_EQ(interrupted.state(), v1::EPISODE_STATE_FAILED);
+  EXPECT_EQ(interrupted.failure_reason(), "interrupted");
+  auto after_context = Context();
+  v1::ListObjectsResponse after;
+  ASSERT_TRUE(stub_->ListObjects(after_context.get(), {}, &after).ok());
+  EXPECT_EQ(after.objects_size(), before.objects_size());
+  const Run next = Find(Quick("nails"));
+  EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
 }
 
 }  // namespace
