@@ -113,7 +113,11 @@ class SimRobot {
   void SetFaults(const SimFaults& faults, std::optional<double> grasp_success_rate);
   SimFaults faults() const;
   GroundTruth Truth();
-  const world::World& world() const { return world_; }
+  // A copy: Reset replaces the world under callers that would hold a reference.
+  world::World world() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return world_;
+  }
   // The hand camera's model (its resolution and intrinsics).
   const PinholeCamera& hand_camera() const { return config_.camera; }
 
