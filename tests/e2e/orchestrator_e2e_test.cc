@@ -3,6 +3,7 @@
 // through the SearchOrchestrator API as the tablet would.
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <set>
@@ -166,26 +167,33 @@ class StackTest : public ::testing::Test {
   }
 
   // Runs a search and injects `fault` once the robot is on its way to the first stop.
-  static Run FindWithFaultOnTheWay(const v1::FindObjectRequest& request,
-                                       const v1::SetFaultsRequest& fault) {
+  // Runs a search and does `act` once, when the robot is first on its way to a stop.
+  static Run FindActingOnTheWay(const v1::FindObjectRequest& request,
+                                const std::function<void()>& act) {
     Run run;
     auto context = Context();
     auto reader = stub_->FindObject(context.get(), request);
     v1::EpisodeEvent event;
-    bool injected = false;
+    bool acted = false;
     while (reader->Read(&event)) {
       run.events.push_back(event);
-      if (!injected && event.state() == v1::EPISODE_STATE_NAVIGATING) {
-        auto fault_context = Context();
-        v1::SetFaultsResponse response;
-        EXPECT_TRUE(sim_stub_->SetFaults(fault_context.get(), fault, &response).ok());
-        injected = true;
+      if (!acted && event.state() == v1::EPISODE_STATE_NAVIGATING) {
+        act();
+        acted = true;
       }
     }
     run.status = reader->Finish();
-    EXPECT_TRUE(injected);
+    EXPECT_TRUE(acted);
     if (!run.events.empty()) run.episode = GetEpisode(run.events.back().episode_id());
     return run;
+  }
+  static Run FindWithFaultOnTheWay(const v1::FindObjectRequest& request,
+                                   const v1::SetFaultsRequest& fault) {
+    return FindActingOnTheWay(request, [&] {
+      auto fault_context = Context();
+      v1::SetFaultsResponse response;
+      EXPECT_TRUE(sim_stub_->SetFaults(fault_context.get(), fault, &response).ok());
+    });
   }
 
   static std::string* dir_;
@@ -604,21 +612,11 @@ TEST_F(StackTest, M_ChaosPlanningKilledMidEpisodeFailsWithTheReason) {
   StartOrchestrator();
   Remove("bucket");  // absent: the search must replan after its first empty stop
   SetFaults(0, 20);
-  auto context = Context();
-  auto reader = stub_->FindObject(context.get(), Quick("bucket"));
-  v1::EpisodeEvent event;
-  bool killed = false;
-  while (reader->Read(&event)) {
-    if (!killed && event.state() == v1::EPISODE_STATE_NAVIGATING) {
-      planning_->process.Signal(SIGKILL);
-      killed = true;
-    }
-  }
-  const grpc::Status finished = reader->Finish();
-  ASSERT_TRUE(finished.ok()) << finished.error_message();
-  ASSERT_TRUE(killed);
-  const v1::Episode episode = GetEpisode(event.episode_id());
-  EXPECT_EQ(episode.state(), v1::EPISODE_STATE_FAILED) << event.message();
+  const Run run =
+      FindActingOnTheWay(Quick("bucket"), [] { planning_->process.Signal(SIGKILL); });
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  const v1::Episode& episode = run.episode;
+  EXPECT_EQ(episode.state(), v1::EPISODE_STATE_FAILED) << run.events.back().message();
   EXPECT_THAT(episode.failure_reason(), HasSubstr("planning failed"));
   EXPECT_FALSE(orchestrator_->process.WaitExit(absl::Milliseconds(1)).has_value());
   SetFaults(0, 0);
@@ -632,22 +630,12 @@ TEST_F(StackTest, M_ChaosPlanningKilledMidEpisodeFailsWithTheReason) {
 
 TEST_F(StackTest, N_ChaosPerceptionKilledMidEpisodeFailsPerceptionUnavailable) {
   SetFaults(0, 20);
-  auto context = Context();
-  auto reader = stub_->FindObject(context.get(), Quick("bucket"));
-  v1::EpisodeEvent event;
-  bool killed = false;
-  while (reader->Read(&event)) {
-    if (!killed && event.state() == v1::EPISODE_STATE_NAVIGATING) {
-      perception_->process.Signal(SIGKILL);
-      killed = true;
-    }
-  }
-  const grpc::Status finished = reader->Finish();
-  ASSERT_TRUE(finished.ok()) << finished.error_message();
-  ASSERT_TRUE(killed);
-  const v1::Episode episode = GetEpisode(event.episode_id());
+  const Run run =
+      FindActingOnTheWay(Quick("bucket"), [] { perception_->process.Signal(SIGKILL); });
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  const v1::Episode& episode = run.episode;
   // Not a blind walk over the whole farm to NOT_FOUND: the stops looked at were not searched.
-  EXPECT_EQ(episode.state(), v1::EPISODE_STATE_FAILED) << event.message();
+  EXPECT_EQ(episode.state(), v1::EPISODE_STATE_FAILED) << run.events.back().message();
   EXPECT_EQ(episode.failure_reason(), "perception unavailable");
   EXPECT_TRUE(episode.degraded());
   for (const v1::StopResult& stop : episode.stops()) EXPECT_TRUE(stop.skipped());

@@ -448,13 +448,16 @@ TEST_F(SpotClientSimTest, APickIsAimedWithTheRequestsOwnCameraAndSnapshot) {
   EXPECT_THAT(status.error_message(), HasSubstr("transforms_snapshot_for_camera"));
 }
 
+// Powers on and stands through the real client, then hands the lease back for raw clients.
+void StandAndHandOver(const RobotConfig& config) {
+  std::unique_ptr<Robot> robot = MakeGrpcRobot(config);
+  ASSERT_TRUE(robot->Connect().ok());
+  ASSERT_TRUE(robot->PowerOnAndStand().ok());
+  ASSERT_TRUE(robot->Disconnect().ok());
+}
+
 TEST_F(SpotClientSimTest, NavigateToChecksTheClockAndTheEndTimeAsTheRobotDoes) {
-  {  // power on and stand through the real client, then hand the lease over
-    std::unique_ptr<Robot> robot = MakeGrpcRobot(Config());
-    ASSERT_TRUE(robot->Connect().ok());
-    ASSERT_TRUE(robot->PowerOnAndStand().ok());
-    ASSERT_TRUE(robot->Disconnect().ok());
-  }
+  StandAndHandOver(Config());
   RawSpotClient raw(sim_->address());
   namespace gn = bosdyn::api::graph_nav;
   EXPECT_EQ(raw.NavigateTo("ts2", "", absl::Seconds(2)).status(),
@@ -514,12 +517,7 @@ TEST(SpotClientSimOwnTest, WithoutAFiducialInViewTheRobotIsNotLocalized) {
 TEST(SpotClientSimOwnTest, ANavigationNotRenewedStopsAtItsEndTime) {
   testing::RunningService owned = StartSim({"--time_scale=1"});
   testing::RunningService* sim = &owned;
-  {
-    std::unique_ptr<Robot> robot = MakeGrpcRobot(ConfigFor(*sim));
-    ASSERT_TRUE(robot->Connect().ok());
-    ASSERT_TRUE(robot->PowerOnAndStand().ok());
-    ASSERT_TRUE(robot->Disconnect().ok());
-  }
+  StandAndHandOver(ConfigFor(*sim));
   RawSpotClient raw(sim->address());
   namespace gn = bosdyn::api::graph_nav;
   const std::string clock = raw.SyncClock();
