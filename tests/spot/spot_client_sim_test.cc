@@ -230,7 +230,7 @@ TEST_F(SpotClientSimTest, ACommandWithoutTheLeaseIsRejected) {
   EXPECT_FALSE(robot_status->lease_problem.empty());
 }
 
-TEST_F(SpotClientSimTest, InjectedFaultsSurfaceAsStatuses) {
+TEST_F(SpotClientSimTest, InjectedFaultsSurfaceAsStatusesOfTheirKind) {
   std::unique_ptr<Robot> robot = MakeGrpcRobot(Config());
   ASSERT_TRUE(robot->Connect().ok());
   ASSERT_TRUE(robot->PowerOnAndStand().ok());
@@ -238,43 +238,32 @@ TEST_F(SpotClientSimTest, InjectedFaultsSurfaceAsStatuses) {
   faults.set_navigation_failure_rate(1.0);
   faults.set_image_error_rate(1.0);
   SetFaults(faults);
-  absl::Status navigation = robot->NavigateTo("ts2", nullptr);
+  const absl::Status navigation = robot->NavigateTo("ts2", nullptr);
   EXPECT_EQ(navigation.code(), absl::StatusCode::kAborted);
   EXPECT_THAT(std::string(navigation.message()), HasSubstr("STATUS_STUCK"));
-  absl::StatusOr<CameraImage> image = robot->Capture();
-  EXPECT_EQ(image.status().code(), absl::StatusCode::kUnavailable);
-  EXPECT_EQ(robot->NavigateTo("no-such-waypoint", nullptr).code(), absl::StatusCode::kNotFound);
-  v1::SetFaultsRequest estop;
-  estop.set_estop(true);
-  SetFaults(estop);
-  EXPECT_EQ(robot->PowerOnAndStand().code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_TRUE(robot->Disconnect().ok());
-}
-
-TEST_F(SpotClientSimTest, ErrorsCarryTheirKindAsTheRobotReportsIt) {
-  std::unique_ptr<Robot> robot = MakeGrpcRobot(Config());
-  ASSERT_TRUE(robot->Connect().ok());
-  ASSERT_TRUE(robot->PowerOnAndStand().ok());
-  v1::SetFaultsRequest faults;
-  faults.set_navigation_failure_rate(1.0);
-  faults.set_image_error_rate(1.0);
-  SetFaults(faults);
-  EXPECT_EQ(RobotErrorOf(robot->NavigateTo("ts2", nullptr)), RobotError::kStuck);
-  EXPECT_EQ(RobotErrorOf(robot->Capture().status()), RobotError::kUnavailable);
-  EXPECT_EQ(RobotErrorOf(robot->NavigateTo("no-such-waypoint", nullptr)), RobotError::kNoRoute);
+  EXPECT_EQ(RobotErrorOf(navigation), RobotError::kStuck);
+  const absl::Status capture = robot->Capture().status();
+  EXPECT_EQ(capture.code(), absl::StatusCode::kUnavailable);
+  EXPECT_EQ(RobotErrorOf(capture), RobotError::kUnavailable);
+  const absl::Status nowhere = robot->NavigateTo("no-such-waypoint", nullptr);
+  EXPECT_EQ(nowhere.code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(RobotErrorOf(nowhere), RobotError::kNoRoute);
   // The robot answers an estop with ROBOT_IMPAIRED or NOT_POWERED_ON; the client asks the estop
   // service why, and says "estopped".
   v1::SetFaultsRequest estop;
   estop.set_estop(true);
   SetFaults(estop);
-  const absl::Status navigation = robot->NavigateTo("ts2", nullptr);
-  EXPECT_EQ(RobotErrorOf(navigation), RobotError::kEstopped) << navigation;
-  EXPECT_THAT(std::string(navigation.message()), HasSubstr("ESTOP_LEVEL_CUT"));
+  const absl::Status estopped = robot->NavigateTo("ts2", nullptr);
+  EXPECT_EQ(RobotErrorOf(estopped), RobotError::kEstopped) << estopped;
+  EXPECT_THAT(std::string(estopped.message()), HasSubstr("ESTOP_LEVEL_CUT"));
   EXPECT_EQ(RobotErrorOf(robot->WalkTo({0, 0, 0})), RobotError::kEstopped);
-  EXPECT_EQ(RobotErrorOf(robot->PowerOnAndStand()), RobotError::kEstopped);
+  const absl::Status power = robot->PowerOnAndStand();
+  EXPECT_EQ(power.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(RobotErrorOf(power), RobotError::kEstopped);
   absl::StatusOr<RobotStatus> status = robot->Status();
   ASSERT_TRUE(status.ok());
   EXPECT_TRUE(status->estopped);
+  EXPECT_TRUE(robot->Disconnect().ok());
 }
 
 TEST_F(SpotClientSimTest, ALostLeaseIsTakenAgainAndConnectingTwiceIsSafe) {
