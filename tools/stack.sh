@@ -29,6 +29,11 @@ declare -A port=([spot-sim]=50060 [planning]=50054 [reasoning]=50053 [perception
 declare -A metrics=([spot-sim]=9110 [planning]=9104 [reasoning]=9103 [perception]=9102 [orchestrator]=9101)
 # LOSAE_STACK_PORT_OFFSET moves every port (tests run a second stack beside a developer's).
 offset="${LOSAE_STACK_PORT_OFFSET:-0}"
+# Every port must stay a port: gRPC 50051..50060 and metrics 9101..9110 shifted by the offset.
+if ! [[ "$offset" =~ ^-?[0-9]+$ ]] || [ "$offset" -lt -9100 ] || [ "$offset" -gt 15000 ]; then
+  echo "stack.sh: LOSAE_STACK_PORT_OFFSET must be an integer within -9100..15000 (every port stays within 1..65535), got \"$offset\"" >&2
+  exit 2
+fi
 for name in "${!port[@]}"; do
   port[$name]=$((port[$name] + offset)); metrics[$name]=$((metrics[$name] + offset))
 done
