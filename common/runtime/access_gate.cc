@@ -67,9 +67,8 @@ absl::StatusOr<std::unique_ptr<AccessGate>> AccessGate::Create(const AccessConfi
                        .Name("losae_requests_rejected_total")
                        .Help("Calls refused before they ran, by reason")
                        .Register(registry);
-  return std::unique_ptr<AccessGate>(
-      new AccessGate(std::move(tokens), std::move(limiter), std::move(auth_failures), rejected,
-                     api));
+  return std::unique_ptr<AccessGate>(new AccessGate(std::move(tokens), std::move(limiter),
+                                                    std::move(auth_failures), rejected, api));
 }
 
 AccessGate::AccessGate(std::optional<security::TokenAuthenticator> tokens,

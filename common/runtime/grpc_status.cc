@@ -1,9 +1,9 @@
-#include "absl/strings/string_view.h"
 #include "common/runtime/grpc_status.h"
 
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
 
 namespace losae::runtime {
 namespace {
@@ -31,9 +31,9 @@ grpc::Status ToGrpcStatus(const absl::Status& status) {
 absl::Status FromGrpcStatus(const grpc::Status& status) {
   if (status.ok()) return absl::OkStatus();
   const int code = static_cast<int>(status.error_code());
-  return absl::Status(KnownCode(code) ? static_cast<absl::StatusCode>(code)
-                                      : absl::StatusCode::kUnknown,
-                      status.error_message());
+  return absl::Status(
+      KnownCode(code) ? static_cast<absl::StatusCode>(code) : absl::StatusCode::kUnknown,
+      status.error_message());
 }
 
 absl::Status FromGrpcStatus(const grpc::Status& status, absl::string_view operation) {

@@ -2,9 +2,8 @@
 #ifndef LOSAE_COMMON_RUNTIME_GRPC_STATUS_H_
 #define LOSAE_COMMON_RUNTIME_GRPC_STATUS_H_
 
-#include "absl/strings/string_view.h"
-
 #include "absl/status/status.h"
+#include "absl/strings/string_view.h"
 #include "grpcpp/support/status.h"
 
 namespace losae::runtime {

@@ -56,8 +56,8 @@ absl::Status RobotCommandClient::Run(
         const api::RobotCommandFeedback& f = feedback.feedback();
         if (done(f)) return true;
         const auto& synced = f.synchronized_feedback();
-        if (absl::Status s = FromCommandFeedbackStatus(synced.mobility_command_feedback().status(),
-                                                       what);
+        if (absl::Status s =
+                FromCommandFeedbackStatus(synced.mobility_command_feedback().status(), what);
             !s.ok()) {
           return s;
         }
@@ -92,15 +92,18 @@ absl::Status RobotCommandClient::WalkTo(const Pose2& goal) {
   point->mutable_pose()->mutable_position()->set_y(goal.y);
   point->mutable_pose()->set_angle(goal.yaw);
   return Run(command, "walk", [](const api::RobotCommandFeedback& f) {
-    return f.synchronized_feedback().mobility_command_feedback().se2_trajectory_feedback().status() ==
-           api::SE2TrajectoryCommand::Feedback::STATUS_AT_GOAL;
+    return f.synchronized_feedback()
+               .mobility_command_feedback()
+               .se2_trajectory_feedback()
+               .status() == api::SE2TrajectoryCommand::Feedback::STATUS_AT_GOAL;
   });
 }
 
 absl::Status RobotCommandClient::MoveHand(const geometry::Se3& body_T_hand) {
   api::RobotCommand command;
-  auto* cartesian =
-      command.mutable_synchronized_command()->mutable_arm_command()->mutable_arm_cartesian_command();
+  auto* cartesian = command.mutable_synchronized_command()
+                        ->mutable_arm_command()
+                        ->mutable_arm_cartesian_command();
   cartesian->set_root_frame_name("body");
   auto* point = cartesian->mutable_pose_trajectory_in_task()->add_points();
   PoseToProto(body_T_hand, point->mutable_pose());
@@ -127,8 +130,9 @@ absl::Status RobotCommandClient::NamedArmPosition(api::NamedArmPositionsCommand:
   });
   if (status.ok() && stalled) {
     return MakeRobotError(RobotError::kRejected,
-                          absl::StrCat(what, ": STATUS_STALLED_HOLDING_ITEM (the gripper holds "
-                                             "something: carry it instead)"));
+                          absl::StrCat(what,
+                                       ": STATUS_STALLED_HOLDING_ITEM (the gripper holds "
+                                       "something: carry it instead)"));
   }
   return status;
 }

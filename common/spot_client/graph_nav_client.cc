@@ -29,9 +29,9 @@ absl::Status GraphNavClient::NavigateTo(
       request.set_clock_identifier(time_->ClockIdentifier());
       request.set_command_id(command_id);
       gn::NavigateToResponse response;
-      if (absl::Status status = connection_->Call(
-              "graph-nav-service", &gn::GraphNavService::Stub::NavigateTo, "NavigateTo", request,
-              &response);
+      if (absl::Status status =
+              connection_->Call("graph-nav-service", &gn::GraphNavService::Stub::NavigateTo,
+                                "NavigateTo", request, &response);
           !status.ok()) {
         return status;
       }
@@ -69,9 +69,9 @@ absl::Status GraphNavClient::NavigateTo(
 
 absl::StatusOr<GraphNavClient::Localization> GraphNavClient::GetLocalization() {
   gn::GetLocalizationStateResponse state;
-  if (absl::Status status = connection_->Call(
-          "graph-nav-service", &gn::GraphNavService::Stub::GetLocalizationState,
-          "GetLocalizationState", gn::GetLocalizationStateRequest(), &state);
+  if (absl::Status status =
+          connection_->Call("graph-nav-service", &gn::GraphNavService::Stub::GetLocalizationState,
+                            "GetLocalizationState", gn::GetLocalizationStateRequest(), &state);
       !status.ok()) {
     return status;
   }
@@ -79,8 +79,8 @@ absl::StatusOr<GraphNavClient::Localization> GraphNavClient::GetLocalization() {
   localization.waypoint_id = state.localization().waypoint_id();
   if (state.localization().has_seed_tform_body())
     localization.seed_T_body = PoseFromProto(state.localization().seed_tform_body());
-  if (absl::StatusOr<Se3> odom_T_body = FrameTreeTransform(
-          state.robot_kinematics().transforms_snapshot(), "odom", "body");
+  if (absl::StatusOr<Se3> odom_T_body =
+          FrameTreeTransform(state.robot_kinematics().transforms_snapshot(), "odom", "body");
       odom_T_body.ok()) {
     localization.odom_T_body = *odom_T_body;
   }

@@ -1,7 +1,7 @@
 // The robot as the orchestrator sees it: connect, power on and stand, navigate to a waypoint, walk
 // to a pose, point the hand camera, capture RGB-D, grasp at a pixel, stow, power off. Results are
-// absl::Status carrying a RobotError kind (robot_error.h); no gRPC or proto types here. MakeGrpcRobot talks Boston Dynamics' Spot API to a real
-// robot or to losae-spot-sim.
+// absl::Status carrying a RobotError kind (robot_error.h); no gRPC or proto types here.
+// MakeGrpcRobot talks Boston Dynamics' Spot API to a real robot or to losae-spot-sim.
 #ifndef LOSAE_COMMON_SPOT_CLIENT_ROBOT_H_
 #define LOSAE_COMMON_SPOT_CLIENT_ROBOT_H_
 
@@ -110,8 +110,9 @@ class Robot {
   // Takes the body lease again after it was lost (refused while another client holds it).
   virtual absl::Status Reacquire() = 0;
   virtual absl::Status PowerOnAndStand() = 0;
-  virtual absl::Status NavigateTo(const std::string& waypoint_id,
-                                  const std::function<void(const NavigationProgress&)>& progress) = 0;
+  virtual absl::Status NavigateTo(
+      const std::string& waypoint_id,
+      const std::function<void(const NavigationProgress&)>& progress) = 0;
   // Straight to a pose in the odom frame (e.g. within reach of an object): convert from the map
   // with a Status() taken just before, as odometry drifts.
   virtual absl::Status WalkTo(const Pose2& goal) = 0;

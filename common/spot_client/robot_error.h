@@ -12,21 +12,21 @@
 namespace losae::spot {
 
 enum class RobotError {
-  kEstopped,        // an estop cut or is cutting the motors
-  kLeaseLost,       // the body lease was revoked, taken, or could not be acquired
-  kNotPowered,      // motors off (and no estop): power on first
-  kImpaired,        // the robot cannot move (fault, fallen, behaviour fault)
-  kNotLocalized,    // GraphNav does not know where the robot is on its map
-  kNoRoute,         // unknown waypoint or no path to it
-  kStuck,           // the robot tried and could not make progress
-  kExpired,         // the command's end time passed, or it timed out on the robot
-  kNoTimeSync,      // the robot refused a command because time sync is missing or stale
-  kTimeout,         // this client waited longer than its deadline
-  kRejected,        // the robot refused the request as invalid or unsupported
-  kFailed,          // the robot tried and failed (e.g. a grasp)
-  kUnavailable,     // the robot or one of its services cannot be reached
-  kUnauthenticated, // wrong credentials or token
-  kInternal,        // anything else the robot reported
+  kEstopped,         // an estop cut or is cutting the motors
+  kLeaseLost,        // the body lease was revoked, taken, or could not be acquired
+  kNotPowered,       // motors off (and no estop): power on first
+  kImpaired,         // the robot cannot move (fault, fallen, behaviour fault)
+  kNotLocalized,     // GraphNav does not know where the robot is on its map
+  kNoRoute,          // unknown waypoint or no path to it
+  kStuck,            // the robot tried and could not make progress
+  kExpired,          // the command's end time passed, or it timed out on the robot
+  kNoTimeSync,       // the robot refused a command because time sync is missing or stale
+  kTimeout,          // this client waited longer than its deadline
+  kRejected,         // the robot refused the request as invalid or unsupported
+  kFailed,           // the robot tried and failed (e.g. a grasp)
+  kUnavailable,      // the robot or one of its services cannot be reached
+  kUnauthenticated,  // wrong credentials or token
+  kInternal,         // anything else the robot reported
 };
 
 absl::string_view RobotErrorName(RobotError kind);

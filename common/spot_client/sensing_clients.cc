@@ -66,8 +66,8 @@ absl::StatusOr<ImageClient::HandCapture> ImageClient::CaptureHand() {
       image.fy = intrinsics.focal_length().y();
       image.cx = intrinsics.principal_point().x();
       image.cy = intrinsics.principal_point().y();
-      absl::StatusOr<Se3> odom_T_camera =
-          FrameTreeTransform(r.shot().transforms_snapshot(), "odom", r.shot().frame_name_image_sensor());
+      absl::StatusOr<Se3> odom_T_camera = FrameTreeTransform(r.shot().transforms_snapshot(), "odom",
+                                                             r.shot().frame_name_image_sensor());
       if (!odom_T_camera.ok()) return odom_T_camera.status();
       image.odom_T_camera = *odom_T_camera;
       image.time =
@@ -89,8 +89,8 @@ absl::StatusOr<RobotStateClient::State> RobotStateClient::Get() {
   State state;
   state.motors_on = response.robot_state().power_state().motor_power_state() ==
                     api::PowerState::MOTOR_POWER_STATE_ON;
-  absl::StatusOr<Se3> odom_T_body =
-      FrameTreeTransform(response.robot_state().kinematic_state().transforms_snapshot(), "odom", "body");
+  absl::StatusOr<Se3> odom_T_body = FrameTreeTransform(
+      response.robot_state().kinematic_state().transforms_snapshot(), "odom", "body");
   if (odom_T_body.ok()) state.odom_pose = {odom_T_body->t.x, odom_T_body->t.y, odom_T_body->Yaw()};
   const api::ManipulatorState& arm = response.robot_state().manipulator_state();
   state.holding_item = arm.is_gripper_holding_item();
@@ -109,7 +109,8 @@ absl::Status EstopClient::CheckNotStopped() {
   if (response.status().stop_level() == api::ESTOP_LEVEL_NONE) return absl::OkStatus();
   return MakeRobotError(
       RobotError::kEstopped,
-      absl::StrCat("the robot is estopped (", api::EstopStopLevel_Name(response.status().stop_level()),
+      absl::StrCat("the robot is estopped (",
+                   api::EstopStopLevel_Name(response.status().stop_level()),
                    response.status().stop_level_details().empty()
                        ? ""
                        : absl::StrCat(": ", response.status().stop_level_details()),

@@ -44,8 +44,7 @@ class SpotConnection {
   template <typename Stub, typename Request, typename Response>
   absl::Status Call(const std::string& service,
                     grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&, Response*),
-                    const char* name, Request request, Response* response,
-                    bool with_token = true) {
+                    const char* name, Request request, Response* response, bool with_token = true) {
     bosdyn::api::RequestHeader* header = request.mutable_header();
     header->set_client_name(config_.client_name);
     *header->mutable_request_timestamp() =

@@ -32,10 +32,10 @@ absl::Status FromCommonError(const api::CommonError& error, absl::string_view op
       return MakeRobotError(RobotError::kRejected,
                             absl::StrCat(operation, ": invalid request: ", error.message()));
     default:
-      return MakeRobotError(RobotError::kInternal,
-                            absl::StrCat(operation, ": robot error ",
-                                         api::CommonError::Code_Name(error.code()), " ",
-                                         error.message()));
+      return MakeRobotError(
+          RobotError::kInternal,
+          absl::StrCat(operation, ": robot error ", api::CommonError::Code_Name(error.code()), " ",
+                       error.message()));
   }
 }
 
@@ -43,10 +43,11 @@ absl::Status FromLeaseUseResult(const api::LeaseUseResult& result) {
   if (result.status() == api::LeaseUseResult::STATUS_OK) return absl::OkStatus();
   return MakeRobotError(
       RobotError::kLeaseLost,
-      absl::StrCat("lease rejected by the robot: ", api::LeaseUseResult::Status_Name(result.status()),
-                   result.owner().client_name().empty()
-                       ? ""
-                       : absl::StrCat(" (now held by ", result.owner().client_name(), ")")));
+      absl::StrCat(
+          "lease rejected by the robot: ", api::LeaseUseResult::Status_Name(result.status()),
+          result.owner().client_name().empty()
+              ? ""
+              : absl::StrCat(" (now held by ", result.owner().client_name(), ")")));
 }
 
 absl::Status FromAcquireLease(const api::AcquireLeaseResponse& response) {
@@ -105,8 +106,8 @@ absl::Status FromRobotCommand(const api::RobotCommandResponse& response) {
 
 absl::Status FromCommandFeedbackStatus(api::RobotCommandFeedbackStatus::Status status,
                                        absl::string_view command) {
-  const std::string message = absl::StrCat(
-      command, ": ", api::RobotCommandFeedbackStatus::Status_Name(status));
+  const std::string message =
+      absl::StrCat(command, ": ", api::RobotCommandFeedbackStatus::Status_Name(status));
   switch (status) {
     case api::RobotCommandFeedbackStatus::STATUS_UNKNOWN:
     case api::RobotCommandFeedbackStatus::STATUS_PROCESSING:
@@ -149,8 +150,9 @@ absl::Status FromNavigateTo(gn::NavigateToResponse::Status status, absl::string_
 
 std::optional<absl::Status> FromNavigationFeedback(gn::NavigationFeedbackResponse::Status status,
                                                    absl::string_view waypoint_id) {
-  const std::string message = absl::StrCat("navigation to ", waypoint_id, " failed: ",
-                                           gn::NavigationFeedbackResponse::Status_Name(status));
+  const std::string message =
+      absl::StrCat("navigation to ", waypoint_id,
+                   " failed: ", gn::NavigationFeedbackResponse::Status_Name(status));
   switch (status) {
     case gn::NavigationFeedbackResponse::STATUS_FOLLOWING_ROUTE:
       return std::nullopt;
@@ -198,8 +200,9 @@ std::optional<absl::Status> FromManipulationState(api::ManipulationFeedbackState
     case api::MANIP_STATE_GRASP_FAILED_TO_RAYCAST_INTO_MAP:
     // BD's fetch tutorial gives up here too: the grasp planner is waiting for data it will not get.
     case api::MANIP_STATE_GRASP_PLANNING_WAITING_DATA_AT_EDGE:
-      return MakeRobotError(RobotError::kFailed,
-                            absl::StrCat("grasp failed: ", api::ManipulationFeedbackState_Name(state)));
+      return MakeRobotError(
+          RobotError::kFailed,
+          absl::StrCat("grasp failed: ", api::ManipulationFeedbackState_Name(state)));
     default:
       return std::nullopt;
   }

@@ -40,13 +40,14 @@ int main(int argc, char** argv) {
   flags.AddString("odometry_origin", &odometry_origin,
                   "random: odometry's frame starts anywhere in the map at boot (as on a robot); "
                   "zero: at the map's origin");
-  flags.AddDouble("fiducial_range_m", &config.fiducial_range_m,
-                  "GraphNav localizes at a fiducial (an object's marker or the boot dock) this close");
+  flags.AddDouble(
+      "fiducial_range_m", &config.fiducial_range_m,
+      "GraphNav localizes at a fiducial (an object's marker or the boot dock) this close");
   losae::config::ParseOrExit(flags, argc, argv);
   if (odometry_origin != "random" && odometry_origin != "zero") {
-    losae::log::Error("invalid configuration",
-                      {{"error", "--odometry_origin must be random or zero, not \"" +
-                                     odometry_origin + "\""}});
+    losae::log::Error(
+        "invalid configuration",
+        {{"error", "--odometry_origin must be random or zero, not \"" + odometry_origin + "\""}});
     return 2;
   }
   config.random_odometry_origin = odometry_origin == "random";

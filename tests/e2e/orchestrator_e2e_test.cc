@@ -13,13 +13,13 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "bosdyn/api/auth.grpc.pb.h"
+#include "bosdyn/api/lease.grpc.pb.h"
 #include "gmock/gmock.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
 #include "gtest/gtest.h"
-#include "bosdyn/api/auth.grpc.pb.h"
-#include "bosdyn/api/lease.grpc.pb.h"
 #include "losae/v1/orchestrator.grpc.pb.h"
 #include "losae/v1/sim_control.grpc.pb.h"
 #include "tests/testing/subprocess.h"
@@ -578,10 +578,9 @@ TEST_F(StackTest, L_ShuttingDownReturnsTheLease) {
   login.set_username("op");
   login.set_password("e2e-secret");
   bosdyn::api::GetAuthTokenResponse token;
-  ASSERT_TRUE(
-      bosdyn::api::AuthService::NewStub(channel_to("auth.spot.robot"))
-          ->GetAuthToken(&auth_context, login, &token)
-          .ok());
+  ASSERT_TRUE(bosdyn::api::AuthService::NewStub(channel_to("auth.spot.robot"))
+                  ->GetAuthToken(&auth_context, login, &token)
+                  .ok());
   grpc::ClientContext lease_context;
   lease_context.AddMetadata("authorization", "Bearer " + token.token());
   bosdyn::api::AcquireLeaseRequest acquire;
@@ -612,8 +611,7 @@ TEST_F(StackTest, M_ChaosPlanningKilledMidEpisodeFailsWithTheReason) {
   StartOrchestrator();
   Remove("bucket");  // absent: the search must replan after its first empty stop
   SetFaults(0, 20);
-  const Run run =
-      FindActingOnTheWay(Quick("bucket"), [] { planning_->process.Signal(SIGKILL); });
+  const Run run = FindActingOnTheWay(Quick("bucket"), [] { planning_->process.Signal(SIGKILL); });
   ASSERT_TRUE(run.status.ok()) << run.status.error_message();
   const v1::Episode& episode = run.episode;
   EXPECT_EQ(episode.state(), v1::EPISODE_STATE_FAILED) << run.events.back().message();
@@ -630,8 +628,7 @@ TEST_F(StackTest, M_ChaosPlanningKilledMidEpisodeFailsWithTheReason) {
 
 TEST_F(StackTest, N_ChaosPerceptionKilledMidEpisodeFailsPerceptionUnavailable) {
   SetFaults(0, 20);
-  const Run run =
-      FindActingOnTheWay(Quick("bucket"), [] { perception_->process.Signal(SIGKILL); });
+  const Run run = FindActingOnTheWay(Quick("bucket"), [] { perception_->process.Signal(SIGKILL); });
   ASSERT_TRUE(run.status.ok()) << run.status.error_message();
   const v1::Episode& episode = run.episode;
   // Not a blind walk over the whole farm to NOT_FOUND: the stops looked at were not searched.
@@ -642,8 +639,8 @@ TEST_F(StackTest, N_ChaosPerceptionKilledMidEpisodeFailsPerceptionUnavailable) {
   EXPECT_FALSE(orchestrator_->process.WaitExit(absl::Milliseconds(1)).has_value());
   SetFaults(0, 0);
   ASSERT_TRUE(perception_->process.WaitExit(absl::Seconds(10)).has_value());
-  perception_ = Start(LOSAE_PERCEPTION, {"--port=" + std::to_string(perception_->port),
-                                         "--label_map=" + kWorld});
+  perception_ = Start(LOSAE_PERCEPTION,
+                      {"--port=" + std::to_string(perception_->port), "--label_map=" + kWorld});
   ASSERT_NE(perception_, nullptr);
   // The channel reconnects within seconds of perception's return: the next search finds.
   const Run next = Find(Quick("nails"));

@@ -152,8 +152,8 @@ grpc::Status CallEchoWithToken(losae::testing::Echo::Stub& stub, const std::stri
 TEST(RuntimeIntegrationTest, WithTokensReflectionIsClosedUnlessAllowed) {
   RunningServer closed = StartServer({"--auth_tokens_file=" + TokensFile()});
   EXPECT_EQ(ListByReflection(closed), grpc::StatusCode::UNIMPLEMENTED);
-  RunningServer open = StartServer({"--auth_tokens_file=" + TokensFile(),
-                                    "--reflection_without_token"});
+  RunningServer open =
+      StartServer({"--auth_tokens_file=" + TokensFile(), "--reflection_without_token"});
   EXPECT_EQ(ListByReflection(open), grpc::StatusCode::OK);
 }
 

@@ -59,6 +59,6 @@ int main(int argc, char** argv) {
   if (!gate.ok()) return 2;
   EchoService service(gate->get());
   options.reflection = losae::runtime::ServeReflection(access, options.reflection);
-  return losae::runtime::RunServer(
-      options, {losae::runtime::ServiceOf<losae::testing::Echo>(&service)});
+  return losae::runtime::RunServer(options,
+                                   {losae::runtime::ServiceOf<losae::testing::Echo>(&service)});
 }

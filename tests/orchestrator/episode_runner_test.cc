@@ -308,7 +308,8 @@ TEST_F(EpisodeRunnerTest, PerceptionDownFailsTheEpisodeInsteadOfSearchingBlind) 
   ASSERT_EQ(e.stops_size(), 2);  // two stops in a row unanswered
   for (const v1::StopResult& stop : e.stops()) {
     EXPECT_TRUE(stop.skipped());
-    EXPECT_TRUE(absl::StrContains(stop.skip_reason(), "perception unavailable")) << stop.skip_reason();
+    EXPECT_TRUE(absl::StrContains(stop.skip_reason(), "perception unavailable"))
+        << stop.skip_reason();
   }
 }
 

@@ -12,3 +12,5 @@ losae_test(NAME spot_client_sim_test SOURCES spot_client_sim_test.cc LABEL integ
                 opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(spot_client_sim_test PRIVATE LOSAE_SPOT_SIM="$<TARGET_FILE:losae-spot-sim>")
 add_dependencies(spot_client_sim_test losae-spot-sim)
+losae_test(NAME robot_error_test SOURCES robot_error_test.cc LABEL unit
+           DEPS losae::spot_client losae::proto)

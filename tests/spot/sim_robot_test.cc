@@ -16,7 +16,8 @@ using ::testing::HasSubstr;
 
 // Booted at its dock (the first waypoint) and localized there, as a search starts.
 std::unique_ptr<SimRobot> Campus(SimConfig config = {}) {
-  auto world = world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
+  auto world =
+      world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
   EXPECT_TRUE(world.ok()) << world.status();
   auto robot = SimRobot::Create(*world, config);
   EXPECT_TRUE(robot.ok()) << robot.status();
@@ -58,7 +59,8 @@ TEST(SimRobotTest, OdometryStartsAnywhereAndDriftsAsTheRobotWalks) {
 }
 
 TEST(SimRobotTest, GraphNavNeedsLocalizingFirstAndAfterAReboot) {
-  auto world = world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
+  auto world =
+      world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
   auto robot = *SimRobot::Create(*world, SimConfig{}, "ts2");
   ASSERT_TRUE(robot->PowerOn().ok());
   ASSERT_TRUE(robot->Stand().ok());
@@ -81,7 +83,8 @@ TEST(SimRobotTest, GraphNavNeedsLocalizingFirstAndAfterAReboot) {
 TEST(SimRobotTest, AFiducialOutOfRangeCannotLocalize) {
   SimConfig config;
   config.fiducial_range_m = 0.1;
-  auto world = world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
+  auto world =
+      world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
   auto robot = *SimRobot::Create(*world, config, "ts2");
   ASSERT_TRUE(robot->LocalizeAtFiducial().ok());  // standing on the dock
   ASSERT_TRUE(robot->PowerOn().ok());
@@ -190,7 +193,8 @@ TEST(SimRobotTest, GraspingAtThePixelOfAnObjectHoldsIt) {
 
 TEST(SimRobotTest, AuthAndLeases) {
   auto robot = Campus();
-  EXPECT_EQ(robot->access().Login("user", "wrong").status().code(), absl::StatusCode::kUnauthenticated);
+  EXPECT_EQ(robot->access().Login("user", "wrong").status().code(),
+            absl::StatusCode::kUnauthenticated);
   absl::StatusOr<std::string> token = robot->access().Login("user", "password");
   ASSERT_TRUE(token.ok());
   EXPECT_TRUE(robot->access().TokenValid(*token));

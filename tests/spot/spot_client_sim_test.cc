@@ -9,14 +9,14 @@
 #include "bosdyn/api/directory.grpc.pb.h"
 #include "bosdyn/api/graph_nav/graph_nav.grpc.pb.h"
 #include "bosdyn/api/image.grpc.pb.h"
-#include "bosdyn/api/manipulation_api.grpc.pb.h"
 #include "bosdyn/api/lease.grpc.pb.h"
-#include "bosdyn/api/time_sync.grpc.pb.h"
-#include "google/protobuf/util/time_util.h"
+#include "bosdyn/api/manipulation_api.grpc.pb.h"
 #include "bosdyn/api/robot_command.grpc.pb.h"
+#include "bosdyn/api/time_sync.grpc.pb.h"
 #include "common/spot_client/robot.h"
 #include "common/world/world.h"
 #include "gmock/gmock.h"
+#include "google/protobuf/util/time_util.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
@@ -93,9 +93,11 @@ TEST_F(SpotClientSimTest, TheWholeSequenceFromLoginToPowerOff) {
   ASSERT_TRUE(robot->Connect().ok());  // auth → directory → time sync → lease → localization
   ASSERT_TRUE(robot->PowerOnAndStand().ok());
   std::vector<double> remaining;
-  ASSERT_TRUE(robot->NavigateTo("ts2", [&](const NavigationProgress& p) {
-                     remaining.push_back(p.remaining_m);
-                   }).ok());
+  ASSERT_TRUE(
+      robot
+          ->NavigateTo("ts2",
+                       [&](const NavigationProgress& p) { remaining.push_back(p.remaining_m); })
+          .ok());
   EXPECT_FALSE(remaining.empty());
   auto world = world::LoadWorldFile(kWorld);
   auto graph = world::BuildGraph(*world);
@@ -112,7 +114,8 @@ TEST_F(SpotClientSimTest, TheWholeSequenceFromLoginToPowerOff) {
   for (size_t i = 0; i < map->edges.size(); ++i) {  // lengths, overrides included, come through
     const auto& e = world->edges[i];
     const int a = *graph->IndexOf(e.from), b = *graph->IndexOf(e.to);
-    const double expected = e.length.value_or(std::hypot(graph->x(a) - graph->x(b), graph->y(a) - graph->y(b)));
+    const double expected =
+        e.length.value_or(std::hypot(graph->x(a) - graph->x(b), graph->y(a) - graph->y(b)));
     EXPECT_NEAR(map->edges[i].length, expected, 1e-9) << e.from << "-" << e.to;
   }
   absl::StatusOr<RobotStatus> status = robot->Status();
@@ -377,7 +380,8 @@ class RawSpotClient {
   }
   void Localize() {
     bosdyn::api::graph_nav::SetLocalizationRequest request;
-    request.set_fiducial_init(bosdyn::api::graph_nav::SetLocalizationRequest::FIDUCIAL_INIT_NEAREST);
+    request.set_fiducial_init(
+        bosdyn::api::graph_nav::SetLocalizationRequest::FIDUCIAL_INIT_NEAREST);
     request.mutable_ko_tform_body();
     bosdyn::api::graph_nav::SetLocalizationResponse response;
     auto context = Context();
@@ -412,8 +416,8 @@ TEST_F(SpotClientSimTest, ImagesComeInTheFormatAskedFor) {
   ASSERT_EQ(response.image_responses_size(), 3);
   const api::Image& jpeg = response.image_responses(0).shot().image();
   EXPECT_EQ(jpeg.format(), api::Image::FORMAT_JPEG);
-  const cv::Mat decoded = cv::imdecode(
-      std::vector<uint8_t>(jpeg.data().begin(), jpeg.data().end()), cv::IMREAD_COLOR);
+  const cv::Mat decoded =
+      cv::imdecode(std::vector<uint8_t>(jpeg.data().begin(), jpeg.data().end()), cv::IMREAD_COLOR);
   EXPECT_EQ(decoded.cols, 640);
   const api::Image& grey_image = response.image_responses(1).shot().image();
   EXPECT_EQ(grey_image.pixel_format(), api::Image::PIXEL_FORMAT_GREYSCALE_U8);
@@ -533,9 +537,8 @@ TEST(SpotClientTlsTest, TheSameClientWorksOverTlsWithTheGeneratedCertificates) {
       {"/bin/bash", std::string(LOSAE_SOURCE_DIR) + "/tools/make-sim-certs.sh", dir});
   ASSERT_EQ(made.exit_code, 0) << made.output;
   absl::StatusOr<testing::RunningService> sim = testing::StartService(
-      LOSAE_SPOT_SIM, {"--world=" + kWorld, "--start=hs4", "--username=operator",
-                       "--password=pw", "--tls_cert=" + dir + "/server.pem",
-                       "--tls_key=" + dir + "/server.key"});
+      LOSAE_SPOT_SIM, {"--world=" + kWorld, "--start=hs4", "--username=operator", "--password=pw",
+                       "--tls_cert=" + dir + "/server.pem", "--tls_key=" + dir + "/server.key"});
   ASSERT_TRUE(sim.ok()) << sim.status();
   EXPECT_THAT(sim->process.Output(), HasSubstr("\"tls\":true"));
   RobotConfig config;

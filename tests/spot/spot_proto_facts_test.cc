@@ -119,7 +119,8 @@ TEST(SpotProtoFactsTest, EveryDeclaredFieldEnumValueAndRpcMatchesThePublishedApi
   EXPECT_GE(files.size(), 14u);
   for (const FileDescriptor* file : files) {
     SCOPED_TRACE(file->name());
-    for (int i = 0; i < file->message_type_count(); ++i) CheckMessage(file->message_type(i), &fields);
+    for (int i = 0; i < file->message_type_count(); ++i)
+      CheckMessage(file->message_type(i), &fields);
     for (int i = 0; i < file->enum_type_count(); ++i) CheckEnum(file->enum_type(i), &fields);
     for (int s = 0; s < file->service_count(); ++s) {
       const auto* service = file->service(s);

@@ -461,9 +461,9 @@ std::string ReportMarkdown(const Outputs& o) {
                     "| farm | placed | remembered | matched within 1 m | median error | 90th "
                     "percentile |\n|---|---|---|---|---|---|\n");
     for (const MemoryAccuracy& m : o.memory) {
-      absl::StrAppend(&md, absl::StrFormat("| %s | %d | %d | %d | %.3f m | %.3f m |\n", m.world,
-                                           m.placed, m.remembered, m.matched, m.median_error_m,
-                                           m.p90_error_m));
+      absl::StrAppend(
+          &md, absl::StrFormat("| %s | %d | %d | %d | %.3f m | %.3f m |\n", m.world, m.placed,
+                               m.remembered, m.matched, m.median_error_m, m.p90_error_m));
     }
   }
   return md;

@@ -97,8 +97,8 @@ absl::Status ParseIntrinsics(const std::string& text, v1::CameraIntrinsics* out)
   return absl::OkStatus();
 }
 
-// camera.json as `losae robot capture` writes it: intrinsics, depth scale, and the camera pose in the
-// map (map_T_camera, when the robot was localized) or else in odometry (odom_T_camera).
+// camera.json as `losae robot capture` writes it: intrinsics, depth scale, and the camera pose in
+// the map (map_T_camera, when the robot was localized) or else in odometry (odom_T_camera).
 absl::Status ReadCameraFile(const std::string& path, v1::DetectRequest* request) {
   absl::StatusOr<std::string> text = ReadFile(path);
   if (!text.ok()) return text.status();

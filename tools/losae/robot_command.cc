@@ -26,7 +26,8 @@ int Status(spot::Robot& robot) {
   if (!status.ok()) return Fail("status", status.status());
   std::printf("motors      %s\n", status->motors_on ? "on" : "off");
   std::printf("estop       %s\n", status->estopped ? "STOPPED" : "clear");
-  std::printf("waypoint    %s\n", status->localized ? status->waypoint_id.c_str() : "(not localized)");
+  std::printf("waypoint    %s\n",
+              status->localized ? status->waypoint_id.c_str() : "(not localized)");
   if (status->localized) {
     std::printf("map pose    x %.2f m, y %.2f m, yaw %.1f deg\n", status->map_pose.x,
                 status->map_pose.y, status->map_pose.yaw * 180 / M_PI);

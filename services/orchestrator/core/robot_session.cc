@@ -29,9 +29,9 @@ absl::StatusOr<std::unique_ptr<RobotSession>> RobotSession::Start(
 
 absl::Status RobotSessionConfig::Validate() const {
   using NamedHand = std::pair<const char*, const geometry::Vec3&>;
-  for (const auto& [name, hand] : {NamedHand{"explore", hand_in_body},
-                                   NamedHand{"scan", scan_hand_in_body},
-                                   NamedHand{"close", close_hand_in_body}}) {
+  for (const auto& [name, hand] :
+       {NamedHand{"explore", hand_in_body}, NamedHand{"scan", scan_hand_in_body},
+        NamedHand{"close", close_hand_in_body}}) {
     if (!(hand.z >= 0.05 && hand.z <= 1.6)) {
       return absl::InvalidArgumentError(absl::StrCat(
           name, " hand height must be within 0.05..1.6 m above the body origin, got ", hand.z));
@@ -111,7 +111,8 @@ absl::Status RobotSession::WalkToMapPose(const Fix& fix, const spot::Pose2& goal
   const geometry::Se3 odom_T_map =
       geometry::Se3::FromYaw(fix.odom.x, fix.odom.y, 0, fix.odom.yaw) *
       geometry::Se3::FromYaw(fix.map.x, fix.map.y, 0, fix.map.yaw).Inverse();
-  const geometry::Se3 odom_T_goal = odom_T_map * geometry::Se3::FromYaw(goal.x, goal.y, 0, goal.yaw);
+  const geometry::Se3 odom_T_goal =
+      odom_T_map * geometry::Se3::FromYaw(goal.x, goal.y, 0, goal.yaw);
   const spot::Pose2 in_odom = {odom_T_goal.t.x, odom_T_goal.t.y, odom_T_goal.Yaw()};
   return Moving([&] { return robot_->WalkTo(in_odom); });
 }
@@ -323,9 +324,9 @@ absl::Status RobotSession::Moving(const std::function<absl::Status()>& motion) {
   --lease_retakes_left_;
   log::Warning("the body lease was lost; taking it again", {{"error", status}});
   if (absl::Status taken = robot_->Reacquire(); !taken.ok()) {
-    return spot::MakeRobotError(spot::RobotError::kLeaseLost,
-                                absl::StrCat(status.message(), "; taking it again failed: ",
-                                             taken.message()));
+    return spot::MakeRobotError(
+        spot::RobotError::kLeaseLost,
+        absl::StrCat(status.message(), "; taking it again failed: ", taken.message()));
   }
   absl::StatusOr<spot::RobotStatus> now = robot_->Status();
   if (!now.ok()) return now.status();

@@ -114,8 +114,8 @@ absl::Status CheckPixels(const char* what, int64_t cols, int64_t rows, int64_t m
   return absl::OkStatus();
 }
 
-absl::StatusOr<cv::Mat> DecodeImage(absl::string_view data, ImageFormat format, int rows,
-                                    int cols, int64_t max_pixels) {
+absl::StatusOr<cv::Mat> DecodeImage(absl::string_view data, ImageFormat format, int rows, int cols,
+                                    int64_t max_pixels) {
   if (data.empty()) return absl::InvalidArgumentError("image: no data");
   if (format == ImageFormat::kRawRgb) {
     if (absl::Status s = CheckSide("raw RGB", cols, rows); !s.ok()) return s;

@@ -121,11 +121,10 @@ absl::Status PerceptionServiceImpl::DoDetect(const v1::DetectRequest& request,
           absl::StrCat("min_confidence must be in [0, 1], got ", min_confidence));
     }
   }
-  absl::StatusOr<DecodedView> view =
-      DecodeView(request.image(), request.has_depth() ? &request.depth() : nullptr,
-                 request.has_intrinsics() ? &request.intrinsics() : nullptr,
-                 request.has_camera_pose() ? &request.camera_pose() : nullptr,
-                 config_.max_image_pixels);
+  absl::StatusOr<DecodedView> view = DecodeView(
+      request.image(), request.has_depth() ? &request.depth() : nullptr,
+      request.has_intrinsics() ? &request.intrinsics() : nullptr,
+      request.has_camera_pose() ? &request.camera_pose() : nullptr, config_.max_image_pixels);
   if (!view.ok()) return view.status();
   const absl::Time start = absl::Now();
   absl::StatusOr<std::vector<Detection>> detections = detector_->Detect(view->rgb, min_confidence);
@@ -160,10 +159,9 @@ absl::Status PerceptionServiceImpl::DoSegmentAndGrasp(const v1::SegmentAndGraspR
     return absl::InvalidArgumentError("SegmentAndGrasp needs the intrinsics");
   if (!request.has_box())
     return absl::InvalidArgumentError("SegmentAndGrasp needs the object's box");
-  absl::StatusOr<DecodedView> view =
-      DecodeView(request.image(), &request.depth(), &request.intrinsics(),
-                 request.has_camera_pose() ? &request.camera_pose() : nullptr,
-                 config_.max_image_pixels);
+  absl::StatusOr<DecodedView> view = DecodeView(
+      request.image(), &request.depth(), &request.intrinsics(),
+      request.has_camera_pose() ? &request.camera_pose() : nullptr, config_.max_image_pixels);
   if (!view.ok()) return view.status();
   const Box box = BoxFromProto(request.box());
   if (absl::Status s = box.ValidateIn(view->rgb.cols, view->rgb.rows); !s.ok()) return s;
@@ -212,10 +210,9 @@ absl::Status PerceptionServiceImpl::TakeSlot() {
   std::unique_lock<std::mutex> lock(slots_mu_);
   if (!slot_freed_.wait_for(lock, absl::ToChronoMilliseconds(config_.overload_wait),
                             [&] { return busy_ < config_.max_concurrent_requests; })) {
-    return absl::ResourceExhaustedError(
-        absl::StrCat("perception is busy: ", busy_, " requests in flight (at most ",
-                     config_.max_concurrent_requests,
-                     ", --max_concurrent_requests); retry shortly"));
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "perception is busy: ", busy_, " requests in flight (at most ",
+        config_.max_concurrent_requests, ", --max_concurrent_requests); retry shortly"));
   }
   ++busy_;
   return absl::OkStatus();

@@ -282,7 +282,8 @@ int BudgetWithinDeadlineMs(int requested_ms, int default_ms,
   if (deadline <= now) return 1;
   // In 64-bit milliseconds, compared before narrowing: a far deadline leaves more than any budget
   // (time_point::max() is about 9e15 ms away; 8 times that still fits).
-  const int64_t left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now).count();
+  const int64_t left =
+      std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now).count();
   return static_cast<int>(std::min<int64_t>(asked, std::max<int64_t>(1, left * 8 / 10)));
 }
 

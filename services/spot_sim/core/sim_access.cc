@@ -12,7 +12,7 @@ SimAccess::SimAccess(SimAccessConfig config)
       lease_epoch_(absl::StrCat("sim-epoch-", absl::ToUnixMicros(absl::Now()))) {}
 
 absl::StatusOr<std::string> SimAccess::Login(const std::string& username,
-                                            const std::string& password) {
+                                             const std::string& password) {
   std::lock_guard<std::mutex> lock(mu_);
   if (username != config_.username || password != config_.password) {
     return absl::UnauthenticatedError("invalid username or password");
@@ -40,7 +40,7 @@ bool SimAccess::TokenValid(const std::string& token) {
 }
 
 absl::StatusOr<SimLease> SimAccess::AcquireLease(const std::string& resource,
-                                                const std::string& client, bool take) {
+                                                 const std::string& client, bool take) {
   std::lock_guard<std::mutex> lock(mu_);
   if (resource != "body") {
     return absl::InvalidArgumentError(absl::StrCat("unknown lease resource \"", resource, "\""));

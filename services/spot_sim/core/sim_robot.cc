@@ -18,7 +18,8 @@ double Hypot(const Point3d& a, const Point3d& b) { return std::hypot(a.x - b.x, 
 // a ∘ b of planar poses (b given in a's frame), and the inverse.
 BodyPose Compose(const BodyPose& a, const BodyPose& b) {
   const double c = std::cos(a.yaw), s = std::sin(a.yaw);
-  return {a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, std::remainder(a.yaw + b.yaw, 2 * M_PI)};
+  return {a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y,
+          std::remainder(a.yaw + b.yaw, 2 * M_PI)};
 }
 
 BodyPose Inverse(const BodyPose& a) {
@@ -54,14 +55,13 @@ absl::Status SimConfig::Validate() const {
 }
 
 absl::StatusOr<std::unique_ptr<SimRobot>> SimRobot::Create(world::World world, SimConfig config,
-                                                          const std::string& start) {
+                                                           const std::string& start) {
   if (absl::Status status = config.Validate(); !status.ok()) return status;
   std::unique_ptr<SimRobot> robot(new SimRobot());
   robot->config_ = std::move(config);
-  robot->access_ = std::make_unique<SimAccess>(
-      SimAccessConfig{robot->config_.username, robot->config_.password,
-                      robot->config_.token_lifetime, robot->config_.lease_timeout,
-                      robot->config_.seed});
+  robot->access_ = std::make_unique<SimAccess>(SimAccessConfig{
+      robot->config_.username, robot->config_.password, robot->config_.token_lifetime,
+      robot->config_.lease_timeout, robot->config_.seed});
   absl::Status status = robot->Reset(std::move(world), robot->config_.seed, start);
   if (!status.ok()) return status;
   return robot;
@@ -151,8 +151,8 @@ absl::Status SimRobot::PlaceObject(SimObject object) {
   for (const SimObject& other : objects_) {
     if (object.marker_id >= 0 && other.marker_id == object.marker_id &&
         other.label != object.label) {
-      return absl::InvalidArgumentError(absl::StrCat("marker_id ", object.marker_id,
-                                                     " already names \"", other.label, "\""));
+      return absl::InvalidArgumentError(
+          absl::StrCat("marker_id ", object.marker_id, " already names \"", other.label, "\""));
     }
   }
   // On the farm: within reach of the map (the camera renders nothing farther anyway).
@@ -217,10 +217,11 @@ GroundTruth SimRobot::Truth() {
   truth.objects = objects_;
   if (!held_object_.empty()) {
     // What the gripper holds travels with the robot, in front of the body at hand height.
-    truth.objects.push_back({held_object_, truth.waypoint_id,
-                             {body_.x + 0.6 * std::cos(body_.yaw), body_.y + 0.6 * std::sin(body_.yaw),
-                              0.5},
-                             -1});
+    truth.objects.push_back(
+        {held_object_,
+         truth.waypoint_id,
+         {body_.x + 0.6 * std::cos(body_.yaw), body_.y + 0.6 * std::sin(body_.yaw), 0.5},
+         -1});
   }
   truth.motors_on = motors_on_;
   truth.standing = standing_;
@@ -308,9 +309,8 @@ absl::StatusOr<uint32_t> SimRobot::NavigateTo(const std::string& waypoint_id) {
   for (size_t i = 1; i < route.size(); ++i) {
     motion.path.push_back({graph_->x(route[i]), graph_->y(route[i]), 0});
     // The edge's own length (which may exceed the straight line), as the odometer counts it.
-    cumulative.push_back(cumulative.back() +
-                         (paths.distance[static_cast<size_t>(route[i])] -
-                          paths.distance[static_cast<size_t>(route[i - 1])]));
+    cumulative.push_back(cumulative.back() + (paths.distance[static_cast<size_t>(route[i])] -
+                                              paths.distance[static_cast<size_t>(route[i - 1])]));
   }
   motion.length = cumulative.back();
   motion.final_yaw = body_.yaw;
@@ -359,8 +359,8 @@ void SimRobot::AdvanceLocked(absl::Time now) {
   Motion& m = *motion_;
   double travelled = m.length;
   if (config_.time_scale > 0) {
-    travelled = std::min(m.length, config_.walk_speed_mps *
-                                       absl::ToDoubleSeconds(now - m.started) / config_.time_scale);
+    travelled = std::min(m.length, config_.walk_speed_mps * absl::ToDoubleSeconds(now - m.started) /
+                                       config_.time_scale);
   }
   bool failed = false;
   if (m.fail_at >= 0 && travelled >= m.fail_at * m.length) {
@@ -537,7 +537,8 @@ absl::StatusOr<uint32_t> SimRobot::PickAtPixel(const Capture& capture, double u,
     return id;
   }
   const SimObject& object = objects_[static_cast<size_t>(hit)];
-  if (std::hypot(object.position.x - body_.x, object.position.y - body_.y) > config_.grasp_reach_m) {
+  if (std::hypot(object.position.x - body_.x, object.position.y - body_.y) >
+      config_.grasp_reach_m) {
     grasp.failure = absl::StrCat(object.label, " is out of reach");
     return id;
   }
@@ -608,16 +609,16 @@ absl::Status SimRobot::LocalizeAtFiducial() {
   double nearest = std::numeric_limits<double>::infinity();
   for (const SimObject& object : objects_) {
     if (object.marker_id >= 0)
-      nearest = std::min(nearest, std::hypot(object.position.x - body_.x,
-                                             object.position.y - body_.y));
+      nearest =
+          std::min(nearest, std::hypot(object.position.x - body_.x, object.position.y - body_.y));
   }
   if (std::optional<int> dock = graph_->IndexOf(dock_waypoint_)) {
     nearest = std::min(nearest, std::hypot(graph_->x(*dock) - body_.x, graph_->y(*dock) - body_.y));
   }
   if (nearest > config_.fiducial_range_m) {
-    return absl::FailedPreconditionError(absl::StrFormat(
-        "no fiducial in view: the nearest is %.1f m away (range %.1f m)", nearest,
-        config_.fiducial_range_m));
+    return absl::FailedPreconditionError(
+        absl::StrFormat("no fiducial in view: the nearest is %.1f m away (range %.1f m)", nearest,
+                        config_.fiducial_range_m));
   }
   localized_ = true;
   return absl::OkStatus();

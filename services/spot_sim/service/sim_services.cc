@@ -222,8 +222,8 @@ void AddEdge(api::FrameTreeSnapshot* tree, const std::string& child, const std::
 
 Se3 ToSe3(const BodyPose& pose) { return Se3::FromYaw(pose.x, pose.y, 0, pose.yaw); }
 
-// body is the root, as on the robot; "odom" and "vision" are odometry's frame, which drifts from the
-// map and starts wherever the robot booted.
+// body is the root, as on the robot; "odom" and "vision" are odometry's frame, which drifts from
+// the map and starts wherever the robot booted.
 void FrameTree(SimRobot* robot, const CameraPose* camera, api::FrameTreeSnapshot* tree) {
   const Se3 body_T_odom = ToSe3(robot->odom_body()).Inverse();
   AddEdge(tree, "body", "", Se3{});
@@ -239,12 +239,12 @@ class AuthServiceImpl final : public api::AuthService::Service {
   grpc::Status GetAuthToken(grpc::ServerContext* context, const api::GetAuthTokenRequest* request,
                             api::GetAuthTokenResponse* response) override {
     const Timestamp received = Now();
-    if (grpc::Status admitted = Admit(context, s_, "auth", false); !admitted.ok())
-      return admitted;
+    if (grpc::Status admitted = Admit(context, s_, "auth", false); !admitted.ok()) return admitted;
     Latency(s_->robot);
     absl::StatusOr<std::string> token =
-        request->token().empty() ? s_->robot->access().Login(request->username(), request->password())
-                                 : s_->robot->access().Refresh(request->token());
+        request->token().empty()
+            ? s_->robot->access().Login(request->username(), request->password())
+            : s_->robot->access().Refresh(request->token());
     if (token.ok()) {
       response->set_status(api::GetAuthTokenResponse::STATUS_OK);
       response->set_token(*token);
@@ -387,7 +387,8 @@ class LeaseServiceImpl final : public api::LeaseService::Service {
     if (grpc::Status auth = Admit(context, s_, "lease"); !auth.ok()) return auth;
     const std::string client =
         request.header().client_name().empty() ? context->peer() : request.header().client_name();
-    absl::StatusOr<SimLease> lease = s_->robot->access().AcquireLease(request.resource(), client, take);
+    absl::StatusOr<SimLease> lease =
+        s_->robot->access().AcquireLease(request.resource(), client, take);
     if (lease.ok()) {
       response->set_status(Response::STATUS_OK);
       ToProto(*lease, response->mutable_lease());
@@ -601,9 +602,10 @@ class ImageServiceImpl final : public api::ImageService::Service {
           std::vector<uint8_t> jpeg;
           cv::Mat encoded = pixels;
           if (!grey) cv::cvtColor(pixels, encoded, cv::COLOR_RGB2BGR);
-          const int quality = wanted.quality_percent() > 0
-                                  ? static_cast<int>(std::clamp(wanted.quality_percent(), 1.0, 100.0))
-                                  : 90;
+          const int quality =
+              wanted.quality_percent() > 0
+                  ? static_cast<int>(std::clamp(wanted.quality_percent(), 1.0, 100.0))
+                  : 90;
           cv::imencode(".jpg", encoded, jpeg, {cv::IMWRITE_JPEG_QUALITY, quality});
           image->set_data(std::string(jpeg.begin(), jpeg.end()));
         } else {
@@ -887,7 +889,8 @@ class ManipulationServiceImpl final : public api::ManipulationApiService::Servic
     ray.camera_pose.position = {map_T_camera.t.x, map_T_camera.t.y, map_T_camera.t.z};
     ray.camera_pose.rotation = map_T_camera.Matrix();
     absl::StatusOr<uint32_t> id =
-        s_->robot->PickAtPixel(ray, pick.pixel_xy().x(), pick.pixel_xy().y());    if (!id.ok()) return runtime::ToGrpcStatus(id.status());
+        s_->robot->PickAtPixel(ray, pick.pixel_xy().x(), pick.pixel_xy().y());
+    if (!id.ok()) return runtime::ToGrpcStatus(id.status());
     response->set_manipulation_cmd_id(static_cast<int32_t>(*id));
     return grpc::Status::OK;
   }

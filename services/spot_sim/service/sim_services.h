@@ -1,7 +1,7 @@
 // The Spot API subset (and losae.v1.SimControl) served over a SimRobot. Each service only converts
 // between bosdyn.api messages and SimRobot calls, fills response headers as Boston Dynamics' own
-// servicers do, and checks the :authority, the bearer token (all services but auth and robot-id) and
-// the lease.
+// servicers do, and checks the :authority, the bearer token (all services but auth and robot-id)
+// and the lease.
 #ifndef LOSAE_SERVICES_SPOT_SIM_SERVICE_SIM_SERVICES_H_
 #define LOSAE_SERVICES_SPOT_SIM_SERVICE_SIM_SERVICES_H_
 
