@@ -5,6 +5,9 @@ add_test(NAME deploy_static_test
                  ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(deploy_static_test PROPERTIES LABELS unit TIMEOUT 60)
 
+add_test(NAME api_guard_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/api_guard.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(api_guard_test PROPERTIES LABELS unit TIMEOUT 120)
+
 add_test(NAME prometheus_config_test
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/prometheus_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(prometheus_config_test PROPERTIES LABELS unit TIMEOUT 60)
