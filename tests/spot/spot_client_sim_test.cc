@@ -508,10 +508,9 @@ TEST(SpotClientSimOwnTest, WithoutAFiducialInViewTheRobotIsNotLocalized) {
 }
 
 TEST(SpotClientSimOwnTest, ANavigationNotRenewedStopsAtItsEndTime) {
-  testing::RunningService owned = StartSim({"--time_scale=1"});
-  testing::RunningService* sim = &owned;
-  StandAndHandOver(ConfigFor(*sim));
-  RawSpotClient raw(sim->address());
+  const testing::RunningService sim = StartSim({"--time_scale=1"});
+  StandAndHandOver(ConfigFor(sim));
+  RawSpotClient raw(sim.address());
   namespace gn = bosdyn::api::graph_nav;
   const std::string clock = raw.SyncClock();
   // Margins of 0.5 s or more, for a loaded machine; the walk itself takes many seconds.
