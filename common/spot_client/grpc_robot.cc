@@ -37,6 +37,13 @@ absl::Status RobotConfig::Validate() const {
   return absl::OkStatus();
 }
 
+geometry::Se3 MapFromOdom(const RobotStatus& status) {
+  const Pose2& map = status.map_pose;
+  const Pose2& odom = status.odom_pose;
+  return Se3::FromYaw(map.x, map.y, 0, map.yaw) *
+         Se3::FromYaw(odom.x, odom.y, 0, odom.yaw).Inverse();
+}
+
 absl::Status LoadRobotCredentials(const std::string& password_file, RobotConfig* config) {
   if (const char* user = std::getenv("LOSAE_ROBOT_USERNAME");
       user != nullptr && config->username.empty()) {

@@ -66,6 +66,10 @@ struct RobotStatus {
   std::string lease_problem;
 };
 
+// map_T_odom at the status's instant (its map and odom poses are of the same reading): how a pose
+// in odometry, which drifts and starts wherever the robot booted, comes into the map.
+geometry::Se3 MapFromOdom(const RobotStatus& status);
+
 struct NavigationProgress {
   double remaining_m = 0;
   std::vector<std::string> remaining_route;

@@ -138,7 +138,7 @@ TEST_F(SpotClientSimTest, TheWholeSequenceFromLoginToPowerOff) {
   const geometry::Se3 odom_T_body =
       geometry::Se3::FromYaw(status->odom_pose.x, status->odom_pose.y, 0, status->odom_pose.yaw);
   EXPECT_GT(std::hypot(map_T_body.t.x - odom_T_body.t.x, map_T_body.t.y - odom_T_body.t.y), 0.1);
-  const geometry::Se3 odom_T_map = odom_T_body * map_T_body.Inverse();
+  const geometry::Se3 odom_T_map = MapFromOdom(*status).Inverse();
   const geometry::Vec3 hammer_in_map = {hammer->x, hammer->y, hammer->z + 0.15};
   const geometry::Vec3 target = map_T_body.Inverse().Apply(hammer_in_map);
   ASSERT_TRUE(robot->SetHandPose(LookFrom({0.2, 0.0, 1.3}, target)).ok());

@@ -79,11 +79,7 @@ int Capture(spot::Robot& robot, const std::string& out_dir) {
   // the map, so that what the camera sees has a map position.
   absl::StatusOr<spot::RobotStatus> status = robot.Status();
   if (status.ok() && status->localized) {
-    const geometry::Se3 map_T_odom =
-        geometry::Se3::FromYaw(status->map_pose.x, status->map_pose.y, 0, status->map_pose.yaw) *
-        geometry::Se3::FromYaw(status->odom_pose.x, status->odom_pose.y, 0, status->odom_pose.yaw)
-            .Inverse();
-    camera["map_T_camera"] = pose_json(map_T_odom * image->odom_T_camera);
+    camera["map_T_camera"] = pose_json(spot::MapFromOdom(*status) * image->odom_T_camera);
   }
   std::ofstream(out_dir + "/camera.json") << camera.dump(2) << "\n";
   std::printf("wrote %s, %s and %s/camera.json (%dx%d)\n", color_path.c_str(), depth_path.c_str(),

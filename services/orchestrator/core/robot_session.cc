@@ -97,40 +97,38 @@ absl::Status RobotSession::LoadMap() {
 
 absl::StatusOr<spot::RobotStatus> RobotSession::Status() { return robot_->Status(); }
 
-absl::StatusOr<RobotSession::Fix> RobotSession::Locate() {
+absl::StatusOr<spot::RobotStatus> RobotSession::Locate() {
   absl::StatusOr<spot::RobotStatus> status = robot_->Status();
   if (!status.ok()) return status.status();
   if (!status->localized) {
     return spot::MakeRobotError(spot::RobotError::kNotLocalized,
                                 "GraphNav does not know where the robot is on the map");
   }
-  return Fix{status->map_pose, status->odom_pose, status->waypoint_id};
+  return status;
 }
 
-absl::Status RobotSession::WalkToMapPose(const Fix& fix, const spot::Pose2& goal) {
-  const geometry::Se3 odom_T_map =
-      geometry::Se3::FromYaw(fix.odom.x, fix.odom.y, 0, fix.odom.yaw) *
-      geometry::Se3::FromYaw(fix.map.x, fix.map.y, 0, fix.map.yaw).Inverse();
+absl::Status RobotSession::WalkToMapPose(const spot::RobotStatus& here, const spot::Pose2& goal) {
   const geometry::Se3 odom_T_goal =
-      odom_T_map * geometry::Se3::FromYaw(goal.x, goal.y, 0, goal.yaw);
+      spot::MapFromOdom(here).Inverse() * geometry::Se3::FromYaw(goal.x, goal.y, 0, goal.yaw);
   const spot::Pose2 in_odom = {odom_T_goal.t.x, odom_T_goal.t.y, odom_T_goal.Yaw()};
   return Moving([&] { return robot_->WalkTo(in_odom); });
 }
 
 absl::StatusOr<geometry::Vec3> RobotSession::Position() {
-  absl::StatusOr<Fix> fix = Locate();
-  if (!fix.ok()) return fix.status();
-  return geometry::Vec3{fix->map.x, fix->map.y, 0};
+  absl::StatusOr<spot::RobotStatus> here = Locate();
+  if (!here.ok()) return here.status();
+  return geometry::Vec3{here->map_pose.x, here->map_pose.y, 0};
 }
 
 absl::StatusOr<std::string> RobotSession::CurrentWaypoint() {
-  absl::StatusOr<Fix> fix = Locate();
-  if (!fix.ok()) return fix.status();
-  if (graph_->IndexOf(fix->waypoint_id).has_value()) return fix->waypoint_id;
+  absl::StatusOr<spot::RobotStatus> here = Locate();
+  if (!here.ok()) return here.status();
+  if (graph_->IndexOf(here->waypoint_id).has_value()) return here->waypoint_id;
   int best = 0;
   double best_distance = std::numeric_limits<double>::infinity();
   for (int node = 0; node < graph_->size(); ++node) {
-    const double d = std::hypot(graph_->x(node) - fix->map.x, graph_->y(node) - fix->map.y);
+    const double d =
+        std::hypot(graph_->x(node) - here->map_pose.x, graph_->y(node) - here->map_pose.y);
     if (d < best_distance) {
       best_distance = d;
       best = node;
@@ -210,25 +208,25 @@ absl::Status RobotSession::NavigateTo(const std::string& waypoint_id) {
 }
 
 absl::Status RobotSession::WalkNear(const geometry::Vec3& target, double standoff_m) {
-  absl::StatusOr<Fix> fix = Locate();
-  if (!fix.ok()) return fix.status();
-  const geometry::Vec3 here = {fix->map.x, fix->map.y, 0};
+  absl::StatusOr<spot::RobotStatus> located = Locate();
+  if (!located.ok()) return located.status();
+  const geometry::Vec3 here = {located->map_pose.x, located->map_pose.y, 0};
   const double d = Hypot2(here, target);
   const double yaw = std::atan2(target.y - here.y, target.x - here.x);
   if (d <= standoff_m) return absl::OkStatus();
   if (absl::Status ready = PrepareToWalk(); !ready.ok()) return ready;
   const spot::Pose2 goal = {target.x - standoff_m * std::cos(yaw),
                             target.y - standoff_m * std::sin(yaw), yaw};
-  absl::Status status = WalkToMapPose(*fix, goal);
+  absl::Status status = WalkToMapPose(*located, goal);
   absl::StatusOr<geometry::Vec3> end = Position();
   if (end.ok()) distance_walked_ += std::min(Hypot2(here, *end), d);  // a straight walk
   return status;
 }
 
 absl::Status RobotSession::TurnTo(double yaw) {
-  absl::StatusOr<Fix> fix = Locate();
-  if (!fix.ok()) return fix.status();
-  return WalkToMapPose(*fix, {fix->map.x, fix->map.y, yaw});
+  absl::StatusOr<spot::RobotStatus> here = Locate();
+  if (!here.ok()) return here.status();
+  return WalkToMapPose(*here, {here->map_pose.x, here->map_pose.y, yaw});
 }
 
 absl::Status RobotSession::SetHand(const geometry::Vec3& hand, double yaw_in_body, double pitch) {
@@ -249,9 +247,9 @@ absl::Status RobotSession::LookAlong(double body_yaw, double pitch) {
 
 absl::Status RobotSession::LookAt(const geometry::Vec3& target, double yaw_offset, bool close) {
   const geometry::Vec3& in_body = close ? config_.close_hand_in_body : config_.scan_hand_in_body;
-  absl::StatusOr<Fix> fix = Locate();
-  if (!fix.ok()) return fix.status();
-  const spot::Pose2& body = fix->map;
+  absl::StatusOr<spot::RobotStatus> here = Locate();
+  if (!here.ok()) return here.status();
+  const spot::Pose2& body = here->map_pose;
   const double c = std::cos(body.yaw), s = std::sin(body.yaw);
   const geometry::Vec3 hand = {body.x + c * in_body.x - s * in_body.y,
                                body.y + s * in_body.x + c * in_body.y,
@@ -266,11 +264,9 @@ absl::StatusOr<v1::DetectRequest> RobotSession::Capture() {
   absl::StatusOr<spot::CameraImage> image = robot_->Capture();
   if (!image.ok()) return image.status();
   // The robot stands still while it looks: one localization relates the image's odom to the map.
-  absl::StatusOr<Fix> fix = Locate();
-  if (!fix.ok()) return fix.status();
-  const geometry::Se3 map_T_odom =
-      geometry::Se3::FromYaw(fix->map.x, fix->map.y, 0, fix->map.yaw) *
-      geometry::Se3::FromYaw(fix->odom.x, fix->odom.y, 0, fix->odom.yaw).Inverse();
+  absl::StatusOr<spot::RobotStatus> here = Locate();
+  if (!here.ok()) return here.status();
+  const geometry::Se3 map_T_odom = spot::MapFromOdom(*here);
   v1::DetectRequest request;
   request.mutable_image()->set_format(v1::IMAGE_FORMAT_RAW_RGB_U8);
   request.mutable_image()->set_rows(image->height);

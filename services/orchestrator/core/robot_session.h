@@ -114,14 +114,10 @@ class RobotSession {
   absl::Status Moving(const std::function<absl::Status()>& motion);
   // As BD's fetch: the arm is stowed (or carrying) before the robot walks.
   absl::Status PrepareToWalk();
-  // The body in the map and in odometry at one instant; kNotLocalized when GraphNav is lost.
-  struct Fix {
-    spot::Pose2 map;
-    spot::Pose2 odom;
-    std::string waypoint_id;
-  };
-  absl::StatusOr<Fix> Locate();
-  absl::Status WalkToMapPose(const Fix& fix, const spot::Pose2& goal_in_map);
+  // A status of a localized robot (its map and odom poses of one instant); kNotLocalized when
+  // GraphNav is lost.
+  absl::StatusOr<spot::RobotStatus> Locate();
+  absl::Status WalkToMapPose(const spot::RobotStatus& here, const spot::Pose2& goal_in_map);
 
   std::unique_ptr<spot::Robot> robot_;
   RobotSessionConfig config_;
