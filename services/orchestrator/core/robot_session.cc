@@ -301,16 +301,19 @@ absl::Status RobotSession::Grasp(double u, double v) {
 absl::Status RobotSession::Stow() {
   absl::StatusOr<spot::RobotStatus> status = robot_->Status();
   if (!status.ok()) return status.status();
-  if (status->holding_item) return Moving([&] { return robot_->Carry(); });
-  return Moving([&] { return robot_->Stow(); });
+  return PutArmAway(*status);
 }
 
 absl::Status RobotSession::PrepareToWalk() {
   absl::StatusOr<spot::RobotStatus> status = robot_->Status();
   if (!status.ok()) return status.status();
-  if (status->holding_item) return Moving([&] { return robot_->Carry(); });
-  if (!status->arm_stowed) return Moving([&] { return robot_->Stow(); });
-  return absl::OkStatus();
+  if (!status->holding_item && status->arm_stowed) return absl::OkStatus();
+  return PutArmAway(*status);
+}
+
+absl::Status RobotSession::PutArmAway(const spot::RobotStatus& status) {
+  if (status.holding_item) return Moving([&] { return robot_->Carry(); });
+  return Moving([&] { return robot_->Stow(); });
 }
 
 absl::Status RobotSession::Moving(const std::function<absl::Status()>& motion) {

@@ -114,6 +114,8 @@ class RobotSession {
   absl::Status Moving(const std::function<absl::Status()>& motion);
   // As BD's fetch: the arm is stowed (or carrying) before the robot walks.
   absl::Status PrepareToWalk();
+  // Stowed, or carried in front while the gripper holds something (a stow would be refused).
+  absl::Status PutArmAway(const spot::RobotStatus& status);
   // A status of a localized robot (its map and odom poses of one instant); kNotLocalized when
   // GraphNav is lost.
   absl::StatusOr<spot::RobotStatus> Locate();

@@ -226,25 +226,24 @@ void PerceptionServiceImpl::ReleaseSlot() {
   slot_freed_.notify_one();
 }
 
-grpc::Status PerceptionServiceImpl::Detect(grpc::ServerContext*, const v1::DetectRequest* request,
-                                           v1::DetectResponse* response) {
+grpc::Status PerceptionServiceImpl::InSlot(const std::function<absl::Status()>& work) {
   if (absl::Status busy = TakeSlot(); !busy.ok()) return runtime::ToGrpcStatus(busy);
   struct Release {
     PerceptionServiceImpl* service;
     ~Release() { service->ReleaseSlot(); }
   } release{this};
-  return runtime::ToGrpcStatus(DoDetect(*request, response));
+  return runtime::ToGrpcStatus(work());
+}
+
+grpc::Status PerceptionServiceImpl::Detect(grpc::ServerContext*, const v1::DetectRequest* request,
+                                           v1::DetectResponse* response) {
+  return InSlot([&] { return DoDetect(*request, response); });
 }
 
 grpc::Status PerceptionServiceImpl::SegmentAndGrasp(grpc::ServerContext*,
                                                     const v1::SegmentAndGraspRequest* request,
                                                     v1::SegmentAndGraspResponse* response) {
-  if (absl::Status busy = TakeSlot(); !busy.ok()) return runtime::ToGrpcStatus(busy);
-  struct Release {
-    PerceptionServiceImpl* service;
-    ~Release() { service->ReleaseSlot(); }
-  } release{this};
-  return runtime::ToGrpcStatus(DoSegmentAndGrasp(*request, response));
+  return InSlot([&] { return DoSegmentAndGrasp(*request, response); });
 }
 
 grpc::Status PerceptionServiceImpl::ListLabels(grpc::ServerContext*, const v1::ListLabelsRequest*,

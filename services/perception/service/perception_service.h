@@ -4,6 +4,7 @@
 
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 
@@ -63,6 +64,8 @@ class PerceptionServiceImpl final : public v1::PerceptionService::Service {
   // frees up. ReleaseSlot gives it back.
   absl::Status TakeSlot();
   void ReleaseSlot();
+  // Runs `work` in a slot (released however it ends), answering RESOURCE_EXHAUSTED when none frees.
+  grpc::Status InSlot(const std::function<absl::Status()>& work);
 
   std::unique_ptr<Detector> detector_;
   PerceptionConfig config_;
