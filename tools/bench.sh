@@ -109,8 +109,21 @@ fi
 "$build_dir/tests/benchmarks/$target" "$@"
 if [ "$suite" = reasoning ]; then
   cmake --build "$build_dir" -j "${LOSAE_JOBS:-2}" --target losae >/dev/null
-  echo "== offline scorer on the trials (rank of the object each target was placed next to)"
-  for world in tools/worlds/campus_farm.json tools/worlds/valley_market_garden.json; do
-    "$build_dir/tools/losae/losae" score --world "$world" --trials | tail -n 1
-  done
+  echo "== offline scorer on the trials, held out (rank of the object each target was placed next to)"
+  for world in tools/worlds/campus_farm.json tools/worlds/valley_market_garden.json \
+    tools/worlds/generated/*.json; do
+    "$build_dir/tools/losae/losae" score --world "$world" --trials --json
+  done | python3 -c '
+import json, sys
+decoder, text, at, rows = json.JSONDecoder(), sys.stdin.read(), 0, []
+while at < len(text.strip()):
+    row, end = decoder.raw_decode(text, at)
+    rows.append(row)
+    at = end + (len(text[end:]) - len(text[end:].lstrip()))
+for r in rows:
+    print("  %-22s %2d labels: top-1 %2d/%2d, top-3 %2d/%2d" % (r["world"], r["labels"], r["top1"], r["count"], r["top3"], r["count"]))
+n = sum(r["count"] for r in rows)
+print("  all %d trials: top-1 %.2f, top-3 %.2f" % (n, sum(r["top1"] for r in rows) / n, sum(r["top3"] for r in rows) / n))
+'
+
 fi

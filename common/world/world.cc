@@ -393,6 +393,19 @@ std::string WorldToJson(const World& world, bool pretty) {
   return root.dump(pretty ? 2 : -1, ' ', false, Json::error_handler_t::replace);
 }
 
+std::vector<std::vector<std::string>> LabelsByWaypoint(const World& world) {
+  std::map<std::string, std::set<std::string>> labels_at;
+  for (const Object& o : world.objects) labels_at[o.waypoint].insert(o.label);
+  std::vector<std::vector<std::string>> places;
+  for (const Waypoint& w : world.waypoints) {
+    auto it = labels_at.find(w.id);
+    if (it != labels_at.end() && it->second.size() > 1) {
+      places.emplace_back(it->second.begin(), it->second.end());
+    }
+  }
+  return places;
+}
+
 std::map<std::string, std::vector<std::string>> RoomMembership(const World& world) {
   std::map<std::string, std::string> waypoint_room;
   for (const Waypoint& w : world.waypoints) {

@@ -79,6 +79,11 @@ absl::StatusOr<WaypointGraph> BuildGraph(const World& world);
 // waypoints in world order.
 std::map<std::string, std::vector<std::string>> RoomMembership(const World& world);
 
+// The distinct labels of the objects at each waypoint that holds two or more kinds, in waypoint
+// order, labels sorted: the places a robot that explored this world remembers (what reasoning's
+// `places` are).
+std::vector<std::vector<std::string>> LabelsByWaypoint(const World& world);
+
 // Marker id → label for everything the simulator paints: the objects' own markers, and for each
 // distinct trial target (which has none in the file) the highest id no object uses, counting down
 // from kMaxMarkerId in trial order. The perception label map and the harness agree through this.

@@ -4,7 +4,8 @@ losae_executable(NAME planning_benchmark SOURCES planning_benchmark.cc
                       benchmark::benchmark)
 target_compile_definitions(planning_benchmark PRIVATE LOSAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 losae_executable(NAME reasoning_benchmark SOURCES reasoning_benchmark.cc
-                 DEPS losae::reasoning_core losae::world losae::test_support benchmark::benchmark
+                 DEPS losae::reasoning_core losae::reasoning_dev_set losae::world losae::test_support
+                      benchmark::benchmark
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(reasoning_benchmark PRIVATE
   LOSAE_FAKE_LLM="$<TARGET_FILE:losae-fake-llm>" LOSAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -18,6 +18,7 @@
 #include "services/reasoning/core/openai_scorer.h"
 #include "services/reasoning/core/retry.h"
 #include "services/reasoning/core/score_cache.h"
+#include "services/reasoning/tools/dev_set.h"
 #include "tests/testing/http_get.h"
 #include "tests/testing/subprocess.h"
 
@@ -144,28 +145,18 @@ void OfflineFigures() {
 
 // Top-1 / top-3 on the development set (never the trials) for a scorer configuration.
 void DevSet(const char* name, OfflineScorerConfig config) {
-  std::ifstream in(std::string(LOSAE_SOURCE_DIR) +
-                   "/services/reasoning/testing/dev_relations.json");
-  nlohmann::json dev = nlohmann::json::parse(in);
-  std::vector<std::string> seen = dev["seen"].get<std::vector<std::string>>();
+  absl::StatusOr<std::vector<DevFarm>> dev =
+      LoadDevSet(std::string(LOSAE_SOURCE_DIR) + "/services/reasoning/testing/dev_pairs.json");
   auto scorer = OfflineScorer::Load(DefaultEmbeddingsPath(), "/usr/share/wordnet", config);
-  int top1 = 0, top3 = 0, n = 0;
-  for (const auto& item : dev["items"]) {
-    const std::vector<std::string> near = item["near"].get<std::vector<std::string>>();
-    absl::StatusOr<ScoreResult> result =
-        (*scorer)->ScoreObjects(item["target"].get<std::string>(), seen, absl::InfiniteFuture());
-    std::vector<LabelScore> sorted = result->scores;
-    std::sort(sorted.begin(), sorted.end(), [](const LabelScore& a, const LabelScore& b) {
-      return a.probability > b.probability;
-    });
-    auto is_near = [&](const LabelScore& s) {
-      return std::find(near.begin(), near.end(), s.label) != near.end();
-    };
-    ++n;
-    top1 += is_near(sorted[0]);
-    top3 += is_near(sorted[0]) || is_near(sorted[1]) || is_near(sorted[2]);
+  if (!dev.ok() || !scorer.ok()) {
+    std::printf("  dev set: %s\n",
+                std::string((dev.ok() ? scorer.status() : dev.status()).message()).c_str());
+    return;
   }
-  std::printf("  dev set, %-28s top-1 %2d/%d, top-3 %2d/%d\n", name, top1, n, top3, n);
+  absl::StatusOr<RankFigures> figures = EvaluateDevSet(**scorer, *dev);
+  if (!figures.ok()) return;
+  std::printf("  dev set, %-34s top-1 %3d/%d, top-3 %3d/%d\n", name, figures->top1, figures->count,
+              figures->top3, figures->count);
 }
 
 }  // namespace
@@ -175,11 +166,13 @@ int main() {
   losae::reasoning::LlmFigures();
   losae::reasoning::OfflineFigures();
   std::printf("== offline scorer settings on the development set\n");
-  losae::reasoning::OfflineScorerConfig plain;
-  plain.hubness_weight = 0;
-  losae::reasoning::DevSet("without hubness correction", plain);
-  losae::reasoning::OfflineScorerConfig csls;
-  csls.hubness_weight = 0.5;
-  losae::reasoning::DevSet("CSLS (0.5, k = 10)", csls);
+  losae::reasoning::DevSet("defaults (losae-tune-offline's)", {});
+  losae::reasoning::OfflineScorerConfig before;  // the hand-set weights of stop 8
+  before.taxonomy_weight = 0.30;
+  before.gloss_weight = 0.15;
+  before.lexical_weight = before.definition_weight = before.place_weight = 0;
+  before.hubness_weight = 0.5;
+  before.temperature = 0.1;
+  losae::reasoning::DevSet("hand-set weights before issue 14", before);
   return 0;
 }

@@ -39,7 +39,8 @@ Method Named(const std::string& name) {
 
 Reasoner Fixed(std::map<std::string, double> scores) {
   Reasoner r;
-  r.score_objects = [scores](const std::string&, const std::vector<std::string>&) {
+  r.score_objects = [scores](const std::string&, const std::vector<std::string>&,
+                             const std::vector<std::vector<std::string>>&) {
     return absl::StatusOr<std::map<std::string, double>>(scores);
   };
   r.score_rooms = r.score_objects;

@@ -35,9 +35,9 @@ class ReasoningServiceTest : public ::testing::Test {
     ASSERT_TRUE(line.ok()) << line.status();
     fake_port_ = static_cast<int>(*testing::JsonLogInt(*line, "port"));
     fake_.emplace(*std::move(fake));
-    cache_path_ = absl::StrCat(::testing::TempDir(), "/reasoning_cache_",
-                               ::testing::UnitTest::GetInstance()->current_test_info()->name(),
-                               ".sqlite");
+    cache_path_ =
+        absl::StrCat(::testing::TempDir(), "/reasoning_cache_",
+                     ::testing::UnitTest::GetInstance()->current_test_info()->name(), ".sqlite");
     std::remove(cache_path_.c_str());
     StartReasoning(absl::StrCat("http://127.0.0.1:", fake_port_, "/v1"));
   }
@@ -50,8 +50,7 @@ class ReasoningServiceTest : public ::testing::Test {
     args.insert(args.end(), extra.begin(), extra.end());
     // The key reaches the service the way operators pass it: in the environment.
     setenv("OPENAI_API_KEY", kApiKey, 1);
-    absl::StatusOr<testing::RunningService> started =
-        testing::StartService(LOSAE_REASONING, args);
+    absl::StatusOr<testing::RunningService> started = testing::StartService(LOSAE_REASONING, args);
     unsetenv("OPENAI_API_KEY");
     ASSERT_TRUE(started.ok()) << started.status();
     reasoning_.emplace(*std::move(started));
@@ -60,8 +59,8 @@ class ReasoningServiceTest : public ::testing::Test {
   }
 
   void Control(const std::string& json) {
-    ASSERT_TRUE(testing::HttpPost(absl::StrCat("http://127.0.0.1:", fake_port_, "/control"), json)
-                    .ok());
+    ASSERT_TRUE(
+        testing::HttpPost(absl::StrCat("http://127.0.0.1:", fake_port_, "/control"), json).ok());
   }
   long ChatRequests() {
     absl::StatusOr<std::string> stats =
@@ -70,8 +69,8 @@ class ReasoningServiceTest : public ::testing::Test {
   }
 
   grpc::Status Score(const std::string& target, const std::vector<std::string>& seen,
-                     v1::ScoreObjectsResponse* response, absl::Duration deadline = absl::Seconds(20),
-                     const std::string& backend = "") {
+                     v1::ScoreObjectsResponse* response,
+                     absl::Duration deadline = absl::Seconds(20), const std::string& backend = "") {
     v1::ScoreObjectsRequest request;
     request.set_target_label(target);
     for (const std::string& s : seen) request.add_seen_labels(s);
@@ -146,8 +145,8 @@ TEST_F(ReasoningServiceTest, A401IsNotRetriedAndTheKeyIsNotRepeated) {
   EXPECT_THAT(response.degraded_reason(), Not(HasSubstr(kApiKey)));
 
   // Nowhere else either: not in the logs, not in the metrics.
-  absl::StatusOr<std::string> metrics = testing::HttpGet(
-      absl::StrCat("http://127.0.0.1:", reasoning_->metrics_port, "/metrics"));
+  absl::StatusOr<std::string> metrics =
+      testing::HttpGet(absl::StrCat("http://127.0.0.1:", reasoning_->metrics_port, "/metrics"));
   ASSERT_TRUE(metrics.ok());
   EXPECT_THAT(*metrics, Not(HasSubstr(kApiKey)));
   EXPECT_THAT(*metrics, HasSubstr("losae_llm_requests_total{outcome=\"http_4xx\"} 1"));
@@ -225,6 +224,34 @@ TEST_F(ReasoningServiceTest, BadInputIsRejected) {
   expect("drill", std::vector<std::string>(1001, "x"), "at most 1000");
   expect("drill", {"hammer"}, "unknown backend \"gpt9\"", "gpt9");
   EXPECT_EQ(ChatRequests(), 0);
+}
+
+TEST_F(ReasoningServiceTest, PlacesReachTheOfflineScorerAndAreValidated) {
+  auto score = [&](std::vector<std::vector<std::string>> places, v1::ScoreObjectsResponse* out) {
+    v1::ScoreObjectsRequest request;
+    request.set_target_label("nails");
+    for (const char* l : {"hammer", "vise", "water tap", "garden hose"}) request.add_seen_labels(l);
+    request.set_backend("offline");
+    for (const auto& place : places) {
+      v1::LabelGroup* group = request.add_places();
+      for (const std::string& l : place) group->add_labels(l);
+    }
+    grpc::ClientContext context;
+    context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+    return stub_->ScoreObjects(&context, request, out);
+  };
+  v1::ScoreObjectsResponse alone, placed, bad;
+  ASSERT_TRUE(score({}, &alone).ok());
+  ASSERT_TRUE(score({{"hammer", "vise"}, {"water tap", "garden hose"}}, &placed).ok());
+  // seen_labels order: hammer, vise, water tap, garden hose.
+  EXPECT_GT(placed.scores(1).probability() / placed.scores(2).probability(),
+            alone.scores(1).probability() / alone.scores(2).probability());
+  grpc::Status status = score({{"hammer", "tab\there"}}, &bad);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("places[0].labels[1]"));
+  status = score(std::vector<std::vector<std::string>>(1001, {"hammer"}), &bad);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("at most 1000"));
 }
 
 TEST_F(ReasoningServiceTest, RoomsAndSimilarityAnswer) {

@@ -61,20 +61,19 @@ TEST(ParseChatResponseTest, NormalisationOverSeenLabels) {
 }
 
 TEST(ParseChatResponseTest, BadResponsesAreErrorsNotCrashes) {
-  EXPECT_THAT(std::string(ParseChatResponse(R"({"choices": [{"message": {"content": "x"})")
-                              .status()
-                              .message()),
-              HasSubstr("malformed JSON"));
+  EXPECT_THAT(
+      std::string(
+          ParseChatResponse(R"({"choices": [{"message": {"content": "x"})").status().message()),
+      HasSubstr("malformed JSON"));
   EXPECT_THAT(std::string(ParseChatResponse(
                               R"({"choices": [{"message": {"content": "x"}, "logprobs": null}]})")
                               .status()
                               .message()),
               HasSubstr("no logprobs"));
-  EXPECT_THAT(std::string(ParseChatResponse(
-                              R"({"choices": [{"logprobs": {"content": []}}]})")
-                              .status()
-                              .message()),
-              HasSubstr("empty logprobs"));
+  EXPECT_THAT(
+      std::string(
+          ParseChatResponse(R"({"choices": [{"logprobs": {"content": []}}]})").status().message()),
+      HasSubstr("empty logprobs"));
   EXPECT_THAT(std::string(ParseChatResponse(R"({"choices": []})").status().message()),
               HasSubstr("no choices"));
   EXPECT_THAT(std::string(ParseChatResponse(
@@ -325,18 +324,16 @@ TEST(ValidateQueryTest, RejectsBadLabelsAndDeduplicates) {
               HasSubstr("target_label: empty label"));
   EXPECT_THAT(std::string(ValidateQuery("drill", {}, "seen_labels").status().message()),
               HasSubstr("seen_labels: empty list"));
-  EXPECT_THAT(std::string(ValidateQuery("drill", {std::string(201, 'x')}, "seen_labels")
-                              .status()
-                              .message()),
-              HasSubstr("seen_labels[0]: label longer than 200"));
-  EXPECT_THAT(std::string(ValidateQuery("drill", {"ok", "bad\nline"}, "seen_labels")
-                              .status()
-                              .message()),
-              HasSubstr("seen_labels[1]: label contains a control character"));
+  EXPECT_THAT(
+      std::string(
+          ValidateQuery("drill", {std::string(201, 'x')}, "seen_labels").status().message()),
+      HasSubstr("seen_labels[0]: label longer than 200"));
+  EXPECT_THAT(
+      std::string(ValidateQuery("drill", {"ok", "bad\nline"}, "seen_labels").status().message()),
+      HasSubstr("seen_labels[1]: label contains a control character"));
   EXPECT_THAT(std::string(ValidateQuery("dr\xffill", {"a"}, "seen_labels").status().message()),
               HasSubstr("not valid UTF-8"));
-  EXPECT_THAT(std::string(ValidateQuery("drill", std::vector<std::string>(1001, "a"),
-                                        "seen_labels")
+  EXPECT_THAT(std::string(ValidateQuery("drill", std::vector<std::string>(1001, "a"), "seen_labels")
                               .status()
                               .message()),
               HasSubstr("at most 1000"));

@@ -66,8 +66,8 @@ TEST(OfflineScorerTest, MultiWordLabelsUseHeadAndModifiers) {
 }
 
 TEST(OfflineScorerTest, RoomsAndSimilarity) {
-  auto rooms = Scorer().ScoreRooms("screwdriver", {"tool storage", "wash station"},
-                                   absl::InfiniteFuture());
+  auto rooms =
+      Scorer().ScoreRooms("screwdriver", {"tool storage", "wash station"}, absl::InfiniteFuture());
   ASSERT_TRUE(rooms.ok());
   EXPECT_NEAR(P(*rooms, "tool storage") + P(*rooms, "wash station"), 1.0, 1e-12);
   auto similarity =
@@ -88,6 +88,79 @@ TEST(NormalizeScoresTest, ExponentiatesAndNormalisesSkippingErrors) {
   std::vector<LabelScore> all_bad(1);
   all_bad[0].error = "timeout";
   EXPECT_EQ(NormalizeScores(all_bad).code(), absl::StatusCode::kUnavailable);
+}
+
+TEST(OfflineScorerTest, DefinitionsAndSharedWordsCount) {
+  // WordNet: "nail: a thin pointed piece of metal that is hammered into materials ...".
+  EXPECT_GT(Scorer().Parts("nails", "hammer").definition, 0.5);
+  EXPECT_EQ(Scorer().Parts("nails", "water tap").definition, 0);
+  EXPECT_GT(Scorer().Parts("compost thermometer", "compost bin").lexical, 0.4);
+  EXPECT_GT(Scorer().Parts("chain oil", "chainsaw").lexical, 0.3);  // "chain" begins "chainsaw"
+  EXPECT_EQ(Scorer().Parts("chain oil", "water tap").lexical, 0);
+}
+
+TEST(OfflineScorerTest, APlaceLiftsTheLabelsRememberedTogether) {
+  const std::vector<std::string> seen = {"hammer", "vise", "water tap", "garden hose"};
+  auto alone = Scorer().ScoreObjects("nails", seen, absl::InfiniteFuture());
+  auto placed = Scorer().ScoreObjectsInPlaces(
+      "nails", seen, {{"hammer", "vise", "saw"}, {"water tap", "garden hose"}, {"vise"}},
+      absl::InfiniteFuture());
+  ASSERT_TRUE(alone.ok() && placed.ok());
+  // The vise shares the hammer's place: it gains relative to the water things.
+  EXPECT_GT(P(*placed, "vise") / P(*placed, "water tap"),
+            P(*alone, "vise") / P(*alone, "water tap"));
+  double total = 0;
+  for (const LabelScore& s : placed->scores) total += s.probability;
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  // A place of labels the request does not ask about changes nothing.
+  auto unrelated =
+      Scorer().ScoreObjectsInPlaces("nails", seen, {{"hammer", "saw"}}, absl::InfiniteFuture());
+  ASSERT_TRUE(unrelated.ok());
+  for (size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_DOUBLE_EQ(unrelated->scores[i].probability, alone->scores[i].probability);
+  }
+}
+
+TEST(CombinedScoresTest, WeighsPartsHubsAndPlacesAsDocumented) {
+  OfflineScorerConfig config;
+  config.embedding_weight = 1;
+  config.taxonomy_weight = config.gloss_weight = config.lexical_weight = 0;
+  config.definition_weight = 2;
+  config.part_weight = 0;
+  config.hubness_weight = 0;
+  config.place_weight = 0.5;
+  config.temperature = 0.5;
+  std::vector<RelatednessParts> to_target(3);
+  to_target[0].embedding = 0.2;
+  to_target[1].embedding = 0.1;
+  to_target[1].definition = 0.3;  // 0.1 + 2 × 0.3 = 0.7
+  to_target[2].embedding = 0.4;
+  const std::vector<std::vector<RelatednessParts>> between(3, std::vector<RelatednessParts>(3));
+  // Labels 0 and 1 share a place whose best is 0.7; label 2 is alone.
+  const std::vector<double> s = CombinedScores(to_target, between, {{0, 1}}, config);
+  EXPECT_NEAR(s[0], (0.2 + 0.5 * 0.7) / 0.5, 1e-12);
+  EXPECT_NEAR(s[1], (0.7 + 0.5 * 0.7) / 0.5, 1e-12);
+  EXPECT_NEAR(s[2], (0.4 + 0.5 * 0.4) / 0.5, 1e-12);
+  // Hubness: each label loses the mean of its k best relatedness to the others.
+  config.place_weight = 0;
+  config.hubness_weight = 1;
+  config.hubness_neighbours = 1;
+  std::vector<std::vector<RelatednessParts>> hubs(3, std::vector<RelatednessParts>(3));
+  hubs[0][2].embedding = hubs[2][0].embedding = 0.3;
+  const std::vector<double> h = CombinedScores(to_target, hubs, {}, config);
+  EXPECT_NEAR(h[0], (0.2 - 0.3) / 0.5, 1e-12);
+  EXPECT_NEAR(h[1], 0.7 / 0.5, 1e-12);
+  EXPECT_NEAR(h[2], (0.4 - 0.3) / 0.5, 1e-12);
+}
+
+TEST(OfflineScorerConfigTest, RefusesNegativeWeights) {
+  OfflineScorerConfig config;
+  EXPECT_TRUE(config.Validate().ok());
+  config.place_weight = -1;
+  EXPECT_FALSE(config.Validate().ok());
+  config = {};
+  config.hubness_neighbours = 0;
+  EXPECT_FALSE(config.Validate().ok());
 }
 
 }  // namespace

@@ -149,7 +149,8 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
   for (const world::Object& o : world.objects) {
     if (count[o.label]++ == 0) labels.push_back(o.label);
   }
-  absl::StatusOr<std::map<std::string, double>> p = reasoner.score_objects(t.target, labels);
+  absl::StatusOr<std::map<std::string, double>> p =
+      reasoner.score_objects(t.target, labels, world::LabelsByWaypoint(world));
   if (!p.ok()) return p.status();
 
   std::vector<world::GraphNodeSpec> nodes;
@@ -203,8 +204,10 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
   if (method.objective == "room_search") {
     std::vector<std::string> names;
     for (const auto& [room, members] : world::RoomMembership(world)) names.push_back(room);
-    absl::StatusOr<std::map<std::string, double>> room_p = reasoner.score_rooms(t.target, names);
-    absl::StatusOr<std::map<std::string, double>> similar = reasoner.similarity(t.target, labels);
+    absl::StatusOr<std::map<std::string, double>> room_p =
+        reasoner.score_rooms(t.target, names, {});
+    absl::StatusOr<std::map<std::string, double>> similar =
+        reasoner.similarity(t.target, labels, {});
     if (!room_p.ok()) return room_p.status();
     if (!similar.ok()) return similar.status();
     for (const auto& [room, prob] : *room_p) query.rooms.push_back({room, prob});

@@ -82,11 +82,14 @@ struct MethodSummary {
 std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>& episodes,
                                                const std::vector<Method>& methods);
 
-// p(target | label), p(target in room), similarity(target, label): what reasoning gives.
+// p(target | label), p(target in room), similarity(target, label): what reasoning gives. Each
+// takes the target, the labels and the places (labels remembered together; only score_objects
+// uses them).
 struct Reasoner {
-  std::function<absl::StatusOr<std::map<std::string, double>>(const std::string&,
-                                                              const std::vector<std::string>&)>
-      score_objects, score_rooms, similarity;
+  using Fn = std::function<absl::StatusOr<std::map<std::string, double>>(
+      const std::string&, const std::vector<std::string>&,
+      const std::vector<std::vector<std::string>>&)>;
+  Fn score_objects, score_rooms, similarity;
 };
 
 struct OfflineOptions {

@@ -66,18 +66,21 @@ std::string ReadFile(const std::string& path) {
 // Memoised per query: every start and method of a trial asks the same questions.
 class CachedReasoner {
  public:
-  using Fn = std::function<absl::StatusOr<std::map<std::string, double>>(
-      const std::string&, const std::vector<std::string>&)>;
+  using Fn = Reasoner::Fn;
   Fn Wrap(const std::string& kind, Fn fn) {
-    return [this, kind, fn](const std::string& target, const std::vector<std::string>& labels)
+    return [this, kind, fn](const std::string& target, const std::vector<std::string>& labels,
+                            const std::vector<std::vector<std::string>>& places)
                -> absl::StatusOr<std::map<std::string, double>> {
-      const std::string key = absl::StrCat(kind, "|", target, "|", absl::StrJoin(labels, "|"));
+      std::string key = absl::StrCat(kind, "|", target, "|", absl::StrJoin(labels, "|"));
+      for (const std::vector<std::string>& place : places) {
+        absl::StrAppend(&key, "|(", absl::StrJoin(place, "|"), ")");
+      }
       {
         std::lock_guard<std::mutex> lock(mu_);
         auto it = cache_.find(key);
         if (it != cache_.end()) return it->second;
       }
-      absl::StatusOr<std::map<std::string, double>> result = fn(target, labels);
+      absl::StatusOr<std::map<std::string, double>> result = fn(target, labels, places);
       if (result.ok()) {
         std::lock_guard<std::mutex> lock(mu_);
         cache_[key] = *result;
@@ -108,25 +111,27 @@ absl::StatusOr<Reasoner> MakeReasoner(const Flags& f, CachedReasoner& cache,
       return out;
     };
     r.score_objects =
-        cache.Wrap("objects", [s, as_map](const std::string& t, const std::vector<std::string>& l) {
-          return as_map(s->ScoreObjects(t, l, absl::InfiniteFuture()));
+        cache.Wrap("objects", [s, as_map](const std::string& t, const std::vector<std::string>& l,
+                                          const std::vector<std::vector<std::string>>& places) {
+          return as_map(s->ScoreObjectsInPlaces(t, l, places, absl::InfiniteFuture()));
         });
     r.score_rooms =
-        cache.Wrap("rooms", [s, as_map](const std::string& t, const std::vector<std::string>& l) {
+        cache.Wrap("rooms", [s, as_map](const std::string& t, const std::vector<std::string>& l,
+                                        const std::vector<std::vector<std::string>>&) {
           return as_map(s->ScoreRooms(t, l, absl::InfiniteFuture()));
         });
-    r.similarity = cache.Wrap(
-        "similarity",
-        [s](const std::string& t,
-            const std::vector<std::string>& l) -> absl::StatusOr<std::map<std::string, double>> {
-          absl::StatusOr<reasoning::SimilarityResult> result =
-              s->Similarity(t, l, absl::InfiniteFuture());
-          if (!result.ok()) return result.status();
-          std::map<std::string, double> out;
-          for (const reasoning::LabelSimilarity& x : result->similarities)
-            out[x.label] = x.similarity;
-          return out;
-        });
+    r.similarity = cache.Wrap("similarity",
+                              [s](const std::string& t, const std::vector<std::string>& l,
+                                  const std::vector<std::vector<std::string>>&)
+                                  -> absl::StatusOr<std::map<std::string, double>> {
+                                absl::StatusOr<reasoning::SimilarityResult> result =
+                                    s->Similarity(t, l, absl::InfiniteFuture());
+                                if (!result.ok()) return result.status();
+                                std::map<std::string, double> out;
+                                for (const reasoning::LabelSimilarity& x : result->similarities)
+                                  out[x.label] = x.similarity;
+                                return out;
+                              });
     return r;
   }
   if (f.backend != "openai" && f.backend != "cache" && f.backend != "fake") {
@@ -138,7 +143,8 @@ absl::StatusOr<Reasoner> MakeReasoner(const Flags& f, CachedReasoner& cache,
       grpc::CreateChannel(f.reasoning_addr, grpc::InsecureChannelCredentials()));
   const std::string backend = f.backend == "fake" ? "openai" : f.backend;
   auto call = [stub, backend, addr = f.reasoning_addr](const std::string& kind) {
-    return [stub, backend, addr, kind](const std::string& t, const std::vector<std::string>& labels)
+    return [stub, backend, addr, kind](const std::string& t, const std::vector<std::string>& labels,
+                                       const std::vector<std::vector<std::string>>& places)
                -> absl::StatusOr<std::map<std::string, double>> {
       grpc::ClientContext context;
       context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
@@ -149,6 +155,10 @@ absl::StatusOr<Reasoner> MakeReasoner(const Flags& f, CachedReasoner& cache,
         request.set_target_label(t);
         request.set_backend(backend);
         for (const std::string& l : labels) request.add_seen_labels(l);
+        for (const std::vector<std::string>& place : places) {
+          v1::LabelGroup* group = request.add_places();
+          for (const std::string& l : place) group->add_labels(l);
+        }
         v1::ScoreObjectsResponse response;
         status = stub->ScoreObjects(&context, request, &response);
         for (const v1::ScoredObject& s : response.scores()) out[s.label()] = s.probability();

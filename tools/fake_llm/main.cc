@@ -168,7 +168,8 @@ int Chat(mg_connection* conn, State& state) {
     // with a confidence that follows semantic relatedness.
     const double r = state.scorer->Relatedness(quoted[1], quoted[0]);
     answer = quoted[0];
-    mean_logprob = -4.0 * (1.0 - std::clamp(r, 0.0, 1.0));
+    // Relatedness runs from about 0 to 2.8 (offline_scorer.h); the log-probability stays below 0.
+    mean_logprob = -4.0 * std::exp(-std::max(r, 0.0));
   } else {
     answer = "I do not know.";
     mean_logprob = -6;

@@ -38,8 +38,10 @@ struct Scored {
 class ScoreSource {
  public:
   virtual ~ScoreSource() = default;
+  // `places`: labels remembered together (may be empty).
   virtual absl::StatusOr<Scored> Score(const std::string& target,
-                                       const std::vector<std::string>& seen) = 0;
+                                       const std::vector<std::string>& seen,
+                                       const std::vector<std::vector<std::string>>& places) = 0;
 };
 
 class RemoteSource final : public ScoreSource {
@@ -50,11 +52,15 @@ class RemoteSource final : public ScoreSource {
         addr_(addr),
         backend_(std::move(backend)),
         timeout_(timeout) {}
-  absl::StatusOr<Scored> Score(const std::string& target,
-                               const std::vector<std::string>& seen) override {
+  absl::StatusOr<Scored> Score(const std::string& target, const std::vector<std::string>& seen,
+                               const std::vector<std::vector<std::string>>& places) override {
     v1::ScoreObjectsRequest request;
     request.set_target_label(target);
     for (const std::string& label : seen) request.add_seen_labels(label);
+    for (const std::vector<std::string>& place : places) {
+      v1::LabelGroup* group = request.add_places();
+      for (const std::string& label : place) group->add_labels(label);
+    }
     request.set_backend(backend_);
     grpc::ClientContext context;
     context.set_deadline(absl::ToChronoTime(absl::Now() + timeout_));
@@ -82,13 +88,14 @@ class OfflineSource final : public ScoreSource {
  public:
   explicit OfflineSource(std::unique_ptr<reasoning::OfflineScorer> scorer)
       : scorer_(std::move(scorer)) {}
-  absl::StatusOr<Scored> Score(const std::string& target,
-                               const std::vector<std::string>& seen) override {
+  absl::StatusOr<Scored> Score(const std::string& target, const std::vector<std::string>& seen,
+                               const std::vector<std::vector<std::string>>& places) override {
     absl::StatusOr<std::vector<std::string>> labels =
         reasoning::ValidateQuery(target, seen, "seen");
     if (!labels.ok()) return labels.status();
+    if (absl::Status status = reasoning::ValidatePlaces(places); !status.ok()) return status;
     absl::StatusOr<reasoning::ScoreResult> result =
-        scorer_->ScoreObjects(target, *labels, absl::InfiniteFuture());
+        scorer_->ScoreObjectsInPlaces(target, *labels, places, absl::InfiniteFuture());
     if (!result.ok()) return result.status();
     Scored out;
     for (const reasoning::LabelScore& s : result->scores)
@@ -141,6 +148,7 @@ int Trials(ScoreSource& source, const std::string& world_path, bool as_json) {
   std::set<std::string> distinct;
   for (const world::Object& o : world->objects) distinct.insert(o.label);
   const std::vector<std::string> seen(distinct.begin(), distinct.end());
+  const std::vector<std::vector<std::string>> places = world::LabelsByWaypoint(*world);
   int top1 = 0, top3 = 0, counted = 0;
   nlohmann::json rows = nlohmann::json::array();
   if (!as_json) {
@@ -148,7 +156,7 @@ int Trials(ScoreSource& source, const std::string& world_path, bool as_json) {
   }
   for (const world::Trial& trial : world->trials) {
     const std::string next_to = NextTo(*world, trial);
-    absl::StatusOr<Scored> scored = source.Score(trial.target, seen);
+    absl::StatusOr<Scored> scored = source.Score(trial.target, seen, places);
     if (!scored.ok()) {
       std::fprintf(stderr, "losae score: %s: %s\n", trial.target.c_str(),
                    std::string(scored.status().message()).c_str());
@@ -255,7 +263,7 @@ int RunScoreCommand(const CommandArgs& args) {
   for (absl::string_view part : absl::StrSplit(seen_list, ',', absl::SkipWhitespace())) {
     seen.emplace_back(absl::StripAsciiWhitespace(part));
   }
-  absl::StatusOr<Scored> scored = source->Score(target, seen);
+  absl::StatusOr<Scored> scored = source->Score(target, seen, {});
   if (!scored.ok()) {
     std::fprintf(stderr, "losae score: %s\n", std::string(scored.status().message()).c_str());
     return 1;

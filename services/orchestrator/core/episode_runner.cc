@@ -134,6 +134,16 @@ EpisodeRunner::Step EpisodeRunner::Reason() {
   v1::ScoreObjectsRequest request;
   request.set_target_label(target);
   for (const std::string& l : labels) request.add_seen_labels(l);
+  // What was remembered together at a waypoint is a place with a purpose (a workshop): the
+  // scorer judges each label with its neighbours.
+  std::map<std::string, std::set<std::string>> labels_at;
+  for (const MemoryObject& o : objects) labels_at[o.waypoint_id].insert(o.label);
+  for (const auto& [waypoint, together] : labels_at) {
+    // Reasoning takes at most 1000 places; a farm has far fewer waypoints.
+    if (together.size() < 2 || request.places_size() >= 1000) continue;
+    v1::LabelGroup* place = request.add_places();
+    for (const std::string& l : together) place->add_labels(l);
+  }
   absl::StatusOr<v1::ScoreObjectsResponse> scores = deps_.reasoning->ScoreObjects(request);
   std::map<std::string, v1::ScoredObject> by_label;
   if (scores.ok()) {

@@ -33,6 +33,16 @@ absl::StatusOr<ScoreResult> FallbackScorer::ScoreObjects(absl::string_view targe
                  [&] { return fallback_->ScoreObjects(target, labels, deadline); });
 }
 
+absl::StatusOr<ScoreResult> FallbackScorer::ScoreObjectsInPlaces(
+    absl::string_view target, const std::vector<std::string>& labels,
+    const std::vector<std::vector<std::string>>& places, absl::Time deadline) {
+  absl::StatusOr<ScoreResult> result =
+      primary_->ScoreObjectsInPlaces(target, labels, places, deadline);
+  if (result.ok()) return result;
+  return Degrade(result.status(),
+                 [&] { return fallback_->ScoreObjectsInPlaces(target, labels, places, deadline); });
+}
+
 absl::StatusOr<ScoreResult> FallbackScorer::ScoreRooms(absl::string_view target,
                                                        const std::vector<std::string>& rooms,
                                                        absl::Time deadline) {

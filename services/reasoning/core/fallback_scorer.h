@@ -22,6 +22,9 @@ class FallbackScorer final : public Scorer {
   absl::StatusOr<ScoreResult> ScoreObjects(absl::string_view target,
                                            const std::vector<std::string>& labels,
                                            absl::Time deadline) override;
+  absl::StatusOr<ScoreResult> ScoreObjectsInPlaces(
+      absl::string_view target, const std::vector<std::string>& labels,
+      const std::vector<std::vector<std::string>>& places, absl::Time deadline) override;
   absl::StatusOr<ScoreResult> ScoreRooms(absl::string_view target,
                                          const std::vector<std::string>& rooms,
                                          absl::Time deadline) override;

@@ -1,8 +1,8 @@
 #include "services/reasoning/core/offline_scorer.h"
 
 #include <algorithm>
-#include <functional>
 #include <cmath>
+#include <functional>
 #include <set>
 
 #include "absl/strings/str_cat.h"
@@ -15,28 +15,126 @@ namespace {
 // Words that carry no meaning in a gloss.
 const std::set<std::string>& StopWords() {
   static const auto* words = new std::set<std::string>{
-      "a", "an", "the", "of", "and", "or", "for", "to", "in", "on", "with", "by", "at", "from",
-      "as", "is", "are", "be", "that", "which", "it", "its", "used", "use", "using", "into", "one",
-      "something", "someone", "any", "other", "such", "etc", "e", "g", "usually", "often",
-      "especially", "small", "large", "kind", "type", "form", "part", "having", "has", "made"};
+      "a",     "an",   "the",  "of",        "and",     "or",         "for",   "to",
+      "in",    "on",   "with", "by",        "at",      "from",       "as",    "is",
+      "are",   "be",   "that", "which",     "it",      "its",        "used",  "use",
+      "using", "into", "one",  "something", "someone", "any",        "other", "such",
+      "etc",   "e",    "g",    "usually",   "often",   "especially", "small", "large",
+      "kind",  "type", "form", "part",      "having",  "has",        "made"};
   return *words;
 }
 
+// A crude stem, enough to match a definition's "hammered" with "hammer", "boxes" with "box" and
+// "tires" with "tire": plural -s, then -ing or -ed, then a final -e.
 std::string Stem(std::string word) {
-  if (word.size() > 4 && word.compare(word.size() - 3, 3, "ing") == 0) word.resize(word.size() - 3);
-  if (word.size() > 3 && word.back() == 's') word.pop_back();
+  auto strip = [&word](absl::string_view suffix, size_t keep) {
+    if (word.size() >= suffix.size() + keep &&
+        absl::string_view(word).substr(word.size() - suffix.size()) == suffix) {
+      word.resize(word.size() - suffix.size());
+      return true;
+    }
+    return false;
+  };
+  if (!strip("ss", 1)) strip("s", 3);
+  if (!strip("ing", 3)) strip("ed", 3);
+  strip("e", 3);
   return word;
+}
+
+// 1 for the same stem, 0.8 when one stem (of at least 4 letters) begins the other ("chain" and
+// "chainsaw", "stapl" and "stapler").
+double StemMatch(const std::string& a, const std::string& b) {
+  if (a == b) return 1;
+  const std::string& shorter = a.size() < b.size() ? a : b;
+  const std::string& longer = a.size() < b.size() ? b : a;
+  if (shorter.size() >= 4 && longer.compare(0, shorter.size(), shorter) == 0) return 0.8;
+  return 0;
+}
+
+// The share of `words` found in `in` (each word's best match).
+double MatchedShare(const std::vector<std::string>& words, const std::vector<std::string>& in) {
+  if (words.empty() || in.empty()) return 0;
+  double sum = 0;
+  for (const std::string& w : words) {
+    double best = 0;
+    for (const std::string& v : in) best = std::max(best, StemMatch(w, v));
+    sum += best;
+  }
+  return sum / static_cast<double>(words.size());
+}
+
+std::vector<std::string> ContentStems(absl::string_view text) {
+  std::vector<std::string> out;
+  for (const std::string& word : SplitLabel(text).words) {
+    if (StopWords().count(word) == 0 && word.size() > 2) out.push_back(Stem(word));
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+bool SharesAny(const std::vector<uint32_t>& sorted, const std::vector<uint32_t>& values) {
+  for (uint32_t v : values) {
+    if (std::binary_search(sorted.begin(), sorted.end(), v)) return true;
+  }
+  return false;
 }
 
 }  // namespace
 
 absl::Status OfflineScorerConfig::Validate() const {
-  for (double w : {embedding_weight, taxonomy_weight, gloss_weight, head_weight}) {
+  for (double w : {embedding_weight, taxonomy_weight, gloss_weight, lexical_weight,
+                   definition_weight, part_weight, place_weight, head_weight, hubness_weight}) {
     if (!std::isfinite(w) || w < 0) return absl::InvalidArgumentError("weights must be >= 0");
   }
   if (head_weight > 1) return absl::InvalidArgumentError("head_weight must be <= 1");
   if (!(temperature > 0)) return absl::InvalidArgumentError("temperature must be > 0");
+  if (hubness_neighbours < 1) return absl::InvalidArgumentError("hubness_neighbours must be >= 1");
   return absl::OkStatus();
+}
+
+double CombineParts(const RelatednessParts& parts, const OfflineScorerConfig& config) {
+  return config.embedding_weight * parts.embedding + config.taxonomy_weight * parts.taxonomy +
+         config.gloss_weight * parts.gloss + config.lexical_weight * parts.lexical +
+         config.definition_weight * parts.definition + config.part_weight * parts.part;
+}
+
+std::vector<double> CombinedScores(const std::vector<RelatednessParts>& to_target,
+                                   const std::vector<std::vector<RelatednessParts>>& between,
+                                   const std::vector<std::vector<int>>& places,
+                                   const OfflineScorerConfig& config) {
+  const size_t n = to_target.size();
+  std::vector<double> score(n);
+  for (size_t i = 0; i < n; ++i) score[i] = CombineParts(to_target[i], config);
+  if (config.hubness_weight > 0 && n > 1) {
+    const size_t k = std::min<size_t>(static_cast<size_t>(config.hubness_neighbours), n - 1);
+    std::vector<double> others;
+    for (size_t i = 0; i < n; ++i) {
+      others.clear();
+      for (size_t j = 0; j < n; ++j) {
+        if (j != i) others.push_back(CombineParts(between[i][j], config));
+      }
+      std::partial_sort(others.begin(), others.begin() + static_cast<long>(k), others.end(),
+                        std::greater<double>());
+      double sum = 0;
+      for (size_t m = 0; m < k; ++m) sum += others[m];
+      score[i] -= config.hubness_weight * sum / static_cast<double>(k);
+    }
+  }
+  if (config.place_weight > 0) {
+    // Each label's own score stands for its place when it was remembered alone.
+    std::vector<double> best_place = score;
+    for (const std::vector<int>& place : places) {
+      double best = -1e300;
+      for (int i : place) best = std::max(best, score[static_cast<size_t>(i)]);
+      for (int i : place) {
+        best_place[static_cast<size_t>(i)] = std::max(best_place[static_cast<size_t>(i)], best);
+      }
+    }
+    for (size_t i = 0; i < n; ++i) score[i] += config.place_weight * best_place[i];
+  }
+  for (double& s : score) s /= config.temperature;
+  return score;
 }
 
 OfflineScorer::OfflineScorer(std::shared_ptr<const Embeddings> embeddings,
@@ -102,24 +200,6 @@ std::vector<uint32_t> OfflineScorer::LabelSenses(absl::string_view label) const 
   return senses;
 }
 
-std::vector<std::string> OfflineScorer::GlossWords(const std::vector<uint32_t>& senses) const {
-  std::vector<std::string> out;
-  if (senses.empty()) return out;
-  const Synset synset = wordnet_->Read(senses.front());
-  std::string text = synset.gloss;
-  for (uint32_t parent : synset.hypernyms) {
-    const Synset hypernym = wordnet_->Read(parent);
-    absl::StrAppend(&text, " ", absl::StrJoin(hypernym.words, " "));
-  }
-  for (const std::string& w : synset.words) absl::StrAppend(&text, " ", w);
-  for (const std::string& word : SplitLabel(text).words) {
-    if (StopWords().count(word) == 0 && word.size() > 2) out.push_back(Stem(word));
-  }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
-}
-
 std::shared_ptr<const OfflineScorer::Features> OfflineScorer::FeaturesOf(
     absl::string_view label) const {
   {
@@ -129,12 +209,29 @@ std::shared_ptr<const OfflineScorer::Features> OfflineScorer::FeaturesOf(
   }
   auto features = std::make_shared<Features>();
   features->vector = LabelVector(label);
+  for (const std::string& word : SplitLabel(label).words) features->words.push_back(Stem(word));
   if (wordnet_ != nullptr) {
     const std::vector<uint32_t> senses = LabelSenses(label);
+    std::string gloss_text, definition_text;
     for (size_t i = 0; i < std::min<size_t>(senses.size(), 3); ++i) {
+      features->senses.push_back(senses[i]);
       features->ancestors.push_back(wordnet_->Ancestors(senses[i]));
+      const Synset synset = wordnet_->Read(senses[i]);
+      features->wholes_and_parts.insert(features->wholes_and_parts.end(), synset.related.begin(),
+                                        synset.related.end());
+      // The most frequent senses' definitions; the gloss feature keeps to the first, as before.
+      if (i < 2) absl::StrAppend(&definition_text, " ", synset.gloss);
+      if (i == 0) {
+        gloss_text = synset.gloss;
+        for (uint32_t parent : synset.hypernyms) {
+          absl::StrAppend(&gloss_text, " ", absl::StrJoin(wordnet_->Read(parent).words, " "));
+        }
+        absl::StrAppend(&gloss_text, " ", absl::StrJoin(synset.words, " "));
+      }
     }
-    features->gloss = GlossWords(senses);
+    features->gloss = ContentStems(gloss_text);
+    features->definition = ContentStems(definition_text);
+    std::sort(features->wholes_and_parts.begin(), features->wholes_and_parts.end());
   }
   std::lock_guard<std::mutex> lock(features_mu_);
   // Bounded: labels come from requests, and a farm has far fewer than this.
@@ -148,60 +245,60 @@ double OfflineScorer::EmbeddingSimilarity(absl::string_view a, absl::string_view
 }
 
 double OfflineScorer::Relatedness(absl::string_view a, absl::string_view b) const {
-  return Relatedness(*FeaturesOf(a), *FeaturesOf(b));
+  return CombineParts(Parts(a, b), config_);
 }
 
-double OfflineScorer::Relatedness(const Features& a, const Features& b) const {
-  double score = config_.embedding_weight * Cosine(a.vector, b.vector);
-  if (wordnet_ != nullptr) {
-    score += config_.taxonomy_weight * wordnet_->WuPalmer(a.ancestors, b.ancestors);
-    if (!a.gloss.empty() && !b.gloss.empty()) {
-      std::vector<std::string> shared;
-      std::set_intersection(a.gloss.begin(), a.gloss.end(), b.gloss.begin(), b.gloss.end(),
-                            std::back_inserter(shared));
-      score += config_.gloss_weight * static_cast<double>(shared.size()) /
-               std::sqrt(static_cast<double>(a.gloss.size() * b.gloss.size()));
-    }
+RelatednessParts OfflineScorer::Parts(absl::string_view a, absl::string_view b) const {
+  return Parts(*FeaturesOf(a), *FeaturesOf(b));
+}
+
+RelatednessParts OfflineScorer::Parts(const Features& a, const Features& b) const {
+  RelatednessParts parts;
+  parts.embedding = Cosine(a.vector, b.vector);
+  parts.lexical = std::max(MatchedShare(a.words, b.words), MatchedShare(b.words, a.words));
+  if (wordnet_ == nullptr) return parts;
+  parts.taxonomy = wordnet_->WuPalmer(a.ancestors, b.ancestors);
+  if (!a.gloss.empty() && !b.gloss.empty()) {
+    std::vector<std::string> shared;
+    std::set_intersection(a.gloss.begin(), a.gloss.end(), b.gloss.begin(), b.gloss.end(),
+                          std::back_inserter(shared));
+    parts.gloss = static_cast<double>(shared.size()) /
+                  std::sqrt(static_cast<double>(a.gloss.size() * b.gloss.size()));
   }
-  return score;
+  parts.definition =
+      std::max(MatchedShare(b.words, a.definition), MatchedShare(a.words, b.definition));
+  if (SharesAny(a.wholes_and_parts, b.senses) || SharesAny(b.wholes_and_parts, a.senses)) {
+    parts.part = 1;
+  } else if (SharesAny(a.wholes_and_parts, b.wholes_and_parts)) {
+    parts.part = 0.5;
+  }
+  return parts;
 }
 
-absl::StatusOr<ScoreResult> OfflineScorer::Distribution(absl::string_view target,
-                                                        const std::vector<std::string>& labels) const {
+absl::StatusOr<ScoreResult> OfflineScorer::Distribution(
+    absl::string_view target, const std::vector<std::string>& labels,
+    const std::vector<std::vector<int>>& places) const {
   ScoreResult result;
   result.backend = std::string(name());
   result.model = model();
   const std::shared_ptr<const Features> target_features = FeaturesOf(target);
   std::vector<std::shared_ptr<const Features>> seen;
   for (const std::string& label : labels) seen.push_back(FeaturesOf(label));
-  std::vector<double> hubness(labels.size(), 0.0);
-  if (config_.hubness_weight > 0 && labels.size() > 1) {
-    std::vector<std::vector<double>> r(labels.size(), std::vector<double>(labels.size(), 0.0));
-    for (size_t i = 0; i < labels.size(); ++i) {
-      for (size_t j = i + 1; j < labels.size(); ++j) {
-        r[i][j] = r[j][i] = Relatedness(*seen[i], *seen[j]);
-      }
-    }
-    const size_t k = std::min<size_t>(static_cast<size_t>(std::max(1, config_.hubness_neighbours)),
-                                      labels.size() - 1);
-    for (size_t i = 0; i < labels.size(); ++i) {
-      std::vector<double> others;
-      for (size_t j = 0; j < labels.size(); ++j) {
-        if (j != i) others.push_back(r[i][j]);
-      }
-      std::partial_sort(others.begin(), others.begin() + static_cast<long>(k), others.end(),
-                        std::greater<double>());
-      double sum = 0;
-      for (size_t m = 0; m < k; ++m) sum += others[m];
-      hubness[i] = sum / static_cast<double>(k);
+  const size_t n = labels.size();
+  std::vector<RelatednessParts> to_target(n);
+  for (size_t i = 0; i < n; ++i) to_target[i] = Parts(*target_features, *seen[i]);
+  std::vector<std::vector<RelatednessParts>> between;
+  if (config_.hubness_weight > 0) {
+    between.assign(n, std::vector<RelatednessParts>(n));
+    for (size_t i = 0; i < n; ++i) {
+      for (size_t j = i + 1; j < n; ++j) between[i][j] = between[j][i] = Parts(*seen[i], *seen[j]);
     }
   }
-  for (size_t i = 0; i < labels.size(); ++i) {
+  const std::vector<double> scores = CombinedScores(to_target, between, places, config_);
+  for (size_t i = 0; i < n; ++i) {
     LabelScore score;
     score.label = labels[i];
-    const double relatedness = Relatedness(*target_features, *seen[i]) -
-                               config_.hubness_weight * hubness[i];
-    score.mean_logprob = relatedness / config_.temperature;
+    score.mean_logprob = scores[i];
     score.answer = labels[i];
     result.scores.push_back(std::move(score));
   }
@@ -212,13 +309,31 @@ absl::StatusOr<ScoreResult> OfflineScorer::Distribution(absl::string_view target
 absl::StatusOr<ScoreResult> OfflineScorer::ScoreObjects(absl::string_view target,
                                                         const std::vector<std::string>& labels,
                                                         absl::Time) {
-  return Distribution(target, labels);
+  return Distribution(target, labels, {});
+}
+
+absl::StatusOr<ScoreResult> OfflineScorer::ScoreObjectsInPlaces(
+    absl::string_view target, const std::vector<std::string>& labels,
+    const std::vector<std::vector<std::string>>& places, absl::Time) {
+  absl::flat_hash_map<absl::string_view, int> index;
+  for (size_t i = 0; i < labels.size(); ++i) index.emplace(labels[i], static_cast<int>(i));
+  std::vector<std::vector<int>> groups;
+  for (const std::vector<std::string>& place : places) {
+    std::vector<int> group;
+    for (const std::string& label : place) {
+      auto it = index.find(label);
+      // A place may name labels the request does not ask about; they carry no score.
+      if (it != index.end()) group.push_back(it->second);
+    }
+    if (group.size() > 1) groups.push_back(std::move(group));
+  }
+  return Distribution(target, labels, groups);
 }
 
 absl::StatusOr<ScoreResult> OfflineScorer::ScoreRooms(absl::string_view target,
                                                       const std::vector<std::string>& rooms,
                                                       absl::Time) {
-  return Distribution(target, rooms);
+  return Distribution(target, rooms, {});
 }
 
 absl::StatusOr<SimilarityResult> OfflineScorer::Similarity(absl::string_view target,

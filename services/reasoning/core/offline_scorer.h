@@ -16,43 +16,75 @@
 
 namespace losae::reasoning {
 
-// The weights were fixed from first principles before the scorer was run on any trial, and are
-// not fitted to the worlds' trials: distributional similarity (GloVe) carries most of the signal
-// of "found near"; WordNet's taxonomy (Wu-Palmer) adds "same kind of thing" (tools near tools);
-// gloss overlap adds function words shared by definitions ("water", "garden").
+// The kinds of evidence that two labels belong together, each in about [0, 1].
+struct RelatednessParts {
+  double embedding = 0;   // cosine of the GloVe vectors (head noun and modifiers)
+  double taxonomy = 0;    // Wu-Palmer: the same kind of thing (tools near tools)
+  double gloss = 0;       // shared words of the definitions and their hypernyms
+  double lexical = 0;     // shared words of the labels ("compost bin" / "compost fork")
+  double definition = 0;  // one named in the other's definition ("nail: ... hammered into")
+  double part = 0;        // WordNet meronymy: one is a part or member of the other, or both of one
+};
+
+// The defaults are what `losae-tune-offline` chose on the development set
+// (services/reasoning/testing/dev_pairs.json, 123 pairs on six farms), never on the worlds'
+// trials: top-1 67/123 and top-3 87/123 there (leave-one-farm-out 0.51 and 0.67), against 42 and
+// 70 for the previous hand-set weights. Wu-Palmer, gloss overlap, meronymy and the hubness
+// correction earned little or nothing once shared words and definitions were counted.
 struct OfflineScorerConfig {
-  double embedding_weight = 0.55;
-  double taxonomy_weight = 0.30;
-  double gloss_weight = 0.15;
+  double embedding_weight = 0.55;  // the unit of scale; the tuner does not vary it
+  double taxonomy_weight = 0.15;
+  double gloss_weight = 0;
+  double lexical_weight = 1.2;
+  double definition_weight = 0.9;
+  double part_weight = 0;
+  // Context: a label remembered in a place (a waypoint's objects) gains this times the best
+  // relatedness found in that place, so a target is scored against a neighbourhood with a
+  // purpose (a workshop), not against one object alone.
+  double place_weight = 0.25;
   // A label's vector: this much weight on the head noun, the rest shared by its modifiers.
   double head_weight = 0.65;
-  // probability ∝ exp(relatedness / temperature).
-  double temperature = 0.1;
+  // probability ∝ exp(relatedness / temperature); the tuner picks it for the highest mean
+  // log-probability of the near labels.
+  double temperature = 0.2;
   // Hubness correction (CSLS, Conneau et al. 2018): a seen label related to everything (a
   // "shovel" on a farm) is discounted by this times its mean relatedness to its k nearest other
-  // seen labels. 0 turns it off; 0.5 and k = 10 are CSLS's published constants. It is on because
-  // it raised top-3 on the development set (services/reasoning/testing/dev_relations.json, 15 →
-  // 18 of 24), the only data settings are chosen on; see tools/bench.sh reasoning.
-  double hubness_weight = 0.5;
+  // seen labels. 0 turns it off (the tuner's choice; 0.5 and k = 10 are CSLS's constants).
+  double hubness_weight = 0;
   int hubness_neighbours = 10;
 
   absl::Status Validate() const;
 };
 
+// Relatedness of two labels from their parts, as weighted by `config`.
+double CombineParts(const RelatednessParts& parts, const OfflineScorerConfig& config);
+
+// The scores (relatedness / temperature, before normalisation) of n seen labels for one target,
+// from the parts of (target, label i), of (label i, label j) (n × n, the diagonal unused), and
+// the places: groups of label indices remembered together. Pure, so the tuner can try many
+// configurations on parts computed once.
+std::vector<double> CombinedScores(const std::vector<RelatednessParts>& to_target,
+                                   const std::vector<std::vector<RelatednessParts>>& between,
+                                   const std::vector<std::vector<int>>& places,
+                                   const OfflineScorerConfig& config);
+
 class OfflineScorer final : public Scorer {
  public:
   // Either may be null: the scorer then uses what it has (WordNet alone, or vectors alone).
-  OfflineScorer(std::shared_ptr<const Embeddings> embeddings, std::shared_ptr<const WordNet> wordnet,
-                OfflineScorerConfig config = {});
-  static absl::StatusOr<std::unique_ptr<OfflineScorer>> Load(
-      const std::string& embeddings_path, const std::string& wordnet_dir,
-      OfflineScorerConfig config = {});
+  OfflineScorer(std::shared_ptr<const Embeddings> embeddings,
+                std::shared_ptr<const WordNet> wordnet, OfflineScorerConfig config = {});
+  static absl::StatusOr<std::unique_ptr<OfflineScorer>> Load(const std::string& embeddings_path,
+                                                             const std::string& wordnet_dir,
+                                                             OfflineScorerConfig config = {});
 
   absl::string_view name() const override { return "offline"; }
   std::string model() const override { return "glove-6b-100d+wordnet-3.0"; }
   absl::StatusOr<ScoreResult> ScoreObjects(absl::string_view target,
                                            const std::vector<std::string>& labels,
                                            absl::Time deadline) override;
+  absl::StatusOr<ScoreResult> ScoreObjectsInPlaces(
+      absl::string_view target, const std::vector<std::string>& labels,
+      const std::vector<std::vector<std::string>>& places, absl::Time deadline) override;
   absl::StatusOr<ScoreResult> ScoreRooms(absl::string_view target,
                                          const std::vector<std::string>& rooms,
                                          absl::Time deadline) override;
@@ -60,8 +92,9 @@ class OfflineScorer final : public Scorer {
                                               const std::vector<std::string>& labels,
                                               absl::Time deadline) override;
 
-  // Relatedness in about [-0.5, 1]; exposed for tests and the evaluation report.
+  // Relatedness in about [-0.5, 1.5]; exposed for tests, the fake LLM and the evaluation report.
   double Relatedness(absl::string_view a, absl::string_view b) const;
+  RelatednessParts Parts(absl::string_view a, absl::string_view b) const;
   // Cosine of the two labels' vectors.
   double EmbeddingSimilarity(absl::string_view a, absl::string_view b) const;
   // A label's vector (head noun and modifiers); empty when no word is known.
@@ -69,18 +102,22 @@ class OfflineScorer final : public Scorer {
 
  private:
   std::vector<uint32_t> LabelSenses(absl::string_view label) const;
-  std::vector<std::string> GlossWords(const std::vector<uint32_t>& senses) const;
 
   // What a label contributes to every comparison, computed once per label and kept.
   struct Features {
     std::vector<float> vector;
+    std::vector<uint32_t> senses;                 // its first senses
     std::vector<WordNet::AncestorMap> ancestors;  // of its first senses
-    std::vector<std::string> gloss;               // sorted, stemmed content words
+    std::vector<std::string> gloss;               // sorted stems: definition, synonyms, hypernyms
+    std::vector<std::string> definition;          // sorted stems of its definitions alone
+    std::vector<std::string> words;               // stems of the label's own words
+    std::vector<uint32_t> wholes_and_parts;       // sorted: meronyms and holonyms of its senses
   };
   std::shared_ptr<const Features> FeaturesOf(absl::string_view label) const;
-  double Relatedness(const Features& a, const Features& b) const;
+  RelatednessParts Parts(const Features& a, const Features& b) const;
   absl::StatusOr<ScoreResult> Distribution(absl::string_view target,
-                                           const std::vector<std::string>& labels) const;
+                                           const std::vector<std::string>& labels,
+                                           const std::vector<std::vector<int>>& places) const;
 
   std::shared_ptr<const Embeddings> embeddings_;
   std::shared_ptr<const WordNet> wordnet_;

@@ -18,6 +18,11 @@ absl::StatusOr<std::vector<std::string>> ValidateQuery(absl::string_view target,
                                                        const std::vector<std::string>& labels,
                                                        absl::string_view field);
 
+inline constexpr size_t kMaxPlacesPerRequest = 1000;
+
+// Places (groups of labels) are bounded in number and size, and their labels valid.
+absl::Status ValidatePlaces(const std::vector<std::vector<std::string>>& places);
+
 }  // namespace losae::reasoning
 
 #endif  // LOSAE_SERVICES_REASONING_CORE_REQUEST_VALIDATION_H_

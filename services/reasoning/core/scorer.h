@@ -56,6 +56,14 @@ class Scorer {
   virtual absl::StatusOr<ScoreResult> ScoreObjects(absl::string_view target,
                                                    const std::vector<std::string>& labels,
                                                    absl::Time deadline) = 0;
+  // The same with context: `places` are groups of the labels remembered together (a waypoint's
+  // objects). Backends that cannot use it (the LLM's paper prompts) ignore it.
+  virtual absl::StatusOr<ScoreResult> ScoreObjectsInPlaces(
+      absl::string_view target, const std::vector<std::string>& labels,
+      const std::vector<std::vector<std::string>>& places, absl::Time deadline) {
+    (void)places;
+    return ScoreObjects(target, labels, deadline);
+  }
   virtual absl::StatusOr<ScoreResult> ScoreRooms(absl::string_view target,
                                                  const std::vector<std::string>& rooms,
                                                  absl::Time deadline) = 0;

@@ -65,8 +65,13 @@ grpc::Status ReasoningServiceImpl::ScoreObjects(grpc::ServerContext* context,
   absl::StatusOr<Query> query = Prepare(*context, request->target_label(),
                                         request->seen_labels(), "seen_labels", request->backend());
   if (!query.ok()) return runtime::ToGrpcStatus(query.status());
-  absl::StatusOr<ScoreResult> result =
-      query->scorer->ScoreObjects(request->target_label(), query->labels, query->deadline);
+  std::vector<std::vector<std::string>> places;
+  for (const v1::LabelGroup& place : request->places()) places.push_back(Labels(place.labels()));
+  if (absl::Status status = ValidatePlaces(places); !status.ok()) {
+    return runtime::ToGrpcStatus(status);
+  }
+  absl::StatusOr<ScoreResult> result = query->scorer->ScoreObjectsInPlaces(
+      request->target_label(), query->labels, places, query->deadline);
   if (!result.ok()) return runtime::ToGrpcStatus(result.status());
   FillScores(*result, response->mutable_scores());
   SetProvenance(*result, response);

@@ -1,2 +1,7 @@
 losae_executable(NAME losae-embeddings-convert SOURCES convert_embeddings.cc
                  DEPS losae::reasoning_core losae::config nlohmann_json::nlohmann_json)
+losae_library(NAME reasoning_dev_set SOURCES dev_set.cc
+              DEPS losae::reasoning_core PRIVATE_DEPS nlohmann_json::nlohmann_json)
+losae_executable(NAME losae-tune-offline SOURCES tune_offline.cc
+                 DEPS losae::reasoning_dev_set losae::reasoning_core losae::config)
+target_compile_definitions(losae-tune-offline PRIVATE LOSAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
