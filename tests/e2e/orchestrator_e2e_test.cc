@@ -461,6 +461,36 @@ TEST_F(StackTest, H_BadTargetsAreInvalid) {
             grpc::StatusCode::NOT_FOUND);
 }
 
+TEST_F(StackTest, H1_TargetsResolveToWhatTheDetectorKnows) {
+  // "pail" is not a label of this farm's detector; WordNet's bucket is {bucket, pail}.
+  auto context = Context();
+  v1::ResolveTargetRequest resolve;
+  resolve.set_text("Pail ");
+  v1::ResolveTargetResponse resolved;
+  ASSERT_TRUE(stub_->ResolveTarget(context.get(), resolve, &resolved).ok());
+  EXPECT_EQ(resolved.resolved_label(), "bucket");
+  EXPECT_EQ(resolved.match(), v1::LABEL_MATCH_SYNONYM);
+  EXPECT_EQ(resolved.detector(), "aruco");
+
+  // A word the detector has no class for is refused at once, and the robot stays where it is.
+  const double odometer = Truth().odometer();
+  const absl::Time asked = absl::Now();
+  const Run unknown = Find(Quick("unobtainium"));
+  EXPECT_LT(absl::Now() - asked, absl::Seconds(1));
+  EXPECT_EQ(unknown.status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_THAT(unknown.status.error_message(), HasSubstr("knows no label matching \"unobtainium\""));
+  EXPECT_THAT(unknown.status.error_message(), HasSubstr("nearest: "));
+  EXPECT_TRUE(unknown.events.empty());
+  EXPECT_EQ(Truth().odometer(), odometer);
+
+  const Run pail = Find(Quick("Pail "));
+  ASSERT_TRUE(pail.status.ok()) << pail.status.error_message();
+  EXPECT_EQ(pail.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << pail.events.back().message();
+  EXPECT_EQ(pail.episode.request().target_label(), "bucket");
+  EXPECT_EQ(pail.episode.asked_target(), "Pail ");
+  EXPECT_THAT(pail.events.front().message(), HasSubstr("target bucket (asked: \"Pail \")"));
+}
+
 TEST_F(StackTest, I_WithoutReasoningTheSearchGoesOnDegraded) {
   reasoning_->process.Signal(SIGKILL);
   ASSERT_TRUE(reasoning_->process.WaitExit(absl::Seconds(10)).has_value());
@@ -623,6 +653,7 @@ TEST_F(StackTest, M_ChaosPlanningKilledMidEpisodeFailsWithTheReason) {
   ASSERT_NE(planning_, nullptr);
   Place("nails", 4.6, 0.7, 0.8, "b", 249);
   const Run next = Find(Quick("nails"));
+  ASSERT_TRUE(next.status.ok()) << next.status.error_message();
   EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
 }
 
@@ -644,6 +675,7 @@ TEST_F(StackTest, N_ChaosPerceptionKilledMidEpisodeFailsPerceptionUnavailable) {
   ASSERT_NE(perception_, nullptr);
   // The channel reconnects within seconds of perception's return: the next search finds.
   const Run next = Find(Quick("nails"));
+  ASSERT_TRUE(next.status.ok()) << next.status.error_message();
   EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
 }
 
@@ -677,6 +709,7 @@ TEST_F(StackTest, O_ChaosOrchestratorKilledMidEpisodeLeavesItInterruptedAndTheMe
   ASSERT_TRUE(stub_->ListObjects(after_context.get(), {}, &after).ok());
   EXPECT_EQ(after.objects_size(), before.objects_size());
   const Run next = Find(Quick("nails"));
+  ASSERT_TRUE(next.status.ok()) << next.status.error_message();
   EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
 }
 

@@ -254,6 +254,31 @@ TEST_F(ReasoningServiceTest, PlacesReachTheOfflineScorerAndAreValidated) {
   EXPECT_THAT(status.error_message(), HasSubstr("at most 1000"));
 }
 
+TEST_F(ReasoningServiceTest, ResolveLabelMatchesSynonymsAndSuggests) {
+  auto resolve = [&](const std::string& text, int max, v1::ResolveLabelResponse* out) {
+    v1::ResolveLabelRequest request;
+    request.set_text(text);
+    for (const char* l : {"wrench", "hammer", "watering can"}) request.add_known_labels(l);
+    request.set_max_suggestions(max);
+    grpc::ClientContext context;
+    context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+    return stub_->ResolveLabel(&context, request, out);
+  };
+  v1::ResolveLabelResponse spanner, unknown, bad;
+  ASSERT_TRUE(resolve("Spanner", 0, &spanner).ok());
+  EXPECT_EQ(spanner.resolved_label(), "wrench");
+  EXPECT_EQ(spanner.match(), v1::LABEL_MATCH_SYNONYM);
+  EXPECT_EQ(spanner.suggestions_size(), 2);  // the other two
+  ASSERT_TRUE(resolve("unobtainium", 1, &unknown).ok());
+  EXPECT_TRUE(unknown.resolved_label().empty());
+  EXPECT_EQ(unknown.match(), v1::LABEL_MATCH_UNSPECIFIED);
+  EXPECT_EQ(unknown.suggestions_size(), 1);
+  grpc::Status status = resolve("wrench", 21, &bad);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("max_suggestions"));
+  EXPECT_EQ(ChatRequests(), 0);  // resolution never asks the LLM
+}
+
 TEST_F(ReasoningServiceTest, RoomsAndSimilarityAnswer) {
   v1::ScoreRoomsRequest rooms;
   rooms.set_target_label("screwdriver");

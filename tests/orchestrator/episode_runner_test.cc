@@ -110,6 +110,9 @@ class FakeReasoning final : public ReasoningClient {
   absl::StatusOr<v1::SimilarityResponse> Similarity(const v1::SimilarityRequest&) override {
     return v1::SimilarityResponse();
   }
+  absl::StatusOr<v1::ResolveLabelResponse> ResolveLabel(const v1::ResolveLabelRequest&) override {
+    return absl::UnimplementedError("the runner resolves nothing");
+  }
   std::map<std::string, double> scores;
   bool down = false;
 };
@@ -169,6 +172,9 @@ class FakePerception final : public PerceptionClient {
     response.set_grasp_found(true);
     response.mutable_grasp()->set_pixel_x(1);
     return response;
+  }
+  absl::StatusOr<v1::ListLabelsResponse> ListLabels() override {
+    return absl::UnimplementedError("the runner lists no labels");
   }
   bool down = false;  // every Detect fails, as with the service killed
   std::string target_waypoint;

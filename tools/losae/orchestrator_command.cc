@@ -60,8 +60,10 @@ std::unique_ptr<v1::SearchOrchestrator::Stub> Orchestrator(const ChannelPtr& cha
 
 void PrintSummary(const v1::Episode& e) {
   std::printf("episode     %s\n", e.id().c_str());
-  std::printf("target      %s (method %s%s)\n", e.request().target_label().c_str(),
-              e.request().method().c_str(), e.request().replan() ? ", replan" : "");
+  std::printf(
+      "target      %s%s (method %s%s)\n", e.request().target_label().c_str(),
+      e.asked_target().empty() ? "" : absl::StrCat(" (asked: \"", e.asked_target(), "\")").c_str(),
+      e.request().method().c_str(), e.request().replan() ? ", replan" : "");
   std::printf("outcome     %s%s%s\n", StateName(e.state()).c_str(),
               e.failure_reason().empty() ? "" : ": ", e.failure_reason().c_str());
   if (e.degraded()) std::printf("degraded    %s\n", e.degraded_reason().c_str());

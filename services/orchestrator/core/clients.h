@@ -25,6 +25,8 @@ class ReasoningClient {
       const v1::ScoreRoomsRequest& request) = 0;
   virtual absl::StatusOr<v1::SimilarityResponse> Similarity(
       const v1::SimilarityRequest& request) = 0;
+  virtual absl::StatusOr<v1::ResolveLabelResponse> ResolveLabel(
+      const v1::ResolveLabelRequest& request) = 0;
 };
 
 class PlanningClient {
@@ -40,6 +42,7 @@ class PerceptionClient {
   virtual absl::StatusOr<v1::DetectResponse> Detect(const v1::DetectRequest& request) = 0;
   virtual absl::StatusOr<v1::SegmentAndGraspResponse> SegmentAndGrasp(
       const v1::SegmentAndGraspRequest& request) = 0;
+  virtual absl::StatusOr<v1::ListLabelsResponse> ListLabels() = 0;
 };
 
 struct ClientConfig {

@@ -129,8 +129,13 @@ EpisodeRunner::Step EpisodeRunner::Reason() {
   for (const MemoryObject& o : objects) {
     if (instances_of[o.label]++ == 0) labels.push_back(o.label);
   }
-  Emit(v1::EPISODE_STATE_REASONING, absl::StrCat("asking where a ", target, " would be, among ",
-                                                 labels.size(), " kinds of remembered objects"));
+  const std::string asked =
+      episode_.asked_target().empty()
+          ? ""
+          : absl::StrCat("target ", target, " (asked: \"", episode_.asked_target(), "\"); ");
+  Emit(v1::EPISODE_STATE_REASONING,
+       absl::StrCat(asked, "asking where a ", target, " would be, among ", labels.size(),
+                    " kinds of remembered objects"));
   v1::ScoreObjectsRequest request;
   request.set_target_label(target);
   for (const std::string& l : labels) request.add_seen_labels(l);

@@ -56,6 +56,11 @@ class GrpcReasoning final : public ReasoningClient {
         config_, "reasoning.Similarity", r,
         [&](auto* c, const auto& q, auto* a) { return stub_->Similarity(c, q, a); });
   }
+  absl::StatusOr<v1::ResolveLabelResponse> ResolveLabel(const v1::ResolveLabelRequest& r) override {
+    return Call<v1::ResolveLabelResponse>(
+        config_, "reasoning.ResolveLabel", r,
+        [&](auto* c, const auto& q, auto* a) { return stub_->ResolveLabel(c, q, a); });
+  }
 
  private:
   ClientConfig config_;
@@ -91,6 +96,11 @@ class GrpcPerception final : public PerceptionClient {
     return Call<v1::SegmentAndGraspResponse>(
         config_, "perception.SegmentAndGrasp", r,
         [&](auto* c, const auto& q, auto* a) { return stub_->SegmentAndGrasp(c, q, a); });
+  }
+  absl::StatusOr<v1::ListLabelsResponse> ListLabels() override {
+    return Call<v1::ListLabelsResponse>(
+        config_, "perception.ListLabels", v1::ListLabelsRequest(),
+        [&](auto* c, const auto& q, auto* a) { return stub_->ListLabels(c, q, a); });
   }
 
  private:

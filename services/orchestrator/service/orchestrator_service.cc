@@ -12,6 +12,7 @@
 #include "common/logging/log.h"
 #include "common/runtime/grpc_status.h"
 #include "google/protobuf/util/time_util.h"
+#include "services/orchestrator/core/target_resolution.h"
 #include "services/planning/core/planner.h"
 #include "services/reasoning/core/label_text.h"
 
@@ -98,6 +99,7 @@ OrchestratorServiceImpl::OrchestratorServiceImpl(OrchestratorDeps deps, Orchestr
                                                  prometheus::Registry& registry)
     : deps_(std::move(deps)),
       config_(std::move(config)),
+      resolver_(deps_.reasoning.get(), deps_.perception.get()),
       episodes_(prometheus::BuildCounter()
                     .Name("losae_episodes_total")
                     .Help("FindObject episodes by method and outcome")
@@ -264,6 +266,12 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
     return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
                         "the object memory is empty: explore first (Explore, or `losae explore`)");
   }
+  // Before the robot moves: a target the detector cannot recognise would walk the whole farm.
+  absl::StatusOr<v1::ResolveTargetResponse> resolution = resolver_.Resolve(request->target_label());
+  if (!resolution.ok()) return ToGrpcStatus(resolution.status());
+  if (resolution->resolved_label().empty()) {
+    return ToGrpcStatus(UnknownTargetError(request->target_label(), *resolution));
+  }
   auto active = std::make_shared<Active>();
   RobotSession* robot = nullptr;
   {
@@ -284,6 +292,11 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
     v1::Episode episode;
     episode.set_id(NewEpisodeId());
     *episode.mutable_request() = *request;
+    if (resolution->resolved_label() != request->target_label()) {
+      episode.set_asked_target(request->target_label());
+      episode.mutable_request()->set_target_label(resolution->resolved_label());
+    }
+    episode.set_target_match(resolution->match());
     if (episode.request().method().empty())
       episode.mutable_request()->set_method(planning::kDefaultObjective);
     *episode.mutable_started() = TimeUtil::GetCurrentTime();
@@ -292,7 +305,7 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
     if (absl::Status s = deps_.store->Save(episode); !s.ok()) return ToGrpcStatus(s);
     active_ = active;
     log::Info("episode started", {{"episode", episode.id()},
-                                  {"target", request->target_label()},
+                                  {"target", episode.request().target_label()},
                                   {"method", episode.request().method()}});
     active->thread = std::thread([this, active, robot, episode] {
       EpisodeRunner runner(
@@ -317,6 +330,21 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
     });
   }
   return Follow(context, active, writer);
+}
+
+grpc::Status OrchestratorServiceImpl::ResolveTarget(grpc::ServerContext* context,
+                                                    const v1::ResolveTargetRequest* request,
+                                                    v1::ResolveTargetResponse* response) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
+  if (request->max_suggestions() < 0 || request->max_suggestions() > 20) {
+    return ToGrpcStatus(absl::InvalidArgumentError(
+        absl::StrCat("max_suggestions must be within 0..20, got ", request->max_suggestions())));
+  }
+  absl::StatusOr<v1::ResolveTargetResponse> resolution = resolver_.Resolve(
+      request->text(), request->max_suggestions() == 0 ? 3 : request->max_suggestions());
+  if (!resolution.ok()) return ToGrpcStatus(resolution.status());
+  *response = *std::move(resolution);
+  return grpc::Status::OK;
 }
 
 grpc::Status OrchestratorServiceImpl::Follow(grpc::ServerContext* context,

@@ -25,6 +25,7 @@
 #include "services/orchestrator/core/explorer.h"
 #include "services/orchestrator/core/object_memory.h"
 #include "services/orchestrator/core/robot_session.h"
+#include "services/orchestrator/core/target_resolution.h"
 
 namespace losae::orchestrator {
 
@@ -68,6 +69,8 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
                             v1::ListEpisodesResponse* response) override;
   grpc::Status CancelEpisode(grpc::ServerContext* context, const v1::CancelEpisodeRequest* request,
                              v1::CancelEpisodeResponse* response) override;
+  grpc::Status ResolveTarget(grpc::ServerContext* context, const v1::ResolveTargetRequest* request,
+                             v1::ResolveTargetResponse* response) override;
   grpc::Status ListObjects(grpc::ServerContext* context, const v1::ListObjectsRequest* request,
                            v1::ListObjectsResponse* response) override;
   grpc::Status ForgetObjects(grpc::ServerContext* context, const v1::ForgetObjectsRequest* request,
@@ -96,6 +99,7 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
 
   OrchestratorDeps deps_;
   OrchestratorConfig config_;
+  TargetResolver resolver_;
   std::mutex mu_;  // guards robot_, active_, exploring_
   std::unique_ptr<RobotSession> robot_;
   std::shared_ptr<Active> active_;

@@ -99,6 +99,7 @@ class OfflineScorer final : public Scorer {
   double EmbeddingSimilarity(absl::string_view a, absl::string_view b) const;
   // A label's vector (head noun and modifiers); empty when no word is known.
   std::vector<float> LabelVector(absl::string_view label) const;
+  const std::shared_ptr<const WordNet>& wordnet() const { return wordnet_; }
 
  private:
   std::vector<uint32_t> LabelSenses(absl::string_view label) const;

@@ -19,8 +19,8 @@ constexpr const char* kBackends[] = {"offline", "openai", "cache"};
 
 absl::Status ReasoningConfig::Validate() const {
   if (!backend.empty() && backend != "offline" && backend != "openai" && backend != "cache") {
-    return absl::InvalidArgumentError(absl::StrCat("unknown backend \"", backend,
-                                                   "\" (expected offline, openai or cache)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("unknown backend \"", backend, "\" (expected offline, openai or cache)"));
   }
   if (on_llm_failure != "fallback" && on_llm_failure != "fail") {
     return absl::InvalidArgumentError("on_llm_failure must be fallback or fail");
@@ -63,8 +63,7 @@ absl::StatusOr<Scorer*> ScorerSet::Get(absl::string_view name) const {
                           : " (start the service with --llm_base_url or OPENAI_API_KEY)"));
     }
   }
-  return absl::InvalidArgumentError(absl::StrCat("unknown backend \"", name,
-                                                 "\" (expected one of ",
+  return absl::InvalidArgumentError(absl::StrCat("unknown backend \"", name, "\" (expected one of ",
                                                  absl::StrJoin(names(), ", "), ")"));
 }
 
@@ -82,8 +81,9 @@ absl::StatusOr<ScorerSet> BuildScorers(const ReasoningConfig& config, LlmObserve
       config.embeddings_path.empty() ? DefaultEmbeddingsPath() : config.embeddings_path,
       config.wordnet_dir);
   if (!offline.ok()) return offline.status();
-  std::shared_ptr<Scorer> offline_scorer(*std::move(offline));
+  std::shared_ptr<OfflineScorer> offline_scorer(*std::move(offline));
   set.scorers_["offline"] = offline_scorer;
+  set.resolver_ = std::make_shared<LabelResolver>(offline_scorer->wordnet(), offline_scorer);
 
   std::shared_ptr<ScoreCache> cache;
   if (!config.cache_path.empty()) {
@@ -116,7 +116,7 @@ absl::StatusOr<ScorerSet> BuildScorers(const ReasoningConfig& config, LlmObserve
     set.scorers_["cache"] =
         std::make_shared<CachingScorer>(recorded, cache, openai.TemplateHash(), true, observer);
   }
-  set.default_ = !config.backend.empty() ? config.backend
+  set.default_ = !config.backend.empty()   ? config.backend
                  : config.llm_configured() ? "openai"
                                            : "offline";
   if (set.scorers_.count(set.default_) == 0) {

@@ -11,6 +11,7 @@
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "services/reasoning/core/http.h"
+#include "services/reasoning/core/label_resolver.h"
 #include "services/reasoning/core/llm_observer.h"
 #include "services/reasoning/core/openai_scorer.h"
 #include "services/reasoning/core/retry.h"
@@ -51,12 +52,14 @@ class ScorerSet {
   absl::StatusOr<Scorer*> Get(absl::string_view name) const;
   const std::string& default_backend() const { return default_; }
   std::vector<std::string> names() const;
+  const LabelResolver& resolver() const { return *resolver_; }
 
  private:
   friend absl::StatusOr<ScorerSet> BuildScorers(const ReasoningConfig&, LlmObserver*,
                                                 std::shared_ptr<HttpTransport>);
   std::map<std::string, std::shared_ptr<Scorer>, std::less<>> scorers_;
   std::string default_;
+  std::shared_ptr<const LabelResolver> resolver_;
 };
 
 // `transport` replaces libcurl (tests); retries and the breaker are wrapped around it either way.

@@ -66,13 +66,16 @@ WordNet::~WordNet() {
 }
 
 std::vector<uint32_t> WordNet::Senses(absl::string_view lemma) const {
-  std::string key(lemma);
-  auto found = index_.find(key);
-  if (found != index_.end()) return found->second;
+  auto found = index_.find(BaseForm(lemma));
+  return found == index_.end() ? std::vector<uint32_t>{} : found->second;
+}
+
+std::string WordNet::BaseForm(absl::string_view form) const {
+  std::string key(form);
+  if (index_.count(key) > 0) return key;
   auto exception = exceptions_.find(key);
-  if (exception != exceptions_.end()) {
-    found = index_.find(exception->second);
-    if (found != index_.end()) return found->second;
+  if (exception != exceptions_.end() && index_.count(exception->second) > 0) {
+    return exception->second;
   }
   // Regular plurals, the detachment rules of WordNet's morphy for nouns.
   for (auto [suffix, replacement] : {std::pair<const char*, const char*>{"ies", "y"},
@@ -84,11 +87,11 @@ std::vector<uint32_t> WordNet::Senses(absl::string_view lemma) const {
                                      {"s", ""}}) {
     const absl::string_view s(suffix);
     if (key.size() > s.size() + 1 && absl::string_view(key).substr(key.size() - s.size()) == s) {
-      found = index_.find(absl::StrCat(key.substr(0, key.size() - s.size()), replacement));
-      if (found != index_.end()) return found->second;
+      std::string base = absl::StrCat(key.substr(0, key.size() - s.size()), replacement);
+      if (index_.count(base) > 0) return base;
     }
   }
-  return {};
+  return key;
 }
 
 Synset WordNet::Read(uint32_t offset) const {

@@ -25,13 +25,17 @@ struct Synset {
 
 class WordNet {
  public:
-  static absl::StatusOr<std::unique_ptr<WordNet>> Open(const std::string& dir = "/usr/share/wordnet");
+  static absl::StatusOr<std::unique_ptr<WordNet>> Open(
+      const std::string& dir = "/usr/share/wordnet");
   ~WordNet();
   WordNet(const WordNet&) = delete;
   WordNet& operator=(const WordNet&) = delete;
 
   // Noun senses, most frequent first, of a lemma ("water_tap"), trying plural → singular forms.
   std::vector<uint32_t> Senses(absl::string_view lemma) const;
+  // The lemma Senses() found for a word form ("boxes" → "box", "feet" → "foot"); the form itself
+  // when WordNet has no noun for it.
+  std::string BaseForm(absl::string_view form) const;
   Synset Read(uint32_t offset) const;
 
   // Ancestors of a synset through hypernyms, with their distance from it (itself at 0).

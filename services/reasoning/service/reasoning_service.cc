@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "common/logging/log.h"
 #include "common/runtime/grpc_status.h"
@@ -15,7 +16,8 @@ std::vector<std::string> Labels(const google::protobuf::RepeatedPtrField<std::st
   return std::vector<std::string>(labels.begin(), labels.end());
 }
 
-void FillScores(const ScoreResult& result, google::protobuf::RepeatedPtrField<v1::ScoredObject>* out) {
+void FillScores(const ScoreResult& result,
+                google::protobuf::RepeatedPtrField<v1::ScoredObject>* out) {
   for (const LabelScore& s : result.scores) {
     v1::ScoredObject* score = out->Add();
     score->set_label(s.label);
@@ -62,8 +64,8 @@ absl::Time ReasoningServiceImpl::Deadline(const grpc::ServerContext& context) co
 grpc::Status ReasoningServiceImpl::ScoreObjects(grpc::ServerContext* context,
                                                 const v1::ScoreObjectsRequest* request,
                                                 v1::ScoreObjectsResponse* response) {
-  absl::StatusOr<Query> query = Prepare(*context, request->target_label(),
-                                        request->seen_labels(), "seen_labels", request->backend());
+  absl::StatusOr<Query> query = Prepare(*context, request->target_label(), request->seen_labels(),
+                                        "seen_labels", request->backend());
   if (!query.ok()) return runtime::ToGrpcStatus(query.status());
   std::vector<std::vector<std::string>> places;
   for (const v1::LabelGroup& place : request->places()) places.push_back(Labels(place.labels()));
@@ -76,8 +78,8 @@ grpc::Status ReasoningServiceImpl::ScoreObjects(grpc::ServerContext* context,
   FillScores(*result, response->mutable_scores());
   SetProvenance(*result, response);
   if (result->degraded) {
-    log::Warning("degraded answer", {{"backend", result->backend},
-                                     {"reason", result->degraded_reason}});
+    log::Warning("degraded answer",
+                 {{"backend", result->backend}, {"reason", result->degraded_reason}});
   }
   return grpc::Status::OK;
 }
@@ -106,8 +108,8 @@ grpc::Status ReasoningServiceImpl::ScoreRooms(grpc::ServerContext* context,
 grpc::Status ReasoningServiceImpl::Similarity(grpc::ServerContext* context,
                                               const v1::SimilarityRequest* request,
                                               v1::SimilarityResponse* response) {
-  absl::StatusOr<Query> query = Prepare(*context, request->target_label(), request->labels(),
-                                        "labels", request->backend());
+  absl::StatusOr<Query> query =
+      Prepare(*context, request->target_label(), request->labels(), "labels", request->backend());
   if (!query.ok()) return runtime::ToGrpcStatus(query.status());
   absl::StatusOr<SimilarityResult> result =
       query->scorer->Similarity(request->target_label(), query->labels, query->deadline);
@@ -118,6 +120,40 @@ grpc::Status ReasoningServiceImpl::Similarity(grpc::ServerContext* context,
     out->set_similarity(s.similarity);
   }
   SetProvenance(*result, response);
+  return grpc::Status::OK;
+}
+
+}  // namespace losae::reasoning
+
+namespace losae::reasoning {
+
+grpc::Status ReasoningServiceImpl::ResolveLabel(grpc::ServerContext*,
+                                                const v1::ResolveLabelRequest* request,
+                                                v1::ResolveLabelResponse* response) {
+  if (request->max_suggestions() < 0 || request->max_suggestions() > 20) {
+    return runtime::ToGrpcStatus(absl::InvalidArgumentError(
+        absl::StrCat("max_suggestions must be within 0..20, got ", request->max_suggestions())));
+  }
+  const size_t suggestions = request->max_suggestions() == 0 ? 3 : request->max_suggestions();
+  absl::StatusOr<LabelResolution> resolution =
+      scorers_.resolver().Resolve(request->text(), Labels(request->known_labels()), suggestions);
+  if (!resolution.ok()) return runtime::ToGrpcStatus(resolution.status());
+  response->set_resolved_label(resolution->resolved);
+  switch (resolution->match) {
+    case LabelMatch::kExact:
+      response->set_match(v1::LABEL_MATCH_EXACT);
+      break;
+    case LabelMatch::kNormalized:
+      response->set_match(v1::LABEL_MATCH_NORMALIZED);
+      break;
+    case LabelMatch::kSynonym:
+      response->set_match(v1::LABEL_MATCH_SYNONYM);
+      break;
+    case LabelMatch::kNone:
+      response->set_match(v1::LABEL_MATCH_UNSPECIFIED);
+      break;
+  }
+  for (const std::string& s : resolution->suggestions) response->add_suggestions(s);
   return grpc::Status::OK;
 }
 

@@ -19,6 +19,8 @@ class ReasoningServiceImpl final : public v1::ReasoningService::Service {
                           v1::ScoreRoomsResponse* response) override;
   grpc::Status Similarity(grpc::ServerContext* context, const v1::SimilarityRequest* request,
                           v1::SimilarityResponse* response) override;
+  grpc::Status ResolveLabel(grpc::ServerContext* context, const v1::ResolveLabelRequest* request,
+                            v1::ResolveLabelResponse* response) override;
 
  private:
   // A validated request: its backend, its distinct labels, and the time it must end by.
