@@ -32,6 +32,12 @@ int main(int argc, char** argv) {
   flags.AddInt("llm_max_in_flight", &config.openai.max_in_flight,
                "concurrent LLM requests per query");
   flags.AddInt("llm_max_tokens", &config.openai.max_tokens, "completion-token cap");
+  flags.AddString("llm_prompt_mode", &config.openai.prompt_mode,
+                  "choice (one request per search: numbered options, read from top_logprobs) | "
+                  "per_object (the paper's prompts, one request per seen label)");
+  flags.AddInt("llm_choice_batch_size", &config.openai.choice_batch_size,
+               "options per choice request, 2..19 (9 for models whose tokenizer splits numbers "
+               "into digits)");
   flags.AddInt("llm_max_attempts", &config.retry.max_attempts, "attempts per LLM request");
   flags.AddDuration("llm_request_timeout", &config.retry.per_request_timeout,
                     "timeout of one LLM request attempt");
@@ -66,12 +72,11 @@ int main(int argc, char** argv) {
     losae::log::Error("cannot start the reasoning backends", {{"error", scorers.status()}});
     return 1;
   }
-  losae::log::Info("reasoning backends ready",
-                   {{"default", scorers->default_backend()},
-                    {"llm", config.llm_configured()},
-                    {"model", config.openai.model},
-                    {"api_key_set", !config.openai.api_key.empty()},
-                    {"cache", config.cache_path}});
+  losae::log::Info("reasoning backends ready", {{"default", scorers->default_backend()},
+                                                {"llm", config.llm_configured()},
+                                                {"model", config.openai.model},
+                                                {"api_key_set", !config.openai.api_key.empty()},
+                                                {"cache", config.cache_path}});
   losae::reasoning::ReasoningServiceImpl service(*std::move(scorers), config.default_deadline);
   return losae::runtime::RunServer(
       options, {losae::runtime::ServiceOf<losae::v1::ReasoningService>(&service)});

@@ -88,6 +88,9 @@ class ReasoningServiceTest : public ::testing::Test {
 };
 
 TEST_F(ReasoningServiceTest, ScoresWithTheLlmAndCachesAcrossRestarts) {
+  // The paper's prompts: one request per distinct label.
+  StartReasoning(absl::StrCat("http://127.0.0.1:", fake_port_, "/v1"),
+                 {"--llm_prompt_mode=per_object"});
   v1::ScoreObjectsResponse response;
   ASSERT_TRUE(Score("nails", {"hammer", "water tap", "shovel", "hammer"}, &response).ok());
   EXPECT_EQ(response.backend_used(), "openai");
@@ -109,7 +112,8 @@ TEST_F(ReasoningServiceTest, ScoresWithTheLlmAndCachesAcrossRestarts) {
   for (const v1::ScoredObject& s : again.scores()) EXPECT_TRUE(s.cached());
   EXPECT_EQ(ChatRequests(), 3);
 
-  StartReasoning(absl::StrCat("http://127.0.0.1:", fake_port_, "/v1"));
+  StartReasoning(absl::StrCat("http://127.0.0.1:", fake_port_, "/v1"),
+                 {"--llm_prompt_mode=per_object"});
   v1::ScoreObjectsResponse after_restart;
   ASSERT_TRUE(Score("nails", {"hammer", "water tap", "shovel"}, &after_restart).ok());
   EXPECT_EQ(ChatRequests(), 3);
@@ -120,6 +124,64 @@ TEST_F(ReasoningServiceTest, ScoresWithTheLlmAndCachesAcrossRestarts) {
   v1::ScoreObjectsResponse replay;
   ASSERT_TRUE(Score("nails", {"hammer", "shovel"}, &replay, absl::Seconds(5), "cache").ok());
   EXPECT_EQ(replay.backend_used(), "cache");
+}
+
+TEST_F(ReasoningServiceTest, ChoiceModeAsksOnceForAFewLabelsAndTwiceForThirty) {
+  std::vector<std::string> thirty = {
+      "hammer",       "water tap",   "shovel",     "harvest bin",   "garden hose",
+      "toolbox",      "wheelbarrow", "seed tray",  "ladder",        "feed bag",
+      "sink",         "tractor",     "paint can",  "hay bale",      "egg basket",
+      "pitchfork",    "rake",        "fuel can",   "scale",         "workbench",
+      "compost bin",  "water pump",  "wash tub",   "chicken coop",  "apple tree",
+      "watering can", "farm cart",   "tool table", "potting bench", "cardboard box"};
+  v1::ScoreObjectsResponse few, many, again;
+  ASSERT_TRUE(Score("nails", {"hammer", "water tap", "shovel"}, &few).ok());
+  EXPECT_EQ(ChatRequests(), 1);
+  EXPECT_FALSE(few.degraded()) << few.degraded_reason();
+  ASSERT_EQ(few.scores_size(), 3);
+  EXPECT_GT(few.scores(0).probability(), few.scores(1).probability());  // hammer over water tap
+  EXPECT_EQ(few.scores(0).answer(), "hammer");  // the option the model named
+  ASSERT_TRUE(Score("nails", thirty, &many).ok());
+  EXPECT_EQ(ChatRequests(), 1 + 2);  // 19 options, then 11 more with the anchor
+  EXPECT_FALSE(many.degraded()) << many.degraded_reason();
+  double total = 0, best = 0;
+  std::string best_label;
+  for (const v1::ScoredObject& s : many.scores()) {
+    total += s.probability();
+    EXPECT_GT(s.probability(), 0) << s.label();
+    if (s.probability() > best) best = s.probability(), best_label = s.label();
+  }
+  EXPECT_NEAR(total, 1.0, 1e-9);
+  EXPECT_EQ(best_label, "hammer");
+  // Cached as a whole answer: the same set costs nothing, a different set asks again.
+  ASSERT_TRUE(Score("nails", thirty, &again).ok());
+  EXPECT_EQ(ChatRequests(), 3);
+  for (const v1::ScoredObject& s : again.scores()) EXPECT_TRUE(s.cached());
+  ASSERT_TRUE(Score("nails", {"hammer", "water tap"}, &again).ok());
+  EXPECT_EQ(ChatRequests(), 4);
+}
+
+TEST_F(ReasoningServiceTest, ARefusalIsNeitherAgreementNorAnOption) {
+  // Choice mode: an answer that is no option number fails that request (the offline scorer
+  // answers, degraded).
+  Control(R"({"fault": "refuse", "fault_count": 1})");
+  v1::ScoreObjectsResponse choice;
+  ASSERT_TRUE(Score("nails", {"hammer", "water tap"}, &choice).ok());
+  EXPECT_TRUE(choice.degraded());
+  EXPECT_THAT(choice.degraded_reason(), HasSubstr("is not an option number"));
+  // Per object: a confident refusal scores as confidence that the object is not the place.
+  StartReasoning(absl::StrCat("http://127.0.0.1:", fake_port_, "/v1"),
+                 {"--llm_prompt_mode=per_object", "--llm_max_in_flight=1"});
+  v1::ScoreObjectsResponse answered;
+  ASSERT_TRUE(Score("nails", {"hammer", "water tap"}, &answered).ok());
+  EXPECT_GT(answered.scores(0).probability(), 0.8);  // "hammer", confidently
+  Control(R"({"fault": "refuse", "fault_count": 1})");
+  v1::ScoreObjectsResponse per_object;
+  ASSERT_TRUE(Score("box of nails", {"hammer", "water tap"}, &per_object).ok());
+  // The first label asked (hammer, with one request in flight) was refused: scored as agreement it
+  // would be as confident as above; as a refusal it falls below the water tap.
+  EXPECT_EQ(per_object.scores(0).answer(), "I cannot determine that.");
+  EXPECT_LT(per_object.scores(0).probability(), per_object.scores(1).probability());
 }
 
 TEST_F(ReasoningServiceTest, A429IsRetriedAfterItsRetryAfter) {
@@ -168,6 +230,8 @@ TEST_F(ReasoningServiceTest, AHangEndsWithinTheDeadline) {
 }
 
 TEST_F(ReasoningServiceTest, TruncatedJsonAndMissingLogprobsArePerLabelErrors) {
+  StartReasoning(absl::StrCat("http://127.0.0.1:", fake_port_, "/v1"),
+                 {"--llm_prompt_mode=per_object"});
   for (const char* fault : {"truncated", "no_logprobs", "empty_logprobs"}) {
     Control(absl::StrCat(R"({"fault": ")", fault, R"(", "fault_count": 1})"));
     v1::ScoreObjectsResponse response;
@@ -180,17 +244,22 @@ TEST_F(ReasoningServiceTest, TruncatedJsonAndMissingLogprobsArePerLabelErrors) {
   Control(R"({"fault": "no_logprobs", "fault_count": 1})");
   v1::ScoreObjectsResponse mixed;
   ASSERT_TRUE(Score("harvest knife", {"harvest bin", "scale"}, &mixed).ok());
-  EXPECT_FALSE(mixed.degraded());
+  // No silent zero: the failed label takes the offline scorer's probability, and says so.
+  EXPECT_TRUE(mixed.degraded());
+  EXPECT_THAT(mixed.degraded_reason(), HasSubstr("failed for 1 of 2 labels"));
+  EXPECT_THAT(mixed.degraded_reason(), HasSubstr("offline scorer's"));
   int errors = 0;
+  double total = 0;
   for (const v1::ScoredObject& s : mixed.scores()) {
+    total += s.probability();
+    EXPECT_GT(s.probability(), 0) << s.label();
     if (!s.error().empty()) {
       ++errors;
       EXPECT_THAT(s.error(), HasSubstr("no logprobs"));
-      EXPECT_EQ(s.probability(), 0);
-    } else {
-      EXPECT_DOUBLE_EQ(s.probability(), 1.0);
+      EXPECT_THAT(mixed.degraded_reason(), HasSubstr(s.label()));
     }
   }
+  EXPECT_NEAR(total, 1.0, 1e-9);
   EXPECT_EQ(errors, 1);
 }
 

@@ -236,6 +236,33 @@ TEST(CircuitBreakerTest, OpensAfterConsecutiveFailuresAndProbesLater) {
   EXPECT_FALSE(breaker.open());
 }
 
+TEST(CircuitBreakerTest, TheCallersDeadlineIsNotTheEndpointsFault) {
+  auto mock = std::make_shared<MockTransport>();
+  CircuitBreakerConfig config;
+  config.failure_threshold = 2;
+  CircuitBreakerTransport breaker(mock, config);
+  // A caller with 1 ms to spare: its deadline runs out, again and again.
+  EXPECT_CALL(*mock, Post(_)).Times(4).WillRepeatedly([](const HttpRequest& r) {
+    absl::SleepFor(std::max(absl::ZeroDuration(), r.deadline - absl::Now()));
+    return absl::StatusOr<HttpResponse>(absl::DeadlineExceededError("timed out"));
+  });
+  HttpRequest hurried;
+  for (int i = 0; i < 4; ++i) {
+    hurried.deadline = absl::Now() + absl::Milliseconds(1);
+    EXPECT_FALSE(breaker.Post(hurried).ok());
+  }
+  EXPECT_FALSE(breaker.open());
+  // The endpoint's own timeout, well before the caller's deadline, is a failure.
+  EXPECT_CALL(*mock, Post(_))
+      .Times(2)
+      .WillRepeatedly(
+          Return(absl::StatusOr<HttpResponse>(absl::DeadlineExceededError("request timeout"))));
+  HttpRequest patient;
+  patient.deadline = absl::Now() + absl::Minutes(1);
+  for (int i = 0; i < 2; ++i) EXPECT_FALSE(breaker.Post(patient).ok());
+  EXPECT_TRUE(breaker.open());
+}
+
 class FakeScorer : public Scorer {
  public:
   absl::string_view name() const override { return "openai"; }

@@ -1,8 +1,9 @@
 // losae-fake-llm: an OpenAI-compatible test server (/v1/chat/completions, /v1/embeddings) whose
 // answers are well-formed, deterministic and sensible — log-probabilities derived from the offline
 // scorer — with injectable faults: latency, 429 with Retry-After, 500, 401, hangs, truncated JSON,
-// missing or empty logprobs. Integration tests and the benchmark use it; a user can run it to try
-// the LLM path without a key.
+// missing or empty logprobs, a confident refusal ("refuse"). It answers the paper's per-object
+// prompts and the numbered choice prompts (with top_logprobs, at most 20, as OpenAI). Integration
+// tests and the benchmark use it; a user can run it to try the LLM path without a key.
 //
 // Control (JSON): POST /control {"latency_ms", "fault", "fault_count", "retry_after"};
 // GET /stats → request counts; POST /reset clears the counts and faults.
@@ -126,7 +127,8 @@ int Chat(mg_connection* conn, State& state) {
     std::lock_guard<std::mutex> lock(state.mu);
     ++state.chat_requests;
   }
-  if (faults.latency_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(faults.latency_ms));
+  if (faults.latency_ms > 0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(faults.latency_ms));
   if (fault == "hang") {
     for (int waited = 0; waited < faults.hang_ms && !stopping; waited += 50) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -141,13 +143,18 @@ int Chat(mg_connection* conn, State& state) {
   if (fault == "401") {
     // As OpenAI does, the message quotes the key it got: clients must not pass it on.
     const char* auth = mg_get_header(conn, "Authorization");
-    return ErrorReply(conn, 401, absl::StrCat("Incorrect API key provided: ",
-                                              auth == nullptr ? "(none)" : auth));
+    return ErrorReply(
+        conn, 401, absl::StrCat("Incorrect API key provided: ", auth == nullptr ? "(none)" : auth));
   }
 
   Json request = Json::parse(body, nullptr, false);
   if (request.is_discarded() || !request.contains("messages") || !request["messages"].is_array()) {
     return ErrorReply(conn, 400, "expected a JSON body with messages");
+  }
+  if (request.contains("top_logprobs") &&
+      (!request["top_logprobs"].is_number_integer() || request["top_logprobs"].get<int>() < 0 ||
+       request["top_logprobs"].get<int>() > 20)) {
+    return ErrorReply(conn, 400, "top_logprobs must be an integer within 0..20");
   }
   std::string system, user;
   for (const Json& m : request["messages"]) {
@@ -158,7 +165,38 @@ int Chat(mg_connection* conn, State& state) {
   const bool room = system.find("probability") != std::string::npos;
   std::string answer;
   double mean_logprob = -1;
-  if (room && quoted.size() >= 2) {
+  Json content;  // the answer's tokens; built from its words unless a branch sets them
+  const bool numbered = user.find("\n1. ") != std::string::npos && quoted.size() >= 2;
+  if (fault == "refuse") {
+    // A confident refusal, as models give: it must not count as agreement.
+    answer = "I cannot determine that.";
+    mean_logprob = -0.01;
+  } else if (numbered) {
+    // "I see the following:\n1. \"a\"\n2. \"b\"\nWhere should I go to find \"t\"? ..." → the
+    // option number, its alternatives in top_logprobs: a softmax of semantic relatedness.
+    const std::string& target = quoted.back();
+    const size_t options = quoted.size() - 1;
+    std::vector<double> logits(options);
+    for (size_t i = 0; i < options; ++i) {
+      logits[i] = state.scorer->Relatedness(target, quoted[i]) / 0.2;
+    }
+    const double top = *std::max_element(logits.begin(), logits.end());
+    double z = 0;
+    for (double l : logits) z += std::exp(l - top);
+    std::vector<std::pair<double, size_t>> ranked;
+    for (size_t i = 0; i < options; ++i) ranked.push_back({logits[i] - top - std::log(z), i});
+    std::sort(ranked.rbegin(), ranked.rend());
+    const int wanted = std::clamp(request.value("top_logprobs", 0), 0, 20);
+    Json alternatives = Json::array();
+    for (size_t k = 0; k < ranked.size() && static_cast<int>(k) < wanted; ++k) {
+      alternatives.push_back(
+          {{"token", std::to_string(ranked[k].second + 1)}, {"logprob", ranked[k].first}});
+    }
+    answer = std::to_string(ranked[0].second + 1);
+    mean_logprob = ranked[0].first;
+    content = Json::array(
+        {{{"token", answer}, {"logprob", mean_logprob}, {"top_logprobs", alternatives}}});
+  } else if (room && quoted.size() >= 2) {
     // "... that {target} is in the area called {room}?"
     const double r = state.scorer->Relatedness(quoted[0], quoted[1]);
     answer = absl::StrFormat("%.2f", std::clamp(0.05 + 0.9 * (r + 0.1), 0.01, 0.99));
@@ -174,11 +212,12 @@ int Chat(mg_connection* conn, State& state) {
     answer = "I do not know.";
     mean_logprob = -6;
   }
-  Json content = Json::array();
   const std::vector<std::string> words = losae::reasoning::SplitLabel(answer).words;
-  const size_t tokens = std::max<size_t>(1, words.size());
-  for (size_t t = 0; t < tokens; ++t) {
-    Json token = {{"token", t < words.size() ? words[t] : answer}, {"logprob", mean_logprob},
+  const size_t tokens = content.is_null() ? std::max<size_t>(1, words.size()) : content.size();
+  for (size_t t = 0; content.size() < tokens; ++t) {
+    if (t == 0) content = Json::array();
+    Json token = {{"token", t < words.size() ? words[t] : answer},
+                  {"logprob", mean_logprob},
                   {"top_logprobs", Json::array()}};
     if (t % 2 == 0) token["bytes"] = Json::array();  // present on some tokens only, as in the wild
     content.push_back(token);
@@ -197,9 +236,10 @@ int Chat(mg_connection* conn, State& state) {
                    {"object", "chat.completion"},
                    {"model", request.value("model", "fake")},
                    {"choices", Json::array({choice})},
-                   {"usage", {{"prompt_tokens", static_cast<int>(user.size() / 4)},
-                              {"completion_tokens", static_cast<int>(tokens)},
-                              {"total_tokens", static_cast<int>(user.size() / 4 + tokens)}}}};
+                   {"usage",
+                    {{"prompt_tokens", static_cast<int>(user.size() / 4)},
+                     {"completion_tokens", static_cast<int>(tokens)},
+                     {"total_tokens", static_cast<int>(user.size() / 4 + tokens)}}}};
   std::string text = response.dump();
   if (fault == "truncated") text.resize(text.size() / 2);
   return Reply(conn, 200, text);
@@ -213,7 +253,8 @@ int Embeddings(mg_connection* conn, State& state) {
     std::lock_guard<std::mutex> lock(state.mu);
     ++state.embeddings_requests;
   }
-  if (faults.latency_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(faults.latency_ms));
+  if (faults.latency_ms > 0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(faults.latency_ms));
   if (fault == "500" || fault == "hang") return ErrorReply(conn, 500, "internal error (fake)");
   Json request = Json::parse(body, nullptr, false);
   if (request.is_discarded() || !request.contains("input")) {
@@ -222,14 +263,15 @@ int Embeddings(mg_connection* conn, State& state) {
   Json inputs = request["input"].is_array() ? request["input"] : Json::array({request["input"]});
   Json data = Json::array();
   for (size_t i = 0; i < inputs.size(); ++i) {
-    std::vector<float> v =
-        inputs[i].is_string() ? state.scorer->LabelVector(inputs[i].get<std::string>())
-                              : std::vector<float>();
+    std::vector<float> v = inputs[i].is_string()
+                               ? state.scorer->LabelVector(inputs[i].get<std::string>())
+                               : std::vector<float>();
     if (v.empty()) v.assign(100, 0.0f);
     data.push_back({{"object", "embedding"}, {"index", i}, {"embedding", v}});
   }
-  return Reply(conn, 200, Json{{"object", "list"}, {"data", data},
-                               {"model", request.value("model", "fake")}}.dump());
+  return Reply(
+      conn, 200,
+      Json{{"object", "list"}, {"data", data}, {"model", request.value("model", "fake")}}.dump());
 }
 
 int Control(mg_connection* conn, void* data) {
@@ -238,10 +280,12 @@ int Control(mg_connection* conn, void* data) {
   const std::string uri = mg_get_request_info(conn)->local_uri;
   if (uri == "/stats") {
     std::lock_guard<std::mutex> lock(state.mu);
-    return Reply(conn, 200, Json{{"requests", state.requests},
-                                 {"chat_requests", state.chat_requests},
-                                 {"embeddings_requests", state.embeddings_requests},
-                                 {"faulted", state.faulted}}.dump());
+    return Reply(conn, 200,
+                 Json{{"requests", state.requests},
+                      {"chat_requests", state.chat_requests},
+                      {"embeddings_requests", state.embeddings_requests},
+                      {"faulted", state.faulted}}
+                     .dump());
   }
   if (uri == "/reset" && method == "POST") {
     ReadBody(conn);
@@ -309,8 +353,8 @@ int main(int argc, char** argv) {
   state.scorer = scorer->get();
 
   const std::string listen = absl::StrCat(bind, ":", port);
-  const char* options[] = {"listening_ports", listen.c_str(), "num_threads", "64",
-                           "request_timeout_ms", "300000", nullptr};
+  const char* options[] = {"listening_ports",    listen.c_str(), "num_threads", "64",
+                           "request_timeout_ms", "300000",       nullptr};
   mg_callbacks callbacks;
   std::memset(&callbacks, 0, sizeof(callbacks));
   mg_context* context = mg_start(&callbacks, &state, options);
@@ -325,10 +369,10 @@ int main(int argc, char** argv) {
   mg_set_request_handler(context, "/control", Control, &state);
   mg_server_port ports[4];
   const int count = mg_get_server_ports(context, 4, ports);
-  losae::log::Info("listening", {{"port", count > 0 ? ports[0].port : port},
-                                 {"base_url", absl::StrCat("http://", bind, ":",
-                                                           count > 0 ? ports[0].port : port,
-                                                           "/v1")}});
+  losae::log::Info(
+      "listening",
+      {{"port", count > 0 ? ports[0].port : port},
+       {"base_url", absl::StrCat("http://", bind, ":", count > 0 ? ports[0].port : port, "/v1")}});
   int signal_number = 0;
   sigwait(&signals, &signal_number);
   stopping = true;

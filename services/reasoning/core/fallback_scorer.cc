@@ -1,6 +1,9 @@
 #include "services/reasoning/core/fallback_scorer.h"
 
+#include <algorithm>
+
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 
 namespace losae::reasoning {
 
@@ -24,31 +27,73 @@ absl::StatusOr<ScoreResult> FallbackScorer::Degrade(
   return fallback;
 }
 
+absl::StatusOr<ScoreResult> FallbackScorer::FillFailedLabels(
+    ScoreResult answer, const std::function<absl::StatusOr<ScoreResult>()>& answer_offline) {
+  std::vector<std::string> failed;
+  std::string first_error;
+  for (const LabelScore& s : answer.scores) {
+    if (s.error.empty()) continue;
+    failed.push_back(s.label);
+    if (first_error.empty()) first_error = s.error;
+  }
+  if (failed.empty()) return answer;
+  const std::string why = absl::StrCat(
+      primary_->name(), " failed for ", failed.size(), " of ", answer.scores.size(), " labels (",
+      absl::StrJoin(failed.begin(), failed.begin() + std::min<size_t>(failed.size(), 5), ", "),
+      failed.size() > 5 ? ", ..." : "", "): ", first_error);
+  if (mode_ == OnLlmFailure::kFail || fallback_ == nullptr) {
+    return absl::UnavailableError(absl::StrCat("LLM scoring failed: ", why));
+  }
+  absl::StatusOr<ScoreResult> offline = answer_offline();
+  if (!offline.ok() || offline->scores.size() != answer.scores.size()) {
+    return absl::UnavailableError(absl::StrCat("LLM scoring failed: ", why));
+  }
+  double failed_share = 0;
+  for (size_t i = 0; i < answer.scores.size(); ++i) {
+    if (!answer.scores[i].error.empty()) failed_share += offline->scores[i].probability;
+  }
+  for (size_t i = 0; i < answer.scores.size(); ++i) {
+    LabelScore& s = answer.scores[i];
+    if (s.error.empty()) {
+      s.probability *= 1 - failed_share;
+    } else {
+      s.probability = offline->scores[i].probability;
+      s.answer = absl::StrCat("(offline: ", s.error, ")");
+    }
+  }
+  answer.degraded = true;
+  answer.degraded_reason = absl::StrCat(why, "; their probabilities are the offline scorer's");
+  observer_->Degraded();
+  return answer;
+}
+
+absl::StatusOr<ScoreResult> FallbackScorer::Answer(
+    const std::function<absl::StatusOr<ScoreResult>()>& primary,
+    const std::function<absl::StatusOr<ScoreResult>()>& fallback) {
+  absl::StatusOr<ScoreResult> result = primary();
+  if (result.ok()) return FillFailedLabels(*std::move(result), fallback);
+  return Degrade(result.status(), fallback);
+}
+
 absl::StatusOr<ScoreResult> FallbackScorer::ScoreObjects(absl::string_view target,
                                                          const std::vector<std::string>& labels,
                                                          absl::Time deadline) {
-  absl::StatusOr<ScoreResult> result = primary_->ScoreObjects(target, labels, deadline);
-  if (result.ok()) return result;
-  return Degrade(result.status(),
-                 [&] { return fallback_->ScoreObjects(target, labels, deadline); });
+  return Answer([&] { return primary_->ScoreObjects(target, labels, deadline); },
+                [&] { return fallback_->ScoreObjects(target, labels, deadline); });
 }
 
 absl::StatusOr<ScoreResult> FallbackScorer::ScoreObjectsInPlaces(
     absl::string_view target, const std::vector<std::string>& labels,
     const std::vector<std::vector<std::string>>& places, absl::Time deadline) {
-  absl::StatusOr<ScoreResult> result =
-      primary_->ScoreObjectsInPlaces(target, labels, places, deadline);
-  if (result.ok()) return result;
-  return Degrade(result.status(),
-                 [&] { return fallback_->ScoreObjectsInPlaces(target, labels, places, deadline); });
+  return Answer([&] { return primary_->ScoreObjectsInPlaces(target, labels, places, deadline); },
+                [&] { return fallback_->ScoreObjectsInPlaces(target, labels, places, deadline); });
 }
 
 absl::StatusOr<ScoreResult> FallbackScorer::ScoreRooms(absl::string_view target,
                                                        const std::vector<std::string>& rooms,
                                                        absl::Time deadline) {
-  absl::StatusOr<ScoreResult> result = primary_->ScoreRooms(target, rooms, deadline);
-  if (result.ok()) return result;
-  return Degrade(result.status(), [&] { return fallback_->ScoreRooms(target, rooms, deadline); });
+  return Answer([&] { return primary_->ScoreRooms(target, rooms, deadline); },
+                [&] { return fallback_->ScoreRooms(target, rooms, deadline); });
 }
 
 absl::StatusOr<SimilarityResult> FallbackScorer::Similarity(absl::string_view target,

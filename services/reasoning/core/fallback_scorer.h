@@ -1,5 +1,8 @@
 // When the LLM fails after its retries (or the breaker is open): either fail the call
-// (UNAVAILABLE) or answer from the offline scorer, marked degraded with the reason.
+// (UNAVAILABLE) or answer from the offline scorer, marked degraded with the reason. When only
+// some labels fail, they take the offline scorer's probabilities (their share of the offline
+// distribution, the LLM's keeping its proportions among the rest), never 0: a label left at 0
+// would drop its waypoints from the search.
 #ifndef LOSAE_SERVICES_REASONING_CORE_FALLBACK_SCORER_H_
 #define LOSAE_SERVICES_REASONING_CORE_FALLBACK_SCORER_H_
 
@@ -36,6 +39,11 @@ class FallbackScorer final : public Scorer {
  private:
   absl::StatusOr<ScoreResult> Degrade(const absl::Status& why,
                                       const std::function<absl::StatusOr<ScoreResult>()>& fallback);
+  // The primary's answer, its failed labels filled from `fallback`.
+  absl::StatusOr<ScoreResult> FillFailedLabels(
+      ScoreResult answer, const std::function<absl::StatusOr<ScoreResult>()>& fallback);
+  absl::StatusOr<ScoreResult> Answer(const std::function<absl::StatusOr<ScoreResult>()>& primary,
+                                     const std::function<absl::StatusOr<ScoreResult>()>& fallback);
 
   std::shared_ptr<Scorer> primary_;
   std::shared_ptr<Scorer> fallback_;

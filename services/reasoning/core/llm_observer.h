@@ -1,4 +1,5 @@
-// Hooks the LLM path reports to (the service turns them into Prometheus metrics). No-ops by default.
+// Hooks the LLM path reports to (the service turns them into Prometheus metrics). No-ops by
+// default.
 #ifndef LOSAE_SERVICES_REASONING_CORE_LLM_OBSERVER_H_
 #define LOSAE_SERVICES_REASONING_CORE_LLM_OBSERVER_H_
 

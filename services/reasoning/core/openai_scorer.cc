@@ -4,15 +4,19 @@
 #include <atomic>
 #include <cmath>
 #include <functional>
+#include <map>
+#include <optional>
 #include <thread>
 
 #include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
 #include "absl/strings/strip.h"
 #include "nlohmann/json.hpp"
 #include "services/reasoning/core/embeddings.h"
+#include "services/reasoning/core/label_text.h"
 
 namespace losae::reasoning {
 namespace {
@@ -36,6 +40,17 @@ absl::Status OpenAiConfig::Validate() const {
       room_template.find("{target}") == std::string::npos) {
     return absl::InvalidArgumentError("the room prompt template needs {room} and {target}");
   }
+  if (prompt_mode != "choice" && prompt_mode != "per_object") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("llm_prompt_mode must be choice or per_object, got \"", prompt_mode, "\""));
+  }
+  if (choice_template.find("{options}") == std::string::npos ||
+      choice_template.find("{target}") == std::string::npos) {
+    return absl::InvalidArgumentError("the choice prompt template needs {options} and {target}");
+  }
+  if (choice_batch_size < 2 || choice_batch_size > 19) {
+    return absl::InvalidArgumentError("llm_choice_batch_size must be within 2..19");
+  }
   if (max_tokens < 1 || max_tokens > 4096) {
     return absl::InvalidArgumentError("llm_max_tokens must be within 1..4096");
   }
@@ -48,8 +63,18 @@ absl::Status OpenAiConfig::Validate() const {
 std::string OpenAiConfig::TemplateHash() const {
   // FNV-1a over the prompts and generation settings: stable across builds and machines.
   uint64_t hash = 1469598103934665603ULL;
-  for (const std::string& part : {system_prompt, user_template, room_system_prompt, room_template,
-                                  std::to_string(max_tokens), std::to_string(seed)}) {
+  std::vector<std::string> parts = {system_prompt,
+                                    user_template,
+                                    room_system_prompt,
+                                    room_template,
+                                    std::to_string(max_tokens),
+                                    std::to_string(seed)};
+  // The per-object mode keeps the hash it always had, so its cached answers stay valid.
+  if (prompt_mode != "per_object") {
+    parts.insert(parts.end(), {prompt_mode, choice_system_prompt, choice_template,
+                               std::to_string(choice_batch_size)});
+  }
+  for (const std::string& part : parts) {
     for (unsigned char c : part) {
       hash ^= c;
       hash *= 1099511628211ULL;
@@ -107,6 +132,136 @@ absl::StatusOr<ChatAnswer> ParseChatResponse(absl::string_view body) {
   return answer;
 }
 
+namespace {
+
+// The option number a token or answer text stands for: its first run of digits, when nothing
+// but white space, punctuation or an "option"/"#" prefix comes before it.
+std::optional<int> OptionNumber(absl::string_view text) {
+  size_t i = 0;
+  while (i < text.size() && !absl::ascii_isdigit(static_cast<unsigned char>(text[i]))) {
+    if (absl::ascii_isalpha(static_cast<unsigned char>(text[i]))) {
+      // "Option 3" is an answer; "I cannot tell" is not.
+      if (!absl::StartsWithIgnoreCase(text.substr(i), "option")) return std::nullopt;
+      i += 6;
+      continue;
+    }
+    ++i;
+  }
+  int value = 0;
+  size_t end = i;
+  while (end < text.size() && absl::ascii_isdigit(static_cast<unsigned char>(text[end])) &&
+         end - i < 4) {
+    value = value * 10 + (text[end] - '0');
+    ++end;
+  }
+  if (end == i) return std::nullopt;
+  return value;
+}
+
+}  // namespace
+
+absl::StatusOr<ChoiceAnswer> ParseChoiceResponse(absl::string_view body, int options) {
+  Json root = Json::parse(body.begin(), body.end(), nullptr, false);
+  if (root.is_discarded()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("malformed JSON from the LLM endpoint (", body.size(), " bytes)"));
+  }
+  if (!root.is_object() || !root.contains("choices") || !root["choices"].is_array() ||
+      root["choices"].empty() || !root["choices"][0].is_object()) {
+    return absl::InvalidArgumentError("LLM response has no choices");
+  }
+  const Json& choice = root["choices"][0];
+  std::string content;
+  if (choice.contains("message") && choice["message"].is_object() &&
+      choice["message"].contains("content") && choice["message"]["content"].is_string()) {
+    content = choice["message"]["content"].get<std::string>();
+  }
+  ChoiceAnswer answer;
+  const std::optional<int> chosen = OptionNumber(content);
+  if (!chosen.has_value() || *chosen < 1 || *chosen > options) {
+    std::string quoted = content.substr(0, 80);
+    return absl::InvalidArgumentError(
+        absl::StrCat("the answer \"", quoted, "\" is not an option number (1..", options, ")"));
+  }
+  answer.chosen = *chosen;
+  if (!choice.contains("logprobs") || !choice["logprobs"].is_object() ||
+      !choice["logprobs"].contains("content") || !choice["logprobs"]["content"].is_array() ||
+      choice["logprobs"]["content"].empty()) {
+    return absl::InvalidArgumentError(
+        "LLM response has no logprobs (is logprobs supported by this endpoint and model?)");
+  }
+  // The first token that holds a digit carries the choice; its alternatives are the other options.
+  for (const Json& token : choice["logprobs"]["content"]) {
+    if (!token.is_object() || !token.contains("token") || !token["token"].is_string()) continue;
+    const std::optional<int> number = OptionNumber(token["token"].get<std::string>());
+    if (!number.has_value()) continue;
+    std::map<int, double> probability;
+    auto add = [&](const Json& entry) {
+      if (!entry.is_object() || !entry.contains("token") || !entry["token"].is_string() ||
+          !entry.contains("logprob") || !entry["logprob"].is_number()) {
+        return;
+      }
+      const double logprob = entry["logprob"].get<double>();
+      // vLLM reports -9999 for a probability that underflowed.
+      if (!std::isfinite(logprob) || logprob > 1e-9 || logprob < -1000) return;
+      const std::optional<int> n = OptionNumber(entry["token"].get<std::string>());
+      // " 3" and "3" are one option: their probabilities add up.
+      if (n.has_value() && *n >= 1 && *n <= options) probability[*n] += std::exp(logprob);
+    };
+    if (token.contains("top_logprobs") && token["top_logprobs"].is_array() &&
+        !token["top_logprobs"].empty()) {
+      for (const Json& alternative : token["top_logprobs"]) add(alternative);
+    } else {
+      add(token);
+    }
+    for (const auto& [n, p] : probability) answer.option_logprobs.push_back({n, std::log(p)});
+    break;
+  }
+  if (answer.option_logprobs.empty()) {
+    return absl::InvalidArgumentError("LLM response has no log-probability for an option number");
+  }
+  if (root.contains("usage") && root["usage"].is_object()) {
+    const Json& usage = root["usage"];
+    if (usage.contains("prompt_tokens") && usage["prompt_tokens"].is_number_integer()) {
+      answer.prompt_tokens = usage["prompt_tokens"].get<int>();
+    }
+    if (usage.contains("completion_tokens") && usage["completion_tokens"].is_number_integer()) {
+      answer.completion_tokens = usage["completion_tokens"].get<int>();
+    }
+  }
+  return answer;
+}
+
+std::vector<double> ChoiceDistribution(const ChoiceAnswer& answer, int options) {
+  std::vector<double> p(static_cast<size_t>(options), -1.0);
+  double listed = 0;
+  for (const auto& [n, logprob] : answer.option_logprobs) {
+    p[static_cast<size_t>(n - 1)] = std::exp(logprob);
+    listed += std::exp(logprob);
+  }
+  const int unlisted = static_cast<int>(std::count(p.begin(), p.end(), -1.0));
+  // The mass the listed options leave, shared; never 0, so no option drops out of the search.
+  const double each = unlisted == 0 ? 0 : std::max(1e-6, (1 - std::min(listed, 1.0)) / unlisted);
+  double total = 0;
+  for (double& x : p) {
+    if (x < 0) x = each;
+    total += x;
+  }
+  for (double& x : p) x /= total;
+  return p;
+}
+
+bool AnswerNamesLabel(absl::string_view answer, absl::string_view label) {
+  const std::vector<std::string> said = SplitLabel(answer).words;
+  for (const std::string& word : SplitLabel(label).words) {
+    const bool found = std::any_of(said.begin(), said.end(), [&](const std::string& w) {
+      return w == word || w == word + "s" || w == word + "es" || word == w + "s";
+    });
+    if (!found) return false;
+  }
+  return !said.empty();
+}
+
 absl::StatusOr<double> ParseProbability(absl::string_view answer) {
   for (size_t i = 0; i < answer.size(); ++i) {
     const char c = answer[i];
@@ -127,7 +282,8 @@ absl::StatusOr<double> ParseProbability(absl::string_view answer) {
     const bool percent = end < answer.size() && answer[end] == '%';
     if (percent || value > 1) value /= 100;
     if (value < 0 || value > 1) {
-      return absl::InvalidArgumentError(absl::StrCat("probability out of range in \"", answer, "\""));
+      return absl::InvalidArgumentError(
+          absl::StrCat("probability out of range in \"", answer, "\""));
     }
     return value;
   }
@@ -164,17 +320,27 @@ std::string OpenAiScorer::UserPrompt(absl::string_view target, absl::string_view
                              {{"{seen}", Quote(seen)}, {"{target}", Quote(target)}});
 }
 
-std::string OpenAiScorer::ChatRequestBody(const std::string& system,
-                                          const std::string& user) const {
+std::string OpenAiScorer::ChoicePrompt(absl::string_view target,
+                                       const std::vector<std::string>& options) const {
+  std::string listed;
+  for (size_t i = 0; i < options.size(); ++i) {
+    absl::StrAppend(&listed, i == 0 ? "" : "\n", i + 1, ". ", Quote(options[i]));
+  }
+  return absl::StrReplaceAll(config_.choice_template,
+                             {{"{options}", listed}, {"{target}", Quote(target)}});
+}
+
+std::string OpenAiScorer::ChatRequestBody(const std::string& system, const std::string& user,
+                                          int top_logprobs) const {
   Json body = {{"model", config_.model},
-               {"messages",
-                Json::array({{{"role", "system"}, {"content", system}},
-                             {{"role", "user"}, {"content", user}}})},
+               {"messages", Json::array({{{"role", "system"}, {"content", system}},
+                                         {{"role", "user"}, {"content", user}}})},
                {"temperature", 0},
                {"logprobs", true},
                {"max_tokens", config_.max_tokens},
                {"seed", config_.seed},
                {"n", 1}};
+  if (top_logprobs > 0) body["top_logprobs"] = top_logprobs;
   return body.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
@@ -212,19 +378,92 @@ std::string OpenAiScorer::HttpError(const HttpResponse& response) const {
                 config_.api_key);
 }
 
-absl::StatusOr<ChatAnswer> OpenAiScorer::Ask(const std::string& system, const std::string& user,
-                                             absl::Time deadline) {
+absl::StatusOr<HttpResponse> OpenAiScorer::Chat(const std::string& system, const std::string& user,
+                                                int top_logprobs, absl::Time deadline) {
   absl::StatusOr<HttpResponse> response =
-      PostJson("/chat/completions", ChatRequestBody(system, user), deadline);
+      PostJson("/chat/completions", ChatRequestBody(system, user, top_logprobs), deadline);
   if (!response.ok()) return response.status();
   if (response->status != 200) {
-    const absl::StatusCode code =
-        response->status == 401 || response->status == 403 ? absl::StatusCode::kPermissionDenied
-        : response->status == 429                            ? absl::StatusCode::kResourceExhausted
-        : response->status >= 500                            ? absl::StatusCode::kUnavailable
-                                                             : absl::StatusCode::kFailedPrecondition;
+    const absl::StatusCode code = response->status == 401 || response->status == 403
+                                      ? absl::StatusCode::kPermissionDenied
+                                  : response->status == 429 ? absl::StatusCode::kResourceExhausted
+                                  : response->status >= 500 ? absl::StatusCode::kUnavailable
+                                                            : absl::StatusCode::kFailedPrecondition;
     return absl::Status(code, HttpError(*response));
   }
+  return response;
+}
+
+absl::StatusOr<std::vector<double>> OpenAiScorer::Choose(absl::string_view target,
+                                                         const std::vector<std::string>& options,
+                                                         absl::Time deadline, std::string* reply) {
+  absl::StatusOr<HttpResponse> response =
+      Chat(config_.choice_system_prompt, ChoicePrompt(target, options), 20, deadline);
+  if (!response.ok()) return response.status();
+  absl::StatusOr<ChoiceAnswer> answer =
+      ParseChoiceResponse(response->body, static_cast<int>(options.size()));
+  if (!answer.ok()) {
+    observer_->Request("bad_response", 0);
+    return answer.status();
+  }
+  observer_->Tokens(answer->prompt_tokens, answer->completion_tokens);
+  *reply = options[static_cast<size_t>(answer->chosen - 1)];
+  return ChoiceDistribution(*answer, static_cast<int>(options.size()));
+}
+
+absl::StatusOr<ScoreResult> OpenAiScorer::ScoreObjectsByChoice(
+    absl::string_view target, const std::vector<std::string>& labels, absl::Time deadline) {
+  ScoreResult result;
+  result.backend = std::string(name());
+  result.model = config_.model;
+  result.scores.resize(labels.size());
+  for (size_t i = 0; i < labels.size(); ++i) result.scores[i].label = labels[i];
+  const size_t batch = static_cast<size_t>(config_.choice_batch_size);
+  std::vector<std::string> first(
+      labels.begin(), labels.begin() + static_cast<long>(std::min(batch, labels.size())));
+  std::string reply;
+  absl::StatusOr<std::vector<double>> p0 = Choose(target, first, deadline, &reply);
+  if (!p0.ok()) return p0.status();
+  size_t anchor = 0;
+  for (size_t i = 0; i < first.size(); ++i) {
+    result.scores[i].mean_logprob = std::log((*p0)[i]);
+    result.scores[i].answer = reply;
+    result.scores[i].token_count = 1;
+    if ((*p0)[i] > (*p0)[anchor]) anchor = i;
+  }
+  // The rest, batch - 1 at a time, each with the anchor as its last option; all concurrently.
+  std::vector<std::pair<size_t, size_t>> rest;  // [begin, end) into labels
+  for (size_t begin = first.size(); begin < labels.size(); begin += batch - 1) {
+    rest.push_back({begin, std::min(labels.size(), begin + batch - 1)});
+  }
+  ParallelFor(rest.size(), config_.max_in_flight, [&](size_t b) {
+    const auto [begin, end] = rest[b];
+    std::vector<std::string> options(labels.begin() + static_cast<long>(begin),
+                                     labels.begin() + static_cast<long>(end));
+    options.push_back(labels[anchor]);
+    std::string batch_reply;
+    absl::StatusOr<std::vector<double>> p = Choose(target, options, deadline, &batch_reply);
+    for (size_t i = begin; i < end; ++i) {
+      LabelScore& score = result.scores[i];
+      if (!p.ok()) {
+        score.error = std::string(p.status().message());
+        continue;
+      }
+      // On the first batch's scale: the anchor's probability agrees.
+      score.mean_logprob =
+          std::log((*p)[i - begin]) - std::log(p->back()) + std::log((*p0)[anchor]);
+      score.answer = batch_reply;
+      score.token_count = 1;
+    }
+  });
+  if (absl::Status status = NormalizeScores(result.scores); !status.ok()) return status;
+  return result;
+}
+
+absl::StatusOr<ChatAnswer> OpenAiScorer::Ask(const std::string& system, const std::string& user,
+                                             absl::Time deadline) {
+  absl::StatusOr<HttpResponse> response = Chat(system, user, 0, deadline);
+  if (!response.ok()) return response.status();
   absl::StatusOr<ChatAnswer> answer = ParseChatResponse(response->body);
   if (!answer.ok()) {
     observer_->Request("bad_response", 0);
@@ -238,6 +477,7 @@ absl::StatusOr<ChatAnswer> OpenAiScorer::Ask(const std::string& system, const st
 absl::StatusOr<ScoreResult> OpenAiScorer::ScoreObjects(absl::string_view target,
                                                        const std::vector<std::string>& labels,
                                                        absl::Time deadline) {
+  if (config_.prompt_mode == "choice") return ScoreObjectsByChoice(target, labels, deadline);
   ScoreResult result;
   result.backend = std::string(name());
   result.model = config_.model;
@@ -252,8 +492,12 @@ absl::StatusOr<ScoreResult> OpenAiScorer::ScoreObjects(absl::string_view target,
       return;
     }
     score.answer = answer->answer;
-    score.mean_logprob = answer->mean_logprob;
     score.token_count = answer->token_count;
+    score.mean_logprob = answer->mean_logprob;
+    if (!AnswerNamesLabel(answer->answer, labels[i])) {
+      // A refusal or another object: its confidence is confidence that this is not the place.
+      score.mean_logprob = std::log(std::max(1 - std::exp(answer->mean_logprob), 1e-6));
+    }
   });
   if (absl::Status status = NormalizeScores(result.scores); !status.ok()) return status;
   return result;

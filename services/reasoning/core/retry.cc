@@ -63,8 +63,7 @@ namespace {
 
 std::string OutcomeOf(const absl::StatusOr<HttpResponse>& result) {
   if (!result.ok()) {
-    return result.status().code() == absl::StatusCode::kDeadlineExceeded ? "timeout"
-                                                                         : "connection";
+    return result.status().code() == absl::StatusCode::kDeadlineExceeded ? "timeout" : "connection";
   }
   if (result->status >= 200 && result->status < 300) return "ok";
   if (result->status == 429) return "http_429";
@@ -88,13 +87,14 @@ RetryingTransport::RetryingTransport(std::shared_ptr<HttpTransport> inner, Retry
       policy_(policy),
       observer_(observer != nullptr ? observer : &NoLlmObserver()),
       sleep_(sleep ? std::move(sleep)
-                   : [](absl::Duration d) { std::this_thread::sleep_for(absl::ToChronoNanoseconds(d)); }),
+                   : [](absl::Duration
+                            d) { std::this_thread::sleep_for(absl::ToChronoNanoseconds(d)); }),
       rng_(policy.jitter_seed != 0 ? policy.jitter_seed
                                    : static_cast<uint64_t>(absl::ToUnixNanos(absl::Now()))) {}
 
 absl::Duration RetryingTransport::Backoff(int attempt) {
-  const double base = absl::ToDoubleSeconds(policy_.initial_backoff) *
-                      std::pow(policy_.multiplier, attempt - 1);
+  const double base =
+      absl::ToDoubleSeconds(policy_.initial_backoff) * std::pow(policy_.multiplier, attempt - 1);
   const double capped = std::min(base, absl::ToDoubleSeconds(policy_.max_backoff));
   std::lock_guard<std::mutex> lock(mu_);
   // "Equal jitter": half fixed, half random, so retries of many labels spread out.
@@ -129,8 +129,7 @@ absl::StatusOr<HttpResponse> RetryingTransport::Post(const HttpRequest& request)
 }
 
 CircuitBreakerTransport::CircuitBreakerTransport(std::shared_ptr<HttpTransport> inner,
-                                                 CircuitBreakerConfig config,
-                                                 LlmObserver* observer,
+                                                 CircuitBreakerConfig config, LlmObserver* observer,
                                                  std::function<absl::Time()> clock)
     : inner_(std::move(inner)),
       config_(config),
@@ -149,18 +148,24 @@ absl::StatusOr<HttpResponse> CircuitBreakerTransport::Post(const HttpRequest& re
     const bool half_open = consecutive_failures_ >= config_.failure_threshold && now >= open_until_;
     if (now < open_until_ || (half_open && probing_)) {
       observer_->Request("circuit_open", 0);
-      return absl::UnavailableError(absl::StrCat(
-          "circuit breaker open: the LLM endpoint failed ", consecutive_failures_,
-          " calls in a row; not calling it again before ",
-          absl::FormatTime("%H:%M:%S", open_until_, absl::UTCTimeZone()), " UTC"));
+      return absl::UnavailableError(
+          absl::StrCat("circuit breaker open: the LLM endpoint failed ", consecutive_failures_,
+                       " calls in a row; not calling it again before ",
+                       absl::FormatTime("%H:%M:%S", open_until_, absl::UTCTimeZone()), " UTC"));
     }
     if (half_open) probing_ = true;
   }
   absl::StatusOr<HttpResponse> result = inner_->Post(request);
-  const bool failed = !result.ok() || result->status >= 500 || result->status == 429 ||
-                      result->status == 408;
+  const bool failed =
+      !result.ok() || result->status >= 500 || result->status == 429 || result->status == 408;
+  // The caller's deadline running out is the caller's choice, not the endpoint's fault: it
+  // neither opens the circuit nor counts as a success.
+  const bool callers_deadline = !result.ok() &&
+                                result.status().code() == absl::StatusCode::kDeadlineExceeded &&
+                                absl::Now() >= request.deadline - absl::Milliseconds(20);
   std::lock_guard<std::mutex> lock(mu_);
   probing_ = false;
+  if (callers_deadline) return result;
   if (failed) {
     ++consecutive_failures_;
     if (consecutive_failures_ >= config_.failure_threshold) {

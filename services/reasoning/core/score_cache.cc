@@ -2,6 +2,8 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
+
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 
@@ -58,9 +60,8 @@ absl::StatusOr<std::unique_ptr<ScoreCache>> ScoreCache::Open(const std::string& 
       "  PRIMARY KEY (backend, model, template_hash, kind, target, label));";
   char* error = nullptr;
   if (sqlite3_exec(db, schema, nullptr, nullptr, &error) != SQLITE_OK) {
-    absl::Status status = absl::UnavailableError(
-        absl::StrCat("score cache: cannot create the schema in ", path, ": ",
-                     error == nullptr ? "" : error));
+    absl::Status status = absl::UnavailableError(absl::StrCat(
+        "score cache: cannot create the schema in ", path, ": ", error == nullptr ? "" : error));
     sqlite3_free(error);
     sqlite3_close(db);
     return status;
@@ -128,9 +129,26 @@ absl::StatusOr<ScoreResult> CachingScorer::Score(absl::string_view kind, absl::s
   result.scores.resize(labels.size());
   std::vector<std::string> missing;
   std::vector<size_t> missing_at;
+  // One prompt over all labels: a label's answer holds only with the same companions.
+  const bool whole_set = kind == "object" && inner_->ScoresDependOnTheSet();
+  std::string keyed_kind(kind);
+  if (whole_set) {
+    std::vector<std::string> sorted = labels;
+    std::sort(sorted.begin(), sorted.end());
+    uint64_t hash = 1469598103934665603ULL;
+    for (const std::string& label : sorted) {
+      for (unsigned char c : label) hash = (hash ^ c) * 1099511628211ULL;
+      hash = (hash ^ 0xff) * 1099511628211ULL;
+    }
+    absl::StrAppend(&keyed_kind, ":set:", absl::Hex(hash, absl::kZeroPad16));
+  }
   auto key_for = [&](const std::string& label) {
-    return CacheKey{std::string(inner_->name()), inner_->model(), template_hash_,
-                    std::string(kind), std::string(target), label};
+    return CacheKey{std::string(inner_->name()),
+                    inner_->model(),
+                    template_hash_,
+                    keyed_kind,
+                    std::string(target),
+                    label};
   };
   for (size_t i = 0; i < labels.size(); ++i) {
     LabelScore& score = result.scores[i];
@@ -151,6 +169,11 @@ absl::StatusOr<ScoreResult> CachingScorer::Score(absl::string_view kind, absl::s
     }
     missing.push_back(labels[i]);
     missing_at.push_back(i);
+  }
+  if (whole_set && !missing.empty() && missing.size() < labels.size()) {
+    missing = labels;
+    missing_at.clear();
+    for (size_t i = 0; i < labels.size(); ++i) missing_at.push_back(i);
   }
   if (!missing.empty()) {
     absl::StatusOr<ScoreResult> fresh = kind == "room"

@@ -58,6 +58,7 @@ class CachingScorer final : public Scorer {
 
   absl::string_view name() const override { return cache_only_ ? "cache" : inner_->name(); }
   std::string model() const override { return inner_->model(); }
+  bool ScoresDependOnTheSet() const override { return inner_->ScoresDependOnTheSet(); }
   absl::StatusOr<ScoreResult> ScoreObjects(absl::string_view target,
                                            const std::vector<std::string>& labels,
                                            absl::Time deadline) override;

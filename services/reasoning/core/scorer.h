@@ -70,6 +70,9 @@ class Scorer {
   virtual absl::StatusOr<SimilarityResult> Similarity(absl::string_view target,
                                                       const std::vector<std::string>& labels,
                                                       absl::Time deadline) = 0;
+  // True when a label's score depends on which other labels were asked with it (one prompt over
+  // all of them): a cache must then keep whole answers, not labels.
+  virtual bool ScoresDependOnTheSet() const { return false; }
 };
 
 // Eq. 1: probability_i = exp(mean_logprob_i) / Σ_j exp(mean_logprob_j) over the labels without an
