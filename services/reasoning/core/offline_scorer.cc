@@ -90,6 +90,9 @@ absl::Status OfflineScorerConfig::Validate() const {
   if (head_weight > 1) return absl::InvalidArgumentError("head_weight must be <= 1");
   if (!(temperature > 0)) return absl::InvalidArgumentError("temperature must be > 0");
   if (hubness_neighbours < 1) return absl::InvalidArgumentError("hubness_neighbours must be >= 1");
+  if (!(uniform_mix >= 0 && uniform_mix < 1)) {
+    return absl::InvalidArgumentError("uniform_mix must be within [0, 1)");
+  }
   return absl::OkStatus();
 }
 
@@ -303,6 +306,12 @@ absl::StatusOr<ScoreResult> OfflineScorer::Distribution(
     result.scores.push_back(std::move(score));
   }
   if (absl::Status status = NormalizeScores(result.scores); !status.ok()) return status;
+  if (config_.uniform_mix > 0) {
+    for (LabelScore& s : result.scores) {
+      s.probability =
+          (1 - config_.uniform_mix) * s.probability + config_.uniform_mix / static_cast<double>(n);
+    }
+  }
   return result;
 }
 

@@ -44,14 +44,18 @@ struct OfflineScorerConfig {
   double place_weight = 0.25;
   // A label's vector: this much weight on the head noun, the rest shared by its modifiers.
   double head_weight = 0.65;
-  // probability ∝ exp(relatedness / temperature); the tuner picks it for the highest mean
-  // log-probability of the near labels.
-  double temperature = 0.2;
+  // probability ∝ exp(relatedness / temperature). This and uniform_mix are calibrated by the
+  // tuner on held-out development farms (see losae-tune-offline).
+  double temperature = 0.15;
   // Hubness correction (CSLS, Conneau et al. 2018): a seen label related to everything (a
   // "shovel" on a farm) is discounted by this times its mean relatedness to its k nearest other
   // seen labels. 0 turns it off (the tuner's choice; 0.5 and k = 10 are CSLS's constants).
   double hubness_weight = 0;
   int hubness_neighbours = 10;
+  // The distribution is mixed with the uniform one by this much: no seen label is ever all but
+  // ruled out, since the scorer's first choice is wrong about half the time on unseen farms and a
+  // search gives up once it has covered most of the mass.
+  double uniform_mix = 0.1;
 
   absl::Status Validate() const;
 };

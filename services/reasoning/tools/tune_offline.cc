@@ -2,9 +2,11 @@
 //
 // Chooses the offline scorer's weights on the development set, and only there: a grid over the
 // weights of each kind of evidence (the embedding's weight fixed as the unit of scale), scored by
-// top-1 + top-3 hits (mean reciprocal rank breaking ties); then the temperature that maximises
-// the mean log-probability of the near labels. It also prints a leave-one-farm-out estimate (the
-// weights chosen on five farms, scored on the sixth) of how the choice carries to unseen farms.
+// top-1 + top-3 hits (mean reciprocal rank breaking ties). It also prints a leave-one-farm-out
+// estimate (the weights chosen on five farms, scored on the sixth) of how the choice carries to
+// unseen farms, and calibrates on those held-out farms: the temperature and uniform mix whose 95 %
+// mass (where a search gives up) holds the near label in 99 % of held-out items, with the best
+// log-likelihood.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +20,12 @@
 
 namespace losae::reasoning {
 namespace {
+
+// The mass a search covers before it gives up (FindObjectRequest.stop_mass's default).
+constexpr double kStopMass = 0.95;
+// How often that mass must hold the near label on held-out farms. The product's target is
+// SR >= 0.95 with perception misses and drift taking their share: reasoning may cost at most 1 %.
+constexpr double kCoverage = 0.99;
 
 // One farm's parts, computed once.
 struct FarmParts {
@@ -58,6 +66,7 @@ FarmParts Precompute(const OfflineScorer& scorer, const DevFarm& farm) {
 struct Tally {
   int top1 = 0, top3 = 0, count = 0;
   double reciprocal = 0, log_p = 0;
+  int covered = 0;  // items whose near label is inside the 95 % mass a search covers first
   double objective() const { return top1 + top3 + 1e-3 * reciprocal; }
 };
 
@@ -79,7 +88,29 @@ void Score(const FarmParts& farm, const OfflineScorerConfig& config, Tally& tall
         near += e;
       }
     }
-    tally.log_p += std::log(near / z);
+    const double n = static_cast<double>(s.size());
+    const double hits = static_cast<double>(
+        std::count_if(farm.labels.begin(), farm.labels.end(), [&](const std::string& l) {
+          return std::find(farm.near[item].begin(), farm.near[item].end(), l) !=
+                 farm.near[item].end();
+        }));
+    tally.log_p += std::log((1 - config.uniform_mix) * near / z + config.uniform_mix * hits / n);
+    std::vector<std::pair<double, size_t>> ranked;
+    for (size_t i = 0; i < s.size(); ++i) {
+      ranked.push_back(
+          {(1 - config.uniform_mix) * std::exp(s[i] - top) / z + config.uniform_mix / n, i});
+    }
+    std::sort(ranked.rbegin(), ranked.rend());
+    double mass = 0;
+    for (const auto& [p, i] : ranked) {
+      if (std::find(farm.near[item].begin(), farm.near[item].end(), farm.labels[i]) !=
+          farm.near[item].end()) {
+        ++tally.covered;
+        break;
+      }
+      mass += p;
+      if (mass >= kStopMass) break;
+    }
   }
 }
 
@@ -177,6 +208,14 @@ int Run(int argc, char** argv) {
   std::printf("current defaults: top-1 %d/%d, top-3 %d/%d\n", defaults.top1, defaults.count,
               defaults.top3, defaults.count);
 
+  // Leave one farm out: weights chosen on the other five; the figures, and the calibration, on
+  // the sixth. Temperature and the uniform mix are chosen for the held-out log-likelihood of the
+  // near labels, so the probabilities are as confident as the scorer is right on farms it was
+  // not fitted to (a search gives up once it has covered most of the mass).
+  const std::vector<double> temperatures = {0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7};
+  const std::vector<double> mixes = {0.0, 0.05, 0.1, 0.2, 0.3};
+  std::vector<std::vector<Tally>> calibration(temperatures.size(),
+                                              std::vector<Tally>(mixes.size()));
   Tally held_out;
   for (size_t f = 0; f < farms.size(); ++f) {
     const size_t best = Best(farms, grid, static_cast<int>(f));
@@ -187,28 +226,43 @@ int Run(int argc, char** argv) {
     held_out.top1 += one.top1;
     held_out.top3 += one.top3;
     held_out.count += one.count;
+    for (size_t t = 0; t < temperatures.size(); ++t) {
+      for (size_t m = 0; m < mixes.size(); ++m) {
+        OfflineScorerConfig calibrated = grid[best];
+        calibrated.temperature = temperatures[t];
+        calibrated.uniform_mix = mixes[m];
+        Score(farms[f], calibrated, calibration[t][m]);
+      }
+    }
   }
   std::printf("leave-one-farm-out: top-1 %.2f, top-3 %.2f\n",
               static_cast<double>(held_out.top1) / held_out.count,
               static_cast<double>(held_out.top3) / held_out.count);
-
-  OfflineScorerConfig chosen = grid[Best(farms, grid, -1)];
-  double best_log_p = -1e300;
-  double best_temperature = chosen.temperature;
-  for (double t : {0.02, 0.03, 0.05, 0.07, 0.1, 0.15, 0.2, 0.3}) {
-    chosen.temperature = t;
-    const Tally tally = ScoreAll(farms, chosen);
-    if (tally.log_p > best_log_p) {
-      best_log_p = tally.log_p;
-      best_temperature = t;
+  // The calibration a search needs: its 95 % mass holds the near label in at least 99 % of
+  // held-out items; among those, the best held-out log-likelihood.
+  size_t best_t = 0, best_m = 0;
+  bool found = false;
+  for (size_t t = 0; t < temperatures.size(); ++t) {
+    for (size_t m = 0; m < mixes.size(); ++m) {
+      const Tally& c = calibration[t][m];
+      std::printf("  temperature %.2f mix %.2f: held-out coverage %.3f, mean log p %.3f\n",
+                  temperatures[t], mixes[m], static_cast<double>(c.covered) / c.count,
+                  c.log_p / c.count);
+      if (c.covered < kCoverage * c.count) continue;
+      if (!found || c.log_p > calibration[best_t][best_m].log_p) best_t = t, best_m = m;
+      found = true;
     }
   }
-  chosen.temperature = best_temperature;
+  OfflineScorerConfig chosen = grid[Best(farms, grid, -1)];
+  chosen.temperature = temperatures[best_t];
+  chosen.uniform_mix = mixes[best_m];
   const Tally all = ScoreAll(farms, chosen);
-  std::printf("chosen on all farms: %s temperature %.2f\n", Describe(chosen).c_str(),
-              chosen.temperature);
-  std::printf("  top-1 %d/%d, top-3 %d/%d, mean log p(near) %.3f\n", all.top1, all.count, all.top3,
-              all.count, all.log_p / all.count);
+  std::printf("chosen on all farms: %s; calibrated held out: temperature %.2f uniform mix %.2f\n",
+              Describe(chosen).c_str(), chosen.temperature, chosen.uniform_mix);
+  std::printf("  top-1 %d/%d, top-3 %d/%d, mean log p(near) %.3f (held out %.3f)\n", all.top1,
+              all.count, all.top3, all.count, all.log_p / all.count,
+              calibration[best_t][best_m].log_p / held_out.count);
+  if (!found) std::printf("  no calibration reaches %.0f %% held-out coverage\n", kCoverage * 100);
   return 0;
 }
 
