@@ -135,6 +135,27 @@ TEST(EvaluationTest, MemoryAccuracyMatchesEachPlacedObjectToItsNearestNamesake) 
   EXPECT_NEAR(m.p90_error_m, 0.3, 1e-9);
 }
 
+TEST(EvaluationTest, DegradedAnswersAndEpisodesAreReported) {
+  Outputs o;
+  o.mode = "sim";
+  o.backend = "openai";
+  o.methods = {Named("default")};
+  EpisodeResult a{"farm", 0, "w0", "nails", o.methods[0].name()};
+  a.degraded = true;
+  EpisodeResult b{"farm", 1, "w0", "bolts", o.methods[0].name()};
+  o.episodes = {a, b};
+  o.reasoning_answers = 5;
+  o.reasoning_degraded = 2;
+  o.degraded_example = "openai failed for 1 of 30 labels";
+  const std::string json = ResultsJson(o);
+  EXPECT_THAT(json, HasSubstr("\"degraded\": 2"));
+  EXPECT_THAT(json, HasSubstr("\"degraded_episodes\": 1"));
+  const std::string md = ReportMarkdown(o);
+  EXPECT_THAT(md,
+              HasSubstr("5 of the harness's queries; 2 came back degraded (first: openai failed"));
+  EXPECT_THAT(md, HasSubstr("1 of 2 episodes were marked degraded"));
+}
+
 TEST(EvaluationTest, StartsAreSeeded) {
   absl::StatusOr<world::World> campus =
       world::LoadWorldFile(LOSAE_SOURCE_DIR "/tools/worlds/campus_farm.json");

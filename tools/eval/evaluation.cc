@@ -93,9 +93,11 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
   for (const Method& m : methods) {
     std::vector<double> found, spl, pe, distance, stops, first_pass, agree, seconds;
     double worst_ratio = -1;
+    int degraded = 0;
     for (const EpisodeResult& e : episodes) {
       if (e.method != m.name()) continue;
       if (e.target_stop_searched) first_pass.push_back(e.seen_on_first_visit ? 1 : 0);
+      degraded += e.degraded;
       if (e.offline_distance_m >= 0) {
         worst_ratio = std::max(worst_ratio, e.distance_m / std::max(1.0, e.offline_distance_m));
         agree.push_back(e.first_plan == e.offline_first_plan ? 1 : 0);
@@ -108,6 +110,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
       stops.push_back(e.stops_visited);
     }
     MethodSummary s;
+    s.degraded_episodes = degraded;
     s.episodes = static_cast<int>(found.size());
     const double n = std::max<double>(1, static_cast<double>(found.size()));
     s.sr = Mean(found);
@@ -296,6 +299,9 @@ std::string ResultsJson(const Outputs& o) {
   root["backend"] = o.backend;
   root["worlds"] = o.worlds;
   if (o.mode == "sim") root["found_prior"] = o.found_prior;
+  root["reasoning"] = {{"answers", o.reasoning_answers},
+                       {"degraded", o.reasoning_degraded},
+                       {"degraded_example", o.degraded_example}};
   nlohmann::ordered_json methods = nlohmann::ordered_json::object();
   for (const auto& [name, s] : Summarize(o.episodes, o.methods)) {
     methods[name] = {
@@ -304,6 +310,7 @@ std::string ResultsJson(const Outputs& o) {
         {"mean_stops", s.mean_stops}, {"sr_ci95", s.sr_ci}, {"spl_ci95", s.spl_ci},
         {"pe_ci95", s.pe_ci}};
     if (o.mode == "offline") methods[name]["mean_seconds"] = s.mean_seconds;
+    if (o.mode == "sim") methods[name]["degraded_episodes"] = s.degraded_episodes;
     if (s.first_pass_detection_rate >= 0)
       methods[name]["first_pass_detection_rate"] = s.first_pass_detection_rate;
     if (s.worst_sim_offline_ratio >= 0) {
@@ -363,7 +370,16 @@ std::string ReportMarkdown(const Outputs& o) {
                    " reasoning\n\nWorlds: ", absl::StrJoin(o.worlds, ", "), "; ", o.episodes.size(),
                    " episodes. Figures are means over "
                    "episodes with a 95 % confidence interval (±).\n\n");
+  absl::StrAppend(
+      &md, "Reasoning answered ", o.reasoning_answers, " of the harness's queries; ",
+      o.reasoning_degraded, " came back degraded",
+      o.degraded_example.empty() ? "" : absl::StrCat(" (first: ", o.degraded_example, ")"),
+      ".\n\n");
   if (o.mode == "sim") {
+    int degraded = 0;
+    for (const EpisodeResult& e : o.episodes) degraded += e.degraded;
+    absl::StrAppend(&md, degraded, " of ", o.episodes.size(),
+                    " episodes were marked degraded by the orchestrator.\n\n");
     absl::StrAppend(&md, o.found_prior
                              ? "The found prior was on (--found-prior): an episode may learn where "
                                "the target lay from the episodes before it.\n\n"

@@ -61,10 +61,14 @@ struct EpisodeResult {
   // rendered robot); distance -1 when it could not be run.
   double offline_distance_m = -1;
   std::vector<std::string> offline_first_plan = {};
+  // Sim mode: the orchestrator marked the episode degraded (reasoning fell back, perception
+  // skipped stops, ...).
+  bool degraded = false;
 };
 
 struct MethodSummary {
   int episodes = 0;
+  int degraded_episodes = 0;
   double sr = 0, sr_ci = 0;
   double spl = 0, spl_ci = 0;
   double pe_mean = 0, pe_std = 0, pe_ci = 0;
@@ -137,6 +141,11 @@ struct Outputs {
   std::vector<Method> methods;
   std::vector<EpisodeResult> episodes;  // in a fixed order
   std::vector<MemoryAccuracy> memory;   // sim mode, one per farm
+  // Reasoning's answers to the harness's own ScoreObjects calls, and how many came back degraded
+  // (an LLM call failed and the offline scorer stood in), with the first reason.
+  int reasoning_answers = 0;
+  int reasoning_degraded = 0;
+  std::string degraded_example;
 };
 std::string ResultsJson(const Outputs& outputs);
 std::string ReportMarkdown(const Outputs& outputs);

@@ -94,7 +94,23 @@ class CachedReasoner {
   std::map<std::string, std::map<std::string, double>> cache_;
 };
 
+// What reasoning answered the harness: how often, and how often degraded.
+struct ReasoningTally {
+  std::mutex mu;
+  int answers = 0;
+  int degraded = 0;
+  std::string example;
+  void Add(bool was_degraded, const std::string& reason) {
+    std::lock_guard<std::mutex> lock(mu);
+    ++answers;
+    if (!was_degraded) return;
+    ++degraded;
+    if (example.empty()) example = reason;
+  }
+};
+
 absl::StatusOr<Reasoner> MakeReasoner(const Flags& f, CachedReasoner& cache,
+                                      const std::shared_ptr<ReasoningTally>& tally,
                                       std::shared_ptr<reasoning::OfflineScorer>* offline) {
   Reasoner r;
   if (f.backend == "offline") {
@@ -110,9 +126,10 @@ absl::StatusOr<Reasoner> MakeReasoner(const Flags& f, CachedReasoner& cache,
       for (const reasoning::LabelScore& l : result->scores) out[l.label] = l.probability;
       return out;
     };
-    r.score_objects =
-        cache.Wrap("objects", [s, as_map](const std::string& t, const std::vector<std::string>& l,
-                                          const std::vector<std::vector<std::string>>& places) {
+    r.score_objects = cache.Wrap(
+        "objects", [s, as_map, tally](const std::string& t, const std::vector<std::string>& l,
+                                      const std::vector<std::vector<std::string>>& places) {
+          tally->Add(false, "");
           return as_map(s->ScoreObjectsInPlaces(t, l, places, absl::InfiniteFuture()));
         });
     r.score_rooms =
@@ -142,9 +159,10 @@ absl::StatusOr<Reasoner> MakeReasoner(const Flags& f, CachedReasoner& cache,
   std::shared_ptr<v1::ReasoningService::Stub> stub = v1::ReasoningService::NewStub(
       grpc::CreateChannel(f.reasoning_addr, grpc::InsecureChannelCredentials()));
   const std::string backend = f.backend == "fake" ? "openai" : f.backend;
-  auto call = [stub, backend, addr = f.reasoning_addr](const std::string& kind) {
-    return [stub, backend, addr, kind](const std::string& t, const std::vector<std::string>& labels,
-                                       const std::vector<std::vector<std::string>>& places)
+  auto call = [stub, backend, tally, addr = f.reasoning_addr](const std::string& kind) {
+    return [stub, backend, tally, addr, kind](const std::string& t,
+                                              const std::vector<std::string>& labels,
+                                              const std::vector<std::vector<std::string>>& places)
                -> absl::StatusOr<std::map<std::string, double>> {
       grpc::ClientContext context;
       context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
@@ -162,6 +180,7 @@ absl::StatusOr<Reasoner> MakeReasoner(const Flags& f, CachedReasoner& cache,
         v1::ScoreObjectsResponse response;
         status = stub->ScoreObjects(&context, request, &response);
         for (const v1::ScoredObject& s : response.scores()) out[s.label()] = s.probability();
+        if (status.ok()) tally->Add(response.degraded(), response.degraded_reason());
       } else if (kind == "rooms") {
         v1::ScoreRoomsRequest request;
         request.set_target_label(t);
@@ -398,6 +417,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     r.found = episode.state() == v1::EPISODE_STATE_SUCCEEDED &&
               std::hypot(dx, dy) - kBodyHalfLengthM <= kSuccessRadiusM;
     r.distance_m = truth.odometer();
+    r.degraded = episode.degraded();
     r.shortest_m = to_waypoint + last_leg;
     r.spl = r.found ? r.shortest_m / std::max(r.distance_m, r.shortest_m) : 0;
     r.pe = r.found ? std::min(1.0, r.shortest_m / std::max(r.distance_m, 1e-9)) : 0;
@@ -518,7 +538,7 @@ int main(int argc, char** argv) {
       }
     }
   }
-  Outputs outputs{f.mode, f.backend, f.found_prior, {}, *methods, {}, {}};
+  Outputs outputs{f.mode, f.backend, f.found_prior, {}, *methods, {}, {}, 0, 0, ""};
   for (const losae::world::World& w : worlds) outputs.worlds.push_back(w.name);
   std::fprintf(stderr,
                "losae-eval: %zu episodes (%zu worlds, %zu methods, %d starts per trial), %s mode, "
@@ -528,7 +548,8 @@ int main(int argc, char** argv) {
   absl::StatusOr<std::vector<EpisodeResult>> results;
   CachedReasoner cache;
   std::shared_ptr<losae::reasoning::OfflineScorer> offline;
-  absl::StatusOr<Reasoner> reasoner = MakeReasoner(f, cache, &offline);
+  auto tally = std::make_shared<ReasoningTally>();
+  absl::StatusOr<Reasoner> reasoner = MakeReasoner(f, cache, tally, &offline);
   if (!reasoner.ok()) {
     std::fprintf(stderr, "losae-eval: %s\n", std::string(reasoner.status().message()).c_str());
     return 1;
@@ -543,6 +564,13 @@ int main(int argc, char** argv) {
     return 1;
   }
   outputs.episodes = *std::move(results);
+  outputs.reasoning_answers = tally->answers;
+  outputs.reasoning_degraded = tally->degraded;
+  outputs.degraded_example = tally->example;
+  if (tally->degraded > 0) {
+    std::fprintf(stderr, "losae-eval: %d of %d reasoning answers were degraded (first: %s)\n",
+                 tally->degraded, tally->answers, tally->example.c_str());
+  }
   std::system(("mkdir -p '" + f.out + "'").c_str());
   std::ofstream(f.out + "/results.json") << ResultsJson(outputs);
   const std::string report = ReportMarkdown(outputs);
