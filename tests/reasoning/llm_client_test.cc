@@ -1,12 +1,16 @@
 // The LLM path without a network: response parsing (eq. 1), retries, breaker, cache, fallback.
 #include <atomic>
+#include <cmath>
 #include <deque>
+#include <fstream>
 #include <mutex>
+#include <sstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "nlohmann/json.hpp"
 #include "services/reasoning/core/fallback_scorer.h"
 #include "services/reasoning/core/openai_scorer.h"
 #include "services/reasoning/core/request_validation.h"
@@ -261,6 +265,82 @@ TEST(CircuitBreakerTest, TheCallersDeadlineIsNotTheEndpointsFault) {
   patient.deadline = absl::Now() + absl::Minutes(1);
   for (int i = 0; i < 2; ++i) EXPECT_FALSE(breaker.Post(patient).ok());
   EXPECT_TRUE(breaker.open());
+}
+
+std::string Fixture(const std::string& name) {
+  std::ifstream in(std::string(LOSAE_SOURCE_DIR) + "/tests/reasoning/testdata/llm_servers/" + name);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_FALSE(text.str().empty()) << name;
+  return text.str();
+}
+
+TEST(LlmServerFormatsTest, ChoiceRepliesOfVllmLlamaCppAndOllama) {
+  for (const char* name : {"vllm_choice.json", "llama_cpp_choice.json", "ollama_choice.json"}) {
+    absl::StatusOr<ChoiceAnswer> answer = ParseChoiceResponse(Fixture(name), 3);
+    ASSERT_TRUE(answer.ok()) << name << ": " << answer.status();
+    EXPECT_EQ(answer->chosen, 2) << name;
+    const std::vector<double> p = ChoiceDistribution(*answer, 3);
+    EXPECT_NEAR(p[0] + p[1] + p[2], 1.0, 1e-12) << name;
+    EXPECT_GT(p[1], 0.9) << name;
+    EXPECT_GT(p[0], p[2]) << name;
+    EXPECT_GT(p[2], 0) << name;
+  }
+  // vLLM: " 2" and "2" are one option; its -9999 sentinel on a non-option token is ignored.
+  const ChoiceAnswer vllm = *ParseChoiceResponse(Fixture("vllm_choice.json"), 3);
+  for (const auto& [option, logprob] : vllm.option_logprobs) {
+    if (option == 2) {
+      EXPECT_NEAR(logprob, std::log(std::exp(-0.0619) + std::exp(-7.1)), 1e-9);
+    }
+  }
+  // A tokenizer that splits "12" into "1", "2" cannot be read as options: refused, with the fix.
+  absl::StatusOr<ChoiceAnswer> split =
+      ParseChoiceResponse(Fixture("llama_cpp_digits_split.json"), 19);
+  ASSERT_FALSE(split.ok());
+  EXPECT_THAT(std::string(split.status().message()), HasSubstr("--llm_choice_batch_size 9"));
+}
+
+TEST(LlmServerFormatsTest, PerObjectRepliesOfVllmAndOllama) {
+  absl::StatusOr<ChatAnswer> vllm = ParseChatResponse(Fixture("vllm_per_object.json"));
+  ASSERT_TRUE(vllm.ok()) << vllm.status();
+  EXPECT_EQ(vllm->answer, "hammer");
+  EXPECT_NEAR(vllm->mean_logprob, (-0.2231 - 100) / 2, 1e-9);  // -9999 floored at -100
+  absl::StatusOr<ChatAnswer> ollama = ParseChatResponse(Fixture("ollama_per_object.json"));
+  ASSERT_TRUE(ollama.ok()) << ollama.status();
+  EXPECT_EQ(ollama->token_count, 3);
+  EXPECT_TRUE(AnswerNamesLabel(ollama->answer, "hammer"));  // "Hammer."
+}
+
+TEST(ChoiceParsingTest, AnswersThatAreNoOptionFailTheRequest) {
+  auto reply = [](const std::string& content, const std::string& token) {
+    return absl::StrCat(R"({"choices": [{"message": {"content": )", nlohmann::json(content).dump(),
+                        R"(}, "logprobs": {"content": [{"token": )", nlohmann::json(token).dump(),
+                        R"(, "logprob": -0.1, "top_logprobs": []}]}}]})");
+  };
+  EXPECT_TRUE(ParseChoiceResponse(reply("3", "3"), 3).ok());
+  EXPECT_EQ(ParseChoiceResponse(reply("Option 2", "Option"), 3).status().code(),
+            absl::StatusCode::kInvalidArgument);  // no digit in the first tokens' alternatives
+  for (const char* bad : {"I cannot determine that.", "7", "0", ""}) {
+    absl::StatusOr<ChoiceAnswer> answer = ParseChoiceResponse(reply(bad, bad), 3);
+    ASSERT_FALSE(answer.ok()) << bad;
+    EXPECT_THAT(std::string(answer.status().message()), HasSubstr("is not an option number"));
+  }
+  // Options missing from top_logprobs share what the listed ones leave, never 0.
+  ChoiceAnswer sparse;
+  sparse.chosen = 1;
+  sparse.option_logprobs = {{1, std::log(0.8)}};
+  const std::vector<double> p = ChoiceDistribution(sparse, 3);
+  EXPECT_NEAR(p[0], 0.8, 1e-12);
+  EXPECT_NEAR(p[1], 0.1, 1e-12);
+  EXPECT_NEAR(p[2], 0.1, 1e-12);
+}
+
+TEST(AnswerNamesLabelTest, PluralsCaseAndPunctuation) {
+  EXPECT_TRUE(AnswerNamesLabel("the tool table", "tool table"));
+  EXPECT_TRUE(AnswerNamesLabel("Tool tables.", "tool table"));
+  EXPECT_FALSE(AnswerNamesLabel("I cannot determine that.", "tool table"));
+  EXPECT_FALSE(AnswerNamesLabel("the table", "tool table"));
+  EXPECT_FALSE(AnswerNamesLabel("", "hammer"));
 }
 
 class FakeScorer : public Scorer {

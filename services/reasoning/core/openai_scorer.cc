@@ -23,6 +23,9 @@ namespace {
 
 using Json = nlohmann::json;
 
+// A floor for token log-probabilities: vLLM's -9999 sentinel and the like stay finite.
+constexpr double kMinTokenLogprob = -100;
+
 std::string Quote(absl::string_view label) {
   return Json(std::string(label)).dump(-1, ' ', false, Json::error_handler_t::replace);
 }
@@ -119,7 +122,8 @@ absl::StatusOr<ChatAnswer> ParseChatResponse(absl::string_view body) {
     if (!std::isfinite(logprob) || logprob > 1e-9) {
       return absl::InvalidArgumentError("LLM response has a logprob that is not <= 0");
     }
-    sum += logprob;
+    // vLLM reports -9999 for a probability that underflowed: a token as good as impossible.
+    sum += std::max(logprob, kMinTokenLogprob);
   }
   answer.token_count = static_cast<int>(tokens.size());
   answer.mean_logprob = sum / static_cast<double>(tokens.size());  // eq. 1
@@ -195,6 +199,14 @@ absl::StatusOr<ChoiceAnswer> ParseChoiceResponse(absl::string_view body, int opt
     if (!token.is_object() || !token.contains("token") || !token["token"].is_string()) continue;
     const std::optional<int> number = OptionNumber(token["token"].get<std::string>());
     if (!number.has_value()) continue;
+    if (*number != answer.chosen) {
+      // "12" answered as "1" then "2": the first token's alternatives are digits, not options.
+      return absl::InvalidArgumentError(
+          absl::StrCat("the answer \"", content.substr(0, 20), "\" begins with the token \"",
+                       token["token"].get<std::string>(),
+                       "\": this model's tokenizer splits option numbers into digits (set "
+                       "--llm_choice_batch_size 9)"));
+    }
     std::map<int, double> probability;
     auto add = [&](const Json& entry) {
       if (!entry.is_object() || !entry.contains("token") || !entry["token"].is_string() ||
