@@ -159,6 +159,43 @@ void DevSet(const char* name, OfflineScorerConfig config) {
               figures->top3, figures->count);
 }
 
+// Both prompt modes against the fake LLM (whose knowledge is the offline scorer's relatedness),
+// on the development set: ranking quality and chat requests per ScoreObjects.
+void PromptModes() {
+  absl::StatusOr<testing::ChildProcess> fake =
+      testing::ChildProcess::Start({LOSAE_FAKE_LLM, "--port=0"});
+  absl::StatusOr<std::string> line = fake->WaitForLine(
+      [](const std::string& l) { return l.find("\"listening\"") != std::string::npos; },
+      absl::Seconds(20));
+  absl::StatusOr<std::vector<DevFarm>> dev = LoadDevSet(
+      std::string(LOSAE_SOURCE_DIR) + "/services/reasoning/testing/dev_pairs.json");
+  if (!line.ok() || !dev.ok()) return;
+  const long port = *testing::JsonLogInt(*line, "port");
+  const std::string base = absl::StrCat("http://127.0.0.1:", port);
+  std::printf("== prompt modes on the development set, against losae-fake-llm\n");
+  for (const char* mode : {"choice", "per_object"}) {
+    OpenAiConfig config;
+    config.base_url = base + "/v1";
+    config.prompt_mode = mode;
+    config.max_in_flight = 32;
+    auto transport = std::make_shared<RetryingTransport>(MakeCurlTransport(), RetryPolicy{});
+    OpenAiScorer scorer(config, transport);
+    (void)testing::HttpPost(base + "/reset", "{}");
+    absl::StatusOr<RankFigures> figures = EvaluateDevSet(scorer, *dev);
+    absl::StatusOr<std::string> stats = testing::HttpGet(base + "/stats");
+    const long requests =
+        stats.ok() ? nlohmann::json::parse(*stats)["chat_requests"].get<long>() : -1;
+    if (!figures.ok()) {
+      std::printf("  %-10s %s\n", mode, std::string(figures.status().message()).c_str());
+      continue;
+    }
+    std::printf("  %-10s top-1 %3d/%d, top-3 %3d/%d; %.1f chat requests per ScoreObjects (%d labels "
+                "on average)\n",
+                mode, figures->top1, figures->count, figures->top3, figures->count,
+                static_cast<double>(requests) / figures->count, figures->mean_labels);
+  }
+}
+
 }  // namespace
 }  // namespace losae::reasoning
 
@@ -174,5 +211,6 @@ int main() {
   before.hubness_weight = 0.5;
   before.temperature = 0.1;
   losae::reasoning::DevSet("hand-set weights before issue 14", before);
+  losae::reasoning::PromptModes();
   return 0;
 }

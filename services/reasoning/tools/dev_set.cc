@@ -60,6 +60,7 @@ int BestRank(const std::vector<std::string>& labels, const std::vector<double>& 
 absl::StatusOr<RankFigures> EvaluateDevSet(Scorer& scorer, const std::vector<DevFarm>& farms) {
   RankFigures figures;
   double log_sum = 0;
+  size_t labels = 0;
   for (const DevFarm& farm : farms) {
     for (const DevItem& item : farm.items) {
       absl::StatusOr<ScoreResult> result = scorer.ScoreObjectsInPlaces(
@@ -75,12 +76,16 @@ absl::StatusOr<RankFigures> EvaluateDevSet(Scorer& scorer, const std::vector<Dev
       }
       const int rank = BestRank(farm.labels, p, item.near);
       ++figures.count;
+      labels += farm.labels.size();
       figures.top1 += rank == 1;
       figures.top3 += rank >= 1 && rank <= 3;
       log_sum += std::log(std::max(p_near, 1e-300));
     }
   }
-  if (figures.count > 0) figures.mean_log_probability = log_sum / figures.count;
+  if (figures.count > 0) {
+    figures.mean_log_probability = log_sum / figures.count;
+    figures.mean_labels = static_cast<int>(labels / static_cast<size_t>(figures.count));
+  }
   return figures;
 }
 

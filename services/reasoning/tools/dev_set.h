@@ -37,6 +37,7 @@ struct RankFigures {
   int count = 0;
   // Mean of log p(near): the summed probability of the item's near labels.
   double mean_log_probability = 0;
+  int mean_labels = 0;  // seen labels per query
 };
 
 // Scores every item of every farm with `scorer`, giving it the farm's places.
