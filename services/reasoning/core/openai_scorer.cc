@@ -90,8 +90,24 @@ std::string OpenAiConfig::TemplateHash() const {
   return text;
 }
 
-absl::StatusOr<ChatAnswer> ParseChatResponse(absl::string_view body) {
-  Json root = Json::parse(body.begin(), body.end(), nullptr, false);
+namespace {
+
+// A Chat Completions body, its first choice and that choice's text.
+struct ChatReply {
+  Json root;
+  std::string content;
+  const Json& choice() const { return root["choices"][0]; }
+  int Usage(const char* field) const {
+    if (!root.contains("usage") || !root["usage"].is_object()) return 0;
+    const Json& usage = root["usage"];
+    return usage.contains(field) && usage[field].is_number_integer() ? usage[field].get<int>() : 0;
+  }
+};
+
+absl::StatusOr<ChatReply> ParseReply(absl::string_view body) {
+  ChatReply reply;
+  reply.root = Json::parse(body.begin(), body.end(), nullptr, false);
+  const Json& root = reply.root;
   if (root.is_discarded()) {
     return absl::InvalidArgumentError(
         absl::StrCat("malformed JSON from the LLM endpoint (", body.size(), " bytes)"));
@@ -101,11 +117,21 @@ absl::StatusOr<ChatAnswer> ParseChatResponse(absl::string_view body) {
     return absl::InvalidArgumentError("LLM response has no choices");
   }
   const Json& choice = root["choices"][0];
-  ChatAnswer answer;
   if (choice.contains("message") && choice["message"].is_object() &&
       choice["message"].contains("content") && choice["message"]["content"].is_string()) {
-    answer.answer = choice["message"]["content"].get<std::string>();
+    reply.content = choice["message"]["content"].get<std::string>();
   }
+  return reply;
+}
+
+}  // namespace
+
+absl::StatusOr<ChatAnswer> ParseChatResponse(absl::string_view body) {
+  absl::StatusOr<ChatReply> reply = ParseReply(body);
+  if (!reply.ok()) return reply.status();
+  const Json& choice = reply->choice();
+  ChatAnswer answer;
+  answer.answer = reply->content;
   if (!choice.contains("logprobs") || !choice["logprobs"].is_object() ||
       !choice["logprobs"].contains("content") || !choice["logprobs"]["content"].is_array()) {
     return absl::InvalidArgumentError(
@@ -127,12 +153,7 @@ absl::StatusOr<ChatAnswer> ParseChatResponse(absl::string_view body) {
   }
   answer.token_count = static_cast<int>(tokens.size());
   answer.mean_logprob = sum / static_cast<double>(tokens.size());  // eq. 1
-  if (root.contains("usage") && root["usage"].is_object()) {
-    const Json& usage = root["usage"];
-    if (usage.contains("prompt_tokens") && usage["prompt_tokens"].is_number_integer()) {
-      answer.prompt_tokens = usage["prompt_tokens"].get<int>();
-    }
-  }
+  answer.prompt_tokens = reply->Usage("prompt_tokens");
   return answer;
 }
 
@@ -165,21 +186,10 @@ std::optional<int> OptionNumber(absl::string_view text) {
 }  // namespace
 
 absl::StatusOr<ChoiceAnswer> ParseChoiceResponse(absl::string_view body, int options) {
-  Json root = Json::parse(body.begin(), body.end(), nullptr, false);
-  if (root.is_discarded()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("malformed JSON from the LLM endpoint (", body.size(), " bytes)"));
-  }
-  if (!root.is_object() || !root.contains("choices") || !root["choices"].is_array() ||
-      root["choices"].empty() || !root["choices"][0].is_object()) {
-    return absl::InvalidArgumentError("LLM response has no choices");
-  }
-  const Json& choice = root["choices"][0];
-  std::string content;
-  if (choice.contains("message") && choice["message"].is_object() &&
-      choice["message"].contains("content") && choice["message"]["content"].is_string()) {
-    content = choice["message"]["content"].get<std::string>();
-  }
+  absl::StatusOr<ChatReply> reply = ParseReply(body);
+  if (!reply.ok()) return reply.status();
+  const Json& choice = reply->choice();
+  const std::string& content = reply->content;
   ChoiceAnswer answer;
   const std::optional<int> chosen = OptionNumber(content);
   if (!chosen.has_value() || *chosen < 1 || *chosen > options) {
@@ -232,15 +242,8 @@ absl::StatusOr<ChoiceAnswer> ParseChoiceResponse(absl::string_view body, int opt
   if (answer.option_logprobs.empty()) {
     return absl::InvalidArgumentError("LLM response has no log-probability for an option number");
   }
-  if (root.contains("usage") && root["usage"].is_object()) {
-    const Json& usage = root["usage"];
-    if (usage.contains("prompt_tokens") && usage["prompt_tokens"].is_number_integer()) {
-      answer.prompt_tokens = usage["prompt_tokens"].get<int>();
-    }
-    if (usage.contains("completion_tokens") && usage["completion_tokens"].is_number_integer()) {
-      answer.completion_tokens = usage["completion_tokens"].get<int>();
-    }
-  }
+  answer.prompt_tokens = reply->Usage("prompt_tokens");
+  answer.completion_tokens = reply->Usage("completion_tokens");
   return answer;
 }
 
