@@ -491,6 +491,63 @@ TEST_F(StackTest, H1_TargetsResolveToWhatTheDetectorKnows) {
   EXPECT_THAT(pail.events.front().message(), HasSubstr("target bucket (asked: \"Pail \")"));
 }
 
+TEST_F(StackTest, H2_ListsComeInPagesAndFilter) {
+  for (int i = 0; i < 2; ++i) ASSERT_TRUE(Find(Quick("bucket")).status.ok());
+  // Objects: pages of 2 cover the memory once, in id order, like the unpaged list.
+  auto all_context = Context();
+  v1::ListObjectsResponse all;
+  ASSERT_TRUE(stub_->ListObjects(all_context.get(), {}, &all).ok());
+  EXPECT_TRUE(all.next_page_token().empty());
+  std::vector<std::string> paged;
+  v1::ListObjectsRequest objects;
+  objects.set_page_size(2);
+  do {
+    auto context = Context();
+    v1::ListObjectsResponse page;
+    ASSERT_TRUE(stub_->ListObjects(context.get(), objects, &page).ok());
+    ASSERT_LE(page.objects_size(), 2);
+    for (const v1::SeenObject& o : page.objects()) paged.push_back(o.id());
+    objects.set_page_token(page.next_page_token());
+  } while (!objects.page_token().empty());
+  ASSERT_EQ(paged.size(), static_cast<size_t>(all.objects_size()));
+  for (int i = 0; i < all.objects_size(); ++i) EXPECT_EQ(paged[i], all.objects(i).id());
+
+  // Episodes: one per page, newest first, each once; filtered by target.
+  auto total_context = Context();
+  v1::ListEpisodesRequest everything;
+  everything.set_page_size(1000);
+  v1::ListEpisodesResponse total;
+  ASSERT_TRUE(stub_->ListEpisodes(total_context.get(), everything, &total).ok());
+  ASSERT_GE(total.episodes_size(), 3);
+  const int pages = 2;
+  v1::ListEpisodesRequest episodes;
+  episodes.set_page_size(1);
+  for (int i = 0; i < pages; ++i) {
+    auto context = Context();
+    v1::ListEpisodesResponse page;
+    ASSERT_TRUE(stub_->ListEpisodes(context.get(), episodes, &page).ok());
+    ASSERT_EQ(page.episodes_size(), 1);
+    EXPECT_EQ(page.episodes(0).id(), total.episodes(i).id());
+    // The last episode's page says there is no next one.
+    EXPECT_EQ(page.next_page_token().empty(), i + 1 == total.episodes_size());
+    episodes.set_page_token(page.next_page_token());
+  }
+  // The token is bound to its filters.
+  episodes.set_target_label("bucket");
+  auto mismatch = Context();
+  v1::ListEpisodesResponse refused;
+  grpc::Status status = stub_->ListEpisodes(mismatch.get(), episodes, &refused);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("page_token"));
+  episodes.clear_page_token();
+  episodes.set_page_size(1000);
+  auto buckets_context = Context();
+  v1::ListEpisodesResponse buckets;
+  ASSERT_TRUE(stub_->ListEpisodes(buckets_context.get(), episodes, &buckets).ok());
+  ASSERT_GE(buckets.episodes_size(), 1);
+  for (const v1::Episode& e : buckets.episodes()) EXPECT_EQ(e.request().target_label(), "bucket");
+}
+
 TEST_F(StackTest, I_WithoutReasoningTheSearchGoesOnDegraded) {
   reasoning_->process.Signal(SIGKILL);
   ASSERT_TRUE(reasoning_->process.WaitExit(absl::Seconds(10)).has_value());

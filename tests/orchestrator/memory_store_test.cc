@@ -121,5 +121,49 @@ TEST(EpisodeStoreTest, SavesListsAndMarksInterruptedEpisodes) {
   EXPECT_EQ(*store->MarkInterrupted(), 0);
 }
 
+TEST(EpisodeStoreTest, QueriesFilterAndPageNewestFirst) {
+  auto store = *EpisodeStore::Open(TempDb("episode_pages"));
+  // Three share a start second: the id breaks the tie, so no page repeats or skips one.
+  for (const auto& [id, ago] : std::vector<std::pair<std::string, int>>{
+           {"ep-a", 50}, {"ep-b", 40}, {"ep-c", 40}, {"ep-d", 40}, {"ep-e", 10}}) {
+    v1::Episode e = MakeEpisode(id, v1::EPISODE_STATE_SUCCEEDED, ago);
+    if (id == "ep-e") e.mutable_request()->set_target_label("bucket");
+    ASSERT_TRUE(store->Save(e).ok());
+  }
+  std::vector<std::string> seen;
+  EpisodeStore::Query query;
+  query.limit = 2;
+  while (true) {
+    auto page = store->List(query);
+    ASSERT_TRUE(page.ok()) << page.status();
+    for (const v1::Episode& e : *page) seen.push_back(e.id());
+    if (page->size() < 2) break;
+    query.after_set = true;
+    query.after_started = StartedSeconds(page->back());
+    query.after_id = page->back().id();
+  }
+  EXPECT_EQ(seen, (std::vector<std::string>{"ep-e", "ep-d", "ep-c", "ep-b", "ep-a"}));
+  EpisodeStore::Query bucket;
+  bucket.target = "bucket";
+  EXPECT_EQ(store->List(bucket)->size(), 1u);
+  EpisodeStore::Query window;
+  window.started_after = absl::ToUnixSeconds(absl::Now()) - 45;
+  window.started_before = absl::ToUnixSeconds(absl::Now()) - 20;
+  EXPECT_EQ(store->List(window)->size(), 3u);  // b, c, d
+}
+
+TEST(ObjectMemoryTest, PagesInIdOrder) {
+  auto memory = *ObjectMemory::Open(TempDb("object_pages"));
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(memory->Record(At(i % 2 ? "hammer" : "bucket", "w1", 3.0 * i, 0, 0), 0.4).ok());
+  }
+  auto first = memory->List("", "", 0, 2);
+  ASSERT_EQ(first->size(), 2u);
+  auto rest = memory->List("", "", first->back().id, -1);
+  ASSERT_EQ(rest->size(), 3u);
+  EXPECT_GT(rest->front().id, first->back().id);
+  EXPECT_EQ(memory->List("hammer", "", 0, -1)->size(), 2u);
+}
+
 }  // namespace
 }  // namespace losae::orchestrator

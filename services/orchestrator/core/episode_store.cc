@@ -16,6 +16,12 @@ CREATE INDEX IF NOT EXISTS episodes_started ON episodes(started);
 
 }  // namespace
 
+double StartedSeconds(const v1::Episode& episode) {
+  return static_cast<double>(
+             google::protobuf::util::TimeUtil::TimestampToMicroseconds(episode.started())) /
+         1e6;
+}
+
 bool IsTerminal(v1::EpisodeState state) {
   return state == v1::EPISODE_STATE_SUCCEEDED || state == v1::EPISODE_STATE_NOT_FOUND ||
          state == v1::EPISODE_STATE_FAILED || state == v1::EPISODE_STATE_CANCELLED;
@@ -47,9 +53,7 @@ absl::Status EpisodeStore::Save(const v1::Episode& episode) {
       .Bind(2, static_cast<int64_t>(episode.state()))
       .Bind(3, episode.request().target_label())
       .Bind(4, episode.request().method())
-      .Bind(5, static_cast<double>(
-                   google::protobuf::util::TimeUtil::TimestampToMicroseconds(episode.started())) /
-                   1e6)
+      .Bind(5, StartedSeconds(episode))
       .BindBlob(6, bytes)
       .BindBlob(7, summary_bytes);
   return upsert->Run();
@@ -72,12 +76,28 @@ absl::StatusOr<v1::Episode> EpisodeStore::Get(const std::string& id) {
 }
 
 absl::StatusOr<std::vector<v1::Episode>> EpisodeStore::List(int limit, v1::EpisodeState state) {
+  Query query;
+  query.limit = limit;
+  query.state = state;
+  return List(query);
+}
+
+absl::StatusOr<std::vector<v1::Episode>> EpisodeStore::List(const Query& query) {
   std::lock_guard<std::mutex> lock(db_->mutex());
   absl::StatusOr<sqlite::Statement> select = db_->Prepare(
-      "SELECT coalesce(summary, record) FROM episodes WHERE (?1 = 0 OR state = ?1) ORDER BY "
-      "started DESC, id DESC LIMIT ?2");
+      "SELECT coalesce(summary, record) FROM episodes WHERE (?1 = 0 OR state = ?1) AND "
+      "(?2 = '' OR target = ?2) AND started >= ?3 AND started < ?4 AND "
+      "(?5 = 0 OR started < ?6 OR (started = ?6 AND id < ?7)) "
+      "ORDER BY started DESC, id DESC LIMIT ?8");
   if (!select.ok()) return select.status();
-  select->Bind(1, static_cast<int64_t>(state)).Bind(2, static_cast<int64_t>(limit));
+  select->Bind(1, static_cast<int64_t>(query.state))
+      .Bind(2, query.target)
+      .Bind(3, query.started_after)
+      .Bind(4, query.started_before)
+      .Bind(5, static_cast<int64_t>(query.after_set ? 1 : 0))
+      .Bind(6, query.after_started)
+      .Bind(7, query.after_id)
+      .Bind(8, static_cast<int64_t>(query.limit));
   std::vector<v1::Episode> out;
   while (select->Step()) {
     v1::Episode episode;

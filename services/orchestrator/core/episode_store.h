@@ -13,6 +13,8 @@
 
 namespace losae::orchestrator {
 
+// Episode.started as the store keeps it (and orders by).
+double StartedSeconds(const v1::Episode& episode);
 bool IsTerminal(v1::EpisodeState state);
 
 class EpisodeStore {
@@ -24,6 +26,19 @@ class EpisodeStore {
   absl::StatusOr<v1::Episode> Get(const std::string& id);
   // Newest first, without their events; state UNSPECIFIED = all.
   absl::StatusOr<std::vector<v1::Episode>> List(int limit, v1::EpisodeState state);
+  struct Query {
+    int limit = 50;
+    v1::EpisodeState state = v1::EPISODE_STATE_UNSPECIFIED;  // = all
+    std::string target;                                      // empty = all
+    // Seconds since the epoch: started_after <= started < started_before.
+    double started_after = -1e300;
+    double started_before = 1e300;
+    // Only episodes after this one in the newest-first order (the last of the previous page).
+    bool after_set = false;
+    double after_started = 0;
+    std::string after_id;
+  };
+  absl::StatusOr<std::vector<v1::Episode>> List(const Query& query);
   // Episodes left running by a previous process become FAILED "interrupted"; returns how many.
   absl::StatusOr<int> MarkInterrupted();
 

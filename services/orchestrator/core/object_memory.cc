@@ -138,12 +138,22 @@ absl::StatusOr<std::pair<MemoryObject, bool>> ObjectMemory::Record(const Sightin
 
 absl::StatusOr<std::vector<MemoryObject>> ObjectMemory::List(const std::string& label,
                                                              const std::string& waypoint_id) {
+  return List(label, waypoint_id, 0, -1);
+}
+
+absl::StatusOr<std::vector<MemoryObject>> ObjectMemory::List(const std::string& label,
+                                                             const std::string& waypoint_id,
+                                                             int64_t after_id, int limit) {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> select = db_->Prepare(absl::StrCat(
-      "SELECT ", kColumns,
-      " FROM objects WHERE (?1 = '' OR label = ?1) AND (?2 = '' OR waypoint = ?2) ORDER BY id"));
+  absl::StatusOr<sqlite::Statement> select = db_->Prepare(
+      absl::StrCat("SELECT ", kColumns,
+                   " FROM objects WHERE (?1 = '' OR label = ?1) AND (?2 = '' OR waypoint = ?2) "
+                   "AND id > ?3 ORDER BY id LIMIT ?4"));
   if (!select.ok()) return select.status();
-  select->Bind(1, label).Bind(2, waypoint_id);
+  select->Bind(1, label)
+      .Bind(2, waypoint_id)
+      .Bind(3, after_id)
+      .Bind(4, static_cast<int64_t>(limit));
   std::vector<MemoryObject> out;
   while (select->Step()) out.push_back(ReadObject(*select));
   if (!select->status().ok()) return select->status();

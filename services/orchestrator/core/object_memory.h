@@ -56,6 +56,10 @@ class ObjectMemory {
   // Filters are exact matches; empty = any.
   absl::StatusOr<std::vector<MemoryObject>> List(const std::string& label = "",
                                                  const std::string& waypoint_id = "");
+  // A page in id order: at most `limit` (negative = all) with ids above `after_id`.
+  absl::StatusOr<std::vector<MemoryObject>> List(const std::string& label,
+                                                 const std::string& waypoint_id, int64_t after_id,
+                                                 int limit);
   absl::StatusOr<int> Forget(const std::vector<int64_t>& ids);
   absl::StatusOr<int> Clear();
 

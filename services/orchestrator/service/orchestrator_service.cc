@@ -12,6 +12,7 @@
 #include "common/logging/log.h"
 #include "common/runtime/grpc_status.h"
 #include "google/protobuf/util/time_util.h"
+#include "services/orchestrator/core/page_token.h"
 #include "services/orchestrator/core/target_resolution.h"
 #include "services/planning/core/planner.h"
 #include "services/reasoning/core/label_text.h"
@@ -414,10 +415,44 @@ grpc::Status OrchestratorServiceImpl::ListEpisodes(grpc::ServerContext* context,
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (request->limit() < 0)
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "limit must not be negative");
-  const int limit = request->limit() == 0 ? 50 : std::min(request->limit(), 1000);
-  absl::StatusOr<std::vector<v1::Episode>> episodes = deps_.store->List(limit, request->state());
+  absl::StatusOr<int> size =
+      PageSize(request->page_size(), request->limit() == 0 ? 50 : std::min(request->limit(), 1000));
+  if (!size.ok()) return ToGrpcStatus(size.status());
+  EpisodeStore::Query query;
+  query.state = request->state();
+  query.target = request->target_label();
+  if (request->has_started_after()) {
+    query.started_after = TimeUtil::TimestampToMicroseconds(request->started_after()) / 1e6;
+  }
+  if (request->has_started_before()) {
+    query.started_before = TimeUtil::TimestampToMicroseconds(request->started_before()) / 1e6;
+  }
+  if (query.started_after >= query.started_before) {
+    return ToGrpcStatus(absl::InvalidArgumentError("started_after must be before started_before"));
+  }
+  const std::string fingerprint =
+      FilterFingerprint(absl::StrCat("episodes|", query.state, "|", query.target, "|",
+                                     absl::StrFormat("%.17g", query.started_after), "|",
+                                     absl::StrFormat("%.17g", query.started_before)));
+  if (!request->page_token().empty()) {
+    absl::StatusOr<PagePosition> after = DecodePageToken(request->page_token(), fingerprint);
+    if (!after.ok()) return ToGrpcStatus(after.status());
+    query.after_set = true;
+    query.after_started = after->started;
+    query.after_id = after->id;
+  }
+  // One more than the page: whether there is a next page.
+  query.limit = *size + 1;
+  absl::StatusOr<std::vector<v1::Episode>> episodes = deps_.store->List(query);
   if (!episodes.ok()) return ToGrpcStatus(episodes.status());
+  const bool more = static_cast<int>(episodes->size()) > *size;
+  if (more) episodes->resize(static_cast<size_t>(*size));
   for (v1::Episode& e : *episodes) *response->add_episodes() = std::move(e);
+  if (more) {
+    const v1::Episode& last = response->episodes(response->episodes_size() - 1);
+    response->set_next_page_token(
+        EncodePageToken({StartedSeconds(last), last.id(), 0}, fingerprint));
+  }
   return grpc::Status::OK;
 }
 
@@ -445,10 +480,26 @@ grpc::Status OrchestratorServiceImpl::ListObjects(grpc::ServerContext* context,
                                                   const v1::ListObjectsRequest* request,
                                                   v1::ListObjectsResponse* response) {
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
-  absl::StatusOr<std::vector<MemoryObject>> objects =
-      deps_.memory->List(request->label(), request->waypoint_id());
+  // 0 = every object, as before pagination; a token without a size takes pages of 100.
+  absl::StatusOr<int> size =
+      PageSize(request->page_size(), request->page_token().empty() ? -1 : 100);
+  if (!size.ok()) return ToGrpcStatus(size.status());
+  const std::string fingerprint =
+      FilterFingerprint(absl::StrCat("objects|", request->label(), "|", request->waypoint_id()));
+  int64_t after_id = 0;
+  if (!request->page_token().empty()) {
+    absl::StatusOr<PagePosition> after = DecodePageToken(request->page_token(), fingerprint);
+    if (!after.ok()) return ToGrpcStatus(after.status());
+    after_id = after->object_id;
+  }
+  absl::StatusOr<std::vector<MemoryObject>> objects = deps_.memory->List(
+      request->label(), request->waypoint_id(), after_id, *size < 0 ? -1 : *size + 1);
   if (!objects.ok()) return ToGrpcStatus(objects.status());
+  const bool more = *size >= 0 && static_cast<int>(objects->size()) > *size;
+  if (more) objects->resize(static_cast<size_t>(*size));
   for (const MemoryObject& o : *objects) *response->add_objects() = ToSeenObject(o);
+  if (more)
+    response->set_next_page_token(EncodePageToken({0, "", objects->back().id}, fingerprint));
   return grpc::Status::OK;
 }
 
