@@ -14,6 +14,7 @@ packages=(
   libeigen3-dev
   libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev
   wordnet-base
   python3 python3-onnx python3-yaml docker-compose
 )

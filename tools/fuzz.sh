@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# libFuzzer targets for the parsers of untrusted input (tests/fuzz/*_fuzz.cc), built with Debian's
+# clang under AddressSanitizer + UndefinedBehaviorSanitizer.
+#
+#   tools/fuzz.sh --all SECONDS      build every target and run each for SECONDS
+#   tools/fuzz.sh TARGET SECONDS     one target (world, llm_response, request)
+#
+# Each run starts from the committed seed corpus (tests/fuzz/corpus/TARGET) and writes what it
+# finds to run/fuzz/TARGET; a crash, leak or timeout exits non-zero and leaves the input in
+# run/fuzz/TARGET-crash-*, to be turned into a regression test.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+if [ $# -ne 2 ] || ! [[ "$2" =~ ^[0-9]+$ ]]; then
+  echo "usage: tools/fuzz.sh --all SECONDS | tools/fuzz.sh TARGET SECONDS" >&2
+  exit 2
+fi
+cxx="${LOSAE_FUZZ_CXX:-clang++}"
+if ! command -v "$cxx" >/dev/null 2>&1; then
+  echo "fuzz.sh: $cxx not found (tools/setup-deps.sh installs Debian's clang)" >&2
+  exit 1
+fi
+out="${LOSAE_FUZZ_DIR:-run/fuzz}"
+mkdir -p "$out"
+
+# Each target and the project sources it needs (parsers only: no gRPC, no network).
+declare -A sources=(
+  [world]="common/world/world.cc common/world/graph.cc"
+  [llm_response]="services/reasoning/core/openai_scorer.cc services/reasoning/core/embeddings.cc services/reasoning/core/label_text.cc services/reasoning/core/scorer.cc services/reasoning/core/retry.cc"
+  [request]="services/reasoning/core/request_validation.cc services/reasoning/core/label_text.cc services/orchestrator/core/page_token.cc"
+)
+if [ "$1" = --all ]; then targets=(world llm_response request); else targets=("$1"); fi
+for target in "${targets[@]}"; do
+  if [ -z "${sources[$target]:-}" ]; then
+    echo "fuzz.sh: unknown target \"$target\" (world, llm_response, request)" >&2
+    exit 2
+  fi
+done
+
+absl_libs="$(pkg-config --libs absl_status absl_statusor absl_strings absl_str_format absl_time absl_flat_hash_map)"
+flags=(-std=c++17 -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined
+       -fno-sanitize-recover=undefined -I"$root")
+status=0
+for target in "${targets[@]}"; do
+  binary="$out/${target}_fuzz"
+  echo "== $target: building"
+  # shellcheck disable=SC2086
+  "$cxx" "${flags[@]}" "tests/fuzz/${target}_fuzz.cc" ${sources[$target]} -o "$binary" $absl_libs
+  mkdir -p "$out/$target"
+  echo "== $target: fuzzing for $2 s"
+  if "$binary" "$out/$target" "tests/fuzz/corpus/$target" -max_total_time="$2" -timeout=10 \
+       -rss_limit_mb=2048 -max_len=65536 -artifact_prefix="$out/$target-crash-" \
+       -print_final_stats=1 2>"$out/$target.log"; then
+    grep -E "stat::number_of_executed_units|stat::new_units_added" "$out/$target.log" | sed 's/^/   /'
+  else
+    status=1
+    echo "fuzz.sh: $target failed; the input is in $out/$target-crash-*:" >&2
+    tail -n 30 "$out/$target.log" >&2
+  fi
+done
+exit $status
