@@ -287,6 +287,22 @@ TEST_F(StackTest, C_FindObjectSucceedsThroughEveryState) {
   EXPECT_NEAR(episode.distance_walked(), truth.odometer() - odometer_before, 1e-6);
   EXPECT_GT(episode.distribution_size(), 0);
   EXPECT_GT(episode.plans_size(), 0);
+  // The picture of the find: a JPEG within the budget, on the episode and on the event that
+  // reported the find, and on no stop's record.
+  ASSERT_GT(episode.found_image().size(), 100u);
+  EXPECT_LE(episode.found_image().size(), 64u * 1024);
+  EXPECT_EQ(episode.found_image().substr(0, 2), "\xff\xd8");
+  int events_with_picture = 0;
+  for (const v1::EpisodeEvent& e : run.events) {
+    if (e.found_image().empty()) continue;
+    ++events_with_picture;
+    EXPECT_EQ(e.found_image(), episode.found_image());
+    EXPECT_THAT(e.message(), HasSubstr("found the nails"));
+  }
+  EXPECT_EQ(events_with_picture, 1);
+  for (const v1::StopResult& stop : episode.stops()) {
+    for (const v1::Detection& d : stop.detections()) EXPECT_TRUE(d.crop_jpeg().empty());
+  }
 
   // The record survives a restart of the orchestrator, unchanged.
   orchestrator_->process.Signal(SIGTERM);

@@ -9,3 +9,4 @@ losae_test(NAME grasp_test SOURCES grasp_test.cc
            DEPS losae::perception_core losae::perception_scenes LABEL unit)
 losae_test(NAME localization_test SOURCES localization_test.cc
            DEPS losae::perception_core losae::perception_scenes LABEL unit)
+losae_test(NAME image_io_test SOURCES image_io_test.cc DEPS losae::perception_core LABEL unit)

@@ -94,18 +94,28 @@ class CachedReasoner {
   std::map<std::string, std::map<std::string, double>> cache_;
 };
 
-// What reasoning answered the harness: how often, and how often degraded.
+// What reasoning answered the harness: how many distinct queries, and how many came back
+// degraded. Keyed by query, so that two episodes asking the same question at once count once.
 struct ReasoningTally {
   std::mutex mu;
-  int answers = 0;
-  int degraded = 0;
+  std::map<std::string, bool> degraded_by_query;
   std::string example;
-  void Add(bool was_degraded, const std::string& reason) {
+  void Add(const std::string& target, const std::vector<std::string>& labels, bool was_degraded,
+           const std::string& reason) {
     std::lock_guard<std::mutex> lock(mu);
-    ++answers;
-    if (!was_degraded) return;
-    ++degraded;
-    if (example.empty()) example = reason;
+    bool& degraded = degraded_by_query[absl::StrCat(target, "|", absl::StrJoin(labels, "|"))];
+    degraded = degraded || was_degraded;
+    if (was_degraded && example.empty()) example = reason;
+  }
+  int answers() {
+    std::lock_guard<std::mutex> lock(mu);
+    return static_cast<int>(degraded_by_query.size());
+  }
+  int degraded() {
+    std::lock_guard<std::mutex> lock(mu);
+    int n = 0;
+    for (const auto& [query, d] : degraded_by_query) n += d;
+    return n;
   }
 };
 
@@ -129,7 +139,7 @@ absl::StatusOr<Reasoner> MakeReasoner(const Flags& f, CachedReasoner& cache,
     r.score_objects = cache.Wrap(
         "objects", [s, as_map, tally](const std::string& t, const std::vector<std::string>& l,
                                       const std::vector<std::vector<std::string>>& places) {
-          tally->Add(false, "");
+          tally->Add(t, l, false, "");
           return as_map(s->ScoreObjectsInPlaces(t, l, places, absl::InfiniteFuture()));
         });
     r.score_rooms =
@@ -180,7 +190,7 @@ absl::StatusOr<Reasoner> MakeReasoner(const Flags& f, CachedReasoner& cache,
         v1::ScoreObjectsResponse response;
         status = stub->ScoreObjects(&context, request, &response);
         for (const v1::ScoredObject& s : response.scores()) out[s.label()] = s.probability();
-        if (status.ok()) tally->Add(response.degraded(), response.degraded_reason());
+        if (status.ok()) tally->Add(t, labels, response.degraded(), response.degraded_reason());
       } else if (kind == "rooms") {
         v1::ScoreRoomsRequest request;
         request.set_target_label(t);
@@ -564,12 +574,12 @@ int main(int argc, char** argv) {
     return 1;
   }
   outputs.episodes = *std::move(results);
-  outputs.reasoning_answers = tally->answers;
-  outputs.reasoning_degraded = tally->degraded;
+  outputs.reasoning_answers = tally->answers();
+  outputs.reasoning_degraded = tally->degraded();
   outputs.degraded_example = tally->example;
-  if (tally->degraded > 0) {
+  if (outputs.reasoning_degraded > 0) {
     std::fprintf(stderr, "losae-eval: %d of %d reasoning answers were degraded (first: %s)\n",
-                 tally->degraded, tally->answers, tally->example.c_str());
+                 outputs.reasoning_degraded, outputs.reasoning_answers, tally->example.c_str());
   }
   std::system(("mkdir -p '" + f.out + "'").c_str());
   std::ofstream(f.out + "/results.json") << ResultsJson(outputs);

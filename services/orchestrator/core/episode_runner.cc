@@ -53,6 +53,8 @@ absl::Status EpisodeConfig::Validate() const {
     return absl::InvalidArgumentError("miss_rate must be in [0, 1)");
   if (perception_outage_stops < 1)
     return absl::InvalidArgumentError("perception_outage_stops must be at least 1");
+  if (found_image_max_bytes < 0 || found_image_max_bytes > (1 << 20))
+    return absl::InvalidArgumentError("found_image_max_bytes must be within 0..1048576");
   if (!(approach_standoff_m > 0 && approach_standoff_m < 0.5)) {
     return absl::InvalidArgumentError(
         "approach_standoff_m must be in (0, 0.5): the target counts as reached within 0.5 m");
@@ -256,7 +258,10 @@ class DetectionPipeline {
     }
     ++answered_;
     for (const v1::Detection& d : detected->detections()) {
-      *result_->add_detections() = d;
+      // The stop's record keeps the detection, not its picture (the find keeps that).
+      v1::Detection* kept = result_->add_detections();
+      *kept = d;
+      kept->clear_crop_jpeg();
       if (d.has_position()) {
         *found_view = std::move(*pending_capture_);
         return d;
@@ -316,6 +321,7 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
         }
         capture->set_min_confidence(min_confidence);
         capture->add_labels(req.target_label());
+        capture->set_crop_jpeg_max_bytes(config_.found_image_max_bytes);
         if (std::optional<v1::Detection> d = pipeline.Submit(*std::move(capture), capture_out)) {
           return d;
         }
@@ -580,6 +586,7 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
       return Failed(absl::StrCat("planning failed: ", s.message()));
   }
   progress_ = policy_->progress();
+  if (found_.has_value()) episode_.set_found_image(found_->crop_jpeg());
   Emit(v1::EPISODE_STATE_SCANNING,
        found_.has_value() ? absl::StrFormat("found the %s at %s (confidence %.2f)", Target(),
                                             visit_.waypoint_id, found_->confidence())
@@ -587,6 +594,8 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
        [&](v1::EpisodeEvent* e) {
          *e->mutable_stop() = stop_;
          *e->mutable_detections() = stop_.detections();
+         // The one event that carries the picture: the tablet shows it at once.
+         if (found_.has_value()) e->set_found_image(found_->crop_jpeg());
        });
   if (!found_.has_value()) return Step::kNavigate;
 
@@ -633,6 +642,7 @@ EpisodeRunner::Step EpisodeRunner::GraspTarget() {
       v1::DetectRequest r = *view;
       r.add_labels(Target());
       r.set_min_confidence(0.5);  // close up and maybe skewed: the target is known to be here
+      r.set_crop_jpeg_max_bytes(config_.found_image_max_bytes);
       return deps_.perception->Detect(r);
     }() : absl::StatusOr<v1::DetectResponse>(view.status());
     if (again.ok() && again->detections_size() > 0) break;
@@ -650,6 +660,8 @@ EpisodeRunner::Step EpisodeRunner::GraspTarget() {
       if (std::optional<Step> end = EndIfRobotStopped(picked)) return *end;
       episode_.set_grasped(picked.ok());
       grasp_note = picked.ok() ? "grasped" : absl::StrCat("the grasp failed: ", picked.message());
+      // What the robot saw just before it tried: for the worker to judge the failed grasp.
+      if (!picked.ok()) episode_.set_grasp_image(again->detections(0).crop_jpeg());
     } else {
       grasp_note = absl::StrCat("no grasp: ", grasp.ok() ? grasp->rejection_reason()
                                                          : std::string(grasp.status().message()));

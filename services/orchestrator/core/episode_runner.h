@@ -60,6 +60,10 @@ struct EpisodeConfig {
   // only if the target was not seen anywhere are the searched stops visited again for side views),
   // "every_stop" (right after the waypoint's looks at each stop) or "never".
   std::string side_views = "second_pass";
+  // The picture of the find: a JPEG crop around the target's detection, at most this many bytes,
+  // in the event that reports the find and in Episode.found_image (and, when a grasp fails, the
+  // view before it in Episode.grasp_image). 0: none.
+  int found_image_max_bytes = 64 * 1024;
 
   absl::Status Validate() const;
 };

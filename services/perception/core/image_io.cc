@@ -1,5 +1,6 @@
 #include "services/perception/core/image_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -189,6 +190,30 @@ std::string EncodeJpeg(const cv::Mat& rgb, int quality) {
   std::vector<unsigned char> bytes;
   cv::imencode(".jpg", bgr, bytes, {cv::IMWRITE_JPEG_QUALITY, quality});
   return std::string(bytes.begin(), bytes.end());
+}
+
+absl::StatusOr<std::string> JpegCrop(const cv::Mat& rgb, const Box& box, size_t max_bytes) {
+  if (rgb.empty() || !(box.area() > 0)) {
+    return absl::InvalidArgumentError("nothing to crop: an empty image or box");
+  }
+  const double margin_x = box.width() / 2, margin_y = box.height() / 2;
+  const int x0 = std::clamp(static_cast<int>(std::floor(box.x_min - margin_x)), 0, rgb.cols - 1);
+  const int y0 = std::clamp(static_cast<int>(std::floor(box.y_min - margin_y)), 0, rgb.rows - 1);
+  const int x1 = std::clamp(static_cast<int>(std::ceil(box.x_max + margin_x)), x0 + 1, rgb.cols);
+  const int y1 = std::clamp(static_cast<int>(std::ceil(box.y_max + margin_y)), y0 + 1, rgb.rows);
+  cv::Mat crop = rgb(cv::Rect(x0, y0, x1 - x0, y1 - y0));
+  while (true) {
+    for (int quality : {85, 70, 50, 30}) {
+      std::string jpeg = EncodeJpeg(crop, quality);
+      if (jpeg.size() <= max_bytes) return jpeg;
+    }
+    if (crop.cols < 16 || crop.rows < 16) break;
+    cv::Mat smaller;
+    cv::resize(crop, smaller, cv::Size(), 0.7, 0.7, cv::INTER_AREA);
+    crop = smaller;
+  }
+  return absl::InvalidArgumentError(
+      absl::StrCat("a crop does not fit in ", max_bytes, " bytes even at 16 pixels"));
 }
 
 std::string EncodeDepth(const cv::Mat& depth_u16) {

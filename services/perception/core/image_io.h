@@ -35,6 +35,11 @@ std::string EncodePng(const cv::Mat& image);
 std::string EncodeJpeg(const cv::Mat& rgb, int quality = 90);
 std::string EncodeDepth(const cv::Mat& depth_u16);
 
+// A JPEG of the region around `box` (with a margin of half its size on each side, clipped to
+// the image) of at most `max_bytes`: the quality drops, then the crop shrinks, until it fits.
+// INVALID_ARGUMENT for an empty box or a budget too small for even a tiny picture.
+absl::StatusOr<std::string> JpegCrop(const cv::Mat& rgb, const Box& box, size_t max_bytes);
+
 }  // namespace losae::perception
 
 #endif  // LOSAE_SERVICES_PERCEPTION_CORE_IMAGE_IO_H_

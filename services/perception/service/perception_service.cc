@@ -113,6 +113,10 @@ absl::StatusOr<DecodedView> DecodeView(const v1::Image& image, const v1::DepthIm
 
 absl::Status PerceptionServiceImpl::DoDetect(const v1::DetectRequest& request,
                                              v1::DetectResponse* response) const {
+  if (request.crop_jpeg_max_bytes() < 0 || request.crop_jpeg_max_bytes() > (1 << 20)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "crop_jpeg_max_bytes must be within 0..1048576, got ", request.crop_jpeg_max_bytes()));
+  }
   double min_confidence = detector_->default_min_confidence();
   if (request.has_min_confidence()) {
     min_confidence = request.min_confidence();
@@ -137,6 +141,12 @@ absl::Status PerceptionServiceImpl::DoDetect(const v1::DetectRequest& request,
     out->set_confidence(d.confidence);
     BoxToProto(d.box, out->mutable_box());
     out->set_marker_id(d.marker_id);
+    if (request.crop_jpeg_max_bytes() > 0) {
+      absl::StatusOr<std::string> crop =
+          JpegCrop(view->rgb, d.box, static_cast<size_t>(request.crop_jpeg_max_bytes()));
+      // A budget too small for any picture leaves the detection without one.
+      if (crop.ok()) out->set_crop_jpeg(*std::move(crop));
+    }
     if (!view->camera.has_value()) continue;
     // A detection without depth readings in its box stays, only without a position.
     absl::StatusOr<Localization> where = Localize(d.box, *view->camera, config_.localization);
