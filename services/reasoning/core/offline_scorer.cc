@@ -83,8 +83,9 @@ bool SharesAny(const std::vector<uint32_t>& sorted, const std::vector<uint32_t>&
 }  // namespace
 
 absl::Status OfflineScorerConfig::Validate() const {
-  for (double w : {embedding_weight, taxonomy_weight, gloss_weight, lexical_weight,
-                   definition_weight, part_weight, place_weight, head_weight, hubness_weight}) {
+  for (double w :
+       {embedding_weight, taxonomy_weight, gloss_weight, lexical_weight, definition_weight,
+        part_weight, domain_weight, place_weight, head_weight, hubness_weight}) {
     if (!std::isfinite(w) || w < 0) return absl::InvalidArgumentError("weights must be >= 0");
   }
   if (head_weight > 1) return absl::InvalidArgumentError("head_weight must be <= 1");
@@ -99,7 +100,8 @@ absl::Status OfflineScorerConfig::Validate() const {
 double CombineParts(const RelatednessParts& parts, const OfflineScorerConfig& config) {
   return config.embedding_weight * parts.embedding + config.taxonomy_weight * parts.taxonomy +
          config.gloss_weight * parts.gloss + config.lexical_weight * parts.lexical +
-         config.definition_weight * parts.definition + config.part_weight * parts.part;
+         config.definition_weight * parts.definition + config.part_weight * parts.part +
+         config.domain_weight * parts.domain;
 }
 
 std::vector<double> CombinedScores(const std::vector<RelatednessParts>& to_target,
@@ -222,6 +224,8 @@ std::shared_ptr<const OfflineScorer::Features> OfflineScorer::FeaturesOf(
       const Synset synset = wordnet_->Read(senses[i]);
       features->wholes_and_parts.insert(features->wholes_and_parts.end(), synset.related.begin(),
                                         synset.related.end());
+      features->domains.insert(features->domains.end(), synset.domains.begin(),
+                               synset.domains.end());
       // The most frequent senses' definitions; the gloss feature keeps to the first, as before.
       if (i < 2) absl::StrAppend(&definition_text, " ", synset.gloss);
       if (i == 0) {
@@ -235,6 +239,7 @@ std::shared_ptr<const OfflineScorer::Features> OfflineScorer::FeaturesOf(
     features->gloss = ContentStems(gloss_text);
     features->definition = ContentStems(definition_text);
     std::sort(features->wholes_and_parts.begin(), features->wholes_and_parts.end());
+    std::sort(features->domains.begin(), features->domains.end());
   }
   std::lock_guard<std::mutex> lock(features_mu_);
   // Bounded: labels come from requests, and a farm has far fewer than this.
@@ -274,6 +279,10 @@ RelatednessParts OfflineScorer::Parts(const Features& a, const Features& b) cons
     parts.part = 1;
   } else if (SharesAny(a.wholes_and_parts, b.wholes_and_parts)) {
     parts.part = 0.5;
+  }
+  if (SharesAny(a.domains, b.domains) || SharesAny(a.domains, b.senses) ||
+      SharesAny(b.domains, a.senses)) {
+    parts.domain = 1;
   }
   return parts;
 }

@@ -24,13 +24,16 @@ struct RelatednessParts {
   double lexical = 0;     // shared words of the labels ("compost bin" / "compost fork")
   double definition = 0;  // one named in the other's definition ("nail: ... hammered into")
   double part = 0;        // WordNet meronymy: one is a part or member of the other, or both of one
+  double domain = 0;      // a shared WordNet domain ("carpentry", "farming"), or one is the other's
 };
 
 // The defaults are what `losae-tune-offline` chose on the development set
 // (services/reasoning/testing/dev_pairs.json, 123 pairs on six farms), never on the worlds'
 // trials: top-1 67/123 and top-3 87/123 there (leave-one-farm-out 0.51 and 0.67), against 42 and
 // 70 for the previous hand-set weights. Wu-Palmer, gloss overlap, meronymy and the hubness
-// correction earned little or nothing once shared words and definitions were counted.
+// correction earned little or nothing once shared words and definitions were counted; WordNet
+// domains almost never apply to farm things (2 of the set's 3238 target-label pairs share one,
+// no near pair), so their weight is 0 too.
 struct OfflineScorerConfig {
   double embedding_weight = 0.55;  // the unit of scale; the tuner does not vary it
   double taxonomy_weight = 0.15;
@@ -38,6 +41,7 @@ struct OfflineScorerConfig {
   double lexical_weight = 1.2;
   double definition_weight = 0.9;
   double part_weight = 0;
+  double domain_weight = 0;
   // Context: a label remembered in a place (a waypoint's objects) gains this times the best
   // relatedness found in that place, so a target is scored against a neighbourhood with a
   // purpose (a workshop), not against one object alone.
@@ -117,6 +121,7 @@ class OfflineScorer final : public Scorer {
     std::vector<std::string> definition;          // sorted stems of its definitions alone
     std::vector<std::string> words;               // stems of the label's own words
     std::vector<uint32_t> wholes_and_parts;       // sorted: meronyms and holonyms of its senses
+    std::vector<uint32_t> domains;                // sorted: the domains of its senses
   };
   std::shared_ptr<const Features> FeaturesOf(absl::string_view label) const;
   RelatednessParts Parts(const Features& a, const Features& b) const;

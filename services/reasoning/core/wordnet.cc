@@ -123,6 +123,8 @@ Synset WordNet::Read(uint32_t offset) const {
       synset.hypernyms.push_back(target);
     } else if (symbol.size() == 2 && (symbol[0] == '#' || symbol[0] == '%')) {
       synset.related.push_back(target);
+    } else if (symbol.size() == 2 && symbol[0] == ';') {
+      synset.domains.push_back(target);
     }
   }
   return synset;

@@ -20,6 +20,7 @@ struct Synset {
   std::vector<std::string> words;
   std::vector<uint32_t> hypernyms;  // @ and @i
   std::vector<uint32_t> related;    // meronyms and holonyms (#m #s #p %m %s %p)
+  std::vector<uint32_t> domains;    // topic, region and usage domains (;c ;r ;u)
   std::string gloss;
 };
 

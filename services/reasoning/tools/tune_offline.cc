@@ -122,17 +122,19 @@ std::vector<OfflineScorerConfig> Grid() {
       for (double lexical : {0.0, 0.3, 0.6, 0.9, 1.2})
         for (double definition : {0.0, 0.3, 0.6, 0.9})
           for (double part : {0.0, 0.2, 0.4})
-            for (double place : {0.0, 0.25, 0.5, 1.0})
-              for (double hubness : {0.0, 0.25, 0.5, 0.75}) {
-                c.taxonomy_weight = taxonomy;
-                c.gloss_weight = gloss;
-                c.lexical_weight = lexical;
-                c.definition_weight = definition;
-                c.part_weight = part;
-                c.place_weight = place;
-                c.hubness_weight = hubness;
-                grid.push_back(c);
-              }
+            for (double domain : {0.0, 0.3})
+              for (double place : {0.0, 0.25, 0.5, 1.0})
+                for (double hubness : {0.0, 0.25, 0.5, 0.75}) {
+                  c.domain_weight = domain;
+                  c.taxonomy_weight = taxonomy;
+                  c.gloss_weight = gloss;
+                  c.lexical_weight = lexical;
+                  c.definition_weight = definition;
+                  c.part_weight = part;
+                  c.place_weight = place;
+                  c.hubness_weight = hubness;
+                  grid.push_back(c);
+                }
   return grid;
 }
 
@@ -161,10 +163,10 @@ size_t Best(const std::vector<FarmParts>& farms, const std::vector<OfflineScorer
 
 std::string Describe(const OfflineScorerConfig& c) {
   return absl::StrFormat(
-      "embedding %.2f taxonomy %.2f gloss %.2f lexical %.2f definition %.2f part %.2f place %.2f "
-      "hubness %.2f",
+      "embedding %.2f taxonomy %.2f gloss %.2f lexical %.2f definition %.2f part %.2f domain %.2f "
+      "place %.2f hubness %.2f",
       c.embedding_weight, c.taxonomy_weight, c.gloss_weight, c.lexical_weight, c.definition_weight,
-      c.part_weight, c.place_weight, c.hubness_weight);
+      c.part_weight, c.domain_weight, c.place_weight, c.hubness_weight);
 }
 
 int Run(int argc, char** argv) {
