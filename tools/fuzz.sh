@@ -3,7 +3,7 @@
 # clang under AddressSanitizer + UndefinedBehaviorSanitizer.
 #
 #   tools/fuzz.sh --all SECONDS      build every target and run each for SECONDS
-#   tools/fuzz.sh TARGET SECONDS     one target (world, llm_response, request)
+#   tools/fuzz.sh TARGET SECONDS     one target (world, llm_response, request, image)
 #
 # Each run starts from the committed seed corpus (tests/fuzz/corpus/TARGET) and writes what it
 # finds to run/fuzz/TARGET; a crash, leak or timeout exits non-zero and leaves the input in
@@ -28,11 +28,14 @@ declare -A sources=(
   [world]="common/world/world.cc common/world/graph.cc"
   [llm_response]="services/reasoning/core/openai_scorer.cc services/reasoning/core/embeddings.cc services/reasoning/core/label_text.cc services/reasoning/core/scorer.cc services/reasoning/core/retry.cc"
   [request]="services/reasoning/core/request_validation.cc services/reasoning/core/label_text.cc services/orchestrator/core/page_token.cc"
+  [image]="services/perception/core/image_io.cc services/perception/core/types.cc"
 )
-if [ "$1" = --all ]; then targets=(world llm_response request); else targets=("$1"); fi
+# Libraries beyond Abseil, per target.
+declare -A libraries=([image]="$(pkg-config --cflags --libs opencv4)")
+if [ "$1" = --all ]; then targets=(world llm_response request image); else targets=("$1"); fi
 for target in "${targets[@]}"; do
   if [ -z "${sources[$target]:-}" ]; then
-    echo "fuzz.sh: unknown target \"$target\" (world, llm_response, request)" >&2
+    echo "fuzz.sh: unknown target \"$target\" (world, llm_response, request, image)" >&2
     exit 2
   fi
 done
@@ -45,7 +48,8 @@ for target in "${targets[@]}"; do
   binary="$out/${target}_fuzz"
   echo "== $target: building"
   # shellcheck disable=SC2086
-  "$cxx" "${flags[@]}" "tests/fuzz/${target}_fuzz.cc" ${sources[$target]} -o "$binary" $absl_libs
+  "$cxx" "${flags[@]}" "tests/fuzz/${target}_fuzz.cc" ${sources[$target]} -o "$binary" \
+    ${libraries[$target]:-} $absl_libs
   mkdir -p "$out/$target"
   echo "== $target: fuzzing for $2 s"
   if "$binary" "$out/$target" "tests/fuzz/corpus/$target" -max_total_time="$2" -timeout=10 \
