@@ -172,6 +172,24 @@ TEST_F(PerceptionServiceTest, LabelFilterThresholdAndNoDepth) {
   EXPECT_FALSE(response.detections(0).has_position());
 }
 
+TEST_F(PerceptionServiceTest, CropsOfTheDetectionsWhenAsked) {
+  v1::DetectRequest request = HammerRequest();
+  v1::DetectResponse plain;
+  ASSERT_TRUE(Detect(request, &plain).ok());
+  for (const v1::Detection& d : plain.detections()) EXPECT_TRUE(d.crop_jpeg().empty());
+  request.set_crop_jpeg_max_bytes(8 * 1024);
+  v1::DetectResponse cropped;
+  ASSERT_TRUE(Detect(request, &cropped).ok());
+  ASSERT_EQ(cropped.detections_size(), 2);
+  for (const v1::Detection& d : cropped.detections()) {
+    ASSERT_FALSE(d.crop_jpeg().empty()) << d.label();
+    EXPECT_LE(d.crop_jpeg().size(), 8u * 1024);
+    EXPECT_EQ(d.crop_jpeg().substr(0, 2), "\xff\xd8");
+  }
+  request.set_crop_jpeg_max_bytes(-1);
+  ExpectInvalid(request, "crop_jpeg_max_bytes must be within 0..1048576, got -1");
+}
+
 TEST_F(PerceptionServiceTest, SegmentAndGraspTheHammer) {
   const pt::Scene scene = HammerScene();
   v1::DetectResponse detected;
