@@ -52,6 +52,10 @@ const std::vector<Group>& Groups() {
        [](const losae::cli::CommandArgs& a) {
          return losae::cli::RunOrchestratorCommand("cancel", a);
        }},
+      {"resolve", "TEXT [--json]   which detector label a text means, and the nearest",
+       [](const losae::cli::CommandArgs& a) {
+         return losae::cli::RunOrchestratorCommand("resolve", a);
+       }},
       {"sim", "place --world F --trial N | truth   stage a trial in losae-spot-sim",
        losae::cli::RunSimCommand},
       {"detect", "IMAGE [--depth D --camera F] [--out F]   detect and locate objects in an image",

@@ -254,6 +254,30 @@ int Cancel(const ChannelPtr& addr, const std::string& id) {
   return 0;
 }
 
+int Resolve(const ChannelPtr& addr, const std::string& text, bool json) {
+  auto stub = Orchestrator(addr);
+  grpc::ClientContext context;
+  v1::ResolveTargetRequest request;
+  request.set_text(text);
+  request.set_max_suggestions(5);
+  v1::ResolveTargetResponse response;
+  const grpc::Status status = stub->ResolveTarget(&context, request, &response);
+  if (!status.ok()) return Fail("resolve", runtime::FromGrpcStatus(status, "ResolveTarget"));
+  if (json) {
+    std::printf("%s\n", Json(response).c_str());
+    return response.resolved_label().empty() ? 1 : 0;
+  }
+  if (response.resolved_label().empty()) {
+    std::printf("\"%s\": no label the detector (%s) knows\n", text.c_str(),
+                response.detector().c_str());
+  } else {
+    std::printf("\"%s\" → %s (%s)\n", text.c_str(), response.resolved_label().c_str(),
+                v1::LabelMatch_Name(response.match()).c_str());
+  }
+  std::printf("nearest: %s\n", absl::StrJoin(response.suggestions(), ", ").c_str());
+  return response.resolved_label().empty() ? 1 : 0;
+}
+
 int Forget(const ChannelPtr& addr, const std::vector<std::string>& ids, bool all) {
   auto stub = Orchestrator(addr);
   grpc::ClientContext context;
@@ -342,10 +366,12 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
     return n == 0 ? Objects(*addr, label, waypoint, json)
                   : usage("objects [--label L] [--waypoint W]");
   if (verb == "cancel") return n == 1 ? Cancel(*addr, (*positional)[0]) : usage("cancel ID");
+  if (verb == "resolve")
+    return n == 1 ? Resolve(*addr, (*positional)[0], json) : usage("resolve TEXT");
   if (verb == "forget") {
     return (n > 0) != all ? Forget(*addr, *positional, all) : usage("forget ID... | forget --all");
   }
-  return usage("explore | find | episodes | episode | objects | forget | cancel");
+  return usage("explore | find | episodes | episode | objects | forget | cancel | resolve");
 }
 
 int RunSimCommand(const CommandArgs& args) {
