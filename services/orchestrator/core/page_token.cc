@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "common/hashing/fnv1a.h"
 
 namespace losae::orchestrator {
 namespace {
@@ -21,9 +22,7 @@ absl::Status BadToken() {
 }  // namespace
 
 std::string FilterFingerprint(absl::string_view filters) {
-  uint64_t hash = 1469598103934665603ULL;  // FNV-1a
-  for (unsigned char c : filters) hash = (hash ^ c) * 1099511628211ULL;
-  return absl::StrFormat("%016x", hash);
+  return absl::StrFormat("%016x", hashing::Fnv1a(filters));
 }
 
 std::string EncodePageToken(const PagePosition& position, absl::string_view fingerprint) {

@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
 #include "absl/strings/strip.h"
+#include "common/hashing/fnv1a.h"
 #include "nlohmann/json.hpp"
 #include "services/reasoning/core/embeddings.h"
 #include "services/reasoning/core/label_text.h"
@@ -64,8 +65,7 @@ absl::Status OpenAiConfig::Validate() const {
 }
 
 std::string OpenAiConfig::TemplateHash() const {
-  // FNV-1a over the prompts and generation settings: stable across builds and machines.
-  uint64_t hash = 1469598103934665603ULL;
+  // Over the prompts and generation settings: stable across builds and machines.
   std::vector<std::string> parts = {system_prompt,
                                     user_template,
                                     room_system_prompt,
@@ -77,14 +77,7 @@ std::string OpenAiConfig::TemplateHash() const {
     parts.insert(parts.end(), {prompt_mode, choice_system_prompt, choice_template,
                                std::to_string(choice_batch_size)});
   }
-  for (const std::string& part : parts) {
-    for (unsigned char c : part) {
-      hash ^= c;
-      hash *= 1099511628211ULL;
-    }
-    hash ^= 0xff;
-    hash *= 1099511628211ULL;
-  }
+  const uint64_t hash = hashing::Fnv1aParts(parts);
   char text[17];
   std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(hash));
   return text;

@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "common/hashing/fnv1a.h"
 
 namespace losae::reasoning {
 namespace {
@@ -135,12 +136,7 @@ absl::StatusOr<ScoreResult> CachingScorer::Score(absl::string_view kind, absl::s
   if (whole_set) {
     std::vector<std::string> sorted = labels;
     std::sort(sorted.begin(), sorted.end());
-    uint64_t hash = 1469598103934665603ULL;
-    for (const std::string& label : sorted) {
-      for (unsigned char c : label) hash = (hash ^ c) * 1099511628211ULL;
-      hash = (hash ^ 0xff) * 1099511628211ULL;
-    }
-    absl::StrAppend(&keyed_kind, ":set:", absl::Hex(hash, absl::kZeroPad16));
+    absl::StrAppend(&keyed_kind, ":set:", absl::Hex(hashing::Fnv1aParts(sorted), absl::kZeroPad16));
   }
   auto key_for = [&](const std::string& label) {
     return CacheKey{std::string(inner_->name()),
