@@ -15,6 +15,7 @@
 #include "services/orchestrator/core/page_token.h"
 #include "services/orchestrator/core/target_resolution.h"
 #include "services/planning/core/planner.h"
+#include "services/reasoning/core/label_resolver.h"
 #include "services/reasoning/core/label_text.h"
 
 namespace losae::orchestrator {
@@ -337,12 +338,10 @@ grpc::Status OrchestratorServiceImpl::ResolveTarget(grpc::ServerContext* context
                                                     const v1::ResolveTargetRequest* request,
                                                     v1::ResolveTargetResponse* response) {
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
-  if (request->max_suggestions() < 0 || request->max_suggestions() > 20) {
-    return ToGrpcStatus(absl::InvalidArgumentError(
-        absl::StrCat("max_suggestions must be within 0..20, got ", request->max_suggestions())));
-  }
-  absl::StatusOr<v1::ResolveTargetResponse> resolution = resolver_.Resolve(
-      request->text(), request->max_suggestions() == 0 ? 3 : request->max_suggestions());
+  absl::StatusOr<int> suggestions = reasoning::SuggestionCount(request->max_suggestions());
+  if (!suggestions.ok()) return ToGrpcStatus(suggestions.status());
+  absl::StatusOr<v1::ResolveTargetResponse> resolution =
+      resolver_.Resolve(request->text(), *suggestions);
   if (!resolution.ok()) return ToGrpcStatus(resolution.status());
   *response = *std::move(resolution);
   return grpc::Status::OK;

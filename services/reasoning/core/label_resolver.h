@@ -25,6 +25,10 @@ enum class LabelMatch {
 
 absl::string_view LabelMatchName(LabelMatch match);
 
+// A request's max_suggestions: 0 means 3; INVALID_ARGUMENT outside 0..20. Both APIs that resolve
+// labels (reasoning's ResolveLabel, the orchestrator's ResolveTarget) take it.
+absl::StatusOr<int> SuggestionCount(int requested);
+
 struct LabelResolution {
   std::string resolved;  // a known label; empty when kNone
   LabelMatch match = LabelMatch::kNone;

@@ -130,13 +130,10 @@ namespace losae::reasoning {
 grpc::Status ReasoningServiceImpl::ResolveLabel(grpc::ServerContext*,
                                                 const v1::ResolveLabelRequest* request,
                                                 v1::ResolveLabelResponse* response) {
-  if (request->max_suggestions() < 0 || request->max_suggestions() > 20) {
-    return runtime::ToGrpcStatus(absl::InvalidArgumentError(
-        absl::StrCat("max_suggestions must be within 0..20, got ", request->max_suggestions())));
-  }
-  const size_t suggestions = request->max_suggestions() == 0 ? 3 : request->max_suggestions();
-  absl::StatusOr<LabelResolution> resolution =
-      scorers_.resolver().Resolve(request->text(), Labels(request->known_labels()), suggestions);
+  absl::StatusOr<int> suggestions = SuggestionCount(request->max_suggestions());
+  if (!suggestions.ok()) return runtime::ToGrpcStatus(suggestions.status());
+  absl::StatusOr<LabelResolution> resolution = scorers_.resolver().Resolve(
+      request->text(), Labels(request->known_labels()), static_cast<size_t>(*suggestions));
   if (!resolution.ok()) return runtime::ToGrpcStatus(resolution.status());
   response->set_resolved_label(resolution->resolved);
   switch (resolution->match) {
