@@ -478,6 +478,7 @@ TEST_F(StackTest, H_BadTargetsAreInvalid) {
 }
 
 TEST_F(StackTest, H1_TargetsResolveToWhatTheDetectorKnows) {
+  Place("bucket", 4.4, 3.8, 0.0, "c", 248);  // as D and F do: this test may run alone
   // "pail" is not a label of this farm's detector; WordNet's bucket is {bucket, pail}.
   auto context = Context();
   v1::ResolveTargetRequest resolve;
@@ -508,6 +509,7 @@ TEST_F(StackTest, H1_TargetsResolveToWhatTheDetectorKnows) {
 }
 
 TEST_F(StackTest, H2_ListsComeInPagesAndFilter) {
+  Place("bucket", 4.4, 3.8, 0.0, "c", 248);
   for (int i = 0; i < 2; ++i) ASSERT_TRUE(Find(Quick("bucket")).status.ok());
   // Objects: pages of 2 cover the memory once, in id order, like the unpaged list.
   auto all_context = Context();
