@@ -131,6 +131,27 @@ TEST(SimRobotTest, RealTimeNavigationIsInProgressUntilItArrives) {
   EXPECT_EQ(robot->current_waypoint(), "ts3");
 }
 
+TEST(SimRobotTest, TheTimeScaleCanChangeMidWalkWithoutAJump) {
+  auto robot = Campus();  // instant
+  ASSERT_TRUE(robot->Reset(std::nullopt, 1, "ts1").ok());
+  ASSERT_TRUE(robot->PowerOn().ok() && robot->Stand().ok());
+  EXPECT_EQ(robot->SetTimeScale(-1).code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(robot->SetTimeScale(std::nan("")).code(), absl::StatusCode::kInvalidArgument);
+  ASSERT_TRUE(robot->SetTimeScale(1.0).ok());  // real time: 8 m take 8 s
+  absl::StatusOr<uint32_t> id = robot->NavigateTo("ts3");
+  ASSERT_TRUE(id.ok());
+  const MotionFeedback walking = robot->NavigationFeedback(*id);
+  EXPECT_EQ(walking.status, MotionStatus::kInProgress);
+  // Faster now: the walk goes on from where it was, not from the start or the end.
+  ASSERT_TRUE(robot->SetTimeScale(0.01).ok());
+  const MotionFeedback faster = robot->NavigationFeedback(*id);
+  EXPECT_EQ(faster.status, MotionStatus::kInProgress);
+  EXPECT_LE(faster.remaining_m, walking.remaining_m);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(robot->NavigationFeedback(*id).status, MotionStatus::kReached);
+  EXPECT_EQ(robot->current_waypoint(), "ts3");
+}
+
 TEST(SimRobotTest, WalkingOffTheGraphCountsTheStraightLine) {
   auto robot = Campus();
   ASSERT_TRUE(robot->Reset(std::nullopt, 1, "ts2").ok());

@@ -354,6 +354,21 @@ absl::StatusOr<uint32_t> SimRobot::WalkTo(BodyPose goal) {
   return id;
 }
 
+absl::Status SimRobot::SetTimeScale(double time_scale) {
+  if (!(time_scale >= 0) || !std::isfinite(time_scale))
+    return absl::InvalidArgumentError("time_scale must be >= 0 (0 = instant, 1 = real time)");
+  std::lock_guard<std::mutex> lock(mu_);
+  const absl::Time now = absl::Now();
+  AdvanceLocked(now);
+  config_.time_scale = time_scale;
+  if (motion_.has_value() && motion_->status == MotionStatus::kInProgress && time_scale > 0) {
+    // As if it had always run at the new speed: the part walked stays walked.
+    const double travelled = odometer_ - motion_->start_odometer;
+    motion_->started = now - absl::Seconds(travelled * time_scale / config_.walk_speed_mps);
+  }
+  return absl::OkStatus();
+}
+
 void SimRobot::AdvanceLocked(absl::Time now) {
   if (!motion_.has_value() || motion_->status != MotionStatus::kInProgress) return;
   Motion& m = *motion_;

@@ -111,6 +111,9 @@ class SimRobot {
   // How many were removed (the one held too); INVALID_ARGUMENT for an empty label.
   absl::StatusOr<int> RemoveObject(const std::string& label);
   void SetFaults(const SimFaults& faults, std::optional<double> grasp_success_rate);
+  // SimConfig::time_scale from now on; a motion under way goes on from where it is.
+  // INVALID_ARGUMENT unless finite and >= 0.
+  absl::Status SetTimeScale(double time_scale);
   SimFaults faults() const;
   GroundTruth Truth();
   // A copy: Reset replaces the world under callers that would hold a reference.

@@ -1133,6 +1133,10 @@ class SimControlImpl final : public v1::SimControl::Service {
     response->set_object_count(static_cast<int>(s_->robot->Truth().objects.size()));
     return grpc::Status::OK;
   }
+  grpc::Status SetTimeScale(grpc::ServerContext*, const v1::SetTimeScaleRequest* request,
+                            v1::SetTimeScaleResponse*) override {
+    return runtime::ToGrpcStatus(s_->robot->SetTimeScale(request->time_scale()));
+  }
   grpc::Status PlaceObject(grpc::ServerContext*, const v1::PlaceObjectRequest* request,
                            v1::PlaceObjectResponse*) override {
     return runtime::ToGrpcStatus(s_->robot->PlaceObject(
