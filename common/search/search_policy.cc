@@ -137,4 +137,33 @@ absl::Status SearchPolicy::SearchedInVain(const Visit& visit) {
   return PlanFrom(waypoint, remaining);
 }
 
+std::vector<StopAhead> SearchPolicy::Ahead(bool current_unsearched) const {
+  std::vector<StopAhead> ahead;
+  if (ending_ != Ending::kSearching) return ahead;
+  // Not found so far: a stop searched in vain keeps the chance that the detector missed the target
+  // (a re-plan has already put that into belief_).
+  double total = 0;
+  for (const auto& [w, b] : belief_)
+    total += (!config_.replan && searched_.count(w)) ? b * config_.miss_rate : b;
+  if (!(total > 0)) return ahead;
+  double mass = progress_;
+  std::set<std::string> listed;
+  const size_t first = current_unsearched && next_ > 0 ? next_ - 1 : next_;
+  for (size_t i = first; i < plan_.size(); ++i) {
+    const std::string& waypoint = plan_[i].waypoint_id;
+    const bool searched = searched_.count(waypoint) > 0;
+    if ((!config_.replan && searched) || !listed.insert(waypoint).second) continue;
+    auto b = belief_.find(waypoint);
+    const double weight = b == belief_.end() ? 0.0 : b->second;
+    ahead.push_back(
+        {waypoint, (searched && !config_.replan ? weight * config_.miss_rate : weight) / total});
+    if (!searched) {
+      auto m = pass_mass_.find(waypoint);
+      if (m != pass_mass_.end()) mass += m->second;
+    }
+    if (mass >= config_.stop_mass - 1e-12) break;
+  }
+  return ahead;
+}
+
 }  // namespace losae::search

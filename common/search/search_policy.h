@@ -75,6 +75,13 @@ struct Visit {
   bool second_pass = false;
 };
 
+// A stop the search will still visit, with the chance that the target is there given that it has
+// not been found yet (the detector's misses taken into account).
+struct StopAhead {
+  std::string waypoint_id;
+  double probability = 0;
+};
+
 enum class Ending {
   kSearching,
   kGaveUp,     // the stops searched hold stop_mass of the belief
@@ -99,6 +106,11 @@ class SearchPolicy {
   // replan, the rest planned again from there.
   // A stop the robot could not reach needs no call: it stays unsearched.
   absl::Status SearchedInVain(const Visit& visit);
+
+  // The stops this pass will still visit, in order, up to the one at which the give-up rule would
+  // end it: first the one Next() returned last, while `current_unsearched` (the robot walks to it
+  // or looks there). Empty once the search is over.
+  std::vector<StopAhead> Ahead(bool current_unsearched) const;
 
   Ending ending() const { return ending_; }
   // Share of the (current pass's) belief in the stops searched.

@@ -65,6 +65,9 @@ int main(int argc, char** argv) {
                   "when to look from beside remembered objects: second_pass | every_stop | never");
   flags.AddInt("found_image_max_bytes", &config.episode.found_image_max_bytes,
                "the picture of the find: a JPEG crop of at most this many bytes (0: none)");
+  flags.AddDuration("live_event_period", &config.episode.live_event_period,
+                    "while the robot walks, a live event (pose, route left, seconds left) at most "
+                    "this often");
   flags.AddBool("robot_return_lease_on_exit", &config.robot.return_lease_on_exit,
                 "on shutdown, return the body lease so that another client may take the robot");
   flags.AddBool("robot_power_off_on_exit", &config.robot.power_off_on_exit,

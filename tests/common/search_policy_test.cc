@@ -222,5 +222,38 @@ TEST(SearchConfigTest, ValidatesAndParsesSideViews) {
   EXPECT_EQ(ParseSideViews("sometimes").status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+// What the tablet's estimate is built on: the stops still to come, up to the give-up stop, with
+// the chance the target is at each given that it has not been found.
+TEST(SearchPolicyTest, AheadListsTheStopsToComeUpToTheGiveUpStop) {
+  ByProbability planner;
+  SearchConfig config = FirstPassOnly();
+  config.stop_mass = 0.75;
+  config.miss_rate = 0.1;
+  SearchPolicy policy(config, Candidates(), &planner);
+  ASSERT_TRUE(policy.Begin("start").ok());
+  // Before the first stop: a (0.5) and b (0.3) reach 0.75, so c is not ahead.
+  std::vector<StopAhead> ahead = policy.Ahead(/*current_unsearched=*/false);
+  ASSERT_EQ(ahead.size(), 2u);
+  EXPECT_EQ(ahead[0].waypoint_id, "a");
+  EXPECT_DOUBLE_EQ(ahead[0].probability, 0.5);
+  EXPECT_EQ(ahead[1].waypoint_id, "b");
+  absl::StatusOr<std::optional<Visit>> first = policy.Next("start");
+  ASSERT_TRUE(first.ok() && first->has_value());
+  // Walking to a: it is still ahead.
+  ahead = policy.Ahead(/*current_unsearched=*/true);
+  ASSERT_EQ(ahead.size(), 2u);
+  EXPECT_EQ(ahead[0].waypoint_id, "a");
+  ASSERT_TRUE(policy.SearchedInVain(**first).ok());
+  // a searched in vain keeps the miss chance: 0.05 against 0.3 + 0.2.
+  ahead = policy.Ahead(/*current_unsearched=*/false);
+  ASSERT_EQ(ahead.size(), 1u);
+  EXPECT_EQ(ahead[0].waypoint_id, "b");
+  EXPECT_NEAR(ahead[0].probability, 0.3 / 0.55, 1e-12);
+  ASSERT_TRUE(policy.Next("a").ok());
+  ASSERT_TRUE(policy.SearchedInVain({"b", 2, 0.3}).ok());
+  EXPECT_EQ(policy.ending(), Ending::kGaveUp);
+  EXPECT_TRUE(policy.Ahead(false).empty());
+}
+
 }  // namespace
 }  // namespace losae::search

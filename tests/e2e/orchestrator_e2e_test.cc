@@ -11,11 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "bosdyn/api/auth.grpc.pb.h"
 #include "bosdyn/api/lease.grpc.pb.h"
 #include "gmock/gmock.h"
+#include "google/protobuf/util/time_util.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
@@ -26,6 +28,8 @@
 
 namespace losae {
 namespace {
+
+using google::protobuf::util::TimeUtil;
 
 using ::testing::HasSubstr;
 
@@ -315,6 +319,70 @@ TEST_F(StackTest, C_FindObjectSucceedsThroughEveryState) {
   ASSERT_TRUE(stub_->ListEpisodes(context.get(), {}, &list).ok());
   ASSERT_GE(list.episodes_size(), 1);
   EXPECT_EQ(list.episodes(0).id(), episode.id());
+  Remove("nails");
+}
+
+// What a tablet draws, through gRPC only: the robot's pose in the map frame (the sim's odometry
+// starts elsewhere and drifts), the stop and the route ahead, the objects looked at and the time
+// left; with the robot walking at a tenth of real time, live events on the way.
+TEST_F(StackTest, C1_EventsCarryTheLiveMapAndWalksStreamLiveEvents) {
+  Place("nails", 4.6, 0.7, 0.8, "b", 249);
+  auto scale = [](double time_scale) {
+    auto context = Context();
+    v1::SetTimeScaleRequest request;
+    request.set_time_scale(time_scale);
+    v1::SetTimeScaleResponse response;
+    return sim_stub_->SetTimeScale(context.get(), request, &response);
+  };
+  ASSERT_EQ(scale(-1).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  ASSERT_TRUE(scale(0.1).ok());
+  v1::FindObjectRequest request;
+  request.set_target_label("nails");
+  request.set_grasp(false);
+  const Run run = Find(request);
+  ASSERT_TRUE(scale(0).ok());
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  ASSERT_EQ(run.events.back().state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
+
+  std::map<std::string, std::pair<double, double>> waypoint_xy;
+  std::vector<const v1::EpisodeEvent*> live;
+  int kept = 0;
+  bool planned = false;
+  for (const v1::EpisodeEvent& e : run.events) {
+    for (const v1::Waypoint& w : e.route_ahead()) waypoint_xy[w.id()] = {w.x(), w.y()};
+    for (const v1::Waypoint& w : e.stops_ahead()) waypoint_xy[w.id()] = {w.x(), w.y()};
+    if (e.live()) {
+      live.push_back(&e);
+      continue;
+    }
+    ++kept;
+    if (e.has_plan()) planned = true;
+    if (!planned || e.has_plan()) continue;
+    EXPECT_TRUE(e.has_seconds_left()) << e.message();
+    EXPECT_TRUE(e.has_robot_pose()) << e.message();
+    EXPECT_FALSE(e.current_waypoint_id().empty()) << e.message();
+    if (e.state() == v1::EPISODE_STATE_SCANNING && e.looking_at_size() > 0 &&
+        absl::StartsWith(e.message(), "looking for")) {
+      // Arrived at the stop, in the map frame: on its waypoint.
+      ASSERT_TRUE(waypoint_xy.count(e.current_waypoint_id())) << e.current_waypoint_id();
+      const auto [x, y] = waypoint_xy[e.current_waypoint_id()];
+      EXPECT_LT(std::hypot(e.robot_pose().x() - x, e.robot_pose().y() - y), 0.3) << e.message();
+    }
+  }
+  EXPECT_EQ(run.events.back().seconds_left(), 0);
+  EXPECT_EQ(kept, run.episode.events_size()) << "the episode keeps every event but the live ones";
+  // The walks stream live events: at most 5 a second, the robot moving toward the stop.
+  ASSERT_GE(live.size(), 2u);
+  for (size_t i = 1; i < live.size(); ++i) {
+    EXPECT_GE(TimeUtil::DurationToMilliseconds(live[i]->time() - live[i - 1]->time()), 190);
+    if (live[i]->current_waypoint_id() != live[i - 1]->current_waypoint_id()) continue;
+    const auto [x, y] = waypoint_xy[live[i]->current_waypoint_id()];
+    const auto away = [&, x = x, y = y](const v1::EpisodeEvent* e) {
+      return std::hypot(e->robot_pose().x() - x, e->robot_pose().y() - y);
+    };
+    EXPECT_LT(away(live[i]), away(live[i - 1]));
+    EXPECT_LE(live[i]->seconds_left(), live[i - 1]->seconds_left());
+  }
   Remove("nails");
 }
 

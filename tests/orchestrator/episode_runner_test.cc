@@ -11,6 +11,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/time/clock.h"
+#include "google/protobuf/util/time_util.h"
 #include "gtest/gtest.h"
 
 namespace losae::orchestrator {
@@ -31,14 +32,31 @@ class FakeRobot final : public spot::Robot {
     return absl::OkStatus();
   }
   absl::Status PowerOnAndStand() override { return absl::OkStatus(); }
-  absl::Status NavigateTo(const std::string& id,
-                          const std::function<void(const spot::NavigationProgress&)>&) override {
+  absl::Status NavigateTo(
+      const std::string& id,
+      const std::function<void(const spot::NavigationProgress&)>& progress) override {
     // As the real client reports them: by kind, in words that name neither.
     if (estop) return spot::MakeRobotError(spot::RobotError::kEstopped, "motors cut");
     if (lease_lost) return spot::MakeRobotError(spot::RobotError::kLeaseLost, "STATUS_REVOKED");
     if (fail_navigation_to.count(id) && fail_navigation_to[id]-- > 0)
       return absl::AbortedError("path blocked");
-    pose = {5.0 * (id[1] - '0'), 0, 0};
+    const double goal = 5.0 * (id[1] - '0');
+    // Along the line in half-metre steps, with feedback after each, as GraphNav's is polled.
+    if (step_time > absl::ZeroDuration()) {
+      const double direction = goal > pose.x ? 1.0 : -1.0;
+      while (std::abs(goal - pose.x) > 1e-9) {
+        absl::SleepFor(step_time);
+        pose.x = std::abs(goal - pose.x) <= 0.5 ? goal : pose.x + 0.5 * direction;
+        spot::NavigationProgress p;
+        p.remaining_m = std::abs(goal - pose.x);
+        for (int w = static_cast<int>(std::round(pose.x / 5.0 + direction * 0.49));
+             direction * (w * 5.0 - goal) <= 1e-9; w += static_cast<int>(direction)) {
+          p.remaining_route.push_back("w" + std::to_string(w));
+        }
+        if (progress) progress(p);
+      }
+    }
+    pose = {goal, 0, 0};
     if (id == lose_localization_at) lost = true;
     return absl::OkStatus();
   }
@@ -81,6 +99,7 @@ class FakeRobot final : public spot::Robot {
   absl::Status Disconnect() override { return absl::OkStatus(); }
 
   spot::Pose2 pose;
+  absl::Duration step_time = absl::ZeroDuration();  // per half metre walked; 0: at once
   bool estop = false;
   bool lease_lost = false;
   bool lease_held_elsewhere = false;
@@ -209,10 +228,11 @@ class EpisodeRunnerTest : public ::testing::Test {
     episode.set_id("ep-test");
     *episode.mutable_request() = request;
     states_.clear();
+    live_.clear();
     EpisodeRunner runner(
         {session_.get(), &reasoning_, &planning_, perception_.get(), memory_.get()}, config,
         [&](const v1::Episode& e) { states_.push_back(e.events(e.events_size() - 1).state()); },
-        cancelled_);
+        cancelled_, [&](const v1::EpisodeEvent& e) { live_.push_back(e); });
     return runner.Run(episode);
   }
   static v1::FindObjectRequest Request(const std::string& target = "nails") {
@@ -229,6 +249,7 @@ class EpisodeRunnerTest : public ::testing::Test {
   std::unique_ptr<FakePerception> perception_;
   std::atomic<bool> cancelled_{false};
   std::vector<v1::EpisodeState> states_;
+  std::vector<v1::EpisodeEvent> live_;
 };
 
 TEST_F(EpisodeRunnerTest, FindsGraspsReturnsAndRemembersWhere) {
@@ -262,6 +283,67 @@ TEST_F(EpisodeRunnerTest, FindsGraspsReturnsAndRemembersWhere) {
   }
   EXPECT_TRUE(prior);
   EXPECT_EQ(next.stops(0).waypoint_id(), "w2") << "where it was last found comes first";
+}
+
+// What the tablet draws: every event has the robot's pose, the stop, the route and stops ahead and
+// the seconds left; walks add live events, at most one per period, that the episode does not keep.
+TEST_F(EpisodeRunnerTest, EventsCarryTheLiveMapAndWalksReportAtMostOncePerPeriod) {
+  perception_->target_waypoint = "w3";
+  robot_->step_time = absl::Milliseconds(20);  // 5 m in 200 ms
+  EpisodeConfig config;
+  config.live_event_period = absl::Milliseconds(50);
+  const v1::Episode e = Run(Request(), config);
+  ASSERT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.events(e.events_size() - 1).message();
+
+  const v1::EpisodeEvent* first_walk = nullptr;
+  const v1::EpisodeEvent* first_scan = nullptr;
+  for (const v1::EpisodeEvent& event : e.events()) {
+    EXPECT_FALSE(event.live()) << "the episode keeps no live event";
+    if (event.state() == v1::EPISODE_STATE_NAVIGATING && first_walk == nullptr) first_walk = &event;
+    if (event.state() == v1::EPISODE_STATE_SCANNING && first_scan == nullptr) first_scan = &event;
+  }
+  ASSERT_NE(first_walk, nullptr);
+  EXPECT_EQ(first_walk->current_waypoint_id(), "w1");
+  ASSERT_EQ(first_walk->route_ahead_size(), 1);
+  EXPECT_EQ(first_walk->route_ahead(0).id(), "w1");
+  EXPECT_DOUBLE_EQ(first_walk->route_ahead(0).x(), 5.0);
+  ASSERT_EQ(first_walk->stops_ahead_size(), 2);
+  EXPECT_EQ(first_walk->stops_ahead(0).id(), "w2");
+  EXPECT_EQ(first_walk->stops_ahead(1).id(), "w3");
+  ASSERT_TRUE(first_walk->has_robot_pose());
+  EXPECT_DOUBLE_EQ(first_walk->robot_pose().x(), 0.0);
+  // w1, w2, w3 (5 m legs, one object each: 5 + 10 s) hold 0.6, 0.3, 0.1, seen 9 times in 10;
+  // home from each is 5, 10, 15 m: 0.54·20 + 0.27·40 + 0.09·60 + 0.1·45.
+  ASSERT_TRUE(first_walk->has_seconds_left());
+  EXPECT_NEAR(first_walk->seconds_left(), 31.5, 1e-9);
+  ASSERT_NE(first_scan, nullptr);
+  ASSERT_EQ(first_scan->looking_at_size(), 1);
+  EXPECT_EQ(first_scan->looking_at(0).label(), "hammer");
+  EXPECT_EQ(first_scan->looking_at(0).object_id().substr(0, 1), "o");
+  EXPECT_EQ(first_scan->route_ahead_size(), 0) << "at the stop";
+  EXPECT_DOUBLE_EQ(e.events(e.events_size() - 1).seconds_left(), 0);
+
+  // Three legs out and 15 m back, 200 ms each way per 5 m: several live events per leg.
+  ASSERT_GE(live_.size(), 8u);
+  for (size_t i = 0; i < live_.size(); ++i) {
+    const v1::EpisodeEvent& event = live_[i];
+    EXPECT_TRUE(event.live());
+    ASSERT_TRUE(event.has_robot_pose());
+    ASSERT_TRUE(event.has_seconds_left());
+    if (i == 0) continue;
+    const v1::EpisodeEvent& before = live_[i - 1];
+    EXPECT_GE(
+        google::protobuf::util::TimeUtil::DurationToMilliseconds(event.time() - before.time()), 49);
+    if (event.current_waypoint_id() != before.current_waypoint_id()) continue;
+    // Along one walk: the robot moves toward the stop, and less is left of the walk and of time.
+    const double goal = 5.0 * (event.current_waypoint_id()[1] - '0');
+    EXPECT_LT(std::abs(goal - event.robot_pose().x()), std::abs(goal - before.robot_pose().x()));
+    EXPECT_LT(event.seconds_left(), before.seconds_left());
+    EXPECT_GE(event.distance_walked(), before.distance_walked());
+    ASSERT_GT(event.route_ahead_size(), 0);
+    EXPECT_EQ(event.route_ahead(event.route_ahead_size() - 1).id(), event.current_waypoint_id());
+  }
+  EXPECT_EQ(live_.back().current_waypoint_id(), "w0") << "the last walk is home";
 }
 
 TEST_F(EpisodeRunnerTest, AStopThatCannotBeReachedIsSkippedAndRecorded) {

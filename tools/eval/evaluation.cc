@@ -89,6 +89,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
   std::map<std::string, MethodSummary> out;
   for (const Method& m : methods) {
     std::vector<double> found, spl, pe, distance, stops, first_pass, agree, seconds;
+    std::vector<double> left_error, first_left_error, first_left_actual;
     double worst_ratio = -1;
     int degraded = 0;
     for (const EpisodeResult& e : episodes) {
@@ -105,6 +106,12 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
       distance.push_back(e.distance_m);
       seconds.push_back(e.seconds);
       stops.push_back(e.stops_visited);
+      for (const TimeLeftSample& sample : e.time_left)
+        left_error.push_back(std::abs(sample.estimate_s - sample.actual_s));
+      if (!e.time_left.empty()) {
+        first_left_error.push_back(std::abs(e.time_left[0].estimate_s - e.time_left[0].actual_s));
+        first_left_actual.push_back(e.time_left[0].actual_s);
+      }
     }
     MethodSummary s;
     s.degraded_episodes = degraded;
@@ -123,6 +130,11 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
     if (!first_pass.empty()) s.first_pass_detection_rate = Mean(first_pass);
     s.worst_sim_offline_ratio = worst_ratio;
     if (!agree.empty()) s.first_plans_agree = Mean(agree);
+    if (!left_error.empty()) {
+      s.time_left_mae_s = Mean(left_error);
+      s.time_left_first_mae_s = Mean(first_left_error);
+      s.time_left_first_actual_s = Mean(first_left_actual);
+    }
     out[m.name()] = s;
   }
   return out;
@@ -314,6 +326,11 @@ std::string ResultsJson(const Outputs& o) {
       methods[name]["worst_sim_offline_distance_ratio"] = s.worst_sim_offline_ratio;
       methods[name]["first_plans_agree_with_offline"] = s.first_plans_agree;
     }
+    if (s.time_left_mae_s >= 0) {
+      methods[name]["seconds_left_mae"] = s.time_left_mae_s;
+      methods[name]["seconds_left_first_plan_mae"] = s.time_left_first_mae_s;
+      methods[name]["seconds_left_first_plan_mean_actual"] = s.time_left_first_actual_s;
+    }
   }
   root["methods"] = methods;
   if (!o.memory.empty()) {
@@ -408,6 +425,19 @@ std::string ReportMarkdown(const Outputs& o) {
               x.first_plans_agree >= 0 ? absl::StrFormat("%.0f %%", 100 * x.first_plans_agree)
                                        : "—",
               !m.replan && paper_t1.count(m.objective) ? paper_t1.at(m.objective) : "—"));
+    }
+    absl::StrAppend(&md, "\n");
+    absl::StrAppend(&md,
+                    "Time left (`EpisodeEvent.seconds_left`) against what each episode then took "
+                    "under the same time model (walk at the walking speed, each searched stop's "
+                    "scan):\n\n| method | MAE, every event | MAE, first plan | first plan's "
+                    "actual (mean) |\n|---|---|---|---|\n");
+    for (const Method& m : o.methods) {
+      const MethodSummary& x = s.at(m.name());
+      if (x.time_left_mae_s < 0) continue;
+      absl::StrAppend(
+          &md, absl::StrFormat("| %s | %.1f s | %.1f s | %.1f s |\n", m.name(), x.time_left_mae_s,
+                               x.time_left_first_mae_s, x.time_left_first_actual_s));
     }
     absl::StrAppend(&md, "\n");
   }

@@ -36,6 +36,11 @@ absl::StatusOr<std::vector<Method>> ParseMethods(const std::string& list);
 // seed gives the same starts.
 std::vector<std::string> TrialStarts(const world::World& world, int trial, int k, uint64_t seed);
 
+struct TimeLeftSample {
+  double estimate_s = 0;
+  double actual_s = 0;
+};
+
 struct EpisodeResult {
   std::string world;
   int trial = 0;
@@ -64,6 +69,10 @@ struct EpisodeResult {
   // Sim mode: the orchestrator marked the episode degraded (reasoning fell back, perception
   // skipped stops, ...).
   bool degraded = false;
+  // Sim mode: the events' seconds_left, each beside what the episode then took under the same time
+  // model (the rest of its walk at the walking speed, the scans of the stops it searched after the
+  // event); the first is the estimate of the first plan. Terminal events are left out.
+  std::vector<TimeLeftSample> time_left = {};
 };
 
 struct MethodSummary {
@@ -82,6 +91,11 @@ struct MethodSummary {
   // offline distance counted as at least 1 m) and the share whose first plans are the same.
   double worst_sim_offline_ratio = -1;
   double first_plans_agree = -1;
+  // Sim mode: mean absolute error of the events' seconds_left, over every event and over the first
+  // plan's, and the mean time it estimated; -1 without samples.
+  double time_left_mae_s = -1;
+  double time_left_first_mae_s = -1;
+  double time_left_first_actual_s = -1;
 };
 std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>& episodes,
                                                const std::vector<Method>& methods);

@@ -16,6 +16,7 @@
 #include "absl/time/clock.h"
 #include "common/config/flags.h"
 #include "common/runtime/channel.h"
+#include "common/search/time_left.h"
 #include "common/world/world.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
@@ -255,6 +256,35 @@ struct Task {
   Method method;
 };
 
+// Each event's seconds_left beside what the episode then took under the orchestrator's default
+// time model (search::TimeModel's defaults, which the stack runs with): the rest of the walk, and
+// the scans of the stops searched after the event (each remembered object there looked at).
+std::vector<TimeLeftSample> TimeLeftSamples(const v1::Episode& episode,
+                                            const world::World& remembered) {
+  const search::TimeModel model;
+  std::map<std::string, int> objects_at;
+  for (const world::Object& o : remembered.objects) ++objects_at[o.waypoint];
+  std::vector<TimeLeftSample> samples;
+  for (int i = 0; i < episode.events_size(); ++i) {
+    const v1::EpisodeEvent& event = episode.events(i);
+    if (!event.has_seconds_left() || event.state() == v1::EPISODE_STATE_SUCCEEDED ||
+        event.state() == v1::EPISODE_STATE_NOT_FOUND || event.state() == v1::EPISODE_STATE_FAILED ||
+        event.state() == v1::EPISODE_STATE_CANCELLED) {
+      continue;
+    }
+    double actual =
+        std::max(0.0, episode.distance_walked() - event.distance_walked()) / model.walk_speed_mps;
+    for (int j = i + 1; j < episode.events_size(); ++j) {
+      const v1::EpisodeEvent& later = episode.events(j);
+      if (!later.has_stop() || later.stop().skipped()) continue;
+      actual += model.scan_seconds_per_stop +
+                model.scan_seconds_per_object * objects_at[later.stop().waypoint_id()];
+    }
+    samples.push_back({event.seconds_left(), actual});
+  }
+  return samples;
+}
+
 absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& tasks,
                                                       Reasoner& reasoner, const Flags& f) {
   std::vector<EpisodeResult> results(tasks.size());
@@ -442,6 +472,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       r.seen_on_first_visit = stop.found();
       break;
     }
+    r.time_left = TimeLeftSamples(episode, remembered);
     absl::StatusOr<EpisodeResult> twin =
         RunOfflineEpisode(remembered, task.trial, task.start, task.method, reasoner, twin_options);
     if (twin.ok()) {

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # grpcurl against a running stack, one example per RPC ops scripts use. Server reflection
 # describes every service, so no .proto files are needed.
-#   tools/ops/grpcurl-examples.sh health|list|describe|objects|find TARGET|watch ID|cancel ID|episodes
+#   tools/ops/grpcurl-examples.sh health|list|describe|objects|find TARGET|watch ID|live ID|cancel ID|episodes
 # Environment: LOSAE_ADDR (default 127.0.0.1:50051); with TLS LOSAE_OPS_CA, LOSAE_OPS_CERT,
 # LOSAE_OPS_KEY; with tokens LOSAE_OPS_TOKEN_FILE (the token is read from the file, not a flag,
 # so it stays out of `ps` — grpcurl still gets it as an argument; prefer the losae CLI on
@@ -20,6 +20,22 @@ if [ -n "${LOSAE_OPS_TOKEN_FILE:-}" ]; then
   opts+=(-H "authorization: Bearer $(tr -d '[:space:]' <"$LOSAE_OPS_TOKEN_FILE")")
 fi
 api=losae.v1.SearchOrchestrator
+# grpcurl prints each event as indented JSON; a "}" alone closes one.
+read -r -d '' live_map_py <<'PY' || true
+import json, sys
+text = ""
+for line in sys.stdin:
+    text += line
+    if line.rstrip() != "}":
+        continue
+    event, text = json.loads(text), ""
+    pose = event.get("robotPose", {})
+    route = " ".join(w["id"] for w in event.get("routeAhead", [])) or "-"
+    print("%-12s %-4s (%6.1f, %6.1f) to %-8s route %s  %5.0f s left" % (
+        event.get("state", "")[len("EPISODE_STATE_"):], "live" if event.get("live") else "",
+        pose.get("x", 0), pose.get("y", 0), event.get("currentWaypointId", "-"), route,
+        event.get("secondsLeft", 0)))
+PY
 case "${1:-}" in
   health)   grpcurl "${opts[@]}" -d '{"service": "losae.v1.SearchOrchestrator"}' "$addr" grpc.health.v1.Health/Check ;;
   list)     grpcurl "${opts[@]}" "$addr" list ;;
@@ -28,6 +44,9 @@ case "${1:-}" in
   episodes) grpcurl "${opts[@]}" -d '{"limit": 10}' "$addr" "$api/ListEpisodes" ;;
   find)     grpcurl "${opts[@]}" -d "{\"target_label\": \"${2:?target}\"}" "$addr" "$api/FindObject" ;;
   watch)    grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/WatchEpisode" ;;
+  # The live map of an episode: pose, stop, route ahead and seconds left, one line per event.
+  live)     grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/WatchEpisode" |
+              python3 -c "$live_map_py" ;;
   cancel)   grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/CancelEpisode" ;;
   *) sed -n 2,9p "$0" >&2; exit 2 ;;
 esac

@@ -9,14 +9,14 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
+#include "common/search/time_left.h"
 #include "common/spot_client/robot_error.h"
 #include "google/protobuf/util/time_util.h"
+#include "services/orchestrator/core/proto_time.h"
 #include "services/planning/core/planner.h"
 
 namespace losae::orchestrator {
 namespace {
-
-using google::protobuf::util::TimeUtil;
 
 // The failure reason of an episode the robot cannot go on with, or nullopt when it can: it cannot
 // move, or GraphNav no longer knows where it is (no stop can be reached or looked at).
@@ -76,6 +76,8 @@ absl::Status EpisodeConfig::Validate() const {
   }
   if (found_prior_half_life <= absl::ZeroDuration())
     return absl::InvalidArgumentError("found_prior_half_life must be positive");
+  if (live_event_period <= absl::ZeroDuration())
+    return absl::InvalidArgumentError("live_event_period must be positive");
   return absl::OkStatus();
 }
 
@@ -85,21 +87,162 @@ void EpisodeRunner::Emit(v1::EpisodeState state, const std::string& message,
   event->set_episode_id(episode_.id());
   event->set_state(state);
   event->set_message(message);
-  *event->mutable_time() = TimeUtil::GetCurrentTime();
+  *event->mutable_time() = NowTimestamp();
   event->set_progress(std::min(1.0, progress_));
   event->set_distance_walked(Walked());
   event->set_stop_index(stop_index_);
   event->set_stop_count(stop_count_);
   if (details) details(event);
+  AddMapData(event);
   episode_.set_state(state);
   episode_.set_distance_walked(Walked());
   publish_(episode_);
 }
 
+const world::ShortestPaths* EpisodeRunner::PathsFrom(const std::string& waypoint) {
+  const std::optional<int> node = deps_.robot->graph().IndexOf(waypoint);
+  if (!node.has_value()) return nullptr;
+  auto it = paths_from_.find(*node);
+  if (it == paths_from_.end())
+    it = paths_from_.emplace(*node, deps_.robot->graph().From(*node)).first;
+  return &it->second;
+}
+
+double EpisodeRunner::MapDistance(const std::string& from, const std::string& to) {
+  const world::ShortestPaths* paths = PathsFrom(from);
+  const std::optional<int> goal = deps_.robot->graph().IndexOf(to);
+  if (paths == nullptr || !goal.has_value() || !paths->Reachable(*goal)) return 0;
+  return paths->distance[static_cast<size_t>(*goal)];
+}
+
+std::vector<std::string> EpisodeRunner::MapRoute(const std::string& from, const std::string& to) {
+  const world::ShortestPaths* paths = PathsFrom(from);
+  const std::optional<int> goal = deps_.robot->graph().IndexOf(to);
+  if (paths == nullptr || !goal.has_value()) return {};
+  std::vector<int> route = paths->RouteTo(*goal);
+  if (!route.empty()) route.erase(route.begin());  // where the robot stands
+  return deps_.robot->graph().RouteIds(route);
+}
+
+double EpisodeRunner::SecondsLeft() {
+  search::TimeModel model;
+  model.walk_speed_mps = config_.walk_speed_mps;
+  model.scan_seconds_per_stop = config_.scan_seconds_per_stop;
+  model.scan_seconds_per_object = config_.scan_seconds_per_object;
+  model.miss_rate = config_.miss_rate;
+  const double home_s =
+      ReturnWanted() ? MapDistance(here_, episode_.start_waypoint_id()) / model.walk_speed_mps
+                     : 0.0;
+  if (found_.has_value()) {
+    // Found: what is left is the walk home (from the start of it, or what GraphNav has left).
+    if (walk_left_m_.has_value()) return *walk_left_m_ / model.walk_speed_mps;
+    return home_s;
+  }
+  if (policy_ == nullptr) return 0;
+  std::vector<search::LegAhead> legs;
+  std::string from = here_;
+  for (const search::StopAhead& stop : policy_->Ahead(current_unsearched_)) {
+    search::LegAhead leg;
+    leg.walk_m = (legs.empty() && stop.waypoint_id == current_ && walk_left_m_.has_value())
+                     ? *walk_left_m_
+                     : MapDistance(from, stop.waypoint_id);
+    for (const Instance& inst : instances_) {
+      if (inst.object.waypoint_id == stop.waypoint_id) ++leg.objects;
+    }
+    leg.probability = stop.probability;
+    leg.home_m = MapDistance(stop.waypoint_id, episode_.start_waypoint_id());
+    legs.push_back(leg);
+    from = stop.waypoint_id;
+  }
+  return search::ExpectedSecondsLeft(model, legs, ReturnWanted());
+}
+
+void EpisodeRunner::AddMapData(v1::EpisodeEvent* event) {
+  if (std::optional<spot::Pose2> pose = deps_.robot->LastPose()) {
+    v1::Pose2D* out = event->mutable_robot_pose();
+    out->set_x(pose->x);
+    out->set_y(pose->y);
+    out->set_yaw(pose->yaw);
+  }
+  // Before the first plan there is no route; a plan's own event has it in `plan`.
+  if (policy_ == nullptr || event->has_plan()) return;
+  const auto waypoint = [&](const std::string& id, v1::Waypoint* out) {
+    out->set_id(id);
+    if (std::optional<int> node = deps_.robot->graph().IndexOf(id)) {
+      out->set_x(deps_.robot->graph().x(*node));
+      out->set_y(deps_.robot->graph().y(*node));
+    }
+  };
+  event->set_current_waypoint_id(current_);
+  for (const std::string& id : route_ahead_) waypoint(id, event->add_route_ahead());
+  const bool ended = event->state() == v1::EPISODE_STATE_SUCCEEDED ||
+                     event->state() == v1::EPISODE_STATE_NOT_FOUND ||
+                     event->state() == v1::EPISODE_STATE_FAILED ||
+                     event->state() == v1::EPISODE_STATE_CANCELLED;
+  if (ended) {
+    event->set_seconds_left(0);
+    return;
+  }
+  if (!found_.has_value()) {
+    for (const search::StopAhead& stop : policy_->Ahead(current_unsearched_)) {
+      if (stop.waypoint_id == current_ && current_unsearched_) continue;
+      waypoint(stop.waypoint_id, event->add_stops_ahead());
+    }
+  }
+  for (const Instance* inst : looking_at_) {
+    v1::LookedAtObject* out = event->add_looking_at();
+    if (inst->object.id > 0) out->set_object_id(absl::StrCat("o", inst->object.id));
+    out->set_label(inst->object.label);
+    out->mutable_position()->set_x(inst->object.position.x);
+    out->mutable_position()->set_y(inst->object.position.y);
+    out->mutable_position()->set_z(inst->object.position.z);
+  }
+  event->set_seconds_left(SecondsLeft());
+}
+
+void EpisodeRunner::EmitLive(const WalkProgress& progress) {
+  if (!live_) return;
+  if (!progress.remaining_route.empty()) route_ahead_ = progress.remaining_route;
+  walk_left_m_ = progress.remaining_m;
+  v1::EpisodeEvent event;
+  event.set_episode_id(episode_.id());
+  event.set_state(episode_.state());
+  event.set_live(true);
+  event.set_message(absl::StrFormat("walking to %s: %.1f m to go", current_, progress.remaining_m));
+  *event.mutable_time() = NowTimestamp();
+  event.set_progress(std::min(1.0, progress_));
+  // The odometer counts a walk when it ends; on the way, the part of the route walked so far.
+  event.set_distance_walked(Walked() + std::max(0.0, walk_length_m_ - progress.remaining_m));
+  event.set_stop_index(stop_index_);
+  event.set_stop_count(stop_count_);
+  AddMapData(&event);
+  if (progress.pose.has_value()) {
+    event.mutable_robot_pose()->set_x(progress.pose->x);
+    event.mutable_robot_pose()->set_y(progress.pose->y);
+    event.mutable_robot_pose()->set_yaw(progress.pose->yaw);
+  }
+  live_(event);
+}
+
+absl::Status EpisodeRunner::WalkTo(const std::string& waypoint) {
+  current_ = waypoint;
+  route_ahead_ = MapRoute(here_, waypoint);
+  walk_length_m_ = MapDistance(here_, waypoint);
+  walk_left_m_.reset();
+  WalkObserver observer;
+  observer.period = config_.live_event_period;
+  observer.on_progress = [this](const WalkProgress& progress) { EmitLive(progress); };
+  absl::Status walked = deps_.robot->NavigateTo(waypoint, observer);
+  route_ahead_.clear();
+  walk_left_m_.reset();
+  walk_length_m_ = 0;
+  return walked;
+}
+
 EpisodeRunner::Step EpisodeRunner::Finish(v1::EpisodeState state, const std::string& message,
                                           const std::string& reason) {
   (void)deps_.robot->Stow();
-  *episode_.mutable_finished() = TimeUtil::GetCurrentTime();
+  *episode_.mutable_finished() = NowTimestamp();
   episode_.set_failure_reason(reason);
   Emit(state, message, [&](v1::EpisodeEvent* e) { e->set_failure_reason(reason); });
   return Step::kDone;
@@ -520,13 +663,18 @@ EpisodeRunner::Step EpisodeRunner::Navigate() {
   stop_.set_index(stop_index_);
   stop_.set_waypoint_id(visit_.waypoint_id);
   stop_.set_probability(visit_.probability);
+  current_ = visit_.waypoint_id;
+  current_unsearched_ = true;
+  looking_at_.clear();
+  route_ahead_ = MapRoute(here_, current_);
   Emit(v1::EPISODE_STATE_NAVIGATING,
        absl::StrFormat("to stop %d of %d: %s (p = %.2f)", stop_index_, stop_count_,
                        visit_.waypoint_id, visit_.probability));
-  absl::Status moved = deps_.robot->NavigateTo(visit_.waypoint_id);
+  absl::Status moved = WalkTo(visit_.waypoint_id);
   if (!moved.ok()) {
     if (std::optional<Step> end = EndIfRobotStopped(moved)) return *end;
     ++skipped_;
+    current_unsearched_ = false;
     stop_.set_skipped(true);
     stop_.set_skip_reason(absl::StrCat("navigation failed twice: ", moved.message()));
     CloseStop();
@@ -546,6 +694,10 @@ void EpisodeRunner::CloseStop() {
 }
 
 EpisodeRunner::Step EpisodeRunner::ScanStop() {
+  looking_at_.clear();
+  for (const Instance& inst : instances_) {
+    if (inst.object.waypoint_id == visit_.waypoint_id) looking_at_.push_back(&inst);
+  }
   Emit(v1::EPISODE_STATE_SCANNING,
        absl::StrCat("looking for the ", Target(), " at ", visit_.waypoint_id,
                     visit_.from_waypoint ? "" : " from beside the remembered objects"));
@@ -561,6 +713,8 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   }
   if (!found_.has_value() && perception_unanswered_) {
     // Not searched either: the camera looked, but nothing read what it saw.
+    current_unsearched_ = false;
+    looking_at_.clear();
     stop_.set_skipped(true);
     stop_.set_skip_reason(absl::StrCat("perception unavailable (", stop_.skip_reason(), ")"));
     CloseStop();
@@ -581,6 +735,7 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   }
   perception_outages_ = 0;
   CloseStop();
+  current_unsearched_ = false;
   if (!found_.has_value()) {
     if (absl::Status s = policy_->SearchedInVain(visit_); !s.ok())
       return Failed(absl::StrCat("planning failed: ", s.message()));
@@ -597,6 +752,7 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
          // The one event that carries the picture: the tablet shows it at once.
          if (found_.has_value()) e->set_found_image(found_->crop_jpeg());
        });
+  looking_at_.clear();
   if (!found_.has_value()) return Step::kNavigate;
 
   found_waypoint_ = visit_.waypoint_id;
@@ -676,10 +832,11 @@ EpisodeRunner::Step EpisodeRunner::GraspTarget() {
 }
 
 EpisodeRunner::Step EpisodeRunner::ReturnToStart() {
-  if (Wanted(&v1::FindObjectRequest::has_return_to_start,
-             &v1::FindObjectRequest::return_to_start)) {
+  if (ReturnWanted()) {
+    current_ = episode_.start_waypoint_id();
+    route_ahead_ = MapRoute(here_, current_);
     Emit(v1::EPISODE_STATE_RETURNING, absl::StrCat("returning to ", episode_.start_waypoint_id()));
-    if (absl::Status s = deps_.robot->NavigateTo(episode_.start_waypoint_id()); !s.ok()) {
+    if (absl::Status s = WalkTo(episode_.start_waypoint_id()); !s.ok()) {
       if (std::optional<Step> end = EndIfRobotStopped(s)) return *end;
       return Finish(v1::EPISODE_STATE_FAILED,
                     absl::StrCat(outcome_, ", but could not return: ", s.message()),

@@ -64,6 +64,8 @@ struct EpisodeConfig {
   // in the event that reports the find and in Episode.found_image (and, when a grasp fails, the
   // view before it in Episode.grasp_image). 0: none.
   int found_image_max_bytes = 64 * 1024;
+  // While the robot walks, a live event (pose, route left, seconds left) at most this often.
+  absl::Duration live_event_period = absl::Milliseconds(200);
 
   absl::Status Validate() const;
 };
@@ -86,12 +88,15 @@ struct EpisodeDeps {
 class EpisodeRunner {
  public:
   // `publish` receives the episode after each event (the event is its last), for storage and
-  // watchers. `cancelled` is polled between steps.
+  // watchers. `cancelled` is polled between steps. `live`, when set, receives the live events of
+  // walks (EpisodeEvent.live), which the episode does not keep.
   EpisodeRunner(EpisodeDeps deps, EpisodeConfig config,
-                std::function<void(const v1::Episode&)> publish, const std::atomic<bool>& cancelled)
+                std::function<void(const v1::Episode&)> publish, const std::atomic<bool>& cancelled,
+                std::function<void(const v1::EpisodeEvent&)> live = nullptr)
       : deps_(deps),
         config_(std::move(config)),
         publish_(std::move(publish)),
+        live_(std::move(live)),
         cancelled_(cancelled) {}
 
   // `episode` has its id, request and start time; returns it finished.
@@ -139,6 +144,20 @@ class EpisodeRunner {
 
   void Emit(v1::EpisodeState state, const std::string& message,
             const std::function<void(v1::EpisodeEvent*)>& details = nullptr);
+  // The live map data of an event: pose, current stop, route and stops ahead, seconds left.
+  void AddMapData(v1::EpisodeEvent* event);
+  // Walks to `waypoint` (a stop, or the start on the way back), with live events on the way.
+  absl::Status WalkTo(const std::string& waypoint);
+  void EmitLive(const WalkProgress& progress);
+  double SecondsLeft();
+  // Geodesic distance on the robot's map; 0 when a waypoint is unknown or unreachable.
+  double MapDistance(const std::string& from, const std::string& to);
+  std::vector<std::string> MapRoute(const std::string& from, const std::string& to);
+  const world::ShortestPaths* PathsFrom(const std::string& waypoint);
+  bool ReturnWanted() const {
+    return Wanted(&v1::FindObjectRequest::has_return_to_start,
+                  &v1::FindObjectRequest::return_to_start);
+  }
   absl::StatusOr<std::vector<search::OrderedStop>> PlanWithService(const search::PlanInput& input);
   // Room Search's inputs (room probabilities, similarity per waypoint), asked for once.
   void AddRoomSearchInputs(v1::PlanSearchRequest* request);
@@ -155,6 +174,7 @@ class EpisodeRunner {
   EpisodeDeps deps_;
   EpisodeConfig config_;
   std::function<void(const v1::Episode&)> publish_;
+  std::function<void(const v1::EpisodeEvent&)> live_;
   const std::atomic<bool>& cancelled_;
   v1::Episode episode_;
   std::vector<Instance> instances_;
@@ -178,6 +198,15 @@ class EpisodeRunner {
   // Whether the last scan's frames all went unanswered, and at how many stops in a row.
   bool perception_unanswered_ = false;
   int perception_outages_ = 0;
+  // The live map data: the stop walked to or searched (the start on the way back); whether it is
+  // still to be searched; what is left of the walk to it; the objects looked at there.
+  std::string current_;
+  bool current_unsearched_ = false;
+  std::vector<std::string> route_ahead_;
+  std::optional<double> walk_left_m_;
+  double walk_length_m_ = 0;
+  std::vector<const Instance*> looking_at_;
+  std::map<int, world::ShortestPaths> paths_from_;
   std::string found_waypoint_;
   geometry::Vec3 found_position_{};
   std::string outcome_;

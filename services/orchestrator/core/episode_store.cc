@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "google/protobuf/util/time_util.h"
+#include "services/orchestrator/core/proto_time.h"
 
 namespace losae::orchestrator {
 namespace {
@@ -125,7 +126,7 @@ absl::StatusOr<int> EpisodeStore::MarkInterrupted() {
   for (v1::Episode& episode : running) {
     episode.set_state(v1::EPISODE_STATE_FAILED);
     episode.set_failure_reason("interrupted");
-    *episode.mutable_finished() = google::protobuf::util::TimeUtil::GetCurrentTime();
+    *episode.mutable_finished() = NowTimestamp();
     v1::EpisodeEvent* event = episode.add_events();
     event->set_episode_id(episode.id());
     event->set_state(v1::EPISODE_STATE_FAILED);

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
 #include "common/geometry/pose_v1.h"
 #include "common/logging/log.h"
 #include "common/spot_client/robot_error.h"
@@ -104,6 +105,7 @@ absl::StatusOr<spot::RobotStatus> RobotSession::Locate() {
     return spot::MakeRobotError(spot::RobotError::kNotLocalized,
                                 "GraphNav does not know where the robot is on the map");
   }
+  last_pose_ = status->map_pose;
   return status;
 }
 
@@ -185,7 +187,8 @@ double RobotSession::Walked(const Path& path, const geometry::Vec3& end) {
   return best_arc;
 }
 
-absl::Status RobotSession::NavigateTo(const std::string& waypoint_id) {
+absl::Status RobotSession::NavigateTo(const std::string& waypoint_id,
+                                      const WalkObserver& observer) {
   const std::optional<int> goal = graph_->IndexOf(waypoint_id);
   if (!goal.has_value())
     return absl::NotFoundError(
@@ -196,8 +199,18 @@ absl::Status RobotSession::NavigateTo(const std::string& waypoint_id) {
     absl::StatusOr<geometry::Vec3> here = Position();
     if (!here.ok()) return here.status();
     const Path path = PlannedPath(*here, *goal);
-    last = Moving(
-        [&] { return robot_->NavigateTo(waypoint_id, [](const spot::NavigationProgress&) {}); });
+    absl::Time last_report = absl::Now();
+    const auto report = [&](const spot::NavigationProgress& feedback) {
+      if (!observer.on_progress || absl::Now() - last_report < observer.period) return;
+      last_report = absl::Now();
+      WalkProgress progress;
+      if (absl::StatusOr<spot::RobotStatus> located = Locate(); located.ok())
+        progress.pose = located->map_pose;
+      progress.remaining_m = feedback.remaining_m;
+      progress.remaining_route = feedback.remaining_route;
+      observer.on_progress(progress);
+    };
+    last = Moving([&] { return robot_->NavigateTo(waypoint_id, report); });
     absl::StatusOr<geometry::Vec3> end = Position();
     if (end.ok()) distance_walked_ += last.ok() ? path.cumulative.back() : Walked(path, *end);
     if (last.ok()) return last;

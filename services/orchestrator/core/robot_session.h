@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/time/time.h"
 #include "common/geometry/se3.h"
 #include "common/spot_client/robot.h"
 #include "common/world/graph.h"
@@ -46,6 +47,19 @@ struct RobotSessionConfig {
   absl::Status Validate() const;
 };
 
+// How a walk along the map is going, for live updates.
+struct WalkProgress {
+  std::optional<spot::Pose2> pose;  // map frame; unset when GraphNav could not say
+  double remaining_m = 0;
+  std::vector<std::string> remaining_route;  // waypoints GraphNav has yet to reach, the goal last
+};
+
+// Who hears of a walk's progress, and how often at most (each report costs a status request).
+struct WalkObserver {
+  std::function<void(const WalkProgress&)> on_progress;
+  absl::Duration period = absl::Milliseconds(200);
+};
+
 class RobotSession {
  public:
   // Connects, downloads the map and powers on.
@@ -66,8 +80,12 @@ class RobotSession {
   // Where the robot is in the map frame (GraphNav's seed frame), z = 0.
   absl::StatusOr<geometry::Vec3> Position();
 
-  // NavigateTo with retries; the distance of every attempt is counted.
-  absl::Status NavigateTo(const std::string& waypoint_id);
+  // The robot's map pose as last read (by any motion, look or capture), without asking the robot.
+  std::optional<spot::Pose2> LastPose() const { return last_pose_; }
+
+  // NavigateTo with retries; the distance of every attempt is counted. The observer hears of the
+  // walk at most once per its period.
+  absl::Status NavigateTo(const std::string& waypoint_id, const WalkObserver& observer = {});
   // Walks straight to `standoff_m` short of `target` (map frame), facing it. Every motion and view
   // is planned in the map and sent in odometry's frame through one fresh localization: odometry
   // drifts and starts wherever the robot booted, the map does not.
@@ -127,6 +145,7 @@ class RobotSession {
   v1::WaypointGraph graph_proto_;
   std::map<std::string, std::vector<std::string>> rooms_;
   double distance_walked_ = 0;
+  std::optional<spot::Pose2> last_pose_;
   int lease_retakes_left_ = 0;
 };
 

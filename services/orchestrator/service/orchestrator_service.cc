@@ -13,6 +13,7 @@
 #include "common/runtime/grpc_status.h"
 #include "google/protobuf/util/time_util.h"
 #include "services/orchestrator/core/page_token.h"
+#include "services/orchestrator/core/proto_time.h"
 #include "services/orchestrator/core/target_resolution.h"
 #include "services/planning/core/planner.h"
 #include "services/reasoning/core/label_resolver.h"
@@ -209,6 +210,15 @@ void OrchestratorServiceImpl::Publish(const std::shared_ptr<Active>& active,
   active->changed.notify_all();
 }
 
+void OrchestratorServiceImpl::PublishLive(const std::shared_ptr<Active>& active,
+                                          const v1::EpisodeEvent& event) {
+  std::lock_guard<std::mutex> lock(active->mu);
+  active->live = event;
+  ++active->live_seq;
+  active->live_after = active->snapshot.events_size();
+  active->changed.notify_all();
+}
+
 grpc::Status OrchestratorServiceImpl::Admit(const grpc::ServerContext& context) {
   return deps_.gate ? deps_.gate->Admit(context) : grpc::Status::OK;
 }
@@ -301,7 +311,7 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
     episode.set_target_match(resolution->match());
     if (episode.request().method().empty())
       episode.mutable_request()->set_method(planning::kDefaultObjective);
-    *episode.mutable_started() = TimeUtil::GetCurrentTime();
+    *episode.mutable_started() = NowTimestamp();
     episode.set_state(v1::EPISODE_STATE_REASONING);
     active->snapshot = episode;
     if (absl::Status s = deps_.store->Save(episode); !s.ok()) return ToGrpcStatus(s);
@@ -314,7 +324,7 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
           {robot, deps_.reasoning.get(), deps_.planning.get(), deps_.perception.get(),
            deps_.memory.get()},
           config_.episode, [this, active](const v1::Episode& e) { Publish(active, e); },
-          active->cancel);
+          active->cancel, [active](const v1::EpisodeEvent& e) { PublishLive(active, e); });
       // The deadline: a watchdog cancels an episode that runs too long.
       std::thread watchdog([this, active] {
         std::unique_lock<std::mutex> lock(active->mu);
@@ -351,17 +361,23 @@ grpc::Status OrchestratorServiceImpl::Follow(grpc::ServerContext* context,
                                              const std::shared_ptr<Active>& active,
                                              grpc::ServerWriter<v1::EpisodeEvent>* writer) {
   int sent = 0;
+  int64_t live_sent = 0;
   while (true) {
     std::vector<v1::EpisodeEvent> batch;
     bool done = false;
     {
       std::unique_lock<std::mutex> lock(active->mu);
       active->changed.wait_for(lock, std::chrono::milliseconds(200), [&] {
-        return active->snapshot.events_size() > sent || active->done;
+        return active->snapshot.events_size() > sent || active->live_seq > live_sent ||
+               active->done;
       });
       for (int i = sent; i < active->snapshot.events_size(); ++i)
         batch.push_back(active->snapshot.events(i));
       sent = active->snapshot.events_size();
+      // Only the newest live event, and only while no kept event has superseded it.
+      if (active->live_seq > live_sent && active->live_after == sent && !active->done)
+        batch.push_back(active->live);
+      live_sent = active->live_seq;
       done = active->done;
     }
     for (const v1::EpisodeEvent& event : batch) {

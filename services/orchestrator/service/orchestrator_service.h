@@ -81,6 +81,11 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
     std::mutex mu;
     std::condition_variable changed;
     v1::Episode snapshot;
+    // The newest live event (not kept in the snapshot), its number, and how many of the
+    // snapshot's events it follows: a watcher sends it only if no kept event came since.
+    v1::EpisodeEvent live;
+    int64_t live_seq = 0;
+    int live_after = 0;
     bool done = false;
     std::atomic<bool> cancel{false};
     std::thread thread;
@@ -92,6 +97,7 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
   grpc::Status Follow(grpc::ServerContext* context, const std::shared_ptr<Active>& active,
                       grpc::ServerWriter<v1::EpisodeEvent>* writer);
   void Publish(const std::shared_ptr<Active>& active, const v1::Episode& episode);
+  static void PublishLive(const std::shared_ptr<Active>& active, const v1::EpisodeEvent& event);
   void Record(const v1::Episode& episode);
   std::shared_ptr<Active> Current();
   // The episode in progress if it is `episode_id`, else null (the store has it, or nobody does).

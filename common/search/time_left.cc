@@ -1,0 +1,38 @@
+#include "common/search/time_left.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace losae::search {
+
+absl::Status TimeModel::Validate() const {
+  if (!(walk_speed_mps > 0) || !std::isfinite(walk_speed_mps))
+    return absl::InvalidArgumentError("walk_speed_mps must be > 0");
+  if (!(scan_seconds_per_stop >= 0) || !(scan_seconds_per_object >= 0) ||
+      !std::isfinite(scan_seconds_per_stop) || !std::isfinite(scan_seconds_per_object)) {
+    return absl::InvalidArgumentError(
+        "scan_seconds_per_stop and scan_seconds_per_object must be >= 0");
+  }
+  if (!(miss_rate >= 0 && miss_rate < 1))
+    return absl::InvalidArgumentError("miss_rate must be in [0, 1)");
+  return absl::OkStatus();
+}
+
+double ExpectedSecondsLeft(const TimeModel& model, const std::vector<LegAhead>& ahead,
+                           bool return_home) {
+  const double detect = 1.0 - model.miss_rate;
+  double elapsed = 0;     // until the end of the current stop's scan
+  double expected = 0;    // over the finds so far
+  double found_mass = 0;  // P(found at one of the stops so far)
+  for (const LegAhead& leg : ahead) {
+    elapsed += std::max(0.0, leg.walk_m) / model.walk_speed_mps + model.scan_seconds_per_stop +
+               model.scan_seconds_per_object * std::max(0, leg.objects);
+    const double found_here = std::clamp(detect * leg.probability, 0.0, 1.0 - found_mass);
+    expected += found_here *
+                (elapsed + (return_home ? std::max(0.0, leg.home_m) / model.walk_speed_mps : 0.0));
+    found_mass += found_here;
+  }
+  return expected + (1.0 - found_mass) * elapsed;
+}
+
+}  // namespace losae::search

@@ -1,0 +1,43 @@
+// The search's own estimate of the seconds an episode has left, for the tablet's "about 2 minutes
+// left": the stops ahead under the time model the default search (expected_time) plans with.
+// Pure.
+#ifndef LOSAE_COMMON_SEARCH_TIME_LEFT_H_
+#define LOSAE_COMMON_SEARCH_TIME_LEFT_H_
+
+#include <vector>
+
+#include "absl/status/status.h"
+
+namespace losae::search {
+
+// planning's PlanParams time model: a stop costs its walk at walk_speed_mps plus its scan
+// (scan_seconds_per_stop + scan_seconds_per_object per remembered object there); the detector
+// misses a present target with miss_rate.
+struct TimeModel {
+  double walk_speed_mps = 1.0;
+  double scan_seconds_per_stop = 4.0;
+  double scan_seconds_per_object = 6.0;
+  double miss_rate = 0.1;
+
+  absl::Status Validate() const;
+};
+
+// One stop ahead, in the order it will be visited.
+struct LegAhead {
+  double walk_m = 0;       // from the previous stop (for the first: from where the robot is)
+  int objects = 0;         // remembered objects looked at there
+  double probability = 0;  // that the target is there, given it has not been found yet
+  double home_m = 0;       // from the stop back to the episode's start
+};
+
+// Expected seconds until the episode ends: each stop holds the target with its probability and
+// shows it with 1 − miss_rate; a find ends the search at the end of that stop's scan and walks
+// home (when `return_home`); otherwise the search ends after the last stop ahead (the give-up
+// rule), where the robot stays. The probabilities need not sum to 1: the rest lies beyond where the
+// search gives up.
+double ExpectedSecondsLeft(const TimeModel& model, const std::vector<LegAhead>& ahead,
+                           bool return_home);
+
+}  // namespace losae::search
+
+#endif  // LOSAE_COMMON_SEARCH_TIME_LEFT_H_
