@@ -386,6 +386,59 @@ TEST_F(StackTest, C1_EventsCarryTheLiveMapAndWalksStreamLiveEvents) {
   Remove("nails");
 }
 
+// A PNG's width and height, from its IHDR chunk; {0, 0} when the bytes are not a PNG.
+std::pair<uint32_t, uint32_t> PngSize(const std::string& png) {
+  if (png.size() < 24 || png.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 ||
+      png.compare(12, 4, "IHDR") != 0) {
+    return {0, 0};
+  }
+  const auto be32 = [&](size_t at) {
+    uint32_t v = 0;
+    for (size_t i = 0; i < 4; ++i) v = (v << 8) | static_cast<uint8_t>(png[at + i]);
+    return v;
+  };
+  return {be32(16), be32(20)};
+}
+
+// The tablet's pictures: the episode and the farm as PNGs of the size asked for, bounded.
+TEST_F(StackTest, C2_MapPicturesOfTheEpisodeAndTheFarm) {
+  Place("nails", 4.6, 0.7, 0.8, "b", 249);
+  v1::FindObjectRequest find;
+  find.set_target_label("nails");
+  find.set_grasp(false);
+  const Run run = Find(find);
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  Remove("nails");
+
+  v1::GetEpisodeMapRequest request;
+  request.set_episode_id(run.episode.id());
+  request.set_width(800);
+  request.set_height(600);
+  v1::GetEpisodeMapResponse episode_map;
+  auto context = Context();
+  grpc::Status status = stub_->GetEpisodeMap(context.get(), request, &episode_map);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(PngSize(episode_map.png()), std::make_pair(800u, 600u));
+  EXPECT_EQ(episode_map.width(), 800);
+
+  v1::GetFarmMapResponse farm_map;
+  context = Context();
+  status = stub_->GetFarmMap(context.get(), {}, &farm_map);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(PngSize(farm_map.png()), std::make_pair(1100u, 800u)) << "the default size";
+
+  request.set_width(5000);
+  context = Context();
+  status = stub_->GetEpisodeMap(context.get(), request, &episode_map);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("width"));
+  request.set_width(0);
+  request.set_episode_id("ep-nonesuch");
+  context = Context();
+  EXPECT_EQ(stub_->GetEpisodeMap(context.get(), request, &episode_map).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+}
+
 TEST_F(StackTest, D_EveryMethodRuns) {
   Place("bucket", 4.4, 3.8, 0.0, "c", 248);
   for (const char* method :

@@ -121,6 +121,29 @@ TEST(EpisodeStoreTest, SavesListsAndMarksInterruptedEpisodes) {
   EXPECT_EQ(*store->MarkInterrupted(), 0);
 }
 
+TEST(EpisodeStoreTest, KeepsTheLastMapAcrossARestart) {
+  const std::string path = TempDb("robot_map");
+  {
+    auto store = *EpisodeStore::Open(path);
+    absl::StatusOr<std::optional<v1::WaypointGraph>> none = store->LoadMap();
+    ASSERT_TRUE(none.ok()) << none.status();
+    EXPECT_FALSE(none->has_value());
+    v1::WaypointGraph map;
+    map.add_waypoints()->set_id("old");
+    ASSERT_TRUE(store->SaveMap(map).ok());
+    map.mutable_waypoints(0)->set_id("a");
+    map.mutable_waypoints(0)->set_room("tool storage");
+    map.add_waypoints()->set_id("b");
+    ASSERT_TRUE(store->SaveMap(map).ok());  // replaces the first
+  }
+  auto store = *EpisodeStore::Open(path);
+  absl::StatusOr<std::optional<v1::WaypointGraph>> map = store->LoadMap();
+  ASSERT_TRUE(map.ok() && map->has_value());
+  ASSERT_EQ((*map)->waypoints_size(), 2);
+  EXPECT_EQ((*map)->waypoints(0).id(), "a");
+  EXPECT_EQ((*map)->waypoints(0).room(), "tool storage");
+}
+
 TEST(EpisodeStoreTest, QueriesFilterAndPageNewestFirst) {
   auto store = *EpisodeStore::Open(TempDb("episode_pages"));
   // Three share a start second: the id breaks the tie, so no page repeats or skips one.

@@ -89,7 +89,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
   std::map<std::string, MethodSummary> out;
   for (const Method& m : methods) {
     std::vector<double> found, spl, pe, distance, stops, first_pass, agree, seconds;
-    std::vector<double> left_error, first_left_error, first_left_actual;
+    std::vector<double> left_error, first_left_error, first_left_actual, first_left_estimate;
     double worst_ratio = -1;
     int degraded = 0;
     for (const EpisodeResult& e : episodes) {
@@ -111,6 +111,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
       if (!e.time_left.empty()) {
         first_left_error.push_back(std::abs(e.time_left[0].estimate_s - e.time_left[0].actual_s));
         first_left_actual.push_back(e.time_left[0].actual_s);
+        first_left_estimate.push_back(e.time_left[0].estimate_s);
       }
     }
     MethodSummary s;
@@ -134,6 +135,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
       s.time_left_mae_s = Mean(left_error);
       s.time_left_first_mae_s = Mean(first_left_error);
       s.time_left_first_actual_s = Mean(first_left_actual);
+      s.time_left_first_estimate_s = Mean(first_left_estimate);
     }
     out[m.name()] = s;
   }
@@ -330,6 +332,7 @@ std::string ResultsJson(const Outputs& o) {
       methods[name]["seconds_left_mae"] = s.time_left_mae_s;
       methods[name]["seconds_left_first_plan_mae"] = s.time_left_first_mae_s;
       methods[name]["seconds_left_first_plan_mean_actual"] = s.time_left_first_actual_s;
+      methods[name]["seconds_left_first_plan_mean_estimate"] = s.time_left_first_estimate_s;
     }
   }
   root["methods"] = methods;
@@ -430,14 +433,15 @@ std::string ReportMarkdown(const Outputs& o) {
     absl::StrAppend(&md,
                     "Time left (`EpisodeEvent.seconds_left`) against what each episode then took "
                     "under the same time model (walk at the walking speed, each searched stop's "
-                    "scan):\n\n| method | MAE, every event | MAE, first plan | first plan's "
-                    "actual (mean) |\n|---|---|---|---|\n");
+                    "scan):\n\n| method | MAE, every event | MAE, first plan | first plan: "
+                    "estimated (mean) | actual (mean) |\n|---|---|---|---|---|\n");
     for (const Method& m : o.methods) {
       const MethodSummary& x = s.at(m.name());
       if (x.time_left_mae_s < 0) continue;
-      absl::StrAppend(
-          &md, absl::StrFormat("| %s | %.1f s | %.1f s | %.1f s |\n", m.name(), x.time_left_mae_s,
-                               x.time_left_first_mae_s, x.time_left_first_actual_s));
+      absl::StrAppend(&md,
+                      absl::StrFormat("| %s | %.1f s | %.1f s | %.1f s | %.1f s |\n", m.name(),
+                                      x.time_left_mae_s, x.time_left_first_mae_s,
+                                      x.time_left_first_estimate_s, x.time_left_first_actual_s));
     }
     absl::StrAppend(&md, "\n");
   }

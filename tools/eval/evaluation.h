@@ -92,10 +92,11 @@ struct MethodSummary {
   double worst_sim_offline_ratio = -1;
   double first_plans_agree = -1;
   // Sim mode: mean absolute error of the events' seconds_left, over every event and over the first
-  // plan's, and the mean time it estimated; -1 without samples.
+  // plan's, and the first plan's mean actual and estimated time; -1 without samples.
   double time_left_mae_s = -1;
   double time_left_first_mae_s = -1;
   double time_left_first_actual_s = -1;
+  double time_left_first_estimate_s = -1;
 };
 std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>& episodes,
                                                const std::vector<Method>& methods);

@@ -5,6 +5,7 @@ losae_library(NAME cli_world SOURCES world_command.cc
               PRIVATE_DEPS nlohmann_json::nlohmann_json)
 losae_library(NAME cli_plan SOURCES plan_command.cc
               DEPS losae::cli_common losae::channel losae::world losae::config losae::planning_service losae::grpc_status
+                   losae::map_picture
                    losae::proto gRPC::grpc++ absl::strings absl::time
               PRIVATE_DEPS nlohmann_json::nlohmann_json)
 losae_library(NAME cli_score SOURCES score_command.cc
@@ -22,7 +23,7 @@ losae_library(NAME cli_detect SOURCES detect_command.cc
                            opencv_imgproc absl::str_format)
 losae_library(NAME cli_orchestrator SOURCES orchestrator_command.cc episode_plot.cc
               DEPS losae::cli_common losae::config losae::world losae::proto gRPC::grpc++
-              PRIVATE_DEPS losae::channel losae::grpc_status opencv_imgcodecs opencv_imgproc absl::str_format)
+              PRIVATE_DEPS losae::channel losae::grpc_status losae::map_picture absl::str_format)
 losae_executable(NAME losae SOURCES main.cc
                  DEPS losae::cli_world losae::cli_plan losae::cli_score losae::cli_robot
                       losae::cli_detect losae::cli_orchestrator)

@@ -2,6 +2,7 @@
 // against losae-orchestrator; and losae sim place|truth against losae-spot-sim.
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <set>
 #include <string>
@@ -199,17 +200,25 @@ int Episode(const ChannelPtr& addr, const std::string& id, const std::string& pl
   } else {
     PrintSummary(episode);
   }
-  if (!plot.empty()) {
+  if (!plot.empty() && world_path.empty()) {
+    // The orchestrator draws it on the robot's map (GetEpisodeMap).
+    grpc::ClientContext map_context;
+    v1::GetEpisodeMapRequest map_request;
+    map_request.set_episode_id(id);
+    v1::GetEpisodeMapResponse map;
+    const grpc::Status drawn = stub->GetEpisodeMap(&map_context, map_request, &map);
+    if (!drawn.ok()) return Fail("episode", runtime::FromGrpcStatus(drawn, "GetEpisodeMap"));
+    std::ofstream out(plot, std::ios::binary);
+    out.write(map.png().data(), static_cast<std::streamsize>(map.png().size()));
+    if (!out.good()) return Fail("episode", absl::UnavailableError("cannot write " + plot));
+    std::fprintf(stderr, "wrote %s\n", plot.c_str());
+  } else if (!plot.empty()) {
     grpc::ClientContext objects_context;
     v1::ListObjectsResponse objects;
     (void)stub->ListObjects(&objects_context, {}, &objects);
-    absl::StatusOr<world::World> world;
-    if (!world_path.empty()) {
-      world = world::LoadWorldFile(world_path);
-      if (!world.ok()) return Fail("episode", world.status());
-    }
-    if (absl::Status s = PlotEpisode(episode, objects, world.ok() ? &*world : nullptr, plot);
-        !s.ok()) {
+    absl::StatusOr<world::World> world = world::LoadWorldFile(world_path);
+    if (!world.ok()) return Fail("episode", world.status());
+    if (absl::Status s = PlotEpisode(episode, objects, &*world, plot); !s.ok()) {
       return Fail("episode", s);
     }
     std::fprintf(stderr, "wrote %s\n", plot.c_str());
@@ -317,7 +326,9 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
   flags.AddDouble("stop_mass", &stop_mass,
                   "find: give up once the visited stops hold this probability");
   flags.AddString("plot", &plot, "episode: draw the farm, route, path and find into this PNG");
-  flags.AddString("world", &world, "episode --plot: the world file, for rooms and edges");
+  flags.AddString("world", &world,
+                  "episode --plot: draw on this world file (rooms, edges) instead of asking the "
+                  "orchestrator (GetEpisodeMap, the robot's map)");
   flags.AddBool("watch", &watch, "episode: follow a running episode's events first");
   flags.AddString("label", &label, "objects: only this label");
   flags.AddString("waypoint", &waypoint,

@@ -9,6 +9,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
 #include "common/config/flags.h"
+#include "common/mapviz/map_picture.h"
 #include "common/runtime/channel.h"
 #include "common/runtime/grpc_status.h"
 #include "common/world/world.h"
@@ -88,23 +89,7 @@ absl::StatusOr<ScoresFile> LoadScores(const std::string& path) {
 v1::PlanSearchRequest BuildRequest(const world::World& world, const ScoresFile& scores,
                                    const std::string& start) {
   v1::PlanSearchRequest request;
-  std::map<std::string, std::string> room_of;
-  for (const auto& [room, members] : world::RoomMembership(world)) {
-    for (const std::string& id : members) room_of[id] = room;
-  }
-  for (const world::Waypoint& w : world.waypoints) {
-    v1::Waypoint* out = request.mutable_graph()->add_waypoints();
-    out->set_id(w.id);
-    out->set_x(w.x);
-    out->set_y(w.y);
-    out->set_room(room_of[w.id]);
-  }
-  for (const world::Edge& e : world.edges) {
-    v1::Edge* out = request.mutable_graph()->add_edges();
-    out->set_from(e.from);
-    out->set_to(e.to);
-    if (e.length.has_value()) out->set_length(*e.length);
-  }
+  *request.mutable_graph() = mapviz::MapOfWorld(world);
   std::map<std::string, int> instances;
   for (const world::Object& o : world.objects) ++instances[o.label];
   std::map<std::string, double> similarity;

@@ -2,6 +2,7 @@
 # grpcurl against a running stack, one example per RPC ops scripts use. Server reflection
 # describes every service, so no .proto files are needed.
 #   tools/ops/grpcurl-examples.sh health|list|describe|objects|find TARGET|watch ID|live ID|cancel ID|episodes
+#                                 episode-map ID FILE.png|farm-map FILE.png
 # Environment: LOSAE_ADDR (default 127.0.0.1:50051); with TLS LOSAE_OPS_CA, LOSAE_OPS_CERT,
 # LOSAE_OPS_KEY; with tokens LOSAE_OPS_TOKEN_FILE (the token is read from the file, not a flag,
 # so it stays out of `ps` — grpcurl still gets it as an argument; prefer the losae CLI on
@@ -21,6 +22,7 @@ if [ -n "${LOSAE_OPS_TOKEN_FILE:-}" ]; then
 fi
 api=losae.v1.SearchOrchestrator
 # grpcurl prints each event as indented JSON; a "}" alone closes one.
+save_png_py='import base64, json, sys; open(sys.argv[1], "wb").write(base64.b64decode(json.load(sys.stdin)["png"])); print("wrote", sys.argv[1])'
 read -r -d '' live_map_py <<'PY' || true
 import json, sys
 text = ""
@@ -47,6 +49,11 @@ case "${1:-}" in
   # The live map of an episode: pose, stop, route ahead and seconds left, one line per event.
   live)     grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/WatchEpisode" |
               python3 -c "$live_map_py" ;;
+  # Pictures: the PNG comes base64-encoded in grpcurl's JSON. Width and height: 64..4096, 0 = 1100 × 800.
+  episode-map) grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\", \"width\": 1100}" "$addr" "$api/GetEpisodeMap" |
+                 python3 -c "$save_png_py" "${3:?output PNG}" ;;
+  farm-map) grpcurl "${opts[@]}" -d '{"width": 1100, "height": 800}' "$addr" "$api/GetFarmMap" |
+              python3 -c "$save_png_py" "${2:?output PNG}" ;;
   cancel)   grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/CancelEpisode" ;;
-  *) sed -n 2,9p "$0" >&2; exit 2 ;;
+  *) sed -n 2,10p "$0" >&2; exit 2 ;;
 esac

@@ -12,6 +12,7 @@
 #include "common/search/time_left.h"
 #include "common/spot_client/robot_error.h"
 #include "google/protobuf/util/time_util.h"
+#include "services/orchestrator/core/episode_store.h"
 #include "services/orchestrator/core/proto_time.h"
 #include "services/planning/core/planner.h"
 
@@ -175,11 +176,7 @@ void EpisodeRunner::AddMapData(v1::EpisodeEvent* event) {
   };
   event->set_current_waypoint_id(current_);
   for (const std::string& id : route_ahead_) waypoint(id, event->add_route_ahead());
-  const bool ended = event->state() == v1::EPISODE_STATE_SUCCEEDED ||
-                     event->state() == v1::EPISODE_STATE_NOT_FOUND ||
-                     event->state() == v1::EPISODE_STATE_FAILED ||
-                     event->state() == v1::EPISODE_STATE_CANCELLED;
-  if (ended) {
+  if (IsTerminal(event->state())) {
     event->set_seconds_left(0);
     return;
   }

@@ -13,6 +13,7 @@ constexpr char kSchema[] = R"sql(
 CREATE TABLE IF NOT EXISTS episodes (
   id TEXT PRIMARY KEY, state INTEGER NOT NULL, target TEXT, method TEXT, started REAL, record BLOB NOT NULL);
 CREATE INDEX IF NOT EXISTS episodes_started ON episodes(started);
+CREATE TABLE IF NOT EXISTS robot_map (id INTEGER PRIMARY KEY CHECK (id = 1), graph BLOB NOT NULL);
 )sql";
 
 }  // namespace
@@ -58,6 +59,32 @@ absl::Status EpisodeStore::Save(const v1::Episode& episode) {
       .BindBlob(6, bytes)
       .BindBlob(7, summary_bytes);
   return upsert->Run();
+}
+
+absl::Status EpisodeStore::SaveMap(const v1::WaypointGraph& map) {
+  std::string bytes;
+  if (!map.SerializeToString(&bytes)) return absl::InternalError("cannot serialise the map");
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  absl::StatusOr<sqlite::Statement> upsert = db_->Prepare(
+      "INSERT INTO robot_map (id, graph) VALUES (1, ?) ON CONFLICT(id) DO UPDATE SET graph = "
+      "excluded.graph");
+  if (!upsert.ok()) return upsert.status();
+  upsert->BindBlob(1, bytes);
+  return upsert->Run();
+}
+
+absl::StatusOr<std::optional<v1::WaypointGraph>> EpisodeStore::LoadMap() {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  absl::StatusOr<sqlite::Statement> select = db_->Prepare("SELECT graph FROM robot_map");
+  if (!select.ok()) return select.status();
+  if (!select->Step()) {
+    if (!select->status().ok()) return select->status();
+    return std::nullopt;
+  }
+  v1::WaypointGraph map;
+  if (!map.ParseFromString(select->Text(0)))
+    return absl::DataLossError("the stored map is corrupt");
+  return map;
 }
 
 absl::StatusOr<v1::Episode> EpisodeStore::Get(const std::string& id) {

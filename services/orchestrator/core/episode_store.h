@@ -1,9 +1,11 @@
 // Every episode, in SQLite: the whole audit record (request, distribution, plans, stops,
-// detections, events, outcome) as the Episode message, with its id, state and start for queries.
+// detections, events, outcome) as the Episode message, with its id, state and start for queries;
+// and the robot's map as last read, for pictures drawn while the robot is not taken.
 #ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_EPISODE_STORE_H_
 #define LOSAE_SERVICES_ORCHESTRATOR_CORE_EPISODE_STORE_H_
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +43,11 @@ class EpisodeStore {
   absl::StatusOr<std::vector<v1::Episode>> List(const Query& query);
   // Episodes left running by a previous process become FAILED "interrupted"; returns how many.
   absl::StatusOr<int> MarkInterrupted();
+
+  // The robot's map (waypoints with rooms, edges), replacing the one before; nullopt until one
+  // was saved.
+  absl::Status SaveMap(const v1::WaypointGraph& map);
+  absl::StatusOr<std::optional<v1::WaypointGraph>> LoadMap();
 
  private:
   explicit EpisodeStore(std::unique_ptr<sqlite::Database> db) : db_(std::move(db)) {}

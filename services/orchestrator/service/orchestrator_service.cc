@@ -10,6 +10,7 @@
 #include "absl/strings/strip.h"
 #include "absl/time/clock.h"
 #include "common/logging/log.h"
+#include "common/mapviz/map_picture.h"
 #include "common/runtime/grpc_status.h"
 #include "google/protobuf/util/time_util.h"
 #include "services/orchestrator/core/page_token.h"
@@ -179,7 +180,40 @@ absl::StatusOr<RobotSession*> OrchestratorServiceImpl::Robot() {
         absl::StrCat("cannot take the robot: ", session.status().message()));
   }
   robot_ = *std::move(session);
+  RememberMap(robot_->graph_proto());
   return robot_.get();
+}
+
+void OrchestratorServiceImpl::RememberMap(const v1::WaypointGraph& map) {
+  {
+    std::lock_guard<std::mutex> lock(map_mu_);
+    map_ = map;
+  }
+  if (absl::Status s = deps_.store->SaveMap(map); !s.ok())
+    log::Error("cannot save the robot's map", {{"error", s}});
+}
+
+absl::StatusOr<v1::WaypointGraph> OrchestratorServiceImpl::Map() {
+  std::lock_guard<std::mutex> lock(map_mu_);
+  if (!map_.has_value()) {
+    absl::StatusOr<std::optional<v1::WaypointGraph>> stored = deps_.store->LoadMap();
+    if (!stored.ok()) return stored.status();
+    map_ = *std::move(stored);
+  }
+  if (!map_.has_value()) {
+    return absl::FailedPreconditionError(
+        "no map of the farm yet: the robot's map is read when it is first taken (explore or search "
+        "first)");
+  }
+  return *map_;
+}
+
+absl::StatusOr<std::vector<v1::SeenObject>> OrchestratorServiceImpl::RememberedObjects() {
+  absl::StatusOr<std::vector<MemoryObject>> objects = deps_.memory->List();
+  if (!objects.ok()) return objects.status();
+  std::vector<v1::SeenObject> seen;
+  for (const MemoryObject& o : *objects) seen.push_back(ToSeenObject(o));
+  return seen;
 }
 
 void OrchestratorServiceImpl::Record(const v1::Episode& episode) {
@@ -515,6 +549,85 @@ grpc::Status OrchestratorServiceImpl::ListObjects(grpc::ServerContext* context,
   for (const MemoryObject& o : *objects) *response->add_objects() = ToSeenObject(o);
   if (more)
     response->set_next_page_token(EncodePageToken({0, "", objects->back().id}, fingerprint));
+  return grpc::Status::OK;
+}
+
+namespace {
+
+// Holds one of a bounded number of drawing slots; `held()` is false when all were taken.
+class DrawingSlot {
+ public:
+  DrawingSlot(std::atomic<int>& in_use, int limit) : in_use_(in_use) {
+    held_ = in_use_.fetch_add(1) < limit;
+    if (!held_) in_use_.fetch_sub(1);
+  }
+  ~DrawingSlot() {
+    if (held_) in_use_.fetch_sub(1);
+  }
+  DrawingSlot(const DrawingSlot&) = delete;
+  DrawingSlot& operator=(const DrawingSlot&) = delete;
+  bool held() const { return held_; }
+
+ private:
+  std::atomic<int>& in_use_;
+  bool held_ = false;
+};
+
+grpc::Status Busy() {
+  return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                      "other map pictures are being drawn; try again in a moment");
+}
+
+}  // namespace
+
+grpc::Status OrchestratorServiceImpl::GetEpisodeMap(grpc::ServerContext* context,
+                                                    const v1::GetEpisodeMapRequest* request,
+                                                    v1::GetEpisodeMapResponse* response) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
+  absl::StatusOr<mapviz::PictureSize> size = mapviz::CheckSize(request->width(), request->height());
+  if (!size.ok()) return ToGrpcStatus(size.status());
+  if (request->episode_id().empty())
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
+  v1::Episode episode;
+  if (std::shared_ptr<Active> active = Running(request->episode_id())) {
+    std::lock_guard<std::mutex> lock(active->mu);
+    episode = active->snapshot;
+  } else {
+    absl::StatusOr<v1::Episode> stored = deps_.store->Get(request->episode_id());
+    if (!stored.ok()) return ToGrpcStatus(stored.status());
+    episode = *std::move(stored);
+  }
+  absl::StatusOr<v1::WaypointGraph> map = Map();
+  if (!map.ok()) return ToGrpcStatus(map.status());
+  absl::StatusOr<std::vector<v1::SeenObject>> objects = RememberedObjects();
+  if (!objects.ok()) return ToGrpcStatus(objects.status());
+  DrawingSlot slot(drawings_, kMaxDrawings);
+  if (!slot.held()) return Busy();
+  absl::StatusOr<std::string> png = mapviz::DrawEpisodePng(*map, "", episode, *objects, *size);
+  if (!png.ok()) return ToGrpcStatus(png.status());
+  response->set_png(*std::move(png));
+  response->set_width(size->width);
+  response->set_height(size->height);
+  return grpc::Status::OK;
+}
+
+grpc::Status OrchestratorServiceImpl::GetFarmMap(grpc::ServerContext* context,
+                                                 const v1::GetFarmMapRequest* request,
+                                                 v1::GetFarmMapResponse* response) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
+  absl::StatusOr<mapviz::PictureSize> size = mapviz::CheckSize(request->width(), request->height());
+  if (!size.ok()) return ToGrpcStatus(size.status());
+  absl::StatusOr<v1::WaypointGraph> map = Map();
+  if (!map.ok()) return ToGrpcStatus(map.status());
+  absl::StatusOr<std::vector<v1::SeenObject>> objects = RememberedObjects();
+  if (!objects.ok()) return ToGrpcStatus(objects.status());
+  DrawingSlot slot(drawings_, kMaxDrawings);
+  if (!slot.held()) return Busy();
+  absl::StatusOr<std::string> png = mapviz::DrawFarmPng(*map, "", *objects, *size);
+  if (!png.ok()) return ToGrpcStatus(png.status());
+  response->set_png(*std::move(png));
+  response->set_width(size->width);
+  response->set_height(size->height);
   return grpc::Status::OK;
 }
 

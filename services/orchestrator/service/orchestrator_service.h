@@ -9,8 +9,10 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "common/runtime/access_gate.h"
 #include "losae/v1/orchestrator.grpc.pb.h"
@@ -73,6 +75,10 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
                              v1::ResolveTargetResponse* response) override;
   grpc::Status ListObjects(grpc::ServerContext* context, const v1::ListObjectsRequest* request,
                            v1::ListObjectsResponse* response) override;
+  grpc::Status GetEpisodeMap(grpc::ServerContext* context, const v1::GetEpisodeMapRequest* request,
+                             v1::GetEpisodeMapResponse* response) override;
+  grpc::Status GetFarmMap(grpc::ServerContext* context, const v1::GetFarmMapRequest* request,
+                          v1::GetFarmMapResponse* response) override;
   grpc::Status ForgetObjects(grpc::ServerContext* context, const v1::ForgetObjectsRequest* request,
                              v1::ForgetObjectsResponse* response) override;
 
@@ -100,12 +106,24 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
   static void PublishLive(const std::shared_ptr<Active>& active, const v1::EpisodeEvent& event);
   void Record(const v1::Episode& episode);
   std::shared_ptr<Active> Current();
+  // The robot's map as last read (kept in the store, so it outlives a restart); FAILED_PRECONDITION
+  // before the robot was ever taken.
+  absl::StatusOr<v1::WaypointGraph> Map();
+  void RememberMap(const v1::WaypointGraph& map);
+  // The remembered objects, for pictures.
+  absl::StatusOr<std::vector<v1::SeenObject>> RememberedObjects();
+  // Pictures cost CPU and memory (a 4096 × 4096 one 48 MB): this many at once, the rest
+  // RESOURCE_EXHAUSTED.
+  static constexpr int kMaxDrawings = 2;
+  std::atomic<int> drawings_{0};
   // The episode in progress if it is `episode_id`, else null (the store has it, or nobody does).
   std::shared_ptr<Active> Running(const std::string& episode_id);
 
   OrchestratorDeps deps_;
   OrchestratorConfig config_;
   TargetResolver resolver_;
+  std::mutex map_mu_;  // guards map_
+  std::optional<v1::WaypointGraph> map_;
   std::mutex mu_;  // guards robot_, active_, exploring_
   std::unique_ptr<RobotSession> robot_;
   std::shared_ptr<Active> active_;
