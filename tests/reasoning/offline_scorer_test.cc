@@ -97,6 +97,12 @@ TEST(OfflineScorerTest, DefinitionsAndSharedWordsCount) {
   EXPECT_GT(Scorer().Parts("compost thermometer", "compost bin").lexical, 0.4);
   EXPECT_GT(Scorer().Parts("chain oil", "chainsaw").lexical, 0.3);  // "chain" begins "chainsaw"
   EXPECT_EQ(Scorer().Parts("chain oil", "water tap").lexical, 0);
+  // Stems keep short words apart ("tape" is not "tap", "cane" not "can") and plurals together.
+  EXPECT_EQ(Scorer().Parts("tape measure", "water tap").lexical, 0);
+  EXPECT_EQ(Scorer().Parts("walking cane", "oil can").lexical, 0);
+  EXPECT_GT(Scorer().Parts("boxes", "tool box").lexical, 0.4);
+  EXPECT_GT(Scorer().Parts("spare tires", "tire").lexical, 0.4);
+  EXPECT_GT(Scorer().Parts("bench brushes", "brush").lexical, 0.4);
 }
 
 TEST(OfflineScorerTest, APlaceLiftsTheLabelsRememberedTogether) {

@@ -5,6 +5,7 @@
 #include <functional>
 #include <set>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "services/reasoning/core/label_text.h"
@@ -25,7 +26,8 @@ const std::set<std::string>& StopWords() {
 }
 
 // A crude stem, enough to match a definition's "hammered" with "hammer", "boxes" with "box" and
-// "tires" with "tire": plural -s, then -ing or -ed, then a final -e.
+// "tires" with "tire": plural -s (-es after x, ch, sh), then -ing or -ed, then a final -e after at
+// least four letters (so that "tape" does not become "tap" nor "cane" "can").
 std::string Stem(std::string word) {
   auto strip = [&word](absl::string_view suffix, size_t keep) {
     if (word.size() >= suffix.size() + keep &&
@@ -35,9 +37,16 @@ std::string Stem(std::string word) {
     }
     return false;
   };
-  if (!strip("ss", 1)) strip("s", 3);
+  const auto ends_with = [&word](absl::string_view suffix) {
+    return absl::EndsWith(word, suffix) && word.size() > suffix.size() + 1;
+  };
+  if (ends_with("xes") || ends_with("ches") || ends_with("shes")) {
+    strip("es", 2);
+  } else if (!strip("ss", 1)) {
+    strip("s", 3);
+  }
   if (!strip("ing", 3)) strip("ed", 3);
-  strip("e", 3);
+  strip("e", 4);
   return word;
 }
 
