@@ -573,12 +573,22 @@ class DrawingSlot {
   bool held_ = false;
 };
 
-grpc::Status Busy() {
-  return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                      "other map pictures are being drawn; try again in a moment");
-}
-
 }  // namespace
+
+absl::StatusOr<std::string> OrchestratorServiceImpl::DrawOnMap(
+    const std::function<absl::StatusOr<std::string>(const v1::WaypointGraph&,
+                                                    const std::vector<v1::SeenObject>&)>& draw) {
+  absl::StatusOr<v1::WaypointGraph> map = Map();
+  if (!map.ok()) return map.status();
+  absl::StatusOr<std::vector<v1::SeenObject>> objects = RememberedObjects();
+  if (!objects.ok()) return objects.status();
+  DrawingSlot slot(drawings_, kMaxDrawings);
+  if (!slot.held()) {
+    return absl::ResourceExhaustedError(
+        "other map pictures are being drawn; try again in a moment");
+  }
+  return draw(*map, *objects);
+}
 
 grpc::Status OrchestratorServiceImpl::GetEpisodeMap(grpc::ServerContext* context,
                                                     const v1::GetEpisodeMapRequest* request,
@@ -597,13 +607,10 @@ grpc::Status OrchestratorServiceImpl::GetEpisodeMap(grpc::ServerContext* context
     if (!stored.ok()) return ToGrpcStatus(stored.status());
     episode = *std::move(stored);
   }
-  absl::StatusOr<v1::WaypointGraph> map = Map();
-  if (!map.ok()) return ToGrpcStatus(map.status());
-  absl::StatusOr<std::vector<v1::SeenObject>> objects = RememberedObjects();
-  if (!objects.ok()) return ToGrpcStatus(objects.status());
-  DrawingSlot slot(drawings_, kMaxDrawings);
-  if (!slot.held()) return Busy();
-  absl::StatusOr<std::string> png = mapviz::DrawEpisodePng(*map, "", episode, *objects, *size);
+  absl::StatusOr<std::string> png =
+      DrawOnMap([&](const v1::WaypointGraph& map, const std::vector<v1::SeenObject>& objects) {
+        return mapviz::DrawEpisodePng(map, "", episode, objects, *size);
+      });
   if (!png.ok()) return ToGrpcStatus(png.status());
   response->set_png(*std::move(png));
   response->set_width(size->width);
@@ -617,13 +624,10 @@ grpc::Status OrchestratorServiceImpl::GetFarmMap(grpc::ServerContext* context,
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   absl::StatusOr<mapviz::PictureSize> size = mapviz::CheckSize(request->width(), request->height());
   if (!size.ok()) return ToGrpcStatus(size.status());
-  absl::StatusOr<v1::WaypointGraph> map = Map();
-  if (!map.ok()) return ToGrpcStatus(map.status());
-  absl::StatusOr<std::vector<v1::SeenObject>> objects = RememberedObjects();
-  if (!objects.ok()) return ToGrpcStatus(objects.status());
-  DrawingSlot slot(drawings_, kMaxDrawings);
-  if (!slot.held()) return Busy();
-  absl::StatusOr<std::string> png = mapviz::DrawFarmPng(*map, "", *objects, *size);
+  absl::StatusOr<std::string> png =
+      DrawOnMap([&](const v1::WaypointGraph& map, const std::vector<v1::SeenObject>& objects) {
+        return mapviz::DrawFarmPng(map, "", objects, *size);
+      });
   if (!png.ok()) return ToGrpcStatus(png.status());
   response->set_png(*std::move(png));
   response->set_width(size->width);

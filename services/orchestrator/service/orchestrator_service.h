@@ -112,6 +112,10 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
   void RememberMap(const v1::WaypointGraph& map);
   // The remembered objects, for pictures.
   absl::StatusOr<std::vector<v1::SeenObject>> RememberedObjects();
+  // `draw` on the map with the remembered objects, in one of the drawing slots.
+  absl::StatusOr<std::string> DrawOnMap(
+      const std::function<absl::StatusOr<std::string>(const v1::WaypointGraph&,
+                                                      const std::vector<v1::SeenObject>&)>& draw);
   // Pictures cost CPU and memory (a 4096 × 4096 one 48 MB): this many at once, the rest
   // RESOURCE_EXHAUSTED.
   static constexpr int kMaxDrawings = 2;
