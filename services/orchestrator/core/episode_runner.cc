@@ -39,6 +39,12 @@ std::optional<std::string> RobotStopReason(const absl::Status& s) {
   }
 }
 
+void SetPose(const spot::Pose2& pose, v1::Pose2D* out) {
+  out->set_x(pose.x);
+  out->set_y(pose.y);
+  out->set_yaw(pose.yaw);
+}
+
 }  // namespace
 
 bool IsSideViewPolicy(const std::string& policy) { return search::ParseSideViews(policy).ok(); }
@@ -159,12 +165,8 @@ double EpisodeRunner::SecondsLeft() {
 }
 
 void EpisodeRunner::AddMapData(v1::EpisodeEvent* event) {
-  if (std::optional<spot::Pose2> pose = deps_.robot->LastPose()) {
-    v1::Pose2D* out = event->mutable_robot_pose();
-    out->set_x(pose->x);
-    out->set_y(pose->y);
-    out->set_yaw(pose->yaw);
-  }
+  if (std::optional<spot::Pose2> pose = deps_.robot->LastPose())
+    SetPose(*pose, event->mutable_robot_pose());
   // Before the first plan there is no route; a plan's own event has it in `plan`.
   if (policy_ == nullptr || event->has_plan()) return;
   const auto waypoint = [&](const std::string& id, v1::Waypoint* out) {
@@ -213,11 +215,7 @@ void EpisodeRunner::EmitLive(const WalkProgress& progress) {
   event.set_stop_index(stop_index_);
   event.set_stop_count(stop_count_);
   AddMapData(&event);
-  if (progress.pose.has_value()) {
-    event.mutable_robot_pose()->set_x(progress.pose->x);
-    event.mutable_robot_pose()->set_y(progress.pose->y);
-    event.mutable_robot_pose()->set_yaw(progress.pose->yaw);
-  }
+  if (progress.pose.has_value()) SetPose(*progress.pose, event.mutable_robot_pose());
   live_(event);
 }
 
