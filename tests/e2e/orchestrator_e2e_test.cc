@@ -909,5 +909,134 @@ TEST_F(StackTest, O_ChaosOrchestratorKilledMidEpisodeLeavesItInterruptedAndTheMe
   EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
 }
 
+// A farm tablet's session, through gRPC only: explore; type part of a label and take a
+// suggestion; search, drop the connection on the way and re-attach, drawing the live map from the
+// events; look at the picture of the find and the episode's map; cancel a second search mid-walk;
+// and page through the episodes.
+TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
+  ASSERT_TRUE(Explore().ok());
+  // "nai" → the detector's "nails" among the suggestions.
+  auto context = Context();
+  v1::ResolveTargetRequest typed;
+  typed.set_text("nai");
+  v1::ResolveTargetResponse suggested;
+  ASSERT_TRUE(stub_->ResolveTarget(context.get(), typed, &suggested).ok());
+  ASSERT_THAT(suggested.suggestions(), ::testing::Contains("nails"));
+
+  Place("nails", 4.6, 0.7, 0.8, "b", 249);
+  auto scale = [](double time_scale) {
+    auto c = Context();
+    v1::SetTimeScaleRequest request;
+    request.set_time_scale(time_scale);
+    v1::SetTimeScaleResponse response;
+    return sim_stub_->SetTimeScale(c.get(), request, &response).ok();
+  };
+  ASSERT_TRUE(scale(0.1));  // the robot walks at ten times real time: walks take a while
+  v1::FindObjectRequest find;
+  find.set_target_label("nails");
+  find.set_grasp(false);
+  std::vector<v1::EpisodeEvent> events;
+  {
+    auto find_context = Context();
+    auto reader = stub_->FindObject(find_context.get(), find);
+    v1::EpisodeEvent event;
+    while (reader->Read(&event)) {
+      events.push_back(event);
+      if (event.live()) break;  // the tablet's Wi-Fi drops on the first walk
+    }
+    find_context->TryCancel();
+    (void)reader->Finish();
+  }
+  ASSERT_FALSE(events.empty());
+  ASSERT_TRUE(events.back().live()) << "no live event before the connection dropped";
+  const std::string id = events.front().episode_id();
+  // Re-attached: the episode went on without the tablet, and its stream resumes from the start.
+  std::vector<v1::EpisodeEvent> watched;
+  {
+    auto watch_context = Context();
+    v1::WatchEpisodeRequest watch;
+    watch.set_episode_id(id);
+    auto watcher = stub_->WatchEpisode(watch_context.get(), watch);
+    v1::EpisodeEvent event;
+    while (watcher->Read(&event)) watched.push_back(event);
+    ASSERT_TRUE(watcher->Finish().ok());
+  }
+  ASSERT_TRUE(scale(0));
+  ASSERT_FALSE(watched.empty());
+  EXPECT_EQ(watched.back().state(), v1::EPISODE_STATE_SUCCEEDED) << watched.back().message();
+  // The live map: poses move along each walk toward its stop, whose coordinates the route gives.
+  std::map<std::string, std::pair<double, double>> at;
+  int live = 0, moving = 0;
+  const v1::EpisodeEvent* before = nullptr;
+  for (const v1::EpisodeEvent& e : watched) {
+    for (const v1::Waypoint& w : e.route_ahead()) at[w.id()] = {w.x(), w.y()};
+    if (!e.live()) continue;
+    ++live;
+    if (before != nullptr && before->current_waypoint_id() == e.current_waypoint_id()) {
+      const auto [x, y] = at[e.current_waypoint_id()];
+      const double was = std::hypot(before->robot_pose().x() - x, before->robot_pose().y() - y);
+      const double now = std::hypot(e.robot_pose().x() - x, e.robot_pose().y() - y);
+      moving += now < was;
+    }
+    before = &e;
+  }
+  EXPECT_GE(live, 2);
+  EXPECT_GE(moving, 1);
+
+  // The picture of the find: a JPEG of the target that decodes (its SOI and EOI markers, and a
+  // frame header with its size).
+  const v1::Episode episode = GetEpisode(id);
+  ASSERT_TRUE(episode.found());
+  const std::string& jpeg = episode.found_image();
+  ASSERT_GT(jpeg.size(), 100u);
+  EXPECT_EQ(jpeg.substr(0, 2), "\xff\xd8");
+  EXPECT_EQ(jpeg.substr(jpeg.size() - 2), "\xff\xd9");
+  EXPECT_NE(jpeg.find("\xff\xc0"), std::string::npos) << "a baseline frame header";
+  // The episode's map as a PNG.
+  context = Context();
+  v1::GetEpisodeMapRequest map_request;
+  map_request.set_episode_id(id);
+  map_request.set_width(480);
+  v1::GetEpisodeMapResponse map;
+  ASSERT_TRUE(stub_->GetEpisodeMap(context.get(), map_request, &map).ok());
+  EXPECT_EQ(PngSize(map.png()), std::make_pair(480u, 349u));
+
+  // A second search, cancelled while the robot walks.
+  ASSERT_TRUE(scale(0.1));
+  auto second_context = Context();
+  auto second = stub_->FindObject(second_context.get(), Quick("nails"));
+  v1::EpisodeEvent event;
+  while (second->Read(&event) && !event.live()) {
+  }
+  ASSERT_TRUE(event.live()) << event.message();
+  auto cancel_context = Context();
+  v1::CancelEpisodeRequest cancel;
+  cancel.set_episode_id(event.episode_id());
+  v1::CancelEpisodeResponse cancelled;
+  ASSERT_TRUE(stub_->CancelEpisode(cancel_context.get(), cancel, &cancelled).ok());
+  while (second->Read(&event)) {
+  }
+  EXPECT_TRUE(second->Finish().ok());
+  ASSERT_TRUE(scale(0));
+  EXPECT_EQ(event.state(), v1::EPISODE_STATE_CANCELLED);
+  // Page through the episodes, newest first: the cancelled search, then the one that found.
+  context = Context();
+  v1::ListEpisodesRequest page_request;
+  page_request.set_page_size(1);
+  v1::ListEpisodesResponse page;
+  ASSERT_TRUE(stub_->ListEpisodes(context.get(), page_request, &page).ok());
+  ASSERT_EQ(page.episodes_size(), 1);
+  EXPECT_EQ(page.episodes(0).id(), event.episode_id());
+  ASSERT_FALSE(page.next_page_token().empty());
+  page_request.set_page_token(page.next_page_token());
+  context = Context();
+  v1::ListEpisodesResponse next;
+  ASSERT_TRUE(stub_->ListEpisodes(context.get(), page_request, &next).ok());
+  ASSERT_EQ(next.episodes_size(), 1);
+  EXPECT_EQ(next.episodes(0).id(), id);
+
+  Remove("nails");
+}
+
 }  // namespace
 }  // namespace losae
