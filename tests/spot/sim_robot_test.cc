@@ -140,8 +140,13 @@ TEST(SimRobotTest, TheTimeScaleCanChangeMidWalkWithoutAJump) {
   ASSERT_TRUE(robot->SetTimeScale(1.0).ok());  // real time: 8 m take 8 s
   absl::StatusOr<uint32_t> id = robot->NavigateTo("ts3");
   ASSERT_TRUE(id.ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // 0.3 m on
   const MotionFeedback walking = robot->NavigationFeedback(*id);
   EXPECT_EQ(walking.status, MotionStatus::kInProgress);
+  // GraphNav's remaining route: the waypoints ahead, not the one left behind; the goal last.
+  ASSERT_FALSE(walking.remaining_route.empty());
+  EXPECT_EQ(walking.remaining_route.back(), "ts3");
+  EXPECT_THAT(walking.remaining_route, ::testing::Not(::testing::Contains("ts1")));
   // Faster now: the walk goes on from where it was, not from the start or the end.
   ASSERT_TRUE(robot->SetTimeScale(0.01).ok());
   const MotionFeedback faster = robot->NavigationFeedback(*id);

@@ -56,7 +56,7 @@ const std::vector<Group>& Groups() {
        [](const losae::cli::CommandArgs& a) {
          return losae::cli::RunOrchestratorCommand("resolve", a);
        }},
-      {"sim", "place --world F --trial N | truth   stage a trial in losae-spot-sim",
+      {"sim", "place --world F --trial N | truth | speed S   stage a trial, pace the sim",
        losae::cli::RunSimCommand},
       {"detect", "IMAGE [--depth D --camera F] [--out F]   detect and locate objects in an image",
        losae::cli::RunDetectCommand},

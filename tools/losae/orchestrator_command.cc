@@ -7,6 +7,7 @@
 #include <set>
 #include <string>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -388,23 +389,43 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
 int RunSimCommand(const CommandArgs& args) {
   std::string addr = "127.0.0.1:50060", world_path;
   int trial = 0;
-  config::FlagSet flags("losae sim place --world F --trial N | truth",
+  config::FlagSet flags("losae sim place --world F --trial N | truth | speed SCALE",
                         "Control losae-spot-sim for a demo or a test: place stages a trial (the "
-                        "robot to its start, the target where the trial puts it).");
+                        "robot to its start, the target where the trial puts it); speed sets the "
+                        "time scale of its motion (0 instant, 1 real time).");
   flags.AddString("addr", &addr, "losae-spot-sim");
   flags.AddString("world", &world_path, "place: the world file whose trial to stage");
   flags.AddInt("trial", &trial, "place: the trial's index");
   bool help = false;
   absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
   if (help) return 0;
-  if (!positional.ok() || positional->size() != 1 ||
-      ((*positional)[0] != "place" && (*positional)[0] != "truth")) {
-    std::fputs("usage: losae sim place --world F --trial N | losae sim truth  [--addr A]\n",
-               stderr);
+  const bool speed = positional.ok() && positional->size() == 2 && (*positional)[0] == "speed";
+  if (!positional.ok() || (!speed && (positional->size() != 1 || ((*positional)[0] != "place" &&
+                                                                  (*positional)[0] != "truth")))) {
+    std::fputs(
+        "usage: losae sim place --world F --trial N | losae sim truth | losae sim speed SCALE  "
+        "[--addr A]\n",
+        stderr);
     return 2;
   }
   auto stub =
       v1::SimControl::NewStub(grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
+  if (speed) {
+    double scale = 0;
+    if (!absl::SimpleAtod((*positional)[1], &scale)) {
+      return Fail("sim speed",
+                  absl::InvalidArgumentError(absl::StrCat(
+                      "\"", (*positional)[1], "\" is not a number (0 instant, 1 real time)")));
+    }
+    v1::SetTimeScaleRequest request;
+    request.set_time_scale(scale);
+    grpc::ClientContext context;
+    v1::SetTimeScaleResponse response;
+    const grpc::Status status = stub->SetTimeScale(&context, request, &response);
+    if (!status.ok()) return Fail("sim speed", runtime::FromGrpcStatus(status, "SetTimeScale"));
+    std::printf("the simulated robot moves at time scale %g\n", request.time_scale());
+    return 0;
+  }
   if ((*positional)[0] == "truth") {
     grpc::ClientContext context;
     v1::GetGroundTruthResponse truth;

@@ -306,6 +306,9 @@ absl::StatusOr<uint32_t> SimRobot::NavigateTo(const std::string& waypoint_id) {
   }
   const std::vector<int> route = paths.RouteTo(*goal);
   motion.waypoints = graph_->RouteIds(route);
+  for (int node : route) {
+    motion.waypoint_at.push_back(cumulative.back() + paths.distance[static_cast<size_t>(node)]);
+  }
   for (size_t i = 1; i < route.size(); ++i) {
     motion.path.push_back({graph_->x(route[i]), graph_->y(route[i]), 0});
     // The edge's own length (which may exceed the straight line), as the odometer counts it.
@@ -435,7 +438,14 @@ MotionFeedback SimRobot::FeedbackLocked(uint32_t id, bool navigation) {
   feedback.remaining_m = m->status == MotionStatus::kReached
                              ? 0
                              : std::max(0.0, m->length - (odometer_ - m->start_odometer));
-  if (m->status == MotionStatus::kInProgress) feedback.remaining_route = m->waypoints;
+  // As GraphNav's remaining_route: the waypoints not yet reached, the goal last.
+  if (m->status == MotionStatus::kInProgress) {
+    const double travelled = odometer_ - m->start_odometer;
+    for (size_t i = 0; i < m->waypoints.size(); ++i) {
+      if (i >= m->waypoint_at.size() || m->waypoint_at[i] > travelled + 1e-9)
+        feedback.remaining_route.push_back(m->waypoints[i]);
+    }
+  }
   return feedback;
 }
 

@@ -180,6 +180,7 @@ class SimRobot {
     uint32_t id = 0;
     std::vector<Point3d> path;           // polyline in the map, z unused
     std::vector<std::string> waypoints;  // for navigation: the route's waypoints
+    std::vector<double> waypoint_at;     // and how far along the path each lies
     double length = 0;
     double start_odometer = 0;
     double odometry_travelled = 0;  // how much of the path odometry has integrated
