@@ -439,6 +439,32 @@ TEST_F(StackTest, C2_MapPicturesOfTheEpisodeAndTheFarm) {
             grpc::StatusCode::NOT_FOUND);
 }
 
+// A failed grasp keeps the view it was tried from, for the worker to judge; the search still
+// succeeds (the target was found).
+TEST_F(StackTest, C3_AFailedGraspKeepsThePictureOfTheAttempt) {
+  Place("nails", 4.6, 0.7, 0.8, "b", 249);
+  auto context = Context();
+  v1::SetFaultsRequest faults;
+  faults.set_grasp_success_rate(0.0);
+  v1::SetFaultsResponse set;
+  ASSERT_TRUE(sim_stub_->SetFaults(context.get(), faults, &set).ok());
+  v1::FindObjectRequest request;
+  request.set_target_label("nails");
+  const Run run = Find(request);
+  context = Context();
+  faults.set_grasp_success_rate(1.0);
+  ASSERT_TRUE(sim_stub_->SetFaults(context.get(), faults, &set).ok());
+  Remove("nails");
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  const v1::Episode& episode = run.episode;
+  EXPECT_EQ(episode.state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
+  EXPECT_TRUE(episode.found());
+  EXPECT_FALSE(episode.grasped());
+  ASSERT_GT(episode.grasp_image().size(), 100u);
+  EXPECT_LE(episode.grasp_image().size(), 64u * 1024);
+  EXPECT_EQ(episode.grasp_image().substr(0, 2), "\xff\xd8");
+}
+
 TEST_F(StackTest, D_EveryMethodRuns) {
   Place("bucket", 4.4, 3.8, 0.0, "c", 248);
   for (const char* method :

@@ -2,7 +2,7 @@
 # grpcurl against a running stack, one example per RPC ops scripts use. Server reflection
 # describes every service, so no .proto files are needed.
 #   tools/ops/grpcurl-examples.sh health|list|describe|objects|find TARGET|watch ID|live ID|cancel ID|episodes
-#                                 episode-map ID FILE.png|farm-map FILE.png
+#                                 episode-page TARGET [TOKEN]|found-image ID FILE.jpg|episode-map ID FILE.png|farm-map FILE.png
 # Environment: LOSAE_ADDR (default 127.0.0.1:50051); with TLS LOSAE_OPS_CA, LOSAE_OPS_CERT,
 # LOSAE_OPS_KEY; with tokens LOSAE_OPS_TOKEN_FILE (the token is read from the file, not a flag,
 # so it stays out of `ps` — grpcurl still gets it as an argument; prefer the losae CLI on
@@ -22,7 +22,8 @@ if [ -n "${LOSAE_OPS_TOKEN_FILE:-}" ]; then
 fi
 api=losae.v1.SearchOrchestrator
 # grpcurl prints each event as indented JSON; a "}" alone closes one.
-save_png_py='import base64, json, sys; open(sys.argv[1], "wb").write(base64.b64decode(json.load(sys.stdin)["png"])); print("wrote", sys.argv[1])'
+# Saves a bytes field of grpcurl's JSON reply (base64) to a file: python3 -c "$save_py" FIELD FILE.
+save_py='import base64, json, sys; open(sys.argv[2], "wb").write(base64.b64decode(json.load(sys.stdin)[sys.argv[1]])); print("wrote", sys.argv[2])'
 read -r -d '' live_map_py <<'PY' || true
 import json, sys
 text = ""
@@ -44,6 +45,12 @@ case "${1:-}" in
   describe) grpcurl "${opts[@]}" "$addr" describe "$api" ;;
   objects)  grpcurl "${opts[@]}" -d '{}' "$addr" "$api/ListObjects" ;;
   episodes) grpcurl "${opts[@]}" -d '{"limit": 10}' "$addr" "$api/ListEpisodes" ;;
+  # A page of 5 episodes of one target started since a date; pass the reply's next_page_token (with
+  # the same filters) as the third argument for the next page.
+  episode-page) grpcurl "${opts[@]}" -d "{\"page_size\": 5, \"target_label\": \"${2:?target}\", \"started_after\": \"2026-01-01T00:00:00Z\", \"page_token\": \"${3:-}\"}" "$addr" "$api/ListEpisodes" ;;
+  # The picture of the find (Episode.found_image), a JPEG.
+  found-image) grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/GetEpisode" |
+                 python3 -c "$save_py" foundImage "${3:?output JPEG}" ;;
   find)     grpcurl "${opts[@]}" -d "{\"target_label\": \"${2:?target}\"}" "$addr" "$api/FindObject" ;;
   watch)    grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/WatchEpisode" ;;
   # The live map of an episode: pose, stop, route ahead and seconds left, one line per event.
@@ -51,9 +58,9 @@ case "${1:-}" in
               python3 -c "$live_map_py" ;;
   # Pictures: the PNG comes base64-encoded in grpcurl's JSON. Width and height: 64..4096, 0 = 1100 × 800.
   episode-map) grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\", \"width\": 1100}" "$addr" "$api/GetEpisodeMap" |
-                 python3 -c "$save_png_py" "${3:?output PNG}" ;;
+                 python3 -c "$save_py" png "${3:?output PNG}" ;;
   farm-map) grpcurl "${opts[@]}" -d '{"width": 1100, "height": 800}' "$addr" "$api/GetFarmMap" |
-              python3 -c "$save_png_py" "${2:?output PNG}" ;;
+              python3 -c "$save_py" png "${2:?output PNG}" ;;
   cancel)   grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/CancelEpisode" ;;
   *) sed -n 2,10p "$0" >&2; exit 2 ;;
 esac
