@@ -4,6 +4,9 @@ project(losae VERSION 0.1.0 LANGUAGES CXX)
 option(LOSAE_BUILD_TESTS "Build the unit, integration and end-to-end tests" ON)
 option(LOSAE_BUILD_BENCHMARKS "Build the Google Benchmark suites" OFF)
 option(LOSAE_WERROR "Treat warnings in project code as errors" ON)
+# "address,undefined" or "thread": every target (the generated protos too) built under those
+# sanitizers, for tools/test.sh's second and third passes.
+set(LOSAE_SANITIZE "" CACHE STRING "Sanitizers to build with: empty, address,undefined, or thread")
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -11,6 +14,18 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+if(LOSAE_SANITIZE)
+  if(NOT LOSAE_SANITIZE MATCHES "^(address,undefined|thread)$")
+    message(FATAL_ERROR "LOSAE_SANITIZE must be empty, address,undefined or thread, not ${LOSAE_SANITIZE}")
+  endif()
+  add_compile_options(-fsanitize=${LOSAE_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${LOSAE_SANITIZE})
+  if(LOSAE_SANITIZE MATCHES "undefined")
+    # A report fails the test instead of scrolling by.
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
 endif()
 
 find_program(LOSAE_CCACHE ccache)

@@ -68,6 +68,13 @@ class StackTest : public ::testing::Test {
     EXPECT_TRUE(service.ok()) << binary << ": " << service.status();
     return service.ok() ? new testing::RunningService(*std::move(service)) : nullptr;
   }
+  // A service that was killed, started again on its port (the orchestrator's channels point there).
+  static void Restart(testing::RunningService*& service, const std::string& binary,
+                      std::vector<std::string> args) {
+    args.push_back("--port=" + std::to_string(service->port));
+    delete service;
+    service = Start(binary, args);
+  }
   static void StartOrchestrator() {
     delete stub_;
     stub_ = nullptr;
@@ -732,8 +739,7 @@ double Field(const std::string& json, const std::string& method, const std::stri
 }
 
 TEST_F(StackTest, J_SimEvaluationAgreesWithOfflinePathEfficiency) {
-  reasoning_ =
-      Start(LOSAE_REASONING, {"--port=" + std::to_string(reasoning_->port)});  // killed in I
+  Restart(reasoning_, LOSAE_REASONING, {});  // killed in I
   ASSERT_NE(reasoning_, nullptr);
   const std::string out = *dir_ + "/eval";
   const std::vector<std::string> common = {
@@ -871,7 +877,7 @@ TEST_F(StackTest, M_ChaosPlanningKilledMidEpisodeFailsWithTheReason) {
   EXPECT_FALSE(orchestrator_->process.WaitExit(absl::Milliseconds(1)).has_value());
   SetFaults(0, 0);
   ASSERT_TRUE(planning_->process.WaitExit(absl::Seconds(10)).has_value());
-  planning_ = Start(LOSAE_PLANNING, {"--port=" + std::to_string(planning_->port)});
+  Restart(planning_, LOSAE_PLANNING, {});
   ASSERT_NE(planning_, nullptr);
   Place("nails", 4.6, 0.7, 0.8, "b", 249);
   const Run next = Find(Quick("nails"));
@@ -892,8 +898,7 @@ TEST_F(StackTest, N_ChaosPerceptionKilledMidEpisodeFailsPerceptionUnavailable) {
   EXPECT_FALSE(orchestrator_->process.WaitExit(absl::Milliseconds(1)).has_value());
   SetFaults(0, 0);
   ASSERT_TRUE(perception_->process.WaitExit(absl::Seconds(10)).has_value());
-  perception_ = Start(LOSAE_PERCEPTION,
-                      {"--port=" + std::to_string(perception_->port), "--label_map=" + kWorld});
+  Restart(perception_, LOSAE_PERCEPTION, {"--label_map=" + kWorld});
   ASSERT_NE(perception_, nullptr);
   // The channel reconnects within seconds of perception's return: the next search finds.
   const Run next = Find(Quick("nails"));

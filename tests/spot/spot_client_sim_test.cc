@@ -412,7 +412,8 @@ TEST_F(SpotClientSimTest, ImagesComeInTheFormatAskedFor) {
   rle->set_image_format(api::Image::FORMAT_RLE);
   api::GetImageResponse response;
   auto context = raw.Context();
-  ASSERT_TRUE(images->GetImage(context.get(), request, &response).ok());
+  const grpc::Status status = images->GetImage(context.get(), request, &response);
+  ASSERT_TRUE(status.ok()) << status.error_code() << ": " << status.error_message();
   ASSERT_EQ(response.image_responses_size(), 3);
   const api::Image& jpeg = response.image_responses(0).shot().image();
   EXPECT_EQ(jpeg.format(), api::Image::FORMAT_JPEG);
