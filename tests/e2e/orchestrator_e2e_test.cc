@@ -159,6 +159,14 @@ class StackTest : public ::testing::Test {
     v1::RemoveObjectResponse response;
     ASSERT_TRUE(sim_stub_->RemoveObject(context.get(), request, &response).ok());
   }
+  // Simulated motion's time scale: 0 instant, 1 real time.
+  static grpc::Status SetTimeScale(double time_scale) {
+    auto context = Context();
+    v1::SetTimeScaleRequest request;
+    request.set_time_scale(time_scale);
+    v1::SetTimeScaleResponse response;
+    return sim_stub_->SetTimeScale(context.get(), request, &response);
+  }
   static void SetFaults(double navigation_failure_rate, int latency_ms) {
     auto context = Context();
     v1::SetFaultsRequest request;
@@ -254,7 +262,8 @@ TEST_F(StackTest, B_ExploreRemembersEveryObjectOnce) {
     EXPECT_TRUE(matched) << placed.label() << " at " << placed.waypoint_id();
   }
   // Exploring again finds the same objects: no duplicates.
-  ASSERT_TRUE(Explore().ok());
+  const grpc::Status again_status = Explore();
+  ASSERT_TRUE(again_status.ok()) << again_status.error_message();
   v1::ListObjectsResponse again;
   auto context2 = Context();
   ASSERT_TRUE(stub_->ListObjects(context2.get(), {}, &again).ok());
@@ -334,20 +343,13 @@ TEST_F(StackTest, C_FindObjectSucceedsThroughEveryState) {
 // left; with the robot walking at a tenth of real time, live events on the way.
 TEST_F(StackTest, C1_EventsCarryTheLiveMapAndWalksStreamLiveEvents) {
   Place("nails", 4.6, 0.7, 0.8, "b", 249);
-  auto scale = [](double time_scale) {
-    auto context = Context();
-    v1::SetTimeScaleRequest request;
-    request.set_time_scale(time_scale);
-    v1::SetTimeScaleResponse response;
-    return sim_stub_->SetTimeScale(context.get(), request, &response);
-  };
-  ASSERT_EQ(scale(-1).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  ASSERT_TRUE(scale(0.1).ok());
+  ASSERT_EQ(SetTimeScale(-1).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  ASSERT_TRUE(SetTimeScale(0.1).ok());
   v1::FindObjectRequest request;
   request.set_target_label("nails");
   request.set_grasp(false);
   const Run run = Find(request);
-  ASSERT_TRUE(scale(0).ok());
+  ASSERT_TRUE(SetTimeScale(0).ok());
   ASSERT_TRUE(run.status.ok()) << run.status.error_message();
   ASSERT_EQ(run.events.back().state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
 
@@ -945,7 +947,8 @@ TEST_F(StackTest, O_ChaosOrchestratorKilledMidEpisodeLeavesItInterruptedAndTheMe
 // events; look at the picture of the find and the episode's map; cancel a second search mid-walk;
 // and page through the episodes.
 TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
-  ASSERT_TRUE(Explore().ok());
+  const grpc::Status explored = Explore();
+  ASSERT_TRUE(explored.ok()) << explored.error_message();
   // "nai" → the detector's "nails" among the suggestions.
   auto context = Context();
   v1::ResolveTargetRequest typed;
@@ -955,14 +958,8 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
   ASSERT_THAT(suggested.suggestions(), ::testing::Contains("nails"));
 
   Place("nails", 4.6, 0.7, 0.8, "b", 249);
-  auto scale = [](double time_scale) {
-    auto c = Context();
-    v1::SetTimeScaleRequest request;
-    request.set_time_scale(time_scale);
-    v1::SetTimeScaleResponse response;
-    return sim_stub_->SetTimeScale(c.get(), request, &response).ok();
-  };
-  ASSERT_TRUE(scale(0.1));  // the robot walks at ten times real time: walks take a while
+  ASSERT_TRUE(
+      SetTimeScale(0.1).ok());  // the robot walks at ten times real time: walks take a while
   v1::FindObjectRequest find;
   find.set_target_label("nails");
   find.set_grasp(false);
@@ -992,7 +989,7 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
     while (watcher->Read(&event)) watched.push_back(event);
     ASSERT_TRUE(watcher->Finish().ok());
   }
-  ASSERT_TRUE(scale(0));
+  ASSERT_TRUE(SetTimeScale(0).ok());
   ASSERT_FALSE(watched.empty());
   EXPECT_EQ(watched.back().state(), v1::EPISODE_STATE_SUCCEEDED) << watched.back().message();
   // The live map: poses move along each walk toward its stop, whose coordinates the route gives.
@@ -1033,7 +1030,7 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
   EXPECT_EQ(PngSize(map.png()), std::make_pair(480u, 349u));
 
   // A second search, cancelled while the robot walks.
-  ASSERT_TRUE(scale(0.1));
+  ASSERT_TRUE(SetTimeScale(0.1).ok());
   auto second_context = Context();
   auto second = stub_->FindObject(second_context.get(), Quick("nails"));
   v1::EpisodeEvent event;
@@ -1048,7 +1045,7 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
   while (second->Read(&event)) {
   }
   EXPECT_TRUE(second->Finish().ok());
-  ASSERT_TRUE(scale(0));
+  ASSERT_TRUE(SetTimeScale(0).ok());
   EXPECT_EQ(event.state(), v1::EPISODE_STATE_CANCELLED);
   // Page through the episodes, newest first: the cancelled search, then the one that found.
   context = Context();
