@@ -2,7 +2,8 @@
 # grpcurl against a running stack, one example per RPC ops scripts use. Server reflection
 # describes every service, so no .proto files are needed.
 #   tools/ops/grpcurl-examples.sh health|list|describe|objects|find TARGET|watch ID|live ID|cancel ID|episodes
-#                                 episode-page TARGET [TOKEN]|found-image ID FILE.jpg|episode-map ID FILE.png|farm-map FILE.png
+#                                 episode-page TARGET [TOKEN]|objects-page [TOKEN]|found-image ID FILE.jpg
+#                                 grasp-image ID FILE.jpg|episode-map ID FILE.png|farm-map FILE.png
 # Environment: LOSAE_ADDR (default 127.0.0.1:50051); with TLS LOSAE_OPS_CA, LOSAE_OPS_CERT,
 # LOSAE_OPS_KEY; with tokens LOSAE_OPS_TOKEN_FILE (the token is read from the file, not a flag,
 # so it stays out of `ps` — grpcurl still gets it as an argument; prefer the losae CLI on
@@ -48,6 +49,11 @@ case "${1:-}" in
   # A page of 5 episodes of one target started since a date; pass the reply's next_page_token (with
   # the same filters) as the third argument for the next page.
   episode-page) grpcurl "${opts[@]}" -d "{\"page_size\": 5, \"target_label\": \"${2:?target}\", \"started_after\": \"2026-01-01T00:00:00Z\", \"page_token\": \"${3:-}\"}" "$addr" "$api/ListEpisodes" ;;
+  # Remembered objects 20 at a time; pass the reply's next_page_token for the next page.
+  objects-page) grpcurl "${opts[@]}" -d "{\"page_size\": 20, \"page_token\": \"${2:-}\"}" "$addr" "$api/ListObjects" ;;
+  # The view a failed grasp was tried from (Episode.grasp_image), a JPEG.
+  grasp-image) grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/GetEpisode" |
+                 python3 -c "$save_py" graspImage "${3:?output JPEG}" ;;
   # The picture of the find (Episode.found_image), a JPEG.
   found-image) grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/GetEpisode" |
                  python3 -c "$save_py" foundImage "${3:?output JPEG}" ;;
@@ -62,5 +68,5 @@ case "${1:-}" in
   farm-map) grpcurl "${opts[@]}" -d '{"width": 1100, "height": 800}' "$addr" "$api/GetFarmMap" |
               python3 -c "$save_py" png "${2:?output PNG}" ;;
   cancel)   grpcurl "${opts[@]}" -d "{\"episode_id\": \"${2:?episode id}\"}" "$addr" "$api/CancelEpisode" ;;
-  *) sed -n 2,10p "$0" >&2; exit 2 ;;
+  *) sed -n 2,11p "$0" >&2; exit 2 ;;
 esac
