@@ -586,6 +586,29 @@ TEST_F(StackTest, G_NavigationFaultsStillEndTheEpisode) {
   SetFaults(0, 0);
 }
 
+// Chaos: 3 in 10 camera images fail. A failed capture costs one view, not the stop: the search
+// still finds the target, nothing dies, and the next search (faults off) works.
+TEST_F(StackTest, G0_ThirtyPercentImageErrorsStillFindTheTarget) {
+  Place("nails", 4.6, 0.7, 0.8, "b", 249);
+  auto context = Context();
+  v1::SetFaultsRequest faults;
+  faults.set_image_error_rate(0.3);
+  v1::SetFaultsResponse set;
+  ASSERT_TRUE(sim_stub_->SetFaults(context.get(), faults, &set).ok());
+  const Run run = Find(Quick("nails"));
+  SetFaults(0, 0);
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
+  EXPECT_EQ(run.episode.found_waypoint_id(), "b");
+  EXPECT_FALSE(orchestrator_->process.WaitExit(absl::Milliseconds(1)).has_value());
+  EXPECT_FALSE(sim_->process.WaitExit(absl::Milliseconds(1)).has_value());
+  EXPECT_FALSE(perception_->process.WaitExit(absl::Milliseconds(1)).has_value());
+  const Run next = Find(Quick("nails"));
+  ASSERT_TRUE(next.status.ok()) << next.status.error_message();
+  EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
+  Remove("nails");
+}
+
 TEST_F(StackTest, G1_ALeaseLostMidEpisodeIsTakenAgainAndTheSearchFinishes) {
   v1::SetFaultsRequest revoke;
   revoke.set_revoke_lease(true);
