@@ -24,6 +24,7 @@
 #include "gtest/gtest.h"
 #include "losae/v1/orchestrator.grpc.pb.h"
 #include "losae/v1/sim_control.grpc.pb.h"
+#include "opencv2/imgcodecs.hpp"
 #include "tests/testing/subprocess.h"
 
 namespace losae {
@@ -395,18 +396,9 @@ TEST_F(StackTest, C1_EventsCarryTheLiveMapAndWalksStreamLiveEvents) {
   Remove("nails");
 }
 
-// A PNG's width and height, from its IHDR chunk; {0, 0} when the bytes are not a PNG.
-std::pair<uint32_t, uint32_t> PngSize(const std::string& png) {
-  if (png.size() < 24 || png.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 ||
-      png.compare(12, 4, "IHDR") != 0) {
-    return {0, 0};
-  }
-  const auto be32 = [&](size_t at) {
-    uint32_t v = 0;
-    for (size_t i = 0; i < 4; ++i) v = (v << 8) | static_cast<uint8_t>(png[at + i]);
-    return v;
-  };
-  return {be32(16), be32(20)};
+// An image as the tablet decodes it; empty when the bytes are not one.
+cv::Mat Decode(const std::string& bytes) {
+  return cv::imdecode(std::vector<uint8_t>(bytes.begin(), bytes.end()), cv::IMREAD_COLOR);
 }
 
 // The tablet's pictures: the episode and the farm as PNGs of the size asked for, bounded.
@@ -427,14 +419,14 @@ TEST_F(StackTest, C2_MapPicturesOfTheEpisodeAndTheFarm) {
   auto context = Context();
   grpc::Status status = stub_->GetEpisodeMap(context.get(), request, &episode_map);
   ASSERT_TRUE(status.ok()) << status.error_message();
-  EXPECT_EQ(PngSize(episode_map.png()), std::make_pair(800u, 600u));
+  EXPECT_EQ(Decode(episode_map.png()).size(), cv::Size(800, 600));
   EXPECT_EQ(episode_map.width(), 800);
 
   v1::GetFarmMapResponse farm_map;
   context = Context();
   status = stub_->GetFarmMap(context.get(), {}, &farm_map);
   ASSERT_TRUE(status.ok()) << status.error_message();
-  EXPECT_EQ(PngSize(farm_map.png()), std::make_pair(1100u, 800u)) << "the default size";
+  EXPECT_EQ(Decode(farm_map.png()).size(), cv::Size(1100, 800)) << "the default size";
 
   request.set_width(5000);
   context = Context();
@@ -1034,15 +1026,14 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
   EXPECT_GE(live, 2);
   EXPECT_GE(moving, 1);
 
-  // The picture of the find: a JPEG of the target that decodes (its SOI and EOI markers, and a
-  // frame header with its size).
+  // The picture of the find, decoded as the tablet would.
   const v1::Episode episode = GetEpisode(id);
   ASSERT_TRUE(episode.found());
   const std::string& jpeg = episode.found_image();
-  ASSERT_GT(jpeg.size(), 100u);
-  EXPECT_EQ(jpeg.substr(0, 2), "\xff\xd8");
-  EXPECT_EQ(jpeg.substr(jpeg.size() - 2), "\xff\xd9");
-  EXPECT_NE(jpeg.find("\xff\xc0"), std::string::npos) << "a baseline frame header";
+  const cv::Mat found = Decode(jpeg);
+  ASSERT_FALSE(found.empty()) << "the found image does not decode";
+  EXPECT_GT(found.cols, 8);
+  EXPECT_GT(found.rows, 8);
   // The episode's map as a PNG.
   context = Context();
   v1::GetEpisodeMapRequest map_request;
@@ -1050,7 +1041,10 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
   map_request.set_width(480);
   v1::GetEpisodeMapResponse map;
   ASSERT_TRUE(stub_->GetEpisodeMap(context.get(), map_request, &map).ok());
-  EXPECT_EQ(PngSize(map.png()), std::make_pair(480u, 349u));
+  const cv::Mat drawn = Decode(map.png());
+  ASSERT_FALSE(drawn.empty()) << "the episode map does not decode";
+  EXPECT_EQ(drawn.cols, 480);
+  EXPECT_EQ(drawn.rows, 349);
 
   // A second search, cancelled while the robot walks.
   ASSERT_TRUE(SetTimeScale(0.1).ok());
