@@ -168,13 +168,16 @@ class StackTest : public ::testing::Test {
     v1::SetTimeScaleResponse response;
     return sim_stub_->SetTimeScale(context.get(), request, &response);
   }
-  static void SetFaults(double navigation_failure_rate, int latency_ms) {
+  static grpc::Status SetFaults(const v1::SetFaultsRequest& faults) {
     auto context = Context();
+    v1::SetFaultsResponse response;
+    return sim_stub_->SetFaults(context.get(), faults, &response);
+  }
+  static void SetFaults(double navigation_failure_rate, int latency_ms) {
     v1::SetFaultsRequest request;
     request.set_navigation_failure_rate(navigation_failure_rate);
     request.set_added_latency_ms(latency_ms);
-    v1::SetFaultsResponse response;
-    ASSERT_TRUE(sim_stub_->SetFaults(context.get(), request, &response).ok());
+    ASSERT_TRUE(SetFaults(request).ok());
   }
   static v1::FindObjectRequest Quick(const std::string& target, const std::string& method = "") {
     v1::FindObjectRequest request;
@@ -444,17 +447,14 @@ TEST_F(StackTest, C2_MapPicturesOfTheEpisodeAndTheFarm) {
 // succeeds (the target was found).
 TEST_F(StackTest, C3_AFailedGraspKeepsThePictureOfTheAttempt) {
   Place("nails", 4.6, 0.7, 0.8, "b", 249);
-  auto context = Context();
   v1::SetFaultsRequest faults;
   faults.set_grasp_success_rate(0.0);
-  v1::SetFaultsResponse set;
-  ASSERT_TRUE(sim_stub_->SetFaults(context.get(), faults, &set).ok());
+  ASSERT_TRUE(SetFaults(faults).ok());
   v1::FindObjectRequest request;
   request.set_target_label("nails");
   const Run run = Find(request);
-  context = Context();
   faults.set_grasp_success_rate(1.0);
-  ASSERT_TRUE(sim_stub_->SetFaults(context.get(), faults, &set).ok());
+  ASSERT_TRUE(SetFaults(faults).ok());
   Remove("nails");
   ASSERT_TRUE(run.status.ok()) << run.status.error_message();
   const v1::Episode& episode = run.episode;
@@ -582,11 +582,9 @@ TEST_F(StackTest, G_NavigationFaultsStillEndTheEpisode) {
 // still finds the target, nothing dies, and the next search (faults off) works.
 TEST_F(StackTest, G0_ThirtyPercentImageErrorsStillFindTheTarget) {
   Place("nails", 4.6, 0.7, 0.8, "b", 249);
-  auto context = Context();
   v1::SetFaultsRequest faults;
   faults.set_image_error_rate(0.3);
-  v1::SetFaultsResponse set;
-  ASSERT_TRUE(sim_stub_->SetFaults(context.get(), faults, &set).ok());
+  ASSERT_TRUE(SetFaults(faults).ok());
   const Run run = Find(Quick("nails"));
   SetFaults(0, 0);
   ASSERT_TRUE(run.status.ok()) << run.status.error_message();
