@@ -49,8 +49,11 @@ struct OfflineScorerConfig {
   // A label's vector: this much weight on the head noun, the rest shared by its modifiers.
   double head_weight = 0.65;
   // probability ∝ exp(relatedness / temperature). This and uniform_mix are calibrated by the
-  // tuner on held-out development farms (see losae-tune-offline).
-  double temperature = 0.15;
+  // tuner on held-out development farms, by the searches they lead to on layouts of those farms
+  // (losae-tune-offline): 0.20 and 0.20 find the target in 99.7 % of held-out searches with the
+  // least mean time (118 s), where 0.15 and 0.10, chosen when the tuner asked only whether the
+  // near label lay inside the 95 % of mass sorted by probability, find it in 97.6 % (120 s).
+  double temperature = 0.20;
   // Hubness correction (CSLS, Conneau et al. 2018): a seen label related to everything (a
   // "shovel" on a farm) is discounted by this times its mean relatedness to its k nearest other
   // seen labels. 0 turns it off (the tuner's choice; 0.5 and k = 10 are CSLS's constants).
@@ -59,7 +62,7 @@ struct OfflineScorerConfig {
   // The distribution is mixed with the uniform one by this much: no seen label is ever all but
   // ruled out, since the scorer's first choice is wrong about half the time on unseen farms and a
   // search gives up once it has covered most of the mass.
-  double uniform_mix = 0.1;
+  double uniform_mix = 0.2;
 
   absl::Status Validate() const;
 };

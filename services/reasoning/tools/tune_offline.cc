@@ -4,28 +4,36 @@
 // weights of each kind of evidence (the embedding's weight fixed as the unit of scale), scored by
 // top-1 + top-3 hits (mean reciprocal rank breaking ties). It also prints a leave-one-farm-out
 // estimate (the weights chosen on five farms, scored on the sixth) of how the choice carries to
-// unseen farms, and calibrates on those held-out farms: the temperature and uniform mix whose 95 %
-// mass (where a search gives up) holds the near label in 99 % of held-out items, with the best
-// log-likelihood.
+// unseen farms, and calibrates on those held-out farms: of the temperatures and uniform mixes whose
+// searches find the target in 99 % of held-out items, the one whose searches take the least time.
+// The searches are the product's default (losae-eval's offline episode: the search policy and the
+// planner in process) on layouts of the development farms (dev_layouts.h), with a detector that
+// never misses, so that a failure is reasoning's: its probabilities left the target's stop outside
+// the mass a search covers before it gives up.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "absl/strings/str_format.h"
 #include "common/config/flags.h"
 #include "services/reasoning/core/offline_scorer.h"
+#include "services/reasoning/tools/dev_layouts.h"
 #include "services/reasoning/tools/dev_set.h"
+#include "tools/eval/evaluation.h"
 
 namespace losae::reasoning {
 namespace {
 
 // The mass a search covers before it gives up (FindObjectRequest.stop_mass's default).
 constexpr double kStopMass = 0.95;
-// How often that mass must hold the near label on held-out farms. The product's target is
-// SR >= 0.95 with perception misses and drift taking their share: reasoning may cost at most 1 %.
+// How often the held-out searches must find the target. The product's target is SR >= 0.95 with
+// perception misses and drift taking their share: reasoning may cost at most 1 %.
 constexpr double kCoverage = 0.99;
+// Layouts per development farm: each item is searched for on every one.
+constexpr int kLayouts = 6;
 
 // One farm's parts, computed once.
 struct FarmParts {
@@ -61,6 +69,62 @@ FarmParts Precompute(const OfflineScorer& scorer, const DevFarm& farm) {
     parts.near.push_back(item.near);
   }
   return parts;
+}
+
+// p(near | target) over the labels, as OfflineScorer gives it: the softmax of the scores (already
+// divided by the temperature), mixed with the uniform distribution.
+std::vector<double> Probabilities(const std::vector<double>& scores, double uniform_mix) {
+  const double top = *std::max_element(scores.begin(), scores.end());
+  double z = 0;
+  for (double x : scores) z += std::exp(x - top);
+  std::vector<double> p;
+  for (double x : scores) {
+    p.push_back((1 - uniform_mix) * std::exp(x - top) / z +
+                uniform_mix / static_cast<double>(scores.size()));
+  }
+  return p;
+}
+
+struct SearchTally {
+  int episodes = 0, found = 0;
+  double seconds = 0, pe = 0;
+};
+
+// The default search for every item of `farm` on each of its layouts, with `config`'s
+// probabilities.
+absl::Status Search(const FarmParts& farm, const std::vector<std::string>& targets,
+                    const std::vector<world::World>& layouts, const OfflineScorerConfig& config,
+                    SearchTally& tally) {
+  static const eval::Method method = (*eval::ParseMethods("default"))[0];
+  std::map<std::string, double> answer;
+  eval::Reasoner reasoner;
+  reasoner.score_objects = [&](const std::string&, const std::vector<std::string>&,
+                               const std::vector<std::vector<std::string>>&) {
+    return absl::StatusOr<std::map<std::string, double>>(answer);
+  };
+  std::vector<std::map<std::string, double>> answers;
+  for (size_t item = 0; item < farm.to_target.size(); ++item) {
+    const std::vector<double> p = Probabilities(
+        CombinedScores(farm.to_target[item], farm.between, farm.places, config), config.uniform_mix);
+    std::map<std::string, double> by_label;
+    for (size_t i = 0; i < p.size(); ++i) by_label[farm.labels[i]] = p[i];
+    answers.push_back(std::move(by_label));
+  }
+  for (const world::World& layout : layouts) {
+    for (size_t trial = 0; trial < layout.trials.size(); ++trial) {
+      const size_t item = static_cast<size_t>(
+          std::find(targets.begin(), targets.end(), layout.trials[trial].target) - targets.begin());
+      answer = answers[item];
+      absl::StatusOr<eval::EpisodeResult> episode = eval::RunOfflineEpisode(
+          layout, static_cast<int>(trial), "start", method, reasoner, eval::OfflineOptions{});
+      if (!episode.ok()) return episode.status();
+      ++tally.episodes;
+      tally.found += episode->found;
+      tally.seconds += episode->seconds;
+      tally.pe += episode->pe;
+    }
+  }
+  return absl::OkStatus();
 }
 
 struct Tally {
@@ -211,13 +275,15 @@ int Run(int argc, char** argv) {
               defaults.top3, defaults.count);
 
   // Leave one farm out: weights chosen on the other five; the figures, and the calibration, on
-  // the sixth. Temperature and the uniform mix are chosen for the held-out log-likelihood of the
-  // near labels, so the probabilities are as confident as the scorer is right on farms it was
-  // not fitted to (a search gives up once it has covered most of the mass).
+  // the sixth. Temperature and the uniform mix are chosen by the searches they lead to on the
+  // held-out farm's layouts: the probabilities must be no more confident than the scorer is right
+  // on farms it was not fitted to (a search gives up once it has covered most of the mass).
   const std::vector<double> temperatures = {0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7};
   const std::vector<double> mixes = {0.0, 0.05, 0.1, 0.2, 0.3};
   std::vector<std::vector<Tally>> calibration(temperatures.size(),
                                               std::vector<Tally>(mixes.size()));
+  std::vector<std::vector<SearchTally>> searches(temperatures.size(),
+                                                 std::vector<SearchTally>(mixes.size()));
   Tally held_out;
   for (size_t f = 0; f < farms.size(); ++f) {
     const size_t best = Best(farms, grid, static_cast<int>(f));
@@ -228,30 +294,52 @@ int Run(int argc, char** argv) {
     held_out.top1 += one.top1;
     held_out.top3 += one.top3;
     held_out.count += one.count;
+    std::vector<world::World> layouts;
+    for (int k = 0; k < kLayouts; ++k)
+      layouts.push_back(LayOutDevFarm((*dev)[f], 1000 * (f + 1) + static_cast<uint64_t>(k)));
+    std::vector<std::string> targets;
+    for (const DevItem& item : (*dev)[f].items) targets.push_back(item.target);
     for (size_t t = 0; t < temperatures.size(); ++t) {
       for (size_t m = 0; m < mixes.size(); ++m) {
         OfflineScorerConfig calibrated = grid[best];
         calibrated.temperature = temperatures[t];
         calibrated.uniform_mix = mixes[m];
         Score(farms[f], calibrated, calibration[t][m]);
+        if (absl::Status s = Search(farms[f], targets, layouts, calibrated, searches[t][m]);
+            !s.ok()) {
+          std::fprintf(stderr, "losae-tune-offline: %s: %s\n", (*dev)[f].name.c_str(),
+                       std::string(s.message()).c_str());
+          return 1;
+        }
       }
     }
   }
   std::printf("leave-one-farm-out: top-1 %.2f, top-3 %.2f\n",
               static_cast<double>(held_out.top1) / held_out.count,
               static_cast<double>(held_out.top3) / held_out.count);
-  // The calibration a search needs: its 95 % mass holds the near label in at least 99 % of
-  // held-out items; among those, the best held-out log-likelihood.
+  // The calibration a search needs: its held-out searches find the target in at least 99 % of
+  // episodes; among those, the least mean time (what the default search minimises). Label
+  // coverage (the near label inside the 95 % of mass sorted by probability) is printed beside it:
+  // it is what the tuner used to ask, and it overstates what a search covers.
   size_t best_t = 0, best_m = 0;
   bool found = false;
   for (size_t t = 0; t < temperatures.size(); ++t) {
     for (size_t m = 0; m < mixes.size(); ++m) {
       const Tally& c = calibration[t][m];
-      std::printf("  temperature %.2f mix %.2f: held-out coverage %.3f, mean log p %.3f\n",
-                  temperatures[t], mixes[m], static_cast<double>(c.covered) / c.count,
-                  c.log_p / c.count);
-      if (c.covered < kCoverage * c.count) continue;
-      if (!found || c.log_p > calibration[best_t][best_m].log_p) best_t = t, best_m = m;
+      const SearchTally& s = searches[t][m];
+      std::printf(
+          "  temperature %.2f mix %.2f: held-out searches found %.3f, mean time %.1f s, PE %.3f;"
+          " label coverage %.3f, mean log p %.3f\n",
+          temperatures[t], mixes[m], static_cast<double>(s.found) / s.episodes,
+          s.seconds / s.episodes, s.pe / s.episodes, static_cast<double>(c.covered) / c.count,
+          c.log_p / c.count);
+      const SearchTally& b = searches[best_t][best_m];
+      if (s.found < kCoverage * s.episodes) {
+        // None good enough yet: keep the one that finds most.
+        if (!found && s.found > b.found) best_t = t, best_m = m;
+        continue;
+      }
+      if (!found || s.seconds < b.seconds) best_t = t, best_m = m;
       found = true;
     }
   }
@@ -264,7 +352,10 @@ int Run(int argc, char** argv) {
   std::printf("  top-1 %d/%d, top-3 %d/%d, mean log p(near) %.3f (held out %.3f)\n", all.top1,
               all.count, all.top3, all.count, all.log_p / all.count,
               calibration[best_t][best_m].log_p / held_out.count);
-  if (!found) std::printf("  no calibration reaches %.0f %% held-out coverage\n", kCoverage * 100);
+  if (!found) {
+    std::printf("  no calibration finds the target in %.0f %% of held-out searches\n",
+                kCoverage * 100);
+  }
   return 0;
 }
 
