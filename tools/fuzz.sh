@@ -3,7 +3,7 @@
 # clang under AddressSanitizer + UndefinedBehaviorSanitizer.
 #
 #   tools/fuzz.sh --all SECONDS      build every target and run each for SECONDS
-#   tools/fuzz.sh TARGET SECONDS     one target (world, llm_response, request, image)
+#   tools/fuzz.sh TARGET SECONDS     one target (world, llm_response, request, image, plan)
 #
 # Each run starts from the committed seed corpus (tests/fuzz/corpus/TARGET) and writes what it
 # finds to run/fuzz/TARGET; a crash, leak or timeout exits non-zero and leaves the input in
@@ -29,13 +29,14 @@ declare -A sources=(
   [llm_response]="services/reasoning/core/openai_scorer.cc services/reasoning/core/embeddings.cc services/reasoning/core/label_text.cc services/reasoning/core/scorer.cc services/reasoning/core/retry.cc"
   [request]="services/reasoning/core/request_validation.cc services/reasoning/core/label_text.cc services/orchestrator/core/page_token.cc"
   [image]="services/perception/core/image_io.cc services/perception/core/types.cc"
+  [plan]="services/planning/core/instance.cc services/planning/core/solver.cc services/planning/core/objective.cc services/planning/core/planner.cc common/world/graph.cc"
 )
 # Libraries beyond Abseil, per target.
 declare -A libraries=([image]="$(pkg-config --cflags --libs opencv4)")
-if [ "$1" = --all ]; then targets=(world llm_response request image); else targets=("$1"); fi
+if [ "$1" = --all ]; then targets=(world llm_response request image plan); else targets=("$1"); fi
 for target in "${targets[@]}"; do
   if [ -z "${sources[$target]:-}" ]; then
-    echo "fuzz.sh: unknown target \"$target\" (world, llm_response, request, image)" >&2
+    echo "fuzz.sh: unknown target \"$target\" (world, llm_response, request, image, plan)" >&2
     exit 2
   fi
 done

@@ -70,6 +70,10 @@ absl::StatusOr<WaypointGraph> WaypointGraph::Create(std::vector<GraphNodeSpec> n
       }
     } else {
       length = std::hypot(graph.x(*a) - graph.x(*b), graph.y(*a) - graph.y(*b));
+      if (!std::isfinite(length)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where, ": the distance between its waypoints is not finite"));
+      }
     }
     if (!seen_pairs.insert({std::min(*a, *b), std::max(*a, *b)}).second) {
       return absl::InvalidArgumentError(
@@ -97,6 +101,10 @@ ShortestPaths WaypointGraph::From(int source) const {
   paths.source = source;
   paths.distance.assign(nodes_.size(), kUnreachable);
   paths.previous.assign(nodes_.size(), -1);
+  // A settled node's predecessor is final: a tie (a zero-length edge, or a length too small to
+  // change a large distance) must not make it the successor of a node settled after it, which
+  // would close a cycle of predecessors.
+  std::vector<bool> settled(nodes_.size(), false);
   using Entry = std::pair<double, int>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
   paths.distance[static_cast<size_t>(source)] = 0;
@@ -104,8 +112,11 @@ ShortestPaths WaypointGraph::From(int source) const {
   while (!queue.empty()) {
     auto [dist, node] = queue.top();
     queue.pop();
-    if (dist > paths.distance[static_cast<size_t>(node)]) continue;
+    if (settled[static_cast<size_t>(node)] || dist > paths.distance[static_cast<size_t>(node)])
+      continue;
+    settled[static_cast<size_t>(node)] = true;
     for (const Neighbor& next : adjacency_[static_cast<size_t>(node)]) {
+      if (settled[static_cast<size_t>(next.node)]) continue;
       const double candidate = dist + next.length;
       double& best = paths.distance[static_cast<size_t>(next.node)];
       int& prev = paths.previous[static_cast<size_t>(next.node)];

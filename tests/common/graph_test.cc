@@ -55,6 +55,39 @@ TEST(WaypointGraphTest, EqualLengthRoutesAreChosenDeterministically) {
   EXPECT_THAT(g->RouteIds(paths.RouteTo(3)), ElementsAre("s", "m1", "t"));
 }
 
+// Found by tests/fuzz/plan_fuzz.cc: two waypoints at the same spot (a zero-length edge, as
+// GraphNav gives for waypoints recorded where the robot stood still) tie at every distance. The
+// equal-length rule then made each the other's predecessor, and RouteTo looped until memory ran out.
+TEST(WaypointGraphTest, ZeroLengthEdgesGiveRoutesWithoutCycles) {
+  auto g = WaypointGraph::Create({{"s", 0, 0}, {"b", 2, 0}, {"a", 2, 0}, {"t", 4, 0}},
+                                 {{"s", "a", std::nullopt}, {"a", "b", std::nullopt},
+                                  {"b", "t", std::nullopt}, {"s", "b", 2.0}});
+  ASSERT_TRUE(g.ok()) << g.status();
+  for (int source = 0; source < g->size(); ++source) {
+    ShortestPaths paths = g->From(source);
+    for (int target = 0; target < g->size(); ++target) {
+      const std::vector<int> route = paths.RouteTo(target);
+      ASSERT_LE(route.size(), static_cast<size_t>(g->size())) << source << " → " << target;
+      EXPECT_EQ(route.front(), source);
+      EXPECT_EQ(route.back(), target);
+    }
+  }
+  EXPECT_THAT(g->RouteIds(g->From(0).RouteTo(3)), ElementsAre("s", "b", "t"));
+}
+
+// The same with lengths so different that adding the short one changes nothing in a double.
+TEST(WaypointGraphTest, LengthsBelowRoundingGiveRoutesWithoutCycles) {
+  // The start has the highest index, so that the rule prefers a and b to it as predecessors.
+  auto g = WaypointGraph::Create({{"a", 1, 0}, {"b", 2, 0}, {"t", 3, 0}, {"s", 0, 0}},
+                                 {{"s", "a", 1e20}, {"a", "b", 1.0}, {"s", "b", 1e20},
+                                  {"b", "t", 1.0}});
+  ASSERT_TRUE(g.ok()) << g.status();
+  const std::vector<int> route = g->From(3).RouteTo(2);
+  ASSERT_LE(route.size(), 4u);
+  EXPECT_EQ(route.front(), 3);
+  EXPECT_EQ(route.back(), 2);
+}
+
 TEST(WaypointGraphTest, UnreachableNodesHaveInfiniteDistanceAndNoRoute) {
   auto g = WaypointGraph::Create({{"a", 0, 0}, {"b", 1, 0}, {"island", 5, 5}},
                                  {{"a", "b", std::nullopt}});

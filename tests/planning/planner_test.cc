@@ -272,6 +272,18 @@ TEST(PlannerValidationTest, BadInputNamesTheProblem) {
   query = HandQuery("losae");
   query.params.score_weight = -1;
   expect(query, "params.score_weight");
+  query = HandQuery("losae");
+  query.params.score_weight = 1e300;
+  expect(query, "params.score_weight must be within 0..1e6");
+  // Found by tests/fuzz/plan_fuzz.cc: a finite but tiny walking speed made every leg infinite in
+  // seconds, the exact solver found no order below infinity and shifted by -1.
+  for (const std::string solver : {"auto", "exact", "heuristic", "permutation"}) {
+    query = HandQuery("expected_time");
+    query.solver = solver;
+    query.params.walk_speed_mps = 1e-300;
+    expect(query, "a leg of the route costs 2e+300 (limit 1e+12): waypoint coordinates, edge lengths or "
+                  "the walking speed are out of range");
+  }
 }
 
 TEST(PlannerValidationTest, GraphErrorsAndLimits) {
@@ -280,6 +292,10 @@ TEST(PlannerValidationTest, GraphErrorsAndLimits) {
   auto negative =
       MakePlanningGraph({{"a", 0, 0}, {"b", 1, 1}}, {{"a", "b", -3.0}}, {}, PlannerConfig{});
   EXPECT_THAT(std::string(negative.status().message()), HasSubstr("negative length"));
+  auto far = MakePlanningGraph({{"a", -1e308, 0}, {"b", 1e308, 0}}, {{"a", "b", std::nullopt}}, {},
+                               PlannerConfig{});
+  EXPECT_THAT(std::string(far.status().message()),
+              HasSubstr("edges[0] (a - b): the distance between its waypoints is not finite"));
   PlannerConfig small;
   small.max_waypoints = 2;
   auto big = MakePlanningGraph({{"a", 0, 0}, {"b", 1, 1}, {"c", 2, 2}}, {}, {}, small);

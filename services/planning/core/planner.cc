@@ -21,9 +21,9 @@ bool ValidProbability(double p) { return std::isfinite(p) && p >= 0; }
 }  // namespace
 
 absl::Status PlanParams::Validate() const {
-  if (!std::isfinite(score_weight) || score_weight < 0) {
+  if (!(score_weight >= 0 && score_weight <= 1e6)) {
     return absl::InvalidArgumentError(
-        absl::StrCat("params.score_weight must be finite and >= 0, got ", score_weight));
+        absl::StrCat("params.score_weight must be within 0..1e6, got ", score_weight));
   }
   if (!std::isfinite(stop_mass) || stop_mass <= 0 || stop_mass > 1) {
     return absl::InvalidArgumentError(

@@ -420,6 +420,35 @@ class AutoSolver final : public Solver {
   }
 };
 
+// Refuses an instance whose route costs could overflow (a leg beyond kMaxLeg, in metres or, for
+// expected_time, seconds: coordinates or lengths out of any farm's range, or a walking speed near
+// zero), so that no solver compares infinities and finds no order.
+class FiniteCostSolver final : public Solver {
+ public:
+  explicit FiniteCostSolver(std::unique_ptr<Solver> solver) : solver_(std::move(solver)) {}
+  absl::string_view name() const override { return solver_->name(); }
+  absl::StatusOr<Solution> Solve(const Instance& instance, const RouteObjective& objective,
+                                 const SolverOptions& options) const override {
+    // n² legs of this length, weighted by eq. 3's λ (at most 1e6), stay far from overflow.
+    constexpr double kMaxLeg = 1e12;
+    auto too_long = [](double leg) { return !(leg >= 0 && leg <= kMaxLeg); };
+    const auto start = std::find_if(instance.start_distance.begin(),
+                                    instance.start_distance.end(), too_long);
+    const auto between = std::find_if(instance.dist.begin(), instance.dist.end(), too_long);
+    if (start != instance.start_distance.end() || between != instance.dist.end()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "a leg of the route costs ",
+          start != instance.start_distance.end() ? *start : *between,
+          " (limit ", kMaxLeg,
+          "): waypoint coordinates, edge lengths or the walking speed are out of range"));
+    }
+    return solver_->Solve(instance, objective, options);
+  }
+
+ private:
+  std::unique_ptr<Solver> solver_;
+};
+
 }  // namespace
 
 absl::Status SolverOptions::Validate() const {
@@ -474,7 +503,7 @@ std::vector<std::string> SolverNames() {
 absl::StatusOr<std::unique_ptr<Solver>> MakeSolver(absl::string_view name) {
   if (name.empty()) name = "auto";
   for (const SolverEntry& entry : kSolvers) {
-    if (name == entry.name) return entry.make();
+    if (name == entry.name) return std::make_unique<FiniteCostSolver>(entry.make());
   }
   return absl::InvalidArgumentError(absl::StrCat("unknown solver \"", name, "\" (expected one of ",
                                                  absl::StrJoin(SolverNames(), ", "), ")"));
