@@ -308,7 +308,10 @@ TEST_F(StackTest, C_FindObjectSucceedsThroughEveryState) {
   const v1::GetGroundTruthResponse truth = Truth();
   EXPECT_EQ(truth.held_object(), "nails");
   EXPECT_EQ(truth.robot_waypoint_id(), episode.start_waypoint_id());
-  EXPECT_NEAR(episode.distance_walked(), truth.odometer() - odometer_before, 1e-6);
+  // The distance walked is the robot's odometry (which the simulator drifts by 1 % of the distance
+  // and 0.2° a metre), against the simulator's true odometer.
+  const double truly_walked = truth.odometer() - odometer_before;
+  EXPECT_NEAR(episode.distance_walked(), truly_walked, 0.03 * truly_walked + 0.1);
   EXPECT_GT(episode.distribution_size(), 0);
   EXPECT_GT(episode.plans_size(), 0);
   // The picture of the find: a JPEG within the budget, on the episode and on the event that

@@ -1,5 +1,5 @@
 losae_library(NAME orchestrator_core
-              SOURCES object_memory.cc episode_store.cc grpc_clients.cc robot_session.cc explorer.cc
+              SOURCES object_memory.cc episode_store.cc grpc_clients.cc robot_session.cc odometer.cc explorer.cc
                       episode_runner.cc target_resolution.cc page_token.cc
               DEPS losae::channel losae::sqlite losae::spot_client losae::world losae::geometry losae::proto
                    losae::search_policy losae::planning_core

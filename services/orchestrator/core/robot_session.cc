@@ -40,6 +40,8 @@ absl::Status RobotSessionConfig::Validate() const {
   }
   if (!(body_height_m >= 0 && body_height_m <= 1.5))
     return absl::InvalidArgumentError("body_height_m must be within 0..1.5");
+  if (odometry_period <= absl::ZeroDuration())
+    return absl::InvalidArgumentError("odometry_period must be positive");
   if (!(body_half_length_m >= 0 && body_half_length_m <= 1.5))
     return absl::InvalidArgumentError("body_half_length_m must be within 0..1.5");
   if (navigation_attempts < 1)
@@ -139,8 +141,9 @@ absl::StatusOr<std::string> RobotSession::CurrentWaypoint() {
   return graph_->id(best);
 }
 
-RobotSession::Path RobotSession::PlannedPath(const geometry::Vec3& here, int goal) const {
-  Path path;
+std::vector<WalkOdometer::Corner> RobotSession::RouteAhead(const geometry::Vec3& here,
+                                                         int goal) const {
+  // GraphNav walks from the waypoint nearest the robot along the map's shortest route.
   int from = 0;
   double nearest = std::numeric_limits<double>::infinity();
   for (int node = 0; node < graph_->size(); ++node) {
@@ -150,41 +153,10 @@ RobotSession::Path RobotSession::PlannedPath(const geometry::Vec3& here, int goa
       from = node;
     }
   }
-  path.points.push_back(here);
-  path.cumulative.push_back(0);
-  if (nearest > 1e-3) {
-    path.points.push_back({graph_->x(from), graph_->y(from), 0});
-    path.cumulative.push_back(nearest);
-  }
-  const world::ShortestPaths paths = graph_->From(from);
-  const std::vector<int> route = paths.RouteTo(goal);
-  for (size_t i = 1; i < route.size(); ++i) {
-    path.points.push_back({graph_->x(route[i]), graph_->y(route[i]), 0});
-    path.cumulative.push_back(path.cumulative.back() +
-                              paths.distance[static_cast<size_t>(route[i])] -
-                              paths.distance[static_cast<size_t>(route[i - 1])]);
-  }
-  return path;
-}
-
-// How far along the path the robot got: the arc length at the path point nearest to where it ended.
-double RobotSession::Walked(const Path& path, const geometry::Vec3& end) {
-  if (path.points.size() < 2) return 0;
-  double best_distance = std::numeric_limits<double>::infinity(), best_arc = 0;
-  for (size_t i = 1; i < path.points.size(); ++i) {
-    const geometry::Vec3& a = path.points[i - 1];
-    const geometry::Vec3& b = path.points[i];
-    const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
-    const double t =
-        len2 > 0 ? std::clamp(((end.x - a.x) * dx + (end.y - a.y) * dy) / len2, 0.0, 1.0) : 1.0;
-    const geometry::Vec3 p = {a.x + t * dx, a.y + t * dy, 0};
-    const double d = Hypot2(p, end);
-    if (d < best_distance - 1e-9) {
-      best_distance = d;
-      best_arc = path.cumulative[i - 1] + t * (path.cumulative[i] - path.cumulative[i - 1]);
-    }
-  }
-  return best_arc;
+  std::vector<WalkOdometer::Corner> corners;
+  for (int node : graph_->From(from).RouteTo(goal))
+    corners.push_back({graph_->id(node), graph_->x(node), graph_->y(node)});
+  return corners;
 }
 
 absl::Status RobotSession::NavigateTo(const std::string& waypoint_id,
@@ -196,23 +168,27 @@ absl::Status RobotSession::NavigateTo(const std::string& waypoint_id,
   if (absl::Status ready = PrepareToWalk(); !ready.ok()) return ready;
   absl::Status last;
   for (int attempt = 1; attempt <= config_.navigation_attempts; ++attempt) {
-    absl::StatusOr<geometry::Vec3> here = Position();
-    if (!here.ok()) return here.status();
-    const Path path = PlannedPath(*here, *goal);
-    absl::Time last_report = absl::Now();
+    absl::StatusOr<spot::RobotStatus> start = Locate();
+    if (!start.ok()) return start.status();
+    WalkOdometer odometer(*start, RouteAhead({start->map_pose.x, start->map_pose.y, 0}, *goal));
+    absl::Time last_report = absl::Now(), last_reading = absl::Now();
     const auto report = [&](const spot::NavigationProgress& feedback) {
-      if (!observer.on_progress || absl::Now() - last_report < observer.period) return;
+      const bool report_due = observer.on_progress && absl::Now() - last_report >= observer.period;
+      if (!report_due && absl::Now() - last_reading < config_.odometry_period) return;
+      last_reading = absl::Now();
+      absl::StatusOr<spot::RobotStatus> located = Locate();
+      if (located.ok()) odometer.Reading(*located, feedback.remaining_route);
+      if (!report_due) return;
       last_report = absl::Now();
       WalkProgress progress;
-      if (absl::StatusOr<spot::RobotStatus> located = Locate(); located.ok())
-        progress.pose = located->map_pose;
+      if (located.ok()) progress.pose = located->map_pose;
       progress.remaining_m = feedback.remaining_m;
       progress.remaining_route = feedback.remaining_route;
       observer.on_progress(progress);
     };
     last = Moving([&] { return robot_->NavigateTo(waypoint_id, report); });
-    absl::StatusOr<geometry::Vec3> end = Position();
-    if (end.ok()) distance_walked_ += last.ok() ? path.cumulative.back() : Walked(path, *end);
+    if (absl::StatusOr<spot::RobotStatus> end = Locate(); end.ok()) odometer.End(*end, last.ok());
+    distance_walked_ += odometer.walked_m();
     if (last.ok()) return last;
     // Not worth a second try: the robot cannot move at all.
     if (spot::StopsAllMotion(*spot::RobotErrorOf(last))) return last;
@@ -230,9 +206,10 @@ absl::Status RobotSession::WalkNear(const geometry::Vec3& target, double standof
   if (absl::Status ready = PrepareToWalk(); !ready.ok()) return ready;
   const spot::Pose2 goal = {target.x - standoff_m * std::cos(yaw),
                             target.y - standoff_m * std::sin(yaw), yaw};
+  WalkOdometer odometer(*located, {});  // a straight walk
   absl::Status status = WalkToMapPose(*located, goal);
-  absl::StatusOr<geometry::Vec3> end = Position();
-  if (end.ok()) distance_walked_ += std::min(Hypot2(here, *end), d);  // a straight walk
+  if (absl::StatusOr<spot::RobotStatus> end = Locate(); end.ok()) odometer.End(*end, status.ok());
+  distance_walked_ += odometer.walked_m();
   return status;
 }
 

@@ -1,8 +1,7 @@
 // The robot as the orchestrator drives it: its GraphNav map as a waypoint graph (with rooms from
 // the waypoint names), navigation retried once, walking up to a point, pointing the hand camera at
-// a map point, capturing — and the distance walked, computed from the routes the robot takes
-// (GraphNav follows the map's edges; off the graph it first walks straight to the nearest
-// waypoint).
+// a map point, capturing — and the distance walked, from odometry read during each walk
+// (odometer.h).
 #ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_ROBOT_SESSION_H_
 #define LOSAE_SERVICES_ORCHESTRATOR_CORE_ROBOT_SESSION_H_
 
@@ -20,6 +19,7 @@
 #include "common/world/graph.h"
 #include "losae/v1/perception.pb.h"
 #include "losae/v1/types.pb.h"
+#include "services/orchestrator/core/odometer.h"
 
 namespace losae::orchestrator {
 
@@ -39,6 +39,9 @@ struct RobotSessionConfig {
   // From the body origin to the front of the body (Spot is 1.1 m long): margins are kept from here.
   double body_half_length_m = 0.55;
   int navigation_attempts = 2;  // a failed navigation is retried once
+  // How often odometry is read during a navigation for the distance walked (the navigation
+  // feedback's waypoints fill in the corners between readings).
+  absl::Duration odometry_period = absl::Milliseconds(250);
   // When the session ends (the orchestrator shuts down or takes the robot anew): return the lease,
   // and before that power off (stow, sit, cut motor power) if asked.
   bool return_lease_on_exit = true;
@@ -121,13 +124,8 @@ class RobotSession {
   RobotSession(std::unique_ptr<spot::Robot> robot, const RobotSessionConfig& config)
       : robot_(std::move(robot)), config_(config) {}
   absl::Status LoadMap();
-  // The path GraphNav walks from `here` to the goal, with cumulative lengths.
-  struct Path {
-    std::vector<geometry::Vec3> points;
-    std::vector<double> cumulative;
-  };
-  Path PlannedPath(const geometry::Vec3& here, int goal) const;
-  static double Walked(const Path& path, const geometry::Vec3& end);
+  // The waypoints GraphNav walks through from `here` (map frame) to the goal, the goal last.
+  std::vector<WalkOdometer::Corner> RouteAhead(const geometry::Vec3& here, int goal) const;
   absl::Status SetHand(const geometry::Vec3& hand, double yaw_in_body, double pitch);
   absl::Status Moving(const std::function<absl::Status()>& motion);
   // As BD's fetch: the arm is stowed (or carrying) before the robot walks.
