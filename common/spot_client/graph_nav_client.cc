@@ -4,6 +4,7 @@
 
 #include "bosdyn/api/graph_nav/graph_nav.grpc.pb.h"
 #include "common/spot_client/pose_proto.h"
+#include "common/spot_client/responses.h"
 
 namespace losae::spot {
 
@@ -116,20 +117,7 @@ absl::StatusOr<RobotMap> GraphNavClient::DownloadMap() {
       !status.ok()) {
     return status;
   }
-  RobotMap map;
-  for (const gn::Waypoint& w : response.graph().waypoints()) {
-    const Se3 ko_T_waypoint = PoseFromProto(w.waypoint_tform_ko()).Inverse();
-    map.waypoints.push_back({w.id(), w.annotations().name(), ko_T_waypoint.t.x, ko_T_waypoint.t.y});
-  }
-  for (const gn::Edge& e : response.graph().edges()) {
-    const auto& offset = e.from_tform_to().position();
-    const double length = e.annotations().has_cost()
-                              ? e.annotations().cost().value()
-                              : std::sqrt(offset.x() * offset.x() + offset.y() * offset.y() +
-                                          offset.z() * offset.z());
-    map.edges.push_back({e.id().from_waypoint(), e.id().to_waypoint(), length});
-  }
-  return map;
+  return MapFromGraph(response.graph());
 }
 
 }  // namespace losae::spot

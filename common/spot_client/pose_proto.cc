@@ -23,7 +23,9 @@ void PoseToProto(const geometry::Se3& pose, bosdyn::api::SE3Pose* out) {
 
 absl::StatusOr<geometry::Se3> FrameTreeTransform(const bosdyn::api::FrameTreeSnapshot& tree,
                                                  const std::string& a, const std::string& b) {
-  auto to_root = [&](const std::string& frame) -> absl::StatusOr<geometry::Se3> {
+  // root_T_frame, and the root's name.
+  auto to_root = [&](const std::string& frame,
+                     std::string* root) -> absl::StatusOr<geometry::Se3> {
     geometry::Se3 root_T_frame;
     std::string current = frame;
     for (int depth = 0; depth < 64; ++depth) {
@@ -31,16 +33,26 @@ absl::StatusOr<geometry::Se3> FrameTreeTransform(const bosdyn::api::FrameTreeSna
       if (it == tree.child_to_parent_edge_map().end()) {
         return absl::NotFoundError(absl::StrCat("frame \"", current, "\" is not in the snapshot"));
       }
-      if (it->second.parent_frame_name().empty()) return root_T_frame;
+      if (it->second.parent_frame_name().empty()) {
+        *root = current;
+        return root_T_frame;
+      }
       root_T_frame = PoseFromProto(it->second.parent_tform_child()) * root_T_frame;
       current = it->second.parent_frame_name();
     }
     return absl::DataLossError("frame tree has a cycle");
   };
-  absl::StatusOr<geometry::Se3> root_T_a = to_root(a);
+  std::string root_of_a, root_of_b;
+  absl::StatusOr<geometry::Se3> root_T_a = to_root(a, &root_of_a);
   if (!root_T_a.ok()) return root_T_a.status();
-  absl::StatusOr<geometry::Se3> root_T_b = to_root(b);
+  absl::StatusOr<geometry::Se3> root_T_b = to_root(b, &root_of_b);
   if (!root_T_b.ok()) return root_T_b.status();
+  // Two trees in one snapshot relate nothing to each other.
+  if (root_of_a != root_of_b) {
+    return absl::DataLossError(absl::StrCat("frames \"", a, "\" and \"", b,
+                                            "\" are in different trees (roots \"", root_of_a,
+                                            "\" and \"", root_of_b, "\")"));
+  }
   return root_T_a->Inverse() * *root_T_b;
 }
 

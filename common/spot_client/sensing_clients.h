@@ -8,6 +8,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "bosdyn/api/image.pb.h"
+#include "common/spot_client/responses.h"
 #include "common/spot_client/robot.h"
 #include "common/spot_client/spot_connection.h"
 
@@ -16,10 +17,7 @@ namespace losae::spot {
 class ImageClient {
  public:
   explicit ImageClient(SpotConnection* connection) : connection_(connection) {}
-  struct HandCapture {
-    CameraImage image;
-    bosdyn::api::ImageResponse color;  // as the robot sent it, for a grasp at one of its pixels
-  };
+  using HandCapture = spot::HandCapture;
   absl::StatusOr<HandCapture> CaptureHand();
 
  private:

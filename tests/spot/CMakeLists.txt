@@ -14,3 +14,5 @@ target_compile_definitions(spot_client_sim_test PRIVATE LOSAE_SPOT_SIM="$<TARGET
 add_dependencies(spot_client_sim_test losae-spot-sim)
 losae_test(NAME robot_error_test SOURCES robot_error_test.cc LABEL unit
            DEPS losae::spot_client losae::proto)
+losae_test(NAME spot_responses_test SOURCES spot_responses_test.cc LABEL unit
+           DEPS losae::spot_client losae::spot_pose_proto losae::proto)
