@@ -16,6 +16,7 @@
 #include "services/orchestrator/core/page_token.h"
 #include "services/orchestrator/core/proto_time.h"
 #include "services/orchestrator/core/target_resolution.h"
+#include "services/orchestrator/service/find_request.h"
 #include "services/planning/core/planner.h"
 #include "services/reasoning/core/label_resolver.h"
 #include "services/reasoning/core/label_text.h"
@@ -57,36 +58,6 @@ const char* StateLabel(v1::EpisodeState state) {
   }
 }
 
-absl::Status ValidateFind(const v1::FindObjectRequest& r) {
-  if (absl::Status s = reasoning::ValidateLabel(r.target_label(), "target_label"); !s.ok())
-    return s;
-  if (absl::StripAsciiWhitespace(r.target_label()).empty()) {
-    return absl::InvalidArgumentError("target_label: only white space");
-  }
-  if (!r.method().empty()) {
-    const std::vector<std::string> methods = MethodNames();
-    if (std::find(methods.begin(), methods.end(), r.method()) == methods.end()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "unknown method \"", r.method(), "\" (known: ", absl::StrJoin(methods, ", "), ")"));
-    }
-  }
-  if (r.has_min_confidence() && !(r.min_confidence() >= 0 && r.min_confidence() <= 1)) {
-    return absl::InvalidArgumentError("min_confidence must be in [0, 1]");
-  }
-  if (r.has_stop_mass() && !(r.stop_mass() > 0 && r.stop_mass() <= 1)) {
-    return absl::InvalidArgumentError("stop_mass must be in (0, 1]");
-  }
-  if (!r.solver().empty() && r.solver() != "auto" && r.solver() != "exact" &&
-      r.solver() != "heuristic" && r.solver() != "permutation") {
-    return absl::InvalidArgumentError(
-        absl::StrCat("unknown solver \"", r.solver(), "\" (auto, exact, heuristic, permutation)"));
-  }
-  if (!r.side_views().empty() && !IsSideViewPolicy(r.side_views())) {
-    return absl::InvalidArgumentError(absl::StrCat("unknown side_views \"", r.side_views(),
-                                                   "\" (second_pass, every_stop, never)"));
-  }
-  return absl::OkStatus();
-}
 
 }  // namespace
 

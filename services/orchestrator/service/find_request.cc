@@ -1,0 +1,48 @@
+#include "services/orchestrator/service/find_request.h"
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "common/search/search_policy.h"
+#include "services/planning/core/planner.h"
+#include "services/planning/core/solver.h"
+#include "services/reasoning/core/label_text.h"
+
+namespace losae::orchestrator {
+
+absl::Status ValidateFind(const v1::FindObjectRequest& r) {
+  if (absl::Status s = reasoning::ValidateLabel(r.target_label(), "target_label"); !s.ok())
+    return s;
+  if (absl::StripAsciiWhitespace(r.target_label()).empty()) {
+    return absl::InvalidArgumentError("target_label: only white space");
+  }
+  if (!r.method().empty()) {
+    const std::vector<std::string> methods = planning::ObjectiveNames();
+    if (std::find(methods.begin(), methods.end(), r.method()) == methods.end()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "unknown method \"", r.method(), "\" (known: ", absl::StrJoin(methods, ", "), ")"));
+    }
+  }
+  if (r.has_min_confidence() && !(r.min_confidence() >= 0 && r.min_confidence() <= 1)) {
+    return absl::InvalidArgumentError("min_confidence must be in [0, 1]");
+  }
+  if (r.has_stop_mass() && !(r.stop_mass() > 0 && r.stop_mass() <= 1)) {
+    return absl::InvalidArgumentError("stop_mass must be in (0, 1]");
+  }
+  if (const std::vector<std::string> solvers = planning::SolverNames();
+      !r.solver().empty() && std::find(solvers.begin(), solvers.end(), r.solver()) == solvers.end()) {
+    return absl::InvalidArgumentError(absl::StrCat("unknown solver \"", r.solver(), "\" (",
+                                                   absl::StrJoin(solvers, ", "), ")"));
+  }
+  if (!r.side_views().empty() && !search::ParseSideViews(r.side_views()).ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("unknown side_views \"", r.side_views(),
+                                                   "\" (second_pass, every_stop, never)"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace losae::orchestrator
