@@ -4,7 +4,7 @@
 #
 #   tools/fuzz.sh --all SECONDS      build every target and run each for SECONDS
 #   tools/fuzz.sh TARGET SECONDS     one target (world, llm_response, request, image, plan,
-#                                    find_request, spot_response)
+#                                    find_request, perception_request, spot_response)
 #
 # Each run starts from the committed seed corpus (tests/fuzz/corpus/TARGET) and writes what it
 # finds to run/fuzz/TARGET; a crash, leak or timeout exits non-zero and leaves the input in
@@ -32,21 +32,24 @@ declare -A sources=(
   [image]="services/perception/core/image_io.cc services/perception/core/types.cc"
   [plan]="services/planning/core/instance.cc services/planning/core/solver.cc services/planning/core/objective.cc services/planning/core/planner.cc common/world/graph.cc"
   [find_request]="services/orchestrator/service/find_request.cc services/reasoning/core/label_text.cc common/search/search_policy.cc services/planning/core/instance.cc services/planning/core/solver.cc services/planning/core/objective.cc services/planning/core/planner.cc common/world/graph.cc"
+  [perception_request]="services/perception/service/perception_requests.cc services/perception/core/aruco_detector.cc services/perception/core/image_io.cc services/perception/core/types.cc services/perception/core/localization.cc services/perception/core/segmentation.cc services/perception/core/grasp.cc common/geometry/pose_v1.cc common/geometry/se3.cc"
   [spot_response]="common/spot_client/responses.cc common/spot_client/pose_proto.cc common/spot_client/robot_error.cc common/spot_client/spot_errors.cc common/geometry/se3.cc common/runtime/grpc_status.cc"
 )
 # The schema a target reads (messages only, generated here with protoc and built with the same
 # flags; no gRPC stubs).
 losae_protos="losae/v1/types.proto losae/v1/perception.proto losae/v1/planning.proto losae/v1/reasoning.proto losae/v1/orchestrator.proto"
 spot_protos="bosdyn/api/header.proto bosdyn/api/geometry.proto bosdyn/api/lease.proto bosdyn/api/robot_state.proto bosdyn/api/image.proto bosdyn/api/trajectory.proto bosdyn/api/robot_command.proto bosdyn/api/power.proto bosdyn/api/manipulation_api.proto bosdyn/api/graph_nav/graph_nav.proto"
-declare -A protos=([find_request]="$losae_protos" [spot_response]="$spot_protos")
+declare -A protos=([find_request]="$losae_protos" [perception_request]="losae/v1/types.proto losae/v1/perception.proto"
+                   [spot_response]="$spot_protos")
 # Libraries beyond Abseil, per target.
 declare -A libraries=([image]="$(pkg-config --cflags --libs opencv4)"
                       [find_request]="$(pkg-config --libs protobuf)"
+                      [perception_request]="$(pkg-config --cflags --libs opencv4 eigen3 protobuf)"
                       [spot_response]="$(pkg-config --cflags --libs protobuf grpc++)")
-if [ "$1" = --all ]; then targets=(world llm_response request image plan find_request spot_response); else targets=("$1"); fi
+if [ "$1" = --all ]; then targets=(world llm_response request image plan find_request perception_request spot_response); else targets=("$1"); fi
 for target in "${targets[@]}"; do
   if [ -z "${sources[$target]:-}" ]; then
-    echo "fuzz.sh: unknown target \"$target\" (world, llm_response, request, image, plan, find_request, spot_response)" >&2
+    echo "fuzz.sh: unknown target \"$target\" (world, llm_response, request, image, plan, find_request, perception_request, spot_response)" >&2
     exit 2
   fi
 done

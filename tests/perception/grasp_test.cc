@@ -132,5 +132,19 @@ TEST(SegmentAndGraspTest, RenderedToolBoxIsSegmentedAndGraspable) {
   }
 }
 
+// Found by tests/fuzz/perception_request_fuzz.cc: a grasp centre all but on the camera plane
+// projects 1e18 pixels away, and the pixel's index was taken as an int (undefined behaviour);
+// farther still, the squared distances to the mask overflowed to infinity and none was nearest.
+TEST(GraspPixelTest, AProjectionFarOutsideTheImageFallsBackToTheNearestMaskPixel) {
+  cv::Mat mask(8, 8, CV_8U, cv::Scalar(0));
+  mask.at<uint8_t>(2, 5) = 255;
+  const Intrinsics intrinsics{10, 10, 4, 4};
+  for (const Vec3 centre : {Vec3{-7e9, 0.1, 1e-8}, Vec3{1e300, 0, 1}, Vec3{0, -1e300, 1}}) {
+    const cv::Point2d pixel = GraspPixel(centre, intrinsics, mask);
+    EXPECT_DOUBLE_EQ(pixel.x, 5.5);
+    EXPECT_DOUBLE_EQ(pixel.y, 2.5);
+  }
+}
+
 }  // namespace
 }  // namespace losae::perception

@@ -155,9 +155,9 @@ cv::Point2d GraspPixel(const geometry::Vec3& centre_camera, const Intrinsics& in
   double u = 0, v = 0;
   if (!intrinsics.Project(centre_camera, &u, &v)) return {-1, -1};
   if (mask.empty()) return {u, v};
-  const int col = static_cast<int>(std::floor(u)), row = static_cast<int>(std::floor(v));
-  if (row >= 0 && col >= 0 && row < mask.rows && col < mask.cols &&
-      mask.at<uint8_t>(row, col) != 0) {
+  // Compared as doubles first: a centre near the camera plane projects far beyond any int.
+  if (u >= 0 && v >= 0 && u < mask.cols && v < mask.rows &&
+      mask.at<uint8_t>(static_cast<int>(v), static_cast<int>(u)) != 0) {
     return {u, v};
   }
   double best = std::numeric_limits<double>::infinity();
@@ -166,7 +166,7 @@ cv::Point2d GraspPixel(const geometry::Vec3& centre_camera, const Intrinsics& in
     const auto* m = mask.ptr<uint8_t>(r);
     for (int c = 0; c < mask.cols; ++c) {
       if (m[c] == 0) continue;
-      const double d = (c + 0.5 - u) * (c + 0.5 - u) + (r + 0.5 - v) * (r + 0.5 - v);
+      const double d = std::hypot(c + 0.5 - u, r + 0.5 - v);  // squares of 1e200 overflow
       if (d < best) {
         best = d;
         nearest = {c + 0.5, r + 0.5};

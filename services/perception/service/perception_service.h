@@ -1,4 +1,5 @@
-// Thin gRPC adapter of the perception core: proto ↔ core conversion and nothing else.
+// Thin gRPC adapter of the perception core: request slots and status mapping around
+// perception_requests.h.
 #ifndef LOSAE_SERVICES_PERCEPTION_SERVICE_PERCEPTION_SERVICE_H_
 #define LOSAE_SERVICES_PERCEPTION_SERVICE_PERCEPTION_SERVICE_H_
 
@@ -12,34 +13,9 @@
 #include "absl/time/time.h"
 #include "losae/v1/perception.grpc.pb.h"
 #include "services/perception/core/detector.h"
-#include "services/perception/core/grasp.h"
-#include "services/perception/core/image_io.h"
-#include "services/perception/core/localization.h"
-#include "services/perception/core/segmentation.h"
+#include "services/perception/service/perception_requests.h"
 
 namespace losae::perception {
-
-struct PerceptionConfig {
-  LocalizationConfig localization;
-  SegmentationConfig segmentation;
-  GripperConfig gripper;
-  // Bounds on what one caller can make the service spend: pixels decoded per image, and requests
-  // decoding or detecting at once (more wait up to `overload_wait`, then RESOURCE_EXHAUSTED).
-  int max_image_pixels = static_cast<int>(kDefaultMaxImagePixels);
-  int max_concurrent_requests = 2;
-  absl::Duration overload_wait = absl::Seconds(2);
-
-  absl::Status Validate() const;
-};
-
-// The request's pixels and camera, decoded and checked.
-struct DecodedView {
-  cv::Mat rgb;
-  std::optional<CameraView> camera;  // when depth and intrinsics were given
-};
-absl::StatusOr<DecodedView> DecodeView(const v1::Image& image, const v1::DepthImage* depth,
-                                       const v1::CameraIntrinsics* intrinsics,
-                                       const v1::Pose* camera_pose, int64_t max_pixels);
 
 class PerceptionServiceImpl final : public v1::PerceptionService::Service {
  public:
