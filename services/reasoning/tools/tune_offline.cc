@@ -160,10 +160,8 @@ void Score(const FarmParts& farm, const OfflineScorerConfig& config, Tally& tall
         }));
     tally.log_p += std::log((1 - config.uniform_mix) * near / z + config.uniform_mix * hits / n);
     std::vector<std::pair<double, size_t>> ranked;
-    for (size_t i = 0; i < s.size(); ++i) {
-      ranked.push_back(
-          {(1 - config.uniform_mix) * std::exp(s[i] - top) / z + config.uniform_mix / n, i});
-    }
+    const std::vector<double> p = Probabilities(s, config.uniform_mix);
+    for (size_t i = 0; i < p.size(); ++i) ranked.push_back({p[i], i});
     std::sort(ranked.rbegin(), ranked.rend());
     double mass = 0;
     for (const auto& [p, i] : ranked) {
