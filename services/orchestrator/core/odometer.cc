@@ -23,15 +23,17 @@ double Distance(const geometry::Vec3& a, const geometry::Vec3& b) {
 WalkOdometer::WalkOdometer(const spot::RobotStatus& start, std::vector<Corner> ahead)
     : last_(start), ahead_(ahead.begin(), ahead.end()) {}
 
-void WalkOdometer::Reading(const spot::RobotStatus& status,
-                           const std::vector<std::string>& remaining) {
-  size_t passed = 0;
-  while (passed < ahead_.size() &&
-         std::find(remaining.begin(), remaining.end(), ahead_[passed].waypoint_id) ==
-             remaining.end()) {
-    ++passed;
+void WalkOdometer::Reading(const spot::RobotStatus& status, std::vector<Corner> remaining) {
+  const bool ends_the_route =
+      remaining.size() <= ahead_.size() &&
+      std::equal(remaining.begin(), remaining.end(), ahead_.end() - remaining.size(),
+                 [](const Corner& a, const Corner& b) { return a.waypoint_id == b.waypoint_id; });
+  if (ends_the_route) {
+    StepTo(status, ahead_.size() - remaining.size());
+    return;
   }
-  StepTo(status, passed);
+  StepTo(status, 0);
+  ahead_.assign(remaining.begin(), remaining.end());
 }
 
 void WalkOdometer::End(const spot::RobotStatus& status, bool arrived) {

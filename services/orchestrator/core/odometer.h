@@ -30,8 +30,10 @@ class WalkOdometer {
   WalkOdometer(const spot::RobotStatus& start, std::vector<Corner> ahead);
 
   // A reading during the walk; `remaining` lists the waypoints GraphNav has yet to reach (the
-  // navigation feedback's), so those before them in `ahead` were passed.
-  void Reading(const spot::RobotStatus& status, const std::vector<std::string>& remaining);
+  // navigation feedback's). When they end the route ahead, those before them were passed since
+  // the last reading; when GraphNav has taken another route, the step is the straight one and
+  // `remaining` becomes the route ahead.
+  void Reading(const spot::RobotStatus& status, std::vector<Corner> remaining);
   // The walk ended at this reading; `arrived` when the robot reached its goal (every corner
   // passed).
   void End(const spot::RobotStatus& status, bool arrived);

@@ -159,6 +159,15 @@ std::vector<WalkOdometer::Corner> RobotSession::RouteAhead(const geometry::Vec3&
   return corners;
 }
 
+std::vector<WalkOdometer::Corner> RobotSession::Corners(const std::vector<std::string>& ids) const {
+  std::vector<WalkOdometer::Corner> corners;
+  for (const std::string& id : ids) {
+    if (const std::optional<int> node = graph_->IndexOf(id))
+      corners.push_back({id, graph_->x(*node), graph_->y(*node)});
+  }
+  return corners;
+}
+
 absl::Status RobotSession::NavigateTo(const std::string& waypoint_id,
                                       const WalkObserver& observer) {
   const std::optional<int> goal = graph_->IndexOf(waypoint_id);
@@ -177,7 +186,7 @@ absl::Status RobotSession::NavigateTo(const std::string& waypoint_id,
       if (!report_due && absl::Now() - last_reading < config_.odometry_period) return;
       last_reading = absl::Now();
       absl::StatusOr<spot::RobotStatus> located = Locate();
-      if (located.ok()) odometer.Reading(*located, feedback.remaining_route);
+      if (located.ok()) odometer.Reading(*located, Corners(feedback.remaining_route));
       if (!report_due) return;
       last_report = absl::Now();
       WalkProgress progress;

@@ -126,6 +126,8 @@ class RobotSession {
   absl::Status LoadMap();
   // The waypoints GraphNav walks through from `here` (map frame) to the goal, the goal last.
   std::vector<WalkOdometer::Corner> RouteAhead(const geometry::Vec3& here, int goal) const;
+  // The waypoints of the map among `ids`, in order, with their positions.
+  std::vector<WalkOdometer::Corner> Corners(const std::vector<std::string>& ids) const;
   absl::Status SetHand(const geometry::Vec3& hand, double yaw_in_body, double pitch);
   absl::Status Moving(const std::function<absl::Status()>& motion);
   // As BD's fetch: the arm is stowed (or carrying) before the robot walks.
