@@ -192,7 +192,8 @@ void PrintProbabilitySweep() {
             if (d < best) best = d, nearest = &o;
           }
           eval::Reasoner reasoner;
-          reasoner.score_objects = [&](const std::string&, const std::vector<std::string>& labels)
+          reasoner.score_objects = [&](const std::string&, const std::vector<std::string>& labels,
+                                       const std::vector<std::vector<std::string>>&)
               -> absl::StatusOr<std::map<std::string, double>> {
             std::map<std::string, double> p;
             for (const std::string& l : labels)
