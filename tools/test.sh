@@ -22,9 +22,10 @@ export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}"
 # Paths relative to the checkout, so another clone of the same commit hits the same cache entries.
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$root}" CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-1}"
 
+# The benchmarks are built too (not run: tools/bench.sh does that), so that they keep compiling.
 cmake -S . -B "$build_dir" -G Ninja \
   -DCMAKE_BUILD_TYPE="${LOSAE_BUILD_TYPE:-RelWithDebInfo}" \
-  -DLOSAE_BUILD_TESTS=ON
+  -DLOSAE_BUILD_TESTS=ON -DLOSAE_BUILD_BENCHMARKS=ON
 cmake --build "$build_dir" -j "$jobs"
 tools/prepare-data.sh "$build_dir"
 ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" "$@"
