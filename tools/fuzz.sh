@@ -24,14 +24,17 @@ fi
 out="${LOSAE_FUZZ_DIR:-run/fuzz}"
 mkdir -p "$out"
 
-# Each target and the project sources it needs (parsers only: no gRPC, no network).
+# The planner and its graph, for the targets that reach it.
+planner_sources="services/planning/core/instance.cc services/planning/core/solver.cc services/planning/core/objective.cc services/planning/core/planner.cc common/world/graph.cc"
+# Each target and the project sources it needs (no servers, no network; spot_response links gRPC
+# only for grpc::Status).
 declare -A sources=(
   [world]="common/world/world.cc common/world/graph.cc"
   [llm_response]="services/reasoning/core/openai_scorer.cc services/reasoning/core/embeddings.cc services/reasoning/core/label_text.cc services/reasoning/core/scorer.cc services/reasoning/core/retry.cc"
   [request]="services/reasoning/core/request_validation.cc services/reasoning/core/label_text.cc services/orchestrator/core/page_token.cc"
   [image]="services/perception/core/image_io.cc services/perception/core/types.cc"
-  [plan]="services/planning/core/instance.cc services/planning/core/solver.cc services/planning/core/objective.cc services/planning/core/planner.cc common/world/graph.cc"
-  [find_request]="services/orchestrator/service/find_request.cc services/reasoning/core/label_text.cc common/search/search_policy.cc services/planning/core/instance.cc services/planning/core/solver.cc services/planning/core/objective.cc services/planning/core/planner.cc common/world/graph.cc"
+  [plan]="$planner_sources"
+  [find_request]="services/orchestrator/service/find_request.cc services/reasoning/core/label_text.cc common/search/search_policy.cc $planner_sources"
   [perception_request]="services/perception/service/perception_requests.cc services/perception/core/aruco_detector.cc services/perception/core/image_io.cc services/perception/core/types.cc services/perception/core/localization.cc services/perception/core/segmentation.cc services/perception/core/grasp.cc common/geometry/pose_v1.cc common/geometry/se3.cc"
   [spot_response]="common/spot_client/responses.cc common/spot_client/pose_proto.cc common/spot_client/robot_error.cc common/spot_client/spot_errors.cc common/geometry/se3.cc common/runtime/grpc_status.cc"
 )

@@ -112,8 +112,7 @@ ShortestPaths WaypointGraph::From(int source) const {
   while (!queue.empty()) {
     auto [dist, node] = queue.top();
     queue.pop();
-    if (settled[static_cast<size_t>(node)] || dist > paths.distance[static_cast<size_t>(node)])
-      continue;
+    if (settled[static_cast<size_t>(node)]) continue;  // a stale entry: settled at less
     settled[static_cast<size_t>(node)] = true;
     for (const Neighbor& next : adjacency_[static_cast<size_t>(node)]) {
       if (settled[static_cast<size_t>(next.node)]) continue;

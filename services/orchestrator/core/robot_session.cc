@@ -128,35 +128,27 @@ absl::StatusOr<std::string> RobotSession::CurrentWaypoint() {
   absl::StatusOr<spot::RobotStatus> here = Locate();
   if (!here.ok()) return here.status();
   if (graph_->IndexOf(here->waypoint_id).has_value()) return here->waypoint_id;
+  return graph_->id(NearestWaypoint(here->map_pose.x, here->map_pose.y));
+}
+
+int RobotSession::NearestWaypoint(double x, double y) const {
   int best = 0;
   double best_distance = std::numeric_limits<double>::infinity();
   for (int node = 0; node < graph_->size(); ++node) {
-    const double d =
-        std::hypot(graph_->x(node) - here->map_pose.x, graph_->y(node) - here->map_pose.y);
+    const double d = std::hypot(graph_->x(node) - x, graph_->y(node) - y);
     if (d < best_distance) {
       best_distance = d;
       best = node;
     }
   }
-  return graph_->id(best);
+  return best;
 }
 
 std::vector<WalkOdometer::Corner> RobotSession::RouteAhead(const geometry::Vec3& here,
                                                          int goal) const {
   // GraphNav walks from the waypoint nearest the robot along the map's shortest route.
-  int from = 0;
-  double nearest = std::numeric_limits<double>::infinity();
-  for (int node = 0; node < graph_->size(); ++node) {
-    const double d = std::hypot(graph_->x(node) - here.x, graph_->y(node) - here.y);
-    if (d < nearest) {
-      nearest = d;
-      from = node;
-    }
-  }
-  std::vector<WalkOdometer::Corner> corners;
-  for (int node : graph_->From(from).RouteTo(goal))
-    corners.push_back({graph_->id(node), graph_->x(node), graph_->y(node)});
-  return corners;
+  const int from = NearestWaypoint(here.x, here.y);
+  return Corners(graph_->RouteIds(graph_->From(from).RouteTo(goal)));
 }
 
 std::vector<WalkOdometer::Corner> RobotSession::Corners(const std::vector<std::string>& ids) const {

@@ -124,6 +124,8 @@ class RobotSession {
   RobotSession(std::unique_ptr<spot::Robot> robot, const RobotSessionConfig& config)
       : robot_(std::move(robot)), config_(config) {}
   absl::Status LoadMap();
+  // The map's waypoint nearest to (x, y) in the map frame.
+  int NearestWaypoint(double x, double y) const;
   // The waypoints GraphNav walks through from `here` (map frame) to the goal, the goal last.
   std::vector<WalkOdometer::Corner> RouteAhead(const geometry::Vec3& here, int goal) const;
   // The waypoints of the map among `ids`, in order, with their positions.
