@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
 #include "grpcpp/client_context.h"
@@ -116,10 +117,10 @@ int Main() {
 
   for (const int think_ms : {0, 100}) {
     {
-      // Paced reads take longer: slow the robot so the episode still spans them.
+      // Slow the robot so that the episode (and its writes) spans the reads.
       grpc::ClientContext faults_context;
       v1::SetFaultsRequest faults;
-      faults.set_added_latency_ms(think_ms == 0 ? 20 : 60);
+      faults.set_added_latency_ms(think_ms == 0 ? 60 : 200);
       v1::SetFaultsResponse set;
       if (!sim_stub->SetFaults(&faults_context, faults, &set).ok()) return 1;
     }
@@ -140,14 +141,15 @@ int Main() {
     }
     std::mutex mu;
     std::vector<double> latencies;
-    std::atomic<int> errors{0};
+    std::vector<double> by_method[3];  // GetEpisode, ListObjects, ListEpisodes
+    std::atomic<int> errors{0}, during_episode{0};
     std::vector<std::thread> clients;
     const auto load_start = std::chrono::steady_clock::now();
     for (int c = 0; c < kClients; ++c) {
       clients.emplace_back([&, c] {
         auto client =
             v1::SearchOrchestrator::NewStub(channels[static_cast<size_t>(c) % channels.size()]);
-        std::vector<double> mine;
+        std::vector<double> mine, mine_by_method[3];
         for (int i = 0; i < kCallsPerClient; ++i) {
           if (think_ms > 0)
             std::this_thread::sleep_for(
@@ -155,6 +157,7 @@ int Main() {
           grpc::ClientContext context;
           context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
           const auto t0 = std::chrono::steady_clock::now();
+          if (!finished) ++during_episode;
           grpc::Status status;
           switch ((c + i) % 3) {
             case 0: {
@@ -176,12 +179,17 @@ int Main() {
               status = client->ListEpisodes(&context, r, &l);
             }
           }
-          mine.push_back(
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+          const double seconds =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          mine.push_back(seconds);
+          mine_by_method[(c + i) % 3].push_back(seconds);
           if (!status.ok()) ++errors;
         }
         std::lock_guard<std::mutex> lock(mu);
         latencies.insert(latencies.end(), mine.begin(), mine.end());
+        for (int m = 0; m < 3; ++m)
+          by_method[m].insert(by_method[m].end(), mine_by_method[m].begin(),
+                              mine_by_method[m].end());
       });
     }
     for (std::thread& t : clients) t.join();
@@ -189,10 +197,11 @@ int Main() {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count();
     const bool overlapped = !finished.load();
     episode.join();
-    std::sort(latencies.begin(), latencies.end());
-    auto at = [&](double q) {
-      return latencies[static_cast<size_t>(q * static_cast<double>(latencies.size() - 1))] * 1e3;
+    auto quantile = [](std::vector<double>& sorted, double q) {
+      return sorted[static_cast<size_t>(q * static_cast<double>(sorted.size() - 1))] * 1e3;
     };
+    std::sort(latencies.begin(), latencies.end());
+    auto at = [&](double q) { return quantile(latencies, q); };
     std::printf(
         "orchestrator under load, %s: %d clients x %d reads (GetEpisode / ListObjects / "
         "ListEpisodes) in %.1f s "
@@ -205,6 +214,15 @@ int Main() {
         "  errors %d, latency p50 %.1f ms, p99 %.1f ms, max %.1f ms (target p99 < 50 ms, no "
         "errors)\n",
         errors.load(), at(0.5), at(0.99), at(1.0));
+    const char* const kMethodNames[3] = {"GetEpisode", "ListObjects", "ListEpisodes"};
+    std::string per_method;
+    for (int m = 0; m < 3; ++m) {
+      std::sort(by_method[m].begin(), by_method[m].end());
+      absl::StrAppendFormat(&per_method, "%s%s p50 %.1f / p99 %.1f ms", m == 0 ? "" : ", ",
+                            kMethodNames[m], quantile(by_method[m], 0.5),
+                            quantile(by_method[m], 0.99));
+    }
+    std::printf("  by method: %s\n", per_method.c_str());
     std::vector<std::string> quiet_stops, loaded_stops;
     for (const v1::StopResult& st : quiet.stops()) quiet_stops.push_back(st.waypoint_id());
     for (const v1::StopResult& st : loaded.stops()) loaded_stops.push_back(st.waypoint_id());
@@ -215,7 +233,11 @@ int Main() {
     std::printf(
         "  the reads %s the episode; without load %s, %.2f m, stops %s; under load %s, %.2f m, "
         "stops %s -> %s\n",
-        overlapped ? "all ran during" : "outlasted", v1::EpisodeState_Name(quiet.state()).c_str(),
+        overlapped ? "all ran during"
+                   : absl::StrFormat("outlasted (%d of %zu ran during)", during_episode.load(),
+                                     latencies.size())
+                         .c_str(),
+        v1::EpisodeState_Name(quiet.state()).c_str(),
         quiet.distance_walked(), absl::StrJoin(quiet_stops, ",").c_str(),
         v1::EpisodeState_Name(loaded.state()).c_str(), loaded.distance_walked(),
         absl::StrJoin(loaded_stops, ",").c_str(), same ? "unaffected" : "DIFFERENT");

@@ -1,6 +1,7 @@
 // The orchestrator's SQLite state: the object memory (merging, instances, filters, forgetting,
 // where targets were found) and the episode store (upsert, lists without events, restarts).
 #include <cstdio>
+#include <mutex>
 #include <string>
 
 #include "absl/time/clock.h"
@@ -8,6 +9,7 @@
 #include "gtest/gtest.h"
 #include "services/orchestrator/core/episode_store.h"
 #include "services/orchestrator/core/object_memory.h"
+#include "services/orchestrator/core/read_cache.h"
 
 namespace losae::orchestrator {
 namespace {
@@ -186,6 +188,74 @@ TEST(ObjectMemoryTest, PagesInIdOrder) {
   ASSERT_EQ(rest->size(), 3u);
   EXPECT_GT(rest->front().id, first->back().id);
   EXPECT_EQ(memory->List("hammer", "", 0, -1)->size(), 2u);
+}
+
+// Reads are kept until the next write: every kind of write must be seen by the read after it.
+TEST(ObjectMemoryTest, EveryWriteIsSeenByTheNextRead) {
+  auto memory = *ObjectMemory::Open(TempDb("object_reads"));
+  EXPECT_TRUE(memory->List()->empty());
+  auto hammer = memory->Record(At("hammer", "w1", 0, 0, 1.0), 0.4);
+  ASSERT_TRUE(hammer.ok());
+  ASSERT_EQ(memory->List()->size(), 1u);
+  EXPECT_EQ(memory->List()->front().sightings, 1);
+  ASSERT_TRUE(memory->Record(At("hammer", "w2", 0.1, 0, 0.5), 0.4).ok());  // merges: an update
+  EXPECT_EQ(memory->List()->front().sightings, 2);
+  EXPECT_EQ(memory->List()->front().waypoint_id, "w2");
+  EXPECT_EQ(memory->List("", "w2")->size(), 1u);
+  ASSERT_TRUE(memory->Record(At("bucket", "w3", 5, 0, 1.0), 0.4).ok());
+  EXPECT_EQ(memory->List()->size(), 2u);
+  EXPECT_EQ(*memory->Forget({hammer->first.id}), 1);
+  ASSERT_EQ(memory->List()->size(), 1u);
+  EXPECT_EQ(memory->List()->front().label, "bucket");
+  EXPECT_TRUE(memory->List("", "w2")->empty());
+  EXPECT_EQ(*memory->Clear(), 1);
+  EXPECT_TRUE(memory->List()->empty());
+}
+
+TEST(EpisodeStoreTest, EveryWriteIsSeenByTheNextRead) {
+  const std::string path = TempDb("episode_reads");
+  auto store = *EpisodeStore::Open(path);
+  EXPECT_TRUE(store->List(10, v1::EPISODE_STATE_UNSPECIFIED)->empty());
+  EXPECT_EQ(store->Get("ep-1").status().code(), absl::StatusCode::kNotFound);
+  ASSERT_TRUE(store->Save(MakeEpisode("ep-1", v1::EPISODE_STATE_NAVIGATING, 10)).ok());
+  EXPECT_EQ(store->Get("ep-1")->state(), v1::EPISODE_STATE_NAVIGATING);  // not the NOT_FOUND
+  EXPECT_EQ(store->List(10, v1::EPISODE_STATE_UNSPECIFIED)->size(), 1u);
+  ASSERT_TRUE(store->Save(MakeEpisode("ep-1", v1::EPISODE_STATE_SUCCEEDED, 10)).ok());
+  EXPECT_EQ(store->Get("ep-1")->state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_EQ(store->List(10, v1::EPISODE_STATE_UNSPECIFIED)->front().state(),
+            v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_EQ(store->List(10, v1::EPISODE_STATE_NAVIGATING)->size(), 0u);
+  ASSERT_TRUE(store->Save(MakeEpisode("ep-2", v1::EPISODE_STATE_SCANNING, 5)).ok());
+  EXPECT_EQ(store->List(10, v1::EPISODE_STATE_UNSPECIFIED)->size(), 2u);
+  EXPECT_EQ(*store->MarkInterrupted(), 1);
+  EXPECT_EQ(store->Get("ep-2")->state(), v1::EPISODE_STATE_FAILED);
+  EXPECT_EQ(store->List(10, v1::EPISODE_STATE_FAILED)->size(), 1u);
+}
+
+TEST(ReadCacheTest, AResultThatAWriteOvertookIsNotKept) {
+  ReadCache<int> cache(2);
+  std::mutex db;
+  int queries = 0;
+  auto query = [&]() -> absl::StatusOr<int> { return ++queries; };
+  EXPECT_EQ(*cache.Read("a", db, query), 1);
+  EXPECT_EQ(*cache.Read("a", db, query), 1);  // kept
+  cache.Invalidate();
+  EXPECT_EQ(*cache.Read("a", db, query), 2);
+  // A read that began before a write: its result is dropped.
+  const uint64_t before = cache.generation();
+  cache.Invalidate();
+  cache.Insert("b", before, 99);
+  EXPECT_EQ(cache.Find("b"), nullptr);
+  // Errors are not kept.
+  EXPECT_FALSE(cache.Read("c", db, [] { return absl::StatusOr<int>(absl::UnavailableError("x")); })
+                   .ok());
+  EXPECT_EQ(cache.Find("c"), nullptr);
+  // Past its capacity the cache starts over instead of growing.
+  EXPECT_EQ(*cache.Read("a", db, query), 3);
+  EXPECT_EQ(*cache.Read("b", db, query), 4);
+  EXPECT_EQ(*cache.Read("d", db, query), 5);
+  EXPECT_EQ(cache.Find("a"), nullptr);
+  EXPECT_NE(cache.Find("d"), nullptr);
 }
 
 }  // namespace

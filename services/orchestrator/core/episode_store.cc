@@ -3,6 +3,7 @@
 #include <mutex>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "google/protobuf/util/time_util.h"
 #include "services/orchestrator/core/proto_time.h"
 
@@ -45,6 +46,8 @@ absl::Status EpisodeStore::Save(const v1::Episode& episode) {
     return absl::InternalError("cannot serialise the episode");
   }
   std::lock_guard<std::mutex> lock(db_->mutex());
+  records_.Invalidate();
+  summaries_.Invalidate();
   absl::StatusOr<sqlite::Statement> upsert = db_->Prepare(
       "INSERT INTO episodes (id, state, target, method, started, record, summary) VALUES (?, ?, ?, "
       "?, ?, ?, ?) "
@@ -88,19 +91,20 @@ absl::StatusOr<std::optional<v1::WaypointGraph>> EpisodeStore::LoadMap() {
 }
 
 absl::StatusOr<v1::Episode> EpisodeStore::Get(const std::string& id) {
-  std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> select =
-      db_->Prepare("SELECT record FROM episodes WHERE id = ?");
-  if (!select.ok()) return select.status();
-  select->Bind(1, id);
-  if (!select->Step()) {
-    if (!select->status().ok()) return select->status();
-    return absl::NotFoundError(absl::StrCat("no episode \"", id, "\""));
-  }
-  v1::Episode episode;
-  if (!episode.ParseFromString(select->Text(0)))
-    return absl::DataLossError(absl::StrCat("episode ", id, " is corrupt"));
-  return episode;
+  return records_.Read(id, db_->mutex(), [&]() -> absl::StatusOr<v1::Episode> {
+    absl::StatusOr<sqlite::Statement> select =
+        db_->Prepare("SELECT record FROM episodes WHERE id = ?");
+    if (!select.ok()) return select.status();
+    select->Bind(1, id);
+    if (!select->Step()) {
+      if (!select->status().ok()) return select->status();
+      return absl::NotFoundError(absl::StrCat("no episode \"", id, "\""));
+    }
+    v1::Episode episode;
+    if (!episode.ParseFromString(select->Text(0)))
+      return absl::DataLossError(absl::StrCat("episode ", id, " is corrupt"));
+    return episode;
+  });
 }
 
 absl::StatusOr<std::vector<v1::Episode>> EpisodeStore::List(int limit, v1::EpisodeState state) {
@@ -111,30 +115,36 @@ absl::StatusOr<std::vector<v1::Episode>> EpisodeStore::List(int limit, v1::Episo
 }
 
 absl::StatusOr<std::vector<v1::Episode>> EpisodeStore::List(const Query& query) {
-  std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> select = db_->Prepare(
-      "SELECT coalesce(summary, record) FROM episodes WHERE (?1 = 0 OR state = ?1) AND "
-      "(?2 = '' OR target = ?2) AND started >= ?3 AND started < ?4 AND "
-      "(?5 = 0 OR started < ?6 OR (started = ?6 AND id < ?7)) "
-      "ORDER BY started DESC, id DESC LIMIT ?8");
-  if (!select.ok()) return select.status();
-  select->Bind(1, static_cast<int64_t>(query.state))
-      .Bind(2, query.target)
-      .Bind(3, query.started_after)
-      .Bind(4, query.started_before)
-      .Bind(5, static_cast<int64_t>(query.after_set ? 1 : 0))
-      .Bind(6, query.after_started)
-      .Bind(7, query.after_id)
-      .Bind(8, static_cast<int64_t>(query.limit));
-  std::vector<v1::Episode> out;
-  while (select->Step()) {
-    v1::Episode episode;
-    if (!episode.ParseFromString(select->Text(0))) continue;
-    episode.clear_events();
-    out.push_back(std::move(episode));
-  }
-  if (!select->status().ok()) return select->status();
-  return out;
+  const std::string key = absl::StrCat(
+      query.limit, "|", query.state, "|", query.target.size(), ":", query.target, "|",
+      absl::StrFormat("%a|%a|%d|%a|", query.started_after, query.started_before,
+                      query.after_set ? 1 : 0, query.after_started),
+      query.after_id);
+  return summaries_.Read(key, db_->mutex(), [&]() -> absl::StatusOr<std::vector<v1::Episode>> {
+    absl::StatusOr<sqlite::Statement> select = db_->Prepare(
+        "SELECT coalesce(summary, record) FROM episodes WHERE (?1 = 0 OR state = ?1) AND "
+        "(?2 = '' OR target = ?2) AND started >= ?3 AND started < ?4 AND "
+        "(?5 = 0 OR started < ?6 OR (started = ?6 AND id < ?7)) "
+        "ORDER BY started DESC, id DESC LIMIT ?8");
+    if (!select.ok()) return select.status();
+    select->Bind(1, static_cast<int64_t>(query.state))
+        .Bind(2, query.target)
+        .Bind(3, query.started_after)
+        .Bind(4, query.started_before)
+        .Bind(5, static_cast<int64_t>(query.after_set ? 1 : 0))
+        .Bind(6, query.after_started)
+        .Bind(7, query.after_id)
+        .Bind(8, static_cast<int64_t>(query.limit));
+    std::vector<v1::Episode> out;
+    while (select->Step()) {
+      v1::Episode episode;
+      if (!episode.ParseFromString(select->Text(0))) continue;
+      episode.clear_events();
+      out.push_back(std::move(episode));
+    }
+    if (!select->status().ok()) return select->status();
+    return out;
+  });
 }
 
 absl::StatusOr<int> EpisodeStore::MarkInterrupted() {

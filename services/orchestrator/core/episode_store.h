@@ -11,6 +11,7 @@
 
 #include "absl/status/statusor.h"
 #include "common/sqlite/database.h"
+#include "services/orchestrator/core/read_cache.h"
 #include "losae/v1/orchestrator.pb.h"
 
 namespace losae::orchestrator {
@@ -52,6 +53,9 @@ class EpisodeStore {
  private:
   explicit EpisodeStore(std::unique_ptr<sqlite::Database> db) : db_(std::move(db)) {}
   std::unique_ptr<sqlite::Database> db_;
+  // Whole records by id, and list pages by query.
+  ReadCache<v1::Episode> records_;
+  ReadCache<std::vector<v1::Episode>> summaries_;
 };
 
 }  // namespace losae::orchestrator

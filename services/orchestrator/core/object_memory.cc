@@ -81,6 +81,7 @@ absl::StatusOr<std::unique_ptr<ObjectMemory>> ObjectMemory::Open(const std::stri
 absl::StatusOr<std::pair<MemoryObject, bool>> ObjectMemory::Record(const Sighting& s,
                                                                    double merge_radius_m) {
   std::lock_guard<std::mutex> lock(db_->mutex());
+  lists_.Invalidate();
   absl::StatusOr<sqlite::Statement> same =
       db_->Prepare(absl::StrCat("SELECT ", kColumns, " FROM objects WHERE label = ?"));
   if (!same.ok()) return same.status();
@@ -144,24 +145,29 @@ absl::StatusOr<std::vector<MemoryObject>> ObjectMemory::List(const std::string& 
 absl::StatusOr<std::vector<MemoryObject>> ObjectMemory::List(const std::string& label,
                                                              const std::string& waypoint_id,
                                                              int64_t after_id, int limit) {
-  std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> select = db_->Prepare(
-      absl::StrCat("SELECT ", kColumns,
-                   " FROM objects WHERE (?1 = '' OR label = ?1) AND (?2 = '' OR waypoint = ?2) "
-                   "AND id > ?3 ORDER BY id LIMIT ?4"));
-  if (!select.ok()) return select.status();
-  select->Bind(1, label)
-      .Bind(2, waypoint_id)
-      .Bind(3, after_id)
-      .Bind(4, static_cast<int64_t>(limit));
-  std::vector<MemoryObject> out;
-  while (select->Step()) out.push_back(ReadObject(*select));
-  if (!select->status().ok()) return select->status();
-  return out;
+  const std::string key =
+      absl::StrCat(label.size(), ":", label, waypoint_id.size(), ":", waypoint_id, "|", after_id,
+                   "|", limit);
+  return lists_.Read(key, db_->mutex(), [&]() -> absl::StatusOr<std::vector<MemoryObject>> {
+    absl::StatusOr<sqlite::Statement> select = db_->Prepare(
+        absl::StrCat("SELECT ", kColumns,
+                     " FROM objects WHERE (?1 = '' OR label = ?1) AND (?2 = '' OR waypoint = ?2) "
+                     "AND id > ?3 ORDER BY id LIMIT ?4"));
+    if (!select.ok()) return select.status();
+    select->Bind(1, label)
+        .Bind(2, waypoint_id)
+        .Bind(3, after_id)
+        .Bind(4, static_cast<int64_t>(limit));
+    std::vector<MemoryObject> out;
+    while (select->Step()) out.push_back(ReadObject(*select));
+    if (!select->status().ok()) return select->status();
+    return out;
+  });
 }
 
 absl::StatusOr<int> ObjectMemory::Forget(const std::vector<int64_t>& ids) {
   std::lock_guard<std::mutex> lock(db_->mutex());
+  lists_.Invalidate();
   int removed = 0;
   for (int64_t id : ids) {
     absl::StatusOr<sqlite::Statement> remove = db_->Prepare("DELETE FROM objects WHERE id = ?");
@@ -175,6 +181,7 @@ absl::StatusOr<int> ObjectMemory::Forget(const std::vector<int64_t>& ids) {
 
 absl::StatusOr<int> ObjectMemory::Clear() {
   std::lock_guard<std::mutex> lock(db_->mutex());
+  lists_.Invalidate();
   if (absl::Status s = db_->Exec("DELETE FROM objects;"); !s.ok()) return s;
   const int removed = db_->Changes();
   if (absl::Status s = db_->Exec("DELETE FROM found;"); !s.ok()) return s;

@@ -14,6 +14,7 @@
 #include "absl/time/time.h"
 #include "common/geometry/se3.h"
 #include "common/sqlite/database.h"
+#include "services/orchestrator/core/read_cache.h"
 
 namespace losae::orchestrator {
 
@@ -69,6 +70,7 @@ class ObjectMemory {
  private:
   explicit ObjectMemory(std::unique_ptr<sqlite::Database> db) : db_(std::move(db)) {}
   std::unique_ptr<sqlite::Database> db_;
+  ReadCache<std::vector<MemoryObject>> lists_;
 };
 
 }  // namespace losae::orchestrator
