@@ -1,5 +1,6 @@
 #include "common/search/search_policy.h"
 
+#include <cmath>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -21,6 +22,25 @@ absl::Status SearchConfig::Validate() const {
     return absl::InvalidArgumentError("miss_rate must be in [0, 1)");
   if (max_stops_per_stop < 1) return absl::InvalidArgumentError("max_stops_per_stop must be >= 1");
   return absl::OkStatus();
+}
+
+double SearchCosts::WalkSeconds(const std::string& from, const std::string& to) const {
+  return distance_m ? distance_m(from, to) / time.walk_speed_mps : 0.0;
+}
+
+double SearchCosts::ScanSeconds(const std::string& waypoint) const {
+  auto it = objects_at.find(waypoint);
+  const int objects = it == objects_at.end() ? 0 : it->second;
+  return time.scan_seconds_per_stop + time.scan_seconds_per_object * objects;
+}
+
+double SearchCosts::SideViewSeconds(const std::string& waypoint) const {
+  auto it = objects_at.find(waypoint);
+  const int objects = it == objects_at.end() ? 0 : it->second;
+  // Out to the first viewpoint (about the standoff), across to the second (the chord), a look
+  // from each.
+  const double walk_m = side_view_distance_m * (1 + 2 * std::sin(side_view_angle));
+  return objects * (walk_m / time.walk_speed_mps + 2 * time.scan_seconds_per_object);
 }
 
 SearchPolicy::SearchPolicy(SearchConfig config, std::vector<Candidate> candidates,
@@ -82,7 +102,9 @@ absl::StatusOr<std::optional<Visit>> SearchPolicy::Next(const std::string& here)
       visit.probability = first_belief_[waypoint];
       visit.second_pass = second_pass_;
       visit.from_waypoint = !second_pass_;
-      visit.side_views = second_pass_ || config_.side_views == SideViews::kEveryStop;
+      visit.side_views = second_pass_ || config_.side_views == SideViews::kEveryStop ||
+                         SideViewsPayNow(next_ - 1);
+      if (visit.side_views && !second_pass_) side_viewed_.insert(waypoint);
       return visit;
     }
     if (ending_ == Ending::kSearching) ending_ = Ending::kExhausted;
@@ -93,10 +115,14 @@ absl::StatusOr<std::optional<Visit>> SearchPolicy::Next(const std::string& here)
     second_pass_left_ = false;
     second_pass_ = true;
     double total = 0;
-    for (const std::string& w : searched_) total += first_belief_[w];
+    // A stop already seen from beside its objects needs no second look.
+    std::set<std::string> again;
+    for (const std::string& w : searched_)
+      if (!side_viewed_.count(w)) again.insert(w);
+    for (const std::string& w : again) total += first_belief_[w];
     if (!(total > 0)) return std::nullopt;
     pass_mass_.clear();
-    for (const std::string& w : searched_) pass_mass_[w] = first_belief_[w] / total;
+    for (const std::string& w : again) pass_mass_[w] = first_belief_[w] / total;
     belief_ = pass_mass_;
     searched_.clear();
     progress_ = 0;
@@ -140,11 +166,7 @@ absl::Status SearchPolicy::SearchedInVain(const Visit& visit) {
 std::vector<StopAhead> SearchPolicy::Ahead(bool current_unsearched) const {
   std::vector<StopAhead> ahead;
   if (ending_ != Ending::kSearching) return ahead;
-  // Not found so far: a stop searched in vain keeps the chance that the detector missed the target
-  // (a re-plan has already put that into belief_).
-  double total = 0;
-  for (const auto& [w, b] : belief_)
-    total += (!config_.replan && searched_.count(w)) ? b * config_.miss_rate : b;
+  const double total = TotalWeight();
   if (!(total > 0)) return ahead;
   double mass = progress_;
   std::set<std::string> listed;
@@ -153,10 +175,7 @@ std::vector<StopAhead> SearchPolicy::Ahead(bool current_unsearched) const {
     const std::string& waypoint = plan_[i].waypoint_id;
     const bool searched = searched_.count(waypoint) > 0;
     if ((!config_.replan && searched) || !listed.insert(waypoint).second) continue;
-    auto b = belief_.find(waypoint);
-    const double weight = b == belief_.end() ? 0.0 : b->second;
-    ahead.push_back(
-        {waypoint, (searched && !config_.replan ? weight * config_.miss_rate : weight) / total});
+    ahead.push_back({waypoint, Weight(waypoint) / total});
     if (!searched) {
       auto m = pass_mass_.find(waypoint);
       if (m != pass_mass_.end()) mass += m->second;
@@ -164,6 +183,51 @@ std::vector<StopAhead> SearchPolicy::Ahead(bool current_unsearched) const {
     if (mass >= config_.stop_mass - 1e-12) break;
   }
   return ahead;
+}
+
+// Not found so far: a stop searched in vain keeps the chance that the detector missed the target
+// (a re-plan has already put that into belief_).
+double SearchPolicy::Weight(const std::string& waypoint) const {
+  auto b = belief_.find(waypoint);
+  if (b == belief_.end()) return 0;
+  return !config_.replan && searched_.count(waypoint) ? b->second * config_.miss_rate : b->second;
+}
+
+double SearchPolicy::TotalWeight() const {
+  double total = 0;
+  for (const auto& [w, b] : belief_) total += Weight(w);
+  return total;
+}
+
+bool SearchPolicy::SideViewsPayNow(size_t plan_index) const {
+  if (!costs_.has_value() || second_pass_ || config_.side_views != SideViews::kSecondPass ||
+      !(config_.miss_rate > 0) || plan_index >= plan_.size())
+    return false;
+  const std::string& stop = plan_[plan_index].waypoint_id;
+  const double total = TotalWeight();
+  if (!(total > 0)) return false;
+  const double here = Weight(stop) / total;
+  // The chance that the target is here after all once the waypoint's looks missed it.
+  const double missed_here = here * config_.miss_rate / (1 - here + here * config_.miss_rate);
+  // Without side views now, a target here is found only after the rest of this pass (up to where
+  // the give-up rule ends it) and the walk back.
+  double back_in_s = 0;
+  std::string from = stop;
+  auto mass_of = [&](const std::string& w) {
+    auto m = pass_mass_.find(w);
+    return m == pass_mass_.end() ? 0.0 : m->second;
+  };
+  double mass = progress_ + (searched_.count(stop) ? 0.0 : mass_of(stop));
+  std::set<std::string> listed = {stop};
+  for (size_t i = plan_index + 1; i < plan_.size() && mass < config_.stop_mass - 1e-12; ++i) {
+    const std::string& w = plan_[i].waypoint_id;
+    if ((!config_.replan && searched_.count(w)) || !listed.insert(w).second) continue;
+    back_in_s += costs_->WalkSeconds(from, w) + costs_->ScanSeconds(w);
+    if (!searched_.count(w)) mass += mass_of(w);
+    from = w;
+  }
+  back_in_s += costs_->WalkSeconds(from, stop);
+  return missed_here * back_in_s > (1 - missed_here) * costs_->SideViewSeconds(stop);
 }
 
 }  // namespace losae::search

@@ -5,6 +5,7 @@
 #ifndef LOSAE_COMMON_SEARCH_SEARCH_POLICY_H_
 #define LOSAE_COMMON_SEARCH_SEARCH_POLICY_H_
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -13,6 +14,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "common/search/time_left.h"
 
 namespace losae::search {
 
@@ -65,13 +67,33 @@ struct SearchConfig {
   absl::Status Validate() const;
 };
 
+// What the policy weighs looking from beside a stop's objects right after the waypoint's looks
+// missed against coming back for them in the second pass: the time model, the walk between two
+// stops and the objects remembered at each.
+struct SearchCosts {
+  TimeModel time;
+  std::function<double(const std::string& from, const std::string& to)> distance_m;
+  std::map<std::string, int> objects_at;
+  // The side views' geometry (the orchestrator's side_view_distance_m and side_view_angle): two
+  // viewpoints this far from each object, this far round from the line of sight.
+  double side_view_distance_m = 0.9;
+  double side_view_angle = 1.1;
+
+  double WalkSeconds(const std::string& from, const std::string& to) const;
+  // The waypoint's looks at its objects.
+  double ScanSeconds(const std::string& waypoint) const;
+  // The walk to each object's two viewpoints and a look from each.
+  double SideViewSeconds(const std::string& waypoint) const;
+};
+
 // Where the robot goes next and how it looks there.
 struct Visit {
   std::string waypoint_id;
   int index = 0;              // 1-based, over the whole episode
   double probability = 0;     // the stop's first belief
   bool from_waypoint = true;  // look at the remembered objects from the waypoint
-  bool side_views = false;    // and from beside them
+  // and (after those looks, if they missed) from beside them
+  bool side_views = false;
   bool second_pass = false;
 };
 
@@ -93,6 +115,12 @@ class SearchPolicy {
  public:
   // `planner` is not owned and must outlive the policy.
   SearchPolicy(SearchConfig config, std::vector<Candidate> candidates, StopPlanner* planner);
+
+  // With costs, a first-pass stop under SideViews::kSecondPass also gets its side views at once
+  // when they are worth it: when the chance that the target is there although the waypoint's looks
+  // missed it, times the time until the search would be back, exceeds what they cost when it is
+  // not. Such a stop is left out of the second pass. Without costs they wait for the second pass.
+  void set_costs(SearchCosts costs) { costs_ = std::move(costs); }
 
   // The first plan, from the robot's waypoint. FAILED_PRECONDITION when nothing can be searched;
   // the planner's error otherwise.
@@ -126,6 +154,11 @@ class SearchPolicy {
  private:
   absl::Status PlanFrom(const std::string& here, const std::map<std::string, double>& belief);
   bool GivenUp() const { return progress_ >= config_.stop_mass - 1e-12; }
+  // The chance of each stop holding the target given it has not been found yet (unnormalised,
+  // with the total).
+  double Weight(const std::string& waypoint) const;
+  double TotalWeight() const;
+  bool SideViewsPayNow(size_t plan_index) const;
 
   SearchConfig config_;
   std::vector<Candidate> candidates_;
@@ -137,6 +170,8 @@ class SearchPolicy {
   std::vector<OrderedStop> plan_;
   size_t next_ = 0;
   std::set<std::string> searched_;  // in this pass
+  std::set<std::string> side_viewed_;  // in the first pass
+  std::optional<SearchCosts> costs_;
   double progress_ = 0;
   int stops_visited_ = 0;
   int max_stops_ = 0;

@@ -174,6 +174,57 @@ TEST(SearchPolicyTest, TheSecondPassSearchesTheStopsAgainFromBesideTheirObjects)
   EXPECT_TRUE(visits[0].from_waypoint && visits[0].side_views);
 }
 
+// a holds 0.8 with one object, b and c 0.1 each; every stop `leg_m` from every other.
+SearchCosts EvenlySpaced(double leg_m) {
+  SearchCosts costs;  // 1 m/s, a scan of 4 s + 6 s per object; side views 0.9 m, 1.1 rad
+  costs.distance_m = [leg_m](const std::string& from, const std::string& to) {
+    return from == to ? 0.0 : leg_m;
+  };
+  costs.objects_at = {{"a", 1}, {"b", 1}, {"c", 1}};
+  return costs;
+}
+
+TEST(SearchPolicyTest, SideViewsComeAtOnceWhereTheyAreWorthTheirTime) {
+  const std::vector<Candidate> likely_a = {{"keyboard", "a", 0.8}, {"hose", "b", 0.1},
+                                           {"rake", "c", 0.1}};
+  SearchConfig config;  // second_pass, miss rate 0.1, give up at 0.95
+  // Far apart: a missed look at a leaves it 0.29 likely, and coming back takes 80 s (b, c and the
+  // walk back) against 14.5 s for the side views: they come at once, and a is not searched again.
+  ByProbability planner;
+  SearchPolicy far(config, likely_a, &planner);
+  far.set_costs(EvenlySpaced(20));
+  ASSERT_TRUE(far.Begin("start").ok());
+  std::vector<Visit> visits;
+  EXPECT_THAT(SearchInVain(far, &visits), ElementsAre("a", "b", "c", "b", "c"));
+  EXPECT_TRUE(visits[0].from_waypoint && visits[0].side_views && !visits[0].second_pass);
+  // b, left 0.05 likely, and c, after which the search turns back at once: not worth it.
+  EXPECT_FALSE(visits[1].side_views);
+  EXPECT_FALSE(visits[2].side_views);
+  EXPECT_TRUE(visits[3].second_pass && visits[3].side_views && !visits[3].from_waypoint);
+  // Close together, coming back costs 23 s: the side views wait for the second pass.
+  ByProbability near_planner;
+  SearchPolicy near(config, likely_a, &near_planner);
+  near.set_costs(EvenlySpaced(1));
+  ASSERT_TRUE(near.Begin("start").ok());
+  visits.clear();
+  EXPECT_THAT(SearchInVain(near, &visits), ElementsAre("a", "b", "c", "a", "b", "c"));
+  EXPECT_FALSE(visits[0].side_views);
+  // Without costs, likewise.
+  ByProbability plain_planner;
+  SearchPolicy plain(config, likely_a, &plain_planner);
+  ASSERT_TRUE(plain.Begin("start").ok());
+  EXPECT_THAT(SearchInVain(plain), ElementsAre("a", "b", "c", "a", "b", "c"));
+  // A detector that never misses: nothing to look again for.
+  config.miss_rate = 0;
+  ByProbability sure_planner;
+  SearchPolicy sure(config, likely_a, &sure_planner);
+  sure.set_costs(EvenlySpaced(20));
+  ASSERT_TRUE(sure.Begin("start").ok());
+  visits.clear();
+  (void)SearchInVain(sure, &visits);
+  EXPECT_FALSE(visits[0].side_views);
+}
+
 TEST(SearchPolicyTest, TheStopLimitBoundsEndlessRevisits) {
   ByProbability planner;
   SearchConfig config = FirstPassOnly();

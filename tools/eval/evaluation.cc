@@ -242,6 +242,22 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
   config.side_views = *side_views;
   planning::InProcessStopPlanner stop_planner(&planner, &*graph, query);
   search::SearchPolicy policy(config, std::move(candidates), &stop_planner);
+  // The orchestrator's costs, for the same decisions (the side views' geometry is its default).
+  search::SearchCosts costs;
+  costs.time.walk_speed_mps = query.params.walk_speed_mps;
+  costs.time.scan_seconds_per_stop = query.params.scan_seconds_per_stop;
+  costs.time.scan_seconds_per_object = query.params.scan_seconds_per_object;
+  costs.time.miss_rate = options.assumed_miss_rate;
+  auto paths_from = std::make_shared<std::map<int, world::ShortestPaths>>();
+  costs.distance_m = [&graph, paths_from](const std::string& a, const std::string& b) {
+    const std::optional<int> i = graph->graph.IndexOf(a), j = graph->graph.IndexOf(b);
+    if (!i || !j) return 0.0;
+    auto it = paths_from->find(*i);
+    if (it == paths_from->end()) it = paths_from->emplace(*i, graph->graph.From(*i)).first;
+    return it->second.distance[static_cast<size_t>(*j)];
+  };
+  costs.objects_at = objects_at;
+  policy.set_costs(std::move(costs));
   if (absl::Status begun = policy.Begin(start); !begun.ok()) {
     return absl::Status(begun.code(), absl::StrCat("trial ", trial, ": ", begun.message()));
   }

@@ -131,12 +131,17 @@ std::vector<std::string> EpisodeRunner::MapRoute(const std::string& from, const 
   return deps_.robot->graph().RouteIds(route);
 }
 
-double EpisodeRunner::SecondsLeft() {
+search::TimeModel EpisodeRunner::Model() const {
   search::TimeModel model;
   model.walk_speed_mps = config_.walk_speed_mps;
   model.scan_seconds_per_stop = config_.scan_seconds_per_stop;
   model.scan_seconds_per_object = config_.scan_seconds_per_object;
   model.miss_rate = config_.miss_rate;
+  return model;
+}
+
+double EpisodeRunner::SecondsLeft() {
+  const search::TimeModel model = Model();
   const double home_s =
       ReturnWanted() ? MapDistance(here_, episode_.start_waypoint_id()) / model.walk_speed_mps
                      : 0.0;
@@ -612,6 +617,15 @@ EpisodeRunner::Step EpisodeRunner::Plan() {
   for (const Instance& inst : instances_)
     candidates.push_back({inst.object.label, inst.object.waypoint_id, inst.probability});
   policy_ = std::make_unique<search::SearchPolicy>(search, std::move(candidates), &planner_);
+  search::SearchCosts costs;
+  costs.time = Model();
+  costs.distance_m = [this](const std::string& from, const std::string& to) {
+    return MapDistance(from, to);
+  };
+  for (const Instance& inst : instances_) ++costs.objects_at[inst.object.waypoint_id];
+  costs.side_view_distance_m = config_.side_view_distance_m;
+  costs.side_view_angle = config_.side_view_angle;
+  policy_->set_costs(std::move(costs));
   if (absl::Status begun = policy_->Begin(here_); !begun.ok())
     return Failed(absl::StrCat("planning failed: ", begun.message()));
   return Step::kNavigate;

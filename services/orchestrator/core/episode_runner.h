@@ -149,6 +149,8 @@ class EpisodeRunner {
   // Walks to `waypoint` (a stop, or the start on the way back), with live events on the way.
   absl::Status WalkTo(const std::string& waypoint);
   void EmitLive(const WalkProgress& progress);
+  // The time model the default search plans with.
+  search::TimeModel Model() const;
   double SecondsLeft();
   // Geodesic distance on the robot's map; 0 when a waypoint is unknown or unreachable.
   double MapDistance(const std::string& from, const std::string& to);
