@@ -7,12 +7,15 @@
 
 namespace losae::search {
 
+const char kSideViewsChoices[] = "second_pass, when_worth_it, every_stop, never";
+
 absl::StatusOr<SideViews> ParseSideViews(const std::string& name) {
   if (name == "second_pass") return SideViews::kSecondPass;
+  if (name == "when_worth_it") return SideViews::kWhenWorthIt;
   if (name == "every_stop") return SideViews::kEveryStop;
   if (name == "never") return SideViews::kNever;
   return absl::InvalidArgumentError(
-      absl::StrCat("side_views must be second_pass, every_stop or never, not \"", name, "\""));
+      absl::StrCat("side_views must be one of ", kSideViewsChoices, ", not \"", name, "\""));
 }
 
 absl::Status SearchConfig::Validate() const {
@@ -67,7 +70,8 @@ absl::Status SearchPolicy::Begin(const std::string& start_waypoint_id) {
   for (const OrderedStop& stop : plan_) first_belief_[stop.waypoint_id] = stop.score;
   belief_ = pass_mass_ = first_belief_;
   max_stops_ = config_.max_stops_per_stop * static_cast<int>(first_belief_.size()) + 1;
-  second_pass_left_ = config_.side_views == SideViews::kSecondPass;
+  second_pass_left_ =
+      config_.side_views == SideViews::kSecondPass || config_.side_views == SideViews::kWhenWorthIt;
   return absl::OkStatus();
 }
 
@@ -200,7 +204,7 @@ double SearchPolicy::TotalWeight() const {
 }
 
 bool SearchPolicy::SideViewsPayNow(size_t plan_index) const {
-  if (!costs_.has_value() || second_pass_ || config_.side_views != SideViews::kSecondPass ||
+  if (!costs_.has_value() || second_pass_ || config_.side_views != SideViews::kWhenWorthIt ||
       !(config_.miss_rate > 0) || plan_index >= plan_.size())
     return false;
   const std::string& stop = plan_[plan_index].waypoint_id;

@@ -45,8 +45,17 @@ class StopPlanner {
   virtual absl::StatusOr<std::vector<OrderedStop>> Plan(const PlanInput& input) = 0;
 };
 
-enum class SideViews { kSecondPass, kEveryStop, kNever };
-// "second_pass" | "every_stop" | "never"; INVALID_ARGUMENT naming the choices otherwise.
+// When a stop is also looked at from beside its remembered objects:
+// - kSecondPass: only in a second pass over the stops searched in vain, once the first is over;
+// - kWhenWorthIt: as kSecondPass, but a first-pass stop gets them at once (after its waypoint's
+//   looks missed) when they are worth their time (SearchPolicy::set_costs), and no second look;
+// - kEveryStop: at every stop, after its waypoint's looks;
+// - kNever.
+enum class SideViews { kSecondPass, kWhenWorthIt, kEveryStop, kNever };
+// The names, for messages and flags: "second_pass, when_worth_it, every_stop, never".
+extern const char kSideViewsChoices[];
+// "second_pass" | "when_worth_it" | "every_stop" | "never"; INVALID_ARGUMENT naming the choices
+// otherwise.
 absl::StatusOr<SideViews> ParseSideViews(const std::string& name);
 
 struct SearchConfig {
@@ -116,10 +125,10 @@ class SearchPolicy {
   // `planner` is not owned and must outlive the policy.
   SearchPolicy(SearchConfig config, std::vector<Candidate> candidates, StopPlanner* planner);
 
-  // With costs, a first-pass stop under SideViews::kSecondPass also gets its side views at once
-  // when they are worth it: when the chance that the target is there although the waypoint's looks
-  // missed it, times the time until the search would be back, exceeds what they cost when it is
-  // not. Such a stop is left out of the second pass. Without costs they wait for the second pass.
+  // Under SideViews::kWhenWorthIt, a first-pass stop gets its side views at once when the chance
+  // that the target is there although the waypoint's looks missed it, times the time until the
+  // search would be back, exceeds what they cost when it is not. Such a stop is left out of the
+  // second pass. Without costs they wait for the second pass.
   void set_costs(SearchCosts costs) { costs_ = std::move(costs); }
 
   // The first plan, from the robot's waypoint. FAILED_PRECONDITION when nothing can be searched;

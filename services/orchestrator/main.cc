@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
   flags.AddDouble("side_view_distance_m", &config.episode.side_view_distance_m,
                   "scan: side views this far from a remembered object (0: none)");
   flags.AddString("side_views", &config.episode.side_views,
-                  "when to look from beside remembered objects: second_pass | every_stop | never");
+                  "when to look from beside remembered objects: second_pass | when_worth_it | every_stop | never");
   flags.AddInt("found_image_max_bytes", &config.episode.found_image_max_bytes,
                "the picture of the find: a JPEG crop of at most this many bytes (0: none)");
   flags.AddDuration("live_event_period", &config.episode.live_event_period,

@@ -187,7 +187,8 @@ SearchCosts EvenlySpaced(double leg_m) {
 TEST(SearchPolicyTest, SideViewsComeAtOnceWhereTheyAreWorthTheirTime) {
   const std::vector<Candidate> likely_a = {{"keyboard", "a", 0.8}, {"hose", "b", 0.1},
                                            {"rake", "c", 0.1}};
-  SearchConfig config;  // second_pass, miss rate 0.1, give up at 0.95
+  SearchConfig config;  // miss rate 0.1, give up at 0.95
+  config.side_views = SideViews::kWhenWorthIt;
   // Far apart: a missed look at a leaves it 0.29 likely, and coming back takes 80 s (b, c and the
   // walk back) against 14.5 s for the side views: they come at once, and a is not searched again.
   ByProbability planner;
@@ -214,7 +215,15 @@ TEST(SearchPolicyTest, SideViewsComeAtOnceWhereTheyAreWorthTheirTime) {
   SearchPolicy plain(config, likely_a, &plain_planner);
   ASSERT_TRUE(plain.Begin("start").ok());
   EXPECT_THAT(SearchInVain(plain), ElementsAre("a", "b", "c", "a", "b", "c"));
+  // Under second_pass, with costs: the side views wait.
+  config.side_views = SideViews::kSecondPass;
+  ByProbability second_planner;
+  SearchPolicy second(config, likely_a, &second_planner);
+  second.set_costs(EvenlySpaced(20));
+  ASSERT_TRUE(second.Begin("start").ok());
+  EXPECT_THAT(SearchInVain(second), ElementsAre("a", "b", "c", "a", "b", "c"));
   // A detector that never misses: nothing to look again for.
+  config.side_views = SideViews::kWhenWorthIt;
   config.miss_rate = 0;
   ByProbability sure_planner;
   SearchPolicy sure(config, likely_a, &sure_planner);
@@ -270,6 +279,7 @@ TEST(SearchConfigTest, ValidatesAndParsesSideViews) {
   bad.miss_rate = 1;
   EXPECT_FALSE(bad.Validate().ok());
   EXPECT_EQ(*ParseSideViews("every_stop"), SideViews::kEveryStop);
+  EXPECT_EQ(*ParseSideViews("when_worth_it"), SideViews::kWhenWorthIt);
   EXPECT_EQ(ParseSideViews("sometimes").status().code(), absl::StatusCode::kInvalidArgument);
 }
 

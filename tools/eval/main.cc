@@ -515,7 +515,7 @@ int main(int argc, char** argv) {
   losae::runtime::AddChannelFlags(flags, "orchestrator_", &f.orchestrator, /*with_token=*/true);
   flags.AddString("sim-addr", &f.sim_addr, "sim: losae-spot-sim");
   flags.AddString("side-views", &f.side_views,
-                  "sim: second_pass | every_stop | never (default: the orchestrator's)");
+                  "second_pass | when_worth_it | every_stop | never (sim default: the orchestrator's)");
   flags.AddBool("found-prior", &f.found_prior,
                 "sim: let where a target was last found weigh in (off: episodes stay independent)");
   flags.AddString("wordnet", &f.wordnet, "offline: WordNet directory");

@@ -47,7 +47,6 @@ void SetPose(const spot::Pose2& pose, v1::Pose2D* out) {
 
 }  // namespace
 
-bool IsSideViewPolicy(const std::string& policy) { return search::ParseSideViews(policy).ok(); }
 
 std::vector<std::string> MethodNames() { return planning::ObjectiveNames(); }
 
@@ -77,10 +76,8 @@ absl::Status EpisodeConfig::Validate() const {
   }
   if (!(side_view_distance_m >= 0))
     return absl::InvalidArgumentError("side_view_distance_m must be >= 0 (0: no side views)");
-  if (!IsSideViewPolicy(side_views)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "side_views must be second_pass, every_stop or never, not \"", side_views, "\""));
-  }
+  if (absl::StatusOr<search::SideViews> parsed = search::ParseSideViews(side_views); !parsed.ok())
+    return parsed.status();
   if (found_prior_half_life <= absl::ZeroDuration())
     return absl::InvalidArgumentError("found_prior_half_life must be positive");
   if (live_event_period <= absl::ZeroDuration())

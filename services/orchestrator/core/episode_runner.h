@@ -58,7 +58,9 @@ struct EpisodeConfig {
   double side_view_angle = 1.1;
   // When the side views are taken: "second_pass" (every stop is first searched from its waypoint;
   // only if the target was not seen anywhere are the searched stops visited again for side views),
-  // "every_stop" (right after the waypoint's looks at each stop) or "never".
+  // "when_worth_it" (as second_pass, but at once at a stop where the expected time they save is
+  // more than they cost: search::SideViews), "every_stop" (right after the waypoint's looks at
+  // each stop) or "never".
   std::string side_views = "second_pass";
   // The picture of the find: a JPEG crop around the target's detection, at most this many bytes,
   // in the event that reports the find and in Episode.found_image (and, when a grasp fails, the
@@ -73,8 +75,6 @@ struct EpisodeConfig {
 // The search methods FindObject accepts: the planning objectives (planning::ObjectiveNames()).
 std::vector<std::string> MethodNames();
 
-// second_pass | every_stop | never (EpisodeConfig::side_views).
-bool IsSideViewPolicy(const std::string& policy);
 
 // What the runner needs from the outside; not owned.
 struct EpisodeDeps {

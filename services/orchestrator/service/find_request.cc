@@ -39,8 +39,8 @@ absl::Status ValidateFind(const v1::FindObjectRequest& r) {
                                                    absl::StrJoin(solvers, ", "), ")"));
   }
   if (!r.side_views().empty() && !search::ParseSideViews(r.side_views()).ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("unknown side_views \"", r.side_views(),
-                                                   "\" (second_pass, every_stop, never)"));
+    return absl::InvalidArgumentError(absl::StrCat("unknown side_views \"", r.side_views(), "\" (",
+                                                   search::kSideViewsChoices, ")"));
   }
   return absl::OkStatus();
 }
