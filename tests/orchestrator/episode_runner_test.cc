@@ -477,6 +477,30 @@ TEST_F(EpisodeRunnerTest, SideViewsWaitForASecondPassOverTheStopsSearchedInVain)
   EXPECT_EQ(plain.plans_size(), 1);
 }
 
+TEST_F(EpisodeRunnerTest, WhenWorthItTheSideViewsComeAtOnceAtALikelyStopFarFromTheRest) {
+  perception_->target_waypoint = "w1";  // the likeliest stop (0.6), the target behind its hammer
+  perception_->hidden_from_waypoint = true;
+  EpisodeConfig config;
+  config.found_prior_weight = 0;
+  config.side_views = "when_worth_it";
+  // The search is back at w1 40 s after missing there (w2, w3 and the walk back), and a
+  // missed look leaves w1 0.13 likely: 5 s saved on average, against 13 s of side views wasted
+  // when it is elsewhere (0.87 × 14.5 s). They wait for the second pass, as under second_pass.
+  const v1::Episode walking = Run(Request(), config);
+  EXPECT_EQ(walking.state(), v1::EPISODE_STATE_SUCCEEDED);
+  ASSERT_EQ(walking.stops_size(), 4);
+  EXPECT_TRUE(walking.stops(3).found());
+  EXPECT_EQ(walking.stops(3).waypoint_id(), "w1");
+  // With a minute to set up each stop's scan, coming back takes 152 s: they come at once, and the
+  // first visit finds it.
+  config.scan_seconds_per_stop = 60;
+  const v1::Episode slow = Run(Request(), config);
+  EXPECT_EQ(slow.state(), v1::EPISODE_STATE_SUCCEEDED);
+  ASSERT_EQ(slow.stops_size(), 1);
+  EXPECT_TRUE(slow.stops(0).found());
+  EXPECT_EQ(slow.plans_size(), 1);
+}
+
 TEST_F(EpisodeRunnerTest, ACancelledEpisodeStopsBeforeTheNextStop) {
   cancelled_ = true;
   const v1::Episode e = Run(Request());
