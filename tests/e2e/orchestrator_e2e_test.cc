@@ -764,8 +764,8 @@ TEST_F(StackTest, J_SimEvaluationAgreesWithOfflinePathEfficiency) {
       "--world", kWorld,   "--methods", "default,losae,expected_distance", "--starts-per-trial",
       "2",       "--seed", "3"};
   // Offline a stop is searched completely when the robot first reaches it; in sim so it is with
-  // the side views taken there at once (the default second pass trades that for cheaper first
-  // looks, see the episode runner's tests).
+  // the side views taken there at once (the default takes them at once only where they are worth
+  // their time, see the episode runner's tests).
   std::vector<std::string> sim = {LOSAE_EVAL,
                                   "--mode",
                                   "sim",

@@ -118,8 +118,8 @@ struct OfflineOptions {
   // What the search assumes of the detector: the planner's time model and the belief update of an
   // empty stop (the orchestrator's --miss_rate).
   double assumed_miss_rate = 0.1;
-  // When the second pass looks from beside the remembered objects (the orchestrator's default).
-  std::string side_views = "second_pass";
+  // When the search looks from beside the remembered objects (the orchestrator's default).
+  std::string side_views = "when_worth_it";
   uint64_t seed = 1;
   // The heuristic solver's budget per plan (problems too large for the exact solver).
   int plan_budget_ms = 10;

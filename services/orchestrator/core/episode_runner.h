@@ -60,8 +60,11 @@ struct EpisodeConfig {
   // only if the target was not seen anywhere are the searched stops visited again for side views),
   // "when_worth_it" (as second_pass, but at once at a stop where the expected time they save is
   // more than they cost: search::SideViews), "every_stop" (right after the waypoint's looks at
-  // each stop) or "never".
-  std::string side_views = "second_pass";
+  // each stop) or "never". when_worth_it is the default by measurement (sim, 10 farms, 344
+  // episodes): on farms whose targets hide behind remembered objects it raised the first-pass
+  // detection rate from 0.88 to 1.00 (yards) and 0.88 to 0.91 (strip) and cut the distance walked
+  // by 24 % and 9 %; where nothing hides it cost at most 2.5 m an episode.
+  std::string side_views = "when_worth_it";
   // The picture of the find: a JPEG crop around the target's detection, at most this many bytes,
   // in the event that reports the find and in Episode.found_image (and, when a grasp fails, the
   // view before it in Episode.grasp_image). 0: none.
