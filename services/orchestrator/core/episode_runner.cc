@@ -47,7 +47,6 @@ void SetPose(const spot::Pose2& pose, v1::Pose2D* out) {
 
 }  // namespace
 
-
 std::vector<std::string> MethodNames() { return planning::ObjectiveNames(); }
 
 absl::Status EpisodeConfig::Validate() const {
