@@ -167,25 +167,32 @@ absl::Status SearchPolicy::SearchedInVain(const Visit& visit) {
   return PlanFrom(waypoint, remaining);
 }
 
+std::vector<std::string> SearchPolicy::StopsThroughGiveUp(size_t from_index, double mass,
+                                                           std::set<std::string> listed) const {
+  std::vector<std::string> stops;
+  for (size_t i = from_index; i < plan_.size() && mass < config_.stop_mass - 1e-12; ++i) {
+    const std::string& waypoint = plan_[i].waypoint_id;
+    const bool searched = searched_.count(waypoint) > 0;
+    if ((!config_.replan && searched) || !listed.insert(waypoint).second) continue;
+    stops.push_back(waypoint);
+    if (!searched) mass += PassMass(waypoint);
+  }
+  return stops;
+}
+
+double SearchPolicy::PassMass(const std::string& waypoint) const {
+  auto m = pass_mass_.find(waypoint);
+  return m == pass_mass_.end() ? 0.0 : m->second;
+}
+
 std::vector<StopAhead> SearchPolicy::Ahead(bool current_unsearched) const {
   std::vector<StopAhead> ahead;
   if (ending_ != Ending::kSearching) return ahead;
   const double total = TotalWeight();
   if (!(total > 0)) return ahead;
-  double mass = progress_;
-  std::set<std::string> listed;
   const size_t first = current_unsearched && next_ > 0 ? next_ - 1 : next_;
-  for (size_t i = first; i < plan_.size(); ++i) {
-    const std::string& waypoint = plan_[i].waypoint_id;
-    const bool searched = searched_.count(waypoint) > 0;
-    if ((!config_.replan && searched) || !listed.insert(waypoint).second) continue;
+  for (const std::string& waypoint : StopsThroughGiveUp(first, progress_, {}))
     ahead.push_back({waypoint, Weight(waypoint) / total});
-    if (!searched) {
-      auto m = pass_mass_.find(waypoint);
-      if (m != pass_mass_.end()) mass += m->second;
-    }
-    if (mass >= config_.stop_mass - 1e-12) break;
-  }
   return ahead;
 }
 
@@ -217,17 +224,9 @@ bool SearchPolicy::SideViewsPayNow(size_t plan_index) const {
   // the give-up rule ends it) and the walk back.
   double back_in_s = 0;
   std::string from = stop;
-  auto mass_of = [&](const std::string& w) {
-    auto m = pass_mass_.find(w);
-    return m == pass_mass_.end() ? 0.0 : m->second;
-  };
-  double mass = progress_ + (searched_.count(stop) ? 0.0 : mass_of(stop));
-  std::set<std::string> listed = {stop};
-  for (size_t i = plan_index + 1; i < plan_.size() && mass < config_.stop_mass - 1e-12; ++i) {
-    const std::string& w = plan_[i].waypoint_id;
-    if ((!config_.replan && searched_.count(w)) || !listed.insert(w).second) continue;
+  const double mass = progress_ + (searched_.count(stop) ? 0.0 : PassMass(stop));
+  for (const std::string& w : StopsThroughGiveUp(plan_index + 1, mass, {stop})) {
     back_in_s += costs_->WalkSeconds(from, w) + costs_->ScanSeconds(w);
-    if (!searched_.count(w)) mass += mass_of(w);
     from = w;
   }
   back_in_s += costs_->WalkSeconds(from, stop);

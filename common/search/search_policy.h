@@ -76,6 +76,10 @@ struct SearchConfig {
   absl::Status Validate() const;
 };
 
+// The side views' default geometry (the orchestrator's, and so the offline evaluator's).
+inline constexpr double kSideViewDistanceM = 0.9;
+inline constexpr double kSideViewAngle = 1.1;
+
 // What the policy weighs looking from beside a stop's objects right after the waypoint's looks
 // missed against coming back for them in the second pass: the time model, the walk between two
 // stops and the objects remembered at each.
@@ -85,8 +89,8 @@ struct SearchCosts {
   std::map<std::string, int> objects_at;
   // The side views' geometry (the orchestrator's side_view_distance_m and side_view_angle): two
   // viewpoints this far from each object, this far round from the line of sight.
-  double side_view_distance_m = 0.9;
-  double side_view_angle = 1.1;
+  double side_view_distance_m = kSideViewDistanceM;
+  double side_view_angle = kSideViewAngle;
 
   double WalkSeconds(const std::string& from, const std::string& to) const;
   // The waypoint's looks at its objects.
@@ -168,6 +172,12 @@ class SearchPolicy {
   double Weight(const std::string& waypoint) const;
   double TotalWeight() const;
   bool SideViewsPayNow(size_t plan_index) const;
+  // The stops of the plan from `from_index` on that this pass will visit (not searched unless it
+  // re-plans, each once, none of `listed`), up to the one at which the stops searched would hold
+  // stop_mass, counting from `mass`.
+  std::vector<std::string> StopsThroughGiveUp(size_t from_index, double mass,
+                                              std::set<std::string> listed) const;
+  double PassMass(const std::string& waypoint) const;
 
   SearchConfig config_;
   std::vector<Candidate> candidates_;

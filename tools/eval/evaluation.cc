@@ -248,14 +248,16 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
   costs.time.scan_seconds_per_stop = query.params.scan_seconds_per_stop;
   costs.time.scan_seconds_per_object = query.params.scan_seconds_per_object;
   costs.time.miss_rate = options.assumed_miss_rate;
+  // Shortest paths from each stop, computed once per episode for the walk and the costs alike.
   auto paths_from = std::make_shared<std::map<int, world::ShortestPaths>>();
-  costs.distance_m = [&graph, paths_from](const std::string& a, const std::string& b) {
+  auto distance_m = [&graph, paths_from](const std::string& a, const std::string& b) {
     const std::optional<int> i = graph->graph.IndexOf(a), j = graph->graph.IndexOf(b);
     if (!i || !j) return 0.0;
     auto it = paths_from->find(*i);
     if (it == paths_from->end()) it = paths_from->emplace(*i, graph->graph.From(*i)).first;
     return it->second.distance[static_cast<size_t>(*j)];
   };
+  costs.distance_m = distance_m;
   costs.objects_at = objects_at;
   policy.set_costs(std::move(costs));
   if (absl::Status begun = policy.Begin(start); !begun.ok()) {
@@ -267,15 +269,12 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
   std::mt19937_64 miss_rng(Mix(
       options.seed ^ Hash(absl::StrCat(world.name, "/", trial, "/", start, "/", method.name()))));
   double walked = 0;
-  int here = *from;
   std::string here_id = start;
   for (;;) {
     absl::StatusOr<std::optional<search::Visit>> visit = policy.Next(here_id);
     if (!visit.ok()) return visit.status();
     if (!visit->has_value()) break;
-    const int to = *graph->graph.IndexOf((*visit)->waypoint_id);
-    walked += graph->graph.From(here).distance[static_cast<size_t>(to)];
-    here = to;
+    walked += distance_m(here_id, (*visit)->waypoint_id);
     here_id = (*visit)->waypoint_id;
     result.stops_visited = (*visit)->index;
     result.seconds += query.params.ScanSeconds(objects_at[(*visit)->waypoint_id]);

@@ -54,8 +54,8 @@ struct EpisodeConfig {
   std::vector<double> scan_aim_heights_m = {0.2, 0.9};
   // When the target is not in sight from the waypoint: views from either side of the remembered
   // object, this far from it and this far round (radians) from the waypoint's line of sight.
-  double side_view_distance_m = 0.9;
-  double side_view_angle = 1.1;
+  double side_view_distance_m = search::kSideViewDistanceM;
+  double side_view_angle = search::kSideViewAngle;
   // When the side views are taken: "second_pass" (every stop is first searched from its waypoint;
   // only if the target was not seen anywhere are the searched stops visited again for side views),
   // "when_worth_it" (as second_pass, but at once at a stop where the expected time they save is
