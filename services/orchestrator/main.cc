@@ -59,6 +59,9 @@ int main(int argc, char** argv) {
                     "an episode is cancelled after this long");
   flags.AddInt("plan_budget_ms", &config.episode.plan_budget_ms,
                "heuristic planning budget per (re-)plan (0: the planning service's default)");
+  flags.AddDouble("scan_within_m", &config.episode.scan_within_m,
+                  "scan: walk to within this distance of each remembered object before looking "
+                  "(0: look from the waypoint)");
   flags.AddDouble("side_view_distance_m", &config.episode.side_view_distance_m,
                   "scan: side views this far from a remembered object (0: none)");
   flags.AddString("side_views", &config.episode.side_views,

@@ -169,6 +169,7 @@ class FakePerception final : public PerceptionClient {
   absl::StatusOr<v1::DetectResponse> Detect(const v1::DetectRequest& r) override {
     if (down) return absl::UnavailableError("perception at 127.0.0.1:50052: down");
     v1::DetectResponse response;
+    cameras.push_back({r.camera_pose().position().x(), r.camera_pose().position().y(), 0});
     const double dx = r.camera_pose().position().x() - 5.0 * (target_waypoint[1] - '0');
     const double dy = r.camera_pose().position().y();
     // Hidden: behind the remembered object, out of sight from the waypoint itself.
@@ -196,6 +197,7 @@ class FakePerception final : public PerceptionClient {
     return absl::UnimplementedError("the runner lists no labels");
   }
   bool down = false;  // every Detect fails, as with the service killed
+  std::vector<geometry::Vec3> cameras;  // where each frame was taken (map, ground plane)
   std::string target_waypoint;
   bool hidden_from_waypoint = false;
 };
@@ -501,6 +503,43 @@ TEST_F(EpisodeRunnerTest, WhenWorthItTheSideViewsComeAtOnceAtALikelyStopFarFromT
   EXPECT_EQ(slow.plans_size(), 1);
 }
 
+TEST_F(EpisodeRunnerTest, AnObjectFarFromItsWaypointIsLookedAtFromWithinReach) {
+  // A rake 2 m beyond w2's waypoint: the robot walks to within scan_within_m of it before looking;
+  // the bucket, 0.85 m away, it looks at from nearly where it stands.
+  Sighting rake;
+  rake.label = "rake";
+  rake.waypoint_id = "w2";
+  rake.position = {12.0, 0.0, 0.0};
+  rake.time = absl::Now();
+  ASSERT_TRUE(memory_->Record(rake, 0.4).ok());
+  reasoning_.scores = {{"hammer", 0.1}, {"bucket", 0.3}, {"rake", 0.5}, {"hose", 0.1}};
+  perception_->target_waypoint = "w2";
+  perception_->hidden_from_waypoint = true;  // not in view from within 0.4 m of the waypoint
+  EpisodeConfig config;
+  config.found_prior_weight = 0;
+  config.side_views = "never";
+  const v1::Episode near = Run(Request(), config);
+  EXPECT_EQ(near.state(), v1::EPISODE_STATE_SUCCEEDED);
+  ASSERT_GE(near.stops_size(), 1);
+  EXPECT_EQ(near.stops(0).waypoint_id(), "w2");
+  EXPECT_TRUE(near.stops(0).found());
+  auto closest_to_rake = [&] {
+    double closest = 1e9;
+    for (const geometry::Vec3& c : perception_->cameras)
+      closest = std::min(closest, std::hypot(c.x - 12.0, c.y));
+    return closest;
+  };
+  // The fake's camera is at the body's centre, which stops scan_within_m from the rake.
+  EXPECT_NEAR(closest_to_rake(), config.scan_within_m, 0.01);
+
+  // Looking from the waypoint: every frame from there, the hidden target unseen.
+  perception_->cameras.clear();
+  config.scan_within_m = 0;
+  const v1::Episode from_waypoint = Run(Request(), config);
+  EXPECT_EQ(from_waypoint.state(), v1::EPISODE_STATE_NOT_FOUND);
+  EXPECT_GT(closest_to_rake(), 1.7);
+}
+
 TEST_F(EpisodeRunnerTest, ACancelledEpisodeStopsBeforeTheNextStop) {
   cancelled_ = true;
   const v1::Episode e = Run(Request());
@@ -519,6 +558,9 @@ TEST(EpisodeConfigTest, Validates) {
   EXPECT_FALSE(config.Validate().ok());
   config = {};
   config.stop_mass = 0;
+  EXPECT_FALSE(config.Validate().ok());
+  config = {};
+  config.scan_within_m = -1;
   EXPECT_FALSE(config.Validate().ok());
 }
 

@@ -73,6 +73,8 @@ absl::Status EpisodeConfig::Validate() const {
     return absl::InvalidArgumentError(
         "walk_speed_mps must be > 0, scan_seconds_per_stop and scan_seconds_per_object >= 0");
   }
+  if (!(scan_within_m >= 0))
+    return absl::InvalidArgumentError("scan_within_m must be >= 0 (0: look from the waypoint)");
   if (!(side_view_distance_m >= 0))
     return absl::InvalidArgumentError("side_view_distance_m must be >= 0 (0: no side views)");
   if (absl::StatusOr<search::SideViews> parsed = search::ParseSideViews(side_views); !parsed.ok())
@@ -472,8 +474,27 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
   for (const Instance& inst : instances_) {
     if (inst.object.waypoint_id == waypoint) here.push_back(inst.object.position);
   }
+  // Where each object was looked at from: its side views go round from that line of sight.
+  std::vector<std::optional<geometry::Vec3>> looked_from(here.size());
   if (mode.from_waypoint) {
-    for (const geometry::Vec3& object : here) {
+    for (size_t i = 0; i < here.size(); ++i) {
+      const geometry::Vec3& object = here[i];
+      absl::StatusOr<geometry::Vec3> standing = deps_.robot->Position();
+      if (standing.ok() && config_.scan_within_m > 0 &&
+          std::hypot(object.x - standing->x, object.y - standing->y) > config_.scan_within_m) {
+        // The frames so far are read before the robot walks on: the target may be in them.
+        if (std::optional<v1::Detection> d = pipeline.Drain(capture_out)) return d;
+        if (cancelled_.load()) return std::nullopt;
+        if (absl::Status s = deps_.robot->WalkNear(object, config_.scan_within_m); !s.ok()) {
+          if (RobotStopReason(s).has_value()) {
+            robot_stopped_ = s;
+            return std::nullopt;
+          }
+          // Not reached: it is looked at from where the robot stands.
+        }
+        standing = deps_.robot->Position();
+      }
+      if (standing.ok()) looked_from[i] = *standing;
       if (std::optional<v1::Detection> d = look(object)) return d;
     }
     // Every frame is read before the robot walks anywhere: the target may be in the last one.
@@ -482,9 +503,11 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
   if (!mode.side_views || config_.side_view_distance_m <= 0) return std::nullopt;
   // Not in sight from the waypoint: the remembered object itself may hide it. Look again from the
   // side, a step off the line of sight.
-  for (const geometry::Vec3& object : here) {
+  for (size_t i = 0; i < here.size(); ++i) {
+    const geometry::Vec3& object = here[i];
     absl::StatusOr<geometry::Vec3> from = deps_.robot->Position();
     if (!from.ok() || cancelled_.load()) break;
+    if (looked_from[i].has_value()) from = *looked_from[i];
     const double away = std::atan2(from->y - object.y, from->x - object.x);
     for (double side : {config_.side_view_angle, -config_.side_view_angle}) {
       const double a = away + side;

@@ -52,6 +52,14 @@ struct EpisodeConfig {
   // on a stand, and bags on a table by a crate on the ground, fell outside a view aimed at the
   // remembered object).
   std::vector<double> scan_aim_heights_m = {0.2, 0.9};
+  // The paper's scan: the robot walks to within this distance (body centre to object) of each
+  // remembered object before looking at it from above: its front then stands 0.25 m from the
+  // object, and the arm (0.98 m reach from the front of the body) looks down on it and on what
+  // lies behind it. From the waypoint, up to 2 m away, a thing left right behind an object of its
+  // own height shows only its top, too foreshortened to read (measured in the simulator on a
+  // development farm: apples 0.35 m behind a basket on a table, unseen from 1.15 m or 1.0 m, seen
+  // from 0.8 m). 0: look from the waypoint.
+  double scan_within_m = 0.8;
   // When the target is not in sight from the waypoint: views from either side of the remembered
   // object, this far from it and this far round (radians) from the waypoint's line of sight.
   double side_view_distance_m = search::kSideViewDistanceM;
