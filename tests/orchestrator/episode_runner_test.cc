@@ -518,6 +518,7 @@ TEST_F(EpisodeRunnerTest, AnObjectFarFromItsWaypointIsLookedAtFromWithinReach) {
   EpisodeConfig config;
   config.found_prior_weight = 0;
   config.side_views = "never";
+  config.scan_within_m = 0.8;
   const v1::Episode near = Run(Request(), config);
   EXPECT_EQ(near.state(), v1::EPISODE_STATE_SUCCEEDED);
   ASSERT_GE(near.stops_size(), 1);

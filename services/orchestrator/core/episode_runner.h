@@ -53,13 +53,13 @@ struct EpisodeConfig {
   // remembered object).
   std::vector<double> scan_aim_heights_m = {0.2, 0.9};
   // The paper's scan: the robot walks to within this distance (body centre to object) of each
-  // remembered object before looking at it from above: its front then stands 0.25 m from the
-  // object, and the arm (0.98 m reach from the front of the body) looks down on it and on what
-  // lies behind it. From the waypoint, up to 2 m away, a thing left right behind an object of its
-  // own height shows only its top, too foreshortened to read (measured in the simulator on a
-  // development farm: apples 0.35 m behind a basket on a table, unseen from 1.15 m or 1.0 m, seen
-  // from 0.8 m). 0: look from the waypoint.
-  double scan_within_m = 0.8;
+  // remembered object farther than that before looking at it from above (its front then 0.25 m
+  // from the object at 0.8 m). 0, the default: every object is looked at from the waypoint. Off by
+  // measurement (sim, --scan_within_m=0.8 against 0): on a development farm it raised first-pass
+  // detection from 0.86 to 1.00 (apples 0.35 m behind a basket on a table, unseen from 1.15 m);
+  // on four farms generated afterwards (seed 90523, 64 episodes) it caught no further target and
+  // its walks cut SPL by 0.02-0.06 on each.
+  double scan_within_m = 0;
   // When the target is not in sight from the waypoint: views from either side of the remembered
   // object, this far from it and this far round (radians) from the waypoint's line of sight.
   double side_view_distance_m = search::kSideViewDistanceM;
