@@ -59,6 +59,9 @@ int main(int argc, char** argv) {
                     "an episode is cancelled after this long");
   flags.AddInt("plan_budget_ms", &config.episode.plan_budget_ms,
                "heuristic planning budget per (re-)plan (0: the planning service's default)");
+  flags.AddDouble("scan_parallax_m", &config.episode.scan_parallax_m,
+                  "scan: two more looks at each object with the hand this far to either side "
+                  "(0: none)");
   flags.AddDouble("scan_within_m", &config.episode.scan_within_m,
                   "scan: walk to within this distance of each remembered object before looking "
                   "(0: look from the waypoint)");

@@ -79,14 +79,17 @@ class FakeRobot final : public spot::Robot {
       map.edges.push_back({"w" + std::to_string(i), "w" + std::to_string(i + 1), 5.0});
     return map;
   }
-  absl::Status SetHandPose(const geometry::Se3&) override { return absl::OkStatus(); }
+  absl::Status SetHandPose(const geometry::Se3& body_T_hand) override {
+    hand = body_T_hand;
+    return absl::OkStatus();
+  }
   absl::StatusOr<spot::CameraImage> Capture() override {
     spot::CameraImage image;
     image.width = image.height = 2;
     image.rgb.assign(12, 0);
     image.depth_mm.assign(4, 0);
     image.fx = image.fy = 1;
-    image.odom_T_camera = geometry::Se3::FromYaw(pose.x, pose.y, 0.5, pose.yaw);
+    image.odom_T_camera = geometry::Se3::FromYaw(pose.x, pose.y, 0, pose.yaw) * hand;
     return image;
   }
   absl::Status GraspAtPixel(double, double) override {
@@ -99,6 +102,7 @@ class FakeRobot final : public spot::Robot {
   absl::Status Disconnect() override { return absl::OkStatus(); }
 
   spot::Pose2 pose;
+  geometry::Se3 hand;  // body_T_hand: where the camera is
   absl::Duration step_time = absl::ZeroDuration();  // per half metre walked; 0: at once
   bool estop = false;
   bool lease_lost = false;
@@ -172,8 +176,14 @@ class FakePerception final : public PerceptionClient {
     cameras.push_back({r.camera_pose().position().x(), r.camera_pose().position().y(), 0});
     const double dx = r.camera_pose().position().x() - 5.0 * (target_waypoint[1] - '0');
     const double dy = r.camera_pose().position().y();
-    // Hidden: behind the remembered object, out of sight from the waypoint itself.
-    const bool in_sight = !hidden_from_waypoint || std::hypot(dx, dy) > 0.4;
+    // Hidden: behind the remembered object, out of sight from where the hand reaches at the
+    // waypoint; or out of sight from anywhere within 0.2 m of the line from the waypoint through
+    // that object.
+    bool in_sight = !hidden_from_waypoint || std::hypot(dx, dy) > 0.5;
+    if (hidden_on_line) {
+      const double ox = 0.8, oy = 0.3;  // the remembered object, from its waypoint
+      in_sight = std::abs(dx * oy - dy * ox) / std::hypot(ox, oy) >= 0.2;
+    }
     if (!target_waypoint.empty() && std::abs(dx) < 2.0 && in_sight) {
       v1::Detection* d = response.add_detections();
       d->set_label(r.labels(0));
@@ -200,6 +210,7 @@ class FakePerception final : public PerceptionClient {
   std::vector<geometry::Vec3> cameras;  // where each frame was taken (map, ground plane)
   std::string target_waypoint;
   bool hidden_from_waypoint = false;
+  bool hidden_on_line = false;
 };
 
 class EpisodeRunnerTest : public ::testing::Test {
@@ -514,7 +525,7 @@ TEST_F(EpisodeRunnerTest, AnObjectFarFromItsWaypointIsLookedAtFromWithinReach) {
   ASSERT_TRUE(memory_->Record(rake, 0.4).ok());
   reasoning_.scores = {{"hammer", 0.1}, {"bucket", 0.3}, {"rake", 0.5}, {"hose", 0.1}};
   perception_->target_waypoint = "w2";
-  perception_->hidden_from_waypoint = true;  // not in view from within 0.4 m of the waypoint
+  perception_->hidden_from_waypoint = true;  // not in view from within 0.5 m of the waypoint
   EpisodeConfig config;
   config.found_prior_weight = 0;
   config.side_views = "never";
@@ -530,15 +541,32 @@ TEST_F(EpisodeRunnerTest, AnObjectFarFromItsWaypointIsLookedAtFromWithinReach) {
       closest = std::min(closest, std::hypot(c.x - 12.0, c.y));
     return closest;
   };
-  // The fake's camera is at the body's centre, which stops scan_within_m from the rake.
-  EXPECT_NEAR(closest_to_rake(), config.scan_within_m, 0.01);
+  // The hand is 0.2 m in front of the body's centre, which stops scan_within_m from the rake.
+  EXPECT_NEAR(closest_to_rake(), config.scan_within_m - 0.2, 0.01);
 
-  // Looking from the waypoint: every frame from there, the hidden target unseen.
+  // Looking from the waypoint: every frame from within the hand's reach there, the target unseen.
   perception_->cameras.clear();
   config.scan_within_m = 0;
   const v1::Episode from_waypoint = Run(Request(), config);
   EXPECT_EQ(from_waypoint.state(), v1::EPISODE_STATE_NOT_FOUND);
-  EXPECT_GT(closest_to_rake(), 1.7);
+  EXPECT_GT(closest_to_rake(), 2.0 - 0.5);  // the hand within 0.5 m of the waypoint
+}
+
+TEST_F(EpisodeRunnerTest, LooksWithTheHandToEitherSideSeeWhatTheObjectHidesFromTheWaypoint) {
+  perception_->target_waypoint = "w1";  // right behind the hammer, seen from the waypoint's line
+  perception_->hidden_on_line = true;
+  EpisodeConfig config;
+  config.found_prior_weight = 0;
+  config.side_views = "never";
+  const v1::Episode e = Run(Request(), config);
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
+  ASSERT_GE(e.stops_size(), 1);
+  EXPECT_EQ(e.stops(0).waypoint_id(), "w1");
+  EXPECT_TRUE(e.stops(0).found());
+  // Without them the first visit sees nothing, and no side view comes.
+  config.scan_parallax_m = 0;
+  const v1::Episode blind = Run(Request(), config);
+  EXPECT_EQ(blind.state(), v1::EPISODE_STATE_NOT_FOUND);
 }
 
 TEST_F(EpisodeRunnerTest, ACancelledEpisodeStopsBeforeTheNextStop) {
@@ -562,6 +590,9 @@ TEST(EpisodeConfigTest, Validates) {
   EXPECT_FALSE(config.Validate().ok());
   config = {};
   config.scan_within_m = -1;
+  EXPECT_FALSE(config.Validate().ok());
+  config = {};
+  config.scan_parallax_m = 0.8;
   EXPECT_FALSE(config.Validate().ok());
 }
 

@@ -73,6 +73,9 @@ absl::Status EpisodeConfig::Validate() const {
     return absl::InvalidArgumentError(
         "walk_speed_mps must be > 0, scan_seconds_per_stop and scan_seconds_per_object >= 0");
   }
+  if (!(scan_parallax_m >= 0 && scan_parallax_m <= 0.5))
+    return absl::InvalidArgumentError(
+        "scan_parallax_m must be within 0..0.5 (the arm's reach with the hand held high)");
   if (!(scan_within_m >= 0))
     return absl::InvalidArgumentError("scan_within_m must be >= 0 (0: look from the waypoint)");
   if (!(side_view_distance_m >= 0))
@@ -445,27 +448,44 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
       aims.clear();
       for (double z : config_.scan_aim_heights_m) aims.push_back({object.x, object.y, z});
     }
+    struct View {
+      geometry::Vec3 aim;
+      double yaw_offset = 0;
+      double sideways_m = 0;
+    };
+    std::vector<View> views;
     for (const geometry::Vec3& aim : aims) {
-      for (double offset : config_.scan_yaw_offsets) {
-        if (cancelled_.load()) return pipeline.Drain(capture_out);
-        if (absl::Status s = deps_.robot->LookAt(aim, offset); !s.ok()) {
-          if (RobotStopReason(s).has_value()) {
-            robot_stopped_ = s;
-            return pipeline.Drain(capture_out);
-          }
-          continue;
+      for (double offset : config_.scan_yaw_offsets) views.push_back({aim, offset, 0});
+    }
+    if (config_.scan_parallax_m > 0) {
+      // At the object's own height: what it hides sits beside it.
+      geometry::Vec3 level = aims.front();
+      for (const geometry::Vec3& aim : aims) {
+        if (std::abs(aim.z - object.z) < std::abs(level.z - object.z)) level = aim;
+      }
+      views.push_back({level, 0, config_.scan_parallax_m});
+      views.push_back({level, 0, -config_.scan_parallax_m});
+    }
+    for (const View& view : views) {
+      if (cancelled_.load()) return pipeline.Drain(capture_out);
+      if (absl::Status s = deps_.robot->LookAt(view.aim, view.yaw_offset, false, view.sideways_m);
+          !s.ok()) {
+        if (RobotStopReason(s).has_value()) {
+          robot_stopped_ = s;
+          return pipeline.Drain(capture_out);
         }
-        absl::StatusOr<v1::DetectRequest> capture = deps_.robot->Capture();
-        if (!capture.ok()) {
-          result->set_skip_reason(absl::StrCat("a capture failed: ", capture.status().message()));
-          continue;
-        }
-        capture->set_min_confidence(min_confidence);
-        capture->add_labels(req.target_label());
-        capture->set_crop_jpeg_max_bytes(config_.found_image_max_bytes);
-        if (std::optional<v1::Detection> d = pipeline.Submit(*std::move(capture), capture_out)) {
-          return d;
-        }
+        continue;
+      }
+      absl::StatusOr<v1::DetectRequest> capture = deps_.robot->Capture();
+      if (!capture.ok()) {
+        result->set_skip_reason(absl::StrCat("a capture failed: ", capture.status().message()));
+        continue;
+      }
+      capture->set_min_confidence(min_confidence);
+      capture->add_labels(req.target_label());
+      capture->set_crop_jpeg_max_bytes(config_.found_image_max_bytes);
+      if (std::optional<v1::Detection> d = pipeline.Submit(*std::move(capture), capture_out)) {
+        return d;
       }
     }
     return std::nullopt;

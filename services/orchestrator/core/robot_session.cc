@@ -236,15 +236,24 @@ absl::Status RobotSession::LookAlong(double body_yaw, double pitch) {
   return SetHand(config_.hand_in_body, body_yaw, pitch);
 }
 
-absl::Status RobotSession::LookAt(const geometry::Vec3& target, double yaw_offset, bool close) {
-  const geometry::Vec3& in_body = close ? config_.close_hand_in_body : config_.scan_hand_in_body;
+absl::Status RobotSession::LookAt(const geometry::Vec3& target, double yaw_offset, bool close,
+                                  double sideways_m) {
+  geometry::Vec3 in_body = close ? config_.close_hand_in_body : config_.scan_hand_in_body;
   absl::StatusOr<spot::RobotStatus> here = Locate();
   if (!here.ok()) return here.status();
   const spot::Pose2& body = here->map_pose;
   const double c = std::cos(body.yaw), s = std::sin(body.yaw);
-  const geometry::Vec3 hand = {body.x + c * in_body.x - s * in_body.y,
-                               body.y + s * in_body.x + c * in_body.y,
-                               config_.body_height_m + in_body.z};
+  geometry::Vec3 hand = {body.x + c * in_body.x - s * in_body.y,
+                         body.y + s * in_body.x + c * in_body.y, config_.body_height_m + in_body.z};
+  if (sideways_m != 0) {
+    // The left of the line of sight, in the map and then in the body's frame.
+    const double sight = std::atan2(target.y - hand.y, target.x - hand.x);
+    const double left_x = -std::sin(sight) * sideways_m, left_y = std::cos(sight) * sideways_m;
+    hand.x += left_x;
+    hand.y += left_y;
+    in_body.x += c * left_x + s * left_y;
+    in_body.y += -s * left_x + c * left_y;
+  }
   const double dx = target.x - hand.x, dy = target.y - hand.y, dz = target.z - hand.z;
   const double yaw = std::atan2(dy, dx) - body.yaw + yaw_offset;
   const double pitch = std::atan2(-dz, std::hypot(dx, dy));
