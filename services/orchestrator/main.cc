@@ -62,6 +62,8 @@ int main(int argc, char** argv) {
   flags.AddDouble("scan_parallax_m", &config.episode.scan_parallax_m,
                   "scan: two more looks at each object with the hand this far to either side "
                   "(0: none)");
+  flags.AddDouble("scan_parallax_height_m", &config.episode.scan_parallax_height_m,
+                  "scan: the hand's height above the ground for those looks");
   flags.AddDouble("scan_within_m", &config.episode.scan_within_m,
                   "scan: walk to within this distance of each remembered object before looking "
                   "(0: look from the waypoint)");

@@ -179,7 +179,7 @@ class FakePerception final : public PerceptionClient {
     // Hidden: behind the remembered object, out of sight from where the hand reaches at the
     // waypoint; or out of sight from anywhere within 0.2 m of the line from the waypoint through
     // that object.
-    bool in_sight = !hidden_from_waypoint || std::hypot(dx, dy) > 0.5;
+    bool in_sight = !hidden_from_waypoint || std::hypot(dx, dy) > 0.7;
     if (hidden_on_line) {
       const double ox = 0.8, oy = 0.3;  // the remembered object, from its waypoint
       in_sight = std::abs(dx * oy - dy * ox) / std::hypot(ox, oy) >= 0.2;
@@ -525,7 +525,7 @@ TEST_F(EpisodeRunnerTest, AnObjectFarFromItsWaypointIsLookedAtFromWithinReach) {
   ASSERT_TRUE(memory_->Record(rake, 0.4).ok());
   reasoning_.scores = {{"hammer", 0.1}, {"bucket", 0.3}, {"rake", 0.5}, {"hose", 0.1}};
   perception_->target_waypoint = "w2";
-  perception_->hidden_from_waypoint = true;  // not in view from within 0.5 m of the waypoint
+  perception_->hidden_from_waypoint = true;  // not in view from within 0.7 m of the waypoint
   EpisodeConfig config;
   config.found_prior_weight = 0;
   config.side_views = "never";
@@ -549,7 +549,7 @@ TEST_F(EpisodeRunnerTest, AnObjectFarFromItsWaypointIsLookedAtFromWithinReach) {
   config.scan_within_m = 0;
   const v1::Episode from_waypoint = Run(Request(), config);
   EXPECT_EQ(from_waypoint.state(), v1::EPISODE_STATE_NOT_FOUND);
-  EXPECT_GT(closest_to_rake(), 2.0 - 0.5);  // the hand within 0.5 m of the waypoint
+  EXPECT_GT(closest_to_rake(), 2.0 - 0.7);  // the hand within 0.7 m of the waypoint
 }
 
 TEST_F(EpisodeRunnerTest, LooksWithTheHandToEitherSideSeeWhatTheObjectHidesFromTheWaypoint) {

@@ -73,9 +73,12 @@ absl::Status EpisodeConfig::Validate() const {
     return absl::InvalidArgumentError(
         "walk_speed_mps must be > 0, scan_seconds_per_stop and scan_seconds_per_object >= 0");
   }
-  if (!(scan_parallax_m >= 0 && scan_parallax_m <= 0.5))
+  if (!(scan_parallax_m >= 0 && scan_parallax_m <= 0.7) ||
+      !(scan_parallax_height_m > 0 && scan_parallax_height_m <= 1.6)) {
     return absl::InvalidArgumentError(
-        "scan_parallax_m must be within 0..0.5 (the arm's reach with the hand held high)");
+        "scan_parallax_m must be within 0..0.7 and scan_parallax_height_m within (0, 1.6] (the "
+        "arm's reach)");
+  }
   if (!(scan_within_m >= 0))
     return absl::InvalidArgumentError("scan_within_m must be >= 0 (0: look from the waypoint)");
   if (!(side_view_distance_m >= 0))
@@ -452,10 +455,11 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
       geometry::Vec3 aim;
       double yaw_offset = 0;
       double sideways_m = 0;
+      std::optional<double> hand_height_m;
     };
     std::vector<View> views;
     for (const geometry::Vec3& aim : aims) {
-      for (double offset : config_.scan_yaw_offsets) views.push_back({aim, offset, 0});
+      for (double offset : config_.scan_yaw_offsets) views.push_back({aim, offset, 0, std::nullopt});
     }
     if (config_.scan_parallax_m > 0) {
       // At the object's own height: what it hides sits beside it.
@@ -463,12 +467,13 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
       for (const geometry::Vec3& aim : aims) {
         if (std::abs(aim.z - object.z) < std::abs(level.z - object.z)) level = aim;
       }
-      views.push_back({level, 0, config_.scan_parallax_m});
-      views.push_back({level, 0, -config_.scan_parallax_m});
+      for (double side : {config_.scan_parallax_m, -config_.scan_parallax_m})
+        views.push_back({level, 0, side, config_.scan_parallax_height_m});
     }
     for (const View& view : views) {
       if (cancelled_.load()) return pipeline.Drain(capture_out);
-      if (absl::Status s = deps_.robot->LookAt(view.aim, view.yaw_offset, false, view.sideways_m);
+      if (absl::Status s = deps_.robot->LookAt(view.aim, view.yaw_offset, false, view.sideways_m,
+                                               view.hand_height_m);
           !s.ok()) {
         if (RobotStopReason(s).has_value()) {
           robot_stopped_ = s;

@@ -53,11 +53,14 @@ struct EpisodeConfig {
   // remembered object).
   std::vector<double> scan_aim_heights_m = {0.2, 0.9};
   // Besides those looks, two with the hand moved this far to either side of the line of sight,
-  // aimed at the object's own height: a thing right behind an object of its height shows from
-  // the side of it (measured in the simulator on a development farm: apples 0.35 m behind a basket
-  // on a table, unseen from the waypoint, read at 0.96 from 0.3 m to one side). 0.3 m keeps the
-  // hand, 1.5 m high, within reach of Spot's arm (0.98 m from the shoulder). 0: none.
-  double scan_parallax_m = 0.3;
+  // at scan_parallax_height_m, aimed at the object's own height: a thing right behind an object
+  // of its height shows from beside it (measured in the simulator on two development farms:
+  // apples 0.3-0.35 m behind a basket on a table, unseen from the waypoint, read at 0.96 and 0.91
+  // from 0.5 m to one side with the hand 1.2 m high; from 0.3 m, or 0.4 m, one of them was not).
+  // Lower than the scan's 1.5 m, the hand stays within reach of Spot's arm (0.98 m) that far to
+  // the side. 0: none.
+  double scan_parallax_m = 0.5;
+  double scan_parallax_height_m = 1.2;
   // The paper's scan: the robot walks to within this distance (body centre to object) of each
   // remembered object farther than that before looking at it from above (its front then 0.25 m
   // from the object at 0.8 m). 0, the default: every object is looked at from the waypoint. Off by

@@ -237,8 +237,9 @@ absl::Status RobotSession::LookAlong(double body_yaw, double pitch) {
 }
 
 absl::Status RobotSession::LookAt(const geometry::Vec3& target, double yaw_offset, bool close,
-                                  double sideways_m) {
+                                  double sideways_m, std::optional<double> hand_height_m) {
   geometry::Vec3 in_body = close ? config_.close_hand_in_body : config_.scan_hand_in_body;
+  if (hand_height_m.has_value()) in_body.z = *hand_height_m - config_.body_height_m;
   absl::StatusOr<spot::RobotStatus> here = Locate();
   if (!here.ok()) return here.status();
   const spot::Pose2& body = here->map_pose;

@@ -102,9 +102,10 @@ class RobotSession {
   absl::Status TurnTo(double yaw);
   // Points the hand camera from where the robot stands at `target`, turned by `yaw_offset`; `close`
   // holds the hand back for an object within reach; `sideways_m` moves the hand this far to the
-  // left of the line of sight to `target` (negative: right) before it looks.
+  // left of the line of sight to `target` (negative: right), at `hand_height_m` above the ground
+  // (the scan's own height when unset), before it looks.
   absl::Status LookAt(const geometry::Vec3& target, double yaw_offset = 0, bool close = false,
-                      double sideways_m = 0);
+                      double sideways_m = 0, std::optional<double> hand_height_m = std::nullopt);
   // Points the hand camera along body-relative yaw (radians, left positive) and pitch (down
   // positive).
   absl::Status LookAlong(double body_yaw, double pitch);
