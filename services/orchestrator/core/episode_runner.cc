@@ -440,6 +440,13 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
     bool& unanswered;
     ~RecordUnanswered() { unanswered = pipeline.Unanswered(); }
   } record{pipeline, perception_unanswered_};
+  // Whether a failed motion or look means the robot stopped (estop, lease, localization): the scan
+  // ends and the episode learns why; any other failure only skips that view.
+  auto robot_stopped = [&](const absl::Status& s) {
+    if (!RobotStopReason(s).has_value()) return false;
+    robot_stopped_ = s;
+    return true;
+  };
   // Looks at `object` (and around it); returns the target's detection with a position once one of
   // the frames so far shows it. The last frame may still be in flight.
   auto look = [&](const geometry::Vec3& object) -> std::optional<v1::Detection> {
@@ -475,10 +482,7 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
       if (absl::Status s = deps_.robot->LookAt(view.aim, view.yaw_offset, false, view.sideways_m,
                                                view.hand_height_m);
           !s.ok()) {
-        if (RobotStopReason(s).has_value()) {
-          robot_stopped_ = s;
-          return pipeline.Drain(capture_out);
-        }
+        if (robot_stopped(s)) return pipeline.Drain(capture_out);
         continue;
       }
       absl::StatusOr<v1::DetectRequest> capture = deps_.robot->Capture();
@@ -510,12 +514,10 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
         // The frames so far are read before the robot walks on: the target may be in them.
         if (std::optional<v1::Detection> d = pipeline.Drain(capture_out)) return d;
         if (cancelled_.load()) return std::nullopt;
-        if (absl::Status s = deps_.robot->WalkNear(object, config_.scan_within_m); !s.ok()) {
-          if (RobotStopReason(s).has_value()) {
-            robot_stopped_ = s;
-            return std::nullopt;
-          }
-          // Not reached: it is looked at from where the robot stands.
+        // Not reached: it is looked at from where the robot stands.
+        if (absl::Status s = deps_.robot->WalkNear(object, config_.scan_within_m);
+            !s.ok() && robot_stopped(s)) {
+          return std::nullopt;
         }
         standing = deps_.robot->Position();
       }
@@ -539,10 +541,7 @@ std::optional<v1::Detection> EpisodeRunner::Scan(const std::string& waypoint, Sc
       const geometry::Vec3 viewpoint = {object.x + config_.side_view_distance_m * std::cos(a),
                                         object.y + config_.side_view_distance_m * std::sin(a), 0};
       if (absl::Status s = deps_.robot->WalkNear(viewpoint, 0.0); !s.ok()) {
-        if (RobotStopReason(s).has_value()) {
-          robot_stopped_ = s;
-          return std::nullopt;
-        }
+        if (robot_stopped(s)) return std::nullopt;
         continue;
       }
       if (std::optional<v1::Detection> d = look(object)) return d;

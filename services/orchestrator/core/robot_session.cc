@@ -243,17 +243,15 @@ absl::Status RobotSession::LookAt(const geometry::Vec3& target, double yaw_offse
   absl::StatusOr<spot::RobotStatus> here = Locate();
   if (!here.ok()) return here.status();
   const spot::Pose2& body = here->map_pose;
-  const double c = std::cos(body.yaw), s = std::sin(body.yaw);
-  geometry::Vec3 hand = {body.x + c * in_body.x - s * in_body.y,
-                         body.y + s * in_body.x + c * in_body.y, config_.body_height_m + in_body.z};
+  const geometry::Se3 map_T_body =
+      geometry::Se3::FromYaw(body.x, body.y, config_.body_height_m, body.yaw);
+  geometry::Vec3 hand = map_T_body.Apply(in_body);
   if (sideways_m != 0) {
-    // The left of the line of sight, in the map and then in the body's frame.
+    // To the left of the line of sight in the map, and the hand's place in the body from there.
     const double sight = std::atan2(target.y - hand.y, target.x - hand.x);
-    const double left_x = -std::sin(sight) * sideways_m, left_y = std::cos(sight) * sideways_m;
-    hand.x += left_x;
-    hand.y += left_y;
-    in_body.x += c * left_x + s * left_y;
-    in_body.y += -s * left_x + c * left_y;
+    hand.x -= std::sin(sight) * sideways_m;
+    hand.y += std::cos(sight) * sideways_m;
+    in_body = map_T_body.Inverse().Apply(hand);
   }
   const double dx = target.x - hand.x, dy = target.y - hand.y, dz = target.z - hand.z;
   const double yaw = std::atan2(dy, dx) - body.yaw + yaw_offset;
