@@ -207,7 +207,8 @@ int main() {
   losae::reasoning::OfflineScorerConfig before;  // the hand-set weights of stop 8
   before.taxonomy_weight = 0.30;
   before.gloss_weight = 0.15;
-  before.lexical_weight = before.definition_weight = before.place_weight = 0;
+  before.lexical_weight = before.same_head_weight = before.definition_weight = 0;
+  before.place_weight = before.domain_weight = 0;
   before.hubness_weight = 0.5;
   before.temperature = 0.1;
   losae::reasoning::DevSet("hand-set weights before issue 14", before);

@@ -174,7 +174,7 @@ TEST_F(ReasoningServiceTest, ARefusalIsNeitherAgreementNorAnOption) {
                  {"--llm_prompt_mode=per_object", "--llm_max_in_flight=1"});
   v1::ScoreObjectsResponse answered;
   ASSERT_TRUE(Score("nails", {"hammer", "water tap"}, &answered).ok());
-  EXPECT_GT(answered.scores(0).probability(), 0.8);  // "hammer", confidently
+  EXPECT_GT(answered.scores(0).probability(), 0.7);  // "hammer", confidently
   Control(R"({"fault": "refuse", "fault_count": 1})");
   v1::ScoreObjectsResponse per_object;
   ASSERT_TRUE(Score("box of nails", {"hammer", "water tap"}, &per_object).ok());

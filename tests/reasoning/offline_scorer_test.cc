@@ -100,9 +100,26 @@ TEST(OfflineScorerTest, DefinitionsAndSharedWordsCount) {
   // Stems keep short words apart ("tape" is not "tap", "cane" not "can") and plurals together.
   EXPECT_EQ(Scorer().Parts("tape measure", "water tap").lexical, 0);
   EXPECT_EQ(Scorer().Parts("walking cane", "oil can").lexical, 0);
-  EXPECT_GT(Scorer().Parts("boxes", "tool box").lexical, 0.4);
-  EXPECT_GT(Scorer().Parts("spare tires", "tire").lexical, 0.4);
-  EXPECT_GT(Scorer().Parts("bench brushes", "brush").lexical, 0.4);
+  EXPECT_GT(Scorer().Parts("boxes", "tool box").same_head, 0.4);
+  EXPECT_GT(Scorer().Parts("spare tires", "tire").same_head, 0.4);
+  EXPECT_GT(Scorer().Parts("bench brushes", "brush").same_head, 0.4);
+}
+
+TEST(OfflineScorerTest, ASharedHeadNounIsItsOwnEvidenceApartFromSharedWords) {
+  // "thermometer" is what a "compost thermometer" is, not what it is for.
+  const RelatednessParts kind = Scorer().Parts("compost thermometer", "thermometer");
+  EXPECT_EQ(kind.lexical, 0);
+  EXPECT_EQ(kind.same_head, 1);
+  const RelatednessParts purpose = Scorer().Parts("compost thermometer", "compost bin");
+  EXPECT_EQ(purpose.lexical, 0.5);
+  EXPECT_EQ(purpose.same_head, 0);
+  // A head noun that is the other's modifier is a shared word ("packing tape" by the dispenser).
+  const RelatednessParts modifier = Scorer().Parts("packing tape", "tape dispenser");
+  EXPECT_EQ(modifier.lexical, 0.5);
+  EXPECT_EQ(modifier.same_head, 0);
+  // Both: the same thing, with a word of its purpose.
+  const RelatednessParts both = Scorer().Parts("feed bag", "feed bag");
+  EXPECT_EQ(both.lexical + both.same_head, 1);
 }
 
 TEST(OfflineScorerTest, APlaceLiftsTheLabelsRememberedTogether) {
@@ -131,6 +148,7 @@ TEST(CombinedScoresTest, WeighsPartsHubsAndPlacesAsDocumented) {
   OfflineScorerConfig config;
   config.embedding_weight = 1;
   config.taxonomy_weight = config.gloss_weight = config.lexical_weight = 0;
+  config.same_head_weight = config.domain_weight = 0;
   config.definition_weight = 2;
   config.part_weight = 0;
   config.hubness_weight = 0;

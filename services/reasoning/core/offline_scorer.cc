@@ -72,6 +72,23 @@ double MatchedShare(const std::vector<std::string>& words, const std::vector<std
   return sum / static_cast<double>(words.size());
 }
 
+// As MatchedShare between two labels' words, except that the last (head) word of one is not
+// matched with the last of the other: that match is `same_head`'s evidence.
+double SharedWordsButHeads(const std::vector<std::string>& words,
+                           const std::vector<std::string>& in) {
+  if (words.empty() || in.empty()) return 0;
+  double sum = 0;
+  for (size_t i = 0; i < words.size(); ++i) {
+    double best = 0;
+    for (size_t j = 0; j < in.size(); ++j) {
+      if (i + 1 == words.size() && j + 1 == in.size()) continue;
+      best = std::max(best, StemMatch(words[i], in[j]));
+    }
+    sum += best;
+  }
+  return sum / static_cast<double>(words.size());
+}
+
 std::vector<std::string> ContentStems(absl::string_view text) {
   std::vector<std::string> out;
   for (const std::string& word : SplitLabel(text).words) {
@@ -93,8 +110,8 @@ bool SharesAny(const std::vector<uint32_t>& sorted, const std::vector<uint32_t>&
 
 absl::Status OfflineScorerConfig::Validate() const {
   for (double w :
-       {embedding_weight, taxonomy_weight, gloss_weight, lexical_weight, definition_weight,
-        part_weight, domain_weight, place_weight, head_weight, hubness_weight}) {
+       {embedding_weight, taxonomy_weight, gloss_weight, lexical_weight, same_head_weight,
+        definition_weight, part_weight, domain_weight, place_weight, head_weight, hubness_weight}) {
     if (!std::isfinite(w) || w < 0) return absl::InvalidArgumentError("weights must be >= 0");
   }
   if (head_weight > 1) return absl::InvalidArgumentError("head_weight must be <= 1");
@@ -109,6 +126,7 @@ absl::Status OfflineScorerConfig::Validate() const {
 double CombineParts(const RelatednessParts& parts, const OfflineScorerConfig& config) {
   return config.embedding_weight * parts.embedding + config.taxonomy_weight * parts.taxonomy +
          config.gloss_weight * parts.gloss + config.lexical_weight * parts.lexical +
+         config.same_head_weight * parts.same_head +
          config.definition_weight * parts.definition + config.part_weight * parts.part +
          config.domain_weight * parts.domain;
 }
@@ -272,7 +290,13 @@ RelatednessParts OfflineScorer::Parts(absl::string_view a, absl::string_view b) 
 RelatednessParts OfflineScorer::Parts(const Features& a, const Features& b) const {
   RelatednessParts parts;
   parts.embedding = Cosine(a.vector, b.vector);
-  parts.lexical = std::max(MatchedShare(a.words, b.words), MatchedShare(b.words, a.words));
+  parts.lexical =
+      std::max(SharedWordsButHeads(a.words, b.words), SharedWordsButHeads(b.words, a.words));
+  if (!a.words.empty() && !b.words.empty()) {
+    // Scaled as the share it would have been: one word of the shorter label's.
+    parts.same_head = StemMatch(a.words.back(), b.words.back()) /
+                      static_cast<double>(std::min(a.words.size(), b.words.size()));
+  }
   if (wordnet_ == nullptr) return parts;
   parts.taxonomy = wordnet_->WuPalmer(a.ancestors, b.ancestors);
   if (!a.gloss.empty() && !b.gloss.empty()) {

@@ -21,7 +21,10 @@ struct RelatednessParts {
   double embedding = 0;   // cosine of the GloVe vectors (head noun and modifiers)
   double taxonomy = 0;    // Wu-Palmer: the same kind of thing (tools near tools)
   double gloss = 0;       // shared words of the definitions and their hypernyms
-  double lexical = 0;     // shared words of the labels ("compost bin" / "compost fork")
+  double lexical = 0;     // shared words of the labels ("compost bin" / "compost fork"), but
+                          // for the two head nouns: what a label's words say it is for
+  double same_head = 0;   // the same head noun ("feed bag" / "produce bags"): the same kind of
+                          // thing, which is not where one keeps the other
   double definition = 0;  // one named in the other's definition ("nail: ... hammered into")
   double part = 0;        // WordNet meronymy: one is a part or member of the other, or both of one
   double domain = 0;      // a shared WordNet domain ("carpentry", "farming"), or one is the other's
@@ -29,19 +32,21 @@ struct RelatednessParts {
 
 // The defaults are what `losae-tune-offline` chose on the development set
 // (services/reasoning/testing/dev_pairs.json, 123 pairs on six farms), never on the worlds'
-// trials: top-1 67/123 and top-3 87/123 there (leave-one-farm-out 0.51 and 0.67), against 42 and
-// 70 for the previous hand-set weights. Wu-Palmer, gloss overlap, meronymy and the hubness
-// correction earned little or nothing once shared words and definitions were counted; WordNet
-// domains almost never apply to farm things (2 of the set's 3238 target-label pairs share one,
-// no near pair), so their weight is 0 too.
+// trials: top-1 66/123 and top-3 88/123 there (leave-one-farm-out 0.49 and 0.67). Shared words
+// count apart from a shared head noun since stop 25: the development set's near pairs share
+// modifiers ("compost fork" by the "compost bin": 23 of its near pairs) and never a head (its two
+// same-head pairs are not near), and with the head's weight free the tuner weighs definitions,
+// glosses and domains differently (the choice before the split: taxonomy 0.15, gloss 0,
+// definition 0.9, domain 0, hubness 0, top-1 66, top-3 87). Meronymy earns nothing.
 struct OfflineScorerConfig {
   double embedding_weight = 0.55;  // the unit of scale; the tuner does not vary it
-  double taxonomy_weight = 0.15;
-  double gloss_weight = 0;
+  double taxonomy_weight = 0;
+  double gloss_weight = 0.3;
   double lexical_weight = 1.2;
-  double definition_weight = 0.9;
+  double same_head_weight = 0;
+  double definition_weight = 0.3;
   double part_weight = 0;
-  double domain_weight = 0;
+  double domain_weight = 0.3;
   // Context: a label remembered in a place (a waypoint's objects) gains this times the best
   // relatedness found in that place, so a target is scored against a neighbourhood with a
   // purpose (a workshop), not against one object alone.
@@ -50,14 +55,14 @@ struct OfflineScorerConfig {
   double head_weight = 0.65;
   // probability ∝ exp(relatedness / temperature). This and uniform_mix are calibrated by the
   // tuner on held-out development farms, by the searches they lead to on layouts of those farms
-  // (losae-tune-offline): 0.20 and 0.20 find the target in 99.7 % of held-out searches with the
-  // least mean time (118 s), where 0.15 and 0.10, chosen when the tuner asked only whether the
-  // near label lay inside the 95 % of mass sorted by probability, find it in 97.6 % (120 s).
+  // (losae-tune-offline): 0.20 and 0.20 find the target in 99.6 % of held-out searches with the
+  // least mean time (120 s), where 0.15 and 0.10, chosen when the tuner asked only whether the
+  // near label lay inside the 95 % of mass sorted by probability, find it in 97.3 % (123 s).
   double temperature = 0.20;
   // Hubness correction (CSLS, Conneau et al. 2018): a seen label related to everything (a
   // "shovel" on a farm) is discounted by this times its mean relatedness to its k nearest other
-  // seen labels. 0 turns it off (the tuner's choice; 0.5 and k = 10 are CSLS's constants).
-  double hubness_weight = 0;
+  // seen labels. 0 turns it off (0.5 and k = 10 are CSLS's constants).
+  double hubness_weight = 0.25;
   int hubness_neighbours = 10;
   // The distribution is mixed with the uniform one by this much: no seen label is ever all but
   // ruled out, since the scorer's first choice is wrong about half the time on unseen farms and a

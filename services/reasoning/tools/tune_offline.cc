@@ -182,6 +182,7 @@ std::vector<OfflineScorerConfig> Grid() {
   for (double taxonomy : {0.0, 0.15, 0.3, 0.5})
     for (double gloss : {0.0, 0.15, 0.3})
       for (double lexical : {0.0, 0.3, 0.6, 0.9, 1.2})
+       for (double same_head : {0.0, 0.4, 0.8, 1.2})
         for (double definition : {0.0, 0.3, 0.6, 0.9})
           for (double part : {0.0, 0.2, 0.4})
             for (double domain : {0.0, 0.3})
@@ -191,6 +192,7 @@ std::vector<OfflineScorerConfig> Grid() {
                   c.taxonomy_weight = taxonomy;
                   c.gloss_weight = gloss;
                   c.lexical_weight = lexical;
+                  c.same_head_weight = same_head;
                   c.definition_weight = definition;
                   c.part_weight = part;
                   c.place_weight = place;
@@ -225,9 +227,10 @@ size_t Best(const std::vector<FarmParts>& farms, const std::vector<OfflineScorer
 
 std::string Describe(const OfflineScorerConfig& c) {
   return absl::StrFormat(
-      "embedding %.2f taxonomy %.2f gloss %.2f lexical %.2f definition %.2f part %.2f domain %.2f "
-      "place %.2f hubness %.2f",
-      c.embedding_weight, c.taxonomy_weight, c.gloss_weight, c.lexical_weight, c.definition_weight,
+      "embedding %.2f taxonomy %.2f gloss %.2f lexical %.2f same head %.2f definition %.2f part %.2f "
+      "domain %.2f place %.2f hubness %.2f",
+      c.embedding_weight, c.taxonomy_weight, c.gloss_weight, c.lexical_weight, c.same_head_weight,
+      c.definition_weight,
       c.part_weight, c.domain_weight, c.place_weight, c.hubness_weight);
 }
 
