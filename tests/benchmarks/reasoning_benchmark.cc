@@ -2,6 +2,7 @@
 // against losae-fake-llm with 200 ms latency (concurrent vs the paper's sequential loop), a warm
 // cache call, the offline scorer's load and scoring time, and its ranking on the worlds' trials.
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -97,6 +98,47 @@ void LlmFigures() {
               warm.back() * 1e3);
 }
 
+// Nouns spread through WordNet's index, as labels: a memory far larger than a farm's, up to the
+// request limit. Its pair relatedness (the hubness correction) is what grows with n².
+std::vector<std::string> WordNetNouns(size_t count) {
+  std::ifstream index("/usr/share/wordnet/index.noun");
+  std::vector<std::string> lemmas;
+  std::string line;
+  while (std::getline(index, line)) {
+    if (line.empty() || line[0] == ' ') continue;  // the licence header
+    std::string lemma = line.substr(0, line.find(' '));
+    if (lemma.empty() || !std::isalpha(static_cast<unsigned char>(lemma[0]))) continue;
+    std::replace(lemma.begin(), lemma.end(), '_', ' ');
+    lemmas.push_back(std::move(lemma));
+  }
+  std::vector<std::string> nouns;
+  if (lemmas.empty()) return nouns;
+  const size_t stride = std::max<size_t>(1, lemmas.size() / count);
+  for (size_t i = 0; i < lemmas.size() && nouns.size() < count; i += stride) {
+    nouns.push_back(lemmas[i]);
+  }
+  return nouns;
+}
+
+void LargeMemoryFigures(OfflineScorer& scorer, const std::vector<std::string>& targets) {
+  for (size_t n : {100, 300, 1000}) {
+    const std::vector<std::string> labels = WordNetNouns(n);
+    if (labels.size() < n || targets.size() < 2) return;
+    const auto first_start = std::chrono::steady_clock::now();
+    (void)scorer.ScoreObjects(targets[0], labels, absl::InfiniteFuture());
+    const double first = Seconds(first_start);
+    std::vector<double> again;
+    for (size_t t = 1; t < targets.size() && t <= 10; ++t) {
+      const auto start = std::chrono::steady_clock::now();
+      (void)scorer.ScoreObjects(targets[t], labels, absl::InfiniteFuture());
+      again.push_back(Seconds(start));
+    }
+    std::sort(again.begin(), again.end());
+    std::printf("  %zu WordNet nouns: a new memory %.1f ms; %zu new targets on it: median %.1f ms\n",
+                n, first * 1e3, again.size(), again[again.size() / 2] * 1e3);
+  }
+}
+
 void OfflineFigures() {
   std::printf("== offline scorer\n");
   const auto load_start = std::chrono::steady_clock::now();
@@ -141,6 +183,7 @@ void OfflineFigures() {
   std::printf("  30 labels, %zu distinct new targets: median %.2f ms, p90 %.2f ms, max %.2f ms\n",
               fresh.size(), fresh[fresh.size() / 2] * 1e3, fresh[fresh.size() * 9 / 10] * 1e3,
               fresh.back() * 1e3);
+  LargeMemoryFigures(**scorer, targets);
 }
 
 // Top-1 / top-3 on the development set (never the trials) for a scorer configuration.

@@ -177,6 +177,41 @@ TEST(CombinedScoresTest, WeighsPartsHubsAndPlacesAsDocumented) {
   EXPECT_NEAR(h[2], (0.4 - 0.3) / 0.5, 1e-12);
 }
 
+TEST(CombinedScoresTest, HubnessPenaltyIsTheMeanOfTheKMostRelatedOthers) {
+  const std::vector<std::vector<double>> related = {
+      {0, 0.9, 0.1, 0.5}, {0.9, 0, 0.2, 0.3}, {0.1, 0.2, 0, -0.4}, {0.5, 0.3, -0.4, 0}};
+  const std::vector<double> two = HubnessPenalties(related, 2);
+  EXPECT_NEAR(two[0], (0.9 + 0.5) / 2, 1e-12);
+  EXPECT_NEAR(two[1], (0.9 + 0.3) / 2, 1e-12);
+  EXPECT_NEAR(two[2], (0.2 + 0.1) / 2, 1e-12);
+  EXPECT_NEAR(two[3], (0.5 + 0.3) / 2, 1e-12);
+  // k beyond the others there are means all of them; a lone label has none.
+  EXPECT_NEAR(HubnessPenalties(related, 10)[2], (0.1 + 0.2 - 0.4) / 3, 1e-12);
+  EXPECT_EQ(HubnessPenalties({{0}}, 10), std::vector<double>{0});
+}
+
+TEST(OfflineScorerTest, KeptHubnessOfAMemoryGivesTheSameDistributionAsAFreshScorer) {
+  const std::vector<std::string> seen = {"hammer", "shovel", "water tap", "harvest bin", "saw"};
+  for (const char* target : {"nails", "bucket", "hose"}) {
+    auto kept = Scorer().ScoreObjects(target, seen, absl::InfiniteFuture());
+    auto fresh = OfflineScorer::Load(DefaultEmbeddingsPath(), "/usr/share/wordnet");
+    ASSERT_TRUE(kept.ok() && fresh.ok());
+    auto first = (*fresh)->ScoreObjects(target, seen, absl::InfiniteFuture());
+    ASSERT_TRUE(first.ok());
+    for (size_t i = 0; i < seen.size(); ++i) {
+      EXPECT_DOUBLE_EQ(kept->scores[i].probability, first->scores[i].probability) << target;
+    }
+  }
+}
+
+TEST(OfflineScorerTest, RelatingANewMemoryPastItsDeadlineSaysSo) {
+  auto scorer = OfflineScorer::Load(DefaultEmbeddingsPath(), "/usr/share/wordnet");
+  ASSERT_TRUE(scorer.ok());
+  auto late = (*scorer)->ScoreObjects("nails", {"hammer", "shovel"}, absl::InfinitePast());
+  EXPECT_EQ(late.status().code(), absl::StatusCode::kDeadlineExceeded);
+  EXPECT_THAT(std::string(late.status().message()), testing::HasSubstr("2 seen labels"));
+}
+
 TEST(OfflineScorerConfigTest, RefusesNegativeWeights) {
   OfflineScorerConfig config;
   EXPECT_TRUE(config.Validate().ok());

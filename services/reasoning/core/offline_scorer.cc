@@ -13,6 +13,9 @@
 namespace losae::reasoning {
 namespace {
 
+// Distinct robot memories whose hubness penalties are kept (a stack serves one or two robots).
+constexpr size_t kHubnessCacheSize = 16;
+
 // Words that carry no meaning in a gloss.
 const std::set<std::string>& StopWords() {
   static const auto* words = new std::set<std::string>{
@@ -131,27 +134,53 @@ double CombineParts(const RelatednessParts& parts, const OfflineScorerConfig& co
          config.domain_weight * parts.domain;
 }
 
+std::vector<double> HubnessPenalties(const std::vector<std::vector<double>>& related, int k) {
+  const size_t n = related.size();
+  std::vector<double> penalty(n, 0.0);
+  if (n < 2 || k <= 0) return penalty;
+  const size_t neighbours = std::min<size_t>(static_cast<size_t>(k), n - 1);
+  std::vector<double> others;
+  for (size_t i = 0; i < n; ++i) {
+    others.clear();
+    for (size_t j = 0; j < n; ++j) {
+      if (j != i) others.push_back(related[i][j]);
+    }
+    std::partial_sort(others.begin(), others.begin() + static_cast<long>(neighbours),
+                      others.end(), std::greater<double>());
+    double sum = 0;
+    for (size_t m = 0; m < neighbours; ++m) sum += others[m];
+    penalty[i] = sum / static_cast<double>(neighbours);
+  }
+  return penalty;
+}
+
 std::vector<double> CombinedScores(const std::vector<RelatednessParts>& to_target,
                                    const std::vector<std::vector<RelatednessParts>>& between,
+                                   const std::vector<std::vector<int>>& places,
+                                   const OfflineScorerConfig& config) {
+  std::vector<double> penalty;
+  if (config.hubness_weight > 0) {
+    std::vector<std::vector<double>> related(between.size());
+    for (size_t i = 0; i < between.size(); ++i) {
+      related[i].reserve(between[i].size());
+      for (const RelatednessParts& parts : between[i]) {
+        related[i].push_back(CombineParts(parts, config));
+      }
+    }
+    penalty = HubnessPenalties(related, config.hubness_neighbours);
+  }
+  return CombinedScores(to_target, penalty, places, config);
+}
+
+std::vector<double> CombinedScores(const std::vector<RelatednessParts>& to_target,
+                                   const std::vector<double>& hubness_penalty,
                                    const std::vector<std::vector<int>>& places,
                                    const OfflineScorerConfig& config) {
   const size_t n = to_target.size();
   std::vector<double> score(n);
   for (size_t i = 0; i < n; ++i) score[i] = CombineParts(to_target[i], config);
-  if (config.hubness_weight > 0 && n > 1) {
-    const size_t k = std::min<size_t>(static_cast<size_t>(config.hubness_neighbours), n - 1);
-    std::vector<double> others;
-    for (size_t i = 0; i < n; ++i) {
-      others.clear();
-      for (size_t j = 0; j < n; ++j) {
-        if (j != i) others.push_back(CombineParts(between[i][j], config));
-      }
-      std::partial_sort(others.begin(), others.begin() + static_cast<long>(k), others.end(),
-                        std::greater<double>());
-      double sum = 0;
-      for (size_t m = 0; m < k; ++m) sum += others[m];
-      score[i] -= config.hubness_weight * sum / static_cast<double>(k);
-    }
+  if (config.hubness_weight > 0 && hubness_penalty.size() == n) {
+    for (size_t i = 0; i < n; ++i) score[i] -= config.hubness_weight * hubness_penalty[i];
   }
   if (config.place_weight > 0) {
     // Each label's own score stands for its place when it was remembered alone.
@@ -320,9 +349,39 @@ RelatednessParts OfflineScorer::Parts(const Features& a, const Features& b) cons
   return parts;
 }
 
+absl::StatusOr<std::shared_ptr<const std::vector<double>>> OfflineScorer::HubnessOf(
+    const std::vector<std::string>& labels,
+    const std::vector<std::shared_ptr<const Features>>& seen, absl::Time deadline) const {
+  const std::string key = absl::StrJoin(labels, "\n");
+  {
+    std::lock_guard<std::mutex> lock(hubness_mu_);
+    auto it = hubness_.find(key);
+    if (it != hubness_.end()) return it->second;
+  }
+  const size_t n = seen.size();
+  std::vector<std::vector<double>> related(n, std::vector<double>(n, 0.0));
+  for (size_t i = 0; i < n; ++i) {
+    // One clock read per row: the whole matrix of 1000 labels takes about a second.
+    if (absl::Now() > deadline) {
+      return absl::DeadlineExceededError(
+          absl::StrCat("offline scorer: relating ", n, " seen labels to each other outlasted the "
+                       "request's deadline (row ", i, " of ", n, ")"));
+    }
+    for (size_t j = i + 1; j < n; ++j) {
+      related[i][j] = related[j][i] = CombineParts(Parts(*seen[i], *seen[j]), config_);
+    }
+  }
+  auto penalty = std::make_shared<const std::vector<double>>(
+      HubnessPenalties(related, config_.hubness_neighbours));
+  std::lock_guard<std::mutex> lock(hubness_mu_);
+  if (hubness_.size() >= kHubnessCacheSize) hubness_.clear();
+  hubness_.emplace(key, penalty);
+  return penalty;
+}
+
 absl::StatusOr<ScoreResult> OfflineScorer::Distribution(
     absl::string_view target, const std::vector<std::string>& labels,
-    const std::vector<std::vector<int>>& places) const {
+    const std::vector<std::vector<int>>& places, absl::Time deadline) const {
   ScoreResult result;
   result.backend = std::string(name());
   result.model = model();
@@ -332,14 +391,15 @@ absl::StatusOr<ScoreResult> OfflineScorer::Distribution(
   const size_t n = labels.size();
   std::vector<RelatednessParts> to_target(n);
   for (size_t i = 0; i < n; ++i) to_target[i] = Parts(*target_features, *seen[i]);
-  std::vector<std::vector<RelatednessParts>> between;
+  std::shared_ptr<const std::vector<double>> penalty;
   if (config_.hubness_weight > 0) {
-    between.assign(n, std::vector<RelatednessParts>(n));
-    for (size_t i = 0; i < n; ++i) {
-      for (size_t j = i + 1; j < n; ++j) between[i][j] = between[j][i] = Parts(*seen[i], *seen[j]);
-    }
+    absl::StatusOr<std::shared_ptr<const std::vector<double>>> hubness =
+        HubnessOf(labels, seen, deadline);
+    if (!hubness.ok()) return hubness.status();
+    penalty = *std::move(hubness);
   }
-  const std::vector<double> scores = CombinedScores(to_target, between, places, config_);
+  const std::vector<double> scores = CombinedScores(
+      to_target, penalty != nullptr ? *penalty : std::vector<double>{}, places, config_);
   for (size_t i = 0; i < n; ++i) {
     LabelScore score;
     score.label = labels[i];
@@ -359,13 +419,13 @@ absl::StatusOr<ScoreResult> OfflineScorer::Distribution(
 
 absl::StatusOr<ScoreResult> OfflineScorer::ScoreObjects(absl::string_view target,
                                                         const std::vector<std::string>& labels,
-                                                        absl::Time) {
-  return Distribution(target, labels, {});
+                                                        absl::Time deadline) {
+  return Distribution(target, labels, {}, deadline);
 }
 
 absl::StatusOr<ScoreResult> OfflineScorer::ScoreObjectsInPlaces(
     absl::string_view target, const std::vector<std::string>& labels,
-    const std::vector<std::vector<std::string>>& places, absl::Time) {
+    const std::vector<std::vector<std::string>>& places, absl::Time deadline) {
   absl::flat_hash_map<absl::string_view, int> index;
   for (size_t i = 0; i < labels.size(); ++i) index.emplace(labels[i], static_cast<int>(i));
   std::vector<std::vector<int>> groups;
@@ -378,13 +438,13 @@ absl::StatusOr<ScoreResult> OfflineScorer::ScoreObjectsInPlaces(
     }
     if (group.size() > 1) groups.push_back(std::move(group));
   }
-  return Distribution(target, labels, groups);
+  return Distribution(target, labels, groups, deadline);
 }
 
 absl::StatusOr<ScoreResult> OfflineScorer::ScoreRooms(absl::string_view target,
                                                       const std::vector<std::string>& rooms,
-                                                      absl::Time) {
-  return Distribution(target, rooms, {});
+                                                      absl::Time deadline) {
+  return Distribution(target, rooms, {}, deadline);
 }
 
 absl::StatusOr<SimilarityResult> OfflineScorer::Similarity(absl::string_view target,

@@ -83,6 +83,15 @@ std::vector<double> CombinedScores(const std::vector<RelatednessParts>& to_targe
                                    const std::vector<std::vector<RelatednessParts>>& between,
                                    const std::vector<std::vector<int>>& places,
                                    const OfflineScorerConfig& config);
+// The same from the hubness penalty of each label (empty when the correction is off), which
+// depends only on the seen labels and so is computed once per memory, not once per target.
+std::vector<double> CombinedScores(const std::vector<RelatednessParts>& to_target,
+                                   const std::vector<double>& hubness_penalty,
+                                   const std::vector<std::vector<int>>& places,
+                                   const OfflineScorerConfig& config);
+// CSLS's penalty before its weight: each label's mean relatedness to its k most related others,
+// from the n × n matrix of combined relatedness between seen labels (the diagonal unused).
+std::vector<double> HubnessPenalties(const std::vector<std::vector<double>>& related, int k);
 
 class OfflineScorer final : public Scorer {
  public:
@@ -135,13 +144,22 @@ class OfflineScorer final : public Scorer {
   RelatednessParts Parts(const Features& a, const Features& b) const;
   absl::StatusOr<ScoreResult> Distribution(absl::string_view target,
                                            const std::vector<std::string>& labels,
-                                           const std::vector<std::vector<int>>& places) const;
+                                           const std::vector<std::vector<int>>& places,
+                                           absl::Time deadline) const;
+  // Pair relatedness between n seen labels costs n²/2 comparisons (half a million at the request
+  // limit of 1000 labels), yet the robot's memory changes far less often than the target does.
+  absl::StatusOr<std::shared_ptr<const std::vector<double>>> HubnessOf(
+      const std::vector<std::string>& labels,
+      const std::vector<std::shared_ptr<const Features>>& seen, absl::Time deadline) const;
 
   std::shared_ptr<const Embeddings> embeddings_;
   std::shared_ptr<const WordNet> wordnet_;
   OfflineScorerConfig config_;
   mutable std::mutex features_mu_;
   mutable absl::flat_hash_map<std::string, std::shared_ptr<const Features>> features_;
+  mutable std::mutex hubness_mu_;
+  // Keyed by the labels in request order; cleared whole when it reaches kHubnessCacheSize.
+  mutable absl::flat_hash_map<std::string, std::shared_ptr<const std::vector<double>>> hubness_;
 };
 
 }  // namespace losae::reasoning
