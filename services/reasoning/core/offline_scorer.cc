@@ -361,7 +361,7 @@ absl::StatusOr<std::shared_ptr<const std::vector<double>>> OfflineScorer::Hubnes
   const size_t n = seen.size();
   std::vector<std::vector<double>> related(n, std::vector<double>(n, 0.0));
   for (size_t i = 0; i < n; ++i) {
-    // One clock read per row: the whole matrix of 1000 labels takes about a second.
+    // One clock read per row: the whole matrix of 1000 labels takes about half a second.
     if (absl::Now() > deadline) {
       return absl::DeadlineExceededError(
           absl::StrCat("offline scorer: relating ", n, " seen labels to each other outlasted the "
