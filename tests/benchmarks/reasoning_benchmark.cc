@@ -100,14 +100,10 @@ void LlmFigures() {
 
 // Nouns spread through WordNet's index, as labels: a memory far larger than a farm's, up to the
 // request limit. Its pair relatedness (the hubness correction) is what grows with n².
-std::vector<std::string> WordNetNouns(size_t count) {
-  std::ifstream index("/usr/share/wordnet/index.noun");
+std::vector<std::string> WordNetNouns(const WordNet& wordnet, size_t count) {
   std::vector<std::string> lemmas;
-  std::string line;
-  while (std::getline(index, line)) {
-    if (line.empty() || line[0] == ' ') continue;  // the licence header
-    std::string lemma = line.substr(0, line.find(' '));
-    if (lemma.empty() || !std::isalpha(static_cast<unsigned char>(lemma[0]))) continue;
+  for (std::string& lemma : wordnet.Lemmas()) {
+    if (!std::isalpha(static_cast<unsigned char>(lemma[0]))) continue;  // "'hood", "1000"
     std::replace(lemma.begin(), lemma.end(), '_', ' ');
     lemmas.push_back(std::move(lemma));
   }
@@ -121,8 +117,9 @@ std::vector<std::string> WordNetNouns(size_t count) {
 }
 
 void LargeMemoryFigures(OfflineScorer& scorer, const std::vector<std::string>& targets) {
+  if (scorer.wordnet() == nullptr) return;
   for (size_t n : {100, 300, 1000}) {
-    const std::vector<std::string> labels = WordNetNouns(n);
+    const std::vector<std::string> labels = WordNetNouns(*scorer.wordnet(), n);
     if (labels.size() < n || targets.size() < 2) return;
     const auto first_start = std::chrono::steady_clock::now();
     (void)scorer.ScoreObjects(targets[0], labels, absl::InfiniteFuture());

@@ -191,17 +191,30 @@ TEST(CombinedScoresTest, HubnessPenaltyIsTheMeanOfTheKMostRelatedOthers) {
 }
 
 TEST(OfflineScorerTest, KeptHubnessOfAMemoryGivesTheSameDistributionAsAFreshScorer) {
-  const std::vector<std::string> seen = {"hammer", "shovel", "water tap", "harvest bin", "saw"};
+  // Two memories of the same size, asked about in turn: each must get its own penalties.
+  const std::vector<std::vector<std::string>> memories = {
+      {"hammer", "shovel", "water tap", "harvest bin", "saw"},
+      {"feed bag", "tractor", "hose", "toolbox", "seed tray"}};
   for (const char* target : {"nails", "bucket", "hose"}) {
-    auto kept = Scorer().ScoreObjects(target, seen, absl::InfiniteFuture());
-    auto fresh = OfflineScorer::Load(DefaultEmbeddingsPath(), "/usr/share/wordnet");
-    ASSERT_TRUE(kept.ok() && fresh.ok());
-    auto first = (*fresh)->ScoreObjects(target, seen, absl::InfiniteFuture());
-    ASSERT_TRUE(first.ok());
-    for (size_t i = 0; i < seen.size(); ++i) {
-      EXPECT_DOUBLE_EQ(kept->scores[i].probability, first->scores[i].probability) << target;
+    for (const std::vector<std::string>& seen : memories) {
+      auto kept = Scorer().ScoreObjects(target, seen, absl::InfiniteFuture());
+      auto fresh = OfflineScorer::Load(DefaultEmbeddingsPath(), "/usr/share/wordnet");
+      ASSERT_TRUE(kept.ok() && fresh.ok());
+      auto first = (*fresh)->ScoreObjects(target, seen, absl::InfiniteFuture());
+      ASSERT_TRUE(first.ok());
+      for (size_t i = 0; i < seen.size(); ++i) {
+        EXPECT_DOUBLE_EQ(kept->scores[i].probability, first->scores[i].probability) << target;
+      }
     }
   }
+}
+
+TEST(WordNetTest, LemmasAreTheWholeNounIndexSorted) {
+  const std::vector<std::string> lemmas = Scorer().wordnet()->Lemmas();
+  EXPECT_EQ(lemmas.size(), 117798u);  // WordNet 3.0's index.noun
+  EXPECT_TRUE(std::is_sorted(lemmas.begin(), lemmas.end()));
+  EXPECT_TRUE(std::binary_search(lemmas.begin(), lemmas.end(), "water_tap"));
+  EXPECT_FALSE(std::binary_search(lemmas.begin(), lemmas.end(), "water tap"));
 }
 
 TEST(OfflineScorerTest, RelatingANewMemoryPastItsDeadlineSaysSo) {

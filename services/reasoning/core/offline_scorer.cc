@@ -352,6 +352,9 @@ RelatednessParts OfflineScorer::Parts(const Features& a, const Features& b) cons
 absl::StatusOr<std::shared_ptr<const std::vector<double>>> OfflineScorer::HubnessOf(
     const std::vector<std::string>& labels,
     const std::vector<std::shared_ptr<const Features>>& seen, absl::Time deadline) const {
+  static const auto* const kOff = new std::shared_ptr<const std::vector<double>>(
+      std::make_shared<const std::vector<double>>());
+  if (config_.hubness_weight <= 0) return *kOff;
   const std::string key = absl::StrJoin(labels, "\n");
   {
     std::lock_guard<std::mutex> lock(hubness_mu_);
@@ -391,15 +394,10 @@ absl::StatusOr<ScoreResult> OfflineScorer::Distribution(
   const size_t n = labels.size();
   std::vector<RelatednessParts> to_target(n);
   for (size_t i = 0; i < n; ++i) to_target[i] = Parts(*target_features, *seen[i]);
-  std::shared_ptr<const std::vector<double>> penalty;
-  if (config_.hubness_weight > 0) {
-    absl::StatusOr<std::shared_ptr<const std::vector<double>>> hubness =
-        HubnessOf(labels, seen, deadline);
-    if (!hubness.ok()) return hubness.status();
-    penalty = *std::move(hubness);
-  }
-  const std::vector<double> scores = CombinedScores(
-      to_target, penalty != nullptr ? *penalty : std::vector<double>{}, places, config_);
+  const absl::StatusOr<std::shared_ptr<const std::vector<double>>> hubness =
+      HubnessOf(labels, seen, deadline);
+  if (!hubness.ok()) return hubness.status();
+  const std::vector<double> scores = CombinedScores(to_target, **hubness, places, config_);
   for (size_t i = 0; i < n; ++i) {
     LabelScore score;
     score.label = labels[i];

@@ -148,6 +148,7 @@ class OfflineScorer final : public Scorer {
                                            absl::Time deadline) const;
   // Pair relatedness between n seen labels costs n²/2 comparisons (half a million at the request
   // limit of 1000 labels), yet the robot's memory changes far less often than the target does.
+  // Empty when the correction is off.
   absl::StatusOr<std::shared_ptr<const std::vector<double>>> HubnessOf(
       const std::vector<std::string>& labels,
       const std::vector<std::shared_ptr<const Features>>& seen, absl::Time deadline) const;

@@ -65,6 +65,14 @@ WordNet::~WordNet() {
   if (data_ != nullptr) munmap(const_cast<char*>(data_), data_size_);
 }
 
+std::vector<std::string> WordNet::Lemmas() const {
+  std::vector<std::string> lemmas;
+  lemmas.reserve(index_.size());
+  for (const auto& [lemma, offsets] : index_) lemmas.push_back(lemma);
+  std::sort(lemmas.begin(), lemmas.end());
+  return lemmas;
+}
+
 std::vector<uint32_t> WordNet::Senses(absl::string_view lemma) const {
   auto found = index_.find(BaseForm(lemma));
   return found == index_.end() ? std::vector<uint32_t>{} : found->second;

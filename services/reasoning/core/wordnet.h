@@ -38,6 +38,8 @@ class WordNet {
   // when WordNet has no noun for it.
   std::string BaseForm(absl::string_view form) const;
   Synset Read(uint32_t offset) const;
+  // Every noun lemma of the index ("water_tap"), sorted.
+  std::vector<std::string> Lemmas() const;
 
   // Ancestors of a synset through hypernyms, with their distance from it (itself at 0).
   using AncestorMap = absl::flat_hash_map<uint32_t, int>;
