@@ -6,3 +6,5 @@ losae_test(NAME orchestrator_page_token_test SOURCES page_token_test.cc
            DEPS losae::orchestrator_core LABEL unit)
 losae_test(NAME orchestrator_odometer_test SOURCES odometer_test.cc
            DEPS losae::orchestrator_core LABEL unit)
+losae_test(NAME orchestrator_service_test SOURCES orchestrator_service_test.cc
+           DEPS losae::orchestrator_service LABEL integration)

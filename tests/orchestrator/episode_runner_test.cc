@@ -13,205 +13,15 @@
 #include "absl/time/clock.h"
 #include "google/protobuf/util/time_util.h"
 #include "gtest/gtest.h"
+#include "tests/orchestrator/fakes.h"
 
 namespace losae::orchestrator {
 namespace {
 
-// A line of four waypoints, 5 m apart: w0 — w1 — w2 — w3.
-class FakeRobot final : public spot::Robot {
- public:
-  absl::Status Connect() override {
-    ++connects;
-    lease_lost = false;
-    return absl::OkStatus();
-  }
-  absl::Status Reacquire() override {
-    ++reacquires;
-    if (lease_held_elsewhere) return spot::MakeRobotError(spot::RobotError::kLeaseLost, "held");
-    lease_lost = false;
-    return absl::OkStatus();
-  }
-  absl::Status PowerOnAndStand() override { return absl::OkStatus(); }
-  absl::Status NavigateTo(
-      const std::string& id,
-      const std::function<void(const spot::NavigationProgress&)>& progress) override {
-    // As the real client reports them: by kind, in words that name neither.
-    if (estop) return spot::MakeRobotError(spot::RobotError::kEstopped, "motors cut");
-    if (lease_lost) return spot::MakeRobotError(spot::RobotError::kLeaseLost, "STATUS_REVOKED");
-    if (fail_navigation_to.count(id) && fail_navigation_to[id]-- > 0)
-      return absl::AbortedError("path blocked");
-    const double goal = 5.0 * (id[1] - '0');
-    // Along the line in half-metre steps, with feedback after each, as GraphNav's is polled.
-    if (step_time > absl::ZeroDuration()) {
-      const double direction = goal > pose.x ? 1.0 : -1.0;
-      while (std::abs(goal - pose.x) > 1e-9) {
-        absl::SleepFor(step_time);
-        pose.x = std::abs(goal - pose.x) <= 0.5 ? goal : pose.x + 0.5 * direction;
-        spot::NavigationProgress p;
-        p.remaining_m = std::abs(goal - pose.x);
-        for (int w = static_cast<int>(std::round(pose.x / 5.0 + direction * 0.49));
-             direction * (w * 5.0 - goal) <= 1e-9; w += static_cast<int>(direction)) {
-          p.remaining_route.push_back("w" + std::to_string(w));
-        }
-        if (progress) progress(p);
-      }
-    }
-    pose = {goal, 0, 0};
-    if (id == lose_localization_at) lost = true;
-    return absl::OkStatus();
-  }
-  absl::Status WalkTo(const spot::Pose2& goal) override {
-    pose = goal;
-    return absl::OkStatus();
-  }
-  absl::StatusOr<spot::RobotStatus> Status() override {
-    spot::RobotStatus s;
-    s.motors_on = true;
-    s.localized = !lost;
-    s.map_pose = pose;
-    s.odom_pose = pose;
-    return s;
-  }
-  absl::StatusOr<spot::RobotMap> DownloadMap() override {
-    spot::RobotMap map;
-    for (int i = 0; i < 4; ++i) map.waypoints.push_back({"w" + std::to_string(i), "", 5.0 * i, 0});
-    for (int i = 0; i < 3; ++i)
-      map.edges.push_back({"w" + std::to_string(i), "w" + std::to_string(i + 1), 5.0});
-    return map;
-  }
-  absl::Status SetHandPose(const geometry::Se3& body_T_hand) override {
-    hand = body_T_hand;
-    return absl::OkStatus();
-  }
-  absl::StatusOr<spot::CameraImage> Capture() override {
-    spot::CameraImage image;
-    image.width = image.height = 2;
-    image.rgb.assign(12, 0);
-    image.depth_mm.assign(4, 0);
-    image.fx = image.fy = 1;
-    image.odom_T_camera = geometry::Se3::FromYaw(pose.x, pose.y, 0, pose.yaw) * hand;
-    return image;
-  }
-  absl::Status GraspAtPixel(double, double) override {
-    ++grasps;
-    return absl::OkStatus();
-  }
-  absl::Status Stow() override { return absl::OkStatus(); }
-  absl::Status Carry() override { return absl::OkStatus(); }
-  absl::Status PowerOff() override { return absl::OkStatus(); }
-  absl::Status Disconnect() override { return absl::OkStatus(); }
-
-  spot::Pose2 pose;
-  geometry::Se3 hand;  // body_T_hand: where the camera is
-  absl::Duration step_time = absl::ZeroDuration();  // per half metre walked; 0: at once
-  bool estop = false;
-  bool lease_lost = false;
-  bool lease_held_elsewhere = false;
-  std::string lose_localization_at;  // GraphNav loses the robot on arriving here
-  bool lost = false;
-  std::map<std::string, int> fail_navigation_to;
-  int connects = 0;
-  int reacquires = 0;
-  int grasps = 0;
-};
-
-class FakeReasoning final : public ReasoningClient {
- public:
-  absl::StatusOr<v1::ScoreObjectsResponse> ScoreObjects(const v1::ScoreObjectsRequest& r) override {
-    if (down) return absl::UnavailableError("reasoning: connection refused");
-    v1::ScoreObjectsResponse response;
-    for (const std::string& label : r.seen_labels()) {
-      v1::ScoredObject* s = response.add_scores();
-      s->set_label(label);
-      s->set_probability(scores.count(label) ? scores[label] : 0.0);
-    }
-    return response;
-  }
-  absl::StatusOr<v1::ScoreRoomsResponse> ScoreRooms(const v1::ScoreRoomsRequest&) override {
-    return v1::ScoreRoomsResponse();
-  }
-  absl::StatusOr<v1::SimilarityResponse> Similarity(const v1::SimilarityRequest&) override {
-    return v1::SimilarityResponse();
-  }
-  absl::StatusOr<v1::ResolveLabelResponse> ResolveLabel(const v1::ResolveLabelRequest&) override {
-    return absl::UnimplementedError("the runner resolves nothing");
-  }
-  std::map<std::string, double> scores;
-  bool down = false;
-};
-
-// Stops in descending probability, as hottest_waypoint would.
-class FakePlanning final : public PlanningClient {
- public:
-  absl::StatusOr<v1::PlanSearchResponse> PlanSearch(const v1::PlanSearchRequest& r) override {
-    ++calls;
-    std::map<std::string, double> mass;
-    double total = 0;
-    for (const v1::ScoredObject& o : r.objects()) {
-      mass[o.waypoint_id()] += o.probability();
-      total += o.probability();
-    }
-    std::vector<std::pair<double, std::string>> order;
-    for (const auto& [w, m] : mass) order.push_back({-m, w});
-    std::sort(order.begin(), order.end());
-    v1::PlanSearchResponse plan;
-    plan.set_objective(r.objective());
-    for (const auto& [m, w] : order) {
-      v1::PlannedStop* stop = plan.add_stops();
-      stop->set_waypoint_id(w);
-      stop->set_score(-m / total);  // normalised s(w), as the planning service gives it
-    }
-    return plan;
-  }
-  int calls = 0;
-};
-
-// Sees the target in a frame taken at its waypoint (from where the camera was, as perception
-// would: detection runs while the robot already moves on).
-class FakePerception final : public PerceptionClient {
- public:
-  absl::StatusOr<v1::DetectResponse> Detect(const v1::DetectRequest& r) override {
-    if (down) return absl::UnavailableError("perception at 127.0.0.1:50052: down");
-    v1::DetectResponse response;
-    cameras.push_back({r.camera_pose().position().x(), r.camera_pose().position().y(), 0});
-    const double dx = r.camera_pose().position().x() - 5.0 * (target_waypoint[1] - '0');
-    const double dy = r.camera_pose().position().y();
-    // Hidden: behind the remembered object, out of sight from where the hand reaches at the
-    // waypoint; or out of sight from anywhere within 0.2 m of the line from the waypoint through
-    // that object.
-    bool in_sight = !hidden_from_waypoint || std::hypot(dx, dy) > 0.7;
-    if (hidden_on_line) {
-      const double ox = 0.8, oy = 0.3;  // the remembered object, from its waypoint
-      in_sight = std::abs(dx * oy - dy * ox) / std::hypot(ox, oy) >= 0.2;
-    }
-    if (!target_waypoint.empty() && std::abs(dx) < 2.0 && in_sight) {
-      v1::Detection* d = response.add_detections();
-      d->set_label(r.labels(0));
-      d->set_confidence(0.95);
-      d->set_has_position(true);
-      d->mutable_position_map()->set_x(5.0 * (target_waypoint[1] - '0') + 0.8);
-      d->mutable_position_map()->set_y(0.3);
-      d->mutable_box()->set_x_max(1);
-      d->mutable_box()->set_y_max(1);
-    }
-    return response;
-  }
-  absl::StatusOr<v1::SegmentAndGraspResponse> SegmentAndGrasp(
-      const v1::SegmentAndGraspRequest&) override {
-    v1::SegmentAndGraspResponse response;
-    response.set_grasp_found(true);
-    response.mutable_grasp()->set_pixel_x(1);
-    return response;
-  }
-  absl::StatusOr<v1::ListLabelsResponse> ListLabels() override {
-    return absl::UnimplementedError("the runner lists no labels");
-  }
-  bool down = false;  // every Detect fails, as with the service killed
-  std::vector<geometry::Vec3> cameras;  // where each frame was taken (map, ground plane)
-  std::string target_waypoint;
-  bool hidden_from_waypoint = false;
-  bool hidden_on_line = false;
-};
+using fakes::FakePerception;
+using fakes::FakePlanning;
+using fakes::FakeReasoning;
+using fakes::FakeRobot;
 
 class EpisodeRunnerTest : public ::testing::Test {
  protected:
@@ -223,16 +33,7 @@ class EpisodeRunnerTest : public ::testing::Test {
     robot_ = robot.get();
     session_ = *RobotSession::Start(std::move(robot), {});
     perception_ = std::make_unique<FakePerception>();
-    // Remembered: a hammer at w1, a bucket at w2, a hose at w3; the robot stands at w0.
-    for (auto [label, w] : std::vector<std::pair<const char*, const char*>>{
-             {"hammer", "w1"}, {"bucket", "w2"}, {"hose", "w3"}}) {
-      Sighting s;
-      s.label = label;
-      s.waypoint_id = w;
-      s.position = {5.0 * (w[1] - '0') + 0.8, 0.3, 0.5};
-      s.time = absl::Now();
-      ASSERT_TRUE(memory_->Record(s, 0.4).ok());
-    }
+    ASSERT_TRUE(fakes::RememberTheLine(*memory_).ok());
     reasoning_.scores = {{"hammer", 0.6}, {"bucket", 0.3}, {"hose", 0.1}};
   }
 

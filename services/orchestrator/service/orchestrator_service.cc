@@ -132,6 +132,15 @@ std::shared_ptr<OrchestratorServiceImpl::Active> OrchestratorServiceImpl::Runnin
   return active->snapshot.id() == episode_id ? active : nullptr;
 }
 
+std::optional<OrchestratorServiceImpl::RunningEpisode> OrchestratorServiceImpl::StillRunning() {
+  if (active_ == nullptr) return std::nullopt;
+  // The episode's thread rewrites the snapshot under the episode's own lock: read it under that
+  // lock too, or a refusal may name an episode half copied (an empty id).
+  std::lock_guard<std::mutex> lock(active_->mu);
+  if (active_->done) return std::nullopt;
+  return RunningEpisode{active_->snapshot.id(), active_->snapshot.request().target_label()};
+}
+
 absl::StatusOr<RobotSession*> OrchestratorServiceImpl::Robot() {
   // Called with mu_ held. A robot that lost its lease or power (restarted, reset, taken over)
   // since the last activity is taken again from the start.
@@ -239,10 +248,10 @@ grpc::Status OrchestratorServiceImpl::Explore(grpc::ServerContext* context,
   RobotSession* robot = nullptr;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (active_ != nullptr && !active_->done) {
+    if (std::optional<RunningEpisode> running = StillRunning()) {
       return grpc::Status(
           grpc::StatusCode::FAILED_PRECONDITION,
-          absl::StrCat("episode ", active_->snapshot.id(), " is running; explore when it ends"));
+          absl::StrCat("episode ", running->id, " is running; explore when it ends"));
     }
     if (exploring_)
       return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
@@ -293,11 +302,10 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
   RobotSession* robot = nullptr;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (active_ != nullptr && !active_->done) {
-      return grpc::Status(
-          grpc::StatusCode::FAILED_PRECONDITION,
-          absl::StrCat("episode ", active_->snapshot.id(), " is running on this robot (",
-                       active_->snapshot.request().target_label(), "); one at a time"));
+    if (std::optional<RunningEpisode> running = StillRunning()) {
+      return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                          absl::StrCat("episode ", running->id, " is running on this robot (",
+                                       running->target, "); one at a time"));
     }
     if (exploring_)
       return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,

@@ -96,6 +96,13 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
     std::atomic<bool> cancel{false};
     std::thread thread;
   };
+  struct RunningEpisode {
+    std::string id;
+    std::string target;
+  };
+  // Called with mu_ held (mu_ before an episode's mu, never the other way): the episode that has
+  // not ended yet, if any.
+  std::optional<RunningEpisode> StillRunning();
   // The robot, connected on first use (and again after a failure).
   grpc::Status Admit(const grpc::ServerContext& context);
   absl::StatusOr<RobotSession*> Robot();
