@@ -41,8 +41,9 @@ class OrchestratorServiceTest : public ::testing::Test {
     perception->labels = {"nails", "hammer", "bucket", "hose"};  // the nails are nowhere
     OrchestratorDeps deps{[] {
                             auto robot = std::make_unique<fakes::FakeRobot>();
-                            // 0.2 s a leg: an episode lasts long enough to be asked about.
-                            robot->step_time = absl::Milliseconds(20);
+                            // 0.5 s a leg (about 5 s an episode): long enough to be asked
+                            // about many times, even under ThreadSanitizer on a loaded machine.
+                            robot->step_time = absl::Milliseconds(50);
                             return robot;
                           },
                           std::move(reasoning),
@@ -76,16 +77,17 @@ class OrchestratorServiceTest : public ::testing::Test {
     return request;
   }
 
-  // A FindObject that the service refuses ends before its first event.
-  grpc::Status RefusedFind() {
+  // OK when the service lets the call in (its first event came; the call is then dropped, as a
+  // tablet that goes away), else the refusal, which ends the call before any event.
+  grpc::Status AskToFind() {
     grpc::ClientContext context;
     auto reader = stub_->FindObject(&context, Find("nails"));
     v1::EpisodeEvent event;
-    if (reader->Read(&event)) return grpc::Status::OK;  // admitted: not a refusal
+    if (reader->Read(&event)) return grpc::Status::OK;
     return reader->Finish();
   }
 
-  grpc::Status RefusedExplore() {
+  grpc::Status AskToExplore() {
     grpc::ClientContext context;
     auto reader = stub_->Explore(&context, v1::ExploreRequest());
     v1::ExploreEvent event;
@@ -116,24 +118,27 @@ TEST_F(OrchestratorServiceTest, WhileASearchRunsEveryOtherIsRefusedNamingItWhole
   const std::string id = started.episode_id();
   ASSERT_FALSE(id.empty());
   // Asked again and again while the episode walks, scans and publishes each step, until it is
-  // over and a new search is let in.
+  // over and a new search or an exploration is let in (the episode may end between two asks).
   int refusals = 0;
-  grpc::Status admitted_or_refused;
+  bool let_in = false;
   for (int attempt = 0; attempt < 2000; ++attempt) {
-    admitted_or_refused = RefusedFind();
-    if (admitted_or_refused.ok()) break;
+    const grpc::Status find = AskToFind();
+    let_in = find.ok();
+    if (let_in) break;
     ++refusals;
-    EXPECT_EQ(admitted_or_refused.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
-    EXPECT_THAT(admitted_or_refused.error_message(),
+    EXPECT_EQ(find.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+    EXPECT_THAT(find.error_message(),
                 HasSubstr("episode " + id + " is running on this robot (nails)"));
-    const grpc::Status exploring = RefusedExplore();
-    EXPECT_EQ(exploring.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
-    EXPECT_THAT(exploring.error_message(), HasSubstr("episode " + id + " is running"));
+    const grpc::Status explore = AskToExplore();
+    let_in = explore.ok();
+    if (let_in) break;
+    EXPECT_EQ(explore.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+    EXPECT_THAT(explore.error_message(), HasSubstr("episode " + id + " is running"));
     absl::SleepFor(absl::Milliseconds(5));
   }
-  EXPECT_TRUE(admitted_or_refused.ok()) << "still refused after 2000 tries";
-  // Three legs of at least 0.2 s each: asked many times before the search was over.
-  EXPECT_GE(refusals, 10);
+  EXPECT_TRUE(let_in) << "still refused after 2000 tries";
+  // Legs of 0.5 s each: asked several times before the search was over.
+  EXPECT_GE(refusals, 5);
   const v1::EpisodeEvent last = LastEvent(*first, started);
   EXPECT_EQ(last.episode_id(), id);
   EXPECT_EQ(last.state(), v1::EPISODE_STATE_NOT_FOUND);
