@@ -14,6 +14,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/ascii.h"
 #include "absl/time/clock.h"
 #include "common/geometry/se3.h"
 #include "common/spot_client/robot.h"
@@ -139,8 +140,19 @@ class FakeReasoning final : public ReasoningClient {
   absl::StatusOr<v1::SimilarityResponse> Similarity(const v1::SimilarityRequest&) override {
     return v1::SimilarityResponse();
   }
-  absl::StatusOr<v1::ResolveLabelResponse> ResolveLabel(const v1::ResolveLabelRequest&) override {
-    return absl::UnimplementedError("the runner resolves nothing");
+  // As reasoning answers for a text written as the detector names its label, up to case and
+  // surrounding white space (no plurals, synonyms or suggestions: those need WordNet).
+  absl::StatusOr<v1::ResolveLabelResponse> ResolveLabel(const v1::ResolveLabelRequest& r) override {
+    if (down) return absl::UnavailableError("reasoning: connection refused");
+    v1::ResolveLabelResponse response;
+    const std::string wanted = absl::AsciiStrToLower(absl::StripAsciiWhitespace(r.text()));
+    for (const std::string& label : r.known_labels()) {
+      if (absl::AsciiStrToLower(label) != wanted) continue;
+      response.set_resolved_label(label);
+      response.set_match(label == r.text() ? v1::LABEL_MATCH_EXACT : v1::LABEL_MATCH_NORMALIZED);
+      break;
+    }
+    return response;
   }
   std::map<std::string, double> scores;
   bool down = false;
@@ -210,13 +222,13 @@ class FakePerception final : public PerceptionClient {
     return response;
   }
   absl::StatusOr<v1::ListLabelsResponse> ListLabels() override {
-    if (labels.empty()) return absl::UnimplementedError("the runner lists no labels");
+    if (down) return absl::UnavailableError("perception at 127.0.0.1:50052: down");
     v1::ListLabelsResponse response;
     response.set_detector("fake detector");
     for (const std::string& label : labels) response.add_labels(label);
     return response;
   }
-  std::vector<std::string> labels;  // what the detector knows; none: ListLabels is unimplemented
+  std::vector<std::string> labels;  // what the detector knows
   bool down = false;  // every Detect fails, as with the service killed
   std::vector<geometry::Vec3> cameras;  // where each frame was taken (map, ground plane)
   std::string target_waypoint;

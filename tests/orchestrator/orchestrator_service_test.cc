@@ -61,7 +61,7 @@ class OrchestratorServiceTest : public ::testing::Test {
     server_ = builder.BuildAndStart();
     ASSERT_NE(server_, nullptr);
     ASSERT_GT(port, 0);
-    stub_ = v1::SearchOrchestrator::NewStub(grpc::CreateChannel(
+    orchestrator_ = v1::SearchOrchestrator::NewStub(grpc::CreateChannel(
         "127.0.0.1:" + std::to_string(port), grpc::InsecureChannelCredentials()));
   }
 
@@ -81,7 +81,7 @@ class OrchestratorServiceTest : public ::testing::Test {
   // tablet that goes away), else the refusal, which ends the call before any event.
   grpc::Status AskToFind() {
     grpc::ClientContext context;
-    auto reader = stub_->FindObject(&context, Find("nails"));
+    auto reader = orchestrator_->FindObject(&context, Find("nails"));
     v1::EpisodeEvent event;
     if (reader->Read(&event)) return grpc::Status::OK;
     return reader->Finish();
@@ -89,7 +89,7 @@ class OrchestratorServiceTest : public ::testing::Test {
 
   grpc::Status AskToExplore() {
     grpc::ClientContext context;
-    auto reader = stub_->Explore(&context, v1::ExploreRequest());
+    auto reader = orchestrator_->Explore(&context, v1::ExploreRequest());
     v1::ExploreEvent event;
     if (reader->Read(&event)) return grpc::Status::OK;
     return reader->Finish();
@@ -107,12 +107,12 @@ class OrchestratorServiceTest : public ::testing::Test {
   prometheus::Registry registry_;
   std::unique_ptr<OrchestratorServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
-  std::unique_ptr<v1::SearchOrchestrator::Stub> stub_;
+  std::unique_ptr<v1::SearchOrchestrator::Stub> orchestrator_;
 };
 
 TEST_F(OrchestratorServiceTest, WhileASearchRunsEveryOtherIsRefusedNamingItWhole) {
   grpc::ClientContext context;
-  auto first = stub_->FindObject(&context, Find("nails"));
+  auto first = orchestrator_->FindObject(&context, Find("nails"));
   v1::EpisodeEvent started;
   ASSERT_TRUE(first->Read(&started));
   const std::string id = started.episode_id();
@@ -146,25 +146,25 @@ TEST_F(OrchestratorServiceTest, WhileASearchRunsEveryOtherIsRefusedNamingItWhole
 
 TEST_F(OrchestratorServiceTest, ACancelledSearchEndsCancelledAndLetsTheNextOneIn) {
   grpc::ClientContext context;
-  auto first = stub_->FindObject(&context, Find("nails"));
+  auto first = orchestrator_->FindObject(&context, Find("nails"));
   v1::EpisodeEvent started;
   ASSERT_TRUE(first->Read(&started));
   grpc::ClientContext cancel_context;
   v1::CancelEpisodeRequest cancel;
   cancel.set_episode_id(started.episode_id());
   v1::CancelEpisodeResponse cancelled;
-  ASSERT_TRUE(stub_->CancelEpisode(&cancel_context, cancel, &cancelled).ok());
+  ASSERT_TRUE(orchestrator_->CancelEpisode(&cancel_context, cancel, &cancelled).ok());
   EXPECT_EQ(cancelled.state(), v1::EPISODE_STATE_CANCELLED);
   EXPECT_EQ(LastEvent(*first, started).state(), v1::EPISODE_STATE_CANCELLED);
   // Over: the next search runs, as a new episode.
   grpc::ClientContext next_context;
-  auto next = stub_->FindObject(&next_context, Find("nails"));
+  auto next = orchestrator_->FindObject(&next_context, Find("nails"));
   v1::EpisodeEvent next_started;
   ASSERT_TRUE(next->Read(&next_started));
   EXPECT_NE(next_started.episode_id(), started.episode_id());
   grpc::ClientContext cancel_next_context;
   cancel.set_episode_id(next_started.episode_id());
-  ASSERT_TRUE(stub_->CancelEpisode(&cancel_next_context, cancel, &cancelled).ok());
+  ASSERT_TRUE(orchestrator_->CancelEpisode(&cancel_next_context, cancel, &cancelled).ok());
   EXPECT_EQ(LastEvent(*next, next_started).state(), v1::EPISODE_STATE_CANCELLED);
 }
 
