@@ -121,14 +121,25 @@ void LargeMemoryFigures(OfflineScorer& scorer, const std::vector<std::string>& t
   for (size_t n : {100, 300, 1000}) {
     const std::vector<std::string> labels = WordNetNouns(*scorer.wordnet(), n);
     if (labels.size() < n || targets.size() < 2) return;
-    const auto first_start = std::chrono::steady_clock::now();
-    (void)scorer.ScoreObjects(targets[0], labels, absl::InfiniteFuture());
-    const double first = Seconds(first_start);
+    // A failed call would time nothing: say so instead of printing its time.
+    auto timed = [&](const std::string& target, double* seconds) {
+      const auto start = std::chrono::steady_clock::now();
+      const absl::StatusOr<ScoreResult> result =
+          scorer.ScoreObjects(target, labels, absl::InfiniteFuture());
+      *seconds = Seconds(start);
+      if (!result.ok()) {
+        std::printf("  %zu WordNet nouns, target %s: %s\n", n, target.c_str(),
+                    std::string(result.status().message()).c_str());
+      }
+      return result.ok();
+    };
+    double first = 0;
+    if (!timed(targets[0], &first)) return;
     std::vector<double> again;
     for (size_t t = 1; t < targets.size() && t <= 10; ++t) {
-      const auto start = std::chrono::steady_clock::now();
-      (void)scorer.ScoreObjects(targets[t], labels, absl::InfiniteFuture());
-      again.push_back(Seconds(start));
+      double seconds = 0;
+      if (!timed(targets[t], &seconds)) return;
+      again.push_back(seconds);
     }
     std::sort(again.begin(), again.end());
     std::printf("  %zu WordNet nouns: a new memory %.1f ms; %zu new targets on it: median %.1f ms\n",

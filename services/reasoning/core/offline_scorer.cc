@@ -352,9 +352,7 @@ RelatednessParts OfflineScorer::Parts(const Features& a, const Features& b) cons
 absl::StatusOr<std::shared_ptr<const std::vector<double>>> OfflineScorer::HubnessOf(
     const std::vector<std::string>& labels,
     const std::vector<std::shared_ptr<const Features>>& seen, absl::Time deadline) const {
-  static const auto* const kOff = new std::shared_ptr<const std::vector<double>>(
-      std::make_shared<const std::vector<double>>());
-  if (config_.hubness_weight <= 0) return *kOff;
+  if (config_.hubness_weight <= 0) return std::make_shared<const std::vector<double>>();
   const std::string key = absl::StrJoin(labels, "\n");
   {
     std::lock_guard<std::mutex> lock(hubness_mu_);
