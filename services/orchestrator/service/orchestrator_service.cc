@@ -132,6 +132,11 @@ std::shared_ptr<OrchestratorServiceImpl::Active> OrchestratorServiceImpl::Runnin
   return active->snapshot.id() == episode_id ? active : nullptr;
 }
 
+grpc::Status OrchestratorServiceImpl::RobotBeingTaken() {
+  return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                      "the robot is being taken for another request; try again when it has started");
+}
+
 std::optional<OrchestratorServiceImpl::RunningEpisode> OrchestratorServiceImpl::StillRunning() {
   if (active_ == nullptr) return std::nullopt;
   // The episode's thread rewrites the snapshot under the episode's own lock: read it under that
@@ -142,8 +147,10 @@ std::optional<OrchestratorServiceImpl::RunningEpisode> OrchestratorServiceImpl::
 }
 
 absl::StatusOr<RobotSession*> OrchestratorServiceImpl::Robot() {
-  // Called with mu_ held. A robot that lost its lease or power (restarted, reset, taken over)
-  // since the last activity is taken again from the start.
+  // Called by the request that holds the robot's claim (ClaimRobot), without mu_: asking the robot
+  // for its status or connecting it can take tens of seconds, and every reader needs mu_. A robot
+  // that lost its lease or power (restarted, reset, taken over) since the last activity is taken
+  // again from the start.
   if (robot_ != nullptr) {
     absl::StatusOr<spot::RobotStatus> status = robot_->Status();
     if (status.ok() && status->motors_on && status->lease_problem.empty()) return robot_.get();
@@ -245,7 +252,6 @@ grpc::Status OrchestratorServiceImpl::Explore(grpc::ServerContext* context,
   if (request->sweep_degrees() != 0) config.sweep_degrees = request->sweep_degrees();
   if (request->sweep_steps() != 0) config.sweep_steps = request->sweep_steps();
   if (absl::Status s = config.Validate(); !s.ok()) return ToGrpcStatus(s);
-  RobotSession* robot = nullptr;
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (std::optional<RunningEpisode> running = StillRunning()) {
@@ -256,11 +262,17 @@ grpc::Status OrchestratorServiceImpl::Explore(grpc::ServerContext* context,
     if (exploring_)
       return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
                           "an exploration is already running");
-    absl::StatusOr<RobotSession*> session = Robot();
-    if (!session.ok()) return ToGrpcStatus(session.status());
-    robot = *session;
+    if (taking_robot_) return RobotBeingTaken();
+    // The exploration holds the robot from here: no episode or other exploration starts.
     exploring_ = true;
   }
+  absl::StatusOr<RobotSession*> session = Robot();
+  if (!session.ok()) {
+    std::lock_guard<std::mutex> lock(mu_);
+    exploring_ = false;
+    return ToGrpcStatus(session.status());
+  }
+  RobotSession* robot = *session;
   std::atomic<bool> cancelled{false};
   const std::vector<std::string> waypoints(request->waypoint_ids().begin(),
                                            request->waypoint_ids().end());
@@ -299,7 +311,6 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
     return ToGrpcStatus(UnknownTargetError(request->target_label(), *resolution));
   }
   auto active = std::make_shared<Active>();
-  RobotSession* robot = nullptr;
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (std::optional<RunningEpisode> running = StillRunning()) {
@@ -310,9 +321,16 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
     if (exploring_)
       return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
                           "the robot is exploring; search when it is done");
-    absl::StatusOr<RobotSession*> session = Robot();
+    if (taking_robot_) return RobotBeingTaken();
+    taking_robot_ = true;
+  }
+  // Connected outside mu_: GetEpisode, Watch, Cancel and the map calls do not wait for it.
+  absl::StatusOr<RobotSession*> session = Robot();
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    taking_robot_ = false;
     if (!session.ok()) return ToGrpcStatus(session.status());
-    robot = *session;
+    RobotSession* robot = *session;
     if (active_ != nullptr && active_->thread.joinable()) active_->thread.join();
     v1::Episode episode;
     episode.set_id(NewEpisodeId());

@@ -103,9 +103,12 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
   // Called with mu_ held (mu_ before an episode's mu, never the other way): the episode that has
   // not ended yet, if any.
   std::optional<RunningEpisode> StillRunning();
-  // The robot, connected on first use (and again after a failure).
   grpc::Status Admit(const grpc::ServerContext& context);
+  // The robot, connected on first use (and again after a failure). Only the request that set
+  // taking_robot_ or exploring_ calls it, without mu_.
   absl::StatusOr<RobotSession*> Robot();
+  // The refusal while another request is taking the robot.
+  static grpc::Status RobotBeingTaken();
   // Streams an active episode's events from the first until it ends or the client leaves.
   grpc::Status Follow(grpc::ServerContext* context, const std::shared_ptr<Active>& active,
                       grpc::ServerWriter<v1::EpisodeEvent>* writer);
@@ -135,10 +138,14 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
   TargetResolver resolver_;
   std::mutex map_mu_;  // guards map_
   std::optional<v1::WaypointGraph> map_;
-  std::mutex mu_;  // guards robot_, active_, exploring_
+  std::mutex mu_;  // guards active_, exploring_, taking_robot_
+  // Read and written only by the request holding the robot: one with taking_robot_ or exploring_
+  // set (no episode starts meanwhile), or an episode's thread through the pointer it was given.
   std::unique_ptr<RobotSession> robot_;
   std::shared_ptr<Active> active_;
   bool exploring_ = false;
+  // A FindObject is connecting the robot (outside mu_); requests for the robot are refused.
+  bool taking_robot_ = false;
 
   prometheus::Family<prometheus::Counter>& episodes_;
   prometheus::Family<prometheus::Histogram>& duration_;
