@@ -28,6 +28,15 @@ uint64_t Fnv1aParts(const Strings& parts) {
   return hash;
 }
 
+// splitmix64's finaliser: a well-mixed seed from a fingerprint (per world, trial, method...), the
+// same whatever order the seeds are drawn in.
+inline uint64_t SplitMix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
 }  // namespace losae::hashing
 
 #endif  // LOSAE_COMMON_HASHING_FNV1A_H_

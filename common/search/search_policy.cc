@@ -31,19 +31,17 @@ double SearchCosts::WalkSeconds(const std::string& from, const std::string& to) 
   return distance_m ? distance_m(from, to) / time.walk_speed_mps : 0.0;
 }
 
-double SearchCosts::ScanSeconds(const std::string& waypoint) const {
+int SearchCosts::ObjectsAt(const std::string& waypoint) const {
   auto it = objects_at.find(waypoint);
-  const int objects = it == objects_at.end() ? 0 : it->second;
-  return time.scan_seconds_per_stop + time.scan_seconds_per_object * objects;
+  return it == objects_at.end() ? 0 : it->second;
+}
+
+double SearchCosts::ScanSeconds(const std::string& waypoint) const {
+  return search::ScanSeconds(time, ObjectsAt(waypoint));
 }
 
 double SearchCosts::SideViewSeconds(const std::string& waypoint) const {
-  auto it = objects_at.find(waypoint);
-  const int objects = it == objects_at.end() ? 0 : it->second;
-  // Out to the first viewpoint (about the standoff), across to the second (the chord), a look
-  // from each.
-  const double walk_m = side_view_distance_m * (1 + 2 * std::sin(side_view_angle));
-  return objects * (walk_m / time.walk_speed_mps + 2 * time.scan_seconds_per_object);
+  return search::SideViewSeconds(time, looks, ObjectsAt(waypoint));
 }
 
 SearchPolicy::SearchPolicy(SearchConfig config, std::vector<Candidate> candidates,

@@ -14,6 +14,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "common/search/look_plan.h"
 #include "common/search/time_left.h"
 
 namespace losae::search {
@@ -76,27 +77,21 @@ struct SearchConfig {
   absl::Status Validate() const;
 };
 
-// The side views' default geometry (the orchestrator's, and so the offline evaluator's).
-inline constexpr double kSideViewDistanceM = 0.9;
-inline constexpr double kSideViewAngle = 1.1;
-
 // What the policy weighs looking from beside a stop's objects right after the waypoint's looks
 // missed against coming back for them in the second pass: the time model, the walk between two
-// stops and the objects remembered at each.
+// stops, the objects remembered at each and the side views' geometry (SearchSpec::Costs).
 struct SearchCosts {
   TimeModel time;
   std::function<double(const std::string& from, const std::string& to)> distance_m;
   std::map<std::string, int> objects_at;
-  // The side views' geometry (the orchestrator's side_view_distance_m and side_view_angle): two
-  // viewpoints this far from each object, this far round from the line of sight.
-  double side_view_distance_m = kSideViewDistanceM;
-  double side_view_angle = kSideViewAngle;
+  LookGeometry looks;
 
   double WalkSeconds(const std::string& from, const std::string& to) const;
   // The waypoint's looks at its objects.
   double ScanSeconds(const std::string& waypoint) const;
   // The walk to each object's two viewpoints and a look from each.
   double SideViewSeconds(const std::string& waypoint) const;
+  int ObjectsAt(const std::string& waypoint) const;
 };
 
 // Where the robot goes next and how it looks there.

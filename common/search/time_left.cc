@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/search/look_plan.h"
+
 namespace losae::search {
 
 absl::Status TimeModel::Validate() const {
@@ -25,8 +27,8 @@ double ExpectedSecondsLeft(const TimeModel& model, const std::vector<LegAhead>& 
   double expected = 0;    // over the finds so far
   double found_mass = 0;  // P(found at one of the stops so far)
   for (const LegAhead& leg : ahead) {
-    elapsed += std::max(0.0, leg.walk_m) / model.walk_speed_mps + model.scan_seconds_per_stop +
-               model.scan_seconds_per_object * std::max(0, leg.objects);
+    elapsed += std::max(0.0, leg.walk_m) / model.walk_speed_mps +
+               ScanSeconds(model, std::max(0, leg.objects));
     const double found_here = std::clamp(detect * leg.probability, 0.0, 1.0 - found_mass);
     expected += found_here *
                 (elapsed + (return_home ? std::max(0.0, leg.home_m) / model.walk_speed_mps : 0.0));

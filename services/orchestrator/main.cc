@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   losae::spot::RobotConfig robot;
   robot.client_name = "losae-orchestrator";
   std::string password_file;
+  std::string side_views = "when_worth_it";
   orch::ClientConfig reasoning, planning, perception;
   reasoning.channel.address = "127.0.0.1:50053";
   planning.channel.address = "127.0.0.1:50054";
@@ -41,15 +42,15 @@ int main(int argc, char** argv) {
   flags.AddString("db", &db_path, "SQLite file of the object memory and the episodes");
   flags.AddDouble("min_confidence", &config.episode.min_confidence,
                   "detection threshold during a search");
-  flags.AddDouble("stop_mass", &config.episode.stop_mass,
+  flags.AddDouble("stop_mass", &config.episode.search.stop_mass,
                   "give up once the visited stops hold this probability");
-  flags.AddDouble("miss_rate", &config.episode.miss_rate,
+  flags.AddDouble("miss_rate", &config.episode.search.time.miss_rate,
                   "the detector's miss rate (the default search plans with it; re-planning)");
-  flags.AddDouble("walk_speed_mps", &config.episode.walk_speed_mps,
+  flags.AddDouble("walk_speed_mps", &config.episode.search.time.walk_speed_mps,
                   "the default search's time model: walking speed");
-  flags.AddDouble("scan_seconds_per_stop", &config.episode.scan_seconds_per_stop,
+  flags.AddDouble("scan_seconds_per_stop", &config.episode.search.time.scan_seconds_per_stop,
                   "the default search's time model: a stop's scan, fixed part");
-  flags.AddDouble("scan_seconds_per_object", &config.episode.scan_seconds_per_object,
+  flags.AddDouble("scan_seconds_per_object", &config.episode.search.time.scan_seconds_per_object,
                   "the default search's time model: a stop's scan, per remembered object");
   flags.AddDouble("found_prior_weight", &config.episode.found_prior_weight,
                   "weight of where a target was last found (0: ignore; evaluations use 0)");
@@ -59,17 +60,17 @@ int main(int argc, char** argv) {
                     "an episode is cancelled after this long");
   flags.AddInt("plan_budget_ms", &config.episode.plan_budget_ms,
                "heuristic planning budget per (re-)plan (0: the planning service's default)");
-  flags.AddDouble("scan_parallax_m", &config.episode.scan_parallax_m,
+  flags.AddDouble("scan_parallax_m", &config.episode.search.looks.parallax_m,
                   "scan: two more looks at each object with the hand this far to either side "
                   "(0: none)");
-  flags.AddDouble("scan_parallax_height_m", &config.episode.scan_parallax_height_m,
+  flags.AddDouble("scan_parallax_height_m", &config.episode.search.looks.parallax_height_m,
                   "scan: the hand's height above the ground for those looks");
-  flags.AddDouble("scan_within_m", &config.episode.scan_within_m,
+  flags.AddDouble("scan_within_m", &config.episode.search.looks.within_m,
                   "scan: walk to within this distance of each remembered object before looking "
                   "(0: look from the waypoint)");
-  flags.AddDouble("side_view_distance_m", &config.episode.side_view_distance_m,
+  flags.AddDouble("side_view_distance_m", &config.episode.search.looks.side_view_distance_m,
                   "scan: side views this far from a remembered object (0: none)");
-  flags.AddString("side_views", &config.episode.side_views,
+  flags.AddString("side_views", &side_views,
                   "when to look from beside remembered objects: second_pass | when_worth_it | every_stop | never");
   flags.AddInt("found_image_max_bytes", &config.episode.found_image_max_bytes,
                "the picture of the find: a JPEG crop of at most this many bytes (0: none)");
@@ -96,6 +97,13 @@ int main(int argc, char** argv) {
   flags.AddInt("headings", &config.explore.headings, "exploration: body headings per waypoint");
   losae::config::ParseOrExit(flags, argc, argv);
   losae::log::SetServiceName("orchestrator");
+  if (absl::StatusOr<losae::search::SideViews> parsed = losae::search::ParseSideViews(side_views);
+      parsed.ok()) {
+    config.episode.search.side_views = *parsed;
+  } else {
+    losae::log::Error("invalid configuration", {{"error", parsed.status()}});
+    return 2;
+  }
   if (absl::Status s = config.Validate(); !s.ok()) {
     losae::log::Error("invalid configuration", {{"error", s}});
     return 2;

@@ -65,8 +65,8 @@ TEST(EvaluationTest, PathEfficiencyMatchesTheHandComputation) {
   EXPECT_DOUBLE_EQ(RunOfflineEpisode(w, 0, "S", Named("expected_distance"), r, {})->pe, 0.4);
   // Giving up at 0.75: C and A hold 0.8 before B is reached — not found, PE 0.
   OfflineOptions early;
-  early.stop_mass = 0.75;
-  early.side_views = "never";
+  early.spec.stop_mass = 0.75;
+  early.spec.side_views = search::SideViews::kNever;
   absl::StatusOr<EpisodeResult> gave_up =
       RunOfflineEpisode(w, 0, "S", Named("hottest_object"), r, early);
   EXPECT_FALSE(gave_up->found);
@@ -74,7 +74,7 @@ TEST(EvaluationTest, PathEfficiencyMatchesTheHandComputation) {
   EXPECT_EQ(gave_up->stops_visited, 2);
   // With the orchestrator's second pass, C and A are searched again from beside their objects
   // (the hottest first: back to C, then A) before the search ends.
-  early.side_views = "second_pass";
+  early.spec.side_views = search::SideViews::kSecondPass;
   absl::StatusOr<EpisodeResult> second =
       RunOfflineEpisode(w, 0, "S", Named("hottest_object"), r, early);
   EXPECT_FALSE(second->found);

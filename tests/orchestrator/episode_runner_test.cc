@@ -271,14 +271,14 @@ TEST_F(EpisodeRunnerTest, SideViewsWaitForASecondPassOverTheStopsSearchedInVain)
   no_prior.found_prior_weight = 0;
   // At every stop: found at the first visit of w3, after the side views of w1 and w2.
   EpisodeConfig every_stop = no_prior;
-  every_stop.side_views = "every_stop";
+  every_stop.search.side_views = search::SideViews::kEveryStop;
   const v1::Episode eager = Run(Request(), every_stop);
   EXPECT_EQ(eager.state(), v1::EPISODE_STATE_SUCCEEDED);
   EXPECT_EQ(eager.stops_size(), 3);
 
   // Never: the hidden target is not found.
   EpisodeConfig never = no_prior;
-  never.side_views = "never";
+  never.search.side_views = search::SideViews::kNever;
   const v1::Episode blind = Run(Request(), never);
   EXPECT_EQ(blind.state(), v1::EPISODE_STATE_NOT_FOUND);
   EXPECT_EQ(blind.stops_size(), 3);
@@ -296,7 +296,7 @@ TEST_F(EpisodeRunnerTest, WhenWorthItTheSideViewsComeAtOnceAtALikelyStopFarFromT
   perception_->hidden_from_waypoint = true;
   EpisodeConfig config;
   config.found_prior_weight = 0;
-  config.side_views = "when_worth_it";
+  config.search.side_views = search::SideViews::kWhenWorthIt;
   // The search is back at w1 40 s after missing there (w2, w3 and the walk back), and a
   // missed look leaves w1 0.13 likely: 5 s saved on average, against 13 s of side views wasted
   // when it is elsewhere (0.87 × 14.5 s). They wait for the second pass, as under second_pass.
@@ -307,7 +307,7 @@ TEST_F(EpisodeRunnerTest, WhenWorthItTheSideViewsComeAtOnceAtALikelyStopFarFromT
   EXPECT_EQ(walking.stops(3).waypoint_id(), "w1");
   // With a minute to set up each stop's scan, coming back takes 152 s: they come at once, and the
   // first visit finds it.
-  config.scan_seconds_per_stop = 60;
+  config.search.time.scan_seconds_per_stop = 60;
   const v1::Episode slow = Run(Request(), config);
   EXPECT_EQ(slow.state(), v1::EPISODE_STATE_SUCCEEDED);
   ASSERT_EQ(slow.stops_size(), 1);
@@ -329,8 +329,8 @@ TEST_F(EpisodeRunnerTest, AnObjectFarFromItsWaypointIsLookedAtFromWithinReach) {
   perception_->hidden_from_waypoint = true;  // not in view from within 0.7 m of the waypoint
   EpisodeConfig config;
   config.found_prior_weight = 0;
-  config.side_views = "never";
-  config.scan_within_m = 0.8;
+  config.search.side_views = search::SideViews::kNever;
+  config.search.looks.within_m = 0.8;
   const v1::Episode near = Run(Request(), config);
   EXPECT_EQ(near.state(), v1::EPISODE_STATE_SUCCEEDED);
   ASSERT_GE(near.stops_size(), 1);
@@ -343,11 +343,11 @@ TEST_F(EpisodeRunnerTest, AnObjectFarFromItsWaypointIsLookedAtFromWithinReach) {
     return closest;
   };
   // The hand is 0.2 m in front of the body's centre, which stops scan_within_m from the rake.
-  EXPECT_NEAR(closest_to_rake(), config.scan_within_m - 0.2, 0.01);
+  EXPECT_NEAR(closest_to_rake(), config.search.looks.within_m - 0.2, 0.01);
 
   // Looking from the waypoint: every frame from within the hand's reach there, the target unseen.
   perception_->cameras.clear();
-  config.scan_within_m = 0;
+  config.search.looks.within_m = 0;
   const v1::Episode from_waypoint = Run(Request(), config);
   EXPECT_EQ(from_waypoint.state(), v1::EPISODE_STATE_NOT_FOUND);
   EXPECT_GT(closest_to_rake(), 2.0 - 0.7);  // the hand within 0.7 m of the waypoint
@@ -358,14 +358,14 @@ TEST_F(EpisodeRunnerTest, LooksWithTheHandToEitherSideSeeWhatTheObjectHidesFromT
   perception_->hidden_on_line = true;
   EpisodeConfig config;
   config.found_prior_weight = 0;
-  config.side_views = "never";
+  config.search.side_views = search::SideViews::kNever;
   const v1::Episode e = Run(Request(), config);
   EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
   ASSERT_GE(e.stops_size(), 1);
   EXPECT_EQ(e.stops(0).waypoint_id(), "w1");
   EXPECT_TRUE(e.stops(0).found());
   // Without them the first visit sees nothing, and no side view comes.
-  config.scan_parallax_m = 0;
+  config.search.looks.parallax_m = 0;
   const v1::Episode blind = Run(Request(), config);
   EXPECT_EQ(blind.state(), v1::EPISODE_STATE_NOT_FOUND);
 }
@@ -384,16 +384,13 @@ TEST(EpisodeConfigTest, Validates) {
   config.approach_standoff_m = 0.6;
   EXPECT_FALSE(config.Validate().ok());
   config = {};
-  config.side_views = "sometimes";
+  config.search.stop_mass = 0;
   EXPECT_FALSE(config.Validate().ok());
   config = {};
-  config.stop_mass = 0;
+  config.search.looks.within_m = -1;
   EXPECT_FALSE(config.Validate().ok());
   config = {};
-  config.scan_within_m = -1;
-  EXPECT_FALSE(config.Validate().ok());
-  config = {};
-  config.scan_parallax_m = 0.8;
+  config.search.looks.parallax_m = 0.8;
   EXPECT_FALSE(config.Validate().ok());
 }
 

@@ -12,7 +12,6 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "common/hashing/fnv1a.h"
-#include "common/search/search_policy.h"
 #include "nlohmann/json.hpp"
 #include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
@@ -22,13 +21,8 @@
 namespace losae::eval {
 namespace {
 
-// splitmix64: a seed per (seed, world, trial) that does not depend on the order episodes run in.
-uint64_t Mix(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
+// A seed per (seed, world, trial) that does not depend on the order episodes run in.
+uint64_t Mix(uint64_t x) { return hashing::SplitMix64(x); }
 uint64_t Hash(const std::string& s) { return hashing::Fnv1a(s); }
 
 double Mean(const std::vector<double>& v) {
@@ -142,155 +136,23 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
   return out;
 }
 
-namespace {
-
-// The offline detector: the target is seen when the robot searches its waypoint, unless it misses.
-bool SeesTarget(const search::Visit& visit, const world::Trial& trial, double miss_rate,
-                std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> unit(0, 1);
-  return visit.waypoint_id == trial.target_waypoint && !(unit(rng) < miss_rate);
-}
-
-}  // namespace
-
 absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int trial,
                                                 const std::string& start, const Method& method,
                                                 Reasoner& reasoner, const OfflineOptions& options) {
+  planning::InProcessPlannerFactory planners;
+  absl::StatusOr<search::OfflineEpisode> walked = search::RunOfflineEpisode(
+      world, trial, start, method.traits(), method.name(), reasoner, options, planners);
+  if (!walked.ok()) return walked.status();
   const world::Trial& t = world.trials[static_cast<size_t>(trial)];
   EpisodeResult result{world.name, trial, start, t.target, method.name()};
-  std::vector<std::string> labels;
-  std::map<std::string, int> count;
-  for (const world::Object& o : world.objects) {
-    if (count[o.label]++ == 0) labels.push_back(o.label);
-  }
-  absl::StatusOr<std::map<std::string, double>> p =
-      reasoner.score_objects(t.target, labels, world::LabelsByWaypoint(world));
-  if (!p.ok()) return p.status();
-
-  std::vector<world::GraphNodeSpec> nodes;
-  std::vector<world::GraphEdgeSpec> edges;
-  std::map<std::string, std::string> room_of;
-  for (const auto& [room, members] : world::RoomMembership(world)) {
-    for (const std::string& w : members) room_of[w] = room;
-  }
-  std::vector<std::string> rooms;
-  for (const world::Waypoint& w : world.waypoints) {
-    nodes.push_back({w.id, w.x, w.y});
-    rooms.push_back(room_of.count(w.id) ? room_of[w.id] : "");
-  }
-  for (const world::Edge& e : world.edges) edges.push_back({e.from, e.to, e.length});
-  planning::PlannerConfig planner_config;
-  // Exact above 16 stops costs seconds per plan (2^n states); hundreds of episodes want the
-  // heuristic.
-  planner_config.solver.exact_max_stops = options.exact_max_stops;
-  // Reproducible on a loaded machine too: only the work budget ends the heuristic.
-  planner_config.solver.stop_at_deadline = false;
-  const planning::Planner planner(planner_config);
-  absl::StatusOr<planning::PlanningGraph> graph =
-      planning::MakePlanningGraph(nodes, edges, rooms, planner.config());
-  if (!graph.ok()) return graph.status();
-  const std::optional<int> from = graph->graph.IndexOf(start),
-                           goal = graph->graph.IndexOf(t.target_waypoint);
-  if (!from || !goal)
-    return absl::InvalidArgumentError(
-        absl::StrCat("trial ", trial, ": unknown start or target waypoint"));
-  result.shortest_m = graph->graph.From(*from).distance[static_cast<size_t>(*goal)];
-
-  planning::PlanQuery query;
-  query.objective = method.objective;
-  query.params.time_budget_ms = options.plan_budget_ms;
-  query.params.miss_rate = options.assumed_miss_rate;
-  std::map<std::string, int> objects_at;  // the stops and how many objects each holds
-  for (const world::Object& o : world.objects) ++objects_at[o.waypoint];
-  std::vector<search::Candidate> candidates;
-  for (const world::Object& o : world.objects) {
-    double share = (p->count(o.label) ? p->at(o.label) : 0.0) / count[o.label];
-    if (method.belief == Belief::kUniform) {
-      // Every stop equally likely, its share split among its objects.
-      share = 1.0 / static_cast<double>(objects_at.size() * objects_at[o.waypoint]);
-    } else if (method.belief == Belief::kOracle) {
-      share = o.waypoint == t.target_waypoint ? 1.0 : 0.0;
-    }
-    candidates.push_back({o.label, o.waypoint, share});
-  }
-  if (method.belief == Belief::kOracle && !objects_at.count(t.target_waypoint))
-    candidates.push_back({t.target, t.target_waypoint, 1.0});
-  if (method.objective == "room_search") {
-    std::vector<std::string> names;
-    for (const auto& [room, members] : world::RoomMembership(world)) names.push_back(room);
-    absl::StatusOr<std::map<std::string, double>> room_p =
-        reasoner.score_rooms(t.target, names, {});
-    absl::StatusOr<std::map<std::string, double>> similar =
-        reasoner.similarity(t.target, labels, {});
-    if (!room_p.ok()) return room_p.status();
-    if (!similar.ok()) return similar.status();
-    for (const auto& [room, prob] : *room_p) query.rooms.push_back({room, prob});
-    std::map<std::string, double> best;
-    for (const world::Object& o : world.objects)
-      best[o.waypoint] =
-          std::max(best[o.waypoint], similar->count(o.label) ? similar->at(o.label) : 0.0);
-    for (const auto& [w, s] : best) query.similarity.push_back({w, s});
-  }
-
-  search::SearchConfig config;
-  config.stop_mass = options.stop_mass;
-  config.replan = method.replan;
-  config.miss_rate = options.assumed_miss_rate;
-  config.revisit_searched = planning::WeighsStopsByProbability(method.objective);
-  absl::StatusOr<search::SideViews> side_views = search::ParseSideViews(options.side_views);
-  if (!side_views.ok()) return side_views.status();
-  config.side_views = *side_views;
-  planning::InProcessStopPlanner stop_planner(&planner, &*graph, query);
-  search::SearchPolicy policy(config, std::move(candidates), &stop_planner);
-  // The orchestrator's costs, for the same decisions (the side views' geometry is its default).
-  search::SearchCosts costs;
-  costs.time.walk_speed_mps = query.params.walk_speed_mps;
-  costs.time.scan_seconds_per_stop = query.params.scan_seconds_per_stop;
-  costs.time.scan_seconds_per_object = query.params.scan_seconds_per_object;
-  costs.time.miss_rate = options.assumed_miss_rate;
-  // Shortest paths from each stop, computed once per episode for the walk and the costs alike.
-  auto paths_from = std::make_shared<std::map<int, world::ShortestPaths>>();
-  auto distance_m = [&graph, paths_from](const std::string& a, const std::string& b) {
-    const std::optional<int> i = graph->graph.IndexOf(a), j = graph->graph.IndexOf(b);
-    if (!i || !j) return 0.0;
-    auto it = paths_from->find(*i);
-    if (it == paths_from->end()) it = paths_from->emplace(*i, graph->graph.From(*i)).first;
-    return it->second.distance[static_cast<size_t>(*j)];
-  };
-  costs.distance_m = distance_m;
-  costs.objects_at = objects_at;
-  policy.set_costs(std::move(costs));
-  if (absl::Status begun = policy.Begin(start); !begun.ok()) {
-    return absl::Status(begun.code(), absl::StrCat("trial ", trial, ": ", begun.message()));
-  }
-  for (const search::OrderedStop& stop : policy.plan())
-    result.first_plan.push_back(stop.waypoint_id);
-
-  std::mt19937_64 miss_rng(Mix(
-      options.seed ^ Hash(absl::StrCat(world.name, "/", trial, "/", start, "/", method.name()))));
-  double walked = 0;
-  std::string here_id = start;
-  for (;;) {
-    absl::StatusOr<std::optional<search::Visit>> visit = policy.Next(here_id);
-    if (!visit.ok()) return visit.status();
-    if (!visit->has_value()) break;
-    walked += distance_m(here_id, (*visit)->waypoint_id);
-    here_id = (*visit)->waypoint_id;
-    result.stops_visited = (*visit)->index;
-    result.seconds += query.params.ScanSeconds(objects_at[(*visit)->waypoint_id]);
-    if (SeesTarget(**visit, t, options.miss_rate, miss_rng)) {
-      result.found = true;
-      break;
-    }
-    if (absl::Status s = policy.SearchedInVain(**visit); !s.ok()) return s;
-  }
-  result.distance_m = walked;
-  result.seconds += walked / query.params.walk_speed_mps;
-  if (result.found) {
-    result.pe = walked <= 1e-12 ? 1.0 : std::min(1.0, result.shortest_m / walked);
-    result.spl = result.shortest_m / std::max(walked, result.shortest_m);
-    if (walked <= 1e-12) result.spl = 1.0;
-  }
+  result.found = walked->found;
+  result.distance_m = walked->distance_m;
+  result.shortest_m = walked->shortest_m;
+  result.pe = walked->pe;
+  result.spl = walked->spl;
+  result.stops_visited = walked->stops_visited;
+  result.seconds = walked->seconds;
+  result.first_plan = walked->first_plan;
   return result;
 }
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "common/search/offline_episode.h"
 #include "common/world/world.h"
 
 namespace losae::eval {
@@ -19,7 +20,7 @@ namespace losae::eval {
 // What a method believes before the search: reasoning's probabilities, or one of the two references
 // that share the default's planner and give-up rule — `uniform` (every stop equally likely: a tour
 // with no semantics) and `oracle` (all mass on the target's waypoint: PE 1 by construction).
-enum class Belief { kReasoning, kUniform, kOracle };
+using Belief = search::BeliefSource;
 
 struct Method {
   std::string label;      // as named: "default", "uniform", "losae+replan", ...
@@ -27,6 +28,7 @@ struct Method {
   bool replan = false;
   Belief belief = Belief::kReasoning;
   const std::string& name() const { return label; }
+  search::MethodTraits traits() const { return {objective, replan, belief}; }
 };
 // "default,uniform,losae+replan" → methods; INVALID_ARGUMENT naming an unknown one. `default` is
 // the product's default search (planning::kDefaultObjective).
@@ -101,33 +103,11 @@ struct MethodSummary {
 std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>& episodes,
                                                const std::vector<Method>& methods);
 
-// p(target | label), p(target in room), similarity(target, label): what reasoning gives. Each
-// takes the target, the labels and the places (labels remembered together; only score_objects
-// uses them).
-struct Reasoner {
-  using Fn = std::function<absl::StatusOr<std::map<std::string, double>>(
-      const std::string&, const std::vector<std::string>&,
-      const std::vector<std::vector<std::string>>&)>;
-  Fn score_objects, score_rooms, similarity;
-};
+using Reasoner = search::Reasoner;
+// The search, the simulated detector's misses, the seed and the planner's budget.
+using OfflineOptions = search::OfflineOptions;
 
-struct OfflineOptions {
-  double stop_mass = 0.95;
-  // The detector misses the target at its stop with this probability (seeded per episode).
-  double miss_rate = 0.0;
-  // What the search assumes of the detector: the planner's time model and the belief update of an
-  // empty stop (the orchestrator's --miss_rate).
-  double assumed_miss_rate = 0.1;
-  // When the search looks from beside the remembered objects (the orchestrator's default).
-  std::string side_views = "when_worth_it";
-  uint64_t seed = 1;
-  // The heuristic solver's budget per plan (problems too large for the exact solver).
-  int plan_budget_ms = 10;
-  // Larger problems go to the heuristic (within 1 % of exact at n = 14 in the planning benchmark).
-  int exact_max_stops = 16;
-};
-
-// One offline episode: the search policy of the orchestrator (common/search) with the planner in
+// One offline episode: the orchestrator's search session (common/search) with the planner in
 // process, walked on the graph stop by stop until the target's waypoint is searched (and the
 // detector does not miss it) or the give-up rule ends the search.
 absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int trial,

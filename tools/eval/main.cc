@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -16,6 +17,8 @@
 #include "absl/time/clock.h"
 #include "common/config/flags.h"
 #include "common/runtime/channel.h"
+#include "common/search/look_plan.h"
+#include "common/search/search_policy.h"
 #include "common/search/time_left.h"
 #include "common/world/world.h"
 #include "grpcpp/client_context.h"
@@ -52,6 +55,8 @@ struct Flags {
     return o;
   }();
   std::string side_views;
+  // --side-views, parsed once (sim: unset is the orchestrator's default).
+  std::optional<search::SideViews> side_views_choice;
   bool found_prior = false;
   std::string sim_addr = "127.0.0.1:50060";
   std::string wordnet = "/usr/share/wordnet";
@@ -277,8 +282,7 @@ std::vector<TimeLeftSample> TimeLeftSamples(const v1::Episode& episode,
     for (int j = i + 1; j < episode.events_size(); ++j) {
       const v1::EpisodeEvent& later = episode.events(j);
       if (!later.has_stop() || later.stop().skipped()) continue;
-      actual += model.scan_seconds_per_stop +
-                model.scan_seconds_per_object * objects_at[later.stop().waypoint_id()];
+      actual += search::ScanSeconds(model, objects_at[later.stop().waypoint_id()]);
     }
     samples.push_back({event.seconds_left(), actual});
   }
@@ -294,7 +298,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& t
   std::vector<std::thread> workers;
   OfflineOptions options;
   options.miss_rate = f.miss_rate;
-  options.stop_mass = f.stop_mass;
+  options.spec.stop_mass = f.stop_mass;
   options.seed = f.seed;
   options.plan_budget_ms = f.plan_budget_ms;
   for (int j = 0; j < std::max(1, f.jobs); ++j) {
@@ -326,9 +330,9 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
                                                   const Flags& f, Reasoner& reasoner,
                                                   std::vector<MemoryAccuracy>* memory) {
   OfflineOptions twin_options;  // each episode's offline twin: the same policy on the graph
-  twin_options.stop_mass = f.stop_mass;
+  twin_options.spec.stop_mass = f.stop_mass;
   twin_options.plan_budget_ms = f.plan_budget_ms;
-  if (!f.side_views.empty()) twin_options.side_views = f.side_views;
+  if (f.side_views_choice.has_value()) twin_options.spec.side_views = *f.side_views_choice;
   absl::StatusOr<std::shared_ptr<grpc::Channel>> orchestrator_channel =
       losae::runtime::MakeChannel(f.orchestrator);
   if (!orchestrator_channel.ok()) return orchestrator_channel.status();
@@ -520,6 +524,15 @@ int main(int argc, char** argv) {
                 "sim: let where a target was last found weigh in (off: episodes stay independent)");
   flags.AddString("wordnet", &f.wordnet, "offline: WordNet directory");
   losae::config::ParseOrExit(flags, argc, argv);
+  if (!f.side_views.empty()) {
+    absl::StatusOr<losae::search::SideViews> side_views = losae::search::ParseSideViews(f.side_views);
+    if (!side_views.ok()) {
+      std::fprintf(stderr, "losae-eval: --side-views: %s\n",
+                   std::string(side_views.status().message()).c_str());
+      return 2;
+    }
+    f.side_views_choice = *side_views;
+  }
   if (f.worlds.empty()) {
     std::fputs("losae-eval: give at least one --world FILE\n", stderr);
     return 2;

@@ -1,7 +1,9 @@
 losae_library(NAME orchestrator_core
               SOURCES object_memory.cc episode_store.cc grpc_clients.cc robot_session.cc odometer.cc explorer.cc
+                      episode_config.cc episode_events.cc plan_request.cc stop_scan.cc
                       episode_runner.cc target_resolution.cc page_token.cc
               DEPS losae::channel losae::sqlite losae::spot_client losae::world losae::geometry losae::proto
-                   losae::search_policy losae::planning_core
+                   losae::search_policy
                    absl::status absl::statusor absl::time
-              PRIVATE_DEPS losae::grpc_status losae::pose_v1 gRPC::grpc++ absl::strings absl::str_format)
+              PRIVATE_DEPS losae::planning_core losae::grpc_status losae::pose_v1 gRPC::grpc++ absl::strings
+                           absl::str_format)

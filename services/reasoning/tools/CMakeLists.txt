@@ -6,5 +6,5 @@ losae_library(NAME reasoning_dev_layouts SOURCES dev_layouts.cc
               DEPS losae::reasoning_dev_set losae::world PRIVATE_DEPS absl::strings)
 losae_executable(NAME losae-tune-offline SOURCES tune_offline.cc
                  DEPS losae::reasoning_dev_set losae::reasoning_dev_layouts losae::reasoning_core
-                      losae::eval_core losae::config)
+                      losae::search_policy losae::planning_core losae::config)
 target_compile_definitions(losae-tune-offline PRIVATE LOSAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -19,10 +19,12 @@
 
 #include "absl/strings/str_format.h"
 #include "common/config/flags.h"
+#include "common/search/offline_episode.h"
 #include "services/reasoning/core/offline_scorer.h"
 #include "services/reasoning/tools/dev_layouts.h"
 #include "services/reasoning/tools/dev_set.h"
-#include "tools/eval/evaluation.h"
+#include "services/planning/core/planner.h"
+#include "services/planning/core/stop_planner.h"
 
 namespace losae::reasoning {
 namespace {
@@ -95,9 +97,11 @@ struct SearchTally {
 absl::Status Search(const FarmParts& farm, const std::vector<std::string>& targets,
                     const std::vector<world::World>& layouts, const OfflineScorerConfig& config,
                     SearchTally& tally) {
-  static const eval::Method method = (*eval::ParseMethods("default"))[0];
+  // The product's default search, as the evaluator's `default` runs it.
+  const search::MethodTraits method{planning::kDefaultObjective};
+  planning::InProcessPlannerFactory planners;
   std::map<std::string, double> answer;
-  eval::Reasoner reasoner;
+  search::Reasoner reasoner;
   reasoner.score_objects = [&](const std::string&, const std::vector<std::string>&,
                                const std::vector<std::vector<std::string>>&) {
     return absl::StatusOr<std::map<std::string, double>>(answer);
@@ -115,8 +119,9 @@ absl::Status Search(const FarmParts& farm, const std::vector<std::string>& targe
       const size_t item = static_cast<size_t>(
           std::find(targets.begin(), targets.end(), layout.trials[trial].target) - targets.begin());
       answer = answers[item];
-      absl::StatusOr<eval::EpisodeResult> episode = eval::RunOfflineEpisode(
-          layout, static_cast<int>(trial), "start", method, reasoner, eval::OfflineOptions{});
+      absl::StatusOr<search::OfflineEpisode> episode =
+          search::RunOfflineEpisode(layout, static_cast<int>(trial), "start", method, "default",
+                                    reasoner, search::OfflineOptions{}, planners);
       if (!episode.ok()) return episode.status();
       ++tally.episodes;
       tally.found += episode->found;

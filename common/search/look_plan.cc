@@ -1,0 +1,83 @@
+#include "common/search/look_plan.h"
+
+#include <cmath>
+
+namespace losae::search {
+
+absl::Status LookGeometry::Validate() const {
+  if (aim_heights_m.empty() || yaw_offsets.empty())
+    return absl::InvalidArgumentError("scan_aim_heights_m and scan_yaw_offsets must not be empty");
+  for (size_t i = 0; i < aim_heights_m.size(); ++i) {
+    if (!std::isfinite(aim_heights_m[i]) || (i > 0 && aim_heights_m[i] < aim_heights_m[i - 1]))
+      return absl::InvalidArgumentError("scan_aim_heights_m must be finite and ascending");
+  }
+  for (double yaw : yaw_offsets) {
+    if (!std::isfinite(yaw)) return absl::InvalidArgumentError("scan_yaw_offsets must be finite");
+  }
+  if (!(parallax_m >= 0 && parallax_m <= 0.7) ||
+      !(parallax_height_m > 0 && parallax_height_m <= 1.6)) {
+    return absl::InvalidArgumentError(
+        "scan_parallax_m must be within 0..0.7 and scan_parallax_height_m within (0, 1.6] (the "
+        "arm's reach)");
+  }
+  if (!(within_m >= 0) || !std::isfinite(within_m))
+    return absl::InvalidArgumentError("scan_within_m must be >= 0 (0: look from the waypoint)");
+  if (!(side_view_distance_m >= 0) || !std::isfinite(side_view_distance_m))
+    return absl::InvalidArgumentError("side_view_distance_m must be >= 0 (0: no side views)");
+  if (!std::isfinite(side_view_angle))
+    return absl::InvalidArgumentError("side_view_angle must be finite");
+  return absl::OkStatus();
+}
+
+std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& object) {
+  std::vector<geometry::Vec3> aims = {object};
+  if (object.z <= geometry.aim_heights_m.back()) {
+    aims.clear();
+    for (double z : geometry.aim_heights_m) aims.push_back({object.x, object.y, z});
+  }
+  std::vector<Look> looks;
+  for (const geometry::Vec3& aim : aims) {
+    for (double offset : geometry.yaw_offsets) looks.push_back({aim, offset, 0, std::nullopt});
+  }
+  if (geometry.parallax_m > 0) {
+    geometry::Vec3 level = aims.front();
+    for (const geometry::Vec3& aim : aims) {
+      if (std::abs(aim.z - object.z) < std::abs(level.z - object.z)) level = aim;
+    }
+    for (double side : {geometry.parallax_m, -geometry.parallax_m})
+      looks.push_back({level, 0, side, geometry.parallax_height_m});
+  }
+  return looks;
+}
+
+bool WalkNearFirst(const LookGeometry& geometry, const geometry::Vec3& object,
+                   const geometry::Vec3& standing) {
+  return geometry.within_m > 0 &&
+         std::hypot(object.x - standing.x, object.y - standing.y) > geometry.within_m;
+}
+
+std::vector<geometry::Vec3> SideViewpoints(const LookGeometry& geometry,
+                                           const geometry::Vec3& object,
+                                           const geometry::Vec3& from) {
+  if (!(geometry.side_view_distance_m > 0)) return {};
+  const double away = std::atan2(from.y - object.y, from.x - object.x);
+  std::vector<geometry::Vec3> viewpoints;
+  for (double side : {geometry.side_view_angle, -geometry.side_view_angle}) {
+    const double a = away + side;
+    viewpoints.push_back({object.x + geometry.side_view_distance_m * std::cos(a),
+                          object.y + geometry.side_view_distance_m * std::sin(a), 0});
+  }
+  return viewpoints;
+}
+
+double ScanSeconds(const TimeModel& time, int objects) {
+  return time.scan_seconds_per_stop + time.scan_seconds_per_object * objects;
+}
+
+double SideViewSeconds(const TimeModel& time, const LookGeometry& geometry, int objects) {
+  const double walk_m =
+      geometry.side_view_distance_m * (1 + 2 * std::sin(geometry.side_view_angle));
+  return objects * (walk_m / time.walk_speed_mps + 2 * time.scan_seconds_per_object);
+}
+
+}  // namespace losae::search

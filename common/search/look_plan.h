@@ -1,0 +1,87 @@
+// The looks of a stop's scan, planned from the search's look geometry: which views the arm camera
+// takes of each remembered object, where the robot stands for the side views, and what the scan
+// costs under the time model (the price the planner, the side-view rule and the ETA use). The
+// orchestrator executes the plan with the robot; nothing here moves anything. Pure.
+#ifndef LOSAE_COMMON_SEARCH_LOOK_PLAN_H_
+#define LOSAE_COMMON_SEARCH_LOOK_PLAN_H_
+
+#include <optional>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "common/geometry/se3.h"
+#include "common/search/time_left.h"
+
+namespace losae::search {
+
+// How a stop is looked at (the orchestrator's scan; PlanLooks turns it into views).
+struct LookGeometry {
+  // Extra camera yaws around each remembered object at a stop.
+  std::vector<double> yaw_offsets = {0.0, -0.4, 0.4};
+  // The heights things are put at (the ground, a table), ascending: a remembered object no higher
+  // than the last is looked at at each (measured in the simulator: a bucket on the ground by a tub
+  // on a stand, and bags on a table by a crate on the ground, fell outside a view aimed at the
+  // remembered object).
+  std::vector<double> aim_heights_m = {0.2, 0.9};
+  // Besides those looks, two with the hand moved this far to either side of the line of sight,
+  // at parallax_height_m, aimed at the object's own height: a thing right behind an object of its
+  // height shows from beside it (measured in the simulator on two development farms: apples
+  // 0.3-0.35 m behind a basket on a table, unseen from the waypoint, read at 0.96 and 0.91 from
+  // 0.5 m to one side with the hand 1.2 m high; from 0.3 m, or 0.4 m, one of them was not). Lower
+  // than the scan's 1.5 m, the hand stays within reach of Spot's arm (0.98 m) that far to the
+  // side. 0: none.
+  double parallax_m = 0.5;
+  double parallax_height_m = 1.2;
+  // The paper's scan: the robot walks to within this distance (body centre to object) of each
+  // remembered object farther than that before looking at it from above. 0, the default: every
+  // object is looked at from the waypoint. Off by measurement (sim, 0.8 against 0): on a
+  // development farm it raised first-pass detection from 0.86 to 1.00; on four farms generated
+  // afterwards (seed 90523, 64 episodes) it caught no further target and its walks cut SPL by
+  // 0.02-0.06 on each.
+  double within_m = 0;
+  // When the target is not in sight from the waypoint: views from either side of the remembered
+  // object, this far from it and this far round (radians) from the waypoint's line of sight.
+  // 0: no side views.
+  double side_view_distance_m = 0.9;
+  double side_view_angle = 1.1;
+
+  absl::Status Validate() const;
+};
+
+// One view of the hand camera: aimed at `aim`, turned by `yaw_offset` about it, with the hand
+// `sideways_m` to the side of the line of sight and, when set, at `hand_height_m`.
+struct Look {
+  geometry::Vec3 aim;
+  double yaw_offset = 0;
+  double sideways_m = 0;
+  std::optional<double> hand_height_m;
+};
+
+// The views of one remembered object from where the robot stands. What is left by an object may
+// lie on the ground beside it or on the table above it, and one view of the hand camera (±23°
+// vertically) does not hold both from a metre away: an object low enough is looked at at each of
+// the heights things are put at, a higher one at itself; each aim at every yaw offset; then the
+// two parallax views at the object's own height (what it hides sits beside it).
+std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& object);
+
+// Whether the robot first walks nearer to `object` (LookGeometry::within_m) than `standing`.
+bool WalkNearFirst(const LookGeometry& geometry, const geometry::Vec3& object,
+                   const geometry::Vec3& standing);
+
+// Where the robot stands for the side views of `object`, first looked at from `from`: a step off
+// that line of sight to either side (none without a side-view distance).
+std::vector<geometry::Vec3> SideViewpoints(const LookGeometry& geometry,
+                                           const geometry::Vec3& object,
+                                           const geometry::Vec3& from);
+
+// The scan of a stop with `objects` remembered objects, under the time model: the price the
+// planner's expected_time, the side-view rule and the ETA all use.
+double ScanSeconds(const TimeModel& time, int objects);
+
+// The side views of a stop with `objects` remembered objects: out to the first viewpoint (about
+// the side-view distance), across to the second (the chord), a look from each.
+double SideViewSeconds(const TimeModel& time, const LookGeometry& geometry, int objects);
+
+}  // namespace losae::search
+
+#endif  // LOSAE_COMMON_SEARCH_LOOK_PLAN_H_

@@ -1,0 +1,115 @@
+#include "common/search/offline_episode.h"
+
+#include <algorithm>
+#include <optional>
+#include <random>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "common/hashing/fnv1a.h"
+#include "common/search/distance_oracle.h"
+#include "common/search/look_plan.h"
+
+namespace losae::search {
+namespace {
+
+// The offline detector: the target is seen when the robot searches its waypoint, unless it misses.
+bool SeesTarget(const Visit& visit, const world::Trial& trial, double miss_rate,
+                std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0, 1);
+  return visit.waypoint_id == trial.target_waypoint && !(unit(rng) < miss_rate);
+}
+
+// Room Search's inputs: p(target in room) and each waypoint's best similarity.
+absl::Status AddRoomSearchInputs(const world::World& world, const world::Trial& trial,
+                                 const std::vector<Remembered>& objects, Reasoner& reasoner,
+                                 OfflinePlanSetup* setup) {
+  std::vector<std::string> names;
+  for (const auto& [room, members] : world::RoomMembership(world)) names.push_back(room);
+  absl::StatusOr<std::map<std::string, double>> room_p = reasoner.score_rooms(trial.target, names, {});
+  if (!room_p.ok()) return room_p.status();
+  absl::StatusOr<std::map<std::string, double>> similar =
+      reasoner.similarity(trial.target, DistinctLabels(objects), {});
+  if (!similar.ok()) return similar.status();
+  setup->rooms = *std::move(room_p);
+  setup->similarity = BestSimilarityByWaypoint(objects, *similar);
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<OfflineEpisode> RunOfflineEpisode(const world::World& world, int trial,
+                                                 const std::string& start,
+                                                 const MethodTraits& method,
+                                                 const std::string& label, Reasoner& reasoner,
+                                                 const OfflineOptions& options,
+                                                 OfflinePlannerFactory& planners) {
+  const world::Trial& t = world.trials[static_cast<size_t>(trial)];
+  std::vector<Remembered> objects;
+  for (const world::Object& o : world.objects) objects.push_back({o.label, o.waypoint});
+  absl::StatusOr<std::map<std::string, double>> p =
+      reasoner.score_objects(t.target, DistinctLabels(objects), world::LabelsByWaypoint(world));
+  if (!p.ok()) return p.status();
+
+  absl::StatusOr<world::WaypointGraph> graph = world::BuildGraph(world);
+  if (!graph.ok()) return graph.status();
+  const std::optional<int> from = graph->IndexOf(start), goal = graph->IndexOf(t.target_waypoint);
+  if (!from || !goal) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("trial ", trial, ": unknown start or target waypoint"));
+  }
+  OfflineEpisode result;
+  result.shortest_m = graph->From(*from).distance[static_cast<size_t>(*goal)];
+
+  SearchSpec spec = options.spec;
+  spec.replan = method.replan;
+  spec.revisit_searched = planners.WeighsStopsByProbability(method.objective);
+  OfflinePlanSetup setup;
+  setup.objective = method.objective;
+  setup.time = spec.time;
+  setup.plan_budget_ms = options.plan_budget_ms;
+  setup.exact_max_stops = options.exact_max_stops;
+  if (method.objective == "room_search") {
+    if (absl::Status s = AddRoomSearchInputs(world, t, objects, reasoner, &setup); !s.ok()) return s;
+  }
+  absl::StatusOr<std::unique_ptr<StopPlanner>> planner = planners.Make(world, setup);
+  if (!planner.ok()) return planner.status();
+
+  const std::map<std::string, int> objects_at = ObjectsAt(objects);
+  const DistanceOracle distances(&*graph);
+  SearchPolicy policy(spec.Policy(), BuildBelief(method.belief, objects, *p, t.target, t.target_waypoint),
+                      planner->get());
+  policy.set_costs(spec.Costs(distances.AsFunction(), objects_at));
+  if (absl::Status begun = policy.Begin(start); !begun.ok()) {
+    return absl::Status(begun.code(), absl::StrCat("trial ", trial, ": ", begun.message()));
+  }
+  for (const OrderedStop& stop : policy.plan()) result.first_plan.push_back(stop.waypoint_id);
+
+  std::mt19937_64 miss_rng(hashing::SplitMix64(
+      options.seed ^ hashing::Fnv1a(absl::StrCat(world.name, "/", trial, "/", start, "/", label))));
+  std::string here = start;
+  for (;;) {
+    absl::StatusOr<std::optional<Visit>> visit = policy.Next(here);
+    if (!visit.ok()) return visit.status();
+    if (!visit->has_value()) break;
+    result.distance_m += distances.Distance(here, (*visit)->waypoint_id);
+    here = (*visit)->waypoint_id;
+    result.stops_visited = (*visit)->index;
+    auto at = objects_at.find(here);
+    result.seconds += ScanSeconds(spec.time, at == objects_at.end() ? 0 : at->second);
+    if (SeesTarget(**visit, t, options.miss_rate, miss_rng)) {
+      result.found = true;
+      break;
+    }
+    if (absl::Status s = policy.SearchedInVain(**visit); !s.ok()) return s;
+  }
+  const double walked = result.distance_m;
+  result.seconds += walked / spec.time.walk_speed_mps;
+  if (result.found) {
+    result.pe = walked <= 1e-12 ? 1.0 : std::min(1.0, result.shortest_m / walked);
+    result.spl = walked <= 1e-12 ? 1.0 : result.shortest_m / std::max(walked, result.shortest_m);
+  }
+  return result;
+}
+
+}  // namespace losae::search

@@ -1,0 +1,54 @@
+// What an episode runs with: the orchestrator's flags (EpisodeConfig, whose search is one
+// search::SearchSpec) and, per FindObject request, the spec its overrides make.
+#ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_EPISODE_CONFIG_H_
+#define LOSAE_SERVICES_ORCHESTRATOR_CORE_EPISODE_CONFIG_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/time/time.h"
+#include "common/search/search_spec.h"
+#include "losae/v1/orchestrator.pb.h"
+
+namespace losae::orchestrator {
+
+struct EpisodeConfig {
+  double min_confidence = 0.8;  // the paper's threshold
+  // The search: give-up mass, side views, the one time model (the detector's miss rate with it)
+  // and the looks' geometry.
+  search::SearchSpec search;
+  // Perception answering no frame at this many stops in a row fails the episode (each such stop
+  // is skipped, not counted as searched, and the episode marked degraded).
+  int perception_outage_stops = 2;
+  // The front of the robot ends this far from the target when it walks up to it (within the
+  // paper's ε = 0.5 m, close enough to grasp; the body centre is half a body length farther).
+  double approach_standoff_m = 0.4;
+  // Where a target was last found weighs in with this share, halving every half-life.
+  double found_prior_weight = 0.6;
+  // The heuristic planner's budget for each plan and re-plan; 0: the planning service's default.
+  int plan_budget_ms = 0;
+  absl::Duration found_prior_half_life = absl::Hours(24);
+  // The picture of the find: a JPEG crop around the target's detection, at most this many bytes,
+  // in the event that reports the find and in Episode.found_image (and, when a grasp fails, the
+  // view before it in Episode.grasp_image). 0: none.
+  int found_image_max_bytes = 64 * 1024;
+  // While the robot walks, a live event (pose, route left, seconds left) at most this often.
+  absl::Duration live_event_period = absl::Milliseconds(200);
+
+  absl::Status Validate() const;
+};
+
+// The search methods FindObject accepts: the planning objectives (planning::ObjectiveNames()).
+std::vector<std::string> MethodNames();
+
+// The episode's search: the configured spec with the request's overrides (stop_mass, replan,
+// side_views) and its method's trait. The request was validated (ValidateFind).
+search::SearchSpec SpecFor(const EpisodeConfig& config, const v1::FindObjectRequest& request);
+
+// The detection threshold of the request, or the configured one.
+double MinConfidenceFor(const EpisodeConfig& config, const v1::FindObjectRequest& request);
+
+}  // namespace losae::orchestrator
+
+#endif  // LOSAE_SERVICES_ORCHESTRATOR_CORE_EPISODE_CONFIG_H_

@@ -1,0 +1,211 @@
+#include "services/orchestrator/core/stop_scan.h"
+
+#include <future>
+#include <memory>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "common/spot_client/robot_error.h"
+
+namespace losae::orchestrator {
+
+std::optional<std::string> RobotStopReason(const absl::Status& s) {
+  const std::optional<spot::RobotError> kind = spot::RobotErrorOf(s);
+  if (!kind.has_value()) return std::nullopt;
+  if (!spot::StopsAllMotion(*kind) && *kind != spot::RobotError::kNotLocalized) return std::nullopt;
+  switch (*kind) {
+    case spot::RobotError::kEstopped:
+      return "estopped";
+    case spot::RobotError::kLeaseLost:
+      return "lease lost";
+    case spot::RobotError::kNotPowered:
+      return "motors off";
+    case spot::RobotError::kNotLocalized:
+      return "not localized";
+    default:
+      return std::string(spot::RobotErrorName(*kind));
+  }
+}
+
+namespace {
+
+// Keeps one detection in flight while the robot aims and captures the next frame: the capture
+// (robot) and the detection (perception) of consecutive frames overlap instead of taking turns.
+class DetectionPipeline {
+ public:
+  DetectionPipeline(PerceptionClient* perception, v1::StopResult* result)
+      : perception_(perception), result_(result) {}
+  DetectionPipeline(const DetectionPipeline&) = delete;
+  DetectionPipeline& operator=(const DetectionPipeline&) = delete;
+  ~DetectionPipeline() {
+    if (pending_.valid()) pending_.wait();
+  }
+  // Whether frames were sent and perception answered none of them.
+  bool Unanswered() const { return failed_ > 0 && answered_ == 0; }
+
+  // Starts detecting `capture`; returns the previous frame's target detection, if it had one (the
+  // new frame is then left unread).
+  std::optional<v1::Detection> Submit(v1::DetectRequest capture, v1::DetectRequest* found_view) {
+    std::optional<v1::Detection> previous = Drain(found_view);
+    if (previous) return previous;
+    pending_capture_ = std::make_unique<v1::DetectRequest>(std::move(capture));
+    pending_ = std::async(std::launch::async,
+                          [perception = perception_, request = pending_capture_.get()] {
+                            return perception->Detect(*request);
+                          });
+    return std::nullopt;
+  }
+
+  // Waits for the frame in flight: its target detection with a position, if any.
+  std::optional<v1::Detection> Drain(v1::DetectRequest* found_view) {
+    if (!pending_.valid()) return std::nullopt;
+    absl::StatusOr<v1::DetectResponse> detected = pending_.get();
+    if (!detected.ok()) {
+      ++failed_;
+      result_->set_skip_reason(absl::StrCat("detection failed: ", detected.status().message()));
+      return std::nullopt;
+    }
+    ++answered_;
+    for (const v1::Detection& d : detected->detections()) {
+      // The stop's record keeps the detection, not its picture (the find keeps that).
+      v1::Detection* kept = result_->add_detections();
+      *kept = d;
+      kept->clear_crop_jpeg();
+      if (d.has_position()) {
+        *found_view = std::move(*pending_capture_);
+        return d;
+      }
+    }
+    return std::nullopt;
+  }
+
+ private:
+  PerceptionClient* perception_;
+  v1::StopResult* result_;
+  int answered_ = 0, failed_ = 0;
+  std::unique_ptr<v1::DetectRequest> pending_capture_;
+  std::future<absl::StatusOr<v1::DetectResponse>> pending_;
+};
+
+// One scan's execution: the looks at each object, from the waypoint and then from beside it.
+class Scanner {
+ public:
+  Scanner(RobotSession& robot, PerceptionClient& perception, const ScanRequest& request,
+          const std::atomic<bool>& cancelled, v1::StopResult* record, ScanOutcome* out)
+      : robot_(robot),
+        request_(request),
+        cancelled_(cancelled),
+        record_(record),
+        out_(out),
+        pipeline_(&perception, record) {}
+  ~Scanner() { out_->perception_unanswered = pipeline_.Unanswered(); }
+
+  std::optional<v1::Detection> Run() {
+    const std::vector<geometry::Vec3>& objects = request_.objects;
+    // Where each object was looked at from: its side views go round from that line of sight.
+    std::vector<std::optional<geometry::Vec3>> looked_from(objects.size());
+    if (request_.from_waypoint) {
+      for (size_t i = 0; i < objects.size(); ++i) {
+        std::optional<v1::Detection> found;
+        if (WalkNearFirst(objects[i], &looked_from[i], &found)) return found;
+        if (std::optional<v1::Detection> d = Look(objects[i])) return d;
+      }
+      // Every frame is read before the robot walks anywhere: the target may be in the last one.
+      if (std::optional<v1::Detection> d = Drain()) return d;
+    }
+    if (!request_.side_views || !(request_.looks.side_view_distance_m > 0)) return std::nullopt;
+    // Not in sight from the waypoint: the remembered object itself may hide it. Look again from
+    // the side, a step off the line of sight.
+    for (size_t i = 0; i < objects.size(); ++i) {
+      absl::StatusOr<geometry::Vec3> from = robot_.Position();
+      if (!from.ok() || cancelled_.load()) break;
+      if (looked_from[i].has_value()) from = *looked_from[i];
+      for (const geometry::Vec3& viewpoint : search::SideViewpoints(request_.looks, objects[i], *from)) {
+        if (absl::Status s = robot_.WalkNear(viewpoint, 0.0); !s.ok()) {
+          if (RobotStopped(s)) return std::nullopt;
+          continue;
+        }
+        if (std::optional<v1::Detection> d = Look(objects[i])) return d;
+        if (std::optional<v1::Detection> d = Drain()) return d;
+      }
+    }
+    return std::nullopt;
+  }
+
+ private:
+  std::optional<v1::Detection> Drain() { return pipeline_.Drain(&out_->found_view); }
+
+  // Whether a failed motion or look means the robot stopped (estop, lease, localization): the scan
+  // ends and the episode learns why; any other failure only skips that view.
+  bool RobotStopped(const absl::Status& s) {
+    if (!RobotStopReason(s).has_value()) return false;
+    out_->robot_stopped = s;
+    return true;
+  }
+
+  // With LookGeometry::within_m, walks nearer to `object` first (the frames so far are read
+  // before the robot walks on: the target may be in them); `standing` gets where it looks from.
+  // True when the scan ends here, with `found` when a frame showed the target.
+  bool WalkNearFirst(const geometry::Vec3& object, std::optional<geometry::Vec3>* standing,
+                     std::optional<v1::Detection>* found) {
+    absl::StatusOr<geometry::Vec3> position = robot_.Position();
+    if (position.ok() && search::WalkNearFirst(request_.looks, object, *position)) {
+      if ((*found = Drain())) return true;
+      if (cancelled_.load()) return true;
+      // Not reached: it is looked at from where the robot stands.
+      if (absl::Status s = robot_.WalkNear(object, request_.looks.within_m);
+          !s.ok() && RobotStopped(s)) {
+        return true;
+      }
+      position = robot_.Position();
+    }
+    if (position.ok()) *standing = *position;
+    return false;
+  }
+
+  // Looks at `object` (and around it); returns the target's detection with a position once one of
+  // the frames so far shows it. The last frame may still be in flight.
+  std::optional<v1::Detection> Look(const geometry::Vec3& object) {
+    for (const search::Look& look : search::PlanLooks(request_.looks, object)) {
+      if (cancelled_.load()) return Drain();
+      if (absl::Status s = robot_.LookAt(look.aim, look.yaw_offset, false, look.sideways_m,
+                                         look.hand_height_m);
+          !s.ok()) {
+        if (RobotStopped(s)) return Drain();
+        continue;
+      }
+      absl::StatusOr<v1::DetectRequest> capture = robot_.Capture();
+      if (!capture.ok()) {
+        record_->set_skip_reason(absl::StrCat("a capture failed: ", capture.status().message()));
+        continue;
+      }
+      capture->set_min_confidence(request_.min_confidence);
+      capture->add_labels(request_.target_label);
+      capture->set_crop_jpeg_max_bytes(request_.crop_jpeg_max_bytes);
+      if (std::optional<v1::Detection> d = pipeline_.Submit(*std::move(capture), &out_->found_view))
+        return d;
+    }
+    return std::nullopt;
+  }
+
+  RobotSession& robot_;
+  const ScanRequest& request_;
+  const std::atomic<bool>& cancelled_;
+  v1::StopResult* record_;
+  ScanOutcome* out_;
+  DetectionPipeline pipeline_;
+};
+
+}  // namespace
+
+ScanOutcome ScanStop(RobotSession& robot, PerceptionClient& perception, const ScanRequest& request,
+                     const std::atomic<bool>& cancelled, v1::StopResult* record) {
+  ScanOutcome outcome;
+  {
+    Scanner scanner(robot, perception, request, cancelled, record, &outcome);
+    outcome.found = scanner.Run();
+  }  // the scanner's pipeline is drained and its perception record kept
+  return outcome;
+}
+
+}  // namespace losae::orchestrator

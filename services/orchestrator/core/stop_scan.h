@@ -1,0 +1,53 @@
+// A stop's scan executed with the robot and perception: the look plan (common/search's
+// PlanLooks, SideViewpoints) walked view by view, each frame detected while the next is taken.
+#ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_STOP_SCAN_H_
+#define LOSAE_SERVICES_ORCHESTRATOR_CORE_STOP_SCAN_H_
+
+#include <atomic>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "common/geometry/se3.h"
+#include "common/search/look_plan.h"
+#include "losae/v1/perception.pb.h"
+#include "losae/v1/orchestrator.pb.h"
+#include "services/orchestrator/core/clients.h"
+#include "services/orchestrator/core/robot_session.h"
+
+namespace losae::orchestrator {
+
+struct ScanRequest {
+  std::string target_label;
+  double min_confidence = 0.8;
+  int crop_jpeg_max_bytes = 0;
+  search::LookGeometry looks;
+  // The remembered objects at the stop.
+  std::vector<geometry::Vec3> objects;
+  bool from_waypoint = true;  // look at them from where the robot stands
+  bool side_views = false;    // and from beside them
+};
+
+struct ScanOutcome {
+  // The target's detection, with its map position, when seen; and the frame it was seen in.
+  std::optional<v1::Detection> found;
+  v1::DetectRequest found_view;
+  // Set when a motion or look failed because the robot cannot move any more.
+  absl::Status robot_stopped;
+  // Frames were sent and perception answered none of them.
+  bool perception_unanswered = false;
+};
+
+// The failure reason of an episode the robot cannot go on with, or nullopt when it can: it cannot
+// move, or GraphNav no longer knows where it is (no stop can be reached or looked at).
+std::optional<std::string> RobotStopReason(const absl::Status& status);
+
+// Scans the stop the robot stands at. The stop's record gets each detection (without its
+// picture) and, when a view was lost, why.
+ScanOutcome ScanStop(RobotSession& robot, PerceptionClient& perception, const ScanRequest& request,
+                     const std::atomic<bool>& cancelled, v1::StopResult* record);
+
+}  // namespace losae::orchestrator
+
+#endif  // LOSAE_SERVICES_ORCHESTRATOR_CORE_STOP_SCAN_H_
