@@ -34,7 +34,7 @@ declare -A sources=(
   [request]="services/reasoning/core/request_validation.cc services/reasoning/core/label_text.cc services/orchestrator/core/page_token.cc"
   [image]="services/perception/core/image_io.cc services/perception/core/types.cc"
   [plan]="$planner_sources"
-  [find_request]="services/orchestrator/service/find_request.cc services/reasoning/core/label_text.cc common/search/search_policy.cc $planner_sources"
+  [find_request]="services/orchestrator/service/find_request.cc services/reasoning/core/label_text.cc common/search/search_policy.cc common/search/look_plan.cc $planner_sources"
   [perception_request]="services/perception/service/perception_requests.cc services/perception/core/aruco_detector.cc services/perception/core/image_io.cc services/perception/core/types.cc services/perception/core/localization.cc services/perception/core/segmentation.cc services/perception/core/grasp.cc common/geometry/pose_v1.cc common/geometry/se3.cc"
   [spot_response]="common/spot_client/responses.cc common/spot_client/pose_proto.cc common/spot_client/robot_error.cc common/spot_client/spot_errors.cc common/geometry/se3.cc common/runtime/grpc_status.cc"
 )

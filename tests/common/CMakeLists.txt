@@ -9,6 +9,7 @@ losae_test(NAME server_options_test SOURCES server_options_test.cc DEPS losae::r
 losae_test(NAME access_test SOURCES access_test.cc DEPS losae::security LABEL unit)
 losae_test(NAME search_policy_test SOURCES search_policy_test.cc DEPS losae::search_policy LABEL unit)
 losae_test(NAME time_left_test SOURCES time_left_test.cc DEPS losae::search_policy LABEL unit)
+losae_test(NAME search_session_test SOURCES search_session_test.cc DEPS losae::search_policy LABEL unit)
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 losae_test(NAME map_picture_test SOURCES map_picture_test.cc
            DEPS losae::map_picture opencv_imgcodecs opencv_core LABEL unit)

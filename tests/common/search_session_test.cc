@@ -1,0 +1,166 @@
+// The search session's parts on their own: the spec's conversions and validation, the look plan
+// (which views, where the side views stand, what a scan costs), the belief builder and the
+// distance oracle. Pure: no gRPC, no robot.
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/search/belief.h"
+#include "common/search/distance_oracle.h"
+#include "common/search/look_plan.h"
+#include "common/search/search_spec.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace losae::search {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::Pair;
+
+TEST(SearchSpecTest, ThePolicyAndItsCostsComeFromOneSpec) {
+  SearchSpec spec;
+  spec.stop_mass = 0.8;
+  spec.replan = true;
+  spec.time.miss_rate = 0.25;
+  spec.side_views = SideViews::kEveryStop;
+  const SearchConfig policy = spec.Policy();
+  EXPECT_DOUBLE_EQ(policy.stop_mass, 0.8);
+  EXPECT_TRUE(policy.replan);
+  EXPECT_DOUBLE_EQ(policy.miss_rate, 0.25);
+  EXPECT_EQ(policy.side_views, SideViews::kEveryStop);
+  const SearchCosts costs =
+      spec.Costs([](const std::string&, const std::string&) { return 5.0; }, {{"a", 2}});
+  EXPECT_DOUBLE_EQ(costs.ScanSeconds("a"), 4 + 2 * 6);
+  EXPECT_DOUBLE_EQ(costs.ScanSeconds("elsewhere"), 4);
+  EXPECT_DOUBLE_EQ(costs.WalkSeconds("a", "b"), 5);
+  // Without a side-view distance there are no side views, whatever was asked.
+  spec.looks.side_view_distance_m = 0;
+  EXPECT_EQ(spec.Policy().side_views, SideViews::kNever);
+}
+
+TEST(SearchSpecTest, ValidatesEachPart) {
+  EXPECT_TRUE(SearchSpec().Validate().ok());
+  SearchSpec spec;
+  spec.stop_mass = 1.5;
+  EXPECT_FALSE(spec.Validate().ok());
+  spec = {};
+  spec.time.walk_speed_mps = 0;
+  EXPECT_FALSE(spec.Validate().ok());
+  spec = {};
+  spec.looks.aim_heights_m = {0.9, 0.2};
+  EXPECT_THAT(std::string(spec.Validate().message()), ::testing::HasSubstr("ascending"));
+  spec = {};
+  spec.looks.parallax_m = 0.8;
+  EXPECT_FALSE(spec.Validate().ok());
+}
+
+TEST(LookPlanTest, ALowObjectIsLookedAtAtEachHeightThenFromBesideAtItsOwn) {
+  const LookGeometry geometry;  // yaws 0, ±0.4; heights 0.2, 0.9; parallax 0.5 m at 1.2 m
+  const std::vector<Look> looks = PlanLooks(geometry, {2, 1, 0.3});
+  ASSERT_EQ(looks.size(), 2u * 3 + 2);
+  EXPECT_DOUBLE_EQ(looks[0].aim.z, 0.2);
+  EXPECT_DOUBLE_EQ(looks[1].yaw_offset, -0.4);
+  EXPECT_DOUBLE_EQ(looks[3].aim.z, 0.9);
+  // The parallax looks aim at the height nearest the object's (0.2 for 0.3 m), the hand aside.
+  EXPECT_DOUBLE_EQ(looks[6].aim.z, 0.2);
+  EXPECT_DOUBLE_EQ(looks[6].sideways_m, 0.5);
+  EXPECT_DOUBLE_EQ(looks[7].sideways_m, -0.5);
+  ASSERT_TRUE(looks[7].hand_height_m.has_value());
+  EXPECT_DOUBLE_EQ(*looks[7].hand_height_m, 1.2);
+  // A high object is looked at at itself; no parallax without its distance.
+  LookGeometry flat = geometry;
+  flat.parallax_m = 0;
+  const std::vector<Look> high = PlanLooks(flat, {2, 1, 1.4});
+  ASSERT_EQ(high.size(), 3u);
+  EXPECT_DOUBLE_EQ(high[0].aim.z, 1.4);
+  EXPECT_FALSE(high[0].hand_height_m.has_value());
+}
+
+TEST(LookPlanTest, SideViewpointsGoRoundFromTheLineOfSight) {
+  LookGeometry geometry;
+  geometry.side_view_distance_m = 1.0;
+  geometry.side_view_angle = M_PI / 2;
+  // Seen from the east: the viewpoints are north and south of the object.
+  const std::vector<geometry::Vec3> points = SideViewpoints(geometry, {0, 0, 0.5}, {3, 0, 0});
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_NEAR(points[0].x, 0, 1e-9);
+  EXPECT_NEAR(points[0].y, 1, 1e-9);
+  EXPECT_NEAR(points[1].y, -1, 1e-9);
+  geometry.side_view_distance_m = 0;
+  EXPECT_TRUE(SideViewpoints(geometry, {0, 0, 0}, {3, 0, 0}).empty());
+}
+
+TEST(LookPlanTest, WalksNearOnlyBeyondWithin) {
+  LookGeometry geometry;
+  EXPECT_FALSE(WalkNearFirst(geometry, {5, 0, 0}, {0, 0, 0}));  // within_m 0: from the waypoint
+  geometry.within_m = 0.8;
+  EXPECT_TRUE(WalkNearFirst(geometry, {5, 0, 0}, {0, 0, 0}));
+  EXPECT_FALSE(WalkNearFirst(geometry, {0.5, 0, 0}, {0, 0, 0}));
+}
+
+TEST(LookPlanTest, TheScanAndItsSideViewsArePricedByTheTimeModel) {
+  TimeModel time;  // 1 m/s, 4 s a stop, 6 s an object
+  EXPECT_DOUBLE_EQ(ScanSeconds(time, 0), 4);
+  EXPECT_DOUBLE_EQ(ScanSeconds(time, 3), 22);
+  LookGeometry geometry;
+  geometry.side_view_distance_m = 1.0;
+  geometry.side_view_angle = M_PI / 6;  // out 1 m, across 2 sin 30° = 1 m
+  EXPECT_NEAR(SideViewSeconds(time, geometry, 2), 2 * (2.0 + 12), 1e-9);
+}
+
+TEST(BeliefTest, ALabelsProbabilityIsSharedAmongItsInstances) {
+  const std::vector<Remembered> objects = {{"bucket", "w1"}, {"hose", "w1"}, {"bucket", "w2"}};
+  EXPECT_THAT(DistinctLabels(objects), ElementsAre("bucket", "hose"));
+  const std::vector<Candidate> shares =
+      ShareByInstance(objects, {{"bucket", 0.6}, {"hose", 0.4}}, 0.5);
+  ASSERT_EQ(shares.size(), 3u);
+  EXPECT_DOUBLE_EQ(shares[0].probability, 0.15);
+  EXPECT_DOUBLE_EQ(shares[1].probability, 0.2);
+  EXPECT_DOUBLE_EQ(shares[2].probability, 0.15);
+  EXPECT_EQ(shares[2].waypoint_id, "w2");
+  // A label reasoning did not score has none.
+  EXPECT_DOUBLE_EQ(ShareByInstance(objects, {{"hose", 1.0}})[0].probability, 0);
+  EXPECT_THAT(ObjectsAt(objects), ElementsAre(Pair("w1", 2), Pair("w2", 1)));
+}
+
+TEST(BeliefTest, TheReferencesShareThePlannerButNotTheProbabilities) {
+  const std::vector<Remembered> objects = {{"bucket", "w1"}, {"hose", "w1"}, {"rake", "w2"}};
+  // Uniform: each stop half, split among its objects.
+  const std::vector<Candidate> uniform =
+      BuildBelief(BeliefSource::kUniform, objects, {}, "drill", "w3");
+  EXPECT_DOUBLE_EQ(uniform[0].probability, 0.25);
+  EXPECT_DOUBLE_EQ(uniform[2].probability, 0.5);
+  // Oracle: everything on the target's waypoint, a place of its own where nothing was seen.
+  const std::vector<Candidate> oracle =
+      BuildBelief(BeliefSource::kOracle, objects, {}, "drill", "w3");
+  ASSERT_EQ(oracle.size(), 4u);
+  EXPECT_DOUBLE_EQ(oracle[0].probability, 0);
+  EXPECT_EQ(oracle[3].waypoint_id, "w3");
+  EXPECT_DOUBLE_EQ(oracle[3].probability, 1);
+  EXPECT_EQ(BuildBelief(BeliefSource::kOracle, objects, {}, "drill", "w2").size(), 3u);
+}
+
+TEST(BeliefTest, RoomSearchTakesEachWaypointsMostSimilarLabel) {
+  const std::vector<Remembered> objects = {{"bucket", "w1"}, {"hose", "w1"}, {"rake", "w2"}};
+  EXPECT_THAT(BestSimilarityByWaypoint(objects, {{"bucket", 0.2}, {"hose", 0.7}}),
+              ElementsAre(Pair("w1", 0.7), Pair("w2", 0.0)));
+}
+
+TEST(DistanceOracleTest, GeodesicDistancesAndRoutesWithUnknownsAtZero) {
+  absl::StatusOr<world::WaypointGraph> graph = world::WaypointGraph::Create(
+      {{"a", 0, 0}, {"b", 3, 0}, {"c", 3, 4}, {"island", 50, 50}},
+      {{"a", "b", std::nullopt}, {"b", "c", std::nullopt}});
+  ASSERT_TRUE(graph.ok()) << graph.status();
+  const DistanceOracle oracle(&*graph);
+  EXPECT_DOUBLE_EQ(oracle.Distance("a", "c"), 7);
+  EXPECT_DOUBLE_EQ(oracle.AsFunction()("c", "a"), 7);
+  EXPECT_THAT(oracle.Route("a", "c"), ElementsAre("b", "c"));
+  EXPECT_DOUBLE_EQ(oracle.Distance("a", "island"), 0);
+  EXPECT_DOUBLE_EQ(oracle.Distance("a", "nowhere"), 0);
+  EXPECT_TRUE(oracle.Route("nowhere", "a").empty());
+}
+
+}  // namespace
+}  // namespace losae::search
