@@ -1,3 +1,4 @@
+add_subdirectory(sim_requests)
 add_subdirectory(losae)
 add_subdirectory(health_probe)
 add_subdirectory(fake_llm)

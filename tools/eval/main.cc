@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -30,6 +31,7 @@
 #include "services/reasoning/core/embeddings.h"
 #include "services/reasoning/core/offline_scorer.h"
 #include "tools/eval/evaluation.h"
+#include "tools/sim_requests/place_target.h"
 
 namespace losae::eval {
 namespace {
@@ -48,7 +50,11 @@ struct Flags {
   double miss_rate = 0;
   double stop_mass = 0.95;
   int plan_budget_ms = 10;
-  std::string reasoning_addr = "127.0.0.1:50053";
+  losae::runtime::ChannelOptions reasoning = [] {
+    losae::runtime::ChannelOptions o;
+    o.address = "127.0.0.1:50053";
+    return o;
+  }();
   losae::runtime::ChannelOptions orchestrator = [] {
     losae::runtime::ChannelOptions o;
     o.address = "127.0.0.1:50051";
@@ -58,9 +64,22 @@ struct Flags {
   // --side-views, parsed once (sim: unset is the orchestrator's default).
   std::optional<search::SideViews> side_views_choice;
   bool found_prior = false;
-  std::string sim_addr = "127.0.0.1:50060";
+  losae::runtime::ChannelOptions sim = [] {
+    losae::runtime::ChannelOptions o;
+    o.address = "127.0.0.1:50060";
+    return o;
+  }();
+  // Sim mode: an exploration, and an episode, end with an error after this long.
+  int explore_timeout_s = 3600;
+  int episode_timeout_s = 1800;
   std::string wordnet = "/usr/share/wordnet";
 };
+
+// Every call the harness makes ends: a reply or DEADLINE_EXCEEDED after `seconds`.
+constexpr int kCallSeconds = 60;
+void WithDeadline(grpc::ClientContext& context, int seconds) {
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(seconds));
+}
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path);
@@ -172,16 +191,17 @@ absl::StatusOr<Reasoner> MakeReasoner(const Flags& f, CachedReasoner& cache,
         absl::StrCat("unknown backend \"", f.backend, "\" (offline, openai, cache, fake)"));
   }
   // Through a running losae-reasoning; "fake" is its openai backend pointed at losae-fake-llm.
-  std::shared_ptr<v1::ReasoningService::Stub> stub = v1::ReasoningService::NewStub(
-      grpc::CreateChannel(f.reasoning_addr, grpc::InsecureChannelCredentials()));
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = losae::runtime::MakeChannel(f.reasoning);
+  if (!channel.ok()) return channel.status();
+  std::shared_ptr<v1::ReasoningService::Stub> stub = v1::ReasoningService::NewStub(*channel);
   const std::string backend = f.backend == "fake" ? "openai" : f.backend;
-  auto call = [stub, backend, tally, addr = f.reasoning_addr](const std::string& kind) {
+  auto call = [stub, backend, tally, addr = f.reasoning.address](const std::string& kind) {
     return [stub, backend, tally, addr, kind](const std::string& t,
                                               const std::vector<std::string>& labels,
                                               const std::vector<std::vector<std::string>>& places)
                -> absl::StatusOr<std::map<std::string, double>> {
       grpc::ClientContext context;
-      context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+      WithDeadline(context, kCallSeconds);
       std::map<std::string, double> out;
       grpc::Status status;
       if (kind == "objects") {
@@ -337,8 +357,9 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       losae::runtime::MakeChannel(f.orchestrator);
   if (!orchestrator_channel.ok()) return orchestrator_channel.status();
   auto orchestrator = v1::SearchOrchestrator::NewStub(*orchestrator_channel);
-  auto sim =
-      v1::SimControl::NewStub(grpc::CreateChannel(f.sim_addr, grpc::InsecureChannelCredentials()));
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> sim_channel = losae::runtime::MakeChannel(f.sim);
+  if (!sim_channel.ok()) return sim_channel.status();
+  auto sim = v1::SimControl::NewStub(*sim_channel);
   std::vector<EpisodeResult> results;
   Progress progress(tasks.size());
   const world::World* current = nullptr;
@@ -351,6 +372,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       current = task.world;
       const size_t index = static_cast<size_t>(task.world - worlds.data());
       grpc::ClientContext reset_context;
+      WithDeadline(reset_context, kCallSeconds);
       v1::ResetRequest reset;
       reset.set_world_json(ReadFile(world_paths[index]));
       reset.set_seed(f.seed);
@@ -359,6 +381,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       if (!status.ok())
         return absl::UnavailableError(absl::StrCat("sim Reset: ", status.error_message()));
       grpc::ClientContext forget_context;
+      WithDeadline(forget_context, kCallSeconds);
       v1::ForgetObjectsRequest forget;
       forget.set_all(true);
       v1::ForgetObjectsResponse forgot;
@@ -366,6 +389,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       if (!status.ok())
         return absl::UnavailableError(absl::StrCat("orchestrator: ", status.error_message()));
       grpc::ClientContext explore_context;
+      WithDeadline(explore_context, f.explore_timeout_s);
       auto reader = orchestrator->Explore(&explore_context, {});
       v1::ExploreEvent event;
       while (reader->Read(&event)) {
@@ -379,6 +403,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       // The offline twins search what the robot remembers, as the orchestrator does: they then
       // differ from the sim episodes only in how a stop is observed.
       grpc::ClientContext list_context;
+      WithDeadline(list_context, kCallSeconds);
       v1::ListObjectsResponse remembered_objects;
       status = orchestrator->ListObjects(&list_context, {}, &remembered_objects);
       if (!status.ok())
@@ -395,6 +420,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
                    m.placed, m.median_error_m);
     }
     grpc::ClientContext reset_context;
+    WithDeadline(reset_context, kCallSeconds);
     v1::ResetRequest reset;  // the same farm again, the robot at the start, the target placed anew
     reset.set_seed(f.seed);
     reset.set_start_waypoint_id(task.start);
@@ -402,18 +428,9 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     grpc::Status status = sim->Reset(&reset_context, reset, &reset_response);
     if (!status.ok())
       return absl::UnavailableError(absl::StrCat("sim Reset: ", status.error_message()));
-    int marker = -1;
-    for (const auto& [id, label] : world::MarkerLabels(w)) {
-      if (label == t.target) marker = id;
-    }
     grpc::ClientContext place_context;
-    v1::PlaceObjectRequest place;
-    place.set_label(t.target);
-    place.set_waypoint_id(t.target_waypoint);
-    place.mutable_position()->set_x(t.target_xyz[0]);
-    place.mutable_position()->set_y(t.target_xyz[1]);
-    place.mutable_position()->set_z(t.target_xyz[2]);
-    place.set_marker_id(marker);
+    WithDeadline(place_context, kCallSeconds);
+    const v1::PlaceObjectRequest place = tools::PlaceTrialTarget(w, t);
     v1::PlaceObjectResponse placed;
     status = sim->PlaceObject(&place_context, place, &placed);
     if (!status.ok())
@@ -430,6 +447,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     // Off unless asked for: with it, later episodes would learn the answer from earlier ones.
     find.set_use_found_prior(f.found_prior);
     grpc::ClientContext find_context;
+    WithDeadline(find_context, f.episode_timeout_s);
     auto reader = orchestrator->FindObject(&find_context, find);
     v1::EpisodeEvent event;
     std::string id;
@@ -438,18 +456,29 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     if (!status.ok())
       return absl::UnavailableError(absl::StrCat("FindObject: ", status.error_message()));
     grpc::ClientContext get_context;
+    WithDeadline(get_context, kCallSeconds);
     v1::GetEpisodeRequest get;
     get.set_episode_id(id);
     v1::Episode episode;
-    (void)orchestrator->GetEpisode(&get_context, get, &episode);
+    status = orchestrator->GetEpisode(&get_context, get, &episode);
+    if (!status.ok())
+      return absl::UnavailableError(absl::StrCat("GetEpisode ", id, ": ", status.error_message()));
     grpc::ClientContext truth_context;
+    WithDeadline(truth_context, kCallSeconds);
     v1::GetGroundTruthResponse truth;
     status = sim->GetGroundTruth(&truth_context, {}, &truth);
     if (!status.ok())
       return absl::UnavailableError(absl::StrCat("sim GetGroundTruth: ", status.error_message()));
 
     absl::StatusOr<world::WaypointGraph> graph = world::BuildGraph(w);
-    const int from = *graph->IndexOf(task.start), goal = *graph->IndexOf(t.target_waypoint);
+    if (!graph.ok()) return graph.status();
+    const std::optional<int> start_node = graph->IndexOf(task.start),
+                             goal_node = graph->IndexOf(t.target_waypoint);
+    if (!start_node || !goal_node) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          w.name, " trial ", task.trial, ": unknown start or target waypoint"));
+    }
+    const int from = *start_node, goal = *goal_node;
     const double to_waypoint = graph->From(from).distance[static_cast<size_t>(goal)];
     const double last_leg =
         std::hypot(t.target_xyz[0] - graph->x(goal), t.target_xyz[1] - graph->y(goal));
@@ -513,11 +542,17 @@ int main(int argc, char** argv) {
   flags.AddDouble("stop-mass", &f.stop_mass,
                   "give up once the searched stops hold this probability");
   flags.AddInt("plan-budget-ms", &f.plan_budget_ms, "offline: heuristic planning budget per plan");
-  flags.AddString("reasoning-addr", &f.reasoning_addr,
+  flags.AddString("reasoning-addr", &f.reasoning.address,
                   "losae-reasoning, for the openai, cache and fake backends");
+  losae::runtime::AddChannelFlags(flags, "reasoning_", &f.reasoning);
   flags.AddString("orchestrator-addr", &f.orchestrator.address, "sim: losae-orchestrator");
   losae::runtime::AddChannelFlags(flags, "orchestrator_", &f.orchestrator, /*with_token=*/true);
-  flags.AddString("sim-addr", &f.sim_addr, "sim: losae-spot-sim");
+  flags.AddString("sim-addr", &f.sim.address, "sim: losae-spot-sim");
+  losae::runtime::AddChannelFlags(flags, "sim_", &f.sim);
+  flags.AddInt("explore-timeout-s", &f.explore_timeout_s,
+               "sim: an exploration ends with an error after this many seconds");
+  flags.AddInt("episode-timeout-s", &f.episode_timeout_s,
+               "sim: a FindObject episode ends with an error after this many seconds");
   flags.AddString("side-views", &f.side_views,
                   "second_pass | when_worth_it | every_stop | never (sim default: the orchestrator's)");
   flags.AddBool("found-prior", &f.found_prior,
@@ -625,10 +660,25 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "losae-eval: %d of %d reasoning answers were degraded (first: %s)\n",
                  outputs.reasoning_degraded, outputs.reasoning_answers, tally->example.c_str());
   }
-  std::system(("mkdir -p '" + f.out + "'").c_str());
-  std::ofstream(f.out + "/results.json") << ResultsJson(outputs);
+  std::error_code made;
+  std::filesystem::create_directories(f.out, made);
+  if (made) {
+    std::fprintf(stderr, "losae-eval: cannot create %s: %s\n", f.out.c_str(),
+                 made.message().c_str());
+    return 1;
+  }
   const std::string report = ReportMarkdown(outputs);
-  std::ofstream(f.out + "/report.md") << report;
+  for (const auto& [name, text] : {std::pair<const char*, const std::string>{"results.json", ResultsJson(outputs)},
+                                   {"report.md", report}}) {
+    const std::string path = f.out + "/" + name;
+    std::ofstream file(path);
+    file << text;
+    file.close();
+    if (!file) {
+      std::fprintf(stderr, "losae-eval: cannot write %s\n", path.c_str());
+      return 1;
+    }
+  }
   if (absl::Status s = WritePlots(outputs, f.out); !s.ok()) {
     std::fprintf(stderr, "losae-eval: %s\n", std::string(s.message()).c_str());
     return 1;

@@ -27,6 +27,7 @@
 #include "losae/v1/sim_control.grpc.pb.h"
 #include "tools/losae/command.h"
 #include "tools/losae/episode_plot.h"
+#include "tools/sim_requests/place_target.h"
 
 namespace losae::cli {
 namespace {
@@ -452,17 +453,8 @@ int RunSimCommand(const CommandArgs& args) {
     if (!reset_status.ok())
       return Fail("sim place", runtime::FromGrpcStatus(reset_status, "Reset"));
   }
-  int marker = -1;
-  for (const auto& [id, label] : world::MarkerLabels(*world)) {
-    if (label == t.target) marker = id;
-  }
-  v1::PlaceObjectRequest request;
-  request.set_label(t.target);
-  request.set_waypoint_id(t.target_waypoint);
-  request.mutable_position()->set_x(t.target_xyz[0]);
-  request.mutable_position()->set_y(t.target_xyz[1]);
-  request.mutable_position()->set_z(t.target_xyz[2]);
-  request.set_marker_id(marker);
+  const v1::PlaceObjectRequest request = tools::PlaceTrialTarget(*world, t);
+  const int marker = request.marker_id();
   grpc::ClientContext context;
   v1::PlaceObjectResponse response;
   const grpc::Status status = stub->PlaceObject(&context, request, &response);
