@@ -207,7 +207,7 @@ TEST(SimRobotTest, GraspingAtThePixelOfAnObjectHoldsIt) {
   absl::StatusOr<uint32_t> pick = robot->PickAtPixel(*capture, u, v);
   ASSERT_TRUE(pick.ok());
   MotionFeedback grasp = robot->PickFeedback(*pick);
-  EXPECT_EQ(grasp.status, MotionStatus::kReached) << grasp.failure;
+  EXPECT_EQ(grasp.status, MotionStatus::kReached) << grasp.grasp_failure;
   EXPECT_EQ(robot->Truth().held_object, "hammer");
   // A pixel of sky holds nothing.
   absl::StatusOr<uint32_t> miss = robot->PickAtPixel(*capture, 320, 2);
@@ -273,7 +273,7 @@ TEST(SimRobotTest, InjectedFaultsSurfaceAsStatuses) {
   ASSERT_TRUE(id.ok());
   MotionFeedback feedback = robot->NavigationFeedback(*id);
   EXPECT_EQ(feedback.status, MotionStatus::kFailed);
-  EXPECT_EQ(feedback.failure, "stuck");
+  EXPECT_EQ(feedback.failure, MotionFailure::kStuck);
   EXPECT_GT(robot->Truth().odometer_m, 0);
   EXPECT_NE(robot->current_waypoint(), "hs4");
   EXPECT_EQ(robot->CaptureHand().status().code(), absl::StatusCode::kUnavailable);
@@ -300,6 +300,46 @@ TEST(SimRobotTest, PlacedObjectsAreSeenAndRemovable) {
               HasSubstr("already names \"nails\""));
   EXPECT_THAT(std::string(robot->PlaceObject({"bucket", "", {1e12, 0, 0}, 201}).message()),
               HasSubstr("from the nearest waypoint"));
+}
+
+}  // namespace
+}  // namespace losae::sim
+
+namespace losae::sim {
+namespace {
+
+TEST(SimRobotTest, AWaypointWithNoPathIsATypedRefusal) {
+  absl::StatusOr<world::World> world = world::ParseWorld(R"({
+    "name": "island",
+    "waypoints": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 3, "y": 0},
+                  {"id": "c", "x": 40, "y": 40}],
+    "edges": [{"from": "a", "to": "b"}],
+    "objects": [{"label": "bucket", "waypoint": "b", "x": 3.5, "y": 0.5, "z": 0.2}]
+  })");
+  ASSERT_TRUE(world.ok()) << world.status();
+  absl::StatusOr<std::unique_ptr<SimRobot>> robot = SimRobot::Create(*world, {});
+  ASSERT_TRUE(robot.ok()) << robot.status();
+  ASSERT_TRUE((*robot)->Reset(std::nullopt, 1, "a").ok());
+  (void)(*robot)->LocalizeNear("a", 1.0);
+  ASSERT_TRUE((*robot)->PowerOn().ok() && (*robot)->Stand().ok());
+  absl::StatusOr<uint32_t> cut_off = (*robot)->NavigateTo("c");
+  ASSERT_FALSE(cut_off.ok());
+  EXPECT_EQ(MotionFailureOf(cut_off.status()), MotionFailure::kNoPath) << cut_off.status();
+  EXPECT_STREQ(MotionFailureText(MotionFailure::kNoPath), "no path");
+  // Any other refusal carries no motion failure.
+  EXPECT_EQ(MotionFailureOf(absl::FailedPreconditionError("estopped")), MotionFailure::kNone);
+  ASSERT_TRUE((*robot)->NavigateTo("b").ok());
+}
+
+TEST(SimRobotTest, CommandRecordsKeepOnlyTheNewest) {
+  std::map<uint32_t, int> by_id;
+  for (uint32_t id = 1; id <= kKeptCommands + 10; ++id) {
+    by_id[id] = 0;
+    KeepNewestCommands(by_id);
+  }
+  EXPECT_EQ(by_id.size(), kKeptCommands);
+  EXPECT_EQ(by_id.begin()->first, 11u);
+  EXPECT_EQ(by_id.rbegin()->first, kKeptCommands + 10);
 }
 
 }  // namespace

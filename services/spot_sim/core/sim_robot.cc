@@ -12,6 +12,7 @@ namespace losae::sim {
 namespace {
 
 constexpr double kMaxObjectDistanceM = 100;
+constexpr char kMotionFailurePayload[] = "type.losae.dev/sim.MotionFailure";
 
 double Hypot(const Point3d& a, const Point3d& b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
@@ -36,6 +37,40 @@ std::vector<SimObject> ObjectsOf(const world::World& world) {
 }
 
 }  // namespace
+
+const char* MotionFailureText(MotionFailure failure) {
+  switch (failure) {
+    case MotionFailure::kNone:
+      return "";
+    case MotionFailure::kStuck:
+      return "stuck";
+    case MotionFailure::kUnknownCommand:
+      return "unknown command";
+    case MotionFailure::kTimedOut:
+      return "command timed out";
+    case MotionFailure::kOverridden:
+      return "overridden by a newer command";
+    case MotionFailure::kEstopped:
+      return "estopped";
+    case MotionFailure::kPoweredOff:
+      return "powered off";
+    case MotionFailure::kNoPath:
+      return "no path";
+  }
+  return "";
+}
+
+MotionFailure MotionFailureOf(const absl::Status& status) {
+  const auto payload = status.GetPayload(kMotionFailurePayload);
+  if (!payload.has_value()) return MotionFailure::kNone;
+  for (MotionFailure f : {MotionFailure::kStuck, MotionFailure::kUnknownCommand,
+                          MotionFailure::kTimedOut, MotionFailure::kOverridden,
+                          MotionFailure::kEstopped, MotionFailure::kPoweredOff,
+                          MotionFailure::kNoPath}) {
+    if (*payload == MotionFailureText(f)) return f;
+  }
+  return MotionFailure::kNone;
+}
 
 absl::Status SimConfig::Validate() const {
   if (!(walk_speed_mps > 0)) return absl::InvalidArgumentError("walk speed must be positive");
@@ -195,7 +230,7 @@ void SimRobot::SetFaults(const SimFaults& faults, std::optional<double> grasp_su
       AdvanceLocked(absl::Now());
       if (motion_.has_value() && motion_->status == MotionStatus::kInProgress) {
         motion_->status = MotionStatus::kFailed;
-        motion_->failure = "estopped";
+        motion_->failure = MotionFailure::kEstopped;
       }
     }
   }
@@ -241,7 +276,7 @@ absl::Status SimRobot::PowerOff() {
   AdvanceLocked(absl::Now());
   if (motion_.has_value() && motion_->status == MotionStatus::kInProgress) {
     motion_->status = MotionStatus::kFailed;
-    motion_->failure = "powered off";
+    motion_->failure = MotionFailure::kPoweredOff;
   }
   motors_on_ = standing_ = false;
   return absl::OkStatus();
@@ -264,9 +299,10 @@ void SimRobot::StartMotionLocked(Motion motion) {
   if (motion_.has_value()) {
     if (motion_->status == MotionStatus::kInProgress) {
       motion_->status = MotionStatus::kFailed;
-      motion_->failure = "overridden by a newer command";
+      motion_->failure = MotionFailure::kOverridden;
     }
     finished_motions_[motion_->id] = *motion_;
+    KeepNewestCommands(finished_motions_);
   }
   motion_ = std::move(motion);
   AdvanceLocked(absl::Now());
@@ -301,8 +337,11 @@ absl::StatusOr<uint32_t> SimRobot::NavigateTo(const std::string& waypoint_id) {
   }
   world::ShortestPaths paths = graph_->From(from_node);
   if (!paths.Reachable(*goal)) {
-    return absl::FailedPreconditionError(
+    absl::Status no_path = absl::FailedPreconditionError(
         absl::StrCat("no path from \"", from, "\" to \"", waypoint_id, "\""));
+    no_path.SetPayload(kMotionFailurePayload,
+                       absl::Cord(MotionFailureText(MotionFailure::kNoPath)));
+    return no_path;
   }
   const std::vector<int> route = paths.RouteTo(*goal);
   motion.waypoints = graph_->RouteIds(route);
@@ -410,7 +449,7 @@ void SimRobot::AdvanceLocked(absl::Time now) {
   waypoint_.clear();
   if (failed) {
     m.status = MotionStatus::kFailed;
-    m.failure = "stuck";
+    m.failure = MotionFailure::kStuck;
   } else if (travelled >= m.length - 1e-12) {
     m.status = MotionStatus::kReached;
     if (m.navigation && !m.waypoints.empty()) waypoint_ = m.waypoints.back();
@@ -430,7 +469,7 @@ MotionFeedback SimRobot::FeedbackLocked(uint32_t id, bool navigation) {
   }
   if (m == nullptr || m->navigation != navigation) {
     feedback.status = MotionStatus::kFailed;
-    feedback.failure = "unknown command";
+    feedback.failure = MotionFailure::kUnknownCommand;
     return feedback;
   }
   feedback.status = m->status;
@@ -554,6 +593,7 @@ absl::StatusOr<uint32_t> SimRobot::PickAtPixel(const Capture& capture, double u,
   AdvanceLocked(absl::Now());
   const uint32_t id = next_command_++;
   Grasp& grasp = grasps_[id];
+  KeepNewestCommands(grasps_);
   const std::vector<SceneBox> boxes = SceneLocked();
   double distance = 0;
   const int hit = RayCastBox(boxes, capture.camera, capture.camera_pose, u, v, &distance);
@@ -587,11 +627,11 @@ MotionFeedback SimRobot::PickFeedback(uint32_t command_id) {
   auto it = grasps_.find(command_id);
   if (it == grasps_.end()) {
     feedback.status = MotionStatus::kFailed;
-    feedback.failure = "unknown command";
+    feedback.failure = MotionFailure::kUnknownCommand;
     return feedback;
   }
   feedback.status = it->second.status;
-  feedback.failure = it->second.failure;
+  feedback.grasp_failure = it->second.failure;
   return feedback;
 }
 
@@ -601,7 +641,7 @@ void SimRobot::ExpireMotion(uint32_t command_id) {
   if (motion_.has_value() && motion_->id == command_id &&
       motion_->status == MotionStatus::kInProgress) {
     motion_->status = MotionStatus::kFailed;
-    motion_->failure = "command timed out";
+    motion_->failure = MotionFailure::kTimedOut;
   }
 }
 

@@ -74,10 +74,38 @@ struct BodyPose {
 
 enum class MotionStatus { kInProgress, kReached, kFailed };
 
+// Why a motion failed or was refused, typed here once; the service maps each to the Spot API's
+// status enums in one place (sim_services.cc, "Spot API statuses").
+enum class MotionFailure {
+  kNone,
+  kStuck,
+  kUnknownCommand,
+  kTimedOut,
+  kOverridden,
+  kEstopped,
+  kPoweredOff,
+  kNoPath,
+};
+// "stuck", "unknown command", ...: for messages and logs.
+const char* MotionFailureText(MotionFailure failure);
+// The failure an error of NavigateTo carries (kNone for any other error).
+MotionFailure MotionFailureOf(const absl::Status& status);
+
+// Finished motions and grasps kept for their feedback: the newest this many (a client asks about
+// a command for seconds, not for the robot's whole life).
+inline constexpr size_t kKeptCommands = 256;
+// Drops the oldest (lowest id) of a map of commands by id beyond kKeptCommands.
+template <typename ById>
+void KeepNewestCommands(ById& by_id) {
+  while (by_id.size() > kKeptCommands) by_id.erase(by_id.begin());
+}
+
 struct MotionFeedback {
   MotionStatus status = MotionStatus::kInProgress;
   double remaining_m = 0;
-  std::string failure;  // "stuck", "lost", ...
+  MotionFailure failure = MotionFailure::kNone;
+  // A pick's own reason ("no object at that pixel", "the grasp slipped").
+  std::string grasp_failure;
   std::vector<std::string> remaining_route;
 };
 
@@ -189,7 +217,7 @@ class SimRobot {
     double final_yaw = 0;
     bool navigation = true;
     MotionStatus status = MotionStatus::kInProgress;
-    std::string failure;
+    MotionFailure failure = MotionFailure::kNone;
   };
   struct Grasp {
     MotionStatus status = MotionStatus::kFailed;

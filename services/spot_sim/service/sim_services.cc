@@ -125,7 +125,9 @@ void Header(const Request& request, Response* response, const Timestamp& receive
   *header->mutable_request_header() = request.header();
   *header->mutable_request_received_timestamp() = received;
   *header->mutable_response_timestamp() = Now();
-  header->mutable_error()->set_code(api::CommonError::CODE_OK);
+  // An error the method put in the header stays.
+  if (header->error().code() == api::CommonError::CODE_UNSPECIFIED)
+    header->mutable_error()->set_code(api::CommonError::CODE_OK);
 }
 
 void Latency(SimRobot* robot) {
@@ -164,6 +166,68 @@ grpc::Status Admit(const grpc::ServerContext* context, Shared* s, absl::string_v
   }
   return grpc::Status::OK;
 }
+
+// Spot API statuses: the simulator's typed failures as the Spot API's enums, in one place.
+gn::NavigateToResponse::Status NavigateRefusal(const absl::Status& refused) {
+  if (refused.code() == absl::StatusCode::kNotFound)
+    return gn::NavigateToResponse::STATUS_UNKNOWN_WAYPOINT;
+  if (MotionFailureOf(refused) == MotionFailure::kNoPath)
+    return gn::NavigateToResponse::STATUS_NO_PATH;
+  return gn::NavigateToResponse::STATUS_ROBOT_IMPAIRED;
+}
+
+gn::NavigationFeedbackResponse::Status NavigationFailure(MotionFailure failure) {
+  switch (failure) {
+    case MotionFailure::kStuck:
+      return gn::NavigationFeedbackResponse::STATUS_STUCK;
+    case MotionFailure::kUnknownCommand:
+      return gn::NavigationFeedbackResponse::STATUS_UNKNOWN;
+    case MotionFailure::kTimedOut:
+      return gn::NavigationFeedbackResponse::STATUS_COMMAND_TIMED_OUT;
+    case MotionFailure::kOverridden:
+      return gn::NavigationFeedbackResponse::STATUS_COMMAND_OVERRIDDEN;
+    default:
+      // Estopped, powered off: the robot cannot go on.
+      return gn::NavigationFeedbackResponse::STATUS_ROBOT_IMPAIRED;
+  }
+}
+
+// What the robot's API proxy does for one service (SPOT_API.md §1.1): the :authority it routes
+// by, whether it wants a user token, and whether the injected latency applies.
+struct Admission {
+  absl::string_view service;
+  bool needs_token = true;
+  bool latency = false;
+};
+
+// The preamble and the ending every Spot service method shares: on entry, the time the request
+// arrived, the proxy's admission and the injected latency; however an admitted method returns,
+// the response header (the request's echoed, both timestamps, CODE_OK unless the method set an
+// error).
+template <typename Request, typename Response>
+class SpotCall {
+ public:
+  SpotCall(const grpc::ServerContext* context, Shared* s, const Admission& admission,
+           const Request& request, Response* response)
+      : request_(request), response_(response), received_(Now()) {
+    admitted_ = Admit(context, s, admission.service, admission.needs_token);
+    if (admitted_.ok() && admission.latency) Latency(s->robot);
+  }
+  SpotCall(const SpotCall&) = delete;
+  SpotCall& operator=(const SpotCall&) = delete;
+  ~SpotCall() {
+    if (admitted_.ok()) Header(request_, response_, received_);
+  }
+  // OK, or the refusal to return.
+  const grpc::Status& admitted() const { return admitted_; }
+  const Timestamp& received() const { return received_; }
+
+ private:
+  const Request& request_;
+  Response* response_;
+  const Timestamp received_;
+  grpc::Status admitted_;
+};
 
 SimLease FromProto(const api::Lease& lease) {
   SimLease out;
@@ -238,9 +302,8 @@ class AuthServiceImpl final : public api::AuthService::Service {
   explicit AuthServiceImpl(Shared* shared) : s_(shared) {}
   grpc::Status GetAuthToken(grpc::ServerContext* context, const api::GetAuthTokenRequest* request,
                             api::GetAuthTokenResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status admitted = Admit(context, s_, "auth", false); !admitted.ok()) return admitted;
-    Latency(s_->robot);
+    SpotCall call(context, s_, {"auth", false, true}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     absl::StatusOr<std::string> token =
         request->token().empty()
             ? s_->robot->access().Login(request->username(), request->password())
@@ -253,7 +316,6 @@ class AuthServiceImpl final : public api::AuthService::Service {
                                ? api::GetAuthTokenResponse::STATUS_INVALID_LOGIN
                                : api::GetAuthTokenResponse::STATUS_INVALID_TOKEN);
     }
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
 
@@ -266,15 +328,13 @@ class RobotIdServiceImpl final : public api::RobotIdService::Service {
   explicit RobotIdServiceImpl(Shared* shared) : s_(shared) {}
   grpc::Status GetRobotId(grpc::ServerContext* context, const api::RobotIdRequest* request,
                           api::RobotIdResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status admitted = Admit(context, s_, "robot-id", false); !admitted.ok())
-      return admitted;
+    SpotCall call(context, s_, {"robot-id", false, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     api::RobotId* id = response->mutable_robot_id();
     id->set_serial_number("LOSAE-SIM-0001");
     id->set_species("spot");
     id->set_version("losae-spot-sim");
     id->set_nickname(s_->robot->world().name);
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
 
@@ -288,8 +348,8 @@ class DirectoryServiceImpl final : public api::DirectoryService::Service {
   grpc::Status ListServiceEntries(grpc::ServerContext* context,
                                   const api::ListServiceEntriesRequest* request,
                                   api::ListServiceEntriesResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "directory"); !auth.ok()) return auth;
+    SpotCall call(context, s_, {"directory", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     for (const DirectoryEntry& entry : SimDirectory()) {
       api::ServiceEntry* out = response->add_service_entries();
       out->set_name(entry.name);
@@ -297,9 +357,8 @@ class DirectoryServiceImpl final : public api::DirectoryService::Service {
       out->set_authority(entry.authority);
       out->set_user_token_required(std::string(entry.name) != "auth" &&
                                    std::string(entry.name) != "robot-id");
-      *out->mutable_last_update() = received;
+      *out->mutable_last_update() = call.received();
     }
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
 
@@ -313,8 +372,8 @@ class TimeSyncServiceImpl final : public api::TimeSyncService::Service {
   grpc::Status TimeSyncUpdate(grpc::ServerContext* context,
                               const api::TimeSyncUpdateRequest* request,
                               api::TimeSyncUpdateResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "time-sync"); !auth.ok()) return auth;
+    SpotCall call(context, s_, {"time-sync", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     std::string clock = request->clock_identifier();
     if (clock.empty()) clock = absl::StrCat("sim-clock-", ++s_->clocks);
     int samples = 0;
@@ -335,11 +394,10 @@ class TimeSyncServiceImpl final : public api::TimeSyncService::Service {
     if (samples >= 3) {
       state->set_status(api::TimeSyncState::STATUS_OK);
       *state->mutable_best_estimate() = response->previous_estimate();
-      *state->mutable_measurement_time() = received;
+      *state->mutable_measurement_time() = call.received();
     } else {
       state->set_status(api::TimeSyncState::STATUS_MORE_SAMPLES_NEEDED);
     }
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
 
@@ -360,22 +418,20 @@ class LeaseServiceImpl final : public api::LeaseService::Service {
   }
   grpc::Status ReturnLease(grpc::ServerContext* context, const api::ReturnLeaseRequest* request,
                            api::ReturnLeaseResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "lease"); !auth.ok()) return auth;
+    SpotCall call(context, s_, {"lease", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     const LeaseCheck check = s_->robot->access().ReturnLease(FromProto(request->lease()));
     response->set_status(check == LeaseCheck::kOk ? api::ReturnLeaseResponse::STATUS_OK
                          : check == LeaseCheck::kInvalid
                              ? api::ReturnLeaseResponse::STATUS_INVALID_RESOURCE
                              : api::ReturnLeaseResponse::STATUS_NOT_ACTIVE_LEASE);
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
   grpc::Status RetainLease(grpc::ServerContext* context, const api::RetainLeaseRequest* request,
                            api::RetainLeaseResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "lease"); !auth.ok()) return auth;
+    SpotCall call(context, s_, {"lease", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     UseLease(s_->robot, request->lease(), response->mutable_lease_use_result());
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
 
@@ -383,8 +439,8 @@ class LeaseServiceImpl final : public api::LeaseService::Service {
   template <typename Request, typename Response>
   grpc::Status Acquire(grpc::ServerContext* context, const Request& request, Response* response,
                        bool take) {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "lease"); !auth.ok()) return auth;
+    SpotCall call(context, s_, {"lease", true, false}, request, response);
+    if (!call.admitted().ok()) return call.admitted();
     const std::string client =
         request.header().client_name().empty() ? context->peer() : request.header().client_name();
     absl::StatusOr<SimLease> lease =
@@ -403,7 +459,6 @@ class LeaseServiceImpl final : public api::LeaseService::Service {
         response->mutable_lease_owner()->set_client_name(current->owner);
       }
     }
-    Header(request, response, received);
     return grpc::Status::OK;
   }
   Shared* s_;
@@ -415,13 +470,12 @@ class EstopServiceImpl final : public api::EstopService::Service {
   grpc::Status GetEstopSystemStatus(grpc::ServerContext* context,
                                     const api::GetEstopSystemStatusRequest* request,
                                     api::GetEstopSystemStatusResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "estop"); !auth.ok()) return auth;
+    SpotCall call(context, s_, {"estop", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     const bool estopped = s_->robot->faults().estop;
     response->mutable_status()->set_stop_level(estopped ? api::ESTOP_LEVEL_CUT
                                                         : api::ESTOP_LEVEL_NONE);
     response->mutable_status()->set_stop_level_details(estopped ? "estop pressed (injected)" : "");
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
 
@@ -434,10 +488,8 @@ class PowerServiceImpl final : public api::PowerService::Service {
   explicit PowerServiceImpl(Shared* shared) : s_(shared) {}
   grpc::Status PowerCommand(grpc::ServerContext* context, const api::PowerCommandRequest* request,
                             api::PowerCommandResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "power"); !auth.ok()) return auth;
-    Latency(s_->robot);
-    Header(*request, response, received);
+    SpotCall call(context, s_, {"power", true, true}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     if (!UseLease(s_->robot, request->lease(), response->mutable_lease_use_result())) {
       return grpc::Status::OK;
     }
@@ -460,13 +512,12 @@ class PowerServiceImpl final : public api::PowerService::Service {
   grpc::Status PowerCommandFeedback(grpc::ServerContext* context,
                                     const api::PowerCommandFeedbackRequest* request,
                                     api::PowerCommandFeedbackResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "power"); !auth.ok()) return auth;
+    SpotCall call(context, s_, {"power", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     response->set_status(request->power_command_id() > 0 &&
                                  request->power_command_id() <= s_->power_commands
                              ? api::STATUS_SUCCESS
                              : api::STATUS_UNKNOWN);
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
 
@@ -479,15 +530,15 @@ class RobotStateServiceImpl final : public api::RobotStateService::Service {
   explicit RobotStateServiceImpl(Shared* shared) : s_(shared) {}
   grpc::Status GetRobotState(grpc::ServerContext* context, const api::RobotStateRequest* request,
                              api::RobotStateResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "robot-state"); !auth.ok()) return auth;
+    SpotCall call(context, s_, {"robot-state", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     const GroundTruth truth = s_->robot->Truth();
     api::RobotState* state = response->mutable_robot_state();
-    *state->mutable_power_state()->mutable_timestamp() = received;
+    *state->mutable_power_state()->mutable_timestamp() = call.received();
     state->mutable_power_state()->set_motor_power_state(
         truth.motors_on ? api::PowerState::MOTOR_POWER_STATE_ON
                         : api::PowerState::MOTOR_POWER_STATE_OFF);
-    *state->mutable_kinematic_state()->mutable_acquisition_timestamp() = received;
+    *state->mutable_kinematic_state()->mutable_acquisition_timestamp() = call.received();
     FrameTree(s_->robot, nullptr, state->mutable_kinematic_state()->mutable_transforms_snapshot());
     api::ManipulatorState* arm = state->mutable_manipulator_state();
     const bool holding = !truth.held_object.empty();
@@ -498,7 +549,6 @@ class RobotStateServiceImpl final : public api::RobotStateService::Service {
     // A tool held in the gripper can be carried in front, not stowed on the back.
     arm->set_carry_state(holding ? api::ManipulatorState::CARRY_STATE_CARRIABLE
                                  : api::ManipulatorState::CARRY_STATE_UNKNOWN);
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
 
@@ -530,20 +580,18 @@ class ImageServiceImpl final : public api::ImageService::Service {
   grpc::Status ListImageSources(grpc::ServerContext* context,
                                 const api::ListImageSourcesRequest* request,
                                 api::ListImageSourcesResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "image"); !auth.ok()) return auth;
+    SpotCall call(context, s_, {"image", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     const PinholeCamera camera;
     DescribeSource(camera, false, response->add_image_sources());
     DescribeSource(camera, true, response->add_image_sources());
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
 
   grpc::Status GetImage(grpc::ServerContext* context, const api::GetImageRequest* request,
                         api::GetImageResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "image"); !auth.ok()) return auth;
-    Latency(s_->robot);
+    SpotCall call(context, s_, {"image", true, true}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     if (request->image_requests_size() == 0 || request->image_requests_size() > 8) {
       return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "ask for 1 to 8 image sources");
     }
@@ -563,7 +611,7 @@ class ImageServiceImpl final : public api::ImageService::Service {
       DescribeSource(capture->camera, depth, out->mutable_source());
       api::ImageCapture* shot = out->mutable_shot();
       shot->set_frame_name_image_sensor(kSensorFrame);
-      *shot->mutable_acquisition_time() = received;
+      *shot->mutable_acquisition_time() = call.received();
       FrameTree(s_->robot, &capture->camera_pose, shot->mutable_transforms_snapshot());
       api::Image* image = shot->mutable_image();
       image->set_cols(capture->camera.width);
@@ -615,7 +663,6 @@ class ImageServiceImpl final : public api::ImageService::Service {
       }
       out->set_status(api::ImageResponse::STATUS_OK);
     }
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
 
@@ -629,10 +676,8 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
 
   grpc::Status RobotCommand(grpc::ServerContext* context, const api::RobotCommandRequest* request,
                             api::RobotCommandResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "robot-command"); !auth.ok()) return auth;
-    Latency(s_->robot);
-    Header(*request, response, received);
+    SpotCall call(context, s_, {"robot-command", true, true}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     if (!UseLease(s_->robot, request->lease(), response->mutable_lease_use_result())) {
       response->set_status(api::RobotCommandResponse::STATUS_UNKNOWN);
       response->set_message("the command needs the current body lease");
@@ -659,6 +704,7 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
     {
       std::lock_guard<std::mutex> lock(s_->mu);
       s_->commands[id] = *command;
+      KeepNewestCommands(s_->commands);
     }
     response->set_status(api::RobotCommandResponse::STATUS_OK);
     response->set_robot_command_id(id);
@@ -668,9 +714,8 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
   grpc::Status RobotCommandFeedback(grpc::ServerContext* context,
                                     const api::RobotCommandFeedbackRequest* request,
                                     api::RobotCommandFeedbackResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "robot-command"); !auth.ok()) return auth;
-    Header(*request, response, received);
+    SpotCall call(context, s_, {"robot-command", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     Shared::Command command;
     {
       std::lock_guard<std::mutex> lock(s_->mu);
@@ -856,9 +901,8 @@ class ManipulationServiceImpl final : public api::ManipulationApiService::Servic
   grpc::Status ManipulationApi(grpc::ServerContext* context,
                                const api::ManipulationApiRequest* request,
                                api::ManipulationApiResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "manipulation"); !auth.ok()) return auth;
-    Header(*request, response, received);
+    SpotCall call(context, s_, {"manipulation", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     if (!UseLease(s_->robot, request->lease(), response->mutable_lease_use_result())) {
       return grpc::Status::OK;
     }
@@ -897,15 +941,14 @@ class ManipulationServiceImpl final : public api::ManipulationApiService::Servic
   grpc::Status ManipulationApiFeedback(grpc::ServerContext* context,
                                        const api::ManipulationApiFeedbackRequest* request,
                                        api::ManipulationApiFeedbackResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "manipulation"); !auth.ok()) return auth;
+    SpotCall call(context, s_, {"manipulation", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     const MotionFeedback grasp =
         s_->robot->PickFeedback(static_cast<uint32_t>(request->manipulation_cmd_id()));
     response->set_manipulation_cmd_id(request->manipulation_cmd_id());
     response->set_current_state(grasp.status == MotionStatus::kReached
                                     ? api::MANIP_STATE_GRASP_SUCCEEDED
                                     : api::MANIP_STATE_GRASP_FAILED);
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
 
@@ -920,9 +963,8 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
   grpc::Status SetLocalization(grpc::ServerContext* context,
                                const gn::SetLocalizationRequest* request,
                                gn::SetLocalizationResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "graph-nav-service"); !auth.ok()) return auth;
-    Header(*request, response, received);
+    SpotCall call(context, s_, {"graph-nav-service", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     absl::Status localized;
     switch (request->fiducial_init()) {
       case gn::SetLocalizationRequest::FIDUCIAL_INIT_NEAREST:
@@ -969,21 +1011,18 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
   grpc::Status GetLocalizationState(grpc::ServerContext* context,
                                     const gn::GetLocalizationStateRequest* request,
                                     gn::GetLocalizationStateResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "graph-nav-service"); !auth.ok()) return auth;
+    SpotCall call(context, s_, {"graph-nav-service", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     Localize(response->mutable_localization());
     FrameTree(s_->robot, nullptr,
               response->mutable_robot_kinematics()->mutable_transforms_snapshot());
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
 
   grpc::Status NavigateTo(grpc::ServerContext* context, const gn::NavigateToRequest* request,
                           gn::NavigateToResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "graph-nav-service"); !auth.ok()) return auth;
-    Latency(s_->robot);
-    Header(*request, response, received);
+    SpotCall call(context, s_, {"graph-nav-service", true, true}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     bool leased = false;
     for (const api::Lease& lease : request->leases()) {
       leased |= UseLease(s_->robot, lease, response->add_lease_use_results());
@@ -1002,6 +1041,7 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
       response->set_command_id(request->command_id());
       std::lock_guard<std::mutex> lock(s_->mu);
       s_->navigation_end_times[request->command_id()] = request->end_time();
+      KeepNewestCommands(s_->navigation_end_times);
       return grpc::Status::OK;
     }
     if (!s_->robot->localized()) {
@@ -1010,11 +1050,7 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
     }
     absl::StatusOr<uint32_t> id = s_->robot->NavigateTo(request->destination_waypoint_id());
     if (!id.ok()) {
-      response->set_status(id.status().code() == absl::StatusCode::kNotFound
-                               ? gn::NavigateToResponse::STATUS_UNKNOWN_WAYPOINT
-                           : absl::StrContains(id.status().message(), "no path")
-                               ? gn::NavigateToResponse::STATUS_NO_PATH
-                               : gn::NavigateToResponse::STATUS_ROBOT_IMPAIRED);
+      response->set_status(NavigateRefusal(id.status()));
       if (id.status().code() == absl::StatusCode::kNotFound) {
         response->add_error_waypoint_ids(request->destination_waypoint_id());
       }
@@ -1024,20 +1060,21 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
     response->set_command_id(*id);
     std::lock_guard<std::mutex> lock(s_->mu);
     s_->navigation_end_times[*id] = request->end_time();
+    KeepNewestCommands(s_->navigation_end_times);
     return grpc::Status::OK;
   }
 
   grpc::Status NavigationFeedback(grpc::ServerContext* context,
                                   const gn::NavigationFeedbackRequest* request,
                                   gn::NavigationFeedbackResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "graph-nav-service"); !auth.ok()) return auth;
+    SpotCall call(context, s_, {"graph-nav-service", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     bool expired = false;
     {
       std::lock_guard<std::mutex> lock(s_->mu);
       auto it = s_->navigation_end_times.find(request->command_id());
       expired = it != s_->navigation_end_times.end() &&
-                (it->second.seconds() != 0 || it->second.nanos() != 0) && it->second < received;
+                (it->second.seconds() != 0 || it->second.nanos() != 0) && it->second < call.received();
     }
     // Not renewed in time: the robot stops, as a real one does when its client goes quiet.
     if (expired) s_->robot->ExpireMotion(request->command_id());
@@ -1055,24 +1092,16 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
         response->set_status(gn::NavigationFeedbackResponse::STATUS_REACHED_GOAL);
         break;
       case MotionStatus::kFailed:
-        response->set_status(
-            feedback.failure == "stuck"             ? gn::NavigationFeedbackResponse::STATUS_STUCK
-            : feedback.failure == "unknown command" ? gn::NavigationFeedbackResponse::STATUS_UNKNOWN
-            : feedback.failure == "command timed out"
-                ? gn::NavigationFeedbackResponse::STATUS_COMMAND_TIMED_OUT
-            : feedback.failure == "overridden by a newer command"
-                ? gn::NavigationFeedbackResponse::STATUS_COMMAND_OVERRIDDEN
-                : gn::NavigationFeedbackResponse::STATUS_ROBOT_IMPAIRED);
+        response->set_status(NavigationFailure(feedback.failure));
         break;
     }
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
 
   grpc::Status DownloadGraph(grpc::ServerContext* context, const gn::DownloadGraphRequest* request,
                              gn::DownloadGraphResponse* response) override {
-    const Timestamp received = Now();
-    if (grpc::Status auth = Admit(context, s_, "graph-nav-service"); !auth.ok()) return auth;
+    SpotCall call(context, s_, {"graph-nav-service", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
     const world::World& world = s_->robot->world();
     std::map<std::string, Se3> ko_T_waypoint;
     for (const world::Waypoint& w : world.waypoints) {
@@ -1091,7 +1120,6 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
                         out->mutable_from_tform_to());
       if (e.length.has_value()) out->mutable_annotations()->mutable_cost()->set_value(*e.length);
     }
-    Header(*request, response, received);
     return grpc::Status::OK;
   }
 
