@@ -1,6 +1,6 @@
 losae_library(NAME orchestrator_core
               SOURCES object_memory.cc episode_store.cc grpc_clients.cc robot_session.cc odometer.cc explorer.cc
-                      episode_config.cc episode_events.cc plan_request.cc stop_scan.cc
+                      episode_config.cc episode_events.cc service_requests.cc stop_scan.cc target_grasp.cc
                       episode_runner.cc target_resolution.cc page_token.cc
               DEPS losae::channel losae::sqlite losae::spot_client losae::world losae::geometry losae::proto
                    losae::search_policy

@@ -1,8 +1,8 @@
 #include "services/orchestrator/core/episode_runner.h"
 
 #include <cmath>
+#include <iterator>
 #include <map>
-#include <set>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -11,9 +11,10 @@
 #include "common/search/look_plan.h"
 #include "common/search/time_left.h"
 #include "services/orchestrator/core/episode_store.h"
-#include "services/orchestrator/core/plan_request.h"
+#include "services/orchestrator/core/service_requests.h"
 #include "services/orchestrator/core/proto_time.h"
 #include "services/orchestrator/core/stop_scan.h"
+#include "services/orchestrator/core/target_grasp.h"
 #include "services/planning/core/planner.h"
 
 namespace losae::orchestrator {
@@ -146,19 +147,7 @@ std::optional<EpisodeRunner::Step> EpisodeRunner::ScoreLabels(
   Emit(v1::EPISODE_STATE_REASONING,
        absl::StrCat(asked, "asking where a ", Target(), " would be, among ", labels.size(),
                     " kinds of remembered objects"));
-  v1::ScoreObjectsRequest request;
-  request.set_target_label(Target());
-  for (const std::string& l : labels) request.add_seen_labels(l);
-  // What was remembered together at a waypoint is a place with a purpose (a workshop): the
-  // scorer judges each label with its neighbours.
-  std::map<std::string, std::set<std::string>> labels_at;
-  for (const MemoryObject& o : objects) labels_at[o.waypoint_id].insert(o.label);
-  for (const auto& [waypoint, together] : labels_at) {
-    // Reasoning takes at most 1000 places; a farm has far fewer waypoints.
-    if (together.size() < 2 || request.places_size() >= 1000) continue;
-    v1::LabelGroup* place = request.add_places();
-    for (const std::string& l : together) place->add_labels(l);
-  }
+  const v1::ScoreObjectsRequest request = ScoreObjectsRequestFor(Target(), remembered);
   absl::StatusOr<v1::ScoreObjectsResponse> scores = deps_.reasoning->ScoreObjects(request);
   if (scores.ok()) {
     for (const v1::ScoredObject& s : scores->scores()) (*by_label)[s.label()] = s;
@@ -450,50 +439,15 @@ EpisodeRunner::Step EpisodeRunner::Approach() {
 
 EpisodeRunner::Step EpisodeRunner::GraspTarget() {
   Emit(v1::EPISODE_STATE_GRASPING, absl::StrCat("grasping the ", Target()));
-  const geometry::Vec3& target = found_->position;
-  std::string grasp_note;
-  // Close up, with the hand drawn back; then from above (the detection's position may be on the
-  // top face, which the drawn-back hand sees edge-on).
-  absl::StatusOr<v1::DetectRequest> view = absl::UnavailableError("no view");
-  absl::StatusOr<v1::DetectResponse> again = absl::UnavailableError("no view");
-  for (bool close : {true, false}) {
-    view = deps_.robot->LookAt(target, 0, close).ok()
-               ? deps_.robot->Capture()
-               : absl::StatusOr<v1::DetectRequest>(found_->view);
-    again = view.ok() ? [&] {
-      v1::DetectRequest r = *view;
-      r.add_labels(Target());
-      r.set_min_confidence(0.5);  // close up and maybe skewed: the target is known to be here
-      r.set_crop_jpeg_max_bytes(config_.found_image_max_bytes);
-      return deps_.perception->Detect(r);
-    }() : absl::StatusOr<v1::DetectResponse>(view.status());
-    if (again.ok() && again->detections_size() > 0) break;
-  }
-  if (again.ok() && again->detections_size() > 0) {
-    v1::SegmentAndGraspRequest g;
-    *g.mutable_image() = view->image();
-    *g.mutable_depth() = view->depth();
-    *g.mutable_intrinsics() = view->intrinsics();
-    *g.mutable_camera_pose() = view->camera_pose();
-    *g.mutable_box() = again->detections(0).box();
-    absl::StatusOr<v1::SegmentAndGraspResponse> grasp = deps_.perception->SegmentAndGrasp(g);
-    if (grasp.ok() && grasp->grasp_found()) {
-      absl::Status picked = deps_.robot->Grasp(grasp->grasp().pixel_x(), grasp->grasp().pixel_y());
-      if (std::optional<Step> end = EndIfRobotStopped(picked)) return *end;
-      episode_.set_grasped(picked.ok());
-      grasp_note = picked.ok() ? "grasped" : absl::StrCat("the grasp failed: ", picked.message());
-      // What the robot saw just before it tried: for the worker to judge the failed grasp.
-      if (!picked.ok()) episode_.set_grasp_image(again->detections(0).crop_jpeg());
-    } else {
-      grasp_note = absl::StrCat("no grasp: ", grasp.ok() ? grasp->rejection_reason()
-                                                         : std::string(grasp.status().message()));
-    }
-  } else {
-    grasp_note = "no grasp: the target was not seen close up";
-  }
+  const GraspOutcome grasp = orchestrator::GraspTarget(
+      *deps_.robot, *deps_.perception,
+      {Target(), found_->position, found_->view, config_.found_image_max_bytes});
+  if (std::optional<Step> end = EndIfRobotStopped(grasp.robot_error)) return *end;
+  episode_.set_grasped(grasp.grasped);
+  if (!grasp.failed_grasp_image.empty()) episode_.set_grasp_image(grasp.failed_grasp_image);
   // A failed grasp does not fail the search (as in the paper): the target was found.
-  Emit(v1::EPISODE_STATE_GRASPING, grasp_note);
-  outcome_ = absl::StrCat(outcome_, "; ", grasp_note);
+  Emit(v1::EPISODE_STATE_GRASPING, grasp.note);
+  outcome_ = absl::StrCat(outcome_, "; ", grasp.note);
   return Step::kReturn;
 }
 
@@ -527,31 +481,13 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
       Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
       break;
     }
-    switch (step) {
-      case Step::kReason:
-        step = Reason();
-        break;
-      case Step::kPlan:
-        step = Plan();
-        break;
-      case Step::kNavigate:
-        step = Navigate();
-        break;
-      case Step::kScan:
-        step = ScanStop();
-        break;
-      case Step::kApproach:
-        step = Approach();
-        break;
-      case Step::kGrasp:
-        step = GraspTarget();
-        break;
-      case Step::kReturn:
-        step = ReturnToStart();
-        break;
-      case Step::kDone:
-        break;
-    }
+    // One handler per state, in Step's order.
+    static constexpr Step (EpisodeRunner::*kHandlers[])() = {
+        &EpisodeRunner::Reason,   &EpisodeRunner::Plan,     &EpisodeRunner::Navigate,
+        &EpisodeRunner::ScanStop, &EpisodeRunner::Approach, &EpisodeRunner::GraspTarget,
+        &EpisodeRunner::ReturnToStart};
+    static_assert(std::size(kHandlers) == static_cast<size_t>(Step::kDone));
+    step = (this->*kHandlers[static_cast<int>(step)])();
   }
   return episode_;
 }

@@ -43,12 +43,12 @@ v1::SeenObject ToSeenObject(const MemoryObject& o) {
   return out;
 }
 
-absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionClient& perception,
-                     ObjectMemory& memory, const std::vector<std::string>& waypoints_in,
-                     const ExploreConfig& config, const ExploreProgress& progress,
-                     const std::atomic<bool>& cancelled) {
-  if (absl::Status s = config.Validate(); !s.ok()) return s;
-  std::vector<std::string> waypoints = waypoints_in;
+namespace {
+
+// The waypoints to explore (all of the map's when none are named), each on the map.
+absl::StatusOr<std::vector<std::string>> WaypointsToExplore(const RobotSession& robot,
+                                                            const std::vector<std::string>& named) {
+  std::vector<std::string> waypoints = named;
   if (waypoints.empty()) {
     for (int node = 0; node < robot.graph().size(); ++node)
       waypoints.push_back(robot.graph().id(node));
@@ -59,9 +59,15 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
           absl::StrCat("waypoint \"", w, "\" is not on the robot's map"));
     }
   }
+  return waypoints;
+}
+
+// The shortest walk through them all from where the robot is (eq. 3 with no score term is the
+// shortest open path), then those it cannot reach (reported as failures).
+absl::StatusOr<std::vector<std::string>> TourOrder(RobotSession& robot, PlanningClient& planning,
+                                                   const std::vector<std::string>& waypoints) {
   absl::StatusOr<std::string> start = robot.CurrentWaypoint();
   if (!start.ok()) return start.status();
-  // The shortest walk through them all: eq. 3 with no score term is the shortest open path.
   v1::PlanSearchRequest plan_request;
   *plan_request.mutable_graph() = robot.graph_proto();
   plan_request.set_start_waypoint_id(*start);
@@ -79,91 +85,118 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
   if (!plan.ok()) return plan.status();
   std::vector<std::string> order;
   for (const v1::PlannedStop& stop : plan->stops()) order.push_back(stop.waypoint_id());
-  for (const std::string& w : plan->unreachable_waypoint_ids())
-    order.push_back(w);  // reported as failures
+  for (const std::string& w : plan->unreachable_waypoint_ids()) order.push_back(w);
+  return order;
+}
+
+// One waypoint's sweeps: every heading, pitch and sweep step, each frame's detections recorded in
+// the memory (new objects onto `event`, every object seen into `seen_ids`). The detections.
+absl::StatusOr<int> SweepWaypoint(RobotSession& robot, PerceptionClient& perception,
+                                  ObjectMemory& memory, const std::string& waypoint,
+                                  const ExploreConfig& config, const std::atomic<bool>& cancelled,
+                                  v1::ExploreEvent* event, std::set<int64_t>* seen_ids) {
+  absl::StatusOr<spot::RobotStatus> status = robot.Status();
+  if (!status.ok()) return status.status();
+  const double base_yaw = status->map_pose.yaw;
+  int detections = 0;
+  for (int h = 0; h < config.headings; ++h) {
+    if (config.headings > 1) {
+      if (absl::Status s = robot.TurnTo(base_yaw + 2 * M_PI * h / config.headings); !s.ok())
+        return s;
+    }
+    for (double pitch : config.pitches) {
+      for (int step = 0; step < config.sweep_steps; ++step) {
+        if (cancelled.load()) return absl::CancelledError("exploration cancelled");
+        const double half = config.sweep_degrees * M_PI / 360;
+        const double yaw =
+            config.sweep_steps == 1 ? 0 : half - 2 * half * step / (config.sweep_steps - 1);
+        if (absl::Status s = robot.LookAlong(yaw, pitch); !s.ok()) return s;
+        absl::StatusOr<v1::DetectRequest> capture = robot.Capture();
+        if (!capture.ok()) {
+          event->set_message(absl::StrCat("a capture failed: ", capture.status().message()));
+          continue;
+        }
+        capture->set_min_confidence(config.min_confidence);
+        absl::StatusOr<v1::DetectResponse> found = perception.Detect(*capture);
+        if (!found.ok()) return found.status();
+        for (const v1::Detection& d : found->detections()) {
+          if (!d.has_position()) continue;
+          ++detections;
+          Sighting sighting{d.label(),
+                            waypoint,
+                            {d.position_map().x(), d.position_map().y(), d.position_map().z()},
+                            d.confidence(),
+                            geometry::PoseFromV1(capture->camera_pose()),
+                            absl::Now()};
+          absl::StatusOr<std::pair<MemoryObject, bool>> recorded =
+              memory.Record(sighting, config.merge_radius_m);
+          if (!recorded.ok()) return recorded.status();
+          if (recorded->second) *event->add_new_objects() = ToSeenObject(recorded->first);
+          seen_ids->insert(recorded->first.id);
+        }
+      }
+    }
+  }
+  return detections;
+}
+
+int RememberedCount(ObjectMemory& memory) {
+  absl::StatusOr<std::vector<MemoryObject>> objects = memory.List();
+  return objects.ok() ? static_cast<int>(objects->size()) : 0;
+}
+
+}  // namespace
+
+absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionClient& perception,
+                     ObjectMemory& memory, const std::vector<std::string>& waypoints_in,
+                     const ExploreConfig& config, const ExploreProgress& progress,
+                     const std::atomic<bool>& cancelled) {
+  if (absl::Status s = config.Validate(); !s.ok()) return s;
+  absl::StatusOr<std::vector<std::string>> waypoints = WaypointsToExplore(robot, waypoints_in);
+  if (!waypoints.ok()) return waypoints.status();
+  absl::StatusOr<std::vector<std::string>> order = TourOrder(robot, planning, *waypoints);
+  if (!order.ok()) return order.status();
 
   const double start_distance = robot.distance_walked();
   std::set<int64_t> seen_ids;
-  absl::StatusOr<std::vector<MemoryObject>> before = memory.List();
-  const size_t known_before = before.ok() ? before->size() : 0;
-  for (size_t k = 0; k < order.size(); ++k) {
+  const int known_before = RememberedCount(memory);
+  for (size_t k = 0; k < order->size(); ++k) {
     if (cancelled.load()) return absl::CancelledError("exploration cancelled");
-    const std::string& waypoint = order[k];
+    const std::string& waypoint = (*order)[k];
     v1::ExploreEvent event;
     event.set_waypoint_index(static_cast<int>(k) + 1);
-    event.set_waypoint_count(static_cast<int>(order.size()));
+    event.set_waypoint_count(static_cast<int>(order->size()));
     event.set_waypoint_id(waypoint);
     if (absl::Status s = robot.NavigateTo(waypoint); !s.ok()) {
-      if (spot::StopsAllMotion(*spot::RobotErrorOf(s))) return s;
+      const std::optional<spot::RobotError> kind = spot::RobotErrorOf(s);
+      if (kind.has_value() && spot::StopsAllMotion(*kind)) return s;
       event.set_message(
           absl::StrCat("could not reach ", waypoint, ": ", s.message(), " (skipped)"));
       event.set_distance_walked(robot.distance_walked() - start_distance);
       progress(event);
       continue;
     }
-    absl::StatusOr<spot::RobotStatus> status = robot.Status();
-    if (!status.ok()) return status.status();
-    const double base_yaw = status->map_pose.yaw;
-    int detections = 0;
-    for (int h = 0; h < config.headings; ++h) {
-      if (config.headings > 1) {
-        if (absl::Status s = robot.TurnTo(base_yaw + 2 * M_PI * h / config.headings); !s.ok())
-          return s;
-      }
-      for (double pitch : config.pitches) {
-        for (int step = 0; step < config.sweep_steps; ++step) {
-          if (cancelled.load()) return absl::CancelledError("exploration cancelled");
-          const double half = config.sweep_degrees * M_PI / 360;
-          const double yaw =
-              config.sweep_steps == 1 ? 0 : half - 2 * half * step / (config.sweep_steps - 1);
-          if (absl::Status s = robot.LookAlong(yaw, pitch); !s.ok()) return s;
-          absl::StatusOr<v1::DetectRequest> capture = robot.Capture();
-          if (!capture.ok()) {
-            event.set_message(absl::StrCat("a capture failed: ", capture.status().message()));
-            continue;
-          }
-          capture->set_min_confidence(config.min_confidence);
-          absl::StatusOr<v1::DetectResponse> found = perception.Detect(*capture);
-          if (!found.ok()) return found.status();
-          for (const v1::Detection& d : found->detections()) {
-            if (!d.has_position()) continue;
-            ++detections;
-            Sighting sighting{d.label(),
-                              waypoint,
-                              {d.position_map().x(), d.position_map().y(), d.position_map().z()},
-                              d.confidence(),
-                              geometry::PoseFromV1(capture->camera_pose()),
-                              absl::Now()};
-            absl::StatusOr<std::pair<MemoryObject, bool>> recorded =
-                memory.Record(sighting, config.merge_radius_m);
-            if (!recorded.ok()) return recorded.status();
-            if (recorded->second) *event.add_new_objects() = ToSeenObject(recorded->first);
-            seen_ids.insert(recorded->first.id);
-          }
-        }
-      }
-    }
-    absl::StatusOr<std::vector<MemoryObject>> now = memory.List();
-    event.set_objects_so_far(now.ok() ? static_cast<int>(now->size()) : 0);
+    absl::StatusOr<int> detections = SweepWaypoint(robot, perception, memory, waypoint, config,
+                                                   cancelled, &event, &seen_ids);
+    if (!detections.ok()) return detections.status();
+    event.set_objects_so_far(RememberedCount(memory));
     event.set_distance_walked(robot.distance_walked() - start_distance);
     if (event.message().empty()) {
-      event.set_message(absl::StrCat("waypoint ", k + 1, " of ", order.size(), " (", waypoint,
-                                     "): ", detections, " detections, ", event.new_objects_size(),
-                                     " new objects"));
+      event.set_message(absl::StrCat("waypoint ", k + 1, " of ", order->size(), " (", waypoint,
+                                     "): ", *detections, " detections, ",
+                                     event.new_objects_size(), " new objects"));
     }
     progress(event);
   }
   (void)robot.Stow();
   v1::ExploreEvent done;
   done.set_done(true);
-  done.set_waypoint_count(static_cast<int>(order.size()));
-  done.set_waypoint_index(static_cast<int>(order.size()));
-  absl::StatusOr<std::vector<MemoryObject>> after = memory.List();
-  done.set_objects_so_far(after.ok() ? static_cast<int>(after->size()) : 0);
+  done.set_waypoint_count(static_cast<int>(order->size()));
+  done.set_waypoint_index(static_cast<int>(order->size()));
+  done.set_objects_so_far(RememberedCount(memory));
   done.set_distance_walked(robot.distance_walked() - start_distance);
-  done.set_message(absl::StrCat("explored ", order.size(), " waypoints: ", seen_ids.size(),
-                                " objects seen, ",
-                                done.objects_so_far() - static_cast<int>(known_before), " new"));
+  done.set_message(absl::StrCat("explored ", order->size(), " waypoints: ", seen_ids.size(),
+                                " objects seen, ", done.objects_so_far() - known_before, " new"));
   progress(done);
   return absl::OkStatus();
 }

@@ -1,8 +1,24 @@
-#include "services/orchestrator/core/plan_request.h"
+#include "services/orchestrator/core/service_requests.h"
 
 #include <set>
 
 namespace losae::orchestrator {
+
+v1::ScoreObjectsRequest ScoreObjectsRequestFor(const std::string& target,
+                                               const std::vector<search::Remembered>& objects) {
+  v1::ScoreObjectsRequest request;
+  request.set_target_label(target);
+  for (const std::string& l : search::DistinctLabels(objects)) request.add_seen_labels(l);
+  std::map<std::string, std::set<std::string>> labels_at;
+  for (const search::Remembered& o : objects) labels_at[o.waypoint_id].insert(o.label);
+  for (const auto& [waypoint, together] : labels_at) {
+    // Reasoning takes at most 1000 places; a farm has far fewer waypoints.
+    if (together.size() < 2 || request.places_size() >= 1000) continue;
+    v1::LabelGroup* place = request.add_places();
+    for (const std::string& l : together) place->add_labels(l);
+  }
+  return request;
+}
 
 v1::PlanSearchRequest PlanRequestFor(const v1::WaypointGraph& graph, const search::PlanInput& input,
                                      const PlanSettings& settings) {

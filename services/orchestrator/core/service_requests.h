@@ -1,8 +1,9 @@
-// The planning service's side of the search session: a (re-)plan as a PlanSearchRequest under the
-// episode's time model, Room Search's inputs asked of reasoning once, and the plan's stops as the
-// search policy reads them. Conversion only: the rules are common/search's.
-#ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_PLAN_REQUEST_H_
-#define LOSAE_SERVICES_ORCHESTRATOR_CORE_PLAN_REQUEST_H_
+// The other services' side of the search session: reasoning's ScoreObjects request for the
+// remembered objects, a (re-)plan as a PlanSearchRequest under the episode's time model, Room
+// Search's inputs asked of reasoning once, and the plan's stops as the search policy reads them.
+// Conversion only: the rules are common/search's.
+#ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_SERVICE_REQUESTS_H_
+#define LOSAE_SERVICES_ORCHESTRATOR_CORE_SERVICE_REQUESTS_H_
 
 #include <map>
 #include <string>
@@ -12,9 +13,15 @@
 #include "common/search/search_policy.h"
 #include "common/search/time_left.h"
 #include "losae/v1/planning.pb.h"
+#include "losae/v1/reasoning.pb.h"
 #include "services/orchestrator/core/clients.h"
 
 namespace losae::orchestrator {
+
+// p(target | label) for each distinct label, with the labels remembered together at a waypoint as
+// places (a place with a purpose: a workshop), at most 1000.
+v1::ScoreObjectsRequest ScoreObjectsRequestFor(const std::string& target,
+                                               const std::vector<search::Remembered>& objects);
 
 struct PlanSettings {
   std::string objective;
@@ -42,4 +49,4 @@ RoomSearchInputs AskRoomSearchInputs(ReasoningClient& reasoning, const std::stri
 
 }  // namespace losae::orchestrator
 
-#endif  // LOSAE_SERVICES_ORCHESTRATOR_CORE_PLAN_REQUEST_H_
+#endif  // LOSAE_SERVICES_ORCHESTRATOR_CORE_SERVICE_REQUESTS_H_
