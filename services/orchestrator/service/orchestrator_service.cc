@@ -18,7 +18,6 @@
 #include "services/orchestrator/core/target_resolution.h"
 #include "services/orchestrator/service/find_request.h"
 #include "services/planning/core/planner.h"
-#include "services/reasoning/core/label_resolver.h"
 #include "services/reasoning/core/label_text.h"
 
 namespace losae::orchestrator {

@@ -41,14 +41,6 @@ absl::string_view LabelMatchName(LabelMatch match) {
   return "none";
 }
 
-absl::StatusOr<int> SuggestionCount(int requested) {
-  if (requested < 0 || requested > 20) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("max_suggestions must be within 0..20, got ", requested));
-  }
-  return requested == 0 ? 3 : requested;
-}
-
 LabelResolver::LabelResolver(std::shared_ptr<const WordNet> wordnet,
                              std::shared_ptr<const OfflineScorer> scorer)
     : wordnet_(std::move(wordnet)), scorer_(std::move(scorer)) {}

@@ -11,6 +11,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "services/reasoning/core/label_text.h"
 #include "services/reasoning/core/offline_scorer.h"
 #include "services/reasoning/core/wordnet.h"
 
@@ -24,10 +25,6 @@ enum class LabelMatch {
 };
 
 absl::string_view LabelMatchName(LabelMatch match);
-
-// A request's max_suggestions: 0 means 3; INVALID_ARGUMENT outside 0..20. Both APIs that resolve
-// labels (reasoning's ResolveLabel, the orchestrator's ResolveTarget) take it.
-absl::StatusOr<int> SuggestionCount(int requested);
 
 struct LabelResolution {
   std::string resolved;  // a known label; empty when kNone

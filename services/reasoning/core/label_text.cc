@@ -63,4 +63,12 @@ absl::Status ValidateLabel(absl::string_view label, absl::string_view field) {
   return absl::OkStatus();
 }
 
+absl::StatusOr<int> SuggestionCount(int requested) {
+  if (requested < 0 || requested > 20) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_suggestions must be within 0..20, got ", requested));
+  }
+  return requested == 0 ? 3 : requested;
+}
+
 }  // namespace losae::reasoning

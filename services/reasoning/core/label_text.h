@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 
 namespace losae::reasoning {
@@ -22,6 +23,10 @@ LabelWords SplitLabel(absl::string_view label);
 
 // A label must be non-empty, at most 200 bytes, valid UTF-8 and free of control characters.
 absl::Status ValidateLabel(absl::string_view label, absl::string_view field);
+
+// A request's max_suggestions: 0 means 3; INVALID_ARGUMENT outside 0..20. Both APIs that resolve
+// labels (reasoning's ResolveLabel, the orchestrator's ResolveTarget) take it.
+absl::StatusOr<int> SuggestionCount(int requested);
 
 }  // namespace losae::reasoning
 
