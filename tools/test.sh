@@ -50,9 +50,9 @@ sanitized() {  # name, sanitizers, targets (all when empty), ctest arguments...
   # Reports go to files too: a service a test started reports there, not on the test's output.
   rm -rf "$dir/sanitizer-reports"
   mkdir -p "$dir/sanitizer-reports"
-  # Sanitized code runs 2-5 times slower: a test that times a shutdown against the clock may miss
-  # once on a loaded machine, so each failure gets one more try (a real report fails both).
-  if ! ctest --test-dir "$dir" --output-on-failure -j "$jobs" --repeat until-pass:2 "$@"; then
+  # Each test runs once: sanitized code runs 2-5 times slower, and the tests' time bounds widen
+  # under a sanitizer (tests/testing/timing.h) instead of a failure being retried.
+  if ! ctest --test-dir "$dir" --output-on-failure -j "$jobs" "$@"; then
     for report in "$dir"/sanitizer-reports/*; do
       [ -s "$report" ] && { echo "-- $report"; cat "$report"; }
     done

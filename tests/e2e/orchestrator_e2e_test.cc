@@ -26,6 +26,7 @@
 #include "losae/v1/sim_control.grpc.pb.h"
 #include "opencv2/imgcodecs.hpp"
 #include "tests/testing/subprocess.h"
+#include "tests/testing/timing.h"
 
 namespace losae {
 namespace {
@@ -577,7 +578,7 @@ TEST_F(StackTest, G_NavigationFaultsStillEndTheEpisode) {
   ASSERT_TRUE(run.status.ok()) << run.status.error_message();
   EXPECT_TRUE(run.episode.state() >= v1::EPISODE_STATE_SUCCEEDED)
       << v1::EpisodeState_Name(run.episode.state());
-  EXPECT_LT(absl::Now() - start, absl::Seconds(60));
+  EXPECT_LT(absl::Now() - start, testing::Bound(absl::Seconds(60)));
   SetFaults(0, 0);
 }
 
@@ -665,7 +666,7 @@ TEST_F(StackTest, H1_TargetsResolveToWhatTheDetectorKnows) {
   const double odometer = Truth().odometer();
   const absl::Time asked = absl::Now();
   const Run unknown = Find(Quick("unobtainium"));
-  EXPECT_LT(absl::Now() - asked, absl::Seconds(1));
+  EXPECT_LT(absl::Now() - asked, testing::Bound(absl::Seconds(1)));
   EXPECT_EQ(unknown.status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   EXPECT_THAT(unknown.status.error_message(), HasSubstr("knows no label matching \"unobtainium\""));
   EXPECT_THAT(unknown.status.error_message(), HasSubstr("nearest: "));

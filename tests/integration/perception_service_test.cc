@@ -20,6 +20,7 @@
 #include "services/perception/core/image_io.h"
 #include "services/perception/testing/rendered_scene.h"
 #include "tests/testing/subprocess.h"
+#include "tests/testing/timing.h"
 
 namespace losae {
 namespace {
@@ -373,7 +374,7 @@ TEST_F(PerceptionServiceTest, AnImageOfTooManyPixelsIsRefusedBeforeDecoding) {
   const grpc::Status status = Detect(request, &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(status.error_message(), HasSubstr("max_image_pixels"));
-  EXPECT_LT(absl::Now() - start, absl::Seconds(2));
+  EXPECT_LT(absl::Now() - start, testing::Bound(absl::Seconds(2)));
 }
 
 TEST(PerceptionOverloadTest, RequestsBeyondTheConcurrencyBoundAreResourceExhausted) {

@@ -12,6 +12,7 @@
 #include "gtest/gtest.h"
 #include "losae/v1/planning.grpc.pb.h"
 #include "tests/testing/subprocess.h"
+#include "tests/testing/timing.h"
 
 namespace losae {
 namespace {
@@ -324,7 +325,7 @@ TEST_F(PlanningServiceTest, TheHeuristicRespectsTheCallersDeadline) {
   // the caller's 2 s deadline, so the answer arrives in time.
   grpc::Status status = Plan(request, &response, absl::Seconds(2));
   EXPECT_TRUE(status.ok()) << status.error_message();
-  EXPECT_LT(absl::Now() - begun, absl::Seconds(2));
+  EXPECT_LT(absl::Now() - begun, testing::Bound(absl::Seconds(2)));
   EXPECT_EQ(response.stops_size(), 300);
 }
 

@@ -14,6 +14,7 @@
 #include "nlohmann/json.hpp"
 #include "tests/testing/http_get.h"
 #include "tests/testing/subprocess.h"
+#include "tests/testing/timing.h"
 
 namespace losae {
 namespace {
@@ -224,7 +225,7 @@ TEST_F(ReasoningServiceTest, AHangEndsWithinTheDeadline) {
   grpc::Status status = Score("bucket", {"wash tub", "water tap"}, &response, absl::Seconds(4));
   const absl::Duration took = absl::Now() - start;
   EXPECT_TRUE(status.ok()) << status.error_message();
-  EXPECT_LT(took, absl::Seconds(4));
+  EXPECT_LT(took, testing::Bound(absl::Seconds(4)));
   EXPECT_TRUE(response.degraded());  // every attempt timed out; the offline scorer answered
   EXPECT_THAT(response.degraded_reason(), HasSubstr("did not answer in time"));
 }
@@ -268,7 +269,7 @@ TEST_F(ReasoningServiceTest, AnEndpointThatIsDownGivesADegradedOfflineAnswer) {
   v1::ScoreObjectsResponse response;
   const absl::Time start = absl::Now();
   ASSERT_TRUE(Score("hoe", {"shovel", "wash tub"}, &response, absl::Seconds(10)).ok());
-  EXPECT_LT(absl::Now() - start, absl::Seconds(10));
+  EXPECT_LT(absl::Now() - start, testing::Bound(absl::Seconds(10)));
   EXPECT_TRUE(response.degraded());
   EXPECT_EQ(response.backend_used(), "offline");
   EXPECT_NEAR(response.scores(0).probability() + response.scores(1).probability(), 1.0, 1e-9);

@@ -24,6 +24,7 @@
 #include "losae/testing/echo.grpc.pb.h"
 #include "tests/testing/http_get.h"
 #include "tests/testing/subprocess.h"
+#include "tests/testing/timing.h"
 
 namespace losae {
 namespace {
@@ -238,7 +239,7 @@ TEST(RuntimeIntegrationTest, SigtermLetsInFlightCallsFinishAndExitsZero) {
   std::optional<int> code = server.process.WaitExit(absl::Seconds(8));
   ASSERT_TRUE(code.has_value()) << "still running 8 s after SIGTERM";
   EXPECT_EQ(*code, 0) << server.process.Output();
-  EXPECT_LT(absl::Now() - signalled, absl::Seconds(7));
+  EXPECT_LT(absl::Now() - signalled, testing::Bound(absl::Seconds(7)));
   EXPECT_THAT(server.process.Output(), HasSubstr("\"msg\":\"shutting down\""));
   EXPECT_NE(Probe(server), 0);
 }
@@ -263,7 +264,7 @@ TEST(RuntimeIntegrationTest, SigtermCancelsCallsThatOutliveTheGrace) {
   std::optional<int> code = server.process.WaitExit(absl::Seconds(5));
   ASSERT_TRUE(code.has_value());
   EXPECT_EQ(*code, 0);
-  EXPECT_LT(absl::Now() - signalled, absl::Seconds(4));
+  EXPECT_LT(absl::Now() - signalled, testing::Bound(absl::Seconds(4)));
 }
 
 TEST(RuntimeIntegrationTest, InvalidFlagsExitWithUsageError) {
