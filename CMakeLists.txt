@@ -3,7 +3,14 @@ project(losae VERSION 0.1.0 LANGUAGES CXX)
 
 option(LOSAE_BUILD_TESTS "Build the unit, integration and end-to-end tests" ON)
 option(LOSAE_BUILD_BENCHMARKS "Build the Google Benchmark suites" OFF)
-option(LOSAE_WERROR "Treat warnings in project code as errors" ON)
+option(LOSAE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan + UBSan; tools/fuzz.sh)" OFF)
+if(LOSAE_FUZZ)
+  # Another compiler's warnings: the gcc build is the one that holds the line.
+  set(LOSAE_WERROR_DEFAULT OFF)
+else()
+  set(LOSAE_WERROR_DEFAULT ON)
+endif()
+option(LOSAE_WERROR "Treat warnings in project code as errors" ${LOSAE_WERROR_DEFAULT})
 # "address,undefined" or "thread": every target (the generated protos too) built under those
 # sanitizers, for tools/test.sh's second and third passes.
 set(LOSAE_SANITIZE "" CACHE STRING "Sanitizers to build with: empty, address,undefined, or thread")
@@ -26,6 +33,19 @@ if(LOSAE_SANITIZE)
     # A report fails the test instead of scrolling by.
     add_compile_options(-fno-sanitize-recover=undefined)
   endif()
+endif()
+
+if(LOSAE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "LOSAE_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  if(LOSAE_SANITIZE)
+    message(FATAL_ERROR "LOSAE_FUZZ brings its own sanitizers; leave LOSAE_SANITIZE empty")
+  endif()
+  # Every library the targets link is instrumented for coverage; only the targets link libFuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_program(LOSAE_CCACHE ccache)
@@ -67,4 +87,7 @@ add_subdirectory(services)
 add_subdirectory(tools)
 if(LOSAE_BUILD_TESTS OR LOSAE_BUILD_BENCHMARKS)
   add_subdirectory(tests)
+endif()
+if(LOSAE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -1,8 +1,11 @@
+# Page tokens of the list calls: pure, and fuzzed on their own.
+losae_library(NAME page_token SOURCES page_token.cc DEPS absl::status absl::statusor absl::strings
+              absl::str_format)
 losae_library(NAME orchestrator_core
               SOURCES object_memory.cc episode_store.cc grpc_clients.cc robot_session.cc odometer.cc explorer.cc
                       episode_config.cc episode_events.cc service_requests.cc stop_scan.cc target_grasp.cc
-                      episode_runner.cc target_resolution.cc page_token.cc
-              DEPS losae::channel losae::sqlite losae::spot_client losae::world losae::geometry losae::proto
+                      episode_runner.cc target_resolution.cc
+              DEPS losae::page_token losae::channel losae::sqlite losae::spot_client losae::world losae::geometry losae::proto
                    losae::search_policy
                    absl::status absl::statusor absl::time
               PRIVATE_DEPS losae::planning_core losae::grpc_status losae::pose_v1 gRPC::grpc++ absl::strings
