@@ -1,7 +1,6 @@
 #include "services/orchestrator/core/episode_runner.h"
 
 #include <cmath>
-#include <iterator>
 #include <map>
 
 #include "absl/strings/str_cat.h"
@@ -468,6 +467,20 @@ EpisodeRunner::Step EpisodeRunner::ReturnToStart() {
                 absl::StrFormat("%s; %.1f m walked", outcome_, Walked()));
 }
 
+EpisodeRunner::Step EpisodeRunner::Handle(Step step) {
+  switch (step) {
+    case Step::kReason: return Reason();
+    case Step::kPlan: return Plan();
+    case Step::kNavigate: return Navigate();
+    case Step::kScan: return ScanStop();
+    case Step::kApproach: return Approach();
+    case Step::kGrasp: return GraspTarget();
+    case Step::kReturn: return ReturnToStart();
+    case Step::kDone: break;
+  }
+  return Step::kDone;
+}
+
 v1::Episode EpisodeRunner::Run(v1::Episode episode) {
   episode_ = std::move(episode);
   start_distance_ = deps_.robot->distance_walked();
@@ -481,13 +494,7 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
       Finish(v1::EPISODE_STATE_CANCELLED, "cancelled: the robot stopped");
       break;
     }
-    // One handler per state, in Step's order.
-    static constexpr Step (EpisodeRunner::*kHandlers[])() = {
-        &EpisodeRunner::Reason,   &EpisodeRunner::Plan,     &EpisodeRunner::Navigate,
-        &EpisodeRunner::ScanStop, &EpisodeRunner::Approach, &EpisodeRunner::GraspTarget,
-        &EpisodeRunner::ReturnToStart};
-    static_assert(std::size(kHandlers) == static_cast<size_t>(Step::kDone));
-    step = (this->*kHandlers[static_cast<int>(step)])();
+    step = Handle(step);
   }
   return episode_;
 }

@@ -86,6 +86,8 @@ class EpisodeRunner {
     geometry::Vec3 position{};
   };
 
+  // The handler of `step`, which returns the next.
+  Step Handle(Step step);
   // The state handlers.
   Step Reason();
   Step Plan();
