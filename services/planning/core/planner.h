@@ -12,6 +12,8 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "common/search/look_plan.h"
+#include "common/search/time_left.h"
 #include "common/world/graph.h"
 #include "services/planning/core/solver.h"
 
@@ -51,10 +53,13 @@ struct PlanParams {
   double miss_rate = 0.1;
 
   absl::Status Validate() const;
-  // A stop's scan under this time model, with `objects` remembered there.
-  double ScanSeconds(int objects) const {
-    return scan_seconds_per_stop + scan_seconds_per_object * objects;
+  // The search's time model these params carry.
+  search::TimeModel time_model() const {
+    return {walk_speed_mps, scan_seconds_per_stop, scan_seconds_per_object, miss_rate};
   }
+  // A stop's scan under this time model, with `objects` remembered there: the search's one price
+  // of a scan (common/search/look_plan.h).
+  double ScanSeconds(int objects) const { return search::ScanSeconds(time_model(), objects); }
 };
 
 // Limits that keep any request bounded in time and memory.
