@@ -11,8 +11,8 @@
 #include "absl/status/status.h"
 #include "common/geometry/se3.h"
 #include "common/search/look_plan.h"
-#include "losae/v1/perception.pb.h"
 #include "losae/v1/orchestrator.pb.h"
+#include "losae/v1/perception.pb.h"
 #include "services/orchestrator/core/clients.h"
 #include "services/orchestrator/core/robot_session.h"
 
