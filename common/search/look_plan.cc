@@ -1,5 +1,6 @@
 #include "common/search/look_plan.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace losae::search {
@@ -26,6 +27,13 @@ absl::Status LookGeometry::Validate() const {
     return absl::InvalidArgumentError("side_view_distance_m must be >= 0 (0: no side views)");
   if (!std::isfinite(side_view_angle))
     return absl::InvalidArgumentError("side_view_angle must be finite");
+  if (look_around_headings < 1 || look_around_headings > 36)
+    return absl::InvalidArgumentError("look_around_headings must be within 1..36");
+  if (!(look_around_distance_m > 0 && look_around_distance_m <= 10) ||
+      !(look_around_aim_height_m >= 0 && look_around_aim_height_m <= 2)) {
+    return absl::InvalidArgumentError(
+        "look_around_distance_m must be within (0, 10] and look_around_aim_height_m within 0..2");
+  }
   return absl::OkStatus();
 }
 
@@ -50,6 +58,26 @@ std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& 
   return looks;
 }
 
+std::vector<Look> PlanLookAround(const LookGeometry& geometry, const geometry::Vec3& standing) {
+  std::vector<Look> looks;
+  const double step = 2 * M_PI / geometry.look_around_headings;
+  for (int i = 0; i < geometry.look_around_headings; ++i) {
+    const double heading = i * step;
+    looks.push_back({{standing.x + geometry.look_around_distance_m * std::cos(heading),
+                      standing.y + geometry.look_around_distance_m * std::sin(heading),
+                      geometry.look_around_aim_height_m},
+                     0,
+                     0,
+                     std::nullopt});
+  }
+  return looks;
+}
+
+int LooksPerObject(const LookGeometry& geometry) {
+  return static_cast<int>(geometry.aim_heights_m.size() * geometry.yaw_offsets.size()) +
+         (geometry.parallax_m > 0 ? 2 : 0);
+}
+
 bool WalkNearFirst(const LookGeometry& geometry, const geometry::Vec3& object,
                    const geometry::Vec3& standing) {
   return geometry.within_m > 0 &&
@@ -72,6 +100,12 @@ std::vector<geometry::Vec3> SideViewpoints(const LookGeometry& geometry,
 
 double ScanSeconds(const TimeModel& time, int objects) {
   return time.scan_seconds_per_stop + time.scan_seconds_per_object * objects;
+}
+
+double LookAroundSeconds(const TimeModel& time, const LookGeometry& geometry) {
+  return time.scan_seconds_per_stop + time.scan_seconds_per_object *
+                                          geometry.look_around_headings /
+                                          std::max(1, LooksPerObject(geometry));
 }
 
 double SideViewSeconds(const TimeModel& time, const LookGeometry& geometry, int objects) {

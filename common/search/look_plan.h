@@ -44,6 +44,13 @@ struct LookGeometry {
   // 0: no side views.
   double side_view_distance_m = 0.9;
   double side_view_angle = 1.1;
+  // A place with no remembered object (or one searched because something may have been moved
+  // there) is looked around: this many views at even headings, each aimed at the ground this far
+  // from the robot. Six views of the hand camera's 60° cover the circle; aimed 2 m out from the
+  // hand's 1.5 m, the view's ±23° reach from about 1 m to 7 m.
+  int look_around_headings = 6;
+  double look_around_distance_m = 2.0;
+  double look_around_aim_height_m = 0.2;
 
   absl::Status Validate() const;
 };
@@ -64,6 +71,13 @@ struct Look {
 // two parallax views at the object's own height (what it hides sits beside it).
 std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& object);
 
+// The views of a look around from `standing`: one aim per heading, starting along +x.
+std::vector<Look> PlanLookAround(const LookGeometry& geometry, const geometry::Vec3& standing);
+
+// The views PlanLooks takes of an object no higher than the scan's top aim height (the usual
+// case; what ScanSeconds' seconds per object buy).
+int LooksPerObject(const LookGeometry& geometry);
+
 // Whether the robot first walks nearer to `object` (LookGeometry::within_m) than `standing`.
 bool WalkNearFirst(const LookGeometry& geometry, const geometry::Vec3& object,
                    const geometry::Vec3& standing);
@@ -77,6 +91,9 @@ std::vector<geometry::Vec3> SideViewpoints(const LookGeometry& geometry,
 // The scan of a stop with `objects` remembered objects, under the time model: the price the
 // planner's expected_time, the side-view rule and the ETA all use.
 double ScanSeconds(const TimeModel& time, int objects);
+
+// A look around (PlanLookAround), priced per view as an object's looks are.
+double LookAroundSeconds(const TimeModel& time, const LookGeometry& geometry);
 
 // The side views of a stop with `objects` remembered objects: out to the first viewpoint (about
 // the side-view distance), across to the second (the chord), a look from each.

@@ -79,7 +79,11 @@ absl::StatusOr<OfflineEpisode> RunOfflineEpisode(const world::World& world, int 
   const DistanceOracle distances(&*graph);
   SearchPolicy policy(spec.Policy(), BuildBelief(method.belief, objects, *p, t.target, t.target_waypoint),
                       planner->get());
-  policy.set_costs(spec.Costs(distances.AsFunction(), objects_at));
+  const SearchCosts costs = spec.Costs(distances.AsFunction(), objects_at);
+  policy.set_costs(costs);
+  std::vector<std::string> waypoints;
+  for (const world::Waypoint& w : world.waypoints) waypoints.push_back(w.id);
+  policy.set_map_waypoints(std::move(waypoints));
   if (absl::Status begun = policy.Begin(start); !begun.ok()) {
     return absl::Status(begun.code(), absl::StrCat("trial ", trial, ": ", begun.message()));
   }
@@ -95,8 +99,7 @@ absl::StatusOr<OfflineEpisode> RunOfflineEpisode(const world::World& world, int 
     result.distance_m += distances.Distance(here, (*visit)->waypoint_id);
     here = (*visit)->waypoint_id;
     result.stops_visited = (*visit)->index;
-    auto at = objects_at.find(here);
-    result.seconds += ScanSeconds(spec.time, at == objects_at.end() ? 0 : at->second);
+    result.seconds += VisitSeconds(costs, **visit);
     if (SeesTarget(**visit, t, options.miss_rate, miss_rng)) {
       result.found = true;
       break;

@@ -1,5 +1,6 @@
 #include "common/search/search_policy.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -18,9 +19,36 @@ absl::StatusOr<SideViews> ParseSideViews(const std::string& name) {
       absl::StrCat("side_views must be one of ", kSideViewsChoices, ", not \"", name, "\""));
 }
 
+absl::StatusOr<Coverage> ParseCoverage(const std::string& name) {
+  if (name == "every_waypoint") return Coverage::kEveryWaypoint;
+  if (name == "remembered_places") return Coverage::kRememberedPlaces;
+  return absl::InvalidArgumentError(absl::StrCat(
+      "coverage must be one of every_waypoint, remembered_places, not \"", name, "\""));
+}
+
+const char* CoverageName(Coverage coverage) {
+  return coverage == Coverage::kEveryWaypoint ? "every_waypoint" : "remembered_places";
+}
+
+const char* EndingName(Ending ending) {
+  switch (ending) {
+    case Ending::kSearching: return "searching";
+    case Ending::kGaveUp: return "give-up mass reached";
+    case Ending::kExhausted: return "every planned stop searched";
+    case Ending::kStopLimit: return "stop limit";
+    case Ending::kCoverageComplete: return "coverage complete";
+    case Ending::kBudget: return "budget spent";
+  }
+  return "unknown";
+}
+
 absl::Status SearchConfig::Validate() const {
   if (!(stop_mass > 0 && stop_mass <= 1))
     return absl::InvalidArgumentError("stop_mass must be in (0, 1]");
+  if (!(planned_mass > 0 && planned_mass <= 1))
+    return absl::InvalidArgumentError("planned_mass must be in (0, 1]");
+  if (!(unremembered_mass >= 0 && unremembered_mass < 1))
+    return absl::InvalidArgumentError("unremembered_mass must be in [0, 1)");
   if (!(miss_rate >= 0 && miss_rate < 1))
     return absl::InvalidArgumentError("miss_rate must be in [0, 1)");
   if (max_stops_per_stop < 1) return absl::InvalidArgumentError("max_stops_per_stop must be >= 1");
@@ -68,6 +96,18 @@ absl::Status SearchPolicy::Begin(const std::string& start_waypoint_id) {
   for (const OrderedStop& stop : plan_) first_belief_[stop.waypoint_id] = stop.score;
   belief_ = pass_mass_ = first_belief_;
   max_stops_ = config_.max_stops_per_stop * static_cast<int>(first_belief_.size()) + 1;
+  std::vector<std::string> unremembered;
+  if (config_.coverage == Coverage::kEveryWaypoint) {
+    for (const std::string& w : map_waypoints_)
+      if (!first_belief_.count(w)) unremembered.push_back(w);
+  }
+  // A moved neighbour may stand anywhere: the unremembered mass is spread over every waypoint,
+  // those with remembered objects too (their looks see a little round them).
+  const double elsewhere = unremembered.empty() ? 0.0 : config_.unremembered_mass;
+  const double per_waypoint =
+      elsewhere / static_cast<double>(unremembered.size() + first_belief_.size());
+  for (const auto& [w, b] : first_belief_) mass_[w] = (1 - elsewhere) * b + per_waypoint;
+  for (const std::string& w : unremembered) mass_[w] = per_waypoint;
   second_pass_left_ =
       config_.side_views == SideViews::kSecondPass || config_.side_views == SideViews::kWhenWorthIt;
   return absl::OkStatus();
@@ -90,12 +130,19 @@ absl::Status SearchPolicy::PlanFrom(const std::string& here,
 }
 
 absl::StatusOr<std::optional<Visit>> SearchPolicy::Next(const std::string& here) {
+  if (ending_ == Ending::kBudget) return std::nullopt;
+  last_from_ = here;
   for (;;) {
-    if (stops_visited_ >= max_stops_) {
-      ending_ = Ending::kStopLimit;
-      return std::nullopt;
+    // The bound is on the planned passes: the coverage tail visits each place once.
+    if (!in_tail_ && stops_visited_ >= max_stops_) {
+      if (!Covering()) {
+        ending_ = Ending::kStopLimit;
+        return std::nullopt;
+      }
+      plan_.clear();
+      next_ = 0;
     }
-    while (ending_ == Ending::kSearching && next_ < plan_.size()) {
+    while (!in_tail_ && ending_ == Ending::kSearching && next_ < plan_.size()) {
       const std::string& waypoint = plan_[next_++].waypoint_id;
       if (!config_.replan && searched_.count(waypoint)) continue;
       Visit visit;
@@ -108,6 +155,13 @@ absl::StatusOr<std::optional<Visit>> SearchPolicy::Next(const std::string& here)
                          SideViewsPayNow(next_ - 1);
       if (visit.side_views && !second_pass_) side_viewed_.insert(waypoint);
       return visit;
+    }
+    if (Covering()) {
+      if (!in_tail_) {
+        in_tail_ = true;
+        tail_ = TailItems(searched_ever_, side_viewed_);
+      }
+      return NextInTail(here);
     }
     if (ending_ == Ending::kSearching) ending_ = Ending::kExhausted;
     if (!second_pass_left_ || searched_.empty()) return std::nullopt;
@@ -135,9 +189,24 @@ absl::StatusOr<std::optional<Visit>> SearchPolicy::Next(const std::string& here)
 
 absl::Status SearchPolicy::SearchedInVain(const Visit& visit) {
   const std::string& waypoint = visit.waypoint_id;
+  if (visit.look_around) looked_around_.insert(waypoint);
+  if (visit.from_waypoint && first_belief_.count(waypoint)) searched_ever_.insert(waypoint);
+  if (auto m = mass_.find(waypoint); m != mass_.end()) m->second *= config_.miss_rate;
+  if (visit.coverage_tail) {
+    const bool first_look = visit.from_waypoint && !visit.look_around && !visit.side_views;
+    if (first_look && SideViewsLater()) tail_.push_back({waypoint, TailKind::kSideViews});
+    progress_ = 1 - TotalMass();
+    return absl::OkStatus();
+  }
   if (searched_.insert(waypoint).second) progress_ += pass_mass_[waypoint];
   if (GivenUp()) {
-    ending_ = Ending::kGaveUp;
+    if (Covering()) {
+      // The planned part is over: the coverage tail takes the rest.
+      plan_.clear();
+      next_ = 0;
+    } else {
+      ending_ = Ending::kGaveUp;
+    }
     return absl::OkStatus();
   }
   if (!config_.replan) return absl::OkStatus();
@@ -186,11 +255,54 @@ double SearchPolicy::PassMass(const std::string& waypoint) const {
 std::vector<StopAhead> SearchPolicy::Ahead(bool current_unsearched) const {
   std::vector<StopAhead> ahead;
   if (ending_ != Ending::kSearching) return ahead;
+  if (Covering()) {
+    // What the search has left to do, if nothing is found: the planned stops, then the tail.
+    const double total = TotalMass();
+    if (!(total > 0)) return ahead;
+    std::map<std::string, double> mass = mass_;
+    auto visit = [&](const std::string& w) {
+      Visit first_look;
+      first_look.waypoint_id = w;
+      first_look.side_views = config_.side_views == SideViews::kEveryStop;
+      ahead.push_back({w, mass[w] / total, VisitSeconds(CostsOrDefault(), first_look)});
+      mass[w] *= config_.miss_rate;
+    };
+    std::string from = last_from_;
+    std::vector<TailItem> items = tail_;
+    if (in_tail_) {
+      if (current_unsearched && current_tail_item_.has_value()) {
+        from = current_tail_item_->waypoint_id;
+        ahead.push_back({from, mass[from] / total,
+                         VisitSeconds(CostsOrDefault(), TailVisit(*current_tail_item_))});
+        mass[from] *= config_.miss_rate;
+        if (current_tail_item_->kind == TailKind::kFirstLook && SideViewsLater())
+          items.push_back({from, TailKind::kSideViews});
+      }
+    } else {
+      const size_t first = current_unsearched && next_ > 0 ? next_ - 1 : next_;
+      std::set<std::string> searched = searched_ever_;
+      for (const std::string& w : StopsThroughGiveUp(first, progress_, {})) {
+        visit(w);
+        searched.insert(w);
+        from = w;
+      }
+      items = TailItems(searched, side_viewed_);
+    }
+    for (const auto& [item, left] : TailOrder(from, std::move(items), &mass))
+      ahead.push_back(
+          {item.waypoint_id, left / total, VisitSeconds(CostsOrDefault(), TailVisit(item))});
+    return ahead;
+  }
   const double total = TotalWeight();
   if (!(total > 0)) return ahead;
   const size_t first = current_unsearched && next_ > 0 ? next_ - 1 : next_;
-  for (const std::string& waypoint : StopsThroughGiveUp(first, progress_, {}))
-    ahead.push_back({waypoint, Weight(waypoint) / total});
+  for (const std::string& waypoint : StopsThroughGiveUp(first, progress_, {})) {
+    Visit visit;
+    visit.waypoint_id = waypoint;
+    visit.from_waypoint = !second_pass_;
+    visit.side_views = second_pass_ || config_.side_views == SideViews::kEveryStop;
+    ahead.push_back({waypoint, Weight(waypoint) / total, VisitSeconds(CostsOrDefault(), visit)});
+  }
   return ahead;
 }
 
@@ -229,6 +341,131 @@ bool SearchPolicy::SideViewsPayNow(size_t plan_index) const {
   }
   back_in_s += costs_->WalkSeconds(from, stop);
   return missed_here * back_in_s > (1 - missed_here) * costs_->SideViewSeconds(stop);
+}
+
+std::vector<SearchPolicy::TailItem> SearchPolicy::TailItems(
+    const std::set<std::string>& searched, const std::set<std::string>& side_viewed) const {
+  std::vector<TailItem> items;
+  for (const auto& [w, b] : first_belief_)
+    if (!searched.count(w)) items.push_back({w, TailKind::kFirstLook});
+  if (SideViewsLater()) {
+    for (const std::string& w : searched)
+      if (!side_viewed.count(w)) items.push_back({w, TailKind::kSideViews});
+  }
+  if (config_.coverage == Coverage::kEveryWaypoint) {
+    for (const std::string& w : map_waypoints_)
+      if (!first_belief_.count(w) && !looked_around_.count(w))
+        items.push_back({w, TailKind::kLookAround});
+  }
+  return items;
+}
+
+double VisitSeconds(const SearchCosts& costs, const Visit& visit) {
+  const std::string& w = visit.waypoint_id;
+  double seconds = 0;
+  if (visit.from_waypoint) seconds += costs.ScanSeconds(w);
+  if (visit.side_views) seconds += costs.SideViewSeconds(w);
+  if (visit.look_around) {
+    seconds += LookAroundSeconds(costs.time, costs.looks) -
+               (visit.from_waypoint ? costs.time.scan_seconds_per_stop : 0.0);
+  }
+  return seconds;
+}
+
+Visit SearchPolicy::TailVisit(const TailItem& item) const {
+  Visit visit;
+  visit.waypoint_id = item.waypoint_id;
+  visit.coverage_tail = true;
+  visit.second_pass = item.kind == TailKind::kSideViews;
+  visit.from_waypoint = item.kind != TailKind::kSideViews;
+  visit.look_around = item.kind == TailKind::kLookAround;
+  visit.side_views = item.kind == TailKind::kSideViews ||
+                     (item.kind == TailKind::kFirstLook && config_.side_views == SideViews::kEveryStop);
+  return visit;
+}
+
+const SearchCosts& SearchPolicy::CostsOrDefault() const {
+  static const SearchCosts kNoCosts;
+  return costs_.has_value() ? *costs_ : kNoCosts;
+}
+
+double SearchPolicy::TailSeconds(const std::string& from, const TailItem& item) const {
+  const SearchCosts& costs = CostsOrDefault();
+  return costs.WalkSeconds(from, item.waypoint_id) + VisitSeconds(costs, TailVisit(item));
+}
+
+std::optional<size_t> SearchPolicy::BestTailItem(const std::string& from,
+                                                 const std::vector<TailItem>& items,
+                                                 const std::map<std::string, double>& mass) const {
+  std::optional<size_t> best;
+  double best_rate = -1, best_seconds = 0;
+  for (size_t i = 0; i < items.size(); ++i) {
+    auto m = mass.find(items[i].waypoint_id);
+    const double seconds = std::max(1e-6, TailSeconds(from, items[i]));
+    const double rate = (m == mass.end() ? 0.0 : m->second) / seconds;
+    // Places nothing points to weigh the same: the nearest first.
+    if (rate > best_rate + 1e-15 || (std::abs(rate - best_rate) <= 1e-15 && seconds < best_seconds)) {
+      best = i;
+      best_rate = rate;
+      best_seconds = seconds;
+    }
+  }
+  return best;
+}
+
+std::vector<std::pair<SearchPolicy::TailItem, double>> SearchPolicy::TailOrder(
+    std::string from, std::vector<TailItem> items, std::map<std::string, double>* mass) const {
+  std::vector<std::pair<TailItem, double>> order;
+  while (std::optional<size_t> best = BestTailItem(from, items, *mass)) {
+    TailItem item = items[*best];
+    items.erase(items.begin() + static_cast<std::ptrdiff_t>(*best));
+    if (item.kind == TailKind::kFirstLook && SideViewsLater())
+      items.push_back({item.waypoint_id, TailKind::kSideViews});
+    double& left = (*mass)[item.waypoint_id];
+    order.emplace_back(item, left);
+    left *= config_.miss_rate;
+    from = item.waypoint_id;
+  }
+  return order;
+}
+
+absl::StatusOr<std::optional<Visit>> SearchPolicy::NextInTail(const std::string& here) {
+  current_tail_item_.reset();
+  last_from_ = here;
+  std::optional<size_t> best = BestTailItem(here, tail_, mass_);
+  if (!best.has_value()) {
+    ending_ = Ending::kCoverageComplete;
+    return std::nullopt;
+  }
+  const TailItem item = tail_[*best];
+  tail_.erase(tail_.begin() + static_cast<std::ptrdiff_t>(*best));
+  current_tail_item_ = item;
+  Visit visit = TailVisit(item);
+  visit.index = ++stops_visited_;
+  const double total = TotalMass();
+  visit.probability = total > 0 ? mass_[item.waypoint_id] / total : 0.0;
+  return visit;
+}
+
+double SearchPolicy::TotalMass() const {
+  double total = 0;
+  for (const auto& [w, m] : mass_) total += m;
+  return total;
+}
+
+std::vector<std::string> SearchPolicy::Unsearched() const {
+  std::set<std::string> left;
+  for (const auto& [w, b] : first_belief_)
+    if (!searched_ever_.count(w)) left.insert(w);
+  if (config_.coverage == Coverage::kEveryWaypoint) {
+    for (const std::string& w : map_waypoints_)
+      if (!first_belief_.count(w) && !looked_around_.count(w)) left.insert(w);
+  }
+  std::vector<std::string> ordered;
+  for (const std::string& w : map_waypoints_)
+    if (left.erase(w)) ordered.push_back(w);
+  ordered.insert(ordered.end(), left.begin(), left.end());
+  return ordered;
 }
 
 }  // namespace losae::search

@@ -59,9 +59,30 @@ extern const char kSideViewsChoices[];
 // otherwise.
 absl::StatusOr<SideViews> ParseSideViews(const std::string& name);
 
+// Which places a search must have searched before it may end NOT_FOUND.
+enum class Coverage {
+  kEveryWaypoint,     // every waypoint of the map (those without remembered objects last)
+  kRememberedPlaces,  // the waypoints with remembered objects
+};
+// "every_waypoint" | "remembered_places"; INVALID_ARGUMENT naming them otherwise.
+absl::StatusOr<Coverage> ParseCoverage(const std::string& name);
+const char* CoverageName(Coverage coverage);
+
 struct SearchConfig {
-  // Give up once the stops searched hold this much of the belief.
-  double stop_mass = 0.95;
+  // Give up once the stops searched hold this much of the belief. Below 1 it is a budget the
+  // request (or an evaluation's ablation) sets: the search may end NOT_FOUND with places never
+  // searched. 1, the default: the search ends only once `coverage` is complete.
+  double stop_mass = 1.0;
+  // Under full coverage, the first pass follows the plan until its stops hold this much of the
+  // belief; what is left (the plan's last stops, the side views of the stops searched in vain and
+  // the places with nothing remembered) is then visited in the order of its expected gain per
+  // second, each once.
+  double planned_mass = 0.95;
+  Coverage coverage = Coverage::kEveryWaypoint;
+  // The chance that the target lies by no remembered object (moved, or its neighbour moved),
+  // spread evenly over the map's waypoints: what orders a look around where nothing is
+  // remembered against the other places left. A prior, not fitted to any trial.
+  double unremembered_mass = 0.1;
   // Re-plan from where the robot stands after every stop searched in vain.
   bool replan = false;
   // The detector misses a target in view with this probability: a stop searched in vain keeps this
@@ -102,22 +123,36 @@ struct Visit {
   bool from_waypoint = true;  // look at the remembered objects from the waypoint
   // and (after those looks, if they missed) from beside them
   bool side_views = false;
+  // and all round (a place with nothing remembered)
+  bool look_around = false;
   bool second_pass = false;
+  // Visited in the coverage tail (after the plan's first pass).
+  bool coverage_tail = false;
 };
+
+// The seconds of a visit's looks under the costs' time model (walks excluded).
+double VisitSeconds(const SearchCosts& costs, const Visit& visit);
 
 // A stop the search will still visit, with the chance that the target is there given that it has
 // not been found yet (the detector's misses taken into account).
 struct StopAhead {
   std::string waypoint_id;
   double probability = 0;
+  // What its looks take under the policy's costs (VisitSeconds): a scan, side views, a look round.
+  double look_seconds = 0;
 };
 
 enum class Ending {
   kSearching,
-  kGaveUp,     // the stops searched hold stop_mass of the belief
-  kExhausted,  // every planned stop was searched
-  kStopLimit,  // max_stops_per_stop reached
+  kGaveUp,            // the stops searched hold stop_mass (below 1) of the belief
+  kExhausted,         // every planned stop was searched (stop_mass below 1)
+  kStopLimit,         // max_stops_per_stop reached (stop_mass below 1; covering, the planned
+                      // pass ends there and the coverage tail follows)
+  kCoverageComplete,  // every place the coverage asks for was searched (or could not be reached)
+  kBudget,            // the request's distance or time budget was spent (EndOnBudget)
 };
+// "coverage complete", "budget", ...: for messages and the episode's end_reason.
+const char* EndingName(Ending ending);
 
 class SearchPolicy {
  public:
@@ -129,6 +164,11 @@ class SearchPolicy {
   // search would be back, exceeds what they cost when it is not. Such a stop is left out of the
   // second pass. Without costs they wait for the second pass.
   void set_costs(SearchCosts costs) { costs_ = std::move(costs); }
+  // Every waypoint of the map: under Coverage::kEveryWaypoint, those without a remembered object
+  // are looked around once before the search may end. Call before Begin().
+  void set_map_waypoints(std::vector<std::string> waypoints) {
+    map_waypoints_ = std::move(waypoints);
+  }
 
   // The first plan, from the robot's waypoint. FAILED_PRECONDITION when nothing can be searched;
   // the planner's error otherwise.
@@ -148,6 +188,13 @@ class SearchPolicy {
   // or looks there). Empty once the search is over.
   std::vector<StopAhead> Ahead(bool current_unsearched) const;
 
+  // The caller's budget (distance, time) is spent: the search ends with Ending::kBudget.
+  void EndOnBudget() { ending_ = Ending::kBudget; }
+
+  // The places the search has not searched (yet): the remembered stops never looked at and,
+  // under Coverage::kEveryWaypoint, the waypoints never looked around. In map order.
+  std::vector<std::string> Unsearched() const;
+
   Ending ending() const { return ending_; }
   // Share of the (current pass's) belief in the stops searched.
   double progress() const { return progress_; }
@@ -161,7 +208,38 @@ class SearchPolicy {
 
  private:
   absl::Status PlanFrom(const std::string& here, const std::map<std::string, double>& belief);
-  bool GivenUp() const { return progress_ >= config_.stop_mass - 1e-12; }
+  // Whether the search ends only on coverage (stop_mass 1) rather than on a give-up mass.
+  bool Covering() const { return config_.stop_mass >= 1 - 1e-12; }
+  // Where the current pass ends: the give-up mass, or (covering) where the coverage tail begins.
+  double PassEndMass() const { return Covering() ? config_.planned_mass : config_.stop_mass; }
+  bool GivenUp() const { return progress_ >= PassEndMass() - 1e-12; }
+
+  // The coverage tail: each place left, once, best expected gain per second first.
+  enum class TailKind { kFirstLook, kSideViews, kLookAround };
+  struct TailItem {
+    std::string waypoint_id;
+    TailKind kind = TailKind::kFirstLook;
+  };
+  bool SideViewsLater() const {
+    return config_.side_views == SideViews::kSecondPass ||
+           config_.side_views == SideViews::kWhenWorthIt;
+  }
+  // The tail's items once the first pass has searched `searched` (side-viewing `side_viewed`).
+  std::vector<TailItem> TailItems(const std::set<std::string>& searched,
+                                  const std::set<std::string>& side_viewed) const;
+  double TailSeconds(const std::string& from, const TailItem& item) const;
+  // How an item is visited (without its index and probability).
+  Visit TailVisit(const TailItem& item) const;
+  // The index of the item with the best mass per second from `from`; nullopt for none.
+  std::optional<size_t> BestTailItem(const std::string& from, const std::vector<TailItem>& items,
+                                     const std::map<std::string, double>& mass) const;
+  // The tail in the order it would be visited from `from` if nothing is found.
+  // Each with its place's mass when visited; `mass` is updated as the simulated visits miss.
+  std::vector<std::pair<TailItem, double>> TailOrder(std::string from, std::vector<TailItem> items,
+                                                     std::map<std::string, double>* mass) const;
+  absl::StatusOr<std::optional<Visit>> NextInTail(const std::string& here);
+  double TotalMass() const;
+  const SearchCosts& CostsOrDefault() const;
   // The chance of each stop holding the target given it has not been found yet (unnormalised,
   // with the total).
   double Weight(const std::string& waypoint) const;
@@ -192,6 +270,17 @@ class SearchPolicy {
   bool second_pass_ = false;
   bool second_pass_left_ = false;
   Ending ending_ = Ending::kSearching;
+  // Coverage: every map waypoint, and the chance of the target being at each place given it has
+  // not been found yet (unnormalised: (1 − unremembered_mass)·s(w) at the remembered stops, and
+  // each waypoint's share of unremembered_mass; each search in vain multiplies by the miss rate).
+  std::vector<std::string> map_waypoints_;
+  std::map<std::string, double> mass_;
+  std::set<std::string> searched_ever_;   // looked at from the waypoint (remembered stops)
+  std::set<std::string> looked_around_;
+  bool in_tail_ = false;
+  std::vector<TailItem> tail_;
+  std::optional<TailItem> current_tail_item_;  // the tail's last Next()
+  std::string last_from_;                      // where the last Next() was asked from
 };
 
 }  // namespace losae::search

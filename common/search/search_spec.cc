@@ -17,6 +17,9 @@ SideViews SearchSpec::EffectiveSideViews() const {
 SearchConfig SearchSpec::Policy() const {
   SearchConfig config;
   config.stop_mass = stop_mass;
+  config.planned_mass = planned_mass;
+  config.coverage = coverage;
+  config.unremembered_mass = unremembered_mass;
   config.replan = replan;
   config.miss_rate = time.miss_rate;
   config.revisit_searched = revisit_searched;

@@ -19,8 +19,17 @@
 namespace losae::search {
 
 struct SearchSpec {
-  // Give up once the stops searched hold this much of the belief.
-  double stop_mass = 0.95;
+  // Give up once the stops searched hold this much of the belief: below 1, a budget (an
+  // evaluation's ablation, a request's explicit stop_mass). 1, the product's default: the search
+  // ends NOT_FOUND only once `coverage` is complete (SearchConfig).
+  double stop_mass = 1.0;
+  // Under full coverage: the plan is followed until its stops hold this much; the rest is visited
+  // by expected gain per second (SearchConfig::planned_mass). 0.95 is the give-up mass the
+  // planned search was measured with before coverage (the first pass's stops are unchanged).
+  double planned_mass = 0.95;
+  Coverage coverage = Coverage::kEveryWaypoint;
+  // SearchConfig::unremembered_mass.
+  double unremembered_mass = 0.1;
   // Re-plan from where the robot stands after every stop searched in vain.
   bool replan = false;
   // Whether a re-plan may send the robot back to a stop it searched: the method's trait

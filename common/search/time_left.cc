@@ -28,7 +28,8 @@ double ExpectedSecondsLeft(const TimeModel& model, const std::vector<LegAhead>& 
   double found_mass = 0;  // P(found at one of the stops so far)
   for (const LegAhead& leg : ahead) {
     elapsed += std::max(0.0, leg.walk_m) / model.walk_speed_mps +
-               ScanSeconds(model, std::max(0, leg.objects));
+               (leg.look_s.has_value() ? std::max(0.0, *leg.look_s)
+                                       : ScanSeconds(model, std::max(0, leg.objects)));
     const double found_here = std::clamp(detect * leg.probability, 0.0, 1.0 - found_mass);
     expected += found_here *
                 (elapsed + (return_home ? std::max(0.0, leg.home_m) / model.walk_speed_mps : 0.0));

@@ -4,6 +4,7 @@
 #ifndef LOSAE_COMMON_SEARCH_TIME_LEFT_H_
 #define LOSAE_COMMON_SEARCH_TIME_LEFT_H_
 
+#include <optional>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -28,6 +29,8 @@ struct LegAhead {
   int objects = 0;         // remembered objects looked at there
   double probability = 0;  // that the target is there, given it has not been found yet
   double home_m = 0;       // from the stop back to the episode's start
+  // The looks' seconds when they are not a plain scan of `objects` (side views, a look around).
+  std::optional<double> look_s;
 };
 
 // Expected seconds until the episode ends: each stop holds the target with its probability and

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <map>
+#include <set>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -61,8 +62,16 @@ std::vector<std::string> SearchInVain(SearchPolicy& policy, std::vector<Visit>* 
   return order;
 }
 
-SearchConfig FirstPassOnly() {
+// The planned search with a give-up mass (the evaluation's ablation; the coverage tests below
+// have stop_mass 1).
+SearchConfig GivingUp() {
   SearchConfig config;
+  config.stop_mass = 0.95;
+  return config;
+}
+
+SearchConfig FirstPassOnly() {
+  SearchConfig config = GivingUp();
   config.side_views = SideViews::kNever;
   return config;
 }
@@ -187,7 +196,7 @@ SearchCosts EvenlySpaced(double leg_m) {
 TEST(SearchPolicyTest, SideViewsComeAtOnceWhereTheyAreWorthTheirTime) {
   const std::vector<Candidate> likely_a = {{"keyboard", "a", 0.8}, {"hose", "b", 0.1},
                                            {"rake", "c", 0.1}};
-  SearchConfig config;  // miss rate 0.1, give up at 0.95
+  SearchConfig config = GivingUp();  // miss rate 0.1, give up at 0.95
   config.side_views = SideViews::kWhenWorthIt;
   // Far apart: a missed look at a leaves it 0.29 likely, and coming back takes 80 s (b, c and the
   // walk back) against 14.5 s for the side views: they come at once, and a is not searched again.
@@ -240,12 +249,20 @@ TEST(SearchPolicyTest, TheStopLimitBoundsEndlessRevisits) {
   config.replan = true;
   config.revisit_searched = true;
   config.stop_mass = 1.0;
+  config.planned_mass = 1.0;  // the planned pass never ends by mass
   config.miss_rate = 0.9;  // every stop stays likely: the planner would send the robot back forever
   config.max_stops_per_stop = 2;
   SearchPolicy policy(config, Candidates(), &planner);
   ASSERT_TRUE(policy.Begin("start").ok());
-  EXPECT_EQ(SearchInVain(policy).size(), 7u);  // 2 · 3 + 1
-  EXPECT_EQ(policy.ending(), Ending::kStopLimit);
+  // 2 · 3 + 1 planned stops, all at a and b (each stays the likeliest); then the coverage tail's
+  // one place never searched, c.
+  std::vector<Visit> visits;
+  const std::vector<std::string> order = SearchInVain(policy, &visits);
+  ASSERT_EQ(order.size(), 8u);
+  EXPECT_EQ(std::count(order.begin(), order.begin() + 7, "c"), 0);
+  EXPECT_EQ(order[7], "c");
+  EXPECT_TRUE(visits[7].coverage_tail);
+  EXPECT_EQ(policy.ending(), Ending::kCoverageComplete);
 }
 
 TEST(SearchPolicyTest, GivesUpOnThePlannersOwnBelief) {
@@ -314,6 +331,154 @@ TEST(SearchPolicyTest, AheadListsTheStopsToComeUpToTheGiveUpStop) {
   ASSERT_TRUE(policy.SearchedInVain({"b", 2, 0.3}).ok());
   EXPECT_EQ(policy.ending(), Ending::kGaveUp);
   EXPECT_TRUE(policy.Ahead(false).empty());
+}
+
+
+// The coverage rule: with stop_mass 1 a search ends NOT_FOUND only once every place was searched.
+// The map: the three remembered stops, the start and two waypoints with nothing remembered, each
+// 10 m from every other.
+SearchPolicy CoveringSearch(SearchConfig config, std::vector<Candidate> candidates,
+                            StopPlanner* planner) {
+  SearchPolicy policy(config, std::move(candidates), planner);
+  SearchCosts costs = EvenlySpaced(10);
+  policy.set_costs(costs);
+  policy.set_map_waypoints({"start", "a", "b", "c", "d", "e"});
+  return policy;
+}
+
+TEST(SearchCoverageTest, AWrongBeliefStillSearchesEveryPlaceBeforeNotFound) {
+  ByProbability planner;
+  SearchConfig config;  // stop_mass 1: full coverage, side views when worth it
+  ASSERT_EQ(config.stop_mass, 1.0);
+  // Almost all of the belief on a; the target lies at e, where nothing is remembered.
+  SearchPolicy policy = CoveringSearch(
+      config, {{"keyboard", "a", 0.98}, {"hose", "b", 0.01}, {"rake", "c", 0.01}}, &planner);
+  ASSERT_TRUE(policy.Begin("start").ok());
+  std::vector<Visit> visits;
+  const std::vector<std::string> order = SearchInVain(policy, &visits);
+  EXPECT_EQ(policy.ending(), Ending::kCoverageComplete);
+  EXPECT_TRUE(policy.Unsearched().empty());
+  std::set<std::string> looked_around;
+  for (const Visit& v : visits)
+    if (v.look_around) looked_around.insert(v.waypoint_id);
+  EXPECT_THAT(looked_around, ElementsAre("d", "e", "start"));
+  // Every remembered stop was looked at from its waypoint, and from beside its objects too.
+  for (const std::string w : {"a", "b", "c"}) {
+    EXPECT_TRUE(std::any_of(visits.begin(), visits.end(),
+                            [&](const Visit& v) { return v.waypoint_id == w && v.from_waypoint; }))
+        << w;
+    EXPECT_TRUE(std::any_of(visits.begin(), visits.end(),
+                            [&](const Visit& v) { return v.waypoint_id == w && v.side_views; }))
+        << w;
+  }
+  // A found target ends it: searching in vain until e, e is visited.
+  EXPECT_NE(std::find(order.begin(), order.end(), "e"), order.end());
+  // The places nothing points to weigh least: they come after a's side views.
+  const auto first_look_around = std::find_if(visits.begin(), visits.end(),
+                                              [](const Visit& v) { return v.look_around; });
+  const auto a_side = std::find_if(visits.begin(), visits.end(), [](const Visit& v) {
+    return v.waypoint_id == "a" && v.side_views;
+  });
+  EXPECT_LT(a_side - visits.begin(), first_look_around - visits.begin());
+}
+
+TEST(SearchCoverageTest, TheTailWeighsSideViewsAgainstFirstLooksByGainPerSecond) {
+  ByProbability planner;
+  SearchConfig config;
+  config.side_views = SideViews::kSecondPass;
+  config.planned_mass = 0.5;  // the plan ends after a
+  config.coverage = Coverage::kRememberedPlaces;
+  SearchPolicy policy = CoveringSearch(config, Candidates(), &planner);
+  ASSERT_TRUE(policy.Begin("start").ok());
+  std::vector<Visit> visits;
+  // After a (0.5, searched in vain: 0.05 left there), b's first look (0.3, 10 m + 10 s) pays more
+  // per second than a's side views (0.05, 14.5 s), and c's (0.2) too; then the side views, a's
+  // first (b's and c's hold 0.03 and 0.02 at the same price).
+  EXPECT_THAT(SearchInVain(policy, &visits), ElementsAre("a", "b", "c", "a", "b", "c"));
+  EXPECT_TRUE(visits[1].coverage_tail && visits[1].from_waypoint && !visits[1].side_views);
+  EXPECT_TRUE(visits[3].side_views && !visits[3].from_waypoint && visits[3].second_pass);
+  // Remembered places only: nothing is looked around.
+  for (const Visit& v : visits) EXPECT_FALSE(v.look_around);
+  EXPECT_EQ(policy.ending(), Ending::kCoverageComplete);
+}
+
+TEST(SearchCoverageTest, BudgetsAndAnExplicitStopMassEndItWithThePlacesLeftListed) {
+  ByProbability planner;
+  SearchConfig config;
+  config.stop_mass = 0.5;  // the request's explicit budget
+  config.side_views = SideViews::kNever;
+  SearchPolicy gives_up = CoveringSearch(config, Candidates(), &planner);
+  ASSERT_TRUE(gives_up.Begin("start").ok());
+  EXPECT_THAT(SearchInVain(gives_up), ElementsAre("a"));
+  EXPECT_EQ(gives_up.ending(), Ending::kGaveUp);
+  EXPECT_THAT(gives_up.Unsearched(), ElementsAre("start", "b", "c", "d", "e"));
+
+  ByProbability budget_planner;
+  SearchPolicy budget = CoveringSearch(SearchConfig(), Candidates(), &budget_planner);
+  ASSERT_TRUE(budget.Begin("start").ok());
+  absl::StatusOr<std::optional<Visit>> first = budget.Next("start");
+  ASSERT_TRUE(first.ok() && first->has_value());
+  ASSERT_TRUE(budget.SearchedInVain(**first).ok());
+  budget.EndOnBudget();
+  absl::StatusOr<std::optional<Visit>> none = budget.Next("a");
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->has_value());
+  EXPECT_EQ(budget.ending(), Ending::kBudget);
+  EXPECT_STREQ(EndingName(budget.ending()), "budget spent");
+  EXPECT_THAT(budget.Unsearched(), ElementsAre("start", "b", "c", "d", "e"));
+}
+
+TEST(SearchCoverageTest, APlaceThatCouldNotBeReachedStaysUnsearched) {
+  ByProbability planner;
+  SearchConfig config;
+  config.side_views = SideViews::kNever;
+  SearchPolicy policy = CoveringSearch(config, Candidates(), &planner);
+  ASSERT_TRUE(policy.Begin("start").ok());
+  std::string here = "start";
+  for (;;) {
+    absl::StatusOr<std::optional<Visit>> next = policy.Next(here);
+    ASSERT_TRUE(next.ok());
+    if (!next->has_value()) break;
+    // d cannot be reached: no SearchedInVain for it (in the planned pass or the tail).
+    if ((*next)->waypoint_id == "d") continue;
+    here = (*next)->waypoint_id;
+    ASSERT_TRUE(policy.SearchedInVain(**next).ok());
+  }
+  EXPECT_EQ(policy.ending(), Ending::kCoverageComplete);
+  EXPECT_THAT(policy.Unsearched(), ElementsAre("d"));
+}
+
+TEST(SearchCoverageTest, AheadListsEveryPlaceLeftWhenCovering) {
+  ByProbability planner;
+  SearchConfig config;
+  config.side_views = SideViews::kNever;
+  SearchPolicy policy = CoveringSearch(config, Candidates(), &planner);
+  ASSERT_TRUE(policy.Begin("start").ok());
+  std::vector<StopAhead> ahead = policy.Ahead(false);
+  // The three stops, then the three waypoints looked around.
+  ASSERT_EQ(ahead.size(), 6u);
+  EXPECT_EQ(ahead[0].waypoint_id, "a");
+  // A tenth of the mass lies by no remembered object, a sixth of it at each waypoint.
+  EXPECT_NEAR(ahead[0].probability, 0.5 * 0.9 + 0.1 / 6, 1e-12);
+  double total = 0;
+  for (const StopAhead& stop : ahead) total += stop.probability;
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  std::vector<std::string> visited = SearchInVain(policy);
+  std::vector<std::string> listed;
+  for (const StopAhead& stop : ahead) listed.push_back(stop.waypoint_id);
+  EXPECT_EQ(listed, visited);
+}
+
+TEST(SearchConfigTest, ValidatesAndParsesCoverage) {
+  EXPECT_EQ(*ParseCoverage("remembered_places"), Coverage::kRememberedPlaces);
+  EXPECT_EQ(*ParseCoverage("every_waypoint"), Coverage::kEveryWaypoint);
+  EXPECT_EQ(ParseCoverage("most").status().code(), absl::StatusCode::kInvalidArgument);
+  SearchConfig bad;
+  bad.planned_mass = 0;
+  EXPECT_FALSE(bad.Validate().ok());
+  bad = SearchConfig();
+  bad.unremembered_mass = 1;
+  EXPECT_FALSE(bad.Validate().ok());
 }
 
 }  // namespace

@@ -18,16 +18,16 @@ TimeModel Model() {
 
 TEST(TimeLeftTest, ACertainFindIsTheWalkTheScanAndTheWayHome) {
   // 10 m, a stop with two objects (4 + 12 s), and 10 m home.
-  EXPECT_DOUBLE_EQ(ExpectedSecondsLeft(Model(), {{10, 2, 1.0, 10}}, /*return_home=*/true), 36.0);
-  EXPECT_DOUBLE_EQ(ExpectedSecondsLeft(Model(), {{10, 2, 1.0, 10}}, /*return_home=*/false), 26.0);
+  EXPECT_DOUBLE_EQ(ExpectedSecondsLeft(Model(), {{10, 2, 1.0, 10, {}}}, /*return_home=*/true), 36.0);
+  EXPECT_DOUBLE_EQ(ExpectedSecondsLeft(Model(), {{10, 2, 1.0, 10, {}}}, /*return_home=*/false), 26.0);
 }
 
 TEST(TimeLeftTest, WeighsEachStopByTheChanceTheSearchEndsThere) {
   // Stop 1 ends at 10 s (6 m + 4 s), stop 2 at 10 + 5 + 10 = 25 s. Half the mass at each.
-  const std::vector<LegAhead> ahead = {{6, 0, 0.5, 0}, {5, 1, 0.5, 0}};
+  const std::vector<LegAhead> ahead = {{6, 0, 0.5, 0, {}}, {5, 1, 0.5, 0, {}}};
   EXPECT_DOUBLE_EQ(ExpectedSecondsLeft(Model(), ahead, false), 0.5 * 10 + 0.5 * 25);
   // Mass beyond the give-up stop: the search then ends, unfound, after the last stop ahead.
-  EXPECT_DOUBLE_EQ(ExpectedSecondsLeft(Model(), {{6, 0, 0.5, 0}, {5, 1, 0.2, 0}}, false),
+  EXPECT_DOUBLE_EQ(ExpectedSecondsLeft(Model(), {{6, 0, 0.5, 0, {}}, {5, 1, 0.2, 0, {}}}, false),
                    0.5 * 10 + 0.2 * 25 + 0.3 * 25);
 }
 
@@ -35,7 +35,7 @@ TEST(TimeLeftTest, AMissedTargetKeepsTheSearchGoing) {
   TimeModel model = Model();
   model.miss_rate = 0.5;
   // The target at stop 1 is seen half the time; otherwise the search ends after stop 2.
-  EXPECT_DOUBLE_EQ(ExpectedSecondsLeft(model, {{6, 0, 1.0, 0}, {5, 1, 0.0, 0}}, false),
+  EXPECT_DOUBLE_EQ(ExpectedSecondsLeft(model, {{6, 0, 1.0, 0, {}}, {5, 1, 0.0, 0, {}}}, false),
                    0.5 * 10 + 0.5 * 25);
 }
 
@@ -44,10 +44,15 @@ TEST(TimeLeftTest, NothingAheadIsNoTimeAndMatchesThePlannersExpectedSeconds) {
   // The planner's expected_seconds: Σ legs (walk + scan) × P(not found before the leg).
   TimeModel model = Model();
   model.miss_rate = 0.1;
-  const std::vector<LegAhead> ahead = {{3, 1, 0.6, 0}, {4, 2, 0.3, 0}, {2, 0, 0.1, 0}};
+  const std::vector<LegAhead> ahead = {{3, 1, 0.6, 0, {}}, {4, 2, 0.3, 0, {}}, {2, 0, 0.1, 0, {}}};
   const double legs[] = {3 + 10, 4 + 16, 2 + 4};
   const double planner = legs[0] * 1.0 + legs[1] * (1 - 0.9 * 0.6) + legs[2] * (1 - 0.9 * 0.9);
   EXPECT_NEAR(ExpectedSecondsLeft(model, ahead, false), planner, 1e-12);
+}
+
+TEST(TimeLeftTest, ALegsOwnLookSecondsReplaceThePlainScan) {
+  // Side views or a look round: 10 m and 14.5 s of looks instead of the scan of its one object.
+  EXPECT_DOUBLE_EQ(ExpectedSecondsLeft(Model(), {{10, 1, 1.0, 0, 14.5}}, false), 24.5);
 }
 
 TEST(TimeLeftTest, ValidateNamesWhatIsWrong) {

@@ -121,15 +121,22 @@ TEST_F(EpisodeRunnerTest, EventsCarryTheLiveMapAndWalksReportAtMostOncePerPeriod
   ASSERT_EQ(first_walk->route_ahead_size(), 1);
   EXPECT_EQ(first_walk->route_ahead(0).id(), "w1");
   EXPECT_DOUBLE_EQ(first_walk->route_ahead(0).x(), 5.0);
-  ASSERT_EQ(first_walk->stops_ahead_size(), 2);
-  EXPECT_EQ(first_walk->stops_ahead(0).id(), "w2");
-  EXPECT_EQ(first_walk->stops_ahead(1).id(), "w3");
+  // Everything left if nothing is found: the plan's w2 and w3, then the coverage tail by gain per
+  // second: w1's side views (its miss chance), a look round the start w0 (nothing remembered
+  // there), and the side views of w2 and w3.
+  std::vector<std::string> ahead;
+  for (const v1::Waypoint& w : first_walk->stops_ahead()) ahead.push_back(w.id());
+  EXPECT_EQ(ahead, (std::vector<std::string>{"w2", "w3", "w1", "w0", "w2", "w3"}));
   ASSERT_TRUE(first_walk->has_robot_pose());
   EXPECT_DOUBLE_EQ(first_walk->robot_pose().x(), 0.0);
-  // w1, w2, w3 (5 m legs, one object each: 5 + 10 s) hold 0.6, 0.3, 0.1, seen 9 times in 10;
-  // home from each is 5, 10, 15 m: 0.54·20 + 0.27·40 + 0.09·60 + 0.1·45.
+  // A tenth of the belief lies by no remembered object, 0.025 at each of the 4 waypoints: w1, w2,
+  // w3 hold 0.565, 0.295, 0.115 and w0 0.025, each seen 9 times in 10. 5 m legs, one object each
+  // (5 + 10 s); the side views 10 or 5 m back and 14.504 s (0.9 m·(1 + 2 sin 1.1) + 2 looks of
+  // 6 s); the look round w0 8.5 s (4 + 6 views at 6/8 s); home from w1, w2, w3 is 5, 10, 15 m:
+  // 0.5085·20 + 0.2655·40 + 0.1035·60 + 0.05085·74.504 + 0.0225·83.004 + 0.02655·117.508
+  // + 0.01035·142.012, and the last 0.01225 unfound at 127.012 s.
   ASSERT_TRUE(first_walk->has_seconds_left());
-  EXPECT_NEAR(first_walk->seconds_left(), 31.5, 1e-9);
+  EXPECT_NEAR(first_walk->seconds_left(), 38.8016, 1e-3);
   ASSERT_NE(first_scan, nullptr);
   ASSERT_EQ(first_scan->looking_at_size(), 1);
   EXPECT_EQ(first_scan->looking_at(0).label(), "hammer");
@@ -257,14 +264,16 @@ TEST_F(EpisodeRunnerTest, SideViewsWaitForASecondPassOverTheStopsSearchedInVain)
   perception_->hidden_from_waypoint = true;
   const v1::Episode e = Run(Request());
   EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
-  // First pass: w1, w2, w3 from their waypoints, all empty; the second pass plans the same three
-  // again (the fake planner orders by probability) and finds it at w3 from the side.
-  ASSERT_EQ(e.stops_size(), 6);
-  for (int i = 0; i < 5; ++i) EXPECT_FALSE(e.stops(i).found()) << i;
-  EXPECT_EQ(e.stops(5).waypoint_id(), "w3");
-  EXPECT_TRUE(e.stops(5).found());
-  EXPECT_EQ(e.plans_size(), 2);
+  // First pass: w1, w2, w3 from their waypoints, all empty; then what is left by gain per second
+  // (one plan only): w1's side views, a look round w0, w2's side views, and w3's find it.
+  std::vector<std::string> stops;
+  for (const v1::StopResult& stop : e.stops()) stops.push_back(stop.waypoint_id());
+  EXPECT_EQ(stops, (std::vector<std::string>{"w1", "w2", "w3", "w1", "w0", "w2", "w3"}));
+  for (int i = 0; i < 6; ++i) EXPECT_FALSE(e.stops(i).found()) << i;
+  EXPECT_TRUE(e.stops(6).found());
+  EXPECT_EQ(e.plans_size(), 1);
   EXPECT_EQ(e.found_waypoint_id(), "w3");
+  EXPECT_EQ(e.end_reason(), v1::END_REASON_FOUND);
 
   // Where it was just found must not steer the runs below.
   EpisodeConfig no_prior;
@@ -276,12 +285,14 @@ TEST_F(EpisodeRunnerTest, SideViewsWaitForASecondPassOverTheStopsSearchedInVain)
   EXPECT_EQ(eager.state(), v1::EPISODE_STATE_SUCCEEDED);
   EXPECT_EQ(eager.stops_size(), 3);
 
-  // Never: the hidden target is not found.
+  // Never: the hidden target is not found, after every place (w0 looked round too).
   EpisodeConfig never = no_prior;
   never.search.side_views = search::SideViews::kNever;
   const v1::Episode blind = Run(Request(), never);
   EXPECT_EQ(blind.state(), v1::EPISODE_STATE_NOT_FOUND);
-  EXPECT_EQ(blind.stops_size(), 3);
+  EXPECT_EQ(blind.stops_size(), 4);
+  EXPECT_EQ(blind.end_reason(), v1::END_REASON_COVERAGE_COMPLETE);
+  EXPECT_EQ(blind.unsearched_waypoint_ids_size(), 0);
 
   // A target in plain sight is found in the first pass, without a single side view.
   perception_->hidden_from_waypoint = false;
@@ -289,6 +300,47 @@ TEST_F(EpisodeRunnerTest, SideViewsWaitForASecondPassOverTheStopsSearchedInVain)
   EXPECT_EQ(plain.state(), v1::EPISODE_STATE_SUCCEEDED);
   EXPECT_EQ(plain.stops_size(), 3);
   EXPECT_EQ(plain.plans_size(), 1);
+}
+
+// The coverage rule end to end in the state machine: the scorer puts nothing on the start, w0,
+// where nothing is remembered, and the target lies there; the search still finds it, last.
+TEST_F(EpisodeRunnerTest, ATargetWhereTheBeliefPutsNothingIsStillFound) {
+  perception_->target_waypoint = "w0";
+  EpisodeConfig config;
+  config.found_prior_weight = 0;
+  const v1::Episode e = Run(Request(), config);
+  ASSERT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.events(e.events_size() - 1).message();
+  EXPECT_EQ(e.found_waypoint_id(), "w0");
+  EXPECT_EQ(e.end_reason(), v1::END_REASON_FOUND);
+  bool looked_round = false;
+  for (const v1::EpisodeEvent& event : e.events())
+    looked_round |= absl::StrContains(event.message(), "at w0 all round");
+  EXPECT_TRUE(looked_round);
+  // Remembered places only: w0 is never searched, and the episode says so.
+  v1::FindObjectRequest remembered = Request();
+  remembered.set_coverage(v1::COVERAGE_REMEMBERED_PLACES);
+  const v1::Episode narrow = Run(remembered, config);
+  EXPECT_EQ(narrow.state(), v1::EPISODE_STATE_NOT_FOUND);
+  EXPECT_EQ(narrow.end_reason(), v1::END_REASON_COVERAGE_COMPLETE);
+  EXPECT_EQ(narrow.unsearched_waypoint_ids_size(), 0);
+  for (const v1::StopResult& stop : narrow.stops()) EXPECT_NE(stop.waypoint_id(), "w0");
+}
+
+TEST_F(EpisodeRunnerTest, ADistanceBudgetEndsTheSearchAndListsThePlacesLeft) {
+  v1::FindObjectRequest r = Request();
+  r.set_max_distance_m(7);  // w1 is 5 m away, w2 10
+  EpisodeConfig config;
+  config.found_prior_weight = 0;
+  const v1::Episode e = Run(r, config);
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_NOT_FOUND);
+  EXPECT_EQ(e.end_reason(), v1::END_REASON_BUDGET);
+  ASSERT_EQ(e.stops_size(), 2);  // w1, w2: the budget is checked before each walk
+  std::vector<std::string> left(e.unsearched_waypoint_ids().begin(),
+                                e.unsearched_waypoint_ids().end());
+  EXPECT_EQ(left, (std::vector<std::string>{"w0", "w3"}));
+  EXPECT_TRUE(absl::StrContains(e.events(e.events_size() - 1).message(), "budget"))
+      << e.events(e.events_size() - 1).message();
+  EXPECT_TRUE(absl::StrContains(e.events(e.events_size() - 1).message(), "never searched: w0, w3"));
 }
 
 TEST_F(EpisodeRunnerTest, WhenWorthItTheSideViewsComeAtOnceAtALikelyStopFarFromTheRest) {

@@ -48,7 +48,7 @@ struct Flags {
   std::string out = "eval-out";
   int jobs = 2;
   double miss_rate = 0;
-  double stop_mass = 0.95;
+  double stop_mass = 1.0;
   int plan_budget_ms = 10;
   losae::runtime::ChannelOptions reasoning = [] {
     losae::runtime::ChannelOptions o;

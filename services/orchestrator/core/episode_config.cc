@@ -31,6 +31,10 @@ absl::Status EpisodeConfig::Validate() const {
 search::SearchSpec SpecFor(const EpisodeConfig& config, const v1::FindObjectRequest& request) {
   search::SearchSpec spec = config.search;
   if (request.has_stop_mass()) spec.stop_mass = request.stop_mass();
+  if (request.coverage() == v1::COVERAGE_REMEMBERED_PLACES)
+    spec.coverage = search::Coverage::kRememberedPlaces;
+  else if (request.coverage() == v1::COVERAGE_EVERY_WAYPOINT)
+    spec.coverage = search::Coverage::kEveryWaypoint;
   spec.replan = request.replan();
   spec.revisit_searched = planning::WeighsStopsByProbability(request.method());
   if (!request.side_views().empty()) {

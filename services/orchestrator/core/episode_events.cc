@@ -49,9 +49,12 @@ void AddMapData(const RobotSession& robot, const MapView& view,
     return;
   }
   if (ahead != nullptr) {
-    for (const search::StopAhead& stop : *ahead) {
-      if (stop.waypoint_id == view.current && view.current_unsearched) continue;
-      waypoint(stop.waypoint_id, event->add_stops_ahead());
+    for (size_t i = 0; i < ahead->size(); ++i) {
+      // The current stop is shown as such, not as one ahead (a later visit of it, for side
+      // views, is).
+      const std::string& id = (*ahead)[i].waypoint_id;
+      if (i == 0 && id == view.current && view.current_unsearched) continue;
+      waypoint(id, event->add_stops_ahead());
     }
   }
   for (const MemoryObject* object : view.looking_at) {
@@ -89,18 +92,33 @@ std::string MostLikelyMessage(const std::map<std::string, double>& by_label,
 }
 
 std::string NotFoundMessage(const SearchEnd& end) {
+  std::string left;
+  if (!end.unsearched.empty()) {
+    const size_t shown = std::min<size_t>(end.unsearched.size(), 8);
+    left = absl::StrCat(
+        "; never searched: ",
+        absl::StrJoin(end.unsearched.begin(), end.unsearched.begin() + static_cast<long>(shown),
+                      ", "),
+        end.unsearched.size() > shown ? absl::StrCat(" and ", end.unsearched.size() - shown, " more")
+                                      : "");
+  }
   switch (end.ending) {
     case search::Ending::kGaveUp:
       return absl::StrFormat(
-          "not found: the stops searched held %.0f%% of the probability (give up at %.0f%%)",
-          100 * end.progress, 100 * end.stop_mass);
+          "not found: the stops searched held %.0f%% of the probability (the request's stop_mass "
+          "%.0f%%)%s",
+          100 * end.progress, 100 * end.stop_mass, left);
     case search::Ending::kStopLimit:
-      return absl::StrCat("not found: the search reached its limit of ", end.max_stops, " stops");
+      return absl::StrCat("not found: the search reached its limit of ", end.max_stops, " stops",
+                          left);
+    case search::Ending::kBudget:
+      return absl::StrCat("not found: the budget is spent (", end.budget, ")", left);
     default:
       return end.skipped > 0
-                 ? absl::StrCat("not found: every reachable stop was searched (", end.stops,
-                                " stops, ", end.skipped, " could not be reached)")
-                 : absl::StrCat("not found: every stop was searched (", end.stops, " stops)");
+                 ? absl::StrCat("not found: every reachable place was searched (", end.stops,
+                                " stops, ", end.skipped, " could not be reached)", left)
+                 : absl::StrCat("not found: every place was searched (", end.stops, " stops)",
+                                left);
   }
 }
 

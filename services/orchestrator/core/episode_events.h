@@ -63,6 +63,8 @@ struct SearchEnd {
   int max_stops = 0;
   int stops = 0;    // visited
   int skipped = 0;  // of them, not reached
+  std::vector<std::string> unsearched;  // the places never searched
+  std::string budget;                   // how the budget was spent
 };
 std::string NotFoundMessage(const SearchEnd& end);
 

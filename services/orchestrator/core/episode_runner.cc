@@ -78,6 +78,7 @@ double EpisodeRunner::SecondsLeft() {
             ? *view_.walk_left_m
             : distances_.Distance(from, stop.waypoint_id);
     leg.objects = ObjectsAt(stop.waypoint_id);
+    leg.look_s = stop.look_seconds;
     leg.probability = stop.probability;
     leg.home_m = distances_.Distance(stop.waypoint_id, episode_.start_waypoint_id());
     legs.push_back(leg);
@@ -123,6 +124,13 @@ EpisodeRunner::Step EpisodeRunner::Finish(v1::EpisodeState state, const std::str
   (void)deps_.robot->Stow();
   *episode_.mutable_finished() = NowTimestamp();
   episode_.set_failure_reason(reason);
+  if (state == v1::EPISODE_STATE_SUCCEEDED) episode_.set_end_reason(v1::END_REASON_FOUND);
+  if (state == v1::EPISODE_STATE_FAILED) episode_.set_end_reason(v1::END_REASON_FAILED);
+  if (state == v1::EPISODE_STATE_CANCELLED) episode_.set_end_reason(v1::END_REASON_CANCELLED);
+  if (state != v1::EPISODE_STATE_SUCCEEDED && policy_ != nullptr) {
+    episode_.clear_unsearched_waypoint_ids();
+    for (const std::string& w : policy_->Unsearched()) episode_.add_unsearched_waypoint_ids(w);
+  }
   Emit(state, message, [&](v1::EpisodeEvent* e) { e->set_failure_reason(reason); });
   return Step::kDone;
 }
@@ -270,22 +278,52 @@ EpisodeRunner::Step EpisodeRunner::Plan() {
     candidates.push_back({inst.object.label, inst.object.waypoint_id, inst.probability});
   policy_ = std::make_unique<search::SearchPolicy>(spec_.Policy(), std::move(candidates), &planner_);
   policy_->set_costs(spec_.Costs(distances_.AsFunction(), search::ObjectsAt(RememberedObjects())));
+  std::vector<std::string> waypoints;
+  const world::WaypointGraph& graph = deps_.robot->graph();
+  for (int i = 0; i < graph.size(); ++i) waypoints.push_back(graph.id(i));
+  policy_->set_map_waypoints(std::move(waypoints));
   if (absl::Status begun = policy_->Begin(here_); !begun.ok())
     return Failed(absl::StrCat("planning failed: ", begun.message()));
   return Step::kNavigate;
 }
 
 EpisodeRunner::Step EpisodeRunner::NotFound() {
+  switch (policy_->ending()) {
+    case search::Ending::kGaveUp: episode_.set_end_reason(v1::END_REASON_GAVE_UP); break;
+    case search::Ending::kStopLimit: episode_.set_end_reason(v1::END_REASON_STOP_LIMIT); break;
+    case search::Ending::kBudget: episode_.set_end_reason(v1::END_REASON_BUDGET); break;
+    default: episode_.set_end_reason(v1::END_REASON_COVERAGE_COMPLETE); break;
+  }
   return Finish(v1::EPISODE_STATE_NOT_FOUND,
                 NotFoundMessage({policy_->ending(), policy_->progress(), spec_.stop_mass,
-                                 policy_->max_stops(), stop_.visit.index, skipped_}));
+                                 policy_->max_stops(), stop_.visit.index, skipped_,
+                                 policy_->Unsearched(), budget_note_}));
+}
+
+bool EpisodeRunner::BudgetSpent() {
+  const v1::FindObjectRequest& req = episode_.request();
+  if (req.max_distance_m() > 0 && Walked() >= req.max_distance_m()) {
+    budget_note_ = absl::StrFormat("%.0f m walked (budget %.0f m)", Walked(), req.max_distance_m());
+    return true;
+  }
+  const double elapsed = absl::ToDoubleSeconds(absl::Now() - started_);
+  if (req.max_seconds() > 0 && elapsed >= req.max_seconds()) {
+    budget_note_ = absl::StrFormat("%.0f s passed (budget %.0f s)", elapsed, req.max_seconds());
+    return true;
+  }
+  return false;
 }
 
 EpisodeRunner::Step EpisodeRunner::Navigate() {
+  if (BudgetSpent()) policy_->EndOnBudget();
   absl::StatusOr<std::optional<search::Visit>> next = policy_->Next(here_);
   if (!next.ok()) return Failed(absl::StrCat("planning failed: ", next.status().message()));
   if (!next->has_value()) return NotFound();
-  if ((*next)->second_pass && !stop_.visit.second_pass) {
+  if ((*next)->coverage_tail && !stop_.visit.coverage_tail) {
+    Emit(v1::EPISODE_STATE_PLANNING,
+         "not seen at the likely places: searching every place left, the most promising per "
+         "second first");
+  } else if ((*next)->second_pass && !stop_.visit.second_pass) {
     Emit(v1::EPISODE_STATE_PLANNING,
          "not seen from the waypoints: searching the stops again from beside the remembered "
          "objects");
@@ -342,6 +380,7 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   scan.looks = spec_.looks;
   scan.from_waypoint = visit.from_waypoint;
   scan.side_views = visit.side_views;
+  scan.look_around = visit.look_around;
   for (const Instance& inst : instances_) {
     if (inst.object.waypoint_id != visit.waypoint_id) continue;
     view_.looking_at.push_back(&inst.object);
@@ -349,7 +388,9 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   }
   Emit(v1::EPISODE_STATE_SCANNING,
        absl::StrCat("looking for the ", Target(), " at ", visit.waypoint_id,
-                    visit.from_waypoint ? "" : " from beside the remembered objects"));
+                    visit.look_around      ? " all round"
+                    : visit.from_waypoint ? ""
+                                          : " from beside the remembered objects"));
   ScanOutcome seen =
       orchestrator::ScanStop(*deps_.robot, *deps_.perception, scan, cancelled_, &stop_.record);
   stop_.record.set_found(seen.found.has_value());
@@ -487,6 +528,7 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
   v1::FindObjectRequest& req = *episode_.mutable_request();
   if (req.method().empty()) req.set_method(planning::kDefaultObjective);
   spec_ = SpecFor(config_, req);
+  started_ = absl::Now();
   Step step = Step::kReason;
   while (step != Step::kDone) {
     if (cancelled_.load()) {

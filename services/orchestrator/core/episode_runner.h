@@ -103,6 +103,8 @@ class EpisodeRunner {
     return Finish(v1::EPISODE_STATE_FAILED, message, message);
   }
   Step NotFound();
+  // Whether the request's distance or time budget is spent (budget_note_ says how).
+  bool BudgetSpent();
   // FAILED when the robot cannot move any more (estopped, lease lost for good, motors off), with
   // that as the reason; nullopt for a failure the search can go on after.
   std::optional<Step> EndIfRobotStopped(const absl::Status& status);
@@ -155,6 +157,8 @@ class EpisodeRunner {
   std::unique_ptr<search::SearchPolicy> policy_;
   std::optional<v1::PlanSearchRequest> room_inputs_;
   double start_distance_ = 0;
+  absl::Time started_;
+  std::string budget_note_;
   double progress_ = 0;
   int stop_count_ = 0;
   int skipped_ = 0;

@@ -110,6 +110,14 @@ class Scanner {
         if (WalkNearFirst(objects[i], &looked_from[i], &found)) return found;
         if (std::optional<v1::Detection> d = Look(objects[i])) return d;
       }
+      if (request_.look_around) {
+        // Where nothing (or nothing likely) is remembered: the views all round the robot.
+        if (absl::StatusOr<geometry::Vec3> standing = robot_.Position(); standing.ok()) {
+          if (std::optional<v1::Detection> d =
+                  Take(search::PlanLookAround(request_.looks, *standing)))
+            return d;
+        }
+      }
       // Every frame is read before the robot walks anywhere: the target may be in the last one.
       if (std::optional<v1::Detection> d = Drain()) return d;
     }
@@ -166,7 +174,13 @@ class Scanner {
   // Looks at `object` (and around it); returns the target's detection with a position once one of
   // the frames so far shows it. The last frame may still be in flight.
   std::optional<v1::Detection> Look(const geometry::Vec3& object) {
-    for (const search::Look& look : search::PlanLooks(request_.looks, object)) {
+    return Take(search::PlanLooks(request_.looks, object));
+  }
+
+  // Takes each view and sends its frame to perception; the target's detection once a frame shows
+  // it (the last frame may still be in flight).
+  std::optional<v1::Detection> Take(const std::vector<search::Look>& views) {
+    for (const search::Look& look : views) {
       if (cancelled_.load()) return Drain();
       if (absl::Status s = robot_.LookAt(look.aim, look.yaw_offset, false, look.sideways_m,
                                          look.hand_height_m);

@@ -27,6 +27,7 @@ struct ScanRequest {
   std::vector<geometry::Vec3> objects;
   bool from_waypoint = true;  // look at them from where the robot stands
   bool side_views = false;    // and from beside them
+  bool look_around = false;   // and all round (search::PlanLookAround)
 };
 
 struct ScanOutcome {

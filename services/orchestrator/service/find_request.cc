@@ -1,6 +1,7 @@
 #include "services/orchestrator/service/find_request.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,15 @@ absl::Status ValidateFind(const v1::FindObjectRequest& r) {
   }
   if (r.has_stop_mass() && !(r.stop_mass() > 0 && r.stop_mass() <= 1)) {
     return absl::InvalidArgumentError("stop_mass must be in (0, 1]");
+  }
+  if (r.has_max_distance_m() && !(r.max_distance_m() >= 0 && std::isfinite(r.max_distance_m())))
+    return absl::InvalidArgumentError("max_distance_m must be a finite number >= 0 (0: none)");
+  if (r.has_max_seconds() && !(r.max_seconds() >= 0 && std::isfinite(r.max_seconds())))
+    return absl::InvalidArgumentError("max_seconds must be a finite number >= 0 (0: none)");
+  if (!v1::Coverage_IsValid(r.coverage())) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "unknown coverage ", r.coverage(),
+        " (COVERAGE_EVERY_WAYPOINT or COVERAGE_REMEMBERED_PLACES)"));
   }
   if (const std::vector<std::string> solvers = planning::SolverNames();
       !r.solver().empty() && std::find(solvers.begin(), solvers.end(), r.solver()) == solvers.end()) {
