@@ -78,6 +78,50 @@ std::vector<std::string> TrialStarts(const world::World& world, int trial, int k
   return starts;
 }
 
+std::vector<std::optional<NeighbourMove>> MoveNeighbours(world::World* world, uint64_t seed) {
+  std::map<std::string, const world::Waypoint*> waypoints;
+  for (const world::Waypoint& w : world->waypoints) waypoints[w.id] = &w;
+  std::vector<std::optional<NeighbourMove>> moves;
+  for (size_t t = 0; t < world->trials.size(); ++t) {
+    world::Trial& trial = world->trials[t];
+    const world::Object* neighbour = nullptr;
+    double nearest = 0;
+    for (const world::Object& o : world->objects) {
+      if (o.waypoint != trial.target_waypoint) continue;
+      const double d = std::hypot(o.x - trial.target_xyz[0], o.y - trial.target_xyz[1]);
+      if (neighbour == nullptr || d < nearest) {
+        neighbour = &o;
+        nearest = d;
+      }
+    }
+    if (neighbour == nullptr || world->waypoints.size() < 2) {
+      moves.emplace_back();
+      continue;
+    }
+    std::mt19937_64 rng(Mix(seed ^ Mix(Hash(world->name) + 7919 * (t + 1))));
+    std::uniform_int_distribution<size_t> pick(0, world->waypoints.size() - 1);
+    const world::Waypoint* to = nullptr;
+    do {
+      to = &world->waypoints[pick(rng)];
+    } while (to->id == trial.target_waypoint);
+    const world::Waypoint& from = *waypoints.at(neighbour->waypoint);
+    NeighbourMove move;
+    move.label = neighbour->label;
+    for (const auto& [id, label] : world::MarkerLabels(*world)) {
+      if (label == neighbour->label) move.marker_id = id;
+    }
+    move.from_waypoint = from.id;
+    move.to_waypoint = to->id;
+    move.object_xyz = {to->x + neighbour->x - from.x, to->y + neighbour->y - from.y, neighbour->z};
+    trial.target_xyz = {move.object_xyz[0] + trial.target_xyz[0] - neighbour->x,
+                        move.object_xyz[1] + trial.target_xyz[1] - neighbour->y,
+                        trial.target_xyz[2]};
+    trial.target_waypoint = to->id;
+    moves.push_back(std::move(move));
+  }
+  return moves;
+}
+
 std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>& episodes,
                                                const std::vector<Method>& methods) {
   std::map<std::string, MethodSummary> out;

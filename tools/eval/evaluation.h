@@ -7,7 +7,9 @@
 
 #include <cstdint>
 #include <functional>
+#include <array>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +39,21 @@ absl::StatusOr<std::vector<Method>> ParseMethods(const std::string& list);
 // The trial's own start (unless "random"), then seeded random waypoints until there are k; the same
 // seed gives the same starts.
 std::vector<std::string> TrialStarts(const world::World& world, int trial, int k, uint64_t seed);
+
+// --move-neighbours: the object a trial's target sits beside (the nearest one remembered at its
+// waypoint) carried, after the exploration, to another waypoint chosen by the seed, at the
+// offset it had from its own; the target goes with it. The memory (world.objects) is what the
+// exploration saw; the trial now says where the target really is.
+struct NeighbourMove {
+  std::string label;
+  int marker_id = -1;
+  std::string from_waypoint;
+  std::string to_waypoint;
+  std::array<double, 3> object_xyz = {0, 0, 0};  // where it stands now
+};
+// Moves each trial's neighbour in `world` (its trials are rewritten; a trial with no object at
+// its waypoint keeps its target and gets nullopt). One entry per trial.
+std::vector<std::optional<NeighbourMove>> MoveNeighbours(world::World* world, uint64_t seed);
 
 struct TimeLeftSample {
   double estimate_s = 0;

@@ -64,6 +64,7 @@ struct Flags {
   // --side-views, parsed once (sim: unset is the orchestrator's default).
   std::optional<search::SideViews> side_views_choice;
   bool found_prior = false;
+  bool move_neighbours = false;
   losae::runtime::ChannelOptions sim = [] {
     losae::runtime::ChannelOptions o;
     o.address = "127.0.0.1:50060";
@@ -341,11 +342,39 @@ absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& t
   return results;
 }
 
+// Stages a NeighbourMove in the simulator (after its Reset restored the farm): every object of
+// the label removed, the one put where it was carried.
+absl::Status CarryNeighbour(v1::SimControl::Stub& sim, const NeighbourMove& move) {
+  grpc::ClientContext remove_context;
+  WithDeadline(remove_context, kCallSeconds);
+  v1::RemoveObjectRequest remove;
+  remove.set_label(move.label);
+  v1::RemoveObjectResponse removed;
+  grpc::Status status = sim.RemoveObject(&remove_context, remove, &removed);
+  if (!status.ok())
+    return absl::UnavailableError(absl::StrCat("sim RemoveObject: ", status.error_message()));
+  grpc::ClientContext place_context;
+  WithDeadline(place_context, kCallSeconds);
+  v1::PlaceObjectRequest place;
+  place.set_label(move.label);
+  place.set_waypoint_id(move.to_waypoint);
+  place.mutable_position()->set_x(move.object_xyz[0]);
+  place.mutable_position()->set_y(move.object_xyz[1]);
+  place.mutable_position()->set_z(move.object_xyz[2]);
+  place.set_marker_id(move.marker_id);
+  v1::PlaceObjectResponse placed;
+  status = sim.PlaceObject(&place_context, place, &placed);
+  if (!status.ok())
+    return absl::UnavailableError(absl::StrCat("sim PlaceObject: ", status.error_message()));
+  return absl::OkStatus();
+}
+
 constexpr double kBodyHalfLengthM = 0.55;  // Spot is 1.1 m long
 constexpr double kSuccessRadiusM = 0.5;
 
 absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks,
                                                   const std::vector<world::World>& worlds,
+                                                  const std::vector<std::vector<std::optional<NeighbourMove>>>& moves,
                                                   const std::vector<std::string>& world_paths,
                                                   const Flags& f, Reasoner& reasoner,
                                                   std::vector<MemoryAccuracy>* memory) {
@@ -428,6 +457,11 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     grpc::Status status = sim->Reset(&reset_context, reset, &reset_response);
     if (!status.ok())
       return absl::UnavailableError(absl::StrCat("sim Reset: ", status.error_message()));
+    const std::optional<NeighbourMove>& move =
+        moves[static_cast<size_t>(task.world - worlds.data())][static_cast<size_t>(task.trial)];
+    if (move.has_value()) {
+      if (absl::Status carried = CarryNeighbour(*sim, *move); !carried.ok()) return carried;
+    }
     grpc::ClientContext place_context;
     WithDeadline(place_context, kCallSeconds);
     const v1::PlaceObjectRequest place = tools::PlaceTrialTarget(w, t);
@@ -558,6 +592,9 @@ int main(int argc, char** argv) {
   flags.AddBool("found-prior", &f.found_prior,
                 "sim: let where a target was last found weigh in (off: episodes stay independent)");
   flags.AddString("wordnet", &f.wordnet, "offline: WordNet directory");
+  flags.AddBool("move-neighbours", &f.move_neighbours,
+                "after the exploration, carry the object each trial's target sits beside (and the "
+                "target) to another waypoint chosen by --seed: the memory is then out of date");
   losae::config::ParseOrExit(flags, argc, argv);
   if (!f.side_views.empty()) {
     absl::StatusOr<losae::search::SideViews> side_views = losae::search::ParseSideViews(f.side_views);
@@ -619,6 +656,19 @@ int main(int argc, char** argv) {
     }
     worlds.push_back(*std::move(w));
   }
+  // Per world, per trial: the neighbour carried elsewhere (--move-neighbours).
+  std::vector<std::vector<std::optional<NeighbourMove>>> moves(worlds.size());
+  if (f.move_neighbours) {
+    for (size_t i = 0; i < worlds.size(); ++i) {
+      moves[i] = losae::eval::MoveNeighbours(&worlds[i], f.seed);
+      for (size_t t = 0; t < moves[i].size(); ++t) {
+        if (!moves[i][t].has_value()) continue;
+        std::fprintf(stderr, "  %s trial %zu: the %s moved from %s to %s\n",
+                     worlds[i].name.c_str(), t, moves[i][t]->label.c_str(),
+                     moves[i][t]->from_waypoint.c_str(), moves[i][t]->to_waypoint.c_str());
+      }
+    }
+  }
   std::vector<Task> tasks;
   for (const losae::world::World& w : worlds) {
     for (int t = 0; t < static_cast<int>(w.trials.size()); ++t) {
@@ -646,7 +696,7 @@ int main(int argc, char** argv) {
   if (f.mode == "offline") {
     results = RunOffline(tasks, *reasoner, f);
   } else {
-    results = RunSim(tasks, worlds, f.worlds, f, *reasoner, &outputs.memory);
+    results = RunSim(tasks, worlds, moves, f.worlds, f, *reasoner, &outputs.memory);
   }
   if (!results.ok()) {
     std::fprintf(stderr, "losae-eval: %s\n", std::string(results.status().message()).c_str());
