@@ -69,4 +69,17 @@ std::map<std::string, double> BestSimilarityByWaypoint(
   return best;
 }
 
+std::map<std::string, double> WaypointShares(const std::vector<Candidate>& candidates) {
+  std::map<std::string, double> shares;
+  double total = 0;
+  for (const Candidate& c : candidates) {
+    if (!(c.probability > 0)) continue;
+    shares[c.waypoint_id] += c.probability;
+    total += c.probability;
+  }
+  if (!(total > 0)) return {};
+  for (auto& [w, p] : shares) p /= total;
+  return shares;
+}
+
 }  // namespace losae::search

@@ -40,6 +40,9 @@ std::vector<Candidate> BuildBelief(BeliefSource source, const std::vector<Rememb
                                    const std::string& target_label,
                                    const std::string& target_waypoint);
 
+// Each waypoint's share of the candidates' probability (normalised; empty when none is positive).
+std::map<std::string, double> WaypointShares(const std::vector<Candidate>& candidates);
+
 // The objects looked at at each stop.
 std::map<std::string, int> ObjectsAt(const std::vector<Remembered>& objects);
 

@@ -77,8 +77,10 @@ absl::StatusOr<OfflineEpisode> RunOfflineEpisode(const world::World& world, int 
 
   const std::map<std::string, int> objects_at = ObjectsAt(objects);
   const DistanceOracle distances(&*graph);
-  SearchPolicy policy(spec.Policy(), BuildBelief(method.belief, objects, *p, t.target, t.target_waypoint),
-                      planner->get());
+  std::vector<Candidate> candidates =
+      BuildBelief(method.belief, objects, *p, t.target, t.target_waypoint);
+  result.belief = WaypointShares(candidates);
+  SearchPolicy policy(spec.Policy(), std::move(candidates), planner->get());
   const SearchCosts costs = spec.Costs(distances.AsFunction(), objects_at);
   policy.set_costs(costs);
   std::vector<std::string> waypoints;

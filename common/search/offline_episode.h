@@ -84,6 +84,9 @@ struct OfflineEpisode {
   // The time the search took under the time model (walking, each stop's scan).
   double seconds = 0;
   std::vector<std::string> first_plan;
+  // The belief the search started from: each waypoint's share (its remembered objects' summed
+  // p(target | object), normalised).
+  std::map<std::string, double> belief;
 };
 
 // Walks trial `trial` of `world` from `start` with `method`: until the target's waypoint is

@@ -118,6 +118,81 @@ TEST(EvaluationTest, SummariesAndMethods) {
   EXPECT_FALSE(ParseMethods("").ok());
 }
 
+TEST(EvaluationTest, CalibrationMatchesTheHandComputation) {
+  // Two episodes: a belief of 0.7 / 0.3 with the target at the 0.7 waypoint, and one of 0.8 / 0.2
+  // with the target where it believed 0.2.
+  EpisodeResult right{"w", 0, "S", "nails", "default"}, wrong{"w", 1, "S", "nails", "default"};
+  right.belief = {{"a", 0.7}, {"b", 0.3}};
+  right.true_waypoint = "a";
+  wrong.belief = {{"a", 0.8}, {"b", 0.2}};
+  wrong.true_waypoint = "b";
+  EpisodeResult silent{"w", 2, "S", "nails", "default"};  // said nothing: left out
+  const Calibration c = CalibrationOf({&right, &wrong, &silent});
+  EXPECT_EQ(c.episodes, 2);
+  EXPECT_NEAR(c.true_stop_mass, (0.7 + 0.2) / 2, 1e-12);
+  EXPECT_NEAR(c.true_stop_rank, (1 + 2) / 2.0, 1e-12);
+  // Brier: (0.3² + 0.3²) and (0.8² + 0.8²), averaged.
+  EXPECT_NEAR(c.brier, (0.18 + 1.28) / 2, 1e-12);
+  // Bins of 0.1: 0.2 → hit, 0.3 → miss, 0.7 → hit, 0.8 → miss; each bin one forecast:
+  // |0.2 − 1| + |0.3 − 0| + |0.7 − 1| + |0.8 − 0|, over 4.
+  EXPECT_NEAR(c.ece, (0.8 + 0.3 + 0.3 + 0.8) / 4, 1e-12);
+  EXPECT_EQ(c.bins[7].count, 1);
+  EXPECT_DOUBLE_EQ(c.bins[7].hit_rate, 1.0);
+  // The target where the belief put nothing: mass 0, ranked after both, and a hit in bin 0.
+  EpisodeResult moved{"w", 3, "S", "nails", "default"};
+  moved.belief = {{"a", 0.5}, {"b", 0.5}};
+  moved.true_waypoint = "c";
+  const Calibration m = CalibrationOf({&moved});
+  EXPECT_DOUBLE_EQ(m.true_stop_mass, 0.0);
+  EXPECT_DOUBLE_EQ(m.true_stop_rank, 3.0);
+  EXPECT_EQ(m.bins[0].count, 1);
+  EXPECT_NEAR(m.brier, 0.25 + 0.25 + 1.0, 1e-12);
+  // In the summary, results.json and the report.
+  Outputs o;
+  o.mode = "offline";
+  o.methods = {Named("default")};
+  o.episodes = {right, wrong};
+  EXPECT_NEAR(Summarize(o.episodes, o.methods).at("default").calibration.ece, 0.55, 1e-12);
+  EXPECT_THAT(ResultsJson(o), HasSubstr("\"calibration_ece\": 0.55"));
+  EXPECT_THAT(ResultsJson(o), HasSubstr("\"true_stop_rank\": 1.5"));
+  // The likeliest waypoint: 0.7 (right) and 0.8 (wrong).
+  EXPECT_NEAR(c.top1_confidence, 0.75, 1e-12);
+  EXPECT_NEAR(c.top1_accuracy, 0.5, 1e-12);
+  EXPECT_THAT(ReportMarkdown(o),
+              HasSubstr("| default | 2 | 0.450 | 1.50 | 0.730 | 0.550 | 0.750 | 0.500 |"));
+}
+
+TEST(EvaluationTest, MovedNeighboursCarryTheTargetToAnotherWaypoint) {
+  absl::StatusOr<world::World> campus =
+      world::LoadWorldFile(LOSAE_SOURCE_DIR "/tools/worlds/campus_farm.json");
+  ASSERT_TRUE(campus.ok());
+  world::World moved = *campus;
+  const std::vector<std::optional<NeighbourMove>> moves = MoveNeighbours(&moved, 5);
+  ASSERT_EQ(moves.size(), campus->trials.size());
+  EXPECT_EQ(moved.objects.size(), campus->objects.size()) << "the memory stays as explored";
+  int carried = 0;
+  for (size_t t = 0; t < moves.size(); ++t) {
+    if (!moves[t].has_value()) continue;
+    ++carried;
+    const world::Trial &before = campus->trials[t], &after = moved.trials[t];
+    EXPECT_EQ(moves[t]->from_waypoint, before.target_waypoint);
+    EXPECT_NE(after.target_waypoint, before.target_waypoint);
+    EXPECT_EQ(after.target_waypoint, moves[t]->to_waypoint);
+    // The target keeps its place beside the object.
+    const world::Object* neighbour = nullptr;
+    for (const world::Object& o : campus->objects)
+      if (o.label == moves[t]->label && o.waypoint == before.target_waypoint) neighbour = &o;
+    ASSERT_NE(neighbour, nullptr);
+    EXPECT_NEAR(after.target_xyz[0] - moves[t]->object_xyz[0], before.target_xyz[0] - neighbour->x,
+                1e-9);
+    EXPECT_NEAR(after.target_xyz[1] - moves[t]->object_xyz[1], before.target_xyz[1] - neighbour->y,
+                1e-9);
+  }
+  EXPECT_GT(carried, 0);
+  world::World again = *campus;
+  EXPECT_EQ(MoveNeighbours(&again, 5)[0]->to_waypoint, moves[0]->to_waypoint) << "seeded";
+}
+
 TEST(EvaluationTest, MemoryAccuracyMatchesEachPlacedObjectToItsNearestNamesake) {
   const std::vector<world::Object> placed = {{"hammer", "a", 0, 0, 0, std::nullopt},
                                              {"hammer", "b", 10, 0, 0, std::nullopt},

@@ -122,6 +122,56 @@ std::vector<std::optional<NeighbourMove>> MoveNeighbours(world::World* world, ui
   return moves;
 }
 
+Calibration CalibrationOf(const std::vector<const EpisodeResult*>& episodes, int bins) {
+  Calibration c;
+  c.bins.resize(static_cast<size_t>(std::max(1, bins)));
+  std::vector<double> p_sum(c.bins.size(), 0), hit_sum(c.bins.size(), 0);
+  std::vector<double> mass, rank, brier, top_p, top_hit;
+  int forecasts = 0;
+  for (const EpisodeResult* e : episodes) {
+    if (e->belief.empty()) continue;
+    std::map<std::string, double> belief = e->belief;
+    belief.emplace(e->true_waypoint, 0.0);  // a place the belief left out, at 0
+    const double truth = belief.at(e->true_waypoint);
+    double score = 0;
+    int above = 0;
+    for (const auto& [w, p] : belief) {
+      const double hit = w == e->true_waypoint ? 1.0 : 0.0;
+      score += (p - hit) * (p - hit);
+      if (w != e->true_waypoint && p >= truth) ++above;
+      const size_t bin = std::min(c.bins.size() - 1,
+                                  static_cast<size_t>(std::max(0.0, p) * static_cast<double>(c.bins.size())));
+      ++c.bins[bin].count;
+      p_sum[bin] += p;
+      hit_sum[bin] += hit;
+      ++forecasts;
+    }
+    const auto top = std::max_element(belief.begin(), belief.end(), [](const auto& a, const auto& b) {
+      return a.second < b.second;
+    });
+    top_p.push_back(top->second);
+    top_hit.push_back(top->first == e->true_waypoint ? 1.0 : 0.0);
+    mass.push_back(truth);
+    rank.push_back(1 + above);
+    brier.push_back(score);
+  }
+  c.episodes = static_cast<int>(mass.size());
+  if (c.episodes == 0) return c;
+  c.true_stop_mass = Mean(mass);
+  c.true_stop_rank = Mean(rank);
+  c.brier = Mean(brier);
+  c.top1_confidence = Mean(top_p);
+  c.top1_accuracy = Mean(top_hit);
+  for (size_t b = 0; b < c.bins.size(); ++b) {
+    CalibrationBin& bin = c.bins[b];
+    if (bin.count == 0) continue;
+    bin.mean_p = p_sum[b] / bin.count;
+    bin.hit_rate = hit_sum[b] / bin.count;
+    c.ece += static_cast<double>(bin.count) / forecasts * std::abs(bin.mean_p - bin.hit_rate);
+  }
+  return c;
+}
+
 std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>& episodes,
                                                const std::vector<Method>& methods) {
   std::map<std::string, MethodSummary> out;
@@ -130,8 +180,10 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
     std::vector<double> left_error, first_left_error, first_left_actual, first_left_estimate;
     double worst_ratio = -1;
     int degraded = 0;
+    std::vector<const EpisodeResult*> mine;
     for (const EpisodeResult& e : episodes) {
       if (e.method != m.name()) continue;
+      mine.push_back(&e);
       if (e.target_stop_searched) first_pass.push_back(e.seen_on_first_visit ? 1 : 0);
       degraded += e.degraded;
       if (e.offline_distance_m >= 0) {
@@ -175,6 +227,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
       s.time_left_first_actual_s = Mean(first_left_actual);
       s.time_left_first_estimate_s = Mean(first_left_estimate);
     }
+    s.calibration = CalibrationOf(mine);
     out[m.name()] = s;
   }
   return out;
@@ -197,6 +250,8 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
   result.stops_visited = walked->stops_visited;
   result.seconds = walked->seconds;
   result.first_plan = walked->first_plan;
+  result.belief = walked->belief;
+  result.true_waypoint = t.target_waypoint;
   return result;
 }
 
@@ -254,6 +309,18 @@ std::string ResultsJson(const Outputs& o) {
       methods[name]["seconds_left_first_plan_mae"] = s.time_left_first_mae_s;
       methods[name]["seconds_left_first_plan_mean_actual"] = s.time_left_first_actual_s;
       methods[name]["seconds_left_first_plan_mean_estimate"] = s.time_left_first_estimate_s;
+    }
+    if (s.calibration.episodes > 0) {
+      methods[name]["calibration_ece"] = s.calibration.ece;
+      methods[name]["calibration_brier"] = s.calibration.brier;
+      methods[name]["true_stop_mass"] = s.calibration.true_stop_mass;
+      methods[name]["true_stop_rank"] = s.calibration.true_stop_rank;
+      methods[name]["top1_confidence"] = s.calibration.top1_confidence;
+      methods[name]["top1_accuracy"] = s.calibration.top1_accuracy;
+      nlohmann::ordered_json bins = nlohmann::ordered_json::array();
+      for (const CalibrationBin& b : s.calibration.bins)
+        bins.push_back({{"count", b.count}, {"mean_p", b.mean_p}, {"hit_rate", b.hit_rate}});
+      methods[name]["calibration_bins"] = bins;
     }
   }
   root["methods"] = methods;
@@ -398,6 +465,28 @@ std::string ReportMarkdown(const Outputs& o) {
                        : "—"));
     }
   }
+  // Whether the beliefs mean what they say.
+  bool calibrated = false;
+  for (const Method& m : o.methods) calibrated |= s.at(m.name()).calibration.episodes > 0;
+  if (calibrated) {
+    absl::StrAppend(
+        &md,
+        "\n## Calibration of the belief\n\nThe belief each search started from (per waypoint) "
+        "against where the target really was: the mass on the true waypoint, its rank (1 = the "
+        "likeliest), the Brier score and the expected calibration error over 10 bins "
+        "(`calibration.png` is the reliability diagram), and the likeliest waypoint's mean p "
+        "against how often the target was there.\n\n| method | episodes | mass on the true "
+        "waypoint | its rank | Brier | ECE | top-1 p | top-1 right |\n"
+        "|---|---|---|---|---|---|---|---|\n");
+    for (const Method& m : o.methods) {
+      const Calibration& c = s.at(m.name()).calibration;
+      if (c.episodes == 0) continue;
+      absl::StrAppend(&md, absl::StrFormat("| %s | %d | %.3f | %.2f | %.3f | %.3f | %.3f | %.3f |\n",
+                                           m.name(), c.episodes, c.true_stop_mass,
+                                           c.true_stop_rank, c.brier, c.ece, c.top1_confidence,
+                                           c.top1_accuracy));
+    }
+  }
   // The paper's ordering: LOSAE > Room Search > Hottest Object, Hottest Waypoint.
   auto pe = [&](const char* name) { return s.count(name) ? s.at(name).pe_mean : NAN; };
   absl::StrAppend(&md, "\n## The paper's ordering\n\n");
@@ -475,6 +564,50 @@ void BarChart(const std::string& path, const std::string& title,
   cv::imwrite(path, image);
 }
 
+// Each method's bins (mean p against how often it held), beside the diagonal of a perfectly
+// calibrated belief; a dot's size grows with its bin's count.
+bool ReliabilityDiagram(const std::string& path,
+                        const std::vector<std::pair<std::string, Calibration>>& methods,
+                        const std::vector<cv::Scalar>& colours) {
+  const int side = 400, left = 70, top = 50;
+  cv::Mat image(top + side + 60 + 18 * static_cast<int>((methods.size() + 2) / 3), left + side + 40,
+                CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(image, "Reliability: belief p against how often it held", cv::Point(20, 30),
+              cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+  auto at = [&](double p, double q) {
+    return cv::Point(left + static_cast<int>(side * std::clamp(p, 0.0, 1.0)),
+                     top + side - static_cast<int>(side * std::clamp(q, 0.0, 1.0)));
+  };
+  for (int k = 0; k <= 4; ++k) {
+    cv::line(image, at(k / 4.0, 0), at(k / 4.0, 1), cv::Scalar(230, 230, 230), 1);
+    cv::line(image, at(0, k / 4.0), at(1, k / 4.0), cv::Scalar(230, 230, 230), 1);
+    cv::putText(image, absl::StrFormat("%.2f", k / 4.0), at(0, k / 4.0) + cv::Point(-45, 4),
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
+    cv::putText(image, absl::StrFormat("%.2f", k / 4.0), at(k / 4.0, 0) + cv::Point(-12, 18),
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
+  }
+  cv::line(image, at(0, 0), at(1, 1), cv::Scalar(150, 150, 150), 1, cv::LINE_AA);
+  cv::rectangle(image, at(0, 1), at(1, 0), cv::Scalar(0, 0, 0), 1);
+  for (size_t m = 0; m < methods.size(); ++m) {
+    const cv::Scalar& colour = colours[m % colours.size()];
+    std::vector<cv::Point> line;
+    for (const CalibrationBin& b : methods[m].second.bins) {
+      if (b.count == 0) continue;
+      line.push_back(at(b.mean_p, b.hit_rate));
+      cv::circle(image, line.back(),
+                 2 + static_cast<int>(std::min(6.0, std::log2(1.0 + b.count))), colour,
+                 cv::FILLED, cv::LINE_AA);
+    }
+    cv::polylines(image, line, false, colour, 1, cv::LINE_AA);
+    cv::putText(image,
+                absl::StrFormat("%s (ECE %.3f)", methods[m].first, methods[m].second.ece),
+                cv::Point(20 + 150 * static_cast<int>(m % 3),
+                          top + side + 45 + 18 * static_cast<int>(m / 3)),
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, colour, 1, cv::LINE_AA);
+  }
+  return cv::imwrite(path, image);
+}
+
 }  // namespace
 
 absl::Status WritePlots(const Outputs& o, const std::string& dir) {
@@ -531,6 +664,15 @@ absl::Status WritePlots(const Outputs& o, const std::string& dir) {
   }
   if (!cv::imwrite(dir + "/per_trial.png", image))
     return absl::UnavailableError(absl::StrCat("cannot write into ", dir));
+  std::vector<std::pair<std::string, Calibration>> calibrations;
+  for (const Method& m : o.methods) {
+    if (s.at(m.name()).calibration.episodes > 0)
+      calibrations.push_back({m.name(), s.at(m.name()).calibration});
+  }
+  if (!calibrations.empty() &&
+      !ReliabilityDiagram(dir + "/calibration.png", calibrations, colours)) {
+    return absl::UnavailableError(absl::StrCat("cannot write into ", dir));
+  }
   return absl::OkStatus();
 }
 

@@ -92,7 +92,35 @@ struct EpisodeResult {
   // model (the rest of its walk at the walking speed, the scans of the stops it searched after the
   // event); the first is the estimate of the first plan. Terminal events are left out.
   std::vector<TimeLeftSample> time_left = {};
+  // The belief the search started from, per waypoint (summed over its remembered objects,
+  // normalised), and where the target really was: what calibration is measured on. Empty belief
+  // when the episode did not say.
+  std::map<std::string, double> belief = {};
+  std::string true_waypoint = {};
 };
+
+// How well a method's beliefs mean what they say, over episodes with a belief: the mass put on
+// the target's true waypoint and its rank among the waypoints (1 = the likeliest; ties count
+// against it), the Brier score (Σ over waypoints of (p − hit)², averaged over episodes) and the
+// expected calibration error over `bins` equal bins of p (every waypoint of every belief, and the
+// true waypoint at 0 when the belief left it out).
+struct CalibrationBin {
+  int count = 0;
+  double mean_p = 0;
+  double hit_rate = 0;
+};
+struct Calibration {
+  int episodes = 0;
+  double true_stop_mass = 0;
+  double true_stop_rank = 0;
+  double brier = 0;
+  double ece = 0;
+  // The likeliest waypoint's mean p against how often the target was there (ties: the first).
+  double top1_confidence = 0;
+  double top1_accuracy = 0;
+  std::vector<CalibrationBin> bins;
+};
+Calibration CalibrationOf(const std::vector<const EpisodeResult*>& episodes, int bins = 10);
 
 struct MethodSummary {
   int episodes = 0;
@@ -116,6 +144,8 @@ struct MethodSummary {
   double time_left_first_mae_s = -1;
   double time_left_first_actual_s = -1;
   double time_left_first_estimate_s = -1;
+  // Calibration of the method's belief (episodes 0 when none said what it believed).
+  Calibration calibration;
 };
 std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>& episodes,
                                                const std::vector<Method>& methods);
@@ -161,7 +191,7 @@ struct Outputs {
 };
 std::string ResultsJson(const Outputs& outputs);
 std::string ReportMarkdown(const Outputs& outputs);
-// pe.png, spl.png and per_trial.png in `dir`.
+// pe.png, spl.png, per_trial.png and calibration.png (the reliability diagram) in `dir`.
 absl::Status WritePlots(const Outputs& outputs, const std::string& dir);
 
 }  // namespace losae::eval

@@ -17,6 +17,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
 #include "common/config/flags.h"
+#include "common/search/belief.h"
 #include "common/runtime/channel.h"
 #include "common/search/look_plan.h"
 #include "common/search/search_policy.h"
@@ -457,10 +458,15 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     grpc::Status status = sim->Reset(&reset_context, reset, &reset_response);
     if (!status.ok())
       return absl::UnavailableError(absl::StrCat("sim Reset: ", status.error_message()));
-    const std::optional<NeighbourMove>& move =
-        moves[static_cast<size_t>(task.world - worlds.data())][static_cast<size_t>(task.trial)];
-    if (move.has_value()) {
-      if (absl::Status carried = CarryNeighbour(*sim, *move); !carried.ok()) return carried;
+    const std::vector<std::optional<NeighbourMove>>& world_moves =
+        moves[static_cast<size_t>(task.world - worlds.data())];
+    if (static_cast<size_t>(task.trial) < world_moves.size() &&
+        world_moves[static_cast<size_t>(task.trial)].has_value()) {
+      if (absl::Status carried =
+              CarryNeighbour(*sim, *world_moves[static_cast<size_t>(task.trial)]);
+          !carried.ok()) {
+        return carried;
+      }
     }
     grpc::ClientContext place_context;
     WithDeadline(place_context, kCallSeconds);
@@ -540,6 +546,11 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       break;
     }
     r.time_left = TimeLeftSamples(episode, remembered);
+    std::vector<search::Candidate> believed;
+    for (const v1::ScoredObject& scored : episode.distribution())
+      believed.push_back({scored.label(), scored.waypoint_id(), scored.probability()});
+    r.belief = search::WaypointShares(believed);
+    r.true_waypoint = t.target_waypoint;
     absl::StatusOr<EpisodeResult> twin =
         RunOfflineEpisode(remembered, task.trial, task.start, task.method, reasoner, twin_options);
     if (twin.ok()) {
@@ -734,7 +745,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::fputs(report.c_str(), stdout);
-  std::fprintf(stderr, "wrote %s/results.json, report.md, pe.png, spl.png, per_trial.png\n",
+  std::fprintf(stderr,
+               "wrote %s/results.json, report.md, pe.png, spl.png, per_trial.png, calibration.png\n",
                f.out.c_str());
   return 0;
 }

@@ -9,7 +9,7 @@ the objects a worker would leave there; each trial's target sits next to the obj
 (nails by the hammer, a nozzle by the hose) — pairs written from farm practice, not from any
 scorer's output. Nothing here is tuned: the figures reported on these farms are held-out figures.
 
-    python3 tools/worlds/generate_farms.py [--seed N] [--out DIR]
+    python3 tools/worlds/generate_farms.py [--seed N] [--out DIR] [--clutter beside|varied]
 """
 import argparse
 import json
@@ -124,7 +124,31 @@ def yards(rng):
 SHAPES = {"strip": strip, "ring": ring, "orchard": orchard, "yards": yards}
 
 
-def farm(name, shape, seed):
+# --clutter varied: how a target lies by its object, each trial one of these (the first is the
+# default's). Written from what a worker leaves where, not from what the looks were chosen on.
+PLACINGS = ("beside", "behind", "under", "other_height", "flat_far")
+
+
+def place_target(rng, placing, dx, dy, z):
+    """The target's offset from its waypoint and height, by its object at (dx, dy, z)."""
+    out = math.atan2(dy, dx)  # from the waypoint through the object
+    if placing == "behind":  # on the far side of the object, on the ground
+        a, near = out + rng.uniform(-0.35, 0.35), rng.uniform(0.3, 0.45)
+        return dx + near * math.cos(a), dy + near * math.sin(a), 0.0
+    if placing == "under" and z >= 0.4:  # under a raised object (a table, a shelf)
+        a, near = rng.uniform(0, 2 * math.pi), rng.uniform(0.0, 0.15)
+        return dx + near * math.cos(a), dy + near * math.sin(a), 0.0
+    if placing == "other_height":  # beside it, a level up or down
+        a, near = rng.uniform(0, 2 * math.pi), rng.uniform(0.3, 0.6)
+        return dx + near * math.cos(a), dy + near * math.sin(a), 0.0 if z > 0 else 0.8
+    if placing == "flat_far":  # dropped on the ground a little way off
+        a, near = rng.uniform(0, 2 * math.pi), rng.uniform(0.7, 1.2)
+        return dx + near * math.cos(a), dy + near * math.sin(a), 0.0
+    a, near = rng.uniform(0, 2 * math.pi), rng.uniform(0.3, 0.6)
+    return dx + near * math.cos(a), dy + near * math.sin(a), z
+
+
+def farm(name, shape, seed, clutter="beside"):
     rng = random.Random(f"{name}/{seed}")
     waypoints, edges, areas = SHAPES[shape](rng)
     place_names = list(PLACES)
@@ -146,13 +170,12 @@ def farm(name, shape, seed):
     trials = []
     for target, anchor in candidates[:8]:
         label, wid, dx, dy, z = rng.choice([a for a in anchors if a[0] == anchor])
+        placing = rng.choice(PLACINGS) if clutter == "varied" else "beside"
         while True:  # next to its object, and as that one not under the robot
-            angle = rng.uniform(0, 2 * math.pi)
-            near = rng.uniform(0.3, 0.6)
-            tx, ty = dx + near * math.cos(angle), dy + near * math.sin(angle)
+            tx, ty, tz = place_target(rng, placing, dx, dy, z)
             if math.hypot(tx, ty) >= 0.6:
                 break
-        trials.append((target, wid, round(tx, 2), round(ty, 2), z, rng.choice(ids)))
+        trials.append((target, wid, round(tx, 2), round(ty, 2), tz, rng.choice(ids)))
     return world(name, waypoints, edges, objects, trials)
 
 
@@ -161,13 +184,17 @@ def main():
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--out", default=os.path.join(os.path.dirname(os.path.abspath(__file__)),
                                                       "generated"))
+    parser.add_argument("--clutter", choices=["beside", "varied"], default="beside",
+                        help="varied: targets behind, under, a level above or below their object, "
+                             "or on the ground a little way off (PLACINGS)")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
+    infix = "-clutter" if args.clutter == "varied" else ""
     for shape in SHAPES:
-        name = f"{shape}-farm-{args.seed}"
-        path = os.path.join(args.out, f"{shape}_farm_{args.seed}.json")
+        name = f"{shape}{infix}-farm-{args.seed}"
+        path = os.path.join(args.out, f"{shape}{infix.replace('-', '_')}_farm_{args.seed}.json")
         with open(path, "w") as f:
-            json.dump(farm(name, shape, args.seed), f, indent=1)
+            json.dump(farm(name, shape, args.seed, args.clutter), f, indent=1)
             f.write("\n")
         print(path)
 
