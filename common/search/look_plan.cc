@@ -29,11 +29,8 @@ absl::Status LookGeometry::Validate() const {
     return absl::InvalidArgumentError("side_view_angle must be finite");
   if (look_around_headings < 1 || look_around_headings > 36)
     return absl::InvalidArgumentError("look_around_headings must be within 1..36");
-  if (!(look_around_distance_m > 0 && look_around_distance_m <= 10) ||
-      !(look_around_aim_height_m >= 0 && look_around_aim_height_m <= 2)) {
-    return absl::InvalidArgumentError(
-        "look_around_distance_m must be within (0, 10] and look_around_aim_height_m within 0..2");
-  }
+  if (!(look_around_distance_m > 0 && look_around_distance_m <= 10))
+    return absl::InvalidArgumentError("look_around_distance_m must be within (0, 10]");
   return absl::OkStatus();
 }
 
@@ -61,14 +58,15 @@ std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& 
 std::vector<Look> PlanLookAround(const LookGeometry& geometry, const geometry::Vec3& standing) {
   std::vector<Look> looks;
   const double step = 2 * M_PI / geometry.look_around_headings;
-  for (int i = 0; i < geometry.look_around_headings; ++i) {
-    const double heading = i * step;
-    looks.push_back({{standing.x + geometry.look_around_distance_m * std::cos(heading),
-                      standing.y + geometry.look_around_distance_m * std::sin(heading),
-                      geometry.look_around_aim_height_m},
-                     0,
-                     0,
-                     std::nullopt});
+  for (double height : geometry.aim_heights_m) {
+    for (int i = 0; i < geometry.look_around_headings; ++i) {
+      const double heading = i * step;
+      looks.push_back({{standing.x + geometry.look_around_distance_m * std::cos(heading),
+                        standing.y + geometry.look_around_distance_m * std::sin(heading), height},
+                       0,
+                       0,
+                       std::nullopt});
+    }
   }
   return looks;
 }
@@ -103,9 +101,10 @@ double ScanSeconds(const TimeModel& time, int objects) {
 }
 
 double LookAroundSeconds(const TimeModel& time, const LookGeometry& geometry) {
-  return time.scan_seconds_per_stop + time.scan_seconds_per_object *
-                                          geometry.look_around_headings /
-                                          std::max(1, LooksPerObject(geometry));
+  const double views =
+      static_cast<double>(geometry.look_around_headings * geometry.aim_heights_m.size());
+  return time.scan_seconds_per_stop +
+         time.scan_seconds_per_object * views / std::max(1, LooksPerObject(geometry));
 }
 
 double SideViewSeconds(const TimeModel& time, const LookGeometry& geometry, int objects) {

@@ -44,13 +44,14 @@ struct LookGeometry {
   // 0: no side views.
   double side_view_distance_m = 0.9;
   double side_view_angle = 1.1;
-  // A place with no remembered object (or one searched because something may have been moved
-  // there) is looked around: this many views at even headings, each aimed at the ground this far
-  // from the robot. Six views of the hand camera's 60° cover the circle; aimed 2 m out from the
-  // hand's 1.5 m, the view's ±23° reach from about 1 m to 7 m.
+  // A waypoint is looked around when nothing remembered there explains the target's absence
+  // (something may have been moved to it): this many views at even headings at each of the aim
+  // heights, aimed this far from the robot. Six views of the hand camera's 60° cover the circle;
+  // aimed 2 m out, one ring at the ground and one at a table's height hold both what lies on the
+  // ground and what stands on a table 1-4 m away (measured in the simulator on an unseen farm: a
+  // drill bit on a table 2.3 m away was not in the ground ring's view).
   int look_around_headings = 6;
   double look_around_distance_m = 2.0;
-  double look_around_aim_height_m = 0.2;
 
   absl::Status Validate() const;
 };
@@ -71,7 +72,8 @@ struct Look {
 // two parallax views at the object's own height (what it hides sits beside it).
 std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& object);
 
-// The views of a look around from `standing`: one aim per heading, starting along +x.
+// The views of a look around from `standing`: a ring of headings (starting along +x) at each aim
+// height.
 std::vector<Look> PlanLookAround(const LookGeometry& geometry, const geometry::Vec3& standing);
 
 // The views PlanLooks takes of an object no higher than the scan's top aim height (the usual

@@ -96,18 +96,18 @@ absl::Status SearchPolicy::Begin(const std::string& start_waypoint_id) {
   for (const OrderedStop& stop : plan_) first_belief_[stop.waypoint_id] = stop.score;
   belief_ = pass_mass_ = first_belief_;
   max_stops_ = config_.max_stops_per_stop * static_cast<int>(first_belief_.size()) + 1;
-  std::vector<std::string> unremembered;
-  if (config_.coverage == Coverage::kEveryWaypoint) {
-    for (const std::string& w : map_waypoints_)
-      if (!first_belief_.count(w)) unremembered.push_back(w);
-  }
   // A moved neighbour may stand anywhere: the unremembered mass is spread over every waypoint,
-  // those with remembered objects too (their looks see a little round them).
-  const double elsewhere = unremembered.empty() ? 0.0 : config_.unremembered_mass;
-  const double per_waypoint =
-      elsewhere / static_cast<double>(unremembered.size() + first_belief_.size());
-  for (const auto& [w, b] : first_belief_) mass_[w] = (1 - elsewhere) * b + per_waypoint;
-  for (const std::string& w : unremembered) mass_[w] = per_waypoint;
+  // those with remembered objects too (their looks are aimed at what is remembered; only a look
+  // around searches the rest).
+  const bool around = config_.coverage == Coverage::kEveryWaypoint && !map_waypoints_.empty();
+  const double elsewhere = around ? config_.unremembered_mass : 0.0;
+  for (const auto& [w, b] : first_belief_) mass_.at[w] = (1 - elsewhere) * b;
+  if (around) {
+    std::set<std::string> every(map_waypoints_.begin(), map_waypoints_.end());
+    for (const auto& [w, b] : first_belief_) every.insert(w);
+    for (const std::string& w : every)
+      mass_.around[w] = elsewhere / static_cast<double>(every.size());
+  }
   second_pass_left_ =
       config_.side_views == SideViews::kSecondPass || config_.side_views == SideViews::kWhenWorthIt;
   return absl::OkStatus();
@@ -189,15 +189,19 @@ absl::StatusOr<std::optional<Visit>> SearchPolicy::Next(const std::string& here)
 
 absl::Status SearchPolicy::SearchedInVain(const Visit& visit) {
   const std::string& waypoint = visit.waypoint_id;
-  if (visit.look_around) looked_around_.insert(waypoint);
-  if (visit.from_waypoint && first_belief_.count(waypoint)) searched_ever_.insert(waypoint);
-  if (auto m = mass_.find(waypoint); m != mass_.end()) m->second *= config_.miss_rate;
   if (visit.coverage_tail) {
-    const bool first_look = visit.from_waypoint && !visit.look_around && !visit.side_views;
-    if (first_look && SideViewsLater()) tail_.push_back({waypoint, TailKind::kSideViews});
+    for (const TailItem& item : current_tail_group_) {
+      if (item.kind == TailKind::kLookAround) looked_around_.insert(waypoint);
+      if (item.kind == TailKind::kFirstLook) searched_ever_.insert(waypoint);
+    }
+    (void)VisitInVain(current_tail_group_, &mass_);
+    AddFollowUps(current_tail_group_, &tail_);
+    current_tail_group_.clear();
     progress_ = 1 - TotalMass();
     return absl::OkStatus();
   }
+  if (visit.from_waypoint && first_belief_.count(waypoint)) searched_ever_.insert(waypoint);
+  if (auto m = mass_.at.find(waypoint); m != mass_.at.end()) m->second *= config_.miss_rate;
   if (searched_.insert(waypoint).second) progress_ += pass_mass_[waypoint];
   if (GivenUp()) {
     if (Covering()) {
@@ -259,24 +263,23 @@ std::vector<StopAhead> SearchPolicy::Ahead(bool current_unsearched) const {
     // What the search has left to do, if nothing is found: the planned stops, then the tail.
     const double total = TotalMass();
     if (!(total > 0)) return ahead;
-    std::map<std::string, double> mass = mass_;
+    PlaceMass mass = mass_;
     auto visit = [&](const std::string& w) {
       Visit first_look;
       first_look.waypoint_id = w;
       first_look.side_views = config_.side_views == SideViews::kEveryStop;
-      ahead.push_back({w, mass[w] / total, VisitSeconds(CostsOrDefault(), first_look)});
-      mass[w] *= config_.miss_rate;
+      ahead.push_back({w, mass.at[w] / total, VisitSeconds(CostsOrDefault(), first_look)});
+      mass.at[w] *= config_.miss_rate;
     };
     std::string from = last_from_;
     std::vector<TailItem> items = tail_;
     if (in_tail_) {
-      if (current_unsearched && current_tail_item_.has_value()) {
-        from = current_tail_item_->waypoint_id;
-        ahead.push_back({from, mass[from] / total,
-                         VisitSeconds(CostsOrDefault(), TailVisit(*current_tail_item_))});
-        mass[from] *= config_.miss_rate;
-        if (current_tail_item_->kind == TailKind::kFirstLook && SideViewsLater())
-          items.push_back({from, TailKind::kSideViews});
+      if (current_unsearched && !current_tail_group_.empty()) {
+        from = current_tail_group_.front().waypoint_id;
+        const double left = VisitInVain(current_tail_group_, &mass);
+        ahead.push_back(
+            {from, left / total, VisitSeconds(CostsOrDefault(), TailVisit(current_tail_group_))});
+        AddFollowUps(current_tail_group_, &items);
       }
     } else {
       const size_t first = current_unsearched && next_ > 0 ? next_ - 1 : next_;
@@ -288,9 +291,10 @@ std::vector<StopAhead> SearchPolicy::Ahead(bool current_unsearched) const {
       }
       items = TailItems(searched, side_viewed_);
     }
-    for (const auto& [item, left] : TailOrder(from, std::move(items), &mass))
-      ahead.push_back(
-          {item.waypoint_id, left / total, VisitSeconds(CostsOrDefault(), TailVisit(item))});
+    for (StopAhead stop : TailOrder(from, std::move(items), &mass)) {
+      stop.probability /= total;
+      ahead.push_back(std::move(stop));
+    }
     return ahead;
   }
   const double total = TotalWeight();
@@ -352,11 +356,8 @@ std::vector<SearchPolicy::TailItem> SearchPolicy::TailItems(
     for (const std::string& w : searched)
       if (!side_viewed.count(w)) items.push_back({w, TailKind::kSideViews});
   }
-  if (config_.coverage == Coverage::kEveryWaypoint) {
-    for (const std::string& w : map_waypoints_)
-      if (!first_belief_.count(w) && !looked_around_.count(w))
-        items.push_back({w, TailKind::kLookAround});
-  }
+  for (const auto& [w, m] : mass_.around)
+    if (!looked_around_.count(w)) items.push_back({w, TailKind::kLookAround});
   return items;
 }
 
@@ -372,16 +373,65 @@ double VisitSeconds(const SearchCosts& costs, const Visit& visit) {
   return seconds;
 }
 
-Visit SearchPolicy::TailVisit(const TailItem& item) const {
+Visit SearchPolicy::TailVisit(const std::vector<TailItem>& group) const {
   Visit visit;
-  visit.waypoint_id = item.waypoint_id;
   visit.coverage_tail = true;
-  visit.second_pass = item.kind == TailKind::kSideViews;
-  visit.from_waypoint = item.kind != TailKind::kSideViews;
-  visit.look_around = item.kind == TailKind::kLookAround;
-  visit.side_views = item.kind == TailKind::kSideViews ||
-                     (item.kind == TailKind::kFirstLook && config_.side_views == SideViews::kEveryStop);
+  visit.from_waypoint = false;
+  for (const TailItem& item : group) {
+    visit.waypoint_id = item.waypoint_id;
+    const bool remembered = first_belief_.count(item.waypoint_id) > 0;
+    switch (item.kind) {
+      case TailKind::kFirstLook:
+        visit.from_waypoint = true;
+        visit.side_views |= config_.side_views == SideViews::kEveryStop;
+        break;
+      case TailKind::kSideViews:
+        visit.side_views = visit.second_pass = true;
+        break;
+      case TailKind::kLookAround:
+        visit.look_around = true;
+        // Objects there no belief pointed to are looked at too; a stop's were already.
+        visit.from_waypoint |= !remembered;
+        break;
+    }
+  }
   return visit;
+}
+
+std::vector<SearchPolicy::TailItem> SearchPolicy::TakeAt(std::vector<TailItem>* items,
+                                                         size_t index) {
+  const std::string waypoint = (*items)[index].waypoint_id;
+  std::vector<TailItem> group = {(*items)[index]};
+  items->erase(items->begin() + static_cast<std::ptrdiff_t>(index));
+  for (auto it = items->begin(); it != items->end();) {
+    if (it->waypoint_id == waypoint) {
+      group.push_back(*it);
+      it = items->erase(it);
+    } else {
+      ++it;
+    }
+  }
+  return group;
+}
+
+void SearchPolicy::AddFollowUps(const std::vector<TailItem>& group,
+                                std::vector<TailItem>* items) const {
+  const Visit visit = TailVisit(group);
+  const bool first_look = std::any_of(group.begin(), group.end(), [](const TailItem& item) {
+    return item.kind == TailKind::kFirstLook;
+  });
+  if (first_look && !visit.side_views && SideViewsLater())
+    items->push_back({visit.waypoint_id, TailKind::kSideViews});
+}
+
+double SearchPolicy::VisitInVain(const std::vector<TailItem>& group, PlaceMass* mass) const {
+  double before = 0;
+  for (const TailItem& item : group) {
+    double& left = mass->Of(item);
+    before += left;
+    left *= config_.miss_rate;
+  }
+  return before;
 }
 
 const SearchCosts& SearchPolicy::CostsOrDefault() const {
@@ -391,18 +441,17 @@ const SearchCosts& SearchPolicy::CostsOrDefault() const {
 
 double SearchPolicy::TailSeconds(const std::string& from, const TailItem& item) const {
   const SearchCosts& costs = CostsOrDefault();
-  return costs.WalkSeconds(from, item.waypoint_id) + VisitSeconds(costs, TailVisit(item));
+  return costs.WalkSeconds(from, item.waypoint_id) + VisitSeconds(costs, TailVisit({item}));
 }
 
 std::optional<size_t> SearchPolicy::BestTailItem(const std::string& from,
                                                  const std::vector<TailItem>& items,
-                                                 const std::map<std::string, double>& mass) const {
+                                                 const PlaceMass& mass) const {
   std::optional<size_t> best;
   double best_rate = -1, best_seconds = 0;
   for (size_t i = 0; i < items.size(); ++i) {
-    auto m = mass.find(items[i].waypoint_id);
     const double seconds = std::max(1e-6, TailSeconds(from, items[i]));
-    const double rate = (m == mass.end() ? 0.0 : m->second) / seconds;
+    const double rate = mass.Get(items[i]) / seconds;
     // Places nothing points to weigh the same: the nearest first.
     if (rate > best_rate + 1e-15 || (std::abs(rate - best_rate) <= 1e-15 && seconds < best_seconds)) {
       best = i;
@@ -413,45 +462,51 @@ std::optional<size_t> SearchPolicy::BestTailItem(const std::string& from,
   return best;
 }
 
-std::vector<std::pair<SearchPolicy::TailItem, double>> SearchPolicy::TailOrder(
-    std::string from, std::vector<TailItem> items, std::map<std::string, double>* mass) const {
-  std::vector<std::pair<TailItem, double>> order;
+std::vector<StopAhead> SearchPolicy::TailOrder(std::string from, std::vector<TailItem> items,
+                                               PlaceMass* mass) const {
+  std::vector<StopAhead> order;
   while (std::optional<size_t> best = BestTailItem(from, items, *mass)) {
-    TailItem item = items[*best];
-    items.erase(items.begin() + static_cast<std::ptrdiff_t>(*best));
-    if (item.kind == TailKind::kFirstLook && SideViewsLater())
-      items.push_back({item.waypoint_id, TailKind::kSideViews});
-    double& left = (*mass)[item.waypoint_id];
-    order.emplace_back(item, left);
-    left *= config_.miss_rate;
-    from = item.waypoint_id;
+    const std::vector<TailItem> group = TakeAt(&items, *best);
+    from = group.front().waypoint_id;
+    order.push_back(
+        {from, VisitInVain(group, mass), VisitSeconds(CostsOrDefault(), TailVisit(group))});
+    AddFollowUps(group, &items);
   }
   return order;
 }
 
 absl::StatusOr<std::optional<Visit>> SearchPolicy::NextInTail(const std::string& here) {
-  current_tail_item_.reset();
+  current_tail_group_.clear();
   last_from_ = here;
   std::optional<size_t> best = BestTailItem(here, tail_, mass_);
   if (!best.has_value()) {
     ending_ = Ending::kCoverageComplete;
     return std::nullopt;
   }
-  const TailItem item = tail_[*best];
-  tail_.erase(tail_.begin() + static_cast<std::ptrdiff_t>(*best));
-  current_tail_item_ = item;
-  Visit visit = TailVisit(item);
+  current_tail_group_ = TakeAt(&tail_, *best);
+  Visit visit = TailVisit(current_tail_group_);
   visit.index = ++stops_visited_;
+  double here_mass = 0;
+  for (const TailItem& item : current_tail_group_) here_mass += mass_.Get(item);
   const double total = TotalMass();
-  visit.probability = total > 0 ? mass_[item.waypoint_id] / total : 0.0;
+  visit.probability = total > 0 ? here_mass / total : 0.0;
   return visit;
 }
 
-double SearchPolicy::TotalMass() const {
+double SearchPolicy::PlaceMass::Get(const TailItem& item) const {
+  const std::map<std::string, double>& kind = item.kind == TailKind::kLookAround ? around : at;
+  auto m = kind.find(item.waypoint_id);
+  return m == kind.end() ? 0.0 : m->second;
+}
+
+double SearchPolicy::PlaceMass::Total() const {
   double total = 0;
-  for (const auto& [w, m] : mass_) total += m;
+  for (const auto& [w, m] : at) total += m;
+  for (const auto& [w, m] : around) total += m;
   return total;
 }
+
+double SearchPolicy::TotalMass() const { return mass_.Total(); }
 
 std::vector<std::string> SearchPolicy::Unsearched() const {
   std::set<std::string> left;

@@ -228,15 +228,34 @@ class SearchPolicy {
   std::vector<TailItem> TailItems(const std::set<std::string>& searched,
                                   const std::set<std::string>& side_viewed) const;
   double TailSeconds(const std::string& from, const TailItem& item) const;
-  // How an item is visited (without its index and probability).
-  Visit TailVisit(const TailItem& item) const;
+  // How the items of one visit (all at one waypoint) are visited, without index and probability.
+  Visit TailVisit(const std::vector<TailItem>& group) const;
+  // Removes items[index] and every other item at its waypoint: the robot, standing there, does
+  // them in one visit.
+  static std::vector<TailItem> TakeAt(std::vector<TailItem>* items, size_t index);
+  // After a group searched in vain, what it leaves (a first look leaves side views).
+  void AddFollowUps(const std::vector<TailItem>& group, std::vector<TailItem>* items) const;
+  // The chance of the target being at each place given it has not been found yet
+  // (unnormalised): by the remembered objects of a stop, (1 − unremembered_mass)·s(w); anywhere
+  // round a waypoint, its share of unremembered_mass. Each search in vain multiplies by the miss
+  // rate.
+  struct PlaceMass {
+    std::map<std::string, double> at, around;
+    double& Of(const TailItem& item) {
+      return (item.kind == TailKind::kLookAround ? around : at)[item.waypoint_id];
+    }
+    double Get(const TailItem& item) const;
+    double Total() const;
+  };
   // The index of the item with the best mass per second from `from`; nullopt for none.
   std::optional<size_t> BestTailItem(const std::string& from, const std::vector<TailItem>& items,
-                                     const std::map<std::string, double>& mass) const;
-  // The tail in the order it would be visited from `from` if nothing is found.
-  // Each with its place's mass when visited; `mass` is updated as the simulated visits miss.
-  std::vector<std::pair<TailItem, double>> TailOrder(std::string from, std::vector<TailItem> items,
-                                                     std::map<std::string, double>* mass) const;
+                                     const PlaceMass& mass) const;
+  // The tail's visits in the order they would come from `from` if nothing is found, each with
+  // its unnormalised mass when visited; `mass` is updated as the simulated visits miss.
+  std::vector<StopAhead> TailOrder(std::string from, std::vector<TailItem> items,
+                                   PlaceMass* mass) const;
+  // Σ of the group's mass before the visit; each multiplied by the miss rate.
+  double VisitInVain(const std::vector<TailItem>& group, PlaceMass* mass) const;
   absl::StatusOr<std::optional<Visit>> NextInTail(const std::string& here);
   double TotalMass() const;
   const SearchCosts& CostsOrDefault() const;
@@ -270,16 +289,14 @@ class SearchPolicy {
   bool second_pass_ = false;
   bool second_pass_left_ = false;
   Ending ending_ = Ending::kSearching;
-  // Coverage: every map waypoint, and the chance of the target being at each place given it has
-  // not been found yet (unnormalised: (1 − unremembered_mass)·s(w) at the remembered stops, and
-  // each waypoint's share of unremembered_mass; each search in vain multiplies by the miss rate).
+  // Coverage: every map waypoint, and where the target may still be.
   std::vector<std::string> map_waypoints_;
-  std::map<std::string, double> mass_;
+  PlaceMass mass_;
   std::set<std::string> searched_ever_;   // looked at from the waypoint (remembered stops)
   std::set<std::string> looked_around_;
   bool in_tail_ = false;
   std::vector<TailItem> tail_;
-  std::optional<TailItem> current_tail_item_;  // the tail's last Next()
+  std::vector<TailItem> current_tail_group_;  // the tail's last Next()
   std::string last_from_;                      // where the last Next() was asked from
 };
 

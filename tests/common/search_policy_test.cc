@@ -361,7 +361,8 @@ TEST(SearchCoverageTest, AWrongBeliefStillSearchesEveryPlaceBeforeNotFound) {
   std::set<std::string> looked_around;
   for (const Visit& v : visits)
     if (v.look_around) looked_around.insert(v.waypoint_id);
-  EXPECT_THAT(looked_around, ElementsAre("d", "e", "start"));
+  // Every waypoint is looked around, the stops too (their looks aim at what is remembered).
+  EXPECT_THAT(looked_around, ElementsAre("a", "b", "c", "d", "e", "start"));
   // Every remembered stop was looked at from its waypoint, and from beside its objects too.
   for (const std::string w : {"a", "b", "c"}) {
     EXPECT_TRUE(std::any_of(visits.begin(), visits.end(),
@@ -373,13 +374,12 @@ TEST(SearchCoverageTest, AWrongBeliefStillSearchesEveryPlaceBeforeNotFound) {
   }
   // A found target ends it: searching in vain until e, e is visited.
   EXPECT_NE(std::find(order.begin(), order.end(), "e"), order.end());
-  // The places nothing points to weigh least: they come after a's side views.
-  const auto first_look_around = std::find_if(visits.begin(), visits.end(),
-                                              [](const Visit& v) { return v.look_around; });
-  const auto a_side = std::find_if(visits.begin(), visits.end(), [](const Visit& v) {
-    return v.waypoint_id == "a" && v.side_views;
-  });
-  EXPECT_LT(a_side - visits.begin(), first_look_around - visits.begin());
+  // The tail starts where the belief is: a's side views, with the look round a in the same
+  // visit (the robot stands there); b and c get their first looks (and looks round) later.
+  ASSERT_GE(visits.size(), 2u);
+  EXPECT_EQ(visits[1].waypoint_id, "a");
+  EXPECT_TRUE(visits[1].side_views && visits[1].look_around && !visits[1].from_waypoint);
+  EXPECT_EQ(std::count(order.begin(), order.end(), "a"), 2) << "each place once per kind of look";
 }
 
 TEST(SearchCoverageTest, TheTailWeighsSideViewsAgainstFirstLooksByGainPerSecond) {
@@ -455,11 +455,14 @@ TEST(SearchCoverageTest, AheadListsEveryPlaceLeftWhenCovering) {
   SearchPolicy policy = CoveringSearch(config, Candidates(), &planner);
   ASSERT_TRUE(policy.Begin("start").ok());
   std::vector<StopAhead> ahead = policy.Ahead(false);
-  // The three stops, then the three waypoints looked around.
-  ASSERT_EQ(ahead.size(), 6u);
+  // The three stops, then a look round each of the six waypoints (the stops' priced as the look
+  // round alone: their objects were looked at).
+  ASSERT_EQ(ahead.size(), 9u);
+  EXPECT_DOUBLE_EQ(ahead[3].look_seconds, 4 + 6.0 * 12 / 8);
   EXPECT_EQ(ahead[0].waypoint_id, "a");
-  // A tenth of the mass lies by no remembered object, a sixth of it at each waypoint.
-  EXPECT_NEAR(ahead[0].probability, 0.5 * 0.9 + 0.1 / 6, 1e-12);
+  // A tenth of the mass lies by no remembered object, a sixth of it round each waypoint.
+  EXPECT_NEAR(ahead[0].probability, 0.5 * 0.9, 1e-12);
+  EXPECT_NEAR(ahead[3].probability, 0.1 / 6, 1e-12);
   double total = 0;
   for (const StopAhead& stop : ahead) total += stop.probability;
   EXPECT_NEAR(total, 1.0, 1e-12);

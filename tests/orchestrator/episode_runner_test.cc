@@ -122,21 +122,22 @@ TEST_F(EpisodeRunnerTest, EventsCarryTheLiveMapAndWalksReportAtMostOncePerPeriod
   EXPECT_EQ(first_walk->route_ahead(0).id(), "w1");
   EXPECT_DOUBLE_EQ(first_walk->route_ahead(0).x(), 5.0);
   // Everything left if nothing is found: the plan's w2 and w3, then the coverage tail by gain per
-  // second: w1's side views (its miss chance), a look round the start w0 (nothing remembered
-  // there), and the side views of w2 and w3.
+  // second: w1's side views (its miss chance) with a look round it, a look round the start w0
+  // (nothing remembered there), and the side views of w2 and w3, each with a look round.
   std::vector<std::string> ahead;
   for (const v1::Waypoint& w : first_walk->stops_ahead()) ahead.push_back(w.id());
   EXPECT_EQ(ahead, (std::vector<std::string>{"w2", "w3", "w1", "w0", "w2", "w3"}));
   ASSERT_TRUE(first_walk->has_robot_pose());
   EXPECT_DOUBLE_EQ(first_walk->robot_pose().x(), 0.0);
-  // A tenth of the belief lies by no remembered object, 0.025 at each of the 4 waypoints: w1, w2,
-  // w3 hold 0.565, 0.295, 0.115 and w0 0.025, each seen 9 times in 10. 5 m legs, one object each
-  // (5 + 10 s); the side views 10 or 5 m back and 14.504 s (0.9 m·(1 + 2 sin 1.1) + 2 looks of
-  // 6 s); the look round w0 8.5 s (4 + 6 views at 6/8 s); home from w1, w2, w3 is 5, 10, 15 m:
-  // 0.5085·20 + 0.2655·40 + 0.1035·60 + 0.05085·74.504 + 0.0225·83.004 + 0.02655·117.508
-  // + 0.01035·142.012, and the last 0.01225 unfound at 127.012 s.
+  // A tenth of the belief lies by no remembered object, 0.025 round each of the 4 waypoints; by
+  // the objects of w1, w2, w3: 0.54, 0.27, 0.09; each seen 9 times in 10. 5 m legs, one object
+  // each (5 + 10 s); a look round 13 s (4 + 12 views at 6/8 s), the side views 14.504 s
+  // (0.9 m·(1 + 2 sin 1.1) + 2 looks of 6 s); home from w1, w2, w3 is 5, 10, 15 m:
+  // 0.486·20 + 0.243·40 + 0.081·60 + 0.0711·87.504 (w1 again, 10 m back, 0.054 + 0.025)
+  // + 0.0225·100.504 (w0) + 0.0468·148.008 (w2) + 0.0306·185.512 (w3), and the last 0.019 unfound
+  // at 170.512 s.
   ASSERT_TRUE(first_walk->has_seconds_left());
-  EXPECT_NEAR(first_walk->seconds_left(), 38.8016, 1e-3);
+  EXPECT_NEAR(first_walk->seconds_left(), 48.626, 1e-3);
   ASSERT_NE(first_scan, nullptr);
   ASSERT_EQ(first_scan->looking_at_size(), 1);
   EXPECT_EQ(first_scan->looking_at(0).label(), "hammer");
@@ -285,12 +286,12 @@ TEST_F(EpisodeRunnerTest, SideViewsWaitForASecondPassOverTheStopsSearchedInVain)
   EXPECT_EQ(eager.state(), v1::EPISODE_STATE_SUCCEEDED);
   EXPECT_EQ(eager.stops_size(), 3);
 
-  // Never: the hidden target is not found, after every place (w0 looked round too).
+  // Never: the hidden target is not found, after every place (each waypoint looked round too).
   EpisodeConfig never = no_prior;
   never.search.side_views = search::SideViews::kNever;
   const v1::Episode blind = Run(Request(), never);
   EXPECT_EQ(blind.state(), v1::EPISODE_STATE_NOT_FOUND);
-  EXPECT_EQ(blind.stops_size(), 4);
+  EXPECT_EQ(blind.stops_size(), 7);
   EXPECT_EQ(blind.end_reason(), v1::END_REASON_COVERAGE_COMPLETE);
   EXPECT_EQ(blind.unsearched_waypoint_ids_size(), 0);
 

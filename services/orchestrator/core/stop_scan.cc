@@ -110,17 +110,17 @@ class Scanner {
         if (WalkNearFirst(objects[i], &looked_from[i], &found)) return found;
         if (std::optional<v1::Detection> d = Look(objects[i])) return d;
       }
-      if (request_.look_around) {
-        // Where nothing (or nothing likely) is remembered: the views all round the robot.
-        if (absl::StatusOr<geometry::Vec3> standing = robot_.Position(); standing.ok()) {
-          if (std::optional<v1::Detection> d =
-                  Take(search::PlanLookAround(request_.looks, *standing)))
-            return d;
-        }
-      }
-      // Every frame is read before the robot walks anywhere: the target may be in the last one.
-      if (std::optional<v1::Detection> d = Drain()) return d;
     }
+    if (request_.look_around) {
+      // Something may have been moved here: the views all round the robot.
+      if (absl::StatusOr<geometry::Vec3> standing = robot_.Position(); standing.ok()) {
+        if (std::optional<v1::Detection> d =
+                Take(search::PlanLookAround(request_.looks, *standing)))
+          return d;
+      }
+    }
+    // Every frame is read before the robot walks anywhere: the target may be in the last one.
+    if (std::optional<v1::Detection> d = Drain()) return d;
     if (!request_.side_views || !(request_.looks.side_view_distance_m > 0)) return std::nullopt;
     // Not in sight from the waypoint: the remembered object itself may hide it. Look again from
     // the side, a step off the line of sight.
