@@ -20,22 +20,42 @@ absl::Status TimeModel::Validate() const {
   return absl::OkStatus();
 }
 
-double ExpectedSecondsLeft(const TimeModel& model, const std::vector<LegAhead>& ahead,
-                           bool return_home) {
+SecondsLeft SecondsLeftDistribution(const TimeModel& model, const std::vector<LegAhead>& ahead,
+                                    bool return_home) {
   const double detect = 1.0 - model.miss_rate;
   double elapsed = 0;     // until the end of the current stop's scan
-  double expected = 0;    // over the finds so far
   double found_mass = 0;  // P(found at one of the stops so far)
+  std::vector<std::pair<double, double>> outcomes;  // (seconds, probability)
   for (const LegAhead& leg : ahead) {
     elapsed += std::max(0.0, leg.walk_m) / model.walk_speed_mps +
                (leg.look_s.has_value() ? std::max(0.0, *leg.look_s)
                                        : ScanSeconds(model, std::max(0, leg.objects)));
     const double found_here = std::clamp(detect * leg.probability, 0.0, 1.0 - found_mass);
-    expected += found_here *
-                (elapsed + (return_home ? std::max(0.0, leg.home_m) / model.walk_speed_mps : 0.0));
+    outcomes.push_back(
+        {elapsed + (return_home ? std::max(0.0, leg.home_m) / model.walk_speed_mps : 0.0),
+         found_here});
     found_mass += found_here;
   }
-  return expected + (1.0 - found_mass) * elapsed;
+  outcomes.push_back({elapsed, 1.0 - found_mass});
+  SecondsLeft left;
+  for (const auto& [seconds, p] : outcomes) left.mean += p * seconds;
+  std::sort(outcomes.begin(), outcomes.end());
+  auto quantile = [&](double q) {
+    double cumulative = 0;
+    for (const auto& [seconds, p] : outcomes) {
+      cumulative += p;
+      if (cumulative >= q - 1e-12) return seconds;
+    }
+    return outcomes.back().first;
+  };
+  left.median = quantile(0.5);
+  left.p90 = quantile(0.9);
+  return left;
+}
+
+double ExpectedSecondsLeft(const TimeModel& model, const std::vector<LegAhead>& ahead,
+                           bool return_home) {
+  return SecondsLeftDistribution(model, ahead, return_home).mean;
 }
 
 }  // namespace losae::search

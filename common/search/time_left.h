@@ -41,6 +41,17 @@ struct LegAhead {
 double ExpectedSecondsLeft(const TimeModel& model, const std::vector<LegAhead>& ahead,
                            bool return_home);
 
+// The same outcomes as a distribution: the episode ends at each leg with the chance of a find
+// there (and then walks home), or after the last leg unfound. A worker reads the median ("about 2
+// minutes") and the 90th percentile ("at most 6"); the mean is ExpectedSecondsLeft.
+struct SecondsLeft {
+  double mean = 0;
+  double median = 0;
+  double p90 = 0;
+};
+SecondsLeft SecondsLeftDistribution(const TimeModel& model, const std::vector<LegAhead>& ahead,
+                                    bool return_home);
+
 }  // namespace losae::search
 
 #endif  // LOSAE_COMMON_SEARCH_TIME_LEFT_H_

@@ -55,6 +55,22 @@ TEST(TimeLeftTest, ALegsOwnLookSecondsReplaceThePlainScan) {
   EXPECT_DOUBLE_EQ(ExpectedSecondsLeft(Model(), {{10, 1, 1.0, 0, 14.5}}, false), 24.5);
 }
 
+TEST(TimeLeftTest, TheMedianAndThe90thPercentileOfTheSameOutcomes) {
+  // Ends at 10 s with 0.5, at 25 s with 0.3, unfound at 25 s with 0.2: median 10, p90 25.
+  const std::vector<LegAhead> ahead = {{6, 0, 0.5, 0, {}}, {5, 1, 0.3, 0, {}}};
+  const SecondsLeft left = SecondsLeftDistribution(Model(), ahead, false);
+  EXPECT_DOUBLE_EQ(left.mean, 0.5 * 10 + 0.5 * 25);
+  EXPECT_DOUBLE_EQ(left.median, 10);
+  EXPECT_DOUBLE_EQ(left.p90, 25);
+  // Homeward walks reorder the outcomes: a find at the first stop, 30 m from home, ends after
+  // one at the second, 0 m from home.
+  const std::vector<LegAhead> home = {{6, 0, 0.6, 30, {}}, {5, 1, 0.4, 0, {}}};
+  const SecondsLeft back = SecondsLeftDistribution(Model(), home, true);
+  EXPECT_DOUBLE_EQ(back.median, 40);  // 0.4 at 25 s, then 0.6 at 40 s
+  EXPECT_DOUBLE_EQ(back.p90, 40);
+  EXPECT_DOUBLE_EQ(SecondsLeftDistribution(Model(), {}, true).p90, 0.0);
+}
+
 TEST(TimeLeftTest, ValidateNamesWhatIsWrong) {
   TimeModel model;
   EXPECT_TRUE(model.Validate().ok());

@@ -135,9 +135,11 @@ TEST_F(EpisodeRunnerTest, EventsCarryTheLiveMapAndWalksReportAtMostOncePerPeriod
   // (0.9 m·(1 + 2 sin 1.1) + 2 looks of 6 s); home from w1, w2, w3 is 5, 10, 15 m:
   // 0.486·20 + 0.243·40 + 0.081·60 + 0.0711·87.504 (w1 again, 10 m back, 0.054 + 0.025)
   // + 0.0225·100.504 (w0) + 0.0468·148.008 (w2) + 0.0306·185.512 (w3), and the last 0.019 unfound
-  // at 170.512 s.
+  // at 170.512 s: a mean of 48.626 s. Sorted by time, the outcomes pass half their mass at the
+  // find at w2 (40 s) and nine tenths at w0's (100.504 s): the median and the 90th percentile.
   ASSERT_TRUE(first_walk->has_seconds_left());
-  EXPECT_NEAR(first_walk->seconds_left(), 48.626, 1e-3);
+  EXPECT_NEAR(first_walk->seconds_left(), 40.0, 1e-3);
+  EXPECT_NEAR(first_walk->seconds_left_p90(), 100.504, 1e-3);
   ASSERT_NE(first_scan, nullptr);
   ASSERT_EQ(first_scan->looking_at_size(), 1);
   EXPECT_EQ(first_scan->looking_at(0).label(), "hammer");

@@ -178,6 +178,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
   for (const Method& m : methods) {
     std::vector<double> found, spl, pe, distance, stops, first_pass, agree, seconds;
     std::vector<double> left_error, first_left_error, first_left_actual, first_left_estimate;
+    std::vector<double> first_within_p90, first_ratio, first_wall_error, first_wall;
     double worst_ratio = -1;
     int degraded = 0;
     std::vector<const EpisodeResult*> mine;
@@ -202,6 +203,13 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
         first_left_error.push_back(std::abs(e.time_left[0].estimate_s - e.time_left[0].actual_s));
         first_left_actual.push_back(e.time_left[0].actual_s);
         first_left_estimate.push_back(e.time_left[0].estimate_s);
+        const TimeLeftSample& first = e.time_left[0];
+        if (first.p90_s >= 0) first_within_p90.push_back(first.actual_s <= first.p90_s + 1e-9);
+        if (first.actual_s > 0) first_ratio.push_back(first.estimate_s / first.actual_s);
+        if (first.wall_s >= 0) {
+          first_wall_error.push_back(std::abs(first.estimate_s - first.wall_s));
+          first_wall.push_back(first.wall_s);
+        }
       }
     }
     MethodSummary s;
@@ -226,6 +234,15 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
       s.time_left_first_mae_s = Mean(first_left_error);
       s.time_left_first_actual_s = Mean(first_left_actual);
       s.time_left_first_estimate_s = Mean(first_left_estimate);
+    }
+    if (!first_within_p90.empty()) s.time_left_p90_coverage = Mean(first_within_p90);
+    if (!first_ratio.empty()) {
+      std::sort(first_ratio.begin(), first_ratio.end());
+      s.time_left_first_median_ratio = first_ratio[first_ratio.size() / 2];
+    }
+    if (!first_wall.empty()) {
+      s.time_left_first_wall_mae_s = Mean(first_wall_error);
+      s.time_left_first_wall_actual_s = Mean(first_wall);
     }
     s.calibration = CalibrationOf(mine);
     out[m.name()] = s;
@@ -309,6 +326,14 @@ std::string ResultsJson(const Outputs& o) {
       methods[name]["seconds_left_first_plan_mae"] = s.time_left_first_mae_s;
       methods[name]["seconds_left_first_plan_mean_actual"] = s.time_left_first_actual_s;
       methods[name]["seconds_left_first_plan_mean_estimate"] = s.time_left_first_estimate_s;
+    }
+    if (s.time_left_p90_coverage >= 0)
+      methods[name]["seconds_left_p90_coverage"] = s.time_left_p90_coverage;
+    if (s.time_left_first_median_ratio >= 0)
+      methods[name]["seconds_left_first_plan_median_ratio"] = s.time_left_first_median_ratio;
+    if (s.time_left_first_wall_mae_s >= 0) {
+      methods[name]["seconds_left_first_plan_wall_mae"] = s.time_left_first_wall_mae_s;
+      methods[name]["seconds_left_first_plan_wall_mean_actual"] = s.time_left_first_wall_actual_s;
     }
     if (s.calibration.episodes > 0) {
       methods[name]["calibration_ece"] = s.calibration.ece;
@@ -419,17 +444,31 @@ std::string ReportMarkdown(const Outputs& o) {
     }
     absl::StrAppend(&md, "\n");
     absl::StrAppend(&md,
-                    "Time left (`EpisodeEvent.seconds_left`) against what each episode then took "
-                    "under the same time model (walk at the walking speed, each searched stop's "
-                    "scan):\n\n| method | MAE, every event | MAE, first plan | first plan: "
-                    "estimated (mean) | actual (mean) |\n|---|---|---|---|---|\n");
+                    "Time left (`EpisodeEvent.seconds_left`, the median, and `seconds_left_p90`) "
+                    "against what each episode then took under the same time model (walk at the "
+                    "walking speed, each searched stop's looks) and by the clock:\n\n| method | "
+                    "MAE, every event | MAE, first plan | first plan: estimated (mean) | actual "
+                    "(mean) | estimate / actual (median) | actual ≤ p90 | MAE by the clock "
+                    "(mean actual) |\n|---|---|---|---|---|---|---|---|\n");
+    const auto share = [](double x) {
+      return x >= 0 ? absl::StrFormat("%.0f %%", 100 * x) : std::string("—");
+    };
     for (const Method& m : o.methods) {
       const MethodSummary& x = s.at(m.name());
       if (x.time_left_mae_s < 0) continue;
-      absl::StrAppend(&md,
-                      absl::StrFormat("| %s | %.1f s | %.1f s | %.1f s | %.1f s |\n", m.name(),
-                                      x.time_left_mae_s, x.time_left_first_mae_s,
-                                      x.time_left_first_estimate_s, x.time_left_first_actual_s));
+      absl::StrAppend(
+          &md, absl::StrFormat(
+                   "| %s | %.1f s | %.1f s | %.1f s | %.1f s | %s | %s | %s |\n", m.name(),
+                   x.time_left_mae_s, x.time_left_first_mae_s, x.time_left_first_estimate_s,
+                   x.time_left_first_actual_s,
+                   x.time_left_first_median_ratio >= 0
+                       ? absl::StrFormat("%.2f", x.time_left_first_median_ratio)
+                       : "—",
+                   share(x.time_left_p90_coverage),
+                   x.time_left_first_wall_mae_s >= 0
+                       ? absl::StrFormat("%.1f s (%.1f s)", x.time_left_first_wall_mae_s,
+                                         x.time_left_first_wall_actual_s)
+                       : "—"));
     }
     absl::StrAppend(&md, "\n");
   }

@@ -56,8 +56,10 @@ struct NeighbourMove {
 std::vector<std::optional<NeighbourMove>> MoveNeighbours(world::World* world, uint64_t seed);
 
 struct TimeLeftSample {
-  double estimate_s = 0;
-  double actual_s = 0;
+  double estimate_s = 0;  // seconds_left (the median)
+  double actual_s = 0;    // under the time model
+  double p90_s = -1;      // seconds_left_p90; -1 when the event had none
+  double wall_s = -1;     // by the clock, from the event to the episode's end; -1 unknown
 };
 
 struct EpisodeResult {
@@ -144,6 +146,12 @@ struct MethodSummary {
   double time_left_first_mae_s = -1;
   double time_left_first_actual_s = -1;
   double time_left_first_estimate_s = -1;
+  // Sim mode, first plan's estimate: how often the actual time was at most seconds_left_p90, the
+  // median of estimate / actual, and the MAE against the clock (with its mean); -1 without.
+  double time_left_p90_coverage = -1;
+  double time_left_first_median_ratio = -1;
+  double time_left_first_wall_mae_s = -1;
+  double time_left_first_wall_actual_s = -1;
   // Calibration of the method's belief (episodes 0 when none said what it believed).
   Calibration calibration;
 };

@@ -17,12 +17,14 @@
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
 #include "common/config/flags.h"
-#include "common/search/belief.h"
 #include "common/runtime/channel.h"
+#include "common/search/belief.h"
 #include "common/search/look_plan.h"
 #include "common/search/search_policy.h"
+#include "common/search/search_spec.h"
 #include "common/search/time_left.h"
 #include "common/world/world.h"
+#include "google/protobuf/util/time_util.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
@@ -285,12 +287,15 @@ struct Task {
 
 // Each event's seconds_left beside what the episode then took under the orchestrator's default
 // time model (search::TimeModel's defaults, which the stack runs with): the rest of the walk, and
-// the scans of the stops searched after the event (each remembered object there looked at).
+// the looks of the stops searched after the event (each priced as the search prices it); and by
+// the clock, from the event to the episode's end.
 std::vector<TimeLeftSample> TimeLeftSamples(const v1::Episode& episode,
                                             const world::World& remembered) {
-  const search::TimeModel model;
   std::map<std::string, int> objects_at;
   for (const world::Object& o : remembered.objects) ++objects_at[o.waypoint];
+  const search::SearchSpec spec;
+  const search::SearchCosts costs = spec.Costs(nullptr, objects_at);
+  const search::TimeModel& model = spec.time;
   std::vector<TimeLeftSample> samples;
   for (int i = 0; i < episode.events_size(); ++i) {
     const v1::EpisodeEvent& event = episode.events(i);
@@ -304,9 +309,23 @@ std::vector<TimeLeftSample> TimeLeftSamples(const v1::Episode& episode,
     for (int j = i + 1; j < episode.events_size(); ++j) {
       const v1::EpisodeEvent& later = episode.events(j);
       if (!later.has_stop() || later.stop().skipped()) continue;
-      actual += search::ScanSeconds(model, objects_at[later.stop().waypoint_id()]);
+      const v1::StopResult& stop = later.stop();
+      search::Visit visit;
+      visit.waypoint_id = stop.waypoint_id();
+      visit.side_views = stop.side_views();
+      visit.look_around = stop.looked_around();
+      // An orchestrator that did not say how it looked: at the remembered objects.
+      visit.from_waypoint = stop.from_waypoint() || (!stop.side_views() && !stop.looked_around());
+      actual += search::VisitSeconds(costs, visit);
     }
-    samples.push_back({event.seconds_left(), actual});
+    TimeLeftSample sample{event.seconds_left(), actual};
+    if (event.has_seconds_left_p90()) sample.p90_s = event.seconds_left_p90();
+    if (episode.has_finished() && event.has_time()) {
+      sample.wall_s = static_cast<double>(google::protobuf::util::TimeUtil::DurationToMilliseconds(
+                          episode.finished() - event.time())) /
+                      1000;
+    }
+    samples.push_back(sample);
   }
   return samples;
 }

@@ -1,6 +1,8 @@
 // losae explore | find TARGET | episodes | episode ID [--plot F] | objects | forget | cancel ID,
 // against losae-orchestrator; and losae sim place|truth against losae-spot-sim.
 #include <cmath>
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -61,6 +63,17 @@ std::unique_ptr<v1::SearchOrchestrator::Stub> Orchestrator(const ChannelPtr& cha
   return v1::SearchOrchestrator::NewStub(channel);
 }
 
+// "45 s", "3 min".
+std::string Minutes(double seconds) {
+  return seconds < 90 ? absl::StrFormat("%.0f s", seconds)
+                      : absl::StrFormat("%.0f min", seconds / 60);
+}
+
+bool IsFinal(v1::EpisodeState state) {
+  return state == v1::EPISODE_STATE_SUCCEEDED || state == v1::EPISODE_STATE_NOT_FOUND ||
+         state == v1::EPISODE_STATE_FAILED || state == v1::EPISODE_STATE_CANCELLED;
+}
+
 void PrintSummary(const v1::Episode& e) {
   std::printf("episode     %s\n", e.id().c_str());
   std::printf(
@@ -77,6 +90,30 @@ void PrintSummary(const v1::Episode& e) {
                 e.grasped() ? ", grasped" : "");
   }
   std::printf("walked      %.1f m, %d stops\n", e.distance_walked(), e.stops_size());
+  if (e.end_reason() != v1::END_REASON_UNSPECIFIED) {
+    std::string reason = v1::EndReason_Name(e.end_reason()).substr(std::string("END_REASON_").size());
+    std::transform(reason.begin(), reason.end(), reason.begin(),
+                   [](unsigned char c) { return c == '_' ? ' ' : std::tolower(c); });
+    std::printf("ended       %s%s\n", reason.c_str(),
+                e.unsearched_waypoint_ids_size() > 0
+                    ? absl::StrCat("; never searched: ",
+                                   absl::StrJoin(e.unsearched_waypoint_ids(), ", "))
+                          .c_str()
+                    : "");
+  }
+  // The first estimate the search gave, beside what the episode took.
+  for (const v1::EpisodeEvent& event : e.events()) {
+    if (!event.has_seconds_left() || IsFinal(event.state())) continue;
+    if (e.has_finished()) {
+      std::printf("first ETA   ~%s (at most %s); took %s\n", Minutes(event.seconds_left()).c_str(),
+                  Minutes(event.seconds_left_p90()).c_str(),
+                  Minutes(static_cast<double>(
+                              TimeUtil::DurationToMilliseconds(e.finished() - event.time())) /
+                          1000)
+                      .c_str());
+    }
+    break;
+  }
   if (e.has_finished()) {
     std::printf(
         "duration    %.1f s\n",
@@ -126,10 +163,15 @@ v1::EpisodeState Follow(grpc::ClientReader<v1::EpisodeEvent>* reader, bool json,
       std::printf("%s\n", Json(event).c_str());
       continue;
     }
-    std::fprintf(stderr, "\r\033[K  %-11s stop %d/%d  %3.0f%% of the probability  %6.1f m  %s",
+    const std::string eta =
+        event.has_seconds_left() && !IsFinal(state)
+            ? absl::StrFormat("  ~%s left (at most %s)", Minutes(event.seconds_left()),
+                              Minutes(event.seconds_left_p90()))
+            : "";
+    std::fprintf(stderr, "\r\033[K  %-11s stop %d/%d  %3.0f%% of the probability  %6.1f m%s  %s",
                  StateName(state).c_str(), event.stop_index(), event.stop_count(),
-                 100 * event.progress(), event.distance_walked(),
-                 event.message().substr(0, 70).c_str());
+                 100 * event.progress(), event.distance_walked(), eta.c_str(),
+                 event.message().substr(0, 60).c_str());
     if (state == v1::EPISODE_STATE_PLANNING || state >= v1::EPISODE_STATE_APPROACHING)
       std::fputs("\n", stderr);
   }

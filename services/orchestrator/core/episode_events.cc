@@ -32,7 +32,7 @@ void SetPose(const spot::Pose2& pose, v1::Pose2D* out) {
 }
 
 void AddMapData(const RobotSession& robot, const MapView& view,
-                const std::vector<search::StopAhead>* ahead, double seconds_left,
+                const std::vector<search::StopAhead>* ahead, const search::SecondsLeft& seconds_left,
                 v1::EpisodeEvent* event) {
   if (std::optional<spot::Pose2> pose = robot.LastPose()) SetPose(*pose, event->mutable_robot_pose());
   const auto waypoint = [&](const std::string& id, v1::Waypoint* out) {
@@ -46,6 +46,7 @@ void AddMapData(const RobotSession& robot, const MapView& view,
   for (const std::string& id : view.route_ahead) waypoint(id, event->add_route_ahead());
   if (IsTerminal(event->state())) {
     event->set_seconds_left(0);
+    event->set_seconds_left_p90(0);
     return;
   }
   if (ahead != nullptr) {
@@ -65,7 +66,8 @@ void AddMapData(const RobotSession& robot, const MapView& view,
     out->mutable_position()->set_y(object->position.y);
     out->mutable_position()->set_z(object->position.z);
   }
-  event->set_seconds_left(seconds_left);
+  event->set_seconds_left(seconds_left.median);
+  event->set_seconds_left_p90(seconds_left.p90);
 }
 
 std::string PlanMessage(const std::string& method, const std::string& start,

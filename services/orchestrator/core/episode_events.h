@@ -44,7 +44,7 @@ void SetPose(const spot::Pose2& pose, v1::Pose2D* out);
 // The event's live map data. `ahead` is the stops the search will still visit (nullptr before
 // the first plan or once the target is found); `seconds_left` is the ETA.
 void AddMapData(const RobotSession& robot, const MapView& view,
-                const std::vector<search::StopAhead>* ahead, double seconds_left,
+                const std::vector<search::StopAhead>* ahead, const search::SecondsLeft& seconds_left,
                 v1::EpisodeEvent* event);
 
 // "expected_time plan from w1: 3 stops (w1 → w2 → w3), 12.0 m in all, about 40 s to find".

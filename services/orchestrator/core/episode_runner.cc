@@ -40,7 +40,7 @@ void EpisodeRunner::AddMap(v1::EpisodeEvent* event) {
     return;
   }
   if (IsTerminal(event->state())) {
-    AddMapData(*deps_.robot, view_, nullptr, 0, event);
+    AddMapData(*deps_.robot, view_, nullptr, {}, event);
     return;
   }
   const std::vector<search::StopAhead> ahead = policy_->Ahead(view_.current_unsearched);
@@ -60,14 +60,17 @@ int EpisodeRunner::ObjectsAt(const std::string& waypoint) const {
   return n;
 }
 
-double EpisodeRunner::SecondsLeft() {
+search::SecondsLeft EpisodeRunner::SecondsLeft() {
   const search::TimeModel& model = spec_.time;
   if (found_.has_value()) {
     // Found: what is left is the walk home (from the start of it, or what GraphNav has left).
-    if (view_.walk_left_m.has_value()) return *view_.walk_left_m / model.walk_speed_mps;
-    return ReturnWanted() ? distances_.Distance(here_, episode_.start_waypoint_id()) /
-                                model.walk_speed_mps
-                          : 0.0;
+    double home_s = 0;
+    if (view_.walk_left_m.has_value()) {
+      home_s = *view_.walk_left_m / model.walk_speed_mps;
+    } else if (ReturnWanted()) {
+      home_s = distances_.Distance(here_, episode_.start_waypoint_id()) / model.walk_speed_mps;
+    }
+    return {home_s, home_s, home_s};
   }
   std::vector<search::LegAhead> legs;
   std::string from = here_;
@@ -84,7 +87,7 @@ double EpisodeRunner::SecondsLeft() {
     legs.push_back(leg);
     from = stop.waypoint_id;
   }
-  return search::ExpectedSecondsLeft(model, legs, ReturnWanted());
+  return search::SecondsLeftDistribution(model, legs, ReturnWanted());
 }
 
 void EpisodeRunner::EmitLive(const WalkProgress& progress) {
@@ -334,6 +337,9 @@ EpisodeRunner::Step EpisodeRunner::Navigate() {
   stop_.record.set_index(stop_.visit.index);
   stop_.record.set_waypoint_id(stop_.visit.waypoint_id);
   stop_.record.set_probability(stop_.visit.probability);
+  stop_.record.set_from_waypoint(stop_.visit.from_waypoint);
+  stop_.record.set_side_views(stop_.visit.side_views);
+  stop_.record.set_looked_around(stop_.visit.look_around);
   progress_ = policy_->progress();
   view_.current = stop_.visit.waypoint_id;
   view_.current_unsearched = true;

@@ -129,7 +129,7 @@ class EpisodeRunner {
   // Walks to `waypoint` (a stop, or the start on the way back), with live events on the way.
   absl::Status WalkTo(const std::string& waypoint);
   void EmitLive(const WalkProgress& progress);
-  double SecondsLeft();
+  search::SecondsLeft SecondsLeft();
   bool ReturnWanted() const {
     return Wanted(&v1::FindObjectRequest::has_return_to_start,
                   &v1::FindObjectRequest::return_to_start);
