@@ -470,6 +470,42 @@ TEST_F(StackTest, C3_AFailedGraspKeepsThePictureOfTheAttempt) {
   EXPECT_EQ(episode.grasp_image().substr(0, 2), "\xff\xd8");
 }
 
+// The coverage rule on the real stack: nails dropped by a, where nothing is remembered, so the
+// scorer's belief puts nothing there (it points at the hammers of b and e). The search does not
+// give up on them: once the likely places are searched in vain it looks round every waypoint,
+// and finds them at a.
+TEST_F(StackTest, C4_ATargetWhereTheBeliefPutsNothingIsStillFound) {
+  // Behind a, away from every remembered object (b's hammer faces the other way).
+  Place("nails", -1.3, -1.2, 0.0, "a", 249);
+  v1::FindObjectRequest request = Quick("nails");
+  request.set_use_found_prior(false);
+  const Run run = Find(request);
+  Remove("nails");
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  const v1::Episode& episode = run.episode;
+  ASSERT_EQ(episode.state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
+  EXPECT_EQ(episode.end_reason(), v1::END_REASON_FOUND);
+  // Seen looking round a, or round the start d 4.4 m away.
+  EXPECT_THAT(episode.found_waypoint_id(), ::testing::AnyOf("a", "d"));
+  for (const v1::ScoredObject& s : episode.distribution()) EXPECT_NE(s.waypoint_id(), "a");
+  for (const v1::PlannedStop& stop : episode.plans(0).stops()) EXPECT_NE(stop.waypoint_id(), "a");
+  ASSERT_GT(episode.stops_size(), 0);
+  const v1::StopResult& last = episode.stops(episode.stops_size() - 1);
+  EXPECT_TRUE(last.found());
+  EXPECT_TRUE(last.looked_around());
+  // After the plan's stops: in the coverage tail (whose probabilities are what is left of the
+  // belief, given every likelier place was searched in vain).
+  EXPECT_GT(last.index(), episode.plans(0).stops_size());
+  // The search's own estimate came with its 90th percentile.
+  bool estimated = false;
+  for (const v1::EpisodeEvent& e : run.events) {
+    if (!e.has_seconds_left() || e.state() == v1::EPISODE_STATE_SUCCEEDED) continue;
+    estimated = true;
+    EXPECT_GE(e.seconds_left_p90(), e.seconds_left());
+  }
+  EXPECT_TRUE(estimated);
+}
+
 TEST_F(StackTest, D_EveryMethodRuns) {
   Place("bucket", 4.4, 3.8, 0.0, "c", 248);
   for (const char* method :
@@ -493,7 +529,8 @@ TEST_F(StackTest, E_ReplanningChangesTheRouteAfterAnEmptyStop) {
   v1::FindObjectRequest request = Quick("bucket", "expected_distance");
   request.set_replan(true);
   request.set_side_views("every_stop");  // re-planning only: no second pass over the stops
-  request.set_stop_mass(1.0);            // search every stop before giving up
+  // Every remembered place before giving up (no looks round the other waypoints).
+  request.set_coverage(v1::COVERAGE_REMEMBERED_PLACES);
   const Run run = Find(request);
   ASSERT_TRUE(run.status.ok()) << run.status.error_message();
   EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_NOT_FOUND);
@@ -512,7 +549,7 @@ TEST_F(StackTest, E_ReplanningChangesTheRouteAfterAnEmptyStop) {
   // searched (no walking back to a neighbour searched a moment ago), so each stop is searched once.
   v1::FindObjectRequest eq3 = Quick("bucket", "losae");
   eq3.set_replan(true);
-  eq3.set_stop_mass(1.0);
+  eq3.set_coverage(v1::COVERAGE_REMEMBERED_PLACES);
   eq3.set_side_views("every_stop");
   const Run losae = Find(eq3);
   ASSERT_TRUE(losae.status.ok()) << losae.status.error_message();
@@ -888,7 +925,9 @@ TEST_F(StackTest, M_ChaosPlanningKilledMidEpisodeFailsWithTheReason) {
   StartOrchestrator();
   Remove("bucket");  // absent: the search must replan after its first empty stop
   SetFaults(0, 20);
-  const Run run = FindActingOnTheWay(Quick("bucket"), [] { planning_->process.Signal(SIGKILL); });
+  v1::FindObjectRequest replanning = Quick("bucket");
+  replanning.set_replan(true);
+  const Run run = FindActingOnTheWay(replanning, [] { planning_->process.Signal(SIGKILL); });
   ASSERT_TRUE(run.status.ok()) << run.status.error_message();
   const v1::Episode& episode = run.episode;
   EXPECT_EQ(episode.state(), v1::EPISODE_STATE_FAILED) << run.events.back().message();
