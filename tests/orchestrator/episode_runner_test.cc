@@ -329,6 +329,23 @@ TEST_F(EpisodeRunnerTest, ATargetWhereTheBeliefPutsNothingIsStillFound) {
   for (const v1::StopResult& stop : narrow.stops()) EXPECT_NE(stop.waypoint_id(), "w0");
 }
 
+// A drill carried to w0 after the exploration, the nails behind it: the look round w0 sees the
+// drill, which nothing remembered there explains, and looks at it from beside.
+TEST_F(EpisodeRunnerTest, WhatALookRoundSeesThatNothingRememberedExplainsIsLookedAtFromBeside) {
+  perception_->target_waypoint = "w0";
+  perception_->hidden_from_waypoint = true;  // out of sight from the waypoint itself
+  EpisodeConfig config;
+  config.found_prior_weight = 0;
+  config.search.side_views = search::SideViews::kNever;
+  const v1::Episode unseen = Run(Request(), config);
+  EXPECT_EQ(unseen.state(), v1::EPISODE_STATE_NOT_FOUND) << "nothing to look beside";
+  perception_->moved_object = geometry::Vec3{0.8, 0.3, 0.0};
+  const v1::Episode e = Run(Request(), config);
+  ASSERT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.events(e.events_size() - 1).message();
+  EXPECT_EQ(e.found_waypoint_id(), "w0");
+  EXPECT_TRUE(e.stops(e.stops_size() - 1).looked_around());
+}
+
 TEST_F(EpisodeRunnerTest, ADistanceBudgetEndsTheSearchAndListsThePlacesLeft) {
   v1::FindObjectRequest r = Request();
   r.set_max_distance_m(7);  // w1 is 5 m away, w2 10

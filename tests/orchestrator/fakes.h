@@ -188,6 +188,9 @@ class FakePlanning final : public PlanningClient {
 // would: detection runs while the robot already moves on).
 class FakePerception final : public PerceptionClient {
  public:
+  std::string target_label = "nails";
+  // An object nothing remembers, reported by frames that ask for every label.
+  std::optional<geometry::Vec3> moved_object;
   absl::StatusOr<v1::DetectResponse> Detect(const v1::DetectRequest& r) override {
     if (down) return absl::UnavailableError("perception at 127.0.0.1:50052: down");
     v1::DetectResponse response;
@@ -202,9 +205,24 @@ class FakePerception final : public PerceptionClient {
       const double ox = 0.8, oy = 0.3;  // the remembered object, from its waypoint
       in_sight = std::abs(dx * oy - dy * ox) / std::hypot(ox, oy) >= 0.2;
     }
+    const double to_moved =
+        moved_object.has_value()
+            ? std::hypot(r.camera_pose().position().x() - moved_object->x,
+                         r.camera_pose().position().y() - moved_object->y)
+            : 0;
+    if (moved_object.has_value() && r.labels_size() == 0 && to_moved < 3.0) {
+      v1::Detection* d = response.add_detections();
+      d->set_label("drill");
+      d->set_confidence(0.9);
+      d->set_has_position(true);
+      d->mutable_position_map()->set_x(moved_object->x);
+      d->mutable_position_map()->set_y(moved_object->y);
+      d->mutable_position_map()->set_z(moved_object->z);
+    }
     if (!target_waypoint.empty() && std::abs(dx) < 2.0 && in_sight) {
       v1::Detection* d = response.add_detections();
-      d->set_label(r.labels(0));
+      // A frame asked for every label: the target is what this fake places.
+      d->set_label(r.labels_size() > 0 ? r.labels(0) : target_label);
       d->set_confidence(0.95);
       d->set_has_position(true);
       d->mutable_position_map()->set_x(5.0 * (target_waypoint[1] - '0') + 0.8);

@@ -388,6 +388,7 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   scan.side_views = visit.side_views;
   scan.look_around = visit.look_around;
   for (const Instance& inst : instances_) {
+    if (visit.look_around) scan.remembered.push_back(inst.object.position);
     if (inst.object.waypoint_id != visit.waypoint_id) continue;
     view_.looking_at.push_back(&inst.object);
     scan.objects.push_back(inst.object.position);

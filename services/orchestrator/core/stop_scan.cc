@@ -1,7 +1,10 @@
 #include "services/orchestrator/core/stop_scan.h"
 
+#include <algorithm>
+#include <cmath>
 #include <future>
 #include <memory>
+#include <string>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -33,8 +36,8 @@ namespace {
 // (robot) and the detection (perception) of consecutive frames overlap instead of taking turns.
 class DetectionPipeline {
  public:
-  DetectionPipeline(PerceptionClient* perception, v1::StopResult* result)
-      : perception_(perception), result_(result) {}
+  DetectionPipeline(PerceptionClient* perception, v1::StopResult* result, std::string target)
+      : perception_(perception), result_(result), target_(std::move(target)) {}
   DetectionPipeline(const DetectionPipeline&) = delete;
   DetectionPipeline& operator=(const DetectionPipeline&) = delete;
   ~DetectionPipeline() {
@@ -56,6 +59,9 @@ class DetectionPipeline {
     return std::nullopt;
   }
 
+  // Positioned detections of other objects (frames taken with every label).
+  const std::vector<geometry::Vec3>& others() const { return others_; }
+
   // Waits for the frame in flight: its target detection with a position, if any.
   std::optional<v1::Detection> Drain(v1::DetectRequest* found_view) {
     if (!pending_.valid()) return std::nullopt;
@@ -71,10 +77,12 @@ class DetectionPipeline {
       v1::Detection* kept = result_->add_detections();
       *kept = d;
       kept->clear_crop_jpeg();
-      if (d.has_position()) {
+      if (!d.has_position()) continue;
+      if (d.label() == target_) {
         *found_view = std::move(*pending_capture_);
         return d;
       }
+      others_.push_back({d.position_map().x(), d.position_map().y(), d.position_map().z()});
     }
     return std::nullopt;
   }
@@ -82,6 +90,8 @@ class DetectionPipeline {
  private:
   PerceptionClient* perception_;
   v1::StopResult* result_;
+  std::string target_;
+  std::vector<geometry::Vec3> others_;
   int answered_ = 0, failed_ = 0;
   std::unique_ptr<v1::DetectRequest> pending_capture_;
   std::future<absl::StatusOr<v1::DetectResponse>> pending_;
@@ -97,7 +107,7 @@ class Scanner {
         cancelled_(cancelled),
         record_(record),
         out_(out),
-        pipeline_(&perception, record) {}
+        pipeline_(&perception, record, request.target_label) {}
   ~Scanner() { out_->perception_unanswered = pipeline_.Unanswered(); }
 
   std::optional<v1::Detection> Run() {
@@ -111,16 +121,34 @@ class Scanner {
         if (std::optional<v1::Detection> d = Look(objects[i])) return d;
       }
     }
+    std::optional<geometry::Vec3> around_from;
     if (request_.look_around) {
-      // Something may have been moved here: the views all round the robot.
+      // Something may have been moved here: the views all round the robot, every label read.
       if (absl::StatusOr<geometry::Vec3> standing = robot_.Position(); standing.ok()) {
+        around_from = *standing;
         if (std::optional<v1::Detection> d =
-                Take(search::PlanLookAround(request_.looks, *standing)))
+                Take(search::PlanLookAround(request_.looks, *standing), /*every_label=*/true))
           return d;
       }
     }
     // Every frame is read before the robot walks anywhere: the target may be in the last one.
     if (std::optional<v1::Detection> d = Drain()) return d;
+    if (around_from.has_value()) {
+      // What the look round saw that nothing remembered stands by (it was moved here) may hide
+      // the target as a remembered object would: it is looked at from beside too.
+      for (const geometry::Vec3& object : NewObjects(*around_from)) {
+        for (const geometry::Vec3& viewpoint :
+             search::SideViewpoints(request_.looks, object, *around_from)) {
+          if (cancelled_.load()) return std::nullopt;
+          if (absl::Status s = robot_.WalkNear(viewpoint, 0.0); !s.ok()) {
+            if (RobotStopped(s)) return std::nullopt;
+            continue;
+          }
+          if (std::optional<v1::Detection> d = Look(object)) return d;
+          if (std::optional<v1::Detection> d = Drain()) return d;
+        }
+      }
+    }
     if (!request_.side_views || !(request_.looks.side_view_distance_m > 0)) return std::nullopt;
     // Not in sight from the waypoint: the remembered object itself may hide it. Look again from
     // the side, a step off the line of sight.
@@ -142,6 +170,34 @@ class Scanner {
 
  private:
   std::optional<v1::Detection> Drain() { return pipeline_.Drain(&out_->found_view); }
+
+  // The objects the frames so far showed within kNewObjectWithinM of `from`, none of them within
+  // kSameObjectM of a remembered one (at this stop or any other) or of another, nearest first, at
+  // most kNewObjectsLookedAt.
+  std::vector<geometry::Vec3> NewObjects(const geometry::Vec3& from) const {
+    constexpr double kSameObjectM = 0.5;
+    constexpr size_t kNewObjectsLookedAt = 3;
+    // Farther, it stands by another waypoint, whose own look round comes to it.
+    constexpr double kNewObjectWithinM = 4.0;
+    const auto near = [](const geometry::Vec3& a, const geometry::Vec3& b) {
+      return std::hypot(a.x - b.x, a.y - b.y) < kSameObjectM;
+    };
+    std::vector<geometry::Vec3> found;
+    for (const geometry::Vec3& seen : pipeline_.others()) {
+      if (std::hypot(seen.x - from.x, seen.y - from.y) > kNewObjectWithinM) continue;
+      const auto same = [&](const geometry::Vec3& o) { return near(o, seen); };
+      if (std::any_of(request_.objects.begin(), request_.objects.end(), same) ||
+          std::any_of(request_.remembered.begin(), request_.remembered.end(), same) ||
+          std::any_of(found.begin(), found.end(), same))
+        continue;
+      found.push_back(seen);
+    }
+    std::sort(found.begin(), found.end(), [&](const geometry::Vec3& a, const geometry::Vec3& b) {
+      return std::hypot(a.x - from.x, a.y - from.y) < std::hypot(b.x - from.x, b.y - from.y);
+    });
+    if (found.size() > kNewObjectsLookedAt) found.resize(kNewObjectsLookedAt);
+    return found;
+  }
 
   // Whether a failed motion or look means the robot stopped (estop, lease, localization): the scan
   // ends and the episode learns why; any other failure only skips that view.
@@ -179,7 +235,8 @@ class Scanner {
 
   // Takes each view and sends its frame to perception; the target's detection once a frame shows
   // it (the last frame may still be in flight).
-  std::optional<v1::Detection> Take(const std::vector<search::Look>& views) {
+  std::optional<v1::Detection> Take(const std::vector<search::Look>& views,
+                                    bool every_label = false) {
     for (const search::Look& look : views) {
       if (cancelled_.load()) return Drain();
       if (absl::Status s = robot_.LookAt(look.aim, look.yaw_offset, false, look.sideways_m,
@@ -194,7 +251,9 @@ class Scanner {
         continue;
       }
       capture->set_min_confidence(request_.min_confidence);
-      capture->add_labels(request_.target_label);
+      // Every label: perception then reports what else stands here too (the target is still told
+      // apart by its label).
+      if (!every_label) capture->add_labels(request_.target_label);
       capture->set_crop_jpeg_max_bytes(request_.crop_jpeg_max_bytes);
       if (std::optional<v1::Detection> d = pipeline_.Submit(*std::move(capture), &out_->found_view))
         return d;

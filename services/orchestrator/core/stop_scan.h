@@ -28,6 +28,9 @@ struct ScanRequest {
   bool from_waypoint = true;  // look at them from where the robot stands
   bool side_views = false;    // and from beside them
   bool look_around = false;   // and all round (search::PlanLookAround)
+  // Every remembered object's position: what a look round sees that is none of these was moved
+  // there, and is looked at from beside too.
+  std::vector<geometry::Vec3> remembered;
 };
 
 struct ScanOutcome {
