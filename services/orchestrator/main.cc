@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
   flags.AddDouble("min_confidence", &config.episode.min_confidence,
                   "detection threshold during a search");
   flags.AddDouble("stop_mass", &config.episode.search.stop_mass,
-                  "give up once the visited stops hold this probability");
+                  "below 1: give up once the searched stops hold this probability (an "
+                  "ablation); 1, the default: NOT_FOUND only once every place was searched");
   flags.AddDouble("miss_rate", &config.episode.search.time.miss_rate,
                   "the detector's miss rate (the default search plans with it; re-planning)");
   flags.AddDouble("walk_speed_mps", &config.episode.search.time.walk_speed_mps,

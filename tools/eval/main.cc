@@ -604,7 +604,8 @@ int main(int argc, char** argv) {
   flags.AddDouble("miss-rate", &f.miss_rate,
                   "offline: the detector misses the target with this probability");
   flags.AddDouble("stop-mass", &f.stop_mass,
-                  "give up once the searched stops hold this probability");
+                  "below 1: give up once the searched stops hold this probability (the "
+                  "orchestrator's default before coverage was 0.95); 1: search every place");
   flags.AddInt("plan-budget-ms", &f.plan_budget_ms, "offline: heuristic planning budget per plan");
   flags.AddString("reasoning-addr", &f.reasoning.address,
                   "losae-reasoning, for the openai, cache and fake backends");
