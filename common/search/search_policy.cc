@@ -241,7 +241,7 @@ absl::Status SearchPolicy::SearchedInVain(const Visit& visit) {
 std::vector<std::string> SearchPolicy::StopsThroughGiveUp(size_t from_index, double mass,
                                                            std::set<std::string> listed) const {
   std::vector<std::string> stops;
-  for (size_t i = from_index; i < plan_.size() && mass < config_.stop_mass - 1e-12; ++i) {
+  for (size_t i = from_index; i < plan_.size() && mass < PassEndMass() - 1e-12; ++i) {
     const std::string& waypoint = plan_[i].waypoint_id;
     const bool searched = searched_.count(waypoint) > 0;
     if ((!config_.replan && searched) || !listed.insert(waypoint).second) continue;

@@ -266,7 +266,7 @@ class SearchPolicy {
   bool SideViewsPayNow(size_t plan_index) const;
   // The stops of the plan from `from_index` on that this pass will visit (not searched unless it
   // re-plans, each once, none of `listed`), up to the one at which the stops searched would hold
-  // stop_mass, counting from `mass`.
+  // the pass's end mass (PassEndMass), counting from `mass`.
   std::vector<std::string> StopsThroughGiveUp(size_t from_index, double mass,
                                               std::set<std::string> listed) const;
   double PassMass(const std::string& waypoint) const;
