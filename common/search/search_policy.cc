@@ -26,10 +26,6 @@ absl::StatusOr<Coverage> ParseCoverage(const std::string& name) {
       "coverage must be one of every_waypoint, remembered_places, not \"", name, "\""));
 }
 
-const char* CoverageName(Coverage coverage) {
-  return coverage == Coverage::kEveryWaypoint ? "every_waypoint" : "remembered_places";
-}
-
 const char* EndingName(Ending ending) {
   switch (ending) {
     case Ending::kSearching: return "searching";

@@ -66,7 +66,6 @@ enum class Coverage {
 };
 // "every_waypoint" | "remembered_places"; INVALID_ARGUMENT naming them otherwise.
 absl::StatusOr<Coverage> ParseCoverage(const std::string& name);
-const char* CoverageName(Coverage coverage);
 
 struct SearchConfig {
   // Give up once the stops searched hold this much of the belief. Below 1 it is a budget the

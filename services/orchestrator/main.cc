@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   robot.client_name = "losae-orchestrator";
   std::string password_file;
   std::string side_views = "when_worth_it";
+  std::string coverage = "every_waypoint";
   orch::ClientConfig reasoning, planning, perception;
   reasoning.channel.address = "127.0.0.1:50053";
   planning.channel.address = "127.0.0.1:50054";
@@ -73,6 +74,12 @@ int main(int argc, char** argv) {
                   "scan: side views this far from a remembered object (0: none)");
   flags.AddString("side_views", &side_views,
                   "when to look from beside remembered objects: second_pass | when_worth_it | every_stop | never");
+  flags.AddString("coverage", &coverage,
+                  "what a search must have searched before NOT_FOUND when the request does not "
+                  "say: every_waypoint | remembered_places");
+  flags.AddDouble("unremembered_mass", &config.episode.search.unremembered_mass,
+                  "the chance the search gives to the target lying by no remembered object "
+                  "(spread over the waypoints; orders the looks round them)");
   flags.AddInt("found_image_max_bytes", &config.episode.found_image_max_bytes,
                "the picture of the find: a JPEG crop of at most this many bytes (0: none)");
   flags.AddDuration("live_event_period", &config.episode.live_event_period,
@@ -101,6 +108,13 @@ int main(int argc, char** argv) {
   if (absl::StatusOr<losae::search::SideViews> parsed = losae::search::ParseSideViews(side_views);
       parsed.ok()) {
     config.episode.search.side_views = *parsed;
+  } else {
+    losae::log::Error("invalid configuration", {{"error", parsed.status()}});
+    return 2;
+  }
+  if (absl::StatusOr<losae::search::Coverage> parsed = losae::search::ParseCoverage(coverage);
+      parsed.ok()) {
+    config.episode.search.coverage = *parsed;
   } else {
     losae::log::Error("invalid configuration", {{"error", parsed.status()}});
     return 2;
