@@ -29,8 +29,11 @@ absl::Status LookGeometry::Validate() const {
     return absl::InvalidArgumentError("side_view_angle must be finite");
   if (look_around_headings < 1 || look_around_headings > 36)
     return absl::InvalidArgumentError("look_around_headings must be within 1..36");
-  if (!(look_around_distance_m > 0 && look_around_distance_m <= 10))
-    return absl::InvalidArgumentError("look_around_distance_m must be within (0, 10]");
+  if (!(look_around_distance_m > 0 && look_around_distance_m <= 10) ||
+      !(look_around_near_m >= 0 && look_around_near_m <= look_around_distance_m)) {
+    return absl::InvalidArgumentError(
+        "look_around_distance_m must be within (0, 10] and look_around_near_m within 0 and it");
+  }
   return absl::OkStatus();
 }
 
@@ -58,16 +61,19 @@ std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& 
 std::vector<Look> PlanLookAround(const LookGeometry& geometry, const geometry::Vec3& standing) {
   std::vector<Look> looks;
   const double step = 2 * M_PI / geometry.look_around_headings;
-  for (double height : geometry.aim_heights_m) {
+  const auto ring = [&](double distance, double height) {
     for (int i = 0; i < geometry.look_around_headings; ++i) {
       const double heading = i * step;
-      looks.push_back({{standing.x + geometry.look_around_distance_m * std::cos(heading),
-                        standing.y + geometry.look_around_distance_m * std::sin(heading), height},
+      looks.push_back({{standing.x + distance * std::cos(heading),
+                        standing.y + distance * std::sin(heading), height},
                        0,
                        0,
                        std::nullopt});
     }
-  }
+  };
+  if (geometry.look_around_near_m > 0)
+    ring(geometry.look_around_near_m, geometry.aim_heights_m.front());
+  for (double height : geometry.aim_heights_m) ring(geometry.look_around_distance_m, height);
   return looks;
 }
 
@@ -101,8 +107,9 @@ double ScanSeconds(const TimeModel& time, int objects) {
 }
 
 double LookAroundSeconds(const TimeModel& time, const LookGeometry& geometry) {
-  const double views =
-      static_cast<double>(geometry.look_around_headings * geometry.aim_heights_m.size());
+  const double views = static_cast<double>(
+      geometry.look_around_headings *
+      (geometry.aim_heights_m.size() + (geometry.look_around_near_m > 0 ? 1 : 0)));
   return time.scan_seconds_per_stop +
          time.scan_seconds_per_object * views / std::max(1, LooksPerObject(geometry));
 }

@@ -52,6 +52,11 @@ struct LookGeometry {
   // drill bit on a table 2.3 m away was not in the ground ring's view).
   int look_around_headings = 6;
   double look_around_distance_m = 2.0;
+  // And a ring at the ground this near: from the hand's 1.5 m the 2 m rings' views start about
+  // 1 m out (measured in the simulator: a drill bit 0.74 m from a waypoint, beside a drill carried
+  // there, was under every view); aimed 1 m out, the view holds the ground from 0.4 m to 2.8 m.
+  // 0: none.
+  double look_around_near_m = 1.0;
 
   absl::Status Validate() const;
 };
@@ -72,8 +77,8 @@ struct Look {
 // two parallax views at the object's own height (what it hides sits beside it).
 std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& object);
 
-// The views of a look around from `standing`: a ring of headings (starting along +x) at each aim
-// height.
+// The views of a look around from `standing`: a ring of headings (starting along +x) at the
+// ground near the robot, then one at each aim height farther out.
 std::vector<Look> PlanLookAround(const LookGeometry& geometry, const geometry::Vec3& standing);
 
 // The views PlanLooks takes of an object no higher than the scan's top aim height (the usual

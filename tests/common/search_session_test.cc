@@ -110,6 +110,30 @@ TEST(LookPlanTest, TheScanAndItsSideViewsArePricedByTheTimeModel) {
   EXPECT_NEAR(SideViewSeconds(time, geometry, 2), 2 * (2.0 + 12), 1e-9);
 }
 
+TEST(LookPlanTest, ALookRoundIsANearGroundRingThenOneAtEachHeightFartherOut) {
+  const LookGeometry geometry;  // 6 headings; near 1 m; 2 m at 0.2 and 0.9 m
+  const std::vector<Look> looks = PlanLookAround(geometry, {10, 5, 0});
+  ASSERT_EQ(looks.size(), 18u);
+  EXPECT_NEAR(looks[0].aim.x, 11, 1e-12);  // along +x, 1 m out, at the ground aim
+  EXPECT_NEAR(looks[0].aim.y, 5, 1e-12);
+  EXPECT_DOUBLE_EQ(looks[0].aim.z, 0.2);
+  EXPECT_NEAR(looks[3].aim.x, 9, 1e-12);  // the opposite heading
+  EXPECT_NEAR(looks[6].aim.x, 12, 1e-12);
+  EXPECT_DOUBLE_EQ(looks[12].aim.z, 0.9);
+  EXPECT_NEAR(std::hypot(looks[13].aim.x - 10, looks[13].aim.y - 5), 2, 1e-12);
+  // Priced per view as an object's looks are (8 views for 6 s).
+  EXPECT_DOUBLE_EQ(LookAroundSeconds(TimeModel(), geometry), 4 + 6.0 * 18 / 8);
+  LookGeometry no_near = geometry;
+  no_near.look_around_near_m = 0;
+  EXPECT_EQ(PlanLookAround(no_near, {0, 0, 0}).size(), 12u);
+  LookGeometry bad = geometry;
+  bad.look_around_near_m = 3;  // beyond the far rings
+  EXPECT_FALSE(bad.Validate().ok());
+  bad = geometry;
+  bad.look_around_headings = 0;
+  EXPECT_FALSE(bad.Validate().ok());
+}
+
 TEST(BeliefTest, ALabelsProbabilityIsSharedAmongItsInstances) {
   const std::vector<Remembered> objects = {{"bucket", "w1"}, {"hose", "w1"}, {"bucket", "w2"}};
   EXPECT_THAT(DistinctLabels(objects), ElementsAre("bucket", "hose"));

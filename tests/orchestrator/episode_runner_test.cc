@@ -122,24 +122,24 @@ TEST_F(EpisodeRunnerTest, EventsCarryTheLiveMapAndWalksReportAtMostOncePerPeriod
   EXPECT_EQ(first_walk->route_ahead(0).id(), "w1");
   EXPECT_DOUBLE_EQ(first_walk->route_ahead(0).x(), 5.0);
   // Everything left if nothing is found: the plan's w2 and w3, then the coverage tail by gain per
-  // second: w1's side views (its miss chance) with a look round it, a look round the start w0
-  // (nothing remembered there), and the side views of w2 and w3, each with a look round.
+  // second: w1's side views (its miss chance), then w2's and w3's, each with a look round, and
+  // last a look round the start w0 (nothing remembered there).
   std::vector<std::string> ahead;
   for (const v1::Waypoint& w : first_walk->stops_ahead()) ahead.push_back(w.id());
-  EXPECT_EQ(ahead, (std::vector<std::string>{"w2", "w3", "w1", "w0", "w2", "w3"}));
+  EXPECT_EQ(ahead, (std::vector<std::string>{"w2", "w3", "w1", "w2", "w3", "w0"}));
   ASSERT_TRUE(first_walk->has_robot_pose());
   EXPECT_DOUBLE_EQ(first_walk->robot_pose().x(), 0.0);
   // A tenth of the belief lies by no remembered object, 0.025 round each of the 4 waypoints; by
   // the objects of w1, w2, w3: 0.54, 0.27, 0.09; each seen 9 times in 10. 5 m legs, one object
-  // each (5 + 10 s); a look round 13 s (4 + 12 views at 6/8 s), the side views 14.504 s
-  // (0.9 m·(1 + 2 sin 1.1) + 2 looks of 6 s); home from w1, w2, w3 is 5, 10, 15 m:
-  // 0.486·20 + 0.243·40 + 0.081·60 + 0.0711·87.504 (w1 again, 10 m back, 0.054 + 0.025)
-  // + 0.0225·100.504 (w0) + 0.0468·148.008 (w2) + 0.0306·185.512 (w3), and the last 0.019 unfound
-  // at 170.512 s: a mean of 48.626 s. Sorted by time, the outcomes pass half their mass at the
-  // find at w2 (40 s) and nine tenths at w0's (100.504 s): the median and the 90th percentile.
+  // each (5 + 10 s); a look round 17.5 s (4 + 18 views at 6/8 s), the side views 14.504 s
+  // (0.9 m·(1 + 2 sin 1.1) + 2 looks of 6 s); home from w1, w2, w3 is 5, 10, 15 m: the
+  // outcomes end at 20 s (0.486), 40 (0.243), 60 (0.081), 92.004 (w1 again, 10 m back, 0.054 +
+  // 0.025 seen 9 in 10: 0.0711), 134.008 (w2: 0.0468), 176.012 (w3: 0.0306), and 193.512 (w0:
+  // 0.0225; unfound: 0.019). Their mass passes half at 40 s and nine tenths at 134.008 s: the
+  // median and the 90th percentile.
   ASSERT_TRUE(first_walk->has_seconds_left());
   EXPECT_NEAR(first_walk->seconds_left(), 40.0, 1e-3);
-  EXPECT_NEAR(first_walk->seconds_left_p90(), 100.504, 1e-3);
+  EXPECT_NEAR(first_walk->seconds_left_p90(), 134.008, 1e-3);
   ASSERT_NE(first_scan, nullptr);
   ASSERT_EQ(first_scan->looking_at_size(), 1);
   EXPECT_EQ(first_scan->looking_at(0).label(), "hammer");
@@ -268,12 +268,12 @@ TEST_F(EpisodeRunnerTest, SideViewsWaitForASecondPassOverTheStopsSearchedInVain)
   const v1::Episode e = Run(Request());
   EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
   // First pass: w1, w2, w3 from their waypoints, all empty; then what is left by gain per second
-  // (one plan only): w1's side views, a look round w0, w2's side views, and w3's find it.
+  // (one plan only): w1's side views, w2's, and w3's find it (each with a look round).
   std::vector<std::string> stops;
   for (const v1::StopResult& stop : e.stops()) stops.push_back(stop.waypoint_id());
-  EXPECT_EQ(stops, (std::vector<std::string>{"w1", "w2", "w3", "w1", "w0", "w2", "w3"}));
-  for (int i = 0; i < 6; ++i) EXPECT_FALSE(e.stops(i).found()) << i;
-  EXPECT_TRUE(e.stops(6).found());
+  EXPECT_EQ(stops, (std::vector<std::string>{"w1", "w2", "w3", "w1", "w2", "w3"}));
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(e.stops(i).found()) << i;
+  EXPECT_TRUE(e.stops(5).found());
   EXPECT_EQ(e.plans_size(), 1);
   EXPECT_EQ(e.found_waypoint_id(), "w3");
   EXPECT_EQ(e.end_reason(), v1::END_REASON_FOUND);
