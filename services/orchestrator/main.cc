@@ -105,21 +105,16 @@ int main(int argc, char** argv) {
   flags.AddInt("headings", &config.explore.headings, "exploration: body headings per waypoint");
   losae::config::ParseOrExit(flags, argc, argv);
   losae::log::SetServiceName("orchestrator");
-  if (absl::StatusOr<losae::search::SideViews> parsed = losae::search::ParseSideViews(side_views);
-      parsed.ok()) {
-    config.episode.search.side_views = *parsed;
-  } else {
-    losae::log::Error("invalid configuration", {{"error", parsed.status()}});
-    return 2;
-  }
-  if (absl::StatusOr<losae::search::Coverage> parsed = losae::search::ParseCoverage(coverage);
-      parsed.ok()) {
-    config.episode.search.coverage = *parsed;
-  } else {
-    losae::log::Error("invalid configuration", {{"error", parsed.status()}});
-    return 2;
-  }
-  if (absl::Status s = config.Validate(); !s.ok()) {
+  // The choices named by flags, parsed once into the search's spec.
+  const auto parse_into = [](auto parsed, auto* out) {
+    if (parsed.ok()) *out = *parsed;
+    return parsed.status();
+  };
+  for (const absl::Status& s :
+       {parse_into(losae::search::ParseSideViews(side_views), &config.episode.search.side_views),
+        parse_into(losae::search::ParseCoverage(coverage), &config.episode.search.coverage),
+        config.Validate()}) {
+    if (s.ok()) continue;
     losae::log::Error("invalid configuration", {{"error", s}});
     return 2;
   }

@@ -375,13 +375,8 @@ absl::Status CarryNeighbour(v1::SimControl::Stub& sim, const NeighbourMove& move
     return absl::UnavailableError(absl::StrCat("sim RemoveObject: ", status.error_message()));
   grpc::ClientContext place_context;
   WithDeadline(place_context, kCallSeconds);
-  v1::PlaceObjectRequest place;
-  place.set_label(move.label);
-  place.set_waypoint_id(move.to_waypoint);
-  place.mutable_position()->set_x(move.object_xyz[0]);
-  place.mutable_position()->set_y(move.object_xyz[1]);
-  place.mutable_position()->set_z(move.object_xyz[2]);
-  place.set_marker_id(move.marker_id);
+  const v1::PlaceObjectRequest place =
+      tools::PlaceObjectAt(move.label, move.to_waypoint, move.object_xyz, move.marker_id);
   v1::PlaceObjectResponse placed;
   status = sim.PlaceObject(&place_context, place, &placed);
   if (!status.ok())
