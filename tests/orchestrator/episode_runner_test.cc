@@ -346,7 +346,7 @@ TEST_F(EpisodeRunnerTest, WhatALookRoundSeesThatNothingRememberedExplainsIsLooke
   EXPECT_TRUE(e.stops(e.stops_size() - 1).looked_around());
 }
 
-TEST_F(EpisodeRunnerTest, ADistanceBudgetEndsTheSearchAndListsThePlacesLeft) {
+TEST_F(EpisodeRunnerTest, DistanceAndTimeBudgetsEndTheSearchAndListThePlacesLeft) {
   v1::FindObjectRequest r = Request();
   r.set_max_distance_m(7);  // w1 is 5 m away, w2 10
   EpisodeConfig config;
@@ -361,6 +361,16 @@ TEST_F(EpisodeRunnerTest, ADistanceBudgetEndsTheSearchAndListsThePlacesLeft) {
   EXPECT_TRUE(absl::StrContains(e.events(e.events_size() - 1).message(), "budget"))
       << e.events(e.events_size() - 1).message();
   EXPECT_TRUE(absl::StrContains(e.events(e.events_size() - 1).message(), "never searched: w0, w3"));
+  // A time budget spent before the first walk: nothing is searched, and the episode says so.
+  v1::FindObjectRequest hurried = Request();
+  hurried.set_max_seconds(1e-9);
+  const v1::Episode late = Run(hurried, config);
+  EXPECT_EQ(late.state(), v1::EPISODE_STATE_NOT_FOUND);
+  EXPECT_EQ(late.end_reason(), v1::END_REASON_BUDGET);
+  EXPECT_EQ(late.stops_size(), 0);
+  EXPECT_EQ(late.unsearched_waypoint_ids_size(), 4);
+  EXPECT_TRUE(absl::StrContains(late.events(late.events_size() - 1).message(), "s passed (budget"))
+      << late.events(late.events_size() - 1).message();
 }
 
 TEST_F(EpisodeRunnerTest, WhenWorthItTheSideViewsComeAtOnceAtALikelyStopFarFromTheRest) {
