@@ -106,18 +106,25 @@ double ScanSeconds(const TimeModel& time, int objects) {
   return time.scan_seconds_per_stop + time.scan_seconds_per_object * objects;
 }
 
+int LookAroundViews(const LookGeometry& geometry) {
+  return geometry.look_around_headings *
+         static_cast<int>(geometry.aim_heights_m.size() + (geometry.look_around_near_m > 0 ? 1 : 0));
+}
+
+double LookAroundObjectLooks(const LookGeometry& geometry) {
+  return static_cast<double>(LookAroundViews(geometry)) / std::max(1, LooksPerObject(geometry));
+}
+
 double LookAroundSeconds(const TimeModel& time, const LookGeometry& geometry) {
-  const double views = static_cast<double>(
-      geometry.look_around_headings *
-      (geometry.aim_heights_m.size() + (geometry.look_around_near_m > 0 ? 1 : 0)));
-  return time.scan_seconds_per_stop +
-         time.scan_seconds_per_object * views / std::max(1, LooksPerObject(geometry));
+  return time.scan_seconds_per_stop + time.scan_seconds_per_object * LookAroundObjectLooks(geometry);
+}
+
+double SideViewWalkM(const LookGeometry& geometry) {
+  return geometry.side_view_distance_m * (1 + 2 * std::sin(geometry.side_view_angle));
 }
 
 double SideViewSeconds(const TimeModel& time, const LookGeometry& geometry, int objects) {
-  const double walk_m =
-      geometry.side_view_distance_m * (1 + 2 * std::sin(geometry.side_view_angle));
-  return objects * (walk_m / time.walk_speed_mps + 2 * time.scan_seconds_per_object);
+  return objects * (SideViewWalkM(geometry) / time.walk_speed_mps + 2 * time.scan_seconds_per_object);
 }
 
 }  // namespace losae::search

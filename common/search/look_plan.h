@@ -99,12 +99,18 @@ std::vector<geometry::Vec3> SideViewpoints(const LookGeometry& geometry,
 // planner's expected_time, the side-view rule and the ETA all use.
 double ScanSeconds(const TimeModel& time, int objects);
 
+// A look around's views (PlanLookAround), and what they are worth in objects' looks.
+int LookAroundViews(const LookGeometry& geometry);
+double LookAroundObjectLooks(const LookGeometry& geometry);
+
 // A look around (PlanLookAround), priced per view as an object's looks are.
 double LookAroundSeconds(const TimeModel& time, const LookGeometry& geometry);
 
 // The side views of a stop with `objects` remembered objects: out to the first viewpoint (about
 // the side-view distance), across to the second (the chord), a look from each.
 double SideViewSeconds(const TimeModel& time, const LookGeometry& geometry, int objects);
+// The walk of one object's side views.
+double SideViewWalkM(const LookGeometry& geometry);
 
 }  // namespace losae::search
 

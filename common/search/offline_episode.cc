@@ -79,6 +79,10 @@ absl::StatusOr<OfflineEpisode> RunOfflineEpisode(const world::World& world, int 
   const DistanceOracle distances(&*graph);
   std::vector<Candidate> candidates =
       BuildBelief(method.belief, objects, *p, t.target, t.target_waypoint);
+  if (method.belief == BeliefSource::kReasoning) {
+    result.raw_belief = candidates;
+    candidates = Calibrate(candidates, options.calibration);
+  }
   result.belief = WaypointShares(candidates);
   SearchPolicy policy(spec.Policy(), std::move(candidates), planner->get());
   const SearchCosts costs = spec.Costs(distances.AsFunction(), objects_at);

@@ -14,6 +14,7 @@
 
 #include "absl/status/statusor.h"
 #include "common/search/belief.h"
+#include "common/search/calibration.h"
 #include "common/search/search_policy.h"
 #include "common/search/search_spec.h"
 #include "common/world/world.h"
@@ -72,6 +73,8 @@ struct OfflineOptions {
   int plan_budget_ms = 10;
   // Larger problems go to the heuristic (within 1 % of exact at n = 14 in the planning benchmark).
   int exact_max_stops = 16;
+  // Applied to a reasoning belief (as the orchestrator applies its farm's calibration).
+  BeliefCalibration calibration;
 };
 
 struct OfflineEpisode {
@@ -87,6 +90,9 @@ struct OfflineEpisode {
   // The belief the search started from: each waypoint's share (its remembered objects' summed
   // p(target | object), normalised).
   std::map<std::string, double> belief;
+  // The reasoning belief before calibration (what a calibration sample keeps); empty for the
+  // references.
+  std::vector<Candidate> raw_belief;
 };
 
 // Walks trial `trial` of `world` from `start` with `method`: until the target's waypoint is

@@ -357,16 +357,26 @@ std::vector<SearchPolicy::TailItem> SearchPolicy::TailItems(
   return items;
 }
 
-double VisitSeconds(const SearchCosts& costs, const Visit& visit) {
-  const std::string& w = visit.waypoint_id;
-  double seconds = 0;
-  if (visit.from_waypoint) seconds += costs.ScanSeconds(w);
-  if (visit.side_views) seconds += costs.SideViewSeconds(w);
-  if (visit.look_around) {
-    seconds += LookAroundSeconds(costs.time, costs.looks) -
-               (visit.from_waypoint ? costs.time.scan_seconds_per_stop : 0.0);
+LookWork VisitWork(const SearchCosts& costs, const Visit& visit) {
+  const int objects = costs.ObjectsAt(visit.waypoint_id);
+  LookWork work;
+  if (visit.from_waypoint || visit.look_around) work.stops = 1;
+  if (visit.from_waypoint) work.object_looks += objects;
+  if (visit.side_views) {
+    work.object_looks += 2.0 * objects;
+    work.walk_m += objects * SideViewWalkM(costs.looks);
   }
-  return seconds;
+  if (visit.look_around) work.object_looks += LookAroundObjectLooks(costs.looks);
+  return work;
+}
+
+double WorkSeconds(const TimeModel& time, const LookWork& work) {
+  return work.stops * time.scan_seconds_per_stop + work.object_looks * time.scan_seconds_per_object +
+         work.walk_m / time.walk_speed_mps;
+}
+
+double VisitSeconds(const SearchCosts& costs, const Visit& visit) {
+  return WorkSeconds(costs.time, VisitWork(costs, visit));
 }
 
 Visit SearchPolicy::TailVisit(const std::vector<TailItem>& group) const {

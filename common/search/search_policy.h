@@ -129,7 +129,17 @@ struct Visit {
   bool coverage_tail = false;
 };
 
-// The seconds of a visit's looks under the costs' time model (walks excluded).
+// A visit's looks in the time model's units: the fixed part of a scan (0 or 1), the looks counted
+// in objects' scans (each scan_seconds_per_object), and the metres walked between viewpoints.
+struct LookWork {
+  double stops = 0;
+  double object_looks = 0;
+  double walk_m = 0;
+};
+LookWork VisitWork(const SearchCosts& costs, const Visit& visit);
+double WorkSeconds(const TimeModel& time, const LookWork& work);
+
+// The seconds of a visit's looks under the costs' time model (the walk to it excluded).
 double VisitSeconds(const SearchCosts& costs, const Visit& visit);
 
 // A stop the search will still visit, with the chance that the target is there given that it has

@@ -15,6 +15,8 @@ absl::Status TimeModel::Validate() const {
     return absl::InvalidArgumentError(
         "scan_seconds_per_stop and scan_seconds_per_object must be >= 0");
   }
+  if (!(find_seconds >= 0) || !std::isfinite(find_seconds))
+    return absl::InvalidArgumentError("find_seconds must be >= 0");
   if (!(miss_rate >= 0 && miss_rate < 1))
     return absl::InvalidArgumentError("miss_rate must be in [0, 1)");
   return absl::OkStatus();
@@ -32,7 +34,7 @@ SecondsLeft SecondsLeftDistribution(const TimeModel& model, const std::vector<Le
                                        : ScanSeconds(model, std::max(0, leg.objects)));
     const double found_here = std::clamp(detect * leg.probability, 0.0, 1.0 - found_mass);
     outcomes.push_back(
-        {elapsed + (return_home ? std::max(0.0, leg.home_m) / model.walk_speed_mps : 0.0),
+        {elapsed + model.find_seconds + (return_home ? std::max(0.0, leg.home_m) / model.walk_speed_mps : 0.0),
          found_here});
     found_mass += found_here;
   }

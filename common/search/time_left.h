@@ -11,13 +11,17 @@
 
 namespace losae::search {
 
-// planning's PlanParams time model: a stop costs its walk at walk_speed_mps plus its scan
-// (scan_seconds_per_stop + scan_seconds_per_object per remembered object there); the detector
-// misses a present target with miss_rate.
+// The one time model of the planner, the search policy and the ETA: a stop costs its walk at
+// walk_speed_mps plus its scan (scan_seconds_per_stop + scan_seconds_per_object per remembered
+// object there; side views and a look round are priced in the same units, look_plan.h); a find
+// costs find_seconds (walking up to the target and grasping it) before the walk home; the detector
+// misses a present target with miss_rate. These defaults are where a robot starts: each robot's
+// own figures are learned from what it does (time_learning.h).
 struct TimeModel {
   double walk_speed_mps = 1.0;
   double scan_seconds_per_stop = 4.0;
   double scan_seconds_per_object = 6.0;
+  double find_seconds = 20.0;
   double miss_rate = 0.1;
 
   absl::Status Validate() const;
@@ -34,8 +38,8 @@ struct LegAhead {
 };
 
 // Expected seconds until the episode ends: each stop holds the target with its probability and
-// shows it with 1 − miss_rate; a find ends the search at the end of that stop's scan and walks
-// home (when `return_home`); otherwise the search ends after the last stop ahead (the give-up
+// shows it with 1 − miss_rate; a find ends the search at the end of that stop's scan, takes
+// find_seconds and walks home (when `return_home`); otherwise the search ends after the last stop ahead (the give-up
 // rule), where the robot stays. The probabilities need not sum to 1: the rest lies beyond where the
 // search gives up.
 double ExpectedSecondsLeft(const TimeModel& model, const std::vector<LegAhead>& ahead,

@@ -77,6 +77,13 @@ int main(int argc, char** argv) {
   flags.AddString("coverage", &coverage,
                   "what a search must have searched before NOT_FOUND when the request does not "
                   "say: every_waypoint | remembered_places");
+  flags.AddDouble("calibration_exponent", &config.episode.calibration.exponent,
+                  "the belief's calibration before a farm has its own: p^exponent (chosen on the "
+                  "development farms, README)");
+  flags.AddDouble("calibration_mix", &config.episode.calibration.mix,
+                  "the belief's calibration before a farm has its own: share spread evenly");
+  flags.AddInt("calibration_min_episodes", &config.episode.calibration_min_episodes,
+               "a farm's own calibration once this many SUCCEEDED episodes are kept");
   flags.AddDouble("unremembered_mass", &config.episode.search.unremembered_mass,
                   "the chance the search gives to the target lying by no remembered object "
                   "(spread over the waypoints; orders the looks round them)");
@@ -124,11 +131,13 @@ int main(int argc, char** argv) {
   }
   absl::StatusOr<std::unique_ptr<orch::ObjectMemory>> memory = orch::ObjectMemory::Open(db_path);
   absl::StatusOr<std::unique_ptr<orch::EpisodeStore>> store = orch::EpisodeStore::Open(db_path);
-  if (!memory.ok() || !store.ok()) {
-    losae::log::Error("cannot open the database",
-                      {{"error", memory.ok() ? store.status() : memory.status()}});
+  absl::StatusOr<std::unique_ptr<orch::LearnedStore>> learned = orch::LearnedStore::Open(db_path);
+  for (const absl::Status& s : {memory.status(), store.status(), learned.status()}) {
+    if (s.ok()) continue;
+    losae::log::Error("cannot open the database", {{"error", s}});
     return 2;
   }
+  config.episode.robot_key = robot.address;
   absl::StatusOr<int> interrupted = (*store)->MarkInterrupted();
   if (interrupted.ok() && *interrupted > 0) {
     losae::log::Warning("episodes interrupted by the last shutdown marked FAILED",
@@ -162,7 +171,8 @@ int main(int argc, char** argv) {
                               *std::move(perception_client),
                               *std::move(memory),
                               *std::move(store),
-                              *std::move(gate)};
+                              *std::move(gate),
+                              *std::move(learned)};
   orch::OrchestratorServiceImpl service(std::move(deps), config,
                                         *losae::runtime::MetricsRegistry());
   options.reflection = losae::runtime::ServeReflection(access, options.reflection);

@@ -14,3 +14,4 @@ find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 losae_test(NAME map_picture_test SOURCES map_picture_test.cc
            DEPS losae::map_picture opencv_imgcodecs opencv_core LABEL unit)
 target_include_directories(map_picture_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+losae_test(NAME learning_test SOURCES learning_test.cc DEPS losae::search_policy LABEL unit)

@@ -12,6 +12,7 @@ TimeModel Model() {
   model.walk_speed_mps = 1.0;
   model.scan_seconds_per_stop = 4.0;
   model.scan_seconds_per_object = 6.0;
+  model.find_seconds = 0.0;
   model.miss_rate = 0.0;
   return model;
 }

@@ -37,14 +37,22 @@ class EpisodeRunnerTest : public ::testing::Test {
     reasoning_.scores = {{"hammer", 0.6}, {"bucket", 0.3}, {"hose", 0.1}};
   }
 
-  v1::Episode Run(v1::FindObjectRequest request, EpisodeConfig config = {}) {
+  // The belief as the fake reasoning scored it (no calibration): what the hand-computed orders and
+  // times below assume.
+  static EpisodeConfig AsScored() {
+    EpisodeConfig config;
+    config.calibration = {};
+    return config;
+  }
+  v1::Episode Run(v1::FindObjectRequest request, EpisodeConfig config = AsScored()) {
     v1::Episode episode;
-    episode.set_id("ep-test");
+    episode.set_id("ep-test-" + std::to_string(++episodes_run_));
     *episode.mutable_request() = request;
     states_.clear();
     live_.clear();
     EpisodeRunner runner(
-        {session_.get(), &reasoning_, &planning_, perception_.get(), memory_.get()}, config,
+        {session_.get(), &reasoning_, &planning_, perception_.get(), memory_.get(), learned_.get()},
+        config,
         [&](const v1::Episode& e) { states_.push_back(e.events(e.events_size() - 1).state()); },
         cancelled_, [&](const v1::EpisodeEvent& e) { live_.push_back(e); });
     return runner.Run(episode);
@@ -56,6 +64,8 @@ class EpisodeRunnerTest : public ::testing::Test {
   }
 
   std::unique_ptr<ObjectMemory> memory_;
+  std::unique_ptr<LearnedStore> learned_;  // null unless a test learns
+  int episodes_run_ = 0;
   FakeRobot* robot_ = nullptr;
   std::unique_ptr<RobotSession> session_;
   FakeReasoning reasoning_;
@@ -99,12 +109,62 @@ TEST_F(EpisodeRunnerTest, FindsGraspsReturnsAndRemembersWhere) {
   EXPECT_EQ(next.stops(0).waypoint_id(), "w2") << "where it was last found comes first";
 }
 
+// Each finished episode teaches the next: the robot's pace (the fake walks 25 m/s, not the
+// default 1 m/s) and, once enough searches succeeded on the farm, the belief's calibration.
+TEST_F(EpisodeRunnerTest, LearnsTheRobotsPaceAndTheFarmsCalibrationFromFinishedEpisodes) {
+  const std::string path = ::testing::TempDir() + "/learned-" + std::to_string(getpid()) + ".db";
+  std::remove(path.c_str());
+  learned_ = *LearnedStore::Open(path);
+  robot_->step_time = absl::Milliseconds(20);
+  EpisodeConfig config = AsScored();
+  config.calibration_min_episodes = 2;
+  config.robot_key = "spot-1";
+  perception_->target_waypoint = "w2";
+  const v1::Episode first = Run(Request(), config);
+  ASSERT_EQ(first.state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_EQ(first.time_model().walks(), 0);
+  EXPECT_DOUBLE_EQ(first.time_model().walk_speed_mps(), 1.0);
+  EXPECT_EQ(first.calibration().episodes(), 0);
+  const v1::Episode second = Run(Request(), config);
+  EXPECT_GT(second.time_model().walks(), 0);
+  EXPECT_GT(second.time_model().scans(), 0);
+  EXPECT_EQ(second.time_model().finds(), 1);
+  EXPECT_GT(second.time_model().walk_speed_mps(), 1.2) << "faster than the default";
+  EXPECT_EQ(second.calibration().episodes(), 0) << "one sample: the global calibration";
+  const v1::Episode third = Run(Request(), config);
+  EXPECT_EQ(third.calibration().episodes(), 2) << "the farm's own, from the two before";
+  // Another robot on the same store starts from the defaults.
+  config.robot_key = "spot-2";
+  EXPECT_EQ(Run(Request(), config).time_model().walks(), 0);
+  // And everything learned survives a restart of the orchestrator.
+  learned_ = *LearnedStore::Open(path);
+  config.robot_key = "spot-1";
+  EXPECT_GT(Run(Request(), config).time_model().walks(), third.time_model().walks());
+}
+
+// The orchestrator's default calibration (the development farms' fit) sharpens the scores before
+// the search: the hammer's 0.6 weighs more, and the episode says how it was calibrated.
+TEST_F(EpisodeRunnerTest, TheBeliefIsCalibratedBeforeTheSearch) {
+  perception_->target_waypoint = "w1";
+  const v1::Episode e = Run(Request(), EpisodeConfig());
+  ASSERT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_DOUBLE_EQ(e.calibration().exponent(), search::DevelopmentCalibration().exponent);
+  EXPECT_EQ(e.calibration().episodes(), 0);
+  double hammer = 0, total = 0;
+  for (const v1::ScoredObject& s : e.distribution()) {
+    total += s.probability();
+    if (s.label() == "hammer") hammer = s.probability();
+  }
+  EXPECT_NEAR(total, 1.0, 1e-9);
+  EXPECT_GT(hammer, 0.7);
+}
+
 // What the tablet draws: every event has the robot's pose, the stop, the route and stops ahead and
 // the seconds left; walks add live events, at most one per period, that the episode does not keep.
 TEST_F(EpisodeRunnerTest, EventsCarryTheLiveMapAndWalksReportAtMostOncePerPeriod) {
   perception_->target_waypoint = "w3";
   robot_->step_time = absl::Milliseconds(20);  // 5 m in 200 ms
-  EpisodeConfig config;
+  EpisodeConfig config = AsScored();
   config.live_event_period = absl::Milliseconds(50);
   const v1::Episode e = Run(Request(), config);
   ASSERT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.events(e.events_size() - 1).message();
@@ -132,14 +192,14 @@ TEST_F(EpisodeRunnerTest, EventsCarryTheLiveMapAndWalksReportAtMostOncePerPeriod
   // A tenth of the belief lies by no remembered object, 0.025 round each of the 4 waypoints; by
   // the objects of w1, w2, w3: 0.54, 0.27, 0.09; each seen 9 times in 10. 5 m legs, one object
   // each (5 + 10 s); a look round 17.5 s (4 + 18 views at 6/8 s), the side views 14.504 s
-  // (0.9 m·(1 + 2 sin 1.1) + 2 looks of 6 s); home from w1, w2, w3 is 5, 10, 15 m: the
-  // outcomes end at 20 s (0.486), 40 (0.243), 60 (0.081), 92.004 (w1 again, 10 m back, 0.054 +
-  // 0.025 seen 9 in 10: 0.0711), 134.008 (w2: 0.0468), 176.012 (w3: 0.0306), and 193.512 (w0:
-  // 0.0225; unfound: 0.019). Their mass passes half at 40 s and nine tenths at 134.008 s: the
-  // median and the 90th percentile.
+  // (0.9 m·(1 + 2 sin 1.1) + 2 looks of 6 s); a find takes 20 s to walk up and grasp; home from
+  // w1, w2, w3 is 5, 10, 15 m: the outcomes end at 40 s (0.486), 60 (0.243), 80 (0.081),
+  // 112.004 (w1 again, 10 m back, 0.054 + 0.025 seen 9 in 10: 0.0711), 154.008 (w2: 0.0468),
+  // 196.012 (w3: 0.0306), and 193.512 (w0 unfound: 0.019; found 0.0225 at 213.512). Their mass
+  // passes half at 60 s and nine tenths at 154.008 s: the median and the 90th percentile.
   ASSERT_TRUE(first_walk->has_seconds_left());
-  EXPECT_NEAR(first_walk->seconds_left(), 40.0, 1e-3);
-  EXPECT_NEAR(first_walk->seconds_left_p90(), 134.008, 1e-3);
+  EXPECT_NEAR(first_walk->seconds_left(), 60.0, 1e-3);
+  EXPECT_NEAR(first_walk->seconds_left_p90(), 154.008, 1e-3);
   ASSERT_NE(first_scan, nullptr);
   ASSERT_EQ(first_scan->looking_at_size(), 1);
   EXPECT_EQ(first_scan->looking_at(0).label(), "hammer");
@@ -279,7 +339,7 @@ TEST_F(EpisodeRunnerTest, SideViewsWaitForASecondPassOverTheStopsSearchedInVain)
   EXPECT_EQ(e.end_reason(), v1::END_REASON_FOUND);
 
   // Where it was just found must not steer the runs below.
-  EpisodeConfig no_prior;
+  EpisodeConfig no_prior = AsScored();
   no_prior.found_prior_weight = 0;
   // At every stop: found at the first visit of w3, after the side views of w1 and w2.
   EpisodeConfig every_stop = no_prior;
@@ -309,7 +369,7 @@ TEST_F(EpisodeRunnerTest, SideViewsWaitForASecondPassOverTheStopsSearchedInVain)
 // where nothing is remembered, and the target lies there; the search still finds it, last.
 TEST_F(EpisodeRunnerTest, ATargetWhereTheBeliefPutsNothingIsStillFound) {
   perception_->target_waypoint = "w0";
-  EpisodeConfig config;
+  EpisodeConfig config = AsScored();
   config.found_prior_weight = 0;
   const v1::Episode e = Run(Request(), config);
   ASSERT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.events(e.events_size() - 1).message();
@@ -334,7 +394,7 @@ TEST_F(EpisodeRunnerTest, ATargetWhereTheBeliefPutsNothingIsStillFound) {
 TEST_F(EpisodeRunnerTest, WhatALookRoundSeesThatNothingRememberedExplainsIsLookedAtFromBeside) {
   perception_->target_waypoint = "w0";
   perception_->hidden_from_waypoint = true;  // out of sight from the waypoint itself
-  EpisodeConfig config;
+  EpisodeConfig config = AsScored();
   config.found_prior_weight = 0;
   config.search.side_views = search::SideViews::kNever;
   const v1::Episode unseen = Run(Request(), config);
@@ -349,7 +409,7 @@ TEST_F(EpisodeRunnerTest, WhatALookRoundSeesThatNothingRememberedExplainsIsLooke
 TEST_F(EpisodeRunnerTest, DistanceAndTimeBudgetsEndTheSearchAndListThePlacesLeft) {
   v1::FindObjectRequest r = Request();
   r.set_max_distance_m(7);  // w1 is 5 m away, w2 10
-  EpisodeConfig config;
+  EpisodeConfig config = AsScored();
   config.found_prior_weight = 0;
   const v1::Episode e = Run(r, config);
   EXPECT_EQ(e.state(), v1::EPISODE_STATE_NOT_FOUND);
@@ -376,7 +436,7 @@ TEST_F(EpisodeRunnerTest, DistanceAndTimeBudgetsEndTheSearchAndListThePlacesLeft
 TEST_F(EpisodeRunnerTest, WhenWorthItTheSideViewsComeAtOnceAtALikelyStopFarFromTheRest) {
   perception_->target_waypoint = "w1";  // the likeliest stop (0.6), the target behind its hammer
   perception_->hidden_from_waypoint = true;
-  EpisodeConfig config;
+  EpisodeConfig config = AsScored();
   config.found_prior_weight = 0;
   config.search.side_views = search::SideViews::kWhenWorthIt;
   // The search is back at w1 40 s after missing there (w2, w3 and the walk back), and a
@@ -409,7 +469,7 @@ TEST_F(EpisodeRunnerTest, AnObjectFarFromItsWaypointIsLookedAtFromWithinReach) {
   reasoning_.scores = {{"hammer", 0.1}, {"bucket", 0.3}, {"rake", 0.5}, {"hose", 0.1}};
   perception_->target_waypoint = "w2";
   perception_->hidden_from_waypoint = true;  // not in view from within 0.7 m of the waypoint
-  EpisodeConfig config;
+  EpisodeConfig config = AsScored();
   config.found_prior_weight = 0;
   config.search.side_views = search::SideViews::kNever;
   config.search.looks.within_m = 0.8;
@@ -438,7 +498,7 @@ TEST_F(EpisodeRunnerTest, AnObjectFarFromItsWaypointIsLookedAtFromWithinReach) {
 TEST_F(EpisodeRunnerTest, LooksWithTheHandToEitherSideSeeWhatTheObjectHidesFromTheWaypoint) {
   perception_->target_waypoint = "w1";  // right behind the hammer, seen from the waypoint's line
   perception_->hidden_on_line = true;
-  EpisodeConfig config;
+  EpisodeConfig config = AsScored();
   config.found_prior_weight = 0;
   config.search.side_views = search::SideViews::kNever;
   const v1::Episode e = Run(Request(), config);

@@ -32,6 +32,8 @@ class OrchestratorServiceTest : public ::testing::Test {
     std::remove(path.c_str());
     absl::StatusOr<std::unique_ptr<ObjectMemory>> memory = ObjectMemory::Open(path);
     absl::StatusOr<std::unique_ptr<EpisodeStore>> store = EpisodeStore::Open(path);
+    absl::StatusOr<std::unique_ptr<LearnedStore>> learned = LearnedStore::Open(path);
+    ASSERT_TRUE(learned.ok()) << learned.status();
     ASSERT_TRUE(memory.ok()) << memory.status();
     ASSERT_TRUE(store.ok()) << store.status();
     ASSERT_TRUE(fakes::RememberTheLine(**memory).ok());
@@ -51,7 +53,8 @@ class OrchestratorServiceTest : public ::testing::Test {
                           std::move(perception),
                           *std::move(memory),
                           *std::move(store),
-                          nullptr};
+                          nullptr,
+                          *std::move(learned)};
     service_ = std::make_unique<OrchestratorServiceImpl>(std::move(deps), OrchestratorConfig{},
                                                          registry_);
     grpc::ServerBuilder builder;

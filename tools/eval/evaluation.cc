@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <numeric>
 #include <random>
 
 #include "absl/strings/match.h"
@@ -268,6 +269,8 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
   result.seconds = walked->seconds;
   result.first_plan = walked->first_plan;
   result.belief = walked->belief;
+  result.raw_belief = walked->raw_belief;
+  result.calibration_episodes = options.calibration.episodes;
   result.true_waypoint = t.target_waypoint;
   return result;
 }
@@ -295,6 +298,55 @@ MemoryAccuracy MeasureMemory(const std::string& world, const std::vector<world::
     m.p90_error_m = errors[std::min(errors.size() - 1, errors.size() * 9 / 10)];
   }
   return m;
+}
+
+std::vector<search::CalibrationSample> CalibrationSamplesOf(const std::vector<EpisodeResult>& episodes,
+                                                            const std::string& method) {
+  std::vector<search::CalibrationSample> samples;
+  for (const EpisodeResult& e : episodes) {
+    if (e.method == method && e.found && !e.raw_belief.empty())
+      samples.push_back({e.raw_belief, e.true_waypoint});
+  }
+  return samples;
+}
+
+namespace {
+
+double TrueWaypointMass(const std::vector<search::Candidate>& belief, const std::string& waypoint) {
+  const std::map<std::string, double> shares = search::WaypointShares(belief);
+  auto it = shares.find(waypoint);
+  return it == shares.end() ? 0.0 : it->second;
+}
+
+}  // namespace
+
+std::vector<LearningPoint> LearningCurve(const std::vector<EpisodeResult>& episodes,
+                                         const std::string& method,
+                                         const search::BeliefCalibration& global, int block) {
+  std::map<std::string, int> position;  // per farm, the method's episodes so far
+  std::map<int, LearningPoint> blocks;
+  for (const EpisodeResult& e : episodes) {
+    if (e.method != method || e.raw_belief.empty()) continue;
+    const int index = position[e.world]++;
+    LearningPoint& point = blocks[index / std::max(1, block)];
+    point.first_index = (index / std::max(1, block)) * std::max(1, block);
+    point.last_index = std::max(point.last_index, index);
+    ++point.episodes;
+    point.used_mass += std::accumulate(e.belief.begin(), e.belief.end(), 0.0,
+                                       [&](double sum, const auto& share) {
+                                         return share.first == e.true_waypoint ? sum + share.second
+                                                                               : sum;
+                                       });
+    point.global_mass += TrueWaypointMass(search::Calibrate(e.raw_belief, global), e.true_waypoint);
+    point.learned += e.calibration_episodes > 0;
+  }
+  std::vector<LearningPoint> curve;
+  for (auto& [b, point] : blocks) {
+    point.used_mass /= point.episodes;
+    point.global_mass /= point.episodes;
+    curve.push_back(point);
+  }
+  return curve;
 }
 
 std::string ResultsJson(const Outputs& o) {
@@ -349,6 +401,25 @@ std::string ResultsJson(const Outputs& o) {
     }
   }
   root["methods"] = methods;
+  if (o.mode == "offline") {
+    root["calibration"] = {{"exponent", o.calibration.exponent}, {"mix", o.calibration.mix}};
+  }
+  if (o.fitted_calibration.has_value()) {
+    root["fitted_calibration"] = {{"exponent", o.fitted_calibration->exponent},
+                                  {"mix", o.fitted_calibration->mix},
+                                  {"episodes", o.fitted_calibration->episodes}};
+  }
+  if (!o.learning_curve.empty()) {
+    nlohmann::ordered_json curve = nlohmann::ordered_json::array();
+    for (const LearningPoint& p : o.learning_curve) {
+      curve.push_back({{"first_index", p.first_index},
+                       {"episodes", p.episodes},
+                       {"true_stop_mass", p.used_mass},
+                       {"true_stop_mass_global", p.global_mass},
+                       {"learned", p.learned}});
+    }
+    root["learn_online"] = curve;
+  }
   if (!o.memory.empty()) {
     nlohmann::ordered_json memory = nlohmann::ordered_json::array();
     for (const MemoryAccuracy& m : o.memory) {
@@ -524,6 +595,27 @@ std::string ReportMarkdown(const Outputs& o) {
                                            m.name(), c.episodes, c.true_stop_mass,
                                            c.true_stop_rank, c.brier, c.ece, c.top1_confidence,
                                            c.top1_accuracy));
+    }
+  }
+  if (o.fitted_calibration.has_value()) {
+    absl::StrAppend(&md, absl::StrFormat(
+                             "\nFitted calibration (`--fit-calibration`, the default's %d found "
+                             "episodes): exponent %.2f, mix %.3f.\n",
+                             o.fitted_calibration->episodes, o.fitted_calibration->exponent,
+                             o.fitted_calibration->mix));
+  }
+  if (!o.learning_curve.empty()) {
+    absl::StrAppend(
+        &md,
+        "\n## Learning the calibration online\n\nEach farm's episodes in order; each used the "
+        "calibration fitted on the farm's earlier trials (once enough were found), else the "
+        "global one. The default's mass on the true waypoint, per block of a farm's episodes "
+        "(averaged over farms):\n\n| episodes | n | with what it learned | global only | "
+        "learned |\n|---|---|---|---|---|\n");
+    for (const LearningPoint& p : o.learning_curve) {
+      absl::StrAppend(&md, absl::StrFormat("| %d–%d | %d | %.3f | %.3f | %d |\n", p.first_index + 1,
+                                           p.last_index + 1, p.episodes, p.used_mass,
+                                           p.global_mass, p.learned));
     }
   }
   // The paper's ordering: LOSAE > Room Search > Hottest Object, Hottest Waypoint.

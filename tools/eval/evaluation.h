@@ -99,6 +99,10 @@ struct EpisodeResult {
   // when the episode did not say.
   std::map<std::string, double> belief = {};
   std::string true_waypoint = {};
+  // Offline, reasoning beliefs: the belief before calibration, and (--learn-online) how many of
+  // the farm's earlier episodes the calibration used was fitted on (0: the global one).
+  std::vector<search::Candidate> raw_belief = {};
+  int calibration_episodes = 0;
 };
 
 // How well a method's beliefs mean what they say, over episodes with a belief: the mass put on
@@ -182,6 +186,27 @@ struct MemoryAccuracy {
 MemoryAccuracy MeasureMemory(const std::string& world, const std::vector<world::Object>& placed,
                              const std::vector<world::Object>& remembered);
 
+// The calibration samples a method's episodes give (found, with a reasoning belief): its belief
+// before calibration and the target's true waypoint, in episode order.
+std::vector<search::CalibrationSample> CalibrationSamplesOf(const std::vector<EpisodeResult>& episodes,
+                                                            const std::string& method);
+
+// --learn-online, for one method: at each position in a farm's episode order (blocks of `block`
+// episodes, averaged over farms), the mass its belief put on the true waypoint under the
+// calibration it used (the farm's own, fitted on the farm's earlier trials, once enough) and
+// under the global one alone, and how many of those episodes used the farm's own.
+struct LearningPoint {
+  int first_index = 0;  // 0-based positions of the block's first and last episode in a farm
+  int last_index = 0;
+  int episodes = 0;
+  double used_mass = 0;
+  double global_mass = 0;
+  int learned = 0;
+};
+std::vector<LearningPoint> LearningCurve(const std::vector<EpisodeResult>& episodes,
+                                         const std::string& method,
+                                         const search::BeliefCalibration& global, int block);
+
 struct Outputs {
   std::string mode;
   std::string backend;
@@ -196,6 +221,11 @@ struct Outputs {
   int reasoning_answers = 0;
   int reasoning_degraded = 0;
   std::string degraded_example;
+  // Offline: the global calibration applied, what --fit-calibration fitted on these episodes, and
+  // --learn-online's curve for the default.
+  search::BeliefCalibration calibration = {};
+  std::optional<search::BeliefCalibration> fitted_calibration = {};
+  std::vector<LearningPoint> learning_curve = {};
 };
 std::string ResultsJson(const Outputs& outputs);
 std::string ReportMarkdown(const Outputs& outputs);

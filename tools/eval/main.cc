@@ -77,6 +77,15 @@ struct Flags {
   int explore_timeout_s = 3600;
   int episode_timeout_s = 1800;
   std::string wordnet = "/usr/share/wordnet";
+  // Offline: the global calibration of reasoning beliefs, and what to learn.
+  double calibration_exponent = losae::search::DevelopmentCalibration().exponent;
+  double calibration_mix = losae::search::DevelopmentCalibration().mix;
+  bool fit_calibration = false;
+  bool learn_online = false;
+  int calibration_min_episodes = 10;
+  losae::search::BeliefCalibration Calibration() const {
+    return {calibration_exponent, calibration_mix, 0};
+  }
 };
 
 // Every call the harness makes ends: a reply or DEADLINE_EXCEEDED after `seconds`.
@@ -342,6 +351,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& t
   options.spec.stop_mass = f.stop_mass;
   options.seed = f.seed;
   options.plan_budget_ms = f.plan_budget_ms;
+  options.calibration = f.Calibration();
   for (int j = 0; j < std::max(1, f.jobs); ++j) {
     workers.emplace_back([&] {
       for (size_t i = next++; i < tasks.size(); i = next++) {
@@ -352,6 +362,65 @@ absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& t
         else
           errors[i] = r.status();
         progress.Done();
+      }
+    });
+  }
+  for (std::thread& w : workers) w.join();
+  for (const absl::Status& s : errors) {
+    if (!s.ok()) return s;
+  }
+  return results;
+}
+
+// --learn-online: each farm's episodes in task order (trial by trial), each reasoning method's
+// calibration fitted on the farm's earlier trials once `calibration_min_episodes` of them were
+// found, as the orchestrator learns from its farm's SUCCEEDED episodes. Farms run in parallel;
+// within a farm nothing from a trial is used before the trial is over (its other starts are the
+// same question).
+absl::StatusOr<std::vector<EpisodeResult>> RunOfflineLearning(const std::vector<Task>& tasks,
+                                                              Reasoner& reasoner, const Flags& f) {
+  std::vector<EpisodeResult> results(tasks.size());
+  std::vector<absl::Status> errors(tasks.size());
+  std::map<const world::World*, std::vector<size_t>> by_world;
+  for (size_t i = 0; i < tasks.size(); ++i) by_world[tasks[i].world].push_back(i);
+  std::vector<const std::vector<size_t>*> farms;
+  for (const auto& [w, indices] : by_world) farms.push_back(&indices);
+  Progress progress(tasks.size());
+  std::atomic<size_t> next{0};
+  std::vector<std::thread> workers;
+  for (int j = 0; j < std::max(1, f.jobs); ++j) {
+    workers.emplace_back([&] {
+      for (size_t farm = next++; farm < farms.size(); farm = next++) {
+        std::map<std::string, std::vector<search::CalibrationSample>> learned, this_trial;
+        int trial = -1;
+        for (size_t i : *farms[farm]) {
+          const Task& task = tasks[i];
+          if (task.trial != trial) {
+            for (auto& [method, samples] : this_trial)
+              learned[method].insert(learned[method].end(), samples.begin(), samples.end());
+            this_trial.clear();
+            trial = task.trial;
+          }
+          OfflineOptions options;
+          options.miss_rate = f.miss_rate;
+          options.spec.stop_mass = f.stop_mass;
+          options.seed = f.seed;
+          options.plan_budget_ms = f.plan_budget_ms;
+          options.calibration = search::FarmCalibration(learned[task.method.name()], f.Calibration(),
+                                                        f.calibration_min_episodes);
+          absl::StatusOr<EpisodeResult> r = RunOfflineEpisode(
+              *task.world, task.trial, task.start, task.method, reasoner, options);
+          if (r.ok()) {
+            results[i] = *std::move(r);
+            if (results[i].found && !results[i].raw_belief.empty()) {
+              this_trial[task.method.name()].push_back(
+                  {results[i].raw_belief, results[i].true_waypoint});
+            }
+          } else {
+            errors[i] = r.status();
+          }
+          progress.Done();
+        }
       }
     });
   }
@@ -565,11 +634,15 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       believed.push_back({scored.label(), scored.waypoint_id(), scored.probability()});
     r.belief = search::WaypointShares(believed);
     r.true_waypoint = t.target_waypoint;
-    absl::StatusOr<EpisodeResult> twin =
-        RunOfflineEpisode(remembered, task.trial, task.start, task.method, reasoner, twin_options);
-    if (twin.ok()) {
-      r.offline_distance_m = twin->distance_m;
-      r.offline_first_plan = twin->first_plan;
+    // The twin believes what the orchestrator believed: its calibration too.
+    OfflineOptions twin = twin_options;
+    twin.calibration = {episode.calibration().exponent() > 0 ? episode.calibration().exponent() : 1.0,
+                        episode.calibration().mix(), 0};
+    absl::StatusOr<EpisodeResult> twin_result =
+        RunOfflineEpisode(remembered, task.trial, task.start, task.method, reasoner, twin);
+    if (twin_result.ok()) {
+      r.offline_distance_m = twin_result->distance_m;
+      r.offline_first_plan = twin_result->first_plan;
     }
     results.push_back(r);
     progress.Done();
@@ -621,7 +694,31 @@ int main(int argc, char** argv) {
   flags.AddBool("move-neighbours", &f.move_neighbours,
                 "after the exploration, carry the object each trial's target sits beside (and the "
                 "target) to another waypoint chosen by --seed: the memory is then out of date");
+  flags.AddDouble("calibration-exponent", &f.calibration_exponent,
+                  "offline: the global calibration of reasoning beliefs, p^exponent (default: the "
+                  "development farms' fit, as the orchestrator)");
+  flags.AddDouble("calibration-mix", &f.calibration_mix,
+                  "offline: the global calibration's share spread evenly over the objects");
+  flags.AddBool("fit-calibration", &f.fit_calibration,
+                "offline: fit the calibration on these episodes (the default's found ones) and "
+                "report it; choose it on development farms only");
+  flags.AddBool("learn-online", &f.learn_online,
+                "offline: each farm's episodes in trial order, each calibrated on the farm's "
+                "earlier trials (as the orchestrator learns its farm's), with the curve");
+  flags.AddInt("calibration-min-episodes", &f.calibration_min_episodes,
+               "offline, --learn-online: a farm's own calibration from this many found episodes");
   losae::config::ParseOrExit(flags, argc, argv);
+  if (absl::Status s = f.Calibration().Validate(); !s.ok() || f.calibration_min_episodes < 1) {
+    std::fprintf(stderr, "losae-eval: %s\n",
+                 s.ok() ? "--calibration-min-episodes must be >= 1" : std::string(s.message()).c_str());
+    return 2;
+  }
+  if (f.mode == "sim" && (f.fit_calibration || f.learn_online)) {
+    std::fputs("losae-eval: --fit-calibration and --learn-online are offline (in sim the "
+               "orchestrator learns its own farm's calibration)\n",
+               stderr);
+    return 2;
+  }
   if (!f.side_views.empty()) {
     absl::StatusOr<losae::search::SideViews> side_views = losae::search::ParseSideViews(f.side_views);
     if (!side_views.ok()) {
@@ -719,7 +816,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "losae-eval: %s\n", std::string(reasoner.status().message()).c_str());
     return 1;
   }
-  if (f.mode == "offline") {
+  if (f.mode == "offline" && f.learn_online) {
+    results = RunOfflineLearning(tasks, *reasoner, f);
+  } else if (f.mode == "offline") {
     results = RunOffline(tasks, *reasoner, f);
   } else {
     results = RunSim(tasks, worlds, moves, f.worlds, f, *reasoner, &outputs.memory);
@@ -729,6 +828,17 @@ int main(int argc, char** argv) {
     return 1;
   }
   outputs.episodes = *std::move(results);
+  outputs.calibration = f.Calibration();
+  if (f.fit_calibration) {
+    outputs.fitted_calibration =
+        losae::search::FitCalibration(CalibrationSamplesOf(outputs.episodes, "default"));
+    std::fprintf(stderr, "losae-eval: fitted calibration: exponent %.2f, mix %.3f (%d episodes)\n",
+                 outputs.fitted_calibration->exponent, outputs.fitted_calibration->mix,
+                 outputs.fitted_calibration->episodes);
+  }
+  if (f.learn_online) {
+    outputs.learning_curve = LearningCurve(outputs.episodes, "default", f.Calibration(), 10);
+  }
   outputs.reasoning_answers = tally->answers();
   outputs.reasoning_degraded = tally->degraded();
   outputs.degraded_example = tally->example;

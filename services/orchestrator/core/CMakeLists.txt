@@ -4,7 +4,7 @@ losae_library(NAME page_token SOURCES page_token.cc DEPS absl::status absl::stat
 losae_library(NAME orchestrator_core
               SOURCES object_memory.cc episode_store.cc grpc_clients.cc robot_session.cc odometer.cc explorer.cc
                       episode_config.cc episode_events.cc service_requests.cc stop_scan.cc target_grasp.cc
-                      episode_runner.cc target_resolution.cc
+                      episode_runner.cc target_resolution.cc learned_store.cc
               DEPS losae::page_token losae::channel losae::sqlite losae::spot_client losae::world losae::geometry losae::proto
                    losae::search_policy
                    absl::status absl::statusor absl::time

@@ -25,6 +25,11 @@ absl::Status EpisodeConfig::Validate() const {
     return absl::InvalidArgumentError("found_prior_half_life must be positive");
   if (live_event_period <= absl::ZeroDuration())
     return absl::InvalidArgumentError("live_event_period must be positive");
+  if (absl::Status s = calibration.Validate(); !s.ok()) return s;
+  if (calibration_min_episodes < 1 || calibration_max_episodes < calibration_min_episodes) {
+    return absl::InvalidArgumentError(
+        "calibration_min_episodes must be >= 1 and calibration_max_episodes >= it");
+  }
   return absl::OkStatus();
 }
 

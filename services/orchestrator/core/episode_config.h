@@ -8,6 +8,7 @@
 
 #include "absl/status/status.h"
 #include "absl/time/time.h"
+#include "common/search/calibration.h"
 #include "common/search/search_spec.h"
 #include "losae/v1/orchestrator.pb.h"
 
@@ -35,6 +36,14 @@ struct EpisodeConfig {
   int found_image_max_bytes = 64 * 1024;
   // While the robot walks, a live event (pose, route left, seconds left) at most this often.
   absl::Duration live_event_period = absl::Milliseconds(200);
+  // The belief's calibration before a farm has its own: chosen on the development farms
+  // (`losae-eval --fit-calibration`, README), never on the farms it is measured on.
+  search::BeliefCalibration calibration = search::DevelopmentCalibration();
+  // A farm's own calibration is fitted on its newest SUCCEEDED episodes once this many are kept.
+  int calibration_min_episodes = 10;
+  int calibration_max_episodes = 200;
+  // Whose time model the episode learns and uses (the robot's address).
+  std::string robot_key;
 
   absl::Status Validate() const;
 };

@@ -1,5 +1,6 @@
 #include "services/orchestrator/core/episode_runner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -61,14 +62,19 @@ int EpisodeRunner::ObjectsAt(const std::string& waypoint) const {
 }
 
 search::SecondsLeft EpisodeRunner::SecondsLeft() {
-  const search::TimeModel& model = spec_.time;
+  search::TimeModel model = spec_.time;
+  if (!Wanted(&v1::FindObjectRequest::has_approach, &v1::FindObjectRequest::approach))
+    model.find_seconds = 0;
   if (found_.has_value()) {
-    // Found: what is left is the walk home (from the start of it, or what GraphNav has left).
-    double home_s = 0;
+    // Found: what is left is the walk up and grasp, then the walk home (from the start of it, or
+    // what GraphNav has left).
+    double home_s =
+        returning_ ? 0.0
+                   : std::max(0.0, model.find_seconds - absl::ToDoubleSeconds(absl::Now() - found_at_));
     if (view_.walk_left_m.has_value()) {
-      home_s = *view_.walk_left_m / model.walk_speed_mps;
+      home_s += *view_.walk_left_m / model.walk_speed_mps;
     } else if (ReturnWanted()) {
-      home_s = distances_.Distance(here_, episode_.start_waypoint_id()) / model.walk_speed_mps;
+      home_s += distances_.Distance(here_, episode_.start_waypoint_id()) / model.walk_speed_mps;
     }
     return {home_s, home_s, home_s};
   }
@@ -115,7 +121,11 @@ absl::Status EpisodeRunner::WalkTo(const std::string& waypoint) {
   WalkObserver observer;
   observer.period = config_.live_event_period;
   observer.on_progress = [this](const WalkProgress& progress) { EmitLive(progress); };
+  const absl::Time walk_started = absl::Now();
   absl::Status walked = deps_.robot->NavigateTo(waypoint, observer);
+  if (walked.ok()) {
+    times_seen_.AddWalk(view_.walk_length_m, absl::ToDoubleSeconds(absl::Now() - walk_started));
+  }
   view_.route_ahead.clear();
   view_.walk_left_m.reset();
   view_.walk_length_m = 0;
@@ -134,8 +144,51 @@ EpisodeRunner::Step EpisodeRunner::Finish(v1::EpisodeState state, const std::str
     episode_.clear_unsearched_waypoint_ids();
     for (const std::string& w : policy_->Unsearched()) episode_.add_unsearched_waypoint_ids(w);
   }
+  Learn(state);
   Emit(state, message, [&](v1::EpisodeEvent* e) { e->set_failure_reason(reason); });
   return Step::kDone;
+}
+
+void EpisodeRunner::Learn(v1::EpisodeState state) {
+  if (deps_.learned == nullptr) return;
+  // Failing to learn never fails the episode: the next one starts from what was kept.
+  (void)deps_.learned->AddTimes(config_.robot_key, times_seen_);
+  if (state == v1::EPISODE_STATE_SUCCEEDED && found_.has_value() && !raw_belief_.empty())
+    (void)deps_.learned->AddCalibrationSample(episode_.id(), {raw_belief_, found_->waypoint});
+}
+
+void EpisodeRunner::UseLearnedTimeModel() {
+  search::TimeObservations seen;
+  if (deps_.learned != nullptr) {
+    absl::StatusOr<search::TimeObservations> stored = deps_.learned->TimesOf(config_.robot_key);
+    if (stored.ok()) seen = *stored;
+  }
+  spec_.time = search::LearnedTimeModel(spec_.time, seen);
+  v1::TimeModel* out = episode_.mutable_time_model();
+  out->set_walk_speed_mps(spec_.time.walk_speed_mps);
+  out->set_scan_seconds_per_stop(spec_.time.scan_seconds_per_stop);
+  out->set_scan_seconds_per_object(spec_.time.scan_seconds_per_object);
+  out->set_find_seconds(spec_.time.find_seconds);
+  out->set_walks(seen.walks);
+  out->set_scans(seen.scans);
+  out->set_finds(seen.finds);
+}
+
+search::BeliefCalibration EpisodeRunner::FarmCalibration() {
+  search::BeliefCalibration calibration = config_.calibration;
+  if (deps_.learned != nullptr) {
+    absl::StatusOr<std::vector<search::CalibrationSample>> samples =
+        deps_.learned->CalibrationSamples(config_.calibration_max_episodes);
+    if (samples.ok()) {
+      calibration = search::FarmCalibration(*samples, config_.calibration,
+                                            config_.calibration_min_episodes);
+    }
+  }
+  v1::BeliefCalibration* out = episode_.mutable_calibration();
+  out->set_exponent(calibration.exponent);
+  out->set_mix(calibration.mix);
+  out->set_episodes(calibration.episodes);
+  return calibration;
 }
 
 std::optional<EpisodeRunner::Step> EpisodeRunner::EndIfRobotStopped(const absl::Status& status) {
@@ -212,10 +265,12 @@ EpisodeRunner::Step EpisodeRunner::Reason() {
   for (const auto& [label, s] : by_label) p[label] = s.probability();
   std::vector<search::Remembered> objects;
   for (const MemoryObject& o : *remembered) objects.push_back({o.label, o.waypoint_id});
-  const std::vector<search::Candidate> shares = search::ShareByInstance(objects, p, 1 - prior);
+  raw_belief_ = search::ShareByInstance(objects, p);
+  const std::vector<search::Candidate> shares =
+      search::Calibrate(raw_belief_, FarmCalibration());
   instances_.clear();
   for (size_t i = 0; i < remembered->size(); ++i)
-    instances_.push_back({(*remembered)[i], shares[i].probability});
+    instances_.push_back({(*remembered)[i], (1 - prior) * shares[i].probability});
   if (prior > 1e-3) {
     MemoryObject where;
     where.label = absl::StrCat(Target(), " (where last found)");
@@ -280,7 +335,8 @@ EpisodeRunner::Step EpisodeRunner::Plan() {
   for (const Instance& inst : instances_)
     candidates.push_back({inst.object.label, inst.object.waypoint_id, inst.probability});
   policy_ = std::make_unique<search::SearchPolicy>(spec_.Policy(), std::move(candidates), &planner_);
-  policy_->set_costs(spec_.Costs(distances_.AsFunction(), search::ObjectsAt(RememberedObjects())));
+  costs_ = spec_.Costs(distances_.AsFunction(), search::ObjectsAt(RememberedObjects()));
+  policy_->set_costs(costs_);
   std::vector<std::string> waypoints;
   const world::WaypointGraph& graph = deps_.robot->graph();
   for (int i = 0; i < graph.size(); ++i) waypoints.push_back(graph.id(i));
@@ -398,8 +454,10 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
                     visit.look_around      ? " all round"
                     : visit.from_waypoint ? ""
                                           : " from beside the remembered objects"));
+  const absl::Time looks_started = absl::Now();
   ScanOutcome seen =
       orchestrator::ScanStop(*deps_.robot, *deps_.perception, scan, cancelled_, &stop_.record);
+  const double look_seconds = absl::ToDoubleSeconds(absl::Now() - looks_started);
   stop_.record.set_found(seen.found.has_value());
   if (!seen.found.has_value() && !seen.robot_stopped.ok()) {
     // Not searched: the robot stopped looking.
@@ -427,6 +485,9 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
     return Step::kNavigate;
   }
   perception_outages_ = 0;
+  // A scan that found the target stopped early: it says nothing of what a whole scan takes.
+  if (!seen.found.has_value())
+    times_seen_.AddScan(search::VisitWork(costs_, visit), look_seconds, spec_.time.walk_speed_mps);
   CloseStop();
   view_.current_unsearched = false;
   if (seen.found.has_value()) return Found(*std::move(seen.found), std::move(seen.found_view));
@@ -447,6 +508,7 @@ EpisodeRunner::Step EpisodeRunner::Found(v1::Detection detection, v1::DetectRequ
   const geometry::Vec3 position = {detection.position_map().x(), detection.position_map().y(),
                                    detection.position_map().z()};
   found_ = Find{std::move(detection), std::move(view), waypoint, position};
+  found_at_ = absl::Now();
   progress_ = policy_->progress();
   const v1::Detection& d = found_->detection;
   episode_.set_found_image(d.crop_jpeg());
@@ -498,6 +560,9 @@ EpisodeRunner::Step EpisodeRunner::GraspTarget() {
 }
 
 EpisodeRunner::Step EpisodeRunner::ReturnToStart() {
+  if (Wanted(&v1::FindObjectRequest::has_approach, &v1::FindObjectRequest::approach))
+    times_seen_.AddFind(absl::ToDoubleSeconds(absl::Now() - found_at_));
+  returning_ = true;
   if (ReturnWanted()) {
     view_.current = episode_.start_waypoint_id();
     view_.route_ahead = distances_.Route(here_, view_.current);
@@ -535,6 +600,7 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
   v1::FindObjectRequest& req = *episode_.mutable_request();
   if (req.method().empty()) req.set_method(planning::kDefaultObjective);
   spec_ = SpecFor(config_, req);
+  UseLearnedTimeModel();
   started_ = absl::Now();
   Step step = Step::kReason;
   while (step != Step::kDone) {

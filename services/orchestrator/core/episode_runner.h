@@ -26,6 +26,7 @@
 #include "services/orchestrator/core/clients.h"
 #include "services/orchestrator/core/episode_config.h"
 #include "services/orchestrator/core/episode_events.h"
+#include "services/orchestrator/core/learned_store.h"
 #include "services/orchestrator/core/object_memory.h"
 #include "services/orchestrator/core/robot_session.h"
 
@@ -38,6 +39,9 @@ struct EpisodeDeps {
   PlanningClient* planning;
   PerceptionClient* perception;
   ObjectMemory* memory;
+  // What the episode learns from and adds to (the farm's calibration, the robot's time model);
+  // null: the configured calibration and the default time model, nothing learned.
+  LearnedStore* learned = nullptr;
 };
 
 class EpisodeRunner {
@@ -112,6 +116,12 @@ class EpisodeRunner {
   void SkipStop(const std::string& reason);
   // The stop is over (searched or skipped): its odometer and clock, and onto the episode.
   void CloseStop();
+  // The robot's learned time model, onto spec_ and the episode.
+  void UseLearnedTimeModel();
+  // The belief's calibration for this farm, onto the episode.
+  search::BeliefCalibration FarmCalibration();
+  // What this episode teaches: its times to the robot's model, its find to the farm's calibration.
+  void Learn(v1::EpisodeState state);
   // The target is in the frame `scan` found it in, at this stop.
   Step Found(v1::Detection detection, v1::DetectRequest view);
 
@@ -153,6 +163,12 @@ class EpisodeRunner {
   search::SearchSpec spec_;
   search::DistanceOracle distances_;
   std::vector<Instance> instances_;
+  // The belief from reasoning before calibration (what a calibration sample keeps).
+  std::vector<search::Candidate> raw_belief_;
+  search::SearchCosts costs_;
+  search::TimeObservations times_seen_;
+  absl::Time found_at_;
+  bool returning_ = false;
   ServicePlanner planner_{this};
   std::unique_ptr<search::SearchPolicy> policy_;
   std::optional<v1::PlanSearchRequest> room_inputs_;

@@ -352,7 +352,7 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
     active->thread = std::thread([this, active, robot, episode] {
       EpisodeRunner runner(
           {robot, deps_.reasoning.get(), deps_.planning.get(), deps_.perception.get(),
-           deps_.memory.get()},
+           deps_.memory.get(), deps_.learned.get()},
           config_.episode, [this, active](const v1::Episode& e) { Publish(active, e); },
           active->cancel, [active](const v1::EpisodeEvent& e) { PublishLive(active, e); });
       // The deadline: a watchdog cancels an episode that runs too long.

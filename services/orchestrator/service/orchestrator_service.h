@@ -40,6 +40,8 @@ struct OrchestratorDeps {
   std::unique_ptr<EpisodeStore> store;
   // Tokens and rate limits in front of every method; null: open (tests, a trusted network).
   std::unique_ptr<runtime::AccessGate> gate;
+  // The farm's calibration samples and the robot's time model; null: nothing learned.
+  std::unique_ptr<LearnedStore> learned;
 };
 
 struct OrchestratorConfig {

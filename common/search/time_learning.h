@@ -1,0 +1,54 @@
+// Learning a robot's time model from what it does: each walk's map distance and seconds (from the
+// navigation's start to its end), each searched stop's looks and seconds, each find's walk-up and
+// grasp. Kept as sums (a few numbers that persist per robot and merge across episodes); the model
+// is the defaults updated by them, each default weighing as `prior_weight` observations, so a new
+// robot starts from the documented defaults and a robot with a history is priced by its own. Pure.
+#ifndef LOSAE_COMMON_SEARCH_TIME_LEARNING_H_
+#define LOSAE_COMMON_SEARCH_TIME_LEARNING_H_
+
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "common/search/search_policy.h"
+#include "common/search/time_left.h"
+
+namespace losae::search {
+
+struct TimeObservations {
+  // Walks: metres along the map's edges (what the ETA prices) and the seconds they took.
+  int walks = 0;
+  double walk_m = 0;
+  double walk_s = 0;
+  // Scans, as least-squares sums of look seconds = scan_seconds_per_stop · stops +
+  // scan_seconds_per_object · object_looks (the visit's LookWork, its walks between viewpoints
+  // taken out).
+  int scans = 0;
+  double stops_stops = 0, stops_looks = 0, looks_looks = 0, stops_y = 0, looks_y = 0;
+  // Finds: from the find to the start of the walk home (walk up, grasp).
+  int finds = 0;
+  double find_s = 0;
+
+  // Walks under 1 m or 0.2 s say more about the robot's start-up than its speed: left out.
+  void AddWalk(double map_m, double seconds);
+  // `seconds` from the start of the stop's looks to their end; `walk_speed_mps` prices the walks
+  // between viewpoints within them.
+  void AddScan(const LookWork& work, double seconds, double walk_speed_mps);
+  void AddFind(double seconds);
+  // Adds `other`; past `kMaxRemembered` observations of a kind the old ones are scaled down, so a
+  // robot whose pace changed (terrain, a firmware update) is priced by its recent work.
+  void Merge(const TimeObservations& other);
+  static constexpr int kMaxRemembered = 400;
+
+  // "walks=3 walk_m=…": what the orchestrator's store keeps per robot.
+  std::string Encode() const;
+  static absl::StatusOr<TimeObservations> Decode(absl::string_view text);
+};
+
+// The defaults updated by what was seen (miss_rate is the detector's, not learned here).
+TimeModel LearnedTimeModel(const TimeModel& defaults, const TimeObservations& seen,
+                           double prior_weight = 3.0);
+
+}  // namespace losae::search
+
+#endif  // LOSAE_COMMON_SEARCH_TIME_LEARNING_H_

@@ -1,0 +1,131 @@
+#include "services/orchestrator/core/learned_store.h"
+
+#include <algorithm>
+#include <mutex>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "absl/time/clock.h"
+
+namespace losae::orchestrator {
+namespace {
+
+constexpr char kSchema[] = R"sql(
+CREATE TABLE IF NOT EXISTS robot_times (robot TEXT PRIMARY KEY, observations TEXT NOT NULL, updated REAL);
+CREATE TABLE IF NOT EXISTS calibration_samples (
+  episode_id TEXT PRIMARY KEY, added REAL NOT NULL, belief TEXT NOT NULL, true_waypoint TEXT NOT NULL);
+CREATE INDEX IF NOT EXISTS calibration_samples_added ON calibration_samples(added);
+)sql";
+
+// One candidate a line: "probability<TAB>waypoint" (a waypoint id has no tab or newline; one
+// that had would be left out).
+std::string EncodeBelief(const std::vector<search::Candidate>& belief) {
+  std::string out;
+  for (const search::Candidate& c : belief) {
+    if (c.waypoint_id.find_first_of("\t\n") != std::string::npos) continue;
+    absl::StrAppend(&out, absl::StrFormat("%.17g", c.probability), "\t", c.waypoint_id, "\n");
+  }
+  return out;
+}
+
+std::vector<search::Candidate> DecodeBelief(const std::string& text) {
+  std::vector<search::Candidate> belief;
+  for (absl::string_view line : absl::StrSplit(text, '\n', absl::SkipEmpty())) {
+    std::pair<absl::string_view, absl::string_view> parts =
+        absl::StrSplit(line, absl::MaxSplits('\t', 1));
+    double p = 0;
+    if (!absl::SimpleAtod(parts.first, &p)) continue;
+    belief.push_back({"", std::string(parts.second), p});
+  }
+  return belief;
+}
+
+double NowSeconds() { return absl::ToDoubleSeconds(absl::Now() - absl::UnixEpoch()); }
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<LearnedStore>> LearnedStore::Open(const std::string& path) {
+  absl::StatusOr<std::unique_ptr<sqlite::Database>> db = sqlite::Database::Open(path, kSchema);
+  if (!db.ok()) return db.status();
+  return std::unique_ptr<LearnedStore>(new LearnedStore(*std::move(db)));
+}
+
+absl::StatusOr<search::TimeObservations> LearnedStore::TimesOf(const std::string& robot) {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  absl::StatusOr<sqlite::Statement> select =
+      db_->Prepare("SELECT observations FROM robot_times WHERE robot = ?");
+  if (!select.ok()) return select.status();
+  select->Bind(1, robot);
+  if (!select->Step()) {
+    if (!select->status().ok()) return select->status();
+    return search::TimeObservations();
+  }
+  return search::TimeObservations::Decode(select->Text(0));
+}
+
+absl::Status LearnedStore::AddTimes(const std::string& robot,
+                                    const search::TimeObservations& episode) {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  if (absl::Status s = db_->Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  auto rollback = [&](absl::Status s) {
+    (void)db_->Exec("ROLLBACK");
+    return s;
+  };
+  search::TimeObservations merged;
+  {
+    absl::StatusOr<sqlite::Statement> select =
+        db_->Prepare("SELECT observations FROM robot_times WHERE robot = ?");
+    if (!select.ok()) return rollback(select.status());
+    select->Bind(1, robot);
+    if (select->Step()) {
+      absl::StatusOr<search::TimeObservations> stored =
+          search::TimeObservations::Decode(select->Text(0));
+      // An unreadable row is replaced rather than blocking every later episode's learning.
+      if (stored.ok()) merged = *stored;
+    } else if (!select->status().ok()) {
+      return rollback(select->status());
+    }
+  }
+  merged.Merge(episode);
+  absl::StatusOr<sqlite::Statement> upsert = db_->Prepare(
+      "INSERT INTO robot_times (robot, observations, updated) VALUES (?, ?, ?) "
+      "ON CONFLICT(robot) DO UPDATE SET observations = excluded.observations, "
+      "updated = excluded.updated");
+  if (!upsert.ok()) return rollback(upsert.status());
+  upsert->Bind(1, robot).Bind(2, merged.Encode()).Bind(3, NowSeconds());
+  if (absl::Status s = upsert->Run(); !s.ok()) return rollback(s);
+  return db_->Exec("COMMIT");
+}
+
+absl::Status LearnedStore::AddCalibrationSample(const std::string& episode_id,
+                                                const search::CalibrationSample& sample) {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  absl::StatusOr<sqlite::Statement> upsert = db_->Prepare(
+      "INSERT INTO calibration_samples (episode_id, added, belief, true_waypoint) "
+      "VALUES (?, ?, ?, ?) ON CONFLICT(episode_id) DO UPDATE SET belief = excluded.belief, "
+      "true_waypoint = excluded.true_waypoint");
+  if (!upsert.ok()) return upsert.status();
+  upsert->Bind(1, episode_id)
+      .Bind(2, NowSeconds())
+      .Bind(3, EncodeBelief(sample.belief))
+      .Bind(4, sample.true_waypoint);
+  return upsert->Run();
+}
+
+absl::StatusOr<std::vector<search::CalibrationSample>> LearnedStore::CalibrationSamples(
+    int limit) {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  absl::StatusOr<sqlite::Statement> select = db_->Prepare(
+      "SELECT belief, true_waypoint FROM (SELECT belief, true_waypoint, added, rowid FROM "
+      "calibration_samples ORDER BY added DESC, rowid DESC LIMIT ?) ORDER BY added, rowid");
+  if (!select.ok()) return select.status();
+  select->Bind(1, static_cast<int64_t>(std::max(0, limit)));
+  std::vector<search::CalibrationSample> samples;
+  while (select->Step()) samples.push_back({DecodeBelief(select->Text(0)), select->Text(1)});
+  if (!select->status().ok()) return select->status();
+  return samples;
+}
+
+}  // namespace losae::orchestrator

@@ -1,0 +1,41 @@
+// What the orchestrator learns from its finished episodes, in SQLite beside them: each robot's
+// time observations (search::TimeObservations, keyed by the robot's address) and, for the farm
+// the store belongs to, one calibration sample per SUCCEEDED episode (the belief it started from
+// and where the target was found). Both survive restarts; both are only ever added to.
+#ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_LEARNED_STORE_H_
+#define LOSAE_SERVICES_ORCHESTRATOR_CORE_LEARNED_STORE_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "common/search/calibration.h"
+#include "common/search/time_learning.h"
+#include "common/sqlite/database.h"
+
+namespace losae::orchestrator {
+
+class LearnedStore {
+ public:
+  static absl::StatusOr<std::unique_ptr<LearnedStore>> Open(const std::string& path);
+
+  // Empty observations for a robot never seen.
+  absl::StatusOr<search::TimeObservations> TimesOf(const std::string& robot);
+  // Merges one episode's observations into the robot's (in one transaction).
+  absl::Status AddTimes(const std::string& robot, const search::TimeObservations& episode);
+
+  // One sample per episode id (a second one for the same id replaces it).
+  absl::Status AddCalibrationSample(const std::string& episode_id,
+                                    const search::CalibrationSample& sample);
+  // The newest `limit`, oldest first.
+  absl::StatusOr<std::vector<search::CalibrationSample>> CalibrationSamples(int limit);
+
+ private:
+  explicit LearnedStore(std::unique_ptr<sqlite::Database> db) : db_(std::move(db)) {}
+  std::unique_ptr<sqlite::Database> db_;
+};
+
+}  // namespace losae::orchestrator
+
+#endif  // LOSAE_SERVICES_ORCHESTRATOR_CORE_LEARNED_STORE_H_

@@ -1,0 +1,166 @@
+// What the search learns from finished episodes: the belief's calibration and the robot's time
+// model. Without gRPC.
+#include <cmath>
+#include <random>
+
+#include "common/search/calibration.h"
+#include "common/search/time_learning.h"
+#include "gtest/gtest.h"
+
+namespace losae::search {
+namespace {
+
+// A scorer that ranks right but is too timid: the true waypoint is drawn from p^3 (normalised),
+// while the belief says p. The fit should sharpen it.
+std::vector<CalibrationSample> TimidScorerSamples(int n, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<CalibrationSample> samples;
+  for (int i = 0; i < n; ++i) {
+    CalibrationSample s;
+    std::vector<double> sharp;
+    for (int w = 0; w < 6; ++w) {
+      const double p = std::uniform_real_distribution<double>(0.05, 1.0)(rng);
+      s.belief.push_back({"l" + std::to_string(w), "w" + std::to_string(w), p});
+      sharp.push_back(p * p * p);
+    }
+    std::discrete_distribution<int> truth(sharp.begin(), sharp.end());
+    s.true_waypoint = "w" + std::to_string(truth(rng));
+    samples.push_back(s);
+  }
+  return samples;
+}
+
+TEST(CalibrationTest, TheIdentityLeavesTheBeliefAsItWas) {
+  const std::vector<Candidate> belief = {{"a", "w0", 0.2}, {"b", "w1", 0.6}};
+  const std::vector<Candidate> out = Calibrate(belief, {});
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_NEAR(out[0].probability, 0.2, 1e-12);
+  EXPECT_NEAR(out[1].probability, 0.6, 1e-12);
+}
+
+TEST(CalibrationTest, APowerSharpensAndAMixFlattensKeepingTheTotal) {
+  const std::vector<Candidate> belief = {{"a", "w0", 0.2}, {"b", "w1", 0.6}};
+  const std::vector<Candidate> sharp = Calibrate(belief, {2.0, 0.0, 0});
+  EXPECT_NEAR(sharp[0].probability, 0.8 * 0.04 / 0.40, 1e-12);  // 0.2², 0.6² of total 0.8
+  EXPECT_NEAR(sharp[0].probability + sharp[1].probability, 0.8, 1e-12);
+  const std::vector<Candidate> flat = Calibrate(belief, {1.0, 0.5, 0});
+  EXPECT_NEAR(flat[0].probability, 0.8 * (0.5 * 0.25 + 0.25), 1e-12);
+  EXPECT_GT(flat[0].probability, belief[0].probability);
+}
+
+TEST(CalibrationTest, TheFitSharpensATimidScorerAndRaisesTheMassOnTheTruth) {
+  const std::vector<CalibrationSample> train = TimidScorerSamples(400, 1);
+  const BeliefCalibration fit = FitCalibration(train);
+  EXPECT_EQ(fit.episodes, 400);
+  EXPECT_GT(fit.exponent, 2.0);
+  EXPECT_LT(fit.exponent, 4.0);
+  const std::vector<CalibrationSample> test = TimidScorerSamples(400, 2);
+  EXPECT_GT(MeanLogLikelihood(test, fit), MeanLogLikelihood(test, {}) + 0.05);
+}
+
+TEST(CalibrationTest, AnOverconfidentScorerIsSoftenedOrMixed) {
+  // The belief puts 0.9 on w0; the target is there one time in three.
+  std::vector<CalibrationSample> samples;
+  for (int i = 0; i < 30; ++i) {
+    samples.push_back({{{"a", "w0", 0.9}, {"b", "w1", 0.05}, {"c", "w2", 0.05}},
+                       i % 3 == 0 ? "w0" : (i % 3 == 1 ? "w1" : "w2")});
+  }
+  const BeliefCalibration fit = FitCalibration(samples);
+  const std::vector<Candidate> out = Calibrate(samples[0].belief, fit);
+  EXPECT_LT(out[0].probability, 0.5);
+  EXPECT_GT(MeanLogLikelihood(samples, fit), MeanLogLikelihood(samples, {}));
+}
+
+TEST(CalibrationTest, AFarmFallsBackToTheGlobalCalibrationBelowTheMinimum) {
+  const BeliefCalibration global{1.5, 0.02, 0};
+  const std::vector<CalibrationSample> few = TimidScorerSamples(4, 3);
+  const BeliefCalibration used = FarmCalibration(few, global, 10);
+  EXPECT_DOUBLE_EQ(used.exponent, 1.5);
+  EXPECT_EQ(used.episodes, 0);
+  const BeliefCalibration learned = FarmCalibration(TimidScorerSamples(40, 3), global, 10);
+  EXPECT_EQ(learned.episodes, 40);
+  // A target found where nothing was remembered says nothing about the objects' calibration.
+  std::vector<CalibrationSample> elsewhere = TimidScorerSamples(12, 4);
+  for (CalibrationSample& s : elsewhere) s.true_waypoint = "nowhere";
+  EXPECT_EQ(FarmCalibration(elsewhere, global, 10).episodes, 0);
+  EXPECT_EQ(FitCalibration(elsewhere).exponent, 1.0);
+}
+
+TEST(CalibrationTest, ValidateNamesWhatIsWrong) {
+  EXPECT_TRUE(BeliefCalibration{}.Validate().ok());
+  EXPECT_NE((BeliefCalibration{0, 0, 0}).Validate().message().find("exponent"), std::string::npos);
+  EXPECT_NE((BeliefCalibration{1, 1, 0}).Validate().message().find("mix"), std::string::npos);
+}
+
+TEST(TimeLearningTest, ANewRobotIsPricedByTheDefaults) {
+  const TimeModel defaults;
+  const TimeModel model = LearnedTimeModel(defaults, {});
+  EXPECT_DOUBLE_EQ(model.walk_speed_mps, defaults.walk_speed_mps);
+  EXPECT_DOUBLE_EQ(model.scan_seconds_per_stop, defaults.scan_seconds_per_stop);
+  EXPECT_DOUBLE_EQ(model.find_seconds, defaults.find_seconds);
+}
+
+TEST(TimeLearningTest, TheModelConvergesToWhatTheRobotDoes) {
+  // A robot walking 0.5 m/s, scanning in 2 s + 1.5 s per object's looks, 40 s per find.
+  TimeObservations seen;
+  for (int i = 0; i < 60; ++i) {
+    const double metres = 5 + i % 7;
+    seen.AddWalk(metres, metres / 0.5);
+    const LookWork work{1, static_cast<double>(i % 4), i % 5 == 0 ? 3.0 : 0.0};
+    seen.AddScan(work, 2 + 1.5 * work.object_looks + work.walk_m / 0.5, 0.5);
+    if (i % 10 == 0) seen.AddFind(40);
+  }
+  const TimeModel model = LearnedTimeModel(TimeModel(), seen);
+  EXPECT_NEAR(model.walk_speed_mps, 0.5, 0.03);
+  EXPECT_NEAR(model.scan_seconds_per_stop, 2.0, 0.3);
+  EXPECT_NEAR(model.scan_seconds_per_object, 1.5, 0.1);
+  EXPECT_NEAR(model.find_seconds, 40 - 3 * 20.0 / 9, 0.5);  // 6 finds against 3 of the default
+}
+
+TEST(TimeLearningTest, ShortWalksAndNonsenseAreLeftOut) {
+  TimeObservations seen;
+  seen.AddWalk(0.3, 5);
+  seen.AddWalk(5, 0.01);
+  seen.AddWalk(std::nan(""), 3);
+  seen.AddScan({0, 0, 0}, 3, 1);
+  seen.AddFind(-1);
+  EXPECT_EQ(seen.walks, 0);
+  EXPECT_EQ(seen.scans, 0);
+  EXPECT_EQ(seen.finds, 0);
+}
+
+TEST(TimeLearningTest, ObservationsPersistAsTextAndMerge) {
+  TimeObservations a;
+  a.AddWalk(10, 20);
+  a.AddScan({1, 2, 0}, 8, 1);
+  a.AddFind(30);
+  absl::StatusOr<TimeObservations> back = TimeObservations::Decode(a.Encode());
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->walks, 1);
+  EXPECT_DOUBLE_EQ(back->walk_s, 20);
+  EXPECT_DOUBLE_EQ(back->looks_y, 16);
+  EXPECT_EQ(back->finds, 1);
+  back->Merge(a);
+  EXPECT_EQ(back->walks, 2);
+  EXPECT_DOUBLE_EQ(back->walk_m, 20);
+  EXPECT_FALSE(TimeObservations::Decode("walks=x").ok());
+  EXPECT_FALSE(TimeObservations::Decode("speed=3").ok());
+  EXPECT_FALSE(TimeObservations::Decode("walks=-2").ok());
+}
+
+TEST(TimeLearningTest, OldObservationsFadeOnceTheRobotHasALongHistory) {
+  // 400 walks at 0.5 m/s, then 400 episodes of one walk at 1 m/s each.
+  TimeObservations history;
+  for (int i = 0; i < TimeObservations::kMaxRemembered; ++i) history.AddWalk(10, 20);
+  for (int i = 0; i < TimeObservations::kMaxRemembered; ++i) {
+    TimeObservations episode;
+    episode.AddWalk(10, 10);
+    history.Merge(episode);
+  }
+  EXPECT_EQ(history.walks, TimeObservations::kMaxRemembered);
+  // Without fading, 0.67 m/s (all 800 walks alike); the recent pace weighs more.
+  EXPECT_GT(LearnedTimeModel(TimeModel(), history).walk_speed_mps, 0.72);
+}
+
+}  // namespace
+}  // namespace losae::search
