@@ -95,15 +95,21 @@ BeliefCalibration FitCalibration(const std::vector<CalibrationSample>& samples,
 BeliefCalibration DevelopmentCalibration() { return {2.0, 0.05, 0}; }
 
 BeliefCalibration FarmCalibration(const std::vector<CalibrationSample>& samples,
-                                  const BeliefCalibration& global, int min_episodes) {
-  int usable = 0;
-  for (const CalibrationSample& s : samples) usable += Usable(s);
-  if (usable < std::max(1, min_episodes)) {
+                                  const BeliefCalibration& global, int min_episodes,
+                                  int prior_episodes) {
+  BeliefCalibration fit = FitCalibration(samples);
+  if (fit.episodes < std::max(1, min_episodes)) {
     BeliefCalibration fallback = global;
     fallback.episodes = 0;
     return fallback;
   }
-  return FitCalibration(samples);
+  const double n = fit.episodes, m = std::max(0, prior_episodes);
+  BeliefCalibration shrunk;
+  shrunk.exponent =
+      std::exp((n * std::log(fit.exponent) + m * std::log(global.exponent)) / (n + m));
+  shrunk.mix = (n * fit.mix + m * global.mix) / (n + m);
+  shrunk.episodes = fit.episodes;
+  return shrunk;
 }
 
 }  // namespace losae::search

@@ -60,10 +60,13 @@ BeliefCalibration FitCalibration(const std::vector<CalibrationSample>& samples,
 // losae-eval use until a farm has its own.
 BeliefCalibration DevelopmentCalibration();
 
-// What a farm's search uses: fitted on the farm's own samples once `min_episodes` of them are
-// usable, `global` (chosen on the development farms) before that.
+// What a farm's search uses: `global` (chosen on the development farms) until `min_episodes` of
+// the farm's samples are usable, then the farm's own fit shrunk towards `global` as if `global`
+// rested on `prior_episodes` samples (log exponent and mix weighed by count): a handful of
+// searches for the same few things must not swing the belief.
 BeliefCalibration FarmCalibration(const std::vector<CalibrationSample>& samples,
-                                  const BeliefCalibration& global, int min_episodes);
+                                  const BeliefCalibration& global, int min_episodes,
+                                  int prior_episodes = 20);
 
 }  // namespace losae::search
 

@@ -28,7 +28,7 @@ std::vector<std::pair<const char*, double*>> Fields(TimeObservations& o, double*
 }  // namespace
 
 void TimeObservations::AddWalk(double map_m, double seconds) {
-  if (!(map_m >= 1.0) || !(seconds >= 0.2) || !std::isfinite(map_m) || !std::isfinite(seconds))
+  if (!(map_m >= 1.0) || !(seconds > 0) || !std::isfinite(map_m) || !std::isfinite(seconds))
     return;
   ++walks;
   walk_m += map_m;

@@ -29,7 +29,7 @@ struct TimeObservations {
   int finds = 0;
   double find_s = 0;
 
-  // Walks under 1 m or 0.2 s say more about the robot's start-up than its speed: left out.
+  // Walks under 1 m say more about the robot's start-up than its speed: left out.
   void AddWalk(double map_m, double seconds);
   // `seconds` from the start of the stop's looks to their end; `walk_speed_mps` prices the walks
   // between viewpoints within them.

@@ -82,6 +82,9 @@ int main(int argc, char** argv) {
                   "development farms, README)");
   flags.AddDouble("calibration_mix", &config.episode.calibration.mix,
                   "the belief's calibration before a farm has its own: share spread evenly");
+  flags.AddBool("learn_times", &config.episode.learn_times,
+                "learn the robot's time model from its walks, looks and finds (off: the "
+                "documented defaults)");
   flags.AddInt("calibration_min_episodes", &config.episode.calibration_min_episodes,
                "a farm's own calibration once this many SUCCEEDED episodes are kept");
   flags.AddDouble("unremembered_mass", &config.episode.search.unremembered_mass,

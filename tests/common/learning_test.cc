@@ -79,6 +79,10 @@ TEST(CalibrationTest, AFarmFallsBackToTheGlobalCalibrationBelowTheMinimum) {
   EXPECT_EQ(used.episodes, 0);
   const BeliefCalibration learned = FarmCalibration(TimidScorerSamples(40, 3), global, 10);
   EXPECT_EQ(learned.episodes, 40);
+  // Shrunk towards the global one: between it and the farm's own fit.
+  const BeliefCalibration own = FitCalibration(TimidScorerSamples(40, 3));
+  EXPECT_GT(learned.exponent, global.exponent);
+  EXPECT_LT(learned.exponent, own.exponent);
   // A target found where nothing was remembered says nothing about the objects' calibration.
   std::vector<CalibrationSample> elsewhere = TimidScorerSamples(12, 4);
   for (CalibrationSample& s : elsewhere) s.true_waypoint = "nowhere";
@@ -120,7 +124,7 @@ TEST(TimeLearningTest, TheModelConvergesToWhatTheRobotDoes) {
 TEST(TimeLearningTest, ShortWalksAndNonsenseAreLeftOut) {
   TimeObservations seen;
   seen.AddWalk(0.3, 5);
-  seen.AddWalk(5, 0.01);
+  seen.AddWalk(5, 0);
   seen.AddWalk(std::nan(""), 3);
   seen.AddScan({0, 0, 0}, 3, 1);
   seen.AddFind(-1);

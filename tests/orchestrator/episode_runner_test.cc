@@ -139,7 +139,15 @@ TEST_F(EpisodeRunnerTest, LearnsTheRobotsPaceAndTheFarmsCalibrationFromFinishedE
   // And everything learned survives a restart of the orchestrator.
   learned_ = *LearnedStore::Open(path);
   config.robot_key = "spot-1";
-  EXPECT_GT(Run(Request(), config).time_model().walks(), third.time_model().walks());
+  const v1::Episode restarted = Run(Request(), config);
+  EXPECT_GT(restarted.time_model().walks(), third.time_model().walks());
+  // With learning off, the defaults price the episode and nothing is added.
+  config.learn_times = false;
+  EXPECT_DOUBLE_EQ(Run(Request(), config).time_model().walk_speed_mps(), 1.0);
+  config.learn_times = true;
+  EXPECT_EQ(Run(Request(), config).time_model().walks(), restarted.time_model().walks() +
+                                                          (restarted.time_model().walks() -
+                                                           third.time_model().walks()));
 }
 
 // The orchestrator's default calibration (the development farms' fit) sharpens the scores before

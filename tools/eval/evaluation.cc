@@ -180,6 +180,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
     std::vector<double> found, spl, pe, distance, stops, first_pass, agree, seconds;
     std::vector<double> left_error, first_left_error, first_left_actual, first_left_estimate;
     std::vector<double> first_within_p90, first_ratio, first_wall_error, first_wall;
+    std::vector<double> first_wall_within_p90, first_wall_ratio, wall_error, wall, wall_within_p90;
     double worst_ratio = -1;
     int degraded = 0;
     std::vector<const EpisodeResult*> mine;
@@ -210,7 +211,15 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
         if (first.wall_s >= 0) {
           first_wall_error.push_back(std::abs(first.estimate_s - first.wall_s));
           first_wall.push_back(first.wall_s);
+          if (first.p90_s >= 0) first_wall_within_p90.push_back(first.wall_s <= first.p90_s + 1e-9);
+          if (first.wall_s > 0) first_wall_ratio.push_back(first.estimate_s / first.wall_s);
         }
+      }
+      for (const TimeLeftSample& sample : e.time_left) {
+        if (sample.wall_s < 0) continue;
+        wall_error.push_back(std::abs(sample.estimate_s - sample.wall_s));
+        wall.push_back(sample.wall_s);
+        if (sample.p90_s >= 0) wall_within_p90.push_back(sample.wall_s <= sample.p90_s + 1e-9);
       }
     }
     MethodSummary s;
@@ -245,6 +254,17 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
       s.time_left_first_wall_mae_s = Mean(first_wall_error);
       s.time_left_first_wall_actual_s = Mean(first_wall);
     }
+    if (!first_wall_within_p90.empty())
+      s.time_left_first_wall_p90_coverage = Mean(first_wall_within_p90);
+    if (!first_wall_ratio.empty()) {
+      std::sort(first_wall_ratio.begin(), first_wall_ratio.end());
+      s.time_left_first_wall_median_ratio = first_wall_ratio[first_wall_ratio.size() / 2];
+    }
+    if (!wall.empty()) {
+      s.time_left_wall_mae_s = Mean(wall_error);
+      s.time_left_wall_actual_s = Mean(wall);
+    }
+    if (!wall_within_p90.empty()) s.time_left_wall_p90_coverage = Mean(wall_within_p90);
     s.calibration = CalibrationOf(mine);
     out[m.name()] = s;
   }
@@ -383,6 +403,18 @@ std::string ResultsJson(const Outputs& o) {
       methods[name]["seconds_left_p90_coverage"] = s.time_left_p90_coverage;
     if (s.time_left_first_median_ratio >= 0)
       methods[name]["seconds_left_first_plan_median_ratio"] = s.time_left_first_median_ratio;
+    if (s.time_left_wall_mae_s >= 0) {
+      // By the clock, every estimate (each event's against the rest of its episode).
+      methods[name]["seconds_left_wall_mae"] = s.time_left_wall_mae_s;
+      methods[name]["seconds_left_wall_mean_actual"] = s.time_left_wall_actual_s;
+      methods[name]["seconds_left_p90_wall_coverage"] = s.time_left_wall_p90_coverage;
+    }
+    if (s.time_left_first_wall_p90_coverage >= 0) {
+      methods[name]["seconds_left_first_plan_p90_wall_coverage"] =
+          s.time_left_first_wall_p90_coverage;
+      methods[name]["seconds_left_first_plan_wall_median_ratio"] =
+          s.time_left_first_wall_median_ratio;
+    }
     if (s.time_left_first_wall_mae_s >= 0) {
       methods[name]["seconds_left_first_plan_wall_mae"] = s.time_left_first_wall_mae_s;
       methods[name]["seconds_left_first_plan_wall_mean_actual"] = s.time_left_first_wall_actual_s;
@@ -540,6 +572,28 @@ std::string ReportMarkdown(const Outputs& o) {
                        ? absl::StrFormat("%.1f s (%.1f s)", x.time_left_first_wall_mae_s,
                                          x.time_left_first_wall_actual_s)
                        : "—"));
+    }
+    absl::StrAppend(&md,
+                    "\nBy the clock (what a worker waits), first plan and every estimate:\n\n| "
+                    "method | first: MAE (mean actual) | first: estimate / actual (median) | "
+                    "first: actual ≤ p90 | every: MAE (mean actual) | every: actual ≤ p90 "
+                    "|\n|---|---|---|---|---|---|\n");
+    for (const Method& m : o.methods) {
+      const MethodSummary& x = s.at(m.name());
+      if (x.time_left_first_wall_mae_s < 0) continue;
+      absl::StrAppend(
+          &md, absl::StrFormat(
+                   "| %s | %.1f s (%.1f s) | %s | %s | %s | %s |\n", m.name(),
+                   x.time_left_first_wall_mae_s, x.time_left_first_wall_actual_s,
+                   x.time_left_first_wall_median_ratio >= 0
+                       ? absl::StrFormat("%.2f", x.time_left_first_wall_median_ratio)
+                       : "—",
+                   share(x.time_left_first_wall_p90_coverage),
+                   x.time_left_wall_mae_s >= 0
+                       ? absl::StrFormat("%.1f s (%.1f s)", x.time_left_wall_mae_s,
+                                         x.time_left_wall_actual_s)
+                       : "—",
+                   share(x.time_left_wall_p90_coverage)));
     }
     absl::StrAppend(&md, "\n");
   }

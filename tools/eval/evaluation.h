@@ -156,6 +156,13 @@ struct MethodSummary {
   double time_left_first_median_ratio = -1;
   double time_left_first_wall_mae_s = -1;
   double time_left_first_wall_actual_s = -1;
+  // By the clock: the first estimate's p90 coverage and median ratio, and every estimate's MAE
+  // (with the mean actual) and p90 coverage.
+  double time_left_first_wall_p90_coverage = -1;
+  double time_left_first_wall_median_ratio = -1;
+  double time_left_wall_mae_s = -1;
+  double time_left_wall_actual_s = -1;
+  double time_left_wall_p90_coverage = -1;
   // Calibration of the method's belief (episodes 0 when none said what it believed).
   Calibration calibration;
 };

@@ -294,15 +294,23 @@ struct Task {
   Method method;
 };
 
-// Each event's seconds_left beside what the episode then took under the orchestrator's default
-// time model (search::TimeModel's defaults, which the stack runs with): the rest of the walk, and
+// Each event's seconds_left beside what the episode then took under the time model the episode
+// used (Episode.time_model; the defaults when it does not say): the rest of the walk, and
 // the looks of the stops searched after the event (each priced as the search prices it); and by
 // the clock, from the event to the episode's end.
 std::vector<TimeLeftSample> TimeLeftSamples(const v1::Episode& episode,
                                             const world::World& remembered) {
   std::map<std::string, int> objects_at;
   for (const world::Object& o : remembered.objects) ++objects_at[o.waypoint];
-  const search::SearchSpec spec;
+  search::SearchSpec spec;
+  if (episode.has_time_model() && episode.time_model().walk_speed_mps() > 0) {
+    // The model the orchestrator estimated with (learned from the robot, or its defaults).
+    const v1::TimeModel& used = episode.time_model();
+    spec.time.walk_speed_mps = used.walk_speed_mps();
+    spec.time.scan_seconds_per_stop = used.scan_seconds_per_stop();
+    spec.time.scan_seconds_per_object = used.scan_seconds_per_object();
+    spec.time.find_seconds = used.find_seconds();
+  }
   const search::SearchCosts costs = spec.Costs(nullptr, objects_at);
   const search::TimeModel& model = spec.time;
   std::vector<TimeLeftSample> samples;
@@ -327,6 +335,9 @@ std::vector<TimeLeftSample> TimeLeftSamples(const v1::Episode& episode,
       visit.from_waypoint = stop.from_waypoint() || (!stop.side_views() && !stop.looked_around());
       actual += search::VisitSeconds(costs, visit);
     }
+    // The walk up to a find, as the estimate prices it.
+    const bool approached = !episode.request().has_approach() || episode.request().approach();
+    if (episode.found() && approached) actual += model.find_seconds;
     TimeLeftSample sample{event.seconds_left(), actual};
     if (event.has_seconds_left_p90()) sample.p90_s = event.seconds_left_p90();
     if (episode.has_finished() && event.has_time()) {

@@ -42,8 +42,11 @@ struct EpisodeConfig {
   // A farm's own calibration is fitted on its newest SUCCEEDED episodes once this many are kept.
   int calibration_min_episodes = 10;
   int calibration_max_episodes = 200;
-  // Whose time model the episode learns and uses (the robot's address).
+  // Whose time model the episode learns and uses (the robot's address); with learn_times off the
+  // documented defaults price every episode and nothing is learned (an ablation, and for an
+  // instant simulator, whose clock measures the computer rather than a robot).
   std::string robot_key;
+  bool learn_times = true;
 
   absl::Status Validate() const;
 };

@@ -152,14 +152,14 @@ EpisodeRunner::Step EpisodeRunner::Finish(v1::EpisodeState state, const std::str
 void EpisodeRunner::Learn(v1::EpisodeState state) {
   if (deps_.learned == nullptr) return;
   // Failing to learn never fails the episode: the next one starts from what was kept.
-  (void)deps_.learned->AddTimes(config_.robot_key, times_seen_);
+  if (config_.learn_times) (void)deps_.learned->AddTimes(config_.robot_key, times_seen_);
   if (state == v1::EPISODE_STATE_SUCCEEDED && found_.has_value() && !raw_belief_.empty())
     (void)deps_.learned->AddCalibrationSample(episode_.id(), {raw_belief_, found_->waypoint});
 }
 
 void EpisodeRunner::UseLearnedTimeModel() {
   search::TimeObservations seen;
-  if (deps_.learned != nullptr) {
+  if (deps_.learned != nullptr && config_.learn_times) {
     absl::StatusOr<search::TimeObservations> stored = deps_.learned->TimesOf(config_.robot_key);
     if (stored.ok()) seen = *stored;
   }
