@@ -1,8 +1,10 @@
 // Learning a robot's time model from what it does: each walk's map distance and seconds (from the
 // navigation's start to its end), each searched stop's looks and seconds, each find's walk-up and
 // grasp. Kept as sums (a few numbers that persist per robot and merge across episodes); the model
-// is the defaults updated by them, each default weighing as `prior_weight` observations, so a new
-// robot starts from the documented defaults and a robot with a history is priced by its own. Pure.
+// is the defaults updated by them, each default weighing as `prior_weight` observations (one: a
+// robot far from the defaults, a simulator at ten times real speed, is priced by its own pace
+// within a few episodes), so a new robot starts from the documented defaults and a robot with a
+// history is priced by its own. Pure.
 #ifndef LOSAE_COMMON_SEARCH_TIME_LEARNING_H_
 #define LOSAE_COMMON_SEARCH_TIME_LEARNING_H_
 
@@ -47,7 +49,7 @@ struct TimeObservations {
 
 // The defaults updated by what was seen (miss_rate is the detector's, not learned here).
 TimeModel LearnedTimeModel(const TimeModel& defaults, const TimeObservations& seen,
-                           double prior_weight = 3.0);
+                           double prior_weight = 1.0);
 
 }  // namespace losae::search
 

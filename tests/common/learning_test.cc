@@ -118,7 +118,7 @@ TEST(TimeLearningTest, TheModelConvergesToWhatTheRobotDoes) {
   EXPECT_NEAR(model.walk_speed_mps, 0.5, 0.03);
   EXPECT_NEAR(model.scan_seconds_per_stop, 2.0, 0.3);
   EXPECT_NEAR(model.scan_seconds_per_object, 1.5, 0.1);
-  EXPECT_NEAR(model.find_seconds, 40 - 3 * 20.0 / 9, 0.5);  // 6 finds against 3 of the default
+  EXPECT_NEAR(model.find_seconds, 40 - 20.0 / 7, 0.5);  // 6 finds against 1 of the default
 }
 
 TEST(TimeLearningTest, ShortWalksAndNonsenseAreLeftOut) {

@@ -483,6 +483,13 @@ std::string ResultsJson(const Outputs& o) {
       episodes.back()["seen_on_first_visit"] = e.seen_on_first_visit;
       episodes.back()["offline_distance_m"] = e.offline_distance_m;
       episodes.back()["offline_first_plan"] = e.offline_first_plan;
+      if (!e.time_left.empty()) {
+        // The first estimate beside what the episode took by the clock: how the ETA converges as
+        // the robot's time model learns.
+        episodes.back()["first_seconds_left"] = e.time_left[0].estimate_s;
+        episodes.back()["first_seconds_left_p90"] = e.time_left[0].p90_s;
+        episodes.back()["first_wall_seconds"] = e.time_left[0].wall_s;
+      }
     }
   }
   root["episodes"] = episodes;
