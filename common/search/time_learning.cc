@@ -139,4 +139,27 @@ TimeModel LearnedTimeModel(const TimeModel& defaults, const TimeObservations& se
   return model;
 }
 
+EtaCorrection FitEtaCorrection(const std::vector<EtaRecord>& records, int min_episodes) {
+  std::vector<double> median_ratio, p90_ratio;
+  for (const EtaRecord& r : records) {
+    if (!(r.median_s > 0) || !(r.p90_s > 0) || !(r.actual_s > 0) || !std::isfinite(r.median_s) ||
+        !std::isfinite(r.p90_s) || !std::isfinite(r.actual_s)) {
+      continue;
+    }
+    median_ratio.push_back(r.actual_s / r.median_s);
+    p90_ratio.push_back(r.actual_s / r.p90_s);
+  }
+  EtaCorrection correction;
+  const size_t n = median_ratio.size();
+  if (n == 0 || n < static_cast<size_t>(std::max(1, min_episodes))) return correction;
+  std::sort(median_ratio.begin(), median_ratio.end());
+  std::sort(p90_ratio.begin(), p90_ratio.end());
+  correction.median_factor =
+      n % 2 == 1 ? median_ratio[n / 2] : 0.5 * (median_ratio[n / 2 - 1] + median_ratio[n / 2]);
+  const size_t rank = static_cast<size_t>(std::ceil(0.9 * static_cast<double>(n + 1)));
+  correction.p90_factor = p90_ratio[std::min(n, rank) - 1];
+  correction.episodes = static_cast<int>(n);
+  return correction;
+}
+
 }  // namespace losae::search

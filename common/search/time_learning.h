@@ -9,6 +9,7 @@
 #define LOSAE_COMMON_SEARCH_TIME_LEARNING_H_
 
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
@@ -50,6 +51,24 @@ struct TimeObservations {
 // The defaults updated by what was seen (miss_rate is the detector's, not learned here).
 TimeModel LearnedTimeModel(const TimeModel& defaults, const TimeObservations& seen,
                            double prior_weight = 1.0);
+
+// What the time model does not capture (the computer's share of a simulated episode, a belief
+// surer than the world warrants), learned from how the first ETA of finished episodes compared
+// with what they then took by the clock, as split-conformal factors: the median estimate times the
+// median of actual / median, the p90 times the ⌈0.9·(n+1)⌉-th smallest actual / p90 (so that,
+// episodes being alike, the actual falls below it nine times in ten).
+struct EtaRecord {
+  double median_s = 0;  // the first estimate, before any correction
+  double p90_s = 0;
+  double actual_s = 0;  // from that estimate to the episode's end, by the clock
+};
+struct EtaCorrection {
+  double median_factor = 1.0;
+  double p90_factor = 1.0;
+  int episodes = 0;  // 0: too few records, no correction
+};
+// Records with non-positive or non-finite figures are left out; below `min_episodes`, none.
+EtaCorrection FitEtaCorrection(const std::vector<EtaRecord>& records, int min_episodes = 5);
 
 }  // namespace losae::search
 

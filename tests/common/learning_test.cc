@@ -166,5 +166,39 @@ TEST(TimeLearningTest, OldObservationsFadeOnceTheRobotHasALongHistory) {
   EXPECT_GT(LearnedTimeModel(TimeModel(), history).walk_speed_mps, 0.72);
 }
 
+TEST(EtaCorrectionTest, TooFewEpisodesCorrectNothing) {
+  const EtaCorrection none = FitEtaCorrection({{10, 20, 5}, {10, 20, 6}}, 5);
+  EXPECT_EQ(none.episodes, 0);
+  EXPECT_DOUBLE_EQ(none.median_factor, 1.0);
+  EXPECT_DOUBLE_EQ(none.p90_factor, 1.0);
+}
+
+TEST(EtaCorrectionTest, AnEstimateTwiceTooLongIsHalvedAndTheP90CoversNineInTen) {
+  // The model says 100 s (p90 300 s); the episodes take 40..60 s, and one in five 60..200 s.
+  std::vector<EtaRecord> records;
+  std::mt19937_64 rng(5);
+  for (int i = 0; i < 200; ++i) {
+    const double actual = i % 5 == 4 ? std::uniform_real_distribution<double>(60, 200)(rng)
+                                     : std::uniform_real_distribution<double>(40, 60)(rng);
+    records.push_back({100, 300, actual});
+  }
+  const EtaCorrection c = FitEtaCorrection(records);
+  EXPECT_EQ(c.episodes, 200);
+  EXPECT_NEAR(c.median_factor, 0.53, 0.04);
+  // Nine in ten episodes end within the corrected p90 on fresh episodes of the same kind.
+  int within = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const double actual = i % 5 == 4 ? std::uniform_real_distribution<double>(60, 200)(rng)
+                                     : std::uniform_real_distribution<double>(40, 60)(rng);
+    within += actual <= 300 * c.p90_factor;
+  }
+  EXPECT_GE(within, 850);
+  EXPECT_LE(within, 950);
+  // Nonsense records are left out.
+  records.push_back({0, 10, 5});
+  records.push_back({10, std::nan(""), 5});
+  EXPECT_EQ(FitEtaCorrection(records).episodes, 200);
+}
+
 }  // namespace
 }  // namespace losae::search

@@ -145,9 +145,16 @@ TEST_F(EpisodeRunnerTest, LearnsTheRobotsPaceAndTheFarmsCalibrationFromFinishedE
   config.learn_times = false;
   EXPECT_DOUBLE_EQ(Run(Request(), config).time_model().walk_speed_mps(), 1.0);
   config.learn_times = true;
-  EXPECT_EQ(Run(Request(), config).time_model().walks(), restarted.time_model().walks() +
-                                                          (restarted.time_model().walks() -
-                                                           third.time_model().walks()));
+  const v1::Episode fifth = Run(Request(), config);
+  EXPECT_EQ(fifth.time_model().walks(),
+            restarted.time_model().walks() +
+                (restarted.time_model().walks() - third.time_model().walks()));
+  EXPECT_EQ(fifth.time_model().eta_episodes(), 0) << "four ETAs kept: no correction yet";
+  // After five finished episodes the ETA is corrected by how the first estimates fared.
+  const v1::Episode sixth = Run(Request(), config);
+  EXPECT_EQ(sixth.time_model().eta_episodes(), 5);
+  EXPECT_GT(sixth.time_model().eta_median_factor(), 0);
+  EXPECT_GE(sixth.time_model().eta_p90_factor(), 0);
 }
 
 // The orchestrator's default calibration (the development farms' fit) sharpens the scores before

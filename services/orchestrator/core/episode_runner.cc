@@ -17,6 +17,13 @@
 #include "services/planning/core/planner.h"
 
 namespace losae::orchestrator {
+namespace {
+
+// The ETA's correction rests on the robot's newest episodes: recent enough to follow a change of
+// pace, enough for a 90th percentile.
+constexpr int kEtaRecordsUsed = 50;
+
+}  // namespace
 
 EventCounters EpisodeRunner::Counters() const {
   return {progress_, Walked(), stop_.visit.index, stop_count_};
@@ -93,7 +100,15 @@ search::SecondsLeft EpisodeRunner::SecondsLeft() {
     legs.push_back(leg);
     from = stop.waypoint_id;
   }
-  return search::SecondsLeftDistribution(model, legs, ReturnWanted());
+  search::SecondsLeft left = search::SecondsLeftDistribution(model, legs, ReturnWanted());
+  if (!first_eta_.has_value()) {
+    first_eta_ = left;
+    first_eta_at_ = absl::Now();
+  }
+  left.mean *= eta_correction_.median_factor;
+  left.median *= eta_correction_.median_factor;
+  left.p90 = std::max(left.median, left.p90 * eta_correction_.p90_factor);
+  return left;
 }
 
 void EpisodeRunner::EmitLive(const WalkProgress& progress) {
@@ -152,7 +167,18 @@ EpisodeRunner::Step EpisodeRunner::Finish(v1::EpisodeState state, const std::str
 void EpisodeRunner::Learn(v1::EpisodeState state) {
   if (deps_.learned == nullptr) return;
   // Failing to learn never fails the episode: the next one starts from what was kept.
-  if (config_.learn_times) (void)deps_.learned->AddTimes(config_.robot_key, times_seen_);
+  if (config_.learn_times) {
+    (void)deps_.learned->AddTimes(config_.robot_key, times_seen_);
+    // An episode that failed or was cancelled did not run its course: its time says nothing of
+    // what the estimate foresaw.
+    const bool ran_its_course =
+        state == v1::EPISODE_STATE_SUCCEEDED || state == v1::EPISODE_STATE_NOT_FOUND;
+    if (first_eta_.has_value() && ran_its_course) {
+      (void)deps_.learned->AddEtaRecord(
+          config_.robot_key, {first_eta_->median, first_eta_->p90,
+                              absl::ToDoubleSeconds(absl::Now() - first_eta_at_)});
+    }
+  }
   if (state == v1::EPISODE_STATE_SUCCEEDED && found_.has_value() && !raw_belief_.empty())
     (void)deps_.learned->AddCalibrationSample(episode_.id(), {raw_belief_, found_->waypoint});
 }
@@ -162,6 +188,9 @@ void EpisodeRunner::UseLearnedTimeModel() {
   if (deps_.learned != nullptr && config_.learn_times) {
     absl::StatusOr<search::TimeObservations> stored = deps_.learned->TimesOf(config_.robot_key);
     if (stored.ok()) seen = *stored;
+    absl::StatusOr<std::vector<search::EtaRecord>> records =
+        deps_.learned->EtaRecords(config_.robot_key, kEtaRecordsUsed);
+    if (records.ok()) eta_correction_ = search::FitEtaCorrection(*records);
   }
   spec_.time = search::LearnedTimeModel(spec_.time, seen);
   v1::TimeModel* out = episode_.mutable_time_model();
@@ -172,6 +201,9 @@ void EpisodeRunner::UseLearnedTimeModel() {
   out->set_walks(seen.walks);
   out->set_scans(seen.scans);
   out->set_finds(seen.finds);
+  out->set_eta_median_factor(eta_correction_.median_factor);
+  out->set_eta_p90_factor(eta_correction_.p90_factor);
+  out->set_eta_episodes(eta_correction_.episodes);
 }
 
 search::BeliefCalibration EpisodeRunner::FarmCalibration() {

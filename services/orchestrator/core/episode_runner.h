@@ -167,6 +167,11 @@ class EpisodeRunner {
   std::vector<search::Candidate> raw_belief_;
   search::SearchCosts costs_;
   search::TimeObservations times_seen_;
+  search::EtaCorrection eta_correction_;
+  // The search's first ETA (before the correction) and when it was made: what the episode's
+  // EtaRecord compares with how long it then took.
+  std::optional<search::SecondsLeft> first_eta_;
+  absl::Time first_eta_at_;
   absl::Time found_at_;
   bool returning_ = false;
   ServicePlanner planner_{this};

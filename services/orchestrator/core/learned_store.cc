@@ -17,6 +17,9 @@ CREATE TABLE IF NOT EXISTS robot_times (robot TEXT PRIMARY KEY, observations TEX
 CREATE TABLE IF NOT EXISTS calibration_samples (
   episode_id TEXT PRIMARY KEY, added REAL NOT NULL, belief TEXT NOT NULL, true_waypoint TEXT NOT NULL);
 CREATE INDEX IF NOT EXISTS calibration_samples_added ON calibration_samples(added);
+CREATE TABLE IF NOT EXISTS eta_records (
+  id INTEGER PRIMARY KEY, robot TEXT NOT NULL, median REAL NOT NULL, p90 REAL NOT NULL, actual REAL NOT NULL);
+CREATE INDEX IF NOT EXISTS eta_records_robot ON eta_records(robot, id);
 )sql";
 
 // One candidate a line: "probability<TAB>waypoint" (a waypoint id has no tab or newline; one
@@ -97,6 +100,30 @@ absl::Status LearnedStore::AddTimes(const std::string& robot,
   upsert->Bind(1, robot).Bind(2, merged.Encode()).Bind(3, NowSeconds());
   if (absl::Status s = upsert->Run(); !s.ok()) return rollback(s);
   return db_->Exec("COMMIT");
+}
+
+absl::Status LearnedStore::AddEtaRecord(const std::string& robot,
+                                        const search::EtaRecord& record) {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  absl::StatusOr<sqlite::Statement> insert =
+      db_->Prepare("INSERT INTO eta_records (robot, median, p90, actual) VALUES (?, ?, ?, ?)");
+  if (!insert.ok()) return insert.status();
+  insert->Bind(1, robot).Bind(2, record.median_s).Bind(3, record.p90_s).Bind(4, record.actual_s);
+  return insert->Run();
+}
+
+absl::StatusOr<std::vector<search::EtaRecord>> LearnedStore::EtaRecords(const std::string& robot,
+                                                                        int limit) {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  absl::StatusOr<sqlite::Statement> select = db_->Prepare(
+      "SELECT median, p90, actual FROM (SELECT median, p90, actual, id FROM eta_records WHERE "
+      "robot = ? ORDER BY id DESC LIMIT ?) ORDER BY id");
+  if (!select.ok()) return select.status();
+  select->Bind(1, robot).Bind(2, static_cast<int64_t>(std::max(0, limit)));
+  std::vector<search::EtaRecord> records;
+  while (select->Step()) records.push_back({select->Double(0), select->Double(1), select->Double(2)});
+  if (!select->status().ok()) return select->status();
+  return records;
 }
 
 absl::Status LearnedStore::AddCalibrationSample(const std::string& episode_id,

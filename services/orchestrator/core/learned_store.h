@@ -1,5 +1,6 @@
 // What the orchestrator learns from its finished episodes, in SQLite beside them: each robot's
-// time observations (search::TimeObservations, keyed by the robot's address) and, for the farm
+// time observations (search::TimeObservations, keyed by the robot's address) and its ETAs against
+// what the episodes took (search::EtaRecord), and, for the farm
 // the store belongs to, one calibration sample per SUCCEEDED episode (the belief it started from
 // and where the target was found). Both survive restarts; both are only ever added to.
 #ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_LEARNED_STORE_H_
@@ -24,6 +25,11 @@ class LearnedStore {
   absl::StatusOr<search::TimeObservations> TimesOf(const std::string& robot);
   // Merges one episode's observations into the robot's (in one transaction).
   absl::Status AddTimes(const std::string& robot, const search::TimeObservations& episode);
+
+  // The first ETA of a finished episode beside what it took (search::EtaRecord), per robot.
+  absl::Status AddEtaRecord(const std::string& robot, const search::EtaRecord& record);
+  // The robot's newest `limit`, oldest first.
+  absl::StatusOr<std::vector<search::EtaRecord>> EtaRecords(const std::string& robot, int limit);
 
   // One sample per episode id (a second one for the same id replaces it).
   absl::Status AddCalibrationSample(const std::string& episode_id,
