@@ -78,8 +78,11 @@ PY
   kill $fake $reasoning 2>/dev/null || true
   # Sim: through the orchestrator and losae-spot-sim, one stack per farm (perception's label map is
   # the farm's). The planner as offline (exact up to 16 stops, else the heuristic for 10 ms), so the
-  # two modes plan alike; losae-eval turns the found prior off per episode.
+  # two modes plan alike; losae-eval turns the found prior off per episode. The simulator moves
+  # instantly here, so its clock measures this computer, not a robot: the orchestrator prices by the
+  # documented time model instead of learning that walks are free (README, the time model).
   export LOSAE_BUILD_DIR="$build_dir" LOSAE_RUN_DIR="$out/stack" LOSAE_EXACT_MAX_STOPS=16 LOSAE_PLAN_BUDGET_MS=10
+  export LOSAE_ORCHESTRATOR_FLAGS="${LOSAE_ORCHESTRATOR_FLAGS:---learn_times=false}"
   sim_eval() {  # world, out name, losae-eval flags...
     local world="$1" name="$2"
     shift 2

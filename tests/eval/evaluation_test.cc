@@ -162,6 +162,40 @@ TEST(EvaluationTest, CalibrationMatchesTheHandComputation) {
               HasSubstr("| default | 2 | 0.450 | 1.50 | 0.730 | 0.550 | 0.750 | 0.500 |"));
 }
 
+// --learn-online's curve: per block of a farm's episodes, the mass the belief used put on the true
+// waypoint beside what the global calibration alone would have put there.
+TEST(EvaluationTest, TheLearningCurveSetsWhatWasLearnedBesideTheGlobalCalibration) {
+  std::vector<EpisodeResult> episodes;
+  for (int i = 0; i < 4; ++i) {
+    EpisodeResult e{"farm", i, "S", "nails", "default"};
+    e.found = i != 3;
+    e.raw_belief = {{"hammer", "a", 0.6}, {"bucket", "b", 0.4}};
+    e.true_waypoint = "a";
+    e.calibration_episodes = i >= 2 ? 2 : 0;
+    // The first two used the global calibration (the identity here), the others a sharper one.
+    e.belief = i >= 2 ? std::map<std::string, double>{{"a", 0.9}, {"b", 0.1}}
+                      : std::map<std::string, double>{{"a", 0.6}, {"b", 0.4}};
+    episodes.push_back(e);
+  }
+  EXPECT_EQ(CalibrationSamplesOf(episodes, "default").size(), 3u) << "found episodes only";
+  EXPECT_TRUE(CalibrationSamplesOf(episodes, "uniform").empty());
+  const std::vector<LearningPoint> curve = LearningCurve(episodes, "default", {}, 2);
+  ASSERT_EQ(curve.size(), 2u);
+  EXPECT_EQ(curve[0].first_index, 0);
+  EXPECT_EQ(curve[1].last_index, 3);
+  EXPECT_NEAR(curve[0].used_mass, 0.6, 1e-12);
+  EXPECT_NEAR(curve[1].used_mass, 0.9, 1e-12);
+  EXPECT_NEAR(curve[1].global_mass, 0.6, 1e-12);
+  EXPECT_EQ(curve[1].learned, 2);
+  Outputs o;
+  o.mode = "offline";
+  o.methods = {Named("default")};
+  o.episodes = episodes;
+  o.learning_curve = curve;
+  EXPECT_THAT(ResultsJson(o), HasSubstr("\"learn_online\""));
+  EXPECT_THAT(ReportMarkdown(o), HasSubstr("| 3–4 | 2 | 0.900 | 0.600 | 2 |"));
+}
+
 TEST(EvaluationTest, MovedNeighboursCarryTheTargetToAnotherWaypoint) {
   absl::StatusOr<world::World> campus =
       world::LoadWorldFile(LOSAE_SOURCE_DIR "/tools/worlds/campus_farm.json");

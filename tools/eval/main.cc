@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -350,36 +351,47 @@ std::vector<TimeLeftSample> TimeLeftSamples(const v1::Episode& episode,
   return samples;
 }
 
-absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& tasks,
-                                                      Reasoner& reasoner, const Flags& f) {
-  std::vector<EpisodeResult> results(tasks.size());
-  std::vector<absl::Status> errors(tasks.size());
-  Progress progress(tasks.size());
-  std::atomic<size_t> next{0};
-  std::vector<std::thread> workers;
+OfflineOptions OfflineOptionsFrom(const Flags& f) {
   OfflineOptions options;
   options.miss_rate = f.miss_rate;
   options.spec.stop_mass = f.stop_mass;
   options.seed = f.seed;
   options.plan_budget_ms = f.plan_budget_ms;
   options.calibration = f.Calibration();
-  for (int j = 0; j < std::max(1, f.jobs); ++j) {
+  return options;
+}
+
+// Runs work(0) … work(count − 1) on `jobs` threads; the first error in index order, if any.
+absl::Status ForEachIndex(size_t count, int jobs, const std::function<absl::Status(size_t)>& work) {
+  std::vector<absl::Status> errors(count);
+  std::atomic<size_t> next{0};
+  std::vector<std::thread> workers;
+  for (int j = 0; j < std::max(1, jobs); ++j) {
     workers.emplace_back([&] {
-      for (size_t i = next++; i < tasks.size(); i = next++) {
-        absl::StatusOr<EpisodeResult> r = RunOfflineEpisode(
-            *tasks[i].world, tasks[i].trial, tasks[i].start, tasks[i].method, reasoner, options);
-        if (r.ok())
-          results[i] = *std::move(r);
-        else
-          errors[i] = r.status();
-        progress.Done();
-      }
+      for (size_t i = next++; i < count; i = next++) errors[i] = work(i);
     });
   }
   for (std::thread& w : workers) w.join();
   for (const absl::Status& s : errors) {
     if (!s.ok()) return s;
   }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& tasks,
+                                                      Reasoner& reasoner, const Flags& f) {
+  std::vector<EpisodeResult> results(tasks.size());
+  Progress progress(tasks.size());
+  const OfflineOptions options = OfflineOptionsFrom(f);
+  absl::Status done = ForEachIndex(tasks.size(), f.jobs, [&](size_t i) {
+    absl::StatusOr<EpisodeResult> r = RunOfflineEpisode(
+        *tasks[i].world, tasks[i].trial, tasks[i].start, tasks[i].method, reasoner, options);
+    progress.Done();
+    if (!r.ok()) return r.status();
+    results[i] = *std::move(r);
+    return absl::OkStatus();
+  });
+  if (!done.ok()) return done;
   return results;
 }
 
@@ -391,54 +403,36 @@ absl::StatusOr<std::vector<EpisodeResult>> RunOffline(const std::vector<Task>& t
 absl::StatusOr<std::vector<EpisodeResult>> RunOfflineLearning(const std::vector<Task>& tasks,
                                                               Reasoner& reasoner, const Flags& f) {
   std::vector<EpisodeResult> results(tasks.size());
-  std::vector<absl::Status> errors(tasks.size());
   std::map<const world::World*, std::vector<size_t>> by_world;
   for (size_t i = 0; i < tasks.size(); ++i) by_world[tasks[i].world].push_back(i);
   std::vector<const std::vector<size_t>*> farms;
   for (const auto& [w, indices] : by_world) farms.push_back(&indices);
   Progress progress(tasks.size());
-  std::atomic<size_t> next{0};
-  std::vector<std::thread> workers;
-  for (int j = 0; j < std::max(1, f.jobs); ++j) {
-    workers.emplace_back([&] {
-      for (size_t farm = next++; farm < farms.size(); farm = next++) {
-        std::map<std::string, std::vector<search::CalibrationSample>> learned, this_trial;
-        int trial = -1;
-        for (size_t i : *farms[farm]) {
-          const Task& task = tasks[i];
-          if (task.trial != trial) {
-            for (auto& [method, samples] : this_trial)
-              learned[method].insert(learned[method].end(), samples.begin(), samples.end());
-            this_trial.clear();
-            trial = task.trial;
-          }
-          OfflineOptions options;
-          options.miss_rate = f.miss_rate;
-          options.spec.stop_mass = f.stop_mass;
-          options.seed = f.seed;
-          options.plan_budget_ms = f.plan_budget_ms;
-          options.calibration = search::FarmCalibration(learned[task.method.name()], f.Calibration(),
-                                                        f.calibration_min_episodes);
-          absl::StatusOr<EpisodeResult> r = RunOfflineEpisode(
-              *task.world, task.trial, task.start, task.method, reasoner, options);
-          if (r.ok()) {
-            results[i] = *std::move(r);
-            if (results[i].found && !results[i].raw_belief.empty()) {
-              this_trial[task.method.name()].push_back(
-                  {results[i].raw_belief, results[i].true_waypoint});
-            }
-          } else {
-            errors[i] = r.status();
-          }
-          progress.Done();
-        }
+  absl::Status done = ForEachIndex(farms.size(), f.jobs, [&](size_t farm) -> absl::Status {
+    std::map<std::string, std::vector<search::CalibrationSample>> learned, this_trial;
+    int trial = -1;
+    for (size_t i : *farms[farm]) {
+      const Task& task = tasks[i];
+      if (task.trial != trial) {
+        for (auto& [method, samples] : this_trial)
+          learned[method].insert(learned[method].end(), samples.begin(), samples.end());
+        this_trial.clear();
+        trial = task.trial;
       }
-    });
-  }
-  for (std::thread& w : workers) w.join();
-  for (const absl::Status& s : errors) {
-    if (!s.ok()) return s;
-  }
+      OfflineOptions options = OfflineOptionsFrom(f);
+      options.calibration = search::FarmCalibration(learned[task.method.name()], f.Calibration(),
+                                                    f.calibration_min_episodes);
+      absl::StatusOr<EpisodeResult> r =
+          RunOfflineEpisode(*task.world, task.trial, task.start, task.method, reasoner, options);
+      progress.Done();
+      if (!r.ok()) return r.status();
+      results[i] = *std::move(r);
+      if (results[i].found && !results[i].raw_belief.empty())
+        this_trial[task.method.name()].push_back({results[i].raw_belief, results[i].true_waypoint});
+    }
+    return absl::OkStatus();
+  });
+  if (!done.ok()) return done;
   return results;
 }
 
