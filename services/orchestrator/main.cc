@@ -85,6 +85,8 @@ int main(int argc, char** argv) {
   flags.AddBool("learn_times", &config.episode.learn_times,
                 "learn the robot's time model from its walks, looks and finds (off: the "
                 "documented defaults)");
+  flags.AddBool("learn_calibration", &config.episode.learn_calibration,
+                "learn this farm's calibration from its SUCCEEDED episodes (off: the global one)");
   flags.AddInt("calibration_min_episodes", &config.episode.calibration_min_episodes,
                "a farm's own calibration once this many SUCCEEDED episodes are kept");
   flags.AddDouble("unremembered_mass", &config.episode.search.unremembered_mass,

@@ -88,7 +88,10 @@ class StackTest : public ::testing::Test {
          "--robot_password_file=" + *dir_ + "/robot-password",
          "--reasoning_addr=" + reasoning_->address(), "--planning_addr=" + planning_->address(),
          "--perception_addr=" + perception_->address(), "--db=" + *dir_ + "/orchestrator.db",
-         "--episode_deadline=60s", "--found_prior_weight=0"});
+         // Each test's episodes stand alone: nothing learned from the tests before it (where
+         // targets were found, the farm's calibration, the instant simulator's pace).
+         "--episode_deadline=60s", "--found_prior_weight=0", "--learn_calibration=false",
+         "--learn_times=false"});
     ASSERT_NE(orchestrator_, nullptr);
     stub_ = v1::SearchOrchestrator::NewStub(
                 grpc::CreateChannel(orchestrator_->address(), grpc::InsecureChannelCredentials()))

@@ -133,6 +133,11 @@ TEST_F(EpisodeRunnerTest, LearnsTheRobotsPaceAndTheFarmsCalibrationFromFinishedE
   EXPECT_EQ(second.calibration().episodes(), 0) << "one sample: the global calibration";
   const v1::Episode third = Run(Request(), config);
   EXPECT_EQ(third.calibration().episodes(), 2) << "the farm's own, from the two before";
+  config.learn_calibration = false;
+  config.robot_key = "spot-3";  // its times go elsewhere
+  EXPECT_EQ(Run(Request(), config).calibration().episodes(), 0) << "the global one, and no sample";
+  config.learn_calibration = true;
+  config.robot_key = "spot-1";
   // Another robot on the same store starts from the defaults.
   config.robot_key = "spot-2";
   EXPECT_EQ(Run(Request(), config).time_model().walks(), 0);

@@ -295,6 +295,19 @@ struct Task {
   Method method;
 };
 
+// The time model the orchestrator planned and estimated the episode with (learned from the robot,
+// or its defaults); the defaults when the episode does not say.
+search::TimeModel EpisodeTimeModel(const v1::Episode& episode) {
+  search::TimeModel model;
+  const v1::TimeModel& used = episode.time_model();
+  if (!episode.has_time_model() || !(used.walk_speed_mps() > 0)) return model;
+  model.walk_speed_mps = used.walk_speed_mps();
+  model.scan_seconds_per_stop = used.scan_seconds_per_stop();
+  model.scan_seconds_per_object = used.scan_seconds_per_object();
+  model.find_seconds = used.find_seconds();
+  return model;
+}
+
 // Each event's seconds_left beside what the episode then took under the time model the episode
 // used (Episode.time_model; the defaults when it does not say): the rest of the walk, and
 // the looks of the stops searched after the event (each priced as the search prices it); and by
@@ -304,14 +317,7 @@ std::vector<TimeLeftSample> TimeLeftSamples(const v1::Episode& episode,
   std::map<std::string, int> objects_at;
   for (const world::Object& o : remembered.objects) ++objects_at[o.waypoint];
   search::SearchSpec spec;
-  if (episode.has_time_model() && episode.time_model().walk_speed_mps() > 0) {
-    // The model the orchestrator estimated with (learned from the robot, or its defaults).
-    const v1::TimeModel& used = episode.time_model();
-    spec.time.walk_speed_mps = used.walk_speed_mps();
-    spec.time.scan_seconds_per_stop = used.scan_seconds_per_stop();
-    spec.time.scan_seconds_per_object = used.scan_seconds_per_object();
-    spec.time.find_seconds = used.find_seconds();
-  }
+  spec.time = EpisodeTimeModel(episode);
   const search::SearchCosts costs = spec.Costs(nullptr, objects_at);
   const search::TimeModel& model = spec.time;
   std::vector<TimeLeftSample> samples;
@@ -639,10 +645,11 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       believed.push_back({scored.label(), scored.waypoint_id(), scored.probability()});
     r.belief = search::WaypointShares(believed);
     r.true_waypoint = t.target_waypoint;
-    // The twin believes what the orchestrator believed: its calibration too.
+    // The twin believes and prices what the orchestrator did: its calibration and time model.
     OfflineOptions twin = twin_options;
     twin.calibration = {episode.calibration().exponent() > 0 ? episode.calibration().exponent() : 1.0,
                         episode.calibration().mix(), 0};
+    twin.spec.time = EpisodeTimeModel(episode);
     absl::StatusOr<EpisodeResult> twin_result =
         RunOfflineEpisode(remembered, task.trial, task.start, task.method, reasoner, twin);
     if (twin_result.ok()) {

@@ -42,6 +42,9 @@ struct EpisodeConfig {
   // A farm's own calibration is fitted on its newest SUCCEEDED episodes once this many are kept.
   int calibration_min_episodes = 10;
   int calibration_max_episodes = 200;
+  // Off: the global calibration for every episode and no samples kept (an ablation; tests whose
+  // episodes must not learn from each other).
+  bool learn_calibration = true;
   // Whose time model the episode learns and uses (the robot's address); with learn_times off the
   // documented defaults price every episode and nothing is learned (an ablation, and for an
   // instant simulator, whose clock measures the computer rather than a robot).

@@ -179,7 +179,8 @@ void EpisodeRunner::Learn(v1::EpisodeState state) {
                               absl::ToDoubleSeconds(absl::Now() - first_eta_at_)});
     }
   }
-  if (state == v1::EPISODE_STATE_SUCCEEDED && found_.has_value() && !raw_belief_.empty())
+  if (config_.learn_calibration && state == v1::EPISODE_STATE_SUCCEEDED && found_.has_value() &&
+      !raw_belief_.empty())
     (void)deps_.learned->AddCalibrationSample(episode_.id(), {raw_belief_, found_->waypoint});
 }
 
@@ -208,7 +209,7 @@ void EpisodeRunner::UseLearnedTimeModel() {
 
 search::BeliefCalibration EpisodeRunner::FarmCalibration() {
   search::BeliefCalibration calibration = config_.calibration;
-  if (deps_.learned != nullptr) {
+  if (deps_.learned != nullptr && config_.learn_calibration) {
     absl::StatusOr<std::vector<search::CalibrationSample>> samples =
         deps_.learned->CalibrationSamples(config_.calibration_max_episodes);
     if (samples.ok()) {
