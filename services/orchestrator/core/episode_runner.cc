@@ -23,6 +23,8 @@ namespace {
 // pace, enough for a 90th percentile.
 constexpr int kEtaRecordsUsed = 50;
 
+double SecondsSince(absl::Time start) { return absl::ToDoubleSeconds(absl::Now() - start); }
+
 }  // namespace
 
 EventCounters EpisodeRunner::Counters() const {
@@ -75,9 +77,7 @@ search::SecondsLeft EpisodeRunner::SecondsLeft() {
   if (found_.has_value()) {
     // Found: what is left is the walk up and grasp, then the walk home (from the start of it, or
     // what GraphNav has left).
-    double home_s =
-        returning_ ? 0.0
-                   : std::max(0.0, model.find_seconds - absl::ToDoubleSeconds(absl::Now() - found_at_));
+    double home_s = returning_ ? 0.0 : std::max(0.0, model.find_seconds - SecondsSince(found_at_));
     if (view_.walk_left_m.has_value()) {
       home_s += *view_.walk_left_m / model.walk_speed_mps;
     } else if (ReturnWanted()) {
@@ -139,7 +139,7 @@ absl::Status EpisodeRunner::WalkTo(const std::string& waypoint) {
   const absl::Time walk_started = absl::Now();
   absl::Status walked = deps_.robot->NavigateTo(waypoint, observer);
   if (walked.ok()) {
-    times_seen_.AddWalk(view_.walk_length_m, absl::ToDoubleSeconds(absl::Now() - walk_started));
+    times_seen_.AddWalk(view_.walk_length_m, SecondsSince(walk_started));
   }
   view_.route_ahead.clear();
   view_.walk_left_m.reset();
@@ -175,8 +175,7 @@ void EpisodeRunner::Learn(v1::EpisodeState state) {
         state == v1::EPISODE_STATE_SUCCEEDED || state == v1::EPISODE_STATE_NOT_FOUND;
     if (first_eta_.has_value() && ran_its_course) {
       (void)deps_.learned->AddEtaRecord(
-          config_.robot_key, {first_eta_->median, first_eta_->p90,
-                              absl::ToDoubleSeconds(absl::Now() - first_eta_at_)});
+          config_.robot_key, {first_eta_->median, first_eta_->p90, SecondsSince(first_eta_at_)});
     }
   }
   if (config_.learn_calibration && state == v1::EPISODE_STATE_SUCCEEDED && found_.has_value() &&
@@ -398,7 +397,7 @@ bool EpisodeRunner::BudgetSpent() {
     budget_note_ = absl::StrFormat("%.0f m walked (budget %.0f m)", Walked(), req.max_distance_m());
     return true;
   }
-  const double elapsed = absl::ToDoubleSeconds(absl::Now() - started_);
+  const double elapsed = SecondsSince(started_);
   if (req.max_seconds() > 0 && elapsed >= req.max_seconds()) {
     budget_note_ = absl::StrFormat("%.0f s passed (budget %.0f s)", elapsed, req.max_seconds());
     return true;
@@ -461,7 +460,7 @@ void EpisodeRunner::SkipStop(const std::string& reason) {
 
 void EpisodeRunner::CloseStop() {
   stop_.record.set_distance_walked(Walked());
-  stop_.record.set_seconds(absl::ToDoubleSeconds(absl::Now() - stop_.started));
+  stop_.record.set_seconds(SecondsSince(stop_.started));
   *episode_.add_stops() = stop_.record;
 }
 
@@ -490,7 +489,7 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   const absl::Time looks_started = absl::Now();
   ScanOutcome seen =
       orchestrator::ScanStop(*deps_.robot, *deps_.perception, scan, cancelled_, &stop_.record);
-  const double look_seconds = absl::ToDoubleSeconds(absl::Now() - looks_started);
+  const double look_seconds = SecondsSince(looks_started);
   stop_.record.set_found(seen.found.has_value());
   if (!seen.found.has_value() && !seen.robot_stopped.ok()) {
     // Not searched: the robot stopped looking.
@@ -594,7 +593,7 @@ EpisodeRunner::Step EpisodeRunner::GraspTarget() {
 
 EpisodeRunner::Step EpisodeRunner::ReturnToStart() {
   if (Wanted(&v1::FindObjectRequest::has_approach, &v1::FindObjectRequest::approach))
-    times_seen_.AddFind(absl::ToDoubleSeconds(absl::Now() - found_at_));
+    times_seen_.AddFind(SecondsSince(found_at_));
   returning_ = true;
   if (ReturnWanted()) {
     view_.current = episode_.start_waypoint_id();
