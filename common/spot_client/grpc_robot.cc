@@ -113,6 +113,14 @@ class GrpcRobot final : public Robot {
     return status;
   }
 
+  absl::Status Relocalize() override {
+    if (absl::Status status = Connected(); !status.ok()) return status;
+    absl::StatusOr<RobotStateClient::State> state = state_->Get();
+    if (!state.ok()) return state.status();
+    const Pose2& odom = state->odom_pose;
+    return graph_nav_->EnsureLocalized(Se3::FromYaw(odom.x, odom.y, 0, odom.yaw));
+  }
+
   absl::Status PowerOnAndStand() override {
     if (absl::Status status = Connected(); !status.ok()) return status;
     if (absl::Status status = estop_->CheckNotStopped(); !status.ok()) return status;

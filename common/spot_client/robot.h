@@ -113,6 +113,9 @@ class Robot {
   virtual absl::Status Connect() = 0;
   // Takes the body lease again after it was lost (refused while another client holds it).
   virtual absl::Status Reacquire() = 0;
+  // Has GraphNav localize the robot again at the nearest fiducial in view (after it lost the
+  // robot); kNotLocalized when none is in view.
+  virtual absl::Status Relocalize() = 0;
   virtual absl::Status PowerOnAndStand() = 0;
   virtual absl::Status NavigateTo(
       const std::string& waypoint_id,

@@ -3,6 +3,8 @@
 // revisits, the second pass, the stop bound, a planner's own belief, and errors.
 #include "common/search/search_policy.h"
 
+#include "common/search/outcome.h"
+
 #include <algorithm>
 #include <map>
 #include <set>
@@ -482,6 +484,63 @@ TEST(SearchConfigTest, ValidatesAndParsesCoverage) {
   bad = SearchConfig();
   bad.unremembered_mass = 1;
   EXPECT_FALSE(bad.Validate().ok());
+}
+
+// NOT_FOUND rests on searched places only: a blind or immobile robot fails with the cause.
+TEST(JudgeEndTest, CoverageOfSearchedPlacesIsNotFound) {
+  SearchEvidence evidence;
+  for (int i = 0; i < 5; ++i) evidence.Searched("w" + std::to_string(i), /*some_views_lost=*/i == 2);
+  EXPECT_TRUE(JudgeEnd(Ending::kCoverageComplete, evidence).not_found);
+  EXPECT_EQ(evidence.partly_searched(), 1);
+  EXPECT_EQ(evidence.Causes(), "");
+}
+
+TEST(JudgeEndTest, APlaceNeverReachedLeavesTheCoverageUnmet) {
+  SearchEvidence evidence;
+  evidence.Searched("w1", false);
+  evidence.NotSearched("w2", Unsearched::kNotReached);
+  evidence.Searched("w3", false);
+  evidence.NotSearched("w2", Unsearched::kNotReached);  // tried again: one place all the same
+  const EndVerdict verdict = JudgeEnd(Ending::kCoverageComplete, evidence);
+  EXPECT_FALSE(verdict.not_found);
+  EXPECT_EQ(verdict.cause, "navigation failed at 1 of 3 places");
+  EXPECT_EQ(verdict.failure_reason, "navigation failed");
+  EXPECT_FALSE(JudgeEnd(Ending::kStopLimit, evidence).not_found);
+  EXPECT_FALSE(JudgeEnd(Ending::kExhausted, evidence).not_found);
+  // The give-up mass counts searched places only: they met it. A budget was spent searching.
+  EXPECT_TRUE(JudgeEnd(Ending::kGaveUp, evidence).not_found);
+  EXPECT_TRUE(JudgeEnd(Ending::kBudget, evidence).not_found);
+  // Reached at last: then the coverage holds.
+  evidence.Searched("w2", false);
+  EXPECT_TRUE(JudgeEnd(Ending::kCoverageComplete, evidence).not_found);
+  evidence.NotSearched("w2", Unsearched::kNoImage);  // a place searched stays searched
+  EXPECT_TRUE(JudgeEnd(Ending::kCoverageComplete, evidence).not_found);
+}
+
+TEST(JudgeEndTest, ABlindRobotFailsWithTheCameraAsTheMainCause) {
+  SearchEvidence evidence;
+  evidence.NotSearched("w1", Unsearched::kNoImage);
+  evidence.NotSearched("w2", Unsearched::kNotReached);
+  evidence.NotSearched("w3", Unsearched::kNoImage);
+  EXPECT_EQ(evidence.not_searched_in_a_row(), 1);  // the cause changed each time
+  evidence.NotSearched("w4", Unsearched::kNoImage);
+  EXPECT_EQ(evidence.not_searched_in_a_row(), 2);
+  EXPECT_EQ(evidence.last_reason(), Unsearched::kNoImage);
+  for (Ending ending : {Ending::kCoverageComplete, Ending::kBudget}) {
+    const EndVerdict verdict = JudgeEnd(ending, evidence);
+    EXPECT_FALSE(verdict.not_found) << EndingName(ending);
+    EXPECT_EQ(verdict.failure_reason, "camera unavailable");
+    EXPECT_EQ(verdict.cause,
+              "camera unavailable at 3 of 4 places; navigation failed at 1 of 4 places");
+  }
+  evidence.Searched("w5", false);
+  EXPECT_EQ(evidence.not_searched_in_a_row(), 0);
+}
+
+TEST(JudgeEndTest, ABudgetSpentBeforeAnyPlaceIsTriedIsNotFoundWithinTheBudget) {
+  EXPECT_TRUE(JudgeEnd(Ending::kBudget, SearchEvidence()).not_found);
+  // Nothing to search and nothing tried: the coverage holds.
+  EXPECT_TRUE(JudgeEnd(Ending::kCoverageComplete, SearchEvidence()).not_found);
 }
 
 }  // namespace

@@ -193,10 +193,11 @@ class StackTest : public ::testing::Test {
     return request;
   }
 
-  // Runs a search and injects `fault` once the robot is on its way to the first stop.
-  // Runs a search and does `act` once, when the robot is first on its way to a stop.
+  // Runs a search and does `act` once, when the robot is first on its way to a stop (or first in
+  // `when`).
   static Run FindActingOnTheWay(const v1::FindObjectRequest& request,
-                                const std::function<void()>& act) {
+                                const std::function<void()>& act,
+                                v1::EpisodeState when = v1::EPISODE_STATE_NAVIGATING) {
     Run run;
     auto context = Context();
     auto reader = stub_->FindObject(context.get(), request);
@@ -204,7 +205,7 @@ class StackTest : public ::testing::Test {
     bool acted = false;
     while (reader->Read(&event)) {
       run.events.push_back(event);
-      if (!acted && event.state() == v1::EPISODE_STATE_NAVIGATING) {
+      if (!acted && event.state() == when) {
         act();
         acted = true;
       }
@@ -672,6 +673,79 @@ TEST_F(StackTest, G2_AnEstopMidEpisodeFailsItAsEstopped) {
   const Run after = Find(Quick("bucket"));
   ASSERT_TRUE(after.status.ok()) << after.status.error_message();
   EXPECT_EQ(after.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << after.events.back().message();
+}
+
+// Chaos: every capture fails. A stop whose camera gave no image was not searched: the episode
+// fails "camera unavailable" after three such stops instead of walking the farm and saying "not
+// found"; with the camera back the next search finds the target.
+TEST_F(StackTest, G3_ChaosABlindRobotFailsCameraUnavailable) {
+  v1::SetFaultsRequest blind;
+  blind.set_image_error_rate(1.0);
+  ASSERT_TRUE(SetFaults(blind).ok());
+  const Run run = Find(Quick("bucket"));
+  SetFaults(0, 0);
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_FAILED) << run.events.back().message();
+  EXPECT_EQ(run.episode.failure_reason(), "camera unavailable");
+  EXPECT_THAT(run.events.back().message(), HasSubstr("at 3 stops in a row"));
+  EXPECT_TRUE(run.episode.degraded());
+  EXPECT_LE(run.episode.stops_size(), 3);
+  for (const v1::StopResult& stop : run.episode.stops()) {
+    EXPECT_TRUE(stop.skipped());
+    EXPECT_EQ(stop.images(), 0);
+  }
+  const Run next = Find(Quick("bucket"));
+  ASSERT_TRUE(next.status.ok()) << next.status.error_message();
+  EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
+}
+
+// Chaos: every navigation fails. No stop reached is no stop searched: FAILED "navigation failed".
+TEST_F(StackTest, G4_ChaosARobotThatCannotMoveFailsNavigationFailed) {
+  SetFaults(1.0, 0);
+  const Run run = Find(Quick("bucket"));
+  SetFaults(0, 0);
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_FAILED) << run.events.back().message();
+  EXPECT_EQ(run.episode.failure_reason(), "navigation failed");
+  EXPECT_FALSE(run.episode.found());
+  const Run next = Find(Quick("bucket"));
+  ASSERT_TRUE(next.status.ok()) << next.status.error_message();
+  EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
+}
+
+// Chaos: GraphNav loses the robot at a stop, fiducials in view. The episode localizes again at the
+// nearest one and goes on; lost again between searches, the next search does the same.
+TEST_F(StackTest, G5_ChaosLostLocalizationIsFoundAgainAtTheNearestFiducial) {
+  v1::SetFaultsRequest lose;
+  lose.set_lose_localization(true);
+  const Run run = FindActingOnTheWay(
+      Quick("bucket"), [&] { EXPECT_TRUE(SetFaults(lose).ok()); }, v1::EPISODE_STATE_SCANNING);
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
+  EXPECT_THAT(orchestrator_->process.Output(), HasSubstr("localizing again at the nearest fiducial"));
+  ASSERT_TRUE(SetFaults(lose).ok());
+  const Run next = Find(Quick("bucket"));
+  ASSERT_TRUE(next.status.ok()) << next.status.error_message();
+  EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
+}
+
+// Chaos: the robot reboots mid-search (tokens, lease and localization gone, motors off, a new
+// odometry frame). The orchestrator logs in again, takes the lease, localizes, stands and goes on.
+TEST_F(StackTest, G6_ChaosARebootMidSearchLogsInAgainAndTheSearchFinishes) {
+  SetFaults(0, 20);
+  const Run run = FindActingOnTheWay(Quick("bucket"), [&] {
+    auto context = Context();
+    v1::RebootResponse rebooted;
+    EXPECT_TRUE(sim_stub_->Reboot(context.get(), {}, &rebooted).ok());
+  });
+  SetFaults(0, 0);
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
+  EXPECT_TRUE(run.episode.found());
+  EXPECT_THAT(orchestrator_->process.Output(), HasSubstr("logging in again"));
+  const Run next = Find(Quick("bucket"));
+  ASSERT_TRUE(next.status.ok()) << next.status.error_message();
+  EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
 }
 
 TEST_F(StackTest, H_BadTargetsAreInvalid) {

@@ -12,12 +12,14 @@
 #include "absl/strings/match.h"
 #include "absl/time/clock.h"
 #include "google/protobuf/util/time_util.h"
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/orchestrator/fakes.h"
 
 namespace losae::orchestrator {
 namespace {
 
+using ::testing::HasSubstr;
 using fakes::FakePerception;
 using fakes::FakePlanning;
 using fakes::FakeReasoning;
@@ -297,7 +299,7 @@ TEST_F(EpisodeRunnerTest, PerceptionDownFailsTheEpisodeInsteadOfSearchingBlind) 
   EXPECT_EQ(e.state(), v1::EPISODE_STATE_FAILED);
   EXPECT_EQ(e.failure_reason(), "perception unavailable");
   EXPECT_TRUE(e.degraded());
-  ASSERT_EQ(e.stops_size(), 2);  // two stops in a row unanswered
+  ASSERT_EQ(e.stops_size(), 3);  // three stops in a row unanswered
   for (const v1::StopResult& stop : e.stops()) {
     EXPECT_TRUE(stop.skipped());
     EXPECT_TRUE(absl::StrContains(stop.skip_reason(), "perception unavailable"))
@@ -305,14 +307,94 @@ TEST_F(EpisodeRunnerTest, PerceptionDownFailsTheEpisodeInsteadOfSearchingBlind) 
   }
 }
 
-TEST_F(EpisodeRunnerTest, LosingLocalizationFailsTheEpisodeWithoutCountingTheStopSearched) {
+TEST_F(EpisodeRunnerTest, LosingLocalizationWithoutAFiducialFailsWithoutCountingTheStopSearched) {
   perception_->target_waypoint = "w3";
   robot_->lose_localization_at = "w1";
+  robot_->fiducial_in_view = false;
   const v1::Episode e = Run(Request());
   EXPECT_EQ(e.state(), v1::EPISODE_STATE_FAILED);
   EXPECT_EQ(e.failure_reason(), "not localized");
+  EXPECT_THAT(e.events(e.events_size() - 1).message(),
+              HasSubstr("localizing again at the nearest fiducial failed"));
+  EXPECT_EQ(robot_->relocalizations, 1);
   ASSERT_GT(e.stops_size(), 0);
   EXPECT_TRUE(e.stops(e.stops_size() - 1).skipped());
+  // Carried to a fiducial: the next search localizes there first and finds the target.
+  robot_->lose_localization_at.clear();
+  robot_->fiducial_in_view = true;
+  const v1::Episode next = Run(Request());
+  EXPECT_EQ(next.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events(next.events_size() - 1).message();
+  EXPECT_EQ(robot_->relocalizations, 2);
+}
+
+TEST_F(EpisodeRunnerTest, LosingLocalizationNearAFiducialLocalizesAgainAndGoesOn) {
+  perception_->target_waypoint = "w3";
+  robot_->lose_localization_at = "w1";
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.events(e.events_size() - 1).message();
+  EXPECT_EQ(e.found_waypoint_id(), "w3");
+  EXPECT_EQ(robot_->relocalizations, 1);
+}
+
+TEST_F(EpisodeRunnerTest, ARebootMidSearchLogsInAgainAndTheSearchGoesOn) {
+  perception_->target_waypoint = "w3";
+  robot_->reboot_at = "w1";
+  const int connects = robot_->connects;
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.events(e.events_size() - 1).message();
+  EXPECT_EQ(robot_->connects, connects + 1);
+  EXPECT_GE(robot_->power_ons, 1);
+}
+
+TEST_F(EpisodeRunnerTest, ARebootAfterWhichTheRobotCannotBeReachedFailsWithTheRealCause) {
+  perception_->target_waypoint = "w3";
+  robot_->reboot_at = "w1";
+  robot_->connect_fails = true;
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_FAILED);
+  EXPECT_THAT(e.events(e.events_size() - 1).message(), HasSubstr("logging in again failed"));
+  EXPECT_THAT(e.events(e.events_size() - 1).message(), HasSubstr("connection refused"));
+}
+
+// Outcomes by evidence: a robot that cannot look or cannot move does not say "not found".
+TEST_F(EpisodeRunnerTest, ABlindRobotFailsCameraUnavailableAfterThreeStops) {
+  perception_->target_waypoint = "w3";
+  robot_->camera_broken = true;
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_FAILED);
+  EXPECT_EQ(e.failure_reason(), "camera unavailable");
+  EXPECT_TRUE(e.degraded());
+  ASSERT_EQ(e.stops_size(), 3);
+  for (const v1::StopResult& stop : e.stops()) {
+    EXPECT_TRUE(stop.skipped());
+    EXPECT_GT(stop.views(), 0);
+    EXPECT_EQ(stop.images(), 0);
+  }
+}
+
+TEST_F(EpisodeRunnerTest, ARobotThatCannotMoveFailsInsteadOfNotFound) {
+  robot_->dies_on_first_walk = true;
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_FAILED);
+  EXPECT_EQ(e.failure_reason(), "robot unreachable");
+  EXPECT_EQ(e.stops_size(), 3);
+}
+
+TEST_F(EpisodeRunnerTest, AnAbsentTargetWithOneStopUnreachedIsFailedNotNotFound) {
+  robot_->fail_navigation_to["w2"] = 100;
+  const v1::Episode e = Run(Request());
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_FAILED) << e.events(e.events_size() - 1).message();
+  EXPECT_EQ(e.failure_reason(), "navigation failed");
+  EXPECT_THAT(e.events(e.events_size() - 1).message(), HasSubstr("navigation failed at 1 of 4 places"));
+  EXPECT_THAT(e.unsearched_waypoint_ids(), ::testing::Contains("w2"));
+  // Every place reached and looked at: then it is not there.
+  robot_->fail_navigation_to.clear();
+  const v1::Episode all = Run(Request());
+  EXPECT_EQ(all.state(), v1::EPISODE_STATE_NOT_FOUND);
+  for (const v1::StopResult& stop : all.stops()) {
+    EXPECT_GT(stop.images(), 0);
+    EXPECT_EQ(stop.images_read(), stop.images());
+  }
 }
 
 TEST_F(EpisodeRunnerTest, WithoutReasoningTheSearchGoesOnOnUniformProbabilities) {

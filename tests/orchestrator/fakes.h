@@ -29,7 +29,10 @@ class FakeRobot final : public spot::Robot {
  public:
   absl::Status Connect() override {
     ++connects;
+    if (connect_fails) return absl::UnavailableError("robot: connection refused");
     lease_lost = false;
+    logged_out = false;
+    if (fiducial_in_view) lost = false;
     return absl::OkStatus();
   }
   absl::Status Reacquire() override {
@@ -38,13 +41,26 @@ class FakeRobot final : public spot::Robot {
     lease_lost = false;
     return absl::OkStatus();
   }
-  absl::Status PowerOnAndStand() override { return absl::OkStatus(); }
+  absl::Status Relocalize() override {
+    ++relocalizations;
+    if (!fiducial_in_view) return spot::MakeRobotError(spot::RobotError::kNotLocalized, "no fiducial");
+    lost = false;
+    return absl::OkStatus();
+  }
+  absl::Status PowerOnAndStand() override {
+    ++power_ons;
+    rebooted = false;
+    return absl::OkStatus();
+  }
   absl::Status NavigateTo(
       const std::string& id,
       const std::function<void(const spot::NavigationProgress&)>& progress) override {
     // As the real client reports them: by kind, in words that name neither.
     if (estop) return spot::MakeRobotError(spot::RobotError::kEstopped, "motors cut");
+    if (logged_out) return spot::MakeRobotError(spot::RobotError::kUnauthenticated, "token expired");
     if (lease_lost) return spot::MakeRobotError(spot::RobotError::kLeaseLost, "STATUS_REVOKED");
+    if (dies_on_first_walk) unreachable = true;
+    if (unreachable) return Unreachable();
     if (fail_navigation_to.count(id) && fail_navigation_to[id]-- > 0)
       return absl::AbortedError("path blocked");
     const double goal = 5.0 * (id[1] - '0');
@@ -65,6 +81,10 @@ class FakeRobot final : public spot::Robot {
     }
     pose = {goal, 0, 0};
     if (id == lose_localization_at) lost = true;
+    if (id == reboot_at) {
+      reboot_at.clear();  // once
+      logged_out = lost = rebooted = true;
+    }
     return absl::OkStatus();
   }
   absl::Status WalkTo(const spot::Pose2& goal) override {
@@ -72,8 +92,10 @@ class FakeRobot final : public spot::Robot {
     return absl::OkStatus();
   }
   absl::StatusOr<spot::RobotStatus> Status() override {
+    if (logged_out) return spot::MakeRobotError(spot::RobotError::kUnauthenticated, "token expired");
+    if (unreachable) return Unreachable();
     spot::RobotStatus s;
-    s.motors_on = true;
+    s.motors_on = !rebooted;
     s.localized = !lost;
     s.map_pose = pose;
     s.odom_pose = pose;
@@ -91,6 +113,7 @@ class FakeRobot final : public spot::Robot {
     return absl::OkStatus();
   }
   absl::StatusOr<spot::CameraImage> Capture() override {
+    if (camera_broken) return absl::InternalError("hand camera: no frame");
     spot::CameraImage image;
     image.width = image.height = 2;
     image.rgb.assign(12, 0);
@@ -116,9 +139,23 @@ class FakeRobot final : public spot::Robot {
   bool lease_held_elsewhere = false;
   std::string lose_localization_at;  // GraphNav loses the robot on arriving here
   bool lost = false;
+  bool fiducial_in_view = true;  // Relocalize (and Connect) find one
+  std::string reboot_at;  // the robot reboots on arriving here (once): logged out, lost, motors off
+  bool logged_out = false;
+  bool rebooted = false;
+  bool connect_fails = false;
+  bool camera_broken = false;    // every capture fails
+  // The robot's process dies as it is sent on its first walk: nothing answers from then on.
+  bool dies_on_first_walk = false;
+  bool unreachable = false;
+  static absl::Status Unreachable() {
+    return spot::MakeRobotError(spot::RobotError::kUnavailable, "robot: connection refused");
+  }
   std::map<std::string, int> fail_navigation_to;
   int connects = 0;
   int reacquires = 0;
+  int relocalizations = 0;
+  int power_ons = 0;
   int grasps = 0;
 };
 
@@ -195,7 +232,9 @@ class FakePerception final : public PerceptionClient {
     if (down) return absl::UnavailableError("perception at 127.0.0.1:50052: down");
     v1::DetectResponse response;
     cameras.push_back({r.camera_pose().position().x(), r.camera_pose().position().y(), 0});
-    const double dx = r.camera_pose().position().x() - 5.0 * (target_waypoint[1] - '0');
+    const double dx = target_waypoint.size() > 1
+                          ? r.camera_pose().position().x() - 5.0 * (target_waypoint[1] - '0')
+                          : 1e9;
     const double dy = r.camera_pose().position().y();
     // Hidden: behind the remembered object, out of sight from where the hand reaches at the
     // waypoint; or out of sight from anywhere within 0.2 m of the line from the waypoint through

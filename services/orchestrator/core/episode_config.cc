@@ -10,8 +10,8 @@ absl::Status EpisodeConfig::Validate() const {
   if (!(min_confidence >= 0 && min_confidence <= 1))
     return absl::InvalidArgumentError("min_confidence must be in [0, 1]");
   if (absl::Status s = search.Validate(); !s.ok()) return s;
-  if (perception_outage_stops < 1)
-    return absl::InvalidArgumentError("perception_outage_stops must be at least 1");
+  if (unsearched_stops_in_a_row < 1)
+    return absl::InvalidArgumentError("unsearched_stops_in_a_row must be at least 1");
   if (found_image_max_bytes < 0 || found_image_max_bytes > (1 << 20))
     return absl::InvalidArgumentError("found_image_max_bytes must be within 0..1048576");
   if (!(approach_standoff_m > 0 && approach_standoff_m < 0.5)) {

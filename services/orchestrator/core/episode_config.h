@@ -19,9 +19,10 @@ struct EpisodeConfig {
   // The search: give-up mass, side views, the one time model (the detector's miss rate with it)
   // and the looks' geometry.
   search::SearchSpec search;
-  // Perception answering no frame at this many stops in a row fails the episode (each such stop
-  // is skipped, not counted as searched, and the episode marked degraded).
-  int perception_outage_stops = 2;
+  // This many stops in a row not searched for one cause (navigation failed, no image, perception
+  // read no frame, the robot unreachable) fail the episode with that cause: a robot that cannot
+  // search does not walk the whole farm first. Each such stop is skipped, not counted as searched.
+  int unsearched_stops_in_a_row = 3;
   // The front of the robot ends this far from the target when it walks up to it (within the
   // paper's ε = 0.5 m, close enough to grasp; the body centre is half a body length farther).
   double approach_standoff_m = 0.4;

@@ -9,6 +9,7 @@
 #include "absl/time/clock.h"
 #include "common/search/belief.h"
 #include "common/search/time_left.h"
+#include "common/spot_client/robot_error.h"
 #include "services/orchestrator/core/episode_store.h"
 #include "services/orchestrator/core/proto_time.h"
 #include "services/orchestrator/core/service_requests.h"
@@ -385,6 +386,14 @@ EpisodeRunner::Step EpisodeRunner::NotFound() {
     case search::Ending::kBudget: episode_.set_end_reason(v1::END_REASON_BUDGET); break;
     default: episode_.set_end_reason(v1::END_REASON_COVERAGE_COMPLETE); break;
   }
+  const search::EndVerdict verdict = search::JudgeEnd(policy_->ending(), evidence_);
+  if (!verdict.not_found) {
+    // The places it asks for were not all searched: nothing says the target is not there.
+    return Finish(v1::EPISODE_STATE_FAILED,
+                  absl::StrCat("could not search every place it had to: ", verdict.cause,
+                               "; the target may be at one not searched"),
+                  verdict.failure_reason);
+  }
   return Finish(v1::EPISODE_STATE_NOT_FOUND,
                 NotFoundMessage({policy_->ending(), policy_->progress(), spec_.stop_mass,
                                  policy_->max_stops(), stop_.visit.index, skipped_,
@@ -440,7 +449,14 @@ EpisodeRunner::Step EpisodeRunner::Navigate() {
   if (!moved.ok()) {
     if (std::optional<Step> end = EndIfRobotStopped(moved)) return *end;
     ++skipped_;
-    SkipStop(absl::StrCat("navigation failed twice: ", moved.message()));
+    const bool unreachable = RobotUnreachable(moved);
+    if (std::optional<Step> end =
+            SkipStop(unreachable ? search::Unsearched::kRobotUnreachable
+                                 : search::Unsearched::kNotReached,
+                     absl::StrCat(unreachable ? "the robot did not answer: "
+                                              : "navigation failed twice: ",
+                                  moved.message())))
+      return *end;
     Emit(v1::EPISODE_STATE_NAVIGATING,
          absl::StrCat("skipped ", stop_.visit.waypoint_id, ": ", stop_.record.skip_reason()),
          [&](v1::EpisodeEvent* e) { *e->mutable_stop() = stop_.record; });
@@ -450,12 +466,26 @@ EpisodeRunner::Step EpisodeRunner::Navigate() {
   return Step::kScan;
 }
 
-void EpisodeRunner::SkipStop(const std::string& reason) {
+bool EpisodeRunner::RobotUnreachable(const absl::Status& failure) {
+  // UNAVAILABLE may be one of the robot's services (the camera, GraphNav) or the robot itself:
+  // the robot that still answers for its state is reachable.
+  return spot::IsRobotError(failure, spot::RobotError::kUnavailable) &&
+         !deps_.robot->Status().ok();
+}
+
+std::optional<EpisodeRunner::Step> EpisodeRunner::SkipStop(search::Unsearched why,
+                                                           const std::string& reason) {
   view_.current_unsearched = false;
   view_.looking_at.clear();
   stop_.record.set_skipped(true);
   stop_.record.set_skip_reason(reason);
   CloseStop();
+  evidence_.NotSearched(stop_.visit.waypoint_id, why);
+  if (evidence_.not_searched_in_a_row() < config_.unsearched_stops_in_a_row) return std::nullopt;
+  return Finish(v1::EPISODE_STATE_FAILED,
+                absl::StrFormat("%s at %d stops in a row (%s)", search::UnsearchedReason(why),
+                                evidence_.not_searched_in_a_row(), reason),
+                search::UnsearchedReason(why));
 }
 
 void EpisodeRunner::CloseStop() {
@@ -498,25 +528,39 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
     CloseStop();
     return *EndIfRobotStopped(seen.robot_stopped);
   }
-  if (!seen.found.has_value() && seen.perception_unanswered) {
-    // Not searched either: the camera looked, but nothing read what it saw.
-    SkipStop(absl::StrCat("perception unavailable (", stop_.record.skip_reason(), ")"));
-    episode_.set_degraded(true);
-    episode_.set_degraded_reason(
-        absl::StrCat("perception unavailable: ", visit.waypoint_id, " was not searched"));
-    if (++perception_outages_ >= config_.perception_outage_stops) {
-      return Finish(v1::EPISODE_STATE_FAILED,
-                    absl::StrFormat("perception unavailable at %d stops in a row: %s",
-                                    perception_outages_, stop_.record.skip_reason()),
-                    "perception unavailable");
+  if (!seen.found.has_value()) {
+    // Not searched either: the camera took no image, or nothing read what it saw.
+    std::optional<search::Unsearched> unsearched;
+    std::string why;
+    if (seen.views > 0 && seen.images == 0) {
+      unsearched = RobotUnreachable(seen.view_error) ? search::Unsearched::kRobotUnreachable
+                                                     : search::Unsearched::kNoImage;
+      why = absl::StrCat(search::UnsearchedReason(*unsearched), ": no image at ", visit.waypoint_id,
+                         " (", seen.view_error.message(), ")");
+    } else if (seen.perception_unanswered) {
+      unsearched = search::Unsearched::kNotRead;
+      why = absl::StrCat("perception unavailable (", stop_.record.skip_reason(), ")");
     }
-    Emit(v1::EPISODE_STATE_SCANNING,
-         absl::StrCat("could not look for the ", Target(), " at ", visit.waypoint_id, ": ",
-                      stop_.record.skip_reason(), "; the stop does not count as searched"),
-         [&](v1::EpisodeEvent* e) { *e->mutable_stop() = stop_.record; });
-    return Step::kNavigate;
+    if (unsearched.has_value()) {
+      episode_.set_degraded(true);
+      episode_.set_degraded_reason(absl::StrCat(search::UnsearchedReason(*unsearched), ": ",
+                                                visit.waypoint_id, " was not searched"));
+      if (std::optional<Step> end = SkipStop(*unsearched, why)) return *end;
+      Emit(v1::EPISODE_STATE_SCANNING,
+           absl::StrCat("could not look for the ", Target(), " at ", visit.waypoint_id, ": ",
+                        stop_.record.skip_reason(), "; the stop does not count as searched"),
+           [&](v1::EpisodeEvent* e) { *e->mutable_stop() = stop_.record; });
+      return Step::kNavigate;
+    }
   }
-  perception_outages_ = 0;
+  const bool views_lost = seen.images < seen.views || seen.images_read < seen.images;
+  if (views_lost && !seen.found.has_value()) {
+    episode_.set_degraded(true);
+    if (episode_.degraded_reason().empty())
+      episode_.set_degraded_reason(absl::StrCat("some looks failed (first at ", visit.waypoint_id,
+                                                ": ", stop_.record.skip_reason(), ")"));
+  }
+  evidence_.Searched(visit.waypoint_id, views_lost);
   // A scan that found the target stopped early: it says nothing of what a whole scan takes.
   if (!seen.found.has_value())
     times_seen_.AddScan(search::VisitWork(costs_, visit), look_seconds, spec_.time.walk_speed_mps);
@@ -628,7 +672,7 @@ EpisodeRunner::Step EpisodeRunner::Handle(Step step) {
 v1::Episode EpisodeRunner::Run(v1::Episode episode) {
   episode_ = std::move(episode);
   start_distance_ = deps_.robot->distance_walked();
-  deps_.robot->AllowLeaseRetakes(1);
+  deps_.robot->AllowRecoveries(1);
   v1::FindObjectRequest& req = *episode_.mutable_request();
   if (req.method().empty()) req.set_method(planning::kDefaultObjective);
   spec_ = SpecFor(config_, req);

@@ -20,6 +20,7 @@
 #include "absl/time/time.h"
 #include "common/search/belief.h"
 #include "common/search/distance_oracle.h"
+#include "common/search/outcome.h"
 #include "common/search/search_policy.h"
 #include "common/search/search_spec.h"
 #include "losae/v1/orchestrator.pb.h"
@@ -112,8 +113,11 @@ class EpisodeRunner {
   // FAILED when the robot cannot move any more (estopped, lease lost for good, motors off), with
   // that as the reason; nullopt for a failure the search can go on after.
   std::optional<Step> EndIfRobotStopped(const absl::Status& status);
-  // A stop not searched after all (not reached, or nothing read its frames), with why.
-  void SkipStop(const std::string& reason);
+  // A stop not searched after all (not reached, no image, or nothing read its frames), with why;
+  // FAILED once config_.unsearched_stops_in_a_row stops in a row went unsearched for one cause.
+  std::optional<Step> SkipStop(search::Unsearched why, const std::string& reason);
+  // Whether `failure` means the robot cannot be reached at all (not one of its services).
+  bool RobotUnreachable(const absl::Status& failure);
   // The stop is over (searched or skipped): its odometer and clock, and onto the episode.
   void CloseStop();
   // The robot's learned time model, onto spec_ and the episode.
@@ -183,8 +187,8 @@ class EpisodeRunner {
   double progress_ = 0;
   int stop_count_ = 0;
   int skipped_ = 0;
-  // Perception answered no frame at this many stops in a row.
-  int perception_outages_ = 0;
+  // Which stops were searched and which not, and why: what a NOT_FOUND must rest on.
+  search::SearchEvidence evidence_;
   std::string here_;
   CurrentStop stop_;
   std::optional<Find> found_;

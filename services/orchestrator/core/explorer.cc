@@ -152,6 +152,7 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
                      const ExploreConfig& config, const ExploreProgress& progress,
                      const std::atomic<bool>& cancelled) {
   if (absl::Status s = config.Validate(); !s.ok()) return s;
+  robot.AllowRecoveries(1);  // a lost lease, localization or login, once each, as in a search
   absl::StatusOr<std::vector<std::string>> waypoints = WaypointsToExplore(robot, waypoints_in);
   if (!waypoints.ok()) return waypoints.status();
   absl::StatusOr<std::vector<std::string>> order = TourOrder(robot, planning, *waypoints);

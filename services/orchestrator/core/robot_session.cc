@@ -98,24 +98,107 @@ absl::Status RobotSession::LoadMap() {
   return absl::OkStatus();
 }
 
-absl::StatusOr<spot::RobotStatus> RobotSession::Status() { return robot_->Status(); }
+absl::StatusOr<spot::RobotStatus> RobotSession::Status() {
+  for (;;) {
+    absl::StatusOr<spot::RobotStatus> status = robot_->Status();
+    if (status.ok()) return status;
+    std::optional<absl::Status> recovered = Recover(status.status());
+    if (!recovered.has_value()) return status;
+    if (!recovered->ok()) return *recovered;
+  }
+}
 
 absl::StatusOr<spot::RobotStatus> RobotSession::Locate() {
-  absl::StatusOr<spot::RobotStatus> status = robot_->Status();
-  if (!status.ok()) return status.status();
-  if (!status->localized) {
-    return spot::MakeRobotError(spot::RobotError::kNotLocalized,
-                                "GraphNav does not know where the robot is on the map");
+  for (;;) {
+    absl::StatusOr<spot::RobotStatus> status = Status();
+    absl::Status failure = status.status();
+    if (status.ok() && !status->localized) {
+      failure = spot::MakeRobotError(spot::RobotError::kNotLocalized,
+                                     "GraphNav does not know where the robot is on the map");
+    }
+    if (failure.ok()) {
+      last_pose_ = status->map_pose;
+      return status;
+    }
+    std::optional<absl::Status> recovered = Recover(failure);
+    if (!recovered.has_value()) return failure;
+    if (!recovered->ok()) return *recovered;
   }
-  last_pose_ = status->map_pose;
-  return status;
+}
+
+std::optional<absl::Status> RobotSession::Recover(const absl::Status& failure) {
+  const std::optional<spot::RobotError> kind = spot::RobotErrorOf(failure);
+  if (!kind.has_value()) return std::nullopt;
+  // The same fault again after its recovery failed: the error that says why it failed (the first
+  // call to meet the fault may have been one whose error nobody reads).
+  if (auto earlier = failed_recoveries_.find(*kind); earlier != failed_recoveries_.end())
+    return earlier->second;
+  const auto failed = [&](absl::string_view doing, const absl::Status& why) {
+    absl::Status annotated = spot::MakeRobotError(
+        *kind, absl::StrCat(failure.message(), "; ", doing, " failed: ", why.message()));
+    failed_recoveries_[*kind] = annotated;
+    return annotated;
+  };
+  switch (*kind) {
+    case spot::RobotError::kLeaseLost: {
+      if (lease_retakes_left_ <= 0) return std::nullopt;
+      --lease_retakes_left_;
+      log::Warning("the body lease was lost; taking it again", {{"error", failure}});
+      if (absl::Status taken = robot_->Reacquire(); !taken.ok())
+        return failed("taking it again", taken);
+      absl::StatusOr<spot::RobotStatus> now = robot_->Status();
+      if (!now.ok()) return now.status();
+      if (!now->motors_on) {
+        if (absl::Status stood = robot_->PowerOnAndStand(); !stood.ok()) return stood;
+      }
+      return absl::OkStatus();
+    }
+    case spot::RobotError::kNotLocalized: {
+      if (relocalizations_left_ <= 0) return std::nullopt;
+      --relocalizations_left_;
+      log::Warning("GraphNav lost the robot; localizing again at the nearest fiducial",
+                   {{"error", failure}});
+      if (absl::Status found = robot_->Relocalize(); !found.ok())
+        return failed("localizing again at the nearest fiducial", found);
+      log::Info("localized again at the nearest fiducial");
+      return absl::OkStatus();
+    }
+    case spot::RobotError::kUnauthenticated: {
+      if (logins_left_ <= 0) return std::nullopt;
+      --logins_left_;
+      log::Warning("the robot no longer knows this session (rebooted?); logging in again",
+                   {{"error", failure}});
+      // Log in, time sync, lease, localization at the nearest fiducial: the session from the start.
+      if (absl::Status connected = robot_->Connect(); !connected.ok())
+        return failed("logging in again", connected);
+      absl::StatusOr<spot::RobotStatus> now = robot_->Status();
+      if (!now.ok()) return now.status();
+      if (!now->motors_on) {
+        if (absl::Status stood = robot_->PowerOnAndStand(); !stood.ok())
+          return failed("powering on again", stood);
+      }
+      log::Info("logged in again; the robot is powered on and localized");
+      return absl::OkStatus();
+    }
+    default:
+      return std::nullopt;
+  }
 }
 
 absl::Status RobotSession::WalkToMapPose(const spot::RobotStatus& here, const spot::Pose2& goal) {
-  const geometry::Se3 odom_T_goal =
-      spot::MapFromOdom(here).Inverse() * geometry::Se3::FromYaw(goal.x, goal.y, 0, goal.yaw);
-  const spot::Pose2 in_odom = {odom_T_goal.t.x, odom_T_goal.t.y, odom_T_goal.Yaw()};
-  return Moving([&] { return robot_->WalkTo(in_odom); });
+  const int logins = logins_left_;
+  std::optional<spot::RobotStatus> located = here;
+  return Moving([&]() -> absl::Status {
+    if (logins_left_ != logins) {
+      // Logged in again after a reboot: odometry started over in a new frame.
+      absl::StatusOr<spot::RobotStatus> now = Locate();
+      if (!now.ok()) return now.status();
+      located = *now;
+    }
+    const geometry::Se3 odom_T_goal = spot::MapFromOdom(*located).Inverse() *
+                                      geometry::Se3::FromYaw(goal.x, goal.y, 0, goal.yaw);
+    return robot_->WalkTo({odom_T_goal.t.x, odom_T_goal.t.y, odom_T_goal.Yaw()});
+  });
 }
 
 absl::StatusOr<geometry::Vec3> RobotSession::Position() {
@@ -298,13 +381,13 @@ absl::Status RobotSession::Grasp(double u, double v) {
 }
 
 absl::Status RobotSession::Stow() {
-  absl::StatusOr<spot::RobotStatus> status = robot_->Status();
+  absl::StatusOr<spot::RobotStatus> status = Status();
   if (!status.ok()) return status.status();
   return PutArmAway(*status);
 }
 
 absl::Status RobotSession::PrepareToWalk() {
-  absl::StatusOr<spot::RobotStatus> status = robot_->Status();
+  absl::StatusOr<spot::RobotStatus> status = Status();
   if (!status.ok()) return status.status();
   if (!status->holding_item && status->arm_stowed) return absl::OkStatus();
   return PutArmAway(*status);
@@ -316,22 +399,13 @@ absl::Status RobotSession::PutArmAway(const spot::RobotStatus& status) {
 }
 
 absl::Status RobotSession::Moving(const std::function<absl::Status()>& motion) {
-  absl::Status status = motion();
-  if (!spot::IsRobotError(status, spot::RobotError::kLeaseLost) || lease_retakes_left_ <= 0)
-    return status;
-  --lease_retakes_left_;
-  log::Warning("the body lease was lost; taking it again", {{"error", status}});
-  if (absl::Status taken = robot_->Reacquire(); !taken.ok()) {
-    return spot::MakeRobotError(
-        spot::RobotError::kLeaseLost,
-        absl::StrCat(status.message(), "; taking it again failed: ", taken.message()));
+  for (;;) {
+    absl::Status status = motion();
+    if (status.ok()) return status;
+    std::optional<absl::Status> recovered = Recover(status);
+    if (!recovered.has_value()) return status;
+    if (!recovered->ok()) return *recovered;
   }
-  absl::StatusOr<spot::RobotStatus> now = robot_->Status();
-  if (!now.ok()) return now.status();
-  if (!now->motors_on) {
-    if (absl::Status stood = robot_->PowerOnAndStand(); !stood.ok()) return stood;
-  }
-  return motion();
 }
 
 }  // namespace losae::orchestrator

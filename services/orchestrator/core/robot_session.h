@@ -16,6 +16,7 @@
 #include "absl/time/time.h"
 #include "common/geometry/se3.h"
 #include "common/spot_client/robot.h"
+#include "common/spot_client/robot_error.h"
 #include "common/world/graph.h"
 #include "losae/v1/perception.pb.h"
 #include "losae/v1/types.pb.h"
@@ -116,10 +117,18 @@ class RobotSession {
   // Puts the arm away: stowed, or carried in front while the gripper holds something.
   absl::Status Stow();
 
-  // The next motions may take a lost lease back this many times in all (the orchestrator allows
-  // one per episode): the lease is acquired again, the robot stood up if it lost power, and the
-  // motion repeated. A lease someone else holds is not taken.
-  void AllowLeaseRetakes(int times) { lease_retakes_left_ = times; }
+  // What the session puts right by itself, each this many times in all from now (the orchestrator
+  // allows one of each per episode), before the call that met it is made again:
+  // - a lost lease: acquired again, the robot stood up if it lost power (a lease someone else
+  //   holds is not taken);
+  // - GraphNav lost the robot: it localizes again at the nearest fiducial in view;
+  // - the robot no longer knows the session (it rebooted: tokens, lease and localization gone,
+  //   motors off): log in, take the lease, localize, power on and stand.
+  // What cannot be put right comes back with the original error and why the recovery failed.
+  void AllowRecoveries(int times) {
+    lease_retakes_left_ = relocalizations_left_ = logins_left_ = times;
+    failed_recoveries_.clear();
+  }
 
   spot::Robot& robot() { return *robot_; }
 
@@ -135,6 +144,10 @@ class RobotSession {
   std::vector<WalkOdometer::Corner> Corners(const std::vector<std::string>& ids) const;
   absl::Status SetHand(const geometry::Vec3& hand, double yaw_in_body, double pitch);
   absl::Status Moving(const std::function<absl::Status()>& motion);
+  // Puts right what `failure` says went wrong, if the session can and has recoveries left (OK:
+  // make the call again), or says why not (the error to return); nullopt when nothing can be
+  // done.
+  std::optional<absl::Status> Recover(const absl::Status& failure);
   // As BD's fetch: the arm is stowed (or carrying) before the robot walks.
   absl::Status PrepareToWalk();
   // Stowed, or carried in front while the gripper holds something (a stow would be refused).
@@ -152,6 +165,10 @@ class RobotSession {
   double distance_walked_ = 0;
   std::optional<spot::Pose2> last_pose_;
   int lease_retakes_left_ = 0;
+  int relocalizations_left_ = 0;
+  int logins_left_ = 0;
+  // Since AllowRecoveries: the recoveries that failed, by fault, with why.
+  std::map<spot::RobotError, absl::Status> failed_recoveries_;
 };
 
 }  // namespace losae::orchestrator

@@ -45,6 +45,7 @@ class DetectionPipeline {
   }
   // Whether frames were sent and perception answered none of them.
   bool Unanswered() const { return failed_ > 0 && answered_ == 0; }
+  int answered() const { return answered_; }
 
   // Starts detecting `capture`; returns the previous frame's target detection, if it had one (the
   // new frame is then left unread).
@@ -108,7 +109,10 @@ class Scanner {
         record_(record),
         out_(out),
         pipeline_(&perception, record, request.target_label) {}
-  ~Scanner() { out_->perception_unanswered = pipeline_.Unanswered(); }
+  ~Scanner() {
+    out_->perception_unanswered = pipeline_.Unanswered();
+    out_->images_read = pipeline_.answered();
+  }
 
   std::optional<v1::Detection> Run() {
     const std::vector<geometry::Vec3>& objects = request_.objects;
@@ -239,17 +243,22 @@ class Scanner {
                                     bool every_label = false) {
     for (const search::Look& look : views) {
       if (cancelled_.load()) return Drain();
+      ++out_->views;
       if (absl::Status s = robot_.LookAt(look.aim, look.yaw_offset, false, look.sideways_m,
                                          look.hand_height_m);
           !s.ok()) {
         if (RobotStopped(s)) return Drain();
+        out_->view_error = s;
+        record_->set_skip_reason(absl::StrCat("a look failed: ", s.message()));
         continue;
       }
       absl::StatusOr<v1::DetectRequest> capture = robot_.Capture();
       if (!capture.ok()) {
+        out_->view_error = capture.status();
         record_->set_skip_reason(absl::StrCat("a capture failed: ", capture.status().message()));
         continue;
       }
+      ++out_->images;
       capture->set_min_confidence(request_.min_confidence);
       // Every label: perception then reports what else stands here too (the target is still told
       // apart by its label).
@@ -278,6 +287,9 @@ ScanOutcome ScanStop(RobotSession& robot, PerceptionClient& perception, const Sc
     Scanner scanner(robot, perception, request, cancelled, record, &outcome);
     outcome.found = scanner.Run();
   }  // the scanner's pipeline is drained and its perception record kept
+  record->set_views(outcome.views);
+  record->set_images(outcome.images);
+  record->set_images_read(outcome.images_read);
   return outcome;
 }
 

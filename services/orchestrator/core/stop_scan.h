@@ -41,6 +41,12 @@ struct ScanOutcome {
   absl::Status robot_stopped;
   // Frames were sent and perception answered none of them.
   bool perception_unanswered = false;
+  // The views the camera was aimed for (or tried to be), the images taken, the images read.
+  int views = 0;
+  int images = 0;
+  int images_read = 0;
+  // The last aim or capture that failed (the scan went on without that view).
+  absl::Status view_error;
 };
 
 // The failure reason of an episode the robot cannot go on with, or nullopt when it can: it cannot

@@ -704,6 +704,12 @@ absl::Status SimRobot::LocalizeNear(const std::string& waypoint_id, double max_d
   return absl::OkStatus();
 }
 
+void SimRobot::LoseLocalization() {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  localized_ = false;
+}
+
 void SimRobot::Reboot() {
   std::lock_guard<std::mutex> lock(mu_);
   AdvanceLocked(absl::Now());

@@ -202,6 +202,8 @@ class SimRobot {
   // A reboot where the robot stands: a new odom origin, localization lost, motors off, lease and
   // tokens gone.
   void Reboot();
+  // GraphNav loses the robot where it stands; odometry and everything else go on.
+  void LoseLocalization();
 
  private:
   struct Motion {

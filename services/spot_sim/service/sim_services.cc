@@ -1205,6 +1205,7 @@ class SimControlImpl final : public v1::SimControl::Service {
                                      ? std::optional<double>(request->grasp_success_rate())
                                      : std::nullopt);
     if (request->revoke_lease()) s_->robot->access().RevokeLease();
+    if (request->lose_localization()) s_->robot->LoseLocalization();
     return grpc::Status::OK;
   }
   grpc::Status GetGroundTruth(grpc::ServerContext*, const v1::GetGroundTruthRequest*,
