@@ -22,9 +22,16 @@ std::string PeerHost(const std::string& peer) {
 
 }  // namespace
 
+namespace {
+
+security::LoginThrottleConfig ThrottleConfig(const AccessConfig& config) {
+  return {config.auth_failures, config.auth_failures, config.known_client_window};
+}
+
+}  // namespace
+
 absl::Status AccessConfig::Validate() const {
-  if (absl::Status s = auth_failures.Validate(); !s.ok())
-    return absl::InvalidArgumentError(absl::StrCat("auth failure limit: ", s.message()));
+  if (absl::Status s = ThrottleConfig(*this).Validate(); !s.ok()) return s;
   if (rate_limit) return limits.Validate();
   return absl::OkStatus();
 }
@@ -45,6 +52,9 @@ void AddAccessFlags(config::FlagSet& flags, AccessConfig* config) {
                   "failed authentications a host may make per second after its burst");
   flags.AddDouble("auth_failure_burst", &config->auth_failures.burst,
                   "failed authentications a host may make at once");
+  flags.AddDuration("auth_known_client_window", &config->known_client_window,
+                    "a client that authenticated within this long is not locked out by failed "
+                    "authentications from its host");
   flags.AddBool("reflection_without_token", &config->reflection_without_token,
                 "serve gRPC reflection to anyone even when tokens are required");
 }
@@ -62,22 +72,22 @@ absl::StatusOr<std::unique_ptr<AccessGate>> AccessGate::Create(const AccessConfi
   }
   std::unique_ptr<security::RateLimiter> limiter;
   if (config.rate_limit) limiter = std::make_unique<security::RateLimiter>(config.limits);
-  auto auth_failures = std::make_unique<security::RateLimiter>(config.auth_failures);
+  auto logins = std::make_unique<security::LoginThrottle>(ThrottleConfig(config));
   auto& rejected = prometheus::BuildCounter()
                        .Name("losae_requests_rejected_total")
                        .Help("Calls refused before they ran, by reason")
                        .Register(registry);
   return std::unique_ptr<AccessGate>(new AccessGate(std::move(tokens), std::move(limiter),
-                                                    std::move(auth_failures), rejected, api));
+                                                    std::move(logins), rejected, api));
 }
 
 AccessGate::AccessGate(std::optional<security::TokenAuthenticator> tokens,
                        std::unique_ptr<security::RateLimiter> limiter,
-                       std::unique_ptr<security::RateLimiter> auth_failures,
+                       std::unique_ptr<security::LoginThrottle> logins,
                        prometheus::Family<prometheus::Counter>& rejected, std::string api)
     : tokens_(std::move(tokens)),
       limiter_(std::move(limiter)),
-      auth_failures_(std::move(auth_failures)),
+      logins_(std::move(logins)),
       rejected_(rejected),
       api_(std::move(api)) {
   // Created up front so dashboards and alerts see the series at 0.
@@ -90,26 +100,30 @@ grpc::Status AccessGate::Admit(const grpc::ServerContext& context) {
   std::string client = PeerHost(context.peer());
   if (tokens_) {
     const absl::Time now = absl::Now();
-    if (!auth_failures_->HasCapacity(client, now)) {
-      rejected_.Add({{"api", api_}, {"reason", "auth_throttled"}}).Increment();
-      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                          absl::StrCat("too many failed authentications from ", client,
-                                       "; retry in a few seconds"));
-    }
     std::string authorization;
     const auto& metadata = context.client_metadata();
     if (auto it = metadata.find("authorization"); it != metadata.end()) {
       authorization.assign(it->second.data(), it->second.size());
     }
+    // Checked in constant time whatever follows; whether it was right is told only to a caller
+    // the throttle lets through.
     absl::StatusOr<std::string> name = tokens_->Authenticate(authorization);
+    if (logins_->Refuses(client, authorization,
+                         name.ok() ? std::optional<std::string>(*name) : std::nullopt, now)) {
+      rejected_.Add({{"api", api_}, {"reason", "auth_throttled"}}).Increment();
+      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                          absl::StrCat("too many failed authentications from ", client,
+                                       " or with this token; retry in a few seconds"));
+    }
     if (!name.ok()) {
-      (void)auth_failures_->Allow(client, now);
+      logins_->Failed(client, authorization, now);
       rejected_.Add({{"api", api_}, {"reason", "unauthenticated"}}).Increment();
       log::Warning("call refused", {{"api", api_},
                                     {"peer", context.peer()},
                                     {"reason", std::string(name.status().message())}});
       return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, std::string(name.status().message()));
     }
+    logins_->Succeeded(*name, now);
     client = *std::move(name);
   }
   if (limiter_ && !limiter_->Allow(client, absl::Now())) {

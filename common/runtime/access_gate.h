@@ -30,9 +30,12 @@ struct AccessConfig {
   std::string tokens_file;
   bool rate_limit = true;
   security::RateLimitConfig limits;
-  // Failed authentications per host: a burst, then this rate. A host over it is refused
-  // (RESOURCE_EXHAUSTED) before its token is even checked, so tokens cannot be guessed quickly.
+  // Failed authentications per host and per presented token: a burst, then this rate. Over it,
+  // calls are refused (RESOURCE_EXHAUSTED) as if their token were wrong, so tokens cannot be
+  // guessed quickly, except a client whose token authenticated within known_client_window: a
+  // neighbour on the same host (one NAT) sending wrong tokens does not lock it out.
   security::RateLimitConfig auth_failures = {1, 10};
+  absl::Duration known_client_window = absl::Hours(1);
   // gRPC reflection cannot check tokens: with tokens configured it is served only if asked for.
   bool reflection_without_token = false;
 
@@ -40,7 +43,8 @@ struct AccessConfig {
 };
 
 // --auth_tokens_file, --rate_limit, --rate_limit_rps, --rate_limit_burst,
-// --auth_failures_per_second, --auth_failure_burst, --reflection_without_token.
+// --auth_failures_per_second, --auth_failure_burst, --auth_known_client_window,
+// --reflection_without_token.
 void AddAccessFlags(config::FlagSet& flags, AccessConfig* config);
 
 // Whether to serve reflection: as `reflection` asks, unless tokens are required and reflection
@@ -60,11 +64,11 @@ class AccessGate {
  private:
   AccessGate(std::optional<security::TokenAuthenticator> tokens,
              std::unique_ptr<security::RateLimiter> limiter,
-             std::unique_ptr<security::RateLimiter> auth_failures,
+             std::unique_ptr<security::LoginThrottle> logins,
              prometheus::Family<prometheus::Counter>& rejected, std::string api);
   std::optional<security::TokenAuthenticator> tokens_;
   std::unique_ptr<security::RateLimiter> limiter_;
-  std::unique_ptr<security::RateLimiter> auth_failures_;
+  std::unique_ptr<security::LoginThrottle> logins_;
   prometheus::Family<prometheus::Counter>& rejected_;
   std::string api_;
 };

@@ -8,6 +8,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "common/hashing/fnv1a.h"
 
 namespace losae::security {
 
@@ -131,6 +132,47 @@ bool RateLimiter::HasCapacity(const std::string& client, absl::Time now) {
   std::lock_guard<std::mutex> lock(mu_);
   auto it = buckets_.find(client);
   return it == buckets_.end() || TokensAt(it->second, now) >= 1;
+}
+
+absl::Status LoginThrottleConfig::Validate() const {
+  if (absl::Status s = per_address.Validate(); !s.ok())
+    return absl::InvalidArgumentError(absl::StrCat("per-host auth failure limit: ", s.message()));
+  if (absl::Status s = per_credential.Validate(); !s.ok())
+    return absl::InvalidArgumentError(
+        absl::StrCat("per-credential auth failure limit: ", s.message()));
+  if (known_client_window < absl::ZeroDuration())
+    return absl::InvalidArgumentError("known_client_window must not be negative");
+  return absl::OkStatus();
+}
+
+LoginThrottle::LoginThrottle(LoginThrottleConfig config)
+    : config_(config), per_address_(config.per_address), per_credential_(config.per_credential) {}
+
+std::string LoginThrottle::CredentialKey(absl::string_view credential) {
+  // The bucket's key, not the credential: wrong tokens are not kept in memory as they came.
+  return absl::StrCat("credential:", absl::Hex(hashing::Fnv1a(credential)));
+}
+
+bool LoginThrottle::Refuses(const std::string& address, absl::string_view credential,
+                            const std::optional<std::string>& client, absl::Time now) {
+  if (client.has_value()) {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto known = known_.find(*client);
+    if (known != known_.end() && now - known->second <= config_.known_client_window) return false;
+  }
+  return !per_address_.HasCapacity(address, now) ||
+         !per_credential_.HasCapacity(CredentialKey(credential), now);
+}
+
+void LoginThrottle::Failed(const std::string& address, absl::string_view credential,
+                           absl::Time now) {
+  (void)per_address_.Allow(address, now);
+  (void)per_credential_.Allow(CredentialKey(credential), now);
+}
+
+void LoginThrottle::Succeeded(const std::string& client, absl::Time now) {
+  std::lock_guard<std::mutex> lock(mu_);
+  known_[client] = now;  // one entry per configured client: the tokens file bounds the map
 }
 
 }  // namespace losae::security

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,47 @@ class RateLimiter {
   RateLimitConfig config_;
   std::mutex mu_;
   std::map<std::string, Bucket> buckets_;
+};
+
+struct LoginThrottleConfig {
+  // Failed authentications a host may make: a burst, then this rate.
+  RateLimitConfig per_address = {1, 10};
+  // The same for one presented credential (a wrong token sent again and again, from anywhere).
+  RateLimitConfig per_credential = {1, 10};
+  // A client that authenticated within this long is known: a host over its failure rate does not
+  // lock it out (behind one NAT the whole farm is one host).
+  absl::Duration known_client_window = absl::Hours(1);
+
+  absl::Status Validate() const;
+};
+
+// Who may still try to log in. A host or a credential over its rate of failed authentications is
+// refused before its token is looked at, so tokens cannot be guessed quickly; a client whose token
+// authenticated recently keeps working from a throttled host, so a neighbour sending wrong tokens
+// cannot lock it out. A token never seen before from a throttled host is refused like a guess until
+// the host's failures slow down. Thread-safe.
+class LoginThrottle {
+ public:
+  explicit LoginThrottle(LoginThrottleConfig config);
+
+  // Whether a call from `address` presenting `credential` is refused (RESOURCE_EXHAUSTED): over
+  // the failure rate of its host or its credential, unless `client` (the token's client when it
+  // is valid) is known.
+  bool Refuses(const std::string& address, absl::string_view credential,
+               const std::optional<std::string>& client, absl::Time now);
+  // A failed authentication, counted against the host and the credential.
+  void Failed(const std::string& address, absl::string_view credential, absl::Time now);
+  // `client` authenticated: it is known for known_client_window.
+  void Succeeded(const std::string& client, absl::Time now);
+
+ private:
+  static std::string CredentialKey(absl::string_view credential);
+
+  LoginThrottleConfig config_;
+  RateLimiter per_address_;
+  RateLimiter per_credential_;
+  std::mutex mu_;
+  std::map<std::string, absl::Time> known_;  // client → last authenticated
 };
 
 }  // namespace losae::security

@@ -128,3 +128,57 @@ TEST(RateLimitConfig, Validates) {
 
 }  // namespace
 }  // namespace losae::security
+
+namespace losae::security {
+namespace {
+
+TEST(LoginThrottleTest, AKnownClientIsNotLockedOutByWrongTokensFromItsHost) {
+  LoginThrottle throttle({{1, 10}, {1, 10}, absl::Hours(1)});
+  const absl::Time start = absl::FromUnixSeconds(1000);
+  const std::string host = "ipv4:10.0.0.7";
+  ASSERT_FALSE(throttle.Refuses(host, "Bearer right", std::string("tablet"), start));
+  throttle.Succeeded("tablet", start);
+  int tablet_ok = 0, tablet_calls = 0, guesses_checked = 0;
+  // Ten seconds: a wrong token every 100 ms, the tablet every 500 ms, from the same host.
+  for (int tick = 1; tick <= 100; ++tick) {
+    const absl::Time now = start + absl::Milliseconds(100 * tick);
+    const std::string guess = "Bearer guess-" + std::to_string(tick);
+    if (!throttle.Refuses(host, guess, std::nullopt, now)) {
+      ++guesses_checked;
+      throttle.Failed(host, guess, now);
+    }
+    if (tick % 5 == 0) {
+      ++tablet_calls;
+      if (!throttle.Refuses(host, "Bearer right", std::string("tablet"), now)) ++tablet_ok;
+    }
+  }
+  EXPECT_EQ(tablet_ok, tablet_calls);
+  // The burst, then one a second: the guesser is held to the failure rate.
+  EXPECT_LE(guesses_checked, 10 + 10 + 1);
+  // A valid token not seen before from the throttled host reads as one more guess.
+  const absl::Time end = start + absl::Seconds(10);
+  EXPECT_TRUE(throttle.Refuses(host, "Bearer other", std::string("ops"), end));
+  // From another host it is let through; and the known client is forgotten after the window.
+  EXPECT_FALSE(throttle.Refuses("ipv4:10.0.0.8", "Bearer other", std::string("ops"), end));
+  const absl::Time later = end + absl::Hours(2);
+  for (int i = 0; i < 11; ++i) throttle.Failed(host, "Bearer guess-later-" + std::to_string(i), later);
+  EXPECT_TRUE(throttle.Refuses(host, "Bearer right", std::string("tablet"), later));
+}
+
+TEST(LoginThrottleTest, OneWrongTokenSentFromManyHostsIsThrottledToo) {
+  LoginThrottle throttle({{1, 10}, {1, 3}, absl::Hours(1)});
+  const absl::Time now = absl::FromUnixSeconds(1000);
+  for (int i = 0; i < 3; ++i) {
+    const std::string host = "ipv4:10.0.1." + std::to_string(i);
+    ASSERT_FALSE(throttle.Refuses(host, "Bearer stale", std::nullopt, now));
+    throttle.Failed(host, "Bearer stale", now);
+  }
+  EXPECT_TRUE(throttle.Refuses("ipv4:10.0.1.9", "Bearer stale", std::nullopt, now));
+  EXPECT_FALSE(throttle.Refuses("ipv4:10.0.1.9", "Bearer fresh-guess", std::nullopt, now));
+  LoginThrottleConfig bad;
+  bad.known_client_window = -absl::Seconds(1);
+  EXPECT_FALSE(bad.Validate().ok());
+}
+
+}  // namespace
+}  // namespace losae::security

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <atomic>
 #include <memory>
 #include <set>
 #include <string>
@@ -163,18 +164,57 @@ TEST(RuntimeIntegrationTest, FailedAuthenticationsAreThrottledPerHost) {
                                       "--auth_failure_burst=3", "--auth_failures_per_second=1"});
   auto echo = EchoStub(server);
   const std::string right = "a-long-enough-test-token-0123456789";
-  EXPECT_TRUE(CallEchoWithToken(*echo, right).ok());
+  const std::string unused = "another-long-enough-token-9876543210";
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(CallEchoWithToken(*echo, "guess-" + std::to_string(i)).error_code(),
               grpc::StatusCode::UNAUTHENTICATED);
   }
-  // Over the burst: refused before the token is looked at, the right one too, for a while.
+  // Over the burst: refused before the token is looked at, a right one not seen before too (it
+  // reads as one more guess), for a while.
   const grpc::Status throttled = CallEchoWithToken(*echo, "guess-3");
   EXPECT_EQ(throttled.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_THAT(throttled.error_message(), HasSubstr("failed authentications"));
   EXPECT_EQ(CallEchoWithToken(*echo, right).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(CallEchoWithToken(*echo, unused).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   absl::SleepFor(absl::Milliseconds(1500));
   EXPECT_TRUE(CallEchoWithToken(*echo, right).ok());
+}
+
+// Behind one NAT the farm is one host: a neighbour sending wrong tokens at 10/s does not lock out
+// the tablet, whose token authenticated before.
+TEST(RuntimeIntegrationTest, AClientKeepsItsCallsWhileAnotherOnItsHostSendsWrongTokens) {
+  RunningServer server = StartServer({"--auth_tokens_file=" + TokensFile(), "--rate_limit=false"});
+  auto echo = EchoStub(server);
+  const std::string right = "a-long-enough-test-token-0123456789";
+  ASSERT_TRUE(CallEchoWithToken(*echo, right).ok());
+  std::atomic<bool> done{false};
+  std::atomic<int> wrong_sent{0}, wrong_throttled{0};
+  std::thread attacker([&] {
+    auto attacker_echo = EchoStub(server);
+    for (int i = 0; !done.load(); ++i) {
+      if (CallEchoWithToken(*attacker_echo, "guess-" + std::to_string(i)).error_code() ==
+          grpc::StatusCode::RESOURCE_EXHAUSTED)
+        ++wrong_throttled;
+      ++wrong_sent;
+      absl::SleepFor(absl::Milliseconds(100));  // 10 a second
+    }
+  });
+  int ok = 0;
+  constexpr int kCalls = 40;
+  for (int i = 0; i < kCalls; ++i) {
+    if (CallEchoWithToken(*echo, right).ok()) ++ok;
+    absl::SleepFor(absl::Milliseconds(100));
+  }
+  done = true;
+  attacker.join();
+  std::printf("tablet: %d of %d calls served; neighbour: %d wrong tokens, %d refused unchecked\n",
+              ok, kCalls, wrong_sent.load(), wrong_throttled.load());
+  EXPECT_GE(wrong_sent.load(), 20);
+  EXPECT_GE(ok, kCalls * 95 / 100) << ok << " of " << kCalls;
+  // The attacker is held to the failure rate: after its burst, most of its guesses are refused
+  // unchecked.
+  EXPECT_GE(wrong_throttled.load(), wrong_sent.load() / 2)
+      << wrong_throttled.load() << " of " << wrong_sent.load();
 }
 
 TEST(RuntimeIntegrationTest, ReflectionCanBeTurnedOff) {
