@@ -29,6 +29,8 @@ services:
       LOSAE_USERNAME: ${LOSAE_ROBOT_USERNAME:-losae}
       LOSAE_PASSWORD: ${LOSAE_ROBOT_PASSWORD:?set LOSAE_ROBOT_PASSWORD (see deploy/env.example)}
       LOSAE_TIME_SCALE: ${LOSAE_SIM_TIME_SCALE:-1}
+      # A simulated farm: `losae sim` stages trials and faults through SimControl (loopback only).
+      LOSAE_SIM_CONTROL: "true"
       LOSAE_LOG_LEVEL: ${LOSAE_LOG_LEVEL:-info}
     ports: ["127.0.0.1:50060:50060"]
 

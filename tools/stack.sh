@@ -6,7 +6,10 @@
 # Also LOSAE_WORLD, LOSAE_RUN_DIR, LOSAE_BUILD_DIR, LOSAE_ORCHESTRATOR_FLAGS (extra flags), and
 # LOSAE_STACK_TLS_DIR: a tools/make-dev-certs.sh folder — the four LOSAE services then serve TLS and
 # require client certificates (mutual TLS, the orchestrator's clients included); the simulator
-# stands for the robot and stays as it is. LOSAE_AUTH_TOKENS_FILE reaches the orchestrator as is. With OPENAI_API_KEY set, reasoning uses the LLM
+# stands for the robot and stays as it is. LOSAE_AUTH_TOKENS_FILE: every service (planning, reasoning,
+# perception, the simulator's SimControl, the orchestrator) requires one of its tokens; the
+# orchestrator presents its own to the others (a line "orchestrator:<random>" added to a copy of the
+# file in the run folder, mode 600). With OPENAI_API_KEY set, reasoning uses the LLM
 # (the key is passed through the environment, never written to the run folder).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -90,9 +93,18 @@ case "$command" in
     if [ ! -s "$run_dir/robot-password" ]; then
       (umask 077; head -c 18 /dev/urandom | base64 >"$run_dir/robot-password")
     fi
+    if [ -n "${LOSAE_AUTH_TOKENS_FILE:-}" ]; then
+      (umask 077
+       cp "$LOSAE_AUTH_TOKENS_FILE" "$run_dir/tokens"
+       head -c 24 /dev/urandom | base64 | tr -d '/+=' >"$run_dir/service-token"
+       printf '\norchestrator:%s\n' "$(cat "$run_dir/service-token")" >>"$run_dir/tokens")
+      # Every service reads its flags from the environment too (--auth_tokens_file).
+      export LOSAE_AUTH_TOKENS_FILE="$run_dir/tokens"
+      service_tls+=(--service_token_file "$run_dir/service-token")
+    fi
     echo "stack: $world, run folder $run_dir"
     start spot-sim "$build/services/spot_sim/losae-spot-sim" --world "$world" --username losae \
-      --password_file "$run_dir/robot-password"
+      --password_file "$run_dir/robot-password" --sim_control
     start planning "$build/services/planning/losae-planning" "${server_tls[@]}"
     start reasoning "$build/services/reasoning/losae-reasoning" --cache_path "$run_dir/reasoning-cache.sqlite" \
       "${server_tls[@]}"

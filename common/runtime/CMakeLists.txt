@@ -19,4 +19,5 @@ losae_library(NAME channel SOURCES channel.cc
 # Bearer tokens and per-client rate limits in front of an API.
 losae_library(NAME access_gate SOURCES access_gate.cc
               DEPS losae::config losae::security absl::statusor
-              PRIVATE_DEPS losae::logging gRPC::grpc++ prometheus-cpp::core absl::strings absl::time)
+              PRIVATE_DEPS losae::logging losae::metrics gRPC::grpc++ prometheus-cpp::core absl::strings
+                           absl::time)

@@ -3,6 +3,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "common/logging/log.h"
+#include "common/runtime/metrics.h"
 #include "grpcpp/server_context.h"
 #include "grpcpp/support/status.h"
 #include "prometheus/counter.h"
@@ -133,6 +134,15 @@ grpc::Status AccessGate::Admit(const grpc::ServerContext& context) {
         absl::StrCat("rate limit: client ", client, " is over its request rate; ", "retry later"));
   }
   return grpc::Status::OK;
+}
+
+grpc::Status Admit(AccessGate* gate, const grpc::ServerContext& context) {
+  return gate != nullptr ? gate->Admit(context) : grpc::Status::OK;
+}
+
+absl::StatusOr<std::unique_ptr<AccessGate>> MakeAccessGate(const AccessConfig& config,
+                                                           const std::string& api) {
+  return AccessGate::Create(config, *MetricsRegistry(), api);
 }
 
 }  // namespace losae::runtime

@@ -73,6 +73,14 @@ class AccessGate {
   std::string api_;
 };
 
+// The gate's Admit, or OK without a gate (a service started without access control, as in tests).
+grpc::Status Admit(AccessGate* gate, const grpc::ServerContext& context);
+
+// The access gate of a service's main: its flags' tokens and limits for `api`, or the error to
+// exit with.
+absl::StatusOr<std::unique_ptr<AccessGate>> MakeAccessGate(const AccessConfig& config,
+                                                           const std::string& api);
+
 }  // namespace losae::runtime
 
 #endif  // LOSAE_COMMON_RUNTIME_ACCESS_GATE_H_

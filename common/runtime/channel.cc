@@ -113,7 +113,7 @@ void AddChannelFlags(config::FlagSet& flags, const std::string& prefix, ChannelO
   flags.AddString(prefix + "tls_key", &options->tls_key, "PEM key of the client certificate");
   if (with_token) {
     flags.AddString(prefix + "token_file", &options->token_file,
-                    "file holding the bearer token of the orchestrator API");
+                    "file holding the bearer token the server requires (empty: none sent)");
   }
 }
 

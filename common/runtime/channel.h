@@ -23,8 +23,8 @@ struct ChannelOptions {
   // PEM client certificate and key, for servers that require mutual TLS.
   std::string tls_cert;
   std::string tls_key;
-  // A file holding the bearer token (the SearchOrchestrator API); the token itself is never a flag,
-  // so it stays out of process listings and shell history.
+  // A file holding the bearer token the server requires; the token itself is never a flag, so it
+  // stays out of process listings and shell history.
   std::string token_file;
   int max_message_bytes = 64 * 1024 * 1024;
 

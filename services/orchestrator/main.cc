@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
   flags.AddString("reasoning_addr", &reasoning.channel.address, "losae-reasoning");
   flags.AddString("planning_addr", &planning.channel.address, "losae-planning");
   flags.AddString("perception_addr", &perception.channel.address, "losae-perception");
-  losae::runtime::AddChannelFlags(flags, "service_", &service_tls);
+  // The token too: planning, reasoning and perception configured with tokens require one.
+  losae::runtime::AddChannelFlags(flags, "service_", &service_tls, /*with_token=*/true);
   losae::runtime::AddAccessFlags(flags, &access);
   flags.AddString("db", &db_path, "SQLite file of the object memory and the episodes");
   flags.AddDouble("min_confidence", &config.episode.min_confidence,
@@ -152,6 +153,7 @@ int main(int argc, char** argv) {
     client->channel.tls_ca = service_tls.tls_ca;
     client->channel.tls_cert = service_tls.tls_cert;
     client->channel.tls_key = service_tls.tls_key;
+    client->channel.token_file = service_tls.token_file;
   }
   auto reasoning_client = orch::MakeGrpcReasoningClient(reasoning);
   auto planning_client = orch::MakeGrpcPlanningClient(planning);

@@ -1,6 +1,7 @@
 // losae-perception: detection, 3-D localisation, segmentation and grasp proposal (port 50052,
 // metrics 9102).
 #include "common/config/flags.h"
+#include "common/runtime/access_gate.h"
 #include "common/logging/log.h"
 #include "common/runtime/server.h"
 #include "services/perception/core/detector_factory.h"
@@ -17,6 +18,10 @@ int main(int argc, char** argv) {
       "losae-perception",
       "Finds objects in camera images, locates them in 3-D and proposes grasps.");
   losae::runtime::AddServerFlags(flags, &options);
+  // Called by the orchestrator (and ops tools): per-client rate limits only if asked for.
+  losae::runtime::AccessConfig access;
+  access.rate_limit = false;
+  losae::runtime::AddAccessFlags(flags, &access);
   flags.AddString("detector", &detector_config.detector, "aruco | yolo");
   flags.AddString("label_map", &detector_config.label_map_path,
                   "aruco: marker id → label, as {\"0\": \"hammer\"} or a world file");
@@ -54,6 +59,14 @@ int main(int argc, char** argv) {
   losae::log::Info("detector ready", {{"detector", (*detector)->name()},
                                       {"labels", static_cast<int>((*detector)->Labels().size())}});
   losae::perception::PerceptionServiceImpl service(*std::move(detector), config);
+  absl::StatusOr<std::unique_ptr<losae::runtime::AccessGate>> gate =
+      losae::runtime::MakeAccessGate(access, "losae.v1.PerceptionService");
+  if (!gate.ok()) {
+    losae::log::Error("access control", {{"error", gate.status()}});
+    return 2;
+  }
+  service.set_gate(gate->get());
+  options.reflection = losae::runtime::ServeReflection(access, options.reflection);
   return losae::runtime::RunServer(
       options, {losae::runtime::ServiceOf<losae::v1::PerceptionService>(&service)});
 }

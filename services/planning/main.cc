@@ -1,5 +1,6 @@
 // losae-planning: search-order planning on the waypoint graph (port 50054, metrics 9104).
 #include "common/config/flags.h"
+#include "common/runtime/access_gate.h"
 #include "common/logging/log.h"
 #include "common/runtime/server.h"
 #include "services/planning/service/planning_service.h"
@@ -12,6 +13,10 @@ int main(int argc, char** argv) {
   losae::config::FlagSet flags("losae-planning",
                                "Plans the order in which the robot searches the waypoints.");
   losae::runtime::AddServerFlags(flags, &options);
+  // Called by the orchestrator (and ops tools): per-client rate limits only if asked for.
+  losae::runtime::AccessConfig access;
+  access.rate_limit = false;
+  losae::runtime::AddAccessFlags(flags, &access);
   flags.AddInt("max_waypoints", &config.max_waypoints, "largest graph accepted");
   flags.AddInt("max_stops", &config.max_stops, "most waypoints with objects accepted");
   flags.AddInt("exact_max_stops", &config.solver.exact_max_stops,
@@ -25,6 +30,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   losae::planning::PlanningServiceImpl service{losae::planning::Planner(config)};
+  absl::StatusOr<std::unique_ptr<losae::runtime::AccessGate>> gate =
+      losae::runtime::MakeAccessGate(access, "losae.v1.PlanningService");
+  if (!gate.ok()) {
+    losae::log::Error("access control", {{"error", gate.status()}});
+    return 2;
+  }
+  service.set_gate(gate->get());
+  options.reflection = losae::runtime::ServeReflection(access, options.reflection);
   return losae::runtime::RunServer(
       options, {losae::runtime::ServiceOf<losae::v1::PlanningService>(&service)});
 }

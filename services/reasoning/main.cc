@@ -1,6 +1,7 @@
 // losae-reasoning: p(target | seen object) from an LLM's log-probabilities or the offline scorer
 // (port 50053, metrics 9103).
 #include "common/config/flags.h"
+#include "common/runtime/access_gate.h"
 #include "common/logging/log.h"
 #include "common/runtime/metrics.h"
 #include "common/runtime/server.h"
@@ -18,6 +19,10 @@ int main(int argc, char** argv) {
   losae::config::FlagSet flags("losae-reasoning",
                                "Scores p(target | seen object) with an LLM or offline.");
   losae::runtime::AddServerFlags(flags, &options);
+  // Called by the orchestrator (and ops tools): per-client rate limits only if asked for.
+  losae::runtime::AccessConfig access;
+  access.rate_limit = false;
+  losae::runtime::AddAccessFlags(flags, &access);
   flags.AddString("backend", &config.backend,
                   "offline | openai | cache (default: openai when an LLM is configured, else "
                   "offline)");
@@ -78,6 +83,14 @@ int main(int argc, char** argv) {
                                                 {"api_key_set", !config.openai.api_key.empty()},
                                                 {"cache", config.cache_path}});
   losae::reasoning::ReasoningServiceImpl service(*std::move(scorers), config.default_deadline);
+  absl::StatusOr<std::unique_ptr<losae::runtime::AccessGate>> gate =
+      losae::runtime::MakeAccessGate(access, "losae.v1.ReasoningService");
+  if (!gate.ok()) {
+    losae::log::Error("access control", {{"error", gate.status()}});
+    return 2;
+  }
+  service.set_gate(gate->get());
+  options.reflection = losae::runtime::ServeReflection(access, options.reflection);
   return losae::runtime::RunServer(
       options, {losae::runtime::ServiceOf<losae::v1::ReasoningService>(&service)});
 }

@@ -2,6 +2,7 @@
 #include <fstream>
 
 #include "common/config/flags.h"
+#include "common/runtime/access_gate.h"
 #include "common/logging/log.h"
 #include "common/runtime/server.h"
 #include "services/spot_sim/service/sim_services.h"
@@ -16,6 +17,13 @@ int main(int argc, char** argv) {
   std::string password_file;
   losae::config::FlagSet flags("losae-spot-sim", "Serves the Spot API over a simulated farm.");
   losae::runtime::AddServerFlags(flags, &options);
+  bool sim_control = false;
+  flags.AddBool("sim_control", &sim_control,
+                "serve losae.v1.SimControl (staging, faults, estop, reboot, ground truth): for "
+                "tests and evaluations; with --auth_tokens_file it needs one of its tokens");
+  losae::runtime::AccessConfig access;  // of SimControl; the Spot API has the robot's own login
+  access.rate_limit = false;
+  losae::runtime::AddAccessFlags(flags, &access);
   flags.AddString("world", &world_path, "world file (DESIGN §4)");
   flags.AddString("start", &start, "start waypoint (default: the world's first)");
   flags.AddDouble("time_scale", &config.time_scale,
@@ -77,5 +85,12 @@ int main(int argc, char** argv) {
                                   {"waypoint", (*robot)->current_waypoint()},
                                   {"time_scale", config.time_scale}});
   losae::sim::SimServices services(robot->get(), check_authority);
+  absl::StatusOr<std::unique_ptr<losae::runtime::AccessGate>> gate =
+      losae::runtime::MakeAccessGate(access, "losae.v1.SimControl");
+  if (!gate.ok()) {
+    losae::log::Error("access control", {{"error", gate.status()}});
+    return 2;
+  }
+  if (sim_control) services.EnableSimControl(gate->get());
   return losae::runtime::RunServer(options, services.Registrations());
 }

@@ -70,7 +70,8 @@ int Main() {
   std::ofstream(dir + "/password") << "bench\n";
   testing::RunningService sim = Start(
       LOSAE_SPOT_SIM,
-      {"--world=" + world, "--start=d", "--username=op", "--password_file=" + dir + "/password"});
+      {"--world=" + world, "--start=d", "--username=op", "--password_file=" + dir + "/password",
+       "--sim_control"});
   testing::RunningService planning = Start(LOSAE_PLANNING, {});
   testing::RunningService reasoning = Start(LOSAE_REASONING, {});
   testing::RunningService perception = Start(LOSAE_PERCEPTION, {"--label_map=" + world});

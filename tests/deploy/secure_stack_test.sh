@@ -69,16 +69,25 @@ else fail "wrong token: $(cat "$work/out")"; fi
 # A search end to end: the orchestrator reaches perception, reasoning and planning over mutual TLS.
 sim="127.0.0.1:$((50060 + LOSAE_STACK_PORT_OFFSET))"
 if run explore --addr "$addr" "${tls[@]}" --token_file "$work/token-b" &&
-   "$cli" sim place --world "$LOSAE_WORLD" --trial 0 --addr "$sim" >/dev/null 2>&1 &&
+   "$cli" sim place --world "$LOSAE_WORLD" --trial 0 --addr "$sim" --token_file "$work/token-b" >/dev/null 2>&1 &&
    run find nails --no_grasp --no_return --addr "$addr" "${tls[@]}" --token_file "$work/token-b" &&
    grep -q "SUCCEEDED" "$work/out"; then
   pass "explore and find through mutual TLS between the services"
 else fail "explore/find over TLS: $(tail -n 3 "$work/out")"; fi
 # The CLI's direct calls to the other services speak (mutual) TLS too.
 reasoning="127.0.0.1:$((50053 + LOSAE_STACK_PORT_OFFSET))"
-if run score --target drill --seen "hammer,shovel" --addr "$reasoning" "${tls[@]}"; then
+if run score --target drill --seen "hammer,shovel" --addr "$reasoning" "${tls[@]}" --token_file "$work/token-b"; then
   pass "losae score to reasoning over mutual TLS"
 else fail "losae score over mutual TLS: $(cat "$work/out")"; fi
+# Every service requires a token, not only the orchestrator: reasoning (the LLM key's spending) and
+# the simulator's SimControl (faults, estop) too.
+if run score --target drill --seen "hammer,shovel" --addr "$reasoning" "${tls[@]}"; then
+  fail "reasoning served a client without a token"
+elif grep -Eq 'UNAUTHENTICATED|missing "authorization' "$work/out"; then pass "reasoning without a token → UNAUTHENTICATED"
+else fail "reasoning without a token: $(cat "$work/out")"; fi
+if "$cli" sim truth --addr "$sim" >"$work/out" 2>&1; then fail "SimControl served a client without a token"
+elif grep -q "UNAUTHENTICATED" "$work/out"; then pass "SimControl without a token → UNAUTHENTICATED"
+else fail "SimControl without a token: $(cat "$work/out")"; fi
 if run score --target drill --seen "hammer,shovel" --addr "$reasoning" --tls_ca "$work/certs/ca.pem"; then
   fail "reasoning served a client without a certificate"
 else pass "reasoning refuses a client without a certificate"; fi

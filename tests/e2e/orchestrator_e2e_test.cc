@@ -23,6 +23,9 @@
 #include "grpcpp/security/credentials.h"
 #include "gtest/gtest.h"
 #include "losae/v1/orchestrator.grpc.pb.h"
+#include "losae/v1/perception.grpc.pb.h"
+#include "losae/v1/planning.grpc.pb.h"
+#include "losae/v1/reasoning.grpc.pb.h"
 #include "losae/v1/sim_control.grpc.pb.h"
 #include "opencv2/imgcodecs.hpp"
 #include "tests/testing/subprocess.h"
@@ -44,7 +47,7 @@ class StackTest : public ::testing::Test {
     std::system(("mkdir -p " + *dir_).c_str());
     std::ofstream(*dir_ + "/robot-password") << "e2e-secret\n";
     sim_ = Start(LOSAE_SPOT_SIM, {"--world=" + kWorld, "--start=d", "--username=op",
-                                  "--password_file=" + *dir_ + "/robot-password"});
+                                  "--password_file=" + *dir_ + "/robot-password", "--sim_control"});
     planning_ = Start(LOSAE_PLANNING, {});
     reasoning_ = Start(LOSAE_REASONING, {});
     perception_ = Start(LOSAE_PERCEPTION, {"--label_map=" + kWorld});
@@ -1199,6 +1202,84 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
   EXPECT_EQ(next.episodes(0).id(), id);
 
   Remove("nails");
+}
+
+// With tokens configured, no service is open: planning, reasoning (which spends the LLM key),
+// perception and the simulator's SimControl (remote estop, faults) refuse a call without a token
+// as the orchestrator does, and serve one with a token. SimControl is not served unless asked for.
+TEST(AccessTest, WithTokensEveryServiceRefusesACallWithoutOne) {
+  const std::string dir = ::testing::TempDir() + "/access-test";
+  std::system(("mkdir -p " + dir).c_str());
+  const std::string token = "orchestrator-test-token-0123456789abcdef";
+  std::ofstream(dir + "/tokens") << "orchestrator:" << token << "\n";
+  std::ofstream(dir + "/robot-password") << "access-secret\n";
+  const std::string tokens = "--auth_tokens_file=" + dir + "/tokens";
+  auto start = [](const std::string& binary, const std::vector<std::string>& args) {
+    absl::StatusOr<testing::RunningService> service =
+        testing::StartService(binary, args, absl::Seconds(60));
+    EXPECT_TRUE(service.ok()) << binary << ": " << service.status();
+    return service;
+  };
+  auto planning = start(LOSAE_PLANNING, {tokens});
+  auto reasoning = start(LOSAE_REASONING, {tokens});
+  auto perception = start(LOSAE_PERCEPTION, {tokens, "--label_map=" + kWorld});
+  auto sim = start(LOSAE_SPOT_SIM, {tokens, "--sim_control", "--world=" + kWorld, "--username=op",
+                                    "--password_file=" + dir + "/robot-password"});
+  auto closed_sim = start(LOSAE_SPOT_SIM, {"--world=" + kWorld, "--username=op",
+                                           "--password_file=" + dir + "/robot-password"});
+  ASSERT_TRUE(planning.ok() && reasoning.ok() && perception.ok() && sim.ok() && closed_sim.ok());
+  auto channel = [](const testing::RunningService& service) {
+    return grpc::CreateChannel(service.address(), grpc::InsecureChannelCredentials());
+  };
+  // Each call with and without the token: the code of each.
+  auto codes = [&](const std::function<grpc::Status(grpc::ClientContext*)>& call) {
+    std::pair<grpc::StatusCode, grpc::StatusCode> result;
+    for (bool with_token : {false, true}) {
+      grpc::ClientContext context;
+      context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(20)));
+      if (with_token) context.AddMetadata("authorization", "Bearer " + token);
+      (with_token ? result.second : result.first) = call(&context).error_code();
+    }
+    return result;
+  };
+  auto plan = v1::PlanningService::NewStub(channel(*planning));
+  auto score = v1::ReasoningService::NewStub(channel(*reasoning));
+  auto detect = v1::PerceptionService::NewStub(channel(*perception));
+  auto control = v1::SimControl::NewStub(channel(*sim));
+  const std::map<std::string, std::pair<grpc::StatusCode, grpc::StatusCode>> seen = {
+      {"planning", codes([&](grpc::ClientContext* c) {
+         v1::PlanSearchResponse r;
+         return plan->PlanSearch(c, {}, &r);
+       })},
+      {"reasoning", codes([&](grpc::ClientContext* c) {
+         v1::ScoreObjectsRequest q;
+         q.set_target_label("drill");
+         q.add_seen_labels("hammer");
+         v1::ScoreObjectsResponse r;
+         return score->ScoreObjects(c, q, &r);
+       })},
+      {"perception", codes([&](grpc::ClientContext* c) {
+         v1::ListLabelsResponse r;
+         return detect->ListLabels(c, {}, &r);
+       })},
+      {"sim control", codes([&](grpc::ClientContext* c) {
+         v1::GetGroundTruthResponse r;
+         return control->GetGroundTruth(c, {}, &r);
+       })},
+  };
+  for (const auto& [name, code] : seen) {
+    EXPECT_EQ(code.first, grpc::StatusCode::UNAUTHENTICATED) << name << " without a token";
+    EXPECT_NE(code.second, grpc::StatusCode::UNAUTHENTICATED) << name << " with the token";
+  }
+  EXPECT_EQ(seen.at("reasoning").second, grpc::StatusCode::OK);
+  EXPECT_EQ(seen.at("sim control").second, grpc::StatusCode::OK);
+  // Not asked for: not served at all.
+  grpc::ClientContext context;
+  v1::GetGroundTruthResponse truth;
+  EXPECT_EQ(v1::SimControl::NewStub(channel(*closed_sim))
+                ->GetGroundTruth(&context, {}, &truth)
+                .error_code(),
+            grpc::StatusCode::UNIMPLEMENTED);
 }
 
 }  // namespace

@@ -42,7 +42,7 @@ class SpotClientSimTest : public ::testing::Test {
     std::ofstream(password_file) << "s3cret-robot-pass\n";
     absl::StatusOr<testing::RunningService> sim = testing::StartService(
         LOSAE_SPOT_SIM, {"--world=" + kWorld, "--start=hs4", "--username=operator",
-                         "--password_file=" + password_file});
+                         "--password_file=" + password_file, "--sim_control"});
     ASSERT_TRUE(sim.ok()) << sim.status();
     sim_.emplace(*std::move(sim));
     control_ = v1::SimControl::NewStub(
@@ -470,7 +470,7 @@ testing::RunningService StartSim(const std::vector<std::string>& flags) {
   const std::string password_file = absl::StrCat(::testing::TempDir(), "/sim_password_own");
   std::ofstream(password_file) << "s3cret-robot-pass\n";
   std::vector<std::string> args = {"--world=" + kWorld, "--start=hs4", "--username=operator",
-                                   "--password_file=" + password_file};
+                                   "--password_file=" + password_file, "--sim_control"};
   args.insert(args.end(), flags.begin(), flags.end());
   absl::StatusOr<testing::RunningService> sim = testing::StartService(LOSAE_SPOT_SIM, args);
   EXPECT_TRUE(sim.ok()) << sim.status();

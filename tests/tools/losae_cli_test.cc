@@ -142,7 +142,8 @@ TEST(ScoreCommandTest, BadLabelsAreRejected) {
 
 TEST(RobotCommandTest, StatusNavigateAndCaptureAgainstTheSimulator) {
   absl::StatusOr<testing::RunningService> sim = testing::StartService(
-      LOSAE_SPOT_SIM, {"--world=" + kCampus, "--start=hs4", "--username=op", "--password=pw"});
+      LOSAE_SPOT_SIM,
+      {"--world=" + kCampus, "--start=hs4", "--username=op", "--password=pw", "--sim_control"});
   ASSERT_TRUE(sim.ok()) << sim.status();
   const std::string password_file = absl::StrCat(::testing::TempDir(), "/robot_password");
   std::ofstream(password_file) << "pw\n";

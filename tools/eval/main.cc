@@ -689,11 +689,11 @@ int main(int argc, char** argv) {
   flags.AddInt("plan-budget-ms", &f.plan_budget_ms, "offline: heuristic planning budget per plan");
   flags.AddString("reasoning-addr", &f.reasoning.address,
                   "losae-reasoning, for the openai, cache and fake backends");
-  losae::runtime::AddChannelFlags(flags, "reasoning_", &f.reasoning);
+  losae::runtime::AddChannelFlags(flags, "reasoning_", &f.reasoning, /*with_token=*/true);
   flags.AddString("orchestrator-addr", &f.orchestrator.address, "sim: losae-orchestrator");
   losae::runtime::AddChannelFlags(flags, "orchestrator_", &f.orchestrator, /*with_token=*/true);
   flags.AddString("sim-addr", &f.sim.address, "sim: losae-spot-sim");
-  losae::runtime::AddChannelFlags(flags, "sim_", &f.sim);
+  losae::runtime::AddChannelFlags(flags, "sim_", &f.sim, /*with_token=*/true);
   flags.AddInt("explore-timeout-s", &f.explore_timeout_s,
                "sim: an exploration ends with an error after this many seconds");
   flags.AddInt("episode-timeout-s", &f.episode_timeout_s,

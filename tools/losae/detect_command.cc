@@ -174,7 +174,7 @@ int RunDetectCommand(const CommandArgs& args) {
   flags.AddString("labels", &labels, "only these labels, comma-separated");
   flags.AddDouble("min_confidence", &min_confidence, "threshold (default: the detector's, 0.8)");
   flags.AddString("addr", &addr, "a running losae-perception (default: detect in-process)");
-  runtime::AddChannelFlags(flags, "", &server);
+  runtime::AddChannelFlags(flags, "", &server, /*with_token=*/true);
   flags.AddString("detector", &detector_config.detector, "in-process: aruco | yolo");
   flags.AddString("label_map", &detector_config.label_map_path,
                   "in-process aruco: label map or world file");

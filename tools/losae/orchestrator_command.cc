@@ -430,13 +430,16 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
 }
 
 int RunSimCommand(const CommandArgs& args) {
-  std::string addr = "127.0.0.1:50060", world_path;
+  runtime::ChannelOptions sim;
+  sim.address = "127.0.0.1:50060";
+  std::string world_path;
   int trial = 0;
   config::FlagSet flags("losae sim place --world F --trial N | truth | speed SCALE",
                         "Control losae-spot-sim for a demo or a test: place stages a trial (the "
                         "robot to its start, the target where the trial puts it); speed sets the "
                         "time scale of its motion (0 instant, 1 real time).");
-  flags.AddString("addr", &addr, "losae-spot-sim");
+  flags.AddString("addr", &sim.address, "losae-spot-sim (started with --sim_control)");
+  runtime::AddChannelFlags(flags, "", &sim, /*with_token=*/true);
   flags.AddString("world", &world_path, "place: the world file whose trial to stage");
   flags.AddInt("trial", &trial, "place: the trial's index");
   bool help = false;
@@ -451,8 +454,9 @@ int RunSimCommand(const CommandArgs& args) {
         stderr);
     return 2;
   }
-  auto stub =
-      v1::SimControl::NewStub(grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
+  absl::StatusOr<ChannelPtr> channel = runtime::MakeChannel(sim);
+  if (!channel.ok()) return Fail("sim", channel.status());
+  auto stub = v1::SimControl::NewStub(*channel);
   if (speed) {
     double scale = 0;
     if (!absl::SimpleAtod((*positional)[1], &scale)) {

@@ -191,7 +191,7 @@ int RunPlanCommand(const CommandArgs& args) {
                                planning::kDefaultObjective, ": the least expected time to find)"));
   flags.AddString("solver", &solver, "auto | exact | heuristic | permutation");
   flags.AddString("addr", &addr, "losae-planning HOST:PORT (empty = plan in this process)");
-  runtime::AddChannelFlags(flags, "", &server);
+  runtime::AddChannelFlags(flags, "", &server, /*with_token=*/true);
   flags.AddDuration("timeout", &timeout, "deadline of the remote call");
   flags.AddBool("json", &as_json, "print the PlanSearchResponse as JSON");
   flags.AddBool("uniform", &uniform,

@@ -220,7 +220,7 @@ int RunScoreCommand(const CommandArgs& args) {
                   "offline | openai | cache (remote only; default: the "
                   "service's)");
   flags.AddString("addr", &addr, "losae-reasoning HOST:PORT (empty: offline scorer in-process)");
-  runtime::AddChannelFlags(flags, "", &server);
+  runtime::AddChannelFlags(flags, "", &server, /*with_token=*/true);
   flags.AddString("world", &world_path, "with --trials: score every trial of this world");
   flags.AddBool("trials", &trials, "rank, per trial, the object the target was placed next to");
   flags.AddBool("json", &as_json, "JSON output");

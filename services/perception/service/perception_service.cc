@@ -44,19 +44,22 @@ grpc::Status PerceptionServiceImpl::InSlot(const std::function<absl::Status()>& 
   return runtime::ToGrpcStatus(work());
 }
 
-grpc::Status PerceptionServiceImpl::Detect(grpc::ServerContext*, const v1::DetectRequest* request,
+grpc::Status PerceptionServiceImpl::Detect(grpc::ServerContext* context, const v1::DetectRequest* request,
                                            v1::DetectResponse* response) {
+  if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
   return InSlot([&] { return DoDetect(*request, response); });
 }
 
-grpc::Status PerceptionServiceImpl::SegmentAndGrasp(grpc::ServerContext*,
+grpc::Status PerceptionServiceImpl::SegmentAndGrasp(grpc::ServerContext* context,
                                                     const v1::SegmentAndGraspRequest* request,
                                                     v1::SegmentAndGraspResponse* response) {
+  if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
   return InSlot([&] { return DoSegmentAndGrasp(*request, response); });
 }
 
-grpc::Status PerceptionServiceImpl::ListLabels(grpc::ServerContext*, const v1::ListLabelsRequest*,
+grpc::Status PerceptionServiceImpl::ListLabels(grpc::ServerContext* context, const v1::ListLabelsRequest*,
                                                v1::ListLabelsResponse* response) {
+  if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
   for (const std::string& label : detector_->Labels()) response->add_labels(label);
   response->set_detector(detector_->name());
   return grpc::Status::OK;

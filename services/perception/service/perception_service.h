@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 
+#include "common/runtime/access_gate.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "losae/v1/perception.grpc.pb.h"
@@ -35,6 +36,9 @@ class PerceptionServiceImpl final : public v1::PerceptionService::Service {
   absl::Status DoSegmentAndGrasp(const v1::SegmentAndGraspRequest& request,
                                  v1::SegmentAndGraspResponse* response) const;
 
+  // Checks each call's token and rate first (none: open, as in tests). Not owned.
+  void set_gate(runtime::AccessGate* gate) { gate_ = gate; }
+
  private:
   // Takes one of the request slots, waiting up to overload_wait; RESOURCE_EXHAUSTED when none
   // frees up. ReleaseSlot gives it back.
@@ -45,6 +49,7 @@ class PerceptionServiceImpl final : public v1::PerceptionService::Service {
 
   std::unique_ptr<Detector> detector_;
   PerceptionConfig config_;
+  runtime::AccessGate* gate_ = nullptr;
   std::mutex slots_mu_;
   std::condition_variable slot_freed_;
   int busy_ = 0;

@@ -88,6 +88,7 @@ void ToProto(const Plan& plan, v1::PlanSearchResponse* response) {
 grpc::Status PlanningServiceImpl::PlanSearch(grpc::ServerContext* context,
                                              const v1::PlanSearchRequest* request,
                                              v1::PlanSearchResponse* response) {
+  if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
   absl::StatusOr<PlanningInput> input = FromProto(*request, planner_.config());
   if (!input.ok()) return runtime::ToGrpcStatus(input.status());
   // The heuristic must finish inside the caller's deadline, leaving time to answer.

@@ -1,3 +1,3 @@
 losae_library(NAME reasoning_service SOURCES reasoning_service.cc prometheus_observer.cc
               DEPS losae::reasoning_core losae::proto losae::grpc_status losae::logging
-                   gRPC::grpc++ prometheus-cpp::core)
+                   losae::access_gate gRPC::grpc++ prometheus-cpp::core)

@@ -64,6 +64,7 @@ absl::Time ReasoningServiceImpl::Deadline(const grpc::ServerContext& context) co
 grpc::Status ReasoningServiceImpl::ScoreObjects(grpc::ServerContext* context,
                                                 const v1::ScoreObjectsRequest* request,
                                                 v1::ScoreObjectsResponse* response) {
+  if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
   absl::StatusOr<Query> query = Prepare(*context, request->target_label(), request->seen_labels(),
                                         "seen_labels", request->backend());
   if (!query.ok()) return runtime::ToGrpcStatus(query.status());
@@ -87,6 +88,7 @@ grpc::Status ReasoningServiceImpl::ScoreObjects(grpc::ServerContext* context,
 grpc::Status ReasoningServiceImpl::ScoreRooms(grpc::ServerContext* context,
                                               const v1::ScoreRoomsRequest* request,
                                               v1::ScoreRoomsResponse* response) {
+  if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
   absl::StatusOr<Query> query = Prepare(*context, request->target_label(), request->room_names(),
                                         "room_names", request->backend());
   if (!query.ok()) return runtime::ToGrpcStatus(query.status());
@@ -108,6 +110,7 @@ grpc::Status ReasoningServiceImpl::ScoreRooms(grpc::ServerContext* context,
 grpc::Status ReasoningServiceImpl::Similarity(grpc::ServerContext* context,
                                               const v1::SimilarityRequest* request,
                                               v1::SimilarityResponse* response) {
+  if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
   absl::StatusOr<Query> query =
       Prepare(*context, request->target_label(), request->labels(), "labels", request->backend());
   if (!query.ok()) return runtime::ToGrpcStatus(query.status());
@@ -127,9 +130,10 @@ grpc::Status ReasoningServiceImpl::Similarity(grpc::ServerContext* context,
 
 namespace losae::reasoning {
 
-grpc::Status ReasoningServiceImpl::ResolveLabel(grpc::ServerContext*,
+grpc::Status ReasoningServiceImpl::ResolveLabel(grpc::ServerContext* context,
                                                 const v1::ResolveLabelRequest* request,
                                                 v1::ResolveLabelResponse* response) {
+  if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
   absl::StatusOr<int> suggestions = SuggestionCount(request->max_suggestions());
   if (!suggestions.ok()) return runtime::ToGrpcStatus(suggestions.status());
   absl::StatusOr<LabelResolution> resolution = scorers_.resolver().Resolve(

@@ -2,6 +2,7 @@
 #ifndef LOSAE_SERVICES_REASONING_SERVICE_REASONING_SERVICE_H_
 #define LOSAE_SERVICES_REASONING_SERVICE_REASONING_SERVICE_H_
 
+#include "common/runtime/access_gate.h"
 #include "absl/time/time.h"
 #include "losae/v1/reasoning.grpc.pb.h"
 #include "services/reasoning/core/scorer_factory.h"
@@ -22,6 +23,9 @@ class ReasoningServiceImpl final : public v1::ReasoningService::Service {
   grpc::Status ResolveLabel(grpc::ServerContext* context, const v1::ResolveLabelRequest* request,
                             v1::ResolveLabelResponse* response) override;
 
+  // Checks each call's token and rate first (none: open, as in tests). Not owned.
+  void set_gate(runtime::AccessGate* gate) { gate_ = gate; }
+
  private:
   // A validated request: its backend, its distinct labels, and the time it must end by.
   struct Query {
@@ -36,6 +40,7 @@ class ReasoningServiceImpl final : public v1::ReasoningService::Service {
 
   ScorerSet scorers_;
   absl::Duration default_deadline_;
+  runtime::AccessGate* gate_ = nullptr;
 };
 
 }  // namespace losae::reasoning

@@ -1145,8 +1145,10 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
 class SimControlImpl final : public v1::SimControl::Service {
  public:
   explicit SimControlImpl(Shared* shared) : s_(shared) {}
-  grpc::Status Reset(grpc::ServerContext*, const v1::ResetRequest* request,
+  runtime::AccessGate* gate_ = nullptr;  // not owned; none: open
+  grpc::Status Reset(grpc::ServerContext* context, const v1::ResetRequest* request,
                      v1::ResetResponse* response) override {
+    if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
     std::optional<world::World> world;
     if (!request->world_json().empty()) {
       absl::StatusOr<world::World> parsed = world::ParseWorld(request->world_json());
@@ -1161,27 +1163,31 @@ class SimControlImpl final : public v1::SimControl::Service {
     response->set_object_count(static_cast<int>(s_->robot->Truth().objects.size()));
     return grpc::Status::OK;
   }
-  grpc::Status SetTimeScale(grpc::ServerContext*, const v1::SetTimeScaleRequest* request,
+  grpc::Status SetTimeScale(grpc::ServerContext* context, const v1::SetTimeScaleRequest* request,
                             v1::SetTimeScaleResponse*) override {
+    if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
     return runtime::ToGrpcStatus(s_->robot->SetTimeScale(request->time_scale()));
   }
-  grpc::Status PlaceObject(grpc::ServerContext*, const v1::PlaceObjectRequest* request,
+  grpc::Status PlaceObject(grpc::ServerContext* context, const v1::PlaceObjectRequest* request,
                            v1::PlaceObjectResponse*) override {
+    if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
     return runtime::ToGrpcStatus(s_->robot->PlaceObject(
         {request->label(),
          request->waypoint_id(),
          {request->position().x(), request->position().y(), request->position().z()},
          request->marker_id()}));
   }
-  grpc::Status RemoveObject(grpc::ServerContext*, const v1::RemoveObjectRequest* request,
+  grpc::Status RemoveObject(grpc::ServerContext* context, const v1::RemoveObjectRequest* request,
                             v1::RemoveObjectResponse* response) override {
+    if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
     absl::StatusOr<int> removed = s_->robot->RemoveObject(request->label());
     if (!removed.ok()) return runtime::ToGrpcStatus(removed.status());
     response->set_removed(*removed);
     return grpc::Status::OK;
   }
-  grpc::Status SetFaults(grpc::ServerContext*, const v1::SetFaultsRequest* request,
+  grpc::Status SetFaults(grpc::ServerContext* context, const v1::SetFaultsRequest* request,
                          v1::SetFaultsResponse*) override {
+    if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
     for (double rate : {request->navigation_failure_rate(), request->image_error_rate()}) {
       if (!(rate >= 0 && rate <= 1)) {
         return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "rates must be within [0, 1]");
@@ -1208,8 +1214,9 @@ class SimControlImpl final : public v1::SimControl::Service {
     if (request->lose_localization()) s_->robot->LoseLocalization();
     return grpc::Status::OK;
   }
-  grpc::Status GetGroundTruth(grpc::ServerContext*, const v1::GetGroundTruthRequest*,
+  grpc::Status GetGroundTruth(grpc::ServerContext* context, const v1::GetGroundTruthRequest*,
                               v1::GetGroundTruthResponse* response) override {
+    if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
     const GroundTruth truth = s_->robot->Truth();
     auto* pose = response->mutable_robot_pose();
     pose->set_frame("map");
@@ -1231,8 +1238,9 @@ class SimControlImpl final : public v1::SimControl::Service {
     }
     return grpc::Status::OK;
   }
-  grpc::Status Reboot(grpc::ServerContext*, const v1::RebootRequest*,
+  grpc::Status Reboot(grpc::ServerContext* context, const v1::RebootRequest*,
                       v1::RebootResponse*) override {
+    if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
     s_->robot->Reboot();
     return grpc::Status::OK;
   }
@@ -1273,6 +1281,7 @@ struct SimServices::Impl {
   ManipulationServiceImpl manipulation;
   GraphNavServiceImpl graph_nav;
   SimControlImpl sim_control;
+  bool sim_control_enabled = false;
 };
 
 SimServices::SimServices(SimRobot* robot, bool check_authority)
@@ -1281,7 +1290,8 @@ SimServices::~SimServices() = default;
 
 std::vector<runtime::ServiceRegistration> SimServices::Registrations() {
   using runtime::ServiceOf;
-  return {ServiceOf<api::AuthService>(&impl_->auth),
+  std::vector<runtime::ServiceRegistration> services = {
+          ServiceOf<api::AuthService>(&impl_->auth),
           ServiceOf<api::RobotIdService>(&impl_->robot_id),
           ServiceOf<api::DirectoryService>(&impl_->directory),
           ServiceOf<api::TimeSyncService>(&impl_->time_sync),
@@ -1292,8 +1302,14 @@ std::vector<runtime::ServiceRegistration> SimServices::Registrations() {
           ServiceOf<api::ImageService>(&impl_->image),
           ServiceOf<api::RobotCommandService>(&impl_->robot_command),
           ServiceOf<api::ManipulationApiService>(&impl_->manipulation),
-          ServiceOf<gn::GraphNavService>(&impl_->graph_nav),
-          ServiceOf<v1::SimControl>(&impl_->sim_control)};
+          ServiceOf<gn::GraphNavService>(&impl_->graph_nav)};
+  if (impl_->sim_control_enabled) services.push_back(ServiceOf<v1::SimControl>(&impl_->sim_control));
+  return services;
+}
+
+void SimServices::EnableSimControl(runtime::AccessGate* gate) {
+  impl_->sim_control_enabled = true;
+  impl_->sim_control.gate_ = gate;
 }
 
 }  // namespace losae::sim

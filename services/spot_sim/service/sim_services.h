@@ -8,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "common/runtime/access_gate.h"
 #include "common/runtime/server.h"
 #include "services/spot_sim/core/sim_robot.h"
 
@@ -28,6 +29,9 @@ class SimServices {
   SimServices(SimRobot* robot, bool check_authority = true);
   ~SimServices();
   std::vector<runtime::ServiceRegistration> Registrations();
+  // Serves losae.v1.SimControl too (staging, faults, ground truth, reboot: whoever reaches it can
+  // estop the robot or move objects), behind `gate` (none: open). Off unless called.
+  void EnableSimControl(runtime::AccessGate* gate);
 
  private:
   struct Impl;
