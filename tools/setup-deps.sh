@@ -11,6 +11,7 @@ packages=(
   prometheus-cpp-dev civetweb libcivetweb-dev prometheus
   libcurl4-openssl-dev
   libsqlite3-dev
+  libicu-dev
   libeigen3-dev
   libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -174,11 +174,28 @@ absl::StatusOr<PictureSize> CheckSize(int width, int height) {
     }
   }
   PictureSize size{width, height};
-  // One side given: the other keeps the default's aspect.
-  if (width == 0)
-    size.width = std::clamp(height * fallback.width / fallback.height, kMinSide, kMaxSide);
-  if (height == 0)
-    size.height = std::clamp(width * fallback.height / fallback.width, kMinSide, kMaxSide);
+  // One side given: the other keeps the default's aspect, or the request says what it can give.
+  const auto other = [&](int given, const char* given_name, const char* other_name, int num,
+                         int den) -> absl::StatusOr<int> {
+    const int side = given * num / den;
+    if (side >= kMinSide && side <= kMaxSide) return side;
+    const int bound = side > kMaxSide ? kMaxSide * den / num : (kMinSide * den + num - 1) / num;
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%s %d with %s 0 makes the %s %d to keep the map's aspect (%d:%d), outside %d..%d: give "
+        "both sides, or a %s %s %d",
+        given_name, given, other_name, other_name, side, fallback.width, fallback.height, kMinSide,
+        kMaxSide, given_name, side > kMaxSide ? "of at most" : "of at least", bound));
+  };
+  if (width == 0) {
+    absl::StatusOr<int> w = other(height, "height", "width", fallback.width, fallback.height);
+    if (!w.ok()) return w.status();
+    size.width = *w;
+  }
+  if (height == 0) {
+    absl::StatusOr<int> h = other(width, "width", "height", fallback.height, fallback.width);
+    if (!h.ok()) return h.status();
+    size.height = *h;
+  }
   return size;
 }
 

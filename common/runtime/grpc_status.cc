@@ -1,8 +1,12 @@
 #include "common/runtime/grpc_status.h"
 
+#include <algorithm>
 #include <string>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
 #include "absl/strings/string_view.h"
 
 namespace losae::runtime {
@@ -40,6 +44,83 @@ absl::Status FromGrpcStatus(const grpc::Status& status, absl::string_view operat
   absl::Status converted = FromGrpcStatus(status);
   if (converted.ok()) return converted;
   return absl::Status(converted.code(), absl::StrCat(operation, ": ", converted.message()));
+}
+
+std::string WithoutAddresses(absl::string_view text, std::initializer_list<absl::string_view> known) {
+  std::string out(text);
+  for (absl::string_view address : known) {
+    if (!address.empty()) out = absl::StrReplaceAll(out, {{address, "[address]"}});
+  }
+  const std::string kAddress = "[address]";
+  std::string result;
+  const auto is_host_char = [](char c) {
+    return absl::ascii_isxdigit(static_cast<unsigned char>(c)) || c == '.' || c == ':';
+  };
+  size_t i = 0;
+  while (i < out.size()) {
+    // gRPC's targets: "ipv4:1.2.3.4:50053", "ipv6:[::1]:50053" (the address itself follows),
+    // "unix:/run/x.sock".
+    if (absl::StartsWith(absl::string_view(out).substr(i), "ipv4:") ||
+        absl::StartsWith(absl::string_view(out).substr(i), "ipv6:")) {
+      i += 5;
+      continue;
+    }
+    if (absl::StartsWith(absl::string_view(out).substr(i), "unix:")) {
+      size_t end = i + 5;
+      while (end < out.size() && !absl::ascii_isspace(static_cast<unsigned char>(out[end])) &&
+             out[end] != ',' && out[end] != ';' && out[end] != ')' && out[end] != '"')
+        ++end;
+      result.append(kAddress);
+      i = end;
+      continue;
+    }
+    if (out[i] == '[') {  // "[::1]:50053"
+      const size_t close = out.find(']', i);
+      if (close != std::string::npos && close - i > 2 &&
+          std::all_of(out.begin() + static_cast<long>(i) + 1, out.begin() + static_cast<long>(close),
+                      is_host_char)) {
+        size_t end = close + 1;
+        if (end < out.size() && out[end] == ':') {
+          ++end;
+          while (end < out.size() && absl::ascii_isdigit(static_cast<unsigned char>(out[end]))) ++end;
+        }
+        result.append(kAddress);
+        i = end;
+        continue;
+      }
+    }
+    if (absl::ascii_isdigit(static_cast<unsigned char>(out[i])) &&
+        (i == 0 || !absl::ascii_isalnum(static_cast<unsigned char>(out[i - 1])))) {
+      // A dotted quad, with its port if any: "127.0.0.1:50052".
+      size_t end = i;
+      int dots = 0;
+      while (end < out.size() &&
+             (absl::ascii_isdigit(static_cast<unsigned char>(out[end])) || out[end] == '.')) {
+        if (out[end] == '.') ++dots;
+        ++end;
+      }
+      while (end > i && out[end - 1] == '.') {  // a full stop ending the sentence
+        --end;
+        --dots;
+      }
+      if (dots == 3) {
+        if (end < out.size() && out[end] == ':' && end + 1 < out.size() &&
+            absl::ascii_isdigit(static_cast<unsigned char>(out[end + 1]))) {
+          ++end;
+          while (end < out.size() && absl::ascii_isdigit(static_cast<unsigned char>(out[end]))) ++end;
+        }
+        result.append(kAddress);
+        i = end;
+        continue;
+      }
+      result.append(out, i, end - i);
+      i = end;
+      continue;
+    }
+    result.push_back(out[i]);
+    ++i;
+  }
+  return result;
 }
 
 absl::string_view GrpcCodeName(grpc::StatusCode code) {

@@ -2,6 +2,9 @@
 #ifndef LOSAE_COMMON_RUNTIME_GRPC_STATUS_H_
 #define LOSAE_COMMON_RUNTIME_GRPC_STATUS_H_
 
+#include <initializer_list>
+#include <string>
+
 #include "absl/status/status.h"
 #include "absl/strings/string_view.h"
 #include "grpcpp/support/status.h"
@@ -14,6 +17,12 @@ grpc::Status ToGrpcStatus(const absl::Status& status);
 absl::Status FromGrpcStatus(const grpc::Status& status);
 // The same, with the remote operation named in the message ("planning.PlanSearch: ...").
 absl::Status FromGrpcStatus(const grpc::Status& status, absl::string_view operation);
+
+// `text` with network addresses taken out ("failed to connect to ipv4:10.0.0.5:50053" → "failed
+// to connect to [address]"): IPv4 and bracketed IPv6 addresses with their port, gRPC's "ipv4:" /
+// "ipv6:" / "unix:" targets, and each of `known` (a configured "planning:50054"). For messages a
+// client sees; logs keep the addresses.
+std::string WithoutAddresses(absl::string_view text, std::initializer_list<absl::string_view> known = {});
 
 // go-grpc-prometheus spelling of a code: "OK", "Canceled", "InvalidArgument", ...
 absl::string_view GrpcCodeName(grpc::StatusCode code);

@@ -50,5 +50,21 @@ TEST(GrpcStatusTest, CodeNamesFollowGoGrpcPrometheus) {
   EXPECT_EQ(GrpcCodeName(grpc::StatusCode::UNAUTHENTICATED), "Unauthenticated");
 }
 
+TEST(WithoutAddressesTest, TakesOutEveryKindOfAddressAndKeepsTheRest) {
+  EXPECT_EQ(WithoutAddresses("failed to connect to all addresses; last error: UNKNOWN: "
+                             "ipv4:127.0.0.1:50053: Failed to connect to remote host"),
+            "failed to connect to all addresses; last error: UNKNOWN: [address]: Failed to "
+            "connect to remote host");
+  EXPECT_EQ(WithoutAddresses("perception at 10.1.2.3:50052: down"), "perception at [address]: down");
+  EXPECT_EQ(WithoutAddresses("peer [::1]:50054 reset"), "peer [address] reset");
+  EXPECT_EQ(WithoutAddresses("cannot reach planning:50054 (refused)", {"planning:50054"}),
+            "cannot reach [address] (refused)");
+  EXPECT_EQ(WithoutAddresses("socket unix:/run/losae.sock closed"), "socket [address] closed");
+  // Numbers that are not addresses stay.
+  EXPECT_EQ(WithoutAddresses("3 of 7 stops, version 1.2.3, at 0.5 m."),
+            "3 of 7 stops, version 1.2.3, at 0.5 m.");
+  EXPECT_EQ(WithoutAddresses("ended at 192.168.0.10."), "ended at [address].");
+}
+
 }  // namespace
 }  // namespace losae::runtime

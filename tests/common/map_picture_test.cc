@@ -91,6 +91,15 @@ TEST(MapPictureTest, SizesAreBoundedAndAnEmptyMapIsRefused) {
   EXPECT_EQ(CheckSize(0, 0)->width, 1100);
   EXPECT_EQ(CheckSize(0, 0)->height, 800);
   EXPECT_EQ(CheckSize(550, 0)->height, 400) << "the default's aspect";
+  EXPECT_EQ(CheckSize(0, 400)->width, 550);
+  // The aspect cannot be kept within 64..4096: refused, saying what can be given.
+  const absl::Status too_high = CheckSize(0, 4096).status();
+  EXPECT_EQ(too_high.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(too_high.message().find("a height of at most 2978"), absl::string_view::npos)
+      << too_high;
+  EXPECT_EQ(CheckSize(0, 2978)->width, 4094);
+  EXPECT_EQ(CheckSize(64, 0).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(CheckSize(88, 0)->height, 64);
   EXPECT_EQ(CheckSize(4096, 4096)->width, 4096);
   const absl::Status too_wide = CheckSize(4097, 100).status();
   EXPECT_EQ(too_wide.code(), absl::StatusCode::kInvalidArgument);

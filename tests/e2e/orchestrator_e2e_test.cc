@@ -854,6 +854,15 @@ TEST_F(StackTest, H2_ListsComeInPagesAndFilter) {
   ASSERT_TRUE(stub_->ListEpisodes(buckets_context.get(), episodes, &buckets).ok());
   ASSERT_GE(buckets.episodes_size(), 1);
   for (const v1::Episode& e : buckets.episodes()) EXPECT_EQ(e.request().target_label(), "bucket");
+  // A timestamp that is none (nanos out of range) is refused, not read as another instant.
+  v1::ListEpisodesRequest bad_time;
+  bad_time.mutable_started_after()->set_seconds(1700000000);
+  bad_time.mutable_started_after()->set_nanos(-5);
+  auto bad_context = Context();
+  v1::ListEpisodesResponse none;
+  status = stub_->ListEpisodes(bad_context.get(), bad_time, &none);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("started_after.nanos"));
 }
 
 TEST_F(StackTest, I_WithoutReasoningTheSearchGoesOnDegraded) {

@@ -40,6 +40,12 @@ TEST(LabelResolverTest, ExactAndNormalizedForms) {
   EXPECT_EQ(Resolve("Nails ").resolved, "nails");
   EXPECT_EQ(Resolve("pitch fork").resolved, "pitchfork");
   EXPECT_EQ(Resolve("garden hoses").resolved, "garden hose");
+  // Compatibility forms (NFKC) read as typed: fullwidth letters, a ligature, a no-break space.
+  EXPECT_EQ(Resolve("\xEF\xBC\xAE\xEF\xBC\xA1\xEF\xBC\xA9\xEF\xBC\xAC\xEF\xBC\xB3").resolved,
+            "nails");  // ＮＡＩＬＳ
+  EXPECT_EQ(Resolve("garden\xC2\xA0hose").resolved, "garden hose");
+  EXPECT_EQ(CompatibilityNormalized("\xEF\xAC\x81le"), "file");  // ﬁle
+  EXPECT_EQ(CompatibilityNormalized("plain ascii"), "plain ascii");
 }
 
 TEST(LabelResolverTest, WordNetSynonyms) {

@@ -4,6 +4,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "common/runtime/channel.h"
+#include "common/logging/log.h"
 #include "common/runtime/grpc_status.h"
 #include "grpcpp/channel.h"
 #include "grpcpp/client_context.h"
@@ -34,7 +35,15 @@ absl::StatusOr<Response> Call(const ClientConfig& config, const char* name, cons
       backoff = backoff * 2;
     }
   }
-  return runtime::FromGrpcStatus(status, absl::StrCat(name, " at ", config.channel.address));
+  // The client sees which service failed, not where it runs; the log keeps the address.
+  log::Warning("a service call failed", {{"call", std::string(name)},
+                                         {"address", config.channel.address},
+                                         {"error", status.error_message()}});
+  return runtime::FromGrpcStatus(
+      grpc::Status(status.error_code(),
+                   runtime::WithoutAddresses(status.error_message(), {config.channel.address}),
+                   status.error_details()),
+      name);
 }
 
 class GrpcReasoning final : public ReasoningClient {

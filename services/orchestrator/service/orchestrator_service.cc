@@ -466,6 +466,12 @@ grpc::Status OrchestratorServiceImpl::ListEpisodes(grpc::ServerContext* context,
   EpisodeStore::Query query;
   query.state = request->state();
   query.target = request->target_label();
+  for (const auto& [field, time] :
+       {std::pair<const char*, const google::protobuf::Timestamp*>{"started_after",
+                                                                   &request->started_after()},
+        {"started_before", &request->started_before()}}) {
+    if (absl::Status valid = CheckTimestamp(*time, field); !valid.ok()) return ToGrpcStatus(valid);
+  }
   if (request->has_started_after()) {
     query.started_after = TimeUtil::TimestampToMicroseconds(request->started_after()) / 1e6;
   }

@@ -1,6 +1,8 @@
 # How labels are read and validated: what the orchestrator's adapter needs of reasoning, apart from
 # the scorers.
-losae_library(NAME label_text SOURCES label_text.cc DEPS absl::status absl::statusor absl::strings)
+find_package(ICU REQUIRED COMPONENTS uc)
+losae_library(NAME label_text SOURCES label_text.cc DEPS absl::status absl::statusor absl::strings
+              PRIVATE_DEPS ICU::uc)
 losae_library(NAME reasoning_core
               SOURCES embeddings.cc wordnet.cc scorer.cc offline_scorer.cc
                       request_validation.cc http_curl.cc retry.cc openai_scorer.cc score_cache.cc

@@ -1,11 +1,32 @@
 #include "services/reasoning/core/label_text.h"
 
+#include <algorithm>
+
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "unicode/bytestream.h"
+#include "unicode/normalizer2.h"
+#include "unicode/stringpiece.h"
 
 namespace losae::reasoning {
 
-LabelWords SplitLabel(absl::string_view label) {
+std::string CompatibilityNormalized(absl::string_view text) {
+  // ASCII is its own NFKC form: most labels need no ICU call.
+  if (std::all_of(text.begin(), text.end(),
+                  [](char c) { return static_cast<unsigned char>(c) < 0x80; }))
+    return std::string(text);
+  UErrorCode error = U_ZERO_ERROR;
+  const icu::Normalizer2* nfkc = icu::Normalizer2::getNFKCInstance(error);
+  if (U_FAILURE(error)) return std::string(text);
+  std::string normalized;
+  icu::StringByteSink<std::string> sink(&normalized);
+  nfkc->normalizeUTF8(0, icu::StringPiece(text.data(), static_cast<int32_t>(text.size())), sink,
+                      nullptr, error);
+  return U_FAILURE(error) ? std::string(text) : normalized;
+}
+
+LabelWords SplitLabel(absl::string_view label_text) {
+  const std::string label = CompatibilityNormalized(label_text);
   LabelWords out;
   std::string current;
   for (char c : label) {

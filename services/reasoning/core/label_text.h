@@ -19,7 +19,12 @@ struct LabelWords {
   std::string head() const { return words.empty() ? "" : words.back(); }
 };
 
+// Words of the label's compatibility form (NFKC), so that what a phone keyboard or a paste brings
+// reads as typed: fullwidth "ＮＡＩＬＳ" is "nails", "ﬁle" is "file", a no-break space a space.
 LabelWords SplitLabel(absl::string_view label);
+
+// `text` in Unicode normalisation form KC (ICU); text that is not valid UTF-8 comes back as is.
+std::string CompatibilityNormalized(absl::string_view text);
 
 // A label must be non-empty, at most 200 bytes, valid UTF-8 and free of control characters.
 absl::Status ValidateLabel(absl::string_view label, absl::string_view field);
