@@ -1,6 +1,6 @@
 # Mapping between absl::Status and grpc::Status: the one place where codes are converted.
 losae_library(NAME grpc_status SOURCES grpc_status.cc DEPS absl::status gRPC::grpc++
-              PRIVATE_DEPS absl::strings)
+              PRIVATE_DEPS losae::proto absl::strings)
 
 losae_library(NAME metrics SOURCES metrics.cc process_collector.cc
               DEPS losae::logging prometheus-cpp::core prometheus-cpp::pull gRPC::grpc++

@@ -1,20 +1,38 @@
 #include "common/runtime/grpc_status.h"
 
 #include <algorithm>
+#include <optional>
 #include <string>
 
 #include "absl/strings/ascii.h"
+#include "absl/strings/cord.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
 #include "absl/strings/string_view.h"
+#include "google/protobuf/any.pb.h"
+#include "google/rpc/error_details.pb.h"
+#include "google/rpc/status.pb.h"
 
 namespace losae::runtime {
 namespace {
 
 bool KnownCode(int code) { return code >= 0 && code <= 16; }
 
+constexpr char kErrorInfoUrl[] = "type.googleapis.com/google.rpc.ErrorInfo";
+
 }  // namespace
+
+absl::Status WithErrorInfo(absl::Status status, absl::string_view reason,
+                           const std::map<std::string, std::string>& metadata) {
+  if (status.ok()) return status;
+  google::rpc::ErrorInfo info;
+  info.set_reason(std::string(reason));
+  info.set_domain("losae.v1");
+  for (const auto& [key, value] : metadata) (*info.mutable_metadata())[key] = value;
+  status.SetPayload(kErrorInfoUrl, absl::Cord(info.SerializeAsString()));
+  return status;
+}
 
 grpc::Status ToGrpcStatus(const absl::Status& status) {
   if (status.ok()) return grpc::Status::OK;
@@ -27,9 +45,17 @@ grpc::Status ToGrpcStatus(const absl::Status& status) {
     while (cut > 0 && (static_cast<unsigned char>(message[cut]) & 0xC0) == 0x80) --cut;
     message = absl::StrCat(message.substr(0, cut), "… (", message.size(), " bytes, cut)");
   }
-  return grpc::Status(
-      KnownCode(code) ? static_cast<grpc::StatusCode>(code) : grpc::StatusCode::UNKNOWN,
-      std::move(message));
+  const grpc::StatusCode grpc_code =
+      KnownCode(code) ? static_cast<grpc::StatusCode>(code) : grpc::StatusCode::UNKNOWN;
+  const absl::optional<absl::Cord> info = status.GetPayload(kErrorInfoUrl);
+  if (!info.has_value()) return grpc::Status(grpc_code, std::move(message));
+  google::rpc::Status details;
+  details.set_code(static_cast<int>(grpc_code));
+  details.set_message(message);
+  google::protobuf::Any* any = details.add_details();
+  any->set_type_url(kErrorInfoUrl);
+  any->set_value(std::string(*info));
+  return grpc::Status(grpc_code, std::move(message), details.SerializeAsString());
 }
 
 absl::Status FromGrpcStatus(const grpc::Status& status) {

@@ -3,6 +3,7 @@
 #define LOSAE_COMMON_RUNTIME_GRPC_STATUS_H_
 
 #include <initializer_list>
+#include <map>
 #include <string>
 
 #include "absl/status/status.h"
@@ -13,7 +14,14 @@ namespace losae::runtime {
 
 // Messages longer than kMaxErrorMessageBytes are cut (on a UTF-8 boundary), saying so.
 constexpr size_t kMaxErrorMessageBytes = 1024;
+// An ErrorInfo attached with WithErrorInfo travels as the gRPC status's details (a google.rpc.Status
+// in grpc-status-details-bin), as Google's APIs send it.
 grpc::Status ToGrpcStatus(const absl::Status& status);
+
+// `status` carrying a google.rpc.ErrorInfo: a stable `reason` a program can act on
+// ("LEASE_HELD_BY_ANOTHER_CLIENT"), domain "losae.v1", and facts of this failure.
+absl::Status WithErrorInfo(absl::Status status, absl::string_view reason,
+                           const std::map<std::string, std::string>& metadata = {});
 absl::Status FromGrpcStatus(const grpc::Status& status);
 // The same, with the remote operation named in the message ("planning.PlanSearch: ...").
 absl::Status FromGrpcStatus(const grpc::Status& status, absl::string_view operation);

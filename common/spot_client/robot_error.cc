@@ -70,6 +70,21 @@ std::optional<RobotError> RobotErrorOf(const absl::Status& status) {
   }
 }
 
+namespace {
+constexpr char kLeaseHolderUrl[] = "losae.spot/lease_holder";
+}  // namespace
+
+absl::Status WithLeaseHolder(absl::Status status, absl::string_view holder) {
+  if (!status.ok() && !holder.empty()) status.SetPayload(kLeaseHolderUrl, absl::Cord(holder));
+  return status;
+}
+
+std::optional<std::string> LeaseHolderOf(const absl::Status& status) {
+  absl::optional<absl::Cord> holder = status.GetPayload(kLeaseHolderUrl);
+  if (!holder.has_value()) return std::nullopt;
+  return std::string(*holder);
+}
+
 bool StopsAllMotion(RobotError kind) {
   return kind == RobotError::kEstopped || kind == RobotError::kLeaseLost ||
          kind == RobotError::kNotPowered || kind == RobotError::kUnauthenticated;

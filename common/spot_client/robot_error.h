@@ -5,6 +5,7 @@
 #define LOSAE_COMMON_SPOT_CLIENT_ROBOT_ERROR_H_
 
 #include <optional>
+#include <string>
 
 #include "absl/status/status.h"
 #include "absl/strings/string_view.h"
@@ -42,6 +43,10 @@ std::optional<RobotError> RobotErrorOf(const absl::Status& status);
 inline bool IsRobotError(const absl::Status& status, RobotError kind) {
   return RobotErrorOf(status) == kind;
 }
+
+// A lease error that knows who holds the lease (the robot's LeaseOwner client name) carries it.
+absl::Status WithLeaseHolder(absl::Status status, absl::string_view holder);
+std::optional<std::string> LeaseHolderOf(const absl::Status& status);
 
 // Kinds after which trying the same motion again is pointless: the robot cannot move until a person
 // or another session acts.

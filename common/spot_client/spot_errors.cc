@@ -41,24 +41,28 @@ absl::Status FromCommonError(const api::CommonError& error, absl::string_view op
 
 absl::Status FromLeaseUseResult(const api::LeaseUseResult& result) {
   if (result.status() == api::LeaseUseResult::STATUS_OK) return absl::OkStatus();
-  return MakeRobotError(
-      RobotError::kLeaseLost,
-      absl::StrCat(
-          "lease rejected by the robot: ", api::LeaseUseResult::Status_Name(result.status()),
-          result.owner().client_name().empty()
-              ? ""
-              : absl::StrCat(" (now held by ", result.owner().client_name(), ")")));
+  return WithLeaseHolder(
+      MakeRobotError(
+          RobotError::kLeaseLost,
+          absl::StrCat(
+              "lease rejected by the robot: ", api::LeaseUseResult::Status_Name(result.status()),
+              result.owner().client_name().empty()
+                  ? ""
+                  : absl::StrCat(" (now held by ", result.owner().client_name(), ")"))),
+      result.owner().client_name());
 }
 
 absl::Status FromAcquireLease(const api::AcquireLeaseResponse& response) {
   if (response.status() == api::AcquireLeaseResponse::STATUS_OK) return absl::OkStatus();
-  return MakeRobotError(
-      RobotError::kLeaseLost,
-      absl::StrCat("cannot acquire the body lease: ",
-                   api::AcquireLeaseResponse::Status_Name(response.status()),
-                   response.lease_owner().client_name().empty()
-                       ? ""
-                       : absl::StrCat(" (held by ", response.lease_owner().client_name(), ")")));
+  return WithLeaseHolder(
+      MakeRobotError(
+          RobotError::kLeaseLost,
+          absl::StrCat("cannot acquire the body lease: ",
+                       api::AcquireLeaseResponse::Status_Name(response.status()),
+                       response.lease_owner().client_name().empty()
+                           ? ""
+                           : absl::StrCat(" (held by ", response.lease_owner().client_name(), ")"))),
+      response.lease_owner().client_name());
 }
 
 absl::Status FromPowerCommand(api::PowerCommandStatus status) {

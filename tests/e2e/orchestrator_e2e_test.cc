@@ -17,6 +17,8 @@
 #include "bosdyn/api/auth.grpc.pb.h"
 #include "bosdyn/api/lease.grpc.pb.h"
 #include "gmock/gmock.h"
+#include "google/rpc/error_details.pb.h"
+#include "google/rpc/status.pb.h"
 #include "google/protobuf/util/time_util.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
@@ -671,6 +673,17 @@ TEST_F(StackTest, G2_AnEstopMidEpisodeFailsItAsEstopped) {
   EXPECT_EQ(run.episode.failure_reason(), "estopped");
   EXPECT_THAT(run.events.back().message(), HasSubstr("ESTOP_LEVEL_CUT"));
   for (const v1::StopResult& stop : run.episode.stops()) EXPECT_FALSE(stop.found());
+  // Still estopped: a search is refused FAILED_PRECONDITION (someone must release the estop; a
+  // client's automatic retry of UNAVAILABLE would not), with ErrorInfo ROBOT_ESTOPPED.
+  const Run blocked = Find(Quick("bucket"));
+  EXPECT_EQ(blocked.status.error_code(), grpc::StatusCode::FAILED_PRECONDITION)
+      << blocked.status.error_message();
+  google::rpc::Status details;
+  ASSERT_TRUE(details.ParseFromString(blocked.status.error_details()));
+  google::rpc::ErrorInfo info;
+  ASSERT_EQ(details.details_size(), 1);
+  ASSERT_TRUE(details.details(0).UnpackTo(&info));
+  EXPECT_EQ(info.reason(), "ROBOT_ESTOPPED");
   // Released: the next search powers the robot on again and finds the bucket.
   SetFaults(0, 0);
   const Run after = Find(Quick("bucket"));
@@ -995,6 +1008,21 @@ TEST_F(StackTest, L_ShuttingDownReturnsTheLease) {
                   .ok());
   EXPECT_EQ(acquired.status(), bosdyn::api::AcquireLeaseResponse::STATUS_OK)
       << acquired.lease_owner().client_name();
+  // While it holds the lease the orchestrator cannot take the robot: FAILED_PRECONDITION (a retry
+  // alone would not help; UNAVAILABLE would invite one), with an ErrorInfo naming the holder.
+  StartOrchestrator();
+  const Run refused = Find(Quick("bucket"));
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::FAILED_PRECONDITION)
+      << refused.status.error_message();
+  EXPECT_THAT(refused.status.error_message(), HasSubstr("tablet-teleop"));
+  google::rpc::Status details;
+  ASSERT_TRUE(details.ParseFromString(refused.status.error_details()));
+  ASSERT_EQ(details.details_size(), 1);
+  google::rpc::ErrorInfo info;
+  ASSERT_TRUE(details.details(0).UnpackTo(&info));
+  EXPECT_EQ(info.reason(), "LEASE_HELD_BY_ANOTHER_CLIENT");
+  EXPECT_EQ(info.domain(), "losae.v1");
+  EXPECT_EQ(info.metadata().at("holder"), "tablet-teleop");
   // And gives it back, for the tests after this one.
   grpc::ClientContext return_context;
   return_context.AddMetadata("authorization", "Bearer " + token.token());

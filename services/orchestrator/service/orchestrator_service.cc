@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <random>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -12,6 +13,7 @@
 #include "common/logging/log.h"
 #include "common/mapviz/map_picture.h"
 #include "common/runtime/grpc_status.h"
+#include "common/spot_client/robot_error.h"
 #include "google/protobuf/util/time_util.h"
 #include "services/orchestrator/core/page_token.h"
 #include "services/orchestrator/core/proto_time.h"
@@ -145,6 +147,35 @@ std::optional<OrchestratorServiceImpl::RunningEpisode> OrchestratorServiceImpl::
   return RunningEpisode{active_->snapshot.id(), active_->snapshot.request().target_label()};
 }
 
+namespace {
+
+// Why the robot could not be taken, with the code a client should act on.
+absl::Status CannotTakeTheRobot(const absl::Status& cause) {
+  const std::string message = absl::StrCat("cannot take the robot: ", cause.message());
+  const std::optional<spot::RobotError> kind = spot::RobotErrorOf(cause);
+  if (!kind.has_value() || *kind == spot::RobotError::kUnavailable ||
+      *kind == spot::RobotError::kTimeout) {
+    return absl::UnavailableError(message);  // the robot or the link: worth a retry
+  }
+  // Someone must act first (release the estop, hand the lease back, fix the credentials): a retry
+  // by itself would meet the same refusal.
+  absl::Status refused = absl::FailedPreconditionError(message);
+  switch (*kind) {
+    case spot::RobotError::kEstopped:
+      return runtime::WithErrorInfo(refused, "ROBOT_ESTOPPED");
+    case spot::RobotError::kLeaseLost: {
+      std::map<std::string, std::string> holder;
+      if (std::optional<std::string> who = spot::LeaseHolderOf(cause)) holder["holder"] = *who;
+      return runtime::WithErrorInfo(refused, "LEASE_HELD_BY_ANOTHER_CLIENT", holder);
+    }
+    default:
+      return runtime::WithErrorInfo(refused, absl::AsciiStrToUpper(absl::StrCat(
+                                                 "ROBOT_", spot::RobotErrorName(*kind))));
+  }
+}
+
+}  // namespace
+
 absl::StatusOr<RobotSession*> OrchestratorServiceImpl::Robot() {
   // Called by the request that holds the robot's claim (ClaimRobot), without mu_: asking the robot
   // for its status or connecting it can take tens of seconds, and every reader needs mu_. A robot
@@ -161,10 +192,7 @@ absl::StatusOr<RobotSession*> OrchestratorServiceImpl::Robot() {
   }
   absl::StatusOr<std::unique_ptr<RobotSession>> session =
       RobotSession::Start(deps_.make_robot(), config_.robot);
-  if (!session.ok()) {
-    return absl::UnavailableError(
-        absl::StrCat("cannot take the robot: ", session.status().message()));
-  }
+  if (!session.ok()) return CannotTakeTheRobot(session.status());
   robot_ = *std::move(session);
   RememberMap(robot_->graph_proto());
   return robot_.get();
