@@ -1081,6 +1081,66 @@ TEST_F(StackTest, N_ChaosPerceptionKilledMidEpisodeFailsPerceptionUnavailable) {
   EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
 }
 
+// Chaos: the robot's process killed mid-search. Nothing answers: FAILED "robot unreachable" after
+// three stops, not NOT_FOUND; with the robot back (a fresh boot) the next search finds the target.
+TEST_F(StackTest, N1_ChaosTheRobotKilledMidEpisodeFailsRobotUnreachable) {
+  SetFaults(0, 20);
+  const Run run = FindActingOnTheWay(Quick("bucket"), [] { sim_->process.Signal(SIGKILL); });
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_FAILED) << run.events.back().message();
+  EXPECT_EQ(run.episode.failure_reason(), "robot unreachable") << run.events.back().message();
+  EXPECT_FALSE(orchestrator_->process.WaitExit(absl::Milliseconds(1)).has_value());
+  ASSERT_TRUE(sim_->process.WaitExit(absl::Seconds(10)).has_value());
+  Restart(sim_, LOSAE_SPOT_SIM,
+          {"--world=" + kWorld, "--start=d", "--username=op",
+           "--password_file=" + *dir_ + "/robot-password", "--sim_control"});
+  ASSERT_NE(sim_, nullptr);
+  delete sim_stub_;
+  sim_stub_ = v1::SimControl::NewStub(
+                  grpc::CreateChannel(sim_->address(), grpc::InsecureChannelCredentials()))
+                  .release();
+  Place("nails", 4.6, 0.7, 0.8, "b", 249);
+  const Run next = Find(Quick("nails"));
+  ASSERT_TRUE(next.status.ok()) << next.status.error_message();
+  EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
+}
+
+// Chaos: the lease revoked twice in one search. The first time it is taken again; the second
+// time the episode fails "lease lost" (one retake per episode), and the next search succeeds.
+TEST_F(StackTest, N2_ChaosALeaseRevokedTwiceFailsLeaseLostAndTheNextSearchSucceeds) {
+  Remove("bucket");  // absent: the search goes on long enough for two revocations
+  SetFaults(0, 20);
+  v1::SetFaultsRequest revoke;
+  revoke.set_revoke_lease(true);
+  revoke.set_added_latency_ms(20);
+  auto context = Context();
+  auto reader = stub_->FindObject(context.get(), Quick("bucket"));
+  v1::EpisodeEvent event;
+  int revoked = 0, walks = 0;
+  std::string last_message, episode_id;
+  while (reader->Read(&event)) {
+    episode_id = event.episode_id();
+    last_message = event.message();
+    // Once on the way to the first stop, once on the way to the third.
+    if (event.state() == v1::EPISODE_STATE_NAVIGATING && event.stop_index() > walks) {
+      walks = event.stop_index();
+      if (walks == 1 || walks == 3) {
+        ASSERT_TRUE(SetFaults(revoke).ok());
+        ++revoked;
+      }
+    }
+  }
+  ASSERT_TRUE(reader->Finish().ok());
+  SetFaults(0, 0);
+  ASSERT_EQ(revoked, 2) << last_message;
+  const v1::Episode episode = GetEpisode(episode_id);
+  EXPECT_EQ(episode.state(), v1::EPISODE_STATE_FAILED) << last_message;
+  EXPECT_EQ(episode.failure_reason(), "lease lost") << last_message;
+  const Run next = Find(Quick("nails"));
+  ASSERT_TRUE(next.status.ok()) << next.status.error_message();
+  EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
+}
+
 TEST_F(StackTest, O_ChaosOrchestratorKilledMidEpisodeLeavesItInterruptedAndTheMemoryIntact) {
   auto list_context = Context();
   v1::ListObjectsResponse before;
