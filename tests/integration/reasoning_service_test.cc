@@ -230,6 +230,25 @@ TEST_F(ReasoningServiceTest, AHangEndsWithinTheDeadline) {
   EXPECT_THAT(response.degraded_reason(), HasSubstr("did not answer in time"));
 }
 
+// The paper's per-object prompts, every request hanging: the LLM gets part of the caller's
+// deadline and the offline answer the rest, so the caller gets the degraded answer the README
+// promises, not DEADLINE_EXCEEDED.
+TEST_F(ReasoningServiceTest, PerObjectScoringThatHangsDegradesWithinTheDeadline) {
+  StartReasoning(absl::StrCat("http://127.0.0.1:", fake_port_, "/v1"),
+                 {"--llm_prompt_mode=per_object"});
+  Control(R"({"fault": "hang", "hang_ms": 30000})");
+  const absl::Time start = absl::Now();
+  v1::ScoreObjectsResponse response;
+  grpc::Status status =
+      Score("bucket", {"wash tub", "water tap", "hammer", "feed bag"}, &response, absl::Seconds(4));
+  const absl::Duration took = absl::Now() - start;
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_LT(took, absl::Seconds(4));
+  EXPECT_TRUE(response.degraded());
+  EXPECT_EQ(response.backend_used(), "offline");
+  EXPECT_EQ(response.scores_size(), 4);
+}
+
 TEST_F(ReasoningServiceTest, TruncatedJsonAndMissingLogprobsArePerLabelErrors) {
   StartReasoning(absl::StrCat("http://127.0.0.1:", fake_port_, "/v1"),
                  {"--llm_prompt_mode=per_object"});

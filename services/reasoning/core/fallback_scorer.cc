@@ -4,8 +4,20 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/time/clock.h"
 
 namespace losae::reasoning {
+
+absl::Time FallbackScorer::PrimaryDeadline(absl::Time deadline) const {
+  if (fallback_ == nullptr || mode_ == OnLlmFailure::kFail || deadline == absl::InfiniteFuture())
+    return deadline;
+  // The offline answer takes milliseconds: an LLM that hangs leaves time for it, so the caller
+  // gets the degraded answer the API promises instead of DEADLINE_EXCEEDED.
+  const absl::Duration left = deadline - absl::Now();
+  const absl::Duration reserve =
+      std::clamp(left / 5, absl::Milliseconds(300), absl::Seconds(3));
+  return deadline - reserve;
+}
 
 FallbackScorer::FallbackScorer(std::shared_ptr<Scorer> primary, std::shared_ptr<Scorer> fallback,
                                OnLlmFailure mode, LlmObserver* observer)
@@ -78,28 +90,29 @@ absl::StatusOr<ScoreResult> FallbackScorer::Answer(
 absl::StatusOr<ScoreResult> FallbackScorer::ScoreObjects(absl::string_view target,
                                                          const std::vector<std::string>& labels,
                                                          absl::Time deadline) {
-  return Answer([&] { return primary_->ScoreObjects(target, labels, deadline); },
+  return Answer([&] { return primary_->ScoreObjects(target, labels, PrimaryDeadline(deadline)); },
                 [&] { return fallback_->ScoreObjects(target, labels, deadline); });
 }
 
 absl::StatusOr<ScoreResult> FallbackScorer::ScoreObjectsInPlaces(
     absl::string_view target, const std::vector<std::string>& labels,
     const std::vector<std::vector<std::string>>& places, absl::Time deadline) {
-  return Answer([&] { return primary_->ScoreObjectsInPlaces(target, labels, places, deadline); },
+  return Answer([&] { return primary_->ScoreObjectsInPlaces(target, labels, places, PrimaryDeadline(deadline)); },
                 [&] { return fallback_->ScoreObjectsInPlaces(target, labels, places, deadline); });
 }
 
 absl::StatusOr<ScoreResult> FallbackScorer::ScoreRooms(absl::string_view target,
                                                        const std::vector<std::string>& rooms,
                                                        absl::Time deadline) {
-  return Answer([&] { return primary_->ScoreRooms(target, rooms, deadline); },
+  return Answer([&] { return primary_->ScoreRooms(target, rooms, PrimaryDeadline(deadline)); },
                 [&] { return fallback_->ScoreRooms(target, rooms, deadline); });
 }
 
 absl::StatusOr<SimilarityResult> FallbackScorer::Similarity(absl::string_view target,
                                                             const std::vector<std::string>& labels,
                                                             absl::Time deadline) {
-  absl::StatusOr<SimilarityResult> result = primary_->Similarity(target, labels, deadline);
+  absl::StatusOr<SimilarityResult> result =
+      primary_->Similarity(target, labels, PrimaryDeadline(deadline));
   if (result.ok() || fallback_ == nullptr) return result;
   absl::StatusOr<SimilarityResult> fallback = fallback_->Similarity(target, labels, deadline);
   if (!fallback.ok()) return fallback.status();

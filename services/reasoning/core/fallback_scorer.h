@@ -42,6 +42,8 @@ class FallbackScorer final : public Scorer {
   // The primary's answer, its failed labels filled from `fallback`.
   absl::StatusOr<ScoreResult> FillFailedLabels(
       ScoreResult answer, const std::function<absl::StatusOr<ScoreResult>()>& fallback);
+  // The primary's share of the caller's deadline: the rest is kept for the offline answer.
+  absl::Time PrimaryDeadline(absl::Time deadline) const;
   absl::StatusOr<ScoreResult> Answer(const std::function<absl::StatusOr<ScoreResult>()>& primary,
                                      const std::function<absl::StatusOr<ScoreResult>()>& fallback);
 
