@@ -141,8 +141,13 @@ grpc::Status Admit(AccessGate* gate, const grpc::ServerContext& context) {
 }
 
 absl::StatusOr<std::unique_ptr<AccessGate>> MakeAccessGate(const AccessConfig& config,
-                                                           const std::string& api) {
-  return AccessGate::Create(config, *MetricsRegistry(), api);
+                                                           const std::string& api,
+                                                           bool* reflection) {
+  absl::StatusOr<std::unique_ptr<AccessGate>> gate =
+      AccessGate::Create(config, *MetricsRegistry(), api);
+  if (!gate.ok()) log::Error("access control", {{"error", gate.status()}});
+  *reflection = ServeReflection(config, *reflection);
+  return gate;
 }
 
 }  // namespace losae::runtime

@@ -76,10 +76,11 @@ class AccessGate {
 // The gate's Admit, or OK without a gate (a service started without access control, as in tests).
 grpc::Status Admit(AccessGate* gate, const grpc::ServerContext& context);
 
-// The access gate of a service's main: its flags' tokens and limits for `api`, or the error to
-// exit with.
+// The access gate of a service's main: its flags' tokens and limits for `api`, `reflection` turned
+// off as ServeReflection says; or the error (logged) to exit with.
 absl::StatusOr<std::unique_ptr<AccessGate>> MakeAccessGate(const AccessConfig& config,
-                                                           const std::string& api);
+                                                           const std::string& api,
+                                                           bool* reflection);
 
 }  // namespace losae::runtime
 

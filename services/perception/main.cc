@@ -59,14 +59,9 @@ int main(int argc, char** argv) {
   losae::log::Info("detector ready", {{"detector", (*detector)->name()},
                                       {"labels", static_cast<int>((*detector)->Labels().size())}});
   losae::perception::PerceptionServiceImpl service(*std::move(detector), config);
-  absl::StatusOr<std::unique_ptr<losae::runtime::AccessGate>> gate =
-      losae::runtime::MakeAccessGate(access, "losae.v1.PerceptionService");
-  if (!gate.ok()) {
-    losae::log::Error("access control", {{"error", gate.status()}});
-    return 2;
-  }
+  auto gate = losae::runtime::MakeAccessGate(access, "losae.v1.PerceptionService", &options.reflection);
+  if (!gate.ok()) return 2;
   service.set_gate(gate->get());
-  options.reflection = losae::runtime::ServeReflection(access, options.reflection);
   return losae::runtime::RunServer(
       options, {losae::runtime::ServiceOf<losae::v1::PerceptionService>(&service)});
 }

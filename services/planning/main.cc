@@ -30,14 +30,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   losae::planning::PlanningServiceImpl service{losae::planning::Planner(config)};
-  absl::StatusOr<std::unique_ptr<losae::runtime::AccessGate>> gate =
-      losae::runtime::MakeAccessGate(access, "losae.v1.PlanningService");
-  if (!gate.ok()) {
-    losae::log::Error("access control", {{"error", gate.status()}});
-    return 2;
-  }
+  auto gate = losae::runtime::MakeAccessGate(access, "losae.v1.PlanningService", &options.reflection);
+  if (!gate.ok()) return 2;
   service.set_gate(gate->get());
-  options.reflection = losae::runtime::ServeReflection(access, options.reflection);
   return losae::runtime::RunServer(
       options, {losae::runtime::ServiceOf<losae::v1::PlanningService>(&service)});
 }

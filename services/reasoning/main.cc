@@ -83,14 +83,9 @@ int main(int argc, char** argv) {
                                                 {"api_key_set", !config.openai.api_key.empty()},
                                                 {"cache", config.cache_path}});
   losae::reasoning::ReasoningServiceImpl service(*std::move(scorers), config.default_deadline);
-  absl::StatusOr<std::unique_ptr<losae::runtime::AccessGate>> gate =
-      losae::runtime::MakeAccessGate(access, "losae.v1.ReasoningService");
-  if (!gate.ok()) {
-    losae::log::Error("access control", {{"error", gate.status()}});
-    return 2;
-  }
+  auto gate = losae::runtime::MakeAccessGate(access, "losae.v1.ReasoningService", &options.reflection);
+  if (!gate.ok()) return 2;
   service.set_gate(gate->get());
-  options.reflection = losae::runtime::ServeReflection(access, options.reflection);
   return losae::runtime::RunServer(
       options, {losae::runtime::ServiceOf<losae::v1::ReasoningService>(&service)});
 }

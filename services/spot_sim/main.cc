@@ -85,12 +85,8 @@ int main(int argc, char** argv) {
                                   {"waypoint", (*robot)->current_waypoint()},
                                   {"time_scale", config.time_scale}});
   losae::sim::SimServices services(robot->get(), check_authority);
-  absl::StatusOr<std::unique_ptr<losae::runtime::AccessGate>> gate =
-      losae::runtime::MakeAccessGate(access, "losae.v1.SimControl");
-  if (!gate.ok()) {
-    losae::log::Error("access control", {{"error", gate.status()}});
-    return 2;
-  }
+  auto gate = losae::runtime::MakeAccessGate(access, "losae.v1.SimControl", &options.reflection);
+  if (!gate.ok()) return 2;
   if (sim_control) services.EnableSimControl(gate->get());
   return losae::runtime::RunServer(options, services.Registrations());
 }

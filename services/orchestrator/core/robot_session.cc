@@ -126,6 +126,12 @@ absl::StatusOr<spot::RobotStatus> RobotSession::Locate() {
   }
 }
 
+absl::Status RobotSession::StandIfPoweredOff() {
+  absl::StatusOr<spot::RobotStatus> now = robot_->Status();
+  if (!now.ok()) return now.status();
+  return now->motors_on ? absl::OkStatus() : robot_->PowerOnAndStand();
+}
+
 std::optional<absl::Status> RobotSession::Recover(const absl::Status& failure) {
   const std::optional<spot::RobotError> kind = spot::RobotErrorOf(failure);
   if (!kind.has_value()) return std::nullopt;
@@ -146,11 +152,8 @@ std::optional<absl::Status> RobotSession::Recover(const absl::Status& failure) {
       log::Warning("the body lease was lost; taking it again", {{"error", failure}});
       if (absl::Status taken = robot_->Reacquire(); !taken.ok())
         return failed("taking it again", taken);
-      absl::StatusOr<spot::RobotStatus> now = robot_->Status();
-      if (!now.ok()) return now.status();
-      if (!now->motors_on) {
-        if (absl::Status stood = robot_->PowerOnAndStand(); !stood.ok()) return stood;
-      }
+      // An estop that cut the motors meanwhile is the cause to report, as it is.
+      if (absl::Status stood = StandIfPoweredOff(); !stood.ok()) return stood;
       return absl::OkStatus();
     }
     case spot::RobotError::kNotLocalized: {
@@ -171,12 +174,7 @@ std::optional<absl::Status> RobotSession::Recover(const absl::Status& failure) {
       // Log in, time sync, lease, localization at the nearest fiducial: the session from the start.
       if (absl::Status connected = robot_->Connect(); !connected.ok())
         return failed("logging in again", connected);
-      absl::StatusOr<spot::RobotStatus> now = robot_->Status();
-      if (!now.ok()) return now.status();
-      if (!now->motors_on) {
-        if (absl::Status stood = robot_->PowerOnAndStand(); !stood.ok())
-          return failed("powering on again", stood);
-      }
+      if (absl::Status stood = StandIfPoweredOff(); !stood.ok()) return stood;
       log::Info("logged in again; the robot is powered on and localized");
       return absl::OkStatus();
     }

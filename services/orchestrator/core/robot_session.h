@@ -148,6 +148,8 @@ class RobotSession {
   // make the call again), or says why not (the error to return); nullopt when nothing can be
   // done.
   std::optional<absl::Status> Recover(const absl::Status& failure);
+  // After the lease or the login was taken again: motors on and standing, if they were cut.
+  absl::Status StandIfPoweredOff();
   // As BD's fetch: the arm is stowed (or carrying) before the robot walks.
   absl::Status PrepareToWalk();
   // Stowed, or carried in front while the gripper holds something (a stow would be refused).
