@@ -9,6 +9,7 @@
 #include "common/hashing/fnv1a.h"
 #include "common/search/distance_oracle.h"
 #include "common/search/look_plan.h"
+#include "common/search/outcome.h"
 
 namespace losae::search {
 namespace {
@@ -98,6 +99,7 @@ absl::StatusOr<OfflineEpisode> RunOfflineEpisode(const world::World& world, int 
   std::mt19937_64 miss_rng(hashing::SplitMix64(
       options.seed ^ hashing::Fnv1a(absl::StrCat(world.name, "/", trial, "/", start, "/", label))));
   std::string here = start;
+  SearchEvidence evidence;
   for (;;) {
     absl::StatusOr<std::optional<Visit>> visit = policy.Next(here);
     if (!visit.ok()) return visit.status();
@@ -106,12 +108,14 @@ absl::StatusOr<OfflineEpisode> RunOfflineEpisode(const world::World& world, int 
     here = (*visit)->waypoint_id;
     result.stops_visited = (*visit)->index;
     result.seconds += VisitSeconds(costs, **visit);
+    evidence.Searched((*visit)->waypoint_id, /*some_views_lost=*/false);
     if (SeesTarget(**visit, t, options.miss_rate, miss_rng)) {
       result.found = true;
       break;
     }
     if (absl::Status s = policy.SearchedInVain(**visit); !s.ok()) return s;
   }
+  if (!result.found) result.failed = !JudgeEnd(policy.ending(), evidence).not_found;
   const double walked = result.distance_m;
   result.seconds += walked / spec.time.walk_speed_mps;
   if (result.found) {

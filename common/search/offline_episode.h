@@ -79,6 +79,10 @@ struct OfflineOptions {
 
 struct OfflineEpisode {
   bool found = false;
+  // Not found and the search could not search every place it had to (search::JudgeEnd, the
+  // orchestrator's rule): FAILED rather than NOT_FOUND. Offline every visit is searched, so this
+  // stays false unless the rule changes; the evaluation counts it beside the orchestrator's.
+  bool failed = false;
   double distance_m = 0;  // walked until found (or until the search ended)
   double shortest_m = 0;  // from the start to the target's waypoint
   double pe = 0;

@@ -886,6 +886,10 @@ TEST_F(StackTest, I_WithoutReasoningTheSearchGoesOnDegraded) {
   EXPECT_EQ(run.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
   EXPECT_TRUE(run.episode.degraded());
   EXPECT_THAT(run.episode.degraded_reason(), HasSubstr("reasoning unavailable"));
+  // Which service failed, not where it runs: no internal address in what the tablet is shown.
+  EXPECT_FALSE(absl::StrContains(run.episode.degraded_reason(), "127.0.0.1"))
+      << run.episode.degraded_reason();
+  EXPECT_FALSE(absl::StrContains(run.episode.degraded_reason(), reasoning_->address()));
 }
 
 double Field(const std::string& json, const std::string& method, const std::string& key) {

@@ -97,7 +97,11 @@ TEST(EvaluationTest, PathEfficiencyMatchesTheHandComputation) {
   // A detector that always misses never finds it.
   OfflineOptions blind;
   blind.miss_rate = 0.999999;
-  EXPECT_FALSE(RunOfflineEpisode(w, 0, "S", Named("losae"), r, blind)->found);
+  const absl::StatusOr<EpisodeResult> missed = RunOfflineEpisode(w, 0, "S", Named("losae"), r, blind);
+  ASSERT_TRUE(missed.ok()) << missed.status();
+  EXPECT_FALSE(missed->found);
+  // Every place was visited and looked at: NOT_FOUND by the orchestrator's rule, not FAILED.
+  EXPECT_FALSE(missed->failed);
 }
 
 TEST(EvaluationTest, SummariesAndMethods) {

@@ -182,13 +182,14 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
     std::vector<double> first_within_p90, first_ratio, first_wall_error, first_wall;
     std::vector<double> first_wall_within_p90, first_wall_ratio, wall_error, wall, wall_within_p90;
     double worst_ratio = -1;
-    int degraded = 0;
+    int degraded = 0, failed = 0;
     std::vector<const EpisodeResult*> mine;
     for (const EpisodeResult& e : episodes) {
       if (e.method != m.name()) continue;
       mine.push_back(&e);
       if (e.target_stop_searched) first_pass.push_back(e.seen_on_first_visit ? 1 : 0);
       degraded += e.degraded;
+      failed += e.failed;
       if (e.offline_distance_m >= 0) {
         worst_ratio = std::max(worst_ratio, e.distance_m / std::max(1.0, e.offline_distance_m));
         agree.push_back(e.first_plan == e.offline_first_plan ? 1 : 0);
@@ -224,6 +225,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
     }
     MethodSummary s;
     s.degraded_episodes = degraded;
+    s.failed_episodes = failed;
     s.episodes = static_cast<int>(found.size());
     const double n = std::max<double>(1, static_cast<double>(found.size()));
     s.sr = Mean(found);
@@ -281,6 +283,7 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
   const world::Trial& t = world.trials[static_cast<size_t>(trial)];
   EpisodeResult result{world.name, trial, start, t.target, method.name()};
   result.found = walked->found;
+  result.failed = walked->failed;
   result.distance_m = walked->distance_m;
   result.shortest_m = walked->shortest_m;
   result.pe = walked->pe;
@@ -384,7 +387,7 @@ std::string ResultsJson(const Outputs& o) {
         {"episodes", s.episodes},     {"sr", s.sr},         {"spl", s.spl},
         {"pe_mean", s.pe_mean},       {"pe_std", s.pe_std}, {"mean_distance_m", s.mean_distance_m},
         {"mean_stops", s.mean_stops}, {"sr_ci95", s.sr_ci}, {"spl_ci95", s.spl_ci},
-        {"pe_ci95", s.pe_ci}};
+        {"pe_ci95", s.pe_ci},         {"failed_episodes", s.failed_episodes}};
     if (o.mode == "offline") methods[name]["mean_seconds"] = s.mean_seconds;
     if (o.mode == "sim") methods[name]["degraded_episodes"] = s.degraded_episodes;
     if (s.first_pass_detection_rate >= 0)
@@ -472,6 +475,7 @@ std::string ResultsJson(const Outputs& o) {
                         {"target", e.target},
                         {"method", e.method},
                         {"found", e.found},
+                        {"failed", e.failed},
                         {"distance_m", e.distance_m},
                         {"shortest_m", e.shortest_m},
                         {"pe", e.pe},

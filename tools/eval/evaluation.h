@@ -90,6 +90,9 @@ struct EpisodeResult {
   // Sim mode: the orchestrator marked the episode degraded (reasoning fell back, perception
   // skipped stops, ...).
   bool degraded = false;
+  // Not found, and not NOT_FOUND either: the search could not search every place it had to (the
+  // orchestrator's FAILED, or the offline walk judged by the same rule, search::JudgeEnd).
+  bool failed = false;
   // Sim mode: the events' seconds_left, each beside what the episode then took under the same time
   // model (the rest of its walk at the walking speed, the scans of the stops it searched after the
   // event); the first is the estimate of the first plan. Terminal events are left out.
@@ -131,6 +134,7 @@ Calibration CalibrationOf(const std::vector<const EpisodeResult*>& episodes, int
 struct MethodSummary {
   int episodes = 0;
   int degraded_episodes = 0;
+  int failed_episodes = 0;
   double sr = 0, sr_ci = 0;
   double spl = 0, spl_ci = 0;
   double pe_mean = 0, pe_std = 0, pe_ci = 0;

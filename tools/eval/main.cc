@@ -623,6 +623,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     // centre is half a body length behind it.
     r.found = episode.state() == v1::EPISODE_STATE_SUCCEEDED &&
               std::hypot(dx, dy) - kBodyHalfLengthM <= kSuccessRadiusM;
+    r.failed = episode.state() == v1::EPISODE_STATE_FAILED;
     r.distance_m = truth.odometer();
     r.degraded = episode.degraded();
     r.shortest_m = to_waypoint + last_leg;
