@@ -377,7 +377,11 @@ std::string ResultsJson(const Outputs& o) {
   root["mode"] = o.mode;
   root["backend"] = o.backend;
   root["worlds"] = o.worlds;
-  if (o.mode == "sim") root["found_prior"] = o.found_prior;
+  if (o.mode == "sim") {
+    root["found_prior"] = o.found_prior;
+    root["sim_faults"] = {{"navigation_failure_rate", o.sim_navigation_failure_rate},
+                          {"image_error_rate", o.sim_image_error_rate}};
+  }
   root["reasoning"] = {{"answers", o.reasoning_answers},
                        {"degraded", o.reasoning_degraded},
                        {"degraded_example", o.degraded_example}};

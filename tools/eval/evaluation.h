@@ -237,6 +237,9 @@ struct Outputs {
   search::BeliefCalibration calibration = {};
   std::optional<search::BeliefCalibration> fitted_calibration = {};
   std::vector<LearningPoint> learning_curve = {};
+  // Sim: the faults every episode met (--sim-navigation-failure-rate, --sim-image-error-rate).
+  double sim_navigation_failure_rate = 0;
+  double sim_image_error_rate = 0;
 };
 std::string ResultsJson(const Outputs& outputs);
 std::string ReportMarkdown(const Outputs& outputs);

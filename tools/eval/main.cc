@@ -69,6 +69,9 @@ struct Flags {
   std::optional<search::SideViews> side_views_choice;
   bool found_prior = false;
   bool move_neighbours = false;
+  // Sim: faults injected for every episode (after the trial is staged; the exploration has none).
+  double sim_navigation_failure_rate = 0;
+  double sim_image_error_rate = 0;
   losae::runtime::ChannelOptions sim = [] {
     losae::runtime::ChannelOptions o;
     o.address = "127.0.0.1:50060";
@@ -569,6 +572,18 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     status = sim->PlaceObject(&place_context, place, &placed);
     if (!status.ok())
       return absl::UnavailableError(absl::StrCat("sim PlaceObject: ", status.error_message()));
+    if (f.sim_navigation_failure_rate > 0 || f.sim_image_error_rate > 0) {
+      // After Reset (which clears faults): the episode meets them, the staging does not.
+      grpc::ClientContext faults_context;
+      WithDeadline(faults_context, kCallSeconds);
+      v1::SetFaultsRequest faults;
+      faults.set_navigation_failure_rate(f.sim_navigation_failure_rate);
+      faults.set_image_error_rate(f.sim_image_error_rate);
+      v1::SetFaultsResponse set;
+      status = sim->SetFaults(&faults_context, faults, &set);
+      if (!status.ok())
+        return absl::UnavailableError(absl::StrCat("sim SetFaults: ", status.error_message()));
+    }
 
     v1::FindObjectRequest find;
     find.set_target_label(t.target);
@@ -704,6 +719,10 @@ int main(int argc, char** argv) {
   flags.AddBool("found-prior", &f.found_prior,
                 "sim: let where a target was last found weigh in (off: episodes stay independent)");
   flags.AddString("wordnet", &f.wordnet, "offline: WordNet directory");
+  flags.AddDouble("sim-navigation-failure-rate", &f.sim_navigation_failure_rate,
+                  "sim: each navigation fails with this chance during the episodes (0..1)");
+  flags.AddDouble("sim-image-error-rate", &f.sim_image_error_rate,
+                  "sim: each camera capture fails with this chance during the episodes (0..1)");
   flags.AddBool("move-neighbours", &f.move_neighbours,
                 "after the exploration, carry the object each trial's target sits beside (and the "
                 "target) to another waypoint chosen by --seed: the memory is then out of date");
@@ -725,6 +744,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "losae-eval: %s\n",
                  s.ok() ? "--calibration-min-episodes must be >= 1" : std::string(s.message()).c_str());
     return 2;
+  }
+  for (const auto& [name, rate] :
+       {std::pair<const char*, double>{"--sim-navigation-failure-rate",
+                                       f.sim_navigation_failure_rate},
+        {"--sim-image-error-rate", f.sim_image_error_rate}}) {
+    if (!(rate >= 0 && rate <= 1)) {
+      std::fprintf(stderr, "losae-eval: %s must be within 0..1, got %g\n", name, rate);
+      return 2;
+    }
   }
   if (f.mode == "sim" && (f.fit_calibration || f.learn_online)) {
     std::fputs("losae-eval: --fit-calibration and --learn-online are offline (in sim the "
@@ -814,6 +842,8 @@ int main(int argc, char** argv) {
     }
   }
   Outputs outputs{f.mode, f.backend, f.found_prior, {}, *methods, {}, {}, 0, 0, ""};
+  outputs.sim_navigation_failure_rate = f.sim_navigation_failure_rate;
+  outputs.sim_image_error_rate = f.sim_image_error_rate;
   for (const losae::world::World& w : worlds) outputs.worlds.push_back(w.name);
   std::fprintf(stderr,
                "losae-eval: %zu episodes (%zu worlds, %zu methods, %d starts per trial), %s mode, "
