@@ -31,8 +31,10 @@ services:
       LOSAE_TIME_SCALE: ${LOSAE_SIM_TIME_SCALE:-1}
       # A simulated farm: `losae sim` stages trials and faults through SimControl (loopback only).
       LOSAE_SIM_CONTROL: "true"
+      LOSAE_AUTH_TOKENS_FILE: ${LOSAE_AUTH_TOKENS_FILE:-}
       LOSAE_LOG_LEVEL: ${LOSAE_LOG_LEVEL:-info}
     ports: ["127.0.0.1:50060:50060"]
+    volumes: ["${LOSAE_CERTS_DIR:-./certs}:/etc/losae/certs:ro"]
 
   planning:
     <<: *losae
@@ -43,6 +45,7 @@ services:
       LOSAE_TLS_KEY: ${LOSAE_TLS_KEY:-}
       LOSAE_TLS_CLIENT_CA: ${LOSAE_TLS_CLIENT_CA:-}
       LOSAE_TLS_CA: ${LOSAE_TLS_CA:-}
+      LOSAE_AUTH_TOKENS_FILE: ${LOSAE_AUTH_TOKENS_FILE:-}
     volumes: ["${LOSAE_CERTS_DIR:-./certs}:/etc/losae/certs:ro"]
 
   reasoning:
@@ -61,6 +64,7 @@ services:
       LOSAE_TLS_KEY: ${LOSAE_TLS_KEY:-}
       LOSAE_TLS_CLIENT_CA: ${LOSAE_TLS_CLIENT_CA:-}
       LOSAE_TLS_CA: ${LOSAE_TLS_CA:-}
+      LOSAE_AUTH_TOKENS_FILE: ${LOSAE_AUTH_TOKENS_FILE:-}
     volumes:
       - reasoning-data:/var/lib/losae
       - ${LOSAE_CERTS_DIR:-./certs}:/etc/losae/certs:ro
@@ -76,6 +80,7 @@ services:
       LOSAE_TLS_KEY: ${LOSAE_TLS_KEY:-}
       LOSAE_TLS_CLIENT_CA: ${LOSAE_TLS_CLIENT_CA:-}
       LOSAE_TLS_CA: ${LOSAE_TLS_CA:-}
+      LOSAE_AUTH_TOKENS_FILE: ${LOSAE_AUTH_TOKENS_FILE:-}
     volumes: ["${LOSAE_CERTS_DIR:-./certs}:/etc/losae/certs:ro"]
 
   orchestrator:
@@ -108,6 +113,8 @@ services:
       LOSAE_SERVICE_TLS_CA: ${LOSAE_TLS_CA:-}
       LOSAE_SERVICE_TLS_CERT: ${LOSAE_SERVICE_TLS_CERT:-}
       LOSAE_SERVICE_TLS_KEY: ${LOSAE_SERVICE_TLS_KEY:-}
+      # With LOSAE_AUTH_TOKENS_FILE: the token it presents to planning, reasoning and perception.
+      LOSAE_SERVICE_TOKEN_FILE: ${LOSAE_SERVICE_TOKEN_FILE:-}
     ports: ["${LOSAE_API_BIND:-0.0.0.0}:50051:50051"]
     volumes:
       - orchestrator-data:/var/lib/losae
