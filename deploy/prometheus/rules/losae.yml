@@ -13,12 +13,13 @@ groups:
 
   - name: losae-errors
     rules:
-      # Server-side failures only: a client's bad request (INVALID_ARGUMENT, NOT_FOUND, ...) or a
-      # refused token is the client's problem, not the service's.
+      # Server-side failures only: a client's bad request (INVALID_ARGUMENT, NOT_FOUND, ...), a
+      # refused token or a client over its rate (RESOURCE_EXHAUSTED, also perception's bound on
+      # concurrent work) is not the service failing; LosaeRequestsRejected watches refusals.
       - record: losae:grpc_error_ratio:rate5m
         expr: |
           sum by (job, grpc_service, grpc_method) (
-            rate(grpc_server_handled_total{job=~"losae-.*",grpc_code=~"Unknown|DeadlineExceeded|Unimplemented|Internal|Unavailable|DataLoss|ResourceExhausted"}[5m]))
+            rate(grpc_server_handled_total{job=~"losae-.*",grpc_code=~"Unknown|DeadlineExceeded|Unimplemented|Internal|Unavailable|DataLoss"}[5m]))
           /
           sum by (job, grpc_service, grpc_method) (rate(grpc_server_handled_total{job=~"losae-.*"}[5m]))
       - alert: LosaeMethodErrorRateHigh
@@ -63,9 +64,9 @@ groups:
           description: "The slowest 1 % of episodes in the last hour took over 15 minutes."
 
       - alert: LosaeRequestsRejected
-        expr: sum by (reason) (rate(losae_requests_rejected_total[5m])) > 1
+        expr: sum by (api, reason) (rate(losae_requests_rejected_total[5m])) > 1
         for: 10m
         labels: {severity: info}
         annotations:
-          summary: "the orchestrator refuses {{ $value }} calls/s ({{ $labels.reason }})"
+          summary: "{{ $labels.api }} refuses {{ $value }} calls/s ({{ $labels.reason }})"
           description: "A client without a valid token, or one over its rate limit, keeps calling."

@@ -39,6 +39,18 @@ tests:
               description: "More than 5 % of PlanSearch calls on losae-planning ended in a server error over 5 minutes."
   - interval: 1m
     input_series:
+      # A client over its rate limit: half of its ListEpisodes calls are RESOURCE_EXHAUSTED. Not a
+      # server error (the rule's own comment): no error-rate warning.
+      - series: 'grpc_server_handled_total{job="losae-orchestrator",grpc_service="losae.v1.SearchOrchestrator",grpc_method="ListEpisodes",grpc_code="OK"}'
+        values: '0+50x20'
+      - series: 'grpc_server_handled_total{job="losae-orchestrator",grpc_service="losae.v1.SearchOrchestrator",grpc_method="ListEpisodes",grpc_code="ResourceExhausted"}'
+        values: '0+50x20'
+    alert_rule_test:
+      - eval_time: 15m
+        alertname: LosaeMethodErrorRateHigh
+        exp_alerts: []
+  - interval: 1m
+    input_series:
       - series: 'losae_episodes_total{method="losae",outcome="succeeded"}'
         values: '0+1x90'
       - series: 'losae_episodes_total{method="losae",outcome="failed"}'
@@ -51,3 +63,16 @@ tests:
             exp_annotations:
               summary: "50% of FindObject episodes failed in the last hour"
               description: "Episodes end FAILED (robot, lease, estop or a service); check the orchestrator's log and `losae episodes`."
+  - interval: 1m
+    input_series:
+      # 3 calls a second without a valid token to reasoning (every service counts its refusals).
+      - series: 'losae_requests_rejected_total{api="losae.v1.ReasoningService",reason="unauthenticated"}'
+        values: '0+180x30'
+    alert_rule_test:
+      - eval_time: 20m
+        alertname: LosaeRequestsRejected
+        exp_alerts:
+          - exp_labels: {severity: info, api: losae.v1.ReasoningService, reason: unauthenticated}
+            exp_annotations:
+              summary: "losae.v1.ReasoningService refuses 3 calls/s (unauthenticated)"
+              description: "A client without a valid token, or one over its rate limit, keeps calling."
