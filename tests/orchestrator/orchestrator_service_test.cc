@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -169,6 +170,18 @@ TEST_F(OrchestratorServiceTest, ACancelledSearchEndsCancelledAndLetsTheNextOneIn
   cancel.set_episode_id(next_started.episode_id());
   ASSERT_TRUE(orchestrator_->CancelEpisode(&cancel_next_context, cancel, &cancelled).ok());
   EXPECT_EQ(LastEvent(*next, next_started).state(), v1::EPISODE_STATE_CANCELLED);
+  // The state gauge shows one state: idle, not CANCELLED beside IDLE.
+  std::map<std::string, double> states;
+  for (const prometheus::MetricFamily& family : registry_.Collect()) {
+    if (family.name != "losae_episode_state") continue;
+    for (const prometheus::ClientMetric& metric : family.metric)
+      states[metric.label.at(0).value] = metric.gauge.value;
+  }
+  double total = 0;
+  for (const auto& [state, value] : states) total += value;
+  EXPECT_EQ(total, 1.0);
+  EXPECT_EQ(states["IDLE"], 1.0);
+  EXPECT_EQ(states["EPISODE_STATE_CANCELLED"], 0.0);
 }
 
 }  // namespace

@@ -247,11 +247,14 @@ void OrchestratorServiceImpl::Publish(const std::shared_ptr<Active>& active,
   if (absl::Status s = deps_.store->Save(episode); !s.ok()) {
     log::Error("cannot save the episode", {{"episode", episode.id()}, {"error", s}});
   }
+  // One state at a time: an episode that ended leaves the robot idle (its outcome is counted in
+  // losae_episodes_total), not in a terminal state beside IDLE.
+  const bool over = IsTerminal(episode.state());
   for (int s = v1::EPISODE_STATE_REASONING; s <= v1::EPISODE_STATE_CANCELLED; ++s) {
     state_.Add({{"state", v1::EpisodeState_Name(static_cast<v1::EpisodeState>(s))}})
-        .Set(s == episode.state() ? 1 : 0);
+        .Set(!over && s == episode.state() ? 1 : 0);
   }
-  state_.Add({{"state", "IDLE"}}).Set(IsTerminal(episode.state()) ? 1 : 0);
+  state_.Add({{"state", "IDLE"}}).Set(over ? 1 : 0);
   std::lock_guard<std::mutex> lock(active->mu);
   active->snapshot = episode;
   active->done = IsTerminal(episode.state());
