@@ -98,32 +98,43 @@ absl::Status RobotSession::LoadMap() {
   return absl::OkStatus();
 }
 
-absl::StatusOr<spot::RobotStatus> RobotSession::Status() {
+namespace {
+
+const absl::Status& StatusOf(const absl::Status& status) { return status; }
+template <typename T>
+absl::Status StatusOf(const absl::StatusOr<T>& result) {
+  return result.status();
+}
+
+}  // namespace
+
+template <typename Call>
+auto RobotSession::Recovering(const Call& call) -> decltype(call()) {
   for (;;) {
-    absl::StatusOr<spot::RobotStatus> status = robot_->Status();
-    if (status.ok()) return status;
-    std::optional<absl::Status> recovered = Recover(status.status());
-    if (!recovered.has_value()) return status;
+    auto result = call();
+    if (result.ok()) return result;
+    std::optional<absl::Status> recovered = Recover(StatusOf(result));
+    if (!recovered.has_value()) return result;
     if (!recovered->ok()) return *recovered;
   }
 }
 
+absl::StatusOr<spot::RobotStatus> RobotSession::Status() {
+  return Recovering([&] { return robot_->Status(); });
+}
+
 absl::StatusOr<spot::RobotStatus> RobotSession::Locate() {
-  for (;;) {
-    absl::StatusOr<spot::RobotStatus> status = Status();
-    absl::Status failure = status.status();
-    if (status.ok() && !status->localized) {
-      failure = spot::MakeRobotError(spot::RobotError::kNotLocalized,
-                                     "GraphNav does not know where the robot is on the map");
-    }
-    if (failure.ok()) {
-      last_pose_ = status->map_pose;
-      return status;
-    }
-    std::optional<absl::Status> recovered = Recover(failure);
-    if (!recovered.has_value()) return failure;
-    if (!recovered->ok()) return *recovered;
-  }
+  absl::StatusOr<spot::RobotStatus> located =
+      Recovering([&]() -> absl::StatusOr<spot::RobotStatus> {
+        absl::StatusOr<spot::RobotStatus> status = robot_->Status();
+        if (status.ok() && !status->localized) {
+          return spot::MakeRobotError(spot::RobotError::kNotLocalized,
+                                      "GraphNav does not know where the robot is on the map");
+        }
+        return status;
+      });
+  if (located.ok()) last_pose_ = located->map_pose;
+  return located;
 }
 
 absl::Status RobotSession::StandIfPoweredOff() {
@@ -397,13 +408,7 @@ absl::Status RobotSession::PutArmAway(const spot::RobotStatus& status) {
 }
 
 absl::Status RobotSession::Moving(const std::function<absl::Status()>& motion) {
-  for (;;) {
-    absl::Status status = motion();
-    if (status.ok()) return status;
-    std::optional<absl::Status> recovered = Recover(status);
-    if (!recovered.has_value()) return status;
-    if (!recovered->ok()) return *recovered;
-  }
+  return Recovering(motion);
 }
 
 }  // namespace losae::orchestrator

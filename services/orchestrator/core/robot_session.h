@@ -148,6 +148,9 @@ class RobotSession {
   // make the call again), or says why not (the error to return); nullopt when nothing can be
   // done.
   std::optional<absl::Status> Recover(const absl::Status& failure);
+  // `call` (returning absl::Status or StatusOr), made again after each fault Recover puts right.
+  template <typename Call>
+  auto Recovering(const Call& call) -> decltype(call());
   // After the lease or the login was taken again: motors on and standing, if they were cut.
   absl::Status StandIfPoweredOff();
   // As BD's fetch: the arm is stowed (or carrying) before the robot walks.
