@@ -5,7 +5,8 @@ losae_library(NAME spot_pose_proto SOURCES pose_proto.cc DEPS losae::geometry lo
 # One client per Spot service over a shared connection, and the Robot made of them.
 losae_library(NAME spot_client
               SOURCES grpc_robot.cc spot_connection.cc spot_errors.cc session_clients.cc
-                      graph_nav_client.cc command_clients.cc sensing_clients.cc responses.cc
+                      graph_nav_client.cc command_clients.cc sensing_clients.cc estop_client.cc
+                      responses.cc
               DEPS losae::geometry losae::robot_error absl::status absl::statusor absl::time
               PRIVATE_DEPS losae::spot_pose_proto losae::proto losae::grpc_status losae::logging
                            gRPC::grpc++ absl::strings)

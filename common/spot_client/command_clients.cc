@@ -66,6 +66,11 @@ absl::Status RobotCommandClient::Run(
             !s.ok()) {
           return s;
         }
+        if (absl::Status s =
+                FromCommandFeedbackStatus(synced.gripper_command_feedback().status(), what);
+            !s.ok()) {
+          return s;
+        }
         return false;
       },
       config.command_timeout, config.poll_period, what);
@@ -143,6 +148,18 @@ absl::Status RobotCommandClient::Stow() {
 
 absl::Status RobotCommandClient::Carry() {
   return NamedArmPosition(api::NamedArmPositionsCommand::POSITIONS_CARRY, "carry");
+}
+
+absl::Status RobotCommandClient::OpenGripper() {
+  api::RobotCommand command;
+  auto* claw = command.mutable_synchronized_command()
+                   ->mutable_gripper_command()
+                   ->mutable_claw_gripper_command();
+  claw->mutable_trajectory()->add_points()->set_point(-1.5708);  // BD's open angle
+  return Run(command, "open the gripper", [](const api::RobotCommandFeedback& f) {
+    return f.synchronized_feedback().gripper_command_feedback().claw_gripper_feedback().status() ==
+           api::ClawGripperCommand::Feedback::STATUS_AT_GOAL;
+  });
 }
 
 absl::Status RobotCommandClient::SafePowerOff() {

@@ -37,6 +37,8 @@ class RobotCommandClient {
   absl::Status MoveHand(const geometry::Se3& body_T_hand);
   absl::Status Stow();
   absl::Status Carry();
+  // The claw fully open (BD's claw_gripper_open_command).
+  absl::Status OpenGripper();
   absl::Status SafePowerOff();
 
  private:

@@ -39,10 +39,17 @@ absl::Status GraphNavClient::NavigateTo(
       for (const bosdyn::api::LeaseUseResult& result : response.lease_use_results()) {
         if (absl::Status lease = lease_->CheckUse(result); !lease.ok()) return lease;
       }
-      if (absl::Status status = FromNavigateTo(response.status(), waypoint_id); !status.ok())
-        return status;
-      command_id = response.command_id();
-      next_send = absl::Now() + absl::Milliseconds(500);
+      if (command_id != 0 &&
+          response.status() == gn::NavigateToResponse::STATUS_UNRECOGNIZED_COMMAND) {
+        // The command ended between two polls (arrived, stuck, estopped, timed out): its
+        // feedback says how; no renewal after that.
+        next_send = absl::InfiniteFuture();
+      } else {
+        if (absl::Status status = FromNavigateTo(response.status(), waypoint_id); !status.ok())
+          return status;
+        command_id = response.command_id();
+        next_send = absl::Now() + absl::Milliseconds(500);
+      }
     }
     gn::NavigationFeedbackRequest request;
     request.set_command_id(command_id);

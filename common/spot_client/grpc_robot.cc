@@ -10,6 +10,7 @@
 #include "absl/strings/strip.h"
 #include "bosdyn/api/image.pb.h"
 #include "common/spot_client/command_clients.h"
+#include "common/spot_client/estop_client.h"
 #include "common/spot_client/graph_nav_client.h"
 #include "common/spot_client/robot.h"
 #include "common/spot_client/robot_error.h"
@@ -34,7 +35,28 @@ absl::Status RobotConfig::Validate() const {
   if (rpc_timeout <= absl::ZeroDuration() || poll_period <= absl::ZeroDuration()) {
     return absl::InvalidArgumentError("timeouts must be positive");
   }
+  return ValidateEstopTimeout(estop_timeout);
+}
+
+absl::Status ValidateEstopTimeout(absl::Duration timeout) {
+  // The robot's firmware bounds the PDB_rooted endpoint's timeout (BD's estop_service.md); below
+  // a second, a check-in every third of it would not survive a slow link.
+  if (timeout < absl::Seconds(1) || timeout > absl::Seconds(65530)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "estop timeout must be within 1s .. 65530s, not ", absl::FormatDuration(timeout)));
+  }
   return absl::OkStatus();
+}
+
+absl::StatusOr<RobotConfig::EstopMode> ParseEstopMode(const std::string& text) {
+  if (text == "own") return RobotConfig::EstopMode::kOwn;
+  if (text == "external") return RobotConfig::EstopMode::kExternal;
+  return absl::InvalidArgumentError(
+      absl::StrCat("estop mode must be own or external, not \"", text, "\""));
+}
+
+const char* EstopModeName(RobotConfig::EstopMode mode) {
+  return mode == RobotConfig::EstopMode::kOwn ? "own" : "external";
 }
 
 geometry::Se3 MapFromOdom(const RobotStatus& status) {
@@ -95,6 +117,9 @@ class GrpcRobot final : public Robot {
     if (absl::Status status = connection_->SyncDirectory(); !status.ok()) return status;
     if (absl::Status status = time_->Sync(); !status.ok()) return status;
     if (absl::Status status = lease_->Acquire(); !status.ok()) return status;
+    if (config_.estop_mode == RobotConfig::EstopMode::kOwn) {
+      if (absl::Status status = estop_->BecomeEndpoint(); !status.ok()) return status;
+    }
     auth_->StartRefreshing();
     time_->StartResyncing();
     absl::StatusOr<RobotStateClient::State> state = state_->Get();
@@ -169,7 +194,10 @@ class GrpcRobot final : public Robot {
       const Se3& odom_T_body = *localization->odom_T_body;
       status.odom_pose = {odom_T_body.t.x, odom_T_body.t.y, odom_T_body.Yaw()};
     }
-    status.estopped = IsRobotError(estop_->CheckNotStopped(), RobotError::kEstopped);
+    absl::StatusOr<EstopState> estop = estop_->State();
+    if (!estop.ok()) return estop.status();
+    status.estop = *std::move(estop);
+    status.estopped = status.estop.stopped;
     status.lease_problem = std::string(lease_->Problem().message());
     return status;
   }
@@ -216,6 +244,11 @@ class GrpcRobot final : public Robot {
     return WithEstopCause(command_->Carry());
   }
 
+  absl::Status Release() override {
+    if (absl::Status status = Connected(); !status.ok()) return status;
+    return WithEstopCause(command_->OpenGripper());
+  }
+
   absl::Status PowerOff() override {
     if (absl::Status status = Connected(); !status.ok()) return status;
     return WithEstopCause(command_->SafePowerOff());
@@ -252,6 +285,9 @@ class GrpcRobot final : public Robot {
     if (auth_ != nullptr) auth_->StopRefreshing();
     if (time_ != nullptr) time_->StopResyncing();
     if (lease_ != nullptr) lease_->StopKeepAlive();
+    // Without check-ins the robot cuts its motors at the estop timeout, as it should once this
+    // client stops driving it.
+    if (estop_ != nullptr) estop_->StopKeepAlive();
   }
 
   const RobotConfig config_;

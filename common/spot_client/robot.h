@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,9 +36,22 @@ struct RobotConfig {
   absl::Duration lease_retain_period = absl::Seconds(2);
   absl::Duration token_refresh_period = absl::Hours(1);
   absl::Duration poll_period = absl::Milliseconds(100);
+  // The software estop. kOwn: this client is the robot's estop endpoint (it replaces the robot's
+  // estop configuration with its own endpoint and checks in every estop_timeout / 3), so the
+  // robot cuts its motors within estop_timeout of this process dying or the link dropping.
+  // kExternal: an operator's endpoint (the tablet, BD's estop_gui) holds the estop; this client
+  // only reads it and refuses to power on while it is engaged.
+  enum class EstopMode { kOwn, kExternal };
+  EstopMode estop_mode = EstopMode::kOwn;
+  absl::Duration estop_timeout = absl::Seconds(5);  // as BD's estop examples
 
   absl::Status Validate() const;
 };
+
+absl::Status ValidateEstopTimeout(absl::Duration timeout);
+// "own" / "external", for flags and logs.
+absl::StatusOr<RobotConfig::EstopMode> ParseEstopMode(const std::string& text);
+const char* EstopModeName(RobotConfig::EstopMode mode);
 
 // Fills username/password from LOSAE_ROBOT_USERNAME / LOSAE_ROBOT_PASSWORD, or the password from a
 // file (first line) when `password_file` is set.
@@ -49,9 +63,22 @@ struct Pose2 {
   double yaw = 0;
 };
 
+// The robot's estop as this client sees it.
+struct EstopState {
+  bool stopped = true;
+  std::string level;    // the robot's stop level: "NONE", "CUT", "SETTLE_THEN_CUT"
+  std::string details;  // why it is stopped, as the robot says
+  // Whether this client is one of the robot's endpoints (own mode, once registered), and its
+  // keep-alive: when it last checked in, and what went wrong since (empty while it works).
+  bool own_endpoint = false;
+  std::optional<absl::Time> last_check_in;
+  std::string keep_alive_problem;
+};
+
 struct RobotStatus {
   bool motors_on = false;
   bool estopped = false;
+  EstopState estop;
   // Where GraphNav localizes the robot on its map: the nearest waypoint, and the body in the map's
   // seed frame. GraphNav localizes against the map, so this does not drift; odometry does, and its
   // frame starts wherever the robot booted.
@@ -134,6 +161,9 @@ class Robot {
   virtual absl::Status Stow() = 0;
   // The arm low in front of the body, as the robot walks with what it holds.
   virtual absl::Status Carry() = 0;
+  // Opens the claw: what it holds drops below the hand (put the hand low first). Then the arm
+  // may stow.
+  virtual absl::Status Release() = 0;
   virtual absl::Status PowerOff() = 0;
   // Returns the lease and stops the background work.
   virtual absl::Status Disconnect() = 0;

@@ -2,7 +2,6 @@
 
 #include <cstring>
 
-#include "bosdyn/api/estop.grpc.pb.h"
 #include "bosdyn/api/image.grpc.pb.h"
 #include "bosdyn/api/robot_state.grpc.pb.h"
 #include "common/spot_client/pose_proto.h"
@@ -50,25 +49,6 @@ absl::StatusOr<RobotStateClient::State> RobotStateClient::Get() {
   state.holding_item = arm.is_gripper_holding_item();
   state.arm_stowed = arm.stow_state() != api::ManipulatorState::STOWSTATE_DEPLOYED;
   return state;
-}
-
-absl::Status EstopClient::CheckNotStopped() {
-  api::GetEstopSystemStatusResponse response;
-  if (absl::Status status =
-          connection_->Call("estop", &api::EstopService::Stub::GetEstopSystemStatus,
-                            "GetEstopSystemStatus", api::GetEstopSystemStatusRequest(), &response);
-      !status.ok()) {
-    return status;
-  }
-  if (response.status().stop_level() == api::ESTOP_LEVEL_NONE) return absl::OkStatus();
-  return MakeRobotError(
-      RobotError::kEstopped,
-      absl::StrCat("the robot is estopped (",
-                   api::EstopStopLevel_Name(response.status().stop_level()),
-                   response.status().stop_level_details().empty()
-                       ? ""
-                       : absl::StrCat(": ", response.status().stop_level_details()),
-                   ")"));
 }
 
 }  // namespace losae::spot

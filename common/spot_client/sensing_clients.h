@@ -1,5 +1,5 @@
 // The Spot clients that only read and take no lease: image (the hand camera's RGB-D), robot state
-// (power, odometry) and estop status. Internal to common/spot_client.
+// (power, odometry). The estop has its own client (estop_client.h). Internal to common/spot_client.
 #ifndef LOSAE_COMMON_SPOT_CLIENT_SENSING_CLIENTS_H_
 #define LOSAE_COMMON_SPOT_CLIENT_SENSING_CLIENTS_H_
 
@@ -34,16 +34,6 @@ class RobotStateClient {
     bool arm_stowed = true;
   };
   absl::StatusOr<State> Get();
-
- private:
-  SpotConnection* connection_;
-};
-
-class EstopClient {
- public:
-  explicit EstopClient(SpotConnection* connection) : connection_(connection) {}
-  // OK when no estop is engaged; a kEstopped error naming the stop level otherwise.
-  absl::Status CheckNotStopped();
 
  private:
   SpotConnection* connection_;

@@ -35,6 +35,14 @@ int main(int argc, char** argv) {
   flags.AddString("robot_username", &robot.username, "robot user (default $LOSAE_ROBOT_USERNAME)");
   flags.AddString("robot_password_file", &password_file,
                   "file with the robot password (default $LOSAE_ROBOT_PASSWORD)");
+  std::string estop_mode = "own";
+  flags.AddString("estop_mode", &estop_mode,
+                  "own: this orchestrator is the robot's estop endpoint (it replaces the robot's "
+                  "estop configuration and checks in every estop_timeout / 3; the robot cuts its "
+                  "motors when the check-ins stop); external: an operator's estop endpoint (the "
+                  "tablet, BD's estop_gui) holds it, and power-on waits for it to allow");
+  flags.AddDuration("estop_timeout", &robot.estop_timeout,
+                    "own estop mode: the robot cuts its motors this long after the last check-in");
   flags.AddString("reasoning_addr", &reasoning.channel.address, "losae-reasoning");
   flags.AddString("planning_addr", &planning.channel.address, "losae-planning");
   flags.AddString("perception_addr", &perception.channel.address, "losae-perception");
@@ -124,7 +132,9 @@ int main(int argc, char** argv) {
     return parsed.status();
   };
   for (const absl::Status& s :
-       {parse_into(losae::search::ParseSideViews(side_views), &config.episode.search.side_views),
+       {parse_into(losae::spot::ParseEstopMode(estop_mode), &robot.estop_mode),
+        losae::spot::ValidateEstopTimeout(robot.estop_timeout),
+        parse_into(losae::search::ParseSideViews(side_views), &config.episode.search.side_views),
         parse_into(losae::search::ParseCoverage(coverage), &config.episode.search.coverage),
         config.Validate()}) {
     if (s.ok()) continue;

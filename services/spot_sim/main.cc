@@ -51,7 +51,15 @@ int main(int argc, char** argv) {
   flags.AddDouble(
       "fiducial_range_m", &config.fiducial_range_m,
       "GraphNav localizes at a fiducial (an object's marker or the boot dock) this close");
+  flags.AddBool("estop_required", &config.estop_required,
+                "as a robot out of the box: motor power needs a registered estop endpoint "
+                "checked in within its timeout (false: an empty estop configuration allows power)");
+  int clock_skew_ms = 0;
+  flags.AddInt("clock_skew_ms", &clock_skew_ms,
+              "the robot's clock against this host's, in ms (robot = host + skew): clients must "
+              "estimate it by time sync and correct their commands' end times");
   losae::config::ParseOrExit(flags, argc, argv);
+  config.clock_skew = absl::Milliseconds(clock_skew_ms);
   if (odometry_origin != "random" && odometry_origin != "zero") {
     losae::log::Error(
         "invalid configuration",

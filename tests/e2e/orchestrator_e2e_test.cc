@@ -1,6 +1,7 @@
 // The whole stack on loopback — losae-spot-sim (time scale 0) on the tiny farm, planning,
 // reasoning (offline), perception (aruco, the world as label map) and the orchestrator — driven
 // through the SearchOrchestrator API as the tablet would.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -314,10 +315,20 @@ TEST_F(StackTest, C_FindObjectSucceedsThroughEveryState) {
   const v1::Episode& episode = run.episode;
   EXPECT_TRUE(episode.found());
   EXPECT_TRUE(episode.grasped());
-  // Within 0.5 m of the target: it is in the robot's gripper.
+  // Grasped, carried back and put down: on the ground below the hand, in front of the robot at
+  // its start waypoint, the claw empty.
   const v1::GetGroundTruthResponse truth = Truth();
-  EXPECT_EQ(truth.held_object(), "nails");
+  EXPECT_TRUE(episode.released());
+  EXPECT_EQ(truth.held_object(), "");
   EXPECT_EQ(truth.robot_waypoint_id(), episode.start_waypoint_id());
+  const auto put_down = std::find_if(truth.objects().begin(), truth.objects().end(),
+                                     [](const v1::SimObject& o) { return o.label() == "nails"; });
+  ASSERT_NE(put_down, truth.objects().end());
+  EXPECT_EQ(put_down->position().z(), 0);
+  EXPECT_NEAR(std::hypot(put_down->position().x() - truth.robot_pose().position().x(),
+                         put_down->position().y() - truth.robot_pose().position().y()),
+              0.6, 0.2);
+  EXPECT_EQ(put_down->marker_id(), 249);
   // The distance walked is the robot's odometry (which the simulator drifts by 1 % of the distance
   // and 0.2° a metre), against the simulator's true odometer.
   const double truly_walked = truth.odometer() - odometer_before;

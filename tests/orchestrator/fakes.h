@@ -128,6 +128,10 @@ class FakeRobot final : public spot::Robot {
   }
   absl::Status Stow() override { return absl::OkStatus(); }
   absl::Status Carry() override { return absl::OkStatus(); }
+  absl::Status Release() override {
+    ++releases;
+    return absl::OkStatus();
+  }
   absl::Status PowerOff() override { return absl::OkStatus(); }
   absl::Status Disconnect() override { return absl::OkStatus(); }
 
@@ -157,6 +161,7 @@ class FakeRobot final : public spot::Robot {
   int relocalizations = 0;
   int power_ons = 0;
   int grasps = 0;
+  int releases = 0;
 };
 
 class FakeReasoning final : public ReasoningClient {

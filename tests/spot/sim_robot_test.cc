@@ -14,6 +14,27 @@ namespace {
 using ::testing::Contains;
 using ::testing::HasSubstr;
 
+// One estop endpoint registered and checked in at "none", as a client does before power-on
+// (SPOT_API.md §8); its challenge is returned for the next check-in.
+uint64_t AllowMotorPower(SimRobot* robot, absl::Duration timeout = absl::Hours(1)) {
+  EstopConfigSpec active;
+  EXPECT_EQ(robot->SetEstopConfig(robot->estop().config().unique_id,
+                                  {{"PDB_rooted", "test", "", timeout, {}}}, &active),
+            EstopSetResult::kOk);
+  EstopEndpointSpec registered;
+  EXPECT_EQ(robot->estop().Register(active.unique_id, {"PDB_rooted", "", "", {}, {}},
+                                    active.endpoints.at(0), absl::Now(), &registered),
+            EstopRegisterResult::kOk);
+  uint64_t challenge = 0;
+  EXPECT_EQ(robot->estop().CheckIn(registered.unique_id, 0, 0, EstopLevel::kCut, absl::Now(),
+                                   &challenge),
+            EstopCheckInResult::kIncorrectChallengeResponse);
+  EXPECT_EQ(robot->estop().CheckIn(registered.unique_id, challenge, ~challenge, EstopLevel::kNone,
+                                   absl::Now(), &challenge),
+            EstopCheckInResult::kOk);
+  return challenge;
+}
+
 // Booted at its dock (the first waypoint) and localized there, as a search starts.
 std::unique_ptr<SimRobot> Campus(SimConfig config = {}) {
   auto world =
@@ -22,6 +43,7 @@ std::unique_ptr<SimRobot> Campus(SimConfig config = {}) {
   auto robot = SimRobot::Create(*world, config);
   EXPECT_TRUE(robot.ok()) << robot.status();
   EXPECT_TRUE((*robot)->LocalizeAtFiducial().ok());
+  AllowMotorPower(robot->get());
   return *std::move(robot);
 }
 
@@ -62,6 +84,7 @@ TEST(SimRobotTest, GraphNavNeedsLocalizingFirstAndAfterAReboot) {
   auto world =
       world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
   auto robot = *SimRobot::Create(*world, SimConfig{}, "ts2");
+  AllowMotorPower(robot.get());
   ASSERT_TRUE(robot->PowerOn().ok());
   ASSERT_TRUE(robot->Stand().ok());
   EXPECT_FALSE(robot->localized());
@@ -86,6 +109,7 @@ TEST(SimRobotTest, AFiducialOutOfRangeCannotLocalize) {
   auto world =
       world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
   auto robot = *SimRobot::Create(*world, config, "ts2");
+  AllowMotorPower(robot.get());
   ASSERT_TRUE(robot->LocalizeAtFiducial().ok());  // standing on the dock
   ASSERT_TRUE(robot->PowerOn().ok());
   ASSERT_TRUE(robot->Stand().ok());
@@ -319,6 +343,7 @@ TEST(SimRobotTest, AWaypointWithNoPathIsATypedRefusal) {
   ASSERT_TRUE(world.ok()) << world.status();
   absl::StatusOr<std::unique_ptr<SimRobot>> robot = SimRobot::Create(*world, {});
   ASSERT_TRUE(robot.ok()) << robot.status();
+  AllowMotorPower(robot->get());
   ASSERT_TRUE((*robot)->Reset(std::nullopt, 1, "a").ok());
   (void)(*robot)->LocalizeNear("a", 1.0);
   ASSERT_TRUE((*robot)->PowerOn().ok() && (*robot)->Stand().ok());
@@ -329,6 +354,102 @@ TEST(SimRobotTest, AWaypointWithNoPathIsATypedRefusal) {
   // Any other refusal carries no motion failure.
   EXPECT_EQ(MotionFailureOf(absl::FailedPreconditionError("estopped")), MotionFailure::kNone);
   ASSERT_TRUE((*robot)->NavigateTo("b").ok());
+}
+
+TEST(SimRobotTest, MotorPowerNeedsACheckedInEstopEndpointAndIsCutWhenCheckInsStop) {
+  auto world =
+      world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
+  SimConfig config;
+  config.time_scale = 1;  // real time: a motion under way when the estop cuts
+  auto robot = *SimRobot::Create(*world, config);
+  ASSERT_TRUE(robot->LocalizeAtFiducial().ok());
+  // Out of the box: no endpoint, no power, and the refusal says what to do.
+  absl::Status refused = robot->PowerOn();
+  EXPECT_EQ(refused.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(refused.message()), HasSubstr("no estop endpoint is configured"));
+  EXPECT_EQ(robot->EstopState().level, EstopLevel::kCut);
+  // A registered endpoint that has not checked in at "none" still holds the robot.
+  EstopConfigSpec active;
+  ASSERT_EQ(robot->SetEstopConfig("wrong id", {}, &active), EstopSetResult::kInvalidId);
+  ASSERT_EQ(robot->SetEstopConfig(active.unique_id,
+                                  {{"PDB_rooted", "tablet", "", absl::Milliseconds(300), {}}},
+                                  &active),
+            EstopSetResult::kOk);
+  EstopEndpointSpec registered;
+  ASSERT_EQ(robot->estop().Register(active.unique_id, {"PDB_rooted", "", "", {}, {}},
+                                    active.endpoints[0], absl::Now(), &registered),
+            EstopRegisterResult::kOk);
+  EXPECT_THAT(std::string(robot->PowerOn().message()), HasSubstr("has not checked in"));
+  uint64_t challenge = 0;
+  ASSERT_EQ(robot->estop().CheckIn(registered.unique_id, 0, 0, EstopLevel::kCut, absl::Now(),
+                                   &challenge),
+            EstopCheckInResult::kIncorrectChallengeResponse);
+  // A wrong answer to the challenge is refused and does not count as a check-in.
+  uint64_t next = 0;
+  EXPECT_EQ(robot->estop().CheckIn(registered.unique_id, challenge, challenge, EstopLevel::kNone,
+                                   absl::Now(), &next),
+            EstopCheckInResult::kIncorrectChallengeResponse);
+  EXPECT_EQ(robot->estop().CheckIn(registered.unique_id, next, ~next, EstopLevel::kNone,
+                                   absl::Now(), &challenge),
+            EstopCheckInResult::kOk);
+  ASSERT_TRUE(robot->PowerOn().ok());
+  ASSERT_TRUE(robot->Stand().ok());
+  // The configuration cannot change under running motors.
+  EXPECT_EQ(robot->SetEstopConfig(robot->estop().config().unique_id, {}, &active),
+            EstopSetResult::kMotorsOn);
+  absl::StatusOr<uint32_t> walk = robot->NavigateTo("hs4");
+  ASSERT_TRUE(walk.ok()) << walk.status();
+  // No more check-ins: at the timeout the motors are cut and the walk stops where it was then,
+  // whether anyone asks in between or not.
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  const GroundTruth cut = robot->Truth();
+  EXPECT_FALSE(cut.motors_on);
+  EXPECT_LT(cut.odometer_m, 0.45);  // ~0.3 s of walking at 1 m/s
+  EXPECT_GT(cut.odometer_m, 0.15);
+  const MotionFeedback feedback = robot->NavigationFeedback(*walk);
+  EXPECT_EQ(feedback.status, MotionStatus::kFailed);
+  EXPECT_EQ(feedback.failure, MotionFailure::kEstopped);
+  const EstopStatus status = robot->EstopState();
+  EXPECT_EQ(status.level, EstopLevel::kCut);
+  EXPECT_THAT(status.details, HasSubstr("missed its check-in"));
+  ASSERT_EQ(status.endpoints.size(), 1u);
+  EXPECT_GT(*status.endpoints[0].since_valid_check_in, absl::Milliseconds(500));
+  EXPECT_FALSE(robot->PowerOn().ok());
+  // Checking in again allows power again (the motors stay off until asked).
+  EXPECT_EQ(robot->estop().CheckIn(registered.unique_id, challenge, ~challenge, EstopLevel::kNone,
+                                   absl::Now(), &challenge),
+            EstopCheckInResult::kOk);
+  EXPECT_FALSE(robot->Truth().motors_on);
+  EXPECT_TRUE(robot->PowerOn().ok());
+  // A reboot forgets the registration: the endpoint must register again.
+  robot->Reboot();
+  EXPECT_EQ(robot->estop().CheckIn(registered.unique_id, challenge, ~challenge, EstopLevel::kNone,
+                                   absl::Now(), &challenge),
+            EstopCheckInResult::kEndpointUnknown);
+  EXPECT_FALSE(robot->PowerOn().ok());
+}
+
+TEST(SimRobotTest, AMotionStopsAtItsEndTimeWithoutAnyoneAsking) {
+  SimConfig config;
+  config.time_scale = 1;
+  std::unique_ptr<SimRobot> robot = Campus(config);
+  ASSERT_TRUE(robot->PowerOn().ok() && robot->Stand().ok());
+  absl::StatusOr<uint32_t> walk = robot->NavigateTo("hs4", absl::Now() + absl::Milliseconds(300));
+  ASSERT_TRUE(walk.ok()) << walk.status();
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  EXPECT_LT(robot->Truth().odometer_m, 0.45);
+  EXPECT_EQ(robot->NavigationFeedback(*walk).failure, MotionFailure::kTimedOut);
+  // An ended command cannot be renewed, nor an unknown one; one under way can.
+  EXPECT_EQ(robot->RenewMotion(*walk, absl::InfiniteFuture()).code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(robot->RenewMotion(9999, absl::InfiniteFuture()).code(), absl::StatusCode::kNotFound);
+  absl::StatusOr<uint32_t> side = robot->WalkTo({robot->body().x + 5, robot->body().y, 0},
+                                                absl::Now() + absl::Milliseconds(200));
+  ASSERT_TRUE(side.ok());
+  EXPECT_TRUE(robot->RenewMotion(*side, absl::Now() + absl::Milliseconds(400)).ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  const MotionFeedback stepped = robot->WalkFeedback(*side);
+  EXPECT_EQ(stepped.failure, MotionFailure::kTimedOut);
+  EXPECT_NEAR(stepped.remaining_m, 4.6, 0.12);  // ~0.4 s walked of 5 m
 }
 
 TEST(SimRobotTest, CommandRecordsKeepOnlyTheNewest) {

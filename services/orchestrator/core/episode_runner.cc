@@ -650,6 +650,18 @@ EpisodeRunner::Step EpisodeRunner::ReturnToStart() {
                     absl::StrCat("return failed: ", s.message()));
     }
   }
+  if (episode_.grasped() &&
+      Wanted(&v1::FindObjectRequest::has_release, &v1::FindObjectRequest::release)) {
+    Emit(v1::EPISODE_STATE_RETURNING, absl::StrCat("putting the ", Target(), " down"));
+    if (absl::Status s = deps_.robot->PutDown(); !s.ok()) {
+      if (std::optional<Step> end = EndIfRobotStopped(s)) return *end;
+      // Found and brought back: the search succeeded; the worker takes it from the hand.
+      outcome_ = absl::StrCat(outcome_, "; could not put it down: ", s.message());
+    } else {
+      episode_.set_released(true);
+      outcome_ = absl::StrCat(outcome_, "; put it down");
+    }
+  }
   progress_ = 1.0;
   return Finish(v1::EPISODE_STATE_SUCCEEDED,
                 absl::StrFormat("%s; %.1f m walked", outcome_, Walked()));

@@ -389,6 +389,12 @@ absl::Status RobotSession::Grasp(double u, double v) {
   return Moving([&] { return robot_->Carry(); });
 }
 
+absl::Status RobotSession::PutDown() {
+  if (absl::Status low = Moving([&] { return robot_->Carry(); }); !low.ok()) return low;
+  if (absl::Status open = Moving([&] { return robot_->Release(); }); !open.ok()) return open;
+  return Moving([&] { return robot_->Stow(); });
+}
+
 absl::Status RobotSession::Stow() {
   absl::StatusOr<spot::RobotStatus> status = Status();
   if (!status.ok()) return status.status();

@@ -116,6 +116,9 @@ class RobotSession {
   absl::Status Grasp(double u, double v);
   // Puts the arm away: stowed, or carried in front while the gripper holds something.
   absl::Status Stow();
+  // Puts down what the gripper holds: the hand low in front, the claw open (the object drops
+  // there), the arm stowed.
+  absl::Status PutDown();
 
   // What the session puts right by itself, each this many times in all from now (the orchestrator
   // allows one of each per episode), before the call that met it is made again:

@@ -86,6 +86,8 @@ absl::Status SimConfig::Validate() const {
         "odometry_drift must be within [0, 0.5] and odometry_yaw_drift_deg_per_m within ±45");
   }
   if (fiducial_range_m < 0) return absl::InvalidArgumentError("fiducial_range_m must be >= 0");
+  if (!(vision_drift_fraction >= 0 && vision_drift_fraction <= 1))
+    return absl::InvalidArgumentError("vision_drift_fraction must be within [0, 1]");
   return absl::OkStatus();
 }
 
@@ -97,6 +99,7 @@ absl::StatusOr<std::unique_ptr<SimRobot>> SimRobot::Create(world::World world, S
   robot->access_ = std::make_unique<SimAccess>(SimAccessConfig{
       robot->config_.username, robot->config_.password, robot->config_.token_lifetime,
       robot->config_.lease_timeout, robot->config_.seed});
+  robot->estop_ = std::make_unique<SimEstop>(robot->config_.estop_required, robot->config_.seed);
   absl::Status status = robot->Reset(std::move(world), robot->config_.seed, start);
   if (!status.ok()) return status;
   return robot;
@@ -122,8 +125,10 @@ absl::Status SimRobot::Reset(std::optional<world::World> world, uint64_t seed,
   // Staging a trial carries the robot to its start while GraphNav keeps track: odometry's frame
   // stays where it was and the robot stays localized. A new world is a new boot there.
   const BodyPose map_T_odom = Compose(body_, Inverse(odom_body_));
+  const BodyPose map_T_vision = Compose(body_, Inverse(vision_body_));
   body_ = {graph_->x(*node), graph_->y(*node), 0};
   odom_body_ = Compose(Inverse(map_T_odom), body_);
+  vision_body_ = Compose(Inverse(map_T_vision), body_);
   if (world.has_value()) {
     dock_waypoint_ = at;
     BootOdometryLocked(seed);
@@ -132,6 +137,8 @@ absl::Status SimRobot::Reset(std::optional<world::World> world, uint64_t seed,
   odometer_ = 0;
   motors_on_ = standing_ = false;
   held_object_.clear();
+  held_marker_ = -1;
+  gripper_open_ = 0;
   arm_stowed_ = true;
   motion_.reset();
   finished_motions_.clear();
@@ -147,14 +154,17 @@ absl::Status SimRobot::Reset(std::optional<world::World> world, uint64_t seed,
 void SimRobot::BootOdometryLocked(uint64_t seed) {
   localized_ = false;
   if (!config_.random_odometry_origin) {
-    odom_body_ = body_;
+    odom_body_ = vision_body_ = body_;
     return;
   }
-  // Odometry starts at the body, in a frame anywhere in (and turned anyhow against) the map.
+  // Odometry starts at the body, in a frame anywhere in (and turned anyhow against) the map; so
+  // does vision's, in a frame of its own.
   std::mt19937_64 rng(seed ^ 0x6f646f6dULL ^ static_cast<uint64_t>(++boots_));
   std::uniform_real_distribution<double> offset(-50, 50), angle(-M_PI, M_PI);
   const BodyPose map_T_odom = {offset(rng), offset(rng), angle(rng)};
   odom_body_ = Compose(Inverse(map_T_odom), body_);
+  const BodyPose map_T_vision = {offset(rng), offset(rng), angle(rng)};
+  vision_body_ = Compose(Inverse(map_T_vision), body_);
 }
 
 void SimRobot::MoveBodyLocked(const BodyPose& next) {
@@ -165,6 +175,12 @@ void SimRobot::MoveBodyLocked(const BodyPose& next) {
   const BodyPose seen = {step.x * scale, step.y * scale,
                          step.yaw + length * config_.odometry_yaw_drift_deg_per_m * M_PI / 180};
   odom_body_ = Compose(odom_body_, seen);
+  // Vision fuses the legs with what the cameras see: the same kind of error, smaller.
+  const double v = config_.vision_drift_fraction;
+  const BodyPose seen_by_vision = {
+      step.x * (1 + v * config_.odometry_drift), step.y * (1 + v * config_.odometry_drift),
+      step.yaw + v * length * config_.odometry_yaw_drift_deg_per_m * M_PI / 180};
+  vision_body_ = Compose(vision_body_, seen_by_vision);
   body_ = next;
 }
 
@@ -222,18 +238,56 @@ absl::StatusOr<int> SimRobot::RemoveObject(const std::string& label) {
 
 void SimRobot::SetFaults(const SimFaults& faults, std::optional<double> grasp_success_rate) {
   std::lock_guard<std::mutex> lock(mu_);
+  const absl::Time now = absl::Now();
+  AdvanceLocked(now);
+  if (faults.estop && !faults_.estop) operator_estop_since_ = now;
   faults_ = faults;
   if (grasp_success_rate.has_value()) config_.grasp_success_rate = *grasp_success_rate;
-  if (faults.estop) {
-    motors_on_ = standing_ = false;
-    if (motion_.has_value()) {
-      AdvanceLocked(absl::Now());
-      if (motion_.has_value() && motion_->status == MotionStatus::kInProgress) {
-        motion_->status = MotionStatus::kFailed;
-        motion_->failure = MotionFailure::kEstopped;
-      }
-    }
+  AdvanceLocked(now);
+}
+
+std::optional<absl::Time> SimRobot::StoppedSinceLocked(absl::Time now) const {
+  std::optional<absl::Time> since = estop_->StoppedSince(now);
+  if (faults_.estop && (!since.has_value() || operator_estop_since_ < *since))
+    since = operator_estop_since_;
+  return since;
+}
+
+absl::Status SimRobot::NotEstoppedLocked(absl::Time now) const {
+  if (faults_.estop) return absl::FailedPreconditionError("estopped: the operator's estop is pressed");
+  if (!StoppedSinceLocked(now).has_value()) return absl::OkStatus();
+  return absl::FailedPreconditionError(absl::StrCat("estopped: ", estop_->Status(now).details));
+}
+
+EstopSetResult SimRobot::SetEstopConfig(const std::string& target_config_id,
+                                        std::vector<EstopEndpointSpec> endpoints,
+                                        EstopConfigSpec* active) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const absl::Time now = absl::Now();
+  AdvanceLocked(now);
+  const EstopSetResult result =
+      estop_->SetConfig(target_config_id, std::move(endpoints), motors_on_, now, active);
+  AdvanceLocked(now);
+  return result;
+}
+
+EstopDeregisterResult SimRobot::DeregisterEstop(const std::string& target_config_id,
+                                                const EstopEndpointSpec& target) {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  return estop_->Deregister(target_config_id, target, motors_on_);
+}
+
+EstopStatus SimRobot::EstopState() {
+  std::lock_guard<std::mutex> lock(mu_);
+  const absl::Time now = absl::Now();
+  AdvanceLocked(now);
+  EstopStatus status = estop_->Status(now);
+  if (faults_.estop) {
+    status.level = EstopLevel::kCut;
+    status.details = "the operator's estop is pressed";
   }
+  return status;
 }
 
 SimFaults SimRobot::faults() const {
@@ -249,6 +303,7 @@ GroundTruth SimRobot::Truth() {
   truth.waypoint_id = waypoint_.empty() ? NearestWaypointLocked() : waypoint_;
   truth.odometer_m = odometer_;
   truth.held_object = held_object_;
+  truth.gripper_open = gripper_open_;
   truth.objects = objects_;
   if (!held_object_.empty()) {
     // What the gripper holds travels with the robot, in front of the body at hand height.
@@ -261,12 +316,17 @@ GroundTruth SimRobot::Truth() {
   truth.motors_on = motors_on_;
   truth.standing = standing_;
   truth.arm_stowed = arm_stowed_;
+  truth.hand_in_body = hand_in_body_;
+  truth.hand_yaw = hand_yaw_;
+  truth.hand_pitch = hand_pitch_;
   return truth;
 }
 
 absl::Status SimRobot::PowerOn() {
   std::lock_guard<std::mutex> lock(mu_);
-  if (faults_.estop) return absl::FailedPreconditionError("estopped: motors cannot power on");
+  const absl::Time now = absl::Now();
+  AdvanceLocked(now);
+  if (absl::Status estopped = NotEstoppedLocked(now); !estopped.ok()) return estopped;
   motors_on_ = true;
   return absl::OkStatus();
 }
@@ -284,7 +344,9 @@ absl::Status SimRobot::PowerOff() {
 
 absl::Status SimRobot::Stand() {
   std::lock_guard<std::mutex> lock(mu_);
-  if (faults_.estop) return absl::FailedPreconditionError("estopped");
+  const absl::Time now = absl::Now();
+  AdvanceLocked(now);
+  if (absl::Status estopped = NotEstoppedLocked(now); !estopped.ok()) return estopped;
   if (!motors_on_) return absl::FailedPreconditionError("motors are off: power on first");
   standing_ = true;
   return absl::OkStatus();
@@ -308,9 +370,12 @@ void SimRobot::StartMotionLocked(Motion motion) {
   AdvanceLocked(absl::Now());
 }
 
-absl::StatusOr<uint32_t> SimRobot::NavigateTo(const std::string& waypoint_id) {
+absl::StatusOr<uint32_t> SimRobot::NavigateTo(const std::string& waypoint_id,
+                                              absl::Time end_time) {
   std::lock_guard<std::mutex> lock(mu_);
-  if (faults_.estop) return absl::FailedPreconditionError("estopped");
+  const absl::Time now = absl::Now();
+  AdvanceLocked(now);
+  if (absl::Status estopped = NotEstoppedLocked(now); !estopped.ok()) return estopped;
   if (!localized_) return absl::FailedPreconditionError("not localized to the map");
   if (!motors_on_ || !standing_) {
     return absl::FailedPreconditionError("the robot must be powered on and standing");
@@ -319,12 +384,12 @@ absl::StatusOr<uint32_t> SimRobot::NavigateTo(const std::string& waypoint_id) {
   if (!goal.has_value()) {
     return absl::NotFoundError(absl::StrCat("unknown waypoint \"", waypoint_id, "\""));
   }
-  AdvanceLocked(absl::Now());
   Motion motion;
   motion.id = next_command_++;
   motion.navigation = true;
   motion.start_odometer = odometer_;
-  motion.started = absl::Now();
+  motion.started = now;
+  motion.end_time = end_time;
   // Off the graph, the robot first walks back to its nearest waypoint.
   const std::string from = waypoint_.empty() ? NearestWaypointLocked() : waypoint_;
   const int from_node = *graph_->IndexOf(from);
@@ -371,21 +436,23 @@ absl::StatusOr<uint32_t> SimRobot::NavigateTo(const std::string& waypoint_id) {
   return id;
 }
 
-absl::StatusOr<uint32_t> SimRobot::WalkTo(BodyPose goal) {
+absl::StatusOr<uint32_t> SimRobot::WalkTo(BodyPose goal, absl::Time end_time) {
   std::lock_guard<std::mutex> lock(mu_);
-  if (faults_.estop) return absl::FailedPreconditionError("estopped");
+  const absl::Time now = absl::Now();
+  AdvanceLocked(now);
+  if (absl::Status estopped = NotEstoppedLocked(now); !estopped.ok()) return estopped;
   if (!motors_on_ || !standing_) {
     return absl::FailedPreconditionError("the robot must be powered on and standing");
   }
   if (!std::isfinite(goal.x) || !std::isfinite(goal.y) || !std::isfinite(goal.yaw)) {
     return absl::InvalidArgumentError("the goal pose must be finite");
   }
-  AdvanceLocked(absl::Now());
   Motion motion;
   motion.id = next_command_++;
   motion.navigation = false;
   motion.start_odometer = odometer_;
-  motion.started = absl::Now();
+  motion.started = now;
+  motion.end_time = end_time;
   const Point3d here = {body_.x, body_.y, 0};
   const Point3d there = {goal.x, goal.y, 0};
   motion.length = Hypot(here, there);
@@ -412,12 +479,33 @@ absl::Status SimRobot::SetTimeScale(double time_scale) {
 }
 
 void SimRobot::AdvanceLocked(absl::Time now) {
-  if (!motion_.has_value() || motion_->status != MotionStatus::kInProgress) return;
+  const std::optional<absl::Time> stopped = motors_on_ ? StoppedSinceLocked(now) : std::nullopt;
+  const bool moving = motion_.has_value() && motion_->status == MotionStatus::kInProgress;
+  if (moving) {
+    absl::Time until = std::min(now, motion_->end_time);
+    if (stopped.has_value()) until = std::min(until, *stopped);
+    AdvanceMotionLocked(until);
+    if (motion_->status == MotionStatus::kInProgress) {
+      if (stopped.has_value()) {
+        motion_->status = MotionStatus::kFailed;
+        motion_->failure = MotionFailure::kEstopped;
+      } else if (motion_->end_time <= now) {
+        // Its client did not renew it in time: the robot stops, polled or not.
+        motion_->status = MotionStatus::kFailed;
+        motion_->failure = MotionFailure::kTimedOut;
+      }
+    }
+  }
+  if (stopped.has_value()) motors_on_ = standing_ = false;
+}
+
+void SimRobot::AdvanceMotionLocked(absl::Time until) {
   Motion& m = *motion_;
   double travelled = m.length;
   if (config_.time_scale > 0) {
-    travelled = std::min(m.length, config_.walk_speed_mps * absl::ToDoubleSeconds(now - m.started) /
-                                       config_.time_scale);
+    travelled = std::clamp(config_.walk_speed_mps * absl::ToDoubleSeconds(until - m.started) /
+                               config_.time_scale,
+                           0.0, m.length);
   }
   bool failed = false;
   if (m.fail_at >= 0 && travelled >= m.fail_at * m.length) {
@@ -546,6 +634,25 @@ absl::Status SimRobot::Stow() {
   return absl::OkStatus();
 }
 
+absl::Status SimRobot::SetGripper(double open_fraction) {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  if (!motors_on_) return absl::FailedPreconditionError("motors are off: power on first");
+  if (!std::isfinite(open_fraction))
+    return absl::InvalidArgumentError("the gripper position must be finite");
+  gripper_open_ = std::clamp(open_fraction, 0.0, 1.0);
+  // The claw closes on what it holds; opened wider than the tool, it drops it.
+  constexpr double kHeldOpenFraction = 0.35;
+  if (held_object_.empty() || gripper_open_ <= kHeldOpenFraction) return absl::OkStatus();
+  const Point3d hand = CameraPoseLocked().position;
+  SimObject dropped{held_object_, "", {hand.x, hand.y, 0}, held_marker_};
+  held_object_.clear();
+  held_marker_ = -1;
+  dropped.waypoint_id = NearestWaypointLocked(hand.x, hand.y);
+  objects_.push_back(std::move(dropped));
+  return absl::OkStatus();
+}
+
 absl::Status SimRobot::Ready() { return SetHandPose({0.75, 0, 0.75}, 0, 0.3); }
 
 absl::Status SimRobot::Carry() { return SetHandPose({0.6, 0, 0.45}, 0, 0.6); }
@@ -616,6 +723,8 @@ absl::StatusOr<uint32_t> SimRobot::PickAtPixel(const Capture& capture, double u,
     return id;
   }
   held_object_ = object.label;
+  held_marker_ = object.marker_id;
+  gripper_open_ = 0;
   objects_.erase(objects_.begin() + hit);
   grasp.status = MotionStatus::kReached;
   return id;
@@ -635,14 +744,22 @@ MotionFeedback SimRobot::PickFeedback(uint32_t command_id) {
   return feedback;
 }
 
-void SimRobot::ExpireMotion(uint32_t command_id) {
+absl::Status SimRobot::RenewMotion(uint32_t command_id, absl::Time end_time) {
   std::lock_guard<std::mutex> lock(mu_);
   AdvanceLocked(absl::Now());
-  if (motion_.has_value() && motion_->id == command_id &&
-      motion_->status == MotionStatus::kInProgress) {
-    motion_->status = MotionStatus::kFailed;
-    motion_->failure = MotionFailure::kTimedOut;
+  Motion* m = motion_.has_value() && motion_->id == command_id ? &*motion_ : nullptr;
+  if (auto it = finished_motions_.find(command_id); m == nullptr && it != finished_motions_.end())
+    m = &it->second;
+  // One that reached its goal may be renewed (the client's renewal crossed the arrival); one that
+  // stopped for any reason may not.
+  if (m == nullptr || m->status == MotionStatus::kFailed) {
+    return absl::NotFoundError(absl::StrCat(
+        "command ", command_id, m == nullptr ? " is unknown" : " has ended",
+        m == nullptr ? "" : absl::StrCat(" (", MotionFailureText(m->failure), ")"),
+        ": it cannot be renewed"));
   }
+  m->end_time = end_time;
+  return absl::OkStatus();
 }
 
 BodyPose SimRobot::odom_body() {
@@ -651,10 +768,18 @@ BodyPose SimRobot::odom_body() {
   return odom_body_;
 }
 
-BodyPose SimRobot::MapFromOdom(const BodyPose& in_odom) {
+BodyPose SimRobot::MapFromOdom(const BodyPose& in_odom) { return MapFromFrame(false, in_odom); }
+
+BodyPose SimRobot::vision_body() {
   std::lock_guard<std::mutex> lock(mu_);
   AdvanceLocked(absl::Now());
-  return Compose(Compose(body_, Inverse(odom_body_)), in_odom);
+  return vision_body_;
+}
+
+BodyPose SimRobot::MapFromFrame(bool vision, const BodyPose& in_frame) {
+  std::lock_guard<std::mutex> lock(mu_);
+  AdvanceLocked(absl::Now());
+  return Compose(Compose(body_, Inverse(vision ? vision_body_ : odom_body_)), in_frame);
 }
 
 BodyPose SimRobot::OdomFromMap(const BodyPose& in_map) {
@@ -716,6 +841,7 @@ void SimRobot::Reboot() {
   motion_.reset();
   motors_on_ = standing_ = false;
   access_->Forget();
+  estop_->Forget(absl::Now());
   BootOdometryLocked(config_.seed);
 }
 
@@ -737,11 +863,13 @@ std::string SimRobot::current_waypoint() {
   return waypoint_.empty() ? NearestWaypointLocked() : waypoint_;
 }
 
-std::string SimRobot::NearestWaypointLocked() const {
+std::string SimRobot::NearestWaypointLocked() const { return NearestWaypointLocked(body_.x, body_.y); }
+
+std::string SimRobot::NearestWaypointLocked(double x, double y) const {
   int best = 0;
   double best_distance = 1e300;
   for (int node = 0; node < graph_->size(); ++node) {
-    const double d = std::hypot(graph_->x(node) - body_.x, graph_->y(node) - body_.y);
+    const double d = std::hypot(graph_->x(node) - x, graph_->y(node) - y);
     if (d < best_distance) {
       best_distance = d;
       best = node;

@@ -19,6 +19,7 @@
 #include "absl/time/time.h"
 #include "common/world/world.h"
 #include "services/spot_sim/core/sim_access.h"
+#include "services/spot_sim/core/sim_estop.h"
 #include "services/spot_sim/render/renderer.h"
 
 namespace losae::sim {
@@ -45,9 +46,17 @@ struct SimConfig {
   double odometry_drift = 0.01;
   double odometry_yaw_drift_deg_per_m = 0.2;
   bool random_odometry_origin = true;
+  // The "vision" frame (odometry fused with what the cameras see) drifts too, this fraction of
+  // odometry's, from an origin of its own.
+  double vision_drift_fraction = 0.25;
   // GraphNav localizes at a fiducial this close: an object's ArUco marker, or the dock at the
   // waypoint the robot boots at.
   double fiducial_range_m = 6.0;
+  // The robot's clock against the host's (robot = host + skew): a client must estimate it by time
+  // sync and correct every end time it sends.
+  absl::Duration clock_skew = absl::ZeroDuration();
+  // As a robot out of the box: motor power needs a registered, checked-in estop endpoint.
+  bool estop_required = true;
 
   absl::Status Validate() const;
 };
@@ -56,6 +65,7 @@ struct SimFaults {
   double navigation_failure_rate = 0;
   double image_error_rate = 0;
   int added_latency_ms = 0;
+  // The operator's estop (a button on their own endpoint): the robot cuts power at once.
   bool estop = false;
 };
 
@@ -121,10 +131,15 @@ struct GroundTruth {
   std::string waypoint_id;  // the waypoint the robot is at or nearest to
   double odometer_m = 0;
   std::string held_object;
+  double gripper_open = 0;  // 0 closed .. 1 fully open
   std::vector<SimObject> objects;
   bool motors_on = false;
   bool standing = false;
   bool arm_stowed = true;
+  // The hand in the body frame, and where it looks (yaw from the body's heading, pitch down).
+  Point3d hand_in_body;
+  double hand_yaw = 0;
+  double hand_pitch = 0;
 };
 
 class SimRobot {
@@ -149,24 +164,37 @@ class SimRobot {
     std::lock_guard<std::mutex> lock(mu_);
     return world_;
   }
+  absl::Duration clock_skew() const { return config_.clock_skew; }
   // The hand camera's model (its resolution and intrinsics).
   const PinholeCamera& hand_camera() const { return config_.camera; }
 
   // Tokens and the body lease: the robot's auth and lease services.
   SimAccess& access() { return *access_; }
+  // The software estop's check-ins and status (a configuration change goes through the robot,
+  // which refuses it while the motors are on).
+  SimEstop& estop() { return *estop_; }
+  EstopSetResult SetEstopConfig(const std::string& target_config_id,
+                                std::vector<EstopEndpointSpec> endpoints, EstopConfigSpec* active);
+  EstopDeregisterResult DeregisterEstop(const std::string& target_config_id,
+                                        const EstopEndpointSpec& target);
+  // The estop as the robot reports it: the software estop's status, with the operator's on top.
+  EstopStatus EstopState();
 
-  // Power and stance. FAILED_PRECONDITION when estopped or not powered.
+  // Power and stance. FAILED_PRECONDITION when estopped (saying why) or not powered.
   absl::Status PowerOn();
   absl::Status PowerOff();
   absl::Status Stand();
 
-  // Navigation along the geodesic route to a waypoint; returns a command id.
-  absl::StatusOr<uint32_t> NavigateTo(const std::string& waypoint_id);
+  // Navigation along the geodesic route to a waypoint; returns a command id. A motion stops where
+  // it is at its end time (on the robot's clock, polled or not) unless renewed before.
+  absl::StatusOr<uint32_t> NavigateTo(const std::string& waypoint_id,
+                                      absl::Time end_time = absl::InfiniteFuture());
   MotionFeedback NavigationFeedback(uint32_t command_id);
-  // The command's end time passed without a renewal: the robot stops where it is.
-  void ExpireMotion(uint32_t command_id);
+  // A new end time for the motion under way; NOT_FOUND for an id that is not (unknown, finished,
+  // expired or overridden), as the robot refuses to renew it.
+  absl::Status RenewMotion(uint32_t command_id, absl::Time end_time);
   // Walk in a straight line to a pose in the map frame (the services convert from odom).
-  absl::StatusOr<uint32_t> WalkTo(BodyPose goal);
+  absl::StatusOr<uint32_t> WalkTo(BodyPose goal, absl::Time end_time = absl::InfiniteFuture());
   MotionFeedback WalkFeedback(uint32_t command_id);
 
   // The hand (camera) pose relative to the body: position in the body frame, and where the camera
@@ -179,6 +207,9 @@ class SimRobot {
   absl::Status Stow();
   absl::Status Ready();
   absl::Status Carry();
+  // The claw: 0 closed .. 1 fully open. Opening it while it holds something lets go: the object
+  // falls to the ground below the hand (and is an object of the farm again, marker and all).
+  absl::Status SetGripper(double open_fraction);
 
   absl::StatusOr<Capture> CaptureHand();
   // Grasps what the pixel of `capture` shows: the nearest object within reach on that ray.
@@ -193,6 +224,9 @@ class SimRobot {
   // The body as odometry has it, in the odom frame; and odom → map, which drifts.
   BodyPose odom_body();
   BodyPose MapFromOdom(const BodyPose& in_odom);
+  // The body in the vision frame; and a pose in odom (or vision) into the map.
+  BodyPose vision_body();
+  BodyPose MapFromFrame(bool vision, const BodyPose& in_frame);
   BodyPose OdomFromMap(const BodyPose& in_map);
   // GraphNav's localization: lost at boot; found at a fiducial in range, or from a waypoint guess
   // within `max_distance_m` of the truth. FAILED_PRECONDITION saying why otherwise.
@@ -217,6 +251,7 @@ class SimRobot {
     absl::Time started;
     double fail_at = -1;  // fraction of the path where it gets stuck, < 0 = never
     double final_yaw = 0;
+    absl::Time end_time = absl::InfiniteFuture();
     bool navigation = true;
     MotionStatus status = MotionStatus::kInProgress;
     MotionFailure failure = MotionFailure::kNone;
@@ -227,7 +262,14 @@ class SimRobot {
   };
 
   SimRobot() = default;
+  // Brings the robot to `now`: the motion under way advances (to its end time, or to the moment
+  // an estop stopped it), and an estop cuts the motors.
   void AdvanceLocked(absl::Time now);
+  void AdvanceMotionLocked(absl::Time until);
+  // When the estop (software or the operator's) stopped the robot, if it is stopped now.
+  std::optional<absl::Time> StoppedSinceLocked(absl::Time now) const;
+  // FAILED_PRECONDITION "estopped: <why>" while stopped.
+  absl::Status NotEstoppedLocked(absl::Time now) const;
   // Moves the body and integrates the move into odometry, with its drift.
   void MoveBodyLocked(const BodyPose& next);
   void BootOdometryLocked(uint64_t seed);
@@ -236,6 +278,7 @@ class SimRobot {
   std::vector<SceneBox> SceneLocked() const;
   CameraPose CameraPoseLocked() const;
   std::string NearestWaypointLocked() const;
+  std::string NearestWaypointLocked(double x, double y) const;
   bool Bernoulli(double p);
 
   mutable std::mutex mu_;
@@ -247,6 +290,7 @@ class SimRobot {
   std::vector<SimObject> objects_;
   BodyPose body_;
   BodyPose odom_body_;
+  BodyPose vision_body_;
   bool localized_ = false;
   uint64_t boots_ = 0;
   std::string dock_waypoint_;
@@ -259,7 +303,12 @@ class SimRobot {
   double hand_pitch_ = 0.35;
   bool arm_stowed_ = true;
   std::string held_object_;
+  int held_marker_ = -1;
+  double gripper_open_ = 0;
   std::unique_ptr<SimAccess> access_;
+  std::unique_ptr<SimEstop> estop_;
+  // When the operator's estop was pressed (faults_.estop).
+  absl::Time operator_estop_since_;
   uint32_t next_command_ = 1;
   std::optional<Motion> motion_;
   std::map<uint32_t, Motion> finished_motions_;

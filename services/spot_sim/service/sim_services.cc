@@ -72,59 +72,67 @@ struct Shared {
   std::map<std::string, int> time_sync_samples;
   std::atomic<int> clocks{0};
   std::atomic<uint32_t> power_commands{0};
-  // robot_command_id → what it was and, for walks, the motion id.
+  std::map<uint32_t, api::PowerCommandStatus> power_results;
+  // robot_command_id → what each part of it was (a synchronized command has up to three, each
+  // with its own feedback) and, for walks, the motion id.
   struct Command {
-    enum Kind {
-      kStand,
-      kWalk,
-      kArmCartesian,
-      kArmNamed,
-      kArmStalledHolding,
-      kGripper,
-      kPowerOff,
-      kStop
-    } kind;
+    enum class FullBody { kNone, kPowerOff, kStop } full_body = FullBody::kNone;
+    enum class Mobility { kNone, kStand, kWalk, kStop } mobility = Mobility::kNone;
+    enum class Arm { kNone, kCartesian, kNamed, kStalledHolding } arm = Arm::kNone;
+    enum class Gripper { kNone, kAtGoal, kApplyingForce } gripper = Gripper::kNone;
     uint32_t motion = 0;
   };
   std::map<uint32_t, Command> commands;
   std::atomic<uint32_t> next_command{1};
-  // GraphNav command id → the end time of its latest renewal.
-  std::map<uint32_t, Timestamp> navigation_end_times;
 };
 
+// The robot's clock: the host's, off by the configured skew (SimConfig::clock_skew), which a
+// client estimates by time sync and must add to its own clock for every end time it sends.
+Timestamp RobotNow(const Shared* s) {
+  return TimeUtil::NanosecondsToTimestamp(
+      absl::ToUnixNanos(absl::Now() + s->robot->clock_skew()));
+}
+
+absl::Time LocalFromRobot(const Shared* s, const Timestamp& robot_time) {
+  return absl::FromUnixNanos(TimeUtil::TimestampToNanoseconds(robot_time)) -
+         s->robot->clock_skew();
+}
+
 // A command's end time is on the robot's clock: a client that never synced its clock (or names a
-// clock the robot does not know) is refused, and an end time already past has expired.
-enum class CommandTime { kOk, kNoTimeSync, kExpired };
+// clock the robot does not know) is refused, and an end time not set or already past has expired
+// (BD's services require one: it is what stops a runaway command).
+struct CommandTime {
+  enum Verdict { kOk, kNoTimeSync, kExpired } verdict = kOk;
+  absl::Time end_local;  // the end time on the host's clock, when kOk
+};
 CommandTime CheckCommandTime(Shared* s, const std::string& clock, const Timestamp& end_time) {
   {
     std::lock_guard<std::mutex> lock(s->mu);
     auto it = s->time_sync_samples.find(clock);
     if (clock.empty() || it == s->time_sync_samples.end() || it->second < 3)
-      return CommandTime::kNoTimeSync;
+      return {CommandTime::kNoTimeSync, {}};
   }
   const bool set = end_time.seconds() != 0 || end_time.nanos() != 0;
-  if (set && end_time <= TimeUtil::NanosecondsToTimestamp(absl::ToUnixNanos(absl::Now())))
-    return CommandTime::kExpired;
-  return CommandTime::kOk;
+  if (!set || end_time <= RobotNow(s)) return {CommandTime::kExpired, {}};
+  return {CommandTime::kOk, LocalFromRobot(s, end_time)};
 }
 
 // Sets the response's STATUS_NO_TIMESYNC or STATUS_EXPIRED (both command responses have them);
 // false when the command may run.
 template <typename Response>
-bool RefusedForTime(CommandTime time, Response* response) {
-  if (time == CommandTime::kNoTimeSync) response->set_status(Response::STATUS_NO_TIMESYNC);
-  if (time == CommandTime::kExpired) response->set_status(Response::STATUS_EXPIRED);
-  return time != CommandTime::kOk;
+bool RefusedForTime(const CommandTime& time, Response* response) {
+  if (time.verdict == CommandTime::kNoTimeSync) response->set_status(Response::STATUS_NO_TIMESYNC);
+  if (time.verdict == CommandTime::kExpired) response->set_status(Response::STATUS_EXPIRED);
+  return time.verdict != CommandTime::kOk;
 }
 
-Timestamp Now() { return TimeUtil::NanosecondsToTimestamp(absl::ToUnixNanos(absl::Now())); }
-
 template <typename Request, typename Response>
-void Header(const Request& request, Response* response, const Timestamp& received) {
+void Header(const Shared* s, const Request& request, Response* response,
+            const Timestamp& received) {
   api::ResponseHeader* header = response->mutable_header();
   *header->mutable_request_header() = request.header();
   *header->mutable_request_received_timestamp() = received;
-  *header->mutable_response_timestamp() = Now();
+  *header->mutable_response_timestamp() = RobotNow(s);
   // An error the method put in the header stays.
   if (header->error().code() == api::CommonError::CODE_UNSPECIFIED)
     header->mutable_error()->set_code(api::CommonError::CODE_OK);
@@ -209,20 +217,21 @@ class SpotCall {
  public:
   SpotCall(const grpc::ServerContext* context, Shared* s, const Admission& admission,
            const Request& request, Response* response)
-      : request_(request), response_(response), received_(Now()) {
+      : s_(s), request_(request), response_(response), received_(RobotNow(s)) {
     admitted_ = Admit(context, s, admission.service, admission.needs_token);
     if (admitted_.ok() && admission.latency) Latency(s->robot);
   }
   SpotCall(const SpotCall&) = delete;
   SpotCall& operator=(const SpotCall&) = delete;
   ~SpotCall() {
-    if (admitted_.ok()) Header(request_, response_, received_);
+    if (admitted_.ok()) Header(s_, request_, response_, received_);
   }
   // OK, or the refusal to return.
   const grpc::Status& admitted() const { return admitted_; }
   const Timestamp& received() const { return received_; }
 
  private:
+  const Shared* s_;
   const Request& request_;
   Response* response_;
   const Timestamp received_;
@@ -286,13 +295,25 @@ void AddEdge(api::FrameTreeSnapshot* tree, const std::string& child, const std::
 
 Se3 ToSe3(const BodyPose& pose) { return Se3::FromYaw(pose.x, pose.y, 0, pose.yaw); }
 
-// body is the root, as on the robot; "odom" and "vision" are odometry's frame, which drifts from
-// the map and starts wherever the robot booted.
+// The hand (BD's "hand" frame: x along the gripper, where the camera looks) in the body frame.
+Se3 BodyTHand(const GroundTruth& truth) {
+  const double cy = std::cos(truth.hand_yaw), sy = std::sin(truth.hand_yaw);
+  const double cp = std::cos(truth.hand_pitch), sp = std::sin(truth.hand_pitch);
+  const geometry::Vec3 x = {cp * cy, cp * sy, -sp}, y = {-sy, cy, 0};
+  const geometry::Vec3 z = {x.y * y.z - x.z * y.y, x.z * y.x - x.x * y.z, x.x * y.y - x.y * y.x};
+  return Se3::FromMatrix({truth.hand_in_body.x, truth.hand_in_body.y, truth.hand_in_body.z},
+                         {x.x, y.x, z.x, x.y, y.y, z.y, x.z, y.z, z.z});
+}
+
+// body is the root, as on the robot; "odom" and "vision" drift from the map, each its own way, and
+// start wherever the robot booted; "flat_body" is the body without roll and pitch (the simulated
+// body has none); "hand" is the gripper; the camera's sensor frame hangs off the body.
 void FrameTree(SimRobot* robot, const CameraPose* camera, api::FrameTreeSnapshot* tree) {
-  const Se3 body_T_odom = ToSe3(robot->odom_body()).Inverse();
   AddEdge(tree, "body", "", Se3{});
-  AddEdge(tree, "odom", "body", body_T_odom);
-  AddEdge(tree, "vision", "body", body_T_odom);
+  AddEdge(tree, "flat_body", "body", Se3{});
+  AddEdge(tree, "odom", "body", ToSe3(robot->odom_body()).Inverse());
+  AddEdge(tree, "vision", "body", ToSe3(robot->vision_body()).Inverse());
+  AddEdge(tree, "hand", "body", BodyTHand(robot->Truth()));
   const Se3 map_T_camera = CameraToSe3(camera != nullptr ? *camera : robot->camera_pose());
   AddEdge(tree, kSensorFrame, "body", ToSe3(robot->body()).Inverse() * map_T_camera);
 }
@@ -388,7 +409,14 @@ class TimeSyncServiceImpl final : public api::TimeSyncService::Service {
       const auto& rt = request->previous_round_trip();
       const auto rtt = (rt.client_rx() - rt.client_tx()) - (rt.server_tx() - rt.server_rx());
       *response->mutable_previous_estimate()->mutable_round_trip_time() = rtt;
-      *response->mutable_previous_estimate()->mutable_clock_skew() = TimeUtil::SecondsToDuration(0);
+      // As the robot's NTP-style estimate: the mean of the two one-way offsets (server timestamps
+      // are on the robot's clock, the client's on its own).
+      const int64_t skew_ns =
+          (TimeUtil::DurationToNanoseconds(rt.server_rx() - rt.client_tx()) +
+           TimeUtil::DurationToNanoseconds(rt.server_tx() - rt.client_rx())) /
+          2;
+      *response->mutable_previous_estimate()->mutable_clock_skew() =
+          TimeUtil::NanosecondsToDuration(skew_ns);
     }
     // Like the robot, a few round trips are needed before the estimate is trusted.
     if (samples >= 3) {
@@ -464,6 +492,47 @@ class LeaseServiceImpl final : public api::LeaseService::Service {
   Shared* s_;
 };
 
+absl::Duration FromProto(const google::protobuf::Duration& d) {
+  return absl::Nanoseconds(TimeUtil::DurationToNanoseconds(d));
+}
+
+google::protobuf::Duration ToProto(absl::Duration d) {
+  return TimeUtil::NanosecondsToDuration(absl::ToInt64Nanoseconds(d));
+}
+
+EstopEndpointSpec FromProto(const api::EstopEndpoint& e) {
+  return {e.role(), e.name(), e.unique_id(), FromProto(e.timeout()),
+          FromProto(e.cut_power_timeout())};
+}
+
+void ToProto(const EstopEndpointSpec& e, api::EstopEndpoint* out) {
+  out->set_role(e.role);
+  out->set_name(e.name);
+  out->set_unique_id(e.unique_id);
+  *out->mutable_timeout() = ToProto(e.timeout);
+  if (e.cut_power_timeout > absl::ZeroDuration())
+    *out->mutable_cut_power_timeout() = ToProto(e.cut_power_timeout);
+}
+
+void ToProto(const EstopConfigSpec& config, api::EstopConfig* out) {
+  out->set_unique_id(config.unique_id);
+  for (const EstopEndpointSpec& e : config.endpoints) ToProto(e, out->add_endpoints());
+}
+
+api::EstopStopLevel ToProto(EstopLevel level) {
+  switch (level) {
+    case EstopLevel::kNone:
+      return api::ESTOP_LEVEL_NONE;
+    case EstopLevel::kSettleThenCut:
+      return api::ESTOP_LEVEL_SETTLE_THEN_CUT;
+    case EstopLevel::kCut:
+      return api::ESTOP_LEVEL_CUT;
+  }
+  return api::ESTOP_LEVEL_UNKNOWN;
+}
+
+// The software estop as BD's EstopService serves it (SPOT_API.md §8); the simulator's operator
+// estop (SimControl.SetFaults) shows as CUT on top.
 class EstopServiceImpl final : public api::EstopService::Service {
  public:
   explicit EstopServiceImpl(Shared* shared) : s_(shared) {}
@@ -472,10 +541,147 @@ class EstopServiceImpl final : public api::EstopService::Service {
                                     api::GetEstopSystemStatusResponse* response) override {
     SpotCall call(context, s_, {"estop", true, false}, *request, response);
     if (!call.admitted().ok()) return call.admitted();
-    const bool estopped = s_->robot->faults().estop;
-    response->mutable_status()->set_stop_level(estopped ? api::ESTOP_LEVEL_CUT
-                                                        : api::ESTOP_LEVEL_NONE);
-    response->mutable_status()->set_stop_level_details(estopped ? "estop pressed (injected)" : "");
+    const EstopStatus status = s_->robot->EstopState();
+    api::EstopSystemStatus* out = response->mutable_status();
+    out->set_stop_level(ToProto(status.level));
+    out->set_stop_level_details(status.details);
+    for (const EstopEndpointStatus& e : status.endpoints) {
+      api::EstopEndpointWithStatus* endpoint = out->add_endpoints();
+      ToProto(e.endpoint, endpoint->mutable_endpoint());
+      endpoint->set_stop_level(ToProto(e.level));
+      if (e.since_valid_check_in.has_value())
+        *endpoint->mutable_time_since_valid_response() = ToProto(*e.since_valid_check_in);
+    }
+    return grpc::Status::OK;
+  }
+  grpc::Status GetEstopConfig(grpc::ServerContext* context,
+                              const api::GetEstopConfigRequest* request,
+                              api::GetEstopConfigResponse* response) override {
+    SpotCall call(context, s_, {"estop", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
+    *response->mutable_request() = *request;
+    ToProto(s_->robot->estop().config(), response->mutable_active_config());
+    return grpc::Status::OK;
+  }
+  grpc::Status SetEstopConfig(grpc::ServerContext* context,
+                              const api::SetEstopConfigRequest* request,
+                              api::SetEstopConfigResponse* response) override {
+    SpotCall call(context, s_, {"estop", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
+    *response->mutable_request() = *request;
+    std::vector<EstopEndpointSpec> endpoints;
+    for (const api::EstopEndpoint& e : request->config().endpoints())
+      endpoints.push_back(FromProto(e));
+    EstopConfigSpec active;
+    switch (s_->robot->SetEstopConfig(request->target_config_id(), std::move(endpoints), &active)) {
+      case EstopSetResult::kOk:
+        response->set_status(api::SetEstopConfigResponse::STATUS_SUCCESS);
+        break;
+      case EstopSetResult::kInvalidId:
+        response->set_status(api::SetEstopConfigResponse::STATUS_INVALID_ID);
+        break;
+      case EstopSetResult::kMotorsOn:
+        response->set_status(api::SetEstopConfigResponse::STATUS_MOTORS_ON);
+        break;
+      case EstopSetResult::kInvalidEndpoint:
+        response->mutable_header()->mutable_error()->set_code(
+            api::CommonError::CODE_INVALID_REQUEST);
+        response->mutable_header()->mutable_error()->set_message(
+            "every endpoint needs a role and a positive timeout (PDB_rooted: at most 65530 s), "
+            "and a cut_power_timeout that is not negative");
+        break;
+    }
+    ToProto(active, response->mutable_active_config());
+    return grpc::Status::OK;
+  }
+  grpc::Status RegisterEstopEndpoint(grpc::ServerContext* context,
+                                     const api::RegisterEstopEndpointRequest* request,
+                                     api::RegisterEstopEndpointResponse* response) override {
+    SpotCall call(context, s_, {"estop", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
+    *response->mutable_request() = *request;
+    EstopEndpointSpec registered;
+    switch (s_->robot->estop().Register(request->target_config_id(),
+                                        FromProto(request->target_endpoint()),
+                                        FromProto(request->new_endpoint()), absl::Now(),
+                                        &registered)) {
+      case EstopRegisterResult::kOk:
+        response->set_status(api::RegisterEstopEndpointResponse::STATUS_SUCCESS);
+        ToProto(registered, response->mutable_new_endpoint());
+        break;
+      case EstopRegisterResult::kEndpointMismatch:
+        response->set_status(api::RegisterEstopEndpointResponse::STATUS_ENDPOINT_MISMATCH);
+        break;
+      case EstopRegisterResult::kConfigMismatch:
+        response->set_status(api::RegisterEstopEndpointResponse::STATUS_CONFIG_MISMATCH);
+        break;
+      case EstopRegisterResult::kInvalidEndpoint:
+        response->set_status(api::RegisterEstopEndpointResponse::STATUS_INVALID_ENDPOINT);
+        break;
+    }
+    return grpc::Status::OK;
+  }
+  grpc::Status DeregisterEstopEndpoint(grpc::ServerContext* context,
+                                       const api::DeregisterEstopEndpointRequest* request,
+                                       api::DeregisterEstopEndpointResponse* response) override {
+    SpotCall call(context, s_, {"estop", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
+    *response->mutable_request() = *request;
+    switch (s_->robot->DeregisterEstop(request->target_config_id(),
+                                       FromProto(request->target_endpoint()))) {
+      case EstopDeregisterResult::kOk:
+        response->set_status(api::DeregisterEstopEndpointResponse::STATUS_SUCCESS);
+        break;
+      case EstopDeregisterResult::kEndpointMismatch:
+        response->set_status(api::DeregisterEstopEndpointResponse::STATUS_ENDPOINT_MISMATCH);
+        break;
+      case EstopDeregisterResult::kConfigMismatch:
+        response->set_status(api::DeregisterEstopEndpointResponse::STATUS_CONFIG_MISMATCH);
+        break;
+      case EstopDeregisterResult::kMotorsOn:
+        response->set_status(api::DeregisterEstopEndpointResponse::STATUS_MOTORS_ON);
+        break;
+    }
+    return grpc::Status::OK;
+  }
+  grpc::Status EstopCheckIn(grpc::ServerContext* context, const api::EstopCheckInRequest* request,
+                            api::EstopCheckInResponse* response) override {
+    SpotCall call(context, s_, {"estop", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
+    *response->mutable_request() = *request;
+    EstopLevel level = EstopLevel::kCut;
+    switch (request->stop_level()) {
+      case api::ESTOP_LEVEL_NONE:
+        level = EstopLevel::kNone;
+        break;
+      case api::ESTOP_LEVEL_SETTLE_THEN_CUT:
+        level = EstopLevel::kSettleThenCut;
+        break;
+      case api::ESTOP_LEVEL_CUT:
+        break;
+      default:
+        response->mutable_header()->mutable_error()->set_code(
+            api::CommonError::CODE_INVALID_REQUEST);
+        response->mutable_header()->mutable_error()->set_message(
+            "stop_level must be ESTOP_LEVEL_CUT, ESTOP_LEVEL_SETTLE_THEN_CUT or ESTOP_LEVEL_NONE");
+        return grpc::Status::OK;
+    }
+    uint64_t next_challenge = 0;
+    const EstopCheckInResult result =
+        s_->robot->estop().CheckIn(request->endpoint().unique_id(), request->challenge(),
+                                   request->response(), level, absl::Now(), &next_challenge);
+    switch (result) {
+      case EstopCheckInResult::kOk:
+        response->set_status(api::EstopCheckInResponse::STATUS_OK);
+        break;
+      case EstopCheckInResult::kEndpointUnknown:
+        response->set_status(api::EstopCheckInResponse::STATUS_ENDPOINT_UNKNOWN);
+        break;
+      case EstopCheckInResult::kIncorrectChallengeResponse:
+        response->set_status(api::EstopCheckInResponse::STATUS_INCORRECT_CHALLENGE_RESPONSE);
+        break;
+    }
+    if (result != EstopCheckInResult::kEndpointUnknown) response->set_challenge(next_challenge);
     return grpc::Status::OK;
   }
 
@@ -505,8 +711,15 @@ class PowerServiceImpl final : public api::PowerService::Service {
         response->set_status(api::STATUS_INTERNAL_ERROR);
         return grpc::Status::OK;
     }
-    response->set_status(status.ok() ? api::STATUS_SUCCESS : api::STATUS_ESTOPPED);
-    response->set_power_command_id(++s_->power_commands);
+    // Power-on refused: the estop (SPOT_API.md §9: STATUS_ESTOPPED, or KEEPALIVE_MOTORS_OFF when
+    // an endpoint's check-ins stopped). The command's feedback says the same.
+    const api::PowerCommandStatus result = status.ok() ? api::STATUS_SUCCESS : api::STATUS_ESTOPPED;
+    response->set_status(result);
+    const uint32_t id = ++s_->power_commands;
+    response->set_power_command_id(id);
+    std::lock_guard<std::mutex> lock(s_->mu);
+    s_->power_results[id] = result;
+    KeepNewestCommands(s_->power_results);
     return grpc::Status::OK;
   }
   grpc::Status PowerCommandFeedback(grpc::ServerContext* context,
@@ -514,10 +727,9 @@ class PowerServiceImpl final : public api::PowerService::Service {
                                     api::PowerCommandFeedbackResponse* response) override {
     SpotCall call(context, s_, {"power", true, false}, *request, response);
     if (!call.admitted().ok()) return call.admitted();
-    response->set_status(request->power_command_id() > 0 &&
-                                 request->power_command_id() <= s_->power_commands
-                             ? api::STATUS_SUCCESS
-                             : api::STATUS_UNKNOWN);
+    std::lock_guard<std::mutex> lock(s_->mu);
+    auto it = s_->power_results.find(request->power_command_id());
+    response->set_status(it == s_->power_results.end() ? api::STATUS_UNKNOWN : it->second);
     return grpc::Status::OK;
   }
 
@@ -545,7 +757,8 @@ class RobotStateServiceImpl final : public api::RobotStateService::Service {
     arm->set_is_gripper_holding_item(holding);
     arm->set_stow_state(truth.arm_stowed ? api::ManipulatorState::STOWSTATE_STOWED
                                          : api::ManipulatorState::STOWSTATE_DEPLOYED);
-    arm->set_gripper_open_percentage(holding ? 35 : 0);
+    // Closed on a tool, the claw stays as wide as the tool.
+    arm->set_gripper_open_percentage(holding ? 35 : 100 * truth.gripper_open);
     // A tool held in the gripper can be carried in front, not stowed on the back.
     arm->set_carry_state(holding ? api::ManipulatorState::CARRY_STATE_CARRIABLE
                                  : api::ManipulatorState::CARRY_STATE_UNKNOWN);
@@ -684,13 +897,19 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
       return grpc::Status::OK;
     }
     const auto& mobility = request->command().synchronized_command().mobility_command();
-    if (mobility.has_se2_trajectory_request() &&
-        RefusedForTime(CheckCommandTime(s_, request->clock_identifier(),
-                                        mobility.se2_trajectory_request().end_time()),
-                       response)) {
-      return grpc::Status::OK;
+    CommandTime time;
+    if (mobility.has_se2_trajectory_request()) {
+      time = CheckCommandTime(s_, request->clock_identifier(),
+                              mobility.se2_trajectory_request().end_time());
+      if (RefusedForTime(time, response)) {
+        response->set_message(time.verdict == CommandTime::kExpired
+                                  ? "se2_trajectory_request.end_time is required and must be "
+                                    "later than now on the robot's clock"
+                                  : "time sync first: clock_identifier is not a synced clock");
+        return grpc::Status::OK;
+      }
     }
-    absl::StatusOr<Shared::Command> command = Execute(request->command());
+    absl::StatusOr<Shared::Command> command = Execute(request->command(), time.end_local);
     if (!command.ok()) {
       response->set_status(command.status().code() == absl::StatusCode::kFailedPrecondition
                                ? api::RobotCommandResponse::STATUS_NOT_POWERED_ON
@@ -727,93 +946,102 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
       command = it->second;
     }
     api::RobotCommandFeedback* feedback = response->mutable_feedback();
-    // Full-body and synchronized feedback are one oneof, as on the robot: only the command's own is
-    // filled.
-    auto sync = [feedback] { return feedback->mutable_synchronized_feedback(); };
-    switch (command.kind) {
-      case Shared::Command::kStand:
-        sync()->mutable_mobility_command_feedback()->mutable_stand_feedback()->set_status(
-            api::StandCommand::Feedback::STATUS_IS_STANDING);
-        sync()->mutable_mobility_command_feedback()->set_status(
-            api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
-        break;
-      case Shared::Command::kWalk: {
-        const MotionFeedback walk = s_->robot->WalkFeedback(command.motion);
-        auto* mobility = sync()->mutable_mobility_command_feedback();
-        mobility->mutable_se2_trajectory_feedback()->set_status(
-            walk.status == MotionStatus::kReached
-                ? api::SE2TrajectoryCommand::Feedback::STATUS_AT_GOAL
-                : api::SE2TrajectoryCommand::Feedback::STATUS_GOING_TO_GOAL);
-        mobility->set_status(walk.status == MotionStatus::kFailed
-                                 ? api::RobotCommandFeedbackStatus::STATUS_COMMAND_OVERRIDDEN
-                                 : api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
-        break;
-      }
-      case Shared::Command::kArmCartesian:
-        sync()->mutable_arm_command_feedback()->mutable_arm_cartesian_feedback()->set_status(
-            api::ArmCartesianCommand::Feedback::STATUS_TRAJECTORY_COMPLETE);
-        sync()->mutable_arm_command_feedback()->set_status(
-            api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
-        break;
-      case Shared::Command::kArmNamed:
-        sync()->mutable_arm_command_feedback()->mutable_named_arm_position_feedback()->set_status(
-            api::NamedArmPositionsCommand::Feedback::STATUS_COMPLETE);
-        sync()->mutable_arm_command_feedback()->set_status(
-            api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
-        break;
-      case Shared::Command::kArmStalledHolding:
-        // As the robot: a stow while holding runs as an arm stop and stalls.
-        sync()->mutable_arm_command_feedback()->mutable_named_arm_position_feedback()->set_status(
-            api::NamedArmPositionsCommand::Feedback::STATUS_STALLED_HOLDING_ITEM);
-        sync()->mutable_arm_command_feedback()->set_status(
-            api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
-        break;
-      case Shared::Command::kGripper:
-        sync()->mutable_gripper_command_feedback()->mutable_claw_gripper_feedback()->set_status(
-            api::ClawGripperCommand::Feedback::STATUS_AT_GOAL);
-        sync()->mutable_gripper_command_feedback()->set_status(
-            api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
-        break;
-      case Shared::Command::kPowerOff:
-        feedback->mutable_full_body_feedback()->mutable_safe_power_off_feedback()->set_status(
+    // Full-body and synchronized feedback are one oneof, as on the robot; a synchronized command's
+    // feedback has one part per part of the command, and only those.
+    using C = Shared::Command;
+    constexpr auto kProcessing = api::RobotCommandFeedbackStatus::STATUS_PROCESSING;
+    if (command.full_body != C::FullBody::kNone) {
+      auto* full = feedback->mutable_full_body_feedback();
+      if (command.full_body == C::FullBody::kPowerOff) {
+        full->mutable_safe_power_off_feedback()->set_status(
             api::SafePowerOffCommand::Feedback::STATUS_POWERED_OFF);
-        feedback->mutable_full_body_feedback()->set_status(
-            api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
-        break;
-      case Shared::Command::kStop:
-        feedback->mutable_full_body_feedback()->mutable_stop_feedback();
-        feedback->mutable_full_body_feedback()->set_status(
-            api::RobotCommandFeedbackStatus::STATUS_PROCESSING);
-        break;
+      } else {
+        full->mutable_stop_feedback();
+      }
+      full->set_status(kProcessing);
+      return grpc::Status::OK;
+    }
+    auto* sync = feedback->mutable_synchronized_feedback();
+    if (command.mobility != C::Mobility::kNone) {
+      auto* mobility = sync->mutable_mobility_command_feedback();
+      mobility->set_status(kProcessing);
+      switch (command.mobility) {
+        case C::Mobility::kStand:
+          mobility->mutable_stand_feedback()->set_status(
+              api::StandCommand::Feedback::STATUS_IS_STANDING);
+          break;
+        case C::Mobility::kStop:
+          mobility->mutable_stop_feedback();
+          break;
+        default: {
+          const MotionFeedback walk = s_->robot->WalkFeedback(command.motion);
+          mobility->mutable_se2_trajectory_feedback()->set_status(
+              walk.status == MotionStatus::kReached
+                  ? api::SE2TrajectoryCommand::Feedback::STATUS_AT_GOAL
+                  : api::SE2TrajectoryCommand::Feedback::STATUS_GOING_TO_GOAL);
+          mobility->set_status(walk.status != MotionStatus::kFailed ? kProcessing
+                               : walk.failure == MotionFailure::kTimedOut
+                                   ? api::RobotCommandFeedbackStatus::STATUS_COMMAND_TIMED_OUT
+                               : walk.failure == MotionFailure::kEstopped ||
+                                       walk.failure == MotionFailure::kPoweredOff
+                                   ? api::RobotCommandFeedbackStatus::STATUS_ROBOT_FROZEN
+                                   : api::RobotCommandFeedbackStatus::STATUS_COMMAND_OVERRIDDEN);
+        }
+      }
+    }
+    if (command.arm != C::Arm::kNone) {
+      auto* arm = sync->mutable_arm_command_feedback();
+      arm->set_status(kProcessing);
+      if (command.arm == C::Arm::kCartesian) {
+        arm->mutable_arm_cartesian_feedback()->set_status(
+            api::ArmCartesianCommand::Feedback::STATUS_TRAJECTORY_COMPLETE);
+      } else {
+        // As the robot: a stow while holding runs as an arm stop and stalls.
+        arm->mutable_named_arm_position_feedback()->set_status(
+            command.arm == C::Arm::kStalledHolding
+                ? api::NamedArmPositionsCommand::Feedback::STATUS_STALLED_HOLDING_ITEM
+                : api::NamedArmPositionsCommand::Feedback::STATUS_COMPLETE);
+      }
+    }
+    if (command.gripper != C::Gripper::kNone) {
+      auto* gripper = sync->mutable_gripper_command_feedback();
+      gripper->set_status(kProcessing);
+      // Closing on a held tool: it stops against it and holds it with force.
+      gripper->mutable_claw_gripper_feedback()->set_status(
+          command.gripper == C::Gripper::kApplyingForce
+              ? api::ClawGripperCommand::Feedback::STATUS_APPLYING_FORCE
+              : api::ClawGripperCommand::Feedback::STATUS_AT_GOAL);
     }
     return grpc::Status::OK;
   }
 
  private:
-  absl::StatusOr<Shared::Command> Execute(const api::RobotCommand& command) {
+  absl::StatusOr<Shared::Command> Execute(const api::RobotCommand& command, absl::Time end_time) {
+    using C = Shared::Command;
     SimRobot* robot = s_->robot;
+    C result;
     if (command.has_full_body_command()) {
       const auto& full = command.full_body_command();
       if (full.has_safe_power_off_request()) {
         if (absl::Status s = robot->PowerOff(); !s.ok()) return s;
-        return Shared::Command{Shared::Command::kPowerOff};
+        result.full_body = C::FullBody::kPowerOff;
+        return result;
       }
       if (full.has_stop_request()) {
-        const BodyPose here = robot->body();
-        absl::StatusOr<uint32_t> walk = robot->WalkTo(here);  // a zero-length walk stops motion
+        absl::StatusOr<uint32_t> walk = robot->WalkTo(robot->body());  // a zero-length walk stops
         if (!walk.ok()) return walk.status();
-        return Shared::Command{Shared::Command::kStop};
+        result.full_body = C::FullBody::kStop;
+        return result;
       }
       return absl::UnimplementedError("only stop and safe power off are simulated");
     }
     if (!command.has_synchronized_command()) return absl::InvalidArgumentError("empty command");
     const auto& sync = command.synchronized_command();
-    std::optional<Shared::Command> result;
     if (sync.has_mobility_command()) {
       const auto& mobility = sync.mobility_command();
       if (mobility.has_stand_request()) {
         if (absl::Status s = robot->Stand(); !s.ok()) return s;
-        result = Shared::Command{Shared::Command::kStand};
+        result.mobility = C::Mobility::kStand;
       } else if (mobility.has_se2_trajectory_request()) {
         const auto& trajectory = mobility.se2_trajectory_request().trajectory();
         const std::string& frame = mobility.se2_trajectory_request().se2_frame_name();
@@ -823,15 +1051,18 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
         }
         if (trajectory.points_size() == 0) return absl::InvalidArgumentError("empty trajectory");
         const api::SE2Pose& goal = trajectory.points(trajectory.points_size() - 1).pose();
-        // The goal is where odometry says; the robot walks there in the world.
+        // The goal is where that frame says; the robot walks there in the world.
         absl::StatusOr<uint32_t> walk = robot->WalkTo(
-            robot->MapFromOdom({goal.position().x(), goal.position().y(), goal.angle()}));
+            robot->MapFromFrame(frame == "vision",
+                                {goal.position().x(), goal.position().y(), goal.angle()}),
+            end_time);
         if (!walk.ok()) return walk.status();
-        result = Shared::Command{Shared::Command::kWalk, *walk};
+        result.mobility = C::Mobility::kWalk;
+        result.motion = *walk;
       } else if (mobility.has_stop_request()) {
         absl::StatusOr<uint32_t> walk = robot->WalkTo(robot->body());
         if (!walk.ok()) return walk.status();
-        result = Shared::Command{Shared::Command::kStop};
+        result.mobility = C::Mobility::kStop;
       } else {
         return absl::UnimplementedError("this mobility command is not simulated");
       }
@@ -842,7 +1073,7 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
         const auto position = arm.named_arm_position_command().position();
         if (position == api::NamedArmPositionsCommand::POSITIONS_STOW &&
             !robot->Truth().held_object.empty()) {
-          result = Shared::Command{Shared::Command::kArmStalledHolding};
+          result.arm = C::Arm::kStalledHolding;
         } else {
           absl::Status s = position == api::NamedArmPositionsCommand::POSITIONS_STOW ? robot->Stow()
                            : position == api::NamedArmPositionsCommand::POSITIONS_READY
@@ -851,25 +1082,39 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
                                ? robot->Carry()
                                : absl::InvalidArgumentError("unknown named arm position");
           if (!s.ok()) return s;
-          result = Shared::Command{Shared::Command::kArmNamed};
+          result.arm = C::Arm::kNamed;
         }
       } else if (arm.has_arm_cartesian_command()) {
         absl::Status s = ArmCartesian(arm.arm_cartesian_command());
         if (!s.ok()) return s;
-        result = Shared::Command{Shared::Command::kArmCartesian};
+        result.arm = C::Arm::kCartesian;
       } else {
         return absl::UnimplementedError("this arm command is not simulated");
       }
     }
     if (sync.has_gripper_command()) {
-      if (!result.has_value()) result = Shared::Command{Shared::Command::kGripper};
+      const auto& gripper = sync.gripper_command();
+      if (!gripper.has_claw_gripper_command() ||
+          gripper.claw_gripper_command().trajectory().points_size() == 0) {
+        return absl::InvalidArgumentError(
+            "gripper_command needs a claw_gripper_command with at least one trajectory point");
+      }
+      const auto& points = gripper.claw_gripper_command().trajectory().points();
+      // The claw's joint angle: 0 closed, -pi/2 fully open (BD's claw_gripper_open_fraction).
+      const double open_fraction = -points[points.size() - 1].point() / (M_PI / 2);
+      if (absl::Status s = robot->SetGripper(open_fraction); !s.ok()) return s;
+      const GroundTruth truth = robot->Truth();
+      result.gripper = !truth.held_object.empty() ? C::Gripper::kApplyingForce : C::Gripper::kAtGoal;
     }
-    if (!result.has_value()) return absl::InvalidArgumentError("empty synchronized command");
-    return *result;
+    if (result.mobility == C::Mobility::kNone && result.arm == C::Arm::kNone &&
+        result.gripper == C::Gripper::kNone) {
+      return absl::InvalidArgumentError("empty synchronized command");
+    }
+    return result;
   }
 
   // The last trajectory point: the hand (camera, looking along the tool's x axis) in the body
-  // frame (root "body") or the map (root "odom"/"vision").
+  // frame (root "body" or "flat_body") or the map (root "odom"/"vision").
   absl::Status ArmCartesian(const api::ArmCartesianCommand::Request& request) {
     const auto& trajectory = request.pose_trajectory_in_task();
     if (trajectory.points_size() == 0) return absl::InvalidArgumentError("empty arm trajectory");
@@ -879,11 +1124,14 @@ class RobotCommandServiceImpl final : public api::RobotCommandService::Service {
         root_T_task * spot::PoseFromProto(trajectory.points(trajectory.points_size() - 1).pose());
     const std::string& root = request.root_frame_name();
     Se3 body_T_hand = root_T_hand;
-    if (root == "odom" || root == "vision") {
+    if (root == "odom") {
       body_T_hand = ToSe3(s_->robot->odom_body()).Inverse() * root_T_hand;
-    } else if (root != "body" && !root.empty()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("root_frame_name must be body, odom or vision, not \"", root, "\""));
+    } else if (root == "vision") {
+      body_T_hand = ToSe3(s_->robot->vision_body()).Inverse() * root_T_hand;
+    } else if (root != "body" && root != "flat_body" && !root.empty()) {
+      // flat_body is the body here: the simulated body never rolls or pitches.
+      return absl::InvalidArgumentError(absl::StrCat(
+          "root_frame_name must be body, flat_body, odom or vision, not \"", root, "\""));
     }
     const geometry::Vec3 forward = {body_T_hand.Matrix()[0], body_T_hand.Matrix()[3],
                                     body_T_hand.Matrix()[6]};
@@ -1031,24 +1279,26 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
       response->set_status(gn::NavigateToResponse::STATUS_UNKNOWN);
       return grpc::Status::OK;
     }
-    if (RefusedForTime(CheckCommandTime(s_, request->clock_identifier(), request->end_time()),
-                       response)) {
-      return grpc::Status::OK;
-    }
+    const CommandTime time =
+        CheckCommandTime(s_, request->clock_identifier(), request->end_time());
+    if (RefusedForTime(time, response)) return grpc::Status::OK;
     if (request->command_id() != 0) {
-      // Continuing a command: the robot keeps going until the renewed end time.
+      // Continuing a command: the robot keeps going until the renewed end time; one that is not
+      // going any more (unknown, timed out, stopped) cannot be renewed.
+      if (!s_->robot->RenewMotion(request->command_id(), time.end_local).ok()) {
+        response->set_status(gn::NavigateToResponse::STATUS_UNRECOGNIZED_COMMAND);
+        return grpc::Status::OK;
+      }
       response->set_status(gn::NavigateToResponse::STATUS_OK);
       response->set_command_id(request->command_id());
-      std::lock_guard<std::mutex> lock(s_->mu);
-      s_->navigation_end_times[request->command_id()] = request->end_time();
-      KeepNewestCommands(s_->navigation_end_times);
       return grpc::Status::OK;
     }
     if (!s_->robot->localized()) {
       response->set_status(gn::NavigateToResponse::STATUS_NOT_LOCALIZED_TO_MAP);
       return grpc::Status::OK;
     }
-    absl::StatusOr<uint32_t> id = s_->robot->NavigateTo(request->destination_waypoint_id());
+    absl::StatusOr<uint32_t> id =
+        s_->robot->NavigateTo(request->destination_waypoint_id(), time.end_local);
     if (!id.ok()) {
       response->set_status(NavigateRefusal(id.status()));
       if (id.status().code() == absl::StatusCode::kNotFound) {
@@ -1058,9 +1308,6 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
     }
     response->set_status(gn::NavigateToResponse::STATUS_OK);
     response->set_command_id(*id);
-    std::lock_guard<std::mutex> lock(s_->mu);
-    s_->navigation_end_times[*id] = request->end_time();
-    KeepNewestCommands(s_->navigation_end_times);
     return grpc::Status::OK;
   }
 
@@ -1069,15 +1316,6 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
                                   gn::NavigationFeedbackResponse* response) override {
     SpotCall call(context, s_, {"graph-nav-service", true, false}, *request, response);
     if (!call.admitted().ok()) return call.admitted();
-    bool expired = false;
-    {
-      std::lock_guard<std::mutex> lock(s_->mu);
-      auto it = s_->navigation_end_times.find(request->command_id());
-      expired = it != s_->navigation_end_times.end() &&
-                (it->second.seconds() != 0 || it->second.nanos() != 0) && it->second < call.received();
-    }
-    // Not renewed in time: the robot stops, as a real one does when its client goes quiet.
-    if (expired) s_->robot->ExpireMotion(request->command_id());
     const MotionFeedback feedback = s_->robot->NavigationFeedback(request->command_id());
     response->set_command_id(request->command_id());
     response->set_remaining_route_length(feedback.remaining_m);
@@ -1127,7 +1365,7 @@ class GraphNavServiceImpl final : public gn::GraphNavService::Service {
   // Where GraphNav places the robot on the map: empty until it is localized. GraphNav localizes
   // against the map itself, so (unlike odometry) it does not drift.
   void Localize(gn::Localization* localization) {
-    *localization->mutable_timestamp() = Now();
+    *localization->mutable_timestamp() = RobotNow(s_);
     if (!s_->robot->localized()) return;
     const std::string waypoint = s_->robot->current_waypoint();
     localization->set_waypoint_id(waypoint);
