@@ -95,34 +95,70 @@ std::string TimeSyncClient::ClockIdentifier() {
 
 absl::Status LeaseClient::Acquire() {
   keep_alive_.Stop();
-  api::AcquireLeaseRequest request;
-  request.set_resource("body");
-  api::AcquireLeaseResponse response;
-  if (absl::Status status = connection_->Call("lease", &api::LeaseService::Stub::AcquireLease,
-                                              "AcquireLease", request, &response);
-      !status.ok()) {
-    return status;
-  }
-  if (absl::Status status = FromAcquireLease(response); !status.ok()) return status;
+  // Still ours (a second Connect): keep it. The robot refuses AcquireLease to its own holder.
+  bool held = false;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    lease_ = response.lease();
+    held = held_ && problem_.ok();
+  }
+  api::Lease lease;
+  if (held && Retain().ok()) {
+    lease = Lease();
+  } else {
+    api::AcquireLeaseRequest request;
+    request.set_resource("body");
+    api::AcquireLeaseResponse response;
+    if (absl::Status status = connection_->Call("lease", &api::LeaseService::Stub::AcquireLease,
+                                                "AcquireLease", request, &response);
+        !status.ok()) {
+      return status;
+    }
+    lease = response.lease();
+    // Held under this client's own name: this client before a restart, whose lease has not gone
+    // stale yet. Taking it back takes nothing from anyone else.
+    if (response.status() == api::AcquireLeaseResponse::STATUS_RESOURCE_ALREADY_CLAIMED &&
+        response.lease_owner().client_name() == connection_->config().client_name) {
+      api::TakeLeaseRequest take;
+      take.set_resource("body");
+      api::TakeLeaseResponse taken;
+      if (absl::Status status = connection_->Call("lease", &api::LeaseService::Stub::TakeLease,
+                                                  "TakeLease", take, &taken);
+          !status.ok()) {
+        return status;
+      }
+      if (taken.status() != api::TakeLeaseResponse::STATUS_OK) {
+        return MakeRobotError(RobotError::kLeaseLost,
+                              absl::StrCat("cannot take back this client's own body lease: ",
+                                           api::TakeLeaseResponse::Status_Name(taken.status())));
+      }
+      lease = taken.lease();
+    } else if (absl::Status status = FromAcquireLease(response); !status.ok()) {
+      return status;
+    }
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    lease_ = lease;
     held_ = true;
     problem_ = absl::OkStatus();
   }
   keep_alive_.Start(connection_->config().lease_retain_period, [this] {
-    api::RetainLeaseRequest retain;
-    *retain.mutable_lease() = Lease();
-    api::RetainLeaseResponse retained;
-    absl::Status status = connection_->Call("lease", &api::LeaseService::Stub::RetainLease,
-                                            "RetainLease", retain, &retained);
-    if (status.ok()) {
-      (void)CheckUse(retained.lease_use_result());
-    } else {
+    if (absl::Status status = Retain(); !status.ok() && !IsRobotError(status, RobotError::kLeaseLost))
       log::Warning("lease keep-alive failed", {{"error", status}});
-    }
   });
   return absl::OkStatus();
+}
+
+absl::Status LeaseClient::Retain() {
+  api::RetainLeaseRequest retain;
+  *retain.mutable_lease() = Lease();
+  api::RetainLeaseResponse retained;
+  if (absl::Status status = connection_->Call("lease", &api::LeaseService::Stub::RetainLease,
+                                              "RetainLease", retain, &retained);
+      !status.ok()) {
+    return status;
+  }
+  return CheckUse(retained.lease_use_result());
 }
 
 absl::Status LeaseClient::Return() {

@@ -60,6 +60,8 @@ class LeaseClient {
   void StopKeepAlive() { keep_alive_.Stop(); }
 
   bosdyn::api::Lease Lease();
+  // RetainLease once; a kLeaseLost error (remembered as the problem) when it is no longer ours.
+  absl::Status Retain();
   // Checks a command's LeaseUseResult; a rejection is remembered as the lease's problem.
   absl::Status CheckUse(const bosdyn::api::LeaseUseResult& result);
   // OK while the lease is held; otherwise a kLeaseLost error saying why.

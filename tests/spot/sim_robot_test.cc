@@ -271,8 +271,46 @@ TEST(SimRobotTest, AuthAndLeases) {
   EXPECT_EQ(again->epoch, lease->epoch);
   EXPECT_GT(again->sequence.front(), taken->sequence.front());
   EXPECT_EQ(robot->access().CheckLease(*taken), LeaseCheck::kOlder);
-  EXPECT_EQ(robot->access().AcquireLease("arm", "x", false).status().code(),
+  EXPECT_EQ(robot->access().AcquireLease("tail", "x", false).status().code(),
             absl::StatusCode::kInvalidArgument);
+  // As BD's lease service: AcquireLease is for a resource without an owner — its own holder
+  // included.
+  EXPECT_EQ(robot->access().AcquireLease("body", "client-a", false).status().code(),
+            absl::StatusCode::kAlreadyExists);
+}
+
+TEST(SimRobotTest, SubResourcesAndSubLeases) {
+  auto robot = Campus();
+  SimAccess& access = robot->access();
+  absl::StatusOr<SimLease> body = access.AcquireLease("body", "a", false);
+  ASSERT_TRUE(body.ok());
+  // The body lease owns every part; a part of it cannot be acquired from under it.
+  EXPECT_EQ(access.AcquireLease("gripper", "b", false).status().code(),
+            absl::StatusCode::kAlreadyExists);
+  // Sub-leases, as BD's SDK sends them: [n, 0], then [n, 1]; an older one is refused after.
+  SimLease sub = *body;
+  sub.sequence.push_back(0);
+  EXPECT_EQ(access.CheckLease(sub), LeaseCheck::kOk);
+  SimLease newer = sub;
+  newer.sequence.back() = 1;
+  EXPECT_EQ(access.CheckLease(newer), LeaseCheck::kOk);
+  EXPECT_EQ(access.CheckLease(sub), LeaseCheck::kOlder);
+  EXPECT_EQ(access.CheckLease(*body), LeaseCheck::kOlder);
+  // Another client takes only the arm: the body lease no longer owns all of the robot, the
+  // mobility part of it still works, and the list shows who holds what.
+  absl::StatusOr<SimLease> arm = access.AcquireLease("full-arm", "b", true);
+  ASSERT_TRUE(arm.ok());
+  EXPECT_EQ(access.CheckLease(newer), LeaseCheck::kOlder);
+  SimLease legs = newer;
+  legs.resource = "mobility";
+  EXPECT_EQ(access.CheckLease(legs), LeaseCheck::kOk);
+  std::map<std::string, std::string> owners;
+  for (const SimAccess::ResourceLease& r : access.ListLeases())
+    owners[r.resource] = r.lease.has_value() ? r.lease->owner : "";
+  EXPECT_EQ(owners["body"], "");  // no single owner any more
+  EXPECT_EQ(owners["mobility"], "a");
+  EXPECT_EQ(owners["full-arm"], "b");
+  EXPECT_EQ(owners["gripper"], "b");
 }
 
 TEST(SimRobotTest, ALeaseNotRetainedGoesStale) {
@@ -282,7 +320,14 @@ TEST(SimRobotTest, ALeaseNotRetainedGoesStale) {
   absl::StatusOr<SimLease> lease = robot->access().AcquireLease("body", "a", false);
   ASSERT_TRUE(lease.ok());
   std::this_thread::sleep_for(std::chrono::milliseconds(120));
-  EXPECT_EQ(robot->access().CheckLease(*lease), LeaseCheck::kRevoked);
+  // Stale: another client may acquire it, and then the old owner's lease is older; until then
+  // its owner could have gone on using it.
+  bool stale = false;
+  for (const SimAccess::ResourceLease& r : robot->access().ListLeases())
+    if (r.resource == "body") stale = r.stale;
+  EXPECT_TRUE(stale);
+  ASSERT_TRUE(robot->access().AcquireLease("body", "b", false).ok());
+  EXPECT_EQ(robot->access().CheckLease(*lease), LeaseCheck::kOlder);
 }
 
 TEST(SimRobotTest, InjectedFaultsSurfaceAsStatuses) {

@@ -455,6 +455,29 @@ class LeaseServiceImpl final : public api::LeaseService::Service {
                              : api::ReturnLeaseResponse::STATUS_NOT_ACTIVE_LEASE);
     return grpc::Status::OK;
   }
+  grpc::Status ListLeases(grpc::ServerContext* context, const api::ListLeasesRequest* request,
+                          api::ListLeasesResponse* response) override {
+    SpotCall call(context, s_, {"lease", true, false}, *request, response);
+    if (!call.admitted().ok()) return call.admitted();
+    for (const SimAccess::ResourceLease& entry : s_->robot->access().ListLeases()) {
+      api::LeaseResource* out = response->add_resources();
+      out->set_resource(entry.resource);
+      if (!entry.lease.has_value()) continue;
+      ToProto(*entry.lease, out->mutable_lease());
+      out->mutable_lease_owner()->set_client_name(entry.lease->owner);
+      out->set_is_stale(entry.stale);
+    }
+    // body ⊃ {mobility, full-arm ⊃ {arm, gripper}}, built from the simulator's one tree.
+    std::map<std::string, api::ResourceTree*> nodes;
+    for (const LeaseResourceNode& node : LeaseResourceTree()) {
+      api::ResourceTree* tree = node.parent.empty()
+                                    ? response->mutable_resource_tree()
+                                    : nodes.at(node.parent)->add_sub_resources();
+      tree->set_resource(node.resource);
+      nodes[node.resource] = tree;
+    }
+    return grpc::Status::OK;
+  }
   grpc::Status RetainLease(grpc::ServerContext* context, const api::RetainLeaseRequest* request,
                            api::RetainLeaseResponse* response) override {
     SpotCall call(context, s_, {"lease", true, false}, *request, response);
