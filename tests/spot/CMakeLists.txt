@@ -16,3 +16,8 @@ losae_test(NAME robot_error_test SOURCES robot_error_test.cc LABEL unit
            DEPS losae::spot_client losae::proto)
 losae_test(NAME spot_responses_test SOURCES spot_responses_test.cc LABEL unit
            DEPS losae::spot_client losae::spot_pose_proto losae::proto)
+losae_test(NAME sdk_flows_test SOURCES sdk_flows_test.cc LABEL e2e TIMEOUT 180
+           DEPS losae::test_support losae::proto losae::geometry opencv_aruco opencv_imgproc
+                opencv_imgcodecs)
+target_compile_definitions(sdk_flows_test PRIVATE LOSAE_SPOT_SIM="$<TARGET_FILE:losae-spot-sim>")
+add_dependencies(sdk_flows_test losae-spot-sim)

@@ -25,6 +25,7 @@
 #include "opencv2/aruco.hpp"
 #include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
+#include "tests/spot/raw_spot_client.h"
 #include "tests/testing/subprocess.h"
 
 namespace losae::spot {
@@ -179,6 +180,14 @@ TEST_F(SpotClientSimTest, TheWholeSequenceFromLoginToPowerOff) {
   EXPECT_EQ(RobotErrorOf(stow), RobotError::kRejected) << stow;
   EXPECT_THAT(std::string(stow.message()), HasSubstr("STALLED_HOLDING_ITEM"));
   ASSERT_TRUE(robot->Carry().ok());
+  // Put down: the claw opens, the hammer falls to the ground below the hand, and the arm stows.
+  ASSERT_TRUE(robot->Release().ok());
+  v1::GetGroundTruthResponse released = Truth();
+  EXPECT_EQ(released.held_object(), "");
+  ASSERT_EQ(released.objects(released.objects_size() - 1).label(), "hammer");
+  EXPECT_EQ(released.objects(released.objects_size() - 1).position().z(), 0);
+  EXPECT_EQ(released.objects(released.objects_size() - 1).marker_id(), *hammer->marker_id);
+  EXPECT_TRUE(robot->Stow().ok());
   ASSERT_TRUE(robot->PowerOff().ok());
   EXPECT_TRUE(robot->Disconnect().ok());  // returns the lease
   // The lease is free again: another client can take the robot.
@@ -307,96 +316,6 @@ TEST_F(SpotClientSimTest, ALeaseAnotherClientHoldsIsNotTaken) {
   EXPECT_TRUE(other->Disconnect().ok());
 }
 
-// A client as bare as BD's examples: a token, a synced clock (or not), the body lease, and
-// NavigateTo requests written by hand.
-class RawSpotClient {
- public:
-  explicit RawSpotClient(const std::string& address) : address_(address) {
-    auto auth = bosdyn::api::AuthService::NewStub(Channel("auth.spot.robot"));
-    grpc::ClientContext auth_context;
-    bosdyn::api::GetAuthTokenRequest login;
-    login.set_username("operator");
-    login.set_password("s3cret-robot-pass");
-    bosdyn::api::GetAuthTokenResponse token;
-    EXPECT_TRUE(auth->GetAuthToken(&auth_context, login, &token).ok());
-    token_ = token.token();
-    auto leases = bosdyn::api::LeaseService::NewStub(Channel("api.spot.robot"));
-    auto lease_context = Context();
-    bosdyn::api::AcquireLeaseRequest acquire;
-    acquire.set_resource("body");
-    acquire.mutable_header()->set_client_name("raw");
-    bosdyn::api::AcquireLeaseResponse acquired;
-    EXPECT_TRUE(leases->AcquireLease(lease_context.get(), acquire, &acquired).ok());
-    lease_ = acquired.lease();
-    graph_nav_ = bosdyn::api::graph_nav::GraphNavService::NewStub(Channel("graph-nav.spot.robot"));
-  }
-  // The robot routes by :authority: each service on its own.
-  std::shared_ptr<grpc::Channel> Channel(const std::string& authority) {
-    grpc::ChannelArguments args;
-    args.SetString(GRPC_ARG_DEFAULT_AUTHORITY, authority);
-    return grpc::CreateCustomChannel(address_, grpc::InsecureChannelCredentials(), args);
-  }
-  const bosdyn::api::Lease& lease() const { return lease_; }
-  std::unique_ptr<grpc::ClientContext> Context() {
-    auto context = std::make_unique<grpc::ClientContext>();
-    context->AddMetadata("authorization", "Bearer " + token_);
-    return context;
-  }
-  std::string SyncClock() {
-    auto time_sync = bosdyn::api::TimeSyncService::NewStub(Channel("time-sync.spot.robot"));
-    bosdyn::api::TimeSyncUpdateRequest request;
-    bosdyn::api::TimeSyncUpdateResponse response;
-    for (int round = 0; round < 5; ++round) {
-      auto context = Context();
-      EXPECT_TRUE(time_sync->TimeSyncUpdate(context.get(), request, &response).ok());
-      request.set_clock_identifier(response.clock_identifier());
-      request.mutable_previous_round_trip();
-    }
-    return response.clock_identifier();
-  }
-  bosdyn::api::graph_nav::NavigateToResponse NavigateTo(const std::string& waypoint,
-                                                        const std::string& clock,
-                                                        absl::Duration end_in,
-                                                        uint32_t command_id = 0) {
-    bosdyn::api::graph_nav::NavigateToRequest request;
-    *request.add_leases() = lease_;
-    request.set_destination_waypoint_id(waypoint);
-    request.set_clock_identifier(clock);
-    request.set_command_id(command_id);
-    *request.mutable_end_time() = google::protobuf::util::TimeUtil::NanosecondsToTimestamp(
-        absl::ToUnixNanos(absl::Now() + end_in));
-    bosdyn::api::graph_nav::NavigateToResponse response;
-    auto context = Context();
-    EXPECT_TRUE(graph_nav_->NavigateTo(context.get(), request, &response).ok());
-    return response;
-  }
-  bosdyn::api::graph_nav::NavigationFeedbackResponse Feedback(uint32_t command_id) {
-    bosdyn::api::graph_nav::NavigationFeedbackRequest request;
-    request.set_command_id(command_id);
-    bosdyn::api::graph_nav::NavigationFeedbackResponse response;
-    auto context = Context();
-    EXPECT_TRUE(graph_nav_->NavigationFeedback(context.get(), request, &response).ok());
-    return response;
-  }
-  void Localize() {
-    bosdyn::api::graph_nav::SetLocalizationRequest request;
-    request.set_fiducial_init(
-        bosdyn::api::graph_nav::SetLocalizationRequest::FIDUCIAL_INIT_NEAREST);
-    request.mutable_ko_tform_body();
-    bosdyn::api::graph_nav::SetLocalizationResponse response;
-    auto context = Context();
-    EXPECT_TRUE(graph_nav_->SetLocalization(context.get(), request, &response).ok());
-    EXPECT_EQ(response.status(), bosdyn::api::graph_nav::SetLocalizationResponse::STATUS_OK)
-        << response.error_report();
-  }
-
- private:
-  std::string address_;
-  std::string token_;
-  bosdyn::api::Lease lease_;
-  std::unique_ptr<bosdyn::api::graph_nav::GraphNavService::Stub> graph_nav_;
-};
-
 TEST_F(SpotClientSimTest, ImagesComeInTheFormatAskedFor) {
   RawSpotClient raw(sim_->address());
   auto images = bosdyn::api::ImageService::NewStub(raw.Channel("api.spot.robot"));
@@ -442,17 +361,9 @@ TEST_F(SpotClientSimTest, APickIsAimedWithTheRequestsOwnCameraAndSnapshot) {
   EXPECT_THAT(status.error_message(), HasSubstr("transforms_snapshot_for_camera"));
 }
 
-// Powers on and stands through the real client, then hands the lease back for raw clients.
-void StandAndHandOver(const RobotConfig& config) {
-  std::unique_ptr<Robot> robot = MakeGrpcRobot(config);
-  ASSERT_TRUE(robot->Connect().ok());
-  ASSERT_TRUE(robot->PowerOnAndStand().ok());
-  ASSERT_TRUE(robot->Disconnect().ok());
-}
-
 TEST_F(SpotClientSimTest, NavigateToChecksTheClockAndTheEndTimeAsTheRobotDoes) {
-  StandAndHandOver(Config());
   RawSpotClient raw(sim_->address());
+  raw.ReadyToWalk();
   namespace gn = bosdyn::api::graph_nav;
   EXPECT_EQ(raw.NavigateTo("ts2", "", absl::Seconds(2)).status(),
             gn::NavigateToResponse::STATUS_NO_TIMESYNC);
@@ -510,8 +421,8 @@ TEST(SpotClientSimOwnTest, WithoutAFiducialInViewTheRobotIsNotLocalized) {
 
 TEST(SpotClientSimOwnTest, ANavigationNotRenewedStopsAtItsEndTime) {
   const testing::RunningService sim = StartSim({"--time_scale=1"});
-  StandAndHandOver(ConfigFor(sim));
   RawSpotClient raw(sim.address());
+  raw.ReadyToWalk();
   namespace gn = bosdyn::api::graph_nav;
   const std::string clock = raw.SyncClock();
   // Margins of 0.5 s or more, for a loaded machine; the walk itself takes many seconds.
