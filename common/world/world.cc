@@ -197,6 +197,17 @@ absl::StatusOr<World> FromJson(const Json& root) {
     world.trials.push_back(std::move(t));
   });
   if (!status.ok()) return status;
+  if (auto pairs = root.find("lookalikes"); pairs != root.end()) {
+    if (!pairs->is_array()) return absl::InvalidArgumentError("lookalikes: expected an array");
+    for (size_t i = 0; i < pairs->size(); ++i) {
+      const Json& pair = (*pairs)[i];
+      if (!pair.is_array() || pair.size() != 2 || !pair[0].is_string() || !pair[1].is_string()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("lookalikes[", i, "]: expected two labels, [\"a\", \"b\"]"));
+      }
+      world.lookalikes.emplace_back(pair[0].get<std::string>(), pair[1].get<std::string>());
+    }
+  }
   return world;
 }
 
@@ -311,6 +322,20 @@ absl::Status ValidateWorld(const World& world) {
                        " is unreachable from start ", Quoted(t.start)));
     }
   }
+  // A look-alike pair names two different labels the farm has (objects or trial targets).
+  std::set<std::string> labels = seen_labels;
+  for (const Trial& t : world.trials) labels.insert(t.target);
+  for (size_t i = 0; i < world.lookalikes.size(); ++i) {
+    const auto& [a, b] = world.lookalikes[i];
+    const std::string where = absl::StrCat("lookalikes[", i, "]");
+    if (a == b) return absl::InvalidArgumentError(absl::StrCat(where, ": two different labels"));
+    for (const std::string& label : {a, b}) {
+      if (labels.count(label) == 0) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            where, ": ", Quoted(label), " is neither an object's label nor a trial target"));
+      }
+    }
+  }
   return absl::OkStatus();
 }
 
@@ -390,6 +415,11 @@ std::string WorldToJson(const World& world, bool pretty) {
                       {"start", t.start}});
   }
   root["trials"] = std::move(trials);
+  if (!world.lookalikes.empty()) {
+    Json pairs = Json::array();
+    for (const auto& [a, b] : world.lookalikes) pairs.push_back({a, b});
+    root["lookalikes"] = std::move(pairs);
+  }
   return root.dump(pretty ? 2 : -1, ' ', false, Json::error_handler_t::replace);
 }
 

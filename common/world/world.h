@@ -62,6 +62,9 @@ struct World {
   std::vector<Object> objects;
   std::vector<Room> rooms;
   std::vector<Trial> trials;
+  // Optional: pairs of labels a detector may take for each other (the simulator's camera then
+  // shows one's marker for the other now and then: --lookalike_rate).
+  std::vector<std::pair<std::string, std::string>> lookalikes;
 };
 
 // Parses and validates; every error names the offending entry. Unknown keys are ignored.

@@ -83,6 +83,11 @@ int main(int argc, char** argv) {
                   "scan: side views this far from a remembered object (0: none)");
   flags.AddString("side_views", &side_views,
                   "when to look from beside remembered objects: second_pass | when_worth_it | every_stop | never");
+  flags.AddBool("confirm_finds", &config.episode.confirmation.enabled,
+                "a detection of the target is a candidate until a second look from closer sees it "
+                "there again (false: the first detection is the find)");
+  flags.AddDouble("confirm_view_distance_m", &config.episode.confirmation.view_distance_m,
+                  "the second look at a candidate: body this far from it");
   flags.AddString("coverage", &coverage,
                   "what a search must have searched before NOT_FOUND when the request does not "
                   "say: every_waypoint | remembered_places");

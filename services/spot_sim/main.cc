@@ -51,6 +51,15 @@ int main(int argc, char** argv) {
   flags.AddDouble(
       "fiducial_range_m", &config.fiducial_range_m,
       "GraphNav localizes at a fiducial (an object's marker or the boot dock) this close");
+  flags.AddDouble("false_detection_rate", &config.misreading.false_detection_rate,
+                  "per frame, the chance that one object in view shows another label's marker (a "
+                  "false detection; with none in view, a stray marker on the ground ahead)");
+  flags.AddDouble("lookalike_rate", &config.misreading.lookalike_rate,
+                  "per frame and object of one of the world's lookalikes pairs, the chance it "
+                  "shows its partner's marker");
+  flags.AddDouble("image_noise", &config.misreading.image_noise,
+                  "pixel noise on every frame (standard deviation, grey levels): the detector's "
+                  "confidence wavers with it");
   flags.AddBool("estop_required", &config.estop_required,
                 "as a robot out of the box: motor power needs a registered estop endpoint "
                 "checked in within its timeout (false: an empty estop configuration allows power)");

@@ -40,10 +40,13 @@ class EpisodeRunnerTest : public ::testing::Test {
   }
 
   // The belief as the fake reasoning scored it (no calibration): what the hand-computed orders and
-  // times below assume.
+  // times below assume. Without confirming finds: the fake perception hides a target within a
+  // disc round its waypoint, not behind an object, so a second look from closer would not see
+  // what the first did; the confirmation tests turn it on.
   static EpisodeConfig AsScored() {
     EpisodeConfig config;
     config.calibration = {};
+    config.confirmation.enabled = false;
     return config;
   }
   v1::Episode Run(v1::FindObjectRequest request, EpisodeConfig config = AsScored()) {
@@ -113,6 +116,43 @@ TEST_F(EpisodeRunnerTest, FindsGraspsReturnsAndRemembersWhere) {
 
 // Each finished episode teaches the next: the robot's pace (the fake walks 25 m/s, not the
 // default 1 m/s) and, once enough searches succeeded on the farm, the belief's calibration.
+TEST_F(EpisodeRunnerTest, AMisreadIsNotConfirmedByASecondLookAndTheSearchGoesOn) {
+  perception_->target_waypoint = "w3";
+  perception_->misread_waypoint = "w1";  // the hammer there, taken for the nails once
+  perception_->misreads_left = 1;
+  EpisodeConfig config = AsScored();
+  config.confirmation.enabled = true;
+  const v1::Episode e = Run(Request(), config);
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_EQ(e.found_waypoint_id(), "w3");
+  EXPECT_NEAR(e.found_position().x(), 15.8, 1e-9);
+  EXPECT_EQ(e.unconfirmed_finds(), 1);
+  ASSERT_GT(e.stops_size(), 0);
+  EXPECT_EQ(e.stops(0).waypoint_id(), "w1");
+  EXPECT_FALSE(e.stops(0).found());
+  ASSERT_EQ(e.stops(0).unconfirmed_size(), 1);
+  EXPECT_NEAR(e.stops(0).unconfirmed(0).position_map().x(), 5.8, 1e-9);
+  // The second look was taken from closer, on the line to where the first saw it from.
+  bool looked_closer = false;
+  for (const geometry::Vec3& c : perception_->cameras)
+    looked_closer |= std::hypot(c.x - 5.8, c.y - 0.3) < 2.0 && c.x > 4.0 && c.x < 5.5;
+  EXPECT_TRUE(looked_closer);
+  bool said = false;
+  for (const v1::EpisodeEvent& event : e.events())
+    said |= absl::StrContains(event.message(), "not the nails: not seen there again");
+  EXPECT_TRUE(said);
+}
+
+TEST_F(EpisodeRunnerTest, WithoutConfirmationTheMisreadIsTheFind) {
+  perception_->target_waypoint = "w3";
+  perception_->misread_waypoint = "w1";
+  perception_->misreads_left = 1;
+  const v1::Episode e = Run(Request());  // AsScored: no confirmation
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_EQ(e.found_waypoint_id(), "w1");  // the wrong place: a false find
+  EXPECT_EQ(e.unconfirmed_finds(), 0);
+}
+
 TEST_F(EpisodeRunnerTest, LearnsTheRobotsPaceAndTheFarmsCalibrationFromFinishedEpisodes) {
   const std::string path = ::testing::TempDir() + "/learned-" + std::to_string(getpid()) + ".db";
   std::remove(path.c_str());

@@ -263,6 +263,18 @@ class FakePerception final : public PerceptionClient {
       d->mutable_position_map()->set_y(moved_object->y);
       d->mutable_position_map()->set_z(moved_object->z);
     }
+    // A misread: the remembered object at `misread_waypoint` taken for the target, by the next
+    // `misreads_left` frames that look for it from nearby.
+    if (misreads_left > 0 && r.labels_size() > 0 && misread_waypoint.size() > 1 &&
+        std::abs(r.camera_pose().position().x() - 5.0 * (misread_waypoint[1] - '0')) < 2.0) {
+      --misreads_left;
+      v1::Detection* d = response.add_detections();
+      d->set_label(r.labels(0));
+      d->set_confidence(0.9);
+      d->set_has_position(true);
+      d->mutable_position_map()->set_x(5.0 * (misread_waypoint[1] - '0') + 0.8);
+      d->mutable_position_map()->set_y(0.3);
+    }
     if (!target_waypoint.empty() && std::abs(dx) < 2.0 && in_sight) {
       v1::Detection* d = response.add_detections();
       // A frame asked for every label: the target is what this fake places.
@@ -294,6 +306,8 @@ class FakePerception final : public PerceptionClient {
   bool down = false;  // every Detect fails, as with the service killed
   std::vector<geometry::Vec3> cameras;  // where each frame was taken (map, ground plane)
   std::string target_waypoint;
+  std::string misread_waypoint;
+  int misreads_left = 0;
   bool hidden_from_waypoint = false;
   bool hidden_on_line = false;
 };

@@ -218,6 +218,72 @@ TEST(SimRobotTest, TheHandCameraSeesTheObjectsAtAWaypointAndTheirMarkersDecode) 
   EXPECT_THAT(ids, Contains(hammer_marker));
 }
 
+// The marker ids a capture of the hammer at ts2 shows.
+std::vector<int> IdsSeenAtTheHammer(SimRobot* robot) {
+  EXPECT_TRUE(robot->SetHandPose({0.2, -0.3, 1.3}, 0, 0).ok());
+  EXPECT_TRUE(robot->PointCameraAt({6.4, 28.4, 0.95}).ok());
+  absl::StatusOr<Capture> capture = robot->CaptureHand();
+  EXPECT_TRUE(capture.ok());
+  cv::Mat gray;
+  cv::cvtColor(capture->view.rgb, gray, cv::COLOR_RGB2GRAY);
+  std::vector<int> ids;
+  std::vector<std::vector<cv::Point2f>> corners;
+  cv::aruco::detectMarkers(gray, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_250),
+                           corners, ids);
+  return ids;
+}
+
+TEST(SimRobotTest, TheCameraCanBeReadWrongAsARealDetectorIs) {
+  auto world =
+      world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
+  ASSERT_TRUE(world.ok());
+  const std::string target = world->trials.at(0).target;
+  world->lookalikes = {{"hammer", target}};
+  ASSERT_TRUE(world::ValidateWorld(*world).ok());
+  const std::map<int, std::string> labels = world::MarkerLabels(*world);
+  int hammer = -1, partner = -1;
+  for (const auto& [id, label] : labels) {
+    if (label == "hammer") hammer = id;
+    if (label == target) partner = id;
+  }
+  SimConfig config;
+  config.misreading.lookalike_rate = 1;
+  auto robot = *SimRobot::Create(*world, config, "ts2");
+  AllowMotorPower(robot.get());
+  ASSERT_TRUE(robot->PowerOn().ok());
+  // A look-alike: the hammer shows its partner's marker.
+  std::vector<int> ids = IdsSeenAtTheHammer(robot.get());
+  EXPECT_THAT(ids, Contains(partner));
+  EXPECT_THAT(ids, ::testing::Not(Contains(hammer)));
+  // Per frame: at half the rate, some frames read right and some wrong.
+  config.misreading.lookalike_rate = 0.5;
+  ASSERT_TRUE(robot->SetMisreading(config.misreading).ok());
+  int right = 0, wrong = 0;
+  for (int i = 0; i < 30; ++i) {
+    ids = IdsSeenAtTheHammer(robot.get());
+    right += std::count(ids.begin(), ids.end(), hammer) > 0;
+    wrong += std::count(ids.begin(), ids.end(), partner) > 0;
+  }
+  EXPECT_GT(right, 5);
+  EXPECT_GT(wrong, 5);
+  // A false detection: every frame, some object in view shows a label it is not — the ids seen
+  // differ from those of a frame read right.
+  ASSERT_TRUE(robot->SetMisreading({0.0, 0.0, 0.0}).ok());
+  std::vector<int> truly = IdsSeenAtTheHammer(robot.get());
+  std::sort(truly.begin(), truly.end());
+  ASSERT_FALSE(truly.empty());
+  ASSERT_TRUE(robot->SetMisreading({1.0, 0.0, 0.0}).ok());
+  for (int i = 0; i < 5; ++i) {
+    ids = IdsSeenAtTheHammer(robot.get());
+    std::sort(ids.begin(), ids.end());
+    EXPECT_NE(ids, truly) << i;
+  }
+  EXPECT_EQ(robot->SetMisreading({1.5, 0, 0}).code(), absl::StatusCode::kInvalidArgument);
+  // A look-alike pair must name two labels of the farm.
+  world->lookalikes = {{"hammer", "unicorn"}};
+  EXPECT_THAT(std::string(world::ValidateWorld(*world).message()), HasSubstr("unicorn"));
+}
+
 TEST(SimRobotTest, GraspingAtThePixelOfAnObjectHoldsIt) {
   auto robot = Campus();
   ASSERT_TRUE(robot->Reset(std::nullopt, 1, "ts2").ok());

@@ -182,7 +182,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
     std::vector<double> first_within_p90, first_ratio, first_wall_error, first_wall;
     std::vector<double> first_wall_within_p90, first_wall_ratio, wall_error, wall, wall_within_p90;
     double worst_ratio = -1;
-    int degraded = 0, failed = 0;
+    int degraded = 0, failed = 0, false_finds = 0, unconfirmed = 0;
     std::vector<const EpisodeResult*> mine;
     for (const EpisodeResult& e : episodes) {
       if (e.method != m.name()) continue;
@@ -190,6 +190,8 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
       if (e.target_stop_searched) first_pass.push_back(e.seen_on_first_visit ? 1 : 0);
       degraded += e.degraded;
       failed += e.failed;
+      false_finds += e.false_find;
+      unconfirmed += e.unconfirmed_finds;
       if (e.offline_distance_m >= 0) {
         worst_ratio = std::max(worst_ratio, e.distance_m / std::max(1.0, e.offline_distance_m));
         agree.push_back(e.first_plan == e.offline_first_plan ? 1 : 0);
@@ -226,9 +228,12 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
     MethodSummary s;
     s.degraded_episodes = degraded;
     s.failed_episodes = failed;
+    s.false_finds = false_finds;
+    s.unconfirmed_finds = unconfirmed;
     s.episodes = static_cast<int>(found.size());
     const double n = std::max<double>(1, static_cast<double>(found.size()));
     s.sr = Mean(found);
+    s.false_find_rate = static_cast<double>(false_finds) / n;
     s.sr_ci = 1.96 * std::sqrt(s.sr * (1 - s.sr) / n);
     s.spl = Mean(spl);
     s.spl_ci = 1.96 * StdDev(spl) / std::sqrt(n);
@@ -380,7 +385,9 @@ std::string ResultsJson(const Outputs& o) {
   if (o.mode == "sim") {
     root["found_prior"] = o.found_prior;
     root["sim_faults"] = {{"navigation_failure_rate", o.sim_navigation_failure_rate},
-                          {"image_error_rate", o.sim_image_error_rate}};
+                          {"image_error_rate", o.sim_image_error_rate},
+                          {"false_detection_rate", o.sim_false_detection_rate}};
+    if (o.sim_lookalike_rate >= 0) root["sim_faults"]["lookalike_rate"] = o.sim_lookalike_rate;
   }
   root["reasoning"] = {{"answers", o.reasoning_answers},
                        {"degraded", o.reasoning_degraded},
@@ -393,7 +400,12 @@ std::string ResultsJson(const Outputs& o) {
         {"mean_stops", s.mean_stops}, {"sr_ci95", s.sr_ci}, {"spl_ci95", s.spl_ci},
         {"pe_ci95", s.pe_ci},         {"failed_episodes", s.failed_episodes}};
     if (o.mode == "offline") methods[name]["mean_seconds"] = s.mean_seconds;
-    if (o.mode == "sim") methods[name]["degraded_episodes"] = s.degraded_episodes;
+    if (o.mode == "sim") {
+      methods[name]["degraded_episodes"] = s.degraded_episodes;
+      methods[name]["false_find_rate"] = s.false_find_rate;
+      methods[name]["false_finds"] = s.false_finds;
+      methods[name]["unconfirmed_finds"] = s.unconfirmed_finds;
+    }
     if (s.first_pass_detection_rate >= 0)
       methods[name]["first_pass_detection_rate"] = s.first_pass_detection_rate;
     if (s.worst_sim_offline_ratio >= 0) {
@@ -488,6 +500,8 @@ std::string ResultsJson(const Outputs& o) {
                         {"first_plan", e.first_plan}});
     if (o.mode == "sim") {
       episodes.back()["target_stop_searched"] = e.target_stop_searched;
+      episodes.back()["false_find"] = e.false_find;
+      episodes.back()["unconfirmed_finds"] = e.unconfirmed_finds;
       episodes.back()["seen_on_first_visit"] = e.seen_on_first_visit;
       episodes.back()["offline_distance_m"] = e.offline_distance_m;
       episodes.back()["offline_first_plan"] = e.offline_first_plan;

@@ -93,6 +93,10 @@ struct EpisodeResult {
   // Not found, and not NOT_FOUND either: the search could not search every place it had to (the
   // orchestrator's FAILED, or the offline walk judged by the same rule, search::JudgeEnd).
   bool failed = false;
+  // Sim mode: SUCCEEDED, but not at the target — the robot declared the find on the wrong object
+  // or place (false_find_rate); and how many candidates a second look rejected.
+  bool false_find = false;
+  int unconfirmed_finds = 0;
   // Sim mode: the events' seconds_left, each beside what the episode then took under the same time
   // model (the rest of its walk at the walking speed, the scans of the stops it searched after the
   // event); the first is the estimate of the first plan. Terminal events are left out.
@@ -135,6 +139,9 @@ struct MethodSummary {
   int episodes = 0;
   int degraded_episodes = 0;
   int failed_episodes = 0;
+  int false_finds = 0;
+  double false_find_rate = 0;
+  int unconfirmed_finds = 0;
   double sr = 0, sr_ci = 0;
   double spl = 0, spl_ci = 0;
   double pe_mean = 0, pe_std = 0, pe_ci = 0;
@@ -240,6 +247,9 @@ struct Outputs {
   // Sim: the faults every episode met (--sim-navigation-failure-rate, --sim-image-error-rate).
   double sim_navigation_failure_rate = 0;
   double sim_image_error_rate = 0;
+  // Sim: the camera's misreadings (--sim-false-detection-rate, --sim-lookalike-rate).
+  double sim_false_detection_rate = 0;
+  double sim_lookalike_rate = -1;  // < 0: the simulator's own
 };
 std::string ResultsJson(const Outputs& outputs);
 std::string ReportMarkdown(const Outputs& outputs);

@@ -72,6 +72,8 @@ struct Flags {
   // Sim: faults injected for every episode (after the trial is staged; the exploration has none).
   double sim_navigation_failure_rate = 0;
   double sim_image_error_rate = 0;
+  double sim_false_detection_rate = 0;
+  double sim_lookalike_rate = -1;
   losae::runtime::ChannelOptions sim = [] {
     losae::runtime::ChannelOptions o;
     o.address = "127.0.0.1:50060";
@@ -572,13 +574,16 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     status = sim->PlaceObject(&place_context, place, &placed);
     if (!status.ok())
       return absl::UnavailableError(absl::StrCat("sim PlaceObject: ", status.error_message()));
-    if (f.sim_navigation_failure_rate > 0 || f.sim_image_error_rate > 0) {
+    if (f.sim_navigation_failure_rate > 0 || f.sim_image_error_rate > 0 ||
+        f.sim_false_detection_rate > 0 || f.sim_lookalike_rate >= 0) {
       // After Reset (which clears faults): the episode meets them, the staging does not.
       grpc::ClientContext faults_context;
       WithDeadline(faults_context, kCallSeconds);
       v1::SetFaultsRequest faults;
       faults.set_navigation_failure_rate(f.sim_navigation_failure_rate);
       faults.set_image_error_rate(f.sim_image_error_rate);
+      faults.set_false_detection_rate(f.sim_false_detection_rate);
+      if (f.sim_lookalike_rate >= 0) faults.set_lookalike_rate(f.sim_lookalike_rate);
       v1::SetFaultsResponse set;
       status = sim->SetFaults(&faults_context, faults, &set);
       if (!status.ok())
@@ -639,6 +644,8 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     r.found = episode.state() == v1::EPISODE_STATE_SUCCEEDED &&
               std::hypot(dx, dy) - kBodyHalfLengthM <= kSuccessRadiusM;
     r.failed = episode.state() == v1::EPISODE_STATE_FAILED;
+    r.false_find = episode.state() == v1::EPISODE_STATE_SUCCEEDED && !r.found;
+    r.unconfirmed_finds = episode.unconfirmed_finds();
     r.distance_m = truth.odometer();
     r.degraded = episode.degraded();
     r.shortest_m = to_waypoint + last_leg;
@@ -719,6 +726,12 @@ int main(int argc, char** argv) {
   flags.AddBool("found-prior", &f.found_prior,
                 "sim: let where a target was last found weigh in (off: episodes stay independent)");
   flags.AddString("wordnet", &f.wordnet, "offline: WordNet directory");
+  flags.AddDouble("sim-false-detection-rate", &f.sim_false_detection_rate,
+                  "sim: per frame, the chance that the camera shows one object in view as another "
+                  "label (a false detection) during the episodes (0..1)");
+  flags.AddDouble("sim-lookalike-rate", &f.sim_lookalike_rate,
+                  "sim: per frame, the chance an object of one of the world's lookalikes pairs "
+                  "shows as its partner (default: the simulator's own)");
   flags.AddDouble("sim-navigation-failure-rate", &f.sim_navigation_failure_rate,
                   "sim: each navigation fails with this chance during the episodes (0..1)");
   flags.AddDouble("sim-image-error-rate", &f.sim_image_error_rate,
@@ -748,7 +761,8 @@ int main(int argc, char** argv) {
   for (const auto& [name, rate] :
        {std::pair<const char*, double>{"--sim-navigation-failure-rate",
                                        f.sim_navigation_failure_rate},
-        {"--sim-image-error-rate", f.sim_image_error_rate}}) {
+        {"--sim-image-error-rate", f.sim_image_error_rate},
+        {"--sim-false-detection-rate", f.sim_false_detection_rate}}) {
     if (!(rate >= 0 && rate <= 1)) {
       std::fprintf(stderr, "losae-eval: %s must be within 0..1, got %g\n", name, rate);
       return 2;
@@ -844,6 +858,8 @@ int main(int argc, char** argv) {
   Outputs outputs{f.mode, f.backend, f.found_prior, {}, *methods, {}, {}, 0, 0, ""};
   outputs.sim_navigation_failure_rate = f.sim_navigation_failure_rate;
   outputs.sim_image_error_rate = f.sim_image_error_rate;
+  outputs.sim_false_detection_rate = f.sim_false_detection_rate;
+  outputs.sim_lookalike_rate = f.sim_lookalike_rate;
   for (const losae::world::World& w : worlds) outputs.worlds.push_back(w.name);
   std::fprintf(stderr,
                "losae-eval: %zu episodes (%zu worlds, %zu methods, %d starts per trial), %s mode, "

@@ -148,7 +148,7 @@ def place_target(rng, placing, dx, dy, z):
     return dx + near * math.cos(a), dy + near * math.sin(a), z
 
 
-def farm(name, shape, seed, clutter="beside"):
+def farm(name, shape, seed, clutter="beside", lookalikes=0):
     rng = random.Random(f"{name}/{seed}")
     waypoints, edges, areas = SHAPES[shape](rng)
     place_names = list(PLACES)
@@ -176,7 +176,17 @@ def farm(name, shape, seed, clutter="beside"):
             if math.hypot(tx, ty) >= 0.6:
                 break
         trials.append((target, wid, round(tx, 2), round(ty, 2), tz, rng.choice(ids)))
-    return world(name, waypoints, edges, objects, trials)
+    result = world(name, waypoints, edges, objects, trials)
+    if lookalikes:
+        # Each of that many trial targets looks like an object remembered at another waypoint than
+        # the target's: a detector that takes one for the other sends the robot to the wrong place.
+        pairs = []
+        for target, wid, *_ in rng.sample(trials, min(lookalikes, len(trials))):
+            others = sorted({o[0] for o in objects if o[1] != wid and o[0] != target})
+            if others:
+                pairs.append([target, rng.choice(others)])
+        result["lookalikes"] = pairs
+    return result
 
 
 def main():
@@ -187,6 +197,9 @@ def main():
     parser.add_argument("--clutter", choices=["beside", "varied"], default="beside",
                         help="varied: targets behind, under, a level above or below their object, "
                              "or on the ground a little way off (PLACINGS)")
+    parser.add_argument("--lookalikes", type=int, default=0,
+                        help="this many look-alike pairs per farm (a trial target and an object "
+                             "remembered elsewhere; the simulator's --lookalike_rate)")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     infix = "-clutter" if args.clutter == "varied" else ""
@@ -194,7 +207,7 @@ def main():
         name = f"{shape}{infix}-farm-{args.seed}"
         path = os.path.join(args.out, f"{shape}{infix.replace('-', '_')}_farm_{args.seed}.json")
         with open(path, "w") as f:
-            json.dump(farm(name, shape, args.seed, args.clutter), f, indent=1)
+            json.dump(farm(name, shape, args.seed, args.clutter, args.lookalikes), f, indent=1)
             f.write("\n")
         print(path)
 

@@ -10,6 +10,7 @@ absl::Status EpisodeConfig::Validate() const {
   if (!(min_confidence >= 0 && min_confidence <= 1))
     return absl::InvalidArgumentError("min_confidence must be in [0, 1]");
   if (absl::Status s = search.Validate(); !s.ok()) return s;
+  if (absl::Status s = confirmation.Validate(); !s.ok()) return s;
   if (unsearched_stops_in_a_row < 1)
     return absl::InvalidArgumentError("unsearched_stops_in_a_row must be at least 1");
   if (found_image_max_bytes < 0 || found_image_max_bytes > (1 << 20))

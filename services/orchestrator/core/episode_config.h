@@ -9,6 +9,7 @@
 #include "absl/status/status.h"
 #include "absl/time/time.h"
 #include "common/search/calibration.h"
+#include "common/search/confirmation.h"
 #include "common/search/search_spec.h"
 #include "losae/v1/orchestrator.pb.h"
 
@@ -19,6 +20,8 @@ struct EpisodeConfig {
   // The search: give-up mass, side views, the one time model (the detector's miss rate with it)
   // and the looks' geometry.
   search::SearchSpec search;
+  // A detection of the target is a candidate until a second look confirms it.
+  search::ConfirmationConfig confirmation;
   // This many stops in a row not searched for one cause (navigation failed, no image, perception
   // read no frame, the robot unreachable) fail the episode with that cause: a robot that cannot
   // search does not walk the whole farm first. Each such stop is skipped, not counted as searched.

@@ -492,6 +492,7 @@ void EpisodeRunner::CloseStop() {
   stop_.record.set_distance_walked(Walked());
   stop_.record.set_seconds(SecondsSince(stop_.started));
   *episode_.add_stops() = stop_.record;
+  rejections_at_stop_ = 0;
 }
 
 EpisodeRunner::Step EpisodeRunner::ScanStop() {
@@ -505,6 +506,8 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   scan.from_waypoint = visit.from_waypoint;
   scan.side_views = visit.side_views;
   scan.look_around = visit.look_around;
+  scan.rejected = rejected_;
+  scan.confirmation = config_.confirmation;
   for (const Instance& inst : instances_) {
     if (visit.look_around) scan.remembered.push_back(inst.object.position);
     if (inst.object.waypoint_id != visit.waypoint_id) continue;
@@ -519,6 +522,38 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   const absl::Time looks_started = absl::Now();
   ScanOutcome seen =
       orchestrator::ScanStop(*deps_.robot, *deps_.perception, scan, cancelled_, &stop_.record);
+  if (seen.found.has_value() && config_.confirmation.enabled) {
+    const v1::Detection candidate = *seen.found;
+    const v1::Point3& at = candidate.position_map();
+    Emit(v1::EPISODE_STATE_SCANNING,
+         absl::StrFormat("the %s may be at (%.2f, %.2f): looking again from closer", Target(),
+                         at.x(), at.y()));
+    ConfirmOutcome again = ConfirmDetection(*deps_.robot, *deps_.perception, scan, candidate,
+                                            seen.found_view, cancelled_);
+    if (!again.robot_stopped.ok()) {
+      seen.found.reset();
+      seen.robot_stopped = again.robot_stopped;
+    } else if (again.confirmed.has_value()) {
+      seen.found = std::move(again.confirmed);
+      seen.found_view = std::move(again.view);
+    } else if (again.frames_read == 0) {
+      // Nothing could be checked: the candidate stands, and the episode says it was not checked.
+      episode_.set_degraded(true);
+      episode_.set_degraded_reason(absl::StrCat("the find could not be confirmed: ", again.why_not));
+    } else {
+      rejected_.push_back({at.x(), at.y(), at.z()});
+      episode_.set_unconfirmed_finds(episode_.unconfirmed_finds() + 1);
+      v1::Detection* kept = stop_.record.add_unconfirmed();
+      *kept = candidate;
+      kept->clear_crop_jpeg();
+      Emit(v1::EPISODE_STATE_SCANNING,
+           absl::StrFormat("not the %s: %s; searching on", Target(), again.why_not));
+      // The scan stopped at the candidate: the rest of the stop is looked at again, without it.
+      if (++rejections_at_stop_ <= config_.confirmation.max_rejections_per_stop)
+        return Step::kScan;
+      seen.found.reset();
+    }
+  }
   const double look_seconds = SecondsSince(looks_started);
   stop_.record.set_found(seen.found.has_value());
   if (!seen.found.has_value() && !seen.robot_stopped.ok()) {

@@ -36,8 +36,9 @@ namespace {
 // (robot) and the detection (perception) of consecutive frames overlap instead of taking turns.
 class DetectionPipeline {
  public:
-  DetectionPipeline(PerceptionClient* perception, v1::StopResult* result, std::string target)
-      : perception_(perception), result_(result), target_(std::move(target)) {}
+  DetectionPipeline(PerceptionClient* perception, v1::StopResult* result,
+                    const ScanRequest* request)
+      : perception_(perception), result_(result), request_(request) {}
   DetectionPipeline(const DetectionPipeline&) = delete;
   DetectionPipeline& operator=(const DetectionPipeline&) = delete;
   ~DetectionPipeline() {
@@ -79,7 +80,10 @@ class DetectionPipeline {
       *kept = d;
       kept->clear_crop_jpeg();
       if (!d.has_position()) continue;
-      if (d.label() == target_) {
+      const geometry::Vec3 at = {d.position_map().x(), d.position_map().y(), d.position_map().z()};
+      // A candidate a second look rejected is what it was then: not the target.
+      if (d.label() == request_->target_label &&
+          !search::Rejected(request_->confirmation, request_->rejected, at)) {
         *found_view = std::move(*pending_capture_);
         return d;
       }
@@ -91,7 +95,7 @@ class DetectionPipeline {
  private:
   PerceptionClient* perception_;
   v1::StopResult* result_;
-  std::string target_;
+  const ScanRequest* request_;
   std::vector<geometry::Vec3> others_;
   int answered_ = 0, failed_ = 0;
   std::unique_ptr<v1::DetectRequest> pending_capture_;
@@ -108,7 +112,7 @@ class Scanner {
         cancelled_(cancelled),
         record_(record),
         out_(out),
-        pipeline_(&perception, record, request.target_label) {}
+        pipeline_(&perception, record, &request) {}
   ~Scanner() {
     out_->perception_unanswered = pipeline_.Unanswered();
     out_->images_read = pipeline_.answered();
@@ -279,6 +283,60 @@ class Scanner {
 };
 
 }  // namespace
+
+ConfirmOutcome ConfirmDetection(RobotSession& robot, PerceptionClient& perception,
+                                const ScanRequest& request, const v1::Detection& candidate,
+                                const v1::DetectRequest& first_view,
+                                const std::atomic<bool>& cancelled) {
+  ConfirmOutcome out;
+  const search::ConfirmationConfig& config = request.confirmation;
+  const geometry::Vec3 at = {candidate.position_map().x(), candidate.position_map().y(),
+                             candidate.position_map().z()};
+  const geometry::Vec3 seen_from = {first_view.camera_pose().position().x(),
+                                    first_view.camera_pose().position().y(), 0};
+  const geometry::Vec3 viewpoint = search::ConfirmationViewpoint(config, seen_from, at);
+  if (absl::Status s = robot.WalkNear(viewpoint, 0.0); !s.ok()) {
+    if (RobotStopReason(s).has_value()) {
+      out.robot_stopped = s;
+      return out;
+    }
+    // Not reached (in the way, off the map): looked at from where the robot stands, which is
+    // still another viewpoint once it has moved at all.
+  }
+  for (int frame = 0; frame < config.frames && !cancelled.load(); ++frame) {
+    if (absl::Status s = robot.LookAt(at); !s.ok()) {
+      if (RobotStopReason(s).has_value()) {
+        out.robot_stopped = s;
+        return out;
+      }
+      out.why_not = absl::StrCat("the second look failed: ", s.message());
+      continue;
+    }
+    absl::StatusOr<v1::DetectRequest> capture = robot.Capture();
+    if (!capture.ok()) {
+      out.why_not = absl::StrCat("the second look's capture failed: ", capture.status().message());
+      continue;
+    }
+    capture->set_min_confidence(request.min_confidence);
+    capture->add_labels(request.target_label);
+    capture->set_crop_jpeg_max_bytes(request.crop_jpeg_max_bytes);
+    absl::StatusOr<v1::DetectResponse> detected = perception.Detect(*capture);
+    if (!detected.ok()) {
+      out.why_not = absl::StrCat("the second look was not read: ", detected.status().message());
+      continue;
+    }
+    ++out.frames_read;
+    for (const v1::Detection& d : detected->detections()) {
+      if (d.label() != request.target_label || !d.has_position()) continue;
+      if (!search::SamePlace(config, at, {d.position_map().x(), d.position_map().y(), 0})) continue;
+      out.confirmed = d;
+      out.view = *std::move(capture);
+      return out;
+    }
+    out.why_not = "not seen there again from closer";
+  }
+  return out;
+}
 
 ScanOutcome ScanStop(RobotSession& robot, PerceptionClient& perception, const ScanRequest& request,
                      const std::atomic<bool>& cancelled, v1::StopResult* record) {

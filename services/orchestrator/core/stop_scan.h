@@ -10,6 +10,7 @@
 
 #include "absl/status/status.h"
 #include "common/geometry/se3.h"
+#include "common/search/confirmation.h"
 #include "common/search/look_plan.h"
 #include "losae/v1/orchestrator.pb.h"
 #include "losae/v1/perception.pb.h"
@@ -31,6 +32,9 @@ struct ScanRequest {
   // Every remembered object's position: what a look round sees that is none of these was moved
   // there, and is looked at from beside too.
   std::vector<geometry::Vec3> remembered;
+  // Target candidates a second look did not confirm: a detection there is not the target.
+  std::vector<geometry::Vec3> rejected;
+  search::ConfirmationConfig confirmation;
 };
 
 struct ScanOutcome {
@@ -52,6 +56,26 @@ struct ScanOutcome {
 // The failure reason of an episode the robot cannot go on with, or nullopt when it can: it cannot
 // move, or GraphNav no longer knows where it is (no stop can be reached or looked at).
 std::optional<std::string> RobotStopReason(const absl::Status& status);
+
+struct ConfirmOutcome {
+  // The detection of the second look, when it saw the target where the candidate was, and its
+  // frame.
+  std::optional<v1::Detection> confirmed;
+  v1::DetectRequest view;
+  // Set when a motion or look failed because the robot cannot move any more.
+  absl::Status robot_stopped;
+  // Why it was not confirmed, for the episode's events.
+  std::string why_not;
+  // Frames of the second look perception read: none, and nothing could be checked.
+  int frames_read = 0;
+};
+
+// Looks at `candidate` (seen in `first_view`) again from search::ConfirmationViewpoint: walks
+// there, aims at it, and reads up to `frames` frames for the target's label.
+ConfirmOutcome ConfirmDetection(RobotSession& robot, PerceptionClient& perception,
+                                const ScanRequest& request, const v1::Detection& candidate,
+                                const v1::DetectRequest& first_view,
+                                const std::atomic<bool>& cancelled);
 
 // Scans the stop the robot stands at. The stop's record gets each detection (without its
 // picture) and, when a view was lost, why.

@@ -86,8 +86,20 @@ absl::Status SimConfig::Validate() const {
         "odometry_drift must be within [0, 0.5] and odometry_yaw_drift_deg_per_m within ±45");
   }
   if (fiducial_range_m < 0) return absl::InvalidArgumentError("fiducial_range_m must be >= 0");
+  if (absl::Status s = misreading.Validate(); !s.ok()) return s;
   if (!(vision_drift_fraction >= 0 && vision_drift_fraction <= 1))
     return absl::InvalidArgumentError("vision_drift_fraction must be within [0, 1]");
+  return absl::OkStatus();
+}
+
+absl::Status SimConfig::Misreading::Validate() const {
+  for (double rate : {false_detection_rate, lookalike_rate}) {
+    if (!(rate >= 0 && rate <= 1))
+      return absl::InvalidArgumentError(
+          "false_detection_rate and lookalike_rate must be within [0, 1]");
+  }
+  if (!(image_noise >= 0 && image_noise <= 64))
+    return absl::InvalidArgumentError("image_noise must be within [0, 64] grey levels");
   return absl::OkStatus();
 }
 
@@ -114,6 +126,7 @@ absl::Status SimRobot::Reset(std::optional<world::World> world, uint64_t seed,
     if (!graph.ok()) return graph.status();
     world_ = *std::move(world);
     graph_ = std::make_unique<world::WaypointGraph>(*std::move(graph));
+    IndexMarkersLocked();
   }
   const std::string at = start.empty() ? world_.waypoints.front().id : start;
   std::optional<int> node = graph_->IndexOf(at);
@@ -672,21 +685,110 @@ std::vector<SceneBox> SimRobot::SceneLocked() const {
   return boxes;
 }
 
+void SimRobot::IndexMarkersLocked() {
+  marker_of_label_.clear();
+  marked_labels_.clear();
+  lookalikes_of_.clear();
+  for (const auto& [id, label] : world::MarkerLabels(world_)) {
+    if (marker_of_label_.emplace(label, id).second) marked_labels_.push_back(label);
+  }
+  for (const auto& [a, b] : world_.lookalikes) {
+    lookalikes_of_[a].push_back(b);
+    lookalikes_of_[b].push_back(a);
+  }
+}
+
+absl::Status SimRobot::SetMisreading(const SimConfig::Misreading& misreading) {
+  if (absl::Status s = misreading.Validate(); !s.ok()) return s;
+  std::lock_guard<std::mutex> lock(mu_);
+  config_.misreading = misreading;
+  return absl::OkStatus();
+}
+
+SimConfig::Misreading SimRobot::misreading() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return config_.misreading;
+}
+
+std::vector<SceneBox> SimRobot::MisreadLocked(std::vector<SceneBox> boxes,
+                                              const CameraPose& camera) {
+  const SimConfig::Misreading& m = config_.misreading;
+  const auto marker_of = [&](const std::string& label) {
+    auto it = marker_of_label_.find(label);
+    return it == marker_of_label_.end() ? -1 : it->second;
+  };
+  // Each frame draws anew, so another look (closer, from elsewhere) mostly reads right.
+  std::vector<size_t> in_view;
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    SceneBox& box = boxes[i];
+    const Point3d centre = {box.base.x, box.base.y, box.base.z + box.size / 2};
+    double u = 0, v = 0;
+    const Point3d in_camera = camera.ToCamera(centre);
+    if (!Project(config_.camera, camera, centre, &u, &v) || in_camera.z > 10 || u < 0 ||
+        v < 0 || u >= config_.camera.width || v >= config_.camera.height) {
+      continue;
+    }
+    in_view.push_back(i);
+    auto partners = lookalikes_of_.find(box.label);
+    if (partners != lookalikes_of_.end() && Bernoulli(m.lookalike_rate)) {
+      const std::string& partner = partners->second[std::uniform_int_distribution<size_t>(
+          0, partners->second.size() - 1)(rng_)];
+      if (int id = marker_of(partner); id >= 0) box.marker_id = id;
+    }
+  }
+  if (marked_labels_.size() < 2 || !Bernoulli(m.false_detection_rate)) return boxes;
+  // A false detection: an object in view shows another label's marker, or, with none in view, a
+  // stray marker lies on the ground 2–6 m ahead.
+  if (!in_view.empty()) {
+    SceneBox& box =
+        boxes[in_view[std::uniform_int_distribution<size_t>(0, in_view.size() - 1)(rng_)]];
+    std::string label;
+    do {
+      label = marked_labels_[std::uniform_int_distribution<size_t>(
+          0, marked_labels_.size() - 1)(rng_)];
+    } while (label == box.label);
+    box.marker_id = marker_of(label);
+    return boxes;
+  }
+  const Point3d ahead = camera.axis(2);
+  const double flat = std::hypot(ahead.x, ahead.y);
+  if (flat < 1e-6) return boxes;
+  const double d = std::uniform_real_distribution<double>(2, 6)(rng_);
+  const std::string& label =
+      marked_labels_[std::uniform_int_distribution<size_t>(0, marked_labels_.size() - 1)(rng_)];
+  boxes.push_back({"", {camera.position.x + d * ahead.x / flat,
+                        camera.position.y + d * ahead.y / flat, 0},
+                   config_.object_size_m, marker_of(label)});
+  return boxes;
+}
+
 absl::StatusOr<Capture> SimRobot::CaptureHand() {
   std::vector<SceneBox> boxes;
   Capture capture;
+  double noise = 0;
+  uint64_t noise_seed = 0;
   {
     std::lock_guard<std::mutex> lock(mu_);
     AdvanceLocked(absl::Now());
     if (Bernoulli(faults_.image_error_rate)) {
       return absl::UnavailableError("image capture failed (injected fault)");
     }
-    boxes = SceneLocked();
     capture.camera = config_.camera;
     capture.camera_pose = CameraPoseLocked();
     capture.time = absl::Now();
+    boxes = MisreadLocked(SceneLocked(), capture.camera_pose);
+    noise = config_.misreading.image_noise;
+    if (noise > 0) noise_seed = rng_();
   }
   capture.view = Render(boxes, capture.camera, capture.camera_pose);
+  if (noise > 0) {
+    cv::Mat jitter(capture.view.rgb.size(), CV_16SC3);
+    cv::RNG(noise_seed).fill(jitter, cv::RNG::NORMAL, 0, noise);
+    cv::Mat noisy;
+    capture.view.rgb.convertTo(noisy, CV_16SC3);
+    noisy += jitter;
+    noisy.convertTo(capture.view.rgb, CV_8UC3);  // saturating
+  }
   return capture;
 }
 

@@ -55,6 +55,17 @@ struct SimConfig {
   // The robot's clock against the host's (robot = host + skew): a client must estimate it by time
   // sync and correct every end time it sends.
   absl::Duration clock_skew = absl::ZeroDuration();
+  // The camera is read wrong now and then, as a real detector is: per frame, the chance that one
+  // object in view shows the marker of another label (a false detection; with none in view, a
+  // stray one on the ground ahead), and per frame and object of a look-alike pair (the world's
+  // `lookalikes`) the chance it shows its partner's; and pixel noise (standard deviation in grey
+  // levels), which makes the detector's confidence waver.
+  struct Misreading {
+    double false_detection_rate = 0;
+    double lookalike_rate = 0.3;
+    double image_noise = 0;
+    absl::Status Validate() const;
+  } misreading;
   // As a robot out of the box: motor power needs a registered, checked-in estop endpoint.
   bool estop_required = true;
 
@@ -154,6 +165,9 @@ class SimRobot {
   // How many were removed (the one held too); INVALID_ARGUMENT for an empty label.
   absl::StatusOr<int> RemoveObject(const std::string& label);
   void SetFaults(const SimFaults& faults, std::optional<double> grasp_success_rate);
+  // INVALID_ARGUMENT naming a rate outside [0, 1] or a noise outside [0, 64].
+  absl::Status SetMisreading(const SimConfig::Misreading& misreading);
+  SimConfig::Misreading misreading() const;
   // SimConfig::time_scale from now on; a motion under way goes on from where it is.
   // INVALID_ARGUMENT unless finite and >= 0.
   absl::Status SetTimeScale(double time_scale);
@@ -276,6 +290,10 @@ class SimRobot {
   void StartMotionLocked(Motion motion);
   MotionFeedback FeedbackLocked(uint32_t id, bool navigation);
   std::vector<SceneBox> SceneLocked() const;
+  // The scene as this frame's camera reads it: some markers swapped (SimConfig::Misreading).
+  std::vector<SceneBox> MisreadLocked(std::vector<SceneBox> boxes, const CameraPose& camera);
+  // Marker id → label of the world (and its inverse, and each label's look-alikes).
+  void IndexMarkersLocked();
   CameraPose CameraPoseLocked() const;
   std::string NearestWaypointLocked() const;
   std::string NearestWaypointLocked(double x, double y) const;
@@ -288,6 +306,9 @@ class SimRobot {
   SimFaults faults_;
   std::mt19937_64 rng_;
   std::vector<SimObject> objects_;
+  std::map<std::string, int> marker_of_label_;
+  std::vector<std::string> marked_labels_;
+  std::map<std::string, std::vector<std::string>> lookalikes_of_;
   BodyPose body_;
   BodyPose odom_body_;
   BodyPose vision_body_;

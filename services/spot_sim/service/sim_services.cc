@@ -1463,6 +1463,13 @@ class SimControlImpl final : public v1::SimControl::Service {
       return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                           "grasp_success_rate must be within [0, 1]");
     }
+    SimConfig::Misreading misreading = s_->robot->misreading();
+    if (request->has_false_detection_rate())
+      misreading.false_detection_rate = request->false_detection_rate();
+    if (request->has_lookalike_rate()) misreading.lookalike_rate = request->lookalike_rate();
+    if (request->has_image_noise()) misreading.image_noise = request->image_noise();
+    if (absl::Status s = s_->robot->SetMisreading(misreading); !s.ok())
+      return runtime::ToGrpcStatus(s);
     SimFaults faults;
     faults.navigation_failure_rate = request->navigation_failure_rate();
     faults.image_error_rate = request->image_error_rate();
