@@ -12,28 +12,23 @@ absl::Status ConfirmationConfig::Validate() const {
     return absl::InvalidArgumentError(
         "confirmation: min_view_change_m must be >= 0 and same_place_m positive");
   if (frames < 1 || frames > 8) return absl::InvalidArgumentError("confirmation frames: 1 to 8");
+  if (needed < 1 || needed > frames)
+    return absl::InvalidArgumentError("confirmation: needed must be within 1..frames");
+  if (!(hand_height_m >= 0.2 && hand_height_m <= 1.8))
+    return absl::InvalidArgumentError("confirmation hand height must be within 0.2..1.8 m");
   if (max_rejections_per_stop < 0)
     return absl::InvalidArgumentError("max_rejections_per_stop must be >= 0");
   return absl::OkStatus();
 }
 
-geometry::Vec3 ConfirmationViewpoint(const ConfirmationConfig& config,
-                                     const geometry::Vec3& seen_from,
-                                     const geometry::Vec3& candidate) {
-  double dx = seen_from.x - candidate.x, dy = seen_from.y - candidate.y;
+std::optional<geometry::Vec3> ConfirmationViewpoint(const ConfirmationConfig& config,
+                                                    const geometry::Vec3& seen_from,
+                                                    const geometry::Vec3& candidate) {
+  const double dx = seen_from.x - candidate.x, dy = seen_from.y - candidate.y;
   const double first = std::hypot(dx, dy);
-  if (first < 1e-9) {
-    dx = 1;
-    dy = 0;
-  } else {
-    dx /= first;
-    dy /= first;
-  }
   const double d = config.view_distance_m;
-  geometry::Vec3 along = {candidate.x + d * dx, candidate.y + d * dy, 0};
-  if (std::abs(first - d) >= config.min_view_change_m) return along;
-  // Seen from about there already: a quarter turn round the candidate.
-  return {candidate.x - d * dy, candidate.y + d * dx, 0};
+  if (first < d + config.min_view_change_m) return std::nullopt;
+  return geometry::Vec3{candidate.x + d * dx / first, candidate.y + d * dy / first, 0};
 }
 
 bool SamePlace(const ConfirmationConfig& config, const geometry::Vec3& candidate,

@@ -6,6 +6,7 @@
 #ifndef LOSAE_COMMON_SEARCH_CONFIRMATION_H_
 #define LOSAE_COMMON_SEARCH_CONFIRMATION_H_
 
+#include <optional>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -16,17 +17,24 @@ namespace losae::search {
 struct ConfirmationConfig {
   // Off: the first detection is the find (the paper's rule; an ablation).
   bool enabled = true;
-  // The second look is taken this far (camera to candidate, along the ground) from the candidate:
-  // close enough that a marker reads large, far enough that the whole object is in view.
-  double view_distance_m = 1.4;
+  // The second look is taken with the body centre this far from the candidate (along the ground)
+  // and the hand this high, looking down at it from about arm's length: where the robot would
+  // stand to pick it up, the most detailed view it can have. (Development farms 47119, simulator:
+  // from 1.4 m with the hand at the scan's 1.5 m, look-alikes first seen from 3–4 m were
+  // confirmed in 3 of 16 episodes of one farm.)
+  double view_distance_m = 1.0;
+  double hand_height_m = 0.6;
   // The second viewpoint must differ from the first by at least this much; a candidate first seen
   // from that close already is looked at again from a step to its side.
   double min_view_change_m = 0.5;
   // A later detection confirms the candidate when it lies within this of it (markers on one object
   // read a few centimetres apart; two objects on a farm stand farther apart than this).
   double same_place_m = 0.5;
-  // Frames at the second viewpoint (each read anew); any one that shows the target confirms.
-  int frames = 2;
+  // Frames at the second viewpoint, each read anew: the candidate is confirmed once `needed` of
+  // them show the target there, rejected once that can no longer happen (2 of 3: a view that
+  // misreads one frame in ten confirms a look-alike or rejects the target about 3 % of the time).
+  int frames = 3;
+  int needed = 2;
   // Candidates rejected at one stop before its scan gives up on candidates there.
   int max_rejections_per_stop = 2;
 
@@ -35,11 +43,14 @@ struct ConfirmationConfig {
 
 // Where the robot's body goes for the second look at `candidate`, first seen from a camera at
 // `seen_from` (map frame, z ignored): on the line from the candidate back towards the first
-// viewpoint, `view_distance_m` from it; when that is within `min_view_change_m` of the first
-// viewpoint, at the same distance a quarter turn round the candidate instead.
-geometry::Vec3 ConfirmationViewpoint(const ConfirmationConfig& config,
-                                     const geometry::Vec3& seen_from,
-                                     const geometry::Vec3& candidate);
+// viewpoint, `view_distance_m` from it — the line it was seen along, so what hid it from elsewhere
+// does not hide it now. nullopt when it was seen from about that close already (within
+// `min_view_change_m` of it): the second look is taken from where the robot stands, frames read
+// anew. (Development farm 58213, simulator: a quarter turn round a target seen from close put the
+// object beside it in the way, and the target was rejected.)
+std::optional<geometry::Vec3> ConfirmationViewpoint(const ConfirmationConfig& config,
+                                                    const geometry::Vec3& seen_from,
+                                                    const geometry::Vec3& candidate);
 
 // Whether `again` (a detection of the target's label on the second look) is the candidate.
 bool SamePlace(const ConfirmationConfig& config, const geometry::Vec3& candidate,

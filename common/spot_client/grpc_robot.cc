@@ -197,6 +197,7 @@ class GrpcRobot final : public Robot {
     absl::StatusOr<EstopState> estop = estop_->State();
     if (!estop.ok()) return estop.status();
     status.estop = *std::move(estop);
+    status.estop.mode = EstopModeName(config_.estop_mode);
     status.estopped = status.estop.stopped;
     status.lease_problem = std::string(lease_->Problem().message());
     return status;

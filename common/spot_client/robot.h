@@ -65,6 +65,7 @@ struct Pose2 {
 
 // The robot's estop as this client sees it.
 struct EstopState {
+  std::string mode;  // this client's: "own" or "external" (EstopModeName)
   bool stopped = true;
   std::string level;    // the robot's stop level: "NONE", "CUT", "SETTLE_THEN_CUT"
   std::string details;  // why it is stopped, as the robot says

@@ -8,6 +8,7 @@ losae_test(NAME grpc_status_test SOURCES grpc_status_test.cc DEPS losae::grpc_st
 losae_test(NAME server_options_test SOURCES server_options_test.cc DEPS losae::runtime LABEL unit)
 losae_test(NAME access_test SOURCES access_test.cc DEPS losae::security LABEL unit)
 losae_test(NAME search_policy_test SOURCES search_policy_test.cc DEPS losae::search_policy LABEL unit)
+losae_test(NAME confirmation_test SOURCES confirmation_test.cc DEPS losae::search_policy LABEL unit)
 losae_test(NAME time_left_test SOURCES time_left_test.cc DEPS losae::search_policy LABEL unit)
 losae_test(NAME search_session_test SOURCES search_session_test.cc DEPS losae::search_policy LABEL unit)
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)

@@ -775,6 +775,70 @@ TEST_F(StackTest, G6_ChaosARebootMidSearchLogsInAgainAndTheSearchFinishes) {
   EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
 }
 
+// The orchestrator is the robot's estop endpoint: its status says so and how the check-ins go;
+// and when it dies, its check-ins stop and the robot cuts its motors within the estop timeout.
+TEST_F(StackTest, G7_TheOrchestratorKeepsTheRobotsEstopAliveAndItsDeathCutsTheMotors) {
+  Place("nails", 4.6, 0.7, 0.8, "b", 249);
+  const Run run = Find(Quick("nails"));
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  auto context = Context();
+  v1::GetRobotStatusResponse status;
+  ASSERT_TRUE(stub_->GetRobotStatus(context.get(), {}, &status).ok());
+  EXPECT_TRUE(status.connected());
+  EXPECT_TRUE(status.motors_on());
+  EXPECT_EQ(status.estop().mode(), "own");
+  EXPECT_EQ(status.estop().stop_level(), "NONE");
+  EXPECT_TRUE(status.estop().own_endpoint());
+  EXPECT_EQ(status.estop().keep_alive_problem(), "");
+  const absl::Time checked_in =
+      absl::FromUnixNanos(TimeUtil::TimestampToNanoseconds(status.estop().last_check_in()));
+  EXPECT_LT(absl::Now() - checked_in, absl::Seconds(5));
+  // Killed: no more check-ins; the motors are off within the 5 s timeout (and a margin).
+  orchestrator_->process.Signal(SIGKILL);
+  ASSERT_TRUE(orchestrator_->process.WaitExit(absl::Seconds(10)).has_value());
+  const absl::Time killed = absl::Now();
+  bool cut = false;
+  while (!cut && absl::Now() - killed < absl::Seconds(9)) {
+    cut = !Truth().motors_on();
+    if (!cut) absl::SleepFor(absl::Milliseconds(100));
+  }
+  EXPECT_TRUE(cut);
+  EXPECT_GT(absl::Now() - killed, absl::Seconds(1));  // not at once: at the timeout
+  StartOrchestrator();
+  const Run next = Find(Quick("nails"));  // registers again and powers on
+  ASSERT_TRUE(next.status.ok()) << next.status.error_message();
+  EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
+  Remove("nails");
+}
+
+// A detector that can be wrong: every frame misread (one object in view shows another label).
+// Candidates the second look does not confirm are recorded and the search goes on; nothing
+// misread is declared found.
+TEST_F(StackTest, G8_MisreadsAreNotConfirmedAndTheSearchFindsTheRealTarget) {
+  Place("nails", 4.6, 0.7, 0.8, "b", 249);
+  v1::SetFaultsRequest faults;
+  faults.set_false_detection_rate(0.5);
+  ASSERT_TRUE(SetFaults(faults).ok());
+  const Run run = Find(Quick("nails"));
+  faults.set_false_detection_rate(0);
+  ASSERT_TRUE(SetFaults(faults).ok());
+  ASSERT_TRUE(run.status.ok()) << run.status.error_message();
+  const v1::Episode& e = run.episode;
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << run.events.back().message();
+  EXPECT_EQ(e.found_waypoint_id(), "b");
+  EXPECT_LT(std::hypot(e.found_position().x() - 4.6, e.found_position().y() - 0.7), 0.5);
+  int unconfirmed = 0;
+  for (const v1::StopResult& stop : e.stops()) {
+    unconfirmed += stop.unconfirmed_size();
+    for (const v1::Detection& d : stop.unconfirmed()) {
+      EXPECT_EQ(d.label(), "nails");
+      EXPECT_GT(std::hypot(d.position_map().x() - 4.6, d.position_map().y() - 0.7), 0.5);
+    }
+  }
+  EXPECT_EQ(unconfirmed, e.unconfirmed_finds());
+  Remove("nails");
+}
+
 TEST_F(StackTest, H_BadTargetsAreInvalid) {
   for (const std::string& bad :
        {std::string(""), std::string("   "), std::string("nails\x01"), std::string(300, 'x')}) {

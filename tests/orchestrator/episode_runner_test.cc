@@ -139,7 +139,7 @@ TEST_F(EpisodeRunnerTest, AMisreadIsNotConfirmedByASecondLookAndTheSearchGoesOn)
   EXPECT_TRUE(looked_closer);
   bool said = false;
   for (const v1::EpisodeEvent& event : e.events())
-    said |= absl::StrContains(event.message(), "not the nails: not seen there again");
+    said |= absl::StrContains(event.message(), "not the nails: seen there again in 0 of 2 frames");
   EXPECT_TRUE(said);
 }
 

@@ -196,31 +196,10 @@ TEST(SimRobotTest, WalkingOffTheGraphCountsTheStraightLine) {
   EXPECT_NEAR(robot->Truth().odometer_m, 2.0, 1e-9);
 }
 
-TEST(SimRobotTest, TheHandCameraSeesTheObjectsAtAWaypointAndTheirMarkersDecode) {
-  auto robot = Campus();
-  ASSERT_TRUE(robot->Reset(std::nullopt, 1, "ts2").ok());
-  ASSERT_TRUE(robot->PowerOn().ok());
-  // The hammer stands at (6.4, 28.4, 0.8): raise the hand and look at it.
-  ASSERT_TRUE(robot->SetHandPose({0.2, -0.3, 1.3}, 0, 0).ok());
-  ASSERT_TRUE(robot->PointCameraAt({6.4, 28.4, 0.95}).ok());
-  absl::StatusOr<Capture> capture = robot->CaptureHand();
-  ASSERT_TRUE(capture.ok());
-  cv::Mat gray;
-  cv::cvtColor(capture->view.rgb, gray, cv::COLOR_RGB2GRAY);
-  std::vector<int> ids;
-  std::vector<std::vector<cv::Point2f>> corners;
-  cv::aruco::detectMarkers(gray, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_250),
-                           corners, ids);
-  int hammer_marker = -1;
-  for (const world::Object& o : robot->world().objects) {
-    if (o.label == "hammer") hammer_marker = *o.marker_id;
-  }
-  EXPECT_THAT(ids, Contains(hammer_marker));
-}
-
-// The marker ids a capture of the hammer at ts2 shows.
-std::vector<int> IdsSeenAtTheHammer(SimRobot* robot) {
-  EXPECT_TRUE(robot->SetHandPose({0.2, -0.3, 1.3}, 0, 0).ok());
+// The marker ids a capture of the hammer at ts2 (6.4, 28.4, 0.8) shows, the hand at `hand` in the
+// body frame.
+std::vector<int> IdsSeenOfTheHammer(SimRobot* robot, Point3d hand) {
+  EXPECT_TRUE(robot->SetHandPose(hand, 0, 0).ok());
   EXPECT_TRUE(robot->PointCameraAt({6.4, 28.4, 0.95}).ok());
   absl::StatusOr<Capture> capture = robot->CaptureHand();
   EXPECT_TRUE(capture.ok());
@@ -231,6 +210,25 @@ std::vector<int> IdsSeenAtTheHammer(SimRobot* robot) {
   cv::aruco::detectMarkers(gray, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_250),
                            corners, ids);
   return ids;
+}
+
+// The same, the body first walked to `from_m` west of the hammer.
+std::vector<int> IdsSeenAtTheHammer(SimRobot* robot, double from_m = 4.0) {
+  EXPECT_TRUE(robot->WalkTo({6.4 - from_m, 28.4, 0}).ok());
+  return IdsSeenOfTheHammer(robot, {0.2, 0, 1.3});
+}
+
+TEST(SimRobotTest, TheHandCameraSeesTheObjectsAtAWaypointAndTheirMarkersDecode) {
+  auto robot = Campus();
+  ASSERT_TRUE(robot->Reset(std::nullopt, 1, "ts2").ok());
+  ASSERT_TRUE(robot->PowerOn().ok());
+  // Raise the hand and look at the hammer.
+  const std::vector<int> ids = IdsSeenOfTheHammer(robot.get(), {0.2, -0.3, 1.3});
+  int hammer_marker = -1;
+  for (const world::Object& o : robot->world().objects) {
+    if (o.label == "hammer") hammer_marker = *o.marker_id;
+  }
+  EXPECT_THAT(ids, Contains(hammer_marker));
 }
 
 TEST(SimRobotTest, TheCameraCanBeReadWrongAsARealDetectorIs) {
@@ -250,11 +248,19 @@ TEST(SimRobotTest, TheCameraCanBeReadWrongAsARealDetectorIs) {
   config.misreading.lookalike_rate = 1;
   auto robot = *SimRobot::Create(*world, config, "ts2");
   AllowMotorPower(robot.get());
-  ASSERT_TRUE(robot->PowerOn().ok());
-  // A look-alike: the hammer shows its partner's marker.
+  ASSERT_TRUE(robot->PowerOn().ok() && robot->Stand().ok());
+  // The hammer alone on the farm: nothing stands between it and the camera.
+  for (const SimObject& o : robot->Truth().objects)
+    if (o.label != "hammer") {
+      ASSERT_TRUE(robot->RemoveObject(o.label).ok());
+    }
+  // A look-alike: from 4 m the hammer shows its partner's marker; from close it is told apart.
   std::vector<int> ids = IdsSeenAtTheHammer(robot.get());
   EXPECT_THAT(ids, Contains(partner));
   EXPECT_THAT(ids, ::testing::Not(Contains(hammer)));
+  ids = IdsSeenAtTheHammer(robot.get(), 0.8);
+  EXPECT_THAT(ids, Contains(hammer));
+  EXPECT_THAT(ids, ::testing::Not(Contains(partner)));
   // Per frame: at half the rate, some frames read right and some wrong.
   config.misreading.lookalike_rate = 0.5;
   ASSERT_TRUE(robot->SetMisreading(config.misreading).ok());

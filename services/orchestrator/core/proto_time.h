@@ -16,9 +16,11 @@
 
 namespace losae::orchestrator {
 
-inline google::protobuf::Timestamp NowTimestamp() {
-  return google::protobuf::util::TimeUtil::NanosecondsToTimestamp(absl::ToUnixNanos(absl::Now()));
+inline google::protobuf::Timestamp TimestampOf(absl::Time t) {
+  return google::protobuf::util::TimeUtil::NanosecondsToTimestamp(absl::ToUnixNanos(t));
 }
+
+inline google::protobuf::Timestamp NowTimestamp() { return TimestampOf(absl::Now()); }
 
 // INVALID_ARGUMENT naming `field` unless `t` is a Timestamp as google.protobuf defines it: seconds
 // within 0001-01-01..9999-12-31, nanos within 0..999,999,999 (TimeUtil would quietly normalise

@@ -294,17 +294,21 @@ ConfirmOutcome ConfirmDetection(RobotSession& robot, PerceptionClient& perceptio
                              candidate.position_map().z()};
   const geometry::Vec3 seen_from = {first_view.camera_pose().position().x(),
                                     first_view.camera_pose().position().y(), 0};
-  const geometry::Vec3 viewpoint = search::ConfirmationViewpoint(config, seen_from, at);
-  if (absl::Status s = robot.WalkNear(viewpoint, 0.0); !s.ok()) {
-    if (RobotStopReason(s).has_value()) {
-      out.robot_stopped = s;
-      return out;
+  if (std::optional<geometry::Vec3> viewpoint =
+          search::ConfirmationViewpoint(config, seen_from, at)) {
+    if (absl::Status s = robot.WalkNear(*viewpoint, 0.0); !s.ok()) {
+      if (RobotStopReason(s).has_value()) {
+        out.robot_stopped = s;
+        return out;
+      }
+      // Not reached (in the way, off the map): looked at from where the robot stands.
     }
-    // Not reached (in the way, off the map): looked at from where the robot stands, which is
-    // still another viewpoint once it has moved at all.
   }
+  int seen = 0;
   for (int frame = 0; frame < config.frames && !cancelled.load(); ++frame) {
-    if (absl::Status s = robot.LookAt(at); !s.ok()) {
+    // Decided: enough frames showed it, or too few are left to.
+    if (seen >= config.needed || seen + (config.frames - frame) < config.needed) break;
+    if (absl::Status s = robot.LookAt(at, 0, false, 0, config.hand_height_m); !s.ok()) {
       if (RobotStopReason(s).has_value()) {
         out.robot_stopped = s;
         return out;
@@ -326,15 +330,23 @@ ConfirmOutcome ConfirmDetection(RobotSession& robot, PerceptionClient& perceptio
       continue;
     }
     ++out.frames_read;
+    bool there = false;
     for (const v1::Detection& d : detected->detections()) {
       if (d.label() != request.target_label || !d.has_position()) continue;
       if (!search::SamePlace(config, at, {d.position_map().x(), d.position_map().y(), 0})) continue;
+      there = true;
+      // The closest look's detection and frame stand for the find.
       out.confirmed = d;
-      out.view = *std::move(capture);
-      return out;
+      out.view = *capture;
+      break;
     }
-    out.why_not = "not seen there again from closer";
+    seen += there;
   }
+  if (seen >= config.needed) return out;
+  out.confirmed.reset();
+  if (out.frames_read > 0)
+    out.why_not = absl::StrCat("seen there again in ", seen, " of ", out.frames_read,
+                               " frames from closer (", config.needed, " needed)");
   return out;
 }
 

@@ -188,12 +188,16 @@ absl::StatusOr<RobotSession*> OrchestratorServiceImpl::Robot() {
                  {{"reason", status.ok() ? (status->motors_on ? status->lease_problem
                                                               : std::string("motors off"))
                                          : std::string(status.status().message())}});
+    std::lock_guard<std::mutex> lock(robot_ptr_mu_);
     robot_.reset();
   }
   absl::StatusOr<std::unique_ptr<RobotSession>> session =
       RobotSession::Start(deps_.make_robot(), config_.robot);
   if (!session.ok()) return CannotTakeTheRobot(session.status());
-  robot_ = *std::move(session);
+  {
+    std::lock_guard<std::mutex> lock(robot_ptr_mu_);
+    robot_ = *std::move(session);
+  }
   RememberMap(robot_->graph_proto());
   return robot_.get();
 }
@@ -317,6 +321,7 @@ grpc::Status OrchestratorServiceImpl::Explore(grpc::ServerContext* context,
     exploring_ = false;
     if (!status.ok() && status.code() != absl::StatusCode::kCancelled &&
         status.code() != absl::StatusCode::kInvalidArgument) {
+      std::lock_guard<std::mutex> lock(robot_ptr_mu_);
       robot_.reset();  // reconnect next time
     }
   }
@@ -665,6 +670,39 @@ grpc::Status OrchestratorServiceImpl::GetFarmMap(grpc::ServerContext* context,
   response->set_png(*std::move(png));
   response->set_width(size->width);
   response->set_height(size->height);
+  return grpc::Status::OK;
+}
+
+grpc::Status OrchestratorServiceImpl::GetRobotStatus(grpc::ServerContext* context,
+                                                     const v1::GetRobotStatusRequest*,
+                                                     v1::GetRobotStatusResponse* response) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
+  std::shared_ptr<RobotSession> session;
+  {
+    std::lock_guard<std::mutex> lock(robot_ptr_mu_);
+    session = robot_;
+  }
+  if (session == nullptr) return grpc::Status::OK;
+  response->set_connected(true);
+  // The robot's own answer, without the session's recoveries: those belong to whoever holds it.
+  absl::StatusOr<spot::RobotStatus> status = session->robot().Status();
+  if (!status.ok()) {
+    response->set_error(runtime::WithoutAddresses(status.status().message()));
+    return grpc::Status::OK;
+  }
+  response->set_motors_on(status->motors_on);
+  response->set_localized(status->localized);
+  response->set_waypoint_id(status->waypoint_id);
+  response->set_holding_item(status->holding_item);
+  response->set_lease_problem(status->lease_problem);
+  v1::EstopState* estop = response->mutable_estop();
+  estop->set_mode(status->estop.mode);
+  estop->set_stop_level(status->estop.level);
+  estop->set_details(status->estop.details);
+  estop->set_own_endpoint(status->estop.own_endpoint);
+  if (status->estop.last_check_in.has_value())
+    *estop->mutable_last_check_in() = TimestampOf(*status->estop.last_check_in);
+  estop->set_keep_alive_problem(status->estop.keep_alive_problem);
   return grpc::Status::OK;
 }
 

@@ -81,6 +81,9 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
                              v1::GetEpisodeMapResponse* response) override;
   grpc::Status GetFarmMap(grpc::ServerContext* context, const v1::GetFarmMapRequest* request,
                           v1::GetFarmMapResponse* response) override;
+  grpc::Status GetRobotStatus(grpc::ServerContext* context,
+                              const v1::GetRobotStatusRequest* request,
+                              v1::GetRobotStatusResponse* response) override;
   grpc::Status ForgetObjects(grpc::ServerContext* context, const v1::ForgetObjectsRequest* request,
                              v1::ForgetObjectsResponse* response) override;
 
@@ -143,7 +146,10 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
   std::mutex mu_;  // guards active_, exploring_, taking_robot_
   // Read and written only by the request holding the robot: one with taking_robot_ or exploring_
   // set (no episode starts meanwhile), or an episode's thread through the pointer it was given.
-  std::unique_ptr<RobotSession> robot_;
+  // Shared with GetRobotStatus, which reads the robot's status without taking it: it copies the
+  // pointer under robot_ptr_mu_, which the holder takes to replace it.
+  std::shared_ptr<RobotSession> robot_;
+  std::mutex robot_ptr_mu_;
   std::shared_ptr<Active> active_;
   bool exploring_ = false;
   // A FindObject is connecting the robot (outside mu_); requests for the robot are refused.

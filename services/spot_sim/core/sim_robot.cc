@@ -730,7 +730,15 @@ std::vector<SceneBox> SimRobot::MisreadLocked(std::vector<SceneBox> boxes,
     }
     in_view.push_back(i);
     auto partners = lookalikes_of_.find(box.label);
-    if (partners != lookalikes_of_.end() && Bernoulli(m.lookalike_rate)) {
+    // Told apart from close, as a detector tells look-alikes apart once it sees them in detail:
+    // the full rate from kLookalikeFarM, none within kLookalikeNearM, in between in proportion.
+    // An assumption of the simulator's, not measured on a real detector.
+    constexpr double kLookalikeNearM = 1.0, kLookalikeFarM = 3.0;
+    const double range = std::sqrt(in_camera.x * in_camera.x + in_camera.y * in_camera.y +
+                                   in_camera.z * in_camera.z);
+    const double confusable =
+        std::clamp((range - kLookalikeNearM) / (kLookalikeFarM - kLookalikeNearM), 0.0, 1.0);
+    if (partners != lookalikes_of_.end() && Bernoulli(m.lookalike_rate * confusable)) {
       const std::string& partner = partners->second[std::uniform_int_distribution<size_t>(
           0, partners->second.size() - 1)(rng_)];
       if (int id = marker_of(partner); id >= 0) box.marker_id = id;

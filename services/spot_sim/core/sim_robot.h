@@ -58,7 +58,8 @@ struct SimConfig {
   // The camera is read wrong now and then, as a real detector is: per frame, the chance that one
   // object in view shows the marker of another label (a false detection; with none in view, a
   // stray one on the ground ahead), and per frame and object of a look-alike pair (the world's
-  // `lookalikes`) the chance it shows its partner's; and pixel noise (standard deviation in grey
+  // `lookalikes`) the chance it shows its partner's (at 3 m and farther; in proportion down to
+  // none within 1 m: up close a detector tells them apart); and pixel noise (standard deviation in grey
   // levels), which makes the detector's confidence waver.
   struct Misreading {
     double false_detection_rate = 0;

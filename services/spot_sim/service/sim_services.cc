@@ -1495,6 +1495,7 @@ class SimControlImpl final : public v1::SimControl::Service {
     response->set_robot_waypoint_id(truth.waypoint_id);
     response->set_odometer(truth.odometer_m);
     response->set_held_object(truth.held_object);
+    response->set_motors_on(truth.motors_on);
     for (const SimObject& o : truth.objects) {
       v1::SimObject* out = response->add_objects();
       out->set_label(o.label);
