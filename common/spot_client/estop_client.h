@@ -37,7 +37,11 @@ class EstopClient {
   // is replaced, which the robot refuses while its motors are on: it waits up to
   // `command_timeout` for them to stop (a previous endpoint's timeout cuts them).
   absl::Status BecomeEndpoint();
-  void StopKeepAlive() { keep_alive_.Stop(); }
+  void StopKeepAlive() {
+    keep_alive_.Stop();
+    std::lock_guard<std::mutex> lock(mu_);
+    keeping_alive_ = false;
+  }
 
  private:
   // One check-in at `level`, answering the last challenge.

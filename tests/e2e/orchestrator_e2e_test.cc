@@ -798,7 +798,7 @@ TEST_F(StackTest, G7_TheOrchestratorKeepsTheRobotsEstopAliveAndItsDeathCutsTheMo
   ASSERT_TRUE(orchestrator_->process.WaitExit(absl::Seconds(10)).has_value());
   const absl::Time killed = absl::Now();
   bool cut = false;
-  while (!cut && absl::Now() - killed < absl::Seconds(9)) {
+  while (!cut && absl::Now() - killed < testing::Bound(absl::Seconds(9))) {
     cut = !Truth().motors_on();
     if (!cut) absl::SleepFor(absl::Milliseconds(100));
   }

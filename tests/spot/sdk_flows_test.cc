@@ -18,6 +18,7 @@
 #include "opencv2/imgproc.hpp"
 #include "tests/spot/raw_spot_client.h"
 #include "tests/testing/subprocess.h"
+#include "tests/testing/timing.h"
 
 namespace losae::spot {
 namespace {
@@ -92,7 +93,7 @@ TEST_F(SdkFlowsTest, PowerNeedsAnEstopKeptAliveAndIsCutWithinTheTimeoutWhenCheck
   });
   ASSERT_TRUE(cut.has_value());
   const absl::Duration since_last = absl::Now() - last;
-  EXPECT_LT(since_last, timeout + absl::Milliseconds(500)) << since_last;
+  EXPECT_LT(since_last, timeout + testing::Bound(absl::Milliseconds(500))) << since_last;
   EXPECT_GE(since_last, timeout - absl::Milliseconds(100)) << since_last;
   const api::EstopSystemStatus status = raw.EstopStatus();
   EXPECT_EQ(status.stop_level(), api::ESTOP_LEVEL_CUT);

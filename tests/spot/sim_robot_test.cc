@@ -74,6 +74,11 @@ TEST(SimRobotTest, OdometryStartsAnywhereAndDriftsAsTheRobotWalks) {
   const double frame_yaw_then = std::remainder(odom0.yaw - map0.yaw, 2 * M_PI);
   const double frame_yaw_now = std::remainder(odom1.yaw - map1.yaw, 2 * M_PI);
   EXPECT_GT(std::abs(frame_yaw_now - frame_yaw_then), 1e-3);
+  // Vision drifts too, less, from an origin of its own.
+  const BodyPose vision1 = robot->vision_body();
+  EXPECT_GT(std::hypot(vision1.x - odom1.x, vision1.y - odom1.y), 0.5);
+  const BodyPose vision_goal = robot->MapFromFrame(true, vision1);
+  EXPECT_NEAR(vision_goal.x, map1.x, 1e-9);
   // Odometry's goal is where the robot walks: the round trip through the frames is exact.
   const BodyPose back = robot->MapFromOdom(robot->OdomFromMap({3, 4, 0.5}));
   EXPECT_NEAR(back.x, 3, 1e-9);
@@ -514,6 +519,10 @@ TEST(SimRobotTest, MotorPowerNeedsACheckedInEstopEndpointAndIsCutWhenCheckInsSto
   // The configuration cannot change under running motors.
   EXPECT_EQ(robot->SetEstopConfig(robot->estop().config().unique_id, {}, &active),
             EstopSetResult::kMotorsOn);
+  // The last check-in, right before the walk starts: the cut comes 0.3 s into it.
+  ASSERT_EQ(robot->estop().CheckIn(registered.unique_id, challenge, ~challenge, EstopLevel::kNone,
+                                   absl::Now(), &challenge),
+            EstopCheckInResult::kOk);
   absl::StatusOr<uint32_t> walk = robot->NavigateTo("hs4");
   ASSERT_TRUE(walk.ok()) << walk.status();
   // No more check-ins: at the timeout the motors are cut and the walk stops where it was then,

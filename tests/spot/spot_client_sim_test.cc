@@ -442,6 +442,38 @@ TEST(SpotClientSimOwnTest, ANavigationNotRenewedStopsAtItsEndTime) {
             gn::NavigationFeedbackResponse::STATUS_COMMAND_TIMED_OUT);
 }
 
+TEST(SpotClientSimOwnTest, UnderAnExternalEstopPowerWaitsForTheOperatorsEndpoint) {
+  const testing::RunningService sim = StartSim({});
+  RobotConfig config = ConfigFor(sim);
+  config.estop_mode = RobotConfig::EstopMode::kExternal;
+  std::unique_ptr<Robot> robot = MakeGrpcRobot(config);
+  ASSERT_TRUE(robot->Connect().ok());
+  // Nobody holds the estop: power-on is refused, saying why.
+  const absl::Status refused = robot->PowerOnAndStand();
+  EXPECT_EQ(RobotErrorOf(refused), RobotError::kEstopped) << refused;
+  EXPECT_THAT(std::string(refused.message()), HasSubstr("no estop endpoint is configured"));
+  absl::StatusOr<RobotStatus> status = robot->Status();
+  ASSERT_TRUE(status.ok());
+  EXPECT_EQ(status->estop.mode, "external");
+  EXPECT_FALSE(status->estop.own_endpoint);
+  EXPECT_EQ(status->estop.level, "CUT");
+  // The operator's endpoint (a bare client as BD's estop_nogui) allows: power comes on.
+  RawSpotClient operator_estop(sim.address(), "estop_nogui", /*acquire_lease=*/false);
+  ASSERT_EQ(operator_estop.BecomeEstopEndpoint(absl::Seconds(3)),
+            bosdyn::api::EstopCheckInResponse::STATUS_OK);
+  operator_estop.StartEstopKeepAlive(absl::Seconds(3));
+  EXPECT_TRUE(robot->PowerOnAndStand().ok());
+  status = robot->Status();
+  ASSERT_TRUE(status.ok());
+  EXPECT_TRUE(status->motors_on);
+  EXPECT_EQ(status->estop.level, "NONE");
+  // The operator presses stop: the motors are cut and the next command says "estopped".
+  operator_estop.StopEstopKeepAlive();
+  EXPECT_EQ(operator_estop.CheckIn(bosdyn::api::ESTOP_LEVEL_CUT),
+            bosdyn::api::EstopCheckInResponse::STATUS_OK);
+  EXPECT_EQ(RobotErrorOf(robot->NavigateTo("ts2", nullptr)), RobotError::kEstopped);
+}
+
 TEST(SpotClientTlsTest, TheSameClientWorksOverTlsWithTheGeneratedCertificates) {
   const std::string dir = absl::StrCat(::testing::TempDir(), "/sim-certs");
   testing::CommandResult made = testing::RunCommand(
