@@ -6,29 +6,37 @@
 namespace losae::search {
 
 absl::Status ConfirmationConfig::Validate() const {
-  if (!(view_distance_m > 0 && view_distance_m <= 10))
-    return absl::InvalidArgumentError("confirmation view distance must be within (0, 10] m");
+  if (!(view_range_m > 0 && view_range_m <= 10))
+    return absl::InvalidArgumentError("confirmation view range must be within (0, 10] m");
+  if (!(hand_forward_m >= 0 && hand_forward_m <= 1))
+    return absl::InvalidArgumentError("confirmation hand_forward_m must be within [0, 1] m");
   if (!(min_view_change_m >= 0) || !(same_place_m > 0))
     return absl::InvalidArgumentError(
         "confirmation: min_view_change_m must be >= 0 and same_place_m positive");
   if (frames < 1 || frames > 8) return absl::InvalidArgumentError("confirmation frames: 1 to 8");
   if (needed < 1 || needed > frames)
     return absl::InvalidArgumentError("confirmation: needed must be within 1..frames");
-  if (!(hand_height_m >= 0.2 && hand_height_m <= 1.8))
-    return absl::InvalidArgumentError("confirmation hand height must be within 0.2..1.8 m");
   if (max_rejections_per_stop < 0)
     return absl::InvalidArgumentError("max_rejections_per_stop must be >= 0");
   return absl::OkStatus();
 }
 
-std::optional<geometry::Vec3> ConfirmationViewpoint(const ConfirmationConfig& config,
-                                                    const geometry::Vec3& seen_from,
-                                                    const geometry::Vec3& candidate) {
-  const double dx = seen_from.x - candidate.x, dy = seen_from.y - candidate.y;
-  const double first = std::hypot(dx, dy);
-  const double d = config.view_distance_m;
-  if (first < d + config.min_view_change_m) return std::nullopt;
-  return geometry::Vec3{candidate.x + d * dx / first, candidate.y + d * dy / first, 0};
+std::optional<ConfirmationView> ConfirmationViewpoint(const ConfirmationConfig& config,
+                                                      const geometry::Vec3& seen_from,
+                                                      const geometry::Vec3& candidate) {
+  const double dx = seen_from.x - candidate.x, dy = seen_from.y - candidate.y,
+               dz = seen_from.z - candidate.z;
+  const double first = std::sqrt(dx * dx + dy * dy + dz * dz);
+  const double flat = std::hypot(dx, dy);
+  const double r = config.view_range_m;
+  if (first < r + config.min_view_change_m || flat < 1e-6) return std::nullopt;
+  const geometry::Vec3 camera = {candidate.x + r * dx / first, candidate.y + r * dy / first,
+                                 candidate.z + r * dz / first};
+  ConfirmationView view;
+  view.body = {camera.x + config.hand_forward_m * dx / flat,
+               camera.y + config.hand_forward_m * dy / flat, 0};
+  view.hand_height_m = std::clamp(camera.z, 0.3, 1.6);
+  return view;
 }
 
 bool SamePlace(const ConfirmationConfig& config, const geometry::Vec3& candidate,

@@ -17,13 +17,15 @@ namespace losae::search {
 struct ConfirmationConfig {
   // Off: the first detection is the find (the paper's rule; an ablation).
   bool enabled = true;
-  // The second look is taken with the body centre this far from the candidate (along the ground)
-  // and the hand this high, looking down at it from about arm's length: where the robot would
-  // stand to pick it up, the most detailed view it can have. (Development farms 47119, simulator:
-  // from 1.4 m with the hand at the scan's 1.5 m, look-alikes first seen from 3–4 m were
-  // confirmed in 3 of 16 episodes of one farm.)
-  double view_distance_m = 1.0;
-  double hand_height_m = 0.6;
+  // The second look is taken with the camera this far from the candidate, on the line it was
+  // first seen along (so what did not hide it then does not hide it now): about arm's length, the
+  // most detailed view the robot can have. (Development farms, simulator: from 1.4 m with the
+  // hand at the scan's 1.5 m, look-alikes first seen from 3–4 m were confirmed in 3 of 16
+  // episodes of farm 47119; from 1 m with the hand lowered to 0.6 m, targets on the ground behind
+  // a wheelbarrow or a basket, seen over them from 1.5 m, were hidden and rejected on farm 39157.)
+  double view_range_m = 0.9;
+  // How far ahead of the body centre the camera is when it looks (the scan's hand).
+  double hand_forward_m = 0.2;
   // The second viewpoint must differ from the first by at least this much; a candidate first seen
   // from that close already is looked at again from a step to its side.
   double min_view_change_m = 0.5;
@@ -41,16 +43,21 @@ struct ConfirmationConfig {
   absl::Status Validate() const;
 };
 
-// Where the robot's body goes for the second look at `candidate`, first seen from a camera at
-// `seen_from` (map frame, z ignored): on the line from the candidate back towards the first
-// viewpoint, `view_distance_m` from it — the line it was seen along, so what hid it from elsewhere
-// does not hide it now. nullopt when it was seen from about that close already (within
-// `min_view_change_m` of it): the second look is taken from where the robot stands, frames read
-// anew. (Development farm 58213, simulator: a quarter turn round a target seen from close put the
-// object beside it in the way, and the target was rejected.)
-std::optional<geometry::Vec3> ConfirmationViewpoint(const ConfirmationConfig& config,
-                                                    const geometry::Vec3& seen_from,
-                                                    const geometry::Vec3& candidate);
+struct ConfirmationView {
+  geometry::Vec3 body;  // where the body centre stands (z 0), facing the candidate
+  double hand_height_m = 0;
+};
+
+// The second look at `candidate`, first seen from a camera at `seen_from` (both map frame): the
+// camera `view_range_m` from it on the line to the first camera, the body `hand_forward_m` behind
+// that along the ground, the hand at the camera's height (within 0.3..1.6 m, the arm's reach).
+// nullopt when it was seen from about that close already (within `min_view_change_m` of that
+// range): the second look is taken from where the robot stands, frames read anew. (Development
+// farm 58213, simulator: a quarter turn round a target seen from close put the object beside it
+// in the way, and the target was rejected.)
+std::optional<ConfirmationView> ConfirmationViewpoint(const ConfirmationConfig& config,
+                                                      const geometry::Vec3& seen_from,
+                                                      const geometry::Vec3& candidate);
 
 // Whether `again` (a detection of the target's label on the second look) is the candidate.
 bool SamePlace(const ConfirmationConfig& config, const geometry::Vec3& candidate,

@@ -86,8 +86,9 @@ int main(int argc, char** argv) {
   flags.AddBool("confirm_finds", &config.episode.confirmation.enabled,
                 "a detection of the target is a candidate until a second look from closer sees it "
                 "there again (false: the first detection is the find)");
-  flags.AddDouble("confirm_view_distance_m", &config.episode.confirmation.view_distance_m,
-                  "the second look at a candidate: body this far from it");
+  flags.AddDouble("confirm_view_range_m", &config.episode.confirmation.view_range_m,
+                  "the second look at a candidate: the camera this far from it, on the line it was "
+                  "first seen along");
   flags.AddString("coverage", &coverage,
                   "what a search must have searched before NOT_FOUND when the request does not "
                   "say: every_waypoint | remembered_places");

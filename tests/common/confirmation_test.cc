@@ -9,13 +9,23 @@ namespace {
 
 TEST(ConfirmationTest, TheSecondLookIsTakenFromCloserOnTheLineItWasSeenAlong) {
   const ConfirmationConfig config;
-  // Seen from 4 m east: looked at again from 1 m east of it, on the same line of sight.
-  const std::optional<geometry::Vec3> closer = ConfirmationViewpoint(config, {4, 0, 1.5}, {0, 0, 0});
+  // Seen from 4 m east, 1.5 m up: looked at again along the same line of sight, the camera
+  // view_range_m from it (lower, as the line is), the body behind the camera by the hand's reach.
+  const std::optional<ConfirmationView> closer =
+      ConfirmationViewpoint(config, {4, 0, 1.5}, {0, 0, 0});
   ASSERT_TRUE(closer.has_value());
-  EXPECT_NEAR(closer->x, config.view_distance_m, 1e-12);
-  EXPECT_NEAR(closer->y, 0, 1e-12);
+  const double first = std::hypot(4.0, 1.5);
+  const double r = config.view_range_m;
+  EXPECT_NEAR(closer->body.x, r * 4 / first + config.hand_forward_m, 1e-12);
+  EXPECT_NEAR(closer->body.y, 0, 1e-12);
+  EXPECT_NEAR(closer->hand_height_m, std::max(0.3, r * 1.5 / first), 1e-12);
+  // Over something, from high up: the hand stays high on the line it saw along.
+  const std::optional<ConfirmationView> over =
+      ConfirmationViewpoint(config, {0, 2, 1.5}, {0, 0, 0.0});
+  ASSERT_TRUE(over.has_value());
+  EXPECT_GT(over->hand_height_m, 0.35);
   // Seen from about that close already: from where the robot stands, frames read anew.
-  EXPECT_FALSE(ConfirmationViewpoint(config, {1.2, 0.3, 1.5}, {0, 0, 0}).has_value());
+  EXPECT_FALSE(ConfirmationViewpoint(config, {0.8, 0.3, 0.6}, {0, 0, 0}).has_value());
   EXPECT_FALSE(ConfirmationViewpoint(config, {0, 0, 0}, {0, 0, 0}).has_value());
 }
 
@@ -35,10 +45,10 @@ TEST(ConfirmationTest, ConfigurationIsChecked) {
   config.needed = 4;  // more than the frames
   EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
   config = {};
-  config.view_distance_m = 0;
+  config.view_range_m = 0;
   EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
   config = {};
-  config.hand_height_m = 3;
+  config.hand_forward_m = -1;
   EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
 }
 

@@ -293,10 +293,13 @@ ConfirmOutcome ConfirmDetection(RobotSession& robot, PerceptionClient& perceptio
   const geometry::Vec3 at = {candidate.position_map().x(), candidate.position_map().y(),
                              candidate.position_map().z()};
   const geometry::Vec3 seen_from = {first_view.camera_pose().position().x(),
-                                    first_view.camera_pose().position().y(), 0};
-  if (std::optional<geometry::Vec3> viewpoint =
+                                    first_view.camera_pose().position().y(),
+                                    first_view.camera_pose().position().z()};
+  std::optional<double> hand_height;  // where it was seen from: the scan's own
+  if (std::optional<search::ConfirmationView> viewpoint =
           search::ConfirmationViewpoint(config, seen_from, at)) {
-    if (absl::Status s = robot.WalkNear(*viewpoint, 0.0); !s.ok()) {
+    hand_height = viewpoint->hand_height_m;
+    if (absl::Status s = robot.WalkNear(viewpoint->body, 0.0); !s.ok()) {
       if (RobotStopReason(s).has_value()) {
         out.robot_stopped = s;
         return out;
@@ -308,7 +311,7 @@ ConfirmOutcome ConfirmDetection(RobotSession& robot, PerceptionClient& perceptio
   for (int frame = 0; frame < config.frames && !cancelled.load(); ++frame) {
     // Decided: enough frames showed it, or too few are left to.
     if (seen >= config.needed || seen + (config.frames - frame) < config.needed) break;
-    if (absl::Status s = robot.LookAt(at, 0, false, 0, config.hand_height_m); !s.ok()) {
+    if (absl::Status s = robot.LookAt(at, 0, false, 0, hand_height); !s.ok()) {
       if (RobotStopReason(s).has_value()) {
         out.robot_stopped = s;
         return out;
