@@ -25,7 +25,10 @@ int Status(spot::Robot& robot) {
   absl::StatusOr<spot::RobotStatus> status = robot.Status();
   if (!status.ok()) return Fail("status", status.status());
   std::printf("motors      %s\n", status->motors_on ? "on" : "off");
-  std::printf("estop       %s\n", status->estopped ? "STOPPED" : "clear");
+  std::printf("estop       %s%s (%s mode%s)\n", status->estopped ? "STOPPED" : "clear",
+              status->estop.details.empty() ? "" : (": " + status->estop.details).c_str(),
+              status->estop.mode.c_str(),
+              status->estop.own_endpoint ? ", this client's endpoint" : "");
   std::printf("waypoint    %s\n",
               status->localized ? status->waypoint_id.c_str() : "(not localized)");
   if (status->localized) {
@@ -103,6 +106,11 @@ int RunRobotCommand(const CommandArgs& args) {
   flags.AddString("robot_password_file", &password_file,
                   "file holding the password (default $LOSAE_ROBOT_PASSWORD)");
   flags.AddString("out", &out_dir, "capture: output directory");
+  std::string estop_mode;
+  flags.AddString("estop_mode", &estop_mode,
+                  "own: this command is the robot's estop endpoint while it runs (it replaces the "
+                  "robot's estop configuration; the motors are cut 5 s after it exits); external: "
+                  "an operator's endpoint holds it. Default: external for status, own otherwise");
   bool help = false;
   absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
   if (help) return 0;
@@ -124,6 +132,12 @@ int RunRobotCommand(const CommandArgs& args) {
   if (absl::Status s = spot::LoadRobotCredentials(password_file, &config); !s.ok()) {
     return Fail(verb.c_str(), s);
   }
+  // A status check must not take the robot's estop from whoever holds it.
+  absl::StatusOr<spot::RobotConfig::EstopMode> mode =
+      spot::ParseEstopMode(estop_mode.empty() ? (verb == "status" ? "external" : "own")
+                                              : estop_mode);
+  if (!mode.ok()) return Fail(verb.c_str(), mode.status());
+  config.estop_mode = *mode;
   std::unique_ptr<spot::Robot> robot = spot::MakeGrpcRobot(config);
   if (absl::Status s = robot->Connect(); !s.ok()) return Fail(verb.c_str(), s);
   int code = verb == "status"     ? Status(*robot)

@@ -299,13 +299,16 @@ ConfirmOutcome ConfirmDetection(RobotSession& robot, PerceptionClient& perceptio
   if (std::optional<search::ConfirmationView> viewpoint =
           search::ConfirmationViewpoint(config, seen_from, at)) {
     hand_height = viewpoint->hand_height_m;
-    if (absl::Status s = robot.WalkNear(viewpoint->body, 0.0); !s.ok()) {
-      if (RobotStopReason(s).has_value()) {
-        out.robot_stopped = s;
-        return out;
-      }
-      // Not reached (in the way, off the map): looked at from where the robot stands.
+    absl::Status s = robot.WalkNear(viewpoint->body, 0.0);
+    // Facing the candidate: the hand, ahead of the body, is then on the line it was seen along
+    // (a walk ends facing the way it went).
+    if (s.ok())
+      s = robot.TurnTo(std::atan2(at.y - viewpoint->body.y, at.x - viewpoint->body.x));
+    if (!s.ok() && RobotStopReason(s).has_value()) {
+      out.robot_stopped = s;
+      return out;
     }
+    // Not reached or not turned (in the way, off the map): looked at from where it stands.
   }
   int seen = 0;
   for (int frame = 0; frame < config.frames && !cancelled.load(); ++frame) {
