@@ -21,22 +21,30 @@ absl::Status ConfirmationConfig::Validate() const {
   return absl::OkStatus();
 }
 
+ConfirmationView ViewFrom(const ConfirmationConfig& config, const geometry::Vec3& seen_from,
+                          const geometry::Vec3& candidate) {
+  const double dx = seen_from.x - candidate.x, dy = seen_from.y - candidate.y;
+  const double flat = std::max(std::hypot(dx, dy), 1e-9);
+  ConfirmationView view;
+  view.body = {seen_from.x + config.hand_forward_m * dx / flat,
+               seen_from.y + config.hand_forward_m * dy / flat, 0};
+  view.hand_height_m = std::clamp(seen_from.z, 0.3, 1.6);
+  return view;
+}
+
 std::optional<ConfirmationView> ConfirmationViewpoint(const ConfirmationConfig& config,
                                                       const geometry::Vec3& seen_from,
                                                       const geometry::Vec3& candidate) {
   const double dx = seen_from.x - candidate.x, dy = seen_from.y - candidate.y,
                dz = seen_from.z - candidate.z;
   const double first = std::sqrt(dx * dx + dy * dy + dz * dz);
-  const double flat = std::hypot(dx, dy);
   const double r = config.view_range_m;
-  if (first < r + config.min_view_change_m || flat < 1e-6) return std::nullopt;
-  const geometry::Vec3 camera = {candidate.x + r * dx / first, candidate.y + r * dy / first,
-                                 candidate.z + r * dz / first};
-  ConfirmationView view;
-  view.body = {camera.x + config.hand_forward_m * dx / flat,
-               camera.y + config.hand_forward_m * dy / flat, 0};
-  view.hand_height_m = std::clamp(camera.z, 0.3, 1.6);
-  return view;
+  if (first < r + config.min_view_change_m || std::hypot(dx, dy) < 1e-6) return std::nullopt;
+  // The camera r from the candidate on the line to the first camera.
+  return ViewFrom(config,
+                  {candidate.x + r * dx / first, candidate.y + r * dy / first,
+                   candidate.z + r * dz / first},
+                  candidate);
 }
 
 bool SamePlace(const ConfirmationConfig& config, const geometry::Vec3& candidate,

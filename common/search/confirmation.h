@@ -58,6 +58,10 @@ struct ConfirmationView {
 std::optional<ConfirmationView> ConfirmationViewpoint(const ConfirmationConfig& config,
                                                       const geometry::Vec3& seen_from,
                                                       const geometry::Vec3& candidate);
+// The view from the first camera itself (the body behind it by the hand's reach, facing the
+// candidate): where to look from when the closer look saw nothing at all there.
+ConfirmationView ViewFrom(const ConfirmationConfig& config, const geometry::Vec3& seen_from,
+                          const geometry::Vec3& candidate);
 
 // Whether `again` (a detection of the target's label on the second look) is the candidate.
 bool SamePlace(const ConfirmationConfig& config, const geometry::Vec3& candidate,

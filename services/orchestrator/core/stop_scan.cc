@@ -284,6 +284,81 @@ class Scanner {
 
 }  // namespace
 
+namespace {
+
+// The frames of one viewpoint of a confirmation: how many showed the target at the candidate's
+// place, and how many showed something else there (a look-alike read right from close).
+struct ViewTally {
+  int seen = 0;
+  int other = 0;
+};
+
+// Walks to `view` (when given) facing the candidate at `at` — the hand, ahead of the body, is then
+// on the line it was seen along (a walk ends facing the way it went) — and reads frames of every
+// label until the candidate is confirmed or cannot be any more.
+ViewTally LookAgain(RobotSession& robot, PerceptionClient& perception, const ScanRequest& request,
+                    const geometry::Vec3& at, const std::optional<search::ConfirmationView>& view,
+                    const std::atomic<bool>& cancelled, ConfirmOutcome* out) {
+  const search::ConfirmationConfig& config = request.confirmation;
+  ViewTally tally;
+  std::optional<double> hand_height;  // unset: the scan's own
+  if (view.has_value()) {
+    hand_height = view->hand_height_m;
+    absl::Status s = robot.WalkNear(view->body, 0.0);
+    if (s.ok()) s = robot.TurnTo(std::atan2(at.y - view->body.y, at.x - view->body.x));
+    if (!s.ok() && RobotStopReason(s).has_value()) {
+      out->robot_stopped = s;
+      return tally;
+    }
+    // Not reached or not turned (in the way, off the map): looked at from where it stands.
+  }
+  for (int frame = 0; frame < config.frames && !cancelled.load(); ++frame) {
+    // Decided: enough frames showed it, or too few are left to.
+    if (tally.seen >= config.needed || tally.seen + (config.frames - frame) < config.needed) break;
+    if (absl::Status s = robot.LookAt(at, 0, false, 0, hand_height); !s.ok()) {
+      if (RobotStopReason(s).has_value()) {
+        out->robot_stopped = s;
+        return tally;
+      }
+      out->why_not = absl::StrCat("the second look failed: ", s.message());
+      continue;
+    }
+    absl::StatusOr<v1::DetectRequest> capture = robot.Capture();
+    if (!capture.ok()) {
+      out->why_not =
+          absl::StrCat("the second look's capture failed: ", capture.status().message());
+      continue;
+    }
+    capture->set_min_confidence(request.min_confidence);  // every label: what else is there
+    capture->set_crop_jpeg_max_bytes(request.crop_jpeg_max_bytes);
+    absl::StatusOr<v1::DetectResponse> detected = perception.Detect(*capture);
+    if (!detected.ok()) {
+      out->why_not = absl::StrCat("the second look was not read: ", detected.status().message());
+      continue;
+    }
+    ++out->frames_read;
+    bool there = false, other = false;
+    for (const v1::Detection& d : detected->detections()) {
+      if (!d.has_position() ||
+          !search::SamePlace(config, at, {d.position_map().x(), d.position_map().y(), 0}))
+        continue;
+      if (d.label() != request.target_label) {
+        other = true;
+        continue;
+      }
+      there = true;
+      // The latest look's detection and frame stand for the find.
+      out->confirmed = d;
+      out->view = *capture;
+    }
+    tally.seen += there;
+    tally.other += other && !there;
+  }
+  return tally;
+}
+
+}  // namespace
+
 ConfirmOutcome ConfirmDetection(RobotSession& robot, PerceptionClient& perception,
                                 const ScanRequest& request, const v1::Detection& candidate,
                                 const v1::DetectRequest& first_view,
@@ -295,64 +370,27 @@ ConfirmOutcome ConfirmDetection(RobotSession& robot, PerceptionClient& perceptio
   const geometry::Vec3 seen_from = {first_view.camera_pose().position().x(),
                                     first_view.camera_pose().position().y(),
                                     first_view.camera_pose().position().z()};
-  std::optional<double> hand_height;  // where it was seen from: the scan's own
-  if (std::optional<search::ConfirmationView> viewpoint =
-          search::ConfirmationViewpoint(config, seen_from, at)) {
-    hand_height = viewpoint->hand_height_m;
-    absl::Status s = robot.WalkNear(viewpoint->body, 0.0);
-    // Facing the candidate: the hand, ahead of the body, is then on the line it was seen along
-    // (a walk ends facing the way it went).
-    if (s.ok())
-      s = robot.TurnTo(std::atan2(at.y - viewpoint->body.y, at.x - viewpoint->body.x));
-    if (!s.ok() && RobotStopReason(s).has_value()) {
-      out.robot_stopped = s;
-      return out;
-    }
-    // Not reached or not turned (in the way, off the map): looked at from where it stands.
+  const std::optional<search::ConfirmationView> closer =
+      search::ConfirmationViewpoint(config, seen_from, at);
+  ViewTally tally = LookAgain(robot, perception, request, at, closer, cancelled, &out);
+  const int read_closer = out.frames_read;
+  // Nothing at all there from closer, not even something else: hidden from there (under or
+  // behind what stands beside it), or never there (a stray misread). Looked at again from where
+  // it was first seen: a stray misread does not come back; what the first look saw, it sees again.
+  if (out.robot_stopped.ok() && closer.has_value() && tally.seen < config.needed &&
+      tally.other == 0 && read_closer > 0 && !cancelled.load()) {
+    tally = LookAgain(robot, perception, request, at, search::ViewFrom(config, seen_from, at),
+                      cancelled, &out);
   }
-  int seen = 0;
-  for (int frame = 0; frame < config.frames && !cancelled.load(); ++frame) {
-    // Decided: enough frames showed it, or too few are left to.
-    if (seen >= config.needed || seen + (config.frames - frame) < config.needed) break;
-    if (absl::Status s = robot.LookAt(at, 0, false, 0, hand_height); !s.ok()) {
-      if (RobotStopReason(s).has_value()) {
-        out.robot_stopped = s;
-        return out;
-      }
-      out.why_not = absl::StrCat("the second look failed: ", s.message());
-      continue;
-    }
-    absl::StatusOr<v1::DetectRequest> capture = robot.Capture();
-    if (!capture.ok()) {
-      out.why_not = absl::StrCat("the second look's capture failed: ", capture.status().message());
-      continue;
-    }
-    capture->set_min_confidence(request.min_confidence);
-    capture->add_labels(request.target_label);
-    capture->set_crop_jpeg_max_bytes(request.crop_jpeg_max_bytes);
-    absl::StatusOr<v1::DetectResponse> detected = perception.Detect(*capture);
-    if (!detected.ok()) {
-      out.why_not = absl::StrCat("the second look was not read: ", detected.status().message());
-      continue;
-    }
-    ++out.frames_read;
-    bool there = false;
-    for (const v1::Detection& d : detected->detections()) {
-      if (d.label() != request.target_label || !d.has_position()) continue;
-      if (!search::SamePlace(config, at, {d.position_map().x(), d.position_map().y(), 0})) continue;
-      there = true;
-      // The closest look's detection and frame stand for the find.
-      out.confirmed = d;
-      out.view = *capture;
-      break;
-    }
-    seen += there;
-  }
-  if (seen >= config.needed) return out;
+  if (!out.robot_stopped.ok() || tally.seen >= config.needed) return out;
   out.confirmed.reset();
-  if (out.frames_read > 0)
-    out.why_not = absl::StrCat("seen there again in ", seen, " of ", out.frames_read,
-                               " frames from closer (", config.needed, " needed)");
+  if (out.frames_read > 0) {
+    out.why_not = absl::StrCat("seen there again in ", tally.seen, " of ",
+                               out.frames_read - (out.frames_read > read_closer ? read_closer : 0),
+                               " frames", out.frames_read > read_closer ? " from where it was first seen" : " from closer",
+                               " (", config.needed, " needed)",
+                               tally.other > 0 ? "; something else stands there" : "");
+  }
   return out;
 }
 
