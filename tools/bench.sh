@@ -83,6 +83,8 @@ PY
   # documented time model instead of learning that walks are free (README, the time model).
   export LOSAE_BUILD_DIR="$build_dir" LOSAE_RUN_DIR="$out/stack" LOSAE_EXACT_MAX_STOPS=16 LOSAE_PLAN_BUDGET_MS=10
   export LOSAE_ORCHESTRATOR_FLAGS="${LOSAE_ORCHESTRATOR_FLAGS:---learn_times=false}"
+  # The stack's ports move with LOSAE_STACK_PORT_OFFSET (a bench beside a developer's stack).
+  stack_offset="${LOSAE_STACK_PORT_OFFSET:-0}"
   sim_eval() {  # world, out name, losae-eval flags...
     local world="$1" name="$2"
     shift 2
@@ -91,7 +93,8 @@ PY
     tools/stack.sh up --world "$world" >/dev/null
     local started
     started=$(date +%s.%N)
-    "$build_dir/tools/eval/losae-eval" --world "$world" --mode sim --out "$out/$name" "$@" \
+    "$build_dir/tools/eval/losae-eval" --world "$world" --mode sim --out "$out/$name" \
+      --orchestrator-addr "127.0.0.1:$((50051 + stack_offset))" --sim-addr "127.0.0.1:$((50060 + stack_offset))" "$@" \
       2>"$out/$name.log" | sed -n '/Table 1/,/Table 2/p' | head -n -1 || { tail -n 5 "$out/$name.log"; tools/stack.sh down; exit 1; }
     echo "   $(awk -v a="$started" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b - a}') s (target: 100 episodes in < 10 min)"
     summary "$out/$name/results.json"

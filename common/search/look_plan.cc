@@ -27,6 +27,9 @@ absl::Status LookGeometry::Validate() const {
     return absl::InvalidArgumentError("side_view_distance_m must be >= 0 (0: no side views)");
   if (!std::isfinite(side_view_angle))
     return absl::InvalidArgumentError("side_view_angle must be finite");
+  if (!(neighbourhood_m >= 0 && neighbourhood_m <= 5) || !(view_half_angle > 0 && view_half_angle <= 1.2))
+    return absl::InvalidArgumentError(
+        "neighbourhood_m must be within 0..5 and view_half_angle within (0, 1.2] radians");
   if (look_around_headings < 1 || look_around_headings > 36)
     return absl::InvalidArgumentError("look_around_headings must be within 1..36");
   if (!(look_around_distance_m > 0 && look_around_distance_m <= 10) ||
@@ -74,6 +77,67 @@ std::vector<Look> PlanLookAround(const LookGeometry& geometry, const geometry::V
   if (geometry.look_around_near_m > 0)
     ring(geometry.look_around_near_m, geometry.aim_heights_m.front());
   for (double height : geometry.aim_heights_m) ring(geometry.look_around_distance_m, height);
+  return looks;
+}
+
+std::vector<Look> PlanNeighbourhoodLooks(const LookGeometry& geometry,
+                                         const geometry::Vec3& standing,
+                                         const std::vector<geometry::Vec3>& objects) {
+  if (!(geometry.neighbourhood_m > 0) || !(geometry.look_around_near_m > 0) || objects.empty())
+    return {};
+  // The ground under the robot's own body holds nothing a view from the hand could show.
+  constexpr double kNearestGroundM = 0.5;
+  constexpr int kHeadings = 360;
+  const double step = 2 * M_PI / kHeadings;
+  const auto heading_index = [&](double angle) {
+    const int i = static_cast<int>(std::lround(angle / step)) % kHeadings;
+    return i < 0 ? i + kHeadings : i;
+  };
+  const auto [lowest, highest] =
+      std::minmax_element(geometry.yaw_offsets.begin(), geometry.yaw_offsets.end());
+  const int half_width = static_cast<int>(geometry.view_half_angle / step);
+  std::vector<bool> held(kHeadings, false), reached(kHeadings, false);
+  for (const geometry::Vec3& object : objects) {
+    const double dx = object.x - standing.x, dy = object.y - standing.y;
+    const double bearing = std::atan2(dy, dx);
+    const int first = heading_index(bearing + *lowest) - half_width;
+    const int last = heading_index(bearing + *lowest) + half_width +
+                     static_cast<int>(std::lround((*highest - *lowest) / step));
+    for (int i = first; i <= last; ++i) held[(i % kHeadings + kHeadings) % kHeadings] = true;
+    for (int i = 0; i < kHeadings; ++i) {
+      // The nearest the ground along heading i (from kNearestGroundM out) comes to the object.
+      const double ux = std::cos(i * step), uy = std::sin(i * step);
+      const double along = std::max(kNearestGroundM, dx * ux + dy * uy);
+      if (std::hypot(dx - along * ux, dy - along * uy) <= geometry.neighbourhood_m) reached[i] = true;
+    }
+  }
+  // Each run of left-out headings gets the fewest views that hold it, spread evenly along it
+  // (a few degrees left at a run's ends are within a view's margin).
+  constexpr int kSlack = 3;
+  const auto left_out = [&](int i) { return reached[i % kHeadings] && !held[i % kHeadings]; };
+  int start = 0;  // a heading not left out, so that no run is split
+  while (start < kHeadings && left_out(start)) ++start;
+  std::vector<Look> looks;
+  for (int i = start; i < start + kHeadings;) {
+    if (!left_out(i)) {
+      ++i;
+      continue;
+    }
+    int end = i;
+    while (end + 1 < start + kHeadings && left_out(end + 1)) ++end;
+    const int length = end - i + 1;
+    const int views = std::max(1, (length - kSlack + 2 * half_width) / (2 * half_width + 1));
+    for (int k = 0; k < views; ++k) {
+      const double heading = (i + length * (k + 0.5) / views - 0.5) * step;
+      looks.push_back({{standing.x + geometry.look_around_near_m * std::cos(heading),
+                        standing.y + geometry.look_around_near_m * std::sin(heading),
+                        geometry.aim_heights_m.front()},
+                       0,
+                       0,
+                       std::nullopt});
+    }
+    i = end + 1;
+  }
   return looks;
 }
 

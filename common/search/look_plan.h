@@ -57,6 +57,16 @@ struct LookGeometry {
   // there, was under every view); aimed 1 m out, the view holds the ground from 0.4 m to 2.8 m.
   // 0: none.
   double look_around_near_m = 1.0;
+  // What is put down by a remembered object may lie this far from it (a worker's reach from where
+  // they stood at it). Around an object closer to the robot than that and a little more, the
+  // views aimed at the object leave out much of that ground: it reaches round the robot's sides
+  // (measured in the simulator on an unseen farm: gloves on the ground 0.7 m from the waypoint,
+  // 1.1 m from the shears it lay by, 60° off every view of the shears; seen only on a second
+  // visit, after 230 m). 0: no such views.
+  double neighbourhood_m = 1.2;
+  // The half width of the ground a view holds in the looks' reckoning: the hand camera's 30°, less
+  // a margin for a thing at the edge of the frame, which is not read whole.
+  double view_half_angle = 0.45;
 
   absl::Status Validate() const;
 };
@@ -80,6 +90,14 @@ std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& 
 // The views of a look around from `standing`: a ring of headings (starting along +x) at the
 // ground near the robot, then one at each aim height farther out.
 std::vector<Look> PlanLookAround(const LookGeometry& geometry, const geometry::Vec3& standing);
+
+// The views of the near ground (as the look round's near ring, PlanLookAround) at the headings
+// from `standing` that some object's neighbourhood (LookGeometry::neighbourhood_m) reaches and
+// none of the objects' own views (PlanLooks from `standing`) holds; none when every such heading
+// is held. Each spans twice the view half angle; together they hold every heading left out.
+std::vector<Look> PlanNeighbourhoodLooks(const LookGeometry& geometry,
+                                         const geometry::Vec3& standing,
+                                         const std::vector<geometry::Vec3>& objects);
 
 // The views PlanLooks takes of an object no higher than the scan's top aim height (the usual
 // case; what ScanSeconds' seconds per object buy).

@@ -79,6 +79,9 @@ int main(int argc, char** argv) {
   flags.AddDouble("scan_within_m", &config.episode.search.looks.within_m,
                   "scan: walk to within this distance of each remembered object before looking "
                   "(0: look from the waypoint)");
+  flags.AddDouble("scan_neighbourhood_m", &config.episode.search.looks.neighbourhood_m,
+                  "scan: the near ground this far round each remembered object is looked at too, "
+                  "where the object's own views leave it out (0: only those views)");
   flags.AddDouble("side_view_distance_m", &config.episode.search.looks.side_view_distance_m,
                   "scan: side views this far from a remembered object (0: none)");
   flags.AddString("side_views", &side_views,

@@ -134,6 +134,48 @@ TEST(LookPlanTest, ALookRoundIsANearGroundRingThenOneAtEachHeightFartherOut) {
   EXPECT_FALSE(bad.Validate().ok());
 }
 
+TEST(LookPlanTest, TheNearGroundRoundACloseObjectIsLookedAtWhereItsViewsLeaveItOut) {
+  const LookGeometry geometry;  // views ±0.4 rad round each object, ±0.45 wide; 1.2 m round it
+  const geometry::Vec3 standing = {10, 5, 0};
+  const auto heading_of = [&](const geometry::Vec3& p) {
+    return std::atan2(p.y - standing.y, p.x - standing.x);
+  };
+  const auto held_by = [&](const std::vector<Look>& looks, const geometry::Vec3& p) {
+    for (const Look& look : looks) {
+      if (std::abs(std::remainder(heading_of(look.aim) - heading_of(p), 2 * M_PI)) <=
+          geometry.view_half_angle + 1e-9)
+        return true;
+    }
+    return false;
+  };
+  // An unseen farm's stop: shears 1.3 m off, a scale 0.9 m off the other way, a basket beyond
+  // it; gloves lay on the ground 0.7 m from the robot, 60° off every view of the shears.
+  const std::vector<geometry::Vec3> objects = {
+      {10.65, 6.1, 0}, {9.93, 4.11, 0}, {10.03, 3.37, 0}};
+  const geometry::Vec3 gloves = {10.73, 4.96, 0};
+  const std::vector<Look> near = PlanNeighbourhoodLooks(geometry, standing, objects);
+  ASSERT_FALSE(near.empty());
+  EXPECT_EQ(near.size(), 4u);  // three for the 110° on the robot's left and behind, one ahead
+  EXPECT_TRUE(held_by(near, gloves));
+  for (const Look& look : near) {
+    EXPECT_NEAR(std::hypot(look.aim.x - standing.x, look.aim.y - standing.y), 1.0, 1e-9);
+    EXPECT_DOUBLE_EQ(look.aim.z, 0.2);  // the ground aim
+    // Not where an object's own views look already.
+    for (const geometry::Vec3& object : objects) {
+      EXPECT_GT(std::abs(std::remainder(heading_of(look.aim) - heading_of(object), 2 * M_PI)),
+                0.4 + geometry.view_half_angle - 0.02);
+    }
+  }
+  // What lies 1.2 m round an object 4 m off is inside its own views: nothing more to look at.
+  EXPECT_TRUE(PlanNeighbourhoodLooks(geometry, standing, {{14, 5, 0}}).empty());
+  LookGeometry off = geometry;
+  off.neighbourhood_m = 0;
+  EXPECT_TRUE(PlanNeighbourhoodLooks(off, standing, objects).empty());
+  off = geometry;
+  off.view_half_angle = 0;
+  EXPECT_FALSE(off.Validate().ok());
+}
+
 TEST(BeliefTest, ALabelsProbabilityIsSharedAmongItsInstances) {
   const std::vector<Remembered> objects = {{"bucket", "w1"}, {"hose", "w1"}, {"bucket", "w2"}};
   EXPECT_THAT(DistinctLabels(objects), ElementsAre("bucket", "hose"));

@@ -128,6 +128,15 @@ class Scanner {
         if (WalkNearFirst(objects[i], &looked_from[i], &found)) return found;
         if (std::optional<v1::Detection> d = Look(objects[i])) return d;
       }
+      // What lies by an object near the robot may be round its side, outside those views (a look
+      // round's near ring holds it anyway).
+      if (!request_.look_around) {
+        if (absl::StatusOr<geometry::Vec3> standing = robot_.Position(); standing.ok()) {
+          if (std::optional<v1::Detection> d =
+                  Take(search::PlanNeighbourhoodLooks(request_.looks, *standing, objects)))
+            return d;
+        }
+      }
     }
     std::optional<geometry::Vec3> around_from;
     if (request_.look_around) {
