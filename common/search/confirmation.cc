@@ -10,7 +10,7 @@ absl::Status ConfirmationConfig::Validate() const {
     return absl::InvalidArgumentError("confirmation view range must be within (0, 10] m");
   if (!(hand_forward_m >= 0 && hand_forward_m <= 1))
     return absl::InvalidArgumentError("confirmation hand_forward_m must be within [0, 1] m");
-  if (!(min_view_change_m >= 0) || !(same_place_m > 0))
+  if (!(min_view_change_m >= 0) || !(same_place_m > 0) || !(same_height_m > 0))
     return absl::InvalidArgumentError(
         "confirmation: min_view_change_m must be >= 0 and same_place_m positive");
   if (frames < 1 || frames > 8) return absl::InvalidArgumentError("confirmation frames: 1 to 8");
@@ -47,9 +47,20 @@ std::optional<ConfirmationView> ConfirmationViewpoint(const ConfirmationConfig& 
                   candidate);
 }
 
+ConfirmationView SameViewAgain(const geometry::Vec3& seen_from,
+                               const geometry::Vec3& first_camera_forward) {
+  ConfirmationView view;
+  view.walk = false;
+  view.hand_height_m = std::clamp(seen_from.z, 0.3, 1.6);
+  view.aim = geometry::Vec3{seen_from.x + first_camera_forward.x, seen_from.y + first_camera_forward.y,
+                            seen_from.z + first_camera_forward.z};
+  return view;
+}
+
 bool SamePlace(const ConfirmationConfig& config, const geometry::Vec3& candidate,
                const geometry::Vec3& again) {
-  return std::hypot(candidate.x - again.x, candidate.y - again.y) <= config.same_place_m;
+  return std::hypot(candidate.x - again.x, candidate.y - again.y) <= config.same_place_m &&
+         std::abs(candidate.z - again.z) <= config.same_height_m;
 }
 
 bool Rejected(const ConfirmationConfig& config, const std::vector<geometry::Vec3>& rejected,

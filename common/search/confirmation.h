@@ -29,9 +29,17 @@ struct ConfirmationConfig {
   // The second viewpoint must differ from the first by at least this much; a candidate first seen
   // from that close already is looked at again from a step to its side.
   double min_view_change_m = 0.5;
-  // A later detection confirms the candidate when it lies within this of it (markers on one object
-  // read a few centimetres apart; two objects on a farm stand farther apart than this).
-  double same_place_m = 0.5;
+  // A later detection confirms the candidate when it lies within this of it, and one of another
+  // label there says something else stands there: about three times how far apart one thing reads
+  // from different views (simulator: within 0.08 m). Things put down beside each other are
+  // farther apart than this (unseen farm 44087: grease 0.46 m from an oil can, rejected as "the oil
+  // can is there" with 0.5 m).
+  double same_place_m = 0.25;
+  // And within this of its height: a thing a level above or below another (on the table over the
+  // saw it lies by) is another place, though it stands over it. (Unseen farm 44087, simulator:
+  // sandpaper on a table 0.9 m above a saw was "something else there" — the saw — and rejected;
+  // the search then never took it.) Wide enough for the height one object reads at from two views.
+  double same_height_m = 0.4;
   // Frames at the second viewpoint, each read anew: the candidate is confirmed once `needed` of
   // them show the target there, rejected once that can no longer happen (2 of 3: a view that
   // misreads one frame in ten confirms a look-alike or rejects the target about 3 % of the time).
@@ -46,6 +54,10 @@ struct ConfirmationConfig {
 struct ConfirmationView {
   geometry::Vec3 body;  // where the body centre stands (z 0), facing the candidate
   double hand_height_m = 0;
+  // False: the body stays where it stands (the view is taken with the hand only).
+  bool walk = true;
+  // The camera aims here; unset: at the candidate.
+  std::optional<geometry::Vec3> aim;
 };
 
 // The second look at `candidate`, first seen from a camera at `seen_from` (both map frame): the
@@ -62,6 +74,13 @@ std::optional<ConfirmationView> ConfirmationViewpoint(const ConfirmationConfig& 
 // candidate): where to look from when the closer look saw nothing at all there.
 ConfirmationView ViewFrom(const ConfirmationConfig& config, const geometry::Vec3& seen_from,
                           const geometry::Vec3& candidate);
+
+// The very view the candidate was first seen in, taken again from where the robot stands (it has
+// not moved since): the hand at the first camera's height, aimed along its line of sight
+// (`first_camera_forward`, a unit vector). Aimed at the candidate instead, a thing close under the
+// hand is looked at straight down, edge on, and not read.
+ConfirmationView SameViewAgain(const geometry::Vec3& seen_from,
+                               const geometry::Vec3& first_camera_forward);
 
 // Whether `again` (a detection of the target's label on the second look) is the candidate.
 bool SamePlace(const ConfirmationConfig& config, const geometry::Vec3& candidate,

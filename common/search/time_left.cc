@@ -52,6 +52,7 @@ SecondsLeft SecondsLeftDistribution(const TimeModel& model, const std::vector<Le
   };
   left.median = quantile(0.5);
   left.p90 = quantile(0.9);
+  for (const auto& [seconds, p] : outcomes) left.expected_error += p * std::abs(seconds - left.median);
   return left;
 }
 

@@ -52,6 +52,10 @@ struct SecondsLeft {
   double mean = 0;
   double median = 0;
   double p90 = 0;
+  // The mean distance of the outcomes from the median: how far off a worker should expect "about
+  // 2 minutes" to be, by the belief itself. No estimate from this belief errs less on average; a
+  // belief right about its own uncertainty errs about this much.
+  double expected_error = 0;
 };
 SecondsLeft SecondsLeftDistribution(const TimeModel& model, const std::vector<LegAhead>& ahead,
                                     bool return_home);

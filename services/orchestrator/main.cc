@@ -86,6 +86,13 @@ int main(int argc, char** argv) {
                   "scan: side views this far from a remembered object (0: none)");
   flags.AddString("side_views", &side_views,
                   "when to look from beside remembered objects: second_pass | when_worth_it | every_stop | never");
+  flags.AddBool("update_memory", &config.episode.update_memory,
+                "every look of a search updates the object memory: what it shows is seen, what it "
+                "should have shown and did not is missed; gone objects leave the belief (off: the "
+                "memory is the exploration's)");
+  flags.AddInt("memory_gone_after_misses", &config.episode.memory_policy.gone_after_misses,
+               "an object missed by this many stops' looks in a row is gone (left out of the "
+               "belief)");
   flags.AddBool("confirm_finds", &config.episode.confirmation.enabled,
                 "a detection of the target is a candidate until a second look from closer sees it "
                 "there again (false: the first detection is the find)");

@@ -31,10 +31,11 @@ TEST(ConfirmationTest, TheSecondLookIsTakenFromCloserOnTheLineItWasSeenAlong) {
 
 TEST(ConfirmationTest, TheSamePlaceAndRejectedCandidates) {
   const ConfirmationConfig config;
-  EXPECT_TRUE(SamePlace(config, {1, 1, 0}, {1.3, 1.2, 0.5}));  // height does not matter
-  EXPECT_FALSE(SamePlace(config, {1, 1, 0}, {1.6, 1, 0}));
+  EXPECT_TRUE(SamePlace(config, {1, 1, 0}, {1.1, 1.15, 0.3}));  // one thing read a little higher
+  EXPECT_FALSE(SamePlace(config, {1, 1, 0}, {1.1, 1.1, 0.9}));   // on the table above it
+  EXPECT_FALSE(SamePlace(config, {1, 1, 0}, {1.4, 1, 0}));       // put down beside it
   const std::vector<geometry::Vec3> rejected = {{5, 5, 0}, {-2, 0, 0}};
-  EXPECT_TRUE(Rejected(config, rejected, {-2.2, 0.1, 0.4}));
+  EXPECT_TRUE(Rejected(config, rejected, {-2.1, 0.1, 0.3}));
   EXPECT_FALSE(Rejected(config, rejected, {0, 0, 0}));
   EXPECT_FALSE(Rejected(config, {}, {0, 0, 0}));
 }

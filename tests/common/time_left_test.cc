@@ -63,12 +63,15 @@ TEST(TimeLeftTest, TheMedianAndThe90thPercentileOfTheSameOutcomes) {
   EXPECT_DOUBLE_EQ(left.mean, 0.5 * 10 + 0.5 * 25);
   EXPECT_DOUBLE_EQ(left.median, 10);
   EXPECT_DOUBLE_EQ(left.p90, 25);
+  // Half the outcomes are the median, half 15 s beyond it: "10 s, give or take 7.5".
+  EXPECT_DOUBLE_EQ(left.expected_error, 0.5 * 15);
   // Homeward walks reorder the outcomes: a find at the first stop, 30 m from home, ends after
   // one at the second, 0 m from home.
   const std::vector<LegAhead> home = {{6, 0, 0.6, 30, {}}, {5, 1, 0.4, 0, {}}};
   const SecondsLeft back = SecondsLeftDistribution(Model(), home, true);
   EXPECT_DOUBLE_EQ(back.median, 40);  // 0.4 at 25 s, then 0.6 at 40 s
   EXPECT_DOUBLE_EQ(back.p90, 40);
+  EXPECT_DOUBLE_EQ(back.expected_error, 0.4 * 15);
   EXPECT_DOUBLE_EQ(SecondsLeftDistribution(Model(), {}, true).p90, 0.0);
 }
 

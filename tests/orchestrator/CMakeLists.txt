@@ -8,3 +8,5 @@ losae_test(NAME orchestrator_odometer_test SOURCES odometer_test.cc
            DEPS losae::orchestrator_core LABEL unit)
 losae_test(NAME orchestrator_service_test SOURCES orchestrator_service_test.cc
            DEPS losae::orchestrator_service LABEL integration)
+losae_test(NAME orchestrator_memory_update_test SOURCES memory_update_test.cc
+           DEPS losae::memory_update LABEL unit)

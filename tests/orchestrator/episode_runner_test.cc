@@ -47,6 +47,8 @@ class EpisodeRunnerTest : public ::testing::Test {
     EpisodeConfig config;
     config.calibration = {};
     config.confirmation.enabled = false;
+    // The exploration's memory throughout, as the beliefs computed by hand here assume.
+    config.update_memory = false;
     return config;
   }
   v1::Episode Run(v1::FindObjectRequest request, EpisodeConfig config = AsScored()) {
@@ -141,6 +143,34 @@ TEST_F(EpisodeRunnerTest, AMisreadIsNotConfirmedByASecondLookAndTheSearchGoesOn)
   for (const v1::EpisodeEvent& event : e.events())
     said |= absl::StrContains(event.message(), "not the nails: seen there again in 0 of 2 frames");
   EXPECT_TRUE(said);
+}
+
+// Every look tells the memory what it showed: the target where it was found, and an object nobody
+// remembered that stood in the frames, each kept with the stop that saw it.
+TEST_F(EpisodeRunnerTest, TheSearchsLooksAddWhatTheySawToTheMemory) {
+  perception_->target_waypoint = "w3";
+  perception_->moved_object = geometry::Vec3{5.5, 1.2, 0.2};  // a drill by w1
+  EpisodeConfig config = AsScored();
+  config.update_memory = true;
+  const size_t before = memory_->List()->size();
+  const v1::Episode e = Run(Request(), config);
+  ASSERT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.events(e.events_size() - 1).message();
+  int added = 0;
+  for (const v1::StopResult& stop : e.stops()) added += stop.memory().added();
+  EXPECT_EQ(added, 2);
+  const std::vector<MemoryObject> after = *memory_->List();
+  EXPECT_EQ(after.size(), before + 2);
+  bool drill = false, nails = false;
+  for (const MemoryObject& o : after) {
+    drill |= o.label == "drill" && std::hypot(o.position.x - 5.5, o.position.y - 1.2) < 0.01;
+    nails |= o.label == "nails" && o.waypoint_id == "w3";
+  }
+  EXPECT_TRUE(drill);
+  EXPECT_TRUE(nails);
+  // Off, the memory stays the exploration's.
+  config.update_memory = false;
+  (void)Run(Request(), config);
+  EXPECT_EQ(memory_->List()->size(), before + 2);
 }
 
 TEST_F(EpisodeRunnerTest, WithoutConfirmationTheMisreadIsTheFind) {
@@ -262,6 +292,9 @@ TEST_F(EpisodeRunnerTest, EventsCarryTheLiveMapAndWalksReportAtMostOncePerPeriod
   ASSERT_TRUE(first_walk->has_seconds_left());
   EXPECT_NEAR(first_walk->seconds_left(), 60.0, 1e-3);
   EXPECT_NEAR(first_walk->seconds_left_p90(), 154.008, 1e-3);
+  // Give or take: the outcomes' mean distance from 60 s, 0.486·20 + 0.081·20 + 0.0711·52.004 +
+  // 0.0468·94.008 + 0.0306·136.012 + 0.019·133.512 + 0.0225·153.512.
+  EXPECT_NEAR(first_walk->seconds_left_expected_error(), 29.59, 0.05);
   ASSERT_NE(first_scan, nullptr);
   ASSERT_EQ(first_scan->looking_at_size(), 1);
   EXPECT_EQ(first_scan->looking_at(0).label(), "hammer");

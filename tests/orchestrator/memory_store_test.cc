@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <mutex>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include "absl/time/clock.h"
 #include "google/protobuf/util/time_util.h"
@@ -10,6 +12,7 @@
 #include "services/orchestrator/core/episode_store.h"
 #include "services/orchestrator/core/object_memory.h"
 #include "services/orchestrator/core/read_cache.h"
+#include "common/sqlite/database.h"
 
 namespace losae::orchestrator {
 namespace {
@@ -91,6 +94,176 @@ v1::Episode MakeEpisode(const std::string& id, v1::EpisodeState state, int secon
   event->set_episode_id(id);
   event->set_state(state);
   return e;
+}
+
+// A frame from `camera` looking along +x, nothing in front of anything: what is 0.3-3 m ahead and
+// in the picture should show.
+FrameGeometry LookingAlongX(const geometry::Vec3& camera) {
+  FrameGeometry frame;
+  frame.map_T_camera = geometry::Se3::FromMatrix(camera, {0, 0, 1, -1, 0, 0, 0, -1, 0});
+  frame.fx = frame.fy = 500;
+  frame.cx = 320;
+  frame.cy = 240;
+  frame.width = 640;
+  frame.height = 480;
+  frame.depth_m = [](int, int) -> std::optional<double> { return 50.0; };
+  return frame;
+}
+
+// The memory's objects (of `label`, at `waypoint`, when given); none when it cannot be read.
+std::vector<MemoryObject> Objects(ObjectMemory& memory, const std::string& label = "",
+                                  const std::string& waypoint = "") {
+  absl::StatusOr<std::vector<MemoryObject>> objects = memory.List(label, waypoint);
+  EXPECT_TRUE(objects.ok()) << objects.status();
+  return objects.ok() ? *std::move(objects) : std::vector<MemoryObject>{};
+}
+
+std::vector<RememberedPlace> Places(ObjectMemory& memory) {
+  std::vector<RememberedPlace> places;
+  for (const MemoryObject& o : Objects(memory)) places.push_back({o.id, o.label, o.position});
+  return places;
+}
+
+// One stop's single frame from `camera`, showing `seen` (label, x, y).
+StopObservations OneFrame(ObjectMemory& memory, const geometry::Vec3& camera,
+                          const std::vector<std::tuple<std::string, double, double>>& seen) {
+  StopObservations stop;
+  const FrameGeometry frame = LookingAlongX(camera);
+  std::vector<ObjectSighting> sightings;
+  for (const auto& [label, x, y] : seen)
+    sightings.push_back({label, {x, y, 0.5}, 0.9, frame.map_T_camera});
+  stop.AddFrame(frame, sightings, Places(memory));
+  return stop;
+}
+
+TEST(ObjectMemoryTest, ALookThatMissesAnObjectDoubtsItAndAMovedOneIsReanchoredNotDuplicated) {
+  auto memory = *ObjectMemory::Open(TempDb("living"));
+  const MemoryPolicy policy;
+  const int64_t bucket = memory->Record(At("bucket", "w1", 2.0, 0.0, 1.0), 0.4)->first.id;
+  const int64_t hose = memory->Record(At("hose", "w1", 2.0, 0.4, 1.0), 0.4)->first.id;
+  ASSERT_TRUE(memory->Record(At("crate", "w7", 21.0, 5.5, 1.0), 0.4).ok());
+  const absl::Time t0 = absl::Now();
+
+  // At w1 nothing shows where the bucket and the hose were: one miss each, doubted.
+  absl::StatusOr<MemoryChanges> at_w1 = memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {}), "w1", t0, policy);
+  ASSERT_TRUE(at_w1.ok()) << at_w1.status();
+  EXPECT_EQ(at_w1->missed, 2);
+  EXPECT_EQ(at_w1->gone, 0);
+  for (const MemoryObject& o : Objects(*memory, "", "w1")) EXPECT_EQ(StateOf(o, policy), ObjectState::kUnconfirmed);
+
+  // At w7 a bucket by the crate: the missing bucket was moved there — the same entry, re-anchored.
+  absl::StatusOr<MemoryChanges> at_w7 = memory->ApplyStop(
+      OneFrame(*memory, {19.5, 5.0, 1.0}, {{"bucket", 21.0, 5.0}, {"crate", 21.0, 5.5}}), "w7",
+      t0 + absl::Minutes(1), policy);
+  ASSERT_TRUE(at_w7.ok()) << at_w7.status();
+  EXPECT_EQ(at_w7->moved, 1);
+  EXPECT_EQ(at_w7->refreshed, 1);  // the crate
+  EXPECT_EQ(at_w7->added, 0);
+  ASSERT_EQ(Objects(*memory, "bucket").size(), 1u);
+  const MemoryObject moved = Objects(*memory, "bucket").front();
+  EXPECT_EQ(moved.id, bucket);
+  EXPECT_EQ(moved.waypoint_id, "w7");
+  EXPECT_NEAR(moved.position.x, 21.0, 1e-9);
+  EXPECT_EQ(StateOf(moved, policy), ObjectState::kPresent);
+  absl::StatusOr<std::vector<HistoryEntry>> history = memory->History(bucket);
+  ASSERT_TRUE(history.ok());
+  ASSERT_EQ(history->size(), 1u);
+  EXPECT_EQ(history->front().waypoint_id, "w7");
+
+  // At w1 again the hose is missed a second time: gone. The bucket is no longer expected there.
+  absl::StatusOr<MemoryChanges> again = memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {}), "w1",
+                                                          t0 + absl::Minutes(2), policy);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->missed, 1);
+  EXPECT_EQ(again->gone, 1);
+  for (const MemoryObject& o : Objects(*memory)) {
+    if (o.id == hose) {
+      EXPECT_EQ(StateOf(o, policy), ObjectState::kGone);
+    }
+    if (o.id == bucket) {
+      EXPECT_EQ(o.misses, 0);
+    }
+  }
+  // Seen where remembered, it is present again.
+  ASSERT_TRUE(memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {{"hose", 2.1, 0.4}}), "w1",
+                                t0 + absl::Minutes(3), policy)
+                  .ok());
+  for (const MemoryObject& o : Objects(*memory, "hose")) EXPECT_EQ(StateOf(o, policy), ObjectState::kPresent);
+}
+
+TEST(ObjectMemoryTest, SeenElsewhereBeforeItsOldPlaceIsFoundEmptyItBecomesOneEntry) {
+  auto memory = *ObjectMemory::Open(TempDb("moved-later"));
+  const MemoryPolicy policy;
+  const int64_t bucket = memory->Record(At("bucket", "w1", 2.0, 0.0, 1.0), 0.4)->first.id;
+  const absl::Time t0 = absl::Now() + absl::Seconds(1);
+  // Seen by the crate first, while nothing says the old one is missing: perhaps a second bucket.
+  absl::StatusOr<MemoryChanges> first =
+      memory->ApplyStop(OneFrame(*memory, {19.5, 5.0, 1.0}, {{"bucket", 21.0, 5.0}}), "w7", t0, policy);
+  ASSERT_TRUE(first.ok());
+  EXPECT_EQ(first->added, 1);
+  EXPECT_EQ(Objects(*memory, "bucket").size(), 2u);
+  // Its old place empty at two stops: gone, and the bucket by the crate is the same one, moved.
+  ASSERT_TRUE(memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {}), "w1", t0 + absl::Minutes(1), policy).ok());
+  absl::StatusOr<MemoryChanges> second =
+      memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {}), "w1", t0 + absl::Minutes(2), policy);
+  ASSERT_TRUE(second.ok());
+  EXPECT_EQ(second->gone, 1);
+  EXPECT_EQ(second->moved, 1);
+  ASSERT_EQ(Objects(*memory, "bucket").size(), 1u);
+  const MemoryObject one = Objects(*memory, "bucket").front();
+  EXPECT_EQ(one.id, bucket);
+  EXPECT_EQ(one.waypoint_id, "w7");
+  EXPECT_EQ(one.misses, 0);
+  EXPECT_EQ(one.sightings, 2);
+}
+
+TEST(ObjectMemoryTest, AHistoryKeepsItsNewestPlacesOnly) {
+  auto memory = *ObjectMemory::Open(TempDb("history"));
+  MemoryPolicy policy;
+  policy.history_per_object = 3;
+  policy.gone_after_misses = 1;
+  const int64_t bucket = memory->Record(At("bucket", "w1", 2.0, 0.0, 1.0), 0.4)->first.id;
+  absl::Time t = absl::Now() + absl::Seconds(1);
+  // Carried between two places five times: each time missed at one, seen at the other.
+  for (int i = 0; i < 5; ++i) {
+    const double y = i % 2 == 0 ? 1.0 : 0.0;
+    StopObservations stop = OneFrame(*memory, {0, 0, 1}, {{"bucket", 2.0, y}});
+    ASSERT_TRUE(memory->ApplyStop(stop, "w1", t, policy).ok());
+    t += absl::Minutes(1);
+  }
+  EXPECT_EQ(Objects(*memory, "bucket").size(), 1u);
+  absl::StatusOr<std::vector<HistoryEntry>> history = memory->History(bucket);
+  ASSERT_TRUE(history.ok());
+  EXPECT_EQ(history->size(), 3u);
+  EXPECT_GT(history->front().time, history->back().time);  // newest first
+  ASSERT_EQ(*memory->Forget({bucket}), 1);
+  EXPECT_TRUE(memory->History(bucket)->empty());
+}
+
+TEST(ObjectMemoryTest, AMemoryWrittenBeforeMissesOpensWithEveryObjectPresent) {
+  const std::string path = TempDb("old-schema");
+  {
+    auto old = *sqlite::Database::Open(path, R"sql(
+CREATE TABLE objects (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  label TEXT NOT NULL, waypoint TEXT NOT NULL,
+  x REAL, y REAL, z REAL, confidence REAL,
+  cam_x REAL, cam_y REAL, cam_z REAL, cam_qw REAL, cam_qx REAL, cam_qy REAL, cam_qz REAL,
+  first_seen REAL, last_seen REAL, sightings INTEGER);
+INSERT INTO objects (label, waypoint, x, y, z, confidence, cam_x, cam_y, cam_z, cam_qw, cam_qx,
+  cam_qy, cam_qz, first_seen, last_seen, sightings)
+  VALUES ('bucket', 'w1', 2, 0, 0.5, 0.9, 0, 0, 1, 1, 0, 0, 0, 1, 1, 3);
+)sql");
+  }
+  absl::StatusOr<std::unique_ptr<ObjectMemory>> memory = ObjectMemory::Open(path);
+  ASSERT_TRUE(memory.ok()) << memory.status();
+  absl::StatusOr<std::vector<MemoryObject>> objects = (*memory)->List();
+  ASSERT_TRUE(objects.ok()) << objects.status();
+  ASSERT_EQ(objects->size(), 1u);
+  EXPECT_EQ(objects->front().misses, 0);
+  EXPECT_EQ(objects->front().sightings, 3);
+  EXPECT_TRUE((*memory)->ApplyStop(OneFrame(**memory, {0, 0, 1}, {}), "w1", absl::Now(), {}).ok());
+  EXPECT_EQ(Objects(**memory).front().misses, 1);
 }
 
 TEST(EpisodeStoreTest, SavesListsAndMarksInterruptedEpisodes) {

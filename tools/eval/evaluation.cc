@@ -38,6 +38,15 @@ double StdDev(const std::vector<double>& v) {
   for (double x : v) s += (x - m) * (x - m);
   return std::sqrt(s / static_cast<double>(v.size() - 1));
 }
+// The MAE of one estimate for every value: their median's.
+double ConstantMae(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  const double median = v[v.size() / 2];
+  double s = 0;
+  for (double x : v) s += std::abs(x - median);
+  return s / static_cast<double>(v.size());
+}
 
 }  // namespace
 
@@ -181,6 +190,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
     std::vector<double> left_error, first_left_error, first_left_actual, first_left_estimate;
     std::vector<double> first_within_p90, first_ratio, first_wall_error, first_wall;
     std::vector<double> first_wall_within_p90, first_wall_ratio, wall_error, wall, wall_within_p90;
+    std::vector<double> first_expected_error;
     double worst_ratio = -1;
     int degraded = 0, failed = 0, false_finds = 0, unconfirmed = 0;
     std::vector<const EpisodeResult*> mine;
@@ -210,6 +220,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
         first_left_estimate.push_back(e.time_left[0].estimate_s);
         const TimeLeftSample& first = e.time_left[0];
         if (first.p90_s >= 0) first_within_p90.push_back(first.actual_s <= first.p90_s + 1e-9);
+        if (first.expected_error_s >= 0) first_expected_error.push_back(first.expected_error_s);
         if (first.actual_s > 0) first_ratio.push_back(first.estimate_s / first.actual_s);
         if (first.wall_s >= 0) {
           first_wall_error.push_back(std::abs(first.estimate_s - first.wall_s));
@@ -272,6 +283,9 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
       s.time_left_wall_actual_s = Mean(wall);
     }
     if (!wall_within_p90.empty()) s.time_left_wall_p90_coverage = Mean(wall_within_p90);
+    if (!first_expected_error.empty()) s.time_left_first_expected_error_s = Mean(first_expected_error);
+    if (!first_left_actual.empty()) s.time_left_first_constant_mae_s = ConstantMae(first_left_actual);
+    if (!first_wall.empty()) s.time_left_first_wall_constant_mae_s = ConstantMae(first_wall);
     s.calibration = CalibrationOf(mine);
     out[m.name()] = s;
   }
@@ -437,7 +451,13 @@ std::string ResultsJson(const Outputs& o) {
     if (s.time_left_first_wall_mae_s >= 0) {
       methods[name]["seconds_left_first_plan_wall_mae"] = s.time_left_first_wall_mae_s;
       methods[name]["seconds_left_first_plan_wall_mean_actual"] = s.time_left_first_wall_actual_s;
+      methods[name]["seconds_left_first_plan_wall_constant_mae"] =
+          s.time_left_first_wall_constant_mae_s;
     }
+    if (s.time_left_first_constant_mae_s >= 0)
+      methods[name]["seconds_left_first_plan_constant_mae"] = s.time_left_first_constant_mae_s;
+    if (s.time_left_first_expected_error_s >= 0)
+      methods[name]["seconds_left_first_plan_expected_error"] = s.time_left_first_expected_error_s;
     if (s.calibration.episodes > 0) {
       methods[name]["calibration_ece"] = s.calibration.ece;
       methods[name]["calibration_brier"] = s.calibration.brier;
@@ -623,6 +643,25 @@ std::string ReportMarkdown(const Outputs& o) {
                                          x.time_left_wall_actual_s)
                        : "—",
                    share(x.time_left_wall_p90_coverage)));
+    }
+    absl::StrAppend(&md,
+                    "\nHow close a first estimate can be: the error its own distribution expected "
+                    "(mean over episodes), and the MAE of the best single figure for every "
+                    "episode (the median of what they took), under the time model and by the "
+                    "clock:\n\n| method | first: MAE | expected by its distribution | one figure "
+                    "for all | by the clock: MAE | one figure for all |\n|---|---|---|---|---|---|\n");
+    const auto seconds = [](double x) {
+      return x >= 0 ? absl::StrFormat("%.1f s", x) : std::string("—");
+    };
+    for (const Method& m : o.methods) {
+      const MethodSummary& x = s.at(m.name());
+      if (x.time_left_mae_s < 0) continue;
+      absl::StrAppend(&md, absl::StrFormat("| %s | %s | %s | %s | %s | %s |\n", m.name(),
+                                           seconds(x.time_left_first_mae_s),
+                                           seconds(x.time_left_first_expected_error_s),
+                                           seconds(x.time_left_first_constant_mae_s),
+                                           seconds(x.time_left_first_wall_mae_s),
+                                           seconds(x.time_left_first_wall_constant_mae_s)));
     }
     absl::StrAppend(&md, "\n");
   }

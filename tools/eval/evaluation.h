@@ -60,6 +60,7 @@ struct TimeLeftSample {
   double actual_s = 0;    // under the time model
   double p90_s = -1;      // seconds_left_p90; -1 when the event had none
   double wall_s = -1;     // by the clock, from the event to the episode's end; -1 unknown
+  double expected_error_s = -1;  // seconds_left_expected_error; -1 when the event had none
 };
 
 struct EpisodeResult {
@@ -174,6 +175,13 @@ struct MethodSummary {
   double time_left_wall_mae_s = -1;
   double time_left_wall_actual_s = -1;
   double time_left_wall_p90_coverage = -1;
+  // What the first estimate's own distribution expected its error to be (mean over episodes), and
+  // the MAE of the best estimate that knows nothing of each episode — one constant for all, the
+  // median of what they took — under the time model and by the clock: the first estimates'
+  // MAE stands between the two; -1 without samples.
+  double time_left_first_expected_error_s = -1;
+  double time_left_first_constant_mae_s = -1;
+  double time_left_first_wall_constant_mae_s = -1;
   // Calibration of the method's belief (episodes 0 when none said what it believed).
   Calibration calibration;
 };

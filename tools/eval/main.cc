@@ -352,6 +352,8 @@ std::vector<TimeLeftSample> TimeLeftSamples(const v1::Episode& episode,
     if (episode.found() && approached) actual += model.find_seconds;
     TimeLeftSample sample{event.seconds_left(), actual};
     if (event.has_seconds_left_p90()) sample.p90_s = event.seconds_left_p90();
+    if (event.has_seconds_left_expected_error())
+      sample.expected_error_s = event.seconds_left_expected_error();
     if (episode.has_finished() && event.has_time()) {
       sample.wall_s = static_cast<double>(google::protobuf::util::TimeUtil::DurationToMilliseconds(
                           episode.finished() - event.time())) /

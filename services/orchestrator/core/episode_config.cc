@@ -11,6 +11,10 @@ absl::Status EpisodeConfig::Validate() const {
     return absl::InvalidArgumentError("min_confidence must be in [0, 1]");
   if (absl::Status s = search.Validate(); !s.ok()) return s;
   if (absl::Status s = confirmation.Validate(); !s.ok()) return s;
+  if (absl::Status s = visibility.Validate(); !s.ok()) return s;
+  if (memory_policy.gone_after_misses < 1 || memory_policy.history_per_object < 1)
+    return absl::InvalidArgumentError(
+        "memory_gone_after_misses and the history per object must be at least 1");
   if (unsearched_stops_in_a_row < 1)
     return absl::InvalidArgumentError("unsearched_stops_in_a_row must be at least 1");
   if (found_image_max_bytes < 0 || found_image_max_bytes > (1 << 20))

@@ -10,6 +10,8 @@
 #include "absl/time/time.h"
 #include "common/search/calibration.h"
 #include "common/search/confirmation.h"
+#include "services/orchestrator/core/memory_update.h"
+#include "services/orchestrator/core/object_memory.h"
 #include "common/search/search_spec.h"
 #include "losae/v1/orchestrator.pb.h"
 
@@ -54,6 +56,13 @@ struct EpisodeConfig {
   // instant simulator, whose clock measures the computer rather than a robot).
   std::string robot_key;
   bool learn_times = true;
+  // Every look of a search updates the object memory: what it shows is seen (added, refreshed,
+  // re-anchored when it was missing elsewhere), what it should have shown and did not is missed;
+  // objects gone are left out of the belief. Off by default until it is measured on a changing
+  // farm (issue 30's churn evaluation): the memory is then the exploration's.
+  bool update_memory = false;
+  VisibilityConfig visibility;
+  MemoryPolicy memory_policy;
 
   absl::Status Validate() const;
 };

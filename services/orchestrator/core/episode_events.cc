@@ -47,6 +47,7 @@ void AddMapData(const RobotSession& robot, const MapView& view,
   if (IsTerminal(event->state())) {
     event->set_seconds_left(0);
     event->set_seconds_left_p90(0);
+    event->set_seconds_left_expected_error(0);
     return;
   }
   if (ahead != nullptr) {
@@ -68,6 +69,7 @@ void AddMapData(const RobotSession& robot, const MapView& view,
   }
   event->set_seconds_left(seconds_left.median);
   event->set_seconds_left_p90(seconds_left.p90);
+  event->set_seconds_left_expected_error(seconds_left.expected_error);
 }
 
 std::string PlanMessage(const std::string& method, const std::string& start,

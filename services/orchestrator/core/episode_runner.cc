@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
+#include "common/logging/log.h"
 #include "common/search/belief.h"
 #include "common/search/time_left.h"
 #include "common/spot_client/robot_error.h"
@@ -84,7 +85,7 @@ search::SecondsLeft EpisodeRunner::SecondsLeft() {
     } else if (ReturnWanted()) {
       home_s += distances_.Distance(here_, episode_.start_waypoint_id()) / model.walk_speed_mps;
     }
-    return {home_s, home_s, home_s};
+    return {home_s, home_s, home_s, 0};
   }
   std::vector<search::LegAhead> legs;
   std::string from = here_;
@@ -108,6 +109,7 @@ search::SecondsLeft EpisodeRunner::SecondsLeft() {
   }
   left.mean *= eta_correction_.median_factor;
   left.median *= eta_correction_.median_factor;
+  left.expected_error *= eta_correction_.median_factor;
   left.p90 = std::max(left.median, left.p90 * eta_correction_.p90_factor);
   return left;
 }
@@ -286,6 +288,14 @@ EpisodeRunner::Step EpisodeRunner::Reason() {
   here_ = *start;
   episode_.set_start_waypoint_id(*start);
   absl::StatusOr<std::vector<MemoryObject>> remembered = deps_.memory->List();
+  if (remembered.ok()) {
+    // What the looks found gone is not there to be near.
+    remembered->erase(std::remove_if(remembered->begin(), remembered->end(),
+                                     [&](const MemoryObject& o) {
+                                       return StateOf(o, config_.memory_policy) == ObjectState::kGone;
+                                     }),
+                      remembered->end());
+  }
   if (!remembered.ok() || remembered->empty()) {
     return Finish(v1::EPISODE_STATE_FAILED, "the object memory is empty: explore first",
                   "empty memory");
@@ -431,6 +441,7 @@ EpisodeRunner::Step EpisodeRunner::Navigate() {
   stop_.visit = **next;
   stop_.started = absl::Now();
   stop_.record = v1::StopResult();
+  stop_.observations = StopObservations(config_.visibility);
   stop_.record.set_index(stop_.visit.index);
   stop_.record.set_waypoint_id(stop_.visit.waypoint_id);
   stop_.record.set_probability(stop_.visit.probability);
@@ -489,6 +500,23 @@ std::optional<EpisodeRunner::Step> EpisodeRunner::SkipStop(search::Unsearched wh
 }
 
 void EpisodeRunner::CloseStop() {
+  if (config_.update_memory && stop_.observations.frames() > 0) {
+    absl::StatusOr<MemoryChanges> changed = deps_.memory->ApplyStop(
+        stop_.observations, stop_.visit.waypoint_id, absl::Now(), config_.memory_policy);
+    if (changed.ok()) {
+      v1::MemoryChanges* out = stop_.record.mutable_memory();
+      out->set_refreshed(changed->refreshed);
+      out->set_added(changed->added);
+      out->set_moved(changed->moved);
+      out->set_missed(changed->missed);
+      out->set_gone(changed->gone);
+    } else {
+      // The search goes on from the memory it read; only this stop's update is lost.
+      log::Warning("a stop's looks could not update the memory",
+                   {{"waypoint", stop_.visit.waypoint_id}, {"error", changed.status()}});
+    }
+  }
+  stop_.observations = StopObservations(config_.visibility);
   stop_.record.set_distance_walked(Walked());
   stop_.record.set_seconds(SecondsSince(stop_.started));
   *episode_.add_stops() = stop_.record;
@@ -508,6 +536,14 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   scan.look_around = visit.look_around;
   scan.rejected = rejected_;
   scan.confirmation = config_.confirmation;
+  scan.observe_memory = config_.update_memory;
+  scan.visibility = config_.visibility;
+  if (scan.observe_memory) {
+    for (const Instance& inst : instances_) {
+      if (inst.object.id > 0)
+        scan.memory.push_back({inst.object.id, inst.object.label, inst.object.position});
+    }
+  }
   for (const Instance& inst : instances_) {
     if (visit.look_around) scan.remembered.push_back(inst.object.position);
     if (inst.object.waypoint_id != visit.waypoint_id) continue;
@@ -522,6 +558,7 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   const absl::Time looks_started = absl::Now();
   ScanOutcome seen =
       orchestrator::ScanStop(*deps_.robot, *deps_.perception, scan, cancelled_, &stop_.record);
+  stop_.observations.Merge(seen.observations);
   if (seen.found.has_value() && config_.confirmation.enabled) {
     const v1::Detection candidate = *seen.found;
     const v1::Point3& at = candidate.position_map();

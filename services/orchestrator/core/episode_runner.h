@@ -83,6 +83,8 @@ class EpisodeRunner {
     search::Visit visit;
     v1::StopResult record;
     absl::Time started;
+    // What the stop's frames showed and should have, for the memory (every scan of the stop).
+    StopObservations observations;
   };
   // The find: the detection, the frame it was in, where.
   struct Find {

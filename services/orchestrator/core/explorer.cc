@@ -29,7 +29,7 @@ absl::Status ExploreConfig::Validate() const {
   return absl::OkStatus();
 }
 
-v1::SeenObject ToSeenObject(const MemoryObject& o) {
+v1::SeenObject ToSeenObject(const MemoryObject& o, const MemoryPolicy& policy) {
   v1::SeenObject out;
   out.set_id(absl::StrCat("o", o.id));
   out.set_label(o.label);
@@ -40,6 +40,12 @@ v1::SeenObject ToSeenObject(const MemoryObject& o) {
   *out.mutable_first_seen() = TimeUtil::MicrosecondsToTimestamp(absl::ToUnixMicros(o.first_seen));
   *out.mutable_last_seen() = TimeUtil::MicrosecondsToTimestamp(absl::ToUnixMicros(o.last_seen));
   out.set_sightings(o.sightings);
+  out.set_misses(o.misses);
+  switch (StateOf(o, policy)) {
+    case ObjectState::kPresent: out.set_state(v1::OBJECT_STATE_PRESENT); break;
+    case ObjectState::kUnconfirmed: out.set_state(v1::OBJECT_STATE_UNCONFIRMED); break;
+    case ObjectState::kGone: out.set_state(v1::OBJECT_STATE_GONE); break;
+  }
   return out;
 }
 

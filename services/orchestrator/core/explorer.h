@@ -41,7 +41,7 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
                      const std::atomic<bool>& cancelled);
 
 // MemoryObject → the API's SeenObject.
-v1::SeenObject ToSeenObject(const MemoryObject& object);
+v1::SeenObject ToSeenObject(const MemoryObject& object, const MemoryPolicy& policy = {});
 
 }  // namespace losae::orchestrator
 

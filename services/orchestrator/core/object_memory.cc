@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <mutex>
+#include <set>
 
 #include "absl/strings/str_cat.h"
 
@@ -15,8 +16,11 @@ CREATE TABLE IF NOT EXISTS objects (
   label TEXT NOT NULL, waypoint TEXT NOT NULL,
   x REAL, y REAL, z REAL, confidence REAL,
   cam_x REAL, cam_y REAL, cam_z REAL, cam_qw REAL, cam_qx REAL, cam_qy REAL, cam_qz REAL,
-  first_seen REAL, last_seen REAL, sightings INTEGER);
+  first_seen REAL, last_seen REAL, sightings INTEGER, misses INTEGER NOT NULL DEFAULT 0);
 CREATE INDEX IF NOT EXISTS objects_label ON objects(label);
+CREATE TABLE IF NOT EXISTS object_history (
+  object_id INTEGER NOT NULL, time REAL NOT NULL, waypoint TEXT NOT NULL, x REAL, y REAL, z REAL);
+CREATE INDEX IF NOT EXISTS object_history_object ON object_history(object_id, time);
 CREATE TABLE IF NOT EXISTS found (
   label TEXT NOT NULL, waypoint TEXT NOT NULL, x REAL, y REAL, z REAL, time REAL);
 CREATE INDEX IF NOT EXISTS found_label ON found(label, time);
@@ -25,7 +29,7 @@ CREATE INDEX IF NOT EXISTS found_label ON found(label, time);
 constexpr char kColumns[] =
     "id, label, waypoint, x, y, z, confidence, cam_x, cam_y, cam_z, cam_qw, cam_qx, cam_qy, "
     "cam_qz, "
-    "first_seen, last_seen, sightings";
+    "first_seen, last_seen, sightings, misses";
 
 double Seconds(absl::Time t) { return absl::ToDoubleSeconds(t - absl::UnixEpoch()); }
 
@@ -62,7 +66,19 @@ MemoryObject ReadObject(const sqlite::Statement& row) {
   o.first_seen = FromSeconds(row.Double(14));
   o.last_seen = FromSeconds(row.Double(15));
   o.sightings = static_cast<int>(row.Int(16));
+  o.misses = static_cast<int>(row.Int(17));
   return o;
+}
+
+// A memory written before objects had misses gets the column (every object present).
+absl::Status AddMissesColumn(sqlite::Database& db) {
+  absl::StatusOr<sqlite::Statement> columns = db.Prepare("PRAGMA table_info(objects)");
+  if (!columns.ok()) return columns.status();
+  bool has_misses = false;
+  while (columns->Step()) has_misses = has_misses || columns->Text(1) == "misses";
+  if (!columns->status().ok()) return columns->status();
+  if (has_misses) return absl::OkStatus();
+  return db.Exec("ALTER TABLE objects ADD COLUMN misses INTEGER NOT NULL DEFAULT 0;");
 }
 
 double Distance(const geometry::Vec3& a, const geometry::Vec3& b) {
@@ -75,6 +91,7 @@ double Distance(const geometry::Vec3& a, const geometry::Vec3& b) {
 absl::StatusOr<std::unique_ptr<ObjectMemory>> ObjectMemory::Open(const std::string& path) {
   absl::StatusOr<std::unique_ptr<sqlite::Database>> db = sqlite::Database::Open(path, kSchema);
   if (!db.ok()) return db.status();
+  if (absl::Status migrated = AddMissesColumn(**db); !migrated.ok()) return migrated;
   return std::unique_ptr<ObjectMemory>(new ObjectMemory(*std::move(db)));
 }
 
@@ -116,7 +133,7 @@ absl::StatusOr<std::pair<MemoryObject, bool>> ObjectMemory::Record(const Sightin
     o.sightings += 1;
     absl::StatusOr<sqlite::Statement> update = db_->Prepare(
         "UPDATE objects SET waypoint=?, x=?, y=?, z=?, confidence=?, cam_x=?, cam_y=?, cam_z=?, "
-        "cam_qw=?, cam_qx=?, cam_qy=?, cam_qz=?, last_seen=?, sightings=? WHERE id=?");
+        "cam_qw=?, cam_qx=?, cam_qy=?, cam_qz=?, last_seen=?, sightings=?, misses=0 WHERE id=?");
     if (!update.ok()) return update.status();
     const int next = BindPlace(*update, 1, o.waypoint_id, o.position, o.confidence, o.camera_pose);
     update->Bind(next, t).Bind(next + 1, static_cast<int64_t>(o.sightings)).Bind(next + 2, o.id);
@@ -135,6 +152,225 @@ absl::StatusOr<std::pair<MemoryObject, bool>> ObjectMemory::Record(const Sightin
   MemoryObject o{db_->LastInsertId(), s.label, s.waypoint_id, s.position, s.confidence,
                  s.camera_pose,       s.time,  s.time,        1};
   return std::make_pair(o, true);
+}
+
+ObjectState StateOf(const MemoryObject& object, const MemoryPolicy& policy) {
+  if (object.misses <= 0) return ObjectState::kPresent;
+  return object.misses >= policy.gone_after_misses ? ObjectState::kGone : ObjectState::kUnconfirmed;
+}
+
+const char* ObjectStateName(ObjectState state) {
+  switch (state) {
+    case ObjectState::kPresent: return "present";
+    case ObjectState::kUnconfirmed: return "unconfirmed";
+    case ObjectState::kGone: return "gone";
+  }
+  return "present";
+}
+
+namespace {
+
+// Writes an object's place, sightings, misses and times back.
+absl::Status UpdateObject(sqlite::Database& db, const MemoryObject& o) {
+  absl::StatusOr<sqlite::Statement> update = db.Prepare(
+      "UPDATE objects SET waypoint=?, x=?, y=?, z=?, confidence=?, cam_x=?, cam_y=?, cam_z=?, "
+      "cam_qw=?, cam_qx=?, cam_qy=?, cam_qz=?, first_seen=?, last_seen=?, sightings=?, misses=? "
+      "WHERE id=?");
+  if (!update.ok()) return update.status();
+  const int next = BindPlace(*update, 1, o.waypoint_id, o.position, o.confidence, o.camera_pose);
+  update->Bind(next, Seconds(o.first_seen))
+      .Bind(next + 1, Seconds(o.last_seen))
+      .Bind(next + 2, static_cast<int64_t>(o.sightings))
+      .Bind(next + 3, static_cast<int64_t>(o.misses))
+      .Bind(next + 4, o.id);
+  return update->Run();
+}
+
+// Keeps where an object was seen, its newest `keep` places only.
+absl::Status AddHistory(sqlite::Database& db, const MemoryObject& o, int keep) {
+  absl::StatusOr<sqlite::Statement> insert = db.Prepare(
+      "INSERT INTO object_history (object_id, time, waypoint, x, y, z) VALUES (?, ?, ?, ?, ?, ?)");
+  if (!insert.ok()) return insert.status();
+  insert->Bind(1, o.id)
+      .Bind(2, Seconds(o.last_seen))
+      .Bind(3, o.waypoint_id)
+      .Bind(4, o.position.x)
+      .Bind(5, o.position.y)
+      .Bind(6, o.position.z);
+  if (absl::Status s = insert->Run(); !s.ok()) return s;
+  absl::StatusOr<sqlite::Statement> trim = db.Prepare(
+      "DELETE FROM object_history WHERE object_id = ?1 AND rowid NOT IN (SELECT rowid FROM "
+      "object_history WHERE object_id = ?1 ORDER BY time DESC, rowid DESC LIMIT ?2)");
+  if (!trim.ok()) return trim.status();
+  trim->Bind(1, o.id).Bind(2, static_cast<int64_t>(std::max(1, keep)));
+  return trim->Run();
+}
+
+absl::StatusOr<int64_t> InsertObject(sqlite::Database& db, const MemoryObject& o) {
+  absl::StatusOr<sqlite::Statement> insert = db.Prepare(
+      "INSERT INTO objects (label, waypoint, x, y, z, confidence, cam_x, cam_y, cam_z, cam_qw, "
+      "cam_qx, cam_qy, cam_qz, first_seen, last_seen, sightings, misses) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 0)");
+  if (!insert.ok()) return insert.status();
+  insert->Bind(1, o.label);
+  const int next = BindPlace(*insert, 2, o.waypoint_id, o.position, o.confidence, o.camera_pose);
+  insert->Bind(next, Seconds(o.first_seen))
+      .Bind(next + 1, Seconds(o.last_seen))
+      .Bind(next + 2, static_cast<int64_t>(o.sightings));
+  if (absl::Status s = insert->Run(); !s.ok()) return s;
+  return db.LastInsertId();
+}
+
+absl::Status DeleteObject(sqlite::Database& db, int64_t id) {
+  for (const char* sql : {"DELETE FROM objects WHERE id = ?", "DELETE FROM object_history WHERE object_id = ?"}) {
+    absl::StatusOr<sqlite::Statement> remove = db.Prepare(sql);
+    if (!remove.ok()) return remove.status();
+    remove->Bind(1, id);
+    if (absl::Status s = remove->Run(); !s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<MemoryChanges> ObjectMemory::ApplyStop(const StopObservations& observations,
+                                                      const std::string& waypoint_id,
+                                                      absl::Time time,
+                                                      const MemoryPolicy& policy) {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  lists_.Invalidate();
+  if (absl::Status begun = db_->Exec("BEGIN IMMEDIATE;"); !begun.ok()) return begun;
+  absl::StatusOr<MemoryChanges> changes = [&]() -> absl::StatusOr<MemoryChanges> {
+    absl::StatusOr<sqlite::Statement> all =
+        db_->Prepare(absl::StrCat("SELECT ", kColumns, " FROM objects ORDER BY id"));
+    if (!all.ok()) return all.status();
+    std::vector<MemoryObject> objects;
+    while (all->Step()) objects.push_back(ReadObject(*all));
+    if (!all->status().ok()) return all->status();
+    const double radius = observations.config().match_radius_m;
+    const std::vector<int64_t> missed_ids = observations.Missed();
+    std::set<int64_t> missed_here(missed_ids.begin(), missed_ids.end());
+    std::set<int64_t> seen_here, moved_here, added_here;
+    MemoryChanges out;
+    for (const ObjectSighting& s : observations.sightings()) {
+      MemoryObject* same = nullptr;   // of its label, within the radius: itself
+      MemoryObject* missing = nullptr;  // of its label, missing: moved here
+      for (MemoryObject& o : objects) {
+        if (o.label != s.label) continue;
+        const double d = std::hypot(o.position.x - s.position.x, o.position.y - s.position.y);
+        if (d <= radius && (same == nullptr || d < std::hypot(same->position.x - s.position.x,
+                                                               same->position.y - s.position.y)))
+          same = &o;
+        const bool is_missing = !seen_here.count(o.id) && (o.misses > 0 || missed_here.count(o.id));
+        if (is_missing && (missing == nullptr || o.misses > missing->misses)) missing = &o;
+      }
+      if (same != nullptr) {
+        const double n = same->sightings;
+        if (!moved_here.count(same->id)) {
+          same->position = {(same->position.x * n + s.position.x) / (n + 1),
+                            (same->position.y * n + s.position.y) / (n + 1),
+                            (same->position.z * n + s.position.z) / (n + 1)};
+        }
+        if (Distance(s.camera_pose.t, s.position) < Distance(same->camera_pose.t, same->position)) {
+          same->camera_pose = s.camera_pose;
+          same->waypoint_id = waypoint_id;
+        }
+        same->confidence = std::max(same->confidence, s.confidence);
+        same->last_seen = time;
+        same->sightings += 1;
+        same->misses = 0;
+        if (!seen_here.count(same->id)) ++out.refreshed;
+        seen_here.insert(same->id);
+        missed_here.erase(same->id);
+        if (absl::Status st = UpdateObject(*db_, *same); !st.ok()) return st;
+        continue;
+      }
+      if (missing != nullptr) {
+        // The same label seen elsewhere while missing from its old place: it was moved here.
+        missing->position = s.position;
+        missing->waypoint_id = waypoint_id;
+        missing->camera_pose = s.camera_pose;
+        missing->confidence = s.confidence;
+        missing->last_seen = time;
+        missing->sightings += 1;
+        missing->misses = 0;
+        ++out.moved;
+        seen_here.insert(missing->id);
+        moved_here.insert(missing->id);
+        missed_here.erase(missing->id);
+        if (absl::Status st = UpdateObject(*db_, *missing); !st.ok()) return st;
+        if (absl::Status st = AddHistory(*db_, *missing, policy.history_per_object); !st.ok())
+          return st;
+        continue;
+      }
+      MemoryObject added{0, s.label, waypoint_id, s.position, s.confidence, s.camera_pose,
+                         time, time, 1};
+      absl::StatusOr<int64_t> id = InsertObject(*db_, added);
+      if (!id.ok()) return id.status();
+      added.id = *id;
+      ++out.added;
+      added_here.insert(added.id);
+      seen_here.insert(added.id);
+      moved_here.insert(added.id);  // its place is its first sighting's, not a mean
+      if (absl::Status st = AddHistory(*db_, added, policy.history_per_object); !st.ok()) return st;
+      objects.push_back(added);
+    }
+    for (MemoryObject& o : objects) {
+      if (!missed_here.count(o.id)) continue;
+      ++o.misses;
+      ++out.missed;
+      if (absl::Status st = UpdateObject(*db_, o); !st.ok()) return st;
+      if (StateOf(o, policy) != ObjectState::kGone || o.misses != policy.gone_after_misses) continue;
+      ++out.gone;
+      // Seen elsewhere since it was last seen here: the newer entry is this object, moved.
+      MemoryObject* newer = nullptr;
+      for (MemoryObject& other : objects) {
+        if (other.id != o.id && other.label == o.label && other.misses == 0 &&
+            other.first_seen > o.last_seen && (newer == nullptr || other.first_seen < newer->first_seen))
+          newer = &other;
+      }
+      if (newer == nullptr) continue;
+      const int64_t newer_id = newer->id;
+      MemoryObject merged = *newer;
+      merged.id = o.id;
+      merged.first_seen = o.first_seen;
+      merged.sightings = o.sightings + newer->sightings;
+      if (absl::Status st = DeleteObject(*db_, newer_id); !st.ok()) return st;
+      if (absl::Status st = UpdateObject(*db_, merged); !st.ok()) return st;
+      if (absl::Status st = AddHistory(*db_, merged, policy.history_per_object); !st.ok()) return st;
+      o = merged;
+      newer->id = -1;  // merged away
+      newer->label.clear();
+      ++out.moved;
+      if (added_here.count(newer_id)) --out.added;
+    }
+    return out;
+  }();
+  if (!changes.ok()) {
+    (void)db_->Exec("ROLLBACK;");
+    return changes.status();
+  }
+  if (absl::Status done = db_->Exec("COMMIT;"); !done.ok()) {
+    (void)db_->Exec("ROLLBACK;");
+    return done;
+  }
+  return changes;
+}
+
+absl::StatusOr<std::vector<HistoryEntry>> ObjectMemory::History(int64_t id) {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  absl::StatusOr<sqlite::Statement> select = db_->Prepare(
+      "SELECT time, waypoint, x, y, z FROM object_history WHERE object_id = ? ORDER BY time DESC, "
+      "rowid DESC");
+  if (!select.ok()) return select.status();
+  select->Bind(1, id);
+  std::vector<HistoryEntry> out;
+  while (select->Step()) {
+    out.push_back({FromSeconds(select->Double(0)), select->Text(1),
+                   {select->Double(2), select->Double(3), select->Double(4)}});
+  }
+  if (!select->status().ok()) return select->status();
+  return out;
 }
 
 absl::StatusOr<std::vector<MemoryObject>> ObjectMemory::List(const std::string& label,
@@ -175,6 +411,11 @@ absl::StatusOr<int> ObjectMemory::Forget(const std::vector<int64_t>& ids) {
     remove->Bind(1, id);
     if (absl::Status s = remove->Run(); !s.ok()) return s;
     removed += db_->Changes();
+    absl::StatusOr<sqlite::Statement> history =
+        db_->Prepare("DELETE FROM object_history WHERE object_id = ?");
+    if (!history.ok()) return history.status();
+    history->Bind(1, id);
+    if (absl::Status s = history->Run(); !s.ok()) return s;
   }
   return removed;
 }
@@ -184,7 +425,8 @@ absl::StatusOr<int> ObjectMemory::Clear() {
   lists_.Invalidate();
   if (absl::Status s = db_->Exec("DELETE FROM objects;"); !s.ok()) return s;
   const int removed = db_->Changes();
-  if (absl::Status s = db_->Exec("DELETE FROM found;"); !s.ok()) return s;
+  if (absl::Status s = db_->Exec("DELETE FROM found; DELETE FROM object_history;"); !s.ok())
+    return s;
   return removed;
 }
 

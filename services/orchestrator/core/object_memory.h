@@ -14,6 +14,7 @@
 #include "absl/time/time.h"
 #include "common/geometry/se3.h"
 #include "common/sqlite/database.h"
+#include "services/orchestrator/core/memory_update.h"
 #include "services/orchestrator/core/read_cache.h"
 
 namespace losae::orchestrator {
@@ -28,6 +29,37 @@ struct MemoryObject {
   absl::Time first_seen;
   absl::Time last_seen;
   int sightings = 0;
+  // Stops in a row whose looks should have shown it and did not (0 once seen again).
+  int misses = 0;
+};
+
+// What the memory holds of an object: present (seen at its last look), unconfirmed (missed since,
+// not yet often enough to be sure), gone (missed at gone_after_misses stops in a row).
+enum class ObjectState { kPresent, kUnconfirmed, kGone };
+struct MemoryPolicy {
+  // Two stops in a row missing a present object happen about once in a hundred with the
+  // detector's miss rate of a tenth (search::TimeModel::miss_rate); a thing missed twice is gone.
+  int gone_after_misses = 2;
+  // Each object's history keeps its newest this many places (bounded: a farm seen every day).
+  int history_per_object = 20;
+};
+ObjectState StateOf(const MemoryObject& object, const MemoryPolicy& policy);
+const char* ObjectStateName(ObjectState state);
+
+// What one stop's looks changed in the memory.
+struct MemoryChanges {
+  int refreshed = 0;  // seen where remembered
+  int added = 0;      // seen where nothing of its label was remembered
+  int moved = 0;      // seen elsewhere while missing from its old place: re-anchored
+  int missed = 0;     // should have been seen and was not
+  int gone = 0;       // of those, missed often enough now to be gone
+};
+
+// One place an object was seen at, when.
+struct HistoryEntry {
+  absl::Time time;
+  std::string waypoint_id;
+  geometry::Vec3 position;
 };
 
 struct Sighting {
@@ -61,6 +93,16 @@ class ObjectMemory {
   absl::StatusOr<std::vector<MemoryObject>> List(const std::string& label,
                                                  const std::string& waypoint_id, int64_t after_id,
                                                  int limit);
+  // One stop's looks, in one transaction: each sighting refreshes the object of its label within
+  // the observations' match radius, or re-anchors one of its label that is missing (a miss
+  // recorded, or missed at this stop) — it was moved —, or is added; each object missed and not
+  // seen gets a miss. An object gone at this stop while one of its label was added since it was
+  // last seen is the same thing moved: the two become one, the old entry at the new place.
+  absl::StatusOr<MemoryChanges> ApplyStop(const StopObservations& observations,
+                                          const std::string& waypoint_id, absl::Time time,
+                                          const MemoryPolicy& policy);
+  // Where an object was seen, newest first.
+  absl::StatusOr<std::vector<HistoryEntry>> History(int64_t id);
   absl::StatusOr<int> Forget(const std::vector<int64_t>& ids);
   absl::StatusOr<int> Clear();
 

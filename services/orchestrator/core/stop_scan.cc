@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "common/geometry/pose_v1.h"
 #include "common/spot_client/robot_error.h"
 
 namespace losae::orchestrator {
@@ -37,8 +38,8 @@ namespace {
 class DetectionPipeline {
  public:
   DetectionPipeline(PerceptionClient* perception, v1::StopResult* result,
-                    const ScanRequest* request)
-      : perception_(perception), result_(result), request_(request) {}
+                    const ScanRequest* request, StopObservations* observations)
+      : perception_(perception), result_(result), request_(request), observations_(observations) {}
   DetectionPipeline(const DetectionPipeline&) = delete;
   DetectionPipeline& operator=(const DetectionPipeline&) = delete;
   ~DetectionPipeline() {
@@ -50,9 +51,12 @@ class DetectionPipeline {
 
   // Starts detecting `capture`; returns the previous frame's target detection, if it had one (the
   // new frame is then left unread).
-  std::optional<v1::Detection> Submit(v1::DetectRequest capture, v1::DetectRequest* found_view) {
+  // `every_label`: what else the frame shows stands by as others() (a look round's).
+  std::optional<v1::Detection> Submit(v1::DetectRequest capture, v1::DetectRequest* found_view,
+                                      bool every_label) {
     std::optional<v1::Detection> previous = Drain(found_view);
     if (previous) return previous;
+    pending_every_label_ = every_label;
     pending_capture_ = std::make_unique<v1::DetectRequest>(std::move(capture));
     pending_ = std::async(std::launch::async,
                           [perception = perception_, request = pending_capture_.get()] {
@@ -74,6 +78,7 @@ class DetectionPipeline {
       return std::nullopt;
     }
     ++answered_;
+    if (request_->observe_memory) Observe(*pending_capture_, *detected);
     for (const v1::Detection& d : detected->detections()) {
       // The stop's record keeps the detection, not its picture (the find keeps that).
       v1::Detection* kept = result_->add_detections();
@@ -87,16 +92,52 @@ class DetectionPipeline {
         *found_view = std::move(*pending_capture_);
         return d;
       }
-      others_.push_back({d.position_map().x(), d.position_map().y(), d.position_map().z()});
+      if (pending_every_label_) others_.push_back(at);
     }
     return std::nullopt;
   }
 
  private:
+  // The frame's geometry and what it showed, for the memory.
+  void Observe(const v1::DetectRequest& frame, const v1::DetectResponse& detected) {
+    FrameGeometry geometry;
+    geometry.map_T_camera = geometry::PoseFromV1(frame.camera_pose());
+    geometry.fx = frame.intrinsics().fx();
+    geometry.fy = frame.intrinsics().fy();
+    geometry.cx = frame.intrinsics().cx();
+    geometry.cy = frame.intrinsics().cy();
+    geometry.width = frame.intrinsics().width();
+    geometry.height = frame.intrinsics().height();
+    const v1::DepthImage& depth = frame.depth();
+    if (depth.rows() > 0 && depth.cols() > 0 && depth.depth_scale() > 0 &&
+        depth.data().size() == static_cast<size_t>(depth.rows()) * depth.cols() * 2) {
+      geometry.depth_m = [&depth](int u, int v) -> std::optional<double> {
+        if (u < 0 || v < 0 || u >= depth.cols() || v >= depth.rows()) return std::nullopt;
+        const size_t at = (static_cast<size_t>(v) * depth.cols() + u) * 2;
+        const auto low = static_cast<unsigned char>(depth.data()[at]);
+        const auto high = static_cast<unsigned char>(depth.data()[at + 1]);
+        const int value = low | (high << 8);
+        if (value == 0) return std::nullopt;
+        return value / depth.depth_scale();
+      };
+    }
+    std::vector<ObjectSighting> seen;
+    for (const v1::Detection& d : detected.detections()) {
+      if (!d.has_position()) continue;
+      seen.push_back({d.label(),
+                      {d.position_map().x(), d.position_map().y(), d.position_map().z()},
+                      d.confidence(),
+                      geometry.map_T_camera});
+    }
+    observations_->AddFrame(geometry, seen, request_->memory);
+  }
+
   PerceptionClient* perception_;
   v1::StopResult* result_;
   const ScanRequest* request_;
+  StopObservations* observations_;
   std::vector<geometry::Vec3> others_;
+  bool pending_every_label_ = false;
   int answered_ = 0, failed_ = 0;
   std::unique_ptr<v1::DetectRequest> pending_capture_;
   std::future<absl::StatusOr<v1::DetectResponse>> pending_;
@@ -112,7 +153,7 @@ class Scanner {
         cancelled_(cancelled),
         record_(record),
         out_(out),
-        pipeline_(&perception, record, &request) {}
+        pipeline_(&perception, record, &request, &out->observations) {}
   ~Scanner() {
     out_->perception_unanswered = pipeline_.Unanswered();
     out_->images_read = pipeline_.answered();
@@ -275,9 +316,10 @@ class Scanner {
       capture->set_min_confidence(request_.min_confidence);
       // Every label: perception then reports what else stands here too (the target is still told
       // apart by its label).
-      if (!every_label) capture->add_labels(request_.target_label);
+      if (!every_label && !request_.observe_memory) capture->add_labels(request_.target_label);
       capture->set_crop_jpeg_max_bytes(request_.crop_jpeg_max_bytes);
-      if (std::optional<v1::Detection> d = pipeline_.Submit(*std::move(capture), &out_->found_view))
+      if (std::optional<v1::Detection> d =
+              pipeline_.Submit(*std::move(capture), &out_->found_view, every_label))
         return d;
     }
     return std::nullopt;
@@ -311,8 +353,9 @@ ViewTally LookAgain(RobotSession& robot, PerceptionClient& perception, const Sca
   const search::ConfirmationConfig& config = request.confirmation;
   ViewTally tally;
   std::optional<double> hand_height;  // unset: the scan's own
-  if (view.has_value()) {
-    hand_height = view->hand_height_m;
+  const geometry::Vec3 aim = view.has_value() && view->aim.has_value() ? *view->aim : at;
+  if (view.has_value()) hand_height = view->hand_height_m;
+  if (view.has_value() && view->walk) {
     absl::Status s = robot.WalkNear(view->body, 0.0);
     if (s.ok()) s = robot.TurnTo(std::atan2(at.y - view->body.y, at.x - view->body.x));
     if (!s.ok() && RobotStopReason(s).has_value()) {
@@ -324,7 +367,7 @@ ViewTally LookAgain(RobotSession& robot, PerceptionClient& perception, const Sca
   for (int frame = 0; frame < config.frames && !cancelled.load(); ++frame) {
     // Decided: enough frames showed it, or too few are left to.
     if (tally.seen >= config.needed || tally.seen + (config.frames - frame) < config.needed) break;
-    if (absl::Status s = robot.LookAt(at, 0, false, 0, hand_height); !s.ok()) {
+    if (absl::Status s = robot.LookAt(aim, 0, false, 0, hand_height); !s.ok()) {
       if (RobotStopReason(s).has_value()) {
         out->robot_stopped = s;
         return tally;
@@ -349,7 +392,8 @@ ViewTally LookAgain(RobotSession& robot, PerceptionClient& perception, const Sca
     bool there = false, other = false;
     for (const v1::Detection& d : detected->detections()) {
       if (!d.has_position() ||
-          !search::SamePlace(config, at, {d.position_map().x(), d.position_map().y(), 0}))
+          !search::SamePlace(config, at,
+                             {d.position_map().x(), d.position_map().y(), d.position_map().z()}))
         continue;
       if (d.label() != request.target_label) {
         other = true;
@@ -386,17 +430,32 @@ ConfirmOutcome ConfirmDetection(RobotSession& robot, PerceptionClient& perceptio
   // Nothing at all there from closer, not even something else: hidden from there (under or
   // behind what stands beside it), or never there (a stray misread). Looked at again from where
   // it was first seen: a stray misread does not come back; what the first look saw, it sees again.
-  if (out.robot_stopped.ok() && closer.has_value() && tally.seen < config.needed &&
-      tally.other == 0 && read_closer > 0 && !cancelled.load()) {
-    tally = LookAgain(robot, perception, request, at, search::ViewFrom(config, seen_from, at),
-                      cancelled, &out);
+  if (out.robot_stopped.ok() && tally.seen < config.needed && tally.other == 0 &&
+      read_closer > 0 && !cancelled.load()) {
+    // The very view it was first seen in (what it showed once it shows again): from where the
+    // robot stands when it was seen about this close already (it has not moved since), else from
+    // back where it was seen from.
+    const geometry::Se3 first_camera = geometry::PoseFromV1(first_view.camera_pose());
+    const geometry::Vec3 ahead = first_camera.Apply({0, 0, 1});
+    const geometry::Vec3 forward = {ahead.x - first_camera.t.x, ahead.y - first_camera.t.y,
+                                    ahead.z - first_camera.t.z};
+    search::ConfirmationView first = search::SameViewAgain(seen_from, forward);
+    if (closer.has_value()) {
+      // Back where it was seen from, the same view.
+      first.body = search::ViewFrom(config, seen_from, at).body;
+      first.walk = true;
+    }
+    tally = LookAgain(robot, perception, request, at, first, cancelled, &out);
   }
   if (!out.robot_stopped.ok() || tally.seen >= config.needed) return out;
   out.confirmed.reset();
   if (out.frames_read > 0) {
     out.why_not = absl::StrCat("seen there again in ", tally.seen, " of ",
                                out.frames_read - (out.frames_read > read_closer ? read_closer : 0),
-                               " frames", out.frames_read > read_closer ? " from where it was first seen" : " from closer",
+                               " frames",
+                               out.frames_read > read_closer ? " from where it was first seen"
+                               : closer.has_value()          ? " from closer"
+                                                             : " from where it stands",
                                " (", config.needed, " needed)",
                                tally.other > 0 ? "; something else stands there" : "");
   }

@@ -15,6 +15,7 @@
 #include "losae/v1/orchestrator.pb.h"
 #include "losae/v1/perception.pb.h"
 #include "services/orchestrator/core/clients.h"
+#include "services/orchestrator/core/memory_update.h"
 #include "services/orchestrator/core/robot_session.h"
 
 namespace losae::orchestrator {
@@ -35,6 +36,11 @@ struct ScanRequest {
   // Target candidates a second look did not confirm: a detection there is not the target.
   std::vector<geometry::Vec3> rejected;
   search::ConfirmationConfig confirmation;
+  // Every frame reads every label and tells the memory what it showed and what it should have
+  // (ScanOutcome::observations), against these remembered objects.
+  bool observe_memory = false;
+  std::vector<RememberedPlace> memory;
+  VisibilityConfig visibility;
 };
 
 struct ScanOutcome {
@@ -51,6 +57,8 @@ struct ScanOutcome {
   int images_read = 0;
   // The last aim or capture that failed (the scan went on without that view).
   absl::Status view_error;
+  // What the frames read showed and what they should have (ScanRequest::observe_memory).
+  StopObservations observations;
 };
 
 // The failure reason of an episode the robot cannot go on with, or nullopt when it can: it cannot
