@@ -832,7 +832,10 @@ TEST_F(StackTest, G8_MisreadsAreNotConfirmedAndTheSearchFindsTheRealTarget) {
     unconfirmed += stop.unconfirmed_size();
     for (const v1::Detection& d : stop.unconfirmed()) {
       EXPECT_EQ(d.label(), "nails");
-      EXPECT_GT(std::hypot(d.position_map().x() - 4.6, d.position_map().y() - 0.7), 0.5);
+      // Not the nails themselves: farther from them than one thing reads from two views
+      // (search::ConfirmationConfig::same_place_m, 0.25 m); another object misread beside them
+      // may be closer than 0.5 m.
+      EXPECT_GT(std::hypot(d.position_map().x() - 4.6, d.position_map().y() - 0.7), 0.25);
     }
   }
   EXPECT_EQ(unconfirmed, e.unconfirmed_finds());

@@ -3,6 +3,7 @@
 #include "tools/eval/evaluation.h"
 
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "gmock/gmock.h"
@@ -229,6 +230,66 @@ TEST(EvaluationTest, MovedNeighboursCarryTheTargetToAnotherWaypoint) {
   EXPECT_GT(carried, 0);
   world::World again = *campus;
   EXPECT_EQ(MoveNeighbours(&again, 5)[0]->to_waypoint, moves[0]->to_waypoint) << "seeded";
+}
+
+// --churn: each day changes about the fraction asked for, never a target or a label the farm
+// holds twice (the simulator removes by label), seeded; the farm's objects follow the changes.
+TEST(EvaluationTest, ChurnChangesASeededShareOfTheFarmAndTheFarmFollows) {
+  absl::StatusOr<world::World> campus =
+      world::LoadWorldFile(LOSAE_SOURCE_DIR "/tools/worlds/campus_farm.json");
+  ASSERT_TRUE(campus.ok());
+  std::map<std::string, int> count;
+  for (const world::Object& o : campus->objects) ++count[o.label];
+  std::vector<world::Object> farm = campus->objects, removed;
+  int changes = 0, moves = 0, removes = 0, adds = 0;
+  for (int day = 0; day < 20; ++day) {
+    const std::vector<ChurnOp> ops = ChurnFarm(*campus, &farm, &removed, 0.1, 7, day);
+    changes += static_cast<int>(ops.size());
+    for (const ChurnOp& op : ops) {
+      EXPECT_EQ(count[op.label], 1) << op.label;
+      for (const world::Trial& t : campus->trials) EXPECT_NE(op.label, t.target);
+      if (op.kind == ChurnOp::Kind::kRemove) {
+        ++removes;
+        continue;
+      }
+      op.kind == ChurnOp::Kind::kMove ? ++moves : ++adds;
+      // Where the farm now has it.
+      bool there = false;
+      for (const world::Object& o : farm)
+        there |= o.label == op.label && o.x == op.xyz[0] && o.y == op.xyz[1] && o.waypoint == op.waypoint;
+      EXPECT_TRUE(there) << op.label;
+    }
+  }
+  EXPECT_EQ(farm.size() + removed.size(), campus->objects.size());
+  // About a tenth of the farm a day.
+  EXPECT_NEAR(changes / 20.0, 0.1 * campus->objects.size(), 0.5 * 0.1 * campus->objects.size());
+  EXPECT_GT(moves, 0);
+  EXPECT_GT(removes, 0);
+  EXPECT_GT(adds, 0);
+  std::vector<world::Object> again = campus->objects, again_removed;
+  const std::vector<ChurnOp> first = ChurnFarm(*campus, &again, &again_removed, 0.1, 7, 0);
+  std::vector<world::Object> other = campus->objects, other_removed;
+  const std::vector<ChurnOp> same = ChurnFarm(*campus, &other, &other_removed, 0.1, 7, 0);
+  ASSERT_EQ(first.size(), same.size());
+  ASSERT_FALSE(first.empty());
+  EXPECT_EQ(first[0].label, same[0].label) << "seeded";
+  EXPECT_TRUE(ChurnFarm(*campus, &other, &other_removed, 0, 7, 1).empty());
+}
+
+TEST(EvaluationTest, MemoryScoreCountsWhatIsRightBothWays) {
+  const std::vector<world::Object> farm = {{"hammer", "a", 0, 0, 0, std::nullopt},
+                                           {"hose", "b", 3, 3, 0, std::nullopt},
+                                           {"rake", "b", 6, 3, 0, std::nullopt}};
+  // The hammer right, the hose where it was before it moved, a bucket gone from the farm.
+  const std::vector<world::Object> remembered = {{"hammer", "a", 0.2, 0.1, 0, std::nullopt},
+                                                 {"hose", "a", 9, 9, 0, std::nullopt},
+                                                 {"bucket", "a", 1, 1, 0, std::nullopt},
+                                                 {"rake", "b", 6.3, 3.3, 0, std::nullopt}};
+  const MemoryScore score = ScoreMemory(farm, remembered);
+  EXPECT_DOUBLE_EQ(score.precision, 2.0 / 4);  // the rake is 0.42 m off: within 0.5 m
+  EXPECT_DOUBLE_EQ(score.recall, 2.0 / 3);
+  EXPECT_DOUBLE_EQ(ScoreMemory(farm, {}).precision, -1);
+  EXPECT_DOUBLE_EQ(ScoreMemory(farm, {}).recall, 0);
 }
 
 TEST(EvaluationTest, MemoryAccuracyMatchesEachPlacedObjectToItsNearestNamesake) {

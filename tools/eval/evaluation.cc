@@ -6,6 +6,7 @@
 #include <mutex>
 #include <numeric>
 #include <random>
+#include <set>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -257,6 +258,26 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
     if (!first_pass.empty()) s.first_pass_detection_rate = Mean(first_pass);
     s.worst_sim_offline_ratio = worst_ratio;
     if (!agree.empty()) s.first_plans_agree = Mean(agree);
+    // The memory after each farm's sequence of episodes (its last), and over every episode.
+    std::map<std::string, const EpisodeResult*> last_of_farm;
+    std::vector<double> precision, recall;
+    for (const EpisodeResult* e : mine) {
+      if (e->memory_precision < 0 && e->memory_recall < 0) continue;
+      last_of_farm[e->world] = e;
+      if (e->memory_precision >= 0) precision.push_back(e->memory_precision);
+      if (e->memory_recall >= 0) recall.push_back(e->memory_recall);
+    }
+    if (!last_of_farm.empty()) {
+      std::vector<double> end_precision, end_recall;
+      for (const auto& [world, e] : last_of_farm) {
+        if (e->memory_precision >= 0) end_precision.push_back(e->memory_precision);
+        if (e->memory_recall >= 0) end_recall.push_back(e->memory_recall);
+      }
+      s.memory_precision = Mean(end_precision);
+      s.memory_recall = Mean(end_recall);
+      s.memory_precision_mean = Mean(precision);
+      s.memory_recall_mean = Mean(recall);
+    }
     if (!left_error.empty()) {
       s.time_left_mae_s = Mean(left_error);
       s.time_left_first_mae_s = Mean(first_left_error);
@@ -315,6 +336,102 @@ absl::StatusOr<EpisodeResult> RunOfflineEpisode(const world::World& world, int t
   result.calibration_episodes = options.calibration.episodes;
   result.true_waypoint = t.target_waypoint;
   return result;
+}
+
+std::vector<ChurnOp> ChurnFarm(const world::World& world, std::vector<world::Object>* farm,
+                               std::vector<world::Object>* removed, double fraction,
+                               uint64_t seed, int episode) {
+  std::vector<ChurnOp> ops;
+  if (!(fraction > 0) || world.waypoints.size() < 2) return ops;
+  std::mt19937_64 rng(Mix(seed ^ Mix(Hash(world.name) + 104729 * (episode + 1))));
+  std::uniform_real_distribution<double> unit(0, 1);
+  std::set<std::string> targets;
+  for (const world::Trial& t : world.trials) targets.insert(t.target);
+  std::map<std::string, int> marker_of;
+  for (const auto& [id, label] : world::MarkerLabels(world)) marker_of[label] = id;
+  // A seeded place by another waypoint than `from`: 0.8-2 m from it at a random heading.
+  const auto elsewhere = [&](const std::string& from, double z, ChurnOp* op) {
+    const world::Waypoint* to = nullptr;
+    std::uniform_int_distribution<size_t> pick(0, world.waypoints.size() - 1);
+    do {
+      to = &world.waypoints[pick(rng)];
+    } while (to->id == from);
+    const double heading = 2 * M_PI * unit(rng), reach = 0.8 + 1.2 * unit(rng);
+    op->waypoint = to->id;
+    op->xyz = {to->x + reach * std::cos(heading), to->y + reach * std::sin(heading), z};
+  };
+  int changes = static_cast<int>(std::floor(fraction * static_cast<double>(farm->size())));
+  if (unit(rng) < fraction * static_cast<double>(farm->size()) - changes) ++changes;
+  std::set<std::string> changed;  // each thing changes once a day
+  for (int k = 0; k < changes; ++k) {
+    std::map<std::string, int> count;
+    for (const world::Object& o : *farm) ++count[o.label];
+    std::vector<size_t> movable;
+    for (size_t i = 0; i < farm->size(); ++i) {
+      const world::Object& o = (*farm)[i];
+      if (count[o.label] == 1 && !targets.count(o.label) && !changed.count(o.label))
+        movable.push_back(i);
+    }
+    const double kind = unit(rng);
+    if (kind >= 0.75 && !removed->empty()) {
+      std::uniform_int_distribution<size_t> pick(0, removed->size() - 1);
+      const size_t r = pick(rng);
+      world::Object back = (*removed)[r];
+      if (count.count(back.label) == 0 && !changed.count(back.label)) {
+        changed.insert(back.label);
+        removed->erase(removed->begin() + static_cast<long>(r));
+        ChurnOp op{ChurnOp::Kind::kAdd, back.label, "", {0, 0, 0},
+                   marker_of.count(back.label) ? marker_of[back.label] : -1};
+        elsewhere(back.waypoint, back.z, &op);
+        back.waypoint = op.waypoint;
+        back.x = op.xyz[0];
+        back.y = op.xyz[1];
+        farm->push_back(back);
+        ops.push_back(op);
+        continue;
+      }
+    }
+    if (movable.empty()) break;
+    std::uniform_int_distribution<size_t> pick(0, movable.size() - 1);
+    const size_t i = movable[pick(rng)];
+    world::Object& o = (*farm)[i];
+    changed.insert(o.label);
+    ChurnOp op{ChurnOp::Kind::kMove, o.label, "", {0, 0, 0},
+               marker_of.count(o.label) ? marker_of[o.label] : -1};
+    if (kind >= 0.5 && kind < 0.75) {
+      op.kind = ChurnOp::Kind::kRemove;
+      removed->push_back(o);
+      farm->erase(farm->begin() + static_cast<long>(i));
+    } else {
+      elsewhere(o.waypoint, o.z, &op);
+      o.waypoint = op.waypoint;
+      o.x = op.xyz[0];
+      o.y = op.xyz[1];
+    }
+    ops.push_back(op);
+  }
+  return ops;
+}
+
+MemoryScore ScoreMemory(const std::vector<world::Object>& farm,
+                        const std::vector<world::Object>& remembered, double radius_m) {
+  const auto near_one = [radius_m](const world::Object& a, const std::vector<world::Object>& in) {
+    return std::any_of(in.begin(), in.end(), [&](const world::Object& b) {
+      return b.label == a.label && std::hypot(a.x - b.x, a.y - b.y) <= radius_m;
+    });
+  };
+  MemoryScore score;
+  if (!remembered.empty()) {
+    const auto right = std::count_if(remembered.begin(), remembered.end(),
+                                     [&](const world::Object& r) { return near_one(r, farm); });
+    score.precision = static_cast<double>(right) / static_cast<double>(remembered.size());
+  }
+  if (!farm.empty()) {
+    const auto kept = std::count_if(farm.begin(), farm.end(),
+                                    [&](const world::Object& o) { return near_one(o, remembered); });
+    score.recall = static_cast<double>(kept) / static_cast<double>(farm.size());
+  }
+  return score;
 }
 
 MemoryAccuracy MeasureMemory(const std::string& world, const std::vector<world::Object>& placed,
@@ -458,6 +575,12 @@ std::string ResultsJson(const Outputs& o) {
       methods[name]["seconds_left_first_plan_constant_mae"] = s.time_left_first_constant_mae_s;
     if (s.time_left_first_expected_error_s >= 0)
       methods[name]["seconds_left_first_plan_expected_error"] = s.time_left_first_expected_error_s;
+    if (s.memory_precision >= 0) {
+      methods[name]["memory_precision"] = s.memory_precision;
+      methods[name]["memory_recall"] = s.memory_recall;
+      methods[name]["memory_precision_mean"] = s.memory_precision_mean;
+      methods[name]["memory_recall_mean"] = s.memory_recall_mean;
+    }
     if (s.calibration.episodes > 0) {
       methods[name]["calibration_ece"] = s.calibration.ece;
       methods[name]["calibration_brier"] = s.calibration.brier;
@@ -525,6 +648,10 @@ std::string ResultsJson(const Outputs& o) {
       episodes.back()["seen_on_first_visit"] = e.seen_on_first_visit;
       episodes.back()["offline_distance_m"] = e.offline_distance_m;
       episodes.back()["offline_first_plan"] = e.offline_first_plan;
+      if (e.memory_precision >= 0 || e.memory_recall >= 0) {
+        episodes.back()["memory_precision"] = e.memory_precision;
+        episodes.back()["memory_recall"] = e.memory_recall;
+      }
       if (!e.time_left.empty()) {
         // The first estimate beside what the episode took by the clock: how the ETA converges as
         // the robot's time model learns.

@@ -55,6 +55,34 @@ struct NeighbourMove {
 // its waypoint keeps its target and gets nullopt). One entry per trial.
 std::vector<std::optional<NeighbourMove>> MoveNeighbours(world::World* world, uint64_t seed);
 
+// --churn: one change to a farm between two episodes (the simulator's RemoveObject by label, then
+// PlaceObject for a move or an add).
+struct ChurnOp {
+  enum class Kind { kMove, kRemove, kAdd };
+  Kind kind = Kind::kMove;
+  std::string label;
+  std::string waypoint;                   // where it now stands (move, add)
+  std::array<double, 3> xyz = {0, 0, 0};  // map frame
+  int marker_id = -1;
+};
+// The day's changes before episode `episode` of a farm: about `fraction` of the objects on it
+// (`farm`, updated), each of a label found once on it and no trial's target: half of them moved
+// to another waypoint (0.8-2 m from it, as things are put down), a quarter removed, and a quarter
+// put back, elsewhere, among those removed before (new to a memory that saw it go) — a move
+// when none was. Seeded by (seed, farm, episode).
+std::vector<ChurnOp> ChurnFarm(const world::World& world, std::vector<world::Object>* farm,
+                               std::vector<world::Object>* removed, double fraction,
+                               uint64_t seed, int episode);
+// How right a memory is about the farm: the share of the remembered objects with an object of
+// their label on the farm within `radius_m` (precision), and of the farm's objects with a
+// remembered one of their label within it (recall); -1 for none to count.
+struct MemoryScore {
+  double precision = -1;
+  double recall = -1;
+};
+MemoryScore ScoreMemory(const std::vector<world::Object>& farm,
+                        const std::vector<world::Object>& remembered, double radius_m = 0.5);
+
 struct TimeLeftSample {
   double estimate_s = 0;  // seconds_left (the median)
   double actual_s = 0;    // under the time model
@@ -98,6 +126,10 @@ struct EpisodeResult {
   // or place (false_find_rate); and how many candidates a second look rejected.
   bool false_find = false;
   int unconfirmed_finds = 0;
+  // Sim mode: the memory against the farm after the episode (ScoreMemory; trial targets left
+  // out); -1 when not measured.
+  double memory_precision = -1;
+  double memory_recall = -1;
   // Sim mode: the events' seconds_left, each beside what the episode then took under the same time
   // model (the rest of its walk at the walking speed, the scans of the stops it searched after the
   // event); the first is the estimate of the first plan. Terminal events are left out.
@@ -180,6 +212,12 @@ struct MethodSummary {
   // median of what they took — under the time model and by the clock: the first estimates'
   // MAE stands between the two; -1 without samples.
   double time_left_first_expected_error_s = -1;
+  // Sim mode with the memory measured (--churn): its precision and recall after each farm's
+  // sequence (the mean over farms of the last episode's), and over every episode; -1 without.
+  double memory_precision = -1;
+  double memory_recall = -1;
+  double memory_precision_mean = -1;
+  double memory_recall_mean = -1;
   double time_left_first_constant_mae_s = -1;
   double time_left_first_wall_constant_mae_s = -1;
   // Calibration of the method's belief (episodes 0 when none said what it believed).

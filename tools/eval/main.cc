@@ -10,6 +10,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -69,6 +70,9 @@ struct Flags {
   std::optional<search::SideViews> side_views_choice;
   bool found_prior = false;
   bool move_neighbours = false;
+  // Sim: before each episode this fraction of the farm's objects is moved, removed or put back
+  // elsewhere, without exploring again (ChurnFarm); the memory is measured after each episode.
+  double churn = 0;
   // Sim: faults injected for every episode (after the trial is staged; the exploration has none).
   double sim_navigation_failure_rate = 0;
   double sim_image_error_rate = 0;
@@ -471,6 +475,70 @@ absl::Status CarryNeighbour(v1::SimControl::Stub& sim, const NeighbourMove& move
   return absl::OkStatus();
 }
 
+// Stages one --churn change in the simulator (after its Reset restored the farm, every change so
+// far is staged again, in order).
+absl::Status StageChurn(v1::SimControl::Stub& sim, const ChurnOp& op) {
+  grpc::ClientContext remove_context;
+  WithDeadline(remove_context, kCallSeconds);
+  v1::RemoveObjectRequest remove;
+  remove.set_label(op.label);
+  v1::RemoveObjectResponse removed;
+  grpc::Status status = sim.RemoveObject(&remove_context, remove, &removed);
+  if (!status.ok() && status.error_code() != grpc::StatusCode::NOT_FOUND)
+    return absl::UnavailableError(absl::StrCat("sim RemoveObject: ", status.error_message()));
+  if (op.kind == ChurnOp::Kind::kRemove) return absl::OkStatus();
+  grpc::ClientContext place_context;
+  WithDeadline(place_context, kCallSeconds);
+  const v1::PlaceObjectRequest place = tools::PlaceObjectAt(op.label, op.waypoint, op.xyz, op.marker_id);
+  v1::PlaceObjectResponse placed;
+  status = sim.PlaceObject(&place_context, place, &placed);
+  if (!status.ok())
+    return absl::UnavailableError(absl::StrCat("sim PlaceObject: ", status.error_message()));
+  return absl::OkStatus();
+}
+
+// The memory as the orchestrator holds it now, gone objects and trial targets left out.
+absl::StatusOr<std::vector<world::Object>> RememberedNow(v1::SearchOrchestrator::Stub& orchestrator,
+                                                         const world::World& w) {
+  std::set<std::string> targets;
+  for (const world::Trial& t : w.trials) targets.insert(t.target);
+  grpc::ClientContext list_context;
+  WithDeadline(list_context, kCallSeconds);
+  v1::ListObjectsResponse listed;
+  grpc::Status status = orchestrator.ListObjects(&list_context, {}, &listed);
+  if (!status.ok()) return absl::UnavailableError(absl::StrCat("ListObjects: ", status.error_message()));
+  std::vector<world::Object> out;
+  for (const v1::SeenObject& o : listed.objects()) {
+    if (o.state() == v1::OBJECT_STATE_GONE || targets.count(o.label())) continue;
+    out.push_back({o.label(), o.waypoint_id(), o.position().x(), o.position().y(), o.position().z(),
+                   std::nullopt});
+  }
+  return out;
+}
+
+// Forgets what the memory learned of the trials' targets (a search that updates the memory keeps
+// its find): each trial stages its own target, and its other starts would otherwise know where it is.
+absl::Status ForgetTargets(v1::SearchOrchestrator::Stub& orchestrator, const world::World& w) {
+  std::set<std::string> targets;
+  for (const world::Trial& t : w.trials) targets.insert(t.target);
+  grpc::ClientContext list_context;
+  WithDeadline(list_context, kCallSeconds);
+  v1::ListObjectsResponse listed;
+  grpc::Status status = orchestrator.ListObjects(&list_context, {}, &listed);
+  if (!status.ok()) return absl::UnavailableError(absl::StrCat("ListObjects: ", status.error_message()));
+  v1::ForgetObjectsRequest forget;
+  for (const v1::SeenObject& o : listed.objects()) {
+    if (targets.count(o.label())) forget.add_object_ids(o.id());
+  }
+  if (forget.object_ids_size() == 0) return absl::OkStatus();
+  grpc::ClientContext forget_context;
+  WithDeadline(forget_context, kCallSeconds);
+  v1::ForgetObjectsResponse forgot;
+  status = orchestrator.ForgetObjects(&forget_context, forget, &forgot);
+  if (!status.ok()) return absl::UnavailableError(absl::StrCat("ForgetObjects: ", status.error_message()));
+  return absl::OkStatus();
+}
+
 constexpr double kBodyHalfLengthM = 0.55;  // Spot is 1.1 m long
 constexpr double kSuccessRadiusM = 0.5;
 
@@ -495,6 +563,11 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
   Progress progress(tasks.size());
   const world::World* current = nullptr;
   world::World remembered;  // the current farm with the objects its exploration remembered
+  // --churn: the current farm's objects now, those removed from it, every change so far, and how
+  // many episodes it has had.
+  std::vector<world::Object> farm_now, farm_removed;
+  std::vector<ChurnOp> farm_changes;
+  int farm_episode = 0;
   for (const Task& task : tasks) {
     const world::World& w = *task.world;
     const world::Trial& t = w.trials[static_cast<size_t>(task.trial)];
@@ -546,6 +619,10 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
                                       o.position().y(), o.position().z(), std::nullopt});
       }
       memory->push_back(MeasureMemory(w.name, w.objects, remembered.objects));
+      farm_now = w.objects;
+      farm_removed.clear();
+      farm_changes.clear();
+      farm_episode = 0;
       const MemoryAccuracy& m = memory->back();
       std::fprintf(stderr, "  remembered %d of %d objects, median error %.3f m\n", m.matched,
                    m.placed, m.median_error_m);
@@ -559,6 +636,15 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     grpc::Status status = sim->Reset(&reset_context, reset, &reset_response);
     if (!status.ok())
       return absl::UnavailableError(absl::StrCat("sim Reset: ", status.error_message()));
+    if (f.churn > 0) {
+      // A new day: the changes since the last episode, then every change so far staged again.
+      for (ChurnOp& op : ChurnFarm(w, &farm_now, &farm_removed, f.churn, f.seed, farm_episode))
+        farm_changes.push_back(std::move(op));
+      for (const ChurnOp& op : farm_changes) {
+        if (absl::Status staged = StageChurn(*sim, op); !staged.ok()) return staged;
+      }
+    }
+    ++farm_episode;
     const std::vector<std::optional<NeighbourMove>>& world_moves =
         moves[static_cast<size_t>(task.world - worlds.data())];
     if (static_cast<size_t>(task.trial) < world_moves.size() &&
@@ -592,6 +678,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
         return absl::UnavailableError(absl::StrCat("sim SetFaults: ", status.error_message()));
     }
 
+    if (absl::Status forgot = ForgetTargets(*orchestrator, w); !forgot.ok()) return forgot;
     v1::FindObjectRequest find;
     find.set_target_label(t.target);
     find.set_method(task.method.objective);
@@ -648,6 +735,13 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     r.failed = episode.state() == v1::EPISODE_STATE_FAILED;
     r.false_find = episode.state() == v1::EPISODE_STATE_SUCCEEDED && !r.found;
     r.unconfirmed_finds = episode.unconfirmed_finds();
+    if (f.churn > 0) {
+      absl::StatusOr<std::vector<world::Object>> now = RememberedNow(*orchestrator, w);
+      if (!now.ok()) return now.status();
+      const MemoryScore score = ScoreMemory(farm_now, *now);
+      r.memory_precision = score.precision;
+      r.memory_recall = score.recall;
+    }
     r.distance_m = truth.odometer();
     r.degraded = episode.degraded();
     r.shortest_m = to_waypoint + last_leg;
@@ -738,6 +832,11 @@ int main(int argc, char** argv) {
                   "sim: each navigation fails with this chance during the episodes (0..1)");
   flags.AddDouble("sim-image-error-rate", &f.sim_image_error_rate,
                   "sim: each camera capture fails with this chance during the episodes (0..1)");
+  flags.AddDouble("churn", &f.churn,
+                  "sim: a farm's trials as one sequence of days; before each episode this fraction "
+                  "of its objects (seeded by --seed) is moved to another waypoint, removed, or put "
+                  "back elsewhere, without exploring again; the memory's precision and recall "
+                  "against the farm are measured after each episode (0: today's fixed farm)");
   flags.AddBool("move-neighbours", &f.move_neighbours,
                 "after the exploration, carry the object each trial's target sits beside (and the "
                 "target) to another waypoint chosen by --seed: the memory is then out of date");
@@ -764,7 +863,8 @@ int main(int argc, char** argv) {
        {std::pair<const char*, double>{"--sim-navigation-failure-rate",
                                        f.sim_navigation_failure_rate},
         {"--sim-image-error-rate", f.sim_image_error_rate},
-        {"--sim-false-detection-rate", f.sim_false_detection_rate}}) {
+        {"--sim-false-detection-rate", f.sim_false_detection_rate},
+        {"--churn", f.churn}}) {
     if (!(rate >= 0 && rate <= 1)) {
       std::fprintf(stderr, "losae-eval: %s must be within 0..1, got %g\n", name, rate);
       return 2;
