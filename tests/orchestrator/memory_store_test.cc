@@ -120,11 +120,11 @@ std::vector<MemoryObject> Objects(ObjectMemory& memory, const std::string& label
 
 std::vector<RememberedPlace> Places(ObjectMemory& memory) {
   std::vector<RememberedPlace> places;
-  for (const MemoryObject& o : Objects(memory)) places.push_back({o.id, o.label, o.position});
+  for (const MemoryObject& o : Objects(memory)) places.push_back({o.id, o.label, o.position, std::nullopt});
   return places;
 }
 
-// One stop's single frame from `camera`, showing `seen` (label, x, y).
+// One stop's two frames from `camera`, the first showing `seen` (label, x, y).
 StopObservations OneFrame(ObjectMemory& memory, const geometry::Vec3& camera,
                           const std::vector<std::tuple<std::string, double, double>>& seen) {
   StopObservations stop;
@@ -133,6 +133,7 @@ StopObservations OneFrame(ObjectMemory& memory, const geometry::Vec3& camera,
   for (const auto& [label, x, y] : seen)
     sightings.push_back({label, {x, y, 0.5}, 0.9, frame.map_T_camera});
   stop.AddFrame(frame, sightings, Places(memory));
+  stop.AddFrame(frame, {}, Places(memory));
   return stop;
 }
 

@@ -56,7 +56,9 @@ TEST(MemoryUpdateTest, WhatStandsInFrontHidesAndNoDepthSaysNothing) {
 TEST(MemoryUpdateTest, AStopMissesWhatNoFrameShowedAndCountsEachOnce) {
   StopObservations stop;
   const std::vector<RememberedPlace> remembered = {
-      {1, "bucket", {2.0, 0.0, 0.5}}, {2, "hose", {2.2, 0.3, 0.5}}, {3, "rake", {-2, 0, 0.5}}};
+      {1, "bucket", {2.0, 0.0, 0.5}, std::nullopt},
+      {2, "hose", {2.2, 0.3, 0.5}, std::nullopt},
+      {3, "rake", {-2, 0, 0.5}, std::nullopt}};
   const FrameGeometry frame = Camera();
   ObjectSighting bucket{"bucket", {2.1, 0.05, 0.5}, 0.9, frame.map_T_camera};
   ObjectSighting far{"crate", {3.5, 0.0, 0.5}, 0.9, frame.map_T_camera};
@@ -68,6 +70,21 @@ TEST(MemoryUpdateTest, AStopMissesWhatNoFrameShowedAndCountsEachOnce) {
   // The crate, 3.5 m off, is too far to trust: not a sighting.
   ASSERT_EQ(stop.sightings().size(), 1u);
   EXPECT_EQ(stop.sightings()[0].label, "bucket");
+  // One frame is not enough to miss a thing; nor one that looks at it from its other side.
+  StopObservations once;
+  once.AddFrame(frame, {}, remembered);
+  EXPECT_TRUE(once.Missed().empty());
+  StopObservations behind;
+  std::vector<RememberedPlace> seen_from_beyond = remembered;
+  seen_from_beyond[1].seen_from = geometry::Vec3{4.5, 0.3, 1.0};  // the hose, seen from beyond it
+  behind.AddFrame(frame, {}, seen_from_beyond);
+  behind.AddFrame(frame, {}, seen_from_beyond);
+  EXPECT_EQ(behind.Missed(), std::vector<int64_t>{1});  // the bucket only
+  seen_from_beyond[1].seen_from = geometry::Vec3{0.5, 0.5, 1.0};  // from this side: it counts
+  StopObservations near_side;
+  near_side.AddFrame(frame, {}, seen_from_beyond);
+  near_side.AddFrame(frame, {}, seen_from_beyond);
+  EXPECT_EQ(near_side.Missed(), (std::vector<int64_t>{1, 2}));
   // A later frame that shows the hose takes its miss back.
   ObjectSighting hose{"hose", {2.25, 0.3, 0.5}, 0.9, frame.map_T_camera};
   stop.AddFrame(frame, {hose}, remembered);

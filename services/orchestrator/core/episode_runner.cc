@@ -541,7 +541,8 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   if (scan.observe_memory) {
     for (const Instance& inst : instances_) {
       if (inst.object.id > 0)
-        scan.memory.push_back({inst.object.id, inst.object.label, inst.object.position});
+        scan.memory.push_back(
+            {inst.object.id, inst.object.label, inst.object.position, inst.object.camera_pose.t});
     }
   }
   for (const Instance& inst : instances_) {

@@ -23,14 +23,22 @@ absl::Status VisibilityConfig::Validate() const {
     return absl::InvalidArgumentError("memory visibility: edge margin must be within [0, 0.5)");
   if (!(occlusion_tolerance_m >= 0 && std::isfinite(occlusion_tolerance_m)))
     return absl::InvalidArgumentError("memory visibility: occlusion tolerance must be >= 0");
+  if (!(max_view_angle > 0 && max_view_angle <= M_PI) || frames_to_miss < 1)
+    return absl::InvalidArgumentError(
+        "memory visibility: the view angle must be within (0, pi] and frames_to_miss >= 1");
   if (!(match_radius_m > 0 && std::isfinite(match_radius_m)))
     return absl::InvalidArgumentError("memory visibility: match radius must be > 0");
   return absl::OkStatus();
 }
 
 bool ShouldShow(const VisibilityConfig& config, const FrameGeometry& frame,
-                const geometry::Vec3& place) {
+                const geometry::Vec3& place, const std::optional<geometry::Vec3>& seen_from) {
   if (!(frame.fx > 0) || !(frame.fy > 0) || frame.width <= 0 || frame.height <= 0) return false;
+  if (seen_from.has_value()) {
+    const double before = std::atan2(seen_from->y - place.y, seen_from->x - place.x);
+    const double now = std::atan2(frame.map_T_camera.t.y - place.y, frame.map_T_camera.t.x - place.x);
+    if (std::abs(std::remainder(now - before, 2 * M_PI)) > config.max_view_angle) return false;
+  }
   const geometry::Vec3 in_camera = frame.map_T_camera.Inverse().Apply(place);
   const double range = std::sqrt(in_camera.x * in_camera.x + in_camera.y * in_camera.y +
                                  in_camera.z * in_camera.z);
@@ -61,21 +69,21 @@ void StopObservations::AddFrame(const FrameGeometry& frame,
     }
   }
   for (const RememberedPlace& r : remembered) {
-    if (ShouldShow(config_, frame, r.position)) expected_.insert(r.id);
+    if (ShouldShow(config_, frame, r.position, r.seen_from)) ++expected_[r.id];
   }
 }
 
 void StopObservations::Merge(const StopObservations& other) {
   frames_ += other.frames_;
   sightings_.insert(sightings_.end(), other.sightings_.begin(), other.sightings_.end());
-  expected_.insert(other.expected_.begin(), other.expected_.end());
+  for (const auto& [id, frames] : other.expected_) expected_[id] += frames;
   matched_.insert(other.matched_.begin(), other.matched_.end());
 }
 
 std::vector<int64_t> StopObservations::Missed() const {
   std::vector<int64_t> missed;
-  for (int64_t id : expected_) {
-    if (!matched_.count(id)) missed.push_back(id);
+  for (const auto& [id, frames] : expected_) {
+    if (frames >= config_.frames_to_miss && !matched_.count(id)) missed.push_back(id);
   }
   return missed;
 }

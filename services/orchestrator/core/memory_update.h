@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -32,6 +33,13 @@ struct VisibilityConfig {
   double occlusion_tolerance_m = 0.35;
   // A sighting within this of a remembered object of its label is that object.
   double match_radius_m = 0.5;
+  // A remembered object should show only to a camera that looks at it from about the side it was
+  // seen from (within this angle, radians, about the vertical): a thing is not read from every
+  // side (a marker on one face; a tool seen end on).
+  double max_view_angle = 1.05;
+  // A stop misses an object only when at least this many of its frames should have shown it: one
+  // frame with it near an edge is weak evidence.
+  int frames_to_miss = 2;
 
   absl::Status Validate() const;
 };
@@ -49,6 +57,8 @@ struct RememberedPlace {
   int64_t id = 0;
   std::string label;
   geometry::Vec3 position;
+  // Where the camera was when it was seen (its closest view); unset: from anywhere.
+  std::optional<geometry::Vec3> seen_from;
 };
 
 struct ObjectSighting {
@@ -58,9 +68,11 @@ struct ObjectSighting {
   geometry::Se3 camera_pose;
 };
 
-// Whether `place` should show in the frame (the rules above).
+// Whether `place` should show in the frame (the rules above; seen before from `seen_from`, only
+// to a camera on about that side of it).
 bool ShouldShow(const VisibilityConfig& config, const FrameGeometry& frame,
-                const geometry::Vec3& place);
+                const geometry::Vec3& place,
+                const std::optional<geometry::Vec3>& seen_from = std::nullopt);
 
 // The frames of one stop, added as perception reads them.
 class StopObservations {
@@ -87,7 +99,8 @@ class StopObservations {
  private:
   VisibilityConfig config_;
   std::vector<ObjectSighting> sightings_;
-  std::set<int64_t> expected_, matched_;
+  std::map<int64_t, int> expected_;  // frames that should have shown each
+  std::set<int64_t> matched_;
   int frames_ = 0;
 };
 
