@@ -276,6 +276,39 @@ TEST(EvaluationTest, ChurnChangesASeededShareOfTheFarmAndTheFarmFollows) {
   EXPECT_TRUE(ChurnFarm(*campus, &other, &other_removed, 0, 7, 1).empty());
 }
 
+TEST(EvaluationTest, UnderChurnATargetLiesByItsNeighbourWhereverThatNowStands) {
+  const world::World w = HandWorld();
+  ASSERT_FALSE(w.trials.empty());
+  const world::Trial& trial = w.trials[0];
+  // Its neighbour: the nearest object at its waypoint.
+  const world::Object* neighbour = nullptr;
+  for (const world::Object& o : w.objects) {
+    if (o.waypoint == trial.target_waypoint &&
+        (neighbour == nullptr ||
+         std::hypot(o.x - trial.target_xyz[0], o.y - trial.target_xyz[1]) <
+             std::hypot(neighbour->x - trial.target_xyz[0], neighbour->y - trial.target_xyz[1])))
+      neighbour = &o;
+  }
+  ASSERT_NE(neighbour, nullptr);
+  std::vector<world::Object> farm = w.objects;
+  EXPECT_EQ(TrialOnChurnedFarm(w, 0, farm).target_xyz, trial.target_xyz) << "nothing moved";
+  for (world::Object& o : farm) {
+    if (o.label == neighbour->label) {
+      o.x += 10;
+      o.y -= 2;
+      o.waypoint = "elsewhere";
+    }
+  }
+  const world::Trial moved = TrialOnChurnedFarm(w, 0, farm);
+  EXPECT_NEAR(moved.target_xyz[0], trial.target_xyz[0] + 10, 1e-9);
+  EXPECT_NEAR(moved.target_xyz[1], trial.target_xyz[1] - 2, 1e-9);
+  EXPECT_EQ(moved.target_waypoint, "elsewhere");
+  std::vector<world::Object> taken;
+  for (const world::Object& o : w.objects)
+    if (o.label != neighbour->label) taken.push_back(o);
+  EXPECT_EQ(TrialOnChurnedFarm(w, 0, taken).target_waypoint, trial.target_waypoint) << "left there";
+}
+
 TEST(EvaluationTest, MemoryScoreCountsWhatIsRightBothWays) {
   const std::vector<world::Object> farm = {{"hammer", "a", 0, 0, 0, std::nullopt},
                                            {"hose", "b", 3, 3, 0, std::nullopt},

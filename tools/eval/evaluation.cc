@@ -413,6 +413,35 @@ std::vector<ChurnOp> ChurnFarm(const world::World& world, std::vector<world::Obj
   return ops;
 }
 
+world::Trial TrialOnChurnedFarm(const world::World& world, int trial,
+                                const std::vector<world::Object>& farm_now) {
+  world::Trial t = world.trials[static_cast<size_t>(trial)];
+  const world::Object* neighbour = nullptr;
+  double nearest = 0;
+  for (const world::Object& o : world.objects) {
+    if (o.waypoint != t.target_waypoint) continue;
+    const double d = std::hypot(o.x - t.target_xyz[0], o.y - t.target_xyz[1]);
+    if (neighbour == nullptr || d < nearest) {
+      neighbour = &o;
+      nearest = d;
+    }
+  }
+  if (neighbour == nullptr) return t;
+  int namesakes = 0;
+  const world::Object* now = nullptr;
+  for (const world::Object& o : farm_now) {
+    if (o.label != neighbour->label) continue;
+    ++namesakes;
+    now = &o;
+  }
+  // Churn moves only things of a label found once on the farm.
+  if (namesakes != 1 || (now->x == neighbour->x && now->y == neighbour->y)) return t;
+  t.target_xyz = {now->x + t.target_xyz[0] - neighbour->x, now->y + t.target_xyz[1] - neighbour->y,
+                  t.target_xyz[2]};
+  t.target_waypoint = now->waypoint;
+  return t;
+}
+
 MemoryScore ScoreMemory(const std::vector<world::Object>& farm,
                         const std::vector<world::Object>& remembered, double radius_m) {
   const auto near_one = [radius_m](const world::Object& a, const std::vector<world::Object>& in) {

@@ -73,6 +73,12 @@ struct ChurnOp {
 std::vector<ChurnOp> ChurnFarm(const world::World& world, std::vector<world::Object>* farm,
                                std::vector<world::Object>* removed, double fraction,
                                uint64_t seed, int episode);
+// Under --churn, where trial `trial`'s target lies today: beside its neighbour (the object
+// nearest it at its waypoint on the farm as explored), at the same offset, wherever that stands
+// now (a thing left by the desk is by the desk); where it was when the neighbour stayed or was
+// taken away.
+world::Trial TrialOnChurnedFarm(const world::World& world, int trial,
+                                const std::vector<world::Object>& farm_now);
 // How right a memory is about the farm: the share of the remembered objects with an object of
 // their label on the farm within `radius_m` (precision), and of the farm's objects with a
 // remembered one of their label within it (recall); -1 for none to count.

@@ -570,7 +570,8 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
   int farm_episode = 0;
   for (const Task& task : tasks) {
     const world::World& w = *task.world;
-    const world::Trial& t = w.trials[static_cast<size_t>(task.trial)];
+    // Under --churn the target lies by its neighbour wherever that now stands (set below).
+    world::Trial t = w.trials[static_cast<size_t>(task.trial)];
     if (current != task.world) {
       // A new farm: load it into the simulator, forget the last one, explore this one.
       current = task.world;
@@ -643,6 +644,9 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       for (const ChurnOp& op : farm_changes) {
         if (absl::Status staged = StageChurn(*sim, op); !staged.ok()) return staged;
       }
+      t = TrialOnChurnedFarm(w, task.trial, farm_now);
+      // Its offline twin searches for it there too.
+      remembered.trials[static_cast<size_t>(task.trial)] = t;
     }
     ++farm_episode;
     const std::vector<std::optional<NeighbourMove>>& world_moves =
