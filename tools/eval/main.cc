@@ -453,30 +453,9 @@ absl::StatusOr<std::vector<EpisodeResult>> RunOfflineLearning(const std::vector<
   return results;
 }
 
-// Stages a NeighbourMove in the simulator (after its Reset restored the farm): every object of
-// the label removed, the one put where it was carried.
-absl::Status CarryNeighbour(v1::SimControl::Stub& sim, const NeighbourMove& move) {
-  grpc::ClientContext remove_context;
-  WithDeadline(remove_context, kCallSeconds);
-  v1::RemoveObjectRequest remove;
-  remove.set_label(move.label);
-  v1::RemoveObjectResponse removed;
-  grpc::Status status = sim.RemoveObject(&remove_context, remove, &removed);
-  if (!status.ok())
-    return absl::UnavailableError(absl::StrCat("sim RemoveObject: ", status.error_message()));
-  grpc::ClientContext place_context;
-  WithDeadline(place_context, kCallSeconds);
-  const v1::PlaceObjectRequest place =
-      tools::PlaceObjectAt(move.label, move.to_waypoint, move.object_xyz, move.marker_id);
-  v1::PlaceObjectResponse placed;
-  status = sim.PlaceObject(&place_context, place, &placed);
-  if (!status.ok())
-    return absl::UnavailableError(absl::StrCat("sim PlaceObject: ", status.error_message()));
-  return absl::OkStatus();
-}
-
-// Stages one --churn change in the simulator (after its Reset restored the farm, every change so
-// far is staged again, in order).
+// Stages one change of the farm in the simulator, after its Reset restored it: every object of
+// the label removed, then the one put where it now stands (a --churn change, every change so far
+// staged again in order; or a --move-neighbours carry).
 absl::Status StageChurn(v1::SimControl::Stub& sim, const ChurnOp& op) {
   grpc::ClientContext remove_context;
   WithDeadline(remove_context, kCallSeconds);
@@ -653,8 +632,10 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
         moves[static_cast<size_t>(task.world - worlds.data())];
     if (static_cast<size_t>(task.trial) < world_moves.size() &&
         world_moves[static_cast<size_t>(task.trial)].has_value()) {
-      if (absl::Status carried =
-              CarryNeighbour(*sim, *world_moves[static_cast<size_t>(task.trial)]);
+      const NeighbourMove& move = *world_moves[static_cast<size_t>(task.trial)];
+      if (absl::Status carried = StageChurn(
+              *sim, {ChurnOp::Kind::kMove, move.label, move.to_waypoint, move.object_xyz,
+                     move.marker_id});
           !carried.ok()) {
         return carried;
       }

@@ -86,89 +86,26 @@ double Distance(const geometry::Vec3& a, const geometry::Vec3& b) {
                    (a.z - b.z) * (a.z - b.z));
 }
 
-}  // namespace
-
-absl::StatusOr<std::unique_ptr<ObjectMemory>> ObjectMemory::Open(const std::string& path) {
-  absl::StatusOr<std::unique_ptr<sqlite::Database>> db = sqlite::Database::Open(path, kSchema);
-  if (!db.ok()) return db.status();
-  if (absl::Status migrated = AddMissesColumn(**db); !migrated.ok()) return migrated;
-  return std::unique_ptr<ObjectMemory>(new ObjectMemory(*std::move(db)));
-}
-
-absl::StatusOr<std::pair<MemoryObject, bool>> ObjectMemory::Record(const Sighting& s,
-                                                                   double merge_radius_m) {
-  std::lock_guard<std::mutex> lock(db_->mutex());
-  lists_.Invalidate();
-  absl::StatusOr<sqlite::Statement> same =
-      db_->Prepare(absl::StrCat("SELECT ", kColumns, " FROM objects WHERE label = ?"));
-  if (!same.ok()) return same.status();
-  same->Bind(1, s.label);
-  std::optional<MemoryObject> nearest;
-  while (same->Step()) {
-    MemoryObject o = ReadObject(*same);
-    const double d = Distance(o.position, s.position);
-    if (d <= merge_radius_m &&
-        (!nearest.has_value() || d < Distance(nearest->position, s.position)))
-      nearest = o;
+// One more sighting of `o`, now: its place the mean of its sightings (`average`; else this one's),
+// the closest view's camera and waypoint kept (the one to return to and point again), the best
+// confidence, and present again.
+void AddSighting(MemoryObject* o, const geometry::Vec3& at, const geometry::Se3& camera,
+                 double confidence, const std::string& waypoint, absl::Time time, bool average) {
+  const double n = o->sightings;
+  const bool closer = Distance(camera.t, at) < Distance(o->camera_pose.t, o->position);
+  o->position = average ? geometry::Vec3{(o->position.x * n + at.x) / (n + 1),
+                                         (o->position.y * n + at.y) / (n + 1),
+                                         (o->position.z * n + at.z) / (n + 1)}
+                        : at;
+  if (closer || !average) {
+    o->camera_pose = camera;
+    o->waypoint_id = waypoint;
   }
-  if (!same->status().ok()) return same->status();
-  const double t = Seconds(s.time);
-  if (nearest.has_value()) {
-    MemoryObject o = *nearest;
-    const double n = o.sightings;
-    o.position = {(o.position.x * n + s.position.x) / (n + 1),
-                  (o.position.y * n + s.position.y) / (n + 1),
-                  (o.position.z * n + s.position.z) / (n + 1)};
-    // The closest view is the one to return to: its waypoint is where the object is, and its camera
-    // pose the one to point again.
-    auto view_distance = [](const geometry::Se3& camera, const geometry::Vec3& p) {
-      return Distance(camera.t, p);
-    };
-    if (view_distance(s.camera_pose, s.position) < view_distance(o.camera_pose, o.position)) {
-      o.camera_pose = s.camera_pose;
-      o.waypoint_id = s.waypoint_id;
-    }
-    o.confidence = std::max(o.confidence, s.confidence);
-    o.last_seen = s.time;
-    o.sightings += 1;
-    absl::StatusOr<sqlite::Statement> update = db_->Prepare(
-        "UPDATE objects SET waypoint=?, x=?, y=?, z=?, confidence=?, cam_x=?, cam_y=?, cam_z=?, "
-        "cam_qw=?, cam_qx=?, cam_qy=?, cam_qz=?, last_seen=?, sightings=?, misses=0 WHERE id=?");
-    if (!update.ok()) return update.status();
-    const int next = BindPlace(*update, 1, o.waypoint_id, o.position, o.confidence, o.camera_pose);
-    update->Bind(next, t).Bind(next + 1, static_cast<int64_t>(o.sightings)).Bind(next + 2, o.id);
-    if (absl::Status st = update->Run(); !st.ok()) return st;
-    return std::make_pair(o, false);
-  }
-  absl::StatusOr<sqlite::Statement> insert = db_->Prepare(
-      "INSERT INTO objects (label, waypoint, x, y, z, confidence, cam_x, cam_y, cam_z, cam_qw, "
-      "cam_qx, cam_qy, cam_qz, first_seen, last_seen, sightings) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 1)");
-  if (!insert.ok()) return insert.status();
-  insert->Bind(1, s.label);
-  const int next = BindPlace(*insert, 2, s.waypoint_id, s.position, s.confidence, s.camera_pose);
-  insert->Bind(next, t).Bind(next + 1, t);
-  if (absl::Status st = insert->Run(); !st.ok()) return st;
-  MemoryObject o{db_->LastInsertId(), s.label, s.waypoint_id, s.position, s.confidence,
-                 s.camera_pose,       s.time,  s.time,        1};
-  return std::make_pair(o, true);
+  o->confidence = average ? std::max(o->confidence, confidence) : confidence;
+  o->last_seen = time;
+  o->sightings += 1;
+  o->misses = 0;
 }
-
-ObjectState StateOf(const MemoryObject& object, const MemoryPolicy& policy) {
-  if (object.misses <= 0) return ObjectState::kPresent;
-  return object.misses >= policy.gone_after_misses ? ObjectState::kGone : ObjectState::kUnconfirmed;
-}
-
-const char* ObjectStateName(ObjectState state) {
-  switch (state) {
-    case ObjectState::kPresent: return "present";
-    case ObjectState::kUnconfirmed: return "unconfirmed";
-    case ObjectState::kGone: return "gone";
-  }
-  return "present";
-}
-
-namespace {
 
 // Writes an object's place, sightings, misses and times back.
 absl::Status UpdateObject(sqlite::Database& db, const MemoryObject& o) {
@@ -231,7 +168,60 @@ absl::Status DeleteObject(sqlite::Database& db, int64_t id) {
   return absl::OkStatus();
 }
 
+
 }  // namespace
+
+absl::StatusOr<std::unique_ptr<ObjectMemory>> ObjectMemory::Open(const std::string& path) {
+  absl::StatusOr<std::unique_ptr<sqlite::Database>> db = sqlite::Database::Open(path, kSchema);
+  if (!db.ok()) return db.status();
+  if (absl::Status migrated = AddMissesColumn(**db); !migrated.ok()) return migrated;
+  return std::unique_ptr<ObjectMemory>(new ObjectMemory(*std::move(db)));
+}
+
+absl::StatusOr<std::pair<MemoryObject, bool>> ObjectMemory::Record(const Sighting& s,
+                                                                   double merge_radius_m) {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  lists_.Invalidate();
+  absl::StatusOr<sqlite::Statement> same =
+      db_->Prepare(absl::StrCat("SELECT ", kColumns, " FROM objects WHERE label = ?"));
+  if (!same.ok()) return same.status();
+  same->Bind(1, s.label);
+  std::optional<MemoryObject> nearest;
+  while (same->Step()) {
+    MemoryObject o = ReadObject(*same);
+    const double d = Distance(o.position, s.position);
+    if (d <= merge_radius_m &&
+        (!nearest.has_value() || d < Distance(nearest->position, s.position)))
+      nearest = o;
+  }
+  if (!same->status().ok()) return same->status();
+  if (nearest.has_value()) {
+    MemoryObject o = *nearest;
+    AddSighting(&o, s.position, s.camera_pose, s.confidence, s.waypoint_id, s.time, true);
+    if (absl::Status st = UpdateObject(*db_, o); !st.ok()) return st;
+    return std::make_pair(o, false);
+  }
+  MemoryObject o{0, s.label, s.waypoint_id, s.position, s.confidence, s.camera_pose, s.time, s.time, 1};
+  absl::StatusOr<int64_t> id = InsertObject(*db_, o);
+  if (!id.ok()) return id.status();
+  o.id = *id;
+  return std::make_pair(o, true);
+}
+
+ObjectState StateOf(const MemoryObject& object, const MemoryPolicy& policy) {
+  if (object.misses <= 0) return ObjectState::kPresent;
+  return object.misses >= policy.gone_after_misses ? ObjectState::kGone : ObjectState::kUnconfirmed;
+}
+
+const char* ObjectStateName(ObjectState state) {
+  switch (state) {
+    case ObjectState::kPresent: return "present";
+    case ObjectState::kUnconfirmed: return "unconfirmed";
+    case ObjectState::kGone: return "gone";
+  }
+  return "present";
+}
+
 
 absl::StatusOr<MemoryChanges> ObjectMemory::ApplyStop(const StopObservations& observations,
                                                       const std::string& waypoint_id,
@@ -265,20 +255,10 @@ absl::StatusOr<MemoryChanges> ObjectMemory::ApplyStop(const StopObservations& ob
         if (is_missing && (missing == nullptr || o.misses > missing->misses)) missing = &o;
       }
       if (same != nullptr) {
-        const double n = same->sightings;
-        if (!moved_here.count(same->id)) {
-          same->position = {(same->position.x * n + s.position.x) / (n + 1),
-                            (same->position.y * n + s.position.y) / (n + 1),
-                            (same->position.z * n + s.position.z) / (n + 1)};
-        }
-        if (Distance(s.camera_pose.t, s.position) < Distance(same->camera_pose.t, same->position)) {
-          same->camera_pose = s.camera_pose;
-          same->waypoint_id = waypoint_id;
-        }
-        same->confidence = std::max(same->confidence, s.confidence);
-        same->last_seen = time;
-        same->sightings += 1;
-        same->misses = 0;
+        // What was re-anchored or added at this stop keeps its first sighting's place.
+        const geometry::Vec3 kept = same->position;
+        AddSighting(same, s.position, s.camera_pose, s.confidence, waypoint_id, time, true);
+        if (moved_here.count(same->id)) same->position = kept;
         if (!seen_here.count(same->id)) ++out.refreshed;
         seen_here.insert(same->id);
         missed_here.erase(same->id);
@@ -287,13 +267,7 @@ absl::StatusOr<MemoryChanges> ObjectMemory::ApplyStop(const StopObservations& ob
       }
       if (missing != nullptr) {
         // The same label seen elsewhere while missing from its old place: it was moved here.
-        missing->position = s.position;
-        missing->waypoint_id = waypoint_id;
-        missing->camera_pose = s.camera_pose;
-        missing->confidence = s.confidence;
-        missing->last_seen = time;
-        missing->sightings += 1;
-        missing->misses = 0;
+        AddSighting(missing, s.position, s.camera_pose, s.confidence, waypoint_id, time, false);
         ++out.moved;
         seen_here.insert(missing->id);
         moved_here.insert(missing->id);
