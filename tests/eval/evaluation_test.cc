@@ -247,6 +247,10 @@ TEST(EvaluationTest, ChurnChangesASeededShareOfTheFarmAndTheFarmFollows) {
     changes += static_cast<int>(ops.size());
     for (const ChurnOp& op : ops) {
       EXPECT_EQ(count[op.label], 1) << op.label;
+      if (op.kind == ChurnOp::Kind::kRemove) {
+        for (size_t t = 0; t < campus->trials.size(); ++t)
+          EXPECT_NE(op.label, TrialNeighbour(*campus, static_cast<int>(t))) << "moved, not taken";
+      }
       for (const world::Trial& t : campus->trials) EXPECT_NE(op.label, t.target);
       if (op.kind == ChurnOp::Kind::kRemove) {
         ++removes;

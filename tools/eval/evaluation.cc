@@ -345,8 +345,11 @@ std::vector<ChurnOp> ChurnFarm(const world::World& world, std::vector<world::Obj
   if (!(fraction > 0) || world.waypoints.size() < 2) return ops;
   std::mt19937_64 rng(Mix(seed ^ Mix(Hash(world.name) + 104729 * (episode + 1))));
   std::uniform_real_distribution<double> unit(0, 1);
-  std::set<std::string> targets;
-  for (const world::Trial& t : world.trials) targets.insert(t.target);
+  std::set<std::string> targets, neighbours;
+  for (size_t t = 0; t < world.trials.size(); ++t) {
+    targets.insert(world.trials[t].target);
+    neighbours.insert(TrialNeighbour(world, static_cast<int>(t)));
+  }
   std::map<std::string, int> marker_of;
   for (const auto& [id, label] : world::MarkerLabels(world)) marker_of[label] = id;
   // A seeded place by another waypoint than `from`: 0.8-2 m from it at a random heading.
@@ -398,7 +401,7 @@ std::vector<ChurnOp> ChurnFarm(const world::World& world, std::vector<world::Obj
     changed.insert(o.label);
     ChurnOp op{ChurnOp::Kind::kMove, o.label, "", {0, 0, 0},
                marker_of.count(o.label) ? marker_of[o.label] : -1};
-    if (kind >= 0.5 && kind < 0.75) {
+    if (kind >= 0.5 && kind < 0.75 && !neighbours.count(o.label)) {
       op.kind = ChurnOp::Kind::kRemove;
       removed->push_back(o);
       farm->erase(farm->begin() + static_cast<long>(i));
@@ -413,9 +416,11 @@ std::vector<ChurnOp> ChurnFarm(const world::World& world, std::vector<world::Obj
   return ops;
 }
 
-world::Trial TrialOnChurnedFarm(const world::World& world, int trial,
-                                const std::vector<world::Object>& farm_now) {
-  world::Trial t = world.trials[static_cast<size_t>(trial)];
+namespace {
+
+// The object trial `trial`'s target sits beside: the nearest one at its waypoint; null if none.
+const world::Object* NeighbourObject(const world::World& world, int trial) {
+  const world::Trial& t = world.trials[static_cast<size_t>(trial)];
   const world::Object* neighbour = nullptr;
   double nearest = 0;
   for (const world::Object& o : world.objects) {
@@ -426,6 +431,20 @@ world::Trial TrialOnChurnedFarm(const world::World& world, int trial,
       nearest = d;
     }
   }
+  return neighbour;
+}
+
+}  // namespace
+
+std::string TrialNeighbour(const world::World& world, int trial) {
+  const world::Object* neighbour = NeighbourObject(world, trial);
+  return neighbour == nullptr ? "" : neighbour->label;
+}
+
+world::Trial TrialOnChurnedFarm(const world::World& world, int trial,
+                                const std::vector<world::Object>& farm_now) {
+  world::Trial t = world.trials[static_cast<size_t>(trial)];
+  const world::Object* neighbour = NeighbourObject(world, trial);
   if (neighbour == nullptr) return t;
   int namesakes = 0;
   const world::Object* now = nullptr;

@@ -69,14 +69,18 @@ struct ChurnOp {
 // (`farm`, updated), each of a label found once on it and no trial's target: half of them moved
 // to another waypoint (0.8-2 m from it, as things are put down), a quarter removed, and a quarter
 // put back, elsewhere, among those removed before (new to a memory that saw it go) — a move
-// when none was. Seeded by (seed, farm, episode).
+// when none was. An object a trial's target sits beside is moved, never taken away (what lies
+// by it goes where it goes: TrialOnChurnedFarm). Seeded by (seed, farm, episode).
 std::vector<ChurnOp> ChurnFarm(const world::World& world, std::vector<world::Object>* farm,
                                std::vector<world::Object>* removed, double fraction,
                                uint64_t seed, int episode);
+// The label of the object trial `trial`'s target sits beside (the nearest at its waypoint on the
+// farm as explored); empty when none.
+std::string TrialNeighbour(const world::World& world, int trial);
 // Under --churn, where trial `trial`'s target lies today: beside its neighbour (the object
 // nearest it at its waypoint on the farm as explored), at the same offset, wherever that stands
 // now (a thing left by the desk is by the desk); where it was when the neighbour stayed or was
-// taken away.
+// taken away (it is not, by ChurnFarm).
 world::Trial TrialOnChurnedFarm(const world::World& world, int trial,
                                 const std::vector<world::Object>& farm_now);
 // How right a memory is about the farm: the share of the remembered objects with an object of
