@@ -476,18 +476,30 @@ absl::Status StageChurn(v1::SimControl::Stub& sim, const ChurnOp& op) {
   return absl::OkStatus();
 }
 
-// The memory as the orchestrator holds it now, gone objects and trial targets left out.
-absl::StatusOr<std::vector<world::Object>> RememberedNow(v1::SearchOrchestrator::Stub& orchestrator,
-                                                         const world::World& w) {
+// The labels the farm's trials stage as targets.
+std::set<std::string> TrialTargets(const world::World& w) {
   std::set<std::string> targets;
   for (const world::Trial& t : w.trials) targets.insert(t.target);
+  return targets;
+}
+
+absl::StatusOr<v1::ListObjectsResponse> ListMemory(v1::SearchOrchestrator::Stub& orchestrator) {
   grpc::ClientContext list_context;
   WithDeadline(list_context, kCallSeconds);
   v1::ListObjectsResponse listed;
   grpc::Status status = orchestrator.ListObjects(&list_context, {}, &listed);
   if (!status.ok()) return absl::UnavailableError(absl::StrCat("ListObjects: ", status.error_message()));
+  return listed;
+}
+
+// The memory as the orchestrator holds it now, gone objects and trial targets left out.
+absl::StatusOr<std::vector<world::Object>> RememberedNow(v1::SearchOrchestrator::Stub& orchestrator,
+                                                         const world::World& w) {
+  const std::set<std::string> targets = TrialTargets(w);
+  absl::StatusOr<v1::ListObjectsResponse> listed = ListMemory(orchestrator);
+  if (!listed.ok()) return listed.status();
   std::vector<world::Object> out;
-  for (const v1::SeenObject& o : listed.objects()) {
+  for (const v1::SeenObject& o : listed->objects()) {
     if (o.state() == v1::OBJECT_STATE_GONE || targets.count(o.label())) continue;
     out.push_back({o.label(), o.waypoint_id(), o.position().x(), o.position().y(), o.position().z(),
                    std::nullopt});
@@ -498,22 +510,18 @@ absl::StatusOr<std::vector<world::Object>> RememberedNow(v1::SearchOrchestrator:
 // Forgets what the memory learned of the trials' targets (a search that updates the memory keeps
 // its find): each trial stages its own target, and its other starts would otherwise know where it is.
 absl::Status ForgetTargets(v1::SearchOrchestrator::Stub& orchestrator, const world::World& w) {
-  std::set<std::string> targets;
-  for (const world::Trial& t : w.trials) targets.insert(t.target);
-  grpc::ClientContext list_context;
-  WithDeadline(list_context, kCallSeconds);
-  v1::ListObjectsResponse listed;
-  grpc::Status status = orchestrator.ListObjects(&list_context, {}, &listed);
-  if (!status.ok()) return absl::UnavailableError(absl::StrCat("ListObjects: ", status.error_message()));
+  const std::set<std::string> targets = TrialTargets(w);
+  absl::StatusOr<v1::ListObjectsResponse> listed = ListMemory(orchestrator);
+  if (!listed.ok()) return listed.status();
   v1::ForgetObjectsRequest forget;
-  for (const v1::SeenObject& o : listed.objects()) {
+  for (const v1::SeenObject& o : listed->objects()) {
     if (targets.count(o.label())) forget.add_object_ids(o.id());
   }
   if (forget.object_ids_size() == 0) return absl::OkStatus();
   grpc::ClientContext forget_context;
   WithDeadline(forget_context, kCallSeconds);
   v1::ForgetObjectsResponse forgot;
-  status = orchestrator.ForgetObjects(&forget_context, forget, &forgot);
+  const grpc::Status status = orchestrator.ForgetObjects(&forget_context, forget, &forgot);
   if (!status.ok()) return absl::UnavailableError(absl::StrCat("ForgetObjects: ", status.error_message()));
   return absl::OkStatus();
 }
