@@ -863,6 +863,11 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (f.mode != "sim" && f.churn > 0) {
+    std::fputs("losae-eval: --churn is sim only (it changes the simulated farm between episodes)\n",
+               stderr);
+    return 2;
+  }
   if (f.mode == "sim" && (f.fit_calibration || f.learn_online)) {
     std::fputs("losae-eval: --fit-calibration and --learn-online are offline (in sim the "
                "orchestrator learns its own farm's calibration)\n",
