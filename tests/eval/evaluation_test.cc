@@ -311,6 +311,16 @@ TEST(EvaluationTest, UnderChurnATargetLiesByItsNeighbourWhereverThatNowStands) {
   for (const world::Object& o : w.objects)
     if (o.label != neighbour->label) taken.push_back(o);
   EXPECT_EQ(TrialOnChurnedFarm(w, 0, taken).target_waypoint, trial.target_waypoint) << "left there";
+  // Carried next to a waypoint, the target would lie under a robot standing there: the other side.
+  for (world::Object& o : farm) {
+    if (o.label == neighbour->label) {
+      o.x = 2 - (trial.target_xyz[0] - neighbour->x);  // the target would land on waypoint A (2, 0)
+      o.y = 0 - (trial.target_xyz[1] - neighbour->y);
+      o.waypoint = "A";
+    }
+  }
+  const world::Trial beside = TrialOnChurnedFarm(w, 0, farm);
+  EXPECT_GT(std::hypot(beside.target_xyz[0] - 2, beside.target_xyz[1]), 0.6);
 }
 
 TEST(EvaluationTest, MemoryScoreCountsWhatIsRightBothWays) {

@@ -418,6 +418,8 @@ std::vector<ChurnOp> ChurnFarm(const world::World& world, std::vector<world::Obj
 
 namespace {
 
+constexpr double kOffTheWaypointM = 0.6;
+
 // The object trial `trial`'s target sits beside: the nearest one at its waypoint; null if none.
 const world::Object* NeighbourObject(const world::World& world, int trial) {
   const world::Trial& t = world.trials[static_cast<size_t>(trial)];
@@ -455,8 +457,16 @@ world::Trial TrialOnChurnedFarm(const world::World& world, int trial,
   }
   // Churn moves only things of a label found once on the farm.
   if (namesakes != 1 || (now->x == neighbour->x && now->y == neighbour->y)) return t;
-  t.target_xyz = {now->x + t.target_xyz[0] - neighbour->x, now->y + t.target_xyz[1] - neighbour->y,
-                  t.target_xyz[2]};
+  const double dx = t.target_xyz[0] - neighbour->x, dy = t.target_xyz[1] - neighbour->y;
+  // Not where the robot stands at a waypoint (it cannot see under itself; the generator keeps
+  // targets 0.6 m off): on the neighbour's other side then.
+  const auto under_a_robot = [&](double x, double y) {
+    return std::any_of(world.waypoints.begin(), world.waypoints.end(), [&](const world::Waypoint& w) {
+      return std::hypot(w.x - x, w.y - y) < kOffTheWaypointM;
+    });
+  };
+  const double side = under_a_robot(now->x + dx, now->y + dy) ? -1.0 : 1.0;
+  t.target_xyz = {now->x + side * dx, now->y + side * dy, t.target_xyz[2]};
   t.target_waypoint = now->waypoint;
   return t;
 }

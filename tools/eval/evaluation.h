@@ -80,7 +80,8 @@ std::string TrialNeighbour(const world::World& world, int trial);
 // Under --churn, where trial `trial`'s target lies today: beside its neighbour (the object
 // nearest it at its waypoint on the farm as explored), at the same offset, wherever that stands
 // now (a thing left by the desk is by the desk); where it was when the neighbour stayed or was
-// taken away (it is not, by ChurnFarm).
+// taken away (it is not, by ChurnFarm). Never within 0.6 m of a waypoint (under a robot standing
+// there): on the neighbour's other side instead.
 world::Trial TrialOnChurnedFarm(const world::World& world, int trial,
                                 const std::vector<world::Object>& farm_now);
 // How right a memory is about the farm: the share of the remembered objects with an object of
