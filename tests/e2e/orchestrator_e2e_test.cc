@@ -83,21 +83,23 @@ class StackTest : public ::testing::Test {
     delete service;
     service = Start(binary, args);
   }
-  static void StartOrchestrator() {
+  // `extra`: flags on top of the tests' own (which a later flag overrides).
+  static void StartOrchestrator(const std::vector<std::string>& extra = {}) {
     delete stub_;
     stub_ = nullptr;
     delete orchestrator_;  // a stopped or killed one
     orchestrator_ = nullptr;
-    orchestrator_ = Start(
-        LOSAE_ORCHESTRATOR,
-        {"--robot_addr=" + sim_->address(), "--robot_username=op",
-         "--robot_password_file=" + *dir_ + "/robot-password",
-         "--reasoning_addr=" + reasoning_->address(), "--planning_addr=" + planning_->address(),
-         "--perception_addr=" + perception_->address(), "--db=" + *dir_ + "/orchestrator.db",
-         // Each test's episodes stand alone: nothing learned from the tests before it (where
-         // targets were found, the farm's calibration, the instant simulator's pace).
-         "--episode_deadline=60s", "--found_prior_weight=0", "--learn_calibration=false",
-         "--learn_times=false"});
+    std::vector<std::string> args = {
+        "--robot_addr=" + sim_->address(), "--robot_username=op",
+        "--robot_password_file=" + *dir_ + "/robot-password",
+        "--reasoning_addr=" + reasoning_->address(), "--planning_addr=" + planning_->address(),
+        "--perception_addr=" + perception_->address(), "--db=" + *dir_ + "/orchestrator.db",
+        // Each test's episodes stand alone: nothing learned from the tests before it (where
+        // targets were found, the farm's calibration, the instant simulator's pace).
+        "--episode_deadline=60s", "--found_prior_weight=0", "--learn_calibration=false",
+        "--learn_times=false"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    orchestrator_ = Start(LOSAE_ORCHESTRATOR, args);
     ASSERT_NE(orchestrator_, nullptr);
     stub_ = v1::SearchOrchestrator::NewStub(
                 grpc::CreateChannel(orchestrator_->address(), grpc::InsecureChannelCredentials()))
@@ -111,9 +113,10 @@ class StackTest : public ::testing::Test {
     return context;
   }
 
-  static grpc::Status Explore(std::vector<v1::ExploreEvent>* events = nullptr) {
+  static grpc::Status Explore(std::vector<v1::ExploreEvent>* events = nullptr,
+                              const v1::ExploreRequest& request = {}) {
     auto context = Context();
-    auto reader = stub_->Explore(context.get(), {});
+    auto reader = stub_->Explore(context.get(), request);
     v1::ExploreEvent event;
     while (reader->Read(&event)) {
       if (events != nullptr) events->push_back(event);
@@ -289,6 +292,32 @@ TEST_F(StackTest, B_ExploreRemembersEveryObjectOnce) {
   v1::ListObjectsResponse filtered;
   ASSERT_TRUE(stub_->ListObjects(context3.get(), hammers, &filtered).ok());
   EXPECT_EQ(filtered.objects_size(), 2);  // two instances, kept apart
+
+  // A refresh of what was not swept within an hour: every waypoint was, nothing is walked.
+  v1::ExploreRequest stale;
+  stale.mutable_stale_after()->set_seconds(3600);
+  std::vector<v1::ExploreEvent> refresh;
+  const double odometer = Truth().odometer();
+  ASSERT_TRUE(Explore(&refresh, stale).ok());
+  ASSERT_EQ(refresh.size(), 1u);
+  EXPECT_TRUE(refresh[0].done());
+  EXPECT_EQ(refresh[0].fresh_waypoint_ids_size(), 5);
+  EXPECT_THAT(refresh[0].message(), HasSubstr("nothing to refresh"));
+  EXPECT_DOUBLE_EQ(Truth().odometer(), odometer);
+  // Of the waypoints named, those not swept within no time at all: each of them, only them (the
+  // one the robot stands at: the tests after this one start where the full exploration ended).
+  const std::string here = Truth().robot_waypoint_id();
+  ASSERT_FALSE(here.empty());
+  stale.mutable_stale_after()->set_seconds(0);
+  stale.add_waypoint_ids(here);
+  refresh.clear();
+  ASSERT_TRUE(Explore(&refresh, stale).ok());
+  ASSERT_FALSE(refresh.empty());
+  EXPECT_EQ(refresh.front().waypoint_count(), 1);
+  EXPECT_EQ(refresh.front().waypoint_id(), here);
+  EXPECT_TRUE(refresh.back().done());
+  stale.mutable_stale_after()->set_seconds(-5);
+  EXPECT_EQ(Explore(nullptr, stale).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
 }
 
 TEST_F(StackTest, C_FindObjectSucceedsThroughEveryState) {
@@ -1381,6 +1410,54 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
   EXPECT_EQ(next.episodes(0).id(), id);
 
   Remove("nails");
+}
+
+// With --update_memory an exploration's sweeps are looks like a search's: the shovel carried from
+// e to a is missed at e and, seen at a while missing, re-anchored there (one entry, not two);
+// each refresh sweeps only the waypoints asked for.
+TEST_F(StackTest, Q_AnExplorationThatLearnsFromItsLooksFollowsAMovedObject) {
+  StartOrchestrator({"--update_memory=true"});
+  ASSERT_TRUE(Explore().ok());
+  auto shovels = [] {
+    auto context = Context();
+    v1::ListObjectsRequest request;
+    request.set_label("shovel");
+    v1::ListObjectsResponse response;
+    EXPECT_TRUE(stub_->ListObjects(context.get(), request, &response).ok());
+    return response;
+  };
+  ASSERT_EQ(shovels().objects_size(), 1);
+  EXPECT_EQ(shovels().objects(0).waypoint_id(), "e");
+  Remove("shovel");
+  Place("shovel", 0.5, 0.5, 0.0, "a", 2);
+
+  v1::ExploreRequest at_e;
+  at_e.add_waypoint_ids("e");
+  at_e.mutable_stale_after()->set_seconds(0);
+  std::vector<v1::ExploreEvent> events;
+  ASSERT_TRUE(Explore(&events, at_e).ok());
+  ASSERT_EQ(events.size(), 2u);  // e, then done
+  EXPECT_EQ(events[0].waypoint_id(), "e");
+  EXPECT_EQ(events[0].memory().missed(), 1) << events[0].message();
+  EXPECT_EQ(events[0].memory().refreshed(), 1);  // the hammer by it
+  EXPECT_EQ(shovels().objects(0).state(), v1::OBJECT_STATE_UNCONFIRMED);
+
+  v1::ExploreRequest at_a;
+  at_a.add_waypoint_ids("a");
+  events.clear();
+  ASSERT_TRUE(Explore(&events, at_a).ok());
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[0].memory().moved(), 1) << events[0].message();
+  EXPECT_EQ(events[0].new_objects_size(), 0);
+  const v1::ListObjectsResponse moved = shovels();
+  ASSERT_EQ(moved.objects_size(), 1);
+  EXPECT_EQ(moved.objects(0).waypoint_id(), "a");
+  EXPECT_EQ(moved.objects(0).state(), v1::OBJECT_STATE_PRESENT);
+  EXPECT_NEAR(moved.objects(0).position().x(), 0.5, 0.1);
+
+  Remove("shovel");
+  Place("shovel", 8.5, 2.5, 0.0, "e", 2);
+  StartOrchestrator();
 }
 
 // With tokens configured, no service is open: planning, reasoning (which spends the LLM key),

@@ -1,6 +1,7 @@
 // The orchestrator's SQLite state: the object memory (merging, instances, filters, forgetting,
 // where targets were found) and the episode store (upsert, lists without events, restarts).
 #include <cstdio>
+#include <map>
 #include <mutex>
 #include <string>
 #include <tuple>
@@ -10,6 +11,7 @@
 #include "google/protobuf/util/time_util.h"
 #include "gtest/gtest.h"
 #include "services/orchestrator/core/episode_store.h"
+#include "services/orchestrator/core/explorer.h"
 #include "services/orchestrator/core/object_memory.h"
 #include "services/orchestrator/core/read_cache.h"
 #include "common/sqlite/database.h"
@@ -202,7 +204,8 @@ TEST(ObjectMemoryTest, SeenElsewhereBeforeItsOldPlaceIsFoundEmptyItBecomesOneEnt
       memory->ApplyStop(OneFrame(*memory, {19.5, 5.0, 1.0}, {{"bucket", 21.0, 5.0}}), "w7", t0, policy);
   ASSERT_TRUE(first.ok());
   EXPECT_EQ(first->added, 1);
-  EXPECT_EQ(Objects(*memory, "bucket").size(), 2u);
+  ASSERT_EQ(Objects(*memory, "bucket").size(), 2u);
+  EXPECT_EQ(first->added_ids, std::vector<int64_t>{Objects(*memory, "bucket").back().id});
   // Its old place empty at two stops: gone, and the bucket by the crate is the same one, moved.
   ASSERT_TRUE(memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {}), "w1", t0 + absl::Minutes(1), policy).ok());
   absl::StatusOr<MemoryChanges> second =
@@ -210,6 +213,7 @@ TEST(ObjectMemoryTest, SeenElsewhereBeforeItsOldPlaceIsFoundEmptyItBecomesOneEnt
   ASSERT_TRUE(second.ok());
   EXPECT_EQ(second->gone, 1);
   EXPECT_EQ(second->moved, 1);
+  EXPECT_TRUE(second->added_ids.empty());
   ASSERT_EQ(Objects(*memory, "bucket").size(), 1u);
   const MemoryObject one = Objects(*memory, "bucket").front();
   EXPECT_EQ(one.id, bucket);
@@ -265,6 +269,41 @@ INSERT INTO objects (label, waypoint, x, y, z, confidence, cam_x, cam_y, cam_z, 
   EXPECT_EQ(objects->front().sightings, 3);
   EXPECT_TRUE((*memory)->ApplyStop(OneFrame(**memory, {0, 0, 1}, {}), "w1", absl::Now(), {}).ok());
   EXPECT_EQ(Objects(**memory).front().misses, 1);
+}
+
+TEST(ObjectMemoryTest, EachWaypointKeepsItsLatestSweepAcrossARestartUntilCleared) {
+  const std::string path = TempDb("sweeps");
+  const absl::Time t0 = absl::FromUnixSeconds(1800000000);
+  {
+    auto memory = *ObjectMemory::Open(path);
+    EXPECT_TRUE(memory->LastSwept()->empty());
+    ASSERT_TRUE(memory->MarkSwept("w1", t0).ok());
+    ASSERT_TRUE(memory->MarkSwept("w2", t0 + absl::Hours(1)).ok());
+    ASSERT_TRUE(memory->MarkSwept("w1", t0 + absl::Hours(2)).ok());
+    // A sweep stamped earlier than the one kept (a clock stepped back) does not make it older.
+    ASSERT_TRUE(memory->MarkSwept("w2", t0).ok());
+  }
+  auto memory = *ObjectMemory::Open(path);
+  absl::StatusOr<std::map<std::string, absl::Time>> swept = memory->LastSwept();
+  ASSERT_TRUE(swept.ok()) << swept.status();
+  ASSERT_EQ(swept->size(), 2u);
+  EXPECT_EQ(swept->at("w1"), t0 + absl::Hours(2));
+  EXPECT_EQ(swept->at("w2"), t0 + absl::Hours(1));
+  ASSERT_TRUE(memory->Clear().ok());
+  EXPECT_TRUE(memory->LastSwept()->empty());
+}
+
+TEST(ExploreScopeTest, OnlyWaypointsNotSweptWithinTheAgeAreStaleNeverSweptOnesAlways) {
+  const absl::Time now = absl::FromUnixSeconds(1800000000);
+  const std::map<std::string, absl::Time> swept = {{"a", now - absl::Minutes(30)},
+                                                   {"b", now - absl::Hours(3)},
+                                                   {"c", now - absl::Hours(2)}};
+  const StaleSplit split = SplitStale({"d", "c", "b", "a"}, swept, now, absl::Hours(2));
+  EXPECT_EQ(split.stale, (std::vector<std::string>{"d", "b"}));  // the order asked in
+  EXPECT_EQ(split.fresh, (std::vector<std::string>{"c", "a"}));  // exactly 2 h: still fresh
+  EXPECT_EQ(SplitStale({"a", "b"}, swept, now, absl::ZeroDuration()).stale,
+            (std::vector<std::string>{"a", "b"}));
+  EXPECT_TRUE(SplitStale({"a", "b", "c"}, swept, now, absl::Hours(4)).stale.empty());
 }
 
 TEST(EpisodeStoreTest, SavesListsAndMarksInterruptedEpisodes) {

@@ -129,21 +129,35 @@ void PrintSummary(const v1::Episode& e) {
   }
 }
 
-int Explore(const ChannelPtr& addr, const std::string& waypoints, bool json) {
+// `stale`: only the waypoints no exploration swept within it (infinite: every one asked for).
+int Explore(const ChannelPtr& addr, const std::string& waypoints, absl::Duration stale,
+            bool json) {
   auto stub = Orchestrator(addr);
   grpc::ClientContext context;
   v1::ExploreRequest request;
   for (absl::string_view w : absl::StrSplit(waypoints, ',', absl::SkipEmpty()))
     request.add_waypoint_ids(std::string(w));
+  if (stale != absl::InfiniteDuration()) {
+    // A negative one too: the orchestrator says what is wrong with it.
+    const int64_t nanos = absl::ToInt64Nanoseconds(stale);
+    request.mutable_stale_after()->set_seconds(nanos / 1000000000);
+    request.mutable_stale_after()->set_nanos(static_cast<int32_t>(nanos % 1000000000));
+  }
   auto reader = stub->Explore(&context, request);
   v1::ExploreEvent event;
   while (reader->Read(&event)) {
     if (json) {
       std::printf("%s\n", Json(event).c_str());
     } else {
-      std::fprintf(stderr, "\r  waypoint %d/%d %-8s objects %3d  walked %6.1f m   ",
-                   event.waypoint_index(), event.waypoint_count(), event.waypoint_id().c_str(),
-                   event.objects_so_far(), event.distance_walked());
+      if (event.waypoint_count() > 0) {  // none: nothing to sweep (every waypoint fresh)
+        std::fprintf(stderr, "\r  waypoint %d/%d %-8s objects %3d  walked %6.1f m   ",
+                     event.waypoint_index(), event.waypoint_count(), event.waypoint_id().c_str(),
+                     event.objects_so_far(), event.distance_walked());
+      }
+      if (event.fresh_waypoint_ids_size() > 0 && !event.done()) {
+        std::fprintf(stderr, "\n  swept recently, left out: %s\n",
+                     absl::StrJoin(event.fresh_waypoint_ids(), ", ").c_str());
+      }
       if (event.done()) std::printf("\n%s\n", event.message().c_str());
     }
   }
@@ -377,6 +391,13 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
   flags.AddString("label", &label, "objects: only this label");
   flags.AddString("waypoint", &waypoint,
                   "objects: only at this waypoint; explore: only these (comma-separated)");
+  std::string& waypoints = waypoint;
+  flags.AddString("waypoints", &waypoints, "explore: only these (comma-separated; as --waypoint)");
+  absl::Duration stale = absl::InfiniteDuration();
+  flags.AddDuration("stale", &stale,
+                    "explore: only the waypoints no exploration swept within this long (2h, "
+                    "30m; 0s: all of them; inf: no such filter): a refresh of the memory "
+                    "without a full exploration");
   flags.AddBool("all", &all, "forget: the whole memory");
   flags.AddInt("limit", &limit, "episodes: how many, newest first");
   flags.AddBool("json", &json, "print JSON");
@@ -396,7 +417,8 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
   absl::StatusOr<ChannelPtr> addr = runtime::MakeChannel(server);
   if (!addr.ok()) return Fail(absl::StrCat("losae ", verb), addr.status());
   if (verb == "explore")
-    return n == 0 ? Explore(*addr, waypoint, json) : usage("explore [--waypoint W1,W2] [--addr A]");
+    return n == 0 ? Explore(*addr, waypoint, stale, json)
+                  : usage("explore [--waypoints W1,W2] [--stale 2h] [--addr A]");
   if (verb == "find") {
     if (n != 1) return usage("find TARGET [--method M] [--replan] [--no_grasp] [--json]");
     v1::FindObjectRequest request;

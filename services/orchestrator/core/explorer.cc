@@ -4,6 +4,8 @@
 #include <set>
 
 #include "absl/strings/str_cat.h"
+#include "absl/time/time.h"
+#include "services/orchestrator/core/stop_scan.h"
 #include "absl/time/clock.h"
 #include "common/geometry/pose_v1.h"
 #include "common/spot_client/robot_error.h"
@@ -26,7 +28,19 @@ absl::Status ExploreConfig::Validate() const {
   if (!(min_confidence >= 0 && min_confidence <= 1))
     return absl::InvalidArgumentError("min_confidence must be in [0, 1]");
   if (!(merge_radius_m > 0)) return absl::InvalidArgumentError("merge_radius_m must be positive");
-  return absl::OkStatus();
+  return visibility.Validate();
+}
+
+StaleSplit SplitStale(const std::vector<std::string>& waypoints,
+                      const std::map<std::string, absl::Time>& last_swept, absl::Time now,
+                      absl::Duration stale_after) {
+  StaleSplit split;
+  for (const std::string& w : waypoints) {
+    auto swept = last_swept.find(w);
+    const bool fresh = swept != last_swept.end() && now - swept->second <= stale_after;
+    (fresh ? split.fresh : split.stale).push_back(w);
+  }
+  return split;
 }
 
 v1::SeenObject ToSeenObject(const MemoryObject& o, const MemoryPolicy& policy) {
@@ -97,10 +111,13 @@ absl::StatusOr<std::vector<std::string>> TourOrder(RobotSession& robot, Planning
 
 // One waypoint's sweeps: every heading, pitch and sweep step, each frame's detections recorded in
 // the memory (new objects onto `event`, every object seen into `seen_ids`). The detections.
+// With `observations` (ExploreConfig::update_memory) the frames go there instead, for ApplyStop.
 absl::StatusOr<int> SweepWaypoint(RobotSession& robot, PerceptionClient& perception,
                                   ObjectMemory& memory, const std::string& waypoint,
                                   const ExploreConfig& config, const std::atomic<bool>& cancelled,
-                                  v1::ExploreEvent* event, std::set<int64_t>* seen_ids) {
+                                  const std::vector<RememberedPlace>& remembered,
+                                  StopObservations* observations, v1::ExploreEvent* event,
+                                  std::set<int64_t>* seen_ids) {
   absl::StatusOr<spot::RobotStatus> status = robot.Status();
   if (!status.ok()) return status.status();
   const double base_yaw = status->map_pose.yaw;
@@ -125,6 +142,11 @@ absl::StatusOr<int> SweepWaypoint(RobotSession& robot, PerceptionClient& percept
         capture->set_min_confidence(config.min_confidence);
         absl::StatusOr<v1::DetectResponse> found = perception.Detect(*capture);
         if (!found.ok()) return found.status();
+        if (observations != nullptr) {
+          ObserveFrame(*capture, *found, remembered, observations);
+          for (const v1::Detection& d : found->detections()) detections += d.has_position();
+          continue;
+        }
         for (const v1::Detection& d : found->detections()) {
           if (!d.has_position()) continue;
           ++detections;
@@ -151,16 +173,77 @@ int RememberedCount(ObjectMemory& memory) {
   return objects.ok() ? static_cast<int>(objects->size()) : 0;
 }
 
+// What a sweep may show of the memory: every object not gone, from the side it was seen.
+absl::StatusOr<std::vector<RememberedPlace>> RememberedPlaces(ObjectMemory& memory,
+                                                              const MemoryPolicy& policy) {
+  absl::StatusOr<std::vector<MemoryObject>> objects = memory.List();
+  if (!objects.ok()) return objects.status();
+  std::vector<RememberedPlace> places;
+  for (const MemoryObject& o : *objects) {
+    if (StateOf(o, policy) == ObjectState::kGone) continue;
+    places.push_back({o.id, o.label, o.position, o.camera_pose.t});
+  }
+  return places;
+}
+
+// The sweep's frames into the memory (ObjectMemory::ApplyStop); what it changed onto `event`.
+absl::Status ApplySweep(ObjectMemory& memory, const StopObservations& observations,
+                        const std::string& waypoint, const ExploreConfig& config,
+                        v1::ExploreEvent* event, std::set<int64_t>* seen_ids) {
+  absl::StatusOr<MemoryChanges> changed =
+      memory.ApplyStop(observations, waypoint, absl::Now(), config.memory_policy);
+  if (!changed.ok()) return changed.status();
+  v1::MemoryChanges* out = event->mutable_memory();
+  out->set_refreshed(changed->refreshed);
+  out->set_added(changed->added);
+  out->set_moved(changed->moved);
+  out->set_missed(changed->missed);
+  out->set_gone(changed->gone);
+  seen_ids->insert(observations.matched().begin(), observations.matched().end());
+  seen_ids->insert(changed->added_ids.begin(), changed->added_ids.end());
+  if (changed->added_ids.empty()) return absl::OkStatus();
+  absl::StatusOr<std::vector<MemoryObject>> objects = memory.List();
+  if (!objects.ok()) return objects.status();
+  const std::set<int64_t> added(changed->added_ids.begin(), changed->added_ids.end());
+  for (const MemoryObject& o : *objects)
+    if (added.count(o.id)) *event->add_new_objects() = ToSeenObject(o, config.memory_policy);
+  return absl::OkStatus();
+}
+
+std::string Rounded(absl::Duration d) {
+  return absl::FormatDuration(absl::Trunc(d, absl::Seconds(1)));
+}
+
 }  // namespace
 
 absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionClient& perception,
-                     ObjectMemory& memory, const std::vector<std::string>& waypoints_in,
-                     const ExploreConfig& config, const ExploreProgress& progress,
-                     const std::atomic<bool>& cancelled) {
+                     ObjectMemory& memory, const ExploreScope& scope, const ExploreConfig& config,
+                     const ExploreProgress& progress, const std::atomic<bool>& cancelled) {
   if (absl::Status s = config.Validate(); !s.ok()) return s;
+  if (scope.stale_after.has_value() && *scope.stale_after < absl::ZeroDuration())
+    return absl::InvalidArgumentError("stale_after must not be negative");
   robot.AllowRecoveries(1);  // a lost lease, localization or login, once each, as in a search
-  absl::StatusOr<std::vector<std::string>> waypoints = WaypointsToExplore(robot, waypoints_in);
+  absl::StatusOr<std::vector<std::string>> waypoints = WaypointsToExplore(robot, scope.waypoints);
   if (!waypoints.ok()) return waypoints.status();
+  std::vector<std::string> fresh;
+  if (scope.stale_after.has_value()) {
+    absl::StatusOr<std::map<std::string, absl::Time>> swept = memory.LastSwept();
+    if (!swept.ok()) return swept.status();
+    StaleSplit split = SplitStale(*waypoints, *swept, absl::Now(), *scope.stale_after);
+    *waypoints = std::move(split.stale);
+    fresh = std::move(split.fresh);
+    if (waypoints->empty()) {
+      v1::ExploreEvent done;
+      done.set_done(true);
+      done.set_objects_so_far(RememberedCount(memory));
+      for (const std::string& w : fresh) done.add_fresh_waypoint_ids(w);
+      done.set_message(absl::StrCat("every one of the ", fresh.size(),
+                                    " waypoints was swept within ",
+                                    Rounded(*scope.stale_after), ": nothing to refresh"));
+      progress(done);
+      return absl::OkStatus();
+    }
+  }
   absl::StatusOr<std::vector<std::string>> order = TourOrder(robot, planning, *waypoints);
   if (!order.ok()) return order.status();
 
@@ -174,6 +257,8 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
     event.set_waypoint_index(static_cast<int>(k) + 1);
     event.set_waypoint_count(static_cast<int>(order->size()));
     event.set_waypoint_id(waypoint);
+    if (k == 0)
+      for (const std::string& w : fresh) event.add_fresh_waypoint_ids(w);
     if (absl::Status s = robot.NavigateTo(waypoint); !s.ok()) {
       const std::optional<spot::RobotError> kind = spot::RobotErrorOf(s);
       if (kind.has_value() && spot::StopsAllMotion(*kind)) return s;
@@ -183,15 +268,35 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
       progress(event);
       continue;
     }
-    absl::StatusOr<int> detections = SweepWaypoint(robot, perception, memory, waypoint, config,
-                                                   cancelled, &event, &seen_ids);
+    std::vector<RememberedPlace> remembered;
+    std::optional<StopObservations> observations;
+    if (config.update_memory) {
+      absl::StatusOr<std::vector<RememberedPlace>> places =
+          RememberedPlaces(memory, config.memory_policy);
+      if (!places.ok()) return places.status();
+      remembered = *std::move(places);
+      observations.emplace(config.visibility);
+    }
+    absl::StatusOr<int> detections =
+        SweepWaypoint(robot, perception, memory, waypoint, config, cancelled, remembered,
+                      observations.has_value() ? &*observations : nullptr, &event, &seen_ids);
     if (!detections.ok()) return detections.status();
+    if (observations.has_value()) {
+      if (absl::Status s = ApplySweep(memory, *observations, waypoint, config, &event, &seen_ids);
+          !s.ok())
+        return s;
+    }
+    if (absl::Status s = memory.MarkSwept(waypoint, absl::Now()); !s.ok()) return s;
     event.set_objects_so_far(RememberedCount(memory));
     event.set_distance_walked(robot.distance_walked() - start_distance);
     if (event.message().empty()) {
-      event.set_message(absl::StrCat("waypoint ", k + 1, " of ", order->size(), " (", waypoint,
-                                     "): ", *detections, " detections, ",
-                                     event.new_objects_size(), " new objects"));
+      const v1::MemoryChanges& m = event.memory();
+      event.set_message(absl::StrCat(
+          "waypoint ", k + 1, " of ", order->size(), " (", waypoint, "): ", *detections,
+          " detections, ", event.new_objects_size(), " new objects",
+          event.has_memory() ? absl::StrCat(", ", m.moved(), " moved, ", m.missed(), " missed (",
+                                            m.gone(), " now gone)")
+                             : ""));
     }
     progress(event);
   }
@@ -202,8 +307,12 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
   done.set_waypoint_index(static_cast<int>(order->size()));
   done.set_objects_so_far(RememberedCount(memory));
   done.set_distance_walked(robot.distance_walked() - start_distance);
-  done.set_message(absl::StrCat("explored ", order->size(), " waypoints: ", seen_ids.size(),
-                                " objects seen, ", done.objects_so_far() - known_before, " new"));
+  done.set_message(absl::StrCat(
+      "explored ", order->size(), " waypoints: ", seen_ids.size(), " objects seen, ",
+      done.objects_so_far() - known_before, " new",
+      fresh.empty() ? ""
+                    : absl::StrCat("; ", fresh.size(), " swept within ",
+                                   Rounded(*scope.stale_after), " left out")));
   progress(done);
   return absl::OkStatus();
 }

@@ -1,17 +1,22 @@
-// Exploration: every waypoint of the map in the order the planner finds shortest, and at each a
-// camera sweep all around (the paper sweeps 120° ahead; the robot turns to cover the rest), every
-// detection located in the map frame and registered in the object memory.
+// Exploration: every waypoint of the map (or those asked for, or those of them not swept for a
+// while) in the order the planner finds shortest, and at each a camera sweep all around (the
+// paper sweeps 120° ahead; the robot turns to cover the rest), every detection located in the map
+// frame and registered in the object memory.
 #ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_EXPLORER_H_
 #define LOSAE_SERVICES_ORCHESTRATOR_CORE_EXPLORER_H_
 
 #include <atomic>
 #include <functional>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/time/time.h"
 #include "losae/v1/orchestrator.pb.h"
 #include "services/orchestrator/core/clients.h"
+#include "services/orchestrator/core/memory_update.h"
 #include "services/orchestrator/core/object_memory.h"
 #include "services/orchestrator/core/robot_session.h"
 
@@ -27,18 +32,39 @@ struct ExploreConfig {
   double min_confidence = 0.8;
   // Sightings of one label closer than this are one object.
   double merge_radius_m = 0.4;
+  // Each waypoint's frames update the memory as a search stop's do (ObjectMemory::ApplyStop):
+  // what a sweep should have shown and did not gets a miss, what was seen elsewhere is moved.
+  // Off: every sighting is recorded (Record), nothing is ever missed.
+  bool update_memory = false;
+  VisibilityConfig visibility;
+  MemoryPolicy memory_policy;
 
   absl::Status Validate() const;
 };
 
+// Which waypoints an exploration sweeps: those named (empty: the whole map), and of them, with
+// `stale_after`, only those no exploration swept within that long.
+struct ExploreScope {
+  std::vector<std::string> waypoints;
+  std::optional<absl::Duration> stale_after;
+};
+
+// `waypoints` split by when each was last swept (ObjectMemory::LastSwept): those swept longer than
+// `stale_after` before `now`, or never, and the rest; each in the order given.
+struct StaleSplit {
+  std::vector<std::string> stale, fresh;
+};
+StaleSplit SplitStale(const std::vector<std::string>& waypoints,
+                      const std::map<std::string, absl::Time>& last_swept, absl::Time now,
+                      absl::Duration stale_after);
+
 using ExploreProgress = std::function<void(const v1::ExploreEvent&)>;
 
-// `waypoints` empty = all. Returns when done, on the first error, or when `cancelled` turns true
-// (what was registered by then stays).
+// Returns when done, on the first error, or when `cancelled` turns true (what was registered by
+// then stays). Each waypoint swept whole is marked swept (ObjectMemory::MarkSwept).
 absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionClient& perception,
-                     ObjectMemory& memory, const std::vector<std::string>& waypoints,
-                     const ExploreConfig& config, const ExploreProgress& progress,
-                     const std::atomic<bool>& cancelled);
+                     ObjectMemory& memory, const ExploreScope& scope, const ExploreConfig& config,
+                     const ExploreProgress& progress, const std::atomic<bool>& cancelled);
 
 // MemoryObject → the API's SeenObject.
 v1::SeenObject ToSeenObject(const MemoryObject& object, const MemoryPolicy& policy = {});

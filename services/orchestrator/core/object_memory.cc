@@ -24,6 +24,7 @@ CREATE INDEX IF NOT EXISTS object_history_object ON object_history(object_id, ti
 CREATE TABLE IF NOT EXISTS found (
   label TEXT NOT NULL, waypoint TEXT NOT NULL, x REAL, y REAL, z REAL, time REAL);
 CREATE INDEX IF NOT EXISTS found_label ON found(label, time);
+CREATE TABLE IF NOT EXISTS waypoint_sweeps (waypoint TEXT PRIMARY KEY, time REAL NOT NULL);
 )sql";
 
 constexpr char kColumns[] =
@@ -283,6 +284,7 @@ absl::StatusOr<MemoryChanges> ObjectMemory::ApplyStop(const StopObservations& ob
       if (!id.ok()) return id.status();
       added.id = *id;
       ++out.added;
+      out.added_ids.push_back(added.id);
       added_here.insert(added.id);
       seen_here.insert(added.id);
       moved_here.insert(added.id);  // its place is its first sighting's, not a mean
@@ -316,7 +318,11 @@ absl::StatusOr<MemoryChanges> ObjectMemory::ApplyStop(const StopObservations& ob
       newer->id = -1;  // merged away
       newer->label.clear();
       ++out.moved;
-      if (added_here.count(newer_id)) --out.added;
+      if (added_here.count(newer_id)) {
+        --out.added;
+        out.added_ids.erase(std::remove(out.added_ids.begin(), out.added_ids.end(), newer_id),
+                            out.added_ids.end());
+      }
     }
     return out;
   }();
@@ -399,9 +405,32 @@ absl::StatusOr<int> ObjectMemory::Clear() {
   lists_.Invalidate();
   if (absl::Status s = db_->Exec("DELETE FROM objects;"); !s.ok()) return s;
   const int removed = db_->Changes();
-  if (absl::Status s = db_->Exec("DELETE FROM found; DELETE FROM object_history;"); !s.ok())
+  if (absl::Status s = db_->Exec(
+          "DELETE FROM found; DELETE FROM object_history; DELETE FROM waypoint_sweeps;");
+      !s.ok())
     return s;
   return removed;
+}
+
+absl::Status ObjectMemory::MarkSwept(const std::string& waypoint_id, absl::Time time) {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  absl::StatusOr<sqlite::Statement> upsert = db_->Prepare(
+      "INSERT INTO waypoint_sweeps (waypoint, time) VALUES (?, ?) ON CONFLICT(waypoint) DO "
+      "UPDATE SET time = max(time, excluded.time)");
+  if (!upsert.ok()) return upsert.status();
+  upsert->Bind(1, waypoint_id).Bind(2, Seconds(time));
+  return upsert->Run();
+}
+
+absl::StatusOr<std::map<std::string, absl::Time>> ObjectMemory::LastSwept() {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  absl::StatusOr<sqlite::Statement> select =
+      db_->Prepare("SELECT waypoint, time FROM waypoint_sweeps");
+  if (!select.ok()) return select.status();
+  std::map<std::string, absl::Time> out;
+  while (select->Step()) out[select->Text(0)] = FromSeconds(select->Double(1));
+  if (!select->status().ok()) return select->status();
+  return out;
 }
 
 absl::Status ObjectMemory::RecordFound(const FoundRecord& f) {

@@ -5,6 +5,7 @@
 #define LOSAE_SERVICES_ORCHESTRATOR_CORE_OBJECT_MEMORY_H_
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -53,6 +54,7 @@ struct MemoryChanges {
   int moved = 0;      // seen elsewhere while missing from its old place: re-anchored
   int missed = 0;     // should have been seen and was not
   int gone = 0;       // of those, missed often enough now to be gone
+  std::vector<int64_t> added_ids;  // the entries `added` counts
 };
 
 // One place an object was seen at, when.
@@ -101,6 +103,10 @@ class ObjectMemory {
   absl::StatusOr<MemoryChanges> ApplyStop(const StopObservations& observations,
                                           const std::string& waypoint_id, absl::Time time,
                                           const MemoryPolicy& policy);
+  // When each waypoint was last swept all round by an exploration (what `Explore`'s stale_after
+  // asks of); a waypoint never swept is not in the map.
+  absl::Status MarkSwept(const std::string& waypoint_id, absl::Time time);
+  absl::StatusOr<std::map<std::string, absl::Time>> LastSwept();
   // Where an object was seen, newest first.
   absl::StatusOr<std::vector<HistoryEntry>> History(int64_t id);
   absl::StatusOr<int> Forget(const std::vector<int64_t>& ids);

@@ -31,6 +31,40 @@ std::optional<std::string> RobotStopReason(const absl::Status& s) {
   }
 }
 
+void ObserveFrame(const v1::DetectRequest& frame, const v1::DetectResponse& detected,
+                const std::vector<RememberedPlace>& remembered, StopObservations* observations) {
+  FrameGeometry geometry;
+  geometry.map_T_camera = geometry::PoseFromV1(frame.camera_pose());
+  geometry.fx = frame.intrinsics().fx();
+  geometry.fy = frame.intrinsics().fy();
+  geometry.cx = frame.intrinsics().cx();
+  geometry.cy = frame.intrinsics().cy();
+  geometry.width = frame.intrinsics().width();
+  geometry.height = frame.intrinsics().height();
+  const v1::DepthImage& depth = frame.depth();
+  if (depth.rows() > 0 && depth.cols() > 0 && depth.depth_scale() > 0 &&
+      depth.data().size() == static_cast<size_t>(depth.rows()) * depth.cols() * 2) {
+    geometry.depth_m = [&depth](int u, int v) -> std::optional<double> {
+      if (u < 0 || v < 0 || u >= depth.cols() || v >= depth.rows()) return std::nullopt;
+      const size_t at = (static_cast<size_t>(v) * depth.cols() + u) * 2;
+      const auto low = static_cast<unsigned char>(depth.data()[at]);
+      const auto high = static_cast<unsigned char>(depth.data()[at + 1]);
+      const int value = low | (high << 8);
+      if (value == 0) return std::nullopt;
+      return value / depth.depth_scale();
+    };
+  }
+  std::vector<ObjectSighting> seen;
+  for (const v1::Detection& d : detected.detections()) {
+    if (!d.has_position()) continue;
+    seen.push_back({d.label(),
+                    {d.position_map().x(), d.position_map().y(), d.position_map().z()},
+                    d.confidence(),
+                    geometry.map_T_camera});
+  }
+  observations->AddFrame(geometry, seen, remembered);
+}
+
 namespace {
 
 // Keeps one detection in flight while the robot aims and captures the next frame: the capture
@@ -78,7 +112,8 @@ class DetectionPipeline {
       return std::nullopt;
     }
     ++answered_;
-    if (request_->observe_memory) Observe(*pending_capture_, *detected);
+    if (request_->observe_memory)
+      ObserveFrame(*pending_capture_, *detected, request_->memory, observations_);
     for (const v1::Detection& d : detected->detections()) {
       // The stop's record keeps the detection, not its picture (the find keeps that).
       v1::Detection* kept = result_->add_detections();
@@ -98,39 +133,6 @@ class DetectionPipeline {
   }
 
  private:
-  // The frame's geometry and what it showed, for the memory.
-  void Observe(const v1::DetectRequest& frame, const v1::DetectResponse& detected) {
-    FrameGeometry geometry;
-    geometry.map_T_camera = geometry::PoseFromV1(frame.camera_pose());
-    geometry.fx = frame.intrinsics().fx();
-    geometry.fy = frame.intrinsics().fy();
-    geometry.cx = frame.intrinsics().cx();
-    geometry.cy = frame.intrinsics().cy();
-    geometry.width = frame.intrinsics().width();
-    geometry.height = frame.intrinsics().height();
-    const v1::DepthImage& depth = frame.depth();
-    if (depth.rows() > 0 && depth.cols() > 0 && depth.depth_scale() > 0 &&
-        depth.data().size() == static_cast<size_t>(depth.rows()) * depth.cols() * 2) {
-      geometry.depth_m = [&depth](int u, int v) -> std::optional<double> {
-        if (u < 0 || v < 0 || u >= depth.cols() || v >= depth.rows()) return std::nullopt;
-        const size_t at = (static_cast<size_t>(v) * depth.cols() + u) * 2;
-        const auto low = static_cast<unsigned char>(depth.data()[at]);
-        const auto high = static_cast<unsigned char>(depth.data()[at + 1]);
-        const int value = low | (high << 8);
-        if (value == 0) return std::nullopt;
-        return value / depth.depth_scale();
-      };
-    }
-    std::vector<ObjectSighting> seen;
-    for (const v1::Detection& d : detected.detections()) {
-      if (!d.has_position()) continue;
-      seen.push_back({d.label(),
-                      {d.position_map().x(), d.position_map().y(), d.position_map().z()},
-                      d.confidence(),
-                      geometry.map_T_camera});
-    }
-    observations_->AddFrame(geometry, seen, request_->memory);
-  }
 
   PerceptionClient* perception_;
   v1::StopResult* result_;

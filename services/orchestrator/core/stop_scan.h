@@ -61,6 +61,11 @@ struct ScanOutcome {
   StopObservations observations;
 };
 
+// One frame read by perception, into `observations`: its geometry (pose, intrinsics, depth) and
+// its positioned detections, against the remembered objects it may have shown.
+void ObserveFrame(const v1::DetectRequest& frame, const v1::DetectResponse& detected,
+                  const std::vector<RememberedPlace>& remembered, StopObservations* observations);
+
 // The failure reason of an episode the robot cannot go on with, or nullopt when it can: it cannot
 // move, or GraphNav no longer knows where it is (no stop can be reached or looked at).
 std::optional<std::string> RobotStopReason(const absl::Status& status);

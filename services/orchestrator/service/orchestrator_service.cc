@@ -285,7 +285,19 @@ grpc::Status OrchestratorServiceImpl::Explore(grpc::ServerContext* context,
   ExploreConfig config = config_.explore;
   if (request->sweep_degrees() != 0) config.sweep_degrees = request->sweep_degrees();
   if (request->sweep_steps() != 0) config.sweep_steps = request->sweep_steps();
+  // The memory learns from an exploration's looks as from a search's.
+  config.update_memory = config_.episode.update_memory;
+  config.visibility = config_.episode.visibility;
+  config.memory_policy = config_.episode.memory_policy;
   if (absl::Status s = config.Validate(); !s.ok()) return ToGrpcStatus(s);
+  if (request->has_stale_after()) {
+    const google::protobuf::Duration& d = request->stale_after();
+    if (d.seconds() < 0 || d.nanos() < 0 || d.nanos() > 999999999) {
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          absl::StrCat("stale_after must be a duration of at least 0, got ",
+                                       d.seconds(), " s ", d.nanos(), " ns"));
+    }
+  }
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (std::optional<RunningEpisode> running = StillRunning()) {
@@ -308,10 +320,14 @@ grpc::Status OrchestratorServiceImpl::Explore(grpc::ServerContext* context,
   }
   RobotSession* robot = *session;
   std::atomic<bool> cancelled{false};
-  const std::vector<std::string> waypoints(request->waypoint_ids().begin(),
-                                           request->waypoint_ids().end());
+  ExploreScope scope;
+  scope.waypoints.assign(request->waypoint_ids().begin(), request->waypoint_ids().end());
+  if (request->has_stale_after()) {
+    scope.stale_after = absl::Seconds(request->stale_after().seconds()) +
+                        absl::Nanoseconds(request->stale_after().nanos());
+  }
   absl::Status status = orchestrator::Explore(
-      *robot, *deps_.planning, *deps_.perception, *deps_.memory, waypoints, config,
+      *robot, *deps_.planning, *deps_.perception, *deps_.memory, scope, config,
       [&](const v1::ExploreEvent& event) {
         if (context->IsCancelled() || !writer->Write(event)) cancelled = true;
       },
