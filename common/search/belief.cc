@@ -1,6 +1,7 @@
 #include "common/search/belief.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace losae::search {
 namespace {
@@ -32,6 +33,29 @@ std::vector<Candidate> ShareByInstance(const std::vector<Remembered>& objects,
         {o.label, o.waypoint_id, scale * Lookup(label_probability, o.label) / instances_of[o.label]});
   }
   return candidates;
+}
+
+absl::Status MemoryTrust::Validate() const {
+  if (!(half_life_hours > 0)) return absl::InvalidArgumentError("half_life_hours must be > 0");
+  if (!(kept_per_miss >= 0 && kept_per_miss <= 1))
+    return absl::InvalidArgumentError("kept_per_miss must be in [0, 1]");
+  return absl::OkStatus();
+}
+
+double TrustOf(const MemoryTrust& trust, double hours_since_seen, int misses) {
+  return std::exp2(-std::max(0.0, hours_since_seen) / trust.half_life_hours) *
+         std::pow(trust.kept_per_miss, std::max(0, misses));
+}
+
+double WeighByTrust(const std::vector<double>& trust, std::vector<Candidate>* candidates) {
+  double before = 0, after = 0;
+  for (size_t i = 0; i < candidates->size(); ++i) {
+    Candidate& c = (*candidates)[i];
+    before += c.probability;
+    if (i < trust.size()) c.probability *= std::clamp(trust[i], 0.0, 1.0);
+    after += c.probability;
+  }
+  return before > 0 ? std::clamp(1 - after / before, 0.0, 1.0) : 0.0;
 }
 
 std::map<std::string, int> ObjectsAt(const std::vector<Remembered>& objects) {

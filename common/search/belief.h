@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "common/search/search_policy.h"
 
 namespace losae::search {
@@ -39,6 +40,25 @@ std::vector<Candidate> BuildBelief(BeliefSource source, const std::vector<Rememb
                                    const std::map<std::string, double>& label_probability,
                                    const std::string& target_label,
                                    const std::string& target_waypoint);
+
+// How far the search trusts that a remembered object is still where it was seen, as a neighbour:
+// halved for each `half_life_hours` since it was last seen (things on a farm are moved; the memory
+// of one not looked at for a week is a guess), and times `kept_per_miss` for each stop in a row
+// whose looks should have shown it and did not (with the detector's miss rate of a tenth, one miss
+// leaves about even odds that it is still there). A prior: the evaluation's simulated days pass
+// in seconds, so no figure of it was fitted to a trial (README).
+struct MemoryTrust {
+  double half_life_hours = 168;
+  double kept_per_miss = 0.5;
+
+  absl::Status Validate() const;
+};
+double TrustOf(const MemoryTrust& trust, double hours_since_seen, int misses);
+
+// Each candidate's probability times its trust. Returns the share of the total that was taken
+// off: the chance the target's neighbour is no longer where it was remembered, and the target
+// with it (the search gives it to the places nothing remembered points at).
+double WeighByTrust(const std::vector<double>& trust, std::vector<Candidate>* candidates);
 
 // Each waypoint's share of the candidates' probability (normalised; empty when none is positive).
 std::map<std::string, double> WaypointShares(const std::vector<Candidate>& candidates);

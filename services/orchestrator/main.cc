@@ -90,6 +90,13 @@ int main(int argc, char** argv) {
                 "every look of a search updates the object memory: what it shows is seen, what it "
                 "should have shown and did not is missed; gone objects leave the belief (off: the "
                 "memory is the exploration's)");
+  flags.AddDouble("memory_half_life_hours", &config.episode.memory_trust.half_life_hours,
+                  "a remembered object counts half as much as a neighbour for each this many "
+                  "hours since it was last seen (the rest goes to the places nothing remembered "
+                  "points at)");
+  flags.AddDouble("memory_kept_per_miss", &config.episode.memory_trust.kept_per_miss,
+                  "and this share of it for each stop in a row that should have seen it and did "
+                  "not (1: misses do not lower it)");
   flags.AddInt("memory_gone_after_misses", &config.episode.memory_policy.gone_after_misses,
                "an object missed by this many stops' looks in a row is gone (left out of the "
                "belief)");

@@ -208,6 +208,30 @@ TEST(BeliefTest, TheReferencesShareThePlannerButNotTheProbabilities) {
   EXPECT_EQ(BuildBelief(BeliefSource::kOracle, objects, {}, "drill", "w2").size(), 3u);
 }
 
+TEST(BeliefTest, AnOldOrMissedNeighbourWeighsLessAndWhatItLosesIsSaid) {
+  const MemoryTrust trust;  // halved per 168 h unseen, per miss
+  EXPECT_DOUBLE_EQ(TrustOf(trust, 0, 0), 1.0);
+  EXPECT_NEAR(TrustOf(trust, 168, 0), 0.5, 1e-12);
+  EXPECT_NEAR(TrustOf(trust, 0, 1), 0.5, 1e-12);
+  EXPECT_NEAR(TrustOf(trust, 336, 1), 0.125, 1e-12);
+  EXPECT_DOUBLE_EQ(TrustOf(trust, -5, 0), 1.0);  // a clock stepped back: not more than sure
+  std::vector<Candidate> shares = {{"bucket", "w1", 0.5}, {"hose", "w2", 0.3}, {"rake", "w3", 0.2}};
+  // The bucket missed once, the rake fresh, the hose a week old.
+  const double doubted = WeighByTrust({0.5, 0.5, 1.0}, &shares);
+  EXPECT_DOUBLE_EQ(shares[0].probability, 0.25);
+  EXPECT_DOUBLE_EQ(shares[1].probability, 0.15);
+  EXPECT_DOUBLE_EQ(shares[2].probability, 0.2);
+  EXPECT_NEAR(doubted, 0.4, 1e-12);
+  std::vector<Candidate> none = {{"bucket", "w1", 0.0}};
+  EXPECT_DOUBLE_EQ(WeighByTrust({0.5}, &none), 0.0);
+  MemoryTrust bad;
+  bad.kept_per_miss = 1.5;
+  EXPECT_FALSE(bad.Validate().ok());
+  bad = {};
+  bad.half_life_hours = 0;
+  EXPECT_FALSE(bad.Validate().ok());
+}
+
 TEST(BeliefTest, RoomSearchTakesEachWaypointsMostSimilarLabel) {
   const std::vector<Remembered> objects = {{"bucket", "w1"}, {"hose", "w1"}, {"rake", "w2"}};
   EXPECT_THAT(BestSimilarityByWaypoint(objects, {{"bucket", 0.2}, {"hose", 0.7}}),

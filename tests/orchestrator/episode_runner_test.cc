@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "absl/strings/match.h"
@@ -97,10 +98,11 @@ TEST_F(EpisodeRunnerTest, FindsGraspsReturnsAndRemembersWhere) {
   EXPECT_EQ(robot_->grasps, 1);
   EXPECT_EQ(states_.back(), v1::EPISODE_STATE_SUCCEEDED);
   EXPECT_NEAR(robot_->pose.x, 0, 1e-9) << "back at w0";
-  // The hammer's 0.6 is shared by its one instance; the distribution sums to 1.
+  // The hammer's 0.6 is shared by its one instance; the distribution sums to 1 (but for what
+  // the memory's few seconds of age take off it).
   double total = 0;
   for (const v1::ScoredObject& s : e.distribution()) total += s.probability();
-  EXPECT_NEAR(total, 1.0, 1e-9);
+  EXPECT_NEAR(total, 1.0, 1e-6);
   // The next search for nails weighs where they were found.
   perception_->target_waypoint = "";
   const v1::Episode next = Run(Request());
@@ -249,6 +251,43 @@ TEST_F(EpisodeRunnerTest, TheBeliefIsCalibratedBeforeTheSearch) {
   }
   EXPECT_NEAR(total, 1.0, 1e-9);
   EXPECT_GT(hammer, 0.7);
+}
+
+// A week unseen, the bucket counts half as a neighbour; the half it loses is not given to the
+// other neighbours but to the places nothing remembered points at, and the worker is told.
+TEST_F(EpisodeRunnerTest, ANeighbourNotSeenForAWeekCountsHalfAndTheRestGoesToTheUnremembered) {
+  ASSERT_TRUE(memory_->Clear().ok());
+  for (auto [label, w, age] : std::vector<std::tuple<const char*, const char*, absl::Duration>>{
+           {"hammer", "w1", absl::ZeroDuration()},
+           {"bucket", "w2", absl::Hours(168)},
+           {"hose", "w3", absl::ZeroDuration()}}) {
+    Sighting s;
+    s.label = label;
+    s.waypoint_id = w;
+    s.position = {5.0 * (w[1] - '0') + 0.8, 0.3, 0.5};
+    s.time = absl::Now() - age;
+    ASSERT_TRUE(memory_->Record(s, 0.4).ok());
+  }
+  perception_->target_waypoint = "w1";
+  const v1::Episode e = Run(Request());
+  ASSERT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
+  std::map<std::string, double> p;
+  for (const v1::ScoredObject& s : e.distribution()) p[s.label()] = s.probability();
+  EXPECT_NEAR(p["hammer"], 0.6, 1e-3);
+  EXPECT_NEAR(p["bucket"], 0.15, 1e-3);
+  EXPECT_NEAR(p["hose"], 0.1, 1e-3);
+  bool told = false;
+  for (const v1::EpisodeEvent& event : e.events())
+    told = told || absl::StrContains(event.message(), "15% of it on neighbours that may have moved");
+  EXPECT_TRUE(told);
+  // Trusted whatever its age, it keeps its share (where the nails were just found left out).
+  EpisodeConfig ageless = AsScored();
+  ageless.memory_trust.half_life_hours = 1e9;
+  ageless.found_prior_weight = 0;
+  const v1::Episode trusted = Run(Request(), ageless);
+  std::map<std::string, double> q;
+  for (const v1::ScoredObject& s : trusted.distribution()) q[s.label()] = s.probability();
+  EXPECT_NEAR(q["bucket"], 0.3, 1e-3);
 }
 
 // What the tablet draws: every event has the robot's pose, the stop, the route and stops ahead and

@@ -12,6 +12,7 @@ absl::Status EpisodeConfig::Validate() const {
   if (absl::Status s = search.Validate(); !s.ok()) return s;
   if (absl::Status s = confirmation.Validate(); !s.ok()) return s;
   if (absl::Status s = visibility.Validate(); !s.ok()) return s;
+  if (absl::Status s = memory_trust.Validate(); !s.ok()) return s;
   if (memory_policy.gone_after_misses < 1 || memory_policy.history_per_object < 1)
     return absl::InvalidArgumentError(
         "memory_gone_after_misses and the history per object must be at least 1");

@@ -8,6 +8,7 @@
 
 #include "absl/status/status.h"
 #include "absl/time/time.h"
+#include "common/search/belief.h"
 #include "common/search/calibration.h"
 #include "common/search/confirmation.h"
 #include "services/orchestrator/core/memory_update.h"
@@ -63,6 +64,8 @@ struct EpisodeConfig {
   bool update_memory = false;
   VisibilityConfig visibility;
   MemoryPolicy memory_policy;
+  // How much a remembered object counts as a neighbour by its age and misses.
+  search::MemoryTrust memory_trust;
 
   absl::Status Validate() const;
 };

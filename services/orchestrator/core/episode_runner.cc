@@ -309,8 +309,18 @@ EpisodeRunner::Step EpisodeRunner::Reason() {
   std::vector<search::Remembered> objects;
   for (const MemoryObject& o : *remembered) objects.push_back({o.label, o.waypoint_id});
   raw_belief_ = search::ShareByInstance(objects, p);
-  const std::vector<search::Candidate> shares =
-      search::Calibrate(raw_belief_, FarmCalibration());
+  std::vector<search::Candidate> shares = search::Calibrate(raw_belief_, FarmCalibration());
+  std::vector<double> trust;
+  const absl::Time now = absl::Now();
+  for (const MemoryObject& o : *remembered) {
+    trust.push_back(search::TrustOf(config_.memory_trust,
+                                    absl::ToDoubleHours(now - o.last_seen), o.misses));
+  }
+  // What the memory's age and misses take off the neighbours goes to the places nothing
+  // remembered points at (the look rounds of the coverage), not to the other neighbours.
+  const double doubted = search::WeighByTrust(trust, &shares);
+  spec_.unremembered_mass =
+      std::min(0.9, spec_.unremembered_mass + (1 - spec_.unremembered_mass) * doubted);
   instances_.clear();
   for (size_t i = 0; i < remembered->size(); ++i)
     instances_.push_back({(*remembered)[i], (1 - prior) * shares[i].probability});
@@ -331,11 +341,17 @@ EpisodeRunner::Step EpisodeRunner::Reason() {
     if (inst.object.id > 0) out->set_object_id(absl::StrCat("o", inst.object.id));
   }
   Emit(v1::EPISODE_STATE_REASONING,
-       MostLikelyMessage(p,
-                         prior > 1e-3 ? absl::StrFormat("; last found at %s (weight %.2f)",
-                                                        last->waypoint_id, prior)
-                                      : "",
-                         episode_.degraded()),
+       MostLikelyMessage(
+           p,
+           absl::StrCat(prior > 1e-3 ? absl::StrFormat("; last found at %s (weight %.2f)",
+                                                       last->waypoint_id, prior)
+                                     : "",
+                        doubted >= 0.005
+                            ? absl::StrFormat("; %.0f%% of it on neighbours that may have moved "
+                                              "(not seen for long, or missed)",
+                                              100 * doubted)
+                            : ""),
+           episode_.degraded()),
        [&](v1::EpisodeEvent* e) { *e->mutable_distribution() = episode_.distribution(); });
   return Step::kPlan;
 }
