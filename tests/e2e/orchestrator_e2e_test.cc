@@ -95,9 +95,10 @@ class StackTest : public ::testing::Test {
         "--reasoning_addr=" + reasoning_->address(), "--planning_addr=" + planning_->address(),
         "--perception_addr=" + perception_->address(), "--db=" + *dir_ + "/orchestrator.db",
         // Each test's episodes stand alone: nothing learned from the tests before it (where
-        // targets were found, the farm's calibration, the instant simulator's pace).
+        // targets were found, the farm's calibration, the instant simulator's pace, what their
+        // looks saw: the memory is the exploration's but in Q, which turns that on).
         "--episode_deadline=60s", "--found_prior_weight=0", "--learn_calibration=false",
-        "--learn_times=false"};
+        "--learn_times=false", "--update_memory=false"};
     args.insert(args.end(), extra.begin(), extra.end());
     orchestrator_ = Start(LOSAE_ORCHESTRATOR, args);
     ASSERT_NE(orchestrator_, nullptr);

@@ -59,9 +59,9 @@ struct EpisodeConfig {
   bool learn_times = true;
   // Every look of a search updates the object memory: what it shows is seen (added, refreshed,
   // re-anchored when it was missing elsewhere), what it should have shown and did not is missed;
-  // objects gone are left out of the belief. Off by default until it is measured on a changing
-  // farm (issue 30's churn evaluation): the memory is then the exploration's.
-  bool update_memory = false;
+  // objects gone are left out of the belief. Off: the memory is the exploration's (measured
+  // against it on changing farms in the README).
+  bool update_memory = true;
   VisibilityConfig visibility;
   MemoryPolicy memory_policy;
   // How much a remembered object counts as a neighbour by its age and misses.
