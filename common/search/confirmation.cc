@@ -13,6 +13,8 @@ absl::Status ConfirmationConfig::Validate() const {
   if (!(min_view_change_m >= 0) || !(same_place_m > 0) || !(same_height_m > 0))
     return absl::InvalidArgumentError(
         "confirmation: min_view_change_m must be >= 0 and same_place_m positive");
+  if (!(same_thing_m > 0 && same_thing_m <= same_place_m))
+    return absl::InvalidArgumentError("confirmation: same_thing_m must be within (0, same_place_m]");
   if (frames < 1 || frames > 8) return absl::InvalidArgumentError("confirmation frames: 1 to 8");
   if (needed < 1 || needed > frames)
     return absl::InvalidArgumentError("confirmation: needed must be within 1..frames");
@@ -61,6 +63,12 @@ bool SamePlace(const ConfirmationConfig& config, const geometry::Vec3& candidate
                const geometry::Vec3& again) {
   return std::hypot(candidate.x - again.x, candidate.y - again.y) <= config.same_place_m &&
          std::abs(candidate.z - again.z) <= config.same_height_m;
+}
+
+bool SameThing(const ConfirmationConfig& config, const geometry::Vec3& candidate,
+               const geometry::Vec3& other) {
+  return std::hypot(candidate.x - other.x, candidate.y - other.y, candidate.z - other.z) <=
+         config.same_thing_m;
 }
 
 bool Rejected(const ConfirmationConfig& config, const std::vector<geometry::Vec3>& rejected,

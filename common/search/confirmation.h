@@ -40,6 +40,13 @@ struct ConfirmationConfig {
   // sandpaper on a table 0.9 m above a saw was "something else there" — the saw — and rejected;
   // the search then never took it.) Wide enough for the height one object reads at from two views.
   double same_height_m = 0.4;
+  // Something else seen on the second look is what the candidate was (a look-alike read right
+  // from close) only when it lies within this of it: one thing read from two views (simulator:
+  // within 0.08 m). One beside it, though within same_place_m, says nothing of the candidate: a
+  // box 0.15 m from a spark plug that hid the plug from closer is not the plug's misread
+  // (development farm 29443, churned: the plug, seen from 1.3 m, was rejected as "something else
+  // stands there" and the search ended NOT_FOUND); the first view is looked through again then.
+  double same_thing_m = 0.12;
   // Frames at the second viewpoint, each read anew: the candidate is confirmed once `needed` of
   // them show the target there, rejected once that can no longer happen (2 of 3: a view that
   // misreads one frame in ten confirms a look-alike or rejects the target about 3 % of the time).
@@ -85,6 +92,11 @@ ConfirmationView SameViewAgain(const geometry::Vec3& seen_from,
 // Whether `again` (a detection of the target's label on the second look) is the candidate.
 bool SamePlace(const ConfirmationConfig& config, const geometry::Vec3& candidate,
                const geometry::Vec3& again);
+
+// Whether `other` (a detection of another label on the second look) is the very thing the
+// candidate was read from.
+bool SameThing(const ConfirmationConfig& config, const geometry::Vec3& candidate,
+               const geometry::Vec3& other);
 
 // Whether `position` is one of the `rejected` candidates (a detection there is the same misread).
 bool Rejected(const ConfirmationConfig& config, const std::vector<geometry::Vec3>& rejected,

@@ -34,6 +34,10 @@ TEST(ConfirmationTest, TheSamePlaceAndRejectedCandidates) {
   EXPECT_TRUE(SamePlace(config, {1, 1, 0}, {1.1, 1.15, 0.3}));  // one thing read a little higher
   EXPECT_FALSE(SamePlace(config, {1, 1, 0}, {1.1, 1.1, 0.9}));   // on the table above it
   EXPECT_FALSE(SamePlace(config, {1, 1, 0}, {1.4, 1, 0}));       // put down beside it
+  // What the candidate was read from is where it was read; a box beside it is not.
+  EXPECT_TRUE(SameThing(config, {1, 1, 0.2}, {1.05, 0.95, 0.25}));
+  EXPECT_FALSE(SameThing(config, {1, 1, 0.2}, {1.15, 1, 0.2}));
+  EXPECT_FALSE(SameThing(config, {1, 1, 0.2}, {1, 1, 0.4}));  // the box it lies on
   const std::vector<geometry::Vec3> rejected = {{5, 5, 0}, {-2, 0, 0}};
   EXPECT_TRUE(Rejected(config, rejected, {-2.1, 0.1, 0.3}));
   EXPECT_FALSE(Rejected(config, rejected, {0, 0, 0}));

@@ -147,6 +147,26 @@ TEST_F(EpisodeRunnerTest, AMisreadIsNotConfirmedByASecondLookAndTheSearchGoesOn)
   EXPECT_TRUE(said);
 }
 
+// A crate beside the nails hides them from the second look's side: a thing beside the candidate
+// is not what it was read from (as a look-alike read right from close would be), so the view
+// that first saw the nails is taken again, and sees them.
+TEST_F(EpisodeRunnerTest, AThingBesideTheTargetThatHidesItFromCloserDoesNotRejectIt) {
+  perception_->target_waypoint = "w1";
+  perception_->box_beside_target = true;
+  EpisodeConfig config = AsScored();
+  config.confirmation.enabled = true;
+  const v1::Episode e = Run(Request(), config);
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.events(e.events_size() - 1).message();
+  EXPECT_EQ(e.found_waypoint_id(), "w1");
+  EXPECT_EQ(e.unconfirmed_finds(), 0);
+  // The crate read as the very thing the candidate was: a misread, rejected, never found.
+  perception_->first_seen_from.reset();
+  config.confirmation.same_thing_m = 0.2;
+  const v1::Episode strict = Run(Request(), config);
+  EXPECT_NE(strict.state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_GE(strict.unconfirmed_finds(), 1);
+}
+
 // Every look tells the memory what it showed: the target where it was found, and an object nobody
 // remembered that stood in the frames, each kept with the stop that saw it.
 TEST_F(EpisodeRunnerTest, TheSearchsLooksAddWhatTheySawToTheMemory) {

@@ -275,6 +275,21 @@ class FakePerception final : public PerceptionClient {
       d->mutable_position_map()->set_x(5.0 * (misread_waypoint[1] - '0') + 0.8);
       d->mutable_position_map()->set_y(0.3);
     }
+    const geometry::Vec3 camera = {r.camera_pose().position().x(), r.camera_pose().position().y(), 0};
+    if (box_beside_target && !target_waypoint.empty() && std::abs(dx) < 2.0) {
+      // Seen only from where it was first seen; every other view sees the box beside it.
+      if (!first_seen_from.has_value()) first_seen_from = camera;
+      in_sight = in_sight && std::hypot(camera.x - first_seen_from->x,
+                                        camera.y - first_seen_from->y) < 0.3;
+      if (r.labels_size() == 0) {
+        v1::Detection* d = response.add_detections();
+        d->set_label("crate");
+        d->set_confidence(0.9);
+        d->set_has_position(true);
+        d->mutable_position_map()->set_x(5.0 * (target_waypoint[1] - '0') + 0.8 + 0.15);
+        d->mutable_position_map()->set_y(0.3);
+      }
+    }
     if (!target_waypoint.empty() && std::abs(dx) < 2.0 && in_sight) {
       v1::Detection* d = response.add_detections();
       // A frame asked for every label: the target is what this fake places.
@@ -310,6 +325,10 @@ class FakePerception final : public PerceptionClient {
   int misreads_left = 0;
   bool hidden_from_waypoint = false;
   bool hidden_on_line = false;
+  // A crate 0.15 m beside the target, seen by frames of every label; the target itself shows only
+  // to cameras within 0.3 m of the first that saw it (the crate hides it from other sides).
+  bool box_beside_target = false;
+  std::optional<geometry::Vec3> first_seen_from;
 };
 
 // What the line's farm remembers: a hammer at w1, a bucket at w2, a hose at w3, each 0.8 m along

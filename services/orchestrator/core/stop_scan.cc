@@ -393,14 +393,13 @@ ViewTally LookAgain(RobotSession& robot, PerceptionClient& perception, const Sca
     ++out->frames_read;
     bool there = false, other = false;
     for (const v1::Detection& d : detected->detections()) {
-      if (!d.has_position() ||
-          !search::SamePlace(config, at,
-                             {d.position_map().x(), d.position_map().y(), d.position_map().z()}))
-        continue;
+      if (!d.has_position()) continue;
+      const geometry::Vec3 p = {d.position_map().x(), d.position_map().y(), d.position_map().z()};
       if (d.label() != request.target_label) {
-        other = true;
+        other = other || search::SameThing(config, at, p);
         continue;
       }
+      if (!search::SamePlace(config, at, p)) continue;
       there = true;
       // The latest look's detection and frame stand for the find.
       out->confirmed = d;
