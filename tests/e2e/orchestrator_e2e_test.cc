@@ -1461,6 +1461,66 @@ TEST_F(StackTest, Q_AnExplorationThatLearnsFromItsLooksFollowsAMovedObject) {
   StartOrchestrator();
 }
 
+// A search's looks keep the memory as an exploration's do: the shovel carried from e to a is shown
+// at a after one search that looked at both places (one entry), and the water tap taken away is
+// gone after the looks that should have seen it (a search that covers every place looks at c
+// once; two of them miss it twice).
+TEST_F(StackTest, R_ASearchsLooksFollowAMovedObjectAndDropARemovedOne) {
+  StartOrchestrator({"--update_memory=true"});
+  {  // The farm as it is (Q left the shovel's memory at a), explored afresh.
+    auto context = Context();
+    v1::ForgetObjectsRequest all;
+    all.set_all(true);
+    v1::ForgetObjectsResponse forgot;
+    ASSERT_TRUE(stub_->ForgetObjects(context.get(), all, &forgot).ok());
+  }
+  ASSERT_TRUE(Explore().ok());
+  auto listed = [](const std::string& label) {
+    auto context = Context();
+    v1::ListObjectsRequest request;
+    request.set_label(label);
+    v1::ListObjectsResponse response;
+    EXPECT_TRUE(stub_->ListObjects(context.get(), request, &response).ok());
+    return response;
+  };
+  ASSERT_EQ(listed("shovel").objects_size(), 1);
+  ASSERT_EQ(listed("water tap").objects_size(), 1);
+  Remove("shovel");
+  Place("shovel", 0.5, 0.5, 0.0, "a", 2);
+  Remove("water tap");
+
+  // The nails are nowhere: the search covers every place before NOT_FOUND.
+  const Run first = Find(Quick("nails"));
+  ASSERT_TRUE(first.status.ok()) << first.status.error_message();
+  ASSERT_EQ(first.episode.state(), v1::EPISODE_STATE_NOT_FOUND) << first.events.back().message();
+  const v1::ListObjectsResponse shovel = listed("shovel");
+  ASSERT_EQ(shovel.objects_size(), 1);
+  // Where it now lies (its waypoint: the one it was seen from closest in this search).
+  EXPECT_NEAR(shovel.objects(0).position().x(), 0.5, 0.15);
+  EXPECT_NEAR(shovel.objects(0).position().y(), 0.5, 0.15);
+  EXPECT_EQ(shovel.objects(0).state(), v1::OBJECT_STATE_PRESENT);
+  EXPECT_NE(listed("water tap").objects(0).state(), v1::OBJECT_STATE_PRESENT);
+  int moved = 0, missed = 0;
+  for (const v1::StopResult& stop : first.episode.stops()) {
+    moved += stop.memory().moved();
+    missed += stop.memory().missed();
+  }
+  EXPECT_EQ(moved, 1);
+  EXPECT_GE(missed, 2);  // the shovel at e, the tap at c
+
+  const Run second = Find(Quick("nails"));
+  ASSERT_EQ(second.episode.state(), v1::EPISODE_STATE_NOT_FOUND) << second.events.back().message();
+  const v1::ListObjectsResponse tap = listed("water tap");
+  ASSERT_EQ(tap.objects_size(), 1);
+  EXPECT_EQ(tap.objects(0).state(), v1::OBJECT_STATE_GONE);
+  EXPECT_GE(tap.objects(0).misses(), 2);
+
+  Remove("shovel");
+  Place("shovel", 8.5, 2.5, 0.0, "e", 2);
+  Place("water tap", 4.5, 3.5, 0.5, "c", 1);
+  StartOrchestrator();
+}
+
 // With tokens configured, no service is open: planning, reasoning (which spends the LLM key),
 // perception and the simulator's SimControl (remote estop, faults) refuse a call without a token
 // as the orchestrator does, and serve one with a token. SimControl is not served unless asked for.

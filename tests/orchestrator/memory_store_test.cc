@@ -194,7 +194,7 @@ TEST(ObjectMemoryTest, ALookThatMissesAnObjectDoubtsItAndAMovedOneIsReanchoredNo
   for (const MemoryObject& o : Objects(*memory, "hose")) EXPECT_EQ(StateOf(o, policy), ObjectState::kPresent);
 }
 
-TEST(ObjectMemoryTest, SeenElsewhereBeforeItsOldPlaceIsFoundEmptyItBecomesOneEntry) {
+TEST(ObjectMemoryTest, SeenElsewhereBeforeItsOldPlaceIsFoundEmptyItBecomesOneEntryAtTheMiss) {
   auto memory = *ObjectMemory::Open(TempDb("moved-later"));
   const MemoryPolicy policy;
   const int64_t bucket = memory->Record(At("bucket", "w1", 2.0, 0.0, 1.0), 0.4)->first.id;
@@ -206,12 +206,12 @@ TEST(ObjectMemoryTest, SeenElsewhereBeforeItsOldPlaceIsFoundEmptyItBecomesOneEnt
   EXPECT_EQ(first->added, 1);
   ASSERT_EQ(Objects(*memory, "bucket").size(), 2u);
   EXPECT_EQ(first->added_ids, std::vector<int64_t>{Objects(*memory, "bucket").back().id});
-  // Its old place empty at two stops: gone, and the bucket by the crate is the same one, moved.
-  ASSERT_TRUE(memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {}), "w1", t0 + absl::Minutes(1), policy).ok());
+  // Its old place then found empty: the bucket by the crate is the same one, moved.
   absl::StatusOr<MemoryChanges> second =
-      memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {}), "w1", t0 + absl::Minutes(2), policy);
+      memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {}), "w1", t0 + absl::Minutes(1), policy);
   ASSERT_TRUE(second.ok());
-  EXPECT_EQ(second->gone, 1);
+  EXPECT_EQ(second->missed, 1);
+  EXPECT_EQ(second->gone, 0);
   EXPECT_EQ(second->moved, 1);
   EXPECT_TRUE(second->added_ids.empty());
   ASSERT_EQ(Objects(*memory, "bucket").size(), 1u);

@@ -296,16 +296,19 @@ absl::StatusOr<MemoryChanges> ObjectMemory::ApplyStop(const StopObservations& ob
       ++o.misses;
       ++out.missed;
       if (absl::Status st = UpdateObject(*db_, o); !st.ok()) return st;
-      if (StateOf(o, policy) != ObjectState::kGone || o.misses != policy.gone_after_misses) continue;
-      ++out.gone;
-      // Seen elsewhere since it was last seen here: the newer entry is this object, moved.
+      // Seen elsewhere since it was last seen here (and not here now): the newer entry is this
+      // object, moved — at its first miss, as a sighting after the miss re-anchors it.
       MemoryObject* newer = nullptr;
       for (MemoryObject& other : objects) {
         if (other.id != o.id && other.label == o.label && other.misses == 0 &&
             other.first_seen > o.last_seen && (newer == nullptr || other.first_seen < newer->first_seen))
           newer = &other;
       }
-      if (newer == nullptr) continue;
+      if (newer == nullptr) {
+        if (StateOf(o, policy) == ObjectState::kGone && o.misses == policy.gone_after_misses)
+          ++out.gone;
+        continue;
+      }
       const int64_t newer_id = newer->id;
       MemoryObject merged = *newer;
       merged.id = o.id;

@@ -98,8 +98,8 @@ class ObjectMemory {
   // One stop's looks, in one transaction: each sighting refreshes the object of its label within
   // the observations' match radius, or re-anchors one of its label that is missing (a miss
   // recorded, or missed at this stop) — it was moved —, or is added; each object missed and not
-  // seen gets a miss. An object gone at this stop while one of its label was added since it was
-  // last seen is the same thing moved: the two become one, the old entry at the new place.
+  // seen gets a miss. An object missed at this stop while one of its label was added since it
+  // was last seen is the same thing moved: the two become one, the old entry at the new place.
   absl::StatusOr<MemoryChanges> ApplyStop(const StopObservations& observations,
                                           const std::string& waypoint_id, absl::Time time,
                                           const MemoryPolicy& policy);
