@@ -4,12 +4,12 @@
 #include <set>
 
 #include "absl/strings/str_cat.h"
-#include "absl/time/time.h"
-#include "services/orchestrator/core/stop_scan.h"
 #include "absl/time/clock.h"
+#include "absl/time/time.h"
 #include "common/geometry/pose_v1.h"
 #include "common/spot_client/robot_error.h"
 #include "google/protobuf/util/time_util.h"
+#include "services/orchestrator/core/stop_scan.h"
 
 namespace losae::orchestrator {
 namespace {
