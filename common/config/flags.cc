@@ -168,6 +168,7 @@ absl::StatusOr<std::vector<std::string>> FlagSet::Parse(int argc, const char* co
 absl::StatusOr<std::vector<std::string>> FlagSet::Parse(const std::vector<std::string>& args,
                                                         const EnvLookup& env) {
   for (Flag& flag : flags_) {
+    if (!use_environment_) break;
     std::optional<std::string> value = env(EnvVarName(flag.name));
     if (!value.has_value()) continue;
     absl::Status status = Apply(flag, *value, "environment");
@@ -229,8 +230,9 @@ absl::StatusOr<std::vector<std::string>> FlagSet::Parse(const std::vector<std::s
 std::string FlagSet::Help() const {
   std::string out = absl::StrCat("usage: ", program_, " [flags]\n", description_, "\n\nflags:\n");
   for (const Flag& flag : flags_) {
-    absl::StrAppend(&out, "  --", flag.name, "  (env ", EnvVarName(flag.name), ", default ",
-                    flag.default_text, ")\n      ", flag.help, "\n");
+    absl::StrAppend(&out, "  --", flag.name, "  (",
+                    use_environment_ ? absl::StrCat("env ", EnvVarName(flag.name), ", ") : "",
+                    "default ", flag.default_text, ")\n      ", flag.help, "\n");
   }
   absl::StrAppend(&out, "  --help\n      show this help\n");
   return out;

@@ -45,6 +45,10 @@ class FlagSet {
   absl::StatusOr<std::vector<std::string>> Parse(const std::vector<std::string>& args,
                                                  const EnvLookup& env = ProcessEnvironment());
 
+  // Flags only from the command line: the environment is not read and the help names no
+  // variable (a client tool, whose LOSAE_* variables are the servers').
+  void IgnoreEnvironment() { use_environment_ = false; }
+
   bool help_requested() const { return help_requested_; }
   std::string Help() const;
 
@@ -67,6 +71,7 @@ class FlagSet {
   std::string description_;
   std::vector<Flag> flags_;
   bool help_requested_ = false;
+  bool use_environment_ = true;
 };
 
 // Parses; on --help prints the help to stdout and exits 0; on an error prints it with a hint to

@@ -138,6 +138,19 @@ TEST(FlagsTest, HelpListsEveryFlagWithItsEnvironmentVariableAndDefault) {
   EXPECT_THAT(help, HasSubstr("A test program."));
 }
 
+// A client tool's flags come from its command line only, and its help says so.
+TEST(FlagsTest, AFlagSetThatIgnoresTheEnvironmentNamesNoVariable) {
+  Settings s;
+  FlagSet flags = MakeFlags(s);
+  flags.IgnoreEnvironment();
+  ASSERT_TRUE(flags.Parse({"--verbose"}, FakeEnv({{"LOSAE_PORT", "9"}})).ok());
+  EXPECT_EQ(s.port, 50054);
+  EXPECT_TRUE(s.verbose);
+  const std::string help = flags.Help();
+  EXPECT_THAT(help, HasSubstr("--port  (default 50054)"));
+  EXPECT_THAT(help, Not(HasSubstr("LOSAE_")));
+}
+
 TEST(FlagsTest, DoubleDashEndsFlags) {
   Settings s;
   FlagSet flags = MakeFlags(s);

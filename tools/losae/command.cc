@@ -7,8 +7,8 @@ namespace losae::cli {
 
 absl::StatusOr<std::vector<std::string>> ParseCommandFlags(config::FlagSet& flags,
                                                            const CommandArgs& args, bool* help) {
-  absl::StatusOr<std::vector<std::string>> positional =
-      flags.Parse(args, [](const std::string&) { return std::optional<std::string>(); });
+  flags.IgnoreEnvironment();
+  absl::StatusOr<std::vector<std::string>> positional = flags.Parse(args);
   *help = flags.help_requested();
   if (*help) std::fputs(flags.Help().c_str(), stdout);
   return positional;
