@@ -48,8 +48,10 @@ class EpisodeRunnerTest : public ::testing::Test {
     EpisodeConfig config;
     config.calibration = {};
     config.confirmation.enabled = false;
-    // The exploration's memory throughout, as the beliefs computed by hand here assume.
+    // The exploration's memory throughout, as the beliefs computed by hand here assume, trusted
+    // whole (its seconds of age, slower under a sanitizer, would take a little off each share).
     config.update_memory = false;
+    config.memory_trust.half_life_hours = 1e9;
     return config;
   }
   v1::Episode Run(v1::FindObjectRequest request, EpisodeConfig config = AsScored()) {
@@ -98,11 +100,10 @@ TEST_F(EpisodeRunnerTest, FindsGraspsReturnsAndRemembersWhere) {
   EXPECT_EQ(robot_->grasps, 1);
   EXPECT_EQ(states_.back(), v1::EPISODE_STATE_SUCCEEDED);
   EXPECT_NEAR(robot_->pose.x, 0, 1e-9) << "back at w0";
-  // The hammer's 0.6 is shared by its one instance; the distribution sums to 1 (but for what
-  // the memory's few seconds of age take off it).
+  // The hammer's 0.6 is shared by its one instance; the distribution sums to 1.
   double total = 0;
   for (const v1::ScoredObject& s : e.distribution()) total += s.probability();
-  EXPECT_NEAR(total, 1.0, 1e-6);
+  EXPECT_NEAR(total, 1.0, 1e-9);
   // The next search for nails weighs where they were found.
   perception_->target_waypoint = "";
   const v1::Episode next = Run(Request());
@@ -260,7 +261,9 @@ TEST_F(EpisodeRunnerTest, LearnsTheRobotsPaceAndTheFarmsCalibrationFromFinishedE
 // the search: the hammer's 0.6 weighs more, and the episode says how it was calibrated.
 TEST_F(EpisodeRunnerTest, TheBeliefIsCalibratedBeforeTheSearch) {
   perception_->target_waypoint = "w1";
-  const v1::Episode e = Run(Request(), EpisodeConfig());
+  EpisodeConfig config;
+  config.memory_trust.half_life_hours = 1e9;  // the memory's seconds of age take nothing off
+  const v1::Episode e = Run(Request(), config);
   ASSERT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
   EXPECT_DOUBLE_EQ(e.calibration().exponent(), search::DevelopmentCalibration().exponent);
   EXPECT_EQ(e.calibration().episodes(), 0);
@@ -289,7 +292,9 @@ TEST_F(EpisodeRunnerTest, ANeighbourNotSeenForAWeekCountsHalfAndTheRestGoesToThe
     ASSERT_TRUE(memory_->Record(s, 0.4).ok());
   }
   perception_->target_waypoint = "w1";
-  const v1::Episode e = Run(Request());
+  EpisodeConfig config = AsScored();
+  config.memory_trust = {};  // halved per 168 h, per miss
+  const v1::Episode e = Run(Request(), config);
   ASSERT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
   std::map<std::string, double> p;
   for (const v1::ScoredObject& s : e.distribution()) p[s.label()] = s.probability();
