@@ -199,6 +199,7 @@ TEST(ObjectMemoryTest, SeenElsewhereBeforeItsOldPlaceIsFoundEmptyItBecomesOneEnt
   const MemoryPolicy policy;
   const int64_t bucket = memory->Record(At("bucket", "w1", 2.0, 0.0, 1.0), 0.4)->first.id;
   const absl::Time t0 = absl::Now() + absl::Seconds(1);
+  ASSERT_TRUE(memory->BeginSession(t0 - absl::Milliseconds(500)).ok());  // a later search
   // Seen by the crate first, while nothing says the old one is missing: perhaps a second bucket.
   absl::StatusOr<MemoryChanges> first =
       memory->ApplyStop(OneFrame(*memory, {19.5, 5.0, 1.0}, {{"bucket", 21.0, 5.0}}), "w7", t0, policy);
@@ -220,6 +221,33 @@ TEST(ObjectMemoryTest, SeenElsewhereBeforeItsOldPlaceIsFoundEmptyItBecomesOneEnt
   EXPECT_EQ(one.waypoint_id, "w7");
   EXPECT_EQ(one.misses, 0);
   EXPECT_EQ(one.sightings, 2);
+}
+
+// Two buckets seen in one exploration are two: one missed once is doubted, not merged into the
+// other; only once it is gone is the other taken for it.
+TEST(ObjectMemoryTest, TwoOfAKindFirstSeenInOneSessionStayTwoAtAMiss) {
+  auto memory = *ObjectMemory::Open(TempDb("two-buckets"));
+  const MemoryPolicy policy;
+  const absl::Time t0 = absl::Now();
+  ASSERT_TRUE(memory->BeginSession(t0 - absl::Seconds(1)).ok());
+  ASSERT_TRUE(memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {{"bucket", 2.0, 0.0}}), "w1", t0, policy).ok());
+  ASSERT_TRUE(memory->ApplyStop(OneFrame(*memory, {19.5, 5.0, 1.0}, {{"bucket", 21.0, 5.0}}), "w7",
+                                t0 + absl::Seconds(30), policy)
+                  .ok());
+  ASSERT_EQ(Objects(*memory, "bucket").size(), 2u);
+  ASSERT_TRUE(memory->BeginSession(t0 + absl::Hours(1)).ok());
+  absl::StatusOr<MemoryChanges> missed =
+      memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {}), "w1", t0 + absl::Hours(1), policy);
+  ASSERT_TRUE(missed.ok());
+  EXPECT_EQ(missed->missed, 1);
+  EXPECT_EQ(missed->moved, 0);
+  EXPECT_EQ(Objects(*memory, "bucket").size(), 2u);
+  absl::StatusOr<MemoryChanges> gone =
+      memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {}), "w1", t0 + absl::Hours(2), policy);
+  ASSERT_TRUE(gone.ok());
+  EXPECT_EQ(gone->gone, 1);
+  EXPECT_EQ(gone->moved, 1);
+  EXPECT_EQ(Objects(*memory, "bucket").size(), 1u);
 }
 
 TEST(ObjectMemoryTest, AHistoryKeepsItsNewestPlacesOnly) {

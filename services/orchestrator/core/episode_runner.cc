@@ -779,6 +779,12 @@ v1::Episode EpisodeRunner::Run(v1::Episode episode) {
   spec_ = SpecFor(config_, req);
   UseLearnedTimeModel();
   started_ = absl::Now();
+  if (config_.update_memory) {
+    if (absl::Status s = deps_.memory->BeginSession(started_); !s.ok()) {
+      // Without it a thing seen moved is merged only once its old place is found empty twice.
+      log::Warning("the memory could not mark the episode's looks", {{"error", s}});
+    }
+  }
   Step step = Step::kReason;
   while (step != Step::kDone) {
     if (cancelled_.load()) {

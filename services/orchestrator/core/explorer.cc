@@ -246,6 +246,7 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
   }
   absl::StatusOr<std::vector<std::string>> order = TourOrder(robot, planning, *waypoints);
   if (!order.ok()) return order.status();
+  if (absl::Status s = memory.BeginSession(absl::Now()); !s.ok()) return s;
 
   const double start_distance = robot.distance_walked();
   std::set<int64_t> seen_ids;

@@ -25,6 +25,8 @@ CREATE TABLE IF NOT EXISTS found (
   label TEXT NOT NULL, waypoint TEXT NOT NULL, x REAL, y REAL, z REAL, time REAL);
 CREATE INDEX IF NOT EXISTS found_label ON found(label, time);
 CREATE TABLE IF NOT EXISTS waypoint_sweeps (waypoint TEXT PRIMARY KEY, time REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS look_sessions (time REAL NOT NULL);
+CREATE INDEX IF NOT EXISTS look_sessions_time ON look_sessions(time);
 )sql";
 
 constexpr char kColumns[] =
@@ -157,6 +159,17 @@ absl::StatusOr<int64_t> InsertObject(sqlite::Database& db, const MemoryObject& o
       .Bind(next + 2, static_cast<int64_t>(o.sightings));
   if (absl::Status s = insert->Run(); !s.ok()) return s;
   return db.LastInsertId();
+}
+
+// Whether a session of looks (an exploration, an episode) began after `after` and by `by`.
+absl::StatusOr<bool> SessionBetween(sqlite::Database& db, absl::Time after, absl::Time by) {
+  absl::StatusOr<sqlite::Statement> select =
+      db.Prepare("SELECT 1 FROM look_sessions WHERE time > ? AND time <= ? LIMIT 1");
+  if (!select.ok()) return select.status();
+  select->Bind(1, Seconds(after)).Bind(2, Seconds(by));
+  const bool found = select->Step();
+  if (!select->status().ok()) return select->status();
+  return found;
 }
 
 absl::Status DeleteObject(sqlite::Database& db, int64_t id) {
@@ -304,11 +317,16 @@ absl::StatusOr<MemoryChanges> ObjectMemory::ApplyStop(const StopObservations& ob
             other.first_seen > o.last_seen && (newer == nullptr || other.first_seen < newer->first_seen))
           newer = &other;
       }
-      if (newer == nullptr) {
-        if (StateOf(o, policy) == ObjectState::kGone && o.misses == policy.gone_after_misses)
-          ++out.gone;
-        continue;
+      // Both first seen in one session (two of a kind explored at once): only once gone.
+      const bool gone_now =
+          StateOf(o, policy) == ObjectState::kGone && o.misses == policy.gone_after_misses;
+      if (newer != nullptr && !gone_now) {
+        absl::StatusOr<bool> later = SessionBetween(*db_, o.last_seen, newer->first_seen);
+        if (!later.ok()) return later.status();
+        if (!*later) newer = nullptr;
       }
+      if (gone_now) ++out.gone;
+      if (newer == nullptr) continue;
       const int64_t newer_id = newer->id;
       MemoryObject merged = *newer;
       merged.id = o.id;
@@ -413,6 +431,20 @@ absl::StatusOr<int> ObjectMemory::Clear() {
       !s.ok())
     return s;
   return removed;
+}
+
+absl::Status ObjectMemory::BeginSession(absl::Time time) {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  absl::StatusOr<sqlite::Statement> insert =
+      db_->Prepare("INSERT INTO look_sessions (time) VALUES (?)");
+  if (!insert.ok()) return insert.status();
+  insert->Bind(1, Seconds(time));
+  if (absl::Status s = insert->Run(); !s.ok()) return s;
+  // The newest are what a check needs (a session after the missed one was last seen, by when
+  // the newer entry was first seen): a year of daily searches fits.
+  return db_->Exec(
+      "DELETE FROM look_sessions WHERE rowid NOT IN (SELECT rowid FROM look_sessions ORDER BY "
+      "time DESC LIMIT 2000);");
 }
 
 absl::Status ObjectMemory::MarkSwept(const std::string& waypoint_id, absl::Time time) {

@@ -99,10 +99,15 @@ class ObjectMemory {
   // the observations' match radius, or re-anchors one of its label that is missing (a miss
   // recorded, or missed at this stop) — it was moved —, or is added; each object missed and not
   // seen gets a miss. An object missed at this stop while one of its label was added since it
-  // was last seen is the same thing moved: the two become one, the old entry at the new place.
+  // was last seen, in a later session of looks (BeginSession), is the same thing moved: the two
+  // become one, the old entry at the new place. Two first seen in one session (two of a kind
+  // explored at once) become one only once the missed one is gone.
   absl::StatusOr<MemoryChanges> ApplyStop(const StopObservations& observations,
                                           const std::string& waypoint_id, absl::Time time,
                                           const MemoryPolicy& policy);
+  // A session of looks begins (an exploration, an episode): what is first seen from now on was
+  // seen after everything seen before.
+  absl::Status BeginSession(absl::Time time);
   // When each waypoint was last swept all round by an exploration (what `Explore`'s stale_after
   // asks of); a waypoint never swept is not in the map.
   absl::Status MarkSwept(const std::string& waypoint_id, absl::Time time);
