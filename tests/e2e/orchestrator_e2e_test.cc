@@ -125,6 +125,16 @@ class StackTest : public ::testing::Test {
     return reader->Finish();
   }
 
+  // The memory's objects of one label.
+  static v1::ListObjectsResponse Remembered(const std::string& label) {
+    auto context = Context();
+    v1::ListObjectsRequest request;
+    request.set_label(label);
+    v1::ListObjectsResponse response;
+    EXPECT_TRUE(stub_->ListObjects(context.get(), request, &response).ok());
+    return response;
+  }
+
   struct Run {
     grpc::Status status;
     std::vector<v1::EpisodeEvent> events;
@@ -287,12 +297,7 @@ TEST_F(StackTest, B_ExploreRemembersEveryObjectOnce) {
   auto context2 = Context();
   ASSERT_TRUE(stub_->ListObjects(context2.get(), {}, &again).ok());
   EXPECT_EQ(again.objects_size(), memory.objects_size());
-  auto context3 = Context();
-  v1::ListObjectsRequest hammers;
-  hammers.set_label("hammer");
-  v1::ListObjectsResponse filtered;
-  ASSERT_TRUE(stub_->ListObjects(context3.get(), hammers, &filtered).ok());
-  EXPECT_EQ(filtered.objects_size(), 2);  // two instances, kept apart
+  EXPECT_EQ(Remembered("hammer").objects_size(), 2);  // two instances, kept apart
 
   // A refresh of what was not swept within an hour: every waypoint was, nothing is walked.
   v1::ExploreRequest stale;
@@ -1419,16 +1424,8 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
 TEST_F(StackTest, Q_AnExplorationThatLearnsFromItsLooksFollowsAMovedObject) {
   StartOrchestrator({"--update_memory=true"});
   ASSERT_TRUE(Explore().ok());
-  auto shovels = [] {
-    auto context = Context();
-    v1::ListObjectsRequest request;
-    request.set_label("shovel");
-    v1::ListObjectsResponse response;
-    EXPECT_TRUE(stub_->ListObjects(context.get(), request, &response).ok());
-    return response;
-  };
-  ASSERT_EQ(shovels().objects_size(), 1);
-  EXPECT_EQ(shovels().objects(0).waypoint_id(), "e");
+  ASSERT_EQ(Remembered("shovel").objects_size(), 1);
+  EXPECT_EQ(Remembered("shovel").objects(0).waypoint_id(), "e");
   Remove("shovel");
   Place("shovel", 0.5, 0.5, 0.0, "a", 2);
 
@@ -1441,7 +1438,7 @@ TEST_F(StackTest, Q_AnExplorationThatLearnsFromItsLooksFollowsAMovedObject) {
   EXPECT_EQ(events[0].waypoint_id(), "e");
   EXPECT_EQ(events[0].memory().missed(), 1) << events[0].message();
   EXPECT_EQ(events[0].memory().refreshed(), 1);  // the hammer by it
-  EXPECT_EQ(shovels().objects(0).state(), v1::OBJECT_STATE_UNCONFIRMED);
+  EXPECT_EQ(Remembered("shovel").objects(0).state(), v1::OBJECT_STATE_UNCONFIRMED);
 
   v1::ExploreRequest at_a;
   at_a.add_waypoint_ids("a");
@@ -1450,7 +1447,7 @@ TEST_F(StackTest, Q_AnExplorationThatLearnsFromItsLooksFollowsAMovedObject) {
   ASSERT_EQ(events.size(), 2u);
   EXPECT_EQ(events[0].memory().moved(), 1) << events[0].message();
   EXPECT_EQ(events[0].new_objects_size(), 0);
-  const v1::ListObjectsResponse moved = shovels();
+  const v1::ListObjectsResponse moved = Remembered("shovel");
   ASSERT_EQ(moved.objects_size(), 1);
   EXPECT_EQ(moved.objects(0).waypoint_id(), "a");
   EXPECT_EQ(moved.objects(0).state(), v1::OBJECT_STATE_PRESENT);
@@ -1475,16 +1472,8 @@ TEST_F(StackTest, R_ASearchsLooksFollowAMovedObjectAndDropARemovedOne) {
     ASSERT_TRUE(stub_->ForgetObjects(context.get(), all, &forgot).ok());
   }
   ASSERT_TRUE(Explore().ok());
-  auto listed = [](const std::string& label) {
-    auto context = Context();
-    v1::ListObjectsRequest request;
-    request.set_label(label);
-    v1::ListObjectsResponse response;
-    EXPECT_TRUE(stub_->ListObjects(context.get(), request, &response).ok());
-    return response;
-  };
-  ASSERT_EQ(listed("shovel").objects_size(), 1);
-  ASSERT_EQ(listed("water tap").objects_size(), 1);
+  ASSERT_EQ(Remembered("shovel").objects_size(), 1);
+  ASSERT_EQ(Remembered("water tap").objects_size(), 1);
   Remove("shovel");
   Place("shovel", 0.5, 0.5, 0.0, "a", 2);
   Remove("water tap");
@@ -1493,13 +1482,13 @@ TEST_F(StackTest, R_ASearchsLooksFollowAMovedObjectAndDropARemovedOne) {
   const Run first = Find(Quick("nails"));
   ASSERT_TRUE(first.status.ok()) << first.status.error_message();
   ASSERT_EQ(first.episode.state(), v1::EPISODE_STATE_NOT_FOUND) << first.events.back().message();
-  const v1::ListObjectsResponse shovel = listed("shovel");
+  const v1::ListObjectsResponse shovel = Remembered("shovel");
   ASSERT_EQ(shovel.objects_size(), 1);
   // Where it now lies (its waypoint: the one it was seen from closest in this search).
   EXPECT_NEAR(shovel.objects(0).position().x(), 0.5, 0.15);
   EXPECT_NEAR(shovel.objects(0).position().y(), 0.5, 0.15);
   EXPECT_EQ(shovel.objects(0).state(), v1::OBJECT_STATE_PRESENT);
-  EXPECT_NE(listed("water tap").objects(0).state(), v1::OBJECT_STATE_PRESENT);
+  EXPECT_NE(Remembered("water tap").objects(0).state(), v1::OBJECT_STATE_PRESENT);
   int moved = 0, missed = 0;
   for (const v1::StopResult& stop : first.episode.stops()) {
     moved += stop.memory().moved();
@@ -1510,7 +1499,7 @@ TEST_F(StackTest, R_ASearchsLooksFollowAMovedObjectAndDropARemovedOne) {
 
   const Run second = Find(Quick("nails"));
   ASSERT_EQ(second.episode.state(), v1::EPISODE_STATE_NOT_FOUND) << second.events.back().message();
-  const v1::ListObjectsResponse tap = listed("water tap");
+  const v1::ListObjectsResponse tap = Remembered("water tap");
   ASSERT_EQ(tap.objects_size(), 1);
   EXPECT_EQ(tap.objects(0).state(), v1::OBJECT_STATE_GONE);
   EXPECT_GE(tap.objects(0).misses(), 2);

@@ -236,14 +236,16 @@ TEST(ObjectMemoryTest, TwoOfAKindFirstSeenInOneSessionStayTwoAtAMiss) {
                   .ok());
   ASSERT_EQ(Objects(*memory, "bucket").size(), 2u);
   ASSERT_TRUE(memory->BeginSession(t0 + absl::Hours(1)).ok());
-  absl::StatusOr<MemoryChanges> missed =
-      memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {}), "w1", t0 + absl::Hours(1), policy);
+  // w1 looked at, nothing there, `hours` after the exploration.
+  auto empty_w1 = [&](int hours) {
+    return memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {}), "w1", t0 + absl::Hours(hours), policy);
+  };
+  absl::StatusOr<MemoryChanges> missed = empty_w1(1);
   ASSERT_TRUE(missed.ok());
   EXPECT_EQ(missed->missed, 1);
   EXPECT_EQ(missed->moved, 0);
   EXPECT_EQ(Objects(*memory, "bucket").size(), 2u);
-  absl::StatusOr<MemoryChanges> gone =
-      memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {}), "w1", t0 + absl::Hours(2), policy);
+  absl::StatusOr<MemoryChanges> gone = empty_w1(2);
   ASSERT_TRUE(gone.ok());
   EXPECT_EQ(gone->gone, 1);
   EXPECT_EQ(gone->moved, 1);

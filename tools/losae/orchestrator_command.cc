@@ -139,9 +139,7 @@ int Explore(const ChannelPtr& addr, const std::string& waypoints, absl::Duration
     request.add_waypoint_ids(std::string(w));
   if (stale != absl::InfiniteDuration()) {
     // A negative one too: the orchestrator says what is wrong with it.
-    const int64_t nanos = absl::ToInt64Nanoseconds(stale);
-    request.mutable_stale_after()->set_seconds(nanos / 1000000000);
-    request.mutable_stale_after()->set_nanos(static_cast<int32_t>(nanos % 1000000000));
+    *request.mutable_stale_after() = TimeUtil::NanosecondsToDuration(absl::ToInt64Nanoseconds(stale));
   }
   auto reader = stub->Explore(&context, request);
   v1::ExploreEvent event;

@@ -172,14 +172,17 @@ absl::StatusOr<bool> SessionBetween(sqlite::Database& db, absl::Time after, absl
   return found;
 }
 
-absl::Status DeleteObject(sqlite::Database& db, int64_t id) {
+// An object and its history; whether there was one (1) or not (0).
+absl::StatusOr<int> DeleteObject(sqlite::Database& db, int64_t id) {
+  int removed = 0;
   for (const char* sql : {"DELETE FROM objects WHERE id = ?", "DELETE FROM object_history WHERE object_id = ?"}) {
     absl::StatusOr<sqlite::Statement> remove = db.Prepare(sql);
     if (!remove.ok()) return remove.status();
     remove->Bind(1, id);
     if (absl::Status s = remove->Run(); !s.ok()) return s;
+    if (removed == 0) removed = db.Changes();  // the objects row, not the history's
   }
-  return absl::OkStatus();
+  return removed;
 }
 
 
@@ -332,7 +335,7 @@ absl::StatusOr<MemoryChanges> ObjectMemory::ApplyStop(const StopObservations& ob
       merged.id = o.id;
       merged.first_seen = o.first_seen;
       merged.sightings = o.sightings + newer->sightings;
-      if (absl::Status st = DeleteObject(*db_, newer_id); !st.ok()) return st;
+      if (absl::StatusOr<int> st = DeleteObject(*db_, newer_id); !st.ok()) return st.status();
       if (absl::Status st = UpdateObject(*db_, merged); !st.ok()) return st;
       if (absl::Status st = AddHistory(*db_, merged, policy.history_per_object); !st.ok()) return st;
       o = merged;
@@ -407,16 +410,9 @@ absl::StatusOr<int> ObjectMemory::Forget(const std::vector<int64_t>& ids) {
   lists_.Invalidate();
   int removed = 0;
   for (int64_t id : ids) {
-    absl::StatusOr<sqlite::Statement> remove = db_->Prepare("DELETE FROM objects WHERE id = ?");
-    if (!remove.ok()) return remove.status();
-    remove->Bind(1, id);
-    if (absl::Status s = remove->Run(); !s.ok()) return s;
-    removed += db_->Changes();
-    absl::StatusOr<sqlite::Statement> history =
-        db_->Prepare("DELETE FROM object_history WHERE object_id = ?");
-    if (!history.ok()) return history.status();
-    history->Bind(1, id);
-    if (absl::Status s = history->Run(); !s.ok()) return s;
+    absl::StatusOr<int> deleted = DeleteObject(*db_, id);
+    if (!deleted.ok()) return deleted.status();
+    removed += *deleted;
   }
   return removed;
 }

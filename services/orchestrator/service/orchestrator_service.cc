@@ -323,8 +323,8 @@ grpc::Status OrchestratorServiceImpl::Explore(grpc::ServerContext* context,
   ExploreScope scope;
   scope.waypoints.assign(request->waypoint_ids().begin(), request->waypoint_ids().end());
   if (request->has_stale_after()) {
-    scope.stale_after = absl::Seconds(request->stale_after().seconds()) +
-                        absl::Nanoseconds(request->stale_after().nanos());
+    scope.stale_after = absl::Nanoseconds(
+        TimeUtil::DurationToNanoseconds(request->stale_after()));
   }
   absl::Status status = orchestrator::Explore(
       *robot, *deps_.planning, *deps_.perception, *deps_.memory, scope, config,
