@@ -112,4 +112,34 @@ BeliefCalibration FarmCalibration(const std::vector<CalibrationSample>& samples,
   return shrunk;
 }
 
+absl::Status SearchTail::Validate() const {
+  if (!(miss_rate >= 0 && miss_rate < 1))
+    return absl::InvalidArgumentError("miss_rate must be in [0, 1)");
+  if (!(unremembered_mass >= 0 && unremembered_mass < 1))
+    return absl::InvalidArgumentError("unremembered_mass must be in [0, 1)");
+  return absl::OkStatus();
+}
+
+SearchTail FarmTail(const std::vector<CalibrationSample>& samples, const SearchTail& prior,
+                    int min_episodes, int prior_episodes) {
+  const int n = static_cast<int>(samples.size());
+  if (n == 0 || n < min_episodes) {
+    SearchTail fallback = prior;
+    fallback.episodes = 0;
+    return fallback;
+  }
+  const double m = std::max(0, prior_episodes);
+  double unremembered = 0, searches = 0, misses = 0;
+  for (const CalibrationSample& s : samples) {
+    unremembered += !Usable(s);
+    misses += std::max(0, s.vain_searches);
+    searches += 1 + std::max(0, s.vain_searches);
+  }
+  SearchTail tail;
+  tail.unremembered_mass = (unremembered + m * prior.unremembered_mass) / (n + m);
+  tail.miss_rate = (misses + m * prior.miss_rate) / (searches + m);
+  tail.episodes = n;
+  return tail;
+}
+
 }  // namespace losae::search

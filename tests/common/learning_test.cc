@@ -90,6 +90,35 @@ TEST(CalibrationTest, AFarmFallsBackToTheGlobalCalibrationBelowTheMinimum) {
   EXPECT_EQ(FitCalibration(elsewhere).exponent, 1.0);
 }
 
+TEST(SearchTailTest, APriorUntilTheMinimumThenWhatTheFarmShows) {
+  const SearchTail prior{0.1, 0.1, 0};
+  std::vector<CalibrationSample> samples = TimidScorerSamples(40, 5);
+  const SearchTail few = FarmTail({samples.begin(), samples.begin() + 9}, prior, 10);
+  EXPECT_DOUBLE_EQ(few.miss_rate, 0.1);
+  EXPECT_DOUBLE_EQ(few.unremembered_mass, 0.1);
+  EXPECT_EQ(few.episodes, 0);
+  // Forty finds, each at the first look and by a remembered object: both masses fall from the
+  // prior's tenth towards none, the prior still worth its twenty episodes.
+  const SearchTail clean = FarmTail(samples, prior, 10);
+  EXPECT_EQ(clean.episodes, 40);
+  EXPECT_NEAR(clean.miss_rate, 2.0 / 60, 1e-12);
+  EXPECT_NEAR(clean.unremembered_mass, 2.0 / 60, 1e-12);
+  // A farm whose looks miss one time in two (each find after one search in vain) and whose
+  // targets lie by no remembered object one time in four.
+  for (size_t i = 0; i < samples.size(); ++i) {
+    samples[i].vain_searches = 1;
+    if (i % 4 == 0) samples[i].true_waypoint = "nowhere";
+  }
+  const SearchTail rough = FarmTail(samples, prior, 10);
+  EXPECT_NEAR(rough.miss_rate, (40 + 2.0) / (80 + 20), 1e-12);
+  EXPECT_NEAR(rough.unremembered_mass, (10 + 2.0) / 60, 1e-12);
+  EXPECT_GT(rough.miss_rate, prior.miss_rate);
+  EXPECT_TRUE(rough.Validate().ok());
+  EXPECT_NE((SearchTail{1.0, 0.1, 0}).Validate().message().find("miss_rate"), std::string::npos);
+  EXPECT_NE((SearchTail{0.1, -0.1, 0}).Validate().message().find("unremembered"),
+            std::string::npos);
+}
+
 TEST(CalibrationTest, ValidateNamesWhatIsWrong) {
   EXPECT_TRUE(BeliefCalibration{}.Validate().ok());
   EXPECT_NE((BeliefCalibration{0, 0, 0}).Validate().message().find("exponent"), std::string::npos);

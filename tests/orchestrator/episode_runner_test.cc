@@ -228,6 +228,15 @@ TEST_F(EpisodeRunnerTest, LearnsTheRobotsPaceAndTheFarmsCalibrationFromFinishedE
   EXPECT_EQ(second.calibration().episodes(), 0) << "one sample: the global calibration";
   const v1::Episode third = Run(Request(), config);
   EXPECT_EQ(third.calibration().episodes(), 2) << "the farm's own, from the two before";
+  // And its tail: two finds at the first look by a remembered object take the priors' tenths
+  // down by two of twenty-two.
+  EXPECT_EQ(first.calibration().tail_episodes(), 0);
+  EXPECT_DOUBLE_EQ(first.calibration().miss_rate(), config.search.time.miss_rate);
+  EXPECT_DOUBLE_EQ(first.calibration().unremembered_mass(), config.search.unremembered_mass);
+  EXPECT_EQ(third.calibration().tail_episodes(), 2);
+  EXPECT_NEAR(third.calibration().miss_rate(), 20 * config.search.time.miss_rate / 22, 1e-12);
+  EXPECT_NEAR(third.calibration().unremembered_mass(), 20 * config.search.unremembered_mass / 22,
+              1e-12);
   config.learn_calibration = false;
   config.robot_key = "spot-3";  // its times go elsewhere
   EXPECT_EQ(Run(Request(), config).calibration().episodes(), 0) << "the global one, and no sample";

@@ -12,6 +12,7 @@
 #include "gtest/gtest.h"
 #include "services/orchestrator/core/episode_store.h"
 #include "services/orchestrator/core/explorer.h"
+#include "services/orchestrator/core/learned_store.h"
 #include "services/orchestrator/core/object_memory.h"
 #include "services/orchestrator/core/read_cache.h"
 #include "common/sqlite/database.h"
@@ -299,6 +300,33 @@ INSERT INTO objects (label, waypoint, x, y, z, confidence, cam_x, cam_y, cam_z, 
   EXPECT_EQ(objects->front().sightings, 3);
   EXPECT_TRUE((*memory)->ApplyStop(OneFrame(**memory, {0, 0, 1}, {}), "w1", absl::Now(), {}).ok());
   EXPECT_EQ(Objects(**memory).front().misses, 1);
+}
+
+TEST(LearnedStoreTest, SamplesKeepTheirSearchesInVainAndAnOlderStoreOpensWithNone) {
+  const std::string path = TempDb("learned-old");
+  {
+    auto old = *sqlite::Database::Open(path, R"sql(
+CREATE TABLE calibration_samples (
+  episode_id TEXT PRIMARY KEY, added REAL NOT NULL, belief TEXT NOT NULL, true_waypoint TEXT NOT NULL);
+INSERT INTO calibration_samples VALUES ('ep-1', 1, '0.5	w1
+0.5	w2
+', 'w2');
+)sql");
+  }
+  absl::StatusOr<std::unique_ptr<LearnedStore>> store = LearnedStore::Open(path);
+  ASSERT_TRUE(store.ok()) << store.status();
+  ASSERT_TRUE((*store)->AddCalibrationSample("ep-2", {{{"", "w1", 1.0}}, "w1", 2}).ok());
+  absl::StatusOr<std::vector<search::CalibrationSample>> samples = (*store)->CalibrationSamples(10);
+  ASSERT_TRUE(samples.ok()) << samples.status();
+  ASSERT_EQ(samples->size(), 2u);
+  EXPECT_EQ((*samples)[0].true_waypoint, "w2");
+  EXPECT_EQ((*samples)[0].belief.size(), 2u);
+  EXPECT_EQ((*samples)[0].vain_searches, 0);
+  EXPECT_EQ((*samples)[1].vain_searches, 2);
+  // Reopened (the column there now), the same.
+  store = LearnedStore::Open(path);
+  ASSERT_TRUE(store.ok()) << store.status();
+  EXPECT_EQ((*store)->CalibrationSamples(10)->back().vain_searches, 2);
 }
 
 TEST(ObjectMemoryTest, EachWaypointKeepsItsLatestSweepAcrossARestartUntilCleared) {

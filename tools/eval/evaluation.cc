@@ -260,13 +260,15 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
     if (!agree.empty()) s.first_plans_agree = Mean(agree);
     // The memory after each farm's sequence of episodes (its last), and over every episode.
     std::map<std::string, const EpisodeResult*> last_of_farm;
-    std::vector<double> precision, recall;
+    std::vector<double> precision, recall, refreshes;
     for (const EpisodeResult* e : mine) {
+      if (e->refresh_m >= 0) refreshes.push_back(e->refresh_m);
       if (e->memory_precision < 0 && e->memory_recall < 0) continue;
       last_of_farm[e->world] = e;
       if (e->memory_precision >= 0) precision.push_back(e->memory_precision);
       if (e->memory_recall >= 0) recall.push_back(e->memory_recall);
     }
+    if (!refreshes.empty()) s.refresh_mean_m = Mean(refreshes);
     if (!last_of_farm.empty()) {
       std::vector<double> end_precision, end_recall;
       for (const auto& [world, e] : last_of_farm) {
@@ -639,6 +641,7 @@ std::string ResultsJson(const Outputs& o) {
       methods[name]["memory_precision_mean"] = s.memory_precision_mean;
       methods[name]["memory_recall_mean"] = s.memory_recall_mean;
     }
+    if (s.refresh_mean_m >= 0) methods[name]["refresh_distance_m"] = s.refresh_mean_m;
     if (s.calibration.episodes > 0) {
       methods[name]["calibration_ece"] = s.calibration.ece;
       methods[name]["calibration_brier"] = s.calibration.brier;
@@ -710,6 +713,7 @@ std::string ResultsJson(const Outputs& o) {
         episodes.back()["memory_precision"] = e.memory_precision;
         episodes.back()["memory_recall"] = e.memory_recall;
       }
+      if (e.refresh_m >= 0) episodes.back()["refresh_distance_m"] = e.refresh_m;
       if (!e.time_left.empty()) {
         // The first estimate beside what the episode took by the clock: how the ETA converges as
         // the robot's time model learns.

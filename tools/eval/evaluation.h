@@ -141,6 +141,8 @@ struct EpisodeResult {
   // out); -1 when not measured.
   double memory_precision = -1;
   double memory_recall = -1;
+  // Sim mode with --refresh-between: the metres the refresh after the episode walked; -1 without.
+  double refresh_m = -1;
   // Sim mode: the events' seconds_left, each beside what the episode then took under the same time
   // model (the rest of its walk at the walking speed, the scans of the stops it searched after the
   // event); the first is the estimate of the first plan. Terminal events are left out.
@@ -229,6 +231,8 @@ struct MethodSummary {
   double memory_recall = -1;
   double memory_precision_mean = -1;
   double memory_recall_mean = -1;
+  // Sim mode with --refresh-between: the mean metres of a refresh; -1 without.
+  double refresh_mean_m = -1;
   double time_left_first_constant_mae_s = -1;
   double time_left_first_wall_constant_mae_s = -1;
   // Calibration of the method's belief (episodes 0 when none said what it believed).

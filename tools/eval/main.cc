@@ -73,6 +73,10 @@ struct Flags {
   // Sim: before each episode this fraction of the farm's objects is moved, removed or put back
   // elsewhere, without exploring again (ChurnFarm); the memory is measured after each episode.
   double churn = 0;
+  // Sim: after each episode (its memory measured), a refresh of the whole farm (Explore with
+  // stale_after 0: every waypoint swept again, its looks updating the memory), as a nightly
+  // `losae explore --stale 20h` does on a farm searched by day.
+  bool refresh_between = false;
   // Sim: faults injected for every episode (after the trial is staged; the exploration has none).
   double sim_navigation_failure_rate = 0;
   double sim_image_error_rate = 0;
@@ -493,6 +497,28 @@ absl::StatusOr<v1::ListObjectsResponse> ListMemory(v1::SearchOrchestrator::Stub&
 }
 
 // The memory as the orchestrator holds it now, gone objects and trial targets left out.
+// One Explore to its end, its progress on stderr: the metres it walked.
+absl::StatusOr<double> ExploreFarm(v1::SearchOrchestrator::Stub& orchestrator,
+                                   const std::string& farm, const v1::ExploreRequest& request,
+                                   const Flags& f) {
+  grpc::ClientContext context;
+  WithDeadline(context, f.explore_timeout_s);
+  auto reader = orchestrator.Explore(&context, request);
+  v1::ExploreEvent event;
+  double walked = 0;
+  const char* doing = request.has_stale_after() ? "refreshing" : "exploring";
+  while (reader->Read(&event)) {
+    walked = std::max(walked, event.distance_walked());
+    std::fprintf(stderr, "\r  %s %s: waypoint %d/%d, %d objects   ", doing, farm.c_str(),
+                 event.waypoint_index(), event.waypoint_count(), event.objects_so_far());
+  }
+  std::fputs("\n", stderr);
+  const grpc::Status status = reader->Finish();
+  if (!status.ok())
+    return absl::UnavailableError(absl::StrCat("Explore: ", status.error_message()));
+  return walked;
+}
+
 absl::StatusOr<std::vector<world::Object>> RememberedNow(v1::SearchOrchestrator::Stub& orchestrator,
                                                          const world::World& w) {
   const std::set<std::string> targets = TrialTargets(w);
@@ -580,18 +606,10 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       status = orchestrator->ForgetObjects(&forget_context, forget, &forgot);
       if (!status.ok())
         return absl::UnavailableError(absl::StrCat("orchestrator: ", status.error_message()));
-      grpc::ClientContext explore_context;
-      WithDeadline(explore_context, f.explore_timeout_s);
-      auto reader = orchestrator->Explore(&explore_context, {});
-      v1::ExploreEvent event;
-      while (reader->Read(&event)) {
-        std::fprintf(stderr, "\r  exploring %s: waypoint %d/%d, %d objects   ", w.name.c_str(),
-                     event.waypoint_index(), event.waypoint_count(), event.objects_so_far());
+      if (absl::StatusOr<double> explored = ExploreFarm(*orchestrator, w.name, {}, f);
+          !explored.ok()) {
+        return explored.status();
       }
-      std::fputs("\n", stderr);
-      status = reader->Finish();
-      if (!status.ok())
-        return absl::UnavailableError(absl::StrCat("Explore: ", status.error_message()));
       // The offline twins search what the robot remembers, as the orchestrator does: they then
       // differ from the sim episodes only in how a stop is observed.
       grpc::ClientContext list_context;
@@ -735,6 +753,13 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       r.memory_precision = score.precision;
       r.memory_recall = score.recall;
     }
+    if (f.refresh_between) {
+      v1::ExploreRequest refresh;
+      refresh.mutable_stale_after();  // zero: every waypoint
+      absl::StatusOr<double> walked = ExploreFarm(*orchestrator, w.name, refresh, f);
+      if (!walked.ok()) return walked.status();
+      r.refresh_m = *walked;
+    }
     r.distance_m = truth.odometer();
     r.degraded = episode.degraded();
     r.shortest_m = to_waypoint + last_leg;
@@ -762,6 +787,10 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     twin.calibration = {episode.calibration().exponent() > 0 ? episode.calibration().exponent() : 1.0,
                         episode.calibration().mix(), 0};
     twin.spec.time = EpisodeTimeModel(episode);
+    if (episode.calibration().tail_episodes() > 0) {
+      twin.spec.time.miss_rate = episode.calibration().miss_rate();
+      twin.spec.unremembered_mass = episode.calibration().unremembered_mass();
+    }
     absl::StatusOr<EpisodeResult> twin_result =
         RunOfflineEpisode(remembered, task.trial, task.start, task.method, reasoner, twin);
     if (twin_result.ok()) {
@@ -830,6 +859,9 @@ int main(int argc, char** argv) {
                   "of its objects (seeded by --seed) is moved to another waypoint, removed, or put "
                   "back elsewhere, without exploring again; the memory's precision and recall "
                   "against the farm are measured after each episode (0: today's fixed farm)");
+  flags.AddBool("refresh-between", &f.refresh_between,
+                "sim: after each episode (its memory measured), sweep the whole farm again as a "
+                "nightly `losae explore --stale 20h` would (the looks update the memory)");
   flags.AddBool("move-neighbours", &f.move_neighbours,
                 "after the exploration, carry the object each trial's target sits beside (and the "
                 "target) to another waypoint chosen by --seed: the memory is then out of date");

@@ -183,7 +183,8 @@ void EpisodeRunner::Learn(v1::EpisodeState state) {
   }
   if (config_.learn_calibration && state == v1::EPISODE_STATE_SUCCEEDED && found_.has_value() &&
       !raw_belief_.empty())
-    (void)deps_.learned->AddCalibrationSample(episode_.id(), {raw_belief_, found_->waypoint});
+    (void)deps_.learned->AddCalibrationSample(
+        episode_.id(), {raw_belief_, found_->waypoint, VainSearchesOf(found_->waypoint)});
 }
 
 void EpisodeRunner::UseLearnedTimeModel() {
@@ -209,20 +210,34 @@ void EpisodeRunner::UseLearnedTimeModel() {
   out->set_eta_episodes(eta_correction_.episodes);
 }
 
+int EpisodeRunner::VainSearchesOf(const std::string& waypoint) const {
+  return static_cast<int>(
+      std::count_if(episode_.stops().begin(), episode_.stops().end(), [&](const v1::StopResult& s) {
+        return s.waypoint_id() == waypoint && !s.skipped() && !s.found();
+      }));
+}
+
 search::BeliefCalibration EpisodeRunner::FarmCalibration() {
   search::BeliefCalibration calibration = config_.calibration;
+  search::SearchTail tail{spec_.time.miss_rate, spec_.unremembered_mass, 0};
   if (deps_.learned != nullptr && config_.learn_calibration) {
     absl::StatusOr<std::vector<search::CalibrationSample>> samples =
         deps_.learned->CalibrationSamples(config_.calibration_max_episodes);
     if (samples.ok()) {
       calibration = search::FarmCalibration(*samples, config_.calibration,
                                             config_.calibration_min_episodes);
+      tail = search::FarmTail(*samples, tail, config_.calibration_min_episodes);
     }
   }
+  spec_.time.miss_rate = tail.miss_rate;
+  spec_.unremembered_mass = tail.unremembered_mass;
   v1::BeliefCalibration* out = episode_.mutable_calibration();
   out->set_exponent(calibration.exponent);
   out->set_mix(calibration.mix);
   out->set_episodes(calibration.episodes);
+  out->set_miss_rate(tail.miss_rate);
+  out->set_unremembered_mass(tail.unremembered_mass);
+  out->set_tail_episodes(tail.episodes);
   return calibration;
 }
 

@@ -124,8 +124,11 @@ class EpisodeRunner {
   void CloseStop();
   // The robot's learned time model, onto spec_ and the episode.
   void UseLearnedTimeModel();
-  // The belief's calibration for this farm, onto the episode.
+  // The belief's calibration for this farm, onto the episode; the search's tail masses
+  // (search::SearchTail) learned from the same episodes, onto spec_ and the episode.
   search::BeliefCalibration FarmCalibration();
+  // The stops of this episode at `waypoint` searched without finding the target.
+  int VainSearchesOf(const std::string& waypoint) const;
   // What this episode teaches: its times to the robot's model, its find to the farm's calibration.
   void Learn(v1::EpisodeState state);
   // The target is in the frame `scan` found it in, at this stop.

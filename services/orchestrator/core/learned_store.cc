@@ -15,7 +15,8 @@ namespace {
 constexpr char kSchema[] = R"sql(
 CREATE TABLE IF NOT EXISTS robot_times (robot TEXT PRIMARY KEY, observations TEXT NOT NULL, updated REAL);
 CREATE TABLE IF NOT EXISTS calibration_samples (
-  episode_id TEXT PRIMARY KEY, added REAL NOT NULL, belief TEXT NOT NULL, true_waypoint TEXT NOT NULL);
+  episode_id TEXT PRIMARY KEY, added REAL NOT NULL, belief TEXT NOT NULL, true_waypoint TEXT NOT NULL,
+  vain_searches INTEGER NOT NULL DEFAULT 0);
 CREATE INDEX IF NOT EXISTS calibration_samples_added ON calibration_samples(added);
 CREATE TABLE IF NOT EXISTS eta_records (
   id INTEGER PRIMARY KEY, robot TEXT NOT NULL, median REAL NOT NULL, p90 REAL NOT NULL, actual REAL NOT NULL);
@@ -47,11 +48,24 @@ std::vector<search::Candidate> DecodeBelief(const std::string& text) {
 
 double NowSeconds() { return absl::ToDoubleSeconds(absl::Now() - absl::UnixEpoch()); }
 
+// A store written before samples counted the searches in vain gets the column (none each).
+absl::Status AddVainSearchesColumn(sqlite::Database& db) {
+  absl::StatusOr<sqlite::Statement> columns = db.Prepare("PRAGMA table_info(calibration_samples)");
+  if (!columns.ok()) return columns.status();
+  bool has_column = false;
+  while (columns->Step()) has_column = has_column || columns->Text(1) == "vain_searches";
+  if (!columns->status().ok()) return columns->status();
+  if (has_column) return absl::OkStatus();
+  return db.Exec(
+      "ALTER TABLE calibration_samples ADD COLUMN vain_searches INTEGER NOT NULL DEFAULT 0;");
+}
+
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<LearnedStore>> LearnedStore::Open(const std::string& path) {
   absl::StatusOr<std::unique_ptr<sqlite::Database>> db = sqlite::Database::Open(path, kSchema);
   if (!db.ok()) return db.status();
+  if (absl::Status added = AddVainSearchesColumn(**db); !added.ok()) return added;
   return std::unique_ptr<LearnedStore>(new LearnedStore(*std::move(db)));
 }
 
@@ -130,14 +144,15 @@ absl::Status LearnedStore::AddCalibrationSample(const std::string& episode_id,
                                                 const search::CalibrationSample& sample) {
   std::lock_guard<std::mutex> lock(db_->mutex());
   absl::StatusOr<sqlite::Statement> upsert = db_->Prepare(
-      "INSERT INTO calibration_samples (episode_id, added, belief, true_waypoint) "
-      "VALUES (?, ?, ?, ?) ON CONFLICT(episode_id) DO UPDATE SET belief = excluded.belief, "
-      "true_waypoint = excluded.true_waypoint");
+      "INSERT INTO calibration_samples (episode_id, added, belief, true_waypoint, vain_searches) "
+      "VALUES (?, ?, ?, ?, ?) ON CONFLICT(episode_id) DO UPDATE SET belief = excluded.belief, "
+      "true_waypoint = excluded.true_waypoint, vain_searches = excluded.vain_searches");
   if (!upsert.ok()) return upsert.status();
   upsert->Bind(1, episode_id)
       .Bind(2, NowSeconds())
       .Bind(3, EncodeBelief(sample.belief))
-      .Bind(4, sample.true_waypoint);
+      .Bind(4, sample.true_waypoint)
+      .Bind(5, static_cast<int64_t>(std::max(0, sample.vain_searches)));
   return upsert->Run();
 }
 
@@ -145,12 +160,16 @@ absl::StatusOr<std::vector<search::CalibrationSample>> LearnedStore::Calibration
     int limit) {
   std::lock_guard<std::mutex> lock(db_->mutex());
   absl::StatusOr<sqlite::Statement> select = db_->Prepare(
-      "SELECT belief, true_waypoint FROM (SELECT belief, true_waypoint, added, rowid FROM "
-      "calibration_samples ORDER BY added DESC, rowid DESC LIMIT ?) ORDER BY added, rowid");
+      "SELECT belief, true_waypoint, vain_searches FROM (SELECT belief, true_waypoint, "
+      "vain_searches, added, rowid FROM calibration_samples ORDER BY added DESC, rowid DESC "
+      "LIMIT ?) ORDER BY added, rowid");
   if (!select.ok()) return select.status();
   select->Bind(1, static_cast<int64_t>(std::max(0, limit)));
   std::vector<search::CalibrationSample> samples;
-  while (select->Step()) samples.push_back({DecodeBelief(select->Text(0)), select->Text(1)});
+  while (select->Step()) {
+    samples.push_back({DecodeBelief(select->Text(0)), select->Text(1),
+                       static_cast<int>(select->Int(2))});
+  }
   if (!select->status().ok()) return select->status();
   return samples;
 }

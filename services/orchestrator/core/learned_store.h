@@ -2,7 +2,8 @@
 // time observations (search::TimeObservations, keyed by the robot's address) and its ETAs against
 // what the episodes took (search::EtaRecord), and, for the farm
 // the store belongs to, one calibration sample per SUCCEEDED episode (the belief it started from
-// and where the target was found). Both survive restarts; both are only ever added to.
+// and where the target was found, and how often that place was searched in vain first). Both
+// survive restarts; both are only ever added to.
 #ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_LEARNED_STORE_H_
 #define LOSAE_SERVICES_ORCHESTRATOR_CORE_LEARNED_STORE_H_
 
