@@ -8,6 +8,7 @@ resources:
   - reasoning.yaml
   - perception.yaml
   - orchestrator-robot-1.yaml
+  - refresh-robot-1.yaml
 images:
   - name: losae
     newName: registry.example.farm/losae

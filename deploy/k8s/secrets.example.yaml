@@ -20,3 +20,8 @@ apiVersion: v1
 kind: Secret
 metadata: {name: losae-api-tokens, namespace: losae}
 stringData: {tokens: "tablet:<at least 16 characters>\nops:<at least 16 characters>\n"}
+---
+apiVersion: v1
+kind: Secret
+metadata: {name: losae-ops-token, namespace: losae}
+stringData: {token: "<the ops token of losae-api-tokens, alone>"}

@@ -147,6 +147,9 @@ int main(int argc, char** argv) {
   flags.AddInt("sweep_steps", &config.explore.sweep_steps,
                "exploration: camera positions per 120° sweep");
   flags.AddInt("headings", &config.explore.headings, "exploration: body headings per waypoint");
+  flags.AddDouble("sweep_check_radius_m", &config.explore.check_radius_m,
+                  "exploration with --update_memory: remembered objects this near a waypoint that "
+                  "its sweep did not settle are looked at (0: none)");
   losae::config::ParseOrExit(flags, argc, argv);
   losae::log::SetServiceName("orchestrator");
   // The choices named by flags, parsed once into the search's spec.

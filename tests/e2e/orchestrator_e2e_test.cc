@@ -1510,6 +1510,35 @@ TEST_F(StackTest, R_ASearchsLooksFollowAMovedObjectAndDropARemovedOne) {
   StartOrchestrator();
 }
 
+// A thing a metre from a waypoint, under the hand camera's sweep, is looked at when the sweep did
+// not settle it: taken away, the next sweep misses it and the one after finds it gone (with
+// --sweep_check_radius_m=0 the sweep's frames hold it in too few: it stays present however often
+// the waypoint is swept).
+TEST_F(StackTest, S_ASweepMissesAThingTakenAwayFromBesideItsWaypoint) {
+  StartOrchestrator({"--update_memory=true"});
+  Remove("shovel");
+  Place("shovel", 1.0, 0.3, 0.0, "a", 2);
+  v1::ExploreRequest at_a;
+  at_a.add_waypoint_ids("a");
+  at_a.mutable_stale_after()->set_seconds(0);
+  ASSERT_TRUE(Explore(nullptr, at_a).ok());
+  v1::ListObjectsResponse shovel = Remembered("shovel");
+  ASSERT_EQ(shovel.objects_size(), 1);
+  ASSERT_NEAR(shovel.objects(0).position().x(), 1.0, 0.15);
+  ASSERT_EQ(shovel.objects(0).state(), v1::OBJECT_STATE_PRESENT);
+  Remove("shovel");
+  std::vector<v1::ExploreEvent> events;
+  ASSERT_TRUE(Explore(&events, at_a).ok());
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[0].memory().missed(), 1) << events[0].message();
+  EXPECT_EQ(Remembered("shovel").objects(0).state(), v1::OBJECT_STATE_UNCONFIRMED);
+  ASSERT_TRUE(Explore(nullptr, at_a).ok());
+  EXPECT_EQ(Remembered("shovel").objects(0).state(), v1::OBJECT_STATE_GONE);
+
+  Place("shovel", 8.5, 2.5, 0.0, "e", 2);
+  StartOrchestrator();
+}
+
 // With tokens configured, no service is open: planning, reasoning (which spends the LLM key),
 // perception and the simulator's SimControl (remote estop, faults) refuse a call without a token
 // as the orchestrator does, and serve one with a token. SimControl is not served unless asked for.

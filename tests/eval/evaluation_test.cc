@@ -5,6 +5,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -114,6 +115,19 @@ TEST(EvaluationTest, SummariesAndMethods) {
   EXPECT_DOUBLE_EQ(s.at("losae").pe_mean, 0.2);
   EXPECT_NEAR(s.at("losae").pe_std, std::sqrt(0.08), 1e-12);
   EXPECT_DOUBLE_EQ(s.at("losae").mean_stops, 2.5);
+  EXPECT_DOUBLE_EQ(s.at("losae").refresh_mean_m, -1) << "no refresh between episodes";
+  // Under churn with a refresh after each episode: the memory after the sequence (the farm's
+  // last episode) and over it, and the refreshes' mean walk.
+  for (auto [e, precision, recall, refresh] :
+       {std::tuple{&episodes[0], 0.8, 0.6, 100.0}, std::tuple{&episodes[1], 1.0, 0.9, 50.0}}) {
+    e->memory_precision = precision;
+    e->memory_recall = recall;
+    e->refresh_m = refresh;
+  }
+  const MethodSummary churned = Summarize(episodes, {Named("losae")}).at("losae");
+  EXPECT_DOUBLE_EQ(churned.refresh_mean_m, 75);
+  EXPECT_DOUBLE_EQ(churned.memory_precision, 1.0);
+  EXPECT_DOUBLE_EQ(churned.memory_recall_mean, 0.75);
   EXPECT_EQ(ParseMethods("losae,expected_distance+replan")->at(1).name(),
             "expected_distance+replan");
   EXPECT_FALSE(ParseMethods("losae,astar").ok());

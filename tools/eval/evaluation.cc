@@ -715,10 +715,11 @@ std::string ResultsJson(const Outputs& o) {
       }
       if (e.refresh_m >= 0) episodes.back()["refresh_distance_m"] = e.refresh_m;
       if (!e.time_left.empty()) {
-        // The first estimate beside what the episode took by the clock: how the ETA converges as
-        // the robot's time model learns.
+        // The first estimate beside what the episode took under the time model and by the
+        // clock: how the ETA converges as the robot's time model and the farm's tail are learned.
         episodes.back()["first_seconds_left"] = e.time_left[0].estimate_s;
         episodes.back()["first_seconds_left_p90"] = e.time_left[0].p90_s;
+        episodes.back()["first_seconds_actual"] = e.time_left[0].actual_s;
         episodes.back()["first_wall_seconds"] = e.time_left[0].wall_s;
       }
     }

@@ -496,7 +496,6 @@ absl::StatusOr<v1::ListObjectsResponse> ListMemory(v1::SearchOrchestrator::Stub&
   return listed;
 }
 
-// The memory as the orchestrator holds it now, gone objects and trial targets left out.
 // One Explore to its end, its progress on stderr: the metres it walked.
 absl::StatusOr<double> ExploreFarm(v1::SearchOrchestrator::Stub& orchestrator,
                                    const std::string& farm, const v1::ExploreRequest& request,
@@ -519,6 +518,7 @@ absl::StatusOr<double> ExploreFarm(v1::SearchOrchestrator::Stub& orchestrator,
   return walked;
 }
 
+// The memory as the orchestrator holds it now, gone objects and trial targets left out.
 absl::StatusOr<std::vector<world::Object>> RememberedNow(v1::SearchOrchestrator::Stub& orchestrator,
                                                          const world::World& w) {
   const std::set<std::string> targets = TrialTargets(w);

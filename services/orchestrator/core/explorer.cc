@@ -28,6 +28,7 @@ absl::Status ExploreConfig::Validate() const {
   if (!(min_confidence >= 0 && min_confidence <= 1))
     return absl::InvalidArgumentError("min_confidence must be in [0, 1]");
   if (!(merge_radius_m > 0)) return absl::InvalidArgumentError("merge_radius_m must be positive");
+  if (!(check_radius_m >= 0)) return absl::InvalidArgumentError("check_radius_m must be >= 0");
   return visibility.Validate();
 }
 
@@ -168,6 +169,37 @@ absl::StatusOr<int> SweepWaypoint(RobotSession& robot, PerceptionClient& percept
   return detections;
 }
 
+// The sweep's looks at what it left unsettled (ExploreConfig::check_radius_m): the detections.
+absl::StatusOr<int> CheckUnsettled(RobotSession& robot, PerceptionClient& perception,
+                                   const ExploreConfig& config,
+                                   const std::atomic<bool>& cancelled,
+                                   const std::vector<RememberedPlace>& remembered,
+                                   StopObservations* observations, v1::ExploreEvent* event) {
+  absl::StatusOr<geometry::Vec3> here = robot.Position();
+  if (!here.ok()) return here.status();
+  int detections = 0;
+  for (const RememberedPlace& place : remembered) {
+    if (observations->Settled(place.id) ||
+        std::hypot(place.position.x - here->x, place.position.y - here->y) > config.check_radius_m)
+      continue;
+    for (double yaw_offset : config.check_yaw_offsets) {
+      if (cancelled.load()) return absl::CancelledError("exploration cancelled");
+      if (absl::Status s = robot.LookAt(place.position, yaw_offset); !s.ok()) return s;
+      absl::StatusOr<v1::DetectRequest> capture = robot.Capture();
+      if (!capture.ok()) {
+        event->set_message(absl::StrCat("a capture failed: ", capture.status().message()));
+        continue;
+      }
+      capture->set_min_confidence(config.min_confidence);
+      absl::StatusOr<v1::DetectResponse> found = perception.Detect(*capture);
+      if (!found.ok()) return found.status();
+      ObserveFrame(*capture, *found, remembered, observations);
+      for (const v1::Detection& d : found->detections()) detections += d.has_position();
+    }
+  }
+  return detections;
+}
+
 int RememberedCount(ObjectMemory& memory) {
   absl::StatusOr<std::vector<MemoryObject>> objects = memory.List();
   return objects.ok() ? static_cast<int>(objects->size()) : 0;
@@ -283,6 +315,10 @@ absl::Status Explore(RobotSession& robot, PlanningClient& planning, PerceptionCl
                       observations.has_value() ? &*observations : nullptr, &event, &seen_ids);
     if (!detections.ok()) return detections.status();
     if (observations.has_value()) {
+      absl::StatusOr<int> checked = CheckUnsettled(robot, perception, config, cancelled,
+                                                   remembered, &*observations, &event);
+      if (!checked.ok()) return checked.status();
+      *detections += *checked;
       if (absl::Status s = ApplySweep(memory, *observations, waypoint, config, &event, &seen_ids);
           !s.ok())
         return s;

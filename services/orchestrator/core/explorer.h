@@ -36,6 +36,13 @@ struct ExploreConfig {
   // what a sweep should have shown and did not gets a miss, what was seen elsewhere is moved.
   // Off: every sighting is recorded (Record), nothing is ever missed.
   bool update_memory = false;
+  // With update_memory: a remembered object this near the waypoint that the sweep neither showed
+  // nor should have shown in enough frames to miss it is looked at, aimed at, at each of these
+  // yaw offsets, as a search's scan looks at what it remembers. The hand camera's sweep holds the
+  // ground from about 1.3 m out: on a development farm under churn, things 1-2 m from their
+  // waypoint that had been taken away stayed in the memory through twelve nightly sweeps.
+  double check_radius_m = 3.0;
+  std::vector<double> check_yaw_offsets = {-0.15, 0.15};
   VisibilityConfig visibility;
   MemoryPolicy memory_policy;
 

@@ -80,6 +80,12 @@ void StopObservations::Merge(const StopObservations& other) {
   matched_.insert(other.matched_.begin(), other.matched_.end());
 }
 
+bool StopObservations::Settled(int64_t id) const {
+  if (matched_.count(id)) return true;
+  auto it = expected_.find(id);
+  return it != expected_.end() && it->second >= config_.frames_to_miss;
+}
+
 std::vector<int64_t> StopObservations::Missed() const {
   std::vector<int64_t> missed;
   for (const auto& [id, frames] : expected_) {

@@ -33,10 +33,13 @@ struct VisibilityConfig {
   double occlusion_tolerance_m = 0.35;
   // A sighting within this of a remembered object of its label is that object.
   double match_radius_m = 0.5;
-  // A remembered object should show only to a camera that looks at it from about the side it was
-  // seen from (within this angle, radians, about the vertical): a thing is not read from every
-  // side (a marker on one face; a tool seen end on).
-  double max_view_angle = 1.05;
+  // A remembered object should show only to a camera that does not look at it from beyond it,
+  // against the side it was seen from (within this angle, radians, about the vertical): a thing
+  // is not read from every side (a marker on one face; a tool seen end on). Not narrower: the side
+  // kept is that of the closest view, often a side view a metre off the waypoint's line, and at
+  // 1.05 (60°) four of 28 objects on a development farm under churn could never be missed from
+  // their own waypoint again (104° and 145° off), staying in the memory where they had left.
+  double max_view_angle = 2.0;
   // A stop misses an object only when at least this many of its frames should have shown it: one
   // frame with it near an edge is weak evidence.
   int frames_to_miss = 2;
@@ -93,6 +96,8 @@ class StopObservations {
   std::vector<int64_t> Missed() const;
   // The remembered objects a frame showed.
   const std::set<int64_t>& matched() const { return matched_; }
+  // Whether the frames settled `id` either way: a frame showed it, or enough should have to miss it.
+  bool Settled(int64_t id) const;
   int frames() const { return frames_; }
   const VisibilityConfig& config() const { return config_; }
 
