@@ -110,6 +110,26 @@ absl::StatusOr<std::vector<std::string>> TourOrder(RobotSession& robot, Planning
   return order;
 }
 
+// One frame where the hand camera now points, and what perception read in it.
+struct Frame {
+  v1::DetectRequest capture;
+  v1::DetectResponse detected;
+};
+// nullopt when the capture failed (said on `event`: the sweep goes on without it).
+absl::StatusOr<std::optional<Frame>> ReadFrame(RobotSession& robot, PerceptionClient& perception,
+                                               const ExploreConfig& config,
+                                               v1::ExploreEvent* event) {
+  absl::StatusOr<v1::DetectRequest> capture = robot.Capture();
+  if (!capture.ok()) {
+    event->set_message(absl::StrCat("a capture failed: ", capture.status().message()));
+    return std::nullopt;
+  }
+  capture->set_min_confidence(config.min_confidence);
+  absl::StatusOr<v1::DetectResponse> detected = perception.Detect(*capture);
+  if (!detected.ok()) return detected.status();
+  return Frame{*std::move(capture), *std::move(detected)};
+}
+
 // One waypoint's sweeps: every heading, pitch and sweep step, each frame's detections recorded in
 // the memory (new objects onto `event`, every object seen into `seen_ids`). The detections.
 // With `observations` (ExploreConfig::update_memory) the frames go there instead, for ApplyStop.
@@ -135,27 +155,24 @@ absl::StatusOr<int> SweepWaypoint(RobotSession& robot, PerceptionClient& percept
         const double yaw =
             config.sweep_steps == 1 ? 0 : half - 2 * half * step / (config.sweep_steps - 1);
         if (absl::Status s = robot.LookAlong(yaw, pitch); !s.ok()) return s;
-        absl::StatusOr<v1::DetectRequest> capture = robot.Capture();
-        if (!capture.ok()) {
-          event->set_message(absl::StrCat("a capture failed: ", capture.status().message()));
-          continue;
-        }
-        capture->set_min_confidence(config.min_confidence);
-        absl::StatusOr<v1::DetectResponse> found = perception.Detect(*capture);
-        if (!found.ok()) return found.status();
+        absl::StatusOr<std::optional<Frame>> frame = ReadFrame(robot, perception, config, event);
+        if (!frame.ok()) return frame.status();
+        if (!frame->has_value()) continue;
+        const v1::DetectRequest& capture = (*frame)->capture;
+        const v1::DetectResponse& found = (*frame)->detected;
         if (observations != nullptr) {
-          ObserveFrame(*capture, *found, remembered, observations);
-          for (const v1::Detection& d : found->detections()) detections += d.has_position();
+          ObserveFrame(capture, found, remembered, observations);
+          for (const v1::Detection& d : found.detections()) detections += d.has_position();
           continue;
         }
-        for (const v1::Detection& d : found->detections()) {
+        for (const v1::Detection& d : found.detections()) {
           if (!d.has_position()) continue;
           ++detections;
           Sighting sighting{d.label(),
                             waypoint,
                             {d.position_map().x(), d.position_map().y(), d.position_map().z()},
                             d.confidence(),
-                            geometry::PoseFromV1(capture->camera_pose()),
+                            geometry::PoseFromV1(capture.camera_pose()),
                             absl::Now()};
           absl::StatusOr<std::pair<MemoryObject, bool>> recorded =
               memory.Record(sighting, config.merge_radius_m);
@@ -185,16 +202,11 @@ absl::StatusOr<int> CheckUnsettled(RobotSession& robot, PerceptionClient& percep
     for (double yaw_offset : config.check_yaw_offsets) {
       if (cancelled.load()) return absl::CancelledError("exploration cancelled");
       if (absl::Status s = robot.LookAt(place.position, yaw_offset); !s.ok()) return s;
-      absl::StatusOr<v1::DetectRequest> capture = robot.Capture();
-      if (!capture.ok()) {
-        event->set_message(absl::StrCat("a capture failed: ", capture.status().message()));
-        continue;
-      }
-      capture->set_min_confidence(config.min_confidence);
-      absl::StatusOr<v1::DetectResponse> found = perception.Detect(*capture);
-      if (!found.ok()) return found.status();
-      ObserveFrame(*capture, *found, remembered, observations);
-      for (const v1::Detection& d : found->detections()) detections += d.has_position();
+      absl::StatusOr<std::optional<Frame>> frame = ReadFrame(robot, perception, config, event);
+      if (!frame.ok()) return frame.status();
+      if (!frame->has_value()) continue;
+      ObserveFrame((*frame)->capture, (*frame)->detected, remembered, observations);
+      for (const v1::Detection& d : (*frame)->detected.detections()) detections += d.has_position();
     }
   }
   return detections;
