@@ -3,6 +3,7 @@
 // rule, the last-found prior and cancellation.
 #include "services/orchestrator/core/episode_runner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -264,6 +265,43 @@ TEST_F(EpisodeRunnerTest, LearnsTheRobotsPaceAndTheFarmsCalibrationFromFinishedE
   EXPECT_EQ(sixth.time_model().eta_episodes(), 5);
   EXPECT_GT(sixth.time_model().eta_median_factor(), 0);
   EXPECT_GE(sixth.time_model().eta_p90_factor(), 0);
+}
+
+// An instant simulator's clock measures the computer: with the robot's times not learned, the ETA
+// is corrected against what the time model prices the episode's work at (its walks at the walking
+// speed, its looks, the walk-up), kept apart from the robot's records by the clock.
+TEST_F(EpisodeRunnerTest, WithoutLearnedTimesTheEtaIsCorrectedAgainstWhatTheModelPriced) {
+  const std::string path = ::testing::TempDir() + "/priced-" + std::to_string(getpid()) + ".db";
+  std::remove(path.c_str());
+  learned_ = *LearnedStore::Open(path);
+  EpisodeConfig config = AsScored();
+  config.robot_key = "spot-1";
+  config.learn_times = false;
+  perception_->target_waypoint = "w2";
+  v1::Episode e;
+  for (int i = 0; i < 6; ++i) {
+    e = Run(Request(), config);
+    ASSERT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
+  }
+  EXPECT_EQ(e.time_model().eta_episodes(), 5);
+  absl::StatusOr<std::vector<search::EtaRecord>> priced =
+      learned_->EtaRecords("spot-1 (priced by the time model)", 10);
+  ASSERT_TRUE(priced.ok()) << priced.status();
+  ASSERT_EQ(priced->size(), 6u);
+  // After the first (from the start) the same search from where the last one ended: the same
+  // price, a walk of metres at 1 m/s, a scan of seconds and the 20 s walk-up, where the clock
+  // took milliseconds.
+  for (size_t i = 0; i < priced->size(); ++i) {
+    EXPECT_GT((*priced)[i].actual_s, config.search.time.find_seconds) << i;
+    if (i > 0) {
+      EXPECT_NEAR((*priced)[i].actual_s, (*priced)[1].actual_s, 1e-9) << i;
+    }
+  }
+  std::vector<double> ratios;
+  for (size_t i = 0; i < 5; ++i) ratios.push_back((*priced)[i].actual_s / (*priced)[i].median_s);
+  std::sort(ratios.begin(), ratios.end());
+  EXPECT_NEAR(e.time_model().eta_median_factor(), ratios[2], 1e-9);
+  EXPECT_TRUE(learned_->EtaRecords("spot-1", 10)->empty()) << "nothing by the clock";
 }
 
 // The orchestrator's default calibration (the development farms' fit) sharpens the scores before

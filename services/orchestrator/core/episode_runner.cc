@@ -106,6 +106,8 @@ search::SecondsLeft EpisodeRunner::SecondsLeft() {
   if (!first_eta_.has_value()) {
     first_eta_ = left;
     first_eta_at_ = absl::Now();
+    first_eta_walked_m_ = Walked();
+    first_eta_looks_s_ = priced_looks_s_;
   }
   left.mean *= eta_correction_.median_factor;
   left.median *= eta_correction_.median_factor;
@@ -170,16 +172,16 @@ EpisodeRunner::Step EpisodeRunner::Finish(v1::EpisodeState state, const std::str
 void EpisodeRunner::Learn(v1::EpisodeState state) {
   if (deps_.learned == nullptr) return;
   // Failing to learn never fails the episode: the next one starts from what was kept.
-  if (config_.learn_times) {
-    (void)deps_.learned->AddTimes(config_.robot_key, times_seen_);
-    // An episode that failed or was cancelled did not run its course: its time says nothing of
-    // what the estimate foresaw.
-    const bool ran_its_course =
-        state == v1::EPISODE_STATE_SUCCEEDED || state == v1::EPISODE_STATE_NOT_FOUND;
-    if (first_eta_.has_value() && ran_its_course) {
-      (void)deps_.learned->AddEtaRecord(
-          config_.robot_key, {first_eta_->median, first_eta_->p90, SecondsSince(first_eta_at_)});
-    }
+  if (config_.learn_times) (void)deps_.learned->AddTimes(config_.robot_key, times_seen_);
+  // An episode that failed or was cancelled did not run its course: its time says nothing of what
+  // the estimate foresaw.
+  const bool ran_its_course =
+      state == v1::EPISODE_STATE_SUCCEEDED || state == v1::EPISODE_STATE_NOT_FOUND;
+  if (first_eta_.has_value() && ran_its_course) {
+    const double took =
+        config_.learn_times ? SecondsSince(first_eta_at_) : PricedSecondsSinceFirstEta();
+    (void)deps_.learned->AddEtaRecord(EtaRecordsKey(),
+                                      {first_eta_->median, first_eta_->p90, took});
   }
   if (config_.learn_calibration && state == v1::EPISODE_STATE_SUCCEEDED && found_.has_value() &&
       !raw_belief_.empty())
@@ -187,13 +189,29 @@ void EpisodeRunner::Learn(v1::EpisodeState state) {
         episode_.id(), {raw_belief_, found_->waypoint, VainSearchesOf(found_->waypoint)});
 }
 
+std::string EpisodeRunner::EtaRecordsKey() const {
+  return config_.learn_times ? config_.robot_key
+                             : absl::StrCat(config_.robot_key, " (priced by the time model)");
+}
+
+double EpisodeRunner::PricedSecondsSinceFirstEta() const {
+  double seconds = std::max(0.0, Walked() - first_eta_walked_m_) / spec_.time.walk_speed_mps +
+                   (priced_looks_s_ - first_eta_looks_s_);
+  if (found_.has_value() &&
+      Wanted(&v1::FindObjectRequest::has_approach, &v1::FindObjectRequest::approach))
+    seconds += spec_.time.find_seconds;
+  return seconds;
+}
+
 void EpisodeRunner::UseLearnedTimeModel() {
   search::TimeObservations seen;
-  if (deps_.learned != nullptr && config_.learn_times) {
-    absl::StatusOr<search::TimeObservations> stored = deps_.learned->TimesOf(config_.robot_key);
-    if (stored.ok()) seen = *stored;
+  if (deps_.learned != nullptr) {
+    if (config_.learn_times) {
+      absl::StatusOr<search::TimeObservations> stored = deps_.learned->TimesOf(config_.robot_key);
+      if (stored.ok()) seen = *stored;
+    }
     absl::StatusOr<std::vector<search::EtaRecord>> records =
-        deps_.learned->EtaRecords(config_.robot_key, kEtaRecordsUsed);
+        deps_.learned->EtaRecords(EtaRecordsKey(), kEtaRecordsUsed);
     if (records.ok()) eta_correction_ = search::FitEtaCorrection(*records);
   }
   spec_.time = search::LearnedTimeModel(spec_.time, seen);
@@ -665,6 +683,7 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
                                                 ": ", stop_.record.skip_reason(), ")"));
   }
   evidence_.Searched(visit.waypoint_id, views_lost);
+  priced_looks_s_ += search::VisitSeconds(costs_, visit);
   // A scan that found the target stopped early: it says nothing of what a whole scan takes.
   if (!seen.found.has_value())
     times_seen_.AddScan(search::VisitWork(costs_, visit), look_seconds, spec_.time.walk_speed_mps);

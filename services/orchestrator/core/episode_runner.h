@@ -131,6 +131,13 @@ class EpisodeRunner {
   int VainSearchesOf(const std::string& waypoint) const;
   // What this episode teaches: its times to the robot's model, its find to the farm's calibration.
   void Learn(v1::EpisodeState state);
+  // Whose ETA records this episode reads and adds to: the robot's by the clock when its times are
+  // learned; without (an instant simulator, whose clock measures the computer) those of the same
+  // robot priced by the time model, so that the ETA is still corrected against what it priced.
+  std::string EtaRecordsKey() const;
+  // From the first ETA to now under the time model: the metres walked and each stop's looks, and
+  // the walk-up and grasp of a find.
+  double PricedSecondsSinceFirstEta() const;
   // The target is in the frame `scan` found it in, at this stop.
   Step Found(v1::Detection detection, v1::DetectRequest view);
 
@@ -181,6 +188,10 @@ class EpisodeRunner {
   // EtaRecord compares with how long it then took.
   std::optional<search::SecondsLeft> first_eta_;
   absl::Time first_eta_at_;
+  // The episode's looks priced by the time model so far (search::VisitSeconds), and with the
+  // metres walked, both at the first ETA: what a robot priced by the model took after it.
+  double priced_looks_s_ = 0;
+  double first_eta_walked_m_ = 0, first_eta_looks_s_ = 0;
   absl::Time found_at_;
   bool returning_ = false;
   ServicePlanner planner_{this};
