@@ -70,18 +70,25 @@ TEST(MemoryUpdateTest, AStopMissesWhatNoFrameShowedAndCountsEachOnce) {
   // The crate, 3.5 m off, is too far to trust: not a sighting.
   ASSERT_EQ(stop.sightings().size(), 1u);
   EXPECT_EQ(stop.sightings()[0].label, "bucket");
-  // One frame is not enough to miss a thing; nor one that looks at it from its other side.
+  // One frame is not enough to miss a thing; nor, for a detector that reads things from one side
+  // only (max_view_angle), one that looks at it from its other side.
   StopObservations once;
   once.AddFrame(frame, {}, remembered);
   EXPECT_TRUE(once.Missed().empty());
-  StopObservations behind;
+  VisibilityConfig one_sided;
+  one_sided.max_view_angle = 1.05;
+  StopObservations behind(one_sided);
   std::vector<RememberedPlace> seen_from_beyond = remembered;
   seen_from_beyond[1].seen_from = geometry::Vec3{4.5, 0.3, 1.0};  // the hose, seen from beyond it
   behind.AddFrame(frame, {}, seen_from_beyond);
   behind.AddFrame(frame, {}, seen_from_beyond);
   EXPECT_EQ(behind.Missed(), std::vector<int64_t>{1});  // the bucket only
+  StopObservations any_side;  // the default: a thing is read from every side
+  any_side.AddFrame(frame, {}, seen_from_beyond);
+  any_side.AddFrame(frame, {}, seen_from_beyond);
+  EXPECT_EQ(any_side.Missed(), (std::vector<int64_t>{1, 2}));
   seen_from_beyond[1].seen_from = geometry::Vec3{0.5, 0.5, 1.0};  // from this side: it counts
-  StopObservations near_side;
+  StopObservations near_side(one_sided);
   near_side.AddFrame(frame, {}, seen_from_beyond);
   near_side.AddFrame(frame, {}, seen_from_beyond);
   EXPECT_EQ(near_side.Missed(), (std::vector<int64_t>{1, 2}));

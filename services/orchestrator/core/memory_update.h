@@ -12,6 +12,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -33,13 +34,14 @@ struct VisibilityConfig {
   double occlusion_tolerance_m = 0.35;
   // A sighting within this of a remembered object of its label is that object.
   double match_radius_m = 0.5;
-  // A remembered object should show only to a camera that does not look at it from beyond it,
-  // against the side it was seen from (within this angle, radians, about the vertical): a thing
-  // is not read from every side (a marker on one face; a tool seen end on). Not narrower: the side
-  // kept is that of the closest view, often a side view a metre off the waypoint's line, and at
-  // 1.05 (60°) four of 28 objects on a development farm under churn could never be missed from
-  // their own waypoint again (104° and 145° off), staying in the memory where they had left.
-  double max_view_angle = 2.0;
+  // For a detector that reads a thing from one side only (a marker on one face), a remembered
+  // object should show only to a camera within this angle (radians, about the vertical) of the
+  // side it was seen from. π, the default: from every side, as the simulator's markers (on every
+  // face and the top) and a detector of shapes read them. The side kept is that of the closest
+  // view, often a side view a metre off the waypoint's line: at 1.05 (60°) four of 28 objects on
+  // a development farm under churn could never be missed from their own waypoint again (104° and
+  // 145° off it), and stayed in the memory through every sweep after they had gone.
+  double max_view_angle = M_PI;
   // A stop misses an object only when at least this many of its frames should have shown it: one
   // frame with it near an edge is weak evidence.
   int frames_to_miss = 2;
