@@ -900,6 +900,10 @@ int main(int argc, char** argv) {
                stderr);
     return 2;
   }
+  if (f.mode != "sim" && f.refresh_between) {
+    std::fputs("losae-eval: --refresh-between is sim only (it sweeps the simulated farm)\n", stderr);
+    return 2;
+  }
   if (f.mode == "sim" && (f.fit_calibration || f.learn_online)) {
     std::fputs("losae-eval: --fit-calibration and --learn-online are offline (in sim the "
                "orchestrator learns its own farm's calibration)\n",
