@@ -147,7 +147,7 @@ EtaCorrection FitEtaCorrection(const std::vector<EtaRecord>& records, int min_ep
       continue;
     }
     median_ratio.push_back(r.actual_s / r.median_s);
-    p90_ratio.push_back(r.actual_s / r.p90_s);
+    p90_ratio.push_back(r.actual_s / r.median_s);
   }
   EtaCorrection correction;
   const size_t n = median_ratio.size();

@@ -54,12 +54,16 @@ TimeModel LearnedTimeModel(const TimeModel& defaults, const TimeObservations& se
 
 // What the time model does not capture (the computer's share of a simulated episode, a belief
 // surer than the world warrants), learned from how the first ETA of finished episodes compared
-// with what they then took by the clock, as split-conformal factors: the median estimate times the
-// median of actual / median, the p90 times the ⌈0.9·(n+1)⌉-th smallest actual / p90 (so that,
-// episodes being alike, the actual falls below it nine times in ten).
+// with what they then took, as split-conformal factors of the model's median: the median times
+// the median of actual / median, the p90 the median times the ⌈0.9·(n+1)⌉-th smallest actual /
+// median (so that, episodes being alike, the actual falls below it nine times in ten). Anchored
+// on the median, not the model's own p90: the p90 moves with the search's tail as the farm's is
+// learned (calibration.h, SearchTail), and factors fitted on the wider p90s of a farm's first
+// episodes then shrank the narrower ones after: measured, the actual fell below the p90 in 76-88 %
+// of episodes on six of seven bench farms, every miss after the tenth episode.
 struct EtaRecord {
   double median_s = 0;  // the first estimate, before any correction
-  double p90_s = 0;
+  double p90_s = 0;  // kept for the record; the fit does not use it
   double actual_s = 0;  // from that estimate to the episode's end, by the clock
 };
 struct EtaCorrection {

@@ -219,10 +219,15 @@ TEST(EtaCorrectionTest, AnEstimateTwiceTooLongIsHalvedAndTheP90CoversNineInTen) 
   for (int i = 0; i < 1000; ++i) {
     const double actual = i % 5 == 4 ? std::uniform_real_distribution<double>(60, 200)(rng)
                                      : std::uniform_real_distribution<double>(40, 60)(rng);
-    within += actual <= 300 * c.p90_factor;
+    within += actual <= 100 * c.p90_factor;  // of the model's median
   }
   EXPECT_GE(within, 850);
   EXPECT_LE(within, 950);
+  // The model's own p90 does not move the bound: it narrows once a farm's tail is learned, and a
+  // factor of it fitted on the wider ones before would shrink the narrower ones after.
+  std::vector<EtaRecord> narrowed = records;
+  for (size_t i = narrowed.size() / 2; i < narrowed.size(); ++i) narrowed[i].p90_s = 150;
+  EXPECT_DOUBLE_EQ(FitEtaCorrection(narrowed).p90_factor, c.p90_factor);
   // Nonsense records are left out.
   records.push_back({0, 10, 5});
   records.push_back({10, std::nan(""), 5});

@@ -109,10 +109,12 @@ search::SecondsLeft EpisodeRunner::SecondsLeft() {
     first_eta_walked_m_ = Walked();
     first_eta_looks_s_ = priced_looks_s_;
   }
+  const double model_median = left.median;
   left.mean *= eta_correction_.median_factor;
   left.median *= eta_correction_.median_factor;
   left.expected_error *= eta_correction_.median_factor;
-  left.p90 = std::max(left.median, left.p90 * eta_correction_.p90_factor);
+  if (eta_correction_.episodes > 0)
+    left.p90 = std::max(left.median, model_median * eta_correction_.p90_factor);
   return left;
 }
 
