@@ -108,6 +108,17 @@ absl::Status Database::Exec(absl::string_view sql) {
   return absl::OkStatus();
 }
 
+absl::Status Database::AddColumnIfMissing(absl::string_view table, absl::string_view column,
+                                          absl::string_view definition) {
+  absl::StatusOr<Statement> columns = Prepare(absl::StrCat("PRAGMA table_info(", table, ")"));
+  if (!columns.ok()) return columns.status();
+  bool has_column = false;
+  while (columns->Step()) has_column = has_column || columns->Text(1) == column;
+  if (!columns->status().ok()) return columns->status();
+  if (has_column) return absl::OkStatus();
+  return Exec(absl::StrCat("ALTER TABLE ", table, " ADD COLUMN ", column, " ", definition, ";"));
+}
+
 int64_t Database::LastInsertId() const { return sqlite3_last_insert_rowid(db_); }
 int Database::Changes() const { return sqlite3_changes(db_); }
 

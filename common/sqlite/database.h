@@ -57,6 +57,10 @@ class Database {
 
   absl::StatusOr<Statement> Prepare(absl::string_view sql);
   absl::Status Exec(absl::string_view sql);
+  // A migration: adds `column` (its `definition`, e.g. "INTEGER NOT NULL DEFAULT 0") to a table
+  // written before it had one; nothing when it has.
+  absl::Status AddColumnIfMissing(absl::string_view table, absl::string_view column,
+                                  absl::string_view definition);
   int64_t LastInsertId() const;
   int Changes() const;
   // Callers serialise their use of the connection with this.

@@ -48,24 +48,17 @@ std::vector<search::Candidate> DecodeBelief(const std::string& text) {
 
 double NowSeconds() { return absl::ToDoubleSeconds(absl::Now() - absl::UnixEpoch()); }
 
-// A store written before samples counted the searches in vain gets the column (none each).
-absl::Status AddVainSearchesColumn(sqlite::Database& db) {
-  absl::StatusOr<sqlite::Statement> columns = db.Prepare("PRAGMA table_info(calibration_samples)");
-  if (!columns.ok()) return columns.status();
-  bool has_column = false;
-  while (columns->Step()) has_column = has_column || columns->Text(1) == "vain_searches";
-  if (!columns->status().ok()) return columns->status();
-  if (has_column) return absl::OkStatus();
-  return db.Exec(
-      "ALTER TABLE calibration_samples ADD COLUMN vain_searches INTEGER NOT NULL DEFAULT 0;");
-}
-
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<LearnedStore>> LearnedStore::Open(const std::string& path) {
   absl::StatusOr<std::unique_ptr<sqlite::Database>> db = sqlite::Database::Open(path, kSchema);
   if (!db.ok()) return db.status();
-  if (absl::Status added = AddVainSearchesColumn(**db); !added.ok()) return added;
+  // A store written before samples counted the searches in vain gets the column (none each).
+  if (absl::Status added = (*db)->AddColumnIfMissing("calibration_samples", "vain_searches",
+                                                     "INTEGER NOT NULL DEFAULT 0");
+      !added.ok()) {
+    return added;
+  }
   return std::unique_ptr<LearnedStore>(new LearnedStore(*std::move(db)));
 }
 

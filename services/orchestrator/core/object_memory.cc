@@ -73,17 +73,6 @@ MemoryObject ReadObject(const sqlite::Statement& row) {
   return o;
 }
 
-// A memory written before objects had misses gets the column (every object present).
-absl::Status AddMissesColumn(sqlite::Database& db) {
-  absl::StatusOr<sqlite::Statement> columns = db.Prepare("PRAGMA table_info(objects)");
-  if (!columns.ok()) return columns.status();
-  bool has_misses = false;
-  while (columns->Step()) has_misses = has_misses || columns->Text(1) == "misses";
-  if (!columns->status().ok()) return columns->status();
-  if (has_misses) return absl::OkStatus();
-  return db.Exec("ALTER TABLE objects ADD COLUMN misses INTEGER NOT NULL DEFAULT 0;");
-}
-
 double Distance(const geometry::Vec3& a, const geometry::Vec3& b) {
   return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
                    (a.z - b.z) * (a.z - b.z));
@@ -191,7 +180,12 @@ absl::StatusOr<int> DeleteObject(sqlite::Database& db, int64_t id) {
 absl::StatusOr<std::unique_ptr<ObjectMemory>> ObjectMemory::Open(const std::string& path) {
   absl::StatusOr<std::unique_ptr<sqlite::Database>> db = sqlite::Database::Open(path, kSchema);
   if (!db.ok()) return db.status();
-  if (absl::Status migrated = AddMissesColumn(**db); !migrated.ok()) return migrated;
+  // A memory written before objects had misses gets the column (every object present).
+  if (absl::Status migrated =
+          (*db)->AddColumnIfMissing("objects", "misses", "INTEGER NOT NULL DEFAULT 0");
+      !migrated.ok()) {
+    return migrated;
+  }
   return std::unique_ptr<ObjectMemory>(new ObjectMemory(*std::move(db)));
 }
 
