@@ -58,9 +58,8 @@ TimeModel LearnedTimeModel(const TimeModel& defaults, const TimeObservations& se
 // the median of actual / median, the p90 the median times the ⌈0.9·(n+1)⌉-th smallest actual /
 // median (so that, episodes being alike, the actual falls below it nine times in ten). Anchored
 // on the median, not the model's own p90: the p90 moves with the search's tail as the farm's is
-// learned (calibration.h, SearchTail), and factors fitted on the wider p90s of a farm's first
-// episodes then shrank the narrower ones after: measured, the actual fell below the p90 in 76-88 %
-// of episodes on six of seven bench farms, every miss after the tenth episode.
+// learned (calibration.h, SearchTail), so factors of it fitted on a farm's first episodes do not
+// carry over to the later ones (the bench farms' coverage, 75-100 % either way, README).
 struct EtaRecord {
   double median_s = 0;  // the first estimate, before any correction
   double p90_s = 0;  // kept for the record; the fit does not use it
