@@ -37,7 +37,107 @@ absl::Status LookGeometry::Validate() const {
     return absl::InvalidArgumentError(
         "look_around_distance_m must be within (0, 10] and look_around_near_m within 0 and it");
   }
+  if (!(put_by_near_m >= 0 && put_by_far_m >= put_by_near_m && put_by_far_m <= 5) ||
+      !(object_size_m > 0 && object_size_m <= 5) || !(hand_height_m > 0 && hand_height_m <= 3)) {
+    return absl::InvalidArgumentError(
+        "put_by_near_m must be within 0 and put_by_far_m (at most 5; 0: no hidden share), "
+        "object_size_m within (0, 5] and hand_height_m within (0, 3]");
+  }
   return absl::OkStatus();
+}
+
+namespace {
+
+// Whether the segment from `a` to `b` passes through the axis-aligned box [lo, hi] (slabs).
+bool SegmentHitsBox(const geometry::Vec3& a, const geometry::Vec3& b, const geometry::Vec3& lo,
+                    const geometry::Vec3& hi) {
+  const double from[3] = {a.x, a.y, a.z};
+  const double step[3] = {b.x - a.x, b.y - a.y, b.z - a.z};
+  const double low[3] = {lo.x, lo.y, lo.z};
+  const double high[3] = {hi.x, hi.y, hi.z};
+  double enter = 0, leave = 1;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(step[i]) < 1e-12) {
+      if (from[i] < low[i] || from[i] > high[i]) return false;
+      continue;
+    }
+    double t0 = (low[i] - from[i]) / step[i], t1 = (high[i] - from[i]) / step[i];
+    if (t0 > t1) std::swap(t0, t1);
+    enter = std::max(enter, t0);
+    leave = std::min(leave, t1);
+    if (enter > leave) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+double HiddenShare(const LookGeometry& geometry, const geometry::Vec3& standing,
+                   const geometry::Vec3& object, const std::vector<geometry::Vec3>& occluders) {
+  if (!(geometry.put_by_far_m > 0)) return 0;
+  const double size = geometry.object_size_m, half = size / 2, margin = size / 4;
+  std::vector<geometry::Vec3> hands = {{standing.x, standing.y, geometry.hand_height_m}};
+  const double dx = object.x - standing.x, dy = object.y - standing.y;
+  const double reach = std::hypot(dx, dy);
+  if (geometry.parallax_m > 0 && reach > 1e-9) {
+    const double nx = -dy / reach, ny = dx / reach;
+    for (double side : {geometry.parallax_m, -geometry.parallax_m})
+      hands.push_back({standing.x + side * nx, standing.y + side * ny, geometry.parallax_height_m});
+  }
+  std::vector<double> heights = {object.z};
+  if (object.z > 0) heights.push_back(0);
+  constexpr int kAngles = 24, kRings = 3;
+  int places = 0, hidden = 0;
+  for (double height : heights) {
+    for (int ring = 0; ring < kRings; ++ring) {
+      const double r = geometry.put_by_near_m +
+                       (geometry.put_by_far_m - geometry.put_by_near_m) * ring / (kRings - 1);
+      for (int k = 0; k < kAngles; ++k) {
+        const double a = 2 * M_PI * k / kAngles;
+        const geometry::Vec3 thing = {object.x + r * std::cos(a), object.y + r * std::sin(a),
+                                      height + half};
+        // Nothing lies inside another thing.
+        bool inside = false;
+        for (const geometry::Vec3& o : occluders) {
+          inside |= std::abs(thing.x - o.x) < size && std::abs(thing.y - o.y) < size &&
+                    height < o.z + size && height + size > o.z;
+        }
+        if (inside) continue;
+        ++places;
+        bool seen = false;
+        for (const geometry::Vec3& hand : hands) {
+          bool blocked = false;
+          for (const geometry::Vec3& o : occluders) {
+            blocked |= SegmentHitsBox(hand, thing, {o.x - half - margin, o.y - half - margin, o.z - margin},
+                                      {o.x + half + margin, o.y + half + margin, o.z + size + margin});
+          }
+          seen |= !blocked;
+        }
+        hidden += !seen;
+      }
+    }
+  }
+  return places > 0 ? static_cast<double>(hidden) / places : 0;
+}
+
+std::map<std::string, std::vector<StopObject>> StopObjects(
+    const LookGeometry& geometry, const std::map<std::string, geometry::Vec3>& waypoints,
+    const std::vector<PlacedCandidate>& objects) {
+  std::map<std::string, std::vector<const PlacedCandidate*>> at;
+  for (const PlacedCandidate& o : objects) at[o.waypoint_id].push_back(&o);
+  std::map<std::string, std::vector<StopObject>> stops;
+  for (const auto& [waypoint, here] : at) {
+    auto standing = waypoints.find(waypoint);
+    if (standing == waypoints.end()) continue;
+    std::vector<geometry::Vec3> occluders;
+    for (const PlacedCandidate* o : here) occluders.push_back(o->position);
+    std::vector<StopObject>& out = stops[waypoint];
+    for (const PlacedCandidate* o : here) {
+      out.push_back({o->label, o->probability,
+                     HiddenShare(geometry, standing->second, o->position, occluders)});
+    }
+  }
+  return stops;
 }
 
 std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& object) {

@@ -5,7 +5,9 @@
 #ifndef LOSAE_COMMON_SEARCH_LOOK_PLAN_H_
 #define LOSAE_COMMON_SEARCH_LOOK_PLAN_H_
 
+#include <map>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -67,6 +69,15 @@ struct LookGeometry {
   // The half width of the ground a view holds in the looks' reckoning: the hand camera's 30°, less
   // a margin for a thing at the edge of the frame, which is not read whole.
   double view_half_angle = 0.45;
+  // What the waypoint's looks cannot see, in the side-view rule's reckoning (HiddenShare): a thing
+  // left by a remembered object lies on a ring this near and this far from it, at its height or
+  // on the ground; remembered objects are boxes of object_size_m (the simulator's; a detector's
+  // boxes would say) and the scan's hand is hand_height_m up (RobotSession::scan_hand_in_body).
+  // put_by_far_m 0: no such reckoning (a stop misses at the detector's rate alone).
+  double put_by_near_m = 0.3;
+  double put_by_far_m = 0.6;
+  double object_size_m = 0.3;
+  double hand_height_m = 1.5;
 
   absl::Status Validate() const;
 };
@@ -112,6 +123,35 @@ bool WalkNearFirst(const LookGeometry& geometry, const geometry::Vec3& object,
 std::vector<geometry::Vec3> SideViewpoints(const LookGeometry& geometry,
                                            const geometry::Vec3& object,
                                            const geometry::Vec3& from);
+
+// The share of where a thing left by `object` may lie (LookGeometry::put_by_*) that no view of
+// `object` from `standing` shows past the boxes of `occluders` (the stop's remembered objects,
+// `object` among them): the scan's hand and the two parallax views (PlanLooks) each look along a
+// straight line, and a thing counts as seen from one when that line passes no box closer than a
+// quarter of a box (a marker cut by an edge is not read). Things right behind an object of their
+// height, or under a low one, are what it counts; what only a side view shows.
+double HiddenShare(const LookGeometry& geometry, const geometry::Vec3& standing,
+                   const geometry::Vec3& object, const std::vector<geometry::Vec3>& occluders);
+
+// A remembered object where it stands and p(target | it).
+struct PlacedCandidate {
+  std::string label;
+  std::string waypoint_id;
+  geometry::Vec3 position;
+  double probability = 0;
+};
+// A stop's remembered object as the side-view rule weighs it: p(target | it) and the share of
+// where a thing left by it may lie that the waypoint's looks cannot see (HiddenShare).
+struct StopObject {
+  std::string label;
+  double probability = 0;
+  double hidden = 0;
+};
+// Per waypoint with a known position, its objects (in order) with the HiddenShare of each from
+// the waypoint, the stop's other objects in the way.
+std::map<std::string, std::vector<StopObject>> StopObjects(
+    const LookGeometry& geometry, const std::map<std::string, geometry::Vec3>& waypoints,
+    const std::vector<PlacedCandidate>& objects);
 
 // The scan of a stop with `objects` remembered objects, under the time model: the price the
 // planner's expected_time, the side-view rule and the ETA all use.

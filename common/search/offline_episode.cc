@@ -37,6 +37,21 @@ absl::Status AddRoomSearchInputs(const world::World& world, const world::Trial& 
   return absl::OkStatus();
 }
 
+// The world's objects where they stand, with the belief's probability of each (the candidates
+// are one per object, in order; an oracle's extra one stands for nothing remembered).
+std::map<std::string, std::vector<StopObject>> StopObjectsOf(const world::World& world,
+                                            const std::vector<Candidate>& candidates,
+                                            const LookGeometry& looks) {
+  std::map<std::string, geometry::Vec3> waypoints;
+  for (const world::Waypoint& w : world.waypoints) waypoints[w.id] = {w.x, w.y, 0};
+  std::vector<PlacedCandidate> placed;
+  for (size_t i = 0; i < world.objects.size() && i < candidates.size(); ++i) {
+    const world::Object& o = world.objects[i];
+    placed.push_back({o.label, o.waypoint, {o.x, o.y, o.z}, candidates[i].probability});
+  }
+  return StopObjects(looks, waypoints, placed);
+}
+
 }  // namespace
 
 absl::StatusOr<OfflineEpisode> RunOfflineEpisode(const world::World& world, int trial,
@@ -85,8 +100,11 @@ absl::StatusOr<OfflineEpisode> RunOfflineEpisode(const world::World& world, int 
     candidates = Calibrate(candidates, options.calibration);
   }
   result.belief = WaypointShares(candidates);
+  std::map<std::string, std::vector<StopObject>> stop_objects =
+      StopObjectsOf(world, candidates, spec.looks);
   SearchPolicy policy(spec.Policy(), std::move(candidates), planner->get());
-  const SearchCosts costs = spec.Costs(distances.AsFunction(), objects_at);
+  const SearchCosts costs =
+      spec.Costs(distances.AsFunction(), objects_at, std::move(stop_objects));
   policy.set_costs(costs);
   std::vector<std::string> waypoints;
   for (const world::Waypoint& w : world.waypoints) waypoints.push_back(w.id);

@@ -60,6 +60,37 @@ int SearchCosts::ObjectsAt(const std::string& waypoint) const {
   return it == objects_at.end() ? 0 : it->second;
 }
 
+namespace {
+
+// Each object's share of its stop's probability (evenly when none has any).
+std::vector<double> Shares(const std::vector<StopObject>& objects) {
+  double mass = 0;
+  for (const StopObject& o : objects) mass += std::max(0.0, o.probability);
+  std::vector<double> shares;
+  for (const StopObject& o : objects)
+    shares.push_back(mass > 0 ? std::max(0.0, o.probability) / mass : 1.0 / objects.size());
+  return shares;
+}
+
+double MissBy(const StopObject& object, double miss_rate) {
+  return 1 - (1 - miss_rate) * (1 - object.hidden);
+}
+
+}  // namespace
+
+double SearchCosts::MissAt(const std::string& waypoint, double miss_rate) const {
+  auto here = stop_objects.find(waypoint);
+  if (here == stop_objects.end() || here->second.empty()) return miss_rate;
+  const std::vector<double> shares = Shares(here->second);
+  double miss = 0;
+  for (size_t i = 0; i < shares.size(); ++i) miss += shares[i] * MissBy(here->second[i], miss_rate);
+  return miss;
+}
+
+double SearchCosts::SideViewSeconds(int objects) const {
+  return search::SideViewSeconds(time, looks, objects);
+}
+
 double SearchCosts::ScanSeconds(const std::string& waypoint) const {
   return search::ScanSeconds(time, ObjectsAt(waypoint));
 }
@@ -147,9 +178,16 @@ absl::StatusOr<std::optional<Visit>> SearchPolicy::Next(const std::string& here)
       visit.probability = first_belief_[waypoint];
       visit.second_pass = second_pass_;
       visit.from_waypoint = !second_pass_;
-      visit.side_views = second_pass_ || config_.side_views == SideViews::kEveryStop ||
-                         SideViewsPayNow(next_ - 1);
-      if (visit.side_views && !second_pass_) side_viewed_.insert(waypoint);
+      visit.side_views = second_pass_ || config_.side_views == SideViews::kEveryStop;
+      if (!visit.side_views) {
+        if (std::optional<std::vector<std::string>> now = SideViewsWorthNow(next_ - 1)) {
+          visit.side_views = true;
+          visit.side_view_labels = *std::move(now);
+        }
+      }
+      // Beside some of its objects only: the others' side views are still to come.
+      if (visit.side_views && !second_pass_ && visit.side_view_labels.empty())
+        side_viewed_.insert(waypoint);
       return visit;
     }
     if (Covering()) {
@@ -320,16 +358,17 @@ double SearchPolicy::TotalWeight() const {
   return total;
 }
 
-bool SearchPolicy::SideViewsPayNow(size_t plan_index) const {
+std::optional<std::vector<std::string>> SearchPolicy::SideViewsWorthNow(size_t plan_index) const {
   if (!costs_.has_value() || second_pass_ || config_.side_views != SideViews::kWhenWorthIt ||
-      !(config_.miss_rate > 0) || plan_index >= plan_.size())
-    return false;
+      plan_index >= plan_.size())
+    return std::nullopt;
   const std::string& stop = plan_[plan_index].waypoint_id;
+  const double miss = costs_->MissAt(stop, config_.miss_rate);
   const double total = TotalWeight();
-  if (!(total > 0)) return false;
+  if (!(miss > 0) || !(total > 0)) return std::nullopt;
   const double here = Weight(stop) / total;
   // The chance that the target is here after all once the waypoint's looks missed it.
-  const double missed_here = here * config_.miss_rate / (1 - here + here * config_.miss_rate);
+  const double missed_here = here * miss / (1 - here + here * miss);
   // Without side views now, a target here is found only after the rest of this pass (up to where
   // the give-up rule ends it) and the walk back.
   double back_in_s = 0;
@@ -340,7 +379,23 @@ bool SearchPolicy::SideViewsPayNow(size_t plan_index) const {
     from = w;
   }
   back_in_s += costs_->WalkSeconds(from, stop);
-  return missed_here * back_in_s > (1 - missed_here) * costs_->SideViewSeconds(stop);
+  auto objects = costs_->stop_objects.find(stop);
+  if (objects == costs_->stop_objects.end() || objects->second.empty()) {
+    if (missed_here * back_in_s > (1 - missed_here) * costs_->SideViewSeconds(stop))
+      return std::vector<std::string>{};
+    return std::nullopt;
+  }
+  // Object by object: the chance that the target lies by it, unseen, and the side views of it
+  // alone.
+  const std::vector<double> shares = Shares(objects->second);
+  const double one = costs_->SideViewSeconds(1);
+  std::vector<std::string> worth;
+  for (size_t i = 0; i < shares.size(); ++i) {
+    const double missed_by = missed_here * shares[i] * MissBy(objects->second[i], config_.miss_rate) / miss;
+    if (missed_by * back_in_s > (1 - missed_by) * one) worth.push_back(objects->second[i].label);
+  }
+  if (worth.empty()) return std::nullopt;
+  return worth;
 }
 
 std::vector<SearchPolicy::TailItem> SearchPolicy::TailItems(
@@ -363,8 +418,11 @@ LookWork VisitWork(const SearchCosts& costs, const Visit& visit) {
   if (visit.from_waypoint || visit.look_around) work.stops = 1;
   if (visit.from_waypoint) work.object_looks += objects;
   if (visit.side_views) {
-    work.object_looks += 2.0 * objects;
-    work.walk_m += objects * SideViewWalkM(costs.looks);
+    const int beside = visit.side_view_labels.empty()
+                           ? objects
+                           : std::min(objects, static_cast<int>(visit.side_view_labels.size()));
+    work.object_looks += 2.0 * beside;
+    work.walk_m += beside * SideViewWalkM(costs.looks);
   }
   if (visit.look_around) work.object_looks += LookAroundObjectLooks(costs.looks);
   return work;

@@ -105,6 +105,9 @@ struct SearchCosts {
   std::function<double(const std::string& from, const std::string& to)> distance_m;
   std::map<std::string, int> objects_at;
   LookGeometry looks;
+  // Per waypoint, its remembered objects with what each hides from the waypoint's looks
+  // (StopObjects). A stop without them is weighed whole, at the detector's miss rate.
+  std::map<std::string, std::vector<StopObject>> stop_objects;
 
   double WalkSeconds(const std::string& from, const std::string& to) const;
   // The waypoint's looks at its objects.
@@ -112,6 +115,11 @@ struct SearchCosts {
   // The walk to each object's two viewpoints and a look from each.
   double SideViewSeconds(const std::string& waypoint) const;
   int ObjectsAt(const std::string& waypoint) const;
+  // The chance that the waypoint's looks miss a target there: the detector's miss rate, or the
+  // target hidden behind or under what is remembered there (weighed by each object's probability).
+  double MissAt(const std::string& waypoint, double miss_rate) const;
+  // The side views of this many objects.
+  double SideViewSeconds(int objects) const;
 };
 
 // Where the robot goes next and how it looks there.
@@ -120,8 +128,10 @@ struct Visit {
   int index = 0;              // 1-based, over the whole episode
   double probability = 0;     // the stop's first belief
   bool from_waypoint = true;  // look at the remembered objects from the waypoint
-  // and (after those looks, if they missed) from beside them
+  // and (after those looks, if they missed) from beside them: all of them, or only those of
+  // these labels (a first visit's side views where they are worth it)
   bool side_views = false;
+  std::vector<std::string> side_view_labels;
   // and all round (a place with nothing remembered)
   bool look_around = false;
   bool second_pass = false;
@@ -168,9 +178,11 @@ class SearchPolicy {
   // `planner` is not owned and must outlive the policy.
   SearchPolicy(SearchConfig config, std::vector<Candidate> candidates, StopPlanner* planner);
 
-  // Under SideViews::kWhenWorthIt, a first-pass stop gets its side views at once when the chance
-  // that the target is there although the waypoint's looks missed it, times the time until the
-  // search would be back, exceeds what they cost when it is not. Such a stop is left out of the
+  // Under SideViews::kWhenWorthIt, a first-pass stop gets side views at once when the chance that
+  // the target is there although the waypoint's looks missed it, times the time until the search
+  // would be back, exceeds what they cost when it is not: object by object when the costs know
+  // the stop's objects (SearchCosts::stop_objects: each one's probability and what it hides), the
+  // stop as a whole otherwise. Such a stop is left out of the
   // second pass. Without costs they wait for the second pass.
   void set_costs(SearchCosts costs) { costs_ = std::move(costs); }
   // Every waypoint of the map: under Coverage::kEveryWaypoint, those without a remembered object
@@ -272,7 +284,10 @@ class SearchPolicy {
   // with the total).
   double Weight(const std::string& waypoint) const;
   double TotalWeight() const;
-  bool SideViewsPayNow(size_t plan_index) const;
+  // Under kWhenWorthIt, whether a first-pass stop gets side views at once: nullopt, none; empty,
+  // of every object; else of the objects of those labels (each weighed on its own when the costs
+  // know the stop's objects).
+  std::optional<std::vector<std::string>> SideViewsWorthNow(size_t plan_index) const;
   // The stops of the plan from `from_index` on that this pass will visit (not searched unless it
   // re-plans, each once, none of `listed`), up to the one at which the stops searched would hold
   // the pass's end mass (PassEndMass), counting from `mass`.

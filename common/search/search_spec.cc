@@ -30,12 +30,14 @@ SearchConfig SearchSpec::Policy() const {
 
 SearchCosts SearchSpec::Costs(
     std::function<double(const std::string&, const std::string&)> distance_m,
-    std::map<std::string, int> objects_at) const {
+    std::map<std::string, int> objects_at,
+    std::map<std::string, std::vector<StopObject>> stop_objects) const {
   SearchCosts costs;
   costs.time = time;
   costs.distance_m = std::move(distance_m);
   costs.objects_at = std::move(objects_at);
   costs.looks = looks;
+  costs.stop_objects = std::move(stop_objects);
   return costs;
 }
 

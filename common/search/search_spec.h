@@ -54,9 +54,12 @@ struct SearchSpec {
   // The policy's rules.
   SearchConfig Policy() const;
   // What the policy weighs side views with: the time model, the walk between two stops (0 when
-  // either is unknown) and the number of objects looked at at each stop.
+  // either is unknown), the number of objects looked at at each stop and, where known, each stop's
+  // objects with what they hide from its waypoint's looks (StopObjects; none: stops are weighed
+  // whole, at the detector's miss rate).
   SearchCosts Costs(std::function<double(const std::string&, const std::string&)> distance_m,
-                    std::map<std::string, int> objects_at) const;
+                    std::map<std::string, int> objects_at,
+                    std::map<std::string, std::vector<StopObject>> stop_objects = {}) const;
 };
 
 }  // namespace losae::search

@@ -221,6 +221,31 @@ TEST(SearchPolicyTest, SideViewsComeAtOnceWhereTheyAreWorthTheirTime) {
   visits.clear();
   EXPECT_THAT(SearchInVain(near, &visits), ElementsAre("a", "b", "c", "a", "b", "c"));
   EXPECT_FALSE(visits[0].side_views);
+  // Unless the keyboard at a hides most of where the target may lie by it: then a missed look
+  // leaves a 0.72 likely, and its side views come at once however near the rest is. Only its
+  // own: the stop's other object, which the belief gives nothing, is not worth them; and the stop
+  // keeps its second pass for that one.
+  const std::vector<Candidate> keyboard_and_mug = {{"keyboard", "a", 0.8}, {"mug", "a", 0.0},
+                                                   {"hose", "b", 0.1}, {"rake", "c", 0.1}};
+  ByProbability hidden_planner;
+  SearchPolicy hidden(config, keyboard_and_mug, &hidden_planner);
+  SearchCosts behind = EvenlySpaced(1);
+  behind.objects_at["a"] = 2;
+  behind.stop_objects = {{"a", {{"keyboard", 0.8, 0.6}, {"mug", 0.0, 0.6}}}};
+  EXPECT_NEAR(behind.MissAt("a", 0.1), 0.64, 1e-12);
+  EXPECT_EQ(behind.MissAt("b", 0.1), 0.1);
+  hidden.set_costs(behind);
+  ASSERT_TRUE(hidden.Begin("start").ok());
+  visits.clear();
+  EXPECT_THAT(SearchInVain(hidden, &visits), ElementsAre("a", "b", "c", "a", "b", "c"));
+  EXPECT_TRUE(visits[0].side_views && !visits[0].second_pass);
+  EXPECT_THAT(visits[0].side_view_labels, ElementsAre("keyboard"));
+  EXPECT_TRUE(visits[3].second_pass && visits[3].side_views && visits[3].side_view_labels.empty());
+  // One object's side views are priced as one object's.
+  EXPECT_NEAR(VisitSeconds(behind, visits[0]) - VisitSeconds(behind, visits[1]),
+              SideViewSeconds(behind.time, behind.looks, 1) + ScanSeconds(behind.time, 2) -
+                  ScanSeconds(behind.time, 1),
+              1e-9);
   // Without costs, likewise.
   ByProbability plain_planner;
   SearchPolicy plain(config, likely_a, &plain_planner);
@@ -330,7 +355,11 @@ TEST(SearchPolicyTest, AheadListsTheStopsToComeUpToTheGiveUpStop) {
   EXPECT_EQ(ahead[0].waypoint_id, "b");
   EXPECT_NEAR(ahead[0].probability, 0.3 / 0.55, 1e-12);
   ASSERT_TRUE(policy.Next("a").ok());
-  ASSERT_TRUE(policy.SearchedInVain({"b", 2, 0.3}).ok());
+  Visit b;
+  b.waypoint_id = "b";
+  b.index = 2;
+  b.probability = 0.3;
+  ASSERT_TRUE(policy.SearchedInVain(b).ok());
   EXPECT_EQ(policy.ending(), Ending::kGaveUp);
   EXPECT_TRUE(policy.Ahead(false).empty());
 }

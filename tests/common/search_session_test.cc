@@ -176,6 +176,45 @@ TEST(LookPlanTest, TheNearGroundRoundACloseObjectIsLookedAtWhereItsViewsLeaveItO
   EXPECT_FALSE(off.Validate().ok());
 }
 
+TEST(LookPlanTest, WhatARememberedObjectHidesFromTheWaypointIsReckonedFromItsBoxes) {
+  const LookGeometry geometry;  // things 0.3-0.6 m round an object; boxes 0.3 m; the hand 1.5 m up
+  // A stop of a farm never tuned on: apples 0.39 m behind a basket on a table, 1.6 m from the
+  // waypoint, a wheelbarrow 1.3 m the other way; every view from the waypoint missed them.
+  const geometry::Vec3 standing = {114.96, -8.52, 0};
+  const geometry::Vec3 basket = {114.41, -7.02, 0.8}, wheelbarrow = {114.56, -9.82, 0.8};
+  const double behind_basket = HiddenShare(geometry, standing, basket, {basket, wheelbarrow});
+  // The shadow it casts at its own height is narrow (the hand's parallax views see round it);
+  // beside it, in front of it and on the ground below, things are in view.
+  EXPECT_GT(behind_basket, 0.05);
+  EXPECT_LT(behind_basket, 0.2);
+  // Without the parallax views more of it is hidden; without a neighbourhood, nothing is.
+  LookGeometry straight = geometry;
+  straight.parallax_m = 0;
+  EXPECT_GT(HiddenShare(straight, standing, basket, {basket, wheelbarrow}), behind_basket);
+  LookGeometry none = geometry;
+  none.put_by_far_m = 0;
+  EXPECT_EQ(HiddenShare(none, standing, basket, {basket, wheelbarrow}), 0);
+  // Something on the ground near the robot is looked down on: little hides behind it.
+  const geometry::Vec3 low = {115.66, -8.52, 0};
+  EXPECT_LT(HiddenShare(geometry, standing, low, {low}), behind_basket / 2);
+
+  // Per stop, each object with what it hides, the others in the way; a waypoint without a
+  // position has none (its stop is weighed whole).
+  const std::map<std::string, std::vector<StopObject>> stops = StopObjects(
+      geometry, {{"s19", standing}},
+      {{"basket", "s19", basket, 0.3}, {"wheelbarrow", "s19", wheelbarrow, 0.0},
+       {"rake", "elsewhere", {0, 0, 0}, 0.5}});
+  ASSERT_EQ(stops.count("s19"), 1u);
+  EXPECT_EQ(stops.count("elsewhere"), 0u);
+  ASSERT_EQ(stops.at("s19").size(), 2u);
+  EXPECT_EQ(stops.at("s19")[0].label, "basket");
+  EXPECT_EQ(stops.at("s19")[0].probability, 0.3);
+  EXPECT_NEAR(stops.at("s19")[0].hidden, behind_basket, 1e-12);
+  EXPECT_EQ(stops.at("s19")[1].label, "wheelbarrow");
+  none.put_by_near_m = 0.7;
+  EXPECT_FALSE(none.Validate().ok());  // near beyond far
+}
+
 TEST(BeliefTest, ALabelsProbabilityIsSharedAmongItsInstances) {
   const std::vector<Remembered> objects = {{"bucket", "w1"}, {"hose", "w1"}, {"bucket", "w2"}};
   EXPECT_THAT(DistinctLabels(objects), ElementsAre("bucket", "hose"));

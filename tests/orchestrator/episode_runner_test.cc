@@ -21,6 +21,7 @@
 namespace losae::orchestrator {
 namespace {
 
+using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using fakes::FakePerception;
 using fakes::FakePlanning;
@@ -741,6 +742,21 @@ TEST_F(EpisodeRunnerTest, WhenWorthItTheSideViewsComeAtOnceAtALikelyStopFarFromT
   ASSERT_EQ(slow.stops_size(), 1);
   EXPECT_TRUE(slow.stops(0).found());
   EXPECT_EQ(slow.plans_size(), 1);
+  EXPECT_THAT(slow.stops(0).side_view_labels(), ElementsAre("hammer"));
+  // A rake beside the hammer that the belief gives nothing: the side views are the hammer's only
+  // (the rake's would be priced in vain), and they still find it.
+  Sighting rake;
+  rake.label = "rake";
+  rake.waypoint_id = "w1";
+  rake.position = {5.8, -0.6, 0.0};
+  rake.time = absl::Now();
+  ASSERT_TRUE(memory_->Record(rake, 0.4).ok());
+  reasoning_.scores["rake"] = 0.0;
+  const v1::Episode beside_one = Run(Request(), config);
+  EXPECT_EQ(beside_one.state(), v1::EPISODE_STATE_SUCCEEDED);
+  ASSERT_EQ(beside_one.stops_size(), 1);
+  EXPECT_TRUE(beside_one.stops(0).found());
+  EXPECT_THAT(beside_one.stops(0).side_view_labels(), ElementsAre("hammer"));
 }
 
 TEST_F(EpisodeRunnerTest, AnObjectFarFromItsWaypointIsLookedAtFromWithinReach) {

@@ -350,6 +350,7 @@ std::vector<TimeLeftSample> TimeLeftSamples(const v1::Episode& episode,
       search::Visit visit;
       visit.waypoint_id = stop.waypoint_id();
       visit.side_views = stop.side_views();
+      visit.side_view_labels.assign(stop.side_view_labels().begin(), stop.side_view_labels().end());
       visit.look_around = stop.looked_around();
       // An orchestrator that did not say how it looked: at the remembered objects.
       visit.from_waypoint = stop.from_waypoint() || (!stop.side_views() && !stop.looked_around());

@@ -429,10 +429,17 @@ EpisodeRunner::Step EpisodeRunner::Plan() {
   for (const Instance& inst : instances_)
     candidates.push_back({inst.object.label, inst.object.waypoint_id, inst.probability});
   policy_ = std::make_unique<search::SearchPolicy>(spec_.Policy(), std::move(candidates), &planner_);
-  costs_ = spec_.Costs(distances_.AsFunction(), search::ObjectsAt(RememberedObjects()));
+  const world::WaypointGraph& graph = deps_.robot->graph();
+  std::map<std::string, geometry::Vec3> standing;
+  for (int i = 0; i < graph.size(); ++i) standing[graph.id(i)] = {graph.x(i), graph.y(i), 0};
+  std::vector<search::PlacedCandidate> placed;
+  for (const Instance& inst : instances_)
+    placed.push_back(
+        {inst.object.label, inst.object.waypoint_id, inst.object.position, inst.probability});
+  costs_ = spec_.Costs(distances_.AsFunction(), search::ObjectsAt(RememberedObjects()),
+                       search::StopObjects(spec_.looks, standing, placed));
   policy_->set_costs(costs_);
   std::vector<std::string> waypoints;
-  const world::WaypointGraph& graph = deps_.robot->graph();
   for (int i = 0; i < graph.size(); ++i) waypoints.push_back(graph.id(i));
   policy_->set_map_waypoints(std::move(waypoints));
   if (absl::Status begun = policy_->Begin(here_); !begun.ok())
@@ -498,6 +505,7 @@ EpisodeRunner::Step EpisodeRunner::Navigate() {
   stop_.record.set_probability(stop_.visit.probability);
   stop_.record.set_from_waypoint(stop_.visit.from_waypoint);
   stop_.record.set_side_views(stop_.visit.side_views);
+  for (const std::string& label : stop_.visit.side_view_labels) stop_.record.add_side_view_labels(label);
   stop_.record.set_looked_around(stop_.visit.look_around);
   progress_ = policy_->progress();
   view_.current = stop_.visit.waypoint_id;
@@ -601,6 +609,8 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
     if (inst.object.waypoint_id != visit.waypoint_id) continue;
     view_.looking_at.push_back(&inst.object);
     scan.objects.push_back(inst.object.position);
+    if (std::count(visit.side_view_labels.begin(), visit.side_view_labels.end(), inst.object.label))
+      scan.side_view_objects.push_back(inst.object.position);
   }
   Emit(v1::EPISODE_STATE_SCANNING,
        absl::StrCat("looking for the ", Target(), " at ", visit.waypoint_id,

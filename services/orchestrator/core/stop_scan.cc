@@ -213,6 +213,7 @@ class Scanner {
     // Not in sight from the waypoint: the remembered object itself may hide it. Look again from
     // the side, a step off the line of sight.
     for (size_t i = 0; i < objects.size(); ++i) {
+      if (!SideViewOf(objects[i])) continue;
       absl::StatusOr<geometry::Vec3> from = robot_.Position();
       if (!from.ok() || cancelled_.load()) break;
       if (looked_from[i].has_value()) from = *looked_from[i];
@@ -230,6 +231,13 @@ class Scanner {
 
  private:
   std::optional<v1::Detection> Drain() { return pipeline_.Drain(&out_->found_view); }
+
+  bool SideViewOf(const geometry::Vec3& object) const {
+    const std::vector<geometry::Vec3>& only = request_.side_view_objects;
+    return only.empty() || std::any_of(only.begin(), only.end(), [&](const geometry::Vec3& o) {
+             return o.x == object.x && o.y == object.y && o.z == object.z;
+           });
+  }
 
   // The objects the frames so far showed within kNewObjectWithinM of `from`, none of them within
   // kSameObjectM of a remembered one (at this stop or any other) or of another, nearest first, at

@@ -28,7 +28,8 @@ struct ScanRequest {
   // The remembered objects at the stop.
   std::vector<geometry::Vec3> objects;
   bool from_waypoint = true;  // look at them from where the robot stands
-  bool side_views = false;    // and from beside them
+  bool side_views = false;    // and from beside them (all, or those of these positions)
+  std::vector<geometry::Vec3> side_view_objects;
   bool look_around = false;   // and all round (search::PlanLookAround)
   // Every remembered object's position: what a look round sees that is none of these was moved
   // there, and is looked at from beside too.
