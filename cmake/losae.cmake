@@ -19,13 +19,19 @@ function(losae_library)
   losae_project_warnings(losae_${ARG_NAME})
 endfunction()
 
-# losae_executable(NAME name SOURCES ... [DEPS ...])
+# losae_executable(NAME name SOURCES ... [DEPS ...] [INSTALL])
+# INSTALL: `cmake --install` puts it in the prefix's bin/ (the services, the CLI, the harness),
+# each its own component (`cmake --install build --component losae` installs the CLI alone).
+include(GNUInstallDirs)
 function(losae_executable)
-  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "INSTALL" "NAME" "SOURCES;DEPS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_include_directories(${ARG_NAME} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS})
   losae_project_warnings(${ARG_NAME})
+  if(ARG_INSTALL)
+    install(TARGETS ${ARG_NAME} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT ${ARG_NAME})
+  endif()
 endfunction()
 
 # losae_test(NAME name SOURCES ... DEPS ... LABEL unit|integration|e2e [TIMEOUT s])

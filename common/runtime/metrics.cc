@@ -9,6 +9,7 @@
 #include "common/logging/log.h"
 #include "common/runtime/grpc_status.h"
 #include "common/runtime/process_collector.h"
+#include "google/protobuf/descriptor.h"
 #include "prometheus/counter.h"
 #include "prometheus/exposer.h"
 #include "prometheus/family.h"
@@ -172,10 +173,41 @@ class MetricsInterceptor : public grpc::experimental::Interceptor {
   bool recorded_ = false;
 };
 
+prometheus::Labels MethodLabels(const google::protobuf::MethodDescriptor& method) {
+  ServerRpcInfo::Type type = ServerRpcInfo::Type::UNARY;
+  if (method.client_streaming() && method.server_streaming()) {
+    type = ServerRpcInfo::Type::BIDI_STREAMING;
+  } else if (method.client_streaming()) {
+    type = ServerRpcInfo::Type::CLIENT_STREAMING;
+  } else if (method.server_streaming()) {
+    type = ServerRpcInfo::Type::SERVER_STREAMING;
+  }
+  return {{"grpc_type", std::string(RpcTypeName(type))},
+          {"grpc_service", method.service()->full_name()},
+          {"grpc_method", method.name()}};
+}
+
 class MetricsInterceptorFactory : public grpc::experimental::ServerInterceptorFactoryInterface {
  public:
-  explicit MetricsInterceptorFactory(std::shared_ptr<prometheus::Registry> registry)
-      : registry_(std::move(registry)), families_(*registry_) {}
+  MetricsInterceptorFactory(std::shared_ptr<prometheus::Registry> registry,
+                            const std::vector<std::string>& services)
+      : registry_(std::move(registry)), families_(*registry_) {
+    for (const std::string& name : services) {
+      const google::protobuf::ServiceDescriptor* service =
+          google::protobuf::DescriptorPool::generated_pool()->FindServiceByName(name);
+      if (service == nullptr) continue;
+      for (int m = 0; m < service->method_count(); ++m) {
+        const prometheus::Labels labels = MethodLabels(*service->method(m));
+        families_.started.Add(labels);
+        for (int code = grpc::StatusCode::OK; code <= grpc::StatusCode::UNAUTHENTICATED; ++code) {
+          prometheus::Labels with_code = labels;
+          with_code.emplace("grpc_code",
+                            std::string(GrpcCodeName(static_cast<grpc::StatusCode>(code))));
+          families_.handled.Add(with_code);
+        }
+      }
+    }
+  }
 
   grpc::experimental::Interceptor* CreateServerInterceptor(ServerRpcInfo* info) override {
     return new MetricsInterceptor(info, &families_);
@@ -189,8 +221,8 @@ class MetricsInterceptorFactory : public grpc::experimental::ServerInterceptorFa
 }  // namespace
 
 std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> NewMetricsInterceptorFactory(
-    std::shared_ptr<prometheus::Registry> registry) {
-  return std::make_unique<MetricsInterceptorFactory>(std::move(registry));
+    std::shared_ptr<prometheus::Registry> registry, const std::vector<std::string>& services) {
+  return std::make_unique<MetricsInterceptorFactory>(std::move(registry), services);
 }
 
 }  // namespace losae::runtime

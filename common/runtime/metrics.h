@@ -36,9 +36,12 @@ class MetricsEndpoint {
 };
 
 // Creates one interceptor per call recording grpc_server_started_total, grpc_server_handled_total,
-// grpc_server_handling_seconds and the message counters.
+// grpc_server_handling_seconds and the message counters. Every method of `services` (full names
+// of generated services) has its started series and a handled series for every status code from
+// the start, at 0: a rate or increase() over the first burst of errors then sees it (a series
+// born at its first value shows no increase for that value).
 std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> NewMetricsInterceptorFactory(
-    std::shared_ptr<prometheus::Registry> registry);
+    std::shared_ptr<prometheus::Registry> registry, const std::vector<std::string>& services = {});
 
 // Upper bounds of grpc_server_handling_seconds: from 5 ms to 600 s (a whole search episode).
 const std::vector<double>& HandlingSecondsBuckets();

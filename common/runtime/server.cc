@@ -152,7 +152,7 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
     server->service_names_.push_back(registration.full_name);
   }
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
-  interceptors.push_back(NewMetricsInterceptorFactory(MetricsRegistry()));
+  interceptors.push_back(NewMetricsInterceptorFactory(MetricsRegistry(), server->service_names_));
   builder.experimental().SetInterceptorCreators(std::move(interceptors));
 
   server->server_ = builder.BuildAndStart();

@@ -37,7 +37,8 @@ absl::Status LookGeometry::Validate() const {
     return absl::InvalidArgumentError(
         "look_around_distance_m must be within (0, 10] and look_around_near_m within 0 and it");
   }
-  if (!(put_by_near_m >= 0 && put_by_far_m >= put_by_near_m && put_by_far_m <= 5) ||
+  if (!(put_by_far_m == 0 ||
+        (put_by_near_m >= 0 && put_by_far_m >= put_by_near_m && put_by_far_m <= 5)) ||
       !(object_size_m > 0 && object_size_m <= 5) || !(hand_height_m > 0 && hand_height_m <= 3)) {
     return absl::InvalidArgumentError(
         "put_by_near_m must be within 0 and put_by_far_m (at most 5; 0: no hidden share), "

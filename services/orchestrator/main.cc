@@ -84,6 +84,10 @@ int main(int argc, char** argv) {
                   "where the object's own views leave it out (0: only those views)");
   flags.AddDouble("side_view_distance_m", &config.episode.search.looks.side_view_distance_m,
                   "scan: side views this far from a remembered object (0: none)");
+  flags.AddDouble("side_view_hidden_reach_m", &config.episode.search.looks.put_by_far_m,
+                  "side views: what is left by a remembered object is reckoned to lie up to this "
+                  "far from it, where the object may hide it from the waypoint's looks (0: no "
+                  "such reckoning; the detector's miss rate alone)");
   flags.AddString("side_views", &side_views,
                   "when to look from beside remembered objects: second_pass | when_worth_it | every_stop | never");
   flags.AddBool("update_memory", &config.episode.update_memory,

@@ -211,6 +211,8 @@ TEST(LookPlanTest, WhatARememberedObjectHidesFromTheWaypointIsReckonedFromItsBox
   EXPECT_EQ(stops.at("s19")[0].probability, 0.3);
   EXPECT_NEAR(stops.at("s19")[0].hidden, behind_basket, 1e-12);
   EXPECT_EQ(stops.at("s19")[1].label, "wheelbarrow");
+  EXPECT_TRUE(none.Validate().ok());
+  none.put_by_far_m = 0.5;
   none.put_by_near_m = 0.7;
   EXPECT_FALSE(none.Validate().ok());  // near beyond far
 }

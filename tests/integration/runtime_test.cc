@@ -247,6 +247,14 @@ TEST(RuntimeIntegrationTest, MetricsCountCallsByCodeAndPassPromtool) {
   EXPECT_THAT(*metrics, HasSubstr("grpc_server_handling_seconds_bucket{grpc_method=\"Echo\","
                                   "grpc_service=\"losae.testing.Echo\",grpc_type=\"unary\","
                                   "le=\"600\"} 2"));
+  // Codes never returned are there from the start at 0, for every method: the first burst of
+  // them is an increase an alert sees.
+  EXPECT_THAT(*metrics,
+              HasSubstr("grpc_server_handled_total{grpc_code=\"ResourceExhausted\",grpc_method="
+                        "\"Echo\",grpc_service=\"losae.testing.Echo\",grpc_type=\"unary\"} 0"));
+  EXPECT_THAT(*metrics,
+              HasSubstr("grpc_server_handled_total{grpc_code=\"Unavailable\",grpc_method="
+                        "\"Count\",grpc_service=\"losae.testing.Echo\",grpc_type=\"server_stream\"} 0"));
   EXPECT_THAT(*metrics, HasSubstr("process_resident_memory_bytes"));
   EXPECT_THAT(*metrics, HasSubstr("losae_build_info{"));
 

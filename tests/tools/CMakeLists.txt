@@ -3,5 +3,6 @@ losae_test(NAME losae_cli_test SOURCES losae_cli_test.cc LABEL integration
 target_compile_definitions(losae_cli_test PRIVATE LOSAE_CLI="$<TARGET_FILE:losae>"
                            LOSAE_HEALTH_PROBE="$<TARGET_FILE:losae-health-probe>"
                            LOSAE_PLANNING="$<TARGET_FILE:losae-planning>"
-                           LOSAE_SPOT_SIM="$<TARGET_FILE:losae-spot-sim>")
+                           LOSAE_SPOT_SIM="$<TARGET_FILE:losae-spot-sim>"
+                           LOSAE_CMAKE="${CMAKE_COMMAND}")
 add_dependencies(losae_cli_test losae losae-health-probe losae-planning losae-spot-sim)

@@ -1,4 +1,7 @@
 // The losae CLI and the health probe as an operator runs them.
+#include <unistd.h>
+
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -23,6 +26,22 @@ TEST(WorldCheckTest, PrintsTheFiguresOfAValidWorld) {
   EXPECT_THAT(result.output, MatchesRegex("(.|\n)*waypoints +30\n(.|\n)*"));
   EXPECT_THAT(result.output, MatchesRegex("(.|\n)*trials +15\n(.|\n)*"));
   EXPECT_THAT(result.output, HasSubstr("geodesic diameter"));
+}
+
+// The README's way to a bare `losae`: `cmake --install build --component losae --prefix P`
+// puts it in P/bin, and it runs from there.
+TEST(InstallTest, TheCliInstallsIntoThePrefixsBin) {
+  const std::string prefix = ::testing::TempDir() + "/losae-install-" + std::to_string(getpid());
+  testing::CommandResult installed =
+      testing::RunCommand({LOSAE_CMAKE, "--install", LOSAE_BINARY_DIR, "--component", "losae",
+                           "--prefix", prefix, "--strip"},
+                          absl::Seconds(120));
+  ASSERT_EQ(installed.exit_code, 0) << installed.output;
+  testing::CommandResult run =
+      testing::RunCommand({prefix + "/bin/losae", "world", "check", kCampus});
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("valid world \"campus-farm\""));
+  std::filesystem::remove_all(prefix);
 }
 
 TEST(WorldCheckTest, JsonOutputHasEveryCount) {

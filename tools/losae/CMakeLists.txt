@@ -25,6 +25,6 @@ losae_library(NAME cli_orchestrator SOURCES orchestrator_command.cc episode_plot
               DEPS losae::cli_common losae::config losae::world losae::proto gRPC::grpc++
                    losae::sim_requests
               PRIVATE_DEPS losae::channel losae::grpc_status losae::map_picture absl::str_format)
-losae_executable(NAME losae SOURCES main.cc
+losae_executable(NAME losae INSTALL SOURCES main.cc
                  DEPS losae::cli_world losae::cli_plan losae::cli_score losae::cli_robot
                       losae::cli_detect losae::cli_orchestrator)

@@ -39,6 +39,27 @@ tests:
               description: "More than 5 % of PlanSearch calls on losae-planning ended in a server error over 5 minutes."
   - interval: 1m
     input_series:
+      # The first burst of errors on a method that never failed before: the services export every
+      # code's series from the start at 0 (runtime's metrics interceptor), so the burst is an
+      # increase the rate sees from its first minute. A series born at its first value would show
+      # nothing for that value.
+      - series: 'grpc_server_handled_total{job="losae-perception",grpc_service="losae.v1.PerceptionService",grpc_method="Detect",grpc_code="OK"}'
+        values: '0+60x20'
+      - series: 'grpc_server_handled_total{job="losae-perception",grpc_service="losae.v1.PerceptionService",grpc_method="Detect",grpc_code="Unavailable"}'
+        values: '0x5 0+20x15'
+    alert_rule_test:
+      - eval_time: 5m
+        alertname: LosaeMethodErrorRateHigh
+        exp_alerts: []
+      - eval_time: 13m
+        alertname: LosaeMethodErrorRateHigh
+        exp_alerts:
+          - exp_labels: {severity: warning, job: losae-perception, grpc_service: losae.v1.PerceptionService, grpc_method: Detect}
+            exp_annotations:
+              summary: "losae.v1.PerceptionService/Detect fails 25% of calls"
+              description: "More than 5 % of Detect calls on losae-perception ended in a server error over 5 minutes."
+  - interval: 1m
+    input_series:
       # A client over its rate limit: half of its ListEpisodes calls are RESOURCE_EXHAUSTED. Not a
       # server error (the rule's own comment): no error-rate warning.
       - series: 'grpc_server_handled_total{job="losae-orchestrator",grpc_service="losae.v1.SearchOrchestrator",grpc_method="ListEpisodes",grpc_code="OK"}'

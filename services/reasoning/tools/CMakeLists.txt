@@ -1,4 +1,4 @@
-losae_executable(NAME losae-embeddings-convert SOURCES convert_embeddings.cc
+losae_executable(NAME losae-embeddings-convert INSTALL SOURCES convert_embeddings.cc
                  DEPS losae::reasoning_core losae::config nlohmann_json::nlohmann_json)
 losae_library(NAME reasoning_dev_set SOURCES dev_set.cc
               DEPS losae::reasoning_core PRIVATE_DEPS nlohmann_json::nlohmann_json)
