@@ -35,7 +35,9 @@ fail() { echo "FAIL  $1"; failures=$((failures + 1)); }
 tools/make-dev-certs.sh "$work/certs" >/dev/null
 token_a="tablet-$(head -c 18 /dev/urandom | base64 | tr -d '/+=')"
 token_b="ops-$(head -c 18 /dev/urandom | base64 | tr -d '/+=')"
-printf '# test tokens\ntablet:%s\nops:%s\n' "$token_a" "$token_b" >"$work/tokens"
+token_c="check-$(head -c 18 /dev/urandom | base64 | tr -d '/+=')"
+printf '# test tokens\ntablet:%s\nops:%s\nchecker:%s\n' "$token_a" "$token_b" "$token_c" >"$work/tokens"
+echo "$token_c" >"$work/token-c"
 echo "$token_a" >"$work/token-a"
 echo "$token_b" >"$work/token-b"
 echo "not-a-valid-token-at-all" >"$work/token-wrong"
@@ -126,5 +128,10 @@ if /usr/bin/python3 tests/deploy/check_deploy.py metrics "$root" "${urls[@]}" >"
   pass "dashboard and alert metrics exported: $(grep checked "$work/out")"
 else fail "metric names: $(cat "$work/out")"; fi
 
+# 10. The ops check of a stack on a port offset, with TLS and a token of its own.
+if tools/ops/check-stack.sh --port-offset "$LOSAE_STACK_PORT_OFFSET" --tls-dir "$work/certs" \
+     --token-file "$work/token-c" --build-dir "$build" >"$work/out" 2>&1; then
+  pass "tools/ops/check-stack.sh on the offset stack: $(tail -n 1 "$work/out")"
+else fail "check-stack: $(grep FAIL "$work/out" | head -n 3)"; fi
 if [ "$failures" -gt 0 ]; then echo "$failures check(s) failed"; tools/stack.sh logs orchestrator || true; exit 1; fi
 echo "all checks passed"

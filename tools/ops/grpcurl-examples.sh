@@ -5,9 +5,8 @@
 #                                 episode-page TARGET [TOKEN]|objects-page [TOKEN]|found-image ID FILE.jpg
 #                                 grasp-image ID FILE.jpg|episode-map ID FILE.png|farm-map FILE.png
 # Environment: LOSAE_ADDR (default 127.0.0.1:50051); with TLS LOSAE_OPS_CA, LOSAE_OPS_CERT,
-# LOSAE_OPS_KEY; with tokens LOSAE_OPS_TOKEN_FILE (the token is read from the file, not a flag,
-# so it stays out of `ps` — grpcurl still gets it as an argument; prefer the losae CLI on
-# shared machines).
+# LOSAE_OPS_KEY; with tokens LOSAE_OPS_TOKEN_FILE (the token is read from the file and handed to
+# grpcurl in its environment, -expand-headers: no command line, so no `ps`, shows it).
 set -euo pipefail
 command -v grpcurl >/dev/null || { echo "grpcurl is not installed (https://github.com/fullstorydev/grpcurl)" >&2; exit 2; }
 addr="${LOSAE_ADDR:-127.0.0.1:50051}"
@@ -19,12 +18,31 @@ else
   opts+=(-plaintext)
 fi
 if [ -n "${LOSAE_OPS_TOKEN_FILE:-}" ]; then
-  opts+=(-H "authorization: Bearer $(tr -d '[:space:]' <"$LOSAE_OPS_TOKEN_FILE")")
+  [ -r "$LOSAE_OPS_TOKEN_FILE" ] || { echo "cannot read LOSAE_OPS_TOKEN_FILE $LOSAE_OPS_TOKEN_FILE" >&2; exit 2; }
+  LOSAE_OPS_BEARER="$(tr -d '[:space:]' <"$LOSAE_OPS_TOKEN_FILE")"
+  export LOSAE_OPS_BEARER
+  # shellcheck disable=SC2016  # expanded by grpcurl, not by the shell
+  opts+=(-expand-headers -H 'authorization: Bearer ${LOSAE_OPS_BEARER}')
 fi
 api=losae.v1.SearchOrchestrator
 # grpcurl prints each event as indented JSON; a "}" alone closes one.
 # Saves a bytes field of grpcurl's JSON reply (base64) to a file: python3 -c "$save_py" FIELD FILE.
-save_py='import base64, json, sys; open(sys.argv[2], "wb").write(base64.b64decode(json.load(sys.stdin)[sys.argv[1]])); print("wrote", sys.argv[2])'
+# Without a reply (grpcurl said why above) or without the field, it says so and exits 1.
+read -r -d '' save_py <<'PY' || true
+import base64, json, sys
+field, out = sys.argv[1], sys.argv[2]
+text = sys.stdin.read()
+if not text.strip():
+    sys.exit("no reply to save (grpcurl's error is above)")
+try:
+    reply = json.loads(text)
+except ValueError as e:
+    sys.exit("the reply is not JSON: %s" % e)
+if not reply.get(field):
+    sys.exit("the reply has no %s (nothing to save)" % field)
+open(out, "wb").write(base64.b64decode(reply[field]))
+print("wrote", out)
+PY
 read -r -d '' live_map_py <<'PY' || true
 import json, sys
 text = ""
