@@ -6,3 +6,5 @@ target_compile_definitions(losae_cli_test PRIVATE LOSAE_CLI="$<TARGET_FILE:losae
                            LOSAE_SPOT_SIM="$<TARGET_FILE:losae-spot-sim>"
                            LOSAE_CMAKE="${CMAKE_COMMAND}")
 add_dependencies(losae_cli_test losae losae-health-probe losae-planning losae-spot-sim)
+
+losae_test(NAME losae_live_line_test SOURCES live_line_test.cc LABEL unit DEPS losae::cli_live_line)

@@ -21,9 +21,10 @@ losae_library(NAME cli_detect SOURCES detect_command.cc
               DEPS losae::cli_common losae::channel losae::perception_service losae::config
               PRIVATE_DEPS losae::grpc_status nlohmann_json::nlohmann_json opencv_imgcodecs
                            opencv_imgproc absl::str_format)
+losae_library(NAME cli_live_line SOURCES live_line.cc DEPS losae::proto absl::str_format)
 losae_library(NAME cli_orchestrator SOURCES orchestrator_command.cc episode_plot.cc
               DEPS losae::cli_common losae::config losae::world losae::proto gRPC::grpc++
-                   losae::sim_requests
+                   losae::sim_requests losae::cli_live_line
               PRIVATE_DEPS losae::channel losae::grpc_status losae::map_picture absl::str_format)
 losae_executable(NAME losae INSTALL SOURCES main.cc
                  DEPS losae::cli_world losae::cli_plan losae::cli_score losae::cli_robot

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 
@@ -29,6 +30,7 @@
 #include "losae/v1/sim_control.grpc.pb.h"
 #include "tools/losae/command.h"
 #include "tools/losae/episode_plot.h"
+#include "tools/losae/live_line.h"
 #include "tools/sim_requests/place_target.h"
 
 namespace losae::cli {
@@ -64,15 +66,6 @@ std::unique_ptr<v1::SearchOrchestrator::Stub> Orchestrator(const ChannelPtr& cha
 }
 
 // "45 s", "3 min".
-std::string Minutes(double seconds) {
-  return seconds < 90 ? absl::StrFormat("%.0f s", seconds)
-                      : absl::StrFormat("%.0f min", seconds / 60);
-}
-
-bool IsFinal(v1::EpisodeState state) {
-  return state == v1::EPISODE_STATE_SUCCEEDED || state == v1::EPISODE_STATE_NOT_FOUND ||
-         state == v1::EPISODE_STATE_FAILED || state == v1::EPISODE_STATE_CANCELLED;
-}
 
 void PrintSummary(const v1::Episode& e) {
   std::printf("episode     %s\n", e.id().c_str());
@@ -168,6 +161,7 @@ int Explore(const ChannelPtr& addr, const std::string& waypoints, absl::Duration
 v1::EpisodeState Follow(grpc::ClientReader<v1::EpisodeEvent>* reader, bool json, std::string* id) {
   v1::EpisodeEvent event;
   v1::EpisodeState state = v1::EPISODE_STATE_UNSPECIFIED;
+  std::optional<v1::EpisodeState> shown;
   while (reader->Read(&event)) {
     *id = event.episode_id();
     state = event.state();
@@ -175,19 +169,12 @@ v1::EpisodeState Follow(grpc::ClientReader<v1::EpisodeEvent>* reader, bool json,
       std::printf("%s\n", Json(event).c_str());
       continue;
     }
-    const std::string eta =
-        event.has_seconds_left() && !IsFinal(state)
-            ? absl::StrFormat("  ~%s left (at most %s)", Minutes(event.seconds_left()),
-                              Minutes(event.seconds_left_p90()))
-            : "";
-    std::fprintf(stderr, "\r\033[K  %-11s stop %d/%d  %3.0f%% of the probability  %6.1f m%s  %s",
-                 StateName(state).c_str(), event.stop_index(), event.stop_count(),
-                 100 * event.progress(), event.distance_walked(), eta.c_str(),
-                 event.message().substr(0, 60).c_str());
-    if (state == v1::EPISODE_STATE_PLANNING || state >= v1::EPISODE_STATE_APPROACHING)
-      std::fputs("\n", stderr);
+    // One line, overwritten by the next event, kept when it is the plan, the find or the grasp.
+    if (shown.has_value() && KeepsLine(*shown, state)) std::fputs("\n", stderr);
+    std::fprintf(stderr, "\r\033[K%s", LiveLine(event, TerminalColumns()).c_str());
+    shown = state;
   }
-  if (!json) std::fputs("\n", stderr);
+  if (!json && shown.has_value()) std::fputs("\n", stderr);
   return state;
 }
 
