@@ -657,10 +657,33 @@ TEST_F(StackTest, F_CancelAndOneEpisodeAtATime) {
   watch.set_episode_id(first.episode_id());
   auto watcher = stub_->WatchEpisode(watch_context.get(), watch);
   int replayed = 0;
-  while (watcher->Read(&event)) ++replayed;
+  while (watcher->Read(&event)) {
+    ++replayed;
+    EXPECT_EQ(event.sequence(), replayed) << "kept events are numbered from 1 in order";
+  }
   EXPECT_TRUE(watcher->Finish().ok());
   EXPECT_GT(replayed, 1);
   EXPECT_EQ(event.state(), v1::EPISODE_STATE_CANCELLED);
+  // From a sequence number: only what came after it; past the last, nothing; negative, refused.
+  for (const int64_t from : {static_cast<int64_t>(replayed - 1), static_cast<int64_t>(replayed)}) {
+    auto from_context = Context();
+    v1::WatchEpisodeRequest tail = watch;
+    tail.set_from_sequence(from);
+    auto tail_reader = stub_->WatchEpisode(from_context.get(), tail);
+    std::vector<int64_t> got;
+    while (tail_reader->Read(&event)) got.push_back(event.sequence());
+    EXPECT_TRUE(tail_reader->Finish().ok());
+    EXPECT_EQ(got, from == replayed ? std::vector<int64_t>{} : std::vector<int64_t>{replayed});
+  }
+  auto negative_context = Context();
+  v1::WatchEpisodeRequest negative = watch;
+  negative.set_from_sequence(-1);
+  auto negative_reader = stub_->WatchEpisode(negative_context.get(), negative);
+  while (negative_reader->Read(&event)) {
+  }
+  const grpc::Status refused = negative_reader->Finish();
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(refused.error_message(), HasSubstr("from_sequence"));
 }
 
 TEST_F(StackTest, G_NavigationFaultsStillEndTheEpisode) {
@@ -1328,22 +1351,49 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
   ASSERT_FALSE(events.empty());
   ASSERT_TRUE(events.back().live()) << "no live event before the connection dropped";
   const std::string id = events.front().episode_id();
-  // Re-attached: the episode went on without the tablet, and its stream resumes from the start.
+  // Re-attached from where the dropped stream was: the episode went on without the tablet, and
+  // no event the tablet had is sent again.
+  const int64_t had = events.back().sequence();
+  ASSERT_GE(had, 1);
   std::vector<v1::EpisodeEvent> watched;
   {
-    auto watch_context = Context();
-    v1::WatchEpisodeRequest watch;
-    watch.set_episode_id(id);
-    auto watcher = stub_->WatchEpisode(watch_context.get(), watch);
+    auto resume_context = Context();
+    v1::WatchEpisodeRequest resume;
+    resume.set_episode_id(id);
+    resume.set_from_sequence(had);
+    auto resumed = stub_->WatchEpisode(resume_context.get(), resume);
     v1::EpisodeEvent event;
-    while (watcher->Read(&event)) watched.push_back(event);
-    ASSERT_TRUE(watcher->Finish().ok());
+    int64_t last = had;
+    while (resumed->Read(&event)) {
+      watched.push_back(event);
+      if (event.live()) {
+        EXPECT_EQ(event.sequence(), last) << "a live event follows the last kept one";
+        continue;
+      }
+      EXPECT_EQ(event.sequence(), last + 1) << event.message();
+      last = event.sequence();
+    }
+    ASSERT_TRUE(resumed->Finish().ok());
+  }
+  {
+    // From the start (from_sequence 0): the whole kept history, numbered from 1.
+    auto replay_context = Context();
+    v1::WatchEpisodeRequest replay;
+    replay.set_episode_id(id);
+    auto replayer = stub_->WatchEpisode(replay_context.get(), replay);
+    v1::EpisodeEvent event;
+    int64_t n = 0;
+    while (replayer->Read(&event)) EXPECT_EQ(event.sequence(), ++n);
+    ASSERT_TRUE(replayer->Finish().ok());
+    EXPECT_GT(n, had);
   }
   ASSERT_TRUE(SetTimeScale(0).ok());
   ASSERT_FALSE(watched.empty());
   EXPECT_EQ(watched.back().state(), v1::EPISODE_STATE_SUCCEEDED) << watched.back().message();
   // The live map: poses move along each walk toward its stop, whose coordinates the route gives.
   std::map<std::string, std::pair<double, double>> at;
+  for (const v1::EpisodeEvent& e : events)
+    for (const v1::Waypoint& w : e.route_ahead()) at[w.id()] = {w.x(), w.y()};
   int live = 0, moving = 0;
   const v1::EpisodeEvent* before = nullptr;
   for (const v1::EpisodeEvent& e : watched) {

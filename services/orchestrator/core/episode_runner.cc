@@ -37,6 +37,7 @@ void EpisodeRunner::Emit(v1::EpisodeState state, const std::string& message,
                          const std::function<void(v1::EpisodeEvent*)>& details) {
   v1::EpisodeEvent* event = episode_.add_events();
   *event = NewEvent(episode_, state, message, Counters());
+  event->set_sequence(episode_.events_size());
   if (details) details(event);
   AddMap(event);
   episode_.set_state(state);
@@ -130,6 +131,7 @@ void EpisodeRunner::EmitLive(const WalkProgress& progress) {
       absl::StrFormat("walking to %s: %.1f m to go", view_.current, progress.remaining_m),
       counters);
   event.set_live(true);
+  event.set_sequence(episode_.events_size());
   AddMap(&event);
   if (progress.pose.has_value()) SetPose(*progress.pose, event.mutable_robot_pose());
   live_(event);

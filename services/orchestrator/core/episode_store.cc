@@ -169,6 +169,7 @@ absl::StatusOr<int> EpisodeStore::MarkInterrupted() {
     event->set_state(v1::EPISODE_STATE_FAILED);
     event->set_message("interrupted: the orchestrator restarted while this episode ran");
     event->set_failure_reason("interrupted");
+    event->set_sequence(episode.events_size());
     *event->mutable_time() = episode.finished();
     if (absl::Status s = Save(episode); !s.ok()) return s;
   }

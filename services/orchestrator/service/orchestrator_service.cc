@@ -1,6 +1,7 @@
 #include "services/orchestrator/service/orchestrator_service.h"
 
 #include <algorithm>
+#include <limits>
 #include <random>
 
 #include "absl/strings/ascii.h"
@@ -441,8 +442,9 @@ grpc::Status OrchestratorServiceImpl::ResolveTarget(grpc::ServerContext* context
 
 grpc::Status OrchestratorServiceImpl::Follow(grpc::ServerContext* context,
                                              const std::shared_ptr<Active>& active,
-                                             grpc::ServerWriter<v1::EpisodeEvent>* writer) {
-  int sent = 0;
+                                             grpc::ServerWriter<v1::EpisodeEvent>* writer,
+                                             int64_t skip) {
+  int sent = static_cast<int>(std::min<int64_t>(skip, std::numeric_limits<int>::max()));
   int64_t live_sent = 0;
   while (true) {
     std::vector<v1::EpisodeEvent> batch;
@@ -455,7 +457,7 @@ grpc::Status OrchestratorServiceImpl::Follow(grpc::ServerContext* context,
       });
       for (int i = sent; i < active->snapshot.events_size(); ++i)
         batch.push_back(active->snapshot.events(i));
-      sent = active->snapshot.events_size();
+      sent = std::max(sent, active->snapshot.events_size());
       // Only the newest live event, and only while no kept event has superseded it.
       if (active->live_seq > live_sent && active->live_after == sent && !active->done)
         batch.push_back(active->live);
@@ -479,12 +481,19 @@ grpc::Status OrchestratorServiceImpl::WatchEpisode(grpc::ServerContext* context,
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (request->episode_id().empty())
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
+  if (request->from_sequence() < 0) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                        absl::StrCat("from_sequence must not be negative, got ",
+                                     request->from_sequence()));
+  }
+  // Kept events are numbered from 1 in order: the first to send is at index from_sequence.
+  const int64_t skip = request->from_sequence();
   if (std::shared_ptr<Active> active = Running(request->episode_id()))
-    return Follow(context, active, writer);
+    return Follow(context, active, writer, skip);
   absl::StatusOr<v1::Episode> episode = deps_.store->Get(request->episode_id());
   if (!episode.ok()) return ToGrpcStatus(episode.status());
-  for (const v1::EpisodeEvent& event : episode->events()) {
-    if (!writer->Write(event)) break;
+  for (int64_t i = skip; i < episode->events_size(); ++i) {
+    if (!writer->Write(episode->events(static_cast<int>(i)))) break;
   }
   return grpc::Status::OK;
 }

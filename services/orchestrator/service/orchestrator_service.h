@@ -114,9 +114,10 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
   absl::StatusOr<RobotSession*> Robot();
   // The refusal while another request is taking the robot.
   static grpc::Status RobotBeingTaken();
-  // Streams an active episode's events from the first until it ends or the client leaves.
+  // Streams an active episode's events until it ends or the client leaves, from the kept event
+  // after the first `skip` (WatchEpisodeRequest.from_sequence; 0: from the first).
   grpc::Status Follow(grpc::ServerContext* context, const std::shared_ptr<Active>& active,
-                      grpc::ServerWriter<v1::EpisodeEvent>* writer);
+                      grpc::ServerWriter<v1::EpisodeEvent>* writer, int64_t skip = 0);
   void Publish(const std::shared_ptr<Active>& active, const v1::Episode& episode);
   static void PublishLive(const std::shared_ptr<Active>& active, const v1::EpisodeEvent& event);
   void Record(const v1::Episode& episode);
