@@ -17,6 +17,7 @@
 #include "absl/time/clock.h"
 #include "bosdyn/api/auth.grpc.pb.h"
 #include "bosdyn/api/lease.grpc.pb.h"
+#include "common/world/world.h"
 #include "gmock/gmock.h"
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
@@ -489,6 +490,39 @@ TEST_F(StackTest, C2_MapPicturesOfTheEpisodeAndTheFarm) {
   status = stub_->GetFarmMap(context.get(), {}, &farm_map);
   ASSERT_TRUE(status.ok()) << status.error_message();
   EXPECT_EQ(Decode(farm_map.png()).size(), cv::Size(1100, 800)) << "the default size";
+
+  // The same farm as data, for an app that draws its own: every waypoint in the map frame with
+  // its room, the edges, each room's waypoints, and the memory.
+  v1::GetFarmResponse farm;
+  context = Context();
+  status = stub_->GetFarm(context.get(), {}, &farm);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  const absl::StatusOr<world::World> tiny = world::LoadWorldFile(kWorld);
+  ASSERT_TRUE(tiny.ok()) << tiny.status();
+  EXPECT_EQ(farm.map().waypoints_size(), static_cast<int>(tiny->waypoints.size()));
+  EXPECT_EQ(farm.map().edges_size(), static_cast<int>(tiny->edges.size()));
+  std::map<std::string, const world::Waypoint*> truth;
+  for (const world::Waypoint& w : tiny->waypoints) truth[w.id] = &w;
+  for (const v1::Waypoint& w : farm.map().waypoints()) {
+    ASSERT_TRUE(truth.count(w.id())) << w.id();
+    EXPECT_NEAR(w.x(), truth[w.id()]->x, 1e-6) << w.id();
+    EXPECT_NEAR(w.y(), truth[w.id()]->y, 1e-6) << w.id();
+    EXPECT_EQ(w.room(), truth[w.id()]->room) << w.id();
+  }
+  int in_rooms = 0;
+  for (const v1::FarmRoom& room : farm.rooms()) {
+    EXPECT_FALSE(room.name().empty());
+    for (const std::string& id : room.waypoint_ids()) {
+      ++in_rooms;
+      EXPECT_EQ(truth[id]->room, room.name()) << id;
+    }
+  }
+  EXPECT_GT(in_rooms, 0);
+  auto list_context = Context();
+  v1::ListObjectsResponse listed;
+  ASSERT_TRUE(stub_->ListObjects(list_context.get(), {}, &listed).ok());
+  EXPECT_EQ(farm.objects_size(), listed.objects_size());
+  EXPECT_GT(farm.objects_size(), 0);
 
   request.set_width(5000);
   context = Context();

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # grpcurl against a running stack, one example per RPC ops scripts use. Server reflection
 # describes every service, so no .proto files are needed.
-#   tools/ops/grpcurl-examples.sh health|list|describe|objects|find TARGET|watch ID|live ID|cancel ID|episodes
+#   tools/ops/grpcurl-examples.sh health|list|describe|objects|farm|find TARGET|watch ID|live ID|cancel ID|episodes
 #                                 episode-page TARGET [TOKEN]|objects-page [TOKEN]|found-image ID FILE.jpg
 #                                 grasp-image ID FILE.jpg|episode-map ID FILE.png|farm-map FILE.png
 # Environment: LOSAE_ADDR (default 127.0.0.1:50051); with TLS LOSAE_OPS_CA, LOSAE_OPS_CERT,
@@ -63,6 +63,8 @@ case "${1:-}" in
   list)     grpcurl "${opts[@]}" "$addr" list ;;
   describe) grpcurl "${opts[@]}" "$addr" describe "$api" ;;
   objects)  grpcurl "${opts[@]}" -d '{}' "$addr" "$api/ListObjects" ;;
+  # The farm as data: waypoints (map frame) with rooms, edges, rooms, remembered objects.
+  farm)     grpcurl "${opts[@]}" -d '{}' "$addr" "$api/GetFarm" ;;
   episodes) grpcurl "${opts[@]}" -d '{"limit": 10}' "$addr" "$api/ListEpisodes" ;;
   # A page of 5 episodes of one target started since a date; pass the reply's next_page_token (with
   # the same filters) as the third argument for the next page.

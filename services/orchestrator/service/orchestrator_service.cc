@@ -698,6 +698,29 @@ grpc::Status OrchestratorServiceImpl::GetFarmMap(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
+grpc::Status OrchestratorServiceImpl::GetFarm(grpc::ServerContext* context,
+                                              const v1::GetFarmRequest*,
+                                              v1::GetFarmResponse* response) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
+  absl::StatusOr<v1::WaypointGraph> map = Map();
+  if (!map.ok()) return ToGrpcStatus(map.status());
+  absl::StatusOr<std::vector<v1::SeenObject>> objects = RememberedObjects();
+  if (!objects.ok()) return ToGrpcStatus(objects.status());
+  std::map<std::string, v1::FarmRoom*> rooms;
+  for (const v1::Waypoint& w : map->waypoints()) {
+    if (w.room().empty()) continue;
+    v1::FarmRoom*& room = rooms[w.room()];
+    if (room == nullptr) {
+      room = response->add_rooms();
+      room->set_name(w.room());
+    }
+    room->add_waypoint_ids(w.id());
+  }
+  *response->mutable_map() = *std::move(map);
+  for (v1::SeenObject& o : *objects) *response->add_objects() = std::move(o);
+  return grpc::Status::OK;
+}
+
 grpc::Status OrchestratorServiceImpl::GetRobotStatus(grpc::ServerContext* context,
                                                      const v1::GetRobotStatusRequest*,
                                                      v1::GetRobotStatusResponse* response) {

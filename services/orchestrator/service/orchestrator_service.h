@@ -81,6 +81,8 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
                              v1::GetEpisodeMapResponse* response) override;
   grpc::Status GetFarmMap(grpc::ServerContext* context, const v1::GetFarmMapRequest* request,
                           v1::GetFarmMapResponse* response) override;
+  grpc::Status GetFarm(grpc::ServerContext* context, const v1::GetFarmRequest* request,
+                       v1::GetFarmResponse* response) override;
   grpc::Status GetRobotStatus(grpc::ServerContext* context,
                               const v1::GetRobotStatusRequest* request,
                               v1::GetRobotStatusResponse* response) override;
