@@ -1444,6 +1444,21 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
   }
   EXPECT_GE(live, 2);
   EXPECT_GE(moving, 1);
+  // Each waypoint of a route names its room as the map does ("going to the shed").
+  const absl::StatusOr<world::World> tiny = world::LoadWorldFile(kWorld);
+  ASSERT_TRUE(tiny.ok()) << tiny.status();
+  std::map<std::string, std::string> room_of;
+  for (const world::Waypoint& w : tiny->waypoints) room_of[w.id] = w.room;
+  int named = 0;
+  for (const std::vector<v1::EpisodeEvent>* stream : {&events, &watched}) {
+    for (const v1::EpisodeEvent& e : *stream) {
+      for (const v1::Waypoint& w : e.route_ahead()) {
+        EXPECT_EQ(w.room(), room_of[w.id()]) << w.id();
+        named += !w.room().empty();
+      }
+    }
+  }
+  EXPECT_GT(named, 0);
 
   // The picture of the find, decoded as the tablet would.
   const v1::Episode episode = GetEpisode(id);

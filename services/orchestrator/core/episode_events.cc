@@ -40,6 +40,11 @@ void AddMapData(const RobotSession& robot, const MapView& view,
     if (std::optional<int> node = robot.graph().IndexOf(id)) {
       out->set_x(robot.graph().x(*node));
       out->set_y(robot.graph().y(*node));
+      // The map's waypoints in the graph's order (RobotSession::LoadMap): the room, for a line
+      // such as "going to the wash station".
+      const v1::WaypointGraph& map = robot.graph_proto();
+      if (*node < map.waypoints_size() && map.waypoints(*node).id() == id)
+        out->set_room(map.waypoints(*node).room());
     }
   };
   event->set_current_waypoint_id(view.current);
