@@ -65,8 +65,6 @@ std::unique_ptr<v1::SearchOrchestrator::Stub> Orchestrator(const ChannelPtr& cha
   return v1::SearchOrchestrator::NewStub(channel);
 }
 
-// "45 s", "3 min".
-
 void PrintSummary(const v1::Episode& e) {
   std::printf("episode     %s\n", e.id().c_str());
   std::printf(
