@@ -48,6 +48,26 @@ if(LOSAE_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The instrumented builds (the sanitizer passes, the fuzzers; RelWithDebInfo, what tools/test.sh and
+# tools/fuzz.sh configure) compile at -O1 with line tables only:
+# under ASan + UBSan a third of the -O2 -g time (common/world/world.cc: 40 s -> 14 s), and a report
+# still names each frame's function, file and line. Their tests run a little slower for it.
+set(LOSAE_INSTRUMENTED_FLAGS "-O1 -g1" CACHE STRING
+    "Optimisation and debug flags of RelWithDebInfo sanitizer and fuzzer builds")
+if(LOSAE_SANITIZE OR LOSAE_FUZZ)
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "${LOSAE_INSTRUMENTED_FLAGS} -DNDEBUG")
+endif()
+
+# lld links the test binaries in a third of ld.bfd's time; ld.bfd when lld is not installed.
+option(LOSAE_USE_LLD "Link with lld when the toolchain can" ON)
+if(LOSAE_USE_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=lld" LOSAE_LINKER_LLD_WORKS)
+  if(LOSAE_LINKER_LLD_WORKS)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 find_program(LOSAE_CCACHE ccache)
 if(LOSAE_CCACHE)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${LOSAE_CCACHE}")

@@ -42,19 +42,35 @@ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TY
   -DLOSAE_FUZZ=ON -DLOSAE_BUILD_TESTS=OFF -DLOSAE_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$build_dir" -j "${LOSAE_JOBS:-2}" --target "${targets[@]/%/_fuzz}"
 
-status=0
-for target in "${targets[@]}"; do
-  binary="$build_dir/tests/fuzz/${target}_fuzz"
+# The targets run side by side, LOSAE_JOBS at a time (each is one process on one core).
+fuzz_one() {  # target seconds: runs it, prints its summary or its failure; exit status its own
+  local target="$1" binary="$build_dir/tests/fuzz/$1_fuzz"
   mkdir -p "$out/$target"
-  echo "== $target: fuzzing for $2 s"
   if "$binary" "$out/$target" "tests/fuzz/corpus/$target" -max_total_time="$2" -timeout=10 \
        -rss_limit_mb=2048 -max_len=65536 -artifact_prefix="$out/$target-crash-" \
        -print_final_stats=1 2>"$out/$target.log"; then
+    echo "== $target: fuzzed for $2 s"
     grep -E "stat::number_of_executed_units|stat::new_units_added" "$out/$target.log" | sed 's/^/   /'
   else
-    status=1
     echo "fuzz.sh: $target failed; the input is in $out/$target-crash-*:" >&2
     tail -n 30 "$out/$target.log" >&2
+    return 1
   fi
+}
+jobs="${LOSAE_JOBS:-2}"
+status=0
+running=0
+for target in "${targets[@]}"; do
+  if [ "$running" -ge "$jobs" ]; then
+    wait -n || status=1
+    running=$((running - 1))
+  fi
+  echo "== $target: fuzzing for $2 s"
+  fuzz_one "$target" "$2" &
+  running=$((running + 1))
+done
+while [ "$running" -gt 0 ]; do
+  wait -n || status=1
+  running=$((running - 1))
 done
 exit $status

@@ -15,7 +15,7 @@ packages=(
   libeigen3-dev
   libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev lld
   wordnet-base
   python3 python3-onnx python3-yaml docker-compose
 )

@@ -15,4 +15,4 @@ set_tests_properties(prometheus_config_test PROPERTIES LABELS unit TIMEOUT 60)
 add_test(NAME secure_stack_test
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/secure_stack_test.sh ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR})
-set_tests_properties(secure_stack_test PROPERTIES LABELS e2e TIMEOUT 300)
+set_tests_properties(secure_stack_test PROPERTIES LABELS e2e TIMEOUT 300 COST 60)

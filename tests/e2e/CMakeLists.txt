@@ -8,3 +8,6 @@ target_compile_definitions(orchestrator_e2e_test PRIVATE
   LOSAE_ORCHESTRATOR="$<TARGET_FILE:losae-orchestrator>" LOSAE_EVAL="$<TARGET_FILE:losae-eval>")
 add_dependencies(orchestrator_e2e_test losae-spot-sim losae-planning losae-reasoning losae-perception
                  losae-orchestrator losae-eval)
+# The longest test by far (a third of a pass under ASan): started first, so that the others run
+# beside it instead of leaving it alone at the end (ctest orders by COST until it has measured).
+set_tests_properties(orchestrator_e2e_test PROPERTIES COST 300)
