@@ -1,11 +1,14 @@
-# The LOSAE stack next to the robot: the five services, Prometheus and Grafana.
-#   cp deploy/env.example deploy/.env   # set LOSAE_ROBOT_PASSWORD (and OPENAI_API_KEY for the LLM)
-#   docker-compose -f deploy/docker-compose.yml up -d
-# The simulator is the default robot; for a real Spot set LOSAE_ROBOT_ADDR=ROBOT_IP:443 (and its
-# user/password) and, if you like, leave spot-sim running unused or scale it to 0.
-# Secrets come from the environment only (never baked into the image or this file).
-version: "3.8"
-
+# The LOSAE stack next to the robot: the five services, Prometheus and Grafana (Compose
+# Specification: `docker compose` v2, or Debian's docker-compose 1.29).
+#   deploy/init-secrets.sh                      # passwords and tokens, made once (deploy/secrets/)
+#   cp deploy/env.example deploy/.env           # optional: the LLM, a real Spot, TLS, the API's bind
+#   docker compose -f deploy/docker-compose.yml up -d
+# Secure by default: every service requires a bearer token from deploy/secrets/tokens, no password
+# has a default (each is a file in deploy/secrets/, mounted as a compose secret), and only the
+# orchestrator's API is published — on 127.0.0.1 unless LOSAE_API_BIND names the address the tablet
+# reaches (the robot LAN's). The simulator is the default robot; for a real Spot set
+# LOSAE_ROBOT_ADDR=ROBOT_IP:443 and write its password into deploy/secrets/robot-password.
+# Secrets never come from this file, the image or the environment of `ps`.
 x-losae: &losae
   image: ${LOSAE_IMAGE:-losae:dev}
   build:
@@ -19,6 +22,7 @@ x-losae: &losae
     timeout: 3s
     retries: 3
     start_period: 20s
+  secrets: [losae-tokens]
 
 services:
   spot-sim:
@@ -27,14 +31,16 @@ services:
     environment:
       LOSAE_WORLD: /opt/losae/worlds/${LOSAE_WORLD_FILE:-campus_farm.json}
       LOSAE_USERNAME: ${LOSAE_ROBOT_USERNAME:-losae}
-      LOSAE_PASSWORD: ${LOSAE_ROBOT_PASSWORD:?set LOSAE_ROBOT_PASSWORD (see deploy/env.example)}
+      LOSAE_PASSWORD_FILE: /run/secrets/robot-password
       LOSAE_TIME_SCALE: ${LOSAE_SIM_TIME_SCALE:-1}
       # A simulated farm: `losae sim` stages trials and faults through SimControl (loopback only).
       LOSAE_SIM_CONTROL: "true"
-      LOSAE_AUTH_TOKENS_FILE: ${LOSAE_AUTH_TOKENS_FILE:-}
+      LOSAE_AUTH_TOKENS_FILE: /run/secrets/losae-tokens
       LOSAE_LOG_LEVEL: ${LOSAE_LOG_LEVEL:-info}
+    # On this machine only: `losae sim` and `losae robot` from the host.
     ports: ["127.0.0.1:50060:50060"]
     volumes: ["${LOSAE_CERTS_DIR:-./certs}:/etc/losae/certs:ro"]
+    secrets: [losae-tokens, robot-password]
 
   planning:
     <<: *losae
@@ -45,7 +51,7 @@ services:
       LOSAE_TLS_KEY: ${LOSAE_TLS_KEY:-}
       LOSAE_TLS_CLIENT_CA: ${LOSAE_TLS_CLIENT_CA:-}
       LOSAE_TLS_CA: ${LOSAE_TLS_CA:-}
-      LOSAE_AUTH_TOKENS_FILE: ${LOSAE_AUTH_TOKENS_FILE:-}
+      LOSAE_AUTH_TOKENS_FILE: /run/secrets/losae-tokens
     volumes: ["${LOSAE_CERTS_DIR:-./certs}:/etc/losae/certs:ro"]
 
   reasoning:
@@ -64,7 +70,7 @@ services:
       LOSAE_TLS_KEY: ${LOSAE_TLS_KEY:-}
       LOSAE_TLS_CLIENT_CA: ${LOSAE_TLS_CLIENT_CA:-}
       LOSAE_TLS_CA: ${LOSAE_TLS_CA:-}
-      LOSAE_AUTH_TOKENS_FILE: ${LOSAE_AUTH_TOKENS_FILE:-}
+      LOSAE_AUTH_TOKENS_FILE: /run/secrets/losae-tokens
     volumes:
       - reasoning-data:/var/lib/losae
       - ${LOSAE_CERTS_DIR:-./certs}:/etc/losae/certs:ro
@@ -80,7 +86,7 @@ services:
       LOSAE_TLS_KEY: ${LOSAE_TLS_KEY:-}
       LOSAE_TLS_CLIENT_CA: ${LOSAE_TLS_CLIENT_CA:-}
       LOSAE_TLS_CA: ${LOSAE_TLS_CA:-}
-      LOSAE_AUTH_TOKENS_FILE: ${LOSAE_AUTH_TOKENS_FILE:-}
+      LOSAE_AUTH_TOKENS_FILE: /run/secrets/losae-tokens
     volumes: ["${LOSAE_CERTS_DIR:-./certs}:/etc/losae/certs:ro"]
 
   orchestrator:
@@ -94,14 +100,14 @@ services:
     environment:
       LOSAE_ROBOT_ADDR: ${LOSAE_ROBOT_ADDR:-spot-sim:50060}
       LOSAE_ROBOT_USERNAME: ${LOSAE_ROBOT_USERNAME:-losae}
-      LOSAE_ROBOT_PASSWORD: ${LOSAE_ROBOT_PASSWORD:?set LOSAE_ROBOT_PASSWORD (see deploy/env.example)}
+      LOSAE_ROBOT_PASSWORD_FILE: /run/secrets/robot-password
       LOSAE_ROBOT_TLS: ${LOSAE_ROBOT_TLS:-false}
       LOSAE_ROBOT_CA: ${LOSAE_ROBOT_CA:-}
       LOSAE_REASONING_ADDR: reasoning:50053
       LOSAE_PLANNING_ADDR: planning:50054
       LOSAE_PERCEPTION_ADDR: perception:50052
       LOSAE_DB: /var/lib/losae/orchestrator.db
-      LOSAE_AUTH_TOKENS_FILE: ${LOSAE_AUTH_TOKENS_FILE:-}
+      LOSAE_AUTH_TOKENS_FILE: /run/secrets/losae-tokens
       LOSAE_RATE_LIMIT_RPS: ${LOSAE_RATE_LIMIT_RPS:-20}
       LOSAE_RATE_LIMIT_BURST: ${LOSAE_RATE_LIMIT_BURST:-40}
       LOSAE_LOG_LEVEL: ${LOSAE_LOG_LEVEL:-info}
@@ -113,12 +119,13 @@ services:
       LOSAE_SERVICE_TLS_CA: ${LOSAE_TLS_CA:-}
       LOSAE_SERVICE_TLS_CERT: ${LOSAE_SERVICE_TLS_CERT:-}
       LOSAE_SERVICE_TLS_KEY: ${LOSAE_SERVICE_TLS_KEY:-}
-      # With LOSAE_AUTH_TOKENS_FILE: the token it presents to planning, reasoning and perception.
-      LOSAE_SERVICE_TOKEN_FILE: ${LOSAE_SERVICE_TOKEN_FILE:-}
-    ports: ["${LOSAE_API_BIND:-0.0.0.0}:50051:50051"]
+      # The token it presents to planning, reasoning and perception (its line of the tokens file).
+      LOSAE_SERVICE_TOKEN_FILE: /run/secrets/service-token
+    ports: ["${LOSAE_API_BIND:-127.0.0.1}:50051:50051"]
     volumes:
       - orchestrator-data:/var/lib/losae
       - ${LOSAE_CERTS_DIR:-./certs}:/etc/losae/certs:ro
+    secrets: [losae-tokens, robot-password, service-token]
 
   prometheus:
     image: prom/prometheus:v2.42.0
@@ -146,8 +153,9 @@ services:
     networks: [losae]
     environment:
       GF_SECURITY_ADMIN_USER: ${GRAFANA_ADMIN_USER:-admin}
-      GF_SECURITY_ADMIN_PASSWORD: ${GRAFANA_ADMIN_PASSWORD:?set GRAFANA_ADMIN_PASSWORD (see deploy/env.example)}
+      GF_SECURITY_ADMIN_PASSWORD__FILE: /run/secrets/grafana-admin-password
       GF_USERS_ALLOW_SIGN_UP: "false"
+    secrets: [grafana-admin-password]
     volumes:
       - ./grafana/provisioning:/etc/grafana/provisioning:ro
       - ./grafana/dashboards:/var/lib/grafana/dashboards:ro
@@ -169,3 +177,10 @@ volumes:
 
 networks:
   losae:
+
+# Made by deploy/init-secrets.sh; a service whose file is missing stops at start, naming it.
+secrets:
+  losae-tokens: {file: ./secrets/tokens}
+  service-token: {file: ./secrets/service-token}
+  robot-password: {file: ./secrets/robot-password}
+  grafana-admin-password: {file: ./secrets/grafana-admin-password}

@@ -26,8 +26,8 @@ EnvLookup ProcessEnvironment() {
   };
 }
 
-std::string EnvVarName(absl::string_view flag_name) {
-  std::string name = absl::StrCat("LOSAE_", absl::AsciiStrToUpper(flag_name));
+std::string EnvVarName(absl::string_view flag_name, absl::string_view prefix) {
+  std::string name = absl::StrCat(prefix, absl::AsciiStrToUpper(flag_name));
   for (char& c : name) {
     if (c == '-') c = '_';
   }
@@ -169,12 +169,12 @@ absl::StatusOr<std::vector<std::string>> FlagSet::Parse(const std::vector<std::s
                                                         const EnvLookup& env) {
   for (Flag& flag : flags_) {
     if (!use_environment_) break;
-    std::optional<std::string> value = env(EnvVarName(flag.name));
+    const std::string variable = EnvVarName(flag.name, env_prefix_);
+    std::optional<std::string> value = env(variable);
     if (!value.has_value()) continue;
     absl::Status status = Apply(flag, *value, "environment");
     if (!status.ok()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(status.message(), " [", EnvVarName(flag.name), "]"));
+      return absl::InvalidArgumentError(absl::StrCat(status.message(), " [", variable, "]"));
     }
   }
 
@@ -230,9 +230,10 @@ absl::StatusOr<std::vector<std::string>> FlagSet::Parse(const std::vector<std::s
 std::string FlagSet::Help() const {
   std::string out = absl::StrCat("usage: ", program_, " [flags]\n", description_, "\n\nflags:\n");
   for (const Flag& flag : flags_) {
-    absl::StrAppend(&out, "  --", flag.name, "  (",
-                    use_environment_ ? absl::StrCat("env ", EnvVarName(flag.name), ", ") : "",
-                    "default ", flag.default_text, ")\n      ", flag.help, "\n");
+    absl::StrAppend(
+        &out, "  --", flag.name, "  (",
+        use_environment_ ? absl::StrCat("env ", EnvVarName(flag.name, env_prefix_), ", ") : "",
+        "default ", flag.default_text, ")\n      ", flag.help, "\n");
   }
   absl::StrAppend(&out, "  --help\n      show this help\n");
   return out;

@@ -8,6 +8,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -20,8 +21,8 @@ namespace losae::config {
 using EnvLookup = std::function<std::optional<std::string>(const std::string& name)>;
 EnvLookup ProcessEnvironment();
 
-// "port" → "LOSAE_PORT".
-std::string EnvVarName(absl::string_view flag_name);
+// "port" → "LOSAE_PORT" (or, with another prefix, "LOSAE_CLI_PORT").
+std::string EnvVarName(absl::string_view flag_name, absl::string_view prefix = "LOSAE_");
 
 class FlagSet {
  public:
@@ -45,9 +46,11 @@ class FlagSet {
   absl::StatusOr<std::vector<std::string>> Parse(const std::vector<std::string>& args,
                                                  const EnvLookup& env = ProcessEnvironment());
 
-  // Flags only from the command line: the environment is not read and the help names no
-  // variable (a client tool, whose LOSAE_* variables are the servers').
+  // Flags only from the command line: the environment is not read and the help names no variable.
   void IgnoreEnvironment() { use_environment_ = false; }
+  // The variables' prefix: a client tool's own ("LOSAE_CLI_"), so that it does not take the
+  // LOSAE_* settings of a server running in the same environment (its certificate, its port).
+  void SetEnvironmentPrefix(std::string prefix) { env_prefix_ = std::move(prefix); }
 
   bool help_requested() const { return help_requested_; }
   std::string Help() const;
@@ -72,6 +75,7 @@ class FlagSet {
   std::vector<Flag> flags_;
   bool help_requested_ = false;
   bool use_environment_ = true;
+  std::string env_prefix_ = "LOSAE_";
 };
 
 // Parses; on --help prints the help to stdout and exits 0; on an error prints it with a hint to

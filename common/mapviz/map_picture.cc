@@ -18,10 +18,21 @@ namespace {
 const cv::Scalar kEdge(200, 200, 200), kWaypoint(90, 90, 90), kPlanned(0, 150, 255),
     kWalked(200, 90, 20), kStart(40, 170, 40), kFound(0, 200, 255), kText(40, 40, 40);
 
-// Blue (unlikely) to red (likely), BGR.
+// Pale blue-grey (about nothing) through yellow and orange to red (the likeliest), BGR; `t` is
+// an object's probability over the likeliest one's, on a square-root scale so that the second and
+// third likeliest are warm too, not a shade away from nothing.
 cv::Scalar Heat(double t) {
-  t = std::clamp(t, 0.0, 1.0);
-  return cv::Scalar(255 * (1 - t), 60, 255 * t);
+  t = std::sqrt(std::clamp(t, 0.0, 1.0));
+  static const std::pair<double, cv::Scalar> kStops[] = {{0.0, {210, 180, 160}},
+                                                         {0.4, {60, 200, 250}},
+                                                         {0.7, {0, 140, 255}},
+                                                         {1.0, {0, 60, 255}}};
+  for (size_t i = 1; i < std::size(kStops); ++i) {
+    if (t > kStops[i].first) continue;
+    const double f = (t - kStops[i - 1].first) / (kStops[i].first - kStops[i - 1].first);
+    return kStops[i - 1].second * (1 - f) + kStops[i].second * f;
+  }
+  return kStops[std::size(kStops) - 1].second;
 }
 
 const std::vector<cv::Scalar>& RoomColours() {
@@ -38,34 +49,83 @@ cv::Scalar LabelColour(const std::string& label) {
                     40 + static_cast<double>((h >> 16) & 0x9f));
 }
 
-// The farm drawn to fit the picture beside a legend: rooms, edges, waypoints, a title; and where a
-// map point lands.
+void Square(cv::Mat& image, cv::Point p, int half, const cv::Scalar& colour) {
+  cv::rectangle(image, p - cv::Point(half, half), p + cv::Point(half, half), colour, cv::FILLED);
+}
+
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+// A room is drawn as discs of this radius about its waypoints.
+constexpr double kRoomRadiusM = 2.2;
+// Below this scale Hershey text is not read on a tablet (about 9 pixels high).
+constexpr double kMinTextScale = 0.4;
+
+// The farm drawn to fit the picture beside (or, on a narrow picture, under) a legend sized to its
+// text: rooms, edges, waypoints, a title; where a map point lands; text placed where it overlaps
+// no other.
 class Canvas {
  public:
-  Canvas(const v1::WaypointGraph& map, PictureSize size)
+  Canvas(const v1::WaypointGraph& map, PictureSize size, std::vector<std::string> legend)
       : image_(size.height, size.width, CV_8UC3, cv::Scalar(250, 250, 250)),
         unit_(std::min(size.width / 1100.0, size.height / 800.0)),
-        legend_(static_cast<int>(260 * unit_)),
-        margin_(std::max(8, static_cast<int>(50 * unit_))) {
+        margin_(std::max(8, static_cast<int>(40 * unit_))),
+        legend_texts_(std::move(legend)) {
+    title_height_ = TextSize("Ag", TitleScale()).height + 2 * Px(12);
+    // The legend: a swatch and the widest text a row, right of the map when that leaves the map
+    // two thirds of the width, else under it in as many columns as fit.
+    int widest = 0;
+    for (const std::string& text : legend_texts_) {
+      widest = std::max(widest, TextSize(text, LegendScale()).width);
+    }
+    row_ = std::max(Px(26), TextSize("Ag", LegendScale()).height + Px(10));
+    swatch_ = std::max(Px(30), 24);
+    const int legend_width = swatch_ + widest + 2 * Px(10);
+    const int entries = static_cast<int>(legend_texts_.size());
+    if (legend_width <= size.width / 3) {
+      legend_ = cv::Rect(size.width - legend_width - Px(8), title_height_, legend_width,
+                         row_ * entries + Px(10));
+      map_area_ = cv::Rect(margin_, title_height_ + margin_ / 2,
+                           legend_.x - 2 * margin_, size.height - title_height_ - 3 * margin_ / 2);
+    } else {
+      columns_ = std::clamp((size.width - 2 * Px(8)) / std::max(1, legend_width), 1,
+                            std::max(1, entries));
+      const int rows = (entries + columns_ - 1) / columns_;
+      legend_ = cv::Rect(Px(8), size.height - rows * row_ - Px(14), columns_ * legend_width,
+                         rows * row_ + Px(10));
+      map_area_ = cv::Rect(margin_, title_height_ + margin_ / 2, size.width - 2 * margin_,
+                           legend_.y - title_height_ - margin_);
+    }
+    column_width_ = legend_width;
+    map_area_.width = std::max(map_area_.width, 1);
+    map_area_.height = std::max(map_area_.height, 1);
     double min_x = 1e18, min_y = 1e18, max_x = -1e18, max_y = -1e18;
     for (const v1::Waypoint& w : map.waypoints()) {
       min_x = std::min(min_x, w.x()), max_x = std::max(max_x, w.x());
       min_y = std::min(min_y, w.y()), max_y = std::max(max_y, w.y());
     }
+    // The rooms' discs (kRoomRadiusM about each waypoint) stay inside the map's area too.
+    min_x -= kRoomRadiusM, min_y -= kRoomRadiusM, max_x += kRoomRadiusM, max_y += kRoomRadiusM;
     min_x_ = min_x, min_y_ = min_y;
-    const int title = static_cast<int>(40 * unit_);
-    scale_ = std::min((size.width - legend_ - 2 * margin_) / std::max(1.0, max_x - min_x),
-                      (size.height - title - 2 * margin_) / std::max(1.0, max_y - min_y));
+    scale_ = std::min(map_area_.width / std::max(1.0, max_x - min_x),
+                      map_area_.height / std::max(1.0, max_y - min_y));
     scale_ = std::max(scale_, 1e-3);
     for (const v1::Waypoint& w : map.waypoints()) where_[w.id()] = At(w.x(), w.y());
+    taken_.push_back(legend_);
   }
 
   cv::Mat& image() { return image_; }
-  double unit() const { return unit_; }
   double scale() const { return scale_; }
+  const PictureLayout& layout() const { return layout_; }
+  // A remembered object's square, at its map position; no label covers it.
+  void Object(const v1::SeenObject& o, const cv::Scalar& colour) {
+    const cv::Point p = At(o.position().x(), o.position().y());
+    const int half = Px(4);
+    Square(image_, p, half, colour);
+    taken_.push_back(cv::Rect(p.x - half, p.y - half, 2 * half + 1, 2 * half + 1));
+    layout_.objects.push_back({o.id(), p.x, p.y});
+  }
   cv::Point At(double x, double y) const {
-    return cv::Point(margin_ + static_cast<int>((x - min_x_) * scale_),
-                     image_.rows - margin_ - static_cast<int>((y - min_y_) * scale_));
+    return cv::Point(map_area_.x + static_cast<int>((x - min_x_) * scale_),
+                     map_area_.y + map_area_.height - static_cast<int>((y - min_y_) * scale_));
   }
   // The waypoint's point; nullopt for one the map does not have.
   std::optional<cv::Point> Waypoint(const std::string& id) const {
@@ -73,8 +133,39 @@ class Canvas {
     if (it == where_.end()) return std::nullopt;
     return it->second;
   }
-  void Text(const std::string& text, cv::Point at, double size) {
-    cv::putText(image_, text, at, cv::FONT_HERSHEY_SIMPLEX, size * unit_, kText, 1, cv::LINE_AA);
+  int Px(double pixels_at_default_size) const {
+    return std::max(1, static_cast<int>(pixels_at_default_size * unit_));
+  }
+  double LabelScale() const { return std::max(0.35 * unit_, kMinTextScale); }
+
+  // `text` next to `anchor` (right, left, above or below it) where it overlaps no text placed
+  // before, the legend or the title, inside the picture; false when there is no such place (the
+  // text is then left out: a crowded corner shows its likeliest labels, not a smear).
+  bool Label(const std::string& text, cv::Point anchor, double scale,
+             const cv::Scalar& colour = cv::Scalar(40, 40, 40)) {
+    int descent = 0;
+    const cv::Size size = cv::getTextSize(text, kFont, scale, 1, &descent);
+    const int width = size.width + 2, height = size.height + descent + 2;
+    // Clear of the anchor's own square (and a little more).
+    const int gap = Px(4) + 4;
+    const cv::Point corners[] = {{anchor.x + gap, anchor.y - height / 2},
+                                 {anchor.x - gap - width, anchor.y - height / 2},
+                                 {anchor.x - width / 2, anchor.y - gap - height},
+                                 {anchor.x - width / 2, anchor.y + gap}};
+    const cv::Rect picture(0, title_height_, image_.cols, image_.rows - title_height_);
+    for (const cv::Point& corner : corners) {
+      const cv::Rect box(corner.x, corner.y, width, height);
+      if ((box & picture) != box) continue;
+      if (std::any_of(taken_.begin(), taken_.end(),
+                      [&](const cv::Rect& r) { return (r & box).area() > 0; }))
+        continue;
+      cv::putText(image_, text, cv::Point(box.x + 1, box.y + 1 + size.height), kFont, scale,
+                  colour, 1, cv::LINE_AA);
+      taken_.push_back(box);
+      layout_.texts.push_back({text, box.x, box.y, box.width, box.height, scale});
+      return true;
+    }
+    return false;
   }
 
   void DrawFarm(const v1::WaypointGraph& map) {
@@ -83,51 +174,57 @@ class Canvas {
       if (!w.room().empty()) rooms[w.room()].push_back(where_[w.id()]);
     }
     size_t colour = 0;
+    std::vector<std::pair<std::string, cv::Point>> room_labels;
     for (const auto& [room, members] : rooms) {
       const cv::Scalar c = RoomColours()[colour++ % RoomColours().size()];
       cv::Point2d centre;
       for (const cv::Point& p : members) {
-        cv::circle(image_, p, static_cast<int>(std::max(14.0 * unit_, 2.2 * scale_)), c, cv::FILLED,
-                   cv::LINE_AA);
+        cv::circle(image_, p, static_cast<int>(std::max(14.0 * unit_, kRoomRadiusM * scale_)), c,
+                   cv::FILLED, cv::LINE_AA);
         centre += cv::Point2d(p);
       }
       centre *= 1.0 / static_cast<double>(members.size());
-      Text(room,
-           cv::Point(static_cast<int>(centre.x - 30 * unit_),
-                     static_cast<int>(centre.y - 18 * unit_)),
-           0.4);
+      room_labels.push_back({room, cv::Point(static_cast<int>(centre.x), static_cast<int>(centre.y))});
     }
     for (const v1::Edge& e : map.edges()) {
       const std::optional<cv::Point> a = Waypoint(e.from()), b = Waypoint(e.to());
       if (a && b) cv::line(image_, *a, *b, kEdge, std::max(1, static_cast<int>(2 * unit_)));
     }
     for (const auto& [id, p] : where_) cv::circle(image_, p, 3, kWaypoint, cv::FILLED, cv::LINE_AA);
+    // Room names first: they say where the rest is.
+    for (const auto& [room, at] : room_labels) Label(room, at, LabelScale(), cv::Scalar(90, 70, 50));
   }
 
-  void Title(const std::string& title) {
-    Text(title, cv::Point(margin_, std::max(12, static_cast<int>(28 * unit_))), 0.6);
+  // The title across the top, smaller until it fits, cut if it still does not.
+  void Title(std::string title) {
+    double scale = TitleScale();
+    const int room = image_.cols - 2 * Px(8);
+    while (TextSize(title, scale).width > room && scale > kMinTextScale) scale *= 0.92;
+    scale = std::max(scale, kMinTextScale);
+    while (title.size() > 4 && TextSize(title, scale).width > room)
+      title = title.substr(0, title.size() - 4) + "...";
+    const cv::Size size = TextSize(title, scale);
+    const cv::Point baseline(Px(8), (title_height_ + size.height) / 2);
+    cv::putText(image_, title, baseline, kFont, scale, kText, 1, cv::LINE_AA);
+    layout_.title = {title, baseline.x, baseline.y - size.height, size.width, size.height, scale};
   }
 
-  // A legend box on the right, `entries` rows.
-  void BeginLegend(int entries) {
-    const int x = image_.cols - legend_ + static_cast<int>(5 * unit_);
-    const int top = static_cast<int>(45 * unit_), row = static_cast<int>(26 * unit_);
-    const cv::Point a(x, top), b(image_.cols - static_cast<int>(10 * unit_), top + row * entries);
-    cv::rectangle(image_, a, b, cv::Scalar(255, 255, 255), cv::FILLED);
-    cv::rectangle(image_, a, b, kEdge, 1);
-    legend_x_ = x + static_cast<int>(5 * unit_);
-    legend_y_ = static_cast<int>(70 * unit_);
-  }
-  void Entry(const std::function<void(cv::Point)>& swatch, const std::string& text) {
-    swatch(cv::Point(legend_x_ + static_cast<int>(10 * unit_), legend_y_));
-    Text(text,
-         cv::Point(legend_x_ + static_cast<int>(30 * unit_),
-                   legend_y_ + static_cast<int>(5 * unit_)),
-         0.45);
-    legend_y_ += static_cast<int>(26 * unit_);
-  }
-  int Px(double pixels_at_default_size) const {
-    return std::max(1, static_cast<int>(pixels_at_default_size * unit_));
+  // The legend's rows, in the order of the texts given to the constructor.
+  void Legend(const std::vector<std::function<void(cv::Point)>>& swatches) {
+    cv::rectangle(image_, legend_, cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::rectangle(image_, legend_, kEdge, 1);
+    layout_.legend = {"", legend_.x, legend_.y, legend_.width, legend_.height, LegendScale()};
+    for (size_t i = 0; i < legend_texts_.size() && i < swatches.size(); ++i) {
+      const int column = static_cast<int>(i) % columns_, row = static_cast<int>(i) / columns_;
+      const int x = legend_.x + column * column_width_ + Px(10);
+      const int y = legend_.y + Px(5) + row * row_ + row_ / 2;
+      swatches[i](cv::Point(x + swatch_ / 2 - Px(5), y));
+      const cv::Size size = TextSize(legend_texts_[i], LegendScale());
+      const cv::Point baseline(x + swatch_, y + size.height / 2);
+      cv::putText(image_, legend_texts_[i], baseline, kFont, LegendScale(), kText, 1, cv::LINE_AA);
+      layout_.texts.push_back({legend_texts_[i], baseline.x, baseline.y - size.height, size.width,
+                               size.height, LegendScale()});
+    }
   }
 
   absl::StatusOr<std::string> Png() const {
@@ -142,12 +239,23 @@ class Canvas {
   }
 
  private:
+  double TitleScale() const { return std::max(0.6 * unit_, 0.45); }
+  double LegendScale() const { return std::max(0.45 * unit_, kMinTextScale); }
+  static cv::Size TextSize(const std::string& text, double scale) {
+    int baseline = 0;
+    return cv::getTextSize(text, kFont, scale, 1, &baseline);
+  }
+
   cv::Mat image_;
   double unit_;
-  int legend_, margin_;
+  int margin_;
+  std::vector<std::string> legend_texts_;
+  int title_height_ = 0, row_ = 0, swatch_ = 0, columns_ = 1, column_width_ = 0;
+  cv::Rect legend_, map_area_;
   double scale_ = 1, min_x_ = 0, min_y_ = 0;
   std::map<std::string, cv::Point> where_;
-  int legend_x_ = 0, legend_y_ = 0;
+  std::vector<cv::Rect> taken_;
+  PictureLayout layout_;
 };
 
 absl::Status CheckMap(const v1::WaypointGraph& map) {
@@ -156,9 +264,6 @@ absl::Status CheckMap(const v1::WaypointGraph& map) {
   return absl::OkStatus();
 }
 
-void Square(cv::Mat& image, cv::Point p, int half, const cv::Scalar& colour) {
-  cv::rectangle(image, p - cv::Point(half, half), p + cv::Point(half, half), colour, cv::FILLED);
-}
 
 }  // namespace
 
@@ -224,9 +329,33 @@ v1::WaypointGraph MapOfWorld(const world::World& world) {
 absl::StatusOr<std::string> DrawEpisodePng(const v1::WaypointGraph& map,
                                            const std::string& farm_name, const v1::Episode& episode,
                                            const std::vector<v1::SeenObject>& objects,
-                                           PictureSize size) {
+                                           PictureSize size, PictureLayout* layout) {
   if (absl::Status ok = CheckMap(map); !ok.ok()) return ok;
-  Canvas canvas(map, size);
+  // Objects by probability (the distribution's share of each object).
+  std::map<std::string, double> probability;
+  double top = 0;
+  for (const v1::ScoredObject& s : episode.distribution()) {
+    if (s.object_id().empty()) continue;
+    probability[s.object_id()] += s.probability();
+    top = std::max(top, probability[s.object_id()]);
+  }
+  const auto percent = [](double p) {
+    return p >= 0.095 ? absl::StrFormat("%.0f%%", 100 * p) : absl::StrFormat("%.1f%%", 100 * p);
+  };
+  // The colours' meaning in the belief's own figures: the likeliest object's probability, a
+  // quarter of it (half way on the colour scale), and nothing.
+  const std::vector<std::string> legend = {
+      "waypoint",
+      "edge",
+      "room",
+      top > 0 ? absl::StrCat("object, p ", percent(top)) : "object, likeliest",
+      top > 0 ? absl::StrCat("object, p ", percent(top / 4)) : "object, less likely",
+      "object, p ~ 0",
+      "planned route",
+      "path walked",
+      "start",
+      "target found"};
+  Canvas canvas(map, size, legend);
   cv::Mat& image = canvas.image();
   canvas.DrawFarm(map);
   std::vector<world::GraphNodeSpec> nodes;
@@ -268,26 +397,28 @@ absl::StatusOr<std::string> DrawEpisodePng(const v1::WaypointGraph& map,
     walked.push_back(canvas.At(episode.found_position().x(), episode.found_position().y()));
   cv::polylines(image, walked, false, kWalked, canvas.Px(3), cv::LINE_AA);
 
-  // Objects by probability (the distribution's share of each object).
-  std::map<std::string, double> probability;
-  double top = 1e-12;
-  for (const v1::ScoredObject& s : episode.distribution()) {
-    probability[s.object_id()] += s.probability();
-    top = std::max(top, s.probability());
-  }
-  for (const v1::SeenObject& o : objects) {
-    const cv::Point p = canvas.At(o.position().x(), o.position().y());
-    const double share = probability.count(o.id()) ? probability[o.id()] / top : 0;
-    Square(image, p, canvas.Px(4), Heat(share));
-    if (share > 0.5) canvas.Text(o.label(), p + cv::Point(canvas.Px(6), canvas.Px(4)), 0.35);
-  }
+  // The likeliest drawn last (on top) and labelled first (a crowded corner keeps their names).
+  std::vector<const v1::SeenObject*> by_probability;
+  for (const v1::SeenObject& o : objects) by_probability.push_back(&o);
+  const auto p_of = [&](const v1::SeenObject* o) {
+    auto it = probability.find(o->id());
+    return it == probability.end() ? 0.0 : it->second;
+  };
+  std::stable_sort(by_probability.begin(), by_probability.end(),
+                   [&](const v1::SeenObject* a, const v1::SeenObject* b) { return p_of(a) < p_of(b); });
+  for (const v1::SeenObject* o : by_probability) canvas.Object(*o, Heat(top > 0 ? p_of(o) / top : 0));
   if (std::optional<cv::Point> start = canvas.Waypoint(episode.start_waypoint_id()))
     cv::drawMarker(image, *start, kStart, cv::MARKER_TRIANGLE_UP, canvas.Px(18), canvas.Px(3));
   if (episode.found()) {
     const cv::Point found = canvas.At(episode.found_position().x(), episode.found_position().y());
     cv::drawMarker(image, found, kFound, cv::MARKER_STAR, canvas.Px(22), canvas.Px(3));
-    canvas.Text(episode.request().target_label(), found + cv::Point(canvas.Px(10), -canvas.Px(10)),
-                0.5);
+    canvas.Label(episode.request().target_label(), found, canvas.LabelScale() * 1.2);
+  }
+  for (auto it = by_probability.rbegin(); it != by_probability.rend(); ++it) {
+    const double p = p_of(*it);
+    if (p < 0.01) break;  // what the belief gives nothing is not named
+    canvas.Label(absl::StrCat((*it)->label(), " ", percent(p)),
+                 canvas.At((*it)->position().x(), (*it)->position().y()), canvas.LabelScale());
   }
 
   const std::string state = v1::EpisodeState_Name(episode.state()).substr(14);
@@ -297,62 +428,54 @@ absl::StatusOr<std::string> DrawEpisodePng(const v1::WaypointGraph& map,
                                episode.request().replan() ? "+replan" : "", state,
                                episode.distance_walked(), episode.stops_size()));
   const int u = canvas.Px(1);
-  canvas.BeginLegend(9);
-  canvas.Entry([&](cv::Point p) { cv::circle(image, p, 4 * u, kWaypoint, cv::FILLED); },
-               "waypoint");
-  canvas.Entry(
+  canvas.Legend({
+      [&](cv::Point p) { cv::circle(image, p, 4 * u, kWaypoint, cv::FILLED); },
       [&](cv::Point p) {
         cv::line(image, p - cv::Point(10 * u, 0), p + cv::Point(10 * u, 0), kEdge, 2 * u);
       },
-      "edge");
-  canvas.Entry([&](cv::Point p) { cv::circle(image, p, 9 * u, RoomColours()[0], cv::FILLED); },
-               "room");
-  canvas.Entry([&](cv::Point p) { Square(image, p, 4 * u, Heat(1)); }, "object, likely");
-  canvas.Entry([&](cv::Point p) { Square(image, p, 4 * u, Heat(0)); }, "object, unlikely");
-  canvas.Entry(
+      [&](cv::Point p) { cv::circle(image, p, 9 * u, RoomColours()[0], cv::FILLED); },
+      [&](cv::Point p) { Square(image, p, 4 * u, Heat(1)); },
+      [&](cv::Point p) { Square(image, p, 4 * u, Heat(0.25)); },
+      [&](cv::Point p) { Square(image, p, 4 * u, Heat(0)); },
       [&](cv::Point p) {
         cv::line(image, p - cv::Point(10 * u, 0), p + cv::Point(10 * u, 0), kPlanned, 1);
       },
-      "planned route");
-  canvas.Entry(
       [&](cv::Point p) {
         cv::line(image, p - cv::Point(10 * u, 0), p + cv::Point(10 * u, 0), kWalked, 3 * u);
       },
-      "path walked");
-  canvas.Entry(
       [&](cv::Point p) { cv::drawMarker(image, p, kStart, cv::MARKER_TRIANGLE_UP, 14 * u, 2 * u); },
-      "start");
-  canvas.Entry(
       [&](cv::Point p) { cv::drawMarker(image, p, kFound, cv::MARKER_STAR, 16 * u, 2 * u); },
-      "target found");
+  });
+  if (layout != nullptr) *layout = canvas.layout();
   return canvas.Png();
 }
 
 absl::StatusOr<std::string> DrawFarmPng(const v1::WaypointGraph& map, const std::string& farm_name,
                                         const std::vector<v1::SeenObject>& objects,
-                                        PictureSize size) {
+                                        PictureSize size, PictureLayout* layout) {
   if (absl::Status ok = CheckMap(map); !ok.ok()) return ok;
-  Canvas canvas(map, size);
+  Canvas canvas(map, size, {"waypoint", "room", "object (colour by label)"});
   cv::Mat& image = canvas.image();
   canvas.DrawFarm(map);
   std::map<std::string, int> count;
   for (const v1::SeenObject& o : objects) {
-    const cv::Point p = canvas.At(o.position().x(), o.position().y());
-    Square(image, p, canvas.Px(4), LabelColour(o.label()));
-    canvas.Text(o.label(), p + cv::Point(canvas.Px(6), canvas.Px(4)), 0.35);
+    canvas.Object(o, LabelColour(o.label()));
     ++count[o.label()];
+  }
+  for (const v1::SeenObject& o : objects) {
+    canvas.Label(o.label(), canvas.At(o.position().x(), o.position().y()), canvas.LabelScale(),
+                 LabelColour(o.label()));
   }
   canvas.Title(absl::StrFormat("%s%sremembered objects: %d of %d kinds", farm_name,
                                farm_name.empty() ? "" : ": ", static_cast<int>(objects.size()),
                                static_cast<int>(count.size())));
   const int u = canvas.Px(1);
-  canvas.BeginLegend(3);
-  canvas.Entry([&](cv::Point p) { cv::circle(image, p, 4 * u, kWaypoint, cv::FILLED); },
-               "waypoint");
-  canvas.Entry([&](cv::Point p) { cv::circle(image, p, 9 * u, RoomColours()[0], cv::FILLED); },
-               "room");
-  canvas.Entry([&](cv::Point p) { Square(image, p, 4 * u, LabelColour("object")); },
-               "object (colour by label)");
+  canvas.Legend({
+      [&](cv::Point p) { cv::circle(image, p, 4 * u, kWaypoint, cv::FILLED); },
+      [&](cv::Point p) { cv::circle(image, p, 9 * u, RoomColours()[0], cv::FILLED); },
+      [&](cv::Point p) { Square(image, p, 4 * u, LabelColour("object")); },
+  });
+  if (layout != nullptr) *layout = canvas.layout();
   return canvas.Png();
 }
 

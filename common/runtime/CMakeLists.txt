@@ -1,5 +1,5 @@
 # Mapping between absl::Status and grpc::Status: the one place where codes are converted.
-losae_library(NAME grpc_status SOURCES grpc_status.cc DEPS absl::status gRPC::grpc++
+losae_library(NAME grpc_status SOURCES grpc_status.cc DEPS absl::status absl::time gRPC::grpc++
               PRIVATE_DEPS losae::proto absl::strings)
 
 losae_library(NAME metrics SOURCES metrics.cc process_collector.cc
@@ -20,5 +20,5 @@ losae_library(NAME channel SOURCES channel.cc
 # Bearer tokens and per-client rate limits in front of an API.
 losae_library(NAME access_gate SOURCES access_gate.cc
               DEPS losae::config losae::security absl::statusor
-              PRIVATE_DEPS losae::logging losae::metrics gRPC::grpc++ prometheus-cpp::core absl::strings
+              PRIVATE_DEPS losae::grpc_status losae::logging losae::metrics gRPC::grpc++ prometheus-cpp::core absl::strings
                            absl::time)

@@ -1,8 +1,11 @@
 #include "common/runtime/access_gate.h"
 
+#include <algorithm>
+
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "common/logging/log.h"
+#include "common/runtime/grpc_status.h"
 #include "common/runtime/metrics.h"
 #include "grpcpp/server_context.h"
 #include "grpcpp/support/status.h"
@@ -112,9 +115,12 @@ grpc::Status AccessGate::Admit(const grpc::ServerContext& context) {
     if (logins_->Refuses(client, authorization,
                          name.ok() ? std::optional<std::string>(*name) : std::nullopt, now)) {
       rejected_.Add({{"api", api_}, {"reason", "auth_throttled"}}).Increment();
-      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                          absl::StrCat("too many failed authentications from ", client,
-                                       " or with this token; retry in a few seconds"));
+      return ToGrpcStatus(WithRetryInfo(
+          WithErrorInfo(absl::ResourceExhaustedError(absl::StrCat(
+                            "too many failed authentications from ", client,
+                            " or with this token; retry in a few seconds")),
+                        "AUTH_THROTTLED"),
+          std::max(absl::Seconds(1), logins_->WaitFor(client, authorization, now))));
     }
     if (!name.ok()) {
       logins_->Failed(client, authorization, now);
@@ -122,16 +128,21 @@ grpc::Status AccessGate::Admit(const grpc::ServerContext& context) {
       log::Warning("call refused", {{"api", api_},
                                     {"peer", context.peer()},
                                     {"reason", std::string(name.status().message())}});
-      return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, std::string(name.status().message()));
+      return ToGrpcStatus(
+          WithErrorInfo(name.status(), authorization.empty() ? "TOKEN_REQUIRED" : "TOKEN_INVALID"));
     }
     logins_->Succeeded(*name, now);
     client = *std::move(name);
   }
-  if (limiter_ && !limiter_->Allow(client, absl::Now())) {
+  if (const absl::Time now = absl::Now(); limiter_ && !limiter_->Allow(client, now)) {
     rejected_.Add({{"api", api_}, {"reason", "rate_limited"}}).Increment();
-    return grpc::Status(
-        grpc::StatusCode::RESOURCE_EXHAUSTED,
-        absl::StrCat("rate limit: client ", client, " is over its request rate; ", "retry later"));
+    const absl::Duration wait = limiter_->WaitFor(client, now);
+    return ToGrpcStatus(WithRetryInfo(
+        WithErrorInfo(absl::ResourceExhaustedError(absl::StrCat(
+                          "rate limit: client ", client, " is over its request rate; retry in ",
+                          absl::FormatDuration(absl::Ceil(wait, absl::Milliseconds(1))))),
+                      "RATE_LIMITED", {{"client", client}}),
+        wait));
   }
   return grpc::Status::OK;
 }

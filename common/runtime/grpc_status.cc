@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/cord.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
 #include "absl/strings/string_view.h"
 #include "google/protobuf/any.pb.h"
@@ -20,6 +22,12 @@ namespace {
 bool KnownCode(int code) { return code >= 0 && code <= 16; }
 
 constexpr char kErrorInfoUrl[] = "type.googleapis.com/google.rpc.ErrorInfo";
+constexpr char kRetryInfoUrl[] = "type.googleapis.com/google.rpc.RetryInfo";
+constexpr char kBadRequestUrl[] = "type.googleapis.com/google.rpc.BadRequest";
+constexpr char kResourceInfoUrl[] = "type.googleapis.com/google.rpc.ResourceInfo";
+// In the order a client reads them: why, when to retry, what to fix, what was missing.
+constexpr const char* kDetailUrls[] = {kErrorInfoUrl, kRetryInfoUrl, kBadRequestUrl,
+                                       kResourceInfoUrl};
 
 }  // namespace
 
@@ -31,6 +39,44 @@ absl::Status WithErrorInfo(absl::Status status, absl::string_view reason,
   info.set_domain("losae.v1");
   for (const auto& [key, value] : metadata) (*info.mutable_metadata())[key] = value;
   status.SetPayload(kErrorInfoUrl, absl::Cord(info.SerializeAsString()));
+  return status;
+}
+
+absl::Status WithRetryInfo(absl::Status status, absl::Duration delay) {
+  if (status.ok()) return status;
+  google::rpc::RetryInfo info;
+  const int64_t nanos = absl::ToInt64Nanoseconds(std::max(delay, absl::ZeroDuration()));
+  info.mutable_retry_delay()->set_seconds(nanos / 1000000000);
+  info.mutable_retry_delay()->set_nanos(static_cast<int32_t>(nanos % 1000000000));
+  status.SetPayload(kRetryInfoUrl, absl::Cord(info.SerializeAsString()));
+  return status;
+}
+
+absl::Status WithFieldViolation(absl::Status status, absl::string_view field,
+                                absl::string_view description) {
+  if (status.ok()) return status;
+  google::rpc::BadRequest request;
+  if (const absl::optional<absl::Cord> existing = status.GetPayload(kBadRequestUrl)) {
+    request.ParseFromString(std::string(*existing));
+  }
+  google::rpc::BadRequest::FieldViolation* violation = request.add_field_violations();
+  violation->set_field(std::string(field));
+  violation->set_description(std::string(description));
+  status.SetPayload(kBadRequestUrl, absl::Cord(request.SerializeAsString()));
+  return status;
+}
+
+absl::Status InvalidField(absl::string_view field, absl::string_view message) {
+  return WithFieldViolation(absl::InvalidArgumentError(message), field, message);
+}
+
+absl::Status WithResourceInfo(absl::Status status, absl::string_view resource_type,
+                              absl::string_view resource_name) {
+  if (status.ok()) return status;
+  google::rpc::ResourceInfo info;
+  info.set_resource_type(std::string(resource_type));
+  info.set_resource_name(std::string(resource_name));
+  status.SetPayload(kResourceInfoUrl, absl::Cord(info.SerializeAsString()));
   return status;
 }
 
@@ -47,29 +93,91 @@ grpc::Status ToGrpcStatus(const absl::Status& status) {
   }
   const grpc::StatusCode grpc_code =
       KnownCode(code) ? static_cast<grpc::StatusCode>(code) : grpc::StatusCode::UNKNOWN;
-  const absl::optional<absl::Cord> info = status.GetPayload(kErrorInfoUrl);
-  if (!info.has_value()) return grpc::Status(grpc_code, std::move(message));
   google::rpc::Status details;
+  for (const char* url : kDetailUrls) {
+    const absl::optional<absl::Cord> payload = status.GetPayload(url);
+    if (!payload.has_value()) continue;
+    google::protobuf::Any* any = details.add_details();
+    any->set_type_url(url);
+    any->set_value(std::string(*payload));
+  }
+  if (details.details().empty()) return grpc::Status(grpc_code, std::move(message));
   details.set_code(static_cast<int>(grpc_code));
   details.set_message(message);
-  google::protobuf::Any* any = details.add_details();
-  any->set_type_url(kErrorInfoUrl);
-  any->set_value(std::string(*info));
   return grpc::Status(grpc_code, std::move(message), details.SerializeAsString());
 }
 
 absl::Status FromGrpcStatus(const grpc::Status& status) {
   if (status.ok()) return absl::OkStatus();
   const int code = static_cast<int>(status.error_code());
-  return absl::Status(
+  absl::Status converted(
       KnownCode(code) ? static_cast<absl::StatusCode>(code) : absl::StatusCode::kUnknown,
       status.error_message());
+  google::rpc::Status details;
+  if (!status.error_details().empty() && details.ParseFromString(status.error_details())) {
+    for (const google::protobuf::Any& any : details.details()) {
+      for (const char* url : kDetailUrls) {
+        if (any.type_url() == url) converted.SetPayload(url, absl::Cord(any.value()));
+      }
+    }
+  }
+  return converted;
 }
 
 absl::Status FromGrpcStatus(const grpc::Status& status, absl::string_view operation) {
   absl::Status converted = FromGrpcStatus(status);
   if (converted.ok()) return converted;
-  return absl::Status(converted.code(), absl::StrCat(operation, ": ", converted.message()));
+  absl::Status named(converted.code(), absl::StrCat(operation, ": ", converted.message()));
+  converted.ForEachPayload([&](absl::string_view url, const absl::Cord& payload) {
+    named.SetPayload(url, payload);
+  });
+  return named;
+}
+
+std::string DetailsText(const absl::Status& status) {
+  std::vector<std::string> parts;
+  if (const absl::optional<absl::Cord> payload = status.GetPayload(kErrorInfoUrl)) {
+    google::rpc::ErrorInfo info;
+    if (info.ParseFromString(std::string(*payload))) {
+      std::map<std::string, std::string> sorted(info.metadata().begin(), info.metadata().end());
+      std::vector<std::string> facts;
+      for (const auto& [key, value] : sorted) facts.push_back(absl::StrCat(key, "=", value));
+      parts.push_back(facts.empty() ? info.reason()
+                                    : absl::StrCat(info.reason(), " (", absl::StrJoin(facts, ", "),
+                                                   ")"));
+    }
+  }
+  if (const absl::optional<absl::Cord> payload = status.GetPayload(kRetryInfoUrl)) {
+    google::rpc::RetryInfo info;
+    if (info.ParseFromString(std::string(*payload))) {
+      const absl::Duration delay = absl::Seconds(info.retry_delay().seconds()) +
+                                   absl::Nanoseconds(info.retry_delay().nanos());
+      parts.push_back(absl::StrCat("retry after ",
+                                   absl::FormatDuration(absl::Ceil(delay, absl::Milliseconds(1)))));
+    }
+  }
+  if (const absl::optional<absl::Cord> payload = status.GetPayload(kBadRequestUrl)) {
+    google::rpc::BadRequest request;
+    if (request.ParseFromString(std::string(*payload))) {
+      for (const auto& violation : request.field_violations())
+        parts.push_back(absl::StrCat("field ", violation.field()));
+    }
+  }
+  if (const absl::optional<absl::Cord> payload = status.GetPayload(kResourceInfoUrl)) {
+    google::rpc::ResourceInfo info;
+    if (info.ParseFromString(std::string(*payload)))
+      parts.push_back(absl::StrCat(info.resource_type(), " ", info.resource_name()));
+  }
+  return absl::StrJoin(parts, "; ");
+}
+
+std::optional<std::string> ErrorReason(const absl::Status& status,
+                                       std::map<std::string, std::string>* metadata) {
+  const absl::optional<absl::Cord> payload = status.GetPayload(kErrorInfoUrl);
+  google::rpc::ErrorInfo info;
+  if (!payload.has_value() || !info.ParseFromString(std::string(*payload))) return std::nullopt;
+  if (metadata != nullptr) metadata->insert(info.metadata().begin(), info.metadata().end());
+  return info.reason();
 }
 
 std::string WithoutAddresses(absl::string_view text, std::initializer_list<absl::string_view> known) {

@@ -134,6 +134,15 @@ bool RateLimiter::HasCapacity(const std::string& client, absl::Time now) {
   return it == buckets_.end() || TokensAt(it->second, now) >= 1;
 }
 
+absl::Duration RateLimiter::WaitFor(const std::string& client, absl::Time now) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = buckets_.find(client);
+  if (it == buckets_.end()) return absl::ZeroDuration();
+  const double missing = 1 - TokensAt(it->second, now);
+  if (missing <= 0) return absl::ZeroDuration();
+  return absl::Seconds(missing / config_.requests_per_second);
+}
+
 absl::Status LoginThrottleConfig::Validate() const {
   if (absl::Status s = per_address.Validate(); !s.ok())
     return absl::InvalidArgumentError(absl::StrCat("per-host auth failure limit: ", s.message()));
@@ -162,6 +171,12 @@ bool LoginThrottle::Refuses(const std::string& address, absl::string_view creden
   }
   return !per_address_.HasCapacity(address, now) ||
          !per_credential_.HasCapacity(CredentialKey(credential), now);
+}
+
+absl::Duration LoginThrottle::WaitFor(const std::string& address, absl::string_view credential,
+                                      absl::Time now) {
+  return std::max(per_address_.WaitFor(address, now),
+                  per_credential_.WaitFor(CredentialKey(credential), now));
 }
 
 void LoginThrottle::Failed(const std::string& address, absl::string_view credential,

@@ -57,6 +57,9 @@ class RateLimiter {
   bool Allow(const std::string& client, absl::Time now);
   // Whether `client`'s bucket holds a token now, without taking it.
   bool HasCapacity(const std::string& client, absl::Time now);
+  // How long until `client`'s bucket holds a token again (zero when it does): a refused caller's
+  // RetryInfo.
+  absl::Duration WaitFor(const std::string& client, absl::Time now);
 
  private:
   struct Bucket {
@@ -97,6 +100,8 @@ class LoginThrottle {
   // is valid) is known.
   bool Refuses(const std::string& address, absl::string_view credential,
                const std::optional<std::string>& client, absl::Time now);
+  // How long until a refused call from `address` with `credential` would be looked at again.
+  absl::Duration WaitFor(const std::string& address, absl::string_view credential, absl::Time now);
   // A failed authentication, counted against the host and the credential.
   void Failed(const std::string& address, absl::string_view credential, absl::Time now);
   // `client` authenticated: it is known for known_client_window.

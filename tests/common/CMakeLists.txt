@@ -4,7 +4,8 @@ losae_test(NAME world_test SOURCES world_test.cc DEPS losae::world nlohmann_json
 losae_test(NAME flags_test SOURCES flags_test.cc DEPS losae::config LABEL unit)
 losae_test(NAME log_test SOURCES log_test.cc DEPS losae::logging nlohmann_json::nlohmann_json
            LABEL unit)
-losae_test(NAME grpc_status_test SOURCES grpc_status_test.cc DEPS losae::grpc_status LABEL unit)
+losae_test(NAME grpc_status_test SOURCES grpc_status_test.cc DEPS losae::grpc_status losae::proto
+           LABEL unit)
 losae_test(NAME server_options_test SOURCES server_options_test.cc DEPS losae::runtime LABEL unit)
 losae_test(NAME access_test SOURCES access_test.cc DEPS losae::security LABEL unit)
 losae_test(NAME search_policy_test SOURCES search_policy_test.cc DEPS losae::search_policy LABEL unit)

@@ -87,6 +87,11 @@ TEST(RateLimiter, AllowsTheBurstThenTheRate) {
   const absl::Time t0 = absl::FromUnixSeconds(1000);
   for (int i = 0; i < 3; ++i) EXPECT_TRUE(limiter.Allow("a", t0)) << i;
   EXPECT_FALSE(limiter.Allow("a", t0));
+  // What a refused caller is told to wait: half a second for a token at 2 a second.
+  EXPECT_EQ(limiter.WaitFor("a", t0), absl::Milliseconds(500));
+  EXPECT_NEAR(absl::ToDoubleMilliseconds(limiter.WaitFor("a", t0 + absl::Milliseconds(300))), 200,
+              1e-6);
+  EXPECT_EQ(limiter.WaitFor("unknown", t0), absl::ZeroDuration());
   EXPECT_FALSE(limiter.Allow("a", t0 + absl::Milliseconds(400)));  // 0.8 of a token
   EXPECT_TRUE(limiter.Allow("a", t0 + absl::Milliseconds(500)));
   EXPECT_FALSE(limiter.Allow("a", t0 + absl::Milliseconds(500)));

@@ -57,10 +57,9 @@ TEST(FlagsTest, DefaultsStayWithoutFlagsOrEnvironment) {
 TEST(FlagsTest, FlagsOverrideEnvironmentWhichOverridesDefaults) {
   Settings s;
   FlagSet flags = MakeFlags(s);
-  auto positional =
-      flags.Parse({"--port=1234", "file.json", "--timeout", "500ms", "--verbose", "--seed=9"},
-                  FakeEnv({{"LOSAE_PORT", "999"}, {"LOSAE_BIND", "0.0.0.0"},
-                           {"LOSAE_SCORE_WEIGHT", "0.5"}}));
+  auto positional = flags.Parse(
+      {"--port=1234", "file.json", "--timeout", "500ms", "--verbose", "--seed=9"},
+      FakeEnv({{"LOSAE_PORT", "999"}, {"LOSAE_BIND", "0.0.0.0"}, {"LOSAE_SCORE_WEIGHT", "0.5"}}));
   ASSERT_TRUE(positional.ok()) << positional.status();
   EXPECT_THAT(*positional, ElementsAre("file.json"));
   EXPECT_EQ(s.port, 1234);
@@ -88,9 +87,9 @@ TEST(FlagsTest, ListsRepeatOrComeCommaSeparatedFromTheEnvironment) {
   EXPECT_THAT(s.worlds, ElementsAre("a.json", "b.json"));
   Settings t;
   FlagSet more = MakeFlags(t);
-  ASSERT_TRUE(more.Parse({"--world", "x.json", "--world=y.json"},
-                         FakeEnv({{"LOSAE_WORLD", "a.json"}}))
-                  .ok());
+  ASSERT_TRUE(
+      more.Parse({"--world", "x.json", "--world=y.json"}, FakeEnv({{"LOSAE_WORLD", "a.json"}}))
+          .ok());
   EXPECT_THAT(t.worlds, ElementsAre("x.json", "y.json"));
 }
 
@@ -151,6 +150,31 @@ TEST(FlagsTest, AFlagSetThatIgnoresTheEnvironmentNamesNoVariable) {
   EXPECT_THAT(help, Not(HasSubstr("LOSAE_")));
 }
 
+// A client tool reads its own variables (LOSAE_CLI_PORT), not a server's that share the
+// environment, names them in its help, and its command line still beats them.
+TEST(FlagsTest, AnotherEnvironmentPrefixReadsOnlyItsOwnVariables) {
+  Settings s;
+  FlagSet flags = MakeFlags(s);
+  flags.SetEnvironmentPrefix("LOSAE_CLI_");
+  ASSERT_TRUE(flags
+                  .Parse(std::vector<std::string>{},
+                         FakeEnv({{"LOSAE_PORT", "9"}, {"LOSAE_CLI_TIMEOUT", "5s"}}))
+                  .ok());
+  EXPECT_EQ(s.port, 50054);
+  EXPECT_EQ(s.timeout, absl::Seconds(5));
+  EXPECT_THAT(flags.Help(), HasSubstr("--port  (env LOSAE_CLI_PORT, default 50054)"));
+
+  Settings again;
+  FlagSet flags_again = MakeFlags(again);
+  flags_again.SetEnvironmentPrefix("LOSAE_CLI_");
+  ASSERT_TRUE(flags_again.Parse({"--port=7"}, FakeEnv({{"LOSAE_CLI_PORT", "8"}})).ok());
+  EXPECT_EQ(again.port, 7);
+  absl::StatusOr<std::vector<std::string>> bad =
+      flags_again.Parse(std::vector<std::string>{}, FakeEnv({{"LOSAE_CLI_PORT", "eight"}}));
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(bad.status().message(), HasSubstr("[LOSAE_CLI_PORT]"));
+}
+
 TEST(FlagsTest, DoubleDashEndsFlags) {
   Settings s;
   FlagSet flags = MakeFlags(s);
@@ -163,6 +187,7 @@ TEST(FlagsTest, DoubleDashEndsFlags) {
 TEST(FlagsTest, EnvVarNames) {
   EXPECT_EQ(EnvVarName("metrics_port"), "LOSAE_METRICS_PORT");
   EXPECT_EQ(EnvVarName("llm-base-url"), "LOSAE_LLM_BASE_URL");
+  EXPECT_EQ(EnvVarName("token_file", "LOSAE_CLI_"), "LOSAE_CLI_TOKEN_FILE");
 }
 
 }  // namespace

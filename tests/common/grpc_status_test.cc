@@ -1,5 +1,7 @@
 #include "common/runtime/grpc_status.h"
 
+#include "google/rpc/error_details.pb.h"
+#include "google/rpc/status.pb.h"
 #include "gtest/gtest.h"
 
 namespace losae::runtime {
@@ -15,6 +17,47 @@ TEST(GrpcStatusTest, EveryCodeMapsBothWaysWithItsMessage) {
     }
     EXPECT_EQ(FromGrpcStatus(converted), status);
   }
+}
+
+// What a client decodes from grpc-status-details-bin: each detail once, in a fixed order, and two
+// field violations of one request both.
+TEST(GrpcStatusTest, DetailsTravelAsAGoogleRpcStatus) {
+  absl::Status status = InvalidField("stop_mass", "stop_mass must be in (0, 1]");
+  status = WithFieldViolation(status, "max_seconds", "must be >= 0");
+  status = WithResourceInfo(status, "losae.v1.Episode", "ep-1");
+  status = WithRetryInfo(status, absl::Milliseconds(1500));
+  status = WithErrorInfo(status, "EPISODE_RUNNING", {{"episode_id", "ep-1"}});
+  const grpc::Status converted = ToGrpcStatus(status);
+  EXPECT_EQ(converted.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(converted.error_message(), "stop_mass must be in (0, 1]");
+  google::rpc::Status details;
+  ASSERT_TRUE(details.ParseFromString(converted.error_details()));
+  EXPECT_EQ(details.code(), 3);
+  EXPECT_EQ(details.message(), "stop_mass must be in (0, 1]");
+  ASSERT_EQ(details.details_size(), 4);
+  google::rpc::ErrorInfo info;
+  ASSERT_TRUE(details.details(0).UnpackTo(&info));
+  EXPECT_EQ(info.reason(), "EPISODE_RUNNING");
+  EXPECT_EQ(info.domain(), "losae.v1");
+  EXPECT_EQ(info.metadata().at("episode_id"), "ep-1");
+  google::rpc::RetryInfo retry;
+  ASSERT_TRUE(details.details(1).UnpackTo(&retry));
+  EXPECT_EQ(retry.retry_delay().seconds(), 1);
+  EXPECT_EQ(retry.retry_delay().nanos(), 500000000);
+  google::rpc::BadRequest bad;
+  ASSERT_TRUE(details.details(2).UnpackTo(&bad));
+  ASSERT_EQ(bad.field_violations_size(), 2);
+  EXPECT_EQ(bad.field_violations(0).field(), "stop_mass");
+  EXPECT_EQ(bad.field_violations(0).description(), "stop_mass must be in (0, 1]");
+  EXPECT_EQ(bad.field_violations(1).field(), "max_seconds");
+  google::rpc::ResourceInfo resource;
+  ASSERT_TRUE(details.details(3).UnpackTo(&resource));
+  EXPECT_EQ(resource.resource_type(), "losae.v1.Episode");
+  EXPECT_EQ(resource.resource_name(), "ep-1");
+
+  // Without details: none sent; and nothing attaches to OK.
+  EXPECT_TRUE(ToGrpcStatus(absl::NotFoundError("no")).error_details().empty());
+  EXPECT_TRUE(WithRetryInfo(absl::OkStatus(), absl::Seconds(1)).ok());
 }
 
 TEST(GrpcStatusTest, ALongMessageIsCutOnACharacterBoundary) {

@@ -2,7 +2,13 @@
 // the farm; sizes and maps that cannot be drawn are refused with the reason.
 #include "common/mapviz/map_picture.h"
 
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <string>
 #include <vector>
+
+#include "absl/strings/str_cat.h"
 
 #include "gtest/gtest.h"
 #include "opencv2/imgcodecs.hpp"
@@ -72,6 +78,114 @@ TEST(MapPictureTest, AnEpisodeIsDrawnAtTheSizeAskedFor) {
     // The path walked (BGR 200, 90, 20) and the likely hammer (red) are on it.
     EXPECT_GT(Count(image, {200, 90, 20}), 10) << size.width;
     EXPECT_GT(Count(image, {0, 60, 255}), 4) << size.width;
+  }
+}
+
+// A crowded farm: a 6 x 4 grid of waypoints 4 m apart, three objects at each (72), whose labels
+// would all collide if drawn where they stand.
+v1::WaypointGraph Grid() {
+  v1::WaypointGraph map;
+  for (int i = 0; i < 24; ++i) {
+    v1::Waypoint* w = map.add_waypoints();
+    w->set_id(absl::StrCat("w", i));
+    w->set_x(4.0 * (i % 6));
+    w->set_y(4.0 * (i / 6));
+    w->set_room(i % 6 < 3 ? "wash station" : "machine shed");
+    if (i % 6 > 0) {
+      v1::Edge* e = map.add_edges();
+      e->set_from(absl::StrCat("w", i - 1));
+      e->set_to(w->id());
+    }
+  }
+  return map;
+}
+
+std::vector<v1::SeenObject> Crowd() {
+  std::vector<v1::SeenObject> objects;
+  const char* labels[] = {"wheelbarrow", "bucket", "garden hose"};
+  for (int i = 0; i < 72; ++i) {
+    v1::SeenObject o;
+    o.set_id(absl::StrCat("o", i + 1));
+    o.set_label(labels[i % 3]);
+    o.set_waypoint_id(absl::StrCat("w", i / 3));
+    o.mutable_position()->set_x(4.0 * ((i / 3) % 6) + 0.4 * (i % 3));
+    o.mutable_position()->set_y(4.0 * ((i / 3) / 6) + 0.3);
+    objects.push_back(o);
+  }
+  return objects;
+}
+
+bool Overlap(const PlacedText& a, const PlacedText& b) {
+  return a.x < b.x + b.width && b.x < a.x + a.width && a.y < b.y + b.height && b.y < a.y + a.height;
+}
+
+// What a worker reads on a tablet, from 400 to 1200 pixels: every text inside the picture, none
+// over another (the legend's rows and the title too), none below the legible size, the legend in
+// the picture; and the colours follow the probability: the second likeliest object (a quarter of
+// the likeliest) is warm, nothing like the objects the belief gives nothing.
+TEST(MapPictureTest, TextIsLegibleAndApartAndColoursFollowTheProbability) {
+  v1::Episode episode;
+  episode.set_start_waypoint_id("w0");
+  episode.mutable_request()->set_target_label("work gloves");
+  episode.set_state(v1::EPISODE_STATE_SUCCEEDED);
+  episode.set_found(true);
+  episode.mutable_found_position()->set_x(8.2);
+  episode.mutable_found_position()->set_y(4.3);
+  const std::vector<std::pair<std::string, double>> belief = {
+      {"o10", 0.40}, {"o20", 0.10}, {"o30", 0.05}, {"o40", 0.02}};
+  for (const auto& [id, p] : belief) {
+    v1::ScoredObject* s = episode.add_distribution();
+    s->set_object_id(id);
+    s->set_probability(p);
+  }
+  for (const PictureSize size : {PictureSize{400, 300}, PictureSize{600, 450}, PictureSize{800, 600},
+                                 PictureSize{1200, 900}, PictureSize{400, 800}}) {
+    for (bool farm : {false, true}) {
+      PictureLayout layout;
+      absl::StatusOr<std::string> png =
+          farm ? DrawFarmPng(Grid(), "grid", Crowd(), size, &layout)
+               : DrawEpisodePng(Grid(), "grid", episode, Crowd(), size, &layout);
+      ASSERT_TRUE(png.ok()) << png.status();
+      const cv::Mat image = Decode(*png);
+      const std::string where = absl::StrCat(size.width, "x", size.height, farm ? " farm" : "");
+      // To look at them: LOSAE_TEST_PICTURES=DIR writes each picture there.
+      if (const char* dir = std::getenv("LOSAE_TEST_PICTURES")) {
+        std::ofstream(absl::StrCat(dir, "/", size.width, "x", size.height, farm ? "-farm" : "",
+                                   ".png"))
+            << *png;
+      }
+      std::vector<PlacedText> all = layout.texts;
+      all.push_back(layout.title);
+      EXPECT_GE(layout.texts.size(), 4u) << where;
+      for (size_t i = 0; i < all.size(); ++i) {
+        const PlacedText& t = all[i];
+        EXPECT_GE(t.scale, 0.4) << where << " " << t.text;
+        EXPECT_GE(t.x, 0) << where << " " << t.text;
+        EXPECT_GE(t.y, 0) << where << " " << t.text;
+        EXPECT_LE(t.x + t.width, image.cols) << where << " " << t.text;
+        EXPECT_LE(t.y + t.height, image.rows) << where << " " << t.text;
+        for (size_t j = i + 1; j < all.size(); ++j)
+          EXPECT_FALSE(Overlap(t, all[j])) << where << ": " << t.text << " / " << all[j].text;
+      }
+      const PlacedText& legend = layout.legend;
+      EXPECT_GE(legend.x, 0) << where;
+      EXPECT_LE(legend.x + legend.width, image.cols) << where;
+      EXPECT_LE(legend.y + legend.height, image.rows) << where;
+      EXPECT_FALSE(Overlap(legend, layout.title)) << where;
+      if (farm) continue;
+      std::map<std::string, cv::Vec3b> colour;  // BGR at each object's square
+      for (const PlacedObject& o : layout.objects) colour[o.id] = image.at<cv::Vec3b>(o.y, o.x);
+      const cv::Vec3b likeliest = colour["o10"], second = colour["o20"], nothing = colour["o70"];
+      EXPECT_GT(likeliest[2], 240) << where;  // red
+      EXPECT_LT(likeliest[0], 40) << where;
+      EXPECT_GT(second[2], 200) << where;  // warm: red high, blue low
+      EXPECT_LT(second[0], 100) << where;
+      EXPECT_GT(nothing[0], 150) << where;  // pale blue-grey
+      // The likely ones are named with their probability.
+      bool named = false;
+      for (const PlacedText& t : layout.texts) named |= t.text == "wheelbarrow 40%";
+      EXPECT_TRUE(named) << where;
+    }
   }
 }
 

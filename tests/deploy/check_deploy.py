@@ -12,6 +12,7 @@ import os
 import re
 import subprocess
 import sys
+import tempfile
 import urllib.request
 
 import yaml
@@ -62,19 +63,26 @@ def check_dockerfile(root, build):
 
 
 def check_compose(root):
-    env = dict(os.environ, LOSAE_ROBOT_PASSWORD="check-only", GRAFANA_ADMIN_PASSWORD="check-only")
-    env.pop("OPENAI_API_KEY", None)
-    out = subprocess.run(["docker-compose", "-f", os.path.join(root, "deploy/docker-compose.yml"),
-                          "config"], capture_output=True, text=True, env=env)
+    compose_file = os.path.join(root, "deploy/docker-compose.yml")
+    env = dict(os.environ)
+    for name in ("OPENAI_API_KEY", "LOSAE_API_BIND", "LOSAE_ROBOT_PASSWORD", "GRAFANA_ADMIN_PASSWORD"):
+        env.pop(name, None)
+    out = subprocess.run(["docker-compose", "-f", compose_file, "config"], capture_output=True,
+                         text=True, env=env)
     if out.returncode != 0:
         problem(f"docker-compose config: {out.stderr.strip()}")
         return
     config = yaml.safe_load(out.stdout)
+    raw = open(compose_file).read()
+    raw_config = yaml.safe_load(raw)
+    if "version" in raw_config:
+        problem("compose: the Compose Specification has no top-level version: (v1 syntax)")
     services = config["services"]
     losae = ["spot-sim", "planning", "reasoning", "perception", "orchestrator"]
     for name in losae + ["prometheus", "grafana"]:
         if name not in services:
             problem(f"compose: no service {name}")
+            return
     for name in losae:
         test = services[name].get("healthcheck", {}).get("test", [])
         if "losae-entrypoint" not in " ".join(test) or "health" not in test:
@@ -90,17 +98,76 @@ def check_compose(root):
             problem(f"compose: named volume {name} missing")
     if services["reasoning"]["environment"].get("OPENAI_API_KEY") not in ("", None):
         problem("compose: OPENAI_API_KEY must come from the environment, not the file")
-    raw = open(os.path.join(root, "deploy/docker-compose.yml")).read()
     if "${OPENAI_API_KEY" not in raw:
         problem("compose: OPENAI_API_KEY is not passed through")
     if services["orchestrator"]["environment"].get("LOSAE_ROBOT_ADDR") != "spot-sim:50060":
         problem("compose: the simulator must be the default robot")
-    # Without the secrets docker-compose refuses, naming the variable.
-    env.pop("LOSAE_ROBOT_PASSWORD")
-    out = subprocess.run(["docker-compose", "-f", os.path.join(root, "deploy/docker-compose.yml"),
-                          "config", "-q"], capture_output=True, text=True, env=env)
-    if out.returncode == 0 or "LOSAE_ROBOT_PASSWORD" not in out.stderr:
-        problem("compose: a missing LOSAE_ROBOT_PASSWORD must be refused by name")
+
+    # Secure defaults: every service requires tokens, from a compose secret; no password in the
+    # environment; nothing published beyond loopback unless the operator says so.
+    declared = config.get("secrets", {})
+    for name, secret in declared.items():
+        if not secret.get("file", "").startswith(os.path.join(root, "deploy/secrets/")):
+            problem(f"compose: secret {name} must be a file in deploy/secrets/ (init-secrets.sh)")
+    def mounted(service):
+        return {s["source"] if isinstance(s, dict) else s
+                for s in services[service].get("secrets", [])}
+    for name in losae:
+        environment = services[name].get("environment", {})
+        if environment.get("LOSAE_AUTH_TOKENS_FILE") != "/run/secrets/losae-tokens" or \
+                "losae-tokens" not in mounted(name):
+            problem(f"compose: {name} must require tokens from the losae-tokens secret")
+    wanted_files = {("spot-sim", "LOSAE_PASSWORD_FILE"): "robot-password",
+                    ("orchestrator", "LOSAE_ROBOT_PASSWORD_FILE"): "robot-password",
+                    ("orchestrator", "LOSAE_SERVICE_TOKEN_FILE"): "service-token",
+                    ("grafana", "GF_SECURITY_ADMIN_PASSWORD__FILE"): "grafana-admin-password"}
+    for (service, variable), secret in wanted_files.items():
+        value = services[service].get("environment", {}).get(variable)
+        if value != f"/run/secrets/{secret}" or secret not in mounted(service):
+            problem(f"compose: {service} must read {variable} from the {secret} secret, not {value}")
+        if secret not in declared:
+            problem(f"compose: secret {secret} is not declared")
+    for service in services.values():
+        for variable, value in service.get("environment", {}).items():
+            if re.search(r"PASSWORD$|TOKEN$|_KEY$", variable) and variable != "OPENAI_API_KEY" \
+                    and value:
+                problem(f"compose: {variable} carries a secret in the environment")
+    for name, service in services.items():
+        for port in service.get("ports", []):
+            host = port.get("host_ip") if isinstance(port, dict) else port.split(":")[0]
+            if host != "127.0.0.1":
+                problem(f"compose: {name} publishes {port} beyond loopback by default")
+        if name in ("planning", "reasoning", "perception") and service.get("ports"):
+            problem(f"compose: {name} must stay on the compose network (no ports)")
+    example = open(os.path.join(root, "deploy/env.example")).read()
+    for line in example.splitlines():
+        if re.match(r"\s*[A-Z_]*(PASSWORD|TOKEN)[A-Z_]*=\S", line):
+            problem(f"env.example sets a secret: {line}")
+
+    # deploy/init-secrets.sh makes every declared secret, once, and a second run keeps them.
+    with tempfile.TemporaryDirectory() as scratch:
+        made = os.path.join(scratch, "secrets")
+        script = os.path.join(root, "deploy/init-secrets.sh")
+        for run in (1, 2):
+            out = subprocess.run([script, made], capture_output=True, text=True)
+            if out.returncode != 0:
+                problem(f"init-secrets.sh (run {run}): {out.stderr.strip()}")
+                return
+            if run == 1:
+                first = {f: open(os.path.join(made, f)).read() for f in os.listdir(made)}
+        for name, secret in declared.items():
+            file_name = os.path.basename(secret["file"])
+            if not first.get(file_name, "").strip():
+                problem(f"init-secrets.sh does not make {file_name} (secret {name})")
+        second = {f: open(os.path.join(made, f)).read() for f in os.listdir(made)}
+        if first != second:
+            problem("init-secrets.sh changed secrets on its second run")
+        if os.stat(made).st_mode & 0o077:
+            problem("init-secrets.sh: deploy/secrets/ must be private to its owner (0700)")
+        tokens = first.get("tokens", "")
+        for client in ("service", "tablet", "ops"):
+            if f":{first.get(client + '-token', '').strip()}\n" not in tokens:
+                problem(f"init-secrets.sh: {client}-token is not a line of tokens")
 
 
 def check_prometheus(root):

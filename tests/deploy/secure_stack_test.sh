@@ -99,16 +99,24 @@ if "$build/tools/health_probe/losae-health-probe" --addr "$addr" --service losae
 else fail "health check without a token failed"; fi
 # 6. Rate limit: client "tablet" (one call used above) goes over its burst; "ops" (two used) is
 #    unaffected.
-limited=0
+limited=0 told_when=0
 for _ in 1 2 3 4 5 6 7 8; do
   if ! run episodes --addr "$addr" "${tls[@]}" --token_file "$work/token-a" --limit 1; then
     grep -q "RESOURCE_EXHAUSTED" "$work/out" && limited=$((limited + 1))
+    grep -q "details: RATE_LIMITED (client=tablet); retry after [0-9.]*m\?s" "$work/out" &&
+      told_when=$((told_when + 1))
   fi
 done
 if [ "$limited" -ge 1 ]; then pass "tablet over its rate → RESOURCE_EXHAUSTED ($limited of 8 calls)"
 else fail "tablet made 8 calls in a burst of 4 without RESOURCE_EXHAUSTED"; fi
-if run episodes --addr "$addr" "${tls[@]}" --token_file "$work/token-b" --limit 1; then
-  pass "ops unaffected by tablet's limit"
+if [ "$limited" -ge 1 ] && [ "$told_when" -eq "$limited" ]; then
+  pass "each refusal says why and when to retry (ErrorInfo RATE_LIMITED, RetryInfo)"
+else fail "$told_when of $limited refusals had RATE_LIMITED and a retry delay: $(cat "$work/out")"; fi
+# (The address, token and CA from the CLI's own variables, as an operator's shell sets them.)
+if LOSAE_CLI_ADDR="$addr" LOSAE_CLI_TOKEN_FILE="$work/token-b" LOSAE_CLI_TLS_CA="$work/certs/ca.pem" \
+   LOSAE_CLI_TLS_CERT="$work/certs/client.pem" LOSAE_CLI_TLS_KEY="$work/certs/client.key" \
+   run episodes --limit 1; then
+  pass "ops unaffected by tablet's limit (connected by LOSAE_CLI_* variables)"
 else fail "ops was refused: $(cat "$work/out")"; fi
 # 7. The rejections are counted on /metrics.
 metrics="http://127.0.0.1:$((9101 + LOSAE_STACK_PORT_OFFSET))/metrics"

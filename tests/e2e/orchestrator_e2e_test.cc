@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -20,7 +21,6 @@
 #include "common/world/world.h"
 #include "gmock/gmock.h"
 #include "google/rpc/error_details.pb.h"
-#include "google/rpc/status.pb.h"
 #include "google/protobuf/util/time_util.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
@@ -32,6 +32,7 @@
 #include "losae/v1/reasoning.grpc.pb.h"
 #include "losae/v1/sim_control.grpc.pb.h"
 #include "opencv2/imgcodecs.hpp"
+#include "tests/testing/error_details.h"
 #include "tests/testing/subprocess.h"
 #include "tests/testing/timing.h"
 
@@ -385,8 +386,27 @@ TEST_F(StackTest, C_FindObjectSucceedsThroughEveryState) {
   }
   EXPECT_EQ(events_with_picture, 1);
   for (const v1::StopResult& stop : episode.stops()) {
-    for (const v1::Detection& d : stop.detections()) EXPECT_TRUE(d.crop_jpeg().empty());
+    for (const v1::Detection& d : stop.detections()) {
+      EXPECT_TRUE(d.crop_jpeg().empty());
+      EXPECT_TRUE(d.context_jpeg().empty());
+    }
   }
+  // With the frame around it: wider than the crop, at most 640 pixels, within the budget, and
+  // the crop itself big enough to show the nails on a tablet (at least 160 pixels a side, as the
+  // 640 x 480 hand camera allows).
+  ASSERT_GT(episode.found_context_image().size(), 100u);
+  const cv::Mat crop = cv::imdecode(
+      std::vector<uint8_t>(episode.found_image().begin(), episode.found_image().end()),
+      cv::IMREAD_COLOR);
+  const cv::Mat wide = cv::imdecode(std::vector<uint8_t>(episode.found_context_image().begin(),
+                                                         episode.found_context_image().end()),
+                                    cv::IMREAD_COLOR);
+  ASSERT_FALSE(crop.empty());
+  ASSERT_FALSE(wide.empty()) << episode.found_context_image().size() << " bytes";
+  EXPECT_GE(std::min(crop.cols, crop.rows), 160);
+  EXPECT_GT(wide.cols, crop.cols);
+  EXPECT_LE(wide.cols, 640);
+  EXPECT_LE(episode.found_context_image().size(), 64u * 1024);
 
   // The record survives a restart of the orchestrator, unchanged.
   orchestrator_->process.Signal(SIGTERM);
@@ -781,12 +801,10 @@ TEST_F(StackTest, G2_AnEstopMidEpisodeFailsItAsEstopped) {
   const Run blocked = Find(Quick("bucket"));
   EXPECT_EQ(blocked.status.error_code(), grpc::StatusCode::FAILED_PRECONDITION)
       << blocked.status.error_message();
-  google::rpc::Status details;
-  ASSERT_TRUE(details.ParseFromString(blocked.status.error_details()));
-  google::rpc::ErrorInfo info;
-  ASSERT_EQ(details.details_size(), 1);
-  ASSERT_TRUE(details.details(0).UnpackTo(&info));
-  EXPECT_EQ(info.reason(), "ROBOT_ESTOPPED");
+  const std::optional<google::rpc::ErrorInfo> info =
+      losae::testing::DetailOf<google::rpc::ErrorInfo>(blocked.status);
+  ASSERT_TRUE(info.has_value());
+  EXPECT_EQ(info->reason(), "ROBOT_ESTOPPED");
   // Released: the next search powers the robot on again and finds the bucket.
   SetFaults(0, 0);
   const Run after = Find(Quick("bucket"));
@@ -1189,14 +1207,12 @@ TEST_F(StackTest, L_ShuttingDownReturnsTheLease) {
   EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::FAILED_PRECONDITION)
       << refused.status.error_message();
   EXPECT_THAT(refused.status.error_message(), HasSubstr("tablet-teleop"));
-  google::rpc::Status details;
-  ASSERT_TRUE(details.ParseFromString(refused.status.error_details()));
-  ASSERT_EQ(details.details_size(), 1);
-  google::rpc::ErrorInfo info;
-  ASSERT_TRUE(details.details(0).UnpackTo(&info));
-  EXPECT_EQ(info.reason(), "LEASE_HELD_BY_ANOTHER_CLIENT");
-  EXPECT_EQ(info.domain(), "losae.v1");
-  EXPECT_EQ(info.metadata().at("holder"), "tablet-teleop");
+  const std::optional<google::rpc::ErrorInfo> info =
+      losae::testing::DetailOf<google::rpc::ErrorInfo>(refused.status);
+  ASSERT_TRUE(info.has_value());
+  EXPECT_EQ(info->reason(), "LEASE_HELD_BY_ANOTHER_CLIENT");
+  EXPECT_EQ(info->domain(), "losae.v1");
+  EXPECT_EQ(info->metadata().at("holder"), "tablet-teleop");
   // And gives it back, for the tests after this one.
   grpc::ClientContext return_context;
   return_context.AddMetadata("authorization", "Bearer " + token.token());
@@ -1354,8 +1370,33 @@ TEST_F(StackTest, O_ChaosOrchestratorKilledMidEpisodeLeavesItInterruptedAndTheMe
 // events; look at the picture of the find and the episode's map; cancel a second search mid-walk;
 // and page through the episodes.
 TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
-  const grpc::Status explored = Explore();
-  ASSERT_TRUE(explored.ok()) << explored.error_message();
+  // The exploration, with the tablet's Wi-Fi dropping after its first waypoint: the robot goes
+  // on, and the tablet re-attaches from the last event it had.
+  v1::ExploreEvent explored_to;
+  {
+    auto context = Context();
+    auto reader = stub_->Explore(context.get(), {});
+    ASSERT_TRUE(reader->Read(&explored_to));
+    context->TryCancel();
+    (void)reader->Finish();
+  }
+  ASSERT_FALSE(explored_to.exploration_id().empty());
+  {
+    auto context = Context();
+    v1::WatchExplorationRequest resume;
+    resume.set_exploration_id(explored_to.exploration_id());
+    resume.set_from_sequence(explored_to.sequence());
+    auto reader = stub_->WatchExploration(context.get(), resume);
+    v1::ExploreEvent event, last = explored_to;
+    while (reader->Read(&event)) {
+      EXPECT_EQ(event.sequence(), last.sequence() + 1);
+      last = event;
+    }
+    const grpc::Status explored = reader->Finish();
+    ASSERT_TRUE(explored.ok()) << explored.error_message();
+    EXPECT_EQ(last.state(), v1::EXPLORATION_STATE_DONE);
+    EXPECT_EQ(last.waypoint_index(), last.waypoint_count()) << "every waypoint swept";
+  }
   // "nai" → the detector's "nails" among the suggestions.
   auto context = Context();
   v1::ResolveTargetRequest typed;
@@ -1385,6 +1426,17 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
   ASSERT_FALSE(events.empty());
   ASSERT_TRUE(events.back().live()) << "no live event before the connection dropped";
   const std::string id = events.front().episode_id();
+  // The tablet, back on line, asks again: refused with the running episode in an ErrorInfo, from
+  // which it offers "watch it" (no words parsed).
+  {
+    const Run again = Find(find);
+    EXPECT_EQ(again.status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+    const std::optional<google::rpc::ErrorInfo> why =
+        losae::testing::DetailOf<google::rpc::ErrorInfo>(again.status);
+    ASSERT_TRUE(why.has_value()) << again.status.error_message();
+    EXPECT_EQ(why->reason(), "EPISODE_RUNNING");
+    EXPECT_EQ(why->metadata().at("episode_id"), id);
+  }
   // Re-attached from where the dropped stream was: the episode went on without the tablet, and
   // no event the tablet had is sent again.
   const int64_t had = events.back().sequence();

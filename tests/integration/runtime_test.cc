@@ -23,6 +23,7 @@
 #include "grpcpp/security/credentials.h"
 #include "gtest/gtest.h"
 #include "losae/testing/echo.grpc.pb.h"
+#include "tests/testing/error_details.h"
 #include "tests/testing/http_get.h"
 #include "tests/testing/subprocess.h"
 #include "tests/testing/timing.h"
@@ -166,17 +167,54 @@ TEST(RuntimeIntegrationTest, FailedAuthenticationsAreThrottledPerHost) {
   const std::string right = "a-long-enough-test-token-0123456789";
   const std::string unused = "another-long-enough-token-9876543210";
   for (int i = 0; i < 3; ++i) {
-    EXPECT_EQ(CallEchoWithToken(*echo, "guess-" + std::to_string(i)).error_code(),
-              grpc::StatusCode::UNAUTHENTICATED);
+    const grpc::Status wrong = CallEchoWithToken(*echo, "guess-" + std::to_string(i));
+    EXPECT_EQ(wrong.error_code(), grpc::StatusCode::UNAUTHENTICATED);
+    std::optional<google::rpc::ErrorInfo> why =
+        losae::testing::DetailOf<google::rpc::ErrorInfo>(wrong);
+    EXPECT_EQ(why.has_value() ? why->reason() : "", "TOKEN_INVALID");
   }
   // Over the burst: refused before the token is looked at, a right one not seen before too (it
   // reads as one more guess), for a while.
   const grpc::Status throttled = CallEchoWithToken(*echo, "guess-3");
   EXPECT_EQ(throttled.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_THAT(throttled.error_message(), HasSubstr("failed authentications"));
+  // What a client acts on: the reason, and when to come back (a token a second: about 1 s).
+  std::optional<google::rpc::ErrorInfo> why =
+      losae::testing::DetailOf<google::rpc::ErrorInfo>(throttled);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_EQ(why->reason(), "AUTH_THROTTLED");
+  std::optional<google::rpc::RetryInfo> retry =
+      losae::testing::DetailOf<google::rpc::RetryInfo>(throttled);
+  ASSERT_TRUE(retry.has_value());
+  EXPECT_GE(retry->retry_delay().seconds(), 1);
+  EXPECT_LE(retry->retry_delay().seconds(), 2);
   EXPECT_EQ(CallEchoWithToken(*echo, right).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(CallEchoWithToken(*echo, unused).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   absl::SleepFor(absl::Milliseconds(1500));
+  EXPECT_TRUE(CallEchoWithToken(*echo, right).ok());
+}
+
+// Over its rate a client is told when to come back (RetryInfo), and why (ErrorInfo RATE_LIMITED).
+TEST(RuntimeIntegrationTest, ARateLimitedCallSaysWhenToRetry) {
+  RunningServer server = StartServer({"--auth_tokens_file=" + TokensFile(), "--rate_limit=true",
+                                      "--rate_limit_rps=2", "--rate_limit_burst=2"});
+  auto echo = EchoStub(server);
+  const std::string right = "a-long-enough-test-token-0123456789";
+  grpc::Status limited;
+  for (int i = 0; i < 4 && limited.ok(); ++i) limited = CallEchoWithToken(*echo, right);
+  ASSERT_EQ(limited.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << limited.error_message();
+  std::optional<google::rpc::ErrorInfo> why =
+      losae::testing::DetailOf<google::rpc::ErrorInfo>(limited);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_EQ(why->reason(), "RATE_LIMITED");
+  EXPECT_EQ(why->metadata().at("client"), "tablet");
+  std::optional<google::rpc::RetryInfo> retry =
+      losae::testing::DetailOf<google::rpc::RetryInfo>(limited);
+  ASSERT_TRUE(retry.has_value());
+  const double delay_s = retry->retry_delay().seconds() + retry->retry_delay().nanos() * 1e-9;
+  EXPECT_GT(delay_s, 0);
+  EXPECT_LE(delay_s, 0.5);  // a token every half second
+  absl::SleepFor(absl::Seconds(delay_s) + absl::Milliseconds(50));
   EXPECT_TRUE(CallEchoWithToken(*echo, right).ok());
 }
 

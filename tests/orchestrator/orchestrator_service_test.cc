@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <memory>
 #include <string>
 
@@ -19,6 +20,7 @@
 #include "gtest/gtest.h"
 #include "prometheus/registry.h"
 #include "tests/orchestrator/fakes.h"
+#include "tests/testing/error_details.h"
 
 namespace losae::orchestrator {
 namespace {
@@ -133,6 +135,14 @@ TEST_F(OrchestratorServiceTest, WhileASearchRunsEveryOtherIsRefusedNamingItWhole
     EXPECT_EQ(find.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
     EXPECT_THAT(find.error_message(),
                 HasSubstr("episode " + id + " is running on this robot (nails)"));
+    // What a tablet offers "watch it" by, without reading the words.
+    const std::optional<google::rpc::ErrorInfo> why =
+        losae::testing::DetailOf<google::rpc::ErrorInfo>(find);
+    ASSERT_TRUE(why.has_value());
+    EXPECT_EQ(why->reason(), "EPISODE_RUNNING");
+    EXPECT_EQ(why->domain(), "losae.v1");
+    EXPECT_EQ(why->metadata().at("episode_id"), id);
+    EXPECT_EQ(why->metadata().at("target_label"), "nails");
     const grpc::Status explore = AskToExplore();
     let_in = explore.ok();
     if (let_in) break;
@@ -146,6 +156,158 @@ TEST_F(OrchestratorServiceTest, WhileASearchRunsEveryOtherIsRefusedNamingItWhole
   const v1::EpisodeEvent last = LastEvent(*first, started);
   EXPECT_EQ(last.episode_id(), id);
   EXPECT_EQ(last.state(), v1::EPISODE_STATE_NOT_FOUND);
+}
+
+// Each refusal names what to fix or what was missing in the details a program reads: the field
+// of a bad request, the episode id not found, the missing map.
+TEST_F(OrchestratorServiceTest, RefusalsCarryTheDetailsAClientActsOn) {
+  const auto field_of = [](const grpc::Status& status) {
+    const std::optional<google::rpc::BadRequest> bad =
+        losae::testing::DetailOf<google::rpc::BadRequest>(status);
+    return bad.has_value() && bad->field_violations_size() == 1
+               ? bad->field_violations(0).field()
+               : std::string("(no single field violation)");
+  };
+  {
+    grpc::ClientContext context;
+    v1::Episode episode;
+    const grpc::Status status =
+        orchestrator_->GetEpisode(&context, v1::GetEpisodeRequest(), &episode);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(field_of(status), "episode_id");
+  }
+  {
+    grpc::ClientContext context;
+    v1::GetEpisodeRequest request;
+    request.set_episode_id("ep-never");
+    v1::Episode episode;
+    const grpc::Status status = orchestrator_->GetEpisode(&context, request, &episode);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
+    const std::optional<google::rpc::ResourceInfo> missing =
+        losae::testing::DetailOf<google::rpc::ResourceInfo>(status);
+    ASSERT_TRUE(missing.has_value());
+    EXPECT_EQ(missing->resource_type(), "losae.v1.Episode");
+    EXPECT_EQ(missing->resource_name(), "ep-never");
+  }
+  {
+    v1::FindObjectRequest request = Find("nails");
+    request.set_stop_mass(2);
+    grpc::ClientContext context;
+    auto reader = orchestrator_->FindObject(&context, request);
+    v1::EpisodeEvent event;
+    EXPECT_FALSE(reader->Read(&event));
+    const grpc::Status status = reader->Finish();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(field_of(status), "stop_mass");
+  }
+  {
+    grpc::ClientContext context;
+    v1::ListEpisodesRequest request;
+    request.set_page_token("not-a-token");
+    v1::ListEpisodesResponse response;
+    const grpc::Status status = orchestrator_->ListEpisodes(&context, request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(field_of(status), "page_token");
+  }
+  {
+    grpc::ClientContext context;
+    v1::GetFarmResponse farm;
+    const grpc::Status status = orchestrator_->GetFarm(&context, v1::GetFarmRequest(), &farm);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+    const std::optional<google::rpc::ErrorInfo> why =
+        losae::testing::DetailOf<google::rpc::ErrorInfo>(status);
+    EXPECT_EQ(why.has_value() ? why->reason() : "", "NO_MAP");
+  }
+}
+
+// An exploration runs on its own: the client that started it goes away after its first event,
+// the robot goes on; a watcher re-attaches from the sequence it had and gets the rest, numbered
+// on, to DONE; a search meanwhile is refused naming the exploration. Another exploration is
+// stopped by CancelExploration.
+TEST_F(OrchestratorServiceTest, AnExplorationGoesOnWithoutItsClientAndIsWatchedAndCancelled) {
+  v1::ExploreEvent first;
+  {
+    grpc::ClientContext context;
+    auto reader = orchestrator_->Explore(&context, v1::ExploreRequest());
+    ASSERT_TRUE(reader->Read(&first));
+    context.TryCancel();  // the tablet's Wi-Fi drops
+    (void)reader->Finish();
+  }
+  const std::string id = first.exploration_id();
+  ASSERT_FALSE(id.empty());
+  EXPECT_EQ(first.sequence(), 1);
+  EXPECT_EQ(first.state(), v1::EXPLORATION_STATE_RUNNING);
+
+  const grpc::Status find = AskToFind();
+  if (!find.ok()) {  // (unless the exploration ended already)
+    const std::optional<google::rpc::ErrorInfo> why =
+        losae::testing::DetailOf<google::rpc::ErrorInfo>(find);
+    ASSERT_TRUE(why.has_value()) << find.error_message();
+    EXPECT_EQ(why->reason(), "EXPLORATION_RUNNING");
+    EXPECT_EQ(why->metadata().at("exploration_id"), id);
+  }
+
+  grpc::ClientContext watch_context;
+  v1::WatchExplorationRequest watch;
+  watch.set_exploration_id(id);
+  watch.set_from_sequence(first.sequence());
+  auto watcher = orchestrator_->WatchExploration(&watch_context, watch);
+  v1::ExploreEvent event;
+  int64_t expected = first.sequence() + 1;
+  v1::ExploreEvent last = first;
+  while (watcher->Read(&event)) {
+    EXPECT_EQ(event.sequence(), expected++) << "no event again, none left out";
+    EXPECT_EQ(event.exploration_id(), id);
+    last = event;
+  }
+  const grpc::Status watched = watcher->Finish();
+  EXPECT_TRUE(watched.ok()) << watched.error_message();
+  EXPECT_TRUE(last.done());
+  EXPECT_EQ(last.state(), v1::EXPLORATION_STATE_DONE);
+  EXPECT_GT(last.sequence(), 2) << "the robot went on to the other waypoints";
+
+  {  // The whole record again, from the first, after it ended.
+    grpc::ClientContext context;
+    v1::WatchExplorationRequest again;
+    again.set_exploration_id(id);
+    auto replay = orchestrator_->WatchExploration(&context, again);
+    int64_t replayed = 0;
+    while (replay->Read(&event)) ++replayed;
+    EXPECT_TRUE(replay->Finish().ok());
+    EXPECT_EQ(replayed, last.sequence());
+  }
+  {  // Another id: NOT_FOUND, naming it.
+    grpc::ClientContext context;
+    v1::WatchExplorationRequest other;
+    other.set_exploration_id("ex-never");
+    auto none = orchestrator_->WatchExploration(&context, other);
+    EXPECT_FALSE(none->Read(&event));
+    const grpc::Status status = none->Finish();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
+    const std::optional<google::rpc::ResourceInfo> missing =
+        losae::testing::DetailOf<google::rpc::ResourceInfo>(status);
+    ASSERT_TRUE(missing.has_value());
+    EXPECT_EQ(missing->resource_type(), "losae.v1.Exploration");
+    EXPECT_EQ(missing->resource_name(), "ex-never");
+  }
+
+  // A second exploration, cancelled: it ends CANCELLED, for its own stream too.
+  grpc::ClientContext second_context;
+  auto second = orchestrator_->Explore(&second_context, v1::ExploreRequest());
+  ASSERT_TRUE(second->Read(&event));
+  const std::string second_id = event.exploration_id();
+  EXPECT_NE(second_id, id);
+  grpc::ClientContext cancel_context;
+  v1::CancelExplorationRequest cancel;
+  cancel.set_exploration_id(second_id);
+  v1::CancelExplorationResponse cancelled;
+  ASSERT_TRUE(orchestrator_->CancelExploration(&cancel_context, cancel, &cancelled).ok());
+  EXPECT_EQ(cancelled.state(), v1::EXPLORATION_STATE_CANCELLED);
+  while (second->Read(&event)) last = event;
+  EXPECT_EQ(last.state(), v1::EXPLORATION_STATE_CANCELLED);
+  EXPECT_EQ(second->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  // The robot is free again.
+  EXPECT_TRUE(AskToExplore().ok());
 }
 
 TEST_F(OrchestratorServiceTest, ACancelledSearchEndsCancelledAndLetsTheNextOneIn) {

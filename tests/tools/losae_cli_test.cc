@@ -100,6 +100,15 @@ TEST(PlanCommandTest, PlansInProcessAndOverGrpcAlike) {
   EXPECT_EQ(remote_plan["stops"], plan["stops"]);
   EXPECT_EQ(remote_plan["cost"], plan["cost"]);
 
+  // The same from the plan command's own variable; a server's LOSAE_ADDR, or the orchestrator
+  // commands' LOSAE_CLI_ADDR, in the environment is not its.
+  testing::CommandResult from_environment = testing::RunCommand(
+      {"/usr/bin/env", "LOSAE_CLI_PLAN_ADDR=" + planning->address(), "LOSAE_ADDR=127.0.0.1:1",
+       "LOSAE_CLI_ADDR=127.0.0.1:1", LOSAE_CLI, "plan", "--world", kCampus, "--scores", scores,
+       "--start", "hs4", "--json"});
+  ASSERT_EQ(from_environment.exit_code, 0) << from_environment.output;
+  EXPECT_EQ(nlohmann::json::parse(from_environment.output)["stops"], plan["stops"]);
+
   testing::CommandResult table = testing::RunCommand(
       {LOSAE_CLI, "plan", "--world", kCampus, "--scores", scores, "--start", "hs4"});
   EXPECT_EQ(table.exit_code, 0);
@@ -120,6 +129,21 @@ TEST(PlanCommandTest, ErrorsAreReported) {
                            "--addr", "127.0.0.1:1", "--timeout", "500ms"});
   EXPECT_EQ(down.exit_code, 1);
   EXPECT_THAT(down.output, HasSubstr("PlanSearch at 127.0.0.1:1"));
+  testing::CommandResult down_by_environment = testing::RunCommand(
+      {"/usr/bin/env", "LOSAE_CLI_PLAN_ADDR=127.0.0.1:1", "LOSAE_CLI_PLAN_TIMEOUT=500ms", LOSAE_CLI,
+       "plan", "--world", kCampus, "--uniform", "--start", "hs4"});
+  EXPECT_EQ(down_by_environment.exit_code, 1);
+  EXPECT_THAT(down_by_environment.output, HasSubstr("PlanSearch at 127.0.0.1:1"));
+  testing::CommandResult bad_variable =
+      testing::RunCommand({"/usr/bin/env", "LOSAE_CLI_PLAN_TIMEOUT=soon", LOSAE_CLI, "plan",
+                           "--world", kCampus, "--uniform", "--start", "hs4"});
+  EXPECT_EQ(bad_variable.exit_code, 2);
+  EXPECT_THAT(bad_variable.output, HasSubstr("[LOSAE_CLI_PLAN_TIMEOUT]"));
+  testing::CommandResult help = testing::RunCommand({LOSAE_CLI, "plan", "--help"});
+  EXPECT_THAT(help.output, HasSubstr("--addr  (env LOSAE_CLI_PLAN_ADDR, default"));
+  testing::CommandResult orchestrator_help = testing::RunCommand({LOSAE_CLI, "objects", "--help"});
+  EXPECT_THAT(orchestrator_help.output,
+              HasSubstr("--token_file  (env LOSAE_CLI_TOKEN_FILE, default"));
 }
 
 TEST(ScoreCommandTest, PrintsASortedDistributionOffline) {

@@ -13,11 +13,21 @@ namespace losae::cli {
 
 using CommandArgs = std::vector<std::string>;
 
-// A subcommand's flags from `args` alone (LOSAE_* variables configure the servers, not the CLI);
-// the positional arguments, or the parse error. After --help it prints the help and sets `*help`:
-// the command then returns 0.
+// Where a command's flags come from besides its command line: LOSAE_CLI_<FLAG> for the commands
+// that talk to the orchestrator (LOSAE_CLI_ADDR, LOSAE_CLI_TOKEN_FILE: one robot's API for all of
+// them), LOSAE_CLI_<COMMAND>_<FLAG> for the others (LOSAE_CLI_PLAN_ADDR is the planner's,
+// LOSAE_CLI_ROBOT_ADDR the robot's). Never LOSAE_<FLAG>: those configure the servers, and in a
+// server's container LOSAE_TLS_CERT is the server's own certificate.
+inline constexpr char kOrchestratorCommandsEnvPrefix[] = "LOSAE_CLI_";
+std::string CommandEnvPrefix(const std::string& command);  // "plan" → "LOSAE_CLI_PLAN_"
+
+// A subcommand's flags from the environment under `env_prefix`, then `args` (flag beats
+// variable); the positional arguments, or the parse error. After --help it prints the help (each
+// flag with its variable) and sets `*help`: the command then returns 0.
 absl::StatusOr<std::vector<std::string>> ParseCommandFlags(config::FlagSet& flags,
-                                                           const CommandArgs& args, bool* help);
+                                                           const CommandArgs& args,
+                                                           const std::string& env_prefix,
+                                                           bool* help);
 
 // `losae world check FILE [--json]`.
 int RunWorldCommand(const CommandArgs& args);

@@ -183,7 +183,8 @@ int RunDetectCommand(const CommandArgs& args) {
                   "in-process yolo: class names");
   flags.AddBool("json", &json, "print the response as JSON");
   bool help = false;
-  absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
+  absl::StatusOr<std::vector<std::string>> positional =
+      ParseCommandFlags(flags, args, CommandEnvPrefix("detect"), &help);
   if (help) return 0;
   if (!positional.ok() || positional->size() != 1) {
     std::fprintf(stderr,

@@ -40,10 +40,11 @@ std::string FitColumns(const std::string& text, int columns) {
 }
 
 std::string LiveLine(const v1::EpisodeEvent& event, int columns) {
-  const std::string state = v1::EpisodeState_Name(event.state()).substr(sizeof("EPISODE_STATE_") - 1);
-  std::string line = absl::StrFormat("  %-11s stop %d/%d  %3.0f%%  %.0f m", state,
-                                     event.stop_index(), event.stop_count(),
-                                     100 * event.progress(), event.distance_walked());
+  const std::string state =
+      v1::EpisodeState_Name(event.state()).substr(sizeof("EPISODE_STATE_") - 1);
+  std::string line =
+      absl::StrFormat("  %-11s stop %d/%d  %3.0f%%  %.0f m", state, event.stop_index(),
+                      event.stop_count(), 100 * event.progress(), event.distance_walked());
   if (event.has_seconds_left() && !IsFinal(event.state())) {
     line += absl::StrFormat("  ~%s left", Minutes(event.seconds_left()));
     if (event.has_seconds_left_p90())

@@ -24,7 +24,7 @@ const std::vector<Group>& Groups() {
        losae::cli::RunScoreCommand},
       {"robot", "status | navigate WAYPOINT | capture --out DIR   check a robot or the simulator",
        losae::cli::RunRobotCommand},
-      {"explore", "   map every waypoint's objects (the orchestrator drives the robot)",
+      {"explore", "[ID --watch | ID --cancel]   map every waypoint's objects; re-attach, stop",
        [](const losae::cli::CommandArgs& a) {
          return losae::cli::RunOrchestratorCommand("explore", a);
        }},

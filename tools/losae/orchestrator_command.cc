@@ -1,8 +1,8 @@
 // losae explore | find TARGET | episodes | episode ID [--plot F] | objects | forget | cancel ID,
 // against losae-orchestrator; and losae sim place|truth against losae-spot-sim.
-#include <cmath>
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -10,6 +10,7 @@
 #include <set>
 #include <string>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -42,6 +43,12 @@ int Fail(const std::string& what, const absl::Status& status) {
   // The code too: scripts tell "retry later" (RESOURCE_EXHAUSTED) from "fix your token".
   std::fprintf(stderr, "losae %s: %s (%s)\n", what.c_str(), std::string(status.message()).c_str(),
                absl::StatusCodeToString(status.code()).c_str());
+  // And the server's error details: what a program acts on, a person can too.
+  if (const std::string details = runtime::DetailsText(status); !details.empty())
+    std::fprintf(stderr, "  details: %s\n", details.c_str());
+  std::map<std::string, std::string> facts;
+  if (runtime::ErrorReason(status, &facts) == "EPISODE_RUNNING" && facts.count("episode_id"))
+    std::fprintf(stderr, "  watch it: losae episode %s --watch\n", facts["episode_id"].c_str());
   return 1;
 }
 
@@ -82,15 +89,16 @@ void PrintSummary(const v1::Episode& e) {
   }
   std::printf("walked      %.1f m, %d stops\n", e.distance_walked(), e.stops_size());
   if (e.end_reason() != v1::END_REASON_UNSPECIFIED) {
-    std::string reason = v1::EndReason_Name(e.end_reason()).substr(std::string("END_REASON_").size());
+    std::string reason =
+        v1::EndReason_Name(e.end_reason()).substr(std::string("END_REASON_").size());
     std::transform(reason.begin(), reason.end(), reason.begin(),
                    [](unsigned char c) { return c == '_' ? ' ' : std::tolower(c); });
-    std::printf("ended       %s%s\n", reason.c_str(),
-                e.unsearched_waypoint_ids_size() > 0
-                    ? absl::StrCat("; never searched: ",
-                                   absl::StrJoin(e.unsearched_waypoint_ids(), ", "))
-                          .c_str()
-                    : "");
+    std::printf(
+        "ended       %s%s\n", reason.c_str(),
+        e.unsearched_waypoint_ids_size() > 0
+            ? absl::StrCat("; never searched: ", absl::StrJoin(e.unsearched_waypoint_ids(), ", "))
+                  .c_str()
+            : "");
   }
   // The first estimate the search gave, beside what the episode took.
   for (const v1::EpisodeEvent& event : e.events()) {
@@ -120,9 +128,43 @@ void PrintSummary(const v1::Episode& e) {
   }
 }
 
+// Prints an exploration's events as they come (a progress line, or JSON lines) to its end.
+int FollowExploration(grpc::ClientReader<v1::ExploreEvent>& reader, const char* operation,
+                      bool json) {
+  v1::ExploreEvent event;
+  bool named = false;
+  while (reader.Read(&event)) {
+    if (json) {
+      std::printf("%s\n", Json(event).c_str());
+      continue;
+    }
+    if (!named && !event.exploration_id().empty()) {
+      // Said once: the robot goes on when this command stops (Ctrl-C, a dropped connection).
+      std::fprintf(stderr,
+                   "exploration %s (it goes on without this command: losae explore %s --watch; "
+                   "stop it: losae explore %s --cancel)\n",
+                   event.exploration_id().c_str(), event.exploration_id().c_str(),
+                   event.exploration_id().c_str());
+      named = true;
+    }
+    if (event.waypoint_count() > 0) {  // none: nothing to sweep (every waypoint fresh)
+      std::fprintf(stderr, "\r  waypoint %d/%d %-8s objects %3d  walked %6.1f m   ",
+                   event.waypoint_index(), event.waypoint_count(), event.waypoint_id().c_str(),
+                   event.objects_so_far(), event.distance_walked());
+    }
+    if (event.fresh_waypoint_ids_size() > 0 && !event.done()) {
+      std::fprintf(stderr, "\n  swept recently, left out: %s\n",
+                   absl::StrJoin(event.fresh_waypoint_ids(), ", ").c_str());
+    }
+    if (event.done()) std::printf("\n%s\n", event.message().c_str());
+  }
+  const grpc::Status status = reader.Finish();
+  if (!status.ok()) return Fail("explore", runtime::FromGrpcStatus(status, operation));
+  return 0;
+}
+
 // `stale`: only the waypoints no exploration swept within it (infinite: every one asked for).
-int Explore(const ChannelPtr& addr, const std::string& waypoints, absl::Duration stale,
-            bool json) {
+int Explore(const ChannelPtr& addr, const std::string& waypoints, absl::Duration stale, bool json) {
   auto stub = Orchestrator(addr);
   grpc::ClientContext context;
   v1::ExploreRequest request;
@@ -130,29 +172,33 @@ int Explore(const ChannelPtr& addr, const std::string& waypoints, absl::Duration
     request.add_waypoint_ids(std::string(w));
   if (stale != absl::InfiniteDuration()) {
     // A negative one too: the orchestrator says what is wrong with it.
-    *request.mutable_stale_after() = TimeUtil::NanosecondsToDuration(absl::ToInt64Nanoseconds(stale));
+    *request.mutable_stale_after() =
+        TimeUtil::NanosecondsToDuration(absl::ToInt64Nanoseconds(stale));
   }
   auto reader = stub->Explore(&context, request);
-  v1::ExploreEvent event;
-  while (reader->Read(&event)) {
-    if (json) {
-      std::printf("%s\n", Json(event).c_str());
-    } else {
-      if (event.waypoint_count() > 0) {  // none: nothing to sweep (every waypoint fresh)
-        std::fprintf(stderr, "\r  waypoint %d/%d %-8s objects %3d  walked %6.1f m   ",
-                     event.waypoint_index(), event.waypoint_count(), event.waypoint_id().c_str(),
-                     event.objects_so_far(), event.distance_walked());
-      }
-      if (event.fresh_waypoint_ids_size() > 0 && !event.done()) {
-        std::fprintf(stderr, "\n  swept recently, left out: %s\n",
-                     absl::StrJoin(event.fresh_waypoint_ids(), ", ").c_str());
-      }
-      if (event.done()) std::printf("\n%s\n", event.message().c_str());
-    }
+  return FollowExploration(*reader, "Explore", json);
+}
+
+// Re-attaches to exploration `id` (from its first event), or cancels it.
+int ExplorationCommand(const ChannelPtr& addr, const std::string& id, bool cancel, bool json) {
+  auto stub = Orchestrator(addr);
+  grpc::ClientContext context;
+  if (cancel) {
+    v1::CancelExplorationRequest request;
+    request.set_exploration_id(id);
+    v1::CancelExplorationResponse response;
+    const grpc::Status status = stub->CancelExploration(&context, request, &response);
+    if (!status.ok()) return Fail("explore", runtime::FromGrpcStatus(status, "CancelExploration"));
+    std::printf("%s: %s\n", id.c_str(),
+                absl::AsciiStrToLower(v1::ExplorationState_Name(response.state())
+                                          .substr(sizeof("EXPLORATION_STATE_") - 1))
+                    .c_str());
+    return 0;
   }
-  const grpc::Status status = reader->Finish();
-  if (!status.ok()) return Fail("explore", runtime::FromGrpcStatus(status, "Explore"));
-  return 0;
+  v1::WatchExplorationRequest request;
+  request.set_exploration_id(id);
+  auto reader = stub->WatchExploration(&context, request);
+  return FollowExploration(*reader, "WatchExploration", json);
 }
 
 // Follows an episode's events with a live progress line; returns the last event's state.
@@ -349,7 +395,7 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
   std::string& addr_flag = server.address;
   std::string method, solver, plot, world, label, waypoint;
   bool replan = false, no_grasp = false, no_approach = false, no_return = false, json = false,
-       watch = false, all = false;
+       watch = false, all = false, cancel = false;
   double min_confidence = -1, stop_mass = -1;
   int limit = 20;
   config::FlagSet flags(absl::StrCat("losae ", verb), "Talk to losae-orchestrator.");
@@ -370,7 +416,10 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
   flags.AddString("world", &world,
                   "episode --plot: draw on this world file (rooms, edges) instead of asking the "
                   "orchestrator (GetEpisodeMap, the robot's map)");
-  flags.AddBool("watch", &watch, "episode: follow a running episode's events first");
+  flags.AddBool("watch", &watch,
+                "episode: follow a running episode's events first; explore ID: re-attach to "
+                "that exploration");
+  flags.AddBool("cancel", &cancel, "explore ID: stop that exploration");
   flags.AddString("label", &label, "objects: only this label");
   flags.AddString("waypoint", &waypoint,
                   "objects: only at this waypoint; explore: only these (comma-separated)");
@@ -385,7 +434,8 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
   flags.AddInt("limit", &limit, "episodes: how many, newest first");
   flags.AddBool("json", &json, "print JSON");
   bool help = false;
-  absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
+  absl::StatusOr<std::vector<std::string>> positional =
+      ParseCommandFlags(flags, args, kOrchestratorCommandsEnvPrefix, &help);
   if (help) return 0;
   if (!positional.ok()) {
     std::fprintf(stderr, "losae %s: %s\n", verb.c_str(),
@@ -399,9 +449,12 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
   };
   absl::StatusOr<ChannelPtr> addr = runtime::MakeChannel(server);
   if (!addr.ok()) return Fail(absl::StrCat("losae ", verb), addr.status());
-  if (verb == "explore")
+  if (verb == "explore") {
+    if (n == 1 && (watch || cancel)) return ExplorationCommand(*addr, (*positional)[0], cancel, json);
     return n == 0 ? Explore(*addr, waypoint, stale, json)
-                  : usage("explore [--waypoints W1,W2] [--stale 2h] [--addr A]");
+                  : usage("explore [--waypoints W1,W2] [--stale 2h] [--addr A] | explore ID "
+                          "--watch | explore ID --cancel");
+  }
   if (verb == "find") {
     if (n != 1) return usage("find TARGET [--method M] [--replan] [--no_grasp] [--json]");
     v1::FindObjectRequest request;
@@ -448,7 +501,8 @@ int RunSimCommand(const CommandArgs& args) {
   flags.AddString("world", &world_path, "place: the world file whose trial to stage");
   flags.AddInt("trial", &trial, "place: the trial's index");
   bool help = false;
-  absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
+  absl::StatusOr<std::vector<std::string>> positional =
+      ParseCommandFlags(flags, args, CommandEnvPrefix("sim"), &help);
   if (help) return 0;
   const bool speed = positional.ok() && positional->size() == 2 && (*positional)[0] == "speed";
   if (!positional.ok() || (!speed && (positional->size() != 1 || ((*positional)[0] != "place" &&

@@ -197,7 +197,8 @@ int RunPlanCommand(const CommandArgs& args) {
   flags.AddBool("uniform", &uniform,
                 "no scores file: every seen label equally likely (pure distance planning)");
   bool help = false;
-  absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
+  absl::StatusOr<std::vector<std::string>> positional =
+      ParseCommandFlags(flags, args, CommandEnvPrefix("plan"), &help);
   if (help) return 0;
   if (!positional.ok() || !positional->empty() || world_path.empty() ||
       (scores_path.empty() == !uniform) || start.empty()) {

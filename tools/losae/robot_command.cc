@@ -112,7 +112,8 @@ int RunRobotCommand(const CommandArgs& args) {
                   "robot's estop configuration; the motors are cut 5 s after it exits); external: "
                   "an operator's endpoint holds it. Default: external for status, own otherwise");
   bool help = false;
-  absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
+  absl::StatusOr<std::vector<std::string>> positional =
+      ParseCommandFlags(flags, args, CommandEnvPrefix("robot"), &help);
   if (help) return 0;
   const std::string usage =
       "usage: losae robot status | navigate WAYPOINT | capture --out DIR  [--addr HOST:PORT]\n";
@@ -133,9 +134,8 @@ int RunRobotCommand(const CommandArgs& args) {
     return Fail(verb.c_str(), s);
   }
   // A status check must not take the robot's estop from whoever holds it.
-  absl::StatusOr<spot::RobotConfig::EstopMode> mode =
-      spot::ParseEstopMode(estop_mode.empty() ? (verb == "status" ? "external" : "own")
-                                              : estop_mode);
+  absl::StatusOr<spot::RobotConfig::EstopMode> mode = spot::ParseEstopMode(
+      estop_mode.empty() ? (verb == "status" ? "external" : "own") : estop_mode);
   if (!mode.ok()) return Fail(verb.c_str(), mode.status());
   config.estop_mode = *mode;
   std::unique_ptr<spot::Robot> robot = spot::MakeGrpcRobot(config);

@@ -228,7 +228,8 @@ int RunScoreCommand(const CommandArgs& args) {
   flags.AddString("embeddings", &embeddings, "word vectors for the in-process scorer");
   flags.AddString("wordnet_dir", &wordnet_dir, "WordNet for the in-process scorer");
   bool help = false;
-  absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
+  absl::StatusOr<std::vector<std::string>> positional =
+      ParseCommandFlags(flags, args, CommandEnvPrefix("score"), &help);
   if (help) return 0;
   const bool query = !target.empty() && !seen_list.empty();
   if (!positional.ok() || !positional->empty() || (query == (trials && !world_path.empty()))) {

@@ -14,7 +14,8 @@ int WorldCheck(const CommandArgs& args) {
   config::FlagSet flags("losae world check FILE", "Validate a world file and print its figures.");
   flags.AddBool("json", &as_json, "print the figures as one JSON object");
   bool help = false;
-  absl::StatusOr<std::vector<std::string>> positional = ParseCommandFlags(flags, args, &help);
+  absl::StatusOr<std::vector<std::string>> positional =
+      ParseCommandFlags(flags, args, CommandEnvPrefix("world"), &help);
   if (help) return 0;
   if (!positional.ok()) {
     std::fprintf(stderr, "losae world check: %s\n",

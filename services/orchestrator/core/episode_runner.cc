@@ -647,6 +647,7 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
       v1::Detection* kept = stop_.record.add_unconfirmed();
       *kept = candidate;
       kept->clear_crop_jpeg();
+      kept->clear_context_jpeg();
       Emit(v1::EPISODE_STATE_SCANNING,
            absl::StrFormat("not the %s: %s; searching on", Target(), again.why_not));
       // The scan stopped at the candidate: the rest of the stop is looked at again, without it.
@@ -725,6 +726,7 @@ EpisodeRunner::Step EpisodeRunner::Found(v1::Detection detection, v1::DetectRequ
   progress_ = policy_->progress();
   const v1::Detection& d = found_->detection;
   episode_.set_found_image(d.crop_jpeg());
+  episode_.set_found_context_image(d.context_jpeg());
   Emit(v1::EPISODE_STATE_SCANNING,
        absl::StrFormat("found the %s at %s (confidence %.2f)", Target(), waypoint, d.confidence()),
        [&](v1::EpisodeEvent* e) {
@@ -732,6 +734,7 @@ EpisodeRunner::Step EpisodeRunner::Found(v1::Detection detection, v1::DetectRequ
          *e->mutable_detections() = stop_.record.detections();
          // The one event that carries the picture: the tablet shows it at once.
          e->set_found_image(d.crop_jpeg());
+         e->set_found_context_image(d.context_jpeg());
        });
   view_.looking_at.clear();
   episode_.set_found(true);

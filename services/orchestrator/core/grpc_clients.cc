@@ -35,14 +35,15 @@ absl::StatusOr<Response> Call(const ClientConfig& config, const char* name, cons
       backoff = backoff * 2;
     }
   }
-  // The client sees which service failed, not where it runs; the log keeps the address.
+  // The client sees which service failed, not where it runs; the log keeps the address. The
+  // service's error details stay behind: they name its own request's fields and reasons, not the
+  // orchestrator's client's.
   log::Warning("a service call failed", {{"call", std::string(name)},
                                          {"address", config.channel.address},
                                          {"error", status.error_message()}});
   return runtime::FromGrpcStatus(
       grpc::Status(status.error_code(),
-                   runtime::WithoutAddresses(status.error_message(), {config.channel.address}),
-                   status.error_details()),
+                   runtime::WithoutAddresses(status.error_message(), {config.channel.address})),
       name);
 }
 

@@ -67,6 +67,13 @@ void ObserveFrame(const v1::DetectRequest& frame, const v1::DetectResponse& dete
 
 namespace {
 
+// Each detection's crop; the target's with the frame around it too (only the target's: the
+// pictures cost bytes on every frame).
+void AskForPictures(const ScanRequest& request, v1::DetectRequest* capture) {
+  capture->set_crop_jpeg_max_bytes(request.crop_jpeg_max_bytes);
+  if (request.crop_jpeg_max_bytes > 0) capture->add_context_jpeg_labels(request.target_label);
+}
+
 // Keeps one detection in flight while the robot aims and captures the next frame: the capture
 // (robot) and the detection (perception) of consecutive frames overlap instead of taking turns.
 class DetectionPipeline {
@@ -119,6 +126,7 @@ class DetectionPipeline {
       v1::Detection* kept = result_->add_detections();
       *kept = d;
       kept->clear_crop_jpeg();
+      kept->clear_context_jpeg();
       if (!d.has_position()) continue;
       const geometry::Vec3 at = {d.position_map().x(), d.position_map().y(), d.position_map().z()};
       // A candidate a second look rejected is what it was then: not the target.
@@ -327,7 +335,7 @@ class Scanner {
       // Every label: perception then reports what else stands here too (the target is still told
       // apart by its label).
       if (!every_label && !request_.observe_memory) capture->add_labels(request_.target_label);
-      capture->set_crop_jpeg_max_bytes(request_.crop_jpeg_max_bytes);
+      AskForPictures(request_, &*capture);
       if (std::optional<v1::Detection> d =
               pipeline_.Submit(*std::move(capture), &out_->found_view, every_label))
         return d;
@@ -392,7 +400,7 @@ ViewTally LookAgain(RobotSession& robot, PerceptionClient& perception, const Sca
       continue;
     }
     capture->set_min_confidence(request.min_confidence);  // every label: what else is there
-    capture->set_crop_jpeg_max_bytes(request.crop_jpeg_max_bytes);
+    AskForPictures(request, &*capture);
     absl::StatusOr<v1::DetectResponse> detected = perception.Detect(*capture);
     if (!detected.ok()) {
       out->why_not = absl::StrCat("the second look was not read: ", detected.status().message());

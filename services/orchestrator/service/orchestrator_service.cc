@@ -5,6 +5,7 @@
 #include <random>
 
 #include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -29,11 +30,12 @@ namespace {
 using google::protobuf::util::TimeUtil;
 using runtime::ToGrpcStatus;
 
-std::string NewEpisodeId() {
+// "ep-20261224-071500-3f2a": an episode's ("ep") or an exploration's ("ex") id.
+std::string NewId(const char* prefix) {
   static std::mt19937_64 rng(std::random_device{}());
   static std::mutex mu;
   std::lock_guard<std::mutex> lock(mu);
-  return absl::StrFormat("ep-%s-%04x",
+  return absl::StrFormat("%s-%s-%04x", prefix,
                          absl::FormatTime("%Y%m%d-%H%M%S", absl::Now(), absl::UTCTimeZone()),
                          static_cast<unsigned>(rng() & 0xffff));
 }
@@ -58,6 +60,39 @@ const char* StateLabel(v1::EpisodeState state) {
     default:
       return "running";
   }
+}
+
+// The refusals a client acts on, with the details it acts by (proto/losae/v1/orchestrator.proto
+// lists them per RPC): a tablet offers "watch it" from EPISODE_RUNNING's episode_id.
+grpc::Status EpisodeRunningError(const std::string& episode_id, const std::string& target,
+                                 const std::string& message) {
+  return ToGrpcStatus(runtime::WithErrorInfo(absl::FailedPreconditionError(message),
+                                             "EPISODE_RUNNING",
+                                             {{"episode_id", episode_id}, {"target_label", target}}));
+}
+
+grpc::Status ExplorationRunningError(const std::string& exploration_id,
+                                     const std::string& message) {
+  return ToGrpcStatus(runtime::WithErrorInfo(absl::FailedPreconditionError(message),
+                                             "EXPLORATION_RUNNING",
+                                             {{"exploration_id", exploration_id}}));
+}
+
+// A store's NOT_FOUND for an episode id, with a ResourceInfo naming it.
+absl::Status EpisodeLookupError(const absl::Status& status, const std::string& episode_id) {
+  if (status.code() != absl::StatusCode::kNotFound) return status;
+  return runtime::WithResourceInfo(status, "losae.v1.Episode", episode_id);
+}
+
+// A library's INVALID_ARGUMENT about a request field, with a BadRequest naming that field.
+absl::Status OfField(const absl::Status& status, absl::string_view field) {
+  if (status.code() != absl::StatusCode::kInvalidArgument) return status;
+  return runtime::WithFieldViolation(status, field, status.message());
+}
+
+// mapviz::CheckSize's refusals begin with the side they are about.
+absl::Status OfPictureSize(const absl::Status& status) {
+  return OfField(status, absl::StartsWith(status.message(), "height") ? "height" : "width");
 }
 
 
@@ -119,6 +154,15 @@ OrchestratorServiceImpl::~OrchestratorServiceImpl() {
     active->cancel = true;
     if (active->thread.joinable()) active->thread.join();
   }
+  std::shared_ptr<Exploration> exploration;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    exploration = exploration_;
+  }
+  if (exploration != nullptr) {
+    exploration->cancel = true;
+    if (exploration->thread.joinable()) exploration->thread.join();
+  }
 }
 
 std::shared_ptr<OrchestratorServiceImpl::Active> OrchestratorServiceImpl::Current() {
@@ -135,8 +179,12 @@ std::shared_ptr<OrchestratorServiceImpl::Active> OrchestratorServiceImpl::Runnin
 }
 
 grpc::Status OrchestratorServiceImpl::RobotBeingTaken() {
-  return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
-                      "the robot is being taken for another request; try again when it has started");
+  // Taking the robot takes seconds (power, lease, the map): a retry after one is not a spin.
+  return ToGrpcStatus(runtime::WithRetryInfo(
+      runtime::WithErrorInfo(absl::FailedPreconditionError("the robot is being taken for another "
+                                                           "request; try again when it has started"),
+                             "ROBOT_BEING_TAKEN"),
+      absl::Seconds(1)));
 }
 
 std::optional<OrchestratorServiceImpl::RunningEpisode> OrchestratorServiceImpl::StillRunning() {
@@ -220,9 +268,10 @@ absl::StatusOr<v1::WaypointGraph> OrchestratorServiceImpl::Map() {
     map_ = *std::move(stored);
   }
   if (!map_.has_value()) {
-    return absl::FailedPreconditionError(
-        "no map of the farm yet: the robot's map is read when it is first taken (explore or search "
-        "first)");
+    return runtime::WithErrorInfo(
+        absl::FailedPreconditionError("no map of the farm yet: the robot's map is read when it is "
+                                      "first taken (explore or search first)"),
+        "NO_MAP");
   }
   return *map_;
 }
@@ -290,59 +339,178 @@ grpc::Status OrchestratorServiceImpl::Explore(grpc::ServerContext* context,
   config.update_memory = config_.episode.update_memory;
   config.visibility = config_.episode.visibility;
   config.memory_policy = config_.episode.memory_policy;
-  if (absl::Status s = config.Validate(); !s.ok()) return ToGrpcStatus(s);
+  if (absl::Status s = config.Validate(); !s.ok()) {
+    // Only the sweep comes from the request; the rest is the orchestrator's own configuration.
+    for (const char* field : {"sweep_degrees", "sweep_steps"}) {
+      if (absl::StartsWith(s.message(), field)) return ToGrpcStatus(OfField(s, field));
+    }
+    return ToGrpcStatus(s);
+  }
   if (request->has_stale_after()) {
     const google::protobuf::Duration& d = request->stale_after();
     if (d.seconds() < 0 || d.nanos() < 0 || d.nanos() > 999999999) {
-      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                          absl::StrCat("stale_after must be a duration of at least 0, got ",
-                                       d.seconds(), " s ", d.nanos(), " ns"));
+      return ToGrpcStatus(runtime::InvalidField(
+          "stale_after", absl::StrCat("stale_after must be a duration of at least 0, got ",
+                                      d.seconds(), " s ", d.nanos(), " ns")));
     }
   }
+  std::shared_ptr<Exploration> exploration;
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (std::optional<RunningEpisode> running = StillRunning()) {
-      return grpc::Status(
-          grpc::StatusCode::FAILED_PRECONDITION,
+      return EpisodeRunningError(
+          running->id, running->target,
           absl::StrCat("episode ", running->id, " is running; explore when it ends"));
     }
-    if (exploring_)
-      return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
-                          "an exploration is already running");
+    if (exploring_) {
+      return ExplorationRunningError(
+          exploration_->id, absl::StrCat("exploration ", exploration_->id, " is already running"));
+    }
     if (taking_robot_) return RobotBeingTaken();
-    // The exploration holds the robot from here: no episode or other exploration starts.
+    // The exploration holds the robot from here: no episode or other exploration starts. The
+    // last exploration's thread ended when it cleared exploring_; joined before it is replaced.
+    if (exploration_ != nullptr && exploration_->thread.joinable()) exploration_->thread.join();
+    exploration = std::make_shared<Exploration>();
+    exploration->id = NewId("ex");
+    exploration_ = exploration;
     exploring_ = true;
   }
+  // Numbered and stated as they come; the last one says how it ended.
+  const auto append = [exploration](v1::ExploreEvent event) {
+    std::lock_guard<std::mutex> lock(exploration->mu);
+    event.set_exploration_id(exploration->id);
+    event.set_sequence(static_cast<int64_t>(exploration->events.size()) + 1);
+    if (event.state() == v1::EXPLORATION_STATE_UNSPECIFIED)
+      event.set_state(event.done() ? v1::EXPLORATION_STATE_DONE : v1::EXPLORATION_STATE_RUNNING);
+    exploration->events.push_back(std::move(event));
+    exploration->changed.notify_all();
+  };
+  const auto finish = [exploration, append](const absl::Status& outcome) {
+    if (!outcome.ok()) {
+      v1::ExploreEvent last;
+      last.set_state(outcome.code() == absl::StatusCode::kCancelled
+                         ? v1::EXPLORATION_STATE_CANCELLED
+                         : v1::EXPLORATION_STATE_FAILED);
+      last.set_message(std::string(outcome.message()));
+      append(last);
+    }
+    std::lock_guard<std::mutex> lock(exploration->mu);
+    exploration->outcome = outcome;
+    exploration->done = true;
+    exploration->changed.notify_all();
+  };
   absl::StatusOr<RobotSession*> session = Robot();
   if (!session.ok()) {
-    std::lock_guard<std::mutex> lock(mu_);
-    exploring_ = false;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      exploring_ = false;
+    }
+    finish(session.status());
     return ToGrpcStatus(session.status());
   }
   RobotSession* robot = *session;
-  std::atomic<bool> cancelled{false};
   ExploreScope scope;
   scope.waypoints.assign(request->waypoint_ids().begin(), request->waypoint_ids().end());
   if (request->has_stale_after()) {
     scope.stale_after = absl::Nanoseconds(
         TimeUtil::DurationToNanoseconds(request->stale_after()));
   }
-  absl::Status status = orchestrator::Explore(
-      *robot, *deps_.planning, *deps_.perception, *deps_.memory, scope, config,
-      [&](const v1::ExploreEvent& event) {
-        if (context->IsCancelled() || !writer->Write(event)) cancelled = true;
-      },
-      cancelled);
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    exploring_ = false;
-    if (!status.ok() && status.code() != absl::StatusCode::kCancelled &&
-        status.code() != absl::StatusCode::kInvalidArgument) {
-      std::lock_guard<std::mutex> lock(robot_ptr_mu_);
-      robot_.reset();  // reconnect next time
+  log::Info("exploration started", {{"exploration", exploration->id}});
+  // On its own thread, like an episode: the robot does not stop when the client goes away.
+  exploration->thread = std::thread([this, exploration, robot, scope, config, append, finish] {
+    const absl::Status status = orchestrator::Explore(
+        *robot, *deps_.planning, *deps_.perception, *deps_.memory, scope, config,
+        [&append](const v1::ExploreEvent& event) { append(event); }, exploration->cancel);
+    log::Info("exploration finished", {{"exploration", exploration->id}, {"outcome", status}});
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      exploring_ = false;
+      if (!status.ok() && status.code() != absl::StatusCode::kCancelled &&
+          status.code() != absl::StatusCode::kInvalidArgument) {
+        std::lock_guard<std::mutex> robot_lock(robot_ptr_mu_);
+        robot_.reset();  // reconnect next time
+      }
     }
+    finish(status);
+  });
+  return FollowExploration(context, exploration, writer, 0);
+}
+
+grpc::Status OrchestratorServiceImpl::FollowExploration(
+    grpc::ServerContext* context, const std::shared_ptr<Exploration>& exploration,
+    grpc::ServerWriter<v1::ExploreEvent>* writer, int64_t skip) {
+  size_t sent = static_cast<size_t>(std::max<int64_t>(0, skip));
+  while (true) {
+    std::vector<v1::ExploreEvent> batch;
+    bool done = false;
+    absl::Status outcome;
+    {
+      std::unique_lock<std::mutex> lock(exploration->mu);
+      exploration->changed.wait_for(lock, std::chrono::milliseconds(200), [&] {
+        return exploration->events.size() > sent || exploration->done;
+      });
+      for (size_t i = sent; i < exploration->events.size(); ++i)
+        batch.push_back(exploration->events[i]);
+      sent = std::max(sent, exploration->events.size());
+      done = exploration->done;
+      outcome = exploration->outcome;
+    }
+    for (const v1::ExploreEvent& event : batch) {
+      // The client left: the exploration goes on without it.
+      if (!writer->Write(event))
+        return grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
+    }
+    if (done) return ToGrpcStatus(outcome);
+    if (context->IsCancelled())
+      return grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
   }
-  return ToGrpcStatus(status);
+}
+
+absl::StatusOr<std::shared_ptr<OrchestratorServiceImpl::Exploration>>
+OrchestratorServiceImpl::FindExploration(const std::string& exploration_id) {
+  if (exploration_id.empty())
+    return runtime::InvalidField("exploration_id", "exploration_id is required");
+  std::lock_guard<std::mutex> lock(mu_);
+  if (exploration_ == nullptr || exploration_->id != exploration_id) {
+    return runtime::WithResourceInfo(
+        absl::NotFoundError(absl::StrCat(
+            "no exploration ", exploration_id,
+            exploration_ == nullptr ? " (none since the orchestrator started)"
+                                    : absl::StrCat(" (the last one is ", exploration_->id, ")"))),
+        "losae.v1.Exploration", exploration_id);
+  }
+  return exploration_;
+}
+
+grpc::Status OrchestratorServiceImpl::WatchExploration(
+    grpc::ServerContext* context, const v1::WatchExplorationRequest* request,
+    grpc::ServerWriter<v1::ExploreEvent>* writer) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
+  if (request->from_sequence() < 0) {
+    return ToGrpcStatus(runtime::InvalidField(
+        "from_sequence",
+        absl::StrCat("from_sequence must not be negative, got ", request->from_sequence())));
+  }
+  absl::StatusOr<std::shared_ptr<Exploration>> exploration =
+      FindExploration(request->exploration_id());
+  if (!exploration.ok()) return ToGrpcStatus(exploration.status());
+  return FollowExploration(context, *exploration, writer, request->from_sequence());
+}
+
+grpc::Status OrchestratorServiceImpl::CancelExploration(
+    grpc::ServerContext* context, const v1::CancelExplorationRequest* request,
+    v1::CancelExplorationResponse* response) {
+  if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
+  absl::StatusOr<std::shared_ptr<Exploration>> found = FindExploration(request->exploration_id());
+  if (!found.ok()) return ToGrpcStatus(found.status());
+  Exploration& exploration = **found;
+  exploration.cancel = true;
+  std::unique_lock<std::mutex> lock(exploration.mu);
+  // The robot stops at the end of the motion under way; wait for the exploration to say so.
+  exploration.changed.wait_for(lock, std::chrono::seconds(60), [&] { return exploration.done; });
+  response->set_state(exploration.events.empty() ? v1::EXPLORATION_STATE_RUNNING
+                                                 : exploration.events.back().state());
+  return grpc::Status::OK;
 }
 
 grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
@@ -353,26 +521,34 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
   absl::StatusOr<std::vector<MemoryObject>> objects = deps_.memory->List();
   if (!objects.ok()) return ToGrpcStatus(objects.status());
   if (objects->empty()) {
-    return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
-                        "the object memory is empty: explore first (Explore, or `losae explore`)");
+    return ToGrpcStatus(runtime::WithErrorInfo(
+        absl::FailedPreconditionError(
+            "the object memory is empty: explore first (Explore, or `losae explore`)"),
+        "MEMORY_EMPTY"));
   }
   // Before the robot moves: a target the detector cannot recognise would walk the whole farm.
   absl::StatusOr<v1::ResolveTargetResponse> resolution = resolver_.Resolve(request->target_label());
   if (!resolution.ok()) return ToGrpcStatus(resolution.status());
   if (resolution->resolved_label().empty()) {
-    return ToGrpcStatus(UnknownTargetError(request->target_label(), *resolution));
+    const absl::Status unknown = UnknownTargetError(request->target_label(), *resolution);
+    return ToGrpcStatus(runtime::WithFieldViolation(
+        runtime::WithErrorInfo(unknown, "UNKNOWN_TARGET",
+                               {{"target_label", request->target_label()},
+                                {"suggestions", absl::StrJoin(resolution->suggestions(), ",")}}),
+        "target_label", unknown.message()));
   }
   auto active = std::make_shared<Active>();
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (std::optional<RunningEpisode> running = StillRunning()) {
-      return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
-                          absl::StrCat("episode ", running->id, " is running on this robot (",
-                                       running->target, "); one at a time"));
+      return EpisodeRunningError(running->id, running->target,
+                                 absl::StrCat("episode ", running->id, " is running on this robot (",
+                                              running->target, "); one at a time"));
     }
-    if (exploring_)
-      return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
-                          "the robot is exploring; search when it is done");
+    if (exploring_) {
+      return ExplorationRunningError(exploration_->id,
+                                     "the robot is exploring; search when it is done");
+    }
     if (taking_robot_) return RobotBeingTaken();
     taking_robot_ = true;
   }
@@ -385,7 +561,7 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
     RobotSession* robot = *session;
     if (active_ != nullptr && active_->thread.joinable()) active_->thread.join();
     v1::Episode episode;
-    episode.set_id(NewEpisodeId());
+    episode.set_id(NewId("ep"));
     *episode.mutable_request() = *request;
     if (resolution->resolved_label() != request->target_label()) {
       episode.set_asked_target(request->target_label());
@@ -480,18 +656,18 @@ grpc::Status OrchestratorServiceImpl::WatchEpisode(grpc::ServerContext* context,
                                                    grpc::ServerWriter<v1::EpisodeEvent>* writer) {
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (request->episode_id().empty())
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
+    return ToGrpcStatus(runtime::InvalidField("episode_id", "episode_id is required"));
   if (request->from_sequence() < 0) {
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                        absl::StrCat("from_sequence must not be negative, got ",
-                                     request->from_sequence()));
+    return ToGrpcStatus(runtime::InvalidField(
+        "from_sequence",
+        absl::StrCat("from_sequence must not be negative, got ", request->from_sequence())));
   }
   // Kept events are numbered from 1 in order: the first to send is at index from_sequence.
   const int64_t skip = request->from_sequence();
   if (std::shared_ptr<Active> active = Running(request->episode_id()))
     return Follow(context, active, writer, skip);
   absl::StatusOr<v1::Episode> episode = deps_.store->Get(request->episode_id());
-  if (!episode.ok()) return ToGrpcStatus(episode.status());
+  if (!episode.ok()) return ToGrpcStatus(EpisodeLookupError(episode.status(), request->episode_id()));
   for (int64_t i = skip; i < episode->events_size(); ++i) {
     if (!writer->Write(episode->events(static_cast<int>(i)))) break;
   }
@@ -503,14 +679,14 @@ grpc::Status OrchestratorServiceImpl::GetEpisode(grpc::ServerContext* context,
                                                  v1::Episode* response) {
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (request->episode_id().empty())
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
+    return ToGrpcStatus(runtime::InvalidField("episode_id", "episode_id is required"));
   if (std::shared_ptr<Active> active = Running(request->episode_id())) {
     std::lock_guard<std::mutex> lock(active->mu);
     *response = active->snapshot;
     return grpc::Status::OK;
   }
   absl::StatusOr<v1::Episode> episode = deps_.store->Get(request->episode_id());
-  if (!episode.ok()) return ToGrpcStatus(episode.status());
+  if (!episode.ok()) return ToGrpcStatus(EpisodeLookupError(episode.status(), request->episode_id()));
   *response = *std::move(episode);
   return grpc::Status::OK;
 }
@@ -520,10 +696,10 @@ grpc::Status OrchestratorServiceImpl::ListEpisodes(grpc::ServerContext* context,
                                                    v1::ListEpisodesResponse* response) {
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (request->limit() < 0)
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "limit must not be negative");
+    return ToGrpcStatus(runtime::InvalidField("limit", "limit must not be negative"));
   absl::StatusOr<int> size =
       PageSize(request->page_size(), request->limit() == 0 ? 50 : std::min(request->limit(), 1000));
-  if (!size.ok()) return ToGrpcStatus(size.status());
+  if (!size.ok()) return ToGrpcStatus(OfField(size.status(), "page_size"));
   EpisodeStore::Query query;
   query.state = request->state();
   query.target = request->target_label();
@@ -531,7 +707,8 @@ grpc::Status OrchestratorServiceImpl::ListEpisodes(grpc::ServerContext* context,
        {std::pair<const char*, const google::protobuf::Timestamp*>{"started_after",
                                                                    &request->started_after()},
         {"started_before", &request->started_before()}}) {
-    if (absl::Status valid = CheckTimestamp(*time, field); !valid.ok()) return ToGrpcStatus(valid);
+    if (absl::Status valid = CheckTimestamp(*time, field); !valid.ok())
+      return ToGrpcStatus(OfField(valid, field));
   }
   if (request->has_started_after()) {
     query.started_after = TimeUtil::TimestampToMicroseconds(request->started_after()) / 1e6;
@@ -540,7 +717,8 @@ grpc::Status OrchestratorServiceImpl::ListEpisodes(grpc::ServerContext* context,
     query.started_before = TimeUtil::TimestampToMicroseconds(request->started_before()) / 1e6;
   }
   if (query.started_after >= query.started_before) {
-    return ToGrpcStatus(absl::InvalidArgumentError("started_after must be before started_before"));
+    return ToGrpcStatus(
+        runtime::InvalidField("started_after", "started_after must be before started_before"));
   }
   const std::string fingerprint =
       FilterFingerprint(absl::StrCat("episodes|", query.state, "|", query.target, "|",
@@ -548,7 +726,7 @@ grpc::Status OrchestratorServiceImpl::ListEpisodes(grpc::ServerContext* context,
                                      absl::StrFormat("%.17g", query.started_before)));
   if (!request->page_token().empty()) {
     absl::StatusOr<PagePosition> after = DecodePageToken(request->page_token(), fingerprint);
-    if (!after.ok()) return ToGrpcStatus(after.status());
+    if (!after.ok()) return ToGrpcStatus(OfField(after.status(), "page_token"));
     query.after_set = true;
     query.after_started = after->started;
     query.after_id = after->id;
@@ -573,7 +751,7 @@ grpc::Status OrchestratorServiceImpl::CancelEpisode(grpc::ServerContext* context
                                                     v1::CancelEpisodeResponse* response) {
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   if (request->episode_id().empty())
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
+    return ToGrpcStatus(runtime::InvalidField("episode_id", "episode_id is required"));
   if (std::shared_ptr<Active> active = Running(request->episode_id())) {
     std::unique_lock<std::mutex> lock(active->mu);
     active->cancel = true;
@@ -583,7 +761,7 @@ grpc::Status OrchestratorServiceImpl::CancelEpisode(grpc::ServerContext* context
     return grpc::Status::OK;
   }
   absl::StatusOr<v1::Episode> episode = deps_.store->Get(request->episode_id());
-  if (!episode.ok()) return ToGrpcStatus(episode.status());
+  if (!episode.ok()) return ToGrpcStatus(EpisodeLookupError(episode.status(), request->episode_id()));
   response->set_state(episode->state());  // already over: nothing to cancel
   return grpc::Status::OK;
 }
@@ -595,13 +773,13 @@ grpc::Status OrchestratorServiceImpl::ListObjects(grpc::ServerContext* context,
   // 0 = every object, as before pagination; a token without a size takes pages of 100.
   absl::StatusOr<int> size =
       PageSize(request->page_size(), request->page_token().empty() ? -1 : 100);
-  if (!size.ok()) return ToGrpcStatus(size.status());
+  if (!size.ok()) return ToGrpcStatus(OfField(size.status(), "page_size"));
   const std::string fingerprint =
       FilterFingerprint(absl::StrCat("objects|", request->label(), "|", request->waypoint_id()));
   int64_t after_id = 0;
   if (!request->page_token().empty()) {
     absl::StatusOr<PagePosition> after = DecodePageToken(request->page_token(), fingerprint);
-    if (!after.ok()) return ToGrpcStatus(after.status());
+    if (!after.ok()) return ToGrpcStatus(OfField(after.status(), "page_token"));
     after_id = after->object_id;
   }
   absl::StatusOr<std::vector<MemoryObject>> objects = deps_.memory->List(
@@ -647,8 +825,9 @@ absl::StatusOr<std::string> OrchestratorServiceImpl::DrawOnMap(
   if (!objects.ok()) return objects.status();
   DrawingSlot slot(drawings_, kMaxDrawings);
   if (!slot.held()) {
-    return absl::ResourceExhaustedError(
-        "other map pictures are being drawn; try again in a moment");
+    return runtime::WithRetryInfo(
+        absl::ResourceExhaustedError("other map pictures are being drawn; try again in a moment"),
+        absl::Milliseconds(500));
   }
   return draw(*map, *objects);
 }
@@ -658,16 +837,16 @@ grpc::Status OrchestratorServiceImpl::GetEpisodeMap(grpc::ServerContext* context
                                                     v1::GetEpisodeMapResponse* response) {
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   absl::StatusOr<mapviz::PictureSize> size = mapviz::CheckSize(request->width(), request->height());
-  if (!size.ok()) return ToGrpcStatus(size.status());
+  if (!size.ok()) return ToGrpcStatus(OfPictureSize(size.status()));
   if (request->episode_id().empty())
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "episode_id is required");
+    return ToGrpcStatus(runtime::InvalidField("episode_id", "episode_id is required"));
   v1::Episode episode;
   if (std::shared_ptr<Active> active = Running(request->episode_id())) {
     std::lock_guard<std::mutex> lock(active->mu);
     episode = active->snapshot;
   } else {
     absl::StatusOr<v1::Episode> stored = deps_.store->Get(request->episode_id());
-    if (!stored.ok()) return ToGrpcStatus(stored.status());
+    if (!stored.ok()) return ToGrpcStatus(EpisodeLookupError(stored.status(), request->episode_id()));
     episode = *std::move(stored);
   }
   absl::StatusOr<std::string> png =
@@ -686,7 +865,7 @@ grpc::Status OrchestratorServiceImpl::GetFarmMap(grpc::ServerContext* context,
                                                  v1::GetFarmMapResponse* response) {
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
   absl::StatusOr<mapviz::PictureSize> size = mapviz::CheckSize(request->width(), request->height());
-  if (!size.ok()) return ToGrpcStatus(size.status());
+  if (!size.ok()) return ToGrpcStatus(OfPictureSize(size.status()));
   absl::StatusOr<std::string> png =
       DrawOnMap([&](const v1::WaypointGraph& map, const std::vector<v1::SeenObject>& objects) {
         return mapviz::DrawFarmPng(map, "", objects, *size);
@@ -765,15 +944,15 @@ grpc::Status OrchestratorServiceImpl::ForgetObjects(grpc::ServerContext* context
     return grpc::Status::OK;
   }
   if (request->object_ids().empty()) {
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                        "name object_ids to forget, or set all");
+    return ToGrpcStatus(
+        runtime::InvalidField("object_ids", "name object_ids to forget, or set all"));
   }
   std::vector<int64_t> ids;
   for (const std::string& id : request->object_ids()) {
     int64_t n = 0;
     if (id.size() < 2 || id[0] != 'o' || !absl::SimpleAtoi(id.substr(1), &n)) {
-      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                          absl::StrCat("\"", id, "\" is not an object id (like o12)"));
+      return ToGrpcStatus(runtime::InvalidField(
+          "object_ids", absl::StrCat("\"", id, "\" is not an object id (like o12)")));
     }
     ids.push_back(n);
   }

@@ -58,11 +58,17 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
  public:
   OrchestratorServiceImpl(OrchestratorDeps deps, OrchestratorConfig config,
                           prometheus::Registry& registry);
-  // Cancels a running episode and waits for its thread.
+  // Cancels a running episode or exploration and waits for its thread.
   ~OrchestratorServiceImpl() override;
 
   grpc::Status Explore(grpc::ServerContext* context, const v1::ExploreRequest* request,
                        grpc::ServerWriter<v1::ExploreEvent>* writer) override;
+  grpc::Status WatchExploration(grpc::ServerContext* context,
+                                const v1::WatchExplorationRequest* request,
+                                grpc::ServerWriter<v1::ExploreEvent>* writer) override;
+  grpc::Status CancelExploration(grpc::ServerContext* context,
+                                 const v1::CancelExplorationRequest* request,
+                                 v1::CancelExplorationResponse* response) override;
   grpc::Status FindObject(grpc::ServerContext* context, const v1::FindObjectRequest* request,
                           grpc::ServerWriter<v1::EpisodeEvent>* writer) override;
   grpc::Status WatchEpisode(grpc::ServerContext* context, const v1::WatchEpisodeRequest* request,
@@ -103,6 +109,17 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
     std::atomic<bool> cancel{false};
     std::thread thread;
   };
+  // An exploration on its own thread: its events (numbered from 1), how it ended.
+  struct Exploration {
+    std::string id;
+    std::mutex mu;
+    std::condition_variable changed;
+    std::vector<v1::ExploreEvent> events;
+    bool done = false;
+    absl::Status outcome;
+    std::atomic<bool> cancel{false};
+    std::thread thread;
+  };
   struct RunningEpisode {
     std::string id;
     std::string target;
@@ -120,6 +137,13 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
   // after the first `skip` (WatchEpisodeRequest.from_sequence; 0: from the first).
   grpc::Status Follow(grpc::ServerContext* context, const std::shared_ptr<Active>& active,
                       grpc::ServerWriter<v1::EpisodeEvent>* writer, int64_t skip = 0);
+  // The same for an exploration's events; at its end, the exploration's outcome.
+  static grpc::Status FollowExploration(grpc::ServerContext* context,
+                                        const std::shared_ptr<Exploration>& exploration,
+                                        grpc::ServerWriter<v1::ExploreEvent>* writer,
+                                        int64_t skip);
+  // The running or last exploration if it is `exploration_id`, else NOT_FOUND.
+  absl::StatusOr<std::shared_ptr<Exploration>> FindExploration(const std::string& exploration_id);
   void Publish(const std::shared_ptr<Active>& active, const v1::Episode& episode);
   static void PublishLive(const std::shared_ptr<Active>& active, const v1::EpisodeEvent& event);
   void Record(const v1::Episode& episode);
@@ -146,7 +170,7 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
   TargetResolver resolver_;
   std::mutex map_mu_;  // guards map_
   std::optional<v1::WaypointGraph> map_;
-  std::mutex mu_;  // guards active_, exploring_, taking_robot_
+  std::mutex mu_;  // guards active_, exploration_, exploring_, taking_robot_
   // Read and written only by the request holding the robot: one with taking_robot_ or exploring_
   // set (no episode starts meanwhile), or an episode's thread through the pointer it was given.
   // Shared with GetRobotStatus, which reads the robot's status without taking it: it copies the
@@ -154,6 +178,8 @@ class OrchestratorServiceImpl final : public v1::SearchOrchestrator::Service {
   std::shared_ptr<RobotSession> robot_;
   std::mutex robot_ptr_mu_;
   std::shared_ptr<Active> active_;
+  // The running exploration (exploring_ set), or the last one: what WatchExploration re-attaches to.
+  std::shared_ptr<Exploration> exploration_;
   bool exploring_ = false;
   // A FindObject is connecting the robot (outside mu_); requests for the robot are refused.
   bool taking_robot_ = false;

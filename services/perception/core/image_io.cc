@@ -192,28 +192,58 @@ std::string EncodeJpeg(const cv::Mat& rgb, int quality) {
   return std::string(bytes.begin(), bytes.end());
 }
 
+namespace {
+
+// `image` as a JPEG of at most `max_bytes`: lower quality first, then smaller.
+absl::StatusOr<std::string> JpegWithin(cv::Mat image, size_t max_bytes, const char* what) {
+  while (true) {
+    for (int quality : {85, 70, 50, 30}) {
+      std::string jpeg = EncodeJpeg(image, quality);
+      if (jpeg.size() <= max_bytes) return jpeg;
+    }
+    if (image.cols < 16 || image.rows < 16) break;
+    cv::Mat smaller;
+    cv::resize(image, smaller, cv::Size(), 0.7, 0.7, cv::INTER_AREA);
+    image = smaller;
+  }
+  return absl::InvalidArgumentError(
+      absl::StrCat(what, " does not fit in ", max_bytes, " bytes even at 16 pixels"));
+}
+
+}  // namespace
+
 absl::StatusOr<std::string> JpegCrop(const cv::Mat& rgb, const Box& box, size_t max_bytes) {
   if (rgb.empty() || !(box.area() > 0)) {
     return absl::InvalidArgumentError("nothing to crop: an empty image or box");
   }
-  const double margin_x = box.width() / 2, margin_y = box.height() / 2;
-  const int x0 = std::clamp(static_cast<int>(std::floor(box.x_min - margin_x)), 0, rgb.cols - 1);
-  const int y0 = std::clamp(static_cast<int>(std::floor(box.y_min - margin_y)), 0, rgb.rows - 1);
-  const int x1 = std::clamp(static_cast<int>(std::ceil(box.x_max + margin_x)), x0 + 1, rgb.cols);
-  const int y1 = std::clamp(static_cast<int>(std::ceil(box.y_max + margin_y)), y0 + 1, rgb.rows);
-  cv::Mat crop = rgb(cv::Rect(x0, y0, x1 - x0, y1 - y0));
-  while (true) {
-    for (int quality : {85, 70, 50, 30}) {
-      std::string jpeg = EncodeJpeg(crop, quality);
-      if (jpeg.size() <= max_bytes) return jpeg;
-    }
-    if (crop.cols < 16 || crop.rows < 16) break;
-    cv::Mat smaller;
-    cv::resize(crop, smaller, cv::Size(), 0.7, 0.7, cv::INTER_AREA);
-    crop = smaller;
+  // Twice the box, and at least kMinCropSide a side where the image allows: a small thing far off
+  // comes with what it stands beside, and is not a few pixels on a tablet.
+  const double half_w = std::max(box.width(), kMinCropSide / 2.0);
+  const double half_h = std::max(box.height(), kMinCropSide / 2.0);
+  const double cx = (box.x_min + box.x_max) / 2, cy = (box.y_min + box.y_max) / 2;
+  const int x0 = std::clamp(static_cast<int>(std::floor(cx - half_w)), 0, rgb.cols - 1);
+  const int y0 = std::clamp(static_cast<int>(std::floor(cy - half_h)), 0, rgb.rows - 1);
+  const int x1 = std::clamp(static_cast<int>(std::ceil(cx + half_w)), x0 + 1, rgb.cols);
+  const int y1 = std::clamp(static_cast<int>(std::ceil(cy + half_h)), y0 + 1, rgb.rows);
+  return JpegWithin(rgb(cv::Rect(x0, y0, x1 - x0, y1 - y0)).clone(), max_bytes, "a crop");
+}
+
+absl::StatusOr<std::string> JpegInContext(const cv::Mat& rgb, const Box& box, size_t max_bytes) {
+  if (rgb.empty() || !(box.area() > 0)) {
+    return absl::InvalidArgumentError("nothing to show: an empty image or box");
   }
-  return absl::InvalidArgumentError(
-      absl::StrCat("a crop does not fit in ", max_bytes, " bytes even at 16 pixels"));
+  cv::Mat view;
+  const double scale = std::min(1.0, static_cast<double>(kContextWidth) / rgb.cols);
+  cv::resize(rgb, view, cv::Size(), scale, scale, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  // The box in a colour that stands out on a farm (magenta, the image is RGB), a little outside
+  // the thing so that its edges stay visible.
+  const int thickness = std::max(2, view.cols / 200);
+  const cv::Point a(static_cast<int>(box.x_min * scale) - thickness,
+                    static_cast<int>(box.y_min * scale) - thickness);
+  const cv::Point b(static_cast<int>(std::ceil(box.x_max * scale)) + thickness,
+                    static_cast<int>(std::ceil(box.y_max * scale)) + thickness);
+  cv::rectangle(view, a, b, cv::Scalar(255, 0, 255), thickness, cv::LINE_AA);
+  return JpegWithin(view, max_bytes, "a view of the frame");
 }
 
 std::string EncodeDepth(const cv::Mat& depth_u16) {

@@ -35,10 +35,15 @@ std::string EncodePng(const cv::Mat& image);
 std::string EncodeJpeg(const cv::Mat& rgb, int quality = 90);
 std::string EncodeDepth(const cv::Mat& depth_u16);
 
-// A JPEG of the region around `box` (with a margin of half its size on each side, clipped to
-// the image) of at most `max_bytes`: the quality drops, then the crop shrinks, until it fits.
+// A JPEG of the region around `box` (twice its size, at least kMinCropSide a side, clipped to the
+// image) of at most `max_bytes`: the quality drops, then the crop shrinks, until it fits.
 // INVALID_ARGUMENT for an empty box or a budget too small for even a tiny picture.
 absl::StatusOr<std::string> JpegCrop(const cv::Mat& rgb, const Box& box, size_t max_bytes);
+// The whole frame around `box`, for a worker to see where the thing is: at most kContextWidth
+// pixels wide, the box outlined, a JPEG within `max_bytes` (INVALID_ARGUMENT when none fits).
+absl::StatusOr<std::string> JpegInContext(const cv::Mat& rgb, const Box& box, size_t max_bytes);
+inline constexpr int kMinCropSide = 160;
+inline constexpr int kContextWidth = 640;
 
 }  // namespace losae::perception
 

@@ -132,6 +132,8 @@ absl::Status HandleDetect(const Detector& detector, const PerceptionConfig& conf
   absl::StatusOr<std::vector<Detection>> detections = detector.Detect(view->rgb, min_confidence);
   if (!detections.ok()) return detections.status();
   const std::set<std::string> wanted(request.labels().begin(), request.labels().end());
+  const std::set<std::string> context_labels(request.context_jpeg_labels().begin(),
+                                             request.context_jpeg_labels().end());
   for (const Detection& d : *detections) {
     if (!wanted.empty() && wanted.count(d.label) == 0) continue;
     v1::Detection* out = response->add_detections();
@@ -144,6 +146,11 @@ absl::Status HandleDetect(const Detector& detector, const PerceptionConfig& conf
           JpegCrop(view->rgb, d.box, static_cast<size_t>(request.crop_jpeg_max_bytes()));
       // A budget too small for any picture leaves the detection without one.
       if (crop.ok()) out->set_crop_jpeg(*std::move(crop));
+      if (context_labels.count(d.label)) {
+        absl::StatusOr<std::string> context = JpegInContext(
+            view->rgb, d.box, static_cast<size_t>(request.crop_jpeg_max_bytes()));
+        if (context.ok()) out->set_context_jpeg(*std::move(context));
+      }
     }
     if (!view->camera.has_value()) continue;
     // A detection without depth readings in its box stays, only without a position.

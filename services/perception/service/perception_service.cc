@@ -19,9 +19,13 @@ absl::Status PerceptionServiceImpl::TakeSlot() {
   std::unique_lock<std::mutex> lock(slots_mu_);
   if (!slot_freed_.wait_for(lock, absl::ToChronoMilliseconds(config_.overload_wait),
                             [&] { return busy_ < config_.max_concurrent_requests; })) {
-    return absl::ResourceExhaustedError(absl::StrCat(
-        "perception is busy: ", busy_, " requests in flight (at most ",
-        config_.max_concurrent_requests, ", --max_concurrent_requests); retry shortly"));
+    return runtime::WithRetryInfo(
+        runtime::WithErrorInfo(
+            absl::ResourceExhaustedError(absl::StrCat(
+                "perception is busy: ", busy_, " requests in flight (at most ",
+                config_.max_concurrent_requests, ", --max_concurrent_requests); retry shortly")),
+            "PERCEPTION_BUSY"),
+        absl::Milliseconds(200));
   }
   ++busy_;
   return absl::OkStatus();
