@@ -1,6 +1,6 @@
-find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc)
 losae_test(NAME orchestrator_e2e_test SOURCES orchestrator_e2e_test.cc LABEL e2e TIMEOUT 600
-           DEPS losae::test_support losae::proto losae::world opencv_imgcodecs opencv_core)
+           DEPS losae::test_support losae::proto losae::world opencv_imgcodecs opencv_imgproc opencv_core)
 target_include_directories(orchestrator_e2e_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(orchestrator_e2e_test PRIVATE
   LOSAE_SPOT_SIM="$<TARGET_FILE:losae-spot-sim>" LOSAE_PLANNING="$<TARGET_FILE:losae-planning>"

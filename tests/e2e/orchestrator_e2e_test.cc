@@ -32,6 +32,7 @@
 #include "losae/v1/reasoning.grpc.pb.h"
 #include "losae/v1/sim_control.grpc.pb.h"
 #include "opencv2/imgcodecs.hpp"
+#include "opencv2/imgproc.hpp"
 #include "tests/testing/error_details.h"
 #include "tests/testing/subprocess.h"
 #include "tests/testing/timing.h"
@@ -1365,10 +1366,11 @@ TEST_F(StackTest, O_ChaosOrchestratorKilledMidEpisodeLeavesItInterruptedAndTheMe
   EXPECT_EQ(next.episode.state(), v1::EPISODE_STATE_SUCCEEDED) << next.events.back().message();
 }
 
-// A farm tablet's session, through gRPC only: explore; type part of a label and take a
-// suggestion; search, drop the connection on the way and re-attach, drawing the live map from the
-// events; look at the picture of the find and the episode's map; cancel a second search mid-walk;
-// and page through the episodes.
+// A farm tablet's session, through gRPC only: explore, the stream dropped and re-attached; type
+// part of a label and take a suggestion; search, drop the connection on the way, read the refusal
+// of a second search from its ErrorInfo and re-attach from the sequence number it had, drawing the
+// live map from the events; draw the farm from GetFarm; look at the picture of the find and the
+// episode's map; cancel a second search mid-walk; and page through the episodes.
 TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
   // The exploration, with the tablet's Wi-Fi dropping after its first waypoint: the robot goes
   // on, and the tablet re-attaches from the last event it had.
@@ -1496,21 +1498,64 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
   }
   EXPECT_GE(live, 2);
   EXPECT_GE(moving, 1);
-  // Each waypoint of a route names its room as the map does ("going to the shed").
+  // The tablet draws its own map from GetFarm: the waypoints (map frame), the edges, the rooms and
+  // the remembered objects; the route events' waypoints are the farm's, at the same place and in
+  // the same room ("going to the shed"), and the rooms are the world file's.
+  context = Context();
+  v1::GetFarmResponse farm;
+  ASSERT_TRUE(stub_->GetFarm(context.get(), {}, &farm).ok());
+  std::map<std::string, const v1::Waypoint*> farm_waypoint;
+  for (const v1::Waypoint& w : farm.map().waypoints()) farm_waypoint[w.id()] = &w;
   const absl::StatusOr<world::World> tiny = world::LoadWorldFile(kWorld);
   ASSERT_TRUE(tiny.ok()) << tiny.status();
-  std::map<std::string, std::string> room_of;
-  for (const world::Waypoint& w : tiny->waypoints) room_of[w.id] = w.room;
+  ASSERT_EQ(farm_waypoint.size(), tiny->waypoints.size());
+  for (const world::Waypoint& w : tiny->waypoints) {
+    ASSERT_TRUE(farm_waypoint.count(w.id)) << w.id;
+    EXPECT_EQ(farm_waypoint[w.id]->room(), w.room) << w.id;
+  }
   int named = 0;
   for (const std::vector<v1::EpisodeEvent>* stream : {&events, &watched}) {
     for (const v1::EpisodeEvent& e : *stream) {
       for (const v1::Waypoint& w : e.route_ahead()) {
-        EXPECT_EQ(w.room(), room_of[w.id()]) << w.id();
+        ASSERT_TRUE(farm_waypoint.count(w.id())) << w.id();
+        EXPECT_EQ(w.room(), farm_waypoint[w.id()]->room()) << w.id();
+        EXPECT_NEAR(w.x(), farm_waypoint[w.id()]->x(), 1e-6) << w.id();
+        EXPECT_NEAR(w.y(), farm_waypoint[w.id()]->y(), 1e-6) << w.id();
         named += !w.room().empty();
       }
     }
   }
   EXPECT_GT(named, 0);
+  {  // Drawn as an app would: edges, waypoints, the objects, and the robot's poses on top.
+    double min_x = 1e9, min_y = 1e9, max_x = -1e9, max_y = -1e9;
+    for (const v1::Waypoint& w : farm.map().waypoints()) {
+      min_x = std::min(min_x, w.x()), max_x = std::max(max_x, w.x());
+      min_y = std::min(min_y, w.y()), max_y = std::max(max_y, w.y());
+    }
+    const double scale = 380 / std::max(1.0, std::max(max_x - min_x, max_y - min_y));
+    const auto pixel = [&](double x, double y) {
+      return cv::Point(10 + static_cast<int>((x - min_x) * scale),
+                       390 - static_cast<int>((y - min_y) * scale));
+    };
+    cv::Mat app(400, 400, CV_8UC3, cv::Scalar(255, 255, 255));
+    for (const v1::Edge& edge : farm.map().edges()) {
+      ASSERT_TRUE(farm_waypoint.count(edge.from()) && farm_waypoint.count(edge.to()));
+      const v1::Waypoint& a = *farm_waypoint[edge.from()];
+      const v1::Waypoint& b = *farm_waypoint[edge.to()];
+      cv::line(app, pixel(a.x(), a.y()), pixel(b.x(), b.y()), cv::Scalar(200, 200, 200), 2);
+    }
+    for (const v1::SeenObject& o : farm.objects())
+      cv::circle(app, pixel(o.position().x(), o.position().y()), 3, cv::Scalar(0, 0, 255), -1);
+    int on_the_farm = 0;
+    for (const v1::EpisodeEvent& e : watched) {
+      if (!e.live()) continue;
+      const cv::Point p = pixel(e.robot_pose().x(), e.robot_pose().y());
+      on_the_farm += p.x >= 0 && p.x < 400 && p.y >= 0 && p.y < 400;
+    }
+    EXPECT_EQ(on_the_farm, live) << "the robot's poses are in the farm's frame";
+    EXPECT_GT(farm.objects_size(), 0);
+    EXPECT_GT(cv::countNonZero(app.reshape(1) != 255), 100);
+  }
 
   // The picture of the find, decoded as the tablet would.
   const v1::Episode episode = GetEpisode(id);
