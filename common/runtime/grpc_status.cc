@@ -29,6 +29,15 @@ constexpr char kResourceInfoUrl[] = "type.googleapis.com/google.rpc.ResourceInfo
 constexpr const char* kDetailUrls[] = {kErrorInfoUrl, kRetryInfoUrl, kBadRequestUrl,
                                        kResourceInfoUrl};
 
+// The detail of type T the status carries at `url`, or none.
+template <typename T>
+std::optional<T> Detail(const absl::Status& status, const char* url) {
+  const absl::optional<absl::Cord> payload = status.GetPayload(url);
+  T detail;
+  if (!payload.has_value() || !detail.ParseFromString(std::string(*payload))) return std::nullopt;
+  return detail;
+}
+
 }  // namespace
 
 absl::Status WithErrorInfo(absl::Status status, absl::string_view reason,
@@ -55,10 +64,8 @@ absl::Status WithRetryInfo(absl::Status status, absl::Duration delay) {
 absl::Status WithFieldViolation(absl::Status status, absl::string_view field,
                                 absl::string_view description) {
   if (status.ok()) return status;
-  google::rpc::BadRequest request;
-  if (const absl::optional<absl::Cord> existing = status.GetPayload(kBadRequestUrl)) {
-    request.ParseFromString(std::string(*existing));
-  }
+  google::rpc::BadRequest request =
+      Detail<google::rpc::BadRequest>(status, kBadRequestUrl).value_or(google::rpc::BadRequest());
   google::rpc::BadRequest::FieldViolation* violation = request.add_field_violations();
   violation->set_field(std::string(field));
   violation->set_description(std::string(description));
@@ -136,48 +143,35 @@ absl::Status FromGrpcStatus(const grpc::Status& status, absl::string_view operat
 
 std::string DetailsText(const absl::Status& status) {
   std::vector<std::string> parts;
-  if (const absl::optional<absl::Cord> payload = status.GetPayload(kErrorInfoUrl)) {
-    google::rpc::ErrorInfo info;
-    if (info.ParseFromString(std::string(*payload))) {
-      std::map<std::string, std::string> sorted(info.metadata().begin(), info.metadata().end());
-      std::vector<std::string> facts;
-      for (const auto& [key, value] : sorted) facts.push_back(absl::StrCat(key, "=", value));
-      parts.push_back(facts.empty() ? info.reason()
-                                    : absl::StrCat(info.reason(), " (", absl::StrJoin(facts, ", "),
-                                                   ")"));
-    }
+  if (const auto info = Detail<google::rpc::ErrorInfo>(status, kErrorInfoUrl)) {
+    std::map<std::string, std::string> sorted(info->metadata().begin(), info->metadata().end());
+    std::vector<std::string> facts;
+    for (const auto& [key, value] : sorted) facts.push_back(absl::StrCat(key, "=", value));
+    parts.push_back(facts.empty()
+                        ? info->reason()
+                        : absl::StrCat(info->reason(), " (", absl::StrJoin(facts, ", "), ")"));
   }
-  if (const absl::optional<absl::Cord> payload = status.GetPayload(kRetryInfoUrl)) {
-    google::rpc::RetryInfo info;
-    if (info.ParseFromString(std::string(*payload))) {
-      const absl::Duration delay = absl::Seconds(info.retry_delay().seconds()) +
-                                   absl::Nanoseconds(info.retry_delay().nanos());
-      parts.push_back(absl::StrCat("retry after ",
-                                   absl::FormatDuration(absl::Ceil(delay, absl::Milliseconds(1)))));
-    }
+  if (const auto retry = Detail<google::rpc::RetryInfo>(status, kRetryInfoUrl)) {
+    const absl::Duration delay = absl::Seconds(retry->retry_delay().seconds()) +
+                                 absl::Nanoseconds(retry->retry_delay().nanos());
+    parts.push_back(absl::StrCat("retry after ",
+                                 absl::FormatDuration(absl::Ceil(delay, absl::Milliseconds(1)))));
   }
-  if (const absl::optional<absl::Cord> payload = status.GetPayload(kBadRequestUrl)) {
-    google::rpc::BadRequest request;
-    if (request.ParseFromString(std::string(*payload))) {
-      for (const auto& violation : request.field_violations())
-        parts.push_back(absl::StrCat("field ", violation.field()));
-    }
+  if (const auto request = Detail<google::rpc::BadRequest>(status, kBadRequestUrl)) {
+    for (const auto& violation : request->field_violations())
+      parts.push_back(absl::StrCat("field ", violation.field()));
   }
-  if (const absl::optional<absl::Cord> payload = status.GetPayload(kResourceInfoUrl)) {
-    google::rpc::ResourceInfo info;
-    if (info.ParseFromString(std::string(*payload)))
-      parts.push_back(absl::StrCat(info.resource_type(), " ", info.resource_name()));
-  }
+  if (const auto resource = Detail<google::rpc::ResourceInfo>(status, kResourceInfoUrl))
+    parts.push_back(absl::StrCat(resource->resource_type(), " ", resource->resource_name()));
   return absl::StrJoin(parts, "; ");
 }
 
 std::optional<std::string> ErrorReason(const absl::Status& status,
                                        std::map<std::string, std::string>* metadata) {
-  const absl::optional<absl::Cord> payload = status.GetPayload(kErrorInfoUrl);
-  google::rpc::ErrorInfo info;
-  if (!payload.has_value() || !info.ParseFromString(std::string(*payload))) return std::nullopt;
-  if (metadata != nullptr) metadata->insert(info.metadata().begin(), info.metadata().end());
-  return info.reason();
+  const auto info = Detail<google::rpc::ErrorInfo>(status, kErrorInfoUrl);
+  if (!info.has_value()) return std::nullopt;
+  if (metadata != nullptr) metadata->insert(info->metadata().begin(), info->metadata().end());
+  return info->reason();
 }
 
 std::string WithoutAddresses(absl::string_view text, std::initializer_list<absl::string_view> known) {

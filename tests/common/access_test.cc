@@ -89,8 +89,8 @@ TEST(RateLimiter, AllowsTheBurstThenTheRate) {
   EXPECT_FALSE(limiter.Allow("a", t0));
   // What a refused caller is told to wait: half a second for a token at 2 a second.
   EXPECT_EQ(limiter.WaitFor("a", t0), absl::Milliseconds(500));
-  EXPECT_NEAR(absl::ToDoubleMilliseconds(limiter.WaitFor("a", t0 + absl::Milliseconds(300))), 200,
-              1e-6);
+  const absl::Duration later_wait = limiter.WaitFor("a", t0 + absl::Milliseconds(300));
+  EXPECT_NEAR(absl::ToDoubleMilliseconds(later_wait), 200, 1e-6);  // 0.6 of a token there
   EXPECT_EQ(limiter.WaitFor("unknown", t0), absl::ZeroDuration());
   EXPECT_FALSE(limiter.Allow("a", t0 + absl::Milliseconds(400)));  // 0.8 of a token
   EXPECT_TRUE(limiter.Allow("a", t0 + absl::Milliseconds(500)));

@@ -60,8 +60,6 @@ def commands(text):
             if current:
                 yield current
             current = []
-        elif "\n" in token:
-            continue
         else:
             current.append(token)
     if current:
@@ -117,7 +115,7 @@ def message_fields(proto_text, message):
                           body.group(1), re.M))
 
 
-def check_block(root, build, text, where):
+def check_block(root, build, text):
     problems = []
     syntax = subprocess.run(["bash", "-n"], input=text, capture_output=True, text=True)
     if syntax.returncode != 0:
@@ -225,7 +223,7 @@ def main():
                     continue
                 mode = marker.group(1)
                 problems = (run_block(root, build, text, scratch) if mode == "run"
-                            else check_block(root, build, text, where))
+                            else check_block(root, build, text))
                 counts[mode] += 1
                 if problems:
                     failures.append(where)

@@ -508,7 +508,7 @@ TEST_F(StackTest, C2_MapPicturesOfTheEpisodeAndTheFarm) {
 
   v1::GetFarmMapResponse farm_map;
   context = Context();
-  status = stub_->GetFarmMap(context.get(), {}, &farm_map);
+  status = stub_->GetFarmMap(context.get(), v1::GetFarmMapRequest(), &farm_map);
   ASSERT_TRUE(status.ok()) << status.error_message();
   EXPECT_EQ(Decode(farm_map.png()).size(), cv::Size(1100, 800)) << "the default size";
 
@@ -516,7 +516,7 @@ TEST_F(StackTest, C2_MapPicturesOfTheEpisodeAndTheFarm) {
   // its room, the edges, each room's waypoints, and the memory.
   v1::GetFarmResponse farm;
   context = Context();
-  status = stub_->GetFarm(context.get(), {}, &farm);
+  status = stub_->GetFarm(context.get(), v1::GetFarmRequest(), &farm);
   ASSERT_TRUE(status.ok()) << status.error_message();
   const absl::StatusOr<world::World> tiny = world::LoadWorldFile(kWorld);
   ASSERT_TRUE(tiny.ok()) << tiny.status();
@@ -541,7 +541,7 @@ TEST_F(StackTest, C2_MapPicturesOfTheEpisodeAndTheFarm) {
   EXPECT_GT(in_rooms, 0);
   auto list_context = Context();
   v1::ListObjectsResponse listed;
-  ASSERT_TRUE(stub_->ListObjects(list_context.get(), {}, &listed).ok());
+  ASSERT_TRUE(stub_->ListObjects(list_context.get(), v1::ListObjectsRequest(), &listed).ok());
   EXPECT_EQ(farm.objects_size(), listed.objects_size());
   EXPECT_GT(farm.objects_size(), 0);
 
@@ -1377,7 +1377,7 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
   v1::ExploreEvent explored_to;
   {
     auto context = Context();
-    auto reader = stub_->Explore(context.get(), {});
+    auto reader = stub_->Explore(context.get(), v1::ExploreRequest());  // every waypoint
     ASSERT_TRUE(reader->Read(&explored_to));
     context->TryCancel();
     (void)reader->Finish();
@@ -1503,7 +1503,7 @@ TEST_F(StackTest, P_ATabletSessionThroughGrpcOnly) {
   // the same room ("going to the shed"), and the rooms are the world file's.
   context = Context();
   v1::GetFarmResponse farm;
-  ASSERT_TRUE(stub_->GetFarm(context.get(), {}, &farm).ok());
+  ASSERT_TRUE(stub_->GetFarm(context.get(), v1::GetFarmRequest(), &farm).ok());
   std::map<std::string, const v1::Waypoint*> farm_waypoint;
   for (const v1::Waypoint& w : farm.map().waypoints()) farm_waypoint[w.id()] = &w;
   const absl::StatusOr<world::World> tiny = world::LoadWorldFile(kWorld);
