@@ -11,6 +11,7 @@ packages=(
   prometheus-cpp-dev civetweb libcivetweb-dev prometheus
   libcurl4-openssl-dev
   libsqlite3-dev
+  libpq-dev postgresql
   libicu-dev
   libeigen3-dev
   libopencv-dev

@@ -1,9 +1,11 @@
 // losae-orchestrator: exploration, FindObject episodes and the object memory; drives the robot
 // (port 50051, metrics 9101).
+#include "absl/strings/str_cat.h"
 #include "common/config/flags.h"
 #include "common/logging/log.h"
 #include "common/runtime/metrics.h"
 #include "common/runtime/server.h"
+#include "common/store/database.h"
 #include "services/orchestrator/service/orchestrator_service.h"
 
 int main(int argc, char** argv) {
@@ -49,7 +51,15 @@ int main(int argc, char** argv) {
   // The token too: planning, reasoning and perception configured with tokens require one.
   losae::runtime::AddChannelFlags(flags, "service_", &service_tls, /*with_token=*/true);
   losae::runtime::AddAccessFlags(flags, &access);
-  flags.AddString("db", &db_path, "SQLite file of the object memory and the episodes");
+  flags.AddString("db", &db_path,
+                  "SQLite file of the object memory, the episodes and what was learned (when "
+                  "--store is not given)");
+  std::string store_spec;
+  flags.AddString("store", &store_spec,
+                  "where the memory, the episodes, the map and what was learned are kept: "
+                  "sqlite:PATH, or postgresql://USER@HOST:PORT/DB (one database a fleet's "
+                  "orchestrators share; the password from the URI's password parameter or "
+                  "$PGPASSWORD / ~/.pgpass); default sqlite:<--db>");
   flags.AddDouble("min_confidence", &config.episode.min_confidence,
                   "detection threshold during a search");
   flags.AddDouble("stop_mass", &config.episode.search.stop_mass,
@@ -175,12 +185,21 @@ int main(int argc, char** argv) {
     losae::log::Error("robot credentials", {{"error", s}});
     return 2;
   }
-  absl::StatusOr<std::unique_ptr<orch::ObjectMemory>> memory = orch::ObjectMemory::Open(db_path);
-  absl::StatusOr<std::unique_ptr<orch::EpisodeStore>> store = orch::EpisodeStore::Open(db_path);
-  absl::StatusOr<std::unique_ptr<orch::LearnedStore>> learned = orch::LearnedStore::Open(db_path);
+  if (store_spec.empty()) store_spec = absl::StrCat("sqlite:", db_path);
+  if (absl::StatusOr<losae::store::StoreSpec> parsed = losae::store::ParseStoreSpec(store_spec);
+      !parsed.ok()) {
+    losae::log::Error("invalid configuration", {{"error", parsed.status()}});
+    return 2;
+  }
+  absl::StatusOr<std::unique_ptr<orch::ObjectMemory>> memory = orch::ObjectMemory::Open(store_spec);
+  absl::StatusOr<std::unique_ptr<orch::EpisodeStore>> store =
+      orch::EpisodeStore::Open(store_spec, robot.address);
+  absl::StatusOr<std::unique_ptr<orch::LearnedStore>> learned =
+      orch::LearnedStore::Open(store_spec);
   for (const absl::Status& s : {memory.status(), store.status(), learned.status()}) {
     if (s.ok()) continue;
-    losae::log::Error("cannot open the database", {{"error", s}});
+    losae::log::Error("cannot open the store",
+                      {{"store", losae::store::RedactedStoreSpec(store_spec)}, {"error", s}});
     return 2;
   }
   config.episode.robot_key = robot.address;

@@ -1,5 +1,7 @@
-// The orchestrator's SQLite state: the object memory (merging, instances, filters, forgetting,
-// where targets were found) and the episode store (upsert, lists without events, restarts).
+// The orchestrator's stored state: the object memory (merging, instances, filters, forgetting,
+// where targets were found), the episode store (upsert, lists without events, restarts) and the
+// learned store, on either engine: SQLite files, or (LOSAE_TEST_STORE=postgresql, its own ctest
+// entry) databases on a real PostgreSQL server this binary starts.
 #include <cstdio>
 #include <map>
 #include <mutex>
@@ -8,6 +10,7 @@
 #include <vector>
 
 #include "absl/time/clock.h"
+#include "common/store/database.h"
 #include "google/protobuf/util/time_util.h"
 #include "gtest/gtest.h"
 #include "services/orchestrator/core/episode_store.h"
@@ -15,16 +18,53 @@
 #include "services/orchestrator/core/learned_store.h"
 #include "services/orchestrator/core/object_memory.h"
 #include "services/orchestrator/core/read_cache.h"
-#include "common/sqlite/database.h"
+#include "tests/testing/postgres_server.h"
 
 namespace losae::orchestrator {
 namespace {
 
+bool OnPostgresql() {
+  const char* engine = std::getenv("LOSAE_TEST_STORE");
+  return engine != nullptr && std::string(engine) == "postgresql";
+}
+
+// The server of the PostgreSQL run, started before the first test and stopped after the last.
+class PostgresEnvironment : public ::testing::Environment {
+ public:
+  void SetUp() override {
+    if (!OnPostgresql()) return;
+    absl::StatusOr<std::unique_ptr<testing::PostgresServer>> started =
+        testing::PostgresServer::Start();
+    ASSERT_TRUE(started.ok()) << started.status();
+    server = *std::move(started);
+  }
+  void TearDown() override { server.reset(); }
+  static inline std::unique_ptr<testing::PostgresServer> server;
+};
+::testing::Environment* const kPostgres =
+    ::testing::AddGlobalTestEnvironment(new PostgresEnvironment);
+
+// A new, empty store: a SQLite file, or a database of its own on the test server.
 std::string TempDb(const char* name) {
+  if (OnPostgresql()) {
+    static int count = 0;
+    if (PostgresEnvironment::server == nullptr) return "postgresql://no-test-server";
+    absl::StatusOr<std::string> uri =
+        PostgresEnvironment::server->CreateDatabase(absl::StrCat("t", ++count, "_", name));
+    EXPECT_TRUE(uri.ok()) << uri.status();
+    return uri.ok() ? *uri : "postgresql://no-test-database";
+  }
   const std::string path =
       ::testing::TempDir() + "/" + name + "-" + std::to_string(getpid()) + ".db";
   std::remove(path.c_str());
   return path;
+}
+
+// A SQLite file written by an older build, made with `schema`.
+void WriteOldSqliteFile(const std::string& path, const char* schema) {
+  absl::StatusOr<std::unique_ptr<store::Database>> old = store::OpenSqlite(path);
+  ASSERT_TRUE(old.ok()) << old.status();
+  ASSERT_TRUE((*old)->Exec(schema).ok());
 }
 
 Sighting At(const std::string& label, const std::string& waypoint, double x, double y,
@@ -277,9 +317,10 @@ TEST(ObjectMemoryTest, AHistoryKeepsItsNewestPlacesOnly) {
 }
 
 TEST(ObjectMemoryTest, AMemoryWrittenBeforeMissesOpensWithEveryObjectPresent) {
+  if (OnPostgresql()) GTEST_SKIP() << "SQLite files from before the schema had versions";
   const std::string path = TempDb("old-schema");
   {
-    auto old = *sqlite::Database::Open(path, R"sql(
+    WriteOldSqliteFile(path, R"sql(
 CREATE TABLE objects (
   id INTEGER PRIMARY KEY AUTOINCREMENT,
   label TEXT NOT NULL, waypoint TEXT NOT NULL,
@@ -303,9 +344,10 @@ INSERT INTO objects (label, waypoint, x, y, z, confidence, cam_x, cam_y, cam_z, 
 }
 
 TEST(LearnedStoreTest, SamplesKeepTheirSearchesInVainAndAnOlderStoreOpensWithNone) {
+  if (OnPostgresql()) GTEST_SKIP() << "SQLite files from before the schema had versions";
   const std::string path = TempDb("learned-old");
   {
-    auto old = *sqlite::Database::Open(path, R"sql(
+    WriteOldSqliteFile(path, R"sql(
 CREATE TABLE calibration_samples (
   episode_id TEXT PRIMARY KEY, added REAL NOT NULL, belief TEXT NOT NULL, true_waypoint TEXT NOT NULL);
 INSERT INTO calibration_samples VALUES ('ep-1', 1, '0.5	w1

@@ -7,7 +7,7 @@ losae_library(NAME orchestrator_core
               SOURCES object_memory.cc episode_store.cc grpc_clients.cc robot_session.cc odometer.cc explorer.cc
                       episode_config.cc episode_events.cc service_requests.cc stop_scan.cc target_grasp.cc
                       episode_runner.cc target_resolution.cc learned_store.cc
-              DEPS losae::page_token losae::memory_update losae::channel losae::sqlite losae::spot_client losae::world losae::geometry losae::proto
+              DEPS losae::page_token losae::memory_update losae::channel losae::store losae::spot_client losae::world losae::geometry losae::proto
                    losae::search_policy
                    absl::status absl::statusor absl::time
               PRIVATE_DEPS losae::planning_core losae::logging losae::grpc_status losae::pose_v1 gRPC::grpc++ absl::strings

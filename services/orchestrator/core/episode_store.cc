@@ -12,10 +12,25 @@ namespace {
 
 constexpr char kSchema[] = R"sql(
 CREATE TABLE IF NOT EXISTS episodes (
-  id TEXT PRIMARY KEY, state INTEGER NOT NULL, target TEXT, method TEXT, started REAL, record BLOB NOT NULL);
+  id TEXT PRIMARY KEY, state {INT} NOT NULL, target TEXT, method TEXT, started {REAL}, record {BLOB} NOT NULL);
 CREATE INDEX IF NOT EXISTS episodes_started ON episodes(started);
-CREATE TABLE IF NOT EXISTS robot_map (id INTEGER PRIMARY KEY CHECK (id = 1), graph BLOB NOT NULL);
+CREATE TABLE IF NOT EXISTS robot_map (id {INT} PRIMARY KEY CHECK (id = 1), graph {BLOB} NOT NULL);
 )sql";
+
+// Version 1 is the schema as it stood when versions began (a SQLite file from before lists
+// read a summary gets the column); version 2 says which orchestrator ran each episode, so that
+// one restarting on a shared store marks only its own episodes interrupted.
+const std::vector<store::Migration>& Migrations() {
+  static const auto* migrations = new std::vector<store::Migration>{
+      {1, "episodes with their summaries, the robot's map",
+       [](store::Database& db) {
+         if (absl::Status made = db.Exec(db.Dialect(kSchema)); !made.ok()) return made;
+         return db.AddColumnIfMissing("episodes", "summary", "{BLOB}");
+       }},
+      {2, "the orchestrator that ran each episode",
+       [](store::Database& db) { return db.AddColumnIfMissing("episodes", "owner", "TEXT"); }}};
+  return *migrations;
+}
 
 }  // namespace
 
@@ -30,12 +45,22 @@ bool IsTerminal(v1::EpisodeState state) {
          state == v1::EPISODE_STATE_FAILED || state == v1::EPISODE_STATE_CANCELLED;
 }
 
-absl::StatusOr<std::unique_ptr<EpisodeStore>> EpisodeStore::Open(const std::string& path) {
-  absl::StatusOr<std::unique_ptr<sqlite::Database>> db = sqlite::Database::Open(path, kSchema);
+absl::StatusOr<std::unique_ptr<EpisodeStore>> EpisodeStore::Open(const std::string& store_spec,
+                                                                 const std::string& owner) {
+  absl::StatusOr<std::unique_ptr<store::Database>> db = store::Open(store_spec);
   if (!db.ok()) return db.status();
-  // Lists read a summary (the record without its events); files from before it get the column.
-  (void)(*db)->Exec("ALTER TABLE episodes ADD COLUMN summary BLOB;");
-  return std::unique_ptr<EpisodeStore>(new EpisodeStore(*std::move(db)));
+  if (absl::Status migrated = (*db)->Migrate("episodes", Migrations()); !migrated.ok()) {
+    return migrated;
+  }
+  return std::unique_ptr<EpisodeStore>(new EpisodeStore(*std::move(db), owner));
+}
+
+EpisodeStore::EpisodeStore(std::unique_ptr<store::Database> db, std::string owner)
+    : db_(std::move(db)), owner_(std::move(owner)) {
+  if (db_->SharedWithOtherProcesses()) {
+    records_.Disable();
+    summaries_.Disable();
+  }
 }
 
 absl::Status EpisodeStore::Save(const v1::Episode& episode) {
@@ -48,9 +73,9 @@ absl::Status EpisodeStore::Save(const v1::Episode& episode) {
   std::lock_guard<std::mutex> lock(db_->mutex());
   records_.Invalidate();
   summaries_.Invalidate();
-  absl::StatusOr<sqlite::Statement> upsert = db_->Prepare(
-      "INSERT INTO episodes (id, state, target, method, started, record, summary) VALUES (?, ?, ?, "
-      "?, ?, ?, ?) "
+  absl::StatusOr<store::Statement> upsert = db_->Prepare(
+      "INSERT INTO episodes (id, state, target, method, started, record, summary, owner) VALUES "
+      "(?, ?, ?, ?, ?, ?, ?, ?) "
       "ON CONFLICT(id) DO UPDATE SET state = excluded.state, record = excluded.record, summary = "
       "excluded.summary");
   if (!upsert.ok()) return upsert.status();
@@ -60,7 +85,8 @@ absl::Status EpisodeStore::Save(const v1::Episode& episode) {
       .Bind(4, episode.request().method())
       .Bind(5, StartedSeconds(episode))
       .BindBlob(6, bytes)
-      .BindBlob(7, summary_bytes);
+      .BindBlob(7, summary_bytes)
+      .Bind(8, owner_);
   return upsert->Run();
 }
 
@@ -68,7 +94,7 @@ absl::Status EpisodeStore::SaveMap(const v1::WaypointGraph& map) {
   std::string bytes;
   if (!map.SerializeToString(&bytes)) return absl::InternalError("cannot serialise the map");
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> upsert = db_->Prepare(
+  absl::StatusOr<store::Statement> upsert = db_->Prepare(
       "INSERT INTO robot_map (id, graph) VALUES (1, ?) ON CONFLICT(id) DO UPDATE SET graph = "
       "excluded.graph");
   if (!upsert.ok()) return upsert.status();
@@ -78,7 +104,7 @@ absl::Status EpisodeStore::SaveMap(const v1::WaypointGraph& map) {
 
 absl::StatusOr<std::optional<v1::WaypointGraph>> EpisodeStore::LoadMap() {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> select = db_->Prepare("SELECT graph FROM robot_map");
+  absl::StatusOr<store::Statement> select = db_->Prepare("SELECT graph FROM robot_map");
   if (!select.ok()) return select.status();
   if (!select->Step()) {
     if (!select->status().ok()) return select->status();
@@ -92,7 +118,7 @@ absl::StatusOr<std::optional<v1::WaypointGraph>> EpisodeStore::LoadMap() {
 
 absl::StatusOr<v1::Episode> EpisodeStore::Get(const std::string& id) {
   return records_.Read(id, db_->mutex(), [&]() -> absl::StatusOr<v1::Episode> {
-    absl::StatusOr<sqlite::Statement> select =
+    absl::StatusOr<store::Statement> select =
         db_->Prepare("SELECT record FROM episodes WHERE id = ?");
     if (!select.ok()) return select.status();
     select->Bind(1, id);
@@ -121,7 +147,7 @@ absl::StatusOr<std::vector<v1::Episode>> EpisodeStore::List(const Query& query) 
                       query.after_set ? 1 : 0, query.after_started),
       query.after_id);
   return summaries_.Read(key, db_->mutex(), [&]() -> absl::StatusOr<std::vector<v1::Episode>> {
-    absl::StatusOr<sqlite::Statement> select = db_->Prepare(
+    absl::StatusOr<store::Statement> select = db_->Prepare(
         "SELECT coalesce(summary, record) FROM episodes WHERE (?1 = 0 OR state = ?1) AND "
         "(?2 = '' OR target = ?2) AND started >= ?3 AND started < ?4 AND "
         "(?5 = 0 OR started < ?6 OR (started = ?6 AND id < ?7)) "
@@ -151,9 +177,11 @@ absl::StatusOr<int> EpisodeStore::MarkInterrupted() {
   std::vector<v1::Episode> running;
   {
     std::lock_guard<std::mutex> lock(db_->mutex());
-    absl::StatusOr<sqlite::Statement> select =
-        db_->Prepare("SELECT record FROM episodes WHERE state NOT IN (8, 9, 10, 11)");
+    absl::StatusOr<store::Statement> select = db_->Prepare(
+        "SELECT record FROM episodes WHERE state NOT IN (8, 9, 10, 11) AND (owner = ? "
+        "OR owner IS NULL OR owner = '')");
     if (!select.ok()) return select.status();
+    select->Bind(1, owner_);
     while (select->Step()) {
       v1::Episode episode;
       if (episode.ParseFromString(select->Text(0))) running.push_back(std::move(episode));

@@ -1,6 +1,7 @@
-// Every episode, in SQLite: the whole audit record (request, distribution, plans, stops,
-// detections, events, outcome) as the Episode message, with its id, state and start for queries;
-// and the robot's map as last read, for pictures drawn while the robot is not taken.
+// Every episode, in the store (SQLite, or PostgreSQL shared by a fleet): the whole audit record
+// (request, distribution, plans, stops, detections, events, outcome) as the Episode message, with
+// its id, state and start for queries; and the robot's map as last read, for pictures drawn while
+// the robot is not taken.
 #ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_EPISODE_STORE_H_
 #define LOSAE_SERVICES_ORCHESTRATOR_CORE_EPISODE_STORE_H_
 
@@ -10,9 +11,9 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "common/sqlite/database.h"
-#include "services/orchestrator/core/read_cache.h"
+#include "common/store/database.h"
 #include "losae/v1/orchestrator.pb.h"
+#include "services/orchestrator/core/read_cache.h"
 
 namespace losae::orchestrator {
 
@@ -22,7 +23,11 @@ bool IsTerminal(v1::EpisodeState state);
 
 class EpisodeStore {
  public:
-  static absl::StatusOr<std::unique_ptr<EpisodeStore>> Open(const std::string& path);
+  // `store_spec` as store::Open takes it. `owner` names the orchestrator (its robot): the
+  // episodes it saves are marked with it, and MarkInterrupted touches only those (and the ones
+  // saved before episodes had owners).
+  static absl::StatusOr<std::unique_ptr<EpisodeStore>> Open(const std::string& store_spec,
+                                                            const std::string& owner = "");
 
   absl::Status Save(const v1::Episode& episode);
   // NOT_FOUND naming the id.
@@ -42,7 +47,8 @@ class EpisodeStore {
     std::string after_id;
   };
   absl::StatusOr<std::vector<v1::Episode>> List(const Query& query);
-  // Episodes left running by a previous process become FAILED "interrupted"; returns how many.
+  // This owner's episodes left running by a previous process become FAILED "interrupted";
+  // returns how many.
   absl::StatusOr<int> MarkInterrupted();
 
   // The robot's map (waypoints with rooms, edges), replacing the one before; nullopt until one
@@ -51,8 +57,9 @@ class EpisodeStore {
   absl::StatusOr<std::optional<v1::WaypointGraph>> LoadMap();
 
  private:
-  explicit EpisodeStore(std::unique_ptr<sqlite::Database> db) : db_(std::move(db)) {}
-  std::unique_ptr<sqlite::Database> db_;
+  EpisodeStore(std::unique_ptr<store::Database> db, std::string owner);
+  std::unique_ptr<store::Database> db_;
+  const std::string owner_;
   // Whole records by id, and list pages by query.
   ReadCache<v1::Episode> records_;
   ReadCache<std::vector<v1::Episode>> summaries_;

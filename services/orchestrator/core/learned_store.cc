@@ -13,15 +13,27 @@ namespace losae::orchestrator {
 namespace {
 
 constexpr char kSchema[] = R"sql(
-CREATE TABLE IF NOT EXISTS robot_times (robot TEXT PRIMARY KEY, observations TEXT NOT NULL, updated REAL);
+CREATE TABLE IF NOT EXISTS robot_times (robot TEXT PRIMARY KEY, observations TEXT NOT NULL, updated {REAL});
 CREATE TABLE IF NOT EXISTS calibration_samples (
-  episode_id TEXT PRIMARY KEY, added REAL NOT NULL, belief TEXT NOT NULL, true_waypoint TEXT NOT NULL,
-  vain_searches INTEGER NOT NULL DEFAULT 0);
+  episode_id TEXT PRIMARY KEY, added {REAL} NOT NULL, belief TEXT NOT NULL, true_waypoint TEXT NOT NULL,
+  vain_searches {INT} NOT NULL DEFAULT 0);
 CREATE INDEX IF NOT EXISTS calibration_samples_added ON calibration_samples(added);
 CREATE TABLE IF NOT EXISTS eta_records (
-  id INTEGER PRIMARY KEY, robot TEXT NOT NULL, median REAL NOT NULL, p90 REAL NOT NULL, actual REAL NOT NULL);
+  id {ID}, robot TEXT NOT NULL, median {REAL} NOT NULL, p90 {REAL} NOT NULL, actual {REAL} NOT NULL);
 CREATE INDEX IF NOT EXISTS eta_records_robot ON eta_records(robot, id);
 )sql";
+
+// Version 1 is the schema as it stood when versions began (a SQLite file from before samples
+// counted the searches in vain gets the column, none each).
+const std::vector<store::Migration>& Migrations() {
+  static const auto* migrations = new std::vector<store::Migration>{
+      {1, "robot times, calibration samples, ETA records", [](store::Database& db) {
+         if (absl::Status made = db.Exec(db.Dialect(kSchema)); !made.ok()) return made;
+         return db.AddColumnIfMissing("calibration_samples", "vain_searches",
+                                      "{INT} NOT NULL DEFAULT 0");
+       }}};
+  return *migrations;
+}
 
 // One candidate a line: "probability<TAB>waypoint" (a waypoint id has no tab or newline; one
 // that had would be left out).
@@ -50,21 +62,18 @@ double NowSeconds() { return absl::ToDoubleSeconds(absl::Now() - absl::UnixEpoch
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<LearnedStore>> LearnedStore::Open(const std::string& path) {
-  absl::StatusOr<std::unique_ptr<sqlite::Database>> db = sqlite::Database::Open(path, kSchema);
+absl::StatusOr<std::unique_ptr<LearnedStore>> LearnedStore::Open(const std::string& store_spec) {
+  absl::StatusOr<std::unique_ptr<store::Database>> db = store::Open(store_spec);
   if (!db.ok()) return db.status();
-  // A store written before samples counted the searches in vain gets the column (none each).
-  if (absl::Status added = (*db)->AddColumnIfMissing("calibration_samples", "vain_searches",
-                                                     "INTEGER NOT NULL DEFAULT 0");
-      !added.ok()) {
-    return added;
+  if (absl::Status migrated = (*db)->Migrate("learned", Migrations()); !migrated.ok()) {
+    return migrated;
   }
   return std::unique_ptr<LearnedStore>(new LearnedStore(*std::move(db)));
 }
 
 absl::StatusOr<search::TimeObservations> LearnedStore::TimesOf(const std::string& robot) {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> select =
+  absl::StatusOr<store::Statement> select =
       db_->Prepare("SELECT observations FROM robot_times WHERE robot = ?");
   if (!select.ok()) return select.status();
   select->Bind(1, robot);
@@ -78,41 +87,37 @@ absl::StatusOr<search::TimeObservations> LearnedStore::TimesOf(const std::string
 absl::Status LearnedStore::AddTimes(const std::string& robot,
                                     const search::TimeObservations& episode) {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  if (absl::Status s = db_->Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
-  auto rollback = [&](absl::Status s) {
-    (void)db_->Exec("ROLLBACK");
-    return s;
-  };
-  search::TimeObservations merged;
-  {
-    absl::StatusOr<sqlite::Statement> select =
-        db_->Prepare("SELECT observations FROM robot_times WHERE robot = ?");
-    if (!select.ok()) return rollback(select.status());
-    select->Bind(1, robot);
-    if (select->Step()) {
-      absl::StatusOr<search::TimeObservations> stored =
-          search::TimeObservations::Decode(select->Text(0));
-      // An unreadable row is replaced rather than blocking every later episode's learning.
-      if (stored.ok()) merged = *stored;
-    } else if (!select->status().ok()) {
-      return rollback(select->status());
+  return store::InTransaction(*db_, [&]() -> absl::Status {
+    search::TimeObservations merged;
+    {
+      absl::StatusOr<store::Statement> select =
+          db_->Prepare("SELECT observations FROM robot_times WHERE robot = ?");
+      if (!select.ok()) return select.status();
+      select->Bind(1, robot);
+      if (select->Step()) {
+        absl::StatusOr<search::TimeObservations> stored =
+            search::TimeObservations::Decode(select->Text(0));
+        // An unreadable row is replaced rather than blocking every later episode's learning.
+        if (stored.ok()) merged = *stored;
+      } else if (!select->status().ok()) {
+        return select->status();
+      }
     }
-  }
-  merged.Merge(episode);
-  absl::StatusOr<sqlite::Statement> upsert = db_->Prepare(
-      "INSERT INTO robot_times (robot, observations, updated) VALUES (?, ?, ?) "
-      "ON CONFLICT(robot) DO UPDATE SET observations = excluded.observations, "
-      "updated = excluded.updated");
-  if (!upsert.ok()) return rollback(upsert.status());
-  upsert->Bind(1, robot).Bind(2, merged.Encode()).Bind(3, NowSeconds());
-  if (absl::Status s = upsert->Run(); !s.ok()) return rollback(s);
-  return db_->Exec("COMMIT");
+    merged.Merge(episode);
+    absl::StatusOr<store::Statement> upsert = db_->Prepare(
+        "INSERT INTO robot_times (robot, observations, updated) VALUES (?, ?, ?) "
+        "ON CONFLICT(robot) DO UPDATE SET observations = excluded.observations, "
+        "updated = excluded.updated");
+    if (!upsert.ok()) return upsert.status();
+    upsert->Bind(1, robot).Bind(2, merged.Encode()).Bind(3, NowSeconds());
+    return upsert->Run();
+  });
 }
 
 absl::Status LearnedStore::AddEtaRecord(const std::string& robot,
                                         const search::EtaRecord& record) {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> insert =
+  absl::StatusOr<store::Statement> insert =
       db_->Prepare("INSERT INTO eta_records (robot, median, p90, actual) VALUES (?, ?, ?, ?)");
   if (!insert.ok()) return insert.status();
   insert->Bind(1, robot).Bind(2, record.median_s).Bind(3, record.p90_s).Bind(4, record.actual_s);
@@ -122,7 +127,7 @@ absl::Status LearnedStore::AddEtaRecord(const std::string& robot,
 absl::StatusOr<std::vector<search::EtaRecord>> LearnedStore::EtaRecords(const std::string& robot,
                                                                         int limit) {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> select = db_->Prepare(
+  absl::StatusOr<store::Statement> select = db_->Prepare(
       "SELECT median, p90, actual FROM (SELECT median, p90, actual, id FROM eta_records WHERE "
       "robot = ? ORDER BY id DESC LIMIT ?) ORDER BY id");
   if (!select.ok()) return select.status();
@@ -136,7 +141,7 @@ absl::StatusOr<std::vector<search::EtaRecord>> LearnedStore::EtaRecords(const st
 absl::Status LearnedStore::AddCalibrationSample(const std::string& episode_id,
                                                 const search::CalibrationSample& sample) {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> upsert = db_->Prepare(
+  absl::StatusOr<store::Statement> upsert = db_->Prepare(
       "INSERT INTO calibration_samples (episode_id, added, belief, true_waypoint, vain_searches) "
       "VALUES (?, ?, ?, ?, ?) ON CONFLICT(episode_id) DO UPDATE SET belief = excluded.belief, "
       "true_waypoint = excluded.true_waypoint, vain_searches = excluded.vain_searches");
@@ -152,7 +157,7 @@ absl::Status LearnedStore::AddCalibrationSample(const std::string& episode_id,
 absl::StatusOr<std::vector<search::CalibrationSample>> LearnedStore::CalibrationSamples(
     int limit) {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> select = db_->Prepare(
+  absl::StatusOr<store::Statement> select = db_->Prepare(
       "SELECT belief, true_waypoint, vain_searches FROM (SELECT belief, true_waypoint, "
       "vain_searches, added, rowid FROM calibration_samples ORDER BY added DESC, rowid DESC "
       "LIMIT ?) ORDER BY added, rowid");

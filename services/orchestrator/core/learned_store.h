@@ -1,4 +1,4 @@
-// What the orchestrator learns from its finished episodes, in SQLite beside them: each robot's
+// What the orchestrator learns from its finished episodes, in the store beside them: each robot's
 // time observations (search::TimeObservations, keyed by the robot's address) and its ETAs against
 // what the episodes took (search::EtaRecord), and, for the farm
 // the store belongs to, one calibration sample per SUCCEEDED episode (the belief it started from
@@ -14,13 +14,14 @@
 #include "absl/status/statusor.h"
 #include "common/search/calibration.h"
 #include "common/search/time_learning.h"
-#include "common/sqlite/database.h"
+#include "common/store/database.h"
 
 namespace losae::orchestrator {
 
 class LearnedStore {
  public:
-  static absl::StatusOr<std::unique_ptr<LearnedStore>> Open(const std::string& path);
+  // `store_spec` as store::Open takes it.
+  static absl::StatusOr<std::unique_ptr<LearnedStore>> Open(const std::string& store_spec);
 
   // Empty observations for a robot never seen.
   absl::StatusOr<search::TimeObservations> TimesOf(const std::string& robot);
@@ -39,8 +40,8 @@ class LearnedStore {
   absl::StatusOr<std::vector<search::CalibrationSample>> CalibrationSamples(int limit);
 
  private:
-  explicit LearnedStore(std::unique_ptr<sqlite::Database> db) : db_(std::move(db)) {}
-  std::unique_ptr<sqlite::Database> db_;
+  explicit LearnedStore(std::unique_ptr<store::Database> db) : db_(std::move(db)) {}
+  std::unique_ptr<store::Database> db_;
 };
 
 }  // namespace losae::orchestrator

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <set>
 
@@ -12,22 +13,34 @@ namespace {
 
 constexpr char kSchema[] = R"sql(
 CREATE TABLE IF NOT EXISTS objects (
-  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  id {ID},
   label TEXT NOT NULL, waypoint TEXT NOT NULL,
-  x REAL, y REAL, z REAL, confidence REAL,
-  cam_x REAL, cam_y REAL, cam_z REAL, cam_qw REAL, cam_qx REAL, cam_qy REAL, cam_qz REAL,
-  first_seen REAL, last_seen REAL, sightings INTEGER, misses INTEGER NOT NULL DEFAULT 0);
+  x {REAL}, y {REAL}, z {REAL}, confidence {REAL},
+  cam_x {REAL}, cam_y {REAL}, cam_z {REAL}, cam_qw {REAL}, cam_qx {REAL}, cam_qy {REAL}, cam_qz {REAL},
+  first_seen {REAL}, last_seen {REAL}, sightings {INT}, misses {INT} NOT NULL DEFAULT 0);
 CREATE INDEX IF NOT EXISTS objects_label ON objects(label);
-CREATE TABLE IF NOT EXISTS object_history (
-  object_id INTEGER NOT NULL, time REAL NOT NULL, waypoint TEXT NOT NULL, x REAL, y REAL, z REAL);
+CREATE TABLE IF NOT EXISTS object_history ({ROWID}
+  object_id {INT} NOT NULL, time {REAL} NOT NULL, waypoint TEXT NOT NULL, x {REAL}, y {REAL}, z {REAL});
 CREATE INDEX IF NOT EXISTS object_history_object ON object_history(object_id, time);
 CREATE TABLE IF NOT EXISTS found (
-  label TEXT NOT NULL, waypoint TEXT NOT NULL, x REAL, y REAL, z REAL, time REAL);
+  label TEXT NOT NULL, waypoint TEXT NOT NULL, x {REAL}, y {REAL}, z {REAL}, time {REAL});
 CREATE INDEX IF NOT EXISTS found_label ON found(label, time);
-CREATE TABLE IF NOT EXISTS waypoint_sweeps (waypoint TEXT PRIMARY KEY, time REAL NOT NULL);
-CREATE TABLE IF NOT EXISTS look_sessions (time REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS waypoint_sweeps (waypoint TEXT PRIMARY KEY, time {REAL} NOT NULL);
+CREATE TABLE IF NOT EXISTS look_sessions ({ROWID} time {REAL} NOT NULL);
 CREATE INDEX IF NOT EXISTS look_sessions_time ON look_sessions(time);
 )sql";
+
+// The memory's schema, version by version. Version 1 is the schema as it stood when versions
+// began; a SQLite file from before then (written by CREATE IF NOT EXISTS alone) already has its
+// tables and, if older still, lacks the misses column: it gets it (every object present).
+const std::vector<store::Migration>& Migrations() {
+  static const auto* migrations = new std::vector<store::Migration>{
+      {1, "objects, their history, finds, sweeps and look sessions", [](store::Database& db) {
+         if (absl::Status made = db.Exec(db.Dialect(kSchema)); !made.ok()) return made;
+         return db.AddColumnIfMissing("objects", "misses", "{INT} NOT NULL DEFAULT 0");
+       }}};
+  return *migrations;
+}
 
 constexpr char kColumns[] =
     "id, label, waypoint, x, y, z, confidence, cam_x, cam_y, cam_z, cam_qw, cam_qx, cam_qy, "
@@ -40,7 +53,7 @@ absl::Time FromSeconds(double s) { return absl::UnixEpoch() + absl::Seconds(s); 
 
 // Binds waypoint, x, y, z, confidence, cam_x … cam_qz (where a sighting puts an object) from
 // parameter `first` on; returns the index after them.
-int BindPlace(sqlite::Statement& statement, int first, const std::string& waypoint,
+int BindPlace(store::Statement& statement, int first, const std::string& waypoint,
               const geometry::Vec3& position, double confidence, const geometry::Se3& camera) {
   statement.Bind(first, waypoint)
       .Bind(first + 1, position.x)
@@ -57,7 +70,7 @@ int BindPlace(sqlite::Statement& statement, int first, const std::string& waypoi
   return first + 12;
 }
 
-MemoryObject ReadObject(const sqlite::Statement& row) {
+MemoryObject ReadObject(const store::Statement& row) {
   MemoryObject o;
   o.id = row.Int(0);
   o.label = row.Text(1);
@@ -100,8 +113,8 @@ void AddSighting(MemoryObject* o, const geometry::Vec3& at, const geometry::Se3&
 }
 
 // Writes an object's place, sightings, misses and times back.
-absl::Status UpdateObject(sqlite::Database& db, const MemoryObject& o) {
-  absl::StatusOr<sqlite::Statement> update = db.Prepare(
+absl::Status UpdateObject(store::Database& db, const MemoryObject& o) {
+  absl::StatusOr<store::Statement> update = db.Prepare(
       "UPDATE objects SET waypoint=?, x=?, y=?, z=?, confidence=?, cam_x=?, cam_y=?, cam_z=?, "
       "cam_qw=?, cam_qx=?, cam_qy=?, cam_qz=?, first_seen=?, last_seen=?, sightings=?, misses=? "
       "WHERE id=?");
@@ -116,8 +129,8 @@ absl::Status UpdateObject(sqlite::Database& db, const MemoryObject& o) {
 }
 
 // Keeps where an object was seen, its newest `keep` places only.
-absl::Status AddHistory(sqlite::Database& db, const MemoryObject& o, int keep) {
-  absl::StatusOr<sqlite::Statement> insert = db.Prepare(
+absl::Status AddHistory(store::Database& db, const MemoryObject& o, int keep) {
+  absl::StatusOr<store::Statement> insert = db.Prepare(
       "INSERT INTO object_history (object_id, time, waypoint, x, y, z) VALUES (?, ?, ?, ?, ?, ?)");
   if (!insert.ok()) return insert.status();
   insert->Bind(1, o.id)
@@ -127,7 +140,7 @@ absl::Status AddHistory(sqlite::Database& db, const MemoryObject& o, int keep) {
       .Bind(5, o.position.y)
       .Bind(6, o.position.z);
   if (absl::Status s = insert->Run(); !s.ok()) return s;
-  absl::StatusOr<sqlite::Statement> trim = db.Prepare(
+  absl::StatusOr<store::Statement> trim = db.Prepare(
       "DELETE FROM object_history WHERE object_id = ?1 AND rowid NOT IN (SELECT rowid FROM "
       "object_history WHERE object_id = ?1 ORDER BY time DESC, rowid DESC LIMIT ?2)");
   if (!trim.ok()) return trim.status();
@@ -135,24 +148,29 @@ absl::Status AddHistory(sqlite::Database& db, const MemoryObject& o, int keep) {
   return trim->Run();
 }
 
-absl::StatusOr<int64_t> InsertObject(sqlite::Database& db, const MemoryObject& o) {
-  absl::StatusOr<sqlite::Statement> insert = db.Prepare(
+absl::StatusOr<int64_t> InsertObject(store::Database& db, const MemoryObject& o) {
+  absl::StatusOr<store::Statement> insert = db.Prepare(
       "INSERT INTO objects (label, waypoint, x, y, z, confidence, cam_x, cam_y, cam_z, cam_qw, "
       "cam_qx, cam_qy, cam_qz, first_seen, last_seen, sightings, misses) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 0)");
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 0) RETURNING id");
   if (!insert.ok()) return insert.status();
   insert->Bind(1, o.label);
   const int next = BindPlace(*insert, 2, o.waypoint_id, o.position, o.confidence, o.camera_pose);
   insert->Bind(next, Seconds(o.first_seen))
       .Bind(next + 1, Seconds(o.last_seen))
       .Bind(next + 2, static_cast<int64_t>(o.sightings));
+  if (!insert->Step()) {
+    if (!insert->status().ok()) return insert->status();
+    return absl::InternalError("inserting an object returned no id");
+  }
+  const int64_t id = insert->Int(0);
   if (absl::Status s = insert->Run(); !s.ok()) return s;
-  return db.LastInsertId();
+  return id;
 }
 
 // Whether a session of looks (an exploration, an episode) began after `after` and by `by`.
-absl::StatusOr<bool> SessionBetween(sqlite::Database& db, absl::Time after, absl::Time by) {
-  absl::StatusOr<sqlite::Statement> select =
+absl::StatusOr<bool> SessionBetween(store::Database& db, absl::Time after, absl::Time by) {
+  absl::StatusOr<store::Statement> select =
       db.Prepare("SELECT 1 FROM look_sessions WHERE time > ? AND time <= ? LIMIT 1");
   if (!select.ok()) return select.status();
   select->Bind(1, Seconds(after)).Bind(2, Seconds(by));
@@ -162,61 +180,67 @@ absl::StatusOr<bool> SessionBetween(sqlite::Database& db, absl::Time after, absl
 }
 
 // An object and its history; whether there was one (1) or not (0).
-absl::StatusOr<int> DeleteObject(sqlite::Database& db, int64_t id) {
+absl::StatusOr<int> DeleteObject(store::Database& db, int64_t id) {
   int removed = 0;
   for (const char* sql : {"DELETE FROM objects WHERE id = ?", "DELETE FROM object_history WHERE object_id = ?"}) {
-    absl::StatusOr<sqlite::Statement> remove = db.Prepare(sql);
+    absl::StatusOr<store::Statement> remove = db.Prepare(sql);
     if (!remove.ok()) return remove.status();
     remove->Bind(1, id);
     if (absl::Status s = remove->Run(); !s.ok()) return s;
-    if (removed == 0) removed = db.Changes();  // the objects row, not the history's
+    if (removed == 0)
+      removed = static_cast<int>(remove->Changes());  // the objects row, not the history's
   }
   return removed;
 }
 
-
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<ObjectMemory>> ObjectMemory::Open(const std::string& path) {
-  absl::StatusOr<std::unique_ptr<sqlite::Database>> db = sqlite::Database::Open(path, kSchema);
+absl::StatusOr<std::unique_ptr<ObjectMemory>> ObjectMemory::Open(const std::string& store_spec) {
+  absl::StatusOr<std::unique_ptr<store::Database>> db = store::Open(store_spec);
   if (!db.ok()) return db.status();
-  // A memory written before objects had misses gets the column (every object present).
-  if (absl::Status migrated =
-          (*db)->AddColumnIfMissing("objects", "misses", "INTEGER NOT NULL DEFAULT 0");
-      !migrated.ok()) {
+  if (absl::Status migrated = (*db)->Migrate("object_memory", Migrations()); !migrated.ok()) {
     return migrated;
   }
   return std::unique_ptr<ObjectMemory>(new ObjectMemory(*std::move(db)));
+}
+
+ObjectMemory::ObjectMemory(std::unique_ptr<store::Database> db) : db_(std::move(db)) {
+  if (db_->SharedWithOtherProcesses()) lists_.Disable();
 }
 
 absl::StatusOr<std::pair<MemoryObject, bool>> ObjectMemory::Record(const Sighting& s,
                                                                    double merge_radius_m) {
   std::lock_guard<std::mutex> lock(db_->mutex());
   lists_.Invalidate();
-  absl::StatusOr<sqlite::Statement> same =
-      db_->Prepare(absl::StrCat("SELECT ", kColumns, " FROM objects WHERE label = ?"));
-  if (!same.ok()) return same.status();
-  same->Bind(1, s.label);
-  std::optional<MemoryObject> nearest;
-  while (same->Step()) {
-    MemoryObject o = ReadObject(*same);
-    const double d = Distance(o.position, s.position);
-    if (d <= merge_radius_m &&
-        (!nearest.has_value() || d < Distance(nearest->position, s.position)))
-      nearest = o;
-  }
-  if (!same->status().ok()) return same->status();
-  if (nearest.has_value()) {
-    MemoryObject o = *nearest;
-    AddSighting(&o, s.position, s.camera_pose, s.confidence, s.waypoint_id, s.time, true);
-    if (absl::Status st = UpdateObject(*db_, o); !st.ok()) return st;
-    return std::make_pair(o, false);
-  }
-  MemoryObject o{0, s.label, s.waypoint_id, s.position, s.confidence, s.camera_pose, s.time, s.time, 1};
-  absl::StatusOr<int64_t> id = InsertObject(*db_, o);
-  if (!id.ok()) return id.status();
-  o.id = *id;
-  return std::make_pair(o, true);
+  // Another orchestrator of the same farm may record the same object at once: the read and the
+  // write are one transaction.
+  return store::InTransaction(*db_, [&]() -> absl::StatusOr<std::pair<MemoryObject, bool>> {
+    absl::StatusOr<store::Statement> same =
+        db_->Prepare(absl::StrCat("SELECT ", kColumns, " FROM objects WHERE label = ?"));
+    if (!same.ok()) return same.status();
+    same->Bind(1, s.label);
+    std::optional<MemoryObject> nearest;
+    while (same->Step()) {
+      MemoryObject o = ReadObject(*same);
+      const double d = Distance(o.position, s.position);
+      if (d <= merge_radius_m &&
+          (!nearest.has_value() || d < Distance(nearest->position, s.position)))
+        nearest = o;
+    }
+    if (!same->status().ok()) return same->status();
+    if (nearest.has_value()) {
+      MemoryObject o = *nearest;
+      AddSighting(&o, s.position, s.camera_pose, s.confidence, s.waypoint_id, s.time, true);
+      if (absl::Status st = UpdateObject(*db_, o); !st.ok()) return st;
+      return std::make_pair(o, false);
+    }
+    MemoryObject o{0,      s.label, s.waypoint_id, s.position, s.confidence, s.camera_pose, s.time,
+                   s.time, 1};
+    absl::StatusOr<int64_t> id = InsertObject(*db_, o);
+    if (!id.ok()) return id.status();
+    o.id = *id;
+    return std::make_pair(o, true);
+  });
 }
 
 ObjectState StateOf(const MemoryObject& object, const MemoryPolicy& policy) {
@@ -240,9 +264,8 @@ absl::StatusOr<MemoryChanges> ObjectMemory::ApplyStop(const StopObservations& ob
                                                       const MemoryPolicy& policy) {
   std::lock_guard<std::mutex> lock(db_->mutex());
   lists_.Invalidate();
-  if (absl::Status begun = db_->Exec("BEGIN IMMEDIATE;"); !begun.ok()) return begun;
-  absl::StatusOr<MemoryChanges> changes = [&]() -> absl::StatusOr<MemoryChanges> {
-    absl::StatusOr<sqlite::Statement> all =
+  return store::InTransaction(*db_, [&]() -> absl::StatusOr<MemoryChanges> {
+    absl::StatusOr<store::Statement> all =
         db_->Prepare(absl::StrCat("SELECT ", kColumns, " FROM objects ORDER BY id"));
     if (!all.ok()) return all.status();
     std::vector<MemoryObject> objects;
@@ -331,7 +354,8 @@ absl::StatusOr<MemoryChanges> ObjectMemory::ApplyStop(const StopObservations& ob
       merged.sightings = o.sightings + newer->sightings;
       if (absl::StatusOr<int> st = DeleteObject(*db_, newer_id); !st.ok()) return st.status();
       if (absl::Status st = UpdateObject(*db_, merged); !st.ok()) return st;
-      if (absl::Status st = AddHistory(*db_, merged, policy.history_per_object); !st.ok()) return st;
+      if (absl::Status st = AddHistory(*db_, merged, policy.history_per_object); !st.ok())
+        return st;
       o = merged;
       newer->id = -1;  // merged away
       newer->label.clear();
@@ -343,21 +367,12 @@ absl::StatusOr<MemoryChanges> ObjectMemory::ApplyStop(const StopObservations& ob
       }
     }
     return out;
-  }();
-  if (!changes.ok()) {
-    (void)db_->Exec("ROLLBACK;");
-    return changes.status();
-  }
-  if (absl::Status done = db_->Exec("COMMIT;"); !done.ok()) {
-    (void)db_->Exec("ROLLBACK;");
-    return done;
-  }
-  return changes;
+  });
 }
 
 absl::StatusOr<std::vector<HistoryEntry>> ObjectMemory::History(int64_t id) {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> select = db_->Prepare(
+  absl::StatusOr<store::Statement> select = db_->Prepare(
       "SELECT time, waypoint, x, y, z FROM object_history WHERE object_id = ? ORDER BY time DESC, "
       "rowid DESC");
   if (!select.ok()) return select.status();
@@ -383,7 +398,7 @@ absl::StatusOr<std::vector<MemoryObject>> ObjectMemory::List(const std::string& 
       absl::StrCat(label.size(), ":", label, waypoint_id.size(), ":", waypoint_id, "|", after_id,
                    "|", limit);
   return lists_.Read(key, db_->mutex(), [&]() -> absl::StatusOr<std::vector<MemoryObject>> {
-    absl::StatusOr<sqlite::Statement> select = db_->Prepare(
+    absl::StatusOr<store::Statement> select = db_->Prepare(
         absl::StrCat("SELECT ", kColumns,
                      " FROM objects WHERE (?1 = '' OR label = ?1) AND (?2 = '' OR waypoint = ?2) "
                      "AND id > ?3 ORDER BY id LIMIT ?4"));
@@ -391,7 +406,7 @@ absl::StatusOr<std::vector<MemoryObject>> ObjectMemory::List(const std::string& 
     select->Bind(1, label)
         .Bind(2, waypoint_id)
         .Bind(3, after_id)
-        .Bind(4, static_cast<int64_t>(limit));
+        .Bind(4, limit < 0 ? std::numeric_limits<int64_t>::max() : static_cast<int64_t>(limit));
     std::vector<MemoryObject> out;
     while (select->Step()) out.push_back(ReadObject(*select));
     if (!select->status().ok()) return select->status();
@@ -402,30 +417,35 @@ absl::StatusOr<std::vector<MemoryObject>> ObjectMemory::List(const std::string& 
 absl::StatusOr<int> ObjectMemory::Forget(const std::vector<int64_t>& ids) {
   std::lock_guard<std::mutex> lock(db_->mutex());
   lists_.Invalidate();
-  int removed = 0;
-  for (int64_t id : ids) {
-    absl::StatusOr<int> deleted = DeleteObject(*db_, id);
-    if (!deleted.ok()) return deleted.status();
-    removed += *deleted;
-  }
-  return removed;
+  return store::InTransaction(*db_, [&]() -> absl::StatusOr<int> {
+    int removed = 0;
+    for (int64_t id : ids) {
+      absl::StatusOr<int> deleted = DeleteObject(*db_, id);
+      if (!deleted.ok()) return deleted.status();
+      removed += *deleted;
+    }
+    return removed;
+  });
 }
 
 absl::StatusOr<int> ObjectMemory::Clear() {
   std::lock_guard<std::mutex> lock(db_->mutex());
   lists_.Invalidate();
-  if (absl::Status s = db_->Exec("DELETE FROM objects;"); !s.ok()) return s;
-  const int removed = db_->Changes();
-  if (absl::Status s = db_->Exec(
-          "DELETE FROM found; DELETE FROM object_history; DELETE FROM waypoint_sweeps;");
-      !s.ok())
-    return s;
-  return removed;
+  return store::InTransaction(*db_, [&]() -> absl::StatusOr<int> {
+    absl::StatusOr<store::Statement> objects = db_->Prepare("DELETE FROM objects");
+    if (!objects.ok()) return objects.status();
+    if (absl::Status s = objects->Run(); !s.ok()) return s;
+    if (absl::Status s = db_->Exec(
+            "DELETE FROM found; DELETE FROM object_history; DELETE FROM waypoint_sweeps;");
+        !s.ok())
+      return s;
+    return static_cast<int>(objects->Changes());
+  });
 }
 
 absl::Status ObjectMemory::BeginSession(absl::Time time) {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> insert =
+  absl::StatusOr<store::Statement> insert =
       db_->Prepare("INSERT INTO look_sessions (time) VALUES (?)");
   if (!insert.ok()) return insert.status();
   insert->Bind(1, Seconds(time));
@@ -439,9 +459,10 @@ absl::Status ObjectMemory::BeginSession(absl::Time time) {
 
 absl::Status ObjectMemory::MarkSwept(const std::string& waypoint_id, absl::Time time) {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> upsert = db_->Prepare(
+  absl::StatusOr<store::Statement> upsert = db_->Prepare(
       "INSERT INTO waypoint_sweeps (waypoint, time) VALUES (?, ?) ON CONFLICT(waypoint) DO "
-      "UPDATE SET time = max(time, excluded.time)");
+      "UPDATE SET time = CASE WHEN excluded.time > waypoint_sweeps.time THEN excluded.time ELSE "
+      "waypoint_sweeps.time END");
   if (!upsert.ok()) return upsert.status();
   upsert->Bind(1, waypoint_id).Bind(2, Seconds(time));
   return upsert->Run();
@@ -449,7 +470,7 @@ absl::Status ObjectMemory::MarkSwept(const std::string& waypoint_id, absl::Time 
 
 absl::StatusOr<std::map<std::string, absl::Time>> ObjectMemory::LastSwept() {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> select =
+  absl::StatusOr<store::Statement> select =
       db_->Prepare("SELECT waypoint, time FROM waypoint_sweeps");
   if (!select.ok()) return select.status();
   std::map<std::string, absl::Time> out;
@@ -460,7 +481,7 @@ absl::StatusOr<std::map<std::string, absl::Time>> ObjectMemory::LastSwept() {
 
 absl::Status ObjectMemory::RecordFound(const FoundRecord& f) {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> insert =
+  absl::StatusOr<store::Statement> insert =
       db_->Prepare("INSERT INTO found (label, waypoint, x, y, z, time) VALUES (?, ?, ?, ?, ?, ?)");
   if (!insert.ok()) return insert.status();
   insert->Bind(1, f.label)
@@ -474,7 +495,7 @@ absl::Status ObjectMemory::RecordFound(const FoundRecord& f) {
 
 absl::StatusOr<std::optional<FoundRecord>> ObjectMemory::LastFound(const std::string& label) {
   std::lock_guard<std::mutex> lock(db_->mutex());
-  absl::StatusOr<sqlite::Statement> select = db_->Prepare(
+  absl::StatusOr<store::Statement> select = db_->Prepare(
       "SELECT label, waypoint, x, y, z, time FROM found WHERE label = ? ORDER BY time DESC LIMIT "
       "1");
   if (!select.ok()) return select.status();

@@ -1,6 +1,6 @@
-// What the robot has seen and where, in SQLite (WAL), so it survives restarts: one entry per object
-// instance (sightings of one label within a radius merge), and where searched-for targets were
-// found.
+// What the robot has seen and where, in the store (SQLite, or PostgreSQL shared by a fleet), so it
+// survives restarts: one entry per object instance (sightings of one label within a radius
+// merge), and where searched-for targets were found.
 #ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_OBJECT_MEMORY_H_
 #define LOSAE_SERVICES_ORCHESTRATOR_CORE_OBJECT_MEMORY_H_
 
@@ -14,7 +14,7 @@
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "common/geometry/se3.h"
-#include "common/sqlite/database.h"
+#include "common/store/database.h"
 #include "services/orchestrator/core/memory_update.h"
 #include "services/orchestrator/core/read_cache.h"
 
@@ -82,7 +82,9 @@ struct FoundRecord {
 
 class ObjectMemory {
  public:
-  static absl::StatusOr<std::unique_ptr<ObjectMemory>> Open(const std::string& path);
+  // `store_spec` as store::Open takes it: a SQLite path or a PostgreSQL URI. The schema is
+  // migrated to this build's version.
+  static absl::StatusOr<std::unique_ptr<ObjectMemory>> Open(const std::string& store_spec);
 
   // Merges into the entry of the same label within `merge_radius_m` (the position becomes the mean
   // of its sightings), else adds an entry. Returns the entry and whether it is new.
@@ -121,8 +123,8 @@ class ObjectMemory {
   absl::StatusOr<std::optional<FoundRecord>> LastFound(const std::string& label);
 
  private:
-  explicit ObjectMemory(std::unique_ptr<sqlite::Database> db) : db_(std::move(db)) {}
-  std::unique_ptr<sqlite::Database> db_;
+  explicit ObjectMemory(std::unique_ptr<store::Database> db);
+  std::unique_ptr<store::Database> db_;
   ReadCache<std::vector<MemoryObject>> lists_;
 };
 

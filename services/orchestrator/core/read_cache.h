@@ -53,9 +53,17 @@ class ReadCache {
 
   void Insert(const std::string& key, uint64_t read_at_generation, Value value) {
     std::lock_guard<std::mutex> lock(mu_);
-    if (read_at_generation != generation_) return;
+    if (!enabled_ || read_at_generation != generation_) return;
     if (entries_.size() >= capacity_) entries_.clear();
     entries_[key] = std::make_shared<const Value>(std::move(value));
+  }
+
+  // Keeps nothing from now on: for a database other processes write too, whose writes this
+  // cache would not see.
+  void Disable() {
+    std::lock_guard<std::mutex> lock(mu_);
+    enabled_ = false;
+    entries_.clear();
   }
 
   // Every write calls this (inside the write's own lock, so no read of the old rows can be cached
@@ -70,6 +78,7 @@ class ReadCache {
   const size_t capacity_;
   mutable std::mutex mu_;
   uint64_t generation_ = 0;
+  bool enabled_ = true;
   absl::flat_hash_map<std::string, std::shared_ptr<const Value>> entries_;
 };
 
