@@ -6,9 +6,11 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <tuple>
 #include <vector>
 
+#include "absl/strings/match.h"
 #include "absl/time/clock.h"
 #include "common/store/database.h"
 #include "google/protobuf/util/time_util.h"
@@ -569,6 +571,129 @@ TEST(ReadCacheTest, AResultThatAWriteOvertookIsNotKept) {
   EXPECT_EQ(*cache.Read("d", db, query), 5);
   EXPECT_EQ(cache.Find("a"), nullptr);
   EXPECT_NE(cache.Find("d"), nullptr);
+}
+
+// Two orchestrators of one farm (two connections to one store) writing the same things at once:
+// every look's update reads the memory and writes it back in one write transaction, so nothing
+// is recorded twice and no sighting is lost.
+TEST(ObjectMemoryTest, TwoWritersAtOnceNeitherDuplicateNorLoseAnything) {
+  const std::string spec = TempDb("two-writers");
+  absl::StatusOr<std::unique_ptr<ObjectMemory>> first = ObjectMemory::Open(spec);
+  absl::StatusOr<std::unique_ptr<ObjectMemory>> second = ObjectMemory::Open(spec);
+  ASSERT_TRUE(first.ok()) << first.status();
+  ASSERT_TRUE(second.ok()) << second.status();
+  const std::vector<std::tuple<std::string, double, double>> in_view = {
+      {"bucket", 2.0, 0.0}, {"hose", 2.0, 0.4}, {"crate", 2.5, -0.4}, {"rake", 1.5, 0.2}};
+  constexpr int kStops = 30;
+  std::vector<absl::Status> errors;
+  std::mutex errors_mu;
+  auto writer = [&](ObjectMemory* memory, const std::string& waypoint) {
+    for (int i = 0; i < kStops; ++i) {
+      absl::Status status =
+          memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, in_view), waypoint, absl::Now(), {})
+              .status();
+      // The exploration's way in, too: a sighting merged into the one of its label nearby.
+      if (status.ok()) status = memory->Record(At("barrow", waypoint, 6.0, 1.0, 2.0), 0.4).status();
+      if (!status.ok()) {
+        std::lock_guard<std::mutex> lock(errors_mu);
+        errors.push_back(status);
+      }
+    }
+  };
+  std::thread a(writer, first->get(), "w1");
+  std::thread b(writer, second->get(), "w1");
+  a.join();
+  b.join();
+  for (const absl::Status& e : errors) ADD_FAILURE() << e;
+  const std::vector<MemoryObject> objects = Objects(**first);
+  ASSERT_EQ(objects.size(), in_view.size() + 1);
+  for (const MemoryObject& o : objects) {
+    EXPECT_EQ(o.sightings, 2 * kStops) << o.label;
+    EXPECT_EQ(o.misses, 0) << o.label;
+  }
+  // On the shared engine what one wrote the other reads at once (no read kept from before the
+  // other's write); a SQLite file has one orchestrator, whose reads are kept until it writes.
+  if (OnPostgresql()) {
+    ASSERT_TRUE((*second)->Forget({objects.front().id}).ok());
+    EXPECT_EQ(Objects(**first).size(), in_view.size());
+  }
+}
+
+TEST(ObjectMemoryTest, TheSchemaIsMigratedOnceAndItsVersionRecorded) {
+  const std::string spec = TempDb("migrations");
+  ASSERT_TRUE(ObjectMemory::Open(spec).ok());
+  ASSERT_TRUE(EpisodeStore::Open(spec).ok());
+  ASSERT_TRUE(LearnedStore::Open(spec).ok());
+  // Opened again: nothing runs twice (a migration that did would fail on its own tables).
+  ASSERT_TRUE(ObjectMemory::Open(spec).ok());
+  ASSERT_TRUE(EpisodeStore::Open(spec).ok());
+  absl::StatusOr<std::unique_ptr<store::Database>> db = store::Open(spec);
+  ASSERT_TRUE(db.ok()) << db.status();
+  EXPECT_EQ(*(*db)->SchemaVersion("object_memory"), 1);
+  EXPECT_EQ(*(*db)->SchemaVersion("episodes"), 2);
+  EXPECT_EQ(*(*db)->SchemaVersion("learned"), 1);
+  EXPECT_EQ(*(*db)->SchemaVersion("never-made"), 0);
+}
+
+// Two orchestrators (two robots) on one store: each marks only its own episodes interrupted.
+TEST(EpisodeStoreTest, ARestartMarksOnlyItsOwnEpisodesInterrupted) {
+  const std::string spec = TempDb("owners");
+  auto robot_a = *EpisodeStore::Open(spec, "spot-a:443");
+  auto robot_b = *EpisodeStore::Open(spec, "spot-b:443");
+  ASSERT_TRUE(robot_a->Save(MakeEpisode("ep-a", v1::EPISODE_STATE_SCANNING, 10)).ok());
+  ASSERT_TRUE(robot_b->Save(MakeEpisode("ep-b", v1::EPISODE_STATE_SCANNING, 5)).ok());
+  auto restarted_a = *EpisodeStore::Open(spec, "spot-a:443");
+  EXPECT_EQ(*restarted_a->MarkInterrupted(), 1);
+  EXPECT_EQ(robot_b->Get("ep-a")->state(), v1::EPISODE_STATE_FAILED);
+  EXPECT_EQ(robot_b->Get("ep-b")->state(), v1::EPISODE_STATE_SCANNING);
+}
+
+TEST(StoreSpecTest, EnginesAreChosenByTheSpecAndPasswordsNeverShown) {
+  EXPECT_EQ(store::ParseStoreSpec("sqlite:/var/lib/losae/o.db")->target, "/var/lib/losae/o.db");
+  EXPECT_EQ(store::ParseStoreSpec("orchestrator.db")->engine, store::Engine::kSqlite);
+  EXPECT_EQ(store::ParseStoreSpec("postgresql://losae@db:5432/farm")->engine,
+            store::Engine::kPostgresql);
+  EXPECT_EQ(store::ParseStoreSpec("postgres://db/farm")->engine, store::Engine::kPostgresql);
+  for (const char* bad : {"", "sqlite:", "mysql://db/farm"}) {
+    absl::StatusOr<store::StoreSpec> parsed = store::ParseStoreSpec(bad);
+    EXPECT_EQ(parsed.status().code(), absl::StatusCode::kInvalidArgument) << bad;
+  }
+  EXPECT_EQ(store::RedactedStoreSpec("postgresql://losae:s3cret@db:5432/farm"),
+            "postgresql://losae:***@db:5432/farm");
+  EXPECT_EQ(store::RedactedStoreSpec("postgresql://db/farm?sslmode=require&password=s3cret"),
+            "postgresql://db/farm?sslmode=require&password=***");
+  absl::StatusOr<std::unique_ptr<store::Database>> unreadable =
+      store::Open("postgresql://losae:s3cret@db/farm?no_such_option=1");
+  EXPECT_EQ(unreadable.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_FALSE(absl::StrContains(unreadable.status().message(), "s3cret"));
+}
+
+// The server restarts under an open memory: calls meanwhile are UNAVAILABLE naming the server
+// (not a crash, not a hang), and once it is back the same memory reconnects by itself with
+// everything written before.
+TEST(ObjectMemoryTest, AServerRestartIsUnavailableMeanwhileAndNothingWrittenBeforeIsLost) {
+  if (!OnPostgresql()) GTEST_SKIP() << "a database server's restart";
+  const std::string spec = TempDb("restart");
+  auto memory = *ObjectMemory::Open(spec);
+  ASSERT_TRUE(memory->Record(At("bucket", "w1", 2.0, 0.0, 1.0), 0.4).ok());
+  ASSERT_TRUE(PostgresEnvironment::server->Stop().ok());
+  absl::StatusOr<std::pair<MemoryObject, bool>> during =
+      memory->Record(At("hose", "w1", 2.0, 0.4, 1.0), 0.4);
+  EXPECT_EQ(during.status().code(), absl::StatusCode::kUnavailable) << during.status();
+  EXPECT_TRUE(absl::StrContains(during.status().message(), "127.0.0.1:")) << during.status();
+  EXPECT_EQ(memory->List().status().code(), absl::StatusCode::kUnavailable);
+  ASSERT_TRUE(PostgresEnvironment::server->StartAgain().ok());
+  absl::StatusOr<std::vector<MemoryObject>> after;
+  const absl::Time deadline = absl::Now() + absl::Seconds(15);
+  do {
+    after = memory->List();
+    if (!after.ok()) absl::SleepFor(absl::Milliseconds(200));
+  } while (!after.ok() && absl::Now() < deadline);
+  ASSERT_TRUE(after.ok()) << after.status();
+  ASSERT_EQ(after->size(), 1u);
+  EXPECT_EQ(after->front().label, "bucket");
+  ASSERT_TRUE(memory->Record(At("hose", "w1", 2.0, 0.4, 1.0), 0.4).ok());
+  EXPECT_EQ(Objects(*memory).size(), 2u);
 }
 
 }  // namespace
