@@ -696,5 +696,29 @@ TEST(ObjectMemoryTest, AServerRestartIsUnavailableMeanwhileAndNothingWrittenBefo
   EXPECT_EQ(Objects(*memory).size(), 2u);
 }
 
+// The server restarts while an episode ends: its last record waits in memory (Get returns it)
+// and is written once the server is back; the episode ends in its right state, and nothing
+// saved before is lost.
+TEST(EpisodeStoreTest, AnEpisodeThatEndsWhileTheServerRestartsIsWrittenOnceItIsBack) {
+  if (!OnPostgresql()) GTEST_SKIP() << "a database server's restart";
+  const std::string spec = TempDb("episode-restart");
+  auto store = *EpisodeStore::Open(spec, "spot-a:443");
+  ASSERT_TRUE(store->Save(MakeEpisode("ep-before", v1::EPISODE_STATE_SUCCEEDED, 60)).ok());
+  ASSERT_TRUE(store->Save(MakeEpisode("ep-1", v1::EPISODE_STATE_SCANNING, 10)).ok());
+  ASSERT_TRUE(PostgresEnvironment::server->Stop().ok());
+  const absl::Status during = store->Save(MakeEpisode("ep-1", v1::EPISODE_STATE_SUCCEEDED, 10));
+  EXPECT_EQ(during.code(), absl::StatusCode::kUnavailable) << during;
+  EXPECT_EQ(store->Get("ep-1")->state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_EQ(store->Unsaved(), 1);
+  ASSERT_TRUE(PostgresEnvironment::server->StartAgain().ok());
+  const absl::Time deadline = absl::Now() + absl::Seconds(15);
+  while (store->Unsaved() > 0 && absl::Now() < deadline) absl::SleepFor(absl::Milliseconds(200));
+  EXPECT_EQ(store->Unsaved(), 0);
+  auto other = *EpisodeStore::Open(spec, "spot-b:443");
+  EXPECT_EQ(other->Get("ep-1")->state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_EQ(other->Get("ep-before")->state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_EQ(other->List(10, v1::EPISODE_STATE_UNSPECIFIED)->size(), 2u);
+}
+
 }  // namespace
 }  // namespace losae::orchestrator

@@ -63,16 +63,13 @@ EpisodeStore::EpisodeStore(std::unique_ptr<store::Database> db, std::string owne
   }
 }
 
-absl::Status EpisodeStore::Save(const v1::Episode& episode) {
+absl::Status EpisodeStore::Upsert(const v1::Episode& episode) {
   std::string bytes, summary_bytes;
   v1::Episode summary = episode;
   summary.clear_events();
   if (!episode.SerializeToString(&bytes) || !summary.SerializeToString(&summary_bytes)) {
     return absl::InternalError("cannot serialise the episode");
   }
-  std::lock_guard<std::mutex> lock(db_->mutex());
-  records_.Invalidate();
-  summaries_.Invalidate();
   absl::StatusOr<store::Statement> upsert = db_->Prepare(
       "INSERT INTO episodes (id, state, target, method, started, record, summary, owner) VALUES "
       "(?, ?, ?, ?, ?, ?, ?, ?) "
@@ -88,6 +85,37 @@ absl::Status EpisodeStore::Save(const v1::Episode& episode) {
       .BindBlob(7, summary_bytes)
       .Bind(8, owner_);
   return upsert->Run();
+}
+
+absl::Status EpisodeStore::FlushUnsaved() {
+  for (auto it = unsaved_.begin(); it != unsaved_.end();) {
+    if (absl::Status s = Upsert(it->second); !s.ok()) return s;
+    it = unsaved_.erase(it);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status EpisodeStore::Save(const v1::Episode& episode) {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  records_.Invalidate();
+  summaries_.Invalidate();
+  absl::Status saved = FlushUnsaved();
+  if (saved.ok()) saved = Upsert(episode);
+  if (saved.ok()) return saved;
+  if (saved.code() != absl::StatusCode::kUnavailable) return saved;
+  // The store is away (a database server restarting): the newest record waits here and is
+  // written with the next save that reaches it, so an episode that ends meanwhile still ends
+  // in its right state.
+  unsaved_[episode.id()] = episode;
+  return absl::UnavailableError(
+      absl::StrCat(saved.message(), " (the episode is kept until the store is back; ",
+                   unsaved_.size(), " waiting)"));
+}
+
+int EpisodeStore::Unsaved() {
+  std::lock_guard<std::mutex> lock(db_->mutex());
+  (void)FlushUnsaved();
+  return static_cast<int>(unsaved_.size());
 }
 
 absl::Status EpisodeStore::SaveMap(const v1::WaypointGraph& map) {
@@ -117,6 +145,11 @@ absl::StatusOr<std::optional<v1::WaypointGraph>> EpisodeStore::LoadMap() {
 }
 
 absl::StatusOr<v1::Episode> EpisodeStore::Get(const std::string& id) {
+  {
+    std::lock_guard<std::mutex> lock(db_->mutex());
+    if (!unsaved_.empty() && FlushUnsaved().ok()) records_.Invalidate();
+    if (auto waiting = unsaved_.find(id); waiting != unsaved_.end()) return waiting->second;
+  }
   return records_.Read(id, db_->mutex(), [&]() -> absl::StatusOr<v1::Episode> {
     absl::StatusOr<store::Statement> select =
         db_->Prepare("SELECT record FROM episodes WHERE id = ?");
@@ -146,6 +179,10 @@ absl::StatusOr<std::vector<v1::Episode>> EpisodeStore::List(const Query& query) 
       absl::StrFormat("%a|%a|%d|%a|", query.started_after, query.started_before,
                       query.after_set ? 1 : 0, query.after_started),
       query.after_id);
+  {
+    std::lock_guard<std::mutex> lock(db_->mutex());
+    if (!unsaved_.empty() && FlushUnsaved().ok()) summaries_.Invalidate();
+  }
   return summaries_.Read(key, db_->mutex(), [&]() -> absl::StatusOr<std::vector<v1::Episode>> {
     absl::StatusOr<store::Statement> select = db_->Prepare(
         "SELECT coalesce(summary, record) FROM episodes WHERE (?1 = 0 OR state = ?1) AND "

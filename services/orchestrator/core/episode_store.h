@@ -5,6 +5,7 @@
 #ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_EPISODE_STORE_H_
 #define LOSAE_SERVICES_ORCHESTRATOR_CORE_EPISODE_STORE_H_
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -29,7 +30,12 @@ class EpisodeStore {
   static absl::StatusOr<std::unique_ptr<EpisodeStore>> Open(const std::string& store_spec,
                                                             const std::string& owner = "");
 
+  // Upserts the whole record. While the store is unreachable (UNAVAILABLE) the newest record of
+  // each episode is kept in memory, returned by Get, and written by the next call that reaches
+  // the store.
   absl::Status Save(const v1::Episode& episode);
+  // How many episodes wait to be written (after trying once more).
+  int Unsaved();
   // NOT_FOUND naming the id.
   absl::StatusOr<v1::Episode> Get(const std::string& id);
   // Newest first, without their events; state UNSPECIFIED = all.
@@ -58,8 +64,12 @@ class EpisodeStore {
 
  private:
   EpisodeStore(std::unique_ptr<store::Database> db, std::string owner);
+  // Under the database's mutex.
+  absl::Status Upsert(const v1::Episode& episode);
+  absl::Status FlushUnsaved();
   std::unique_ptr<store::Database> db_;
   const std::string owner_;
+  std::map<std::string, v1::Episode> unsaved_;  // by id
   // Whole records by id, and list pages by query.
   ReadCache<v1::Episode> records_;
   ReadCache<std::vector<v1::Episode>> summaries_;
