@@ -1,11 +1,14 @@
 #include "common/store/database.h"
 
 #include <algorithm>
-#include <regex>
+#include <string>
+#include <vector>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
+#include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "absl/time/clock.h"
 
@@ -109,11 +112,25 @@ absl::StatusOr<StoreSpec> ParseStoreSpec(absl::string_view spec) {
 }
 
 std::string RedactedStoreSpec(absl::string_view spec) {
-  // user:password@ in the authority, and password=… among the parameters.
-  static const std::regex kUserPassword(R"(^(postgres(?:ql)?://[^:/@?]*):[^@/?]*@)");
-  static const std::regex kPasswordParameter(R"(([?&]password=)[^&]*)");
-  std::string out = std::regex_replace(std::string(spec), kUserPassword, "$1:***@");
-  return std::regex_replace(out, kPasswordParameter, "$1***");
+  std::string out(spec);
+  const size_t scheme = out.find("://");
+  if (scheme == std::string::npos || !absl::StartsWith(out, "postgres")) return out;
+  // user:password@ in the authority.
+  const size_t authority = scheme + 3;
+  const size_t authority_end = std::min(out.find('/', authority), out.find('?', authority));
+  const size_t at = out.rfind('@', authority_end == std::string::npos ? out.size() : authority_end);
+  if (at != std::string::npos && at >= authority) {
+    const size_t colon = out.find(':', authority);
+    if (colon != std::string::npos && colon < at) out.replace(colon + 1, at - colon - 1, "***");
+  }
+  // password=… among the parameters.
+  const size_t query = out.find('?');
+  if (query == std::string::npos) return out;
+  std::vector<std::string> parameters = absl::StrSplit(out.substr(query + 1), '&');
+  for (std::string& parameter : parameters) {
+    if (absl::StartsWith(parameter, "password=")) parameter = "password=***";
+  }
+  return absl::StrCat(out.substr(0, query + 1), absl::StrJoin(parameters, "&"));
 }
 
 absl::StatusOr<std::unique_ptr<Database>> Open(absl::string_view spec) {

@@ -1,11 +1,46 @@
-// losae-spot-sim: the Spot API subset over a simulated farm (port 50060, metrics 9110).
+// losae-spot-sim: the Spot API subset over a simulated farm (port 50060, metrics 9110); with
+// --robots N, N robots on the one farm, each on its own port.
+#include <csignal>
 #include <fstream>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 
 #include "common/config/flags.h"
 #include "common/runtime/access_gate.h"
 #include "common/logging/log.h"
 #include "common/runtime/server.h"
 #include "services/spot_sim/service/sim_services.h"
+
+namespace {
+
+// Each robot's start waypoint: the listed ones, else robot 0 at `start` and robot k spread over
+// the world's waypoints.
+absl::StatusOr<std::vector<std::string>> FleetStarts(const losae::world::World& world, int robots,
+                                                     const std::string& start,
+                                                     const std::string& listed) {
+  if (robots < 1 || robots > 16) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--robots must be within 1..16, not ", robots));
+  }
+  if (!listed.empty()) {
+    std::vector<std::string> starts = absl::StrSplit(listed, ',');
+    if (static_cast<int>(starts.size()) != robots) {
+      return absl::InvalidArgumentError(absl::StrCat("--fleet_starts names ", starts.size(),
+                                                     " waypoints for ", robots, " robots"));
+    }
+    return starts;
+  }
+  std::vector<std::string> starts = {start};
+  const size_t waypoints = world.waypoints.size();
+  for (int k = 1; k < robots; ++k) {
+    starts.push_back(world.waypoints[static_cast<size_t>(k) * waypoints / robots].id);
+  }
+  return starts;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   losae::runtime::BlockShutdownSignals();
@@ -26,6 +61,15 @@ int main(int argc, char** argv) {
   losae::runtime::AddAccessFlags(flags, &access);
   flags.AddString("world", &world_path, "world file (DESIGN §4)");
   flags.AddString("start", &start, "start waypoint (default: the world's first)");
+  int robots = 1;
+  flags.AddInt("robots", &robots,
+               "robots on the one farm (1..16): robot k serves the Spot API on --port + k (all on "
+               "free ports with --port 0; metrics on the first's), with its own pose, login, lease, "
+               "estop, odometry and faults; objects placed once are there for all");
+  std::string fleet_starts;
+  flags.AddString("fleet_starts", &fleet_starts,
+                  "with --robots: each robot's start waypoint, comma-separated (default: robot 0 "
+                  "at --start, robot k at the world's waypoint k * W / N)");
   flags.AddDouble("time_scale", &config.time_scale,
                   "0 = instant motion (tests), 1 = real time, 0.1 = ten times faster");
   flags.AddDouble("walk_speed", &config.walk_speed_mps, "walking speed in m/s");
@@ -92,18 +136,54 @@ int main(int argc, char** argv) {
     losae::log::Error("invalid world", {{"error", world.status()}});
     return 2;
   }
-  absl::StatusOr<std::unique_ptr<losae::sim::SimRobot>> robot =
-      losae::sim::SimRobot::Create(*std::move(world), config, start);
-  if (!robot.ok()) {
-    losae::log::Error("cannot start the simulation", {{"error", robot.status()}});
+  absl::StatusOr<std::vector<std::string>> starts =
+      FleetStarts(*world, robots, start, fleet_starts);
+  if (!starts.ok()) {
+    losae::log::Error("invalid configuration", {{"error", starts.status()}});
     return 2;
   }
-  losae::log::Info("simulating", {{"world", (*robot)->world().name},
-                                  {"waypoint", (*robot)->current_waypoint()},
-                                  {"time_scale", config.time_scale}});
-  losae::sim::SimServices services(robot->get(), check_authority);
+  absl::StatusOr<std::vector<std::unique_ptr<losae::sim::SimRobot>>> fleet =
+      losae::sim::SimRobot::CreateFleet(*std::move(world), config, *starts);
+  if (!fleet.ok()) {
+    losae::log::Error("cannot start the simulation", {{"error", fleet.status()}});
+    return 2;
+  }
   auto gate = losae::runtime::MakeAccessGate(access, "losae.v1.SimControl", &options.reflection);
   if (!gate.ok()) return 2;
-  if (sim_control) services.EnableSimControl(gate->get());
-  return losae::runtime::RunServer(options, services.Registrations());
+  std::vector<std::unique_ptr<losae::sim::SimServices>> services;
+  std::vector<std::unique_ptr<losae::runtime::Server>> servers;
+  for (size_t k = 0; k < fleet->size(); ++k) {
+    losae::sim::SimRobot* robot = (*fleet)[k].get();
+    losae::log::Info("simulating", {{"robot", static_cast<int>(k)},
+                                    {"serial", robot->serial_number()},
+                                    {"world", robot->world().name},
+                                    {"waypoint", robot->current_waypoint()},
+                                    {"time_scale", config.time_scale}});
+    services.push_back(std::make_unique<losae::sim::SimServices>(robot, check_authority));
+    if (sim_control) services.back()->EnableSimControl(gate->get());
+    losae::runtime::ServerOptions own = options;
+    if (k > 0) {
+      if (own.port != 0) own.port += static_cast<int>(k);
+      own.metrics_port = -1;
+    }
+    absl::StatusOr<std::unique_ptr<losae::runtime::Server>> server =
+        losae::runtime::Server::Start(own, services.back()->Registrations());
+    if (!server.ok()) {
+      losae::log::Error("server failed to start", {{"robot", static_cast<int>(k)},
+                                                   {"error", server.status()}});
+      return 1;
+    }
+    losae::log::Info("listening", {{"robot", static_cast<int>(k)},
+                                   {"bind", own.bind},
+                                   {"tls", !own.tls_cert.empty()},
+                                   {"mtls", !own.tls_client_ca.empty()},
+                                   {"port", (*server)->port()},
+                                   {"metrics_port", (*server)->metrics_port()}});
+    servers.push_back(*std::move(server));
+  }
+  const int signal_number = losae::runtime::WaitForShutdownSignal();
+  losae::log::Info("shutting down", {{"signal", signal_number == SIGTERM ? "SIGTERM" : "SIGINT"}});
+  for (auto& server : servers) server->Shutdown(options.shutdown_grace);
+  losae::log::Info("stopped");
+  return 0;
 }

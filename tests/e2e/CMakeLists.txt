@@ -11,3 +11,9 @@ add_dependencies(orchestrator_e2e_test losae-spot-sim losae-planning losae-reaso
 # The longest test by far (a third of a pass under ASan): started first, so that the others run
 # beside it instead of leaving it alone at the end (ctest orders by COST until it has measured).
 set_tests_properties(orchestrator_e2e_test PROPERTIES COST 300)
+
+# Two robots' orchestrators on one PostgreSQL memory, through tools/stack.sh.
+add_test(NAME fleet_store_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_store_test.sh ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR})
+set_tests_properties(fleet_store_test PROPERTIES LABELS e2e TIMEOUT 300 COST 60)

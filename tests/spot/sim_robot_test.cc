@@ -589,5 +589,65 @@ TEST(SimRobotTest, CommandRecordsKeepOnlyTheNewest) {
   EXPECT_EQ(by_id.rbegin()->first, kKeptCommands + 10);
 }
 
+// Two robots on one farm: each its own pose, odometer and serial; the objects are the farm's —
+// placed or taken away through one robot, the same for the other, and the hammer robot 0 grasps
+// is gone from where robot 1 would see it.
+TEST(SimRobotTest, AFleetSharesTheFarmsObjectsAndNothingElse) {
+  auto world =
+      world::LoadWorldFile(std::string(LOSAE_SOURCE_DIR) + "/tools/worlds/campus_farm.json");
+  ASSERT_TRUE(world.ok()) << world.status();
+  absl::StatusOr<std::vector<std::unique_ptr<SimRobot>>> fleet =
+      SimRobot::CreateFleet(*world, {}, {"ts2", "hs4"});
+  ASSERT_TRUE(fleet.ok()) << fleet.status();
+  SimRobot* a = (*fleet)[0].get();
+  SimRobot* b = (*fleet)[1].get();
+  EXPECT_EQ(a->current_waypoint(), "ts2");
+  EXPECT_EQ(b->current_waypoint(), "hs4");
+  EXPECT_EQ(a->serial_number(), "LOSAE-SIM-0001");
+  EXPECT_EQ(b->serial_number(), "LOSAE-SIM-0002");
+  auto has = [](SimRobot* robot, const std::string& label) {
+    for (const SimObject& o : robot->Truth().objects)
+      if (o.label == label) return true;
+    return false;
+  };
+  SimObject bucket;
+  bucket.label = "blue bucket";
+  bucket.waypoint_id = "hs4";
+  bucket.position = {world->waypoints.front().x + 1, world->waypoints.front().y, 0.2};
+  ASSERT_TRUE(a->PlaceObject(bucket).ok());
+  EXPECT_TRUE(has(b, "blue bucket"));
+  EXPECT_EQ(*b->RemoveObject("blue bucket"), 1);
+  EXPECT_FALSE(has(a, "blue bucket"));
+
+  // Robot 0 walks and grasps the hammer; robot 1 stays where it was, and the hammer is no
+  // longer on the farm for it.
+  for (SimRobot* robot : {a, b}) {
+    ASSERT_TRUE(robot->LocalizeAtFiducial().ok());
+    AllowMotorPower(robot);
+  }
+  ASSERT_TRUE(a->PowerOn().ok());
+  ASSERT_TRUE(a->SetHandPose({0.2, -0.3, 1.3}, 0, 0).ok());
+  ASSERT_TRUE(a->PointCameraAt({6.4, 28.4, 0.95}).ok());
+  absl::StatusOr<Capture> capture = a->CaptureHand();
+  ASSERT_TRUE(capture.ok());
+  double u = 0, v = 0;
+  ASSERT_TRUE(Project(capture->camera, capture->camera_pose, {6.4, 28.4, 0.95}, &u, &v));
+  absl::StatusOr<uint32_t> pick = a->PickAtPixel(*capture, u, v);
+  ASSERT_TRUE(pick.ok());
+  ASSERT_EQ(a->PickFeedback(*pick).status, MotionStatus::kReached);
+  EXPECT_EQ(a->Truth().held_object, "hammer");
+  EXPECT_EQ(b->Truth().held_object, "");
+  EXPECT_FALSE(has(b, "hammer"));
+  EXPECT_EQ(b->current_waypoint(), "hs4");
+  EXPECT_EQ(b->Truth().odometer_m, 0);
+
+  // Staging the farm anew through robot 1 puts the hammer back for both.
+  ASSERT_TRUE(b->Reset(std::nullopt, 2, "hs4").ok());
+  EXPECT_TRUE(has(a, "hammer"));
+  EXPECT_EQ(a->Truth().held_object, "");
+  EXPECT_EQ(SimRobot::CreateFleet(*world, {}, {}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace losae::sim

@@ -105,8 +105,40 @@ absl::Status SimConfig::Misreading::Validate() const {
 
 absl::StatusOr<std::unique_ptr<SimRobot>> SimRobot::Create(world::World world, SimConfig config,
                                                            const std::string& start) {
+  return CreateIn(std::make_shared<SimScene>(), std::move(world), std::move(config), start);
+}
+
+absl::StatusOr<std::vector<std::unique_ptr<SimRobot>>> SimRobot::CreateFleet(
+    world::World world, SimConfig config, const std::vector<std::string>& starts) {
+  if (starts.empty()) return absl::InvalidArgumentError("a fleet needs at least one robot");
+  auto scene = std::make_shared<SimScene>();
+  std::vector<std::unique_ptr<SimRobot>> robots;
+  for (size_t k = 0; k < starts.size(); ++k) {
+    SimConfig own = config;
+    own.seed = config.seed + k;
+    own.serial_number = absl::StrFormat("LOSAE-SIM-%04d", k + 1);
+    // The first robot stages the farm's objects; the others boot on it as it is.
+    absl::StatusOr<std::unique_ptr<SimRobot>> robot = CreateIn(scene, world, own, starts[k]);
+    if (!robot.ok()) {
+      return absl::Status(robot.status().code(),
+                          absl::StrCat("robot ", k, ": ", robot.status().message()));
+    }
+    robots.push_back(*std::move(robot));
+  }
+  return robots;
+}
+
+SimRobot::~SimRobot() {
+  std::lock_guard<std::mutex> lock(mu_);
+  scene_->robots.erase(std::remove(scene_->robots.begin(), scene_->robots.end(), this),
+                       scene_->robots.end());
+}
+
+absl::StatusOr<std::unique_ptr<SimRobot>> SimRobot::CreateIn(std::shared_ptr<SimScene> scene,
+                                                             world::World world, SimConfig config,
+                                                             const std::string& start) {
   if (absl::Status status = config.Validate(); !status.ok()) return status;
-  std::unique_ptr<SimRobot> robot(new SimRobot());
+  std::unique_ptr<SimRobot> robot(new SimRobot(std::move(scene)));
   robot->config_ = std::move(config);
   robot->access_ = std::make_unique<SimAccess>(SimAccessConfig{
       robot->config_.username, robot->config_.password, robot->config_.token_lifetime,
@@ -114,7 +146,23 @@ absl::StatusOr<std::unique_ptr<SimRobot>> SimRobot::Create(world::World world, S
   robot->estop_ = std::make_unique<SimEstop>(robot->config_.estop_required, robot->config_.seed);
   absl::Status status = robot->Reset(std::move(world), robot->config_.seed, start);
   if (!status.ok()) return status;
+  std::lock_guard<std::mutex> lock(robot->mu_);
+  robot->scene_->robots.push_back(robot.get());
   return robot;
+}
+
+void SimRobot::TakeWorldLocked(const world::World& world, const world::WaypointGraph& graph) {
+  world_ = world;
+  graph_ = std::make_unique<world::WaypointGraph>(graph);
+  IndexMarkersLocked();
+  held_object_.clear();
+  held_marker_ = -1;
+  grasps_.clear();
+  if (!graph_->IndexOf(waypoint_).has_value()) {
+    body_ = {graph_->x(0), graph_->y(0), 0};
+    waypoint_ = world_.waypoints.front().id;
+    motion_.reset();
+  }
 }
 
 absl::Status SimRobot::Reset(std::optional<world::World> world, uint64_t seed,
@@ -127,6 +175,9 @@ absl::Status SimRobot::Reset(std::optional<world::World> world, uint64_t seed,
     world_ = *std::move(world);
     graph_ = std::make_unique<world::WaypointGraph>(*std::move(graph));
     IndexMarkersLocked();
+    for (SimRobot* other : scene_->robots) {
+      if (other != this) other->TakeWorldLocked(world_, *graph_);
+    }
   }
   const std::string at = start.empty() ? world_.waypoints.front().id : start;
   std::optional<int> node = graph_->IndexOf(at);
@@ -135,6 +186,12 @@ absl::Status SimRobot::Reset(std::optional<world::World> world, uint64_t seed,
   }
   rng_.seed(seed);
   objects_ = ObjectsOf(world_);
+  // What the others held is back on the farm as staged.
+  for (SimRobot* other : scene_->robots) {
+    if (other == this) continue;
+    other->held_object_.clear();
+    other->held_marker_ = -1;
+  }
   // Staging a trial carries the robot to its start while GraphNav keeps track: odometry's frame
   // stays where it was and the robot stays localized. A new world is a new boot there.
   const BodyPose map_T_odom = Compose(body_, Inverse(odom_body_));

@@ -25,6 +25,8 @@
 namespace losae::sim {
 
 struct SimConfig {
+  // What RobotIdService reports (robot k of a fleet: LOSAE-SIM-000<k+1>).
+  std::string serial_number = "LOSAE-SIM-0001";
   double walk_speed_mps = 1.0;
   // Seconds of simulated motion per second of wall time are 1 / time_scale; 0 = instant.
   double time_scale = 0.0;
@@ -154,13 +156,32 @@ struct GroundTruth {
   double hand_pitch = 0;
 };
 
+class SimRobot;
+
+// What the robots of one simulated farm share: the objects on it (placed once, there for all; one
+// robot's grasp takes the object away from the others' view), and the mutex every one of them
+// holds while it reads or changes anything, its own state included (one lock order, no deadlock).
+struct SimScene {
+  std::mutex mu;
+  std::vector<SimObject> objects;
+  std::vector<SimRobot*> robots;
+};
+
 class SimRobot {
  public:
   // Boots at `start` (default: the world's first waypoint), where its dock fiducial is.
   static absl::StatusOr<std::unique_ptr<SimRobot>> Create(world::World world, SimConfig config,
                                                           const std::string& start = "");
+  // `starts.size()` robots on one farm (SimScene): robot k boots at starts[k] (empty: the world's
+  // first waypoint) with the seed config.seed + k (its own faults, odometry and grasps), its own
+  // login, lease and estop.
+  static absl::StatusOr<std::vector<std::unique_ptr<SimRobot>>> CreateFleet(
+      world::World world, SimConfig config, const std::vector<std::string>& starts);
+  ~SimRobot();
 
   // Reloads a world (or the current one) and puts the robot at `start` (default: first waypoint).
+  // The farm's objects are staged anew for every robot on it; a new world is every robot's (the
+  // others stay where they are when their waypoint is in it, else go to its first).
   absl::Status Reset(std::optional<world::World> world, uint64_t seed, const std::string& start);
   absl::Status PlaceObject(SimObject object);
   // How many were removed (the one held too); INVALID_ARGUMENT for an empty label.
@@ -169,6 +190,7 @@ class SimRobot {
   // INVALID_ARGUMENT naming a rate outside [0, 1] or a noise outside [0, 64].
   absl::Status SetMisreading(const SimConfig::Misreading& misreading);
   SimConfig::Misreading misreading() const;
+  std::string serial_number() const { return config_.serial_number; }
   // SimConfig::time_scale from now on; a motion under way goes on from where it is.
   // INVALID_ARGUMENT unless finite and >= 0.
   absl::Status SetTimeScale(double time_scale);
@@ -276,7 +298,13 @@ class SimRobot {
     std::string failure;
   };
 
-  SimRobot() = default;
+  explicit SimRobot(std::shared_ptr<SimScene> scene)
+      : scene_(std::move(scene)), mu_(scene_->mu), objects_(scene_->objects) {}
+  static absl::StatusOr<std::unique_ptr<SimRobot>> CreateIn(std::shared_ptr<SimScene> scene,
+                                                             world::World world, SimConfig config,
+                                                             const std::string& start);
+  // A world every robot of the scene has: this robot's (validated) world and graph.
+  void TakeWorldLocked(const world::World& world, const world::WaypointGraph& graph);
   // Brings the robot to `now`: the motion under way advances (to its end time, or to the moment
   // an estop stopped it), and an estop cuts the motors.
   void AdvanceLocked(absl::Time now);
@@ -300,13 +328,14 @@ class SimRobot {
   std::string NearestWaypointLocked(double x, double y) const;
   bool Bernoulli(double p);
 
-  mutable std::mutex mu_;
+  std::shared_ptr<SimScene> scene_;
+  std::mutex& mu_;  // the scene's
   world::World world_;
   std::unique_ptr<world::WaypointGraph> graph_;
   SimConfig config_;
   SimFaults faults_;
   std::mt19937_64 rng_;
-  std::vector<SimObject> objects_;
+  std::vector<SimObject>& objects_;  // the scene's
   std::map<std::string, int> marker_of_label_;
   std::vector<std::string> marked_labels_;
   std::map<std::string, std::vector<std::string>> lookalikes_of_;

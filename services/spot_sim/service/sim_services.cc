@@ -352,7 +352,7 @@ class RobotIdServiceImpl final : public api::RobotIdService::Service {
     SpotCall call(context, s_, {"robot-id", false, false}, *request, response);
     if (!call.admitted().ok()) return call.admitted();
     api::RobotId* id = response->mutable_robot_id();
-    id->set_serial_number("LOSAE-SIM-0001");
+    id->set_serial_number(s_->robot->serial_number());
     id->set_species("spot");
     id->set_version("losae-spot-sim");
     id->set_nickname(s_->robot->world().name);

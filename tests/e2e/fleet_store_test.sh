@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# Two robots on one farm, their orchestrators on one PostgreSQL memory (tools/stack.sh --robots 2
+# --store postgresql): robot B searches a farm only robot A explored and finds the target with no
+# exploration of its own; each sees the other's episodes; both exploring at once leave one entry
+# per object (checked against the simulator's truth: nothing duplicated, nothing lost).
+#   fleet_store_test.sh ROOT BUILD_DIR
+set -euo pipefail
+root="$1" build="$2"
+cd "$root"
+work="$(mktemp -d)"
+chmod 755 "$work"
+# Ports outside Linux's ephemeral range, the first offset whose ports nothing listens on.
+port_in_use() { (exec 3<>"/dev/tcp/127.0.0.1/$1") 2>/dev/null; }
+offset=""
+for candidate in 12000 12200 12400 12600 12800; do
+  busy=0
+  for base in 50051 50052 50053 50054 50060 50061 50081 50090 9101 9102 9103 9104 9110 9121; do
+    if port_in_use $((base + candidate)); then busy=1; break; fi
+  done
+  if [ "$busy" = 0 ]; then offset=$candidate; break; fi
+done
+if [ -z "$offset" ]; then echo "FAIL  no free port offset among 12000..12800"; exit 1; fi
+export LOSAE_BUILD_DIR="$build" LOSAE_RUN_DIR="$work/stack" LOSAE_STACK_PORT_OFFSET=$offset
+world=tools/worlds/campus_farm.json
+cleanup() {
+  tools/stack.sh down >/dev/null 2>&1 || true
+  if [ -s "$work/stack/postgres-dir" ]; then rm -rf "$(cat "$work/stack/postgres-dir")"; fi
+  rm -rf "$work"
+}
+trap cleanup EXIT
+cli="$build/tools/losae/losae"
+robot_a="127.0.0.1:$((50051 + offset))" robot_b="127.0.0.1:$((50081 + offset))"
+sim_a="127.0.0.1:$((50060 + offset))" sim_b="127.0.0.1:$((50061 + offset))"
+failures=0
+pass() { echo "ok    $1"; }
+fail() { echo "FAIL  $1"; failures=$((failures + 1)); }
+
+tools/stack.sh up --world "$world" --robots 2 --store postgresql
+
+# The memory against the farm: "remembered matched true" (each remembered object, gone ones aside,
+# matched to an unmatched true one of its label within 0.5 m).
+memory_against_truth() {
+  python3 - "$cli" "$1" "$2" <<'PY'
+import json, math, subprocess, sys
+cli, orchestrator, sim = sys.argv[1:4]
+truth = json.loads(subprocess.check_output([cli, "sim", "truth", "--addr", sim]))["objects"]
+memory = json.loads(subprocess.check_output([cli, "objects", "--json", "--addr", orchestrator]))
+objects = [o for o in memory.get("objects", []) if o.get("state", "present") != "gone"]
+at = lambda o: (o.get("position", {}).get("x", 0.0), o.get("position", {}).get("y", 0.0))
+used, matched = set(), 0
+for o in objects:
+    near = [(math.dist(at(o), at(t)), i) for i, t in enumerate(truth)
+            if i not in used and t["label"] == o["label"] and math.dist(at(o), at(t)) <= 0.5]
+    if near:
+        used.add(min(near)[1]); matched += 1
+print(len(objects), matched, len(truth))
+PY
+}
+
+"$cli" explore --addr "$robot_a" >"$work/explore-a.log" 2>&1
+read -r remembered matched truth < <(memory_against_truth "$robot_a" "$sim_a")
+if [ "$remembered" -gt 20 ] && [ "$remembered" = "$matched" ]; then
+  pass "robot A explored: $remembered objects remembered, all on the farm ($truth there)"
+else
+  fail "robot A's exploration: $remembered remembered, $matched of them on the farm"
+fi
+objects_b="$("$cli" objects --json --addr "$robot_b" | python3 -c 'import json,sys; print(len(json.load(sys.stdin).get("objects", [])))')"
+if [ "$objects_b" = "$remembered" ]; then pass "robot B's orchestrator reads the same memory ($objects_b objects)"
+else fail "robot B's orchestrator reads $objects_b objects, robot A's $remembered"; fi
+
+"$cli" sim place --world "$world" --trial 0 --addr "$sim_b" >/dev/null
+if "$cli" find nails --addr "$robot_b" >"$work/find-b.log" 2>&1 && grep -q "ended       found" "$work/find-b.log"; then
+  pass "robot B found the nails on a farm it never explored ($(grep -c '^  stop' "$work/find-b.log") stop(s))"
+else
+  fail "robot B did not find the nails: $(tail -n 3 "$work/find-b.log")"
+fi
+if "$cli" episodes --addr "$robot_a" | grep -q "nails .*SUCCEEDED"; then
+  pass "robot A's orchestrator lists robot B's episode, SUCCEEDED"
+else
+  fail "robot A's orchestrator does not list robot B's episode: $("$cli" episodes --addr "$robot_a" | head -n 3)"
+fi
+
+# Both explore at once into the one memory.
+"$cli" forget --all --addr "$robot_a" >/dev/null
+"$cli" explore --addr "$robot_a" >"$work/explore-a2.log" 2>&1 &
+explorer_a=$!
+"$cli" explore --addr "$robot_b" >"$work/explore-b2.log" 2>&1
+wait "$explorer_a"
+read -r remembered matched truth < <(memory_against_truth "$robot_a" "$sim_a")
+# The nails robot B carried back are wherever its gripper put them; every other object is on the
+# farm where it lies.
+if [ "$remembered" = "$matched" ] && [ "$matched" -ge $((truth - 1)) ]; then
+  pass "both explored at once: $remembered objects, each once and on the farm ($truth there)"
+else
+  fail "both explored at once: $remembered remembered, $matched on the farm, $truth there"
+fi
+
+if [ "$failures" -gt 0 ]; then echo "$failures check(s) failed"; exit 1; fi
+echo "all checks passed"
