@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <map>
 #include <optional>
+#include <set>
 #include <memory>
 #include <string>
 
@@ -344,6 +345,56 @@ TEST_F(OrchestratorServiceTest, ACancelledSearchEndsCancelledAndLetsTheNextOneIn
   EXPECT_EQ(total, 1.0);
   EXPECT_EQ(states["IDLE"], 1.0);
   EXPECT_EQ(states["EPISODE_STATE_CANCELLED"], 0.0);
+}
+
+// A share of the map (FindObjectRequest.waypoint_ids, a fleet robot's part): only its waypoints
+// are searched, and the episode ends NOT_FOUND once they all were; a share the map or the memory
+// cannot serve is refused before the robot moves.
+TEST_F(OrchestratorServiceTest, AShareIsSearchedAloneAndABadOneRefused) {
+  const auto refusal = [&](const std::vector<std::string>& share) {
+    v1::FindObjectRequest request = Find("nails");
+    for (const std::string& w : share) request.add_waypoint_ids(w);
+    grpc::ClientContext context;
+    auto reader = orchestrator_->FindObject(&context, request);
+    v1::EpisodeEvent event;
+    EXPECT_FALSE(reader->Read(&event));
+    return reader->Finish();
+  };
+  for (const std::vector<std::string>& bad :
+       std::vector<std::vector<std::string>>{{"w1", "w1"}, {""}, {"w1", "w9"}}) {
+    const grpc::Status status = refusal(bad);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << status.error_message();
+    const std::optional<google::rpc::BadRequest> field =
+        losae::testing::DetailOf<google::rpc::BadRequest>(status);
+    ASSERT_TRUE(field.has_value()) << status.error_message();
+    EXPECT_EQ(field->field_violations(0).field(), "waypoint_ids");
+  }
+  EXPECT_THAT(refusal({"w1", "w9"}).error_message(), HasSubstr("\"w9\""));
+  // w0 is the robot's start, where nothing is remembered.
+  const grpc::Status nothing_there = refusal({"w0"});
+  EXPECT_EQ(nothing_there.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(losae::testing::DetailOf<google::rpc::ErrorInfo>(nothing_there)->reason(),
+            "MEMORY_EMPTY");
+
+  v1::FindObjectRequest request = Find("nails");
+  request.add_waypoint_ids("w2");
+  request.add_waypoint_ids("w3");
+  grpc::ClientContext context;
+  auto reader = orchestrator_->FindObject(&context, request);
+  v1::EpisodeEvent first;
+  ASSERT_TRUE(reader->Read(&first));
+  const v1::EpisodeEvent last = LastEvent(*reader, first);
+  EXPECT_EQ(last.state(), v1::EPISODE_STATE_NOT_FOUND) << last.message();
+  grpc::ClientContext get_context;
+  v1::GetEpisodeRequest get;
+  get.set_episode_id(first.episode_id());
+  v1::Episode episode;
+  ASSERT_TRUE(orchestrator_->GetEpisode(&get_context, get, &episode).ok());
+  EXPECT_EQ(episode.end_reason(), v1::END_REASON_COVERAGE_COMPLETE);
+  std::set<std::string> searched;
+  for (const v1::StopResult& stop : episode.stops()) searched.insert(stop.waypoint_id());
+  EXPECT_EQ(searched, (std::set<std::string>{"w2", "w3"}));
+  EXPECT_EQ(episode.unsearched_waypoint_ids_size(), 0);
 }
 
 }  // namespace

@@ -422,9 +422,11 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
   flags.AddBool("cancel", &cancel, "explore ID: stop that exploration");
   flags.AddString("label", &label, "objects: only this label");
   flags.AddString("waypoint", &waypoint,
-                  "objects: only at this waypoint; explore: only these (comma-separated)");
+                  "objects: only at this waypoint; explore, find: only these (comma-separated)");
   std::string& waypoints = waypoint;
-  flags.AddString("waypoints", &waypoints, "explore: only these (comma-separated; as --waypoint)");
+  flags.AddString("waypoints", &waypoints,
+                  "explore: refresh only these; find: search only these (comma-separated; as "
+                  "--waypoint)");
   absl::Duration stale = absl::InfiniteDuration();
   flags.AddDuration("stale", &stale,
                     "explore: only the waypoints no exploration swept within this long (2h, "
@@ -456,9 +458,13 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
                           "--watch | explore ID --cancel");
   }
   if (verb == "find") {
-    if (n != 1) return usage("find TARGET [--method M] [--replan] [--no_grasp] [--json]");
+    if (n != 1) {
+      return usage("find TARGET [--method M] [--replan] [--no_grasp] [--waypoints W1,W2] [--json]");
+    }
     v1::FindObjectRequest request;
     request.set_target_label((*positional)[0]);
+    for (absl::string_view w : absl::StrSplit(waypoints, ',', absl::SkipEmpty()))
+      request.add_waypoint_ids(std::string(w));
     request.set_method(method);
     request.set_solver(solver);
     request.set_replan(replan);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -427,9 +428,18 @@ absl::StatusOr<std::vector<search::OrderedStop>> EpisodeRunner::PlanWithService(
 }
 
 EpisodeRunner::Step EpisodeRunner::Plan() {
+  // A share (FindObjectRequest.waypoint_ids): the belief over its waypoints, its waypoints the
+  // coverage.
+  const std::set<std::string> share(episode_.request().waypoint_ids().begin(),
+                                    episode_.request().waypoint_ids().end());
+  const auto in_share = [&](const std::string& waypoint) {
+    return share.empty() || share.count(waypoint) > 0;
+  };
   std::vector<search::Candidate> candidates;
-  for (const Instance& inst : instances_)
-    candidates.push_back({inst.object.label, inst.object.waypoint_id, inst.probability});
+  for (const Instance& inst : instances_) {
+    if (in_share(inst.object.waypoint_id))
+      candidates.push_back({inst.object.label, inst.object.waypoint_id, inst.probability});
+  }
   policy_ = std::make_unique<search::SearchPolicy>(spec_.Policy(), std::move(candidates), &planner_);
   const world::WaypointGraph& graph = deps_.robot->graph();
   std::map<std::string, geometry::Vec3> standing;
@@ -442,7 +452,9 @@ EpisodeRunner::Step EpisodeRunner::Plan() {
                        search::StopObjects(spec_.looks, standing, placed));
   policy_->set_costs(costs_);
   std::vector<std::string> waypoints;
-  for (int i = 0; i < graph.size(); ++i) waypoints.push_back(graph.id(i));
+  for (int i = 0; i < graph.size(); ++i) {
+    if (in_share(graph.id(i))) waypoints.push_back(graph.id(i));
+  }
   policy_->set_map_waypoints(std::move(waypoints));
   if (absl::Status begun = policy_->Begin(here_); !begun.ok())
     return Failed(absl::StrCat("planning failed: ", begun.message()));

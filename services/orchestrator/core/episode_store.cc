@@ -95,14 +95,14 @@ absl::Status EpisodeStore::FlushUnsaved() {
   return absl::OkStatus();
 }
 
-absl::Status EpisodeStore::Save(const v1::Episode& episode) {
+absl::Status EpisodeStore::Save(const v1::Episode& episode, bool keep_until_back) {
   std::lock_guard<std::mutex> lock(db_->mutex());
   records_.Invalidate();
   summaries_.Invalidate();
   absl::Status saved = FlushUnsaved();
   if (saved.ok()) saved = Upsert(episode);
   if (saved.ok()) return saved;
-  if (saved.code() != absl::StatusCode::kUnavailable) return saved;
+  if (saved.code() != absl::StatusCode::kUnavailable || !keep_until_back) return saved;
   // The store is away (a database server restarting): the newest record waits here and is
   // written with the next save that reaches it, so an episode that ends meanwhile still ends
   // in its right state.

@@ -31,9 +31,9 @@ class EpisodeStore {
                                                             const std::string& owner = "");
 
   // Upserts the whole record. While the store is unreachable (UNAVAILABLE) the newest record of
-  // each episode is kept in memory, returned by Get, and written by the next call that reaches
-  // the store.
-  absl::Status Save(const v1::Episode& episode);
+  // each episode is kept in memory (unless `keep_until_back` is false: an episode about to be
+  // refused), returned by Get, and written by the next call that reaches the store.
+  absl::Status Save(const v1::Episode& episode, bool keep_until_back = true);
   // How many episodes wait to be written (after trying once more).
   int Unsaved();
   // NOT_FOUND naming the id.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,30 @@ absl::Status ValidateFind(const v1::FindObjectRequest& r) {
     return runtime::InvalidField("side_views",
                                  absl::StrCat("unknown side_views \"", r.side_views(), "\" (",
                                               search::kSideViewsChoices, ")"));
+  }
+  if (r.waypoint_ids_size() > kMaxShareWaypoints) {
+    return runtime::InvalidField("waypoint_ids",
+                                 absl::StrCat("waypoint_ids: ", r.waypoint_ids_size(),
+                                              " waypoints, at most ", kMaxShareWaypoints));
+  }
+  std::set<std::string> seen;
+  for (const std::string& id : r.waypoint_ids()) {
+    if (id.empty()) return runtime::InvalidField("waypoint_ids", "waypoint_ids: an empty id");
+    if (!seen.insert(id).second) {
+      return runtime::InvalidField("waypoint_ids",
+                                   absl::StrCat("waypoint_ids: \"", id, "\" twice"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ValidateShare(const v1::FindObjectRequest& r, const world::WaypointGraph& map) {
+  for (const std::string& id : r.waypoint_ids()) {
+    if (!map.IndexOf(id).has_value()) {
+      return runtime::InvalidField(
+          "waypoint_ids", absl::StrCat("waypoint_ids: the robot's map has no waypoint \"", id,
+                                       "\" (it has ", map.size(), ")"));
+    }
   }
   return absl::OkStatus();
 }

@@ -1,6 +1,7 @@
 #include "services/orchestrator/service/orchestrator_service.h"
 
 #include <algorithm>
+#include <set>
 #include <limits>
 #include <random>
 
@@ -526,6 +527,18 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
             "the object memory is empty: explore first (Explore, or `losae explore`)"),
         "MEMORY_EMPTY"));
   }
+  if (request->waypoint_ids_size() > 0) {
+    const std::set<std::string> share(request->waypoint_ids().begin(),
+                                      request->waypoint_ids().end());
+    if (std::none_of(objects->begin(), objects->end(),
+                     [&](const MemoryObject& o) { return share.count(o.waypoint_id) > 0; })) {
+      return ToGrpcStatus(runtime::WithErrorInfo(
+          absl::FailedPreconditionError(
+              "nothing is remembered at the waypoints of waypoint_ids: explore them first "
+              "(Explore with waypoint_ids)"),
+          "MEMORY_EMPTY"));
+    }
+  }
   // Before the robot moves: a target the detector cannot recognise would walk the whole farm.
   absl::StatusOr<v1::ResolveTargetResponse> resolution = resolver_.Resolve(request->target_label());
   if (!resolution.ok()) return ToGrpcStatus(resolution.status());
@@ -559,6 +572,7 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
     taking_robot_ = false;
     if (!session.ok()) return ToGrpcStatus(session.status());
     RobotSession* robot = *session;
+    if (absl::Status s = ValidateShare(*request, robot->graph()); !s.ok()) return ToGrpcStatus(s);
     if (active_ != nullptr && active_->thread.joinable()) active_->thread.join();
     v1::Episode episode;
     episode.set_id(NewId("ep"));
@@ -573,7 +587,9 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
     *episode.mutable_started() = NowTimestamp();
     episode.set_state(v1::EPISODE_STATE_REASONING);
     active->snapshot = episode;
-    if (absl::Status s = deps_.store->Save(episode); !s.ok()) return ToGrpcStatus(s);
+    // Not kept for later: the episode is refused, not run, while the store is away.
+    if (absl::Status s = deps_.store->Save(episode, /*keep_until_back=*/false); !s.ok())
+      return ToGrpcStatus(s);
     active_ = active;
     log::Info("episode started", {{"episode", episode.id()},
                                   {"target", episode.request().target_label()},
