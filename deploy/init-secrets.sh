@@ -5,6 +5,7 @@
 # token you put there yourself (a real Spot's password) stays. Nothing is printed but file names.
 #   robot-password           the robot user's password (the simulator's; a real Spot's: write it here)
 #   grafana-admin-password   Grafana's admin password
+#   postgres-password        the fleet's PostgreSQL password (deploy/docker-compose.fleet.yml)
 #   tokens                   bearer tokens, "name:token" per line: every service requires one
 #   service-token            the orchestrator's own token (its line of `tokens`), which it presents
 #                            to planning, reasoning and perception
@@ -32,6 +33,7 @@ random() { openssl rand -base64 32 | tr -d '/+=\n' | cut -c1-32; }
 
 make_secret robot-password "$(random)"
 make_secret grafana-admin-password "$(random)"
+make_secret postgres-password "$(random)"
 for client in service tablet ops; do
   make_secret "$client-token" "$(random)"
 done

@@ -4,6 +4,7 @@ kind: Kustomization
 namespace: losae
 resources:
   - namespace.yaml
+  - postgres.yaml
   - planning.yaml
   - reasoning.yaml
   - perception.yaml
@@ -13,3 +14,5 @@ images:
   - name: losae
     newName: registry.example.farm/losae
     newTag: "0.1.0"
+  - name: postgres
+    newTag: "15-bookworm"

@@ -1,5 +1,6 @@
-# One orchestrator per robot: a StatefulSet of one replica, its SQLite memory and episodes on a
-# PersistentVolumeClaim. For another robot copy this file, replace "robot-1" and the robot's address
+# One orchestrator per robot: a StatefulSet of one replica; the fleet's memory, episodes and what
+# was learned in the one PostgreSQL database (postgres.yaml) every robot's orchestrator shares; the
+# claim keeps the SQLite file of a single-robot farm (LOSAE_STORE removed: LOSAE_DB). For another robot copy this file, replace "robot-1" and the robot's address
 # and secret, and add it to kustomization.yaml (see README.md, "Running a fleet").
 apiVersion: apps/v1
 kind: StatefulSet
@@ -36,6 +37,8 @@ spec:
             - {name: LOSAE_PLANNING_ADDR, value: "losae-planning:50054"}
             - {name: LOSAE_PERCEPTION_ADDR, value: "losae-perception:50052"}
             - {name: LOSAE_DB, value: /var/lib/losae/orchestrator.db}
+            - {name: LOSAE_STORE, value: "postgresql://losae@losae-postgres:5432/losae"}
+            - {name: LOSAE_STORE_PASSWORD_FILE, value: /etc/losae/postgres/password}
             - {name: LOSAE_AUTH_TOKENS_FILE, value: /etc/losae/tokens/tokens}
             - {name: LOSAE_TLS_CERT, value: /etc/losae/tls/tls.crt}
             - {name: LOSAE_TLS_KEY, value: /etc/losae/tls/tls.key}
@@ -59,6 +62,7 @@ spec:
             - {name: tls, mountPath: /etc/losae/tls, readOnly: true}
             - {name: robot, mountPath: /etc/losae/robot, readOnly: true}
             - {name: tokens, mountPath: /etc/losae/tokens, readOnly: true}
+            - {name: postgres, mountPath: /etc/losae/postgres, readOnly: true}
       volumes:
         - name: tls
           secret: {secretName: losae-tls}
@@ -66,6 +70,8 @@ spec:
           secret: {secretName: losae-robot-1}
         - name: tokens
           secret: {secretName: losae-api-tokens}
+        - name: postgres
+          secret: {secretName: losae-postgres}
   volumeClaimTemplates:
     - metadata:
         name: data

@@ -25,3 +25,8 @@ apiVersion: v1
 kind: Secret
 metadata: {name: losae-ops-token, namespace: losae}
 stringData: {token: "<the ops token of losae-api-tokens, alone>"}
+---
+apiVersion: v1
+kind: Secret
+metadata: {name: losae-postgres, namespace: losae}
+stringData: {password: "<the fleet database's password>"}

@@ -1,5 +1,8 @@
 // losae-orchestrator: exploration, FindObject episodes and the object memory; drives the robot
 // (port 50051, metrics 9101).
+#include <cstdlib>
+#include <fstream>
+
 #include "absl/strings/str_cat.h"
 #include "common/config/flags.h"
 #include "common/logging/log.h"
@@ -59,7 +62,10 @@ int main(int argc, char** argv) {
                   "where the memory, the episodes, the map and what was learned are kept: "
                   "sqlite:PATH, or postgresql://USER@HOST:PORT/DB (one database a fleet's "
                   "orchestrators share; the password from the URI's password parameter or "
-                  "$PGPASSWORD / ~/.pgpass); default sqlite:<--db>");
+                  "$PGPASSWORD / ~/.pgpass / --store_password_file); default sqlite:<--db>");
+  std::string store_password_file;
+  flags.AddString("store_password_file", &store_password_file,
+                  "file with the PostgreSQL password of --store (a compose or Kubernetes secret)");
   flags.AddDouble("min_confidence", &config.episode.min_confidence,
                   "detection threshold during a search");
   flags.AddDouble("stop_mass", &config.episode.search.stop_mass,
@@ -186,6 +192,17 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (store_spec.empty()) store_spec = absl::StrCat("sqlite:", db_path);
+  if (!store_password_file.empty()) {
+    // libpq reads PGPASSWORD when it connects; set here it is in no process listing's
+    // environment (that shows what the process was started with).
+    std::ifstream in(store_password_file);
+    std::string password;
+    if (!in || !std::getline(in, password) || password.empty()) {
+      losae::log::Error("cannot read the store password file", {{"path", store_password_file}});
+      return 2;
+    }
+    setenv("PGPASSWORD", password.c_str(), 1);
+  }
   if (absl::StatusOr<losae::store::StoreSpec> parsed = losae::store::ParseStoreSpec(store_spec);
       !parsed.ok()) {
     losae::log::Error("invalid configuration", {{"error", parsed.status()}});

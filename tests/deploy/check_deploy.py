@@ -170,6 +170,56 @@ def check_compose(root):
                 problem(f"init-secrets.sh: {client}-token is not a line of tokens")
 
 
+def check_compose_fleet(root):
+    """deploy/docker-compose.fleet.yml on top of the base file: PostgreSQL with its password from a
+    secret, the simulator's two robots, two orchestrators on the one database, each its own robot
+    and API port on loopback."""
+    files = [os.path.join(root, "deploy/docker-compose.yml"),
+             os.path.join(root, "deploy/docker-compose.fleet.yml")]
+    env = {k: v for k, v in os.environ.items() if not k.startswith("LOSAE_")}
+    out = subprocess.run(["docker-compose"] + [a for f in files for a in ("-f", f)] + ["config"],
+                         capture_output=True, text=True, env=env)
+    if out.returncode != 0:
+        problem(f"docker-compose config (fleet): {out.stderr.strip()}")
+        return
+    services = yaml.safe_load(out.stdout)["services"]
+    for name in ("postgres", "orchestrator", "orchestrator-2"):
+        if name not in services:
+            problem(f"compose fleet: no service {name}")
+            return
+    postgres = services["postgres"]
+    if postgres.get("environment", {}).get("POSTGRES_PASSWORD_FILE") != "/run/secrets/postgres-password":
+        problem("compose fleet: PostgreSQL must read its password from the postgres-password secret")
+    if "pg_isready" not in " ".join(postgres.get("healthcheck", {}).get("test", [])):
+        problem("compose fleet: PostgreSQL needs a pg_isready health check")
+    if postgres.get("ports"):
+        problem("compose fleet: PostgreSQL must stay on the compose network (no ports)")
+    if str(services["spot-sim"].get("environment", {}).get("LOSAE_ROBOTS")) != "2":
+        problem("compose fleet: the simulator must serve two robots (LOSAE_ROBOTS=2)")
+    robots, published = set(), set()
+    for name in ("orchestrator", "orchestrator-2"):
+        service = services[name]
+        environment = service.get("environment", {})
+        if environment.get("LOSAE_STORE") != "postgresql://losae@postgres:5432/losae":
+            problem(f"compose fleet: {name} must keep its data in the fleet's database")
+        if environment.get("LOSAE_STORE_PASSWORD_FILE") != "/run/secrets/postgres-password" or \
+                "postgres-password" not in {s["source"] if isinstance(s, dict) else s
+                                            for s in service.get("secrets", [])}:
+            problem(f"compose fleet: {name} must read the database password from its secret")
+        if service.get("depends_on", {}).get("postgres", {}).get("condition") != "service_healthy":
+            problem(f"compose fleet: {name} must wait for PostgreSQL to be healthy")
+        robots.add(environment.get("LOSAE_ROBOT_ADDR"))
+        for port in service.get("ports", []):
+            host = port.get("host_ip") if isinstance(port, dict) else port.split(":")[0]
+            published.add(str(port.get("published") if isinstance(port, dict) else port.split(":")[1]))
+            if host != "127.0.0.1":
+                problem(f"compose fleet: {name} publishes {port} beyond loopback by default")
+    if robots != {"spot-sim:50060", "spot-sim:50061"}:
+        problem(f"compose fleet: the orchestrators must drive the two simulated robots, not {robots}")
+    if len(published) != 2:
+        problem(f"compose fleet: the two orchestrators must publish two ports, not {published}")
+
+
 def check_prometheus(root):
     config = yaml.safe_load(open(os.path.join(root, "deploy/prometheus/prometheus.yml")))
     targets = {t for job in config["scrape_configs"] for sc in job.get("static_configs", [])
@@ -210,7 +260,7 @@ def check_k8s(root):
             if w["kind"] == "Deployment" and not c.get("resources", {}).get("requests"):
                 problem(f"k8s: {name} has no resource requests")
             for probe in ("readinessProbe", "livenessProbe"):
-                if "health" not in json.dumps(c.get(probe, {})):
+                if c["image"].split(":")[0] == "losae" and "health" not in json.dumps(c.get(probe, {})):
                     problem(f"k8s: {name} has no {probe} through the health check")
             for env in c.get("env", []):
                 ref = env.get("valueFrom", {}).get("secretKeyRef")
@@ -250,6 +300,12 @@ def check_k8s(root):
                     host, port = env["value"].split(":")
                     if host not in services or int(port) not in [p["port"] for p in services[host]["spec"]["ports"]]:
                         problem(f"k8s: {env['name']}={env['value']} is no Service port")
+                if env["name"] == "LOSAE_STORE" and env["value"].startswith("postgresql://"):
+                    host, port = re.match(r"postgresql://[^@]*@([^:/]+):(\d+)/", env["value"]).groups()
+                    if host not in services or int(port) not in [p["port"] for p in services[host]["spec"]["ports"]]:
+                        problem(f"k8s: LOSAE_STORE={env['value']} is no Service port")
+                    if "@" in env["value"] and ":" in env["value"].split("@")[0].split("//")[1]:
+                        problem("k8s: LOSAE_STORE carries a password (use LOSAE_STORE_PASSWORD_FILE)")
 
 
 PROMQL_WORDS = {
@@ -313,6 +369,7 @@ def main():
         build = sys.argv[3]
         check_dockerfile(root, build)
         check_compose(root)
+        check_compose_fleet(root)
         check_prometheus(root)
         check_k8s(root)
     elif mode == "metrics":
