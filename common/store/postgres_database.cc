@@ -255,14 +255,29 @@ class PostgresDatabase : public Database {
     return absl::UnavailableError(absl::StrCat("cannot reach ", description_, ": ", last_error_));
   }
 
-  // Sends `sql`: with `params` through PQexecParams (one statement), else PQexec (a script).
+  // Sends `sql`: with `params` through PQexecParams (one statement), else PQexec (a script). A
+  // connection found dead by the statement (the server restarted since the last call) is made
+  // again and the statement sent once more, unless it was inside a transaction (whose earlier
+  // statements the new connection never saw).
   absl::StatusOr<PGresult*> Run(const std::string& sql, const std::vector<Parameter>* params) {
+    absl::StatusOr<PGresult*> result = RunOnce(sql, params);
+    if (!result.ok() && result.status().code() == absl::StatusCode::kUnavailable &&
+        !in_transaction_ && conn_ != nullptr && PQstatus(conn_) != CONNECTION_OK &&
+        connected_before_) {
+      connected_before_ = false;  // once: a server that is down stays UNAVAILABLE
+      return RunOnce(sql, params);
+    }
+    return result;
+  }
+
+  absl::StatusOr<PGresult*> RunOnce(const std::string& sql, const std::vector<Parameter>* params) {
     if (absl::Status connected = EnsureConnected(); !connected.ok()) return connected;
     if (in_transaction_ && transaction_generation_ != generation_) {
       return absl::UnavailableError(
           absl::StrCat("the connection to ", description_,
                        " was lost inside a transaction; nothing of it was written"));
     }
+    connected_before_ = true;  // the connection was up when this statement was sent
     PGresult* result = nullptr;
     if (params == nullptr) {
       result = PQexec(conn_, sql.c_str());
@@ -328,6 +343,7 @@ class PostgresDatabase : public Database {
   const std::string description_;
   PGconn* conn_ = nullptr;
   int64_t generation_ = 0;  // connections made
+  bool connected_before_ = false;
   bool in_transaction_ = false;
   int64_t transaction_generation_ = 0;
   absl::Time next_attempt_ = absl::InfinitePast();

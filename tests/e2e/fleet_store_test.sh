@@ -2,7 +2,8 @@
 # Two robots on one farm, their orchestrators on one PostgreSQL memory (tools/stack.sh --robots 2
 # --store postgresql): robot B searches a farm only robot A explored and finds the target with no
 # exploration of its own; each sees the other's episodes; both exploring at once leave one entry
-# per object (checked against the simulator's truth: nothing duplicated, nothing lost).
+# per object (checked against the simulator's truth: nothing duplicated, nothing lost); the
+# database restarted mid-episode, the episode still ends in its right state in it.
 #   fleet_store_test.sh ROOT BUILD_DIR
 set -euo pipefail
 root="$1" build="$2"
@@ -93,6 +94,49 @@ if [ "$remembered" = "$matched" ] && [ "$matched" -ge $((truth - 1)) ]; then
   pass "both explored at once: $remembered objects, each once and on the farm ($truth there)"
 else
   fail "both explored at once: $remembered remembered, $matched on the farm, $truth there"
+fi
+
+# The database restarts while robot A searches the houses (no nails there): the episode goes on
+# from the memory it read, ends while the database is down, and its last record is written once
+# it is back — robot B's orchestrator, which reads the database, shows it NOT_FOUND.
+newest_b() {  # "id state" of robot B's newest episode, "none none" when B cannot say
+  { "$cli" episodes --json --limit 1 --addr "$robot_b" 2>/dev/null || true; } | python3 -c '
+import json, sys
+try:
+    episodes = json.load(sys.stdin).get("episodes", [])
+except ValueError:
+    episodes = []
+print(episodes[0]["id"], episodes[0].get("state", "")) if episodes else print("none none")'
+}
+pg_ctl_as() {
+  local bin pg_dir; bin="$(ls -d /usr/lib/postgresql/*/bin | sort -V | tail -n 1)"
+  pg_dir="$(cat "$work/stack/postgres-dir" 2>/dev/null || echo "$work/stack/postgres")"
+  local as=(); if [ "$(id -u)" -eq 0 ]; then as=(runuser -u postgres --); fi
+  "${as[@]}" env -C /tmp "$bin/pg_ctl" -D "$pg_dir/data" -l "$pg_dir/server.log" -w -m fast \
+    -o "-p $((50090 + offset)) -c listen_addresses=127.0.0.1 -k $pg_dir" "$@" >/dev/null
+}
+"$cli" sim place --world "$world" --trial 0 --addr "$sim_a" >/dev/null
+"$cli" sim speed 0.1 --addr "$sim_a" >/dev/null
+read -r before _ < <(newest_b) || true
+"$cli" find nails --waypoints hs1,hs2,hs3,hs4,hs5 --no_grasp --addr "$robot_a" >"$work/find-a.log" 2>&1 &
+finder=$!
+sleep 2
+pg_ctl_as stop
+sleep 15
+pg_ctl_as start
+wait "$finder" || true
+saves_failed="$(grep -c 'cannot save the episode' "$work/stack/orchestrator.log" || true)"
+state=""
+for _ in $(seq 1 40); do
+  read -r id state < <(newest_b) || true
+  if [ "$id" != "$before" ] && [ "$state" = EPISODE_STATE_NOT_FOUND ]; then break; fi
+  sleep 0.5
+done
+if [ "$saves_failed" -gt 0 ] && [ "$id" != "$before" ] && [ "$state" = EPISODE_STATE_NOT_FOUND ] &&
+   grep -q "ended       coverage complete" "$work/find-a.log"; then
+  pass "database restarted mid-episode: robot A's search ended NOT_FOUND ($saves_failed saves waited) and the database has it so"
+else
+  fail "database restarted mid-episode: $saves_failed saves waited, robot B reads $id $state; robot A's find: $(tail -n 2 "$work/find-a.log")"
 fi
 
 if [ "$failures" -gt 0 ]; then echo "$failures check(s) failed"; exit 1; fi

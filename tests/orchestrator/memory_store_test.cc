@@ -697,7 +697,7 @@ TEST(ObjectMemoryTest, AServerRestartIsUnavailableMeanwhileAndNothingWrittenBefo
 }
 
 // The server restarts while an episode ends: its last record waits in memory (Get returns it)
-// and is written once the server is back; the episode ends in its right state, and nothing
+// and is written once the server is back, by the store's own retries; the episode ends in its right state, and nothing
 // saved before is lost.
 TEST(EpisodeStoreTest, AnEpisodeThatEndsWhileTheServerRestartsIsWrittenOnceItIsBack) {
   if (!OnPostgresql()) GTEST_SKIP() << "a database server's restart";
@@ -711,11 +711,13 @@ TEST(EpisodeStoreTest, AnEpisodeThatEndsWhileTheServerRestartsIsWrittenOnceItIsB
   EXPECT_EQ(store->Get("ep-1")->state(), v1::EPISODE_STATE_SUCCEEDED);
   EXPECT_EQ(store->Unsaved(), 1);
   ASSERT_TRUE(PostgresEnvironment::server->StartAgain().ok());
-  const absl::Time deadline = absl::Now() + absl::Seconds(15);
-  while (store->Unsaved() > 0 && absl::Now() < deadline) absl::SleepFor(absl::Milliseconds(200));
-  EXPECT_EQ(store->Unsaved(), 0);
+  // Nothing calls the first store again: its retries write the record by themselves.
   auto other = *EpisodeStore::Open(spec, "spot-b:443");
+  const absl::Time deadline = absl::Now() + absl::Seconds(15);
+  while (other->Get("ep-1")->state() != v1::EPISODE_STATE_SUCCEEDED && absl::Now() < deadline)
+    absl::SleepFor(absl::Milliseconds(200));
   EXPECT_EQ(other->Get("ep-1")->state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_EQ(store->Unsaved(), 0);
   EXPECT_EQ(other->Get("ep-before")->state(), v1::EPISODE_STATE_SUCCEEDED);
   EXPECT_EQ(other->List(10, v1::EPISODE_STATE_UNSPECIFIED)->size(), 2u);
 }

@@ -1,5 +1,6 @@
 #include "services/orchestrator/core/episode_store.h"
 
+#include <chrono>
 #include <mutex>
 
 #include "absl/strings/str_cat.h"
@@ -107,9 +108,36 @@ absl::Status EpisodeStore::Save(const v1::Episode& episode, bool keep_until_back
   // written with the next save that reaches it, so an episode that ends meanwhile still ends
   // in its right state.
   unsaved_[episode.id()] = episode;
+  if (!flushing_) {
+    if (flusher_.joinable()) flusher_.join();  // the last one is past its lock, returning
+    flushing_ = true;
+    flusher_ = std::thread(&EpisodeStore::FlushLoop, this);
+  }
   return absl::UnavailableError(
       absl::StrCat(saved.message(), " (the episode is kept until the store is back; ",
                    unsaved_.size(), " waiting)"));
+}
+
+void EpisodeStore::FlushLoop() {
+  std::unique_lock<std::mutex> lock(db_->mutex());
+  while (!closing_ && !unsaved_.empty()) {
+    flusher_wake_.wait_for(lock, std::chrono::seconds(1));
+    if (closing_) break;
+    if (FlushUnsaved().ok()) {
+      records_.Invalidate();
+      summaries_.Invalidate();
+    }
+  }
+  flushing_ = false;
+}
+
+EpisodeStore::~EpisodeStore() {
+  {
+    std::lock_guard<std::mutex> lock(db_->mutex());
+    closing_ = true;
+  }
+  flusher_wake_.notify_all();
+  if (flusher_.joinable()) flusher_.join();
 }
 
 int EpisodeStore::Unsaved() {

@@ -5,10 +5,12 @@
 #ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_EPISODE_STORE_H_
 #define LOSAE_SERVICES_ORCHESTRATOR_CORE_EPISODE_STORE_H_
 
+#include <condition_variable>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -29,10 +31,12 @@ class EpisodeStore {
   // saved before episodes had owners).
   static absl::StatusOr<std::unique_ptr<EpisodeStore>> Open(const std::string& store_spec,
                                                             const std::string& owner = "");
+  ~EpisodeStore();
 
   // Upserts the whole record. While the store is unreachable (UNAVAILABLE) the newest record of
   // each episode is kept in memory (unless `keep_until_back` is false: an episode about to be
-  // refused), returned by Get, and written by the next call that reaches the store.
+  // refused), returned by Get, and written by the next call that reaches the store or, without
+  // one, by a retry each second.
   absl::Status Save(const v1::Episode& episode, bool keep_until_back = true);
   // How many episodes wait to be written (after trying once more).
   int Unsaved();
@@ -67,9 +71,15 @@ class EpisodeStore {
   // Under the database's mutex.
   absl::Status Upsert(const v1::Episode& episode);
   absl::Status FlushUnsaved();
+  // The retries: until nothing waits or the store closes.
+  void FlushLoop();
   std::unique_ptr<store::Database> db_;
   const std::string owner_;
   std::map<std::string, v1::Episode> unsaved_;  // by id
+  std::thread flusher_;
+  std::condition_variable flusher_wake_;
+  bool flushing_ = false;
+  bool closing_ = false;
   // Whole records by id, and list pages by query.
   ReadCache<v1::Episode> records_;
   ReadCache<std::vector<v1::Episode>> summaries_;
