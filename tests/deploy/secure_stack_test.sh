@@ -9,19 +9,12 @@ set -euo pipefail
 root="$1" build="$2"
 cd "$root"
 work="$(mktemp -d)"
-# Ports 61051… and 20101…: outside Linux's ephemeral range (32768–60999), so no other test's
-# connection or port-0 server can be sitting on them; and the first offset whose ten ports nothing
-# listens on (a CI run once found 20104 taken by something else on the machine).
-port_in_use() { (exec 3<>"/dev/tcp/127.0.0.1/$1") 2>/dev/null; }
-offset=""
-for candidate in 11000 11200 11400 11600 11800; do
-  busy=0
-  for base in 50051 50052 50053 50054 50060 9101 9102 9103 9104 9110; do
-    if port_in_use $((base + candidate)); then busy=1; break; fi
-  done
-  if [ "$busy" = 0 ]; then offset=$candidate; break; fi
-done
-if [ -z "$offset" ]; then echo "FAIL  no free port offset among 11000..11800"; exit 1; fi
+# Ports 61051… and 20101… (tests/testing/stack_offset.sh).
+. "$root/tests/testing/stack_offset.sh"
+if ! offset="$(free_stack_offset "11000 11200 11400 11600 11800" \
+                 "50051 50052 50053 50054 50060 9101 9102 9103 9104 9110")"; then
+  echo "FAIL  no free port offset among 11000..11800"; exit 1
+fi
 export LOSAE_BUILD_DIR="$build" LOSAE_RUN_DIR="$work/stack" LOSAE_STACK_PORT_OFFSET=$offset
 export LOSAE_WORLD=tools/worlds/tiny.json
 cleanup() { tools/stack.sh down >/dev/null 2>&1 || true; rm -rf "$work"; }

@@ -10,19 +10,15 @@ root="$1" build="$2"
 cd "$root"
 work="$(mktemp -d)"
 chmod 755 "$work"
-# Ports outside Linux's ephemeral range, the first offset whose ports nothing listens on.
-port_in_use() { (exec 3<>"/dev/tcp/127.0.0.1/$1") 2>/dev/null; }
-offset=""
-for candidate in 12000 12200 12400 12600 12800; do
-  busy=0
-  for base in 50051 50052 50053 50054 50060 50061 50081 50090 9101 9102 9103 9104 9110 9121; do
-    if port_in_use $((base + candidate)); then busy=1; break; fi
-  done
-  if [ "$busy" = 0 ]; then offset=$candidate; break; fi
-done
-if [ -z "$offset" ]; then echo "FAIL  no free port offset among 12000..12800"; exit 1; fi
+# Ports 62051… (tests/testing/stack_offset.sh), the second robot's and the database's too.
+. "$root/tests/testing/stack_offset.sh"
+if ! offset="$(free_stack_offset "12000 12200 12400 12600 12800" \
+                 "50051 50052 50053 50054 50060 50061 50081 50090 9101 9102 9103 9104 9110 9121")"; then
+  echo "FAIL  no free port offset among 12000..12800"; exit 1
+fi
 export LOSAE_BUILD_DIR="$build" LOSAE_RUN_DIR="$work/stack" LOSAE_STACK_PORT_OFFSET=$offset
-world=tools/worlds/campus_farm.json
+# The tiny farm: the sanitizer passes run this too (campus figures: docs/configuration.md).
+world=tools/worlds/tiny.json
 cleanup() {
   tools/stack.sh down >/dev/null 2>&1 || true
   if [ -s "$work/stack/postgres-dir" ]; then rm -rf "$(cat "$work/stack/postgres-dir")"; fi
@@ -60,7 +56,7 @@ PY
 
 "$cli" explore --addr "$robot_a" >"$work/explore-a.log" 2>&1
 read -r remembered matched truth < <(memory_against_truth "$robot_a" "$sim_a")
-if [ "$remembered" -gt 20 ] && [ "$remembered" = "$matched" ]; then
+if [ "$remembered" -ge 4 ] && [ "$remembered" = "$matched" ]; then
   pass "robot A explored: $remembered objects remembered, all on the farm ($truth there)"
 else
   fail "robot A's exploration: $remembered remembered, $matched of them on the farm"
@@ -96,7 +92,8 @@ else
   fail "both explored at once: $remembered remembered, $matched on the farm, $truth there"
 fi
 
-# The database restarts while robot A searches the houses (no nails there): the episode goes on
+# The database restarts while robot A searches the yard (d, e: no nails there), walking in real
+# time: the episode goes on
 # from the memory it read, ends while the database is down, and its last record is written once
 # it is back — robot B's orchestrator, which reads the database, shows it NOT_FOUND.
 newest_b() {  # "id state" of robot B's newest episode, "none none" when B cannot say
@@ -116,9 +113,9 @@ pg_ctl_as() {
     -o "-p $((50090 + offset)) -c listen_addresses=127.0.0.1 -k $pg_dir" "$@" >/dev/null
 }
 "$cli" sim place --world "$world" --trial 0 --addr "$sim_a" >/dev/null
-"$cli" sim speed 0.1 --addr "$sim_a" >/dev/null
+"$cli" sim speed 1 --addr "$sim_a" >/dev/null
 read -r before _ < <(newest_b) || true
-"$cli" find nails --waypoints hs1,hs2,hs3,hs4,hs5 --no_grasp --addr "$robot_a" >"$work/find-a.log" 2>&1 &
+"$cli" find nails --waypoints d,e --no_grasp --addr "$robot_a" >"$work/find-a.log" 2>&1 &
 finder=$!
 sleep 2
 pg_ctl_as stop

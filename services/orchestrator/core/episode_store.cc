@@ -105,8 +105,8 @@ absl::Status EpisodeStore::Save(const v1::Episode& episode, bool keep_until_back
   if (saved.ok()) return saved;
   if (saved.code() != absl::StatusCode::kUnavailable || !keep_until_back) return saved;
   // The store is away (a database server restarting): the newest record waits here and is
-  // written with the next save that reaches it, so an episode that ends meanwhile still ends
-  // in its right state.
+  // written by the next call that reaches the store, or by the retries, so an episode that ends
+  // meanwhile still ends in its right state.
   unsaved_[episode.id()] = episode;
   if (!flushing_) {
     if (flusher_.joinable()) flusher_.join();  // the last one is past its lock, returning
