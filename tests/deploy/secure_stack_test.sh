@@ -9,8 +9,8 @@ set -euo pipefail
 root="$1" build="$2"
 cd "$root"
 work="$(mktemp -d)"
-# Ports 61051… and 20101… (tests/testing/stack_offset.sh).
-. "$root/tests/testing/stack_offset.sh"
+# Ports 61051… and 20101… (tests/testing/stack_tests.sh).
+. "$root/tests/testing/stack_tests.sh"
 if ! offset="$(free_stack_offset "11000 11200 11400 11600 11800" \
                  "50051 50052 50053 50054 50060 9101 9102 9103 9104 9110")"; then
   echo "FAIL  no free port offset among 11000..11800"; exit 1
@@ -19,6 +19,7 @@ export LOSAE_BUILD_DIR="$build" LOSAE_RUN_DIR="$work/stack" LOSAE_STACK_PORT_OFF
 export LOSAE_WORLD=tools/worlds/tiny.json
 cleanup() { tools/stack.sh down >/dev/null 2>&1 || true; rm -rf "$work"; }
 trap cleanup EXIT
+stack_down_if_killed "rm -rf '$work'"
 cli="$build/tools/losae/losae"
 addr="127.0.0.1:$((50051 + LOSAE_STACK_PORT_OFFSET))"
 failures=0

@@ -10,8 +10,8 @@ root="$1" build="$2"
 cd "$root"
 work="$(mktemp -d)"
 chmod 755 "$work"
-# Ports 62051… (tests/testing/stack_offset.sh), the second robot's and the database's too.
-. "$root/tests/testing/stack_offset.sh"
+# Ports 62051… (tests/testing/stack_tests.sh), the second robot's and the database's too.
+. "$root/tests/testing/stack_tests.sh"
 if ! offset="$(free_stack_offset "12000 12200 12400 12600 12800" \
                  "50051 50052 50053 50054 50060 50061 50081 50090 9101 9102 9103 9104 9110 9121")"; then
   echo "FAIL  no free port offset among 12000..12800"; exit 1
@@ -25,6 +25,7 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
+stack_down_if_killed "if [ -s '$work/stack/postgres-dir' ]; then rm -rf \"\$(cat '$work/stack/postgres-dir')\"; fi; rm -rf '$work'"
 cli="$build/tools/losae/losae"
 robot_a="127.0.0.1:$((50051 + offset))" robot_b="127.0.0.1:$((50081 + offset))"
 sim_a="127.0.0.1:$((50060 + offset))" sim_b="127.0.0.1:$((50061 + offset))"
