@@ -109,8 +109,19 @@ absl::Status SearchPolicy::Begin(const std::string& start_waypoint_id) {
   double total = 0;
   for (const auto& [waypoint, mass] : candidate_mass_) total += mass;
   if (!(total > 0)) {
-    return absl::FailedPreconditionError(
-        "no remembered object has a positive probability: nothing to search");
+    // A share of the map with nothing remembered in it (a fleet's robot given only places no
+    // memory points at): its coverage alone, each place looked round once.
+    if (config_.coverage != Coverage::kEveryWaypoint || map_waypoints_.empty()) {
+      return absl::FailedPreconditionError(
+          "no remembered object has a positive probability: nothing to search");
+    }
+    plan_.clear();
+    next_ = 0;
+    max_stops_ = 0;
+    for (const std::string& w : map_waypoints_)
+      mass_.around[w] = 1.0 / static_cast<double>(map_waypoints_.size());
+    second_pass_left_ = false;
+    return absl::OkStatus();
   }
   absl::StatusOr<std::vector<OrderedStop>> plan = planner_->Plan({start_waypoint_id, candidates_});
   if (!plan.ok()) return plan.status();

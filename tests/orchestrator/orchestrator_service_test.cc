@@ -351,8 +351,10 @@ TEST_F(OrchestratorServiceTest, ACancelledSearchEndsCancelledAndLetsTheNextOneIn
 // are searched, and the episode ends NOT_FOUND once they all were; a share the map or the memory
 // cannot serve is refused before the robot moves.
 TEST_F(OrchestratorServiceTest, AShareIsSearchedAloneAndABadOneRefused) {
-  const auto refusal = [&](const std::vector<std::string>& share) {
+  const auto refusal = [&](const std::vector<std::string>& share,
+                           v1::Coverage coverage = v1::COVERAGE_UNSPECIFIED) {
     v1::FindObjectRequest request = Find("nails");
+    request.set_coverage(coverage);
     for (const std::string& w : share) request.add_waypoint_ids(w);
     grpc::ClientContext context;
     auto reader = orchestrator_->FindObject(&context, request);
@@ -370,11 +372,32 @@ TEST_F(OrchestratorServiceTest, AShareIsSearchedAloneAndABadOneRefused) {
     EXPECT_EQ(field->field_violations(0).field(), "waypoint_ids");
   }
   EXPECT_THAT(refusal({"w1", "w9"}).error_message(), HasSubstr("\"w9\""));
-  // w0 is the robot's start, where nothing is remembered.
-  const grpc::Status nothing_there = refusal({"w0"});
+  // w0 is the robot's start, where nothing is remembered: with only the remembered places to
+  // cover there is nothing to search.
+  const grpc::Status nothing_there = refusal({"w0"}, v1::COVERAGE_REMEMBERED_PLACES);
   EXPECT_EQ(nothing_there.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   EXPECT_EQ(losae::testing::DetailOf<google::rpc::ErrorInfo>(nothing_there)->reason(),
             "MEMORY_EMPTY");
+  // Covering every waypoint, it is looked round and the episode ends NOT_FOUND.
+  {
+    v1::FindObjectRequest request = Find("nails");
+    request.add_waypoint_ids("w0");
+    grpc::ClientContext context;
+    auto reader = orchestrator_->FindObject(&context, request);
+    v1::EpisodeEvent first;
+    ASSERT_TRUE(reader->Read(&first));
+    const v1::EpisodeEvent last = LastEvent(*reader, first);
+    EXPECT_EQ(last.state(), v1::EPISODE_STATE_NOT_FOUND) << last.message();
+    grpc::ClientContext get_context;
+    v1::GetEpisodeRequest get;
+    get.set_episode_id(first.episode_id());
+    v1::Episode episode;
+    ASSERT_TRUE(orchestrator_->GetEpisode(&get_context, get, &episode).ok());
+    ASSERT_EQ(episode.stops_size(), 1);
+    EXPECT_EQ(episode.stops(0).waypoint_id(), "w0");
+    EXPECT_TRUE(episode.stops(0).looked_around());
+    EXPECT_EQ(episode.end_reason(), v1::END_REASON_COVERAGE_COMPLETE);
+  }
 
   v1::FindObjectRequest request = Find("nails");
   request.add_waypoint_ids("w2");

@@ -527,15 +527,22 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
             "the object memory is empty: explore first (Explore, or `losae explore`)"),
         "MEMORY_EMPTY"));
   }
-  if (request->waypoint_ids_size() > 0) {
+  // A share with nothing remembered in it is searched by its coverage alone (a fleet's robot
+  // sent to the places no memory points at); without a coverage of every waypoint there would be
+  // nothing to search.
+  const bool covers_every_waypoint =
+      request->coverage() == v1::COVERAGE_EVERY_WAYPOINT ||
+      (request->coverage() == v1::COVERAGE_UNSPECIFIED &&
+       config_.episode.search.coverage == search::Coverage::kEveryWaypoint);
+  if (request->waypoint_ids_size() > 0 && !covers_every_waypoint) {
     const std::set<std::string> share(request->waypoint_ids().begin(),
                                       request->waypoint_ids().end());
     if (std::none_of(objects->begin(), objects->end(),
                      [&](const MemoryObject& o) { return share.count(o.waypoint_id) > 0; })) {
       return ToGrpcStatus(runtime::WithErrorInfo(
           absl::FailedPreconditionError(
-              "nothing is remembered at the waypoints of waypoint_ids: explore them first "
-              "(Explore with waypoint_ids)"),
+              "nothing is remembered at the waypoints of waypoint_ids and the coverage is "
+              "remembered places only: explore them first (Explore with waypoint_ids)"),
           "MEMORY_EMPTY"));
     }
   }
