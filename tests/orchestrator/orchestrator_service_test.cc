@@ -420,5 +420,27 @@ TEST_F(OrchestratorServiceTest, AShareIsSearchedAloneAndABadOneRefused) {
   EXPECT_EQ(episode.unsearched_waypoint_ids_size(), 0);
 }
 
+// A fleet asks where each robot stands before it splits a search: GetRobotStatus(connect) takes a
+// robot no request has taken yet; without it the robot stays untaken.
+TEST_F(OrchestratorServiceTest, RobotStatusTakesTheRobotOnlyWhenAskedTo) {
+  v1::GetRobotStatusResponse untaken;
+  {
+    grpc::ClientContext context;
+    ASSERT_TRUE(orchestrator_->GetRobotStatus(&context, {}, &untaken).ok());
+  }
+  EXPECT_FALSE(untaken.connected());
+  EXPECT_TRUE(untaken.waypoint_id().empty());
+  v1::GetRobotStatusRequest connect;
+  connect.set_connect(true);
+  v1::GetRobotStatusResponse taken;
+  {
+    grpc::ClientContext context;
+    ASSERT_TRUE(orchestrator_->GetRobotStatus(&context, connect, &taken).ok());
+  }
+  EXPECT_TRUE(taken.connected()) << taken.error();
+  EXPECT_TRUE(taken.motors_on());
+  EXPECT_EQ(taken.waypoint_id(), "w0");
+}
+
 }  // namespace
 }  // namespace losae::orchestrator

@@ -73,6 +73,8 @@ class RobotSession {
   ~RobotSession();
 
   const world::WaypointGraph& graph() const { return *graph_; }
+  // The map's waypoint nearest to (x, y) in the map frame.
+  int NearestWaypoint(double x, double y) const;
   const v1::WaypointGraph& graph_proto() const { return graph_proto_; }
   // Room name → waypoints, from names like "w12 (tool storage)".
   const std::map<std::string, std::vector<std::string>>& rooms() const { return rooms_; }
@@ -139,8 +141,6 @@ class RobotSession {
   RobotSession(std::unique_ptr<spot::Robot> robot, const RobotSessionConfig& config)
       : robot_(std::move(robot)), config_(config) {}
   absl::Status LoadMap();
-  // The map's waypoint nearest to (x, y) in the map frame.
-  int NearestWaypoint(double x, double y) const;
   // The waypoints GraphNav walks through from `here` (map frame) to the goal, the goal last.
   std::vector<WalkOdometer::Corner> RouteAhead(const geometry::Vec3& here, int goal) const;
   // The waypoints of the map among `ids`, in order, with their positions.

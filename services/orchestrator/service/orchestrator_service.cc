@@ -924,9 +924,31 @@ grpc::Status OrchestratorServiceImpl::GetFarm(grpc::ServerContext* context,
 }
 
 grpc::Status OrchestratorServiceImpl::GetRobotStatus(grpc::ServerContext* context,
-                                                     const v1::GetRobotStatusRequest*,
+                                                     const v1::GetRobotStatusRequest* request,
                                                      v1::GetRobotStatusResponse* response) {
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
+  if (request->connect()) {
+    bool take = false;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      // A search or an exploration holds the robot already; another request is taking it.
+      take = !taking_robot_ && !exploring_ && !StillRunning().has_value();
+      if (take) {
+        std::lock_guard<std::mutex> robot_lock(robot_ptr_mu_);
+        take = robot_ == nullptr;
+      }
+      if (take) taking_robot_ = true;
+    }
+    if (take) {
+      absl::StatusOr<RobotSession*> taken = Robot();
+      std::lock_guard<std::mutex> lock(mu_);
+      taking_robot_ = false;
+      if (!taken.ok()) {
+        response->set_error(runtime::WithoutAddresses(taken.status().message()));
+        return grpc::Status::OK;
+      }
+    }
+  }
   std::shared_ptr<RobotSession> session;
   {
     std::lock_guard<std::mutex> lock(robot_ptr_mu_);
@@ -942,7 +964,14 @@ grpc::Status OrchestratorServiceImpl::GetRobotStatus(grpc::ServerContext* contex
   }
   response->set_motors_on(status->motors_on);
   response->set_localized(status->localized);
-  response->set_waypoint_id(status->waypoint_id);
+  // The waypoint GraphNav localized at, or else the one nearest the pose (what a search would
+  // start from).
+  if (session->graph().IndexOf(status->waypoint_id).has_value()) {
+    response->set_waypoint_id(status->waypoint_id);
+  } else if (status->localized) {
+    response->set_waypoint_id(session->graph().id(
+        session->NearestWaypoint(status->map_pose.x, status->map_pose.y)));
+  }
   response->set_holding_item(status->holding_item);
   response->set_lease_problem(status->lease_problem);
   v1::EstopState* estop = response->mutable_estop();
