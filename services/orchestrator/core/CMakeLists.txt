@@ -6,7 +6,7 @@ losae_library(NAME memory_update SOURCES memory_update.cc DEPS losae::geometry a
 losae_library(NAME orchestrator_core
               SOURCES object_memory.cc episode_store.cc grpc_clients.cc robot_session.cc odometer.cc explorer.cc
                       episode_config.cc episode_events.cc service_requests.cc stop_scan.cc target_grasp.cc
-                      episode_runner.cc target_resolution.cc learned_store.cc
+                      episode_runner.cc target_resolution.cc learned_store.cc episode_listing.cc
               DEPS losae::page_token losae::memory_update losae::channel losae::store losae::spot_client losae::world losae::geometry losae::proto
                    losae::search_policy
                    absl::status absl::statusor absl::time

@@ -18,6 +18,7 @@
 #include "common/runtime/grpc_status.h"
 #include "common/spot_client/robot_error.h"
 #include "google/protobuf/util/time_util.h"
+#include "services/orchestrator/core/episode_listing.h"
 #include "services/orchestrator/core/page_token.h"
 #include "services/orchestrator/core/proto_time.h"
 #include "services/orchestrator/core/target_resolution.h"
@@ -718,54 +719,9 @@ grpc::Status OrchestratorServiceImpl::ListEpisodes(grpc::ServerContext* context,
                                                    const v1::ListEpisodesRequest* request,
                                                    v1::ListEpisodesResponse* response) {
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
-  if (request->limit() < 0)
-    return ToGrpcStatus(runtime::InvalidField("limit", "limit must not be negative"));
-  absl::StatusOr<int> size =
-      PageSize(request->page_size(), request->limit() == 0 ? 50 : std::min(request->limit(), 1000));
-  if (!size.ok()) return ToGrpcStatus(OfField(size.status(), "page_size"));
-  EpisodeStore::Query query;
-  query.state = request->state();
-  query.target = request->target_label();
-  for (const auto& [field, time] :
-       {std::pair<const char*, const google::protobuf::Timestamp*>{"started_after",
-                                                                   &request->started_after()},
-        {"started_before", &request->started_before()}}) {
-    if (absl::Status valid = CheckTimestamp(*time, field); !valid.ok())
-      return ToGrpcStatus(OfField(valid, field));
-  }
-  if (request->has_started_after()) {
-    query.started_after = TimeUtil::TimestampToMicroseconds(request->started_after()) / 1e6;
-  }
-  if (request->has_started_before()) {
-    query.started_before = TimeUtil::TimestampToMicroseconds(request->started_before()) / 1e6;
-  }
-  if (query.started_after >= query.started_before) {
-    return ToGrpcStatus(
-        runtime::InvalidField("started_after", "started_after must be before started_before"));
-  }
-  const std::string fingerprint =
-      FilterFingerprint(absl::StrCat("episodes|", query.state, "|", query.target, "|",
-                                     absl::StrFormat("%.17g", query.started_after), "|",
-                                     absl::StrFormat("%.17g", query.started_before)));
-  if (!request->page_token().empty()) {
-    absl::StatusOr<PagePosition> after = DecodePageToken(request->page_token(), fingerprint);
-    if (!after.ok()) return ToGrpcStatus(OfField(after.status(), "page_token"));
-    query.after_set = true;
-    query.after_started = after->started;
-    query.after_id = after->id;
-  }
-  // One more than the page: whether there is a next page.
-  query.limit = *size + 1;
-  absl::StatusOr<std::vector<v1::Episode>> episodes = deps_.store->List(query);
-  if (!episodes.ok()) return ToGrpcStatus(episodes.status());
-  const bool more = static_cast<int>(episodes->size()) > *size;
-  if (more) episodes->resize(static_cast<size_t>(*size));
-  for (v1::Episode& e : *episodes) *response->add_episodes() = std::move(e);
-  if (more) {
-    const v1::Episode& last = response->episodes(response->episodes_size() - 1);
-    response->set_next_page_token(
-        EncodePageToken({StartedSeconds(last), last.id(), 0}, fingerprint));
-  }
+  absl::StatusOr<v1::ListEpisodesResponse> page = ListEpisodesPage(*deps_.store, *request);
+  if (!page.ok()) return ToGrpcStatus(page.status());
+  *response = *std::move(page);
   return grpc::Status::OK;
 }
 

@@ -1,0 +1,126 @@
+// One fleet search, from the request to its outcome: the belief over the shared map, a split
+// between the robots that answer, each robot's part run by its own orchestrator, and what
+// follows a find (the others cancelled), a robot done with its share or one dropped out (what
+// nobody has searched split again between those left).
+#ifndef LOSAE_SERVICES_FLEET_CORE_FLEET_SEARCH_H_
+#define LOSAE_SERVICES_FLEET_CORE_FLEET_SEARCH_H_
+
+#include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/time/time.h"
+#include "common/search/time_left.h"
+#include "common/world/graph.h"
+#include "losae/v1/orchestrator.pb.h"
+#include "services/fleet/core/fleet_clients.h"
+#include "services/orchestrator/core/clients.h"
+
+namespace losae::fleet {
+
+struct FleetMember {
+  std::string name;
+  std::string address;  // for ListRobots; never in a message to a client
+  RobotOrchestrator* orchestrator = nullptr;  // not owned
+};
+
+struct FleetSearchConfig {
+  // The time model the split prices stops with (the orchestrators' documented defaults; each
+  // orchestrator orders its own share with its learned one).
+  search::TimeModel time;
+  // At most this many splits per search (the first, then one per robot done or dropped out).
+  int max_rounds = 16;
+  // A robot done with its share while others search: what they have left is split again when it
+  // is at least this many waypoints (fewer: not worth stopping them for).
+  int resplit_min_waypoints = 2;
+
+  absl::Status Validate() const;
+};
+
+bool FoundState(v1::EpisodeState state);
+
+class FleetSearch {
+ public:
+  // `publish` gets the fleet episode after every change (from the search's threads, one at a
+  // time).
+  FleetSearch(std::vector<FleetMember> robots, orchestrator::ReasoningClient* reasoning,
+              FleetSearchConfig config, std::function<void(const v1::Episode&)> publish);
+  ~FleetSearch();
+  FleetSearch(const FleetSearch&) = delete;
+  FleetSearch& operator=(const FleetSearch&) = delete;
+
+  // Runs the search to its end; `episode` has its id, request (the resolved target) and start.
+  v1::Episode Run(v1::Episode episode);
+  // From any thread: the parts are cancelled and the search ends CANCELLED.
+  void Cancel();
+  // Which of the fleet's robots runs which orchestrator episode now.
+  std::map<std::string, std::string> RunningParts();
+
+ private:
+  struct Part {
+    size_t robot = 0;
+    int index = 0;  // in episode_.parts
+    std::vector<std::string> share;
+    std::string episode_id;
+    v1::EpisodeState state = v1::EPISODE_STATE_UNSPECIFIED;
+    bool found = false;
+    bool done = false;
+    bool cancel_sent = false;
+    absl::Status stream;
+    std::vector<v1::StopResult> stops;  // from its events
+    std::optional<v1::Episode> record;   // its orchestrator's, once it ended
+    StreamAbort abort;
+    std::thread thread;
+  };
+  struct Belief {
+    std::map<std::string, double> by_waypoint;
+    std::map<std::string, int> objects;
+  };
+
+  void Emit(v1::EpisodeState state, const std::string& message);
+  void PublishLocked();
+  v1::Episode Finish(v1::EpisodeState state, v1::EndReason reason, const std::string& message,
+                     const std::string& failure = "");
+  absl::StatusOr<Belief> Reason(v1::GetFarmResponse* farm);
+  void Launch(const std::vector<std::pair<size_t, std::vector<std::string>>>& shares, int round);
+  void RunPart(Part* part);
+  void OnPartEvent(Part* part, v1::EpisodeEvent event);
+  // Waits until the round's parts are all done, cancelling as the outcomes ask.
+  void Supervise();
+  void CancelParts(const std::vector<Part*>& parts);
+  // Takes in what the round's parts did; the finder's part, if one found the target.
+  std::optional<std::pair<size_t, std::optional<v1::Episode>>> CloseRound();
+  v1::Episode FinishFound(size_t robot, const std::optional<v1::Episode>& record);
+  // Where the robots not dropped stand, taking those not taken yet; the others dropped.
+  std::vector<size_t> Standing(const world::WaypointGraph& graph);
+  std::vector<std::string> Unsearched() const;
+
+  std::vector<FleetMember> robots_;
+  orchestrator::ReasoningClient* reasoning_;
+  const FleetSearchConfig config_;
+  std::function<void(const v1::Episode&)> publish_;
+
+  std::mutex mu_;
+  std::condition_variable changed_;
+  v1::Episode episode_;
+  bool cancelled_ = false;
+  std::vector<std::unique_ptr<Part>> parts_;  // this round's
+  std::vector<std::string> coverage_;         // what the search must have searched
+  std::set<std::string> searched_;            // by some robot
+  std::set<std::string> settled_;             // searched, or given up on by a robot's coverage
+  std::map<size_t, std::string> dropped_;     // robot → why it left the search
+  std::map<size_t, std::string> standing_;    // robot → its waypoint
+};
+
+}  // namespace losae::fleet
+
+#endif  // LOSAE_SERVICES_FLEET_CORE_FLEET_SEARCH_H_

@@ -1,0 +1,68 @@
+// A fleet search's split: which robot searches which waypoints, so that the target is expected to
+// be found soonest. Pure: the map, the belief over its waypoints and where each robot stands in,
+// one share per robot out.
+#ifndef LOSAE_SERVICES_FLEET_CORE_FLEET_SPLIT_H_
+#define LOSAE_SERVICES_FLEET_CORE_FLEET_SPLIT_H_
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "common/search/time_left.h"
+#include "common/world/graph.h"
+
+namespace losae::fleet {
+
+struct SplitRobot {
+  std::string name;
+  std::string waypoint_id;  // where it stands
+};
+
+struct SplitInput {
+  const world::WaypointGraph* graph = nullptr;  // not owned
+  // The waypoints to search (each once); every one on the graph.
+  std::vector<std::string> waypoints;
+  // The chance the target is at each waypoint (need not sum to 1; absent = 0) and how many
+  // remembered objects a stop there looks at (absent = 0: a look round).
+  std::map<std::string, double> probability;
+  std::map<std::string, int> objects;
+  std::vector<SplitRobot> robots;
+  // The time model the robots' stops are priced with: walking at walk_speed_mps, a stop's scan
+  // scan_seconds_per_stop + scan_seconds_per_object per remembered object.
+  search::TimeModel time;
+  // An orchestrator plans a share from its remembered places first: when there are at least as
+  // many remembered waypoints as robots, every share holds one.
+  bool remembered_in_every_share = true;
+};
+
+struct Share {
+  std::string robot;
+  // In the order the split priced them (the robot's orchestrator orders its share itself).
+  std::vector<std::string> waypoints;
+  double seconds = 0;  // when the robot would be done with its share
+};
+
+struct Split {
+  // One per robot, in SplitInput.robots' order; a robot can have none (more robots than places).
+  std::vector<Share> shares;
+  // Σ p · (seconds until that waypoint is searched) / Σ p over the split's waypoints: the
+  // objective the split minimises greedily.
+  double expected_seconds = 0;
+};
+
+// Greedy list scheduling on the multi-robot expected-time objective: each step gives the robot
+// and waypoint with the most probability per second of completion time (the time the robot will
+// have searched it, from the fleet's start) — a high-probability place near any robot first,
+// every robot kept busy; places with no probability go, nearest first, to whichever robot is
+// done soonest. INVALID_ARGUMENT for an unknown waypoint, no robot, or a robot off the graph;
+// a waypoint no robot can reach is left out of every share.
+absl::StatusOr<Split> SplitSearch(const SplitInput& input);
+
+// The expected seconds to find of `shares` walked in their order from the robots' waypoints
+// (the objective above), for comparing splits; 0 when the shares hold no probability.
+double ExpectedSecondsToFind(const SplitInput& input, const std::vector<Share>& shares);
+
+}  // namespace losae::fleet
+
+#endif  // LOSAE_SERVICES_FLEET_CORE_FLEET_SPLIT_H_

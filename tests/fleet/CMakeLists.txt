@@ -1,0 +1,2 @@
+losae_test(NAME fleet_split_test SOURCES fleet_split_test.cc DEPS losae::fleet_split LABEL unit)
+losae_test(NAME fleet_search_test SOURCES fleet_search_test.cc DEPS losae::fleet_core LABEL unit)

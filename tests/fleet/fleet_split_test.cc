@@ -1,0 +1,125 @@
+#include "services/fleet/core/fleet_split.h"
+
+#include <set>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace losae::fleet {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+using ::testing::UnorderedElementsAre;
+
+// A line of waypoints a0 … a(n-1), 10 m apart.
+world::WaypointGraph Line(int n) {
+  std::vector<world::GraphNodeSpec> nodes;
+  std::vector<world::GraphEdgeSpec> edges;
+  for (int i = 0; i < n; ++i) {
+    nodes.push_back({"a" + std::to_string(i), 10.0 * i, 0});
+    if (i > 0) edges.push_back({"a" + std::to_string(i - 1), "a" + std::to_string(i), std::nullopt});
+  }
+  return *world::WaypointGraph::Create(nodes, edges);
+}
+
+SplitInput LineInput(const world::WaypointGraph& graph) {
+  SplitInput input;
+  input.graph = &graph;
+  for (int i = 0; i < graph.size(); ++i) {
+    input.waypoints.push_back(graph.id(i));
+    input.probability[graph.id(i)] = 1.0 / graph.size();
+    input.objects[graph.id(i)] = 1;
+  }
+  return input;
+}
+
+// Two robots at the two ends of a line, the belief even along it: each searches its own half,
+// and the fleet is expected to find the target in about half one robot's time.
+TEST(FleetSplitTest, RobotsAtBothEndsTakeTheirOwnHalves) {
+  const world::WaypointGraph graph = Line(10);
+  SplitInput input = LineInput(graph);
+  input.robots = {{"left", "a0"}, {"right", "a9"}};
+  absl::StatusOr<Split> split = SplitSearch(input);
+  ASSERT_TRUE(split.ok()) << split.status();
+  ASSERT_EQ(split->shares.size(), 2u);
+  EXPECT_THAT(split->shares[0].waypoints, ElementsAre("a0", "a1", "a2", "a3", "a4"));
+  EXPECT_THAT(split->shares[1].waypoints, ElementsAre("a9", "a8", "a7", "a6", "a5"));
+  SplitInput alone = input;
+  alone.robots = {{"left", "a0"}};
+  absl::StatusOr<Split> one = SplitSearch(alone);
+  ASSERT_TRUE(one.ok());
+  EXPECT_LT(split->expected_seconds, 0.6 * one->expected_seconds);
+  EXPECT_DOUBLE_EQ(ExpectedSecondsToFind(input, split->shares), split->expected_seconds);
+}
+
+// Where the belief is goes first, whichever robot is nearer to it: the robot beside the likely
+// place takes it, the other sweeps the unlikely rest.
+TEST(FleetSplitTest, TheLikelyPlaceGoesToTheRobotNearIt) {
+  const world::WaypointGraph graph = Line(6);
+  SplitInput input = LineInput(graph);
+  for (auto& [w, p] : input.probability) p = 0.02;
+  input.probability["a4"] = 0.9;
+  input.robots = {{"near", "a5"}, {"far", "a0"}};
+  absl::StatusOr<Split> split = SplitSearch(input);
+  ASSERT_TRUE(split.ok());
+  ASSERT_FALSE(split->shares[0].waypoints.empty());
+  EXPECT_EQ(split->shares[0].waypoints.front(), "a4");
+  std::set<std::string> all;
+  for (const Share& s : split->shares) all.insert(s.waypoints.begin(), s.waypoints.end());
+  EXPECT_EQ(all.size(), 6u);  // every place once
+}
+
+// Places no memory points at are still searched (the coverage), by whoever is done soonest; a
+// share without a remembered place takes one from a robot with two, so that each robot's
+// orchestrator has one to plan from.
+TEST(FleetSplitTest, EveryShareHoldsARememberedPlaceWhenThereAreEnough) {
+  const world::WaypointGraph graph = Line(8);
+  SplitInput input;
+  input.graph = &graph;
+  for (int i = 0; i < 8; ++i) input.waypoints.push_back(graph.id(i));
+  // Remembered objects only at a0 and a1: the robot at a7 would get only the empty east end.
+  input.objects = {{"a0", 2}, {"a1", 1}};
+  input.probability = {{"a0", 0.5}, {"a1", 0.5}};
+  input.robots = {{"west", "a0"}, {"east", "a7"}};
+  absl::StatusOr<Split> split = SplitSearch(input);
+  ASSERT_TRUE(split.ok());
+  for (const Share& share : split->shares) {
+    EXPECT_TRUE(std::any_of(share.waypoints.begin(), share.waypoints.end(),
+                            [](const std::string& w) { return w == "a0" || w == "a1"; }))
+        << share.robot;
+  }
+  input.remembered_in_every_share = false;
+  absl::StatusOr<Split> free = SplitSearch(input);
+  ASSERT_TRUE(free.ok());
+  EXPECT_THAT(free->shares[0].waypoints, ::testing::IsSupersetOf({"a0", "a1"}));
+}
+
+TEST(FleetSplitTest, BadInputIsNamed) {
+  const world::WaypointGraph graph = Line(3);
+  SplitInput input = LineInput(graph);
+  EXPECT_THAT(std::string(SplitSearch(input).status().message()), HasSubstr("no robot"));
+  input.robots = {{"r", "nowhere"}};
+  EXPECT_THAT(std::string(SplitSearch(input).status().message()), HasSubstr("\"nowhere\""));
+  input.robots = {{"r", "a0"}};
+  input.waypoints.push_back("a1");
+  EXPECT_THAT(std::string(SplitSearch(input).status().message()), HasSubstr("twice"));
+  input.waypoints = {"zz"};
+  EXPECT_EQ(SplitSearch(input).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+// A waypoint no robot can reach is in no share.
+TEST(FleetSplitTest, AnUnreachablePlaceIsLeftOut) {
+  std::vector<world::GraphNodeSpec> nodes = {{"a", 0, 0}, {"b", 5, 0}, {"island", 50, 0}};
+  const world::WaypointGraph graph = *world::WaypointGraph::Create(nodes, {{"a", "b", std::nullopt}});
+  SplitInput input;
+  input.graph = &graph;
+  input.waypoints = {"a", "b", "island"};
+  input.robots = {{"r", "a"}};
+  absl::StatusOr<Split> split = SplitSearch(input);
+  ASSERT_TRUE(split.ok());
+  EXPECT_THAT(split->shares[0].waypoints, UnorderedElementsAre("a", "b"));
+}
+
+}  // namespace
+}  // namespace losae::fleet
