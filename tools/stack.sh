@@ -5,7 +5,9 @@
 #                                                       start and wait for every health check
 #   tools/stack.sh down | status | logs [SERVICE]
 # --robots N: the simulator serves N robots on one farm (robot k's Spot API on 50060 + k), each with
-# an orchestrator of its own (robot 0's on 50051, robot k's on 50080 + k, metrics 9120 + k).
+# an orchestrator of its own (robot 0's on 50051, robot k's on 50080 + k, metrics 9120 + k), and
+# with two or more, losae-fleet on 50055 (metrics 9105) splits a search between them (robots named
+# robot-0 … robot-(N-1); its episodes in the run folder's fleet.db).
 # --store postgresql: a PostgreSQL server of the stack's own (Debian's, initdb'd on first use, on
 # 50090) holds every orchestrator's memory, episodes and learning — one memory for the fleet; with
 # sqlite (the default) each orchestrator has its own file.
@@ -56,6 +58,10 @@ for k in $(seq 1 $((robots - 1))); do
   port[orchestrator-$k]=$((50080 + k)); metrics[orchestrator-$k]=$((9120 + k))
   health[orchestrator-$k]=losae.v1.SearchOrchestrator
 done
+if [ "$robots" -gt 1 ]; then
+  services+=(fleet)
+  port[fleet]=50055; metrics[fleet]=9105; health[fleet]=losae.v1.FleetService
+fi
 # LOSAE_STACK_PORT_OFFSET moves every port (tests run a second stack beside a developer's).
 offset="${LOSAE_STACK_PORT_OFFSET:-0}"
 # Every port must stay a port: gRPC 50051..50060 and metrics 9101..9110 shifted by the offset.
@@ -190,6 +196,16 @@ case "$command" in
     for k in $(seq 0 $((robots - 1))); do
       if [ "$k" -eq 0 ]; then wait_healthy orchestrator; else wait_healthy "orchestrator-$k"; fi
     done
+    if [ "$robots" -gt 1 ]; then
+      fleet_robots="robot-0=127.0.0.1:${port[orchestrator]}"
+      for k in $(seq 1 $((robots - 1))); do
+        fleet_robots+=",robot-$k=127.0.0.1:${port[orchestrator-$k]}"
+      done
+      start fleet "$build/services/fleet/losae-fleet" --robots "$fleet_robots" \
+        --reasoning_addr "127.0.0.1:${port[reasoning]}" --store "sqlite:$run_dir/fleet.db" \
+        "${server_tls[@]}" "${service_tls[@]}"
+      wait_healthy fleet
+    fi
     ;;
   down)
     for name in "${services[@]}"; do

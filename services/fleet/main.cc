@@ -2,7 +2,10 @@
 // search between them (port 50055, metrics 9105).
 #include <cstdlib>
 #include <fstream>
+#include <set>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "common/config/flags.h"
 #include "common/logging/log.h"
@@ -18,8 +21,12 @@ absl::StatusOr<std::vector<losae::fleet::FleetRobotConfig>> ParseRobots(
     const std::vector<std::string>& entries) {
   std::vector<losae::fleet::FleetRobotConfig> robots;
   std::set<std::string> names;
-  for (const std::string& entry : entries) {
-    if (entry.empty()) continue;
+  std::vector<std::string> split;
+  for (const std::string& given : entries) {
+    for (absl::string_view e : absl::StrSplit(given, ',', absl::SkipWhitespace()))
+      split.emplace_back(absl::StripAsciiWhitespace(e));
+  }
+  for (const std::string& entry : split) {
     losae::fleet::FleetRobotConfig robot;
     const size_t eq = entry.find('=');
     if (eq == std::string::npos) {
@@ -60,7 +67,8 @@ int main(int argc, char** argv) {
       "Splits a search between a farm's robots, each driven by its own losae-orchestrator.");
   losae::runtime::AddServerFlags(flags, &options);
   flags.AddStringList("robots", &robot_entries,
-                      "the fleet: NAME=HOST:PORT of each robot's orchestrator, comma-separated "
+                      "the fleet: NAME=HOST:PORT of each robot's orchestrator, comma-separated or "
+                      "the flag repeated "
                       "(robot-1=10.0.0.21:50051,robot-2=10.0.0.22:50051)");
   flags.AddString("reasoning_addr", &reasoning.channel.address,
                   "losae-reasoning (the belief the split weighs)");

@@ -52,6 +52,10 @@ const std::vector<Group>& Groups() {
        [](const losae::cli::CommandArgs& a) {
          return losae::cli::RunOrchestratorCommand("cancel", a);
        }},
+      {"robots", "[--addr FLEET]   a fleet's robots (losae-fleet): answering, where, doing what",
+       [](const losae::cli::CommandArgs& a) {
+         return losae::cli::RunOrchestratorCommand("robots", a);
+       }},
       {"resolve", "TEXT [--json]   which detector label a text means, and the nearest",
        [](const losae::cli::CommandArgs& a) {
          return losae::cli::RunOrchestratorCommand("resolve", a);

@@ -27,6 +27,7 @@
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
+#include "losae/v1/fleet.grpc.pb.h"
 #include "losae/v1/orchestrator.grpc.pb.h"
 #include "losae/v1/sim_control.grpc.pb.h"
 #include "tools/losae/command.h"
@@ -81,7 +82,14 @@ void PrintSummary(const v1::Episode& e) {
   std::printf("outcome     %s%s%s\n", StateName(e.state()).c_str(),
               e.failure_reason().empty() ? "" : ": ", e.failure_reason().c_str());
   if (e.degraded()) std::printf("degraded    %s\n", e.degraded_reason().c_str());
-  std::printf("start       %s\n", e.start_waypoint_id().c_str());
+  if (!e.start_waypoint_id().empty()) std::printf("start       %s\n", e.start_waypoint_id().c_str());
+  if (!e.robot().empty()) std::printf("robot       %s\n", e.robot().c_str());
+  for (const v1::EpisodePart& part : e.parts()) {
+    std::printf("  part %d  %-10s %-24s %-10s %6.1f m  %d places%s%s\n", part.round(),
+                part.robot().c_str(), part.episode_id().c_str(), StateName(part.state()).c_str(),
+                part.distance_walked(), part.waypoint_ids_size(),
+                part.failure_reason().empty() ? "" : "  ", part.failure_reason().c_str());
+  }
   if (e.found()) {
     std::printf("found at    %s (%.2f, %.2f, %.2f)%s\n", e.found_waypoint_id().c_str(),
                 e.found_position().x(), e.found_position().y(), e.found_position().z(),
@@ -222,8 +230,9 @@ v1::EpisodeState Follow(grpc::ClientReader<v1::EpisodeEvent>* reader, bool json,
   return state;
 }
 
-int Find(const ChannelPtr& addr, const v1::FindObjectRequest& request, bool json) {
-  auto stub = Orchestrator(addr);
+// `stub`: a SearchOrchestrator's or a FleetService's (the same episode calls).
+template <typename StubPtr>
+int Find(const StubPtr& stub, const v1::FindObjectRequest& request, bool json) {
   grpc::ClientContext context;
   auto reader = stub->FindObject(&context, request);
   std::string id;
@@ -240,8 +249,8 @@ int Find(const ChannelPtr& addr, const v1::FindObjectRequest& request, bool json
   return state == v1::EPISODE_STATE_SUCCEEDED ? 0 : 3;
 }
 
-int Episodes(const ChannelPtr& addr, int limit, bool json) {
-  auto stub = Orchestrator(addr);
+template <typename StubPtr>
+int Episodes(const StubPtr& stub, int limit, bool json) {
   grpc::ClientContext context;
   v1::ListEpisodesRequest request;
   request.set_limit(limit);
@@ -263,9 +272,10 @@ int Episodes(const ChannelPtr& addr, int limit, bool json) {
   return 0;
 }
 
-int Episode(const ChannelPtr& addr, const std::string& id, const std::string& plot,
-            const std::string& world_path, bool json, bool watch) {
-  auto stub = Orchestrator(addr);
+// Follows episode `id` first with `watch`, then prints its record; nullopt (said) on an error.
+template <typename StubPtr>
+std::optional<v1::Episode> ShowEpisode(const StubPtr& stub, const std::string& id, bool json,
+                                       bool watch) {
   if (watch) {
     grpc::ClientContext context;
     v1::WatchEpisodeRequest request;
@@ -274,19 +284,34 @@ int Episode(const ChannelPtr& addr, const std::string& id, const std::string& pl
     std::string seen;
     Follow(reader.get(), json, &seen);
     const grpc::Status status = reader->Finish();
-    if (!status.ok()) return Fail("episode", runtime::FromGrpcStatus(status, "WatchEpisode"));
+    if (!status.ok()) {
+      Fail("episode", runtime::FromGrpcStatus(status, "WatchEpisode"));
+      return std::nullopt;
+    }
   }
   grpc::ClientContext context;
   v1::GetEpisodeRequest request;
   request.set_episode_id(id);
   v1::Episode episode;
   const grpc::Status status = stub->GetEpisode(&context, request, &episode);
-  if (!status.ok()) return Fail("episode", runtime::FromGrpcStatus(status, "GetEpisode"));
+  if (!status.ok()) {
+    Fail("episode", runtime::FromGrpcStatus(status, "GetEpisode"));
+    return std::nullopt;
+  }
   if (json) {
     std::printf("%s\n", Json(episode).c_str());
   } else {
     PrintSummary(episode);
   }
+  return episode;
+}
+
+int Episode(const ChannelPtr& addr, const std::string& id, const std::string& plot,
+            const std::string& world_path, bool json, bool watch) {
+  auto stub = Orchestrator(addr);
+  std::optional<v1::Episode> shown = ShowEpisode(stub, id, json, watch);
+  if (!shown.has_value()) return 1;
+  const v1::Episode& episode = *shown;
   if (!plot.empty() && world_path.empty()) {
     // The orchestrator draws it on the robot's map (GetEpisodeMap).
     grpc::ClientContext map_context;
@@ -338,8 +363,8 @@ int Objects(const ChannelPtr& addr, const std::string& label, const std::string&
   return 0;
 }
 
-int Cancel(const ChannelPtr& addr, const std::string& id) {
-  auto stub = Orchestrator(addr);
+template <typename StubPtr>
+int Cancel(const StubPtr& stub, const std::string& id) {
   grpc::ClientContext context;
   v1::CancelEpisodeRequest request;
   request.set_episode_id(id);
@@ -347,6 +372,32 @@ int Cancel(const ChannelPtr& addr, const std::string& id) {
   const grpc::Status status = stub->CancelEpisode(&context, request, &response);
   if (!status.ok()) return Fail("cancel", runtime::FromGrpcStatus(status, "CancelEpisode"));
   std::printf("%s: %s\n", id.c_str(), StateName(response.state()).c_str());
+  return 0;
+}
+
+// The fleet's robots: whether each orchestrator answers, where its robot stands, what it does.
+int Robots(const ChannelPtr& addr, bool json) {
+  auto stub = v1::FleetService::NewStub(addr);
+  grpc::ClientContext context;
+  v1::ListRobotsResponse response;
+  const grpc::Status status = stub->ListRobots(&context, {}, &response);
+  if (!status.ok()) return Fail("robots", runtime::FromGrpcStatus(status, "ListRobots"));
+  if (json) {
+    std::printf("%s\n", Json(response).c_str());
+    return 0;
+  }
+  std::printf("%-12s %-22s %-10s %-10s %s\n", "robot", "orchestrator", "answers", "waypoint",
+              "doing");
+  for (const v1::FleetRobot& r : response.robots()) {
+    const std::string doing =
+        !r.episode_id().empty()
+            ? absl::StrCat("searching ", r.episode_id(), " of ", r.fleet_episode_id())
+            : (r.reachable() ? (r.status().connected() ? "idle" : "not taken yet") : r.error());
+    std::printf("%-12s %-22s %-10s %-10s %s\n", r.name().c_str(), r.address().c_str(),
+                r.reachable() ? "yes" : "no",
+                r.status().waypoint_id().empty() ? "-" : r.status().waypoint_id().c_str(),
+                doing.c_str());
+  }
   return 0;
 }
 
@@ -390,16 +441,17 @@ int Forget(const ChannelPtr& addr, const std::vector<std::string>& ids, bool all
 }  // namespace
 
 int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
-  runtime::ChannelOptions server;
-  server.address = "127.0.0.1:50051";
+  runtime::ChannelOptions server;  // empty address: the orchestrator's, or with --fleet the fleet's
   std::string& addr_flag = server.address;
   std::string method, solver, plot, world, label, waypoint;
   bool replan = false, no_grasp = false, no_approach = false, no_return = false, json = false,
-       watch = false, all = false, cancel = false;
+       watch = false, all = false, cancel = false, fleet = false;
   double min_confidence = -1, stop_mass = -1;
   int limit = 20;
   config::FlagSet flags(absl::StrCat("losae ", verb), "Talk to losae-orchestrator.");
-  flags.AddString("addr", &addr_flag, "losae-orchestrator");
+  flags.AddString("addr", &addr_flag,
+                  "losae-orchestrator (default 127.0.0.1:50051), or with --fleet and for robots "
+                  "losae-fleet (default 127.0.0.1:50055)");
   runtime::AddChannelFlags(flags, "", &server, /*with_token=*/true);
   flags.AddString(
       "method", &method,
@@ -435,6 +487,9 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
   flags.AddBool("all", &all, "forget: the whole memory");
   flags.AddInt("limit", &limit, "episodes: how many, newest first");
   flags.AddBool("json", &json, "print JSON");
+  flags.AddBool("fleet", &fleet,
+                "find, episodes, episode, cancel: ask losae-fleet at --addr (its robots split the "
+                "search); robots: the fleet's robots");
   bool help = false;
   absl::StatusOr<std::vector<std::string>> positional =
       ParseCommandFlags(flags, args, kOrchestratorCommandsEnvPrefix, &help);
@@ -449,8 +504,11 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
     std::fprintf(stderr, "usage: losae %s\n", text);
     return 2;
   };
+  if (addr_flag.empty())
+    addr_flag = fleet || verb == "robots" ? "127.0.0.1:50055" : "127.0.0.1:50051";
   absl::StatusOr<ChannelPtr> addr = runtime::MakeChannel(server);
   if (!addr.ok()) return Fail(absl::StrCat("losae ", verb), addr.status());
+  if (verb == "robots") return n == 0 ? Robots(*addr, json) : usage("robots [--addr FLEET]");
   if (verb == "explore") {
     if (n == 1 && (watch || cancel)) return ExplorationCommand(*addr, (*positional)[0], cancel, json);
     return n == 0 ? Explore(*addr, waypoint, stale, json)
@@ -473,10 +531,18 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
     if (no_return) request.set_return_to_start(false);
     if (min_confidence >= 0) request.set_min_confidence(min_confidence);
     if (stop_mass >= 0) request.set_stop_mass(stop_mass);
-    return Find(*addr, request, json);
+    return fleet ? Find(v1::FleetService::NewStub(*addr), request, json)
+                 : Find(Orchestrator(*addr), request, json);
   }
-  if (verb == "episodes")
-    return n == 0 ? Episodes(*addr, limit, json) : usage("episodes [--limit N]");
+  if (verb == "episodes") {
+    if (n != 0) return usage("episodes [--limit N] [--fleet]");
+    return fleet ? Episodes(v1::FleetService::NewStub(*addr), limit, json)
+                 : Episodes(Orchestrator(*addr), limit, json);
+  }
+  if (verb == "episode" && fleet) {
+    if (n != 1 || !plot.empty()) return usage("episode ID --fleet [--watch] [--json] (no --plot)");
+    return ShowEpisode(v1::FleetService::NewStub(*addr), (*positional)[0], json, watch).has_value() ? 0 : 1;
+  }
   if (verb == "episode") {
     return n == 1 ? Episode(*addr, (*positional)[0], plot, world, json, watch)
                   : usage("episode ID [--watch] [--plot out.png --world F] [--json]");
@@ -484,13 +550,17 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
   if (verb == "objects")
     return n == 0 ? Objects(*addr, label, waypoint, json)
                   : usage("objects [--label L] [--waypoint W]");
-  if (verb == "cancel") return n == 1 ? Cancel(*addr, (*positional)[0]) : usage("cancel ID");
+  if (verb == "cancel") {
+    if (n != 1) return usage("cancel ID [--fleet]");
+    return fleet ? Cancel(v1::FleetService::NewStub(*addr), (*positional)[0])
+                 : Cancel(Orchestrator(*addr), (*positional)[0]);
+  }
   if (verb == "resolve")
     return n == 1 ? Resolve(*addr, (*positional)[0], json) : usage("resolve TEXT");
   if (verb == "forget") {
     return (n > 0) != all ? Forget(*addr, *positional, all) : usage("forget ID... | forget --all");
   }
-  return usage("explore | find | episodes | episode | objects | forget | cancel | resolve");
+  return usage("explore | find | episodes | episode | objects | forget | cancel | resolve | robots");
 }
 
 int RunSimCommand(const CommandArgs& args) {

@@ -888,11 +888,9 @@ grpc::Status OrchestratorServiceImpl::GetRobotStatus(grpc::ServerContext* contex
     {
       std::lock_guard<std::mutex> lock(mu_);
       // A search or an exploration holds the robot already; another request is taking it.
+      // Otherwise Robot() takes it, or takes it again if it changed hands since (a lease lost,
+      // motors off), as the next search would.
       take = !taking_robot_ && !exploring_ && !StillRunning().has_value();
-      if (take) {
-        std::lock_guard<std::mutex> robot_lock(robot_ptr_mu_);
-        take = robot_ == nullptr;
-      }
       if (take) taking_robot_ = true;
     }
     if (take) {
