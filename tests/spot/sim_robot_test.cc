@@ -144,6 +144,24 @@ TEST(SimRobotTest, NavigationWalksTheGeodesicAndTheOdometerCountsIt) {
   EXPECT_EQ(robot->NavigateTo("nowhere").status().code(), absl::StatusCode::kNotFound);
 }
 
+// The simulated clock: the walk at the walking speed and look_seconds per hand image, at any
+// time scale (here instant); a Reset starts it again.
+TEST(SimRobotTest, TheClockCountsWalksAndLooks) {
+  auto robot = Campus();
+  ASSERT_TRUE(robot->Reset(std::nullopt, 1, "hs4").ok());
+  EXPECT_EQ(robot->Truth().clock_seconds, 0.0);
+  ASSERT_TRUE(robot->PowerOn().ok());
+  ASSERT_TRUE(robot->Stand().ok());
+  ASSERT_TRUE(robot->NavigateTo("ts2").ok());
+  ASSERT_TRUE(robot->CaptureHand().ok());
+  ASSERT_TRUE(robot->CaptureHand().ok());
+  EXPECT_NEAR(robot->Truth().clock_seconds,
+              Geodesic(*robot, "hs4", "ts2") / SimConfig().walk_speed_mps + 2 * SimConfig().look_seconds,
+              1e-9);
+  ASSERT_TRUE(robot->Reset(std::nullopt, 1, "hs4").ok());
+  EXPECT_EQ(robot->Truth().clock_seconds, 0.0);
+}
+
 TEST(SimRobotTest, RealTimeNavigationIsInProgressUntilItArrives) {
   SimConfig config;
   config.time_scale = 0.01;  // 100x faster than real time

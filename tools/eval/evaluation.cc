@@ -590,7 +590,7 @@ std::string ResultsJson(const Outputs& o) {
         {"pe_mean", s.pe_mean},       {"pe_std", s.pe_std}, {"mean_distance_m", s.mean_distance_m},
         {"mean_stops", s.mean_stops}, {"sr_ci95", s.sr_ci}, {"spl_ci95", s.spl_ci},
         {"pe_ci95", s.pe_ci},         {"failed_episodes", s.failed_episodes}};
-    if (o.mode == "offline") methods[name]["mean_seconds"] = s.mean_seconds;
+    methods[name]["mean_seconds"] = s.mean_seconds;
     if (o.mode == "sim") {
       methods[name]["degraded_episodes"] = s.degraded_episodes;
       methods[name]["false_find_rate"] = s.false_find_rate;
@@ -785,6 +785,30 @@ std::string ReportMarkdown(const Outputs& o) {
               !m.replan && paper_t1.count(m.objective) ? paper_t1.at(m.objective) : "—"));
     }
     absl::StrAppend(&md, "\n");
+    if (std::any_of(o.methods.begin(), o.methods.end(), [](const Method& m) { return m.robots > 1; })) {
+      // A fleet's search beside the same search by one robot, on the same staged trials.
+      absl::StrAppend(&md,
+                      "## A fleet — time to find\n\nThe simulator's clock (walking, and "
+                      "`--look_seconds` per hand image) of the robot that found the target; the "
+                      "same trials searched by one robot and by the fleet (losae-fleet).\n\n"
+                      "| method | robots | episodes | SR | mean time | × one robot | mean distance "
+                      "(all robots) |\n|---|---|---|---|---|---|---|\n");
+      for (const Method& m : o.methods) {
+        const MethodSummary& x = s.at(m.name());
+        std::string ratio = "—";
+        for (const Method& alone : o.methods) {
+          if (alone.robots != 1 || alone.objective != m.objective || alone.replan != m.replan ||
+              alone.belief != m.belief || m.robots == 1)
+            continue;
+          const double one = s.at(alone.name()).mean_seconds;
+          if (one > 0) ratio = absl::StrFormat("%.2f", x.mean_seconds / one);
+        }
+        absl::StrAppend(&md, absl::StrFormat("| %s | %d | %d | %.2f | %.0f s | %s | %.1f m |\n",
+                                             m.name(), m.robots, x.episodes, x.sr,
+                                             x.mean_seconds, ratio, x.mean_distance_m));
+      }
+      absl::StrAppend(&md, "\n");
+    }
     absl::StrAppend(&md,
                     "Time left (`EpisodeEvent.seconds_left`, the median, and `seconds_left_p90`) "
                     "against what each episode then took under the same time model (walk at the "
@@ -867,7 +891,7 @@ std::string ReportMarkdown(const Outputs& o) {
         absl::StrFormat("| %s | %d | %.2f (%.2f) | ± %.2f | %.0f %% | %.1f m | %.1f | %s | %s |\n",
                         m.name(), x.episodes, x.pe_mean, x.pe_std, x.pe_ci, 100 * x.sr,
                         x.mean_distance_m, x.mean_stops,
-                        o.mode == "offline" ? absl::StrFormat("%.0f s", x.mean_seconds) : "—",
+                        absl::StrFormat("%.0f s", x.mean_seconds),
                         !m.replan && paper_t2.count(m.objective) ? paper_t2.at(m.objective) : "—"));
   }
   // Each method between the two references: no semantics (uniform) and perfect semantics (oracle).

@@ -29,6 +29,8 @@ struct Method {
   std::string objective;  // a planning objective (planning::ObjectiveNames())
   bool replan = false;
   Belief belief = Belief::kReasoning;
+  // Sim: above 1, the search of a fleet of this many robots (losae-fleet) instead of one robot's.
+  int robots = 1;
   const std::string& name() const { return label; }
   search::MethodTraits traits() const { return {objective, replan, belief}; }
 };
@@ -115,7 +117,9 @@ struct EpisodeResult {
   double spl = 0;
   int stops_visited = 0;
   // Offline: the time the search took under the planner's time model (walking at its speed, each
-  // stop's scan); the figure the default search minimises in expectation.
+  // stop's scan); the figure the default search minimises in expectation. Sim: the simulator's
+  // clock (GroundTruth.clock_seconds) of the robot that found the target when the episode ended,
+  // or of the busiest robot when none did.
   double seconds = 0;
   // The stops of the first plan, in order (offline and sim plan alike: the same policy).
   std::vector<std::string> first_plan = {};

@@ -14,6 +14,8 @@
 #include <sstream>
 #include <thread>
 
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -30,6 +32,7 @@
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
+#include "losae/v1/fleet.grpc.pb.h"
 #include "losae/v1/orchestrator.grpc.pb.h"
 #include "losae/v1/reasoning.grpc.pb.h"
 #include "losae/v1/sim_control.grpc.pb.h"
@@ -87,6 +90,17 @@ struct Flags {
     o.address = "127.0.0.1:50060";
     return o;
   }();
+  // Sim: a fleet of this many of the simulator's robots (robot k's SimControl on --sim-addr's
+  // port + k, named robot-k by losae-fleet at --fleet-addr, as tools/stack.sh --robots N runs
+  // them); each trial is searched by robot 0 alone and by the fleet.
+  int robots = 1;
+  losae::runtime::ChannelOptions fleet = [] {
+    losae::runtime::ChannelOptions o;
+    o.address = "127.0.0.1:50055";
+    return o;
+  }();
+  // Sim: every robot's time scale (SetTimeScale) for the run; negative: as the simulator has it.
+  double sim_time_scale = -1;
   // Sim mode: an exploration, and an episode, end with an error after this long.
   int explore_timeout_s = 3600;
   int episode_timeout_s = 1800;
@@ -573,6 +587,39 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
   absl::StatusOr<std::shared_ptr<grpc::Channel>> sim_channel = losae::runtime::MakeChannel(f.sim);
   if (!sim_channel.ok()) return sim_channel.status();
   auto sim = v1::SimControl::NewStub(*sim_channel);
+  // --robots: the fleet, and each robot's own SimControl (robot 0's is `sim`).
+  std::unique_ptr<v1::FleetService::Stub> fleet;
+  std::vector<std::unique_ptr<v1::SimControl::Stub>> sims;
+  sims.push_back(nullptr);
+  if (f.robots > 1) {
+    absl::StatusOr<std::shared_ptr<grpc::Channel>> fleet_channel = losae::runtime::MakeChannel(f.fleet);
+    if (!fleet_channel.ok()) return fleet_channel.status();
+    fleet = v1::FleetService::NewStub(*fleet_channel);
+    const size_t colon = f.sim.address.rfind(':');
+    int sim_port = 0;
+    if (colon == std::string::npos || !absl::SimpleAtoi(f.sim.address.substr(colon + 1), &sim_port))
+      return absl::InvalidArgumentError(absl::StrCat("--sim-addr ", f.sim.address, " has no port"));
+    for (int k = 1; k < f.robots; ++k) {
+      losae::runtime::ChannelOptions robot_sim = f.sim;
+      robot_sim.address = absl::StrCat(f.sim.address.substr(0, colon), ":", sim_port + k);
+      absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = losae::runtime::MakeChannel(robot_sim);
+      if (!channel.ok()) return channel.status();
+      sims.push_back(v1::SimControl::NewStub(*channel));
+    }
+  }
+  const auto sim_of = [&](int k) { return k == 0 ? sim.get() : sims[static_cast<size_t>(k)].get(); };
+  if (f.sim_time_scale >= 0) {
+    for (int k = 0; k < std::max(1, f.robots); ++k) {
+      grpc::ClientContext context;
+      WithDeadline(context, kCallSeconds);
+      v1::SetTimeScaleRequest scale;
+      scale.set_time_scale(f.sim_time_scale);
+      v1::SetTimeScaleResponse scaled;
+      grpc::Status status = sim_of(k)->SetTimeScale(&context, scale, &scaled);
+      if (!status.ok())
+        return absl::UnavailableError(absl::StrCat("sim SetTimeScale: ", status.error_message()));
+    }
+  }
   std::vector<EpisodeResult> results;
   Progress progress(tasks.size());
   const world::World* current = nullptr;
@@ -643,6 +690,24 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     grpc::Status status = sim->Reset(&reset_context, reset, &reset_response);
     if (!status.ok())
       return absl::UnavailableError(absl::StrCat("sim Reset: ", status.error_message()));
+    // The fleet's other robots at their starts, spread over the farm from robot 0's (the same
+    // for the one-robot search, where they stand aside).
+    for (int k = 1; k < f.robots; ++k) {
+      size_t at = 0;
+      for (size_t i = 0; i < w.waypoints.size(); ++i)
+        if (w.waypoints[i].id == task.start) at = i;
+      v1::ResetRequest robot_reset;
+      robot_reset.set_seed(f.seed + static_cast<uint64_t>(k));
+      robot_reset.set_start_waypoint_id(
+          w.waypoints[(at + static_cast<size_t>(k) * w.waypoints.size() / static_cast<size_t>(f.robots)) %
+                      w.waypoints.size()]
+              .id);
+      grpc::ClientContext robot_context;
+      WithDeadline(robot_context, kCallSeconds);
+      status = sim_of(k)->Reset(&robot_context, robot_reset, &reset_response);
+      if (!status.ok())
+        return absl::UnavailableError(absl::StrCat("sim Reset robot ", k, ": ", status.error_message()));
+    }
     if (f.churn > 0) {
       // A new day: the changes since the last episode, then every change so far staged again.
       for (ChurnOp& op : ChurnFarm(w, &farm_now, &farm_removed, f.churn, f.seed, farm_episode))
@@ -701,9 +766,13 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     find.set_side_views(f.side_views);
     // Off unless asked for: with it, later episodes would learn the answer from earlier ones.
     find.set_use_found_prior(f.found_prior);
+    const bool by_fleet = task.method.robots > 1;
+    if (by_fleet && fleet == nullptr)
+      return absl::InvalidArgumentError("a fleet method needs --robots N > 1 and --fleet-addr");
     grpc::ClientContext find_context;
     WithDeadline(find_context, f.episode_timeout_s);
-    auto reader = orchestrator->FindObject(&find_context, find);
+    auto reader = by_fleet ? fleet->FindObject(&find_context, find)
+                           : orchestrator->FindObject(&find_context, find);
     v1::EpisodeEvent event;
     std::string id;
     while (reader->Read(&event)) id = event.episode_id();
@@ -715,15 +784,30 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     v1::GetEpisodeRequest get;
     get.set_episode_id(id);
     v1::Episode episode;
-    status = orchestrator->GetEpisode(&get_context, get, &episode);
+    status = by_fleet ? fleet->GetEpisode(&get_context, get, &episode)
+                      : orchestrator->GetEpisode(&get_context, get, &episode);
     if (!status.ok())
       return absl::UnavailableError(absl::StrCat("GetEpisode ", id, ": ", status.error_message()));
-    grpc::ClientContext truth_context;
-    WithDeadline(truth_context, kCallSeconds);
-    v1::GetGroundTruthResponse truth;
-    status = sim->GetGroundTruth(&truth_context, {}, &truth);
-    if (!status.ok())
-      return absl::UnavailableError(absl::StrCat("sim GetGroundTruth: ", status.error_message()));
+    // Every robot's truth: the finder's pose, everyone's walk and clock.
+    std::vector<v1::GetGroundTruthResponse> truths;
+    for (int k = 0; k < (by_fleet ? task.method.robots : 1); ++k) {
+      grpc::ClientContext truth_context;
+      WithDeadline(truth_context, kCallSeconds);
+      truths.emplace_back();
+      status = sim_of(k)->GetGroundTruth(&truth_context, {}, &truths.back());
+      if (!status.ok())
+        return absl::UnavailableError(absl::StrCat("sim GetGroundTruth: ", status.error_message()));
+    }
+    int finder = 0;
+    if (by_fleet && !episode.robot().empty() &&
+        (!absl::StartsWith(episode.robot(), "robot-") ||
+         !absl::SimpleAtoi(episode.robot().substr(6), &finder) || finder < 0 ||
+         finder >= task.method.robots)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "the fleet names its finder ", episode.robot(), ", not one of robot-0…robot-",
+          task.method.robots - 1, " (run it as tools/stack.sh --robots does)"));
+    }
+    const v1::GetGroundTruthResponse& truth = truths[static_cast<size_t>(finder)];
 
     absl::StatusOr<world::WaypointGraph> graph = world::BuildGraph(w);
     if (!graph.ok()) return graph.status();
@@ -761,7 +845,13 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       if (!walked.ok()) return walked.status();
       r.refresh_m = *walked;
     }
-    r.distance_m = truth.odometer();
+    r.distance_m = 0;
+    for (const v1::GetGroundTruthResponse& each : truths) r.distance_m += each.odometer();
+    r.seconds = truth.clock_seconds();
+    if (!episode.found()) {
+      for (const v1::GetGroundTruthResponse& each : truths)
+        r.seconds = std::max(r.seconds, each.clock_seconds());
+    }
     r.degraded = episode.degraded();
     r.shortest_m = to_waypoint + last_leg;
     r.spl = r.found ? r.shortest_m / std::max(r.distance_m, r.shortest_m) : 0;
@@ -792,8 +882,10 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       twin.spec.time.miss_rate = episode.calibration().miss_rate();
       twin.spec.unremembered_mass = episode.calibration().unremembered_mass();
     }
+    // A fleet's search has no one-robot twin.
     absl::StatusOr<EpisodeResult> twin_result =
-        RunOfflineEpisode(remembered, task.trial, task.start, task.method, reasoner, twin);
+        by_fleet ? absl::UnimplementedError("a fleet")
+                 : RunOfflineEpisode(remembered, task.trial, task.start, task.method, reasoner, twin);
     if (twin_result.ok()) {
       r.offline_distance_m = twin_result->distance_m;
       r.offline_first_plan = twin_result->first_plan;
@@ -835,6 +927,14 @@ int main(int argc, char** argv) {
   flags.AddString("orchestrator-addr", &f.orchestrator.address, "sim: losae-orchestrator");
   losae::runtime::AddChannelFlags(flags, "orchestrator_", &f.orchestrator, /*with_token=*/true);
   flags.AddString("sim-addr", &f.sim.address, "sim: losae-spot-sim");
+  flags.AddInt("robots", &f.robots,
+               "sim: above 1, each trial is searched by robot 0 alone and by a fleet of this many "
+               "of the simulator's robots (losae-fleet at --fleet-addr; robot k's SimControl on "
+               "--sim-addr's port + k, named robot-k, as tools/stack.sh --robots N runs them)");
+  flags.AddString("fleet-addr", &f.fleet.address, "sim, --robots > 1: losae-fleet");
+  flags.AddDouble("sim-time-scale", &f.sim_time_scale,
+                  "sim: every robot's time scale for the run (0 instant; a fleet needs > 0 for its "
+                  "robots to keep pace with each other); negative: as the simulator has it");
   losae::runtime::AddChannelFlags(flags, "sim_", &f.sim, /*with_token=*/true);
   flags.AddInt("explore-timeout-s", &f.explore_timeout_s,
                "sim: an exploration ends with an error after this many seconds");
@@ -947,6 +1047,23 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
+  }
+  if (f.robots < 1 || f.robots > 16 || (f.robots > 1 && f.mode != "sim")) {
+    std::fputs("losae-eval: --robots must be within 1..16, and above 1 only with --mode sim\n",
+               stderr);
+    return 2;
+  }
+  if (f.robots > 1) {
+    // Each method by one robot, then by the fleet, trial by trial.
+    std::vector<Method> with_fleet;
+    for (const Method& m : *methods) {
+      with_fleet.push_back(m);
+      Method fleet = m;
+      fleet.robots = f.robots;
+      fleet.label = absl::StrCat(m.label, " (", f.robots, " robots)");
+      with_fleet.push_back(fleet);
+    }
+    *methods = std::move(with_fleet);
   }
   if (f.starts < 1 || f.jobs < 1 || !(f.miss_rate >= 0 && f.miss_rate < 1) ||
       !(f.stop_mass > 0 && f.stop_mass <= 1)) {

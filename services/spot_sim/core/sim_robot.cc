@@ -74,6 +74,8 @@ MotionFailure MotionFailureOf(const absl::Status& status) {
 
 absl::Status SimConfig::Validate() const {
   if (!(walk_speed_mps > 0)) return absl::InvalidArgumentError("walk speed must be positive");
+  if (!(look_seconds >= 0) || !std::isfinite(look_seconds))
+    return absl::InvalidArgumentError("look_seconds must be >= 0");
   if (!(time_scale >= 0) || !std::isfinite(time_scale)) {
     return absl::InvalidArgumentError("time_scale must be >= 0 (0 = instant, 1 = real time)");
   }
@@ -205,6 +207,7 @@ absl::Status SimRobot::Reset(std::optional<world::World> world, uint64_t seed,
   }
   waypoint_ = at;
   odometer_ = 0;
+  captures_ = 0;
   motors_on_ = standing_ = false;
   held_object_.clear();
   held_marker_ = -1;
@@ -372,6 +375,7 @@ GroundTruth SimRobot::Truth() {
   truth.body = body_;
   truth.waypoint_id = waypoint_.empty() ? NearestWaypointLocked() : waypoint_;
   truth.odometer_m = odometer_;
+  truth.clock_seconds = odometer_ / config_.walk_speed_mps + captures_ * config_.look_seconds;
   truth.held_object = held_object_;
   truth.gripper_open = gripper_open_;
   truth.objects = objects_;
@@ -832,12 +836,15 @@ absl::StatusOr<Capture> SimRobot::CaptureHand() {
   Capture capture;
   double noise = 0;
   uint64_t noise_seed = 0;
+  double look_wall = 0;
   {
     std::lock_guard<std::mutex> lock(mu_);
     AdvanceLocked(absl::Now());
     if (Bernoulli(faults_.image_error_rate)) {
       return absl::UnavailableError("image capture failed (injected fault)");
     }
+    ++captures_;
+    look_wall = config_.look_seconds * config_.time_scale;
     capture.camera = config_.camera;
     capture.camera_pose = CameraPoseLocked();
     capture.time = absl::Now();
@@ -854,6 +861,7 @@ absl::StatusOr<Capture> SimRobot::CaptureHand() {
     noisy += jitter;
     noisy.convertTo(capture.view.rgb, CV_8UC3);  // saturating
   }
+  if (look_wall > 0) absl::SleepFor(absl::Seconds(look_wall));
   return capture;
 }
 

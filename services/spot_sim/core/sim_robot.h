@@ -30,6 +30,10 @@ struct SimConfig {
   double walk_speed_mps = 1.0;
   // Seconds of simulated motion per second of wall time are 1 / time_scale; 0 = instant.
   double time_scale = 0.0;
+  // A hand camera capture's share of the simulated clock (GroundTruth.clock_seconds): aiming the
+  // arm and taking the image, about 2 s on a Spot. With time_scale > 0 a capture also takes
+  // look_seconds × time_scale of wall time, so that robots of a fleet keep pace with each other.
+  double look_seconds = 2.0;
   uint64_t seed = 1;
   std::string username = "user";
   std::string password = "password";
@@ -144,6 +148,9 @@ struct GroundTruth {
   BodyPose body;
   std::string waypoint_id;  // the waypoint the robot is at or nearest to
   double odometer_m = 0;
+  // The simulated seconds the robot has spent since the last Reset: walking (the odometer at
+  // walk_speed_mps) and capturing (look_seconds each); its clock, whatever the time_scale.
+  double clock_seconds = 0;
   std::string held_object;
   double gripper_open = 0;  // 0 closed .. 1 fully open
   std::vector<SimObject> objects;
@@ -347,6 +354,7 @@ class SimRobot {
   std::string dock_waypoint_;
   std::string waypoint_;  // empty while off the graph
   double odometer_ = 0;
+  int captures_ = 0;  // since the last Reset
   bool motors_on_ = false;
   bool standing_ = false;
   Point3d hand_in_body_ = {0.55, 0, 0.55};

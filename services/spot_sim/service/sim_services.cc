@@ -1494,6 +1494,7 @@ class SimControlImpl final : public v1::SimControl::Service {
     pose->mutable_rotation()->set_z(std::sin(truth.body.yaw / 2));
     response->set_robot_waypoint_id(truth.waypoint_id);
     response->set_odometer(truth.odometer_m);
+    response->set_clock_seconds(truth.clock_seconds);
     response->set_held_object(truth.held_object);
     response->set_motors_on(truth.motors_on);
     for (const SimObject& o : truth.objects) {
