@@ -3,7 +3,8 @@
 # single-robot stack:
 #   deploy/init-secrets.sh        # makes deploy/secrets/postgres-password too
 #   docker compose -f deploy/docker-compose.yml -f deploy/docker-compose.fleet.yml up -d
-# Robot 1's API is on 127.0.0.1:50051 (LOSAE_API_BIND), robot 2's on :50081. For real Spots set
+# Robot 1's API is on 127.0.0.1:50051 (LOSAE_API_BIND), robot 2's on :50081, and the fleet's
+# (losae-fleet: one search split between both robots, docs/fleet.md) on :50055. For real Spots set
 # LOSAE_ROBOT_ADDR and LOSAE_ROBOT_2_ADDR (ROBOT_IP:443). orchestrator-2 repeats the base file's
 # orchestrator but for its robot, store, volume and port: Debian's docker-compose 1.29 has no
 # `!override`, and `extends` would publish port 50051 twice.
@@ -84,9 +85,50 @@ services:
       - ${LOSAE_CERTS_DIR:-./certs}:/etc/losae/certs:ro
     secrets: [losae-tokens, robot-password, service-token, postgres-password]
 
+  fleet:
+    image: ${LOSAE_IMAGE:-losae:dev}
+    restart: unless-stopped
+    networks: [losae]
+    healthcheck:
+      test: ["CMD", "/usr/local/bin/losae-entrypoint", "health"]
+      interval: 10s
+      timeout: 3s
+      retries: 3
+      start_period: 10s
+    command: ["fleet"]
+    depends_on:
+      orchestrator: {condition: service_healthy}
+      orchestrator-2: {condition: service_healthy}
+      reasoning: {condition: service_healthy}
+    environment:
+      LOSAE_ROBOTS: robot-1=orchestrator:50051,robot-2=orchestrator-2:50051
+      LOSAE_REASONING_ADDR: reasoning:50053
+      # Its own episodes, apart from the robots' (theirs are in PostgreSQL).
+      LOSAE_STORE: sqlite:/var/lib/losae/fleet.db
+      LOSAE_AUTH_TOKENS_FILE: /run/secrets/losae-tokens
+      LOSAE_RATE_LIMIT_RPS: ${LOSAE_RATE_LIMIT_RPS:-20}
+      LOSAE_RATE_LIMIT_BURST: ${LOSAE_RATE_LIMIT_BURST:-40}
+      LOSAE_LOG_LEVEL: ${LOSAE_LOG_LEVEL:-info}
+      LOSAE_TLS_CERT: ${LOSAE_TLS_CERT:-}
+      LOSAE_TLS_KEY: ${LOSAE_TLS_KEY:-}
+      LOSAE_TLS_CLIENT_CA: ${LOSAE_TLS_CLIENT_CA:-}
+      LOSAE_TLS_CA: ${LOSAE_TLS_CA:-}
+      LOSAE_SERVICE_TLS_CA: ${LOSAE_TLS_CA:-}
+      LOSAE_SERVICE_TLS_CERT: ${LOSAE_SERVICE_TLS_CERT:-}
+      LOSAE_SERVICE_TLS_KEY: ${LOSAE_SERVICE_TLS_KEY:-}
+      # The token it presents to the orchestrators and reasoning (the service's line of the tokens
+      # file).
+      LOSAE_SERVICE_TOKEN_FILE: /run/secrets/service-token
+    ports: ["${LOSAE_API_BIND:-127.0.0.1}:50055:50055"]
+    volumes:
+      - fleet-data:/var/lib/losae
+      - ${LOSAE_CERTS_DIR:-./certs}:/etc/losae/certs:ro
+    secrets: [losae-tokens, service-token]
+
 volumes:
   postgres-data:
   orchestrator-2-data:
+  fleet-data:
 
 secrets:
   postgres-password: {file: ./secrets/postgres-password}

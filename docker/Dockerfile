@@ -16,6 +16,7 @@ RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DLOSAE_BUILD_TESTS
  && mkdir -p /opt/losae/bin /opt/losae/worlds \
  && cp /build/services/planning/losae-planning /build/services/reasoning/losae-reasoning \
        /build/services/perception/losae-perception /build/services/orchestrator/losae-orchestrator \
+       /build/services/fleet/losae-fleet \
        /build/services/spot_sim/losae-spot-sim /build/tools/health_probe/losae-health-probe \
        /build/tools/losae/losae /build/tools/eval/losae-eval /opt/losae/bin/ \
  && strip /opt/losae/bin/* \

@@ -23,9 +23,10 @@ case "$service" in
   perception)   binary=losae-perception;   port=50052; metrics=9102; health_service=losae.v1.PerceptionService ;;
   reasoning)    binary=losae-reasoning;    port=50053; metrics=9103; health_service=losae.v1.ReasoningService ;;
   planning)     binary=losae-planning;     port=50054; metrics=9104; health_service=losae.v1.PlanningService ;;
+  fleet)        binary=losae-fleet;        port=50055; metrics=9105; health_service=losae.v1.FleetService ;;
   spot-sim)     binary=losae-spot-sim;     port=50060; metrics=9110; health_service="" ;;
   losae|losae-eval|losae-health-probe) exec "$service" "$@" ;;
-  *) echo "losae-entrypoint: unknown service \"$service\" (orchestrator, perception, reasoning, planning, spot-sim, losae)" >&2
+  *) echo "losae-entrypoint: unknown service \"$service\" (orchestrator, perception, reasoning, planning, fleet, spot-sim, losae)" >&2
      exit 2 ;;
 esac
 port="${LOSAE_PORT:-$port}"

@@ -3,7 +3,9 @@
 # --store postgresql): robot B searches a farm only robot A explored and finds the target with no
 # exploration of its own; each sees the other's episodes; both exploring at once leave one entry
 # per object (checked against the simulator's truth: nothing duplicated, nothing lost); the
-# database restarted mid-episode, the episode still ends in its right state in it.
+# database restarted mid-episode, the episode still ends in its right state in it. Then the fleet
+# (losae-fleet) splits a search between the two; one robot's orchestrator killed mid-search, the
+# other searches what it left and finds the target.
 #   fleet_store_test.sh ROOT BUILD_DIR
 set -euo pipefail
 root="$1" build="$2"
@@ -13,7 +15,7 @@ chmod 755 "$work"
 # Ports 62051… (tests/testing/stack_tests.sh), the second robot's and the database's too.
 . "$root/tests/testing/stack_tests.sh"
 if ! offset="$(free_stack_offset "12000 12200 12400 12600 12800" \
-                 "50051 50052 50053 50054 50060 50061 50081 50090 9101 9102 9103 9104 9110 9121")"; then
+                 "50051 50052 50053 50054 50055 50060 50061 50081 50090 9101 9102 9103 9104 9105 9110 9121")"; then
   echo "FAIL  no free port offset among 12000..12800"; exit 1
 fi
 export LOSAE_BUILD_DIR="$build" LOSAE_RUN_DIR="$work/stack" LOSAE_STACK_PORT_OFFSET=$offset
@@ -29,6 +31,7 @@ stack_down_if_killed "if [ -s '$work/stack/postgres-dir' ]; then rm -rf \"\$(cat
 cli="$build/tools/losae/losae"
 robot_a="127.0.0.1:$((50051 + offset))" robot_b="127.0.0.1:$((50081 + offset))"
 sim_a="127.0.0.1:$((50060 + offset))" sim_b="127.0.0.1:$((50061 + offset))"
+fleet="127.0.0.1:$((50055 + offset))"
 failures=0
 pass() { echo "ok    $1"; }
 fail() { echo "FAIL  $1"; failures=$((failures + 1)); }
@@ -136,6 +139,50 @@ if [ "$saves_failed" -gt 0 ] && [ "$id" != "$before" ] && [ "$state" = EPISODE_S
 else
   fail "database restarted mid-episode: $saves_failed saves waited, robot B reads $id $state; robot A's find: $(tail -n 2 "$work/find-a.log")"
 fi
+
+# The fleet: both robots take part; the one whose share holds the target's waypoint (b) loses its
+# orchestrator (kill -9) while it walks in real time, and the other finds the nails.
+fleet_json() { "$cli" "$@" --fleet --json --addr "$fleet" 2>/dev/null || true; }
+"$cli" sim place --world "$world" --trial 0 --addr "$sim_b" >/dev/null
+"$cli" sim speed 1 --addr "$sim_a" >/dev/null
+"$cli" sim speed 1 --addr "$sim_b" >/dev/null
+"$cli" find nails --fleet --no_grasp --addr "$fleet" >"$work/fleet-find.log" 2>&1 &
+fleet_finder=$!
+victim=""
+for _ in $(seq 1 100); do
+  id="$(fleet_json episodes --limit 1 | python3 -c 'import json,sys
+e=json.load(sys.stdin).get("episodes",[]); print(e[0]["id"] if e else "")' 2>/dev/null || true)"
+  if [ -n "$id" ]; then
+    victim="$(fleet_json episode "$id" | python3 -c 'import json,sys
+parts=json.load(sys.stdin).get("parts",[])
+ready=len(parts)>=2 and all(p.get("episode_id") for p in parts)
+print(next((p["robot"] for p in parts if "b" in p.get("waypoint_ids",[])), "") if ready else "")' 2>/dev/null || true)"
+  fi
+  if [ -n "$victim" ]; then break; fi
+  sleep 0.1
+done
+case "$victim" in
+  robot-0) victim_service=orchestrator survivor=robot-1 ;;
+  robot-1) victim_service=orchestrator-1 survivor=robot-0 ;;
+  *) victim_service="" survivor="" ;;
+esac
+if [ -n "$victim_service" ]; then
+  kill -KILL "$(cat "$work/stack/$victim_service.pid")"
+  wait "$fleet_finder" || true
+  if grep -q "ended       found" "$work/fleet-find.log" && grep -q "robot       $survivor" "$work/fleet-find.log"; then
+    pass "fleet search: $victim's orchestrator killed mid-search, $survivor found the nails ($(grep -c '^  part' "$work/fleet-find.log") parts)"
+  else
+    fail "fleet search after killing $victim's orchestrator: $(grep -E 'outcome|robot|part|ended' "$work/fleet-find.log" | tr '\n' ' ')"
+  fi
+  tools/stack.sh up --world "$world" --robots 2 --store postgresql >/dev/null
+else
+  wait "$fleet_finder" || true
+  fail "fleet search: no part of the fleet's episode held waypoint b while it ran: $(tail -n 5 "$work/fleet-find.log")"
+fi
+robots_answering="$("$cli" robots --json --addr "$fleet" | python3 -c 'import json,sys
+print(sum(1 for r in json.load(sys.stdin).get("robots",[]) if r.get("reachable")))')"
+if [ "$robots_answering" = 2 ]; then pass "the fleet lists both robots answering once the orchestrator is back"
+else fail "the fleet lists $robots_answering robots answering"; fi
 
 if [ "$failures" -gt 0 ]; then echo "$failures check(s) failed"; exit 1; fi
 echo "all checks passed"
