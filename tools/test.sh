@@ -33,9 +33,10 @@ ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" "$@"
 
 # The concurrency-heavy tests: the Spot client against the simulator, the simulator, the episode
 # runner and the orchestrator's service (one episode at a time), the stores, reasoning's LLM
-# transport and cache.
+# transport and cache, and a fleet search (a thread per robot's part).
 tsan_tests=(spot_client_sim_test sim_robot_test orchestrator_episode_runner_test
-            orchestrator_service_test orchestrator_memory_store_test llm_client_test)
+            orchestrator_service_test orchestrator_memory_store_test llm_client_test
+            fleet_search_test)
 sanitized() {  # name, sanitizers, targets (all when empty), ctest arguments...
   local name="$1" sanitize="$2" targets="$3"
   shift 3

@@ -703,6 +703,7 @@ std::string ResultsJson(const Outputs& o) {
                         {"stops_visited", e.stops_visited},
                         {"first_plan", e.first_plan}});
     if (o.mode == "sim") {
+      episodes.back()["seconds"] = e.seconds;  // the simulator's clock
       episodes.back()["target_stop_searched"] = e.target_stop_searched;
       episodes.back()["false_find"] = e.false_find;
       episodes.back()["unconfirmed_finds"] = e.unconfirmed_finds;

@@ -867,7 +867,8 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       r.seen_on_first_visit = stop.found();
       break;
     }
-    r.time_left = TimeLeftSamples(episode, remembered);
+    // A fleet's events are its robots' parts, each with its own estimate: no one ETA to judge.
+    if (!by_fleet) r.time_left = TimeLeftSamples(episode, remembered);
     std::vector<search::Candidate> believed;
     for (const v1::ScoredObject& scored : episode.distribution())
       believed.push_back({scored.label(), scored.waypoint_id(), scored.probability()});
