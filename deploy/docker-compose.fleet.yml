@@ -85,6 +85,13 @@ services:
       - ${LOSAE_CERTS_DIR:-./certs}:/etc/losae/certs:ro
     secrets: [losae-tokens, robot-password, service-token, postgres-password]
 
+  # Each robot's orchestrator and the fleet scraped, the robots told apart by a label.
+  prometheus:
+    command:
+      - --config.file=/etc/prometheus/prometheus-fleet.yml
+      - --storage.tsdb.path=/prometheus
+      - --storage.tsdb.retention.time=${LOSAE_METRICS_RETENTION:-30d}
+
   fleet:
     image: ${LOSAE_IMAGE:-losae:dev}
     restart: unless-stopped

@@ -218,6 +218,27 @@ def check_compose_fleet(root):
         problem(f"compose fleet: the orchestrators must drive the two simulated robots, not {robots}")
     if len(published) != 2:
         problem(f"compose fleet: the two orchestrators must publish two ports, not {published}")
+    # losae-fleet over both orchestrators, on loopback; Prometheus scraping each robot and it.
+    fleet = services.get("fleet")
+    if fleet is None:
+        problem("compose fleet: no fleet service (losae-fleet)")
+        return
+    members = {m.split("=", 1)[-1] for m in str(fleet.get("environment", {}).get("LOSAE_ROBOTS", "")).split(",")}
+    if members != {"orchestrator:50051", "orchestrator-2:50051"}:
+        problem(f"compose fleet: the fleet must know both orchestrators, not {members}")
+    for port in fleet.get("ports", []):
+        host = port.get("host_ip") if isinstance(port, dict) else port.split(":")[0]
+        if host != "127.0.0.1":
+            problem(f"compose fleet: the fleet publishes {port} beyond loopback by default")
+    command = " ".join(services.get("prometheus", {}).get("command", []))
+    if "prometheus-fleet.yml" not in command:
+        problem("compose fleet: Prometheus must use prometheus-fleet.yml (each robot, the fleet)")
+    scraped = yaml.safe_load(open(os.path.join(root, "deploy/prometheus/prometheus-fleet.yml")))
+    targets = {t for job in scraped["scrape_configs"] for c in job.get("static_configs", [])
+               for t in c.get("targets", [])}
+    for target in ("orchestrator:9101", "orchestrator-2:9101", "fleet:9105"):
+        if target not in targets:
+            problem(f"prometheus-fleet.yml: no scrape target {target}")
 
 
 def check_prometheus(root):
