@@ -9,6 +9,8 @@ resources:
   - reasoning.yaml
   - perception.yaml
   - orchestrator-robot-1.yaml
+  - orchestrator-robot-2.yaml
+  - fleet.yaml
   - refresh-robot-1.yaml
 images:
   - name: losae

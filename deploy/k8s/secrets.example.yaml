@@ -19,7 +19,7 @@ stringData: {username: "<robot user>", password: "<robot password>", robot-ca.pe
 apiVersion: v1
 kind: Secret
 metadata: {name: losae-api-tokens, namespace: losae}
-stringData: {tokens: "tablet:<at least 16 characters>\nops:<at least 16 characters>\n"}
+stringData: {tokens: "tablet:<at least 16 characters>\nops:<at least 16 characters>\nfleet:<at least 16 characters>\n"}
 ---
 apiVersion: v1
 kind: Secret
@@ -30,3 +30,13 @@ apiVersion: v1
 kind: Secret
 metadata: {name: losae-postgres, namespace: losae}
 stringData: {password: "<the fleet database's password>"}
+---
+apiVersion: v1
+kind: Secret
+metadata: {name: losae-robot-2, namespace: losae}
+stringData: {username: "<robot user>", password: "<robot password>", robot-ca.pem: "<Boston Dynamics robot CA>"}
+---
+apiVersion: v1
+kind: Secret
+metadata: {name: losae-fleet-token, namespace: losae}
+stringData: {token: "<the fleet token of losae-api-tokens, alone>"}
