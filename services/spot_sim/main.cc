@@ -74,8 +74,10 @@ int main(int argc, char** argv) {
                   "0 = instant motion (tests), 1 = real time, 0.1 = ten times faster");
   flags.AddDouble("walk_speed", &config.walk_speed_mps, "walking speed in m/s");
   flags.AddDouble("look_seconds", &config.look_seconds,
-                  "a hand image's share of the simulated clock (aim and capture); with "
-                  "--time_scale > 0 also look_seconds × time_scale of wall time");
+                  "a hand image's share of the simulated clock (aim and capture)");
+  flags.AddBool("pace_looks", &config.pace_looks,
+                "with --time_scale > 0, each hand image also takes look_seconds × time_scale of "
+                "wall time (off: captures are immediate)");
   flags.AddUint64("seed", &config.seed, "seed of the fault and grasp randomness");
   flags.AddString("username", &config.username, "the robot user name");
   flags.AddSecret("password", &config.password, "the robot password (prefer --password_file)");

@@ -614,6 +614,8 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       WithDeadline(context, kCallSeconds);
       v1::SetTimeScaleRequest scale;
       scale.set_time_scale(f.sim_time_scale);
+      // The fleet's robots keep pace with each other looks included.
+      scale.set_pace_looks(f.robots > 1);
       v1::SetTimeScaleResponse scaled;
       grpc::Status status = sim_of(k)->SetTimeScale(&context, scale, &scaled);
       if (!status.ok())

@@ -537,13 +537,14 @@ absl::StatusOr<uint32_t> SimRobot::WalkTo(BodyPose goal, absl::Time end_time) {
   return id;
 }
 
-absl::Status SimRobot::SetTimeScale(double time_scale) {
+absl::Status SimRobot::SetTimeScale(double time_scale, bool pace_looks) {
   if (!(time_scale >= 0) || !std::isfinite(time_scale))
     return absl::InvalidArgumentError("time_scale must be >= 0 (0 = instant, 1 = real time)");
   std::lock_guard<std::mutex> lock(mu_);
   const absl::Time now = absl::Now();
   AdvanceLocked(now);
   config_.time_scale = time_scale;
+  config_.pace_looks = pace_looks;
   if (motion_.has_value() && motion_->status == MotionStatus::kInProgress && time_scale > 0) {
     // As if it had always run at the new speed: the part walked stays walked.
     const double travelled = odometer_ - motion_->start_odometer;
@@ -844,7 +845,7 @@ absl::StatusOr<Capture> SimRobot::CaptureHand() {
       return absl::UnavailableError("image capture failed (injected fault)");
     }
     ++captures_;
-    look_wall = config_.look_seconds * config_.time_scale;
+    if (config_.pace_looks) look_wall = config_.look_seconds * config_.time_scale;
     capture.camera = config_.camera;
     capture.camera_pose = CameraPoseLocked();
     capture.time = absl::Now();

@@ -31,9 +31,12 @@ struct SimConfig {
   // Seconds of simulated motion per second of wall time are 1 / time_scale; 0 = instant.
   double time_scale = 0.0;
   // A hand camera capture's share of the simulated clock (GroundTruth.clock_seconds): aiming the
-  // arm and taking the image, about 2 s on a Spot. With time_scale > 0 a capture also takes
-  // look_seconds × time_scale of wall time, so that robots of a fleet keep pace with each other.
+  // arm and taking the image, about 2 s on a Spot.
   double look_seconds = 2.0;
+  // With time_scale > 0, a capture also takes look_seconds × time_scale of wall time, so that the
+  // robots of a fleet keep pace with each other looks included (off: captures are immediate, as
+  // before the clock, and only walks take wall time).
+  bool pace_looks = false;
   uint64_t seed = 1;
   std::string username = "user";
   std::string password = "password";
@@ -200,7 +203,7 @@ class SimRobot {
   std::string serial_number() const { return config_.serial_number; }
   // SimConfig::time_scale from now on; a motion under way goes on from where it is.
   // INVALID_ARGUMENT unless finite and >= 0.
-  absl::Status SetTimeScale(double time_scale);
+  absl::Status SetTimeScale(double time_scale, bool pace_looks = false);
   SimFaults faults() const;
   GroundTruth Truth();
   // A copy: Reset replaces the world under callers that would hold a reference.

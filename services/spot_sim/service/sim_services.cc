@@ -1427,7 +1427,7 @@ class SimControlImpl final : public v1::SimControl::Service {
   grpc::Status SetTimeScale(grpc::ServerContext* context, const v1::SetTimeScaleRequest* request,
                             v1::SetTimeScaleResponse*) override {
     if (grpc::Status admitted = runtime::Admit(gate_, *context); !admitted.ok()) return admitted;
-    return runtime::ToGrpcStatus(s_->robot->SetTimeScale(request->time_scale()));
+    return runtime::ToGrpcStatus(s_->robot->SetTimeScale(request->time_scale(), request->pace_looks()));
   }
   grpc::Status PlaceObject(grpc::ServerContext* context, const v1::PlaceObjectRequest* request,
                            v1::PlaceObjectResponse*) override {
