@@ -1,6 +1,8 @@
 #include "common/store/database.h"
 
 #include <algorithm>
+#include <cstdlib>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -109,6 +111,15 @@ absl::StatusOr<StoreSpec> ParseStoreSpec(absl::string_view spec) {
                      "://\": the engines are sqlite:PATH and postgresql://…"));
   }
   return StoreSpec{Engine::kSqlite, std::string(spec)};
+}
+
+absl::Status UsePasswordFile(const std::string& path) {
+  std::ifstream in(path);
+  std::string password;
+  if (!in || !std::getline(in, password) || password.empty())
+    return absl::FailedPreconditionError(absl::StrCat("cannot read the store password file ", path));
+  setenv("PGPASSWORD", password.c_str(), 1);
+  return absl::OkStatus();
 }
 
 std::string RedactedStoreSpec(absl::string_view spec) {

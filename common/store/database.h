@@ -172,6 +172,11 @@ struct StoreSpec {
 absl::StatusOr<StoreSpec> ParseStoreSpec(absl::string_view spec);
 // The spec with any password taken out, for logs.
 std::string RedactedStoreSpec(absl::string_view spec);
+// `--store_password_file`: the PostgreSQL password, the file's first line, set as PGPASSWORD in
+// this process (libpq reads it when it connects; set here it is in no process listing's
+// environment, which shows what the process was started with). FAILED_PRECONDITION naming the
+// path when the file cannot be read or is empty.
+absl::Status UsePasswordFile(const std::string& path);
 
 absl::StatusOr<std::unique_ptr<Database>> OpenSqlite(const std::string& path);
 absl::StatusOr<std::unique_ptr<Database>> OpenPostgresql(const std::string& uri);

@@ -99,14 +99,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (!store_password_file.empty()) {
-    // As the orchestrator: set here, in no process listing's environment.
-    std::ifstream in(store_password_file);
-    std::string password;
-    if (!in || !std::getline(in, password) || password.empty()) {
-      losae::log::Error("cannot read the store password file", {{"path", store_password_file}});
+    if (absl::Status s = losae::store::UsePasswordFile(store_password_file); !s.ok()) {
+      losae::log::Error("invalid configuration", {{"error", s}});
       return 2;
     }
-    setenv("PGPASSWORD", password.c_str(), 1);
   }
   absl::StatusOr<std::unique_ptr<losae::orchestrator::EpisodeStore>> store =
       losae::orchestrator::EpisodeStore::Open(store_spec, "fleet");

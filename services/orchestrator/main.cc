@@ -193,15 +193,10 @@ int main(int argc, char** argv) {
   }
   if (store_spec.empty()) store_spec = absl::StrCat("sqlite:", db_path);
   if (!store_password_file.empty()) {
-    // libpq reads PGPASSWORD when it connects; set here it is in no process listing's
-    // environment (that shows what the process was started with).
-    std::ifstream in(store_password_file);
-    std::string password;
-    if (!in || !std::getline(in, password) || password.empty()) {
-      losae::log::Error("cannot read the store password file", {{"path", store_password_file}});
+    if (absl::Status s = losae::store::UsePasswordFile(store_password_file); !s.ok()) {
+      losae::log::Error("invalid configuration", {{"error", s}});
       return 2;
     }
-    setenv("PGPASSWORD", password.c_str(), 1);
   }
   if (absl::StatusOr<losae::store::StoreSpec> parsed = losae::store::ParseStoreSpec(store_spec);
       !parsed.ok()) {

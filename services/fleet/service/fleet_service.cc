@@ -1,7 +1,5 @@
 #include "services/fleet/service/fleet_service.h"
 
-#include <random>
-
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -14,25 +12,8 @@
 #include "services/orchestrator/service/find_request.h"
 
 namespace losae::fleet {
-namespace {
 
 using runtime::ToGrpcStatus;
-
-std::string NewFleetId() {
-  static std::mt19937_64 rng(std::random_device{}());
-  static std::mutex mu;
-  std::lock_guard<std::mutex> lock(mu);
-  return absl::StrFormat("fl-%s-%04x",
-                         absl::FormatTime("%Y%m%d-%H%M%S", absl::Now(), absl::UTCTimeZone()),
-                         static_cast<unsigned>(rng() & 0xffff));
-}
-
-absl::Status EpisodeLookupError(const absl::Status& status, const std::string& episode_id) {
-  if (status.code() != absl::StatusCode::kNotFound) return status;
-  return runtime::WithResourceInfo(status, "losae.v1.Episode", episode_id);
-}
-
-}  // namespace
 
 FleetServiceImpl::FleetServiceImpl(FleetDeps deps, FleetSearchConfig config)
     : deps_(std::move(deps)), config_(std::move(config)) {}
@@ -129,7 +110,7 @@ grpc::Status FleetServiceImpl::FindObject(grpc::ServerContext* context,
     }
     if (active_ != nullptr && active_->thread.joinable()) active_->thread.join();
     v1::Episode episode;
-    episode.set_id(NewFleetId());
+    episode.set_id(orchestrator::NewId("fl"));
     *episode.mutable_request() = *request;
     if (resolution->resolved_label() != request->target_label()) {
       episode.set_asked_target(request->target_label());
@@ -190,7 +171,7 @@ grpc::Status FleetServiceImpl::WatchEpisode(grpc::ServerContext* context,
   if (std::shared_ptr<Active> active = Running(request->episode_id()))
     return Follow(context, active, writer, request->from_sequence());
   absl::StatusOr<v1::Episode> episode = deps_.store->Get(request->episode_id());
-  if (!episode.ok()) return ToGrpcStatus(EpisodeLookupError(episode.status(), request->episode_id()));
+  if (!episode.ok()) return ToGrpcStatus(orchestrator::EpisodeLookupError(episode.status(), request->episode_id()));
   for (int64_t i = request->from_sequence(); i < episode->events_size(); ++i) {
     if (!writer->Write(episode->events(static_cast<int>(i)))) break;
   }
@@ -209,7 +190,7 @@ grpc::Status FleetServiceImpl::GetEpisode(grpc::ServerContext* context,
     return grpc::Status::OK;
   }
   absl::StatusOr<v1::Episode> episode = deps_.store->Get(request->episode_id());
-  if (!episode.ok()) return ToGrpcStatus(EpisodeLookupError(episode.status(), request->episode_id()));
+  if (!episode.ok()) return ToGrpcStatus(orchestrator::EpisodeLookupError(episode.status(), request->episode_id()));
   *response = *std::move(episode);
   return grpc::Status::OK;
 }
@@ -240,7 +221,7 @@ grpc::Status FleetServiceImpl::CancelEpisode(grpc::ServerContext* context,
     return grpc::Status::OK;
   }
   absl::StatusOr<v1::Episode> episode = deps_.store->Get(request->episode_id());
-  if (!episode.ok()) return ToGrpcStatus(EpisodeLookupError(episode.status(), request->episode_id()));
+  if (!episode.ok()) return ToGrpcStatus(orchestrator::EpisodeLookupError(episode.status(), request->episode_id()));
   response->set_state(episode->state());
   return grpc::Status::OK;
 }

@@ -1,9 +1,12 @@
 #include "services/orchestrator/core/episode_listing.h"
 
 #include <algorithm>
+#include <mutex>
+#include <random>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/time/clock.h"
 #include "common/runtime/grpc_status.h"
 #include "google/protobuf/util/time_util.h"
 #include "services/orchestrator/core/page_token.h"
@@ -21,6 +24,20 @@ absl::Status OfField(const absl::Status& status, absl::string_view field) {
 }
 
 }  // namespace
+
+absl::Status EpisodeLookupError(const absl::Status& status, const std::string& episode_id) {
+  if (status.code() != absl::StatusCode::kNotFound) return status;
+  return runtime::WithResourceInfo(status, "losae.v1.Episode", episode_id);
+}
+
+std::string NewId(const char* prefix) {
+  static std::mt19937_64 rng(std::random_device{}());
+  static std::mutex mu;
+  std::lock_guard<std::mutex> lock(mu);
+  return absl::StrFormat("%s-%s-%04x", prefix,
+                         absl::FormatTime("%Y%m%d-%H%M%S", absl::Now(), absl::UTCTimeZone()),
+                         static_cast<unsigned>(rng() & 0xffff));
+}
 
 absl::StatusOr<v1::ListEpisodesResponse> ListEpisodesPage(EpisodeStore& store,
                                                           const v1::ListEpisodesRequest& request) {

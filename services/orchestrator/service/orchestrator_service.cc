@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <set>
 #include <limits>
-#include <random>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
@@ -31,16 +30,6 @@ namespace {
 
 using google::protobuf::util::TimeUtil;
 using runtime::ToGrpcStatus;
-
-// "ep-20261224-071500-3f2a": an episode's ("ep") or an exploration's ("ex") id.
-std::string NewId(const char* prefix) {
-  static std::mt19937_64 rng(std::random_device{}());
-  static std::mutex mu;
-  std::lock_guard<std::mutex> lock(mu);
-  return absl::StrFormat("%s-%s-%04x", prefix,
-                         absl::FormatTime("%Y%m%d-%H%M%S", absl::Now(), absl::UTCTimeZone()),
-                         static_cast<unsigned>(rng() & 0xffff));
-}
 
 prometheus::Histogram::BucketBoundaries DurationBuckets() {
   return {1, 5, 15, 30, 60, 120, 300, 600, 1800};
@@ -81,11 +70,6 @@ grpc::Status ExplorationRunningError(const std::string& exploration_id,
 }
 
 // A store's NOT_FOUND for an episode id, with a ResourceInfo naming it.
-absl::Status EpisodeLookupError(const absl::Status& status, const std::string& episode_id) {
-  if (status.code() != absl::StatusCode::kNotFound) return status;
-  return runtime::WithResourceInfo(status, "losae.v1.Episode", episode_id);
-}
-
 // A library's INVALID_ARGUMENT about a request field, with a BadRequest naming that field.
 absl::Status OfField(const absl::Status& status, absl::string_view field) {
   if (status.code() != absl::StatusCode::kInvalidArgument) return status;
