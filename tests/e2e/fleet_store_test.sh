@@ -179,8 +179,13 @@ else
   wait "$fleet_finder" || true
   fail "fleet search: no part of the fleet's episode held waypoint b while it ran: $(tail -n 5 "$work/fleet-find.log")"
 fi
-robots_answering="$("$cli" robots --json --addr "$fleet" | python3 -c 'import json,sys
+# The fleet's channel to the restarted orchestrator connects again within its backoff (2 s at most).
+for _ in $(seq 1 50); do
+  robots_answering="$("$cli" robots --json --addr "$fleet" | python3 -c 'import json,sys
 print(sum(1 for r in json.load(sys.stdin).get("robots",[]) if r.get("reachable")))')"
+  if [ "$robots_answering" = 2 ]; then break; fi
+  sleep 0.2
+done
 if [ "$robots_answering" = 2 ]; then pass "the fleet lists both robots answering once the orchestrator is back"
 else fail "the fleet lists $robots_answering robots answering"; fi
 
