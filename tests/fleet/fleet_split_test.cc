@@ -1,5 +1,7 @@
 #include "services/fleet/core/fleet_split.h"
 
+#include <cmath>
+#include <random>
 #include <set>
 
 #include "gmock/gmock.h"
@@ -93,6 +95,46 @@ TEST(FleetSplitTest, EveryShareHoldsARememberedPlaceWhenThereAreEnough) {
   absl::StatusOr<Split> free = SplitSearch(input);
   ASSERT_TRUE(free.ok());
   EXPECT_THAT(free->shares[0].waypoints, ::testing::IsSupersetOf({"a0", "a1"}));
+}
+
+// On seeded grids with a random belief, a second robot never makes the expected time worse, and
+// every place is in exactly one share.
+TEST(FleetSplitTest, ASecondRobotNeverHurts) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<world::GraphNodeSpec> nodes;
+    std::vector<world::GraphEdgeSpec> edges;
+    for (int i = 0; i < 6; ++i) {
+      for (int j = 0; j < 5; ++j) {
+        const std::string id = "g" + std::to_string(i) + "_" + std::to_string(j);
+        nodes.push_back({id, 8.0 * i, 8.0 * j});
+        if (i > 0) edges.push_back({"g" + std::to_string(i - 1) + "_" + std::to_string(j), id, std::nullopt});
+        if (j > 0) edges.push_back({"g" + std::to_string(i) + "_" + std::to_string(j - 1), id, std::nullopt});
+      }
+    }
+    const world::WaypointGraph graph = *world::WaypointGraph::Create(nodes, edges);
+    SplitInput input;
+    input.graph = &graph;
+    std::uniform_real_distribution<double> p(0, 1);
+    for (int i = 0; i < graph.size(); ++i) {
+      input.waypoints.push_back(graph.id(i));
+      if (p(rng) < 0.5) {
+        input.probability[graph.id(i)] = std::pow(p(rng), 3);
+        input.objects[graph.id(i)] = 1 + static_cast<int>(rng() % 3);
+      }
+    }
+    const std::string start = graph.id(static_cast<int>(rng() % graph.size()));
+    input.robots = {{"one", start}};
+    const absl::StatusOr<Split> alone = SplitSearch(input);
+    input.robots = {{"one", start}, {"two", graph.id(static_cast<int>(rng() % graph.size()))}};
+    const absl::StatusOr<Split> two = SplitSearch(input);
+    ASSERT_TRUE(alone.ok() && two.ok());
+    EXPECT_LE(two->expected_seconds, alone->expected_seconds + 1e-9) << "trial " << trial;
+    std::multiset<std::string> all;
+    for (const Share& share : two->shares) all.insert(share.waypoints.begin(), share.waypoints.end());
+    EXPECT_EQ(all.size(), input.waypoints.size());
+    EXPECT_EQ(std::set<std::string>(all.begin(), all.end()).size(), input.waypoints.size());
+  }
 }
 
 TEST(FleetSplitTest, BadInputIsNamed) {

@@ -7,6 +7,7 @@
 #include "absl/strings/str_join.h"
 #include "common/logging/log.h"
 #include "common/search/belief.h"
+#include "common/search/calibration.h"
 #include "services/fleet/core/fleet_split.h"
 #include "services/orchestrator/core/proto_time.h"
 #include "services/orchestrator/core/service_requests.h"
@@ -156,7 +157,10 @@ absl::StatusOr<FleetSearch::Belief> FleetSearch::Reason(v1::GetFarmResponse* far
     const std::vector<std::string> labels = search::DistinctLabels(remembered);
     for (const std::string& l : labels) by_label[l] = 1.0 / static_cast<double>(labels.size());
   }
-  const std::vector<search::Candidate> candidates = search::ShareByInstance(remembered, by_label);
+  // The orchestrators' global calibration (each plans its share with its farm's own, once
+  // learned): the split weighs places as the searches will.
+  const std::vector<search::Candidate> candidates = search::Calibrate(
+      search::ShareByInstance(remembered, by_label), search::DevelopmentCalibration());
   Belief belief{search::WaypointShares(candidates), search::ObjectsAt(remembered)};
   std::lock_guard<std::mutex> lock(mu_);
   episode_.clear_distribution();

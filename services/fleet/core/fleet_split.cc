@@ -99,6 +99,35 @@ void GiveEveryShareARememberedPlace(const SplitInput& input, Distances& distance
   }
 }
 
+// One robot's share in the order its search would roughly take it (each robot's orchestrator
+// plans its share exactly; this is for pricing a split): from where the robot is, next the stop
+// with the most probability per second of walking there and scanning it (Smith's rule on the
+// walk), the places without probability nearest first.
+void OrderShare(const SplitInput& input, Distances& distances, const std::string& start,
+                std::vector<std::string>* share) {
+  std::vector<std::string> left = std::move(*share);
+  share->clear();
+  int at = *input.graph->IndexOf(start);
+  while (!left.empty()) {
+    size_t best = 0;
+    double best_score = -1;
+    for (size_t i = 0; i < left.size(); ++i) {
+      const double seconds =
+          distances.Between(at, *input.graph->IndexOf(left[i])) / input.time.walk_speed_mps +
+          StopSeconds(input, left[i]);
+      const double score = (std::max(0.0, ValueAt(input.probability, left[i])) + kCoverageWeight) /
+                           std::max(seconds, 1e-6);
+      if (score > best_score) {
+        best_score = score;
+        best = i;
+      }
+    }
+    share->push_back(left[best]);
+    at = *input.graph->IndexOf(left[best]);
+    left.erase(left.begin() + static_cast<std::ptrdiff_t>(best));
+  }
+}
+
 // Each share's finishing time, walked in its order; Σ p · t and Σ p into the sums.
 void Walk(const SplitInput& input, Distances& distances, std::vector<Share>* shares,
           double* weighted, double* mass) {
@@ -114,6 +143,58 @@ void Walk(const SplitInput& input, Distances& distances, std::vector<Share>* sha
       *mass += p;
     }
     (*shares)[r].seconds = t;
+  }
+}
+
+double Objective(const SplitInput& input, Distances& distances, std::vector<Share>* shares) {
+  double weighted = 0, mass = 0;
+  Walk(input, distances, shares, &weighted, &mass);
+  return mass > 0 ? weighted / mass : 0;
+}
+
+// Local search on the greedy split: a waypoint moved from one robot's share to another's (each
+// share ordered again) whenever that lowers the expected time to find, until no move does or
+// the passes run out. Larger maps keep the greedy split (each pass prices every move).
+constexpr int kMaxImprovedWaypoints = 200;
+constexpr int kMaxImprovementPasses = 20;
+
+void Improve(const SplitInput& input, Distances& distances, std::vector<Share>* shares) {
+  if (input.waypoints.size() > static_cast<size_t>(kMaxImprovedWaypoints) || shares->size() < 2)
+    return;
+  int remembered = 0;
+  for (const std::string& w : input.waypoints) remembered += Remembered(input, w) ? 1 : 0;
+  const bool keep_remembered =
+      input.remembered_in_every_share && remembered >= static_cast<int>(shares->size());
+  double best = Objective(input, distances, shares);
+  for (int pass = 0; pass < kMaxImprovementPasses; ++pass) {
+    bool moved = false;
+    for (size_t from = 0; from < shares->size(); ++from) {
+      for (size_t i = 0; i < (*shares)[from].waypoints.size(); ++i) {
+        const std::string w = (*shares)[from].waypoints[i];
+        if (keep_remembered && Remembered(input, w) &&
+            std::count_if((*shares)[from].waypoints.begin(), (*shares)[from].waypoints.end(),
+                          [&](const std::string& x) { return Remembered(input, x); }) < 2)
+          continue;
+        for (size_t to = 0; to < shares->size(); ++to) {
+          if (to == from) continue;
+          std::vector<Share> tried = *shares;
+          tried[from].waypoints.erase(tried[from].waypoints.begin() + static_cast<std::ptrdiff_t>(i));
+          tried[to].waypoints.push_back(w);
+          OrderShare(input, distances, input.robots[from].waypoint_id, &tried[from].waypoints);
+          OrderShare(input, distances, input.robots[to].waypoint_id, &tried[to].waypoints);
+          const double objective = Objective(input, distances, &tried);
+          if (objective < best - 1e-9) {
+            best = objective;
+            *shares = std::move(tried);
+            moved = true;
+            break;
+          }
+        }
+        if (moved) break;
+      }
+      if (moved) break;
+    }
+    if (!moved) return;
   }
 }
 
@@ -159,9 +240,10 @@ absl::StatusOr<Split> SplitSearch(const SplitInput& input) {
     left.erase(left.begin() + static_cast<std::ptrdiff_t>(best_place));
   }
   if (input.remembered_in_every_share) GiveEveryShareARememberedPlace(input, distances, &split.shares);
-  double weighted = 0, mass = 0;
-  Walk(input, distances, &split.shares, &weighted, &mass);
-  split.expected_seconds = mass > 0 ? weighted / mass : 0;
+  for (size_t r = 0; r < split.shares.size(); ++r)
+    OrderShare(input, distances, input.robots[r].waypoint_id, &split.shares[r].waypoints);
+  Improve(input, distances, &split.shares);
+  split.expected_seconds = Objective(input, distances, &split.shares);
   return split;
 }
 

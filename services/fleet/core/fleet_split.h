@@ -51,11 +51,14 @@ struct Split {
   double expected_seconds = 0;
 };
 
-// Greedy list scheduling on the multi-robot expected-time objective: each step gives the robot
-// and waypoint with the most probability per second of completion time (the time the robot will
-// have searched it, from the fleet's start) — a high-probability place near any robot first,
-// every robot kept busy; places with no probability go, nearest first, to whichever robot is
-// done soonest. INVALID_ARGUMENT for an unknown waypoint, no robot, or a robot off the graph;
+// The multi-robot expected-time objective, greedily then by local search. Greedy list
+// scheduling: each step gives the robot and waypoint with the most probability per second of
+// completion time (the time the robot will have searched it, from the fleet's start) — a
+// high-probability place near any robot first, every robot kept busy; places with no
+// probability go, nearest first, to whichever robot is done soonest. Then, on maps of up to 200
+// waypoints, single waypoints move between shares while that lowers the expected time (each
+// share priced in the order its robot would roughly search it: the most probability per second
+// of walk next). INVALID_ARGUMENT for an unknown waypoint, no robot, or a robot off the graph;
 // a waypoint no robot can reach is left out of every share.
 absl::StatusOr<Split> SplitSearch(const SplitInput& input);
 
