@@ -140,6 +140,28 @@ else
   fail "database restarted mid-episode: $saves_failed saves waited, robot B reads $id $state; robot A's find: $(tail -n 2 "$work/find-a.log")"
 fi
 
+# The fleet explores: the waypoints split between both robots, the memory rebuilt once.
+"$cli" forget --all --addr "$robot_a" >/dev/null
+"$cli" explore --fleet --json --addr "$fleet" >"$work/fleet-explore.json" 2>"$work/fleet-explore.log" || true
+# "robots that sent events, and whether the last event is the fleet's done one".
+read -r explorers fleet_done < <(python3 -c 'import json,sys
+text, events, at = open(sys.argv[1]).read(), [], 0
+decoder = json.JSONDecoder()
+while text[at:].strip():
+    at += len(text[at:]) - len(text[at:].lstrip())
+    event, at = decoder.raw_decode(text, at)
+    events.append(event)
+robots = {e.get("robot", "") for e in events} - {""}
+last = events[-1] if events else {}
+print(len(robots), "yes" if last.get("done") and not last.get("robot") else "no")' "$work/fleet-explore.json")
+read -r remembered matched truth < <(memory_against_truth "$robot_a" "$sim_a")
+if [ "$explorers" = 2 ] && [ "$fleet_done" = yes ] && [ "$remembered" = "$matched" ] &&
+   [ "$matched" -ge $((truth - 1)) ]; then
+  pass "the fleet explored with both robots: $remembered objects, each once and on the farm ($truth there)"
+else
+  fail "the fleet's exploration: $explorers robots, $remembered remembered, $matched on the farm, $truth there; $(tail -n 2 "$work/fleet-explore.log")"
+fi
+
 # The fleet: both robots take part; the one whose share holds the target's waypoint (b) loses its
 # orchestrator (kill -9) while it walks in real time, and the other finds the nails.
 fleet_json() { "$cli" "$@" --fleet --json --addr "$fleet" 2>/dev/null || true; }

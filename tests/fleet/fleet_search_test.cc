@@ -2,6 +2,7 @@
 // episode per FindObject over its share, events as it goes, cancel, a stream broken when the
 // process dies.
 #include "services/fleet/core/fleet_search.h"
+#include "services/fleet/core/fleet_explore.h"
 
 #include <atomic>
 #include <chrono>
@@ -141,6 +142,43 @@ class FakeOrchestrator final : public RobotOrchestrator {
     abort->Clear();
     return absl::OkStatus();
   }
+  // Sweeps its share's waypoints in order, an event each, then DONE; dies as FindObject does.
+  absl::Status Explore(const v1::ExploreRequest& request,
+                       const std::function<void(const v1::ExploreEvent&)>& on_event,
+                       StreamAbort*) override {
+    if (dead) return absl::UnavailableError("connection refused");
+    int swept = 0;
+    double walked = 0;
+    for (const std::string& w : request.waypoint_ids()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(stop_ms_));
+      if (die_after_stops >= 0 && swept >= die_after_stops) {
+        dead = true;
+        return absl::UnavailableError("Socket closed");
+      }
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        at_ = w;
+        swept_.push_back(w);
+      }
+      walked += 10;
+      v1::ExploreEvent e;
+      e.set_state(v1::EXPLORATION_STATE_RUNNING);
+      e.set_waypoint_id(w);
+      e.set_waypoint_index(++swept);
+      e.set_distance_walked(walked);
+      on_event(e);
+    }
+    v1::ExploreEvent done;
+    done.set_state(v1::EXPLORATION_STATE_DONE);
+    done.set_done(true);
+    done.set_distance_walked(walked);
+    on_event(done);
+    return absl::OkStatus();
+  }
+  std::vector<std::string> Swept() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return swept_;
+  }
   absl::StatusOr<v1::Episode> GetEpisode(const std::string& id) override {
     if (dead) return absl::UnavailableError("connection refused");
     std::lock_guard<std::mutex> lock(mu_);
@@ -163,6 +201,7 @@ class FakeOrchestrator final : public RobotOrchestrator {
   std::string current_;
   bool cancel_ = false;
   std::map<std::string, v1::Episode> records_;
+  std::vector<std::string> swept_;
 };
 
 // Every remembered kind alike.
@@ -310,6 +349,51 @@ TEST_F(FleetSearchTest, CancelStopsEveryPart) {
   EXPECT_EQ(e.end_reason(), v1::END_REASON_CANCELLED);
   for (const v1::EpisodePart& p : e.parts()) EXPECT_EQ(p.state(), v1::EPISODE_STATE_CANCELLED);
   EXPECT_LT(Searched(e).size(), 10u);
+}
+
+// An exploration split between two robots sweeps every waypoint once, each robot its own end of
+// the line; one that dies mid-way has the rest of its share swept by the other.
+TEST_F(FleetSearchTest, AnExplorationIsSplitAndWhatAFailedRobotLeftIsSweptByTheOther) {
+  AddRobot("west", "a0");
+  AddRobot("east", "a9");
+  std::vector<v1::ExploreEvent> events;
+  ASSERT_TRUE(ExploreWithFleet(members_, {}, search::TimeModel(),
+                               [&](const v1::ExploreEvent& e) { events.push_back(e); })
+                  .ok());
+  std::vector<std::string> west = robots_[0]->Swept(), east = robots_[1]->Swept();
+  EXPECT_EQ(west.front(), "a0");
+  EXPECT_EQ(east.front(), "a9");
+  std::multiset<std::string> all(west.begin(), west.end());
+  all.insert(east.begin(), east.end());
+  EXPECT_EQ(all.size(), 10u);
+  EXPECT_EQ(std::set<std::string>(all.begin(), all.end()).size(), 10u);
+  ASSERT_FALSE(events.empty());
+  EXPECT_TRUE(events.back().done());
+  EXPECT_TRUE(events.back().robot().empty());
+  EXPECT_DOUBLE_EQ(events.back().distance_walked(), 100);
+
+  robots_.clear();
+  members_.clear();
+  AddRobot("west", "a0");
+  AddRobot("east", "a9");
+  robots_[1]->die_after_stops = 2;
+  ASSERT_TRUE(ExploreWithFleet(members_, {}, search::TimeModel(), [](const v1::ExploreEvent&) {}).ok());
+  west = robots_[0]->Swept();
+  east = robots_[1]->Swept();
+  EXPECT_EQ(east.size(), 2u);
+  std::set<std::string> covered(west.begin(), west.end());
+  covered.insert(east.begin(), east.end());
+  EXPECT_EQ(covered.size(), 10u);
+  // No orchestrator answering: UNAVAILABLE.
+  robots_[0]->dead = true;
+  const absl::Status none =
+      ExploreWithFleet(members_, {}, search::TimeModel(), [](const v1::ExploreEvent&) {});
+  EXPECT_EQ(none.code(), absl::StatusCode::kUnavailable) << none;
+  v1::ExploreRequest unknown;
+  unknown.add_waypoint_ids("zz");
+  robots_[0]->dead = false;
+  EXPECT_EQ(ExploreWithFleet(members_, unknown, search::TimeModel(), [](const v1::ExploreEvent&) {}).code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -156,15 +156,22 @@ int FollowExploration(grpc::ClientReader<v1::ExploreEvent>& reader, const char* 
       named = true;
     }
     if (event.waypoint_count() > 0) {  // none: nothing to sweep (every waypoint fresh)
-      std::fprintf(stderr, "\r  waypoint %d/%d %-8s objects %3d  walked %6.1f m   ",
+      std::fprintf(stderr, "\r  %swaypoint %d/%d %-8s objects %3d  walked %6.1f m   ",
+                   event.robot().empty() ? "" : absl::StrCat(event.robot(), " ").c_str(),
                    event.waypoint_index(), event.waypoint_count(), event.waypoint_id().c_str(),
                    event.objects_so_far(), event.distance_walked());
     }
+    // A fleet's own word (its split): no exploration of its own.
+    if (event.exploration_id().empty() && !event.done() && !event.message().empty())
+      std::fprintf(stderr, "\n  %s\n", event.message().c_str());
     if (event.fresh_waypoint_ids_size() > 0 && !event.done()) {
       std::fprintf(stderr, "\n  swept recently, left out: %s\n",
                    absl::StrJoin(event.fresh_waypoint_ids(), ", ").c_str());
     }
-    if (event.done()) std::printf("\n%s\n", event.message().c_str());
+    if (event.done()) {
+      std::printf("\n%s%s\n", event.robot().empty() ? "" : absl::StrCat(event.robot(), ": ").c_str(),
+                  event.message().c_str());
+    }
   }
   const grpc::Status status = reader.Finish();
   if (!status.ok()) return Fail("explore", runtime::FromGrpcStatus(status, operation));
@@ -172,8 +179,9 @@ int FollowExploration(grpc::ClientReader<v1::ExploreEvent>& reader, const char* 
 }
 
 // `stale`: only the waypoints no exploration swept within it (infinite: every one asked for).
-int Explore(const ChannelPtr& addr, const std::string& waypoints, absl::Duration stale, bool json) {
-  auto stub = Orchestrator(addr);
+// `stub`: a robot's orchestrator's, or a fleet's (its robots split the waypoints).
+template <typename StubPtr>
+int Explore(const StubPtr& stub, const std::string& waypoints, absl::Duration stale, bool json) {
   grpc::ClientContext context;
   v1::ExploreRequest request;
   for (absl::string_view w : absl::StrSplit(waypoints, ',', absl::SkipEmpty()))
@@ -488,8 +496,8 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
   flags.AddInt("limit", &limit, "episodes: how many, newest first");
   flags.AddBool("json", &json, "print JSON");
   flags.AddBool("fleet", &fleet,
-                "find, episodes, episode, cancel: ask losae-fleet at --addr (its robots split the "
-                "search); robots: the fleet's robots");
+                "explore, find, episodes, episode, cancel: ask losae-fleet at --addr (its robots "
+                "split the waypoints or the search); robots: the fleet's robots");
   bool help = false;
   absl::StatusOr<std::vector<std::string>> positional =
       ParseCommandFlags(flags, args, kOrchestratorCommandsEnvPrefix, &help);
@@ -511,8 +519,11 @@ int RunOrchestratorCommand(const std::string& verb, const CommandArgs& args) {
   if (verb == "robots") return n == 0 ? Robots(*addr, json) : usage("robots [--addr FLEET]");
   if (verb == "explore") {
     if (n == 1 && (watch || cancel)) return ExplorationCommand(*addr, (*positional)[0], cancel, json);
-    return n == 0 ? Explore(*addr, waypoint, stale, json)
-                  : usage("explore [--waypoints W1,W2] [--stale 2h] [--addr A] | explore ID "
+    if (n == 0) {
+      return fleet ? Explore(v1::FleetService::NewStub(*addr), waypoint, stale, json)
+                   : Explore(Orchestrator(*addr), waypoint, stale, json);
+    }
+    return usage("explore [--waypoints W1,W2] [--stale 2h] [--addr A] | explore ID "
                           "--watch | explore ID --cancel");
   }
   if (verb == "find") {

@@ -40,6 +40,10 @@ class RobotOrchestrator {
   virtual absl::Status FindObject(const v1::FindObjectRequest& request,
                                   const std::function<void(const v1::EpisodeEvent&)>& on_event,
                                   StreamAbort* abort) = 0;
+  // Runs one exploration on the robot, each event to `on_event`, until its stream ends.
+  virtual absl::Status Explore(const v1::ExploreRequest& request,
+                               const std::function<void(const v1::ExploreEvent&)>& on_event,
+                               StreamAbort* abort) = 0;
   virtual absl::StatusOr<v1::Episode> GetEpisode(const std::string& id) = 0;
   virtual absl::Status CancelEpisode(const std::string& id) = 0;
 };
@@ -49,8 +53,10 @@ struct OrchestratorClientConfig {
   absl::Duration deadline = absl::Seconds(20);  // unary calls
   // Taking a robot (GetRobotStatus with connect) powers it on and localizes it.
   absl::Duration connect_deadline = absl::Seconds(90);
-  // A FindObject stream ends by then at the latest (the orchestrator's --episode_deadline).
+  // A FindObject or Explore stream ends by then at the latest (the orchestrator's
+  // --episode_deadline; an exploration of a large farm).
   absl::Duration episode_deadline = absl::Minutes(60);
+  absl::Duration exploration_deadline = absl::Hours(4);
 };
 
 absl::StatusOr<std::unique_ptr<RobotOrchestrator>> MakeGrpcRobotOrchestrator(

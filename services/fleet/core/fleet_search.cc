@@ -20,6 +20,8 @@ bool Terminal(v1::EpisodeState state) {
          state == v1::EPISODE_STATE_FAILED || state == v1::EPISODE_STATE_CANCELLED;
 }
 
+}  // namespace
+
 absl::StatusOr<world::WaypointGraph> GraphOf(const v1::WaypointGraph& map) {
   std::vector<world::GraphNodeSpec> nodes;
   for (const v1::Waypoint& w : map.waypoints()) nodes.push_back({w.id(), w.x(), w.y()});
@@ -32,8 +34,7 @@ absl::StatusOr<world::WaypointGraph> GraphOf(const v1::WaypointGraph& map) {
   return world::WaypointGraph::Create(std::move(nodes), edges);
 }
 
-// Why a robot that answered cannot search now; empty when it can.
-std::string Unfit(const v1::GetRobotStatusResponse& status, const world::WaypointGraph& graph) {
+std::string UnfitToSearch(const v1::GetRobotStatusResponse& status, const world::WaypointGraph& graph) {
   if (!status.error().empty()) return status.error();
   if (!status.connected()) return "not connected";
   const std::string& level = status.estop().stop_level();
@@ -45,7 +46,17 @@ std::string Unfit(const v1::GetRobotStatusResponse& status, const world::Waypoin
   return "";
 }
 
-}  // namespace
+std::vector<absl::StatusOr<v1::GetRobotStatusResponse>> AskStatus(
+    const std::vector<RobotOrchestrator*>& robots, bool connect) {
+  std::vector<absl::StatusOr<v1::GetRobotStatusResponse>> answers(robots.size(),
+                                                                  absl::UnknownError("not asked"));
+  std::vector<std::thread> askers;
+  for (size_t i = 0; i < robots.size(); ++i) {
+    askers.emplace_back([&robots, &answers, connect, i] { answers[i] = robots[i]->RobotStatus(connect); });
+  }
+  for (std::thread& t : askers) t.join();
+  return answers;
+}
 
 bool FoundState(v1::EpisodeState state) {
   return state == v1::EPISODE_STATE_APPROACHING || state == v1::EPISODE_STATE_GRASPING ||
@@ -175,23 +186,19 @@ absl::StatusOr<FleetSearch::Belief> FleetSearch::Reason(v1::GetFarmResponse* far
 
 std::vector<size_t> FleetSearch::Standing(const world::WaypointGraph& graph) {
   std::vector<size_t> asked;
+  std::vector<RobotOrchestrator*> orchestrators;
   for (size_t r = 0; r < robots_.size(); ++r) {
-    if (!dropped_.count(r)) asked.push_back(r);
+    if (dropped_.count(r)) continue;
+    asked.push_back(r);
+    orchestrators.push_back(robots_[r].orchestrator);
   }
-  std::vector<absl::StatusOr<v1::GetRobotStatusResponse>> answers(
-      asked.size(), absl::UnknownError("not asked"));
-  std::vector<std::thread> askers;
-  for (size_t i = 0; i < asked.size(); ++i) {
-    askers.emplace_back([this, &answers, &asked, i] {
-      answers[i] = robots_[asked[i]].orchestrator->RobotStatus(/*connect=*/true);
-    });
-  }
-  for (std::thread& t : askers) t.join();
+  const std::vector<absl::StatusOr<v1::GetRobotStatusResponse>> answers =
+      AskStatus(orchestrators, /*connect=*/true);
   std::vector<size_t> fit;
   std::lock_guard<std::mutex> lock(mu_);
   for (size_t i = 0; i < asked.size(); ++i) {
     const size_t r = asked[i];
-    const std::string why = answers[i].ok() ? Unfit(*answers[i], graph)
+    const std::string why = answers[i].ok() ? UnfitToSearch(*answers[i], graph)
                                             : std::string(answers[i].status().message());
     if (why.empty()) {
       standing_[r] = answers[i]->waypoint_id();

@@ -47,6 +47,14 @@ struct FleetSearchConfig {
 };
 
 bool FoundState(v1::EpisodeState state);
+// GetRobotStatus of every one of `robots` at once (`connect`: taking those not taken yet).
+std::vector<absl::StatusOr<v1::GetRobotStatusResponse>> AskStatus(
+    const std::vector<RobotOrchestrator*>& robots, bool connect);
+// The farm's map as the orchestrators give it (GetFarm).
+absl::StatusOr<world::WaypointGraph> GraphOf(const v1::WaypointGraph& map);
+// Why a robot that answered GetRobotStatus cannot search or explore now (an error, not
+// connected, estopped, a lease problem, not localized on `graph`); empty when it can.
+std::string UnfitToSearch(const v1::GetRobotStatusResponse& status, const world::WaypointGraph& graph);
 
 class FleetSearch {
  public:

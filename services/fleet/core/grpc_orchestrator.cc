@@ -75,15 +75,16 @@ class GrpcRobotOrchestrator final : public RobotOrchestrator {
   absl::Status FindObject(const v1::FindObjectRequest& request,
                           const std::function<void(const v1::EpisodeEvent&)>& on_event,
                           StreamAbort* abort) override {
-    grpc::ClientContext context;
-    context.set_deadline(absl::ToChronoTime(absl::Now() + config_.episode_deadline));
-    abort->Set([&context] { context.TryCancel(); });
-    auto reader = stub_->FindObject(&context, request);
-    v1::EpisodeEvent event;
-    while (reader->Read(&event)) on_event(event);
-    const grpc::Status status = reader->Finish();
-    abort->Clear();
-    return Converted("FindObject", status);
+    return Stream<v1::EpisodeEvent>(
+        "FindObject", config_.episode_deadline, abort, on_event,
+        [&](grpc::ClientContext* c) { return stub_->FindObject(c, request); });
+  }
+  absl::Status Explore(const v1::ExploreRequest& request,
+                       const std::function<void(const v1::ExploreEvent&)>& on_event,
+                       StreamAbort* abort) override {
+    return Stream<v1::ExploreEvent>(
+        "Explore", config_.exploration_deadline, abort, on_event,
+        [&](grpc::ClientContext* c) { return stub_->Explore(c, request); });
   }
 
  private:
@@ -95,6 +96,19 @@ class GrpcRobotOrchestrator final : public RobotOrchestrator {
     Response response;
     const grpc::Status status = method(&context, request, &response);
     if (status.ok()) return response;
+    return Converted(name, status);
+  }
+  template <typename Event, typename Open>
+  absl::Status Stream(const char* name, absl::Duration deadline, StreamAbort* abort,
+                      const std::function<void(const Event&)>& on_event, Open open) {
+    grpc::ClientContext context;
+    context.set_deadline(absl::ToChronoTime(absl::Now() + deadline));
+    abort->Set([&context] { context.TryCancel(); });
+    auto reader = open(&context);
+    Event event;
+    while (reader->Read(&event)) on_event(event);
+    const grpc::Status status = reader->Finish();
+    abort->Clear();
     return Converted(name, status);
   }
   // The fleet's client sees which call failed, not where the orchestrator runs; the log keeps it.

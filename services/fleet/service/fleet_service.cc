@@ -122,11 +122,8 @@ grpc::Status FleetServiceImpl::FindObject(grpc::ServerContext* context,
     if (absl::Status s = deps_.store->Save(episode, /*keep_until_back=*/false); !s.ok())
       return ToGrpcStatus(s);
     active->snapshot = episode;
-    std::vector<FleetMember> members;
-    for (size_t r = 0; r < deps_.robots.size(); ++r)
-      members.push_back({deps_.robots[r].name, deps_.robots[r].address, deps_.orchestrators[r].get()});
     active->search = std::make_unique<FleetSearch>(
-        std::move(members), deps_.reasoning.get(), config_,
+        Members(), deps_.reasoning.get(), config_,
         [this, active](const v1::Episode& now) {
           {
             std::lock_guard<std::mutex> episode_lock(active->mu);
@@ -226,19 +223,37 @@ grpc::Status FleetServiceImpl::CancelEpisode(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
+std::vector<FleetMember> FleetServiceImpl::Members() {
+  std::vector<FleetMember> members;
+  for (size_t r = 0; r < deps_.robots.size(); ++r)
+    members.push_back({deps_.robots[r].name, deps_.robots[r].address, deps_.orchestrators[r].get()});
+  return members;
+}
+
+grpc::Status FleetServiceImpl::Explore(grpc::ServerContext* context,
+                                       const v1::ExploreRequest* request,
+                                       grpc::ServerWriter<v1::ExploreEvent>* writer) {
+  if (grpc::Status admitted = runtime::Admit(deps_.gate, *context); !admitted.ok()) return admitted;
+  bool reader_gone = false;
+  // Each robot's exploration goes on without a reader, as a robot's does: so does this one.
+  const absl::Status explored =
+      ExploreWithFleet(Members(), *request, config_.time, [&](const v1::ExploreEvent& event) {
+        if (!reader_gone && !writer->Write(event)) reader_gone = true;
+      });
+  if (explored.code() == absl::StatusCode::kInvalidArgument)
+    return ToGrpcStatus(runtime::WithFieldViolation(explored, "waypoint_ids", explored.message()));
+  return ToGrpcStatus(explored);
+}
+
 grpc::Status FleetServiceImpl::ListRobots(grpc::ServerContext* context,
                                           const v1::ListRobotsRequest*,
                                           v1::ListRobotsResponse* response) {
   if (grpc::Status admitted = runtime::Admit(deps_.gate, *context); !admitted.ok()) return admitted;
   const size_t n = deps_.robots.size();
-  std::vector<absl::StatusOr<v1::GetRobotStatusResponse>> answers(n, absl::UnknownError(""));
-  std::vector<std::thread> askers;
-  for (size_t r = 0; r < n; ++r) {
-    askers.emplace_back([this, &answers, r] {
-      answers[r] = deps_.orchestrators[r]->RobotStatus(/*connect=*/false);
-    });
-  }
-  for (std::thread& t : askers) t.join();
+  std::vector<RobotOrchestrator*> orchestrators;
+  for (const std::unique_ptr<RobotOrchestrator>& o : deps_.orchestrators) orchestrators.push_back(o.get());
+  const std::vector<absl::StatusOr<v1::GetRobotStatusResponse>> answers =
+      AskStatus(orchestrators, /*connect=*/false);
   std::map<std::string, std::string> parts;
   std::string fleet_episode;
   {

@@ -13,6 +13,7 @@
 #include "common/runtime/access_gate.h"
 #include "losae/v1/fleet.grpc.pb.h"
 #include "services/fleet/core/fleet_clients.h"
+#include "services/fleet/core/fleet_explore.h"
 #include "services/fleet/core/fleet_search.h"
 #include "services/orchestrator/core/clients.h"
 #include "services/orchestrator/core/episode_store.h"
@@ -50,6 +51,8 @@ class FleetServiceImpl final : public v1::FleetService::Service {
                              v1::CancelEpisodeResponse* response) override;
   grpc::Status ListRobots(grpc::ServerContext* context, const v1::ListRobotsRequest* request,
                           v1::ListRobotsResponse* response) override;
+  grpc::Status Explore(grpc::ServerContext* context, const v1::ExploreRequest* request,
+                       grpc::ServerWriter<v1::ExploreEvent>* writer) override;
 
  private:
   struct Active {
@@ -61,6 +64,7 @@ class FleetServiceImpl final : public v1::FleetService::Service {
     std::thread thread;
   };
   std::shared_ptr<Active> Running(const std::string& id);
+  std::vector<FleetMember> Members();
   grpc::Status Follow(grpc::ServerContext* context, const std::shared_ptr<Active>& active,
                       grpc::ServerWriter<v1::EpisodeEvent>* writer, int64_t skip);
 
