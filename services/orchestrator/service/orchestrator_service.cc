@@ -69,7 +69,6 @@ grpc::Status ExplorationRunningError(const std::string& exploration_id,
                                              {{"exploration_id", exploration_id}}));
 }
 
-// A store's NOT_FOUND for an episode id, with a ResourceInfo naming it.
 // A library's INVALID_ARGUMENT about a request field, with a BadRequest naming that field.
 absl::Status OfField(const absl::Status& status, absl::string_view field) {
   if (status.code() != absl::StatusCode::kInvalidArgument) return status;
