@@ -85,13 +85,7 @@ grpc::Status FleetServiceImpl::FindObject(grpc::ServerContext* context,
         "NO_ROBOT"));
   }
   if (resolution->resolved_label().empty()) {
-    const absl::Status unknown =
-        orchestrator::UnknownTargetError(request->target_label(), *resolution);
-    return ToGrpcStatus(runtime::WithFieldViolation(
-        runtime::WithErrorInfo(unknown, "UNKNOWN_TARGET",
-                               {{"target_label", request->target_label()},
-                                {"suggestions", absl::StrJoin(resolution->suggestions(), ",")}}),
-        "target_label", unknown.message()));
+    return ToGrpcStatus(orchestrator::UnknownTargetError(request->target_label(), *resolution));
   }
   auto active = std::make_shared<Active>();
   {

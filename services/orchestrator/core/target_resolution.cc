@@ -3,6 +3,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "common/runtime/grpc_status.h"
 
 namespace losae::orchestrator {
 
@@ -55,9 +56,14 @@ absl::StatusOr<v1::ResolveTargetResponse> TargetResolver::Resolve(absl::string_v
 
 absl::Status UnknownTargetError(absl::string_view text,
                                 const v1::ResolveTargetResponse& resolution) {
-  return absl::FailedPreconditionError(
+  const absl::Status unknown = absl::FailedPreconditionError(
       absl::StrCat("the detector (", resolution.detector(), ") knows no label matching \"", text,
                    "\"; nearest: ", absl::StrJoin(resolution.suggestions(), ", ")));
+  return runtime::WithFieldViolation(
+      runtime::WithErrorInfo(unknown, "UNKNOWN_TARGET",
+                             {{"target_label", std::string(text)},
+                              {"suggestions", absl::StrJoin(resolution.suggestions(), ",")}}),
+      "target_label", unknown.message());
 }
 
 }  // namespace losae::orchestrator

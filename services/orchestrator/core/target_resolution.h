@@ -36,8 +36,9 @@ class TargetResolver {
   std::optional<v1::ListLabelsResponse> last_labels_;
 };
 
-// FAILED_PRECONDITION naming the text and the nearest known labels: what FindObject answers for a
-// target the robot could never recognise.
+// FAILED_PRECONDITION naming the text and the nearest known labels, with ErrorInfo
+// UNKNOWN_TARGET {target_label, suggestions} and a BadRequest on target_label: what FindObject
+// (a robot's or a fleet's) answers for a target the robot could never recognise.
 absl::Status UnknownTargetError(absl::string_view text,
                                 const v1::ResolveTargetResponse& resolution);
 

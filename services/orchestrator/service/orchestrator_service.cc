@@ -534,12 +534,7 @@ grpc::Status OrchestratorServiceImpl::FindObject(grpc::ServerContext* context,
   absl::StatusOr<v1::ResolveTargetResponse> resolution = resolver_.Resolve(request->target_label());
   if (!resolution.ok()) return ToGrpcStatus(resolution.status());
   if (resolution->resolved_label().empty()) {
-    const absl::Status unknown = UnknownTargetError(request->target_label(), *resolution);
-    return ToGrpcStatus(runtime::WithFieldViolation(
-        runtime::WithErrorInfo(unknown, "UNKNOWN_TARGET",
-                               {{"target_label", request->target_label()},
-                                {"suggestions", absl::StrJoin(resolution->suggestions(), ",")}}),
-        "target_label", unknown.message()));
+    return ToGrpcStatus(UnknownTargetError(request->target_label(), *resolution));
   }
   auto active = std::make_shared<Active>();
   {

@@ -1,0 +1,233 @@
+// Fakes of what the fleet calls, faithful on their side of the wire: an orchestrator that runs an
+// episode per FindObject over its share (events as it goes, cancel, a stream broken when its
+// process "dies") and an exploration per Explore; reasoning that weighs every kind alike.
+#ifndef LOSAE_TESTS_FLEET_FLEET_FAKES_H_
+#define LOSAE_TESTS_FLEET_FLEET_FAKES_H_
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "services/fleet/core/fleet_clients.h"
+#include "services/orchestrator/core/clients.h"
+
+namespace losae::fleet::fakes {
+
+// The farm: a line a0 … a9, 10 m apart, one remembered object at each waypoint.
+struct Farm {
+  v1::GetFarmResponse farm;
+  std::string target_waypoint;  // empty: the target is nowhere
+};
+
+inline Farm LineFarm(int n, const std::string& target_at) {
+  Farm f;
+  f.target_waypoint = target_at;
+  for (int i = 0; i < n; ++i) {
+    v1::Waypoint* w = f.farm.mutable_map()->add_waypoints();
+    w->set_id("a" + std::to_string(i));
+    w->set_x(10.0 * i);
+    if (i > 0) {
+      v1::Edge* e = f.farm.mutable_map()->add_edges();
+      e->set_from("a" + std::to_string(i - 1));
+      e->set_to("a" + std::to_string(i));
+    }
+    v1::SeenObject* o = f.farm.add_objects();
+    o->set_label(i % 2 ? "bucket" : "crate");
+    o->set_waypoint_id(w->id());
+    o->set_state(v1::OBJECT_STATE_PRESENT);
+  }
+  return f;
+}
+
+class FakeOrchestrator final : public RobotOrchestrator {
+ public:
+  FakeOrchestrator(const Farm* farm, std::string start, int stop_ms)
+      : farm_(farm), at_(std::move(start)), stop_ms_(stop_ms) {}
+
+  // The process dies after this many stops of its next episode (its stream breaks).
+  std::atomic<int> die_after_stops{-1};
+  std::atomic<bool> dead{false};
+  std::atomic<int> episodes{0};
+
+  absl::StatusOr<v1::ResolveTargetResponse> ResolveTarget(const std::string& text) override {
+    if (dead) return absl::UnavailableError("connection refused");
+    v1::ResolveTargetResponse r;
+    r.set_resolved_label(text);
+    return r;
+  }
+  absl::StatusOr<v1::GetFarmResponse> GetFarm() override {
+    if (dead) return absl::UnavailableError("connection refused");
+    return farm_->farm;
+  }
+  absl::StatusOr<v1::GetRobotStatusResponse> RobotStatus(bool connect) override {
+    if (dead) return absl::UnavailableError("connection refused");
+    std::lock_guard<std::mutex> lock(mu_);
+    v1::GetRobotStatusResponse s;
+    s.set_connected(true);
+    s.set_motors_on(true);
+    s.set_localized(true);
+    s.set_waypoint_id(at_);
+    s.mutable_estop()->set_stop_level("NONE");
+    return s;
+  }
+  absl::Status FindObject(const v1::FindObjectRequest& request,
+                          const std::function<void(const v1::EpisodeEvent&)>& on_event,
+                          StreamAbort* abort) override {
+    if (dead) return absl::UnavailableError("connection refused");
+    std::atomic<bool> aborted{false};
+    abort->Set([&aborted] { aborted = true; });
+    v1::Episode episode;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      episode.set_id(absl::StrCat("ep-", ++episodes));
+      *episode.mutable_request() = request;
+      current_ = episode.id();
+      cancel_ = false;
+    }
+    const auto emit = [&](v1::EpisodeState state, const v1::StopResult* stop) {
+      v1::EpisodeEvent e;
+      e.set_episode_id(episode.id());
+      e.set_state(state);
+      e.set_distance_walked(episode.distance_walked());
+      if (stop != nullptr) *e.mutable_stop() = *stop;
+      on_event(e);
+    };
+    emit(v1::EPISODE_STATE_REASONING, nullptr);
+    int stops = 0;
+    v1::EpisodeState end = v1::EPISODE_STATE_NOT_FOUND;
+    for (const std::string& w : request.waypoint_ids()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(stop_ms_));
+      if (aborted) {
+        abort->Clear();
+        return absl::CancelledError("stream cancelled");
+      }
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        if (cancel_) {
+          end = v1::EPISODE_STATE_CANCELLED;
+          break;
+        }
+        at_ = w;
+      }
+      if (die_after_stops >= 0 && stops >= die_after_stops) {
+        dead = true;
+        abort->Clear();
+        return absl::UnavailableError("Socket closed");
+      }
+      v1::StopResult stop;
+      stop.set_waypoint_id(w);
+      stop.set_found(w == farm_->target_waypoint);
+      episode.set_distance_walked(episode.distance_walked() + 10);
+      *episode.add_stops() = stop;
+      ++stops;
+      emit(v1::EPISODE_STATE_SCANNING, &stop);
+      if (stop.found()) {
+        emit(v1::EPISODE_STATE_APPROACHING, nullptr);
+        episode.set_found(true);
+        episode.set_found_waypoint_id(w);
+        end = v1::EPISODE_STATE_SUCCEEDED;
+        break;
+      }
+    }
+    episode.set_state(end);
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      records_[episode.id()] = episode;
+    }
+    emit(end, nullptr);
+    abort->Clear();
+    return absl::OkStatus();
+  }
+  // Sweeps its share's waypoints in order, an event each, then DONE; dies as FindObject does.
+  absl::Status Explore(const v1::ExploreRequest& request,
+                       const std::function<void(const v1::ExploreEvent&)>& on_event,
+                       StreamAbort*) override {
+    if (dead) return absl::UnavailableError("connection refused");
+    int swept = 0;
+    double walked = 0;
+    for (const std::string& w : request.waypoint_ids()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(stop_ms_));
+      if (die_after_stops >= 0 && swept >= die_after_stops) {
+        dead = true;
+        return absl::UnavailableError("Socket closed");
+      }
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        at_ = w;
+        swept_.push_back(w);
+      }
+      walked += 10;
+      v1::ExploreEvent e;
+      e.set_state(v1::EXPLORATION_STATE_RUNNING);
+      e.set_waypoint_id(w);
+      e.set_waypoint_index(++swept);
+      e.set_distance_walked(walked);
+      on_event(e);
+    }
+    v1::ExploreEvent done;
+    done.set_state(v1::EXPLORATION_STATE_DONE);
+    done.set_done(true);
+    done.set_distance_walked(walked);
+    on_event(done);
+    return absl::OkStatus();
+  }
+  std::vector<std::string> Swept() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return swept_;
+  }
+  absl::StatusOr<v1::Episode> GetEpisode(const std::string& id) override {
+    if (dead) return absl::UnavailableError("connection refused");
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = records_.find(id);
+    if (it == records_.end()) return absl::NotFoundError(id);
+    return it->second;
+  }
+  absl::Status CancelEpisode(const std::string& id) override {
+    if (dead) return absl::UnavailableError("connection refused");
+    std::lock_guard<std::mutex> lock(mu_);
+    if (id == current_) cancel_ = true;
+    return absl::OkStatus();
+  }
+
+ private:
+  const Farm* farm_;
+  std::mutex mu_;
+  std::string at_;
+  const int stop_ms_;
+  std::string current_;
+  bool cancel_ = false;
+  std::map<std::string, v1::Episode> records_;
+  std::vector<std::string> swept_;
+};
+
+// Every remembered kind alike.
+class EvenReasoning final : public orchestrator::ReasoningClient {
+ public:
+  absl::StatusOr<v1::ScoreObjectsResponse> ScoreObjects(const v1::ScoreObjectsRequest& r) override {
+    v1::ScoreObjectsResponse out;
+    for (const std::string& l : r.seen_labels()) {
+      v1::ScoredObject* s = out.add_scores();
+      s->set_label(l);
+      s->set_probability(1.0 / r.seen_labels_size());
+    }
+    return out;
+  }
+  absl::StatusOr<v1::ScoreRoomsResponse> ScoreRooms(const v1::ScoreRoomsRequest&) override {
+    return absl::UnimplementedError("");
+  }
+  absl::StatusOr<v1::SimilarityResponse> Similarity(const v1::SimilarityRequest&) override {
+    return absl::UnimplementedError("");
+  }
+  absl::StatusOr<v1::ResolveLabelResponse> ResolveLabel(const v1::ResolveLabelRequest&) override {
+    return absl::UnimplementedError("");
+  }
+};
+
+}  // namespace losae::fleet::fakes
+
+#endif  // LOSAE_TESTS_FLEET_FLEET_FAKES_H_
