@@ -347,7 +347,7 @@ def queried_metrics(root):
                 recorded.add(rule["record"])
     for path in glob.glob(os.path.join(root, "deploy/grafana/dashboards/*.json")):
         for panel in json.load(open(path))["panels"]:
-            exprs += [t["expr"] for t in panel["targets"]]
+            exprs += [t["expr"] for t in panel.get("targets", [])]  # rows have none
     names = set()
     for expr in exprs:
         stripped = re.sub(r"\{[^}]*\}", "", expr)        # label matchers
