@@ -30,6 +30,8 @@ void StreamAbort::Abort() {
 namespace {
 
 class GrpcRobotOrchestrator final : public RobotOrchestrator {
+  using Stub = v1::SearchOrchestrator::Stub;
+
  public:
   GrpcRobotOrchestrator(OrchestratorClientConfig config, std::shared_ptr<grpc::Channel> channel)
       : config_(std::move(config)), stub_(v1::SearchOrchestrator::NewStub(channel)) {}
@@ -37,40 +39,26 @@ class GrpcRobotOrchestrator final : public RobotOrchestrator {
   absl::StatusOr<v1::ResolveTargetResponse> ResolveTarget(const std::string& text) override {
     v1::ResolveTargetRequest request;
     request.set_text(text);
-    return Unary<v1::ResolveTargetResponse>(
-        "ResolveTarget", request, config_.deadline,
-        [&](grpc::ClientContext* c, const auto& q, auto* r) { return stub_->ResolveTarget(c, q, r); });
+    return Unary("ResolveTarget", &Stub::ResolveTarget, request, config_.deadline);
   }
   absl::StatusOr<v1::GetFarmResponse> GetFarm() override {
-    return Unary<v1::GetFarmResponse>(
-        "GetFarm", v1::GetFarmRequest(), config_.deadline,
-        [&](grpc::ClientContext* c, const auto& q, auto* r) { return stub_->GetFarm(c, q, r); });
+    return Unary("GetFarm", &Stub::GetFarm, v1::GetFarmRequest(), config_.deadline);
   }
   absl::StatusOr<v1::GetRobotStatusResponse> RobotStatus(bool connect) override {
     v1::GetRobotStatusRequest request;
     request.set_connect(connect);
-    return Unary<v1::GetRobotStatusResponse>(
-        "GetRobotStatus", request, connect ? config_.connect_deadline : config_.deadline,
-        [&](grpc::ClientContext* c, const auto& q, auto* r) {
-          return stub_->GetRobotStatus(c, q, r);
-        });
+    return Unary("GetRobotStatus", &Stub::GetRobotStatus, request,
+                 connect ? config_.connect_deadline : config_.deadline);
   }
   absl::StatusOr<v1::Episode> GetEpisode(const std::string& id) override {
     v1::GetEpisodeRequest request;
     request.set_episode_id(id);
-    return Unary<v1::Episode>(
-        "GetEpisode", request, config_.deadline,
-        [&](grpc::ClientContext* c, const auto& q, auto* r) { return stub_->GetEpisode(c, q, r); });
+    return Unary("GetEpisode", &Stub::GetEpisode, request, config_.deadline);
   }
   absl::Status CancelEpisode(const std::string& id) override {
     v1::CancelEpisodeRequest request;
     request.set_episode_id(id);
-    return Unary<v1::CancelEpisodeResponse>(
-               "CancelEpisode", request, config_.deadline,
-               [&](grpc::ClientContext* c, const auto& q, auto* r) {
-                 return stub_->CancelEpisode(c, q, r);
-               })
-        .status();
+    return Unary("CancelEpisode", &Stub::CancelEpisode, request, config_.deadline).status();
   }
   absl::Status FindObject(const v1::FindObjectRequest& request,
                           const std::function<void(const v1::EpisodeEvent&)>& on_event,
@@ -88,13 +76,15 @@ class GrpcRobotOrchestrator final : public RobotOrchestrator {
   }
 
  private:
-  template <typename Response, typename Request, typename Method>
-  absl::StatusOr<Response> Unary(const char* name, const Request& request, absl::Duration deadline,
-                                 Method method) {
+  template <typename Request, typename Response>
+  absl::StatusOr<Response> Unary(const char* name,
+                                 grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&,
+                                                              Response*),
+                                 const Request& request, absl::Duration deadline) {
     grpc::ClientContext context;
     context.set_deadline(absl::ToChronoTime(absl::Now() + deadline));
     Response response;
-    const grpc::Status status = method(&context, request, &response);
+    const grpc::Status status = (stub_.get()->*method)(&context, request, &response);
     if (status.ok()) return response;
     return Converted(name, status);
   }
@@ -125,7 +115,7 @@ class GrpcRobotOrchestrator final : public RobotOrchestrator {
   }
 
   const OrchestratorClientConfig config_;
-  std::unique_ptr<v1::SearchOrchestrator::Stub> stub_;
+  std::unique_ptr<Stub> stub_;
 };
 
 }  // namespace
