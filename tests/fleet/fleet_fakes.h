@@ -173,6 +173,8 @@ class FakeOrchestrator final : public RobotOrchestrator {
     done.set_state(v1::EXPLORATION_STATE_DONE);
     done.set_done(true);
     done.set_distance_walked(walked);
+    // As an orchestrator's: the (shared) memory's size.
+    done.set_objects_so_far(farm_->farm.objects_size());
     on_event(done);
     return absl::OkStatus();
   }

@@ -167,6 +167,7 @@ TEST_F(FleetSearchTest, AnExplorationIsSplitAndWhatAFailedRobotLeftIsSweptByTheO
   EXPECT_TRUE(events.back().done());
   EXPECT_TRUE(events.back().robot().empty());
   EXPECT_DOUBLE_EQ(events.back().distance_walked(), 100);
+  EXPECT_EQ(events.back().objects_so_far(), 10);  // one memory, not one per robot
 
   robots_.clear();
   members_.clear();

@@ -1,5 +1,6 @@
 #include "services/fleet/core/fleet_explore.h"
 
+#include <algorithm>
 #include <map>
 #include <mutex>
 #include <set>
@@ -63,7 +64,8 @@ absl::Status ExploreWithFleet(const std::vector<FleetMember>& robots,
   }
   std::map<size_t, std::string> dropped;
   double walked = 0;
-  int seen = 0;
+  // Each robot's objects_so_far counts the one shared memory: its newest is the fleet's.
+  int remembered = 0;
   absl::Status last_failure;
   for (int round = 1; round <= kMaxRounds && !left.empty(); ++round) {
     std::vector<size_t> asked;
@@ -141,7 +143,7 @@ absl::Status ExploreWithFleet(const std::vector<FleetMember>& robots,
     for (size_t i = 0; i < fit.size(); ++i) {
       const PartOutcome& out = outcomes[i];
       walked += out.walked;
-      seen += out.objects;
+      remembered = std::max(remembered, out.objects);
       if (split->shares[i].waypoints.empty()) continue;
       const bool done = out.status.ok() && out.state == v1::EXPLORATION_STATE_DONE;
       if (done) {
@@ -161,7 +163,7 @@ absl::Status ExploreWithFleet(const std::vector<FleetMember>& robots,
   }
   v1::ExploreEvent last;
   last.set_distance_walked(walked);
-  last.set_objects_so_far(seen);
+  last.set_objects_so_far(remembered);
   if (!left.empty()) {
     last.set_state(v1::EXPLORATION_STATE_FAILED);
     last.set_message(absl::StrCat(left.size(), " waypoints left unexplored: ", absl::StrJoin(left, ", ")));
@@ -170,8 +172,9 @@ absl::Status ExploreWithFleet(const std::vector<FleetMember>& robots,
   }
   last.set_state(v1::EXPLORATION_STATE_DONE);
   last.set_done(true);
-  last.set_message(absl::StrFormat("explored with %d robots: %.1f m walked, %d objects seen",
-                                   static_cast<int>(robots.size() - dropped.size()), walked, seen));
+  last.set_message(absl::StrFormat("explored with %d robots: %.1f m walked, %d objects remembered",
+                                   static_cast<int>(robots.size() - dropped.size()), walked,
+                                   remembered));
   emit(last);
   return absl::OkStatus();
 }
