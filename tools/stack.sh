@@ -122,7 +122,9 @@ pg_as=()
 pg_dir="$run_dir/postgres"
 if [ "$(id -u)" -eq 0 ]; then
   pg_as=(runuser -u postgres --)
-  pg_dir="/tmp/losae-stack-pg-$(printf '%s' "$(cd "$(dirname "$run_dir")" 2>/dev/null && pwd)/$(basename "$run_dir")" | sha1sum | cut -c1-10)"
+  # Named by the run folder's absolute path, the same before `up` makes the folder as after (a
+  # fresh checkout's run/ does not exist yet at the first up; `down` must find the same cluster).
+  pg_dir="/tmp/losae-stack-pg-$(printf '%s' "$(realpath -m "$run_dir")" | sha1sum | cut -c1-10)"
 fi
 store_uri="postgresql://losae@127.0.0.1:${port[postgres]}/losae"
 start_postgres() {
