@@ -27,9 +27,11 @@ absl::Status LookGeometry::Validate() const {
     return absl::InvalidArgumentError("side_view_distance_m must be >= 0 (0: no side views)");
   if (!std::isfinite(side_view_angle))
     return absl::InvalidArgumentError("side_view_angle must be finite");
-  if (!(neighbourhood_m >= 0 && neighbourhood_m <= 5) || !(view_half_angle > 0 && view_half_angle <= 1.2))
+  if (!(neighbourhood_m >= 0 && neighbourhood_m <= 5) || !(view_half_angle > 0 && view_half_angle <= 1.2) ||
+      !(view_half_angle_vertical > 0 && view_half_angle_vertical <= 1.2))
     return absl::InvalidArgumentError(
-        "neighbourhood_m must be within 0..5 and view_half_angle within (0, 1.2] radians");
+        "neighbourhood_m must be within 0..5, view_half_angle and view_half_angle_vertical within "
+        "(0, 1.2] radians");
   if (look_around_headings < 1 || look_around_headings > 36)
     return absl::InvalidArgumentError("look_around_headings must be within 1..36");
   if (!(look_around_distance_m > 0 && look_around_distance_m <= 10) ||
@@ -194,28 +196,49 @@ std::vector<Look> PlanNeighbourhoodLooks(const LookGeometry& geometry,
     const int i = static_cast<int>(std::lround(angle / step)) % kHeadings;
     return i < 0 ? i + kHeadings : i;
   };
-  const auto [lowest, highest] =
-      std::minmax_element(geometry.yaw_offsets.begin(), geometry.yaw_offsets.end());
   const int half_width = static_cast<int>(geometry.view_half_angle / step);
-  std::vector<bool> held(kHeadings, false), reached(kHeadings, false);
+  // Per heading, the ground the objects' views hold (from, to; metres from `standing`) and the
+  // ground the neighbourhoods reach along it.
+  constexpr double kFar = 1e9;
+  std::vector<double> held_from(kHeadings, kFar), held_to(kHeadings, 0.0);
+  std::vector<double> reached_from(kHeadings, kFar), reached_to(kHeadings, 0.0);
   for (const geometry::Vec3& object : objects) {
+    for (const Look& look : PlanLooks(geometry, object)) {
+      if (look.sideways_m != 0) continue;  // the parallax views look past the object, not round it
+      const double hand = look.hand_height_m.value_or(geometry.hand_height_m);
+      const double out = std::hypot(look.aim.x - standing.x, look.aim.y - standing.y);
+      const double pitch = std::atan2(hand - look.aim.z, out);  // down from level
+      const double lowest = pitch + geometry.view_half_angle_vertical;
+      const double highest = pitch - geometry.view_half_angle_vertical;
+      const double from = lowest >= M_PI / 2 ? 0.0 : hand / std::tan(lowest);
+      const double to = highest <= 0 ? kFar : hand / std::tan(highest);
+      const int centre =
+          heading_index(std::atan2(look.aim.y - standing.y, look.aim.x - standing.x) + look.yaw_offset);
+      for (int i = centre - half_width; i <= centre + half_width; ++i) {
+        const int h = (i % kHeadings + kHeadings) % kHeadings;
+        held_from[h] = std::min(held_from[h], from);
+        held_to[h] = std::max(held_to[h], to);
+      }
+    }
     const double dx = object.x - standing.x, dy = object.y - standing.y;
-    const double bearing = std::atan2(dy, dx);
-    const int first = heading_index(bearing + *lowest) - half_width;
-    const int last = heading_index(bearing + *lowest) + half_width +
-                     static_cast<int>(std::lround((*highest - *lowest) / step));
-    for (int i = first; i <= last; ++i) held[(i % kHeadings + kHeadings) % kHeadings] = true;
     for (int i = 0; i < kHeadings; ++i) {
-      // The nearest the ground along heading i (from kNearestGroundM out) comes to the object.
+      // Where the ground along heading i (from kNearestGroundM out) is within the neighbourhood.
       const double ux = std::cos(i * step), uy = std::sin(i * step);
-      const double along = std::max(kNearestGroundM, dx * ux + dy * uy);
-      if (std::hypot(dx - along * ux, dy - along * uy) <= geometry.neighbourhood_m) reached[i] = true;
+      const double along = dx * ux + dy * uy, across = std::abs(dx * uy - dy * ux);
+      if (across > geometry.neighbourhood_m) continue;
+      const double chord = std::sqrt(geometry.neighbourhood_m * geometry.neighbourhood_m - across * across);
+      if (along + chord < kNearestGroundM) continue;
+      reached_from[i] = std::min(reached_from[i], std::max(kNearestGroundM, along - chord));
+      reached_to[i] = std::max(reached_to[i], along + chord);
     }
   }
   // Each run of left-out headings gets the fewest views that hold it, spread evenly along it
   // (a few degrees left at a run's ends are within a view's margin).
   constexpr int kSlack = 3;
-  const auto left_out = [&](int i) { return reached[i % kHeadings] && !held[i % kHeadings]; };
+  const auto left_out = [&](int i) {
+    const int h = i % kHeadings;
+    return reached_from[h] < kFar && (reached_from[h] < held_from[h] || reached_to[h] > held_to[h]);
+  };
   int start = 0;  // a heading not left out, so that no run is split
   while (start < kHeadings && left_out(start)) ++start;
   std::vector<Look> looks;

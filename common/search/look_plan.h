@@ -69,6 +69,10 @@ struct LookGeometry {
   // The half width of the ground a view holds in the looks' reckoning: the hand camera's 30°, less
   // a margin for a thing at the edge of the frame, which is not read whole.
   double view_half_angle = 0.45;
+  // And its half height (the camera's 23.5°, 480 rows at fy 552, less the same margin): a view
+  // aimed at an object a metre or two off holds the ground from some way out only, not the ground
+  // at the robot's feet along the same heading.
+  double view_half_angle_vertical = 0.34;
   // What the waypoint's looks cannot see, in the side-view rule's reckoning (HiddenShare): a thing
   // left by a remembered object lies on a ring this near and this far from it, at its height or
   // on the ground; remembered objects are boxes of object_size_m (the simulator's; a detector's
@@ -103,9 +107,12 @@ std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& 
 std::vector<Look> PlanLookAround(const LookGeometry& geometry, const geometry::Vec3& standing);
 
 // The views of the near ground (as the look round's near ring, PlanLookAround) at the headings
-// from `standing` that some object's neighbourhood (LookGeometry::neighbourhood_m) reaches and
-// none of the objects' own views (PlanLooks from `standing`) holds; none when every such heading
-// is held. Each spans twice the view half angle; together they hold every heading left out.
+// from `standing` along which some object's neighbourhood (LookGeometry::neighbourhood_m) reaches
+// ground that none of the objects' own views (PlanLooks, from a hand hand_height_m above
+// `standing`) holds: at a heading no view points along, or nearer the robot or farther than
+// the views along it reach down or out (each view's ground from its pitch and
+// view_half_angle_vertical). None when every such piece of ground is held. Each spans twice the
+// view half angle; together they hold every heading left out.
 std::vector<Look> PlanNeighbourhoodLooks(const LookGeometry& geometry,
                                          const geometry::Vec3& standing,
                                          const std::vector<geometry::Vec3>& objects);

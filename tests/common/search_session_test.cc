@@ -134,37 +134,82 @@ TEST(LookPlanTest, ALookRoundIsANearGroundRingThenOneAtEachHeightFartherOut) {
   EXPECT_FALSE(bad.Validate().ok());
 }
 
+// Whether a map point is inside the hand camera's image (640×480, fx = fy = 552: the
+// simulator's) for `look` taken with the hand `hand_height` above `standing`: the plan's own
+// reckoning is by headings and pitches, this is the pinhole.
+bool InImage(const Look& look, const geometry::Vec3& standing, double hand_height,
+             const geometry::Vec3& point) {
+  const geometry::Vec3 hand = {standing.x, standing.y, look.hand_height_m.value_or(hand_height)};
+  const double yaw = std::atan2(look.aim.y - hand.y, look.aim.x - hand.x) + look.yaw_offset;
+  const double pitch =
+      std::atan2(hand.z - look.aim.z, std::hypot(look.aim.x - hand.x, look.aim.y - hand.y));
+  const geometry::Vec3 forward = {std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw),
+                                  -std::sin(pitch)};
+  const geometry::Vec3 right = {std::sin(yaw), -std::cos(yaw), 0};
+  const geometry::Vec3 down = {forward.y * right.z - forward.z * right.y,
+                               forward.z * right.x - forward.x * right.z,
+                               forward.x * right.y - forward.y * right.x};
+  const geometry::Vec3 v = {point.x - hand.x, point.y - hand.y, point.z - hand.z};
+  const double depth = v.x * forward.x + v.y * forward.y + v.z * forward.z;
+  if (depth <= 0) return false;
+  const double u = 552 * (v.x * right.x + v.y * right.y + v.z * right.z) / depth;
+  const double w = 552 * (v.x * down.x + v.y * down.y + v.z * down.z) / depth;
+  return std::abs(u) <= 320 && std::abs(w) <= 240;
+}
+
 TEST(LookPlanTest, TheNearGroundRoundACloseObjectIsLookedAtWhereItsViewsLeaveItOut) {
   const LookGeometry geometry;  // views ±0.4 rad round each object, ±0.45 wide; 1.2 m round it
   const geometry::Vec3 standing = {10, 5, 0};
-  const auto heading_of = [&](const geometry::Vec3& p) {
-    return std::atan2(p.y - standing.y, p.x - standing.x);
-  };
-  const auto held_by = [&](const std::vector<Look>& looks, const geometry::Vec3& p) {
-    for (const Look& look : looks) {
-      if (std::abs(std::remainder(heading_of(look.aim) - heading_of(p), 2 * M_PI)) <=
-          geometry.view_half_angle + 1e-9)
-        return true;
-    }
-    return false;
-  };
   // An unseen farm's stop: shears 1.3 m off, a scale 0.9 m off the other way, a basket beyond
   // it; gloves lay on the ground 0.7 m from the robot, 60° off every view of the shears.
   const std::vector<geometry::Vec3> objects = {
       {10.65, 6.1, 0}, {9.93, 4.11, 0}, {10.03, 3.37, 0}};
   const geometry::Vec3 gloves = {10.73, 4.96, 0};
+  // What the stop's views are, the objects' own and the near ground's.
+  const auto every_view = [&](const std::vector<geometry::Vec3>& at, std::vector<Look> near) {
+    for (const geometry::Vec3& object : at) {
+      for (const Look& look : PlanLooks(geometry, object)) {
+        if (look.sideways_m == 0) near.push_back(look);
+      }
+    }
+    return near;
+  };
+  const auto seen = [&](const std::vector<Look>& views, const geometry::Vec3& p) {
+    for (const Look& look : views) {
+      if (InImage(look, standing, geometry.hand_height_m, p)) return true;
+    }
+    return false;
+  };
   const std::vector<Look> near = PlanNeighbourhoodLooks(geometry, standing, objects);
   ASSERT_FALSE(near.empty());
-  EXPECT_EQ(near.size(), 4u);  // three for the 110° on the robot's left and behind, one ahead
-  EXPECT_TRUE(held_by(near, gloves));
+  EXPECT_FALSE(seen(every_view(objects, {}), gloves));
+  EXPECT_TRUE(seen(near, gloves));
   for (const Look& look : near) {
     EXPECT_NEAR(std::hypot(look.aim.x - standing.x, look.aim.y - standing.y), 1.0, 1e-9);
     EXPECT_DOUBLE_EQ(look.aim.z, 0.2);  // the ground aim
-    // Not where an object's own views look already.
-    for (const geometry::Vec3& object : objects) {
-      EXPECT_GT(std::abs(std::remainder(heading_of(look.aim) - heading_of(object), 2 * M_PI)),
-                0.4 + geometry.view_half_angle - 0.02);
+  }
+  // A funnel dropped 0.63 m from the robot, on the heading of a fuel can 1.77 m off: along the
+  // can's own heading, but below every view aimed at the can (an unseen farm's miss).
+  const std::vector<geometry::Vec3> can = {{10.39, 3.27, 0}};
+  const geometry::Vec3 funnel = {10.16, 4.39, 0};
+  EXPECT_FALSE(seen(every_view(can, {}), funnel));
+  EXPECT_TRUE(seen(PlanNeighbourhoodLooks(geometry, standing, can), funnel));
+  // Every piece of ground within 1.2 m of an object and 0.5 m or more from the robot is in the
+  // image of some view of the stop.
+  for (const std::vector<geometry::Vec3>& at : {objects, can}) {
+    const std::vector<Look> views = every_view(at, PlanNeighbourhoodLooks(geometry, standing, at));
+    int sampled = 0;
+    for (const geometry::Vec3& object : at) {
+      for (double r = 0; r <= 1.2; r += 0.1) {
+        for (double a = 0; a < 2 * M_PI; a += 0.1) {
+          const geometry::Vec3 ground = {object.x + r * std::cos(a), object.y + r * std::sin(a), 0};
+          if (std::hypot(ground.x - standing.x, ground.y - standing.y) < 0.5) continue;
+          ++sampled;
+          EXPECT_TRUE(seen(views, ground)) << ground.x << ", " << ground.y;
+        }
+      }
     }
+    EXPECT_GT(sampled, 500);
   }
   // What lies 1.2 m round an object 4 m off is inside its own views: nothing more to look at.
   EXPECT_TRUE(PlanNeighbourhoodLooks(geometry, standing, {{14, 5, 0}}).empty());
@@ -173,6 +218,9 @@ TEST(LookPlanTest, TheNearGroundRoundACloseObjectIsLookedAtWhereItsViewsLeaveItO
   EXPECT_TRUE(PlanNeighbourhoodLooks(off, standing, objects).empty());
   off = geometry;
   off.view_half_angle = 0;
+  EXPECT_FALSE(off.Validate().ok());
+  off = geometry;
+  off.view_half_angle_vertical = 1.5;
   EXPECT_FALSE(off.Validate().ok());
 }
 
