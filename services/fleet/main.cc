@@ -1,7 +1,5 @@
 // losae-fleet: one farm's robots, each with its own orchestrator on a shared memory; splits a
 // search between them (port 50055, metrics 9105).
-#include <cstdlib>
-#include <fstream>
 #include <set>
 
 #include "absl/strings/ascii.h"

@@ -212,6 +212,15 @@ TEST_F(OrchestratorServiceTest, RefusalsCarryTheDetailsAClientActsOn) {
   }
   {
     grpc::ClientContext context;
+    v1::ListEpisodesRequest request;
+    request.set_target_label(std::string("nails\0", 6));
+    v1::ListEpisodesResponse response;
+    const grpc::Status status = orchestrator_->ListEpisodes(&context, request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(field_of(status), "target_label");
+  }
+  {
+    grpc::ClientContext context;
     v1::GetFarmResponse farm;
     const grpc::Status status = orchestrator_->GetFarm(&context, v1::GetFarmRequest(), &farm);
     EXPECT_EQ(status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);

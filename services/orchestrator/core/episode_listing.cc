@@ -49,6 +49,9 @@ absl::StatusOr<v1::ListEpisodesResponse> ListEpisodesPage(EpisodeStore& store,
   if (!size.ok()) return OfField(size.status(), "page_size");
   EpisodeStore::Query query;
   query.state = request.state();
+  // A NUL ends a string in the stores' engines (PostgreSQL refuses it outright).
+  if (request.target_label().find('\0') != std::string::npos)
+    return runtime::InvalidField("target_label", "target_label must not contain a NUL character");
   query.target = request.target_label();
   for (const auto& [field, time] :
        {std::pair<const char*, const google::protobuf::Timestamp*>{"started_after",
