@@ -3,6 +3,7 @@
 // through the SearchOrchestrator API as the tablet would.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -70,6 +71,10 @@ class StackTest : public ::testing::Test {
     delete sim_;
     delete sim_stub_;
     delete stub_;
+    // The services are stopped: their store and password file go with the folder.
+    std::filesystem::remove_all(*dir_);
+    delete dir_;
+    dir_ = nullptr;
   }
 
   static testing::RunningService* Start(const std::string& binary,

@@ -570,6 +570,29 @@ absl::Status ForgetTargets(v1::SearchOrchestrator::Stub& orchestrator, const wor
 constexpr double kBodyHalfLengthM = 0.55;  // Spot is 1.1 m long
 constexpr double kSuccessRadiusM = 0.5;
 
+// Where the fleet's robot k (of `robots`) starts a trial whose robot 0 starts at `start`: k·W/N
+// waypoints further along the world's list, or the first after that from which it can localize
+// (a marker within kFleetStartMarkerM: the simulator's fiducial range is 6 m by default). A robot
+// put where it cannot localize sits the search out, and the trial measures one robot fewer.
+constexpr double kFleetStartMarkerM = 5.0;
+
+std::string FleetStart(const world::World& w, const std::string& start, int k, int robots) {
+  const size_t n = w.waypoints.size();
+  size_t at = 0;
+  for (size_t i = 0; i < n; ++i)
+    if (w.waypoints[i].id == start) at = i;
+  const size_t first = (at + static_cast<size_t>(k) * n / static_cast<size_t>(robots)) % n;
+  for (size_t step = 0; step < n; ++step) {
+    const world::Waypoint& candidate = w.waypoints[(first + step) % n];
+    for (const world::Object& o : w.objects) {
+      if (o.marker_id.has_value() &&
+          std::hypot(o.x - candidate.x, o.y - candidate.y) <= kFleetStartMarkerM)
+        return candidate.id;
+    }
+  }
+  return w.waypoints[first].id;
+}
+
 absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks,
                                                   const std::vector<world::World>& worlds,
                                                   const std::vector<std::vector<std::optional<NeighbourMove>>>& moves,
@@ -695,15 +718,9 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     // The fleet's other robots at their starts, spread over the farm from robot 0's (the same
     // for the one-robot search, where they stand aside).
     for (int k = 1; k < f.robots; ++k) {
-      size_t at = 0;
-      for (size_t i = 0; i < w.waypoints.size(); ++i)
-        if (w.waypoints[i].id == task.start) at = i;
       v1::ResetRequest robot_reset;
       robot_reset.set_seed(f.seed + static_cast<uint64_t>(k));
-      robot_reset.set_start_waypoint_id(
-          w.waypoints[(at + static_cast<size_t>(k) * w.waypoints.size() / static_cast<size_t>(f.robots)) %
-                      w.waypoints.size()]
-              .id);
+      robot_reset.set_start_waypoint_id(FleetStart(w, task.start, k, f.robots));
       grpc::ClientContext robot_context;
       WithDeadline(robot_context, kCallSeconds);
       status = sim_of(k)->Reset(&robot_context, robot_reset, &reset_response);
