@@ -64,7 +64,9 @@ struct LookGeometry {
   // views aimed at the object leave out much of that ground: it reaches round the robot's sides
   // (measured in the simulator on an unseen farm: gloves on the ground 0.7 m from the waypoint,
   // 1.1 m from the shears it lay by, 60° off every view of the shears; seen only on a second
-  // visit, after 230 m). 0: no such views.
+  // visit, after 230 m; and a funnel on the ground 0.63 m from the waypoint, 1.1 m from a fuel can
+  // 1.8 m off on the same heading, under the bottom of every view of the can: 1,209 s instead of
+  // 374 s). 0: no such views.
   double neighbourhood_m = 1.2;
   // The half width of the ground a view holds in the looks' reckoning: the hand camera's 30°, less
   // a margin for a thing at the edge of the frame, which is not read whole.
