@@ -51,6 +51,11 @@ class FakeOrchestrator final : public RobotOrchestrator {
 
   // The process dies after this many stops of its next episode (its stream breaks).
   std::atomic<int> die_after_stops{-1};
+  // After each place of its share, this many second looks, round the share again (as an
+  // orchestrator's side views), before NOT_FOUND.
+  std::atomic<int> second_looks{0};
+  // Shared by the fleet's fakes: the target's place shows nothing on this many looks at it.
+  std::atomic<int>* target_misses = nullptr;
   std::atomic<bool> dead{false};
   std::atomic<int> episodes{0};
 
@@ -100,7 +105,10 @@ class FakeOrchestrator final : public RobotOrchestrator {
     emit(v1::EPISODE_STATE_REASONING, nullptr);
     int stops = 0;
     v1::EpisodeState end = v1::EPISODE_STATE_NOT_FOUND;
-    for (const std::string& w : request.waypoint_ids()) {
+    std::vector<std::string> route(request.waypoint_ids().begin(), request.waypoint_ids().end());
+    for (int i = 0; i < second_looks && !route.empty(); ++i)
+      route.push_back(request.waypoint_ids(i % request.waypoint_ids_size()));
+    for (const std::string& w : route) {
       std::this_thread::sleep_for(std::chrono::milliseconds(stop_ms_));
       if (aborted) {
         abort->Clear();
@@ -121,7 +129,8 @@ class FakeOrchestrator final : public RobotOrchestrator {
       }
       v1::StopResult stop;
       stop.set_waypoint_id(w);
-      stop.set_found(w == farm_->target_waypoint);
+      stop.set_found(w == farm_->target_waypoint &&
+                     (target_misses == nullptr || target_misses->fetch_sub(1) <= 0));
       episode.set_distance_walked(episode.distance_walked() + 10);
       *episode.add_stops() = stop;
       ++stops;
@@ -150,7 +159,10 @@ class FakeOrchestrator final : public RobotOrchestrator {
     if (dead) return absl::UnavailableError("connection refused");
     int swept = 0;
     double walked = 0;
-    for (const std::string& w : request.waypoint_ids()) {
+    std::vector<std::string> route(request.waypoint_ids().begin(), request.waypoint_ids().end());
+    for (int i = 0; i < second_looks && !route.empty(); ++i)
+      route.push_back(request.waypoint_ids(i % request.waypoint_ids_size()));
+    for (const std::string& w : route) {
       std::this_thread::sleep_for(std::chrono::milliseconds(stop_ms_));
       if (die_after_stops >= 0 && swept >= die_after_stops) {
         dead = true;

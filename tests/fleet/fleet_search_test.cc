@@ -7,6 +7,7 @@
 #include <chrono>
 #include <set>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -117,6 +118,42 @@ TEST_F(FleetSearchTest, ARobotDoneEarlyTakesOverPartOfTheOthersShare) {
   for (const v1::EpisodePart& p : e.parts()) second_round = second_round || p.round() == 2;
   EXPECT_TRUE(second_round);
   EXPECT_EQ(e.robot(), "quick");
+}
+
+// A robot that has searched each place of its share goes on with second looks at them; the
+// fleet calls it away to the first look at a place the other robot has yet to reach.
+TEST_F(FleetSearchTest, ARobotTakingSecondLooksIsCalledAwayToWhereNobodyHasLooked) {
+  farm_.target_waypoint = "a5";
+  AddRobot("quick", "a0", 2);
+  AddRobot("slow", "a9", 60);
+  robots_[0]->second_looks = 1000;
+  const v1::Episode e = Run();
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
+  EXPECT_EQ(e.robot(), "quick");
+  ASSERT_GE(e.parts_size(), 3);
+  EXPECT_EQ(e.parts(0).robot(), "quick");
+  EXPECT_EQ(e.parts(0).state(), v1::EPISODE_STATE_CANCELLED);
+  EXPECT_EQ(e.parts(e.parts_size() - 1).round(), 2);
+}
+
+// The target's place was looked at once, by a robot that then dropped out, and the look missed
+// it: once every place has been searched, the places searched only once by a robot that could
+// not finish its share are looked at again before NOT_FOUND.
+TEST_F(FleetSearchTest, APlaceSearchedOnceByARobotThatLeftIsLookedAtAgain) {
+  std::atomic<int> misses{1};
+  AddRobot("west", "a0", 40);
+  AddRobot("east", "a9", 20);
+  for (auto& robot : robots_) robot->target_misses = &misses;
+  robots_[1]->die_after_stops = 3;  // a9, a8, then a7 (the look misses), then it dies
+  const v1::Episode e = Run();
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
+  EXPECT_EQ(e.robot(), "west");
+  EXPECT_EQ(e.found_waypoint_id(), "a7");
+  bool second_look = false;
+  for (const v1::EpisodeEvent& event : e.events())
+    second_look = second_look || absl::StrContains(event.message(), "a second look");
+  EXPECT_TRUE(second_look);
+  EXPECT_GE(e.parts(e.parts_size() - 1).round(), 3);
 }
 
 TEST_F(FleetSearchTest, NoRobotAnsweringFailsNamingEach) {

@@ -326,6 +326,9 @@ void FleetSearch::Supervise() {
         std::set<std::string> share(part->share.begin(), part->share.end());
         for (const v1::StopResult& stop : part->stops) share.erase(stop.waypoint_id());
         left_by_running += static_cast<int>(share.size());
+        // Each place of its share searched once, the robot goes on with second looks at them:
+        // the first look at a place another robot has yet to reach is worth more.
+        if (share.empty() && !part->share.empty()) left_early = true;
       } else if (!part->found) {
         // Done with its share, or dropped out with some of it unsearched.
         left_early = true;
@@ -376,11 +379,13 @@ std::optional<std::pair<size_t, std::optional<v1::Episode>>> FleetSearch::CloseR
       if (!part->record->failure_reason().empty())
         record->set_failure_reason(part->record->failure_reason());
     }
+    std::set<std::string> visited;
     for (const v1::StopResult& stop : part->stops) {
       searched_.insert(stop.waypoint_id());
-      settled_.insert(stop.waypoint_id());
+      visited.insert(stop.waypoint_id());
       *episode_.add_stops() = stop;
     }
+    for (const std::string& w : visited) ++visits_[w];
     const std::string& name = robots_[part->robot].name;
     if (part->found) {
       if (!finder.has_value()) finder.emplace(part->robot, part->record);
@@ -482,9 +487,17 @@ v1::Episode FleetSearch::Run(v1::Episode episode) {
       std::lock_guard<std::mutex> lock(mu_);
       if (cancelled_) break;
     }
+    // First the places nobody has searched; once there are none, a second look at those whose
+    // robot was called away from its share (to search elsewhere, or by a drop-out) before it
+    // could take the second looks it would have (a robot's own search does: side views where
+    // the waypoint's looks may have missed).
+    int fewest = 2;
+    for (const std::string& w : coverage_) {
+      if (!settled_.count(w)) fewest = std::min(fewest, visits_[w]);
+    }
     std::vector<std::string> left;
     for (const std::string& w : coverage_) {
-      if (!settled_.count(w)) left.push_back(w);
+      if (!settled_.count(w) && fewest < 2 && visits_[w] == fewest) left.push_back(w);
     }
     if (left.empty()) {
       return Finish(v1::EPISODE_STATE_NOT_FOUND, v1::END_REASON_COVERAGE_COMPLETE,
@@ -526,7 +539,8 @@ v1::Episode FleetSearch::Run(v1::Episode episode) {
                                  " places left"));
     }
     Emit(v1::EPISODE_STATE_PLANNING,
-         absl::StrFormat("%s %d robots: %s; expected to find it in %.0f s",
+         absl::StrFormat("%s%s %d robots: %s; expected to find it in %.0f s",
+                         fewest > 0 ? "a second look at the places searched once, " : "",
                          round == 1 ? "split between" : "split again between", shares.size(),
                          absl::StrJoin(described, ", "), split->expected_seconds));
     Launch(shares, round);

@@ -124,7 +124,10 @@ class FleetSearch {
   std::vector<std::unique_ptr<Part>> parts_;  // this round's
   std::vector<std::string> coverage_;         // what the search must have searched
   std::set<std::string> searched_;            // by some robot
-  std::set<std::string> settled_;             // searched, or given up on by a robot's coverage
+  std::map<std::string, int> visits_;         // waypoint → the rounds whose parts searched it
+  // Done with: in the share of a part that ended NOT_FOUND (its robot searched each place and
+  // took the second looks it judged worth their time), or that no robot could reach.
+  std::set<std::string> settled_;
   std::map<size_t, std::string> dropped_;     // robot → why it left the search
   std::map<size_t, std::string> standing_;    // robot → its waypoint
 };
