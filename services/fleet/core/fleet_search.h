@@ -1,7 +1,8 @@
 // One fleet search, from the request to its outcome: the belief over the shared map, a split
 // between the robots that answer, each robot's part run by its own orchestrator, and what
-// follows a find (the others cancelled), a robot done with its share or one dropped out (what
-// nobody has searched split again between those left).
+// follows a find (the others cancelled), a robot done with its share — or only taking second
+// looks at it — or one dropped out (what nobody has searched split again between those left),
+// and a second look at what a robot called away searched once, before NOT_FOUND.
 #ifndef LOSAE_SERVICES_FLEET_CORE_FLEET_SEARCH_H_
 #define LOSAE_SERVICES_FLEET_CORE_FLEET_SEARCH_H_
 
