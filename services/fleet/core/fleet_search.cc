@@ -526,12 +526,19 @@ v1::Episode FleetSearch::Run(v1::Episode episode) {
     }
     std::vector<std::pair<size_t, std::vector<std::string>>> shares;
     std::vector<std::string> described;
+    std::set<std::string> given;
     for (size_t i = 0; i < fit.size(); ++i) {
       const Share& share = split->shares[i];
       if (share.waypoints.empty()) continue;
       shares.emplace_back(fit[i], share.waypoints);
+      given.insert(share.waypoints.begin(), share.waypoints.end());
       described.push_back(absl::StrFormat("%s %d places from %s", share.robot,
                                           share.waypoints.size(), standing_[fit[i]]));
+    }
+    // What no robot can reach from where they stand is out of the search (and stays unsearched),
+    // so that it does not hold back the second look at the rest.
+    for (const std::string& w : left) {
+      if (!given.count(w)) settled_.insert(w);
     }
     if (shares.empty()) {
       return Finish(v1::EPISODE_STATE_NOT_FOUND, v1::END_REASON_COVERAGE_COMPLETE,
