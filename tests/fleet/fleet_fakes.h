@@ -51,8 +51,8 @@ class FakeOrchestrator final : public RobotOrchestrator {
 
   // The process dies after this many stops of its next episode (its stream breaks).
   std::atomic<int> die_after_stops{-1};
-  // After each place of its share, this many second looks, round the share again (as an
-  // orchestrator's side views), before NOT_FOUND.
+  // After each remembered place of its share, this many second looks, round them again (as an
+  // orchestrator's side views), before the places where nothing is remembered and NOT_FOUND.
   std::atomic<int> second_looks{0};
   // Shared by the fleet's fakes: the target's place shows nothing on this many looks at it.
   std::atomic<int>* target_misses = nullptr;
@@ -94,21 +94,28 @@ class FakeOrchestrator final : public RobotOrchestrator {
       current_ = episode.id();
       cancel_ = false;
     }
-    const auto emit = [&](v1::EpisodeState state, const v1::StopResult* stop) {
+    const auto emit = [&](v1::EpisodeState state, const v1::StopResult* stop,
+                          const std::string& heading_to = "") {
       v1::EpisodeEvent e;
       e.set_episode_id(episode.id());
       e.set_state(state);
       e.set_distance_walked(episode.distance_walked());
       if (stop != nullptr) *e.mutable_stop() = *stop;
+      e.set_current_waypoint_id(heading_to);
       on_event(e);
     };
     emit(v1::EPISODE_STATE_REASONING, nullptr);
     int stops = 0;
     v1::EpisodeState end = v1::EPISODE_STATE_NOT_FOUND;
-    std::vector<std::string> route(request.waypoint_ids().begin(), request.waypoint_ids().end());
-    for (int i = 0; i < second_looks && !route.empty(); ++i)
-      route.push_back(request.waypoint_ids(i % request.waypoint_ids_size()));
+    std::vector<std::string> route, unremembered;
+    for (const std::string& w : request.waypoint_ids())
+      (Remembered(w) ? route : unremembered).push_back(w);
+    const size_t remembered = route.size();
+    for (int i = 0; i < second_looks && remembered > 0; ++i)
+      route.push_back(route[static_cast<size_t>(i) % remembered]);
+    route.insert(route.end(), unremembered.begin(), unremembered.end());
     for (const std::string& w : route) {
+      emit(v1::EPISODE_STATE_NAVIGATING, nullptr, w);
       std::this_thread::sleep_for(std::chrono::milliseconds(stop_ms_));
       if (aborted) {
         abort->Clear();
@@ -209,6 +216,13 @@ class FakeOrchestrator final : public RobotOrchestrator {
   }
 
  private:
+  bool Remembered(const std::string& waypoint) const {
+    for (const v1::SeenObject& o : farm_->farm.objects()) {
+      if (o.waypoint_id() == waypoint) return true;
+    }
+    return false;
+  }
+
   const Farm* farm_;
   std::mutex mu_;
   std::string at_;

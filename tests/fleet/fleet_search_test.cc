@@ -136,6 +136,29 @@ TEST_F(FleetSearchTest, ARobotTakingSecondLooksIsCalledAwayToWhereNobodyHasLooke
   EXPECT_EQ(e.parts(e.parts_size() - 1).round(), 2);
 }
 
+// Its share's remembered places searched once, a robot goes back for second looks before the
+// places of its share where nothing is remembered (as an orchestrator does): the fleet calls it
+// away to the first look at a remembered place the other robot has yet to reach.
+TEST_F(FleetSearchTest, ARobotGoingBackForASecondLookIsCalledAwayToALikelierFirstLook) {
+  farm_ = LineFarm(10, "a6");
+  auto* objects = farm_.farm.mutable_objects();
+  for (int i = objects->size() - 1; i >= 0; --i) {
+    const std::string& w = objects->Get(i).waypoint_id();
+    if (w == "a1" || w == "a2" || w == "a3") objects->DeleteSubrange(i, 1);
+  }
+  AddRobot("quick", "a0", 2);
+  AddRobot("slow", "a9", 60);
+  robots_[0]->second_looks = 1000;
+  const v1::Episode e = Run();
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
+  EXPECT_EQ(e.robot(), "quick");
+  EXPECT_EQ(e.found_waypoint_id(), "a6");
+  ASSERT_GE(e.parts_size(), 3);
+  EXPECT_EQ(e.parts(0).robot(), "quick");
+  EXPECT_EQ(e.parts(0).state(), v1::EPISODE_STATE_CANCELLED);
+  EXPECT_EQ(e.parts(e.parts_size() - 1).round(), 2);
+}
+
 // The target's place was looked at once, by a robot that then dropped out, and the look missed
 // it: once every place has been searched, the places searched only once by a robot that could
 // not finish its share are looked at again before NOT_FOUND.

@@ -281,6 +281,12 @@ void FleetSearch::OnPartEvent(Part* part, v1::EpisodeEvent event) {
   if (!event.failure_reason().empty()) record->set_failure_reason(event.failure_reason());
   if (event.has_stop() && !event.stop().skipped() && !event.stop().waypoint_id().empty())
     part->stops.push_back(event.stop());
+  if (!event.current_waypoint_id().empty()) {
+    part->second_look_at.clear();
+    for (const v1::StopResult& stop : part->stops) {
+      if (stop.waypoint_id() == event.current_waypoint_id()) part->second_look_at = stop.waypoint_id();
+    }
+  }
   if (FoundState(event.state())) part->found = true;
   double walked = 0;
   for (const v1::EpisodePart& p : episode_.parts()) walked += p.distance_walked();
@@ -317,15 +323,23 @@ void FleetSearch::Supervise() {
   for (;;) {
     std::vector<Part*> running;
     const Part* finder = nullptr;
-    bool left_early = false;  // a part done without a find
+    bool left_early = false;  // a part done without a find, or worth calling away
     int left_by_running = 0;
-    for (std::unique_ptr<Part>& part : parts_) {
-      if (part->found && finder == nullptr) finder = part.get();
+    // The likeliest place a running robot has yet to search, for each robot.
+    std::vector<double> likeliest_unsearched(parts_.size(), 0.0);
+    for (size_t i = 0; i < parts_.size(); ++i) {
+      Part* part = parts_[i].get();
+      if (part->found && finder == nullptr) finder = part;
       if (!part->done) {
-        running.push_back(part.get());
+        running.push_back(part);
         std::set<std::string> share(part->share.begin(), part->share.end());
         for (const v1::StopResult& stop : part->stops) share.erase(stop.waypoint_id());
         left_by_running += static_cast<int>(share.size());
+        for (const std::string& w : share) {
+          auto p = probability_.find(w);
+          if (p != probability_.end())
+            likeliest_unsearched[i] = std::max(likeliest_unsearched[i], p->second);
+        }
         // Each place of its share searched once, the robot goes on with second looks at them:
         // the first look at a place another robot has yet to reach is worth more.
         if (share.empty() && !part->share.empty()) left_early = true;
@@ -340,6 +354,19 @@ void FleetSearch::Supervise() {
       }
     }
     if (running.empty()) return;
+    // A robot going back for a second look while places of its share are left (an orchestrator
+    // takes it before the places where nothing is remembered, its own share its only measure):
+    // the first look at another robot's place is worth more when the target is likelier there
+    // than at the second look's place with the first look there having missed it.
+    for (size_t i = 0; i < parts_.size() && !left_early; ++i) {
+      const Part& part = *parts_[i];
+      if (part.done || part.second_look_at.empty()) continue;
+      auto p = probability_.find(part.second_look_at);
+      const double second_look = config_.time.miss_rate * (p == probability_.end() ? 0.0 : p->second);
+      for (size_t j = 0; j < parts_.size(); ++j) {
+        if (j != i && likeliest_unsearched[j] > second_look) left_early = true;
+      }
+    }
     std::vector<Part*> to_cancel;
     for (Part* part : running) {
       if (part->cancel_sent) continue;
@@ -461,6 +488,10 @@ v1::Episode FleetSearch::Run(v1::Episode episode) {
   if (!belief.ok()) {
     const std::string why(belief.status().message());
     return Finish(v1::EPISODE_STATE_FAILED, v1::END_REASON_FAILED, why, why);
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    probability_ = belief->by_waypoint;
   }
   absl::StatusOr<world::WaypointGraph> graph = GraphOf(farm.map());
   if (!graph.ok()) {

@@ -1,7 +1,7 @@
 // One fleet search, from the request to its outcome: the belief over the shared map, a split
 // between the robots that answer, each robot's part run by its own orchestrator, and what
-// follows a find (the others cancelled), a robot done with its share — or only taking second
-// looks at it — or one dropped out (what nobody has searched split again between those left),
+// follows a find (the others cancelled), a robot done with its share — or taking second looks
+// while another robot has likelier places left — or one dropped out (what nobody has searched split again between those left),
 // and a second look at what a robot called away searched once, before NOT_FOUND.
 #ifndef LOSAE_SERVICES_FLEET_CORE_FLEET_SEARCH_H_
 #define LOSAE_SERVICES_FLEET_CORE_FLEET_SEARCH_H_
@@ -86,6 +86,9 @@ class FleetSearch {
     bool cancel_sent = false;
     absl::Status stream;
     std::vector<v1::StopResult> stops;  // from its events
+    // The place of its share it is walking back to or searching again (its events'
+    // current_waypoint_id, once searched); empty while it takes first looks.
+    std::string second_look_at;
     std::optional<v1::Episode> record;   // its orchestrator's, once it ended
     StreamAbort abort;
     std::thread thread;
@@ -124,6 +127,7 @@ class FleetSearch {
   bool cancelled_ = false;
   std::vector<std::unique_ptr<Part>> parts_;  // this round's
   std::vector<std::string> coverage_;         // what the search must have searched
+  std::map<std::string, double> probability_;  // the belief over the waypoints
   std::set<std::string> searched_;            // by some robot
   std::map<std::string, int> visits_;         // waypoint → the rounds whose parts searched it
   // Done with: in the share of a part that ended NOT_FOUND (its robot searched each place and
