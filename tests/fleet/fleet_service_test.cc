@@ -8,13 +8,10 @@
 #include <set>
 
 #include "gmock/gmock.h"
-#include "grpcpp/create_channel.h"
-#include "grpcpp/security/credentials.h"
-#include "grpcpp/security/server_credentials.h"
-#include "grpcpp/server_builder.h"
 #include "gtest/gtest.h"
 #include "tests/fleet/fleet_fakes.h"
 #include "tests/testing/error_details.h"
+#include "tests/testing/loopback_server.h"
 
 namespace losae::fleet {
 namespace {
@@ -75,14 +72,10 @@ class FleetServiceTest : public ::testing::Test {
     ASSERT_TRUE(store.ok()) << store.status();
     deps.store = *std::move(store);
     service_ = std::make_unique<FleetServiceImpl>(std::move(deps), FleetSearchConfig());
-    grpc::ServerBuilder builder;
-    int port = 0;
-    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
-    builder.RegisterService(service_.get());
-    server_ = builder.BuildAndStart();
+    losae::testing::LoopbackServer started = losae::testing::StartLoopbackServer(service_.get());
+    server_ = std::move(started.server);
     ASSERT_NE(server_, nullptr);
-    fleet_ = v1::FleetService::NewStub(grpc::CreateChannel("127.0.0.1:" + std::to_string(port),
-                                                           grpc::InsecureChannelCredentials()));
+    fleet_ = v1::FleetService::NewStub(started.channel);
   }
   void TearDown() override {
     if (server_ != nullptr)

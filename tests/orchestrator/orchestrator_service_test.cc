@@ -22,6 +22,7 @@
 #include "prometheus/registry.h"
 #include "tests/orchestrator/fakes.h"
 #include "tests/testing/error_details.h"
+#include "tests/testing/loopback_server.h"
 
 namespace losae::orchestrator {
 namespace {
@@ -61,15 +62,10 @@ class OrchestratorServiceTest : public ::testing::Test {
                           *std::move(learned)};
     service_ = std::make_unique<OrchestratorServiceImpl>(std::move(deps), OrchestratorConfig{},
                                                          registry_);
-    grpc::ServerBuilder builder;
-    int port = 0;
-    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
-    builder.RegisterService(service_.get());
-    server_ = builder.BuildAndStart();
+    losae::testing::LoopbackServer started = losae::testing::StartLoopbackServer(service_.get());
+    server_ = std::move(started.server);
     ASSERT_NE(server_, nullptr);
-    ASSERT_GT(port, 0);
-    orchestrator_ = v1::SearchOrchestrator::NewStub(grpc::CreateChannel(
-        "127.0.0.1:" + std::to_string(port), grpc::InsecureChannelCredentials()));
+    orchestrator_ = v1::SearchOrchestrator::NewStub(started.channel);
   }
 
   void TearDown() override {
