@@ -58,35 +58,36 @@ def service_dashboard(name, job):
     ], [name])
 
 
-def fleet_dashboard(robots):
-    """One row per robot of the fleet overlay (its orchestrator's scrape carries robot=...), then
-    the fleet service's own calls."""
+def fleet_dashboard():
+    """A row per robot of the fleet (each orchestrator's scrape carries robot=...): one row
+    repeated over the robots Prometheus has seen, however many the fleet has; then the fleet
+    service's own calls."""
     laid, y = [], 0
 
     def add(p, w=12, h=8, x=0):
         nonlocal y
         laid.append(dict(p, id=len(laid) + 1, gridPos={"h": h, "w": w, "x": x, "y": y}))
 
-    for robot in robots:
-        sel = f'job="losae-orchestrator",robot="{robot}"'
-        add({"type": "row", "title": f"Robot {robot}", "collapsed": False, "panels": []}, 24, 1)
-        y += 1
-        row = [
-            panel("Current state", (f'losae_episode_state{{{sel}}} == 1', "{{state}}"), "none", "stat"),
-            panel("Episodes by outcome (1 h)",
-                  (f'sum by (outcome) (increase(losae_episodes_total{{{sel}}}[1h]))', "{{outcome}}"),
-                  "short", "bargauge"),
-            panel("Success rate (1 h)",
-                  (f'sum(increase(losae_episodes_total{{{sel},outcome="succeeded"}}[1h])) / '
-                   f'sum(increase(losae_episodes_total{{{sel}}}[1h]))', "success"), "percentunit"),
-            panel("Distance walked p50 / p90", [
-                (f'histogram_quantile(0.5, sum by (le) (rate(losae_episode_distance_meters_bucket{{{sel}}}[1h])))', "p50"),
-                (f'histogram_quantile(0.9, sum by (le) (rate(losae_episode_distance_meters_bucket{{{sel}}}[1h])))', "p90")],
-                "lengthm"),
-        ]
-        for i, p in enumerate(row):
-            add(p, 6, 6, 6 * i)
-        y += 6
+    sel = 'job="losae-orchestrator",robot="$robot"'
+    add({"type": "row", "title": "Robot $robot", "collapsed": False, "panels": [],
+         "repeat": "robot"}, 24, 1)
+    y += 1
+    row = [
+        panel("Current state", (f'losae_episode_state{{{sel}}} == 1', "{{state}}"), "none", "stat"),
+        panel("Episodes by outcome (1 h)",
+              (f'sum by (outcome) (increase(losae_episodes_total{{{sel}}}[1h]))', "{{outcome}}"),
+              "short", "bargauge"),
+        panel("Success rate (1 h)",
+              (f'sum(increase(losae_episodes_total{{{sel},outcome="succeeded"}}[1h])) / '
+               f'sum(increase(losae_episodes_total{{{sel}}}[1h]))', "success"), "percentunit"),
+        panel("Distance walked p50 / p90", [
+            (f'histogram_quantile(0.5, sum by (le) (rate(losae_episode_distance_meters_bucket{{{sel}}}[1h])))', "p50"),
+            (f'histogram_quantile(0.9, sum by (le) (rate(losae_episode_distance_meters_bucket{{{sel}}}[1h])))', "p90")],
+            "lengthm"),
+    ]
+    for i, p in enumerate(row):
+        add(p, 6, 6, 6 * i)
+    y += 6
     add({"type": "row", "title": "The fleet service", "collapsed": False, "panels": []}, 24, 1)
     y += 1
     sel = 'job="losae-fleet"'
@@ -95,10 +96,16 @@ def fleet_dashboard(robots):
     add(panel("Fleet p99 duration by method",
               f'histogram_quantile(0.99, sum by (grpc_method, le) (rate(grpc_server_handling_seconds_bucket{{{sel}}}[5m])))', "s"),
         x=12)
+    robots = {"name": "robot", "label": "Robot", "type": "query", "datasource": DS,
+              "query": {"query": 'label_values(losae_episodes_total{job="losae-orchestrator"}, robot)',
+                        "refId": "robots"},
+              "definition": 'label_values(losae_episodes_total{job="losae-orchestrator"}, robot)',
+              "refresh": 2, "multi": True, "includeAll": True, "sort": 1,
+              "current": {"selected": True, "text": ["All"], "value": ["$__all"]}}
     return {"uid": "losae-fleet", "title": "LOSAE / fleet", "tags": ["losae", "fleet"],
             "timezone": "browser", "schemaVersion": 38, "version": 1, "refresh": "30s",
-            "time": {"from": "now-6h", "to": "now"}, "panels": laid, "templating": {"list": []},
-            "annotations": {"list": []}, "editable": False}
+            "time": {"from": "now-6h", "to": "now"}, "panels": laid,
+            "templating": {"list": [robots]}, "annotations": {"list": []}, "editable": False}
 
 
 def main():
@@ -147,7 +154,7 @@ def main():
         panel("Degraded answers (offline fallback) per second",
               ('rate(losae_reasoning_degraded_total[5m])', "degraded"), "reqps"),
     ], ["llm"])
-    boards["fleet"] = fleet_dashboard(["robot-1", "robot-2"])
+    boards["fleet"] = fleet_dashboard()
     for name, board in boards.items():
         with open(os.path.join(out, f"{name}.json"), "w") as f:
             json.dump(board, f, indent=2, sort_keys=True)
