@@ -94,14 +94,16 @@ class FakeOrchestrator final : public RobotOrchestrator {
       current_ = episode.id();
       cancel_ = false;
     }
-    const auto emit = [&](v1::EpisodeState state, const v1::StopResult* stop,
-                          const std::string& heading_to = "") {
+    // As an orchestrator's: once the search is under way every event names the stop walked to
+    // or searched (the find's walk-up too).
+    std::string current;
+    const auto emit = [&](v1::EpisodeState state, const v1::StopResult* stop) {
       v1::EpisodeEvent e;
       e.set_episode_id(episode.id());
       e.set_state(state);
       e.set_distance_walked(episode.distance_walked());
       if (stop != nullptr) *e.mutable_stop() = *stop;
-      e.set_current_waypoint_id(heading_to);
+      e.set_current_waypoint_id(current);
       on_event(e);
     };
     emit(v1::EPISODE_STATE_REASONING, nullptr);
@@ -115,7 +117,8 @@ class FakeOrchestrator final : public RobotOrchestrator {
       route.push_back(route[static_cast<size_t>(i) % remembered]);
     route.insert(route.end(), unremembered.begin(), unremembered.end());
     for (const std::string& w : route) {
-      emit(v1::EPISODE_STATE_NAVIGATING, nullptr, w);
+      current = w;
+      emit(v1::EPISODE_STATE_NAVIGATING, nullptr);
       std::this_thread::sleep_for(std::chrono::milliseconds(stop_ms_));
       if (aborted) {
         abort->Clear();

@@ -279,9 +279,14 @@ void FleetSearch::OnPartEvent(Part* part, v1::EpisodeEvent event) {
   record->set_state(event.state());
   record->set_distance_walked(event.distance_walked());
   if (!event.failure_reason().empty()) record->set_failure_reason(event.failure_reason());
-  if (event.has_stop() && !event.stop().skipped() && !event.stop().waypoint_id().empty())
+  if (event.has_stop() && !event.stop().skipped() && !event.stop().waypoint_id().empty()) {
     part->stops.push_back(event.stop());
-  if (!event.current_waypoint_id().empty()) {
+    part->second_look_at.clear();
+    if (event.stop().found()) part->found = true;
+  }
+  // A second look begins with the walk back to the place (a find's walk-up and the walk home
+  // name a searched place too, in their own states).
+  if (event.state() == v1::EPISODE_STATE_NAVIGATING && !event.current_waypoint_id().empty()) {
     part->second_look_at.clear();
     for (const v1::StopResult& stop : part->stops) {
       if (stop.waypoint_id() == event.current_waypoint_id()) part->second_look_at = stop.waypoint_id();

@@ -86,8 +86,8 @@ class FleetSearch {
     bool cancel_sent = false;
     absl::Status stream;
     std::vector<v1::StopResult> stops;  // from its events
-    // The place of its share it is walking back to or searching again (its events'
-    // current_waypoint_id, once searched); empty while it takes first looks.
+    // The place of its share it is walking back to for a second look (the current_waypoint_id
+    // of its NAVIGATING events, once searched); empty while it walks to first looks.
     std::string second_look_at;
     std::optional<v1::Episode> record;   // its orchestrator's, once it ended
     StreamAbort abort;
