@@ -39,6 +39,16 @@ class FleetSearchTest : public ::testing::Test {
     FleetSearch own(members_, &reasoning_, FleetSearchConfig(), nullptr);
     return own.Run(episode);
   }
+  // Found by `robot` at `waypoint` in a second split of the search (the first round's parts
+  // ended without the find).
+  static void ExpectFoundInTheSecondRound(const v1::Episode& e, const std::string& robot,
+                                          const std::string& waypoint) {
+    EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
+    EXPECT_EQ(e.robot(), robot);
+    EXPECT_EQ(e.found_waypoint_id(), waypoint);
+    ASSERT_GE(e.parts_size(), 3);
+    EXPECT_EQ(e.parts(e.parts_size() - 1).round(), 2);
+  }
   static std::set<std::string> Searched(const v1::Episode& e) {
     std::set<std::string> out;
     for (const v1::StopResult& s : e.stops()) out.insert(s.waypoint_id());
@@ -85,12 +95,8 @@ TEST_F(FleetSearchTest, ARobotThatDropsOutHasWhatItLeftSearchedByTheOther) {
   AddRobot("east", "a9", 20);
   robots_[0]->die_after_stops = 1;
   const v1::Episode e = Run();
-  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
-  EXPECT_EQ(e.robot(), "east");
-  EXPECT_EQ(e.found_waypoint_id(), "a3");
-  ASSERT_GE(e.parts_size(), 3);
+  ASSERT_NO_FATAL_FAILURE(ExpectFoundInTheSecondRound(e, "east", "a3"));
   EXPECT_THAT(e.parts(0).failure_reason(), HasSubstr("Socket closed"));
-  EXPECT_EQ(e.parts(e.parts_size() - 1).round(), 2);
   EXPECT_EQ(e.parts(e.parts_size() - 1).robot(), "east");
 }
 
@@ -128,12 +134,9 @@ TEST_F(FleetSearchTest, ARobotTakingSecondLooksIsCalledAwayToWhereNobodyHasLooke
   AddRobot("slow", "a9", 60);
   robots_[0]->second_looks = 1000;
   const v1::Episode e = Run();
-  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
-  EXPECT_EQ(e.robot(), "quick");
-  ASSERT_GE(e.parts_size(), 3);
+  ASSERT_NO_FATAL_FAILURE(ExpectFoundInTheSecondRound(e, "quick", "a5"));
   EXPECT_EQ(e.parts(0).robot(), "quick");
   EXPECT_EQ(e.parts(0).state(), v1::EPISODE_STATE_CANCELLED);
-  EXPECT_EQ(e.parts(e.parts_size() - 1).round(), 2);
 }
 
 // Its share's remembered places searched once, a robot goes back for second looks before the
@@ -150,13 +153,9 @@ TEST_F(FleetSearchTest, ARobotGoingBackForASecondLookIsCalledAwayToALikelierFirs
   AddRobot("slow", "a9", 60);
   robots_[0]->second_looks = 1000;
   const v1::Episode e = Run();
-  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
-  EXPECT_EQ(e.robot(), "quick");
-  EXPECT_EQ(e.found_waypoint_id(), "a6");
-  ASSERT_GE(e.parts_size(), 3);
+  ASSERT_NO_FATAL_FAILURE(ExpectFoundInTheSecondRound(e, "quick", "a6"));
   EXPECT_EQ(e.parts(0).robot(), "quick");
   EXPECT_EQ(e.parts(0).state(), v1::EPISODE_STATE_CANCELLED);
-  EXPECT_EQ(e.parts(e.parts_size() - 1).round(), 2);
 }
 
 // The target's place was looked at once, by a robot that then dropped out, and the look missed
