@@ -58,6 +58,8 @@ class FakeOrchestrator final : public RobotOrchestrator {
   std::atomic<int>* target_misses = nullptr;
   std::atomic<bool> dead{false};
   std::atomic<int> episodes{0};
+  // Each stop's looks take this long after its walk (stop_ms), in SCANNING; 0: none.
+  std::atomic<int> scan_ms{0};
 
   absl::StatusOr<v1::ResolveTargetResponse> ResolveTarget(const std::string& text) override {
     if (dead) return absl::UnavailableError("connection refused");
@@ -120,6 +122,10 @@ class FakeOrchestrator final : public RobotOrchestrator {
       current = w;
       emit(v1::EPISODE_STATE_NAVIGATING, nullptr);
       std::this_thread::sleep_for(std::chrono::milliseconds(stop_ms_));
+      if (scan_ms > 0) {
+        emit(v1::EPISODE_STATE_SCANNING, nullptr);
+        std::this_thread::sleep_for(std::chrono::milliseconds(scan_ms));
+      }
       if (aborted) {
         abort->Clear();
         return absl::CancelledError("stream cancelled");

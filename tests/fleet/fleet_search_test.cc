@@ -158,6 +158,28 @@ TEST_F(FleetSearchTest, ARobotGoingBackForASecondLookIsCalledAwayToALikelierFirs
   EXPECT_EQ(e.parts(0).state(), v1::EPISODE_STATE_CANCELLED);
 }
 
+// The fleet splits again while one robot is amid a stop's looks: it is called away once they
+// end, and the find they make is the search's (not a stop cut short, searched again later).
+TEST_F(FleetSearchTest, ARobotAmidItsLooksEndsThemBeforeTheSearchSplitsAgain) {
+  farm_ = LineFarm(10, "a9");
+  auto* objects = farm_.farm.mutable_objects();
+  for (int i = objects->size() - 1; i >= 0; --i) {
+    const std::string& w = objects->Get(i).waypoint_id();
+    if (w == "a1" || w == "a2" || w == "a3") objects->DeleteSubrange(i, 1);
+  }
+  AddRobot("quick", "a0", 2);
+  AddRobot("looking", "a9", 1);
+  robots_[0]->second_looks = 1000;
+  robots_[1]->scan_ms = 300;
+  const v1::Episode e = Run();
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
+  EXPECT_EQ(e.robot(), "looking");
+  EXPECT_EQ(e.found_waypoint_id(), "a9");
+  ASSERT_EQ(e.parts_size(), 2);
+  EXPECT_EQ(e.parts(0).state(), v1::EPISODE_STATE_CANCELLED);
+  EXPECT_EQ(e.parts(1).round(), 1);
+}
+
 // The target's place was looked at once, by a robot that then dropped out, and the look missed
 // it: once every place has been searched, the places searched only once by a robot that could
 // not finish its share are looked at again before NOT_FOUND.

@@ -372,21 +372,25 @@ void FleetSearch::Supervise() {
         if (j != i && likeliest_unsearched[j] > second_look) left_early = true;
       }
     }
+    const bool resplit = finder == nullptr && !cancelled_ &&
+                         (resplitting || (left_early && left_by_running >= config_.resplit_min_waypoints));
+    if (resplit && !resplitting) {
+      resplitting = true;
+      log::Info("fleet search splits again",
+                {{"episode", episode_.id()}, {"waypoints_left", left_by_running}});
+    }
     std::vector<Part*> to_cancel;
     for (Part* part : running) {
       if (part->cancel_sent) continue;
-      if (cancelled_ || (finder != nullptr && part != finder) ||
-          (finder == nullptr && left_early && !resplitting &&
-           left_by_running >= config_.resplit_min_waypoints)) {
+      if (cancelled_ || (finder != nullptr && part != finder)) {
+        to_cancel.push_back(part);
+      } else if (resplit && part->state != v1::EPISODE_STATE_SCANNING) {
+        // A robot amid a stop's looks is called away once they end: a find among them (a look
+        // again from closer) is the search's, and a stop cut short would be searched by nobody.
         to_cancel.push_back(part);
       }
     }
     if (!to_cancel.empty()) {
-      if (finder == nullptr && !cancelled_) {
-        resplitting = true;
-        log::Info("fleet search splits again", {{"episode", episode_.id()},
-                                                {"waypoints_left", left_by_running}});
-      }
       for (Part* part : to_cancel) part->cancel_sent = true;
       lock.unlock();
       CancelParts(to_cancel);
