@@ -1,8 +1,9 @@
 // One fleet search, from the request to its outcome: the belief over the shared map, a split
 // between the robots that answer, each robot's part run by its own orchestrator, and what
 // follows a find (the others cancelled), a robot done with its share — or taking second looks
-// while another robot has likelier places left — or one dropped out (what nobody has searched split again between those left),
-// and a second look at what a robot called away searched once, before NOT_FOUND.
+// while another robot has likelier places left — or one dropped out (what nobody has searched
+// split again between those left, a robot amid a stop's looks called away once they end), and
+// a second look at what a robot called away searched once, before NOT_FOUND.
 #ifndef LOSAE_SERVICES_FLEET_CORE_FLEET_SEARCH_H_
 #define LOSAE_SERVICES_FLEET_CORE_FLEET_SEARCH_H_
 
