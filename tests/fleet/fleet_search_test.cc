@@ -49,6 +49,13 @@ class FleetSearchTest : public ::testing::Test {
     ASSERT_GE(e.parts_size(), 3);
     EXPECT_EQ(e.parts(e.parts_size() - 1).round(), 2);
   }
+  // The farm's memory without the objects at `waypoints`.
+  void NothingRememberedAt(const std::set<std::string>& waypoints) {
+    auto* objects = farm_.farm.mutable_objects();
+    for (int i = objects->size() - 1; i >= 0; --i) {
+      if (waypoints.count(objects->Get(i).waypoint_id())) objects->DeleteSubrange(i, 1);
+    }
+  }
   static std::set<std::string> Searched(const v1::Episode& e) {
     std::set<std::string> out;
     for (const v1::StopResult& s : e.stops()) out.insert(s.waypoint_id());
@@ -144,11 +151,7 @@ TEST_F(FleetSearchTest, ARobotTakingSecondLooksIsCalledAwayToWhereNobodyHasLooke
 // away to the first look at a remembered place the other robot has yet to reach.
 TEST_F(FleetSearchTest, ARobotGoingBackForASecondLookIsCalledAwayToALikelierFirstLook) {
   farm_ = LineFarm(10, "a6");
-  auto* objects = farm_.farm.mutable_objects();
-  for (int i = objects->size() - 1; i >= 0; --i) {
-    const std::string& w = objects->Get(i).waypoint_id();
-    if (w == "a1" || w == "a2" || w == "a3") objects->DeleteSubrange(i, 1);
-  }
+  NothingRememberedAt({"a1", "a2", "a3"});
   AddRobot("quick", "a0", 2);
   AddRobot("slow", "a9", 60);
   robots_[0]->second_looks = 1000;
@@ -162,11 +165,7 @@ TEST_F(FleetSearchTest, ARobotGoingBackForASecondLookIsCalledAwayToALikelierFirs
 // end, and the find they make is the search's (not a stop cut short, searched again later).
 TEST_F(FleetSearchTest, ARobotAmidItsLooksEndsThemBeforeTheSearchSplitsAgain) {
   farm_ = LineFarm(10, "a9");
-  auto* objects = farm_.farm.mutable_objects();
-  for (int i = objects->size() - 1; i >= 0; --i) {
-    const std::string& w = objects->Get(i).waypoint_id();
-    if (w == "a1" || w == "a2" || w == "a3") objects->DeleteSubrange(i, 1);
-  }
+  NothingRememberedAt({"a1", "a2", "a3"});
   AddRobot("quick", "a0", 2);
   AddRobot("looking", "a9", 1);
   robots_[0]->second_looks = 1000;
