@@ -51,7 +51,7 @@ class FakeOrchestrator final : public RobotOrchestrator {
 
   // The process dies after this many stops of its next episode (its stream breaks).
   std::atomic<int> die_after_stops{-1};
-  // After each remembered place of its share, this many second looks, round them again (as an
+  // After its share's remembered places, this many second looks, round them again (as an
   // orchestrator's side views), before the places where nothing is remembered and NOT_FOUND.
   std::atomic<int> second_looks{0};
   // Shared by the fleet's fakes: the target's place shows nothing on this many looks at it.
