@@ -287,10 +287,10 @@ void FleetSearch::OnPartEvent(Part* part, v1::EpisodeEvent event) {
   // A second look begins with the walk back to the place (a find's walk-up and the walk home
   // name a searched place too, in their own states).
   if (event.state() == v1::EPISODE_STATE_NAVIGATING && !event.current_waypoint_id().empty()) {
-    part->second_look_at.clear();
-    for (const v1::StopResult& stop : part->stops) {
-      if (stop.waypoint_id() == event.current_waypoint_id()) part->second_look_at = stop.waypoint_id();
-    }
+    const bool searched = std::any_of(
+        part->stops.begin(), part->stops.end(),
+        [&](const v1::StopResult& stop) { return stop.waypoint_id() == event.current_waypoint_id(); });
+    part->second_look_at = searched ? event.current_waypoint_id() : "";
   }
   if (FoundState(event.state())) part->found = true;
   double walked = 0;
@@ -337,8 +337,7 @@ void FleetSearch::Supervise() {
       if (part->found && finder == nullptr) finder = part;
       if (!part->done) {
         running.push_back(part);
-        std::set<std::string> share(part->share.begin(), part->share.end());
-        for (const v1::StopResult& stop : part->stops) share.erase(stop.waypoint_id());
+        const std::set<std::string> share = part->LeftOfShare();
         left_by_running += static_cast<int>(share.size());
         for (const std::string& w : share) {
           auto p = probability_.find(w);
@@ -351,11 +350,8 @@ void FleetSearch::Supervise() {
       } else if (!part->found) {
         // Done with its share, or dropped out with some of it unsearched.
         left_early = true;
-        if (part->state != v1::EPISODE_STATE_NOT_FOUND || !part->stream.ok()) {
-          std::set<std::string> share(part->share.begin(), part->share.end());
-          for (const v1::StopResult& stop : part->stops) share.erase(stop.waypoint_id());
-          left_by_running += static_cast<int>(share.size());
-        }
+        if (part->state != v1::EPISODE_STATE_NOT_FOUND || !part->stream.ok())
+          left_by_running += static_cast<int>(part->LeftOfShare().size());
       }
     }
     if (running.empty()) return;

@@ -93,6 +93,13 @@ class FleetSearch {
     std::optional<v1::Episode> record;   // its orchestrator's, once it ended
     StreamAbort abort;
     std::thread thread;
+
+    // The places of its share it has not searched (yet).
+    std::set<std::string> LeftOfShare() const {
+      std::set<std::string> left(share.begin(), share.end());
+      for (const v1::StopResult& stop : stops) left.erase(stop.waypoint_id());
+      return left;
+    }
   };
   struct Belief {
     std::map<std::string, double> by_waypoint;
