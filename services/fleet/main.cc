@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   flags.AddString("store_password_file", &store_password_file,
                   "file with the PostgreSQL password of --store");
   flags.AddDouble("walk_speed_mps", &config.time.walk_speed_mps,
-                  "the split's time model: walking speed");
+                  "the split's time model for a robot that reports none (GetRobotStatus): walking speed");
   flags.AddDouble("scan_seconds_per_stop", &config.time.scan_seconds_per_stop,
                   "the split's time model: a stop's scan, fixed part");
   flags.AddDouble("scan_seconds_per_object", &config.time.scan_seconds_per_object,

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -60,6 +61,13 @@ class FakeOrchestrator final : public RobotOrchestrator {
   std::atomic<int> episodes{0};
   // Each stop's looks take this long after its walk (stop_ms), in SCANNING; 0: none.
   std::atomic<int> scan_ms{0};
+  // How it says it prices its work (GetRobotStatus), before the search; unset: says nothing, as
+  // an orchestrator older than the field.
+  void ReportPace(const v1::TimeModel& time_model, double look_around_seconds) {
+    std::lock_guard<std::mutex> lock(mu_);
+    time_model_ = time_model;
+    look_around_seconds_ = look_around_seconds;
+  }
 
   absl::StatusOr<v1::ResolveTargetResponse> ResolveTarget(const std::string& text) override {
     if (dead) return absl::UnavailableError("connection refused");
@@ -80,6 +88,10 @@ class FakeOrchestrator final : public RobotOrchestrator {
     s.set_localized(true);
     s.set_waypoint_id(at_);
     s.mutable_estop()->set_stop_level("NONE");
+    if (time_model_.has_value()) {
+      *s.mutable_time_model() = *time_model_;
+      s.set_look_around_seconds(look_around_seconds_);
+    }
     return s;
   }
   absl::Status FindObject(const v1::FindObjectRequest& request,
@@ -240,6 +252,8 @@ class FakeOrchestrator final : public RobotOrchestrator {
   bool cancel_ = false;
   std::map<std::string, v1::Episode> records_;
   std::vector<std::string> swept_;
+  std::optional<v1::TimeModel> time_model_;
+  double look_around_seconds_ = 0;
 };
 
 // Every remembered kind alike.

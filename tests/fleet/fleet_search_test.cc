@@ -96,6 +96,31 @@ TEST_F(FleetSearchTest, TheRobotNearTheTargetFindsItAndTheOtherIsCancelled) {
   EXPECT_EQ(tagged, (std::set<std::string>{"", "west", "east"}));
 }
 
+// The split prices each robot at the pace its orchestrator reports (learned from the robot's own
+// work): the one that walks and scans at a third of the other's speed gets the smaller share.
+TEST_F(FleetSearchTest, EachRobotIsPricedAtThePaceItReports) {
+  farm_.target_waypoint = "a0";
+  AddRobot("west", "a0");
+  AddRobot("east", "a9");
+  v1::TimeModel slow;
+  slow.set_walk_speed_mps(1.0 / 3);
+  slow.set_scan_seconds_per_stop(12);
+  slow.set_scan_seconds_per_object(18);
+  slow.set_find_seconds(30);
+  robots_[1]->ReportPace(slow, 52.5);
+  const v1::Episode e = Run();
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
+  ASSERT_EQ(e.parts_size(), 2);
+  EXPECT_EQ(e.parts(1).robot(), "east");
+  EXPECT_GE(e.parts(0).waypoint_ids_size(), 7);
+  EXPECT_LE(e.parts(1).waypoint_ids_size(), 3);
+  // A pace the split cannot price with is taken for none: the two are priced alike.
+  robots_[1]->ReportPace(v1::TimeModel(), 0);
+  const v1::Episode alike = Run();
+  ASSERT_EQ(alike.parts_size(), 2);
+  EXPECT_EQ(alike.parts(1).waypoint_ids_size(), 5);
+}
+
 TEST_F(FleetSearchTest, ARobotThatDropsOutHasWhatItLeftSearchedByTheOther) {
   farm_.target_waypoint = "a3";  // in the west robot's share
   AddRobot("west", "a0", 20);

@@ -10,6 +10,7 @@
 namespace losae::fleet {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::UnorderedElementsAre;
@@ -41,14 +42,14 @@ SplitInput LineInput(const world::WaypointGraph& graph) {
 TEST(FleetSplitTest, RobotsAtBothEndsTakeTheirOwnHalves) {
   const world::WaypointGraph graph = Line(10);
   SplitInput input = LineInput(graph);
-  input.robots = {{"left", "a0"}, {"right", "a9"}};
+  input.robots = {{"left", "a0", {}}, {"right", "a9", {}}};
   absl::StatusOr<Split> split = SplitSearch(input);
   ASSERT_TRUE(split.ok()) << split.status();
   ASSERT_EQ(split->shares.size(), 2u);
   EXPECT_THAT(split->shares[0].waypoints, ElementsAre("a0", "a1", "a2", "a3", "a4"));
   EXPECT_THAT(split->shares[1].waypoints, ElementsAre("a9", "a8", "a7", "a6", "a5"));
   SplitInput alone = input;
-  alone.robots = {{"left", "a0"}};
+  alone.robots = {{"left", "a0", {}}};
   absl::StatusOr<Split> one = SplitSearch(alone);
   ASSERT_TRUE(one.ok());
   EXPECT_LT(split->expected_seconds, 0.6 * one->expected_seconds);
@@ -62,7 +63,7 @@ TEST(FleetSplitTest, TheLikelyPlaceGoesToTheRobotNearIt) {
   SplitInput input = LineInput(graph);
   for (auto& [w, p] : input.probability) p = 0.02;
   input.probability["a4"] = 0.9;
-  input.robots = {{"near", "a5"}, {"far", "a0"}};
+  input.robots = {{"near", "a5", {}}, {"far", "a0", {}}};
   absl::StatusOr<Split> split = SplitSearch(input);
   ASSERT_TRUE(split.ok());
   ASSERT_FALSE(split->shares[0].waypoints.empty());
@@ -83,7 +84,7 @@ TEST(FleetSplitTest, EveryShareHoldsARememberedPlaceWhenThereAreEnough) {
   // Remembered objects only at a0 and a1: the robot at a7 would get only the empty east end.
   input.objects = {{"a0", 2}, {"a1", 1}};
   input.probability = {{"a0", 0.5}, {"a1", 0.5}};
-  input.robots = {{"west", "a0"}, {"east", "a7"}};
+  input.robots = {{"west", "a0", {}}, {"east", "a7", {}}};
   absl::StatusOr<Split> split = SplitSearch(input);
   ASSERT_TRUE(split.ok());
   for (const Share& share : split->shares) {
@@ -124,9 +125,9 @@ TEST(FleetSplitTest, ASecondRobotNeverHurts) {
       }
     }
     const std::string start = graph.id(static_cast<int>(rng() % graph.size()));
-    input.robots = {{"one", start}};
+    input.robots = {{"one", start, {}}};
     const absl::StatusOr<Split> alone = SplitSearch(input);
-    input.robots = {{"one", start}, {"two", graph.id(static_cast<int>(rng() % graph.size()))}};
+    input.robots = {{"one", start, {}}, {"two", graph.id(static_cast<int>(rng() % graph.size())), {}}};
     const absl::StatusOr<Split> two = SplitSearch(input);
     ASSERT_TRUE(alone.ok() && two.ok());
     EXPECT_LE(two->expected_seconds, alone->expected_seconds + 1e-9) << "trial " << trial;
@@ -137,17 +138,66 @@ TEST(FleetSplitTest, ASecondRobotNeverHurts) {
   }
 }
 
+// Each robot is priced at its own pace: of two robots at the two ends of a line, the one that
+// walks and scans at a third of the other's speed gets the smaller share.
+TEST(FleetSplitTest, ASlowerRobotTakesLess) {
+  const world::WaypointGraph graph = Line(12);
+  SplitInput input = LineInput(graph);
+  RobotPace slow = DefaultPace(search::TimeModel());
+  slow.time.walk_speed_mps /= 3;
+  slow.time.scan_seconds_per_stop *= 3;
+  slow.time.scan_seconds_per_object *= 3;
+  slow.look_around_seconds *= 3;
+  input.robots = {{"quick", "a0", {}}, {"slow", "a11", slow}};
+  absl::StatusOr<Split> split = SplitSearch(input);
+  ASSERT_TRUE(split.ok()) << split.status();
+  EXPECT_GE(split->shares[0].waypoints.size(), 8u);
+  EXPECT_LE(split->shares[1].waypoints.size(), 4u);
+  EXPECT_EQ(split->shares[0].waypoints.size() + split->shares[1].waypoints.size(), 12u);
+  // Priced as equals, they halve it.
+  input.robots[1].pace = std::nullopt;
+  absl::StatusOr<Split> even = SplitSearch(input);
+  ASSERT_TRUE(even.ok());
+  EXPECT_EQ(even->shares[1].waypoints.size(), 6u);
+}
+
+// A place where nothing is remembered takes a look round, not a scan: the robot whose look rounds
+// are dear leaves them to the other.
+TEST(FleetSplitTest, LookRoundsGoToTheRobotQuickestAtThem) {
+  const world::WaypointGraph graph = Line(6);
+  SplitInput input = LineInput(graph);
+  input.objects = {{"a0", 1}, {"a5", 1}};
+  input.probability = {{"a0", 0.5}, {"a5", 0.5}};
+  RobotPace dear = DefaultPace(search::TimeModel());
+  dear.look_around_seconds *= 20;
+  input.robots = {{"quick", "a0", {}}, {"dear", "a5", dear}};
+  absl::StatusOr<Split> split = SplitSearch(input);
+  ASSERT_TRUE(split.ok()) << split.status();
+  EXPECT_THAT(split->shares[1].waypoints, ElementsAre("a5"));
+  EXPECT_THAT(split->shares[0].waypoints, UnorderedElementsAre("a0", "a1", "a2", "a3", "a4"));
+}
+
 TEST(FleetSplitTest, BadInputIsNamed) {
   const world::WaypointGraph graph = Line(3);
   SplitInput input = LineInput(graph);
   EXPECT_THAT(std::string(SplitSearch(input).status().message()), HasSubstr("no robot"));
-  input.robots = {{"r", "nowhere"}};
+  input.robots = {{"r", "nowhere", {}}};
   EXPECT_THAT(std::string(SplitSearch(input).status().message()), HasSubstr("\"nowhere\""));
-  input.robots = {{"r", "a0"}};
+  input.robots = {{"r", "a0", {}}};
   input.waypoints.push_back("a1");
   EXPECT_THAT(std::string(SplitSearch(input).status().message()), HasSubstr("twice"));
   input.waypoints = {"zz"};
   EXPECT_EQ(SplitSearch(input).status().code(), absl::StatusCode::kInvalidArgument);
+  input.waypoints = {"a0"};
+  RobotPace still = DefaultPace(search::TimeModel());
+  still.time.walk_speed_mps = 0;
+  input.robots = {{"r", "a0", still}};
+  EXPECT_THAT(std::string(SplitSearch(input).status().message()),
+              AllOf(HasSubstr("robot r"), HasSubstr("walk_speed_mps")));
+  still = DefaultPace(search::TimeModel());
+  still.look_around_seconds = -1;
+  input.robots = {{"r", "a0", still}};
+  EXPECT_THAT(std::string(SplitSearch(input).status().message()), HasSubstr("look_around_seconds"));
 }
 
 // A waypoint no robot can reach is in no share.
@@ -157,7 +207,7 @@ TEST(FleetSplitTest, AnUnreachablePlaceIsLeftOut) {
   SplitInput input;
   input.graph = &graph;
   input.waypoints = {"a", "b", "island"};
-  input.robots = {{"r", "a"}};
+  input.robots = {{"r", "a", {}}};
   absl::StatusOr<Split> split = SplitSearch(input);
   ASSERT_TRUE(split.ok());
   EXPECT_THAT(split->shares[0].waypoints, UnorderedElementsAre("a", "b"));

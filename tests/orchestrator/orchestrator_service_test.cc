@@ -16,6 +16,7 @@
 #include <string>
 
 #include "absl/time/clock.h"
+#include "common/search/look_plan.h"
 #include "gmock/gmock.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
@@ -445,6 +446,44 @@ TEST_F(OrchestratorServiceTest, RobotStatusTakesTheRobotOnlyWhenAskedTo) {
   EXPECT_TRUE(taken.connected()) << taken.error();
   EXPECT_TRUE(taken.motors_on());
   EXPECT_EQ(taken.waypoint_id(), "w0");
+}
+
+// A fleet prices each robot's part of a search as the robot will: GetRobotStatus says the time
+// model the robot's next search prices with — the defaults for a robot with no work behind it,
+// then what its episodes taught — and what a look round takes under it.
+TEST_F(OrchestratorServiceTest, RobotStatusSaysHowTheRobotPricesItsWork) {
+  const auto status = [&] {
+    v1::GetRobotStatusResponse response;
+    grpc::ClientContext context;
+    EXPECT_TRUE(orchestrator_->GetRobotStatus(&context, {}, &response).ok());
+    return response;
+  };
+  const search::LookGeometry looks;
+  const v1::GetRobotStatusResponse before = status();
+  EXPECT_EQ(before.time_model().walks(), 0);
+  EXPECT_DOUBLE_EQ(before.time_model().walk_speed_mps(), search::TimeModel().walk_speed_mps);
+  EXPECT_DOUBLE_EQ(before.look_around_seconds(),
+                   search::LookAroundSeconds(search::TimeModel(), looks));
+
+  v1::FindObjectRequest request = Find("nails");
+  request.add_waypoint_ids("w2");
+  request.add_waypoint_ids("w3");
+  grpc::ClientContext context;
+  auto reader = orchestrator_->FindObject(&context, request);
+  v1::EpisodeEvent first;
+  ASSERT_TRUE(reader->Read(&first));
+  EXPECT_EQ(LastEvent(*reader, first).state(), v1::EPISODE_STATE_NOT_FOUND);
+
+  const v1::GetRobotStatusResponse after = status();
+  EXPECT_GT(after.time_model().walks(), 0);
+  EXPECT_GT(after.time_model().scans(), 0);
+  // The fake robot walks a leg in half a second: far quicker than the default 1 m/s.
+  EXPECT_GT(after.time_model().walk_speed_mps(), 2 * before.time_model().walk_speed_mps());
+  search::TimeModel learned;
+  learned.walk_speed_mps = after.time_model().walk_speed_mps();
+  learned.scan_seconds_per_stop = after.time_model().scan_seconds_per_stop();
+  learned.scan_seconds_per_object = after.time_model().scan_seconds_per_object();
+  EXPECT_DOUBLE_EQ(after.look_around_seconds(), search::LookAroundSeconds(learned, looks));
 }
 
 }  // namespace

@@ -79,7 +79,7 @@ absl::Status ExploreWithFleet(const std::vector<FleetMember>& robots,
     SplitInput input;
     input.graph = &*graph;
     input.waypoints = left;
-    input.time = time;
+    input.pace = DefaultPace(time);
     input.remembered_in_every_share = false;  // an exploration plans no belief
     std::vector<size_t> fit;
     for (size_t i = 0; i < asked.size(); ++i) {
@@ -90,7 +90,7 @@ absl::Status ExploreWithFleet(const std::vector<FleetMember>& robots,
         continue;
       }
       fit.push_back(asked[i]);
-      input.robots.push_back({robots[asked[i]].name, answers[i]->waypoint_id()});
+      input.robots.push_back({robots[asked[i]].name, answers[i]->waypoint_id(), PaceOf(*answers[i])});
     }
     if (fit.empty()) {
       std::vector<std::string> why;

@@ -34,6 +34,20 @@ absl::StatusOr<world::WaypointGraph> GraphOf(const v1::WaypointGraph& map) {
   return world::WaypointGraph::Create(std::move(nodes), edges);
 }
 
+std::optional<RobotPace> PaceOf(const v1::GetRobotStatusResponse& status) {
+  if (!status.has_time_model()) return std::nullopt;
+  const v1::TimeModel& model = status.time_model();
+  RobotPace pace;
+  pace.time.walk_speed_mps = model.walk_speed_mps();
+  pace.time.scan_seconds_per_stop = model.scan_seconds_per_stop();
+  pace.time.scan_seconds_per_object = model.scan_seconds_per_object();
+  pace.time.find_seconds = model.find_seconds();
+  pace.look_around_seconds = status.look_around_seconds();
+  // A model the split cannot price with is no pace: the defaults are.
+  if (!pace.Validate().ok()) return std::nullopt;
+  return pace;
+}
+
 std::string UnfitToSearch(const v1::GetRobotStatusResponse& status, const world::WaypointGraph& graph) {
   if (!status.error().empty()) return status.error();
   if (!status.connected()) return "not connected";
@@ -202,6 +216,7 @@ std::vector<size_t> FleetSearch::Standing(const world::WaypointGraph& graph) {
                                             : std::string(answers[i].status().message());
     if (why.empty()) {
       standing_[r] = answers[i]->waypoint_id();
+      pace_[r] = PaceOf(*answers[i]);
       fit.push_back(r);
     } else {
       dropped_[r] = why;
@@ -553,8 +568,8 @@ v1::Episode FleetSearch::Run(v1::Episode episode) {
     input.waypoints = left;
     input.probability = belief->by_waypoint;
     input.objects = belief->objects;
-    input.time = config_.time;
-    for (size_t r : fit) input.robots.push_back({robots_[r].name, standing_[r]});
+    input.pace = DefaultPace(config_.time);
+    for (size_t r : fit) input.robots.push_back({robots_[r].name, standing_[r], pace_[r]});
     absl::StatusOr<Split> split = SplitSearch(input);
     if (!split.ok()) {
       const std::string why = absl::StrCat("splitting the search: ", split.status().message());

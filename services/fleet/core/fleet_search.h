@@ -25,6 +25,7 @@
 #include "common/world/graph.h"
 #include "losae/v1/orchestrator.pb.h"
 #include "services/fleet/core/fleet_clients.h"
+#include "services/fleet/core/fleet_split.h"
 #include "services/orchestrator/core/clients.h"
 
 namespace losae::fleet {
@@ -36,8 +37,8 @@ struct FleetMember {
 };
 
 struct FleetSearchConfig {
-  // The time model the split prices stops with (the orchestrators' documented defaults; each
-  // orchestrator orders its own share with its learned one).
+  // The time model the split prices a robot's stops with when its orchestrator reports none
+  // (GetRobotStatus.time_model: the robot's learned one); its miss_rate weighs second looks.
   search::TimeModel time;
   // At most this many splits per search (the first, then one per robot done or dropped out).
   int max_rounds = 16;
@@ -57,6 +58,8 @@ absl::StatusOr<world::WaypointGraph> GraphOf(const v1::WaypointGraph& map);
 // Why a robot that answered GetRobotStatus cannot search or explore now (an error, not
 // connected, estopped, a lease problem, not localized on `graph`); empty when it can.
 std::string UnfitToSearch(const v1::GetRobotStatusResponse& status, const world::WaypointGraph& graph);
+// How the robot prices its work, as it says (an orchestrator older than its time_model: unset).
+std::optional<RobotPace> PaceOf(const v1::GetRobotStatusResponse& status);
 
 class FleetSearch {
  public:
@@ -143,6 +146,7 @@ class FleetSearch {
   std::set<std::string> settled_;
   std::map<size_t, std::string> dropped_;     // robot → why it left the search
   std::map<size_t, std::string> standing_;    // robot → its waypoint
+  std::map<size_t, std::optional<RobotPace>> pace_;  // robot → how it prices its work
 };
 
 }  // namespace losae::fleet

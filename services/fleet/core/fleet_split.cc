@@ -1,10 +1,12 @@
 #include "services/fleet/core/fleet_split.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <set>
 
 #include "absl/strings/str_cat.h"
+#include "common/search/look_plan.h"
 
 namespace losae::fleet {
 namespace {
@@ -32,10 +34,19 @@ double ValueAt(const std::map<std::string, double>& values, const std::string& k
   return it == values.end() ? 0.0 : it->second;
 }
 
-double StopSeconds(const SplitInput& input, const std::string& waypoint) {
-  auto it = input.objects.find(waypoint);
+const RobotPace& PaceOf(const SplitInput& input, size_t robot) {
+  const std::optional<RobotPace>& own = input.robots[robot].pace;
+  return own.has_value() ? *own : input.pace;
+}
+
+// Walking from `from` to `to` and searching `to`, for `robot`.
+double LegSeconds(const SplitInput& input, Distances& distances, size_t robot, int from,
+                  const std::string& to) {
+  const RobotPace& pace = PaceOf(input, robot);
+  auto it = input.objects.find(to);
   const int objects = it == input.objects.end() ? 0 : it->second;
-  return input.time.scan_seconds_per_stop + input.time.scan_seconds_per_object * objects;
+  const double stop = objects > 0 ? search::ScanSeconds(pace.time, objects) : pace.look_around_seconds;
+  return distances.Between(from, *input.graph->IndexOf(to)) / pace.time.walk_speed_mps + stop;
 }
 
 bool Remembered(const SplitInput& input, const std::string& waypoint) {
@@ -46,9 +57,13 @@ bool Remembered(const SplitInput& input, const std::string& waypoint) {
 absl::Status Validate(const SplitInput& input) {
   if (input.graph == nullptr) return absl::InvalidArgumentError("the split has no map");
   if (input.robots.empty()) return absl::InvalidArgumentError("the split has no robot");
-  if (absl::Status s = input.time.Validate(); !s.ok()) return s;
+  if (absl::Status s = input.pace.Validate(); !s.ok()) return s;
   std::set<std::string> seen;
   for (const SplitRobot& r : input.robots) {
+    if (r.pace.has_value()) {
+      if (absl::Status s = r.pace->Validate(); !s.ok())
+        return absl::InvalidArgumentError(absl::StrCat("robot ", r.name, ": ", s.message()));
+    }
     if (!input.graph->IndexOf(r.waypoint_id).has_value()) {
       return absl::InvalidArgumentError(absl::StrCat("robot ", r.name, " stands at \"",
                                                      r.waypoint_id, "\", which the map lacks"));
@@ -103,18 +118,16 @@ void GiveEveryShareARememberedPlace(const SplitInput& input, Distances& distance
 // plans its share exactly; this is for pricing a split): from where the robot is, next the stop
 // with the most probability per second of walking there and scanning it (Smith's rule on the
 // walk), the places without probability nearest first.
-void OrderShare(const SplitInput& input, Distances& distances, const std::string& start,
+void OrderShare(const SplitInput& input, Distances& distances, size_t robot,
                 std::vector<std::string>* share) {
   std::vector<std::string> left = std::move(*share);
   share->clear();
-  int at = *input.graph->IndexOf(start);
+  int at = *input.graph->IndexOf(input.robots[robot].waypoint_id);
   while (!left.empty()) {
     size_t best = 0;
     double best_score = -1;
     for (size_t i = 0; i < left.size(); ++i) {
-      const double seconds =
-          distances.Between(at, *input.graph->IndexOf(left[i])) / input.time.walk_speed_mps +
-          StopSeconds(input, left[i]);
+      const double seconds = LegSeconds(input, distances, robot, at, left[i]);
       const double score = (std::max(0.0, ValueAt(input.probability, left[i])) + kCoverageWeight) /
                            std::max(seconds, 1e-6);
       if (score > best_score) {
@@ -135,9 +148,8 @@ void Walk(const SplitInput& input, Distances& distances, std::vector<Share>* sha
     int at = *input.graph->IndexOf(input.robots[r].waypoint_id);
     double t = 0;
     for (const std::string& w : (*shares)[r].waypoints) {
-      const int node = *input.graph->IndexOf(w);
-      t += distances.Between(at, node) / input.time.walk_speed_mps + StopSeconds(input, w);
-      at = node;
+      t += LegSeconds(input, distances, r, at, w);
+      at = *input.graph->IndexOf(w);
       const double p = ValueAt(input.probability, w);
       *weighted += p * t;
       *mass += p;
@@ -180,8 +192,8 @@ void Improve(const SplitInput& input, Distances& distances, std::vector<Share>* 
           std::vector<Share> tried = *shares;
           tried[from].waypoints.erase(tried[from].waypoints.begin() + static_cast<std::ptrdiff_t>(i));
           tried[to].waypoints.push_back(w);
-          OrderShare(input, distances, input.robots[from].waypoint_id, &tried[from].waypoints);
-          OrderShare(input, distances, input.robots[to].waypoint_id, &tried[to].waypoints);
+          OrderShare(input, distances, from, &tried[from].waypoints);
+          OrderShare(input, distances, to, &tried[to].waypoints);
           const double objective = Objective(input, distances, &tried);
           if (objective < best - 1e-9) {
             best = objective;
@@ -200,6 +212,17 @@ void Improve(const SplitInput& input, Distances& distances, std::vector<Share>* 
 
 }  // namespace
 
+absl::Status RobotPace::Validate() const {
+  if (absl::Status s = time.Validate(); !s.ok()) return s;
+  if (!(look_around_seconds >= 0) || !std::isfinite(look_around_seconds))
+    return absl::InvalidArgumentError("look_around_seconds must be finite and >= 0");
+  return absl::OkStatus();
+}
+
+RobotPace DefaultPace(const search::TimeModel& time) {
+  return {time, search::LookAroundSeconds(time, search::LookGeometry())};
+}
+
 absl::StatusOr<Split> SplitSearch(const SplitInput& input) {
   if (absl::Status s = Validate(input); !s.ok()) return s;
   const world::WaypointGraph& graph = *input.graph;
@@ -217,11 +240,8 @@ absl::StatusOr<Split> SplitSearch(const SplitInput& input) {
     size_t best_robot = 0, best_place = 0;
     for (size_t r = 0; r < at.size(); ++r) {
       for (size_t i = 0; i < left.size(); ++i) {
-        const int node = *graph.IndexOf(left[i]);
-        const double walk = distances.Between(at[r], node);
-        if (walk == world::kUnreachable) continue;
-        const double done =
-            busy_until[r] + walk / input.time.walk_speed_mps + StopSeconds(input, left[i]);
+        if (distances.Between(at[r], *graph.IndexOf(left[i])) == world::kUnreachable) continue;
+        const double done = busy_until[r] + LegSeconds(input, distances, r, at[r], left[i]);
         const double score =
             (std::max(0.0, ValueAt(input.probability, left[i])) + kCoverageWeight) /
             std::max(done, 1e-6);
@@ -241,7 +261,7 @@ absl::StatusOr<Split> SplitSearch(const SplitInput& input) {
   }
   if (input.remembered_in_every_share) GiveEveryShareARememberedPlace(input, distances, &split.shares);
   for (size_t r = 0; r < split.shares.size(); ++r)
-    OrderShare(input, distances, input.robots[r].waypoint_id, &split.shares[r].waypoints);
+    OrderShare(input, distances, r, &split.shares[r].waypoints);
   Improve(input, distances, &split.shares);
   split.expected_seconds = Objective(input, distances, &split.shares);
   return split;

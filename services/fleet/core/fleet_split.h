@@ -5,18 +5,35 @@
 #define LOSAE_SERVICES_FLEET_CORE_FLEET_SPLIT_H_
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "common/search/time_left.h"
 #include "common/world/graph.h"
 
 namespace losae::fleet {
 
+// How a robot's stops are priced: walking at time.walk_speed_mps, a scan of a stop
+// time.scan_seconds_per_stop + time.scan_seconds_per_object per remembered object, a look round
+// at a place where nothing is remembered look_around_seconds.
+struct RobotPace {
+  search::TimeModel time;
+  double look_around_seconds = 0;
+
+  absl::Status Validate() const;
+};
+// A robot priced by `time`, its look round that of search::LookGeometry's defaults (the
+// orchestrators' documented ones): for a robot that did not say how it prices its work.
+RobotPace DefaultPace(const search::TimeModel& time);
+
 struct SplitRobot {
   std::string name;
   std::string waypoint_id;  // where it stands
+  // Its own pace (GetRobotStatus: learned from its work); unset: SplitInput.pace.
+  std::optional<RobotPace> pace;
 };
 
 struct SplitInput {
@@ -28,9 +45,8 @@ struct SplitInput {
   std::map<std::string, double> probability;
   std::map<std::string, int> objects;
   std::vector<SplitRobot> robots;
-  // The time model the robots' stops are priced with: walking at walk_speed_mps, a stop's scan
-  // scan_seconds_per_stop + scan_seconds_per_object per remembered object.
-  search::TimeModel time;
+  // The pace of a robot that has none of its own.
+  RobotPace pace = DefaultPace(search::TimeModel());
   // An orchestrator plans a share from its remembered places first: when there are at least as
   // many remembered waypoints as robots, every share holds one.
   bool remembered_in_every_share = true;

@@ -209,25 +209,16 @@ double EpisodeRunner::PricedSecondsSinceFirstEta() const {
 }
 
 void EpisodeRunner::UseLearnedTimeModel() {
-  search::TimeObservations seen;
   if (deps_.learned != nullptr) {
-    if (config_.learn_times) {
-      absl::StatusOr<search::TimeObservations> stored = deps_.learned->TimesOf(config_.robot_key);
-      if (stored.ok()) seen = *stored;
-    }
     absl::StatusOr<std::vector<search::EtaRecord>> records =
         deps_.learned->EtaRecords(EtaRecordsKey(), kEtaRecordsUsed);
     if (records.ok()) eta_correction_ = search::FitEtaCorrection(*records);
   }
-  spec_.time = search::LearnedTimeModel(spec_.time, seen);
+  const LearnedTimes times =
+      TimesToPriceWith(deps_.learned, config_.robot_key, spec_.time, config_.learn_times);
+  spec_.time = times.model;
   v1::TimeModel* out = episode_.mutable_time_model();
-  out->set_walk_speed_mps(spec_.time.walk_speed_mps);
-  out->set_scan_seconds_per_stop(spec_.time.scan_seconds_per_stop);
-  out->set_scan_seconds_per_object(spec_.time.scan_seconds_per_object);
-  out->set_find_seconds(spec_.time.find_seconds);
-  out->set_walks(seen.walks);
-  out->set_scans(seen.scans);
-  out->set_finds(seen.finds);
+  TimeModelToProto(times, out);
   out->set_eta_median_factor(eta_correction_.median_factor);
   out->set_eta_p90_factor(eta_correction_.p90_factor);
   out->set_eta_episodes(eta_correction_.episodes);

@@ -172,4 +172,25 @@ absl::StatusOr<std::vector<search::CalibrationSample>> LearnedStore::Calibration
   return samples;
 }
 
+LearnedTimes TimesToPriceWith(LearnedStore* store, const std::string& robot,
+                              const search::TimeModel& defaults, bool learn) {
+  LearnedTimes times;
+  if (store != nullptr && learn) {
+    absl::StatusOr<search::TimeObservations> stored = store->TimesOf(robot);
+    if (stored.ok()) times.seen = *std::move(stored);
+  }
+  times.model = search::LearnedTimeModel(defaults, times.seen);
+  return times;
+}
+
+void TimeModelToProto(const LearnedTimes& times, v1::TimeModel* out) {
+  out->set_walk_speed_mps(times.model.walk_speed_mps);
+  out->set_scan_seconds_per_stop(times.model.scan_seconds_per_stop);
+  out->set_scan_seconds_per_object(times.model.scan_seconds_per_object);
+  out->set_find_seconds(times.model.find_seconds);
+  out->set_walks(times.seen.walks);
+  out->set_scans(times.seen.scans);
+  out->set_finds(times.seen.finds);
+}
+
 }  // namespace losae::orchestrator

@@ -15,6 +15,7 @@
 #include "common/search/calibration.h"
 #include "common/search/time_learning.h"
 #include "common/store/database.h"
+#include "losae/v1/orchestrator.pb.h"
 
 namespace losae::orchestrator {
 
@@ -43,6 +44,18 @@ class LearnedStore {
   explicit LearnedStore(std::unique_ptr<store::Database> db) : db_(std::move(db)) {}
   std::unique_ptr<store::Database> db_;
 };
+
+// The time model `robot`'s next search prices with: `defaults` updated by the observations
+// stored for it (none when `store` is null, `learn` is false or the store cannot be read), and
+// those observations.
+struct LearnedTimes {
+  search::TimeModel model;
+  search::TimeObservations seen;
+};
+LearnedTimes TimesToPriceWith(LearnedStore* store, const std::string& robot,
+                              const search::TimeModel& defaults, bool learn);
+// The model and how many observations it rests on (the ETA's correction is the episode's).
+void TimeModelToProto(const LearnedTimes& times, v1::TimeModel* out);
 
 }  // namespace losae::orchestrator
 

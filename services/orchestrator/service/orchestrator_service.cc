@@ -17,6 +17,7 @@
 #include "common/runtime/grpc_status.h"
 #include "common/spot_client/robot_error.h"
 #include "google/protobuf/util/time_util.h"
+#include "common/search/look_plan.h"
 #include "services/orchestrator/core/episode_listing.h"
 #include "services/orchestrator/core/page_token.h"
 #include "services/orchestrator/core/proto_time.h"
@@ -861,6 +862,12 @@ grpc::Status OrchestratorServiceImpl::GetRobotStatus(grpc::ServerContext* contex
                                                      const v1::GetRobotStatusRequest* request,
                                                      v1::GetRobotStatusResponse* response) {
   if (grpc::Status admitted = Admit(*context); !admitted.ok()) return admitted;
+  const LearnedTimes times = TimesToPriceWith(deps_.learned.get(), config_.episode.robot_key,
+                                              config_.episode.search.time,
+                                              config_.episode.learn_times);
+  TimeModelToProto(times, response->mutable_time_model());
+  response->set_look_around_seconds(
+      search::LookAroundSeconds(times.model, config_.episode.search.looks));
   if (request->connect()) {
     bool take = false;
     {
