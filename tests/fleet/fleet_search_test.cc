@@ -102,11 +102,20 @@ TEST_F(FleetSearchTest, EachRobotIsPricedAtThePaceItReports) {
   farm_.target_waypoint = "a0";
   AddRobot("west", "a0");
   AddRobot("east", "a9");
+  v1::TimeModel quick;
+  quick.set_walk_speed_mps(1);
+  quick.set_scan_seconds_per_stop(4);
+  quick.set_scan_seconds_per_object(6);
+  quick.set_find_seconds(30);
+  quick.set_walks(12);
+  robots_[0]->ReportPace(quick, 17.5);
   v1::TimeModel slow;
   slow.set_walk_speed_mps(1.0 / 3);
   slow.set_scan_seconds_per_stop(12);
   slow.set_scan_seconds_per_object(18);
   slow.set_find_seconds(30);
+  slow.set_walks(12);
+  slow.set_scans(9);
   robots_[1]->ReportPace(slow, 52.5);
   const v1::Episode e = Run();
   EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
@@ -114,11 +123,44 @@ TEST_F(FleetSearchTest, EachRobotIsPricedAtThePaceItReports) {
   EXPECT_EQ(e.parts(1).robot(), "east");
   EXPECT_GE(e.parts(0).waypoint_ids_size(), 7);
   EXPECT_LE(e.parts(1).waypoint_ids_size(), 3);
-  // A pace the split cannot price with is taken for none: the two are priced alike.
+  // A pace the split cannot price with is taken for none: the other's prices both.
   robots_[1]->ReportPace(v1::TimeModel(), 0);
   const v1::Episode alike = Run();
   ASSERT_EQ(alike.parts_size(), 2);
   EXPECT_EQ(alike.parts(1).waypoint_ids_size(), 5);
+}
+
+// A robot with no work behind it (its orchestrator's defaults) is priced as the robots that have
+// some go, not at the defaults: here (a simulator at twenty times real speed) those would make
+// it look twenty times slower than its twin and leave it almost nothing.
+TEST_F(FleetSearchTest, ANewRobotIsPricedAsItsPeersGo) {
+  farm_.target_waypoint = "a0";
+  AddRobot("west", "a0");
+  AddRobot("east", "a9");
+  v1::TimeModel quick;
+  quick.set_walk_speed_mps(20);
+  quick.set_scan_seconds_per_stop(0.25);
+  quick.set_scan_seconds_per_object(1.05);
+  quick.set_find_seconds(1.5);
+  quick.set_walks(40);
+  quick.set_scans(30);
+  robots_[0]->ReportPace(quick, 2.6);
+  v1::TimeModel defaults;
+  defaults.set_walk_speed_mps(1);
+  defaults.set_scan_seconds_per_stop(4);
+  defaults.set_scan_seconds_per_object(6);
+  defaults.set_find_seconds(30);
+  robots_[1]->ReportPace(defaults, 17.5);
+  const v1::Episode e = Run();
+  ASSERT_EQ(e.parts_size(), 2);
+  EXPECT_EQ(e.parts(1).robot(), "east");
+  EXPECT_EQ(e.parts(1).waypoint_ids_size(), 5);
+  // Once it has worked, its own pace prices it.
+  defaults.set_walks(3);
+  robots_[1]->ReportPace(defaults, 17.5);
+  const v1::Episode own = Run();
+  ASSERT_EQ(own.parts_size(), 2);
+  EXPECT_LE(own.parts(1).waypoint_ids_size(), 1);
 }
 
 TEST_F(FleetSearchTest, ARobotThatDropsOutHasWhatItLeftSearchedByTheOther) {

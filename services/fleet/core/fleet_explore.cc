@@ -82,6 +82,7 @@ absl::Status ExploreWithFleet(const std::vector<FleetMember>& robots,
     input.pace = DefaultPace(time);
     input.remembered_in_every_share = false;  // an exploration plans no belief
     std::vector<size_t> fit;
+    std::vector<const v1::GetRobotStatusResponse*> fit_answers;
     for (size_t i = 0; i < asked.size(); ++i) {
       const std::string why = answers[i].ok() ? UnfitToSearch(*answers[i], *graph)
                                               : std::string(answers[i].status().message());
@@ -90,7 +91,8 @@ absl::Status ExploreWithFleet(const std::vector<FleetMember>& robots,
         continue;
       }
       fit.push_back(asked[i]);
-      input.robots.push_back({robots[asked[i]].name, answers[i]->waypoint_id(), PaceOf(*answers[i])});
+      fit_answers.push_back(&*answers[i]);
+      input.robots.push_back({robots[asked[i]].name, answers[i]->waypoint_id(), std::nullopt});
     }
     if (fit.empty()) {
       std::vector<std::string> why;
@@ -98,6 +100,8 @@ absl::Status ExploreWithFleet(const std::vector<FleetMember>& robots,
       return absl::FailedPreconditionError(
           absl::StrCat("no robot of the fleet can explore (", absl::StrJoin(why, "; "), ")"));
     }
+    const std::vector<std::optional<RobotPace>> paces = PacesOf(fit_answers);
+    for (size_t i = 0; i < paces.size(); ++i) input.robots[i].pace = paces[i];
     absl::StatusOr<Split> split = SplitSearch(input);
     if (!split.ok()) return split.status();
     std::vector<std::string> described;

@@ -34,18 +34,46 @@ absl::StatusOr<world::WaypointGraph> GraphOf(const v1::WaypointGraph& map) {
   return world::WaypointGraph::Create(std::move(nodes), edges);
 }
 
-std::optional<RobotPace> PaceOf(const v1::GetRobotStatusResponse& status) {
-  if (!status.has_time_model()) return std::nullopt;
-  const v1::TimeModel& model = status.time_model();
-  RobotPace pace;
-  pace.time.walk_speed_mps = model.walk_speed_mps();
-  pace.time.scan_seconds_per_stop = model.scan_seconds_per_stop();
-  pace.time.scan_seconds_per_object = model.scan_seconds_per_object();
-  pace.time.find_seconds = model.find_seconds();
-  pace.look_around_seconds = status.look_around_seconds();
-  // A model the split cannot price with is no pace: the defaults are.
-  if (!pace.Validate().ok()) return std::nullopt;
-  return pace;
+std::vector<std::optional<RobotPace>> PacesOf(
+    const std::vector<const v1::GetRobotStatusResponse*>& statuses) {
+  std::vector<std::optional<RobotPace>> paces(statuses.size());
+  std::vector<bool> learned(statuses.size(), false);
+  RobotPace sum;
+  sum.time = {0, 0, 0, 0, 0};
+  int learned_count = 0;
+  for (size_t i = 0; i < statuses.size(); ++i) {
+    if (statuses[i] == nullptr || !statuses[i]->has_time_model()) continue;
+    const v1::TimeModel& model = statuses[i]->time_model();
+    RobotPace pace;
+    pace.time.walk_speed_mps = model.walk_speed_mps();
+    pace.time.scan_seconds_per_stop = model.scan_seconds_per_stop();
+    pace.time.scan_seconds_per_object = model.scan_seconds_per_object();
+    pace.time.find_seconds = model.find_seconds();
+    pace.look_around_seconds = statuses[i]->look_around_seconds();
+    if (!pace.Validate().ok()) continue;  // the defaults price it
+    paces[i] = pace;
+    if (model.walks() > 0 || model.scans() > 0) {
+      learned[i] = true;
+      ++learned_count;
+      sum.time.walk_speed_mps += pace.time.walk_speed_mps;
+      sum.time.scan_seconds_per_stop += pace.time.scan_seconds_per_stop;
+      sum.time.scan_seconds_per_object += pace.time.scan_seconds_per_object;
+      sum.time.find_seconds += pace.time.find_seconds;
+      sum.look_around_seconds += pace.look_around_seconds;
+    }
+  }
+  if (learned_count == 0) return paces;
+  const double n = learned_count;
+  RobotPace mean;
+  mean.time.walk_speed_mps = sum.time.walk_speed_mps / n;
+  mean.time.scan_seconds_per_stop = sum.time.scan_seconds_per_stop / n;
+  mean.time.scan_seconds_per_object = sum.time.scan_seconds_per_object / n;
+  mean.time.find_seconds = sum.time.find_seconds / n;
+  mean.look_around_seconds = sum.look_around_seconds / n;
+  for (size_t i = 0; i < paces.size(); ++i) {
+    if (!learned[i]) paces[i] = mean;
+  }
+  return paces;
 }
 
 std::string UnfitToSearch(const v1::GetRobotStatusResponse& status, const world::WaypointGraph& graph) {
@@ -209,6 +237,7 @@ std::vector<size_t> FleetSearch::Standing(const world::WaypointGraph& graph) {
   const std::vector<absl::StatusOr<v1::GetRobotStatusResponse>> answers =
       AskStatus(orchestrators, /*connect=*/true);
   std::vector<size_t> fit;
+  std::vector<const v1::GetRobotStatusResponse*> fit_answers;
   std::lock_guard<std::mutex> lock(mu_);
   for (size_t i = 0; i < asked.size(); ++i) {
     const size_t r = asked[i];
@@ -216,14 +245,16 @@ std::vector<size_t> FleetSearch::Standing(const world::WaypointGraph& graph) {
                                             : std::string(answers[i].status().message());
     if (why.empty()) {
       standing_[r] = answers[i]->waypoint_id();
-      pace_[r] = PaceOf(*answers[i]);
       fit.push_back(r);
+      fit_answers.push_back(&*answers[i]);
     } else {
       dropped_[r] = why;
       log::Warning("a robot cannot take part in the fleet's search",
                    {{"episode", episode_.id()}, {"robot", robots_[r].name}, {"reason", why}});
     }
   }
+  const std::vector<std::optional<RobotPace>> paces = PacesOf(fit_answers);
+  for (size_t i = 0; i < fit.size(); ++i) pace_[fit[i]] = paces[i];
   return fit;
 }
 

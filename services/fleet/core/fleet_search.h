@@ -58,8 +58,15 @@ absl::StatusOr<world::WaypointGraph> GraphOf(const v1::WaypointGraph& map);
 // Why a robot that answered GetRobotStatus cannot search or explore now (an error, not
 // connected, estopped, a lease problem, not localized on `graph`); empty when it can.
 std::string UnfitToSearch(const v1::GetRobotStatusResponse& status, const world::WaypointGraph& graph);
-// How the robot prices its work, as it says (an orchestrator older than its time_model: unset).
-std::optional<RobotPace> PaceOf(const v1::GetRobotStatusResponse& status);
+// How each robot prices its work, from what it says (GetRobotStatus): its own pace once it has
+// walked or looked (learned); for a robot with no work behind it, the mean pace of those that
+// have, if any (the fleet's robots are alike, and the documented defaults can be far from how
+// they go: a new robot joining, a simulator at another speed). When none has, each its own
+// (its orchestrator's defaults). A robot whose orchestrator says nothing (older than the field)
+// or a pace the split cannot price with counts as one with no work behind it, and is unset when
+// none has (the split's defaults price it).
+std::vector<std::optional<RobotPace>> PacesOf(
+    const std::vector<const v1::GetRobotStatusResponse*>& statuses);
 
 class FleetSearch {
  public:
