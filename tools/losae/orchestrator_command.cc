@@ -394,17 +394,27 @@ int Robots(const ChannelPtr& addr, bool json) {
     std::printf("%s\n", Json(response).c_str());
     return 0;
   }
-  std::printf("%-12s %-22s %-10s %-10s %s\n", "robot", "orchestrator", "answers", "waypoint",
-              "doing");
+  std::printf("%-12s %-22s %-10s %-10s %-34s %s\n", "robot", "orchestrator", "answers",
+              "waypoint", "pace (the split prices it at)", "doing");
   for (const v1::FleetRobot& r : response.robots()) {
     const std::string doing =
         !r.episode_id().empty()
             ? absl::StrCat("searching ", r.episode_id(), " of ", r.fleet_episode_id())
             : (r.reachable() ? (r.status().connected() ? "idle" : "not taken yet") : r.error());
-    std::printf("%-12s %-22s %-10s %-10s %s\n", r.name().c_str(), r.address().c_str(),
+    // The time model its next search prices with, and whether its own work taught it.
+    const v1::TimeModel& model = r.status().time_model();
+    const std::string pace =
+        !r.status().has_time_model()
+            ? "-"
+            : absl::StrFormat("%.2g m/s, scan %.3g+%.3g/obj s, %s", model.walk_speed_mps(),
+                              model.scan_seconds_per_stop(), model.scan_seconds_per_object(),
+                              model.walks() + model.scans() > 0
+                                  ? absl::StrCat(model.walks(), " walks ", model.scans(), " scans")
+                                  : std::string("defaults"));
+    std::printf("%-12s %-22s %-10s %-10s %-34s %s\n", r.name().c_str(), r.address().c_str(),
                 r.reachable() ? "yes" : "no",
                 r.status().waypoint_id().empty() ? "-" : r.status().waypoint_id().c_str(),
-                doing.c_str());
+                pace.c_str(), doing.c_str());
   }
   return 0;
 }
