@@ -51,6 +51,12 @@ class RobotOrchestrator {
 struct OrchestratorClientConfig {
   runtime::ChannelOptions channel;  // address, TLS, the token the orchestrator asks for
   absl::Duration deadline = absl::Seconds(20);  // unary calls
+  // A unary call (each is idempotent) is tried this many times on UNAVAILABLE — a farm network
+  // that drops for a moment, an orchestrator restarting — with doubling backoff from
+  // first_backoff, before the robot counts as unreachable. Streams are not: a FindObject tried
+  // twice would be two episodes.
+  int attempts = 3;
+  absl::Duration first_backoff = absl::Milliseconds(200);
   // Taking a robot (GetRobotStatus with connect) powers it on and localizes it.
   absl::Duration connect_deadline = absl::Seconds(90);
   // A FindObject or Explore stream ends by then at the latest (the orchestrator's

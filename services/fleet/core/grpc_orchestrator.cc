@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "common/logging/log.h"
@@ -81,11 +83,20 @@ class GrpcRobotOrchestrator final : public RobotOrchestrator {
                                  grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&,
                                                               Response*),
                                  const Request& request, absl::Duration deadline) {
-    grpc::ClientContext context;
-    context.set_deadline(absl::ToChronoTime(absl::Now() + deadline));
-    Response response;
-    const grpc::Status status = (stub_.get()->*method)(&context, request, &response);
-    if (status.ok()) return response;
+    absl::Duration backoff = config_.first_backoff;
+    grpc::Status status;
+    for (int attempt = 1; attempt <= std::max(1, config_.attempts); ++attempt) {
+      grpc::ClientContext context;
+      context.set_deadline(absl::ToChronoTime(absl::Now() + deadline));
+      Response response;
+      status = (stub_.get()->*method)(&context, request, &response);
+      if (status.ok()) return response;
+      if (status.error_code() != grpc::StatusCode::UNAVAILABLE) break;
+      if (attempt < config_.attempts) {
+        absl::SleepFor(backoff);
+        backoff = backoff * 2;
+      }
+    }
     return Converted(name, status);
   }
   template <typename Event, typename Open>
