@@ -61,6 +61,9 @@ class FakeOrchestrator final : public RobotOrchestrator {
   std::atomic<int> episodes{0};
   // Each stop's looks take this long after its walk (stop_ms), in SCANNING; 0: none.
   std::atomic<int> scan_ms{0};
+  // As a real orchestrator does, a cancel takes effect once the stop the robot is walking to or
+  // looking at is over (a find there recorded), not at once.
+  std::atomic<bool> ends_its_stop_before_a_cancel{false};
   // How it says it prices its work (GetRobotStatus), before the search; unset: says nothing, as
   // an orchestrator older than the field.
   void ReportPace(const v1::TimeModel& time_model, double look_around_seconds) {
@@ -144,7 +147,7 @@ class FakeOrchestrator final : public RobotOrchestrator {
       }
       {
         std::lock_guard<std::mutex> lock(mu_);
-        if (cancel_) {
+        if (cancel_ && !ends_its_stop_before_a_cancel) {
           end = v1::EPISODE_STATE_CANCELLED;
           break;
         }
@@ -163,6 +166,19 @@ class FakeOrchestrator final : public RobotOrchestrator {
       *episode.add_stops() = stop;
       ++stops;
       emit(v1::EPISODE_STATE_SCANNING, &stop);
+      if (stop.found()) {
+        episode.set_found(true);
+        episode.set_found_waypoint_id(w);
+      }
+      bool cancelled_now = false;
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        cancelled_now = cancel_;
+      }
+      if (cancelled_now && ends_its_stop_before_a_cancel) {
+        end = v1::EPISODE_STATE_CANCELLED;
+        break;
+      }
       if (stop.found()) {
         emit(v1::EPISODE_STATE_APPROACHING, nullptr);
         episode.set_found(true);

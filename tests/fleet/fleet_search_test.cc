@@ -3,6 +3,7 @@
 // process dies.
 #include "services/fleet/core/fleet_search.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <set>
@@ -161,6 +162,28 @@ TEST_F(FleetSearchTest, ANewRobotIsPricedAsItsPeersGo) {
   const v1::Episode own = Run();
   ASSERT_EQ(own.parts_size(), 2);
   EXPECT_LE(own.parts(1).waypoint_ids_size(), 1);
+}
+
+// The fleet's cancel (a split again) crosses a find: the robot, walking to the target's place
+// when it was called away, ends that stop, sees the target, then stops. It is sent back to the
+// target, and the search ends found, not CANCELLED with the target seen.
+TEST_F(FleetSearchTest, ARobotCalledAwayAsItSeesTheTargetIsSentBackToIt) {
+  farm_.target_waypoint = "a0";  // the west robot's first stop, walked to slowly
+  AddRobot("west", "a0", 500);
+  AddRobot("east", "a9", 5);
+  robots_[0]->ends_its_stop_before_a_cancel = true;
+  const v1::Episode e = Run();
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
+  EXPECT_EQ(e.robot(), "west");
+  EXPECT_EQ(e.found_waypoint_id(), "a0");
+  ASSERT_EQ(e.parts_size(), 3);
+  EXPECT_EQ(e.parts(0).state(), v1::EPISODE_STATE_CANCELLED);
+  EXPECT_EQ(e.parts(2).robot(), "west");
+  EXPECT_THAT(e.parts(2).waypoint_ids(), ::testing::ElementsAre("a0"));
+  EXPECT_EQ(e.parts(2).state(), v1::EPISODE_STATE_SUCCEEDED);
+  EXPECT_TRUE(std::any_of(e.events().begin(), e.events().end(), [](const v1::EpisodeEvent& ev) {
+    return absl::StrContains(ev.message(), "west saw the nails at a0 as the search split again");
+  }));
 }
 
 TEST_F(FleetSearchTest, ARobotThatDropsOutHasWhatItLeftSearchedByTheOther) {

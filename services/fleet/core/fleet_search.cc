@@ -494,6 +494,14 @@ std::optional<std::pair<size_t, std::optional<v1::Episode>>> FleetSearch::CloseR
   return finder;
 }
 
+bool FleetSearch::SentAwayFromItsFind(
+    const std::pair<size_t, std::optional<v1::Episode>>& finder) {
+  const std::optional<v1::Episode>& record = finder.second;
+  std::lock_guard<std::mutex> lock(mu_);
+  return !cancelled_ && record.has_value() && record->state() == v1::EPISODE_STATE_CANCELLED &&
+         !record->found_waypoint_id().empty();
+}
+
 v1::Episode FleetSearch::FinishFound(size_t robot, const std::optional<v1::Episode>& record) {
   const std::string& name = robots_[robot].name;
   {
@@ -634,7 +642,22 @@ v1::Episode FleetSearch::Run(v1::Episode episode) {
                          absl::StrJoin(described, ", "), split->expected_seconds));
     Launch(shares, round);
     Supervise();
-    if (auto finder = CloseRound()) return FinishFound(finder->first, finder->second);
+    auto finder = CloseRound();
+    // The fleet's cancel can cross a find on the wire: the robot ends the step it is in (its
+    // looks at a stop), sees the target, then stops, CANCELLED. The find is the search's: that
+    // robot is sent back to it (it looks again and walks up to it) instead of the fleet ending
+    // CANCELLED with the target seen.
+    while (finder.has_value() && round < config_.max_rounds && SentAwayFromItsFind(*finder)) {
+      const std::string& found_at = finder->second->found_waypoint_id();
+      ++round;
+      Emit(v1::EPISODE_STATE_PLANNING,
+           absl::StrCat(robots_[finder->first].name, " saw the ", request.target_label(), " at ",
+                        found_at, " as the search split again: back to it"));
+      Launch({{finder->first, {found_at}}}, round);
+      Supervise();
+      finder = CloseRound();
+    }
+    if (finder.has_value()) return FinishFound(finder->first, finder->second);
   }
   bool cancelled;
   {

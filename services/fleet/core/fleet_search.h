@@ -130,6 +130,9 @@ class FleetSearch {
   // Takes in what the round's parts did; the finder's part, if one found the target.
   std::optional<std::pair<size_t, std::optional<v1::Episode>>> CloseRound();
   v1::Episode FinishFound(size_t robot, const std::optional<v1::Episode>& record);
+  // The finder's part ended CANCELLED by the fleet's own call-away, after its robot saw the
+  // target (not by the tablet's cancel).
+  bool SentAwayFromItsFind(const std::pair<size_t, std::optional<v1::Episode>>& finder);
   // Where the robots not dropped stand, taking those not taken yet; the others dropped.
   std::vector<size_t> Standing(const world::WaypointGraph& graph);
   std::vector<std::string> Unsearched() const;
