@@ -25,6 +25,20 @@ using fakes::FakeOrchestrator;
 using fakes::Farm;
 using fakes::LineFarm;
 
+// What an orchestrator's GetRobotStatus says of the robot's time model: `walks` and `scans` the
+// work it was learned from (0: the defaults).
+v1::TimeModel Pace(double walk_speed_mps, double per_stop, double per_object, int walks,
+                   int scans = 0) {
+  v1::TimeModel model;
+  model.set_walk_speed_mps(walk_speed_mps);
+  model.set_scan_seconds_per_stop(per_stop);
+  model.set_scan_seconds_per_object(per_object);
+  model.set_find_seconds(30);
+  model.set_walks(walks);
+  model.set_scans(scans);
+  return model;
+}
+
 class FleetSearchTest : public ::testing::Test {
  protected:
   void SetUp() override { farm_ = LineFarm(10, "a7"); }
@@ -103,21 +117,8 @@ TEST_F(FleetSearchTest, EachRobotIsPricedAtThePaceItReports) {
   farm_.target_waypoint = "a0";
   AddRobot("west", "a0");
   AddRobot("east", "a9");
-  v1::TimeModel quick;
-  quick.set_walk_speed_mps(1);
-  quick.set_scan_seconds_per_stop(4);
-  quick.set_scan_seconds_per_object(6);
-  quick.set_find_seconds(30);
-  quick.set_walks(12);
-  robots_[0]->ReportPace(quick, 17.5);
-  v1::TimeModel slow;
-  slow.set_walk_speed_mps(1.0 / 3);
-  slow.set_scan_seconds_per_stop(12);
-  slow.set_scan_seconds_per_object(18);
-  slow.set_find_seconds(30);
-  slow.set_walks(12);
-  slow.set_scans(9);
-  robots_[1]->ReportPace(slow, 52.5);
+  robots_[0]->ReportPace(Pace(1, 4, 6, /*walks=*/12), 17.5);
+  robots_[1]->ReportPace(Pace(1.0 / 3, 12, 18, /*walks=*/12, /*scans=*/9), 52.5);
   const v1::Episode e = Run();
   EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
   ASSERT_EQ(e.parts_size(), 2);
@@ -138,19 +139,8 @@ TEST_F(FleetSearchTest, ANewRobotIsPricedAsItsPeersGo) {
   farm_.target_waypoint = "a0";
   AddRobot("west", "a0");
   AddRobot("east", "a9");
-  v1::TimeModel quick;
-  quick.set_walk_speed_mps(20);
-  quick.set_scan_seconds_per_stop(0.25);
-  quick.set_scan_seconds_per_object(1.05);
-  quick.set_find_seconds(1.5);
-  quick.set_walks(40);
-  quick.set_scans(30);
-  robots_[0]->ReportPace(quick, 2.6);
-  v1::TimeModel defaults;
-  defaults.set_walk_speed_mps(1);
-  defaults.set_scan_seconds_per_stop(4);
-  defaults.set_scan_seconds_per_object(6);
-  defaults.set_find_seconds(30);
+  robots_[0]->ReportPace(Pace(20, 0.25, 1.05, /*walks=*/40, /*scans=*/30), 2.6);
+  v1::TimeModel defaults = Pace(1, 4, 6, /*walks=*/0);
   robots_[1]->ReportPace(defaults, 17.5);
   const v1::Episode e = Run();
   ASSERT_EQ(e.parts_size(), 2);

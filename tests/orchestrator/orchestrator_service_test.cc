@@ -108,6 +108,25 @@ class OrchestratorServiceTest : public ::testing::Test {
     return last;
   }
 
+  // Searches `share` for the nails (which are nowhere) to the episode's end: the episode as
+  // GetEpisode then gives it.
+  v1::Episode SearchToTheEnd(const std::vector<std::string>& share) {
+    v1::FindObjectRequest request = Find("nails");
+    for (const std::string& w : share) request.add_waypoint_ids(w);
+    grpc::ClientContext context;
+    auto reader = orchestrator_->FindObject(&context, request);
+    v1::EpisodeEvent first;
+    EXPECT_TRUE(reader->Read(&first));
+    const v1::EpisodeEvent last = LastEvent(*reader, first);
+    EXPECT_EQ(last.state(), v1::EPISODE_STATE_NOT_FOUND) << last.message();
+    grpc::ClientContext get_context;
+    v1::GetEpisodeRequest get;
+    get.set_episode_id(first.episode_id());
+    v1::Episode episode;
+    EXPECT_TRUE(orchestrator_->GetEpisode(&get_context, get, &episode).ok());
+    return episode;
+  }
+
   prometheus::Registry registry_;
   std::unique_ptr<OrchestratorServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
@@ -386,39 +405,14 @@ TEST_F(OrchestratorServiceTest, AShareIsSearchedAloneAndABadOneRefused) {
             "MEMORY_EMPTY");
   // Covering every waypoint, it is looked round and the episode ends NOT_FOUND.
   {
-    v1::FindObjectRequest request = Find("nails");
-    request.add_waypoint_ids("w0");
-    grpc::ClientContext context;
-    auto reader = orchestrator_->FindObject(&context, request);
-    v1::EpisodeEvent first;
-    ASSERT_TRUE(reader->Read(&first));
-    const v1::EpisodeEvent last = LastEvent(*reader, first);
-    EXPECT_EQ(last.state(), v1::EPISODE_STATE_NOT_FOUND) << last.message();
-    grpc::ClientContext get_context;
-    v1::GetEpisodeRequest get;
-    get.set_episode_id(first.episode_id());
-    v1::Episode episode;
-    ASSERT_TRUE(orchestrator_->GetEpisode(&get_context, get, &episode).ok());
+    const v1::Episode episode = SearchToTheEnd({"w0"});
     ASSERT_EQ(episode.stops_size(), 1);
     EXPECT_EQ(episode.stops(0).waypoint_id(), "w0");
     EXPECT_TRUE(episode.stops(0).looked_around());
     EXPECT_EQ(episode.end_reason(), v1::END_REASON_COVERAGE_COMPLETE);
   }
 
-  v1::FindObjectRequest request = Find("nails");
-  request.add_waypoint_ids("w2");
-  request.add_waypoint_ids("w3");
-  grpc::ClientContext context;
-  auto reader = orchestrator_->FindObject(&context, request);
-  v1::EpisodeEvent first;
-  ASSERT_TRUE(reader->Read(&first));
-  const v1::EpisodeEvent last = LastEvent(*reader, first);
-  EXPECT_EQ(last.state(), v1::EPISODE_STATE_NOT_FOUND) << last.message();
-  grpc::ClientContext get_context;
-  v1::GetEpisodeRequest get;
-  get.set_episode_id(first.episode_id());
-  v1::Episode episode;
-  ASSERT_TRUE(orchestrator_->GetEpisode(&get_context, get, &episode).ok());
+  const v1::Episode episode = SearchToTheEnd({"w2", "w3"});
   EXPECT_EQ(episode.end_reason(), v1::END_REASON_COVERAGE_COMPLETE);
   std::set<std::string> searched;
   for (const v1::StopResult& stop : episode.stops()) searched.insert(stop.waypoint_id());
@@ -465,14 +459,7 @@ TEST_F(OrchestratorServiceTest, RobotStatusSaysHowTheRobotPricesItsWork) {
   EXPECT_DOUBLE_EQ(before.look_around_seconds(),
                    search::LookAroundSeconds(search::TimeModel(), looks));
 
-  v1::FindObjectRequest request = Find("nails");
-  request.add_waypoint_ids("w2");
-  request.add_waypoint_ids("w3");
-  grpc::ClientContext context;
-  auto reader = orchestrator_->FindObject(&context, request);
-  v1::EpisodeEvent first;
-  ASSERT_TRUE(reader->Read(&first));
-  EXPECT_EQ(LastEvent(*reader, first).state(), v1::EPISODE_STATE_NOT_FOUND);
+  SearchToTheEnd({"w2", "w3"});
 
   const v1::GetRobotStatusResponse after = status();
   EXPECT_GT(after.time_model().walks(), 0);
