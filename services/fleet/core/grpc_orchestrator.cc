@@ -1,10 +1,11 @@
-#include <algorithm>
+#include <functional>
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "common/logging/log.h"
 #include "common/runtime/channel.h"
 #include "common/runtime/grpc_status.h"
+#include "common/runtime/retry_call.h"
 #include "grpcpp/channel.h"
 #include "grpcpp/client_context.h"
 #include "losae/v1/orchestrator.grpc.pb.h"
@@ -83,20 +84,15 @@ class GrpcRobotOrchestrator final : public RobotOrchestrator {
                                  grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&,
                                                               Response*),
                                  const Request& request, absl::Duration deadline) {
-    absl::Duration backoff = config_.first_backoff;
-    grpc::Status status;
-    for (int attempt = 1; attempt <= std::max(1, config_.attempts); ++attempt) {
-      grpc::ClientContext context;
-      context.set_deadline(absl::ToChronoTime(absl::Now() + deadline));
-      Response response;
-      status = (stub_.get()->*method)(&context, request, &response);
-      if (status.ok()) return response;
-      if (status.error_code() != grpc::StatusCode::UNAVAILABLE) break;
-      if (attempt < config_.attempts) {
-        absl::SleepFor(backoff);
-        backoff = backoff * 2;
-      }
-    }
+    Response response;
+    const grpc::Status status =
+        runtime::CallRetryingUnavailable(config_.attempts, config_.first_backoff, [&] {
+          grpc::ClientContext context;
+          context.set_deadline(absl::ToChronoTime(absl::Now() + deadline));
+          response.Clear();
+          return std::invoke(method, *stub_, &context, request, &response);
+        });
+    if (status.ok()) return response;
     return Converted(name, status);
   }
   template <typename Event, typename Open>

@@ -6,6 +6,7 @@
 #include "common/runtime/channel.h"
 #include "common/logging/log.h"
 #include "common/runtime/grpc_status.h"
+#include "common/runtime/retry_call.h"
 #include "grpcpp/channel.h"
 #include "grpcpp/client_context.h"
 #include "losae/v1/perception.grpc.pb.h"
@@ -21,20 +22,15 @@ namespace {
 template <typename Response, typename Request, typename Method>
 absl::StatusOr<Response> Call(const ClientConfig& config, const char* name, const Request& request,
                               Method method) {
-  absl::Duration backoff = config.first_backoff;
-  grpc::Status status;
-  for (int attempt = 1; attempt <= config.attempts; ++attempt) {
-    grpc::ClientContext context;
-    context.set_deadline(absl::ToChronoTime(absl::Now() + config.deadline));
-    Response response;
-    status = method(&context, request, &response);
-    if (status.ok()) return response;
-    if (status.error_code() != grpc::StatusCode::UNAVAILABLE) break;
-    if (attempt < config.attempts) {
-      absl::SleepFor(backoff);
-      backoff = backoff * 2;
-    }
-  }
+  Response response;
+  const grpc::Status status =
+      runtime::CallRetryingUnavailable(config.attempts, config.first_backoff, [&] {
+        grpc::ClientContext context;
+        context.set_deadline(absl::ToChronoTime(absl::Now() + config.deadline));
+        response.Clear();
+        return method(&context, request, &response);
+      });
+  if (status.ok()) return response;
   // The client sees which service failed, not where it runs; the log keeps the address. The
   // service's error details stay behind: they name its own request's fields and reasons, not the
   // orchestrator's client's.
