@@ -54,13 +54,18 @@ class FleetSearchTest : public ::testing::Test {
     FleetSearch own(members_, &reasoning_, FleetSearchConfig(), nullptr);
     return own.Run(episode);
   }
+  // Found by `robot` at `waypoint`.
+  static void ExpectFoundBy(const v1::Episode& e, const std::string& robot,
+                            const std::string& waypoint) {
+    EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
+    EXPECT_EQ(e.robot(), robot);
+    EXPECT_EQ(e.found_waypoint_id(), waypoint);
+  }
   // Found by `robot` at `waypoint` in a second split of the search (the first round's parts
   // ended without the find).
   static void ExpectFoundInTheSecondRound(const v1::Episode& e, const std::string& robot,
                                           const std::string& waypoint) {
-    EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
-    EXPECT_EQ(e.robot(), robot);
-    EXPECT_EQ(e.found_waypoint_id(), waypoint);
+    ExpectFoundBy(e, robot, waypoint);
     ASSERT_GE(e.parts_size(), 3);
     EXPECT_EQ(e.parts(e.parts_size() - 1).round(), 2);
   }
@@ -114,9 +119,9 @@ TEST_F(FleetSearchTest, TheRobotNearTheTargetFindsItAndTheOtherIsCancelled) {
 // The split prices each robot at the pace its orchestrator reports (learned from the robot's own
 // work): the one that walks and scans at a third of the other's speed gets the smaller share.
 TEST_F(FleetSearchTest, EachRobotIsPricedAtThePaceItReports) {
-  farm_.target_waypoint = "a0";
+  farm_.target_waypoint = "a0";  // west's first stop, long before east is done
   AddRobot("west", "a0");
-  AddRobot("east", "a9");
+  AddRobot("east", "a9", 200);
   robots_[0]->ReportPace(Pace(1, 4, 6, /*walks=*/12), 17.5);
   robots_[1]->ReportPace(Pace(1.0 / 3, 12, 18, /*walks=*/12, /*scans=*/9), 52.5);
   const v1::Episode e = Run();
@@ -136,9 +141,11 @@ TEST_F(FleetSearchTest, EachRobotIsPricedAtThePaceItReports) {
 // some go, not at the defaults: here (a simulator at twenty times real speed) those would make
 // it look twenty times slower than its twin and leave it almost nothing.
 TEST_F(FleetSearchTest, ANewRobotIsPricedAsItsPeersGo) {
+  // West finds the target at its first stop, long before east is done with its share (which
+  // would split the search again and cancel west).
   farm_.target_waypoint = "a0";
   AddRobot("west", "a0");
-  AddRobot("east", "a9");
+  AddRobot("east", "a9", 200);
   robots_[0]->ReportPace(Pace(20, 0.25, 1.05, /*walks=*/40, /*scans=*/30), 2.6);
   v1::TimeModel defaults = Pace(1, 4, 6, /*walks=*/0);
   robots_[1]->ReportPace(defaults, 17.5);
@@ -150,8 +157,9 @@ TEST_F(FleetSearchTest, ANewRobotIsPricedAsItsPeersGo) {
   defaults.set_walks(3);
   robots_[1]->ReportPace(defaults, 17.5);
   const v1::Episode own = Run();
-  ASSERT_EQ(own.parts_size(), 2);
-  EXPECT_LE(own.parts(1).waypoint_ids_size(), 1);
+  ASSERT_GE(own.parts_size(), 1);
+  EXPECT_EQ(own.parts(0).robot(), "west");
+  EXPECT_GE(own.parts(0).waypoint_ids_size(), 9);  // east at most one of the ten
 }
 
 // The fleet's cancel (a split again) crosses a find: the robot, walking to the target's place
@@ -163,9 +171,7 @@ TEST_F(FleetSearchTest, ARobotCalledAwayAsItSeesTheTargetIsSentBackToIt) {
   AddRobot("east", "a9", 5);
   robots_[0]->ends_its_stop_before_a_cancel = true;
   const v1::Episode e = Run();
-  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
-  EXPECT_EQ(e.robot(), "west");
-  EXPECT_EQ(e.found_waypoint_id(), "a0");
+  ExpectFoundBy(e, "west", "a0");
   ASSERT_EQ(e.parts_size(), 3);
   EXPECT_EQ(e.parts(0).state(), v1::EPISODE_STATE_CANCELLED);
   EXPECT_EQ(e.parts(2).robot(), "west");
@@ -251,9 +257,7 @@ TEST_F(FleetSearchTest, ARobotAmidItsLooksEndsThemBeforeTheSearchSplitsAgain) {
   robots_[0]->second_looks = 1000;
   robots_[1]->scan_ms = 300;
   const v1::Episode e = Run();
-  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
-  EXPECT_EQ(e.robot(), "looking");
-  EXPECT_EQ(e.found_waypoint_id(), "a9");
+  ExpectFoundBy(e, "looking", "a9");
   ASSERT_EQ(e.parts_size(), 2);
   EXPECT_EQ(e.parts(0).state(), v1::EPISODE_STATE_CANCELLED);
   EXPECT_EQ(e.parts(1).round(), 1);
@@ -269,9 +273,7 @@ TEST_F(FleetSearchTest, APlaceSearchedOnceByARobotThatLeftIsLookedAtAgain) {
   for (auto& robot : robots_) robot->target_misses = &misses;
   robots_[1]->die_after_stops = 3;  // a9, a8, then a7 (the look misses), then it dies
   const v1::Episode e = Run();
-  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.failure_reason();
-  EXPECT_EQ(e.robot(), "west");
-  EXPECT_EQ(e.found_waypoint_id(), "a7");
+  ExpectFoundBy(e, "west", "a7");
   bool second_look = false;
   for (const v1::EpisodeEvent& event : e.events())
     second_look = second_look || absl::StrContains(event.message(), "a second look");
