@@ -15,6 +15,7 @@ namespace losae::eval {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 // S(0,0) — A(2,0) — B(4,0), S — C(0,3). A hammer at A, a bucket at B, a hose at C; the nails are at
 // B.
@@ -389,6 +390,33 @@ TEST(EvaluationTest, DegradedAnswersAndEpisodesAreReported) {
   EXPECT_THAT(md,
               HasSubstr("5 of the harness's queries; 2 came back degraded (first: openai failed"));
   EXPECT_THAT(md, HasSubstr("1 of 2 episodes were marked degraded"));
+}
+
+TEST(EvaluationTest, TimesLearnedFromAnInstantSimulatorAreFlagged) {
+  Outputs o;
+  o.mode = "sim";
+  o.methods = {Named("default")};
+  EpisodeResult first{"farm", 0, "w0", "nails", o.methods[0].name()};
+  EpisodeResult learned{"farm", 1, "w0", "bolts", o.methods[0].name()};
+  learned.times_learned = true;
+  learned.priced_walk_speed_mps = 12.99;
+  o.episodes = {first, learned};
+  o.sim_time_scale = 0;
+  EXPECT_EQ(EpisodesPricedByInstantTimes(o), 1);
+  EXPECT_THAT(InstantTimesWarning(o), HasSubstr("1 of 2 episodes were priced by times the "
+                                                "orchestrator learned from an instant simulator"));
+  EXPECT_THAT(InstantTimesWarning(o), HasSubstr("up to 13.0 m/s"));
+  EXPECT_THAT(ReportMarkdown(o), HasSubstr("--learn_times=false"));
+  EXPECT_THAT(ResultsJson(o), HasSubstr("\"episodes_priced_by_instant_times\": 1"));
+  // A simulator with a clock of its own pace, or the defaults' times, is what the robot would do.
+  for (double scale : {0.05, -1.0}) {
+    o.sim_time_scale = scale;
+    EXPECT_EQ(InstantTimesWarning(o), "") << scale;
+    EXPECT_THAT(ReportMarkdown(o), Not(HasSubstr("--learn_times=false"))) << scale;
+  }
+  o.sim_time_scale = 0;
+  o.episodes = {first, first};
+  EXPECT_EQ(InstantTimesWarning(o), "");
 }
 
 TEST(EvaluationTest, StartsAreSeeded) {

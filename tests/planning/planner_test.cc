@@ -100,6 +100,23 @@ TEST(PlannerHandExampleTest, ExpectedTimeWeighsScansAndMisses) {
   }
 }
 
+TEST(PlanParamsTest, TimeModelCarriesEachFieldByName) {
+  // The params have no find time: the model's default stays, and the miss rate is the miss rate
+  // (an aggregate in field order once put it into find_seconds).
+  PlanParams params;
+  params.walk_speed_mps = 0.8;
+  params.scan_seconds_per_stop = 3;
+  params.scan_seconds_per_object = 7;
+  params.miss_rate = 0.25;
+  const search::TimeModel model = params.time_model();
+  EXPECT_DOUBLE_EQ(model.walk_speed_mps, 0.8);
+  EXPECT_DOUBLE_EQ(model.scan_seconds_per_stop, 3);
+  EXPECT_DOUBLE_EQ(model.scan_seconds_per_object, 7);
+  EXPECT_DOUBLE_EQ(model.miss_rate, 0.25);
+  EXPECT_DOUBLE_EQ(model.find_seconds, search::TimeModel().find_seconds);
+  EXPECT_DOUBLE_EQ(params.ScanSeconds(2), 3 + 2 * 7);
+}
+
 TEST(PlannerHandExampleTest, HottestObjectSearchesAroundTheMostLikelyObject) {
   // The paper's baseline: the shovel (0.3, at D) first, then every stop by its distance from D:
   // C 4, A 9, B 11.

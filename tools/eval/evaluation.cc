@@ -579,6 +579,8 @@ std::string ResultsJson(const Outputs& o) {
                           {"image_error_rate", o.sim_image_error_rate},
                           {"false_detection_rate", o.sim_false_detection_rate}};
     if (o.sim_lookalike_rate >= 0) root["sim_faults"]["lookalike_rate"] = o.sim_lookalike_rate;
+    if (o.sim_time_scale >= 0) root["sim_time_scale"] = o.sim_time_scale;
+    root["episodes_priced_by_instant_times"] = EpisodesPricedByInstantTimes(o);
   }
   root["reasoning"] = {{"answers", o.reasoning_answers},
                        {"degraded", o.reasoning_degraded},
@@ -710,6 +712,7 @@ std::string ResultsJson(const Outputs& o) {
       episodes.back()["seen_on_first_visit"] = e.seen_on_first_visit;
       episodes.back()["offline_distance_m"] = e.offline_distance_m;
       episodes.back()["offline_first_plan"] = e.offline_first_plan;
+      episodes.back()["times_learned"] = e.times_learned;
       if (e.memory_precision >= 0 || e.memory_recall >= 0) {
         episodes.back()["memory_precision"] = e.memory_precision;
         episodes.back()["memory_recall"] = e.memory_recall;
@@ -727,6 +730,29 @@ std::string ResultsJson(const Outputs& o) {
   }
   root["episodes"] = episodes;
   return root.dump(2) + "\n";
+}
+
+int EpisodesPricedByInstantTimes(const Outputs& o) {
+  if (o.mode != "sim" || o.sim_time_scale != 0) return 0;
+  int learned = 0;
+  for (const EpisodeResult& e : o.episodes) learned += e.times_learned;
+  return learned;
+}
+
+std::string InstantTimesWarning(const Outputs& o) {
+  const int learned = EpisodesPricedByInstantTimes(o);
+  if (learned == 0) return "";
+  double fastest = 0;
+  for (const EpisodeResult& e : o.episodes)
+    if (e.times_learned) fastest = std::max(fastest, e.priced_walk_speed_mps);
+  return absl::StrCat(learned, " of ", o.episodes.size(),
+                      " episodes were priced by times the orchestrator learned from an instant "
+                      "simulator (--sim-time-scale 0; walking priced at up to ",
+                      absl::StrFormat("%.1f", fastest),
+                      " m/s): its clock measures the computer, not the simulated robot, so the "
+                      "search's order, side views and ETAs are not the robot's; run the "
+                      "orchestrator with --learn_times=false (as tools/bench.sh does) or the "
+                      "simulator at a time scale above 0");
 }
 
 std::string ReportMarkdown(const Outputs& o) {
@@ -753,6 +779,8 @@ std::string ReportMarkdown(const Outputs& o) {
     for (const EpisodeResult& e : o.episodes) degraded += e.degraded;
     absl::StrAppend(&md, degraded, " of ", o.episodes.size(),
                     " episodes were marked degraded by the orchestrator.\n\n");
+    if (const std::string warning = InstantTimesWarning(o); !warning.empty())
+      absl::StrAppend(&md, "**", warning, "**\n\n");
     absl::StrAppend(&md, o.found_prior
                              ? "The found prior was on (--found-prior): an episode may learn where "
                                "the target lay from the episodes before it.\n\n"

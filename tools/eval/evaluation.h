@@ -131,6 +131,10 @@ struct EpisodeResult {
   // rendered robot); distance -1 when it could not be run.
   double offline_distance_m = -1;
   std::vector<std::string> offline_first_plan = {};
+  // Sim mode: the orchestrator priced the episode by times it learned from the robot
+  // (Episode.time_model has walks or scans), and the walking speed it priced with.
+  bool times_learned = false;
+  double priced_walk_speed_mps = 0;
   // Sim mode: the orchestrator marked the episode degraded (reasoning fell back, perception
   // skipped stops, ...).
   bool degraded = false;
@@ -315,7 +319,14 @@ struct Outputs {
   // Sim: the camera's misreadings (--sim-false-detection-rate, --sim-lookalike-rate).
   double sim_false_detection_rate = 0;
   double sim_lookalike_rate = -1;  // < 0: the simulator's own
+  // Sim: --sim-time-scale (< 0: the simulator's own). At 0 the simulator is instant, and times an
+  // orchestrator learns from its wall clock measure the computer, not the simulated robot.
+  double sim_time_scale = -1;
 };
+// Sim: how many episodes were priced by times learned while the simulator was instant
+// (Outputs.sim_time_scale 0), and the sentence that says so; 0 and "" otherwise.
+int EpisodesPricedByInstantTimes(const Outputs& outputs);
+std::string InstantTimesWarning(const Outputs& outputs);
 std::string ResultsJson(const Outputs& outputs);
 std::string ReportMarkdown(const Outputs& outputs);
 // pe.png, spl.png, per_trial.png and calibration.png (the reliability diagram) in `dir`.

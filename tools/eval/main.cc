@@ -872,6 +872,8 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
         r.seconds = std::max(r.seconds, each.clock_seconds());
     }
     r.degraded = episode.degraded();
+    r.times_learned = episode.time_model().walks() > 0 || episode.time_model().scans() > 0;
+    r.priced_walk_speed_mps = episode.time_model().walk_speed_mps();
     r.shortest_m = to_waypoint + last_leg;
     r.spl = r.found ? r.shortest_m / std::max(r.distance_m, r.shortest_m) : 0;
     r.pe = r.found ? std::min(1.0, r.shortest_m / std::max(r.distance_m, 1e-9)) : 0;
@@ -1131,6 +1133,7 @@ int main(int argc, char** argv) {
   }
   Outputs outputs{f.mode, f.backend, f.found_prior, {}, *methods, {}, {}, 0, 0, ""};
   outputs.sim_navigation_failure_rate = f.sim_navigation_failure_rate;
+  outputs.sim_time_scale = f.mode == "sim" ? f.sim_time_scale : -1;
   outputs.sim_image_error_rate = f.sim_image_error_rate;
   outputs.sim_false_detection_rate = f.sim_false_detection_rate;
   outputs.sim_lookalike_rate = f.sim_lookalike_rate;
@@ -1179,6 +1182,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "losae-eval: %d of %d reasoning answers were degraded (first: %s)\n",
                  outputs.reasoning_degraded, outputs.reasoning_answers, tally->example.c_str());
   }
+  if (const std::string warning = losae::eval::InstantTimesWarning(outputs); !warning.empty())
+    std::fprintf(stderr, "losae-eval: warning: %s\n", warning.c_str());
   std::error_code made;
   std::filesystem::create_directories(f.out, made);
   if (made) {

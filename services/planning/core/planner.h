@@ -53,9 +53,15 @@ struct PlanParams {
   double miss_rate = 0.1;
 
   absl::Status Validate() const;
-  // The search's time model these params carry.
+  // The search's time model these params carry (a plan has no find to price: find_seconds stays
+  // the model's default).
   search::TimeModel time_model() const {
-    return {walk_speed_mps, scan_seconds_per_stop, scan_seconds_per_object, miss_rate};
+    search::TimeModel model;
+    model.walk_speed_mps = walk_speed_mps;
+    model.scan_seconds_per_stop = scan_seconds_per_stop;
+    model.scan_seconds_per_object = scan_seconds_per_object;
+    model.miss_rate = miss_rate;
+    return model;
   }
   // A stop's scan under this time model, with `objects` remembered there: the search's one price
   // of a scan (common/search/look_plan.h).
