@@ -16,11 +16,16 @@ namespace losae::search {
 // object there; side views and a look round are priced in the same units, look_plan.h); a find
 // costs find_seconds (walking up to the target and grasping it) before the walk home; the detector
 // misses a present target with miss_rate. These defaults are where a robot starts: each robot's
-// own figures are learned from what it does (time_learning.h).
+// own figures are learned from what it does (time_learning.h). A remembered object's looks are
+// eight hand-camera views (look_plan.h's LooksPerObject: two aim heights × three yaws, and two
+// parallax views) at about 2 s each, the arm's move and the capture (the simulator's
+// look_seconds): 16 s. Measured in the simulator, a stop's first visit took 8.3 views per
+// remembered object (7.7, 17.9 and 24.3 views at stops of one, two and three objects, 117 stops on
+// four farms); the hand-set 6 s before priced a scan at a third of what it takes.
 struct TimeModel {
   double walk_speed_mps = 1.0;
   double scan_seconds_per_stop = 4.0;
-  double scan_seconds_per_object = 6.0;
+  double scan_seconds_per_object = 16.0;
   double find_seconds = 20.0;
   double miss_rate = 0.1;
 

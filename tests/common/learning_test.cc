@@ -134,19 +134,20 @@ TEST(TimeLearningTest, ANewRobotIsPricedByTheDefaults) {
 }
 
 TEST(TimeLearningTest, TheModelConvergesToWhatTheRobotDoes) {
-  // A robot walking 0.5 m/s, scanning in 2 s + 1.5 s per object's looks, 40 s per find.
+  // A robot walking 0.5 m/s, scanning in 2 s + 10 s per object's looks (against the defaults'
+  // 4 s + 16 s), 40 s per find.
   TimeObservations seen;
   for (int i = 0; i < 60; ++i) {
     const double metres = 5 + i % 7;
     seen.AddWalk(metres, metres / 0.5);
     const LookWork work{1, static_cast<double>(i % 4), i % 5 == 0 ? 3.0 : 0.0};
-    seen.AddScan(work, 2 + 1.5 * work.object_looks + work.walk_m / 0.5, 0.5);
+    seen.AddScan(work, 2 + 10 * work.object_looks + work.walk_m / 0.5, 0.5);
     if (i % 10 == 0) seen.AddFind(40);
   }
   const TimeModel model = LearnedTimeModel(TimeModel(), seen);
   EXPECT_NEAR(model.walk_speed_mps, 0.5, 0.03);
   EXPECT_NEAR(model.scan_seconds_per_stop, 2.0, 0.3);
-  EXPECT_NEAR(model.scan_seconds_per_object, 1.5, 0.1);
+  EXPECT_NEAR(model.scan_seconds_per_object, 10, 0.1);
   EXPECT_NEAR(model.find_seconds, 40 - 20.0 / 7, 0.5);  // 6 finds against 1 of the default
 }
 

@@ -188,6 +188,7 @@ TEST(SearchPolicyTest, TheSecondPassSearchesTheStopsAgainFromBesideTheirObjects)
 // a holds 0.8 with one object, b and c 0.1 each; every stop `leg_m` from every other.
 SearchCosts EvenlySpaced(double leg_m) {
   SearchCosts costs;  // 1 m/s, a scan of 4 s + 6 s per object; side views 0.9 m, 1.1 rad
+  costs.time.scan_seconds_per_object = 6;  // the figures below are at 6 s
   costs.distance_m = [leg_m](const std::string& from, const std::string& to) {
     return from == to ? 0.0 : leg_m;
   };

@@ -370,6 +370,7 @@ TEST_F(EpisodeRunnerTest, EventsCarryTheLiveMapAndWalksReportAtMostOncePerPeriod
   robot_->step_time = absl::Milliseconds(20);  // 5 m in 200 ms
   EpisodeConfig config = AsScored();
   config.live_event_period = absl::Milliseconds(50);
+  config.search.time.scan_seconds_per_object = 6;  // the hand computation's, below
   const v1::Episode e = Run(Request(), config);
   ASSERT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.events(e.events_size() - 1).message();
 

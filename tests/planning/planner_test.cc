@@ -75,11 +75,22 @@ TEST(PlannerHandExampleTest, ExpectedTimeWeighsScansAndMisses) {
   // of 0.1 leaves 1 − 0.9·(mass searched) of each later leg to pay. B,C,D,A costs
   // 20 + 0.64·(7 + 10) + 0.46·(4 + 10) + 0.19·(9 + 10) = 40.93 s, the least of the 24 orders
   // (B,A,C,D 41.11, B,D,C,A 41.47); expected_distance's A,B,C,D costs 42.91 s.
-  Plan plan = MustPlan(HandGraph(), HandQuery("expected_time"));
+  const auto at_six_an_object = [](PlanQuery query) {
+    query.params.scan_seconds_per_object = 6;
+    return query;
+  };
+  Plan plan = MustPlan(HandGraph(), at_six_an_object(HandQuery("expected_time")));
   EXPECT_THAT(Order(plan), ElementsAre("B", "C", "D", "A"));
   EXPECT_NEAR(plan.expected_seconds, 40.93, 1e-9);
   EXPECT_TRUE(plan.optimal);
-  EXPECT_NEAR(MustPlan(HandGraph(), HandQuery("expected_distance")).expected_seconds, 42.91, 1e-9);
+  EXPECT_NEAR(
+      MustPlan(HandGraph(), at_six_an_object(HandQuery("expected_distance"))).expected_seconds,
+      42.91, 1e-9);
+  // At the defaults' 16 s an object B's two cost 36 s: D (one object, 0.3) comes first.
+  // D,C,B,A = 27 + 0.73·24 + 0.55·43 + 0.19·22 = 72.35 s (C,D,B,A 72.71, B,D,C,A 73.47).
+  Plan by_defaults = MustPlan(HandGraph(), HandQuery("expected_time"));
+  EXPECT_THAT(Order(by_defaults), ElementsAre("D", "C", "B", "A"));
+  EXPECT_NEAR(by_defaults.expected_seconds, 72.35, 1e-9);
   // The default objective is expected_time.
   PlanQuery unnamed = HandQuery("");
   EXPECT_EQ(MustPlan(HandGraph(), unnamed).objective, "expected_time");

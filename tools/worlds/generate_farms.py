@@ -9,7 +9,7 @@ the objects a worker would leave there; each trial's target sits next to the obj
 (nails by the hammer, a nozzle by the hose) — pairs written from farm practice, not from any
 scorer's output. Nothing here is tuned: the figures reported on these farms are held-out figures.
 
-    python3 tools/worlds/generate_farms.py [--seed N] [--out DIR] [--clutter beside|varied]
+    python3 tools/worlds/generate_farms.py [--seed N] [--out DIR] [--clutter beside|varied|wide]
 """
 import argparse
 import json
@@ -129,9 +129,30 @@ SHAPES = {"strip": strip, "ring": ring, "orchard": orchard, "yards": yards}
 PLACINGS = ("beside", "behind", "under", "other_height", "flat_far")
 
 
+# --clutter wide: the objects stand at more heights (up to a high shelf) and reaches (0.6-3 m from
+# the waypoint), and a target may also lie in front of its object (between it and the path), on
+# the shelf above it, a step away at its height, or beside it on the ground right by the path.
+# Written after the varied farms ran ahead of farms made elsewhere: what a worker does that the
+# varied ones leave out.
+WIDE_PLACINGS = PLACINGS + ("in_front", "above", "step_away", "by_the_path")
+WIDE_HEIGHTS = (0.0, 0.0, 0.4, 0.8, 1.2, 1.5)
+
+
 def place_target(rng, placing, dx, dy, z):
     """The target's offset from its waypoint and height, by its object at (dx, dy, z)."""
     out = math.atan2(dy, dx)  # from the waypoint through the object
+    if placing == "in_front":  # between the object and the path, on the ground
+        a, near = out + math.pi + rng.uniform(-0.6, 0.6), rng.uniform(0.3, 0.6)
+        return dx + near * math.cos(a), dy + near * math.sin(a), 0.0
+    if placing == "above":  # on the shelf above it
+        a, near = rng.uniform(0, 2 * math.pi), rng.uniform(0.0, 0.3)
+        return dx + near * math.cos(a), dy + near * math.sin(a), round(min(1.9, z + rng.uniform(0.4, 0.7)), 2)
+    if placing == "step_away":  # a step from it, at its height
+        a, near = rng.uniform(0, 2 * math.pi), rng.uniform(0.6, 1.0)
+        return dx + near * math.cos(a), dy + near * math.sin(a), z
+    if placing == "by_the_path":  # on the ground beside it, on the path's side
+        a, near = out + math.pi + rng.uniform(-1.2, 1.2), rng.uniform(0.3, 0.9)
+        return dx + near * math.cos(a), dy + near * math.sin(a), 0.0
     if placing == "behind":  # on the far side of the object, on the ground
         a, near = out + rng.uniform(-0.35, 0.35), rng.uniform(0.3, 0.45)
         return dx + near * math.cos(a), dy + near * math.sin(a), 0.0
@@ -158,9 +179,10 @@ def farm(name, shape, seed, clutter="beside", lookalikes=0):
         for wid in area:
             for label in rng.sample(PLACES[place], rng.randint(1, 3)):
                 # Beside the path, not under the robot: 0.8-2.0 m from where it stands.
-                angle, reach = rng.uniform(0, 2 * math.pi), rng.uniform(0.8, 2.0)
+                angle = rng.uniform(0, 2 * math.pi)
+                reach = rng.uniform(0.6, 3.0) if clutter == "wide" else rng.uniform(0.8, 2.0)
                 dx, dy = reach * math.cos(angle), reach * math.sin(angle)
-                z = round(rng.choice([0.0, 0.0, 0.4, 0.8]), 2)
+                z = round(rng.choice(WIDE_HEIGHTS if clutter == "wide" else [0.0, 0.0, 0.4, 0.8]), 2)
                 objects.append((label, wid, round(dx, 2), round(dy, 2), z))
                 anchors.append((label, wid, dx, dy, z))
     seen = {o[0] for o in objects}
@@ -170,10 +192,13 @@ def farm(name, shape, seed, clutter="beside", lookalikes=0):
     trials = []
     for target, anchor in candidates[:8]:
         label, wid, dx, dy, z = rng.choice([a for a in anchors if a[0] == anchor])
-        placing = rng.choice(PLACINGS) if clutter == "varied" else "beside"
-        while True:  # next to its object, and as that one not under the robot
+        placing = {"varied": lambda: rng.choice(PLACINGS),
+                   "wide": lambda: rng.choice(WIDE_PLACINGS)}.get(clutter, lambda: "beside")()
+        # Next to its object, and (as that one) not under the robot: 0.6 m off; by the path 0.4.
+        clear = 0.4 if placing == "by_the_path" else 0.6
+        while True:
             tx, ty, tz = place_target(rng, placing, dx, dy, z)
-            if math.hypot(tx, ty) >= 0.6:
+            if math.hypot(tx, ty) >= clear:
                 break
         trials.append((target, wid, round(tx, 2), round(ty, 2), tz, rng.choice(ids)))
     result = world(name, waypoints, edges, objects, trials)
@@ -194,15 +219,17 @@ def main():
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--out", default=os.path.join(os.path.dirname(os.path.abspath(__file__)),
                                                       "generated"))
-    parser.add_argument("--clutter", choices=["beside", "varied"], default="beside",
+    parser.add_argument("--clutter", choices=["beside", "varied", "wide"], default="beside",
                         help="varied: targets behind, under, a level above or below their object, "
-                             "or on the ground a little way off (PLACINGS)")
+                             "or on the ground a little way off (PLACINGS); wide: objects at more "
+                             "heights and reaches, and targets also in front of, above, a step "
+                             "from their object or by the path (WIDE_PLACINGS)")
     parser.add_argument("--lookalikes", type=int, default=0,
                         help="this many look-alike pairs per farm (a trial target and an object "
                              "remembered elsewhere; the simulator's --lookalike_rate)")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
-    infix = "-clutter" if args.clutter == "varied" else ""
+    infix = {"varied": "-clutter", "wide": "-wide"}.get(args.clutter, "")
     for shape in SHAPES:
         name = f"{shape}{infix}-farm-{args.seed}"
         path = os.path.join(args.out, f"{shape}{infix.replace('-', '_')}_farm_{args.seed}.json")
