@@ -369,6 +369,51 @@ double SearchPolicy::TotalWeight() const {
   return total;
 }
 
+double SearchPolicy::SecondsUntilBack(size_t plan_index) const {
+  const SearchCosts& costs = CostsOrDefault();
+  const std::string& stop = plan_[plan_index].waypoint_id;
+  double seconds = 0;
+  std::string from = stop;
+  const double progress = progress_ + (searched_.count(stop) ? 0.0 : PassMass(stop));
+  const std::vector<std::string> rest = StopsThroughGiveUp(plan_index + 1, progress, {stop});
+  if (!Covering()) {
+    // The rest of this pass (up to where the give-up rule ends it), then the walk back.
+    for (const std::string& w : rest) {
+      seconds += costs.WalkSeconds(from, w) + costs.ScanSeconds(w);
+      from = w;
+    }
+    return seconds + costs.WalkSeconds(from, stop);
+  }
+  // Covering: the search comes back when its coverage tail, in its own order (best gain per
+  // second first, as Ahead() forecasts it), reaches this stop's side views; by then the other
+  // stops' misses have left them less likely and this one's more, so that can come after the
+  // first looks and looks round of other places (a shed 20 m off, its look round first).
+  PlaceMass mass = mass_;
+  mass.at[stop] *= config_.miss_rate;
+  std::set<std::string> searched = searched_ever_;
+  searched.insert(stop);
+  for (const std::string& w : rest) {
+    Visit first_look;
+    first_look.waypoint_id = w;
+    seconds += costs.WalkSeconds(from, w) + VisitSeconds(costs, first_look);
+    mass.at[w] *= config_.miss_rate;
+    searched.insert(w);
+    from = w;
+  }
+  std::vector<TailItem> items = TailItems(searched, side_viewed_);
+  while (std::optional<size_t> best = BestTailItem(from, items, mass)) {
+    const std::vector<TailItem> group = TakeAt(&items, *best);
+    const std::string& at = group.front().waypoint_id;
+    seconds += costs.WalkSeconds(from, at);
+    if (at == stop) return seconds;
+    seconds += VisitSeconds(costs, TailVisit(group));
+    (void)VisitInVain(group, &mass);
+    AddFollowUps(group, &items);
+    from = at;
+  }
+  return seconds + costs.WalkSeconds(from, stop);
+}
+
 std::optional<std::vector<std::string>> SearchPolicy::SideViewsWorthNow(size_t plan_index) const {
   if (!costs_.has_value() || second_pass_ || config_.side_views != SideViews::kWhenWorthIt ||
       plan_index >= plan_.size())
@@ -380,16 +425,7 @@ std::optional<std::vector<std::string>> SearchPolicy::SideViewsWorthNow(size_t p
   const double here = Weight(stop) / total;
   // The chance that the target is here after all once the waypoint's looks missed it.
   const double missed_here = here * miss / (1 - here + here * miss);
-  // Without side views now, a target here is found only after the rest of this pass (up to where
-  // the give-up rule ends it) and the walk back.
-  double back_in_s = 0;
-  std::string from = stop;
-  const double mass = progress_ + (searched_.count(stop) ? 0.0 : PassMass(stop));
-  for (const std::string& w : StopsThroughGiveUp(plan_index + 1, mass, {stop})) {
-    back_in_s += costs_->WalkSeconds(from, w) + costs_->ScanSeconds(w);
-    from = w;
-  }
-  back_in_s += costs_->WalkSeconds(from, stop);
+  const double back_in_s = SecondsUntilBack(plan_index);
   auto objects = costs_->stop_objects.find(stop);
   if (objects == costs_->stop_objects.end() || objects->second.empty()) {
     if (missed_here * back_in_s > (1 - missed_here) * costs_->SideViewSeconds(stop))

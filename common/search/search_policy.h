@@ -180,7 +180,8 @@ class SearchPolicy {
 
   // Under SideViews::kWhenWorthIt, a first-pass stop gets side views at once when the chance that
   // the target is there although the waypoint's looks missed it, times the time until the search
-  // would be back, exceeds what they cost when it is not: object by object when the costs know
+  // would be back (covering: when its coverage tail, in its own order, would come back to them),
+  // exceeds what they cost when it is not: object by object when the costs know
   // the stop's objects (SearchCosts::stop_objects: each one's probability and what it hides), the
   // stop as a whole otherwise. Such a stop is left out of the
   // second pass. Without costs they wait for the second pass.
@@ -288,6 +289,9 @@ class SearchPolicy {
   // of every object; else of the objects of those labels (each weighed on its own when the costs
   // know the stop's objects).
   std::optional<std::vector<std::string>> SideViewsWorthNow(size_t plan_index) const;
+  // If plan_[plan_index]'s looks from the waypoint miss and nothing is found after, the seconds
+  // until the search is back there to look from beside its objects.
+  double SecondsUntilBack(size_t plan_index) const;
   // The stops of the plan from `from_index` on that this pass will visit (not searched unless it
   // re-plans, each once, none of `listed`), up to the one at which the stops searched would hold
   // the pass's end mass (PassEndMass), counting from `mass`.

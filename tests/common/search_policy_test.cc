@@ -378,6 +378,37 @@ SearchPolicy CoveringSearch(SearchConfig config, std::vector<Candidate> candidat
   return policy;
 }
 
+TEST(SearchCoverageTest, SideViewsWeighWhenTheCoverageTailWouldComeBackForThem) {
+  // a holds 0.6 with one object hiding a tenth of where the target may lie by it: a missed look
+  // leaves a 0.22 likely, and its side views (14.5 s) pay once coming back takes over 50.8 s.
+  // b and c take 40 s and the walk back 10 s: not worth it when the tail comes back at once. When
+  // the places where nothing is remembered hold half the belief, the tail looks round c first
+  // (0.083 there over 17.5 s pays more per second than a's side views, 0.03 over 24.5 s) and
+  // side-views it in the same visit: back after 82 s, and a's side views come at once.
+  const auto first_visit = [](double unremembered_mass) {
+    ByProbability planner;
+    SearchConfig config;  // covering
+    config.side_views = SideViews::kWhenWorthIt;
+    config.unremembered_mass = unremembered_mass;
+    SearchPolicy policy(config, {{"keyboard", "a", 0.6}, {"hose", "b", 0.2}, {"rake", "c", 0.2}},
+                        &planner);
+    SearchCosts costs = EvenlySpaced(10);
+    costs.stop_objects = {{"a", {{"keyboard", 0.6, 0.1}}}};
+    policy.set_costs(costs);
+    policy.set_map_waypoints({"start", "a", "b", "c", "d", "e"});
+    EXPECT_TRUE(policy.Begin("start").ok());
+    absl::StatusOr<std::optional<Visit>> first = policy.Next("start");
+    EXPECT_TRUE(first.ok() && first->has_value());
+    return first.ok() && first->has_value() ? **first : Visit();
+  };
+  const Visit back_at_once = first_visit(0.02);
+  EXPECT_EQ(back_at_once.waypoint_id, "a");
+  EXPECT_FALSE(back_at_once.side_views);
+  const Visit back_late = first_visit(0.5);
+  EXPECT_EQ(back_late.waypoint_id, "a");
+  EXPECT_TRUE(back_late.side_views && !back_late.second_pass);
+}
+
 TEST(SearchCoverageTest, AWrongBeliefStillSearchesEveryPlaceBeforeNotFound) {
   ByProbability planner;
   SearchConfig config;  // stop_mass 1: full coverage, side views when worth it

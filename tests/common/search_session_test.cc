@@ -69,14 +69,21 @@ TEST(LookPlanTest, ALowObjectIsLookedAtAtEachHeightThenFromBesideAtItsOwn) {
   EXPECT_DOUBLE_EQ(looks[7].sideways_m, -0.5);
   ASSERT_TRUE(looks[7].hand_height_m.has_value());
   EXPECT_DOUBLE_EQ(*looks[7].hand_height_m, 1.2);
-  // A high object is looked at at itself; no parallax without its distance.
+  // A high object is looked at at each height and at itself; no parallax without its distance.
   LookGeometry flat = geometry;
   flat.parallax_m = 0;
   const std::vector<Look> high = PlanLooks(flat, {2, 1, 1.4});
-  ASSERT_EQ(high.size(), 3u);
-  EXPECT_DOUBLE_EQ(high[0].aim.z, 1.4);
-  EXPECT_FALSE(high[0].hand_height_m.has_value());
+  ASSERT_EQ(high.size(), 3u * 3);
+  EXPECT_DOUBLE_EQ(high[0].aim.z, 0.2);
+  EXPECT_DOUBLE_EQ(high[3].aim.z, 0.9);
+  EXPECT_DOUBLE_EQ(high[6].aim.z, 1.4);
+  EXPECT_FALSE(high[6].hand_height_m.has_value());
+  // With parallax, its parallax views aim at itself.
+  const std::vector<Look> high_parallax = PlanLooks(geometry, {2, 1, 1.4});
+  ASSERT_EQ(high_parallax.size(), 3u * 3 + 2);
+  EXPECT_DOUBLE_EQ(high_parallax[9].aim.z, 1.4);
 }
+
 
 TEST(LookPlanTest, SideViewpointsGoRoundFromTheLineOfSight) {
   LookGeometry geometry;
@@ -155,6 +162,33 @@ bool InImage(const Look& look, const geometry::Vec3& standing, double hand_heigh
   const double u = 552 * (v.x * right.x + v.y * right.y + v.z * right.z) / depth;
   const double w = 552 * (v.x * down.x + v.y * down.y + v.z * down.z) / depth;
   return std::abs(u) <= 320 && std::abs(w) <= 240;
+}
+
+TEST(LookPlanTest, WhatLiesUnderAndByAHighObjectIsInSomeView) {
+  // A farm's misses before: a saddle on the ground under a bridle hung 1.5 m up, 2.4 m from the
+  // waypoint; fertilizer on the ground 0.44 m from a plant pot on a 1.2 m shelf 2.8 m off.
+  const LookGeometry geometry;
+  const geometry::Vec3 standing = {10, 5, 0};
+  const auto seen = [&](const geometry::Vec3& object, const geometry::Vec3& p) {
+    for (const Look& look : PlanLooks(geometry, object)) {
+      if (look.sideways_m == 0 && InImage(look, standing, geometry.hand_height_m, p)) return true;
+    }
+    return false;
+  };
+  const geometry::Vec3 bridle = {7.59, 4.70, 1.5}, pot = {8.29, 7.22, 1.2};
+  EXPECT_TRUE(seen(bridle, {7.59, 4.73, 0.05}));
+  EXPECT_TRUE(seen(pot, {7.93, 6.97, 0.05}));
+  // Ground and shelf round either, within 0.6 m of it, from where the robot stands.
+  for (const geometry::Vec3& object : {bridle, pot}) {
+    for (double r = 0; r <= 0.6; r += 0.1) {
+      for (double a = 0; a < 2 * M_PI; a += 0.2) {
+        for (double z : {0.05, object.z + 0.05}) {
+          const geometry::Vec3 p = {object.x + r * std::cos(a), object.y + r * std::sin(a), z};
+          EXPECT_TRUE(seen(object, p)) << p.x << ", " << p.y << ", " << p.z;
+        }
+      }
+    }
+  }
 }
 
 TEST(LookPlanTest, TheNearGroundRoundACloseObjectIsLookedAtWhereItsViewsLeaveItOut) {

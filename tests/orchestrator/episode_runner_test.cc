@@ -613,13 +613,15 @@ TEST_F(EpisodeRunnerTest, GivesUpOnceTheSearchedStopsHoldTheStopMass) {
 TEST_F(EpisodeRunnerTest, SideViewsWaitForASecondPassOverTheStopsSearchedInVain) {
   perception_->target_waypoint = "w3";  // the least likely stop, the target behind its hose
   perception_->hidden_from_waypoint = true;
-  const v1::Episode e = Run(Request());
+  EpisodeConfig second_pass = AsScored();
+  second_pass.search.side_views = search::SideViews::kSecondPass;
+  const v1::Episode e = Run(Request(), second_pass);
   EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
   // First pass: w1, w2, w3 from their waypoints, all empty; then what is left by gain per second
   // (one plan only): w1's side views, w2's, and w3's find it (each with a look round).
   std::vector<std::string> stops;
   for (const v1::StopResult& stop : e.stops()) stops.push_back(stop.waypoint_id());
-  EXPECT_EQ(stops, (std::vector<std::string>{"w1", "w2", "w3", "w1", "w2", "w3"}));
+  ASSERT_EQ(stops, (std::vector<std::string>{"w1", "w2", "w3", "w1", "w2", "w3"}));
   for (int i = 0; i < 5; ++i) EXPECT_FALSE(e.stops(i).found()) << i;
   EXPECT_TRUE(e.stops(5).found());
   EXPECT_EQ(e.plans_size(), 1);
@@ -629,6 +631,15 @@ TEST_F(EpisodeRunnerTest, SideViewsWaitForASecondPassOverTheStopsSearchedInVain)
   // Where it was just found must not steer the runs below.
   EpisodeConfig no_prior = AsScored();
   no_prior.found_prior_weight = 0;
+  // When worth it (the default): at w3, the least likely stop, a missed look would be taken up
+  // again only after w1's and w2's side views, the order the coverage tail goes in; so its own
+  // come at once and find it at the first visit.
+  const v1::Episode worth_it = Run(Request(), no_prior);
+  EXPECT_EQ(worth_it.state(), v1::EPISODE_STATE_SUCCEEDED);
+  ASSERT_EQ(worth_it.stops_size(), 3);
+  EXPECT_EQ(worth_it.stops(2).waypoint_id(), "w3");
+  EXPECT_TRUE(worth_it.stops(2).side_views());
+  EXPECT_TRUE(worth_it.stops(2).found());
   // At every stop: found at the first visit of w3, after the side views of w1 and w2.
   EpisodeConfig every_stop = no_prior;
   every_stop.search.side_views = search::SideViews::kEveryStop;
