@@ -19,6 +19,10 @@ if ! offset="$(free_stack_offset "12000 12200 12400 12600 12800" \
   echo "FAIL  no free port offset among 12000..12800"; exit 1
 fi
 export LOSAE_BUILD_DIR="$build" LOSAE_RUN_DIR="$work/stack" LOSAE_STACK_PORT_OFFSET=$offset
+# The instant simulator's wall clock is the computer's, not a robot's: times learned from it would
+# price the robot that has done more (robot A, the explorer) at hundreds of times its peer, and
+# the fleet's split would give it every waypoint. Both robots are priced at the defaults.
+export LOSAE_ORCHESTRATOR_FLAGS="${LOSAE_ORCHESTRATOR_FLAGS:---learn_times=false}"
 # The tiny farm: the sanitizer passes run this too (campus figures: docs/configuration.md).
 world=tools/worlds/tiny.json
 cleanup() {
