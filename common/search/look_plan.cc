@@ -145,12 +145,15 @@ std::map<std::string, std::vector<StopObject>> StopObjects(
 
 std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& object) {
   std::vector<geometry::Vec3> aims;
-  for (double z : geometry.aim_heights_m) aims.push_back({object.x, object.y, z});
-  // What is left by a higher object (on a shelf, a hook) lies on it or below it: the views
-  // aimed at it from a metre or more hold little under it (an unseen farm's saddle lay on the
-  // ground under its bridle 1.5 m up, a funnel on the ground by a pot on a 1.2 m shelf, both
-  // below every view of the object), so it is looked at at the low heights as well as at itself.
-  if (object.z > geometry.aim_heights_m.back()) aims.push_back(object);
+  if (object.z <= geometry.aim_heights_m.back()) {
+    for (double z : geometry.aim_heights_m) aims.push_back({object.x, object.y, z});
+  } else {
+    // What is left by a higher object (on a shelf, a hook) lies on it or dropped below it: the
+    // views aimed at it from a metre or more hold little of the ground under it (a farm's saddle
+    // lay on the ground under its bridle 1.5 m up, fertilizer by a pot on a 1.2 m shelf, both
+    // below every view of the object), so the ground is looked at too, then the object itself.
+    aims = {{object.x, object.y, geometry.aim_heights_m.front()}, object};
+  }
   std::vector<Look> looks;
   for (const geometry::Vec3& aim : aims) {
     for (double offset : geometry.yaw_offsets) looks.push_back({aim, offset, 0, std::nullopt});

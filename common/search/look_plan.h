@@ -99,10 +99,10 @@ struct Look {
 
 // The views of one remembered object from where the robot stands. What is left by an object may
 // lie on the ground beside it or on the table above it, and one view of the hand camera (±23°
-// vertically) does not hold both from a metre away: an object is looked at at each of the heights
-// things are put at, and one higher than those (on a shelf) at itself too; each aim at every yaw
-// offset; then the two parallax views at the aim nearest the object's own height (what it hides
-// sits beside it).
+// vertically) does not hold both from a metre away: an object low enough is looked at at each of
+// the heights things are put at, a higher one (on a shelf) at the ground under it and at itself;
+// each aim at every yaw offset; then the two parallax views at the aim nearest the object's own
+// height (what it hides sits beside it).
 std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& object);
 
 // The views of a look around from `standing`: a ring of headings (starting along +x) at the

@@ -69,19 +69,19 @@ TEST(LookPlanTest, ALowObjectIsLookedAtAtEachHeightThenFromBesideAtItsOwn) {
   EXPECT_DOUBLE_EQ(looks[7].sideways_m, -0.5);
   ASSERT_TRUE(looks[7].hand_height_m.has_value());
   EXPECT_DOUBLE_EQ(*looks[7].hand_height_m, 1.2);
-  // A high object is looked at at each height and at itself; no parallax without its distance.
+  // A high object is looked at at the ground under it and at itself; no parallax without its
+  // distance.
   LookGeometry flat = geometry;
   flat.parallax_m = 0;
   const std::vector<Look> high = PlanLooks(flat, {2, 1, 1.4});
-  ASSERT_EQ(high.size(), 3u * 3);
+  ASSERT_EQ(high.size(), 2u * 3);
   EXPECT_DOUBLE_EQ(high[0].aim.z, 0.2);
-  EXPECT_DOUBLE_EQ(high[3].aim.z, 0.9);
-  EXPECT_DOUBLE_EQ(high[6].aim.z, 1.4);
-  EXPECT_FALSE(high[6].hand_height_m.has_value());
+  EXPECT_DOUBLE_EQ(high[3].aim.z, 1.4);
+  EXPECT_FALSE(high[3].hand_height_m.has_value());
   // With parallax, its parallax views aim at itself.
   const std::vector<Look> high_parallax = PlanLooks(geometry, {2, 1, 1.4});
-  ASSERT_EQ(high_parallax.size(), 3u * 3 + 2);
-  EXPECT_DOUBLE_EQ(high_parallax[9].aim.z, 1.4);
+  ASSERT_EQ(high_parallax.size(), 2u * 3 + 2);
+  EXPECT_DOUBLE_EQ(high_parallax[6].aim.z, 1.4);
 }
 
 
