@@ -146,7 +146,8 @@ def place_target(rng, placing, dx, dy, z):
         return dx + near * math.cos(a), dy + near * math.sin(a), 0.0
     if placing == "above":  # on the shelf above it
         a, near = rng.uniform(0, 2 * math.pi), rng.uniform(0.0, 0.3)
-        return dx + near * math.cos(a), dy + near * math.sin(a), round(min(1.9, z + rng.uniform(0.4, 0.7)), 2)
+        shelf = round(min(1.9, z + rng.uniform(0.4, 0.7)), 2)
+        return dx + near * math.cos(a), dy + near * math.sin(a), shelf
     if placing == "step_away":  # a step from it, at its height
         a, near = rng.uniform(0, 2 * math.pi), rng.uniform(0.6, 1.0)
         return dx + near * math.cos(a), dy + near * math.sin(a), z
@@ -178,7 +179,8 @@ def farm(name, shape, seed, clutter="beside", lookalikes=0):
         place = place_names[(k + rng.randrange(len(place_names))) % len(place_names)]
         for wid in area:
             for label in rng.sample(PLACES[place], rng.randint(1, 3)):
-                # Beside the path, not under the robot: 0.8-2.0 m from where it stands.
+                # Beside the path, not under the robot: 0.8-2.0 m from where it stands (wide:
+                # 0.6-3.0 m).
                 angle = rng.uniform(0, 2 * math.pi)
                 reach = rng.uniform(0.6, 3.0) if clutter == "wide" else rng.uniform(0.8, 2.0)
                 dx, dy = reach * math.cos(angle), reach * math.sin(angle)
@@ -192,8 +194,11 @@ def farm(name, shape, seed, clutter="beside", lookalikes=0):
     trials = []
     for target, anchor in candidates[:8]:
         label, wid, dx, dy, z = rng.choice([a for a in anchors if a[0] == anchor])
-        placing = {"varied": lambda: rng.choice(PLACINGS),
-                   "wide": lambda: rng.choice(WIDE_PLACINGS)}.get(clutter, lambda: "beside")()
+        placing = "beside"
+        if clutter == "varied":
+            placing = rng.choice(PLACINGS)
+        elif clutter == "wide":
+            placing = rng.choice(WIDE_PLACINGS)
         # Next to its object, and (as that one) not under the robot: 0.6 m off; by the path 0.4.
         clear = 0.4 if placing == "by_the_path" else 0.6
         while True:
