@@ -32,6 +32,8 @@ absl::Status LookGeometry::Validate() const {
     return absl::InvalidArgumentError(
         "neighbourhood_m must be within 0..5, view_half_angle and view_half_angle_vertical within "
         "(0, 1.2] radians");
+  if (!(look_around_shelf_m >= 0 && look_around_shelf_m <= 3))
+    return absl::InvalidArgumentError("look_around_shelf_m must be within 0 and 3 (0: none)");
   if (look_around_headings < 1 || look_around_headings > 36)
     return absl::InvalidArgumentError("look_around_headings must be within 1..36");
   if (!(look_around_distance_m > 0 && look_around_distance_m <= 10) ||
@@ -185,6 +187,8 @@ std::vector<Look> PlanLookAround(const LookGeometry& geometry, const geometry::V
   if (geometry.look_around_near_m > 0)
     ring(geometry.look_around_near_m, geometry.aim_heights_m.front());
   for (double height : geometry.aim_heights_m) ring(geometry.look_around_distance_m, height);
+  if (geometry.look_around_shelf_m > 0)
+    ring(geometry.look_around_distance_m, geometry.look_around_shelf_m);
   return looks;
 }
 
@@ -301,7 +305,8 @@ double ScanSeconds(const TimeModel& time, int objects) {
 
 int LookAroundViews(const LookGeometry& geometry) {
   return geometry.look_around_headings *
-         static_cast<int>(geometry.aim_heights_m.size() + (geometry.look_around_near_m > 0 ? 1 : 0));
+         static_cast<int>(geometry.aim_heights_m.size() + (geometry.look_around_near_m > 0 ? 1 : 0) +
+                          (geometry.look_around_shelf_m > 0 ? 1 : 0));
 }
 
 double LookAroundObjectLooks(const LookGeometry& geometry) {

@@ -54,6 +54,12 @@ struct LookGeometry {
   // drill bit on a table 2.3 m away was not in the ground ring's view).
   int look_around_headings = 6;
   double look_around_distance_m = 2.0;
+  // And a ring aimed at this height as far out, a little above the hand: the others' views reach
+  // from the ground up to about a metre and a half 2 m out but stop below a shelf or a hook at
+  // the robot's side (measured in the simulator: the exploration missed five of the 190 objects
+  // of eight generate_farms --clutter wide farms, every one 1.2-1.5 m up within 0.85 m of its
+  // waypoint). Aimed at 1.7 m, a box on a 1.5 m shelf 0.6 m off is in the view. 0: none.
+  double look_around_shelf_m = 1.7;
   // And a ring at the ground this near: from the hand's 1.5 m the 2 m rings' views start about
   // 1 m out (measured in the simulator: a drill bit 0.74 m from a waypoint, beside a drill carried
   // there, was under every view); aimed 1 m out, the view holds the ground from 0.4 m to 2.8 m.

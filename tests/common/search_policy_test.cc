@@ -521,7 +521,7 @@ TEST(SearchCoverageTest, AheadListsEveryPlaceLeftWhenCovering) {
   // The three stops, then a look round each of the six waypoints (the stops' priced as the look
   // round alone: their objects were looked at).
   ASSERT_EQ(ahead.size(), 9u);
-  EXPECT_DOUBLE_EQ(ahead[3].look_seconds, 4 + 6.0 * 18 / 8);  // three rings of six views
+  EXPECT_DOUBLE_EQ(ahead[3].look_seconds, 4 + 6.0 * 24 / 8);  // four rings of six views
   EXPECT_EQ(ahead[0].waypoint_id, "a");
   // A tenth of the mass lies by no remembered object, a sixth of it round each waypoint.
   EXPECT_NEAR(ahead[0].probability, 0.5 * 0.9, 1e-12);

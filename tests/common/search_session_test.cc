@@ -118,9 +118,10 @@ TEST(LookPlanTest, TheScanAndItsSideViewsArePricedByTheTimeModel) {
 }
 
 TEST(LookPlanTest, ALookRoundIsANearGroundRingThenOneAtEachHeightFartherOut) {
-  const LookGeometry geometry;  // 6 headings; near 1 m; 2 m at 0.2 and 0.9 m
+  const LookGeometry geometry;  // 6 headings; near 1 m; 2 m at 0.2, 0.9 and the shelf's 1.7 m
   const std::vector<Look> looks = PlanLookAround(geometry, {10, 5, 0});
-  ASSERT_EQ(looks.size(), 18u);
+  ASSERT_EQ(looks.size(), 24u);
+  EXPECT_DOUBLE_EQ(looks[18].aim.z, 1.7);
   EXPECT_NEAR(looks[0].aim.x, 11, 1e-12);  // along +x, 1 m out, at the ground aim
   EXPECT_NEAR(looks[0].aim.y, 5, 1e-12);
   EXPECT_DOUBLE_EQ(looks[0].aim.z, 0.2);
@@ -129,10 +130,13 @@ TEST(LookPlanTest, ALookRoundIsANearGroundRingThenOneAtEachHeightFartherOut) {
   EXPECT_DOUBLE_EQ(looks[12].aim.z, 0.9);
   EXPECT_NEAR(std::hypot(looks[13].aim.x - 10, looks[13].aim.y - 5), 2, 1e-12);
   // Priced per view as an object's looks are (8 views for 16 s).
-  EXPECT_DOUBLE_EQ(LookAroundSeconds(TimeModel(), geometry), 4 + 16.0 * 18 / 8);
+  EXPECT_DOUBLE_EQ(LookAroundSeconds(TimeModel(), geometry), 4 + 16.0 * 24 / 8);
   LookGeometry no_near = geometry;
   no_near.look_around_near_m = 0;
-  EXPECT_EQ(PlanLookAround(no_near, {0, 0, 0}).size(), 12u);
+  EXPECT_EQ(PlanLookAround(no_near, {0, 0, 0}).size(), 18u);
+  LookGeometry no_shelf = geometry;
+  no_shelf.look_around_shelf_m = 0;
+  EXPECT_EQ(PlanLookAround(no_shelf, {0, 0, 0}).size(), 18u);
   LookGeometry bad = geometry;
   bad.look_around_near_m = 3;  // beyond the far rings
   EXPECT_FALSE(bad.Validate().ok());
@@ -189,6 +193,37 @@ TEST(LookPlanTest, WhatLiesUnderAndByAHighObjectIsInSomeView) {
       }
     }
   }
+}
+
+TEST(LookPlanTest, ALookRoundHoldsAShelfAtTheRobotsSide) {
+  // A farm's exploration missed objects 1.2-1.5 m up within 0.85 m of their waypoints: the
+  // ground and table rings stop below them. The marker (0.2 m, in the middle of a 0.3 m box's
+  // side) of each box on a shelf 0.6-1.0 m off, at any bearing, is whole in some view of the look
+  // round; without the shelf ring, mostly not.
+  const LookGeometry geometry;
+  LookGeometry no_shelf = geometry;
+  no_shelf.look_around_shelf_m = 0;
+  const geometry::Vec3 standing = {10, 5, 0};
+  const auto whole_in_some_view = [&](const LookGeometry& g, const geometry::Vec3& box) {
+    for (const Look& look : PlanLookAround(g, standing)) {
+      bool whole = true;
+      for (double dz : {0.05, 0.25})
+        whole &= InImage(look, standing, g.hand_height_m, {box.x, box.y, box.z + dz});
+      if (whole) return true;
+    }
+    return false;
+  };
+  int missed_without = 0;
+  for (double z : {1.2, 1.5}) {
+    for (double r = 0.6; r <= 1.0; r += 0.1) {
+      for (double a = 0; a < 2 * M_PI; a += 0.1) {
+        const geometry::Vec3 box = {standing.x + r * std::cos(a), standing.y + r * std::sin(a), z};
+        EXPECT_TRUE(whole_in_some_view(geometry, box)) << r << " m at " << a << ", " << z << " up";
+        missed_without += !whole_in_some_view(no_shelf, box);
+      }
+    }
+  }
+  EXPECT_GT(missed_without, 100);
 }
 
 TEST(LookPlanTest, TheNearGroundRoundACloseObjectIsLookedAtWhereItsViewsLeaveItOut) {

@@ -371,6 +371,7 @@ TEST_F(EpisodeRunnerTest, EventsCarryTheLiveMapAndWalksReportAtMostOncePerPeriod
   EpisodeConfig config = AsScored();
   config.live_event_period = absl::Milliseconds(50);
   config.search.time.scan_seconds_per_object = 6;  // the hand computation's, below
+  config.search.looks.look_around_shelf_m = 0;       // and its look round of three rings
   const v1::Episode e = Run(Request(), config);
   ASSERT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.events(e.events_size() - 1).message();
 
