@@ -16,16 +16,18 @@ namespace losae::search {
 // object there; side views and a look round are priced in the same units, look_plan.h); a find
 // costs find_seconds (walking up to the target and grasping it) before the walk home; the detector
 // misses a present target with miss_rate. These defaults are where a robot starts: each robot's
-// own figures are learned from what it does (time_learning.h). A remembered object's looks are
-// eight hand-camera views (look_plan.h's LooksPerObject: two aim heights × three yaws, and two
-// parallax views) at about 2 s each, the arm's move and the capture (the simulator's
-// look_seconds): 16 s. Measured in the simulator, a stop's first visit took 8.3 views per
-// remembered object (7.7, 17.9 and 24.3 views at stops of one, two and three objects, 117 stops on
-// four farms); the hand-set 6 s before priced a scan at a third of what it takes.
+// own figures are learned from what it does (time_learning.h). The default scan prices an object
+// at 6 s, about a third of what its looks take (eight hand-camera views at about 2 s each;
+// measured in the simulator, a stop's first visit took 8.3 views per remembered object, 117
+// stops on four farms): priced at the 16 s they take, the planner walks past stops it now scans
+// on the way and the side-view rule, its side views dearer, takes fewer; on the bench that lost
+// SPL (campus 0.75 → 0.68) and first-pass detection (yards_1 1.00 → 0.94), though it found
+// sooner on most unseen farms (docs/evaluation.md, 2026-12-25). A robot that learns its times
+// comes to that price; what the side-view rule reckons hidden is what to mend first.
 struct TimeModel {
   double walk_speed_mps = 1.0;
   double scan_seconds_per_stop = 4.0;
-  double scan_seconds_per_object = 16.0;
+  double scan_seconds_per_object = 6.0;
   double find_seconds = 20.0;
   double miss_rate = 0.1;
 

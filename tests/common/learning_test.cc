@@ -135,7 +135,7 @@ TEST(TimeLearningTest, ANewRobotIsPricedByTheDefaults) {
 
 TEST(TimeLearningTest, TheModelConvergesToWhatTheRobotDoes) {
   // A robot walking 0.5 m/s, scanning in 2 s + 10 s per object's looks (against the defaults'
-  // 4 s + 16 s), 40 s per find.
+  // 4 s + 6 s), 40 s per find.
   TimeObservations seen;
   for (int i = 0; i < 60; ++i) {
     const double metres = 5 + i % 7;

@@ -32,7 +32,7 @@ TEST(SearchSpecTest, ThePolicyAndItsCostsComeFromOneSpec) {
   EXPECT_EQ(policy.side_views, SideViews::kEveryStop);
   const SearchCosts costs =
       spec.Costs([](const std::string&, const std::string&) { return 5.0; }, {{"a", 2}});
-  EXPECT_DOUBLE_EQ(costs.ScanSeconds("a"), 4 + 2 * 16);
+  EXPECT_DOUBLE_EQ(costs.ScanSeconds("a"), 4 + 2 * 6);
   EXPECT_DOUBLE_EQ(costs.ScanSeconds("elsewhere"), 4);
   EXPECT_DOUBLE_EQ(costs.WalkSeconds("a", "b"), 5);
   // Without a side-view distance there are no side views, whatever was asked.
@@ -108,13 +108,13 @@ TEST(LookPlanTest, WalksNearOnlyBeyondWithin) {
 }
 
 TEST(LookPlanTest, TheScanAndItsSideViewsArePricedByTheTimeModel) {
-  TimeModel time;  // 1 m/s, 4 s a stop, 16 s an object
+  TimeModel time;  // 1 m/s, 4 s a stop, 6 s an object
   EXPECT_DOUBLE_EQ(ScanSeconds(time, 0), 4);
-  EXPECT_DOUBLE_EQ(ScanSeconds(time, 3), 52);
+  EXPECT_DOUBLE_EQ(ScanSeconds(time, 3), 22);
   LookGeometry geometry;
   geometry.side_view_distance_m = 1.0;
   geometry.side_view_angle = M_PI / 6;  // out 1 m, across 2 sin 30° = 1 m
-  EXPECT_NEAR(SideViewSeconds(time, geometry, 2), 2 * (2.0 + 32), 1e-9);
+  EXPECT_NEAR(SideViewSeconds(time, geometry, 2), 2 * (2.0 + 12), 1e-9);
 }
 
 TEST(LookPlanTest, ALookRoundIsANearGroundRingThenOneAtEachHeightFartherOut) {
@@ -129,8 +129,8 @@ TEST(LookPlanTest, ALookRoundIsANearGroundRingThenOneAtEachHeightFartherOut) {
   EXPECT_NEAR(looks[6].aim.x, 12, 1e-12);
   EXPECT_DOUBLE_EQ(looks[12].aim.z, 0.9);
   EXPECT_NEAR(std::hypot(looks[13].aim.x - 10, looks[13].aim.y - 5), 2, 1e-12);
-  // Priced per view as an object's looks are (8 views for 16 s).
-  EXPECT_DOUBLE_EQ(LookAroundSeconds(TimeModel(), geometry), 4 + 16.0 * 24 / 8);
+  // Priced per view as an object's looks are (8 views for 6 s).
+  EXPECT_DOUBLE_EQ(LookAroundSeconds(TimeModel(), geometry), 4 + 6.0 * 24 / 8);
   LookGeometry no_near = geometry;
   no_near.look_around_near_m = 0;
   EXPECT_EQ(PlanLookAround(no_near, {0, 0, 0}).size(), 18u);

@@ -2,8 +2,6 @@
 // it.
 #include "common/search/time_left.h"
 
-#include "common/search/look_plan.h"
-
 #include "gtest/gtest.h"
 
 namespace losae::search {
@@ -75,15 +73,6 @@ TEST(TimeLeftTest, TheMedianAndThe90thPercentileOfTheSameOutcomes) {
   EXPECT_DOUBLE_EQ(back.p90, 40);
   EXPECT_DOUBLE_EQ(back.expected_error, 0.4 * 15);
   EXPECT_DOUBLE_EQ(SecondsLeftDistribution(Model(), {}, true).p90, 0.0);
-}
-
-TEST(TimeLeftTest, TheDefaultScanIsTheLookPlansViewsAtTwoSecondsEach) {
-  // Tied to the scan: an object's views (two aim heights × three yaws, two parallax views) at
-  // about 2 s a view. A scan that gains or loses views must move the default with it.
-  constexpr double kSecondsPerView = 2.0;
-  EXPECT_EQ(LooksPerObject(LookGeometry()), 8);
-  EXPECT_DOUBLE_EQ(TimeModel().scan_seconds_per_object,
-                   LooksPerObject(LookGeometry()) * kSecondsPerView);
 }
 
 TEST(TimeLeftTest, ValidateNamesWhatIsWrong) {

@@ -109,13 +109,12 @@ TEST_F(PlanningServiceTest, HealthIsServingForThePlanningService) {
 TEST_F(PlanningServiceTest, PlansTheHandExampleWithEveryObjective) {
   v1::PlanSearchRequest request = HandRequest();
   v1::PlanSearchResponse response;
-  // No objective: the default, expected_time (4 s + 16 s per object of scan, 1 m/s, miss rate
-  // 0.1; planner_test has the hand computation).
+  // No objective: the default, expected_time (4 s + 6 s per object of scan, 1 m/s, miss rate 0.1).
   request.clear_objective();
   ASSERT_TRUE(Plan(request, &response).ok());
   EXPECT_EQ(response.objective(), "expected_time");
-  EXPECT_THAT(Order(response), ElementsAre("D", "C", "B", "A"));
-  EXPECT_NEAR(response.expected_seconds(), 72.35, 1e-9);
+  EXPECT_THAT(Order(response), ElementsAre("B", "C", "D", "A"));
+  EXPECT_NEAR(response.expected_seconds(), 40.93, 1e-9);
   request.mutable_params()->set_scan_seconds_per_stop(0);
   request.mutable_params()->set_scan_seconds_per_object(0);
   request.mutable_params()->set_miss_rate(0);

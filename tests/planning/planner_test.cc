@@ -86,11 +86,13 @@ TEST(PlannerHandExampleTest, ExpectedTimeWeighsScansAndMisses) {
   EXPECT_NEAR(
       MustPlan(HandGraph(), at_six_an_object(HandQuery("expected_distance"))).expected_seconds,
       42.91, 1e-9);
-  // At the defaults' 16 s an object B's two cost 36 s: D (one object, 0.3) comes first.
-  // D,C,B,A = 27 + 0.73·24 + 0.55·43 + 0.19·22 = 72.35 s (C,D,B,A 72.71, B,D,C,A 73.47).
-  Plan by_defaults = MustPlan(HandGraph(), HandQuery("expected_time"));
-  EXPECT_THAT(Order(by_defaults), ElementsAre("D", "C", "B", "A"));
-  EXPECT_NEAR(by_defaults.expected_seconds, 72.35, 1e-9);
+  // At 16 s an object (what the scan's views take) B's two cost 36 s: D (one object, 0.3) comes
+  // first. D,C,B,A = 27 + 0.73·24 + 0.55·43 + 0.19·22 = 72.35 s (C,D,B,A 72.71, B,D,C,A 73.47).
+  PlanQuery dearer = HandQuery("expected_time");
+  dearer.params.scan_seconds_per_object = 16;
+  Plan at_sixteen = MustPlan(HandGraph(), dearer);
+  EXPECT_THAT(Order(at_sixteen), ElementsAre("D", "C", "B", "A"));
+  EXPECT_NEAR(at_sixteen.expected_seconds, 72.35, 1e-9);
   // The default objective is expected_time.
   PlanQuery unnamed = HandQuery("");
   EXPECT_EQ(MustPlan(HandGraph(), unnamed).objective, "expected_time");

@@ -46,11 +46,11 @@ struct PlanParams {
   // The time model of expected_time (and of every plan's expected_seconds): a stop costs its walk
   // at walk_speed_mps plus its scan, scan_seconds_per_stop + scan_seconds_per_object per remembered
   // object there; the detector misses a present target with probability miss_rate. Spot walks
-  // about 1 m/s on a farm track; an object's eight hand-camera views take about 16 s
-  // (search::TimeModel's defaults, which these are).
+  // about 1 m/s on a farm track; an object's scan is priced at 6 s (search::TimeModel's
+  // defaults, which these are, say why not at the 16 s its views take).
   double walk_speed_mps = 1.0;
   double scan_seconds_per_stop = 4.0;
-  double scan_seconds_per_object = 16.0;
+  double scan_seconds_per_object = 6.0;
   double miss_rate = 0.1;
 
   absl::Status Validate() const;
