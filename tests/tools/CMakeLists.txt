@@ -8,3 +8,7 @@ target_compile_definitions(losae_cli_test PRIVATE LOSAE_CLI="$<TARGET_FILE:losae
 add_dependencies(losae_cli_test losae losae-health-probe losae-planning losae-spot-sim)
 
 losae_test(NAME losae_live_line_test SOURCES live_line_test.cc LABEL unit DEPS losae::cli_live_line)
+
+add_test(NAME generate_farms_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/generate_farms_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(generate_farms_test PROPERTIES LABELS unit TIMEOUT 300)

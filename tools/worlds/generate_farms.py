@@ -12,6 +12,7 @@ scorer's output. Nothing here is tuned: the figures reported on these farms are 
     python3 tools/worlds/generate_farms.py [--seed N] [--out DIR] [--clutter beside|varied|wide]
 """
 import argparse
+import itertools
 import json
 import math
 import os
@@ -201,7 +202,11 @@ def farm(name, shape, seed, clutter="beside", lookalikes=0):
             placing = rng.choice(WIDE_PLACINGS)
         # Next to its object, and (as that one) not under the robot: 0.6 m off; by the path 0.4.
         clear = 0.4 if placing == "by_the_path" else 0.6
-        while True:
+        for attempt in itertools.count():
+            if attempt == 100:
+                # No room for this placing (in front of an object 0.6 m from the waypoint is under
+                # the robot): beside it then, which there always is.
+                placing, clear = "beside", 0.6
             tx, ty, tz = place_target(rng, placing, dx, dy, z)
             if math.hypot(tx, ty) >= clear:
                 break
