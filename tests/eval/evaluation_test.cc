@@ -350,6 +350,8 @@ TEST(EvaluationTest, MemoryScoreCountsWhatIsRightBothWays) {
   const MemoryScore score = ScoreMemory(farm, remembered);
   EXPECT_DOUBLE_EQ(score.precision, 2.0 / 4);  // the rake is 0.42 m off: within 0.5 m
   EXPECT_DOUBLE_EQ(score.recall, 2.0 / 3);
+  EXPECT_THAT(score.wrong, ::testing::ElementsAre("hose@a (9.00, 9.00)", "bucket@a (1.00, 1.00)"));
+  EXPECT_THAT(score.missed, ::testing::ElementsAre("hose@b (3.00, 3.00)"));
   EXPECT_DOUBLE_EQ(ScoreMemory(farm, {}).precision, -1);
   EXPECT_DOUBLE_EQ(ScoreMemory(farm, {}).recall, 0);
 }

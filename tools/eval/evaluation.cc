@@ -480,16 +480,23 @@ MemoryScore ScoreMemory(const std::vector<world::Object>& farm,
       return b.label == a.label && std::hypot(a.x - b.x, a.y - b.y) <= radius_m;
     });
   };
+  const auto named = [](const world::Object& o) {
+    return absl::StrFormat("%s@%s (%.2f, %.2f)", o.label, o.waypoint, o.x, o.y);
+  };
   MemoryScore score;
+  for (const world::Object& r : remembered) {
+    if (!near_one(r, farm)) score.wrong.push_back(named(r));
+  }
+  for (const world::Object& o : farm) {
+    if (!near_one(o, remembered)) score.missed.push_back(named(o));
+  }
   if (!remembered.empty()) {
-    const auto right = std::count_if(remembered.begin(), remembered.end(),
-                                     [&](const world::Object& r) { return near_one(r, farm); });
-    score.precision = static_cast<double>(right) / static_cast<double>(remembered.size());
+    score.precision = static_cast<double>(remembered.size() - score.wrong.size()) /
+                      static_cast<double>(remembered.size());
   }
   if (!farm.empty()) {
-    const auto kept = std::count_if(farm.begin(), farm.end(),
-                                    [&](const world::Object& o) { return near_one(o, remembered); });
-    score.recall = static_cast<double>(kept) / static_cast<double>(farm.size());
+    score.recall = static_cast<double>(farm.size() - score.missed.size()) /
+                   static_cast<double>(farm.size());
   }
   return score;
 }
@@ -716,6 +723,8 @@ std::string ResultsJson(const Outputs& o) {
       if (e.memory_precision >= 0 || e.memory_recall >= 0) {
         episodes.back()["memory_precision"] = e.memory_precision;
         episodes.back()["memory_recall"] = e.memory_recall;
+        episodes.back()["memory_wrong"] = e.memory_wrong;
+        episodes.back()["memory_missed"] = e.memory_missed;
       }
       if (e.refresh_m >= 0) episodes.back()["refresh_distance_m"] = e.refresh_m;
       if (!e.time_left.empty()) {

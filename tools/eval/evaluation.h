@@ -92,6 +92,10 @@ world::Trial TrialOnChurnedFarm(const world::World& world, int trial,
 struct MemoryScore {
   double precision = -1;
   double recall = -1;
+  // What the figures count against it, each "label@waypoint (x, y)": remembered objects with no
+  // object of their label near (wrong), and the farm's objects with no remembered one (missed).
+  std::vector<std::string> wrong = {};
+  std::vector<std::string> missed = {};
 };
 MemoryScore ScoreMemory(const std::vector<world::Object>& farm,
                         const std::vector<world::Object>& remembered, double radius_m = 0.5);
@@ -149,6 +153,8 @@ struct EpisodeResult {
   // out); -1 when not measured.
   double memory_precision = -1;
   double memory_recall = -1;
+  std::vector<std::string> memory_wrong = {};
+  std::vector<std::string> memory_missed = {};
   // Sim mode with --refresh-between: the metres the refresh after the episode walked; -1 without.
   double refresh_m = -1;
   // Sim mode: the events' seconds_left, each beside what the episode then took under the same time

@@ -856,6 +856,8 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
       const MemoryScore score = ScoreMemory(farm_now, *now);
       r.memory_precision = score.precision;
       r.memory_recall = score.recall;
+      r.memory_wrong = score.wrong;
+      r.memory_missed = score.missed;
     }
     if (f.refresh_between) {
       v1::ExploreRequest refresh;
