@@ -167,6 +167,9 @@ int main(int argc, char** argv) {
   flags.AddInt("sweep_steps", &config.explore.sweep_steps,
                "exploration: camera positions per 120° sweep");
   flags.AddInt("headings", &config.explore.headings, "exploration: body headings per waypoint");
+  flags.AddInt("shelf_views", &config.explore.shelf_views,
+               "exploration: views per waypoint with the hand raised to the scan height, at a "
+               "shelf beside the robot (0: none)");
   flags.AddDouble("sweep_check_radius_m", &config.explore.check_radius_m,
                   "exploration with --update_memory: remembered objects this near a waypoint that "
                   "its sweep did not settle are looked at (0: none)");

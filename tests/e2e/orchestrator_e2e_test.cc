@@ -1740,6 +1740,33 @@ TEST_F(StackTest, S_ASweepMissesAThingTakenAwayFromBesideItsWaypoint) {
   StartOrchestrator();
 }
 
+// A thing on a shelf at the robot's side, 1.5 m up and 0.64 m from the waypoint, is above every
+// view of the sweep's three pitches; the shelf views hold it.
+TEST_F(StackTest, T_ASweepHoldsAShelfAtTheRobotsSide) {
+  Remove("shovel");
+  Place("shovel", -0.45, 0.45, 1.5, "a", 2);
+  v1::ExploreRequest at_a;
+  at_a.add_waypoint_ids("a");
+  at_a.mutable_stale_after()->set_seconds(0);
+  const auto on_the_shelf = [] {
+    int near = 0;
+    const v1::ListObjectsResponse shovels = Remembered("shovel");
+    for (const v1::SeenObject& o : shovels.objects()) {
+      near += std::hypot(o.position().x() + 0.45, o.position().y() - 0.45) < 0.15;
+    }
+    return near;
+  };
+  StartOrchestrator({"--shelf_views=0"});
+  ASSERT_TRUE(Explore(nullptr, at_a).ok());
+  EXPECT_EQ(on_the_shelf(), 0);
+  StartOrchestrator();
+  ASSERT_TRUE(Explore(nullptr, at_a).ok());
+  EXPECT_EQ(on_the_shelf(), 1);
+
+  Remove("shovel");
+  Place("shovel", 8.5, 2.5, 0.0, "e", 2);
+}
+
 // With tokens configured, no service is open: planning, reasoning (which spends the LLM key),
 // perception and the simulator's SimControl (remote estop, faults) refuse a call without a token
 // as the orchestrator does, and serve one with a token. SimControl is not served unless asked for.

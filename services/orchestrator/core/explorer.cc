@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <set>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
@@ -25,6 +26,10 @@ absl::Status ExploreConfig::Validate() const {
     return absl::InvalidArgumentError("sweep_steps must be in 1..36");
   if (headings < 1 || headings > 8) return absl::InvalidArgumentError("headings must be in 1..8");
   if (pitches.empty()) return absl::InvalidArgumentError("at least one camera pitch is needed");
+  if (shelf_views < 0 || shelf_views > 36)
+    return absl::InvalidArgumentError("shelf_views must be in 0..36");
+  if (shelf_views > 0 && !(shelf_aim_distance_m > 0))
+    return absl::InvalidArgumentError("shelf_aim_distance_m must be positive");
   if (!(min_confidence >= 0 && min_confidence <= 1))
     return absl::InvalidArgumentError("min_confidence must be in [0, 1]");
   if (!(merge_radius_m > 0)) return absl::InvalidArgumentError("merge_radius_m must be positive");
@@ -130,9 +135,10 @@ absl::StatusOr<std::optional<Frame>> ReadFrame(RobotSession& robot, PerceptionCl
   return Frame{*std::move(capture), *std::move(detected)};
 }
 
-// One waypoint's sweeps: every heading, pitch and sweep step, each frame's detections recorded in
-// the memory (new objects onto `event`, every object seen into `seen_ids`). The detections.
-// With `observations` (ExploreConfig::update_memory) the frames go there instead, for ApplyStop.
+// One waypoint's sweeps: every heading, pitch and sweep step, then the shelf views, each frame's
+// detections recorded in the memory (new objects onto `event`, every object seen into
+// `seen_ids`). The detections. With `observations` (ExploreConfig::update_memory) the frames go
+// there instead, for ApplyStop.
 absl::StatusOr<int> SweepWaypoint(RobotSession& robot, PerceptionClient& perception,
                                   ObjectMemory& memory, const std::string& waypoint,
                                   const ExploreConfig& config, const std::atomic<bool>& cancelled,
@@ -143,6 +149,35 @@ absl::StatusOr<int> SweepWaypoint(RobotSession& robot, PerceptionClient& percept
   if (!status.ok()) return status.status();
   const double base_yaw = status->map_pose.yaw;
   int detections = 0;
+  // Reads the view the hand is in: its detections onto `observations` or into the memory.
+  const auto take_frame = [&]() -> absl::Status {
+    absl::StatusOr<std::optional<Frame>> frame = ReadFrame(robot, perception, config, event);
+    if (!frame.ok()) return frame.status();
+    if (!frame->has_value()) return absl::OkStatus();
+    const v1::DetectRequest& capture = (*frame)->capture;
+    const v1::DetectResponse& found = (*frame)->detected;
+    if (observations != nullptr) {
+      ObserveFrame(capture, found, remembered, observations);
+      for (const v1::Detection& d : found.detections()) detections += d.has_position();
+      return absl::OkStatus();
+    }
+    for (const v1::Detection& d : found.detections()) {
+      if (!d.has_position()) continue;
+      ++detections;
+      Sighting sighting{d.label(),
+                        waypoint,
+                        {d.position_map().x(), d.position_map().y(), d.position_map().z()},
+                        d.confidence(),
+                        geometry::PoseFromV1(capture.camera_pose()),
+                        absl::Now()};
+      absl::StatusOr<std::pair<MemoryObject, bool>> recorded =
+          memory.Record(sighting, config.merge_radius_m);
+      if (!recorded.ok()) return recorded.status();
+      if (recorded->second) *event->add_new_objects() = ToSeenObject(recorded->first);
+      seen_ids->insert(recorded->first.id);
+    }
+    return absl::OkStatus();
+  };
   for (int h = 0; h < config.headings; ++h) {
     if (config.headings > 1) {
       if (absl::Status s = robot.TurnTo(base_yaw + 2 * M_PI * h / config.headings); !s.ok())
@@ -155,32 +190,21 @@ absl::StatusOr<int> SweepWaypoint(RobotSession& robot, PerceptionClient& percept
         const double yaw =
             config.sweep_steps == 1 ? 0 : half - 2 * half * step / (config.sweep_steps - 1);
         if (absl::Status s = robot.LookAlong(yaw, pitch); !s.ok()) return s;
-        absl::StatusOr<std::optional<Frame>> frame = ReadFrame(robot, perception, config, event);
-        if (!frame.ok()) return frame.status();
-        if (!frame->has_value()) continue;
-        const v1::DetectRequest& capture = (*frame)->capture;
-        const v1::DetectResponse& found = (*frame)->detected;
-        if (observations != nullptr) {
-          ObserveFrame(capture, found, remembered, observations);
-          for (const v1::Detection& d : found.detections()) detections += d.has_position();
-          continue;
-        }
-        for (const v1::Detection& d : found.detections()) {
-          if (!d.has_position()) continue;
-          ++detections;
-          Sighting sighting{d.label(),
-                            waypoint,
-                            {d.position_map().x(), d.position_map().y(), d.position_map().z()},
-                            d.confidence(),
-                            geometry::PoseFromV1(capture.camera_pose()),
-                            absl::Now()};
-          absl::StatusOr<std::pair<MemoryObject, bool>> recorded =
-              memory.Record(sighting, config.merge_radius_m);
-          if (!recorded.ok()) return recorded.status();
-          if (recorded->second) *event->add_new_objects() = ToSeenObject(recorded->first);
-          seen_ids->insert(recorded->first.id);
-        }
+        if (absl::Status s = take_frame(); !s.ok()) return s;
       }
+    }
+  }
+  if (config.shelf_views > 0) {
+    absl::StatusOr<geometry::Vec3> here = robot.Position();
+    if (!here.ok()) return here.status();
+    for (int i = 0; i < config.shelf_views; ++i) {
+      if (cancelled.load()) return absl::CancelledError("exploration cancelled");
+      const double heading = base_yaw + 2 * M_PI * i / config.shelf_views;
+      const geometry::Vec3 aim = {here->x + config.shelf_aim_distance_m * std::cos(heading),
+                                  here->y + config.shelf_aim_distance_m * std::sin(heading),
+                                  config.shelf_aim_height_m};
+      if (absl::Status s = robot.LookAt(aim); !s.ok()) return s;
+      if (absl::Status s = take_frame(); !s.ok()) return s;
     }
   }
   return detections;
