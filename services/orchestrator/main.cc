@@ -167,13 +167,15 @@ int main(int argc, char** argv) {
   flags.AddInt("sweep_steps", &config.explore.sweep_steps,
                "exploration: camera positions per 120° sweep");
   flags.AddInt("headings", &config.explore.headings, "exploration: body headings per waypoint");
-  flags.AddInt("shelf_views", &config.explore.shelf_views,
-               "exploration: views per waypoint with the hand raised to the scan height, at a "
-               "shelf beside the robot (0: none)");
+  bool raised_views = true;
+  flags.AddBool("raised_views", &raised_views,
+                "exploration: after the sweep, views with the hand raised to the scan height at "
+                "the ground and a shelf within a metre or two, as a search's look round");
   flags.AddDouble("sweep_check_radius_m", &config.explore.check_radius_m,
                   "exploration with --update_memory: remembered objects this near a waypoint that "
                   "its sweep did not settle are looked at (0: none)");
   losae::config::ParseOrExit(flags, argc, argv);
+  if (!raised_views) config.explore.raised_rings.clear();
   losae::log::SetServiceName("orchestrator");
   // The choices named by flags, parsed once into the search's spec.
   const auto parse_into = [](auto parsed, auto* out) {

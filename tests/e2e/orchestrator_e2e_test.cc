@@ -1741,30 +1741,37 @@ TEST_F(StackTest, S_ASweepMissesAThingTakenAwayFromBesideItsWaypoint) {
 }
 
 // A thing on a shelf at the robot's side, 1.5 m up and 0.64 m from the waypoint, is above every
-// view of the sweep's three pitches; the shelf views hold it.
-TEST_F(StackTest, T_ASweepHoldsAShelfAtTheRobotsSide) {
+// view of the sweep's three pitches, and one on the ground 0.79 m off is too near for them at
+// some bearings (before the raised views, at 5 of 24 bearings 0.6-0.8 m off with the robot
+// facing -y, this one among them); the raised views hold both.
+TEST_F(StackTest, T_ASweepHoldsAShelfAndTheGroundAtTheRobotsSide) {
   Remove("shovel");
   Place("shovel", -0.45, 0.45, 1.5, "a", 2);
+  Remove("water tap");
+  Place("water tap", 0.0, -0.79, 0.0, "a", 1);
   v1::ExploreRequest at_a;
   at_a.add_waypoint_ids("a");
   at_a.mutable_stale_after()->set_seconds(0);
-  const auto on_the_shelf = [] {
+  const auto remembered_at = [](const std::string& label, double x, double y) {
     int near = 0;
-    const v1::ListObjectsResponse shovels = Remembered("shovel");
-    for (const v1::SeenObject& o : shovels.objects()) {
-      near += std::hypot(o.position().x() + 0.45, o.position().y() - 0.45) < 0.15;
+    const v1::ListObjectsResponse seen = Remembered(label);
+    for (const v1::SeenObject& o : seen.objects()) {
+      near += std::hypot(o.position().x() - x, o.position().y() - y) < 0.15;
     }
     return near;
   };
-  StartOrchestrator({"--shelf_views=0"});
+  StartOrchestrator({"--raised_views=false"});
   ASSERT_TRUE(Explore(nullptr, at_a).ok());
-  EXPECT_EQ(on_the_shelf(), 0);
+  EXPECT_EQ(remembered_at("shovel", -0.45, 0.45), 0);
   StartOrchestrator();
   ASSERT_TRUE(Explore(nullptr, at_a).ok());
-  EXPECT_EQ(on_the_shelf(), 1);
+  EXPECT_EQ(remembered_at("shovel", -0.45, 0.45), 1);
+  EXPECT_EQ(remembered_at("water tap", 0.0, -0.79), 1);
 
   Remove("shovel");
   Place("shovel", 8.5, 2.5, 0.0, "e", 2);
+  Remove("water tap");
+  Place("water tap", 4.5, 3.5, 0.5, "c", 1);
 }
 
 // With tokens configured, no service is open: planning, reasoning (which spends the LLM key),

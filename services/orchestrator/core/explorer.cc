@@ -26,10 +26,12 @@ absl::Status ExploreConfig::Validate() const {
     return absl::InvalidArgumentError("sweep_steps must be in 1..36");
   if (headings < 1 || headings > 8) return absl::InvalidArgumentError("headings must be in 1..8");
   if (pitches.empty()) return absl::InvalidArgumentError("at least one camera pitch is needed");
-  if (shelf_views < 0 || shelf_views > 36)
-    return absl::InvalidArgumentError("shelf_views must be in 0..36");
-  if (shelf_views > 0 && !(shelf_aim_distance_m > 0))
-    return absl::InvalidArgumentError("shelf_aim_distance_m must be positive");
+  for (const RaisedRing& ring : raised_rings) {
+    if (ring.views < 1 || ring.views > 36)
+      return absl::InvalidArgumentError("a raised ring's views must be in 1..36");
+    if (!(ring.distance_m > 0))
+      return absl::InvalidArgumentError("a raised ring's distance_m must be positive");
+  }
   if (!(min_confidence >= 0 && min_confidence <= 1))
     return absl::InvalidArgumentError("min_confidence must be in [0, 1]");
   if (!(merge_radius_m > 0)) return absl::InvalidArgumentError("merge_radius_m must be positive");
@@ -135,7 +137,7 @@ absl::StatusOr<std::optional<Frame>> ReadFrame(RobotSession& robot, PerceptionCl
   return Frame{*std::move(capture), *std::move(detected)};
 }
 
-// One waypoint's sweeps: every heading, pitch and sweep step, then the shelf views, each frame's
+// One waypoint's sweeps: every heading, pitch and sweep step, then the raised rings, each frame's
 // detections recorded in the memory (new objects onto `event`, every object seen into
 // `seen_ids`). The detections. With `observations` (ExploreConfig::update_memory) the frames go
 // there instead, for ApplyStop.
@@ -194,17 +196,18 @@ absl::StatusOr<int> SweepWaypoint(RobotSession& robot, PerceptionClient& percept
       }
     }
   }
-  if (config.shelf_views > 0) {
+  if (!config.raised_rings.empty()) {
     absl::StatusOr<geometry::Vec3> here = robot.Position();
     if (!here.ok()) return here.status();
-    for (int i = 0; i < config.shelf_views; ++i) {
-      if (cancelled.load()) return absl::CancelledError("exploration cancelled");
-      const double heading = base_yaw + 2 * M_PI * i / config.shelf_views;
-      const geometry::Vec3 aim = {here->x + config.shelf_aim_distance_m * std::cos(heading),
-                                  here->y + config.shelf_aim_distance_m * std::sin(heading),
-                                  config.shelf_aim_height_m};
-      if (absl::Status s = robot.LookAt(aim); !s.ok()) return s;
-      if (absl::Status s = take_frame(); !s.ok()) return s;
+    for (const ExploreConfig::RaisedRing& ring : config.raised_rings) {
+      for (int i = 0; i < ring.views; ++i) {
+        if (cancelled.load()) return absl::CancelledError("exploration cancelled");
+        const double heading = base_yaw + 2 * M_PI * i / ring.views;
+        const geometry::Vec3 aim = {here->x + ring.distance_m * std::cos(heading),
+                                    here->y + ring.distance_m * std::sin(heading), ring.height_m};
+        if (absl::Status s = robot.LookAt(aim); !s.ok()) return s;
+        if (absl::Status s = take_frame(); !s.ok()) return s;
+      }
     }
   }
   return detections;

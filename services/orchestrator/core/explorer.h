@@ -29,16 +29,22 @@ struct ExploreConfig {
   int headings = 3;
   // Camera pitches (radians, down positive): the ground near the robot, bench height, high shelves.
   std::vector<double> pitches = {0.6, 0.05, -0.45};
-  // And this many views at even headings with the hand raised to the search's scan height
-  // (RobotSessionConfig::scan_hand_in_body), aimed this far out at this height, as a search's look
-  // round holds a shelf (search::LookGeometry::look_around_shelf_m): from the sweep's hand, 0.7 m
-  // up, a shelf at the robot's side is above every view, and pitched up at it the camera sees a
-  // box's bottom and a side too slanted to read (measured in the simulator: the exploration missed
-  // 3 of 91 objects of four generate_farms --clutter wide farms, seed 7105, and 5 of 190 on eight
-  // others, every one 1.2-1.5 m up within 1 m of its waypoint). 0: none.
-  int shelf_views = 6;
-  double shelf_aim_distance_m = 2.0;
-  double shelf_aim_height_m = 1.7;
+  // Then, with the hand raised to the search's scan height (RobotSessionConfig::scan_hand_in_body),
+  // rings of views at even headings, each aimed this far out at this height, as a search's look
+  // round (search::PlanLookAround's near and shelf rings). From the sweep's hand, 0.7 m up, what
+  // stands within a metre is too near: a thing on the ground there is below the bottom of the
+  // view ahead and wider than the views' overlap beside, and a shelf 1.2-1.5 m up is above every
+  // view, pitched up at it the camera sees a box's bottom and a side too slanted to read
+  // (measured in the simulator: the exploration missed 3 of 91 objects of four generate_farms
+  // --clutter wide farms, seed 7105, and 5 of 190 on eight others, every one 1.2-1.5 m up within
+  // 1 m of its waypoint, and a toolbox on the ground 0.79 m from its waypoint; a box placed
+  // 0.6-0.8 m from a waypoint was missed at 5 of 24 bearings). Empty: none.
+  struct RaisedRing {
+    int views = 6;
+    double distance_m = 1.0;
+    double height_m = 0.2;
+  };
+  std::vector<RaisedRing> raised_rings = {{6, 1.0, 0.2}, {6, 2.0, 1.7}};
   double min_confidence = 0.8;
   // Sightings of one label closer than this are one object.
   double merge_radius_m = 0.4;
