@@ -42,15 +42,31 @@ TEST(MemoryUpdateTest, AnObjectInThePictureAndInRangeShouldShow) {
   EXPECT_TRUE(ShouldShow(config, frame, {2.8, 0.0, 0.1}));  // low, the ground just behind it
 }
 
-TEST(MemoryUpdateTest, WhatStandsInFrontHidesAndNoDepthSaysNothing) {
-  const VisibilityConfig config;
+TEST(MemoryUpdateTest, WhatStandsInFrontHidesAndNoDepthImageSaysNothing) {
+  VisibilityConfig config;
   EXPECT_FALSE(ShouldShow(config, Camera(1.2), {2.0, 0.0, 1.0}));  // a wall 1.2 m ahead
   EXPECT_TRUE(ShouldShow(config, Camera(1.8), {2.0, 0.0, 1.0}));   // its own front, 0.2 m short
   FrameGeometry blind = Camera();
-  blind.depth_m = [](int, int) -> std::optional<double> { return std::nullopt; };
-  EXPECT_FALSE(ShouldShow(config, blind, {2.0, 0.0, 1.0}));
   blind.depth_m = nullptr;
   EXPECT_FALSE(ShouldShow(config, blind, {2.0, 0.0, 1.0}));
+  config.unread_depth_is_clear = false;
+  EXPECT_FALSE(ShouldShow(config, blind, {2.0, 0.0, 1.0}));
+}
+
+// As the simulator's and a real depth camera's: no reading where the ray meets nothing within
+// range. A thing on a shelf at the camera's height has nothing behind it; gone, it is missed.
+TEST(MemoryUpdateTest, NoReadingWhereNothingIsInRangeIsClearUnlessDropoutsAreExpected) {
+  VisibilityConfig config;
+  FrameGeometry sky = Camera();
+  sky.depth_m = [](int, int v) -> std::optional<double> {
+    if (v <= 240) return std::nullopt;  // level and above: nothing within range
+    return 500.0 / (v - 240);
+  };
+  EXPECT_TRUE(ShouldShow(config, sky, {2.0, 0.0, 1.0}));  // on a shelf at the camera's height
+  EXPECT_FALSE(ShouldShow(config, sky, {2.0, 1.1, 1.0}));  // still not in the edge margin
+  config.unread_depth_is_clear = false;
+  EXPECT_FALSE(ShouldShow(config, sky, {2.0, 0.0, 1.0}));
+  EXPECT_TRUE(ShouldShow(config, sky, {2.0, 0.0, 0.5}));  // below: the ground behind it reads
 }
 
 TEST(MemoryUpdateTest, AStopMissesWhatNoFrameShowedAndCountsEachOnce) {

@@ -50,9 +50,8 @@ bool ShouldShow(const VisibilityConfig& config, const FrameGeometry& frame,
   if (u < margin_u || u > frame.width - margin_u || v < margin_v || v > frame.height - margin_v)
     return false;
   if (!frame.depth_m) return false;
-  // No reading there: nothing can be said of it.
   const std::optional<double> depth = frame.depth_m(static_cast<int>(u), static_cast<int>(v));
-  if (!depth.has_value()) return false;
+  if (!depth.has_value()) return config.unread_depth_is_clear;
   return *depth >= in_camera.z - config.occlusion_tolerance_m;
 }
 

@@ -2,8 +2,8 @@
 // remembered object a frame should have shown and did not is a miss. A remembered object should
 // have been in a frame when its place lies inside the picture (away from its edges), between the
 // camera's near limit and the range a thing is read reliably, and the frame's depth at that pixel
-// reaches it (nothing stands in front of it). A stop gives each object at most one miss, and none
-// when any of its frames showed it. Pure: no gRPC, no database.
+// reaches it or reads nothing there (nothing stands in front of it). A stop gives each object at
+// most one miss, and none when any of its frames showed it. Pure: no gRPC, no database.
 #ifndef LOSAE_SERVICES_ORCHESTRATOR_CORE_MEMORY_UPDATE_H_
 #define LOSAE_SERVICES_ORCHESTRATOR_CORE_MEMORY_UPDATE_H_
 
@@ -32,6 +32,16 @@ struct VisibilityConfig {
   // The depth at the object's pixel may be this much short of it (the object's own front, depth
   // noise) and it still counts as in view; shorter, something stands in front of it.
   double occlusion_tolerance_m = 0.35;
+  // Whether a depth image's pixel with no reading counts as nothing in front of the object: a
+  // depth camera reads nothing where nothing is within its range (the sky, the ground far off;
+  // the simulator's 10 m). Without this a thing on a shelf or a table, seen level or from a
+  // little above, could never be missed: the ray through it meets nothing behind it (measured in
+  // the simulator under churn, four generate_farms --clutter wide farms, seed 7105: after a
+  // whole-farm refresh every night, four of the six wrong entries of one farm's memory were
+  // objects 1.5 m up that had been carried off days before, never missed). False for a camera
+  // whose readings drop out where something does stand (sunlight on a time-of-flight sensor):
+  // then no reading says nothing.
+  bool unread_depth_is_clear = true;
   // A sighting within this of a remembered object of its label is that object.
   double match_radius_m = 0.5;
   // For a detector that reads a thing from one side only (a marker on one face), a remembered
