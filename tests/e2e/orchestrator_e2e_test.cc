@@ -1767,6 +1767,11 @@ TEST_F(StackTest, T_ASweepHoldsAShelfAndTheGroundAtTheRobotsSide) {
   ASSERT_TRUE(Explore(nullptr, at_a).ok());
   EXPECT_EQ(remembered_at("shovel", -0.45, 0.45), 1);
   EXPECT_EQ(remembered_at("water tap", 0.0, -0.79), 1);
+  // A lower shelf, 1.2 m up and 0.67 m off: below the shelf ring's view, in the table ring's.
+  Remove("shovel");
+  Place("shovel", 0.5, 0.45, 1.2, "a", 2);
+  ASSERT_TRUE(Explore(nullptr, at_a).ok());
+  EXPECT_EQ(remembered_at("shovel", 0.5, 0.45), 1);
 
   Remove("shovel");
   Place("shovel", 8.5, 2.5, 0.0, "e", 2);

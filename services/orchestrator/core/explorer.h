@@ -31,20 +31,23 @@ struct ExploreConfig {
   std::vector<double> pitches = {0.6, 0.05, -0.45};
   // Then, with the hand raised to the search's scan height (RobotSessionConfig::scan_hand_in_body),
   // rings of views at even headings, each aimed this far out at this height, as a search's look
-  // round (search::PlanLookAround's near and shelf rings). From the sweep's hand, 0.7 m up, what
-  // stands within a metre is too near: a thing on the ground there is below the bottom of the
-  // view ahead and wider than the views' overlap beside, and a shelf 1.2-1.5 m up is above every
-  // view, pitched up at it the camera sees a box's bottom and a side too slanted to read
-  // (measured in the simulator: the exploration missed 3 of 91 objects of four generate_farms
-  // --clutter wide farms, seed 7105, and 5 of 190 on eight others, every one 1.2-1.5 m up within
-  // 1 m of its waypoint, and a toolbox on the ground 0.79 m from its waypoint; a box placed
-  // 0.6-0.8 m from a waypoint was missed at 5 of 24 bearings). Empty: none.
+  // round (search::PlanLookAround's rings: the ground near, a table's height and a shelf 2 m
+  // out). From the sweep's hand, 0.7 m up, what stands within a metre is too near: a thing on the
+  // ground there is below the bottom of the view ahead and wider than the views' overlap beside,
+  // and a shelf 1.2-1.5 m up is above every view, pitched up at it the camera sees a box's bottom
+  // and a side too slanted to read (measured in the simulator: the exploration missed 3 of 91
+  // objects of four generate_farms --clutter wide farms, seed 7105, and 5 of 190 on eight others,
+  // every one 1.2-1.5 m up within 1 m of its waypoint, and a toolbox on the ground 0.79 m from its
+  // waypoint; a box placed 0.6-0.8 m from a waypoint was missed at 5 of 24 bearings). From the
+  // raised hand a shelf 1.2 m up within a metre is below the shelf ring's view and above the near
+  // ring's, and the table ring holds it (with the other two only, 2 of those 91 were missed).
+  // 18 views, half again the sweep's 36. Empty: none.
   struct RaisedRing {
     int views = 6;
     double distance_m = 1.0;
     double height_m = 0.2;
   };
-  std::vector<RaisedRing> raised_rings = {{6, 1.0, 0.2}, {6, 2.0, 1.7}};
+  std::vector<RaisedRing> raised_rings = {{6, 1.0, 0.2}, {6, 2.0, 0.9}, {6, 2.0, 1.7}};
   double min_confidence = 0.8;
   // Sightings of one label closer than this are one object.
   double merge_radius_m = 0.4;
