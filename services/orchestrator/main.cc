@@ -169,8 +169,8 @@ int main(int argc, char** argv) {
   flags.AddInt("headings", &config.explore.headings, "exploration: body headings per waypoint");
   bool raised_views = true;
   flags.AddBool("raised_views", &raised_views,
-                "exploration: after the sweep, views with the hand raised to the scan height at "
-                "the ground and a shelf within a metre or two, as a search's look round");
+                "exploration: after the sweep, rings of views with the hand raised to the scan "
+                "height at the ground near, a table and a shelf, as a search's look round");
   flags.AddDouble("sweep_check_radius_m", &config.explore.check_radius_m,
                   "exploration with --update_memory: remembered objects this near a waypoint that "
                   "its sweep did not settle are looked at (0: none)");
