@@ -171,18 +171,27 @@ std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& 
   return looks;
 }
 
+std::vector<Look> RingLooks(const geometry::Vec3& standing, int views, double distance_m,
+                            double height_m, double first_heading) {
+  std::vector<Look> looks;
+  const double step = 2 * M_PI / views;
+  for (int i = 0; i < views; ++i) {
+    const double heading = first_heading + i * step;
+    looks.push_back({{standing.x + distance_m * std::cos(heading),
+                      standing.y + distance_m * std::sin(heading), height_m},
+                     0,
+                     0,
+                     std::nullopt});
+  }
+  return looks;
+}
+
 std::vector<Look> PlanLookAround(const LookGeometry& geometry, const geometry::Vec3& standing) {
   std::vector<Look> looks;
-  const double step = 2 * M_PI / geometry.look_around_headings;
   const auto ring = [&](double distance, double height) {
-    for (int i = 0; i < geometry.look_around_headings; ++i) {
-      const double heading = i * step;
-      looks.push_back({{standing.x + distance * std::cos(heading),
-                        standing.y + distance * std::sin(heading), height},
-                       0,
-                       0,
-                       std::nullopt});
-    }
+    const std::vector<Look> more =
+        RingLooks(standing, geometry.look_around_headings, distance, height);
+    looks.insert(looks.end(), more.begin(), more.end());
   };
   if (geometry.look_around_near_m > 0)
     ring(geometry.look_around_near_m, geometry.aim_heights_m.front());
@@ -304,9 +313,7 @@ double ScanSeconds(const TimeModel& time, int objects) {
 }
 
 int LookAroundViews(const LookGeometry& geometry) {
-  return geometry.look_around_headings *
-         static_cast<int>(geometry.aim_heights_m.size() + (geometry.look_around_near_m > 0 ? 1 : 0) +
-                          (geometry.look_around_shelf_m > 0 ? 1 : 0));
+  return static_cast<int>(PlanLookAround(geometry, {0, 0, 0}).size());
 }
 
 double LookAroundObjectLooks(const LookGeometry& geometry) {

@@ -111,8 +111,13 @@ struct Look {
 // height (what it hides sits beside it).
 std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& object);
 
-// The views of a look around from `standing`: a ring of headings (starting along +x) at the
-// ground near the robot, then one at each aim height farther out.
+// `views` views at even headings from `first_heading` (radians from +x), each aimed `distance_m`
+// from `standing` at `height_m`: a ring of a look around (and of an exploration's raised views).
+std::vector<Look> RingLooks(const geometry::Vec3& standing, int views, double distance_m,
+                            double height_m, double first_heading = 0);
+
+// The views of a look around from `standing`: rings of look_around_headings (starting along +x)
+// at the ground near the robot, then one at each aim height farther out, then the shelf ring.
 std::vector<Look> PlanLookAround(const LookGeometry& geometry, const geometry::Vec3& standing);
 
 // The views of the near ground (as the look round's near ring, PlanLookAround) at the headings

@@ -8,6 +8,7 @@
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "common/geometry/pose_v1.h"
+#include "common/search/look_plan.h"
 #include "common/spot_client/robot_error.h"
 #include "google/protobuf/util/time_util.h"
 #include "services/orchestrator/core/stop_scan.h"
@@ -200,12 +201,10 @@ absl::StatusOr<int> SweepWaypoint(RobotSession& robot, PerceptionClient& percept
     absl::StatusOr<geometry::Vec3> here = robot.Position();
     if (!here.ok()) return here.status();
     for (const ExploreConfig::RaisedRing& ring : config.raised_rings) {
-      for (int i = 0; i < ring.views; ++i) {
+      for (const search::Look& look :
+           search::RingLooks(*here, ring.views, ring.distance_m, ring.height_m, base_yaw)) {
         if (cancelled.load()) return absl::CancelledError("exploration cancelled");
-        const double heading = base_yaw + 2 * M_PI * i / ring.views;
-        const geometry::Vec3 aim = {here->x + ring.distance_m * std::cos(heading),
-                                    here->y + ring.distance_m * std::sin(heading), ring.height_m};
-        if (absl::Status s = robot.LookAt(aim); !s.ok()) return s;
+        if (absl::Status s = robot.LookAt(look.aim); !s.ok()) return s;
         if (absl::Status s = take_frame(); !s.ok()) return s;
       }
     }
