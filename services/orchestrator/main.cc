@@ -9,6 +9,7 @@
 #include "common/runtime/metrics.h"
 #include "common/runtime/server.h"
 #include "common/store/database.h"
+#include "services/orchestrator/core/explorer.h"
 #include "services/orchestrator/service/orchestrator_service.h"
 
 int main(int argc, char** argv) {
@@ -170,12 +171,16 @@ int main(int argc, char** argv) {
   bool raised_views = true;
   flags.AddBool("raised_views", &raised_views,
                 "exploration: after the sweep, rings of views with the hand raised to the scan "
-                "height at the ground near, a table and a shelf, as a search's look round");
+                "height at the ground near, a table and a shelf, as a search's look round "
+                "(false: none, whatever --raised_rings says)");
+  std::string raised_rings = losae::orchestrator::RaisedRingsText(config.explore.raised_rings);
+  flags.AddString("raised_rings", &raised_rings,
+                  "exploration: the raised rings, VIEWS/DISTANCE_M/HEIGHT_M,... (views at even "
+                  "headings, each aimed that far out at that height; none: no rings)");
   flags.AddDouble("sweep_check_radius_m", &config.explore.check_radius_m,
                   "exploration with --update_memory: remembered objects this near a waypoint that "
                   "its sweep did not settle are looked at (0: none)");
   losae::config::ParseOrExit(flags, argc, argv);
-  if (!raised_views) config.explore.raised_rings.clear();
   losae::log::SetServiceName("orchestrator");
   // The choices named by flags, parsed once into the search's spec.
   const auto parse_into = [](auto parsed, auto* out) {
@@ -187,6 +192,8 @@ int main(int argc, char** argv) {
         losae::spot::ValidateEstopTimeout(robot.estop_timeout),
         parse_into(losae::search::ParseSideViews(side_views), &config.episode.search.side_views),
         parse_into(losae::search::ParseCoverage(coverage), &config.episode.search.coverage),
+        parse_into(losae::orchestrator::ParseRaisedRings(raised_views ? raised_rings : "none"),
+                   &config.explore.raised_rings),
         config.Validate()}) {
     if (s.ok()) continue;
     losae::log::Error("invalid configuration", {{"error", s}});

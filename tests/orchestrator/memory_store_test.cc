@@ -408,6 +408,38 @@ TEST(ExploreScopeTest, OnlyWaypointsNotSweptWithinTheAgeAreStaleNeverSweptOnesAl
   EXPECT_TRUE(SplitStale({"a", "b", "c"}, swept, now, absl::Hours(4)).stale.empty());
 }
 
+TEST(ExploreConfigTest, RaisedRingsParseFromTheirTextAndBadOnesAreNamed) {
+  absl::StatusOr<std::vector<ExploreConfig::RaisedRing>> rings =
+      ParseRaisedRings("6/1.0/0.2,8/2/1.7");
+  ASSERT_TRUE(rings.ok()) << rings.status();
+  ASSERT_EQ(rings->size(), 2u);
+  EXPECT_EQ((*rings)[1].views, 8);
+  EXPECT_DOUBLE_EQ((*rings)[1].distance_m, 2.0);
+  EXPECT_DOUBLE_EQ((*rings)[1].height_m, 1.7);
+  EXPECT_EQ(RaisedRingsText(*rings), "6/1/0.2,8/2/1.7");
+  EXPECT_TRUE(ParseRaisedRings("none")->empty());
+  EXPECT_EQ(RaisedRingsText({}), "none");
+  // The default's text parses back to the default.
+  const ExploreConfig defaults;
+  absl::StatusOr<std::vector<ExploreConfig::RaisedRing>> again =
+      ParseRaisedRings(RaisedRingsText(defaults.raised_rings));
+  ASSERT_TRUE(again.ok()) << again.status();
+  ASSERT_EQ(again->size(), defaults.raised_rings.size());
+  for (size_t i = 0; i < again->size(); ++i) {
+    EXPECT_EQ((*again)[i].views, defaults.raised_rings[i].views);
+    EXPECT_DOUBLE_EQ((*again)[i].height_m, defaults.raised_rings[i].height_m);
+  }
+  for (const char* bad : {"6/1.0", "6/1.0/0.2/4", "six/1/0.2", "6/1/0.2,8/x/1"}) {
+    absl::StatusOr<std::vector<ExploreConfig::RaisedRing>> parsed = ParseRaisedRings(bad);
+    ASSERT_FALSE(parsed.ok()) << bad;
+    EXPECT_EQ(parsed.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(parsed.status().message().find("VIEWS/DISTANCE_M/HEIGHT_M"), absl::string_view::npos);
+  }
+  ExploreConfig zero_views;
+  zero_views.raised_rings = *ParseRaisedRings("0/1/0.2");
+  EXPECT_FALSE(zero_views.Validate().ok());  // parses; Validate says what is wrong
+}
+
 TEST(EpisodeStoreTest, SavesListsAndMarksInterruptedEpisodes) {
   const std::string path = TempDb("episodes");
   {

@@ -4,7 +4,10 @@
 #include <set>
 #include <utility>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "common/geometry/pose_v1.h"
@@ -38,6 +41,30 @@ absl::Status ExploreConfig::Validate() const {
   if (!(merge_radius_m > 0)) return absl::InvalidArgumentError("merge_radius_m must be positive");
   if (!(check_radius_m >= 0)) return absl::InvalidArgumentError("check_radius_m must be >= 0");
   return visibility.Validate();
+}
+
+absl::StatusOr<std::vector<ExploreConfig::RaisedRing>> ParseRaisedRings(absl::string_view text) {
+  std::vector<ExploreConfig::RaisedRing> rings;
+  if (text.empty() || text == "none") return rings;
+  for (absl::string_view part : absl::StrSplit(text, ',')) {
+    const std::vector<absl::string_view> fields = absl::StrSplit(part, '/');
+    ExploreConfig::RaisedRing ring;
+    if (fields.size() != 3 || !absl::SimpleAtoi(fields[0], &ring.views) ||
+        !absl::SimpleAtod(fields[1], &ring.distance_m) ||
+        !absl::SimpleAtod(fields[2], &ring.height_m)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "raised ring \"", part, "\" is not VIEWS/DISTANCE_M/HEIGHT_M (e.g. 8/2.0/0.9)"));
+    }
+    rings.push_back(ring);
+  }
+  return rings;
+}
+
+std::string RaisedRingsText(const std::vector<ExploreConfig::RaisedRing>& rings) {
+  if (rings.empty()) return "none";
+  return absl::StrJoin(rings, ",", [](std::string* out, const ExploreConfig::RaisedRing& ring) {
+    absl::StrAppend(out, ring.views, "/", ring.distance_m, "/", ring.height_m);
+  });
 }
 
 StaleSplit SplitStale(const std::vector<std::string>& waypoints,

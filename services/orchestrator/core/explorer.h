@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 #include "losae/v1/orchestrator.pb.h"
 #include "services/orchestrator/core/clients.h"
@@ -41,13 +43,18 @@ struct ExploreConfig {
   // waypoint; a box placed 0.6-0.8 m from a waypoint was missed at 5 of 24 bearings). From the
   // raised hand a shelf 1.2 m up within a metre is below the shelf ring's view and above the near
   // ring's, and the table ring holds it (with the other two only, 2 of those 91 were missed).
-  // 18 views, half again the sweep's 36. Empty: none.
+  // The table and shelf rings take 8 views, not 6: the hand stands 0.2 m ahead of the body, so a
+  // shelf's box 0.6-0.75 m from the waypoint can be 0.4-0.55 m from the camera, 35-45° wide,
+  // and six 60° views hold it whole only near their middles (a probe, one box at 24 bearings by
+  // each of 360 waypoints at 0-1.5 m up and 0.6-0.9 m out: 6/6/6 missed 21, every one 1.2-1.5 m
+  // up; 6/8/8 missed 4; 6/10/10 missed 3; a shelf ring aimed at 1.9 m, 5). 22 views, 0.6 times
+  // the sweep's 36. Empty: none.
   struct RaisedRing {
     int views = 6;
     double distance_m = 1.0;
     double height_m = 0.2;
   };
-  std::vector<RaisedRing> raised_rings = {{6, 1.0, 0.2}, {6, 2.0, 0.9}, {6, 2.0, 1.7}};
+  std::vector<RaisedRing> raised_rings = {{6, 1.0, 0.2}, {8, 2.0, 0.9}, {8, 2.0, 1.7}};
   double min_confidence = 0.8;
   // Sightings of one label closer than this are one object.
   double merge_radius_m = 0.4;
@@ -67,6 +74,11 @@ struct ExploreConfig {
 
   absl::Status Validate() const;
 };
+
+// "VIEWS/DISTANCE/HEIGHT,..." (e.g. "6/1.0/0.2,8/2.0/0.9"), each ring as ExploreConfig::RaisedRing;
+// "" or "none": no rings. The error names the ring that does not parse.
+absl::StatusOr<std::vector<ExploreConfig::RaisedRing>> ParseRaisedRings(absl::string_view text);
+std::string RaisedRingsText(const std::vector<ExploreConfig::RaisedRing>& rings);
 
 // Which waypoints an exploration sweeps: those named (empty: the whole map), and of them, with
 // `stale_after`, only those no exploration swept within that long.
