@@ -400,16 +400,11 @@ double SearchPolicy::SecondsUntilBack(size_t plan_index) const {
     searched.insert(w);
     from = w;
   }
-  std::vector<TailItem> items = TailItems(searched, side_viewed_);
-  while (std::optional<size_t> best = BestTailItem(from, items, mass)) {
-    const std::vector<TailItem> group = TakeAt(&items, *best);
-    const std::string& at = group.front().waypoint_id;
-    seconds += costs.WalkSeconds(from, at);
-    if (at == stop) return seconds;
-    seconds += VisitSeconds(costs, TailVisit(group));
-    (void)VisitInVain(group, &mass);
-    AddFollowUps(group, &items);
-    from = at;
+  for (const StopAhead& visit : TailOrder(from, TailItems(searched, side_viewed_), &mass)) {
+    seconds += costs.WalkSeconds(from, visit.waypoint_id);
+    if (visit.waypoint_id == stop) return seconds;
+    seconds += visit.look_seconds;
+    from = visit.waypoint_id;
   }
   return seconds + costs.WalkSeconds(from, stop);
 }

@@ -47,11 +47,11 @@ struct PlanParams {
   // at walk_speed_mps plus its scan, scan_seconds_per_stop + scan_seconds_per_object per remembered
   // object there; the detector misses a present target with probability miss_rate. Spot walks
   // about 1 m/s on a farm track; an object's scan is priced at 6 s (search::TimeModel's
-  // defaults, which these are, say why not at the 16 s its views take).
-  double walk_speed_mps = 1.0;
-  double scan_seconds_per_stop = 4.0;
-  double scan_seconds_per_object = 6.0;
-  double miss_rate = 0.1;
+  // defaults, which these are taken from, say why not at the 16 s its views take).
+  double walk_speed_mps = search::TimeModel{}.walk_speed_mps;
+  double scan_seconds_per_stop = search::TimeModel{}.scan_seconds_per_stop;
+  double scan_seconds_per_object = search::TimeModel{}.scan_seconds_per_object;
+  double miss_rate = search::TimeModel{}.miss_rate;
 
   absl::Status Validate() const;
   // The search's time model these params carry (a plan has no find to price: find_seconds stays
