@@ -8,6 +8,7 @@
 
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "grpcpp/client_context.h"
 #include "grpcpp/support/status.h"
 
 namespace losae::runtime {
@@ -28,6 +29,20 @@ grpc::Status CallRetryingUnavailable(int attempts, absl::Duration first_backoff,
     }
   }
   return status;
+}
+
+// A unary call so retried, each attempt with a fresh context whose deadline is `deadline` from
+// its start and a cleared `response`: `invoke(context, response)` makes the call.
+template <typename Response, typename Invoke>
+grpc::Status CallUnaryRetryingUnavailable(int attempts, absl::Duration first_backoff,
+                                          absl::Duration deadline, Response* response,
+                                          Invoke invoke) {
+  return CallRetryingUnavailable(attempts, first_backoff, [&] {
+    grpc::ClientContext context;
+    context.set_deadline(absl::ToChronoTime(absl::Now() + deadline));
+    response->Clear();
+    return invoke(&context, response);
+  });
 }
 
 }  // namespace losae::runtime

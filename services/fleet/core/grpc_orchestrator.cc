@@ -85,12 +85,10 @@ class GrpcRobotOrchestrator final : public RobotOrchestrator {
                                                               Response*),
                                  const Request& request, absl::Duration deadline) {
     Response response;
-    const grpc::Status status =
-        runtime::CallRetryingUnavailable(config_.attempts, config_.first_backoff, [&] {
-          grpc::ClientContext context;
-          context.set_deadline(absl::ToChronoTime(absl::Now() + deadline));
-          response.Clear();
-          return std::invoke(method, *stub_, &context, request, &response);
+    const grpc::Status status = runtime::CallUnaryRetryingUnavailable(
+        config_.attempts, config_.first_backoff, deadline, &response,
+        [&](grpc::ClientContext* context, Response* out) {
+          return std::invoke(method, *stub_, context, request, out);
         });
     if (status.ok()) return response;
     return Converted(name, status);

@@ -23,13 +23,9 @@ template <typename Response, typename Request, typename Method>
 absl::StatusOr<Response> Call(const ClientConfig& config, const char* name, const Request& request,
                               Method method) {
   Response response;
-  const grpc::Status status =
-      runtime::CallRetryingUnavailable(config.attempts, config.first_backoff, [&] {
-        grpc::ClientContext context;
-        context.set_deadline(absl::ToChronoTime(absl::Now() + config.deadline));
-        response.Clear();
-        return method(&context, request, &response);
-      });
+  const grpc::Status status = runtime::CallUnaryRetryingUnavailable(
+      config.attempts, config.first_backoff, config.deadline, &response,
+      [&](grpc::ClientContext* context, Response* out) { return method(context, request, out); });
   if (status.ok()) return response;
   // The client sees which service failed, not where it runs; the log keeps the address. The
   // service's error details stay behind: they name its own request's fields and reasons, not the
