@@ -36,6 +36,8 @@ absl::Status LookGeometry::Validate() const {
     return absl::InvalidArgumentError("look_around_shelf_m must be within 0 and 3 (0: none)");
   if (look_around_headings < 1 || look_around_headings > 36)
     return absl::InvalidArgumentError("look_around_headings must be within 1..36");
+  if (look_around_raised_headings < 1 || look_around_raised_headings > 36)
+    return absl::InvalidArgumentError("look_around_raised_headings must be within 1..36");
   if (!(look_around_distance_m > 0 && look_around_distance_m <= 10) ||
       !(look_around_near_m >= 0 && look_around_near_m <= look_around_distance_m)) {
     return absl::InvalidArgumentError(
@@ -188,16 +190,20 @@ std::vector<Look> RingLooks(const geometry::Vec3& standing, int views, double di
 
 std::vector<Look> PlanLookAround(const LookGeometry& geometry, const geometry::Vec3& standing) {
   std::vector<Look> looks;
-  const auto ring = [&](double distance, double height) {
-    const std::vector<Look> more =
-        RingLooks(standing, geometry.look_around_headings, distance, height);
+  const auto ring = [&](int views, double distance, double height) {
+    const std::vector<Look> more = RingLooks(standing, views, distance, height);
     looks.insert(looks.end(), more.begin(), more.end());
   };
+  const double ground = geometry.aim_heights_m.front();
   if (geometry.look_around_near_m > 0)
-    ring(geometry.look_around_near_m, geometry.aim_heights_m.front());
-  for (double height : geometry.aim_heights_m) ring(geometry.look_around_distance_m, height);
+    ring(geometry.look_around_headings, geometry.look_around_near_m, ground);
+  for (double height : geometry.aim_heights_m) {
+    ring(height == ground ? geometry.look_around_headings : geometry.look_around_raised_headings,
+         geometry.look_around_distance_m, height);
+  }
   if (geometry.look_around_shelf_m > 0)
-    ring(geometry.look_around_distance_m, geometry.look_around_shelf_m);
+    ring(geometry.look_around_raised_headings, geometry.look_around_distance_m,
+         geometry.look_around_shelf_m);
   return looks;
 }
 

@@ -53,6 +53,13 @@ struct LookGeometry {
   // ground and what stands on a table 1-4 m away (measured in the simulator on an unseen farm: a
   // drill bit on a table 2.3 m away was not in the ground ring's view).
   int look_around_headings = 6;
+  // The rings aimed above the ground (a table's height, the shelf ring) take this many: the hand
+  // stands ahead of the body, and a box on a shelf or a table by the waypoint can be 0.4-0.55 m
+  // from the camera, 35-45° wide, whole in a 60° view only near its middle (measured in the
+  // simulator with the exploration's rings from a still body, one box at 24 bearings by each of
+  // 360 waypoints, 0-1.5 m up and 0.6-0.9 m out: these rings at six views missed 14, every one
+  // 0.8 m up or more; at eight, 4).
+  int look_around_raised_headings = 8;
   double look_around_distance_m = 2.0;
   // And a ring aimed at this height as far out, a little above the hand: the others' views reach
   // from the ground up to about a metre and a half 2 m out but stop below a shelf or a hook at
@@ -116,8 +123,9 @@ std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& 
 std::vector<Look> RingLooks(const geometry::Vec3& standing, int views, double distance_m,
                             double height_m, double first_heading = 0);
 
-// The views of a look around from `standing`: rings of look_around_headings (starting along +x)
-// at the ground near the robot, then one at each aim height farther out, then the shelf ring.
+// The views of a look around from `standing`: rings (starting along +x) at the ground near the
+// robot, then one at each aim height farther out, then the shelf ring; look_around_headings views
+// each at the ground, look_around_raised_headings above it.
 std::vector<Look> PlanLookAround(const LookGeometry& geometry, const geometry::Vec3& standing);
 
 // The views of the near ground (as the look round's near ring, PlanLookAround) at the headings

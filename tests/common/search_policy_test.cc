@@ -383,8 +383,9 @@ TEST(SearchCoverageTest, SideViewsWeighWhenTheCoverageTailWouldComeBackForThem) 
   // leaves a 0.22 likely, and its side views (14.5 s) pay once coming back takes over 50.8 s.
   // b and c take 40 s and the walk back 10 s: not worth it when the tail comes back at once. When
   // the places where nothing is remembered hold half the belief, the tail looks round c first
-  // (0.083 there over 17.5 s pays more per second than a's side views, 0.03 over 24.5 s) and
-  // side-views it in the same visit: back after 82 s, and a's side views come at once.
+  // (0.083 there over its look round's 25 s pays more per second than a's side views, 0.03
+  // over 24.5 s) and side-views it in the same visit: back only after that, and a's side views
+  // come at once.
   const auto first_visit = [](double unremembered_mass) {
     ByProbability planner;
     SearchConfig config;  // covering
@@ -521,7 +522,7 @@ TEST(SearchCoverageTest, AheadListsEveryPlaceLeftWhenCovering) {
   // The three stops, then a look round each of the six waypoints (the stops' priced as the look
   // round alone: their objects were looked at).
   ASSERT_EQ(ahead.size(), 9u);
-  EXPECT_DOUBLE_EQ(ahead[3].look_seconds, 4 + 6.0 * 24 / 8);  // four rings of six views
+  EXPECT_DOUBLE_EQ(ahead[3].look_seconds, 4 + 6.0 * 28 / 8);  // 6 + 6 + 8 + 8 views
   EXPECT_EQ(ahead[0].waypoint_id, "a");
   // A tenth of the mass lies by no remembered object, a sixth of it round each waypoint.
   EXPECT_NEAR(ahead[0].probability, 0.5 * 0.9, 1e-12);

@@ -118,30 +118,42 @@ TEST(LookPlanTest, TheScanAndItsSideViewsArePricedByTheTimeModel) {
 }
 
 TEST(LookPlanTest, ALookRoundIsANearGroundRingThenOneAtEachHeightFartherOut) {
-  const LookGeometry geometry;  // 6 headings; near 1 m; 2 m at 0.2, 0.9 and the shelf's 1.7 m
+  // 6 views each at the ground, near 1 m and 2 m out at 0.2; 8 each 2 m out at 0.9 and the
+  // shelf's 1.7 m.
+  const LookGeometry geometry;
   const std::vector<Look> looks = PlanLookAround(geometry, {10, 5, 0});
-  ASSERT_EQ(looks.size(), 24u);
-  EXPECT_DOUBLE_EQ(looks[18].aim.z, 1.7);
+  ASSERT_EQ(looks.size(), 28u);
   EXPECT_NEAR(looks[0].aim.x, 11, 1e-12);  // along +x, 1 m out, at the ground aim
   EXPECT_NEAR(looks[0].aim.y, 5, 1e-12);
   EXPECT_DOUBLE_EQ(looks[0].aim.z, 0.2);
   EXPECT_NEAR(looks[3].aim.x, 9, 1e-12);  // the opposite heading
   EXPECT_NEAR(looks[6].aim.x, 12, 1e-12);
+  EXPECT_DOUBLE_EQ(looks[11].aim.z, 0.2);
   EXPECT_DOUBLE_EQ(looks[12].aim.z, 0.9);
   EXPECT_NEAR(std::hypot(looks[13].aim.x - 10, looks[13].aim.y - 5), 2, 1e-12);
+  EXPECT_NEAR(std::atan2(looks[13].aim.y - 5, looks[13].aim.x - 10), M_PI / 4, 1e-12);
+  EXPECT_DOUBLE_EQ(looks[19].aim.z, 0.9);
+  EXPECT_DOUBLE_EQ(looks[20].aim.z, 1.7);
+  EXPECT_NEAR(looks[24].aim.x, 8, 1e-12);  // the shelf ring's opposite heading
   // Priced per view as an object's looks are (8 views for 6 s).
-  EXPECT_DOUBLE_EQ(LookAroundSeconds(TimeModel(), geometry), 4 + 6.0 * 24 / 8);
+  EXPECT_DOUBLE_EQ(LookAroundSeconds(TimeModel(), geometry), 4 + 6.0 * 28 / 8);
   LookGeometry no_near = geometry;
   no_near.look_around_near_m = 0;
-  EXPECT_EQ(PlanLookAround(no_near, {0, 0, 0}).size(), 18u);
+  EXPECT_EQ(PlanLookAround(no_near, {0, 0, 0}).size(), 22u);
   LookGeometry no_shelf = geometry;
   no_shelf.look_around_shelf_m = 0;
-  EXPECT_EQ(PlanLookAround(no_shelf, {0, 0, 0}).size(), 18u);
+  EXPECT_EQ(PlanLookAround(no_shelf, {0, 0, 0}).size(), 20u);
+  LookGeometry six = geometry;
+  six.look_around_raised_headings = 6;
+  EXPECT_EQ(PlanLookAround(six, {0, 0, 0}).size(), 24u);
   LookGeometry bad = geometry;
   bad.look_around_near_m = 3;  // beyond the far rings
   EXPECT_FALSE(bad.Validate().ok());
   bad = geometry;
   bad.look_around_headings = 0;
+  EXPECT_FALSE(bad.Validate().ok());
+  bad = geometry;
+  bad.look_around_raised_headings = 37;
   EXPECT_FALSE(bad.Validate().ok());
 }
 

@@ -397,18 +397,18 @@ TEST_F(EpisodeRunnerTest, EventsCarryTheLiveMapAndWalksReportAtMostOncePerPeriod
   EXPECT_DOUBLE_EQ(first_walk->robot_pose().x(), 0.0);
   // A tenth of the belief lies by no remembered object, 0.025 round each of the 4 waypoints; by
   // the objects of w1, w2, w3: 0.54, 0.27, 0.09; each seen 9 times in 10. 5 m legs, one object
-  // each (5 + 10 s); a look round 17.5 s (4 + 18 views at 6/8 s), the side views 14.504 s
+  // each (5 + 10 s); a look round 19 s (4 + 20 views at 6/8 s), the side views 14.504 s
   // (0.9 m·(1 + 2 sin 1.1) + 2 looks of 6 s); a find takes 20 s to walk up and grasp; home from
   // w1, w2, w3 is 5, 10, 15 m: the outcomes end at 40 s (0.486), 60 (0.243), 80 (0.081),
-  // 112.004 (w1 again, 10 m back, 0.054 + 0.025 seen 9 in 10: 0.0711), 154.008 (w2: 0.0468),
-  // 196.012 (w3: 0.0306), and 193.512 (w0 unfound: 0.019; found 0.0225 at 213.512). Their mass
-  // passes half at 60 s and nine tenths at 154.008 s: the median and the 90th percentile.
+  // 113.504 (w1 again, 10 m back, 0.054 + 0.025 seen 9 in 10: 0.0711), 157.008 (w2: 0.0468),
+  // 200.512 (w3: 0.0306), and 199.512 (w0 unfound: 0.019; found 0.0225 at 219.512). Their mass
+  // passes half at 60 s and nine tenths at 157.008 s: the median and the 90th percentile.
   ASSERT_TRUE(first_walk->has_seconds_left());
   EXPECT_NEAR(first_walk->seconds_left(), 60.0, 1e-3);
-  EXPECT_NEAR(first_walk->seconds_left_p90(), 154.008, 1e-3);
-  // Give or take: the outcomes' mean distance from 60 s, 0.486·20 + 0.081·20 + 0.0711·52.004 +
-  // 0.0468·94.008 + 0.0306·136.012 + 0.019·133.512 + 0.0225·153.512.
-  EXPECT_NEAR(first_walk->seconds_left_expected_error(), 29.59, 0.05);
+  EXPECT_NEAR(first_walk->seconds_left_p90(), 157.008, 1e-3);
+  // Give or take: the outcomes' mean distance from 60 s, 0.486·20 + 0.081·20 + 0.0711·53.504 +
+  // 0.0468·97.008 + 0.0306·140.512 + 0.019·139.512 + 0.0225·159.512.
+  EXPECT_NEAR(first_walk->seconds_left_expected_error(), 30.22, 0.05);
   ASSERT_NE(first_scan, nullptr);
   ASSERT_EQ(first_scan->looking_at_size(), 1);
   EXPECT_EQ(first_scan->looking_at(0).label(), "hammer");
