@@ -252,10 +252,14 @@ TEST_F(FleetSearchTest, ARobotGoingBackForASecondLookIsCalledAwayToALikelierFirs
 TEST_F(FleetSearchTest, ARobotAmidItsLooksEndsThemBeforeTheSearchSplitsAgain) {
   farm_ = LineFarm(10, "a9");
   NothingRememberedAt({"a1", "a2", "a3"});
-  AddRobot("quick", "a0", 2);
+  // Quick's first looks take long enough (40 ms a stop) for the other to be amid its looks
+  // (600 ms) when quick turns to second looks and the search would split again, on a loaded
+  // machine too (at 2 ms a stop and 300 ms, one run in about 50 beside two evaluations cancelled
+  // the other before it began its looks).
+  AddRobot("quick", "a0", 40);
   AddRobot("looking", "a9", 1);
   robots_[0]->second_looks = 1000;
-  robots_[1]->scan_ms = 300;
+  robots_[1]->scan_ms = 600;
   const v1::Episode e = Run();
   ExpectFoundBy(e, "looking", "a9");
   ASSERT_EQ(e.parts_size(), 2);
