@@ -38,6 +38,8 @@ absl::Status LookGeometry::Validate() const {
     return absl::InvalidArgumentError("look_around_headings must be within 1..36");
   if (look_around_raised_headings < 1 || look_around_raised_headings > 36)
     return absl::InvalidArgumentError("look_around_raised_headings must be within 1..36");
+  if (!(above_m >= 0 && above_m <= 2))
+    return absl::InvalidArgumentError("above_m must be within 0 and 2 (0: no view above)");
   if (!(look_around_distance_m > 0 && look_around_distance_m <= 10) ||
       !(look_around_near_m >= 0 && look_around_near_m <= look_around_distance_m)) {
     return absl::InvalidArgumentError(
@@ -147,7 +149,8 @@ std::map<std::string, std::vector<StopObject>> StopObjects(
   return stops;
 }
 
-std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& object) {
+std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& object,
+                            const std::optional<geometry::Vec3>& standing) {
   std::vector<geometry::Vec3> aims;
   if (object.z <= geometry.aim_heights_m.back()) {
     for (double z : geometry.aim_heights_m) aims.push_back({object.x, object.y, z});
@@ -161,6 +164,18 @@ std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& 
   std::vector<Look> looks;
   for (const geometry::Vec3& aim : aims) {
     for (double offset : geometry.yaw_offsets) looks.push_back({aim, offset, 0, std::nullopt});
+  }
+  if (standing.has_value() && geometry.above_m > 0) {
+    const double out = std::hypot(object.x - standing->x, object.y - standing->y);
+    const double hand = geometry.hand_height_m;
+    // The highest the aims' views hold at the object's distance.
+    double top = -1e9;
+    for (const geometry::Vec3& aim : aims) {
+      const double upper_edge = std::atan2(hand - aim.z, out) - geometry.view_half_angle_vertical;
+      top = std::max(top, hand - out * std::tan(upper_edge));
+    }
+    const double above = object.z + geometry.above_m;
+    if (top < above) looks.push_back({{object.x, object.y, above}, 0, 0, std::nullopt});
   }
   if (geometry.parallax_m > 0) {
     geometry::Vec3 level = aims.front();

@@ -97,6 +97,13 @@ struct LookGeometry {
   double put_by_far_m = 0.6;
   double object_size_m = 0.3;
   double hand_height_m = 1.5;
+  // What is put on a shelf above a remembered object stands up to this much higher. Aimed at the
+  // object (or below it) from near, the views stop under that (measured in the simulator on an
+  // unseen farm: twine on a shelf 0.58 m above a hay bale 0.8 m up, 0.77 m from the waypoint,
+  // above every view of the bale, missed at the first visit in 2 of 2 trials); when the highest
+  // of them holds less than this above the object at its distance from where the robot stands,
+  // one more view is aimed this high above it. 0: none.
+  double above_m = 0.6;
 
   absl::Status Validate() const;
 };
@@ -116,7 +123,10 @@ struct Look {
 // the heights things are put at, a higher one (on a shelf) at the ground under it and at itself;
 // each aim at every yaw offset; then the two parallax views at the aim nearest the object's own
 // height (what it hides sits beside it).
-std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& object);
+// With `standing` (where the robot looks from), and an object near enough that its views stop
+// below what a shelf above it holds (LookGeometry::above_m), one view more aimed above it.
+std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& object,
+                            const std::optional<geometry::Vec3>& standing = std::nullopt);
 
 // `views` views at even headings from `first_heading` (radians from +x), each aimed `distance_m`
 // from `standing` at `height_m`: a ring of a look around (and of an exploration's raised views).

@@ -93,6 +93,9 @@ int main(int argc, char** argv) {
                   "(0: none)");
   flags.AddDouble("scan_parallax_height_m", &config.episode.search.looks.parallax_height_m,
                   "scan: the hand's height above the ground for those looks");
+  flags.AddDouble("scan_above_m", &config.episode.search.looks.above_m,
+                  "scan: a remembered object near enough that its views stop below a shelf this "
+                  "far above it gets one view aimed that high (0: none)");
   flags.AddDouble("scan_within_m", &config.episode.search.looks.within_m,
                   "scan: walk to within this distance of each remembered object before looking "
                   "(0: look from the waypoint)");

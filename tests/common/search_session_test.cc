@@ -207,6 +207,37 @@ TEST(LookPlanTest, WhatLiesUnderAndByAHighObjectIsInSomeView) {
   }
 }
 
+TEST(LookPlanTest, AnObjectNearTheRobotGetsAViewOfTheShelfAboveIt) {
+  // Twine on a shelf 0.58 m above a hay bale 0.8 m up, 0.77 m from where the robot stands: above
+  // every view aimed at the bale; the view above holds it.
+  const LookGeometry geometry;
+  const geometry::Vec3 standing = {0, 0, 0};
+  const geometry::Vec3 bale = {0.77, 0, 0.8};
+  const std::vector<Look> near = PlanLooks(geometry, bale, standing);
+  const std::vector<Look> plain = PlanLooks(geometry, bale);
+  ASSERT_EQ(near.size(), plain.size() + 1);
+  const auto holds = [&](const std::vector<Look>& looks, const geometry::Vec3& p) {
+    for (const Look& look : looks) {
+      if (look.sideways_m == 0 &&
+          InImage(look, standing, geometry.hand_height_m, p))
+        return true;
+    }
+    return false;
+  };
+  const geometry::Vec3 twine = {0.82, -0.14, 0.8 + 0.58 + 0.15};
+  EXPECT_FALSE(holds(plain, twine));
+  EXPECT_TRUE(holds(near, twine));
+  // From 3 m the bale's own views hold its shelf: no view more.
+  EXPECT_EQ(PlanLooks(geometry, {3, 0, 0.8}, standing).size(), plain.size());
+  // Nor for a thing on the ground by the robot, whose views reach 0.6 m above it.
+  EXPECT_EQ(PlanLooks(geometry, {0.8, 0, 0}, standing).size(), plain.size());
+  LookGeometry none = geometry;
+  none.above_m = 0;
+  EXPECT_EQ(PlanLooks(none, bale, standing).size(), plain.size());
+  none.above_m = -1;
+  EXPECT_FALSE(none.Validate().ok());
+}
+
 TEST(LookPlanTest, ALookRoundHoldsAShelfAtTheRobotsSide) {
   // A farm's exploration missed objects 1.2-1.5 m up within 0.85 m of their waypoints: the
   // ground and table rings stop below them. The marker (0.2 m, in the middle of a 0.3 m box's

@@ -306,7 +306,9 @@ class Scanner {
   // Looks at `object` (and around it); returns the target's detection with a position once one of
   // the frames so far shows it. The last frame may still be in flight.
   std::optional<v1::Detection> Look(const geometry::Vec3& object) {
-    return Take(search::PlanLooks(request_.looks, object));
+    absl::StatusOr<geometry::Vec3> standing = robot_.Position();
+    return Take(search::PlanLooks(request_.looks, object,
+                                  standing.ok() ? std::make_optional(*standing) : std::nullopt));
   }
 
   // Takes each view and sends its frame to perception; the target's detection once a frame shows
