@@ -12,3 +12,7 @@ losae_test(NAME losae_live_line_test SOURCES live_line_test.cc LABEL unit DEPS l
 add_test(NAME generate_farms_test
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/generate_farms_test.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(generate_farms_test PROPERTIES LABELS unit TIMEOUT 300)
+
+add_test(NAME look_probe_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/look_probe_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(look_probe_test PROPERTIES LABELS unit TIMEOUT 60)
