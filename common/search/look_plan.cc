@@ -79,6 +79,18 @@ bool SegmentHitsBox(const geometry::Vec3& a, const geometry::Vec3& b, const geom
   return true;
 }
 
+// A view's lower and upper edges, as angles down from level, when it is aimed at a point `aim_z`
+// high and `out` away from a camera `hand_z` high.
+struct ViewEdges {
+  double lower;
+  double upper;
+};
+
+ViewEdges EdgesOf(const LookGeometry& geometry, double hand_z, double aim_z, double out) {
+  const double pitch = std::atan2(hand_z - aim_z, out);
+  return {pitch + geometry.view_half_angle_vertical, pitch - geometry.view_half_angle_vertical};
+}
+
 }  // namespace
 
 double HiddenShare(const LookGeometry& geometry, const geometry::Vec3& standing,
@@ -170,10 +182,8 @@ std::vector<Look> PlanLooks(const LookGeometry& geometry, const geometry::Vec3& 
     const double hand = geometry.hand_height_m;
     // The highest the aims' views hold at the object's distance.
     double top = -1e9;
-    for (const geometry::Vec3& aim : aims) {
-      const double upper_edge = std::atan2(hand - aim.z, out) - geometry.view_half_angle_vertical;
-      top = std::max(top, hand - out * std::tan(upper_edge));
-    }
+    for (const geometry::Vec3& aim : aims)
+      top = std::max(top, hand - out * std::tan(EdgesOf(geometry, hand, aim.z, out).upper));
     const double above = object.z + geometry.above_m;
     if (top < above) looks.push_back({{object.x, object.y, above}, 0, 0, std::nullopt});
   }
@@ -246,11 +256,10 @@ std::vector<Look> PlanNeighbourhoodLooks(const LookGeometry& geometry,
       if (look.sideways_m != 0) continue;  // the parallax views look past the object, not round it
       const double hand = look.hand_height_m.value_or(geometry.hand_height_m);
       const double out = std::hypot(look.aim.x - standing.x, look.aim.y - standing.y);
-      const double pitch = std::atan2(hand - look.aim.z, out);  // down from level
-      const double lowest = pitch + geometry.view_half_angle_vertical;
-      const double highest = pitch - geometry.view_half_angle_vertical;
-      const double from = lowest >= M_PI / 2 ? 0.0 : hand / std::tan(lowest);
-      const double to = highest <= 0 ? kFar : hand / std::tan(highest);
+      const ViewEdges edges = EdgesOf(geometry, hand, look.aim.z, out);
+      // The ground between where the lower and upper edges meet it.
+      const double from = edges.lower >= M_PI / 2 ? 0.0 : hand / std::tan(edges.lower);
+      const double to = edges.upper <= 0 ? kFar : hand / std::tan(edges.upper);
       const int centre =
           heading_index(std::atan2(look.aim.y - standing.y, look.aim.x - standing.x) + look.yaw_offset);
       for (int i = centre - half_width; i <= centre + half_width; ++i) {

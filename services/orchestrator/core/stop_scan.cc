@@ -177,7 +177,7 @@ class Scanner {
       for (size_t i = 0; i < objects.size(); ++i) {
         std::optional<v1::Detection> found;
         if (WalkNearFirst(objects[i], &looked_from[i], &found)) return found;
-        if (std::optional<v1::Detection> d = Look(objects[i])) return d;
+        if (std::optional<v1::Detection> d = Look(objects[i], looked_from[i])) return d;
       }
       // What lies by an object near the robot may be round its side, outside those views (a look
       // round's near ring holds it anyway).
@@ -303,12 +303,16 @@ class Scanner {
     return false;
   }
 
-  // Looks at `object` (and around it); returns the target's detection with a position once one of
-  // the frames so far shows it. The last frame may still be in flight.
-  std::optional<v1::Detection> Look(const geometry::Vec3& object) {
-    absl::StatusOr<geometry::Vec3> standing = robot_.Position();
-    return Take(search::PlanLooks(request_.looks, object,
-                                  standing.ok() ? std::make_optional(*standing) : std::nullopt));
+  // Looks at `object` (and around it) from `standing` (read from the robot when not known, as
+  // after a side view's walk); returns the target's detection with a position once one of the
+  // frames so far shows it. The last frame may still be in flight.
+  std::optional<v1::Detection> Look(const geometry::Vec3& object,
+                                    std::optional<geometry::Vec3> standing = std::nullopt) {
+    if (!standing.has_value()) {
+      if (absl::StatusOr<geometry::Vec3> position = robot_.Position(); position.ok())
+        standing = *position;
+    }
+    return Take(search::PlanLooks(request_.looks, object, standing));
   }
 
   // Takes each view and sends its frame to perception; the target's detection once a frame shows
