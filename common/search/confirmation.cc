@@ -56,6 +56,7 @@ ConfirmationView SameViewAgain(const geometry::Vec3& seen_from,
   view.hand_height_m = std::clamp(seen_from.z, 0.3, 1.6);
   view.aim = geometry::Vec3{seen_from.x + first_camera_forward.x, seen_from.y + first_camera_forward.y,
                             seen_from.z + first_camera_forward.z};
+  view.camera = seen_from;
   return view;
 }
 

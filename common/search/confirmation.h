@@ -65,6 +65,9 @@ struct ConfirmationView {
   bool walk = true;
   // The camera aims here; unset: at the candidate.
   std::optional<geometry::Vec3> aim;
+  // Without a walk, the hand camera is put here (map frame); unset: the hand's usual place ahead
+  // of the body, at `hand_height_m`.
+  std::optional<geometry::Vec3> camera;
 };
 
 // The second look at `candidate`, first seen from a camera at `seen_from` (both map frame): the
@@ -83,9 +86,11 @@ ConfirmationView ViewFrom(const ConfirmationConfig& config, const geometry::Vec3
                           const geometry::Vec3& candidate);
 
 // The very view the candidate was first seen in, taken again from where the robot stands (it has
-// not moved since): the hand at the first camera's height, aimed along its line of sight
+// not moved since): the camera where the first one was, aimed along its line of sight
 // (`first_camera_forward`, a unit vector). Aimed at the candidate instead, a thing close under the
-// hand is looked at straight down, edge on, and not read.
+// hand is looked at straight down, edge on, and not read; with the hand at its usual place
+// instead, a target seen past the object in front of it by a view with the hand to one side is
+// hidden behind that object (ring_wide_farm_8017's fertilizer behind a plant pot, rejected).
 ConfirmationView SameViewAgain(const geometry::Vec3& seen_from,
                                const geometry::Vec3& first_camera_forward);
 

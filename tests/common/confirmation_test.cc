@@ -29,6 +29,21 @@ TEST(ConfirmationTest, TheSecondLookIsTakenFromCloserOnTheLineItWasSeenAlong) {
   EXPECT_FALSE(ConfirmationViewpoint(config, {0, 0, 0}, {0, 0, 0}).has_value());
 }
 
+// The view again from where the robot stands: the camera where the first one was (a view with
+// the hand to one side saw past what stands in front of the candidate), aimed along its line.
+TEST(ConfirmationTest, TheSameViewAgainPutsTheCameraWhereTheFirstWas) {
+  const ConfirmationView again = SameViewAgain({2.0, 0.5, 1.2}, {0.6, 0.8, 0});
+  EXPECT_FALSE(again.walk);
+  ASSERT_TRUE(again.camera.has_value());
+  EXPECT_DOUBLE_EQ(again.camera->x, 2.0);
+  EXPECT_DOUBLE_EQ(again.camera->y, 0.5);
+  EXPECT_DOUBLE_EQ(again.camera->z, 1.2);
+  ASSERT_TRUE(again.aim.has_value());
+  EXPECT_DOUBLE_EQ(again.aim->x, 2.6);
+  EXPECT_DOUBLE_EQ(again.aim->y, 1.3);
+  EXPECT_DOUBLE_EQ(again.hand_height_m, 1.2);
+}
+
 TEST(ConfirmationTest, TheSamePlaceAndRejectedCandidates) {
   const ConfirmationConfig config;
   EXPECT_TRUE(SamePlace(config, {1, 1, 0}, {1.1, 1.15, 0.3}));  // one thing read a little higher

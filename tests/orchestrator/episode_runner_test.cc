@@ -821,6 +821,16 @@ TEST_F(EpisodeRunnerTest, LooksWithTheHandToEitherSideSeeWhatTheObjectHidesFromT
   ASSERT_GE(e.stops_size(), 1);
   EXPECT_EQ(e.stops(0).waypoint_id(), "w1");
   EXPECT_TRUE(e.stops(0).found());
+  // Seen about as close as a second look would be, the candidate is looked at again from where
+  // the robot stands: with the hand at its usual place the hammer is in the way; the first view
+  // taken again, the hand where it was, confirms it.
+  config.confirmation.enabled = true;
+  config.confirmation.min_view_change_m = 1.0;
+  const v1::Episode confirmed = Run(Request(), config);
+  EXPECT_EQ(confirmed.state(), v1::EPISODE_STATE_SUCCEEDED)
+      << confirmed.events(confirmed.events_size() - 1).message();
+  EXPECT_EQ(confirmed.unconfirmed_finds(), 0);
+  config.confirmation.enabled = false;
   // Without them the first visit sees nothing, and no side view comes.
   config.search.looks.parallax_m = 0;
   const v1::Episode blind = Run(Request(), config);

@@ -339,16 +339,28 @@ absl::Status RobotSession::LookAt(const geometry::Vec3& target, double yaw_offse
       geometry::Se3::FromYaw(body.x, body.y, config_.body_height_m, body.yaw);
   geometry::Vec3 hand = map_T_body.Apply(in_body);
   if (sideways_m != 0) {
-    // To the left of the line of sight in the map, and the hand's place in the body from there.
+    // To the left of the line of sight in the map.
     const double sight = std::atan2(target.y - hand.y, target.x - hand.x);
     hand.x -= std::sin(sight) * sideways_m;
     hand.y += std::cos(sight) * sideways_m;
-    in_body = map_T_body.Inverse().Apply(hand);
   }
+  return PointHandFrom(body, hand, target, yaw_offset);
+}
+
+absl::Status RobotSession::LookFrom(const geometry::Vec3& camera, const geometry::Vec3& target) {
+  absl::StatusOr<spot::RobotStatus> here = Locate();
+  if (!here.ok()) return here.status();
+  return PointHandFrom(here->map_pose, camera, target, 0);
+}
+
+absl::Status RobotSession::PointHandFrom(const spot::Pose2& body, const geometry::Vec3& hand,
+                                         const geometry::Vec3& target, double yaw_offset) {
+  const geometry::Se3 map_T_body =
+      geometry::Se3::FromYaw(body.x, body.y, config_.body_height_m, body.yaw);
   const double dx = target.x - hand.x, dy = target.y - hand.y, dz = target.z - hand.z;
   const double yaw = std::atan2(dy, dx) - body.yaw + yaw_offset;
   const double pitch = std::atan2(-dz, std::hypot(dx, dy));
-  return SetHand(in_body, std::remainder(yaw, 2 * M_PI), pitch);
+  return SetHand(map_T_body.Inverse().Apply(hand), std::remainder(yaw, 2 * M_PI), pitch);
 }
 
 absl::StatusOr<v1::DetectRequest> RobotSession::Capture() {

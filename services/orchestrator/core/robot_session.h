@@ -109,6 +109,9 @@ class RobotSession {
   // (the scan's own height when unset), before it looks.
   absl::Status LookAt(const geometry::Vec3& target, double yaw_offset = 0, bool close = false,
                       double sideways_m = 0, std::optional<double> hand_height_m = std::nullopt);
+  // Puts the hand camera at `camera` (map frame, within the arm's reach of where the robot
+  // stands) and points it at `target`: a view taken again from the very place it was taken from.
+  absl::Status LookFrom(const geometry::Vec3& camera, const geometry::Vec3& target);
   // Points the hand camera along body-relative yaw (radians, left positive) and pitch (down
   // positive).
   absl::Status LookAlong(double body_yaw, double pitch);
@@ -146,6 +149,10 @@ class RobotSession {
   // The waypoints of the map among `ids`, in order, with their positions.
   std::vector<WalkOdometer::Corner> Corners(const std::vector<std::string>& ids) const;
   absl::Status SetHand(const geometry::Vec3& hand, double yaw_in_body, double pitch);
+  // The hand at `hand` (map frame) from a body standing at `body`, its camera turned to `target`
+  // and then by `yaw_offset`.
+  absl::Status PointHandFrom(const spot::Pose2& body, const geometry::Vec3& hand,
+                             const geometry::Vec3& target, double yaw_offset);
   absl::Status Moving(const std::function<absl::Status()>& motion);
   // Puts right what `failure` says went wrong, if the session can and has recoveries left (OK:
   // make the call again), or says why not (the error to return); nullopt when nothing can be

@@ -391,7 +391,10 @@ ViewTally LookAgain(RobotSession& robot, PerceptionClient& perception, const Sca
   for (int frame = 0; frame < config.frames && !cancelled.load(); ++frame) {
     // Decided: enough frames showed it, or too few are left to.
     if (tally.seen >= config.needed || tally.seen + (config.frames - frame) < config.needed) break;
-    if (absl::Status s = robot.LookAt(aim, 0, false, 0, hand_height); !s.ok()) {
+    const bool placed = view.has_value() && view->camera.has_value() && !view->walk;
+    if (absl::Status s = placed ? robot.LookFrom(*view->camera, aim)
+                                : robot.LookAt(aim, 0, false, 0, hand_height);
+        !s.ok()) {
       if (RobotStopReason(s).has_value()) {
         out->robot_stopped = s;
         return tally;
@@ -464,9 +467,11 @@ ConfirmOutcome ConfirmDetection(RobotSession& robot, PerceptionClient& perceptio
                                     ahead.z - first_camera.t.z};
     search::ConfirmationView first = search::SameViewAgain(seen_from, forward);
     if (closer.has_value()) {
-      // Back where it was seen from, the same view.
+      // Back where it was seen from, the same view: the body behind the first camera, the hand at
+      // its usual place ahead of it, where that camera was.
       first.body = search::ViewFrom(config, seen_from, at).body;
       first.walk = true;
+      first.camera.reset();
     }
     tally = LookAgain(robot, perception, request, at, first, cancelled, &out);
   }
