@@ -20,6 +20,8 @@ absl::Status ConfirmationConfig::Validate() const {
     return absl::InvalidArgumentError("confirmation: needed must be within 1..frames");
   if (max_rejections_per_stop < 0)
     return absl::InvalidArgumentError("max_rejections_per_stop must be >= 0");
+  if (rejections_per_place < 1)
+    return absl::InvalidArgumentError("confirmation rejections_per_place must be >= 1");
   return absl::OkStatus();
 }
 
@@ -77,6 +79,27 @@ bool Rejected(const ConfirmationConfig& config, const std::vector<geometry::Vec3
   return std::any_of(rejected.begin(), rejected.end(), [&](const geometry::Vec3& r) {
     return SamePlace(config, r, position);
   });
+}
+
+void RejectedPlaces::Reject(const ConfirmationConfig& config, const geometry::Vec3& at,
+                            int visit) {
+  for (Place& place : places_) {
+    if (!SamePlace(config, place.at, at)) continue;
+    place.last_visit = visit;
+    ++place.times;
+    return;
+  }
+  places_.push_back({at, visit, 1});
+}
+
+std::vector<geometry::Vec3> RejectedPlaces::NotCheckedAt(const ConfirmationConfig& config,
+                                                         int visit) const {
+  std::vector<geometry::Vec3> out;
+  for (const Place& place : places_) {
+    if (place.last_visit == visit || place.times >= config.rejections_per_place)
+      out.push_back(place.at);
+  }
+  return out;
 }
 
 }  // namespace losae::search

@@ -54,6 +54,14 @@ struct ConfirmationConfig {
   int needed = 2;
   // Candidates rejected at one stop before its scan gives up on candidates there.
   int max_rejections_per_stop = 2;
+  // How often one place may be rejected in an episode before no frame of it is checked again. A
+  // rejected place is not checked again at the visit that rejected it; a later visit whose frames
+  // show the target there checks it once more (a stray misread seldom comes back there; a
+  // look-alike does, and costs a second look). With 1, the first rejection holds for the episode
+  // (unseen ring_wide_farm_8017: a fertilizer behind a plant pot, rejected by a second look that
+  // did not see past the pot, then seen in seven frames of a later look round and ignored:
+  // NOT_FOUND after 37 stops).
+  int rejections_per_place = 2;
 
   absl::Status Validate() const;
 };
@@ -106,6 +114,25 @@ bool SameThing(const ConfirmationConfig& config, const geometry::Vec3& candidate
 // Whether `position` is one of the `rejected` candidates (a detection there is the same misread).
 bool Rejected(const ConfirmationConfig& config, const std::vector<geometry::Vec3>& rejected,
               const geometry::Vec3& position);
+
+// The places an episode's second looks rejected, and which of them a visit does not check again
+// (ConfirmationConfig::rejections_per_place).
+class RejectedPlaces {
+ public:
+  // A second look at visit `visit` (the search's stop index) rejected the candidate at `at`.
+  void Reject(const ConfirmationConfig& config, const geometry::Vec3& at, int visit);
+  // The places visit `visit` does not check again: those it rejected itself, and those rejected
+  // `rejections_per_place` times.
+  std::vector<geometry::Vec3> NotCheckedAt(const ConfirmationConfig& config, int visit) const;
+
+ private:
+  struct Place {
+    geometry::Vec3 at;
+    int last_visit = 0;
+    int times = 0;
+  };
+  std::vector<Place> places_;
+};
 
 }  // namespace losae::search
 

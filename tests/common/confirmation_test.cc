@@ -59,6 +59,31 @@ TEST(ConfirmationTest, TheSamePlaceAndRejectedCandidates) {
   EXPECT_FALSE(Rejected(config, {}, {0, 0, 0}));
 }
 
+// A place rejected at one visit is not checked again there; a later visit checks it once more,
+// and a second rejection holds for the episode.
+TEST(ConfirmationTest, ARejectedPlaceIsCheckedOnceMoreAtALaterVisit) {
+  ConfirmationConfig config;
+  RejectedPlaces rejected;
+  EXPECT_TRUE(rejected.NotCheckedAt(config, 3).empty());
+  rejected.Reject(config, {2, 1, 1.2}, 3);
+  EXPECT_EQ(rejected.NotCheckedAt(config, 3).size(), 1u);
+  EXPECT_TRUE(rejected.NotCheckedAt(config, 9).empty());
+  rejected.Reject(config, {2.05, 1, 1.25}, 9);  // the same place, read again at visit 9
+  for (int visit : {9, 12}) {
+    ASSERT_EQ(rejected.NotCheckedAt(config, visit).size(), 1u) << visit;
+    EXPECT_TRUE(Rejected(config, rejected.NotCheckedAt(config, visit), {2, 1, 1.2}));
+  }
+  // Another place is its own.
+  rejected.Reject(config, {6, 1, 0}, 12);
+  EXPECT_EQ(rejected.NotCheckedAt(config, 12).size(), 2u);
+  EXPECT_EQ(rejected.NotCheckedAt(config, 13).size(), 1u);
+  // One rejection for the episode: the first holds everywhere.
+  config.rejections_per_place = 1;
+  RejectedPlaces once;
+  once.Reject(config, {2, 1, 1.2}, 3);
+  EXPECT_EQ(once.NotCheckedAt(config, 9).size(), 1u);
+}
+
 TEST(ConfirmationTest, ConfigurationIsChecked) {
   EXPECT_TRUE(ConfirmationConfig{}.Validate().ok());
   ConfirmationConfig config;
@@ -69,6 +94,9 @@ TEST(ConfirmationTest, ConfigurationIsChecked) {
   EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
   config = {};
   config.hand_forward_m = -1;
+  EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
+  config = {};
+  config.rejections_per_place = 0;
   EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
 }
 

@@ -170,6 +170,28 @@ TEST_F(EpisodeRunnerTest, AThingBesideTheTargetThatHidesItFromCloserDoesNotRejec
   EXPECT_GE(strict.unconfirmed_finds(), 1);
 }
 
+// A second look that cannot see the target rejects it; the place is not checked again at that
+// visit, but a later visit that sees the target there looks again, and finds it.
+TEST_F(EpisodeRunnerTest, ATargetRejectedOnceIsCheckedAgainAtALaterVisit) {
+  perception_->target_waypoint = "w1";
+  perception_->blind_after_first_sight = 6;
+  EpisodeConfig config = AsScored();
+  config.confirmation.enabled = true;
+  const v1::Episode e = Run(Request(), config);
+  EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED) << e.events(e.events_size() - 1).message();
+  EXPECT_EQ(e.found_waypoint_id(), "w1");
+  EXPECT_EQ(e.unconfirmed_finds(), 1);
+  int visits_to_w1 = 0;
+  for (const v1::StopResult& stop : e.stops()) visits_to_w1 += stop.waypoint_id() == "w1";
+  EXPECT_GE(visits_to_w1, 2) << "found at a later visit";
+  // One rejection for the episode: every later frame of it is ignored.
+  perception_->blind_left.reset();
+  config.confirmation.rejections_per_place = 1;
+  const v1::Episode blind = Run(Request(), config);
+  EXPECT_EQ(blind.state(), v1::EPISODE_STATE_NOT_FOUND);
+  EXPECT_EQ(blind.unconfirmed_finds(), 1);
+}
+
 // Every look tells the memory what it showed: the target where it was found, and an object nobody
 // remembered that stood in the frames, each kept with the stop that saw it.
 TEST_F(EpisodeRunnerTest, TheSearchsLooksAddWhatTheySawToTheMemory) {

@@ -290,6 +290,15 @@ class FakePerception final : public PerceptionClient {
         d->mutable_position_map()->set_y(0.3);
       }
     }
+    if (!target_waypoint.empty() && std::abs(dx) < 2.0 && in_sight && blind_after_first_sight > 0) {
+      // The first frame that shows the target does; the next `blind_after_first_sight` do not.
+      if (!blind_left.has_value()) {
+        blind_left = blind_after_first_sight;
+      } else if (*blind_left > 0) {
+        --*blind_left;
+        in_sight = false;
+      }
+    }
     if (!target_waypoint.empty() && std::abs(dx) < 2.0 && in_sight) {
       v1::Detection* d = response.add_detections();
       // A frame asked for every label: the target is what this fake places.
@@ -328,6 +337,10 @@ class FakePerception final : public PerceptionClient {
   // A crate 0.15 m beside the target, seen by frames of every label; the target itself shows only
   // to cameras within 0.3 m of the first that saw it (the crate hides it from other sides).
   bool box_beside_target = false;
+  // After the first frame that shows the target, this many frames in a row do not (a second look
+  // that cannot see it), then every frame in sight does again.
+  int blind_after_first_sight = 0;
+  std::optional<int> blind_left;
   std::optional<geometry::Vec3> first_seen_from;
 };
 

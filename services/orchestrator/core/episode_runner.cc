@@ -598,7 +598,7 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   scan.from_waypoint = visit.from_waypoint;
   scan.side_views = visit.side_views;
   scan.look_around = visit.look_around;
-  scan.rejected = rejected_;
+  scan.rejected = rejected_.NotCheckedAt(config_.confirmation, visit.index);
   scan.confirmation = config_.confirmation;
   scan.observe_memory = config_.update_memory;
   scan.visibility = config_.visibility;
@@ -645,7 +645,7 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
       episode_.set_degraded(true);
       episode_.set_degraded_reason(absl::StrCat("the find could not be confirmed: ", again.why_not));
     } else {
-      rejected_.push_back({at.x(), at.y(), at.z()});
+      rejected_.Reject(config_.confirmation, {at.x(), at.y(), at.z()}, visit.index);
       episode_.set_unconfirmed_finds(episode_.unconfirmed_finds() + 1);
       v1::Detection* kept = stop_.record.add_unconfirmed();
       *kept = candidate;

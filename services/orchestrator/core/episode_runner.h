@@ -209,7 +209,7 @@ class EpisodeRunner {
   CurrentStop stop_;
   std::optional<Find> found_;
   // Target candidates a second look rejected, this episode; and how many at the current stop.
-  std::vector<geometry::Vec3> rejected_;
+  search::RejectedPlaces rejected_;
   int rejections_at_stop_ = 0;
   MapView view_;
   std::string outcome_;
