@@ -702,6 +702,7 @@ std::string ResultsJson(const Outputs& o) {
                         {"trial", e.trial},
                         {"start", e.start},
                         {"target", e.target},
+                        {"target_waypoint", e.true_waypoint},  // where it was (moved, churned)
                         {"method", e.method},
                         {"found", e.found},
                         {"failed", e.failed},
