@@ -232,6 +232,25 @@ absl::StatusOr<std::optional<Visit>> SearchPolicy::Next(const std::string& here)
   }
 }
 
+void SearchPolicy::NeighboursMissing(const std::string& waypoint_id, double share) {
+  if (!Covering() || !(share > 0)) return;
+  auto at = mass_.at.find(waypoint_id);
+  if (at == mass_.at.end()) return;
+  std::vector<std::string> open;
+  for (const auto& [w, m] : mass_.around)
+    if (w != waypoint_id && !looked_around_.count(w)) open.push_back(w);
+  if (open.empty()) return;
+  const double moved = std::min(1.0, share) * at->second;
+  at->second -= moved;
+  for (const std::string& w : open) mass_.around[w] += moved / static_cast<double>(open.size());
+  if (in_tail_) return;
+  double planned_left = 0, around = 0;
+  for (const auto& [w, m] : mass_.at)
+    if (w != waypoint_id && !searched_ever_.count(w)) planned_left += m;
+  for (const std::string& w : open) around += mass_.around[w];
+  if (planned_left < around) neighbours_left_ = true;
+}
+
 absl::Status SearchPolicy::SearchedInVain(const Visit& visit) {
   const std::string& waypoint = visit.waypoint_id;
   if (visit.coverage_tail) {
@@ -248,7 +267,7 @@ absl::Status SearchPolicy::SearchedInVain(const Visit& visit) {
   if (visit.from_waypoint && first_belief_.count(waypoint)) searched_ever_.insert(waypoint);
   if (auto m = mass_.at.find(waypoint); m != mass_.at.end()) m->second *= config_.miss_rate;
   if (searched_.insert(waypoint).second) progress_ += pass_mass_[waypoint];
-  if (GivenUp()) {
+  if (GivenUp() || neighbours_left_) {
     if (Covering()) {
       // The planned part is over: the coverage tail takes the rest.
       plan_.clear();

@@ -204,6 +204,13 @@ class SearchPolicy {
   // replan, the rest planned again from there.
   // A stop the robot could not reach needs no call: it stays unsearched.
   absl::Status SearchedInVain(const Visit& visit);
+  // The stop's looks missed remembered objects that held `share` (0..1) of the stop's belief:
+  // they were moved or taken away, and a target beside them is wherever they are now, not here.
+  // Under Coverage::kEveryWaypoint that share of the stop's mass goes to the look rounds of the
+  // places not looked round yet, and once the planned stops left hold less than those, the
+  // planned pass ends and the coverage tail (best gain per second first) takes the rest. Call it
+  // before SearchedInVain for the same visit.
+  void NeighboursMissing(const std::string& waypoint_id, double share);
 
   // The stops this pass will still visit, in order, up to the one at which the give-up rule would
   // end it: first the one Next() returned last, while `current_unsearched` (the robot walks to it
@@ -323,6 +330,9 @@ class SearchPolicy {
   std::set<std::string> searched_ever_;   // looked at from the waypoint (remembered stops)
   std::set<std::string> looked_around_;
   bool in_tail_ = false;
+  // NeighboursMissing moved more to the look rounds than the planned stops left hold: the planned
+  // pass ends at the next stop searched in vain.
+  bool neighbours_left_ = false;
   std::vector<TailItem> tail_;
   std::vector<TailItem> current_tail_group_;  // the tail's last Next()
   std::string last_from_;                      // where the last Next() was asked from

@@ -446,6 +446,48 @@ TEST(SearchCoverageTest, AWrongBeliefStillSearchesEveryPlaceBeforeNotFound) {
   EXPECT_EQ(std::count(order.begin(), order.end(), "a"), 2) << "each place once per kind of look";
 }
 
+// a's looks miss its keyboard, which held 0.6 of the belief: a target beside it is wherever it
+// was carried. That share goes to the look rounds of the places not looked round yet (+0.108 each
+// of start, b..e, 0.62 in all) and the planned stops left hold less (b and c, 0.36): the planned
+// pass ends, and b is looked at and round in one visit of the coverage tail. Without the miss, b
+// is the plan's next stop, from its waypoint only.
+TEST(SearchCoverageTest, ANeighbourMissedWhereRememberedSendsItsShareToTheLookRounds) {
+  const auto second_visit = [](bool keyboard_missed) {
+    ByProbability planner;
+    SearchPolicy policy = CoveringSearch(
+        SearchConfig{}, {{"keyboard", "a", 0.6}, {"hose", "b", 0.2}, {"rake", "c", 0.2}}, &planner);
+    EXPECT_TRUE(policy.Begin("start").ok());
+    absl::StatusOr<std::optional<Visit>> first = policy.Next("start");
+    EXPECT_TRUE(first.ok() && first->has_value());
+    EXPECT_EQ((*first)->waypoint_id, "a");
+    if (keyboard_missed) policy.NeighboursMissing("a", 1.0);
+    EXPECT_TRUE(policy.SearchedInVain(**first).ok());
+    absl::StatusOr<std::optional<Visit>> second = policy.Next("a");
+    EXPECT_TRUE(second.ok() && second->has_value());
+    return **second;
+  };
+  const Visit missed = second_visit(true);
+  EXPECT_EQ(missed.waypoint_id, "b");
+  EXPECT_TRUE(missed.coverage_tail && missed.from_waypoint && missed.look_around);
+  const Visit planned = second_visit(false);
+  EXPECT_EQ(planned.waypoint_id, "b");
+  EXPECT_FALSE(planned.coverage_tail || planned.look_around);
+  // A search that covers only the remembered places has no look rounds to send it to.
+  ByProbability planner;
+  SearchConfig remembered_only;
+  remembered_only.coverage = Coverage::kRememberedPlaces;
+  SearchPolicy policy = CoveringSearch(
+      remembered_only, {{"keyboard", "a", 0.6}, {"hose", "b", 0.2}, {"rake", "c", 0.2}}, &planner);
+  ASSERT_TRUE(policy.Begin("start").ok());
+  absl::StatusOr<std::optional<Visit>> first = policy.Next("start");
+  ASSERT_TRUE(first.ok() && first->has_value());
+  policy.NeighboursMissing("a", 1.0);
+  ASSERT_TRUE(policy.SearchedInVain(**first).ok());
+  absl::StatusOr<std::optional<Visit>> second = policy.Next("a");
+  ASSERT_TRUE(second.ok() && second->has_value());
+  EXPECT_FALSE((*second)->coverage_tail || (*second)->look_around);
+}
+
 TEST(SearchCoverageTest, TheTailWeighsSideViewsAgainstFirstLooksByGainPerSecond) {
   ByProbability planner;
   SearchConfig config;

@@ -14,6 +14,7 @@
 #include "absl/time/clock.h"
 #include "common/store/database.h"
 #include "google/protobuf/util/time_util.h"
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "services/orchestrator/core/episode_store.h"
 #include "services/orchestrator/core/explorer.h"
@@ -194,6 +195,7 @@ TEST(ObjectMemoryTest, ALookThatMissesAnObjectDoubtsItAndAMovedOneIsReanchoredNo
   absl::StatusOr<MemoryChanges> at_w1 = memory->ApplyStop(OneFrame(*memory, {0, 0, 1}, {}), "w1", t0, policy);
   ASSERT_TRUE(at_w1.ok()) << at_w1.status();
   EXPECT_EQ(at_w1->missed, 2);
+  EXPECT_THAT(at_w1->missed_ids, ::testing::UnorderedElementsAre(bucket, hose));
   EXPECT_EQ(at_w1->gone, 0);
   for (const MemoryObject& o : Objects(*memory, "", "w1")) EXPECT_EQ(StateOf(o, policy), ObjectState::kUnconfirmed);
 
@@ -221,6 +223,7 @@ TEST(ObjectMemoryTest, ALookThatMissesAnObjectDoubtsItAndAMovedOneIsReanchoredNo
                                                           t0 + absl::Minutes(2), policy);
   ASSERT_TRUE(again.ok());
   EXPECT_EQ(again->missed, 1);
+  EXPECT_THAT(again->missed_ids, ::testing::ElementsAre(hose));
   EXPECT_EQ(again->gone, 1);
   for (const MemoryObject& o : Objects(*memory)) {
     if (o.id == hose) {

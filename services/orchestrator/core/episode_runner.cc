@@ -505,6 +505,7 @@ EpisodeRunner::Step EpisodeRunner::Navigate() {
   stop_.started = absl::Now();
   stop_.record = v1::StopResult();
   stop_.observations = StopObservations(config_.visibility);
+  stop_.missed_ids.clear();
   stop_.record.set_index(stop_.visit.index);
   stop_.record.set_waypoint_id(stop_.visit.waypoint_id);
   stop_.record.set_probability(stop_.visit.probability);
@@ -563,6 +564,17 @@ std::optional<EpisodeRunner::Step> EpisodeRunner::SkipStop(search::Unsearched wh
                 search::UnsearchedReason(why));
 }
 
+double EpisodeRunner::MissedShareAtStop() const {
+  double here = 0, missed = 0;
+  for (const Instance& inst : instances_) {
+    if (inst.object.waypoint_id != stop_.visit.waypoint_id) continue;
+    here += inst.probability;
+    if (std::count(stop_.missed_ids.begin(), stop_.missed_ids.end(), inst.object.id))
+      missed += inst.probability;
+  }
+  return here > 0 ? missed / here : 0.0;
+}
+
 void EpisodeRunner::CloseStop() {
   if (config_.update_memory && stop_.observations.frames() > 0) {
     absl::StatusOr<MemoryChanges> changed = deps_.memory->ApplyStop(
@@ -574,6 +586,8 @@ void EpisodeRunner::CloseStop() {
       out->set_moved(changed->moved);
       out->set_missed(changed->missed);
       out->set_gone(changed->gone);
+      stop_.missed_ids.insert(stop_.missed_ids.end(), changed->missed_ids.begin(),
+                              changed->missed_ids.end());
     } else {
       // The search goes on from the memory it read; only this stop's update is lost.
       log::Warning("a stop's looks could not update the memory",
@@ -708,6 +722,7 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   CloseStop();
   view_.current_unsearched = false;
   if (seen.found.has_value()) return Found(*std::move(seen.found), std::move(seen.found_view));
+  policy_->NeighboursMissing(visit.waypoint_id, MissedShareAtStop());
   if (absl::Status s = policy_->SearchedInVain(visit); !s.ok())
     return Failed(absl::StrCat("planning failed: ", s.message()));
   progress_ = policy_->progress();

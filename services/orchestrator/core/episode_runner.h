@@ -69,6 +69,8 @@ class EpisodeRunner {
     MemoryObject object;
     double probability = 0;
   };
+  // The share of the belief at the current stop held by the remembered objects its looks missed.
+  double MissedShareAtStop() const;
   // The search policy plans through the planning service; every plan is kept on the episode.
   class ServicePlanner final : public search::StopPlanner {
    public:
@@ -85,6 +87,8 @@ class EpisodeRunner {
     absl::Time started;
     // What the stop's frames showed and should have, for the memory (every scan of the stop).
     StopObservations observations;
+    // The remembered objects its looks should have seen and did not (the memory's misses).
+    std::vector<int64_t> missed_ids;
   };
   // The find: the detection, the frame it was in, where.
   struct Find {

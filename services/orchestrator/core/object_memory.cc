@@ -328,6 +328,7 @@ absl::StatusOr<MemoryChanges> ObjectMemory::ApplyStop(const StopObservations& ob
       if (!missed_here.count(o.id)) continue;
       ++o.misses;
       ++out.missed;
+      out.missed_ids.push_back(o.id);
       if (absl::Status st = UpdateObject(*db_, o); !st.ok()) return st;
       // Seen elsewhere since it was last seen here (and not here now): the newer entry is this
       // object, moved — at its first miss, as a sighting after the miss re-anchors it.

@@ -55,6 +55,7 @@ struct MemoryChanges {
   int missed = 0;     // should have been seen and was not
   int gone = 0;       // of those, missed often enough now to be gone
   std::vector<int64_t> added_ids;  // the entries `added` counts
+  std::vector<int64_t> missed_ids;  // the entries `missed` counts
 };
 
 // One place an object was seen at, when.
