@@ -617,10 +617,20 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   scan.observe_memory = config_.update_memory;
   scan.visibility = config_.visibility;
   if (scan.observe_memory) {
-    for (const Instance& inst : instances_) {
-      if (inst.object.id > 0)
-        scan.memory.push_back(
-            {inst.object.id, inst.object.label, inst.object.position, inst.object.camera_pose.t});
+    // What the memory holds now: an object this search's looks re-anchored is judged where it
+    // now is, not where the episode first read it (looked at there again, it would be missed).
+    absl::StatusOr<std::vector<MemoryObject>> now = deps_.memory->List();
+    if (now.ok()) {
+      for (const MemoryObject& o : *now) {
+        if (StateOf(o, config_.memory_policy) != ObjectState::kGone)
+          scan.memory.push_back({o.id, o.label, o.position, o.camera_pose.t});
+      }
+    } else {
+      for (const Instance& inst : instances_) {
+        if (inst.object.id > 0)
+          scan.memory.push_back(
+              {inst.object.id, inst.object.label, inst.object.position, inst.object.camera_pose.t});
+      }
     }
   }
   for (const Instance& inst : instances_) {
