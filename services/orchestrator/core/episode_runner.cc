@@ -619,12 +619,10 @@ EpisodeRunner::Step EpisodeRunner::ScanStop() {
   if (scan.observe_memory) {
     // What the memory holds now: an object this search's looks re-anchored is judged where it
     // now is, not where the episode first read it (looked at there again, it would be missed).
-    absl::StatusOr<std::vector<MemoryObject>> now = deps_.memory->List();
+    absl::StatusOr<std::vector<RememberedPlace>> now =
+        RememberedPlaces(*deps_.memory, config_.memory_policy);
     if (now.ok()) {
-      for (const MemoryObject& o : *now) {
-        if (StateOf(o, config_.memory_policy) != ObjectState::kGone)
-          scan.memory.push_back({o.id, o.label, o.position, o.camera_pose.t});
-      }
+      scan.memory = *std::move(now);
     } else {
       for (const Instance& inst : instances_) {
         if (inst.object.id > 0)

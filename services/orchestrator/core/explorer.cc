@@ -270,19 +270,6 @@ int RememberedCount(ObjectMemory& memory) {
   return objects.ok() ? static_cast<int>(objects->size()) : 0;
 }
 
-// What a sweep may show of the memory: every object not gone, from the side it was seen.
-absl::StatusOr<std::vector<RememberedPlace>> RememberedPlaces(ObjectMemory& memory,
-                                                              const MemoryPolicy& policy) {
-  absl::StatusOr<std::vector<MemoryObject>> objects = memory.List();
-  if (!objects.ok()) return objects.status();
-  std::vector<RememberedPlace> places;
-  for (const MemoryObject& o : *objects) {
-    if (StateOf(o, policy) == ObjectState::kGone) continue;
-    places.push_back({o.id, o.label, o.position, o.camera_pose.t});
-  }
-  return places;
-}
-
 // The sweep's frames into the memory (ObjectMemory::ApplyStop); what it changed onto `event`.
 absl::Status ApplySweep(ObjectMemory& memory, const StopObservations& observations,
                         const std::string& waypoint, const ExploreConfig& config,

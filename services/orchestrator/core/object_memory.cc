@@ -512,4 +512,16 @@ absl::StatusOr<std::optional<FoundRecord>> ObjectMemory::LastFound(const std::st
   return out;
 }
 
+absl::StatusOr<std::vector<RememberedPlace>> RememberedPlaces(ObjectMemory& memory,
+                                                              const MemoryPolicy& policy) {
+  absl::StatusOr<std::vector<MemoryObject>> objects = memory.List();
+  if (!objects.ok()) return objects.status();
+  std::vector<RememberedPlace> places;
+  for (const MemoryObject& o : *objects) {
+    if (StateOf(o, policy) == ObjectState::kGone) continue;
+    places.push_back({o.id, o.label, o.position, o.camera_pose.t});
+  }
+  return places;
+}
+
 }  // namespace losae::orchestrator

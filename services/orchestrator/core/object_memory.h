@@ -129,6 +129,11 @@ class ObjectMemory {
   ReadCache<std::vector<MemoryObject>> lists_;
 };
 
+// What a frame may show of the memory now, for its misses (StopObservations): every object not
+// gone, where the memory holds it and from the side it was last seen.
+absl::StatusOr<std::vector<RememberedPlace>> RememberedPlaces(ObjectMemory& memory,
+                                                              const MemoryPolicy& policy);
+
 }  // namespace losae::orchestrator
 
 #endif  // LOSAE_SERVICES_ORCHESTRATOR_CORE_OBJECT_MEMORY_H_
