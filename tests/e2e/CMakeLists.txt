@@ -14,8 +14,9 @@ add_dependencies(orchestrator_e2e_test losae-spot-sim losae-planning losae-reaso
 # a slower machine room.
 set_tests_properties(orchestrator_e2e_test PROPERTIES COST 300)
 
-# Two robots' orchestrators on one PostgreSQL memory, through tools/stack.sh.
+# Two robots' orchestrators on one PostgreSQL memory, through tools/stack.sh. 230-259 s of ASan +
+# UBSan alone on 2 cores, past 300 s on a loaded machine (the CI of 06ec219): 600 s leaves room.
 add_test(NAME fleet_store_test
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fleet_store_test.sh ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR})
-set_tests_properties(fleet_store_test PROPERTIES LABELS e2e TIMEOUT 300 COST 60)
+set_tests_properties(fleet_store_test PROPERTIES LABELS e2e TIMEOUT 600 COST 60)
