@@ -79,7 +79,7 @@ class FakeRobot final : public spot::Robot {
         if (progress) progress(p);
       }
     }
-    pose = {goal, 0, 0};
+    pose = {goal, 0, arrival_yaw};
     if (id == lose_localization_at) lost = true;
     if (id == reboot_at) {
       reboot_at.clear();  // once
@@ -110,6 +110,7 @@ class FakeRobot final : public spot::Robot {
   }
   absl::Status SetHandPose(const geometry::Se3& body_T_hand) override {
     hand = body_T_hand;
+    hands.push_back(body_T_hand);
     return absl::OkStatus();
   }
   absl::StatusOr<spot::CameraImage> Capture() override {
@@ -136,7 +137,9 @@ class FakeRobot final : public spot::Robot {
   absl::Status Disconnect() override { return absl::OkStatus(); }
 
   spot::Pose2 pose;
+  double arrival_yaw = 0;  // the heading a walk to a waypoint ends in
   geometry::Se3 hand;  // body_T_hand: where the camera is
+  std::vector<geometry::Se3> hands;  // every hand pose set, in order
   absl::Duration step_time = absl::ZeroDuration();  // per half metre walked; 0: at once
   bool estop = false;
   bool lease_lost = false;
@@ -249,6 +252,10 @@ class FakePerception final : public PerceptionClient {
       const double ox = 0.8, oy = 0.3;  // the remembered object, from its waypoint
       in_sight = std::abs(dx * oy - dy * ox) / std::hypot(ox, oy) >= 0.2;
     }
+    if (seen_right_of_line_m.has_value()) {
+      const double ox = 0.8, oy = 0.3;
+      in_sight = (dx * oy - dy * ox) / std::hypot(ox, oy) >= *seen_right_of_line_m;
+    }
     const double to_moved =
         moved_object.has_value()
             ? std::hypot(r.camera_pose().position().x() - moved_object->x,
@@ -334,6 +341,9 @@ class FakePerception final : public PerceptionClient {
   int misreads_left = 0;
   bool hidden_from_waypoint = false;
   bool hidden_on_line = false;
+  // Behind the remembered object and a little to its right: in sight only from cameras at least
+  // this far to the right of the line from the waypoint through it.
+  std::optional<double> seen_right_of_line_m;
   // A crate 0.15 m beside the target, seen by frames of every label; the target itself shows only
   // to cameras within 0.3 m of the first that saw it (the crate hides it from other sides).
   bool box_beside_target = false;
