@@ -338,6 +338,27 @@ TEST(EvaluationTest, UnderChurnATargetLiesByItsNeighbourWhereverThatNowStands) {
   EXPECT_GT(std::hypot(beside.target_xyz[0] - 2, beside.target_xyz[1]), 0.6);
 }
 
+TEST(EvaluationTest, ANeighbourIsRememberedOnlyWhereItStandsToday) {
+  const world::World w = HandWorld();
+  ASSERT_FALSE(w.trials.empty());
+  const std::string label = TrialNeighbour(w, 0);
+  ASSERT_FALSE(label.empty());
+  std::vector<world::Object> farm = w.objects;
+  EXPECT_EQ(NeighbourRemembered(w, 0, farm, w.objects), true) << "as explored";
+  world::Object* neighbour = nullptr;
+  for (world::Object& o : farm)
+    if (o.label == label) neighbour = &o;
+  ASSERT_NE(neighbour, nullptr);
+  neighbour->x += 5;  // carried off: the memory of the exploration holds its old place
+  EXPECT_EQ(NeighbourRemembered(w, 0, farm, w.objects), false);
+  std::vector<world::Object> seen_since = w.objects;
+  for (world::Object& o : seen_since)
+    if (o.label == label) o.x += 5.3;  // a look saw it there: 0.3 m off is the same place
+  EXPECT_EQ(NeighbourRemembered(w, 0, farm, seen_since), true);
+  farm.push_back(*neighbour);  // two of its label: which one the target sits by is not known
+  EXPECT_EQ(NeighbourRemembered(w, 0, farm, seen_since), std::nullopt);
+}
+
 TEST(EvaluationTest, MemoryScoreCountsWhatIsRightBothWays) {
   const std::vector<world::Object> farm = {{"hammer", "a", 0, 0, 0, std::nullopt},
                                            {"hose", "b", 3, 3, 0, std::nullopt},

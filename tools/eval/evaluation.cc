@@ -269,6 +269,15 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EpisodeResult>&
       if (e->memory_recall >= 0) recall.push_back(e->memory_recall);
     }
     if (!refreshes.empty()) s.refresh_mean_m = Mean(refreshes);
+    std::vector<double> spl_remembered, spl_not_remembered;
+    for (const EpisodeResult* e : mine) {
+      if (!e->neighbour_remembered.has_value()) continue;
+      (*e->neighbour_remembered ? spl_remembered : spl_not_remembered).push_back(e->spl);
+    }
+    s.episodes_neighbour_remembered = static_cast<int>(spl_remembered.size());
+    s.episodes_neighbour_not_remembered = static_cast<int>(spl_not_remembered.size());
+    if (!spl_remembered.empty()) s.spl_neighbour_remembered = Mean(spl_remembered);
+    if (!spl_not_remembered.empty()) s.spl_neighbour_not_remembered = Mean(spl_not_remembered);
     if (!last_of_farm.empty()) {
       std::vector<double> end_precision, end_recall;
       for (const auto& [world, e] : last_of_farm) {
@@ -473,6 +482,24 @@ world::Trial TrialOnChurnedFarm(const world::World& world, int trial,
   return t;
 }
 
+std::optional<bool> NeighbourRemembered(const world::World& world, int trial,
+                                        const std::vector<world::Object>& farm,
+                                        const std::vector<world::Object>& remembered,
+                                        double radius_m) {
+  const std::string label = TrialNeighbour(world, trial);
+  if (label.empty()) return std::nullopt;
+  const world::Object* now = nullptr;
+  for (const world::Object& o : farm) {
+    if (o.label != label) continue;
+    if (now != nullptr) return std::nullopt;
+    now = &o;
+  }
+  if (now == nullptr) return std::nullopt;
+  return std::any_of(remembered.begin(), remembered.end(), [&](const world::Object& o) {
+    return o.label == label && std::hypot(o.x - now->x, o.y - now->y) <= radius_m;
+  });
+}
+
 MemoryScore ScoreMemory(const std::vector<world::Object>& farm,
                         const std::vector<world::Object>& remembered, double radius_m) {
   const auto near_one = [radius_m](const world::Object& a, const std::vector<world::Object>& in) {
@@ -650,6 +677,13 @@ std::string ResultsJson(const Outputs& o) {
       methods[name]["memory_precision_mean"] = s.memory_precision_mean;
       methods[name]["memory_recall_mean"] = s.memory_recall_mean;
     }
+    if (s.episodes_neighbour_remembered + s.episodes_neighbour_not_remembered > 0) {
+      // -1 for a side with no episode.
+      methods[name]["spl_neighbour_remembered"] = s.spl_neighbour_remembered;
+      methods[name]["spl_neighbour_not_remembered"] = s.spl_neighbour_not_remembered;
+      methods[name]["episodes_neighbour_remembered"] = s.episodes_neighbour_remembered;
+      methods[name]["episodes_neighbour_not_remembered"] = s.episodes_neighbour_not_remembered;
+    }
     if (s.refresh_mean_m >= 0) methods[name]["refresh_distance_m"] = s.refresh_mean_m;
     if (s.calibration.episodes > 0) {
       methods[name]["calibration_ece"] = s.calibration.ece;
@@ -727,6 +761,8 @@ std::string ResultsJson(const Outputs& o) {
         episodes.back()["memory_wrong"] = e.memory_wrong;
         episodes.back()["memory_missed"] = e.memory_missed;
       }
+      if (e.neighbour_remembered.has_value())
+        episodes.back()["neighbour_remembered"] = *e.neighbour_remembered;
       if (e.refresh_m >= 0) episodes.back()["refresh_distance_m"] = e.refresh_m;
       if (!e.time_left.empty()) {
         // The first estimate beside what the episode took under the time model and by the

@@ -86,6 +86,15 @@ std::string TrialNeighbour(const world::World& world, int trial);
 // there): on the neighbour's other side instead.
 world::Trial TrialOnChurnedFarm(const world::World& world, int trial,
                                 const std::vector<world::Object>& farm_now);
+// Under --churn, whether `remembered` (the memory as an episode starts) holds trial `trial`'s
+// neighbour (TrialNeighbour) within `radius_m` of where it stands on `farm` today: the episodes
+// whose belief could point at the target's place, told apart from those whose neighbour was moved
+// since a look last saw it. nullopt when the trial has no neighbour or its label is not on the
+// farm exactly once.
+std::optional<bool> NeighbourRemembered(const world::World& world, int trial,
+                                        const std::vector<world::Object>& farm,
+                                        const std::vector<world::Object>& remembered,
+                                        double radius_m = 0.5);
 // How right a memory is about the farm: the share of the remembered objects with an object of
 // their label on the farm within `radius_m` (precision), and of the farm's objects with a
 // remembered one of their label within it (recall); -1 for none to count.
@@ -155,6 +164,9 @@ struct EpisodeResult {
   double memory_recall = -1;
   std::vector<std::string> memory_wrong = {};
   std::vector<std::string> memory_missed = {};
+  // Sim mode under --churn: whether the memory held the trial's neighbour where it stood as the
+  // episode started (NeighbourRemembered); unset when not measured.
+  std::optional<bool> neighbour_remembered = std::nullopt;
   // Sim mode with --refresh-between: the metres the refresh after the episode walked; -1 without.
   double refresh_m = -1;
   // Sim mode: the events' seconds_left, each beside what the episode then took under the same time
@@ -245,6 +257,13 @@ struct MethodSummary {
   double memory_recall = -1;
   double memory_precision_mean = -1;
   double memory_recall_mean = -1;
+  // Sim mode under --churn: SPL over the episodes whose memory held the target's neighbour where
+  // it stood as they started, and over those it did not (NeighbourRemembered), with their counts;
+  // -1 for none.
+  double spl_neighbour_remembered = -1;
+  double spl_neighbour_not_remembered = -1;
+  int episodes_neighbour_remembered = 0;
+  int episodes_neighbour_not_remembered = 0;
   // Sim mode with --refresh-between: the mean metres of a refresh; -1 without.
   double refresh_mean_m = -1;
   double time_left_first_constant_mae_s = -1;

@@ -775,6 +775,12 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     }
 
     if (absl::Status forgot = ForgetTargets(*orchestrator, w); !forgot.ok()) return forgot;
+    std::optional<bool> neighbour_remembered;
+    if (f.churn > 0) {
+      absl::StatusOr<std::vector<world::Object>> before = RememberedNow(*orchestrator, w);
+      if (!before.ok()) return before.status();
+      neighbour_remembered = NeighbourRemembered(w, task.trial, farm_now, *before);
+    }
     v1::FindObjectRequest find;
     find.set_target_label(t.target);
     find.set_method(task.method.objective);
@@ -850,6 +856,7 @@ absl::StatusOr<std::vector<EpisodeResult>> RunSim(const std::vector<Task>& tasks
     r.failed = episode.state() == v1::EPISODE_STATE_FAILED;
     r.false_find = episode.state() == v1::EPISODE_STATE_SUCCEEDED && !r.found;
     r.unconfirmed_finds = episode.unconfirmed_finds();
+    r.neighbour_remembered = neighbour_remembered;
     if (f.churn > 0) {
       absl::StatusOr<std::vector<world::Object>> now = RememberedNow(*orchestrator, w);
       if (!now.ok()) return now.status();
