@@ -75,6 +75,8 @@ int main(int argc, char** argv) {
   flags.AddDouble("walk_speed", &config.walk_speed_mps, "walking speed in m/s");
   flags.AddDouble("look_seconds", &config.look_seconds,
                   "a hand image's share of the simulated clock (aim and capture)");
+  flags.AddDouble("turn_rate_rad_s", &config.turn_rate_rad_s,
+                  "a turn in place's rate on the simulated clock (|Δyaw| / rate seconds)");
   flags.AddBool("pace_looks", &config.pace_looks,
                 "with --time_scale > 0, each hand image also takes look_seconds × time_scale of "
                 "wall time (off: captures are immediate)");

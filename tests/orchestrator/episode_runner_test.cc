@@ -859,7 +859,7 @@ TEST_F(EpisodeRunnerTest, LooksWithTheHandToEitherSideSeeWhatTheObjectHidesFromT
   EXPECT_EQ(blind.state(), v1::EPISODE_STATE_NOT_FOUND);
 }
 
-TEST_F(EpisodeRunnerTest, TheHandToEitherSideOfTheLineOfSightDoesNotDependOnHowTheRobotArrived) {
+TEST_F(EpisodeRunnerTest, AnObjectsViewsDoNotDependOnTheWayTheRobotArrived) {
   perception_->target_waypoint = "w1";
   perception_->seen_right_of_line_m = 0.4;  // only the view with the hand to the right shows it
   // At right angles to the line of sight to the hammer: the hand, ahead of the body, stands 0.19 m
@@ -873,7 +873,7 @@ TEST_F(EpisodeRunnerTest, TheHandToEitherSideOfTheLineOfSightDoesNotDependOnHowT
   ASSERT_GE(e.stops_size(), 1);
   EXPECT_EQ(e.stops(0).waypoint_id(), "w1");
   EXPECT_TRUE(e.stops(0).found());
-  // Turned to face the hammer for the views beside the line: the hand never behind the shoulder.
+  // Turned to face the hammer before its views: the hand never behind the shoulder.
   for (const geometry::Se3& hand : robot_->hands) {
     const geometry::Vec3 at = hand.Apply({0, 0, 0});
     EXPECT_GE(at.x, -1e-9) << "hand at " << at.x << ", " << at.y << " in the body";

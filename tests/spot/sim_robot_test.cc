@@ -144,9 +144,9 @@ TEST(SimRobotTest, NavigationWalksTheGeodesicAndTheOdometerCountsIt) {
   EXPECT_EQ(robot->NavigateTo("nowhere").status().code(), absl::StatusCode::kNotFound);
 }
 
-// The simulated clock: the walk at the walking speed and look_seconds per hand image, at any
-// time scale (here instant); a Reset starts it again.
-TEST(SimRobotTest, TheClockCountsWalksAndLooks) {
+// The simulated clock: the walk at the walking speed, turns in place at the turning rate and
+// look_seconds per hand image, at any time scale (here instant); a Reset starts it again.
+TEST(SimRobotTest, TheClockCountsWalksTurnsAndLooks) {
   auto robot = Campus();
   ASSERT_TRUE(robot->Reset(std::nullopt, 1, "hs4").ok());
   EXPECT_EQ(robot->Truth().clock_seconds, 0.0);
@@ -155,9 +155,15 @@ TEST(SimRobotTest, TheClockCountsWalksAndLooks) {
   ASSERT_TRUE(robot->NavigateTo("ts2").ok());
   ASSERT_TRUE(robot->CaptureHand().ok());
   ASSERT_TRUE(robot->CaptureHand().ok());
+  const double walked_and_looked =
+      Geodesic(*robot, "hs4", "ts2") / SimConfig().walk_speed_mps + 2 * SimConfig().look_seconds;
+  EXPECT_NEAR(robot->Truth().clock_seconds, walked_and_looked, 1e-9);
+  // A quarter turn in place, then back by the short way round (from just under a half turn).
+  const BodyPose at = robot->body();
+  ASSERT_TRUE(robot->WalkTo({at.x, at.y, at.yaw + M_PI / 2}).ok());
+  ASSERT_TRUE(robot->WalkTo({at.x, at.y, at.yaw + M_PI / 2 - 1.9 * M_PI}).ok());
   EXPECT_NEAR(robot->Truth().clock_seconds,
-              Geodesic(*robot, "hs4", "ts2") / SimConfig().walk_speed_mps + 2 * SimConfig().look_seconds,
-              1e-9);
+              walked_and_looked + (M_PI / 2 + 0.1 * M_PI) / SimConfig().turn_rate_rad_s, 1e-9);
   ASSERT_TRUE(robot->Reset(std::nullopt, 1, "hs4").ok());
   EXPECT_EQ(robot->Truth().clock_seconds, 0.0);
 }

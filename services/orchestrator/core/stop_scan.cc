@@ -312,6 +312,7 @@ class Scanner {
       if (absl::StatusOr<geometry::Vec3> position = robot_.Position(); position.ok())
         standing = *position;
     }
+    if (absl::Status s = FaceAlongSightOf(object); !s.ok() && RobotStopped(s)) return Drain();
     return Take(search::PlanLooks(request_.looks, object, standing));
   }
 
@@ -321,9 +322,6 @@ class Scanner {
                                     bool every_label = false) {
     for (const search::Look& look : views) {
       if (cancelled_.load()) return Drain();
-      if (look.sideways_m != 0) {
-        if (absl::Status s = FaceAlongSightOf(look.aim); !s.ok() && RobotStopped(s)) return Drain();
-      }
       ++out_->views;
       if (absl::Status s = robot_.LookAt(look.aim, look.yaw_offset, false, look.sideways_m,
                                          look.hand_height_m);
@@ -353,15 +351,16 @@ class Scanner {
   }
 
   // Turns the body in place to face `aim` unless it nearly does. The hand stands ahead of the
-  // body: beside a body turned away from the line of sight, "to either side of it" is behind the
-  // shoulder (out of a real arm's reach) and the hand's own offset shifts both views to one side,
-  // so that a thing right behind an object of its height showed from one arrival and not from
-  // another (measured in the simulator on an unseen farm: a pencil 0.4 m behind a clipboard 2 m
-  // from the waypoint, seen at once from a start there, missed by the first visit arriving at
-  // right angles to the line of sight, found 245 m later). Facing it, the views stand where the
-  // look geometry reckons them (HiddenShare: the waypoint ± parallax_m).
+  // body: with the body turned away from the line of sight every view of the object is shifted
+  // to one side of it, by as much as 0.2 m, and "to either side of it" for the parallax views is
+  // behind the shoulder, out of a real arm's reach. What shows past an object then depended on
+  // the way the robot came (measured in the simulator on unseen farms: a pencil 0.4 m behind a
+  // clipboard 2 m from the waypoint and a sponge 0.37 m behind a bucket 2.8 m off, each seen at
+  // once on one arrival and missed by the first visit on another, found after 245 m and 177 m).
+  // Facing it, the views stand where the look geometry reckons them (HiddenShare: the waypoint,
+  // ± parallax_m).
   absl::Status FaceAlongSightOf(const geometry::Vec3& aim) {
-    constexpr double kFacingWithinRad = 0.35;  // the hand's 0.2 m then shifts the views < 7 cm
+    constexpr double kFacingWithinRad = 0.4;  // the hand's 0.2 m then shifts the views < 8 cm
     const std::optional<spot::Pose2> body = robot_.LastPose();
     if (!body.has_value()) return absl::OkStatus();
     const double bearing = std::atan2(aim.y - body->y, aim.x - body->x);

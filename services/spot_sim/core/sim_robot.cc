@@ -76,6 +76,8 @@ absl::Status SimConfig::Validate() const {
   if (!(walk_speed_mps > 0)) return absl::InvalidArgumentError("walk speed must be positive");
   if (!(look_seconds >= 0) || !std::isfinite(look_seconds))
     return absl::InvalidArgumentError("look_seconds must be >= 0");
+  if (!(turn_rate_rad_s > 0) || !std::isfinite(turn_rate_rad_s))
+    return absl::InvalidArgumentError("turn_rate_rad_s must be positive");
   if (!(time_scale >= 0) || !std::isfinite(time_scale)) {
     return absl::InvalidArgumentError("time_scale must be >= 0 (0 = instant, 1 = real time)");
   }
@@ -208,6 +210,7 @@ absl::Status SimRobot::Reset(std::optional<world::World> world, uint64_t seed,
   waypoint_ = at;
   odometer_ = 0;
   captures_ = 0;
+  turned_in_place_rad_ = 0;
   motors_on_ = standing_ = false;
   held_object_.clear();
   held_marker_ = -1;
@@ -375,7 +378,8 @@ GroundTruth SimRobot::Truth() {
   truth.body = body_;
   truth.waypoint_id = waypoint_.empty() ? NearestWaypointLocked() : waypoint_;
   truth.odometer_m = odometer_;
-  truth.clock_seconds = odometer_ / config_.walk_speed_mps + captures_ * config_.look_seconds;
+  truth.clock_seconds = odometer_ / config_.walk_speed_mps + captures_ * config_.look_seconds +
+                        turned_in_place_rad_ / config_.turn_rate_rad_s;
   truth.held_object = held_object_;
   truth.gripper_open = gripper_open_;
   truth.objects = objects_;
@@ -532,6 +536,9 @@ absl::StatusOr<uint32_t> SimRobot::WalkTo(BodyPose goal, absl::Time end_time) {
   motion.length = Hypot(here, there);
   motion.path = {{here.x, here.y, 0}, {there.x, there.y, motion.length}};
   motion.final_yaw = goal.yaw;
+  constexpr double kInPlaceM = 0.05;
+  if (motion.length < kInPlaceM)
+    turned_in_place_rad_ += std::abs(std::remainder(goal.yaw - body_.yaw, 2 * M_PI));
   const uint32_t id = motion.id;
   StartMotionLocked(std::move(motion));
   return id;

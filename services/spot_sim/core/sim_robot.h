@@ -33,6 +33,10 @@ struct SimConfig {
   // A hand camera capture's share of the simulated clock (GroundTruth.clock_seconds): aiming the
   // arm and taking the image, about 2 s on a Spot.
   double look_seconds = 2.0;
+  // A turn in place (a walk to the pose it stands at, another heading) takes the simulated clock
+  // |Δyaw| / turn_rate_rad_s: a half turn about 3 s (an assumption, not a measured Spot figure).
+  // Headings changed while walking cost nothing more than the walk.
+  double turn_rate_rad_s = 1.0;
   // With time_scale > 0, a capture also takes look_seconds × time_scale of wall time, so that the
   // robots of a fleet keep pace with each other looks included (off: captures are immediate, as
   // before the clock, and only walks take wall time).
@@ -152,7 +156,8 @@ struct GroundTruth {
   std::string waypoint_id;  // the waypoint the robot is at or nearest to
   double odometer_m = 0;
   // The simulated seconds the robot has spent since the last Reset: walking (the odometer at
-  // walk_speed_mps) and capturing (look_seconds each); its clock, whatever the time_scale.
+  // walk_speed_mps), turning in place (turn_rate_rad_s) and capturing (look_seconds each); its
+  // clock, whatever the time_scale.
   double clock_seconds = 0;
   std::string held_object;
   double gripper_open = 0;  // 0 closed .. 1 fully open
@@ -358,6 +363,7 @@ class SimRobot {
   std::string waypoint_;  // empty while off the graph
   double odometer_ = 0;
   int captures_ = 0;  // since the last Reset
+  double turned_in_place_rad_ = 0;  // since the last Reset
   bool motors_on_ = false;
   bool standing_ = false;
   Point3d hand_in_body_ = {0.55, 0, 0.55};
