@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numeric>
 
 namespace losae::search {
 
@@ -336,6 +338,49 @@ std::vector<geometry::Vec3> SideViewpoints(const LookGeometry& geometry,
                           object.y + geometry.side_view_distance_m * std::sin(a), 0});
   }
   return viewpoints;
+}
+
+std::vector<size_t> FacingOrder(const std::vector<geometry::Vec3>& objects,
+                                const geometry::Vec3& standing, double yaw) {
+  std::vector<double> bearing;
+  for (const geometry::Vec3& o : objects)
+    bearing.push_back(std::atan2(o.y - standing.y, o.x - standing.x));
+  const auto turn = [](double from, double to) { return std::abs(std::remainder(to - from, 2 * M_PI)); };
+  std::vector<size_t> order(objects.size());
+  std::iota(order.begin(), order.end(), 0);
+  if (objects.size() <= kFacingOrderExactUpTo) {
+    std::vector<size_t> best = order;
+    double least = std::numeric_limits<double>::infinity();
+    do {
+      double total = 0, facing = yaw;
+      for (size_t i : order) {
+        total += turn(facing, bearing[i]);
+        facing = bearing[i];
+      }
+      if (total < least - 1e-12) {
+        least = total;
+        best = order;
+      }
+    } while (std::next_permutation(order.begin(), order.end()));
+    return best;
+  }
+  std::vector<size_t> greedy;
+  std::vector<bool> taken(objects.size(), false);
+  double facing = yaw;
+  for (size_t k = 0; k < objects.size(); ++k) {
+    size_t next = 0;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < objects.size(); ++i) {
+      if (!taken[i] && turn(facing, bearing[i]) < nearest) {
+        nearest = turn(facing, bearing[i]);
+        next = i;
+      }
+    }
+    taken[next] = true;
+    greedy.push_back(next);
+    facing = bearing[next];
+  }
+  return greedy;
 }
 
 double ScanSeconds(const TimeModel& time, int objects) {

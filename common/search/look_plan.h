@@ -104,6 +104,19 @@ struct LookGeometry {
   // of them holds less than this above the object at its distance from where the robot stands,
   // one more view is aimed this high above it. 0: none.
   double above_m = 0.6;
+  // Before an object's views the body turns in place to face it (FacingOrder: the stop's objects
+  // in the order that turns it least). The hand stands 0.2 m ahead of the body: with the body
+  // turned across the line of sight every view of the object is shifted up to 0.2 m to one side
+  // and one of the parallax views is beside or behind the body, so what shows past an object
+  // depends on the way the robot came. Off by measurement (simulator, a turn priced at 1 rad/s):
+  // on two unseen farms it found at the first visit a pencil 0.4 m behind a clipboard 2 m off and
+  // a sponge 0.37 m behind a bucket 2.8 m off, each missed there on one arrival (245 m and 177 m
+  // walked before the find; those farms are development now); on the eight farms of a seed
+  // generated afterwards (58417, varied and wide clutter, 124 episodes) it found nothing the
+  // arrival had hidden, lost a funnel the arrival had shown (first-pass 1.00 → 0.99, worst ratio
+  // 1.68 → 6.00 on that farm), SPL 0.701 → 0.696, and the turns took the mean time from 260 s to
+  // 289 s. On a robot whose arm cannot reach beside or behind its body, turn it on.
+  bool face_objects = false;
 
   absl::Status Validate() const;
 };
@@ -191,6 +204,14 @@ struct StopObject {
 std::map<std::string, std::vector<StopObject>> StopObjects(
     const LookGeometry& geometry, const std::map<std::string, geometry::Vec3>& waypoints,
     const std::vector<PlacedCandidate>& objects);
+
+// The order in which to look at `objects` from `standing`, the body facing `yaw` (radians from
+// +x), that turns it least when it faces each in turn (the scan does, before an object's views):
+// the least total turn over every order for up to kFacingOrderExactUpTo objects, each next the
+// nearest by bearing beyond that.
+inline constexpr size_t kFacingOrderExactUpTo = 7;
+std::vector<size_t> FacingOrder(const std::vector<geometry::Vec3>& objects,
+                                const geometry::Vec3& standing, double yaw);
 
 // The scan of a stop with `objects` remembered objects, under the time model: the price the
 // planner's expected_time, the side-view rule and the ETA all use.

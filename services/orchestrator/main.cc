@@ -96,6 +96,9 @@ int main(int argc, char** argv) {
   flags.AddDouble("scan_above_m", &config.episode.search.looks.above_m,
                   "scan: a remembered object near enough that its views stop below a shelf this "
                   "far above it gets one view aimed that high (0: none)");
+  flags.AddBool("scan_face_objects", &config.episode.search.looks.face_objects,
+                "scan: turn the body to face each remembered object before its views (the views "
+                "then do not depend on the way the robot came; each turn takes time)");
   flags.AddDouble("scan_within_m", &config.episode.search.looks.within_m,
                   "scan: walk to within this distance of each remembered object before looking "
                   "(0: look from the waypoint)");

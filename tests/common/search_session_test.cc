@@ -3,6 +3,7 @@
 // distance oracle. Pure: no gRPC, no robot.
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -334,6 +335,31 @@ TEST(LookPlanTest, TheNearGroundRoundACloseObjectIsLookedAtWhereItsViewsLeaveItO
   off = geometry;
   off.view_half_angle_vertical = 1.5;
   EXPECT_FALSE(off.Validate().ok());
+}
+
+TEST(LookPlanTest, ObjectsAreFacedInTheOrderThatTurnsTheBodyLeast) {
+  const geometry::Vec3 standing = {10, 5, 0};
+  // Bearings 170°, 10°, -60° and 100° from a body facing +x (0°).
+  std::vector<geometry::Vec3> objects;
+  for (double degrees : {170.0, 10.0, -60.0, 100.0}) {
+    const double a = degrees * M_PI / 180;
+    objects.push_back({standing.x + 2 * std::cos(a), standing.y + 2 * std::sin(a), 0});
+  }
+  // 10°, -60°, on past 180° to 170°, back to 100°: 10 + 70 + 130 + 70 = 280° in all; 10°, 100°,
+  // 170°, -60° turns 10 + 90 + 70 + 130 = 300°, and -60° first 60 + 70 + 90 + 70 = 290°.
+  EXPECT_THAT(FacingOrder(objects, standing, 0), ::testing::ElementsAre(1, 2, 0, 3));
+  // Facing -90°, the nearest is first and the sweep goes up from it.
+  EXPECT_THAT(FacingOrder(objects, standing, -M_PI / 2), ::testing::ElementsAre(2, 1, 3, 0));
+  // Past the exact search's bound each next is the nearest by bearing.
+  std::vector<geometry::Vec3> many;
+  for (size_t k = 0; k <= kFacingOrderExactUpTo; ++k) {
+    const double a = -0.3 * static_cast<double>(k);  // 0, -0.3, -0.6, ... clockwise
+    many.push_back({standing.x + std::cos(a), standing.y + std::sin(a), 0});
+  }
+  std::vector<size_t> clockwise(many.size());
+  std::iota(clockwise.begin(), clockwise.end(), 0);
+  EXPECT_EQ(FacingOrder(many, standing, 0.1), clockwise);
+  EXPECT_TRUE(FacingOrder({}, standing, 0).empty());
 }
 
 TEST(LookPlanTest, WhatARememberedObjectHidesFromTheWaypointIsReckonedFromItsBoxes) {

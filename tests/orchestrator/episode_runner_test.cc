@@ -859,15 +859,22 @@ TEST_F(EpisodeRunnerTest, LooksWithTheHandToEitherSideSeeWhatTheObjectHidesFromT
   EXPECT_EQ(blind.state(), v1::EPISODE_STATE_NOT_FOUND);
 }
 
-TEST_F(EpisodeRunnerTest, AnObjectsViewsDoNotDependOnTheWayTheRobotArrived) {
+TEST_F(EpisodeRunnerTest, FacingEachObjectTheViewsDoNotDependOnTheWayTheRobotArrived) {
   perception_->target_waypoint = "w1";
   perception_->seen_right_of_line_m = 0.4;  // only the view with the hand to the right shows it
   // At right angles to the line of sight to the hammer: the hand, ahead of the body, stands 0.19 m
-  // left of that line, and the view 0.5 m to its right would be 0.31 m right of it.
+  // left of that line, and the view 0.5 m to its right is 0.31 m right of it.
   robot_->arrival_yaw = M_PI / 2;
   EpisodeConfig config = AsScored();
   config.found_prior_weight = 0;
   config.search.side_views = search::SideViews::kNever;
+  const v1::Episode unturned = Run(Request(), config);
+  ASSERT_GE(unturned.stops_size(), 1);
+  EXPECT_EQ(unturned.stops(0).waypoint_id(), "w1");
+  EXPECT_FALSE(unturned.stops(0).found());
+  robot_->hands.clear();
+  perception_->cameras.clear();
+  config.search.looks.face_objects = true;
   const v1::Episode e = Run(Request(), config);
   EXPECT_EQ(e.state(), v1::EPISODE_STATE_SUCCEEDED);
   ASSERT_GE(e.stops_size(), 1);

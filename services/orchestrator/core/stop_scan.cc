@@ -4,6 +4,7 @@
 #include <cmath>
 #include <future>
 #include <memory>
+#include <numeric>
 #include <string>
 #include <utility>
 
@@ -174,7 +175,12 @@ class Scanner {
     // Where each object was looked at from: its side views go round from that line of sight.
     std::vector<std::optional<geometry::Vec3>> looked_from(objects.size());
     if (request_.from_waypoint) {
-      for (size_t i = 0; i < objects.size(); ++i) {
+      std::vector<size_t> order(objects.size());
+      std::iota(order.begin(), order.end(), 0);
+      if (const std::optional<spot::Pose2> body = robot_.LastPose();
+          request_.looks.face_objects && body.has_value())
+        order = search::FacingOrder(objects, {body->x, body->y, 0}, body->yaw);
+      for (size_t i : order) {
         std::optional<v1::Detection> found;
         if (WalkNearFirst(objects[i], &looked_from[i], &found)) return found;
         if (std::optional<v1::Detection> d = Look(objects[i], looked_from[i])) return d;
@@ -312,7 +318,9 @@ class Scanner {
       if (absl::StatusOr<geometry::Vec3> position = robot_.Position(); position.ok())
         standing = *position;
     }
-    if (absl::Status s = FaceAlongSightOf(object); !s.ok() && RobotStopped(s)) return Drain();
+    if (request_.looks.face_objects) {
+      if (absl::Status s = FaceAlongSightOf(object); !s.ok() && RobotStopped(s)) return Drain();
+    }
     return Take(search::PlanLooks(request_.looks, object, standing));
   }
 
@@ -350,15 +358,9 @@ class Scanner {
     return std::nullopt;
   }
 
-  // Turns the body in place to face `aim` unless it nearly does. The hand stands ahead of the
-  // body: with the body turned away from the line of sight every view of the object is shifted
-  // to one side of it, by as much as 0.2 m, and "to either side of it" for the parallax views is
-  // behind the shoulder, out of a real arm's reach. What shows past an object then depended on
-  // the way the robot came (measured in the simulator on unseen farms: a pencil 0.4 m behind a
-  // clipboard 2 m from the waypoint and a sponge 0.37 m behind a bucket 2.8 m off, each seen at
-  // once on one arrival and missed by the first visit on another, found after 245 m and 177 m).
-  // Facing it, the views stand where the look geometry reckons them (HiddenShare: the waypoint,
-  // ± parallax_m).
+  // Turns the body in place to face `aim` unless it nearly does (LookGeometry::face_objects):
+  // the views then stand where the look geometry reckons them (HiddenShare: the waypoint,
+  // ± parallax_m), whichever way the robot came.
   absl::Status FaceAlongSightOf(const geometry::Vec3& aim) {
     constexpr double kFacingWithinRad = 0.4;  // the hand's 0.2 m then shifts the views < 8 cm
     const std::optional<spot::Pose2> body = robot_.LastPose();
