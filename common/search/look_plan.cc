@@ -345,7 +345,9 @@ std::vector<size_t> FacingOrder(const std::vector<geometry::Vec3>& objects,
   std::vector<double> bearing;
   for (const geometry::Vec3& o : objects)
     bearing.push_back(std::atan2(o.y - standing.y, o.x - standing.x));
-  const auto turn = [](double from, double to) { return std::abs(std::remainder(to - from, 2 * M_PI)); };
+  const auto turn = [](double from, double to) {
+    return std::abs(std::remainder(to - from, 2 * M_PI));
+  };
   std::vector<size_t> order(objects.size());
   std::iota(order.begin(), order.end(), 0);
   if (objects.size() <= kFacingOrderExactUpTo) {

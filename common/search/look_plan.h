@@ -115,7 +115,8 @@ struct LookGeometry {
   // generated afterwards (58417, varied and wide clutter, 124 episodes) it found nothing the
   // arrival had hidden, lost a funnel the arrival had shown (first-pass 1.00 → 0.99, worst ratio
   // 1.68 → 6.00 on that farm), SPL 0.701 → 0.696, and the turns took the mean time from 260 s to
-  // 289 s. On a robot whose arm cannot reach beside or behind its body, turn it on.
+  // 289 s (285 s in FacingOrder's order). On a robot whose arm cannot reach beside or behind its
+  // body, turn it on.
   bool face_objects = false;
 
   absl::Status Validate() const;
