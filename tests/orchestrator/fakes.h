@@ -248,14 +248,11 @@ class FakePerception final : public PerceptionClient {
     // waypoint; or out of sight from anywhere within 0.2 m of the line from the waypoint through
     // that object.
     bool in_sight = !hidden_from_waypoint || std::hypot(dx, dy) > 0.7;
-    if (hidden_on_line) {
-      const double ox = 0.8, oy = 0.3;  // the remembered object, from its waypoint
-      in_sight = std::abs(dx * oy - dy * ox) / std::hypot(ox, oy) >= 0.2;
-    }
-    if (seen_right_of_line_m.has_value()) {
-      const double ox = 0.8, oy = 0.3;
-      in_sight = (dx * oy - dy * ox) / std::hypot(ox, oy) >= *seen_right_of_line_m;
-    }
+    const double ox = 0.8, oy = 0.3;  // the remembered object, from its waypoint
+    // How far right of the line from the waypoint through it the camera stands (left: < 0).
+    const double right_of_line = (dx * oy - dy * ox) / std::hypot(ox, oy);
+    if (hidden_on_line) in_sight = std::abs(right_of_line) >= 0.2;
+    if (seen_right_of_line_m.has_value()) in_sight = right_of_line >= *seen_right_of_line_m;
     const double to_moved =
         moved_object.has_value()
             ? std::hypot(r.camera_pose().position().x() - moved_object->x,

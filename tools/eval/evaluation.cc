@@ -447,6 +447,18 @@ const world::Object* NeighbourObject(const world::World& world, int trial) {
   return neighbour;
 }
 
+// The one object of `label` on `farm`; null when there is none or more than one (churn moves only
+// things of a label found once on the farm).
+const world::Object* OnlyOneOf(const std::vector<world::Object>& farm, const std::string& label) {
+  const world::Object* only = nullptr;
+  for (const world::Object& o : farm) {
+    if (o.label != label) continue;
+    if (only != nullptr) return nullptr;
+    only = &o;
+  }
+  return only;
+}
+
 }  // namespace
 
 std::string TrialNeighbour(const world::World& world, int trial) {
@@ -459,15 +471,8 @@ world::Trial TrialOnChurnedFarm(const world::World& world, int trial,
   world::Trial t = world.trials[static_cast<size_t>(trial)];
   const world::Object* neighbour = NeighbourObject(world, trial);
   if (neighbour == nullptr) return t;
-  int namesakes = 0;
-  const world::Object* now = nullptr;
-  for (const world::Object& o : farm_now) {
-    if (o.label != neighbour->label) continue;
-    ++namesakes;
-    now = &o;
-  }
-  // Churn moves only things of a label found once on the farm.
-  if (namesakes != 1 || (now->x == neighbour->x && now->y == neighbour->y)) return t;
+  const world::Object* now = OnlyOneOf(farm_now, neighbour->label);
+  if (now == nullptr || (now->x == neighbour->x && now->y == neighbour->y)) return t;
   const double dx = t.target_xyz[0] - neighbour->x, dy = t.target_xyz[1] - neighbour->y;
   // Not where the robot stands at a waypoint (it cannot see under itself; the generator keeps
   // targets 0.6 m off): on the neighbour's other side then.
@@ -486,17 +491,12 @@ std::optional<bool> NeighbourRemembered(const world::World& world, int trial,
                                         const std::vector<world::Object>& farm,
                                         const std::vector<world::Object>& remembered,
                                         double radius_m) {
-  const std::string label = TrialNeighbour(world, trial);
-  if (label.empty()) return std::nullopt;
-  const world::Object* now = nullptr;
-  for (const world::Object& o : farm) {
-    if (o.label != label) continue;
-    if (now != nullptr) return std::nullopt;
-    now = &o;
-  }
+  const world::Object* neighbour = NeighbourObject(world, trial);
+  if (neighbour == nullptr) return std::nullopt;
+  const world::Object* now = OnlyOneOf(farm, neighbour->label);
   if (now == nullptr) return std::nullopt;
   return std::any_of(remembered.begin(), remembered.end(), [&](const world::Object& o) {
-    return o.label == label && std::hypot(o.x - now->x, o.y - now->y) <= radius_m;
+    return o.label == now->label && std::hypot(o.x - now->x, o.y - now->y) <= radius_m;
   });
 }
 
